@@ -1,0 +1,17 @@
+# Small utilities shared by every program of the project: atomic file writes,
+# CSV tables with named columns, PNG figures through gnuplot, input errors that
+# name the file and field. Standard library only.
+add_library(microplast_support STATIC
+  src/atomic_file.cpp
+  src/csv.cpp
+  src/plot.cpp)
+add_library(microplast::support ALIAS microplast_support)
+target_include_directories(microplast_support PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+microplast_set_warnings(microplast_support)
+target_compile_definitions(microplast_support PUBLIC
+  MICROPLAST_VERSION_STRING="${MICROPLAST_VERSION_STRING}")
+install(TARGETS microplast_support EXPORT microplastTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,0 +1,22 @@
+#pragma once
+// Files are never left half-written: content goes to "<name>.tmp.<pid>" in
+// the same directory, is flushed, then renamed over the target (rename(2) is
+// atomic on POSIX file systems).
+#include <filesystem>
+#include <functional>
+#include <iosfwd>
+#include <string>
+
+namespace microplast {
+
+/// Calls `write(stream)` on a temporary file next to `path`, then renames it
+/// to `path`. Creates missing parent directories. Throws std::runtime_error
+/// (and removes the temporary) if writing fails or `write` throws.
+void write_file_atomically(const std::filesystem::path& path,
+                           const std::function<void(std::ostream&)>& write,
+                           bool binary = false);
+
+/// Convenience: writes `content` atomically.
+void write_text_atomically(const std::filesystem::path& path, const std::string& content);
+
+}  // namespace microplast

@@ -1,0 +1,57 @@
+#pragma once
+// Tables of doubles with named columns: the one CSV format of the project.
+// The DEM time series, the material-point driver and the FE demo all write
+// through this class, with the column names of docs/csv_schema.md, so that
+// calibration compares like with like.
+#include <cstddef>
+#include <filesystem>
+#include <initializer_list>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace microplast {
+
+class CsvTable {
+ public:
+  CsvTable() = default;
+  explicit CsvTable(std::vector<std::string> columns);
+
+  const std::vector<std::string>& columns() const { return columns_; }
+  std::size_t n_rows() const { return rows_.size(); }
+  std::size_t n_columns() const { return columns_.size(); }
+
+  /// Appends a row; throws std::invalid_argument if its size differs from the
+  /// number of columns.
+  void add_row(std::vector<double> row);
+  void add_row(std::initializer_list<double> row) { add_row(std::vector<double>(row)); }
+
+  const std::vector<double>& row(std::size_t i) const { return rows_.at(i); }
+  double at(std::size_t row, const std::string& column) const;
+  /// Index of a column; throws std::out_of_range naming the column if absent.
+  std::size_t column_index(const std::string& name) const;
+  bool has_column(const std::string& name) const;
+  /// Copy of one column.
+  std::vector<double> column(const std::string& name) const;
+
+  /// Free-form "# key: value" lines written before the header (provenance).
+  void set_comment(const std::string& key, const std::string& value) { comments_[key] = value; }
+  const std::map<std::string, std::string>& comments() const { return comments_; }
+
+  /// Writes atomically (temporary file + rename) with 17 significant digits.
+  /// Throws std::runtime_error naming the column and row if any value is not
+  /// finite: the project never writes NaN.
+  void write(const std::filesystem::path& path) const;
+
+  /// Reads a file written by write() (or any comma-separated file with one
+  /// header line; lines starting with '#' before it are kept as comments).
+  /// Throws microplast::InputError naming the file and the bad line/column.
+  static CsvTable read(const std::filesystem::path& path);
+
+ private:
+  std::vector<std::string> columns_;
+  std::vector<std::vector<double>> rows_;
+  std::map<std::string, std::string> comments_;
+};
+
+}  // namespace microplast

@@ -1,0 +1,134 @@
+#include "microplast/support/csv.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "microplast/support/atomic_file.hpp"
+#include "microplast/support/error.hpp"
+
+namespace microplast {
+
+CsvTable::CsvTable(std::vector<std::string> columns) : columns_(std::move(columns)) {
+  for (const auto& c : columns_)
+    if (c.empty() || c.find_first_of(",\n\"") != std::string::npos)
+      throw std::invalid_argument("CsvTable: bad column name '" + c + "'");
+}
+
+void CsvTable::add_row(std::vector<double> row) {
+  if (row.size() != columns_.size())
+    throw std::invalid_argument("CsvTable::add_row: row has " + std::to_string(row.size()) +
+                                " values for " + std::to_string(columns_.size()) + " columns");
+  rows_.push_back(std::move(row));
+}
+
+std::size_t CsvTable::column_index(const std::string& name) const {
+  for (std::size_t i = 0; i < columns_.size(); ++i)
+    if (columns_[i] == name) return i;
+  throw std::out_of_range("CsvTable: no column '" + name + "'");
+}
+
+bool CsvTable::has_column(const std::string& name) const {
+  for (const auto& c : columns_)
+    if (c == name) return true;
+  return false;
+}
+
+double CsvTable::at(std::size_t r, const std::string& column) const {
+  return rows_.at(r)[column_index(column)];
+}
+
+std::vector<double> CsvTable::column(const std::string& name) const {
+  const std::size_t j = column_index(name);
+  std::vector<double> out;
+  out.reserve(rows_.size());
+  for (const auto& r : rows_) out.push_back(r[j]);
+  return out;
+}
+
+void CsvTable::write(const std::filesystem::path& path) const {
+  for (std::size_t r = 0; r < rows_.size(); ++r)
+    for (std::size_t j = 0; j < columns_.size(); ++j)
+      if (!std::isfinite(rows_[r][j]))
+        throw std::runtime_error("refusing to write '" + path.string() + "': column '" +
+                                 columns_[j] + "' row " + std::to_string(r) + " is not finite");
+  write_file_atomically(path, [&](std::ostream& out) {
+    for (const auto& [k, v] : comments_) out << "# " << k << ": " << v << '\n';
+    for (std::size_t j = 0; j < columns_.size(); ++j) out << (j ? "," : "") << columns_[j];
+    out << '\n';
+    char buf[32];
+    for (const auto& r : rows_) {
+      for (std::size_t j = 0; j < r.size(); ++j) {
+        std::snprintf(buf, sizeof buf, "%.17g", r[j]);
+        if (j) out << ',';
+        out << buf;
+      }
+      out << '\n';
+    }
+  });
+}
+
+CsvTable CsvTable::read(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path.string(), "(file)", "cannot open for reading");
+  std::string line;
+  std::map<std::string, std::string> comments;
+  std::vector<std::string> header;
+  std::size_t line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty()) continue;
+    if (line[0] == '#') {
+      const auto colon = line.find(':');
+      if (colon != std::string::npos && line.size() > 2) {
+        std::string key = line.substr(1, colon - 1), value = line.substr(colon + 1);
+        auto trim = [](std::string& s) {
+          s.erase(0, s.find_first_not_of(" \t"));
+          s.erase(s.find_last_not_of(" \t\r") + 1);
+        };
+        trim(key);
+        trim(value);
+        comments[key] = value;
+      }
+      continue;
+    }
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) {
+      cell.erase(0, cell.find_first_not_of(" \t"));
+      cell.erase(cell.find_last_not_of(" \t\r") + 1);
+      header.push_back(cell);
+    }
+    break;
+  }
+  if (header.empty()) throw InputError(path.string(), "(header)", "no header line found");
+  CsvTable table(header);
+  table.comments_ = std::move(comments);
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<double> row;
+    row.reserve(header.size());
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) {
+      char* end = nullptr;
+      const double v = std::strtod(cell.c_str(), &end);
+      if (end == cell.c_str())
+        throw InputError(path.string(),
+                         row.size() < header.size() ? header[row.size()] : std::string("?"),
+                         "line " + std::to_string(line_no) + ": '" + cell + "' is not a number");
+      row.push_back(v);
+    }
+    if (row.size() != header.size())
+      throw InputError(path.string(), "(row)",
+                       "line " + std::to_string(line_no) + " has " + std::to_string(row.size()) +
+                           " values, header has " + std::to_string(header.size()));
+    table.rows_.push_back(std::move(row));
+  }
+  return table;
+}
+
+}  // namespace microplast

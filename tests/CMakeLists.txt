@@ -1,0 +1,27 @@
+# tests/: GoogleTest suites registered with ctest. Every test asserts a number
+# that physics or mathematics fixes, with its tolerance stated in the test.
+# Each area lives in its own folder with its own CMakeLists.txt and uses
+# microplast_add_gtest().
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# microplast_add_gtest(<name> SOURCES <files...> LIBS <targets...> [LABELS <labels...>])
+function(microplast_add_gtest name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  microplast_set_warnings(${name})
+  gtest_discover_tests(${name}
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+    DISCOVERY_TIMEOUT 120
+    PROPERTIES LABELS "${ARG_LABELS}")
+endfunction()
+
+file(GLOB children RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
+list(SORT children)
+foreach(child ${children})
+  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${child} AND
+     EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${child}/CMakeLists.txt)
+    add_subdirectory(${child})
+  endif()
+endforeach()
