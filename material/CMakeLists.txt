@@ -6,12 +6,14 @@
 #   io/       microplast_io      : JSON parameter / calibration files -> models
 #   umat/     microplast_umat    : extern "C" umat_ (shared library, Abaqus ABI)
 #   driver/   microplast-point   : material-point driver (MTest-like)
+#   bench/    microplast-material-bench : Google Benchmark of the integrators
+#   accuracy/ microplast-accuracy: work-precision diagrams, iso-error and failure maps
 add_subdirectory(support)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/core/CMakeLists.txt)
   add_subdirectory(core)
 endif()
-foreach(sub io umat driver bench)
+foreach(sub io umat driver bench accuracy)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()
