@@ -1,0 +1,31 @@
+# material/accuracy: speed against accuracy, and stability where methods fail
+# (issue 7). microplast_accuracy_reference (rate equations, load paths, the
+# GSL reference solution) needs only Eigen and GSL; the driver, the
+# experiments and the program microplast-accuracy need the core library.
+find_package(GSL REQUIRED)
+
+add_library(microplast_accuracy_reference STATIC
+  src/rate_models.cpp
+  src/load_path.cpp
+  src/reference.cpp)
+target_include_directories(microplast_accuracy_reference PUBLIC
+  ${CMAKE_CURRENT_SOURCE_DIR}/include
+  ${PROJECT_SOURCE_DIR}/material/include)
+target_link_libraries(microplast_accuracy_reference PUBLIC Eigen3::Eigen GSL::gsl)
+microplast_set_warnings(microplast_accuracy_reference)
+
+if(TARGET microplast_material)
+  add_library(microplast_accuracy STATIC
+    src/point_driver.cpp
+    src/experiments.cpp
+    src/charts.cpp)
+  target_include_directories(microplast_accuracy PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(microplast_accuracy PUBLIC microplast_accuracy_reference
+    microplast_material microplast_support)
+  microplast_set_warnings(microplast_accuracy)
+
+  add_executable(microplast-accuracy src/main.cpp)
+  target_include_directories(microplast-accuracy PRIVATE ${CLI11_INCLUDE_DIR})
+  target_link_libraries(microplast-accuracy PRIVATE microplast_accuracy)
+  microplast_set_warnings(microplast-accuracy)
+endif()

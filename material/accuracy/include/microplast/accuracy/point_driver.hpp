@@ -1,0 +1,50 @@
+#pragma once
+// Drives a project Model (model.hpp) along a mixed-control load path the way
+// an FE host would: fixed load steps, a global Newton on the unknown strain
+// components with the model's tangent, and step cutting when the model
+// reports failure (status + suggested_step_ratio, i.e. PNEWDT).
+#include <string>
+#include <vector>
+
+#include "microplast/accuracy/load_path.hpp"
+#include "microplast/model.hpp"
+
+namespace microplast::accuracy {
+
+struct DriveOptions {
+  IntegrationOptions integration;
+  int steps_per_segment = 100;
+  int max_newton = 25;               ///< mixed-control (host) Newton iterations per step
+  double newton_tolerance = 1e-10;   ///< on the stress rows, relative to p0
+  int max_cuts = 20;                 ///< step cuts allowed per load step
+  double min_step_fraction = 1e-4;   ///< of the load step
+  bool allow_cuts = true;            ///< false: the first failure ends the run
+};
+
+struct DriveRecord {
+  Vector6 stress = Vector6::Zero();
+  Vector6 strain = Vector6::Zero();
+  StateVector state{};
+};
+
+struct DriveResult {
+  std::vector<DriveRecord> records;  ///< at t = k / steps_per_segment (k = 0 ...)
+  bool completed = true;
+  Status failure = Status::converged;  ///< first status that ended the run
+  std::string message;
+  long integrate_calls = 0;
+  long integrator_iterations = 0;  ///< sum of Result::iterations
+  long host_iterations = 0;        ///< mixed-control Newton iterations
+  long step_cuts = 0;
+  long unreliable = 0;             ///< steps with converged_unreliable
+  long silent_failures = 0;        ///< "success" with non-finite output (a defect if > 0)
+};
+
+DriveResult drive(const Model& model, const LoadPath& path, const DriveOptions& options);
+
+/// Relative stress error max_k |sigma_k - sigma_ref,k| / |sigma_ref,k| (Mandel norm).
+struct ReferenceSolution;
+double max_relative_stress_error(const DriveResult& run, const ReferenceSolution& ref,
+                                 int ref_per_segment, int steps_per_segment);
+
+}  // namespace microplast::accuracy
