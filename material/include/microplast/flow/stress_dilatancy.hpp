@@ -1,0 +1,75 @@
+#pragma once
+// The microstructural stress-dilatancy of eqs. (2), (3), (5), (6)
+// (derivation in docs/models/stress_dilatancy.md).
+//
+// On the mobilized plane (inclined at 45 + phi/2 to the major principal
+// plane, sin phi = (s1 - s3)/(s1 + s3)):
+//   eq. (2): tau/sigma_N = tan phi = tan(1.08 phibar_c)
+//   eq. (6): phibar_c = thetabar + delta
+//   eq. (3): -d eps_N/d gamma = tan(1.08 thetabar) = tan(phi - phi_cs),  phi_cs = 1.08 delta
+//   eq. (5) (Mohr transformation of the strain increments, standard form):
+//     d eps_N = (d eps_1 + d eps_3)/2 - (d eps_1 - d eps_3)/2 sin phi,
+//     d gamma = (d eps_1 - d eps_3) cos phi
+// give the ratio of volumetric to principal-difference plastic strain rate
+//   D(phi) = d eps_v / (d eps_1 - d eps_3) = sin phi - 2 cos phi tan(phi - phi_cs).
+// In (p, q) of the plane_2d set, with eps_q = (eps_1 - eps_3)/2 conjugate to
+// q = s1 - s3 and sin phi = q/(2p):   m = (2 D(phi), 1).
+// In the 3d set the same D is used with the triaxial-compression relation
+// sin phi = 3 eta/(6 + eta) and eps_q = 2/3 (eps_1 - eps_3):  m = (1.5 D(phi), 1).
+// The mobilized-plane dilatancy vanishes at phi = phi_cs; the volumetric
+// rate vanishes where tan(phi - phi_cs) = tan(phi)/2, which has a solution
+// only for phi_cs < 19.47 deg (= max over phi of phi - atan(tan(phi)/2)).
+#include <algorithm>
+#include <cmath>
+
+#include "microplast/flow/flow_rule.hpp"
+#include "microplast/tensor/mandel.hpp"
+
+namespace microplast::flow {
+
+struct StressDilatancy {
+  double phi_cs;  ///< radians: obliquity on the mobilized plane where -d eps_N/d gamma = 0 (= 1.08 delta)
+  InvariantSet invariants;
+  static constexpr double max_sin_phi = 0.995;  ///< phi is capped below 90 deg (tension side)
+
+  /// D(phi) and dD/dphi.
+  void ratio(double phi, double& D, double& dD) const {
+    const double s = std::sin(phi), c = std::cos(phi), t = std::tan(phi - phi_cs);
+    D = s - 2 * c * t;
+    dD = c + 2 * s * t - 2 * c * (1 + t * t);
+  }
+
+  Direction direction(double p, double q) const {
+    Direction d;
+    const double eta = q / p;
+    double sin_phi, dsin_deta, factor;
+    if (invariants == InvariantSet::plane_2d) {
+      sin_phi = 0.5 * eta;
+      dsin_deta = 0.5;
+      factor = 2.0;
+    } else {
+      sin_phi = 3 * eta / (6 + eta);
+      dsin_deta = 18 / ((6 + eta) * (6 + eta));
+      factor = 1.5;
+    }
+    bool capped = false;
+    if (sin_phi > max_sin_phi) {
+      sin_phi = max_sin_phi;
+      capped = true;
+    }
+    sin_phi = std::max(sin_phi, 0.0);
+    const double phi = std::asin(sin_phi);
+    double D, dD;
+    ratio(phi, D, dD);
+    d.m << factor * D, 1.0;
+    if (!capped) {
+      const double dphi_deta = dsin_deta / std::cos(phi);
+      const double dmp_deta = factor * dD * dphi_deta;
+      d.dm(0, 0) = dmp_deta * (-eta / p);
+      d.dm(0, 1) = dmp_deta / p;
+    }
+    return d;
+  }
+};
+
+}  // namespace microplast::flow

@@ -1,0 +1,624 @@
+#pragma once
+// One set of integrators for any composition of elasticity, yield function,
+// flow rule and hardening (docs/models/integrators.md has the derivations).
+//
+// A `Law` provides (all in compression-positive soil invariants):
+//   InvariantSet invariants;  double p_min;
+//   elasticity::Moduli moduli(double p, double void_ratio) const;
+//   yield::Derivatives yield(double p, double q, double p_x) const;        // dimensionless f
+//   flow::Direction flow(double p, double q, double p_x, const yield::Derivatives&) const;
+//   double p_x(const StateVector&) const;
+//   double void_ratio(const StateVector&) const;
+//   double hardening_modulus(double void_ratio) const;  // H = d ln p_x / d eps_v^p
+//   bool admissible(const StateVector&) const;
+//   void write_state(const StateVector& s_n, double p_x, double d_eps_v_p, double d_eps_q_p,
+//                    double void_ratio, StateVector& out) const;
+//
+// IMPLICIT BACKWARD EULER (closest-point projection in (p, q)). The elastic
+// moduli K, G are frozen at the start of the step (p_n, e_n). With isotropic
+// elasticity and a flow direction made of dp/dsigma and dq/dsigma, the
+// (in-plane) deviator keeps the trial direction and the return reduces to
+// four unknowns x = (p, q, dlambda, y = ln p_x) with residuals
+//   r0 = (p - p_tr)/K_p + dlambda m_p            [strain]
+//   r1 = (q - q_tr)/G_q + dlambda m_q            [strain]
+//   r2 = f(p, q, p_x)                            [dimensionless, f is scaled by p_x]
+//   r3 = y - y_n - H dlambda m_p                 [dimensionless]
+// with K_p = K, G_q = 3G (3d) and K_p = K + G/3, G_q = 4G (plane_2d; the
+// out-of-plane stress follows as s33 = s33_tr - (K - 2G/3) dlambda m_p).
+// Convergence: |r0| K_p/p_x,n, |r1| G_q/p_x,n, |r2|, |r3| all <= yield_tolerance.
+// Newton with backtracking line search on the scaled residual norm;
+// dlambda >= 0, p >= p_min, q >= 0 enforced by projection; if q reaches 0 the
+// vertex of the cone q = c|s| is solved instead (q = 0, the deviatoric
+// plastic strain consumes the trial deviator, which the subgradient allows
+// while q_tr <= G_q dlambda m_q). Trial states with p_tr < p_min (tension)
+// are returned to the apex p = p_min, q = 0 (converged_unreliable, ratio 0.5).
+// The consistent tangent follows from the linearised residuals at the
+// solution: d(p, q) = A d(p_tr, q_tr), A from J^-1; it is non-symmetric for
+// non-associated flow.
+//
+// EXPLICIT SUBSTEPPING: Sloan, Abbo & Sheng (2001) modified Euler with the
+// local error R = max(|dsig2 - dsig1| / (2 |sig|), |dy2 - dy1| / 2) <= STOL,
+// step factor 0.9 sqrt(STOL/R) in [0.1, 1.1], consistent drift correction
+// (normal correction if |f| grows), elastic fraction by the Pegasus method,
+// moduli following p continuously. Tangent: continuum D_ep at the end.
+//
+// FORWARD EULER: elastic fraction by Pegasus, then one explicit step with
+// D_ep, no error control, no drift correction (the baseline that drifts).
+//
+// All: never throw, no heap allocation, never NaN; every failure returns
+// stress_n, state_n, a status and suggested_step_ratio < 1.
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+
+#include "microplast/elasticity/elasticity.hpp"
+#include "microplast/flow/flow_rule.hpp"
+#include "microplast/model.hpp"
+#include "microplast/tensor/mandel.hpp"
+#include "microplast/yield/yield_function.hpp"
+
+namespace microplast::integrators {
+
+namespace detail {
+
+inline bool all_finite(const Vector6& v) { return v.allFinite(); }
+inline bool all_finite(const StateVector& s, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i)
+    if (!std::isfinite(s[i])) return false;
+  return true;
+}
+
+inline Result failure(const Vector6& stress_n, const StateVector& state_n, Status status, double ratio,
+                      int iterations = 0) {
+  Result r;
+  r.stress = stress_n;
+  r.state = state_n;
+  r.status = status;
+  r.suggested_step_ratio = ratio;
+  r.iterations = iterations;
+  r.tangent.setZero();
+  return r;
+}
+
+/// Volumetric strain (compression positive, 3D trace) of a tension-positive increment.
+inline double volumetric_compression(const Vector6& de) { return -(de(0) + de(1) + de(2)); }
+
+/// Void ratio after a total volumetric (compression-positive) strain increment: de = -(1+e) d eps_v.
+inline double void_ratio_after(double e_n, double d_eps_v) { return (1 + e_n) * std::exp(-d_eps_v) - 1; }
+
+/// Moduli conjugate to the invariants: dp = K_p d eps_v^e, dq = G_q d eps_q^e.
+struct ReducedModuli {
+  double K_p, G_q, c33;  ///< c33: d s33 / d(dlambda m_p) / K_p ... see compose()
+};
+inline ReducedModuli reduced(const elasticity::Moduli& m, InvariantSet set) {
+  if (set == InvariantSet::three_d) return {m.K, 3 * m.G, 0.0};
+  const double Kp = m.K + m.G / 3;
+  return {Kp, 4 * m.G, (m.K - 2 * m.G / 3) / Kp};
+}
+
+/// Everything the explicit integrators need at one stress point.
+struct PointEval {
+  tensor::Invariants inv;
+  Matrix6 D;
+  yield::Derivatives f;
+  flow::Direction g;
+  Vector6 a, b;  ///< df/dsigma_c and the plastic strain direction (compression positive)
+  double H = 0, p_x = 0, denom = 0;
+};
+
+template <class Law>
+PointEval evaluate_point(const Law& law, const Vector6& sc, double y, double e) {
+  PointEval P;
+  P.inv = tensor::invariants(sc, law.invariants);
+  const double p = std::max(P.inv.p, law.p_min);
+  P.D = tensor::isotropic_stiffness(law.moduli(p, e).K, law.moduli(p, e).G);
+  P.p_x = std::exp(y);
+  P.f = law.yield(p, P.inv.q, P.p_x);
+  P.g = law.flow(p, P.inv.q, P.p_x, P.f);
+  P.a = P.f.gradient(0) * P.inv.dp + P.f.gradient(1) * P.inv.dq;
+  P.b = P.g.m(0) * P.inv.dp + P.g.m(1) * P.inv.dq;
+  P.H = law.hardening_modulus(e);
+  P.denom = P.a.dot(P.D * P.b) - P.f.gradient(2) * P.p_x * P.H * P.g.m(0);
+  return P;
+}
+
+/// Pegasus root of g(alpha) on [a0, a1] with g(a0) < 0 < g(a1).
+template <class G>
+double pegasus(G&& g, double a0, double a1, double g0, double g1, double tol, int max_iter = 50) {
+  for (int i = 0; i < max_iter; ++i) {
+    const double a = a1 - g1 * (a1 - a0) / (g1 - g0);
+    const double ga = g(a);
+    if (std::abs(ga) <= tol) return a;
+    if (ga * g1 < 0) {
+      a0 = a1;
+      g0 = g1;
+    } else {
+      g0 *= g1 / (g1 + ga);
+    }
+    a1 = a;
+    g1 = ga;
+  }
+  return a1;
+}
+
+}  // namespace detail
+
+// ---------------------------------------------------------------------------
+// Implicit backward Euler.
+// ---------------------------------------------------------------------------
+template <class Law>
+Result implicit_backward_euler(const Law& law, const Vector6& stress_n, const StateVector& state_n,
+                               const Vector6& strain_increment, const IntegrationOptions& options) {
+  using namespace detail;
+  const InvariantSet set = law.invariants;
+  const Vector6 sc_n = tensor::to_compression_positive(stress_n);
+  const Vector6 dec = tensor::to_compression_positive(strain_increment);
+  const tensor::Invariants inv_n = tensor::invariants(sc_n, set);
+  const double e_n = law.void_ratio(state_n);
+  const elasticity::Moduli mod = law.moduli(std::max(inv_n.p, law.p_min), e_n);
+  const Matrix6 D = tensor::isotropic_stiffness(mod.K, mod.G);
+  const Vector6 sc_tr = sc_n + D * dec;
+  const tensor::Invariants tr = tensor::invariants(sc_tr, set);
+  const double px_n = law.p_x(state_n);
+  const double y_n = std::log(px_n);
+  const double e_new = void_ratio_after(e_n, volumetric_compression(strain_increment));
+  const double tol = options.yield_tolerance;
+
+  Result res;
+  const bool tension = tr.p < law.p_min;
+  if (!tension) {
+    const double f_tr = law.yield(tr.p, tr.q, px_n).value;
+    if (f_tr <= tol) {
+      res.stress = -sc_tr;
+      law.write_state(state_n, px_n, 0.0, 0.0, e_new, res.state);
+      if (options.tangent != TangentRequest::none) res.tangent = D;
+      res.iterations = 0;
+      return res;
+    }
+  }
+  res.plastic = true;
+  const ReducedModuli rm = reduced(mod, set);
+  const double H = law.hardening_modulus(e_n);
+
+  if (tension) {
+    // Apex return: a cohesionless material carries no tension.
+    const double p = law.p_min;
+    const double d_eps_v_p = (tr.p - p) / rm.K_p;  // negative: opening
+    const double d_eps_q_p = tr.q / rm.G_q;
+    const double px = std::max(std::exp(y_n + H * d_eps_v_p), law.p_min);
+    Vector6 sc = tensor::compose(p, 0.0, tr.direction, sc_tr, set);
+    if (set == InvariantSet::plane_2d) sc(2) = sc_tr(2) - rm.c33 * (tr.p - p);
+    res.stress = -sc;
+    law.write_state(state_n, px, d_eps_v_p, d_eps_q_p, e_new, res.state);
+    if (options.tangent != TangentRequest::none) {
+      const elasticity::Moduli m0 = law.moduli(law.p_min, e_new);
+      res.tangent = tensor::isotropic_stiffness(m0.K, m0.G);
+    }
+    res.status = Status::converged_unreliable;
+    res.suggested_step_ratio = 0.5;
+    if (!all_finite(res.stress) || !all_finite(res.state, max_state_variables))
+      return failure(stress_n, state_n, Status::inadmissible_state, 0.25);
+    return res;
+  }
+
+  const double s_p = rm.K_p / px_n, s_q = rm.G_q / px_n;  // residual scaling to dimensionless
+  using Vec4 = Eigen::Matrix<double, 4, 1>;
+  using Mat4 = Eigen::Matrix<double, 4, 4>;
+  auto residual = [&](const Vec4& x, Vec4& r, Mat4* J) {
+    const double p = x(0), q = x(1), dl = x(2), px = std::exp(x(3));
+    const yield::Derivatives f = law.yield(p, q, px);
+    const flow::Direction g = law.flow(p, q, px, f);
+    r(0) = (p - tr.p) / rm.K_p + dl * g.m(0);
+    r(1) = (q - tr.q) / rm.G_q + dl * g.m(1);
+    r(2) = f.value;
+    r(3) = x(3) - y_n - H * dl * g.m(0);
+    if (J) {
+      Mat4& j = *J;
+      j << 1 / rm.K_p + dl * g.dm(0, 0), dl * g.dm(0, 1), g.m(0), dl * g.dm(0, 2) * px,
+          dl * g.dm(1, 0), 1 / rm.G_q + dl * g.dm(1, 1), g.m(1), dl * g.dm(1, 2) * px,
+          f.gradient(0), f.gradient(1), 0.0, f.gradient(2) * px,
+          -H * dl * g.dm(0, 0), -H * dl * g.dm(0, 1), -H * g.m(0), 1 - H * dl * g.dm(0, 2) * px;
+    }
+  };
+  auto scaled_norm = [&](const Vec4& r) {
+    return std::max({std::abs(r(0)) * s_p, std::abs(r(1)) * s_q, std::abs(r(2)), std::abs(r(3))});
+  };
+  auto merit = [&](const Vec4& r) {
+    return r(0) * r(0) * s_p * s_p + r(1) * r(1) * s_q * s_q + r(2) * r(2) + r(3) * r(3);
+  };
+
+  Vec4 x(tr.p, tr.q, 0.0, y_n), r;
+  Mat4 J;
+  bool converged = false, vertex = tr.q <= 0;
+  int it = 0, q_limited = 0;
+  if (!vertex) {
+    residual(x, r, &J);
+    for (; it < options.max_iterations; ++it) {
+      if (scaled_norm(r) <= tol) {
+        converged = true;
+        break;
+      }
+      const Vec4 dx = J.partialPivLu().solve(-r);
+      if (!dx.allFinite()) break;
+      const double m0 = merit(r);
+      double alpha = 1.0;
+      if (x(1) + dx(1) < 0) {  // keep q >= 0: damp towards the vertex, switch if it is reached
+        alpha = 0.9 * x(1) / (-dx(1));
+        if (++q_limited >= 3 || x(1) <= 1e-10 * px_n) {
+          vertex = true;
+          break;
+        }
+      } else {
+        q_limited = 0;
+      }
+      Vec4 xt, rt;
+      for (int ls = 0; ls < 10; ++ls) {
+        xt = x + alpha * dx;
+        xt(0) = std::max(xt(0), law.p_min);
+        xt(2) = std::max(xt(2), 0.0);
+        xt(3) = std::clamp(xt(3), y_n - 50.0, y_n + 50.0);
+        residual(xt, rt, nullptr);
+        if (std::isfinite(merit(rt)) && merit(rt) <= (1 - 1e-4 * alpha) * m0) break;
+        alpha *= 0.5;
+      }
+      x = xt;
+      residual(x, r, &J);
+    }
+  }
+  if (vertex) {
+    // q = 0: unknowns (p, dlambda, y).
+    using Vec3 = Eigen::Vector3d;
+    using Mat3 = Eigen::Matrix3d;
+    Vec3 z(std::max(x(0), law.p_min), std::max(x(2), 0.0), x(3)), rv;
+    Mat3 Jv;
+    auto residual_v = [&](const Vec3& z_, Vec3& r_, Mat3* J_) {
+      const double p = z_(0), dl = z_(1), px = std::exp(z_(2));
+      const yield::Derivatives f = law.yield(p, 0.0, px);
+      const flow::Direction g = law.flow(p, 0.0, px, f);
+      r_(0) = (p - tr.p) / rm.K_p + dl * g.m(0);
+      r_(1) = f.value;
+      r_(2) = z_(2) - y_n - H * dl * g.m(0);
+      if (J_) {
+        *J_ << 1 / rm.K_p + dl * g.dm(0, 0), g.m(0), dl * g.dm(0, 2) * px,
+            f.gradient(0), 0.0, f.gradient(2) * px,
+            -H * dl * g.dm(0, 0), -H * g.m(0), 1 - H * dl * g.dm(0, 2) * px;
+      }
+    };
+    auto norm_v = [&](const Vec3& r_) {
+      return std::max({std::abs(r_(0)) * s_p, std::abs(r_(1)), std::abs(r_(2))});
+    };
+    residual_v(z, rv, &Jv);
+    converged = false;
+    for (; it < options.max_iterations; ++it) {
+      if (norm_v(rv) <= tol) {
+        converged = true;
+        break;
+      }
+      const Vec3 dz = Jv.partialPivLu().solve(-rv);
+      if (!dz.allFinite()) break;
+      const double m0 = rv.squaredNorm() + rv(0) * rv(0) * (s_p * s_p - 1);
+      double alpha = 1.0;
+      Vec3 zt, rt;
+      for (int ls = 0; ls < 10; ++ls) {
+        zt = z + alpha * dz;
+        zt(0) = std::max(zt(0), law.p_min);
+        zt(1) = std::max(zt(1), 0.0);
+        zt(2) = std::clamp(zt(2), y_n - 50.0, y_n + 50.0);
+        residual_v(zt, rt, nullptr);
+        const double m1 = rt.squaredNorm() + rt(0) * rt(0) * (s_p * s_p - 1);
+        if (std::isfinite(m1) && m1 <= (1 - 1e-4 * alpha) * m0) break;
+        alpha *= 0.5;
+      }
+      z = zt;
+      residual_v(z, rv, &Jv);
+    }
+    if (converged) {
+      const double pxv = std::exp(z(2));
+      const flow::Direction g = law.flow(z(0), 0.0, pxv, law.yield(z(0), 0.0, pxv));
+      if (tr.q > rm.G_q * z(1) * g.m(1) * (1 + 1e-8) + 1e-14 * px_n) converged = false;  // not a vertex state
+    }
+    x << z(0), 0.0, z(1), z(2);
+    J.setZero();
+    J.topLeftCorner<1, 1>() = Jv.topLeftCorner<1, 1>();
+    if (converged && options.tangent == TangentRequest::consistent) {
+      const Mat3 Jinv = Jv.inverse();
+      // only dp/dp_tr is needed: stored in J(0,0) slot below
+      J(0, 0) = Jinv(0, 0);
+    }
+  }
+  res.iterations = it;
+  if (!converged || x(2) < 0 || !x.allFinite())
+    return failure(stress_n, state_n, Status::max_iterations, 0.25, it);
+
+  const double p = x(0), q = x(1), px = std::exp(x(3));
+  const double d_eps_v_p = (tr.p - p) / rm.K_p;
+  const double d_eps_q_p = (tr.q - q) / rm.G_q;
+  Vector6 sc = tensor::compose(p, q, tr.direction, sc_tr, set);
+  if (set == InvariantSet::plane_2d) sc(2) = sc_tr(2) - rm.c33 * (tr.p - p);
+  res.stress = -sc;
+  law.write_state(state_n, px, d_eps_v_p, d_eps_q_p, e_new, res.state);
+
+  if (options.tangent == TangentRequest::elastic) {
+    res.tangent = D;
+  } else if (options.tangent == TangentRequest::consistent) {
+    double A00, A01 = 0, A10 = 0, A11 = 0;
+    if (vertex) {
+      A00 = J(0, 0) / rm.K_p;
+    } else {
+      const Mat4 Jinv = J.inverse();
+      A00 = Jinv(0, 0) / rm.K_p;
+      A01 = Jinv(0, 1) / rm.G_q;
+      A10 = Jinv(1, 0) / rm.K_p;
+      A11 = Jinv(1, 1) / rm.G_q;
+    }
+    const Vector6 dp_row = A00 * tr.dp + A01 * tr.dq;
+    const Vector6 dq_row = A10 * tr.dp + A11 * tr.dq;
+    const double c = tensor::factors(set).c_q;
+    Matrix6 C;
+    if (set == InvariantSet::three_d) {
+      C = tensor::identity() * dp_row.transpose() + (tr.direction / c) * dq_row.transpose();
+      if (!vertex && tr.q > 0)
+        C += (q / tr.q) * (tensor::deviatoric_projector() - tr.direction * tr.direction.transpose());
+    } else {
+      C = tensor::identity_in_plane() * dp_row.transpose() + (tr.direction / c) * dq_row.transpose();
+      if (!vertex && tr.q > 0)
+        C += (q / tr.q) * (tensor::in_plane_deviatoric_projector() - tr.direction * tr.direction.transpose());
+      C(2, 2) += 1.0;
+      C(4, 4) += 1.0;
+      C(5, 5) += 1.0;
+      C.row(2) -= rm.c33 * (0.5 * tensor::identity_in_plane() - dp_row).transpose();
+    }
+    res.tangent = C * D;
+  }
+  if (!all_finite(res.stress) || !all_finite(res.state, max_state_variables) || !res.tangent.allFinite())
+    return failure(stress_n, state_n, Status::max_iterations, 0.25, it);
+  return res;
+}
+
+// ---------------------------------------------------------------------------
+// Explicit substepping (Sloan, Abbo & Sheng 2001, modified Euler).
+// ---------------------------------------------------------------------------
+template <class Law>
+Result explicit_substepping(const Law& law, const Vector6& stress_n, const StateVector& state_n,
+                            const Vector6& strain_increment, const IntegrationOptions& options) {
+  using namespace detail;
+  const InvariantSet set = law.invariants;
+  const double STOL = std::max(options.substep_tolerance, 1e-14);
+  const double FTOL = std::max(options.yield_tolerance, 1e-12);
+  constexpr double dT_min = 1e-9;
+  const Vector6 dec = tensor::to_compression_positive(strain_increment);
+  const double e_n = law.void_ratio(state_n);
+  const double dev_total = volumetric_compression(strain_increment);
+  auto e_at = [&](double T) { return void_ratio_after(e_n, T * dev_total); };
+
+  Vector6 sc = tensor::to_compression_positive(stress_n);
+  double y = std::log(law.p_x(state_n));
+  double eps_v_p = 0, eps_q_p = 0;
+  double T = 0, dT = 1;
+  int nsub = 0;
+  bool last_plastic = false;
+
+  auto yield_at = [&](const Vector6& s, double yy) {
+    const tensor::Invariants inv = tensor::invariants(s, set);
+    if (inv.p < law.p_min) return 1.0;  // tension: outside
+    return law.yield(inv.p, inv.q, std::exp(yy)).value;
+  };
+  auto elastic_D = [&](const Vector6& s, double e) {
+    const tensor::Invariants inv = tensor::invariants(s, set);
+    const elasticity::Moduli m = law.moduli(std::max(inv.p, law.p_min), e);
+    return tensor::isotropic_stiffness(m.K, m.G);
+  };
+  auto drift_correct = [&](Vector6& s, double& yy, double e) {
+    for (int k = 0; k < 10; ++k) {
+      const double f0 = yield_at(s, yy);
+      if (std::abs(f0) <= FTOL) return true;
+      const PointEval P = evaluate_point(law, s, yy, e);
+      if (!(P.denom > 0)) return false;
+      const double dl = f0 / P.denom;
+      Vector6 s1 = s - dl * (P.D * P.b);
+      double y1 = yy + P.H * P.g.m(0) * dl;
+      if (std::abs(yield_at(s1, y1)) > std::abs(f0)) {
+        const double dl2 = f0 / P.a.squaredNorm();
+        s1 = s - dl2 * P.a;
+        y1 = yy;
+      } else {
+        eps_v_p += dl * P.g.m(0);
+        eps_q_p += P.inv.q > 0 ? dl * P.g.m(1) : 0.0;
+      }
+      s = s1;
+      yy = y1;
+    }
+    return std::abs(yield_at(s, yy)) <= 1e3 * FTOL;
+  };
+
+  while (T < 1.0 - 1e-14) {
+    if (++nsub > options.max_substeps) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);
+    dT = std::min(dT, 1.0 - T);
+    const Vector6 de = dT * dec;
+    const double e0 = e_at(T), e1 = e_at(T + dT);
+    const double f0 = yield_at(sc, y);
+    bool plastic = false;
+    if (f0 > -FTOL) {
+      const PointEval P = evaluate_point(law, sc, y, e0);
+      plastic = P.a.dot(P.D * de) > 0 || f0 > FTOL;
+    }
+    if (!plastic) {
+      const Vector6 d1 = elastic_D(sc, e0) * de;
+      const Vector6 d2 = elastic_D(sc + d1, e1) * de;
+      const Vector6 se = sc + 0.5 * (d1 + d2);
+      const double R = std::max(0.5 * (d2 - d1).norm() / std::max(se.norm(), law.p_min), 1e-16);
+      const double fe = yield_at(se, y);
+      if (fe > FTOL) {
+        // elastic -> plastic within this substep: elastic fraction alpha (Pegasus).
+        const Matrix6 D0 = elastic_D(sc, e0);
+        auto g = [&](double a) { return yield_at(sc + a * (D0 * de), y); };
+        double a0 = 0, g0 = f0;
+        if (g0 > -FTOL) {  // on the surface and unloading first: find a negative point
+          a0 = -1;
+          for (int j = 1; j <= 10; ++j) {
+            const double gj = g(0.1 * j);
+            if (gj < -FTOL) {
+              a0 = 0.1 * j;
+              g0 = gj;
+              break;
+            }
+          }
+          if (a0 < 0) {  // never elastic: treat as plastic loading below
+            a0 = 0;
+          }
+        }
+        double alpha = a0;
+        if (g0 < 0) alpha = pegasus(g, a0, 1.0, g0, g(1.0), FTOL);
+        alpha = std::clamp(alpha, 0.0, 1.0);
+        if (alpha > 0) {
+          const Vector6 da = alpha * de;
+          const Vector6 k1 = elastic_D(sc, e0) * da;
+          const Vector6 k2 = elastic_D(sc + k1, e_at(T + alpha * dT)) * da;
+          sc += 0.5 * (k1 + k2);
+          T += alpha * dT;
+          dT *= (1 - alpha);
+        } else {
+          // forced plastic substep
+          plastic = true;
+        }
+        if (!plastic) continue;
+      } else if (R > STOL && dT > dT_min) {
+        dT *= std::clamp(0.9 * std::sqrt(STOL / R), 0.1, 1.0);
+        continue;
+      } else {
+        sc = se;
+        T += dT;
+        dT *= std::clamp(0.9 * std::sqrt(STOL / R), 0.1, 1.1);
+        last_plastic = false;
+        continue;
+      }
+    }
+    // plastic modified Euler substep
+    const PointEval P1 = evaluate_point(law, sc, y, e0);
+    if (!(P1.denom > 0)) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);
+    const double dl1 = std::max(P1.a.dot(P1.D * de) / P1.denom, 0.0);
+    const Vector6 ds1 = P1.D * (de - dl1 * P1.b);
+    const double dy1 = P1.H * P1.g.m(0) * dl1;
+    const PointEval P2 = evaluate_point(law, sc + ds1, y + dy1, e1);
+    if (!(P2.denom > 0)) {
+      if (dT <= dT_min) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);
+      dT *= 0.25;
+      continue;
+    }
+    const double dl2 = std::max(P2.a.dot(P2.D * de) / P2.denom, 0.0);
+    const Vector6 ds2 = P2.D * (de - dl2 * P2.b);
+    const double dy2 = P2.H * P2.g.m(0) * dl2;
+    Vector6 s_new = sc + 0.5 * (ds1 + ds2);
+    double y_new = y + 0.5 * (dy1 + dy2);
+    double R = std::max(0.5 * (ds2 - ds1).norm() / std::max(s_new.norm(), law.p_min), 0.5 * std::abs(dy2 - dy1));
+    R = std::max(R, 1e-16);
+    if (!std::isfinite(R) || (R > STOL && dT > dT_min)) {
+      if (!std::isfinite(R) && dT <= dT_min) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);
+      dT *= std::isfinite(R) ? std::clamp(0.9 * std::sqrt(STOL / R), 0.1, 1.0) : 0.1;
+      continue;
+    }
+    eps_v_p += 0.5 * (dl1 * P1.g.m(0) + dl2 * P2.g.m(0));
+    eps_q_p += 0.5 * ((P1.inv.q > 0 ? dl1 * P1.g.m(1) : 0.0) + (P2.inv.q > 0 ? dl2 * P2.g.m(1) : 0.0));
+    if (!drift_correct(s_new, y_new, e1)) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);
+    sc = s_new;
+    y = y_new;
+    T += dT;
+    dT *= std::clamp(0.9 * std::sqrt(STOL / R), 0.1, 1.1);
+    last_plastic = true;
+    if (!sc.allFinite()) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);
+  }
+
+  Result res;
+  res.iterations = nsub;
+  res.stress = -sc;
+  res.plastic = eps_v_p != 0 || eps_q_p != 0;
+  const double e_new = e_at(1.0);
+  law.write_state(state_n, std::exp(y), eps_v_p, eps_q_p, e_new, res.state);
+  if (options.tangent != TangentRequest::none) {
+    const PointEval P = evaluate_point(law, sc, y, e_new);
+    res.tangent = P.D;
+    if (options.tangent == TangentRequest::consistent && last_plastic && P.denom > 0)
+      res.tangent -= (P.D * P.b) * (P.a.transpose() * P.D) / P.denom;
+  }
+  if (tensor::invariants(sc, set).p < law.p_min || !all_finite(res.stress) ||
+      !all_finite(res.state, max_state_variables) || !res.tangent.allFinite())
+    return failure(stress_n, state_n, Status::inadmissible_state, 0.25, nsub);
+  return res;
+}
+
+// ---------------------------------------------------------------------------
+// Forward Euler: one explicit step, no error control, no drift correction.
+// ---------------------------------------------------------------------------
+template <class Law>
+Result forward_euler(const Law& law, const Vector6& stress_n, const StateVector& state_n,
+                     const Vector6& strain_increment, const IntegrationOptions& options) {
+  using namespace detail;
+  const InvariantSet set = law.invariants;
+  const Vector6 sc_n = tensor::to_compression_positive(stress_n);
+  const Vector6 dec = tensor::to_compression_positive(strain_increment);
+  const double e_n = law.void_ratio(state_n);
+  const double y_n = std::log(law.p_x(state_n));
+  const double e_new = void_ratio_after(e_n, volumetric_compression(strain_increment));
+  const PointEval P0 = evaluate_point(law, sc_n, y_n, e_n);
+  const Vector6 sc_tr = sc_n + P0.D * dec;
+  auto yield_at = [&](const Vector6& s) {
+    const tensor::Invariants inv = tensor::invariants(s, set);
+    if (inv.p < law.p_min) return 1.0;
+    return law.yield(inv.p, inv.q, std::exp(y_n)).value;
+  };
+  Result res;
+  const double f_tr = yield_at(sc_tr);
+  if (f_tr <= options.yield_tolerance) {
+    res.stress = -sc_tr;
+    law.write_state(state_n, std::exp(y_n), 0, 0, e_new, res.state);
+    if (options.tangent != TangentRequest::none) res.tangent = P0.D;
+    return res;
+  }
+  const double f0 = yield_at(sc_n);
+  double alpha = 0;
+  if (f0 < 0) alpha = pegasus([&](double a) { return yield_at(sc_n + a * (P0.D * dec)); }, 0.0, 1.0, f0, f_tr,
+                              options.yield_tolerance);
+  alpha = std::clamp(alpha, 0.0, 1.0);
+  const Vector6 sc_a = sc_n + alpha * (P0.D * dec);
+  const PointEval P = evaluate_point(law, sc_a, y_n, e_n);
+  if (!(P.denom > 0)) return failure(stress_n, state_n, Status::max_iterations, 0.25, 1);
+  const Vector6 de = (1 - alpha) * dec;
+  const double dl = std::max(P.a.dot(P.D * de) / P.denom, 0.0);
+  const Vector6 sc = sc_a + P.D * (de - dl * P.b);
+  const double y = y_n + P.H * P.g.m(0) * dl;
+  res.stress = -sc;
+  res.plastic = dl > 0;
+  res.iterations = 1;
+  law.write_state(state_n, std::exp(y), dl * P.g.m(0), P.inv.q > 0 ? dl * P.g.m(1) : 0.0, e_new, res.state);
+  if (options.tangent != TangentRequest::none) {
+    res.tangent = P.D;
+    if (options.tangent == TangentRequest::consistent && dl > 0)
+      res.tangent -= (P.D * P.b) * (P.a.transpose() * P.D) / P.denom;
+  }
+  if (tensor::invariants(sc, set).p < law.p_min || !all_finite(res.stress) ||
+      !all_finite(res.state, max_state_variables) || !res.tangent.allFinite())
+    return failure(stress_n, state_n, Status::inadmissible_state, 0.25, 1);
+  return res;
+}
+
+/// Checks the inputs and dispatches to the requested integrator.
+template <class Law>
+Result integrate(const Law& law, const Vector6& stress_n, const StateVector& state_n, std::size_t n_state,
+                 const Vector6& strain_increment, const IntegrationOptions& options) {
+  using namespace detail;
+  if (!all_finite(stress_n) || !all_finite(strain_increment) || !all_finite(state_n, n_state))
+    return failure(stress_n.allFinite() ? stress_n : Vector6::Zero(), state_n, Status::non_finite_input, 0.5);
+  if (!law.admissible(state_n)) return failure(stress_n, state_n, Status::inadmissible_state, 0.5);
+  switch (options.integrator) {
+    case IntegratorKind::implicit_backward_euler:
+      return implicit_backward_euler(law, stress_n, state_n, strain_increment, options);
+    case IntegratorKind::explicit_substepping:
+      return explicit_substepping(law, stress_n, state_n, strain_increment, options);
+    case IntegratorKind::forward_euler:
+      return forward_euler(law, stress_n, state_n, strain_increment, options);
+  }
+  return failure(stress_n, state_n, Status::max_iterations, 0.5);
+}
+
+}  // namespace microplast::integrators

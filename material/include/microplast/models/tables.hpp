@@ -1,0 +1,35 @@
+#pragma once
+// Parameter and state tables of every model: the single source of the
+// parameter names, units, bounds and defaults (validation in make_model),
+// the STATEV layout, the CSV column names and the docs tables
+// (tests/material/test_tables.cpp checks docs/models/*.md against them).
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "microplast/model.hpp"
+
+namespace microplast::models {
+
+/// A parameter row with the openness of its bounds and its default.
+/// VariableInfo::lower/upper are inclusive; an open bound is stored there as
+/// the nearest double inside the interval, and flagged here for display.
+struct ParameterSpec {
+  VariableInfo info;
+  bool lower_open;
+  bool upper_open;
+  double default_value;  ///< NaN: required
+  bool integer;          ///< numeric option code
+};
+
+std::span<const ParameterSpec> parameter_specs(std::string_view model_name);
+std::span<const VariableInfo> parameter_infos(std::string_view model_name);
+std::span<const VariableInfo> state_infos(std::string_view model_name);
+
+/// "(0, 10]", "[0, 0.5)", "(0, inf)" for a parameter row.
+std::string format_bounds(const ParameterSpec& spec);
+
+/// Names accepted by make_model().
+std::span<const std::string_view> model_names();
+
+}  // namespace microplast::models
