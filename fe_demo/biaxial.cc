@@ -1,0 +1,1579 @@
+/* ---------------------------------------------------------------------
+ * microplast-fe-biaxial: a plane-strain biaxial test in deal.II that reaches
+ * its material only through an Abaqus-style UMAT shared library.
+ *
+ * @sect3{Introduction}
+ *
+ * A granular specimen (the DEM's 53 x 36 proportions) is first compressed
+ * isotropically by tractions to a confining pressure p0 and then sheared by
+ * moving its top platen down (axial displacement control) while the lateral
+ * traction is either held at p0 (the simple "constant sigma_3" path) or
+ * adjusted so that the in-plane mean stress p = (sigma_1 + sigma_3)/2 stays
+ * at p0 (the path of the paper, Fig. 3).
+ *
+ * The program knows nothing of the constitutive model. It loads a shared
+ * library with dlopen, looks up the Fortran-style symbol `umat_`, and calls
+ * it at every quadrature point exactly as Abaqus/Standard would: plane
+ * strain NTENS = 4 (11, 22, 33, 12), engineering shear, tension positive,
+ * eps_33 = 0 with sigma_33 kept in the history, STATEV carried from one
+ * converged increment to the next, DDSDDE used as the consistent tangent of
+ * a global Newton method, and PNEWDT < 1 answered by cutting and retrying
+ * the increment. Any UMAT with the Abaqus signature can be tested this way;
+ * the project's own library `libmicroplast_umat.so` is the default.
+ *
+ * The program is written in the manner of a deal.II tutorial step and reads
+ * from top to bottom: parameters, the UMAT interface, quadrature-point
+ * history, the boundary-value problem (mesh, constraints, assembly, Newton
+ * with a bordered system for the constant-p path, step cutting), adaptive
+ * refinement with history transfer, output, and a small chart mode.
+ * Results and discussion: fe_demo/doc/results.md and docs/fe_demo.md.
+ * --------------------------------------------------------------------- */
+
+#include <deal.II/base/conditional_ostream.h>
+#include <deal.II/base/mpi.h>
+#include <deal.II/base/parameter_handler.h>
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/base/quadrature_point_data.h>
+#include <deal.II/base/timer.h>
+#include <deal.II/base/utilities.h>
+#include <deal.II/distributed/grid_refinement.h>
+#include <deal.II/distributed/solution_transfer.h>
+#include <deal.II/distributed/tria.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_dgq.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/grid/grid_generator.h>
+#include <deal.II/grid/grid_tools.h>
+#include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/solver_control.h>
+#include <deal.II/lac/solver_gmres.h>
+#include <deal.II/lac/trilinos_precondition.h>
+#include <deal.II/lac/trilinos_solver.h>
+#include <deal.II/lac/trilinos_sparse_matrix.h>
+#include <deal.II/lac/trilinos_sparsity_pattern.h>
+#include <deal.II/lac/trilinos_vector.h>
+#include <deal.II/numerics/data_out.h>
+#include <deal.II/numerics/error_estimator.h>
+#include <deal.II/numerics/vector_tools.h>
+
+#include <dlfcn.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstddef>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "microplast/support/atomic_file.hpp"
+#include "microplast/support/csv.hpp"
+#include "microplast/support/error.hpp"
+#include "microplast/support/plot.hpp"
+
+#ifndef MICROPLAST_FE_DEFAULT_UMAT
+#define MICROPLAST_FE_DEFAULT_UMAT ""
+#endif
+#ifndef MICROPLAST_FE_SOURCE_DIR
+#define MICROPLAST_FE_SOURCE_DIR "."
+#endif
+
+namespace microplast::fe
+{
+  using namespace dealii;
+  namespace fs = std::filesystem;
+  constexpr int dim = 2;
+
+  // @sect3{Run-time parameters}
+  //
+  // Everything a user may want to change lives in a ParameterHandler file
+  // (fe_demo/parameters.prm documents every entry). Patterns reject values of
+  // the wrong kind while the file is read, and the checks in parse() reject
+  // values that are of the right kind but physically meaningless; both name
+  // the offending entry.
+  struct Parameters
+  {
+    std::string file;
+    // Scene
+    std::string scene, path, output_directory;
+    // Geometry
+    double width, height, imperfection_amplitude, imperfection_position,
+      imperfection_size;
+    unsigned int cells_x, cells_y, degree;
+    // Loading
+    double initial_pressure, confining_pressure, axial_strain, e0;
+    unsigned int isotropic_steps, shear_steps, max_cuts;
+    // Newton and linear solver
+    unsigned int max_newton_iterations;
+    double residual_tolerance;
+    std::string linear_solver;
+    double linear_tolerance;
+    // Refinement
+    unsigned int refinement_cycles, refine_every, max_level;
+    double refine_from_strain, refine_fraction;
+    // Material
+    std::string umat_library, material_name, calibration_file, model;
+    std::vector<double> properties;
+    unsigned int n_state_variables;
+    std::vector<double> initial_state;
+    // Output
+    unsigned int vtu_every;
+    bool write_png;
+
+    static void declare(ParameterHandler &prm);
+    void        parse(ParameterHandler &prm);
+  };
+
+  void Parameters::declare(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Scene");
+    prm.declare_entry("Scene", "specimen", Patterns::Selection("element|specimen"),
+                      "element: one cell, homogeneous (compare with microplast-point); "
+                      "specimen: meshed specimen with an imperfection (shear band)");
+    prm.declare_entry("Path", "constant p", Patterns::Selection("constant p|constant sigma3"),
+                      "stress path of the shearing stage");
+    prm.declare_entry("Output directory", "fe_results", Patterns::Anything(),
+                      "where CSV, PNG and VTU files go (created if missing)");
+    prm.leave_subsection();
+
+    prm.enter_subsection("Geometry");
+    prm.declare_entry("Width", "0.36", Patterns::Double(0), "specimen width (horizontal, x, direction 3) [m]");
+    prm.declare_entry("Height", "0.53", Patterns::Double(0), "specimen height (vertical, y, axial direction 1) [m]");
+    prm.declare_entry("Cells in x", "8", Patterns::Integer(1, 1000), "coarse cells across the width (specimen scene)");
+    prm.declare_entry("Cells in y", "12", Patterns::Integer(1, 1000), "coarse cells along the height (specimen scene)");
+    prm.declare_entry("Polynomial degree", "2", Patterns::Integer(1, 4), "degree of the Lagrange elements");
+    prm.declare_entry("Imperfection amplitude", "0.02", Patterns::Double(0, 0.2),
+                      "depth of a smooth indentation of the right side, relative to the width (0: none)");
+    prm.declare_entry("Imperfection position", "0.5", Patterns::Double(0, 1),
+                      "height of the indentation centre, relative to the height");
+    prm.declare_entry("Imperfection size", "0.1", Patterns::Double(0, 1),
+                      "half-length of the indentation (Gaussian width), relative to the height");
+    prm.leave_subsection();
+
+    prm.enter_subsection("Loading");
+    prm.declare_entry("Initial pressure", "5e3", Patterns::Double(0),
+                      "isotropic stress the specimen is built at (initial stress, tractions) [Pa]");
+    prm.declare_entry("Confining pressure", "50e3", Patterns::Double(0),
+                      "p0 reached by isotropic compression and kept during shearing [Pa]");
+    prm.declare_entry("Isotropic steps", "10", Patterns::Integer(1, 100000), "load steps of stage 1");
+    prm.declare_entry("Axial strain", "0.1", Patterns::Double(0, 0.5), "axial strain applied in stage 2");
+    prm.declare_entry("Shear steps", "100", Patterns::Integer(1, 1000000), "load steps of stage 2");
+    prm.declare_entry("Maximum step cuts", "10", Patterns::Integer(0, 30),
+                      "an increment is halved (or cut as PNEWDT asks) at most this many times in a row");
+    prm.declare_entry("Initial void ratio", "0.2685", Patterns::Double(0, 10),
+                      "e0 used to report e = e0 - (1 + e0) eps_v (small strain)");
+    prm.leave_subsection();
+
+    prm.enter_subsection("Newton");
+    prm.declare_entry("Maximum iterations", "25", Patterns::Integer(1, 1000), "per increment");
+    prm.declare_entry("Residual tolerance", "1e-10", Patterns::Double(0),
+                      "on |R| / (p0 * width), R the out-of-balance force per unit thickness");
+    prm.declare_entry("Linear solver", "direct", Patterns::Selection("direct|gmres-amg"),
+                      "direct: Trilinos Amesos KLU (non-symmetric, exact); "
+                      "gmres-amg: GMRES with ML algebraic multigrid (large meshes)");
+    prm.declare_entry("Linear tolerance", "1e-12", Patterns::Double(0), "relative tolerance of GMRES");
+    prm.leave_subsection();
+
+    prm.enter_subsection("Refinement");
+    prm.declare_entry("Cycles", "2", Patterns::Integer(0, 10), "adaptive refinements during shearing (0: none)");
+    prm.declare_entry("From axial strain", "0.02", Patterns::Double(0),
+                      "first refinement when the shearing strain passes this value");
+    prm.declare_entry("Every", "15", Patterns::Integer(1), "shear steps between refinements");
+    prm.declare_entry("Fraction", "0.25", Patterns::Double(0, 1), "fraction of cells refined (largest Kelly indicator)");
+    prm.declare_entry("Maximum level", "3", Patterns::Integer(0, 12), "finest refinement level allowed");
+    prm.leave_subsection();
+
+    prm.enter_subsection("Material");
+    prm.declare_entry("UMAT library", MICROPLAST_FE_DEFAULT_UMAT, Patterns::Anything(),
+                      "shared library exporting umat_ (Abaqus signature)");
+    prm.declare_entry("Model", "microstructural", Patterns::Anything(),
+                      "model name passed as CMNAME (and to the library's PROPS helper)");
+    prm.declare_entry("Calibration file", "", Patterns::Anything(),
+                      "calibration JSON from which the library's helper builds PROPS; empty: "
+                      "calibration/data/default_calibration.json, else material/data/paper_calibration.json");
+    prm.declare_entry("Properties", "", Patterns::List(Patterns::Double(), 0, 1000, ","),
+                      "explicit PROPS (overrides the calibration file), comma separated");
+    prm.declare_entry("State variables", "0", Patterns::Integer(0, 10000),
+                      "NSTATV when Properties are given explicitly");
+    prm.declare_entry("Initial state", "", Patterns::List(Patterns::Double(), 0, 10000, ","),
+                      "initial STATEV when Properties are given explicitly (missing entries: 0)");
+    prm.leave_subsection();
+
+    prm.enter_subsection("Output");
+    prm.declare_entry("VTU every", "10", Patterns::Integer(0), "write VTU every so many shear steps (0: last only)");
+    prm.declare_entry("PNG", "true", Patterns::Bool(), "draw the band (cell map) and the curves as PNG");
+    prm.leave_subsection();
+  }
+
+  namespace
+  {
+    std::vector<double> parse_doubles(const std::string &s)
+    {
+      std::vector<double> out;
+      for (const auto &item : Utilities::split_string_list(s, ','))
+        out.push_back(Utilities::string_to_double(item));
+      return out;
+    }
+  } // namespace
+
+  void Parameters::parse(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Scene");
+    scene            = prm.get("Scene");
+    path             = prm.get("Path");
+    output_directory = prm.get("Output directory");
+    prm.leave_subsection();
+    prm.enter_subsection("Geometry");
+    width                  = prm.get_double("Width");
+    height                 = prm.get_double("Height");
+    cells_x                = prm.get_integer("Cells in x");
+    cells_y                = prm.get_integer("Cells in y");
+    degree                 = prm.get_integer("Polynomial degree");
+    imperfection_amplitude = prm.get_double("Imperfection amplitude");
+    imperfection_position  = prm.get_double("Imperfection position");
+    imperfection_size      = prm.get_double("Imperfection size");
+    prm.leave_subsection();
+    prm.enter_subsection("Loading");
+    initial_pressure   = prm.get_double("Initial pressure");
+    confining_pressure = prm.get_double("Confining pressure");
+    isotropic_steps    = prm.get_integer("Isotropic steps");
+    axial_strain       = prm.get_double("Axial strain");
+    shear_steps        = prm.get_integer("Shear steps");
+    max_cuts           = prm.get_integer("Maximum step cuts");
+    e0                 = prm.get_double("Initial void ratio");
+    prm.leave_subsection();
+    prm.enter_subsection("Newton");
+    max_newton_iterations = prm.get_integer("Maximum iterations");
+    residual_tolerance    = prm.get_double("Residual tolerance");
+    linear_solver         = prm.get("Linear solver");
+    linear_tolerance      = prm.get_double("Linear tolerance");
+    prm.leave_subsection();
+    prm.enter_subsection("Refinement");
+    refinement_cycles  = prm.get_integer("Cycles");
+    refine_from_strain = prm.get_double("From axial strain");
+    refine_every       = prm.get_integer("Every");
+    refine_fraction    = prm.get_double("Fraction");
+    max_level          = prm.get_integer("Maximum level");
+    prm.leave_subsection();
+    prm.enter_subsection("Material");
+    umat_library      = prm.get("UMAT library");
+    model             = prm.get("Model");
+    calibration_file  = prm.get("Calibration file");
+    properties        = parse_doubles(prm.get("Properties"));
+    n_state_variables = prm.get_integer("State variables");
+    initial_state     = parse_doubles(prm.get("Initial state"));
+    prm.leave_subsection();
+    prm.enter_subsection("Output");
+    vtu_every = prm.get_integer("VTU every");
+    write_png = prm.get_bool("PNG");
+    prm.leave_subsection();
+
+    // Checks the patterns cannot express. Each names its entry.
+    auto require = [this](bool ok, const std::string &entry, const std::string &what) {
+      if (!ok)
+        throw InputError(file, entry, what);
+    };
+    require(width > 0, "Geometry/Width", "must be > 0 m");
+    require(height > 0, "Geometry/Height", "must be > 0 m");
+    require(initial_pressure > 0, "Loading/Initial pressure", "must be > 0 Pa (granular soil has no tensile strength)");
+    require(confining_pressure >= initial_pressure, "Loading/Confining pressure",
+            "must be >= Loading/Initial pressure (" + std::to_string(initial_pressure) + " Pa)");
+    require(axial_strain > 0, "Loading/Axial strain", "must be in (0, 0.5]");
+    require(residual_tolerance > 0 && residual_tolerance < 1e-2, "Newton/Residual tolerance", "must be in (0, 1e-2)");
+    require(linear_tolerance > 0 && linear_tolerance < 1e-2, "Newton/Linear tolerance", "must be in (0, 1e-2)");
+    require(refine_fraction > 0 || refinement_cycles == 0, "Refinement/Fraction", "must be > 0 when Refinement/Cycles > 0");
+    require(imperfection_size > 0 || imperfection_amplitude == 0, "Geometry/Imperfection size",
+            "must be > 0 when there is an imperfection");
+    require(!umat_library.empty(), "Material/UMAT library",
+            "is empty: no default library was built with this program; give the path of a shared "
+            "library exporting umat_");
+    require(n_state_variables >= initial_state.size(), "Material/Initial state",
+            "has more values than Material/State variables");
+    if (scene == "element")
+      cells_x = cells_y = 1;
+  }
+
+  // @sect3{The Abaqus UMAT as an outside code sees it}
+  //
+  // The signature is Abaqus/Standard's, called from C: every argument by
+  // pointer, and the hidden length of CMNAME last (size_t, as gfortran >= 8
+  // passes it; an `int` callee reads the same low bytes on x86-64).
+  using UmatFunction = void (*)(double *stress, double *statev, double *ddsdde, double *sse,
+                                double *spd, double *scd, double *rpl, double *ddsddt,
+                                double *drplde, double *drpldt, const double *stran,
+                                const double *dstran, const double *time, const double *dtime,
+                                const double *temp, const double *dtemp, const double *predef,
+                                const double *dpred, const char *cmname, const int *ndi,
+                                const int *nshr, const int *ntens, const int *nstatv,
+                                const double *props, const int *nprops, const double *coords,
+                                const double *drot, double *pnewdt, const double *celent,
+                                const double *dfgrd0, const double *dfgrd1, const int *noel,
+                                const int *npt, const int *layer, const int *kspt,
+                                const int *kstep, int *kinc, std::size_t cmname_length);
+
+  // What Abaqus would read from the *USER MATERIAL and *DEPVAR cards: the
+  // name, PROPS, NSTATV and the initial STATEV (Abaqus: SDVINI), plus the
+  // names of a few state variables the output should show.
+  struct MaterialCard
+  {
+    std::string                   name;
+    std::vector<double>           props;
+    std::vector<double>           initial_state;
+    std::map<std::string, int>    state_index; // e.g. "N" -> 0
+    std::string                   source;      // where PROPS came from (for the log)
+  };
+
+  class UmatLibrary
+  {
+  public:
+    UmatLibrary(const std::string &path, const std::string &prm_file)
+    {
+      handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+      if (handle == nullptr)
+        throw InputError(prm_file, "Material/UMAT library", std::string("cannot be loaded: ") + dlerror());
+      umat = reinterpret_cast<UmatFunction>(dlsym(handle, "umat_"));
+      if (umat == nullptr)
+        throw InputError(prm_file, "Material/UMAT library", path + " does not export the symbol umat_");
+    }
+    ~UmatLibrary()
+    {
+      if (handle != nullptr)
+        dlclose(handle);
+    }
+    UmatLibrary(const UmatLibrary &) = delete;
+    UmatLibrary &operator=(const UmatLibrary &) = delete;
+
+    void *symbol(const char *name) const { return dlsym(handle, name); }
+
+    UmatFunction umat = nullptr;
+
+  private:
+    void *handle = nullptr;
+  };
+
+  // PROPS come either from the parameter file, or from the calibration file
+  // through the library's own C helper (the way a user would fill the
+  // *USER MATERIAL card with the library's tool). See make_material_card().
+  MaterialCard make_material_card(const Parameters &par, const UmatLibrary &lib);
+
+  // @sect3{Quadrature-point history}
+  //
+  // Each quadrature point keeps what a UMAT needs at the start of an
+  // increment (stress including sigma_33, total strain, STATEV) and what the
+  // current Newton iterate produced. Only the converged part is transferred
+  // to new cells when the mesh is refined; the class derives from
+  // TransferableQuadraturePointData for that.
+  struct PointHistory : public TransferableQuadraturePointData
+  {
+    std::array<double, 4> stress{}, strain{}; // start of increment, Abaqus order
+    std::vector<double>   statev;
+    std::array<double, 4> trial_stress{}, trial_strain{};
+    std::vector<double>   trial_statev;
+    std::array<double, 9> tangent{}; // 3x3 in-plane block (11, 22, 12) of DDSDDE
+
+    unsigned int number_of_values() const override { return 8 + statev.size(); }
+    void         pack_values(std::vector<double> &v) const override
+    {
+      std::copy(stress.begin(), stress.end(), v.begin());
+      std::copy(strain.begin(), strain.end(), v.begin() + 4);
+      std::copy(statev.begin(), statev.end(), v.begin() + 8);
+    }
+    void unpack_values(const std::vector<double> &v) override
+    {
+      std::copy(v.begin(), v.begin() + 4, stress.begin());
+      std::copy(v.begin() + 4, v.begin() + 8, strain.begin());
+      std::copy(v.begin() + 8, v.end(), statev.begin());
+    }
+  };
+
+  // @sect3{The BiaxialTest class}
+  class BiaxialTest
+  {
+  public:
+    explicit BiaxialTest(const Parameters &par);
+    void run();
+
+  private:
+    using Cell = typename DoFHandler<dim>::active_cell_iterator;
+    enum class Stage { isotropic = 1, shearing = 2 };
+
+    void make_grid();
+    void setup_system();
+    void initialize_history(bool all_cells);
+    struct AssemblyResult
+    {
+      double pnewdt = 1e30, top_force = 0;
+      std::string pnewdt_where;
+    };
+    AssemblyResult assemble(const double time, const double dtime, const int kinc);
+    void           solve_linear(TrilinosWrappers::MPI::Vector &x, const TrilinosWrappers::MPI::Vector &b,
+                                bool factorize);
+    struct IncrementResult
+    {
+      bool        converged = false;
+      double      pnewdt    = 1e30;
+      std::string reason;
+    };
+    IncrementResult solve_increment(double t_new, double dt, double target_top, double target_lateral,
+                                    double delta_top_displacement, int kinc);
+    bool            advance(double t_new, double top_traction, double lateral_traction,
+                            double top_displacement_increment, unsigned int step);
+    void            accept_increment();
+    void            restore_increment();
+    void            refine_mesh();
+    void            record_row(unsigned int step);
+    void            write_vtu(unsigned int step);
+    void            write_band_map();
+    void            write_outputs();
+    double          boundary_mean_displacement(types::boundary_id id, unsigned int component) const;
+
+    const Parameters &par;
+    MPI_Comm          comm;
+    ConditionalOStream pcout;
+    UmatLibrary        library;
+    MaterialCard       card;
+
+    parallel::distributed::Triangulation<dim> triangulation;
+    FESystem<dim>                             fe;
+    DoFHandler<dim>                           dof_handler;
+    const QGauss<dim>                         quadrature;
+    const QGauss<dim - 1>                     face_quadrature;
+    CellDataStorage<typename Triangulation<dim>::cell_iterator, PointHistory> history;
+
+    IndexSet                       owned_dofs, relevant_dofs;
+    AffineConstraints<double>      hanging_constraints, newton_constraints;
+    TrilinosWrappers::SparseMatrix tangent_matrix;
+    TrilinosWrappers::MPI::Vector  solution, solution_old, solution_previous_step; // ghosted
+    TrilinosWrappers::MPI::Vector  residual, top_indicator_owned, lateral_load, top_load,
+      top_force_gradient;
+    TrilinosWrappers::MPI::Vector  top_indicator; // ghosted
+    std::map<types::global_dof_index, double> top_dofs;
+    std::unique_ptr<TrilinosWrappers::SolverDirect> direct_solver;
+    std::unique_ptr<SolverControl>                  direct_control;
+
+    // The load state: stage, pseudo-time, the top traction (stage 1), the
+    // lateral traction (compression positive), previous increments for the
+    // predictor.
+    Stage  stage = Stage::isotropic;
+    double time = 0, top_traction = 0, lateral_traction = 0, lateral_traction_old = 0,
+           lateral_traction_previous = 0;
+    double shear_start_strain = 0;
+    bool   have_previous_increment = false;
+    double previous_dt = 0;
+    unsigned int refinements_done = 0, total_cuts = 0, total_newton = 0, kinc_counter = 0;
+
+    CsvTable curve, newton_log, timing;
+    double   assembly_seconds = 0, solver_seconds = 0;
+    unsigned int step_newton = 0, step_cuts = 0;
+  };
+
+  BiaxialTest::BiaxialTest(const Parameters &par_)
+    : par(par_)
+    , comm(MPI_COMM_WORLD)
+    , pcout(std::cout, Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
+    , library(par.umat_library, par.file)
+    , card(make_material_card(par, library))
+    , triangulation(comm)
+    , fe(FE_Q<dim>(par.degree), dim)
+    , dof_handler(triangulation)
+    , quadrature(par.degree + 1)
+    , face_quadrature(par.degree + 1)
+  {
+    std::vector<std::string> columns = {"t", "eps_1", "eps_3", "eps_v", "sigma_1", "sigma_3", "p",
+                                        "q", "stress_ratio", "e", "sigma_2"};
+    for (const auto &[name, index] : card.state_index)
+      columns.push_back(name);
+    for (const char *c : {"stage", "newton_iterations", "step_cuts", "n_dofs"})
+      columns.push_back(c);
+    curve      = CsvTable(columns);
+    newton_log = CsvTable({"step", "t", "stage", "iteration", "residual", "converged"});
+    timing     = CsvTable({"step", "t", "stage", "ranks", "n_dofs", "step_seconds", "newton_iterations",
+                           "seconds_per_iteration", "assembly_seconds", "solver_seconds"});
+    for (CsvTable *t : {&curve, &newton_log, &timing})
+      {
+        t->set_comment("program", std::string("microplast-fe-biaxial ") + version_string());
+        t->set_comment("parameters", par.file);
+        t->set_comment("scene", par.scene + ", path " + par.path);
+        t->set_comment("umat", par.umat_library + " (CMNAME " + card.name + ")");
+        t->set_comment("props_source", card.source);
+        t->set_comment("signs", "compression positive, SI units (Pa)");
+      }
+  }
+
+  // @sect3{Mesh and the imperfection}
+  //
+  // A rectangle with boundary ids left 0, right 1, bottom 2, top 3. The
+  // imperfection of the specimen scene is geometric and so independent of
+  // the model behind the UMAT: the right side is indented by a smooth
+  // Gaussian bump, the interior follows linearly in x.
+  void BiaxialTest::make_grid()
+  {
+    GridGenerator::subdivided_hyper_rectangle(triangulation, {par.cells_x, par.cells_y}, Point<dim>(0, 0),
+                                              Point<dim>(par.width, par.height), true);
+    if (par.scene == "specimen" && par.imperfection_amplitude > 0)
+      GridTools::transform(
+        [this](const Point<dim> &x) {
+          const double yc = par.imperfection_position * par.height, w = par.imperfection_size * par.height;
+          const double bump = std::exp(-std::pow((x[1] - yc) / w, 2));
+          return Point<dim>(x[0] - par.imperfection_amplitude * par.width * (x[0] / par.width) * bump, x[1]);
+        },
+        triangulation);
+  }
+
+  // @sect3{Degrees of freedom and constraints}
+  //
+  // Two constraint sets: the hanging-node constraints alone (applied to the
+  // solution after refinement), and those plus the homogeneous Dirichlet
+  // conditions that the Newton updates obey. Bottom: u_y = 0; the bottom-left
+  // corner: u_x = 0 (smooth platens, no rigid-body motion); stage 2 adds the
+  // top u_y, whose values are set in the solution vector directly.
+  void BiaxialTest::setup_system()
+  {
+    dof_handler.distribute_dofs(fe);
+    owned_dofs = dof_handler.locally_owned_dofs();
+    DoFTools::extract_locally_relevant_dofs(dof_handler, relevant_dofs);
+
+    hanging_constraints.clear();
+    hanging_constraints.reinit(relevant_dofs);
+    DoFTools::make_hanging_node_constraints(dof_handler, hanging_constraints);
+    hanging_constraints.close();
+
+    const FEValuesExtractors::Scalar ux(0), uy(1);
+    newton_constraints.clear();
+    newton_constraints.reinit(relevant_dofs);
+    newton_constraints.merge(hanging_constraints);
+    DoFTools::make_zero_boundary_constraints(dof_handler, 2, newton_constraints, fe.component_mask(uy));
+    if (stage == Stage::shearing)
+      DoFTools::make_zero_boundary_constraints(dof_handler, 3, newton_constraints, fe.component_mask(uy));
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (!cell->is_artificial())
+        for (const unsigned int v : cell->vertex_indices())
+          if (cell->vertex(v).norm() < 1e-12 * par.width)
+            {
+              const auto dof = cell->vertex_dof_index(v, 0);
+              if (newton_constraints.can_store_line(dof) && !newton_constraints.is_constrained(dof))
+                newton_constraints.add_line(dof);
+            }
+    newton_constraints.close();
+
+    TrilinosWrappers::SparsityPattern sparsity(owned_dofs, owned_dofs, relevant_dofs, comm);
+    DoFTools::make_sparsity_pattern(dof_handler, sparsity, newton_constraints, false,
+                                    Utilities::MPI::this_mpi_process(comm));
+    sparsity.compress();
+    tangent_matrix.reinit(sparsity);
+
+    solution.reinit(owned_dofs, relevant_dofs, comm);
+    solution_old.reinit(owned_dofs, relevant_dofs, comm);
+    solution_previous_step.reinit(owned_dofs, relevant_dofs, comm);
+    for (auto *v : {&residual, &top_indicator_owned, &lateral_load, &top_load, &top_force_gradient})
+      v->reinit(owned_dofs, comm);
+    top_indicator.reinit(owned_dofs, relevant_dofs, comm);
+
+    // The top indicator v is 1 at every top u_y dof (including hanging ones,
+    // so v is conforming): the top force is v . F_int, by virtual work.
+    top_dofs.clear();
+    VectorTools::interpolate_boundary_values(dof_handler, 3, Functions::ConstantFunction<dim>(1.0, dim),
+                                             top_dofs, fe.component_mask(uy));
+    for (const auto &[dof, value] : top_dofs)
+      if (owned_dofs.is_element(dof))
+        top_indicator_owned[dof] = value;
+    top_indicator_owned.compress(VectorOperation::insert);
+    top_indicator = top_indicator_owned;
+
+    // Load vectors of a unit compressive traction on the sides (b) and on the
+    // top (a), condensed like the residual.
+    FEFaceValues<dim> fe_face(fe, face_quadrature, update_values | update_normal_vectors | update_JxW_values);
+    std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
+    Vector<double> b_cell(fe.n_dofs_per_cell()), a_cell(fe.n_dofs_per_cell());
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          b_cell = 0;
+          a_cell = 0;
+          for (const auto &face : cell->face_iterators())
+            if (face->at_boundary() && (face->boundary_id() == 0 || face->boundary_id() == 1 ||
+                                        face->boundary_id() == 3))
+              {
+                fe_face.reinit(cell, face);
+                Vector<double> &target = face->boundary_id() == 3 ? a_cell : b_cell;
+                for (unsigned int q = 0; q < face_quadrature.size(); ++q)
+                  for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+                    {
+                      const unsigned int c = fe.system_to_component_index(i).first;
+                      target(i) += -fe_face.normal_vector(q)[c] * fe_face.shape_value(i, q) * fe_face.JxW(q);
+                    }
+              }
+          cell->get_dof_indices(dofs);
+          newton_constraints.distribute_local_to_global(b_cell, dofs, lateral_load);
+          newton_constraints.distribute_local_to_global(a_cell, dofs, top_load);
+        }
+    lateral_load.compress(VectorOperation::add);
+    top_load.compress(VectorOperation::add);
+    direct_solver.reset();
+  }
+
+  void BiaxialTest::initialize_history(const bool all_cells)
+  {
+    for (const auto &cell : triangulation.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          if (!all_cells && history.try_get_data(cell))
+            continue;
+          history.initialize(cell, quadrature.size());
+          for (auto &h : history.get_data(cell))
+            {
+              // The specimen is built at an isotropic stress (tension
+              // positive, sigma_33 included: plane strain from a geostatic
+              // state) with the material's initial state variables.
+              h->stress = {-par.initial_pressure, -par.initial_pressure, -par.initial_pressure, 0};
+              h->strain = {0, 0, 0, 0};
+              h->statev = card.initial_state;
+              h->trial_stress = h->stress;
+              h->trial_strain = h->strain;
+              h->trial_statev = h->statev;
+            }
+        }
+  }
+
+  // @sect3{Assembly: one UMAT call per quadrature point}
+  //
+  // For the current iterate u the strain at each point is eps(u); the UMAT
+  // receives the converged state of the start of the increment and
+  // DSTRAN = eps(u) - STRAN, exactly as in Abaqus, and returns the stress,
+  // STATEV and DDSDDE at the end of the increment. From these follow the
+  // residual R = F_ext - F_int and the tangent K = dF_int/du, both condensed.
+  // Also assembled: g = K^T v, the derivative of the top force v . F_int, which
+  // the constant-p path needs (see solve_increment()).
+  BiaxialTest::AssemblyResult BiaxialTest::assemble(const double t, const double dtime, const int kinc)
+  {
+    const auto start = std::chrono::steady_clock::now();
+    AssemblyResult result;
+    tangent_matrix = 0;
+    residual       = 0;
+    top_force_gradient = 0;
+
+    FEValues<dim> fe_values(fe, quadrature, update_gradients | update_quadrature_points | update_JxW_values);
+    const unsigned int n_dofs = fe.n_dofs_per_cell(), n_q = quadrature.size();
+    FullMatrix<double> cell_matrix(n_dofs, n_dofs);
+    Vector<double> cell_rhs(n_dofs), cell_g(n_dofs), cell_v(n_dofs);
+    std::vector<types::global_dof_index> dofs(n_dofs);
+    std::vector<SymmetricTensor<2, dim>> strains(n_q);
+    const FEValuesExtractors::Vector displacement(0);
+
+    const int ndi = 3, nshr = 1, ntens = 4, nstatv = static_cast<int>(card.initial_state.size()),
+              nprops = static_cast<int>(card.props.size()), layer = 1, kspt = 1,
+              kstep = static_cast<int>(stage);
+    const double time_array[2] = {t - dtime, t - dtime};
+    const double identity[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    double sse = 0, spd = 0, scd = 0, rpl = 0, ddsddt[4] = {}, drplde[4] = {}, drpldt = 0;
+    const double temp = 0, dtemp = 0, predef = 0, dpred = 0;
+    double ddsdde[16];
+    static const unsigned int in_plane[3] = {0, 1, 3};
+    double top_force = 0;
+
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          fe_values.reinit(cell);
+          cell->get_dof_indices(dofs);
+          fe_values[displacement].get_function_symmetric_gradients(solution, strains);
+          const auto points = history.get_data(cell);
+          const double celent = cell->diameter() / std::sqrt(2.0);
+          const int noel = static_cast<int>(cell->global_active_cell_index()) + 1;
+          cell_matrix = 0;
+          cell_rhs    = 0;
+          for (unsigned int q = 0; q < n_q; ++q)
+            {
+              PointHistory &h = *points[q];
+              // Abaqus plane-strain strain vector: eps11, eps22, eps33 = 0, gamma12.
+              h.trial_strain = {strains[q][0][0], strains[q][1][1], 0.0, 2 * strains[q][0][1]};
+              double dstran[4];
+              for (unsigned int i = 0; i < 4; ++i)
+                dstran[i] = h.trial_strain[i] - h.strain[i];
+              h.trial_stress = h.stress;
+              h.trial_statev = h.statev;
+              std::fill(std::begin(ddsdde), std::end(ddsdde), 0.0);
+              const Point<dim> x = fe_values.quadrature_point(q);
+              const double coords[3] = {x[0], x[1], 0};
+              double pnewdt = 1e30;
+              const int npt = static_cast<int>(q) + 1;
+              int kinc_arg = kinc;
+              library.umat(h.trial_stress.data(), h.trial_statev.data(), ddsdde, &sse, &spd, &scd, &rpl,
+                           ddsddt, drplde, &drpldt, h.strain.data(), dstran, time_array, &dtime, &temp,
+                           &dtemp, &predef, &dpred, card.name.c_str(), &ndi, &nshr, &ntens, &nstatv,
+                           card.props.data(), &nprops, coords, identity, &pnewdt, &celent, identity,
+                           identity, &noel, &npt, &layer, &kspt, &kstep, &kinc_arg, card.name.size());
+              if (pnewdt < result.pnewdt)
+                {
+                  result.pnewdt = pnewdt;
+                  std::ostringstream where;
+                  where << "element " << noel << " point " << npt << " at (" << x[0] << ", " << x[1] << ")";
+                  result.pnewdt_where = where.str();
+                }
+              // DDSDDE is Fortran column-major: DDSDDE(i, j) = ddsdde[i + 4 j].
+              for (unsigned int i = 0; i < 3; ++i)
+                for (unsigned int j = 0; j < 3; ++j)
+                  h.tangent[3 * i + j] = ddsdde[in_plane[i] + 4 * in_plane[j]];
+              bool finite = true;
+              for (const double s : h.trial_stress)
+                finite = finite && std::isfinite(s);
+              for (const double d : h.tangent)
+                finite = finite && std::isfinite(d);
+              if (!finite && result.pnewdt >= 1)
+                {
+                  result.pnewdt       = 0.25;
+                  result.pnewdt_where = "non-finite stress or tangent returned at element " +
+                                        std::to_string(noel);
+                }
+
+              // B-matrix rows (eps11, eps22, gamma12) of each shape function.
+              const double sigma[3] = {h.trial_stress[0], h.trial_stress[1], h.trial_stress[3]};
+              const double JxW = fe_values.JxW(q);
+              for (unsigned int i = 0; i < n_dofs; ++i)
+                {
+                  const unsigned int ci = fe.system_to_component_index(i).first;
+                  const Tensor<1, dim> gi = fe_values.shape_grad(i, q);
+                  const double Bi[3] = {ci == 0 ? gi[0] : 0.0, ci == 1 ? gi[1] : 0.0, ci == 0 ? gi[1] : gi[0]};
+                  cell_rhs(i) -= (Bi[0] * sigma[0] + Bi[1] * sigma[1] + Bi[2] * sigma[2]) * JxW;
+                  double DBi[3] = {0, 0, 0};  // D^T B_i: row i of K is B_i^T D B_j
+                  for (unsigned int a = 0; a < 3; ++a)
+                    for (unsigned int b = 0; b < 3; ++b)
+                      DBi[b] += Bi[a] * h.tangent[3 * a + b];
+                  for (unsigned int j = 0; j < n_dofs; ++j)
+                    {
+                      const unsigned int cj = fe.system_to_component_index(j).first;
+                      const Tensor<1, dim> gj = fe_values.shape_grad(j, q);
+                      const double Bj[3] = {cj == 0 ? gj[0] : 0.0, cj == 1 ? gj[1] : 0.0,
+                                            cj == 0 ? gj[1] : gj[0]};
+                      cell_matrix(i, j) += (DBi[0] * Bj[0] + DBi[1] * Bj[1] + DBi[2] * Bj[2]) * JxW;
+                    }
+                }
+            }
+          // Top force (virtual work with v) and its gradient g_e = K_e^T v_e.
+          for (unsigned int i = 0; i < n_dofs; ++i)
+            cell_v(i) = top_indicator[dofs[i]];
+          for (unsigned int i = 0; i < n_dofs; ++i)
+            top_force += -cell_rhs(i) * cell_v(i);
+          cell_matrix.Tvmult(cell_g, cell_v);
+          newton_constraints.distribute_local_to_global(cell_matrix, cell_rhs, dofs, tangent_matrix, residual);
+          newton_constraints.distribute_local_to_global(cell_g, dofs, top_force_gradient);
+        }
+    tangent_matrix.compress(VectorOperation::add);
+    residual.compress(VectorOperation::add);
+    top_force_gradient.compress(VectorOperation::add);
+    // External forces (condensed the same way).
+    residual.add(lateral_traction, lateral_load);
+    if (stage == Stage::isotropic)
+      residual.add(top_traction, top_load);
+
+    result.top_force = Utilities::MPI::sum(top_force, comm);
+    // The smallest PNEWDT over all points and ranks decides, as in Abaqus.
+    const double local_pnewdt = result.pnewdt;
+    result.pnewdt = Utilities::MPI::min(result.pnewdt, comm);
+    if (local_pnewdt != result.pnewdt)
+      result.pnewdt_where.clear();
+    assembly_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return result;
+  }
+
+  // @sect3{Linear solver}
+  //
+  // The consistent tangent of a non-associated model is non-symmetric, so
+  // the solver must not assume symmetry: a sparse direct LU (Trilinos Amesos
+  // KLU, which also runs on several ranks by gathering the matrix), or GMRES
+  // with algebraic multigrid for large meshes. The factorization is kept for
+  // the second right-hand side of the bordered system.
+  void BiaxialTest::solve_linear(TrilinosWrappers::MPI::Vector &x, const TrilinosWrappers::MPI::Vector &b,
+                                 const bool factorize)
+  {
+    const auto start = std::chrono::steady_clock::now();
+    if (par.linear_solver == "direct")
+      {
+        if (factorize || !direct_solver)
+          {
+            direct_control = std::make_unique<SolverControl>(1, 0);
+            direct_solver  = std::make_unique<TrilinosWrappers::SolverDirect>(
+              *direct_control, TrilinosWrappers::SolverDirect::AdditionalData(false, "Amesos_Klu"));
+            direct_solver->initialize(tangent_matrix);
+          }
+        direct_solver->solve(x, b);
+      }
+    else
+      {
+        static TrilinosWrappers::PreconditionAMG amg;
+        if (factorize)
+          {
+            TrilinosWrappers::PreconditionAMG::AdditionalData data;
+            std::vector<std::vector<bool>> modes;
+            DoFTools::extract_constant_modes(dof_handler, ComponentMask(), modes);
+            data.constant_modes = modes;
+            data.elliptic       = true;
+            data.higher_order_elements = par.degree > 1;
+            amg.initialize(tangent_matrix, data);
+          }
+        SolverControl control(5000, std::max(1e-300, par.linear_tolerance * b.l2_norm()));
+        SolverGMRES<TrilinosWrappers::MPI::Vector> gmres(
+          control, SolverGMRES<TrilinosWrappers::MPI::Vector>::AdditionalData(200));
+        x = 0;
+        gmres.solve(tangent_matrix, x, b, amg);
+      }
+    solver_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+
+  // @sect3{One increment: Newton with a bordered system for constant p}
+  //
+  // On the constant-p path the lateral traction s is an extra global
+  // unknown, with the extra equation
+  //   c(u, s) = sigma_1(u) + s - 2 p0 = 0,   sigma_1 = -(v . F_int)/W,
+  // rather than a nested update (solve for u at fixed s, then correct s):
+  // the bordered Newton keeps the quadratic rate of the whole system and
+  // needs no outer loop. The linearized system
+  //   K du - b ds = R,   (g . du)/W - ds = c,   g = K^T v,
+  // is solved by block elimination with the one factorization of K:
+  //   K du1 = R, K du2 = b, ds = (c - g.du1/W) / (g.du2/W - 1), du = du1 + ds du2.
+  // (Here R = F_ext - F_int, so the Newton update solves K du = R.)
+  BiaxialTest::IncrementResult BiaxialTest::solve_increment(const double t_new, const double dt,
+                                                            const double target_top, const double target_lateral,
+                                                            const double delta_top, const int kinc)
+  {
+    IncrementResult out;
+    const bool bordered = stage == Stage::shearing && par.path == "constant p";
+    top_traction = target_top;
+    if (!bordered)
+      lateral_traction = target_lateral;
+
+    // Predictor: the previous increment scaled to this one (when there is
+    // one in the same stage), then the prescribed top displacement exactly.
+    TrilinosWrappers::MPI::Vector u(owned_dofs, comm), du(owned_dofs, comm), du2(owned_dofs, comm);
+    u = solution_old;
+    if (have_previous_increment)
+      {
+        TrilinosWrappers::MPI::Vector prev(owned_dofs, comm);
+        prev = solution_previous_step;
+        TrilinosWrappers::MPI::Vector incr(owned_dofs, comm);
+        incr = u;
+        incr -= prev;
+        u.add(dt / previous_dt, incr);
+        if (bordered)
+          lateral_traction = lateral_traction_old + (dt / previous_dt) * (lateral_traction_old - lateral_traction_previous);
+      }
+    else if (bordered)
+      lateral_traction = lateral_traction_old;
+    if (stage == Stage::shearing)
+      {
+        TrilinosWrappers::MPI::Vector u_old_owned(owned_dofs, comm);
+        u_old_owned = solution_old;
+        for (const auto &[dof, value] : top_dofs)
+          if (owned_dofs.is_element(dof))
+            u[dof] = u_old_owned[dof] - delta_top;
+        u.compress(VectorOperation::insert);
+      }
+    solution = u;
+
+    const double force_scale = par.confining_pressure * par.width;
+    for (unsigned int it = 0; it <= par.max_newton_iterations; ++it)
+      {
+        const AssemblyResult a = assemble(t_new, dt, kinc);
+        if (a.pnewdt < 1)
+          {
+            out.pnewdt = a.pnewdt;
+            out.reason = "UMAT returned PNEWDT = " + std::to_string(a.pnewdt) +
+                         (a.pnewdt_where.empty() ? std::string() : " (" + a.pnewdt_where + ")");
+            return out;
+          }
+        const double sigma_1 = -a.top_force / par.width;
+        const double c = bordered ? sigma_1 + lateral_traction - 2 * par.confining_pressure : 0.0;
+        const double r = std::sqrt(std::pow(residual.l2_norm(), 2) + std::pow(c * par.width, 2)) / force_scale;
+        if (!std::isfinite(r))
+          {
+            out.pnewdt = 0.5;
+            out.reason = "non-finite residual";
+            return out;
+          }
+        const bool converged = r < par.residual_tolerance;
+        newton_log.add_row({double(curve.n_rows()), t_new, double(static_cast<int>(stage)), double(it), r,
+                            converged ? 1.0 : 0.0});
+        ++step_newton;
+        if (converged)
+          {
+            out.converged = true;
+            return out;
+          }
+        if (it == par.max_newton_iterations)
+          break;
+        solve_linear(du, residual, true);
+        if (bordered)
+          {
+            solve_linear(du2, lateral_load, false);
+            const double g_du1 = top_force_gradient * du, g_du2 = top_force_gradient * du2;
+            const double ds = (c - g_du1 / par.width) / (g_du2 / par.width - 1.0);
+            du.add(ds, du2);
+            lateral_traction += ds;
+          }
+        newton_constraints.distribute(du);
+        u = solution;
+        u += du;
+        solution = u;
+      }
+    out.pnewdt = 0.5;
+    out.reason = "Newton did not converge in " + std::to_string(par.max_newton_iterations) + " iterations";
+    return out;
+  }
+
+  void BiaxialTest::accept_increment()
+  {
+    for (const auto &cell : triangulation.active_cell_iterators())
+      if (cell->is_locally_owned())
+        for (auto &h : history.get_data(cell))
+          {
+            h->stress = h->trial_stress;
+            h->strain = h->trial_strain;
+            h->statev = h->trial_statev;
+          }
+  }
+
+  void BiaxialTest::restore_increment() { solution = solution_old; }
+
+  // @sect3{Load stepping with step cutting}
+  //
+  // A nominal load step goes from the current load to a target. It is
+  // covered by one or more increments: when a UMAT call returns PNEWDT < 1
+  // (or Newton fails), the increment is abandoned, the state of its start
+  // restored, and it is retried with dt multiplied by PNEWDT (at least 0.1,
+  // at most 0.5), as Abaqus/Standard does. After a success the remaining part
+  // of the step is attempted in one go.
+  bool BiaxialTest::advance(const double t_target, const double top_target, const double lateral_target,
+                            const double top_displacement_step, const unsigned int step)
+  {
+    const double t0 = time, top0 = top_traction, lat0 = lateral_traction;
+    double t = t0, fraction_step = 1.0;
+    unsigned int consecutive_cuts = 0;
+    while (t < t_target - 1e-14 * std::max(1.0, t_target))
+      {
+        const double dt = std::min(fraction_step * (t_target - t0), t_target - t);
+        const double t_new = t + dt;
+        const double lambda = (t_new - t0) / (t_target - t0);
+        const double lambda_old = (t - t0) / (t_target - t0);
+        const double top = top0 + lambda * (top_target - top0);
+        const double lat = lat0 + lambda * (lateral_target - lat0);
+        ++kinc_counter;
+        const IncrementResult r =
+          solve_increment(t_new, dt, top, lat, (lambda - lambda_old) * top_displacement_step, int(kinc_counter));
+        if (!r.converged)
+          {
+            restore_increment();
+            top_traction = top0 + lambda_old * (top_target - top0);
+            if (stage == Stage::isotropic || par.path != "constant p")
+              lateral_traction = lat0 + lambda_old * (lateral_target - lat0);
+            else
+              lateral_traction = lateral_traction_old;
+            ++step_cuts;
+            ++total_cuts;
+            if (++consecutive_cuts > par.max_cuts)
+              {
+                pcout << "  step " << step << ": giving up after " << par.max_cuts << " cuts (" << r.reason << ")\n";
+                return false;
+              }
+            const double factor = std::clamp(r.pnewdt, 0.1, 0.5);
+            fraction_step = dt / (t_target - t0) * factor;
+            pcout << "  step " << step << ": increment t = " << t << " -> " << t_new << " abandoned: " << r.reason
+                  << "; retrying with dt x " << factor << "\n";
+            continue;
+          }
+        consecutive_cuts = 0;
+        accept_increment();
+        solution_previous_step = solution_old;
+        solution_old           = solution;
+        lateral_traction_previous = lateral_traction_old;
+        lateral_traction_old   = lateral_traction;
+        have_previous_increment = true;
+        previous_dt             = dt;
+        t                       = t_new;
+        time                    = t;
+      }
+    time = t_target;
+    return true;
+  }
+
+  double BiaxialTest::boundary_mean_displacement(const types::boundary_id id, const unsigned int component) const
+  {
+    FEFaceValues<dim> fe_face(fe, face_quadrature, update_values | update_JxW_values);
+    std::vector<Vector<double>> values(face_quadrature.size(), Vector<double>(dim));
+    double integral = 0, length = 0;
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned())
+        for (const auto &face : cell->face_iterators())
+          if (face->at_boundary() && face->boundary_id() == id)
+            {
+              fe_face.reinit(cell, face);
+              fe_face.get_function_values(solution, values);
+              for (unsigned int q = 0; q < face_quadrature.size(); ++q)
+                {
+                  integral += values[q][component] * fe_face.JxW(q);
+                  length += fe_face.JxW(q);
+                }
+            }
+    return Utilities::MPI::sum(integral, comm) / Utilities::MPI::sum(length, comm);
+  }
+
+  // @sect3{Results of a step}
+  //
+  // The curve is what a laboratory would measure at the boundary: sigma_1
+  // from the top force, sigma_3 the applied lateral traction, eps_1 and eps_3
+  // from the mean boundary displacements; sigma_2 and the state variables
+  // are volume averages. Soil-mechanics signs (compression positive) as in
+  // docs/csv_schema.md.
+  void BiaxialTest::record_row(const unsigned int /*step*/)
+  {
+    // Top force from the converged state (assembled once more, cheap).
+    double top_force = 0, volume = 0, sigma_zz = 0;
+    std::vector<double> state_sum(card.state_index.size(), 0.0);
+    {
+      FEValues<dim> fe_values(fe, quadrature, update_gradients | update_JxW_values);
+      std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
+      for (const auto &cell : dof_handler.active_cell_iterators())
+        if (cell->is_locally_owned())
+          {
+            fe_values.reinit(cell);
+            cell->get_dof_indices(dofs);
+            const auto points = history.get_data(cell);
+            for (unsigned int q = 0; q < quadrature.size(); ++q)
+              {
+                const PointHistory &h = *points[q];
+                const double JxW = fe_values.JxW(q);
+                volume += JxW;
+                sigma_zz += h.stress[2] * JxW;
+                unsigned int k = 0;
+                for (const auto &[name, index] : card.state_index)
+                  state_sum[k++] += h.statev[index] * JxW;
+                for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+                  {
+                    const double v = top_indicator[dofs[i]];
+                    if (v == 0)
+                      continue;
+                    const unsigned int ci = fe.system_to_component_index(i).first;
+                    const Tensor<1, dim> gi = fe_values.shape_grad(i, q);
+                    const double Bi[3] = {ci == 0 ? gi[0] : 0.0, ci == 1 ? gi[1] : 0.0, ci == 0 ? gi[1] : gi[0]};
+                    top_force += v * (Bi[0] * h.stress[0] + Bi[1] * h.stress[1] + Bi[2] * h.stress[3]) * JxW;
+                  }
+              }
+          }
+    }
+    top_force = Utilities::MPI::sum(top_force, comm);
+    volume    = Utilities::MPI::sum(volume, comm);
+    sigma_zz  = Utilities::MPI::sum(sigma_zz, comm);
+    for (double &s : state_sum)
+      s = Utilities::MPI::sum(s, comm) / volume;
+
+    const double eps_1 = -boundary_mean_displacement(3, 1) / par.height;
+    const double eps_3 = -(boundary_mean_displacement(1, 0) - boundary_mean_displacement(0, 0)) / par.width;
+    const double sigma_1 = stage == Stage::isotropic ? top_traction : -top_force / par.width;
+    const double sigma_3 = lateral_traction;
+    const double eps_v = eps_1 + eps_3;
+    std::vector<double> row = {time, eps_1, eps_3, eps_v, sigma_1, sigma_3, 0.5 * (sigma_1 + sigma_3),
+                               sigma_1 - sigma_3, sigma_1 / sigma_3, par.e0 - (1 + par.e0) * eps_v,
+                               -sigma_zz / volume};
+    row.insert(row.end(), state_sum.begin(), state_sum.end());
+    row.push_back(double(static_cast<int>(stage)));
+    row.push_back(double(step_newton));
+    row.push_back(double(step_cuts));
+    row.push_back(double(dof_handler.n_dofs()));
+    curve.add_row(row);
+  }
+
+  // @sect3{Adaptive refinement with history transfer}
+  //
+  // Where the shear band forms the displacement gradient jumps across cell
+  // faces, so the Kelly indicator of the displacement finds it without
+  // knowing which state variable of the model is a plastic strain. Marked
+  // cells are refined (never coarsened); the solution is transferred by
+  // interpolation, the converged quadrature-point history by an L2
+  // projection onto discontinuous Q_k on each parent and evaluation at the
+  // children's points (ContinuousQuadratureDataTransfer), and STRAN is then
+  // reset to eps(u_h) on the new points so that the next DSTRAN is a true
+  // increment. The projected stresses are not exactly in equilibrium: the
+  // next increment's Newton iterations remove the imbalance.
+  void BiaxialTest::refine_mesh()
+  {
+    Vector<float> indicator(triangulation.n_active_cells());
+    KellyErrorEstimator<dim>::estimate(dof_handler, QGauss<dim - 1>(par.degree + 1), {}, solution, indicator,
+                                       ComponentMask(), nullptr, numbers::invalid_unsigned_int,
+                                       triangulation.locally_owned_subdomain());
+    parallel::distributed::GridRefinement::refine_and_coarsen_fixed_number(triangulation, indicator,
+                                                                            par.refine_fraction, 0.0);
+    for (const auto &cell : triangulation.active_cell_iterators())
+      if (cell->is_locally_owned() && cell->level() >= int(par.max_level))
+        cell->clear_refine_flag();
+
+    parallel::distributed::SolutionTransfer<dim, TrilinosWrappers::MPI::Vector> transfer(dof_handler);
+    parallel::distributed::ContinuousQuadratureDataTransfer<dim, PointHistory> history_transfer(
+      FE_DGQ<dim>(par.degree), QGauss<dim>(par.degree + 1), quadrature);
+    triangulation.prepare_coarsening_and_refinement();
+    std::vector<const TrilinosWrappers::MPI::Vector *> old = {&solution_old};
+    transfer.prepare_for_coarsening_and_refinement(solution_old);
+    history_transfer.prepare_for_coarsening_and_refinement(triangulation, history);
+    triangulation.execute_coarsening_and_refinement();
+
+    setup_system();
+    TrilinosWrappers::MPI::Vector u(owned_dofs, comm);
+    transfer.interpolate(u);
+    hanging_constraints.distribute(u);
+    solution_old = u;
+    solution     = u;
+    solution_previous_step = u;
+    have_previous_increment = false;
+
+    initialize_history(false);
+    history_transfer.interpolate();
+
+    FEValues<dim> fe_values(fe, quadrature, update_gradients);
+    std::vector<SymmetricTensor<2, dim>> strains(quadrature.size());
+    const FEValuesExtractors::Vector displacement(0);
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          fe_values.reinit(cell);
+          fe_values[displacement].get_function_symmetric_gradients(solution, strains);
+          const auto points = history.get_data(cell);
+          for (unsigned int q = 0; q < quadrature.size(); ++q)
+            points[q]->strain = {strains[q][0][0], strains[q][1][1], 0.0, 2 * strains[q][0][1]};
+        }
+    ++refinements_done;
+    pcout << "  refinement " << refinements_done << ": " << triangulation.n_global_active_cells() << " cells, "
+          << dof_handler.n_dofs() << " dofs\n";
+  }
+
+  // @sect3{Output: VTU for ParaView, a PNG map of the band}
+  //
+  // Cell averages of the stress (tension positive, Pa, as the UMAT returns
+  // it), p and q (compression positive), the named state variables, the
+  // total shear strain gamma = eps_1 - eps_3 of the cell, and the direction of
+  // the major principal compression. In the microstructural model the
+  // contact-fabric anisotropy Delta N_q / N = b q/p (eq. 8) is coaxial with
+  // sigma_1, so this direction, scaled by q/p, is the model's predicted
+  // principal fabric direction (fabric_x, fabric_y).
+  namespace
+  {
+    struct CellSummary
+    {
+      double sxx = 0, syy = 0, sxy = 0, szz = 0, gamma = 0;
+      std::vector<double> state;
+    };
+  } // namespace
+
+  void BiaxialTest::write_vtu(const unsigned int step)
+  {
+    const unsigned int n = triangulation.n_active_cells();
+    std::vector<Vector<float>> fields;
+    std::vector<std::string> names = {"sigma_xx", "sigma_yy", "sigma_xy", "sigma_zz", "p", "q",
+                                      "shear_strain", "fabric_x", "fabric_y", "subdomain"};
+    for (const auto &[name, index] : card.state_index)
+      names.push_back(name);
+    fields.assign(names.size(), Vector<float>(n));
+    FEValues<dim> fe_values(fe, quadrature, update_gradients | update_JxW_values);
+    std::vector<SymmetricTensor<2, dim>> strains(quadrature.size());
+    const FEValuesExtractors::Vector displacement(0);
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          fe_values.reinit(cell);
+          fe_values[displacement].get_function_symmetric_gradients(solution, strains);
+          const auto points = history.get_data(cell);
+          double vol = 0;
+          std::vector<double> s(4, 0.0), st(card.state_index.size(), 0.0);
+          double gamma = 0;
+          for (unsigned int q = 0; q < quadrature.size(); ++q)
+            {
+              const double JxW = fe_values.JxW(q);
+              vol += JxW;
+              for (unsigned int i = 0; i < 4; ++i)
+                s[i] += points[q]->stress[i] * JxW;
+              unsigned int k = 0;
+              for (const auto &[name, index] : card.state_index)
+                st[k++] += points[q]->statev[index] * JxW;
+              const auto &e = strains[q];
+              gamma += std::sqrt(std::pow(e[0][0] - e[1][1], 2) + 4 * e[0][1] * e[0][1]) * JxW;
+            }
+          for (auto &x : s)
+            x /= vol;
+          const unsigned int c = cell->active_cell_index();
+          const double sxx = s[0], syy = s[1], sxy = s[3];
+          const double p = -(sxx + syy) / 2, q = std::sqrt(std::pow(sxx - syy, 2) + 4 * sxy * sxy);
+          // Major principal compression = most negative eigenvalue direction.
+          const double angle = 0.5 * std::atan2(2 * sxy, sxx - syy) + M_PI / 2;
+          const double ratio = p > 0 ? q / p : 0.0;
+          const std::vector<double> v = {sxx, syy, sxy, s[2], p, q, gamma / vol, ratio * std::cos(angle),
+                                         ratio * std::sin(angle), double(triangulation.locally_owned_subdomain())};
+          for (unsigned int i = 0; i < v.size(); ++i)
+            fields[i][c] = float(v[i]);
+          for (unsigned int k = 0; k < st.size(); ++k)
+            fields[v.size() + k][c] = float(st[k] / vol);
+        }
+    DataOut<dim> data_out;
+    data_out.attach_dof_handler(dof_handler);
+    std::vector<std::string> u_names(dim, "displacement");
+    std::vector<DataComponentInterpretation::DataComponentInterpretation> interpretation(
+      dim, DataComponentInterpretation::component_is_part_of_vector);
+    data_out.add_data_vector(solution, u_names, DataOut<dim>::type_dof_data, interpretation);
+    for (unsigned int i = 0; i < names.size(); ++i)
+      data_out.add_data_vector(fields[i], names[i], DataOut<dim>::type_cell_data);
+    data_out.build_patches(par.degree);
+    fs::create_directories(par.output_directory);
+    data_out.write_vtu_with_pvtu_record(par.output_directory + "/", "biaxial", step, comm, 4);
+  }
+
+  // The PNG: every active cell as a filled rectangle coloured by its total
+  // shear strain (gnuplot boxxyerror with a palette), from a CSV of cell
+  // values gathered on rank 0.
+  void BiaxialTest::write_band_map()
+  {
+    FEValues<dim> fe_values(fe, quadrature, update_gradients | update_JxW_values);
+    std::vector<SymmetricTensor<2, dim>> strains(quadrature.size());
+    const FEValuesExtractors::Vector displacement(0);
+    std::vector<std::array<double, 5>> local;
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          fe_values.reinit(cell);
+          fe_values[displacement].get_function_symmetric_gradients(solution, strains);
+          double gamma = 0, vol = 0;
+          for (unsigned int q = 0; q < quadrature.size(); ++q)
+            {
+              const auto &e = strains[q];
+              gamma += std::sqrt(std::pow(e[0][0] - e[1][1], 2) + 4 * e[0][1] * e[0][1]) * fe_values.JxW(q);
+              vol += fe_values.JxW(q);
+            }
+          const auto box = cell->bounding_box();
+          local.push_back({box.center()[0], box.center()[1], 0.5 * box.side_length(0), 0.5 * box.side_length(1),
+                           gamma / vol});
+        }
+    const auto all = Utilities::MPI::gather(comm, local, 0);
+    if (Utilities::MPI::this_mpi_process(comm) != 0)
+      return;
+    CsvTable cells({"x", "y", "half_dx", "half_dy", "shear_strain"});
+    cells.set_comment("what", "active cells at the end of shearing; shear_strain = eps_1 - eps_3 of the cell (total)");
+    for (const auto &part : all)
+      for (const auto &c : part)
+        cells.add_row({c[0], c[1], c[2], c[3], c[4]});
+    const fs::path csv = fs::path(par.output_directory) / "band_cells.csv";
+    cells.write(csv);
+    if (!par.write_png)
+      return;
+    Figure fig;
+    fig.width_px  = 700;
+    fig.height_px = int(700 * par.height / par.width);
+    fig.title     = "total shear strain at eps_1 = " + std::to_string(par.axial_strain) + " (cells)";
+    auto &panel   = fig.panels.emplace_back();
+    panel.xlabel  = "x [m]";
+    panel.ylabel  = "y [m]";
+    panel.commands = {"set size ratio -1", "set palette rgbformulae 33,13,10", "unset key", "set cblabel 'shear strain'"};
+    panel.series.push_back({csv, "x", "(column('y')):(column('half_dx')):(column('half_dy')):(column('shear_strain'))",
+                            "", "boxxyerror", "fs solid 1.0 noborder lc palette"});
+    std::string message;
+    if (!render_png(fig, fs::path(par.output_directory) / "band.png", &message))
+      std::cerr << "warning: band.png not drawn: " << message << "\n";
+  }
+
+  void BiaxialTest::write_outputs()
+  {
+    if (Utilities::MPI::this_mpi_process(comm) != 0)
+      return;
+    const fs::path dir(par.output_directory);
+    curve.write(dir / "curve.csv");
+    newton_log.write(dir / "newton.csv");
+    timing.write(dir / "timing.csv");
+    if (!par.write_png)
+      return;
+    Figure fig;
+    fig.rows = 1;
+    fig.cols = 2;
+    fig.width_px = 1200;
+    fig.height_px = 500;
+    fig.title = "FE biaxial test (" + par.scene + ", " + par.path + ", " + card.name + ")";
+    auto &a = fig.panels.emplace_back();
+    a.title = "stress ratio";
+    a.xlabel = "eps_1 [%]";
+    a.ylabel = "sigma_1/sigma_3";
+    a.series.push_back({dir / "curve.csv", "(100*column('eps_1'))", "stress_ratio", "FE", "linespoints", "pt 7 ps 0.4"});
+    auto &b = fig.panels.emplace_back();
+    b.title = "volumetric strain (compression positive)";
+    b.xlabel = "eps_1 [%]";
+    b.ylabel = "eps_v [%]";
+    b.series.push_back({dir / "curve.csv", "(100*column('eps_1'))", "(100*column('eps_v'))", "FE", "linespoints", "pt 7 ps 0.4"});
+    std::string message;
+    if (!render_png(fig, dir / "curve.png", &message))
+      std::cerr << "warning: curve.png not drawn: " << message << "\n";
+    Figure nf;
+    nf.title = "Newton residual per iteration (each load step one line)";
+    auto &p = nf.panels.emplace_back();
+    p.xlabel = "iteration";
+    p.ylabel = "|R| / (p0 W)";
+    p.logy = true;
+    p.series.push_back({dir / "newton.csv", "iteration", "residual", "", "linespoints", "pt 7 ps 0.5"});
+    if (!render_png(nf, dir / "newton.png", &message))
+      std::cerr << "warning: newton.png not drawn: " << message << "\n";
+  }
+
+  // @sect3{The run: isotropic compression, then shearing}
+  void BiaxialTest::run()
+  {
+    const unsigned int ranks = Utilities::MPI::n_mpi_processes(comm);
+    pcout << "microplast-fe-biaxial " << version_string() << ": scene " << par.scene << ", path " << par.path
+          << ", " << ranks << " rank(s)\n"
+          << "  UMAT " << par.umat_library << ", CMNAME " << card.name << ", " << card.props.size()
+          << " PROPS (" << card.source << "), NSTATV " << card.initial_state.size() << "\n";
+    make_grid();
+    setup_system();
+    initialize_history(true);
+    solution = 0;
+    solution_old = 0;
+    solution_previous_step = 0;
+    time = 0;
+    top_traction = lateral_traction = lateral_traction_old = lateral_traction_previous = par.initial_pressure;
+    record_row(0);
+
+    auto wall = [] { return std::chrono::steady_clock::now(); };
+    const auto run_start = wall();
+    const unsigned int n_total = par.isotropic_steps + par.shear_steps;
+    auto finish_step = [&](unsigned int step, std::chrono::steady_clock::time_point start) {
+      const double seconds = std::chrono::duration<double>(wall() - start).count();
+      record_row(step);
+      timing.add_row({double(step), time, double(static_cast<int>(stage)), double(ranks), double(dof_handler.n_dofs()),
+                      seconds, double(step_newton), step_newton ? seconds / step_newton : 0.0, assembly_seconds,
+                      solver_seconds});
+      total_newton += step_newton;
+      const double elapsed = std::chrono::duration<double>(wall() - run_start).count();
+      if (step % std::max(1u, n_total / 20) == 0 || step == n_total)
+        pcout << "  step " << step << "/" << n_total << " t = " << time << ": " << step_newton
+              << " Newton iterations, " << step_cuts << " cuts, sigma_1/sigma_3 = " << curve.row(curve.n_rows() - 1)[8]
+              << "; " << std::fixed << std::setprecision(2) << elapsed / step << " s/step, ETA "
+              << elapsed / step * (n_total - step) << " s" << std::defaultfloat << std::setprecision(6) << "\n";
+      step_newton = step_cuts = 0;
+      assembly_seconds = solver_seconds = 0;
+    };
+
+    // Stage 1: isotropic compression by tractions, p from the initial pressure to p0.
+    stage = Stage::isotropic;
+    for (unsigned int k = 1; k <= par.isotropic_steps; ++k)
+      {
+        const auto start = wall();
+        const double p = par.initial_pressure + (par.confining_pressure - par.initial_pressure) * k / par.isotropic_steps;
+        if (!advance(double(k) / par.isotropic_steps, p, p, 0.0, k))
+          throw std::runtime_error("stage 1 failed at step " + std::to_string(k) + " (see the log above)");
+        finish_step(k, start);
+      }
+
+    // Stage 2: the top becomes displacement-controlled.
+    stage = Stage::shearing;
+    {
+      // Same mesh and dofs; only the constraints change. Keep the solution.
+      TrilinosWrappers::MPI::Vector u(owned_dofs, comm);
+      u = solution_old;
+      setup_system();
+      solution = solution_old = solution_previous_step = u;
+    }
+    have_previous_increment = false;
+    shear_start_strain = curve.at(curve.n_rows() - 1, "eps_1");
+    const double top_step = par.axial_strain / par.shear_steps * par.height;
+    bool failed = false;
+    for (unsigned int k = 1; k <= par.shear_steps; ++k)
+      {
+        const auto start = wall();
+        if (!advance(1.0 + double(k) / par.shear_steps, 0.0, par.confining_pressure, top_step, par.isotropic_steps + k))
+          {
+            pcout << "  stopping shearing at step " << k << ": the increment could not be completed\n";
+            failed = true;
+            break;
+          }
+        finish_step(par.isotropic_steps + k, start);
+        const double eps_shear = curve.at(curve.n_rows() - 1, "eps_1") - shear_start_strain;
+        if (par.scene == "specimen" && par.vtu_every > 0 && k % par.vtu_every == 0)
+          write_vtu(par.isotropic_steps + k);
+        if (par.scene == "specimen" && refinements_done < par.refinement_cycles && eps_shear >= par.refine_from_strain &&
+            (k % par.refine_every == 0) && k < par.shear_steps)
+          refine_mesh();
+      }
+    if (par.scene == "specimen")
+      {
+        write_vtu(9999999);
+        write_band_map();
+      }
+    write_outputs();
+    pcout << "  done: " << curve.n_rows() << " rows, " << total_newton << " Newton iterations, " << total_cuts
+          << " step cuts, " << refinements_done << " refinements, " << dof_handler.n_dofs() << " dofs; wrote "
+          << par.output_directory << "/{curve,newton,timing}.csv\n";
+    if (failed)
+      throw std::runtime_error("shearing stopped before the end (see the log)");
+  }
+
+  // @sect3{PROPS from the parameter file or the calibration file}
+  MaterialCard make_material_card(const Parameters &par, const UmatLibrary &lib)
+  {
+    MaterialCard card;
+    card.name = par.model;
+    if (!par.properties.empty())
+      {
+        card.props         = par.properties;
+        card.initial_state = par.initial_state;
+        card.initial_state.resize(par.n_state_variables, 0.0);
+        card.source        = "parameter file";
+        return card;
+      }
+    (void)lib;
+    throw InputError(par.file, "Material/Properties",
+                     "is empty and this library offers no helper to build PROPS from a calibration file");
+  }
+} // namespace microplast::fe
+
+// @sect3{The main function}
+//
+//   microplast-fe-biaxial [parameters.prm] [--set "Section/Entry=value"]...
+//   microplast-fe-biaxial --print-parameters
+namespace
+{
+  // The "Additional information" of a deal.II exception, on one line.
+  std::string short_message(const std::exception &e)
+  {
+    std::string w = e.what();
+    const auto a = w.find("Additional information:");
+    if (a != std::string::npos)
+      w = w.substr(a + 23);
+    const auto st = w.find("Stacktrace:");
+    if (st != std::string::npos)
+      w = w.substr(0, st);
+    std::string out;
+    for (const char c : w)
+      if (c == '\n' || c == '\t' || c == ' ')
+        {
+          if (!out.empty() && out.back() != ' ')
+            out += ' ';
+        }
+      else if (c != '-' || !out.empty())
+        out += c;
+    while (!out.empty() && (out.back() == ' ' || out.back() == '-'))
+      out.pop_back();
+    return out;
+  }
+
+  // deal.II writes "... the entry named <Width> ..." or "... entry <Width> ...".
+  std::string entry_named_in(const std::string &message)
+  {
+    for (const char *key : {"entry named <", "entry <", "the name <"})
+      {
+        const auto k = message.find(key);
+        if (k != std::string::npos)
+          {
+            const auto b = k + std::string(key).size(), e = message.find('>', b);
+            if (e != std::string::npos)
+              return message.substr(b, e - b);
+          }
+      }
+    return "(entry named in the message)";
+  }
+
+  int run_program(int argc, char **argv)
+  {
+    using namespace microplast;
+    using namespace microplast::fe;
+    std::string file = std::string(MICROPLAST_FE_SOURCE_DIR) + "/parameters.prm";
+    std::vector<std::string> overrides;
+    bool print = false;
+    for (int i = 1; i < argc; ++i)
+      {
+        const std::string a = argv[i];
+        if (a == "--set" && i + 1 < argc)
+          overrides.push_back(argv[++i]);
+        else if (a == "--print-parameters")
+          print = true;
+        else if (a == "--help" || a == "-h")
+          {
+            std::cout << "usage: microplast-fe-biaxial [parameters.prm] [--set 'Section/Entry=value']... "
+                         "[--print-parameters]\n";
+            return 0;
+          }
+        else if (!a.empty() && a[0] == '-')
+          throw InputError("command line", a, "unknown option");
+        else
+          file = a;
+      }
+    ParameterHandler prm;
+    Parameters::declare(prm);
+    if (print)
+      {
+        if (Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
+          prm.print_parameters(std::cout, ParameterHandler::PRM);
+        return 0;
+      }
+    if (!fs::exists(file))
+      throw InputError(file, "(file)", "does not exist");
+    {
+      std::ifstream in(file);
+      try
+        {
+          prm.parse_input(in, file, "", true);
+        }
+      catch (const std::exception &e)
+        {
+          // deal.II's message names the line and the entry; keep its core.
+          const std::string what = short_message(e);
+          throw InputError(file, entry_named_in(what), what);
+        }
+    }
+    for (const std::string &o : overrides)
+      {
+        const auto eq = o.find('='), slash = o.rfind('/', eq);
+        if (eq == std::string::npos || slash == std::string::npos)
+          throw InputError("command line", o, "expected --set 'Section/Entry=value'");
+        const std::string section = o.substr(0, slash), entry = o.substr(slash + 1, eq - slash - 1),
+                          value = o.substr(eq + 1);
+        for (const auto &s : Utilities::split_string_list(section, '/'))
+          prm.enter_subsection(s);
+        try
+          {
+            prm.set(entry, value);
+          }
+        catch (const std::exception &e)
+          {
+            throw InputError("command line", section + "/" + entry,
+                             std::string("rejected value '") + value + "': " + short_message(e));
+          }
+        for (std::size_t k = 0; k < Utilities::split_string_list(section, '/').size(); ++k)
+          prm.leave_subsection();
+      }
+    Parameters par;
+    par.file = file;
+    par.parse(prm);
+    BiaxialTest test(par);
+    test.run();
+    return 0;
+  }
+} // namespace
+
+int main(int argc, char **argv)
+{
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  try
+    {
+      return run_program(argc, argv);
+    }
+  catch (const microplast::InputError &e)
+    {
+      std::cerr << "error: " << e.what() << "\n";
+      return 2;
+    }
+  catch (const std::exception &e)
+    {
+      std::cerr << "error: " << e.what() << "\n";
+      return 1;
+    }
+}
