@@ -45,6 +45,7 @@
 #include <deal.II/fe/fe_q.h>
 #include <deal.II/fe/fe_system.h>
 #include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_q1.h>
 #include <deal.II/grid/grid_generator.h>
 #include <deal.II/grid/grid_tools.h>
 #include <deal.II/lac/affine_constraints.h>
@@ -458,6 +459,7 @@ namespace microplast::fe
       top_force_gradient;
     TrilinosWrappers::MPI::Vector  top_indicator; // ghosted
     std::map<types::global_dof_index, double> top_dofs;
+    std::vector<std::pair<types::global_dof_index, double>> owned_y_dofs; // (dof, y of its support point)
     std::unique_ptr<TrilinosWrappers::SolverDirect> direct_solver;
     std::unique_ptr<SolverControl>                  direct_control;
 
@@ -589,6 +591,30 @@ namespace microplast::fe
         top_indicator_owned[dof] = value;
     top_indicator_owned.compress(VectorOperation::insert);
     top_indicator = top_indicator_owned;
+
+    // Heights of the u_y support points, for the affine predictor.
+    owned_y_dofs.clear();
+    {
+      std::map<types::global_dof_index, Point<dim>> support;
+      DoFTools::map_dofs_to_support_points(MappingQ1<dim>(), dof_handler, support);
+      std::vector<types::global_dof_index> cell_dofs(fe.n_dofs_per_cell());
+      std::vector<bool> seen(dof_handler.n_locally_owned_dofs(), false);
+      for (const auto &cell : dof_handler.active_cell_iterators())
+        if (cell->is_locally_owned())
+          {
+            cell->get_dof_indices(cell_dofs);
+            for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+              if (fe.system_to_component_index(i).first == 1 && owned_dofs.is_element(cell_dofs[i]))
+                {
+                  const auto local = owned_dofs.index_within_set(cell_dofs[i]);
+                  if (!seen[local])
+                    {
+                      seen[local] = true;
+                      owned_y_dofs.emplace_back(cell_dofs[i], support.at(cell_dofs[i])[1]);
+                    }
+                }
+          }
+    }
 
     // Load vectors of a unit compressive traction on the sides (b) and on the
     // top (a), condensed like the residual.
@@ -867,8 +893,22 @@ namespace microplast::fe
         if (bordered)
           lateral_traction = lateral_traction_old + (dt / previous_dt) * (lateral_traction_old - lateral_traction_previous);
       }
-    else if (bordered)
-      lateral_traction = lateral_traction_old;
+    else
+      {
+        // No previous increment (start of shearing, after refinement): an
+        // affine field that takes the top displacement increment uniformly
+        // over the height. Moving the top nodes alone would concentrate the
+        // whole increment in the top row of cells and could make Newton
+        // start far outside its region of convergence.
+        if (stage == Stage::shearing)
+          {
+            for (const auto &[dof, y] : owned_y_dofs)
+              u[dof] -= delta_top * y / par.height;
+            u.compress(VectorOperation::insert);
+          }
+        if (bordered)
+          lateral_traction = lateral_traction_old;
+      }
     if (stage == Stage::shearing)
       {
         TrilinosWrappers::MPI::Vector u_old_owned(owned_dofs, comm);
@@ -1119,19 +1159,22 @@ namespace microplast::fe
     parallel::distributed::ContinuousQuadratureDataTransfer<dim, PointHistory> history_transfer(
       FE_DGQ<dim>(par.degree), QGauss<dim>(par.degree + 1), quadrature);
     triangulation.prepare_coarsening_and_refinement();
-    std::vector<const TrilinosWrappers::MPI::Vector *> old = {&solution_old};
-    transfer.prepare_for_coarsening_and_refinement(solution_old);
+    const std::vector<const TrilinosWrappers::MPI::Vector *> old = {&solution_old, &solution_previous_step};
+    transfer.prepare_for_coarsening_and_refinement(old);
     history_transfer.prepare_for_coarsening_and_refinement(triangulation, history);
     triangulation.execute_coarsening_and_refinement();
 
     setup_system();
-    TrilinosWrappers::MPI::Vector u(owned_dofs, comm);
-    transfer.interpolate(u);
+    // Both the converged solution and the one before it, so that the
+    // predictor of the next increment still extrapolates.
+    TrilinosWrappers::MPI::Vector u(owned_dofs, comm), u_previous(owned_dofs, comm);
+    std::vector<TrilinosWrappers::MPI::Vector *> interpolated = {&u, &u_previous};
+    transfer.interpolate(interpolated);
     hanging_constraints.distribute(u);
+    hanging_constraints.distribute(u_previous);
     solution_old = u;
     solution     = u;
-    solution_previous_step = u;
-    have_previous_increment = false;
+    solution_previous_step = u_previous;
 
     initialize_history(false);
     history_transfer.interpolate();
