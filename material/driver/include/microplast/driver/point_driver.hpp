@@ -1,0 +1,129 @@
+#pragma once
+// Material-point driver (in the spirit of MFront's MTest): one material point
+// driven along a load path with strain, stress or mixed control.
+//
+// Directions are the soil-mechanics ones of docs/csv_schema.md: 1 axial
+// (major, vertical), 3 lateral in-plane, 2 out of plane; compression
+// positive. Inside, the model's tension-positive Mandel vector is used with
+//   soil 1 -> x1 (Mandel 0), soil 3 -> x2 (Mandel 1), soil 2 -> x3 (Mandel 2),
+//   soil 13 -> x1x2 (Mandel 3), soil 12 -> x1x3 (Mandel 4), soil 23 -> x2x3 (Mandel 5),
+// so plane strain (eps_2 = 0) is the x1-x2 plane, as in the UMAT.
+//
+// Each step imposes six linear constraints on the material point,
+//   a_i . sigma + b_i . eps = c_i(t),   i = 1..6,
+// each either a stress row (b_i = 0) or a strain row (a_i = 0), with c_i
+// moving linearly over the step from its value at the step start to the
+// step's target. The unknown strain increment solves these by a global
+// Newton iteration with the model's consistent tangent,
+//   J = A C_t + B,  J d(delta eps) = -r;
+// an increment that does not converge, or whose integration fails, is
+// halved (up to max_bisections times).
+#include <array>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <microplast/model.hpp>
+#include <microplast/support/csv.hpp>
+
+namespace microplast::driver {
+
+/// CSV convention for p and eps_v (docs/csv_schema.md).
+enum class Geometry {
+  biaxial,  ///< p = (sigma_1 + sigma_3)/2, eps_v = eps_1 + eps_3 (the paper's, plane strain)
+  triaxial  ///< p = (sigma_1 + 2 sigma_3)/3, eps_v = eps_1 + 2 eps_3
+};
+
+struct Constraint {
+  enum class Mode { target, change, hold };
+  bool stress = false;                 ///< stress row (a) or strain row (b)
+  Vector6 coefficients = Vector6::Zero();  ///< a or b, over the Mandel vector (tension positive)
+  Mode mode = Mode::hold;
+  double value = 0.0;                  ///< target (absolute) or change over the step
+  std::string label;                   ///< e.g. "sigma_3", "(sigma_1+sigma_3)/2"
+};
+
+struct Step {
+  double duration = 1.0;  ///< pseudo-time of the step
+  int increments = 100;
+  std::vector<Constraint> constraints;  ///< exactly six, independent
+};
+
+struct Path {
+  std::string name;
+  Geometry geometry = Geometry::biaxial;
+  std::vector<Step> steps;
+};
+
+/// Coefficient vector of a named soil quantity ("sigma_1", "eps_13", ...),
+/// over the Mandel vector, compression positive. Throws std::invalid_argument
+/// for an unknown name.
+Vector6 quantity_coefficients(const std::string& name, bool* is_stress);
+const std::vector<std::string>& quantity_names();
+
+/// Reads a path file (docs/driver.md). Throws InputError naming file and field.
+Path load_path(const std::filesystem::path& file);
+Path parse_path(const std::string& json_text, const std::string& file_label);
+
+/// Presets (docs/driver.md). Stresses in Pa, compression positive.
+struct PresetOptions {
+  double p0 = 50e3;          ///< initial isotropic mean stress
+  double eps_max = 0.15;     ///< axial strain at the end of shearing
+  int increments = 300;      ///< per monotonic stage
+  double p_max = 1e6;        ///< isotropic: loading target
+  double p_end = 0;          ///< isotropic: unloading target (0: p0)
+  double amplitude = 0.01;   ///< cyclic: axial strain amplitude
+  int cycles = 3;            ///< cyclic: number of cycles
+  Geometry cyclic_geometry = Geometry::biaxial;
+};
+Path make_preset(const std::string& name, const PresetOptions& options);
+const std::vector<std::string>& preset_names();
+
+struct DriverOptions {
+  IntegrationOptions integration;
+  int max_newton_iterations = 30;
+  int max_bisections = 12;
+  double stress_tolerance = 1e-11;  ///< relative to |sigma| + 1 kPa
+  double strain_tolerance = 1e-13;  ///< absolute
+  /// Progress callback (fraction done), may be empty.
+  std::function<void(double)> progress;
+};
+
+struct PointState {
+  Vector6 stress = Vector6::Zero();  ///< tension positive, Mandel
+  Vector6 strain = Vector6::Zero();  ///< from the start of the path, Mandel
+  StateVector state{};
+  double time = 0.0;
+};
+
+struct RunResult {
+  CsvTable table;
+  bool completed = true;
+  std::string message;  ///< why the path stopped early ("" when completed)
+  int increments = 0;
+  int bisections = 0;
+  PointState final_state;
+};
+
+/// Runs `path` on `model` starting from `initial` (state built from it by
+/// the model). Initial void ratio e0 for the `e` column: initial.void_ratio
+/// if finite, else the model's state if it has "e", else NaN-free fallback 0.
+RunResult run_path(const Model& model, const InitialConditions& initial, const Path& path,
+                   const DriverOptions& options);
+
+/// Figure (CSV must already be written): stress ratio and eps_v against
+/// eps_1, q against p, e against p. Returns false with a message if gnuplot fails.
+bool plot_run(const std::filesystem::path& csv, const std::filesystem::path& png,
+              const std::string& title, std::string* message);
+
+/// Comparison with a DEM time series (core columns): model curves sampled
+/// at the DEM's eps_1 (relative to the DEM's first row).
+struct Comparison {
+  double rms_stress_ratio = 0;  ///< RMS of (sigma_1/sigma_3)_model - DEM
+  double rms_eps_v = 0;         ///< RMS of eps_v model - DEM
+  int points = 0;               ///< DEM rows inside the model's eps_1 range
+};
+Comparison compare_with_dem(const CsvTable& model_run, const CsvTable& dem);
+
+}  // namespace microplast::driver

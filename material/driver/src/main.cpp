@@ -1,0 +1,307 @@
+// microplast-point: material-point driver (docs/driver.md).
+//
+//   microplast-point preset drained_triaxial --parameters material/data/mcc_example.json --out mcc.csv
+//   microplast-point run --path my_path.json --parameters calib.json --model microstructural --out a.csv
+//   microplast-point compare --calibration calib.json --dem shear_p50.csv --out-dir results/compare
+//   microplast-point list
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include <microplast/driver/point_driver.hpp>
+#include <microplast/io/parameter_file.hpp>
+#include <microplast/support/csv.hpp>
+#include <microplast/support/error.hpp>
+#include <microplast/support/plot.hpp>
+
+namespace fs = std::filesystem;
+using namespace microplast;
+using namespace microplast::driver;
+
+namespace {
+
+struct Common {
+  std::string parameters, model, integrator = "implicit", out = "microplast_point.csv";
+  double tolerance = 0, yield_tolerance = 0, p0 = 0, ocr = 0, e0 = 0;
+  int max_iterations = 0;
+  bool no_png = false, quiet = false;
+};
+
+void add_common(CLI::App* app, Common& c, bool with_out = true) {
+  app->add_option("--parameters,-f", c.parameters,
+                  "calibration or model file (docs/parameter_files.md)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app->add_option("--model,-m", c.model,
+                  "microstructural | modified_cam_clay | original_cam_clay | linear_elastic "
+                  "(default: the model file's model; microstructural for a calibration file)");
+  app->add_option("--integrator", c.integrator, "implicit | explicit | forward_euler")
+      ->capture_default_str();
+  app->add_option("--tolerance", c.tolerance, "explicit substepping STOL (default: file or 1e-6)");
+  app->add_option("--yield-tolerance", c.yield_tolerance, "|f| at convergence (default 1e-10)");
+  app->add_option("--max-iterations", c.max_iterations, "local Newton iterations (default 50)");
+  app->add_option("--p0", c.p0, "initial isotropic mean stress [Pa] (overrides the file)");
+  app->add_option("--ocr", c.ocr, "initial overconsolidation ratio p_x/p (overrides the file)");
+  app->add_option("--e0", c.e0, "initial void ratio (overrides the file)");
+  if (with_out)
+    app->add_option("--out,-o", c.out, "CSV output (the PNG goes beside it)")->capture_default_str();
+  app->add_flag("--no-png", c.no_png, "do not draw the PNG");
+  app->add_flag("--quiet,-q", c.quiet, "no progress output");
+}
+
+struct Material {
+  io::MaterialSpec spec;
+  std::unique_ptr<Model> model;
+  DriverOptions options;
+};
+
+Material load(const Common& c, const std::string& model_override = {}) {
+  Material m;
+  m.spec = io::load_material(c.parameters, model_override.empty() ? c.model : model_override);
+  if (c.p0 < 0) throw InputError("command line", "--p0", "must be > 0 Pa");
+  if (c.p0 > 0) {
+    m.spec.initial_mean_stress = c.p0;
+    m.spec.initial.stress << -c.p0, -c.p0, -c.p0, 0, 0, 0;
+  }
+  if (!(m.spec.initial_mean_stress > 0))
+    throw InputError(c.parameters, "initial_state.p0",
+                     "missing: give the initial mean stress in the file or with --p0 (Pa, > 0)");
+  if (c.ocr != 0) {
+    if (c.ocr < 1) throw InputError("command line", "--ocr", "allowed range [1, inf)");
+    m.spec.initial.overconsolidation_ratio = c.ocr;
+  }
+  if (c.e0 != 0) {
+    if (!(c.e0 > 0 && c.e0 < 10)) throw InputError("command line", "--e0", "allowed range (0, 10)");
+    m.spec.initial.void_ratio = c.e0;
+  }
+  m.model = io::build_model(m.spec);
+  m.options.integration = m.spec.integration;
+  if (c.integrator != "file")
+    m.options.integration.integrator =
+        io::integrator_from_string(c.integrator, "command line", "--integrator");
+  if (c.tolerance != 0) {
+    if (!(c.tolerance > 0 && c.tolerance < 0.1))
+      throw InputError("command line", "--tolerance", "allowed range (0, 0.1)");
+    m.options.integration.substep_tolerance = c.tolerance;
+  }
+  if (c.yield_tolerance != 0) {
+    if (!(c.yield_tolerance > 0 && c.yield_tolerance < 1e-2))
+      throw InputError("command line", "--yield-tolerance", "allowed range (0, 0.01)");
+    m.options.integration.yield_tolerance = c.yield_tolerance;
+  }
+  if (c.max_iterations != 0) {
+    if (c.max_iterations < 1) throw InputError("command line", "--max-iterations", "allowed range [1, inf)");
+    m.options.integration.max_iterations = c.max_iterations;
+  }
+  return m;
+}
+
+std::function<void(double)> progress_printer(bool quiet, const std::string& label) {
+  if (quiet) return {};
+  auto start = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
+  auto next = std::make_shared<double>(0.1);
+  return [=](double f) {
+    if (f + 1e-12 < *next) return;
+    *next += 0.1;
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - *start).count();
+    if (s < 0.5) return;  // quick runs stay quiet
+    std::fprintf(stderr, "%s: %3.0f %% (%.2f s, ETA %.2f s)\n", label.c_str(), 100 * f, s,
+                 f > 0 ? s * (1 - f) / f : 0.0);
+  };
+}
+
+int write_run(const RunResult& run, const Material& m, const Common& c, const std::string& label) {
+  RunResult r = run;
+  r.table.set_comment("parameters_file", m.spec.file);
+  r.table.set_comment("parameters_source", m.spec.source.empty() ? "unspecified" : m.spec.source);
+  r.table.write(c.out);
+  std::printf("wrote %s (%zu rows, %d increments, %d bisections)\n", c.out.c_str(),
+              r.table.n_rows(), run.increments, run.bisections);
+  if (!c.no_png) {
+    const fs::path png = fs::path(c.out).replace_extension(".png");
+    std::string msg;
+    if (plot_run(c.out, png, label + " (" + std::string(m.model->name()) + ")", &msg))
+      std::printf("wrote %s\n", png.string().c_str());
+    else
+      std::fprintf(stderr, "warning: no PNG: %s\n", msg.c_str());
+  }
+  if (!run.completed) {
+    std::fprintf(stderr, "error: the path stopped early: %s\n", run.message.c_str());
+    return 2;
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"microplast-point: material-point driver (strain, stress or mixed control)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", version_string());
+
+  // run
+  Common run_c;
+  std::string path_file;
+  auto* run = app.add_subcommand("run", "run a path file (docs/driver.md)");
+  run->add_option("--path,-p", path_file, "path file (JSON)")->required()->check(CLI::ExistingFile);
+  add_common(run, run_c);
+
+  // preset
+  Common pre_c;
+  std::string preset;
+  PresetOptions po;
+  bool triaxial_cycles = false;
+  auto* pre = app.add_subcommand("preset", "run a preset path");
+  pre->add_option("name", preset,
+                  "isotropic | constant_p | constant_sigma3 | drained_triaxial | "
+                  "undrained_triaxial | cyclic")
+      ->required();
+  add_common(pre, pre_c);
+  pre->add_option("--eps-max", po.eps_max, "axial strain at the end of shearing")->capture_default_str();
+  pre->add_option("--increments,-n", po.increments, "increments per stage")->capture_default_str();
+  pre->add_option("--p-max", po.p_max, "isotropic: loading target [Pa]")->capture_default_str();
+  pre->add_option("--p-end", po.p_end, "isotropic: unloading target [Pa] (default p0)");
+  pre->add_option("--amplitude", po.amplitude, "cyclic: axial strain amplitude")->capture_default_str();
+  pre->add_option("--cycles", po.cycles, "cyclic: number of cycles")->capture_default_str();
+  pre->add_flag("--triaxial", triaxial_cycles, "cyclic: triaxial (sigma_2 = sigma_3) instead of plane strain");
+
+  // compare
+  Common cmp_c;
+  std::string dem_file, out_dir = "compare";
+  int cmp_increments = 400;
+  std::vector<std::string> cmp_models = {"microstructural", "modified_cam_clay"};
+  auto* cmp = app.add_subcommand(
+      "compare", "constant-p biaxial path of several models against a DEM time series; RMS errors");
+  cmp->add_option("--dem", dem_file, "DEM time series CSV (docs/csv_schema.md core columns)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmp->add_option("--out-dir,-d", out_dir, "output folder")->capture_default_str();
+  cmp->add_option("--increments,-n", cmp_increments, "increments of the model runs")->capture_default_str();
+  cmp->add_option("--models", cmp_models, "models to compare")->capture_default_str();
+  add_common(cmp, cmp_c, false);
+
+  auto* list = app.add_subcommand("list", "list presets, models and path quantities");
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (list->parsed()) {
+      std::printf("presets:");
+      for (const auto& n : preset_names()) std::printf(" %s", n.c_str());
+      std::printf("\nmodels:");
+      for (const auto& n : io::known_models()) std::printf(" %s", n.c_str());
+      std::printf("\nquantities:");
+      for (const auto& n : quantity_names()) std::printf(" %s", n.c_str());
+      std::printf(" p_2d p_3d p_triaxial q_2d sigma_2_minus_sigma_3 eps_vol eps_v_2d\n");
+      return 0;
+    }
+    if (run->parsed()) {
+      Material m = load(run_c);
+      const Path path = load_path(path_file);
+      m.options.progress = progress_printer(run_c.quiet, path.name);
+      const RunResult r = run_path(*m.model, m.spec.initial, path, m.options);
+      return write_run(r, m, run_c, path.name);
+    }
+    if (pre->parsed()) {
+      Material m = load(pre_c);
+      po.p0 = m.spec.initial_mean_stress;
+      po.cyclic_geometry = triaxial_cycles ? Geometry::triaxial : Geometry::biaxial;
+      if (po.increments < 1) throw InputError("command line", "--increments", "allowed range [1, 1e7]");
+      Path path;
+      try {
+        path = make_preset(preset, po);
+      } catch (const std::invalid_argument& e) {
+        throw InputError("command line", "name", e.what());
+      }
+      m.options.progress = progress_printer(pre_c.quiet, preset);
+      const RunResult r = run_path(*m.model, m.spec.initial, path, m.options);
+      return write_run(r, m, pre_c, preset);
+    }
+    if (cmp->parsed()) {
+      const CsvTable dem = CsvTable::read(dem_file);
+      for (const char* col : {"eps_1", "eps_v", "stress_ratio", "p"})
+        if (!dem.has_column(col))
+          throw InputError(dem_file, col, "missing column (docs/csv_schema.md core columns)");
+      if (dem.n_rows() < 2) throw InputError(dem_file, "(rows)", "needs at least two rows");
+      const auto e1 = dem.column("eps_1"), ev = dem.column("eps_v"), sr = dem.column("stress_ratio");
+      double eps_max = 0;
+      for (double x : e1) eps_max = std::max(eps_max, x - e1.front());
+      if (!(eps_max > 0)) throw InputError(dem_file, "eps_1", "does not increase: not a shearing test");
+      const double dem_p0 = dem.column("p").front();
+      fs::create_directories(out_dir);
+      // DEM curve relative to the start of shearing (the model starts there).
+      CsvTable dem_rel({"eps_1", "eps_v", "stress_ratio"});
+      for (std::size_t i = 0; i < e1.size(); ++i)
+        dem_rel.add_row({e1[i] - e1.front(), ev[i] - ev.front(), sr[i]});
+      const fs::path dem_rel_csv = fs::path(out_dir) / "compare_dem_input.csv";
+      dem_rel.set_comment("source", dem_file);
+      dem_rel.write(dem_rel_csv);
+
+      CsvTable rms({"model_id", "rms_stress_ratio", "rms_eps_v", "points"});
+      Figure fig;
+      fig.title = "constant-p biaxial shearing: models against DEM (" + dem_file + ")";
+      fig.cols = 2;
+      fig.width_px = 1400;
+      fig.height_px = 600;
+      auto& p1 = fig.panels.emplace_back();
+      p1.xlabel = "eps_1 [%]";
+      p1.ylabel = "sigma_1/sigma_3 [-]";
+      auto& p2 = fig.panels.emplace_back();
+      p2.xlabel = "eps_1 [%]";
+      p2.ylabel = "eps_v [%] (compression +)";
+      p1.series.push_back({dem_rel_csv, "(100*column('eps_1'))", "stress_ratio", "DEM", "points", "pt 7 ps 0.5 lc rgb '#555555'"});
+      p2.series.push_back({dem_rel_csv, "(100*column('eps_1'))", "(100*column('eps_v'))", "DEM", "points", "pt 7 ps 0.5 lc rgb '#555555'"});
+      int status = 0;
+      std::printf("%-20s %18s %12s %8s\n", "model", "rms(sigma1/sigma3)", "rms(eps_v)", "points");
+      for (std::size_t k = 0; k < cmp_models.size(); ++k) {
+        Common c = cmp_c;
+        if (c.p0 == 0) c.p0 = dem_p0;
+        Material m = load(c, cmp_models[k]);
+        PresetOptions o;
+        o.p0 = m.spec.initial_mean_stress;
+        o.eps_max = eps_max;
+        o.increments = cmp_increments;
+        m.options.progress = progress_printer(c.quiet, cmp_models[k]);
+        const RunResult r = run_path(*m.model, m.spec.initial, make_preset("constant_p", o), m.options);
+        const fs::path csv = fs::path(out_dir) / ("compare_" + cmp_models[k] + ".csv");
+        RunResult copy = r;
+        copy.table.set_comment("parameters_file", m.spec.file);
+        copy.table.set_comment("dem_file", dem_file);
+        copy.table.write(csv);
+        if (!r.completed) {
+          std::fprintf(stderr, "warning: %s stopped early: %s\n", cmp_models[k].c_str(), r.message.c_str());
+          status = 2;
+        }
+        const Comparison cm = compare_with_dem(r.table, dem);
+        rms.add_row({double(k), cm.rms_stress_ratio, cm.rms_eps_v, double(cm.points)});
+        rms.set_comment("model_" + std::to_string(k), cmp_models[k]);
+        std::printf("%-20s %18.6g %12.6g %8d\n", cmp_models[k].c_str(), cm.rms_stress_ratio,
+                    cm.rms_eps_v, cm.points);
+        p1.series.push_back({csv, "(100*column('eps_1'))", "stress_ratio", cmp_models[k], "lines", "lw 2"});
+        p2.series.push_back({csv, "(100*column('eps_1'))", "(100*column('eps_v'))", cmp_models[k], "lines", "lw 2"});
+      }
+      rms.set_comment("dem_file", dem_file);
+      rms.set_comment("parameters_file", cmp_c.parameters);
+      rms.set_comment("definition", "RMS over the DEM rows of (model - DEM), model interpolated at the DEM's eps_1; strains relative to the DEM's first row");
+      const fs::path rms_csv = fs::path(out_dir) / "compare_rms.csv";
+      rms.write(rms_csv);
+      std::printf("wrote %s\n", rms_csv.string().c_str());
+      if (!cmp_c.no_png) {
+        std::string msg;
+        const fs::path png = fs::path(out_dir) / "compare_dem.png";
+        if (render_png(fig, png, &msg)) std::printf("wrote %s\n", png.string().c_str());
+        else std::fprintf(stderr, "warning: no PNG: %s\n", msg.c_str());
+      }
+      return status;
+    }
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

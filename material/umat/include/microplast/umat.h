@@ -1,0 +1,103 @@
+/* microplast UMAT: Abaqus-compatible user material entry point and helpers.
+ *
+ * Library: libmicroplast_umat.so (C ABI, no C++ types cross it).
+ * Conventions (Abaqus): tension positive; Voigt order 11, 22, 33, 12, 13, 23;
+ * engineering shear strains (gamma = 2 eps); NTENS = 6 (NDI = 3, NSHR = 3) or
+ * NTENS = 4 (plane strain / axisymmetric: NDI = 3, NSHR = 1, components
+ * 11, 22, 33, 12; sigma_33 is returned, eps_33 is DSTRAN(3) as given, i.e.
+ * 0 in plane strain). DDSDDE(i,j) = d(dSTRESS_i)/d(dSTRAN_j), column-major
+ * (Fortran), the consistent tangent, non-symmetric for non-associated flow.
+ *
+ * CMNAME selects the model (case-insensitive, trailing blanks ignored, any
+ * suffix after '-', '_', '.' or ' ' ignored):
+ *   MICROSTRUCTURAL | MICRO, MODIFIED_CAM_CLAY | MCC,
+ *   ORIGINAL_CAM_CLAY | OCC, LINEAR_ELASTIC | ELASTIC.
+ * PROPS carries the parameters as reals (see docs/umat.md for the table):
+ *   PROPS(1..P)  model parameters in the order of the model's parameter table;
+ *   PROPS(P+1)   integrator: 0 implicit backward Euler, 1 explicit substepping,
+ *                2 forward Euler;
+ *   PROPS(P+2)   yield tolerance (<= 0: default 1e-10);
+ *   PROPS(P+3)   substep tolerance STOL (<= 0: default 1e-6);
+ *   PROPS(P+4)   max local iterations (<= 0: default 50);
+ *   PROPS(P+5)   initial overconsolidation ratio p_x/p (<= 0: 1);
+ *   PROPS(P+6)   initial void ratio e0 (<= 0: the model's default).
+ * NPROPS is P (tail defaults) or P + 6.
+ * STATEV: the model's state table (STATEV(1..S)), then three adapter slots:
+ *   STATEV(S+1) 1 once initialised (0 on the first call: the state is then
+ *               built from STRESS, PROPS(P+5) and PROPS(P+6)),
+ *   STATEV(S+2) status of the last call (0 converged, see docs/umat.md),
+ *   STATEV(S+3) local iterations / substeps of the last call.
+ * NSTATV must be >= S + 3 = microplast_umat_nstatv(model).
+ * On any failure STRESS and STATEV(1..S) keep their start-of-increment
+ * values, DDSDDE is the elastic stiffness (zero if the model cannot be
+ * built) and PNEWDT is set below 1 (the model's suggested step ratio).
+ */
+#ifndef MICROPLAST_UMAT_H
+#define MICROPLAST_UMAT_H
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#if defined(__GNUC__)
+#define MICROPLAST_UMAT_API __attribute__((visibility("default")))
+#else
+#define MICROPLAST_UMAT_API
+#endif
+
+/* The Abaqus UMAT, as gfortran calls SUBROUTINE UMAT(...): every argument by
+ * reference, plus the hidden length of CMNAME at the end (gfortran passes a
+ * size_t, Intel Fortran an int; only its low 32 bits are read, which is
+ * correct for both on little-endian 64-bit targets). */
+MICROPLAST_UMAT_API void umat_(double* stress, double* statev, double* ddsdde, double* sse,
+                               double* spd, double* scd, double* rpl, double* ddsddt,
+                               double* drplde, double* drpldt, const double* stran,
+                               const double* dstran, const double* time, const double* dtime,
+                               const double* temp, const double* dtemp, const double* predef,
+                               const double* dpred, const char* cmname, const int* ndi,
+                               const int* nshr, const int* ntens, const int* nstatv,
+                               const double* props, const int* nprops, const double* coords,
+                               const double* drot, double* pnewdt, const double* celent,
+                               const double* dfgrd0, const double* dfgrd1, const int* noel,
+                               const int* npt, const int* layer, const int* kspt,
+                               const int* kstep, int* kinc, int cmname_len);
+
+/* Number of STATEV a host must reserve for `model` (model name or CMNAME
+ * alias), or -1 for an unknown model. */
+MICROPLAST_UMAT_API int microplast_umat_nstatv(const char* model);
+
+/* Number of PROPS (parameters + 6 tail entries), or -1 for an unknown model. */
+MICROPLAST_UMAT_API int microplast_umat_nprops(const char* model);
+
+/* Fills props[0..*nprops) from a calibration or model file
+ * (docs/parameter_files.md) for `model` ("" or NULL: the file's model;
+ * "microstructural" for a calibration file). The tail carries the file's
+ * integration options, OCR and e0. Returns 0 on success; otherwise non-zero
+ * and a message naming the file, the field and the allowed range. */
+MICROPLAST_UMAT_API int microplast_umat_props_from_file(const char* path, const char* model,
+                                                        double* props, int max_props,
+                                                        int* nprops, char* message,
+                                                        int message_len);
+
+/* Initial mean stress p0 [Pa, compression positive] of a file's
+ * reference_state / initial_state; returns 0 on success, non-zero if the
+ * file has none or cannot be read (message filled). */
+MICROPLAST_UMAT_API int microplast_umat_initial_mean_stress(const char* path, double* p0,
+                                                            char* message, int message_len);
+
+/* Name of PROPS(index+1) (0-based index) or STATEV(index+1) of `model`,
+ * written NUL-terminated into `name`; returns 0 on success, -1 if out of range. */
+MICROPLAST_UMAT_API int microplast_umat_prop_name(const char* model, int index, char* name,
+                                                  int name_len);
+MICROPLAST_UMAT_API int microplast_umat_statev_name(const char* model, int index, char* name,
+                                                    int name_len);
+
+/* Last error message of umat_ on the calling thread ("" if none);
+ * returns its full length. */
+MICROPLAST_UMAT_API int microplast_umat_last_error(char* message, int message_len);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* MICROPLAST_UMAT_H */

@@ -1,0 +1,420 @@
+// Abaqus UMAT entry point (see microplast/umat.h and docs/umat.md).
+// Everything Abaqus-specific lives in this file and umat_adapter.hpp.
+#include "microplast/umat.h"
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include <microplast/io/parameter_file.hpp>
+#include <microplast/model.hpp>
+#include <microplast/models/tables.hpp>
+#include <microplast/umat_adapter.hpp>
+
+#include "umat_internal.hpp"
+
+namespace microplast::umat {
+namespace {
+
+struct Alias {
+  std::string_view alias, model;
+};
+// Longest names first so that "MODIFIED_CAM_CLAY_X" is not read as "MCC..." etc.
+constexpr Alias aliases[] = {
+    {"MODIFIED_CAM_CLAY", "modified_cam_clay"}, {"ORIGINAL_CAM_CLAY", "original_cam_clay"},
+    {"MICROSTRUCTURAL", "microstructural"},     {"LINEAR_ELASTIC", "linear_elastic"},
+    {"ELASTIC", "linear_elastic"},              {"MICRO", "microstructural"},
+    {"MCC", "modified_cam_clay"},               {"OCC", "original_cam_clay"},
+};
+constexpr std::string_view model_names[] = {"microstructural", "modified_cam_clay",
+                                            "original_cam_clay", "linear_elastic"};
+
+thread_local char last_error[512] = "";
+
+void set_error(const char* text) {
+  std::snprintf(last_error, sizeof last_error, "%s", text);
+  static std::atomic<int> printed{0};
+  if (printed.fetch_add(1) < 20) std::fprintf(stderr, "microplast umat: %s\n", text);
+}
+
+void copy_message(const std::string& text, char* message, int message_len) {
+  if (message && message_len > 0) std::snprintf(message, std::size_t(message_len), "%s", text.c_str());
+}
+
+}  // namespace
+
+int model_index_from_name(const char* name, int length) {
+  if (!name || length <= 0) return -1;
+  length = std::min(length, 80);
+  char upper[81];
+  int n = 0;
+  for (int i = 0; i < length && name[i] != '\0'; ++i)
+    upper[n++] = char(std::toupper(static_cast<unsigned char>(name[i])));
+  while (n > 0 && (upper[n - 1] == ' ' || upper[n - 1] == '\t')) --n;
+  std::string_view s(upper, std::size_t(n));
+  // CalculiX prefixes user materials with "ABAQUS" (ABAQUS<name>).
+  if (s.substr(0, 6) == "ABAQUS" && s.size() > 6) s.remove_prefix(s[6] == '_' ? 7 : 6);
+  for (const auto& a : aliases) {
+    if (s.substr(0, a.alias.size()) != a.alias) continue;
+    if (s.size() == a.alias.size() || std::strchr("-_. ", s[a.alias.size()]) != nullptr) {
+      for (int m = 0; m < int(std::size(model_names)); ++m)
+        if (model_names[m] == a.model) return m;
+    }
+  }
+  // Library spelling in lower case ("modified_cam_clay") is covered by the
+  // upper-casing above.
+  return -1;
+}
+
+int model_index_from_c_string(const char* name) {
+  return name ? model_index_from_name(name, int(std::strlen(name))) : -1;
+}
+
+std::string_view model_name(int index) { return model_names[index]; }
+
+std::span<const VariableInfo> parameter_table(int index) {
+  return models::parameter_infos(model_names[index]);
+}
+std::span<const VariableInfo> state_table(int index) {
+  return models::state_infos(model_names[index]);
+}
+int n_model_parameters(int index) { return int(parameter_table(index).size()); }
+int n_model_states(int index) { return int(state_table(index).size()); }
+
+namespace {
+
+/// One material (model kind + PROPS) built once per thread.
+struct CacheEntry {
+  int model = -1;
+  int nprops = 0;
+  std::array<double, max_props> props{};
+  std::unique_ptr<Model> instance;
+  IntegrationOptions options;
+  InitialConditions initial;
+  std::string error;  // non-empty: PROPS could not be turned into a model
+};
+
+struct Cache {
+  std::array<CacheEntry, 8> entries;
+  int next = 0;
+};
+thread_local Cache cache;
+
+/// Builds the model and options from PROPS (see umat.h for the layout).
+void build_entry(CacheEntry& e) {
+  e.instance.reset();
+  e.error.clear();
+  const auto table = parameter_table(e.model);
+  const int p = int(table.size());
+  if (e.nprops != p && e.nprops != p + n_tail_props) {
+    e.error = "NPROPS = " + std::to_string(e.nprops) + " for model '" +
+              std::string(model_names[e.model]) + "'; expected " + std::to_string(p) + " or " +
+              std::to_string(p + n_tail_props) + " (see docs/umat.md)";
+    return;
+  }
+  ParameterSet parameters;
+  for (int i = 0; i < p; ++i) {
+    if (!std::isfinite(e.props[std::size_t(i)])) {
+      e.error = "PROPS(" + std::to_string(i + 1) + ") (" + std::string(table[std::size_t(i)].name) +
+                ") is not finite";
+      return;
+    }
+    parameters[std::string(table[std::size_t(i)].name)] = e.props[std::size_t(i)];
+  }
+  IntegrationOptions o;
+  InitialConditions ic;
+  if (e.nprops == p + n_tail_props) {
+    const double* t = e.props.data() + p;
+    const double code = t[0];
+    if (!(code == 0.0 || code == 1.0 || code == 2.0)) {
+      e.error = "PROPS(" + std::to_string(p + 1) +
+                ") (integrator) must be 0 (implicit), 1 (explicit substepping) or 2 (forward "
+                "Euler), got " + std::to_string(code);
+      return;
+    }
+    o.integrator = IntegratorKind(int(code));
+    if (t[1] > 0 && std::isfinite(t[1])) o.yield_tolerance = t[1];
+    if (t[2] > 0 && std::isfinite(t[2])) o.substep_tolerance = t[2];
+    if (t[3] >= 1 && t[3] < 1e6) o.max_iterations = int(t[3]);
+    if (t[4] > 0 && std::isfinite(t[4])) {
+      if (t[4] < 1.0) {
+        e.error = "PROPS(" + std::to_string(p + 5) + ") (initial OCR) must be >= 1, got " +
+                  std::to_string(t[4]);
+        return;
+      }
+      ic.overconsolidation_ratio = t[4];
+    }
+    if (t[5] > 0 && std::isfinite(t[5])) ic.void_ratio = t[5];
+  }
+  try {
+    e.instance = make_model(model_names[e.model], parameters);
+  } catch (const std::exception& ex) {
+    e.error = std::string("PROPS do not define a valid '") + std::string(model_names[e.model]) +
+              "': " + ex.what();
+    return;
+  }
+  e.options = o;
+  e.initial = ic;
+}
+
+CacheEntry& lookup(int model, const double* props, int nprops) {
+  for (auto& e : cache.entries) {
+    if (e.model == model && e.nprops == nprops &&
+        std::memcmp(e.props.data(), props, sizeof(double) * std::size_t(nprops)) == 0)
+      return e;
+  }
+  CacheEntry& e = cache.entries[std::size_t(cache.next)];
+  cache.next = (cache.next + 1) % int(cache.entries.size());
+  e.model = model;
+  e.nprops = nprops;
+  std::fill(e.props.begin(), e.props.end(), 0.0);
+  std::copy(props, props + nprops, e.props.begin());
+  build_entry(e);
+  return e;
+}
+
+double step_ratio(double suggested) {
+  double r = (std::isfinite(suggested) && suggested > 0 && suggested < 1) ? suggested : 0.25;
+  return std::max(r, 0.01);
+}
+
+}  // namespace
+
+void run_umat(const UmatCall& c) {
+  const int ntens = c.ntens;
+  auto fail_before_model = [&](const char* text) {
+    set_error(text);
+    *c.pnewdt = std::min(*c.pnewdt, 0.25);
+    std::fill(c.ddsdde, c.ddsdde + std::size_t(std::max(ntens, 0) * std::max(ntens, 0)), 0.0);
+  };
+  if (!((c.ndi == 3 && c.nshr == 3 && ntens == 6) || (c.ndi == 3 && c.nshr == 1 && ntens == 4))) {
+    char text[160];
+    std::snprintf(text, sizeof text,
+                  "NDI = %d, NSHR = %d, NTENS = %d not supported (3D: 3/3/6; plane strain or "
+                  "axisymmetric: 3/1/4; plane stress is not supported)",
+                  c.ndi, c.nshr, ntens);
+    if (ntens > 0 && ntens <= 6) fail_before_model(text);
+    else { set_error(text); *c.pnewdt = std::min(*c.pnewdt, 0.25); }
+    return;
+  }
+  const int model = model_index_from_name(c.cmname, c.cmname_len);
+  if (model < 0) {
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "CMNAME '%.*s' names no model (MICROSTRUCTURAL, MODIFIED_CAM_CLAY|MCC, "
+                  "ORIGINAL_CAM_CLAY|OCC, LINEAR_ELASTIC|ELASTIC)",
+                  std::max(0, std::min(c.cmname_len, 80)), c.cmname ? c.cmname : "");
+    fail_before_model(text);
+    return;
+  }
+  if (c.nprops < 0 || c.nprops > max_props) {
+    fail_before_model("NPROPS out of range [0, 64]");
+    return;
+  }
+  CacheEntry& e = lookup(model, c.props, c.nprops);
+  if (!e.instance) {
+    fail_before_model(e.error.c_str());
+    return;
+  }
+  const Model& m = *e.instance;
+  const int ns = int(m.state_table().size());
+  if (c.nstatv < ns + n_adapter_states) {
+    char text[160];
+    std::snprintf(text, sizeof text, "NSTATV = %d for model '%s'; at least %d needed (see docs/umat.md)",
+                  c.nstatv, std::string(model_names[model]).c_str(), ns + n_adapter_states);
+    fail_before_model(text);
+    return;
+  }
+
+  const Vector6 stress_n = stress_to_mandel(c.stress, ntens);
+  const Vector6 dstrain = strain_to_mandel(c.dstran, ntens);
+  StateVector state_n{};
+  double* adapter = c.statev + ns;
+  if (adapter[0] != 1.0) {
+    InitialConditions ic = e.initial;
+    ic.stress = stress_n;
+    state_n = m.initial_state(ic);
+    adapter[0] = 1.0;
+  } else {
+    std::copy(c.statev, c.statev + ns, state_n.begin());
+  }
+
+  const Result r = m.integrate(stress_n, state_n, dstrain, e.options);
+  adapter[1] = double(static_cast<int>(r.status));
+  adapter[2] = double(r.iterations);
+  // Zero thermal / energy couplings the models do not have.
+  *c.rpl = 0.0;
+  *c.drpldt = 0.0;
+  std::fill(c.ddsddt, c.ddsddt + ntens, 0.0);
+  std::fill(c.drplde, c.drplde + ntens, 0.0);
+
+  bool ok = is_success(r.status) && r.stress.allFinite() && r.tangent.allFinite();
+  for (int i = 0; ok && i < ns; ++i) ok = std::isfinite(r.state[std::size_t(i)]);
+  if (ok) {
+    mandel_to_stress(r.stress, c.stress, ntens);
+    std::copy(r.state.begin(), r.state.begin() + ns, c.statev);
+    mandel_to_ddsdde(r.tangent, c.ddsdde, ntens);
+    if (r.status == Status::converged_unreliable)
+      *c.pnewdt = std::min(*c.pnewdt, step_ratio(r.suggested_step_ratio));
+    return;
+  }
+  // Failure: start-of-increment stress and state (written back: the first
+  // call may have built the state), elastic stiffness, smaller step.
+  std::copy(state_n.begin(), state_n.begin() + ns, c.statev);
+  if (is_success(r.status)) adapter[1] = double(static_cast<int>(Status::converged_unreliable));
+  Matrix6 de = m.elastic_tangent(stress_n, state_n);
+  if (!de.allFinite()) de.setZero();
+  mandel_to_ddsdde(de, c.ddsdde, ntens);
+  *c.pnewdt = std::min(*c.pnewdt, step_ratio(r.suggested_step_ratio));
+  std::snprintf(last_error, sizeof last_error, "integration failed: %s (element %d, point %d)",
+                to_string(r.status), c.noel, c.npt);
+}
+
+int nstatv(int model) { return n_model_states(model) + n_adapter_states; }
+
+}  // namespace microplast::umat
+
+using namespace microplast;
+using namespace microplast::umat;
+
+extern "C" {
+
+void umat_(double* stress, double* statev, double* ddsdde, double* sse, double* spd, double* scd,
+           double* rpl, double* ddsddt, double* drplde, double* drpldt, const double* stran,
+           const double* dstran, const double* time, const double* dtime, const double* temp,
+           const double* dtemp, const double* predef, const double* dpred, const char* cmname,
+           const int* ndi, const int* nshr, const int* ntens, const int* nstatv_, const double* props,
+           const int* nprops, const double* coords, const double* drot, double* pnewdt,
+           const double* celent, const double* dfgrd0, const double* dfgrd1, const int* noel,
+           const int* npt, const int* layer, const int* kspt, const int* kstep, int* kinc,
+           int cmname_len) {
+  (void)sse, (void)spd, (void)scd, (void)stran, (void)time, (void)dtime, (void)temp, (void)dtemp;
+  (void)predef, (void)dpred, (void)coords, (void)drot, (void)celent, (void)dfgrd0, (void)dfgrd1;
+  (void)layer, (void)kspt, (void)kstep, (void)kinc;
+  UmatCall c{stress, statev, ddsdde, rpl, ddsddt, drplde, drpldt, dstran, cmname, cmname_len,
+             *ndi, *nshr, *ntens, *nstatv_, props, *nprops, pnewdt, noel ? *noel : 0,
+             npt ? *npt : 0};
+  try {
+    run_umat(c);
+  } catch (const std::exception& e) {  // nothing may escape into Fortran
+    set_error(e.what());
+    *pnewdt = std::min(*pnewdt, 0.25);
+  } catch (...) {
+    set_error("unknown exception");
+    *pnewdt = std::min(*pnewdt, 0.25);
+  }
+}
+
+int microplast_umat_nstatv(const char* model) {
+  const int m = model_index_from_c_string(model);
+  if (m < 0) return -1;
+  return nstatv(m);
+}
+
+int microplast_umat_nprops(const char* model) {
+  const int m = model_index_from_c_string(model);
+  if (m < 0) return -1;
+  return n_model_parameters(m) + n_tail_props;
+}
+
+int microplast_umat_props_from_file(const char* path, const char* model, double* props,
+                                    int max_props_, int* nprops, char* message, int message_len) {
+  copy_message("", message, message_len);
+  if (nprops) *nprops = 0;
+  try {
+    if (!path || !props || !nprops) throw std::invalid_argument("null argument");
+    std::string name;
+    if (model && *model) {
+      const int m = model_index_from_c_string(model);
+      if (m < 0) throw std::invalid_argument(std::string("unknown model '") + model + "'");
+      name = std::string(model_names[m]);
+    }
+    const io::MaterialSpec spec = io::load_material(path, name);
+    const auto instance = io::build_model(spec);
+    const auto table = instance->parameter_table();
+    const ParameterSet values = instance->parameters();
+    const int n = int(table.size()) + n_tail_props;
+    if (n > max_props_)
+      throw std::invalid_argument("max_props = " + std::to_string(max_props_) + " < " +
+                                  std::to_string(n) + " PROPS needed");
+    for (std::size_t i = 0; i < table.size(); ++i) {
+      const auto it = values.find(table[i].name);
+      if (it == values.end())
+        throw std::logic_error("model reports no value for parameter " + std::string(table[i].name));
+      props[i] = it->second;
+    }
+    double* t = props + table.size();
+    t[0] = double(static_cast<int>(spec.integration.integrator));
+    t[1] = spec.integration.yield_tolerance;
+    t[2] = spec.integration.substep_tolerance;
+    t[3] = double(spec.integration.max_iterations);
+    t[4] = spec.initial.overconsolidation_ratio;
+    t[5] = std::isfinite(spec.initial.void_ratio) ? spec.initial.void_ratio : 0.0;
+    *nprops = n;
+    return 0;
+  } catch (const std::exception& e) {
+    copy_message(e.what(), message, message_len);
+    return 1;
+  }
+}
+
+int microplast_umat_initial_mean_stress(const char* path, double* p0, char* message,
+                                        int message_len) {
+  copy_message("", message, message_len);
+  try {
+    if (!path || !p0) throw std::invalid_argument("null argument");
+    // Any model of the file will do: the initial state is shared.
+    const io::MaterialSpec spec = io::load_material(path, "");
+    if (!std::isfinite(spec.initial_mean_stress))
+      throw std::invalid_argument(std::string(path) + ": no p0 in reference_state / initial_state");
+    *p0 = spec.initial_mean_stress;
+    return 0;
+  } catch (const std::exception& e) {
+    copy_message(e.what(), message, message_len);
+    return 1;
+  }
+}
+
+int microplast_umat_prop_name(const char* model, int index, char* name, int name_len) {
+  const int m = model_index_from_c_string(model);
+  if (m < 0 || index < 0) return -1;
+  const auto table = parameter_table(m);
+  static constexpr const char* tail[n_tail_props] = {
+      "integrator", "yield_tolerance", "substep_tolerance", "max_iterations", "initial_ocr",
+      "initial_void_ratio"};
+  std::string s;
+  if (index < int(table.size())) s = std::string(table[std::size_t(index)].name);
+  else if (index < int(table.size()) + n_tail_props) s = tail[index - int(table.size())];
+  else return -1;
+  copy_message(s, name, name_len);
+  return 0;
+}
+
+int microplast_umat_statev_name(const char* model, int index, char* name, int name_len) {
+  const int m = model_index_from_c_string(model);
+  if (m < 0 || index < 0) return -1;
+  const auto table = state_table(m);
+  static constexpr const char* tail[n_adapter_states] = {"umat_initialised", "umat_status",
+                                                         "umat_iterations"};
+  std::string s;
+  if (index < int(table.size())) s = std::string(table[std::size_t(index)].name);
+  else if (index < int(table.size()) + n_adapter_states) s = tail[index - int(table.size())];
+  else return -1;
+  copy_message(s, name, name_len);
+  return 0;
+}
+
+int microplast_umat_last_error(char* message, int message_len) {
+  copy_message(last_error, message, message_len);
+  return int(std::strlen(last_error));
+}
+
+}  // extern "C"

@@ -1,0 +1,45 @@
+#pragma once
+// Internals of the UMAT adapter shared by umat.cpp's C entry points.
+#include <string_view>
+
+#include <microplast/model.hpp>
+
+namespace microplast::umat {
+
+inline constexpr int max_props = 64;        ///< largest NPROPS accepted
+inline constexpr int n_tail_props = 6;      ///< integrator options + initial state after the parameters
+inline constexpr int n_adapter_states = 3;  ///< initialised flag, last status, last iterations
+
+/// The arguments umat_ uses, by name.
+struct UmatCall {
+  double* stress;
+  double* statev;
+  double* ddsdde;
+  double* rpl;
+  double* ddsddt;
+  double* drplde;
+  double* drpldt;
+  const double* dstran;
+  const char* cmname;
+  int cmname_len;
+  int ndi, nshr, ntens, nstatv;
+  const double* props;
+  int nprops;
+  double* pnewdt;
+  int noel, npt;
+};
+
+void run_umat(const UmatCall& call);
+
+/// Index into the model list (microstructural, modified_cam_clay,
+/// original_cam_clay, linear_elastic) from a CMNAME or model name; -1 if none.
+int model_index_from_name(const char* name, int length);
+int model_index_from_c_string(const char* name);
+std::string_view model_name(int index);
+std::span<const VariableInfo> parameter_table(int index);
+std::span<const VariableInfo> state_table(int index);
+int n_model_parameters(int index);
+int n_model_states(int index);
+int nstatv(int model);
+
+}  // namespace microplast::umat

@@ -1,0 +1,23 @@
+# Driver tests: mixed-control solver against analytic answers, path and
+# parameter files (malformed / out of range), the CLI, the DEM comparison.
+if(NOT TARGET microplast-point)
+  message(STATUS "tests/driver: microplast-point not built yet, skipped")
+  return()
+endif()
+microplast_add_gtest(test_driver
+  SOURCES test_driver.cpp
+  LIBS microplast_point microplast_io microplast_material microplast_support
+  LABELS driver)
+microplast_add_gtest(test_parameter_files
+  SOURCES test_parameter_files.cpp
+  LIBS microplast_io microplast_material microplast_support
+  LABELS driver)
+target_compile_definitions(test_parameter_files PRIVATE MICROPLAST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../..")
+microplast_add_gtest(test_driver_cli
+  SOURCES test_driver_cli.cpp
+  LIBS microplast_support
+  LABELS driver)
+target_compile_definitions(test_driver_cli PRIVATE
+  MICROPLAST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../.."
+  MICROPLAST_POINT_EXE="$<TARGET_FILE:microplast-point>")
+add_dependencies(test_driver_cli microplast-point)

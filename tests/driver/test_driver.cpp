@@ -1,0 +1,235 @@
+// Material-point driver: the mixed-control solver against analytic answers.
+//
+// Expected answers and tolerances (stated per test):
+//  * linear elasticity, uniaxial stress by mixed control (eps_1 driven,
+//    sigma_2 = sigma_3 = 0): sigma_1 = E eps_1, eps_2 = eps_3 = -nu eps_1,
+//    to 1e-9 relative (a linear problem: Newton is exact after one iteration);
+//  * modified Cam-clay, isotropic compression on the NCL: de/d ln p = -lambda
+//    (rate equations: d eps_v = lambda dp/((1+e)p), de = -(1+e) d eps_v); the
+//    integrated slope differs from lambda by a first-order error in the step,
+//    checked to 1e-3 relative with 400 increments over ln(4) and shown to
+//    shrink when the steps are halved;
+//  * undrained triaxial: eps_vol = 0 to 1e-12 at every row; modified
+//    Cam-clay from the NCL reaches the closed-form critical state
+//    p_f = p0 2^(-(lambda-kappa)/lambda), q_f = M p_f, to 0.5 %;
+//  * stress-controlled targets: sigma_3 held at 100 kPa to 1e-6 Pa; isotropic
+//    p reaches p_max = 400 kPa to 1e-6 Pa;
+//  * constant-p biaxial (the DEM's path): (sigma_1+sigma_3)/2 = p0 to 1e-6 Pa,
+//    eps_2 = 0 to 1e-14;
+//  * DEM comparison of a run with itself: RMS < 1e-12; against another model > 1e-3.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <microplast/driver/point_driver.hpp>
+#include <microplast/model.hpp>
+#include <microplast/support/error.hpp>
+
+using namespace microplast;
+using namespace microplast::driver;
+
+namespace {
+
+ParameterSet mcc3d() {
+  return {{"lambda", 0.1}, {"kappa", 0.02}, {"M", 1.0}, {"nu", 0.3}, {"e_N", 1.2}, {"invariants", 1}};
+}
+
+InitialConditions isotropic(double p, double ocr = 1.0) {
+  InitialConditions ic;
+  ic.stress << -p, -p, -p, 0, 0, 0;
+  ic.overconsolidation_ratio = ocr;
+  return ic;
+}
+
+Constraint make(const char* q, Constraint::Mode mode, double value = 0) {
+  bool stress = false;
+  Constraint c;
+  c.coefficients = quantity_coefficients(q, &stress);
+  c.stress = stress;
+  c.mode = mode;
+  c.value = value;
+  c.label = q;
+  return c;
+}
+
+Step with_shear_holds(Step s) {
+  for (const char* q : {"eps_13", "eps_12", "eps_23"}) s.constraints.push_back(make(q, Constraint::Mode::hold));
+  return s;
+}
+
+}  // namespace
+
+TEST(DriverLinearElastic, UniaxialStressFromMixedControl) {
+  const double E = 1e8, nu = 0.3, eps = 1e-3;
+  const auto model = make_model("linear_elastic", {{"E", E}, {"nu", nu}});
+  Path path;
+  Step s;
+  s.increments = 10;
+  s.constraints = {make("eps_1", Constraint::Mode::target, eps),
+                   make("sigma_2", Constraint::Mode::target, 0.0),
+                   make("sigma_3", Constraint::Mode::target, 0.0)};
+  path.steps.push_back(with_shear_holds(s));
+  const RunResult r = run_path(*model, InitialConditions{}, path, DriverOptions{});
+  ASSERT_TRUE(r.completed) << r.message;
+  const auto& t = r.table;
+  const std::size_t last = t.n_rows() - 1;
+  EXPECT_NEAR(t.at(last, "sigma_1"), E * eps, 1e-9 * E * eps);
+  EXPECT_NEAR(t.at(last, "eps_3"), -nu * eps, 1e-9 * eps);
+  EXPECT_NEAR(t.at(last, "eps_2"), -nu * eps, 1e-9 * eps);
+  EXPECT_NEAR(t.at(last, "sigma_3"), 0.0, 1e-9 * E * eps);
+  EXPECT_NEAR(t.at(last, "sigma_2"), 0.0, 1e-9 * E * eps);
+}
+
+namespace {
+double ncl_slope(int increments) {
+  const auto model = make_model("modified_cam_clay", mcc3d());
+  Path path;
+  path.geometry = Geometry::triaxial;
+  Step s;
+  s.increments = increments;
+  s.constraints = {make("sigma_1", Constraint::Mode::target, 400e3),
+                   make("sigma_2", Constraint::Mode::target, 400e3),
+                   make("sigma_3", Constraint::Mode::target, 400e3)};
+  path.steps.push_back(with_shear_holds(s));
+  const RunResult r = run_path(*model, isotropic(100e3), path, DriverOptions{});
+  EXPECT_TRUE(r.completed) << r.message;
+  const auto& t = r.table;
+  const std::size_t last = t.n_rows() - 1;
+  EXPECT_NEAR(t.at(last, "p"), 400e3, 1e-6);  // stress target reached
+  return (t.at(0, "e") - t.at(last, "e")) / std::log(t.at(last, "p") / t.at(0, "p"));
+}
+}  // namespace
+
+TEST(DriverModifiedCamClay, IsotropicCompressionFollowsTheNclWithSlopeLambda) {
+  const double lambda = 0.1;
+  const double s400 = ncl_slope(400), s200 = ncl_slope(200);
+  EXPECT_NEAR(s400, lambda, 1e-3 * lambda);
+  // First-order convergence: halving the step does not increase the error.
+  EXPECT_LE(std::abs(s400 - lambda), std::abs(s200 - lambda) + 1e-15);
+}
+
+TEST(DriverModifiedCamClay, UndrainedTriaxialKeepsVolumeAndReachesClosedFormCriticalState) {
+  const double lambda = 0.1, kappa = 0.02, M = 1.0, p0 = 100e3;
+  const auto model = make_model("modified_cam_clay", mcc3d());
+  PresetOptions o;
+  o.p0 = p0;
+  o.eps_max = 0.3;
+  o.increments = 600;
+  const RunResult r = run_path(*model, isotropic(p0), make_preset("undrained_triaxial", o), DriverOptions{});
+  ASSERT_TRUE(r.completed) << r.message;
+  const auto& t = r.table;
+  for (std::size_t i = 0; i < t.n_rows(); ++i) {
+    ASSERT_NEAR(t.at(i, "eps_vol"), 0.0, 1e-12) << "row " << i;
+    ASSERT_NEAR(t.at(i, "sigma_2"), t.at(i, "sigma_3"), 1e-6) << "row " << i;
+  }
+  const std::size_t last = t.n_rows() - 1;
+  const double pf = p0 * std::pow(2.0, -(lambda - kappa) / lambda);
+  EXPECT_NEAR(t.at(last, "p"), pf, 5e-3 * pf);
+  EXPECT_NEAR(t.at(last, "q"), M * pf, 5e-3 * M * pf);
+}
+
+TEST(DriverStressControl, DrainedTriaxialHoldsSigma3AndConstantPHoldsP) {
+  const auto model = make_model("modified_cam_clay", mcc3d());
+  PresetOptions o;
+  o.p0 = 100e3;
+  o.eps_max = 0.1;
+  o.increments = 200;
+  {
+    const RunResult r = run_path(*model, isotropic(100e3, 2.0), make_preset("drained_triaxial", o),
+                                 DriverOptions{});
+    ASSERT_TRUE(r.completed) << r.message;
+    for (std::size_t i = 0; i < r.table.n_rows(); ++i) {
+      ASSERT_NEAR(r.table.at(i, "sigma_3"), 100e3, 1e-6);
+      ASSERT_NEAR(r.table.at(i, "sigma_2"), 100e3, 1e-6);
+    }
+    // Drained triaxial compression: q/p -> M (3D invariants, p = (s1+2 s3)/3).
+    const std::size_t last = r.table.n_rows() - 1;
+    EXPECT_NEAR(r.table.at(last, "q") / r.table.at(last, "p"), 1.0, 0.02);
+  }
+  {
+    const RunResult r = run_path(*model, isotropic(100e3), make_preset("constant_p", o), DriverOptions{});
+    ASSERT_TRUE(r.completed) << r.message;
+    for (std::size_t i = 0; i < r.table.n_rows(); ++i) {
+      ASSERT_NEAR(r.table.at(i, "p"), 100e3, 1e-6);
+      ASSERT_NEAR(r.table.at(i, "eps_2"), 0.0, 1e-14);
+    }
+    EXPECT_GT(r.table.at(r.table.n_rows() - 1, "stress_ratio"), 1.5);
+  }
+}
+
+TEST(DriverPresets, EveryPresetRunsOnTheMicrostructuralModel) {
+  const auto model = make_model(
+      "microstructural",
+      {{"kappa", 0.813}, {"n", 0.6}, {"N_ref", 3.6}, {"p_ref", 50e3}, {"beta", 0.0135},
+       {"h_N", 2.14}, {"K_ref", 3.17e7}, {"m_K", 0.5}, {"nu", 0.2}, {"phi_cs_deg", 16},
+       {"flow_rule", 1}, {"invariants", 0}});
+  PresetOptions o;
+  o.p0 = 50e3;
+  o.eps_max = 0.05;
+  o.increments = 100;
+  o.p_max = 200e3;
+  o.cycles = 1;
+  o.amplitude = 0.005;
+  for (const auto& name : preset_names()) {
+    const RunResult r = run_path(*model, isotropic(50e3), make_preset(name, o), DriverOptions{});
+    EXPECT_TRUE(r.completed) << name << ": " << r.message;
+    EXPECT_TRUE(r.table.has_column("N"));
+    EXPECT_TRUE(r.table.has_column("p_x"));
+    for (std::size_t i = 0; i < r.table.n_rows(); ++i)
+      for (double v : r.table.row(i)) ASSERT_TRUE(std::isfinite(v)) << name;
+  }
+}
+
+TEST(DriverPaths, MalformedPathFilesAreRejectedNamingTheField) {
+  auto expect_error = [](const std::string& text, const std::string& field) {
+    try {
+      (void)parse_path(text, "test_path.json");
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.field(), field) << e.what();
+      EXPECT_EQ(e.file(), "test_path.json");
+    }
+  };
+  expect_error("{\"steps\": [", "(syntax)");
+  expect_error(R"({"steps": []})", "steps");
+  expect_error(R"({"steps": [{"impose": {"eps_7": 0.1}}]})", "steps[0].impose.eps_7");
+  expect_error(R"({"steps": [{"impose": {"eps_1": 0.1, "sigma_3": "hold"}}]})", "steps[0].impose");
+  expect_error(R"({"steps": [{"increments": 0, "impose": {}}]})", "steps[0].increments");
+  expect_error(R"({"geometry": "round", "steps": [{"impose": {}}]})", "geometry");
+  expect_error(R"({"steps": [{"impose": {"eps_1": {"rate": 1}}}]})", "steps[0].impose.eps_1.rate");
+  // A valid file with a combination.
+  const Path p = parse_path(R"({"name": "p const", "steps": [{"increments": 5, "impose": [
+      {"quantity": "eps_1", "change": 0.01}, {"quantity": "eps_2", "hold": true},
+      {"combination": {"sigma_1": 0.5, "sigma_3": 0.5}, "hold": true}]}]})",
+                            "ok.json");
+  ASSERT_EQ(p.steps.size(), 1u);
+  EXPECT_EQ(p.steps[0].constraints.size(), 6u);
+}
+
+TEST(DriverPaths, DependentConstraintsAreRejected) {
+  const auto model = make_model("linear_elastic", {{"E", 1e8}, {"nu", 0.3}});
+  const Path p = parse_path(R"({"steps": [{"impose": {"sigma_1": 0, "p_2d": 0, "q_2d": 0}}]})", "dep.json");
+  EXPECT_THROW((void)run_path(*model, InitialConditions{}, p, DriverOptions{}), std::invalid_argument);
+}
+
+TEST(DriverComparison, RunAgainstItselfHasZeroRmsAndAgainstAnotherModelNot) {
+  const auto mcc = make_model("modified_cam_clay", {{"lambda", 0.01}, {"kappa", 0.002}, {"M", 0.856},
+                                                    {"nu", 0.2}, {"e_N", 0.3076}, {"invariants", 0}});
+  const auto le = make_model("linear_elastic", {{"E", 5e7}, {"nu", 0.2}});
+  PresetOptions o;
+  o.p0 = 50e3;
+  o.eps_max = 0.1;
+  o.increments = 100;
+  const RunResult a = run_path(*mcc, isotropic(50e3), make_preset("constant_p", o), DriverOptions{});
+  ASSERT_TRUE(a.completed) << a.message;
+  const Comparison self = compare_with_dem(a.table, a.table);
+  EXPECT_EQ(self.points, int(a.table.n_rows()));
+  EXPECT_LT(self.rms_stress_ratio, 1e-12);
+  EXPECT_LT(self.rms_eps_v, 1e-12);
+  o.eps_max = 0.002;  // stays inside linear elasticity's sensible range
+  const RunResult b = run_path(*le, isotropic(50e3), make_preset("constant_p", o), DriverOptions{});
+  ASSERT_TRUE(b.completed);
+  const Comparison other = compare_with_dem(b.table, a.table);
+  EXPECT_GT(other.points, 0);
+  EXPECT_GT(other.rms_stress_ratio, 1e-3);
+}

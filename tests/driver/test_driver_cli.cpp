@@ -1,0 +1,80 @@
+// microplast-point as a user runs it.
+// Expected: the README command (drained triaxial on modified Cam-clay) exits 0
+// and writes the core + material-point columns of docs/csv_schema.md, with
+// sigma_3 held at p0 = 200 kPa (to 1e-6 Pa); a file with an out-of-range
+// parameter exits 1 naming the file and the field; the comparison mode on a
+// DEM-format CSV made from the modified Cam-clay run itself reports an RMS
+// of sigma_1/sigma_3 below 1e-9 for modified Cam-clay.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include <microplast/support/csv.hpp>
+
+namespace {
+const std::string exe = MICROPLAST_POINT_EXE;
+const std::string src = MICROPLAST_SOURCE_DIR;
+
+int run(const std::string& args, std::string* output) {
+  const std::string log = ::testing::TempDir() + "/cli_out.txt";
+  const int rc = std::system((exe + " " + args + " > " + log + " 2>&1").c_str());
+  std::ifstream in(log);
+  std::stringstream s;
+  s << in.rdbuf();
+  if (output) *output = s.str();
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+}  // namespace
+
+TEST(DriverCli, DrainedTriaxialOnModifiedCamClayWritesTheSchemaColumns) {
+  const std::string out = ::testing::TempDir() + "/mcc_drained.csv";
+  std::string log;
+  ASSERT_EQ(run("preset drained_triaxial --parameters " + src +
+                    "/material/data/mcc_example.json --out " + out + " --no-png",
+                &log),
+            0)
+      << log;
+  const auto t = microplast::CsvTable::read(out);
+  const std::vector<std::string> expected = {"t", "eps_1", "eps_3", "eps_v", "sigma_1", "sigma_3",
+                                             "p", "q", "stress_ratio", "e", "sigma_2", "p_x",
+                                             "eps_v_p", "eps_q_p", "status", "iterations"};
+  ASSERT_GE(t.columns().size(), expected.size());
+  for (std::size_t i = 0; i < expected.size(); ++i) EXPECT_EQ(t.columns()[i], expected[i]);
+  for (std::size_t i = 0; i < t.n_rows(); ++i) ASSERT_NEAR(t.at(i, "sigma_3"), 200e3, 1e-6);
+  EXPECT_NEAR(t.at(t.n_rows() - 1, "eps_1"), 0.15, 1e-12);
+}
+
+TEST(DriverCli, OutOfRangeParameterExitsOneNamingFileAndField) {
+  const std::string bad = ::testing::TempDir() + "/bad_nu.json";
+  std::ofstream(bad) << R"({"model": "modified_cam_clay", "parameters": {"lambda": 0.1,
+    "kappa": 0.02, "M": 1.0, "nu": 0.7, "e_N": 1.2}, "initial_state": {"p0": 1e5}})";
+  std::string log;
+  EXPECT_EQ(run("preset drained_triaxial --parameters " + bad + " --out /dev/null --no-png", &log), 1);
+  EXPECT_NE(log.find("bad_nu.json"), std::string::npos) << log;
+  EXPECT_NE(log.find("parameters.nu"), std::string::npos) << log;
+  EXPECT_NE(log.find("[0, 0.5)"), std::string::npos) << log;
+}
+
+TEST(DriverCli, CompareWithSyntheticDemReportsZeroRmsForTheModelThatMadeIt) {
+  const std::string dir = ::testing::TempDir() + "/compare";
+  const std::string calib = src + "/material/data/paper_calibration.json";
+  const std::string dem = ::testing::TempDir() + "/synthetic_dem.csv";
+  std::string log;
+  // "DEM" = modified Cam-clay of the calibration along the constant-p path.
+  ASSERT_EQ(run("preset constant_p --parameters " + calib +
+                    " --model modified_cam_clay --eps-max 0.1 -n 200 --no-png --out " + dem,
+                &log),
+            0)
+      << log;
+  ASSERT_EQ(run("compare --parameters " + calib + " --dem " + dem + " -n 200 --no-png -d " + dir, &log), 0)
+      << log;
+  const auto rms = microplast::CsvTable::read(dir + "/compare_rms.csv");
+  ASSERT_EQ(rms.n_rows(), 2u);
+  EXPECT_EQ(rms.comments().at("model_1"), "modified_cam_clay");
+  EXPECT_LT(rms.at(1, "rms_stress_ratio"), 1e-9);
+  EXPECT_LT(rms.at(1, "rms_eps_v"), 1e-9);
+  EXPECT_GT(rms.at(0, "rms_stress_ratio"), 1e-3);  // the microstructural model differs
+  EXPECT_EQ(rms.at(1, "points"), 201);
+}

@@ -1,0 +1,418 @@
+// UMAT adapter tests (C calls of umat_; the Fortran-ABI call is in
+// test_umat_fortran.cpp).
+//
+// Expected answers and tolerances:
+//  * pure shear on linear elasticity (E = 2e8 Pa, nu = 0.25, G = E/(2(1+nu)) = 8e7 Pa):
+//    engineering gamma_12 = 1e-4 -> sigma_12 = G gamma_12 = 8000 Pa, DDSDDE(4,4) = G,
+//    to 1e-12 relative (exact arithmetic up to rounding);
+//  * NTENS = 4 equals the 11-22-33-12 block of NTENS = 6 with eps_33 = eps_13 = eps_23 = 0,
+//    to 1e-12 relative (same computation);
+//  * UMAT stress and DDSDDE equal the C++ integrate() after the Voigt<->Mandel map
+//    DDSDDE(i,j) = C(i,j)/(s_i s_j), s = (1,1,1,sqrt2,sqrt2,sqrt2), to 1e-12 relative;
+//  * DDSDDE against central finite differences through umat_ (h = 1e-7 x |DSTRAN|):
+//    error <= 1e-5 x max|DDSDDE| (truncation ~ h^2, rounding ~ 1e-16/h; the local
+//    Newton converges quadratically far below its 1e-10 tolerance);
+//  * failures: STRESS and STATEV(1..S) bit-identical to the input, PNEWDT < 1.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include <microplast/io/parameter_file.hpp>
+#include <microplast/model.hpp>
+#include <microplast/models/tables.hpp>
+#include <microplast/umat.h>
+#include <microplast/umat_adapter.hpp>
+
+#include "umat_test_support.hpp"
+
+using namespace microplast;
+using umat_test::Call;
+
+namespace {
+
+const std::string source_dir = MICROPLAST_SOURCE_DIR;
+
+double rel_diff(double a, double b, double scale) { return std::abs(a - b) / scale; }
+
+std::string last_error() {
+  char buf[512];
+  microplast_umat_last_error(buf, sizeof buf);
+  return buf;
+}
+
+/// An MCC call started on the NCL at p = 100 kPa (3D invariants), with a
+/// plastic compression + shear increment.
+Call mcc_plastic_call(int ntens) {
+  Call c;
+  c.cmname = "MODIFIED_CAM_CLAY";
+  c.resize(ntens);
+  c.props = umat_test::props_for("modified_cam_clay", umat_test::mcc_parameters());
+  umat_test::start_isotropic(c, 100e3, "modified_cam_clay");
+  const double d[6] = {-2e-3, 5e-4, 3e-4, 8e-4, -4e-4, 2e-4};
+  for (int i = 0; i < ntens; ++i) c.dstran[std::size_t(i)] = d[i];
+  if (ntens == 4) c.dstran[2] = 0.0;
+  return c;
+}
+
+}  // namespace
+
+TEST(UmatConventions, VoigtMandelRoundTripAndShearScaling) {
+  // Expected: stress shear x sqrt2 into Mandel, strain shear (engineering) / sqrt2.
+  const double v[6] = {1, 2, 3, 4, 5, 6};
+  const Vector6 ms = umat::stress_to_mandel(v, 6), me = umat::strain_to_mandel(v, 6);
+  for (int k = 3; k < 6; ++k) {
+    EXPECT_DOUBLE_EQ(ms[k], v[k] * std::sqrt(2.0));
+    EXPECT_DOUBLE_EQ(me[k], v[k] / std::sqrt(2.0));
+  }
+  double back[6];
+  umat::mandel_to_stress(ms, back, 6);
+  for (int k = 0; k < 6; ++k) EXPECT_NEAR(back[k], v[k], 1e-15 * 6);
+  umat::mandel_to_strain(me, back, 6);
+  for (int k = 0; k < 6; ++k) EXPECT_NEAR(back[k], v[k], 1e-15 * 6);
+  // Work is invariant: sigma_V . eps_V (engineering) = sigma_M . eps_M.
+  const double work_v = 1 * 1 + 2 * 2 + 3 * 3 + 4 * 4 + 5 * 5 + 6 * 6;
+  EXPECT_NEAR(ms.dot(me), work_v, 1e-12);
+}
+
+TEST(UmatLinearElastic, PureShearGivesSigma12EqualGGamma12) {
+  const double E = 2e8, nu = 0.25, G = E / (2 * (1 + nu)), gamma = 1e-4;
+  for (int ntens : {4, 6}) {
+    for (int k = 3; k < ntens; ++k) {
+      Call c;
+      c.cmname = "LINEAR_ELASTIC";
+      c.resize(ntens);
+      c.props = umat_test::props_for("linear_elastic", {{"E", E}, {"nu", nu}});
+      umat_test::start_isotropic(c, 0.0, "linear_elastic");
+      c.dstran[std::size_t(k)] = gamma;
+      c.run();
+      EXPECT_GT(c.pnewdt, 1.0) << last_error();
+      for (int i = 0; i < ntens; ++i) {
+        const double expected = i == k ? G * gamma : 0.0;
+        EXPECT_NEAR(c.stress[std::size_t(i)], expected, 1e-12 * G * gamma) << "component " << i;
+      }
+      EXPECT_NEAR(c.D(k, k), G, 1e-12 * G);
+      // Normal block: lambda + 2G on the diagonal.
+      const double lam = E * nu / ((1 + nu) * (1 - 2 * nu));
+      EXPECT_NEAR(c.D(0, 0), lam + 2 * G, 1e-12 * E);
+      EXPECT_NEAR(c.D(0, 1), lam, 1e-12 * E);
+    }
+  }
+}
+
+TEST(UmatPlaneStrain, Ntens4EqualsNtens6WithZeroEps33) {
+  Call c4 = mcc_plastic_call(4);
+  Call c6 = mcc_plastic_call(6);
+  c6.dstran[2] = c6.dstran[4] = c6.dstran[5] = 0.0;
+  c4.run();
+  c6.run();
+  ASSERT_GT(c4.pnewdt, 1.0) << last_error();
+  ASSERT_GT(c6.pnewdt, 1.0) << last_error();
+  const double s_scale = 100e3, d_scale = std::abs(c6.D(0, 0));
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_LE(rel_diff(c4.stress[std::size_t(i)], c6.stress[std::size_t(i)], s_scale), 1e-12);
+    for (int j = 0; j < 4; ++j) EXPECT_LE(rel_diff(c4.D(i, j), c6.D(i, j), d_scale), 1e-12);
+  }
+  EXPECT_NE(c4.stress[2], -100e3);  // sigma_33 is returned (it changed)
+  for (std::size_t k = 0; k < c4.statev.size(); ++k)
+    EXPECT_NEAR(c4.statev[k], c6.statev[k], 1e-12 * (1 + std::abs(c6.statev[k])));
+}
+
+TEST(UmatAgainstCxx, StressAndTangentEqualIntegrateAfterVoigtMandelMap) {
+  for (int ntens : {4, 6}) {
+    Call c = mcc_plastic_call(ntens);
+    c.run();
+    ASSERT_GT(c.pnewdt, 1.0) << last_error();
+    const auto model = make_model("modified_cam_clay", umat_test::mcc_parameters());
+    InitialConditions ic;
+    ic.stress << -100e3, -100e3, -100e3, 0, 0, 0;
+    const StateVector s0 = model->initial_state(ic);
+    const double d[6] = {-2e-3, 5e-4, ntens == 4 ? 0.0 : 3e-4, 8e-4,
+                         ntens == 4 ? 0.0 : -4e-4, ntens == 4 ? 0.0 : 2e-4};
+    const Vector6 de = umat::strain_to_mandel(d, 6);
+    const Result r = model->integrate(ic.stress, s0, de, IntegrationOptions{});
+    ASSERT_TRUE(is_success(r.status));
+    ASSERT_TRUE(r.plastic) << "the reference step must be plastic";
+    const double s[6] = {1, 1, 1, std::sqrt(2.0), std::sqrt(2.0), std::sqrt(2.0)};
+    const double d_scale = r.tangent.cwiseAbs().maxCoeff();
+    for (int i = 0; i < ntens; ++i) {
+      EXPECT_LE(rel_diff(c.stress[std::size_t(i)], r.stress[i] / s[i], 100e3), 1e-12);
+      for (int j = 0; j < ntens; ++j)
+        EXPECT_LE(rel_diff(c.D(i, j), r.tangent(i, j) / (s[i] * s[j]), d_scale), 1e-12)
+            << i << "," << j;
+    }
+    const int ns = int(model->state_table().size());
+    for (int k = 0; k < ns; ++k)
+      EXPECT_DOUBLE_EQ(c.statev[std::size_t(k)], r.state[std::size_t(k)]);
+    EXPECT_EQ(c.statev[std::size_t(ns)], 1.0);      // initialised
+    EXPECT_EQ(c.statev[std::size_t(ns + 1)], 0.0);  // converged
+  }
+}
+
+namespace {
+
+/// Central finite-difference DDSDDE through umat_ from an initialised start.
+void check_fd_tangent(Call start, double tolerance) {
+  // Initialise STATEV with a zero increment (elastic, changes nothing).
+  Call init = start;
+  std::fill(init.dstran.begin(), init.dstran.end(), 0.0);
+  init.run();
+  ASSERT_GT(init.pnewdt, 1.0) << last_error();
+  start.statev = init.statev;
+  Call base = start;
+  base.run();
+  ASSERT_GT(base.pnewdt, 1.0) << last_error();
+  const int n = start.ntens;
+  double scale = 0;
+  for (double v : base.ddsdde) scale = std::max(scale, std::abs(v));
+  double dmax = 0;
+  for (double v : start.dstran) dmax = std::max(dmax, std::abs(v));
+  const double h = 1e-7 * dmax;
+  for (int j = 0; j < n; ++j) {
+    Call plus = start, minus = start;
+    plus.dstran[std::size_t(j)] += h;
+    minus.dstran[std::size_t(j)] -= h;
+    plus.run();
+    minus.run();
+    ASSERT_GT(plus.pnewdt, 1.0);
+    ASSERT_GT(minus.pnewdt, 1.0);
+    for (int i = 0; i < n; ++i) {
+      const double fd = (plus.stress[std::size_t(i)] - minus.stress[std::size_t(i)]) / (2 * h);
+      EXPECT_LE(std::abs(fd - base.D(i, j)), tolerance * scale)
+          << start.cmname << " NTENS=" << n << " D(" << i << "," << j << ") = " << base.D(i, j)
+          << ", finite difference " << fd;
+    }
+  }
+}
+
+}  // namespace
+
+TEST(UmatTangent, ModifiedCamClayDdsddeMatchesFiniteDifferences) {
+  check_fd_tangent(mcc_plastic_call(6), 1e-5);
+  check_fd_tangent(mcc_plastic_call(4), 1e-5);
+  Call plane = mcc_plastic_call(4);  // the paper's 2D invariants
+  plane.props = umat_test::props_for("modified_cam_clay", umat_test::mcc_parameters(0.0));
+  check_fd_tangent(plane, 1e-5);
+}
+
+TEST(UmatTangent, MicrostructuralStressDilatancyTangentIsNonSymmetricAndMatchesFd) {
+  for (int ntens : {4, 6}) {
+    Call c;
+    c.cmname = "MICROSTRUCTURAL";
+    c.resize(ntens);
+    c.props = umat_test::props_for("microstructural", umat_test::microstructural_parameters(1.0));
+    umat_test::start_isotropic(c, 50e3, "microstructural");
+    const double d[6] = {-1e-3, 4e-4, 0.0, 3e-4, 0.0, 0.0};
+    for (int i = 0; i < ntens; ++i) c.dstran[std::size_t(i)] = d[i];
+    check_fd_tangent(c, 1e-5);
+    Call r = c;
+    r.statev.assign(r.statev.size(), 0.0);
+    r.run();
+    ASSERT_GT(r.pnewdt, 1.0) << last_error();
+    double asym = 0, scale = 0;
+    for (int i = 0; i < ntens; ++i)
+      for (int j = 0; j < ntens; ++j) {
+        asym = std::max(asym, std::abs(r.D(i, j) - r.D(j, i)));
+        scale = std::max(scale, std::abs(r.D(i, j)));
+      }
+    EXPECT_GT(asym, 1e-3 * scale) << "non-associated flow must give a non-symmetric DDSDDE";
+  }
+}
+
+TEST(UmatFailure, NanIncrementKeepsStressAndStateAndCutsTheStep) {
+  Call c = mcc_plastic_call(6);
+  Call init = c;
+  std::fill(init.dstran.begin(), init.dstran.end(), 0.0);
+  init.run();
+  c.statev = init.statev;
+  c.dstran[1] = std::nan("");
+  const auto stress0 = c.stress;
+  const auto statev0 = c.statev;
+  c.run();
+  EXPECT_LT(c.pnewdt, 1.0);
+  EXPECT_GT(c.pnewdt, 0.0);
+  const int ns = microplast_umat_nstatv("modified_cam_clay") - 3;
+  for (std::size_t i = 0; i < stress0.size(); ++i) EXPECT_EQ(c.stress[i], stress0[i]);
+  for (int k = 0; k < ns; ++k) EXPECT_EQ(c.statev[std::size_t(k)], statev0[std::size_t(k)]);
+  EXPECT_EQ(c.statev[std::size_t(ns + 1)], double(int(Status::non_finite_input)));
+  for (double v : c.ddsdde) EXPECT_TRUE(std::isfinite(v));
+}
+
+TEST(UmatFailure, ConfigurationErrorsAreReportedWithPnewdtBelowOne) {
+  struct Case {
+    const char* what;
+    std::function<void(Call&)> spoil;
+    const char* message_part;
+  };
+  const std::vector<Case> cases = {
+      {"unknown CMNAME", [](Call& c) { c.cmname = "DRUCKER_PRAGER"; }, "CMNAME"},
+      {"alias followed by letters", [](Call& c) { c.cmname = "MCCX"; }, "CMNAME"},
+      {"NSTATV too small", [](Call& c) { c.statev.resize(2); }, "NSTATV"},
+      {"NPROPS wrong", [](Call& c) { c.props.resize(5); }, "NPROPS"},
+      {"lambda out of range", [](Call& c) { c.props[0] = 2.0; }, "lambda"},
+      {"kappa above lambda", [](Call& c) { c.props[1] = 0.5; }, "kappa"},
+      {"integrator code", [](Call& c) { c.props[7] = 7.0; }, "integrator"},
+  };
+  for (const auto& k : cases) {
+    Call c = mcc_plastic_call(6);
+    k.spoil(c);
+    const auto stress0 = c.stress;
+    c.run();
+    EXPECT_LT(c.pnewdt, 1.0) << k.what;
+    EXPECT_NE(last_error().find(k.message_part), std::string::npos)
+        << k.what << ": message '" << last_error() << "'";
+    EXPECT_EQ(c.stress, stress0) << k.what;
+  }
+  // Plane stress (NDI = 2, NTENS = 3) is not supported.
+  Call c = mcc_plastic_call(4);
+  c.resize(3);
+  double pnewdt = 1e30;
+  {
+    char name[80];
+    std::memset(name, ' ', 80);
+    std::memcpy(name, "MCC", 3);
+    double z[64] = {}, dd[9] = {};
+    int ndi = 2, nshr = 1, ntens = 3, nstatv = 8, nprops = int(c.props.size()), i1 = 1, kinc = 1;
+    double stress[3] = {-1e5, -1e5, 0};
+    umat_(stress, z, dd, z, z, z, z, z, z, z, z, z, z, z, z, z, z, z, name, &ndi, &nshr, &ntens,
+          &nstatv, c.props.data(), &nprops, z, z, &pnewdt, z, z, z, &i1, &i1, &i1, &i1, &i1, &kinc,
+          80);
+    EXPECT_EQ(stress[0], -1e5);
+  }
+  EXPECT_LT(pnewdt, 1.0);
+  EXPECT_NE(last_error().find("NDI"), std::string::npos) << last_error();
+}
+
+TEST(UmatCmname, AliasesSuffixesAndCaseSelectTheSameModel) {
+  Call ref = mcc_plastic_call(6);
+  ref.run();
+  for (const char* name : {"MCC", "mcc", "MCC-CLAY", "MODIFIED_CAM_CLAY_SAND", "ABAQUSMCC",
+                           "modified_cam_clay"}) {
+    Call c = mcc_plastic_call(6);
+    c.cmname = name;
+    c.run();
+    EXPECT_GT(c.pnewdt, 1.0) << name << ": " << last_error();
+    EXPECT_EQ(c.stress, ref.stress) << name;
+  }
+}
+
+TEST(UmatHelpers, NstatvNpropsAndNamesFollowTheModelTables) {
+  for (const char* m : {"microstructural", "modified_cam_clay", "original_cam_clay", "linear_elastic"}) {
+    const int ns = int(models::state_infos(m).size()), np = int(models::parameter_infos(m).size());
+    EXPECT_EQ(microplast_umat_nstatv(m), ns + 3) << m;
+    EXPECT_EQ(microplast_umat_nprops(m), np + 6) << m;
+    char name[64];
+    for (int i = 0; i < np; ++i) {
+      ASSERT_EQ(microplast_umat_prop_name(m, i, name, sizeof name), 0);
+      EXPECT_EQ(std::string(name), std::string(models::parameter_infos(m)[std::size_t(i)].name));
+    }
+    ASSERT_EQ(microplast_umat_prop_name(m, np + 4, name, sizeof name), 0);
+    EXPECT_STREQ(name, "initial_ocr");
+    EXPECT_EQ(microplast_umat_prop_name(m, np + 6, name, sizeof name), -1);
+    ASSERT_EQ(microplast_umat_statev_name(m, ns, name, sizeof name), 0);
+    EXPECT_STREQ(name, "umat_initialised");
+  }
+  EXPECT_EQ(microplast_umat_nstatv("no_such_model"), -1);
+}
+
+TEST(UmatHelpers, PropsFromModelFileReproduceTheCxxModel) {
+  const std::string file = source_dir + "/material/data/mcc_example.json";
+  double props[64];
+  int nprops = 0;
+  char msg[512];
+  ASSERT_EQ(microplast_umat_props_from_file(file.c_str(), "", props, 64, &nprops, msg, sizeof msg), 0)
+      << msg;
+  ASSERT_EQ(nprops, microplast_umat_nprops("modified_cam_clay"));
+  EXPECT_DOUBLE_EQ(props[0], 0.077);                 // lambda
+  EXPECT_NEAR(props[nprops - 1], 0.788, 1e-12);      // e0 = v0 - 1
+  EXPECT_DOUBLE_EQ(props[nprops - 2], 1.0);          // OCR = p_c0/p0
+  double p0 = 0;
+  ASSERT_EQ(microplast_umat_initial_mean_stress(file.c_str(), &p0, msg, sizeof msg), 0) << msg;
+  EXPECT_DOUBLE_EQ(p0, 200e3);
+
+  const io::MaterialSpec spec = io::load_material(file);
+  const auto model = io::build_model(spec);
+  const StateVector s0 = model->initial_state(spec.initial);
+  Vector6 de;
+  de << -1e-3, 2e-4, 2e-4, 1e-4, 0, 0;
+  const Result r = model->integrate(spec.initial.stress, s0, de, spec.integration);
+  ASSERT_TRUE(is_success(r.status));
+
+  Call c;
+  c.cmname = "MCC";
+  c.props.assign(props, props + nprops);
+  umat_test::start_isotropic(c, p0, "modified_cam_clay");
+  double dv[6];
+  umat::mandel_to_strain(de, dv, 6);
+  c.dstran.assign(dv, dv + 6);
+  c.run();
+  ASSERT_GT(c.pnewdt, 1.0) << last_error();
+  double sv[6];
+  umat::mandel_to_stress(r.stress, sv, 6);
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(c.stress[std::size_t(i)], sv[i], 1e-9 * p0);
+}
+
+TEST(UmatHelpers, PropsFromCalibrationFileForBothModelsAndErrorsNameTheField) {
+  const std::string file = source_dir + "/material/data/paper_calibration.json";
+  double props[64];
+  int nprops = 0;
+  char msg[512];
+  for (const char* m : {"microstructural", "modified_cam_clay"}) {
+    ASSERT_EQ(microplast_umat_props_from_file(file.c_str(), m, props, 64, &nprops, msg, sizeof msg), 0)
+        << msg;
+    EXPECT_EQ(nprops, microplast_umat_nprops(m));
+  }
+  EXPECT_DOUBLE_EQ(props[2], 0.856);  // M of the modified Cam-clay section
+  // Too small a buffer.
+  EXPECT_NE(microplast_umat_props_from_file(file.c_str(), "microstructural", props, 4, &nprops, msg,
+                                            sizeof msg),
+            0);
+  // A broken file: the message names the file and the field.
+  const std::string bad = ::testing::TempDir() + "/bad_lambda.json";
+  std::ofstream(bad) << R"({"model": "modified_cam_clay", "parameters": {"lambda": 1.5, "kappa": 0.01,
+      "M": 1, "nu": 0.3, "e_N": 1}})";
+  EXPECT_NE(microplast_umat_props_from_file(bad.c_str(), "", props, 64, &nprops, msg, sizeof msg), 0);
+  EXPECT_NE(std::string(msg).find("parameters.lambda"), std::string::npos) << msg;
+  EXPECT_NE(std::string(msg).find("bad_lambda.json"), std::string::npos) << msg;
+}
+
+TEST(UmatDocs, PropsAndStatevTablesInDocsMatchTheCode) {
+  // docs/umat.md holds one PROPS and one STATEV table per model; each must
+  // equal the table generated here from the library (printed on failure).
+  std::ifstream in(source_dir + "/docs/umat.md");
+  ASSERT_TRUE(in) << "docs/umat.md missing";
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string doc = text.str();
+  for (const char* m : {"microstructural", "modified_cam_clay", "linear_elastic"}) {
+    std::ostringstream props, statev;
+    props << "| PROPS | name | unit | bounds | meaning |\n|---|---|---|---|---|\n";
+    int k = 1;
+    for (const auto& s : models::parameter_specs(m))
+      props << "| " << k++ << " | `" << s.info.name << "` | " << s.info.unit << " | "
+            << models::format_bounds(s) << " | " << s.info.description << " |\n";
+    const int p = k - 1;
+    const char* tail[6][2] = {
+        {"integrator", "0 implicit backward Euler, 1 explicit substepping, 2 forward Euler"},
+        {"yield_tolerance", "|f| at convergence (<= 0: 1e-10)"},
+        {"substep_tolerance", "STOL of explicit substepping (<= 0: 1e-6)"},
+        {"max_iterations", "local Newton iterations (<= 0: 50)"},
+        {"initial_ocr", "p_x/p when STATEV is initialised (<= 0: 1)"},
+        {"initial_void_ratio", "e0 when STATEV is initialised (<= 0: the model's default)"}};
+    for (int t = 0; t < 6; ++t)
+      props << "| " << p + t + 1 << " | `" << tail[t][0] << "` | - | - | " << tail[t][1] << " |\n";
+    statev << "| STATEV | name | unit | meaning |\n|---|---|---|---|\n";
+    k = 1;
+    for (const auto& s : models::state_infos(m))
+      statev << "| " << k++ << " | `" << s.name << "` | " << s.unit << " | " << s.description << " |\n";
+    statev << "| " << k++ << " | `umat_initialised` | - | 1 once the state was built from STRESS and PROPS |\n";
+    statev << "| " << k++ << " | `umat_status` | - | status of the last call (0 converged, 1 unreliable, 2 max iterations, 3 non-finite input, 4 inadmissible state, 5 inadmissible parameters) |\n";
+    statev << "| " << k++ << " | `umat_iterations` | - | local iterations or substeps of the last call |\n";
+    EXPECT_NE(doc.find(props.str()), std::string::npos)
+        << "docs/umat.md lacks the PROPS table of " << m << ":\n" << props.str();
+    EXPECT_NE(doc.find(statev.str()), std::string::npos)
+        << "docs/umat.md lacks the STATEV table of " << m << ":\n" << statev.str();
+  }
+}
