@@ -131,7 +131,11 @@ std::string format_bounds(const ParameterSpec& s) {
   };
   const double lo = s.lower_open ? std::nextafter(s.info.lower, -inf) : s.info.lower;
   const double hi = s.upper_open && std::isfinite(s.info.upper) ? std::nextafter(s.info.upper, inf) : s.info.upper;
-  return std::string(s.lower_open ? "(" : "[") + num(lo) + ", " + num(hi) + (s.upper_open ? ")" : "]");
+  // (built with snprintf: GCC 12 -O3 reports a false -Wrestrict on chained string +)
+  char out[96];
+  std::snprintf(out, sizeof out, "%s%s, %s%s", s.lower_open ? "(" : "[", num(lo).c_str(), num(hi).c_str(),
+                s.upper_open ? ")" : "]");
+  return out;
 }
 
 std::span<const std::string_view> model_names() {

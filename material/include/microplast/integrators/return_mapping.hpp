@@ -147,10 +147,10 @@ double pegasus(G&& g, double a0, double a1, double g0, double g1, double tol, in
 // ---------------------------------------------------------------------------
 // Implicit backward Euler.
 // ---------------------------------------------------------------------------
+namespace detail {
 template <class Law>
-Result implicit_backward_euler(const Law& law, const Vector6& stress_n, const StateVector& state_n,
-                               const Vector6& strain_increment, const IntegrationOptions& options) {
-  using namespace detail;
+Result implicit_single_step(const Law& law, const Vector6& stress_n, const StateVector& state_n,
+                            const Vector6& strain_increment, const IntegrationOptions& options) {
   const InvariantSet set = law.invariants;
   const Vector6 sc_n = tensor::to_compression_positive(stress_n);
   const Vector6 dec = tensor::to_compression_positive(strain_increment);
@@ -230,8 +230,14 @@ Result implicit_backward_euler(const Law& law, const Vector6& stress_n, const St
 
   Vec4 x(tr.p, tr.q, 0.0, y_n), r;
   Mat4 J;
-  bool converged = false, vertex = tr.q <= 0;
-  int it = 0, q_limited = 0;
+  // q_tr = 0: the deviator stays zero. If m_q(q = 0) > 0 (corner or
+  // non-associated flow) that is the vertex problem, else the regular one.
+  bool converged = false, vertex = false;
+  if (tr.q <= 0) {
+    const yield::Derivatives f0 = law.yield(tr.p, 0.0, px_n);
+    vertex = law.flow(tr.p, 0.0, px_n, f0).m(1) > 0;
+  }
+  int it = 0;
   if (!vertex) {
     residual(x, r, &J);
     for (; it < options.max_iterations; ++it) {
@@ -244,18 +250,21 @@ Result implicit_backward_euler(const Law& law, const Vector6& stress_n, const St
       const double m0 = merit(r);
       double alpha = 1.0;
       if (x(1) + dx(1) < 0) {  // keep q >= 0: damp towards the vertex, switch if it is reached
-        alpha = 0.9 * x(1) / (-dx(1));
-        if (++q_limited >= 3 || x(1) <= 1e-10 * px_n) {
-          vertex = true;
-          break;
+        if (x(1) <= 1e-12 * px_n) {
+          const double pxx = std::exp(x(3));
+          if (law.flow(x(0), 0.0, pxx, law.yield(x(0), 0.0, pxx)).m(1) > 0) {
+            vertex = true;
+            break;
+          }
+        } else {
+          alpha = 0.9 * x(1) / (-dx(1));
         }
-      } else {
-        q_limited = 0;
       }
       Vec4 xt, rt;
       for (int ls = 0; ls < 10; ++ls) {
         xt = x + alpha * dx;
         xt(0) = std::max(xt(0), law.p_min);
+        xt(1) = std::max(xt(1), 0.0);
         xt(2) = std::max(xt(2), 0.0);
         xt(3) = std::clamp(xt(3), y_n - 50.0, y_n + 50.0);
         residual(xt, rt, nullptr);
@@ -360,10 +369,14 @@ Result implicit_backward_euler(const Law& law, const Vector6& stress_n, const St
       C = tensor::identity() * dp_row.transpose() + (tr.direction / c) * dq_row.transpose();
       if (!vertex && tr.q > 0)
         C += (q / tr.q) * (tensor::deviatoric_projector() - tr.direction * tr.direction.transpose());
+      else if (!vertex)  // isotropic trial state: the deviator is scaled by dq/dq_tr in every direction
+        C += A11 * tensor::deviatoric_projector();
     } else {
       C = tensor::identity_in_plane() * dp_row.transpose() + (tr.direction / c) * dq_row.transpose();
       if (!vertex && tr.q > 0)
         C += (q / tr.q) * (tensor::in_plane_deviatoric_projector() - tr.direction * tr.direction.transpose());
+      else if (!vertex)
+        C += A11 * tensor::in_plane_deviatoric_projector();
       C(2, 2) += 1.0;
       C(4, 4) += 1.0;
       C(5, 5) += 1.0;
@@ -374,6 +387,43 @@ Result implicit_backward_euler(const Law& law, const Vector6& stress_n, const St
   if (!all_finite(res.stress) || !all_finite(res.state, max_state_variables) || !res.tangent.allFinite())
     return failure(stress_n, state_n, Status::max_iterations, 0.25, it);
   return res;
+}
+
+}  // namespace detail
+
+/// Backward Euler on the whole increment; where Newton fails, the increment
+/// is cut internally into 2, 4, 8, 16 equal substeps. A result obtained by
+/// cutting is returned as converged_unreliable (its tangent is the consistent
+/// tangent of the last substep) with suggested_step_ratio = 1/substeps.
+template <class Law>
+Result implicit_backward_euler(const Law& law, const Vector6& stress_n, const StateVector& state_n,
+                               const Vector6& strain_increment, const IntegrationOptions& options) {
+  Result r = detail::implicit_single_step(law, stress_n, state_n, strain_increment, options);
+  if (r.status != Status::max_iterations) return r;
+  int total_iterations = r.iterations;
+  for (int m = 2; m <= 16; m *= 2) {
+    Vector6 s = stress_n;
+    StateVector st = state_n;
+    const Vector6 de = strain_increment / m;
+    bool ok = true;
+    bool plastic = false;
+    for (int k = 0; k < m && ok; ++k) {
+      r = detail::implicit_single_step(law, s, st, de, options);
+      total_iterations += r.iterations;
+      ok = is_success(r.status);
+      plastic = plastic || r.plastic;
+      s = r.stress;
+      st = r.state;
+    }
+    if (ok) {
+      r.status = Status::converged_unreliable;
+      r.suggested_step_ratio = 1.0 / m;
+      r.iterations = total_iterations;
+      r.plastic = plastic;
+      return r;
+    }
+  }
+  return detail::failure(stress_n, state_n, Status::max_iterations, 0.25, total_iterations);
 }
 
 // ---------------------------------------------------------------------------
