@@ -1,0 +1,74 @@
+#pragma once
+// The calibration file (docs/calibration_schema.md, schema version 1): writer
+// and validating loader of the whole file, fits and provenance included.
+// Every violation throws microplast::InputError naming the file and the field
+// as a JSON path (e.g. "microstructural.kappa.value") and the allowed range.
+#include <array>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace microplast::analysis {
+
+constexpr int kCalibrationSchemaVersion = 1;
+
+struct Parameter {
+  double value = 0;
+  std::string unit;                          ///< "" = not given
+  std::optional<std::array<double, 2>> ci95;
+  std::optional<double> r2;
+  std::string source;
+  bool operator==(const Parameter&) const = default;
+};
+
+struct Provenance {
+  std::string source = "dem";  ///< dem | paper | hand | synthetic | external
+  std::string scenario;
+  long long seed = 0;
+  long long disks = 0;
+  std::string software_version;
+  std::string date;            ///< ISO 8601 UTC, e.g. 2026-12-13T20:00:00Z
+  std::string notes;
+  std::vector<std::string> data_files;
+  bool operator==(const Provenance&) const = default;
+};
+
+struct Calibration {
+  int schema_version = kCalibrationSchemaVersion;
+  Provenance provenance;
+  std::map<std::string, Parameter> reference_state;   ///< p0, e0, N0
+  std::string micro_invariants = "plane_2d", micro_flow_rule = "stress_dilatancy";
+  std::map<std::string, Parameter> microstructural;
+  std::string mcc_invariants = "plane_2d";
+  std::map<std::string, Parameter> modified_cam_clay;
+  nlohmann::json fits = nlohmann::json::object();     ///< validated: finite numbers, known fit entries
+  bool operator==(const Calibration&) const = default;
+};
+
+/// Bounds of one named parameter (the schema tables).
+struct ParameterSpec {
+  const char* name;
+  const char* unit;
+  double low, high;
+  bool low_open, high_open;
+  const char* meaning;
+};
+const std::vector<ParameterSpec>& microstructural_specs();
+const std::vector<ParameterSpec>& cam_clay_specs();
+const std::vector<ParameterSpec>& reference_state_specs();
+
+nlohmann::json to_json(const Calibration& c);
+/// Validates everything; `file` is used in error messages.
+Calibration calibration_from_json(const nlohmann::json& j, const std::string& file);
+Calibration load_calibration(const std::filesystem::path& path);
+/// Validates (through calibration_from_json of its own JSON) then writes atomically.
+void save_calibration(const Calibration& c, const std::filesystem::path& path);
+
+/// ISO-8601 UTC now, e.g. "2026-12-13T20:00:00Z".
+std::string utc_now();
+
+}  // namespace microplast::analysis

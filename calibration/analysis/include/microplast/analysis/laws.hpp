@@ -1,0 +1,115 @@
+#pragma once
+// The laws fitted from DEM time series and snapshots (paper section 4 and the
+// rest of the model). Every function takes plain data so tests can feed
+// synthetic series with known parameters.
+#include <string>
+#include <vector>
+
+#include "microplast/analysis/fabric.hpp"
+#include "microplast/analysis/nlfit.hpp"
+#include "microplast/support/csv.hpp"
+
+namespace microplast::analysis {
+
+/// The columns of a DEM time series the fits use (docs/csv_schema.md).
+struct Series {
+  std::string file;
+  std::vector<double> t, eps_1, eps_3, eps_v, sigma_1, sigma_3, p, q, e, Z;
+  std::size_t size() const { return t.size(); }
+};
+/// Extracts and checks the columns (t, eps_1, eps_3, eps_v, sigma_1, sigma_3,
+/// p, q, e, coordination); throws InputError naming the file and the column.
+Series series_from_table(const CsvTable& table, const std::string& file);
+
+/// Indices of the virgin loading branch: p at or above its running maximum.
+std::vector<std::size_t> loading_branch(const std::vector<double>& p);
+
+// ---- eq. (7): Delta N_p / N = a ((p_x - p)/p)^n -----------------------------
+struct Eq7Point { double p_start, p_x, x, y; };
+/// For each starting p within the loading branch: N at the start (linear
+/// interpolation in ln p), then every later loading point with p_x > p_start.
+std::vector<Eq7Point> eq7_points(const Series& iso, const std::vector<double>& p_starts,
+                                 double max_ratio = 1e9);
+struct Eq7Fit {
+  FitResult pooled;                    ///< a, n over all starting p
+  std::vector<double> starts;          ///< starting p of each per-start fit
+  std::vector<FitResult> per_start;    ///< a, n for each starting p
+  std::vector<std::vector<double>> n_starts;  ///< starting guesses tried
+};
+Eq7Fit fit_eq7(const std::vector<Eq7Point>& points,
+               const std::vector<double>& n_guesses = {0.3, 0.6, 1.0});
+
+// ---- eq. (8): Delta N_q / N = b q/p ------------------------------------------
+struct Eq8Point {
+  double p = 0, q_over_p = 0;
+  double dNq_bins = 0;     ///< [N(90)+N(270)]/2 - ref  +  ref - [N(0)+N(180)]/2 (bin counts)
+  double dNq_fourier = 0;  ///< same from the fitted N0 (1 + a cos 2(alpha - alpha0))
+  double N_bin = 0;        ///< reference circle radius N0 (count per 10-degree bin)
+  double N_total = 0;      ///< reference total of the 360-degree rose (= 36 N0 = 2 N_c)
+  double a = 0, a_se = 0;  ///< anisotropy of this state
+};
+Eq8Point eq8_point(const std::vector<Contact>& reference, const std::vector<Contact>& current,
+                   double sigma_1, double sigma_3);
+struct Eq8Fit {
+  FitResult per_bin;        ///< y = dNq_fourier / N_bin
+  FitResult total;          ///< y = dNq_fourier / N_total
+  FitResult per_bin_counts; ///< y = dNq_bins / N_bin (raw bins, noisier)
+};
+Eq8Fit fit_eq8(const std::vector<Eq8Point>& points);
+
+/// kappa = a / b with a first-order 95 % interval (independent errors).
+struct Ratio { double value = 0, ci_low = 0, ci_high = 0; };
+Ratio ratio_ci(double a, double a_se, double b, double b_se);
+
+// ---- isotropic law, elasticity, hardening, Cam-clay ---------------------------
+/// N_iso(p) = N_ref (p/p_ref)^beta on the loading branch (p_ref fixed).
+FitResult fit_isotropic_law(const std::vector<double>& p, const std::vector<double>& N, double p_ref);
+
+struct UnloadBranch {
+  std::size_t begin = 0, end = 0;  ///< indices [begin, end] from the reversal to the next minimum
+  double p_max = 0, p_min = 0, p_mean = 0;
+  double K_2d = 0;        ///< dp/d eps_v (2D bulk modulus, plane strain), secant fit
+  double kappa_e = 0;     ///< -de/d ln p (Cam-clay kappa)
+  double N_max = 0, eps_v_max = 0, e_max = 0;
+  std::vector<double> tangent_p, tangent_K;  ///< dp/d eps_v by central differences inside the branch
+};
+/// Unloading branches: a reversal from a running maximum followed by a drop of
+/// p by at least `min_drop` (relative).
+std::vector<UnloadBranch> unload_branches(const Series& s, double min_drop = 0.2);
+
+struct Elasticity {
+  FitResult K2d_law;      ///< K_2d(p) = K2d_ref (p/p_ref)^m_K from the unloading branches
+  double G = 0;           ///< shear modulus from the start of shearing (plane strain: dq = 2G d(e1-e3))
+  double G_p = 0;         ///< mean stress where G was measured
+  double nu = 0;          ///< from K_3d and G
+  double K3d_ref = 0;     ///< 3D bulk modulus at p_ref: K_3d = K_2d - G/3
+  double m_K = 0;
+  bool nu_measured = false;
+};
+/// G from the first points of a constant-p shear series (q/p below `q_over_p_max`).
+double initial_shear_modulus(const Series& shear, double q_over_p_max = 0.1);
+
+/// Plastic volumetric strain along a series: eps_v - integral of dp / K_2d(p).
+std::vector<double> plastic_volumetric_strain(const Series& s, double K2d_ref, double m_K, double p_ref);
+
+struct Ncl { FitResult line; double lambda = 0, e_N = 0; };
+/// e = e_N - lambda ln(p / 1 kPa) on the loading branch with p >= p_min.
+Ncl fit_ncl(const Series& iso, double p_min);
+
+struct ShearSummary {
+  std::string file;
+  double p = 0;
+  double R_peak = 0, phi_peak_deg = 0, eps_1_peak = 0, q_over_p_peak = 0;
+  double R_end = 0, phi_end_deg = 0, q_over_p_end = 0;  ///< mean over the last 10 % of eps_1
+  double phi_zero_dilatancy_deg = 0;  ///< phi_mo where d eps_v / d eps_1 changes sign (0 if never)
+  bool dilates = false;
+  double eps_v_min = 0;
+};
+ShearSummary summarize_shear(const Series& s);
+
+/// Derivative d(y)/d(x) at index i by a least-squares line over a window of
+/// +- `half_width` in x.
+double local_slope(const std::vector<double>& x, const std::vector<double>& y, std::size_t i,
+                   double half_width);
+
+}  // namespace microplast::analysis

@@ -1,0 +1,293 @@
+#include "microplast/analysis/laws.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "microplast/analysis/mobilized.hpp"
+#include "microplast/support/error.hpp"
+
+namespace microplast::analysis {
+
+Series series_from_table(const CsvTable& t, const std::string& file) {
+  Series s;
+  s.file = file;
+  const std::pair<const char*, std::vector<double>*> cols[] = {
+      {"t", &s.t},           {"eps_1", &s.eps_1},     {"eps_3", &s.eps_3}, {"eps_v", &s.eps_v},
+      {"sigma_1", &s.sigma_1}, {"sigma_3", &s.sigma_3}, {"p", &s.p},         {"q", &s.q},
+      {"e", &s.e},           {"coordination", &s.Z}};
+  for (const auto& [name, dst] : cols) {
+    if (!t.has_column(name))
+      throw InputError(file, name, "column is missing (docs/csv_schema.md core + DEM columns)");
+    *dst = t.column(name);
+  }
+  if (s.size() < 3) throw InputError(file, "(rows)", "need at least 3 rows, got " + std::to_string(s.size()));
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (!(s.p[i] > 0)) throw InputError(file, "p", "row " + std::to_string(i + 1) + ": p must be > 0 (compression positive)");
+  return s;
+}
+
+std::vector<std::size_t> loading_branch(const std::vector<double>& p) {
+  std::vector<std::size_t> idx;
+  double pmax = -1;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p[i] >= pmax) {
+      idx.push_back(i);
+      pmax = p[i];
+    }
+  return idx;
+}
+
+namespace {
+// Linear interpolation of y at x0 in ln x over (x, y) sorted by x.
+double interp_log(const std::vector<double>& x, const std::vector<double>& y, double x0) {
+  if (x0 <= x.front()) return y.front();
+  if (x0 >= x.back()) return y.back();
+  const auto it = std::upper_bound(x.begin(), x.end(), x0);
+  const std::size_t j = static_cast<std::size_t>(it - x.begin()), i = j - 1;
+  const double w = (std::log(x0) - std::log(x[i])) / (std::log(x[j]) - std::log(x[i]));
+  return y[i] + w * (y[j] - y[i]);
+}
+}  // namespace
+
+std::vector<Eq7Point> eq7_points(const Series& iso, const std::vector<double>& p_starts, double max_ratio) {
+  const auto idx = loading_branch(iso.p);
+  std::vector<double> p, N;
+  for (auto i : idx)
+    if (p.empty() || iso.p[i] > p.back()) {
+      p.push_back(iso.p[i]);
+      N.push_back(iso.Z[i]);
+    }
+  std::vector<Eq7Point> out;
+  if (p.size() < 2) return out;
+  for (double p0 : p_starts) {
+    if (p0 < p.front() * (1 - 1e-9) || p0 >= p.back()) continue;
+    const double N0 = interp_log(p, N, p0);
+    if (!(N0 > 0)) continue;
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      if (p[k] <= p0 * (1 + 1e-3)) continue;
+      const double x = (p[k] - p0) / p0;
+      if (x > max_ratio) break;
+      out.push_back({p0, p[k], x, (N[k] - N0) / N0});
+    }
+  }
+  return out;
+}
+
+Eq7Fit fit_eq7(const std::vector<Eq7Point>& pts, const std::vector<double>& n_guesses) {
+  Eq7Fit f;
+  const ModelFunction model = [](double x, const std::vector<double>& q) { return q[0] * std::pow(x, q[1]); };
+  auto fit_set = [&](const std::vector<Eq7Point>& set) {
+    std::vector<double> x, y;
+    for (const auto& p : set) { x.push_back(p.x); y.push_back(p.y); }
+    std::vector<std::vector<double>> starts;
+    for (double n : n_guesses) {
+      // a from the mean of y / x^n
+      double s = 0;
+      for (std::size_t i = 0; i < x.size(); ++i) s += y[i] / std::pow(x[i], n);
+      starts.push_back({s / x.size(), n});
+    }
+    f.n_starts = starts;
+    return fit_curve_multistart(x, y, {}, model, {"a", "n"}, starts);
+  };
+  if (pts.size() < 3) throw std::invalid_argument("fit_eq7: need at least 3 points, got " + std::to_string(pts.size()));
+  f.pooled = fit_set(pts);
+  std::vector<double> starts;
+  for (const auto& p : pts)
+    if (std::find(starts.begin(), starts.end(), p.p_start) == starts.end()) starts.push_back(p.p_start);
+  for (double s : starts) {
+    std::vector<Eq7Point> sub;
+    for (const auto& p : pts)
+      if (p.p_start == s) sub.push_back(p);
+    if (sub.size() >= 4) {
+      f.starts.push_back(s);
+      f.per_start.push_back(fit_set(sub));
+    }
+  }
+  return f;
+}
+
+Eq8Point eq8_point(const std::vector<Contact>& reference, const std::vector<Contact>& current,
+                   double s1, double s3) {
+  Eq8Point e;
+  e.p = 0.5 * (s1 + s3);
+  e.q_over_p = (s1 - s3) / e.p;
+  const auto r0 = rose_counts(reference), r1 = rose_counts(current);
+  const int b90 = rose_bin(90), b270 = rose_bin(270), b0 = rose_bin(0), b180 = rose_bin(180);
+  const double n1_ref = 0.5 * (r0[b90] + r0[b270]), n3_ref = 0.5 * (r0[b0] + r0[b180]);
+  const double n1 = 0.5 * (r1[b90] + r1[b270]), n3 = 0.5 * (r1[b0] + r1[b180]);
+  e.dNq_bins = (n1 - n1_ref) + (n3_ref - n3);
+  const FourierFabric f0 = fit_fabric(reference), f1 = fit_fabric(current);
+  e.dNq_fourier = (f1.evaluate(90) - f0.evaluate(90)) + (f0.evaluate(0) - f1.evaluate(0));
+  e.N_bin = f0.N0;
+  double total = 0;
+  for (double v : r0) total += v;
+  e.N_total = total;
+  e.a = f1.a;
+  e.a_se = f1.a_se;
+  return e;
+}
+
+Eq8Fit fit_eq8(const std::vector<Eq8Point>& pts) {
+  std::vector<double> x, yb, yt, yc;
+  for (const auto& p : pts) {
+    x.push_back(p.q_over_p);
+    yb.push_back(p.dNq_fourier / p.N_bin);
+    yt.push_back(p.dNq_fourier / p.N_total);
+    yc.push_back(p.dNq_bins / p.N_bin);
+  }
+  Eq8Fit f;
+  f.per_bin = fit_proportional(x, yb);
+  f.total = fit_proportional(x, yt);
+  f.per_bin_counts = fit_proportional(x, yc);
+  return f;
+}
+
+Ratio ratio_ci(double a, double a_se, double b, double b_se) {
+  Ratio r;
+  r.value = a / b;
+  const double rel = std::sqrt((a_se / a) * (a_se / a) + (b_se / b) * (b_se / b));
+  r.ci_low = r.value * (1 - 1.96 * rel);
+  r.ci_high = r.value * (1 + 1.96 * rel);
+  return r;
+}
+
+FitResult fit_isotropic_law(const std::vector<double>& p, const std::vector<double>& N, double p_ref) {
+  // Start from the log-log line, refine in linear space.
+  std::vector<double> lx, ly;
+  for (std::size_t i = 0; i < p.size(); ++i) { lx.push_back(std::log(p[i] / p_ref)); ly.push_back(std::log(N[i])); }
+  const FitResult l = fit_line(lx, ly);
+  const ModelFunction model = [p_ref](double x, const std::vector<double>& q) { return q[0] * std::pow(x / p_ref, q[1]); };
+  return fit_curve(p, N, {}, model, {"N_ref", "beta"}, {std::exp(l.value[0]), l.value[1]});
+}
+
+std::vector<UnloadBranch> unload_branches(const Series& s, double min_drop) {
+  std::vector<UnloadBranch> out;
+  const std::size_t n = s.size();
+  std::size_t i = 0;
+  double running_max = s.p[0];
+  while (i + 1 < n) {
+    running_max = std::max(running_max, s.p[i]);
+    if (s.p[i] >= running_max && s.p[i + 1] < s.p[i]) {
+      // find the next minimum
+      std::size_t j = i + 1;
+      while (j + 1 < n && s.p[j + 1] <= s.p[j]) ++j;
+      if (s.p[j] <= s.p[i] * (1 - min_drop) && j - i >= 3) {
+        UnloadBranch b;
+        b.begin = i;
+        b.end = j;
+        b.p_max = s.p[i];
+        b.p_min = s.p[j];
+        std::vector<double> ev, p, lnp, e;
+        for (std::size_t k = i; k <= j; ++k) {
+          ev.push_back(s.eps_v[k]);
+          p.push_back(s.p[k]);
+          lnp.push_back(std::log(s.p[k]));
+          e.push_back(s.e[k]);
+        }
+        b.K_2d = fit_line(ev, p).value[1];
+        for (std::size_t q = 1; q + 1 < p.size(); ++q)
+          if (ev[q + 1] != ev[q - 1]) {
+            b.tangent_p.push_back(p[q]);
+            b.tangent_K.push_back((p[q + 1] - p[q - 1]) / (ev[q + 1] - ev[q - 1]));
+          }
+        b.kappa_e = -fit_line(lnp, e).value[1];
+        b.p_mean = std::sqrt(b.p_max * b.p_min);
+        b.N_max = s.Z[i];
+        b.eps_v_max = s.eps_v[i];
+        b.e_max = s.e[i];
+        out.push_back(b);
+      }
+      i = j;
+    } else {
+      ++i;
+    }
+  }
+  return out;
+}
+
+double local_slope(const std::vector<double>& x, const std::vector<double>& y, std::size_t i, double hw) {
+  std::vector<double> xs, ys;
+  for (std::size_t k = 0; k < x.size(); ++k)
+    if (std::fabs(x[k] - x[i]) <= hw) { xs.push_back(x[k]); ys.push_back(y[k]); }
+  if (xs.size() < 3) {
+    const std::size_t a = i > 0 ? i - 1 : i, b = i + 1 < x.size() ? i + 1 : i;
+    return (x[b] != x[a]) ? (y[b] - y[a]) / (x[b] - x[a]) : 0.0;
+  }
+  double mx = 0, my = 0;
+  for (std::size_t k = 0; k < xs.size(); ++k) { mx += xs[k]; my += ys[k]; }
+  mx /= xs.size();
+  my /= xs.size();
+  double sxx = 0, sxy = 0;
+  for (std::size_t k = 0; k < xs.size(); ++k) { sxx += (xs[k] - mx) * (xs[k] - mx); sxy += (xs[k] - mx) * (ys[k] - my); }
+  return sxx > 0 ? sxy / sxx : 0.0;
+}
+
+double initial_shear_modulus(const Series& s, double q_over_p_max) {
+  std::vector<double> x, y;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s.q[i] / s.p[i] > q_over_p_max) break;
+    x.push_back(s.eps_1[i] - s.eps_3[i]);
+    y.push_back(s.q[i]);
+  }
+  if (x.size() < 3) return 0.0;
+  return 0.5 * fit_line(x, y).value[1];
+}
+
+std::vector<double> plastic_volumetric_strain(const Series& s, double K2d_ref, double m_K, double p_ref) {
+  // eps_v^e(p) - eps_v^e(p_0) = integral dp / K(p), K = K2d_ref (p/p_ref)^m_K, in closed form.
+  auto elastic = [&](double p) {
+    if (std::fabs(1 - m_K) < 1e-12) return p_ref / K2d_ref * std::log(p / p_ref);
+    return p_ref / (K2d_ref * (1 - m_K)) * (std::pow(p / p_ref, 1 - m_K) - 1.0);
+  };
+  std::vector<double> out;
+  const double e0 = elastic(s.p[0]);
+  for (std::size_t i = 0; i < s.size(); ++i) out.push_back(s.eps_v[i] - s.eps_v[0] - (elastic(s.p[i]) - e0));
+  return out;
+}
+
+Ncl fit_ncl(const Series& iso, double p_min) {
+  std::vector<double> x, y;
+  for (auto i : loading_branch(iso.p))
+    if (iso.p[i] >= p_min) { x.push_back(std::log(iso.p[i] / 1e3)); y.push_back(iso.e[i]); }
+  Ncl n;
+  if (x.size() < 3) throw InputError(iso.file, "p", "fewer than 3 loading points above p = " + std::to_string(p_min) + " Pa for the NCL");
+  n.line = fit_line(x, y);
+  n.lambda = -n.line.value[1];
+  n.e_N = n.line.value[0];
+  return n;
+}
+
+ShearSummary summarize_shear(const Series& s) {
+  ShearSummary m;
+  m.file = s.file;
+  double psum = 0;
+  std::size_t ipk = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    psum += s.p[i];
+    if (s.sigma_1[i] / s.sigma_3[i] > s.sigma_1[ipk] / s.sigma_3[ipk]) ipk = i;
+  }
+  m.p = psum / s.size();
+  m.R_peak = s.sigma_1[ipk] / s.sigma_3[ipk];
+  m.phi_peak_deg = mobilized_friction_deg(s.sigma_1[ipk], s.sigma_3[ipk]);
+  m.eps_1_peak = s.eps_1[ipk];
+  m.q_over_p_peak = s.q[ipk] / s.p[ipk];
+  const double e1_end = s.eps_1.back();
+  double R = 0, qp = 0;
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (s.eps_1[i] >= 0.9 * e1_end) { R += s.sigma_1[i] / s.sigma_3[i]; qp += s.q[i] / s.p[i]; ++k; }
+  m.R_end = R / k;
+  m.q_over_p_end = qp / k;
+  m.phi_end_deg = std::asin((m.R_end - 1) / (m.R_end + 1)) * 180.0 / std::numbers::pi;
+  // Zero dilatancy: the minimum of eps_v (compression positive: its maximum).
+  std::size_t imax = 0;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (s.eps_v[i] > s.eps_v[imax]) imax = i;
+  m.eps_v_min = s.eps_v[imax];
+  m.dilates = imax + 1 < s.size() && s.eps_v.back() < s.eps_v[imax] - 1e-5;
+  if (m.dilates && imax > 0) m.phi_zero_dilatancy_deg = mobilized_friction_deg(s.sigma_1[imax], s.sigma_3[imax]);
+  return m;
+}
+
+}  // namespace microplast::analysis

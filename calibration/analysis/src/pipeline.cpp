@@ -1,0 +1,799 @@
+#include "microplast/analysis/pipeline.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <numbers>
+#include <sstream>
+
+#include "microplast/analysis/contacts.hpp"
+#include "microplast/analysis/fabric.hpp"
+#include "microplast/analysis/laws.hpp"
+#include "microplast/analysis/mobilized.hpp"
+#include "microplast/support/csv.hpp"
+#include "microplast/support/error.hpp"
+#include "microplast/analysis/figure.hpp"
+
+namespace microplast::analysis {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr double kPaperA7 = 0.009755, kPaperN7 = 0.6, kPaperB8 = 0.012, kPaperKappa = 0.813, kPaperM = 0.856;
+
+Parameter param(double v, std::string unit, std::string source) {
+  Parameter p;
+  p.value = v;
+  p.unit = std::move(unit);
+  p.source = std::move(source);
+  return p;
+}
+Parameter param_fit(const FitResult& f, std::size_t i, std::string unit, std::string source) {
+  Parameter p = param(f.value[i], std::move(unit), std::move(source));
+  p.ci95 = std::array<double, 2>{f.ci_low(i), f.ci_high(i)};
+  p.r2 = f.r2;
+  return p;
+}
+json pjson(double v, double lo, double hi) { return {{"value", v}, {"ci95", {lo, hi}}}; }
+json fit_json(const FitResult& f) {
+  json j;
+  for (std::size_t i = 0; i < f.names.size(); ++i) j[f.names[i]] = pjson(f.value[i], f.ci_low(i), f.ci_high(i));
+  j["r2"] = f.r2;
+  j["rms"] = f.rms;
+  j["n_points"] = f.n;
+  j["converged"] = f.converged;
+  return j;
+}
+
+struct Manifest {
+  fs::path dir, file;
+  json j;
+  std::string str(const char* k, const std::string& def) const {
+    if (!j.contains(k)) return def;
+    if (!j[k].is_string()) throw InputError(file.string(), k, "must be a string");
+    return j[k].get<std::string>();
+  }
+  double num(const char* k, double def) const {
+    if (!j.contains(k)) return def;
+    if (!j[k].is_number()) throw InputError(file.string(), k, "must be a number");
+    return j[k].get<double>();
+  }
+};
+
+Series load_series(const Manifest& m, const json& entry, const std::string& field) {
+  if (!entry.is_string()) throw InputError(m.file.string(), field, "must be a file name");
+  const fs::path p = m.dir / entry.get<std::string>();
+  return series_from_table(CsvTable::read(p), p.string());
+}
+
+void log(bool v, const std::string& s) {
+  if (v) std::cerr << "[calibrate] " << s << std::endl;
+}
+
+// Rose outline: each 10-degree bin as an arc from its lower to its upper edge
+// (gnuplot's polar mode has no 'steps' style); bin centres in `centre_deg`.
+CsvTable rose_table(const std::vector<std::string>& names, const std::vector<std::array<double, kRoseBins>>& n) {
+  std::vector<std::string> cols = {"angle_deg", "centre_deg"};
+  cols.insert(cols.end(), names.begin(), names.end());
+  CsvTable t(cols);
+  for (int k = 0; k < kRoseBins; ++k)
+    for (int e = 0; e <= 4; ++e) {
+      std::vector<double> row = {rose_bin_centre_deg(k) - 5.0 + 2.5 * e, rose_bin_centre_deg(k)};
+      for (const auto& a : n) row.push_back(a[k]);
+      t.add_row(row);
+    }
+  return t;
+}
+}  // namespace
+
+PipelineResult run_calibration(const PipelineOptions& o) {
+  PipelineResult res;
+  Manifest m;
+  m.file = o.manifest;
+  m.dir = o.manifest.parent_path();
+  {
+    std::ifstream in(o.manifest);
+    if (!in) throw InputError(o.manifest.string(), "(file)", "cannot open the manifest");
+    try {
+      m.j = json::parse(in);
+    } catch (const json::parse_error& e) {
+      throw InputError(o.manifest.string(), "(syntax)", e.what());
+    }
+  }
+  const std::string mf = o.manifest.string();
+  for (const char* k : {"isotropic", "shear"})
+    if (!m.j.contains(k) || !m.j[k].is_array() || m.j[k].empty())
+      throw InputError(mf, k, "must be a non-empty array");
+  const fs::path fits_dir = o.out / "fits";
+  fs::create_directories(fits_dir);
+  auto write = [&](const CsvTable& t, const std::string& name) {
+    t.write(fits_dir / name);
+    res.written.push_back("fits/" + name);
+  };
+  const double p_ref = m.num("p_ref", 50e3);
+  const double ncl_p_min = m.num("ncl_p_min", 100e3);
+  std::vector<std::string> data_files;
+  json fits;
+
+  // ---- eq. (7) from isotropic runs --------------------------------------------
+  std::vector<Eq7Point> eq7pts;
+  std::vector<Series> iso_runs;
+  for (std::size_t k = 0; k < m.j["isotropic"].size(); ++k) {
+    const json& e = m.j["isotropic"][k];
+    const std::string field = "isotropic[" + std::to_string(k) + "]";
+    if (!e.is_object() || !e.contains("series")) throw InputError(mf, field + ".series", "is required");
+    Series s = load_series(m, e["series"], field + ".series");
+    data_files.push_back(e["series"].get<std::string>());
+    std::vector<double> starts;
+    if (e.contains("p_starts")) {
+      if (!e["p_starts"].is_array()) throw InputError(mf, field + ".p_starts", "must be an array of Pa");
+      for (const auto& v : e["p_starts"]) starts.push_back(v.get<double>());
+    } else {
+      starts.push_back(s.p.front());
+    }
+    auto pts = eq7_points(s, starts);
+    eq7pts.insert(eq7pts.end(), pts.begin(), pts.end());
+    iso_runs.push_back(std::move(s));
+  }
+  log(o.verbose, "eq. (7): " + std::to_string(eq7pts.size()) + " points from " + std::to_string(iso_runs.size()) + " isotropic runs");
+  const Eq7Fit e7 = fit_eq7(eq7pts);
+  {
+    CsvTable t({"p_start", "p_x", "x", "dNp_over_N"});
+    for (const auto& p : eq7pts) t.add_row({p.p_start, p.p_x, p.x, p.y});
+    write(t, "fig12_eq7_points.csv");
+    CsvTable c({"x", "fit", "paper"});
+    double xmax = 0;
+    for (const auto& p : eq7pts) xmax = std::max(xmax, p.x);
+    for (int i = 1; i <= 200; ++i) {
+      const double x = xmax * i / 200.0;
+      c.add_row({x, e7.pooled["a"] * std::pow(x, e7.pooled["n"]), kPaperA7 * std::pow(x, kPaperN7)});
+    }
+    write(c, "fig12_eq7_curve.csv");
+    CsvTable ps({"p_start", "a", "a_ci95_half", "n", "n_ci95_half", "r2"});
+    for (std::size_t i = 0; i < e7.starts.size(); ++i) {
+      const auto& f = e7.per_start[i];
+      ps.add_row({e7.starts[i], f.value[0], f.ci95_half[0], f.value[1], f.ci95_half[1], f.r2});
+    }
+    write(ps, "eq7_per_start.csv");
+  }
+  fits["eq7"] = fit_json(e7.pooled);
+  fits["eq7"]["formula"] = "dN_p/N = a ((p_x - p)/p)^n";
+  fits["eq7"]["n_starting_guesses"] = json::array();
+  for (const auto& s : e7.n_starts) fits["eq7"]["n_starting_guesses"].push_back(s[1]);
+  fits["eq7"]["starting_p"] = e7.starts;
+  for (std::size_t i = 0; i < e7.starts.size(); ++i)
+    fits["eq7"]["per_start"].push_back({{"p_start", e7.starts[i]}, {"a", e7.per_start[i].value[0]},
+                                        {"n", e7.per_start[i].value[1]}, {"r2", e7.per_start[i].r2}});
+  fits["eq7"]["data"] = "fits/fig12_eq7_points.csv";
+  if (!e7.pooled.converged) res.warnings.push_back("eq. (7) fit did not converge: " + e7.pooled.status);
+
+  // ---- isotropic law, elasticity, hardening, NCL (cycles run) -----------------
+  const Series* cyc = nullptr;
+  Series cyc_owned;
+  if (m.j.contains("cycles")) {
+    cyc_owned = load_series(m, m.j["cycles"], "cycles");
+    cyc = &cyc_owned;
+    data_files.push_back(m.j["cycles"].get<std::string>());
+  } else {
+    cyc = &*std::max_element(iso_runs.begin(), iso_runs.end(), [](const Series& a, const Series& b) {
+      return a.p.back() / a.p.front() < b.p.back() / b.p.front();
+    });
+    res.warnings.push_back("no 'cycles' run in the manifest: elasticity and Cam-clay kappa cannot be measured from unloading");
+  }
+  std::vector<double> lp, lN;
+  for (auto i : loading_branch(cyc->p))
+    if (lp.empty() || cyc->p[i] > lp.back()) { lp.push_back(cyc->p[i]); lN.push_back(cyc->Z[i]); }
+  const FitResult iso_law = fit_isotropic_law(lp, lN, p_ref);
+  const auto branches = unload_branches(*cyc);
+  double K2d_ref = 0, m_K = 0, kappa_mcc = 0;
+  FitResult Klaw;
+  bool have_K = false;
+  {
+    CsvTable t({"p_max", "p_min", "p_mean", "K_2d", "kappa_e", "N_max", "eps_v_max"});
+    for (const auto& b : branches) {
+      t.add_row({b.p_max, b.p_min, b.p_mean, b.K_2d, b.kappa_e, b.N_max, b.eps_v_max});
+      kappa_mcc += b.kappa_e / branches.size();
+    }
+    if (!branches.empty()) write(t, "unload_branches.csv");
+  }
+  if (branches.size() >= 3) {
+    std::vector<double> pm, K;  // tangent moduli along every unloading branch
+    for (const auto& b : branches) {
+      pm.insert(pm.end(), b.tangent_p.begin(), b.tangent_p.end());
+      K.insert(K.end(), b.tangent_K.begin(), b.tangent_K.end());
+    }
+    Klaw = fit_isotropic_law(pm, K, p_ref);  // same power-law form
+    Klaw.names = {"K2d_ref", "m_K"};
+    K2d_ref = Klaw.value[0];
+    m_K = std::clamp(Klaw.value[1], 0.0, 1.0);
+    have_K = true;
+  } else if (branches.size() >= 1) {
+    K2d_ref = branches.front().K_2d * std::pow(p_ref / branches.front().p_mean, 0.5);
+    m_K = 0.5;
+    res.warnings.push_back("fewer than 3 unloading branches: m_K fixed at 0.5, K scaled from one branch");
+    have_K = true;
+  } else {
+    // Loading tangent as an (under-)estimate of the elastic modulus.
+    const std::size_t n = lp.size();
+    std::vector<double> ev;
+    for (auto i : loading_branch(cyc->p)) ev.push_back(cyc->eps_v[i]);
+    K2d_ref = p_ref / std::max(1e-12, local_slope(lp, ev, n / 2, lp[n / 2] * 0.5) * p_ref);
+    m_K = 0.5;
+    res.warnings.push_back("no unloading branch: K_ref from the loading tangent, m_K fixed at 0.5 (not measured)");
+  }
+  // Plastic volumetric strain along the loading branch and the hardening slope.
+  const auto epvp = plastic_volumetric_strain(*cyc, K2d_ref, m_K, p_ref);
+  std::vector<double> hx, hy;
+  {
+    CsvTable t({"p", "e", "coordination", "eps_v", "eps_v_p", "loading"});
+    const auto idx = loading_branch(cyc->p);
+    std::vector<bool> is_loading(cyc->size(), false);
+    for (auto i : idx) is_loading[i] = true;
+    for (std::size_t i = 0; i < cyc->size(); ++i) {
+      t.add_row({cyc->p[i], cyc->e[i], cyc->Z[i], cyc->eps_v[i], epvp[i], is_loading[i] ? 1.0 : 0.0});
+      if (is_loading[i] && i > 0) { hx.push_back(epvp[i]); hy.push_back(std::log(cyc->Z[i])); }
+    }
+    write(t, "fig02_isotropic.csv");
+  }
+  const FitResult hard = fit_line(hx, hy);
+  const Ncl ncl = fit_ncl(*cyc, ncl_p_min);
+  {
+    CsvTable t({"p", "N_fit", "e_ncl"});
+    for (int i = 0; i <= 100; ++i) {
+      const double p = lp.front() * std::pow(lp.back() / lp.front(), i / 100.0);
+      t.add_row({p, iso_law[ "N_ref"] * std::pow(p / p_ref, iso_law["beta"]), ncl.e_N - ncl.lambda * std::log(p / 1e3)});
+    }
+    write(t, "fig02_isotropic_fit.csv");
+  }
+
+  // ---- shearing: eq. (8), mobilized plane, peak, stress-dilatancy ---------------
+  std::vector<Eq8Point> eq8pts;
+  std::vector<ShearSummary> summaries;
+  std::vector<double> G_list, G_p;
+  CsvTable mob({"p", "eps_1", "q_over_p", "phi_mo_deg", "tau_over_sigma", "theta_bar_deg", "theta_bar_se_deg",
+                "phi_c_bar_deg", "delta_deg", "dilatancy", "tan108_phi_c", "tan108_theta"});
+  std::vector<double> e2x, e2y, e3x, e3y, deltas;
+  std::size_t pair_run = 0;
+  double best_dp = 1e300;
+  std::vector<std::vector<ContactSnapshot>> shear_snaps;
+  std::vector<Series> shear_series;
+  for (std::size_t k = 0; k < m.j["shear"].size(); ++k) {
+    const json& e = m.j["shear"][k];
+    const std::string field = "shear[" + std::to_string(k) + "]";
+    if (!e.is_object() || !e.contains("series")) throw InputError(mf, field + ".series", "is required");
+    Series s = load_series(m, e["series"], field + ".series");
+    data_files.push_back(e["series"].get<std::string>());
+    ShearSummary sum = summarize_shear(s);
+    summaries.push_back(sum);
+    const double G = initial_shear_modulus(s);
+    if (G > 0) { G_list.push_back(G); G_p.push_back(sum.p); }
+    {
+      CsvTable t({"eps_1", "eps_3", "eps_v", "stress_ratio", "q_over_p"});
+      for (std::size_t i = 0; i < s.size(); ++i)
+        t.add_row({s.eps_1[i], s.eps_3[i], s.eps_v[i], s.sigma_1[i] / s.sigma_3[i], s.q[i] / s.p[i]});
+      write(t, "fig03_shear_" + std::to_string(k) + ".csv");
+    }
+    std::vector<ContactSnapshot> snaps;
+    if (!e.contains("snapshots") || !e["snapshots"].is_array() || e["snapshots"].size() < 2)
+      throw InputError(mf, field + ".snapshots", "needs at least 2 contact snapshots (hydrostatic reference first)");
+    for (const auto& sn : e["snapshots"]) {
+      if (!sn.is_string()) throw InputError(mf, field + ".snapshots", "entries must be file names");
+      snaps.push_back(read_contact_snapshot(m.dir / sn.get<std::string>()));
+      data_files.push_back(sn.get<std::string>());
+    }
+    const auto& ref = snaps.front();
+    for (std::size_t i = 0; i < snaps.size(); ++i) {
+      const auto& sn = snaps[i];
+      const double s1 = sn.number("sigma_1"), s3 = sn.number("sigma_3");
+      if (i > 0) eq8pts.push_back(eq8_point(ref.contacts, sn.contacts, s1, s3));
+      const double qp = 2 * (s1 - s3) / (s1 + s3);
+      if (i == 0 || qp < 0.05) continue;
+      const MobilizedPlaneStats ms = mobilized_plane_stats(sn.contacts, s1, s3);
+      // dilatancy at the snapshot from the series: d eps_3 / d eps_1 over +-1.5 % of the test
+      const double e1 = sn.number("eps_1");
+      std::size_t near = 0;
+      for (std::size_t j = 0; j < s.size(); ++j)
+        if (std::fabs(s.eps_1[j] - e1) < std::fabs(s.eps_1[near] - e1)) near = j;
+      const double hw = 0.1 * (s.eps_1.back() - s.eps_1.front());
+      const double d3 = local_slope(s.eps_1, s.eps_3, near, hw);
+      const double dil = mobilized_dilatancy(1.0, d3, ms.phi_mo_deg);
+      mob.add_row({0.5 * (s1 + s3), e1, qp, ms.phi_mo_deg, ms.stress_ratio, ms.theta_bar_deg, ms.theta_bar_se_deg,
+                   ms.phi_c_bar_deg, ms.delta_deg, dil, std::tan(1.08 * ms.phi_c_bar_deg * kDeg),
+                   std::tan(1.08 * ms.theta_bar_deg * kDeg)});
+      e2x.push_back(ms.phi_c_bar_deg * kDeg);
+      e2y.push_back(ms.stress_ratio);
+      e3x.push_back(ms.theta_bar_deg * kDeg);
+      e3y.push_back(dil);
+      deltas.push_back(ms.delta_deg);
+    }
+    if (std::fabs(sum.p - o.pair_analysis_p) < best_dp) { best_dp = std::fabs(sum.p - o.pair_analysis_p); pair_run = k; }
+    shear_snaps.push_back(std::move(snaps));
+    shear_series.push_back(std::move(s));
+  }
+  write(mob, "fig10_mobilized.csv");
+  const Eq8Fit e8 = fit_eq8(eq8pts);
+  {
+    CsvTable t({"p", "q_over_p", "dNq_fourier", "dNq_bins", "N_bin", "N_total", "per_bin", "total", "per_bin_counts", "a"});
+    for (const auto& p : eq8pts)
+      t.add_row({p.p, p.q_over_p, p.dNq_fourier, p.dNq_bins, p.N_bin, p.N_total, p.dNq_fourier / p.N_bin,
+                 p.dNq_fourier / p.N_total, p.dNq_bins / p.N_bin, p.a});
+    write(t, "fig13_eq8_points.csv");
+    double xmax = 0;
+    for (const auto& p : eq8pts) xmax = std::max(xmax, p.q_over_p);
+    CsvTable c({"q_over_p", "fit_per_bin", "fit_total", "paper"});
+    for (int i = 0; i <= 50; ++i) {
+      const double x = xmax * i / 50.0;
+      c.add_row({x, e8.per_bin.value[0] * x, e8.total.value[0] * x, kPaperB8 * x});
+    }
+    write(c, "fig13_eq8_curve.csv");
+  }
+  const double a7 = e7.pooled["a"], a7_se = e7.pooled.std_error[0], n7 = e7.pooled["n"];
+  const Ratio k_bin = ratio_ci(a7, a7_se, e8.per_bin.value[0], e8.per_bin.std_error[0]);
+  const Ratio k_tot = ratio_ci(a7, a7_se, e8.total.value[0], e8.total.std_error[0]);
+  // Settle the normalisation by the data: eq. (10) with associated flow peaks at
+  // q/p = kappa (n/(1-n))^n; compare with the DEM's peak q/p.
+  double qp_peak = 0;
+  for (const auto& s : summaries) qp_peak += s.q_over_p_peak / summaries.size();
+  auto implied = [&](double kappa) { return kappa * std::pow(n7 / (1 - n7), n7); };
+  const bool adopt_total = std::fabs(std::log(implied(k_tot.value) / qp_peak)) <=
+                           std::fabs(std::log(implied(k_bin.value) / qp_peak));
+  const Ratio k_adopt = adopt_total ? k_tot : k_bin;
+  fits["eq8"] = {{"b_per_bin", pjson(e8.per_bin.value[0], e8.per_bin.ci_low(0), e8.per_bin.ci_high(0))},
+                 {"b_total", pjson(e8.total.value[0], e8.total.ci_low(0), e8.total.ci_high(0))},
+                 {"b_per_bin_raw_counts", pjson(e8.per_bin_counts.value[0], e8.per_bin_counts.ci_low(0), e8.per_bin_counts.ci_high(0))},
+                 {"r2", e8.per_bin.r2},
+                 {"r2_raw_counts", e8.per_bin_counts.r2},
+                 {"n_points", eq8pts.size()},
+                 {"formula", "dN_q/N = b q/p; dN_q = [N(90)-N_ref(90)] + [N_ref(0)-N(0)] from the 2nd-order Fourier fits"},
+                 {"normalisations", "per_bin: N = circle radius N0 (count per 10-degree bin); total: N = sum of the 360-degree rose = 36 N0 = 2 N_c"},
+                 {"data", "fits/fig13_eq8_points.csv"}};
+  fits["kappa"] = {{"per_bin", pjson(k_bin.value, k_bin.ci_low, k_bin.ci_high)},
+                   {"total", pjson(k_tot.value, k_tot.ci_low, k_tot.ci_high)},
+                   {"adopted", adopt_total ? "total" : "per_bin"},
+                   {"dem_peak_q_over_p", qp_peak},
+                   {"implied_peak_q_over_p_per_bin", implied(k_bin.value)},
+                   {"implied_peak_q_over_p_total", implied(k_tot.value)},
+                   {"paper", kPaperKappa}};
+
+  // ---- elasticity: nu from K (unloading) and G (start of shearing) ------------
+  double nu = 0.2, G_ref = 0;
+  bool nu_measured = false;
+  std::vector<double> nus;
+  for (std::size_t i = 0; i < G_list.size(); ++i) {
+    const double K2 = K2d_ref * std::pow(G_p[i] / p_ref, m_K), K3 = K2 - G_list[i] / 3.0;
+    const double v = (3 * K3 - 2 * G_list[i]) / (2 * (3 * K3 + G_list[i]));
+    nus.push_back(v);
+    G_ref += G_list[i] * std::pow(p_ref / G_p[i], m_K) / G_list.size();
+  }
+  if (!nus.empty()) {
+    double v = 0;
+    for (double x : nus) v += x / nus.size();
+    if (v >= 0 && v < 0.5) { nu = v; nu_measured = true; }
+    else res.warnings.push_back("nu from K (unloading) and G (initial shear) is " + std::to_string(v) +
+                                ", outside [0, 0.5): nu = 0.2 assumed");
+  } else {
+    res.warnings.push_back("no initial shear modulus: nu = 0.2 assumed");
+  }
+  // K_2d = dp/d eps_v in plane strain = K_3d + G/3; with G from nu when G is not measured.
+  const double K3_ref = G_ref > 0 ? K2d_ref - G_ref / 3.0 : K2d_ref * 1.5 / (1 + nu);
+  fits["elasticity"] = {{"K2d_ref", K2d_ref}, {"m_K", m_K}, {"G_ref", G_ref}, {"nu", nu}, {"nu_measured", nu_measured},
+                        {"K3d_ref", K3_ref}, {"unload_branches", branches.size()},
+                        {"relation", "K_2d = dp/d eps_v (plane strain, p = (s1+s3)/2) = K_3d + G/3; dq = 2 G d(eps_1 - eps_3)"}};
+  if (have_K && branches.size() >= 3) fits["elasticity"]["K2d_law"] = fit_json(Klaw);
+
+  // ---- stress-dilatancy (eqs. 2, 3, 6) ---------------------------------------
+  double delta_mean = 0;
+  for (double d : deltas) delta_mean += d / deltas.size();
+  double phi_cs = 1.08 * delta_mean;
+  double phi_zero_macro = 0, phi_end = 0;
+  int nz = 0;
+  for (const auto& s : summaries) {
+    if (s.dilates) { phi_zero_macro += s.phi_zero_dilatancy_deg; ++nz; }
+    phi_end += s.phi_end_deg / summaries.size();
+  }
+  if (nz) phi_zero_macro /= nz;
+  std::string phi_src = "1.08 delta (eqs. 2, 3, 6), delta averaged over " + std::to_string(deltas.size()) + " sheared snapshots";
+  if (!(phi_cs > 0 && phi_cs < 60)) {
+    phi_cs = nz ? phi_zero_macro : phi_end;
+    phi_src = nz ? "phi_mo at zero dilatancy (macroscopic; 1.08 delta was out of range)"
+                 : "phi_mo at the end of shearing (1.08 delta out of range, no dilation)";
+    res.warnings.push_back("phi_cs_deg: " + phi_src);
+  }
+  json sd;
+  if (e2x.size() >= 3) {
+    const ModelFunction tanm = [](double x, const std::vector<double>& q) { return std::tan(q[0] * x); };
+    const FitResult f2 = fit_curve(e2x, e2y, {}, tanm, {"c"}, {1.08});
+    const FitResult f3 = fit_curve(e3x, e3y, {}, tanm, {"c"}, {1.08});
+    std::vector<double> p2, p3;
+    for (double x : e2x) p2.push_back(std::tan(1.08 * x));
+    for (double x : e3x) p3.push_back(std::tan(1.08 * x));
+    sd["eq2"] = fit_json(f2);
+    sd["eq2"]["r2_paper_1.08"] = r_squared(e2y, p2);
+    sd["eq2"]["pearson"] = pearson(p2, e2y);
+    sd["eq3"] = fit_json(f3);
+    sd["eq3"]["r2_paper_1.08"] = r_squared(e3y, p3);
+    sd["eq3"]["pearson"] = pearson(p3, e3y);
+  } else {
+    res.warnings.push_back("fewer than 3 sheared snapshots: eqs. (2), (3) not fitted");
+  }
+  sd["delta_mean_deg"] = delta_mean;
+  sd["phi_cs_deg"] = phi_cs;
+  sd["phi_cs_source"] = phi_src;
+  sd["phi_zero_dilatancy_macro_deg"] = phi_zero_macro;
+  sd["phi_end_deg"] = phi_end;
+  sd["data"] = "fits/fig10_mobilized.csv";
+  fits["stress_dilatancy"] = sd;
+
+  // ---- peak and critical state; Cam-clay ---------------------------------------
+  double M = 0, phi_peak = 0, R_peak = 0;
+  {
+    CsvTable t({"p", "R_peak", "phi_peak_deg", "eps_1_peak", "q_over_p_peak", "R_end", "phi_end_deg", "q_over_p_end",
+                "phi_zero_dilatancy_deg", "dilates"});
+    for (const auto& s : summaries) {
+      t.add_row({s.p, s.R_peak, s.phi_peak_deg, s.eps_1_peak, s.q_over_p_peak, s.R_end, s.phi_end_deg, s.q_over_p_end,
+                 s.phi_zero_dilatancy_deg, s.dilates ? 1.0 : 0.0});
+      M += s.q_over_p_end / summaries.size();
+      phi_peak += s.phi_peak_deg / summaries.size();
+      R_peak += s.R_peak / summaries.size();
+      fits["shear"].push_back({{"p", s.p}, {"R_peak", s.R_peak}, {"phi_peak_deg", s.phi_peak_deg},
+                               {"R_end", s.R_end}, {"q_over_p_end", s.q_over_p_end}, {"dilates", s.dilates}});
+    }
+    write(t, "shear_summary.csv");
+  }
+  const double sphi = std::sin(phi_peak * kDeg);
+  const double M_paper_form = 6 * sphi / (3 - sphi);
+  fits["isotropic_law"] = fit_json(iso_law);
+  fits["isotropic_law"]["p_ref"] = p_ref;
+  fits["isotropic_law"]["formula"] = "N = N_ref (p/p_ref)^beta on the loading branch";
+  fits["hardening"] = fit_json(hard);
+  fits["hardening"]["formula"] = "ln N = c0 + h_N eps_v^p on the loading branch, eps_v^p = eps_v - integral dp/K_2d";
+  fits["ncl"] = fit_json(ncl.line);
+  fits["ncl"]["lambda"] = ncl.lambda;
+  fits["ncl"]["e_N"] = ncl.e_N;
+  fits["ncl"]["p_min"] = ncl_p_min;
+  fits["ncl"]["kappa_unloading"] = kappa_mcc;
+  fits["peak"] = {{"R_peak", R_peak}, {"phi_peak_deg", phi_peak}, {"M_6sin_over_3minus_sin", M_paper_form},
+                  {"M_critical_plane_2d", M}, {"paper_R_peak", 2.2}, {"paper_phi_deg", 22.0}, {"paper_M", kPaperM}};
+
+  // ---- Figs. 6-9: hydrostatic state and peak of the run closest to 50 kPa -------
+  {
+    const auto& snaps = shear_snaps[pair_run];
+    std::size_t ipk = 1;
+    for (std::size_t i = 1; i < snaps.size(); ++i)
+      if (snaps[i].number("sigma_1") / snaps[i].number("sigma_3") >
+          snaps[ipk].number("sigma_1") / snaps[ipk].number("sigma_3")) ipk = i;
+    const auto& A = snaps.front();
+    const auto& B = snaps[ipk];
+    const FourierFabric fa = fit_fabric(A.contacts), fb = fit_fabric(B.contacts);
+    write(rose_table({"N"}, {rose_counts(A.contacts)}), "fig06_rose_hydrostatic.csv");
+    write(rose_table({"N"}, {rose_counts(B.contacts)}), "fig06_rose_peak.csv");
+    CsvTable fit6({"angle_deg", "circle_hydrostatic", "fourier_hydrostatic", "circle_peak", "fourier_peak"});
+    for (int d = 0; d <= 360; d += 2) fit6.add_row({double(d), fa.N0, fa.evaluate(d), fb.N0, fb.evaluate(d)});
+    write(fit6, "fig06_fit.csv");
+    auto fab = [](const FourierFabric& f) {
+      return json{{"contacts", f.contacts}, {"N0", f.N0}, {"a", pjson(f.a, f.a - 1.96 * f.a_se, f.a + 1.96 * f.a_se)},
+                  {"alpha0_deg", pjson(f.alpha0_deg, f.alpha0_deg - 1.96 * f.alpha0_se_deg, f.alpha0_deg + 1.96 * f.alpha0_se_deg)},
+                  {"ls_a", pjson(f.ls_a, f.ls_a - f.ls_a_ci, f.ls_a + f.ls_a_ci)}, {"ls_r2", f.ls_r2},
+                  {"circle_chi2_dof", f.circle_chi2_dof}, {"fourier_chi2_dof", f.fourier_chi2_dof},
+                  {"F11", f.F11}, {"F22", f.F22}, {"F12", f.F12}};
+    };
+    const PairChange pc = classify_contacts(A, B);
+    const double s1 = B.number("sigma_1"), s3 = B.number("sigma_3");
+    const AngleChangeRose ar = angle_change_rose(pc, s1, s3);
+    fits["fabric"] = {{"run", summaries[pair_run].file}, {"hydrostatic", fab(fa)}, {"peak", fab(fb)},
+                      {"Z_hydrostatic", A.coordination()}, {"Z_peak", B.coordination()},
+                      {"N0_over_Z", fa.N0 / A.coordination()},
+                      {"relation", "N0 = 2 N_c / 36 = Z N_p / 36 (count per 10-degree bin of the 360-degree rose)"},
+                      {"steady", pc.steady.size()}, {"appearing", pc.appearing.size()}, {"disappearing", pc.disappearing.size()},
+                      {"delta_alpha_slope_deg", ar.slope_deg}, {"delta_alpha_slope_se_deg", ar.slope_se_deg},
+                      {"delta_alpha_correlation", ar.correlation}};
+    const auto ns = rose_counts_of(pc.steady_alpha_before), ng = rose_counts_of(pc.appearing_alpha),
+               nd = rose_counts_of(pc.disappearing_alpha);
+    const CsvTable t7 = rose_table({"N_steady", "N_appearing", "N_disappearing"}, {ns, ng, nd});
+    write(t7, "fig07_pairs.csv");
+    CsvTable t8({"angle_deg", "delta_alpha_deg", "se_deg", "count", "tau_over_sigma", "fit_deg"});
+    for (int b = 0; b < kRoseBins; ++b)
+      t8.add_row({rose_bin_centre_deg(b), ar.mean_delta_alpha_deg[b], ar.se_delta_alpha_deg[b], ar.count[b],
+                  ar.tau_over_sigma[b], ar.slope_deg * ar.tau_over_sigma[b]});
+    write(t8, "fig08_delta_alpha.csv");
+    const double phi = mobilized_friction_deg(s1, s3);
+    const auto hg = theta_histogram(pc.appearing_alpha, phi), hd = theta_histogram(pc.disappearing_alpha, phi);
+    CsvTable t9({"theta_deg", "N_appearing", "N_disappearing"});
+    for (int k = 0; k < kThetaBins; ++k) t9.add_row({-85.0 + 10 * k, hg[k], hd[k]});
+    write(t9, "fig09_theta.csv");
+    double mg = 0, md = 0, sg = 0, sdd = 0;
+    for (int k = 0; k < kThetaBins; ++k) { mg += hg[k] * (-85.0 + 10 * k); sg += hg[k]; md += hd[k] * (-85.0 + 10 * k); sdd += hd[k]; }
+    fits["fabric"]["theta_mean_appearing_deg"] = sg > 0 ? mg / sg : 0.0;
+    fits["fabric"]["theta_mean_disappearing_deg"] = sdd > 0 ? md / sdd : 0.0;
+  }
+
+  // ---- Fig. 14 --------------------------------------------------------------------
+  const double kappa_ours = k_adopt.value;
+  const double M_ours = M_paper_form;
+  {
+    CsvTable t({"p_over_px", "eq10_paper", "eq10_ours", "occ_paper", "occ_ours", "mcc_paper", "mcc_ours"});
+    for (int i = 1; i <= 200; ++i) {
+      const double r = i / 200.0;  // p/p_x
+      auto eq10 = [&](double kap, double n) { return r * kap * std::pow(std::max(0.0, 1.0 / r - 1), n); };
+      auto occ = [&](double Mv) { return r * Mv * std::log(1.0 / r); };
+      auto mcc = [&](double Mv) { return Mv * std::sqrt(std::max(0.0, r * (1 - r))); };
+      t.add_row({r, eq10(kPaperKappa, kPaperN7), eq10(kappa_ours, n7), occ(kPaperM), occ(M_ours), mcc(kPaperM), mcc(M_ours)});
+    }
+    write(t, "fig14_yield.csv");
+  }
+
+  // ---- the calibration file ---------------------------------------------------------
+  Calibration c;
+  auto& pv = c.provenance;
+  pv.source = m.str("source", "dem");
+  pv.scenario = m.str("scenario", "");
+  pv.seed = m.j.value("seed", 0LL);
+  pv.disks = m.j.value("disks", 0LL);
+  pv.software_version = version_string();
+  pv.date = utc_now();
+  pv.notes = m.str("notes", "") + (m.str("notes", "").empty() ? "" : " ") +
+             "Fitted by microplast-calibrate from " + o.manifest.filename().string() + ".";
+  pv.data_files = data_files;
+  // interpolate e at p_ref on the loading branch
+  double e0 = cyc->e.front();
+  {
+    const auto idx = loading_branch(cyc->p);
+    for (std::size_t k = 1; k < idx.size(); ++k)
+      if (cyc->p[idx[k]] >= p_ref) {
+        const double p0 = cyc->p[idx[k - 1]], p1 = cyc->p[idx[k]];
+        const double w = p1 > p0 ? (std::log(p_ref) - std::log(p0)) / (std::log(p1) - std::log(p0)) : 0;
+        e0 = cyc->e[idx[k - 1]] + w * (cyc->e[idx[k]] - cyc->e[idx[k - 1]]);
+        break;
+      }
+  }
+  c.reference_state["p0"] = param(p_ref, "Pa", "p_ref of the manifest");
+  c.reference_state["e0"] = param(e0, "1", "isotropic loading branch at p0");
+  c.reference_state["N0"] = param(iso_law["N_ref"], "1", "isotropic law at p0 (coordination number Z)");
+  auto& ms = c.microstructural;
+  Parameter kap = param(kappa_ours, "1", std::string("eq7 a / eq8 b, ") + (adopt_total ? "total" : "per-bin") +
+                                             " normalisation of dN_q (see fits.kappa)");
+  kap.ci95 = std::array<double, 2>{std::max(1e-9, k_adopt.ci_low), k_adopt.ci_high};
+  ms["kappa"] = kap;
+  ms["n"] = param_fit(e7.pooled, 1, "1", "eq7 exponent");
+  ms["N_ref"] = param_fit(iso_law, 0, "1", "isotropic law at p_ref");
+  ms["p_ref"] = param(p_ref, "Pa", "manifest");
+  ms["beta"] = param_fit(iso_law, 1, "1", "isotropic law exponent");
+  ms["h_N"] = param_fit(hard, 1, "1", "slope of ln N against eps_v^p on the loading branch");
+  ms["K_ref"] = param(K3_ref, "Pa", "3D bulk modulus at p_ref: K_2d (unloading) - G/3");
+  ms["m_K"] = have_K && branches.size() >= 3 ? param_fit(Klaw, 1, "1", "K_2d(p) of the unloading branches")
+                                             : param(m_K, "1", "assumed (fewer than 3 unloading branches)");
+  ms["m_K"].value = m_K;
+  if (ms["m_K"].ci95) {
+    auto& ci = *ms["m_K"].ci95;
+    ci[0] = std::min(ci[0], m_K);
+    ci[1] = std::max(ci[1], m_K);
+  }
+  ms["nu"] = param(nu, "1", nu_measured ? "K (unloading) and G (start of shearing)" : "assumed");
+  ms["phi_cs_deg"] = param(phi_cs, "deg", phi_src);
+  ms["p_min"] = param(1.0, "Pa", "numerical floor");
+  auto& mc = c.modified_cam_clay;
+  mc["lambda"] = param(ncl.lambda, "1", "NCL slope, loading branch p >= " + std::to_string(ncl_p_min) + " Pa");
+  mc["lambda"].ci95 = std::array<double, 2>{-ncl.line.ci_high(1), -ncl.line.ci_low(1)};
+  mc["lambda"].r2 = ncl.line.r2;
+  mc["kappa"] = param(branches.empty() ? ncl.lambda * 0.2 : std::min(kappa_mcc, 0.99 * ncl.lambda), "1",
+                      branches.empty() ? "assumed lambda/5 (no unloading)" : "mean unloading slope in e-ln p");
+  mc["M"] = param(M, "1", "q/p at the end of shearing (critical state, plane_2d invariants)");
+  mc["nu"] = param(nu, "1", ms["nu"].source);
+  mc["e_N"] = param(ncl.e_N, "1", "NCL at p = 1 kPa");
+  mc["p_min"] = param(1.0, "Pa", "numerical floor");
+  c.fits = fits;
+  if (!res.warnings.empty()) c.fits["warnings"] = res.warnings;
+  save_calibration(c, o.out / "calibration.json");
+  res.written.push_back("calibration.json");
+  res.calibration = c;
+  if (o.figures) {
+    auto pngs = draw_figures(fits_dir, o.out / "figures", &res.warnings);
+    for (auto& p : pngs) res.written.push_back("figures/" + p);
+  }
+  return res;
+}
+
+// ---- figures ------------------------------------------------------------------------
+namespace {
+inline microplast::PlotSeries S(std::filesystem::path data, std::string x, std::string y, std::string title,
+                                std::string style, std::string extra = "", bool y2 = false) {
+  microplast::PlotSeries s;
+  s.data = std::move(data);
+  s.x = std::move(x);
+  s.y = std::move(y);
+  s.title = std::move(title);
+  s.style = std::move(style);
+  s.extra = std::move(extra);
+  s.y2 = y2;
+  return s;
+}
+
+PlotPanel polar_panel(const std::string& title) {
+  PlotPanel p;
+  p.title = title;
+  p.commands = {"set polar", "set angles degrees", "set size square", "unset xtics", "unset ytics",
+                "set border 0", "set grid polar 30", "set rtics", "set key outside bottom"};
+  return p;
+}
+}  // namespace
+
+std::vector<std::string> draw_figures(const fs::path& fits, const fs::path& out, std::vector<std::string>* warnings) {
+  fs::create_directories(out);
+  std::vector<std::string> written;
+  auto has = [&](const char* f) { return fs::exists(fits / f); };
+  auto F = [&](const char* f) { return fs::absolute(fits / f); };
+  auto render = [&](const Figure& fig, const std::string& name) {
+    std::string msg;
+    if (render_figure(fig, out / name, &msg)) written.push_back(name);
+    else if (warnings) warnings->push_back(name + ": " + msg);
+  };
+  if (has("fig06_rose_hydrostatic.csv") && has("fig06_fit.csv")) {
+    Figure f;
+    f.title = "Fig. 6: N(alpha), 10-degree bins over 360 degrees";
+    f.cols = 2;
+    f.width_px = 1300;
+    f.height_px = 650;
+    auto a = polar_panel("hydrostatic (start of shear)");
+    a.series = {S(F("fig06_rose_hydrostatic.csv"), "angle_deg", "N", "N(alpha)", "lines", "lc rgb '#1f77b4'"),
+                S(F("fig06_fit.csv"), "angle_deg", "circle_hydrostatic", "circle N0", "lines", "dt 2 lc rgb '#444444'"),
+                S(F("fig06_fit.csv"), "angle_deg", "fourier_hydrostatic", "N0(1+a cos 2(alpha-alpha0))", "lines", "lc rgb '#d62728'")};
+    auto b = polar_panel("peak");
+    b.series = {S(F("fig06_rose_peak.csv"), "angle_deg", "N", "N(alpha)", "lines", "lc rgb '#1f77b4'"),
+                S(F("fig06_fit.csv"), "angle_deg", "circle_peak", "circle N0", "lines", "dt 2 lc rgb '#444444'"),
+                S(F("fig06_fit.csv"), "angle_deg", "fourier_peak", "Fourier fit", "lines", "lc rgb '#d62728'")};
+    f.panels = {a, b};
+    render(f, "fig06_rose.png");
+  }
+  if (has("fig07_pairs.csv")) {
+    Figure f;
+    f.title = "Fig. 7: steady, appearing and disappearing contacts (hydrostatic to peak)";
+    f.cols = 3;
+    f.width_px = 1600;
+    f.height_px = 600;
+    const char* cols[3] = {"N_steady", "N_appearing", "N_disappearing"};
+    const char* titles[3] = {"(a) steady N_s", "(b) appearing N_g", "(c) disappearing N_d"};
+    for (int i = 0; i < 3; ++i) {
+      auto p = polar_panel(titles[i]);
+      p.series = {S(F("fig07_pairs.csv"), "angle_deg", cols[i], "", "lines", "lc rgb '#1f77b4'")};
+      f.panels.push_back(p);
+    }
+    render(f, "fig07_pairs.png");
+  }
+  if (has("fig08_delta_alpha.csv")) {
+    Figure f;
+    f.title = "Fig. 8: mean change of contact angle of steady contacts";
+    PlotPanel p;
+    p.xlabel = "alpha [deg]";
+    p.ylabel = "Delta alpha [deg]";
+    p.commands = {"set xrange [0:360]", "set xtics 30"};
+    p.series = {S(F("fig08_delta_alpha.csv"), "angle_deg", "delta_alpha_deg", "DEM (bin mean)", "linespoints", "pt 7"),
+                S(F("fig08_delta_alpha.csv"), "angle_deg", "fit_deg", "c * tau/sigma_N (eq. 1)", "lines", "dt 2 lw 2")};
+    f.panels = {p};
+    render(f, "fig08_delta_alpha.png");
+  }
+  if (has("fig09_theta.csv")) {
+    Figure f;
+    f.title = "Fig. 9: appearing and disappearing contacts on the mobilized plane";
+    PlotPanel p;
+    p.xlabel = "theta [deg]";
+    p.ylabel = "number of contacts (both mobilized planes)";
+    p.commands = {"set xrange [-90:90]", "set xtics 30"};
+    p.series = {S(F("fig09_theta.csv"), "theta_deg", "N_appearing", "appearing", "linespoints", "pt 7"),
+                S(F("fig09_theta.csv"), "theta_deg", "N_disappearing", "disappearing", "linespoints", "pt 5")};
+    f.panels = {p};
+    render(f, "fig09_theta.png");
+  }
+  if (has("fig10_mobilized.csv")) {
+    Figure f;
+    f.title = "Fig. 10: macroscopic stress and dilatancy against the fabric on the mobilized plane";
+    f.cols = 2;
+    f.width_px = 1300;
+    f.height_px = 600;
+    PlotPanel a, b;
+    a.title = "eq. (2)";
+    a.xlabel = "tan(1.08 phi_c)";
+    a.ylabel = "tau/sigma_N";
+    a.series = {S(F("fig10_mobilized.csv"), "tan108_phi_c", "tau_over_sigma", "DEM snapshots", "points", "pt 7"),
+                S(F("fig10_mobilized.csv"), "tan108_phi_c", "tan108_phi_c", "eq. (2)", "lines", "dt 2")};
+    b.title = "eq. (3)";
+    b.xlabel = "tan(1.08 theta)";
+    b.ylabel = "-d eps_N / d gamma";
+    b.series = {S(F("fig10_mobilized.csv"), "tan108_theta", "dilatancy", "DEM snapshots", "points", "pt 7"),
+                S(F("fig10_mobilized.csv"), "tan108_theta", "tan108_theta", "eq. (3)", "lines", "dt 2")};
+    f.panels = {a, b};
+    render(f, "fig10_mobilized.png");
+  }
+  if (has("fig12_eq7_points.csv")) {
+    Figure f;
+    f.title = "Fig. 12: isotropic compression, eq. (7)";
+    PlotPanel p;
+    p.xlabel = "(p_x - p)/p";
+    p.ylabel = "Delta N_p / N";
+    p.series = {S(F("fig12_eq7_points.csv"), "x", "dNp_over_N", "DEM (all starting p)", "points", "pt 7 ps 0.6"),
+                S(F("fig12_eq7_curve.csv"), "x", "fit", "fit", "lines", "lw 2"),
+                S(F("fig12_eq7_curve.csv"), "x", "paper", "paper 0.009755 x^0.6", "lines", "dt 2")};
+    f.panels = {p};
+    render(f, "fig12_eq7.png");
+  }
+  if (has("fig13_eq8_points.csv")) {
+    Figure f;
+    f.title = "Fig. 13: shearing at constant p, eq. (8)";
+    f.cols = 2;
+    f.width_px = 1300;
+    f.height_px = 600;
+    PlotPanel a, b;
+    a.title = "N = total of the rose (36 N0)";
+    a.xlabel = "q/p";
+    a.ylabel = "Delta N_q / N";
+    a.series = {S(F("fig13_eq8_points.csv"), "q_over_p", "total", "DEM", "points", "pt 7"),
+                S(F("fig13_eq8_curve.csv"), "q_over_p", "fit_total", "fit", "lines", "lw 2"),
+                S(F("fig13_eq8_curve.csv"), "q_over_p", "paper", "paper 0.012 q/p", "lines", "dt 2")};
+    b.title = "N = circle radius N0 (per 10-degree bin)";
+    b.xlabel = "q/p";
+    b.ylabel = "Delta N_q / N0";
+    b.series = {S(F("fig13_eq8_points.csv"), "q_over_p", "per_bin", "DEM (Fourier)", "points", "pt 7"),
+                S(F("fig13_eq8_points.csv"), "q_over_p", "per_bin_counts", "DEM (raw bins)", "points", "pt 6"),
+                S(F("fig13_eq8_curve.csv"), "q_over_p", "fit_per_bin", "fit", "lines", "lw 2")};
+    f.panels = {a, b};
+    render(f, "fig13_eq8.png");
+  }
+  if (has("fig14_yield.csv")) {
+    Figure f;
+    f.title = "Fig. 14: yield surfaces";
+    PlotPanel p;
+    p.xlabel = "p/p_x";
+    p.ylabel = "q/p_x";
+    p.commands = {"set xrange [0:1]", "set yrange [0:*]"};
+    const auto d = F("fig14_yield.csv");
+    p.series = {S(d, "p_over_px", "eq10_paper", "eq. (10), paper kappa=0.813, n=0.6", "lines", "lw 2 lc rgb '#d62728'"),
+                S(d, "p_over_px", "eq10_ours", "eq. (10), fitted kappa, n", "lines", "lw 2 dt 2 lc rgb '#d62728'"),
+                S(d, "p_over_px", "occ_paper", "original Cam-clay, M=0.856", "lines", "lc rgb '#1f77b4'"),
+                S(d, "p_over_px", "occ_ours", "original Cam-clay, M from fitted phi", "lines", "dt 2 lc rgb '#1f77b4'"),
+                S(d, "p_over_px", "mcc_paper", "modified Cam-clay, M=0.856", "lines", "lc rgb '#2ca02c'"),
+                S(d, "p_over_px", "mcc_ours", "modified Cam-clay, M from fitted phi", "lines", "dt 2 lc rgb '#2ca02c'")};
+    f.panels = {p};
+    render(f, "fig14_yield.png");
+  }
+  if (has("fig02_isotropic.csv")) {
+    Figure f;
+    f.title = "Isotropic compression (Fig. 2) and N(p)";
+    f.cols = 2;
+    f.width_px = 1300;
+    f.height_px = 600;
+    PlotPanel a, b;
+    a.xlabel = "p [kPa]";
+    a.ylabel = "e";
+    a.logx = true;
+    a.series = {S(F("fig02_isotropic.csv"), "(column('p')/1000)", "e", "DEM", "linespoints", "pt 7 ps 0.5"),
+                S(F("fig02_isotropic_fit.csv"), "(column('p')/1000)", "e_ncl", "NCL fit", "lines", "dt 2")};
+    b.xlabel = "p [kPa]";
+    b.ylabel = "coordination number N = Z";
+    b.logx = true;
+    b.series = {S(F("fig02_isotropic.csv"), "(column('p')/1000)", "coordination", "DEM", "linespoints", "pt 7 ps 0.5"),
+                S(F("fig02_isotropic_fit.csv"), "(column('p')/1000)", "N_fit", "N_ref (p/p_ref)^beta", "lines", "dt 2")};
+    f.panels = {a, b};
+    render(f, "fig02_isotropic.png");
+  }
+  for (int k = 0; k < 10; ++k) {
+    const std::string name = "fig03_shear_" + std::to_string(k) + ".csv";
+    if (!fs::exists(fits / name)) break;
+    Figure f;
+    f.title = "Shearing at constant p (Fig. 3), run " + std::to_string(k);
+    PlotPanel p;
+    p.xlabel = "eps_1 [%]";
+    p.ylabel = "sigma_1/sigma_3";
+    p.y2label = "eps_v, eps_3 [%]";
+    const auto d = fs::absolute(fits / name);
+    p.series = {S(d, "(100*column('eps_1'))", "stress_ratio", "sigma_1/sigma_3", "lines", "lw 2"),
+                S(d, "(100*column('eps_1'))", "(100*column('eps_v'))", "eps_v", "lines", "dt 2", true),
+                S(d, "(100*column('eps_1'))", "(100*column('eps_3'))", "eps_3", "lines", "dt 3", true)};
+    f.panels = {p};
+    render(f, "fig03_shear_" + std::to_string(k) + ".png");
+  }
+  return written;
+}
+
+}  // namespace microplast::analysis
