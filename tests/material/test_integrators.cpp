@@ -1,0 +1,215 @@
+// Return mapping and tangents of every model composition.
+//
+// Expected answers and tolerances:
+//  * consistent tangent (implicit) = central-difference tangent of the
+//    integrated stress: ||T - T_fd|| / ||T_fd|| < 1e-6 (local tolerance 1e-13,
+//    FD step 1e-7: rounding ~1e-11, truncation ~1e-8);
+//  * |f| <= 1e-10 after a converged implicit return;
+//  * an elastic step returns the elastic tangent exactly (1e-12 relative);
+//  * non-associated flow gives a non-symmetric tangent (||T - T^T|| / ||T|| > 1e-3).
+//  * modified Cam-clay, undrained (isochoric) triaxial from a normally
+//    consolidated isotropic state, 3d invariants: closed-form critical state
+//    p_f = p_0 2^(-(lambda - kappa)/lambda), q_f = M p_f (rate equations with
+//    K = (1+e) p/kappa and constant e); explicit (STOL 1e-8) within 0.1 %,
+//    implicit (1000 steps) within 0.5 %.
+//  * isotropic normal compression: de/d ln p = -lambda; explicit within 1e-4
+//    relative, implicit (200 steps of 0.1 % strain) within 1 %.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "common.hpp"
+
+using namespace microplast;
+using namespace microplast::testing;
+
+namespace {
+
+Matrix6 numerical_tangent(const Model& m, const Vector6& s, const StateVector& st, const Vector6& de,
+                          const IntegrationOptions& o, double h = 1e-7) {
+  Matrix6 T;
+  for (int j = 0; j < 6; ++j) {
+    Vector6 dp = de, dm = de;
+    dp(j) += h;
+    dm(j) -= h;
+    T.col(j) = (m.integrate(s, st, dp, o).stress - m.integrate(s, st, dm, o).stress) / (2 * h);
+  }
+  return T;
+}
+
+/// A sheared state on the yield surface: 20 plastic steps along a shear path from p0.
+void sheared_state(const Model& m, Vector6& s, StateVector& st) {
+  InitialConditions ic;
+  ic.stress = isotropic(100e3);
+  s = ic.stress;
+  st = m.initial_state(ic);
+  Vector6 de;
+  de << -1e-4, 0.5e-4, 0.25e-4, 0, 0, 0;
+  for (int k = 0; k < 20; ++k) {
+    const Result r = m.integrate(s, st, de, IntegrationOptions{});
+    ASSERT_TRUE(is_success(r.status));
+    s = r.stress;
+    st = r.state;
+  }
+}
+
+std::vector<Vector6> increments() {
+  std::vector<Vector6> v;
+  Vector6 d;
+  d << -2e-3, 1e-3, 0, 0.5e-3, 0, 0;  // compression + shear
+  v.push_back(d);
+  d << -1e-4, 0.2e-4, 0.1e-4, 0.3e-4, 0.1e-4, -0.2e-4;  // small, general
+  v.push_back(d);
+  d << -1e-3, 1e-3, 0, 0, 0, 0;  // isochoric in plane
+  v.push_back(d);
+  d << -3e-3, -3e-3, -3e-3, 0, 0, 0;  // isotropic compression
+  v.push_back(d);
+  d << -4e-3, 3e-3, 2e-3, 1e-3, 0, 0;  // dilatant shear
+  v.push_back(d);
+  return v;
+}
+
+}  // namespace
+
+TEST(Integrators, ImplicitConsistentTangentMatchesNumericalTangentForEveryComposition) {
+  IntegrationOptions o;
+  o.yield_tolerance = 1e-13;
+  int checked = 0;
+  for (const Case& c : all_cases()) {
+    const auto m = make_model(c.model, c.parameters);
+    Vector6 s0;
+    StateVector st0;
+    sheared_state(*m, s0, st0);
+    InitialConditions ic;
+    ic.stress = isotropic(100e3);
+    const Vector6 starts[] = {ic.stress, s0};
+    const StateVector states[] = {m->initial_state(ic), st0};
+    for (int k = 0; k < 2; ++k) {
+      for (const Vector6& de : increments()) {
+        const Result r = m->integrate(starts[k], states[k], de, o);
+        ASSERT_TRUE(is_success(r.status)) << c.label << " " << to_string(r.status);
+        // Only a single converged backward-Euler step has an exact consistent tangent.
+        if (!r.plastic || r.status != Status::converged) continue;
+        // The smooth eq. (10) surface has infinite curvature at its tip (q ~ (p_x - p)^n,
+        // n = 0.6): from an isotropic trial state q(q_tr) ~ q_tr^1.5, whose derivative (0,
+        // what the code returns) no finite difference resolves. Skip that one point.
+        if (c.model == "microstructural" && c.parameters.at("flow_rule") == 0 && k == 0 &&
+            de(0) == de(1) && de(1) == de(2))
+          continue;
+        const Matrix6 Tn = numerical_tangent(*m, starts[k], states[k], de, o);
+        EXPECT_LT((r.tangent - Tn).norm() / Tn.norm(), 1e-6) << c.label << " start " << k << " de " << de.transpose();
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GE(checked, 70) << "of 80 (8 compositions x 2 states x 5 increments)";
+}
+
+TEST(Integrators, ConvergedImplicitReturnIsOnTheYieldSurface) {
+  for (const Case& c : all_cases()) {
+    const auto m = make_model(c.model, c.parameters);
+    InitialConditions ic;
+    ic.stress = isotropic(100e3);
+    for (const Vector6& de : increments()) {
+      const Result r = m->integrate(ic.stress, m->initial_state(ic), de, IntegrationOptions{});
+      ASSERT_TRUE(is_success(r.status)) << c.label;
+      if (r.status != Status::converged) continue;
+      EXPECT_TRUE(r.plastic) << c.label;
+      EXPECT_LE(std::abs(m->yield_value(r.stress, r.state)), 1e-10) << c.label;
+    }
+  }
+}
+
+TEST(Integrators, ElasticStepReturnsTheElasticTangent) {
+  for (const Case& c : all_cases()) {
+    const auto m = make_model(c.model, c.parameters);
+    InitialConditions ic;
+    ic.stress = isotropic(100e3);
+    ic.overconsolidation_ratio = 4;
+    const StateVector st = m->initial_state(ic);
+    Vector6 de;
+    de << -1e-5, 0.4e-5, 0.2e-5, 1e-5, 0, 0;
+    for (IntegratorKind k : {IntegratorKind::implicit_backward_euler, IntegratorKind::explicit_substepping,
+                             IntegratorKind::forward_euler}) {
+      IntegrationOptions o;
+      o.integrator = k;
+      const Result r = m->integrate(ic.stress, st, de, o);
+      ASSERT_EQ(r.status, Status::converged) << c.label;
+      EXPECT_FALSE(r.plastic);
+      if (k != IntegratorKind::explicit_substepping) {
+        const Matrix6 De = m->elastic_tangent(ic.stress, st);
+        EXPECT_LT((r.tangent - De).norm(), 1e-12 * De.norm()) << c.label;
+      }
+    }
+  }
+}
+
+TEST(Integrators, NonAssociatedFlowGivesNonSymmetricTangent) {
+  const auto m = make_model("microstructural", micro_parameters(1, 0));
+  Vector6 s;
+  StateVector st;
+  sheared_state(*m, s, st);
+  Vector6 de;
+  de << -1e-4, 0.5e-4, 0, 0, 0, 0;
+  const Result r = m->integrate(s, st, de, IntegrationOptions{});
+  ASSERT_TRUE(r.plastic);
+  EXPECT_GT((r.tangent - r.tangent.transpose()).norm() / r.tangent.norm(), 1e-3);
+}
+
+// Undrained MCC reaches the closed-form critical state.
+TEST(CamClayPaths, UndrainedTriaxialReachesClosedFormCriticalState) {
+  const double lambda = 0.1, kappa = 0.02, M = 0.856, p0 = 100e3;
+  const double p_f = p0 * std::pow(2.0, -(lambda - kappa) / lambda);
+  const auto m = make_model("modified_cam_clay", cam_clay_parameters(1));
+  for (auto [kind, steps, tol] : {std::tuple{IntegratorKind::explicit_substepping, 20, 1e-3},
+                                  std::tuple{IntegratorKind::implicit_backward_euler, 1000, 5e-3}}) {
+    InitialConditions ic;
+    ic.stress = isotropic(p0);
+    Vector6 s = ic.stress;
+    StateVector st = m->initial_state(ic);
+    IntegrationOptions o;
+    o.integrator = kind;
+    o.substep_tolerance = 1e-8;
+    const double total = 0.3;  // axial strain
+    Vector6 de;
+    de << -1, 0.5, 0.5, 0, 0, 0;
+    de *= total / steps;
+    for (int k = 0; k < steps; ++k) {
+      const Result r = m->integrate(s, st, de, o);
+      ASSERT_TRUE(is_success(r.status)) << to_string(kind) << " step " << k;
+      s = r.stress;
+      st = r.state;
+    }
+    const double p = -(s(0) + s(1) + s(2)) / 3, q = -(s(0) - s(1));
+    EXPECT_NEAR(p / p_f, 1.0, tol) << to_string(kind);
+    EXPECT_NEAR(q / p, M, M * tol) << to_string(kind);
+  }
+}
+
+TEST(CamClayPaths, IsotropicNormalCompressionLineHasSlopeLambda) {
+  const double lambda = 0.1;
+  const auto m = make_model("modified_cam_clay", cam_clay_parameters(1));
+  for (auto [kind, tol] : {std::pair{IntegratorKind::explicit_substepping, 1e-4},
+                           std::pair{IntegratorKind::implicit_backward_euler, 1e-2}}) {
+    InitialConditions ic;
+    ic.stress = isotropic(100e3);
+    Vector6 s = ic.stress;
+    StateVector st = m->initial_state(ic);
+    const double e0 = st[1];
+    IntegrationOptions o;
+    o.integrator = kind;
+    o.substep_tolerance = 1e-8;
+    Vector6 de;
+    de << -1e-3 / 3, -1e-3 / 3, -1e-3 / 3, 0, 0, 0;
+    for (int k = 0; k < 200; ++k) {
+      const Result r = m->integrate(s, st, de, o);
+      ASSERT_TRUE(is_success(r.status));
+      s = r.stress;
+      st = r.state;
+    }
+    const double p = -s.head<3>().sum() / 3;
+    const double slope = -(st[1] - e0) / std::log(p / 100e3);
+    EXPECT_NEAR(slope / lambda, 1.0, tol) << to_string(kind);
+    EXPECT_NEAR(st[0] / p, 1.0, 1e-8) << "stays on the NCL: p_x = p";
+  }
+}
