@@ -1,0 +1,93 @@
+// microplast-material-bench: cost of one Model::integrate() call.
+//
+// For each model (modified Cam-clay, microstructural with stress-dilatancy
+// and with associated flow), invariant set (plane strain: plane_2d
+// invariants, increments with eps33 = 0; 3D: 3d invariants, general
+// increments), step type (elastic: overconsolidated point, small increment;
+// plastic: normally consolidated point, loading increment of 1e-3) and
+// integrator (implicit backward Euler, explicit substepping at STOL 1e-6,
+// forward Euler). Counters: local iterations or substeps per call.
+// The same call is repeated from the same start state, so every iteration
+// does identical work. Run with --benchmark_repetitions=N and report medians.
+#include <benchmark/benchmark.h>
+
+#include <string>
+
+#include "microplast/model.hpp"
+
+using namespace microplast;
+
+namespace {
+
+ParameterSet micro(int flow, int inv) {
+  return {{"kappa", 0.813}, {"n", 0.6},   {"N_ref", 3.9},        {"p_ref", 50e3},
+          {"beta", 0.05},   {"h_N", 2.0}, {"K_ref", 2e7},        {"m_K", 0.5},
+          {"nu", 0.2},      {"phi_cs_deg", 10.0}, {"flow_rule", double(flow)}, {"invariants", double(inv)}};
+}
+ParameterSet mcc(int inv) {
+  return {{"lambda", 0.01}, {"kappa", 0.002}, {"M", 0.856}, {"nu", 0.2}, {"e_N", 0.3}, {"invariants", double(inv)}};
+}
+
+void integrate_once(benchmark::State& state, std::string model, ParameterSet params, bool plane_strain,
+                    bool plastic, IntegratorKind kind) {
+  const auto m = make_model(model, params);
+  InitialConditions ic;
+  ic.stress << -50e3, -50e3, -50e3, 0, 0, 0;
+  ic.overconsolidation_ratio = plastic ? 1.0 : 4.0;
+  const StateVector s0 = m->initial_state(ic);
+  Vector6 de;
+  if (plane_strain)
+    de << -1e-3, 0.4e-3, 0, 0.2e-3, 0, 0;
+  else
+    de << -1e-3, 0.4e-3, 0.2e-3, 0.2e-3, -0.1e-3, 0.05e-3;
+  if (!plastic) de *= 1e-3;
+  IntegrationOptions o;
+  o.integrator = kind;
+  Result r = m->integrate(ic.stress, s0, de, o);
+  if (!is_success(r.status) || r.plastic != plastic) {
+    state.SkipWithError("unexpected status or plasticity of the benchmark step");
+    return;
+  }
+  const int its = r.iterations;
+  for (auto _ : state) {
+    r = m->integrate(ic.stress, s0, de, o);
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["iterations"] = its;
+}
+
+const char* short_name(IntegratorKind k) {
+  switch (k) {
+    case IntegratorKind::implicit_backward_euler: return "implicit";
+    case IntegratorKind::explicit_substepping: return "explicit";
+    case IntegratorKind::forward_euler: return "forward_euler";
+  }
+  return "?";
+}
+
+int register_all() {
+  struct M {
+    const char* label;
+    const char* model;
+    int flow;
+  };
+  for (const M& mod : {M{"mcc", "modified_cam_clay", -1}, M{"micro_dilatancy", "microstructural", 1},
+                       M{"micro_associated", "microstructural", 0}})
+    for (bool plane : {true, false})
+      for (bool plastic : {true, false})
+        for (IntegratorKind k : {IntegratorKind::implicit_backward_euler, IntegratorKind::explicit_substepping,
+                                 IntegratorKind::forward_euler}) {
+          const int inv = plane ? 0 : 1;
+          const ParameterSet p = mod.flow < 0 ? mcc(inv) : micro(mod.flow, inv);
+          const std::string name = std::string(mod.label) + "/" + (plane ? "plane_strain" : "3d") + "/" +
+                                   (plastic ? "plastic" : "elastic") + "/" + short_name(k);
+          benchmark::RegisterBenchmark(name.c_str(), integrate_once, std::string(mod.model), p, plane, plastic, k)
+              ->Unit(benchmark::kMicrosecond);
+        }
+  return 0;
+}
+const int registered = register_all();
+
+}  // namespace
+
+BENCHMARK_MAIN();
