@@ -123,6 +123,71 @@ PointEval evaluate_point(const Law& law, const Vector6& sc, double y, double e) 
   return P;
 }
 
+/// Plastic rate over a strain increment de (compression positive) from
+/// (sc, y): stress, ln p_x and plastic strain increments, and the point
+/// evaluation used. At the vertex q = 0 with m_q(p, 0) > 0 the deviatoric
+/// trial increment is absorbed by the subgradient of the cone while
+/// q_e <= G_q dlambda m_q (the rate form of the implicit vertex return);
+/// otherwise the deviatoric direction is that of the trial increment.
+struct PlasticRate {
+  Vector6 ds;
+  double dy = 0, d_eps_v_p = 0, d_eps_q_p = 0;
+  bool ok = true;
+};
+template <class Law>
+PlasticRate plastic_rate(const Law& law, const Vector6& sc, double y, double e, const Vector6& de) {
+  PlasticRate r;
+  PointEval P = evaluate_point(law, sc, y, e);
+  const Vector6 dse = P.D * de;
+  const double p_scale = std::max(P.inv.p, law.p_min);
+  if (P.inv.q <= 1e-9 * p_scale) {
+    const tensor::Invariants ie = tensor::invariants(dse, law.invariants);
+    if (P.g.m(1) > 0) {
+      const elasticity::Moduli mo = law.moduli(p_scale, e);
+      const ReducedModuli rm = reduced(mo, law.invariants);
+      const double fp = P.f.gradient(0), fx = P.f.gradient(2);
+      const double denom_v = fp * rm.K_p * P.g.m(0) - fx * P.p_x * P.H * P.g.m(0);
+      const double dp_e = P.inv.dp.dot(dse);
+      double dl = denom_v > 0 ? fp * dp_e / denom_v : 0.0;
+      if (!(dl > 0)) dl = 0;
+      if (dl > 0 && ie.q <= rm.G_q * dl * P.g.m(1)) {
+        const double dp = dp_e - rm.K_p * dl * P.g.m(0);
+        r.ds = dse;
+        if (law.invariants == InvariantSet::three_d) {
+          r.ds.setZero();
+          r.ds.head<3>().setConstant(dp);
+        } else {
+          r.ds(0) = r.ds(1) = dp;
+          r.ds(3) = 0;
+          r.ds(2) = dse(2) - (mo.K - 2 * mo.G / 3) * dl * P.g.m(0);
+        }
+        r.dy = P.H * P.g.m(0) * dl;
+        r.d_eps_v_p = dl * P.g.m(0);
+        r.d_eps_q_p = ie.q / rm.G_q;
+        return r;
+      }
+    }
+    // leave the vertex along the trial deviatoric increment
+    if (ie.q > 0) {
+      const double c = tensor::factors(law.invariants).c_q;
+      P.inv.dq = c * ie.direction;
+      P.a = P.f.gradient(0) * P.inv.dp + P.f.gradient(1) * P.inv.dq;
+      P.b = P.g.m(0) * P.inv.dp + P.g.m(1) * P.inv.dq;
+      P.denom = P.a.dot(P.D * P.b) - P.f.gradient(2) * P.p_x * P.H * P.g.m(0);
+    }
+  }
+  if (!(P.denom > 0)) {
+    r.ok = false;
+    return r;
+  }
+  const double dl = std::max(P.a.dot(dse) / P.denom, 0.0);
+  r.ds = dse - dl * (P.D * P.b);
+  r.dy = P.H * P.g.m(0) * dl;
+  r.d_eps_v_p = dl * P.g.m(0);
+  r.d_eps_q_p = P.inv.dq.squaredNorm() > 0 ? dl * P.g.m(1) : 0.0;
+  return r;
+}
+
 /// Pegasus root of g(alpha) on [a0, a1] with g(a0) < 0 < g(a1).
 template <class G>
 double pegasus(G&& g, double a0, double a1, double g0, double g1, double tol, int max_iter = 50) {
@@ -230,111 +295,120 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
 
   Vec4 x(tr.p, tr.q, 0.0, y_n), r;
   Mat4 J;
-  // q_tr = 0: the deviator stays zero. If m_q(q = 0) > 0 (corner or
-  // non-associated flow) that is the vertex problem, else the regular one.
-  bool converged = false, vertex = false;
-  if (tr.q <= 0) {
-    const yield::Derivatives f0 = law.yield(tr.p, 0.0, px_n);
-    vertex = law.flow(tr.p, 0.0, px_n, f0).m(1) > 0;
-  }
   int it = 0;
-  if (!vertex) {
+  double vertex_dp_dptr = 0;  // dp/dp_tr at the vertex (consistent tangent)
+
+  // Regular problem (q > 0). Returns 0 converged, 1 failed, 2 q reached 0
+  // where the vertex applies (m_q(p, 0) > 0).
+  auto solve_regular = [&](bool vertex_shortcut) {
     residual(x, r, &J);
+    Vec4 xt, rt;
+    Mat4 Jt;
     for (; it < options.max_iterations; ++it) {
-      if (scaled_norm(r) <= tol) {
-        converged = true;
-        break;
-      }
+      if (scaled_norm(r) <= tol) return 0;
       const Vec4 dx = J.partialPivLu().solve(-r);
-      if (!dx.allFinite()) break;
+      if (!dx.allFinite()) return 1;
       const double m0 = merit(r);
       double alpha = 1.0;
-      if (x(1) + dx(1) < 0) {  // keep q >= 0: damp towards the vertex, switch if it is reached
-        if (x(1) <= 1e-12 * px_n) {
-          const double pxx = std::exp(x(3));
-          if (law.flow(x(0), 0.0, pxx, law.yield(x(0), 0.0, pxx)).m(1) > 0) {
-            vertex = true;
-            break;
-          }
-        } else {
-          alpha = 0.9 * x(1) / (-dx(1));
-        }
+      if (x(1) + dx(1) < 0) {  // q would become negative
+        const double pxx = std::exp(x(3));
+        const bool vertex_applies = law.flow(x(0), 0.0, pxx, law.yield(x(0), 0.0, pxx)).m(1) > 0;
+        if (vertex_applies && (vertex_shortcut || x(1) <= 1e-12 * px_n)) return 2;
+        if (x(1) > 1e-12 * px_n) alpha = 0.9 * x(1) / (-dx(1));  // damp towards q = 0
       }
-      Vec4 xt, rt;
       for (int ls = 0; ls < 10; ++ls) {
         xt = x + alpha * dx;
         xt(0) = std::max(xt(0), law.p_min);
         xt(1) = std::max(xt(1), 0.0);
         xt(2) = std::max(xt(2), 0.0);
         xt(3) = std::clamp(xt(3), y_n - 50.0, y_n + 50.0);
-        residual(xt, rt, nullptr);
+        residual(xt, rt, &Jt);
         if (std::isfinite(merit(rt)) && merit(rt) <= (1 - 1e-4 * alpha) * m0) break;
         alpha *= 0.5;
       }
       x = xt;
-      residual(x, r, &J);
+      r = rt;
+      J = Jt;
     }
-  }
-  if (vertex) {
-    // q = 0: unknowns (p, dlambda, y).
-    using Vec3 = Eigen::Vector3d;
-    using Mat3 = Eigen::Matrix3d;
-    Vec3 z(std::max(x(0), law.p_min), std::max(x(2), 0.0), x(3)), rv;
-    Mat3 Jv;
-    auto residual_v = [&](const Vec3& z_, Vec3& r_, Mat3* J_) {
-      const double p = z_(0), dl = z_(1), px = std::exp(z_(2));
-      const yield::Derivatives f = law.yield(p, 0.0, px);
-      const flow::Direction g = law.flow(p, 0.0, px, f);
-      r_(0) = (p - tr.p) / rm.K_p + dl * g.m(0);
-      r_(1) = f.value;
-      r_(2) = z_(2) - y_n - H * dl * g.m(0);
-      if (J_) {
-        *J_ << 1 / rm.K_p + dl * g.dm(0, 0), g.m(0), dl * g.dm(0, 2) * px,
-            f.gradient(0), 0.0, f.gradient(2) * px,
-            -H * dl * g.dm(0, 0), -H * g.m(0), 1 - H * dl * g.dm(0, 2) * px;
-      }
-    };
-    auto norm_v = [&](const Vec3& r_) {
-      return std::max({std::abs(r_(0)) * s_p, std::abs(r_(1)), std::abs(r_(2))});
-    };
-    residual_v(z, rv, &Jv);
-    converged = false;
+    return scaled_norm(r) <= tol ? 0 : 1;
+  };
+
+  // Vertex problem (q = 0): unknowns (p, dlambda, y); valid while
+  // q_tr <= G_q dlambda m_q.
+  using Vec3 = Eigen::Vector3d;
+  using Mat3 = Eigen::Matrix3d;
+  auto residual_v = [&](const Vec3& z_, Vec3& r_, Mat3* J_) {
+    const double p = z_(0), dl = z_(1), px = std::exp(z_(2));
+    const yield::Derivatives f = law.yield(p, 0.0, px);
+    const flow::Direction g = law.flow(p, 0.0, px, f);
+    r_(0) = (p - tr.p) / rm.K_p + dl * g.m(0);
+    r_(1) = f.value;
+    r_(2) = z_(2) - y_n - H * dl * g.m(0);
+    if (J_) {
+      *J_ << 1 / rm.K_p + dl * g.dm(0, 0), g.m(0), dl * g.dm(0, 2) * px,
+          f.gradient(0), 0.0, f.gradient(2) * px,
+          -H * dl * g.dm(0, 0), -H * g.m(0), 1 - H * dl * g.dm(0, 2) * px;
+    }
+    return g.m(1);
+  };
+  auto solve_vertex = [&]() {
+    Vec3 z(std::max(x(0), law.p_min), std::max(x(2), 0.0), x(3)), rv, rt;
+    Mat3 Jv, Jt;
+    auto merit_v = [&](const Vec3& r_) { return r_(0) * r_(0) * s_p * s_p + r_(1) * r_(1) + r_(2) * r_(2); };
+    auto norm_v = [&](const Vec3& r_) { return std::max({std::abs(r_(0)) * s_p, std::abs(r_(1)), std::abs(r_(2))}); };
+    double m_q = residual_v(z, rv, &Jv);
+    bool ok = false;
     for (; it < options.max_iterations; ++it) {
       if (norm_v(rv) <= tol) {
-        converged = true;
+        ok = true;
         break;
       }
       const Vec3 dz = Jv.partialPivLu().solve(-rv);
       if (!dz.allFinite()) break;
-      const double m0 = rv.squaredNorm() + rv(0) * rv(0) * (s_p * s_p - 1);
+      const double m0 = merit_v(rv);
       double alpha = 1.0;
-      Vec3 zt, rt;
+      Vec3 zt;
+      double mq_t = m_q;
       for (int ls = 0; ls < 10; ++ls) {
         zt = z + alpha * dz;
         zt(0) = std::max(zt(0), law.p_min);
         zt(1) = std::max(zt(1), 0.0);
         zt(2) = std::clamp(zt(2), y_n - 50.0, y_n + 50.0);
-        residual_v(zt, rt, nullptr);
-        const double m1 = rt.squaredNorm() + rt(0) * rt(0) * (s_p * s_p - 1);
-        if (std::isfinite(m1) && m1 <= (1 - 1e-4 * alpha) * m0) break;
+        mq_t = residual_v(zt, rt, &Jt);
+        if (std::isfinite(merit_v(rt)) && merit_v(rt) <= (1 - 1e-4 * alpha) * m0) break;
         alpha *= 0.5;
       }
       z = zt;
-      residual_v(z, rv, &Jv);
+      rv = rt;
+      Jv = Jt;
+      m_q = mq_t;
     }
-    if (converged) {
-      const double pxv = std::exp(z(2));
-      const flow::Direction g = law.flow(z(0), 0.0, pxv, law.yield(z(0), 0.0, pxv));
-      if (tr.q > rm.G_q * z(1) * g.m(1) * (1 + 1e-8) + 1e-14 * px_n) converged = false;  // not a vertex state
-    }
+    if (!ok || tr.q > rm.G_q * z(1) * m_q * (1 + 1e-8) + 1e-14 * px_n) return false;
     x << z(0), 0.0, z(1), z(2);
-    J.setZero();
-    J.topLeftCorner<1, 1>() = Jv.topLeftCorner<1, 1>();
-    if (converged && options.tangent == TangentRequest::consistent) {
-      const Mat3 Jinv = Jv.inverse();
-      // only dp/dp_tr is needed: stored in J(0,0) slot below
-      J(0, 0) = Jinv(0, 0);
+    vertex_dp_dptr = Jv.inverse()(0, 0) / rm.K_p;
+    return true;
+  };
+
+  bool converged = false, vertex = false;
+  bool start_at_vertex = false;
+  if (tr.q <= 0) {
+    const yield::Derivatives f0 = law.yield(tr.p, 0.0, px_n);
+    start_at_vertex = law.flow(tr.p, 0.0, px_n, f0).m(1) > 0;
+  }
+  if (start_at_vertex) {
+    vertex = converged = solve_vertex();
+  } else {
+    int status = solve_regular(true);
+    if (status == 2) {
+      const Vec4 x_keep = x;
+      vertex = converged = solve_vertex();
+      if (!converged) {  // the vertex does not hold: damped regular Newton from where it was
+        x = x_keep;
+        status = solve_regular(false);
+        if (status == 2) vertex = converged = solve_vertex();
+      }
     }
+    if (!vertex) converged = status == 0;
   }
   res.iterations = it;
   if (!converged || x(2) < 0 || !x.allFinite())
@@ -353,7 +427,7 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
   } else if (options.tangent == TangentRequest::consistent) {
     double A00, A01 = 0, A10 = 0, A11 = 0;
     if (vertex) {
-      A00 = J(0, 0) / rm.K_p;
+      A00 = vertex_dp_dptr;
     } else {
       const Mat4 Jinv = J.inverse();
       A00 = Jinv(0, 0) / rm.K_p;
@@ -545,20 +619,17 @@ Result explicit_substepping(const Law& law, const Vector6& stress_n, const State
       }
     }
     // plastic modified Euler substep
-    const PointEval P1 = evaluate_point(law, sc, y, e0);
-    if (!(P1.denom > 0)) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);
-    const double dl1 = std::max(P1.a.dot(P1.D * de) / P1.denom, 0.0);
-    const Vector6 ds1 = P1.D * (de - dl1 * P1.b);
-    const double dy1 = P1.H * P1.g.m(0) * dl1;
-    const PointEval P2 = evaluate_point(law, sc + ds1, y + dy1, e1);
-    if (!(P2.denom > 0)) {
+    const PlasticRate k1 = plastic_rate(law, sc, y, e0, de);
+    if (!k1.ok) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);
+    const PlasticRate k2 = plastic_rate(law, sc + k1.ds, y + k1.dy, e1, de);
+    if (!k2.ok) {
       if (dT <= dT_min) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);
       dT *= 0.25;
       continue;
     }
-    const double dl2 = std::max(P2.a.dot(P2.D * de) / P2.denom, 0.0);
-    const Vector6 ds2 = P2.D * (de - dl2 * P2.b);
-    const double dy2 = P2.H * P2.g.m(0) * dl2;
+    const Vector6& ds1 = k1.ds;
+    const Vector6& ds2 = k2.ds;
+    const double dy1 = k1.dy, dy2 = k2.dy;
     Vector6 s_new = sc + 0.5 * (ds1 + ds2);
     double y_new = y + 0.5 * (dy1 + dy2);
     double R = std::max(0.5 * (ds2 - ds1).norm() / std::max(s_new.norm(), law.p_min), 0.5 * std::abs(dy2 - dy1));
@@ -568,8 +639,8 @@ Result explicit_substepping(const Law& law, const Vector6& stress_n, const State
       dT *= std::isfinite(R) ? std::clamp(0.9 * std::sqrt(STOL / R), 0.1, 1.0) : 0.1;
       continue;
     }
-    eps_v_p += 0.5 * (dl1 * P1.g.m(0) + dl2 * P2.g.m(0));
-    eps_q_p += 0.5 * ((P1.inv.q > 0 ? dl1 * P1.g.m(1) : 0.0) + (P2.inv.q > 0 ? dl2 * P2.g.m(1) : 0.0));
+    eps_v_p += 0.5 * (k1.d_eps_v_p + k2.d_eps_v_p);
+    eps_q_p += 0.5 * (k1.d_eps_q_p + k2.d_eps_q_p);
     if (!drift_correct(s_new, y_new, e1)) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);
     sc = s_new;
     y = y_new;
@@ -631,19 +702,20 @@ Result forward_euler(const Law& law, const Vector6& stress_n, const StateVector&
                               options.yield_tolerance);
   alpha = std::clamp(alpha, 0.0, 1.0);
   const Vector6 sc_a = sc_n + alpha * (P0.D * dec);
-  const PointEval P = evaluate_point(law, sc_a, y_n, e_n);
-  if (!(P.denom > 0)) return failure(stress_n, state_n, Status::max_iterations, 0.25, 1);
   const Vector6 de = (1 - alpha) * dec;
-  const double dl = std::max(P.a.dot(P.D * de) / P.denom, 0.0);
-  const Vector6 sc = sc_a + P.D * (de - dl * P.b);
-  const double y = y_n + P.H * P.g.m(0) * dl;
+  const PlasticRate k = plastic_rate(law, sc_a, y_n, e_n, de);
+  if (!k.ok) return failure(stress_n, state_n, Status::max_iterations, 0.25, 1);
+  const PointEval P = evaluate_point(law, sc_a, y_n, e_n);
+  const Vector6 sc = sc_a + k.ds;
+  const double y = y_n + k.dy;
+  const double dl = k.d_eps_v_p != 0 || k.d_eps_q_p != 0 ? 1.0 : 0.0;
   res.stress = -sc;
   res.plastic = dl > 0;
   res.iterations = 1;
-  law.write_state(state_n, std::exp(y), dl * P.g.m(0), P.inv.q > 0 ? dl * P.g.m(1) : 0.0, e_new, res.state);
+  law.write_state(state_n, std::exp(y), k.d_eps_v_p, k.d_eps_q_p, e_new, res.state);
   if (options.tangent != TangentRequest::none) {
     res.tangent = P.D;
-    if (options.tangent == TangentRequest::consistent && dl > 0)
+    if (options.tangent == TangentRequest::consistent && dl > 0 && P.denom > 0)
       res.tangent -= (P.D * P.b) * (P.a.transpose() * P.D) / P.denom;
   }
   if (tensor::invariants(sc, set).p < law.p_min || !all_finite(res.stress) ||
