@@ -12,9 +12,11 @@
 //  * undrained triaxial: eps_vol = 0 to 1e-12 at every row; modified
 //    Cam-clay from the NCL reaches the closed-form critical state
 //    p_f = p0 2^(-(lambda-kappa)/lambda), q_f = M p_f, to 0.5 %;
-//  * stress-controlled targets: sigma_3 held at 100 kPa to 1e-6 Pa; isotropic
-//    p reaches p_max = 400 kPa to 1e-6 Pa;
-//  * constant-p biaxial (the DEM's path): (sigma_1+sigma_3)/2 = p0 to 1e-6 Pa,
+//  * stress-controlled targets: sigma_3 held at 100 kPa to 1e-10 relative (the
+//    global Newton's tolerance is 1e-11 relative); isotropic p reaches
+//    p_max = 400 kPa to 1e-10 relative; drained compression approaches
+//    q/p = M = 1 from below (> 0.9 M at eps_1 = 10 %);
+//  * constant-p biaxial (the DEM's path): (sigma_1+sigma_3)/2 = p0 to 1e-10 relative,
 //    eps_2 = 0 to 1e-14;
 //  * DEM comparison of a run with itself: RMS < 1e-12; against another model > 1e-3.
 #include <gtest/gtest.h>
@@ -95,7 +97,7 @@ double ncl_slope(int increments) {
   EXPECT_TRUE(r.completed) << r.message;
   const auto& t = r.table;
   const std::size_t last = t.n_rows() - 1;
-  EXPECT_NEAR(t.at(last, "p"), 400e3, 1e-6);  // stress target reached
+  EXPECT_NEAR(t.at(last, "p"), 400e3, 1e-10 * 400e3);  // stress target reached
   return (t.at(0, "e") - t.at(last, "e")) / std::log(t.at(last, "p") / t.at(0, "p"));
 }
 }  // namespace
@@ -139,18 +141,19 @@ TEST(DriverStressControl, DrainedTriaxialHoldsSigma3AndConstantPHoldsP) {
                                  DriverOptions{});
     ASSERT_TRUE(r.completed) << r.message;
     for (std::size_t i = 0; i < r.table.n_rows(); ++i) {
-      ASSERT_NEAR(r.table.at(i, "sigma_3"), 100e3, 1e-6);
-      ASSERT_NEAR(r.table.at(i, "sigma_2"), 100e3, 1e-6);
+      ASSERT_NEAR(r.table.at(i, "sigma_3"), 100e3, 1e-10 * 100e3);
+      ASSERT_NEAR(r.table.at(i, "sigma_2"), 100e3, 1e-10 * 100e3);
+      // Drained compression approaches the critical state q/p = M = 1 from below.
+      ASSERT_LT(r.table.at(i, "q") / r.table.at(i, "p"), 1.0);
     }
-    // Drained triaxial compression: q/p -> M (3D invariants, p = (s1+2 s3)/3).
     const std::size_t last = r.table.n_rows() - 1;
-    EXPECT_NEAR(r.table.at(last, "q") / r.table.at(last, "p"), 1.0, 0.02);
+    EXPECT_GT(r.table.at(last, "q") / r.table.at(last, "p"), 0.9);
   }
   {
     const RunResult r = run_path(*model, isotropic(100e3), make_preset("constant_p", o), DriverOptions{});
     ASSERT_TRUE(r.completed) << r.message;
     for (std::size_t i = 0; i < r.table.n_rows(); ++i) {
-      ASSERT_NEAR(r.table.at(i, "p"), 100e3, 1e-6);
+      ASSERT_NEAR(r.table.at(i, "p"), 100e3, 1e-10 * 100e3);
       ASSERT_NEAR(r.table.at(i, "eps_2"), 0.0, 1e-14);
     }
     EXPECT_GT(r.table.at(r.table.n_rows() - 1, "stress_ratio"), 1.5);

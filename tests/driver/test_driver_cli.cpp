@@ -1,7 +1,7 @@
 // microplast-point as a user runs it.
 // Expected: the README command (drained triaxial on modified Cam-clay) exits 0
 // and writes the core + material-point columns of docs/csv_schema.md, with
-// sigma_3 held at p0 = 200 kPa (to 1e-6 Pa); a file with an out-of-range
+// sigma_3 held at p0 = 200 kPa (to 1e-10 relative); a file with an out-of-range
 // parameter exits 1 naming the file and the field; the comparison mode on a
 // DEM-format CSV made from the modified Cam-clay run itself reports an RMS
 // of sigma_1/sigma_3 below 1e-9 for modified Cam-clay.
@@ -42,7 +42,7 @@ TEST(DriverCli, DrainedTriaxialOnModifiedCamClayWritesTheSchemaColumns) {
                                              "eps_v_p", "eps_q_p", "status", "iterations"};
   ASSERT_GE(t.columns().size(), expected.size());
   for (std::size_t i = 0; i < expected.size(); ++i) EXPECT_EQ(t.columns()[i], expected[i]);
-  for (std::size_t i = 0; i < t.n_rows(); ++i) ASSERT_NEAR(t.at(i, "sigma_3"), 200e3, 1e-6);
+  for (std::size_t i = 0; i < t.n_rows(); ++i) ASSERT_NEAR(t.at(i, "sigma_3"), 200e3, 1e-10 * 200e3);
   EXPECT_NEAR(t.at(t.n_rows() - 1, "eps_1"), 0.15, 1e-12);
 }
 

@@ -396,7 +396,7 @@ TEST(UmatDocs, PropsAndStatevTablesInDocsMatchTheCode) {
     const int p = k - 1;
     const char* tail[6][2] = {
         {"integrator", "0 implicit backward Euler, 1 explicit substepping, 2 forward Euler"},
-        {"yield_tolerance", "|f| at convergence (<= 0: 1e-10)"},
+        {"yield_tolerance", "tolerance on the yield value f at convergence (<= 0: 1e-10)"},
         {"substep_tolerance", "STOL of explicit substepping (<= 0: 1e-6)"},
         {"max_iterations", "local Newton iterations (<= 0: 50)"},
         {"initial_ocr", "p_x/p when STATEV is initialised (<= 0: 1)"},

@@ -245,10 +245,11 @@ int main(int argc, char** argv) {
       fig.cols = 2;
       fig.width_px = 1400;
       fig.height_px = 600;
-      auto& p1 = fig.panels.emplace_back();
+      fig.panels.resize(2);  // references below stay valid
+      auto& p1 = fig.panels[0];
       p1.xlabel = "eps_1 [%]";
       p1.ylabel = "sigma_1/sigma_3 [-]";
-      auto& p2 = fig.panels.emplace_back();
+      auto& p2 = fig.panels[1];
       p2.xlabel = "eps_1 [%]";
       p2.ylabel = "eps_v [%] (compression +)";
       p1.series.push_back({dem_rel_csv, "(100*column('eps_1'))", "stress_ratio", "DEM", "points", "pt 7 ps 0.5 lc rgb '#555555'"});

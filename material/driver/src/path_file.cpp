@@ -201,7 +201,10 @@ Path parse_path(const std::string& text, const std::string& file) {
               if (!w.is_number())
                 throw InputError(file, field + ".combination." + q, "weight must be a number");
               terms.emplace_back(q, w.get<double>());
-              label += (label.empty() ? "" : "+") + std::to_string(w.get<double>()) + "*" + q;
+              if (!label.empty()) label += '+';
+              label += std::to_string(w.get<double>());
+              label += '*';
+              label += q;
             }
             try {
               c = from_terms(terms, label);

@@ -126,13 +126,19 @@ IncrementOutcome solve_increment(const Model& model, const PointState& n, const 
   const Vector6 r0 = sys.A * n.stress + sys.B * n.strain - c;
   Matrix6 J = sys.A * predictor_tangent + sys.B;
   Eigen::FullPivLU<Matrix6> lu(J);
+  if (lu.rank() < 6) lu.compute(sys.A * model.elastic_tangent(n.stress, n.state) + sys.B);
   if (lu.rank() < 6) {
     out.message = "singular constraint Jacobian at the predictor";
     return out;
   }
   Vector6 d = -lu.solve(r0);
   const double stress_scale = n.stress.norm() + 1e3;
-  for (int it = 0; it <= opt.max_newton_iterations; ++it) {
+  // With a singular consistent tangent (e.g. a model with no deviatoric
+  // stiffness at the tip of its yield surface) the iteration falls back to the
+  // elastic stiffness (a quasi-Newton step, linear convergence: larger budget).
+  bool elastic_jacobian = false;
+  int budget = opt.max_newton_iterations;
+  for (int it = 0; it <= budget; ++it) {
     if (!d.allFinite()) {
       out.message = "non-finite strain increment in the global Newton";
       return out;
@@ -158,14 +164,18 @@ IncrementOutcome solve_increment(const Model& model, const PointState& n, const 
     }
     J = sys.A * out.result.tangent + sys.B;
     lu.compute(J);
-    if (lu.rank() < 6) {
-      out.message = "singular constraint Jacobian (the path asks for a stress the model cannot carry)";
-      return out;
+    if (lu.rank() < 6 || elastic_jacobian) {
+      if (!elastic_jacobian) budget = std::max(budget, 10 * opt.max_newton_iterations);
+      elastic_jacobian = true;
+      lu.compute(sys.A * model.elastic_tangent(out.result.stress, out.result.state) + sys.B);
+      if (lu.rank() < 6) {
+        out.message = "singular constraint Jacobian (the path asks for a stress the model cannot carry)";
+        return out;
+      }
     }
     d -= lu.solve(r);
   }
-  out.message = "global Newton did not converge in " + std::to_string(opt.max_newton_iterations) +
-                " iterations";
+  out.message = "global Newton did not converge in " + std::to_string(budget) + " iterations";
   return out;
 }
 
