@@ -62,7 +62,10 @@ namespace microplast::integrators {
 
 namespace detail {
 
-inline bool all_finite(const Vector6& v) { return v.allFinite(); }
+/// NaN and inf propagate into a sum (inf - inf = NaN), so one test of the sum
+/// checks every entry (a finite overflow to inf is reported too, which is fine).
+template <class Derived>
+inline bool all_finite(const Eigen::MatrixBase<Derived>& v) { return std::isfinite(v.sum()); }
 inline bool all_finite(const StateVector& s, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i)
     if (!std::isfinite(s[i])) return false;
@@ -306,8 +309,12 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
     Mat4 Jt;
     for (; it < options.max_iterations; ++it) {
       if (scaled_norm(r) <= tol) return 0;
-      const Vec4 dx = J.partialPivLu().solve(-r);
-      if (!dx.allFinite()) return 1;
+      // 4x4: Eigen's closed-form inverse (cofactors) is several times faster than LU here.
+      Mat4 Jinv;
+      bool invertible = false;
+      J.computeInverseWithCheck(Jinv, invertible, 1e-300);
+      const Vec4 dx = invertible ? Vec4(-(Jinv * r)) : Vec4(J.partialPivLu().solve(-r));
+      if (!all_finite(dx)) return 1;
       const double m0 = merit(r);
       double alpha = 1.0;
       if (x(1) + dx(1) < 0) {  // q would become negative
@@ -364,7 +371,7 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
         break;
       }
       const Vec3 dz = Jv.partialPivLu().solve(-rv);
-      if (!dz.allFinite()) break;
+      if (!all_finite(dz)) break;
       const double m0 = merit_v(rv);
       double alpha = 1.0;
       Vec3 zt;
@@ -411,7 +418,7 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
     if (!vertex) converged = status == 0;
   }
   res.iterations = it;
-  if (!converged || x(2) < 0 || !x.allFinite())
+  if (!converged || x(2) < 0 || !all_finite(x))
     return failure(stress_n, state_n, Status::max_iterations, 0.25, it);
 
   const double p = x(0), q = x(1), px = std::exp(x(3));
@@ -458,7 +465,7 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
     }
     res.tangent = C * D;
   }
-  if (!all_finite(res.stress) || !all_finite(res.state, max_state_variables) || !res.tangent.allFinite())
+  if (!all_finite(res.stress) || !all_finite(res.state, max_state_variables) || !all_finite(res.tangent))
     return failure(stress_n, state_n, Status::max_iterations, 0.25, it);
   return res;
 }
@@ -647,7 +654,7 @@ Result explicit_substepping(const Law& law, const Vector6& stress_n, const State
     T += dT;
     dT *= std::clamp(0.9 * std::sqrt(STOL / R), 0.1, 1.1);
     last_plastic = true;
-    if (!sc.allFinite()) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);
+    if (!all_finite(sc)) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);
   }
 
   Result res;
@@ -663,7 +670,7 @@ Result explicit_substepping(const Law& law, const Vector6& stress_n, const State
       res.tangent -= (P.D * P.b) * (P.a.transpose() * P.D) / P.denom;
   }
   if (tensor::invariants(sc, set).p < law.p_min || !all_finite(res.stress) ||
-      !all_finite(res.state, max_state_variables) || !res.tangent.allFinite())
+      !all_finite(res.state, max_state_variables) || !all_finite(res.tangent))
     return failure(stress_n, state_n, Status::inadmissible_state, 0.25, nsub);
   return res;
 }
@@ -719,7 +726,7 @@ Result forward_euler(const Law& law, const Vector6& stress_n, const StateVector&
       res.tangent -= (P.D * P.b) * (P.a.transpose() * P.D) / P.denom;
   }
   if (tensor::invariants(sc, set).p < law.p_min || !all_finite(res.stress) ||
-      !all_finite(res.state, max_state_variables) || !res.tangent.allFinite())
+      !all_finite(res.state, max_state_variables) || !all_finite(res.tangent))
     return failure(stress_n, state_n, Status::inadmissible_state, 0.25, 1);
   return res;
 }
