@@ -1,0 +1,114 @@
+// microplast-dem-bench <packing.txt> <steps> [--threads N] [--mode biaxial|static]
+//                      [--skin-factor 0.15] [--damping-factor 0.3] [--warmup 2000]
+// Steps the dense periodic packing with the settings of the LAMMPS reference
+// (/work/shared/bench/lammps/bench.in): gran/hooke/history-equivalent contact law
+// (k_n = 9e9, k_t = 3e8, tan 16 deg), dashpots 0.3 x Table 1 referenced to a
+// small-small pair (mass-proportional, explicit, as LAMMPS), dt = 0.1 * 2 sqrt(m_s/k_n),
+// skin 0.15 d_small; mode biaxial: y shortened at 0.01 /s, sigma_xx held at 100 kPa by a
+// Berendsen-type servo (tau 1 ms, modulus 1 GPa, as fix press/berendsen).
+// The last line printed is ns_per_particle_step=<value>.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <iostream>
+#include <numbers>
+#include <string>
+
+#include "microplast/dem/packing.hpp"
+#include "microplast/dem/simulation.hpp"
+#include "microplast/support/error.hpp"
+
+using namespace microplast;
+using namespace microplast::dem;
+
+namespace {
+void stats(const char* tag, Simulation& sim) {
+  const auto& m = sim.measures();
+  std::printf("%s contacts=%lld z=%.4f e=%.5f sigma_xx=%.6g sigma_yy=%.6g rebuilds=%lld\n", tag,
+              static_cast<long long>(m.contacts), 2.0 * static_cast<double>(m.contacts) / static_cast<double>(sim.size()),
+              sim.void_ratio(), m.lw_xx, m.lw_yy, static_cast<long long>(sim.rebuilds()));
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    if (argc < 3) {
+      std::cerr << "usage: microplast-dem-bench <packing.txt> <steps> [--threads N] [--mode biaxial|static]"
+                   " [--skin-factor f] [--damping-factor f] [--warmup n]\n";
+      return 2;
+    }
+    const std::string file = argv[1];
+    const long long steps = std::atoll(argv[2]);
+    if (steps < 1) throw InputError("command line", "steps", "must be >= 1");
+    int threads = 1;
+    std::string mode = "biaxial";
+    double skinf = 0.15, dampf = 0.3;
+    long long warmup = 2000;
+    for (int a = 3; a < argc; ++a) {
+      const std::string k = argv[a];
+      auto next = [&]() -> std::string {
+        if (a + 1 >= argc) throw InputError("command line", k, "needs a value");
+        return argv[++a];
+      };
+      if (k == "--threads") threads = std::atoi(next().c_str());
+      else if (k == "--mode") mode = next();
+      else if (k == "--skin-factor") skinf = std::atof(next().c_str());
+      else if (k == "--damping-factor") dampf = std::atof(next().c_str());
+      else if (k == "--warmup") warmup = std::atoll(next().c_str());
+      else throw InputError("command line", k, "unknown option");
+    }
+    if (threads < 1 || threads > 64) throw InputError("command line", "--threads", "allowed range 1..64");
+    if (mode != "biaxial" && mode != "static") throw InputError("command line", "--mode", "biaxial or static");
+    Packing p = read_packing(file);
+    double rmin = 1e300;
+    for (double r : p.r) rmin = std::min(rmin, r);
+    Material mat;
+    mat.damping_scale = dampf;
+    mat.reference = DampingReference::mass_proportional;
+    mat.scheme = DampingScheme::explicit_;
+    mat.wall_friction = mat.contact.friction;
+    const double dt = 0.1 * critical_time_step(mat, rmin);
+    const auto lim = stability_limit(mat, rmin, rmin * 1.8, 3);
+    if (dt > lim.dt_max)
+      std::printf("note: dt=%.4g above the z=3 explicit limit %.4g (%s)\n", dt, lim.dt_max, lim.governing.c_str());
+    Simulation sim;
+    sim.init(p.x, p.y, p.r, p.box, p.has_boundary ? p.boundary : Boundary::periodic, mat, dt, skinf * 2 * rmin, threads);
+    const double target = 1.0e5, tau = 1e-3, modulus = 1e9;
+    auto servo = [&](bool both) {
+      const double sx = sim.sigma_xx(), sy = sim.sigma_yy();
+      auto rate = [&](double s, double l) {
+        return l * (std::cbrt(1.0 - dt / tau * (target - s) / modulus) - 1.0) / dt;
+      };
+      sim.set_box_rates(rate(sx, sim.box().lx()), both ? rate(sy, sim.box().ly()) : -0.01 * sim.box().ly());
+    };
+    // untimed re-settling under the stress servo (the packing file carries no
+    // tangential springs, see bench/README.md)
+    for (long long s = 0; s < warmup; ++s) {
+      servo(true);
+      sim.step(1, s == warmup - 1);
+    }
+    stats("STATS_BEFORE", sim);
+    const auto t0 = std::chrono::steady_clock::now();
+    if (mode == "biaxial") {
+      for (long long s = 0; s < steps; ++s) {
+        servo(false);
+        sim.step(1);
+      }
+    } else {
+      sim.set_box_rates(0, 0);
+      sim.step(steps);
+    }
+    const auto t1 = std::chrono::steady_clock::now();
+    sim.step(1, true);
+    stats("STATS_AFTER", sim);
+    const double ns = std::chrono::duration<double, std::nano>(t1 - t0).count();
+    std::printf("threads=%d steps=%lld particles=%zu wall_s=%.4f\n", threads, steps, sim.size(), ns * 1e-9);
+    std::printf("ns_per_particle_step=%.4f\n", ns / (static_cast<double>(steps) * static_cast<double>(sim.size())));
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "microplast-dem-bench: " << e.what() << "\n";
+    return 1;
+  }
+}

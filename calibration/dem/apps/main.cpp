@@ -1,0 +1,88 @@
+// microplast-dem: the 2D DEM biaxial test of the paper (issue 3).
+//   microplast-dem --preset paper|isotropic|shear_p50|shear_sigma3|demo [options]
+//   microplast-dem --scenario my.json [options]
+//   microplast-dem --print-preset shear_p50 > my.json
+// Options override the scenario: --output DIR, --n-particles N, --seed S, --threads N,
+// --packing FILE, --boundary walls|periodic, --resume, --no-progress, --no-vtu,
+// --stop-after-steps N (testing checkpoint/resume).
+#include <iostream>
+#include <optional>
+
+#include <CLI/CLI.hpp>
+
+#include "microplast/dem/scenario.hpp"
+#include "microplast/support/error.hpp"
+
+using namespace microplast;
+using namespace microplast::dem;
+
+int main(int argc, char** argv) {
+  CLI::App app{"microplast-dem: 2D DEM of disks (biaxial tests of the paper, Table 1)"};
+  std::string scenario_file, preset, print_preset, output, packing, boundary;
+  std::optional<std::int64_t> n_particles, seed, stop_after;
+  std::optional<int> threads;
+  bool resume = false, no_progress = false, no_vtu = false, no_figures = false;
+  app.add_option("--scenario", scenario_file, "scenario JSON file (fields: docs/dem.md)");
+  app.add_option("--preset", preset, "built-in scenario: isotropic, shear_p50, shear_sigma3, paper, demo");
+  app.add_option("--print-preset", print_preset, "print a preset as JSON and exit");
+  app.add_option("--output", output, "output directory (overrides output.directory)");
+  app.add_option("--n-particles", n_particles, "number of disks of the generated specimen");
+  app.add_option("--seed", seed, "seed of the generated specimen");
+  app.add_option("--threads", threads, "OpenMP threads");
+  app.add_option("--packing", packing, "start from this packing file (x y r per line)");
+  app.add_option("--boundary", boundary, "walls or periodic");
+  app.add_option("--stop-after-steps", stop_after, "stop (with a checkpoint) after this many steps");
+  app.add_flag("--resume", resume, "continue from <output>/<name>.checkpoint if it exists");
+  app.add_flag("--no-progress", no_progress, "no progress line");
+  app.add_flag("--no-vtu", no_vtu, "no VTU files");
+  app.add_flag("--no-figures", no_figures, "no PNG figures");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (!print_preset.empty()) {
+      std::cout << preset_json(print_preset).dump(2) << "\n";
+      return 0;
+    }
+    if (scenario_file.empty() == preset.empty())
+      throw InputError("command line", "--scenario/--preset", "give exactly one of --scenario FILE or --preset NAME");
+    Scenario sc;
+    if (!scenario_file.empty()) {
+      sc = read_scenario(scenario_file);
+    } else {
+      auto j = preset_json(preset);
+      if (n_particles) j["specimen"]["n_particles"] = *n_particles;
+      if (seed) j["specimen"]["seed"] = *seed;
+      sc = parse_scenario(j, "preset " + preset);
+    }
+    if (!output.empty()) sc.output_directory = output;
+    if (n_particles) {
+      if (*n_particles < 2) throw InputError("command line", "--n-particles", "must be >= 2");
+      sc.generation.n_particles = *n_particles;
+    }
+    if (seed) sc.generation.seed = static_cast<std::uint64_t>(*seed);
+    if (threads) {
+      if (*threads < 1 || *threads > 64) throw InputError("command line", "--threads", "allowed range 1..64");
+      sc.threads = *threads;
+    }
+    if (!packing.empty()) sc.packing = packing;
+    if (!boundary.empty()) {
+      if (boundary != "walls" && boundary != "periodic")
+        throw InputError("command line", "--boundary", "walls or periodic");
+      sc.boundary = boundary == "walls" ? Boundary::walls : Boundary::periodic;
+      sc.boundary_given = true;
+    }
+    if (no_progress) sc.progress = false;
+    if (no_vtu) sc.vtu = false;
+    if (no_figures) sc.figures = false;
+    Runner runner(sc);
+    const bool finished = runner.run(resume, stop_after.value_or(0));
+    std::cout << "microplast-dem: " << (finished ? "finished" : "stopped") << " after "
+              << runner.simulation().steps_done() << " steps; outputs in " << sc.output_directory << "\n";
+    return 0;
+  } catch (const InputError& e) {
+    std::cerr << "microplast-dem: input error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "microplast-dem: error: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,138 @@
+#pragma once
+// Scenario files (JSON) and the stage runner: specimen (generated or read),
+// material (Table 1 defaults), numerics, outputs, and a list of loading stages
+// (isotropic compression/holds, constant-p and constant-sigma3 shearing) with
+// servo-controlled walls or periodic cell. Field reference: docs/dem.md.
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "microplast/dem/packing.hpp"
+#include "microplast/dem/simulation.hpp"
+
+namespace microplast::dem {
+
+struct StageSpec {
+  std::string type = "isotropic";   ///< "isotropic" | "shear"
+  std::string name;                 ///< label used in file names (default: type + index)
+  // isotropic: servo both axes to p, then hold until equilibrium
+  double p = 5.0e3;                 ///< Pa
+  double max_inertial_number = 1e-3;///< caps the servo strain rate
+  double stress_tolerance = 0.01;   ///< relative |sigma - target| / target to end a hold
+  double unbalanced_tolerance = 5e-3; ///< unbalanced-force ratio to end a hold
+  std::int64_t min_steps = 2000;
+  std::int64_t max_steps = 4000000;
+  bool snapshot = false;            ///< contact snapshot at the end of the hold
+  // shear
+  std::string control = "constant_p"; ///< "constant_p" | "constant_sigma3"
+  double sigma_3 = 0;               ///< constant_sigma3 target (0: the current sigma_3)
+  double axial_strain = 0.10;       ///< strain of the stage (compression positive)
+  double inertial_number = 1e-3;    ///< sets the axial strain rate ...
+  double strain_rate = 0;           ///< ... unless given (1/s, > 0)
+  double snapshot_interval = 0.01;  ///< axial strain between snapshots (0: none)
+  bool snapshot_start = true, snapshot_peak = true;
+  // both
+  std::optional<double> friction_angle_deg;  ///< sets tan(phi_mu) from this stage on
+  std::optional<double> wall_friction_angle_deg;
+  bool reset_strain = false;        ///< strains measured from the start of this stage
+  std::int64_t output_interval = 1000;  ///< steps between time-series rows
+};
+
+struct Scenario {
+  std::string file = "preset";      ///< where it came from (error messages)
+  std::string name = "dem";
+  // specimen
+  std::string packing;              ///< packing file ("" = generate)
+  GenerationOptions generation;
+  Boundary boundary = Boundary::walls;
+  bool boundary_given = false;
+  // material (Table 1)
+  Material material;
+  double friction_angle_deg = 16.0;
+  double wall_friction_angle_deg = 0.0;
+  // numerics
+  double dt_factor = 0.1;           ///< dt = dt_factor * 2 sqrt(m_small / k_n)
+  double dt = 0;                    ///< explicit dt (s) instead of dt_factor
+  double skin_factor = 0.15;        ///< neighbour skin / small diameter
+  int threads = 1;
+  double servo_gain = 1.0;          ///< servo time = wave crossing time / servo_gain
+  int stability_contacts = 4;       ///< z of the multi-contact stability check
+  std::int64_t checkpoint_interval = 200000;  ///< steps (0: no checkpoints)
+  // outputs
+  std::string output_directory = "dem_out";
+  bool vtu = true, figures = true, progress = true;
+  std::vector<StageSpec> stages;
+};
+
+/// Parses a scenario; every bad field throws InputError(file, "stages[2].p", "... allowed range").
+Scenario parse_scenario(const nlohmann::json& j, const std::string& file);
+Scenario read_scenario(const std::filesystem::path& path);
+/// Presets: "isotropic" (5 kPa -> 1 MPa with holds, snapshots, unload-reload cycles),
+/// "shear_p50" (preparation, then constant p = 50 kPa to eps1 = 10 %),
+/// "shear_sigma3" (constant sigma3 = 50 kPa), "paper" (isotropic then shear_p50 on the same specimen),
+/// "demo" (400 disks, quick). Throws InputError for an unknown name.
+nlohmann::json preset_json(const std::string& name);
+std::vector<std::string> preset_names();
+
+/// Runs the stages, writing outputs under scenario.output_directory:
+///   <name>.timeseries.csv, <name>.elgp.csv (isotropic hold points),
+///   <name>_<stage>_<label>.contacts.csv / .particles.csv / .vtu, figures (*.png + *.csv),
+///   <name>.final_packing.txt and <name>.checkpoint.
+class Runner {
+ public:
+  explicit Runner(Scenario sc);
+  /// `resume`: continue from <name>.checkpoint if present. `stop_after_steps` > 0:
+  /// stop (after writing a checkpoint) once that many steps are done in total
+  /// (tests of checkpoint/resume). Returns true if all stages finished.
+  bool run(bool resume, std::int64_t stop_after_steps = 0);
+  const Simulation& simulation() const { return sim_; }
+  const Scenario& scenario() const { return sc_; }
+  std::filesystem::path path(const std::string& suffix) const;
+
+ private:
+  void setup_specimen();
+  void begin_stage();
+  bool advance_stage();  // one control interval; returns true when the stage is done
+  void record_row();
+  void write_timeseries() const;
+  void write_snapshot(const std::string& label);
+  void write_checkpoint() const;
+  bool load_checkpoint();
+  void write_figures() const;
+  void progress(bool force);
+  void control_step();
+
+  Scenario sc_;
+  Simulation sim_;
+  double dt_ = 0;
+  // runner state (checkpointed)
+  struct State {
+    std::int32_t stage = 0;
+    std::int64_t stage_steps = 0;
+    std::int32_t stage_started = 0;
+    double h_ref = 0, w_ref = 0;          // strain reference
+    double h_stage = 0, w_stage = 0;      // stage start
+    double strain_rate = 0;               // shear stage
+    double sigma3_target = 0;
+    double next_snapshot = 0;
+    double best_ratio = 0, last_peak_check = 0;
+    double last_t = 0, last_e1 = 0, last_e3 = 0;
+    std::int64_t hold_ok = 0;
+    double sxx_f = 0, syy_f = 0;          // filtered stresses of the servo
+    double ix = 0, iy = 0;                // integral terms of the servo (strain rates)
+  } st_;
+  std::vector<std::vector<double>> rows_, elgp_;
+  std::vector<std::string> stage_names_;
+  // progress (not checkpointed)
+  double wall_start_ = 0, last_print_ = 0;
+  std::int64_t steps_at_start_ = 0;
+};
+
+/// Column names of the time series (core + DEM columns of docs/csv_schema.md, then extras).
+const std::vector<std::string>& timeseries_columns();
+
+}  // namespace microplast::dem

@@ -1,0 +1,200 @@
+#pragma once
+// The DEM system: disks (structure of arrays, sorted by cell at every
+// neighbour-list rebuild), a half Verlet list with skin built from cell lists,
+// four rigid walls or a periodic cell, and the central-difference integrator.
+// Loading control (servo, strain rates) is set from outside through
+// set_box_rates(); see scenario.hpp for the stages.
+#include <array>
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "microplast/dem/contact_law.hpp"
+
+namespace microplast::dem {
+
+enum class Boundary { walls, periodic };
+const char* to_string(Boundary b);
+
+/// How the pair's dashpot coefficient is obtained.
+///  absolute          : eta_n, eta_s of Table 1 on every contact (the paper's reading)
+///  mass_proportional : eta * m_eff / m_eff_ref (what LAMMPS gran/hooke/history does with
+///                      one gamma = eta / m_eff_ref; used by the benchmark to match LAMMPS)
+enum class DampingReference { absolute, mass_proportional };
+
+struct Material {
+  ContactParams contact;                  ///< k_n, k_s, tan(phi_mu)
+  double eta_n = 7.9e4;                   ///< normal dashpot, N s/m (Table 1)
+  double eta_s = 1.4e4;                   ///< tangential dashpot, N s/m (Table 1)
+  double damping_scale = 1.0;             ///< multiplies both dashpots
+  DampingScheme scheme = DampingScheme::implicit;
+  DampingReference reference = DampingReference::absolute;
+  double m_eff_ref = 0.0;                 ///< for mass_proportional (0: small-small pair)
+  double density = 2700.0;                ///< kg/m^3 (Table 1); 2D disks, 1 m thick
+  double wall_friction = 0.0;             ///< tan of wall friction angle (smooth platens)
+};
+
+struct Box {
+  double xlo = 0, xhi = 1, ylo = 0, yhi = 1;
+  double lx() const { return xhi - xlo; }
+  double ly() const { return yhi - ylo; }
+};
+
+/// Stresses and counters of the current state (compression positive, Pa).
+struct Measures {
+  double wall_sigma_xx = 0, wall_sigma_yy = 0;  ///< walls: force / wall length
+  double lw_xx = 0, lw_yy = 0, lw_xy = 0;       ///< Love-Weber average (1/A) sum l (x) f
+  double stiff_xx = 0, stiff_yy = 0;            ///< affine stiffness estimate (1/A) sum k_n l^2 n^4
+  std::int64_t contacts = 0;                    ///< particle-particle contacts
+  std::int64_t sliding = 0;                     ///< of which at the Coulomb limit
+  std::int64_t wall_contacts[4] = {0, 0, 0, 0}; ///< left, right, bottom, top
+  double wall_force[4] = {0, 0, 0, 0};          ///< normal force on each wall, N/m
+  // filled only by a diagnostic step:
+  double mean_contact_force = 0;                ///< mean |f| over particle-particle contacts
+  double mean_net_force = 0;                    ///< mean |net force| over particles
+  std::int64_t nonrattlers = 0;                 ///< particles with >= 2 contacts (walls count)
+  std::int64_t nonrattler_contacts2 = 0;        ///< sum of contacts over those particles
+  double kinetic_energy = 0;
+  double elastic_energy = 0;                    ///< sum 1/2 k_n d^2 + 1/2 S^2/k_s (walls included)
+};
+
+/// One particle-particle contact as reported in snapshots.
+struct ContactRecord {
+  std::int32_t id_i, id_j;   ///< stable ids, ordered so the branch angle is in [0, 180)
+  double alpha_deg;          ///< branch angle from the horizontal, counterclockwise
+  double branch_length;      ///< m
+  double f_n, f_t;           ///< N/m; f_t on j along t = (-sin a, cos a)
+  int sliding;
+};
+
+class Simulation {
+ public:
+  Simulation() = default;
+  /// Particles in packing order (their index is their stable id).
+  void init(std::vector<double> x, std::vector<double> y, std::vector<double> r,
+            const Box& box, Boundary boundary, const Material& material, double dt,
+            double skin, int threads);
+
+  // ---- time step --------------------------------------------------------
+  /// Stability limit of the time step for this material and scheme (see
+  /// stability_limit()).
+  double dt() const { return dt_; }
+  /// Box edge rates (m/s) applied from the next step: walls move symmetrically
+  /// (each wall at half the rate), a periodic cell deforms affinely.
+  void set_box_rates(double lx_dot, double ly_dot) { lx_dot_ = lx_dot; ly_dot_ = ly_dot; }
+  double lx_dot() const { return lx_dot_; }
+  double ly_dot() const { return ly_dot_; }
+  void set_friction(double mu) { material_.contact.friction = mu; }
+  void set_wall_friction(double mu) { material_.wall_friction = mu; }
+  /// Body force per unit mass (m/s^2), e.g. gravity; zero by default (the paper has none).
+  void set_gravity(double gx, double gy) { gx_ = gx; gy_ = gy; }
+  /// Lock rotations (tests of sliding without rolling).
+  void set_rotation_locked(bool locked) { rotation_locked_ = locked; }
+  /// Sets the velocity of the disk with stable id `id`.
+  void set_velocity(std::int32_t id, double vx, double vy, double omega);
+  double friction() const { return material_.contact.friction; }
+  /// Advances `n` steps. With `diagnose` the last step also fills the
+  /// per-step diagnostics of measures().
+  void step(std::int64_t n = 1, bool diagnose = false);
+
+  // ---- state ------------------------------------------------------------
+  std::size_t size() const { return x_.size(); }
+  const Box& box() const { return box_; }
+  Boundary boundary() const { return boundary_; }
+  const Material& material() const { return material_; }
+  std::int64_t steps_done() const { return step_count_; }
+  double time() const { return time_; }
+  const Measures& measures() const { return m_; }
+  double solid_area() const { return solid_area_; }
+  double void_ratio() const { return box_.lx() * box_.ly() / solid_area_ - 1.0; }
+  double mean_diameter() const { return mean_diameter_; }
+  std::int64_t rebuilds() const { return rebuilds_; }
+
+  /// Stress of the specimen, compression positive: walls mode = wall stresses,
+  /// periodic = Love-Weber average.
+  double sigma_xx() const { return boundary_ == Boundary::walls ? m_.wall_sigma_xx : m_.lw_xx; }
+  double sigma_yy() const { return boundary_ == Boundary::walls ? m_.wall_sigma_yy : m_.lw_yy; }
+
+  /// Particles in packing order (id order).
+  struct ParticleRow { double x, y, r, vx, vy, omega; };
+  std::vector<ParticleRow> particles() const;
+  /// Particle-particle contacts of the current state (forces of the last step).
+  std::vector<ContactRecord> contacts() const;
+  /// Contact forces including walls, for VTU/pictures: segment ends and f_n.
+  struct Segment { double x0, y0, x1, y1, f_n, f_t; };
+  std::vector<Segment> contact_segments() const;
+
+  void save(std::ostream& out) const;
+  void load(std::istream& in);
+
+ private:
+  template <bool Diag, bool Implicit>
+  void compute_forces();
+  template <bool Diag, bool Implicit>
+  void compute_pair_range(std::size_t row_begin, std::size_t row_end, double* fx, double* fy,
+                          double* tq, double* pd, double* pr, Measures& acc);
+  template <bool Diag, bool Implicit, bool Periodic>
+  void compute_pair_range_impl(std::size_t row_begin, std::size_t row_end, double* fx, double* fy,
+                               double* tq, double* pd, double* pr, Measures& acc);
+  template <bool Diag, bool Implicit>
+  void compute_wall_forces(Measures& acc);
+  void integrate();
+  void reduce_scratch();
+  void maybe_rebuild();
+  void rebuild();
+  void permute(const std::vector<std::int32_t>& order);
+  double pair_eta(double mi, double mj, double eta) const;
+
+  // particles (SoA, cell order)
+  std::vector<double> x_, y_, vx_, vy_, w_, r_, m_inv_, i_inv_, mass_, inertia_;
+  std::vector<double> fx_, fy_, tq_, pd_, pr_;  // force, torque, implicit damping sums
+  std::vector<std::int32_t> id_;
+  std::vector<std::int32_t> ncontact_;          // diagnostics only
+  std::vector<ContactHistory> wall_hist_;       // 4 per particle
+  std::vector<double> wall_fn_, wall_ft_;       // 4 per particle, last forces (for output)
+  // half neighbour list (CSR over particles)
+  std::vector<std::int32_t> row_, col_;
+  std::vector<ContactHistory> hist_;
+  std::vector<double> pair_fn_, pair_ft_;       // last forces per list entry
+  std::vector<double> x0_, y0_;                 // positions at last rebuild
+  Box box0_;                                    // box at last rebuild
+  // per-thread scratch
+  std::vector<std::vector<double>> scratch_;
+
+  Box box_;
+  Boundary boundary_ = Boundary::walls;
+  Material material_;
+  double dt_ = 0, skin_ = 0, r_max_ = 0, solid_area_ = 0, mean_diameter_ = 0;
+  double lx_dot_ = 0, ly_dot_ = 0;
+  double gx_ = 0, gy_ = 0;
+  bool rotation_locked_ = false;
+  std::vector<std::int32_t> pos_of_id_;
+  std::vector<double> ux_, uy_;                 // displacement since the last rebuild
+  double max_disp2_ = 0;
+  std::vector<std::size_t> split_;              // thread row ranges
+  std::vector<Measures> part_;
+  bool scratch_pending_ = false;
+  double m_eff_ref_ = 1;
+  int threads_ = 1;
+  std::int64_t step_count_ = 0, rebuilds_ = 0;
+  double time_ = 0;
+  Measures m_;
+};
+
+/// Largest stable time step of the scheme for this material and disk-size set
+/// (radii given), from critical_omega_dt():
+///  - per contact pair type (small-small, small-large, large-large), normal
+///    (m_eff) and tangential (m_eff/3, rolling disks) oscillators with their dashpots;
+///  - a disk of the smallest mass held by `z` contacts (stiffness z k_n, dashpot
+///    z eta_n), the multi-contact limit that makes explicit dashpots unstable.
+struct StabilityLimit {
+  double dt_max;
+  std::string governing;  ///< which oscillator sets it
+};
+StabilityLimit stability_limit(const Material& mat, double r_min, double r_max, int z = 4);
+
+/// Delta t_c = 2 sqrt(m/k_n) of the smallest disk (paper, Table 1 footnote).
+double critical_time_step(const Material& mat, double r_min);
+
+}  // namespace microplast::dem

@@ -1,0 +1,784 @@
+#include "microplast/dem/scenario.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <numbers>
+#include <set>
+#include <sstream>
+#include <unistd.h>
+
+#include "microplast/dem/output.hpp"
+#include "microplast/support/atomic_file.hpp"
+#include "microplast/support/csv.hpp"
+#include "microplast/support/error.hpp"
+#include "microplast/support/plot.hpp"
+
+namespace microplast::dem {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+// ---------------------------------------------------------------------------
+// parsing
+// ---------------------------------------------------------------------------
+
+namespace {
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+struct Reader {
+  const std::string& file;
+  void check_keys(const json& j, const std::string& where, const std::set<std::string>& allowed) const {
+    if (!j.is_object()) throw InputError(file, where, "must be a JSON object");
+    for (const auto& [k, v] : j.items()) {
+      (void)v;
+      if (!allowed.count(k)) {
+        std::string list;
+        for (const auto& a : allowed) {
+          if (!list.empty()) list += ", ";
+          list += a;
+        }
+        throw InputError(file, where.empty() ? k : where + "." + k, "unknown field; allowed: " + list);
+      }
+    }
+  }
+  double num(const json& j, const std::string& where, const std::string& key, double def, double lo,
+             double hi, bool lo_open = false) const {
+    if (!j.contains(key)) return def;
+    const std::string f = where.empty() ? key : where + "." + key;
+    if (!j[key].is_number()) throw InputError(file, f, "must be a number in " + range(lo, hi, lo_open));
+    const double v = j[key].get<double>();
+    if (!std::isfinite(v) || v < lo || v > hi || (lo_open && v <= lo))
+      throw InputError(file, f, "value " + fmt(v) + " outside the allowed range " + range(lo, hi, lo_open));
+    return v;
+  }
+  std::int64_t integer(const json& j, const std::string& where, const std::string& key, std::int64_t def,
+                       std::int64_t lo, std::int64_t hi) const {
+    if (!j.contains(key)) return def;
+    const std::string f = where.empty() ? key : where + "." + key;
+    if (!j[key].is_number_integer())
+      throw InputError(file, f, "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    const auto v = j[key].get<std::int64_t>();
+    if (v < lo || v > hi)
+      throw InputError(file, f, "value " + std::to_string(v) + " outside the allowed range [" +
+                                    std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return v;
+  }
+  bool boolean(const json& j, const std::string& where, const std::string& key, bool def) const {
+    if (!j.contains(key)) return def;
+    if (!j[key].is_boolean()) throw InputError(file, where + "." + key, "must be true or false");
+    return j[key].get<bool>();
+  }
+  std::string str(const json& j, const std::string& where, const std::string& key, const std::string& def,
+                  const std::vector<std::string>& allowed = {}) const {
+    if (!j.contains(key)) return def;
+    const std::string f = where.empty() ? key : where + "." + key;
+    if (!j[key].is_string()) throw InputError(file, f, "must be a string");
+    const auto v = j[key].get<std::string>();
+    if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), v) == allowed.end()) {
+      std::string list;
+      for (const auto& a : allowed) {
+          if (!list.empty()) list += ", ";
+          list += a;
+        }
+      throw InputError(file, f, "'" + v + "' is not one of: " + list);
+    }
+    return v;
+  }
+  static std::string range(double lo, double hi, bool lo_open) {
+    return std::string(lo_open ? "(" : "[") + fmt(lo) + ", " + fmt(hi) + "]";
+  }
+};
+
+}  // namespace
+
+Scenario parse_scenario(const json& j, const std::string& file) {
+  Reader r{file};
+  Scenario s;
+  s.file = file;
+  r.check_keys(j, "", {"name", "specimen", "material", "numerics", "output", "stages", "description"});
+  s.name = r.str(j, "", "name", "dem");
+  if (s.name.empty() || s.name.find('/') != std::string::npos)
+    throw InputError(file, "name", "must be a non-empty file-name stem without '/'");
+  const json empty = json::object();
+  {
+    const json& sp = j.contains("specimen") ? j["specimen"] : empty;
+    r.check_keys(sp, "specimen", {"packing", "n_particles", "d_small", "d_large", "small_to_large_area", "width",
+                                  "height", "generation_solid_fraction", "seed", "boundary"});
+    s.packing = r.str(sp, "specimen", "packing", "");
+    auto& g = s.generation;
+    g.n_particles = r.integer(sp, "specimen", "n_particles", 5651, 2, 2000000);
+    g.d_small = r.num(sp, "specimen", "d_small", 0.005, 0, 1, true);
+    g.d_large = r.num(sp, "specimen", "d_large", 0.009, 0, 1, true);
+    if (g.d_large < g.d_small) throw InputError(file, "specimen.d_large", "must be >= specimen.d_small");
+    g.small_to_large_area = r.num(sp, "specimen", "small_to_large_area", 1.5, 0, 1e6, true);
+    g.width = r.num(sp, "specimen", "width", 0.53, 0, 1e3, true);
+    g.height = r.num(sp, "specimen", "height", 0.36, 0, 1e3, true);
+    g.solid_fraction = r.num(sp, "specimen", "generation_solid_fraction", 0.45, 0.01, 0.5);
+    g.seed = static_cast<std::uint64_t>(r.integer(sp, "specimen", "seed", 1, 0, std::int64_t{1} << 62));
+    if (sp.contains("boundary")) {
+      s.boundary = r.str(sp, "specimen", "boundary", "walls", {"walls", "periodic"}) == "walls" ? Boundary::walls : Boundary::periodic;
+      s.boundary_given = true;
+    }
+  }
+  {
+    const json& m = j.contains("material") ? j["material"] : empty;
+    r.check_keys(m, "material", {"k_n", "k_s", "eta_n", "eta_s", "friction_angle_deg", "wall_friction_angle_deg",
+                                 "density", "damping", "damping_scale", "damping_reference"});
+    auto& mat = s.material;
+    mat.contact.k_n = r.num(m, "material", "k_n", 9.0e9, 0, 1e15, true);
+    mat.contact.k_s = r.num(m, "material", "k_s", 3.0e8, 0, 1e15, true);
+    mat.eta_n = r.num(m, "material", "eta_n", 7.9e4, 0, 1e12);
+    mat.eta_s = r.num(m, "material", "eta_s", 1.4e4, 0, 1e12);
+    s.friction_angle_deg = r.num(m, "material", "friction_angle_deg", 16.0, 0, 89);
+    s.wall_friction_angle_deg = r.num(m, "material", "wall_friction_angle_deg", 0.0, 0, 89);
+    mat.density = r.num(m, "material", "density", 2700, 0, 1e6, true);
+    mat.scheme = r.str(m, "material", "damping", "implicit", {"implicit", "explicit"}) == "implicit"
+                     ? DampingScheme::implicit : DampingScheme::explicit_;
+    mat.damping_scale = r.num(m, "material", "damping_scale", 1.0, 0, 100);
+    mat.reference = r.str(m, "material", "damping_reference", "absolute", {"absolute", "mass_proportional"}) == "absolute"
+                        ? DampingReference::absolute : DampingReference::mass_proportional;
+    mat.contact.friction = std::tan(s.friction_angle_deg * std::numbers::pi / 180.0);
+    mat.wall_friction = std::tan(s.wall_friction_angle_deg * std::numbers::pi / 180.0);
+  }
+  {
+    const json& n = j.contains("numerics") ? j["numerics"] : empty;
+    r.check_keys(n, "numerics", {"dt_factor", "dt", "skin_factor", "threads", "servo_gain", "stability_contacts",
+                                 "checkpoint_interval"});
+    s.dt_factor = r.num(n, "numerics", "dt_factor", 0.1, 0, 10, true);
+    s.dt = r.num(n, "numerics", "dt", 0.0, 0, 1);
+    s.skin_factor = r.num(n, "numerics", "skin_factor", 0.15, 0.01, 2);
+    s.threads = static_cast<int>(r.integer(n, "numerics", "threads", 1, 1, 64));
+    s.servo_gain = r.num(n, "numerics", "servo_gain", 1.0, 0, 100, true);
+    s.stability_contacts = static_cast<int>(r.integer(n, "numerics", "stability_contacts", 4, 1, 12));
+    s.checkpoint_interval = r.integer(n, "numerics", "checkpoint_interval", 200000, 0, std::int64_t{1} << 40);
+  }
+  {
+    const json& o = j.contains("output") ? j["output"] : empty;
+    r.check_keys(o, "output", {"directory", "vtu", "figures", "progress"});
+    s.output_directory = r.str(o, "output", "directory", "dem_out");
+    s.vtu = r.boolean(o, "output", "vtu", true);
+    s.figures = r.boolean(o, "output", "figures", true);
+    s.progress = r.boolean(o, "output", "progress", true);
+  }
+  if (!j.contains("stages") || !j["stages"].is_array() || j["stages"].empty())
+    throw InputError(file, "stages", "must be a non-empty array of stage objects");
+  std::set<std::string> names;
+  for (std::size_t k = 0; k < j["stages"].size(); ++k) {
+    const json& st = j["stages"][k];
+    const std::string w = "stages[" + std::to_string(k) + "]";
+    StageSpec g;
+    if (!st.is_object()) throw InputError(file, w, "must be an object");
+    g.type = r.str(st, w, "type", "", {"isotropic", "shear"});
+    if (g.type.empty()) throw InputError(file, w + ".type", "missing; one of: isotropic, shear");
+    if (g.type == "isotropic")
+      r.check_keys(st, w, {"type", "name", "p", "max_inertial_number", "stress_tolerance", "unbalanced_tolerance",
+                           "min_steps", "max_steps", "snapshot", "friction_angle_deg", "wall_friction_angle_deg",
+                           "reset_strain", "output_interval"});
+    else
+      r.check_keys(st, w, {"type", "name", "control", "p", "sigma_3", "axial_strain", "inertial_number", "strain_rate",
+                           "snapshot_interval", "snapshot_start", "snapshot_peak", "max_inertial_number",
+                           "friction_angle_deg", "wall_friction_angle_deg", "reset_strain", "output_interval"});
+    g.name = r.str(st, w, "name", g.type + std::to_string(k));
+    if (g.name.empty() || g.name.find('/') != std::string::npos || !names.insert(g.name).second)
+      throw InputError(file, w + ".name", "must be unique, non-empty and without '/'");
+    g.p = r.num(st, w, "p", 5.0e3, 0, 1e9, true);
+    g.max_inertial_number = r.num(st, w, "max_inertial_number", g.type == "isotropic" ? 1e-3 : 1e-2, 0, 1, true);
+    g.stress_tolerance = r.num(st, w, "stress_tolerance", 0.01, 0, 1, true);
+    g.unbalanced_tolerance = r.num(st, w, "unbalanced_tolerance", 5e-3, 0, 1, true);
+    g.min_steps = r.integer(st, w, "min_steps", 2000, 0, std::int64_t{1} << 40);
+    g.max_steps = r.integer(st, w, "max_steps", 4000000, 1, std::int64_t{1} << 40);
+    g.snapshot = r.boolean(st, w, "snapshot", false);
+    g.control = r.str(st, w, "control", "constant_p", {"constant_p", "constant_sigma3"});
+    g.sigma_3 = r.num(st, w, "sigma_3", 0.0, 0, 1e9);
+    g.axial_strain = r.num(st, w, "axial_strain", 0.10, 0, 0.6, true);
+    g.inertial_number = r.num(st, w, "inertial_number", 1e-3, 0, 1, true);
+    g.strain_rate = r.num(st, w, "strain_rate", 0.0, 0, 1e4);
+    g.snapshot_interval = r.num(st, w, "snapshot_interval", 0.01, 0, 1);
+    g.snapshot_start = r.boolean(st, w, "snapshot_start", true);
+    g.snapshot_peak = r.boolean(st, w, "snapshot_peak", true);
+    if (st.contains("friction_angle_deg")) g.friction_angle_deg = r.num(st, w, "friction_angle_deg", 16, 0, 89);
+    if (st.contains("wall_friction_angle_deg"))
+      g.wall_friction_angle_deg = r.num(st, w, "wall_friction_angle_deg", 0, 0, 89);
+    g.reset_strain = r.boolean(st, w, "reset_strain", g.type == "shear");
+    g.output_interval = r.integer(st, w, "output_interval", 1000, 1, 100000000);
+    if (g.type == "shear" && g.control == "constant_p" && !st.contains("p"))
+      throw InputError(file, w + ".p", "constant_p shearing needs the mean stress p (Pa, > 0)");
+    s.stages.push_back(g);
+  }
+  return s;
+}
+
+Scenario read_scenario(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path.string(), "scenario", "cannot open the file");
+  json j;
+  try {
+    in >> j;
+  } catch (const json::parse_error& e) {
+    throw InputError(path.string(), "scenario", std::string("not valid JSON: ") + e.what());
+  }
+  Scenario s = parse_scenario(j, path.string());
+  // a relative packing path is relative to the scenario file
+  if (!s.packing.empty() && fs::path(s.packing).is_relative())
+    s.packing = (path.parent_path() / s.packing).string();
+  return s;
+}
+
+std::vector<std::string> preset_names() { return {"isotropic", "shear_p50", "shear_sigma3", "paper", "demo"}; }
+
+namespace {
+json prep_stages(double p0) {
+  // Preparation: compress the generated gas to p0 at the working friction, then hold.
+  json st = json::array();
+  st.push_back({{"type", "isotropic"}, {"name", "prep"}, {"p", p0}, {"max_inertial_number", 1e-2},
+                {"stress_tolerance", 0.01}, {"unbalanced_tolerance", 5e-3}, {"output_interval", 2000}});
+  st.push_back({{"type", "isotropic"}, {"name", "iso_" + std::to_string(static_cast<int>(p0 / 1000)) + "kPa"},
+                {"p", p0}, {"reset_strain", true}, {"snapshot", true}, {"min_steps", 5000},
+                {"unbalanced_tolerance", 2e-3}, {"output_interval", 1000}});
+  return st;
+}
+json iso_stage(double p, const std::string& name, bool snap) {
+  return {{"type", "isotropic"}, {"name", name}, {"p", p}, {"snapshot", snap}, {"min_steps", 5000},
+          {"unbalanced_tolerance", 2e-3}, {"output_interval", 1000}};
+}
+std::string kpa(double p) { return std::to_string(static_cast<int>(std::lround(p / 1000))) + "kPa"; }
+json shear_stage(double p, const std::string& control, const std::string& name) {
+  json s = {{"type", "shear"}, {"name", name}, {"control", control}, {"axial_strain", 0.10},
+            {"inertial_number", 1e-3}, {"snapshot_interval", 0.01}, {"output_interval", 1000}};
+  if (control == "constant_p") s["p"] = p;
+  else s["sigma_3"] = p;
+  return s;
+}
+}  // namespace
+
+json preset_json(const std::string& name) {
+  json j;
+  j["name"] = name;
+  j["specimen"] = {{"n_particles", 5651}, {"seed", 1}, {"boundary", "walls"}};
+  j["material"] = json::object();
+  j["numerics"] = {{"dt_factor", 0.1}, {"threads", 1}};
+  j["output"] = {{"directory", "dem_" + name}};
+  json st = prep_stages(5e3);
+  if (name == "isotropic" || name == "paper") {
+    j["description"] = "Isotropic compression 5 kPa -> 1 MPa (paper Fig. 2) with holds, snapshots and unload-reload cycles";
+    const double ps[] = {10e3, 20e3, 50e3, 100e3, 200e3, 400e3, 700e3, 1000e3};
+    for (double p : ps) {
+      st.push_back(iso_stage(p, "iso_" + kpa(p), true));
+      if (p == 100e3 || p == 400e3 || p == 1000e3) {  // unload-reload cycle to p/2
+        st.push_back(iso_stage(0.5 * p, "unload_" + kpa(p) + "_to_" + kpa(0.5 * p), true));
+        st.push_back(iso_stage(p, "reload_" + kpa(p), false));
+      }
+    }
+    if (name == "paper") {
+      j["description"] = "The paper's two tests: isotropic compression (Fig. 2) on one specimen, "
+                         "constant-p shearing at 50 kPa to eps1 = 10 % (Fig. 3) on a second copy";
+      // the shear test of the paper starts from the 50 kPa state of a fresh specimen:
+      // kept separate (preset shear_p50); here the isotropic path only.
+    }
+  } else if (name == "shear_p50" || name == "shear_sigma3") {
+    j["description"] = name == "shear_p50" ? "Constant p = 50 kPa shearing to eps1 = 10 % (paper Fig. 3)"
+                                           : "Constant sigma3 = 50 kPa shearing to eps1 = 10 %";
+    st.push_back(iso_stage(20e3, "iso_20kPa", false));
+    st.push_back(iso_stage(50e3, "iso_50kPa", true));
+    st.push_back(shear_stage(50e3, name == "shear_p50" ? "constant_p" : "constant_sigma3", "shear"));
+  } else if (name == "demo") {
+    j["description"] = "Quick demo: 400 disks, isotropic 5 -> 50 kPa, constant-p shearing to 5 %";
+    j["specimen"]["n_particles"] = 400;
+    st.push_back(iso_stage(50e3, "iso_50kPa", true));
+    json sh = shear_stage(50e3, "constant_p", "shear");
+    sh["axial_strain"] = 0.05;
+    sh["inertial_number"] = 2e-3;
+    sh["output_interval"] = 500;
+    st.push_back(sh);
+  } else {
+    std::string list;
+    for (const auto& n : preset_names()) {
+      if (!list.empty()) list += ", ";
+      list += n;
+    }
+    throw InputError("command line", "preset", "unknown preset '" + name + "'; one of: " + list);
+  }
+  j["stages"] = st;
+  return j;
+}
+
+// ---------------------------------------------------------------------------
+// runner
+// ---------------------------------------------------------------------------
+
+const std::vector<std::string>& timeseries_columns() {
+  static const std::vector<std::string> c = {
+      "t", "eps_1", "eps_3", "eps_v", "sigma_1", "sigma_3", "p", "q", "stress_ratio", "e",
+      "sigma_1_contact", "sigma_3_contact", "p_contact", "q_contact", "coordination", "coordination_nonrattler",
+      "contacts", "sliding_fraction", "unbalanced_force_ratio", "inertial_number",
+      // extras
+      "step", "stage", "sigma_xy_contact", "kinetic_energy", "friction_angle_deg", "width", "height"};
+  return c;
+}
+
+Runner::Runner(Scenario sc) : sc_(std::move(sc)) {
+  for (const auto& s : sc_.stages) stage_names_.push_back(s.name);
+}
+
+fs::path Runner::path(const std::string& suffix) const {
+  return fs::path(sc_.output_directory) / (sc_.name + suffix);
+}
+
+void Runner::setup_specimen() {
+  Packing p;
+  if (!sc_.packing.empty()) {
+    p = read_packing(sc_.packing);
+  } else {
+    p = generate_specimen(sc_.generation);
+  }
+  const Boundary b = sc_.boundary_given ? sc_.boundary : (p.has_boundary ? p.boundary : Boundary::walls);
+  double rmin = 1e300, rmax = 0;
+  for (double r : p.r) { rmin = std::min(rmin, r); rmax = std::max(rmax, r); }
+  Material mat = sc_.material;
+  const double dtc = critical_time_step(mat, rmin);
+  dt_ = sc_.dt > 0 ? sc_.dt : sc_.dt_factor * dtc;
+  const auto lim = stability_limit(mat, rmin, rmax, sc_.stability_contacts);
+  if (dt_ > lim.dt_max) {
+    std::ostringstream msg;
+    msg << "time step " << dt_ << " s (= " << dt_ / dtc << " x dt_c, dt_c = 2 sqrt(m/k_n) = " << dtc
+        << " s) exceeds the stability limit " << lim.dt_max << " s of the "
+        << (mat.scheme == DampingScheme::implicit ? "implicit" : "explicit") << " dashpot scheme (set by the "
+        << lim.governing << "); allowed: dt <= " << lim.dt_max << " s";
+    throw InputError(sc_.file, sc_.dt > 0 ? "numerics.dt" : "numerics.dt_factor", msg.str());
+  }
+  const double skin = sc_.skin_factor * 2 * rmin;
+  sim_.init(p.x, p.y, p.r, p.box, b, mat, dt_, skin, sc_.threads);
+  st_ = State{};
+  st_.h_ref = sim_.box().ly();
+  st_.w_ref = sim_.box().lx();
+  rows_.clear();
+  elgp_.clear();
+}
+
+void Runner::begin_stage() {
+  const StageSpec& g = sc_.stages[static_cast<std::size_t>(st_.stage)];
+  if (g.friction_angle_deg) sim_.set_friction(std::tan(*g.friction_angle_deg * std::numbers::pi / 180.0));
+  if (g.wall_friction_angle_deg)
+    sim_.set_wall_friction(std::tan(*g.wall_friction_angle_deg * std::numbers::pi / 180.0));
+  if (g.reset_strain) {
+    st_.h_ref = sim_.box().ly();
+    st_.w_ref = sim_.box().lx();
+    st_.last_e1 = 0;
+    st_.last_e3 = 0;
+  }
+  st_.h_stage = sim_.box().ly();
+  st_.w_stage = sim_.box().lx();
+  st_.stage_steps = 0;
+  st_.hold_ok = 0;
+  st_.ix = 0;
+  st_.iy = 0;
+  st_.best_ratio = 0;
+  st_.last_peak_check = -1;
+  st_.next_snapshot = g.snapshot_interval;
+  if (g.type == "shear") {
+    const double p_ref = g.control == "constant_p" ? g.p : (g.sigma_3 > 0 ? g.sigma_3 : sim_.sigma_xx());
+    st_.sigma3_target = g.control == "constant_sigma3" ? (g.sigma_3 > 0 ? g.sigma_3 : sim_.sigma_xx()) : 0.0;
+    st_.strain_rate = g.strain_rate > 0 ? g.strain_rate
+                                        : g.inertial_number / (sim_.mean_diameter() * std::sqrt(sc_.material.density / std::max(p_ref, 1.0)));
+    if (g.snapshot_start) write_snapshot("start");
+  }
+  st_.stage_started = 1;
+}
+
+void Runner::control_step() {
+  const StageSpec& g = sc_.stages[static_cast<std::size_t>(st_.stage)];
+  const Measures& m = sim_.measures();
+  const double rho = sc_.material.density, d = sim_.mean_diameter();
+  const double lx = sim_.box().lx(), ly = sim_.box().ly();
+  // Low-pass filtered stresses (time constant = crossing time of a contact-stiffness
+  // wave over the specimen): single disk-wall impacts do not steer the walls.
+  const double n = static_cast<double>(sim_.size());
+  const double m_mean = rho * sim_.solid_area() / n;
+  const double tau_f = std::max(lx, ly) / (d * std::sqrt(sc_.material.contact.k_n / m_mean));
+  const double a = std::min(1.0, dt_ / tau_f);
+  st_.sxx_f += a * (sim_.sigma_xx() - st_.sxx_f);
+  st_.syy_f += a * (sim_.sigma_yy() - st_.syy_f);
+  const double sxx = st_.sxx_f, syy = st_.syy_f;
+  const bool network = 2.0 * static_cast<double>(m.contacts) / n >= 1.0;
+  // Stress servo, per axis, a PI controller on the filtered stress:
+  //   strain rate = (sigma - target)/(K T) + integral,  d(integral)/dt = (sigma - target)/(K T T_i)
+  // K = affine stiffness of the contact network along the axis, (1/A) sum k_n l^2 n^4
+  // (measured at each output row; it overestimates the modulus, which keeps the loop
+  // stable), T = crossing time of an elastic wave over the specimen / servo_gain,
+  // T_i = 4 T. Rates are capped by the inertial-number rate (anti-windup on the integral).
+  // Without a contact network (z < 1: the generated gas) the box shrinks at the cap.
+  auto servo = [&](bool xaxis, double sigma, double target, double cap_rate) {
+    const double L = xaxis ? lx : ly;
+    const double k = xaxis ? m.stiff_xx : m.stiff_yy;
+    double& integ = xaxis ? st_.ix : st_.iy;
+    if (!network || !(k > 0)) {
+      integ = 0;
+      return (sigma > target ? cap_rate : -cap_rate) * L;
+    }
+    const double rho_bulk = rho * sim_.solid_area() / (lx * ly);
+    const double T = std::max(lx, ly) / std::sqrt(k / rho_bulk) / sc_.servo_gain;
+    const double p_term = (sigma - target) / (k * T);
+    integ = std::clamp(integ + p_term * dt_ / (4 * T), -cap_rate, cap_rate);
+    return std::clamp(p_term + integ, -cap_rate, cap_rate) * L;
+  };
+  auto cap_of = [&](double I, double p) { return I * std::sqrt(std::max(p, 1.0) / rho) / d; };
+  if (g.type == "isotropic") {
+    const double pm = std::max(g.p, 0.5 * (sxx + syy));
+    const double cap = cap_of(g.max_inertial_number, pm);
+    sim_.set_box_rates(servo(true, sxx, g.p, cap), servo(false, syy, g.p, cap));
+  } else {
+    const double target3 = g.control == "constant_p" ? std::max(2 * g.p - syy, 0.0) : st_.sigma3_target;
+    const double cap = std::max(3 * st_.strain_rate, cap_of(g.max_inertial_number, std::max(0.5 * (sxx + syy), target3)));
+    sim_.set_box_rates(servo(true, sxx, target3, cap), -st_.strain_rate * ly);
+  }
+}
+
+void Runner::record_row() {
+  const Measures& m = sim_.measures();
+  const double s1 = sim_.sigma_yy(), s3 = sim_.sigma_xx();
+  const double p = 0.5 * (s1 + s3), q = s1 - s3;
+  const double ratio = s3 > 1e-9 ? s1 / s3 : 0.0;
+  const double c = 0.5 * (m.lw_xx + m.lw_yy);
+  const double rr = std::sqrt(0.25 * (m.lw_yy - m.lw_xx) * (m.lw_yy - m.lw_xx) + m.lw_xy * m.lw_xy);
+  const double s1c = m.lw_yy >= m.lw_xx ? c + rr : c - rr;
+  const double s3c = m.lw_yy >= m.lw_xx ? c - rr : c + rr;
+  const double e1 = (st_.h_ref - sim_.box().ly()) / st_.h_ref, e3 = (st_.w_ref - sim_.box().lx()) / st_.w_ref;
+  const double n = static_cast<double>(sim_.size());
+  const double z = 2.0 * static_cast<double>(m.contacts) / n;
+  const double znr = m.nonrattlers > 0 ? static_cast<double>(m.nonrattler_contacts2) / static_cast<double>(m.nonrattlers) : 0.0;
+  const double sf = m.contacts > 0 ? static_cast<double>(m.sliding) / static_cast<double>(m.contacts) : 0.0;
+  const double ub = m.mean_contact_force > 0 ? m.mean_net_force / m.mean_contact_force : 1.0;
+  const double t = sim_.time();
+  double inertial = 0;
+  if (t > st_.last_t && p > 0) {
+    const double rate = std::max(std::fabs(e1 - st_.last_e1), std::fabs(e3 - st_.last_e3)) / (t - st_.last_t);
+    inertial = rate * sim_.mean_diameter() * std::sqrt(sc_.material.density / p);
+  }
+  st_.last_t = t;
+  st_.last_e1 = e1;
+  st_.last_e3 = e3;
+  rows_.push_back({t, e1, e3, e1 + e3, s1, s3, p, q, ratio, sim_.void_ratio(), s1c, s3c, 0.5 * (s1c + s3c), s1c - s3c,
+                   z, znr, static_cast<double>(m.contacts), sf, ub, inertial,
+                   static_cast<double>(sim_.steps_done()), static_cast<double>(st_.stage), m.lw_xy, m.kinetic_energy,
+                   std::atan(sim_.friction()) * 180.0 / std::numbers::pi, sim_.box().lx(), sim_.box().ly()});
+}
+
+bool Runner::advance_stage() {
+  const StageSpec& g = sc_.stages[static_cast<std::size_t>(st_.stage)];
+  for (std::int64_t k = 0; k < g.output_interval; ++k) {
+    control_step();
+    sim_.step(1, k == g.output_interval - 1);
+  }
+  st_.stage_steps += g.output_interval;
+  record_row();
+  const auto& row = rows_.back();
+  if (g.type == "isotropic") {
+    const double sxx = sim_.sigma_xx(), syy = sim_.sigma_yy();
+    const bool ok = std::fabs(sxx - g.p) <= g.stress_tolerance * g.p && std::fabs(syy - g.p) <= g.stress_tolerance * g.p &&
+                    row[18] <= g.unbalanced_tolerance;
+    if (ok && st_.stage_steps >= g.min_steps) return true;
+    if (st_.stage_steps >= g.max_steps) {
+      std::cerr << "\nmicroplast-dem: stage '" << g.name << "' reached max_steps=" << g.max_steps
+                << " before equilibrium (sigma_xx=" << sxx << ", sigma_yy=" << syy << ", unbalanced="
+                << row[18] << "); continuing\n";
+      return true;
+    }
+    return false;
+  }
+  const double eps_stage = (st_.h_stage - sim_.box().ly()) / st_.h_stage;
+  const double ratio = row[8];
+  if (g.snapshot_peak && ratio > st_.best_ratio) {
+    st_.best_ratio = ratio;
+    if (eps_stage - st_.last_peak_check >= 0.0025) {
+      write_snapshot("peak");
+      st_.last_peak_check = eps_stage;
+    }
+  }
+  if (g.snapshot_interval > 0 && eps_stage >= st_.next_snapshot - 1e-12) {
+    char label[32];
+    std::snprintf(label, sizeof label, "eps1_%.3f", st_.next_snapshot);
+    write_snapshot(label);
+    st_.next_snapshot += g.snapshot_interval;
+  }
+  return eps_stage >= g.axial_strain;
+}
+
+void Runner::write_snapshot(const std::string& label) {
+  const StageSpec& g = sc_.stages[static_cast<std::size_t>(st_.stage)];
+  const Measures& m = sim_.measures();
+  const double c = 0.5 * (m.lw_xx + m.lw_yy);
+  const double rr = std::sqrt(0.25 * (m.lw_yy - m.lw_xx) * (m.lw_yy - m.lw_xx) + m.lw_xy * m.lw_xy);
+  auto num = [](double v) { std::ostringstream s; s.precision(17); s << v; return s.str(); };
+  const Box& b = sim_.box();
+  std::map<std::string, std::string> cm = {
+      {"step", std::to_string(sim_.steps_done())},
+      {"t", num(sim_.time())},
+      {"stage", g.name},
+      {"label", label},
+      {"sigma_1", num(sim_.sigma_yy())},
+      {"sigma_3", num(sim_.sigma_xx())},
+      {"sigma_1_contact", num(m.lw_yy >= m.lw_xx ? c + rr : c - rr)},
+      {"sigma_3_contact", num(m.lw_yy >= m.lw_xx ? c - rr : c + rr)},
+      {"sigma_xy_contact", num(m.lw_xy)},
+      {"eps_1", num((st_.h_ref - b.ly()) / st_.h_ref)},
+      {"eps_3", num((st_.w_ref - b.lx()) / st_.w_ref)},
+      {"e", num(sim_.void_ratio())},
+      {"n_particles", std::to_string(sim_.size())},
+      {"boundary", to_string(sim_.boundary())},
+      {"box", num(b.xlo) + " " + num(b.xhi) + " " + num(b.ylo) + " " + num(b.yhi)},
+      {"seed", sc_.packing.empty() ? std::to_string(sc_.generation.seed) : "packing:" + sc_.packing},
+      {"friction_angle_deg", num(std::atan(sim_.friction()) * 180.0 / std::numbers::pi)},
+      {"version", version_string()}};
+  const fs::path base = fs::path(sc_.output_directory) / (sc_.name + "_" + g.name + "_" + label);
+  write_contact_snapshot(base, sim_, cm);
+  if (sc_.vtu) write_vtu(base, sim_);
+  if (sc_.figures) {
+    std::ostringstream t;
+    t.precision(4);
+    t << g.name << " " << label << ": sigma_1 = " << sim_.sigma_yy() / 1e3 << " kPa, sigma_3 = " << sim_.sigma_xx() / 1e3
+      << " kPa, e = " << sim_.void_ratio();
+    write_force_chain_csv(base, sim_, t.str());
+    // pictures for the states of the paper's Fig. 5 (the peak one is drawn at the end of the stage)
+    if (label == "start" || label == "end") render_force_chain(base, sim_.box());
+  }
+}
+
+void Runner::write_timeseries() const {
+  CsvTable t(timeseries_columns());
+  for (const auto& r : rows_) t.add_row(r);
+  t.set_comment("program", std::string("microplast-dem ") + version_string());
+  t.set_comment("scenario", sc_.file);
+  t.set_comment("boundary", to_string(sim_.boundary()));
+  t.set_comment("n_particles", std::to_string(sim_.size()));
+  t.set_comment("dt", std::to_string(dt_));
+  t.set_comment("seed", std::to_string(sc_.generation.seed));
+  std::ostringstream names;
+  for (std::size_t k = 0; k < stage_names_.size(); ++k) names << (k ? " " : "") << k << "=" << stage_names_[k];
+  t.set_comment("stages", names.str());
+  t.set_comment("units", "SI (Pa, s, m); compression positive; 1 = vertical (y), 3 = horizontal (x)");
+  t.write(path(".timeseries.csv"));
+  CsvTable e({"p", "e", "eps_v", "coordination", "stage", "sigma_1", "sigma_3", "step"});
+  for (const auto& r : elgp_) e.add_row(r);
+  e.set_comment("meaning", "equilibrium states at the end of each isotropic stage (holds), for the e-lg p curve (Fig. 2)");
+  e.write(path(".elgp.csv"));
+}
+
+namespace {
+constexpr std::uint64_t kRunnerMagic = 0x4d504c52554e3031ull;
+template <class T>
+void put(std::ostream& o, const T& v) { o.write(reinterpret_cast<const char*>(&v), sizeof(T)); }
+template <class T>
+void get(std::istream& in, T& v) {
+  in.read(reinterpret_cast<char*>(&v), sizeof(T));
+  if (!in) throw std::runtime_error("checkpoint: truncated file");
+}
+void put_rows(std::ostream& o, const std::vector<std::vector<double>>& rows) {
+  put(o, static_cast<std::uint64_t>(rows.size()));
+  for (const auto& r : rows) {
+    put(o, static_cast<std::uint64_t>(r.size()));
+    o.write(reinterpret_cast<const char*>(r.data()), static_cast<std::streamsize>(r.size() * sizeof(double)));
+  }
+}
+void get_rows(std::istream& in, std::vector<std::vector<double>>& rows) {
+  std::uint64_t n = 0;
+  get(in, n);
+  rows.resize(n);
+  for (auto& r : rows) {
+    std::uint64_t m = 0;
+    get(in, m);
+    r.resize(m);
+    in.read(reinterpret_cast<char*>(r.data()), static_cast<std::streamsize>(m * sizeof(double)));
+  }
+  if (!in) throw std::runtime_error("checkpoint: truncated file");
+}
+std::string scenario_signature(const Scenario& s) {
+  std::ostringstream o;
+  o.precision(17);
+  o << s.name << "|" << s.packing << "|" << s.generation.n_particles << "|" << s.generation.seed << "|" << s.dt_factor
+    << "|" << s.dt << "|" << s.threads << "|" << s.stages.size() << "|" << s.material.contact.k_n << "|"
+    << s.material.eta_n << "|" << s.friction_angle_deg << "|" << s.servo_gain;
+  for (const auto& g : s.stages) o << "|" << g.name << ":" << g.type << ":" << g.p << ":" << g.axial_strain;
+  return o.str();
+}
+}  // namespace
+
+void Runner::write_checkpoint() const {
+  write_file_atomically(path(".checkpoint"), [&](std::ostream& o) {
+    put(o, kRunnerMagic);
+    const std::string sig = scenario_signature(sc_);
+    put(o, static_cast<std::uint64_t>(sig.size()));
+    o.write(sig.data(), static_cast<std::streamsize>(sig.size()));
+    put(o, st_);
+    put(o, dt_);
+    put_rows(o, rows_);
+    put_rows(o, elgp_);
+    sim_.save(o);
+  }, true);
+}
+
+bool Runner::load_checkpoint() {
+  const fs::path p = path(".checkpoint");
+  if (!fs::exists(p)) return false;
+  std::ifstream in(p, std::ios::binary);
+  std::uint64_t magic = 0, n = 0;
+  get(in, magic);
+  if (magic != kRunnerMagic) throw InputError(p.string(), "checkpoint", "not a microplast-dem checkpoint");
+  get(in, n);
+  std::string sig(n, '\0');
+  in.read(sig.data(), static_cast<std::streamsize>(n));
+  if (sig != scenario_signature(sc_))
+    throw InputError(p.string(), "checkpoint", "was written for a different scenario (name, specimen, numerics or stages differ)");
+  get(in, st_);
+  get(in, dt_);
+  get_rows(in, rows_);
+  get_rows(in, elgp_);
+  sim_.load(in);
+  return true;
+}
+
+void Runner::progress(bool force) {
+  if (!sc_.progress) return;
+  using clock = std::chrono::steady_clock;
+  const double now = std::chrono::duration<double>(clock::now().time_since_epoch()).count();
+  if (!force && now - last_print_ < 2.0) return;
+  last_print_ = now;
+  const auto& g = sc_.stages[static_cast<std::size_t>(std::min<std::int32_t>(st_.stage, static_cast<std::int32_t>(sc_.stages.size()) - 1))];
+  const double rate = static_cast<double>(sim_.steps_done() - steps_at_start_) / std::max(now - wall_start_, 1e-9);
+  std::ostringstream o;
+  o.precision(4);
+  o << "[" << sc_.name << "] stage " << st_.stage + 1 << "/" << sc_.stages.size() << " " << g.name << " | step "
+    << sim_.steps_done() << " | " << rate / 1000 << " kstep/s | ";
+  if (g.type == "shear") {
+    const double eps = (st_.h_stage - sim_.box().ly()) / st_.h_stage;
+    const double frac = std::clamp(eps / g.axial_strain, 0.0, 1.0);
+    const double remaining_steps = (g.axial_strain - eps) / std::max(st_.strain_rate * dt_, 1e-300);
+    const int bar = static_cast<int>(frac * 20);
+    o << "[" << std::string(static_cast<std::size_t>(bar), '#') << std::string(static_cast<std::size_t>(20 - bar), '.') << "] "
+      << 100 * frac << "% eps1 | ETA " << std::max(0.0, remaining_steps / std::max(rate, 1.0)) << " s";
+  } else {
+    o << "p = " << 0.5 * (sim_.sigma_xx() + sim_.sigma_yy()) / 1e3 << " -> " << g.p / 1e3 << " kPa, e = " << sim_.void_ratio()
+      << ", unbalanced = " << (rows_.empty() ? 1.0 : rows_.back()[18]);
+  }
+  std::cerr << (isatty(2) ? "\r" : "") << o.str() << (isatty(2) ? "   " : "\n") << std::flush;
+}
+
+bool Runner::run(bool resume, std::int64_t stop_after_steps) {
+  fs::create_directories(sc_.output_directory);
+  if (!(resume && load_checkpoint())) setup_specimen();
+  else if (sc_.progress) std::cerr << "microplast-dem: resumed from " << path(".checkpoint") << " at step " << sim_.steps_done() << "\n";
+  wall_start_ = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  steps_at_start_ = sim_.steps_done();
+  std::int64_t next_ckpt = sc_.checkpoint_interval > 0 ? (sim_.steps_done() / sc_.checkpoint_interval + 1) * sc_.checkpoint_interval : -1;
+  while (st_.stage < static_cast<std::int32_t>(sc_.stages.size())) {
+    if (!st_.stage_started) begin_stage();
+    const bool done = advance_stage();
+    progress(false);
+    if (done) {
+      const StageSpec& g = sc_.stages[static_cast<std::size_t>(st_.stage)];
+      if (g.type == "isotropic") {
+        const auto& r = rows_.back();
+        elgp_.push_back({r[6], r[9], r[3], r[14], static_cast<double>(st_.stage), r[4], r[5], r[20]});
+        if (g.snapshot) write_snapshot("end");
+      } else {
+        write_snapshot("end");
+        if (sc_.figures && g.snapshot_peak)
+          render_force_chain(fs::path(sc_.output_directory) / (sc_.name + "_" + g.name + "_peak"), sim_.box());
+      }
+      st_.stage++;
+      st_.stage_started = 0;
+      write_timeseries();
+    }
+    if (next_ckpt > 0 && sim_.steps_done() >= next_ckpt) {
+      write_checkpoint();
+      write_timeseries();
+      next_ckpt += sc_.checkpoint_interval;
+    }
+    if (stop_after_steps > 0 && sim_.steps_done() >= stop_after_steps &&
+        st_.stage < static_cast<std::int32_t>(sc_.stages.size())) {
+      write_checkpoint();
+      write_timeseries();
+      if (sc_.progress) std::cerr << "\nmicroplast-dem: stopped after " << sim_.steps_done() << " steps (checkpoint written)\n";
+      return false;
+    }
+  }
+  progress(true);
+  if (sc_.progress) std::cerr << "\n";
+  write_timeseries();
+  write_packing(path(".final_packing.txt"), sim_, {"written by microplast-dem at the end of scenario " + sc_.name});
+  if (sc_.figures) write_figures();
+  return true;
+}
+
+void Runner::write_figures() const {
+  // Fig. 2: e - lg p (continuous isotropic path after the preparation, and the hold points)
+  std::size_t first_hold = 0;
+  for (std::size_t k = 0; k < sc_.stages.size(); ++k)
+    if (sc_.stages[k].type == "isotropic" && k > 0) { first_hold = k; break; }
+  {
+    CsvTable t({"p_kPa", "e", "stage"});
+    for (const auto& r : rows_) {
+      const auto stage = static_cast<std::size_t>(r[21]);
+      if (stage >= first_hold && stage < sc_.stages.size() && sc_.stages[stage].type == "isotropic" && r[6] > 0)
+        t.add_row({r[6] / 1e3, r[9], r[21]});
+    }
+    CsvTable pts({"p_kPa", "e", "stage"});
+    for (const auto& r : elgp_)
+      if (static_cast<std::size_t>(r[4]) >= first_hold && r[0] > 0) pts.add_row({r[0] / 1e3, r[1], r[4]});
+    if (t.n_rows() > 1 && pts.n_rows() > 1) {
+      t.write(path(".fig2_elgp_path.csv"));
+      pts.write(path(".fig2_elgp_points.csv"));
+      Figure f;
+      f.title = "Isotropic compression: e - lg p (paper Fig. 2)";
+      auto& pn = f.panels.emplace_back();
+      pn.xlabel = "p [kPa]";
+      pn.ylabel = "void ratio e";
+      pn.logx = true;
+      pn.series.push_back({path(".fig2_elgp_path.csv"), "p_kPa", "e", "path", "lines", "lc rgb '#777777'"});
+      pn.series.push_back({path(".fig2_elgp_points.csv"), "p_kPa", "e", "equilibrium holds", "points", "pt 7 ps 1.2 lc rgb '#cc0000'"});
+      render_png(f, path(".fig2_elgp.png"));
+    }
+  }
+  // Fig. 3: stress ratio, strains, volumetric strain against eps1, per shear stage
+  for (std::size_t k = 0; k < sc_.stages.size(); ++k) {
+    if (sc_.stages[k].type != "shear") continue;
+    CsvTable t({"eps_1_pct", "stress_ratio", "eps_3_pct", "eps_v_pct", "p_kPa", "q_kPa", "e", "coordination"});
+    double e10 = 0, e30 = 0;
+    bool first = true;
+    for (const auto& r : rows_) {
+      if (static_cast<std::size_t>(r[21]) != k) continue;
+      if (first) { e10 = r[1]; e30 = r[2]; first = false; }
+      (void)e10; (void)e30;
+      t.add_row({100 * r[1], r[8], 100 * r[2], 100 * r[3], r[6] / 1e3, r[7] / 1e3, r[9], r[14]});
+    }
+    if (t.n_rows() < 2) continue;
+    const fs::path csv = path("_" + sc_.stages[k].name + ".fig3.csv");
+    t.write(csv);
+    Figure f;
+    f.title = "Biaxial shearing (" + sc_.stages[k].control + "), paper Fig. 3";
+    f.rows = 2;
+    f.height_px = 900;
+    auto& a = f.panels.emplace_back();
+    a.title = "stress ratio";
+    a.xlabel = "eps_1 [%]";
+    a.ylabel = "sigma_1/sigma_3";
+    a.series.push_back({csv, "eps_1_pct", "stress_ratio", "DEM", "lines", "lw 2"});
+    auto& b = f.panels.emplace_back();
+    b.title = "strains";
+    b.xlabel = "eps_1 [%]";
+    b.ylabel = "strain [%] (compression positive)";
+    b.series.push_back({csv, "eps_1_pct", "eps_3_pct", "eps_3", "lines", "lw 2"});
+    b.series.push_back({csv, "eps_1_pct", "eps_v_pct", "eps_v = eps_1 + eps_3", "lines", "lw 2"});
+    render_png(f, path("_" + sc_.stages[k].name + ".fig3.png"));
+  }
+}
+
+}  // namespace microplast::dem

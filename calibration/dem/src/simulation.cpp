@@ -1,0 +1,834 @@
+#include "microplast/dem/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <istream>
+#include <numbers>
+#include <ostream>
+#include <stdexcept>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace microplast::dem {
+
+const char* to_string(Boundary b) { return b == Boundary::walls ? "walls" : "periodic"; }
+
+namespace {
+constexpr double kPi = std::numbers::pi;
+double disk_mass(double r, double rho) { return rho * kPi * r * r; }
+}  // namespace
+
+double critical_time_step(const Material& mat, double r_min) {
+  return 2.0 * std::sqrt(disk_mass(r_min, mat.density) / mat.contact.k_n);
+}
+
+StabilityLimit stability_limit(const Material& mat, double r_min, double r_max, int z) {
+  const bool implicit = mat.scheme == DampingScheme::implicit;
+  const double m_small = disk_mass(r_min, mat.density);
+  const double m_ref = mat.m_eff_ref > 0 ? mat.m_eff_ref : 0.5 * m_small;
+  auto eta = [&](double e, double meff) {
+    return mat.damping_scale * (mat.reference == DampingReference::absolute ? e : e * meff / m_ref);
+  };
+  StabilityLimit best{1e300, ""};
+  auto consider = [&](double omega, double zeta, double zeta_p, const std::string& what) {
+    const double dt = critical_omega_dt(zeta, zeta_p) / omega;
+    if (dt < best.dt_max) best = {dt, what};
+  };
+  const double radii[2] = {r_min, r_max};
+  const char* names[2] = {"small", "large"};
+  for (int a = 0; a < 2; ++a) {
+    for (int b = a; b < 2; ++b) {
+      const double mi = disk_mass(radii[a], mat.density), mj = disk_mass(radii[b], mat.density);
+      const double meff = mi * mj / (mi + mj);
+      const std::string pair = std::string(names[a]) + "-" + names[b];
+      {  // normal oscillator of the pair
+        const double en = eta(mat.eta_n, meff), es = eta(mat.eta_s, meff);
+        const double w = std::sqrt(mat.contact.k_n / meff);
+        const double zeta = en / (2 * meff * w);
+        const double p = implicit ? std::max(en, 2 * es) : 0.0;
+        consider(w, zeta, p / (2 * std::max(mi, mj) * w), pair + " normal contact");
+      }
+      {  // tangential oscillator (rolling disks: m_eff/3); dashpot taken as explicit
+        const double mt = meff / 3.0;
+        const double es = eta(mat.eta_s, meff);
+        const double w = std::sqrt(mat.contact.k_s / mt);
+        consider(w, es / (2 * mt * w), 0.0, pair + " tangential contact");
+      }
+    }
+  }
+  {  // a small disk held by z contacts
+    const double meff = 0.5 * m_small;
+    const double en = eta(mat.eta_n, meff), es = eta(mat.eta_s, meff);
+    const double k = z * mat.contact.k_n, c = z * en;
+    const double p = implicit ? z * std::max(en, 2 * es) : 0.0;
+    const double w = std::sqrt(k / m_small);
+    consider(w, c / (2 * m_small * w), p / (2 * m_small * w),
+             "small disk with " + std::to_string(z) + " contacts");
+  }
+  return best;
+}
+
+void Simulation::set_velocity(std::int32_t id, double vx, double vy, double omega) {
+  const std::size_t k = static_cast<std::size_t>(pos_of_id_.at(static_cast<std::size_t>(id)));
+  vx_[k] = vx;
+  vy_[k] = vy;
+  w_[k] = omega;
+}
+
+double Simulation::pair_eta(double mi, double mj, double eta) const {
+  if (material_.reference == DampingReference::absolute) return eta * material_.damping_scale;
+  const double meff = mi * mj / (mi + mj);
+  return eta * material_.damping_scale * meff / m_eff_ref_;
+}
+
+void Simulation::init(std::vector<double> x, std::vector<double> y, std::vector<double> r,
+                      const Box& box, Boundary boundary, const Material& material, double dt,
+                      double skin, int threads) {
+  const std::size_t n = x.size();
+  if (y.size() != n || r.size() != n || n == 0)
+    throw std::invalid_argument("Simulation::init: x, y, r must have the same non-zero size");
+  x_ = std::move(x);
+  y_ = std::move(y);
+  r_ = std::move(r);
+  box_ = box;
+  boundary_ = boundary;
+  material_ = material;
+  dt_ = dt;
+  skin_ = skin;
+  threads_ = std::max(1, threads);
+  vx_.assign(n, 0.0);
+  vy_.assign(n, 0.0);
+  w_.assign(n, 0.0);
+  fx_.assign(n, 0.0);
+  fy_.assign(n, 0.0);
+  tq_.assign(n, 0.0);
+  pd_.assign(n, 0.0);
+  pr_.assign(n, 0.0);
+  mass_.resize(n);
+  inertia_.resize(n);
+  m_inv_.resize(n);
+  i_inv_.resize(n);
+  id_.resize(n);
+  ncontact_.assign(n, 0);
+  wall_hist_.assign(4 * n, ContactHistory{});
+  wall_fn_.assign(4 * n, 0.0);
+  wall_ft_.assign(4 * n, 0.0);
+  solid_area_ = 0;
+  r_max_ = 0;
+  double r_min = 1e300, dsum = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(r_[i] > 0)) throw std::invalid_argument("Simulation::init: radius must be > 0");
+    mass_[i] = disk_mass(r_[i], material_.density);
+    inertia_[i] = 0.5 * mass_[i] * r_[i] * r_[i];
+    m_inv_[i] = 1.0 / mass_[i];
+    i_inv_[i] = 1.0 / inertia_[i];
+    id_[i] = static_cast<std::int32_t>(i);
+    solid_area_ += kPi * r_[i] * r_[i];
+    r_max_ = std::max(r_max_, r_[i]);
+    r_min = std::min(r_min, r_[i]);
+    dsum += 2 * r_[i];
+  }
+  mean_diameter_ = dsum / static_cast<double>(n);
+  m_eff_ref_ = material_.m_eff_ref > 0 ? material_.m_eff_ref : 0.5 * disk_mass(r_min, material_.density);
+  if (boundary_ == Boundary::periodic) {
+    for (std::size_t i = 0; i < n; ++i) {
+      x_[i] = box_.xlo + std::fmod(std::fmod(x_[i] - box_.xlo, box_.lx()) + box_.lx(), box_.lx());
+      y_[i] = box_.ylo + std::fmod(std::fmod(y_[i] - box_.ylo, box_.ly()) + box_.ly(), box_.ly());
+    }
+  }
+  scratch_.assign(static_cast<std::size_t>(threads_), {});
+  for (int t = 1; t < threads_; ++t) scratch_[static_cast<std::size_t>(t)].assign(5 * n, 0.0);
+  step_count_ = 0;
+  time_ = 0;
+  rebuilds_ = 0;
+  rebuild();
+  // Forces of the initial state (no history yet), without advancing time.
+  if (material_.scheme == DampingScheme::implicit) compute_forces<true, true>();
+  else compute_forces<true, false>();
+}
+
+// ---------------------------------------------------------------------------
+// neighbour list
+// ---------------------------------------------------------------------------
+
+void Simulation::permute(const std::vector<std::int32_t>& order) {
+  reduce_scratch();
+  const std::size_t n = order.size();
+  auto perm = [&](auto& v) {
+    auto tmp = v;
+    for (std::size_t k = 0; k < n; ++k) v[k] = tmp[static_cast<std::size_t>(order[k])];
+  };
+  perm(x_); perm(y_); perm(vx_); perm(vy_); perm(w_); perm(r_); perm(m_inv_); perm(i_inv_);
+  perm(mass_); perm(inertia_); perm(fx_); perm(fy_); perm(tq_); perm(pd_); perm(pr_); perm(id_);
+  auto perm4 = [&](auto& v) {
+    auto tmp = v;
+    for (std::size_t k = 0; k < n; ++k)
+      for (int w = 0; w < 4; ++w) v[4 * k + w] = tmp[4 * static_cast<std::size_t>(order[k]) + w];
+  };
+  perm4(wall_hist_); perm4(wall_fn_); perm4(wall_ft_);
+}
+
+void Simulation::rebuild() {
+  const std::size_t n = x_.size();
+  // 1. keep the history of touching pairs, by old index
+  struct Old { std::int32_t i, j; ContactHistory h; };
+  std::vector<Old> old;
+  if (!row_.empty()) {
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::int32_t k = row_[i]; k < row_[i + 1]; ++k)
+        if (hist_[static_cast<std::size_t>(k)].touching)
+          old.push_back({static_cast<std::int32_t>(i), col_[static_cast<std::size_t>(k)],
+                         hist_[static_cast<std::size_t>(k)]});
+  }
+  // 2. cell grid and counting sort of the particles by cell
+  const double cut = 2 * r_max_ + skin_;
+  const bool per = boundary_ == Boundary::periodic;
+  double gx0 = box_.xlo, gy0 = box_.ylo, glx = box_.lx(), gly = box_.ly();
+  if (!per) {  // walls: cover every particle (some may sit slightly outside)
+    double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
+    for (std::size_t i = 0; i < n; ++i) {
+      xmin = std::min(xmin, x_[i]); xmax = std::max(xmax, x_[i]);
+      ymin = std::min(ymin, y_[i]); ymax = std::max(ymax, y_[i]);
+    }
+    gx0 = xmin - 1e-9; gy0 = ymin - 1e-9;
+    glx = xmax - xmin + 2e-9; gly = ymax - ymin + 2e-9;
+  }
+  const int ncx = std::max(1, static_cast<int>(glx / cut));
+  const int ncy = std::max(1, static_cast<int>(gly / cut));
+  const bool brute = per && (ncx < 3 || ncy < 3);
+  const double csx = glx / ncx, csy = gly / ncy;
+  std::vector<std::int32_t> cell(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    int cx = static_cast<int>((x_[i] - gx0) / csx), cy = static_cast<int>((y_[i] - gy0) / csy);
+    cx = std::clamp(cx, 0, ncx - 1);
+    cy = std::clamp(cy, 0, ncy - 1);
+    cell[i] = cy * ncx + cx;
+  }
+  const std::size_t ncell = static_cast<std::size_t>(ncx) * static_cast<std::size_t>(ncy);
+  std::vector<std::int32_t> cstart(ncell + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) cstart[static_cast<std::size_t>(cell[i]) + 1]++;
+  for (std::size_t c = 0; c < ncell; ++c) cstart[c + 1] += cstart[c];
+  std::vector<std::int32_t> order(n), fill(cstart.begin(), cstart.end() - 1);
+  for (std::size_t i = 0; i < n; ++i)
+    order[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell[i])]++)] = static_cast<std::int32_t>(i);
+  std::vector<std::int32_t> inv(n);
+  for (std::size_t k = 0; k < n; ++k) inv[static_cast<std::size_t>(order[k])] = static_cast<std::int32_t>(k);
+  permute(order);
+  // 3. half list: same cell (j > i) and four forward neighbour cells
+  const double hx = 0.5 * box_.lx(), hy = 0.5 * box_.ly(), lx = box_.lx(), ly = box_.ly();
+  auto within = [&](std::size_t i, std::size_t j) {
+    double dx = x_[j] - x_[i], dy = y_[j] - y_[i];
+    if (per) {
+      if (dx > hx) dx -= lx; else if (dx < -hx) dx += lx;
+      if (dy > hy) dy -= ly; else if (dy < -hy) dy += ly;
+    }
+    const double c = r_[i] + r_[j] + skin_;
+    return dx * dx + dy * dy < c * c;
+  };
+  row_.assign(n + 1, 0);
+  col_.clear();
+  col_.reserve(4 * n);
+  if (brute) {
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t j = i + 1; j < n; ++j)
+        if (within(i, j)) col_.push_back(static_cast<std::int32_t>(j));
+      row_[i + 1] = static_cast<std::int32_t>(col_.size());
+    }
+  } else {
+    const int stencil[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
+    for (std::size_t i = 0; i < n; ++i) {
+      const int c = [&] {
+        int cx = static_cast<int>((x_[i] - gx0) / csx), cy = static_cast<int>((y_[i] - gy0) / csy);
+        return std::clamp(cy, 0, ncy - 1) * ncx + std::clamp(cx, 0, ncx - 1);
+      }();
+      const int cx = c % ncx, cy = c / ncx;
+      for (std::int32_t j = static_cast<std::int32_t>(i) + 1; j < cstart[static_cast<std::size_t>(c) + 1]; ++j)
+        if (within(i, static_cast<std::size_t>(j))) col_.push_back(j);
+      for (const auto& s : stencil) {
+        int ox = cx + s[0], oy = cy + s[1];
+        if (per) {
+          ox = (ox + ncx) % ncx;
+          oy = (oy + ncy) % ncy;
+        } else if (ox < 0 || ox >= ncx || oy >= ncy) {
+          continue;
+        }
+        if (ncx == 1 && s[0] != 0 && !per) continue;
+        const std::size_t oc = static_cast<std::size_t>(oy * ncx + ox);
+        for (std::int32_t j = cstart[oc]; j < cstart[oc + 1]; ++j)
+          if (within(i, static_cast<std::size_t>(j))) col_.push_back(j);
+      }
+      row_[i + 1] = static_cast<std::int32_t>(col_.size());
+    }
+  }
+  hist_.assign(col_.size(), ContactHistory{});
+  pair_fn_.assign(col_.size(), 0.0);
+  pair_ft_.assign(col_.size(), 0.0);
+  // 4. carry the history over
+  for (const auto& o : old) {
+    const std::int32_t a = inv[static_cast<std::size_t>(o.i)], b = inv[static_cast<std::size_t>(o.j)];
+    bool found = false;
+    for (std::int32_t k = row_[static_cast<std::size_t>(a)]; k < row_[static_cast<std::size_t>(a) + 1] && !found; ++k)
+      if (col_[static_cast<std::size_t>(k)] == b) { hist_[static_cast<std::size_t>(k)] = o.h; found = true; }
+    for (std::int32_t k = row_[static_cast<std::size_t>(b)]; k < row_[static_cast<std::size_t>(b) + 1] && !found; ++k)
+      if (col_[static_cast<std::size_t>(k)] == a) { hist_[static_cast<std::size_t>(k)] = o.h; found = true; }
+  }
+  x0_ = x_;
+  y0_ = y_;
+  ux_.assign(n, 0.0);
+  uy_.assign(n, 0.0);
+  max_disp2_ = 0;
+  box0_ = box_;
+  // rows split so that each thread gets about the same number of list entries
+  split_.assign(static_cast<std::size_t>(threads_) + 1, n);
+  split_[0] = 0;
+  {
+    const double total = static_cast<double>(col_.size());
+    std::size_t t = 1;
+    for (std::size_t i = 0; i < n && t < static_cast<std::size_t>(threads_); ++i)
+      if (static_cast<double>(row_[i]) >= total * static_cast<double>(t) / threads_) split_[t++] = i;
+  }
+  pos_of_id_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) pos_of_id_[static_cast<std::size_t>(id_[k])] = static_cast<std::int32_t>(k);
+  ++rebuilds_;
+}
+
+void Simulation::maybe_rebuild() {
+  // displacement since the last build (without the affine part of a periodic
+  // cell, which is bounded through the strain of the cell since the build)
+  double strain = 0;
+  if (boundary_ == Boundary::periodic)
+    strain = std::fabs(box_.lx() / box0_.lx() - 1) + std::fabs(box_.ly() / box0_.ly() - 1);
+  if (2 * std::sqrt(max_disp2_) + (2 * r_max_ + skin_) * strain > skin_) rebuild();
+}
+
+// ---------------------------------------------------------------------------
+// forces
+// ---------------------------------------------------------------------------
+
+template <bool Diag, bool Implicit>
+void Simulation::compute_pair_range(std::size_t row_begin, std::size_t row_end, double* fx,
+                                    double* fy, double* tq, double* pd, double* pr, Measures& acc) {
+  if (boundary_ == Boundary::periodic)
+    compute_pair_range_impl<Diag, Implicit, true>(row_begin, row_end, fx, fy, tq, pd, pr, acc);
+  else
+    compute_pair_range_impl<Diag, Implicit, false>(row_begin, row_end, fx, fy, tq, pd, pr, acc);
+}
+
+template <bool Diag, bool Implicit, bool Periodic>
+void Simulation::compute_pair_range_impl(std::size_t row_begin, std::size_t row_end, double* __restrict fx,
+                                         double* __restrict fy, double* __restrict tq, double* __restrict pd,
+                                         double* __restrict pr, Measures& acc) {
+  constexpr bool per = Periodic;
+  const double lx = box_.lx(), ly = box_.ly(), hx = 0.5 * lx, hy = 0.5 * ly;
+  const double exx = per ? lx_dot_ / lx : 0.0, eyy = per ? ly_dot_ / ly : 0.0;
+  const double eta_n_rel = material_.eta_n * material_.damping_scale / m_eff_ref_;
+  const double eta_s_rel = material_.eta_s * material_.damping_scale / m_eff_ref_;
+  const std::int32_t* __restrict ROW = row_.data();
+  const ContactParams cp = material_.contact;
+  const double dt = dt_;
+  const bool absolute = material_.reference == DampingReference::absolute;
+  const double eta_n_abs = material_.eta_n * material_.damping_scale;
+  const double eta_s_abs = material_.eta_s * material_.damping_scale;
+  const double* __restrict X = x_.data();
+  const double* __restrict Y = y_.data();
+  const double* __restrict VX = vx_.data();
+  const double* __restrict VY = vy_.data();
+  const double* __restrict W = w_.data();
+  const double* __restrict R = r_.data();
+  const double* __restrict M = mass_.data();
+  const std::int32_t* __restrict col = col_.data();
+  ContactHistory* __restrict H = hist_.data();
+  double sxx = 0, syy = 0, sxy = 0, kxx = 0, kyy = 0;
+  std::int64_t nc = 0, ns = 0;
+  double fsum = 0, epot = 0;
+  for (std::size_t i = row_begin; i < row_end; ++i) {
+    const double xi = X[i], yi = Y[i], ri = R[i], vxi = VX[i], vyi = VY[i], wi = W[i];
+    double fxi = 0, fyi = 0, tqi = 0, pdi = 0, pri = 0;
+    const std::int32_t kend = ROW[i + 1];
+    for (std::int32_t k = ROW[i]; k < kend; ++k) {
+      const std::size_t j = static_cast<std::size_t>(col[k]);
+      double dx = X[j] - xi, dy = Y[j] - yi;
+      if constexpr (per) {
+        dx = dx > hx ? dx - lx : (dx < -hx ? dx + lx : dx);
+        dy = dy > hy ? dy - ly : (dy < -hy ? dy + ly : dy);
+      }
+      const double rs = ri + R[j];
+      const double d2 = dx * dx + dy * dy;
+      ContactHistory& h = H[k];
+      if (d2 >= rs * rs) {
+        if (h.touching) h = ContactHistory{};
+        if constexpr (Diag) { pair_fn_[static_cast<std::size_t>(k)] = 0; pair_ft_[static_cast<std::size_t>(k)] = 0; }
+        continue;
+      }
+      const double d = std::sqrt(d2);
+      const double inv = 1.0 / d;
+      const double nx = dx * inv, ny = dy * inv;
+      const double tx = -ny, ty = nx;
+      const double dvx = VX[j] - vxi + exx * dx, dvy = VY[j] - vyi + eyy * dy;
+      const double closing = -(dvx * nx + dvy * ny);
+      const double rj = R[j];
+      const double vt = dvx * tx + dvy * ty - wi * ri - W[j] * rj;
+      double en = eta_n_abs, es = eta_s_abs;
+      if (!absolute) {
+        const double meff = M[i] * M[j] / (M[i] + M[j]);
+        en = eta_n_rel * meff;
+        es = eta_s_rel * meff;
+      }
+      const ContactForce f = linear_contact_force(rs - d, closing, vt, en, es, cp, dt, h);
+      const double Fx = f.f_n * nx + f.f_t * tx, Fy = f.f_n * ny + f.f_t * ty;
+      fxi -= Fx;
+      fyi -= Fy;
+      fx[j] += Fx;
+      fy[j] += Fy;
+      tqi -= ri * f.f_t;
+      tq[j] -= rj * f.f_t;
+      if constexpr (Implicit) {
+        const double p = en > 2 * es ? en : 2 * es;
+        pdi += p;
+        pd[j] += p;
+        pri += 2 * es * ri * ri;
+        pr[j] += 2 * es * rj * rj;
+      }
+      sxx += dx * Fx;
+      syy += dy * Fy;
+      sxy += 0.5 * (dx * Fy + dy * Fx);
+      ++nc;
+      ns += h.sliding;
+      if constexpr (Diag) {
+        pair_fn_[static_cast<std::size_t>(k)] = f.f_n;
+        pair_ft_[static_cast<std::size_t>(k)] = f.f_t;
+        fsum += std::sqrt(f.f_n * f.f_n + f.f_t * f.f_t);
+        kxx += cp.k_n * dx * dx * nx * nx;
+        kyy += cp.k_n * dy * dy * ny * ny;
+        epot += 0.5 * cp.k_n * (rs - d) * (rs - d) + 0.5 * h.tangential_spring * h.tangential_spring / cp.k_s;
+        ncontact_[i]++;
+        ncontact_[j]++;
+      }
+    }
+    fx[i] += fxi;
+    fy[i] += fyi;
+    tq[i] += tqi;
+    if constexpr (Implicit) {
+      pd[i] += pdi;
+      pr[i] += pri;
+    }
+  }
+  acc.lw_xx += sxx;
+  acc.lw_yy += syy;
+  acc.lw_xy += sxy;
+  acc.stiff_xx += kxx;
+  acc.stiff_yy += kyy;
+  acc.contacts += nc;
+  acc.sliding += ns;
+  acc.mean_contact_force += fsum;
+  acc.elastic_energy += epot;
+}
+
+template <bool Diag, bool Implicit>
+void Simulation::compute_wall_forces(Measures& acc) {
+  const std::size_t n = x_.size();
+  ContactParams cp = material_.contact;
+  cp.friction = material_.wall_friction;
+  const double xc = 0.5 * (box_.xlo + box_.xhi), yc = 0.5 * (box_.ylo + box_.yhi);
+  const double lx = box_.lx(), ly = box_.ly();
+  const double wall_pos[4] = {box_.xlo, box_.xhi, box_.ylo, box_.yhi};
+  const double nxw[4] = {1, -1, 0, 0}, nyw[4] = {0, 0, 1, -1};
+  const double vwall_n[4] = {-0.5 * lx_dot_, 0.5 * lx_dot_, -0.5 * ly_dot_, 0.5 * ly_dot_};
+  for (std::size_t i = 0; i < n; ++i) {
+    const double ri = r_[i];
+    const double dist[4] = {x_[i] - wall_pos[0], wall_pos[1] - x_[i], y_[i] - wall_pos[2], wall_pos[3] - y_[i]};
+    for (int w = 0; w < 4; ++w) {
+      ContactHistory& h = wall_hist_[4 * i + static_cast<std::size_t>(w)];
+      if (dist[w] >= ri) {
+        if (h.touching) h = ContactHistory{};
+        if constexpr (Diag) { wall_fn_[4 * i + static_cast<std::size_t>(w)] = 0; wall_ft_[4 * i + static_cast<std::size_t>(w)] = 0; }
+        continue;
+      }
+      const double nx = nxw[w], ny = nyw[w], tx = -ny, ty = nx;
+      // wall surface velocity: normal motion plus the stretch of the box
+      double uwx = 0, uwy = 0;
+      if (w < 2) { uwx = (w == 0 ? -1 : 1) * 0.5 * lx_dot_; uwy = (y_[i] - yc) / ly * ly_dot_; }
+      else { uwy = (w == 2 ? -1 : 1) * 0.5 * ly_dot_; uwx = (x_[i] - xc) / lx * lx_dot_; }
+      (void)vwall_n;
+      const double dvx = vx_[i] - uwx, dvy = vy_[i] - uwy;
+      const double closing = -(dvx * nx + dvy * ny);
+      const double vt = dvx * tx + dvy * ty - w_[i] * ri;
+      double en, es;
+      if (material_.reference == DampingReference::absolute) {
+        en = material_.eta_n * material_.damping_scale;
+        es = material_.eta_s * material_.damping_scale;
+      } else {
+        en = material_.eta_n * material_.damping_scale * mass_[i] / m_eff_ref_;
+        es = material_.eta_s * material_.damping_scale * mass_[i] / m_eff_ref_;
+      }
+      const ContactForce f = linear_contact_force(ri - dist[w], closing, vt, en, es, cp, dt_, h);
+      const double Fx = f.f_n * nx + f.f_t * tx, Fy = f.f_n * ny + f.f_t * ty;
+      fx_[i] += Fx;
+      fy_[i] += Fy;
+      tq_[i] -= ri * f.f_t;
+      if constexpr (Implicit) {
+        pd_[i] += std::max(en, 2 * es);
+        pr_[i] += 2 * es * ri * ri;
+      }
+      // Love-Weber: (contact point -> centre) = dist * n_w
+      acc.lw_xx += dist[w] * nx * Fx;
+      acc.lw_yy += dist[w] * ny * Fy;
+      acc.lw_xy += 0.5 * dist[w] * (nx * Fy + ny * Fx);
+      acc.wall_force[w] += f.f_n;
+      acc.wall_contacts[w]++;
+      if constexpr (Diag) {
+        wall_fn_[4 * i + static_cast<std::size_t>(w)] = f.f_n;
+        wall_ft_[4 * i + static_cast<std::size_t>(w)] = f.f_t;
+        acc.elastic_energy += 0.5 * cp.k_n * (ri - dist[w]) * (ri - dist[w]) +
+                              0.5 * h.tangential_spring * h.tangential_spring / cp.k_s;
+        ncontact_[i]++;
+      }
+    }
+  }
+}
+
+template <bool Diag, bool Implicit>
+void Simulation::compute_forces() {
+  // fx_, fy_, tq_, pd_, pr_ and the thread scratch arrays are zero here
+  // (integrate() clears them while it reads them).
+  const std::size_t n = x_.size();
+  if constexpr (Diag) std::fill(ncontact_.begin(), ncontact_.end(), 0);
+  Measures acc;
+  if (threads_ == 1) {
+    compute_pair_range<Diag, Implicit>(0, n, fx_.data(), fy_.data(), tq_.data(), pd_.data(), pr_.data(), acc);
+  } else {
+    std::vector<Measures>& part = part_;
+    part.assign(static_cast<std::size_t>(threads_), Measures{});
+    const std::vector<std::size_t>& split = split_;
+#pragma omp parallel num_threads(threads_)
+    {
+      int t = 0;
+#ifdef _OPENMP
+      t = omp_get_thread_num();
+#endif
+      const std::size_t ut = static_cast<std::size_t>(t);
+      if (t == 0) {
+        compute_pair_range<Diag, Implicit>(split[0], split[1], fx_.data(), fy_.data(), tq_.data(), pd_.data(), pr_.data(), part[0]);
+      } else if (ut < split.size() - 1) {
+        auto& s = scratch_[ut];
+        compute_pair_range<Diag, Implicit>(split[ut], split[ut + 1], s.data(), s.data() + n, s.data() + 2 * n,
+                                           s.data() + 3 * n, s.data() + 4 * n, part[ut]);
+      }
+    }
+    scratch_pending_ = true;
+    if constexpr (Diag) reduce_scratch();
+    for (const auto& p : part) {
+      acc.lw_xx += p.lw_xx; acc.lw_yy += p.lw_yy; acc.lw_xy += p.lw_xy;
+      acc.stiff_xx += p.stiff_xx; acc.stiff_yy += p.stiff_yy;
+      acc.contacts += p.contacts; acc.sliding += p.sliding;
+      acc.mean_contact_force += p.mean_contact_force;
+      acc.elastic_energy += p.elastic_energy;
+    }
+  }
+  if (boundary_ == Boundary::walls) compute_wall_forces<Diag, Implicit>(acc);
+  const double area = box_.lx() * box_.ly();
+  Measures out;
+  out.lw_xx = acc.lw_xx / area;
+  out.lw_yy = acc.lw_yy / area;
+  out.lw_xy = acc.lw_xy / area;
+  out.stiff_xx = Diag ? acc.stiff_xx / area : m_.stiff_xx;
+  out.stiff_yy = Diag ? acc.stiff_yy / area : m_.stiff_yy;
+  out.contacts = acc.contacts;
+  out.sliding = acc.sliding;
+  for (int w = 0; w < 4; ++w) {
+    out.wall_contacts[w] = acc.wall_contacts[w];
+    out.wall_force[w] = acc.wall_force[w];
+  }
+  out.wall_sigma_xx = 0.5 * (acc.wall_force[0] + acc.wall_force[1]) / box_.ly();
+  out.wall_sigma_yy = 0.5 * (acc.wall_force[2] + acc.wall_force[3]) / box_.lx();
+  if constexpr (Diag) {
+    out.mean_contact_force = acc.contacts > 0 ? acc.mean_contact_force / static_cast<double>(acc.contacts) : 0.0;
+    double fnet = 0, ke = 0;
+    std::int64_t nr = 0, nrc = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      fnet += std::sqrt(fx_[i] * fx_[i] + fy_[i] * fy_[i]);
+      ke += 0.5 * mass_[i] * (vx_[i] * vx_[i] + vy_[i] * vy_[i]) + 0.5 * inertia_[i] * w_[i] * w_[i];
+      if (ncontact_[i] >= 2) { ++nr; nrc += ncontact_[i]; }
+    }
+    out.mean_net_force = fnet / static_cast<double>(n);
+    out.kinetic_energy = ke;
+    out.elastic_energy = acc.elastic_energy;
+    out.nonrattlers = nr;
+    out.nonrattler_contacts2 = nrc;
+  } else {
+    out.mean_contact_force = m_.mean_contact_force;
+    out.mean_net_force = m_.mean_net_force;
+    out.kinetic_energy = m_.kinetic_energy;
+    out.elastic_energy = m_.elastic_energy;
+    out.nonrattlers = m_.nonrattlers;
+    out.nonrattler_contacts2 = m_.nonrattler_contacts2;
+  }
+  m_ = out;
+}
+
+// ---------------------------------------------------------------------------
+// integration: central differences (leapfrog), forces at x_n with v_{n-1/2}
+// ---------------------------------------------------------------------------
+
+void Simulation::reduce_scratch() {
+  if (!scratch_pending_) return;
+  const std::size_t n = x_.size();
+  for (int t = 1; t < threads_; ++t) {
+    auto& s = scratch_[static_cast<std::size_t>(t)];
+    for (std::size_t i = 0; i < n; ++i) {
+      fx_[i] += s[i];
+      fy_[i] += s[n + i];
+      tq_[i] += s[2 * n + i];
+      pd_[i] += s[3 * n + i];
+      pr_[i] += s[4 * n + i];
+    }
+    std::fill(s.begin(), s.end(), 0.0);
+  }
+  scratch_pending_ = false;
+}
+
+void Simulation::integrate() {
+  const std::size_t n = x_.size();
+  const double dt = dt_;
+  const bool implicit = material_.scheme == DampingScheme::implicit;
+  double* __restrict VX = vx_.data();
+  double* __restrict VY = vy_.data();
+  double* __restrict W = w_.data();
+  double* __restrict X = x_.data();
+  double* __restrict Y = y_.data();
+  double* __restrict FX = fx_.data();
+  double* __restrict FY = fy_.data();
+  double* __restrict TQ = tq_.data();
+  double* __restrict PD = pd_.data();
+  double* __restrict PR = pr_.data();
+  double* __restrict UX = ux_.data();
+  double* __restrict UY = uy_.data();
+  const double* __restrict MASS = mass_.data();
+  const double* __restrict INER = inertia_.data();
+  const double gx = gx_, gy = gy_;
+  const double tq_on = rotation_locked_ ? 0.0 : 1.0;
+  const bool pending = scratch_pending_ && threads_ > 1;
+  const int nt = threads_;
+  double dmax2 = 0;
+  auto body = [&](std::size_t i) -> double {
+    double fx = FX[i], fy = FY[i], tq = TQ[i], pd = PD[i], pr = PR[i];
+    if (pending) {
+      for (int t = 1; t < nt; ++t) {
+        double* s = scratch_[static_cast<std::size_t>(t)].data();
+        fx += s[i]; fy += s[n + i]; tq += s[2 * n + i]; pd += s[3 * n + i]; pr += s[4 * n + i];
+        s[i] = 0; s[n + i] = 0; s[2 * n + i] = 0; s[3 * n + i] = 0; s[4 * n + i] = 0;
+      }
+    }
+    fx += MASS[i] * gx;
+    fy += MASS[i] * gy;
+    tq *= tq_on;
+    double a, b;
+    if (implicit) {
+      a = dt / (MASS[i] + dt * pd);
+      b = dt / (INER[i] + dt * pr);
+    } else {
+      a = dt * m_inv_[i];
+      b = dt * i_inv_[i];
+    }
+    VX[i] += a * fx;
+    VY[i] += a * fy;
+    W[i] += b * tq;
+    const double ddx = dt * VX[i], ddy = dt * VY[i];
+    X[i] += ddx;
+    Y[i] += ddy;
+    UX[i] += ddx;
+    UY[i] += ddy;
+    FX[i] = 0; FY[i] = 0; TQ[i] = 0; PD[i] = 0; PR[i] = 0;
+    return UX[i] * UX[i] + UY[i] * UY[i];
+  };
+  if (threads_ > 1) {
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : dmax2)
+    for (std::size_t i = 0; i < n; ++i) dmax2 = std::max(dmax2, body(i));
+  } else {
+    for (std::size_t i = 0; i < n; ++i) dmax2 = std::max(dmax2, body(i));
+  }
+  scratch_pending_ = false;
+  max_disp2_ = dmax2;
+  if (boundary_ == Boundary::periodic) {
+    const double lx = box_.lx(), ly = box_.ly();
+    const double lx1 = lx + lx_dot_ * dt, ly1 = ly + ly_dot_ * dt;
+    const double xc = 0.5 * (box_.xlo + box_.xhi), yc = 0.5 * (box_.ylo + box_.yhi);
+    box_.xlo = xc - 0.5 * lx1; box_.xhi = xc + 0.5 * lx1;
+    box_.ylo = yc - 0.5 * ly1; box_.yhi = yc + 0.5 * ly1;
+    const double sx = lx1 / lx, sy = ly1 / ly;
+    const double xlo = box_.xlo, xhi = box_.xhi, ylo = box_.ylo, yhi = box_.yhi;
+    for (std::size_t i = 0; i < n; ++i) {
+      double xi = xc + (X[i] - xc) * sx, yi = yc + (Y[i] - yc) * sy;
+      xi = xi < xlo ? xi + lx1 : (xi >= xhi ? xi - lx1 : xi);
+      yi = yi < ylo ? yi + ly1 : (yi >= yhi ? yi - ly1 : yi);
+      X[i] = xi;
+      Y[i] = yi;
+    }
+  } else {
+    box_.xlo -= 0.5 * lx_dot_ * dt; box_.xhi += 0.5 * lx_dot_ * dt;
+    box_.ylo -= 0.5 * ly_dot_ * dt; box_.yhi += 0.5 * ly_dot_ * dt;
+  }
+}
+
+void Simulation::step(std::int64_t nsteps, bool diagnose) {
+  const bool implicit = material_.scheme == DampingScheme::implicit;
+  for (std::int64_t s = 0; s < nsteps; ++s) {
+    integrate();
+    maybe_rebuild();
+    const bool diag = diagnose && s == nsteps - 1;
+    if (implicit) {
+      if (diag) compute_forces<true, true>(); else compute_forces<false, true>();
+    } else {
+      if (diag) compute_forces<true, false>(); else compute_forces<false, false>();
+    }
+    ++step_count_;
+    time_ += dt_;
+  }
+}
+
+// ---------------------------------------------------------------------------
+// output helpers
+// ---------------------------------------------------------------------------
+
+std::vector<Simulation::ParticleRow> Simulation::particles() const {
+  std::vector<ParticleRow> out(x_.size());
+  for (std::size_t k = 0; k < x_.size(); ++k)
+    out[static_cast<std::size_t>(id_[k])] = {x_[k], y_[k], r_[k], vx_[k], vy_[k], w_[k]};
+  return out;
+}
+
+std::vector<ContactRecord> Simulation::contacts() const {
+  std::vector<ContactRecord> out;
+  const bool per = boundary_ == Boundary::periodic;
+  const double lx = box_.lx(), ly = box_.ly();
+  for (std::size_t i = 0; i < x_.size(); ++i) {
+    for (std::int32_t k = row_[i]; k < row_[i + 1]; ++k) {
+      const std::size_t kk = static_cast<std::size_t>(k);
+      if (!hist_[kk].touching) continue;
+      const std::size_t j = static_cast<std::size_t>(col_[kk]);
+      double dx = x_[j] - x_[i], dy = y_[j] - y_[i];
+      if (per) {
+        dx -= lx * std::nearbyint(dx / lx);
+        dy -= ly * std::nearbyint(dy / ly);
+      }
+      const double d = std::hypot(dx, dy);
+      double a = std::atan2(dy, dx) * 180.0 / kPi;
+      ContactRecord c{id_[i], id_[j], a, d, pair_fn_[kk], pair_ft_[kk], static_cast<int>(hist_[kk].sliding)};
+      // order so that alpha is in [0, 180): swapping i and j turns n and t by 180
+      // degrees; the force on the new j is the negated force on the old j (f_t
+      // along the new t keeps its sign: -F . -t = F . t).
+      if (a < 0 || a >= 180.0) {
+        a = a < 0 ? a + 180.0 : a - 180.0;
+        if (a >= 180.0) a -= 180.0;
+        std::swap(c.id_i, c.id_j);
+      }
+      c.alpha_deg = a;
+      out.push_back(c);
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const ContactRecord& a, const ContactRecord& b) {
+    return a.id_i != b.id_i ? a.id_i < b.id_i : a.id_j < b.id_j;
+  });
+  return out;
+}
+
+std::vector<Simulation::Segment> Simulation::contact_segments() const {
+  std::vector<Segment> out;
+  const bool per = boundary_ == Boundary::periodic;
+  const double lx = box_.lx(), ly = box_.ly();
+  for (std::size_t i = 0; i < x_.size(); ++i) {
+    for (std::int32_t k = row_[i]; k < row_[i + 1]; ++k) {
+      const std::size_t kk = static_cast<std::size_t>(k);
+      if (!hist_[kk].touching) continue;
+      const std::size_t j = static_cast<std::size_t>(col_[kk]);
+      double dx = x_[j] - x_[i], dy = y_[j] - y_[i];
+      if (per) {
+        dx -= lx * std::nearbyint(dx / lx);
+        dy -= ly * std::nearbyint(dy / ly);
+      }
+      out.push_back({x_[i], y_[i], x_[i] + dx, y_[i] + dy, pair_fn_[kk], pair_ft_[kk]});
+    }
+    if (boundary_ == Boundary::walls) {
+      const double nxw[4] = {1, -1, 0, 0}, nyw[4] = {0, 0, 1, -1};
+      for (int w = 0; w < 4; ++w) {
+        const std::size_t q = 4 * i + static_cast<std::size_t>(w);
+        if (!wall_hist_[q].touching) continue;
+        out.push_back({x_[i], y_[i], x_[i] - r_[i] * nxw[w], y_[i] - r_[i] * nyw[w], wall_fn_[q], wall_ft_[q]});
+      }
+    }
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------
+// checkpoint (binary, exact)
+// ---------------------------------------------------------------------------
+
+namespace {
+template <class T>
+void put(std::ostream& o, const T& v) { o.write(reinterpret_cast<const char*>(&v), sizeof(T)); }
+template <class T>
+void get(std::istream& in, T& v) {
+  in.read(reinterpret_cast<char*>(&v), sizeof(T));
+  if (!in) throw std::runtime_error("checkpoint: truncated file");
+}
+template <class T>
+void put_vec(std::ostream& o, const std::vector<T>& v) {
+  put(o, static_cast<std::uint64_t>(v.size()));
+  o.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
+}
+template <class T>
+void get_vec(std::istream& in, std::vector<T>& v) {
+  std::uint64_t n = 0;
+  get(in, n);
+  if (n > (1ull << 32)) throw std::runtime_error("checkpoint: corrupt vector size");
+  v.resize(n);
+  in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
+  if (!in) throw std::runtime_error("checkpoint: truncated file");
+}
+constexpr std::uint64_t kMagic = 0x4d504c44454d3031ull;  // "MPLDEM01"
+}  // namespace
+
+void Simulation::save(std::ostream& o) const {
+  // fold pending thread partial forces into the main arrays first: the same
+  // additions integrate() would do, in the same order (bit-identical resume)
+  const_cast<Simulation*>(this)->reduce_scratch();
+  put(o, kMagic);
+  put_vec(o, x_); put_vec(o, y_); put_vec(o, vx_); put_vec(o, vy_); put_vec(o, w_); put_vec(o, r_);
+  put_vec(o, m_inv_); put_vec(o, i_inv_); put_vec(o, mass_); put_vec(o, inertia_);
+  put_vec(o, fx_); put_vec(o, fy_); put_vec(o, tq_); put_vec(o, pd_); put_vec(o, pr_);
+  put_vec(o, id_); put_vec(o, ncontact_); put_vec(o, wall_hist_); put_vec(o, wall_fn_); put_vec(o, wall_ft_);
+  put_vec(o, row_); put_vec(o, col_); put_vec(o, hist_); put_vec(o, pair_fn_); put_vec(o, pair_ft_);
+  put_vec(o, x0_); put_vec(o, y0_);
+  put(o, box0_); put(o, box_); put(o, boundary_); put(o, material_);
+  put(o, dt_); put(o, skin_); put(o, r_max_); put(o, solid_area_); put(o, mean_diameter_);
+  put(o, lx_dot_); put(o, ly_dot_); put(o, m_eff_ref_); put(o, threads_);
+  put(o, step_count_); put(o, rebuilds_); put(o, time_); put(o, m_);
+  put(o, gx_); put(o, gy_); put(o, rotation_locked_); put_vec(o, pos_of_id_);
+  put_vec(o, ux_); put_vec(o, uy_); put(o, max_disp2_); put_vec(o, split_);
+}
+
+void Simulation::load(std::istream& in) {
+  std::uint64_t magic = 0;
+  get(in, magic);
+  if (magic != kMagic) throw std::runtime_error("checkpoint: not a microplast-dem checkpoint");
+  get_vec(in, x_); get_vec(in, y_); get_vec(in, vx_); get_vec(in, vy_); get_vec(in, w_); get_vec(in, r_);
+  get_vec(in, m_inv_); get_vec(in, i_inv_); get_vec(in, mass_); get_vec(in, inertia_);
+  get_vec(in, fx_); get_vec(in, fy_); get_vec(in, tq_); get_vec(in, pd_); get_vec(in, pr_);
+  get_vec(in, id_); get_vec(in, ncontact_); get_vec(in, wall_hist_); get_vec(in, wall_fn_); get_vec(in, wall_ft_);
+  get_vec(in, row_); get_vec(in, col_); get_vec(in, hist_); get_vec(in, pair_fn_); get_vec(in, pair_ft_);
+  get_vec(in, x0_); get_vec(in, y0_);
+  get(in, box0_); get(in, box_); get(in, boundary_); get(in, material_);
+  get(in, dt_); get(in, skin_); get(in, r_max_); get(in, solid_area_); get(in, mean_diameter_);
+  get(in, lx_dot_); get(in, ly_dot_); get(in, m_eff_ref_); get(in, threads_);
+  get(in, step_count_); get(in, rebuilds_); get(in, time_); get(in, m_);
+  get(in, gx_); get(in, gy_); get(in, rotation_locked_); get_vec(in, pos_of_id_);
+  get_vec(in, ux_); get_vec(in, uy_); get(in, max_disp2_); get_vec(in, split_);
+  scratch_.assign(static_cast<std::size_t>(threads_), {});
+  for (int t = 1; t < threads_; ++t) scratch_[static_cast<std::size_t>(t)].assign(5 * x_.size(), 0.0);
+}
+
+}  // namespace microplast::dem
