@@ -51,6 +51,13 @@ endif()
 set(MICROPLAST_VERSION_STRING "${PROJECT_VERSION}+${MICROPLAST_GIT_VERSION}")
 
 add_subdirectory(material)
+# Exported names: outside projects link microplast::material, microplast::support,
+# microplast::umat (see docs/build.md).
+foreach(t material support umat io)
+  if(TARGET microplast_${t})
+    set_target_properties(microplast_${t} PROPERTIES EXPORT_NAME ${t})
+  endif()
+endforeach()
 if(MICROPLAST_WITH_CALIBRATION AND EXISTS ${CMAKE_SOURCE_DIR}/calibration/CMakeLists.txt)
   add_subdirectory(calibration)
 endif()
