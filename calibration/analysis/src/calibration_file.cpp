@@ -71,6 +71,9 @@ Parameter parse_parameter(const json& v, const ParameterSpec& s, const std::stri
       if (!known.count(it.key()))
         throw InputError(file, path + "." + it.key(), "unknown key (allowed: value, unit, ci95, r2, source)");
     p.value = finite_number(member(v, "value", path, file), path + ".value", file);
+    if (!in_range(s, p.value))
+      throw InputError(file, path + ".value",
+                       std::to_string(p.value) + " is outside the allowed range " + range_text(s) + " (" + s.meaning + ")");
     if (v.contains("unit")) {
       if (!v["unit"].is_string()) throw InputError(file, path + ".unit", "must be a string");
       p.unit = v["unit"].get<std::string>();

@@ -39,6 +39,8 @@ std::vector<std::size_t> loading_branch(const std::vector<double>& p) {
 }
 
 namespace {
+constexpr double kStride = 1e7;  // eq. (7): x of group g is encoded as g * kStride + x (x < 1e7)
+
 // Linear interpolation of y at x0 in ln x over (x, y) sorted by x.
 double interp_log(const std::vector<double>& x, const std::vector<double>& y, double x0) {
   if (x0 <= x.front()) return y.front();
@@ -51,6 +53,7 @@ double interp_log(const std::vector<double>& x, const std::vector<double>& y, do
 }  // namespace
 
 std::vector<Eq7Point> eq7_points(const Series& iso, const std::vector<double>& p_starts, double max_ratio) {
+  static int next_group = 0;  // distinct groups across calls (runs)
   const auto idx = loading_branch(iso.p);
   std::vector<double> p, N;
   for (auto i : idx)
@@ -64,11 +67,12 @@ std::vector<Eq7Point> eq7_points(const Series& iso, const std::vector<double>& p
     if (p0 < p.front() * (1 - 1e-9) || p0 >= p.back()) continue;
     const double N0 = interp_log(p, N, p0);
     if (!(N0 > 0)) continue;
+    const int g = next_group++;
     for (std::size_t k = 0; k < p.size(); ++k) {
-      if (p[k] <= p0 * (1 + 1e-3)) continue;
-      const double x = (p[k] - p0) / p0;
+      if (p[k] < p0 * (1 - 1e-9)) continue;
+      const double x = std::max(0.0, (p[k] - p0) / p0);
       if (x > max_ratio) break;
-      out.push_back({p0, p[k], x, (N[k] - N0) / N0});
+      out.push_back({p0, p[k], x, (N[k] - N0) / N0, N[k], g});
     }
   }
   return out;
@@ -76,32 +80,53 @@ std::vector<Eq7Point> eq7_points(const Series& iso, const std::vector<double>& p
 
 Eq7Fit fit_eq7(const std::vector<Eq7Point>& pts, const std::vector<double>& n_guesses) {
   Eq7Fit f;
-  const ModelFunction model = [](double x, const std::vector<double>& q) { return q[0] * std::pow(x, q[1]); };
-  auto fit_set = [&](const std::vector<Eq7Point>& set) {
+  if (pts.size() < 4) throw std::invalid_argument("fit_eq7: need at least 4 points, got " + std::to_string(pts.size()));
+  auto fit_set = [&](const std::vector<Eq7Point>& set, std::vector<int>& groups) {
+    groups.clear();
+    for (const auto& p : set)
+      if (std::find(groups.begin(), groups.end(), p.group) == groups.end()) groups.push_back(p.group);
     std::vector<double> x, y;
-    for (const auto& p : set) { x.push_back(p.x); y.push_back(p.y); }
+    std::vector<double> N_start(groups.size(), 0.0);
+    for (const auto& p : set) {
+      const std::size_t g = static_cast<std::size_t>(std::find(groups.begin(), groups.end(), p.group) - groups.begin());
+      x.push_back(g * kStride + p.x);
+      y.push_back(p.N_x);
+      if (N_start[g] == 0) N_start[g] = p.N_x / (1 + p.y);  // the interpolated start value
+    }
+    const ModelFunction model = [](double xe, const std::vector<double>& q) {
+      const double g = std::floor(xe / kStride), xx = xe - g * kStride;
+      return q[2 + static_cast<std::size_t>(g)] * (1 + q[0] * std::pow(xx, q[1]));
+    };
+    std::vector<std::string> names = {"a", "n"};
+    for (std::size_t g = 0; g < groups.size(); ++g) names.push_back("N_start_" + std::to_string(g));
     std::vector<std::vector<double>> starts;
     for (double n : n_guesses) {
-      // a from the mean of y / x^n
       double s = 0;
-      for (std::size_t i = 0; i < x.size(); ++i) s += y[i] / std::pow(x[i], n);
-      starts.push_back({s / x.size(), n});
+      int c = 0;
+      for (const auto& p : set)
+        if (p.x > 0) { s += p.y / std::pow(p.x, n); ++c; }
+      std::vector<double> st = {c ? s / c : 0.01, n};
+      st.insert(st.end(), N_start.begin(), N_start.end());
+      starts.push_back(st);
     }
     f.n_starts = starts;
-    return fit_curve_multistart(x, y, {}, model, {"a", "n"}, starts);
+    return fit_curve_multistart(x, y, {}, model, names, starts);
   };
-  if (pts.size() < 3) throw std::invalid_argument("fit_eq7: need at least 3 points, got " + std::to_string(pts.size()));
-  f.pooled = fit_set(pts);
-  std::vector<double> starts;
-  for (const auto& p : pts)
-    if (std::find(starts.begin(), starts.end(), p.p_start) == starts.end()) starts.push_back(p.p_start);
-  for (double s : starts) {
+  std::vector<int> groups;
+  f.pooled = fit_set(pts, groups);
+  for (const auto& p : pts) {
+    const std::size_t g = static_cast<std::size_t>(std::find(groups.begin(), groups.end(), p.group) - groups.begin());
+    f.y.push_back(p.N_x / f.pooled.value[2 + g] - 1.0);
+  }
+  std::vector<int> all_groups = groups;
+  for (int g : all_groups) {
     std::vector<Eq7Point> sub;
     for (const auto& p : pts)
-      if (p.p_start == s) sub.push_back(p);
-    if (sub.size() >= 4) {
-      f.starts.push_back(s);
-      f.per_start.push_back(fit_set(sub));
+      if (p.group == g) sub.push_back(p);
+    if (sub.size() >= 5) {
+      std::vector<int> gg;
+      f.starts.push_back(sub.front().p_start);
+      f.per_start.push_back(fit_set(sub, gg));
     }
   }
   return f;

@@ -142,7 +142,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   const Eq7Fit e7 = fit_eq7(eq7pts);
   {
     CsvTable t({"p_start", "p_x", "x", "dNp_over_N"});
-    for (const auto& p : eq7pts) t.add_row({p.p_start, p.p_x, p.x, p.y});
+    for (std::size_t i = 0; i < eq7pts.size(); ++i) t.add_row({eq7pts[i].p_start, eq7pts[i].p_x, eq7pts[i].x, e7.y[i]});
     write(t, "fig12_eq7_points.csv");
     CsvTable c({"x", "fit", "paper"});
     double xmax = 0;
@@ -159,7 +159,19 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     }
     write(ps, "eq7_per_start.csv");
   }
-  fits["eq7"] = fit_json(e7.pooled);
+  {
+    FitResult an = e7.pooled;  // report a, n (the N_start of each group are nuisance parameters)
+    an.names.resize(2);
+    an.value.resize(2);
+    an.std_error.resize(2);
+    an.ci95_half.resize(2);
+    an.covariance.clear();
+    fits["eq7"] = fit_json(an);
+    std::vector<double> pred;
+    for (const auto& p : eq7pts) pred.push_back(e7.pooled["a"] * std::pow(p.x, e7.pooled["n"]));
+    fits["eq7"]["r2"] = r_squared(e7.y, pred);  // of Delta N_p / N, not of N
+    fits["eq7"]["r2_of_N"] = e7.pooled.r2;
+  }
   fits["eq7"]["formula"] = "dN_p/N = a ((p_x - p)/p)^n";
   fits["eq7"]["n_starting_guesses"] = json::array();
   for (const auto& s : e7.n_starts) fits["eq7"]["n_starting_guesses"].push_back(s[1]);

@@ -25,13 +25,24 @@ Series series_from_table(const CsvTable& table, const std::string& file);
 std::vector<std::size_t> loading_branch(const std::vector<double>& p);
 
 // ---- eq. (7): Delta N_p / N = a ((p_x - p)/p)^n -----------------------------
-struct Eq7Point { double p_start, p_x, x, y; };
+struct Eq7Point {
+  double p_start = 0, p_x = 0, x = 0;
+  double y = 0;     ///< (N_x - N_start)/N_start with N_start interpolated from the data
+  double N_x = 0;   ///< N at p_x
+  int group = 0;    ///< one group per (run, starting p)
+};
 /// For each starting p within the loading branch: N at the start (linear
 /// interpolation in ln p), then every later loading point with p_x > p_start.
 std::vector<Eq7Point> eq7_points(const Series& iso, const std::vector<double>& p_starts,
                                  double max_ratio = 1e9);
+/// The fit treats N at the start of each group as a free parameter,
+///   N_x = N_start,g (1 + a ((p_x - p)/p)^n),
+/// so that the noise of the single measured N at the start is not passed on,
+/// correlated, to every point of its group (which would make the intervals
+/// far too narrow).
 struct Eq7Fit {
-  FitResult pooled;                    ///< a, n over all starting p
+  FitResult pooled;                    ///< a, n (then N_start of each group) over all starting p
+  std::vector<double> y;               ///< Delta N_p / N per point with the fitted N_start of its group
   std::vector<double> starts;          ///< starting p of each per-start fit
   std::vector<FitResult> per_start;    ///< a, n for each starting p
   std::vector<std::vector<double>> n_starts;  ///< starting guesses tried

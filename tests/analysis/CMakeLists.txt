@@ -1,0 +1,17 @@
+# tests/analysis: contact-fabric statistics, fits, the calibration file and the
+# LAMMPS reader of calibration/analysis (issue 4). Whole area < 2 min (Release).
+if(TARGET microplast_analysis)
+  microplast_add_gtest(test_analysis_fabric SOURCES test_fabric.cpp LIBS microplast_analysis LABELS analysis)
+  microplast_add_gtest(test_analysis_fits SOURCES test_fits.cpp LIBS microplast_analysis LABELS analysis)
+  microplast_add_gtest(test_analysis_calibration_file SOURCES test_calibration_file.cpp LIBS microplast_analysis LABELS analysis)
+  microplast_add_gtest(test_analysis_lammps SOURCES test_lammps.cpp LIBS microplast_analysis LABELS analysis)
+  target_compile_definitions(test_analysis_lammps PRIVATE
+    MICROPLAST_ANALYSIS_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  microplast_add_gtest(test_analysis_pipeline SOURCES test_pipeline.cpp LIBS microplast_analysis LABELS analysis)
+  target_compile_definitions(test_analysis_pipeline PRIVATE
+    MICROPLAST_DEFAULT_CALIBRATION="${CMAKE_CURRENT_SOURCE_DIR}/../../calibration/data/default_calibration.json")
+endif()
+if(TARGET test_analysis_calibration_file)
+  target_compile_definitions(test_analysis_calibration_file PRIVATE
+    MICROPLAST_SCHEMA_DOC="${CMAKE_CURRENT_SOURCE_DIR}/../../docs/calibration_schema.md")
+endif()

@@ -1,0 +1,142 @@
+// The calibration file (calibration/analysis/calibration_file).
+//
+// Expected: a file written and read back is identical (operator==, every
+// field incl. fits and provenance); every malformed or out-of-range file is
+// rejected with InputError whose field() is the JSON path of the offending
+// entry (exact string); the parameter names and bounds of this loader are
+// those of the tables in docs/calibration_schema.md (exact names).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <regex>
+#include <set>
+
+#include <unistd.h>
+
+#include "microplast/analysis/calibration_file.hpp"
+#include "microplast/support/error.hpp"
+
+using namespace microplast::analysis;
+using nlohmann::json;
+
+namespace {
+Calibration sample() {
+  Calibration c;
+  c.provenance.source = "dem";
+  c.provenance.scenario = "paper_constant_p";
+  c.provenance.seed = 7;
+  c.provenance.disks = 5651;
+  c.provenance.software_version = "0.1.0+test";
+  c.provenance.date = "2026-12-13T20:00:00Z";
+  c.provenance.notes = "test";
+  c.provenance.data_files = {"iso.csv", "shear.csv"};
+  auto P = [](double v, const char* u) { Parameter p; p.value = v; p.unit = u; return p; };
+  c.reference_state = {{"p0", P(50e3, "Pa")}, {"e0", P(0.2685, "1")}, {"N0", P(3.9, "1")}};
+  c.microstructural = {{"kappa", P(0.813, "1")}, {"n", P(0.6, "1")},     {"N_ref", P(3.9, "1")},
+                       {"p_ref", P(50e3, "Pa")}, {"beta", P(0.05, "1")}, {"h_N", P(2.0, "1")},
+                       {"K_ref", P(2e7, "Pa")},  {"m_K", P(0.5, "1")},   {"nu", P(0.2, "1")},
+                       {"phi_cs_deg", P(20.0, "deg")}, {"p_min", P(1.0, "Pa")}};
+  c.microstructural["kappa"].ci95 = std::array<double, 2>{0.7, 0.9};
+  c.microstructural["kappa"].r2 = 0.98;
+  c.microstructural["kappa"].source = "eq7 a / eq8 b";
+  c.modified_cam_clay = {{"lambda", P(0.01, "1")}, {"kappa", P(0.002, "1")}, {"M", P(0.856, "1")},
+                         {"nu", P(0.2, "1")},      {"e_N", P(0.30, "1")},    {"p_min", P(1.0, "Pa")}};
+  c.fits = {{"eq7", {{"a", {{"value", 0.009755}, {"ci95", {0.009, 0.010}}}}, {"n", 0.6}, {"r2", 0.99}}},
+            {"eq8", {{"b_per_bin", 0.43}, {"b_total", 0.012}}}};
+  return c;
+}
+
+std::string rejected_field(const json& j) {
+  try {
+    calibration_from_json(j, "bad.json");
+  } catch (const microplast::InputError& e) {
+    EXPECT_EQ(e.file(), "bad.json");
+    return e.field();
+  }
+  return "(accepted)";
+}
+}  // namespace
+
+TEST(CalibrationFile, RoundTripIsExact) {
+  const Calibration c = sample();
+  const auto path = std::filesystem::temp_directory_path() / ("mp_cal_" + std::to_string(::getpid()) + ".json");
+  save_calibration(c, path);
+  const Calibration back = load_calibration(path);
+  EXPECT_TRUE(back == c);
+  EXPECT_EQ(back.microstructural.at("kappa").value, 0.813);
+  EXPECT_EQ((*back.microstructural.at("kappa").ci95)[1], 0.9);
+  std::filesystem::remove(path);
+}
+
+TEST(CalibrationFile, MalformedAndOutOfRangeFilesNameTheField) {
+  const json good = to_json(sample());
+  EXPECT_EQ(rejected_field(good), "(accepted)");
+  const std::vector<std::pair<std::string, std::function<void(json&)>>> cases = {
+      {"microstructural.kappa.value", [](json& j) { j["microstructural"]["kappa"]["value"] = 20.0; }},
+      {"microstructural.kappa.value", [](json& j) { j["microstructural"]["kappa"]["value"] = 0.0; }},
+      {"microstructural.nu.value", [](json& j) { j["microstructural"]["nu"]["value"] = 0.5; }},
+      {"microstructural.m_K.value", [](json& j) { j["microstructural"]["m_K"]["value"] = -0.1; }},
+      {"microstructural.n", [](json& j) { j["microstructural"]["n"] = 1.5; }},
+      {"microstructural.h_N", [](json& j) { j["microstructural"].erase("h_N"); }},
+      {"microstructural.kapa", [](json& j) { j["microstructural"]["kapa"] = 1.0; }},
+      {"microstructural.K_ref.unit", [](json& j) { j["microstructural"]["K_ref"]["unit"] = "kPa"; }},
+      {"microstructural.kappa.ci95", [](json& j) { j["microstructural"]["kappa"]["ci95"] = {0.9, 1.0}; }},
+      {"microstructural.kappa.r2", [](json& j) { j["microstructural"]["kappa"]["r2"] = 1.5; }},
+      {"microstructural.flow_rule", [](json& j) { j["microstructural"]["flow_rule"] = "plastic"; }},
+      {"microstructural.kappa.value", [](json& j) { j["microstructural"]["kappa"]["value"] = "0.8"; }},
+      {"modified_cam_clay.kappa", [](json& j) { j["modified_cam_clay"]["kappa"]["value"] = 0.02; }},
+      {"modified_cam_clay.M.value", [](json& j) { j["modified_cam_clay"]["M"]["value"] = 3.5; }},
+      {"reference_state.e0.value", [](json& j) { j["reference_state"]["e0"]["value"] = -1.0; }},
+      {"provenance.date", [](json& j) { j["provenance"]["date"] = "13 Dec 2026"; }},
+      {"provenance.source", [](json& j) { j["provenance"]["source"] = "guess"; }},
+      {"provenance.disks", [](json& j) { j["provenance"]["disks"] = 0; }},
+      {"provenance.software_version", [](json& j) { j["provenance"].erase("software_version"); }},
+      {"schema_version", [](json& j) { j["schema_version"] = 2; }},
+      {"schema", [](json& j) { j["schema"] = "other"; }},
+      {"fits.eq7", [](json& j) { j["fits"].erase("eq7"); }},
+      {"fits.eq8.b_total", [](json& j) { j["fits"]["eq8"]["b_total"] = -0.01; }},
+      {"fits.eq7.n", [](json& j) { j["fits"]["eq7"]["n"] = 0.0; }},
+      {"fits.extra.x", [](json& j) { j["fits"]["extra"] = {{"x", nullptr}}; }},
+      {"surprise", [](json& j) { j["surprise"] = 1; }},
+  };
+  for (const auto& [field, mutate] : cases) {
+    json j = good;
+    mutate(j);
+    EXPECT_EQ(rejected_field(j), field) << j.dump().substr(0, 200);
+  }
+}
+
+TEST(CalibrationFile, SyntaxErrorAndMissingFileAreInputErrors) {
+  const auto path = std::filesystem::temp_directory_path() / ("mp_bad_" + std::to_string(::getpid()) + ".json");
+  std::ofstream(path) << "{ \"schema\": ";
+  EXPECT_THROW(load_calibration(path), microplast::InputError);
+  std::filesystem::remove(path);
+  EXPECT_THROW(load_calibration(path), microplast::InputError);
+}
+
+TEST(CalibrationFile, ParameterNamesAreThoseOfTheSchemaPage) {
+  std::ifstream in(MICROPLAST_SCHEMA_DOC);
+  ASSERT_TRUE(in) << MICROPLAST_SCHEMA_DOC;
+  // Rows of the two tables: | `name` | unit | bounds | meaning |
+  std::set<std::string> micro, mcc;
+  std::string line;
+  int table = 0;
+  const std::regex row(R"(^\| `([A-Za-z_0-9]+)` \| ([^|]+) \|)");
+  while (std::getline(in, line)) {
+    if (line.find("## Meaning of the microstructural") == 0) table = 1;
+    if (line.find("## Modified Cam-clay") == 0) table = 2;
+    std::smatch m;
+    if (table && std::regex_search(line, m, row)) {
+      const std::string name = m[1], unit = m[2];
+      if (unit.find("–") != std::string::npos) continue;  // string-valued options
+      (table == 1 ? micro : mcc).insert(name);
+    }
+  }
+  std::set<std::string> ours_micro, ours_mcc;
+  for (const auto& s : microstructural_specs()) ours_micro.insert(s.name);
+  for (const auto& s : cam_clay_specs()) ours_mcc.insert(s.name);
+  EXPECT_EQ(micro, ours_micro);
+  EXPECT_EQ(mcc, ours_mcc);
+}

@@ -1,0 +1,203 @@
+// Contact-fabric statistics (calibration/analysis/fabric, mobilized).
+//
+// Expected answers and tolerances:
+//  - Rose: 36 bins centred on 10k degrees; each contact counted at alpha and
+//    alpha + 180, so the bins sum to exactly 2 N_c and bin k equals bin k + 18.
+//  - Contacts sampled from N0 (1 + a cos 2(alpha - alpha0)), a = 0.3,
+//    alpha0 = 70 deg, 4000 contacts, 200 seeds: the 95 % intervals from the
+//    fabric tensor (delta method) cover the truth in 90-99 % of the seeds
+//    (binomial 95 % band for 200 trials is about +-3 %), the pulls have mean
+//    0 +- 0.2 and standard deviation 1 +- 0.15; the least-squares fit of the
+//    bin counts agrees with the tensor estimate within 2 of its standard errors.
+//  - Isotropic contacts: circle chi^2/dof = 1 (17 dof, sd 0.34 per set; mean of 200 seeds: 1 +- 0.08, 3.3 sd).
+//  - Hand-made pair of states: steady/appearing/disappearing classified exactly,
+//    including a pair stored in the opposite order and a pair whose alpha wraps
+//    across 0/180; Delta alpha exact to 1e-12.
+//  - Eq. (1): the maximum of tau/sigma_N over all tangent planes equals
+//    tan(phi_mo) (Mohr) to 1e-6, reached at the mobilized plane; eq. (4) = tan(phi_mo) to 1e-12.
+//  - Synthetic rotation Delta alpha = c tau/sigma_N (c = 3 deg): the fitted slope
+//    recovers c within 1e-9 and the correlation is 1 to 1e-9.
+//  - theta: a contact along sigma_1 has theta = 45 + phi_mo/2 on both planes.
+//  - Eq. (5): the plane of zero normal strain increment gives zero dilatancy;
+//    isochoric straining gives -d eps_N/d gamma = tan(phi_mo)/2 (Mohr), to 1e-12.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "microplast/analysis/fabric.hpp"
+#include "microplast/analysis/mobilized.hpp"
+#include "microplast/analysis/synthetic.hpp"
+#include "microplast/support/error.hpp"
+
+using namespace microplast::analysis;
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+TEST(Rose, BinsAreCentredAndEachContactIsCountedTwice) {
+  EXPECT_EQ(rose_bin(0.0), 0);
+  EXPECT_EQ(rose_bin(4.999), 0);
+  EXPECT_EQ(rose_bin(5.0), 1);
+  EXPECT_EQ(rose_bin(-4.0), 0);
+  EXPECT_EQ(rose_bin(355.0), 0);
+  EXPECT_EQ(rose_bin(90.0), 9);
+  EXPECT_EQ(rose_bin(354.9), 35);
+  std::mt19937_64 rng(1);
+  const auto a = sample_fourier_angles(1000, 0.4, 30.0, rng);
+  const auto n = rose_counts_of(a);
+  double sum = 0;
+  for (double v : n) sum += v;
+  EXPECT_EQ(sum, 2000.0);
+  for (int k = 0; k < 18; ++k) EXPECT_EQ(n[k], n[k + 18]);
+}
+
+TEST(Fabric, FourierFitRecoversAnisotropyWithinItsStatisticalError) {
+  const double a_true = 0.3, alpha0_true = 70.0;
+  const int seeds = 200;
+  int cover_a = 0, cover_alpha = 0;
+  double pull_sum = 0, pull_sum2 = 0;
+  for (int s = 0; s < seeds; ++s) {
+    std::mt19937_64 rng(1000 + s);
+    const auto alpha = sample_fourier_angles(4000, a_true, alpha0_true, rng);
+    const FourierFabric f = fit_fabric_angles(alpha);
+    const double pull = (f.a - a_true) / f.a_se;
+    pull_sum += pull;
+    pull_sum2 += pull * pull;
+    if (std::fabs(f.a - a_true) <= 1.96 * f.a_se) ++cover_a;
+    if (std::fabs(line_difference_deg(f.alpha0_deg, alpha0_true)) <= 1.96 * f.alpha0_se_deg) ++cover_alpha;
+    // Second, independent path: least squares on the bin counts.
+    EXPECT_NEAR(f.ls_a, f.a, 2.0 * f.a_se + 0.01);
+    EXPECT_NEAR(line_difference_deg(f.ls_alpha0_deg, f.alpha0_deg), 0.0, 2.0 * f.alpha0_se_deg + 0.5);
+    EXPECT_NEAR(f.N0, 2.0 * 4000 / 36, 1e-9);
+  }
+  const double mean = pull_sum / seeds, sd = std::sqrt(pull_sum2 / seeds - mean * mean);
+  EXPECT_GE(cover_a, 0.90 * seeds);
+  EXPECT_LE(cover_a, 0.99 * seeds);
+  EXPECT_GE(cover_alpha, 0.90 * seeds);
+  EXPECT_LE(cover_alpha, 0.99 * seeds);
+  EXPECT_NEAR(mean, 0.0, 0.2);
+  EXPECT_NEAR(sd, 1.0, 0.15);
+}
+
+TEST(Fabric, FabricTensorOfAKnownSetIsExact) {
+  // Two contacts at 0 and 90 deg: F = diag(1/2, 1/2), a = 0; all at 90: a = 2 (F22 - F11) = 2.
+  std::vector<double> a(20, 90.0);
+  const FourierFabric f = fit_fabric_angles(a);
+  EXPECT_NEAR(f.F22, 1.0, 1e-12);
+  EXPECT_NEAR(f.F11, 0.0, 1e-12);
+  EXPECT_NEAR(f.a, 2.0, 1e-12);
+  EXPECT_NEAR(f.alpha0_deg, 90.0, 1e-9);
+}
+
+TEST(Fabric, IsotropicContactsFitACircle) {
+  double chi = 0;
+  for (int s = 0; s < 200; ++s) {
+    std::mt19937_64 rng(50 + s);
+    chi += fit_fabric_angles(sample_fourier_angles(3000, 0.0, 0.0, rng)).circle_chi2_dof / 200;
+  }
+  EXPECT_NEAR(chi, 1.0, 0.08);
+}
+
+namespace {
+Contact C(std::int64_t i, std::int64_t j, double alpha) {
+  Contact c;
+  c.id_i = i;
+  c.id_j = j;
+  c.alpha_deg = alpha;
+  c.branch_length = 0.007;
+  c.f_n = 1;
+  return c;
+}
+}  // namespace
+
+TEST(Pairs, HandMadeStatesAreClassifiedExactly) {
+  ContactSnapshot A, B;
+  A.contacts = {C(0, 1, 10), C(1, 2, 50), C(2, 3, 100), C(4, 5, 179.5), C(6, 7, 0.5)};
+  //   {0,1}: steady, stored reversed in B;  {1,2}: disappears;  {2,3}: steady, rotates +5
+  //   {4,5}: steady, wraps 179.5 -> 1.0 (rotation +1.5);  {6,7}: disappears
+  B.contacts = {C(1, 0, 12), C(2, 3, 105), C(5, 4, 1.0), C(8, 9, 80), C(3, 10, 95)};
+  const PairChange pc = classify_contacts(A, B);
+  ASSERT_EQ(pc.steady.size(), 3u);
+  ASSERT_EQ(pc.appearing.size(), 2u);
+  ASSERT_EQ(pc.disappearing.size(), 2u);
+  EXPECT_EQ(pc.disappearing_alpha[0], 50.0);
+  EXPECT_EQ(pc.disappearing_alpha[1], 0.5);
+  EXPECT_EQ(pc.appearing_alpha[0], 80.0);
+  EXPECT_EQ(pc.appearing_alpha[1], 95.0);
+  EXPECT_NEAR(steady_angle_change_deg(pc.steady_alpha_before[0], pc.steady_alpha_after[0]), 2.0, 1e-12);
+  EXPECT_NEAR(steady_angle_change_deg(pc.steady_alpha_before[1], pc.steady_alpha_after[1]), 5.0, 1e-12);
+  EXPECT_NEAR(steady_angle_change_deg(pc.steady_alpha_before[2], pc.steady_alpha_after[2]), 1.5, 1e-12);
+  EXPECT_NEAR(steady_angle_change_deg(1.0, 179.0), -2.0, 1e-12);
+}
+
+TEST(Pairs, DuplicatePairIsAnInputErrorNamingTheFile) {
+  ContactSnapshot A, B;
+  A.source = "a.contacts.csv";
+  A.contacts = {C(0, 1, 10), C(1, 0, 12)};
+  B.contacts = {C(0, 1, 10)};
+  try {
+    classify_contacts(A, B);
+    FAIL() << "expected InputError";
+  } catch (const microplast::InputError& e) {
+    EXPECT_EQ(e.file(), "a.contacts.csv");
+  }
+}
+
+TEST(StressRatio, TangentPlaneMaximumIsTheMobilizedFriction) {
+  const double s1 = 110e3, s3 = 50e3;
+  const double phi = mobilized_friction_deg(s1, s3);
+  double best = 0, best_alpha = 0;
+  for (int k = 0; k < 180000; ++k) {
+    const double a = k * 0.001;
+    const double r = std::fabs(tangent_plane_stress_ratio(s1, s3, a));
+    if (r > best) { best = r; best_alpha = a; }
+  }
+  EXPECT_NEAR(best, std::tan(phi * kDeg), 1e-6);
+  // The tangent plane is the mobilized plane: the contact normal is the plane normal, at 45 -+ phi/2.
+  const double d1 = std::fabs(line_difference_deg(best_alpha, 45.0 - phi / 2)),
+               d2 = std::fabs(line_difference_deg(best_alpha, 135.0 + phi / 2));
+  EXPECT_LT(std::min(d1, d2), 0.01);
+  EXPECT_NEAR(mobilized_stress_ratio(s1, s3), std::tan(phi * kDeg), 1e-12);
+  EXPECT_NEAR(tangent_plane_stress_ratio(s1, s1, 33.0), 0.0, 1e-15);
+}
+
+TEST(StressRatio, DeltaAlphaSlopeIsRecoveredFromAKnownRotation) {
+  const double s1 = 70e3, s3 = 30e3, c = 3.0;
+  std::mt19937_64 rng(7);
+  const auto alpha = sample_fourier_angles(20000, 0.0, 0.0, rng);
+  ContactSnapshot A = synthetic_snapshot(alpha, 10000, 1, 0, 0, rng), B = A;
+  for (auto& k : B.contacts) {
+    // every contact of a bin turns by c * tau/sigma_N at the bin centre
+    const double centre = rose_bin_centre_deg(rose_bin(k.alpha_deg));
+    double na = k.alpha_deg + c * tangent_plane_stress_ratio(s1, s3, centre);
+    if (na < 0 || na >= 180) { na = direction_deg(na); std::swap(k.id_i, k.id_j); }
+    k.alpha_deg = na;
+  }
+  const AngleChangeRose r = angle_change_rose(classify_contacts(A, B), s1, s3);
+  EXPECT_NEAR(r.slope_deg, c, 1e-9);
+  EXPECT_NEAR(r.correlation, 1.0, 1e-9);
+}
+
+TEST(MobilizedPlane, ContactAlongSigma1HasPositiveTheta) {
+  const double phi = 20.0;
+  EXPECT_NEAR(theta_plane1_deg(90.0, phi), 45.0 + phi / 2, 1e-12);
+  EXPECT_NEAR(theta_plane2_deg(90.0, phi), 45.0 + phi / 2, 1e-12);
+  EXPECT_NEAR(theta_plane1_deg(0.0, phi), -45.0 + phi / 2, 1e-12);
+  EXPECT_NEAR(theta_plane2_deg(0.0, phi), -45.0 + phi / 2, 1e-12);
+  // Mirror symmetry about the vertical: the two planes see mirrored contacts alike.
+  EXPECT_NEAR(theta_plane1_deg(30.0, phi), theta_plane2_deg(150.0, phi), 1e-12);
+  // Isotropic fabric, radial forces: theta_bar = phi_c_bar = delta = 0 (to sampling error).
+  std::mt19937_64 rng(3);
+  const auto s = synthetic_snapshot(sample_fourier_angles(40000, 0.0, 0.0, rng), 20000, 1, 0, 0, rng);
+  const auto m = mobilized_plane_stats(s.contacts, 80e3, 40e3);
+  EXPECT_NEAR(m.theta_bar_deg, 0.0, 4 * m.theta_bar_se_deg);
+  EXPECT_NEAR(m.delta_deg, 0.0, 1e-9);
+}
+
+TEST(MobilizedPlane, DilatancyOfEq5FollowsMohrsCircleOfStrainIncrements) {
+  const double phi = 25.0, sp = std::sin(phi * kDeg);
+  EXPECT_NEAR(mobilized_dilatancy(1.0, -1.0, phi), std::tan(phi * kDeg) / 2, 1e-12);
+  const double d3 = (sp - 1) / (1 + sp);  // zero normal strain increment on the plane
+  EXPECT_NEAR(mobilized_dilatancy(1.0, d3, phi), 0.0, 1e-12);
+  EXPECT_GT(mobilized_dilatancy(1.0, -2.0, phi), mobilized_dilatancy(1.0, -1.0, phi));  // dilation is positive
+}

@@ -1,0 +1,165 @@
+// GSL fits and the paper's laws (calibration/analysis/nlfit, laws).
+//
+// Expected answers and tolerances:
+//  - Eq. (7) y = a x^n, a = 0.009755, n = 0.6, Gaussian noise sd 2e-4 on y,
+//    40 points, 300 seeds: the 95 % intervals (covariance scaled by chi^2/dof,
+//    Student t) cover the truth in 92-98 % of the seeds for each of a and n
+//    (binomial 95 % band for 300 trials: +-2.5 %); pulls sd = 1 +- 0.12.
+//  - The same with a starting guess n = 3 converges to the same optimum
+//    (multistart) within 1e-6; eq. (7) with N_start free recovers n = 0.6 and N_start = 3.9 within their 95 % intervals.
+//  - Line and proportional fits: closed-form intervals cover in 92-98 %.
+//  - Eq. (8) from independent contact sets with a = (b/2) q/p, b = 0.432:
+//    the per-bin b is recovered within its 95 % interval; b_total = b/36 to 1e-12 relative.
+//  - Isotropic law N = N_ref (p/p_ref)^beta and the NCL of a synthetic series are
+//    recovered to 1e-6 (noise-free); unload-reload branches give kappa to 1e-9,
+//    m_K = 1 within 0.01 (K = (1+e0) p / kappa), and the hardening slope
+//    h_N = beta (1 + e_start)/(lambda - kappa) within 1.5 % (Cam-clay consistency; K from central differences is 2 % stiff).
+//  - Too few points for the parameters: std::invalid_argument.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include <unistd.h>
+
+#include "microplast/analysis/laws.hpp"
+#include "microplast/analysis/nlfit.hpp"
+#include "microplast/analysis/synthetic.hpp"
+#include "microplast/support/csv.hpp"
+
+using namespace microplast::analysis;
+
+TEST(NonlinearFit, Eq7IntervalsCoverTheTrueParameters) {
+  const double a = 0.009755, n = 0.6, sd = 2e-4;
+  const ModelFunction model = [](double x, const std::vector<double>& q) { return q[0] * std::pow(x, q[1]); };
+  int cover_a = 0, cover_n = 0;
+  const int seeds = 300;
+  double s2 = 0;
+  for (int s = 0; s < seeds; ++s) {
+    std::mt19937_64 rng(s + 17);
+    std::normal_distribution<double> g(0, sd);
+    std::vector<double> x, y;
+    for (int i = 1; i <= 40; ++i) {
+      x.push_back(0.5 * i);
+      y.push_back(a * std::pow(0.5 * i, n) + g(rng));
+    }
+    const FitResult f = fit_curve(x, y, {}, model, {"a", "n"}, {0.02, 0.4});
+    ASSERT_TRUE(f.converged) << f.status;
+    if (f.ci_low(0) <= a && a <= f.ci_high(0)) ++cover_a;
+    if (f.ci_low(1) <= n && n <= f.ci_high(1)) ++cover_n;
+    const double pull = (f.value[1] - n) / f.std_error[1];
+    s2 += pull * pull / seeds;
+  }
+  EXPECT_GE(cover_a, 0.92 * seeds);
+  EXPECT_LE(cover_a, 0.98 * seeds);
+  EXPECT_GE(cover_n, 0.92 * seeds);
+  EXPECT_LE(cover_n, 0.98 * seeds);
+  EXPECT_NEAR(std::sqrt(s2), 1.0, 0.12);
+}
+
+TEST(NonlinearFit, MultistartFindsTheSameOptimumFromAFarGuess) {
+  std::vector<double> x, y;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> g(0, 1e-4);
+  for (int i = 1; i <= 30; ++i) { x.push_back(0.3 * i); y.push_back(0.01 * std::pow(0.3 * i, 0.6) + g(rng)); }
+  const ModelFunction model = [](double xx, const std::vector<double>& q) { return q[0] * std::pow(xx, q[1]); };
+  const FitResult near = fit_curve(x, y, {}, model, {"a", "n"}, {0.01, 0.6});
+  const FitResult multi = fit_curve_multistart(x, y, {}, model, {"a", "n"}, {{1.0, 3.0}, {0.001, 0.1}, {0.02, 1.0}});
+  EXPECT_NEAR(multi.value[0], near.value[0], 1e-6);
+  EXPECT_NEAR(multi.value[1], near.value[1], 1e-6);
+  // The same data as N = 3.9 (1 + y): eq. (7) with N_start free recovers n and N_start.
+  Eq7Fit e = fit_eq7([&] {
+    std::vector<Eq7Point> p;
+    p.push_back({5e3, 5e3, 0.0, 0.0, 3.9, 0});
+    for (std::size_t i = 0; i < x.size(); ++i) p.push_back({5e3, 5e3 * (1 + x[i]), x[i], y[i], 3.9 * (1 + y[i]), 0});
+    return p;
+  }());
+  EXPECT_NEAR(e.pooled["n"], 0.6, e.pooled.ci95_half[1]);
+  EXPECT_NEAR(e.pooled.value[2], 3.9, e.pooled.ci95_half[2]);
+}
+
+TEST(LinearFit, ClosedFormIntervalsCover) {
+  int cover_line = 0, cover_prop = 0;
+  const int seeds = 300;
+  for (int s = 0; s < seeds; ++s) {
+    std::mt19937_64 rng(900 + s);
+    std::normal_distribution<double> g(0, 0.05);
+    std::vector<double> x, y, yp;
+    for (int i = 0; i < 20; ++i) {
+      x.push_back(0.1 * i);
+      y.push_back(1.0 + 2.0 * 0.1 * i + g(rng));
+      yp.push_back(0.012 * 0.1 * i + 0.001 * g(rng));
+    }
+    const FitResult l = fit_line(x, y);
+    if (l.ci_low(1) <= 2.0 && 2.0 <= l.ci_high(1)) ++cover_line;
+    const FitResult p = fit_proportional(x, yp);
+    if (p.ci_low(0) <= 0.012 && 0.012 <= p.ci_high(0)) ++cover_prop;
+  }
+  EXPECT_GE(cover_line, 0.92 * seeds);
+  EXPECT_LE(cover_line, 0.98 * seeds);
+  EXPECT_GE(cover_prop, 0.92 * seeds);
+  EXPECT_LE(cover_prop, 0.98 * seeds);
+}
+
+TEST(NonlinearFit, TooFewPointsIsRejected) {
+  const ModelFunction model = [](double x, const std::vector<double>& q) { return q[0] * x + q[1]; };
+  EXPECT_THROW(fit_curve({1, 2}, {1, 2}, {}, model, {"a", "b"}, {1, 0}), std::invalid_argument);
+}
+
+TEST(Eq8, SlopeIsRecoveredFromIndependentContactSets) {
+  const double b = 0.432;
+  std::mt19937_64 rng(11);
+  const auto ref = synthetic_snapshot(sample_fourier_angles(11000, 0.0, 90.0, rng), 5651, 1, 0, 0, rng);
+  std::vector<Eq8Point> pts;
+  for (int k = 1; k <= 12; ++k) {
+    const double qp = 0.06 * k, p = 50e3;
+    const auto cur = synthetic_snapshot(sample_fourier_angles(11000, 0.5 * b * qp, 90.0, rng), 5651, 1, 0, 0, rng);
+    pts.push_back(eq8_point(ref.contacts, cur.contacts, p * (1 + qp / 2), p * (1 - qp / 2)));
+  }
+  const Eq8Fit f = fit_eq8(pts);
+  EXPECT_LE(f.per_bin.ci_low(0), b);
+  EXPECT_GE(f.per_bin.ci_high(0), b);
+  EXPECT_NEAR(f.total.value[0] / f.per_bin.value[0], 1.0 / 36.0, 1e-12);
+  EXPECT_NEAR(pts[0].N_total, 36.0 * pts[0].N_bin, 1e-9);
+}
+
+TEST(Laws, IsotropicCyclesGiveNclElasticityAndConsistentHardening) {
+  SyntheticCampaign c;
+  c.noise_N = 0.0;
+  c.n_particles = 500;
+  c.shear_p = {50e3};
+  c.iso_starts = {5e3};
+  const auto dir = std::filesystem::temp_directory_path() / ("mp_laws_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  write_synthetic_campaign(c, dir, 1);
+  const Series s = series_from_table(microplast::CsvTable::read(dir / "iso_cycles.csv"), "iso_cycles.csv");
+  std::vector<double> p, N;
+  for (auto i : loading_branch(s.p))
+    if (p.empty() || s.p[i] > p.back()) { p.push_back(s.p[i]); N.push_back(s.Z[i]); }
+  const FitResult law = fit_isotropic_law(p, N, c.p_ref);
+  EXPECT_NEAR(law["N_ref"], c.N_ref, 1e-6);
+  EXPECT_NEAR(law["beta"], c.beta, 1e-6);
+  const Ncl ncl = fit_ncl(s, 50e3);
+  EXPECT_NEAR(ncl.lambda, c.lambda, 1e-9);
+  EXPECT_NEAR(ncl.e_N, c.e_N, 1e-9);
+  const auto br = unload_branches(s);
+  ASSERT_EQ(br.size(), c.cycle_peaks.size());
+  std::vector<double> tp, tK;
+  for (const auto& b : br) {
+    EXPECT_NEAR(b.kappa_e, c.kappa, 1e-9);
+    tp.insert(tp.end(), b.tangent_p.begin(), b.tangent_p.end());
+    tK.insert(tK.end(), b.tangent_K.begin(), b.tangent_K.end());
+  }
+  const FitResult K = fit_isotropic_law(tp, tK, c.p_ref);
+  EXPECT_NEAR(K.value[1], 1.0, 0.01);
+  const double e_start = c.e_N - c.lambda * std::log(5.0);
+  EXPECT_NEAR(K.value[0], (1 + e_start) * c.p_ref / c.kappa, 0.03 * K.value[0]);  // central-difference bias ~2 %
+  const auto epvp = plastic_volumetric_strain(s, K.value[0], K.value[1], c.p_ref);
+  std::vector<double> hx, hy;
+  for (auto i : loading_branch(s.p)) { hx.push_back(epvp[i]); hy.push_back(std::log(s.Z[i])); }
+  const FitResult h = fit_line(hx, hy);
+  const double h_expected = c.beta * (1 + e_start) / (c.lambda - c.kappa);
+  EXPECT_NEAR(h.value[1], h_expected, 0.015 * h_expected);  // K from central differences: <= 2 % on the elastic part
+  std::filesystem::remove_all(dir);
+}

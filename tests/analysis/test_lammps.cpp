@@ -1,0 +1,80 @@
+// LAMMPS/LIGGGHTS dump import (calibration/analysis/lammps_dump).
+//
+// tests/analysis/data/small.{local,atoms}.dump: 7 disks (r = 0.05) in a
+// periodic unit box, 4 contacts at timestep 1000 written as LAMMPS
+// `compute property/local patom1 patom2` + `compute pair/local fx fy fz`
+// (force on the first atom), an extra frame at timestep 0 that has no particle
+// frame. Expected, exactly (1e-9): the frame of timestep 1000 is taken; ids
+// shifted by 1; pairs ordered so that alpha in [0,180): 0, 90, 0 (across the
+// periodic x boundary) and 30 deg; f_n = 100, 50, 80, 60; f_t = 10, -5, 0, 6;
+// the force is detected as acting on the first particle; the contact stress
+// (Love-Weber, area 1) equals the hand sum of f (x) l; a missing column is an
+// InputError naming it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "microplast/analysis/lammps_dump.hpp"
+#include "microplast/support/error.hpp"
+
+using namespace microplast::analysis;
+
+TEST(LammpsImport, SmallPeriodicDumpGivesTheHandComputedContacts) {
+  const std::string dir = MICROPLAST_ANALYSIS_TEST_DATA;
+  const LammpsImport r = import_lammps(dir + "/small.local.dump", dir + "/small.atoms.dump", LammpsImportOptions{});
+  EXPECT_EQ(r.force_on, "first");
+  ASSERT_EQ(r.contacts.contacts.size(), 4u);
+  ASSERT_EQ(r.particles.size(), 7u);
+  const double alpha[] = {0, 90, 0, 30}, fn[] = {100, 50, 80, 60}, ft[] = {10, -5, 0, 6};
+  const std::int64_t ii[] = {0, 0, 4, 5}, jj[] = {1, 2, 3, 6};
+  for (int k = 0; k < 4; ++k) {
+    const auto& c = r.contacts.contacts[k];
+    EXPECT_NEAR(c.alpha_deg, alpha[k], 1e-9) << k;
+    EXPECT_NEAR(c.f_n, fn[k], 1e-9) << k;
+    EXPECT_NEAR(c.f_t, ft[k], 1e-9) << k;
+    EXPECT_EQ(c.id_i, ii[k]) << k;
+    EXPECT_EQ(c.id_j, jj[k]) << k;
+    EXPECT_NEAR(c.branch_length, k == 2 ? 0.07 : 0.09, 1e-12) << k;
+  }
+  EXPECT_EQ(r.contacts.meta.at("step"), "1000");
+  EXPECT_EQ(r.contacts.meta.at("boundary"), "periodic");
+  EXPECT_EQ(r.contacts.n_particles(), 7u);
+  // Love-Weber: sigma_ab = sum f_a l_b (f on j, l = branch i->j), symmetrised, area 1.
+  const double c30 = std::cos(std::numbers::pi / 6), s30 = std::sin(std::numbers::pi / 6);
+  const double f[4][2] = {{100, 10}, {5, 50}, {80, 0}, {60 * c30 - 6 * s30, 60 * s30 + 6 * c30}};
+  const double l[4][2] = {{0.09, 0}, {0, 0.09}, {0.07, 0}, {0.09 * c30, 0.09 * s30}};
+  double sxx = 0, syy = 0, sxy = 0;
+  for (int k = 0; k < 4; ++k) {
+    sxx += f[k][0] * l[k][0];
+    syy += f[k][1] * l[k][1];
+    sxy += 0.5 * (f[k][0] * l[k][1] + f[k][1] * l[k][0]);
+  }
+  const double m = 0.5 * (sxx + syy), rad = std::hypot(0.5 * (sxx - syy), sxy);
+  EXPECT_NEAR(r.contacts.number("sigma_1_contact"), m + rad, 1e-9);
+  EXPECT_NEAR(r.contacts.number("sigma_3_contact"), m - rad, 1e-9);
+  EXPECT_NEAR(r.contacts.number("sigma_xy_contact"), sxy, 1e-9);
+}
+
+TEST(LammpsImport, ForcesOnTheSecondParticleGiveTheSameSnapshot) {
+  const std::string dir = MICROPLAST_ANALYSIS_TEST_DATA;
+  LammpsImportOptions o;
+  o.force_on = "second";  // wrong on purpose: every normal force flips to attraction, clipped at 0
+  const LammpsImport r = import_lammps(dir + "/small.local.dump", dir + "/small.atoms.dump", o);
+  for (const auto& c : r.contacts.contacts) EXPECT_EQ(c.f_n, 0.0);
+}
+
+TEST(LammpsImport, MissingColumnIsNamed) {
+  const std::string dir = MICROPLAST_ANALYSIS_TEST_DATA;
+  LammpsImportOptions o;
+  o.fx = "c_force[1]";
+  try {
+    import_lammps(dir + "/small.local.dump", dir + "/small.atoms.dump", o);
+    FAIL();
+  } catch (const microplast::InputError& e) {
+    EXPECT_EQ(e.field(), "c_force[1]");
+  }
+  o = LammpsImportOptions{};
+  o.fx = "3";  // by 1-based index: same as c_cf[1]
+  EXPECT_NO_THROW(import_lammps(dir + "/small.local.dump", dir + "/small.atoms.dump", o));
+}
