@@ -4,7 +4,9 @@
 // and with associated flow), invariant set (plane strain: plane_2d
 // invariants, increments with eps33 = 0; 3D: 3d invariants, general
 // increments), step type (elastic: overconsolidated point, small increment;
-// plastic: normally consolidated point, loading increment of 1e-3) and
+// plastic: normally consolidated point, loading increment of 1e-4, a
+// typical FE increment (trial stress change ~ 6 % for MCC with kappa = 0.002);
+// plastic_large: 1e-3 (~ 65 %)) and
 // integrator (implicit backward Euler, explicit substepping at STOL 1e-6,
 // forward Euler). Counters: local iterations or substeps per call.
 // The same call is repeated from the same start state, so every iteration
@@ -29,7 +31,8 @@ ParameterSet mcc(int inv) {
 }
 
 void integrate_once(benchmark::State& state, std::string model, ParameterSet params, bool plane_strain,
-                    bool plastic, IntegratorKind kind) {
+                    int step, IntegratorKind kind) {
+  const bool plastic = step > 0;  // 0 elastic, 1 plastic (1e-4), 2 plastic_large (1e-3)
   const auto m = make_model(model, params);
   InitialConditions ic;
   ic.stress << -50e3, -50e3, -50e3, 0, 0, 0;
@@ -40,7 +43,8 @@ void integrate_once(benchmark::State& state, std::string model, ParameterSet par
     de << -1e-3, 0.4e-3, 0, 0.2e-3, 0, 0;
   else
     de << -1e-3, 0.4e-3, 0.2e-3, 0.2e-3, -0.1e-3, 0.05e-3;
-  if (!plastic) de *= 1e-3;
+  if (step == 0) de *= 1e-3;
+  if (step == 1) de *= 0.1;
   IntegrationOptions o;
   o.integrator = kind;
   Result r = m->integrate(ic.stress, s0, de, o);
@@ -74,14 +78,15 @@ int register_all() {
   for (const M& mod : {M{"mcc", "modified_cam_clay", -1}, M{"micro_dilatancy", "microstructural", 1},
                        M{"micro_associated", "microstructural", 0}})
     for (bool plane : {true, false})
-      for (bool plastic : {true, false})
+      for (int step : {1, 2, 0})
         for (IntegratorKind k : {IntegratorKind::implicit_backward_euler, IntegratorKind::explicit_substepping,
                                  IntegratorKind::forward_euler}) {
           const int inv = plane ? 0 : 1;
           const ParameterSet p = mod.flow < 0 ? mcc(inv) : micro(mod.flow, inv);
           const std::string name = std::string(mod.label) + "/" + (plane ? "plane_strain" : "3d") + "/" +
-                                   (plastic ? "plastic" : "elastic") + "/" + short_name(k);
-          benchmark::RegisterBenchmark(name.c_str(), integrate_once, std::string(mod.model), p, plane, plastic, k)
+                                   (step == 0 ? "elastic" : step == 1 ? "plastic" : "plastic_large") + "/" +
+                                   short_name(k);
+          benchmark::RegisterBenchmark(name.c_str(), integrate_once, std::string(mod.model), p, plane, step, k)
               ->Unit(benchmark::kMicrosecond);
         }
   return 0;

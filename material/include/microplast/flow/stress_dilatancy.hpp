@@ -30,13 +30,17 @@ namespace microplast::flow {
 struct StressDilatancy {
   double phi_cs;  ///< radians: obliquity on the mobilized plane where -d eps_N/d gamma = 0 (= 1.08 delta)
   InvariantSet invariants;
+  double tan_phi_cs = std::tan(phi_cs);
   static constexpr double max_sin_phi = 0.995;  ///< phi is capped below 90 deg (tension side)
 
-  /// D(phi) and dD/dphi.
-  void ratio(double phi, double& D, double& dD) const {
-    const double s = std::sin(phi), c = std::cos(phi), t = std::tan(phi - phi_cs);
-    D = s - 2 * c * t;
-    dD = c + 2 * s * t - 2 * c * (1 + t * t);
+  /// D(phi) and dD/dphi from sin(phi), without trigonometric calls:
+  /// tan(phi - phi_cs) = (tan phi - tan phi_cs)/(1 + tan phi tan phi_cs).
+  void ratio(double sin_phi, double cos_phi, double& D, double& dD) const {
+    const double tc = tan_phi_cs;
+    const double tp = sin_phi / cos_phi;
+    const double t = (tp - tc) / (1 + tp * tc);
+    D = sin_phi - 2 * cos_phi * t;
+    dD = cos_phi + 2 * sin_phi * t - 2 * cos_phi * (1 + t * t);
   }
 
   Direction direction(double p, double q) const {
@@ -58,12 +62,12 @@ struct StressDilatancy {
       capped = true;
     }
     sin_phi = std::max(sin_phi, 0.0);
-    const double phi = std::asin(sin_phi);
+    const double cos_phi = std::sqrt(1 - sin_phi * sin_phi);
     double D, dD;
-    ratio(phi, D, dD);
+    ratio(sin_phi, cos_phi, D, dD);
     d.m << factor * D, 1.0;
     if (!capped) {
-      const double dphi_deta = dsin_deta / std::cos(phi);
+      const double dphi_deta = dsin_deta / cos_phi;
       const double dmp_deta = factor * dD * dphi_deta;
       d.dm(0, 0) = dmp_deta * (-eta / p);
       d.dm(0, 1) = dmp_deta / p;

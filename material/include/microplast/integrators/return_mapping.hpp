@@ -463,7 +463,10 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
       C(5, 5) += 1.0;
       C.row(2) -= rm.c33 * (0.5 * tensor::identity_in_plane() - dp_row).transpose();
     }
-    res.tangent = C * D;
+    // C D with D = 2G I + (K - 2G/3) 1(x)1: 2G C + (K - 2G/3) (C 1)(x)1 (no 6x6 product).
+    const Vector6 C1 = C.leftCols<3>().rowwise().sum();
+    res.tangent = 2 * mod.G * C;
+    res.tangent.leftCols<3>().colwise() += (mod.K - 2 * mod.G / 3) * C1;
   }
   if (!all_finite(res.stress) || !all_finite(res.state, max_state_variables) || !all_finite(res.tangent))
     return failure(stress_n, state_n, Status::max_iterations, 0.25, it);

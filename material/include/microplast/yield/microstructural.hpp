@@ -41,7 +41,7 @@ struct MicrostructuralSmooth {
     s.Fr = 1.0 + a * ra / r * w;
     s.Frr = a * (a - 1.0) * ra / (r * r) * w;
     const double tt = std::max(t, t_floor);
-    const double wt = std::pow(tt / kappa, b);
+    const double wt = t >= t_floor ? w : std::pow(tt / kappa, b);
     s.Ft = t > 0 ? ra * b * w / t : 0.0;  // b > 1: -> 0 at t = 0
     s.Frt = t > 0 ? a * ra / r * b * w / t : 0.0;
     s.Ftt = ra * b * (b - 1.0) * wt / (tt * tt);
