@@ -18,5 +18,5 @@ set_target_properties(microplast_umat PROPERTIES
 # Keep the static libraries' C++ symbols out of the dynamic symbol table.
 target_link_options(microplast_umat PRIVATE "LINKER:--exclude-libs,ALL")
 microplast_set_warnings(microplast_umat)
-install(TARGETS microplast_umat LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS microplast_umat EXPORT microplastTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(FILES include/microplast/umat.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/microplast)

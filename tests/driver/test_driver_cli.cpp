@@ -3,8 +3,10 @@
 // and writes the core + material-point columns of docs/csv_schema.md, with
 // sigma_3 held at p0 = 200 kPa (to 1e-10 relative); a file with an out-of-range
 // parameter exits 1 naming the file and the field; the comparison mode on a
-// DEM-format CSV made from the modified Cam-clay run itself reports an RMS
-// of sigma_1/sigma_3 below 1e-9 for modified Cam-clay.
+// DEM-format CSV made from the modified Cam-clay run itself (with an
+// isotropic stage before the shearing stage, strains counted from the start
+// of the test) reports RMS of sigma_1/sigma_3 and eps_v below 1e-9 for
+// modified Cam-clay (same curve, shear stage selected, strains re-zeroed).
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -68,6 +70,30 @@ TEST(DriverCli, CompareWithSyntheticDemReportsZeroRmsForTheModelThatMadeIt) {
                 &log),
             0)
       << log;
+  // DEM time series layout: an isotropic stage (0) before the shearing stage (1),
+  // a "stage" column and a "# stages: 0=isotropic 1=shear" comment.
+  {
+    const auto run_table = microplast::CsvTable::read(dem);
+    std::vector<std::string> cols = run_table.columns();
+    cols.push_back("stage");
+    microplast::CsvTable staged(cols);
+    staged.set_comment("stages", "0=isotropic 1=shear");
+    for (int k = 0; k < 5; ++k) {  // isotropic rows: must be ignored
+      std::vector<double> row(cols.size(), 0.0);
+      row[run_table.column_index("eps_1")] = -0.01 * k;
+      row[run_table.column_index("stress_ratio")] = 1.0;
+      row[run_table.column_index("p")] = 10e3 * (k + 1);
+      staged.add_row(row);
+    }
+    for (std::size_t i = 0; i < run_table.n_rows(); ++i) {
+      std::vector<double> row = run_table.row(i);
+      row[run_table.column_index("eps_1")] += 0.02;  // strains from the start of the test
+      row[run_table.column_index("eps_v")] += 0.003;
+      row.push_back(1.0);
+      staged.add_row(row);
+    }
+    staged.write(dem);
+  }
   ASSERT_EQ(run("compare --parameters " + calib + " --dem " + dem + " -n 200 --no-png -d " + dir, &log), 0)
       << log;
   const auto rms = microplast::CsvTable::read(dir + "/compare_rms.csv");

@@ -9,7 +9,10 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <algorithm>
 #include <iostream>
+#include <map>
+#include <sstream>
 
 #include <microplast/driver/point_driver.hpp>
 #include <microplast/io/parameter_file.hpp>
@@ -135,6 +138,39 @@ int write_run(const RunResult& run, const Material& m, const Common& c, const st
   return 0;
 }
 
+/// Rows of one stage of a DEM time series ("stage" column, "# stages: 0=a 1=b"
+/// comment): `wanted` is a stage name or index; "" = the stage named "shear"
+/// if there is one, else the last stage. Files without a stage column are
+/// used whole.
+CsvTable select_dem_stage(const CsvTable& dem, const std::string& file, const std::string& wanted) {
+  if (!dem.has_column("stage")) return dem;
+  std::map<std::string, int> by_name;
+  if (dem.comments().count("stages")) {
+    std::istringstream in(dem.comments().at("stages"));
+    std::string item;
+    while (in >> item) {
+      const auto eq = item.find('=');
+      if (eq != std::string::npos) by_name[item.substr(eq + 1)] = std::atoi(item.substr(0, eq).c_str());
+    }
+  }
+  const auto stages = dem.column("stage");
+  int stage = -1;
+  if (!wanted.empty()) {
+    if (by_name.count(wanted)) stage = by_name.at(wanted);
+    else if (std::all_of(wanted.begin(), wanted.end(), ::isdigit)) stage = std::atoi(wanted.c_str());
+    else throw InputError("command line", "--dem-stage", "no stage '" + wanted + "' in " + file);
+  } else if (by_name.count("shear")) {
+    stage = by_name.at("shear");
+  } else {
+    stage = int(*std::max_element(stages.begin(), stages.end()));
+  }
+  CsvTable out(dem.columns());
+  for (std::size_t i = 0; i < dem.n_rows(); ++i)
+    if (int(stages[i]) == stage) out.add_row(dem.row(i));
+  if (out.n_rows() < 2) throw InputError(file, "stage", "stage " + std::to_string(stage) + " has fewer than two rows");
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -170,7 +206,7 @@ int main(int argc, char** argv) {
 
   // compare
   Common cmp_c;
-  std::string dem_file, out_dir = "compare";
+  std::string dem_file, dem_stage, out_dir = "compare";
   int cmp_increments = 400;
   std::vector<std::string> cmp_models = {"microstructural", "modified_cam_clay"};
   auto* cmp = app.add_subcommand(
@@ -178,6 +214,8 @@ int main(int argc, char** argv) {
   cmp->add_option("--dem", dem_file, "DEM time series CSV (docs/csv_schema.md core columns)")
       ->required()
       ->check(CLI::ExistingFile);
+  cmp->add_option("--dem-stage", dem_stage,
+                  "stage of the DEM time series to compare (name or index; default: 'shear' or the last)");
   cmp->add_option("--out-dir,-d", out_dir, "output folder")->capture_default_str();
   cmp->add_option("--increments,-n", cmp_increments, "increments of the model runs")->capture_default_str();
   cmp->add_option("--models", cmp_models, "models to compare")->capture_default_str();
@@ -220,7 +258,7 @@ int main(int argc, char** argv) {
       return write_run(r, m, pre_c, preset);
     }
     if (cmp->parsed()) {
-      const CsvTable dem = CsvTable::read(dem_file);
+      const CsvTable dem = select_dem_stage(CsvTable::read(dem_file), dem_file, dem_stage);
       for (const char* col : {"eps_1", "eps_v", "stress_ratio", "p"})
         if (!dem.has_column(col))
           throw InputError(dem_file, col, "missing column (docs/csv_schema.md core columns)");
