@@ -4,7 +4,8 @@
 // and with associated flow), invariant set (plane strain: plane_2d
 // invariants, increments with eps33 = 0; 3D: 3d invariants, general
 // increments), step type (elastic: overconsolidated point, small increment;
-// plastic: normally consolidated point, loading increment of 1e-4, a
+// plastic: a sheared point on the yield surface (10 shear steps from the
+// normally consolidated state), loading increment of 1e-4, a
 // typical FE increment (trial stress change ~ 6 % for MCC with kappa = 0.002);
 // plastic_large: 1e-3 (~ 65 %)) and
 // integrator (implicit backward Euler, explicit substepping at STOL 1e-6,
@@ -37,7 +38,17 @@ void integrate_once(benchmark::State& state, std::string model, ParameterSet par
   InitialConditions ic;
   ic.stress << -50e3, -50e3, -50e3, 0, 0, 0;
   ic.overconsolidation_ratio = plastic ? 1.0 : 4.0;
-  const StateVector s0 = m->initial_state(ic);
+  StateVector s0 = m->initial_state(ic);
+  Vector6 sigma0 = ic.stress;
+  if (plastic) {  // start from a sheared state on the yield surface (10 shear steps from the NC state)
+    Vector6 pre;
+    pre << -1e-4, 0.6e-4, plane_strain ? 0.0 : 0.3e-4, 0, 0, 0;
+    for (int k = 0; k < 10; ++k) {
+      const Result r0 = m->integrate(sigma0, s0, pre, IntegrationOptions{});
+      sigma0 = r0.stress;
+      s0 = r0.state;
+    }
+  }
   Vector6 de;
   if (plane_strain)
     de << -1e-3, 0.4e-3, 0, 0.2e-3, 0, 0;
@@ -47,14 +58,14 @@ void integrate_once(benchmark::State& state, std::string model, ParameterSet par
   if (step == 1) de *= 0.1;
   IntegrationOptions o;
   o.integrator = kind;
-  Result r = m->integrate(ic.stress, s0, de, o);
+  Result r = m->integrate(sigma0, s0, de, o);
   if (!is_success(r.status) || r.plastic != plastic) {
     state.SkipWithError("unexpected status or plasticity of the benchmark step");
     return;
   }
   const int its = r.iterations;
   for (auto _ : state) {
-    r = m->integrate(ic.stress, s0, de, o);
+    r = m->integrate(sigma0, s0, de, o);
     benchmark::DoNotOptimize(r);
   }
   state.counters["iterations"] = its;
