@@ -105,7 +105,7 @@ void Simulation::init(std::vector<double> x, std::vector<double> y, std::vector<
   fx_.assign(n, 0.0);
   fy_.assign(n, 0.0);
   tq_.assign(n, 0.0);
-  pd_.assign(n, 0.0);
+  pd_.assign(3 * n, 0.0);
   pr_.assign(n, 0.0);
   mass_.resize(n);
   inertia_.resize(n);
@@ -140,7 +140,7 @@ void Simulation::init(std::vector<double> x, std::vector<double> y, std::vector<
     }
   }
   scratch_.assign(static_cast<std::size_t>(threads_), {});
-  for (int t = 1; t < threads_; ++t) scratch_[static_cast<std::size_t>(t)].assign(5 * n, 0.0);
+  for (int t = 1; t < threads_; ++t) scratch_[static_cast<std::size_t>(t)].assign(7 * n, 0.0);
   step_count_ = 0;
   time_ = 0;
   rebuilds_ = 0;
@@ -162,7 +162,7 @@ void Simulation::permute(const std::vector<std::int32_t>& order) {
     for (std::size_t k = 0; k < n; ++k) v[k] = tmp[static_cast<std::size_t>(order[k])];
   };
   perm(x_); perm(y_); perm(vx_); perm(vy_); perm(w_); perm(r_); perm(m_inv_); perm(i_inv_);
-  perm(mass_); perm(inertia_); perm(fx_); perm(fy_); perm(tq_); perm(pd_); perm(pr_); perm(id_);
+  perm(mass_); perm(inertia_); perm(fx_); perm(fy_); perm(tq_); perm(pr_); perm(id_);  // pd_ (3n) is zero at a rebuild
   auto perm4 = [&](auto& v) {
     auto tmp = v;
     for (std::size_t k = 0; k < n; ++k)
@@ -322,6 +322,9 @@ void Simulation::compute_pair_range_impl(std::size_t row_begin, std::size_t row_
                                          double* __restrict fy, double* __restrict tq, double* __restrict pd,
                                          double* __restrict pr, Measures& acc) {
   constexpr bool per = Periodic;
+  const std::size_t np = x_.size();
+  double* __restrict py = pd + np;     // P_yy
+  double* __restrict pxyv = pd + 2 * np;  // P_xy
   const double lx = box_.lx(), ly = box_.ly(), hx = 0.5 * lx, hy = 0.5 * ly;
   const double exx = per ? lx_dot_ / lx : 0.0, eyy = per ? ly_dot_ / ly : 0.0;
   const double eta_n_rel = material_.eta_n * material_.damping_scale / m_eff_ref_;
@@ -346,7 +349,7 @@ void Simulation::compute_pair_range_impl(std::size_t row_begin, std::size_t row_
   double fsum = 0, epot = 0;
   for (std::size_t i = row_begin; i < row_end; ++i) {
     const double xi = X[i], yi = Y[i], ri = R[i], vxi = VX[i], vyi = VY[i], wi = W[i];
-    double fxi = 0, fyi = 0, tqi = 0, pdi = 0, pri = 0;
+    double fxi = 0, fyi = 0, tqi = 0, pdi = 0, pri = 0, pyi = 0, pxyi = 0;
     const std::int32_t kend = ROW[i + 1];
     for (std::int32_t k = ROW[i]; k < kend; ++k) {
       const std::size_t j = static_cast<std::size_t>(col[k]);
@@ -386,11 +389,15 @@ void Simulation::compute_pair_range_impl(std::size_t row_begin, std::size_t row_
       tqi -= ri * f.f_t;
       tq[j] -= rj * f.f_t;
       if constexpr (Implicit) {
-        const double p = en > 2 * es ? en : 2 * es;
-        pdi += p;
-        pd[j] += p;
-        pri += 2 * es * ri * ri;
-        pr[j] += 2 * es * rj * rj;
+        // P = eta_n n n^T + 2 eta_s t t^T (tangential part only while the dashpot acts)
+        const double ps = h.sliding ? 0.0 : 2 * es;
+        const double pxx = en * nx * nx + ps * tx * tx, pyy = en * ny * ny + ps * ty * ty;
+        const double pxy = (en - ps) * nx * ny;
+        pdi += pxx; pd[j] += pxx;
+        pyi += pyy; py[j] += pyy;
+        pxyi += pxy; pxyv[j] += pxy;
+        pri += ps * ri * ri;
+        pr[j] += ps * rj * rj;
       }
       sxx += dx * Fx;
       syy += dy * Fy;
@@ -413,6 +420,8 @@ void Simulation::compute_pair_range_impl(std::size_t row_begin, std::size_t row_
     tq[i] += tqi;
     if constexpr (Implicit) {
       pd[i] += pdi;
+      py[i] += pyi;
+      pxyv[i] += pxyi;
       pr[i] += pri;
     }
   }
@@ -470,8 +479,11 @@ void Simulation::compute_wall_forces(Measures& acc) {
       fy_[i] += Fy;
       tq_[i] -= ri * f.f_t;
       if constexpr (Implicit) {
-        pd_[i] += std::max(en, 2 * es);
-        pr_[i] += 2 * es * ri * ri;
+        const double ps = h.sliding ? 0.0 : 2 * es;
+        pd_[i] += en * nx * nx + ps * tx * tx;
+        pd_[n + i] += en * ny * ny + ps * ty * ty;
+        pd_[2 * n + i] += (en - ps) * nx * ny;
+        pr_[i] += ps * ri * ri;
       }
       // Love-Weber: (contact point -> centre) = dist * n_w
       acc.lw_xx += dist[w] * nx * Fx;
@@ -515,7 +527,7 @@ void Simulation::compute_forces() {
       } else if (ut < split.size() - 1) {
         auto& s = scratch_[ut];
         compute_pair_range<Diag, Implicit>(split[ut], split[ut + 1], s.data(), s.data() + n, s.data() + 2 * n,
-                                           s.data() + 3 * n, s.data() + 4 * n, part[ut]);
+                                           s.data() + 3 * n, s.data() + 6 * n, part[ut]);
       }
     }
     scratch_pending_ = true;
@@ -583,7 +595,9 @@ void Simulation::reduce_scratch() {
       fy_[i] += s[n + i];
       tq_[i] += s[2 * n + i];
       pd_[i] += s[3 * n + i];
-      pr_[i] += s[4 * n + i];
+      pd_[n + i] += s[4 * n + i];
+      pd_[2 * n + i] += s[5 * n + i];
+      pr_[i] += s[6 * n + i];
     }
     std::fill(s.begin(), s.end(), 0.0);
   }
@@ -614,34 +628,36 @@ void Simulation::integrate() {
   const int nt = threads_;
   double dmax2 = 0;
   auto body = [&](std::size_t i) -> double {
-    double fx = FX[i], fy = FY[i], tq = TQ[i], pd = PD[i], pr = PR[i];
+    double fx = FX[i], fy = FY[i], tq = TQ[i], pxx = PD[i], pyy = PD[n + i], pxy = PD[2 * n + i], pr = PR[i];
     if (pending) {
       for (int t = 1; t < nt; ++t) {
         double* s = scratch_[static_cast<std::size_t>(t)].data();
-        fx += s[i]; fy += s[n + i]; tq += s[2 * n + i]; pd += s[3 * n + i]; pr += s[4 * n + i];
-        s[i] = 0; s[n + i] = 0; s[2 * n + i] = 0; s[3 * n + i] = 0; s[4 * n + i] = 0;
+        fx += s[i]; fy += s[n + i]; tq += s[2 * n + i];
+        pxx += s[3 * n + i]; pyy += s[4 * n + i]; pxy += s[5 * n + i]; pr += s[6 * n + i];
+        s[i] = 0; s[n + i] = 0; s[2 * n + i] = 0; s[3 * n + i] = 0; s[4 * n + i] = 0; s[5 * n + i] = 0; s[6 * n + i] = 0;
       }
     }
     fx += MASS[i] * gx;
     fy += MASS[i] * gy;
     tq *= tq_on;
-    double a, b;
     if (implicit) {
-      a = dt / (MASS[i] + dt * pd);
-      b = dt / (INER[i] + dt * pr);
+      // (m I + dt P) dv = dt F, P the 2x2 dashpot matrix of the disk's contacts
+      const double a11 = MASS[i] + dt * pxx, a22 = MASS[i] + dt * pyy, a12 = dt * pxy;
+      const double inv_det = dt / (a11 * a22 - a12 * a12);
+      VX[i] += inv_det * (a22 * fx - a12 * fy);
+      VY[i] += inv_det * (a11 * fy - a12 * fx);
+      W[i] += dt / (INER[i] + dt * pr) * tq;
     } else {
-      a = dt * m_inv_[i];
-      b = dt * i_inv_[i];
+      VX[i] += dt * m_inv_[i] * fx;
+      VY[i] += dt * m_inv_[i] * fy;
+      W[i] += dt * i_inv_[i] * tq;
     }
-    VX[i] += a * fx;
-    VY[i] += a * fy;
-    W[i] += b * tq;
     const double ddx = dt * VX[i], ddy = dt * VY[i];
     X[i] += ddx;
     Y[i] += ddy;
     UX[i] += ddx;
     UY[i] += ddy;
-    FX[i] = 0; FY[i] = 0; TQ[i] = 0; PD[i] = 0; PR[i] = 0;
+    FX[i] = 0; FY[i] = 0; TQ[i] = 0; PD[i] = 0; PD[n + i] = 0; PD[2 * n + i] = 0; PR[i] = 0;
     return UX[i] * UX[i] + UY[i] * UY[i];
   };
   if (threads_ > 1) {
@@ -828,7 +844,7 @@ void Simulation::load(std::istream& in) {
   get(in, gx_); get(in, gy_); get(in, rotation_locked_); get_vec(in, pos_of_id_);
   get_vec(in, ux_); get_vec(in, uy_); get(in, max_disp2_); get_vec(in, split_);
   scratch_.assign(static_cast<std::size_t>(threads_), {});
-  for (int t = 1; t < threads_; ++t) scratch_[static_cast<std::size_t>(t)].assign(5 * x_.size(), 0.0);
+  for (int t = 1; t < threads_; ++t) scratch_[static_cast<std::size_t>(t)].assign(7 * x_.size(), 0.0);
 }
 
 }  // namespace microplast::dem

@@ -70,12 +70,14 @@ inline ContactForce linear_contact_force(double overlap, double closing_speed, d
 /// How the dashpot enters the velocity update.
 ///  explicit_: v' = v + dt F(x, v)/m (plain central differences; conditionally
 ///             stable, the multi-contact damping limit is ~ 2 m / (z eta)).
-///  implicit : v' = v + dt F(x, v)/(m + dt P), P = sum over the disk's contacts of
-///             max(eta_n, 2 eta_s) (rotation: 2 eta_s r^2). This is backward Euler for
-///             the dashpot acting on the disk's own velocity, with P >= C/2 (C the
-///             damping matrix), which makes the damping part unconditionally stable.
-///             Equilibria are unchanged (F = 0 at v = 0); transients see an apparent
-///             mass m + dt P.
+///  implicit : (m I + dt P)(v' - v) = dt F(x, v), P = sum over the disk's contacts of
+///             eta_n n n^T + 2 eta_s t t^T (the tangential part only while the tangential
+///             dashpot acts, i.e. not sliding); rotation: I + dt sum 2 eta_s r^2.
+///             P is the disk's own (diagonal-block) share of the damping matrix C with
+///             P >= C/2, so the damping part is unconditionally stable (backward Euler in
+///             the disk's own velocity, the neighbours' velocities explicit). Equilibria
+///             are unchanged (F = 0 at v = 0); accelerations along a dashpot see an
+///             apparent mass m + dt eta (consistent, O(dt)); sliding is not slowed.
 enum class DampingScheme { implicit, explicit_ };
 
 /// Critical normalised step Omega = dt*omega of a damped oscillator

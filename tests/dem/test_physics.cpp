@@ -1,0 +1,230 @@
+// Physics of the DEM kernels and integrator on tiny systems.
+//  - Two-disk normal impact (linear spring-dashpot, no tension): restitution and
+//    contact duration against the closed form, tolerance 0.5 % (dt = 0.002 dt_c).
+//  - Stability limit: a disk between two walls (z = 2) stays bounded at 0.97 x the
+//    computed explicit limit (kick damped below 1e-6 m/s) and keeps a growing period-2
+//    oscillation (> 1e-2 m/s, bounded by contact opening) at 1.2 x; implicit: stable at 1.2 x.
+//  - Stick/slip of a disk (rotation locked) on a wall: below tan(phi_mu) it stops
+//    (|v| < 1e-6 m/s), above it slides with a = g (tan(beta) - mu) (1 % of the difference).
+//  - Energy without damping and friction: drift of E = K + U below 0.2 % over 200k steps.
+//  - Packings: read back what was written (bit-exact x y r), generation reproducible by seed.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+#include <random>
+
+#include "microplast/dem/packing.hpp"
+#include "microplast/dem/simulation.hpp"
+
+using namespace microplast::dem;
+
+namespace {
+constexpr double kPi = std::numbers::pi;
+
+Material frictionless(double damping_scale, DampingScheme scheme) {
+  Material m;
+  m.damping_scale = damping_scale;
+  m.scheme = scheme;
+  m.contact.friction = 0.0;
+  m.wall_friction = 0.0;
+  return m;
+}
+
+// Closed form for m_eff x'' = -k x - c x' with f = k x + c x' >= 0 (contact ends when f = 0):
+// x = v0/wd e^{-zeta w t} sin(wd t); f = 0 at tan(wd t) = -2 zeta sqrt(1-zeta^2)/(1-2 zeta^2).
+struct Impact { double duration, restitution; };
+Impact closed_form(double k, double c, double meff, double v0) {
+  const double w = std::sqrt(k / meff), zeta = c / (2 * std::sqrt(k * meff));
+  const double wd = w * std::sqrt(1 - zeta * zeta);
+  double phase = std::atan2(2 * zeta * std::sqrt(1 - zeta * zeta), 1 - 2 * zeta * zeta);
+  const double tc = (kPi - phase) / wd;
+  const double xdot = v0 / wd * std::exp(-zeta * w * tc) * (wd * std::cos(wd * tc) - zeta * w * std::sin(wd * tc));
+  const double x = v0 / wd * std::exp(-zeta * w * tc) * std::sin(wd * tc);
+  // the disks still overlap by x when the force vanishes and separate freely at -xdot:
+  // overlap lasts tc + x / (-xdot)
+  return {tc + x / (-xdot), -xdot / v0};
+}
+
+Impact simulate_impact(DampingScheme scheme, double zeta, double dt_factor) {
+  const double r = 0.0025, v0 = 0.5;
+  Material mat = frictionless(1.0, scheme);
+  const double m = mat.density * kPi * r * r, meff = 0.5 * m;
+  const double c = zeta * 2 * std::sqrt(mat.contact.k_n * meff);
+  mat.eta_n = c;
+  mat.eta_s = 0.0;
+  const double dt = dt_factor * critical_time_step(mat, r);
+  Simulation sim;
+  sim.init({0.0, 2 * r + 1e-5}, {0.0, 0.0}, {r, r}, Box{-1, 1, -1, 1}, Boundary::walls, mat, dt, 0.2 * r, 1);
+  sim.set_velocity(0, v0 / 2, 0, 0);
+  sim.set_velocity(1, -v0 / 2, 0, 0);
+  std::int64_t contact_steps = 0;  // steps with overlap (the force may be cut to 0 before it ends)
+  bool started = false;
+  for (int s = 0; s < 2000000; ++s) {
+    sim.step(1);
+    const bool touching = sim.measures().contacts > 0;
+    if (touching) { started = true; ++contact_steps; }
+    if (started && !touching) break;
+  }
+  const auto p = sim.particles();
+  return {static_cast<double>(contact_steps) * dt, (p[1].vx - p[0].vx) / v0};
+}
+}  // namespace
+
+TEST(DemContact, TwoDiskImpactRestitutionAndDurationMatchClosedForm) {
+  const double zeta = 0.3, r = 0.0025;
+  Material mat;
+  const double meff = 0.5 * mat.density * kPi * r * r;
+  const Impact ref = closed_form(mat.contact.k_n, zeta * 2 * std::sqrt(mat.contact.k_n * meff), meff, 0.5);
+  for (auto scheme : {DampingScheme::explicit_, DampingScheme::implicit}) {
+    const Impact got = simulate_impact(scheme, zeta, 0.002);
+    EXPECT_NEAR(got.restitution, ref.restitution, 0.005 * ref.restitution) << "scheme " << static_cast<int>(scheme);
+    EXPECT_NEAR(got.duration, ref.duration, 0.005 * ref.duration) << "scheme " << static_cast<int>(scheme);
+  }
+  // the textbook value without the no-tension cut: e = exp(-zeta pi / sqrt(1 - zeta^2)) is smaller
+  EXPECT_GT(ref.restitution, std::exp(-zeta * kPi / std::sqrt(1 - zeta * zeta)));
+}
+
+TEST(DemContact, UndampedImpactIsElasticWithHalfPeriodDuration) {
+  const Impact got = simulate_impact(DampingScheme::explicit_, 0.0, 0.002);
+  Material mat;
+  const double r = 0.0025, meff = 0.5 * mat.density * kPi * r * r;
+  EXPECT_NEAR(got.restitution, 1.0, 1e-3);
+  EXPECT_NEAR(got.duration, kPi * std::sqrt(meff / mat.contact.k_n), 0.005 * kPi * std::sqrt(meff / mat.contact.k_n));
+}
+
+TEST(DemContact, CriticalStepFormulaLimits) {
+  EXPECT_DOUBLE_EQ(critical_omega_dt(0, 0), 2.0);                       // undamped central differences
+  EXPECT_NEAR(critical_omega_dt(1.0, 0), 2 * (std::sqrt(2.0) - 1), 1e-12);  // explicit dashpot
+  EXPECT_GT(critical_omega_dt(2.56, 2.56), 2.0);                        // implicit dashpot: never below undamped
+}
+
+namespace {
+// disk between a left and a right wall, both at rest, initial overlap on both: z = 2 star.
+double max_speed_between_walls(const Material& mat, double dt, int steps) {
+  const double r = 0.0025;
+  Simulation sim;
+  sim.init({0.0}, {0.0}, {r}, Box{-r + 1e-6, r - 1e-6, -1, 1}, Boundary::walls, mat, dt, 0.1 * r, 1);
+  sim.set_velocity(0, 0.01, 0, 0);
+  // speed after `steps`: a stable scheme has damped the 0.01 m/s kick out; an unstable one
+  // grows a period-2 oscillation, bounded only by the contacts opening (no tension)
+  double vmax = 0;
+  for (int s = 0; s < steps; ++s) sim.step(1);
+  for (int s = 0; s < 10; ++s) {
+    sim.step(1);
+    vmax = std::max(vmax, std::fabs(sim.particles()[0].vx));
+  }
+  return vmax;
+}
+}  // namespace
+
+TEST(DemContact, ExplicitDashpotStabilityLimitIsSharp) {
+  // Table 1 dashpots, explicit: the z = 2 star (k = 2 k_n, c = 2 eta_n on a 5 mm disk)
+  Material mat;
+  mat.scheme = DampingScheme::explicit_;
+  const double r = 0.0025, m = mat.density * kPi * r * r;
+  const double w = std::sqrt(2 * mat.contact.k_n / m), zeta = 2 * mat.eta_n / (2 * m * w);
+  const double dt_lim = critical_omega_dt(zeta, 0) / w;
+  EXPECT_LT(max_speed_between_walls(mat, 0.97 * dt_lim, 50000), 1e-6);
+  EXPECT_GT(max_speed_between_walls(mat, 1.2 * dt_lim, 50000), 1e-2);
+  // the same dt is stable with the implicit dashpot
+  mat.scheme = DampingScheme::implicit;
+  EXPECT_LT(max_speed_between_walls(mat, 1.2 * dt_lim, 50000), 1e-6);
+  // and the program's own limit for Table 1 (z = 4) is below 0.1 dt_c with explicit dashpots, above with implicit
+  Material ex;
+  ex.scheme = DampingScheme::explicit_;
+  const double dt01 = 0.1 * critical_time_step(ex, r);
+  EXPECT_LT(stability_limit(ex, r, 0.0045, 4).dt_max, dt01);
+  Material im;
+  EXPECT_GT(stability_limit(im, r, 0.0045, 4).dt_max, dt01);
+}
+
+namespace {
+// disk resting on the bottom wall, rotation locked, body force at angle beta from the wall normal
+double sliding_acceleration(double tan_beta, double mu, double* final_speed) {
+  const double r = 0.0025, g = 9.81;
+  Material mat;
+  mat.wall_friction = mu;
+  mat.contact.friction = mu;
+  Simulation sim;
+  const double dt = 0.1 * critical_time_step(mat, r);
+  const double m = mat.density * kPi * r * r;
+  const double overlap = m * g / mat.contact.k_n;
+  sim.init({0.0}, {r - overlap}, {r}, Box{-1, 1, 0, 1}, Boundary::walls, mat, dt, 0.1 * r, 1);
+  sim.set_rotation_locked(true);
+  sim.set_gravity(g * tan_beta, -g);  // normal load m g, tangential m g tan(beta)
+  sim.step(20000);
+  const double v1 = sim.particles()[0].vx;
+  sim.step(20000);
+  const double v2 = sim.particles()[0].vx;
+  *final_speed = std::fabs(v2);
+  return (v2 - v1) / (20000 * dt);
+}
+}  // namespace
+
+TEST(DemContact, StickSlipThresholdOnWallAtTanPhiMu) {
+  const double mu = std::tan(16.0 * kPi / 180.0), g = 9.81;
+  double v = 0;
+  const double a_stick = sliding_acceleration(0.98 * mu, mu, &v);
+  EXPECT_LT(v, 1e-6);
+  EXPECT_NEAR(a_stick, 0.0, 1e-4);
+  const double a_slide = sliding_acceleration(1.05 * mu, mu, &v);
+  EXPECT_NEAR(a_slide, g * (1.05 * mu - mu), 0.01 * g * 0.05 * mu);
+}
+
+TEST(DemEnergy, ConservedWithoutDampingAndFriction) {
+  // 80 disks (5 and 9 mm) in a periodic cell at solid fraction 0.45, random velocities 1 m/s
+  GenerationOptions o;
+  o.n_particles = 80;
+  o.solid_fraction = 0.45;
+  o.seed = 3;
+  Packing p = generate_specimen(o);
+  Material mat = frictionless(0.0, DampingScheme::explicit_);
+  const double dt = 0.05 * critical_time_step(mat, 0.0025);
+  Simulation sim;
+  sim.init(p.x, p.y, p.r, p.box, Boundary::periodic, mat, dt, 0.0005, 1);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (std::int32_t i = 0; i < 80; ++i) sim.set_velocity(i, u(rng), u(rng), 0.0);
+  sim.step(2000, true);
+  auto energy = [&] { return sim.measures().kinetic_energy + sim.measures().elastic_energy; };
+  // average over a window to remove the O(dt^2) leapfrog oscillation
+  auto window = [&] {
+    double e = 0;
+    for (int k = 0; k < 50; ++k) { sim.step(20, true); e += energy(); }
+    return e / 50;
+  };
+  const double e0 = window();
+  sim.step(200000);
+  const double e1 = window();
+  EXPECT_GT(sim.rebuilds(), 10);
+  EXPECT_NEAR(e1, e0, 2e-3 * e0);
+}
+
+TEST(DemPacking, WriteReadRoundTripAndSeededGeneration) {
+  GenerationOptions o;
+  o.n_particles = 300;
+  o.seed = 11;
+  const Packing a = generate_specimen(o), b = generate_specimen(o);
+  ASSERT_EQ(a.x.size(), 300u);
+  EXPECT_EQ(a.x, b.x);
+  EXPECT_EQ(a.r, b.r);
+  o.seed = 12;
+  const Packing c = generate_specimen(o);
+  EXPECT_NE(a.x, c.x);
+  // 3:2 by area of 5 and 9 mm disks: n_large = round(n / (1 + 1.5 * 81/25))
+  const auto n_large = std::count(a.r.begin(), a.r.end(), 0.0045);
+  EXPECT_EQ(n_large, std::lround(300.0 / (1 + 1.5 * 81.0 / 25.0)));
+  Simulation sim;
+  sim.init(a.x, a.y, a.r, a.box, Boundary::walls, Material{}, 1e-7, 0.0005, 1);
+  const auto path = std::filesystem::temp_directory_path() / "microplast_dem_roundtrip.txt";
+  write_packing(path, sim);
+  const Packing back = read_packing(path);
+  EXPECT_EQ(back.x, a.x);
+  EXPECT_EQ(back.y, a.y);
+  EXPECT_EQ(back.r, a.r);
+  EXPECT_EQ(back.boundary, Boundary::walls);
+  EXPECT_DOUBLE_EQ(back.box.xhi, a.box.xhi);
+  std::filesystem::remove(path);
+}

@@ -1,0 +1,212 @@
+// Scenario layer: rejection of bad input, Love-Weber vs wall stress, seeded
+// reproducibility, checkpoint/resume bit-identity, reduced-specimen shearing.
+//  - Bad fields: InputError naming the file and the field (and the range).
+//  - Too large dt: refused with both numbers (dt and the limit) in the message.
+//  - Love-Weber stress equals the wall stress in equilibrium: |LW - wall| / p < 2 %.
+//  - Same seed -> byte-identical time series; resume from a checkpoint -> byte-identical
+//    time series and final packing.
+//  - 300 disks at constant p = 50 kPa: contraction then dilation (eps_v rises to a maximum
+//    > 1e-4 before eps_1 = 2 %, then falls by > 0.3 %), peak sigma_1/sigma_3 in [1.5, 2.6]
+//    (periodic-free wall specimen prepared at phi_mu = 16 deg; the paper's 2.2 +- 0.15
+//    is for 5651 disks, see docs/dem.md), p held within 10 % on average.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "microplast/dem/scenario.hpp"
+#include "microplast/support/csv.hpp"
+#include "microplast/support/error.hpp"
+
+using namespace microplast;
+using namespace microplast::dem;
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+fs::path tmpdir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("microplast_dem_test_" + name);
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+json small_scenario(int n, const fs::path& out) {
+  json j;
+  j["name"] = "t";
+  j["specimen"] = {{"n_particles", n}, {"seed", 4}};
+  j["output"] = {{"directory", out.string()}, {"vtu", false}, {"figures", false}, {"progress", false}};
+  j["numerics"] = {{"checkpoint_interval", 20000}};
+  j["stages"] = json::array();
+  j["stages"].push_back({{"type", "isotropic"}, {"name", "prep"}, {"p", 20e3}, {"max_inertial_number", 2e-2},
+                         {"unbalanced_tolerance", 1e-3}, {"stress_tolerance", 0.005}, {"output_interval", 1000}});
+  return j;
+}
+void expect_input_error(const json& j, const std::string& field) {
+  try {
+    parse_scenario(j, "bad.json");
+    FAIL() << "no InputError for " << field;
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "bad.json");
+    EXPECT_EQ(e.field(), field) << e.what();
+  }
+}
+}  // namespace
+
+TEST(DemScenario, BadFieldsAreRejectedWithFileAndField) {
+  const json good = small_scenario(50, "/tmp/x");
+  EXPECT_NO_THROW(parse_scenario(good, "good.json"));
+  json j = good;
+  j["stages"][0]["p"] = -5.0;
+  expect_input_error(j, "stages[0].p");
+  j = good;
+  j["stages"][0]["type"] = "triaxial";
+  expect_input_error(j, "stages[0].type");
+  j = good;
+  j["stages"][0]["pressure"] = 1.0;
+  expect_input_error(j, "stages[0].pressure");
+  j = good;
+  j["material"]["friction_angle_deg"] = 95;
+  expect_input_error(j, "material.friction_angle_deg");
+  j = good;
+  j["material"]["damping"] = "magic";
+  expect_input_error(j, "material.damping");
+  j = good;
+  j["numerics"]["threads"] = 0;
+  expect_input_error(j, "numerics.threads");
+  j = good;
+  j["stages"] = json::array();
+  expect_input_error(j, "stages");
+  j = good;
+  j["stages"].push_back({{"type", "shear"}, {"control", "constant_p"}});
+  expect_input_error(j, "stages[1].p");
+  // the message carries the allowed range
+  j = good;
+  j["specimen"]["generation_solid_fraction"] = 0.9;
+  try {
+    parse_scenario(j, "bad.json");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("[0.01, 0.5]"), std::string::npos) << e.what();
+  }
+}
+
+TEST(DemScenario, TooLargeTimeStepIsRefusedWithBothNumbers) {
+  // Table 1 dashpots treated explicitly at dt = 0.1 dt_c violate the multi-contact limit
+  json j = small_scenario(50, tmpdir("dt"));
+  j["material"]["damping"] = "explicit";
+  Scenario sc = parse_scenario(j, "dt.json");
+  Runner r(sc);
+  try {
+    r.run(false);
+    FAIL() << "dt above the explicit limit was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "numerics.dt_factor");
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("4.85"), std::string::npos) << msg;          // dt = 4.854e-7 s
+    EXPECT_NE(msg.find("stability limit"), std::string::npos) << msg;
+  }
+  // an explicit dt far above the implicit limit is refused too
+  j = small_scenario(50, tmpdir("dt2"));
+  j["numerics"]["dt"] = 1e-5;
+  Runner r2(parse_scenario(j, "dt2.json"));
+  EXPECT_THROW(r2.run(false), InputError);
+}
+
+TEST(DemScenario, LoveWeberStressEqualsWallStressInEquilibrium) {
+  const fs::path out = tmpdir("lw");
+  Runner r(parse_scenario(small_scenario(150, out), "lw.json"));
+  ASSERT_TRUE(r.run(false));
+  const auto& sim = r.simulation();
+  const auto& m = sim.measures();
+  const double p = 0.5 * (m.wall_sigma_xx + m.wall_sigma_yy);
+  EXPECT_NEAR(p, 20e3, 0.01 * 20e3);
+  EXPECT_NEAR(m.lw_xx, m.wall_sigma_xx, 0.02 * p);
+  EXPECT_NEAR(m.lw_yy, m.wall_sigma_yy, 0.02 * p);
+  // (lw_xy need not vanish: frictionless walls carry no shear, but an off-centre wall force
+  //  distribution is balanced by a couple, which rotates the principal axes)
+  // the time series has the core + DEM columns of docs/csv_schema.md, in order
+  const CsvTable t = CsvTable::read(out / "t.timeseries.csv");
+  const std::vector<std::string> core = {"t", "eps_1", "eps_3", "eps_v", "sigma_1", "sigma_3", "p", "q", "stress_ratio", "e",
+                                         "sigma_1_contact", "sigma_3_contact", "p_contact", "q_contact", "coordination",
+                                         "coordination_nonrattler", "contacts", "sliding_fraction",
+                                         "unbalanced_force_ratio", "inertial_number"};
+  ASSERT_GE(t.columns().size(), core.size());
+  for (std::size_t k = 0; k < core.size(); ++k) EXPECT_EQ(t.columns()[k], core[k]);
+}
+
+namespace {
+json with_shear(json j, double strain) {
+  j["stages"].push_back({{"type", "shear"}, {"name", "sh"}, {"control", "constant_p"}, {"p", 20e3},
+                         {"axial_strain", strain}, {"inertial_number", 2e-3}, {"snapshot_interval", 0.005},
+                         {"output_interval", 500}});
+  return j;
+}
+}  // namespace
+
+TEST(DemScenario, SeedReproducibleAndCheckpointResumeBitIdentical) {
+  const fs::path a = tmpdir("ckA"), b = tmpdir("ckB"), c = tmpdir("ckC");
+  const json ja = with_shear(small_scenario(120, a), 0.01);
+  Runner ra(parse_scenario(ja, "a.json"));
+  ASSERT_TRUE(ra.run(false));
+  const std::int64_t total = ra.simulation().steps_done();
+  // same scenario, same seed, other directory: identical time series
+  Runner rb(parse_scenario(with_shear(small_scenario(120, b), 0.01), "a.json"));
+  ASSERT_TRUE(rb.run(false));
+  EXPECT_EQ(slurp(a / "t.timeseries.csv"), slurp(b / "t.timeseries.csv"));
+  // interrupted at about 60 % (inside the shear stage or before), then resumed
+  Runner rc1(parse_scenario(with_shear(small_scenario(120, c), 0.01), "a.json"));
+  EXPECT_FALSE(rc1.run(false, total * 6 / 10));
+  Runner rc2(parse_scenario(with_shear(small_scenario(120, c), 0.01), "a.json"));
+  ASSERT_TRUE(rc2.run(true));
+  EXPECT_EQ(rc2.simulation().steps_done(), total);
+  EXPECT_EQ(slurp(a / "t.timeseries.csv"), slurp(c / "t.timeseries.csv"));
+  EXPECT_EQ(slurp(a / "t.final_packing.txt"), slurp(c / "t.final_packing.txt"));
+  EXPECT_EQ(slurp(a / "t_sh_end.contacts.csv"), slurp(c / "t_sh_end.contacts.csv"));
+  // a different seed gives a different specimen
+  json jd = with_shear(small_scenario(120, tmpdir("ckD")), 0.01);
+  jd["specimen"]["seed"] = 5;
+  jd["stages"].erase(1);
+  Runner rd(parse_scenario(jd, "d.json"));
+  ASSERT_TRUE(rd.run(false));
+  EXPECT_NE(rd.simulation().particles()[0].x, ra.simulation().particles()[0].x);
+}
+
+TEST(DemScenario, ReducedSpecimenContractsThenDilatesAtConstantP) {
+  const fs::path out = tmpdir("shear");
+  json j = small_scenario(300, out);
+  j["stages"][0]["p"] = 50e3;
+  j["stages"].push_back({{"type", "shear"}, {"name", "sh"}, {"control", "constant_p"}, {"p", 50e3},
+                         {"axial_strain", 0.06}, {"inertial_number", 1e-3}, {"snapshot_interval", 0.0},
+                         {"snapshot_peak", false}, {"snapshot_start", false}, {"output_interval", 500}});
+  Runner r(parse_scenario(j, "shear.json"));
+  ASSERT_TRUE(r.run(false));
+  const CsvTable t = CsvTable::read(out / "t.timeseries.csv");
+  double ev_max = -1, e1_at_max = 0, peak = 0, p_sum = 0, ev_end = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < t.n_rows(); ++i) {
+    if (t.at(i, "stage") != 1) continue;
+    const double e1 = t.at(i, "eps_1"), ev = t.at(i, "eps_v");
+    if (ev > ev_max) { ev_max = ev; e1_at_max = e1; }
+    peak = std::max(peak, t.at(i, "stress_ratio"));
+    p_sum += t.at(i, "p");
+    ev_end = ev;
+    ++n;
+  }
+  ASSERT_GT(n, 10);
+  std::cout << "eps_v max " << ev_max << " at eps_1 " << e1_at_max << ", eps_v end " << ev_end << ", peak ratio " << peak
+            << ", mean p " << p_sum / n << "\n";
+  EXPECT_GT(ev_max, 1e-4);  // contraction (strains reset at the start of shearing)
+  EXPECT_LT(e1_at_max, 0.02);
+  EXPECT_LT(ev_end, ev_max - 0.003);
+  EXPECT_GT(peak, 1.5);
+  EXPECT_LT(peak, 2.6);
+  EXPECT_NEAR(p_sum / n, 50e3, 0.1 * 50e3);
+}
