@@ -71,6 +71,20 @@ void integrate_once(benchmark::State& state, std::string model, ParameterSet par
   state.counters["iterations"] = its;
 }
 
+/// Peer measured in the same run: 1000 dependent multiply-adds (latency
+/// bound, ~6 cycles each on this machine's cores). Its CPU time shows how
+/// much the shared machine slows a register-only loop.
+void reference_dependent_multiply_add(benchmark::State& state) {
+  double a = 0.999999, b = 1e-7;
+  benchmark::DoNotOptimize(a);
+  benchmark::DoNotOptimize(b);
+  for (auto _ : state) {
+    double x = 1;
+    for (int i = 0; i < 1000; ++i) x = x * a + b;
+    benchmark::DoNotOptimize(x);
+  }
+}
+
 const char* short_name(IntegratorKind k) {
   switch (k) {
     case IntegratorKind::implicit_backward_euler: return "implicit";
@@ -100,6 +114,8 @@ int register_all() {
           benchmark::RegisterBenchmark(name.c_str(), integrate_once, std::string(mod.model), p, plane, step, k)
               ->Unit(benchmark::kMicrosecond);
         }
+  benchmark::RegisterBenchmark("reference/dependent_multiply_add_x1000", reference_dependent_multiply_add)
+      ->Unit(benchmark::kMicrosecond);
   return 0;
 }
 const int registered = register_all();

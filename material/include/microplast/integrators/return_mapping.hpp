@@ -222,9 +222,9 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
   const InvariantSet set = law.invariants;
   const Vector6 sc_n = tensor::to_compression_positive(stress_n);
   const Vector6 dec = tensor::to_compression_positive(strain_increment);
-  const tensor::Invariants inv_n = tensor::invariants(sc_n, set);
+  const double p_n = set == InvariantSet::three_d ? (sc_n(0) + sc_n(1) + sc_n(2)) / 3.0 : 0.5 * (sc_n(0) + sc_n(1));
   const double e_n = law.void_ratio(state_n);
-  const elasticity::Moduli mod = law.moduli(std::max(inv_n.p, law.p_min), e_n);
+  const elasticity::Moduli mod = law.moduli(std::max(p_n, law.p_min), e_n);
   const Matrix6 D = tensor::isotropic_stiffness(mod.K, mod.G);
   const Vector6 sc_tr = sc_n + D * dec;
   const tensor::Invariants tr = tensor::invariants(sc_tr, set);
