@@ -1,1 +1,1 @@
-microplast_add_gtest(test_support SOURCES test_csv.cpp LIBS microplast_support)
+microplast_add_gtest(test_support SOURCES test_csv.cpp test_plot.cpp LIBS microplast_support)

@@ -55,13 +55,13 @@ bool render_png(const Figure& figure, const std::filesystem::path& png, std::str
      << " enhanced font 'sans,11' linewidth 1.5\n";
   gp << "set output @OUTPUT@\n";
   gp << "set datafile separator ','\nset datafile commentschars '#'\n";
-  gp << "set grid\nset key best\n";
+  gp << "set grid\nset key top left box opaque\n";
   const bool multi = figure.panels.size() > 1;
   if (multi)
     gp << "set multiplot layout " << figure.rows << "," << figure.cols << " title "
        << quoted(figure.title) << "\n";
   for (const auto& panel : figure.panels) {
-    gp << "reset\nset datafile separator ','\nset grid\nset key best\n";
+    gp << "reset\nset datafile separator ','\nset grid\nset key top left box opaque\n";
     const std::string title = multi ? panel.title : (panel.title.empty() ? figure.title : panel.title);
     gp << "set title " << quoted(title) << "\n";
     gp << "set xlabel " << quoted(panel.xlabel) << "\nset ylabel " << quoted(panel.ylabel) << "\n";

@@ -7,7 +7,8 @@
 //   microplast::Figure fig;
 //   auto& panel = fig.panels.emplace_back();
 //   panel.xlabel = "eps_1 [%]"; panel.ylabel = "sigma_1/sigma_3";
-//   panel.series.push_back({"dem.csv", "(100*column('eps_1'))", "stress_ratio", "DEM"});
+//   panel.series.push_back({"dem.csv", "(100*column('eps_1'))", "stress_ratio", "DEM",
+//                           "lines", "lw 2", false});
 //   microplast::render_png(fig, "results/fig3.png");
 #include <filesystem>
 #include <string>
