@@ -127,6 +127,7 @@ namespace microplast::fe
     std::vector<double> properties;
     unsigned int n_state_variables;
     std::vector<double> initial_state;
+    std::map<std::string, int> state_names;
     // Output
     unsigned int vtu_every;
     bool write_png;
@@ -208,6 +209,10 @@ namespace microplast::fe
                       "NSTATV when Properties are given explicitly");
     prm.declare_entry("Initial state", "", Patterns::List(Patterns::Double(), 0, 10000, ","),
                       "initial STATEV when Properties are given explicitly (missing entries: 0)");
+    prm.declare_entry("State variable names", "", Patterns::Anything(),
+                      "STATEV to average into the curve and show in VTU, as name:index (1-based, "
+                      "Abaqus numbering), comma separated, e.g. 'N:1, eps_q_p:3'; adds to the names the "
+                      "library's helper provides");
     prm.leave_subsection();
 
     prm.enter_subsection("Output");
@@ -273,6 +278,23 @@ namespace microplast::fe
     properties        = parse_doubles(prm.get("Properties"));
     n_state_variables = prm.get_integer("State variables");
     initial_state     = parse_doubles(prm.get("Initial state"));
+    for (const auto &item : Utilities::split_string_list(prm.get("State variable names"), ','))
+      {
+        const auto colon = item.find(':');
+        int index = 0;
+        try
+          {
+            index = colon == std::string::npos ? 0 : Utilities::string_to_int(item.substr(colon + 1));
+          }
+        catch (...)
+          {
+            index = 0;
+          }
+        if (colon == std::string::npos || index < 1)
+          throw InputError(file, "Material/State variable names",
+                           "entry '" + item + "' is not name:index with a 1-based index");
+        state_names[Utilities::trim(item.substr(0, colon))] = index - 1;
+      }
     prm.leave_subsection();
     prm.enter_subsection("Output");
     vtu_every = prm.get_integer("VTU every");
@@ -343,6 +365,8 @@ namespace microplast::fe
       if (handle == nullptr)
         throw InputError(prm_file, "Material/UMAT library", std::string("cannot be loaded: ") + dlerror());
       umat = reinterpret_cast<UmatFunction>(dlsym(handle, "umat_"));
+      // Optional: the project's library explains a PNEWDT < 1 through this.
+      last_error = reinterpret_cast<int (*)(char *, int)>(dlsym(handle, "microplast_umat_last_error"));
       if (umat == nullptr)
         throw InputError(prm_file, "Material/UMAT library", path + " does not export the symbol umat_");
     }
@@ -356,7 +380,17 @@ namespace microplast::fe
 
     void *symbol(const char *name) const { return dlsym(handle, name); }
 
+    std::string last_error_message() const
+    {
+      if (last_error == nullptr)
+        return "";
+      char buffer[512] = {0};
+      last_error(buffer, int(sizeof buffer));
+      return buffer;
+    }
+
     UmatFunction umat = nullptr;
+    int (*last_error)(char *, int) = nullptr;
 
   private:
     void *handle = nullptr;
@@ -477,6 +511,7 @@ namespace microplast::fe
     CsvTable curve, newton_log, timing;
     double   assembly_seconds = 0, solver_seconds = 0;
     unsigned int step_newton = 0, step_cuts = 0;
+    unsigned long regularized_points = 0, total_regularized = 0;
   };
 
   BiaxialTest::BiaxialTest(const Parameters &par_)
@@ -744,12 +779,37 @@ namespace microplast::fe
                   result.pnewdt = pnewdt;
                   std::ostringstream where;
                   where << "element " << noel << " point " << npt << " at (" << x[0] << ", " << x[1] << ")";
+                  const std::string why = library.last_error_message();
+                  if (!why.empty())
+                    where << ": " << why;
                   result.pnewdt_where = where.str();
                 }
               // DDSDDE is Fortran column-major: DDSDDE(i, j) = ddsdde[i + 4 j].
               for (unsigned int i = 0; i < 3; ++i)
                 for (unsigned int j = 0; j < 3; ++j)
                   h.tangent[3 * i + j] = ddsdde[in_plane[i] + 4 * in_plane[j]];
+              // A tangent without in-plane deviatoric stiffness (a return to
+              // the isotropic tip of a yield surface gives dq = 0 for any
+              // deviatoric strain) makes K singular on a homogeneous
+              // specimen. Only for the Newton matrix (never the residual, so
+              // the converged answer is unchanged) such a point gets a small
+              // deviatoric stiffness; convergence is then linear in the
+              // deviatoric part, and the step log counts these points.
+              {
+                double *D = h.tangent.data();
+                const double scale = std::max({std::abs(D[0]), std::abs(D[4]), std::abs(D[8])});
+                const double dev = 0.5 * (D[0] - D[1] - D[3] + D[4]); // (1,-1,0) D (1,-1,0)^T / 2
+                if (scale > 0 && (dev < 1e-8 * scale || D[8] < 1e-8 * scale))
+                  {
+                    const double g = 1e-2 * scale;
+                    D[0] += g;
+                    D[4] += g;
+                    D[1] -= g;
+                    D[3] -= g;
+                    D[8] += 0.5 * g;
+                    ++regularized_points;
+                  }
+              }
               bool finite = true;
               for (const double s : h.trial_stress)
                 finite = finite && std::isfinite(s);
@@ -1401,6 +1461,12 @@ namespace microplast::fe
               << " Newton iterations, " << step_cuts << " cuts, sigma_1/sigma_3 = " << curve.row(curve.n_rows() - 1)[8]
               << "; " << std::fixed << std::setprecision(2) << elapsed / step << " s/step, ETA "
               << elapsed / step * (n_total - step) << " s" << std::defaultfloat << std::setprecision(6) << "\n";
+      const auto regularized = Utilities::MPI::sum(regularized_points, comm);
+      if (regularized > 0)
+        pcout << "  step " << step << ": " << regularized
+              << " point evaluations had a tangent without deviatoric stiffness (regularized in K only)\n";
+      total_regularized += regularized;
+      regularized_points = 0;
       step_newton = step_cuts = 0;
       assembly_seconds = solver_seconds = 0;
     };
@@ -1453,7 +1519,8 @@ namespace microplast::fe
       }
     write_outputs();
     pcout << "  done: " << curve.n_rows() << " rows, " << total_newton << " Newton iterations, " << total_cuts
-          << " step cuts, " << refinements_done << " refinements, " << dof_handler.n_dofs() << " dofs; wrote "
+          << " step cuts, " << refinements_done << " refinements, " << total_regularized
+          << " regularized tangents, " << dof_handler.n_dofs() << " dofs; wrote "
           << par.output_directory << "/{curve,newton,timing}.csv\n";
     if (failed)
       throw std::runtime_error("shearing stopped before the end (see the log)");
@@ -1470,11 +1537,63 @@ namespace microplast::fe
         card.initial_state = par.initial_state;
         card.initial_state.resize(par.n_state_variables, 0.0);
         card.source        = "parameter file";
+        for (const auto &[name, index] : par.state_names)
+          {
+            if (index >= int(card.initial_state.size()))
+              throw InputError(par.file, "Material/State variable names",
+                               name + ":" + std::to_string(index + 1) + " exceeds Material/State variables = " +
+                                 std::to_string(card.initial_state.size()));
+            card.state_index[name] = index;
+          }
         return card;
       }
-    (void)lib;
-    throw InputError(par.file, "Material/Properties",
-                     "is empty and this library offers no helper to build PROPS from a calibration file");
+    // The library's C helpers (material/umat/include/microplast/umat.h):
+    // PROPS from a calibration file, NSTATV and the names of the STATEV.
+    using PropsFromFile = int (*)(const char *, const char *, double *, int, int *, char *, int);
+    using NstatvOf      = int (*)(const char *);
+    using StatevName    = int (*)(const char *, int, char *, int);
+    const auto props_from_file = reinterpret_cast<PropsFromFile>(lib.symbol("microplast_umat_props_from_file"));
+    const auto nstatv_of       = reinterpret_cast<NstatvOf>(lib.symbol("microplast_umat_nstatv"));
+    const auto statev_name     = reinterpret_cast<StatevName>(lib.symbol("microplast_umat_statev_name"));
+    if (props_from_file == nullptr || nstatv_of == nullptr)
+      throw InputError(par.file, "Material/Properties",
+                       "is empty and the UMAT library has no microplast_umat_props_from_file / "
+                       "microplast_umat_nstatv helper: give PROPS and State variables explicitly");
+    std::string calibration = par.calibration_file;
+    if (calibration.empty())
+      {
+        const fs::path root = fs::path(MICROPLAST_FE_SOURCE_DIR).parent_path();
+        calibration = (root / "calibration/data/default_calibration.json").string();
+        if (!fs::exists(calibration))
+          calibration = (root / "material/data/paper_calibration.json").string();
+      }
+    if (!fs::exists(calibration))
+      throw InputError(par.file, "Material/Calibration file", "'" + calibration + "' does not exist");
+    std::vector<double> props(512);
+    int nprops = 0;
+    char message[1024] = {0};
+    if (props_from_file(calibration.c_str(), par.model.c_str(), props.data(), int(props.size()), &nprops, message,
+                        int(sizeof message)) != 0)
+      throw InputError(par.file, "Material/Calibration file", calibration + ": " + message);
+    props.resize(nprops);
+    const int nstatv = nstatv_of(par.model.c_str());
+    if (nstatv < 0)
+      throw InputError(par.file, "Material/Model", "'" + par.model + "' is not a model of " + par.umat_library);
+    card.props = props;
+    // STATEV all zero: the library builds its state from STRESS on the first call.
+    card.initial_state.assign(nstatv, 0.0);
+    card.source = calibration;
+    if (statev_name != nullptr)
+      for (int i = 0; i < nstatv; ++i)
+        {
+          char name[128] = {0};
+          if (statev_name(par.model.c_str(), i, name, int(sizeof name)) == 0 && name[0] != 0)
+            card.state_index[name] = i;
+        }
+    for (const auto &[name, index] : par.state_names)
+      if (index < nstatv)
+        card.state_index[name] = index;
+    return card;
   }
 } // namespace microplast::fe
 

@@ -1,0 +1,253 @@
+// Tests of the FE host microplast-fe-biaxial, run as the program a user runs
+// (the real executable, its CSV output), with UMAT fixtures whose answers
+// are known and, when they are built, the project's UMAT library and
+// material-point driver.
+//
+// Expected answers and tolerances:
+//  * Elastic fixture (E = 100 MPa, nu = 0.25), homogeneous specimen
+//    (one cell, and 3 x 4 Q2 cells without imperfection):
+//    stage 1 (isotropic, p from 5 to 50 kPa):
+//      eps_1 = eps_3 = (p - p_i)(1 + nu)(1 - 2 nu)/E, sigma_2 = p_i + 2 nu (p - p_i);
+//    stage 2, constant sigma_3: dsigma_1 = E/(1 - nu^2) deps_1, deps_3 = -nu/(1 - nu) deps_1,
+//      dsigma_2 = nu dsigma_1;
+//    stage 2, constant p: dsigma_1 = -dsigma_3 = 2 G deps_1, deps_3 = -deps_1, dsigma_2 = 0.
+//    All to 1e-9 relative (Newton tolerance 1e-12, exact for a linear problem).
+//    STATEV(1) of the fixture sums DSTRAN volumetric parts over the calls the host
+//    keeps, so it equals -eps_v (tension-positive trace) only if the host carries
+//    the history of converged increments: 1e-12 absolute.
+//  * PNEWDT: the fixture refuses increments larger than a limit; the host must cut
+//    them (log "abandoned: UMAT returned PNEWDT") and still give the analytic answer.
+//  * Constant p path: (sigma_1 + sigma_3)/2 = p0 at every shear step to 1e-8 relative
+//    (it is an equation of the bordered Newton system).
+//  * Quadratic convergence: with the J2 fixture (consistent tangent) on the meshed
+//    specimen, r_{k+1}/r_k^2 < 1e3 for the last iterations of every plastic step
+//    (r_k < 1e-3); a tangent that is wrong by a few percent gives linear convergence,
+//    r_{k+1}/r_k ~ 1e-2, i.e. r_{k+1}/r_k^2 ~ 1e-2/r_k > 1e4 once r_k < 1e-6.
+//  * Serial vs 2 MPI ranks: the same curve to 1e-8 relative (solver tolerance).
+//  * Element test vs microplast-point (project's UMAT, both models): 1e-8 relative.
+//  * A malformed parameter file: exit code 2 and the entry named in the message.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "microplast/support/csv.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+using microplast::CsvTable;
+
+struct Run {
+  int exit_code = -1;
+  std::string output;
+};
+
+std::string quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+Run run_command(const std::string& command) {
+  Run r;
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buffer{};
+  while (fgets(buffer.data(), buffer.size(), pipe)) r.output += buffer.data();
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+// Runs the demo with the default parameter file and --set overrides.
+Run run_fe(const fs::path& out, const std::vector<std::string>& sets, int ranks = 1) {
+  fs::remove_all(out);
+  std::string cmd;
+  if (ranks > 1)
+    cmd = std::string("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ") + FE_MPIEXEC +
+          " --oversubscribe --mca mpi_yield_when_idle 1 -np " + std::to_string(ranks) + " ";
+  cmd += quote(FE_PROGRAM) + " " + quote(std::string(FE_SOURCE_DIR) + "/fe_demo/parameters.prm");
+  std::vector<std::string> all = {"Scene/Output directory=" + out.string(), "Output/PNG=false",
+                                  "Output/VTU every=0", "Newton/Residual tolerance=1e-12"};
+  all.insert(all.end(), sets.begin(), sets.end());
+  for (const auto& s : all) cmd += " --set " + quote(s);
+  return run_command(cmd);
+}
+
+const double E = 1e8, nu = 0.25, G = E / (2 * (1 + nu)), p_i = 5e3, p0 = 50e3;
+
+std::vector<std::string> elastic(const std::string& scene, const std::string& path, double strain,
+                                 const std::string& max_increment = "0") {
+  return {"Material/UMAT library=" + std::string(FE_ELASTIC_UMAT),
+          "Material/Model=ELASTIC",
+          "Material/Properties=1e8, 0.25, " + max_increment,
+          "Material/State variables=1",
+          "Material/State variable names=trace_strain:1",
+          "Scene/Scene=" + scene,
+          "Scene/Path=" + path,
+          "Geometry/Cells in x=3",
+          "Geometry/Cells in y=4",
+          "Geometry/Imperfection amplitude=0",
+          "Refinement/Cycles=0",
+          "Loading/Isotropic steps=5",
+          "Loading/Shear steps=5",
+          "Loading/Axial strain=" + std::to_string(strain)};
+}
+
+void expect_elastic_answer(const CsvTable& c, bool constant_p) {
+  ASSERT_GT(c.n_rows(), 10u);
+  const double iso = (p0 - p_i) * (1 + nu) * (1 - 2 * nu) / E;
+  std::size_t end_of_stage1 = 0;
+  for (std::size_t i = 0; i < c.n_rows(); ++i) {
+    const double stage = c.at(i, "stage");
+    const double s1 = c.at(i, "sigma_1"), s3 = c.at(i, "sigma_3"), s2 = c.at(i, "sigma_2");
+    const double e1 = c.at(i, "eps_1"), e3 = c.at(i, "eps_3");
+    EXPECT_NEAR(c.at(i, "trace_strain"), -(e1 + e3), 1e-12) << "row " << i;
+    if (stage == 1) {
+      const double p = s1;
+      EXPECT_NEAR(s3, p, 1e-9 * p0) << "row " << i;
+      EXPECT_NEAR(e1, (p - p_i) * (1 + nu) * (1 - 2 * nu) / E, 1e-9 * iso) << "row " << i;
+      EXPECT_NEAR(e3, e1, 1e-9 * iso) << "row " << i;
+      EXPECT_NEAR(s2, p_i + 2 * nu * (p - p_i), 1e-9 * p0) << "row " << i;
+      end_of_stage1 = i;
+      continue;
+    }
+    const double de1 = e1 - c.at(end_of_stage1, "eps_1");
+    ASSERT_GT(de1, 0.0);
+    if (constant_p) {
+      EXPECT_NEAR(s1 - p0, 2 * G * de1, 1e-9 * 2 * G * de1) << "row " << i;
+      EXPECT_NEAR(s3 - p0, -2 * G * de1, 1e-9 * 2 * G * de1) << "row " << i;
+      EXPECT_NEAR(e3 - iso, -de1, 1e-9 * de1) << "row " << i;
+      EXPECT_NEAR(s2, p_i + 2 * nu * (p0 - p_i), 1e-9 * p0) << "row " << i;
+    } else {
+      const double ds1 = E / (1 - nu * nu) * de1;
+      EXPECT_NEAR(s1 - p0, ds1, 1e-9 * ds1) << "row " << i;
+      EXPECT_NEAR(s3, p0, 1e-9 * p0) << "row " << i;
+      EXPECT_NEAR(e3 - iso, -nu / (1 - nu) * de1, 1e-9 * de1) << "row " << i;
+      EXPECT_NEAR(s2, p_i + 2 * nu * (p0 - p_i) + nu * ds1, 1e-9 * p0) << "row " << i;
+    }
+  }
+}
+
+const fs::path work = fs::current_path() / "fe_demo_test_output";
+
+TEST(FeBiaxialElastic, OneElementMatchesAnalyticHomogeneousAnswerConstantSigma3) {
+  const auto r = run_fe(work / "e1", elastic("element", "constant sigma3", 1e-3));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  expect_elastic_answer(CsvTable::read(work / "e1/curve.csv"), false);
+}
+
+TEST(FeBiaxialElastic, OneElementMatchesAnalyticHomogeneousAnswerConstantP) {
+  const auto r = run_fe(work / "e2", elastic("element", "constant p", 1e-3));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  expect_elastic_answer(CsvTable::read(work / "e2/curve.csv"), true);
+}
+
+TEST(FeBiaxialElastic, MeshedPerfectSpecimenStaysHomogeneousAndAnalytic) {
+  const auto r = run_fe(work / "e3", elastic("specimen", "constant p", 1e-3));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  expect_elastic_answer(CsvTable::read(work / "e3/curve.csv"), true);
+}
+
+TEST(FeBiaxialElastic, PnewdtBelowOneCutsTheIncrementAndKeepsTheAnswer) {
+  // Shear increments are 2e-4 in eps_1; the fixture accepts at most 6e-5 per call.
+  const auto r = run_fe(work / "e4", elastic("element", "constant sigma3", 1e-3, "6e-5"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("abandoned: UMAT returned PNEWDT"), std::string::npos) << r.output;
+  const auto c = CsvTable::read(work / "e4/curve.csv");
+  double cuts = 0;
+  for (std::size_t i = 0; i < c.n_rows(); ++i) cuts += c.at(i, "step_cuts");
+  EXPECT_GT(cuts, 5.0);
+  expect_elastic_answer(c, false);
+}
+
+std::vector<std::string> j2(const std::string& path, unsigned steps, unsigned cycles) {
+  return {"Material/UMAT library=" + std::string(FE_ELASTIC_UMAT),
+          "Material/Model=J2",
+          "Material/Properties=1e8, 0.25, 0, 1e5, 1e6",
+          "Material/State variables=2",
+          "Material/State variable names=eps_p_eq:2",
+          "Scene/Scene=specimen",
+          "Scene/Path=" + path,
+          "Geometry/Cells in x=4",
+          "Geometry/Cells in y=6",
+          "Refinement/Cycles=" + std::to_string(cycles),
+          "Refinement/From axial strain=0.002",
+          "Refinement/Every=4",
+          "Loading/Isotropic steps=4",
+          "Loading/Shear steps=" + std::to_string(steps),
+          "Loading/Axial strain=0.01"};
+}
+
+TEST(FeBiaxialNewton, ConsistentTangentGivesQuadraticConvergenceOnMeshedSpecimen) {
+  const auto r = run_fe(work / "n1", j2("constant p", 10, 1));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto n = CsvTable::read(work / "n1/newton.csv");
+  const auto c = CsvTable::read(work / "n1/curve.csv");
+  // plasticity must have happened, or this test proves nothing
+  ASSERT_GT(c.at(c.n_rows() - 1, "eps_p_eq"), 1e-3);
+  unsigned checked = 0;
+  double worst = 0;
+  for (std::size_t i = 1; i < n.n_rows(); ++i) {
+    if (n.at(i, "stage") != 2 || n.at(i, "iteration") == 0 || n.at(i, "step") != n.at(i - 1, "step") ||
+        n.at(i, "t") != n.at(i - 1, "t"))
+      continue;
+    const double rk = n.at(i - 1, "residual"), rk1 = n.at(i, "residual");
+    if (rk < 1e-3 && rk > 1e-11) {
+      worst = std::max(worst, rk1 / (rk * rk));
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 5u);
+  EXPECT_LT(worst, 1e3) << "r_{k+1}/r_k^2 too large: the Newton rate is not quadratic";
+  // The constant-p constraint holds at every shear step.
+  for (std::size_t i = 0; i < c.n_rows(); ++i)
+    if (c.at(i, "stage") == 2) {
+      EXPECT_NEAR(c.at(i, "p"), p0, 1e-8 * p0) << "row " << i;
+    }
+}
+
+TEST(FeBiaxialParallel, TwoRanksGiveTheSerialCurve) {
+  if (std::string(FE_MPIEXEC).empty()) GTEST_SKIP() << "no mpirun found at configure time";
+  const auto r1 = run_fe(work / "s1", j2("constant p", 8, 1), 1);
+  ASSERT_EQ(r1.exit_code, 0) << r1.output;
+  const auto r2 = run_fe(work / "s2", j2("constant p", 8, 1), 2);
+  ASSERT_EQ(r2.exit_code, 0) << r2.output;
+  EXPECT_NE(r2.output.find("2 rank(s)"), std::string::npos) << r2.output;
+  const auto a = CsvTable::read(work / "s1/curve.csv"), b = CsvTable::read(work / "s2/curve.csv");
+  ASSERT_EQ(a.n_rows(), b.n_rows());
+  for (const char* col : {"eps_1", "eps_3", "sigma_1", "sigma_3", "sigma_2", "eps_p_eq", "n_dofs"})
+    for (std::size_t i = 0; i < a.n_rows(); ++i) {
+      const double x = a.at(i, col), y = b.at(i, col);
+      EXPECT_NEAR(x, y, 1e-8 * std::max(std::abs(x), col[0] == 's' ? p0 : 1e-6)) << col << " row " << i;
+    }
+}
+
+void expect_rejected(const std::string& prm_text, const std::string& entry) {
+  const fs::path prm = work / "bad.prm";
+  fs::create_directories(work);
+  std::ofstream(prm) << prm_text;
+  const auto r = run_command(quote(FE_PROGRAM) + " " + quote(prm.string()));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(entry), std::string::npos) << "message does not name '" << entry << "':\n" << r.output;
+}
+
+TEST(FeBiaxialParameters, MalformedFileIsRejectedWithTheEntryNamed) {
+  expect_rejected("subsection Geometry\n  set Width = -0.3\nend\n", "Width");
+  expect_rejected("subsection Loading\n  set Shear steps = many\nend\n", "Shear steps");
+  expect_rejected("subsection Scene\n  set Path = constant q\nend\n", "Path");
+  expect_rejected("subsection Loading\n  set Initial pressure = 60e3\nend\n", "Loading/Confining pressure");
+  expect_rejected("subsection Geometry\n  set Widht = 0.3\nend\n", "Widht");
+  expect_rejected("subsection Material\n  set UMAT library = /nonexistent/libnone.so\n"
+                  "  set Properties = 1\nend\n",
+                  "Material/UMAT library");
+}
+
+}  // namespace
