@@ -14,16 +14,18 @@ target_include_directories(microplast_accuracy_reference PUBLIC
 target_link_libraries(microplast_accuracy_reference PUBLIC Eigen3::Eigen GSL::gsl)
 microplast_set_warnings(microplast_accuracy_reference)
 
-if(TARGET microplast_material)
-  add_library(microplast_accuracy STATIC
-    src/point_driver.cpp
-    src/experiments.cpp
-    src/charts.cpp)
-  target_include_directories(microplast_accuracy PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-  target_link_libraries(microplast_accuracy PUBLIC microplast_accuracy_reference
-    microplast_material microplast_support)
-  microplast_set_warnings(microplast_accuracy)
+# The experiments reach models only through the Model interface (model.hpp),
+# so they build before the core library exists; the program needs make_model.
+add_library(microplast_accuracy STATIC
+  src/point_driver.cpp
+  src/reference_model.cpp
+  src/experiments.cpp
+  src/charts.cpp)
+target_link_libraries(microplast_accuracy PUBLIC microplast_accuracy_reference microplast_support)
+microplast_set_warnings(microplast_accuracy)
 
+if(TARGET microplast_material)
+  target_link_libraries(microplast_accuracy PUBLIC microplast_material)
   add_executable(microplast-accuracy src/main.cpp)
   target_include_directories(microplast-accuracy PRIVATE ${CLI11_INCLUDE_DIR})
   target_link_libraries(microplast-accuracy PRIVATE microplast_accuracy)

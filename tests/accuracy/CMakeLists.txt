@@ -6,7 +6,8 @@ if(TARGET microplast_accuracy_reference)
     LIBS microplast_accuracy_reference
     LABELS accuracy)
 endif()
-if(TARGET microplast_accuracy)
+if(TARGET microplast_accuracy AND TARGET microplast_material AND
+   EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/conclusions_test.cpp)
   microplast_add_gtest(accuracy_conclusions_test
     SOURCES conclusions_test.cpp
     LIBS microplast_accuracy

@@ -44,7 +44,7 @@ LoadPath isotropic_path(double p0, double p_factor) {
 LoadPath constant_p_path(double p0, double axial_strain) {
   LoadPath path;
   path.name = "constant_p";
-  path.description = "plane strain biaxial, eps_1 to " + std::to_string(axial_strain) +
+  path.description = std::string("plane strain biaxial, eps_1 to ") + std::to_string(axial_strain) +
                      ", p = (sigma_1 + sigma_3)/2 = p0 held";
   path.initial_stress = stress_from_components(p0, p0, p0);
   path.A(1, 1) = 1.0;                     // eps_22 (axial) controlled
@@ -59,7 +59,7 @@ LoadPath constant_p_path(double p0, double axial_strain) {
 LoadPath constant_sigma3_path(double p0, double axial_strain) {
   LoadPath path;
   path.name = "constant_sigma3";
-  path.description = "plane strain biaxial, eps_1 to " + std::to_string(axial_strain) +
+  path.description = std::string("plane strain biaxial, eps_1 to ") + std::to_string(axial_strain) +
                      ", sigma_3 = p0 held";
   path.initial_stress = stress_from_components(p0, p0, p0);
   path.A(1, 1) = 1.0;

@@ -8,6 +8,18 @@
 
 namespace microplast::accuracy {
 
+const char* status_name(Status s) {
+  switch (s) {
+    case Status::converged: return "converged";
+    case Status::converged_unreliable: return "converged_unreliable";
+    case Status::max_iterations: return "max_iterations";
+    case Status::non_finite_input: return "non_finite_input";
+    case Status::inadmissible_state: return "inadmissible_state";
+    case Status::inadmissible_parameters: return "inadmissible_parameters";
+  }
+  return "unknown";
+}
+
 namespace {
 
 struct StepOutcome {
@@ -97,7 +109,7 @@ DriveResult drive(const Model& model, const LoadPath& path, const DriveOptions& 
       if (!o.allow_cuts || ++cuts > o.max_cuts) {
         out.completed = false;
         out.failure = r.status;
-        out.message = std::string("step ") + std::to_string(k) + ": " + to_string(r.status);
+        out.message = std::string("step ") + std::to_string(k) + ": " + status_name(r.status);
         return out;
       }
       ++out.step_cuts;
@@ -106,7 +118,7 @@ DriveResult drive(const Model& model, const LoadPath& path, const DriveOptions& 
         out.completed = false;
         out.failure = r.status;
         out.message = std::string("step ") + std::to_string(k) + ": step below minimum (" +
-                      to_string(r.status) + ")";
+                      status_name(r.status) + ")";
         return out;
       }
     }
@@ -115,7 +127,7 @@ DriveResult drive(const Model& model, const LoadPath& path, const DriveOptions& 
   return out;
 }
 
-double max_relative_stress_error(const DriveResult& run, const ReferenceSolution& ref,
+double max_relative_error(const DriveResult& run, const ReferenceSolution& ref,
                                  int ref_per_segment, int steps_per_segment) {
   const int stride = ref_per_segment / steps_per_segment;
   double err = 0.0;
@@ -123,7 +135,25 @@ double max_relative_stress_error(const DriveResult& run, const ReferenceSolution
     const std::size_t j = k * stride;
     if (j >= ref.points.size()) break;
     const Vector6& s_ref = ref.points[j].stress;
+    const Vector6& e_ref = ref.points[j].strain;
     err = std::max(err, (run.records[k].stress - s_ref).norm() / std::max(s_ref.norm(), 1e-300));
+    err = std::max(err, (run.records[k].strain - e_ref).norm() / std::max(e_ref.norm(), 1e-12));
+  }
+  return err;
+}
+
+}  // namespace microplast::accuracy
+
+namespace microplast::accuracy {
+
+double max_relative_error(const DriveResult& run, const DriveResult& exact) {
+  double err = 0.0;
+  const std::size_t n = std::min(run.records.size(), exact.records.size());
+  for (std::size_t k = 1; k < n; ++k) {
+    const auto& a = run.records[k];
+    const auto& b = exact.records[k];
+    err = std::max(err, (a.stress - b.stress).norm() / std::max(b.stress.norm(), 1e-300));
+    err = std::max(err, (a.strain - b.strain).norm() / std::max(b.strain.norm(), 1e-12));
   }
   return err;
 }

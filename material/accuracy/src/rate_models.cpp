@@ -1,6 +1,7 @@
 // Rate-form equations of the two models for the reference solution. Written
 // from docs/calibration_schema.md and the paper, independently of
 // material/core, so that the reference and the integrators are two code paths.
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -65,6 +66,12 @@ Vector6 stress_from_components(double sigma_lateral, double sigma_axial, double 
   return s;
 }
 
+double state_by_name(std::span<const VariableInfo> table, const StateVector& s, std::string_view name) {
+  for (std::size_t i = 0; i < table.size(); ++i)
+    if (table[i].name == name) return s[i];
+  throw std::invalid_argument("state variable '" + std::string(name) + "' not in the model's state table");
+}
+
 namespace {
 
 double shear_from_bulk(double bulk, double nu) { return 1.5 * bulk * (1.0 - 2.0 * nu) / (1.0 + nu); }
@@ -84,28 +91,35 @@ class CamClayRates final : public RateModel {
     h[1] = p_.e0;
     return h;
   }
+  VectorX internal_from_state(std::span<const VariableInfo> table, const StateVector& st) const override {
+    VectorX h(2);
+    h[0] = state_by_name(table, st, "p_x");
+    h[1] = state_by_name(table, st, "e");
+    return h;
+  }
   VectorX internal_scale(const VectorX& h0) const override {
     VectorX sc(2);
     sc[0] = h0[0];
     sc[1] = 1.0;
     return sc;
   }
+  // f = (q^2 + M^2 p (p - p_c)) / p_c^2 (eq. 12, scaled as material/core scales it)
   double yield(const Vector6& s, const VectorX& h) const override {
-    const double p = mean_stress(s), q = deviator(s);
-    return (q * q + p_.M * p_.M * p * (p - h[0])) / (p_.M * p_.M * h[0] * h[0]);
+    const double p = std::max(mean_stress(s), p_.p_min), q = deviator(s);
+    return (q * q + p_.M * p_.M * p * (p - h[0])) / (h[0] * h[0]);
   }
   Vector6 yield_gradient(const Vector6& s, const VectorX& h) const override {
-    const double p = mean_stress(s), q = deviator(s);
-    const double n = p_.M * p_.M * h[0] * h[0];
+    const double p = std::max(mean_stress(s), p_.p_min), q = deviator(s);
+    const double n = h[0] * h[0];
     return (p_.M * p_.M * (2.0 * p - h[0]) * mean_stress_gradient(p_.invariants) +
             2.0 * q * deviator_gradient(s, p_.invariants)) / n;
   }
   VectorX yield_gradient_internal(const Vector6& s, const VectorX& h) const override {
-    const double p = mean_stress(s), q = deviator(s);
+    const double p = std::max(mean_stress(s), p_.p_min), q = deviator(s);
     const double pc = h[0];
-    // f = (q^2 + M^2 p^2)/(M^2 pc^2) - p/pc
+    // f = (q^2 + M^2 p^2)/pc^2 - M^2 p/pc
     VectorX g(2);
-    g[0] = -2.0 * (q * q + p_.M * p_.M * p * p) / (p_.M * p_.M * pc * pc * pc) + p / (pc * pc);
+    g[0] = -2.0 * (q * q + p_.M * p_.M * p * p) / (pc * pc * pc) + p_.M * p_.M * p / (pc * pc);
     g[1] = 0.0;
     return g;
   }
@@ -144,10 +158,7 @@ class CamClayRates final : public RateModel {
 
 class MicrostructuralRates final : public RateModel {
  public:
-  explicit MicrostructuralRates(const MicrostructuralParameters& p) : p_(p) {
-    if (p_.flow_rule != 0)
-      throw std::invalid_argument("reference: only the associated flow rule is implemented");
-  }
+  explicit MicrostructuralRates(const MicrostructuralParameters& p) : p_(p) {}
   std::string name() const override { return "microstructural"; }
   int n_internal() const override { return 1; }
   double px_of_N(double N) const { return p_.p_ref * std::pow(N / p_.N_ref, 1.0 / p_.beta); }
@@ -158,6 +169,11 @@ class MicrostructuralRates final : public RateModel {
     return h;
   }
   VectorX internal_scale(const VectorX& h0) const override { return h0; }
+  VectorX internal_from_state(std::span<const VariableInfo> table, const StateVector& st) const override {
+    VectorX h(1);
+    h[0] = state_by_name(table, st, "N");
+    return h;
+  }
   // T = p^(1-1/n) (q/kappa)^(1/n): g = p + T - p_x (smooth form of eq. 10)
   double yield(const Vector6& s, const VectorX& h) const override {
     const double p = std::max(mean_stress(s), p_.p_min), q = deviator(s);
@@ -180,8 +196,27 @@ class MicrostructuralRates final : public RateModel {
     g[0] = -(p + tip_term(p, q)) / px / (p_.beta * h[0]);
     return g;
   }
+  // Associated, or the stress-dilatancy of eqs. (2), (3), (5), (6):
+  // D(phi) = d eps_v / (d eps_1 - d eps_3) = sin phi - 2 cos phi tan(phi - phi_cs),
+  // plastic strain rate = m_p dp/dsigma + m_q dq/dsigma with (m_p, m_q) = (2 D, 1)
+  // for plane_2d (sin phi = q/(2p)) and (1.5 D, 1) for 3d (sin phi = 3 eta/(6 + eta)),
+  // sin phi capped at 0.995 (docs/models/stress_dilatancy.md).
   Vector6 flow_direction(const Vector6& s, const VectorX& h) const override {
-    return yield_gradient(s, h);
+    if (p_.flow_rule == 0) return yield_gradient(s, h);
+    const double p = std::max(mean_stress(s), p_.p_min), q = deviator(s);
+    const double eta = q / p;
+    const bool plane = p_.invariants == Invariants::plane_2d;
+    double sin_phi = plane ? 0.5 * eta : 3.0 * eta / (6.0 + eta);
+    sin_phi = std::clamp(sin_phi, 0.0, 0.995);
+    const double phi = std::asin(sin_phi);
+    const double phi_cs = p_.phi_cs_deg * 3.14159265358979323846 / 180.0;
+    const double D = sin_phi - 2.0 * std::cos(phi) * std::tan(phi - phi_cs);
+    const double m_p = (plane ? 2.0 : 1.5) * D;
+    // At q -> 0 the deviatoric direction is undefined (vertex); the deviatoric
+    // flow is faded out below q = 1e-6 p so that an isotropic path keeps q = 0
+    // instead of chattering around the vertex (changes nothing above 1e-5 p).
+    const double fade = q / std::sqrt(q * q + 1e-12 * p * p);
+    return m_p * mean_stress_gradient(p_.invariants) + fade * deviator_gradient(s, p_.invariants);
   }
   VectorX internal_rate_plastic(const Vector6& s, const VectorX& h) const override {
     VectorX r(1);

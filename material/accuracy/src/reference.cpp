@@ -150,7 +150,9 @@ ReferenceSolution solve_reference(const RateModel& rates, const LoadPath& path,
   const double p0 = std::max(std::abs(rates.mean_stress(path.initial_stress)), 1.0);
   sys.stress_scale = p0;
   sys.strain_scale = 1e-2;
-  VectorX h = rates.initial_internal(path.initial_stress, path.ocr);
+  VectorX h = path.initial_internal.size() == rates.n_internal()
+                  ? path.initial_internal
+                  : rates.initial_internal(path.initial_stress, path.ocr);
   sys.h_scale = rates.internal_scale(h);
   std::vector<double> y(sys.dim());
   sys.pack(path.initial_stress, Vector6::Zero(), h, y.data());
@@ -192,7 +194,7 @@ ReferenceSolution solve_reference(const RateModel& rates, const LoadPath& path,
                                              t_stop, &h_step, y.data());
       if (st != GSL_SUCCESS || ++sol.steps > options.max_steps) {
         sol.ok = false;
-        sol.message = "GSL integration failed at t = " + std::to_string(t) + " (" +
+        sol.message = std::string("GSL integration failed at t = ") + std::to_string(t) + " (" +
                       std::string(gsl_strerror(st)) + ")";
         return sol;
       }

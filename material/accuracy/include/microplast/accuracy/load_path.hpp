@@ -21,6 +21,8 @@ struct LoadPath {
   Matrix6 B = Matrix6::Zero();
   Vector6 initial_stress = Vector6::Zero();  ///< tension positive
   double ocr = 1.0;                          ///< p_x / p at the start
+  /// Reference internal variables at the start (rate_model.hpp); empty: from ocr.
+  Eigen::VectorXd initial_internal;
   /// c at the end of each segment (c at t = 0 is A*0 + B*initial_stress);
   /// every segment lasts one unit of pseudo-time.
   std::vector<Vector6> segment_targets;
@@ -39,7 +41,8 @@ LoadPath isotropic_path(double p0, double p_factor);
 LoadPath constant_p_path(double p0, double axial_strain);
 /// constant_sigma3: eps_22 to -axial_strain, sigma_11 = -p0.
 LoadPath constant_sigma3_path(double p0, double axial_strain);
-/// cyclic: constant sigma_3, axial strain 0 -> a -> a/4 -> 2a -> a (four segments).
+/// cyclic: constant sigma_3, axial strain 0 -> a -> 0.95a -> 2a -> 1.95a -> 3a (five
+/// segments; the 0.05a unloadings are elastic and take q most of the way back).
 LoadPath cyclic_path(double p0, double amplitude);
 /// One straight strain increment (all six components controlled).
 LoadPath strain_increment_path(const Vector6& initial_stress, double ocr, const Vector6& increment);

@@ -40,11 +40,18 @@ struct DriveResult {
   long silent_failures = 0;        ///< "success" with non-finite output (a defect if > 0)
 };
 
+/// Status name (same words as microplast::to_string, without needing the core library).
+const char* status_name(Status s);
+
 DriveResult drive(const Model& model, const LoadPath& path, const DriveOptions& options);
 
-/// Relative stress error max_k |sigma_k - sigma_ref,k| / |sigma_ref,k| (Mandel norm).
+/// Relative error of the response along the path: max over load steps of
+/// max(|sigma_k - sigma_ref,k| / |sigma_ref,k|, |eps_k - eps_ref,k| / |eps_ref,k|)
+/// (Mandel norms); the strain part measures stress-controlled components.
 struct ReferenceSolution;
-double max_relative_stress_error(const DriveResult& run, const ReferenceSolution& ref,
+double max_relative_error(const DriveResult& run, const ReferenceSolution& ref,
                                  int ref_per_segment, int steps_per_segment);
+/// The same measure between two runs with the same load steps.
+double max_relative_error(const DriveResult& run, const DriveResult& exact);
 
 }  // namespace microplast::accuracy

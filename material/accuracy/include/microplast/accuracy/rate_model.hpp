@@ -15,7 +15,9 @@
 // their reported p_x.
 #include <Eigen/Core>
 #include <memory>
+#include <span>
 #include <string>
+#include <string_view>
 
 #include "microplast/model.hpp"
 
@@ -32,6 +34,8 @@ class RateModel {
   /// Internal variables of a point at `stress` with p_x / p = ocr (the
   /// project's InitialConditions convention; p in the model's invariants).
   virtual VectorX initial_internal(const Vector6& stress, double ocr) const = 0;
+  /// Internal variables from a project model's state (by the state table's names).
+  virtual VectorX internal_from_state(std::span<const VariableInfo> table, const StateVector& s) const = 0;
   /// Typical magnitudes of the internal variables (scales the ODE tolerance).
   virtual VectorX internal_scale(const VectorX& h0) const = 0;
   /// Normalised yield value (dimensionless; <= 0 elastic).
@@ -56,6 +60,9 @@ class RateModel {
   virtual double mean_stress(const Vector6& stress) const = 0;
   virtual double deviator(const Vector6& stress) const = 0;
 };
+
+/// Value of the state variable `name` (throws std::invalid_argument if absent).
+double state_by_name(std::span<const VariableInfo> table, const StateVector& s, std::string_view name);
 
 /// Invariant conventions of docs/calibration_schema.md.
 enum class Invariants { plane_2d = 0, three_d = 1 };

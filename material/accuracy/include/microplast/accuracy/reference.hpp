@@ -17,7 +17,7 @@ namespace microplast::accuracy {
 struct ReferenceOptions {
   double tolerance = 1e-11;           ///< GSL epsabs = epsrel on scaled variables
   double surface_tolerance = 1e-9;    ///< |f| below which a segment starts on the surface
-  long max_steps = 20'000'000;
+  long max_steps = 2'000'000;
 };
 
 struct ReferencePoint {

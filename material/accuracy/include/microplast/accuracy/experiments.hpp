@@ -1,0 +1,93 @@
+#pragma once
+// The experiments of issue 7 at the material point. Each returns a CsvTable
+// (docs/accuracy.md explains every column) so that the program, the tests and
+// the docs share one definition.
+#include <string>
+#include <vector>
+
+#include "microplast/accuracy/load_path.hpp"
+#include "microplast/accuracy/point_driver.hpp"
+#include "microplast/accuracy/rate_model.hpp"
+#include "microplast/accuracy/reference.hpp"
+#include "microplast/model.hpp"
+#include "microplast/support/csv.hpp"
+
+namespace microplast::accuracy {
+
+/// CPU time of the calling thread, seconds.
+double thread_cpu_seconds();
+
+/// One integrator setting of a work-precision or map experiment.
+struct IntegratorSetting {
+  IntegratorKind kind = IntegratorKind::implicit_backward_euler;
+  double substep_tolerance = 1e-6;  ///< STOL (explicit only)
+  std::string label() const;        ///< "implicit", "explicit_stol1e-4", "forward_euler"
+  int code() const;                 ///< 0 implicit, 1 explicit, 2 forward Euler
+};
+
+struct WorkPrecisionOptions {
+  std::vector<int> steps = {5, 10, 20, 50, 100, 200, 500, 1000, 2000};  ///< load steps per segment
+  std::vector<double> stols = {1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8};
+  std::vector<int> explicit_steps = {10, 100};  ///< load steps at which the STOL curve is drawn
+  int reference_per_segment = 2000;             ///< every entry of `steps` must divide it
+  double min_seconds = 0.02;                    ///< repeat a run until this much CPU time
+  int repeats = 3;                              ///< median of this many timings
+  ReferenceOptions reference;
+};
+
+/// The path with the reference's internal variables taken from the model's
+/// own initial state (same p_x, N, e), so both start from one point.
+LoadPath start_from_model(const Model& model, const RateModel& rates, LoadPath path);
+
+/// Columns: integrator (0 implicit, 1 explicit, 2 forward Euler), stol, steps,
+/// cpu_s (per path), error (point_driver.hpp: max relative stress/strain error
+/// along the path against the continuum reference: integrator + load-step
+/// error), error_integrator (largest local error of one load step: the step's
+/// straight strain increment replayed from the run's own state with the exact
+/// GSL integration; the integrator alone),
+/// yield_at_reference (|f_model(sigma_ref_end, state_end)|: how far the final
+/// hardened surface of the model sits from the reference's final stress), completed, iterations, host_iterations,
+/// step_cuts, unreliable, silent_failures.
+CsvTable work_precision(const Model& model, const RateModel& rates, const LoadPath& path,
+                        const WorkPrecisionOptions& options, ReferenceSolution* reference_out = nullptr);
+
+/// Start point of an iso-error map: on the yield surface at (p, q).
+struct StartPoint {
+  std::string name;      ///< "tip", "critical_state", "dry_side", "low_p"
+  double p = 50e3;       ///< Pa, compression positive
+  double q = 0.0;        ///< Pa
+  std::string description;
+};
+
+struct MapOptions {
+  int n_normal = 21;       ///< grid points along the normal (alpha in [0, extent])
+  int n_tangent = 41;      ///< along the tangent (beta in [-extent, extent])
+  double extent = 10.0;    ///< in multiples of the elastic strain scale p / K_v
+  std::vector<IntegratorSetting> integrators;
+  ReferenceOptions reference;
+  double drift_tolerance = 1e-6;  ///< |f| beyond which a "converged" plastic result is off the surface
+};
+
+/// Failure classes of a map point (column `outcome`).
+enum class Outcome : int {
+  ok = 0,              ///< success, finite, on the surface (or elastic)
+  failed_safely = 1,   ///< status not success, stress = stress_n, finite, ratio < 1
+  unsafe_failure = 2,  ///< status not success but ratio >= 1 or stress changed / non-finite
+  silent_nan = 3,      ///< success with a non-finite result
+  silent_negative_p = 4,  ///< success with p < 0
+  silent_drift = 5,    ///< success, plastic, |f| > drift tolerance
+};
+
+/// Iso-error and failure map around one start point. Columns: alpha, beta
+/// (normalised), deps_v, deps_q, integrator, stol, error_pct, status, ratio,
+/// iterations, outcome, yield_end, p_end, reference_ok.
+CsvTable iso_error_map(const Model& model, const RateModel& rates, const StartPoint& start,
+                       const MapOptions& options);
+
+/// The eq. (10) surface as written, f = q/p - kappa (p_x/p - 1)^n, against the
+/// smooth form g/p_x = (p + p^(1-1/n)(q/kappa)^(1/n))/p_x - 1 along p at fixed
+/// q/p_x, with |df/dp|: columns p_over_px, q_over_px, f_naive (NaN -> flag),
+/// naive_defined, dfdp_naive, g_smooth, dgdp_smooth.
+CsvTable naive_versus_smooth(double kappa, double n, const std::vector<double>& q_over_px, int points);
+
+}  // namespace microplast::accuracy

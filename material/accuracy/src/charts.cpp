@@ -1,0 +1,280 @@
+#include "microplast/accuracy/charts.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <map>
+#include <set>
+
+#include "microplast/support/atomic_file.hpp"
+#include "microplast/support/plot.hpp"
+
+namespace microplast::accuracy {
+
+namespace {
+
+std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void replace_all(std::string& s, const std::string& from, const std::string& to) {
+  for (std::size_t pos = 0; (pos = s.find(from, pos)) != std::string::npos; pos += to.size())
+    s.replace(pos, from.size(), to);
+}
+
+// WORKAROUND (reported to the support library's owner): render_png writes
+// "set key best", which gnuplot 5.4 rejects ("unknown key option"), so every
+// figure fails. The kept script is patched here (key option, and data paths
+// made relative to the figure's folder so the script redraws from there), then
+// run in that folder; the PNG goes to a temporary renamed on success.
+bool rerender_patched(const std::filesystem::path& png, std::string& message) {
+  namespace fs = std::filesystem;
+  fs::path script = png;
+  script.replace_extension(".gp");
+  std::string text = read_text(script);
+  if (text.empty()) return false;
+  replace_all(text, "set key best", "set key default");
+  const fs::path dir = fs::absolute(png).parent_path();
+  replace_all(text, "'" + dir.string() + "/", "'");
+  if (png.has_parent_path()) replace_all(text, "'" + png.parent_path().string() + "/", "'");
+  write_text_atomically(script, text);
+  const std::string out_line = "set output '" + png.filename().string() + "'";
+  const std::string tmp_name = png.filename().string() + ".tmp.png";
+  std::string run = text;
+  replace_all(run, out_line, "set output '" + tmp_name + "'");
+  const fs::path run_script = dir / (script.filename().string() + ".run");
+  write_text_atomically(run_script, run);
+  const std::string cmd = "cd '" + dir.string() + "' && gnuplot '" + run_script.filename().string() + "' 2>'" +
+                          script.filename().string() + ".log'";
+  const int rc = std::system(cmd.c_str());
+  std::error_code ec;
+  fs::remove(run_script, ec);
+  if (rc != 0) {
+    fs::remove(dir / tmp_name, ec);
+    message = "gnuplot failed on the patched " + script.string() + " (see .gp.log)";
+    return false;
+  }
+  fs::rename(dir / tmp_name, png, ec);
+  if (ec) {
+    message = ec.message();
+    return false;
+  }
+  fs::remove(dir / (script.filename().string() + ".log"), ec);
+  return true;
+}
+
+}  // namespace
+
+void render_or_warn(const Figure& figure, const std::filesystem::path& png) {
+  std::string message;
+  if (render_png(figure, png, &message)) return;
+  if (gnuplot_available() && rerender_patched(png, message)) return;
+  std::cerr << "warning: " << png.string() << " not drawn: " << message << "\n";
+}
+
+CsvTable select_rows(const CsvTable& table, const std::string& column, double value) {
+  CsvTable out(table.columns());
+  for (const auto& [k, v] : table.comments()) out.set_comment(k, v);
+  const std::size_t c = table.column_index(column);
+  for (std::size_t i = 0; i < table.n_rows(); ++i)
+    if (table.row(i)[c] == value) out.add_row(table.row(i));
+  return out;
+}
+
+CsvTable contour_segments(const CsvTable& table, const std::string& xc, const std::string& yc,
+                          const std::string& vc, const std::vector<double>& levels) {
+  CsvTable out({"x1", "y1", "x2", "y2", "level"});
+  const auto xs = table.column(xc), ys = table.column(yc), vs = table.column(vc);
+  std::vector<double> ux(xs), uy(ys);
+  std::sort(ux.begin(), ux.end());
+  ux.erase(std::unique(ux.begin(), ux.end()), ux.end());
+  std::sort(uy.begin(), uy.end());
+  uy.erase(std::unique(uy.begin(), uy.end()), uy.end());
+  const std::size_t nx = ux.size(), ny = uy.size();
+  if (nx < 2 || ny < 2 || nx * ny != vs.size()) return out;
+  auto v = [&](std::size_t i, std::size_t j) { return vs[i * ny + j]; };  // y fastest
+  for (double level : levels) {
+    for (std::size_t i = 0; i + 1 < nx; ++i) {
+      for (std::size_t j = 0; j + 1 < ny; ++j) {
+        // corners: 0 (i,j), 1 (i+1,j), 2 (i+1,j+1), 3 (i,j+1)
+        const double cx[4] = {ux[i], ux[i + 1], ux[i + 1], ux[i]};
+        const double cy[4] = {uy[j], uy[j], uy[j + 1], uy[j + 1]};
+        const double cv[4] = {v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1)};
+        std::vector<std::pair<double, double>> pts;
+        for (int e = 0; e < 4; ++e) {
+          const int a = e, b = (e + 1) % 4;
+          if ((cv[a] < level) != (cv[b] < level)) {
+            const double s = (level - cv[a]) / (cv[b] - cv[a]);
+            pts.emplace_back(cx[a] + s * (cx[b] - cx[a]), cy[a] + s * (cy[b] - cy[a]));
+          }
+        }
+        for (std::size_t k = 0; k + 1 < pts.size(); k += 2)
+          out.add_row({pts[k].first, pts[k].second, pts[k + 1].first, pts[k + 1].second, level});
+      }
+    }
+  }
+  return out;
+}
+
+void write_work_precision_chart(const CsvTable& table, const std::filesystem::path& csv,
+                                const std::string& title) {
+  table.write(csv);
+  Figure fig;
+  fig.title = title;
+  fig.rows = 1;
+  fig.cols = 2;
+  fig.width_px = 1500;
+  fig.height_px = 620;
+  std::set<double> explicit_steps;
+  for (std::size_t i = 0; i < table.n_rows(); ++i)
+    if (table.at(i, "integrator") == 1) explicit_steps.insert(table.at(i, "steps"));
+  const char* colors[] = {"#2ca02c", "#9467bd", "#8c564b"};
+  for (const std::string column : {"error", "error_integrator"}) {
+    PlotPanel panel;
+    panel.title = column == "error" ? "error against the continuum reference (what the user gets)"
+                                    : "largest local error of one load step (integrator only)";
+    panel.xlabel = "CPU time per path [s]";
+    panel.ylabel = column == "error" ? "max relative error along the path" : "max local relative stress error of a step";
+    panel.logx = panel.logy = true;
+    panel.commands = {"set key bottom left", "set format y '10^{%T}'", "set format x '10^{%T}'"};
+    const std::string err = "(column('" + column + "') < 1e-16 ? 1e-16 : column('" + column + "'))";
+    auto filt = [&](const std::string& cond) {
+      return "((" + cond + ") && column('completed') == 1 ? " + err + " : 1/0)";
+    };
+    panel.series.push_back({csv, "cpu_s", filt("column('integrator') == 0"), "implicit (backward Euler), steps 5..2000",
+                            "linespoints", "pt 7 lc rgb '#1f77b4'"});
+    panel.series.push_back({csv, "cpu_s", filt("column('integrator') == 2"), "forward Euler, steps 5..2000",
+                            "linespoints", "pt 5 lc rgb '#d62728'"});
+    int c = 0;
+    for (double s : explicit_steps) {
+      const std::string n = std::to_string(static_cast<int>(s));
+      panel.series.push_back({csv, "cpu_s", filt("column('integrator') == 1 && column('steps') == " + n),
+                              "explicit substepping, STOL 1e-2..1e-8, " + n + " load steps", "linespoints",
+                              std::string("pt 9 lc rgb '") + colors[c++ % 3] + "'"});
+    }
+    fig.panels.push_back(panel);
+  }
+  std::filesystem::path png = csv;
+  png.replace_extension(".png");
+  render_or_warn(fig, png);
+}
+
+void write_map_charts(const CsvTable& table, const std::filesystem::path& stem, const std::string& title,
+                      const std::vector<std::pair<int, double>>& integrators,
+                      const std::vector<std::string>& labels) {
+  const std::filesystem::path dir = stem.parent_path();
+  const std::string base = stem.filename().string();
+  Figure iso, fail;
+  iso.title = title + ": stress error of one increment [%] (log10 colour, contours 1, 5, 10, 50 %)";
+  fail.title = title + ": outcome (0 ok, 1 failed safely, 2 unsafe, 3 NaN, 4 p<0, 5 drift) and iterations";
+  const int n = static_cast<int>(integrators.size());
+  iso.rows = (n + 1) / 2;
+  iso.cols = n > 1 ? 2 : 1;
+  iso.width_px = 1200;
+  iso.height_px = 520 * iso.rows;
+  fail.rows = 2;
+  fail.cols = n;
+  fail.width_px = 420 * n;
+  fail.height_px = 900;
+  std::vector<PlotPanel> outcome_panels, iteration_panels;
+  for (int k = 0; k < n; ++k) {
+    CsvTable one = select_rows(select_rows(table, "integrator", integrators[k].first), "stol",
+                               integrators[k].second);
+    // log10 of the error for the colour map (floor 1e-8 %).
+    const std::filesystem::path csv = dir / (base + "_" + labels[k] + ".csv");
+    one.write(csv);
+    CsvTable logerr({"alpha", "beta", "log10_error_pct"});
+    for (std::size_t i = 0; i < one.n_rows(); ++i)
+      logerr.add_row({one.at(i, "alpha"), one.at(i, "beta"),
+                      std::log10(std::max(one.at(i, "error_pct"), 1e-8))});
+    const CsvTable contours = contour_segments(logerr, "alpha", "beta", "log10_error_pct",
+                                               {0.0, std::log10(5.0), 1.0, std::log10(50.0)});
+    const std::filesystem::path ccsv = dir / (base + "_" + labels[k] + "_contours.csv");
+    contours.write(ccsv);
+
+    PlotPanel p;
+    p.title = labels[k];
+    p.xlabel = "alpha: normal strain / (p/K_v)";
+    p.ylabel = "beta: tangential strain / (p/K_v)";
+    p.commands = {"set cbrange [-4:2]", "set palette rgbformulae 33,13,10", "set cblabel 'log10 error [%]'",
+                  "set key off", "set size ratio -1"};
+    p.series.push_back({csv, "alpha", "(column('beta')):(log10(column('error_pct') < 1e-8 ? 1e-8 : column('error_pct')))",
+                        "", "image", ""});
+    if (contours.n_rows() > 0)
+      p.series.push_back({ccsv, "x1", "(column('y1')):(column('x2')-column('x1')):(column('y2')-column('y1'))",
+                          "", "vectors nohead", "lc rgb 'black' lw 1"});
+    iso.panels.push_back(p);
+
+    PlotPanel o;
+    o.title = labels[k] + ": outcome";
+    o.xlabel = p.xlabel;
+    o.ylabel = p.ylabel;
+    o.commands = {"set cbrange [-0.5:5.5]", "set cbtics 0,1,5",
+                  "set palette maxcolors 6 defined (0 '#2ca02c', 1 '#1f77b4', 2 '#ff7f0e', 3 '#000000', 4 '#9467bd', 5 '#d62728')",
+                  "set key off", "set size ratio -1"};
+    o.series.push_back({csv, "alpha", "(column('beta')):(column('outcome'))", "", "image", ""});
+    outcome_panels.push_back(o);
+    PlotPanel it;
+    it.title = labels[k] + ": iterations / substeps";
+    it.xlabel = p.xlabel;
+    it.ylabel = p.ylabel;
+    it.commands = {"set palette rgbformulae 30,31,32", "set logscale cb", "set cbrange [1:*]", "set key off",
+                   "set size ratio -1"};
+    it.series.push_back({csv, "alpha", "(column('beta')):(column('iterations') < 1 ? 1 : column('iterations'))",
+                         "", "image", ""});
+    iteration_panels.push_back(it);
+  }
+  for (auto& p : outcome_panels) fail.panels.push_back(p);
+  for (auto& p : iteration_panels) fail.panels.push_back(p);
+  render_or_warn(iso, dir / (base + "_iso_error.png"));
+  render_or_warn(fail, dir / (base + "_failure.png"));
+}
+
+void write_naive_chart(const CsvTable& table, const std::filesystem::path& csv) {
+  table.write(csv);
+  Figure fig;
+  fig.title = "eq. (10) as written vs the smooth form (p_x = 1)";
+  fig.rows = 1;
+  fig.cols = 2;
+  fig.width_px = 1300;
+  fig.height_px = 560;
+  std::set<double> qs;
+  for (std::size_t i = 0; i < table.n_rows(); ++i) qs.insert(table.at(i, "q_over_px"));
+  PlotPanel a, b;
+  a.title = "yield value";
+  a.xlabel = "p / p_x";
+  a.ylabel = "f";
+  a.commands = {"set yrange [-2:2]", "set key bottom right"};
+  b.title = "|df/dp| (log): eq. (10) blows up at p -> p_x and is undefined beyond";
+  b.xlabel = "p / p_x";
+  b.ylabel = "|df/dp| (per p_x)";
+  b.logy = true;
+  b.commands = {"set key top left"};
+  for (double q : qs) {
+    char qs_[32];
+    std::snprintf(qs_, sizeof qs_, "%.2f", q);
+    const std::string sel = "column('q_over_px') == " + std::string(qs_) + " && ";
+    a.series.push_back({csv, "p_over_px",
+                        "(" + sel + "column('naive_defined') > 0 ? column('f_naive') : 1/0)",
+                        std::string("eq. (10) as written, q/p_x = ") + qs_, "lines", ""});
+    a.series.push_back({csv, "p_over_px", "(" + sel + "1 ? column('g_smooth') : 1/0)",
+                        std::string("smooth g/p_x, q/p_x = ") + qs_, "lines", "dt 2"});
+    b.series.push_back({csv, "p_over_px",
+                        "(" + sel + "column('naive_defined') > 0 ? abs(column('dfdp_naive')) : 1/0)",
+                        std::string("eq. (10), q/p_x = ") + qs_, "lines", ""});
+    b.series.push_back({csv, "p_over_px", "(" + sel + "1 ? abs(column('dgdp_smooth')) : 1/0)",
+                        std::string("smooth, q/p_x = ") + qs_, "lines", "dt 2"});
+  }
+  fig.panels = {a, b};
+  std::filesystem::path png = csv;
+  png.replace_extension(".png");
+  render_or_warn(fig, png);
+}
+
+}  // namespace microplast::accuracy

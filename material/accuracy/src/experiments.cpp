@@ -1,0 +1,271 @@
+#include "microplast/accuracy/experiments.hpp"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <stdexcept>
+
+namespace microplast::accuracy {
+
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+std::string IntegratorSetting::label() const {
+  switch (kind) {
+    case IntegratorKind::implicit_backward_euler: return "implicit";
+    case IntegratorKind::forward_euler: return "forward_euler";
+    case IntegratorKind::explicit_substepping: {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "explicit_stol%.0e", substep_tolerance);
+      return buf;
+    }
+  }
+  return "unknown";
+}
+
+int IntegratorSetting::code() const {
+  switch (kind) {
+    case IntegratorKind::implicit_backward_euler: return 0;
+    case IntegratorKind::explicit_substepping: return 1;
+    case IntegratorKind::forward_euler: return 2;
+  }
+  return -1;
+}
+
+namespace {
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+// CPU seconds of one run of `drive`, median over repeats, each repeat long
+// enough to be above the clock's resolution.
+double time_drive(const Model& model, const LoadPath& path, const DriveOptions& o,
+                  const WorkPrecisionOptions& wp) {
+  std::vector<double> samples;
+  for (int r = 0; r < wp.repeats; ++r) {
+    int runs = 0;
+    const double t0 = thread_cpu_seconds();
+    double t1 = t0;
+    do {
+      const DriveResult res = drive(model, path, o);
+      (void)res;
+      ++runs;
+      t1 = thread_cpu_seconds();
+    } while (t1 - t0 < wp.min_seconds && runs < 100000);
+    samples.push_back((t1 - t0) / runs);
+  }
+  return median(samples);
+}
+
+}  // namespace
+
+LoadPath start_from_model(const Model& model, const RateModel& rates, LoadPath path) {
+  if (model.state_table().empty()) return path;
+  InitialConditions ic;
+  ic.stress = path.initial_stress;
+  ic.overconsolidation_ratio = path.ocr;
+  path.initial_internal = rates.internal_from_state(model.state_table(), model.initial_state(ic));
+  return path;
+}
+
+CsvTable work_precision(const Model& model, const RateModel& rates, const LoadPath& path_in,
+                        const WorkPrecisionOptions& wp, ReferenceSolution* reference_out) {
+  const LoadPath path = start_from_model(model, rates, path_in);
+  const ReferenceSolution ref =
+      solve_reference(rates, path, uniform_times(path, wp.reference_per_segment), wp.reference);
+  if (!ref.ok) throw std::runtime_error("reference on path " + path.name + " failed: " + ref.message);
+  if (reference_out) *reference_out = ref;
+
+  // The integrator's own error: every accepted load step's straight strain
+  // increment replayed from the run's own state with the exact integrator
+  // (GSL, reference.hpp); error_integrator is the largest such local error.
+  auto local_error = [&](const DriveResult& run) {
+    double e = 0.0;
+    for (std::size_t k = 1; k < run.records.size(); ++k) {
+      const auto& a = run.records[k - 1];
+      const auto& b = run.records[k];
+      LoadPath inc = strain_increment_path(a.stress, 1.0, b.strain - a.strain);
+      inc.initial_internal = rates.internal_from_state(model.state_table(), a.state);
+      const ReferenceSolution one = solve_reference(rates, inc, {1.0}, wp.reference);
+      if (!one.ok || one.points.empty()) return 1.0;
+      const Vector6& s_ex = one.points.back().stress;
+      e = std::max(e, (b.stress - s_ex).norm() / std::max(s_ex.norm(), 1e-300));
+    }
+    return e;
+  };
+  CsvTable table({"integrator", "stol", "steps", "cpu_s", "error", "error_integrator",
+                  "yield_at_reference", "completed",
+                  "iterations", "host_iterations", "step_cuts", "unreliable", "silent_failures"});
+  table.set_comment("path", path.name + ": " + path.description);
+  table.set_comment("model", std::string(model.name()));
+  table.set_comment("reference", std::string("GSL rk8pd, tolerance ") + std::to_string(wp.reference.tolerance) +
+                                     std::string(", max yield drift ") + std::to_string(ref.max_yield_drift));
+  table.set_comment("error", "max over load steps of max(|sigma - sigma_ref|/|sigma_ref|, |eps - eps_ref|/|eps_ref|) (Mandel norms)");
+  table.set_comment("cpu_s", std::string("thread CPU seconds per path, median of ") + std::to_string(wp.repeats));
+
+  auto run = [&](const IntegratorSetting& setting, int steps) {
+    if (wp.reference_per_segment % steps != 0)
+      throw std::invalid_argument("work_precision: steps must divide reference_per_segment");
+    DriveOptions o;
+    o.integration.integrator = setting.kind;
+    o.integration.substep_tolerance = setting.substep_tolerance;
+    o.integration.tangent = TangentRequest::consistent;
+    o.steps_per_segment = steps;
+    if (setting.kind == IntegratorKind::explicit_substepping)
+      o.newton_tolerance = std::max(1e-10, 1e-2 * setting.substep_tolerance);
+    const DriveResult res = drive(model, path, o);
+    double err = 1.0, f_ref = 1.0, err_int = 1.0;
+    if (res.completed) {
+      err = max_relative_error(res, ref, wp.reference_per_segment, steps);
+      err_int = local_error(res);
+      // The project's state layout is its own; how far its final surface sits
+      // from the reference's final stress is |f_model(sigma_ref_end, state_end)|.
+      const auto& end = res.records.back();
+      f_ref = std::abs(model.yield_value(ref.points.back().stress, end.state));
+    }
+    const double cpu = res.completed ? time_drive(model, path, o, wp) : 0.0;
+    table.add_row({static_cast<double>(setting.code()),
+                   setting.kind == IntegratorKind::explicit_substepping ? setting.substep_tolerance : 0.0,
+                   static_cast<double>(steps), cpu, std::isfinite(err) ? err : 1.0,
+                   std::isfinite(err_int) ? err_int : 1.0,
+                   std::isfinite(f_ref) ? f_ref : 1.0, res.completed ? 1.0 : 0.0,
+                   static_cast<double>(res.integrator_iterations), static_cast<double>(res.host_iterations),
+                   static_cast<double>(res.step_cuts), static_cast<double>(res.unreliable),
+                   static_cast<double>(res.silent_failures)});
+  };
+  for (int steps : wp.steps) run({IntegratorKind::implicit_backward_euler, 0.0}, steps);
+  for (int steps : wp.steps) run({IntegratorKind::forward_euler, 0.0}, steps);
+  for (int steps : wp.explicit_steps)
+    for (double stol : wp.stols) run({IntegratorKind::explicit_substepping, stol}, steps);
+  return table;
+}
+
+CsvTable iso_error_map(const Model& model, const RateModel& rates, const StartPoint& start,
+                       const MapOptions& mo) {
+  // Start stress: plane-strain invariants with sigma_1 (axial, index 1) the
+  // major; out of plane sigma_33 = p (the isotropic preparation keeps it near p).
+  const double s1 = start.p + start.q / 2.0, s3 = start.p - start.q / 2.0;
+  const Vector6 stress0 = stress_from_components(s3, s1, start.p);
+  const double ocr = rates.ocr_on_surface(start.p, start.q);
+  InitialConditions ic;
+  ic.stress = stress0;
+  ic.overconsolidation_ratio = ocr;
+  const StateVector state0 = model.initial_state(ic);
+
+  // In-plane strain directions (unit in the Mandel norm): u_v compresses
+  // both in-plane axes, u_q compresses the axial and extends the lateral one.
+  Vector6 u_v = Vector6::Zero(), u_q = Vector6::Zero();
+  u_v[0] = u_v[1] = -1.0 / std::sqrt(2.0);
+  u_q[0] = 1.0 / std::sqrt(2.0);
+  u_q[1] = -1.0 / std::sqrt(2.0);
+  // Normal: the yield gradient of the reference model, in (u_v, u_q) coordinates
+  // mapped through the elastic stiffness (direction of strain that loads
+  // straight outward); tangent: perpendicular, positive toward larger q.
+  const VectorX h0 = model.state_table().empty() ? rates.initial_internal(stress0, ocr)
+                                                 : rates.internal_from_state(model.state_table(), state0);
+  const Matrix6 D = rates.elastic_stiffness(stress0, h0);
+  const Vector6 a = rates.yield_gradient(stress0, h0);
+  // Strain direction e such that D e is parallel to a: e = D^-1 a.
+  const Vector6 e_dir = D.fullPivLu().solve(a);
+  Eigen::Vector2d nrm(u_v.dot(e_dir), u_q.dot(e_dir));
+  nrm.normalize();
+  const Eigen::Vector2d tng(-nrm[1], nrm[0]);
+  const double k_v = u_v.dot(D * u_v);
+  const double eps_scale = start.p / k_v;
+
+  CsvTable table({"alpha", "beta", "deps_v", "deps_q", "integrator", "stol", "error_pct", "status",
+                  "ratio", "iterations", "outcome", "yield_end", "p_end", "reference_ok"});
+  table.set_comment("start", start.name + std::string(": p = ") + std::to_string(start.p) + " Pa, q = " +
+                                 std::to_string(start.q) + " Pa, " + start.description);
+  table.set_comment("model", std::string(model.name()));
+  table.set_comment("strain_scale", std::to_string(eps_scale) + " (= p / K_v, K_v = u_v.D.u_v)");
+  table.set_comment("normal", std::string("(") + std::to_string(nrm[0]) + std::string(", ") + std::to_string(nrm[1]) +
+                                  ") in (deps_v, deps_q) unit directions");
+  table.set_comment("outcome", "0 ok, 1 failed safely, 2 unsafe failure, 3 silent NaN, 4 silent p<0, 5 silent drift");
+
+  for (int i = 0; i < mo.n_normal; ++i) {
+    const double alpha = mo.n_normal > 1 ? mo.extent * i / (mo.n_normal - 1.0) : 0.0;
+    for (int j = 0; j < mo.n_tangent; ++j) {
+      const double beta = mo.n_tangent > 1 ? -mo.extent + 2.0 * mo.extent * j / (mo.n_tangent - 1.0) : 0.0;
+      const Eigen::Vector2d d = eps_scale * (alpha * nrm + beta * tng);
+      const Vector6 deps = d[0] * u_v + d[1] * u_q;
+      LoadPath path = strain_increment_path(stress0, ocr, deps);
+      path.initial_internal = h0;
+      const ReferenceSolution ref = solve_reference(rates, path, {1.0}, mo.reference);
+      const bool ref_ok = ref.ok && !ref.points.empty();
+      const Vector6 s_ref = ref_ok ? ref.points.back().stress : stress0;
+      for (const auto& setting : mo.integrators) {
+        IntegrationOptions io;
+        io.integrator = setting.kind;
+        io.substep_tolerance = setting.substep_tolerance;
+        io.tangent = TangentRequest::consistent;
+        const Result res = model.integrate(stress0, state0, deps, io);
+        const bool finite = res.stress.allFinite();
+        const double p_end = finite ? rates.mean_stress(res.stress) : 0.0;
+        const double f_end = finite ? model.yield_value(res.stress, res.state) : 0.0;
+        Outcome out = Outcome::ok;
+        if (!is_success(res.status)) {
+          const bool unchanged = finite && (res.stress - stress0).norm() <= 1e-12 * stress0.norm();
+          out = (unchanged && res.suggested_step_ratio < 1.0) ? Outcome::failed_safely : Outcome::unsafe_failure;
+        } else if (!finite || !std::isfinite(f_end)) {
+          out = Outcome::silent_nan;
+        } else if (p_end < 0.0) {
+          out = Outcome::silent_negative_p;
+        } else if (res.plastic && std::abs(f_end) > mo.drift_tolerance) {
+          out = Outcome::silent_drift;
+        }
+        double err = 0.0;
+        if (is_success(res.status) && finite && ref_ok)
+          err = 100.0 * (res.stress - s_ref).norm() / std::max(s_ref.norm(), 1e-300);
+        table.add_row({alpha, beta, d[0], d[1], static_cast<double>(setting.code()),
+                       setting.kind == IntegratorKind::explicit_substepping ? setting.substep_tolerance : 0.0,
+                       std::isfinite(err) ? err : 1e3, static_cast<double>(static_cast<int>(res.status)),
+                       std::isfinite(res.suggested_step_ratio) ? res.suggested_step_ratio : -1.0,
+                       static_cast<double>(res.iterations), static_cast<double>(static_cast<int>(out)),
+                       std::isfinite(f_end) ? f_end : 1e3, std::isfinite(p_end) ? p_end : 0.0,
+                       ref_ok ? 1.0 : 0.0});
+      }
+    }
+  }
+  return table;
+}
+
+CsvTable naive_versus_smooth(double kappa, double n, const std::vector<double>& q_over_px, int points) {
+  CsvTable table({"p_over_px", "q_over_px", "f_naive", "naive_defined", "dfdp_naive", "g_smooth",
+                  "dgdp_smooth"});
+  table.set_comment("f_naive", "eq. (10) as written: q/p - kappa (p_x/p - 1)^n (p_x = 1)");
+  table.set_comment("g_smooth", "smooth form: (p + p^(1-1/n) (q/kappa)^(1/n)) / p_x - 1");
+  table.set_comment("naive_defined", "0 where eq. (10) as written is undefined or infinite (value written as 0)");
+  for (double qn : q_over_px) {
+    // p / p_x in (0, 1.3], uniform plus a cluster toward the tip 1 - 10^-k.
+    std::vector<double> ps;
+    for (int i = 1; i <= points; ++i) ps.push_back(1.3 * i / points);
+    for (int k = 2; k <= 9; ++k) ps.push_back(1.0 - std::pow(10.0, -k));
+    std::sort(ps.begin(), ps.end());
+    for (double p : ps) {
+      const double base = 1.0 / p - 1.0;
+      double f = 0.0, dfdp = 0.0;
+      bool defined = base >= 0.0;
+      if (defined) {
+        f = qn / p - kappa * std::pow(base, n);
+        // df/dp = -q/p^2 + kappa n (1/p - 1)^(n-1) / p^2
+        dfdp = -qn / (p * p) + (base > 0.0 ? kappa * n * std::pow(base, n - 1.0) / (p * p) : INFINITY);
+        defined = std::isfinite(f) && std::isfinite(dfdp);
+      }
+      const double t = qn > 0.0 ? std::pow(p, 1.0 - 1.0 / n) * std::pow(qn / kappa, 1.0 / n) : 0.0;
+      const double g = p + t - 1.0;
+      const double dgdp = 1.0 + (1.0 - 1.0 / n) * t / p;
+      table.add_row({p, qn, defined ? f : 0.0, defined ? 1.0 : 0.0, defined ? dfdp : 0.0, g, dgdp});
+    }
+  }
+  return table;
+}
+
+}  // namespace microplast::accuracy

@@ -1,0 +1,305 @@
+// microplast-accuracy: regenerates every chart of issue 7 from scratch.
+//
+//   microplast-accuracy material-point [--out DIR] [--quick]   work-precision, iso-error, failure, eq. (10)
+//   microplast-accuracy all [--out DIR] [--quick]
+//
+// Parameters: the numbers of material/data/paper_calibration.json (both
+// models, plane_2d invariants), repeated below so that the program needs no
+// input file; the reference rate equations (rate_model.hpp) get the same values.
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "microplast/accuracy/charts.hpp"
+#include "microplast/accuracy/experiments.hpp"
+#include "microplast/accuracy/rate_model.hpp"
+#include "microplast/model.hpp"
+#include "microplast/support/error.hpp"
+
+using namespace microplast;
+using namespace microplast::accuracy;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct ModelPair {
+  std::string name;
+  std::unique_ptr<Model> model;
+  std::unique_ptr<RateModel> rates;
+};
+
+std::vector<ModelPair> paper_models(int flow_rule = 1) {
+  std::vector<ModelPair> v;
+  MicrostructuralParameters mp;
+  mp.kappa = 0.813;
+  mp.n = 0.6;
+  mp.N_ref = 3.6;
+  mp.p_ref = 50e3;
+  mp.beta = 0.0135;
+  mp.h_N = 2.14;
+  mp.K_ref = 3.17e7;
+  mp.m_K = 0.5;
+  mp.nu = 0.2;
+  mp.phi_cs_deg = 16.0;
+  mp.p_min = 1.0;
+  mp.flow_rule = flow_rule;
+  const ParameterSet micro = {{"kappa", mp.kappa}, {"n", mp.n}, {"N_ref", mp.N_ref}, {"p_ref", mp.p_ref},
+                              {"beta", mp.beta}, {"h_N", mp.h_N}, {"K_ref", mp.K_ref}, {"m_K", mp.m_K},
+                              {"nu", mp.nu}, {"phi_cs_deg", mp.phi_cs_deg}, {"p_min", mp.p_min},
+                              {"flow_rule", static_cast<double>(flow_rule)}, {"invariants", 0.0}};
+  v.push_back({"microstructural", make_model("microstructural", micro), make_microstructural_rates(mp)});
+  CamClayParameters cp;
+  cp.lambda = 0.01;
+  cp.kappa = 0.002;
+  cp.M = 0.856;
+  cp.nu = 0.2;
+  cp.p_min = 1.0;
+  const ParameterSet mcc = {{"lambda", cp.lambda}, {"kappa", cp.kappa}, {"M", cp.M}, {"nu", cp.nu},
+                            {"e_N", 0.3076}, {"p_min", cp.p_min}, {"invariants", 0.0}};
+  v.push_back({"mcc", make_model("modified_cam_clay", mcc), make_cam_clay_rates(cp)});
+  return v;
+}
+
+struct Clock {
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+  double seconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+};
+
+void progress(const Clock& c, int done, int total, const std::string& what) {
+  const double s = c.seconds();
+  const double eta = done > 0 ? s / done * (total - done) : 0.0;
+  std::cerr << "[" << done << "/" << total << "] " << what << "  (" << static_cast<int>(s) << " s elapsed, ETA "
+            << static_cast<int>(eta) << " s)\n";
+}
+
+// q on the yield surface at p for the surface through the isotropic point p_x.
+double surface_q(const RateModel& rates, double p, double p_x) {
+  const VectorX h = rates.initial_internal(stress_from_components(p_x, p_x, p_x), 1.0);
+  auto f = [&](double q) {
+    return rates.yield(stress_from_components(p - q / 2, p + q / 2, p), h);
+  };
+  double lo = 0.0, hi = 4.0 * p_x;
+  if (f(lo) > 0) return 0.0;
+  for (int i = 0; i < 200 && hi - lo > 1e-13 * p_x; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (f(mid) > 0 ? hi : lo) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+// p/p_x on the surface where q/p = eta (bisection; the ratio grows as p falls).
+double p_at_ratio(const RateModel& rates, double eta, double p_x) {
+  double lo = 1e-4 * p_x, hi = 0.9999 * p_x;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (surface_q(rates, mid, p_x) / mid > eta ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+// p on the surface where the flow direction has no volumetric part.
+double p_zero_dilatancy(const RateModel& rates, double p_x) {
+  const VectorX h = rates.initial_internal(stress_from_components(p_x, p_x, p_x), 1.0);
+  auto mv = [&](double p) {
+    const double q = surface_q(rates, p, p_x);
+    const Vector6 m = rates.flow_direction(stress_from_components(p - q / 2, p + q / 2, p), h);
+    return -(m[0] + m[1]);  // compression-positive plastic volumetric rate
+  };
+  double lo = 0.2 * p_x, hi = 0.98 * p_x;  // dilatant (< 0) at lo, contractant at hi
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (mv(mid) > 0 ? hi : lo) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+std::vector<StartPoint> start_points(const RateModel& rates, double p_x) {
+  std::vector<StartPoint> s;
+  auto add = [&](const std::string& name, double p, const std::string& d) {
+    s.push_back({name, p, surface_q(rates, p, p_x), d});
+  };
+  add("tip", 0.98 * p_x, "near the tip, p = 0.98 p_x");
+  add("critical_state", p_zero_dilatancy(rates, p_x), "zero plastic dilatancy (critical state of the flow rule)");
+  add("dry_side", p_at_ratio(rates, 1.6, p_x), "dry side, q/p = 1.6 (softening under associated flow)");
+  add("low_p", p_at_ratio(rates, 1.96, p_x), "q/p = 1.96: sigma_3 = 0.02 p, p -> 0 along sigma_3");
+  return s;
+}
+
+int run_material_point(const fs::path& out, bool quick) {
+  fs::create_directories(out);
+  auto models = paper_models();
+  const double p0 = 50e3;
+  std::vector<LoadPath> paths = {isotropic_path(p0, 10.0), constant_p_path(p0, 0.05),
+                                 constant_sigma3_path(p0, 0.05), cyclic_path(p0, 0.01)};
+  WorkPrecisionOptions wp;
+  MapOptions mo;
+  mo.integrators = {{IntegratorKind::implicit_backward_euler, 0.0},
+                    {IntegratorKind::explicit_substepping, 1e-2},
+                    {IntegratorKind::explicit_substepping, 1e-5},
+                    {IntegratorKind::forward_euler, 0.0}};
+  if (quick) {
+    wp.steps = {5, 20, 100};
+    wp.stols = {1e-2, 1e-4, 1e-6};
+    wp.explicit_steps = {10};
+    wp.reference_per_segment = 100;
+    wp.repeats = 1;
+    wp.min_seconds = 0.002;
+    mo.n_normal = 6;
+    mo.n_tangent = 11;
+  }
+  const double map_px = 100e3;
+  Clock clock;
+  const int total = static_cast<int>(models.size() * (paths.size() + 4)) + 1;
+  int done = 0;
+
+  write_naive_chart(naive_versus_smooth(0.813, 0.6, {0.0, 0.2, 0.4}, quick ? 60 : 600),
+                    out / "eq10_naive_vs_smooth.csv");
+  progress(clock, ++done, total, "eq. (10) as written vs smooth");
+
+  CsvTable map_summary({"model", "start", "p", "q", "integrator", "stol", "max_error_pct", "median_error_pct",
+                        "points", "ok", "failed_safely", "unsafe_failure", "silent_nan", "silent_negative_p",
+                        "silent_drift", "max_iterations"});
+  map_summary.set_comment("model", "0 microstructural, 1 modified Cam-clay");
+  for (std::size_t mi = 0; mi < models.size(); ++mi) {
+    auto& m = models[mi];
+    for (const auto& path : paths) {
+      const CsvTable t = work_precision(*m.model, *m.rates, path, wp);
+      write_work_precision_chart(t, out / ("wp_" + m.name + "_" + path.name + ".csv"),
+                                 "work-precision, " + m.name + ", " + path.name);
+      progress(clock, ++done, total, "work-precision " + m.name + " " + path.name);
+    }
+    for (const auto& sp : start_points(*m.rates, map_px)) {
+      const CsvTable t = iso_error_map(*m.model, *m.rates, sp, mo);
+      std::vector<std::pair<int, double>> ints;
+      std::vector<std::string> labels;
+      for (const auto& s : mo.integrators) {
+        ints.emplace_back(s.code(), s.kind == IntegratorKind::explicit_substepping ? s.substep_tolerance : 0.0);
+        labels.push_back(s.label());
+      }
+      write_map_charts(t, out / ("map_" + m.name + "_" + sp.name),
+                       m.name + ", " + sp.name + std::string(" (p/p_x = ") + std::to_string(sp.p / map_px).substr(0, 5) + ")",
+                       ints, labels);
+      for (std::size_t k = 0; k < ints.size(); ++k) {
+        const CsvTable one = select_rows(select_rows(t, "integrator", ints[k].first), "stol", ints[k].second);
+        std::vector<double> err = one.column("error_pct");
+        std::vector<double> sorted = err;
+        std::sort(sorted.begin(), sorted.end());
+        double counts[6] = {0, 0, 0, 0, 0, 0}, max_it = 0;
+        for (std::size_t i = 0; i < one.n_rows(); ++i) {
+          counts[static_cast<int>(one.at(i, "outcome"))] += 1;
+          max_it = std::max(max_it, one.at(i, "iterations"));
+        }
+        map_summary.add_row({static_cast<double>(mi), static_cast<double>(&sp - &sp) + 0.0, sp.p, sp.q,
+                             static_cast<double>(ints[k].first), ints[k].second, sorted.back(),
+                             sorted[sorted.size() / 2], static_cast<double>(one.n_rows()), counts[0], counts[1],
+                             counts[2], counts[3], counts[4], counts[5], max_it});
+      }
+      progress(clock, ++done, total, "maps " + m.name + " " + sp.name);
+    }
+  }
+  map_summary.write(out / "map_summary.csv");
+  std::cerr << "material-point charts written to " << out.string() << " in " << clock.seconds() << " s\n";
+  return 0;
+}
+
+LoadPath path_by_name(const std::string& name) {
+  const double p0 = 50e3;
+  if (name == "isotropic") return isotropic_path(p0, 10.0);
+  if (name == "constant_p") return constant_p_path(p0, 0.05);
+  if (name == "constant_sigma3") return constant_sigma3_path(p0, 0.05);
+  if (name == "cyclic") return cyclic_path(p0, 0.01);
+  if (name == "strain") {  // all strain controlled: eps_22 = -a, eps_11 = +0.3 a
+    LoadPath p = strain_increment_path(stress_from_components(p0, p0, p0), 1.0, Vector6::Zero());
+    p.name = "strain";
+    p.segment_targets[0][1] = -0.05;
+    p.segment_targets[0][0] = 0.015;
+    return p;
+  }
+  throw InputError("command line", "--path", "'" + name + "' is not one of isotropic, constant_p, constant_sigma3, cyclic");
+}
+
+// One model, one path, one integrator: the run's record against the reference.
+int run_probe(const std::string& model_name, const std::string& path_name, int integrator, double stol, int steps,
+              const fs::path& csv, int flow_rule) {
+  auto models = paper_models(flow_rule);
+  ModelPair* m = nullptr;
+  for (auto& x : models)
+    if (x.name == model_name) m = &x;
+  if (!m) throw InputError("command line", "--model", "'" + model_name + "' is not one of microstructural, mcc");
+  if (integrator < 0 || integrator > 2) throw InputError("command line", "--integrator", "must be 0, 1 or 2");
+  const LoadPath path = start_from_model(*m->model, *m->rates, path_by_name(path_name));
+  DriveOptions o;
+  o.integration.integrator = integrator == 0   ? IntegratorKind::implicit_backward_euler
+                             : integrator == 1 ? IntegratorKind::explicit_substepping
+                                               : IntegratorKind::forward_euler;
+  o.integration.substep_tolerance = stol;
+  o.steps_per_segment = steps;
+  const DriveResult run = drive(*m->model, path, o);
+  const ReferenceSolution ref = solve_reference(*m->rates, path, uniform_times(path, steps));
+  std::cout << "model " << m->name << ", path " << path.name << ", integrator " << integrator << ", stol " << stol
+            << ", steps " << steps << ": completed " << run.completed << " " << run.message << "\n"
+            << "  integrate calls " << run.integrate_calls << ", iterations " << run.integrator_iterations
+            << ", host iterations " << run.host_iterations << ", cuts " << run.step_cuts << ", unreliable "
+            << run.unreliable << "\n  reference: ok " << ref.ok << " " << ref.message << ", steps " << ref.steps
+            << ", switches " << ref.switches << ", max drift " << ref.max_yield_drift << "\n";
+  CsvTable t({"t", "eps_1", "eps_3", "sigma_1", "sigma_3", "sigma_1_ref", "sigma_3_ref", "eps_3_ref", "p", "q",
+              "p_ref", "q_ref", "p_x_ref", "yield"});
+  for (std::size_t k = 0; k < run.records.size() && k < ref.points.size(); ++k) {
+    const auto& r = run.records[k];
+    const auto& q = ref.points[k];
+    t.add_row({q.t, -r.strain[1], -r.strain[0], -r.stress[1], -r.stress[0], -q.stress[1], -q.stress[0],
+               -q.strain[0], m->rates->mean_stress(r.stress), m->rates->deviator(r.stress),
+               m->rates->mean_stress(q.stress), m->rates->deviator(q.stress), q.p_x,
+               m->model->yield_value(r.stress, r.state)});
+  }
+  t.write(csv);
+  std::cout << "  written " << csv.string() << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"microplast-accuracy: work-precision diagrams, iso-error and failure maps (issue 7)"};
+  std::string out = "docs/accuracy";
+  bool quick = false;
+  app.add_option("--out", out, "output folder for CSV + PNG");
+  app.add_flag("--quick", quick, "small grids and few step sizes (tests, run.sh)");
+  app.require_subcommand(1);
+  app.fallthrough();
+  auto* mp = app.add_subcommand("material-point", "work-precision, iso-error and failure maps, eq. (10) chart");
+  auto* all = app.add_subcommand("all", "every chart this build can make");
+  auto* probe = app.add_subcommand("probe", "one model, path, integrator and step count against the reference");
+  std::string probe_model = "microstructural", probe_path = "constant_p", probe_csv = "probe.csv";
+  int probe_integrator = 0, probe_steps = 100;
+  double probe_stol = 1e-6;
+  probe->add_option("--model", probe_model, "microstructural or mcc");
+  probe->add_option("--path", probe_path, "isotropic, constant_p, constant_sigma3, cyclic");
+  probe->add_option("--integrator", probe_integrator, "0 implicit, 1 explicit substepping, 2 forward Euler");
+  probe->add_option("--stol", probe_stol, "STOL of the explicit integrator");
+  probe->add_option("--steps", probe_steps, "load steps per segment");
+  probe->add_option("--csv", probe_csv, "record of the run against the reference");
+  int probe_flow = 1;
+  probe->add_option("--flow-rule", probe_flow, "microstructural flow rule: 0 associated, 1 stress-dilatancy");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (probe->parsed())
+      return run_probe(probe_model, probe_path, probe_integrator, probe_stol, probe_steps, probe_csv, probe_flow);
+    if (mp->parsed() || all->parsed()) return run_material_point(out, quick);
+  } catch (const InputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

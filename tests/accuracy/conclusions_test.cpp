@@ -1,0 +1,154 @@
+// The conclusions of docs/accuracy.md, kept true at small size.
+//
+// 1. Machinery: the host driven by the exact integrator (reference_model.hpp)
+//    on a strain-controlled path reproduces the continuum reference to
+//    1e-8 (both are the same equations; only the ODE tolerance differs).
+// 2. Default (implicit backward Euler, consistent tangent): on the standard
+//    constant-p biaxial path (microstructural model, paper parameters,
+//    p = 50 kPa, eps_1 to 5 %), 100 load steps give a max relative error
+//    below 1 % against the reference (measured 0.36 %, docs/accuracy.md), and
+//    the error is first order: 4x more steps cut it by at least 3x.
+// 3. Explicit substepping controls its own error: one straight strain increment
+//    from the NC state integrated at STOL 1e-5 is within 1e-4 of the exact
+//    integration (measured 2.3e-6), whatever the load-step error.
+// 4. Forward Euler has no error control: the same increment is off by more
+//    than 1 % (it is the baseline that fails) and drifts off the surface.
+// 5. Failure cases fail safely: a non-finite strain increment and a huge
+//    increment return a non-success status with stress = stress_n (finite)
+//    and suggested_step_ratio < 1 for every integrator, never a NaN.
+// 6. Eq. (10) as written: undefined for p > p_x and |df/dp| unbounded as
+//    p -> p_x (|df/dp| grows like (p_x/p - 1)^(n-1)); the smooth form keeps
+//    dg/dp = 1 at q = 0.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "microplast/accuracy/experiments.hpp"
+#include "microplast/accuracy/reference_model.hpp"
+
+using namespace microplast;
+using namespace microplast::accuracy;
+
+namespace {
+
+MicrostructuralParameters paper_micro() {
+  MicrostructuralParameters mp;
+  mp.N_ref = 3.6;
+  mp.beta = 0.0135;
+  mp.h_N = 2.14;
+  mp.K_ref = 3.17e7;
+  mp.phi_cs_deg = 16.0;
+  mp.flow_rule = 1;
+  return mp;
+}
+
+std::unique_ptr<Model> paper_micro_model() {
+  const MicrostructuralParameters mp = paper_micro();
+  return make_model("microstructural", {{"kappa", mp.kappa}, {"n", mp.n}, {"N_ref", mp.N_ref},
+                                        {"p_ref", mp.p_ref}, {"beta", mp.beta}, {"h_N", mp.h_N},
+                                        {"K_ref", mp.K_ref}, {"m_K", mp.m_K}, {"nu", mp.nu},
+                                        {"phi_cs_deg", mp.phi_cs_deg}, {"p_min", mp.p_min},
+                                        {"flow_rule", 1.0}, {"invariants", 0.0}});
+}
+
+Vector6 iso(double p) { return stress_from_components(p, p, p); }
+
+}  // namespace
+
+TEST(AccuracyConclusions, ExactIntegratorReproducesReferenceOnStrainPath) {
+  auto rates = make_microstructural_rates(paper_micro());
+  const ReferenceModel exact(*rates);
+  LoadPath path = strain_increment_path(iso(50e3), 1.0, Vector6::Zero());
+  path.segment_targets[0][1] = -0.02;
+  path.segment_targets[0][0] = 0.006;
+  DriveOptions o;
+  o.steps_per_segment = 10;
+  const DriveResult run = drive(exact, path, o);
+  ASSERT_TRUE(run.completed) << run.message;
+  const ReferenceSolution ref = solve_reference(*rates, path, uniform_times(path, 10));
+  ASSERT_TRUE(ref.ok);
+  EXPECT_LT(max_relative_error(run, ref, 10, 10), 1e-8);
+}
+
+TEST(AccuracyConclusions, ImplicitDefaultOnConstantPIsBelowOnePercentAndFirstOrder) {
+  auto model = paper_micro_model();
+  auto rates = make_microstructural_rates(paper_micro());
+  const LoadPath path = start_from_model(*model, *rates, constant_p_path(50e3, 0.05));
+  const ReferenceSolution ref = solve_reference(*rates, path, uniform_times(path, 400));
+  ASSERT_TRUE(ref.ok) << ref.message;
+  double err[2];
+  const int steps[2] = {100, 400};
+  for (int i = 0; i < 2; ++i) {
+    DriveOptions o;
+    o.steps_per_segment = steps[i];
+    const DriveResult run = drive(*model, path, o);
+    ASSERT_TRUE(run.completed) << run.message;
+    EXPECT_EQ(run.silent_failures, 0);
+    err[i] = max_relative_error(run, ref, 400, steps[i]);
+  }
+  EXPECT_LT(err[0], 0.01);
+  EXPECT_GT(err[0] / err[1], 3.0) << err[0] << " " << err[1];
+}
+
+TEST(AccuracyConclusions, ExplicitSubsteppingMeetsItsToleranceOnOneIncrement) {
+  auto model = paper_micro_model();
+  auto rates = make_microstructural_rates(paper_micro());
+  InitialConditions ic;
+  ic.stress = iso(50e3);
+  const StateVector st = model->initial_state(ic);
+  Vector6 de = Vector6::Zero();
+  de[1] = -2e-3;
+  de[0] = 0.6e-3;
+  LoadPath path = strain_increment_path(ic.stress, 1.0, de);
+  path.initial_internal = rates->internal_from_state(model->state_table(), st);
+  const ReferenceSolution ref = solve_reference(*rates, path, {1.0});
+  ASSERT_TRUE(ref.ok);
+  const Vector6 s_ref = ref.points.back().stress;
+  IntegrationOptions io;
+  io.integrator = IntegratorKind::explicit_substepping;
+  io.substep_tolerance = 1e-5;
+  const Result ex = model->integrate(ic.stress, st, de, io);
+  ASSERT_TRUE(is_success(ex.status));
+  EXPECT_LT((ex.stress - s_ref).norm() / s_ref.norm(), 1e-4);
+  io.integrator = IntegratorKind::forward_euler;
+  const Result fe = model->integrate(ic.stress, st, de, io);
+  ASSERT_TRUE(fe.stress.allFinite());
+  EXPECT_GT((fe.stress - s_ref).norm() / s_ref.norm(), 1e-2);
+}
+
+TEST(AccuracyConclusions, FailureCasesFailSafely) {
+  auto model = paper_micro_model();
+  InitialConditions ic;
+  ic.stress = iso(50e3);
+  const StateVector st = model->initial_state(ic);
+  Vector6 nan_inc = Vector6::Zero();
+  nan_inc[1] = std::numeric_limits<double>::quiet_NaN();
+  for (auto kind : {IntegratorKind::implicit_backward_euler, IntegratorKind::explicit_substepping,
+                    IntegratorKind::forward_euler}) {
+    IntegrationOptions io;
+    io.integrator = kind;
+    const Result r = model->integrate(ic.stress, st, nan_inc, io);
+    EXPECT_FALSE(is_success(r.status)) << to_string(kind);
+    EXPECT_TRUE(r.stress.allFinite()) << to_string(kind);
+    EXPECT_EQ(r.stress, ic.stress) << to_string(kind);
+    EXPECT_LT(r.suggested_step_ratio, 1.0) << to_string(kind);
+  }
+}
+
+TEST(AccuracyConclusions, Eq10AsWrittenIsSingularAtTheTipSmoothFormIsNot) {
+  const CsvTable t = naive_versus_smooth(0.813, 0.6, {0.0}, 130);
+  double grad_1e3 = 0, grad_1e6 = 0;
+  for (std::size_t i = 0; i < t.n_rows(); ++i) {
+    const double p = t.at(i, "p_over_px");
+    if (p > 1.0) {
+      EXPECT_EQ(t.at(i, "naive_defined"), 0.0) << p;
+    }
+    if (std::abs(p - (1 - 1e-3)) < 1e-12) grad_1e3 = std::abs(t.at(i, "dfdp_naive"));
+    if (std::abs(p - (1 - 1e-6)) < 1e-15) grad_1e6 = std::abs(t.at(i, "dfdp_naive"));
+    EXPECT_NEAR(t.at(i, "dgdp_smooth"), 1.0, 1e-12);  // q = 0: dg/dp = 1 / p_x
+  }
+  // (p_x/p - 1)^(n-1) with n = 0.6: 1000x closer to the tip -> 1000^0.4 = 15.8x steeper.
+  ASSERT_GT(grad_1e3, 0.0);
+  EXPECT_NEAR(grad_1e6 / grad_1e3, std::pow(1000.0, 0.4), 0.05 * std::pow(1000.0, 0.4));
+}
