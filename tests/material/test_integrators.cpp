@@ -213,3 +213,38 @@ TEST(CamClayPaths, IsotropicNormalCompressionLineHasSlopeLambda) {
     EXPECT_NEAR(st[0] / p, 1.0, 1e-8) << "stays on the NCL: p_x = p";
   }
 }
+
+// One explicit increment that starts inside the surface (OCR 2) and ends on
+// the NCL: the elastic fraction (Pegasus) and the elastic law K = (1+e)p/kappa
+// are integrated exactly in the rate form, so the end state follows in
+// closed form from e(p) = e0 - kappa ln(p_x0/p0) - lambda ln(p/p_x0) and
+// 1 + e = (1 + e0) exp(-eps_v). Expected: p within 1e-5 relative (STOL 1e-8).
+// Unloading (elastic) in one increment: e = e0 + kappa ln(p0/p), same tolerance.
+TEST(CamClayPaths, ExplicitIncrementCrossingTheYieldSurfaceMatchesClosedForm) {
+  const double lambda = 0.1, kappa = 0.02, p0 = 100e3, ocr = 2;
+  const auto m = make_model("modified_cam_clay", cam_clay_parameters(1));
+  InitialConditions ic;
+  ic.stress = isotropic(p0);
+  ic.overconsolidation_ratio = ocr;
+  const StateVector st = m->initial_state(ic);
+  const double e0 = st[1], px0 = ocr * p0;
+  IntegrationOptions o;
+  o.integrator = IntegratorKind::explicit_substepping;
+  o.substep_tolerance = 1e-8;
+  for (double eps_v : {0.05, -0.005}) {  // compression through the surface; unloading
+    Vector6 de;
+    de << -eps_v / 3, -eps_v / 3, -eps_v / 3, 0, 0, 0;
+    const Result r = m->integrate(ic.stress, st, de, o);
+    ASSERT_EQ(r.status, Status::converged);
+    const double e_end = (1 + e0) * std::exp(-eps_v) - 1;
+    const double p_expected = eps_v > 0 ? px0 * std::exp((e0 - kappa * std::log(px0 / p0) - e_end) / lambda)
+                                        : p0 * std::exp((e0 - e_end) / kappa);
+    const double p = -r.stress.head<3>().sum() / 3;
+    EXPECT_NEAR(p / p_expected, 1.0, 1e-5) << eps_v;
+    EXPECT_NEAR(r.state[1], e_end, 1e-12);
+    EXPECT_EQ(r.plastic, eps_v > 0);
+    if (eps_v > 0) {
+      EXPECT_NEAR(r.state[0] / p, 1.0, 1e-6) << "ends on the NCL";
+    }
+  }
+}

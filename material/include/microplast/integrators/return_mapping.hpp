@@ -578,55 +578,55 @@ Result explicit_substepping(const Law& law, const Vector6& stress_n, const State
       plastic = P.a.dot(P.D * de) > 0 || f0 > FTOL;
     }
     if (!plastic) {
-      const Vector6 d1 = elastic_D(sc, e0) * de;
-      const Vector6 d2 = elastic_D(sc + d1, e1) * de;
-      const Vector6 se = sc + 0.5 * (d1 + d2);
-      const double R = std::max(0.5 * (d2 - d1).norm() / std::max(se.norm(), law.p_min), 1e-16);
-      const double fe = yield_at(se, y);
-      if (fe > FTOL) {
-        // elastic -> plastic within this substep: elastic fraction alpha (Pegasus).
-        const Matrix6 D0 = elastic_D(sc, e0);
-        auto g = [&](double a) { return yield_at(sc + a * (D0 * de), y); };
-        double a0 = 0, g0 = f0;
-        if (g0 > -FTOL) {  // on the surface and unloading first: find a negative point
-          a0 = -1;
-          for (int j = 1; j <= 10; ++j) {
-            const double gj = g(0.1 * j);
-            if (gj < -FTOL) {
-              a0 = 0.1 * j;
-              g0 = gj;
-              break;
-            }
-          }
-          if (a0 < 0) {  // never elastic: treat as plastic loading below
-            a0 = 0;
-          }
-        }
-        double alpha = a0;
-        if (g0 < 0) alpha = pegasus(g, a0, 1.0, g0, g(1.0), FTOL);
-        alpha = std::clamp(alpha, 0.0, 1.0);
-        if (alpha > 0) {
-          const Vector6 da = alpha * de;
-          const Vector6 k1 = elastic_D(sc, e0) * da;
-          const Vector6 k2 = elastic_D(sc + k1, e_at(T + alpha * dT)) * da;
-          sc += 0.5 * (k1 + k2);
-          T += alpha * dT;
-          dT *= (1 - alpha);
-        } else {
-          // forced plastic substep
-          plastic = true;
-        }
-        if (!plastic) continue;
-      } else if (R > STOL && dT > dT_min) {
+      // Modified Euler elastic step over alpha de (moduli following p).
+      auto elastic_step = [&](double alpha, double& R_out) {
+        const Vector6 da = alpha * de;
+        const Vector6 d1 = elastic_D(sc, e0) * da;
+        const Vector6 d2 = elastic_D(sc + d1, e_at(T + alpha * dT)) * da;
+        const Vector6 se = sc + 0.5 * (d1 + d2);
+        R_out = std::max(0.5 * (d2 - d1).norm() / std::max(se.norm(), law.p_min), 1e-16);
+        return se;
+      };
+      double R;
+      const Vector6 se = elastic_step(1.0, R);
+      if (R > STOL && dT > dT_min) {  // error control first: the elastic part must be accurate too
         dT *= std::clamp(0.9 * std::sqrt(STOL / R), 0.1, 1.0);
         continue;
-      } else {
+      }
+      const double fe = yield_at(se, y);
+      if (fe <= FTOL) {
         sc = se;
         T += dT;
         dT *= std::clamp(0.9 * std::sqrt(STOL / R), 0.1, 1.1);
         last_plastic = false;
         continue;
       }
+      // elastic -> plastic within this substep: elastic fraction alpha by the
+      // Pegasus method on the same (accurate) elastic map.
+      double Ra;
+      auto g = [&](double a) { return yield_at(elastic_step(a, Ra), y); };
+      double a0 = 0, g0 = f0;
+      if (g0 > -FTOL) {  // on the surface and unloading first: find a negative point
+        a0 = -1;
+        for (int j = 1; j <= 10; ++j) {
+          const double gj = g(0.1 * j);
+          if (gj < -FTOL) {
+            a0 = 0.1 * j;
+            g0 = gj;
+            break;
+          }
+        }
+      }
+      double alpha = 0;
+      if (a0 >= 0 && g0 < 0) alpha = std::clamp(pegasus(g, a0, 1.0, g0, fe, FTOL), 0.0, 1.0);
+      if (alpha > 0) {
+        sc = elastic_step(alpha, Ra);
+        T += alpha * dT;
+        dT *= (1 - alpha);
+        last_plastic = false;
+        continue;
+      }
+      // no elastic part: plastic loading from here
     }
     // plastic modified Euler substep
     const PlasticRate k1 = plastic_rate(law, sc, y, e0, de);
