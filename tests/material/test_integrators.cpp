@@ -248,3 +248,41 @@ TEST(CamClayPaths, ExplicitIncrementCrossingTheYieldSurfaceMatchesClosedForm) {
     }
   }
 }
+
+// Isochoric plane-strain shearing of the microstructural model with the
+// stress-dilatancy flow (plane_2d) reaches the steady state where the plastic
+// volumetric rate vanishes, D(phi_c) = 0, i.e. tan(phi_c - phi_cs) = tan(phi_c)/2
+// (stress_dilatancy.md), so q/p -> 2 sin(phi_c). For phi_cs = 10 deg:
+// phi_c from bisection. Expected within 1e-3 relative after 40 % shear strain
+// (implicit, 2000 steps; explicit, 200 increments).
+TEST(MicrostructuralPaths, IsochoricShearReachesTheZeroDilatancyStressRatio) {
+  const double phi_cs = 10.0 * M_PI / 180;
+  double lo = phi_cs, hi = 54.7 * M_PI / 180;
+  for (int i = 0; i < 100; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (std::tan(mid - phi_cs) < std::tan(mid) / 2 ? lo : hi) = mid;
+  }
+  const double eta_c = 2 * std::sin(0.5 * (lo + hi));
+  const auto m = make_model("microstructural", micro_parameters(1, 0));
+  for (auto [kind, steps] : {std::pair{IntegratorKind::implicit_backward_euler, 2000},
+                             std::pair{IntegratorKind::explicit_substepping, 200}}) {
+    InitialConditions ic;
+    ic.stress = isotropic(100e3);
+    Vector6 s = ic.stress;
+    StateVector st = m->initial_state(ic);
+    IntegrationOptions o;
+    o.integrator = kind;
+    Vector6 de;
+    de << -0.2, 0.2, 0, 0, 0, 0;
+    de /= steps;
+    for (int k = 0; k < steps; ++k) {
+      const Result r = m->integrate(s, st, de, o);
+      ASSERT_TRUE(is_success(r.status)) << to_string(kind) << " " << k;
+      s = r.stress;
+      st = r.state;
+    }
+    const double p = -(s(0) + s(1)) / 2, q = std::abs(s(0) - s(1));
+    EXPECT_NEAR(q / p / eta_c, 1.0, 1e-3) << to_string(kind) << " eta_c = " << eta_c;
+    RecordProperty(to_string(kind), std::to_string(q / p) + " vs " + std::to_string(eta_c));
+  }
+}
