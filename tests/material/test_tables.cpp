@@ -62,7 +62,8 @@ const char* docs = MICROPLAST_DOCS_MODELS_DIR;
 
 TEST(Tables, ModelPagesContainTheCodesParameterAndStateTables) {
   for (auto [model, page] : {std::pair{"microstructural", "microstructural.md"},
-                             std::pair{"modified_cam_clay", "cam_clay.md"},
+                             std::pair{"modified_cam_clay", "modified_cam_clay.md"},
+                             std::pair{"original_cam_clay", "original_cam_clay.md"},
                              std::pair{"linear_elastic", "integrators.md"}}) {
     const std::string text = read((std::ostringstream() << docs << "/" << page).str());
     ASSERT_FALSE(text.empty()) << page;
