@@ -20,3 +20,14 @@ target_link_options(microplast_umat PRIVATE "LINKER:--exclude-libs,ALL")
 microplast_set_warnings(microplast_umat)
 install(TARGETS microplast_umat EXPORT microplastTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(FILES include/microplast/umat.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/microplast)
+
+# Adapter overhead benchmark (Google Benchmark): umat_ against Model::integrate.
+if(MICROPLAST_BUILD_BENCHMARKS)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_executable(microplast-umat-bench bench/umat_bench.cpp)
+    target_link_libraries(microplast-umat-bench PRIVATE microplast_umat microplast_material
+                          benchmark::benchmark)
+    microplast_set_warnings(microplast-umat-bench)
+  endif()
+endif()

@@ -78,6 +78,7 @@ double finite_or(double v, double fallback) { return std::isfinite(v) ? v : fall
 
 struct Tracker {
   double e0 = 0;
+  bool e_defined = true;  // false: the model has no void ratio and none was given (e = 0)
   double eps_v_p = 0, eps_q_p = 0;  // driver's own accumulation when the model has none
 };
 
@@ -90,7 +91,9 @@ std::vector<double> make_row(const Columns& c, Geometry g, const PointState& s, 
   const double p = tri ? (s1 + 2 * s3) / 3 : (s1 + s3) / 2;
   const double ratio = s3 > 0 ? s1 / s3 : 0.0;
   const double eps_vol = e1 + e2 + e3;
-  const double e = c.state_e >= 0 ? s.state[std::size_t(c.state_e)] : tr.e0 - (1 + tr.e0) * eps_vol;
+  const double e = c.state_e >= 0 ? s.state[std::size_t(c.state_e)]
+                   : tr.e_defined   ? tr.e0 - (1 + tr.e0) * eps_vol
+                                    : 0.0;
   std::vector<double> row = {s.time, e1, e3, eps_v, s1, s3, p, s1 - s3, ratio, finite_or(e, 0.0), s2};
   if (c.state_N >= 0) row.push_back(s.state[std::size_t(c.state_N)]);
   if (c.state_px >= 0) row.push_back(s.state[std::size_t(c.state_px)]);
@@ -221,6 +224,9 @@ RunResult run_path(const Model& model, const InitialConditions& initial, const P
   tr.e0 = std::isfinite(initial.void_ratio) ? initial.void_ratio
           : cols.state_e >= 0                ? s.state[std::size_t(cols.state_e)]
                                              : 0.0;
+  tr.e_defined = std::isfinite(initial.void_ratio) || cols.state_e >= 0;
+  if (!tr.e_defined)
+    run.table.set_comment("e", "not defined: the model has no void ratio and none was given (column = 0)");
   run.table.add_row(make_row(cols, path.geometry, s, tr, 0, 0, 0, 0));
 
   long total = 0, done = 0;

@@ -95,6 +95,8 @@ namespace {
 struct CacheEntry {
   int model = -1;
   int nprops = 0;
+  std::array<char, 80> cmname{};  ///< CMNAME as passed (fast path: no parsing)
+  int cmname_len = -1;
   std::array<double, max_props> props{};
   std::unique_ptr<Model> instance;
   IntegrationOptions options;
@@ -165,6 +167,19 @@ void build_entry(CacheEntry& e) {
   e.initial = ic;
 }
 
+/// The entry of exactly this CMNAME and PROPS, or nullptr.
+CacheEntry* find_cached(const char* cmname, int cmname_len, const double* props, int nprops) {
+  if (!cmname || nprops < 0 || nprops > max_props) return nullptr;
+  cmname_len = std::clamp(cmname_len, 0, 80);
+  for (auto& e : cache.entries) {
+    if (e.model >= 0 && e.cmname_len == cmname_len && e.nprops == nprops &&
+        std::memcmp(e.cmname.data(), cmname, std::size_t(cmname_len)) == 0 &&
+        std::memcmp(e.props.data(), props, sizeof(double) * std::size_t(nprops)) == 0)
+      return &e;
+  }
+  return nullptr;
+}
+
 CacheEntry& lookup(int model, const double* props, int nprops) {
   for (auto& e : cache.entries) {
     if (e.model == model && e.nprops == nprops &&
@@ -205,7 +220,8 @@ void run_umat(const UmatCall& c) {
     else { set_error(text); *c.pnewdt = std::min(*c.pnewdt, 0.25); }
     return;
   }
-  const int model = model_index_from_name(c.cmname, c.cmname_len);
+  CacheEntry* cached = find_cached(c.cmname, c.cmname_len, c.props, c.nprops);
+  const int model = cached ? cached->model : model_index_from_name(c.cmname, c.cmname_len);
   if (model < 0) {
     char text[200];
     std::snprintf(text, sizeof text,
@@ -219,7 +235,11 @@ void run_umat(const UmatCall& c) {
     fail_before_model("NPROPS out of range [0, 64]");
     return;
   }
-  CacheEntry& e = lookup(model, c.props, c.nprops);
+  CacheEntry& e = cached ? *cached : lookup(model, c.props, c.nprops);
+  if (!cached && c.cmname) {
+    e.cmname_len = std::clamp(c.cmname_len, 0, 80);
+    std::memcpy(e.cmname.data(), c.cmname, std::size_t(e.cmname_len));
+  }
   if (!e.instance) {
     fail_before_model(e.error.c_str());
     return;
