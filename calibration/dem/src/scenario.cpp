@@ -233,7 +233,9 @@ Scenario read_scenario(const fs::path& path) {
   return s;
 }
 
-std::vector<std::string> preset_names() { return {"isotropic", "shear_p50", "shear_sigma3", "paper", "demo"}; }
+std::vector<std::string> preset_names() {
+  return {"isotropic", "shear_p50", "shear_p100", "shear_p200", "shear_sigma3", "demo", "shear_p<kPa>"};
+}
 
 namespace {
 json prep_stages(double p0) {
@@ -248,7 +250,7 @@ json prep_stages(double p0) {
 }
 json iso_stage(double p, const std::string& name, bool snap) {
   return {{"type", "isotropic"}, {"name", name}, {"p", p}, {"snapshot", snap}, {"min_steps", 5000},
-          {"unbalanced_tolerance", 2e-3}, {"output_interval", 1000}};
+          {"max_steps", 400000}, {"unbalanced_tolerance", 2e-3}, {"output_interval", 1000}};
 }
 std::string kpa(double p) { return std::to_string(static_cast<int>(std::lround(p / 1000))) + "kPa"; }
 json shear_stage(double p, const std::string& control, const std::string& name) {
@@ -268,7 +270,17 @@ json preset_json(const std::string& name) {
   j["numerics"] = {{"dt_factor", 0.1}, {"threads", 1}};
   j["output"] = {{"directory", "dem_" + name}};
   json st = prep_stages(5e3);
-  if (name == "isotropic" || name == "paper") {
+  double shear_p = 0;
+  if (name.rfind("shear_p", 0) == 0) {
+    try {
+      std::size_t used = 0;
+      shear_p = std::stod(name.substr(7), &used) * 1e3;
+      if (used != name.size() - 7 || !(shear_p >= 5e3 && shear_p <= 1e7)) shear_p = 0;
+    } catch (const std::exception&) {
+      shear_p = 0;
+    }
+  }
+  if (name == "isotropic") {
     j["description"] = "Isotropic compression 5 kPa -> 1 MPa (paper Fig. 2) with holds, snapshots and unload-reload cycles";
     const double ps[] = {10e3, 20e3, 50e3, 100e3, 200e3, 400e3, 700e3, 1000e3};
     for (double p : ps) {
@@ -278,24 +290,21 @@ json preset_json(const std::string& name) {
         st.push_back(iso_stage(p, "reload_" + kpa(p), false));
       }
     }
-    if (name == "paper") {
-      j["description"] = "The paper's two tests: isotropic compression (Fig. 2) on one specimen, "
-                         "constant-p shearing at 50 kPa to eps1 = 10 % (Fig. 3) on a second copy";
-      // the shear test of the paper starts from the 50 kPa state of a fresh specimen:
-      // kept separate (preset shear_p50); here the isotropic path only.
-    }
-  } else if (name == "shear_p50" || name == "shear_sigma3") {
-    j["description"] = name == "shear_p50" ? "Constant p = 50 kPa shearing to eps1 = 10 % (paper Fig. 3)"
-                                           : "Constant sigma3 = 50 kPa shearing to eps1 = 10 %";
-    st.push_back(iso_stage(20e3, "iso_20kPa", false));
-    st.push_back(iso_stage(50e3, "iso_50kPa", true));
-    st.push_back(shear_stage(50e3, name == "shear_p50" ? "constant_p" : "constant_sigma3", "shear"));
+  } else if (shear_p > 0 || name == "shear_sigma3") {
+    const double p = shear_p > 0 ? shear_p : 50e3;
+    j["description"] = shear_p > 0 ? "Constant p = " + kpa(p) + " shearing to eps1 = 10 %" +
+                                         (p == 50e3 ? " (paper Fig. 3)" : "")
+                                   : "Constant sigma3 = 50 kPa shearing to eps1 = 10 %";
+    for (double q : {20e3, 50e3, 100e3, 200e3, 400e3, 1000e3})
+      if (q < p) st.push_back(iso_stage(q, "iso_" + kpa(q), false));
+    st.push_back(iso_stage(p, "iso_" + kpa(p), true));
+    st.push_back(shear_stage(p, shear_p > 0 ? "constant_p" : "constant_sigma3", "shear"));
   } else if (name == "demo") {
-    j["description"] = "Quick demo: 400 disks, isotropic 5 -> 50 kPa, constant-p shearing to 5 %";
-    j["specimen"]["n_particles"] = 400;
+    j["description"] = "Quick demo: 300 disks, isotropic 5 -> 50 kPa, constant-p shearing to 4 %";
+    j["specimen"]["n_particles"] = 300;
     st.push_back(iso_stage(50e3, "iso_50kPa", true));
     json sh = shear_stage(50e3, "constant_p", "shear");
-    sh["axial_strain"] = 0.05;
+    sh["axial_strain"] = 0.04;
     sh["inertial_number"] = 2e-3;
     sh["output_interval"] = 500;
     st.push_back(sh);
@@ -434,6 +443,16 @@ void Runner::control_step() {
   if (g.type == "isotropic") {
     const double pm = std::max(g.p, 0.5 * (sxx + syy));
     const double cap = cap_of(g.max_inertial_number, pm);
+    // far below the target on both axes (loose or unjammed packing, where the affine
+    // stiffness grossly overestimates the modulus): compress at the cap
+    // (at a fifth of the cap once a contact network exists, to limit the overshoot at jamming)
+    if (sxx < 0.5 * g.p && syy < 0.5 * g.p) {
+      const double c = network ? 0.2 * cap : cap;
+      st_.ix = -c;
+      st_.iy = -c;
+      sim_.set_box_rates(-c * lx, -c * ly);
+      return;
+    }
     sim_.set_box_rates(servo(true, sxx, g.p, cap), servo(false, syy, g.p, cap));
   } else {
     const double target3 = g.control == "constant_p" ? std::max(2 * g.p - syy, 0.0) : st_.sigma3_target;

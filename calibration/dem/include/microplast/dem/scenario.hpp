@@ -71,10 +71,11 @@ struct Scenario {
 /// Parses a scenario; every bad field throws InputError(file, "stages[2].p", "... allowed range").
 Scenario parse_scenario(const nlohmann::json& j, const std::string& file);
 Scenario read_scenario(const std::filesystem::path& path);
-/// Presets: "isotropic" (5 kPa -> 1 MPa with holds, snapshots, unload-reload cycles),
-/// "shear_p50" (preparation, then constant p = 50 kPa to eps1 = 10 %),
-/// "shear_sigma3" (constant sigma3 = 50 kPa), "paper" (isotropic then shear_p50 on the same specimen),
-/// "demo" (400 disks, quick). Throws InputError for an unknown name.
+/// Presets: "isotropic" (5 kPa -> 1 MPa with holds, snapshots, unload-reload cycles; Fig. 2),
+/// "shear_p50" (preparation, holds, then constant p = 50 kPa to eps1 = 10 %; Fig. 3), any
+/// "shear_p<kPa>" (e.g. shear_p100, shear_p200), "shear_sigma3" (constant sigma3 = 50 kPa),
+/// "demo" (300 disks, quick). The paper = "isotropic" + "shear_p50" (two runs on the same
+/// seed). Throws InputError for an unknown name.
 nlohmann::json preset_json(const std::string& name);
 std::vector<std::string> preset_names();
 

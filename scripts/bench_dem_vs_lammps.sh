@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# Side-by-side throughput of microplast-dem-bench and LAMMPS (gran/hooke/history) on the
+# dense periodic 5651-disk packing, same contact law (k_n 9e9, k_t 3e8, tan 16 deg), same
+# dashpots (0.3 x Table 1, referenced to a small-small pair, explicit), dt = 0.1*2 sqrt(m_s/k_n),
+# skin 0.15 d_small, same mode (biaxial: y at 0.01/s, sigma_xx servo to 100 kPa), same steps.
+#
+#   scripts/bench_dem_vs_lammps.sh [build-dir]
+# Environment: OUTDIR [/tmp/microplast-dem-bench]  ROUNDS [5]  NSTEPS [20000]
+#              LAMMPS_NP2 [1: also time LAMMPS on 2 MPI ranks]
+# Installs the Debian package `lammps` if `lmp` is missing (benchmark only, not a build
+# dependency), builds LAMMPS's restart of the packing once (~4 min, see
+# /work/shared/bench/README.md), then runs ROUNDS interleaved rounds
+#   LAMMPS 1 rank | microplast 1 thread | microplast 2 threads [| LAMMPS 2 ranks]
+# and prints medians, the ratio to LAMMPS and the thread speed-up. Last line:
+#   dem_vs_lammps_ratio=<LAMMPS ns / microplast ns, 1 thread, medians>
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$root/build/dem}
+bench=$build/calibration/dem/microplast-dem-bench
+[ -x "$bench" ] || bench=$(find "$build" -name microplast-dem-bench -type f -perm -u+x | head -n 1)
+[ -x "$bench" ] || { echo "microplast-dem-bench not found under $build (build target microplast-dem-bench)" >&2; exit 1; }
+shared=${SHARED:-/work/shared/bench}
+OUTDIR=${OUTDIR:-/tmp/microplast-dem-bench}
+ROUNDS=${ROUNDS:-5}
+NSTEPS=${NSTEPS:-20000}
+LAMMPS_NP2=${LAMMPS_NP2:-1}
+packing=$shared/packing_5651.txt
+
+if ! command -v lmp >/dev/null 2>&1; then
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update
+  apt-get install -y --no-install-recommends lammps
+fi
+mkdir -p "$OUTDIR"
+if [ ! -f "$OUTDIR/dense_5651.restart" ]; then
+  echo "building the LAMMPS restart of the packing (once) in $OUTDIR ..."
+  OUTDIR="$OUTDIR" REPS=1 NP_LIST=1 NSTEPS=1000 bash "$shared/lammps/run_lammps_anchor.sh" > "$OUTDIR/prep_anchor.log" 2>&1
+fi
+cd "$OUTDIR"
+cp "$shared"/lammps/common.in "$shared"/lammps/bench.in .
+
+lammps_ns() {  # np -> ns per particle-step of one bench.in run
+  local np=$1 log=lmp_np$1_r$2.log
+  local args=(-in bench.in -var nsteps "$NSTEPS" -var mode biaxial -var erate 0.01 -var restart dense_5651.restart
+              -var skinf 0.15 -var dampfac 0.3 -log "$log" -screen none)
+  if [ "$np" = 1 ]; then lmp "${args[@]}"; else mpirun --allow-run-as-root -np "$np" lmp "${args[@]}" > /dev/null; fi
+  awk -v n="$NSTEPS" '/^Loop time of/ && $9==n {printf "%.3f\n", $4/(n*$12)*1e9}' "$log"
+}
+ours_ns() {  # threads -> ns per particle-step
+  "$bench" "$packing" "$NSTEPS" --threads "$1" --warmup 20000 > "dem_t$1_r$2.log"
+  tail -n 1 "dem_t$1_r$2.log" | sed 's/^ns_per_particle_step=//'
+}
+median() { tr ' ' '\n' | grep -v '^$' | sort -g | awk '{v[NR]=$1} END{print v[int((NR+1)/2)]}'; }
+
+echo "host: $(nproc) cores; load at start: $(cut -d' ' -f1-3 /proc/loadavg); $(lmp -h | awk '/Large-scale/ {print; exit}')"
+echo "microplast: $bench"
+L1=""; L2=""; D1=""; D2=""
+for r in $(seq 1 "$ROUNDS"); do
+  load=$(cut -d' ' -f1 /proc/loadavg)
+  l1=$(lammps_ns 1 "$r"); d1=$(ours_ns 1 "$r"); d2=$(ours_ns 2 "$r")
+  l2=""; [ "$LAMMPS_NP2" = 1 ] && l2=$(lammps_ns 2 "$r")
+  echo "round $r (load $load): lammps_1rank=$l1 microplast_1thread=$d1 microplast_2threads=$d2 ${l2:+lammps_2ranks=$l2} ns/particle-step"
+  L1="$L1 $l1"; D1="$D1 $d1"; D2="$D2 $d2"; L2="$L2 $l2"
+done
+ml1=$(echo "$L1" | median); md1=$(echo "$D1" | median); md2=$(echo "$D2" | median)
+echo "median lammps_1rank_ns=$ml1"
+[ "$LAMMPS_NP2" = 1 ] && echo "median lammps_2ranks_ns=$(echo "$L2" | median)"
+echo "median microplast_1thread_ns=$md1"
+echo "median microplast_2threads_ns=$md2"
+echo "thread_speedup_1_to_2=$(awk -v a="$md1" -v b="$md2" 'BEGIN{printf "%.2f", a/b}')"
+echo "ratio_2threads_vs_lammps_1rank=$(awk -v a="$ml1" -v b="$md2" 'BEGIN{printf "%.2f", a/b}')"
+echo "dem_vs_lammps_ratio=$(awk -v a="$ml1" -v b="$md1" 'BEGIN{printf "%.2f", a/b}')"
