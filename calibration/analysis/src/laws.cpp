@@ -16,14 +16,22 @@ Series series_from_table(const CsvTable& t, const std::string& file) {
       {"t", &s.t},           {"eps_1", &s.eps_1},     {"eps_3", &s.eps_3}, {"eps_v", &s.eps_v},
       {"sigma_1", &s.sigma_1}, {"sigma_3", &s.sigma_3}, {"p", &s.p},         {"q", &s.q},
       {"e", &s.e},           {"coordination", &s.Z}};
-  for (const auto& [name, dst] : cols) {
+  for (const auto& [name, dst] : cols)
     if (!t.has_column(name))
       throw InputError(file, name, "column is missing (docs/csv_schema.md core + DEM columns)");
-    *dst = t.column(name);
+  std::vector<std::size_t> idx;
+  for (const auto& [name, dst] : cols) (void)dst, idx.push_back(t.column_index(name));
+  for (std::size_t r = 0; r < t.n_rows(); ++r) {
+    const auto& row = t.row(r);
+    if (!(row[idx[6]] > 0)) { ++s.dropped; continue; }
+    for (std::size_t k = 0; k < idx.size(); ++k) cols[k].second->push_back(row[idx[k]]);
   }
-  if (s.size() < 3) throw InputError(file, "(rows)", "need at least 3 rows, got " + std::to_string(s.size()));
-  for (std::size_t i = 0; i < s.size(); ++i)
-    if (!(s.p[i] > 0)) throw InputError(file, "p", "row " + std::to_string(i + 1) + ": p must be > 0 (compression positive)");
+  if (s.size() < 3)
+    throw InputError(file, "p", "need at least 3 rows with p > 0 (compression positive), got " + std::to_string(s.size()));
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (!(s.e[i] > 0)) throw InputError(file, "e", "row " + std::to_string(i + 1) + ": void ratio must be > 0");
+    s.eps_v_e.push_back((s.e[0] - s.e[i]) / (1 + s.e[0]));
+  }
   return s;
 }
 
@@ -194,9 +202,14 @@ std::vector<UnloadBranch> unload_branches(const Series& s, double min_drop) {
   while (i + 1 < n) {
     running_max = std::max(running_max, s.p[i]);
     if (s.p[i] >= running_max && s.p[i + 1] < s.p[i]) {
-      // find the next minimum
-      std::size_t j = i + 1;
-      while (j + 1 < n && s.p[j + 1] <= s.p[j]) ++j;
+      // the next minimum: walk on while p stays within 5 % of its running
+      // minimum (servo-controlled DEM unloading is not monotone row by row)
+      std::size_t j = i + 1, jmin = i + 1;
+      while (j + 1 < n && s.p[j + 1] <= 1.05 * s.p[jmin] && s.p[j + 1] <= s.p[i]) {
+        ++j;
+        if (s.p[j] < s.p[jmin]) jmin = j;
+      }
+      j = jmin;
       if (s.p[j] <= s.p[i] * (1 - min_drop) && j - i >= 3) {
         UnloadBranch b;
         b.begin = i;
@@ -205,21 +218,24 @@ std::vector<UnloadBranch> unload_branches(const Series& s, double min_drop) {
         b.p_min = s.p[j];
         std::vector<double> ev, p, lnp, e;
         for (std::size_t k = i; k <= j; ++k) {
-          ev.push_back(s.eps_v[k]);
+          ev.push_back(s.eps_v_e[k]);
           p.push_back(s.p[k]);
           lnp.push_back(std::log(s.p[k]));
           e.push_back(s.e[k]);
         }
-        b.K_2d = fit_line(ev, p).value[1];
+        // K_2d = dp/d eps_v = p / (d eps_v / d ln p): the slope of eps_v against
+        // ln p over the branch, at the branch's geometric-mean p (exact for K ~ p)
+        const double slope = fit_line(lnp, ev).value[1];
+        b.p_mean = std::sqrt(s.p[i] * s.p[j]);
+        b.K_2d = slope > 0 ? b.p_mean / slope : 0.0;
         for (std::size_t q = 1; q + 1 < p.size(); ++q)
           if (ev[q + 1] != ev[q - 1]) {
             b.tangent_p.push_back(p[q]);
             b.tangent_K.push_back((p[q + 1] - p[q - 1]) / (ev[q + 1] - ev[q - 1]));
           }
         b.kappa_e = -fit_line(lnp, e).value[1];
-        b.p_mean = std::sqrt(b.p_max * b.p_min);
         b.N_max = s.Z[i];
-        b.eps_v_max = s.eps_v[i];
+        b.eps_v_max = s.eps_v_e[i];
         b.e_max = s.e[i];
         out.push_back(b);
       }
@@ -251,7 +267,8 @@ double local_slope(const std::vector<double>& x, const std::vector<double>& y, s
 double initial_shear_modulus(const Series& s, double q_over_p_max) {
   std::vector<double> x, y;
   for (std::size_t i = 0; i < s.size(); ++i) {
-    if (s.q[i] / s.p[i] > q_over_p_max) break;
+    // the first rows up to q/p = q_over_p_max, but at least 4 (DEM output is coarse)
+    if (s.q[i] / s.p[i] > q_over_p_max && x.size() >= 4) break;
     x.push_back(s.eps_1[i] - s.eps_3[i]);
     y.push_back(s.q[i]);
   }
@@ -267,7 +284,7 @@ std::vector<double> plastic_volumetric_strain(const Series& s, double K2d_ref, d
   };
   std::vector<double> out;
   const double e0 = elastic(s.p[0]);
-  for (std::size_t i = 0; i < s.size(); ++i) out.push_back(s.eps_v[i] - s.eps_v[0] - (elastic(s.p[i]) - e0));
+  for (std::size_t i = 0; i < s.size(); ++i) out.push_back(s.eps_v_e[i] - (elastic(s.p[i]) - e0));
   return out;
 }
 
@@ -290,18 +307,19 @@ ShearSummary summarize_shear(const Series& s) {
   std::size_t ipk = 0;
   for (std::size_t i = 0; i < s.size(); ++i) {
     psum += s.p[i];
-    if (s.sigma_1[i] / s.sigma_3[i] > s.sigma_1[ipk] / s.sigma_3[ipk]) ipk = i;
+    if (s.sigma_3[i] > 0 && s.sigma_1[i] / s.sigma_3[i] > s.sigma_1[ipk] / s.sigma_3[ipk]) ipk = i;
   }
   m.p = psum / s.size();
   m.R_peak = s.sigma_1[ipk] / s.sigma_3[ipk];
   m.phi_peak_deg = mobilized_friction_deg(s.sigma_1[ipk], s.sigma_3[ipk]);
-  m.eps_1_peak = s.eps_1[ipk];
+  m.eps_1_peak = s.eps_1[ipk] - s.eps_1.front();  // from the start of the series (of shearing)
   m.q_over_p_peak = s.q[ipk] / s.p[ipk];
-  const double e1_end = s.eps_1.back();
+  const double e1_0 = s.eps_1.front(), e1_end = s.eps_1.back() - e1_0;
   double R = 0, qp = 0;
   std::size_t k = 0;
   for (std::size_t i = 0; i < s.size(); ++i)
-    if (s.eps_1[i] >= 0.9 * e1_end) { R += s.sigma_1[i] / s.sigma_3[i]; qp += s.q[i] / s.p[i]; ++k; }
+    if (s.eps_1[i] - e1_0 >= 0.9 * e1_end && s.sigma_3[i] > 0) { R += s.sigma_1[i] / s.sigma_3[i]; qp += s.q[i] / s.p[i]; ++k; }
+  if (k == 0) throw InputError(s.file, "sigma_3", "no positive sigma_3 in the last 10 % of the test");
   m.R_end = R / k;
   m.q_over_p_end = qp / k;
   m.phi_end_deg = std::asin((m.R_end - 1) / (m.R_end + 1)) * 180.0 / std::numbers::pi;

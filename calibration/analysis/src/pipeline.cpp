@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <numbers>
 #include <sstream>
 
@@ -11,6 +12,7 @@
 #include "microplast/analysis/fabric.hpp"
 #include "microplast/analysis/laws.hpp"
 #include "microplast/analysis/mobilized.hpp"
+#include "microplast/support/atomic_file.hpp"
 #include "microplast/support/csv.hpp"
 #include "microplast/support/error.hpp"
 #include "microplast/analysis/figure.hpp"
@@ -63,10 +65,60 @@ struct Manifest {
   }
 };
 
+// A series is a file name, or {"series": file, "stages": [names or numbers]}:
+// DEM time series carry a `stage` column and a `# stages: 0=prep 1=iso_5kPa ...`
+// comment; only the rows of the listed stages are kept.
 Series load_series(const Manifest& m, const json& entry, const std::string& field) {
-  if (!entry.is_string()) throw InputError(m.file.string(), field, "must be a file name");
-  const fs::path p = m.dir / entry.get<std::string>();
-  return series_from_table(CsvTable::read(p), p.string());
+  const json* name = &entry;
+  if (entry.is_object()) {
+    if (!entry.contains("series")) throw InputError(m.file.string(), field + ".series", "is required");
+    name = &entry["series"];
+  }
+  if (!name->is_string()) throw InputError(m.file.string(), field, "must be a file name");
+  const fs::path p = m.dir / name->get<std::string>();
+  CsvTable t = CsvTable::read(p);
+  if (entry.is_object() && entry.contains("stages")) {
+    const json& st = entry["stages"];
+    if (!st.is_array() || st.empty()) throw InputError(m.file.string(), field + ".stages", "must be a non-empty array");
+    if (!t.has_column("stage")) throw InputError(p.string(), "stage", "column is missing (needed by " + field + ".stages)");
+    std::map<std::string, double> ids;
+    if (t.comments().count("stages")) {
+      std::istringstream ss(t.comments().at("stages"));
+      std::string tok;
+      while (ss >> tok) {
+        const auto eq = tok.find('=');
+        if (eq != std::string::npos) ids[tok.substr(eq + 1)] = std::stod(tok.substr(0, eq));
+      }
+    }
+    std::vector<double> keep;
+    for (const auto& v : st) {
+      if (v.is_number()) keep.push_back(v.get<double>());
+      else if (v.is_string() && ids.count(v.get<std::string>())) keep.push_back(ids[v.get<std::string>()]);
+      else throw InputError(m.file.string(), field + ".stages", "unknown stage " + v.dump() + " (the file's '# stages:' comment lists them)");
+    }
+    CsvTable f(t.columns());
+    for (const auto& [k, v] : t.comments()) f.set_comment(k, v);
+    const std::size_t c = t.column_index("stage");
+    for (std::size_t r = 0; r < t.n_rows(); ++r)
+      if (std::find(keep.begin(), keep.end(), t.row(r)[c]) != keep.end()) f.add_row(t.row(r));
+    t = std::move(f);
+  }
+  if (entry.is_object() && entry.contains("reduce")) {
+    if (entry["reduce"] != "stage_end") throw InputError(m.file.string(), field + ".reduce", "must be \"stage_end\"");
+    if (!t.has_column("stage")) throw InputError(p.string(), "stage", "column is missing (needed by " + field + ".reduce)");
+    // one state per stage: its last row (the end of a hold is the equilibrium state)
+    CsvTable f(t.columns());
+    for (const auto& [k, v] : t.comments()) f.set_comment(k, v);
+    const std::size_t c = t.column_index("stage");
+    for (std::size_t r = 0; r < t.n_rows(); ++r)
+      if (r + 1 == t.n_rows() || t.row(r + 1)[c] != t.row(r)[c]) f.add_row(t.row(r));
+    t = std::move(f);
+  }
+  return series_from_table(t, p.string());
+}
+
+std::string series_name(const json& entry) {
+  return entry.is_object() ? entry["series"].get<std::string>() : entry.get<std::string>();
 }
 
 void log(bool v, const std::string& s) {
@@ -115,6 +167,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   };
   const double p_ref = m.num("p_ref", 50e3);
   const double ncl_p_min = m.num("ncl_p_min", 100e3);
+  const double iso_p_min = m.num("iso_p_min", 5e3);  // below: preparation, not the tested range
   std::vector<std::string> data_files;
   json fits;
 
@@ -125,14 +178,14 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     const json& e = m.j["isotropic"][k];
     const std::string field = "isotropic[" + std::to_string(k) + "]";
     if (!e.is_object() || !e.contains("series")) throw InputError(mf, field + ".series", "is required");
-    Series s = load_series(m, e["series"], field + ".series");
-    data_files.push_back(e["series"].get<std::string>());
+    Series s = load_series(m, e, field);
+    data_files.push_back(series_name(e));
     std::vector<double> starts;
     if (e.contains("p_starts")) {
       if (!e["p_starts"].is_array()) throw InputError(mf, field + ".p_starts", "must be an array of Pa");
       for (const auto& v : e["p_starts"]) starts.push_back(v.get<double>());
     } else {
-      starts.push_back(s.p.front());
+      starts.push_back(std::max(s.p.front(), iso_p_min));
     }
     auto pts = eq7_points(s, starts);
     eq7pts.insert(eq7pts.end(), pts.begin(), pts.end());
@@ -188,7 +241,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   if (m.j.contains("cycles")) {
     cyc_owned = load_series(m, m.j["cycles"], "cycles");
     cyc = &cyc_owned;
-    data_files.push_back(m.j["cycles"].get<std::string>());
+    data_files.push_back(series_name(m.j["cycles"]));
   } else {
     cyc = &*std::max_element(iso_runs.begin(), iso_runs.end(), [](const Series& a, const Series& b) {
       return a.p.back() / a.p.front() < b.p.back() / b.p.front();
@@ -197,9 +250,24 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   }
   std::vector<double> lp, lN;
   for (auto i : loading_branch(cyc->p))
-    if (lp.empty() || cyc->p[i] > lp.back()) { lp.push_back(cyc->p[i]); lN.push_back(cyc->Z[i]); }
+    if (cyc->p[i] >= iso_p_min * (1 - 1e-9) && (lp.empty() || cyc->p[i] > lp.back())) {
+      lp.push_back(cyc->p[i]);
+      lN.push_back(cyc->Z[i]);
+    }
+  if (lp.size() < 4) throw InputError(cyc->file, "p", "fewer than 4 loading points above iso_p_min");
   const FitResult iso_law = fit_isotropic_law(lp, lN, p_ref);
-  const auto branches = unload_branches(*cyc);
+  // Unloading branches need every row: with "reduce", read the file again without it.
+  Series cyc_rows;
+  const Series* cyc_full = cyc;
+  if (m.j.contains("cycles") && m.j["cycles"].is_object() && m.j["cycles"].contains("reduce")) {
+    json e = m.j["cycles"];
+    e.erase("reduce");
+    cyc_rows = load_series(m, e, "cycles");
+    cyc_full = &cyc_rows;
+  }
+  auto branches = unload_branches(*cyc_full);
+  branches.erase(std::remove_if(branches.begin(), branches.end(), [](const UnloadBranch& b) { return !(b.K_2d > 0); }),
+                 branches.end());
   double K2d_ref = 0, m_K = 0, kappa_mcc = 0;
   FitResult Klaw;
   bool have_K = false;
@@ -212,15 +280,20 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     if (!branches.empty()) write(t, "unload_branches.csv");
   }
   if (branches.size() >= 3) {
-    std::vector<double> pm, K;  // tangent moduli along every unloading branch
+    std::vector<double> pm, K;  // one modulus per unloading branch, at its geometric-mean p
     for (const auto& b : branches) {
-      pm.insert(pm.end(), b.tangent_p.begin(), b.tangent_p.end());
-      K.insert(K.end(), b.tangent_K.begin(), b.tangent_K.end());
+      pm.push_back(b.p_mean);
+      K.push_back(b.K_2d);
     }
     Klaw = fit_isotropic_law(pm, K, p_ref);  // same power-law form
     Klaw.names = {"K2d_ref", "m_K"};
     K2d_ref = Klaw.value[0];
     m_K = std::clamp(Klaw.value[1], 0.0, 1.0);
+    have_K = true;
+  } else if (branches.size() == 2) {
+    m_K = std::clamp(std::log(branches[1].K_2d / branches[0].K_2d) / std::log(branches[1].p_mean / branches[0].p_mean), 0.0, 1.0);
+    K2d_ref = branches[0].K_2d * std::pow(p_ref / branches[0].p_mean, m_K);
+    res.warnings.push_back("only 2 unloading branches: K_2d(p) through both, no interval");
     have_K = true;
   } else if (branches.size() >= 1) {
     K2d_ref = branches.front().K_2d * std::pow(p_ref / branches.front().p_mean, 0.5);
@@ -240,13 +313,14 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   const auto epvp = plastic_volumetric_strain(*cyc, K2d_ref, m_K, p_ref);
   std::vector<double> hx, hy;
   {
+    if (cyc->dropped) res.warnings.push_back(std::to_string(cyc->dropped) + " rows with p <= 0 dropped from " + cyc->file);
     CsvTable t({"p", "e", "coordination", "eps_v", "eps_v_p", "loading"});
     const auto idx = loading_branch(cyc->p);
     std::vector<bool> is_loading(cyc->size(), false);
     for (auto i : idx) is_loading[i] = true;
     for (std::size_t i = 0; i < cyc->size(); ++i) {
-      t.add_row({cyc->p[i], cyc->e[i], cyc->Z[i], cyc->eps_v[i], epvp[i], is_loading[i] ? 1.0 : 0.0});
-      if (is_loading[i] && i > 0) { hx.push_back(epvp[i]); hy.push_back(std::log(cyc->Z[i])); }
+      t.add_row({cyc->p[i], cyc->e[i], cyc->Z[i], cyc->eps_v_e[i], epvp[i], is_loading[i] ? 1.0 : 0.0});
+      if (is_loading[i] && cyc->p[i] >= iso_p_min * (1 - 1e-9)) { hx.push_back(epvp[i]); hy.push_back(std::log(cyc->Z[i])); }
     }
     write(t, "fig02_isotropic.csv");
   }
@@ -276,8 +350,8 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     const json& e = m.j["shear"][k];
     const std::string field = "shear[" + std::to_string(k) + "]";
     if (!e.is_object() || !e.contains("series")) throw InputError(mf, field + ".series", "is required");
-    Series s = load_series(m, e["series"], field + ".series");
-    data_files.push_back(e["series"].get<std::string>());
+    Series s = load_series(m, e, field);
+    data_files.push_back(series_name(e));
     ShearSummary sum = summarize_shear(s);
     summaries.push_back(sum);
     const double G = initial_shear_modulus(s);
@@ -285,7 +359,8 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     {
       CsvTable t({"eps_1", "eps_3", "eps_v", "stress_ratio", "q_over_p"});
       for (std::size_t i = 0; i < s.size(); ++i)
-        t.add_row({s.eps_1[i], s.eps_3[i], s.eps_v[i], s.sigma_1[i] / s.sigma_3[i], s.q[i] / s.p[i]});
+        t.add_row({s.eps_1[i] - s.eps_1[0], s.eps_3[i] - s.eps_3[0], s.eps_v[i] - s.eps_v[0],
+                   s.sigma_3[i] > 0 ? s.sigma_1[i] / s.sigma_3[i] : 0.0, s.q[i] / s.p[i]});
       write(t, "fig03_shear_" + std::to_string(k) + ".csv");
     }
     std::vector<ContactSnapshot> snaps;
@@ -599,6 +674,46 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   c.fits = fits;
   if (!res.warnings.empty()) c.fits["warnings"] = res.warnings;
   save_calibration(c, o.out / "calibration.json");
+  {
+    // One-page comparison with the paper (docs/paper_comparison.md is this file).
+    auto g = [&](const json& j, const char* k) { return j.contains(k) ? j[k]["value"].get<double>() : 0.0; };
+    auto f3 = [](double v, int prec = 3) { std::ostringstream s; s.precision(prec); s << v; return s.str(); };
+    auto ci = [&](const json& j) {
+      return j.contains("ci95") ? " [" + f3(j["ci95"][0].get<double>(), 4) + ", " + f3(j["ci95"][1].get<double>(), 4) + "]" : std::string();
+    };
+    std::ostringstream md;
+    md << "| quantity | paper | ours | note |\n|---|---|---|---|\n";
+    md << "| peak σ1/σ3 (R_peak) | 2.2 | " << f3(R_peak) << " | mean over " << summaries.size() << " constant-p run(s) |\n";
+    md << "| peak friction φ (deg) | 22 | " << f3(phi_peak) << " | sin φ = (R−1)/(R+1) |\n";
+    md << "| M = 6 sin φ/(3 − sin φ) | 0.856 | " << f3(M_paper_form) << " | from the peak φ, as in the paper |\n";
+    md << "| M at the end of shearing (plane_2d q/p) | – | " << f3(M) << " | Cam-clay M of the file |\n";
+    md << "| e0 | 0.2685 | " << f3(e0, 4) << " | at p_ref on the isotropic loading branch |\n";
+    md << "| eq. (7) a | 0.009755 | " << f3(a7, 4) << ci(fits["eq7"]["a"]) << " | N_start free per group |\n";
+    md << "| eq. (7) n | 0.6 | " << f3(n7) << ci(fits["eq7"]["n"]) << " | R² = " << f3(fits["eq7"]["r2"].get<double>(), 4) << " |\n";
+    md << "| eq. (8) b, N = total rose | 0.012 | " << f3(g(fits["eq8"], "b_total"), 4) << ci(fits["eq8"]["b_total"]) << " | R² = " << f3(e8.total.r2, 4) << " |\n";
+    md << "| eq. (8) b, N = per bin (N0) | – | " << f3(g(fits["eq8"], "b_per_bin")) << ci(fits["eq8"]["b_per_bin"]) << " | = 36 b_total |\n";
+    md << "| κ = a/b, total | 0.813 | " << f3(k_tot.value) << " [" << f3(k_tot.ci_low) << ", " << f3(k_tot.ci_high) << "] | "
+       << (adopt_total ? "adopted" : "not adopted") << " |\n";
+    md << "| κ = a/b, per bin | – | " << f3(k_bin.value) << " [" << f3(k_bin.ci_low) << ", " << f3(k_bin.ci_high) << "] | "
+       << (adopt_total ? "not adopted" : "adopted") << " |\n";
+    md << "| peak q/p implied by κ (associated) | 1.04 (paper κ, n) | " << f3(implied(k_adopt.value)) << " | DEM peak q/p = " << f3(qp_peak) << " |\n";
+    if (sd.contains("eq2")) {
+      md << "| eq. (2) coefficient c in tan(c φ̄_c) | 1.08 | " << f3(g(sd["eq2"], "c")) << ci(sd["eq2"]["c"]) << " | R² fitted "
+         << f3(sd["eq2"]["r2"].get<double>()) << ", R² with 1.08: " << f3(sd["eq2"]["r2_paper_1.08"].get<double>()) << " |\n";
+      md << "| eq. (3) coefficient c in tan(c θ̄) | 1.08 | " << f3(g(sd["eq3"], "c")) << ci(sd["eq3"]["c"]) << " | R² fitted "
+         << f3(sd["eq3"]["r2"].get<double>()) << ", R² with 1.08: " << f3(sd["eq3"]["r2_paper_1.08"].get<double>()) << " |\n";
+    }
+    md << "| δ of eq. (6) (deg), mean | \"nearly constant\" | " << f3(delta_mean) << " | over " << deltas.size() << " sheared snapshots |\n";
+    md << "| φ_cs (deg) | – | " << f3(phi_cs) << " | " << phi_src << " |\n";
+    md << "| φ_mo at zero dilatancy, macroscopic (deg) | – | " << f3(phi_zero_macro) << " | minimum of the volume, mean over dilating runs |\n";
+    md << "| φ at the end of shearing (deg) | – | " << f3(phi_end) << " | last 10 % of eps_1 |\n";
+    md << "| Δα ∝ τ/σ_N (Fig. 8): slope (deg), correlation | proportional | " << f3(fits["fabric"]["delta_alpha_slope_deg"].get<double>())
+       << ", r = " << f3(fits["fabric"]["delta_alpha_correlation"].get<double>()) << " | steady contacts, hydrostatic → peak |\n";
+    md << "| anisotropy a at the peak | – | " << f3(fits["fabric"]["peak"]["a"]["value"].get<double>()) << " | fabric tensor, a = 2(F1 − F2) |\n";
+    md << "| Cam-clay λ, κ, e_N | – | " << f3(ncl.lambda) << ", " << f3(c.modified_cam_clay["kappa"].value) << ", " << f3(ncl.e_N, 4) << " | e–ln p |\n";
+    write_text_atomically(o.out / "paper_comparison.md", md.str());
+    res.written.push_back("paper_comparison.md");
+  }
   res.written.push_back("calibration.json");
   res.calibration = c;
   if (o.figures) {
@@ -726,7 +841,7 @@ std::vector<std::string> draw_figures(const fs::path& fits, const fs::path& out,
     p.ylabel = "Delta N_p / N";
     p.series = {S(F("fig12_eq7_points.csv"), "x", "dNp_over_N", "DEM (all starting p)", "points", "pt 7 ps 0.6"),
                 S(F("fig12_eq7_curve.csv"), "x", "fit", "fit", "lines", "lw 2"),
-                S(F("fig12_eq7_curve.csv"), "x", "paper", "paper 0.009755 x^0.6", "lines", "dt 2")};
+                S(F("fig12_eq7_curve.csv"), "x", "paper", "paper 0.009755 x^{0.6}", "lines", "dt 2")};
     f.panels = {p};
     render(f, "fig12_eq7.png");
   }

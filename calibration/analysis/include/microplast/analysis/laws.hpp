@@ -15,10 +15,16 @@ namespace microplast::analysis {
 struct Series {
   std::string file;
   std::vector<double> t, eps_1, eps_3, eps_v, sigma_1, sigma_3, p, q, e, Z;
+  /// Volumetric strain of the skeleton from the void ratio, (e_0 - e)/(1 + e_0)
+  /// with e_0 the first row: immune to strain resets between DEM stages; used
+  /// by the isotropic analyses (elasticity, plastic strain).
+  std::vector<double> eps_v_e;
+  std::size_t dropped = 0;  ///< rows with p <= 0 (loose gas before jamming) left out
   std::size_t size() const { return t.size(); }
 };
 /// Extracts and checks the columns (t, eps_1, eps_3, eps_v, sigma_1, sigma_3,
 /// p, q, e, coordination); throws InputError naming the file and the column.
+/// Rows with p <= 0 (an unjammed specimen during preparation) are dropped.
 Series series_from_table(const CsvTable& table, const std::string& file);
 
 /// Indices of the virgin loading branch: p at or above its running maximum.
@@ -79,7 +85,7 @@ FitResult fit_isotropic_law(const std::vector<double>& p, const std::vector<doub
 struct UnloadBranch {
   std::size_t begin = 0, end = 0;  ///< indices [begin, end] from the reversal to the next minimum
   double p_max = 0, p_min = 0, p_mean = 0;
-  double K_2d = 0;        ///< dp/d eps_v (2D bulk modulus, plane strain), secant fit
+  double K_2d = 0;        ///< dp/d eps_v (2D bulk modulus, plane strain) = p_mean / (d eps_v/d ln p); 0 if not unloading
   double kappa_e = 0;     ///< -de/d ln p (Cam-clay kappa)
   double N_max = 0, eps_v_max = 0, e_max = 0;
   std::vector<double> tangent_p, tangent_K;  ///< dp/d eps_v by central differences inside the branch
@@ -97,7 +103,7 @@ struct Elasticity {
   double m_K = 0;
   bool nu_measured = false;
 };
-/// G from the first points of a constant-p shear series (q/p below `q_over_p_max`).
+/// G from the first points of a constant-p shear series (q/p below `q_over_p_max`, at least 4 rows).
 double initial_shear_modulus(const Series& shear, double q_over_p_max = 0.1);
 
 /// Plastic volumetric strain along a series: eps_v - integral of dp / K_2d(p).
