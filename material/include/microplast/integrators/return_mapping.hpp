@@ -34,13 +34,17 @@
 // are returned to the apex p = p_min, q = 0 (converged_unreliable, ratio 0.5).
 // The consistent tangent follows from the linearised residuals at the
 // solution: d(p, q) = A d(p_tr, q_tr), A from J^-1; it is non-symmetric for
-// non-associated flow.
+// non-associated flow (and slightly so for associated flow, through the
+// implicit hardening). Where Newton fails the increment is cut internally
+// into 2..16 substeps (converged_unreliable, ratio 1/substeps).
 //
 // EXPLICIT SUBSTEPPING: Sloan, Abbo & Sheng (2001) modified Euler with the
 // local error R = max(|dsig2 - dsig1| / (2 |sig|), |dy2 - dy1| / 2) <= STOL,
 // step factor 0.9 sqrt(STOL/R) in [0.1, 1.1], consistent drift correction
-// (normal correction if |f| grows), elastic fraction by the Pegasus method,
-// moduli following p continuously. Tangent: continuum D_ep at the end.
+// (normal correction if |f| grows), error control on elastic substeps too,
+// elastic fraction by the Pegasus method on the same elastic map, the cone
+// vertex in rate form, moduli following p continuously. Tangent: continuum
+// D_ep at the end.
 //
 // FORWARD EULER: elastic fraction by Pegasus, then one explicit step with
 // D_ep, no error control, no drift correction (the baseline that drifts).
