@@ -34,6 +34,7 @@
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/base/quadrature_point_data.h>
+#include <deal.II/base/geometry_info.h>
 #include <deal.II/base/timer.h>
 #include <deal.II/base/utilities.h>
 #include <deal.II/distributed/grid_refinement.h>
@@ -41,7 +42,6 @@
 #include <deal.II/distributed/tria.h>
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/dofs/dof_tools.h>
-#include <deal.II/fe/fe_dgq.h>
 #include <deal.II/fe/fe_q.h>
 #include <deal.II/fe/fe_system.h>
 #include <deal.II/fe/fe_values.h>
@@ -128,6 +128,7 @@ namespace microplast::fe
     unsigned int n_state_variables;
     std::vector<double> initial_state;
     std::map<std::string, int> state_names;
+    double ocr_at_p0;
     // Output
     unsigned int vtu_every;
     bool write_png;
@@ -209,6 +210,11 @@ namespace microplast::fe
                       "NSTATV when Properties are given explicitly");
     prm.declare_entry("Initial state", "", Patterns::List(Patterns::Double(), 0, 10000, ","),
                       "initial STATEV when Properties are given explicitly (missing entries: 0)");
+    prm.declare_entry("Overconsolidation ratio at p0", "0", Patterns::Double(0),
+                      "p_x/p0 of the specimen once compressed to p0 (dense > 1, loose = 1); 0: the "
+                      "calibration file's value. Sets the library's PROPS(P+5), the OCR at the initial "
+                      "pressure, to this value times p0/(initial pressure): stage 1 is elastic as long as "
+                      "p stays below p_x");
     prm.declare_entry("State variable names", "", Patterns::Anything(),
                       "STATEV to average into the curve and show in VTU, as name:index (1-based, "
                       "Abaqus numbering), comma separated, e.g. 'N:1, eps_q_p:3'; adds to the names the "
@@ -278,6 +284,7 @@ namespace microplast::fe
     properties        = parse_doubles(prm.get("Properties"));
     n_state_variables = prm.get_integer("State variables");
     initial_state     = parse_doubles(prm.get("Initial state"));
+    ocr_at_p0         = prm.get_double("Overconsolidation ratio at p0");
     for (const auto &item : Utilities::split_string_list(prm.get("State variable names"), ','))
       {
         const auto colon = item.find(':');
@@ -405,10 +412,9 @@ namespace microplast::fe
   //
   // Each quadrature point keeps what a UMAT needs at the start of an
   // increment (stress including sigma_33, total strain, STATEV) and what the
-  // current Newton iterate produced. Only the converged part is transferred
-  // to new cells when the mesh is refined; the class derives from
-  // TransferableQuadraturePointData for that.
-  struct PointHistory : public TransferableQuadraturePointData
+  // current Newton iterate produced. Only the converged part matters when
+  // the mesh is refined (see refine_mesh()).
+  struct PointHistory
   {
     std::array<double, 4> stress{}, strain{}; // start of increment, Abaqus order
     std::vector<double>   statev;
@@ -416,19 +422,6 @@ namespace microplast::fe
     std::vector<double>   trial_statev;
     std::array<double, 9> tangent{}; // 3x3 in-plane block (11, 22, 12) of DDSDDE
 
-    unsigned int number_of_values() const override { return 8 + statev.size(); }
-    void         pack_values(std::vector<double> &v) const override
-    {
-      std::copy(stress.begin(), stress.end(), v.begin());
-      std::copy(strain.begin(), strain.end(), v.begin() + 4);
-      std::copy(statev.begin(), statev.end(), v.begin() + 8);
-    }
-    void unpack_values(const std::vector<double> &v) override
-    {
-      std::copy(v.begin(), v.begin() + 4, stress.begin());
-      std::copy(v.begin() + 4, v.begin() + 8, strain.begin());
-      std::copy(v.begin() + 8, v.end(), statev.begin());
-    }
   };
 
   // @sect3{The BiaxialTest class}
@@ -520,7 +513,8 @@ namespace microplast::fe
     , pcout(std::cout, Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
     , library(par.umat_library, par.file)
     , card(make_material_card(par, library))
-    , triangulation(comm)
+    , triangulation(comm, Triangulation<dim>::none,
+                    parallel::distributed::Triangulation<dim>::no_automatic_repartitioning)
     , fe(FE_Q<dim>(par.degree), dim)
     , dof_handler(triangulation)
     , quadrature(par.degree + 1)
@@ -782,6 +776,10 @@ namespace microplast::fe
                   const std::string why = library.last_error_message();
                   if (!why.empty())
                     where << ": " << why;
+                  // The project's library also reports its status in STATEV.
+                  const auto status = card.state_index.find("umat_status");
+                  if (status != card.state_index.end())
+                    where << ", STATEV umat_status = " << h.trial_statev[status->second];
                   result.pnewdt_where = where.str();
                 }
               // DDSDDE is Fortran column-major: DDSDDE(i, j) = ddsdde[i + 4 j].
@@ -799,7 +797,7 @@ namespace microplast::fe
                 double *D = h.tangent.data();
                 const double scale = std::max({std::abs(D[0]), std::abs(D[4]), std::abs(D[8])});
                 const double dev = 0.5 * (D[0] - D[1] - D[3] + D[4]); // (1,-1,0) D (1,-1,0)^T / 2
-                if (scale > 0 && (dev < 1e-8 * scale || D[8] < 1e-8 * scale))
+                if (scale > 0 && std::abs(dev) < 1e-8 * scale && std::abs(D[8]) < 1e-8 * scale)
                   {
                     const double g = 1e-2 * scale;
                     D[0] += g;
@@ -1196,13 +1194,17 @@ namespace microplast::fe
   // Where the shear band forms the displacement gradient jumps across cell
   // faces, so the Kelly indicator of the displacement finds it without
   // knowing which state variable of the model is a plastic strain. Marked
-  // cells are refined (never coarsened); the solution is transferred by
-  // interpolation, the converged quadrature-point history by an L2
-  // projection onto discontinuous Q_k on each parent and evaluation at the
-  // children's points (ContinuousQuadratureDataTransfer), and STRAN is then
+  // cells are refined (never coarsened). The solution is interpolated; the
+  // converged history of each new quadrature point is copied from the
+  // nearest quadrature point of its parent. Copying, unlike an L2 projection
+  // of stress and state variables, keeps every state one that the model
+  // produced, hence admissible (inside its yield surface); a projection mixes
+  // stresses and hardening variables of different points and can leave a
+  // point outside the surface, which the UMAT then rightly refuses. STRAN is
   // reset to eps(u_h) on the new points so that the next DSTRAN is a true
-  // increment. The projected stresses are not exactly in equilibrium: the
-  // next increment's Newton iterations remove the imbalance.
+  // increment; the next increment's Newton iterations remove the small
+  // imbalance. The triangulation does not repartition itself after
+  // refinement, so children stay on their parent's rank and the copy is local.
   void BiaxialTest::refine_mesh()
   {
     Vector<float> indicator(triangulation.n_active_cells());
@@ -1216,12 +1218,9 @@ namespace microplast::fe
         cell->clear_refine_flag();
 
     parallel::distributed::SolutionTransfer<dim, TrilinosWrappers::MPI::Vector> transfer(dof_handler);
-    parallel::distributed::ContinuousQuadratureDataTransfer<dim, PointHistory> history_transfer(
-      FE_DGQ<dim>(par.degree), QGauss<dim>(par.degree + 1), quadrature);
     triangulation.prepare_coarsening_and_refinement();
     const std::vector<const TrilinosWrappers::MPI::Vector *> old = {&solution_old, &solution_previous_step};
     transfer.prepare_for_coarsening_and_refinement(old);
-    history_transfer.prepare_for_coarsening_and_refinement(triangulation, history);
     triangulation.execute_coarsening_and_refinement();
 
     setup_system();
@@ -1236,8 +1235,31 @@ namespace microplast::fe
     solution     = u;
     solution_previous_step = u_previous;
 
-    initialize_history(false);
-    history_transfer.interpolate();
+    // History of new cells: nearest parent point (in the parent's reference cell).
+    const auto &points_ref = quadrature.get_points();
+    for (const auto &cell : triangulation.active_cell_iterators())
+      if (cell->is_locally_owned() && !history.try_get_data(cell))
+        {
+          const auto parent = cell->parent();
+          const auto parent_points = history.get_data(parent);
+          unsigned int child = 0;
+          while (parent->child(child) != cell)
+            ++child;
+          history.initialize(cell, quadrature.size());
+          const auto points = history.get_data(cell);
+          for (unsigned int q = 0; q < quadrature.size(); ++q)
+            {
+              const Point<dim> in_parent = GeometryInfo<dim>::child_to_cell_coordinates(points_ref[q], child);
+              unsigned int nearest = 0;
+              for (unsigned int k = 1; k < quadrature.size(); ++k)
+                if (in_parent.distance(points_ref[k]) < in_parent.distance(points_ref[nearest]))
+                  nearest = k;
+              *points[q] = *parent_points[nearest];
+            }
+        }
+    for (const auto &cell : triangulation.cell_iterators())
+      if (cell->has_children() && history.try_get_data(cell))
+        history.erase(cell);
 
     FEValues<dim> fe_values(fe, quadrature, update_gradients);
     std::vector<SymmetricTensor<2, dim>> strains(quadrature.size());
@@ -1576,6 +1598,16 @@ namespace microplast::fe
                         int(sizeof message)) != 0)
       throw InputError(par.file, "Material/Calibration file", calibration + ": " + message);
     props.resize(nprops);
+    if (par.ocr_at_p0 > 0)
+      {
+        // umat.h: PROPS(P+5) of P+6 is the initial overconsolidation ratio p_x/p.
+        if (nprops < 6)
+          throw InputError(par.file, "Material/Overconsolidation ratio at p0",
+                           "the library's PROPS have no overconsolidation entry");
+        if (par.ocr_at_p0 < 1)
+          throw InputError(par.file, "Material/Overconsolidation ratio at p0", "must be >= 1 (or 0: file's value)");
+        props[nprops - 2] = par.ocr_at_p0 * par.confining_pressure / par.initial_pressure;
+      }
     const int nstatv = nstatv_of(par.model.c_str());
     if (nstatv < 0)
       throw InputError(par.file, "Material/Model", "'" + par.model + "' is not a model of " + par.umat_library);

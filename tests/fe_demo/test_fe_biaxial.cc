@@ -250,4 +250,64 @@ TEST(FeBiaxialParameters, MalformedFileIsRejectedWithTheEntryNamed) {
                   "Material/UMAT library");
 }
 
+// The element test of the issue: one element through the project's UMAT
+// against microplast-point (which integrates the model directly, without the
+// UMAT adapter) on the same constant-p and constant-sigma_3 paths from p0,
+// at every one of 50 steps: 1e-8 relative (stresses relative to p0, strains
+// relative to max(|eps|, 1e-3)).
+std::string calibration_file() {
+  const fs::path dflt = fs::path(FE_SOURCE_DIR) / "calibration/data/default_calibration.json";
+  return fs::exists(dflt) ? dflt.string() : (fs::path(FE_SOURCE_DIR) / "material/data/paper_calibration.json").string();
+}
+
+void compare_with_point_driver(const std::string& model, const std::string& path) {
+  if (std::string(FE_POINT_DRIVER).empty() || std::string(FE_PROJECT_UMAT).empty())
+    GTEST_SKIP() << "microplast-point or microplast_umat is not part of this build";
+  const std::string tag = model + (path == "constant p" ? "_p" : "_s3");
+  const fs::path out = work / ("pt_" + tag);
+  fs::remove_all(out);
+  fs::create_directories(out);
+  const std::string calib = calibration_file();
+  const auto d = run_command(quote(FE_POINT_DRIVER) + " preset " + (path == "constant p" ? "constant_p" : "constant_sigma3") +
+                             " -f " + quote(calib) + " -m " + model +
+                             " --p0 50e3 --eps-max 0.1 -n 50 --no-png -q -o " + quote((out / "point.csv").string()));
+  ASSERT_EQ(d.exit_code, 0) << d.output;
+  const auto r = run_fe(out / "fe", {"Scene/Scene=element", "Scene/Path=" + path, "Material/Model=" + model,
+                                     "Material/Calibration file=" + calib, "Loading/Initial pressure=50e3",
+                                     "Loading/Isotropic steps=1", "Loading/Shear steps=50",
+                                     "Loading/Axial strain=0.1", "Newton/Residual tolerance=1e-13"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto a = CsvTable::read(out / "point.csv");
+  const auto fe = CsvTable::read(out / "fe/curve.csv");
+  // FE rows of the shearing stage, after the start row
+  std::vector<std::size_t> rows;
+  for (std::size_t i = 0; i < fe.n_rows(); ++i)
+    if (fe.at(i, "stage") == 2) rows.push_back(i);
+  ASSERT_EQ(rows.size() + 1, a.n_rows());
+  double worst = 0;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    for (const char* col : {"eps_1", "eps_3", "eps_v", "sigma_1", "sigma_3", "sigma_2"}) {
+      const double x = a.at(k + 1, col), y = fe.at(rows[k], col);
+      const double scale = col[0] == 's' ? 50e3 : std::max(std::abs(x), 1e-3);
+      worst = std::max(worst, std::abs(x - y) / scale);
+      EXPECT_NEAR(y, x, 1e-8 * scale) << model << " " << col << " step " << k + 1;
+    }
+    for (const char* col : {"N", "p_x", "eps_v_p", "eps_q_p"})
+      if (a.has_column(col) && fe.has_column(col)) {
+        const double x = a.at(k + 1, col), y = fe.at(rows[k], col);
+        EXPECT_NEAR(y, x, 1e-8 * std::max(std::abs(x), col[0] == 'p' ? 50e3 : 1e-3)) << model << " " << col << " step " << k + 1;
+      }
+  }
+  // the path must have left the elastic range, or the comparison is weak
+  ASSERT_TRUE(fe.has_column("eps_q_p"));
+  EXPECT_GT(fe.at(rows.back(), "eps_q_p"), 1e-3) << model;
+  std::cout << model << " " << path << ": largest relative difference FE element vs microplast-point " << worst << "\n";
+}
+
+TEST(FeBiaxialElementTest, MicrostructuralConstantPMatchesPointDriver) { compare_with_point_driver("microstructural", "constant p"); }
+TEST(FeBiaxialElementTest, CamClayConstantPMatchesPointDriver) { compare_with_point_driver("modified_cam_clay", "constant p"); }
+TEST(FeBiaxialElementTest, MicrostructuralConstantSigma3MatchesPointDriver) {
+  compare_with_point_driver("microstructural", "constant sigma3");
+}
+
 }  // namespace
