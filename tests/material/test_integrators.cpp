@@ -10,10 +10,11 @@
 //  * modified Cam-clay, undrained (isochoric) triaxial from a normally
 //    consolidated isotropic state, 3d invariants: closed-form critical state
 //    p_f = p_0 2^(-(lambda - kappa)/lambda), q_f = M p_f (rate equations with
-//    K = (1+e) p/kappa and constant e); explicit (STOL 1e-8) within 0.1 %,
-//    implicit (1000 steps) within 0.5 %.
-//  * isotropic normal compression: de/d ln p = -lambda; explicit within 1e-4
-//    relative, implicit (200 steps of 0.1 % strain) within 1 %.
+//    K = (1+e) p/kappa and constant e); explicit (STOL 1e-8) within 1e-6
+//    (measured 3e-10), implicit (1000 steps, first order) within 1e-3 (measured 3.7e-4).
+//  * isotropic normal compression: de/d ln p = -lambda; explicit within 1e-6
+//    relative (measured 6e-10), implicit (200 steps of 0.1 % strain) within
+//    2e-3 (measured 9e-4).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -161,8 +162,8 @@ TEST(CamClayPaths, UndrainedTriaxialReachesClosedFormCriticalState) {
   const double lambda = 0.1, kappa = 0.02, M = 0.856, p0 = 100e3;
   const double p_f = p0 * std::pow(2.0, -(lambda - kappa) / lambda);
   const auto m = make_model("modified_cam_clay", cam_clay_parameters(1));
-  for (auto [kind, steps, tol] : {std::tuple{IntegratorKind::explicit_substepping, 20, 1e-3},
-                                  std::tuple{IntegratorKind::implicit_backward_euler, 1000, 5e-3}}) {
+  for (auto [kind, steps, tol] : {std::tuple{IntegratorKind::explicit_substepping, 20, 1e-6},
+                                  std::tuple{IntegratorKind::implicit_backward_euler, 1000, 1e-3}}) {
     InitialConditions ic;
     ic.stress = isotropic(p0);
     Vector6 s = ic.stress;
@@ -189,8 +190,8 @@ TEST(CamClayPaths, UndrainedTriaxialReachesClosedFormCriticalState) {
 TEST(CamClayPaths, IsotropicNormalCompressionLineHasSlopeLambda) {
   const double lambda = 0.1;
   const auto m = make_model("modified_cam_clay", cam_clay_parameters(1));
-  for (auto [kind, tol] : {std::pair{IntegratorKind::explicit_substepping, 1e-4},
-                           std::pair{IntegratorKind::implicit_backward_euler, 1e-2}}) {
+  for (auto [kind, tol] : {std::pair{IntegratorKind::explicit_substepping, 1e-6},
+                           std::pair{IntegratorKind::implicit_backward_euler, 2e-3}}) {
     InitialConditions ic;
     ic.stress = isotropic(100e3);
     Vector6 s = ic.stress;
