@@ -108,8 +108,9 @@ PY
 
 # Install as the embedded default.
 data="$root/calibration/data"
-rm -rf "$data/fits"
 mkdir -p "$data/fits"
+rm -rf "$data/fits/inputs"
+rm -f "$data/fits/"*.csv  # README.md (what the default was fitted from) is kept
 cp "$work/out/fits/"*.csv "$data/fits/"
 mkdir -p "$data/fits/inputs"
 cp "$in/"* "$data/fits/inputs/"

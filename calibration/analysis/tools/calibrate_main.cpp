@@ -130,8 +130,15 @@ int main(int argc, char** argv) {
       for (const auto& w : r.warnings) std::cout << "  warning: " << w << "\n";
       std::cout << "  " << r.written.size() << " files written\n";
     } else if (*figs) {
+      // Every figure as CSV and PNG: the CSVs are copied beside the PNGs (data/)
+      // and the figures drawn from the copies, so the kept .gp scripts work there.
       std::vector<std::string> warnings;
-      const auto w = draw_figures(fits_dir, fig_out, &warnings);
+      const fs::path data = fs::path(fig_out) / "data";
+      fs::create_directories(data);
+      for (const auto& entry : fs::directory_iterator(fits_dir))
+        if (entry.path().extension() == ".csv")
+          fs::copy_file(entry.path(), data / entry.path().filename(), fs::copy_options::overwrite_existing);
+      const auto w = draw_figures(data, fig_out, &warnings);
       for (const auto& f : w) std::cout << "wrote " << (fs::path(fig_out) / f).string() << "\n";
       for (const auto& m : warnings) std::cerr << "warning: " << m << "\n";
       if (w.empty()) {
