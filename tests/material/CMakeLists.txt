@@ -16,3 +16,5 @@ microplast_add_gtest(test_material_tables SOURCES test_tables.cpp
   LIBS microplast_material LABELS material)
 target_compile_definitions(test_material_tables PRIVATE
   MICROPLAST_DOCS_MODELS_DIR="${PROJECT_SOURCE_DIR}/docs/models")
+microplast_add_gtest(test_material_properties SOURCES test_properties.cpp
+  LIBS microplast_material LABELS material)
