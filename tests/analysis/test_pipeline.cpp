@@ -13,7 +13,8 @@
 // relative; h_N = beta (1+e_start)/(lambda - kappa) +- 2 %; steady +
 // disappearing = contacts of the hydrostatic state (exact); Delta alpha slope
 // = 2 deg +- 0.2; the written file loads and equals the returned calibration;
-// every figure CSV exists, and with gnuplot every PNG.
+// every figure CSV exists, and with gnuplot every PNG. The embedded default
+// validates and is reproduced from its committed inputs (1e-9 relative).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -101,6 +102,27 @@ TEST_F(Pipeline, WrittenFileLoadsBackAndFiguresExist) {
   for (const char* f : {"fig06_rose.png", "fig07_pairs.png", "fig08_delta_alpha.png", "fig09_theta.png",
                         "fig10_mobilized.png", "fig12_eq7.png", "fig13_eq8.png", "fig14_yield.png"})
     EXPECT_TRUE(fs::exists(dir_ / "out" / "figures" / f)) << f;
+}
+
+// The embedded default is reproduced, parameter for parameter (1e-9 relative),
+// by running the current code on the inputs committed beside it.
+TEST(EmbeddedDefault, IsReproducedFromItsCommittedInputs) {
+  const fs::path p = MICROPLAST_DEFAULT_CALIBRATION;
+  const fs::path manifest = p.parent_path() / "fits" / "inputs" / "manifest.json";
+  if (!fs::exists(p) || !fs::exists(manifest)) GTEST_SKIP() << "no embedded default with inputs";
+  const Calibration committed = load_calibration(p);
+  PipelineOptions o;
+  o.manifest = manifest;
+  o.out = fs::temp_directory_path() / ("mp_default_" + std::to_string(::getpid()));
+  o.figures = false;
+  o.verbose = false;
+  const PipelineResult r = run_calibration(o);
+  for (const auto& [k, v] : committed.microstructural)
+    EXPECT_NEAR(r.calibration.microstructural.at(k).value, v.value, 1e-9 * std::fabs(v.value)) << k;
+  for (const auto& [k, v] : committed.modified_cam_clay)
+    EXPECT_NEAR(r.calibration.modified_cam_clay.at(k).value, v.value, 1e-9 * std::fabs(v.value)) << k;
+  EXPECT_EQ(r.calibration.provenance.disks, committed.provenance.disks);
+  fs::remove_all(o.out);
 }
 
 TEST(EmbeddedDefault, ValidatesIfPresent) {
