@@ -236,3 +236,33 @@ TEST(DriverComparison, RunAgainstItselfHasZeroRmsAndAgainstAnotherModelNot) {
   EXPECT_GT(other.points, 0);
   EXPECT_GT(other.rms_stress_ratio, 1e-3);
 }
+
+TEST(DriverIntegrators, ImplicitConvergesToExplicitAtFirstOrderAlongDrainedTriaxial) {
+  // Two independent integrators of the same rate equations (explicit
+  // substepping at STOL = 1e-8 as the reference): the implicit backward-Euler
+  // path has a first-order error in the increment size (moduli frozen over
+  // each increment), so its end-of-path eps_v differs by < 2e-3 relative with
+  // 300 increments over eps_1 = 10 %, and the difference halves (ratio > 1.6)
+  // when the increments are doubled.
+  const auto model = make_model("modified_cam_clay", mcc3d());
+  PresetOptions o;
+  o.p0 = 100e3;
+  o.eps_max = 0.1;
+  auto end_of = [&](IntegratorKind kind, int increments, const char* column) {
+    o.increments = increments;
+    DriverOptions opt;
+    opt.integration.integrator = kind;
+    opt.integration.substep_tolerance = 1e-8;
+    const RunResult r = run_path(*model, isotropic(100e3), make_preset("drained_triaxial", o), opt);
+    EXPECT_TRUE(r.completed) << r.message;
+    EXPECT_EQ(r.table.comments().at("integrator"), to_string(kind));
+    return r.table.at(r.table.n_rows() - 1, column);
+  };
+  const double ref = end_of(IntegratorKind::explicit_substepping, 300, "eps_v");
+  const double e300 = std::abs(end_of(IntegratorKind::implicit_backward_euler, 300, "eps_v") - ref);
+  const double e600 = std::abs(end_of(IntegratorKind::implicit_backward_euler, 600, "eps_v") - ref);
+  EXPECT_LT(e300, 2e-3 * ref);
+  EXPECT_GT(e300 / e600, 1.6);
+  const double s_ref = end_of(IntegratorKind::explicit_substepping, 300, "sigma_1");
+  EXPECT_NEAR(end_of(IntegratorKind::implicit_backward_euler, 300, "sigma_1"), s_ref, 1e-3 * s_ref);
+}

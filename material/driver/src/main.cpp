@@ -102,6 +102,12 @@ Material load(const Common& c, const std::string& model_override = {}) {
   return m;
 }
 
+/// gnuplot's enhanced text reads '_' as a subscript: spaces in titles.
+std::string plot_text(std::string s) {
+  std::replace(s.begin(), s.end(), '_', ' ');
+  return s;
+}
+
 std::function<void(double)> progress_printer(bool quiet, const std::string& label) {
   if (quiet) return {};
   auto start = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
@@ -126,7 +132,7 @@ int write_run(const RunResult& run, const Material& m, const Common& c, const st
   if (!c.no_png) {
     const fs::path png = fs::path(c.out).replace_extension(".png");
     std::string msg;
-    if (plot_run(c.out, png, label + " (" + std::string(m.model->name()) + ")", &msg))
+    if (plot_run(c.out, png, plot_text(label + " (" + std::string(m.model->name()) + ")"), &msg))
       std::printf("wrote %s\n", png.string().c_str());
     else
       std::fprintf(stderr, "warning: no PNG: %s\n", msg.c_str());
@@ -279,7 +285,8 @@ int main(int argc, char** argv) {
 
       CsvTable rms({"model_id", "rms_stress_ratio", "rms_eps_v", "points"});
       Figure fig;
-      fig.title = "constant-p biaxial shearing: models against DEM (" + dem_file + ")";
+      fig.title = plot_text("constant-p biaxial shearing: models against DEM (" +
+                            fs::path(dem_file).filename().string() + ")");
       fig.cols = 2;
       fig.width_px = 1400;
       fig.height_px = 600;
@@ -318,8 +325,8 @@ int main(int argc, char** argv) {
         rms.set_comment("model_" + std::to_string(k), cmp_models[k]);
         std::printf("%-20s %18.6g %12.6g %8d\n", cmp_models[k].c_str(), cm.rms_stress_ratio,
                     cm.rms_eps_v, cm.points);
-        p1.series.push_back({csv, "(100*column('eps_1'))", "stress_ratio", cmp_models[k], "lines", "lw 2"});
-        p2.series.push_back({csv, "(100*column('eps_1'))", "(100*column('eps_v'))", cmp_models[k], "lines", "lw 2"});
+        p1.series.push_back({csv, "(100*column('eps_1'))", "stress_ratio", plot_text(cmp_models[k]), "lines", "lw 2"});
+        p2.series.push_back({csv, "(100*column('eps_1'))", "(100*column('eps_v'))", plot_text(cmp_models[k]), "lines", "lw 2"});
       }
       rms.set_comment("dem_file", dem_file);
       rms.set_comment("parameters_file", cmp_c.parameters);
