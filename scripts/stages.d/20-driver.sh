@@ -24,7 +24,7 @@ stage "driver-drained-triaxial-mcc-example" "$driver_prog" preset drained_triaxi
 
 # DEM comparison: the constant-p shearing time series of the DEM, if any.
 driver_dem=""
-for f in "$root"/calibration/data/dem/*shear_p50*timeseries.csv "$results"/dem/*shear_p50*timeseries.csv; do
+for f in "$root"/calibration/data/dem/*shear_p50*timeseries.csv "$root"/calibration/data/fits/inputs/*shear_p50*timeseries.csv "$results"/dem/*shear_p50*timeseries.csv; do
   if [ -f "$f" ]; then driver_dem="$f"; break; fi
 done
 if [ -n "$driver_dem" ]; then
@@ -36,5 +36,5 @@ if [ -n "$driver_dem" ]; then
     while read -r driver_line; do log "  $driver_line"; done < <(grep -v '^#' "$results/driver/compare_dem/compare_rms.csv")
   fi
 else
-  log "[not available] driver-compare-dem: no DEM constant-p time series (calibration/data/dem/*shear_p50*timeseries.csv) yet"
+  log "[not available] driver-compare-dem: no DEM constant-p time series (calibration/data/dem/ or calibration/data/fits/inputs/*shear_p50*timeseries.csv) yet"
 fi

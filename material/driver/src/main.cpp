@@ -273,7 +273,13 @@ int main(int argc, char** argv) {
       double eps_max = 0;
       for (double x : e1) eps_max = std::max(eps_max, x - e1.front());
       if (!(eps_max > 0)) throw InputError(dem_file, "eps_1", "does not increase: not a shearing test");
-      const double dem_p0 = dem.column("p").front();
+      // p0 of the constant-p path: the median of the stage's p (robust to the
+      // wall-servo transient of the first DEM rows).
+      std::vector<double> dem_p = dem.column("p");
+      std::nth_element(dem_p.begin(), dem_p.begin() + long(dem_p.size() / 2), dem_p.end());
+      const double dem_p0 = dem_p[dem_p.size() / 2];
+      if (!(dem_p0 > 0)) throw InputError(dem_file, "p", "median of the stage is not positive");
+      std::printf("DEM: %zu rows, p0 = median p = %.6g Pa, eps_1 range %.4g\n", dem.n_rows(), dem_p0, eps_max);
       fs::create_directories(out_dir);
       // DEM curve relative to the start of shearing (the model starts there).
       CsvTable dem_rel({"eps_1", "eps_v", "stress_ratio"});
