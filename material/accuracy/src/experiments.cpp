@@ -88,15 +88,13 @@ CsvTable work_precision(const Model& model, const RateModel& rates, const LoadPa
   // (GSL, reference.hpp); error_integrator is the largest such local error.
   auto local_error = [&](const DriveResult& run) {
     double e = 0.0;
-    for (std::size_t k = 1; k < run.records.size(); ++k) {
-      const auto& a = run.records[k - 1];
-      const auto& b = run.records[k];
-      LoadPath inc = strain_increment_path(a.stress, 1.0, b.strain - a.strain);
-      inc.initial_internal = rates.internal_from_state(model.state_table(), a.state);
+    for (const Substep& st : run.substeps) {
+      LoadPath inc = strain_increment_path(st.stress_n, 1.0, st.strain_increment);
+      inc.initial_internal = rates.internal_from_state(model.state_table(), st.state_n);
       const ReferenceSolution one = solve_reference(rates, inc, {1.0}, wp.reference);
       if (!one.ok || one.points.empty()) return 1.0;
       const Vector6& s_ex = one.points.back().stress;
-      e = std::max(e, (b.stress - s_ex).norm() / std::max(s_ex.norm(), 1e-300));
+      e = std::max(e, (st.stress - s_ex).norm() / std::max(s_ex.norm(), 1e-300));
     }
     return e;
   };
@@ -118,9 +116,13 @@ CsvTable work_precision(const Model& model, const RateModel& rates, const LoadPa
     o.integration.substep_tolerance = setting.substep_tolerance;
     o.integration.tangent = TangentRequest::consistent;
     o.steps_per_segment = steps;
+    // The explicit result is not a smooth function of the increment (the
+    // substep count jumps): the host converges only to the STOL noise level.
     if (setting.kind == IntegratorKind::explicit_substepping)
-      o.newton_tolerance = std::max(1e-10, 1e-2 * setting.substep_tolerance);
+      o.newton_tolerance = std::max(1e-10, setting.substep_tolerance);
+    o.record_substeps = true;
     const DriveResult res = drive(model, path, o);
+    o.record_substeps = false;
     double err = 1.0, f_ref = 1.0, err_int = 1.0;
     if (res.completed) {
       err = max_relative_error(res, ref, wp.reference_per_segment, steps);
@@ -206,6 +208,7 @@ CsvTable iso_error_map(const Model& model, const RateModel& rates, const StartPo
         io.integrator = setting.kind;
         io.substep_tolerance = setting.substep_tolerance;
         io.tangent = TangentRequest::consistent;
+        io.max_substeps = mo.max_substeps;
         const Result res = model.integrate(stress0, state0, deps, io);
         const bool finite = res.stress.allFinite();
         const double p_end = finite ? rates.mean_stress(res.stress) : 0.0;

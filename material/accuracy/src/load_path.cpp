@@ -74,12 +74,12 @@ LoadPath constant_sigma3_path(double p0, double axial_strain) {
 LoadPath cyclic_path(double p0, double amplitude) {
   LoadPath path = constant_sigma3_path(p0, amplitude);
   path.name = "cyclic";
-  path.description = "plane strain biaxial, sigma_3 = p0 held, eps_1: 0 -> a -> a/4 -> 2a -> a, a = " +
+  path.description = std::string("plane strain biaxial, sigma_3 = p0 held, eps_1: 0 -> a -> 0.95a -> 2a -> 1.95a -> 3a, a = ") +
                      std::to_string(amplitude);
   Vector6 c = path.initial_target();
   path.segment_targets.clear();
-  for (double e : {amplitude, 0.25 * amplitude, 2.0 * amplitude, amplitude}) {
-    c[1] = -e;
+  for (double e : {1.0, 0.95, 2.0, 1.95, 3.0}) {
+    c[1] = -e * amplitude;
     path.segment_targets.push_back(c);
   }
   return path;

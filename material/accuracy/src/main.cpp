@@ -133,14 +133,28 @@ std::vector<StartPoint> start_points(const RateModel& rates, double p_x) {
   return s;
 }
 
-int run_material_point(const fs::path& out, bool quick) {
+int run_material_point(const fs::path& out, bool quick, const std::string& only_model) {
   fs::create_directories(out);
   auto models = paper_models();
+  if (!only_model.empty()) {
+    std::erase_if(models, [&](const ModelPair& m) { return m.name != only_model; });
+    if (models.empty()) throw InputError("command line", "--model", "'" + only_model + "' is not one of microstructural, mcc");
+  }
   const double p0 = 50e3;
   std::vector<LoadPath> paths = {isotropic_path(p0, 10.0), constant_p_path(p0, 0.05),
                                  constant_sigma3_path(p0, 0.05), cyclic_path(p0, 0.01)};
+  // Sizes chosen for a 2-core machine shared with others: about ten CPU
+  // minutes for the whole set (docs/accuracy.md).
   WorkPrecisionOptions wp;
+  wp.steps = {5, 20, 100, 500};
+  wp.explicit_steps = {10};
+  wp.reference_per_segment = 500;
+  wp.min_seconds = 0.01;
   MapOptions mo;
+  mo.n_normal = 11;
+  mo.n_tangent = 21;
+  mo.max_substeps = 20000;
+  mo.reference.max_steps = 200000;
   mo.integrators = {{IntegratorKind::implicit_backward_euler, 0.0},
                     {IntegratorKind::explicit_substepping, 1e-2},
                     {IntegratorKind::explicit_substepping, 1e-5},
@@ -167,7 +181,8 @@ int run_material_point(const fs::path& out, bool quick) {
   CsvTable map_summary({"model", "start", "p", "q", "integrator", "stol", "max_error_pct", "median_error_pct",
                         "points", "ok", "failed_safely", "unsafe_failure", "silent_nan", "silent_negative_p",
                         "silent_drift", "max_iterations"});
-  map_summary.set_comment("model", "0 microstructural, 1 modified Cam-clay");
+  map_summary.set_comment("model", "0 microstructural, 1 modified Cam-clay (index in this run)");
+  map_summary.set_comment("start", "0 tip, 1 critical_state, 2 dry_side, 3 low_p");
   for (std::size_t mi = 0; mi < models.size(); ++mi) {
     auto& m = models[mi];
     for (const auto& path : paths) {
@@ -176,7 +191,9 @@ int run_material_point(const fs::path& out, bool quick) {
                                  "work-precision, " + m.name + ", " + path.name);
       progress(clock, ++done, total, "work-precision " + m.name + " " + path.name);
     }
-    for (const auto& sp : start_points(*m.rates, map_px)) {
+    const auto starts = start_points(*m.rates, map_px);
+    for (std::size_t si = 0; si < starts.size(); ++si) {
+      const StartPoint& sp = starts[si];
       const CsvTable t = iso_error_map(*m.model, *m.rates, sp, mo);
       std::vector<std::pair<int, double>> ints;
       std::vector<std::string> labels;
@@ -197,7 +214,7 @@ int run_material_point(const fs::path& out, bool quick) {
           counts[static_cast<int>(one.at(i, "outcome"))] += 1;
           max_it = std::max(max_it, one.at(i, "iterations"));
         }
-        map_summary.add_row({static_cast<double>(mi), static_cast<double>(&sp - &sp) + 0.0, sp.p, sp.q,
+        map_summary.add_row({static_cast<double>(mi), static_cast<double>(si), sp.p, sp.q,
                              static_cast<double>(ints[k].first), ints[k].second, sorted.back(),
                              sorted[sorted.size() / 2], static_cast<double>(one.n_rows()), counts[0], counts[1],
                              counts[2], counts[3], counts[4], counts[5], max_it});
@@ -205,7 +222,7 @@ int run_material_point(const fs::path& out, bool quick) {
       progress(clock, ++done, total, "maps " + m.name + " " + sp.name);
     }
   }
-  map_summary.write(out / "map_summary.csv");
+  map_summary.write(out / (only_model.empty() ? std::string("map_summary.csv") : "map_summary_" + only_model + ".csv"));
   std::cerr << "material-point charts written to " << out.string() << " in " << clock.seconds() << " s\n";
   return 0;
 }
@@ -277,6 +294,8 @@ int main(int argc, char** argv) {
   app.fallthrough();
   auto* mp = app.add_subcommand("material-point", "work-precision, iso-error and failure maps, eq. (10) chart");
   auto* all = app.add_subcommand("all", "every chart this build can make");
+  std::string only_model;
+  mp->add_option("--model", only_model, "only this model (microstructural or mcc)");
   auto* probe = app.add_subcommand("probe", "one model, path, integrator and step count against the reference");
   std::string probe_model = "microstructural", probe_path = "constant_p", probe_csv = "probe.csv";
   int probe_integrator = 0, probe_steps = 100;
@@ -293,7 +312,7 @@ int main(int argc, char** argv) {
   try {
     if (probe->parsed())
       return run_probe(probe_model, probe_path, probe_integrator, probe_stol, probe_steps, probe_csv, probe_flow);
-    if (mp->parsed() || all->parsed()) return run_material_point(out, quick);
+    if (mp->parsed() || all->parsed()) return run_material_point(out, quick, only_model);
   } catch (const InputError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;

@@ -77,6 +77,7 @@ DriveResult drive(const Model& model, const LoadPath& path, const DriveOptions& 
         r.status = res.status;
         r.stress = res.stress;
         r.strain = strain + d_eps;
+        if (o.record_substeps) out.substeps.push_back({stress, d_eps, res.stress, state});
         r.state = res.state;
         r.tangent = T;
         return r;

@@ -66,6 +66,7 @@ struct MapOptions {
   std::vector<IntegratorSetting> integrators;
   ReferenceOptions reference;
   double drift_tolerance = 1e-6;  ///< |f| beyond which a "converged" plastic result is off the surface
+  int max_substeps = 100000;      ///< IntegrationOptions::max_substeps of the explicit integrators
 };
 
 /// Failure classes of a map point (column `outcome`).

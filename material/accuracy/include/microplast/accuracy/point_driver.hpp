@@ -19,6 +19,13 @@ struct DriveOptions {
   int max_cuts = 20;                 ///< step cuts allowed per load step
   double min_step_fraction = 1e-4;   ///< of the load step
   bool allow_cuts = true;            ///< false: the first failure ends the run
+  bool record_substeps = false;      ///< keep every accepted (sub-)increment (DriveResult::substeps)
+};
+
+/// One accepted call of the final host iteration: start state, increment, result.
+struct Substep {
+  Vector6 stress_n, strain_increment, stress;
+  StateVector state_n;
 };
 
 struct DriveRecord {
@@ -38,6 +45,7 @@ struct DriveResult {
   long step_cuts = 0;
   long unreliable = 0;             ///< steps with converged_unreliable
   long silent_failures = 0;        ///< "success" with non-finite output (a defect if > 0)
+  std::vector<Substep> substeps;   ///< if DriveOptions::record_substeps
 };
 
 /// Status name (same words as microplast::to_string, without needing the core library).
