@@ -63,6 +63,7 @@
 #include <dlfcn.h>
 
 #include <algorithm>
+#include <cctype>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -1627,6 +1628,152 @@ namespace microplast::fe
         card.state_index[name] = index;
     return card;
   }
+  // @sect3{The comparison chart}
+  //
+  //   microplast-fe-biaxial chart --out DIR --fe LABEL=curve.csv ... [--dem-dir DIR] [--p 50e3]
+  //
+  // sigma_1/sigma_3 and eps_v against eps_1 during shearing, for FE runs and
+  // every DEM time series (docs/csv_schema.md) found in --dem-dir whose mean
+  // stress p during shearing is within 20 % of --p. Strains are counted from
+  // the start of shearing (first row of a DEM file, first stage-2 row of an
+  // FE curve). The chart's data are written as one CSV per curve beside the
+  // PNG, and the log lists the files used. No file, no curve.
+  int run_chart(const std::vector<std::string> &args)
+  {
+    fs::path out = "chart";
+    fs::path dem_dir;
+    double p_target = 50e3;
+    std::vector<std::pair<std::string, fs::path>> fe_runs;
+    for (std::size_t i = 0; i < args.size(); ++i)
+      {
+        auto value = [&](const std::string &name) {
+          if (i + 1 >= args.size())
+            throw InputError("command line", name, "needs a value");
+          return args[++i];
+        };
+        if (args[i] == "--out")
+          out = value("--out");
+        else if (args[i] == "--dem-dir")
+          dem_dir = value("--dem-dir");
+        else if (args[i] == "--p")
+          p_target = Utilities::string_to_double(value("--p"));
+        else if (args[i] == "--fe")
+          {
+            const std::string v = value("--fe");
+            const auto eq = v.find('=');
+            if (eq == std::string::npos)
+              throw InputError("command line", "--fe", "expected LABEL=curve.csv, got '" + v + "'");
+            fe_runs.emplace_back(v.substr(0, eq), v.substr(eq + 1));
+          }
+        else
+          throw InputError("command line", args[i], "unknown chart option (--out, --fe, --dem-dir, --p)");
+      }
+    fs::create_directories(out);
+    struct Curve
+    {
+      std::string label;
+      fs::path    csv;
+    };
+    std::vector<Curve> curves;
+    auto write_curve = [&](const std::string &label, const CsvTable &t, std::size_t first, const std::string &source) {
+      CsvTable c({"eps_1", "stress_ratio", "eps_v"});
+      c.set_comment("source", source);
+      c.set_comment("what", "strains from the start of shearing; compression positive");
+      const double e1 = t.at(first, "eps_1"), ev = t.at(first, "eps_v");
+      for (std::size_t i = first; i < t.n_rows(); ++i)
+        c.add_row({t.at(i, "eps_1") - e1, t.at(i, "stress_ratio"), t.at(i, "eps_v") - ev});
+      std::string file = label;
+      for (char &ch : file)
+        if (!std::isalnum(static_cast<unsigned char>(ch)))
+          ch = '_';
+      const fs::path path = out / ("chart_" + file + ".csv");
+      c.write(path);
+      curves.push_back({label, path});
+      std::cout << "  curve '" << label << "': " << source << " (" << c.n_rows() << " points)\n";
+    };
+    std::cout << "chart at p = " << p_target << " Pa:\n";
+    if (!dem_dir.empty() && fs::is_directory(dem_dir))
+      {
+        std::vector<fs::path> files;
+        for (const auto &f : fs::directory_iterator(dem_dir))
+          if (f.path().extension() == ".csv")
+            files.push_back(f.path());
+        std::sort(files.begin(), files.end());
+        for (const auto &f : files)
+          {
+            CsvTable t;
+            try
+              {
+                t = CsvTable::read(f);
+              }
+            catch (const std::exception &e)
+              {
+                std::cout << "  skipped " << f << ": " << e.what() << "\n";
+                continue;
+              }
+            if (!t.has_column("eps_1") || !t.has_column("stress_ratio") || !t.has_column("eps_v") ||
+                !t.has_column("p") || t.n_rows() < 3)
+              {
+                std::cout << "  skipped " << f << ": not a time series with eps_1, stress_ratio, eps_v, p\n";
+                continue;
+              }
+            std::vector<double> p = t.column("p");
+            std::sort(p.begin(), p.end());
+            const double p_median = p[p.size() / 2];
+            const auto ratio = t.column("stress_ratio");
+            const double ratio_max = *std::max_element(ratio.begin(), ratio.end());
+            if (std::abs(p_median - p_target) > 0.2 * p_target || ratio_max < 1.05)
+              {
+                std::cout << "  skipped " << f << ": median p = " << p_median << " Pa, max sigma_1/sigma_3 = " << ratio_max
+                          << " (not a shearing test at p)\n";
+                continue;
+              }
+            write_curve("DEM " + f.stem().string(), t, 0, f.string());
+          }
+      }
+    if (curves.empty())
+      std::cout << "  no DEM time series at this p in " << (dem_dir.empty() ? std::string("(none given)") : dem_dir.string())
+                << ": the chart has no DEM curve\n";
+    if (!(!dem_dir.empty() && fs::is_directory(dem_dir)))
+      std::cout << "  no DEM directory " << (dem_dir.empty() ? std::string("given") : dem_dir.string() + " found") << "\n";
+    for (const auto &[label, file] : fe_runs)
+      {
+        const CsvTable t = CsvTable::read(file);
+        std::size_t first = 0;
+        if (t.has_column("stage"))
+          while (first + 1 < t.n_rows() && t.at(first + 1, "stage") < 2)
+            ++first;
+        write_curve(label, t, first, file.string());
+      }
+    if (curves.size() == 0)
+      throw InputError("command line", "--fe", "no curve to draw");
+    Figure fig;
+    fig.rows = 1;
+    fig.cols = 2;
+    fig.width_px = 1300;
+    fig.height_px = 520;
+    fig.title = "plane-strain biaxial shearing at p = " + std::to_string(int(std::round(p_target / 1e3))) + " kPa";
+    auto &a = fig.panels.emplace_back();
+    a.title = "stress ratio";
+    a.xlabel = "eps_1 from start of shearing [%]";
+    a.ylabel = "sigma_1/sigma_3";
+    auto &b = fig.panels.emplace_back();
+    b.title = "volumetric strain (compression positive)";
+    b.xlabel = "eps_1 from start of shearing [%]";
+    b.ylabel = "eps_v [%]";
+    for (const auto &c : curves)
+      {
+        const std::string style = c.label.rfind("DEM", 0) == 0 ? "points" : "lines";
+        a.series.push_back({c.csv, "(100*column('eps_1'))", "stress_ratio", c.label, style, "lw 2"});
+        b.series.push_back({c.csv, "(100*column('eps_1'))", "(100*column('eps_v'))", c.label, style, "lw 2"});
+      }
+    std::string message;
+    if (!render_png(fig, out / "chart.png", &message))
+      std::cerr << "warning: chart.png not drawn: " << message << "\n";
+    else
+      std::cout << "wrote " << (out / "chart.png").string() << "\n";
+    return 0;
+  }
 } // namespace microplast::fe
 
 // @sect3{The main function}
@@ -1680,6 +1827,8 @@ namespace
     using namespace microplast;
     using namespace microplast::fe;
     std::string file = std::string(MICROPLAST_FE_SOURCE_DIR) + "/parameters.prm";
+    if (argc > 1 && std::string(argv[1]) == "chart")
+      return run_chart(std::vector<std::string>(argv + 2, argv + argc));
     std::vector<std::string> overrides;
     bool print = false;
     for (int i = 1; i < argc; ++i)
@@ -1692,7 +1841,8 @@ namespace
         else if (a == "--help" || a == "-h")
           {
             std::cout << "usage: microplast-fe-biaxial [parameters.prm] [--set 'Section/Entry=value']... "
-                         "[--print-parameters]\n";
+                         "[--print-parameters]\n"
+                         "       microplast-fe-biaxial chart --out DIR --fe LABEL=curve.csv... [--dem-dir DIR] [--p Pa]\n";
             return 0;
           }
         else if (!a.empty() && a[0] == '-')

@@ -21,7 +21,7 @@
 //    (it is an equation of the bordered Newton system).
 //  * Quadratic convergence: with the J2 fixture (consistent tangent) on the meshed
 //    specimen, r_{k+1}/r_k^2 < 1e3 for the last iterations of every plastic step
-//    (r_k < 1e-3); a tangent that is wrong by a few percent gives linear convergence,
+//    (r_k < 1e-3, r_{k+1} > 1e-12 above the round-off floor; measured <= 10); a tangent that is wrong by a few percent gives linear convergence,
 //    r_{k+1}/r_k ~ 1e-2, i.e. r_{k+1}/r_k^2 ~ 1e-2/r_k > 1e4 once r_k < 1e-6.
 //  * Serial vs 2 MPI ranks: the same curve to 1e-8 relative (solver tolerance).
 //  * Element test vs microplast-point (project's UMAT, both models): 1e-8 relative.
@@ -164,7 +164,7 @@ TEST(FeBiaxialElastic, PnewdtBelowOneCutsTheIncrementAndKeepsTheAnswer) {
   const auto c = CsvTable::read(work / "e4/curve.csv");
   double cuts = 0;
   for (std::size_t i = 0; i < c.n_rows(); ++i) cuts += c.at(i, "step_cuts");
-  EXPECT_GT(cuts, 5.0);
+  EXPECT_GE(cuts, 5.0);  // at least one cut in each of the 5 shear steps
   expect_elastic_answer(c, false);
 }
 
@@ -200,7 +200,7 @@ TEST(FeBiaxialNewton, ConsistentTangentGivesQuadraticConvergenceOnMeshedSpecimen
         n.at(i, "t") != n.at(i - 1, "t"))
       continue;
     const double rk = n.at(i - 1, "residual"), rk1 = n.at(i, "residual");
-    if (rk < 1e-3 && rk > 1e-11) {
+    if (rk < 1e-3 && rk1 > 1e-12) {  // r_{k+1} above the round-off floor (~1e-14)
       worst = std::max(worst, rk1 / (rk * rk));
       ++checked;
     }

@@ -1,0 +1,18 @@
+# fe_demo (issue 6): the deal.II host of the UMAT, element test of both models
+# on the paper's constant-p path at p0 = 50 kPa, and the comparison chart
+# (DEM curves from calibration/data/dem/ if there are any). The meshed and
+# parallel scenes are separate commands (docs/fe_demo.md).
+fe="$build/fe_demo/microplast-fe-biaxial"
+fe_calib="$calib"
+[ -f "$fe_calib" ] || fe_calib="$root/material/data/paper_calibration.json"
+for fe_model in microstructural modified_cam_clay; do
+  stage "fe_element_$fe_model" "$fe" "$root/fe_demo/parameters.prm" \
+    --set "Scene/Scene=element" --set "Scene/Path=constant p" \
+    --set "Material/Model=$fe_model" --set "Material/Calibration file=$fe_calib" \
+    --set "Loading/Shear steps=100" --set "Loading/Axial strain=0.15" \
+    --set "Scene/Output directory=$results/fe_demo/element_$fe_model"
+done
+stage fe_chart "$fe" chart --out "$results/fe_demo/chart" --p 50e3 \
+  --dem-dir "$root/calibration/data/dem" \
+  --fe "eq. (10) model, FE=$results/fe_demo/element_microstructural/curve.csv" \
+  --fe "modified Cam-clay, FE=$results/fe_demo/element_modified_cam_clay/curve.csv"
