@@ -19,7 +19,15 @@ endfunction()
 
 file(GLOB children RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
 list(SORT children)
+# Areas whose module is switched off (MICROPLAST_WITH_CALIBRATION=OFF, ...)
+# are skipped here, so every configuration builds.
+set(microplast_area_dem_requires microplast_dem)
+set(microplast_area_analysis_requires microplast_analysis)
 foreach(child ${children})
+  if(DEFINED microplast_area_${child}_requires AND NOT TARGET ${microplast_area_${child}_requires})
+    message(STATUS "tests/${child}: skipped (${microplast_area_${child}_requires} not built)")
+    continue()
+  endif()
   if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${child} AND
      EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${child}/CMakeLists.txt)
     add_subdirectory(${child})
