@@ -8,8 +8,11 @@
 # Environment: OUTDIR [/tmp/microplast-dem-bench]  ROUNDS [5]  NSTEPS [20000]
 #              LAMMPS_NP2 [1: also time LAMMPS on 2 MPI ranks]
 # Installs the Debian package `lammps` if `lmp` is missing (benchmark only, not a build
-# dependency), builds LAMMPS's restart of the packing once (~4 min, see
-# /work/shared/bench/README.md), then runs ROUNDS interleaved rounds
+# dependency). Both codes start from packing_5651.txt WITHOUT contact history and re-settle
+# it for WARMUP untimed steps under the same stress servo (Berendsen, 100 kPa on both axes,
+# tau 1 ms, modulus 1 GPa; the file carries no tangential springs, see bench/README.md), then
+# time NSTEPS steps of the biaxial mode of bench.in. (USE_RESTART=1: LAMMPS uses instead the
+# restart built by run_lammps_anchor.sh, ~4 min on an idle machine.) Then ROUNDS interleaved rounds
 #   LAMMPS 1 rank | microplast 1 thread | microplast 2 threads [| LAMMPS 2 ranks]
 # and prints medians, the ratio to LAMMPS and the thread speed-up. Last line:
 #   dem_vs_lammps_ratio=<LAMMPS ns / microplast ns, 1 thread, medians>
@@ -23,6 +26,8 @@ shared=${SHARED:-/work/shared/bench}
 OUTDIR=${OUTDIR:-/tmp/microplast-dem-bench}
 ROUNDS=${ROUNDS:-5}
 NSTEPS=${NSTEPS:-20000}
+WARMUP=${WARMUP:-20000}
+USE_RESTART=${USE_RESTART:-0}
 LAMMPS_NP2=${LAMMPS_NP2:-1}
 packing=$shared/packing_5651.txt
 
@@ -32,22 +37,64 @@ if ! command -v lmp >/dev/null 2>&1; then
   apt-get install -y --no-install-recommends lammps
 fi
 mkdir -p "$OUTDIR"
-if [ ! -f "$OUTDIR/dense_5651.restart" ]; then
+if [ "$USE_RESTART" = 1 ] && [ ! -f "$OUTDIR/dense_5651.restart" ]; then
   echo "building the LAMMPS restart of the packing (once) in $OUTDIR ..."
   OUTDIR="$OUTDIR" REPS=1 NP_LIST=1 NSTEPS=1000 bash "$shared/lammps/run_lammps_anchor.sh" > "$OUTDIR/prep_anchor.log" 2>&1
 fi
 cd "$OUTDIR"
 cp "$shared"/lammps/common.in "$shared"/lammps/bench.in .
+# LAMMPS data file of the packing (atom_style sphere: id type diameter density x y z)
+awk '/^# box/ {gsub(/[=(]/," "); n=split($0,a," "); k=0; for(i=1;i<=n;i++) if (a[i] ~ /^-?[0-9.]+(e-?[0-9]+)?$/) b[k++]=a[i];
+                xlo=b[0]; xhi=b[1]; ylo=b[2]; yhi=b[3]; next}
+     /^#/ {next}
+     NF>=3 {x[++N]=$1; y[N]=$2; r[N]=$3}
+     END {printf "LAMMPS data from packing_5651.txt\n\n%d atoms\n1 atom types\n\n%s %s xlo xhi\n%s %s ylo yhi\n-0.5 0.5 zlo zhi\n\nAtoms # sphere\n\n", N, xlo, xhi, ylo, yhi;
+          for (i=1;i<=N;i++) printf "%d 1 %.12g 2700 %.12g %.12g 0\n", i, 2*r[i], x[i], y[i]}' "$packing" > packing_5651.data
+cat > bench_from_packing.in <<'LMP'
+include common.in
+variable nsteps index 20000
+variable warmup index 20000
+units si
+dimension 2
+atom_style sphere
+boundary p p p
+comm_modify vel yes
+read_data packing_5651.data
+set type 1 density/disc ${rho}
+pair_style gran/hooke/history ${kn} ${kt} ${gn} ${gt} ${mu} 1
+pair_coeff * *
+timestep ${dt}
+neighbor ${skin} bin
+neigh_modify delay 0 every 1 check yes
+fix nve all nve/sphere disc
+fix e2d all enforce2d
+thermo_style custom step time lx ly press pxx pyy ke
+thermo 5000
+# untimed re-settling under the stress servo (as microplast-dem-bench --warmup)
+fix pb all press/berendsen x 1.0e5 1.0e5 0.001 y 1.0e5 1.0e5 0.001 couple none modulus 1.0e9 dilate all
+run ${warmup}
+unfix pb
+# timed: biaxial mode of bench.in
+fix def all deform 1 y erate -0.01 remap x
+fix pb all press/berendsen x 1.0e5 1.0e5 0.001 modulus 1.0e9 dilate all
+run ${nsteps}
+LMP
 
 lammps_ns() {  # np -> ns per particle-step of one bench.in run
   local np=$1 log=lmp_np$1_r$2.log
-  local args=(-in bench.in -var nsteps "$NSTEPS" -var mode biaxial -var erate 0.01 -var restart dense_5651.restart
-              -var skinf 0.15 -var dampfac 0.3 -log "$log" -screen none)
+  local args
+  if [ "$USE_RESTART" = 1 ]; then
+    args=(-in bench.in -var nsteps "$NSTEPS" -var mode biaxial -var erate 0.01 -var restart dense_5651.restart
+          -var skinf 0.15 -var dampfac 0.3 -log "$log" -screen none)
+  else
+    args=(-in bench_from_packing.in -var nsteps "$NSTEPS" -var warmup "$WARMUP" -log "$log" -screen none)
+  fi
   if [ "$np" = 1 ]; then lmp "${args[@]}"; else mpirun --allow-run-as-root -np "$np" lmp "${args[@]}" > /dev/null; fi
-  awk -v n="$NSTEPS" '/^Loop time of/ && $9==n {printf "%.3f\n", $4/(n*$12)*1e9}' "$log"
+  # the timed run is the last "Loop time" line
+  awk -v n="$NSTEPS" '/^Loop time of/ && $9==n {v=$4/(n*$12)*1e9} END {printf "%.3f\n", v}' "$log"
 }
 ours_ns() {  # threads -> ns per particle-step
-  "$bench" "$packing" "$NSTEPS" --threads "$1" --warmup 20000 > "dem_t$1_r$2.log"
+  "$bench" "$packing" "$NSTEPS" --threads "$1" --warmup "$WARMUP" > "dem_t$1_r$2.log"
   tail -n 1 "dem_t$1_r$2.log" | sed 's/^ns_per_particle_step=//'
 }
 median() { tr ' ' '\n' | grep -v '^$' | sort -g | awk '{v[NR]=$1} END{print v[int((NR+1)/2)]}'; }

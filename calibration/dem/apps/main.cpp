@@ -10,7 +10,12 @@
 
 #include <CLI/CLI.hpp>
 
+#include <filesystem>
+#include <sstream>
+
+#include "microplast/dem/output.hpp"
 #include "microplast/dem/scenario.hpp"
+#include "microplast/support/csv.hpp"
 #include "microplast/support/error.hpp"
 
 using namespace microplast;
@@ -22,6 +27,8 @@ int main(int argc, char** argv) {
   std::optional<std::int64_t> n_particles, seed, stop_after;
   std::optional<int> threads;
   bool resume = false, no_progress = false, no_vtu = false, no_figures = false;
+  std::string redraw;
+  app.add_option("--redraw", redraw, "redraw the force-chain PNGs of every *.forcechain.csv in this directory and exit");
   app.add_option("--scenario", scenario_file, "scenario JSON file (fields: docs/dem.md)");
   app.add_option("--preset", preset, "built-in scenario: isotropic, shear_p50, shear_sigma3, paper, demo");
   app.add_option("--print-preset", print_preset, "print a preset as JSON and exit");
@@ -38,6 +45,23 @@ int main(int argc, char** argv) {
   app.add_flag("--no-figures", no_figures, "no PNG figures");
   CLI11_PARSE(app, argc, argv);
   try {
+    if (!redraw.empty()) {
+      int n = 0;
+      for (const auto& f : std::filesystem::directory_iterator(redraw)) {
+        const std::string s = f.path().string();
+        const std::string tag = ".forcechain.csv";
+        if (s.size() < tag.size() || s.compare(s.size() - tag.size(), tag.size(), tag) != 0) continue;
+        const std::string base = s.substr(0, s.size() - tag.size());
+        const auto c = CsvTable::read(base + ".contacts.csv");
+        if (!c.comments().count("box")) continue;
+        std::istringstream b(c.comments().at("box"));
+        Box box;
+        b >> box.xlo >> box.xhi >> box.ylo >> box.yhi;
+        n += render_force_chain(base, box) ? 1 : 0;
+      }
+      std::cout << "microplast-dem: drew " << n << " force-chain pictures in " << redraw << "\n";
+      return 0;
+    }
     if (!print_preset.empty()) {
       std::cout << preset_json(print_preset).dump(2) << "\n";
       return 0;

@@ -118,9 +118,11 @@ bool render_force_chain(const fs::path& base, const Box& b) {
   panel.ylabel = "y [m]";
   std::ostringstream range;
   range << std::setprecision(10) << "set xrange [" << b.xlo << ":" << b.xhi << "]\nset yrange [" << b.ylo << ":" << b.yhi << "]";
-  panel.commands = {range.str(), "set size ratio -1", "unset grid", "set key off"};
-  panel.series.push_back({csv, "x0", "(column('y0')):(column('dx')):(column('dy')):(column('width'))", "",
-                          "vectors nohead", "lw variable lc rgb '#202020'"});
+  panel.commands = {range.str(), "set size ratio -1", "unset grid", "set key off",
+                    "set palette defined (0 '#e8e8e8', 1 '#909090', 2.5 '#000000', 6 '#aa0000')",
+                    "set cbrange [0:4]", "set cblabel 'f_n / mean f_n'"};
+  panel.series.push_back({csv, "x0", "(column('y0')):(column('dx')):(column('dy')):(column('f_n')/column('f_n')*column('width')/0.8)", "",
+                          "vectors nohead", "lw 1.6 lc palette"});
   return render_png(fig, with_suffix(base, ".forcechain.png"));
 }
 
