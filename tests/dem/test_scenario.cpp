@@ -6,7 +6,8 @@
 //  - Same seed -> byte-identical time series; resume from a checkpoint -> byte-identical
 //    time series and final packing.
 //  - 300 disks at constant p = 50 kPa: contraction then dilation (eps_v rises to a maximum
-//    > 1e-4 before eps_1 = 2 %, then falls by > 0.3 %), peak sigma_1/sigma_3 in [1.5, 2.6]
+//    > 1e-4 before eps_1 = 2 %, then falls by > 0.3 %), peak of the 9-row running mean of
+//    sigma_1/sigma_3 in [1.5, 2.6]
 //    (periodic-free wall specimen prepared at phi_mu = 16 deg; the paper's 2.2 +- 0.15
 //    is for 5651 disks, see docs/dem.md), p held within 10 % on average.
 #include <gtest/gtest.h>
@@ -15,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "microplast/dem/scenario.hpp"
 #include "microplast/support/csv.hpp"
@@ -191,14 +193,23 @@ TEST(DemScenario, ReducedSpecimenContractsThenDilatesAtConstantP) {
   const CsvTable t = CsvTable::read(out / "t.timeseries.csv");
   double ev_max = -1, e1_at_max = 0, peak = 0, p_sum = 0, ev_end = 0;
   int n = 0;
+  std::vector<double> ratio;
   for (std::size_t i = 0; i < t.n_rows(); ++i) {
     if (t.at(i, "stage") != 1) continue;
     const double e1 = t.at(i, "eps_1"), ev = t.at(i, "eps_v");
     if (ev > ev_max) { ev_max = ev; e1_at_max = e1; }
-    peak = std::max(peak, t.at(i, "stress_ratio"));
+    ratio.push_back(t.at(i, "stress_ratio"));
     p_sum += t.at(i, "p");
     ev_end = ev;
     ++n;
+  }
+  // peak of the running mean over 9 rows (0.3 % strain): the instantaneous wall stresses of
+  // a 300-disk specimen fluctuate by +-20 %
+  for (std::size_t i = 0; i < ratio.size(); ++i) {
+    const std::size_t a = i >= 4 ? i - 4 : 0, b = std::min(ratio.size(), i + 5);
+    double s = 0;
+    for (std::size_t k = a; k < b; ++k) s += ratio[k];
+    peak = std::max(peak, s / static_cast<double>(b - a));
   }
   ASSERT_GT(n, 10);
   std::cout << "eps_v max " << ev_max << " at eps_1 " << e1_at_max << ", eps_v end " << ev_end << ", peak ratio " << peak
