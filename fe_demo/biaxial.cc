@@ -1864,7 +1864,7 @@ namespace
       std::ifstream in(file);
       try
         {
-          prm.parse_input(in, file, "", true);
+          prm.parse_input(in, file, "", false);
         }
       catch (const std::exception &e)
         {

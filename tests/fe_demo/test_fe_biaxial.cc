@@ -253,12 +253,12 @@ TEST(FeBiaxialParameters, MalformedFileIsRejectedWithTheEntryNamed) {
 // The element test of the issue: one element through the project's UMAT
 // against microplast-point (which integrates the model directly, without the
 // UMAT adapter) on the same constant-p and constant-sigma_3 paths from p0,
-// at every one of 50 steps: 1e-8 relative (stresses relative to p0, strains
+// at every one of 100 steps: 1e-8 relative (stresses relative to p0, strains
 // relative to max(|eps|, 1e-3)).
-std::string calibration_file() {
-  const fs::path dflt = fs::path(FE_SOURCE_DIR) / "calibration/data/default_calibration.json";
-  return fs::exists(dflt) ? dflt.string() : (fs::path(FE_SOURCE_DIR) / "material/data/paper_calibration.json").string();
-}
+// The hand-written paper calibration (material/data), not the DEM default,
+// which changes as the DEM work goes on: the comparison checks the FE host
+// and the UMAT adapter, not a calibration.
+std::string calibration_file() { return (fs::path(FE_SOURCE_DIR) / "material/data/paper_calibration.json").string(); }
 
 void compare_with_point_driver(const std::string& model, const std::string& path) {
   if (std::string(FE_POINT_DRIVER).empty() || std::string(FE_PROJECT_UMAT).empty())
@@ -270,11 +270,11 @@ void compare_with_point_driver(const std::string& model, const std::string& path
   const std::string calib = calibration_file();
   const auto d = run_command(quote(FE_POINT_DRIVER) + " preset " + (path == "constant p" ? "constant_p" : "constant_sigma3") +
                              " -f " + quote(calib) + " -m " + model +
-                             " --p0 50e3 --eps-max 0.1 -n 50 --no-png -q -o " + quote((out / "point.csv").string()));
+                             " --p0 50e3 --eps-max 0.1 -n 100 --no-png -q -o " + quote((out / "point.csv").string()));
   ASSERT_EQ(d.exit_code, 0) << d.output;
   const auto r = run_fe(out / "fe", {"Scene/Scene=element", "Scene/Path=" + path, "Material/Model=" + model,
                                      "Material/Calibration file=" + calib, "Loading/Initial pressure=50e3",
-                                     "Loading/Isotropic steps=1", "Loading/Shear steps=50",
+                                     "Loading/Isotropic steps=1", "Loading/Shear steps=100",
                                      "Loading/Axial strain=0.1", "Newton/Residual tolerance=1e-13"});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto a = CsvTable::read(out / "point.csv");
