@@ -1426,12 +1426,13 @@ namespace microplast::fe
     fig.width_px = 1200;
     fig.height_px = 500;
     fig.title = "FE biaxial test (" + par.scene + ", " + par.path + ", " + card.name + ")";
-    auto &a = fig.panels.emplace_back();
+    fig.panels.resize(2); // (emplace_back twice would invalidate the first reference)
+    auto &a = fig.panels[0];
     a.title = "stress ratio";
     a.xlabel = "eps_1 [%]";
     a.ylabel = "sigma_1/sigma_3";
     a.series.push_back({dir / "curve.csv", "(100*column('eps_1'))", "stress_ratio", "FE", "linespoints", "pt 7 ps 0.4"});
-    auto &b = fig.panels.emplace_back();
+    auto &b = fig.panels[1];
     b.title = "volumetric strain (compression positive)";
     b.xlabel = "eps_1 [%]";
     b.ylabel = "eps_v [%]";
@@ -1753,11 +1754,12 @@ namespace microplast::fe
     fig.width_px = 1300;
     fig.height_px = 520;
     fig.title = "plane-strain biaxial shearing at p = " + std::to_string(int(std::round(p_target / 1e3))) + " kPa";
-    auto &a = fig.panels.emplace_back();
+    fig.panels.resize(2); // (emplace_back twice would invalidate the first reference)
+    auto &a = fig.panels[0];
     a.title = "stress ratio";
     a.xlabel = "eps_1 from start of shearing [%]";
     a.ylabel = "sigma_1/sigma_3";
-    auto &b = fig.panels.emplace_back();
+    auto &b = fig.panels[1];
     b.title = "volumetric strain (compression positive)";
     b.xlabel = "eps_1 from start of shearing [%]";
     b.ylabel = "eps_v [%]";
