@@ -172,7 +172,7 @@ void write_map_charts(const CsvTable& table, const std::filesystem::path& stem, 
   const std::string base = stem.filename().string();
   Figure iso, fail;
   iso.title = title + ": stress error of one increment [%] (log10 colour, contours 1, 5, 10, 50 %)";
-  fail.title = title + ": outcome (0 ok, 1 failed safely, 2 unsafe, 3 NaN, 4 p<0, 5 drift) and iterations";
+  fail.title = title + ": outcome (0 ok, 1 failed safely, 2 unsafe, 3 NaN, 4 p<0, 5 silent drift, 6 flagged) and iterations";
   const int n = static_cast<int>(integrators.size());
   iso.rows = (n + 1) / 2;
   iso.cols = n > 1 ? 2 : 1;
@@ -215,8 +215,8 @@ void write_map_charts(const CsvTable& table, const std::filesystem::path& stem, 
     o.title = labels[k] + ": outcome";
     o.xlabel = p.xlabel;
     o.ylabel = p.ylabel;
-    o.commands = {"set cbrange [-0.5:5.5]", "set cbtics 0,1,5",
-                  "set palette maxcolors 6 defined (0 '#2ca02c', 1 '#1f77b4', 2 '#ff7f0e', 3 '#000000', 4 '#9467bd', 5 '#d62728')",
+    o.commands = {"set cbrange [-0.5:6.5]", "set cbtics 0,1,6",
+                  "set palette maxcolors 7 defined (0 '#2ca02c', 1 '#1f77b4', 2 '#ff7f0e', 3 '#000000', 4 '#9467bd', 5 '#d62728', 6 '#17becf')",
                   "set key off", "set size ratio -1"};
     o.series.push_back({csv, "alpha", "(column('beta')):(column('outcome'))", "", "image", ""});
     outcome_panels.push_back(o);

@@ -190,7 +190,7 @@ CsvTable iso_error_map(const Model& model, const RateModel& rates, const StartPo
   table.set_comment("strain_scale", std::to_string(eps_scale) + " (= p / K_v, K_v = u_v.D.u_v)");
   table.set_comment("normal", std::string("(") + std::to_string(nrm[0]) + std::string(", ") + std::to_string(nrm[1]) +
                                   ") in (deps_v, deps_q) unit directions");
-  table.set_comment("outcome", "0 ok, 1 failed safely, 2 unsafe failure, 3 silent NaN, 4 silent p<0, 5 silent drift");
+  table.set_comment("outcome", "0 ok, 1 failed safely, 2 unsafe failure, 3 silent NaN, 4 silent p<0, 5 silent drift, 6 flagged unreliable (ratio < 1)");
 
   for (int i = 0; i < mo.n_normal; ++i) {
     const double alpha = mo.n_normal > 1 ? mo.extent * i / (mo.n_normal - 1.0) : 0.0;
@@ -217,6 +217,8 @@ CsvTable iso_error_map(const Model& model, const RateModel& rates, const StartPo
         if (!is_success(res.status)) {
           const bool unchanged = finite && (res.stress - stress0).norm() <= 1e-12 * stress0.norm();
           out = (unchanged && res.suggested_step_ratio < 1.0) ? Outcome::failed_safely : Outcome::unsafe_failure;
+        } else if (res.status == Status::converged_unreliable && res.suggested_step_ratio < 1.0 && finite) {
+          out = Outcome::flagged_unreliable;  // usable, but the caller is told to cut: safe
         } else if (!finite || !std::isfinite(f_end)) {
           out = Outcome::silent_nan;
         } else if (p_end < 0.0) {

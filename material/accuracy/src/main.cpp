@@ -13,7 +13,10 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <cstdio>
+#include <cstdlib>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "microplast/accuracy/charts.hpp"
@@ -21,6 +24,7 @@
 #include "microplast/accuracy/rate_model.hpp"
 #include "microplast/model.hpp"
 #include "microplast/support/error.hpp"
+#include "microplast/support/plot.hpp"
 
 using namespace microplast;
 using namespace microplast::accuracy;
@@ -180,7 +184,7 @@ int run_material_point(const fs::path& out, bool quick, const std::string& only_
 
   CsvTable map_summary({"model", "start", "p", "q", "integrator", "stol", "max_error_pct", "median_error_pct",
                         "points", "ok", "failed_safely", "unsafe_failure", "silent_nan", "silent_negative_p",
-                        "silent_drift", "max_iterations"});
+                        "silent_drift", "flagged_unreliable", "max_iterations"});
   map_summary.set_comment("model", "0 microstructural, 1 modified Cam-clay (index in this run)");
   map_summary.set_comment("start", "0 tip, 1 critical_state, 2 dry_side, 3 low_p");
   for (std::size_t mi = 0; mi < models.size(); ++mi) {
@@ -209,7 +213,7 @@ int run_material_point(const fs::path& out, bool quick, const std::string& only_
         std::vector<double> err = one.column("error_pct");
         std::vector<double> sorted = err;
         std::sort(sorted.begin(), sorted.end());
-        double counts[6] = {0, 0, 0, 0, 0, 0}, max_it = 0;
+        double counts[7] = {0, 0, 0, 0, 0, 0, 0}, max_it = 0;
         for (std::size_t i = 0; i < one.n_rows(); ++i) {
           counts[static_cast<int>(one.at(i, "outcome"))] += 1;
           max_it = std::max(max_it, one.at(i, "iterations"));
@@ -217,7 +221,7 @@ int run_material_point(const fs::path& out, bool quick, const std::string& only_
         map_summary.add_row({static_cast<double>(mi), static_cast<double>(si), sp.p, sp.q,
                              static_cast<double>(ints[k].first), ints[k].second, sorted.back(),
                              sorted[sorted.size() / 2], static_cast<double>(one.n_rows()), counts[0], counts[1],
-                             counts[2], counts[3], counts[4], counts[5], max_it});
+                             counts[2], counts[3], counts[4], counts[5], counts[6], max_it});
       }
       progress(clock, ++done, total, "maps " + m.name + " " + sp.name);
     }
@@ -282,6 +286,104 @@ int run_probe(const std::string& model_name, const std::string& path_name, int i
   return 0;
 }
 
+// FE element scene (fe_demo, microplast-fe-biaxial) against load-step size per
+// integrator; the error of the final curve against a 400-step implicit run.
+int run_fe(const std::string& program, const fs::path& out, const std::vector<int>& steps_list) {
+  fs::create_directories(out);
+  const fs::path prm = fs::path(MICROPLAST_SOURCE_DIR) / "fe_demo" / "parameters.prm";
+  const std::string props = "0.813, 0.6, 3.6, 50e3, 0.0135, 2.14, 3.17e7, 0.5, 0.2, 16, 1, 1, 0";
+  auto run = [&](int integrator, double stol, int steps, const fs::path& dir) {
+    char tail[128];
+    std::snprintf(tail, sizeof tail, ", %d, 1e-10, %g, 50, 1, 0.2685", integrator, stol);
+    const std::string cmd = "'" + program + "' '" + prm.string() + "' --set 'Scene/Scene=element' --set 'Output/PNG=false'" +
+                            " --set 'Output/VTU every=0' --set 'Refinement/Cycles=0' --set 'Loading/Shear steps=" +
+                            std::to_string(steps) + "' --set 'Scene/Output directory=" + dir.string() +
+                            "' --set 'Material/Properties=" + props + tail + "' --set 'Material/State variables=8' > '" +
+                            (dir.string() + ".log") + "' 2>&1";
+    fs::create_directories(dir);
+    return std::system(cmd.c_str()) == 0;
+  };
+  auto ratio_at = [](const CsvTable& c, double eps) {
+    double best = c.at(c.n_rows() - 1, "stress_ratio");
+    for (std::size_t i = 1; i < c.n_rows(); ++i) {
+      const double e0 = c.at(i - 1, "eps_1"), e1 = c.at(i, "eps_1");
+      if (c.at(i, "stage") == 2 && e0 <= eps && eps <= e1 && e1 > e0) {
+        const double s = (eps - e0) / (e1 - e0);
+        best = (1 - s) * c.at(i - 1, "stress_ratio") + s * c.at(i, "stress_ratio");
+      }
+    }
+    return best;
+  };
+  const fs::path ref_dir = out / "fe_runs" / "reference_implicit_400";
+  if (!run(0, 1e-6, 400, ref_dir)) throw std::runtime_error("FE reference run failed: see " + ref_dir.string() + ".log");
+  const CsvTable ref = CsvTable::read(ref_dir / "curve.csv");
+  CsvTable t({"integrator", "stol", "steps", "completed", "newton_iterations", "step_cuts", "seconds", "final_ratio",
+              "error_final", "error_max"});
+  t.set_comment("scene", "fe_demo element scene, constant p = 50 kPa, eps_1 to 10 %, microstructural (paper numbers)");
+  t.set_comment("reference", "implicit, 400 shear steps; error = |ratio - ratio_ref| / ratio_ref of sigma_1/sigma_3");
+  Clock clock;
+  const int total = static_cast<int>(3 * steps_list.size());
+  int done = 0;
+  for (int integrator : {0, 1, 2}) {
+    for (int steps : steps_list) {
+      const double stol = 1e-4;
+      const fs::path dir = out / "fe_runs" / ("int" + std::to_string(integrator) + "_steps" + std::to_string(steps));
+      const bool ok = run(integrator, stol, steps, dir) && fs::exists(dir / "curve.csv");
+      double its = 0, cuts = 0, secs = 0, fin = 0, emax = 1, efin = 1;
+      if (ok) {
+        const CsvTable c = CsvTable::read(dir / "curve.csv");
+        for (std::size_t i = 0; i < c.n_rows(); ++i) {
+          its += c.at(i, "newton_iterations");
+          cuts += c.at(i, "step_cuts");
+        }
+        const CsvTable tm = CsvTable::read(dir / "timing.csv");
+        for (std::size_t i = 0; i < tm.n_rows(); ++i) secs += tm.at(i, "step_seconds");
+        fin = c.at(c.n_rows() - 1, "stress_ratio");
+        const double r_end = ratio_at(ref, c.at(c.n_rows() - 1, "eps_1"));
+        efin = std::abs(fin - r_end) / r_end;
+        emax = 0;
+        for (std::size_t i = 0; i < c.n_rows(); ++i)
+          if (c.at(i, "stage") == 2) {
+            const double r = ratio_at(ref, c.at(i, "eps_1"));
+            emax = std::max(emax, std::abs(c.at(i, "stress_ratio") - r) / r);
+          }
+      }
+      t.add_row({static_cast<double>(integrator), integrator == 1 ? stol : 0.0, static_cast<double>(steps),
+                 ok ? 1.0 : 0.0, its, cuts, secs, fin, efin, emax});
+      progress(clock, ++done, total, "FE element, integrator " + std::to_string(integrator) + ", " + std::to_string(steps) + " steps");
+    }
+  }
+  const fs::path csv = out / "fe_element_steps.csv";
+  t.write(csv);
+  Figure fig;
+  fig.title = "FE element scene (fe_demo): cost and error against the number of shear steps";
+  fig.rows = 2;
+  fig.cols = 2;
+  fig.width_px = 1300;
+  fig.height_px = 900;
+  const char* names[] = {"implicit", "explicit STOL 1e-4", "forward Euler"};
+  for (const auto& [col, label, logy] : std::vector<std::tuple<std::string, std::string, bool>>{
+           {"newton_iterations", "global Newton iterations (total)", true},
+           {"step_cuts", "step cuts (total)", false},
+           {"seconds", "wall time of the steps [s]", true},
+           {"error_max", "max relative error of sigma_1/sigma_3 vs 400-step implicit", true}}) {
+    PlotPanel p;
+    p.title = label;
+    p.xlabel = "shear steps to eps_1 = 10 %";
+    p.ylabel = label;
+    p.logx = true;
+    p.logy = logy;
+    for (int k = 0; k < 3; ++k)
+      p.series.push_back({csv, "steps",
+                          "(column('integrator') == " + std::to_string(k) + " && column('completed') == 1 ? (column('" +
+                              col + "') < 1e-12 ? 1e-12 : column('" + col + "')) : 1/0)",
+                          names[k], "linespoints", ""});
+    fig.panels.push_back(p);
+  }
+  render_or_warn(fig, out / "fe_element_steps.png");
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -308,10 +410,16 @@ int main(int argc, char** argv) {
   probe->add_option("--csv", probe_csv, "record of the run against the reference");
   int probe_flow = 1;
   probe->add_option("--flow-rule", probe_flow, "microstructural flow rule: 0 associated, 1 stress-dilatancy");
+  auto* fe = app.add_subcommand("fe", "FE element scene: Newton iterations, cuts, time and error vs load steps");
+  std::string fe_program = "build/fe/fe_demo/microplast-fe-biaxial";
+  std::vector<int> fe_steps = {10, 20, 50, 100};
+  fe->add_option("--program", fe_program, "microplast-fe-biaxial to run");
+  fe->add_option("--steps", fe_steps, "shear step counts");
   CLI11_PARSE(app, argc, argv);
   try {
     if (probe->parsed())
       return run_probe(probe_model, probe_path, probe_integrator, probe_stol, probe_steps, probe_csv, probe_flow);
+    if (fe->parsed()) return run_fe(fe_program, out, fe_steps);
     if (mp->parsed() || all->parsed()) return run_material_point(out, quick, only_model);
   } catch (const InputError& e) {
     std::cerr << "error: " << e.what() << "\n";

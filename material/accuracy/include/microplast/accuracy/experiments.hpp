@@ -76,7 +76,8 @@ enum class Outcome : int {
   unsafe_failure = 2,  ///< status not success but ratio >= 1 or stress changed / non-finite
   silent_nan = 3,      ///< success with a non-finite result
   silent_negative_p = 4,  ///< success with p < 0
-  silent_drift = 5,    ///< success, plastic, |f| > drift tolerance
+  silent_drift = 5,    ///< status converged, plastic, |f| > drift tolerance
+  flagged_unreliable = 6,  ///< converged_unreliable with ratio < 1 (e.g. apex return in tension): safe
 };
 
 /// Iso-error and failure map around one start point. Columns: alpha, beta
