@@ -169,3 +169,39 @@ TEST(Parameters, OutOfBoundsMissingOrUnknownParametersAreRejectedByName) {
   EXPECT_EQ(m->parameters().at("flow_rule"), 1.0);
   EXPECT_EQ(m->parameters().at("invariants"), 0.0);
 }
+
+// Forward Euler has no error control, but it must not fail silently
+// (issue 7: the failure maps found |f| up to 27 reported as converged).
+// Expected, for every model: a plastic forward-Euler step that ends with
+// |f(sigma, p_x)| > 1e-6 (the drift tolerance) is converged_unreliable with
+// 0.1 <= ratio < 1; a step reported converged ends on the surface within it.
+TEST(Robustness, ForwardEulerFlagsDriftOffTheSurface) {
+  int flagged = 0;
+  for (const Case& c : all_cases()) {
+    if (c.model == std::string("linear_elastic")) continue;
+    const auto m = make_model(c.model, c.parameters);
+    InitialConditions ic;
+    ic.stress = isotropic(100e3);
+    const StateVector st = m->initial_state(ic);
+    for (double mag : {1e-6, 1e-4, 1e-2}) {
+      Vector6 de;
+      de << -mag, 0.5 * mag, 0.2 * mag, 0, 0, 0;
+      IntegrationOptions o;
+      o.integrator = IntegratorKind::forward_euler;
+      const Result r = m->integrate(ic.stress, st, de, o);
+      ASSERT_TRUE(is_success(r.status)) << c.label << " " << mag;
+      if (!r.plastic) continue;
+      const double f = m->yield_value(r.stress, r.state);
+      if (r.status == Status::converged) {
+        EXPECT_LE(std::abs(f), 1e-6) << c.label << " " << mag;
+      } else {
+        ++flagged;
+        EXPECT_GT(std::abs(f), 1e-6) << c.label << " " << mag;
+        EXPECT_LT(r.suggested_step_ratio, 1.0);
+        EXPECT_GE(r.suggested_step_ratio, 0.1);
+      }
+    }
+  }
+  // A 1 % strain step from the tip drifts far: some must have been flagged.
+  EXPECT_GT(flagged, 0);
+}

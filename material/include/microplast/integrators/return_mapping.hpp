@@ -684,7 +684,10 @@ Result explicit_substepping(const Law& law, const Vector6& stress_n, const State
 
 // ---------------------------------------------------------------------------
 // Forward Euler: one explicit step, no error control, no drift correction.
+// A plastic step that ends with |f| > forward_euler_drift_tolerance (on the
+// normalised yield value) returns converged_unreliable and a step ratio < 1.
 // ---------------------------------------------------------------------------
+inline constexpr double forward_euler_drift_tolerance = 1e-6;
 template <class Law>
 Result forward_euler(const Law& law, const Vector6& stress_n, const StateVector& state_n,
                      const Vector6& strain_increment, const IntegrationOptions& options) {
@@ -735,6 +738,18 @@ Result forward_euler(const Law& law, const Vector6& stress_n, const StateVector&
   if (tensor::invariants(sc, set).p < law.p_min || !all_finite(res.stress) ||
       !all_finite(res.state, max_state_variables) || !all_finite(res.tangent))
     return failure(stress_n, state_n, Status::inadmissible_state, 0.25, 1);
+  // No error control, but no silent failure either: a step that ends off the
+  // updated yield surface by more than the drift tolerance is usable but
+  // flagged, with a step ratio from the O(de^2) drift of one explicit step.
+  if (dl > 0) {
+    const tensor::Invariants inv = tensor::invariants(sc, set);
+    const double f_end = law.yield(inv.p, inv.q, std::exp(y)).value;
+    const double tol = std::max(forward_euler_drift_tolerance, options.yield_tolerance);
+    if (!(std::abs(f_end) <= tol)) {
+      res.status = Status::converged_unreliable;
+      res.suggested_step_ratio = std::clamp(0.9 * std::sqrt(tol / std::abs(f_end)), 0.1, 0.9);
+    }
+  }
   return res;
 }
 
