@@ -12,8 +12,7 @@ add_library(microplast_analysis STATIC
   src/laws.cpp
   src/calibration_file.cpp
   src/synthetic.cpp
-  src/pipeline.cpp
-  src/figure.cpp)
+  src/pipeline.cpp)
 add_library(microplast::analysis ALIAS microplast_analysis)
 target_include_directories(microplast_analysis PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

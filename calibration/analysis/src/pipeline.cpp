@@ -725,18 +725,6 @@ PipelineResult run_calibration(const PipelineOptions& o) {
 
 // ---- figures ------------------------------------------------------------------------
 namespace {
-inline microplast::PlotSeries S(std::filesystem::path data, std::string x, std::string y, std::string title,
-                                std::string style, std::string extra = "", bool y2 = false) {
-  microplast::PlotSeries s;
-  s.data = std::move(data);
-  s.x = std::move(x);
-  s.y = std::move(y);
-  s.title = std::move(title);
-  s.style = std::move(style);
-  s.extra = std::move(extra);
-  s.y2 = y2;
-  return s;
-}
 
 PlotPanel polar_panel(const std::string& title) {
   PlotPanel p;
@@ -754,7 +742,7 @@ std::vector<std::string> draw_figures(const fs::path& fits, const fs::path& out,
   auto F = [&](const char* f) { return fs::absolute(fits / f); };
   auto render = [&](const Figure& fig, const std::string& name) {
     std::string msg;
-    if (render_figure(fig, out / name, &msg)) written.push_back(name);
+    if (microplast::render_png(fig, out / name, &msg)) written.push_back(name);
     else if (warnings) warnings->push_back(name + ": " + msg);
   };
   if (has("fig06_rose_hydrostatic.csv") && has("fig06_fit.csv")) {

@@ -27,18 +27,6 @@
 #include "microplast/analysis/figure.hpp"
 
 namespace fs = std::filesystem;
-inline microplast::PlotSeries S(std::filesystem::path data, std::string x, std::string y, std::string title,
-                                std::string style, std::string extra = "", bool y2 = false) {
-  microplast::PlotSeries s;
-  s.data = std::move(data);
-  s.x = std::move(x);
-  s.y = std::move(y);
-  s.title = std::move(title);
-  s.style = std::move(style);
-  s.extra = std::move(extra);
-  s.y2 = y2;
-  return s;
-}
 
 using namespace microplast;
 using namespace microplast::analysis;
@@ -182,7 +170,7 @@ int main(int argc, char** argv) {
                     S(fs::absolute(csv), "angle_deg", "circle", "circle", "lines", "dt 2")};
         fig.panels = {p};
         std::string msg;
-        if (!render_figure(fig, fs::path(fab_out) / ("rose_" + std::to_string(i) + ".png"), &msg)) std::cerr << "warning: " << msg << "\n";
+        if (!microplast::render_png(fig, fs::path(fab_out) / ("rose_" + std::to_string(i) + ".png"), &msg)) std::cerr << "warning: " << msg << "\n";
         summary.add_row({double(i), double(f.contacts), s.meta.count("n_particles") ? s.coordination() : 0.0, f.N0, f.a, f.a_se,
                          f.alpha0_deg, f.alpha0_se_deg, f.ls_a, f.ls_a_ci, f.ls_alpha0_deg, f.circle_chi2_dof,
                          f.fourier_chi2_dof, s.number_or("sigma_1", 0), s.number_or("sigma_3", 0)});
