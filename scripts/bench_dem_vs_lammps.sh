@@ -18,7 +18,7 @@
 #   dem_vs_lammps_ratio=<LAMMPS ns / microplast ns, 1 thread, medians>
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-build=${1:-$root/build/dem}
+build=$(cd "${1:-$root/build/dem}" && pwd)
 bench=$build/calibration/dem/microplast-dem-bench
 [ -x "$bench" ] || bench=$(find "$build" -name microplast-dem-bench -type f -perm -u+x | head -n 1)
 [ -x "$bench" ] || { echo "microplast-dem-bench not found under $build (build target microplast-dem-bench)" >&2; exit 1; }
