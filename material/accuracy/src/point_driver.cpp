@@ -1,10 +1,15 @@
+// The accuracy study's host: a LoadPath (A eps + B sigma = c, piecewise
+// linear in pseudo-time) run by the project's one material-point driver
+// (material/driver, microplast::driver::run_path) with fixed load steps,
+// cuts by the model's suggested step ratio (PNEWDT) and per-step statistics.
 #include "microplast/accuracy/point_driver.hpp"
 
-#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "microplast/accuracy/reference.hpp"
+#include "microplast/driver/point_driver.hpp"
 
 namespace microplast::accuracy {
 
@@ -20,111 +25,64 @@ const char* status_name(Status s) {
   return "unknown";
 }
 
-namespace {
-
-struct StepOutcome {
-  bool ok = false;
-  Status status = Status::converged;
-  double ratio = 1.0;
-  Vector6 stress, strain;
-  StateVector state;
-  Matrix6 tangent;
-};
-
-}  // namespace
+driver::Path to_driver_path(const LoadPath& path, int steps_per_segment) {
+  driver::Path out;
+  out.name = path.name;
+  for (int k = 0; k < path.n_segments(); ++k) {
+    driver::Step step;
+    step.duration = 1.0;
+    step.increments = steps_per_segment;
+    for (int i = 0; i < 6; ++i) {
+      const bool strain_row = path.A.row(i).cwiseAbs().sum() > 0.0;
+      const bool stress_row = path.B.row(i).cwiseAbs().sum() > 0.0;
+      if (strain_row == stress_row)
+        throw std::invalid_argument("load path " + path.name + ", row " + std::to_string(i) +
+                                    ": must control either strain or stress");
+      driver::Constraint con;
+      con.stress = stress_row;
+      con.coefficients = (stress_row ? path.B : path.A).row(i).transpose();
+      con.mode = driver::Constraint::Mode::target;
+      con.value = path.segment_targets[static_cast<std::size_t>(k)][i];
+      step.constraints.push_back(con);
+    }
+    out.steps.push_back(step);
+  }
+  return out;
+}
 
 DriveResult drive(const Model& model, const LoadPath& path, const DriveOptions& o) {
   DriveResult out;
   InitialConditions ic;
   ic.stress = path.initial_stress;
   ic.overconsolidation_ratio = path.ocr;
-  StateVector state = model.initial_state(ic);
-  Vector6 stress = path.initial_stress;
-  Vector6 strain = Vector6::Zero();
+  out.records.push_back({path.initial_stress, Vector6::Zero(), model.initial_state(ic)});
+
+  driver::DriverOptions d;
+  d.integration = o.integration;
+  d.max_newton_iterations = std::max(o.max_newton - 1, 0);  // o.max_newton integrate calls
+  d.max_bisections = o.allow_cuts ? o.max_cuts : 0;
   const double p0 = std::max(std::abs(path.initial_stress.head<3>().mean()), 1.0);
-  const double tol = o.newton_tolerance * p0;
-  Matrix6 tangent = model.elastic_tangent(stress, state);
-  out.records.push_back({stress, strain, state});
-  const bool has_stress_rows = path.B.cwiseAbs().sum() > 0.0;
-
-  // One sub-step from (stress, strain, state) to the target c1.
-  auto sub_step = [&](const Vector6& c1) {
-    StepOutcome r;
-    Matrix6 T = tangent;
-    Vector6 rhs = c1 - path.A * strain - path.B * stress;
-    Vector6 d_eps = (path.A + path.B * T).fullPivLu().solve(rhs);
-    for (int it = 0; it < o.max_newton; ++it) {
-      Result res = model.integrate(stress, state, d_eps, o.integration);
-      ++out.integrate_calls;
-      out.integrator_iterations += res.iterations;
-      if (!is_success(res.status)) {
-        r.status = res.status;
-        r.ratio = res.suggested_step_ratio;
-        return r;
-      }
-      if (!res.stress.allFinite()) {
-        ++out.silent_failures;
-        r.status = Status::non_finite_input;
-        r.ratio = 0.5;
-        return r;
-      }
-      if (res.status == Status::converged_unreliable) r.ratio = std::min(r.ratio, res.suggested_step_ratio);
-      const Vector6 resid = path.A * (strain + d_eps) + path.B * res.stress - c1;
-      T = res.tangent;
-      if (!T.allFinite() || T.norm() == 0.0) T = model.elastic_tangent(res.stress, res.state);
-      if (!has_stress_rows || resid.cwiseAbs().maxCoeff() <= tol) {
-        r.ok = true;
-        r.status = res.status;
-        r.stress = res.stress;
-        r.strain = strain + d_eps;
-        if (o.record_substeps) out.substeps.push_back({stress, d_eps, res.stress, state});
-        r.state = res.state;
-        r.tangent = T;
-        return r;
-      }
-      ++out.host_iterations;
-      d_eps -= (path.A + path.B * T).fullPivLu().solve(resid);
-    }
-    r.status = Status::max_iterations;
-    r.ratio = 0.5;
-    return r;
+  d.absolute_stress_tolerance = o.newton_tolerance * p0;
+  d.cut_rule = driver::CutRule::step_ratio;
+  d.min_increment_fraction = o.min_step_fraction;
+  d.record_table = false;
+  d.on_increment = [&](const driver::IncrementReport& r) {
+    out.records.push_back({r.state->stress, r.state->strain, r.state->state});
   };
-
-  const int n = path.n_segments() * o.steps_per_segment;
-  for (int k = 1; k <= n; ++k) {
-    const double t0 = (k - 1.0) / o.steps_per_segment, t1 = static_cast<double>(k) / o.steps_per_segment;
-    double t = t0, dt = t1 - t0;
-    int cuts = 0;
-    while (t < t1 - 1e-15) {
-      dt = std::min(dt, t1 - t);
-      StepOutcome r = sub_step(path.target(t + dt));
-      if (r.ok) {
-        if (r.status == Status::converged_unreliable) ++out.unreliable;
-        stress = r.stress;
-        strain = r.strain;
-        state = r.state;
-        tangent = r.tangent;
-        t += dt;
-        continue;
-      }
-      if (!o.allow_cuts || ++cuts > o.max_cuts) {
-        out.completed = false;
-        out.failure = r.status;
-        out.message = std::string("step ") + std::to_string(k) + ": " + status_name(r.status);
-        return out;
-      }
-      ++out.step_cuts;
-      dt *= std::clamp(r.ratio, 0.1, 0.5);
-      if (dt < o.min_step_fraction * (t1 - t0)) {
-        out.completed = false;
-        out.failure = r.status;
-        out.message = std::string("step ") + std::to_string(k) + ": step below minimum (" +
-                      status_name(r.status) + ")";
-        return out;
-      }
-    }
-    out.records.push_back({stress, strain, state});
-  }
+  if (o.record_substeps)
+    d.on_substep = [&](const driver::PointState& start, const Vector6& deps, const Result& res) {
+      out.substeps.push_back({start.stress, deps, res.stress, start.state});
+    };
+  const driver::RunResult run = driver::run_path(model, ic, to_driver_path(path, o.steps_per_segment), d);
+  out.completed = run.completed;
+  out.message = run.message;
+  out.failure = run.completed ? Status::converged : run.statistics.failure;
+  out.integrate_calls = run.statistics.integrate_calls;
+  out.integrator_iterations = run.statistics.integrator_iterations;
+  out.host_iterations = run.statistics.newton_iterations;
+  out.step_cuts = run.statistics.cuts;
+  out.unreliable = run.statistics.unreliable;
+  out.silent_failures = run.statistics.silent_failures;
   return out;
 }
 
@@ -142,10 +100,6 @@ double max_relative_error(const DriveResult& run, const ReferenceSolution& ref,
   }
   return err;
 }
-
-}  // namespace microplast::accuracy
-
-namespace microplast::accuracy {
 
 double max_relative_error(const DriveResult& run, const DriveResult& exact) {
   double err = 0.0;

@@ -118,13 +118,15 @@ struct IncrementOutcome {
   Result result;
   Vector6 dstrain = Vector6::Zero();
   int newton = 0;
+  Status status = Status::max_iterations;  ///< model status behind a failure
+  double ratio = 0.5;                 ///< suggested cut for a failure
   std::string message;
 };
 
 /// Solves A sigma(eps_n + d) + B (eps_n + d) = c for d by Newton.
 IncrementOutcome solve_increment(const Model& model, const PointState& n, const StepSystem& sys,
                                  const Vector6& c, const Matrix6& predictor_tangent,
-                                 const DriverOptions& opt) {
+                                 const DriverOptions& opt, RunStatistics& stats) {
   IncrementOutcome out;
   const Vector6 r0 = sys.A * n.stress + sys.B * n.strain - c;
   Matrix6 J = sys.A * predictor_tangent + sys.B;
@@ -147,16 +149,28 @@ IncrementOutcome solve_increment(const Model& model, const PointState& n, const 
       return out;
     }
     out.result = model.integrate(n.stress, n.state, d, opt.integration);
+    ++stats.integrate_calls;
+    stats.integrator_iterations += out.result.iterations;
     if (!is_success(out.result.status)) {
+      out.status = out.result.status;
+      out.ratio = out.result.suggested_step_ratio;
       out.message = std::string("integration failed: ") + to_string(out.result.status);
+      return out;
+    }
+    if (!out.result.stress.allFinite()) {
+      ++stats.silent_failures;
+      out.status = Status::non_finite_input;
+      out.message = std::string("the model returned a non-finite stress with status ") +
+                    to_string(out.result.status);
       return out;
     }
     const Vector6 r = sys.A * out.result.stress + sys.B * (n.strain + d) - c;
     bool converged = true;
     for (int i = 0; i < 6; ++i) {
-      const double tol = sys.stress_row[std::size_t(i)]
-                             ? opt.stress_tolerance * (stress_scale + out.result.stress.norm())
-                             : opt.strain_tolerance;
+      const double tol =
+          !sys.stress_row[std::size_t(i)]     ? opt.strain_tolerance
+          : opt.absolute_stress_tolerance > 0 ? opt.absolute_stress_tolerance
+                                              : opt.stress_tolerance * (stress_scale + out.result.stress.norm());
       converged = converged && std::abs(r[i]) <= tol;
     }
     out.newton = it;
@@ -165,7 +179,10 @@ IncrementOutcome solve_increment(const Model& model, const PointState& n, const 
       out.dstrain = d;
       return out;
     }
-    J = sys.A * out.result.tangent + sys.B;
+    const Matrix6 tangent = out.result.tangent.allFinite()
+                                ? Matrix6(out.result.tangent)
+                                : model.elastic_tangent(out.result.stress, out.result.state);
+    J = sys.A * tangent + sys.B;
     lu.compute(J);
     if (lu.rank() < 6 || elastic_jacobian) {
       if (!elastic_jacobian) budget = std::max(budget, 10 * opt.max_newton_iterations);
@@ -177,7 +194,9 @@ IncrementOutcome solve_increment(const Model& model, const PointState& n, const 
       }
     }
     d -= lu.solve(r);
+    ++stats.newton_iterations;
   }
+  out.status = Status::max_iterations;
   out.message = "global Newton did not converge in " + std::to_string(budget) + " iterations";
   return out;
 }
@@ -216,6 +235,7 @@ RunResult run_path(const Model& model, const InitialConditions& initial, const P
   run.table.set_comment("integrator", to_string(opt.integration.integrator));
   run.table.set_comment("signs", "compression positive, SI units (Pa)");
   run.table.set_comment("software_version", version_string());
+  RunStatistics& stats = run.statistics;
 
   PointState s;
   s.stress = initial.stress;
@@ -227,12 +247,21 @@ RunResult run_path(const Model& model, const InitialConditions& initial, const P
   tr.e_defined = std::isfinite(initial.void_ratio) || cols.state_e >= 0;
   if (!tr.e_defined)
     run.table.set_comment("e", "not defined: the model has no void ratio and none was given (column = 0)");
-  run.table.add_row(make_row(cols, path.geometry, s, tr, 0, 0, 0, 0));
+  if (opt.record_table) run.table.add_row(make_row(cols, path.geometry, s, tr, 0, 0, 0, 0));
 
   long total = 0, done = 0;
   for (const auto& st : path.steps) total += st.increments;
   Matrix6 tangent = model.elastic_tangent(s.stress, s.state);
+  auto stop = [&](const std::string& message, Status status) {
+    run.completed = false;
+    run.message = message;
+    stats.failure = status;
+    run.final_state = s;
+    run.table.set_comment("stopped", run.message);
+    return run;
+  };
 
+  StepSystem previous;
   for (std::size_t k = 0; k < path.steps.size(); ++k) {
     const Step& step = path.steps[k];
     if (step.constraints.size() != 6 || step.increments < 1 || !(step.duration > 0))
@@ -243,7 +272,11 @@ RunResult run_path(const Model& model, const InitialConditions& initial, const P
       const Constraint& con = step.constraints[std::size_t(i)];
       sys.stress_row[std::size_t(i)] = con.stress;
       (con.stress ? sys.A : sys.B).row(i) = con.coefficients.transpose();
-      const double now = con.coefficients.dot(con.stress ? s.stress : s.strain);
+      // A row the previous step also controlled starts from its nominal end
+      // value, so the Newton tolerance does not accumulate over the steps.
+      const bool same_row = k > 0 && previous.stress_row[std::size_t(i)] == con.stress &&
+                            previous.A.row(i) == sys.A.row(i) && previous.B.row(i) == sys.B.row(i);
+      const double now = same_row ? previous.end[i] : con.coefficients.dot(con.stress ? s.stress : s.strain);
       sys.start[i] = now;
       sys.end[i] = con.mode == Constraint::Mode::target   ? con.value
                    : con.mode == Constraint::Mode::change ? now + con.value
@@ -256,44 +289,49 @@ RunResult run_path(const Model& model, const InitialConditions& initial, const P
                                     ": the six constraints are not independent (each strain or "
                                     "stress component must be controlled exactly once)");
     }
+    previous = sys;
     const double t0 = s.time;
     for (int inc = 1; inc <= step.increments; ++inc) {
-      // Bisection: a stack of sub-targets between the last converged point and this increment.
+      // Cuts: sub-targets between the last converged point and this increment.
       const double f_end = double(inc) / step.increments;
-      double f_done = double(inc - 1) / step.increments;
+      const double f_begin = double(inc - 1) / step.increments;
+      double f_done = f_begin;
       double h = f_end - f_done;
-      int level = 0, bisections = 0, newton_total = 0;
+      int cuts = 0, newton_total = 0;
       IncrementOutcome last;
       while (f_done < f_end - 1e-15) {
         const double f = std::min(f_done + h, f_end);
         const Vector6 c = sys.start + f * (sys.end - sys.start);
-        IncrementOutcome o = solve_increment(model, s, sys, c, tangent, opt);
+        IncrementOutcome o = solve_increment(model, s, sys, c, tangent, opt, stats);
         if (!o.ok) {
-          if (level >= opt.max_bisections) {
-            run.completed = false;
-            run.message = "step " + std::to_string(k + 1) + ", increment " + std::to_string(inc) +
-                          " (t = " + std::to_string(t0 + f * step.duration) + "): " + o.message +
-                          " after " + std::to_string(level) + " bisections";
-            run.final_state = s;
-            run.table.set_comment("stopped", run.message);
-            return run;
-          }
-          h *= 0.5;
-          ++level;
-          ++bisections;
+          const std::string where = "step " + std::to_string(k + 1) + ", increment " + std::to_string(inc) +
+                                    " (t = " + std::to_string(t0 + f * step.duration) + "): ";
+          if (cuts >= opt.max_bisections)
+            return stop(where + o.message + " after " + std::to_string(cuts) + " bisections", o.status);
+          h *= opt.cut_rule == CutRule::halve ? 0.5 : std::clamp(o.ratio, 0.1, 0.5);
+          ++cuts;
+          ++stats.cuts;
+          if (opt.min_increment_fraction > 0 && h < opt.min_increment_fraction * (f_end - f_begin))
+            return stop(where + o.message + "; sub-increment below the minimum after " +
+                            std::to_string(cuts) + " cuts",
+                        o.status);
           continue;
         }
+        if (o.result.status == Status::converged_unreliable) ++stats.unreliable;
+        if (opt.on_substep) opt.on_substep(s, o.dstrain, o.result);
         // Accept: track plastic strain where the model keeps none.
         const Vector6 dsig = o.result.stress - s.stress;
         const Matrix6 ce = model.elastic_tangent(o.result.stress, o.result.state);
-        Eigen::FullPivLU<Matrix6> celu(ce);
-        if (celu.rank() == 6) {
-          const Vector6 dep = o.dstrain - celu.solve(dsig);
-          const double dv = -(dep[0] + dep[1] + dep[2]);
-          Vector6 dev = dep;
-          for (int i = 0; i < 3; ++i) dev[i] += dv / 3;
-          tr.eps_v_p += dv;
-          tr.eps_q_p += std::sqrt(2.0 / 3.0) * dev.norm();
+        if (opt.record_table) {
+          Eigen::FullPivLU<Matrix6> celu(ce);
+          if (celu.rank() == 6) {
+            const Vector6 dep = o.dstrain - celu.solve(dsig);
+            const double dv = -(dep[0] + dep[1] + dep[2]);
+            Vector6 dev = dep;
+            for (int i = 0; i < 3; ++i) dev[i] += dv / 3;
+            tr.eps_v_p += dv;
+            tr.eps_q_p += std::sqrt(2.0 / 3.0) * dev.norm();
+          }
         }
         s.stress = o.result.stress;
         s.state = o.result.state;
@@ -302,13 +340,16 @@ RunResult run_path(const Model& model, const InitialConditions& initial, const P
         newton_total += o.newton;
         last = o;
         f_done = f;
-        if (level > 0 && bisections > 0) h = std::min(2 * h, f_end - f_done);  // grow back
+        if (opt.cut_rule == CutRule::halve && cuts > 0) h = std::min(2 * h, f_end - f_done);  // grow back
       }
       s.time = t0 + f_end * step.duration;
-      run.bisections += bisections;
+      run.bisections += cuts;
       ++run.increments;
-      run.table.add_row(make_row(cols, path.geometry, s, tr, int(last.result.status),
-                                 last.result.iterations, newton_total, bisections));
+      if (opt.record_table)
+        run.table.add_row(make_row(cols, path.geometry, s, tr, int(last.result.status),
+                                   last.result.iterations, newton_total, cuts));
+      if (opt.on_increment)
+        opt.on_increment({k, inc, &s, last.result.status, last.result.iterations, newton_total, cuts});
       ++done;
       if (opt.progress) opt.progress(double(done) / double(total));
     }

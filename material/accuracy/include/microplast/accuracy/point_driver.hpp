@@ -2,19 +2,26 @@
 // Drives a project Model (model.hpp) along a mixed-control load path the way
 // an FE host would: fixed load steps, a global Newton on the unknown strain
 // components with the model's tangent, and step cutting when the model
-// reports failure (status + suggested_step_ratio, i.e. PNEWDT).
+// reports failure (status + suggested_step_ratio, i.e. PNEWDT). The work is
+// done by the project's material-point driver (microplast::driver::run_path,
+// material/driver) with CutRule::step_ratio; this adapter turns a LoadPath
+// into driver steps and collects the records and statistics.
 #include <string>
 #include <vector>
 
 #include "microplast/accuracy/load_path.hpp"
 #include "microplast/model.hpp"
 
+namespace microplast::driver {
+struct Path;
+}
+
 namespace microplast::accuracy {
 
 struct DriveOptions {
   IntegrationOptions integration;
   int steps_per_segment = 100;
-  int max_newton = 25;               ///< mixed-control (host) Newton iterations per step
+  int max_newton = 25;               ///< model calls of the host Newton per (sub-)step
   double newton_tolerance = 1e-10;   ///< on the stress rows, relative to p0
   int max_cuts = 20;                 ///< step cuts allowed per load step
   double min_step_fraction = 1e-4;   ///< of the load step
@@ -52,6 +59,10 @@ struct DriveResult {
 const char* status_name(Status s);
 
 DriveResult drive(const Model& model, const LoadPath& path, const DriveOptions& options);
+
+/// The load path as driver steps: one step per segment, `steps_per_segment`
+/// increments each, every row a target (a row must be a strain or a stress row).
+driver::Path to_driver_path(const LoadPath& path, int steps_per_segment);
 
 /// Relative error of the response along the path: max over load steps of
 /// max(|sigma_k - sigma_ref,k| / |sigma_ref,k|, |eps_k - eps_ref,k| / |eps_ref,k|)

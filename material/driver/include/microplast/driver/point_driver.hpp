@@ -80,21 +80,71 @@ struct PresetOptions {
 Path make_preset(const std::string& name, const PresetOptions& options);
 const std::vector<std::string>& preset_names();
 
-struct DriverOptions {
-  IntegrationOptions integration;
-  int max_newton_iterations = 30;
-  int max_bisections = 12;
-  double stress_tolerance = 1e-11;  ///< relative to |sigma| + 1 kPa
-  double strain_tolerance = 1e-13;  ///< absolute
-  /// Progress callback (fraction done), may be empty.
-  std::function<void(double)> progress;
-};
-
 struct PointState {
   Vector6 stress = Vector6::Zero();  ///< tension positive, Mandel
   Vector6 strain = Vector6::Zero();  ///< from the start of the path, Mandel
   StateVector state{};
   double time = 0.0;
+};
+
+/// How an increment that fails (integration failure, global Newton not
+/// converged) is retried from the last converged point.
+enum class CutRule {
+  /// Halve the sub-increment; after an accepted sub-increment it grows back
+  /// (x2). The driver's default (microplast-point).
+  halve,
+  /// Multiply it by the model's suggested_step_ratio (PNEWDT) clamped to
+  /// [0.1, 0.5] and keep the cut size for the rest of the increment, as an FE
+  /// host does (the accuracy study).
+  step_ratio
+};
+
+/// One completed increment (load step), reported to DriverOptions::on_increment.
+struct IncrementReport {
+  std::size_t step = 0;  ///< index into Path::steps
+  int increment = 0;     ///< 1 .. Step::increments
+  const PointState* state = nullptr;  ///< converged state at the end of the increment
+  Status status = Status::converged;  ///< of the last accepted sub-increment
+  int iterations = 0;    ///< model iterations of the last accepted sub-increment
+  int newton = 0;        ///< global Newton iterations of the accepted sub-increments
+  int cuts = 0;          ///< sub-increment cuts inside this increment
+};
+
+struct DriverOptions {
+  IntegrationOptions integration;
+  int max_newton_iterations = 30;
+  int max_bisections = 12;  ///< cuts allowed inside one increment
+  double stress_tolerance = 1e-11;  ///< relative to |sigma| + 1 kPa
+  double strain_tolerance = 1e-13;  ///< absolute
+  /// > 0: a stress row has converged when |residual| <= this [Pa] (absolute,
+  /// replaces the relative stress_tolerance test).
+  double absolute_stress_tolerance = 0.0;
+  CutRule cut_rule = CutRule::halve;
+  /// Smallest sub-increment as a fraction of the increment; a cut below it
+  /// ends the run (0: only max_bisections limits the cuts).
+  double min_increment_fraction = 0.0;
+  /// false: no CSV table is built (RunResult::table has only its header);
+  /// for timing runs and callers that observe through the callbacks.
+  bool record_table = true;
+  /// Progress callback (fraction done), may be empty.
+  std::function<void(double)> progress;
+  /// Every accepted sub-increment: the state at its start, the strain
+  /// increment and the model's result (may be empty).
+  std::function<void(const PointState& start, const Vector6& strain_increment, const Result& result)>
+      on_substep;
+  /// Every completed increment (may be empty).
+  std::function<void(const IncrementReport&)> on_increment;
+};
+
+/// Work and failures counted along a run (the accuracy study's statistics).
+struct RunStatistics {
+  long integrate_calls = 0;        ///< Model::integrate calls (accepted or not)
+  long integrator_iterations = 0;  ///< sum of Result::iterations over those calls
+  long newton_iterations = 0;      ///< global (mixed-control) Newton corrections
+  long cuts = 0;                   ///< sub-increment cuts (= RunResult::bisections)
+  long unreliable = 0;             ///< accepted sub-increments with converged_unreliable
+  long silent_failures = 0;        ///< "success" with a non-finite stress (a model defect if > 0)
+  Status failure = Status::converged;  ///< model status behind the stop (when not completed)
 };
 
 struct RunResult {
@@ -104,6 +154,7 @@ struct RunResult {
   int increments = 0;
   int bisections = 0;
   PointState final_state;
+  RunStatistics statistics;
 };
 
 /// Runs `path` on `model` starting from `initial` (state built from it by
