@@ -221,3 +221,85 @@ TEST(DemScenario, ReducedSpecimenContractsThenDilatesAtConstantP) {
   EXPECT_LT(peak, 2.6);
   EXPECT_NEAR(p_sum / n, 50e3, 0.1 * 50e3);
 }
+
+namespace {
+// The state of a 150-disk specimen held at 20 kPa by the servo (the LW test's scenario),
+// re-initialised in a bare Simulation with `threads` threads and compressed slowly.
+Simulation held_specimen(int threads) {
+  static std::vector<Simulation::ParticleRow> parts;
+  static Box box;
+  if (parts.empty()) {
+    Runner r(parse_scenario(small_scenario(150, tmpdir("held")), "held.json"));
+    EXPECT_TRUE(r.run(false));
+    parts = r.simulation().particles();
+    box = r.simulation().box();
+  }
+  std::vector<double> x, y, rad;
+  for (const auto& q : parts) { x.push_back(q.x); y.push_back(q.y); rad.push_back(q.r); }
+  Simulation sim;
+  sim.init(x, y, rad, box, Boundary::walls, Material{}, 0.1 * critical_time_step(Material{}, 0.0025), 0.00075, threads);
+  sim.set_box_rates(-0.05 * box.lx(), -0.05 * box.ly());
+  return sim;
+}
+}  // namespace
+
+// The time-averaged stresses of a row (Simulation::mean_stress) are the arithmetic mean of
+// the per-step samples: checked against the instantaneous values read after every step
+// of a slow compression, to 1e-12 relative; a reset gives the current state, 0 samples.
+TEST(DemStress, TimeAverageEqualsMeanOfInstantaneousSamples) {
+  Simulation sim = held_specimen(1);
+  sim.step(100);
+  sim.reset_stress_average();
+  double sxx = 0, syy = 0, lxx = 0, lyy = 0, lxy = 0;
+  const int n = 777;
+  for (int k = 0; k < n; ++k) {
+    sim.step(1);
+    const auto& m = sim.measures();
+    sxx += m.wall_sigma_xx;
+    syy += m.wall_sigma_yy;
+    lxx += m.lw_xx;
+    lyy += m.lw_yy;
+    lxy += m.lw_xy;
+  }
+  const auto a = sim.mean_stress();
+  ASSERT_EQ(a.samples, n);
+  ASSERT_GT(syy / n, 1e4);  // the specimen is loaded (about 20 kPa), so the check is not 0 == 0
+  EXPECT_NEAR(a.wall_xx, sxx / n, 1e-12 * std::fabs(sxx / n));
+  EXPECT_NEAR(a.wall_yy, syy / n, 1e-12 * std::fabs(syy / n));
+  EXPECT_NEAR(a.lw_xx, lxx / n, 1e-12 * std::fabs(lxx / n));
+  EXPECT_NEAR(a.lw_yy, lyy / n, 1e-12 * std::fabs(lyy / n));
+  EXPECT_NEAR(a.lw_xy, lxy / n, 1e-12 * (std::fabs(lxx / n) + std::fabs(lxy / n)));
+  // the mean differs from the last sample (the stresses change during the compression)
+  EXPECT_GT(std::fabs(a.wall_yy - sim.measures().wall_sigma_yy), 1e-9 * std::fabs(a.wall_yy));
+  sim.reset_stress_average();
+  const auto b = sim.mean_stress();
+  EXPECT_EQ(b.samples, 0);
+  EXPECT_EQ(b.wall_yy, sim.measures().wall_sigma_yy);
+}
+
+// 1 and 2 OpenMP threads: the per-thread force buffers are summed in a fixed order, so the
+// forces of the same state differ only by rounding (sums in another order): every contact
+// force and the stresses agree to 1e-12 of the mean contact force / of p after the same
+// 300 steps of compression started from the same state.
+TEST(DemThreads, OneAndTwoThreadsGiveTheSameContactForcesToRounding) {
+  Simulation s1 = held_specimen(1), s2 = held_specimen(2);
+  s1.step(300, true);
+  s2.step(300, true);
+  const auto c1 = s1.contacts(), c2 = s2.contacts();
+  ASSERT_GT(c1.size(), 150u);
+  ASSERT_EQ(c1.size(), c2.size());
+  double fmean = 0;
+  for (const auto& c : c1) fmean += c.f_n / static_cast<double>(c1.size());
+  ASSERT_GT(fmean, 0);
+  double worst = 0;
+  for (std::size_t k = 0; k < c1.size(); ++k) {
+    ASSERT_EQ(c1[k].id_i, c2[k].id_i);
+    ASSERT_EQ(c1[k].id_j, c2[k].id_j);
+    worst = std::max({worst, std::fabs(c1[k].f_n - c2[k].f_n), std::fabs(c1[k].f_t - c2[k].f_t)});
+  }
+  std::cout << "contacts " << c1.size() << ", max |f(1 thread) - f(2 threads)| / mean f_n = " << worst / fmean << "\n";
+  EXPECT_LT(worst, 1e-12 * fmean);
+  const double p = 0.5 * (s1.measures().wall_sigma_xx + s1.measures().wall_sigma_yy);
+  EXPECT_NEAR(s2.measures().wall_sigma_yy, s1.measures().wall_sigma_yy, 1e-12 * p);
+  EXPECT_NEAR(s2.measures().lw_xx, s1.measures().lw_xx, 1e-12 * p);
+}

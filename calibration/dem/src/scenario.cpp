@@ -185,7 +185,8 @@ Scenario parse_scenario(const json& j, const std::string& file) {
                            "reset_strain", "output_interval"});
     else
       r.check_keys(st, w, {"type", "name", "control", "p", "sigma_3", "axial_strain", "inertial_number", "strain_rate",
-                           "snapshot_interval", "snapshot_start", "snapshot_peak", "max_inertial_number",
+                           "snapshot_interval", "snapshot_strains", "snapshot_stress_ratios", "snapshot_start",
+                           "snapshot_peak", "max_inertial_number",
                            "friction_angle_deg", "wall_friction_angle_deg", "reset_strain", "output_interval"});
     g.name = r.str(st, w, "name", g.type + std::to_string(k));
     if (g.name.empty() || g.name.find('/') != std::string::npos || !names.insert(g.name).second)
@@ -203,6 +204,25 @@ Scenario parse_scenario(const json& j, const std::string& file) {
     g.inertial_number = r.num(st, w, "inertial_number", 1e-3, 0, 1, true);
     g.strain_rate = r.num(st, w, "strain_rate", 0.0, 0, 1e4);
     g.snapshot_interval = r.num(st, w, "snapshot_interval", 0.01, 0, 1);
+    auto num_list = [&](const std::string& key, double lo, double hi) {
+      std::vector<double> v;
+      if (!st.contains(key)) return v;
+      const std::string f = w + "." + key;
+      if (!st[key].is_array()) throw InputError(file, f, "must be an array of increasing numbers in (" + fmt(lo) + ", " + fmt(hi) + "]");
+      for (std::size_t q = 0; q < st[key].size(); ++q) {
+        const json& x = st[key][q];
+        const std::string fq = f + "[" + std::to_string(q) + "]";
+        if (!x.is_number()) throw InputError(file, fq, "must be a number in (" + fmt(lo) + ", " + fmt(hi) + "]");
+        const double d = x.get<double>();
+        if (!std::isfinite(d) || d <= lo || d > hi)
+          throw InputError(file, fq, "value " + fmt(d) + " outside the allowed range (" + fmt(lo) + ", " + fmt(hi) + "]");
+        if (!v.empty() && d <= v.back()) throw InputError(file, fq, "values must be strictly increasing");
+        v.push_back(d);
+      }
+      return v;
+    };
+    g.snapshot_strains = num_list("snapshot_strains", 0, 0.6);
+    g.snapshot_stress_ratios = num_list("snapshot_stress_ratios", 0, 2);
     g.snapshot_start = r.boolean(st, w, "snapshot_start", true);
     g.snapshot_peak = r.boolean(st, w, "snapshot_peak", true);
     if (st.contains("friction_angle_deg")) g.friction_angle_deg = r.num(st, w, "friction_angle_deg", 16, 0, 89);
@@ -254,8 +274,13 @@ json iso_stage(double p, const std::string& name, bool snap) {
 }
 std::string kpa(double p) { return std::to_string(static_cast<int>(std::lround(p / 1000))) + "kPa"; }
 json shear_stage(double p, const std::string& control, const std::string& name) {
+  // Snapshots for the microstructure analysis: early ones at q/p = 0.1, 0.2, 0.3 (eq. 8
+  // from small q/p), every 0.5 % of eps1 up to 4 % (the peak region), then 5, 6, 8, 10 %
+  // (the end snapshot), and the peak.
   json s = {{"type", "shear"}, {"name", name}, {"control", control}, {"axial_strain", 0.10},
-            {"inertial_number", 1e-3}, {"snapshot_interval", 0.01}, {"output_interval", 1000}};
+            {"inertial_number", 1e-3}, {"output_interval", 1000},
+            {"snapshot_stress_ratios", {0.1, 0.2, 0.3}},
+            {"snapshot_strains", {0.0025, 0.005, 0.01, 0.015, 0.02, 0.025, 0.03, 0.035, 0.04, 0.05, 0.06, 0.08}}};
   if (control == "constant_p") s["p"] = p;
   else s["sigma_3"] = p;
   return s;
@@ -330,7 +355,8 @@ const std::vector<std::string>& timeseries_columns() {
       "sigma_1_contact", "sigma_3_contact", "p_contact", "q_contact", "coordination", "coordination_nonrattler",
       "contacts", "sliding_fraction", "unbalanced_force_ratio", "inertial_number",
       // extras
-      "step", "stage", "sigma_xy_contact", "kinetic_energy", "friction_angle_deg", "width", "height"};
+      "step", "stage", "sigma_xy_contact", "kinetic_energy", "friction_angle_deg", "width", "height",
+      "sigma_1_inst", "sigma_3_inst", "average_samples"};
   return c;
 }
 
@@ -393,12 +419,17 @@ void Runner::begin_stage() {
   st_.best_ratio = 0;
   st_.last_peak_check = -1;
   st_.next_snapshot = g.snapshot_interval;
+  st_.next_strain_idx = 0;
+  st_.next_qp_idx = 0;
   if (g.type == "shear") {
     const double p_ref = g.control == "constant_p" ? g.p : (g.sigma_3 > 0 ? g.sigma_3 : sim_.sigma_xx());
     st_.sigma3_target = g.control == "constant_sigma3" ? (g.sigma_3 > 0 ? g.sigma_3 : sim_.sigma_xx()) : 0.0;
     st_.strain_rate = g.strain_rate > 0 ? g.strain_rate
                                         : g.inertial_number / (sim_.mean_diameter() * std::sqrt(sc_.material.density / std::max(p_ref, 1.0)));
     if (g.snapshot_start) write_snapshot("start");
+    // the disks start with the affine velocity field of the stage's strain rates (constant p:
+    // isochoric, see control_step), so the platens do not hit a specimen at rest
+    sim_.add_affine_velocity(g.control == "constant_p" ? st_.strain_rate : 0.0, -st_.strain_rate);
   }
   st_.stage_started = 1;
 }
@@ -457,19 +488,30 @@ void Runner::control_step() {
   } else {
     const double target3 = g.control == "constant_p" ? std::max(2 * g.p - syy, 0.0) : st_.sigma3_target;
     const double cap = std::max(3 * st_.strain_rate, cap_of(g.max_inertial_number, std::max(0.5 * (sxx + syy), target3)));
-    sim_.set_box_rates(servo(true, sxx, target3, cap), -st_.strain_rate * ly);
+    // constant p: feed-forward of the isochoric lateral rate. For any isotropic linear
+    // elastic 2D response d(sigma1 + sigma3) = 2(lambda + mu)(d eps1 + d eps3), so
+    // eps3_dot = -eps1_dot holds p without a servo error; the servo corrects the rest
+    // (contraction, dilatancy). Without it the servo lags the stiff network and p jumps
+    // to several times its target in the first 0.05 % of axial strain.
+    const double ff = g.control == "constant_p" ? st_.strain_rate * lx : 0.0;
+    sim_.set_box_rates(ff + servo(true, sxx, target3, cap), -st_.strain_rate * ly);
   }
 }
 
 void Runner::record_row() {
+  // Stresses of the row: time averages over the steps of the row interval (one sample per
+  // step), of the wall stresses and of the Love-Weber tensor (principal values of the mean
+  // tensor); the instantaneous values of the last step follow in the extra columns.
   const Measures& m = sim_.measures();
-  const double s1 = sim_.sigma_yy(), s3 = sim_.sigma_xx();
+  const Simulation::MeanStress ms = sim_.mean_stress();
+  const bool walls = sim_.boundary() == Boundary::walls;
+  const double s1 = walls ? ms.wall_yy : ms.lw_yy, s3 = walls ? ms.wall_xx : ms.lw_xx;
   const double p = 0.5 * (s1 + s3), q = s1 - s3;
   const double ratio = s3 > 1e-9 ? s1 / s3 : 0.0;
-  const double c = 0.5 * (m.lw_xx + m.lw_yy);
-  const double rr = std::sqrt(0.25 * (m.lw_yy - m.lw_xx) * (m.lw_yy - m.lw_xx) + m.lw_xy * m.lw_xy);
-  const double s1c = m.lw_yy >= m.lw_xx ? c + rr : c - rr;
-  const double s3c = m.lw_yy >= m.lw_xx ? c - rr : c + rr;
+  const double c = 0.5 * (ms.lw_xx + ms.lw_yy);
+  const double rr = std::sqrt(0.25 * (ms.lw_yy - ms.lw_xx) * (ms.lw_yy - ms.lw_xx) + ms.lw_xy * ms.lw_xy);
+  const double s1c = ms.lw_yy >= ms.lw_xx ? c + rr : c - rr;
+  const double s3c = ms.lw_yy >= ms.lw_xx ? c - rr : c + rr;
   const double e1 = (st_.h_ref - sim_.box().ly()) / st_.h_ref, e3 = (st_.w_ref - sim_.box().lx()) / st_.w_ref;
   const double n = static_cast<double>(sim_.size());
   const double z = 2.0 * static_cast<double>(m.contacts) / n;
@@ -487,15 +529,53 @@ void Runner::record_row() {
   st_.last_e3 = e3;
   rows_.push_back({t, e1, e3, e1 + e3, s1, s3, p, q, ratio, sim_.void_ratio(), s1c, s3c, 0.5 * (s1c + s3c), s1c - s3c,
                    z, znr, static_cast<double>(m.contacts), sf, ub, inertial,
-                   static_cast<double>(sim_.steps_done()), static_cast<double>(st_.stage), m.lw_xy, m.kinetic_energy,
-                   std::atan(sim_.friction()) * 180.0 / std::numbers::pi, sim_.box().lx(), sim_.box().ly()});
+                   static_cast<double>(sim_.steps_done()), static_cast<double>(st_.stage), ms.lw_xy, m.kinetic_energy,
+                   std::atan(sim_.friction()) * 180.0 / std::numbers::pi, sim_.box().lx(), sim_.box().ly(),
+                   sim_.sigma_yy(), sim_.sigma_xx(), static_cast<double>(ms.samples)});
+  sim_.reset_stress_average();
+}
+
+std::string Runner::due_snapshot() {
+  // Checked before every step of a shear stage: the step that follows is a diagnostic
+  // one (contact forces stored) and the snapshot is written right after it.
+  const StageSpec& g = sc_.stages[static_cast<std::size_t>(st_.stage)];
+  char label[48];
+  if (static_cast<std::size_t>(st_.next_qp_idx) < g.snapshot_stress_ratios.size()) {
+    const double s1 = st_.syy_f, s3 = st_.sxx_f;  // the servo's low-pass filtered wall stresses
+    const double qp = s1 + s3 > 0 ? 2 * (s1 - s3) / (s1 + s3) : 0.0;
+    const double level = g.snapshot_stress_ratios[static_cast<std::size_t>(st_.next_qp_idx)];
+    if (qp >= level) {
+      ++st_.next_qp_idx;
+      const double e1 = (st_.h_ref - sim_.box().ly()) / st_.h_ref;
+      // named eps1_<strain>_qp<level> so that sorting the eps1_* snapshots by name sorts them by strain
+      std::snprintf(label, sizeof label, "eps1_%.4f_qp%.2f", std::max(e1, 0.0), level);
+      return label;
+    }
+  }
+  const double eps_stage = (st_.h_stage - sim_.box().ly()) / st_.h_stage;
+  if (!g.snapshot_strains.empty()) {
+    if (static_cast<std::size_t>(st_.next_strain_idx) < g.snapshot_strains.size() &&
+        eps_stage >= g.snapshot_strains[static_cast<std::size_t>(st_.next_strain_idx)] - 1e-12) {
+      std::snprintf(label, sizeof label, "eps1_%.4f", g.snapshot_strains[static_cast<std::size_t>(st_.next_strain_idx)]);
+      ++st_.next_strain_idx;
+      return label;
+    }
+  } else if (g.snapshot_interval > 0 && eps_stage >= st_.next_snapshot - 1e-12) {
+    std::snprintf(label, sizeof label, "eps1_%.3f", st_.next_snapshot);
+    st_.next_snapshot += g.snapshot_interval;
+    return label;
+  }
+  return "";
 }
 
 bool Runner::advance_stage() {
   const StageSpec& g = sc_.stages[static_cast<std::size_t>(st_.stage)];
+  const bool shear = g.type == "shear";
   for (std::int64_t k = 0; k < g.output_interval; ++k) {
     control_step();
-    sim_.step(1, k == g.output_interval - 1);
+    const std::string label = shear ? due_snapshot() : std::string();
+    sim_.step(1, k == g.output_interval - 1 || !label.empty());
+    if (!label.empty()) write_snapshot(label);
   }
   st_.stage_steps += g.output_interval;
   record_row();
@@ -514,19 +594,13 @@ bool Runner::advance_stage() {
     return false;
   }
   const double eps_stage = (st_.h_stage - sim_.box().ly()) / st_.h_stage;
-  const double ratio = row[8];
+  const double ratio = row[8];  // time-averaged over the row interval
   if (g.snapshot_peak && ratio > st_.best_ratio) {
     st_.best_ratio = ratio;
     if (eps_stage - st_.last_peak_check >= 0.0025) {
       write_snapshot("peak");
       st_.last_peak_check = eps_stage;
     }
-  }
-  if (g.snapshot_interval > 0 && eps_stage >= st_.next_snapshot - 1e-12) {
-    char label[32];
-    std::snprintf(label, sizeof label, "eps1_%.3f", st_.next_snapshot);
-    write_snapshot(label);
-    st_.next_snapshot += g.snapshot_interval;
   }
   return eps_stage >= g.axial_strain;
 }
@@ -584,6 +658,8 @@ void Runner::write_timeseries() const {
   for (std::size_t k = 0; k < stage_names_.size(); ++k) names << (k ? " " : "") << k << "=" << stage_names_[k];
   t.set_comment("stages", names.str());
   t.set_comment("units", "SI (Pa, s, m); compression positive; 1 = vertical (y), 3 = horizontal (x)");
+  t.set_comment("stresses", "sigma_1..stress_ratio, *_contact, sigma_xy_contact: time averages over the row interval "
+                            "(average_samples steps); sigma_1_inst, sigma_3_inst: instantaneous values at the row's last step");
   t.write(path(".timeseries.csv"));
   CsvTable e({"p", "e", "eps_v", "coordination", "stage", "sigma_1", "sigma_3", "step"});
   for (const auto& r : elgp_) e.add_row(r);
@@ -592,7 +668,7 @@ void Runner::write_timeseries() const {
 }
 
 namespace {
-constexpr std::uint64_t kRunnerMagic = 0x4d504c52554e3031ull;
+constexpr std::uint64_t kRunnerMagic = 0x4d504c52554e3032ull;
 template <class T>
 void put(std::ostream& o, const T& v) { o.write(reinterpret_cast<const char*>(&v), sizeof(T)); }
 template <class T>

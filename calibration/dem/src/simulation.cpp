@@ -78,6 +78,15 @@ void Simulation::set_velocity(std::int32_t id, double vx, double vy, double omeg
   w_[k] = omega;
 }
 
+void Simulation::add_affine_velocity(double exx_dot, double eyy_dot) {
+  if (boundary_ != Boundary::walls) return;
+  const double xc = 0.5 * (box_.xlo + box_.xhi), yc = 0.5 * (box_.ylo + box_.yhi);
+  for (std::size_t k = 0; k < x_.size(); ++k) {
+    vx_[k] += exx_dot * (x_[k] - xc);
+    vy_[k] += eyy_dot * (y_[k] - yc);
+  }
+}
+
 double Simulation::pair_eta(double mi, double mj, double eta) const {
   if (material_.reference == DampingReference::absolute) return eta * material_.damping_scale;
   const double meff = mi * mj / (mi + mj);
@@ -702,7 +711,19 @@ void Simulation::step(std::int64_t nsteps, bool diagnose) {
     }
     ++step_count_;
     time_ += dt_;
+    avg_.wall_xx += m_.wall_sigma_xx;
+    avg_.wall_yy += m_.wall_sigma_yy;
+    avg_.lw_xx += m_.lw_xx;
+    avg_.lw_yy += m_.lw_yy;
+    avg_.lw_xy += m_.lw_xy;
+    ++avg_.samples;
   }
+}
+
+Simulation::MeanStress Simulation::mean_stress() const {
+  if (avg_.samples == 0) return {m_.wall_sigma_xx, m_.wall_sigma_yy, m_.lw_xx, m_.lw_yy, m_.lw_xy, 0};
+  const double inv = 1.0 / static_cast<double>(avg_.samples);
+  return {avg_.wall_xx * inv, avg_.wall_yy * inv, avg_.lw_xx * inv, avg_.lw_yy * inv, avg_.lw_xy * inv, avg_.samples};
 }
 
 // ---------------------------------------------------------------------------
@@ -805,7 +826,7 @@ void get_vec(std::istream& in, std::vector<T>& v) {
   in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
   if (!in) throw std::runtime_error("checkpoint: truncated file");
 }
-constexpr std::uint64_t kMagic = 0x4d504c44454d3031ull;  // "MPLDEM01"
+constexpr std::uint64_t kMagic = 0x4d504c44454d3032ull;  // "MPLDEM02"
 }  // namespace
 
 void Simulation::save(std::ostream& o) const {
@@ -825,6 +846,7 @@ void Simulation::save(std::ostream& o) const {
   put(o, step_count_); put(o, rebuilds_); put(o, time_); put(o, m_);
   put(o, gx_); put(o, gy_); put(o, rotation_locked_); put_vec(o, pos_of_id_);
   put_vec(o, ux_); put_vec(o, uy_); put(o, max_disp2_); put_vec(o, split_);
+  put(o, avg_);
 }
 
 void Simulation::load(std::istream& in) {
@@ -843,6 +865,7 @@ void Simulation::load(std::istream& in) {
   get(in, step_count_); get(in, rebuilds_); get(in, time_); get(in, m_);
   get(in, gx_); get(in, gy_); get(in, rotation_locked_); get_vec(in, pos_of_id_);
   get_vec(in, ux_); get_vec(in, uy_); get(in, max_disp2_); get_vec(in, split_);
+  get(in, avg_);
   scratch_.assign(static_cast<std::size_t>(threads_), {});
   for (int t = 1; t < threads_; ++t) scratch_[static_cast<std::size_t>(t)].assign(7 * x_.size(), 0.0);
 }

@@ -34,6 +34,8 @@ struct StageSpec {
   double inertial_number = 1e-3;    ///< sets the axial strain rate ...
   double strain_rate = 0;           ///< ... unless given (1/s, > 0)
   double snapshot_interval = 0.01;  ///< axial strain between snapshots (0: none)
+  std::vector<double> snapshot_strains;       ///< explicit eps1 list (replaces the interval if given)
+  std::vector<double> snapshot_stress_ratios; ///< q/p levels (filtered wall stresses), first crossing
   bool snapshot_start = true, snapshot_peak = true;
   // both
   std::optional<double> friction_angle_deg;  ///< sets tan(phi_mu) from this stage on
@@ -106,6 +108,7 @@ class Runner {
   void write_figures() const;
   void progress(bool force);
   void control_step();
+  std::string due_snapshot();  // label of a shear snapshot due at this step ("" if none)
 
   Scenario sc_;
   Simulation sim_;
@@ -125,6 +128,8 @@ class Runner {
     std::int64_t hold_ok = 0;
     double sxx_f = 0, syy_f = 0;          // filtered stresses of the servo
     double ix = 0, iy = 0;                // integral terms of the servo (strain rates)
+    std::int32_t next_strain_idx = 0;     // into snapshot_strains
+    std::int32_t next_qp_idx = 0;         // into snapshot_stress_ratios
   } st_;
   std::vector<std::vector<double>> rows_, elgp_;
   std::vector<std::string> stage_names_;

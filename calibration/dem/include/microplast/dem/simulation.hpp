@@ -59,6 +59,14 @@ struct Measures {
   double elastic_energy = 0;                    ///< sum 1/2 k_n d^2 + 1/2 S^2/k_s (walls included)
 };
 
+/// Running sums of the stresses over the steps since the last reset (time average
+/// over an output interval: one sample per step, after its force computation).
+struct StressAverage {
+  double wall_xx = 0, wall_yy = 0;          ///< sums of the wall stresses
+  double lw_xx = 0, lw_yy = 0, lw_xy = 0;   ///< sums of the Love-Weber components
+  std::int64_t samples = 0;
+};
+
 /// One particle-particle contact as reported in snapshots.
 struct ContactRecord {
   std::int32_t id_i, id_j;   ///< stable ids, ordered so the branch angle is in [0, 180)
@@ -93,6 +101,11 @@ class Simulation {
   void set_rotation_locked(bool locked) { rotation_locked_ = locked; }
   /// Sets the velocity of the disk with stable id `id`.
   void set_velocity(std::int32_t id, double vx, double vy, double omega);
+  /// Adds the affine velocity field of the box strain rates (exx_dot, eyy_dot, 1/s) about the
+  /// box centre to every disk (walls mode; a periodic cell's velocities are fluctuations):
+  /// starting a strain-controlled stage with the disks already moving with the walls avoids
+  /// the velocity jump at the platens (dashpot and inertia shock).
+  void add_affine_velocity(double exx_dot, double eyy_dot);
   double friction() const { return material_.contact.friction; }
   /// Advances `n` steps. With `diagnose` the last step also fills the
   /// per-step diagnostics of measures().
@@ -115,6 +128,12 @@ class Simulation {
   /// periodic = Love-Weber average.
   double sigma_xx() const { return boundary_ == Boundary::walls ? m_.wall_sigma_xx : m_.lw_xx; }
   double sigma_yy() const { return boundary_ == Boundary::walls ? m_.wall_sigma_yy : m_.lw_yy; }
+
+  /// Time average of the stresses since the last reset_stress_average() (one sample
+  /// per step). With no sample yet it is the current state.
+  struct MeanStress { double wall_xx, wall_yy, lw_xx, lw_yy, lw_xy; std::int64_t samples; };
+  MeanStress mean_stress() const;
+  void reset_stress_average() { avg_ = StressAverage{}; }
 
   /// Particles in packing order (id order).
   struct ParticleRow { double x, y, r, vx, vy, omega; };
@@ -180,6 +199,7 @@ class Simulation {
   std::int64_t step_count_ = 0, rebuilds_ = 0;
   double time_ = 0;
   Measures m_;
+  StressAverage avg_;
 };
 
 /// Largest stable time step of the scheme for this material and disk-size set
