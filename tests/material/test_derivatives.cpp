@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 #include <functional>
 
 #include "microplast/flow/flow_rule.hpp"
@@ -98,11 +99,16 @@ TEST(YieldDerivatives, SmoothEq10HasTheZeroSetOfTheWrittenForm) {
 }
 
 // Stress-dilatancy direction: m_p/m_q = 2 D(phi) (plane_2d), 1.5 D(phi) (3d),
-// D = sin phi - 2 cos phi tan(phi - phi_cs); derivatives against FD.
+// D = sin phi - 2 cos phi tan(phi - phi_cs); derivatives against FD
+// (relative 1e-6, plus the FD rounding floor 1e-14/h: m_q = 1 - O(1e-12) far
+// from the tip has a derivative ~1e-17 that FD cannot see). Samples include
+// the tip limit form, q = 0.5, 1 and 3 eta_fade p.
 TEST(FlowDerivatives, StressDilatancyDirectionAndDerivativeMatchFiniteDifferences) {
+  std::vector<Eigen::Vector3d> points(std::begin(samples), std::end(samples));
+  for (double k : {0.5, 1.0, 3.0}) points.push_back({50e3, k * flow::StressDilatancy::eta_fade * 50e3, 100e3});
   for (InvariantSet set : {InvariantSet::plane_2d, InvariantSet::three_d}) {
     const flow::StressDilatancy sd{10.0 * 3.14159265358979 / 180, set};
-    for (const auto& x : samples) {
+    for (const auto& x : points) {
       const flow::Direction d = sd.direction(x(0), x(1));
       for (int i = 0; i < 2; ++i) {
         const double h = 1e-6 * x(i);
@@ -111,7 +117,8 @@ TEST(FlowDerivatives, StressDilatancyDirectionAndDerivativeMatchFiniteDifference
         xm(i) -= h;
         const Eigen::Vector2d fd = (sd.direction(xp(0), xp(1)).m - sd.direction(xm(0), xm(1)).m) / (2 * h);
         for (int k = 0; k < 2; ++k)
-          EXPECT_NEAR(d.dm(k, i), fd(k), rel_tol * (std::abs(fd(k)) + d.dm.cwiseAbs().maxCoeff()));
+          EXPECT_NEAR(d.dm(k, i), fd(k), rel_tol * (std::abs(fd(k)) + d.dm.cwiseAbs().maxCoeff()) + 1e-14 / h)
+              << "p " << x(0) << " q " << x(1) << " component " << k << " wrt " << i;
       }
     }
   }

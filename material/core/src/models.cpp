@@ -95,6 +95,7 @@ struct MicrostructuralLaw {
   bool associated;
   flow::StressDilatancy dilatancy;
   hardening::ContactDensity contacts;
+  double eta_most_dilative;  ///< upper end of the scalar implicit return (stress_dilatancy.hpp)
 
   explicit MicrostructuralLaw(const ParameterSet& P)
       : invariants(static_cast<InvariantSet>(static_cast<int>(P.at("invariants")))),
@@ -103,13 +104,17 @@ struct MicrostructuralLaw {
         surface{P.at("kappa"), P.at("n")},
         associated(P.at("flow_rule") == 0),
         dilatancy{P.at("phi_cs_deg") * deg, invariants},
-        contacts{P.at("N_ref"), P.at("p_ref"), P.at("beta"), P.at("h_N")} {}
+        contacts{P.at("N_ref"), P.at("p_ref"), P.at("beta"), P.at("h_N")},
+        eta_most_dilative(dilatancy.most_dilative_stress_ratio()) {}
 
   elasticity::Moduli moduli(double p, double e) const { return elastic.moduli(p, e); }
   yield::Derivatives yield(double p, double q, double px) const { return yield::evaluate(surface, p, q, px); }
   flow::Direction flow(double p, double q, double /*px*/, const yield::Derivatives& f) const {
     return associated ? flow::associated(f) : dilatancy.direction(p, q);
   }
+  /// Stress-dilatancy: m = m(q/p), the implicit return is a scalar equation in q/p.
+  bool flow_depends_on_stress_ratio_only() const { return !associated; }
+  double flow_stress_ratio_limit() const { return eta_most_dilative; }
   double p_x(const StateVector& s) const { return contacts.p_x(s[0]); }
   double void_ratio(const StateVector& s) const { return s[2]; }
   double hardening_modulus(double /*e*/) const { return contacts.modulus(); }

@@ -19,6 +19,20 @@
 // The mobilized-plane dilatancy vanishes at phi = phi_cs; the volumetric
 // rate vanishes where tan(phi - phi_cs) = tan(phi)/2, which has a solution
 // only for phi_cs < 19.47 deg (= max over phi of phi - atan(tan(phi)/2)).
+//
+// Limit form at the tip q -> 0 (no mobilized plane when s1 = s3): the
+// deviatoric component fades out below eta_fade,
+//   m_q = eta / sqrt(eta^2 + eta_fade^2),
+// so that isotropic loading gives isotropic plastic strain and the
+// algorithmic tangent keeps a finite deviatoric stiffness
+// 2G / (1 + G_q dlambda / (eta_fade p)) at q = 0 (with m_q = 1 there the
+// cone vertex absorbs every small deviatoric strain: zero shear tangent and
+// a non-unique strain under stress control). m_p = 2 D (D/eps_q ratio of
+// eqs. 2-6) is kept, so the flow ratio is that of eqs. (2)-(6) times
+// sqrt(1 + (eta_fade/eta)^2): relative change < 5e-7 for eta > 1e-3,
+// < 5e-11 for eta > 0.1.
+// eta_fade = 1e-6 is the fade of the independent reference rate equations
+// (material/accuracy, rate_models.cpp).
 #include <algorithm>
 #include <cmath>
 
@@ -32,6 +46,7 @@ struct StressDilatancy {
   InvariantSet invariants;
   double tan_phi_cs = std::tan(phi_cs);
   static constexpr double max_sin_phi = 0.995;  ///< phi is capped below 90 deg (tension side)
+  static constexpr double eta_fade = 1e-6;       ///< stress ratio below which m_q fades to 0 (tip limit form)
 
   /// D(phi) and dD/dphi from sin(phi), without trigonometric calls:
   /// tan(phi - phi_cs) = (tan phi - tan phi_cs)/(1 + tan phi tan phi_cs).
@@ -41,6 +56,25 @@ struct StressDilatancy {
     const double t = (tp - tc) / (1 + tp * tc);
     D = sin_phi - 2 * cos_phi * t;
     dD = cos_phi + 2 * sin_phi * t - 2 * cos_phi * (1 + t * t);
+  }
+
+  /// q/p of a mobilized friction angle phi in this invariant set.
+  static double stress_ratio(double sin_phi, InvariantSet set) {
+    return set == InvariantSet::plane_2d ? 2 * sin_phi : 6 * sin_phi / (3 - sin_phi);
+  }
+  /// The most dilative stress ratio: D(phi) decreases up to phi_min, where
+  /// dD/dphi = 0, and rises again above it (D -> 1 as phi -> 90 deg: a
+  /// formula artefact at sigma_1/sigma_3 > ~10, about 56 deg for phi_cs = 10 deg).
+  /// The implicit scalar return searches below it.
+  double most_dilative_stress_ratio() const {
+    double lo = phi_cs, hi = std::asin(max_sin_phi);
+    for (int i = 0; i < 60; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      double D, dD;
+      ratio(std::sin(mid), std::cos(mid), D, dD);
+      (dD < 0 ? lo : hi) = mid;
+    }
+    return stress_ratio(std::sin(0.5 * (lo + hi)), invariants);
   }
 
   Direction direction(double p, double q) const {
@@ -65,7 +99,12 @@ struct StressDilatancy {
     const double cos_phi = std::sqrt(1 - sin_phi * sin_phi);
     double D, dD;
     ratio(sin_phi, cos_phi, D, dD);
-    d.m << factor * D, 1.0;
+    const double e2 = eta * eta + eta_fade * eta_fade;
+    const double root = std::sqrt(e2);
+    d.m << factor * D, eta / root;
+    const double dmq_deta = eta_fade * eta_fade / (e2 * root);
+    d.dm(1, 0) = dmq_deta * (-eta / p);
+    d.dm(1, 1) = dmq_deta / p;
     if (!capped) {
       const double dphi_deta = dsin_deta / cos_phi;
       const double dmp_deta = factor * dD * dphi_deta;

@@ -55,6 +55,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <concepts>
 
 #include "microplast/elasticity/elasticity.hpp"
 #include "microplast/flow/flow_rule.hpp"
@@ -212,6 +213,60 @@ double pegasus(G&& g, double a0, double a1, double g0, double g1, double tol, in
     g1 = ga;
   }
   return a1;
+}
+
+/// Laws whose flow direction depends on the stress ratio eta = q/p only
+/// (the stress-dilatancy rule) say so with
+/// `bool flow_depends_on_stress_ratio_only() const`; the implicit integrator
+/// then solves the return as one scalar equation in eta (see below).
+/// Such laws also give `double flow_stress_ratio_limit() const`, the eta
+/// up to which the scalar return searches (above it: the 4x4 Newton).
+template <class Law>
+constexpr bool may_have_ratio_flow = requires(const Law& l) {
+  { l.flow_depends_on_stress_ratio_only() } -> std::convertible_to<bool>;
+  { l.flow_stress_ratio_limit() } -> std::convertible_to<double>;
+};
+
+/// One point of the scalar (stress-ratio) return: R = ln(1 + f) and dR/dx.
+struct ScalarPoint {
+  double R = 0, dR = 0, f = 0, p = 0, q = 0, dl = 0, y = 0;
+};
+/// Where an evaluation of the scalar return landed.
+enum class Side { valid, outside, inside };  ///< valid: R, dR usable; outside/inside: side of the root only
+
+/// Safeguarded Newton on a bracket [a, b]: the end a is outside the surface
+/// (the trial state, R > 0), b inside or invalid. Points where the equation
+/// cannot be evaluated report the side they lie on (e.g. a hardening
+/// exponent beyond 50: inside; p_x -> 0: outside). A Newton step leaving the
+/// open bracket, or from a point without a derivative, is replaced by
+/// bisection. Converged when |f| <= tol.
+template <class Eval>
+bool bracketed_newton(Eval&& eval, double a, const ScalarPoint& Pa, double b, double tol, int max_iter,
+                      ScalarPoint& out, int& iterations) {
+  double x = a;
+  ScalarPoint P = Pa;
+  bool newton = true;
+  for (int k = 0; k < max_iter; ++k) {
+    const double lo = std::min(a, b), hi = std::max(a, b);
+    double xn = newton && P.dR != 0 ? x - P.R / P.dR : 0.5 * (a + b);
+    if (!(xn > lo && xn < hi)) xn = 0.5 * (a + b);
+    ++iterations;
+    ScalarPoint Pn;
+    const Side side = eval(xn, Pn);
+    if (side == Side::valid && std::abs(Pn.f) <= tol) {
+      out = Pn;
+      return true;
+    }
+    if (side == Side::outside || (side == Side::valid && Pn.R > 0))
+      a = xn;
+    else
+      b = xn;
+    x = xn;
+    P = Pn;
+    newton = side == Side::valid;
+    if (!(std::abs(b - a) > 1e-15 * std::max(std::abs(a), std::abs(b)))) return false;
+  }
+  return false;
 }
 
 }  // namespace detail
@@ -400,13 +455,101 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
     return true;
   };
 
-  bool converged = false, vertex = false;
+  // Scalar return for flow directions that depend on eta = q/p only
+  // (stress-dilatancy). With m = m(eta), r0, r1 and eta = q/p give
+  //   dlambda(eta) = (q_tr - eta p_tr) / (G_q m_q - eta K_p m_p),
+  //   p = p_tr - K_p dlambda m_p,  q = eta p,  y = y_n + H dlambda m_p,
+  // so the return is the one equation R(eta) = ln(1 + f(p, q, e^y)) = 0 on
+  // eta in (0, eta_tr], solved by bracketed Newton from eta_tr (R > 0).
+  // At an isotropic trial state (q_tr = 0, m_q(0) = 0) q stays 0 and the
+  // unknown is dlambda in [0, (p_tr - p_min)/(K_p m_p)]. This replaces the
+  // 4x4 Newton, which diverges from far trial states when H = d ln p_x /
+  // d eps_v^p is large (DEM calibrations: H ~ 1e5). The 4x4 Jacobian at the
+  // solution gives the consistent tangent as before; if the scalar solve
+  // fails the 4x4 Newton runs.
+  bool ratio_solved = false;
+  if constexpr (may_have_ratio_flow<Law>) if (law.flow_depends_on_stress_ratio_only()) {
+    const yield::Derivatives no_f{};
+    ScalarPoint sol;
+    int its = 0;
+    bool ok = false;
+    if (tr.q > 0) {
+      auto eval_eta = [&](double eta, ScalarPoint& P) {
+        const flow::Direction g = law.flow(1.0, eta, 1.0, no_f);  // m(eta); dm/deta = dm(., 1) at p = 1
+        const double mp = g.m(0), mq = g.m(1);
+        const double num = tr.q - eta * tr.p;
+        const double den = rm.G_q * mq - eta * rm.K_p * mp;
+        // den <= 0: between eta_tr and a pole of dlambda(eta) (dlambda < 0), on the trial's side
+        if (!(den > 0)) return Side::outside;
+        const double dl = num / den;
+        const double vol = dl * mp;  // plastic volumetric strain
+        const double p = tr.p - rm.K_p * vol;
+        if (!(p >= law.p_min)) return Side::inside;  // compaction beyond p_min: p_x grows, f -> -1
+        if (H * vol > 50.0) return Side::inside;
+        if (H * vol < -50.0) return Side::outside;
+        const double y = y_n + H * vol;
+        const double px = std::exp(y), q = eta * p;
+        const yield::Derivatives f = law.yield(p, q, px);
+        if (!std::isfinite(f.value)) return Side::outside;
+        if (!(f.value > -1.0)) return Side::inside;
+        const double dden = rm.G_q * g.dm(1, 1) - rm.K_p * mp - eta * rm.K_p * g.dm(0, 1);
+        const double ddl = (-tr.p * den - num * dden) / (den * den);
+        const double dvol = ddl * mp + dl * g.dm(0, 1);  // d(dlambda m_p)/deta
+        const double dp = -rm.K_p * dvol;
+        const double df = f.gradient(0) * dp + f.gradient(1) * (p + eta * dp) + f.gradient(2) * px * H * dvol;
+        P = {std::log1p(f.value), df / (1.0 + f.value), f.value, p, q, dl, y};
+        return Side::valid;
+      };
+      // Upper end: eta_tr, or the law's limit of the physical branch (for the
+      // stress-dilatancy the most dilative ratio: above it D rises again and
+      // the equation has spurious roots; dlambda(eta) has a pole beyond the cap).
+      const double eta_a = std::min(tr.q / tr.p, law.flow_stress_ratio_limit());
+      ScalarPoint Pa;
+      const Side side_a = eval_eta(eta_a, Pa);
+      if (side_a == Side::outside || (side_a == Side::valid && Pa.R > 0)) {
+        if (side_a != Side::valid) Pa = ScalarPoint{};  // bisect first: no derivative there
+        ok = bracketed_newton(eval_eta, eta_a, Pa, 0.0, tol, 120, sol, its);
+      }
+    } else {
+      const flow::Direction g0 = law.flow(1.0, 0.0, 1.0, no_f);
+      const double mp = g0.m(0);
+      if (g0.m(1) == 0 && mp > 0) {
+        auto eval_dl = [&](double dl, ScalarPoint& P) {
+          const double p = tr.p - rm.K_p * dl * mp;
+          if (!(p >= law.p_min)) return Side::inside;
+          if (H * dl * mp > 50.0) return Side::inside;
+          const double y = y_n + H * dl * mp;
+          const double px = std::exp(y);
+          const yield::Derivatives f = law.yield(p, 0.0, px);
+          if (!std::isfinite(f.value)) return Side::outside;
+          if (!(f.value > -1.0)) return Side::inside;
+          const double df = -f.gradient(0) * rm.K_p * mp + f.gradient(2) * px * H * mp;
+          P = {std::log1p(f.value), df / (1.0 + f.value), f.value, p, 0.0, dl, y};
+          return Side::valid;
+        };
+        ScalarPoint Pa;
+        if (eval_dl(0.0, Pa) != Side::valid) Pa = ScalarPoint{};
+        ok = bracketed_newton(eval_dl, 0.0, Pa, (tr.p - law.p_min) / (rm.K_p * mp), tol, 120, sol, its);
+      }
+    }
+    if (ok) {
+      x << sol.p, sol.q, sol.dl, sol.y;
+      residual(x, r, &J);
+      ratio_solved = scaled_norm(r) <= tol || solve_regular(false) == 0;  // polish if rounding left r0, r1 off
+    }
+    if (!ratio_solved) x << tr.p, tr.q, 0.0, y_n;  // the 4x4 Newton starts from the trial state
+    it += its;
+  }
+
+  bool converged = ratio_solved, vertex = false;
   bool start_at_vertex = false;
-  if (tr.q <= 0) {
+  if (tr.q <= 0 && !ratio_solved) {
     const yield::Derivatives f0 = law.yield(tr.p, 0.0, px_n);
     start_at_vertex = law.flow(tr.p, 0.0, px_n, f0).m(1) > 0;
   }
-  if (start_at_vertex) {
+  if (ratio_solved) {
+    // done: x, r, J at the solution
+  } else if (start_at_vertex) {
     vertex = converged = solve_vertex();
   } else {
     int status = solve_regular(true);
