@@ -12,6 +12,7 @@ add_library(microplast_analysis STATIC
   src/laws.cpp
   src/calibration_file.cpp
   src/synthetic.cpp
+  src/network.cpp
   src/pipeline.cpp)
 add_library(microplast::analysis ALIAS microplast_analysis)
 target_include_directories(microplast_analysis PUBLIC

@@ -1,119 +1,140 @@
 #!/usr/bin/env bash
-# Regenerates the embedded default calibration from scratch:
-#   DEM runs (microplast-dem) -> manifest -> microplast-calibrate run ->
+# Regenerates the embedded default calibration from the DEM data committed in
+# calibration/data/dem/:
+#   manifest (calibration/data/fits/inputs/manifest.json, paths into
+#   calibration/data/dem/) -> microplast-calibrate run ->
 #   calibration/data/default_calibration.json + calibration/data/fits/
 #
-#   calibration/analysis/regenerate_default.sh [--build DIR] [--work DIR] [--disks N] [--skip-dem]
+#   calibration/analysis/regenerate_default.sh [--build DIR] [--disks N] [--work DIR] [--dry-run]
 #
-# The committed default was made with --disks 800 (reduced specimens, see
-# calibration/data/README.md); --disks 5651 runs the paper's specimen size
-# (hours on 2 cores). The four DEM runs (isotropic with unload-reload cycles;
-# constant-p shearing at 25, 50, 100 kPa) run in parallel; with 800 disks they
-# took about 11 minutes wall on the 2 shared cores of the development machine,
-# the calibration itself about 6 s. --skip-dem reuses the runs in --work.
+# --disks selects the committed data set: calibration/data/dem/isotropic_<N>/
+# (isotropic 5 kPa -> 1 MPa with holds and unload-reload cycles) and
+# calibration/data/dem/shear_p<kPa>_<N>/ (constant-p shearing, every p found).
+# The default is the largest N for which both exist. No DEM run is made: the
+# DEM runs themselves are documented in docs/dem.md (microplast-dem presets
+# 'isotropic' and 'shear_p<kPa>'), and take hours at 5651 disks on 2 cores.
+# --dry-run writes the manifest and the fit into --work without installing.
+# Takes seconds (docs/calibration.md gives the measured time).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build="$root/build/release"
-work="${TMPDIR:-/tmp}/microplast_default"
-disks=800
-skip_dem=0
+work="${TMPDIR:-/tmp}/microplast_default_$$"
+disks=""
+install=1
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) build=$(cd "$2" && pwd); shift 2 ;;
     --work) work="$2"; shift 2 ;;
     --disks) disks="$2"; shift 2 ;;
-    --skip-dem) skip_dem=1; shift ;;
-    *) echo "unknown option $1" >&2; exit 2 ;;
+    --dry-run) install=0; shift ;;
+    --skip-dem) shift ;;  # accepted for compatibility: no DEM is ever run here
+    *) echo "unknown option $1 (options: --build DIR --disks N --work DIR --dry-run)" >&2; exit 2 ;;
   esac
 done
-dem="$build/calibration/dem/microplast-dem"
 cal="$build/calibration/analysis/microplast-calibrate"
-[ -x "$cal" ] || { echo "missing $cal (build the project first)" >&2; exit 1; }
-mkdir -p "$work"
-t0=$(date +%s)
-
-if [ "$skip_dem" = 0 ]; then
-  [ -x "$dem" ] || { echo "missing $dem (build the project first)" >&2; exit 1; }
-  # Scenarios: the DEM presets with the specimen size and output folder set;
-  # shearing at 25 and 100 kPa from the shear_p50 preset with its p changed.
-  "$dem" --print-preset isotropic > "$work/iso.json"
-  "$dem" --print-preset shear_p50 > "$work/shear_p50.json"
-  python3 - "$work" "$disks" <<'PY'
-import json, sys
-work, disks = sys.argv[1], int(sys.argv[2])
-iso = json.load(open(f"{work}/iso.json"))
-iso["specimen"]["n_particles"] = disks
-iso["output"]["directory"] = f"{work}/iso"
-json.dump(iso, open(f"{work}/iso.json", "w"), indent=1)
-base = json.load(open(f"{work}/shear_p50.json"))
-for kp in (25, 50, 100):
-    j = json.loads(json.dumps(base))
-    j["name"] = f"shear_p{kp}"
-    j["specimen"]["n_particles"] = disks
-    j["output"]["directory"] = f"{work}/shear_p{kp}"
-    st = [s for s in j["stages"] if s["type"] != "shear"]
-    shear = dict([s for s in base["stages"] if s["type"] == "shear"][0])
-    if kp != 50:
-        if kp < 50:
-            st = [s for s in st if s["name"] in ("prep", "iso_5kPa")]
-        st.append({"type": "isotropic", "name": f"iso_{kp}kPa", "p": kp * 1e3, "snapshot": True,
-                   "min_steps": 5000, "unbalanced_tolerance": 0.002, "output_interval": 1000})
-    shear["p"] = kp * 1e3
-    st.append(shear)
-    j["stages"] = st
-    json.dump(j, open(f"{work}/shear_p{kp}.json", "w"), indent=1)
-PY
-  pids=()
-  for s in iso shear_p25 shear_p50 shear_p100; do
-    "$dem" --scenario "$work/$s.json" --no-vtu --no-figures --resume > "$work/$s.log" 2>&1 &
-    pids+=($!)
+[ -x "$cal" ] || { echo "missing $cal (build the target microplast-calibrate first, or pass --build)" >&2; exit 1; }
+dem="$root/calibration/data/dem"
+if [ -z "$disks" ]; then
+  for d in $(ls -d "$dem"/isotropic_* 2>/dev/null | sed 's/.*_//' | sort -n); do
+    ls -d "$dem"/shear_p*_"$d" > /dev/null 2>&1 && disks="$d"
   done
-  for p in "${pids[@]}"; do wait "$p"; done
-  echo "DEM runs done in $(( $(date +%s) - t0 )) s"
 fi
-
-# Inputs of the calibration, copied next to the manifest (and committed with the default).
+[ -n "$disks" ] || { echo "no committed DEM data set (calibration/data/dem/isotropic_<N> and shear_p<kPa>_<N>)" >&2; exit 2; }
+[ -d "$dem/isotropic_$disks" ] || { echo "missing $dem/isotropic_$disks" >&2; exit 2; }
+t0=$(date +%s.%N)
+data="$root/calibration/data"
 in="$work/inputs"
-rm -rf "$in"
-mkdir -p "$in"
-cp "$work/iso/isotropic.timeseries.csv" "$in/iso.timeseries.csv"
-python3 - "$work" "$in" "$disks" <<'PY'
-import json, shutil, sys, os
-work, inp, disks = sys.argv[1], sys.argv[2], int(sys.argv[3])
-stages = [l.split(":", 1)[1].split() for l in open(f"{inp}/iso.timeseries.csv") if l.startswith("# stages:")][0]
-names = [s.split("=", 1)[1] for s in stages if not s.endswith("=prep")]
+[ "$install" = 1 ] && in="$data/fits/inputs"
+mkdir -p "$work" "$in"
+rm -f "$in"/*
+python3 - "$dem" "$in" "$disks" <<'PY'
+import glob, json, os, re, sys
+dem, inp, disks = sys.argv[1], sys.argv[2], int(sys.argv[3])
+rel = lambda p: os.path.relpath(p, inp)
+
+def stages(series):
+    for l in open(series):
+        if l.startswith("# stages:"):
+            return [s.split("=", 1)[1] for s in l.split(":", 1)[1].split()]
+    raise SystemExit(f"{series}: no '# stages:' comment")
+
+iso = f"{dem}/isotropic_{disks}/isotropic.timeseries.csv"
+names = [s for s in stages(iso) if s != "prep"]
 m = {"source": "dem", "seed": 1, "disks": disks, "p_ref": 50e3, "iso_p_min": 5e3, "ncl_p_min": 100e3,
-     "scenario": f"microplast-dem presets 'isotropic' and 'shear_p50' with n_particles {disks} (walls, seed 1); "
-                 "constant-p shearing at 25, 50, 100 kPa",
-     "isotropic": [{"series": "iso.timeseries.csv", "stages": names, "reduce": "stage_end",
+     "isotropic": [{"series": rel(iso), "stages": names, "reduce": "stage_end",
                     "p_starts": [5e3, 20e3, 50e3, 100e3, 200e3]}],
-     "cycles": {"series": "iso.timeseries.csv", "stages": names, "reduce": "stage_end"},
+     "cycles": {"series": rel(iso), "stages": names, "reduce": "stage_end"},
      "shear": []}
+ps = []
+for d in sorted(glob.glob(f"{dem}/shear_p*_{disks}"), key=lambda d: int(re.search(r"shear_p(\d+)_", d).group(1))):
+    kp = int(re.search(r"shear_p(\d+)_", d).group(1))
+    ts = f"{d}/shear_p{kp}.timeseries.csv"
+    if not os.path.exists(ts):
+        continue
+    # the hydrostatic state first, then every sheared snapshot in the order of eps_1, then the peak
+    snaps = sorted(glob.glob(f"{d}/shear_p{kp}_shear_eps1_*.contacts.csv"))
+    start = f"{d}/shear_p{kp}_shear_start.contacts.csv"
+    peak = f"{d}/shear_p{kp}_shear_peak.contacts.csv"
+    if not os.path.exists(start) or not snaps:
+        continue
+    lst = [start] + snaps + ([peak] if os.path.exists(peak) else [])
+    m["shear"].append({"series": rel(ts), "stages": ["shear"], "snapshots": [rel(s) for s in lst]})
+    ps.append(kp)
+# eq. (7): kappa = a/b pairs a with the b measured in shear, so the adopted
+# eq. (7) fit uses the starts at the shear pressures (docs/calibration.md)
+m["eq7_adopted_starts"] = [kp * 1e3 for kp in ps if kp * 1e3 in m["isotropic"][0]["p_starts"]] or m["isotropic"][0]["p_starts"]
+# small-strain moduli of the contact network at every isotropic hold (and the start of every shear run)
+m["network"] = [rel(f) for f in sorted(glob.glob(f"{dem}/isotropic_{disks}/isotropic_iso_*_end.contacts.csv"))
+                if os.path.exists(f.replace(".contacts.csv", ".particles.csv"))]
+if not m["shear"]:
+    raise SystemExit(f"no shear runs with snapshots for {disks} disks")
+m["scenario"] = (f"microplast-dem presets 'isotropic' and 'shear_p<kPa>', {disks} disks between walls, seed 1 "
+                 f"(calibration/data/dem/*_{disks}); constant-p shearing at " + ", ".join(map(str, ps)) + " kPa")
 if disks != 5651:
-    m["notes"] = (f"Reduced DEM specimens of {disks} disks, not the paper's 5651 "
-                  "(see calibration/data/fits/README.md).")
-for kp in (25, 50, 100):
-    d = f"{work}/shear_p{kp}"
-    shutil.copy(f"{d}/shear_p{kp}.timeseries.csv", f"{inp}/shear_p{kp}.timeseries.csv")
-    snaps = []
-    for lab in ["start"] + [f"eps1_0.{k:03d}" for k in range(10, 101, 10)] + ["peak"]:
-        src = f"{d}/shear_p{kp}_shear_{lab}.contacts.csv"
-        if os.path.exists(src):
-            shutil.copy(src, f"{inp}/shear_p{kp}_{lab}.contacts.csv")
-            snaps.append(f"shear_p{kp}_{lab}.contacts.csv")
-    m["shear"].append({"series": f"shear_p{kp}.timeseries.csv", "stages": ["shear"], "snapshots": snaps})
+    m["notes"] = f"DEM specimens of {disks} disks, not the paper's 5651 (calibration/data/fits/README.md)."
 json.dump(m, open(f"{inp}/manifest.json", "w"), indent=1)
+print(f"manifest: {disks} disks, isotropic run + shear at {ps} kPa")
 PY
+# The constant-p 50 kPa series is also copied beside the manifest: the driver
+# stage of ./run.sh compares the models with calibration/data/fits/inputs/*shear_p50*.
+[ -f "$dem/shear_p50_$disks/shear_p50.timeseries.csv" ] && cp "$dem/shear_p50_$disks/shear_p50.timeseries.csv" "$in/shear_p50.timeseries.csv"
 "$cal" run --manifest "$in/manifest.json" --out "$work/out"
 
-# Install as the embedded default.
-data="$root/calibration/data"
-mkdir -p "$data/fits"
-rm -rf "$data/fits/inputs"
-rm -f "$data/fits/"*.csv  # README.md (what the default was fitted from) is kept
-cp "$work/out/fits/"*.csv "$data/fits/"
-mkdir -p "$data/fits/inputs"
-cp "$in/"* "$data/fits/inputs/"
-cp "$work/out/paper_comparison.md" "$data/fits/paper_comparison.md"
-"$cal" validate "$work/out/calibration.json" --copy-to "$data/default_calibration.json" > /dev/null
-echo "default calibration regenerated in $(( $(date +%s) - t0 )) s: $data/default_calibration.json"
+if [ "$install" = 1 ]; then
+  mkdir -p "$data/fits"
+  rm -f "$data/fits/"*.csv  # README.md (what the default was fitted from) is kept
+  cp "$work/out/fits/"*.csv "$data/fits/"
+  cp "$work/out/paper_comparison.md" "$data/fits/paper_comparison.md"
+  "$cal" validate "$work/out/calibration.json" --copy-to "$data/default_calibration.json" > /dev/null
+  rm -rf "$data/fits/variants"
+  mkdir -p "$data/fits/variants"
+  for v in "$work/out/variants/"*.json; do "$cal" validate "$v" --copy-to "$data/fits/variants/$(basename "$v")" > /dev/null; done
+  # the figures of docs/ that come from the calibration
+  figs="$root/docs/figures"
+  mkdir -p "$figs"
+  for f in fig06_rose fig12_eq7 fig14_yield; do cp "$work/out/figures/$f.png" "$figs/"; done
+  cp "$work/out/fits/"fig06_*.csv "$work/out/fits/"fig12_*.csv "$work/out/fits/"fig14_*.csv "$figs/"
+  echo "default calibration regenerated from $disks-disk DEM data in $(echo "$(date +%s.%N) - $t0" | bc) s: $data/default_calibration.json"
+  # the models against the DEM (material-point driver), if it is built
+  if [ -x "$build/material/driver/microplast-point" ]; then
+    t1=$(date +%s.%N)
+    "$root/calibration/analysis/compare_models.sh" --build "$build" --fit "$work/out" --out "$work/compare" > /dev/null
+    rm -rf "$data/fits/compare"
+    mkdir -p "$data/fits/compare"
+    cp "$work/compare/compare_rms_all.csv" "$data/fits/compare/"
+    for d in "$work/compare"/*/run*; do
+      v=$(basename "$(dirname "$d")"); r=$(basename "$d")
+      cp "$d/compare_dem.png" "$data/fits/compare/${v}_${r}.png"
+      cp "$d/compare_rms.csv" "$data/fits/compare/${v}_${r}_rms.csv"
+    done
+    # docs/figures/compare_*: the default calibration against the first shear run (50 kPa)
+    d0="$work/compare/default/run0"
+    cp "$d0/compare_dem.png" "$d0/compare_rms.csv" "$d0/compare_microstructural.csv" "$d0/compare_modified_cam_clay.csv" "$figs/"
+    cp "$work/compare/compare_rms_all.csv" "$figs/compare_rms_all.csv"
+    echo "models against the DEM in $(echo "$(date +%s.%N) - $t1" | bc) s: $data/fits/compare/compare_rms_all.csv"
+  else
+    echo "microplast-point not built in $build: the comparison with the DEM (compare_models.sh) was skipped"
+  fi
+else
+  echo "fit from $disks-disk DEM data in $(echo "$(date +%s.%N) - $t0" | bc) s: $work/out (not installed)"
+fi

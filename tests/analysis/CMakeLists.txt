@@ -15,3 +15,6 @@ if(TARGET test_analysis_calibration_file)
   target_compile_definitions(test_analysis_calibration_file PRIVATE
     MICROPLAST_SCHEMA_DOC="${CMAKE_CURRENT_SOURCE_DIR}/../../docs/calibration_schema.md")
 endif()
+if(TARGET microplast_analysis)
+  microplast_add_gtest(test_analysis_hardening_network SOURCES test_hardening_network.cpp LIBS microplast_analysis LABELS analysis)
+endif()

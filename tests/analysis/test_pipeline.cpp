@@ -78,7 +78,9 @@ TEST_F(Pipeline, IsotropicLawCamClayAndHardeningAreConsistent) {
   EXPECT_NEAR(c.microstructural.at("beta").value, spec_.beta, 1e-3 * spec_.beta * 10);
   const double e_start = spec_.e_N - spec_.lambda * std::log(5.0);
   const double h = spec_.beta * (1 + e_start) / (spec_.lambda - spec_.kappa);
-  EXPECT_NEAR(c.microstructural.at("h_N").value, h, 0.02 * h);
+  // the isotropic route of h_N (fits.hardening; the file's h_N is adopted from
+  // shear by default, tested in test_hardening_network.cpp)
+  EXPECT_NEAR(c.fits["hardening"]["c1"]["value"].get<double>(), h, 0.02 * h);
   EXPECT_NEAR(c.microstructural.at("m_K").value, 1.0, 0.02);
 }
 

@@ -86,7 +86,7 @@ std::vector<Eq7Point> eq7_points(const Series& iso, const std::vector<double>& p
   return out;
 }
 
-Eq7Fit fit_eq7(const std::vector<Eq7Point>& pts, const std::vector<double>& n_guesses) {
+Eq7Fit fit_eq7(const std::vector<Eq7Point>& pts, const std::vector<double>& n_guesses, std::size_t min_group_points) {
   Eq7Fit f;
   if (pts.size() < 4) throw std::invalid_argument("fit_eq7: need at least 4 points, got " + std::to_string(pts.size()));
   auto fit_set = [&](const std::vector<Eq7Point>& set, std::vector<int>& groups) {
@@ -131,13 +131,69 @@ Eq7Fit fit_eq7(const std::vector<Eq7Point>& pts, const std::vector<double>& n_gu
     std::vector<Eq7Point> sub;
     for (const auto& p : pts)
       if (p.group == g) sub.push_back(p);
-    if (sub.size() >= 5) {
+    if (sub.size() >= std::max<std::size_t>(min_group_points, 4)) {
       std::vector<int> gg;
       f.starts.push_back(sub.front().p_start);
       f.per_start.push_back(fit_set(sub, gg));
     }
   }
   return f;
+}
+
+std::vector<Eq7Point> eq7_window(const std::vector<Eq7Point>& pts, double x_max) {
+  std::vector<Eq7Point> out;
+  for (const auto& p : pts)
+    if (p.x <= x_max * (1 + 1e-9)) out.push_back(p);
+  return out;
+}
+
+std::vector<Eq7Point> eq7_select_starts(const std::vector<Eq7Point>& pts, const std::vector<double>& starts) {
+  std::vector<Eq7Point> out;
+  for (const auto& p : pts)
+    for (double s : starts)
+      if (std::fabs(p.p_start - s) <= 1e-6 * s) { out.push_back(p); break; }
+  return out;
+}
+
+double eq7_common_x_max(const std::vector<Eq7Point>& pts) {
+  std::vector<std::pair<int, double>> gmax;
+  for (const auto& p : pts) {
+    auto it = std::find_if(gmax.begin(), gmax.end(), [&](const auto& g) { return g.first == p.group; });
+    if (it == gmax.end()) gmax.push_back({p.group, p.x});
+    else it->second = std::max(it->second, p.x);
+  }
+  double m = 1e300;
+  for (const auto& g : gmax) m = std::min(m, g.second);
+  return gmax.empty() ? 0.0 : m;
+}
+
+Eq7Implied eq7_implied(const std::function<double(double)>& N_law, double p_start, const std::vector<double>& x) {
+  std::vector<double> xs, ys;
+  for (double v : x)
+    if (v > 0) { xs.push_back(v); ys.push_back(N_law(p_start * (1 + v)) / N_law(p_start) - 1); }
+  Eq7Implied r;
+  if (xs.size() < 3) return r;
+  const ModelFunction model = [](double xx, const std::vector<double>& q) { return q[0] * std::pow(xx, q[1]); };
+  std::vector<std::vector<double>> starts;
+  for (double n : {0.2, 0.5, 0.9}) {
+    double s = 0;
+    for (std::size_t i = 0; i < xs.size(); ++i) s += ys[i] / std::pow(xs[i], n);
+    starts.push_back({s / xs.size(), n});
+  }
+  const FitResult f = fit_curve_multistart(xs, ys, {}, model, {"a", "n"}, starts);
+  r.a = f.value[0];
+  r.n = f.value[1];
+  return r;
+}
+
+FitResult fit_jamming_law(const std::vector<double>& p, const std::vector<double>& N, double p_ref) {
+  const ModelFunction model = [p_ref](double x, const std::vector<double>& q) {
+    return q[0] + q[1] * std::pow(x / p_ref, q[2]);
+  };
+  const double nmin = *std::min_element(N.begin(), N.end()), nmax = *std::max_element(N.begin(), N.end());
+  std::vector<std::vector<double>> starts;
+  for (double g : {0.3, 0.5, 1.0}) starts.push_back({nmin - 0.01, std::max(1e-3, (nmax - nmin) / 4), g});
+  return fit_curve_multistart(p, N, {}, model, {"N_c", "c", "gamma"}, starts);
 }
 
 Eq8Point eq8_point(const std::vector<Contact>& reference, const std::vector<Contact>& current,
@@ -300,20 +356,34 @@ Ncl fit_ncl(const Series& iso, double p_min) {
   return n;
 }
 
-ShearSummary summarize_shear(const Series& s) {
+std::vector<double> running_mean(const std::vector<double>& x, const std::vector<double>& y, double hw) {
+  std::vector<double> out(y.size());
+  std::size_t lo = 0, hi = 0;
+  double sum = 0;
+  for (std::size_t i = 0; i < y.size(); ++i) {
+    while (hi < y.size() && x[hi] <= x[i] + hw) sum += y[hi++];
+    while (lo < hi && x[lo] < x[i] - hw) sum -= y[lo++];
+    out[i] = hi > lo ? sum / static_cast<double>(hi - lo) : y[i];
+  }
+  return out;
+}
+
+ShearSummary summarize_shear(const Series& s, double hw) {
   ShearSummary m;
   m.file = s.file;
   double psum = 0;
+  const std::vector<double> s1 = hw > 0 ? running_mean(s.eps_1, s.sigma_1, hw) : s.sigma_1;
+  const std::vector<double> s3 = hw > 0 ? running_mean(s.eps_1, s.sigma_3, hw) : s.sigma_3;
   std::size_t ipk = 0;
   for (std::size_t i = 0; i < s.size(); ++i) {
     psum += s.p[i];
-    if (s.sigma_3[i] > 0 && s.sigma_1[i] / s.sigma_3[i] > s.sigma_1[ipk] / s.sigma_3[ipk]) ipk = i;
+    if (s3[i] > 0 && (s3[ipk] <= 0 || s1[i] / s3[i] > s1[ipk] / s3[ipk])) ipk = i;
   }
   m.p = psum / s.size();
-  m.R_peak = s.sigma_1[ipk] / s.sigma_3[ipk];
-  m.phi_peak_deg = mobilized_friction_deg(s.sigma_1[ipk], s.sigma_3[ipk]);
+  m.R_peak = s1[ipk] / s3[ipk];
+  m.phi_peak_deg = mobilized_friction_deg(s1[ipk], s3[ipk]);
   m.eps_1_peak = s.eps_1[ipk] - s.eps_1.front();  // from the start of the series (of shearing)
-  m.q_over_p_peak = s.q[ipk] / s.p[ipk];
+  m.q_over_p_peak = 2 * (s1[ipk] - s3[ipk]) / (s1[ipk] + s3[ipk]);
   const double e1_0 = s.eps_1.front(), e1_end = s.eps_1.back() - e1_0;
   double R = 0, qp = 0;
   std::size_t k = 0;
@@ -331,6 +401,40 @@ ShearSummary summarize_shear(const Series& s) {
   m.dilates = imax + 1 < s.size() && s.eps_v.back() < s.eps_v[imax] - 1e-5;
   if (m.dilates && imax > 0) m.phi_zero_dilatancy_deg = mobilized_friction_deg(s.sigma_1[imax], s.sigma_3[imax]);
   return m;
+}
+
+namespace {
+ShearHardening shear_hardening(const Series& s, double hw, const std::function<double(double)>& ln_px_over_p) {
+  ShearHardening h;
+  const std::vector<double> q = running_mean(s.eps_1, s.q, hw), p = running_mean(s.eps_1, s.p, hw);
+  std::size_t imax = 0;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (s.eps_v[i] > s.eps_v[imax]) imax = i;
+  h.eps_v_max = s.eps_v[imax] - s.eps_v.front();
+  h.eps_1_at_max = s.eps_1[imax] - s.eps_1.front();
+  h.q_over_p_at_max = q[imax] / p[imax];
+  for (std::size_t i = 0; i <= imax; ++i) {
+    const double qp = q[i] / p[i];
+    if (!(qp > 0) || !(p[i] > 0)) continue;
+    h.eps_1.push_back(s.eps_1[i] - s.eps_1.front());
+    h.eps_v_p.push_back(s.eps_v[i] - s.eps_v.front());
+    h.ln_px_over_p.push_back(ln_px_over_p(qp));
+  }
+  if (h.eps_v_p.size() < 4 || !(h.eps_v_max > 0))
+    throw InputError(s.file, "eps_v", "no contracting branch at the start of shearing (need >= 4 rows before the largest contraction)");
+  h.line = fit_line(h.eps_v_p, h.ln_px_over_p);
+  h.slope = h.line.value[1];
+  h.slope_se = h.line.std_error[1];
+  return h;
+}
+}  // namespace
+
+ShearHardening fit_shear_hardening_eq10(const Series& s, double kappa, double n, double hw) {
+  return shear_hardening(s, hw, [=](double qp) { return std::log1p(std::pow(qp / kappa, 1.0 / n)); });
+}
+
+ShearHardening fit_shear_hardening_mcc(const Series& s, double M, double hw) {
+  return shear_hardening(s, hw, [=](double qp) { return std::log1p(qp * qp / (M * M)); });
 }
 
 }  // namespace microplast::analysis

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -12,6 +13,7 @@
 #include "microplast/analysis/fabric.hpp"
 #include "microplast/analysis/laws.hpp"
 #include "microplast/analysis/mobilized.hpp"
+#include "microplast/analysis/network.hpp"
 #include "microplast/support/atomic_file.hpp"
 #include "microplast/support/csv.hpp"
 #include "microplast/support/error.hpp"
@@ -117,6 +119,53 @@ Series load_series(const Manifest& m, const json& entry, const std::string& fiel
   return series_from_table(t, p.string());
 }
 
+// The stages of a shear entry with sigma_1, sigma_3, p, q and stress_ratio
+// replaced by their running mean over +- hw of eps_1 (the instantaneous wall
+// stresses fluctuate by 10-20 %), in the DEM layout (stage names kept), so the
+// material-point driver can compare the models with it.
+CsvTable running_mean_table(const Manifest& m, const json& entry, double hw) {
+  const fs::path p = m.dir / entry["series"].get<std::string>();
+  CsvTable t = CsvTable::read(p);
+  std::vector<double> keep;
+  std::map<std::string, double> ids;
+  if (t.comments().count("stages")) {
+    std::istringstream ss(t.comments().at("stages"));
+    std::string tok;
+    while (ss >> tok) {
+      const auto eq = tok.find('=');
+      if (eq != std::string::npos) ids[tok.substr(eq + 1)] = std::stod(tok.substr(0, eq));
+    }
+  }
+  if (entry.contains("stages"))
+    for (const auto& v : entry["stages"]) keep.push_back(v.is_number() ? v.get<double>() : ids[v.get<std::string>()]);
+  CsvTable f(t.columns());
+  for (const auto& [k, v] : t.comments()) f.set_comment(k, v);
+  f.set_comment("running_mean", "sigma_1, sigma_3, p, q, stress_ratio: running mean over +-" + std::to_string(hw) +
+                                    " of eps_1 (microplast-calibrate)");
+  const bool has_stage = t.has_column("stage");
+  const std::size_t cs = has_stage ? t.column_index("stage") : 0;
+  for (std::size_t r = 0; r < t.n_rows(); ++r)
+    if (keep.empty() || !has_stage || std::find(keep.begin(), keep.end(), t.row(r)[cs]) != keep.end()) f.add_row(t.row(r));
+  if (f.n_rows() == 0) return f;
+  std::vector<double> e1 = f.column("eps_1");
+  const std::vector<double> s1 = running_mean(e1, f.column("sigma_1"), hw), s3 = running_mean(e1, f.column("sigma_3"), hw);
+  CsvTable g(f.columns());
+  for (const auto& [k, v] : f.comments()) g.set_comment(k, v);
+  const std::size_t i1 = f.column_index("sigma_1"), i3 = f.column_index("sigma_3"), ip = f.column_index("p"), iq = f.column_index("q");
+  const bool has_r = f.has_column("stress_ratio");
+  const std::size_t ir = has_r ? f.column_index("stress_ratio") : 0;
+  for (std::size_t r = 0; r < f.n_rows(); ++r) {
+    std::vector<double> row = f.row(r);
+    row[i1] = s1[r];
+    row[i3] = s3[r];
+    row[ip] = 0.5 * (s1[r] + s3[r]);
+    row[iq] = s1[r] - s3[r];
+    if (has_r) row[ir] = s3[r] > 0 ? s1[r] / s3[r] : 0.0;
+    g.add_row(row);
+  }
+  return g;
+}
+
 std::string series_name(const json& entry) {
   return entry.is_object() ? entry["series"].get<std::string>() : entry.get<std::string>();
 }
@@ -138,6 +187,17 @@ CsvTable rose_table(const std::vector<std::string>& names, const std::vector<std
       t.add_row(row);
     }
   return t;
+}
+// Void ratio at p_ref on the loading branch (log interpolation).
+double e0_ref_guess(const Series& cyc, double p_ref) {
+  const auto idx = loading_branch(cyc.p);
+  for (std::size_t k = 1; k < idx.size(); ++k)
+    if (cyc.p[idx[k]] >= p_ref) {
+      const double p0 = cyc.p[idx[k - 1]], p1 = cyc.p[idx[k]];
+      const double w = p1 > p0 ? (std::log(p_ref) - std::log(p0)) / (std::log(p1) - std::log(p0)) : 0;
+      return cyc.e[idx[k - 1]] + w * (cyc.e[idx[k]] - cyc.e[idx[k - 1]]);
+    }
+  return cyc.e.front();
 }
 }  // namespace
 
@@ -192,48 +252,127 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     iso_runs.push_back(std::move(s));
   }
   log(o.verbose, "eq. (7): " + std::to_string(eq7pts.size()) + " points from " + std::to_string(iso_runs.size()) + " isotropic runs");
-  const Eq7Fit e7 = fit_eq7(eq7pts);
+  // Two fits of eq. (7). (i) Every start over its whole range (the previous
+  // default, kept for comparison): ΔN_p/N is not a function of x alone when N(p)
+  // is not a pure power law, and even for a power law the fitted n depends on
+  // the range of x (eq7_implied), so (a, n) change with the starting p.
+  // (ii) Adopted: the starts at the pressures of the shear tests (kappa = a/b
+  // pairs a with the b measured there) over a common window of x reached from
+  // every one of them, so that every group covers the same part of the law.
+  const Eq7Fit e7_full = fit_eq7(eq7pts);
+  std::vector<double> adopted_starts;
+  if (m.j.contains("eq7_adopted_starts")) {
+    if (!m.j["eq7_adopted_starts"].is_array() || m.j["eq7_adopted_starts"].empty())
+      throw InputError(mf, "eq7_adopted_starts", "must be a non-empty array of starting p (Pa)");
+    for (const auto& v : m.j["eq7_adopted_starts"]) {
+      if (!v.is_number()) throw InputError(mf, "eq7_adopted_starts", "entries must be numbers (Pa)");
+      adopted_starts.push_back(v.get<double>());
+    }
+  } else {
+    for (const auto& p : eq7pts)
+      if (std::find(adopted_starts.begin(), adopted_starts.end(), p.p_start) == adopted_starts.end())
+        adopted_starts.push_back(p.p_start);
+  }
+  const std::vector<Eq7Point> sel = eq7_select_starts(eq7pts, adopted_starts);
+  if (sel.size() < 6) throw InputError(mf, "eq7_adopted_starts", "fewer than 6 isotropic loading points from these starting p");
+  const double x_win = m.num("eq7_x_max", eq7_common_x_max(sel));
+  if (!(x_win > 0)) throw InputError(mf, "eq7_x_max", "must be > 0");
+  const std::vector<Eq7Point> win = eq7_window(sel, x_win);
+  const Eq7Fit e7 = fit_eq7(win, {0.3, 0.6, 1.0}, 4);
+  // The same common window from every start (per-start values in the window).
+  const Eq7Fit e7_win_all = fit_eq7(eq7_window(eq7pts, eq7_common_x_max(eq7pts)), {0.3, 0.6, 1.0}, 4);
+  // Isotropic laws: what the x range and the shape of N(p) alone do to (a, n).
+  std::vector<double> ip, iN;
   {
-    CsvTable t({"p_start", "p_x", "x", "dNp_over_N"});
-    for (std::size_t i = 0; i < eq7pts.size(); ++i) t.add_row({eq7pts[i].p_start, eq7pts[i].p_x, eq7pts[i].x, e7.y[i]});
+    std::vector<std::pair<double, double>> pn;
+    for (const auto& p : eq7pts) pn.push_back({p.p_x, p.N_x});
+    std::sort(pn.begin(), pn.end());
+    pn.erase(std::unique(pn.begin(), pn.end(), [](const auto& a, const auto& b) { return a.first == b.first; }), pn.end());
+    for (const auto& [pp, nn] : pn) { ip.push_back(pp); iN.push_back(nn); }
+  }
+  const double p_ref_7 = m.num("p_ref", 50e3);
+  const FitResult pow_law = fit_isotropic_law(ip, iN, p_ref_7);
+  const FitResult jam_law = fit_jamming_law(ip, iN, p_ref_7);
+  {
+    CsvTable t({"p_start", "p_x", "x", "dNp_over_N", "adopted"});
+    for (std::size_t i = 0; i < eq7pts.size(); ++i) {
+      const bool in = std::find(adopted_starts.begin(), adopted_starts.end(), eq7pts[i].p_start) != adopted_starts.end() &&
+                      eq7pts[i].x <= x_win * (1 + 1e-9);
+      t.add_row({eq7pts[i].p_start, eq7pts[i].p_x, eq7pts[i].x, e7_full.y[i], in ? 1.0 : 0.0});
+    }
     write(t, "fig12_eq7_points.csv");
-    CsvTable c({"x", "fit", "paper"});
+    CsvTable c({"x", "fit", "fit_all_starts_full_range", "paper"});
     double xmax = 0;
     for (const auto& p : eq7pts) xmax = std::max(xmax, p.x);
     for (int i = 1; i <= 200; ++i) {
       const double x = xmax * i / 200.0;
-      c.add_row({x, e7.pooled["a"] * std::pow(x, e7.pooled["n"]), kPaperA7 * std::pow(x, kPaperN7)});
+      c.add_row({x, e7.pooled["a"] * std::pow(x, e7.pooled["n"]), e7_full.pooled["a"] * std::pow(x, e7_full.pooled["n"]),
+                 kPaperA7 * std::pow(x, kPaperN7)});
     }
     write(c, "fig12_eq7_curve.csv");
-    CsvTable ps({"p_start", "a", "a_ci95_half", "n", "n_ci95_half", "r2"});
-    for (std::size_t i = 0; i < e7.starts.size(); ++i) {
-      const auto& f = e7.per_start[i];
-      ps.add_row({e7.starts[i], f.value[0], f.ci95_half[0], f.value[1], f.ci95_half[1], f.r2});
+    // per start: whole range, common window, and what the isotropic laws imply for the same x
+    CsvTable ps({"p_start", "x_max", "a", "a_ci95_half", "n", "n_ci95_half", "r2", "x_window", "a_window", "a_window_ci95_half",
+                 "n_window", "n_window_ci95_half", "n_implied_power_law", "a_implied_jamming_law", "n_implied_jamming_law",
+                 "n_implied_power_law_window", "a_implied_jamming_law_window", "n_implied_jamming_law_window"});
+    const double xw_all = eq7_common_x_max(eq7pts);
+    auto powN = [&](double p) { return pow_law["N_ref"] * std::pow(p / p_ref_7, pow_law["beta"]); };
+    auto jamN = [&](double p) { return jam_law["N_c"] + jam_law["c"] * std::pow(p / p_ref_7, jam_law["gamma"]); };
+    json per = json::array();
+    for (std::size_t i = 0; i < e7_full.starts.size(); ++i) {
+      const double p0 = e7_full.starts[i];
+      std::vector<double> xs, xsw;
+      for (const auto& p : eq7pts)
+        if (p.p_start == p0) { xs.push_back(p.x); if (p.x <= xw_all * (1 + 1e-9)) xsw.push_back(p.x); }
+      const auto& f = e7_full.per_start[i];
+      std::size_t w = e7_win_all.starts.size();
+      for (std::size_t k = 0; k < e7_win_all.starts.size(); ++k)
+        if (e7_win_all.starts[k] == p0) w = k;
+      const Eq7Implied ipw = eq7_implied(powN, p0, xs), ijm = eq7_implied(jamN, p0, xs);
+      const Eq7Implied ipw_w = eq7_implied(powN, p0, xsw), ijm_w = eq7_implied(jamN, p0, xsw);
+      const double aw = w < e7_win_all.starts.size() ? e7_win_all.per_start[w].value[0] : 0.0;
+      const double awh = w < e7_win_all.starts.size() ? e7_win_all.per_start[w].ci95_half[0] : 0.0;
+      const double nw = w < e7_win_all.starts.size() ? e7_win_all.per_start[w].value[1] : 0.0;
+      const double nwh = w < e7_win_all.starts.size() ? e7_win_all.per_start[w].ci95_half[1] : 0.0;
+      ps.add_row({p0, xs.empty() ? 0.0 : *std::max_element(xs.begin(), xs.end()), f.value[0], f.ci95_half[0], f.value[1],
+                  f.ci95_half[1], f.r2, xw_all, aw, awh, nw, nwh, ipw.n, ijm.a, ijm.n, ipw_w.n, ijm_w.a, ijm_w.n});
+      per.push_back({{"p_start", p0}, {"a", pjson(f.value[0], f.ci_low(0), f.ci_high(0))}, {"n", pjson(f.value[1], f.ci_low(1), f.ci_high(1))},
+                     {"r2", f.r2}, {"n_implied_power_law", ipw.n}, {"a_implied_jamming_law", ijm.a}, {"n_implied_jamming_law", ijm.n},
+                     {"window_x_max", xw_all}, {"window_fitted", w < e7_win_all.starts.size()}, {"a_window", aw}, {"n_window", nw}});
     }
     write(ps, "eq7_per_start.csv");
+    fits["eq7_per_start"] = per;
   }
-  {
-    FitResult an = e7.pooled;  // report a, n (the N_start of each group are nuisance parameters)
+  auto eq7_json = [&](const Eq7Fit& f, const std::vector<Eq7Point>& pts) {
+    FitResult an = f.pooled;  // report a, n (the N_start of each group are nuisance parameters)
     an.names.resize(2);
     an.value.resize(2);
     an.std_error.resize(2);
     an.ci95_half.resize(2);
     an.covariance.clear();
-    fits["eq7"] = fit_json(an);
-    std::vector<double> pred;
-    for (const auto& p : eq7pts) pred.push_back(e7.pooled["a"] * std::pow(p.x, e7.pooled["n"]));
-    fits["eq7"]["r2"] = r_squared(e7.y, pred);  // of Delta N_p / N, not of N
-    fits["eq7"]["r2_of_N"] = e7.pooled.r2;
-  }
-  fits["eq7"]["formula"] = "dN_p/N = a ((p_x - p)/p)^n";
-  fits["eq7"]["n_starting_guesses"] = json::array();
-  for (const auto& s : e7.n_starts) fits["eq7"]["n_starting_guesses"].push_back(s[1]);
-  fits["eq7"]["starting_p"] = e7.starts;
-  for (std::size_t i = 0; i < e7.starts.size(); ++i)
-    fits["eq7"]["per_start"].push_back({{"p_start", e7.starts[i]}, {"a", e7.per_start[i].value[0]},
-                                        {"n", e7.per_start[i].value[1]}, {"r2", e7.per_start[i].r2}});
-  fits["eq7"]["data"] = "fits/fig12_eq7_points.csv";
-  if (!e7.pooled.converged) res.warnings.push_back("eq. (7) fit did not converge: " + e7.pooled.status);
+    json j = fit_json(an);
+    std::vector<double> pred, y;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      pred.push_back(f.pooled["a"] * std::pow(pts[i].x, f.pooled["n"]));
+      y.push_back(f.y[i]);
+    }
+    j["r2"] = r_squared(y, pred);  // of Delta N_p / N, not of N
+    j["r2_of_N"] = f.pooled.r2;
+    j["formula"] = "dN_p/N = a ((p_x - p)/p)^n";
+    j["starting_p"] = f.starts;
+    if (!f.pooled.converged) res.warnings.push_back("eq. (7) fit did not converge: " + f.pooled.status);
+    return j;
+  };
+  fits["eq7"] = eq7_json(e7, win);
+  fits["eq7"]["adopted_starts"] = adopted_starts;
+  fits["eq7"]["x_max"] = x_win;
+  fits["eq7"]["choice"] = "starts at the pressures of the shear tests, common window of (p_x - p)/p reached from every one of them";
+  fits["eq7"]["data"] = "fits/fig12_eq7_points.csv (adopted = 1), fits/eq7_per_start.csv";
+  fits["eq7_all_starts_full_range"] = eq7_json(e7_full, eq7pts);
+  fits["eq7_all_starts_common_window"] = eq7_json(e7_win_all, eq7_window(eq7pts, eq7_common_x_max(eq7pts)));
+  fits["eq7_all_starts_common_window"]["x_max"] = eq7_common_x_max(eq7pts);
+  fits["isotropic_power_law"] = fit_json(pow_law);
+  fits["isotropic_jamming_law"] = fit_json(jam_law);
+  fits["isotropic_jamming_law"]["formula"] = "N = N_c + c (p/p_ref)^gamma (hold ends on the loading branch)";
 
   // ---- isotropic law, elasticity, hardening, NCL (cycles run) -----------------
   const Series* cyc = nullptr;
@@ -346,6 +485,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   double best_dp = 1e300;
   std::vector<std::vector<ContactSnapshot>> shear_snaps;
   std::vector<Series> shear_series;
+  std::vector<fs::path> net_start_files;  // hydrostatic snapshot of each shear run (network moduli)
   for (std::size_t k = 0; k < m.j["shear"].size(); ++k) {
     const json& e = m.j["shear"][k];
     const std::string field = "shear[" + std::to_string(k) + "]";
@@ -353,6 +493,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     Series s = load_series(m, e, field);
     data_files.push_back(series_name(e));
     ShearSummary sum = summarize_shear(s);
+    write(running_mean_table(m, e, 0.0025), "dem_shear_" + std::to_string(k) + "_running_mean.timeseries.csv");
     summaries.push_back(sum);
     const double G = initial_shear_modulus(s);
     if (G > 0) { G_list.push_back(G); G_p.push_back(sum.p); }
@@ -369,6 +510,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     for (const auto& sn : e["snapshots"]) {
       if (!sn.is_string()) throw InputError(mf, field + ".snapshots", "entries must be file names");
       snaps.push_back(read_contact_snapshot(m.dir / sn.get<std::string>()));
+      if (snaps.size() == 1) net_start_files.push_back(m.dir / sn.get<std::string>());
       data_files.push_back(sn.get<std::string>());
     }
     const auto& ref = snaps.front();
@@ -425,8 +567,14 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   double qp_peak = 0;
   for (const auto& s : summaries) qp_peak += s.q_over_p_peak / summaries.size();
   auto implied = [&](double kappa) { return kappa * std::pow(n7 / (1 - n7), n7); };
-  const bool adopt_total = std::fabs(std::log(implied(k_tot.value) / qp_peak)) <=
-                           std::fabs(std::log(implied(k_bin.value) / qp_peak));
+  // The normalisation is the total of the rose unless the manifest says
+  // otherwise ("eq8_normalisation": "total" | "per_bin"): only it reproduces the
+  // paper's b = 0.012 and kappa = 0.813 in size (docs/calibration.md). The
+  // implied associated peaks are reported, not used to choose: with n near 1,
+  // kappa (n/(1-n))^n grows without bound and says nothing about the data.
+  const std::string norm = m.str("eq8_normalisation", "total");
+  if (norm != "total" && norm != "per_bin") throw InputError(mf, "eq8_normalisation", "must be \"total\" or \"per_bin\"");
+  const bool adopt_total = norm == "total";
   const Ratio k_adopt = adopt_total ? k_tot : k_bin;
   fits["eq8"] = {{"b_per_bin", pjson(e8.per_bin.value[0], e8.per_bin.ci_low(0), e8.per_bin.ci_high(0))},
                  {"b_total", pjson(e8.total.value[0], e8.total.ci_low(0), e8.total.ci_high(0))},
@@ -437,6 +585,30 @@ PipelineResult run_calibration(const PipelineOptions& o) {
                  {"formula", "dN_q/N = b q/p; dN_q = [N(90)-N_ref(90)] + [N_ref(0)-N(0)] from the 2nd-order Fourier fits"},
                  {"normalisations", "per_bin: N = circle radius N0 (count per 10-degree bin); total: N = sum of the 360-degree rose = 36 N0 = 2 N_c"},
                  {"data", "fits/fig13_eq8_points.csv"}};
+  {
+    // Is the line through the origin supported? A free intercept, and the
+    // early snapshots alone (q/p <= eq8_early_q_over_p, default 0.5).
+    std::vector<double> x, yt, xe, yte, yb, ybe;
+    const double qe = m.num("eq8_early_q_over_p", 0.5);
+    for (const auto& p : eq8pts) {
+      x.push_back(p.q_over_p);
+      yt.push_back(p.dNq_fourier / p.N_total);
+      yb.push_back(p.dNq_fourier / p.N_bin);
+      if (p.q_over_p <= qe) { xe.push_back(p.q_over_p); yte.push_back(p.dNq_fourier / p.N_total); ybe.push_back(p.dNq_fourier / p.N_bin); }
+    }
+    if (x.size() >= 3) {
+      const FitResult l = fit_line(x, yt);
+      fits["eq8"]["total_with_intercept"] = {{"intercept", pjson(l.value[0], l.ci_low(0), l.ci_high(0))},
+                                             {"slope", pjson(l.value[1], l.ci_low(1), l.ci_high(1))}, {"r2", l.r2}};
+    }
+    fits["eq8"]["early_q_over_p_max"] = qe;
+    fits["eq8"]["early_points"] = xe.size();
+    if (xe.size() >= 2) {
+      const FitResult ft = fit_proportional(xe, yte), fb = fit_proportional(xe, ybe);
+      fits["eq8"]["b_total_early"] = pjson(ft.value[0], ft.ci_low(0), ft.ci_high(0));
+      fits["eq8"]["b_per_bin_early"] = pjson(fb.value[0], fb.ci_low(0), fb.ci_high(0));
+    }
+  }
   fits["kappa"] = {{"per_bin", pjson(k_bin.value, k_bin.ci_low, k_bin.ci_high)},
                    {"total", pjson(k_tot.value, k_tot.ci_low, k_tot.ci_high)},
                    {"adopted", adopt_total ? "total" : "per_bin"},
@@ -445,30 +617,96 @@ PipelineResult run_calibration(const PipelineOptions& o) {
                    {"implied_peak_q_over_p_total", implied(k_tot.value)},
                    {"paper", kPaperKappa}};
 
-  // ---- elasticity: nu from K (unloading) and G (start of shearing) ------------
+  // ---- elasticity: K from unloading, G and nu from the contact network ---------
+  // The DEM's elastic shear range (gamma ~ 1e-5) is far below the output
+  // spacing of the shear runs: their first rows are already plastic (the
+  // secant G of the first rows is kept as `G_initial_secant_ref`, a lower
+  // bound). G and nu come from the small-strain stiffness of the contact
+  // network of the snapshots (network.hpp: affine and relaxed), and the
+  // network's K_2d is checked against the unloading K_2d of the DEM.
   double nu = 0.2, G_ref = 0;
   bool nu_measured = false;
-  std::vector<double> nus;
-  for (std::size_t i = 0; i < G_list.size(); ++i) {
-    const double K2 = K2d_ref * std::pow(G_p[i] / p_ref, m_K), K3 = K2 - G_list[i] / 3.0;
-    const double v = (3 * K3 - 2 * G_list[i]) / (2 * (3 * K3 + G_list[i]));
-    nus.push_back(v);
-    G_ref += G_list[i] * std::pow(p_ref / G_p[i], m_K) / G_list.size();
+  double G_secant_ref = 0;
+  for (std::size_t i = 0; i < G_list.size(); ++i) G_secant_ref += G_list[i] * std::pow(p_ref / G_p[i], m_K) / G_list.size();
+  NetworkOptions nopt;
+  nopt.k_n = m.num("k_n", 9.0e9);
+  nopt.k_t = m.num("k_t", 3.0e8);
+  nopt.boundary_layer = m.num("network_boundary_layer", 0.0);
+  std::vector<fs::path> net_files = net_start_files;
+  if (m.j.contains("network")) {
+    if (!m.j["network"].is_array()) throw InputError(mf, "network", "must be an array of contact snapshot files");
+    for (const auto& v : m.j["network"]) {
+      if (!v.is_string()) throw InputError(mf, "network", "entries must be file names (<name>.contacts.csv)");
+      net_files.push_back(m.dir / v.get<std::string>());
+    }
   }
-  if (!nus.empty()) {
-    double v = 0;
-    for (double x : nus) v += x / nus.size();
-    if (v >= 0 && v < 0.5) { nu = v; nu_measured = true; }
-    else res.warnings.push_back("nu from K (unloading) and G (initial shear) is " + std::to_string(v) +
-                                ", outside [0, 0.5): nu = 0.2 assumed");
+  std::vector<double> net_p, net_G, net_K, net_nu;
+  {
+    CsvTable t({"p", "K2d_affine", "G_affine", "nu_affine", "K2d_relaxed", "G_relaxed", "nu_relaxed", "K2d_dem_unloading",
+                "contacts", "sliding", "free_particles", "boundary_particles", "K2d_relaxed_sliding_free",
+                "G_relaxed_sliding_free", "nu_relaxed_sliding_free"});
+    for (const auto& f : net_files) {
+      std::string pf = f.string();
+      const auto pos = pf.rfind(".contacts.csv");
+      if (pos == std::string::npos) throw InputError(mf, "network", f.string() + ": expected a <name>.contacts.csv file");
+      pf.replace(pos, std::string(".contacts.csv").size(), ".particles.csv");
+      if (!fs::exists(pf)) { res.warnings.push_back("network moduli: " + pf + " missing, snapshot skipped"); continue; }
+      const ContactSnapshot sn = read_contact_snapshot(f);
+      const NetworkModuli nm = network_moduli(sn, read_particles(pf), nopt);
+      const double pp = 0.5 * (sn.number("sigma_1") + sn.number("sigma_3"));
+      const double Kdem = K2d_ref * std::pow(pp / p_ref, m_K);
+      t.add_row({pp, nm.K2d_affine, nm.G_affine, nm.nu_affine, nm.K2d, nm.G, nm.nu, Kdem, double(nm.contacts),
+                 double(nm.sliding), double(nm.free_particles), double(nm.boundary_particles), nm.K2d_sliding_free,
+                 nm.G_sliding_free, nm.nu_sliding_free});
+      net_p.push_back(pp);
+      net_G.push_back(nm.G);
+      net_K.push_back(nm.K2d);
+      net_nu.push_back(nm.nu);
+      data_files.push_back(fs::relative(f, m.dir).string());
+    }
+    if (!net_p.empty()) write(t, "elastic_network.csv");
+  }
+  json el = {{"K2d_ref", K2d_ref}, {"m_K", m_K}, {"unload_branches", branches.size()},
+             {"G_initial_secant_ref", G_secant_ref},
+             {"relation", "K_2d = dp/d eps_v (plane strain, p = (s1+s3)/2) = K_3d + G/3; dq = 2 G d(eps_1 - eps_3); "
+                          "nu = (3K - 2G)/(2(3K + G)); K_3d = K_2d 2(1 + nu)/3"}};
+  if (!net_nu.empty()) {
+    double mean = 0, var = 0, kr = 0;
+    for (double v : net_nu) mean += v / net_nu.size();
+    for (double v : net_nu) var += (v - mean) * (v - mean) / std::max<std::size_t>(1, net_nu.size() - 1);
+    for (std::size_t i = 0; i < net_p.size(); ++i) kr += net_K[i] / (K2d_ref * std::pow(net_p[i] / p_ref, m_K)) / net_p.size();
+    const double half = net_nu.size() > 1 ? t95(net_nu.size() - 1) * std::sqrt(var / net_nu.size()) : 0.0;
+    json g;
+    if (net_p.size() >= 3) {
+      FitResult gl = fit_isotropic_law(net_p, net_G, p_ref);
+      gl.names = {"G_ref", "m_G"};
+      g = fit_json(gl);
+      G_ref = gl.value[0];
+    } else {
+      for (std::size_t i = 0; i < net_p.size(); ++i) G_ref += net_G[i] * std::pow(p_ref / net_p[i], m_K) / net_p.size();
+    }
+    el["network"] = {{"method", "relaxed contact network of the snapshots (free interior, affine wall layer of one diameter), "
+                                "k_n, k_t of Table 1 at every contact (elastic reversal, as on unloading)"},
+                     {"snapshots", net_p.size()}, {"nu", pjson(mean, mean - half, mean + half)},
+                     {"G_relaxed_ref", G_ref}, {"K2d_relaxed_over_dem_unloading", kr}, {"data", "fits/elastic_network.csv"}};
+    if (!g.is_null()) el["network"]["G_law"] = g;
+    if (mean >= 0 && mean < 0.5) {
+      nu = mean;
+      nu_measured = true;
+      el["nu_ci95"] = {mean - half, mean + half};
+    } else {
+      res.warnings.push_back("nu from the contact network is " + std::to_string(mean) + ", outside [0, 0.5): nu = 0.2 assumed");
+    }
   } else {
-    res.warnings.push_back("no initial shear modulus: nu = 0.2 assumed");
+    res.warnings.push_back("no contact snapshot with a particle file: G not measured, nu = 0.2 assumed");
   }
-  // K_2d = dp/d eps_v in plane strain = K_3d + G/3; with G from nu when G is not measured.
-  const double K3_ref = G_ref > 0 ? K2d_ref - G_ref / 3.0 : K2d_ref * 1.5 / (1 + nu);
-  fits["elasticity"] = {{"K2d_ref", K2d_ref}, {"m_K", m_K}, {"G_ref", G_ref}, {"nu", nu}, {"nu_measured", nu_measured},
-                        {"K3d_ref", K3_ref}, {"unload_branches", branches.size()},
-                        {"relation", "K_2d = dp/d eps_v (plane strain, p = (s1+s3)/2) = K_3d + G/3; dq = 2 G d(eps_1 - eps_3)"}};
+  // K_2d = K_3d + G/3 with G = 3 K_3d (1 - 2 nu)/(2 (1 + nu)): K_3d = K_2d 2 (1 + nu)/3.
+  const double K3_ref = K2d_ref * 2.0 * (1 + nu) / 3.0;
+  el["nu"] = nu;
+  el["nu_measured"] = nu_measured;
+  el["K3d_ref"] = K3_ref;
+  el["G_ref"] = 3 * K3_ref * (1 - 2 * nu) / (2 * (1 + nu));
+  fits["elasticity"] = el;
   if (have_K && branches.size() >= 3) fits["elasticity"]["K2d_law"] = fit_json(Klaw);
 
   // ---- stress-dilatancy (eqs. 2, 3, 6) ---------------------------------------
@@ -612,6 +850,58 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     write(t, "fig14_yield.csv");
   }
 
+  // ---- hardening from the contraction in shear ---------------------------------------
+  // The isotropic branch of these disks is almost elastic (linear springs, no
+  // crushing): its plastic volumetric strain is tiny and h_N from it is huge,
+  // which makes the model reach its limiting ratio at once. In shear the
+  // specimen contracts by ~0.1 % before it dilates; the model's own
+  // consistency condition along the DEM path gives h_N from that contraction
+  // (laws.hpp, fit_shear_hardening_eq10). Manifest "h_N_source": "shear"
+  // (default) or "isotropic".
+  const double beta_iso = iso_law["beta"];
+  std::vector<double> hs, hs_mcc;
+  {
+    CsvTable t({"run", "eps_1", "eps_v_p", "ln_px_over_p_eq10", "ln_pc_over_p_mcc"});
+    json runs = json::array();
+    for (std::size_t k = 0; k < shear_series.size(); ++k) {
+      try {
+        const ShearHardening h = fit_shear_hardening_eq10(shear_series[k], kappa_ours, n7);
+        const ShearHardening hm = fit_shear_hardening_mcc(shear_series[k], M);
+        for (std::size_t i = 0; i < h.eps_v_p.size(); ++i)
+          t.add_row({double(k), h.eps_1[i], h.eps_v_p[i], h.ln_px_over_p[i], hm.ln_px_over_p[i]});
+        hs.push_back(beta_iso * h.slope);
+        const double lk = (1 + e0_ref_guess(*cyc, p_ref)) / hm.slope;  // lambda - kappa
+        hs_mcc.push_back(lk);
+        runs.push_back({{"p", summaries[k].p}, {"d_ln_px_d_eps_v_p", pjson(h.slope, h.line.ci_low(1), h.line.ci_high(1))},
+                        {"h_N", beta_iso * h.slope}, {"r2", h.line.r2}, {"points", h.eps_v_p.size()},
+                        {"eps_v_max", h.eps_v_max}, {"eps_1_at_max", h.eps_1_at_max}, {"q_over_p_at_max", h.q_over_p_at_max},
+                        {"mcc_lambda_minus_kappa", lk}});
+      } catch (const InputError& e) {
+        res.warnings.push_back(std::string("shear hardening: ") + e.what());
+      }
+    }
+    write(t, "hardening_shear.csv");
+    fits["hardening_shear"] = {{"runs", runs},
+                               {"formula", "p_x = p (1 + (q/(kappa p))^(1/n)) on the contracting branch (running mean of q/p over "
+                                           "+-0.25 % of eps_1); ln p_x = c + (h_N/beta) eps_v^p, eps_v^p = eps_v - eps_v(0) at constant p"},
+                               {"beta", beta_iso}, {"data", "fits/hardening_shear.csv"}};
+  }
+  double h_shear = 0, h_shear_half = 0, lk_shear = 0;
+  if (!hs.empty()) {
+    double var = 0;
+    for (double v : hs) h_shear += v / hs.size();
+    for (double v : hs) var += (v - h_shear) * (v - h_shear) / std::max<std::size_t>(1, hs.size() - 1);
+    h_shear_half = hs.size() > 1 ? t95(hs.size() - 1) * std::sqrt(var / hs.size()) : 0.5 * h_shear;
+    for (double v : hs_mcc) lk_shear += v / hs_mcc.size();
+    fits["hardening_shear"]["h_N"] = pjson(h_shear, std::max(1e-9, h_shear - h_shear_half), h_shear + h_shear_half);
+    fits["hardening_shear"]["mcc_lambda_minus_kappa"] = lk_shear;
+  }
+  const std::string h_src = m.str("h_N_source", "shear");
+  if (h_src != "shear" && h_src != "isotropic") throw InputError(mf, "h_N_source", "must be \"shear\" or \"isotropic\"");
+  const bool h_from_shear = h_src == "shear" && h_shear > 0;
+  if (h_src == "shear" && !h_from_shear) res.warnings.push_back("h_N from shear not available: isotropic branch used");
+  fits["hardening"]["adopted"] = h_from_shear ? "shear" : "isotropic";
+
   // ---- the calibration file ---------------------------------------------------------
   Calibration c;
   auto& pv = c.provenance;
@@ -648,8 +938,14 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   ms["N_ref"] = param_fit(iso_law, 0, "1", "isotropic law at p_ref");
   ms["p_ref"] = param(p_ref, "Pa", "manifest");
   ms["beta"] = param_fit(iso_law, 1, "1", "isotropic law exponent");
-  ms["h_N"] = param_fit(hard, 1, "1", "slope of ln N against eps_v^p on the loading branch");
-  ms["K_ref"] = param(K3_ref, "Pa", "3D bulk modulus at p_ref: K_2d (unloading) - G/3");
+  if (h_from_shear) {
+    ms["h_N"] = param(h_shear, "1", "beta d ln p_x / d eps_v^p from the contraction at the start of constant-p shearing "
+                                    "(fits.hardening_shear; the isotropic branch gives fits.hardening)");
+    ms["h_N"].ci95 = std::array<double, 2>{std::max(1e-9, h_shear - h_shear_half), h_shear + h_shear_half};
+  } else {
+    ms["h_N"] = param_fit(hard, 1, "1", "slope of ln N against eps_v^p on the isotropic loading branch");
+  }
+  ms["K_ref"] = param(K3_ref, "Pa", "3D bulk modulus at p_ref: K_2d (unloading) 2 (1 + nu)/3");
   ms["m_K"] = have_K && branches.size() >= 3 ? param_fit(Klaw, 1, "1", "K_2d(p) of the unloading branches")
                                              : param(m_K, "1", "assumed (fewer than 3 unloading branches)");
   ms["m_K"].value = m_K;
@@ -658,7 +954,9 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     ci[0] = std::min(ci[0], m_K);
     ci[1] = std::max(ci[1], m_K);
   }
-  ms["nu"] = param(nu, "1", nu_measured ? "K (unloading) and G (start of shearing)" : "assumed");
+  ms["nu"] = param(nu, "1", nu_measured ? "relaxed contact-network moduli of the snapshots (fits.elasticity.network)" : "assumed");
+  if (nu_measured) ms["nu"].ci95 = std::array<double, 2>{std::max(0.0, fits["elasticity"]["nu_ci95"][0].get<double>()),
+                                                        std::min(0.4999, fits["elasticity"]["nu_ci95"][1].get<double>())};
   ms["phi_cs_deg"] = param(phi_cs, "deg", phi_src);
   ms["p_min"] = param(1.0, "Pa", "numerical floor");
   auto& mc = c.modified_cam_clay;
@@ -674,6 +972,26 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   c.fits = fits;
   if (!res.warnings.empty()) c.fits["warnings"] = res.warnings;
   save_calibration(c, o.out / "calibration.json");
+  {
+    // Variants for the comparison with the DEM (docs/calibration.md): the other
+    // source of h_N, and Cam-clay with lambda - kappa from the contraction in shear.
+    fs::create_directories(o.out / "variants");
+    Calibration v = c;
+    if (h_from_shear) v.microstructural["h_N"] = param_fit(hard, 1, "1", "slope of ln N against eps_v^p on the isotropic loading branch");
+    else if (h_shear > 0) v.microstructural["h_N"] = param(h_shear, "1", "from the contraction in shear (fits.hardening_shear)");
+    v.provenance.notes += h_from_shear ? " VARIANT: h_N from the isotropic branch." : " VARIANT: h_N from shear.";
+    save_calibration(v, o.out / "variants" / (h_from_shear ? "h_N_isotropic.json" : "h_N_shear.json"));
+    res.written.push_back(std::string("variants/") + (h_from_shear ? "h_N_isotropic.json" : "h_N_shear.json"));
+    if (lk_shear > 0) {
+      Calibration w = c;
+      const double kap = w.modified_cam_clay["kappa"].value;
+      w.modified_cam_clay["lambda"] = param(kap + lk_shear, "1", "kappa + (1 + e0) / (d ln p_c / d eps_v^p) from the contraction in shear "
+                                                                "(fits.hardening_shear), NOT the isotropic NCL");
+      w.provenance.notes += " VARIANT: Cam-clay lambda from the contraction in shear.";
+      save_calibration(w, o.out / "variants" / "mcc_lambda_shear.json");
+      res.written.push_back("variants/mcc_lambda_shear.json");
+    }
+  }
   {
     // One-page comparison with the paper (docs/paper_comparison.md is this file).
     auto g = [&](const json& j, const char* k) { return j.contains(k) ? j[k]["value"].get<double>() : 0.0; };
@@ -827,11 +1145,58 @@ std::vector<std::string> draw_figures(const fs::path& fits, const fs::path& out,
     PlotPanel p;
     p.xlabel = "(p_x - p)/p";
     p.ylabel = "Delta N_p / N";
-    p.series = {S(F("fig12_eq7_points.csv"), "x", "dNp_over_N", "DEM (all starting p)", "points", "pt 7 ps 0.6"),
-                S(F("fig12_eq7_curve.csv"), "x", "fit", "fit", "lines", "lw 2"),
-                S(F("fig12_eq7_curve.csv"), "x", "paper", "paper 0.009755 x^{0.6}", "lines", "dt 2")};
+    p.logx = true;
+    p.logy = true;
+    p.commands = {"set yrange [1e-4:*]"};
+    p.series = {S(F("fig12_eq7_points.csv"), "x", "dNp_over_N", "DEM, every start", "points", "pt 6 ps 0.8 lc rgb '#888888'"),
+                S(F("fig12_eq7_points.csv"), "x", "(column('adopted')>0?column('dNp_over_N'):NaN)",
+                  "DEM, adopted (shear-test starts, common x window)", "points", "pt 7 ps 0.8 lc rgb '#d62728'"),
+                S(F("fig12_eq7_curve.csv"), "x", "fit", "adopted fit", "lines", "lw 2 lc rgb '#d62728'"),
+                S(F("fig12_eq7_curve.csv"), "x", "fit_all_starts_full_range", "one fit to every start, whole range", "lines", "dt 3 lc rgb '#444444'"),
+                S(F("fig12_eq7_curve.csv"), "x", "paper", "paper 0.009755 x^{0.6}", "lines", "dt 2 lc rgb '#1f77b4'")};
     f.panels = {p};
     render(f, "fig12_eq7.png");
+  }
+  if (has("hardening_shear.csv")) {
+    Figure f;
+    f.title = "Hardening from the contraction in shear: p_x on the yield surface against eps_v^p";
+    PlotPanel a, b;
+    f.cols = 2;
+    f.width_px = 1300;
+    f.height_px = 600;
+    a.title = "eq. (10): p_x = p (1 + (q/(kappa p))^(1/n))";
+    a.xlabel = "eps_v^p [%] (contracting branch, constant p)";
+    a.ylabel = "ln(p_x/p)";
+    b.title = "modified Cam-clay: p_c = p + q^2/(M^2 p)";
+    b.xlabel = a.xlabel;
+    b.ylabel = "ln(p_c/p)";
+    const auto d = F("hardening_shear.csv");
+    for (int k = 0; k < 3; ++k) {
+      const std::string sel = "(column('run')==" + std::to_string(k) + "?column('%s'):NaN)";
+      char ya[160], yb[160];
+      std::snprintf(ya, sizeof ya, sel.c_str(), "ln_px_over_p_eq10");
+      std::snprintf(yb, sizeof yb, sel.c_str(), "ln_pc_over_p_mcc");
+      a.series.push_back(S(d, "(100*column('eps_v_p'))", ya, "run " + std::to_string(k), "points", "pt 7 ps 0.6"));
+      b.series.push_back(S(d, "(100*column('eps_v_p'))", yb, "run " + std::to_string(k), "points", "pt 7 ps 0.6"));
+    }
+    f.panels = {a, b};
+    render(f, "hardening_shear.png");
+  }
+  if (has("elastic_network.csv")) {
+    Figure f;
+    f.title = "Small-strain moduli of the contact network (affine and relaxed) against the DEM unloading K_2d";
+    PlotPanel p;
+    p.xlabel = "p [kPa]";
+    p.ylabel = "modulus [MPa]";
+    p.logx = true;
+    const auto d = F("elastic_network.csv");
+    p.series = {S(d, "(column('p')/1000)", "(column('K2d_affine')/1e6)", "K_2d affine", "points", "pt 6"),
+                S(d, "(column('p')/1000)", "(column('G_affine')/1e6)", "G affine", "points", "pt 4"),
+                S(d, "(column('p')/1000)", "(column('K2d_relaxed')/1e6)", "K_2d relaxed", "points", "pt 7"),
+                S(d, "(column('p')/1000)", "(column('G_relaxed')/1e6)", "G relaxed", "points", "pt 5"),
+                S(d, "(column('p')/1000)", "(column('K2d_dem_unloading')/1e6)", "K_2d of the DEM unloading (fit)", "lines", "dt 2")};
+    f.panels = {p};
+    render(f, "elastic_network.png");
   }
   if (has("fig13_eq8_points.csv")) {
     Figure f;

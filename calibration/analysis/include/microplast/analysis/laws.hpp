@@ -2,6 +2,7 @@
 // The laws fitted from DEM time series and snapshots (paper section 4 and the
 // rest of the model). Every function takes plain data so tests can feed
 // synthetic series with known parameters.
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -54,7 +55,27 @@ struct Eq7Fit {
   std::vector<std::vector<double>> n_starts;  ///< starting guesses tried
 };
 Eq7Fit fit_eq7(const std::vector<Eq7Point>& points,
-               const std::vector<double>& n_guesses = {0.3, 0.6, 1.0});
+               const std::vector<double>& n_guesses = {0.3, 0.6, 1.0}, std::size_t min_group_points = 5);
+
+/// The points with x <= x_max (a common window of (p_x - p)/p for every start).
+std::vector<Eq7Point> eq7_window(const std::vector<Eq7Point>& points, double x_max);
+/// The points whose starting p is one of `p_starts` (relative tolerance 1e-6).
+std::vector<Eq7Point> eq7_select_starts(const std::vector<Eq7Point>& points, const std::vector<double>& p_starts);
+/// The largest x reached from every starting p: min over groups of the group's largest x.
+double eq7_common_x_max(const std::vector<Eq7Point>& points);
+/// What the x range alone does to n: the exponent of a x^n fitted (least
+/// squares) to y = N_law(p_start (1 + x)) / N_law(p_start) - 1 at the given x,
+/// for an isotropic law N_law(p) without noise. For a power law N ~ p^beta,
+/// y = (1 + x)^beta - 1 has the local exponent beta x (1+x)^(beta-1) / y,
+/// falling from 1 at x -> 0 to beta at large x: a start at low p (large x)
+/// gives a smaller n than one at high p even when the law is the same.
+struct Eq7Implied { double a = 0, n = 0; };
+Eq7Implied eq7_implied(const std::function<double(double)>& N_law, double p_start, const std::vector<double>& x);
+
+/// Jamming-type isotropic law N = N_c + c (p/p_ref)^gamma (harmonic disks:
+/// Z - Z_c ~ p^(1/2) near jamming, O'Hern et al. 2003): the relative change
+/// Delta N/N from a start p then grows with p, which a power law cannot show.
+FitResult fit_jamming_law(const std::vector<double>& p, const std::vector<double>& N, double p_ref);
 
 // ---- eq. (8): Delta N_q / N = b q/p ------------------------------------------
 struct Eq8Point {
@@ -122,7 +143,34 @@ struct ShearSummary {
   bool dilates = false;
   double eps_v_min = 0;
 };
-ShearSummary summarize_shear(const Series& s);
+/// Peak and end values from a running mean of sigma_1 and sigma_3 over
+/// +- `half_window` of eps_1 (the instantaneous wall stresses of a DEM
+/// specimen fluctuate by 10-20 %); half_window = 0: instantaneous values.
+ShearSummary summarize_shear(const Series& s, double half_window = 0.0025);
+
+/// Running mean of y over +- half_window of x (x sorted ascending).
+std::vector<double> running_mean(const std::vector<double>& x, const std::vector<double>& y, double half_window);
+
+// ---- hardening from the contraction in shear -----------------------------------
+/// Along a constant-p shear series, the model's consistency condition gives
+/// p_x at every state on the yield surface of eq. (10):
+///   p_x = p (1 + (q/(kappa p))^(1/n)),
+/// and with N as the hardening variable, p_x = p_ref (N/N_ref)^(1/beta) and
+/// dN/N = h_N d eps_v^p, so ln p_x = c + (h_N/beta) eps_v^p. At constant p the
+/// elastic volumetric strain does not change, eps_v^p = eps_v - eps_v(0). The
+/// slope is fitted over the contracting branch (from the start of shearing to
+/// the largest contraction, where the plastic volume change reverses), q/p
+/// from a running mean over +- half_window of eps_1.
+/// Modified Cam-clay, the same with its ellipse: p_c = p + q^2/(M^2 p),
+/// d ln p_c = (1 + e)/(lambda - kappa) d eps_v^p.
+struct ShearHardening {
+  FitResult line;               ///< ln(p_x/p) = c0 + slope eps_v^p
+  double slope = 0, slope_se = 0;
+  double eps_v_max = 0, eps_1_at_max = 0, q_over_p_at_max = 0;
+  std::vector<double> eps_1, eps_v_p, ln_px_over_p;  ///< the fitted points
+};
+ShearHardening fit_shear_hardening_eq10(const Series& s, double kappa, double n, double half_window = 0.0025);
+ShearHardening fit_shear_hardening_mcc(const Series& s, double M, double half_window = 0.0025);
 
 /// Derivative d(y)/d(x) at index i by a least-squares line over a window of
 /// +- `half_width` in x.

@@ -1,0 +1,273 @@
+// Fits added in the second session (calibration/analysis: network.hpp, laws.hpp).
+//
+// Expected answers and tolerances:
+//  - Affine contact-network moduli of any contact set: K_2d = sum l^2 k_n / (4A)
+//    and G = sum l^2 (k_n cos^2 2a + k_t sin^2 2a) / (4A) (closed forms of the
+//    affine strain field), to 1e-10 relative.
+//  - Hexagonal lattice of equal disks (every interior disk has 6 neighbours:
+//    each is a centre of inversion and the tangential torques cancel), so the
+//    affine field is the equilibrium: relaxed K_2d and G = affine to 1e-8; and
+//    for the full lattice K_2d = (sqrt 3 / 2) k_n, G = (sqrt 3 / 4)(k_n + k_t)
+//    up to the missing neighbours at the box edges (checked through the sums).
+//  - A disordered (randomly diluted) lattice: relaxed G < affine G (Voigt bound)
+//    and relaxed K_2d <= affine K_2d.
+//  - nu from K_2d and G: K_2d = 1.2, G = 0.6 (K = 1) gives nu = 0.25 exactly.
+//  - Hardening from the contraction in shear: a noise-free constant-p series
+//    built from the model's own consistency condition, q/p = kappa (exp(s eps_v^p) - 1)^n,
+//    contracting to eps_v = 1.5e-3 at eps_1 = 1 % and then dilating, gives the
+//    slope s = d ln p_x / d eps_v^p to 1e-6 relative, and the reversal point
+//    exactly; the Cam-clay form the same with p_c/p = 1 + (q/(M p))^2.
+//  - Eq. (7) and the shape of N(p): for N = N_ref (p/p_ref)^beta (beta = 0.5),
+//    the exponent of a x^n fitted to (1 + x)^beta - 1 tends to 1 for small x
+//    (x <= 0.01: within 0.01) and falls towards beta for large x (x up to 1e6:
+//    within 0.05 of beta); for a jamming law N = N_c + c (p/p_ref)^gamma the
+//    per-start a grows with the starting p and a fit of one (a, n) to every
+//    start over its whole range gives an n below every per-start n (the
+//    mechanism behind "n depends on the starting p").
+//  - Jamming-law fit on noisy data (sd 0.003 on N, 10 holds 5 kPa - 1 MPa,
+//    200 seeds): the 95 % interval of gamma covers the truth in 88-99 %.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <random>
+
+#include "microplast/analysis/laws.hpp"
+#include "microplast/analysis/network.hpp"
+#include "microplast/support/error.hpp"
+
+using namespace microplast::analysis;
+
+namespace {
+constexpr double kN = 9.0e9, kT = 3.0e8;
+
+// Hexagonal lattice of disks of diameter d in a box (walls just outside).
+struct Lattice {
+  ContactSnapshot snap;
+  std::vector<Particle> particles;
+};
+Lattice hex_lattice(int nx, int ny, double d, double keep_fraction = 1.0, unsigned seed = 1) {
+  Lattice L;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  const double h = d * std::sqrt(3.0) / 2;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      Particle p;
+      p.id = j * nx + i;
+      p.x = d * (i + 0.5 * (j % 2)) + d;
+      p.y = h * j + d;
+      p.r = d / 2;
+      L.particles.push_back(p);
+    }
+  for (std::size_t a = 0; a < L.particles.size(); ++a)
+    for (std::size_t b = a + 1; b < L.particles.size(); ++b) {
+      const double dx = L.particles[b].x - L.particles[a].x, dy = L.particles[b].y - L.particles[a].y;
+      const double l = std::hypot(dx, dy);
+      if (std::fabs(l - d) > 1e-9 * d) continue;
+      if (u(rng) > keep_fraction) continue;
+      Contact c;
+      double al = std::atan2(dy, dx) * 180 / std::numbers::pi;
+      c.id_i = L.particles[a].id;
+      c.id_j = L.particles[b].id;
+      if (al < 0) { al += 180; std::swap(c.id_i, c.id_j); }
+      if (al >= 180) al -= 180;
+      c.alpha_deg = al;
+      c.branch_length = l;
+      c.f_n = 1;
+      L.snap.contacts.push_back(c);
+    }
+  double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9;
+  for (const auto& p : L.particles) {
+    x0 = std::min(x0, p.x - p.r);
+    x1 = std::max(x1, p.x + p.r);
+    y0 = std::min(y0, p.y - p.r);
+    y1 = std::max(y1, p.y + p.r);
+  }
+  char box[200];
+  std::snprintf(box, sizeof box, "%.17g %.17g %.17g %.17g", x0, x1, y0, y1);
+  L.snap.meta["box"] = box;
+  L.snap.meta["n_particles"] = std::to_string(L.particles.size());
+  return L;
+}
+
+double area_of(const ContactSnapshot& s) {
+  const auto b = snapshot_box(s);
+  return (b[1] - b[0]) * (b[3] - b[2]);
+}
+}  // namespace
+
+TEST(NetworkModuli, AffineModuliEqualTheClosedFormSumsForAnyContactSet) {
+  Lattice L = hex_lattice(20, 16, 5e-3, 0.7, 3);
+  // move the particles (any fabric) and take the branch vectors from the new positions
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (auto& p : L.particles) { p.x += 4e-4 * u(rng); p.y += 4e-4 * u(rng); }
+  for (auto& c : L.snap.contacts) {
+    const auto& a = L.particles[c.id_i];
+    const auto& b = L.particles[c.id_j];
+    c.branch_length = std::hypot(b.x - a.x, b.y - a.y);
+    c.alpha_deg = std::atan2(b.y - a.y, b.x - a.x) * 180 / std::numbers::pi;  // in (0, 180): j is above or right of i
+    if (c.alpha_deg < 0) { c.alpha_deg += 180; std::swap(c.id_i, c.id_j); }
+    c.sliding = u(rng) > 0.8;
+  }
+  const NetworkModuli m = network_moduli(L.snap, L.particles);
+  double sK = 0, sG = 0;
+  for (const auto& c : L.snap.contacts) {
+    const double a = 2 * c.alpha_deg * std::numbers::pi / 180, l2 = c.branch_length * c.branch_length;
+    sK += l2 * kN;
+    sG += l2 * (kN * std::cos(a) * std::cos(a) + kT * std::sin(a) * std::sin(a));  // affine: every contact sticks
+  }
+  const double A = area_of(L.snap);
+  EXPECT_NEAR(m.K2d_affine, sK / (4 * A), 1e-10 * m.K2d_affine);
+  EXPECT_NEAR(m.G_affine, sG / (4 * A), 1e-10 * m.G_affine);
+  EXPECT_NEAR(m.area, A, 1e-15);
+}
+
+TEST(NetworkModuli, HexagonalLatticeRelaxesToTheAffineField) {
+  const Lattice L = hex_lattice(24, 20, 5e-3);
+  NetworkOptions o;
+  o.boundary_layer = 1.5 * 5e-3;  // the disks along the box edges (missing neighbours) follow the strain
+  const NetworkModuli m = network_moduli(L.snap, L.particles, o);
+  EXPECT_GT(m.free_particles, 200u);
+  EXPECT_NEAR(m.K2d, m.K2d_affine, 1e-8 * m.K2d_affine);
+  EXPECT_NEAR(m.G, m.G_affine, 1e-8 * m.G_affine);
+  // full lattice: K_2d = sqrt(3)/2 k_n, G = sqrt(3)/4 (k_n + k_t) per contact density;
+  // here scaled by the actual contact count per area (missing neighbours at the edges)
+  const double A = area_of(L.snap), d = 5e-3;
+  const double density = L.snap.contacts.size() * d * d / A;  // = 2/sqrt(3) for the infinite lattice
+  EXPECT_NEAR(m.K2d_affine, density * kN / 4, 1e-10 * m.K2d_affine);
+  EXPECT_NEAR(m.G_affine, density * (kN + kT) / 8, 0.02 * m.G_affine);  // 3 directions: isotropic 4th moment up to edge counts
+}
+
+TEST(NetworkModuli, DisorderedNetworkIsSofterThanTheAffineBound) {
+  const Lattice L = hex_lattice(24, 20, 5e-3, 0.75, 11);
+  const NetworkModuli m = network_moduli(L.snap, L.particles);
+  EXPECT_LT(m.G, 0.9 * m.G_affine);
+  EXPECT_LE(m.K2d, m.K2d_affine * (1 + 1e-9));
+  EXPECT_GT(m.G, 0.0);
+}
+
+TEST(NetworkModuli, PoissonRatioFromPlaneStrainBulkAndShearModuli) {
+  EXPECT_NEAR(poisson_from_k2d_g(1.2, 0.6), 0.25, 1e-14);
+  EXPECT_NEAR(poisson_from_k2d_g(1.0 + 1.0 / 3.0 * 0.0, 0.0), 0.5, 1e-14);  // G = 0: incompressible limit
+}
+
+TEST(NetworkModuli, MissingParticleOrBoxIsNamed) {
+  Lattice L = hex_lattice(4, 4, 5e-3);
+  L.particles.pop_back();
+  EXPECT_THROW(network_moduli(L.snap, L.particles), microplast::InputError);
+  Lattice M = hex_lattice(4, 4, 5e-3);
+  M.snap.meta.erase("box");
+  EXPECT_THROW(network_moduli(M.snap, M.particles), microplast::InputError);
+}
+
+namespace {
+// Constant-p series from the consistency condition of eq. (10) (or MCC).
+Series synthetic_shear(const std::function<double(double)>& q_over_p_of_evp) {
+  Series s;
+  s.file = "synthetic";
+  const double p = 50e3;
+  for (int i = 0; i <= 400; ++i) {
+    const double e1 = 1e-4 * i;
+    // contraction to 1.5e-3 at eps_1 = 1 %, then dilation
+    const double ev = e1 <= 0.01 ? 1.5e-3 * (1 - std::pow(1 - e1 / 0.01, 2)) : 1.5e-3 - 0.3 * (e1 - 0.01);
+    const double qp = e1 <= 0.01 ? q_over_p_of_evp(ev) : q_over_p_of_evp(1.5e-3);
+    const double q = qp * p;
+    s.t.push_back(e1);
+    s.eps_1.push_back(e1);
+    s.eps_3.push_back(ev - e1);
+    s.eps_v.push_back(ev);
+    s.sigma_1.push_back(p + q / 2);
+    s.sigma_3.push_back(p - q / 2);
+    s.p.push_back(p);
+    s.q.push_back(q);
+    s.e.push_back(0.25);
+    s.Z.push_back(3);
+    s.eps_v_e.push_back(ev);
+  }
+  return s;
+}
+}  // namespace
+
+TEST(ShearHardening, ConsistencyConditionOfEq10RecoversTheSlope) {
+  const double kappa = 0.8, n = 0.6, slope = 150.0;
+  const Series s = synthetic_shear([&](double evp) { return kappa * std::pow(std::exp(slope * evp) - 1, n); });
+  const ShearHardening h = fit_shear_hardening_eq10(s, kappa, n, 0.0);
+  EXPECT_NEAR(h.slope, slope, 1e-6 * slope);
+  EXPECT_NEAR(h.eps_v_max, 1.5e-3, 1e-15);
+  EXPECT_NEAR(h.eps_1_at_max, 0.01, 1e-12);
+  EXPECT_NEAR(h.line.value[0], 0.0, 1e-9);
+  // a wrong kappa gives a different slope (the fit sees the model's kappa)
+  EXPECT_GT(std::fabs(fit_shear_hardening_eq10(s, 1.2 * kappa, n, 0.0).slope - slope), 0.05 * slope);
+}
+
+TEST(ShearHardening, CamClayFormRecoversTheSlope) {
+  const double M = 0.7, slope = 90.0;
+  const Series s = synthetic_shear([&](double evp) { return M * std::sqrt(std::exp(slope * evp) - 1); });
+  const ShearHardening h = fit_shear_hardening_mcc(s, M, 0.0);
+  EXPECT_NEAR(h.slope, slope, 1e-6 * slope);
+}
+
+TEST(ShearHardening, NoContractionIsAnInputError) {
+  Series s = synthetic_shear([](double) { return 0.5; });
+  for (auto& v : s.eps_v) v = -std::fabs(v);
+  EXPECT_THROW(fit_shear_hardening_eq10(s, 0.8, 0.6, 0.0), microplast::InputError);
+}
+
+TEST(Eq7Shape, ExponentOfAPowerLawDependsOnTheRangeOfX) {
+  const double beta = 0.5;
+  const auto N = [&](double p) { return 3.0 * std::pow(p / 50e3, beta); };
+  std::vector<double> small, large;
+  for (int i = 1; i <= 30; ++i) small.push_back(0.01 * i / 30);
+  for (int i = 0; i <= 60; ++i) large.push_back(std::pow(10.0, 6.0 * i / 60));
+  EXPECT_NEAR(eq7_implied(N, 50e3, small).n, 1.0, 0.01);
+  EXPECT_NEAR(eq7_implied(N, 50e3, large).n, beta, 0.05);
+  // any starting p gives the same (a, n) for a pure power law over the same x
+  std::vector<double> mid = {0.5, 1, 2, 3, 4};
+  EXPECT_NEAR(eq7_implied(N, 5e3, mid).n, eq7_implied(N, 200e3, mid).n, 1e-9);
+}
+
+TEST(Eq7Shape, JammingLawMakesAGrowWithTheStartAndBiasesThePooledN) {
+  const double Nc = 2.70, c = 0.04, gamma = 0.5, p_ref = 50e3;
+  Series iso;
+  iso.file = "synthetic";
+  const std::vector<double> holds = {5e3, 10e3, 20e3, 50e3, 100e3, 200e3, 400e3, 700e3, 1000e3};
+  for (double p : holds) {
+    iso.t.push_back(p);
+    iso.eps_1.push_back(0);
+    iso.eps_3.push_back(0);
+    iso.eps_v.push_back(0);
+    iso.sigma_1.push_back(p);
+    iso.sigma_3.push_back(p);
+    iso.p.push_back(p);
+    iso.q.push_back(0);
+    iso.e.push_back(0.23);
+    iso.Z.push_back(Nc + c * std::pow(p / p_ref, gamma));
+    iso.eps_v_e.push_back(0);
+  }
+  const auto pts = eq7_points(iso, {5e3, 20e3, 50e3, 100e3});
+  const Eq7Fit f = fit_eq7(pts, {0.3, 0.6, 1.0}, 4);
+  ASSERT_EQ(f.starts.size(), 4u);
+  for (std::size_t i = 1; i < f.starts.size(); ++i) EXPECT_GT(f.per_start[i].value[0], f.per_start[i - 1].value[0]) << f.starts[i];
+  for (const auto& g : f.per_start) EXPECT_LT(f.pooled["n"], g.value[1]);
+}
+
+TEST(Eq7Shape, JammingLawIntervalsCoverTheExponent) {
+  const double Nc = 2.70, c = 0.05, gamma = 0.5, p_ref = 50e3, sd = 0.003;
+  const std::vector<double> p = {5e3, 10e3, 20e3, 50e3, 100e3, 200e3, 400e3, 700e3, 1000e3, 1500e3};
+  int cover = 0;
+  const int seeds = 200;
+  for (int s = 0; s < seeds; ++s) {
+    std::mt19937_64 rng(100 + s);
+    std::normal_distribution<double> g(0, sd);
+    std::vector<double> N;
+    for (double x : p) N.push_back(Nc + c * std::pow(x / p_ref, gamma) + g(rng));
+    const FitResult f = fit_jamming_law(p, N, p_ref);
+    if (f.converged && f.ci_low(2) <= gamma && gamma <= f.ci_high(2)) ++cover;
+  }
+  EXPECT_GE(cover, 0.88 * seeds);
+  EXPECT_LE(cover, 0.99 * seeds);
+}
