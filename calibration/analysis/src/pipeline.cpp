@@ -640,11 +640,11 @@ PipelineResult run_calibration(const PipelineOptions& o) {
       net_files.push_back(m.dir / v.get<std::string>());
     }
   }
-  std::vector<double> net_p, net_G, net_K, net_nu;
+  std::vector<double> net_p, net_G, net_K, net_nu, net_nu2, net_G2;
   {
     CsvTable t({"p", "K2d_affine", "G_affine", "nu_affine", "K2d_relaxed", "G_relaxed", "nu_relaxed", "K2d_dem_unloading",
                 "contacts", "sliding", "free_particles", "boundary_particles", "K2d_relaxed_sliding_free",
-                "G_relaxed_sliding_free", "nu_relaxed_sliding_free"});
+                "G_relaxed_sliding_free", "nu_relaxed_sliding_free", "G_relaxed_layer2", "nu_relaxed_layer2"});
     for (const auto& f : net_files) {
       std::string pf = f.string();
       const auto pos = pf.rfind(".contacts.csv");
@@ -652,12 +652,21 @@ PipelineResult run_calibration(const PipelineOptions& o) {
       pf.replace(pos, std::string(".contacts.csv").size(), ".particles.csv");
       if (!fs::exists(pf)) { res.warnings.push_back("network moduli: " + pf + " missing, snapshot skipped"); continue; }
       const ContactSnapshot sn = read_contact_snapshot(f);
-      const NetworkModuli nm = network_moduli(sn, read_particles(pf), nopt);
+      const auto parts = read_particles(pf);
+      const NetworkModuli nm = network_moduli(sn, parts, nopt);
+      // sensitivity to the wall layer held affine: twice as thick
+      NetworkOptions o2 = nopt;
+      double dmax = 0;
+      for (const auto& q : parts) dmax = std::max(dmax, 2 * q.r);
+      o2.boundary_layer = 2 * (nopt.boundary_layer > 0 ? nopt.boundary_layer : dmax);
+      const NetworkModuli nm2 = network_moduli(sn, parts, o2);
+      net_nu2.push_back(nm2.nu);
+      net_G2.push_back(nm2.G);
       const double pp = 0.5 * (sn.number("sigma_1") + sn.number("sigma_3"));
       const double Kdem = K2d_ref * std::pow(pp / p_ref, m_K);
       t.add_row({pp, nm.K2d_affine, nm.G_affine, nm.nu_affine, nm.K2d, nm.G, nm.nu, Kdem, double(nm.contacts),
                  double(nm.sliding), double(nm.free_particles), double(nm.boundary_particles), nm.K2d_sliding_free,
-                 nm.G_sliding_free, nm.nu_sliding_free});
+                 nm.G_sliding_free, nm.nu_sliding_free, nm2.G, nm2.nu});
       net_p.push_back(pp);
       net_G.push_back(nm.G);
       net_K.push_back(nm.K2d);
@@ -676,6 +685,13 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     for (double v : net_nu) var += (v - mean) * (v - mean) / std::max<std::size_t>(1, net_nu.size() - 1);
     for (std::size_t i = 0; i < net_p.size(); ++i) kr += net_K[i] / (K2d_ref * std::pow(net_p[i] / p_ref, m_K)) / net_p.size();
     const double half = net_nu.size() > 1 ? t95(net_nu.size() - 1) * std::sqrt(var / net_nu.size()) : 0.0;
+    double nu2 = 0, G2r = 0;
+    for (std::size_t i = 0; i < net_nu2.size(); ++i) {
+      nu2 += net_nu2[i] / net_nu2.size();
+      G2r += net_G2[i] * std::pow(p_ref / net_p[i], m_K) / net_G2.size();
+    }
+    // the interval covers the spread over the snapshots and the choice of the affine wall layer
+    const double lo = std::min(mean - half, nu2), hi = std::max(mean + half, nu2);
     json g;
     if (net_p.size() >= 3) {
       FitResult gl = fit_isotropic_law(net_p, net_G, p_ref);
@@ -687,13 +703,14 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     }
     el["network"] = {{"method", "relaxed contact network of the snapshots (free interior, affine wall layer of one diameter), "
                                 "k_n, k_t of Table 1 at every contact (elastic reversal, as on unloading)"},
-                     {"snapshots", net_p.size()}, {"nu", pjson(mean, mean - half, mean + half)},
+                     {"snapshots", net_p.size()}, {"nu", pjson(mean, lo, hi)}, {"nu_snapshot_spread_ci95", {mean - half, mean + half}},
+                     {"nu_wall_layer_2", nu2}, {"G_ref_wall_layer_2", G2r},
                      {"G_relaxed_ref", G_ref}, {"K2d_relaxed_over_dem_unloading", kr}, {"data", "fits/elastic_network.csv"}};
     if (!g.is_null()) el["network"]["G_law"] = g;
     if (mean >= 0 && mean < 0.5) {
       nu = mean;
       nu_measured = true;
-      el["nu_ci95"] = {mean - half, mean + half};
+      el["nu_ci95"] = {lo, hi};
     } else {
       res.warnings.push_back("nu from the contact network is " + std::to_string(mean) + ", outside [0, 0.5): nu = 0.2 assumed");
     }
