@@ -913,10 +913,14 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     fits["hardening_shear"]["h_N"] = pjson(h_shear, std::max(1e-9, h_shear - h_shear_half), h_shear + h_shear_half);
     fits["hardening_shear"]["mcc_lambda_minus_kappa"] = lk_shear;
   }
-  const std::string h_src = m.str("h_N_source", "shear");
-  if (h_src != "shear" && h_src != "isotropic") throw InputError(mf, "h_N_source", "must be \"shear\" or \"isotropic\"");
-  const bool h_from_shear = h_src == "shear" && h_shear > 0;
-  if (h_src == "shear" && !h_from_shear) res.warnings.push_back("h_N from shear not available: isotropic branch used");
+  // One volumetric hardening modulus per model cannot fit both the isotropic
+  // branch and the contraction in shear of these disks; the default follows
+  // shear (the path of the driver, the FE demo and the paper) for both models:
+  // microstructural h_N and Cam-clay lambda (lambda - kappa from shear).
+  const std::string h_src = m.str("hardening_source", "shear");
+  if (h_src != "shear" && h_src != "isotropic") throw InputError(mf, "hardening_source", "must be \"shear\" or \"isotropic\"");
+  const bool h_from_shear = h_src == "shear" && h_shear > 0 && lk_shear > 0;
+  if (h_src == "shear" && !h_from_shear) res.warnings.push_back("hardening from shear not available: isotropic branch used");
   fits["hardening"]["adopted"] = h_from_shear ? "shear" : "isotropic";
 
   // ---- the calibration file ---------------------------------------------------------
@@ -980,33 +984,44 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   mc["lambda"] = param(ncl.lambda, "1", "NCL slope, loading branch p >= " + std::to_string(ncl_p_min) + " Pa");
   mc["lambda"].ci95 = std::array<double, 2>{-ncl.line.ci_high(1), -ncl.line.ci_low(1)};
   mc["lambda"].r2 = ncl.line.r2;
+  const Parameter lambda_ncl = mc["lambda"];
   mc["kappa"] = param(branches.empty() ? ncl.lambda * 0.2 : std::min(kappa_mcc, 0.99 * ncl.lambda), "1",
                       branches.empty() ? "assumed lambda/5 (no unloading)" : "mean unloading slope in e-ln p");
   mc["M"] = param(M, "1", "q/p at the end of shearing (critical state, plane_2d invariants)");
   mc["nu"] = param(nu, "1", ms["nu"].source);
   mc["e_N"] = param(ncl.e_N, "1", "NCL at p = 1 kPa");
   mc["p_min"] = param(1.0, "Pa", "numerical floor");
+  const Parameter e_N_ncl = mc["e_N"];
+  auto shear_lambda = [&](Calibration& cc) {
+    const double kap = cc.modified_cam_clay["kappa"].value, lam = kap + lk_shear;
+    cc.modified_cam_clay["lambda"] = param(lam, "1", "kappa + (1 + e0)/(d ln p_c / d eps_v^p) from the contraction at the start of "
+                                                     "constant-p shearing (fits.hardening_shear), not the isotropic NCL (fits.ncl)");
+    cc.modified_cam_clay["e_N"] = param(e0 + lam * std::log(p_ref / 1e3), "1", "NCL of slope lambda through e0 at p0");
+  };
+  if (h_from_shear) shear_lambda(c);
   c.fits = fits;
   if (!res.warnings.empty()) c.fits["warnings"] = res.warnings;
   save_calibration(c, o.out / "calibration.json");
   {
-    // Variants for the comparison with the DEM (docs/calibration.md): the other
-    // source of h_N, and Cam-clay with lambda - kappa from the contraction in shear.
+    // The other source of the hardening of both models, for the comparison with the DEM.
     fs::create_directories(o.out / "variants");
     Calibration v = c;
-    if (h_from_shear) v.microstructural["h_N"] = param_fit(hard, 1, "1", "slope of ln N against eps_v^p on the isotropic loading branch");
-    else if (h_shear > 0) v.microstructural["h_N"] = param(h_shear, "1", "from the contraction in shear (fits.hardening_shear)");
-    v.provenance.notes += h_from_shear ? " VARIANT: h_N from the isotropic branch." : " VARIANT: h_N from shear.";
-    save_calibration(v, o.out / "variants" / (h_from_shear ? "h_N_isotropic.json" : "h_N_shear.json"));
-    res.written.push_back(std::string("variants/") + (h_from_shear ? "h_N_isotropic.json" : "h_N_shear.json"));
-    if (lk_shear > 0) {
-      Calibration w = c;
-      const double kap = w.modified_cam_clay["kappa"].value;
-      w.modified_cam_clay["lambda"] = param(kap + lk_shear, "1", "kappa + (1 + e0) / (d ln p_c / d eps_v^p) from the contraction in shear "
-                                                                "(fits.hardening_shear), NOT the isotropic NCL");
-      w.provenance.notes += " VARIANT: Cam-clay lambda from the contraction in shear.";
-      save_calibration(w, o.out / "variants" / "mcc_lambda_shear.json");
-      res.written.push_back("variants/mcc_lambda_shear.json");
+    std::string name;
+    if (h_from_shear) {
+      v.microstructural["h_N"] = param_fit(hard, 1, "1", "slope of ln N against eps_v^p on the isotropic loading branch");
+      v.modified_cam_clay["lambda"] = lambda_ncl;
+      v.modified_cam_clay["e_N"] = e_N_ncl;
+      v.provenance.notes += " VARIANT: hardening of both models from the isotropic branch.";
+      name = "hardening_isotropic.json";
+    } else if (h_shear > 0 && lk_shear > 0) {
+      v.microstructural["h_N"] = param(h_shear, "1", "from the contraction in shear (fits.hardening_shear)");
+      shear_lambda(v);
+      v.provenance.notes += " VARIANT: hardening of both models from the contraction in shear.";
+      name = "hardening_shear.json";
+    }
+    if (!name.empty()) {
+      save_calibration(v, o.out / "variants" / name);
+      res.written.push_back("variants/" + name);
     }
   }
   {

@@ -84,6 +84,8 @@ void write_synthetic_campaign(const SyntheticCampaign& c, const std::filesystem:
   manifest["disks"] = c.n_particles;
   manifest["p_ref"] = c.p_ref;
   manifest["ncl_p_min"] = 50e3;
+  // the synthetic campaign is Cam-clay-like: its isotropic branch carries the hardening
+  manifest["hardening_source"] = "isotropic";
   manifest["truth"] = {{"a7", c.a7}, {"n7", c.n7}, {"b_bin", c.b_bin}, {"b_total", c.b_bin / kRoseBins},
                        {"beta", c.beta}, {"N_ref", c.N_ref}, {"lambda", c.lambda}, {"kappa", c.kappa},
                        {"e_N", c.e_N}};
