@@ -10,10 +10,12 @@
 //    (measured 1.67 %; 0.57 % at 400 steps, docs/accuracy.md), and the error
 //    converges at about first order: 4x more steps cut it by at least 2.5x.
 // 3. Explicit substepping controls its own error: one straight strain increment
-//    from the NC state integrated at STOL 1e-5 is within 1e-4 of the exact
-//    integration (measured 2.3e-6), whatever the load-step error.
+//    (eps_1 = 2e-3, eps_3 = -1.2e-3) from the NC state integrated at STOL 1e-5
+//    is within 1e-4 of the exact integration (measured 1.7e-6), whatever the
+//    load-step error.
 // 4. Forward Euler has no error control: the same increment is off by more
-//    than 1 % (it is the baseline that fails) and drifts off the surface.
+//    than 1 % (measured 112 %: it is the baseline that fails) and drifts off
+//    the surface -- which it now reports (converged_unreliable, ratio < 1).
 // 5. Failure cases fail safely: a non-finite strain increment and a huge
 //    increment return a non-success status with stress = stress_n (finite)
 //    and suggested_step_ratio < 1 for every integrator, never a NaN.
@@ -26,6 +28,7 @@
 #include <limits>
 
 #include "microplast/accuracy/experiments.hpp"
+#include "microplast/accuracy/paper_models.hpp"
 #include "microplast/accuracy/reference_model.hpp"
 
 using namespace microplast;
@@ -33,24 +36,11 @@ using namespace microplast::accuracy;
 
 namespace {
 
-MicrostructuralParameters paper_micro() {
-  MicrostructuralParameters mp;
-  mp.N_ref = 3.6;
-  mp.beta = 0.0135;
-  mp.h_N = 2.14;
-  mp.K_ref = 3.17e7;
-  mp.phi_cs_deg = 16.0;
-  mp.flow_rule = 1;
-  return mp;
-}
-
-std::unique_ptr<Model> paper_micro_model() {
-  const MicrostructuralParameters mp = paper_micro();
-  return make_model("microstructural", {{"kappa", mp.kappa}, {"n", mp.n}, {"N_ref", mp.N_ref},
-                                        {"p_ref", mp.p_ref}, {"beta", mp.beta}, {"h_N", mp.h_N},
-                                        {"K_ref", mp.K_ref}, {"m_K", mp.m_K}, {"nu", mp.nu},
-                                        {"phi_cs_deg", mp.phi_cs_deg}, {"p_min", mp.p_min},
-                                        {"flow_rule", 1.0}, {"invariants", 0.0}});
+// The paper calibration (material/data/paper_calibration.json), shared with
+// tests/driver and microplast-accuracy (paper_models.hpp).
+const PaperModel& paper_micro() {
+  static const PaperModel m = paper_model("microstructural");
+  return m;
 }
 
 Vector6 iso(double p) { return stress_from_components(p, p, p); }
@@ -58,11 +48,15 @@ Vector6 iso(double p) { return stress_from_components(p, p, p); }
 }  // namespace
 
 TEST(AccuracyConclusions, ExactIntegratorReproducesReferenceOnStrainPath) {
-  auto rates = make_microstructural_rates(paper_micro());
+  const RateModel* rates = paper_micro().rates.get();
   const ReferenceModel exact(*rates);
   LoadPath path = strain_increment_path(iso(50e3), 1.0, Vector6::Zero());
+  // eps_1 = 2 %, eps_3 = -1.2 % (compression positive): dilating shear. A
+  // more compressive direction from the NC tip keeps the stress at the vertex
+  // q = 0 with phi_cs = 7.1 deg (docs/accuracy.md), where the GSL reference
+  // needs > 2e5 steps.
   path.segment_targets[0][1] = -0.02;
-  path.segment_targets[0][0] = 0.006;
+  path.segment_targets[0][0] = 0.012;
   DriveOptions o;
   o.steps_per_segment = 10;
   const DriveResult run = drive(exact, path, o);
@@ -73,8 +67,8 @@ TEST(AccuracyConclusions, ExactIntegratorReproducesReferenceOnStrainPath) {
 }
 
 TEST(AccuracyConclusions, ImplicitDefaultOnConstantPIsBelowOnePercentAndFirstOrder) {
-  auto model = paper_micro_model();
-  auto rates = make_microstructural_rates(paper_micro());
+  const Model* model = paper_micro().model.get();
+  const RateModel* rates = paper_micro().rates.get();
   const LoadPath path = start_from_model(*model, *rates, constant_p_path(50e3, 0.05));
   const ReferenceSolution ref = solve_reference(*rates, path, uniform_times(path, 400));
   ASSERT_TRUE(ref.ok) << ref.message;
@@ -93,14 +87,14 @@ TEST(AccuracyConclusions, ImplicitDefaultOnConstantPIsBelowOnePercentAndFirstOrd
 }
 
 TEST(AccuracyConclusions, ExplicitSubsteppingMeetsItsToleranceOnOneIncrement) {
-  auto model = paper_micro_model();
-  auto rates = make_microstructural_rates(paper_micro());
+  const Model* model = paper_micro().model.get();
+  const RateModel* rates = paper_micro().rates.get();
   InitialConditions ic;
   ic.stress = iso(50e3);
   const StateVector st = model->initial_state(ic);
   Vector6 de = Vector6::Zero();
   de[1] = -2e-3;
-  de[0] = 0.6e-3;
+  de[0] = 1.2e-3;
   LoadPath path = strain_increment_path(ic.stress, 1.0, de);
   path.initial_internal = rates->internal_from_state(model->state_table(), st);
   const ReferenceSolution ref = solve_reference(*rates, path, {1.0});
@@ -116,10 +110,12 @@ TEST(AccuracyConclusions, ExplicitSubsteppingMeetsItsToleranceOnOneIncrement) {
   const Result fe = model->integrate(ic.stress, st, de, io);
   ASSERT_TRUE(fe.stress.allFinite());
   EXPECT_GT((fe.stress - s_ref).norm() / s_ref.norm(), 1e-2);
+  EXPECT_EQ(fe.status, Status::converged_unreliable);
+  EXPECT_LT(fe.suggested_step_ratio, 1.0);
 }
 
 TEST(AccuracyConclusions, FailureCasesFailSafely) {
-  auto model = paper_micro_model();
+  const Model* model = paper_micro().model.get();
   InitialConditions ic;
   ic.stress = iso(50e3);
   const StateVector st = model->initial_state(ic);
@@ -152,4 +148,47 @@ TEST(AccuracyConclusions, Eq10AsWrittenIsSingularAtTheTipSmoothFormIsNot) {
   // (p_x/p - 1)^(n-1) with n = 0.6: 1000x closer to the tip -> 1000^0.4 = 15.8x steeper.
   ASSERT_GT(grad_1e3, 0.0);
   EXPECT_NEAR(grad_1e6 / grad_1e3, std::pow(1000.0, 0.4), 0.05 * std::pow(1000.0, 0.4));
+}
+
+// 7. The known failure cases of the maps (docs/accuracy.md, "Iso-error and
+//    failure maps") still fail safely, at small size: on a 5 x 9 grid of
+//    strain increments (up to 10 elastic strains) around the four start
+//    points, for both paper models, every integrator's outcome is ok (0),
+//    failed safely (1: status, stress_n, ratio < 1) or flagged unreliable
+//    (6: converged_unreliable with ratio < 1) -- never an unsafe failure, a
+//    silent NaN, a silent p < 0 or a silent drift (2-5). Forward Euler's
+//    known failure (ending off the surface) must show up as flagged or failed
+//    on every start point (at least one point each), and MCC's implicit apex
+//    return in tension (trial p < p_min) as flagged.
+TEST(AccuracyConclusions, KnownFailureCasesOnTheMapsFailSafely) {
+  for (const std::string name : {"microstructural", "mcc"}) {
+    const PaperModel m = paper_model(name);
+    MapOptions mo;
+    mo.n_normal = 5;
+    mo.n_tangent = 9;
+    mo.with_reference = false;
+    mo.max_substeps = 20000;
+    mo.integrators = {{IntegratorKind::implicit_backward_euler, 0.0},
+                      {IntegratorKind::explicit_substepping, 1e-4},
+                      {IntegratorKind::forward_euler, 0.0}};
+    long implicit_flagged = 0;
+    for (const StartPoint& sp : standard_start_points(*m.rates, 100e3)) {
+      const CsvTable t = iso_error_map(*m.model, *m.rates, sp, mo);
+      ASSERT_EQ(t.n_rows(), 5u * 9u * 3u);
+      long fe_caught = 0;
+      for (std::size_t i = 0; i < t.n_rows(); ++i) {
+        const int outcome = static_cast<int>(t.at(i, "outcome"));
+        const int integrator = static_cast<int>(t.at(i, "integrator"));
+        EXPECT_TRUE(outcome == 0 || outcome == 1 || outcome == 6)
+            << name << " " << sp.name << " integrator " << integrator << " alpha " << t.at(i, "alpha")
+            << " beta " << t.at(i, "beta") << ": outcome " << outcome;
+        if (integrator == 2 && outcome != 0) ++fe_caught;
+        if (integrator == 0 && outcome == 6) ++implicit_flagged;
+      }
+      EXPECT_GT(fe_caught, 0) << name << " " << sp.name << ": forward Euler never off the surface?";
+    }
+    if (name == "mcc") {
+      EXPECT_GT(implicit_flagged, 0) << "MCC apex returns no longer flagged";
+    }
+  }
 }

@@ -1,12 +1,14 @@
 # Driver tests: mixed-control solver against analytic answers, path and
 # parameter files (malformed / out of range), the CLI, the DEM comparison.
-if(NOT TARGET microplast-point)
+if(NOT TARGET microplast-point OR NOT TARGET microplast_accuracy)
   message(STATUS "tests/driver: microplast-point not built yet, skipped")
   return()
 endif()
+# test_driver uses the paper-calibration fixture of material/accuracy
+# (paper_models.hpp, shared with tests/accuracy and microplast-accuracy).
 microplast_add_gtest(test_driver
   SOURCES test_driver.cpp
-  LIBS microplast_point microplast_io microplast_material microplast_support
+  LIBS microplast_point microplast_accuracy microplast_io microplast_material microplast_support
   LABELS driver)
 microplast_add_gtest(test_parameter_files
   SOURCES test_parameter_files.cpp

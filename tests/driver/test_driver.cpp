@@ -23,6 +23,7 @@
 
 #include <cmath>
 
+#include <microplast/accuracy/paper_models.hpp>
 #include <microplast/driver/point_driver.hpp>
 #include <microplast/model.hpp>
 #include <microplast/support/error.hpp>
@@ -161,11 +162,10 @@ TEST(DriverStressControl, DrainedTriaxialHoldsSigma3AndConstantPHoldsP) {
 }
 
 TEST(DriverPresets, EveryPresetRunsOnTheMicrostructuralModel) {
-  const auto model = make_model(
-      "microstructural",
-      {{"kappa", 0.813}, {"n", 0.6}, {"N_ref", 3.6}, {"p_ref", 50e3}, {"beta", 0.0135},
-       {"h_N", 2.14}, {"K_ref", 3.17e7}, {"m_K", 0.5}, {"nu", 0.2}, {"phi_cs_deg", 16},
-       {"flow_rule", 1}, {"invariants", 0}});
+  // The paper calibration (material/data/paper_calibration.json), the fixture
+  // shared with tests/accuracy and microplast-accuracy (paper_models.hpp).
+  const accuracy::PaperModel paper = accuracy::paper_model("microstructural");
+  const Model* model = paper.model.get();
   PresetOptions o;
   o.p0 = 50e3;
   o.eps_max = 0.05;

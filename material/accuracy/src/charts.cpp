@@ -204,7 +204,8 @@ void write_map_charts(const CsvTable& table, const std::filesystem::path& stem, 
     p.ylabel = "beta: tangential strain / (p/K_v)";
     p.commands = {"set cbrange [-4:2]", "set palette rgbformulae 33,13,10", "set cblabel 'log10 error [%]'",
                   "set key off", "set size ratio -1"};
-    p.series.push_back({csv, "alpha", "(column('beta')):(log10(column('error_pct') < 1e-8 ? 1e-8 : column('error_pct')))",
+    // Points whose GSL reference did not finish (reference_ok = 0) are left blank.
+    p.series.push_back({csv, "alpha", "(column('beta')):(column('reference_ok') > 0 ? log10(column('error_pct') < 1e-8 ? 1e-8 : column('error_pct')) : 1/0)",
                         "", "image", ""});
     if (contours.n_rows() > 0)
       p.series.push_back({ccsv, "x1", "(column('y1')):(column('x2')-column('x1')):(column('y2')-column('y1'))",
@@ -232,7 +233,9 @@ void write_map_charts(const CsvTable& table, const std::filesystem::path& stem, 
   }
   for (auto& p : outcome_panels) fail.panels.push_back(p);
   for (auto& p : iteration_panels) fail.panels.push_back(p);
-  render_or_warn(iso, dir / (base + "_iso_error.png"));
+  bool any_reference = false;
+  for (std::size_t i = 0; i < table.n_rows(); ++i) any_reference = any_reference || table.at(i, "reference_ok") > 0;
+  if (any_reference) render_or_warn(iso, dir / (base + "_iso_error.png"));
   render_or_warn(fail, dir / (base + "_failure.png"));
 }
 

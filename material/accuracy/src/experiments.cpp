@@ -88,7 +88,10 @@ CsvTable work_precision(const Model& model, const RateModel& rates, const LoadPa
   // (GSL, reference.hpp); error_integrator is the largest such local error.
   auto local_error = [&](const DriveResult& run) {
     double e = 0.0;
-    for (const Substep& st : run.substeps) {
+    const std::size_t stride =
+        wp.max_replays > 0 ? std::max<std::size_t>(1, (run.substeps.size() + wp.max_replays - 1) / wp.max_replays) : 1;
+    for (std::size_t i = 0; i < run.substeps.size(); i += stride) {
+      const Substep& st = run.substeps[i];
       LoadPath inc = strain_increment_path(st.stress_n, 1.0, st.strain_increment);
       inc.initial_internal = rates.internal_from_state(model.state_table(), st.state_n);
       const ReferenceSolution one = solve_reference(rates, inc, {1.0}, wp.reference);
@@ -149,6 +152,63 @@ CsvTable work_precision(const Model& model, const RateModel& rates, const LoadPa
   return table;
 }
 
+namespace {
+
+// q on the yield surface at p for the surface through the isotropic point p_x.
+double surface_q(const RateModel& rates, double p, double p_x) {
+  const VectorX h = rates.initial_internal(stress_from_components(p_x, p_x, p_x), 1.0);
+  auto f = [&](double q) {
+    return rates.yield(stress_from_components(p - q / 2, p + q / 2, p), h);
+  };
+  double lo = 0.0, hi = 4.0 * p_x;
+  if (f(lo) > 0) return 0.0;
+  for (int i = 0; i < 200 && hi - lo > 1e-13 * p_x; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (f(mid) > 0 ? hi : lo) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+// p/p_x on the surface where q/p = eta (bisection; the ratio grows as p falls).
+double p_at_ratio(const RateModel& rates, double eta, double p_x) {
+  double lo = 1e-4 * p_x, hi = 0.9999 * p_x;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (surface_q(rates, mid, p_x) / mid > eta ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+// p on the surface where the flow direction has no volumetric part.
+double p_zero_dilatancy(const RateModel& rates, double p_x) {
+  const VectorX h = rates.initial_internal(stress_from_components(p_x, p_x, p_x), 1.0);
+  auto mv = [&](double p) {
+    const double q = surface_q(rates, p, p_x);
+    const Vector6 m = rates.flow_direction(stress_from_components(p - q / 2, p + q / 2, p), h);
+    return -(m[0] + m[1]);  // compression-positive plastic volumetric rate
+  };
+  double lo = 0.2 * p_x, hi = 0.98 * p_x;  // dilatant (< 0) at lo, contractant at hi
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (mv(mid) > 0 ? hi : lo) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+}  // namespace
+
+std::vector<StartPoint> standard_start_points(const RateModel& rates, double p_x) {
+  std::vector<StartPoint> s;
+  auto add = [&](const std::string& name, double p, const std::string& d) {
+    s.push_back({name, p, surface_q(rates, p, p_x), d});
+  };
+  add("tip", 0.98 * p_x, "near the tip, p = 0.98 p_x");
+  add("critical_state", p_zero_dilatancy(rates, p_x), "zero plastic dilatancy (critical state of the flow rule)");
+  add("dry_side", p_at_ratio(rates, 1.6, p_x), "dry side, q/p = 1.6 (softening under associated flow)");
+  add("low_p", p_at_ratio(rates, 1.96, p_x), "q/p = 1.96: sigma_3 = 0.02 p, p -> 0 along sigma_3");
+  return s;
+}
+
 CsvTable iso_error_map(const Model& model, const RateModel& rates, const StartPoint& start,
                        const MapOptions& mo) {
   // Start stress: plane-strain invariants with sigma_1 (axial, index 1) the
@@ -200,8 +260,9 @@ CsvTable iso_error_map(const Model& model, const RateModel& rates, const StartPo
       const Vector6 deps = d[0] * u_v + d[1] * u_q;
       LoadPath path = strain_increment_path(stress0, ocr, deps);
       path.initial_internal = h0;
-      const ReferenceSolution ref = solve_reference(rates, path, {1.0}, mo.reference);
-      const bool ref_ok = ref.ok && !ref.points.empty();
+      const ReferenceSolution ref =
+          mo.with_reference ? solve_reference(rates, path, {1.0}, mo.reference) : ReferenceSolution{};
+      const bool ref_ok = mo.with_reference && ref.ok && !ref.points.empty();
       const Vector6 s_ref = ref_ok ? ref.points.back().stress : stress0;
       for (const auto& setting : mo.integrators) {
         IntegrationOptions io;

@@ -3,9 +3,10 @@
 //   microplast-accuracy material-point [--out DIR] [--quick]   work-precision, iso-error, failure, eq. (10)
 //   microplast-accuracy all [--out DIR] [--quick]
 //
-// Parameters: the numbers of material/data/paper_calibration.json (both
-// models, plane_2d invariants), repeated below so that the program needs no
-// input file; the reference rate equations (rate_model.hpp) get the same values.
+// Parameters: material/data/paper_calibration.json (both models, plane_2d
+// invariants; hand-written from the paper's numbers), or another calibration
+// file with --parameters; the reference rate equations (rate_model.hpp) get
+// the same values (paper_models.hpp).
 #include <CLI/CLI.hpp>
 
 #include <chrono>
@@ -21,6 +22,7 @@
 
 #include "microplast/accuracy/charts.hpp"
 #include "microplast/accuracy/experiments.hpp"
+#include "microplast/accuracy/paper_models.hpp"
 #include "microplast/accuracy/rate_model.hpp"
 #include "microplast/model.hpp"
 #include "microplast/support/error.hpp"
@@ -31,44 +33,6 @@ using namespace microplast::accuracy;
 namespace fs = std::filesystem;
 
 namespace {
-
-struct ModelPair {
-  std::string name;
-  std::unique_ptr<Model> model;
-  std::unique_ptr<RateModel> rates;
-};
-
-std::vector<ModelPair> paper_models(int flow_rule = 1) {
-  std::vector<ModelPair> v;
-  MicrostructuralParameters mp;
-  mp.kappa = 0.813;
-  mp.n = 0.6;
-  mp.N_ref = 3.6;
-  mp.p_ref = 50e3;
-  mp.beta = 0.0135;
-  mp.h_N = 2.14;
-  mp.K_ref = 3.17e7;
-  mp.m_K = 0.5;
-  mp.nu = 0.2;
-  mp.phi_cs_deg = 16.0;
-  mp.p_min = 1.0;
-  mp.flow_rule = flow_rule;
-  const ParameterSet micro = {{"kappa", mp.kappa}, {"n", mp.n}, {"N_ref", mp.N_ref}, {"p_ref", mp.p_ref},
-                              {"beta", mp.beta}, {"h_N", mp.h_N}, {"K_ref", mp.K_ref}, {"m_K", mp.m_K},
-                              {"nu", mp.nu}, {"phi_cs_deg", mp.phi_cs_deg}, {"p_min", mp.p_min},
-                              {"flow_rule", static_cast<double>(flow_rule)}, {"invariants", 0.0}};
-  v.push_back({"microstructural", make_model("microstructural", micro), make_microstructural_rates(mp)});
-  CamClayParameters cp;
-  cp.lambda = 0.01;
-  cp.kappa = 0.002;
-  cp.M = 0.856;
-  cp.nu = 0.2;
-  cp.p_min = 1.0;
-  const ParameterSet mcc = {{"lambda", cp.lambda}, {"kappa", cp.kappa}, {"M", cp.M}, {"nu", cp.nu},
-                            {"e_N", 0.3076}, {"p_min", cp.p_min}, {"invariants", 0.0}};
-  v.push_back({"mcc", make_model("modified_cam_clay", mcc), make_cam_clay_rates(cp)});
-  return v;
-}
 
 struct Clock {
   std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
@@ -84,69 +48,35 @@ void progress(const Clock& c, int done, int total, const std::string& what) {
             << static_cast<int>(eta) << " s)\n";
 }
 
-// q on the yield surface at p for the surface through the isotropic point p_x.
-double surface_q(const RateModel& rates, double p, double p_x) {
-  const VectorX h = rates.initial_internal(stress_from_components(p_x, p_x, p_x), 1.0);
-  auto f = [&](double q) {
-    return rates.yield(stress_from_components(p - q / 2, p + q / 2, p), h);
-  };
-  double lo = 0.0, hi = 4.0 * p_x;
-  if (f(lo) > 0) return 0.0;
-  for (int i = 0; i < 200 && hi - lo > 1e-13 * p_x; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (f(mid) > 0 ? hi : lo) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
+struct Selection {
+  std::string model;                ///< "" both
+  std::vector<std::string> paths;   ///< empty: all four
+  std::string only;                 ///< "", "wp", "maps", "eq10"
+  fs::path parameters;              ///< calibration file
+  std::string tag;                  ///< appended to the file names ("" none)
+  int map_normal = 0, map_tangent = 0;  ///< map grid (0: the size's default)
+  long map_reference_steps = 0;     ///< GSL step budget per map point (0: default)
+  bool map_reference = true;        ///< false: outcomes only (failure maps), no iso-error
+  int max_replays = 0;              ///< error_integrator replays per run (0: default)
+  std::string map_tag;              ///< appended to the map file names
+};
 
-// p/p_x on the surface where q/p = eta (bisection; the ratio grows as p falls).
-double p_at_ratio(const RateModel& rates, double eta, double p_x) {
-  double lo = 1e-4 * p_x, hi = 0.9999 * p_x;
-  for (int i = 0; i < 200; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (surface_q(rates, mid, p_x) / mid > eta ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
+LoadPath path_by_name(const std::string& name);
 
-// p on the surface where the flow direction has no volumetric part.
-double p_zero_dilatancy(const RateModel& rates, double p_x) {
-  const VectorX h = rates.initial_internal(stress_from_components(p_x, p_x, p_x), 1.0);
-  auto mv = [&](double p) {
-    const double q = surface_q(rates, p, p_x);
-    const Vector6 m = rates.flow_direction(stress_from_components(p - q / 2, p + q / 2, p), h);
-    return -(m[0] + m[1]);  // compression-positive plastic volumetric rate
-  };
-  double lo = 0.2 * p_x, hi = 0.98 * p_x;  // dilatant (< 0) at lo, contractant at hi
-  for (int i = 0; i < 200; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (mv(mid) > 0 ? hi : lo) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
-
-std::vector<StartPoint> start_points(const RateModel& rates, double p_x) {
-  std::vector<StartPoint> s;
-  auto add = [&](const std::string& name, double p, const std::string& d) {
-    s.push_back({name, p, surface_q(rates, p, p_x), d});
-  };
-  add("tip", 0.98 * p_x, "near the tip, p = 0.98 p_x");
-  add("critical_state", p_zero_dilatancy(rates, p_x), "zero plastic dilatancy (critical state of the flow rule)");
-  add("dry_side", p_at_ratio(rates, 1.6, p_x), "dry side, q/p = 1.6 (softening under associated flow)");
-  add("low_p", p_at_ratio(rates, 1.96, p_x), "q/p = 1.96: sigma_3 = 0.02 p, p -> 0 along sigma_3");
-  return s;
-}
-
-int run_material_point(const fs::path& out, bool quick, const std::string& only_model) {
+int run_material_point(const fs::path& out, bool quick, const Selection& sel) {
   fs::create_directories(out);
-  auto models = paper_models();
-  if (!only_model.empty()) {
-    std::erase_if(models, [&](const ModelPair& m) { return m.name != only_model; });
-    if (models.empty()) throw InputError("command line", "--model", "'" + only_model + "' is not one of microstructural, mcc");
-  }
-  const double p0 = 50e3;
-  std::vector<LoadPath> paths = {isotropic_path(p0, 10.0), constant_p_path(p0, 0.05),
-                                 constant_sigma3_path(p0, 0.05), cyclic_path(p0, 0.01)};
+  std::vector<PaperModel> models;
+  for (const std::string name : {"microstructural", "mcc"})
+    if (sel.model.empty() || sel.model == name) models.push_back(paper_model(name, -1, sel.parameters));
+  if (models.empty()) throw InputError("command line", "--model", "'" + sel.model + "' is not one of microstructural, mcc");
+  std::vector<LoadPath> paths;
+  for (const std::string& name : sel.paths.empty() ? std::vector<std::string>{"isotropic", "constant_p", "constant_sigma3", "cyclic"} : sel.paths)
+    paths.push_back(path_by_name(name));
+  const bool do_wp = sel.only.empty() || sel.only == "wp";
+  const bool do_maps = sel.only.empty() || sel.only == "maps";
+  const bool do_eq10 = sel.only.empty() || sel.only == "eq10";
+  if (!(do_wp || do_maps || do_eq10)) throw InputError("command line", "--only", "'" + sel.only + "' is not one of wp, maps, eq10");
+  std::cerr << "parameters: " << sel.parameters.string() << "\n";
   // Sizes chosen for a 2-core machine shared with others: about ten CPU
   // minutes for the whole set (docs/accuracy.md).
   WorkPrecisionOptions wp;
@@ -154,6 +84,7 @@ int run_material_point(const fs::path& out, bool quick, const std::string& only_
   wp.explicit_steps = {10};
   wp.reference_per_segment = 500;
   wp.min_seconds = 0.01;
+  wp.max_replays = 200;
   MapOptions mo;
   mo.n_normal = 11;
   mo.n_tangent = 21;
@@ -163,6 +94,7 @@ int run_material_point(const fs::path& out, bool quick, const std::string& only_
                     {IntegratorKind::explicit_substepping, 1e-2},
                     {IntegratorKind::explicit_substepping, 1e-5},
                     {IntegratorKind::forward_euler, 0.0}};
+  if (sel.max_replays > 0) wp.max_replays = sel.max_replays;
   if (quick) {
     wp.steps = {5, 20, 100};
     wp.stols = {1e-2, 1e-4, 1e-6};
@@ -173,14 +105,20 @@ int run_material_point(const fs::path& out, bool quick, const std::string& only_
     mo.n_normal = 6;
     mo.n_tangent = 11;
   }
+  if (sel.map_normal > 0) mo.n_normal = sel.map_normal;
+  if (sel.map_tangent > 0) mo.n_tangent = sel.map_tangent;
+  if (sel.map_reference_steps > 0) mo.reference.max_steps = sel.map_reference_steps;
+  mo.with_reference = sel.map_reference;
   const double map_px = 100e3;
   Clock clock;
-  const int total = static_cast<int>(models.size() * (paths.size() + 4)) + 1;
+  const int total = static_cast<int>(models.size() * ((do_wp ? paths.size() : 0) + (do_maps ? 4 : 0))) + (do_eq10 ? 1 : 0);
   int done = 0;
 
-  write_naive_chart(naive_versus_smooth(0.813, 0.6, {0.0, 0.2, 0.4}, quick ? 60 : 600),
-                    out / "eq10_naive_vs_smooth.csv");
-  progress(clock, ++done, total, "eq. (10) as written vs smooth");
+  if (do_eq10) {
+    write_naive_chart(naive_versus_smooth(0.813, 0.6, {0.0, 0.2, 0.4}, quick ? 60 : 600),
+                      out / "eq10_naive_vs_smooth.csv");
+    progress(clock, ++done, total, "eq. (10) as written vs smooth");
+  }
 
   CsvTable map_summary({"model", "start", "p", "q", "integrator", "stol", "max_error_pct", "median_error_pct",
                         "points", "ok", "failed_safely", "unsafe_failure", "silent_nan", "silent_negative_p",
@@ -190,22 +128,25 @@ int run_material_point(const fs::path& out, bool quick, const std::string& only_
   for (std::size_t mi = 0; mi < models.size(); ++mi) {
     auto& m = models[mi];
     for (const auto& path : paths) {
-      const CsvTable t = work_precision(*m.model, *m.rates, path, wp);
-      write_work_precision_chart(t, out / ("wp_" + m.name + "_" + path.name + ".csv"),
-                                 "work-precision, " + m.name + ", " + path.name);
+      if (!do_wp) break;
+      CsvTable t = work_precision(*m.model, *m.rates, path, wp);
+      t.set_comment("parameters", sel.parameters.string());
+      write_work_precision_chart(t, out / ("wp_" + m.name + "_" + path.name + sel.tag + ".csv"),
+                                 "work-precision, " + m.name + ", " + path.name + sel.tag);
       progress(clock, ++done, total, "work-precision " + m.name + " " + path.name);
     }
-    const auto starts = start_points(*m.rates, map_px);
-    for (std::size_t si = 0; si < starts.size(); ++si) {
+    const auto starts = standard_start_points(*m.rates, map_px);
+    for (std::size_t si = 0; si < starts.size() && do_maps; ++si) {
       const StartPoint& sp = starts[si];
-      const CsvTable t = iso_error_map(*m.model, *m.rates, sp, mo);
+      CsvTable t = iso_error_map(*m.model, *m.rates, sp, mo);
+      t.set_comment("parameters", sel.parameters.string());
       std::vector<std::pair<int, double>> ints;
       std::vector<std::string> labels;
       for (const auto& s : mo.integrators) {
         ints.emplace_back(s.code(), s.kind == IntegratorKind::explicit_substepping ? s.substep_tolerance : 0.0);
         labels.push_back(s.label());
       }
-      write_map_charts(t, out / ("map_" + m.name + "_" + sp.name),
+      write_map_charts(t, out / ("map_" + m.name + "_" + sp.name + sel.map_tag),
                        m.name + ", " + sp.name + std::string(" (p/p_x = ") + std::to_string(sp.p / map_px).substr(0, 5) + ")",
                        ints, labels);
       for (std::size_t k = 0; k < ints.size(); ++k) {
@@ -226,7 +167,9 @@ int run_material_point(const fs::path& out, bool quick, const std::string& only_
       progress(clock, ++done, total, "maps " + m.name + " " + sp.name);
     }
   }
-  map_summary.write(out / (only_model.empty() ? std::string("map_summary.csv") : "map_summary_" + only_model + ".csv"));
+  map_summary.set_comment("parameters", sel.parameters.string());
+  if (do_maps)
+    map_summary.write(out / ((sel.model.empty() ? std::string("map_summary") : "map_summary_" + sel.model) + sel.map_tag + ".csv"));
   std::cerr << "material-point charts written to " << out.string() << " in " << clock.seconds() << " s\n";
   return 0;
 }
@@ -250,11 +193,8 @@ LoadPath path_by_name(const std::string& name) {
 // One model, one path, one integrator: the run's record against the reference.
 int run_probe(const std::string& model_name, const std::string& path_name, int integrator, double stol, int steps,
               const fs::path& csv, int flow_rule) {
-  auto models = paper_models(flow_rule);
-  ModelPair* m = nullptr;
-  for (auto& x : models)
-    if (x.name == model_name) m = &x;
-  if (!m) throw InputError("command line", "--model", "'" + model_name + "' is not one of microstructural, mcc");
+  PaperModel pm = paper_model(model_name, flow_rule);
+  PaperModel* m = &pm;
   if (integrator < 0 || integrator > 2) throw InputError("command line", "--integrator", "must be 0, 1 or 2");
   const LoadPath path = start_from_model(*m->model, *m->rates, path_by_name(path_name));
   DriveOptions o;
@@ -396,8 +336,19 @@ int main(int argc, char** argv) {
   app.fallthrough();
   auto* mp = app.add_subcommand("material-point", "work-precision, iso-error and failure maps, eq. (10) chart");
   auto* all = app.add_subcommand("all", "every chart this build can make");
-  std::string only_model;
-  mp->add_option("--model", only_model, "only this model (microstructural or mcc)");
+  Selection sel;
+  sel.parameters = paper_calibration_file();
+  mp->add_option("--model", sel.model, "only this model (microstructural or mcc)");
+  mp->add_option("--paths", sel.paths, "work-precision paths (isotropic constant_p constant_sigma3 cyclic)");
+  mp->add_option("--only", sel.only, "only one part: wp (work-precision), maps (iso-error/failure), eq10");
+  mp->add_option("--parameters", sel.parameters, "calibration file (default material/data/paper_calibration.json)");
+  mp->add_option("--tag", sel.tag, "suffix of the work-precision file names (e.g. _dem)");
+  mp->add_option("--map-tag", sel.map_tag, "suffix of the map file names");
+  mp->add_option("--map-normal", sel.map_normal, "map grid points along the normal (default 11, quick 6)");
+  mp->add_option("--map-tangent", sel.map_tangent, "map grid points along the tangent (default 21, quick 11)");
+  mp->add_option("--map-reference-steps", sel.map_reference_steps, "GSL step budget per map point (default 200000); a point beyond it has no reference (reference_ok = 0)");
+  mp->add_flag("!--no-map-reference", sel.map_reference, "failure maps only: outcomes, status, iterations; no GSL reference, no iso-error");
+  mp->add_option("--max-replays", sel.max_replays, "error_integrator: replayed sub-increments per run (default 200)");
   auto* probe = app.add_subcommand("probe", "one model, path, integrator and step count against the reference");
   std::string probe_model = "microstructural", probe_path = "constant_p", probe_csv = "probe.csv";
   int probe_integrator = 0, probe_steps = 100;
@@ -408,8 +359,8 @@ int main(int argc, char** argv) {
   probe->add_option("--stol", probe_stol, "STOL of the explicit integrator");
   probe->add_option("--steps", probe_steps, "load steps per segment");
   probe->add_option("--csv", probe_csv, "record of the run against the reference");
-  int probe_flow = 1;
-  probe->add_option("--flow-rule", probe_flow, "microstructural flow rule: 0 associated, 1 stress-dilatancy");
+  int probe_flow = -1;
+  probe->add_option("--flow-rule", probe_flow, "microstructural flow rule: 0 associated, 1 stress-dilatancy (default: the file's)");
   auto* fe = app.add_subcommand("fe", "FE element scene: Newton iterations, cuts, time and error vs load steps");
   std::string fe_program = "build/fe/fe_demo/microplast-fe-biaxial";
   std::vector<int> fe_steps = {10, 20, 50, 100};
@@ -420,7 +371,7 @@ int main(int argc, char** argv) {
     if (probe->parsed())
       return run_probe(probe_model, probe_path, probe_integrator, probe_stol, probe_steps, probe_csv, probe_flow);
     if (fe->parsed()) return run_fe(fe_program, out, fe_steps);
-    if (mp->parsed() || all->parsed()) return run_material_point(out, quick, only_model);
+    if (mp->parsed() || all->parsed()) return run_material_point(out, quick, sel);
   } catch (const InputError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;

@@ -28,6 +28,7 @@ struct System {
   VectorX h_scale;
   Vector6 c_rate;     // dc/dt on the current segment
   bool plastic = false;
+  bool strain_controlled = false;  // A = I, B = 0: e_dot = c_rate (no solve)
 
   int dim() const { return 12 + rates->n_internal(); }
 
@@ -67,10 +68,14 @@ struct System {
       if (!(std::abs(den) > 0.0) || !std::isfinite(den)) return false;
       Dx = D - Dm * k.transpose() / den;
     }
-    const Matrix6 J = path->A + path->B * Dx;
-    Eigen::FullPivLU<Matrix6> lu(J);
-    if (!lu.isInvertible()) return false;
-    e_dot = lu.solve(c_rate);
+    if (strain_controlled) {
+      e_dot = c_rate;
+    } else {
+      const Matrix6 J = path->A + path->B * Dx;
+      Eigen::FullPivLU<Matrix6> lu(J);
+      if (!lu.isInvertible()) return false;
+      e_dot = lu.solve(c_rate);
+    }
     s_dot = Dx * e_dot;
     lambda_dot = plastic_regime ? k.dot(e_dot) / den : 0.0;
     h_dot = hp * lambda_dot + Ht * e_dot;
@@ -147,6 +152,7 @@ ReferenceSolution solve_reference(const RateModel& rates, const LoadPath& path,
   System sys;
   sys.rates = &rates;
   sys.path = &path;
+  sys.strain_controlled = path.A == Matrix6::Identity() && path.B.isZero(0.0);
   const double p0 = std::max(std::abs(rates.mean_stress(path.initial_stress)), 1.0);
   sys.stress_scale = p0;
   sys.strain_scale = 1e-2;

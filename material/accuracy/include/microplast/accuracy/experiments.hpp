@@ -32,6 +32,9 @@ struct WorkPrecisionOptions {
   int reference_per_segment = 2000;             ///< every entry of `steps` must divide it
   double min_seconds = 0.02;                    ///< repeat a run until this much CPU time
   int repeats = 3;                              ///< median of this many timings
+  /// error_integrator replays at most this many accepted sub-increments,
+  /// evenly strided (0: all); the replays (GSL) dominate the cost of a chart.
+  int max_replays = 0;
   ReferenceOptions reference;
 };
 
@@ -67,7 +70,13 @@ struct MapOptions {
   ReferenceOptions reference;
   double drift_tolerance = 1e-6;  ///< |f| beyond which a "converged" plastic result is off the surface
   int max_substeps = 100000;      ///< IntegrationOptions::max_substeps of the explicit integrators
+  bool with_reference = true;     ///< false: outcomes only (error_pct = 0, reference_ok = 0), no GSL solve
 };
+
+/// The four start points of the maps on the surface through the isotropic
+/// point p_x: tip (p = 0.98 p_x), critical_state (zero plastic dilatancy of
+/// the flow rule), dry_side (q/p = 1.6), low_p (q/p = 1.96, sigma_3 = 0.02 p).
+std::vector<StartPoint> standard_start_points(const RateModel& rates, double p_x);
 
 /// Failure classes of a map point (column `outcome`).
 enum class Outcome : int {
