@@ -18,3 +18,5 @@ target_compile_definitions(test_material_tables PRIVATE
   MICROPLAST_DOCS_MODELS_DIR="${PROJECT_SOURCE_DIR}/docs/models")
 microplast_add_gtest(test_material_properties SOURCES test_properties.cpp
   LIBS microplast_material LABELS material)
+microplast_add_gtest(test_material_stress_dilatancy SOURCES test_stress_dilatancy.cpp
+  LIBS microplast_material LABELS material)

@@ -387,6 +387,10 @@ TEST(UmatDocs, PropsAndStatevTablesInDocsMatchTheCode) {
   text << in.rdbuf();
   const std::string doc = text.str();
   for (const char* m : {"microstructural", "modified_cam_clay", "linear_elastic"}) {
+    // the defaults the PROPS table states are those of IntegrationOptions
+    EXPECT_EQ(IntegrationOptions{}.substep_tolerance, 1e-4);
+    EXPECT_EQ(IntegrationOptions{}.yield_tolerance, 1e-10);
+    EXPECT_EQ(IntegrationOptions{}.max_iterations, 50);
     std::ostringstream props, statev;
     props << "| PROPS | name | unit | bounds | meaning |\n|---|---|---|---|---|\n";
     int k = 1;
@@ -397,7 +401,7 @@ TEST(UmatDocs, PropsAndStatevTablesInDocsMatchTheCode) {
     const char* tail[6][2] = {
         {"integrator", "0 implicit backward Euler, 1 explicit substepping, 2 forward Euler"},
         {"yield_tolerance", "tolerance on the yield value f at convergence (<= 0: 1e-10)"},
-        {"substep_tolerance", "STOL of explicit substepping (<= 0: 1e-6)"},
+        {"substep_tolerance", "STOL of explicit substepping (<= 0: 1e-4)"},
         {"max_iterations", "local Newton iterations (<= 0: 50)"},
         {"initial_ocr", "p_x/p when STATEV is initialised (<= 0: 1)"},
         {"initial_void_ratio", "e0 when STATEV is initialised (<= 0: the model's default)"}};

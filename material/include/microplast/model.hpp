@@ -53,7 +53,7 @@ struct IntegrationOptions {
   IntegratorKind integrator = IntegratorKind::implicit_backward_euler;
   TangentRequest tangent = TangentRequest::consistent;
   double yield_tolerance = 1e-10;    ///< |f| at convergence (normalised yield value)
-  double substep_tolerance = 1e-6;   ///< STOL: relative stress error per substep (explicit)
+  double substep_tolerance = 1e-4;   ///< STOL: relative stress error per substep (explicit); local error ~0.24 STOL (docs/accuracy.md)
   int max_iterations = 50;           ///< local Newton iterations (implicit)
   int max_substeps = 100000;         ///< explicit substepping
 };

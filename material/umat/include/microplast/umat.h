@@ -17,7 +17,7 @@
  *   PROPS(P+1)   integrator: 0 implicit backward Euler, 1 explicit substepping,
  *                2 forward Euler;
  *   PROPS(P+2)   yield tolerance (<= 0: default 1e-10);
- *   PROPS(P+3)   substep tolerance STOL (<= 0: default 1e-6);
+ *   PROPS(P+3)   substep tolerance STOL (<= 0: default 1e-4);
  *   PROPS(P+4)   max local iterations (<= 0: default 50);
  *   PROPS(P+5)   initial overconsolidation ratio p_x/p (<= 0: 1);
  *   PROPS(P+6)   initial void ratio e0 (<= 0: the model's default).
