@@ -1060,7 +1060,34 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     md << "| Δα ∝ τ/σ_N (Fig. 8): slope (deg), correlation | proportional | " << f3(fits["fabric"]["delta_alpha_slope_deg"].get<double>())
        << ", r = " << f3(fits["fabric"]["delta_alpha_correlation"].get<double>()) << " | steady contacts, hydrostatic → peak |\n";
     md << "| anisotropy a at the peak | – | " << f3(fits["fabric"]["peak"]["a"]["value"].get<double>()) << " | fabric tensor, a = 2(F1 − F2) |\n";
-    md << "| Cam-clay λ, κ, e_N | – | " << f3(ncl.lambda) << ", " << f3(c.modified_cam_clay["kappa"].value) << ", " << f3(ncl.e_N, 4) << " | e–ln p |\n";
+    md << "| Cam-clay λ, κ, e_N | – | " << f3(ncl.lambda) << ", " << f3(c.modified_cam_clay["kappa"].value) << ", " << f3(ncl.e_N, 4) << " | e–ln p (NCL) |\n";
+    {
+      const json& fr = fits["eq7_all_starts_full_range"];
+      md << "| eq. (7) a, n: every start, whole range | 0.009755, 0.6 | " << f3(g(fr, "a"), 3) << ci(fr["a"]) << ", " << f3(g(fr, "n"))
+         << ci(fr["n"]) << " | biased low by a that grows with the start (docs/calibration.md) |\n";
+      const json& jl = fits["isotropic_jamming_law"];
+      md << "| N(p) = N_c + c (p/p_ref)^γ: γ | – | " << f3(g(jl, "gamma")) << ci(jl["gamma"]) << " | R² " << f3(jl["r2"].get<double>())
+         << " (power law N_ref (p/p_ref)^β: R² " << f3(fits["isotropic_power_law"]["r2"].get<double>()) << ") |\n";
+    }
+    if (fits["eq8"].contains("total_with_intercept"))
+      md << "| eq. (8), N = total: intercept, slope of a free line | 0, 0.012 | "
+         << f3(g(fits["eq8"]["total_with_intercept"], "intercept"), 3) << ", " << f3(g(fits["eq8"]["total_with_intercept"], "slope"), 3)
+         << " | early snapshots (q/p ≤ " << f3(fits["eq8"]["early_q_over_p_max"].get<double>()) << ", "
+         << fits["eq8"]["early_points"].get<std::size_t>() << " points): b_total "
+         << (fits["eq8"].contains("b_total_early") ? f3(g(fits["eq8"], "b_total_early"), 3) + ci(fits["eq8"]["b_total_early"]) : std::string("–")) << " |\n";
+    if (fits["elasticity"].contains("network")) {
+      const json& nw = fits["elasticity"]["network"];
+      md << "| Poisson's ratio ν | – (0.2 assumed last session) | " << f3(c.microstructural["nu"].value) << ci(nw["nu"])
+         << " | relaxed contact network of " << nw["snapshots"].get<std::size_t>() << " snapshots; interval: spread and wall layer |\n";
+      md << "| G at p_ref (MPa) | – | " << f3(nw["G_relaxed_ref"].get<double>() / 1e6) << " (wall layer ×2: "
+         << f3(nw["G_ref_wall_layer_2"].get<double>() / 1e6) << ") | network K_2d / DEM unloading K_2d = "
+         << f3(nw["K2d_relaxed_over_dem_unloading"].get<double>()) << " |\n";
+    }
+    md << "| K_2d at p_ref (MPa), m_K | – | " << f3(K2d_ref / 1e6) << ", " << f3(m_K) << " | unloading branches of the DEM |\n";
+    md << "| h_N: contraction in shear / isotropic branch | – | " << f3(h_shear) << " / " << f3(hard.value[1]) << " | adopted: "
+       << (h_from_shear ? "shear" : "isotropic") << " |\n";
+    md << "| Cam-clay λ − κ: shear / NCL | – | " << f3(lk_shear) << " / " << f3(ncl.lambda - kappa_mcc) << " | adopted: "
+       << (h_from_shear ? "shear" : "NCL") << " |\n";
     write_text_atomically(o.out / "paper_comparison.md", md.str());
     res.written.push_back("paper_comparison.md");
   }
