@@ -72,7 +72,18 @@ for d in sorted(glob.glob(f"{dem}/shear_p*_{disks}"), key=lambda d: int(re.searc
     if not os.path.exists(ts):
         continue
     # the hydrostatic state first, then every sheared snapshot in the order of eps_1, then the peak
-    snaps = sorted(glob.glob(f"{d}/shear_p{kp}_shear_eps1_*.contacts.csv"))
+    # every sheared snapshot (eps1_*, early ones at small q/p, ...) in the order of its eps_1
+    def eps1(f):
+        for l in open(f):
+            if not l.startswith("#"):
+                break
+            if l.startswith("# eps_1:"):
+                return float(l.split(":", 1)[1])
+        return 1e9
+    labels_out = ("start", "peak", "end")
+    snaps = [f for f in glob.glob(f"{d}/shear_p{kp}_shear_*.contacts.csv")
+             if not any(f.endswith(f"_shear_{x}.contacts.csv") for x in labels_out)]
+    snaps.sort(key=eps1)
     start = f"{d}/shear_p{kp}_shear_start.contacts.csv"
     peak = f"{d}/shear_p{kp}_shear_peak.contacts.csv"
     if not os.path.exists(start) or not snaps:
