@@ -215,6 +215,39 @@ double pegasus(G&& g, double a0, double a1, double g0, double g1, double tol, in
   return a1;
 }
 
+/// Solves J X = B in place (B becomes X) by Gaussian elimination with
+/// partial pivoting, fully unrolled for the 4x4 local Newton system (about
+/// a quarter of the instructions of a cofactor inverse plus determinant).
+/// Returns false if a pivot is zero or the result is not finite.
+template <int NRHS>
+inline bool solve4(Eigen::Matrix<double, 4, 4> J, Eigen::Matrix<double, 4, NRHS>& B) {
+  for (int k = 0; k < 4; ++k) {
+    int piv = k;
+    double best = std::abs(J(k, k));
+    for (int i = k + 1; i < 4; ++i)
+      if (std::abs(J(i, k)) > best) {
+        best = std::abs(J(i, k));
+        piv = i;
+      }
+    if (!(best > 0)) return false;
+    if (piv != k) {
+      J.row(k).swap(J.row(piv));
+      B.row(k).swap(B.row(piv));
+    }
+    const double inv = 1.0 / J(k, k);
+    for (int i = k + 1; i < 4; ++i) {
+      const double l = J(i, k) * inv;
+      for (int j = k + 1; j < 4; ++j) J(i, j) -= l * J(k, j);
+      B.row(i) -= l * B.row(k);
+    }
+  }
+  for (int k = 3; k >= 0; --k) {
+    for (int j = k + 1; j < 4; ++j) B.row(k) -= J(k, j) * B.row(j);
+    B.row(k) /= J(k, k);
+  }
+  return all_finite(B);
+}
+
 /// Laws whose flow direction depends on the stress ratio eta = q/p only
 /// (the stress-dilatancy rule) say so with
 /// `bool flow_depends_on_stress_ratio_only() const`; the implicit integrator
@@ -284,8 +317,11 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
   const double p_n = set == InvariantSet::three_d ? (sc_n(0) + sc_n(1) + sc_n(2)) / 3.0 : 0.5 * (sc_n(0) + sc_n(1));
   const double e_n = law.void_ratio(state_n);
   const elasticity::Moduli mod = law.moduli(std::max(p_n, law.p_min), e_n);
-  const Matrix6 D = tensor::isotropic_stiffness(mod.K, mod.G);
-  const Vector6 sc_tr = sc_n + D * dec;
+  // trial stress D dec = 2G dec + (K - 2G/3) tr(dec) 1 (no 6x6 product); D itself only where returned
+  const double lame = mod.K - 2 * mod.G / 3;
+  Vector6 sc_tr = sc_n + 2 * mod.G * dec;
+  sc_tr.head<3>().array() += lame * (dec(0) + dec(1) + dec(2));
+  auto D = [&] { return tensor::isotropic_stiffness(mod.K, mod.G); };
   const tensor::Invariants tr = tensor::invariants(sc_tr, set);
   const double px_n = law.p_x(state_n);
   const double y_n = std::log(px_n);
@@ -299,7 +335,7 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
     if (f_tr <= tol) {
       res.stress = -sc_tr;
       law.write_state(state_n, px_n, 0.0, 0.0, e_new, res.state);
-      if (options.tangent != TangentRequest::none) res.tangent = D;
+      if (options.tangent != TangentRequest::none) res.tangent = D();
       res.iterations = 0;
       return res;
     }
@@ -368,12 +404,13 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
     Mat4 Jt;
     for (; it < options.max_iterations; ++it) {
       if (scaled_norm(r) <= tol) return 0;
-      // 4x4: Eigen's closed-form inverse (cofactors) is several times faster than LU here.
-      Mat4 Jinv;
-      bool invertible = false;
-      J.computeInverseWithCheck(Jinv, invertible, 1e-300);
-      const Vec4 dx = invertible ? Vec4(-(Jinv * r)) : Vec4(J.partialPivLu().solve(-r));
-      if (!all_finite(dx)) return 1;
+      // 4x4: Eigen's closed-form (cofactor, vectorised) inverse is the cheapest
+      // solve here; a singular J gives non-finite entries, caught below.
+      Vec4 dx = -(J.inverse() * r);
+      if (!all_finite(dx)) {
+        dx = -r;
+        if (!solve4(J, dx)) return 1;
+      }
       const double m0 = merit(r);
       double alpha = 1.0;
       if (x(1) + dx(1) < 0) {  // q would become negative
@@ -577,7 +614,7 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
   law.write_state(state_n, px, d_eps_v_p, d_eps_q_p, e_new, res.state);
 
   if (options.tangent == TangentRequest::elastic) {
-    res.tangent = D;
+    res.tangent = D();
   } else if (options.tangent == TangentRequest::consistent) {
     double A00, A01 = 0, A10 = 0, A11 = 0;
     if (vertex) {
@@ -589,9 +626,37 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
       A10 = Jinv(1, 0) / rm.K_p;
       A11 = Jinv(1, 1) / rm.G_q;
     }
+    const double c = tensor::factors(set).c_q;
+    if (set == InvariantSet::plane_2d) {
+      // T = C D written out: only the (11, 22, 33, 12) block and the elastic
+      // 13, 23 shears are non-zero. With v_p = D dp_tr/dsigma =
+      // (K + G/3, K + G/3, K - 2G/3, 0), v_q = D dq_tr/dsigma = 2G c n,
+      // (P_2 - n n) D = 2G (P_2 - n n) and D_p = A00 v_p + A01 v_q,
+      // D_q = A10 v_p + A11 v_q:
+      //   rows 11, 22, 12: 1_2 (x) D_p + (n/c) (x) D_q + beta 2G (P_2 - n n),
+      //   row 33: D row 33 - c33 (v_p - D_p);  beta = q/q_tr (A11 at an isotropic trial, 0 at the vertex).
+      const double G2 = 2 * mod.G;
+      const double vp01 = mod.K + mod.G / 3;
+      const double beta = vertex ? 0.0 : (tr.q > 0 ? q / tr.q : A11);
+      const double n0 = tr.direction(0), n1 = tr.direction(1), n3 = tr.direction(3);
+      const double vq0 = G2 * c * n0, vq1 = G2 * c * n1, vq3 = G2 * c * n3;
+      const double Dp[4] = {A00 * vp01 + A01 * vq0, A00 * vp01 + A01 * vq1, A00 * lame, A01 * vq3};
+      const double Dq[4] = {A10 * vp01 + A11 * vq0, A10 * vp01 + A11 * vq1, A10 * lame, A11 * vq3};
+      const double nc[4] = {n0 / c, n1 / c, 0.0, n3 / c};
+      const double n[4] = {n0, n1, 0.0, n3};
+      static constexpr double P2[4][4] = {{0.5, -0.5, 0, 0}, {-0.5, 0.5, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 1}};
+      Matrix6& T = res.tangent;
+      T.setZero();
+      for (int i : {0, 1, 3})
+        for (int j = 0; j < 4; ++j)
+          T(i, j) = (i < 2 ? Dp[j] : 0.0) + nc[i] * Dq[j] + beta * G2 * (P2[i][j] - n[i] * n[j]);
+      const double vp[4] = {vp01, vp01, lame, 0.0};
+      const double D2[4] = {lame, lame, lame + G2, 0.0};
+      for (int j = 0; j < 4; ++j) T(2, j) = D2[j] - rm.c33 * (vp[j] - Dp[j]);
+      T(4, 4) = T(5, 5) = G2;
+    } else {
     const Vector6 dp_row = A00 * tr.dp + A01 * tr.dq;
     const Vector6 dq_row = A10 * tr.dp + A11 * tr.dq;
-    const double c = tensor::factors(set).c_q;
     Matrix6 C;
     if (set == InvariantSet::three_d) {
       C = tensor::identity() * dp_row.transpose() + (tr.direction / c) * dq_row.transpose();
@@ -614,6 +679,7 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
     const Vector6 C1 = C.leftCols<3>().rowwise().sum();
     res.tangent = 2 * mod.G * C;
     res.tangent.leftCols<3>().colwise() += (mod.K - 2 * mod.G / 3) * C1;
+    }
   }
   if (!all_finite(res.stress) || !all_finite(res.state, max_state_variables) || !all_finite(res.tangent))
     return failure(stress_n, state_n, Status::max_iterations, 0.25, it);
