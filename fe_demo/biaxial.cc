@@ -123,6 +123,7 @@ namespace microplast::fe
     // Refinement
     unsigned int refinement_cycles, refine_every, max_level;
     double refine_from_strain, refine_fraction;
+    std::string refinement_indicator, refinement_strategy;
     // Material
     std::string umat_library, material_name, calibration_file, model;
     std::vector<double> properties;
@@ -130,6 +131,7 @@ namespace microplast::fe
     std::vector<double> initial_state;
     std::map<std::string, int> state_names;
     double ocr_at_p0;
+    std::string work_invariants;
     // Output
     unsigned int vtu_every;
     bool write_png;
@@ -182,8 +184,9 @@ namespace microplast::fe
     prm.declare_entry("Maximum iterations", "25", Patterns::Integer(1, 1000), "per increment");
     prm.declare_entry("Residual tolerance", "1e-10", Patterns::Double(0),
                       "on |R| / (p0 * width), R the out-of-balance force per unit thickness");
-    prm.declare_entry("Linear solver", "direct", Patterns::Selection("direct|gmres-amg"),
-                      "direct: Trilinos Amesos KLU (non-symmetric, exact); "
+    prm.declare_entry("Linear solver", "direct", Patterns::Selection("direct|mumps|gmres-amg"),
+                      "direct: Trilinos Amesos KLU (non-symmetric, exact; gathers the matrix on one rank); "
+                      "mumps: Trilinos Amesos MUMPS (non-symmetric, exact, distributed over the ranks); "
                       "gmres-amg: GMRES with ML algebraic multigrid (large meshes)");
     prm.declare_entry("Linear tolerance", "1e-12", Patterns::Double(0), "relative tolerance of GMRES");
     prm.leave_subsection();
@@ -195,6 +198,14 @@ namespace microplast::fe
     prm.declare_entry("Every", "15", Patterns::Integer(1), "shear steps between refinements");
     prm.declare_entry("Fraction", "0.25", Patterns::Double(0, 1), "fraction of cells refined (largest Kelly indicator)");
     prm.declare_entry("Maximum level", "3", Patterns::Integer(0, 12), "finest refinement level allowed");
+    prm.declare_entry("Strategy", "during shearing", Patterns::Selection("during shearing|restart"),
+                      "during shearing: refine at the given strains and carry the history over (nearest parent "
+                      "point); restart: run the whole load path, refine where the indicator of the end state is "
+                      "largest, and run it again from the start on the refined mesh (Cycles + 1 runs; no history "
+                      "transfer, so no out-of-balance state inside a softening band)");
+    prm.declare_entry("Indicator", "kelly", Patterns::Selection("kelly|plastic strain"),
+                      "kelly: Kelly estimator of the displacement (model-independent); plastic strain: "
+                      "cell average of the STATEV named eps_q_p (where the band forms)");
     prm.leave_subsection();
 
     prm.enter_subsection("Material");
@@ -216,6 +227,10 @@ namespace microplast::fe
                       "calibration file's value. Sets the library's PROPS(P+5), the OCR at the initial "
                       "pressure, to this value times p0/(initial pressure): stage 1 is elastic as long as "
                       "p stays below p_x");
+    prm.declare_entry("Plastic work invariants", "plane_2d", Patterns::Selection("plane_2d|3d"),
+                      "invariants to which the STATEV eps_v_p and eps_q_p are conjugate (the model's): the "
+                      "dissipated energy is accumulated as p d eps_v_p + q d eps_q_p (midpoint rule); "
+                      "plane_2d: p = (s11+s22)/2, q = sqrt((s11-s22)^2 + 4 s12^2); 3d: p = tr s/3, q = sqrt(3 J2)");
     prm.declare_entry("State variable names", "", Patterns::Anything(),
                       "STATEV to average into the curve and show in VTU, as name:index (1-based, "
                       "Abaqus numbering), comma separated, e.g. 'N:1, eps_q_p:3'; adds to the names the "
@@ -277,6 +292,8 @@ namespace microplast::fe
     refine_every       = prm.get_integer("Every");
     refine_fraction    = prm.get_double("Fraction");
     max_level          = prm.get_integer("Maximum level");
+    refinement_indicator = prm.get("Indicator");
+    refinement_strategy  = prm.get("Strategy");
     prm.leave_subsection();
     prm.enter_subsection("Material");
     umat_library      = prm.get("UMAT library");
@@ -286,6 +303,7 @@ namespace microplast::fe
     n_state_variables = prm.get_integer("State variables");
     initial_state     = parse_doubles(prm.get("Initial state"));
     ocr_at_p0         = prm.get_double("Overconsolidation ratio at p0");
+    work_invariants   = prm.get("Plastic work invariants");
     for (const auto &item : Utilities::split_string_list(prm.get("State variable names"), ','))
       {
         const auto colon = item.find(':');
@@ -422,7 +440,7 @@ namespace microplast::fe
     std::array<double, 4> trial_stress{}, trial_strain{};
     std::vector<double>   trial_statev;
     std::array<double, 9> tangent{}; // 3x3 in-plane block (11, 22, 12) of DDSDDE
-
+    double                JxW = 0;   // quadrature weight times Jacobian (for the dissipated energy)
   };
 
   // @sect3{The BiaxialTest class}
@@ -460,6 +478,10 @@ namespace microplast::fe
     void            accept_increment();
     void            restore_increment();
     void            refine_mesh();
+    void            transfer_and_setup_after_refinement();
+    Vector<float>   refinement_indicator_of_state() const;
+    void            refine_for_restart();
+    bool            run_load_path();
     void            record_row(unsigned int step);
     void            write_vtu(unsigned int step);
     void            write_band_map();
@@ -502,10 +524,28 @@ namespace microplast::fe
     double previous_dt = 0;
     unsigned int refinements_done = 0, total_cuts = 0, total_newton = 0, kinc_counter = 0;
 
-    CsvTable curve, newton_log, timing;
+    CsvTable curve, newton_log, timing, curve_template, newton_template, timing_template;
+    CsvTable passes; // restart strategy: one row per pass
     double   assembly_seconds = 0, solver_seconds = 0;
     unsigned int step_newton = 0, step_cuts = 0;
     unsigned long regularized_points = 0, total_regularized = 0;
+
+    // Energies per unit thickness [J/m]: the work of the boundary tractions
+    // (from the measured curve) and the plastic dissipation, accumulated at
+    // every accepted increment from the STATEV eps_v_p and eps_q_p, which the
+    // model reports as the plastic strains conjugate to its p and q.
+    bool   track_plastic_work = false;
+    int    eps_v_p_index = -1, eps_q_p_index = -1;
+    double plastic_work = 0, external_work = 0;
+    double plastic_work_of(const PointHistory &h) const;
+    void   write_summary();
+    struct BandMeasure
+    {
+      bool         measured = false;
+      std::size_t  n_cells = 0, cells_in_band = 0;
+      double       max_value = 0, inclination_deg = 0, width = 0, width_cells = 0, length = 0, cell_edge = 0,
+             radius_ratio = 0, centre_x = 0, centre_y = 0;
+    } band;
   };
 
   BiaxialTest::BiaxialTest(const Parameters &par_)
@@ -522,16 +562,30 @@ namespace microplast::fe
     , face_quadrature(par.degree + 1)
   {
     std::vector<std::string> columns = {"t", "eps_1", "eps_3", "eps_v", "sigma_1", "sigma_3", "p",
-                                        "q", "stress_ratio", "e", "sigma_2"};
+                                        "q", "stress_ratio", "e", "sigma_2", "external_work"};
+    {
+      const auto v = card.state_index.find("eps_v_p"), q = card.state_index.find("eps_q_p");
+      if (v != card.state_index.end() && q != card.state_index.end())
+        {
+          track_plastic_work = true;
+          eps_v_p_index      = v->second;
+          eps_q_p_index      = q->second;
+          columns.push_back("plastic_work");
+        }
+    }
     for (const auto &[name, index] : card.state_index)
       columns.push_back(name);
+    if (par.refinement_indicator == "plastic strain" && card.state_index.count("eps_q_p") == 0)
+      throw InputError(par.file, "Refinement/Indicator",
+                       "'plastic strain' needs a state variable named eps_q_p (Material/State variable names)");
     for (const char *c : {"stage", "newton_iterations", "step_cuts", "n_dofs"})
       columns.push_back(c);
     curve      = CsvTable(columns);
     newton_log = CsvTable({"step", "t", "stage", "iteration", "residual", "converged"});
     timing     = CsvTable({"step", "t", "stage", "ranks", "n_dofs", "step_seconds", "newton_iterations",
                            "seconds_per_iteration", "assembly_seconds", "solver_seconds"});
-    for (CsvTable *t : {&curve, &newton_log, &timing})
+    passes = CsvTable({"pass", "cells", "dofs", "shear_steps_done", "newton_iterations", "step_cuts", "seconds"});
+    for (CsvTable *t : {&curve, &newton_log, &timing, &passes})
       {
         t->set_comment("program", std::string("microplast-fe-biaxial ") + version_string());
         t->set_comment("parameters", par.file);
@@ -751,6 +805,7 @@ namespace microplast::fe
           for (unsigned int q = 0; q < n_q; ++q)
             {
               PointHistory &h = *points[q];
+              h.JxW = fe_values.JxW(q);
               // Abaqus plane-strain strain vector: eps11, eps22, eps33 = 0, gamma12.
               h.trial_strain = {strains[q][0][0], strains[q][1][1], 0.0, 2 * strains[q][0][1]};
               double dstran[4];
@@ -875,20 +930,23 @@ namespace microplast::fe
   //
   // The consistent tangent of a non-associated model is non-symmetric, so
   // the solver must not assume symmetry: a sparse direct LU (Trilinos Amesos
-  // KLU, which also runs on several ranks by gathering the matrix), or GMRES
-  // with algebraic multigrid for large meshes. The factorization is kept for
-  // the second right-hand side of the bordered system.
+  // KLU, which also runs on several ranks by gathering the matrix on one of
+  // them; or Amesos MUMPS, which factorizes in parallel with the matrix
+  // distributed), or GMRES with algebraic multigrid for large meshes. The
+  // factorization is kept for the second right-hand side of the bordered
+  // system.
   void BiaxialTest::solve_linear(TrilinosWrappers::MPI::Vector &x, const TrilinosWrappers::MPI::Vector &b,
                                  const bool factorize)
   {
     const auto start = std::chrono::steady_clock::now();
-    if (par.linear_solver == "direct")
+    if (par.linear_solver == "direct" || par.linear_solver == "mumps")
       {
         if (factorize || !direct_solver)
           {
             direct_control = std::make_unique<SolverControl>(1, 0);
             direct_solver  = std::make_unique<TrilinosWrappers::SolverDirect>(
-              *direct_control, TrilinosWrappers::SolverDirect::AdditionalData(false, "Amesos_Klu"));
+              *direct_control, TrilinosWrappers::SolverDirect::AdditionalData(
+                                 false, par.linear_solver == "mumps" ? "Amesos_Mumps" : "Amesos_Klu"));
             direct_solver->initialize(tangent_matrix);
           }
         direct_solver->solve(x, b);
@@ -1029,16 +1087,50 @@ namespace microplast::fe
     return out;
   }
 
+  // Plastic work of one point over the increment (midpoint rule):
+  // dW_p = p deps_v_p + q deps_q_p, with p, q the model's invariants
+  // (compression positive) of the mean of the start and end stresses. This
+  // is sigma : d eps^p exactly when the flow is written through the
+  // invariants, as the project's models do (p and q are homogeneous of
+  // degree one in sigma).
+  double BiaxialTest::plastic_work_of(const PointHistory &h) const
+  {
+    std::array<double, 4> s{};
+    for (unsigned int i = 0; i < 4; ++i)
+      s[i] = 0.5 * (h.stress[i] + h.trial_stress[i]);
+    double p = 0, q = 0;
+    if (par.work_invariants == "plane_2d")
+      {
+        p = -(s[0] + s[1]) / 2;
+        q = std::sqrt(std::pow(s[0] - s[1], 2) + 4 * s[3] * s[3]);
+      }
+    else
+      {
+        p = -(s[0] + s[1] + s[2]) / 3;
+        const double m = -p;
+        const double j2 = 0.5 * (std::pow(s[0] - m, 2) + std::pow(s[1] - m, 2) + std::pow(s[2] - m, 2)) + s[3] * s[3];
+        q = std::sqrt(3 * j2);
+      }
+    const double d_v = h.trial_statev[eps_v_p_index] - h.statev[eps_v_p_index];
+    const double d_q = h.trial_statev[eps_q_p_index] - h.statev[eps_q_p_index];
+    return (p * d_v + q * d_q) * h.JxW;
+  }
+
   void BiaxialTest::accept_increment()
   {
+    double work = 0;
     for (const auto &cell : triangulation.active_cell_iterators())
       if (cell->is_locally_owned())
         for (auto &h : history.get_data(cell))
           {
+            if (track_plastic_work)
+              work += plastic_work_of(*h);
             h->stress = h->trial_stress;
             h->strain = h->trial_strain;
             h->statev = h->trial_statev;
           }
+    if (track_plastic_work)
+      plastic_work += Utilities::MPI::sum(work, comm);
   }
 
   void BiaxialTest::restore_increment() { solution = solution_old; }
@@ -1179,9 +1271,21 @@ namespace microplast::fe
     const double sigma_1 = stage == Stage::isotropic ? top_traction : -top_force / par.width;
     const double sigma_3 = lateral_traction;
     const double eps_v = eps_1 + eps_3;
+    // Work of the boundary tractions per unit thickness, trapezoidal in the
+    // recorded steps: uniform tractions on the sides and a rigid top, so
+    // W = V (sigma_1 d eps_1 + sigma_3 d eps_3) with the mean boundary strains.
+    if (curve.n_rows() > 0)
+      {
+        const std::size_t last = curve.n_rows() - 1;
+        external_work += par.width * par.height *
+                         (0.5 * (sigma_1 + curve.at(last, "sigma_1")) * (eps_1 - curve.at(last, "eps_1")) +
+                          0.5 * (sigma_3 + curve.at(last, "sigma_3")) * (eps_3 - curve.at(last, "eps_3")));
+      }
     std::vector<double> row = {time, eps_1, eps_3, eps_v, sigma_1, sigma_3, 0.5 * (sigma_1 + sigma_3),
                                sigma_1 - sigma_3, sigma_1 / sigma_3, par.e0 - (1 + par.e0) * eps_v,
-                               -sigma_zz / volume};
+                               -sigma_zz / volume, external_work};
+    if (track_plastic_work)
+      row.push_back(plastic_work);
     row.insert(row.end(), state_sum.begin(), state_sum.end());
     row.push_back(double(static_cast<int>(stage)));
     row.push_back(double(step_newton));
@@ -1208,15 +1312,60 @@ namespace microplast::fe
   // refinement, so children stay on their parent's rank and the copy is local.
   void BiaxialTest::refine_mesh()
   {
-    Vector<float> indicator(triangulation.n_active_cells());
-    KellyErrorEstimator<dim>::estimate(dof_handler, QGauss<dim - 1>(par.degree + 1), {}, solution, indicator,
-                                       ComponentMask(), nullptr, numbers::invalid_unsigned_int,
-                                       triangulation.locally_owned_subdomain());
+    Vector<float> indicator = refinement_indicator_of_state();
     parallel::distributed::GridRefinement::refine_and_coarsen_fixed_number(triangulation, indicator,
                                                                             par.refine_fraction, 0.0);
     for (const auto &cell : triangulation.active_cell_iterators())
       if (cell->is_locally_owned() && cell->level() >= int(par.max_level))
         cell->clear_refine_flag();
+    transfer_and_setup_after_refinement();
+  }
+
+  Vector<float> BiaxialTest::refinement_indicator_of_state() const
+  {
+    Vector<float> indicator(triangulation.n_active_cells());
+    const auto plastic = card.state_index.find("eps_q_p");
+    if (par.refinement_indicator == "plastic strain" && plastic != card.state_index.end())
+      {
+        // Cell average of the plastic shear strain times the cell size: the
+        // band's cells are marked first, and among them the larger ones.
+        for (const auto &cell : triangulation.active_cell_iterators())
+          if (cell->is_locally_owned())
+            {
+              double sum = 0;
+              for (const auto &h : history.get_data(cell))
+                sum += h->statev[plastic->second];
+              indicator[cell->active_cell_index()] =
+                float(sum / quadrature.size() * cell->diameter());
+            }
+      }
+    else
+      KellyErrorEstimator<dim>::estimate(dof_handler, QGauss<dim - 1>(par.degree + 1), {}, solution, indicator,
+                                         ComponentMask(), nullptr, numbers::invalid_unsigned_int,
+                                         triangulation.locally_owned_subdomain());
+    return indicator;
+  }
+
+  // Restart strategy: refine where the end state of the last pass asks for
+  // it, forget all history, and let run() start the load path again.
+  void BiaxialTest::refine_for_restart()
+  {
+    Vector<float> indicator = refinement_indicator_of_state();
+    parallel::distributed::GridRefinement::refine_and_coarsen_fixed_number(triangulation, indicator,
+                                                                            par.refine_fraction, 0.0);
+    for (const auto &cell : triangulation.active_cell_iterators())
+      if (cell->is_locally_owned() && cell->level() >= int(par.max_level))
+        cell->clear_refine_flag();
+    triangulation.prepare_coarsening_and_refinement();
+    triangulation.execute_coarsening_and_refinement();
+    history.clear();
+    ++refinements_done;
+    pcout << "  restart " << refinements_done << ": refined to " << triangulation.n_global_active_cells()
+          << " cells; the load path starts again\n";
+  }
+
+  void BiaxialTest::transfer_and_setup_after_refinement()
+  {
 
     parallel::distributed::SolutionTransfer<dim, TrilinosWrappers::MPI::Vector> transfer(dof_handler);
     triangulation.prepare_coarsening_and_refinement();
@@ -1360,54 +1509,301 @@ namespace microplast::fe
 
   // The PNG: every active cell as a filled rectangle coloured by its total
   // shear strain (gnuplot boxxyerror with a palette), from a CSV of cell
-  // values gathered on rank 0.
+  // values gathered on rank 0; a second map of the plastic shear strain
+  // eps_q_p when the model reports it.
+  //
+  // The band is then measured from the cells: those whose plastic shear
+  // strain (else total shear strain) is at least half the largest value form
+  // the band; the principal axis of their strain-weighted second moment gives
+  // its inclination to the horizontal (the sigma_3 direction), the extent
+  // along that axis its length L, and their area divided by L its width w,
+  // given in m and in cells (w over the mean edge of the band's cells). The
+  // ratio of the two principal radii tells a single band (small) from a
+  // cross of two conjugate bands (near 1).
   void BiaxialTest::write_band_map()
   {
     FEValues<dim> fe_values(fe, quadrature, update_gradients | update_JxW_values);
     std::vector<SymmetricTensor<2, dim>> strains(quadrature.size());
     const FEValuesExtractors::Vector displacement(0);
-    std::vector<std::array<double, 5>> local;
+    const auto plastic = card.state_index.find("eps_q_p");
+    const bool have_plastic = plastic != card.state_index.end();
+    std::vector<std::array<double, 8>> local;
     for (const auto &cell : dof_handler.active_cell_iterators())
       if (cell->is_locally_owned())
         {
           fe_values.reinit(cell);
           fe_values[displacement].get_function_symmetric_gradients(solution, strains);
-          double gamma = 0, vol = 0;
+          const auto points = history.get_data(cell);
+          double gamma = 0, vol = 0, eq = 0;
           for (unsigned int q = 0; q < quadrature.size(); ++q)
             {
               const auto &e = strains[q];
               gamma += std::sqrt(std::pow(e[0][0] - e[1][1], 2) + 4 * e[0][1] * e[0][1]) * fe_values.JxW(q);
+              if (have_plastic)
+                eq += points[q]->statev[plastic->second] * fe_values.JxW(q);
               vol += fe_values.JxW(q);
             }
           const auto box = cell->bounding_box();
           local.push_back({box.center()[0], box.center()[1], 0.5 * box.side_length(0), 0.5 * box.side_length(1),
-                           gamma / vol});
+                           gamma / vol, eq / vol, vol, double(cell->level())});
         }
     const auto all = Utilities::MPI::gather(comm, local, 0);
     if (Utilities::MPI::this_mpi_process(comm) != 0)
       return;
-    CsvTable cells({"x", "y", "half_dx", "half_dy", "shear_strain"});
-    cells.set_comment("what", "active cells at the end of shearing; shear_strain = eps_1 - eps_3 of the cell (total)");
+    CsvTable cells({"x", "y", "half_dx", "half_dy", "shear_strain", "eps_q_p", "area", "level"});
+    cells.set_comment("what", "active cells at the end of shearing; shear_strain = eps_1 - eps_3 of the cell (total); "
+                              "eps_q_p = cell average of the STATEV eps_q_p (0 if the model has none); band = cells "
+                              "with eps_q_p (else shear_strain) >= half the largest value at 0.1 H..0.9 H");
+    std::vector<std::array<double, 8>> rows;
     for (const auto &part : all)
       for (const auto &c : part)
-        cells.add_row({c[0], c[1], c[2], c[3], c[4]});
+        {
+          cells.add_row(std::vector<double>(c.begin(), c.end()));
+          rows.push_back(c);
+        }
     const fs::path csv = fs::path(par.output_directory) / "band_cells.csv";
     cells.write(csv);
+
+    // Band measurement.
+    // The reference value is the largest one away from the platens (cell
+    // centres at least 10 % of the height from top and bottom): where a band
+    // meets a smooth platen it reflects and the strain peaks in a few cells,
+    // which would otherwise set the threshold.
+    const unsigned int value_column = have_plastic ? 5 : 4;
+    double vmax = 0;
+    for (const auto &c : rows)
+      if (c[1] > 0.1 * par.height && c[1] < 0.9 * par.height)
+        vmax = std::max(vmax, c[value_column]);
+    band = BandMeasure{};
+    band.n_cells = rows.size();
+    if (vmax > 0)
+      {
+        double w_sum = 0, xm = 0, ym = 0, area = 0, edge = 0;
+        unsigned int n = 0;
+        for (const auto &c : rows)
+          if (c[value_column] >= 0.5 * vmax)
+            {
+              const double w = c[value_column] * c[6];
+              w_sum += w;
+              xm += w * c[0];
+              ym += w * c[1];
+              area += c[6];
+              edge += std::sqrt(c[6]);
+              ++n;
+            }
+        xm /= w_sum;
+        ym /= w_sum;
+        double cxx = 0, cyy = 0, cxy = 0;
+        for (const auto &c : rows)
+          if (c[value_column] >= 0.5 * vmax)
+            {
+              const double w = c[value_column] * c[6];
+              cxx += w * (c[0] - xm) * (c[0] - xm);
+              cyy += w * (c[1] - ym) * (c[1] - ym);
+              cxy += w * (c[0] - xm) * (c[1] - ym);
+            }
+        cxx /= w_sum;
+        cyy /= w_sum;
+        cxy /= w_sum;
+        const double angle = 0.5 * std::atan2(2 * cxy, cxx - cyy); // major axis, from +x
+        const double mean = 0.5 * (cxx + cyy), dev = std::sqrt(0.25 * std::pow(cxx - cyy, 2) + cxy * cxy);
+        const double ux = std::cos(angle), uy = std::sin(angle);
+        double smin = 1e300, smax = -1e300;
+        for (const auto &c : rows)
+          if (c[value_column] >= 0.5 * vmax)
+            {
+              const double s = (c[0] - xm) * ux + (c[1] - ym) * uy;
+              smin = std::min(smin, s);
+              smax = std::max(smax, s);
+            }
+        band.cells_in_band = n;
+        band.max_value     = vmax;
+        band.inclination_deg = std::abs(std::atan(std::tan(angle))) * 180 / M_PI;
+        band.radius_ratio  = std::sqrt(std::max(mean - dev, 0.0) / std::max(mean + dev, 1e-300));
+        band.cell_edge     = edge / n;
+        band.length        = smax - smin + band.cell_edge;
+        band.width         = area / band.length;
+        band.width_cells   = band.width / band.cell_edge;
+        band.centre_x      = xm;
+        band.centre_y      = ym;
+        band.measured      = true;
+      }
     if (!par.write_png)
       return;
-    Figure fig;
-    fig.width_px  = 700;
-    fig.height_px = int(700 * par.height / par.width);
-    fig.title     = "total shear strain at eps_1 = " + std::to_string(par.axial_strain) + " (cells)";
-    auto &panel   = fig.panels.emplace_back();
-    panel.xlabel  = "x [m]";
-    panel.ylabel  = "y [m]";
-    panel.commands = {"set size ratio -1", "set palette rgbformulae 33,13,10", "unset key", "set cblabel 'shear strain'"};
-    panel.series.push_back({csv, "x", "(column('y')):(column('half_dx')):(column('half_dy')):(column('shear_strain'))",
-                            "", "boxxyerror", "fs solid 1.0 noborder lc palette"});
-    std::string message;
-    if (!render_png(fig, fs::path(par.output_directory) / "band.png", &message))
-      std::cerr << "warning: band.png not drawn: " << message << "\n";
+    for (const bool plastic_map : {false, true})
+      {
+        if (plastic_map && !have_plastic)
+          continue;
+        Figure fig;
+        fig.width_px  = 700;
+        fig.height_px = int(700 * par.height / par.width);
+        std::ostringstream title;
+        title << (plastic_map ? "plastic shear strain eps_q_p" : "total shear strain") << " at eps_1 = "
+              << std::setprecision(3) << curve.at(curve.n_rows() - 1, "eps_1") << ", "
+              << triangulation.n_global_active_cells() << " cells";
+        if (band.measured)
+          title << "; band " << std::setprecision(3) << band.inclination_deg << " deg, width "
+                << band.width * 1e3 << " mm = " << band.width_cells << " cells";
+        fig.title     = title.str();
+        auto &panel   = fig.panels.emplace_back();
+        panel.xlabel  = "x [m]";
+        panel.ylabel  = "y [m]";
+        panel.commands = {"set size ratio -1", "set palette rgbformulae 33,13,10", "unset key",
+                          std::string("set cblabel '") + (plastic_map ? "eps_q_p" : "shear strain") + "'"};
+        panel.series.push_back({csv, "x",
+                                std::string("(column('y')):(column('half_dx')):(column('half_dy')):(column('") +
+                                  (plastic_map ? "eps_q_p" : "shear_strain") + "'))",
+                                "", "boxxyerror", "fs solid 1.0 noborder lc palette"});
+        std::string message;
+        const fs::path png = fs::path(par.output_directory) / (plastic_map ? "band_plastic.png" : "band.png");
+        if (!render_png(fig, png, &message))
+          std::cerr << "warning: " << png.filename().string() << " not drawn: " << message << "\n";
+      }
+  }
+
+  // @sect3{Summary of a run}
+  //
+  // One row (summary.csv) with what a mesh study compares: the peak of the
+  // stress ratio and where it is, the residual ratio at the end, the
+  // post-peak slope (secant from the peak to where half of the drop to the
+  // end value is reached), the energies (work of the boundary tractions and
+  // plastic dissipation, in total and after the peak), the mobilised
+  // friction and dilatancy angles at the peak (from the boundary values) with
+  // the Mohr-Coulomb (45 + phi/2), Roscoe (45 + psi/2) and Arthur
+  // (45 + (phi + psi)/4) band inclinations, and the measured band.
+  void BiaxialTest::write_summary()
+  {
+    if (Utilities::MPI::this_mpi_process(comm) != 0)
+      return;
+    std::vector<std::size_t> shear;
+    for (std::size_t i = 0; i < curve.n_rows(); ++i)
+      if (curve.at(i, "stage") == 2)
+        shear.push_back(i);
+    if (shear.size() < 3)
+      return;
+    std::size_t peak = shear.front();
+    for (const auto i : shear)
+      if (curve.at(i, "stress_ratio") > curve.at(peak, "stress_ratio"))
+        peak = i;
+    const std::size_t last = shear.back();
+    const double r_peak = curve.at(peak, "stress_ratio"), r_end = curve.at(last, "stress_ratio");
+    const double e_peak = curve.at(peak, "eps_1"), e_end = curve.at(last, "eps_1");
+    const bool has_peak = peak != last && r_peak - r_end > 1e-3 * r_peak;
+    double slope = 0, half_drop_strain = 0;
+    if (has_peak)
+      {
+        const double target = r_peak - 0.5 * (r_peak - r_end);
+        std::size_t k = peak;
+        while (k < last && curve.at(k, "stress_ratio") > target)
+          ++k;
+        half_drop_strain = curve.at(k, "eps_1") - e_peak;
+        slope = (curve.at(k, "stress_ratio") - r_peak) / std::max(half_drop_strain, 1e-300);
+      }
+    // The energy dissipated while the specimen softens: plastic work (and
+    // work of the boundary tractions) from the peak to where 90 % of the
+    // drop of the stress ratio to its end value has happened. For a local
+    // softening model it falls with the element size (the band narrows);
+    // after that point the band flows at nearly residual stress.
+    std::size_t k90 = peak;
+    if (has_peak)
+      while (k90 < last && curve.at(k90, "stress_ratio") > r_peak - 0.9 * (r_peak - r_end))
+        ++k90;
+    // Angles at the peak: phi from the stress ratio, psi from the boundary
+    // strain increments of the steps either side of the peak.
+    const double phi = r_peak >= 1 ? std::asin((r_peak - 1) / (r_peak + 1)) : 0.0; // 0: no compressive peak
+    const std::size_t a = peak > shear.front() ? peak - 1 : peak, b = peak < last ? peak + 1 : peak;
+    const double d1 = curve.at(b, "eps_1") - curve.at(a, "eps_1"), d3 = curve.at(b, "eps_3") - curve.at(a, "eps_3");
+    const double sin_psi = d1 - d3 != 0 ? -(d1 + d3) / (d1 - d3) : 0.0;
+    const double psi = std::asin(std::clamp(sin_psi, -1.0, 1.0));
+    const double deg = 180 / M_PI;
+    std::vector<std::pair<std::string, double>> v = {
+      {"cells", double(triangulation.n_global_active_cells())},
+      {"dofs", double(dof_handler.n_dofs())},
+      {"refinements", double(refinements_done)},
+      {"shear_steps", double(shear.size() - 1)},
+      {"step_cuts", double(total_cuts)},
+      {"newton_iterations", double(total_newton)},
+      {"peak_stress_ratio", r_peak},
+      {"eps_1_at_peak", e_peak},
+      {"end_stress_ratio", r_end},
+      {"eps_1_at_end", e_end},
+      {"has_peak", has_peak ? 1.0 : 0.0},
+      {"post_peak_secant_slope", slope},
+      {"half_drop_strain", half_drop_strain},
+      {"external_work", curve.at(last, "external_work")},
+      {"external_work_post_peak", curve.at(last, "external_work") - curve.at(peak, "external_work")},
+      {"softening_strain_90", curve.at(k90, "eps_1") - e_peak},
+      {"external_work_softening_90", curve.at(k90, "external_work") - curve.at(peak, "external_work")},
+      {"phi_peak_deg", phi * deg},
+      {"psi_peak_deg", psi * deg},
+      {"theta_mohr_coulomb_deg", 45 + 0.5 * phi * deg},
+      {"theta_roscoe_deg", 45 + 0.5 * psi * deg},
+      {"theta_arthur_deg", 45 + 0.25 * (phi + psi) * deg}};
+    {
+      // Timing of the shearing stage (last pass): medians over its steps.
+      std::vector<double> step_s, iteration_s;
+      double assembly = 0, solver = 0;
+      for (std::size_t i = 0; i < timing.n_rows(); ++i)
+        if (timing.at(i, "stage") == 2)
+          {
+            step_s.push_back(timing.at(i, "step_seconds"));
+            if (timing.at(i, "newton_iterations") > 0)
+              iteration_s.push_back(timing.at(i, "seconds_per_iteration"));
+            assembly += timing.at(i, "assembly_seconds");
+            solver += timing.at(i, "solver_seconds");
+          }
+      auto median = [](std::vector<double> x) {
+        if (x.empty())
+          return 0.0;
+        std::sort(x.begin(), x.end());
+        return x.size() % 2 ? x[x.size() / 2] : 0.5 * (x[x.size() / 2 - 1] + x[x.size() / 2]);
+      };
+      v.push_back({"ranks", double(Utilities::MPI::n_mpi_processes(comm))});
+      v.push_back({"median_step_seconds", median(step_s)});
+      v.push_back({"median_iteration_seconds", median(iteration_s)});
+      v.push_back({"shear_assembly_seconds", assembly});
+      v.push_back({"shear_solver_seconds", solver});
+    }
+    if (track_plastic_work)
+      {
+        v.push_back({"plastic_work", curve.at(last, "plastic_work")});
+        v.push_back({"plastic_work_post_peak", curve.at(last, "plastic_work") - curve.at(peak, "plastic_work")});
+        v.push_back({"plastic_work_softening_90", curve.at(k90, "plastic_work") - curve.at(peak, "plastic_work")});
+      }
+    if (band.measured)
+      for (const auto &[name, value] :
+           std::vector<std::pair<std::string, double>>{{"band_inclination_deg", band.inclination_deg},
+                                                       {"band_width_m", band.width},
+                                                       {"band_width_cells", band.width_cells},
+                                                       {"band_cell_edge_m", band.cell_edge},
+                                                       {"band_length_m", band.length},
+                                                       {"band_cells", double(band.cells_in_band)},
+                                                       {"band_radius_ratio", band.radius_ratio},
+                                                       {"band_centre_x", band.centre_x},
+                                                       {"band_centre_y", band.centre_y},
+                                                       {"band_max_value", band.max_value}})
+        v.push_back({name, value});
+    std::vector<std::string> names;
+    std::vector<double> row;
+    for (auto &[name, value] : v)
+      {
+        if (!std::isfinite(value)) // e.g. angles of a path in tension: undefined, reported as 0
+          value = 0;
+        names.push_back(name);
+        row.push_back(value);
+      }
+    CsvTable t(names);
+    t.set_comment("program", std::string("microplast-fe-biaxial ") + version_string());
+    t.set_comment("parameters", par.file);
+    t.set_comment("what", "energies in J per m of thickness; slope in 1/strain of sigma_1/sigma_3 against eps_1; "
+                          "angles from the horizontal (sigma_3 direction), 0 where undefined; band from cells with "
+                          "eps_q_p >= half its largest value at 0.1 H..0.9 H");
+    t.add_row(row);
+    t.write(fs::path(par.output_directory) / "summary.csv");
+    std::cout << "  summary:";
+    for (const auto &[name, value] : v)
+      std::cout << " " << name << "=" << value;
+    std::cout << "\n";
   }
 
   void BiaxialTest::write_outputs()
@@ -1425,7 +1821,9 @@ namespace microplast::fe
     fig.cols = 2;
     fig.width_px = 1200;
     fig.height_px = 500;
-    fig.title = "FE biaxial test (" + par.scene + ", " + par.path + ", " + card.name + ")";
+    std::string model_name = card.name;
+    std::replace(model_name.begin(), model_name.end(), '_', ' '); // (gnuplot would subscript)
+    fig.title = "FE biaxial test (" + par.scene + ", " + par.path + ", " + model_name + ")";
     fig.panels.resize(2); // (emplace_back twice would invalidate the first reference)
     auto &a = fig.panels[0];
     a.title = "stress ratio";
@@ -1460,6 +1858,61 @@ namespace microplast::fe
           << "  UMAT " << par.umat_library << ", CMNAME " << card.name << ", " << card.props.size()
           << " PROPS (" << card.source << "), NSTATV " << card.initial_state.size() << "\n";
     make_grid();
+    curve_template = curve;
+    newton_template = newton_log;
+    timing_template = timing;
+    const bool restart = par.scene == "specimen" && par.refinement_strategy == "restart";
+    bool failed = false;
+    for (unsigned int pass = 0;; ++pass)
+      {
+        const auto pass_start = std::chrono::steady_clock::now();
+        if (pass > 0)
+          {
+            // a fresh start of the load path on the refined mesh
+            curve = curve_template;
+            newton_log = newton_template;
+            timing = timing_template;
+            total_cuts = total_newton = kinc_counter = 0;
+            step_newton = step_cuts = 0;
+            total_regularized = regularized_points = 0;
+            plastic_work = external_work = 0;
+            have_previous_increment = false;
+            previous_dt = 0;
+          }
+        failed = run_load_path();
+        passes.add_row({double(pass), double(triangulation.n_global_active_cells()), double(dof_handler.n_dofs()),
+                        double(curve.n_rows() - 1 - par.isotropic_steps), double(total_newton), double(total_cuts),
+                        std::chrono::duration<double>(std::chrono::steady_clock::now() - pass_start).count()});
+        pcout << "  pass " << pass << ": " << triangulation.n_global_active_cells() << " cells, " << dof_handler.n_dofs()
+              << " dofs, " << total_newton << " Newton iterations, " << total_cuts << " step cuts"
+              << (failed ? ", stopped before the end" : "") << "\n";
+        if (!restart || pass >= par.refinement_cycles)
+          break;
+        refine_for_restart();
+      }
+    if (par.scene == "specimen")
+      {
+        write_vtu(9999999);
+        write_band_map();
+      }
+    write_outputs();
+    if (restart && Utilities::MPI::this_mpi_process(comm) == 0)
+      passes.write(fs::path(par.output_directory) / "passes.csv");
+    write_summary();
+    pcout << "  done: " << curve.n_rows() << " rows, " << total_newton << " Newton iterations, " << total_cuts
+          << " step cuts, " << refinements_done << (restart ? " restarts on refined meshes, " : " refinements, ")
+          << total_regularized << " regularized tangents, " << dof_handler.n_dofs() << " dofs; wrote "
+          << par.output_directory << "/{curve,newton,timing}.csv\n";
+    if (failed)
+      throw std::runtime_error("shearing stopped before the end (see the log)");
+  }
+
+  // One pass of the load path on the current mesh: isotropic compression,
+  // then shearing. Returns true if shearing stopped before the end.
+  bool BiaxialTest::run_load_path()
+  {
+    const unsigned int ranks = Utilities::MPI::n_mpi_processes(comm);
+    stage = Stage::isotropic;
     setup_system();
     initialize_history(true);
     solution = 0;
@@ -1519,6 +1972,7 @@ namespace microplast::fe
     shear_start_strain = curve.at(curve.n_rows() - 1, "eps_1");
     const double top_step = par.axial_strain / par.shear_steps * par.height;
     bool failed = false;
+    const bool during = par.refinement_strategy == "during shearing";
     for (unsigned int k = 1; k <= par.shear_steps; ++k)
       {
         const auto start = wall();
@@ -1532,22 +1986,11 @@ namespace microplast::fe
         const double eps_shear = curve.at(curve.n_rows() - 1, "eps_1") - shear_start_strain;
         if (par.scene == "specimen" && par.vtu_every > 0 && k % par.vtu_every == 0)
           write_vtu(par.isotropic_steps + k);
-        if (par.scene == "specimen" && refinements_done < par.refinement_cycles && eps_shear >= par.refine_from_strain &&
+        if (par.scene == "specimen" && during && refinements_done < par.refinement_cycles && eps_shear >= par.refine_from_strain &&
             (k % par.refine_every == 0) && k < par.shear_steps)
           refine_mesh();
       }
-    if (par.scene == "specimen")
-      {
-        write_vtu(9999999);
-        write_band_map();
-      }
-    write_outputs();
-    pcout << "  done: " << curve.n_rows() << " rows, " << total_newton << " Newton iterations, " << total_cuts
-          << " step cuts, " << refinements_done << " refinements, " << total_regularized
-          << " regularized tangents, " << dof_handler.n_dofs() << " dofs; wrote "
-          << par.output_directory << "/{curve,newton,timing}.csv\n";
-    if (failed)
-      throw std::runtime_error("shearing stopped before the end (see the log)");
+    return failed;
   }
 
   // @sect3{PROPS from the parameter file or the calibration file}
@@ -1591,6 +2034,12 @@ namespace microplast::fe
         if (!fs::exists(calibration))
           calibration = (root / "material/data/paper_calibration.json").string();
       }
+    // A relative path that does not exist from the working directory is
+    // taken relative to the parameter file (so fe_demo/shear_band.prm can
+    // name its material file beside it).
+    if (!fs::exists(calibration) && fs::path(calibration).is_relative() &&
+        fs::exists(fs::path(par.file).parent_path() / calibration))
+      calibration = (fs::path(par.file).parent_path() / calibration).string();
     if (!fs::exists(calibration))
       throw InputError(par.file, "Material/Calibration file", "'" + calibration + "' does not exist");
     std::vector<double> props(512);
@@ -1632,18 +2081,40 @@ namespace microplast::fe
   // @sect3{The comparison chart}
   //
   //   microplast-fe-biaxial chart --out DIR --fe LABEL=curve.csv ... [--dem-dir DIR] [--p 50e3]
+  //                               [--dem-window 0.01]
   //
   // sigma_1/sigma_3 and eps_v against eps_1 during shearing, for FE runs and
-  // every DEM time series (docs/csv_schema.md) found in --dem-dir whose mean
-  // stress p during shearing is within 20 % of --p. Strains are counted from
-  // the start of shearing (first row of a DEM file, first stage-2 row of an
-  // FE curve). The chart's data are written as one CSV per curve beside the
-  // PNG, and the log lists the files used. No file, no curve.
+  // every DEM time series (docs/csv_schema.md) found under --dem-dir (searched
+  // recursively) whose mean stress p during shearing is within 20 % of --p.
+  // A DEM file with a `stage` column is cut to its last stage (the shearing);
+  // strains are counted from the start of shearing (first shearing row of a
+  // DEM file, first stage-2 row of an FE curve). The DEM wall stresses of a
+  // small specimen fluctuate (+-15 %). Files written since commit 4cc6a97
+  // carry time averages over each row's interval in sigma_1, sigma_3 and the
+  // instantaneous values in sigma_1_inst, sigma_3_inst (docs/csv_schema.md):
+  // those are drawn as they are (the instantaneous ratio as grey points).
+  // Older files have instantaneous sigma_1, sigma_3 only: the chart draws them
+  // as points and a centred running mean of sigma_1 and sigma_3 over a window
+  // of --dem-window in eps_1 (ratio of the means). The chart's data are written
+  // as one CSV per curve beside the PNG, and the log lists the files used.
+  // No file, no curve.
+  namespace
+  {
+    std::string file_label(const std::string &label)
+    {
+      std::string file = label;
+      for (char &ch : file)
+        if (!std::isalnum(static_cast<unsigned char>(ch)))
+          ch = '_';
+      return file;
+    }
+  } // namespace
+
   int run_chart(const std::vector<std::string> &args)
   {
     fs::path out = "chart";
     fs::path dem_dir;
-    double p_target = 50e3;
+    double p_target = 50e3, window = 0.01;
     std::vector<std::pair<std::string, fs::path>> fe_runs;
     for (std::size_t i = 0; i < args.size(); ++i)
       {
@@ -1658,6 +2129,12 @@ namespace microplast::fe
           dem_dir = value("--dem-dir");
         else if (args[i] == "--p")
           p_target = Utilities::string_to_double(value("--p"));
+        else if (args[i] == "--dem-window")
+          {
+            window = Utilities::string_to_double(value("--dem-window"));
+            if (!(window >= 0 && window < 0.2))
+              throw InputError("command line", "--dem-window", "must be in [0, 0.2) (eps_1)");
+          }
         else if (args[i] == "--fe")
           {
             const std::string v = value("--fe");
@@ -1667,41 +2144,51 @@ namespace microplast::fe
             fe_runs.emplace_back(v.substr(0, eq), v.substr(eq + 1));
           }
         else
-          throw InputError("command line", args[i], "unknown chart option (--out, --fe, --dem-dir, --p)");
+          throw InputError("command line", args[i], "unknown chart option (--out, --fe, --dem-dir, --p, --dem-window)");
       }
+    if (!(p_target > 0))
+      throw InputError("command line", "--p", "must be > 0 Pa");
     fs::create_directories(out);
     struct Curve
     {
       std::string label;
       fs::path    csv;
+      bool        dem;
     };
     std::vector<Curve> curves;
-    auto write_curve = [&](const std::string &label, const CsvTable &t, std::size_t first, const std::string &source) {
+    auto write_fe_curve = [&](const std::string &label, const CsvTable &t, std::size_t first, const std::string &source) {
       CsvTable c({"eps_1", "stress_ratio", "eps_v"});
       c.set_comment("source", source);
       c.set_comment("what", "strains from the start of shearing; compression positive");
       const double e1 = t.at(first, "eps_1"), ev = t.at(first, "eps_v");
       for (std::size_t i = first; i < t.n_rows(); ++i)
         c.add_row({t.at(i, "eps_1") - e1, t.at(i, "stress_ratio"), t.at(i, "eps_v") - ev});
-      std::string file = label;
-      for (char &ch : file)
-        if (!std::isalnum(static_cast<unsigned char>(ch)))
-          ch = '_';
-      const fs::path path = out / ("chart_" + file + ".csv");
+      const fs::path path = out / ("chart_" + file_label(label) + ".csv");
       c.write(path);
-      curves.push_back({label, path});
+      curves.push_back({label, path, false});
       std::cout << "  curve '" << label << "': " << source << " (" << c.n_rows() << " points)\n";
     };
     std::cout << "chart at p = " << p_target << " Pa:\n";
+    unsigned int dem_curves = 0;
     if (!dem_dir.empty() && fs::is_directory(dem_dir))
       {
         std::vector<fs::path> files;
-        for (const auto &f : fs::directory_iterator(dem_dir))
-          if (f.path().extension() == ".csv")
+        for (const auto &f : fs::recursive_directory_iterator(dem_dir))
+          if (f.is_regular_file() && f.path().extension() == ".csv")
             files.push_back(f.path());
         std::sort(files.begin(), files.end());
         for (const auto &f : files)
           {
+            // Only time series: the header must have the core columns.
+            {
+              std::ifstream in(f);
+              std::string line;
+              while (std::getline(in, line) && !line.empty() && line[0] == '#')
+                ;
+              if (line.find("eps_1") == std::string::npos || line.find("stress_ratio") == std::string::npos ||
+                  line.find("eps_v") == std::string::npos)
+                continue;
+            }
             CsvTable t;
             try
               {
@@ -1709,34 +2196,88 @@ namespace microplast::fe
               }
             catch (const std::exception &e)
               {
-                std::cout << "  skipped " << f << ": " << e.what() << "\n";
+                std::cout << "  skipped " << f.string() << ": " << e.what() << "\n";
                 continue;
               }
-            if (!t.has_column("eps_1") || !t.has_column("stress_ratio") || !t.has_column("eps_v") ||
-                !t.has_column("p") || t.n_rows() < 3)
+            if (!t.has_column("p") || !t.has_column("sigma_1") || !t.has_column("sigma_3") || t.n_rows() < 3)
               {
-                std::cout << "  skipped " << f << ": not a time series with eps_1, stress_ratio, eps_v, p\n";
+                std::cout << "  skipped " << f.string() << ": not a time series with sigma_1, sigma_3, p\n";
                 continue;
               }
-            std::vector<double> p = t.column("p");
+            // The shearing: the rows of the last stage.
+            std::size_t first = 0;
+            if (t.has_column("stage"))
+              {
+                const double last_stage = t.at(t.n_rows() - 1, "stage");
+                first = t.n_rows() - 1;
+                while (first > 0 && t.at(first - 1, "stage") == last_stage)
+                  --first;
+              }
+            if (t.n_rows() - first < 3)
+              continue;
+            std::vector<double> p;
+            double ratio_max = 0;
+            for (std::size_t i = first; i < t.n_rows(); ++i)
+              {
+                p.push_back(t.at(i, "p"));
+                ratio_max = std::max(ratio_max, t.at(i, "stress_ratio"));
+              }
             std::sort(p.begin(), p.end());
             const double p_median = p[p.size() / 2];
-            const auto ratio = t.column("stress_ratio");
-            const double ratio_max = *std::max_element(ratio.begin(), ratio.end());
             if (std::abs(p_median - p_target) > 0.2 * p_target || ratio_max < 1.05)
               {
-                std::cout << "  skipped " << f << ": median p = " << p_median << " Pa, max sigma_1/sigma_3 = " << ratio_max
-                          << " (not a shearing test at p)\n";
+                std::cout << "  skipped " << f.string() << ": median p = " << p_median << " Pa, max sigma_1/sigma_3 = "
+                          << ratio_max << " (not a shearing test at p)\n";
                 continue;
               }
-            write_curve("DEM " + f.stem().string(), t, 0, f.string());
+            const bool averaged = t.has_column("sigma_1_inst") && t.has_column("sigma_3_inst");
+            const std::string s1 = "sigma_1", s3 = "sigma_3";
+            const std::string s1_raw = averaged ? "sigma_1_inst" : "sigma_1", s3_raw = averaged ? "sigma_3_inst" : "sigma_3";
+            CsvTable c({"eps_1", "stress_ratio", "eps_v", "stress_ratio_raw"});
+            c.set_comment("source", f.string());
+            std::ostringstream what;
+            what << "shearing stage only, strains from its start; compression positive; stress_ratio = ";
+            if (averaged)
+              what << "sigma_1/sigma_3 of the DEM file (time averages over each row's interval); stress_ratio_raw = "
+                      "sigma_1_inst/sigma_3_inst (instantaneous)";
+            else
+              what << "running mean of sigma_1 over the running mean of sigma_3, centred window " << window
+                   << " in eps_1 (shortened at the ends); stress_ratio_raw = instantaneous wall stresses";
+            c.set_comment("what", what.str());
+            const double e1 = t.at(first, "eps_1"), ev = t.at(first, "eps_v");
+            for (std::size_t i = first; i < t.n_rows(); ++i)
+              {
+                double ratio = t.at(i, s1) / t.at(i, s3);
+                if (!averaged && window > 0)
+                  {
+                    double a = 0, b = 0;
+                    const double x = t.at(i, "eps_1"), h = std::min({0.5 * window, x - e1, t.at(t.n_rows() - 1, "eps_1") - x});
+                    for (std::size_t j = first; j < t.n_rows(); ++j)
+                      if (std::abs(t.at(j, "eps_1") - x) <= h)
+                        {
+                          a += t.at(j, "sigma_1");
+                          b += t.at(j, "sigma_3");
+                        }
+                    ratio = a / b;
+                  }
+                const double raw = t.at(i, s3_raw) > 0 ? t.at(i, s1_raw) / t.at(i, s3_raw) : t.at(i, "stress_ratio");
+                if (!std::isfinite(ratio) || !std::isfinite(raw))
+                  continue;
+                c.add_row({t.at(i, "eps_1") - e1, ratio, t.at(i, "eps_v") - ev, raw});
+              }
+            const std::string label = "DEM " + f.parent_path().filename().string();
+            const fs::path path = out / ("chart_" + file_label(label) + ".csv");
+            c.write(path);
+            curves.push_back({label, path, true});
+            ++dem_curves;
+            std::cout << "  curve '" << label << "': " << f.string() << " (" << c.n_rows() << " points, median p "
+                      << p_median << " Pa, " << (averaged ? "time-averaged wall stresses" : "running mean, window " + std::to_string(window))
+                      << ")\n";
           }
       }
-    if (curves.empty())
+    if (dem_curves == 0)
       std::cout << "  no DEM time series at this p in " << (dem_dir.empty() ? std::string("(none given)") : dem_dir.string())
                 << ": the chart has no DEM curve\n";
-    if (!(!dem_dir.empty() && fs::is_directory(dem_dir)))
-      std::cout << "  no DEM directory " << (dem_dir.empty() ? std::string("given") : dem_dir.string() + " found") << "\n";
     for (const auto &[label, file] : fe_runs)
       {
         const CsvTable t = CsvTable::read(file);
@@ -1744,7 +2285,7 @@ namespace microplast::fe
         if (t.has_column("stage"))
           while (first + 1 < t.n_rows() && t.at(first + 1, "stage") < 2)
             ++first;
-        write_curve(label, t, first, file.string());
+        write_fe_curve(label, t, first, file.string());
       }
     if (curves.size() == 0)
       throw InputError("command line", "--fe", "no curve to draw");
@@ -1759,21 +2300,147 @@ namespace microplast::fe
     a.title = "stress ratio";
     a.xlabel = "eps_1 from start of shearing [%]";
     a.ylabel = "sigma_1/sigma_3";
+    a.commands = {"set key bottom right"};
     auto &b = fig.panels[1];
     b.title = "volumetric strain (compression positive)";
     b.xlabel = "eps_1 from start of shearing [%]";
     b.ylabel = "eps_v [%]";
+    b.commands = {"set key bottom left"};
     for (const auto &c : curves)
       {
-        const std::string style = c.label.rfind("DEM", 0) == 0 ? "points" : "lines";
-        a.series.push_back({c.csv, "(100*column('eps_1'))", "stress_ratio", c.label, style, "lw 2"});
-        b.series.push_back({c.csv, "(100*column('eps_1'))", "(100*column('eps_v'))", c.label, style, "lw 2"});
+        if (c.dem)
+          a.series.push_back({c.csv, "(100*column('eps_1'))", "stress_ratio_raw", c.label + " (instantaneous)", "points",
+                              "pt 7 ps 0.3 lc rgb '#bbbbbb'"});
+        a.series.push_back({c.csv, "(100*column('eps_1'))", "stress_ratio", c.dem ? c.label + " (mean)" : c.label,
+                            "lines", c.dem ? "lw 2 lc rgb '#000000'" : "lw 2"});
+        b.series.push_back({c.csv, "(100*column('eps_1'))", "(100*column('eps_v'))", c.label, "lines",
+                            c.dem ? "lw 2 lc rgb '#000000'" : "lw 2"});
       }
     std::string message;
     if (!render_png(fig, out / "chart.png", &message))
       std::cerr << "warning: chart.png not drawn: " << message << "\n";
     else
       std::cout << "wrote " << (out / "chart.png").string() << "\n";
+    return 0;
+  }
+
+  // @sect3{The Newton convergence figure}
+  //
+  //   microplast-fe-biaxial newton-chart --out DIR --run LABEL=newton.csv ... [--steps 6]
+  //
+  // For each run, a few shearing increments with at least three iterations
+  // (evenly spread over the run), one line per increment of |R|/(p0 W)
+  // against the iteration, log scale; and newton_rates.csv with every ratio
+  // r_{k+1}/r_k^2 of those increments (bounded = quadratic rate) and
+  // r_{k+1}/r_k.
+  int run_newton_chart(const std::vector<std::string> &args)
+  {
+    fs::path out = "newton";
+    unsigned int n_steps = 6;
+    std::vector<std::pair<std::string, fs::path>> runs;
+    for (std::size_t i = 0; i < args.size(); ++i)
+      {
+        auto value = [&](const std::string &name) {
+          if (i + 1 >= args.size())
+            throw InputError("command line", name, "needs a value");
+          return args[++i];
+        };
+        if (args[i] == "--out")
+          out = value("--out");
+        else if (args[i] == "--steps")
+          {
+            const int n = Utilities::string_to_int(value("--steps"));
+            if (n < 1 || n > 20)
+              throw InputError("command line", "--steps", "must be in [1, 20]");
+            n_steps = unsigned(n);
+          }
+        else if (args[i] == "--run")
+          {
+            const std::string v = value("--run");
+            const auto eq = v.find('=');
+            if (eq == std::string::npos)
+              throw InputError("command line", "--run", "expected LABEL=newton.csv, got '" + v + "'");
+            runs.emplace_back(v.substr(0, eq), v.substr(eq + 1));
+          }
+        else
+          throw InputError("command line", args[i], "unknown newton-chart option (--out, --run, --steps)");
+      }
+    if (runs.empty())
+      throw InputError("command line", "--run", "no run given");
+    fs::create_directories(out);
+    Figure fig;
+    fig.rows = 1;
+    fig.cols = int(runs.size());
+    fig.width_px = 600 * int(runs.size());
+    fig.height_px = 500;
+    fig.title = "global Newton: out-of-balance |R|/(p0 W) per iteration, one line per load increment";
+    fig.panels.resize(runs.size());
+    CsvTable rates({"run", "increment", "step", "iteration", "residual", "ratio_to_previous", "ratio_to_previous_squared"});
+    rates.set_comment("run", "index of the --run argument, from 0");
+    for (std::size_t r = 0; r < runs.size(); ++r)
+      {
+        const auto &[label, file] = runs[r];
+        const CsvTable t = CsvTable::read(file);
+        // increments: consecutive rows of one (step, t), iteration counting from 0
+        std::vector<std::pair<std::size_t, std::size_t>> increments; // [begin, end)
+        for (std::size_t i = 0; i < t.n_rows(); ++i)
+          if (t.at(i, "iteration") == 0)
+            increments.push_back({i, i + 1});
+          else if (!increments.empty())
+            increments.back().second = i + 1;
+        std::vector<std::size_t> candidates;
+        for (std::size_t k = 0; k < increments.size(); ++k)
+          {
+            const auto [b, e] = increments[k];
+            if (t.at(b, "stage") == 2 && e - b >= 3 && t.at(e - 1, "converged") == 1)
+              candidates.push_back(k);
+          }
+        std::vector<std::size_t> chosen;
+        for (unsigned int j = 0; j < n_steps && !candidates.empty(); ++j)
+          {
+            const std::size_t k = candidates[std::min(candidates.size() - 1, std::size_t(j * candidates.size() / n_steps))];
+            if (chosen.empty() || chosen.back() != k)
+              chosen.push_back(k);
+          }
+        CsvTable c({"increment", "step", "iteration", "residual"});
+        c.set_comment("source", file.string());
+        for (const auto k : chosen)
+          {
+            const auto [b, e] = increments[k];
+            for (std::size_t i = b; i < e; ++i)
+              {
+                c.add_row({double(k), t.at(i, "step"), t.at(i, "iteration"), t.at(i, "residual")});
+                const double prev = i > b ? t.at(i - 1, "residual") : 0.0;
+                rates.add_row({double(r), double(k), t.at(i, "step"), t.at(i, "iteration"), t.at(i, "residual"),
+                               prev > 0 ? t.at(i, "residual") / prev : 0.0,
+                               prev > 0 ? t.at(i, "residual") / (prev * prev) : 0.0});
+              }
+          }
+        const fs::path csv = out / ("newton_" + file_label(label) + ".csv");
+        c.write(csv);
+        auto &panel = fig.panels[r];
+        panel.title = label;
+        panel.xlabel = "Newton iteration";
+        panel.ylabel = "|R| / (p0 W)";
+        panel.logy = true;
+        panel.commands = {"set key top right", "set format y '10^{%L}'"};
+        for (const auto k : chosen)
+          {
+            const auto step = t.at(increments[k].first, "step");
+            std::ostringstream sel, title;
+            sel << "(column('increment') == " << k << " ? column('residual') : 1/0)";
+            title << "step " << step;
+            panel.series.push_back({csv, "iteration", sel.str(), title.str(), "linespoints", "pt 7 ps 0.8 lw 1.5"});
+          }
+        std::cout << "  " << label << ": " << chosen.size() << " increments of " << candidates.size()
+                  << " with >= 3 iterations (" << file.string() << ")\n";
+      }
+    rates.write(out / "newton_rates.csv");
+    std::string message;
+    if (!render_png(fig, out / "newton.png", &message))
+      std::cerr << "warning: newton.png not drawn: " << message << "\n";
+    else
+      std::cout << "wrote " << (out / "newton.png").string() << "\n";
     return 0;
   }
 } // namespace microplast::fe
@@ -1831,6 +2498,8 @@ namespace
     std::string file = std::string(MICROPLAST_FE_SOURCE_DIR) + "/parameters.prm";
     if (argc > 1 && std::string(argv[1]) == "chart")
       return run_chart(std::vector<std::string>(argv + 2, argv + argc));
+    if (argc > 1 && std::string(argv[1]) == "newton-chart")
+      return run_newton_chart(std::vector<std::string>(argv + 2, argv + argc));
     std::vector<std::string> overrides;
     bool print = false;
     for (int i = 1; i < argc; ++i)
@@ -1844,7 +2513,9 @@ namespace
           {
             std::cout << "usage: microplast-fe-biaxial [parameters.prm] [--set 'Section/Entry=value']... "
                          "[--print-parameters]\n"
-                         "       microplast-fe-biaxial chart --out DIR --fe LABEL=curve.csv... [--dem-dir DIR] [--p Pa]\n";
+                         "       microplast-fe-biaxial chart --out DIR --fe LABEL=curve.csv... [--dem-dir DIR] [--p Pa] "
+                         "[--dem-window eps]\n"
+                         "       microplast-fe-biaxial newton-chart --out DIR --run LABEL=newton.csv... [--steps N]\n";
             return 0;
           }
         else if (!a.empty() && a[0] == '-')

@@ -1,7 +1,9 @@
 # fe_demo (issue 6): the deal.II host of the UMAT, element test of both models
-# on the paper's constant-p path at p0 = 50 kPa, and the comparison chart
-# (DEM curves from calibration/data/dem/ if there are any). The meshed and
-# parallel scenes are separate commands (docs/fe_demo.md).
+# on the paper's constant-p path at p0 = 50 kPa, the comparison chart with the
+# DEM curves at p ~ 50 kPa found under calibration/data/dem/ (running mean of
+# the wall stresses), and the Newton convergence figure of both runs. The
+# meshed, shear-band, mesh-study and parallel scenes are separate commands
+# (docs/fe_demo.md).
 fe="$build/fe_demo/microplast-fe-biaxial"
 fe_calib="$calib"
 [ -f "$fe_calib" ] || fe_calib="$root/material/data/paper_calibration.json"
@@ -13,6 +15,9 @@ for fe_model in microstructural modified_cam_clay; do
     --set "Scene/Output directory=$results/fe_demo/element_$fe_model"
 done
 stage fe_chart "$fe" chart --out "$results/fe_demo/chart" --p 50e3 \
-  --dem-dir "$root/calibration/data/dem" \
+  --dem-dir "$root/calibration/data/dem" --dem-window 0.01 \
   --fe "eq. (10) model, FE=$results/fe_demo/element_microstructural/curve.csv" \
   --fe "modified Cam-clay, FE=$results/fe_demo/element_modified_cam_clay/curve.csv"
+stage fe_newton "$fe" newton-chart --out "$results/fe_demo/newton" --steps 4 \
+  --run "eq. (10) model, element=$results/fe_demo/element_microstructural/newton.csv" \
+  --run "modified Cam-clay, element=$results/fe_demo/element_modified_cam_clay/newton.csv"

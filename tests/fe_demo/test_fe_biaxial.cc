@@ -26,6 +26,17 @@
 //  * Serial vs 2 MPI ranks: the same curve to 1e-8 relative (solver tolerance).
 //  * Element test vs microplast-point (project's UMAT, both models): 1e-8 relative.
 //  * A malformed parameter file: exit code 2 and the entry named in the message.
+//  * Energy balance (homogeneous element, J2 fixture with 3d invariants, constant sigma_3):
+//    the work of the boundary tractions W_ext (external_work column) equals the change
+//    of the elastic energy, V/(2E) [s1^2 + s2^2 + s3^2 - 2 nu (s1 s2 + s2 s3 + s3 s1)]
+//    from the initial isotropic stress to the end, plus the plastic dissipation
+//    accumulated by the host from the STATEV (plastic_work column), to 2e-3 of W_ext
+//    (trapezoidal/midpoint quadrature over 40 steps; measured below 1e-4). A host that
+//    dropped the dissipation would miss it by the whole D (here about 80 % of W_ext).
+//  * DEM chart: a synthetic DEM time series (stage column, shearing in the last stage,
+//    alternating +-10 % noise on sigma_1) is cut to its shearing stage and its running
+//    mean over 1 % of eps_1 removes the noise: the chart CSV gives the noise-free ratio
+//    2 to 1e-2 inside the window, while the raw column keeps the +-10 %.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -308,6 +319,59 @@ TEST(FeBiaxialElementTest, MicrostructuralConstantPMatchesPointDriver) { compare
 TEST(FeBiaxialElementTest, CamClayConstantPMatchesPointDriver) { compare_with_point_driver("modified_cam_clay", "constant p"); }
 TEST(FeBiaxialElementTest, MicrostructuralConstantSigma3MatchesPointDriver) {
   compare_with_point_driver("microstructural", "constant sigma3");
+}
+
+
+TEST(FeBiaxialEnergy, ExternalWorkEqualsElasticEnergyPlusPlasticDissipation) {
+  const auto r = run_fe(work / "w1", {"Material/UMAT library=" + std::string(FE_ELASTIC_UMAT), "Material/Model=J2",
+                                      "Material/Properties=1e8, 0.25, 0, 1e5, 1e6", "Material/State variables=3",
+                                      "Material/State variable names=eps_q_p:2, eps_v_p:3",
+                                      "Material/Plastic work invariants=3d", "Scene/Scene=element",
+                                      "Scene/Path=constant sigma3", "Loading/Isotropic steps=4",
+                                      "Loading/Shear steps=40", "Loading/Axial strain=0.01"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto c = CsvTable::read(work / "w1/curve.csv");
+  ASSERT_TRUE(c.has_column("plastic_work")) << "no plastic_work column";
+  const std::size_t last = c.n_rows() - 1;
+  const double V = 0.36 * 0.53;
+  auto elastic_energy = [&](double s1, double s2, double s3) {
+    return V / (2 * E) * (s1 * s1 + s2 * s2 + s3 * s3 - 2 * nu * (s1 * s2 + s2 * s3 + s3 * s1));
+  };
+  const double w_ext = c.at(last, "external_work"), d = c.at(last, "plastic_work");
+  const double dw_el = elastic_energy(c.at(last, "sigma_1"), c.at(last, "sigma_2"), c.at(last, "sigma_3")) -
+                       elastic_energy(p_i, p_i, p_i);
+  ASSERT_GT(d, 0.5 * w_ext) << "the test needs plastic flow to dominate";
+  EXPECT_NEAR(w_ext, dw_el + d, 2e-3 * w_ext) << "W_ext " << w_ext << " dW_el " << dw_el << " D " << d;
+  std::cout << "energy balance: W_ext " << w_ext << " J/m, dW_el " << dw_el << ", D " << d << ", relative imbalance "
+            << (w_ext - dw_el - d) / w_ext << "\n";
+}
+
+TEST(FeBiaxialChart, DemSeriesIsCutToShearingAndRunningMeanRemovesNoise) {
+  const fs::path dir = work / "chart_dem", dem = dir / "dem" / "shear_p50_test";
+  fs::remove_all(dir);
+  fs::create_directories(dem);
+  {
+    CsvTable t({"t", "eps_1", "eps_3", "eps_v", "sigma_1", "sigma_3", "p", "q", "stress_ratio", "stage"});
+    // stage 3: isotropic (must be cut), stage 4: shearing at constant p = 50 kPa, ratio 2 with noise
+    for (int i = 0; i < 20; ++i) t.add_row({double(i), 1e-4 * i, 1e-4 * i, 2e-4 * i, 50e3, 50e3, 50e3, 0, 1, 3});
+    for (int i = 0; i <= 400; ++i) {
+      const double noise = (i % 2 == 0 ? 1.1 : 0.9);
+      const double s3 = 50e3 / 1.5, s1 = 2 * s3 * noise;
+      t.add_row({20.0 + i, 2e-3 + 1e-4 * i, 2e-3 - 1e-4 * i, 4e-3, s1, s3, 0.5 * (s1 + s3), s1 - s3, s1 / s3, 4});
+    }
+    t.write(dem / "shear_p50.timeseries.csv");
+  }
+  const auto r = run_command(quote(FE_PROGRAM) + " chart --out " + quote((dir / "out").string()) + " --p 50e3 --dem-dir " +
+                             quote((dir / "dem").string()) + " --dem-window 0.01");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto c = CsvTable::read(dir / "out" / "chart_DEM_shear_p50_test.csv");
+  ASSERT_EQ(c.n_rows(), 401u) << "only the shearing stage";
+  EXPECT_NEAR(c.at(0, "eps_1"), 0.0, 1e-15);
+  EXPECT_NEAR(c.at(0, "eps_v"), 0.0, 1e-15);
+  for (std::size_t i = 60; i < 340; ++i) {
+    EXPECT_NEAR(c.at(i, "stress_ratio"), 2.0, 1e-2) << "row " << i;
+    EXPECT_NEAR(std::abs(c.at(i, "stress_ratio_raw") - 2.0), 0.2, 1e-9) << "row " << i;
+  }
 }
 
 }  // namespace
