@@ -1,5 +1,8 @@
 // microplast-dem-bench <packing.txt> <steps> [--threads N] [--mode biaxial|static]
-//                      [--skin-factor 0.15] [--damping-factor 0.3] [--warmup 2000]
+//                      [--skin-factor 0.15] [--damping-factor 0.3] [--warmup 2000] [--profile]
+// --profile: wall time per phase of the step (integration, neighbour rebuild, forces) and
+// the CPU time of the process (on a loaded machine the CPU time per particle-step is the
+// steadier figure for one thread; the wall time is what the ratio to LAMMPS uses).
 // Steps the dense periodic packing with the settings of the LAMMPS reference
 // (/work/shared/bench/lammps/bench.in): gran/hooke/history-equivalent contact law
 // (k_n = 9e9, k_t = 3e8, tan 16 deg), dashpots 0.3 x Table 1 referenced to a
@@ -8,6 +11,7 @@
 // Berendsen-type servo (tau 1 ms, modulus 1 GPa, as fix press/berendsen).
 // The last line printed is ns_per_particle_step=<value>.
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -46,6 +50,7 @@ int main(int argc, char** argv) {
     std::string mode = "biaxial";
     double skinf = 0.15, dampf = 0.3;
     long long warmup = 2000;
+    bool profile = false;
     for (int a = 3; a < argc; ++a) {
       const std::string k = argv[a];
       auto next = [&]() -> std::string {
@@ -57,6 +62,7 @@ int main(int argc, char** argv) {
       else if (k == "--skin-factor") skinf = std::atof(next().c_str());
       else if (k == "--damping-factor") dampf = std::atof(next().c_str());
       else if (k == "--warmup") warmup = std::atoll(next().c_str());
+      else if (k == "--profile") profile = true;
       else throw InputError("command line", k, "unknown option");
     }
     if (threads < 1 || threads > 64) throw InputError("command line", "--threads", "allowed range 1..64");
@@ -90,6 +96,13 @@ int main(int argc, char** argv) {
       sim.step(1, s == warmup - 1);
     }
     stats("STATS_BEFORE", sim);
+    sim.set_profiling(profile);
+    auto cpu_now = [] {
+      timespec ts{};
+      clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+      return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+    };
+    const double c0 = cpu_now();
     const auto t0 = std::chrono::steady_clock::now();
     if (mode == "biaxial") {
       for (long long s = 0; s < steps; ++s) {
@@ -101,10 +114,20 @@ int main(int argc, char** argv) {
       sim.step(steps);
     }
     const auto t1 = std::chrono::steady_clock::now();
+    const double c1 = cpu_now();
+    sim.set_profiling(false);
     sim.step(1, true);
     stats("STATS_AFTER", sim);
     const double ns = std::chrono::duration<double, std::nano>(t1 - t0).count();
-    std::printf("threads=%d steps=%lld particles=%zu wall_s=%.4f\n", threads, steps, sim.size(), ns * 1e-9);
+    const double ps = static_cast<double>(steps) * static_cast<double>(sim.size());
+    std::printf("threads=%d steps=%lld particles=%zu wall_s=%.4f cpu_s=%.4f\n", threads, steps, sim.size(), ns * 1e-9, c1 - c0);
+    std::printf("cpu_ns_per_particle_step=%.4f\n", (c1 - c0) * 1e9 / ps);
+    if (profile) {
+      const auto& ph = sim.phase_times();
+      std::printf("profile_ns_per_particle_step integrate=%.3f rebuild=%.3f forces=%.3f (rebuilds %lld)\n",
+                  ph.integrate * 1e9 / ps, ph.rebuild * 1e9 / ps, ph.forces * 1e9 / ps,
+                  static_cast<long long>(sim.rebuilds()));
+    }
     std::printf("ns_per_particle_step=%.4f\n", ns / (static_cast<double>(steps) * static_cast<double>(sim.size())));
     return 0;
   } catch (const std::exception& e) {

@@ -151,13 +151,14 @@ Scenario parse_scenario(const json& j, const std::string& file) {
   }
   {
     const json& n = j.contains("numerics") ? j["numerics"] : empty;
-    r.check_keys(n, "numerics", {"dt_factor", "dt", "skin_factor", "threads", "servo_gain", "stability_contacts",
-                                 "checkpoint_interval"});
+    r.check_keys(n, "numerics", {"dt_factor", "dt", "skin_factor", "threads", "servo_gain", "servo_feedforward",
+                                 "stability_contacts", "checkpoint_interval"});
     s.dt_factor = r.num(n, "numerics", "dt_factor", 0.1, 0, 10, true);
     s.dt = r.num(n, "numerics", "dt", 0.0, 0, 1);
     s.skin_factor = r.num(n, "numerics", "skin_factor", 0.15, 0.01, 2);
     s.threads = static_cast<int>(r.integer(n, "numerics", "threads", 1, 1, 64));
     s.servo_gain = r.num(n, "numerics", "servo_gain", 1.0, 0, 100, true);
+    s.servo_feedforward = r.boolean(n, "numerics", "servo_feedforward", true);
     s.stability_contacts = static_cast<int>(r.integer(n, "numerics", "stability_contacts", 4, 1, 12));
     s.checkpoint_interval = r.integer(n, "numerics", "checkpoint_interval", 200000, 0, std::int64_t{1} << 40);
   }
@@ -182,11 +183,11 @@ Scenario parse_scenario(const json& j, const std::string& file) {
     if (g.type == "isotropic")
       r.check_keys(st, w, {"type", "name", "p", "max_inertial_number", "stress_tolerance", "unbalanced_tolerance",
                            "min_steps", "max_steps", "snapshot", "friction_angle_deg", "wall_friction_angle_deg",
-                           "reset_strain", "output_interval"});
+                           "reset_strain", "output_interval", "servo_gain"});
     else
       r.check_keys(st, w, {"type", "name", "control", "p", "sigma_3", "axial_strain", "inertial_number", "strain_rate",
                            "snapshot_interval", "snapshot_strains", "snapshot_stress_ratios", "snapshot_start",
-                           "snapshot_peak", "max_inertial_number",
+                           "snapshot_peak", "max_inertial_number", "servo_gain",
                            "friction_angle_deg", "wall_friction_angle_deg", "reset_strain", "output_interval"});
     g.name = r.str(st, w, "name", g.type + std::to_string(k));
     if (g.name.empty() || g.name.find('/') != std::string::npos || !names.insert(g.name).second)
@@ -228,6 +229,7 @@ Scenario parse_scenario(const json& j, const std::string& file) {
     if (st.contains("friction_angle_deg")) g.friction_angle_deg = r.num(st, w, "friction_angle_deg", 16, 0, 89);
     if (st.contains("wall_friction_angle_deg"))
       g.wall_friction_angle_deg = r.num(st, w, "wall_friction_angle_deg", 0, 0, 89);
+    if (st.contains("servo_gain")) g.servo_gain = r.num(st, w, "servo_gain", 1, 0, 100, true);
     g.reset_strain = r.boolean(st, w, "reset_strain", g.type == "shear");
     g.output_interval = r.integer(st, w, "output_interval", 1000, 1, 100000000);
     if (g.type == "shear" && g.control == "constant_p" && !st.contains("p"))
@@ -274,11 +276,14 @@ json iso_stage(double p, const std::string& name, bool snap) {
 }
 std::string kpa(double p) { return std::to_string(static_cast<int>(std::lround(p / 1000))) + "kPa"; }
 json shear_stage(double p, const std::string& control, const std::string& name) {
+  // Servo gain 3 in shearing: the lateral wall must follow dilatancy and the stress drops of
+  // avalanches (1500 disks, p = 50 kPa, eps1 to 2 %: sd of p over the rows 11.5 kPa at gain 1,
+  // 4.5 kPa at gain 3; docs/dem.md).
   // Snapshots for the microstructure analysis: early ones at q/p = 0.1, 0.2, 0.3 (eq. 8
   // from small q/p), every 0.5 % of eps1 up to 4 % (the peak region), then 5, 6, 8, 10 %
   // (the end snapshot), and the peak.
   json s = {{"type", "shear"}, {"name", name}, {"control", control}, {"axial_strain", 0.10},
-            {"inertial_number", 1e-3}, {"output_interval", 1000},
+            {"inertial_number", 1e-3}, {"output_interval", 1000}, {"servo_gain", 3.0},
             {"snapshot_stress_ratios", {0.1, 0.2, 0.3}},
             {"snapshot_strains", {0.0025, 0.005, 0.01, 0.015, 0.02, 0.025, 0.03, 0.035, 0.04, 0.05, 0.06, 0.08}}};
   if (control == "constant_p") s["p"] = p;
@@ -429,7 +434,8 @@ void Runner::begin_stage() {
     if (g.snapshot_start) write_snapshot("start");
     // the disks start with the affine velocity field of the stage's strain rates (constant p:
     // isochoric, see control_step), so the platens do not hit a specimen at rest
-    sim_.add_affine_velocity(g.control == "constant_p" ? st_.strain_rate : 0.0, -st_.strain_rate);
+    if (sc_.servo_feedforward)
+      sim_.add_affine_velocity(g.control == "constant_p" ? st_.strain_rate : 0.0, -st_.strain_rate);
   }
   st_.stage_started = 1;
 }
@@ -465,7 +471,7 @@ void Runner::control_step() {
       return (sigma > target ? cap_rate : -cap_rate) * L;
     }
     const double rho_bulk = rho * sim_.solid_area() / (lx * ly);
-    const double T = std::max(lx, ly) / std::sqrt(k / rho_bulk) / sc_.servo_gain;
+    const double T = std::max(lx, ly) / std::sqrt(k / rho_bulk) / g.servo_gain.value_or(sc_.servo_gain);
     const double p_term = (sigma - target) / (k * T);
     integ = std::clamp(integ + p_term * dt_ / (4 * T), -cap_rate, cap_rate);
     return std::clamp(p_term + integ, -cap_rate, cap_rate) * L;
@@ -493,7 +499,7 @@ void Runner::control_step() {
     // eps3_dot = -eps1_dot holds p without a servo error; the servo corrects the rest
     // (contraction, dilatancy). Without it the servo lags the stiff network and p jumps
     // to several times its target in the first 0.05 % of axial strain.
-    const double ff = g.control == "constant_p" ? st_.strain_rate * lx : 0.0;
+    const double ff = g.control == "constant_p" && sc_.servo_feedforward ? st_.strain_rate * lx : 0.0;
     sim_.set_box_rates(ff + servo(true, sxx, target3, cap), -st_.strain_rate * ly);
   }
 }

@@ -1,6 +1,7 @@
 #include "microplast/dem/simulation.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <istream>
@@ -273,6 +274,8 @@ void Simulation::rebuild() {
     }
   }
   hist_.assign(col_.size(), ContactHistory{});
+  act_.assign(col_.size(), 0);
+  fill_pair_meff();
   pair_fn_.assign(col_.size(), 0.0);
   pair_ft_.assign(col_.size(), 0.0);
   // 4. carry the history over
@@ -304,6 +307,23 @@ void Simulation::rebuild() {
   ++rebuilds_;
 }
 
+void Simulation::fill_pair_meff() {
+  // row (first disk) of every list entry, and the effective masses of the entries
+  // (mass-proportional dashpots only): taken out
+  // of the force loop, where the division cost as much as the contact law
+  row_of_.resize(col_.size());
+  for (std::size_t i = 0; i + 1 < row_.size(); ++i)
+    for (std::int32_t k = row_[i]; k < row_[i + 1]; ++k) row_of_[static_cast<std::size_t>(k)] = static_cast<std::int32_t>(i);
+  pair_meff_.clear();
+  if (material_.reference != DampingReference::mass_proportional) return;
+  pair_meff_.resize(col_.size());
+  for (std::size_t i = 0; i + 1 < row_.size(); ++i)
+    for (std::int32_t k = row_[i]; k < row_[i + 1]; ++k) {
+      const std::size_t j = static_cast<std::size_t>(col_[static_cast<std::size_t>(k)]);
+      pair_meff_[static_cast<std::size_t>(k)] = mass_[i] * mass_[j] / (mass_[i] + mass_[j]);
+    }
+}
+
 void Simulation::maybe_rebuild() {
   // displacement since the last build (without the affine part of a periodic
   // cell, which is bounded through the strain of the cell since the build)
@@ -330,6 +350,13 @@ template <bool Diag, bool Implicit, bool Periodic>
 void Simulation::compute_pair_range_impl(std::size_t row_begin, std::size_t row_end, double* __restrict fx,
                                          double* __restrict fy, double* __restrict tq, double* __restrict pd,
                                          double* __restrict pr, Measures& acc) {
+  // Two passes over the rows of this range:
+  //  1. every list entry: distance test only; the touching entries are appended to a
+  //     compact list (branch-free), a pair that has just separated loses its history;
+  //  2. the touching pairs: contact law, forces scattered to both disks.
+  // The separation test of a dense packing is a coin toss (about 60 % of the entries
+  // touch), so doing it in a loop of its own removes a mispredicted branch from the
+  // contact-law loop. The compact list uses this range's slice of act_ (no allocation).
   constexpr bool per = Periodic;
   const std::size_t np = x_.size();
   double* __restrict py = pd + np;     // P_yy
@@ -350,90 +377,100 @@ void Simulation::compute_pair_range_impl(std::size_t row_begin, std::size_t row_
   const double* __restrict VY = vy_.data();
   const double* __restrict W = w_.data();
   const double* __restrict R = r_.data();
-  const double* __restrict M = mass_.data();
+  const double* __restrict PM = pair_meff_.data();
   const std::int32_t* __restrict col = col_.data();
   ContactHistory* __restrict H = hist_.data();
-  double sxx = 0, syy = 0, sxy = 0, kxx = 0, kyy = 0;
-  std::int64_t nc = 0, ns = 0;
-  double fsum = 0, epot = 0;
-  for (std::size_t i = row_begin; i < row_end; ++i) {
-    const double xi = X[i], yi = Y[i], ri = R[i], vxi = VX[i], vyi = VY[i], wi = W[i];
-    double fxi = 0, fyi = 0, tqi = 0, pdi = 0, pri = 0, pyi = 0, pxyi = 0;
-    const std::int32_t kend = ROW[i + 1];
-    for (std::int32_t k = ROW[i]; k < kend; ++k) {
-      const std::size_t j = static_cast<std::size_t>(col[k]);
-      double dx = X[j] - xi, dy = Y[j] - yi;
-      if constexpr (per) {
-        dx = dx > hx ? dx - lx : (dx < -hx ? dx + lx : dx);
-        dy = dy > hy ? dy - ly : (dy < -hy ? dy + ly : dy);
-      }
-      const double rs = ri + R[j];
-      const double d2 = dx * dx + dy * dy;
-      ContactHistory& h = H[k];
-      if (d2 >= rs * rs) {
-        if (h.touching) h = ContactHistory{};
-        if constexpr (Diag) { pair_fn_[static_cast<std::size_t>(k)] = 0; pair_ft_[static_cast<std::size_t>(k)] = 0; }
-        continue;
-      }
-      const double d = std::sqrt(d2);
-      const double inv = 1.0 / d;
-      const double nx = dx * inv, ny = dy * inv;
-      const double tx = -ny, ty = nx;
-      const double dvx = VX[j] - vxi + exx * dx, dvy = VY[j] - vyi + eyy * dy;
-      const double closing = -(dvx * nx + dvy * ny);
-      const double rj = R[j];
-      const double vt = dvx * tx + dvy * ty - wi * ri - W[j] * rj;
-      double en = eta_n_abs, es = eta_s_abs;
-      if (!absolute) {
-        const double meff = M[i] * M[j] / (M[i] + M[j]);
-        en = eta_n_rel * meff;
-        es = eta_s_rel * meff;
-      }
-      const ContactForce f = linear_contact_force(rs - d, closing, vt, en, es, cp, dt, h);
-      const double Fx = f.f_n * nx + f.f_t * tx, Fy = f.f_n * ny + f.f_t * ty;
-      fxi -= Fx;
-      fyi -= Fy;
-      fx[j] += Fx;
-      fy[j] += Fy;
-      tqi -= ri * f.f_t;
-      tq[j] -= rj * f.f_t;
-      if constexpr (Implicit) {
-        // P = eta_n n n^T + 2 eta_s t t^T (tangential part only while the dashpot acts)
-        const double ps = h.sliding ? 0.0 : 2 * es;
-        const double pxx = en * nx * nx + ps * tx * tx, pyy = en * ny * ny + ps * ty * ty;
-        const double pxy = (en - ps) * nx * ny;
-        pdi += pxx; pd[j] += pxx;
-        pyi += pyy; py[j] += pyy;
-        pxyi += pxy; pxyv[j] += pxy;
-        pri += ps * ri * ri;
-        pr[j] += ps * rj * rj;
-      }
-      sxx += dx * Fx;
-      syy += dy * Fy;
-      sxy += 0.5 * (dx * Fy + dy * Fx);
-      ++nc;
-      ns += h.sliding;
-      if constexpr (Diag) {
-        pair_fn_[static_cast<std::size_t>(k)] = f.f_n;
-        pair_ft_[static_cast<std::size_t>(k)] = f.f_t;
-        fsum += std::sqrt(f.f_n * f.f_n + f.f_t * f.f_t);
-        kxx += cp.k_n * dx * dx * nx * nx;
-        kyy += cp.k_n * dy * dy * ny * ny;
-        epot += 0.5 * cp.k_n * (rs - d) * (rs - d) + 0.5 * h.tangential_spring * h.tangential_spring / cp.k_s;
-        ncontact_[i]++;
-        ncontact_[j]++;
-      }
+  std::int32_t* __restrict AK = act_.data() + static_cast<std::size_t>(ROW[row_begin]);
+  auto min_image = [&](double& dx, double& dy) {
+    if constexpr (per) {
+      dx = dx > hx ? dx - lx : (dx < -hx ? dx + lx : dx);
+      dy = dy > hy ? dy - ly : (dy < -hy ? dy + ly : dy);
+    } else {
+      (void)dx;
+      (void)dy;
     }
-    fx[i] += fxi;
-    fy[i] += fyi;
-    tq[i] += tqi;
-    if constexpr (Implicit) {
-      pd[i] += pdi;
-      py[i] += pyi;
-      pxyv[i] += pxyi;
-      pr[i] += pri;
+  };
+  // ---- pass 1: which entries touch (one flat loop over the entries of the range: the
+  //      exits of short per-row loops were the most frequent mispredicted branch)
+  std::size_t m = 0;
+  const std::int32_t* __restrict ROWOF = row_of_.data();
+  const std::int32_t kbeg = ROW[row_begin], kend = ROW[row_end];
+  for (std::int32_t k = kbeg; k < kend; ++k) {
+    const std::size_t i = static_cast<std::size_t>(ROWOF[k]);
+    const std::size_t j = static_cast<std::size_t>(col[k]);
+    double dx = X[j] - X[i], dy = Y[j] - Y[i];
+    min_image(dx, dy);
+    const double rs = R[i] + R[j];
+    const bool touch = dx * dx + dy * dy < rs * rs;
+    AK[m] = k;
+    m += touch ? 1u : 0u;
+    if (!touch & (H[k].touching != 0)) H[k] = ContactHistory{};  // just separated (rare)
+    if constexpr (Diag) {
+      pair_fn_[static_cast<std::size_t>(k)] = 0;
+      pair_ft_[static_cast<std::size_t>(k)] = 0;
     }
   }
+  // ---- pass 2: the contact law on the touching pairs
+  double sxx = 0, syy = 0, sxy = 0, kxx = 0, kyy = 0;
+  std::int64_t ns = 0;
+  double fsum = 0, epot = 0;
+  for (std::size_t c = 0; c < m; ++c) {
+    const std::int32_t k = AK[c];
+    const std::size_t i = static_cast<std::size_t>(ROWOF[k]);
+    const std::size_t j = static_cast<std::size_t>(col[k]);
+    double dx = X[j] - X[i], dy = Y[j] - Y[i];
+    min_image(dx, dy);
+    const double ri = R[i], rj = R[j];
+    const double rs = ri + rj;
+    const double d = std::sqrt(dx * dx + dy * dy);
+    const double inv = 1.0 / d;
+    const double nx = dx * inv, ny = dy * inv;
+    const double tx = -ny, ty = nx;
+    const double dvx = VX[j] - VX[i] + exx * dx, dvy = VY[j] - VY[i] + eyy * dy;
+    const double closing = -(dvx * nx + dvy * ny);
+    const double vt = dvx * tx + dvy * ty - W[i] * ri - W[j] * rj;
+    double en = eta_n_abs, es = eta_s_abs;
+    if (!absolute) {
+      const double meff = PM[k];
+      en = eta_n_rel * meff;
+      es = eta_s_rel * meff;
+    }
+    ContactHistory& h = H[k];
+    const ContactForce f = linear_contact_force(rs - d, closing, vt, en, es, cp, dt, h);
+    const double Fx = f.f_n * nx + f.f_t * tx, Fy = f.f_n * ny + f.f_t * ty;
+    fx[i] -= Fx;
+    fy[i] -= Fy;
+    fx[j] += Fx;
+    fy[j] += Fy;
+    tq[i] -= ri * f.f_t;
+    tq[j] -= rj * f.f_t;
+    if constexpr (Implicit) {
+      // P = eta_n n n^T + 2 eta_s t t^T (tangential part only while the dashpot acts)
+      const double ps = h.sliding ? 0.0 : 2 * es;
+      const double pxx = en * nx * nx + ps * tx * tx, pyy = en * ny * ny + ps * ty * ty;
+      const double pxy = (en - ps) * nx * ny;
+      pd[i] += pxx; pd[j] += pxx;
+      py[i] += pyy; py[j] += pyy;
+      pxyv[i] += pxy; pxyv[j] += pxy;
+      pr[i] += ps * ri * ri;
+      pr[j] += ps * rj * rj;
+    }
+    sxx += dx * Fx;
+    syy += dy * Fy;
+    sxy += 0.5 * (dx * Fy + dy * Fx);
+    ns += h.sliding;
+    if constexpr (Diag) {
+      pair_fn_[static_cast<std::size_t>(k)] = f.f_n;
+      pair_ft_[static_cast<std::size_t>(k)] = f.f_t;
+      fsum += std::sqrt(f.f_n * f.f_n + f.f_t * f.f_t);
+      kxx += cp.k_n * dx * dx * nx * nx;
+      kyy += cp.k_n * dy * dy * ny * ny;
+      epot += 0.5 * cp.k_n * (rs - d) * (rs - d) + 0.5 * h.tangential_spring * h.tangential_spring / cp.k_s;
+      ncontact_[i]++;
+      ncontact_[j]++;
+    }
+  }
+  const std::int64_t nc = static_cast<std::int64_t>(m);
   acc.lw_xx += sxx;
   acc.lw_yy += syy;
   acc.lw_xy += sxy;
@@ -613,10 +650,14 @@ void Simulation::reduce_scratch() {
   scratch_pending_ = false;
 }
 
-void Simulation::integrate() {
+template <bool Implicit, bool Pending, bool Periodic>
+double Simulation::integrate_range(std::size_t begin, std::size_t end, const CellMap& cm) {
+  // One flat loop per variant (no per-particle branches, no calls): adds the other
+  // threads' partial sums (Pending), solves the implicit dashpot block or the explicit
+  // update, moves the disk, clears the accumulators; returns the largest squared
+  // displacement since the last rebuild.
   const std::size_t n = x_.size();
   const double dt = dt_;
-  const bool implicit = material_.scheme == DampingScheme::implicit;
   double* __restrict VX = vx_.data();
   double* __restrict VY = vy_.data();
   double* __restrict W = w_.data();
@@ -625,73 +666,109 @@ void Simulation::integrate() {
   double* __restrict FX = fx_.data();
   double* __restrict FY = fy_.data();
   double* __restrict TQ = tq_.data();
-  double* __restrict PD = pd_.data();
+  double* __restrict PXX = pd_.data();
+  double* __restrict PYY = pd_.data() + n;
+  double* __restrict PXY = pd_.data() + 2 * n;
   double* __restrict PR = pr_.data();
   double* __restrict UX = ux_.data();
   double* __restrict UY = uy_.data();
   const double* __restrict MASS = mass_.data();
   const double* __restrict INER = inertia_.data();
+  const double* __restrict MINV = m_inv_.data();
+  const double* __restrict IINV = i_inv_.data();
   const double gx = gx_, gy = gy_;
   const double tq_on = rotation_locked_ ? 0.0 : 1.0;
-  const bool pending = scratch_pending_ && threads_ > 1;
-  const int nt = threads_;
   double dmax2 = 0;
-  auto body = [&](std::size_t i) -> double {
-    double fx = FX[i], fy = FY[i], tq = TQ[i], pxx = PD[i], pyy = PD[n + i], pxy = PD[2 * n + i], pr = PR[i];
-    if (pending) {
-      for (int t = 1; t < nt; ++t) {
-        double* s = scratch_[static_cast<std::size_t>(t)].data();
-        fx += s[i]; fy += s[n + i]; tq += s[2 * n + i];
-        pxx += s[3 * n + i]; pyy += s[4 * n + i]; pxy += s[5 * n + i]; pr += s[6 * n + i];
-        s[i] = 0; s[n + i] = 0; s[2 * n + i] = 0; s[3 * n + i] = 0; s[4 * n + i] = 0; s[5 * n + i] = 0; s[6 * n + i] = 0;
+  if constexpr (Pending) {
+    for (int t = 1; t < threads_; ++t) {
+      double* __restrict s = scratch_[static_cast<std::size_t>(t)].data();
+      for (std::size_t i = begin; i < end; ++i) {
+        FX[i] += s[i]; FY[i] += s[n + i]; TQ[i] += s[2 * n + i];
+        s[i] = 0; s[n + i] = 0; s[2 * n + i] = 0;
+        if constexpr (Implicit) {
+          PXX[i] += s[3 * n + i]; PYY[i] += s[4 * n + i]; PXY[i] += s[5 * n + i]; PR[i] += s[6 * n + i];
+          s[3 * n + i] = 0; s[4 * n + i] = 0; s[5 * n + i] = 0; s[6 * n + i] = 0;
+        }
       }
     }
-    fx += MASS[i] * gx;
-    fy += MASS[i] * gy;
-    tq *= tq_on;
-    if (implicit) {
+  }
+  for (std::size_t i = begin; i < end; ++i) {
+    const double fx = FX[i] + MASS[i] * gx, fy = FY[i] + MASS[i] * gy, tq = TQ[i] * tq_on;
+    if constexpr (Implicit) {
       // (m I + dt P) dv = dt F, P the 2x2 dashpot matrix of the disk's contacts
-      const double a11 = MASS[i] + dt * pxx, a22 = MASS[i] + dt * pyy, a12 = dt * pxy;
+      const double a11 = MASS[i] + dt * PXX[i], a22 = MASS[i] + dt * PYY[i], a12 = dt * PXY[i];
       const double inv_det = dt / (a11 * a22 - a12 * a12);
       VX[i] += inv_det * (a22 * fx - a12 * fy);
       VY[i] += inv_det * (a11 * fy - a12 * fx);
-      W[i] += dt / (INER[i] + dt * pr) * tq;
+      W[i] += dt / (INER[i] + dt * PR[i]) * tq;
+      PXX[i] = 0; PYY[i] = 0; PXY[i] = 0; PR[i] = 0;
     } else {
-      VX[i] += dt * m_inv_[i] * fx;
-      VY[i] += dt * m_inv_[i] * fy;
-      W[i] += dt * i_inv_[i] * tq;
+      VX[i] += dt * MINV[i] * fx;
+      VY[i] += dt * MINV[i] * fy;
+      W[i] += dt * IINV[i] * tq;
     }
     const double ddx = dt * VX[i], ddy = dt * VY[i];
-    X[i] += ddx;
-    Y[i] += ddy;
-    UX[i] += ddx;
-    UY[i] += ddy;
-    FX[i] = 0; FY[i] = 0; TQ[i] = 0; PD[i] = 0; PD[n + i] = 0; PD[2 * n + i] = 0; PR[i] = 0;
-    return UX[i] * UX[i] + UY[i] * UY[i];
+    if constexpr (Periodic) {
+      // move, then the affine map of the deforming cell and the wrap into the new cell
+      double xi = cm.xc + (X[i] + ddx - cm.xc) * cm.sx, yi = cm.yc + (Y[i] + ddy - cm.yc) * cm.sy;
+      xi = xi < cm.xlo ? xi + cm.lx : (xi >= cm.xhi ? xi - cm.lx : xi);
+      yi = yi < cm.ylo ? yi + cm.ly : (yi >= cm.yhi ? yi - cm.ly : yi);
+      X[i] = xi;
+      Y[i] = yi;
+    } else {
+      X[i] += ddx;
+      Y[i] += ddy;
+    }
+    const double ux = UX[i] + ddx, uy = UY[i] + ddy;
+    UX[i] = ux;
+    UY[i] = uy;
+    FX[i] = 0; FY[i] = 0; TQ[i] = 0;
+    const double d2 = ux * ux + uy * uy;
+    dmax2 = d2 > dmax2 ? d2 : dmax2;
+  }
+  return dmax2;
+}
+
+void Simulation::integrate() {
+  const std::size_t n = x_.size();
+  const double dt = dt_;
+  const bool implicit = material_.scheme == DampingScheme::implicit;
+  const bool pending = scratch_pending_ && threads_ > 1;
+  const bool per = boundary_ == Boundary::periodic;
+  // the box after this step: walls move symmetrically, a periodic cell deforms affinely
+  const double lx1 = box_.lx() + lx_dot_ * dt, ly1 = box_.ly() + ly_dot_ * dt;
+  const double xc = 0.5 * (box_.xlo + box_.xhi), yc = 0.5 * (box_.ylo + box_.yhi);
+  CellMap cm{xc, yc, lx1 / box_.lx(), ly1 / box_.ly(), xc - 0.5 * lx1, xc + 0.5 * lx1, yc - 0.5 * ly1,
+             yc + 0.5 * ly1, lx1, ly1};
+  auto run = [&](std::size_t b, std::size_t e) {
+    if (per) {
+      if (implicit) return pending ? integrate_range<true, true, true>(b, e, cm) : integrate_range<true, false, true>(b, e, cm);
+      return pending ? integrate_range<false, true, true>(b, e, cm) : integrate_range<false, false, true>(b, e, cm);
+    }
+    if (implicit) return pending ? integrate_range<true, true, false>(b, e, cm) : integrate_range<true, false, false>(b, e, cm);
+    return pending ? integrate_range<false, true, false>(b, e, cm) : integrate_range<false, false, false>(b, e, cm);
   };
+  double dmax2 = 0;
   if (threads_ > 1) {
-#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : dmax2)
-    for (std::size_t i = 0; i < n; ++i) dmax2 = std::max(dmax2, body(i));
+#pragma omp parallel num_threads(threads_) reduction(max : dmax2)
+    {
+      int t = 0, nt = 1;
+#ifdef _OPENMP
+      t = omp_get_thread_num();
+      nt = omp_get_num_threads();
+#endif
+      const std::size_t b = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
+      const std::size_t e = n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nt);
+      dmax2 = std::max(dmax2, run(b, e));
+    }
   } else {
-    for (std::size_t i = 0; i < n; ++i) dmax2 = std::max(dmax2, body(i));
+    dmax2 = run(0, n);
   }
   scratch_pending_ = false;
   max_disp2_ = dmax2;
-  if (boundary_ == Boundary::periodic) {
-    const double lx = box_.lx(), ly = box_.ly();
-    const double lx1 = lx + lx_dot_ * dt, ly1 = ly + ly_dot_ * dt;
-    const double xc = 0.5 * (box_.xlo + box_.xhi), yc = 0.5 * (box_.ylo + box_.yhi);
-    box_.xlo = xc - 0.5 * lx1; box_.xhi = xc + 0.5 * lx1;
-    box_.ylo = yc - 0.5 * ly1; box_.yhi = yc + 0.5 * ly1;
-    const double sx = lx1 / lx, sy = ly1 / ly;
-    const double xlo = box_.xlo, xhi = box_.xhi, ylo = box_.ylo, yhi = box_.yhi;
-    for (std::size_t i = 0; i < n; ++i) {
-      double xi = xc + (X[i] - xc) * sx, yi = yc + (Y[i] - yc) * sy;
-      xi = xi < xlo ? xi + lx1 : (xi >= xhi ? xi - lx1 : xi);
-      yi = yi < ylo ? yi + ly1 : (yi >= yhi ? yi - ly1 : yi);
-      X[i] = xi;
-      Y[i] = yi;
-    }
+  if (per) {
+    box_.xlo = cm.xlo; box_.xhi = cm.xhi;
+    box_.ylo = cm.ylo; box_.yhi = cm.yhi;
   } else {
     box_.xlo -= 0.5 * lx_dot_ * dt; box_.xhi += 0.5 * lx_dot_ * dt;
     box_.ylo -= 0.5 * ly_dot_ * dt; box_.yhi += 0.5 * ly_dot_ * dt;
@@ -700,14 +777,32 @@ void Simulation::integrate() {
 
 void Simulation::step(std::int64_t nsteps, bool diagnose) {
   const bool implicit = material_.scheme == DampingScheme::implicit;
+  using clock = std::chrono::steady_clock;
   for (std::int64_t s = 0; s < nsteps; ++s) {
-    integrate();
-    maybe_rebuild();
     const bool diag = diagnose && s == nsteps - 1;
-    if (implicit) {
-      if (diag) compute_forces<true, true>(); else compute_forces<false, true>();
+    auto forces = [&] {
+      if (implicit) {
+        if (diag) compute_forces<true, true>(); else compute_forces<false, true>();
+      } else {
+        if (diag) compute_forces<true, false>(); else compute_forces<false, false>();
+      }
+    };
+    if (profiling_) {
+      const auto t0 = clock::now();
+      integrate();
+      const auto t1 = clock::now();
+      maybe_rebuild();
+      const auto t2 = clock::now();
+      forces();
+      const auto t3 = clock::now();
+      phase_times_.integrate += std::chrono::duration<double>(t1 - t0).count();
+      phase_times_.rebuild += std::chrono::duration<double>(t2 - t1).count();
+      phase_times_.forces += std::chrono::duration<double>(t3 - t2).count();
+      ++phase_times_.steps;
     } else {
-      if (diag) compute_forces<true, false>(); else compute_forces<false, false>();
+      integrate();
+      maybe_rebuild();
+      forces();
     }
     ++step_count_;
     time_ += dt_;
@@ -866,6 +961,8 @@ void Simulation::load(std::istream& in) {
   get(in, gx_); get(in, gy_); get(in, rotation_locked_); get_vec(in, pos_of_id_);
   get_vec(in, ux_); get_vec(in, uy_); get(in, max_disp2_); get_vec(in, split_);
   get(in, avg_);
+  act_.assign(col_.size(), 0);
+  fill_pair_meff();
   scratch_.assign(static_cast<std::size_t>(threads_), {});
   for (int t = 1; t < threads_; ++t) scratch_[static_cast<std::size_t>(t)].assign(7 * x_.size(), 0.0);
 }

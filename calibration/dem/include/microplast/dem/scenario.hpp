@@ -40,6 +40,7 @@ struct StageSpec {
   // both
   std::optional<double> friction_angle_deg;  ///< sets tan(phi_mu) from this stage on
   std::optional<double> wall_friction_angle_deg;
+  std::optional<double> servo_gain;           ///< overrides numerics.servo_gain in this stage
   bool reset_strain = false;        ///< strains measured from the start of this stage
   std::int64_t output_interval = 1000;  ///< steps between time-series rows
 };
@@ -62,6 +63,7 @@ struct Scenario {
   double skin_factor = 0.15;        ///< neighbour skin / small diameter
   int threads = 1;
   double servo_gain = 1.0;          ///< servo time = wave crossing time / servo_gain
+  bool servo_feedforward = true;    ///< constant p: isochoric feed-forward + affine start velocities
   int stability_contacts = 4;       ///< z of the multi-contact stability check
   std::int64_t checkpoint_interval = 200000;  ///< steps (0: no checkpoints)
   // outputs

@@ -144,6 +144,11 @@ class Simulation {
   struct Segment { double x0, y0, x1, y1, f_n, f_t; };
   std::vector<Segment> contact_segments() const;
 
+  /// Wall-clock seconds per phase of step() when profiling is on (microplast-dem-bench --profile).
+  struct PhaseTimes { double integrate = 0, rebuild = 0, forces = 0; std::int64_t steps = 0; };
+  void set_profiling(bool on) { profiling_ = on; }
+  const PhaseTimes& phase_times() const { return phase_times_; }
+
   void save(std::ostream& out) const;
   void load(std::istream& in);
 
@@ -159,8 +164,12 @@ class Simulation {
   template <bool Diag, bool Implicit>
   void compute_wall_forces(Measures& acc);
   void integrate();
+  struct CellMap { double xc, yc, sx, sy, xlo, xhi, ylo, yhi, lx, ly; };  // periodic cell after the step
+  template <bool Implicit, bool Pending, bool Periodic>
+  double integrate_range(std::size_t begin, std::size_t end, const CellMap& cm);
   void reduce_scratch();
   void maybe_rebuild();
+  void fill_pair_meff();
   void rebuild();
   void permute(const std::vector<std::int32_t>& order);
   double pair_eta(double mi, double mj, double eta) const;
@@ -176,6 +185,9 @@ class Simulation {
   std::vector<std::int32_t> row_, col_;
   std::vector<ContactHistory> hist_;
   std::vector<double> pair_fn_, pair_ft_;       // last forces per list entry
+  std::vector<double> pair_meff_;               // effective mass per entry (mass_proportional only)
+  std::vector<std::int32_t> act_;               // touching entries of the step
+  std::vector<std::int32_t> row_of_;            // first disk (row) of every entry
   std::vector<double> x0_, y0_;                 // positions at last rebuild
   Box box0_;                                    // box at last rebuild
   // per-thread scratch
@@ -200,6 +212,8 @@ class Simulation {
   double time_ = 0;
   Measures m_;
   StressAverage avg_;
+  bool profiling_ = false;
+  PhaseTimes phase_times_;
 };
 
 /// Largest stable time step of the scheme for this material and disk-size set
