@@ -7,7 +7,7 @@
 //    constant-p biaxial path (microstructural model, paper parameters,
 //    p = 50 kPa, eps_1 to 5 %), 100 load steps give a max relative error
 //    (stress and strain, point_driver.hpp) below 2.5 % against the reference
-//    (measured 1.67 %; 0.57 % at 400 steps, docs/accuracy.md), and the error
+//    (measured 1.48 %, docs/accuracy/wp_microstructural_constant_p.csv), and the error
 //    converges at about first order: 4x more steps cut it by at least 2.5x.
 // 3. Explicit substepping controls its own error: one straight strain increment
 //    (eps_1 = 2e-3, eps_3 = -1.2e-3) from the NC state integrated at STOL 1e-5
@@ -66,7 +66,7 @@ TEST(AccuracyConclusions, ExactIntegratorReproducesReferenceOnStrainPath) {
   EXPECT_LT(max_relative_error(run, ref, 10, 10), 1e-8);
 }
 
-TEST(AccuracyConclusions, ImplicitDefaultOnConstantPIsBelowOnePercentAndFirstOrder) {
+TEST(AccuracyConclusions, ImplicitDefaultAt100StepsOnConstantPIsBelow2p5PercentAndFirstOrder) {
   const Model* model = paper_micro().model.get();
   const RateModel* rates = paper_micro().rates.get();
   const LoadPath path = start_from_model(*model, *rates, constant_p_path(50e3, 0.05));
@@ -191,4 +191,32 @@ TEST(AccuracyConclusions, KnownFailureCasesOnTheMapsFailSafely) {
       EXPECT_GT(implicit_flagged, 0) << "MCC apex returns no longer flagged";
     }
   }
+}
+
+// 8. The project's explicit default (IntegrationOptions::substep_tolerance,
+//    1e-4 since the accuracy study) on the standard constant-p path
+//    (microstructural, paper calibration, eps_1 to 5 %, 10 load steps):
+//    the integrator's own local error stays below its tolerance (measured
+//    1.96e-5 at STOL 1e-4: 0.2 x STOL, docs/accuracy/wp_microstructural_constant_p.csv),
+//    and the user-visible error, dominated by the straight-increment load
+//    steps, stays under 3 % (measured 2.06 %).
+TEST(AccuracyConclusions, ExplicitDefaultOnConstantPMeetsItsToleranceAndTheStatedBound) {
+  const Model* model = paper_micro().model.get();
+  const RateModel* rates = paper_micro().rates.get();
+  const double stol = IntegrationOptions{}.substep_tolerance;
+  ASSERT_DOUBLE_EQ(stol, 1e-4) << "the default changed: rerun the charts and update docs/accuracy.md";
+  WorkPrecisionOptions wp;
+  wp.steps = {};
+  wp.explicit_steps = {10};
+  wp.stols = {stol};
+  wp.reference_per_segment = 10;
+  wp.repeats = 1;
+  wp.min_seconds = 0.0;
+  const CsvTable t = work_precision(*model, *rates, constant_p_path(50e3, 0.05), wp);
+  ASSERT_EQ(t.n_rows(), 1u);
+  EXPECT_EQ(t.at(0, "completed"), 1.0);
+  EXPECT_EQ(t.at(0, "silent_failures"), 0.0);
+  EXPECT_LT(t.at(0, "error_integrator"), stol);
+  EXPECT_GT(t.at(0, "error_integrator"), 0.01 * stol);  // it is measured, not zero
+  EXPECT_LT(t.at(0, "error"), 0.03);
 }

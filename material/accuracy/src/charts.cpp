@@ -198,8 +198,11 @@ void write_map_charts(const CsvTable& table, const std::filesystem::path& stem, 
     const std::filesystem::path ccsv = dir / (base + "_" + labels[k] + "_contours.csv");
     contours.write(ccsv);
 
+    // gnuplot's enhanced text reads '_' as a subscript: titles use spaces.
+    std::string title_k = labels[k];
+    std::replace(title_k.begin(), title_k.end(), '_', ' ');
     PlotPanel p;
-    p.title = labels[k];
+    p.title = title_k;
     p.xlabel = "alpha: normal strain / (p/K_v)";
     p.ylabel = "beta: tangential strain / (p/K_v)";
     p.commands = {"set cbrange [-4:2]", "set palette rgbformulae 33,13,10", "set cblabel 'log10 error [%]'",
@@ -213,7 +216,7 @@ void write_map_charts(const CsvTable& table, const std::filesystem::path& stem, 
     iso.panels.push_back(p);
 
     PlotPanel o;
-    o.title = labels[k] + ": outcome";
+    o.title = title_k + ": outcome";
     o.xlabel = p.xlabel;
     o.ylabel = p.ylabel;
     o.commands = {"set cbrange [-0.5:6.5]", "set cbtics 0,1,6",
@@ -222,7 +225,7 @@ void write_map_charts(const CsvTable& table, const std::filesystem::path& stem, 
     o.series.push_back({csv, "alpha", "(column('beta')):(column('outcome'))", "", "image", ""});
     outcome_panels.push_back(o);
     PlotPanel it;
-    it.title = labels[k] + ": iterations / substeps";
+    it.title = title_k + ": iterations / substeps";
     it.xlabel = p.xlabel;
     it.ylabel = p.ylabel;
     it.commands = {"set palette rgbformulae 30,31,32", "set logscale cb", "set cbrange [1:*]", "set key off",

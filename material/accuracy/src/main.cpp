@@ -122,7 +122,8 @@ int run_material_point(const fs::path& out, bool quick, const Selection& sel) {
 
   CsvTable map_summary({"model", "start", "p", "q", "integrator", "stol", "max_error_pct", "median_error_pct",
                         "points", "ok", "failed_safely", "unsafe_failure", "silent_nan", "silent_negative_p",
-                        "silent_drift", "flagged_unreliable", "max_iterations"});
+                        "silent_drift", "flagged_unreliable", "max_iterations", "reference_points"});
+  map_summary.set_comment("max_error_pct", "max and median over the reference_points points whose GSL reference finished (0 if none)");
   map_summary.set_comment("model", "0 microstructural, 1 modified Cam-clay (index in this run)");
   map_summary.set_comment("start", "0 tip, 1 critical_state, 2 dry_side, 3 low_p");
   for (std::size_t mi = 0; mi < models.size(); ++mi) {
@@ -151,9 +152,13 @@ int run_material_point(const fs::path& out, bool quick, const Selection& sel) {
                        ints, labels);
       for (std::size_t k = 0; k < ints.size(); ++k) {
         const CsvTable one = select_rows(select_rows(t, "integrator", ints[k].first), "stol", ints[k].second);
-        std::vector<double> err = one.column("error_pct");
-        std::vector<double> sorted = err;
+        // Error statistics over the points whose GSL reference finished.
+        std::vector<double> sorted;
+        for (std::size_t i = 0; i < one.n_rows(); ++i)
+          if (one.at(i, "reference_ok") > 0) sorted.push_back(one.at(i, "error_pct"));
         std::sort(sorted.begin(), sorted.end());
+        const double reference_points = static_cast<double>(sorted.size());
+        if (sorted.empty()) sorted.push_back(0.0);
         double counts[7] = {0, 0, 0, 0, 0, 0, 0}, max_it = 0;
         for (std::size_t i = 0; i < one.n_rows(); ++i) {
           counts[static_cast<int>(one.at(i, "outcome"))] += 1;
@@ -162,7 +167,7 @@ int run_material_point(const fs::path& out, bool quick, const Selection& sel) {
         map_summary.add_row({static_cast<double>(mi), static_cast<double>(si), sp.p, sp.q,
                              static_cast<double>(ints[k].first), ints[k].second, sorted.back(),
                              sorted[sorted.size() / 2], static_cast<double>(one.n_rows()), counts[0], counts[1],
-                             counts[2], counts[3], counts[4], counts[5], counts[6], max_it});
+                             counts[2], counts[3], counts[4], counts[5], counts[6], max_it, reference_points});
       }
       progress(clock, ++done, total, "maps " + m.name + " " + sp.name);
     }
@@ -226,20 +231,43 @@ int run_probe(const std::string& model_name, const std::string& path_name, int i
   return 0;
 }
 
-// FE element scene (fe_demo, microplast-fe-biaxial) against load-step size per
-// integrator; the error of the final curve against a 400-step implicit run.
-int run_fe(const std::string& program, const fs::path& out, const std::vector<int>& steps_list) {
+// FE scenes (fe_demo, microplast-fe-biaxial: the element scene or the meshed
+// specimen) against load-step size per integrator; the error of the final
+// curve against a converged reference run (implicit, many steps).
+struct FeStudy {
+  std::string program = "build/fe/fe_demo/microplast-fe-biaxial";
+  fs::path prm;                         ///< parameter file (default fe_demo/parameters.prm)
+  std::string scene = "element";        ///< element | specimen
+  std::vector<int> steps = {10, 20, 50, 100};
+  std::vector<double> stols = {1e-4};   ///< explicit substepping tolerances
+  bool forward_euler = true;
+  int reference_steps = 400;
+  int timeout_s = 300;                  ///< per run (forward Euler can stall)
+};
+
+int run_fe(const FeStudy& st, const fs::path& out) {
   fs::create_directories(out);
-  const fs::path prm = fs::path(MICROPLAST_SOURCE_DIR) / "fe_demo" / "parameters.prm";
-  const std::string props = "0.813, 0.6, 3.6, 50e3, 0.0135, 2.14, 3.17e7, 0.5, 0.2, 16, 1, 1, 0";
+  const fs::path prm = st.prm.empty() ? fs::path(MICROPLAST_SOURCE_DIR) / "fe_demo" / "parameters.prm" : st.prm;
+  // PROPS: the paper calibration (material/data/paper_calibration.json) in
+  // the model's parameter-table order, then integrator, yield tolerance,
+  // STOL, max iterations, OCR, e0.
+  const PaperModel pm = paper_model("microstructural");
+  std::string props;
+  for (const auto& v : pm.model->parameter_table()) {
+    char b[64];
+    std::snprintf(b, sizeof b, "%s%.17g", props.empty() ? "" : ", ", pm.spec.parameters.at(std::string(v.name)));
+    props += b;
+  }
+  const std::string stem = "fe_" + st.scene + "_steps";
   auto run = [&](int integrator, double stol, int steps, const fs::path& dir) {
-    char tail[128];
+    char tail[160];
     std::snprintf(tail, sizeof tail, ", %d, 1e-10, %g, 50, 1, 0.2685", integrator, stol);
-    const std::string cmd = "'" + program + "' '" + prm.string() + "' --set 'Scene/Scene=element' --set 'Output/PNG=false'" +
+    const std::string cmd = "timeout " + std::to_string(st.timeout_s) + " '" + st.program + "' '" + prm.string() +
+                            "' --set 'Scene/Scene=" + st.scene + "' --set 'Output/PNG=false'" +
                             " --set 'Output/VTU every=0' --set 'Refinement/Cycles=0' --set 'Loading/Shear steps=" +
                             std::to_string(steps) + "' --set 'Scene/Output directory=" + dir.string() +
-                            "' --set 'Material/Properties=" + props + tail + "' --set 'Material/State variables=8' > '" +
-                            (dir.string() + ".log") + "' 2>&1";
+                            "' --set 'Material/Properties=" + props + tail + "' --set 'Material/State variables=" +
+                            std::to_string(pm.model->state_table().size() + 3) + "' > '" + (dir.string() + ".log") + "' 2>&1";
     fs::create_directories(dir);
     return std::system(cmd.c_str()) == 0;
   };
@@ -254,20 +282,30 @@ int run_fe(const std::string& program, const fs::path& out, const std::vector<in
     }
     return best;
   };
-  const fs::path ref_dir = out / "fe_runs" / "reference_implicit_400";
-  if (!run(0, 1e-6, 400, ref_dir)) throw std::runtime_error("FE reference run failed: see " + ref_dir.string() + ".log");
+  Clock clock;
+  const fs::path ref_dir = out / "fe_runs" / (st.scene + "_reference_implicit_" + std::to_string(st.reference_steps));
+  if (!run(0, 1e-6, st.reference_steps, ref_dir))
+    throw std::runtime_error("FE reference run failed: see " + ref_dir.string() + ".log");
   const CsvTable ref = CsvTable::read(ref_dir / "curve.csv");
+  std::cerr << "reference (" << st.reference_steps << " implicit steps) done in " << static_cast<int>(clock.seconds()) << " s\n";
   CsvTable t({"integrator", "stol", "steps", "completed", "newton_iterations", "step_cuts", "seconds", "final_ratio",
               "error_final", "error_max"});
-  t.set_comment("scene", "fe_demo element scene, constant p = 50 kPa, eps_1 to 10 %, microstructural (paper numbers)");
-  t.set_comment("reference", "implicit, 400 shear steps; error = |ratio - ratio_ref| / ratio_ref of sigma_1/sigma_3");
-  Clock clock;
-  const int total = static_cast<int>(3 * steps_list.size());
+  t.set_comment("scene", "fe_demo " + st.scene + " scene (" + prm.string() +
+                             "), constant p, microstructural, material/data/paper_calibration.json");
+  t.set_comment("reference", "implicit, " + std::to_string(st.reference_steps) +
+                                 " shear steps; error = |ratio - ratio_ref| / ratio_ref of sigma_1/sigma_3");
+  t.set_comment("seconds", "sum of the per-step wall times of fe_demo's timing.csv (machine shared, noisy)");
+  std::vector<std::pair<int, double>> settings = {{0, 0.0}};
+  for (double s : st.stols) settings.emplace_back(1, s);
+  if (st.forward_euler) settings.emplace_back(2, 0.0);
+  const int total = static_cast<int>(settings.size() * st.steps.size());
   int done = 0;
-  for (int integrator : {0, 1, 2}) {
-    for (int steps : steps_list) {
-      const double stol = 1e-4;
-      const fs::path dir = out / "fe_runs" / ("int" + std::to_string(integrator) + "_steps" + std::to_string(steps));
+  for (const auto& [integrator, stol_] : settings) {
+    const double stol = integrator == 1 ? stol_ : 1e-4;
+    for (int steps : st.steps) {
+      char name[96];
+      std::snprintf(name, sizeof name, "%s_int%d_stol%.0e_steps%d", st.scene.c_str(), integrator, stol, steps);
+      const fs::path dir = out / "fe_runs" / name;
       const bool ok = run(integrator, stol, steps, dir) && fs::exists(dir / "curve.csv");
       double its = 0, cuts = 0, secs = 0, fin = 0, emax = 1, efin = 1;
       if (ok) {
@@ -290,37 +328,43 @@ int run_fe(const std::string& program, const fs::path& out, const std::vector<in
       }
       t.add_row({static_cast<double>(integrator), integrator == 1 ? stol : 0.0, static_cast<double>(steps),
                  ok ? 1.0 : 0.0, its, cuts, secs, fin, efin, emax});
-      progress(clock, ++done, total, "FE element, integrator " + std::to_string(integrator) + ", " + std::to_string(steps) + " steps");
+      progress(clock, ++done, total, std::string("FE ") + name + (ok ? "" : " (did not complete)"));
     }
   }
-  const fs::path csv = out / "fe_element_steps.csv";
+  const fs::path csv = out / (stem + ".csv");
   t.write(csv);
   Figure fig;
-  fig.title = "FE element scene (fe_demo): cost and error against the number of shear steps";
+  fig.title = "FE " + st.scene + " scene (fe_demo): cost and error against the number of shear steps";
   fig.rows = 2;
   fig.cols = 2;
   fig.width_px = 1300;
   fig.height_px = 900;
-  const char* names[] = {"implicit", "explicit STOL 1e-4", "forward Euler"};
   for (const auto& [col, label, logy] : std::vector<std::tuple<std::string, std::string, bool>>{
            {"newton_iterations", "global Newton iterations (total)", true},
            {"step_cuts", "step cuts (total)", false},
            {"seconds", "wall time of the steps [s]", true},
-           {"error_max", "max relative error of sigma_1/sigma_3 vs 400-step implicit", true}}) {
+           {"error_max", "max relative error of sigma_1/sigma_3 vs the reference", true}}) {
     PlotPanel p;
     p.title = label;
-    p.xlabel = "shear steps to eps_1 = 10 %";
+    p.xlabel = "shear steps to the final axial strain";
     p.ylabel = label;
     p.logx = true;
     p.logy = logy;
-    for (int k = 0; k < 3; ++k)
+    for (const auto& [integrator, stol] : settings) {
+      char sel[200], lab[64];
+      std::snprintf(sel, sizeof sel, "column('integrator') == %d && abs(column('stol') - %g) <= 1e-3 * %g && column('completed') == 1",
+                    integrator, integrator == 1 ? stol : 0.0, integrator == 1 ? stol : 0.0);
+      if (integrator == 0) std::snprintf(lab, sizeof lab, "implicit");
+      else if (integrator == 1) std::snprintf(lab, sizeof lab, "explicit STOL %.0e", stol);
+      else std::snprintf(lab, sizeof lab, "forward Euler");
       p.series.push_back({csv, "steps",
-                          "(column('integrator') == " + std::to_string(k) + " && column('completed') == 1 ? (column('" +
-                              col + "') < 1e-12 ? 1e-12 : column('" + col + "')) : 1/0)",
-                          names[k], "linespoints", ""});
+                          "(" + std::string(sel) + " ? (column('" + col + "') < 1e-12 ? 1e-12 : column('" + col +
+                              "')) : 1/0)",
+                          lab, "linespoints", ""});
+    }
     fig.panels.push_back(p);
   }
-  render_or_warn(fig, out / "fe_element_steps.png");
+  render_or_warn(fig, out / (stem + ".png"));
   return 0;
 }
 
@@ -361,16 +405,27 @@ int main(int argc, char** argv) {
   probe->add_option("--csv", probe_csv, "record of the run against the reference");
   int probe_flow = -1;
   probe->add_option("--flow-rule", probe_flow, "microstructural flow rule: 0 associated, 1 stress-dilatancy (default: the file's)");
-  auto* fe = app.add_subcommand("fe", "FE element scene: Newton iterations, cuts, time and error vs load steps");
-  std::string fe_program = "build/fe/fe_demo/microplast-fe-biaxial";
-  std::vector<int> fe_steps = {10, 20, 50, 100};
-  fe->add_option("--program", fe_program, "microplast-fe-biaxial to run");
-  fe->add_option("--steps", fe_steps, "shear step counts");
+  auto* fe = app.add_subcommand("fe", "FE scene (element or meshed specimen): Newton iterations, cuts, time and error vs load steps");
+  FeStudy fe_study;
+  fe->add_option("--program", fe_study.program, "microplast-fe-biaxial to run");
+  fe->add_option("--prm", fe_study.prm, "fe_demo parameter file (default fe_demo/parameters.prm)");
+  fe->add_option("--scene", fe_study.scene, "element or specimen");
+  fe->add_option("--steps", fe_study.steps, "shear step counts");
+  fe->add_option("--stols", fe_study.stols, "STOLs of the explicit runs");
+  fe->add_option("--reference-steps", fe_study.reference_steps, "shear steps of the implicit reference run");
+  fe->add_option("--timeout", fe_study.timeout_s, "seconds per run (a stalled run counts as not completed)");
+  bool fe_no_forward = false;
+  fe->add_flag("--no-forward-euler", fe_no_forward, "skip forward Euler");
   CLI11_PARSE(app, argc, argv);
   try {
     if (probe->parsed())
       return run_probe(probe_model, probe_path, probe_integrator, probe_stol, probe_steps, probe_csv, probe_flow);
-    if (fe->parsed()) return run_fe(fe_program, out, fe_steps);
+    if (fe->parsed()) {
+      fe_study.forward_euler = !fe_no_forward;
+      if (fe_study.scene != "element" && fe_study.scene != "specimen")
+        throw InputError("command line", "--scene", "'" + fe_study.scene + "' is not one of element, specimen");
+      return run_fe(fe_study, out);
+    }
     if (mp->parsed() || all->parsed()) return run_material_point(out, quick, sel);
   } catch (const InputError& e) {
     std::cerr << "error: " << e.what() << "\n";
