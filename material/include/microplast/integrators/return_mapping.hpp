@@ -527,7 +527,11 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
     ScalarPoint sol;
     int its = 0;
     bool ok = false;
-    if (tr.q > 0) {
+    // A trial ratio far below the tip fade (q_tr < 1e-3 eta_fade p_tr: an isotropic
+    // path with rounding in the deviator) is solved as isotropic, q then
+    // follows in the 4x4 polish (r1 is linear in q there): bisecting eta over
+    // many decades would cost ~20 iterations.
+    if (tr.q > 1e-9 * tr.p) {  // 1e-3 of the stress-dilatancy tip fade eta_fade = 1e-6
       auto eval_eta = [&](double eta, ScalarPoint& P) {
         const flow::Direction g = law.flow(1.0, eta, 1.0, no_f);  // m(eta); dm/deta = dm(., 1) at p = 1
         const double mp = g.m(0), mq = g.m(1);
