@@ -97,6 +97,13 @@ m["eq7_adopted_starts"] = [kp * 1e3 for kp in ps if kp * 1e3 in m["isotropic"][0
 # small-strain moduli of the contact network at every isotropic hold (and the start of every shear run)
 m["network"] = [rel(f) for f in sorted(glob.glob(f"{dem}/isotropic_{disks}/isotropic_iso_*_end.contacts.csv"))
                 if os.path.exists(f.replace(".contacts.csv", ".particles.csv"))]
+# runs without particle files: the packing a shear run started from is the state of the
+# isotropic hold at its pressure (positions x y r, id = line)
+for pk in sorted(glob.glob(f"{dem}/shear_p*_{disks}/packing_iso_*kPa_{disks}.txt")):
+    kpa = re.search(r"packing_iso_(\d+)kPa_", pk).group(1)
+    cf = f"{dem}/isotropic_{disks}/isotropic_iso_{kpa}kPa_end.contacts.csv"
+    if os.path.exists(cf) and not os.path.exists(cf.replace(".contacts.csv", ".particles.csv")):
+        m["network"].append({"contacts": rel(cf), "packing": rel(pk)})
 if not m["shear"]:
     raise SystemExit(f"no shear runs with snapshots for {disks} disks")
 m["scenario"] = (f"microplast-dem presets 'isotropic' and 'shear_p<kPa>', {disks} disks between walls, seed 1 "

@@ -72,6 +72,8 @@ std::vector<Eq7Point> eq7_points(const Series& iso, const std::vector<double>& p
   std::vector<Eq7Point> out;
   if (p.size() < 2) return out;
   for (double p0 : p_starts) {
+    // a start a little below the first hold (servo within 2 % of its target) is that hold
+    if (p0 < p.front() && p0 >= 0.98 * p.front()) p0 = p.front();
     if (p0 < p.front() * (1 - 1e-9) || p0 >= p.back()) continue;
     const double N0 = interp_log(p, N, p0);
     if (!(N0 > 0)) continue;

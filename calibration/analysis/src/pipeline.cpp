@@ -633,13 +633,42 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   nopt.k_t = m.num("k_t", 3.0e8);
   nopt.boundary_layer = m.num("network_boundary_layer", 0.0);
   std::vector<fs::path> net_files = net_start_files;
+  std::map<std::string, fs::path> net_packing;  // contacts file -> DEM packing file (x y r per line, id = line)
   if (m.j.contains("network")) {
     if (!m.j["network"].is_array()) throw InputError(mf, "network", "must be an array of contact snapshot files");
-    for (const auto& v : m.j["network"]) {
-      if (!v.is_string()) throw InputError(mf, "network", "entries must be file names (<name>.contacts.csv)");
-      net_files.push_back(m.dir / v.get<std::string>());
+    for (std::size_t k = 0; k < m.j["network"].size(); ++k) {
+      const json& v = m.j["network"][k];
+      const std::string fld = "network[" + std::to_string(k) + "]";
+      if (v.is_string()) {
+        net_files.push_back(m.dir / v.get<std::string>());
+      } else if (v.is_object() && v.contains("contacts") && v["contacts"].is_string() && v.contains("packing") &&
+                 v["packing"].is_string()) {
+        net_files.push_back(m.dir / v["contacts"].get<std::string>());
+        net_packing[net_files.back().string()] = m.dir / v["packing"].get<std::string>();
+      } else {
+        throw InputError(mf, fld, "must be a <name>.contacts.csv file name or {\"contacts\": file, \"packing\": file}");
+      }
     }
   }
+  // A DEM packing file: '#' comments, then "x y r" per line, the line number is the particle id.
+  auto read_packing = [&](const fs::path& f) {
+    std::ifstream in(f);
+    if (!in) throw InputError(f.string(), "(file)", "cannot open the packing");
+    std::vector<Particle> ps;
+    std::string line;
+    std::size_t row = 0;
+    while (std::getline(in, line)) {
+      ++row;
+      if (line.empty() || line[0] == '#') continue;
+      std::istringstream ls(line);
+      Particle q;
+      if (!(ls >> q.x >> q.y >> q.r) || !(q.r > 0))
+        throw InputError(f.string(), "line " + std::to_string(row), "expected 'x y r' with r > 0");
+      q.id = static_cast<std::int64_t>(ps.size());
+      ps.push_back(q);
+    }
+    return ps;
+  };
   std::vector<double> net_p, net_G, net_K, net_nu, net_nu2, net_G2;
   {
     CsvTable t({"p", "K2d_affine", "G_affine", "nu_affine", "K2d_relaxed", "G_relaxed", "nu_relaxed", "K2d_dem_unloading",
@@ -647,12 +676,22 @@ PipelineResult run_calibration(const PipelineOptions& o) {
                 "G_relaxed_sliding_free", "nu_relaxed_sliding_free", "G_relaxed_layer2", "nu_relaxed_layer2"});
     for (const auto& f : net_files) {
       std::string pf = f.string();
-      const auto pos = pf.rfind(".contacts.csv");
-      if (pos == std::string::npos) throw InputError(mf, "network", f.string() + ": expected a <name>.contacts.csv file");
-      pf.replace(pos, std::string(".contacts.csv").size(), ".particles.csv");
-      if (!fs::exists(pf)) { res.warnings.push_back("network moduli: " + pf + " missing, snapshot skipped"); continue; }
+      const bool from_packing = net_packing.count(f.string()) > 0;
+      if (from_packing) {
+        pf = net_packing[f.string()].string();
+      } else {
+        const auto pos = pf.rfind(".contacts.csv");
+        if (pos == std::string::npos) throw InputError(mf, "network", f.string() + ": expected a <name>.contacts.csv file");
+        pf.replace(pos, std::string(".contacts.csv").size(), ".particles.csv");
+      }
+      if (!fs::exists(pf)) {
+        // the hydrostatic snapshots of the shear runs are tried silently; listed ones must have their particles
+        if (std::find(net_start_files.begin(), net_start_files.end(), f) == net_start_files.end())
+          res.warnings.push_back("network moduli: " + pf + " missing, snapshot skipped");
+        continue;
+      }
       const ContactSnapshot sn = read_contact_snapshot(f);
-      const auto parts = read_particles(pf);
+      const auto parts = from_packing ? read_packing(pf) : read_particles(pf);
       const NetworkModuli nm = network_moduli(sn, parts, nopt);
       // sensitivity to the wall layer held affine: twice as thick
       NetworkOptions o2 = nopt;
