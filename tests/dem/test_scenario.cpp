@@ -225,7 +225,7 @@ TEST(DemScenario, ReducedSpecimenContractsThenDilatesAtConstantP) {
 namespace {
 // The state of a 150-disk specimen held at 20 kPa by the servo (the LW test's scenario),
 // re-initialised in a bare Simulation with `threads` threads and compressed slowly.
-Simulation held_specimen(int threads) {
+Simulation held_specimen(int threads, Boundary boundary = Boundary::walls) {
   static std::vector<Simulation::ParticleRow> parts;
   static Box box;
   if (parts.empty()) {
@@ -237,7 +237,7 @@ Simulation held_specimen(int threads) {
   std::vector<double> x, y, rad;
   for (const auto& q : parts) { x.push_back(q.x); y.push_back(q.y); rad.push_back(q.r); }
   Simulation sim;
-  sim.init(x, y, rad, box, Boundary::walls, Material{}, 0.1 * critical_time_step(Material{}, 0.0025), 0.00075, threads);
+  sim.init(x, y, rad, box, boundary, Material{}, 0.1 * critical_time_step(Material{}, 0.0025), 0.00075, threads);
   sim.set_box_rates(-0.05 * box.lx(), -0.05 * box.ly());
   return sim;
 }
@@ -280,26 +280,34 @@ TEST(DemStress, TimeAverageEqualsMeanOfInstantaneousSamples) {
 // 1 and 2 OpenMP threads: the per-thread force buffers are summed in a fixed order, so the
 // forces of the same state differ only by rounding (sums in another order): every contact
 // force and the stresses agree to 1e-12 of the mean contact force / of p after the same
-// 300 steps of compression started from the same state.
+// 300 steps (walls) or 30 steps (periodic cell) started from the same state.
 TEST(DemThreads, OneAndTwoThreadsGiveTheSameContactForcesToRounding) {
-  Simulation s1 = held_specimen(1), s2 = held_specimen(2);
-  s1.step(300, true);
-  s2.step(300, true);
-  const auto c1 = s1.contacts(), c2 = s2.contacts();
-  ASSERT_GT(c1.size(), 150u);
-  ASSERT_EQ(c1.size(), c2.size());
-  double fmean = 0;
-  for (const auto& c : c1) fmean += c.f_n / static_cast<double>(c1.size());
-  ASSERT_GT(fmean, 0);
-  double worst = 0;
-  for (std::size_t k = 0; k < c1.size(); ++k) {
-    ASSERT_EQ(c1[k].id_i, c2[k].id_i);
-    ASSERT_EQ(c1[k].id_j, c2[k].id_j);
-    worst = std::max({worst, std::fabs(c1[k].f_n - c2[k].f_n), std::fabs(c1[k].f_t - c2[k].f_t)});
+  // walls, and the same disks in a periodic cell (pairs across the wrap: the second
+  // thread's buffer then also holds the first disks, see fill_scratch_ranges); without its
+  // walls the specimen relaxes within a few hundred steps, so the periodic case runs 30
+  for (const Boundary b : {Boundary::walls, Boundary::periodic}) {
+    Simulation s1 = held_specimen(1, b), s2 = held_specimen(2, b);
+    const int steps = b == Boundary::walls ? 300 : 30;
+    s1.step(steps, true);
+    s2.step(steps, true);
+    const auto c1 = s1.contacts(), c2 = s2.contacts();
+    ASSERT_GT(c1.size(), 150u);
+    ASSERT_EQ(c1.size(), c2.size());
+    double fmean = 0;
+    for (const auto& c : c1) fmean += c.f_n / static_cast<double>(c1.size());
+    ASSERT_GT(fmean, 0);
+    double worst = 0;
+    for (std::size_t k = 0; k < c1.size(); ++k) {
+      ASSERT_EQ(c1[k].id_i, c2[k].id_i);
+      ASSERT_EQ(c1[k].id_j, c2[k].id_j);
+      worst = std::max({worst, std::fabs(c1[k].f_n - c2[k].f_n), std::fabs(c1[k].f_t - c2[k].f_t)});
+    }
+    std::cout << to_string(b) << ": contacts " << c1.size() << ", max |f(1 thread) - f(2 threads)| / mean f_n = "
+              << worst / fmean << "\n";
+    EXPECT_LT(worst, 1e-12 * fmean);
+    const double p = std::fabs(s1.measures().lw_xx) + std::fabs(s1.measures().lw_yy);
+    EXPECT_NEAR(s2.measures().lw_yy, s1.measures().lw_yy, 1e-12 * p);
+    EXPECT_NEAR(s2.measures().lw_xx, s1.measures().lw_xx, 1e-12 * p);
+    EXPECT_NEAR(s2.measures().wall_sigma_yy, s1.measures().wall_sigma_yy, 1e-12 * p);
   }
-  std::cout << "contacts " << c1.size() << ", max |f(1 thread) - f(2 threads)| / mean f_n = " << worst / fmean << "\n";
-  EXPECT_LT(worst, 1e-12 * fmean);
-  const double p = 0.5 * (s1.measures().wall_sigma_xx + s1.measures().wall_sigma_yy);
-  EXPECT_NEAR(s2.measures().wall_sigma_yy, s1.measures().wall_sigma_yy, 1e-12 * p);
-  EXPECT_NEAR(s2.measures().lw_xx, s1.measures().lw_xx, 1e-12 * p);
 }

@@ -302,9 +302,27 @@ void Simulation::rebuild() {
     for (std::size_t i = 0; i < n && t < static_cast<std::size_t>(threads_); ++i)
       if (static_cast<double>(row_[i]) >= total * static_cast<double>(t) / threads_) split_[t++] = i;
   }
+  fill_scratch_ranges();
   pos_of_id_.resize(n);
   for (std::size_t k = 0; k < n; ++k) pos_of_id_[static_cast<std::size_t>(id_[k])] = static_cast<std::int32_t>(k);
   ++rebuilds_;
+}
+
+void Simulation::fill_scratch_ranges() {
+  // Thread t (>= 1) accumulates into its own buffer only for the disks of its rows and
+  // their list partners: indices >= split_[t] (cells are sorted, partners come later),
+  // except across a periodic wrap, where partners can lie at the start: [0, wrap).
+  scratch_wrap_.assign(static_cast<std::size_t>(threads_), 0);
+  for (int t = 1; t < threads_; ++t) {
+    const std::size_t lo = split_[static_cast<std::size_t>(t)], hi = split_[static_cast<std::size_t>(t) + 1];
+    std::size_t wrap = 0;
+    for (std::size_t i = lo; i < hi; ++i)
+      for (std::int32_t k = row_[i]; k < row_[i + 1]; ++k) {
+        const std::size_t j = static_cast<std::size_t>(col_[static_cast<std::size_t>(k)]);
+        if (j < lo) wrap = std::max(wrap, j + 1);
+      }
+    scratch_wrap_[static_cast<std::size_t>(t)] = wrap;
+  }
 }
 
 void Simulation::fill_pair_meff() {
@@ -680,16 +698,22 @@ double Simulation::integrate_range(std::size_t begin, std::size_t end, const Cel
   const double tq_on = rotation_locked_ ? 0.0 : 1.0;
   double dmax2 = 0;
   if constexpr (Pending) {
+    // thread t's buffer holds contributions to disks >= split_[t] and, across a periodic
+    // wrap, < scratch_wrap_[t] only (fill_scratch_ranges): nothing to add elsewhere
     for (int t = 1; t < threads_; ++t) {
       double* __restrict s = scratch_[static_cast<std::size_t>(t)].data();
-      for (std::size_t i = begin; i < end; ++i) {
-        FX[i] += s[i]; FY[i] += s[n + i]; TQ[i] += s[2 * n + i];
-        s[i] = 0; s[n + i] = 0; s[2 * n + i] = 0;
-        if constexpr (Implicit) {
-          PXX[i] += s[3 * n + i]; PYY[i] += s[4 * n + i]; PXY[i] += s[5 * n + i]; PR[i] += s[6 * n + i];
-          s[3 * n + i] = 0; s[4 * n + i] = 0; s[5 * n + i] = 0; s[6 * n + i] = 0;
+      auto add = [&](std::size_t lo, std::size_t hi) {
+        for (std::size_t i = lo; i < hi; ++i) {
+          FX[i] += s[i]; FY[i] += s[n + i]; TQ[i] += s[2 * n + i];
+          s[i] = 0; s[n + i] = 0; s[2 * n + i] = 0;
+          if constexpr (Implicit) {
+            PXX[i] += s[3 * n + i]; PYY[i] += s[4 * n + i]; PXY[i] += s[5 * n + i]; PR[i] += s[6 * n + i];
+            s[3 * n + i] = 0; s[4 * n + i] = 0; s[5 * n + i] = 0; s[6 * n + i] = 0;
+          }
         }
-      }
+      };
+      add(begin, std::min(end, scratch_wrap_[static_cast<std::size_t>(t)]));
+      add(std::max(begin, std::max(scratch_wrap_[static_cast<std::size_t>(t)], split_[static_cast<std::size_t>(t)])), end);
     }
   }
   for (std::size_t i = begin; i < end; ++i) {
@@ -757,8 +781,11 @@ void Simulation::integrate() {
       t = omp_get_thread_num();
       nt = omp_get_num_threads();
 #endif
-      const std::size_t b = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
-      const std::size_t e = n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nt);
+      // the same split as the force loop: each thread integrates the disks of its own rows,
+      // so it reads the partial forces it wrote itself (cache-local); only the rows near a
+      // split boundary see the other thread's writes
+      (void)nt;
+      const std::size_t b = split_[static_cast<std::size_t>(t)], e = split_[static_cast<std::size_t>(t) + 1];
       dmax2 = std::max(dmax2, run(b, e));
     }
   } else {
@@ -963,6 +990,7 @@ void Simulation::load(std::istream& in) {
   get(in, avg_);
   act_.assign(col_.size(), 0);
   fill_pair_meff();
+  fill_scratch_ranges();
   scratch_.assign(static_cast<std::size_t>(threads_), {});
   for (int t = 1; t < threads_; ++t) scratch_[static_cast<std::size_t>(t)].assign(7 * x_.size(), 0.0);
 }

@@ -170,6 +170,7 @@ class Simulation {
   void reduce_scratch();
   void maybe_rebuild();
   void fill_pair_meff();
+  void fill_scratch_ranges();
   void rebuild();
   void permute(const std::vector<std::int32_t>& order);
   double pair_eta(double mi, double mj, double eta) const;
@@ -204,6 +205,7 @@ class Simulation {
   std::vector<double> ux_, uy_;                 // displacement since the last rebuild
   double max_disp2_ = 0;
   std::vector<std::size_t> split_;              // thread row ranges
+  std::vector<std::size_t> scratch_wrap_;       // per thread: buffer entries below split_ in [0, wrap)
   std::vector<Measures> part_;
   bool scratch_pending_ = false;
   double m_eff_ref_ = 1;
