@@ -15,6 +15,8 @@
 //    STATEV(1) of the fixture sums DSTRAN volumetric parts over the calls the host
 //    keeps, so it equals -eps_v (tension-positive trace) only if the host carries
 //    the history of converged increments: 1e-12 absolute.
+//  * Restart strategy: the last pass on the refined mesh alone is written, and it is the
+//    analytic answer again (1e-9).
 //  * PNEWDT: the fixture refuses increments larger than a limit; the host must cut
 //    them (log "abandoned: UMAT returned PNEWDT") and still give the analytic answer.
 //  * Constant p path: (sigma_1 + sigma_3)/2 = p0 at every shear step to 1e-8 relative
@@ -36,7 +38,8 @@
 //  * DEM chart: a synthetic DEM time series (stage column, shearing in the last stage,
 //    alternating +-10 % noise on sigma_1) is cut to its shearing stage and its running
 //    mean over 1 % of eps_1 removes the noise: the chart CSV gives the noise-free ratio
-//    2 to 1e-2 inside the window, while the raw column keeps the +-10 %.
+//    2 to 1e-2, while the raw column keeps the +-10 %; strains count from the start of
+//    shearing.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -167,6 +170,25 @@ TEST(FeBiaxialElastic, MeshedPerfectSpecimenStaysHomogeneousAndAnalytic) {
   expect_elastic_answer(CsvTable::read(work / "e3/curve.csv"), true);
 }
 
+TEST(FeBiaxialElastic, RestartOnRefinedMeshStartsAfreshAndKeepsTheAnalyticAnswer) {
+  // Strategy restart: pass 0 on 3 x 4 cells, then refined, pass 1 from the start; the curve
+  // written is the last pass's and must still be the analytic homogeneous one (1e-9), with
+  // exactly one set of rows (a pass that did not reset the tables would double them).
+  auto sets = elastic("specimen", "constant p", 1e-3);
+  sets.push_back("Refinement/Strategy=restart");
+  sets.push_back("Refinement/Cycles=1");
+  sets.push_back("Refinement/Fraction=0.3");
+  const auto r = run_fe(work / "e5", sets);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto passes = CsvTable::read(work / "e5/passes.csv");
+  ASSERT_EQ(passes.n_rows(), 2u);
+  EXPECT_GT(passes.at(1, "cells"), passes.at(0, "cells"));
+  const auto c = CsvTable::read(work / "e5/curve.csv");
+  EXPECT_EQ(c.n_rows(), 11u);  // initial row + 5 isotropic + 5 shear steps
+  EXPECT_EQ(c.at(c.n_rows() - 1, "n_dofs"), passes.at(1, "dofs"));
+  expect_elastic_answer(c, true);
+}
+
 TEST(FeBiaxialElastic, PnewdtBelowOneCutsTheIncrementAndKeepsTheAnswer) {
   // Shear increments are 2e-4 in eps_1; the fixture accepts at most 6e-5 per call.
   const auto r = run_fe(work / "e4", elastic("element", "constant sigma3", 1e-3, "6e-5"));
@@ -189,6 +211,7 @@ std::vector<std::string> j2(const std::string& path, unsigned steps, unsigned cy
           "Scene/Path=" + path,
           "Geometry/Cells in x=4",
           "Geometry/Cells in y=6",
+          "Refinement/Strategy=during shearing",  // history transfer (also across ranks)
           "Refinement/Cycles=" + std::to_string(cycles),
           "Refinement/From axial strain=0.002",
           "Refinement/Every=4",
@@ -365,10 +388,13 @@ TEST(FeBiaxialChart, DemSeriesIsCutToShearingAndRunningMeanRemovesNoise) {
                              quote((dir / "dem").string()) + " --dem-window 0.01");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto c = CsvTable::read(dir / "out" / "chart_DEM_shear_p50_test.csv");
-  ASSERT_EQ(c.n_rows(), 401u) << "only the shearing stage";
-  EXPECT_NEAR(c.at(0, "eps_1"), 0.0, 1e-15);
+  // only the shearing stage (401 rows), less the rows within a quarter window
+  // (0.25 % of eps_1 = 25 rows) of either end, where the mean is not formed
+  ASSERT_GE(c.n_rows(), 349u);
+  ASSERT_LE(c.n_rows(), 353u);
+  EXPECT_NEAR(c.at(0, "eps_1"), 0.0025, 1.5e-4) << "strains from the start of shearing";
   EXPECT_NEAR(c.at(0, "eps_v"), 0.0, 1e-15);
-  for (std::size_t i = 60; i < 340; ++i) {
+  for (std::size_t i = 40; i < 300; ++i) {
     EXPECT_NEAR(c.at(i, "stress_ratio"), 2.0, 1e-2) << "row " << i;
     EXPECT_NEAR(std::abs(c.at(i, "stress_ratio_raw") - 2.0), 0.2, 1e-9) << "row " << i;
   }
