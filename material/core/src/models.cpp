@@ -5,7 +5,6 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
-#include <type_traits>
 
 #include "microplast/elasticity/elasticity.hpp"
 #include "microplast/flow/flow_rule.hpp"
@@ -167,23 +166,6 @@ struct CamClayLaw {
   yield::Derivatives yield(double p, double q, double px) const { return yield::evaluate(surface, p, q, px); }
   flow::Direction flow(double, double, double, const yield::Derivatives& f) const { return flow::associated(f); }
 
-  /// Modified Cam-clay (associated): m_p = M^2 (2p - p_x)/p_x^2, m_q = 2q/p_x^2
-  /// are linear in (p, q), so r0 = r1 = 0 give at fixed (dlambda, p_x)
-  ///   p = (p_tr + K_p dl M^2/p_x) / (1 + 2 K_p dl M^2/p_x^2),  q = q_tr / (1 + 2 G_q dl/p_x^2).
-  static constexpr bool closed_form_return = std::is_same_v<Surface, yield::ModifiedCamClay>;
-  integrators::detail::ReducedStress reduced_stress(double p_tr, double q_tr, double K_p, double G_q, double dl,
-                                            double px) const {
-    const double a = K_p * surface.M * surface.M, ix = 1.0 / px, ix2 = ix * ix;
-    const double Dp = 1 + 2 * a * dl * ix2, Dq = 1 + 2 * G_q * dl * ix2;
-    integrators::detail::ReducedStress r;
-    r.p = (p_tr + a * dl * ix) / Dp;
-    r.q = q_tr / Dq;
-    r.p_dl = a * (px - 2 * r.p) * ix2 / Dp;
-    r.p_px = a * dl * (4 * r.p - px) * ix2 * ix / Dp;
-    r.q_dl = -2 * G_q * ix2 * r.q / Dq;
-    r.q_px = 4 * G_q * dl * ix2 * ix * r.q / Dq;
-    return r;
-  }
   double p_x(const StateVector& s) const { return s[0]; }
   double void_ratio(const StateVector& s) const { return s[1]; }
   double hardening_modulus(double e) const { return hard.modulus(e); }

@@ -56,7 +56,6 @@
 #include <algorithm>
 #include <cmath>
 #include <concepts>
-#include <type_traits>
 
 #include "microplast/elasticity/elasticity.hpp"
 #include "microplast/flow/flow_rule.hpp"
@@ -248,22 +247,6 @@ inline bool solve4(Eigen::Matrix<double, 4, 4> J, Eigen::Matrix<double, 4, NRHS>
   }
   return all_finite(B);
 }
-
-/// (p, q) that satisfy the strain residuals r0 = r1 = 0 at given
-/// (dlambda, p_x), with their partial derivatives (see closed_form_return).
-struct ReducedStress {
-  double p = 0, q = 0, p_dl = 0, p_px = 0, q_dl = 0, q_px = 0;
-};
-/// Laws for which r0 = r1 = 0 can be solved for (p, q) in closed form at
-/// given (dlambda, p_x) (associated modified Cam-clay: the flow direction is
-/// linear in p and q) say so with `static constexpr bool closed_form_return`
-/// and `ReducedStress reduced_stress(p_tr, q_tr, K_p, G_q, dlambda, p_x) const`;
-/// the implicit return is then a 2x2 Newton in (dlambda, ln p_x).
-template <class Law>
-constexpr bool has_closed_form_return = requires(const Law& l) {
-  requires Law::closed_form_return;
-  { l.reduced_stress(1.0, 1.0, 1.0, 1.0, 0.0, 1.0) } -> std::same_as<ReducedStress>;
-};
 
 /// Laws whose flow direction depends on the stress ratio eta = q/p only
 /// (the stress-dilatancy rule) say so with
@@ -599,67 +582,6 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
     it += its;
   }
 
-  // Reduced return (closed_form_return laws): unknowns z = (dlambda, y),
-  //   R2 = f(p(z), q(z), e^y),  R3 = y - y_n - H dlambda m_p(p, q, e^y),
-  // with (p, q)(dlambda, p_x) from r0 = r1 = 0 in closed form. Newton with
-  // the same backtracking line search; the 4x4 Jacobian at the solution
-  // gives the consistent tangent. If it fails the 4x4 Newton runs.
-  if constexpr (has_closed_form_return<Law>) {
-    using Vec2 = Eigen::Vector2d;
-    auto eval2 = [&](const Vec2& z, Vec2& R, Eigen::Matrix2d* J2) {
-      const double dl = z(0), px = std::exp(z(1));
-      const ReducedStress rs = law.reduced_stress(tr.p, tr.q, rm.K_p, rm.G_q, dl, px);
-      const yield::Derivatives f = law.yield(rs.p, rs.q, px);
-      const flow::Direction g = law.flow(rs.p, rs.q, px, f);
-      R(0) = f.value;
-      R(1) = z(1) - y_n - H * dl * g.m(0);
-      if (J2) {
-        const double f_dl = f.gradient(0) * rs.p_dl + f.gradient(1) * rs.q_dl;
-        const double f_px = f.gradient(0) * rs.p_px + f.gradient(1) * rs.q_px + f.gradient(2);
-        const double mp_dl = g.dm(0, 0) * rs.p_dl + g.dm(0, 1) * rs.q_dl;
-        const double mp_px = g.dm(0, 0) * rs.p_px + g.dm(0, 1) * rs.q_px + g.dm(0, 2);
-        *J2 << f_dl, f_px * px, -H * (g.m(0) + dl * mp_dl), 1 - H * dl * mp_px * px;
-      }
-      return rs;
-    };
-    Vec2 z(0.0, y_n), R, zt, Rt;
-    Eigen::Matrix2d J2, J2t;
-    ReducedStress rs = eval2(z, R, &J2), rst;
-    bool ok = false;
-    int its = 0;
-    for (; its < options.max_iterations; ++its) {
-      if (std::abs(R(0)) <= tol && std::abs(R(1)) <= tol) {
-        ok = true;
-        break;
-      }
-      const double det = J2(0, 0) * J2(1, 1) - J2(0, 1) * J2(1, 0);
-      if (!(std::abs(det) > 0)) break;
-      const Vec2 dz(-(J2(1, 1) * R(0) - J2(0, 1) * R(1)) / det, -(-J2(1, 0) * R(0) + J2(0, 0) * R(1)) / det);
-      if (!all_finite(dz)) break;
-      const double m0 = R.squaredNorm();
-      double alpha = 1.0;
-      for (int ls = 0; ls < 10; ++ls) {
-        zt = z + alpha * dz;
-        zt(0) = std::max(zt(0), 0.0);
-        zt(1) = std::clamp(zt(1), y_n - 50.0, y_n + 50.0);
-        rst = eval2(zt, Rt, &J2t);
-        if (std::isfinite(Rt.squaredNorm()) && Rt.squaredNorm() <= (1 - 1e-4 * alpha) * m0) break;
-        alpha *= 0.5;
-      }
-      z = zt;
-      R = Rt;
-      J2 = J2t;
-      rs = rst;
-    }
-    if (ok && rs.p >= law.p_min && rs.q >= 0) {
-      x << rs.p, rs.q, z(0), z(1);
-      residual(x, r, &J);
-      ratio_solved = scaled_norm(r) <= tol || solve_regular(false) == 0;  // polish if rounding left r0, r1 off
-    }
-    if (!ratio_solved) x << tr.p, tr.q, 0.0, y_n;
-    it += its;
-  }
-
   bool converged = ratio_solved, vertex = false;
   bool start_at_vertex = false;
   if (tr.q <= 0 && !ratio_solved) {
@@ -727,8 +649,7 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
       const double nc[4] = {n0 / c, n1 / c, 0.0, n3 / c};
       const double n[4] = {n0, n1, 0.0, n3};
       static constexpr double P2[4][4] = {{0.5, -0.5, 0, 0}, {-0.5, 0.5, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 1}};
-      Matrix6& T = res.tangent;
-      T.setZero();
+      Matrix6& T = res.tangent;  // zero from Result's initialiser: only the non-zero entries are written
       for (int i : {0, 1, 3})
         for (int j = 0; j < 4; ++j)
           T(i, j) = (i < 2 ? Dp[j] : 0.0) + nc[i] * Dq[j] + beta * G2 * (P2[i][j] - n[i] * n[j]);
