@@ -5,7 +5,7 @@ set datafile separator ','
 set datafile commentschars '#'
 set grid
 set key top left box opaque
-set multiplot layout 1,2 title 'work-precision, microstructural, constant_sigma3'
+set multiplot layout 1,2 title 'work-precision, microstructural, constant sigma3'
 reset
 set datafile separator ','
 set grid
@@ -18,9 +18,9 @@ set logscale y
 set key bottom left
 set format y '10^{%T}'
 set format x '10^{%T}'
-plot '/tmp/acc_q2/wp_microstructural_constant_sigma3.csv' using (column('cpu_s')):((column('integrator') == 0) && column('completed') == 1 ? (column('error') < 1e-16 ? 1e-16 : column('error')) : 1/0) with linespoints pt 7 lc rgb '#1f77b4' title 'implicit (backward Euler), steps 5..2000', \
-     '/tmp/acc_q2/wp_microstructural_constant_sigma3.csv' using (column('cpu_s')):((column('integrator') == 2) && column('completed') == 1 ? (column('error') < 1e-16 ? 1e-16 : column('error')) : 1/0) with linespoints pt 5 lc rgb '#d62728' title 'forward Euler, steps 5..2000', \
-     '/tmp/acc_q2/wp_microstructural_constant_sigma3.csv' using (column('cpu_s')):((column('integrator') == 1 && column('steps') == 10) && column('completed') == 1 ? (column('error') < 1e-16 ? 1e-16 : column('error')) : 1/0) with linespoints pt 9 lc rgb '#2ca02c' title 'explicit substepping, STOL 1e-2..1e-8, 10 load steps'
+plot 'docs/accuracy/wp_microstructural_constant_sigma3.csv' using (column('cpu_s')):((column('integrator') == 0) && column('completed') == 1 ? (column('error') < 1e-16 ? 1e-16 : column('error')) : 1/0) with linespoints pt 7 lc rgb '#1f77b4' title 'implicit (backward Euler), steps 5..500', \
+     'docs/accuracy/wp_microstructural_constant_sigma3.csv' using (column('cpu_s')):((column('integrator') == 2) && column('completed') == 1 ? (column('error') < 1e-16 ? 1e-16 : column('error')) : 1/0) with linespoints pt 5 lc rgb '#d62728' title 'forward Euler, steps 5..500', \
+     'docs/accuracy/wp_microstructural_constant_sigma3.csv' using (column('cpu_s')):((column('integrator') == 1 && column('steps') == 10) && column('completed') == 1 ? (column('error') < 1e-16 ? 1e-16 : column('error')) : 1/0) with linespoints pt 9 lc rgb '#2ca02c' title 'explicit substepping, STOL 1e-02..1e-08, 10 load steps'
 reset
 set datafile separator ','
 set grid
@@ -33,8 +33,8 @@ set logscale y
 set key bottom left
 set format y '10^{%T}'
 set format x '10^{%T}'
-plot '/tmp/acc_q2/wp_microstructural_constant_sigma3.csv' using (column('cpu_s')):((column('integrator') == 0) && column('completed') == 1 ? (column('error_integrator') < 1e-16 ? 1e-16 : column('error_integrator')) : 1/0) with linespoints pt 7 lc rgb '#1f77b4' title 'implicit (backward Euler), steps 5..2000', \
-     '/tmp/acc_q2/wp_microstructural_constant_sigma3.csv' using (column('cpu_s')):((column('integrator') == 2) && column('completed') == 1 ? (column('error_integrator') < 1e-16 ? 1e-16 : column('error_integrator')) : 1/0) with linespoints pt 5 lc rgb '#d62728' title 'forward Euler, steps 5..2000', \
-     '/tmp/acc_q2/wp_microstructural_constant_sigma3.csv' using (column('cpu_s')):((column('integrator') == 1 && column('steps') == 10) && column('completed') == 1 ? (column('error_integrator') < 1e-16 ? 1e-16 : column('error_integrator')) : 1/0) with linespoints pt 9 lc rgb '#2ca02c' title 'explicit substepping, STOL 1e-2..1e-8, 10 load steps'
+plot 'docs/accuracy/wp_microstructural_constant_sigma3.csv' using (column('cpu_s')):((column('integrator') == 0) && column('completed') == 1 ? (column('error_integrator') < 1e-16 ? 1e-16 : column('error_integrator')) : 1/0) with linespoints pt 7 lc rgb '#1f77b4' title 'implicit (backward Euler), steps 5..500', \
+     'docs/accuracy/wp_microstructural_constant_sigma3.csv' using (column('cpu_s')):((column('integrator') == 2) && column('completed') == 1 ? (column('error_integrator') < 1e-16 ? 1e-16 : column('error_integrator')) : 1/0) with linespoints pt 5 lc rgb '#d62728' title 'forward Euler, steps 5..500', \
+     'docs/accuracy/wp_microstructural_constant_sigma3.csv' using (column('cpu_s')):((column('integrator') == 1 && column('steps') == 10) && column('completed') == 1 ? (column('error_integrator') < 1e-16 ? 1e-16 : column('error_integrator')) : 1/0) with linespoints pt 9 lc rgb '#2ca02c' title 'explicit substepping, STOL 1e-02..1e-08, 10 load steps'
 unset multiplot
 set output

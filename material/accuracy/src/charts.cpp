@@ -1,6 +1,7 @@
 #include "microplast/accuracy/charts.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -125,8 +126,28 @@ CsvTable contour_segments(const CsvTable& table, const std::string& xc, const st
 void write_work_precision_chart(const CsvTable& table, const std::filesystem::path& csv,
                                 const std::string& title) {
   table.write(csv);
+  plot_work_precision_chart(table, csv, title);
+}
+
+void plot_work_precision_chart(const CsvTable& table, const std::filesystem::path& csv,
+                               const std::string& title) {
   Figure fig;
   fig.title = title;
+  std::replace(fig.title.begin(), fig.title.end(), '_', ' ');  // '_' is a gnuplot subscript
+  // Legends from the data: the step counts and tolerances the table holds.
+  double s_min = 1e300, s_max = 0, tol_min = 1e300, tol_max = 0;
+  for (std::size_t i = 0; i < table.n_rows(); ++i) {
+    if (table.at(i, "integrator") != 1) {
+      s_min = std::min(s_min, table.at(i, "steps"));
+      s_max = std::max(s_max, table.at(i, "steps"));
+    } else {
+      tol_min = std::min(tol_min, table.at(i, "stol"));
+      tol_max = std::max(tol_max, table.at(i, "stol"));
+    }
+  }
+  char steps_label[64], tol_label[64];
+  std::snprintf(steps_label, sizeof steps_label, "steps %.0f..%.0f", s_min, s_max);
+  std::snprintf(tol_label, sizeof tol_label, "STOL %.0e..%.0e", tol_max, tol_min);
   fig.rows = 1;
   fig.cols = 2;
   fig.width_px = 1500;
@@ -147,15 +168,15 @@ void write_work_precision_chart(const CsvTable& table, const std::filesystem::pa
     auto filt = [&](const std::string& cond) {
       return "((" + cond + ") && column('completed') == 1 ? " + err + " : 1/0)";
     };
-    panel.series.push_back({csv, "cpu_s", filt("column('integrator') == 0"), "implicit (backward Euler), steps 5..2000",
+    panel.series.push_back({csv, "cpu_s", filt("column('integrator') == 0"), std::string("implicit (backward Euler), ") + steps_label,
                             "linespoints", "pt 7 lc rgb '#1f77b4'"});
-    panel.series.push_back({csv, "cpu_s", filt("column('integrator') == 2"), "forward Euler, steps 5..2000",
+    panel.series.push_back({csv, "cpu_s", filt("column('integrator') == 2"), std::string("forward Euler, ") + steps_label,
                             "linespoints", "pt 5 lc rgb '#d62728'"});
     int c = 0;
     for (double s : explicit_steps) {
       const std::string n = std::to_string(static_cast<int>(s));
       panel.series.push_back({csv, "cpu_s", filt("column('integrator') == 1 && column('steps') == " + n),
-                              "explicit substepping, STOL 1e-2..1e-8, " + n + " load steps", "linespoints",
+                              "explicit substepping, " + std::string(tol_label) + ", " + n + " load steps", "linespoints",
                               std::string("pt 9 lc rgb '") + colors[c++ % 3] + "'"});
     }
     fig.panels.push_back(panel);
@@ -171,8 +192,10 @@ void write_map_charts(const CsvTable& table, const std::filesystem::path& stem, 
   const std::filesystem::path dir = stem.parent_path();
   const std::string base = stem.filename().string();
   Figure iso, fail;
-  iso.title = title + ": stress error of one increment [%] (log10 colour, contours 1, 5, 10, 50 %)";
-  fail.title = title + ": outcome (0 ok, 1 failed safely, 2 unsafe, 3 NaN, 4 p<0, 5 silent drift, 6 flagged) and iterations";
+  std::string plain = title;
+  std::replace(plain.begin(), plain.end(), '_', ' ');
+  iso.title = plain + ": stress error of one increment [%] (log10 colour, contours 1, 5, 10, 50 %)";
+  fail.title = plain + ": outcome (0 ok, 1 failed safely, 2 unsafe, 3 NaN, 4 p<0, 5 silent drift, 6 flagged) and iterations";
   const int n = static_cast<int>(integrators.size());
   iso.rows = (n + 1) / 2;
   iso.cols = n > 1 ? 2 : 1;

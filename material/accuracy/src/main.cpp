@@ -405,6 +405,9 @@ int main(int argc, char** argv) {
   probe->add_option("--csv", probe_csv, "record of the run against the reference");
   int probe_flow = -1;
   probe->add_option("--flow-rule", probe_flow, "microstructural flow rule: 0 associated, 1 stress-dilatancy (default: the file's)");
+  auto* replot = app.add_subcommand("replot", "redraw the PNG of work-precision CSVs (wp_<model>_<path>[tag].csv)");
+  std::vector<std::string> replot_files;
+  replot->add_option("files", replot_files, "work-precision CSV files")->required();
   auto* fe = app.add_subcommand("fe", "FE scene (element or meshed specimen): Newton iterations, cuts, time and error vs load steps");
   FeStudy fe_study;
   fe->add_option("--program", fe_study.program, "microplast-fe-biaxial to run");
@@ -420,6 +423,19 @@ int main(int argc, char** argv) {
   try {
     if (probe->parsed())
       return run_probe(probe_model, probe_path, probe_integrator, probe_stol, probe_steps, probe_csv, probe_flow);
+    if (replot->parsed()) {
+      for (const auto& f : replot_files) {
+        const fs::path csv(f);
+        std::string stem = csv.stem().string();  // wp_<model>_<path>
+        if (stem.rfind("wp_", 0) == 0) stem = stem.substr(3);
+        const auto cut = stem.find('_');
+        const std::string title = cut == std::string::npos
+                                      ? "work-precision, " + stem
+                                      : "work-precision, " + stem.substr(0, cut) + ", " + stem.substr(cut + 1);
+        plot_work_precision_chart(CsvTable::read(csv), csv, title);
+      }
+      return 0;
+    }
     if (fe->parsed()) {
       fe_study.forward_euler = !fe_no_forward;
       if (fe_study.scene != "element" && fe_study.scene != "specimen")

@@ -21,6 +21,9 @@ CsvTable select_rows(const CsvTable& table, const std::string& column, double va
 /// Work-precision chart (error vs CPU time, log-log) from work_precision().
 void write_work_precision_chart(const CsvTable& table, const std::filesystem::path& csv,
                                 const std::string& title);
+/// The PNG (and .gp) of a work-precision CSV already written (replot).
+void plot_work_precision_chart(const CsvTable& table, const std::filesystem::path& csv,
+                               const std::string& title);
 
 /// Iso-error map (log10 error %, with 1/5/10/50 % contours) and failure map
 /// (outcome classes and iteration counts) of iso_error_map() output; writes
