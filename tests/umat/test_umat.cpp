@@ -420,3 +420,49 @@ TEST(UmatDocs, PropsAndStatevTablesInDocsMatchTheCode) {
         << "docs/umat.md lacks the STATEV table of " << m << ":\n" << statev.str();
   }
 }
+
+// Energies: SSE + SPD = the trapezoidal work sum (s_n + s)/2 : d eps (exact
+// identity, 1e-12 relative); linear elasticity: SSE = s : eps / 2 after any
+// number of proportional increments (trapezoid exact for linear, 1e-12),
+// SPD = 0 (1e-12 of SSE); modified Cam-clay loaded plastically: SPD > 0 and
+// growing on every plastic increment; SCD left as received.
+TEST(UmatEnergies, ElasticEnergyIsHalfStressStrainAndPlasticDissipationIsPositive) {
+  {
+    Call c;
+    c.cmname = "LINEAR_ELASTIC";
+    c.props = umat_test::props_for("linear_elastic", {{"E", 2e8}, {"nu", 0.25}});
+    umat_test::start_isotropic(c, 0.0, "linear_elastic");
+    c.scd = 7.0;
+    const double d[6] = {-1e-4, 0.3e-4, 0.2e-4, 0.5e-4, 0, -0.1e-4};
+    std::vector<double> eps(6, 0.0);
+    for (int k = 0; k < 5; ++k) {
+      for (int i = 0; i < 6; ++i) c.dstran[std::size_t(i)] = d[i];
+      c.run();
+      for (int i = 0; i < 6; ++i) eps[std::size_t(i)] += d[i];
+    }
+    double half_work = 0;  // Voigt with engineering shear: s . gamma
+    for (int i = 0; i < 6; ++i) half_work += 0.5 * c.stress[std::size_t(i)] * eps[std::size_t(i)];
+    EXPECT_NEAR(c.sse / half_work, 1.0, 1e-12);
+    EXPECT_NEAR(c.spd, 0.0, 1e-12 * c.sse);
+    EXPECT_EQ(c.scd, 7.0);
+  }
+  {
+    Call c;
+    c.cmname = "MODIFIED_CAM_CLAY";
+    c.props = umat_test::props_for("modified_cam_clay", umat_test::mcc_parameters());
+    umat_test::start_isotropic(c, 100e3, "modified_cam_clay");
+    double work = 0, spd_prev = 0;
+    for (int k = 0; k < 20; ++k) {
+      const std::vector<double> s_n = c.stress;
+      const double d[6] = {-2e-4, 0.5e-4, 0.5e-4, 0, 0, 0};
+      for (int i = 0; i < 6; ++i) c.dstran[std::size_t(i)] = d[i];
+      c.run();
+      ASSERT_GT(c.pnewdt, 1.0) << last_error();
+      for (int i = 0; i < 6; ++i) work += 0.5 * (s_n[std::size_t(i)] + c.stress[std::size_t(i)]) * d[i];
+      EXPECT_GT(c.spd, spd_prev) << "increment " << k;
+      spd_prev = c.spd;
+    }
+    EXPECT_NEAR((c.sse + c.spd) / work, 1.0, 1e-12);
+    EXPECT_GT(c.spd, 0.1 * work);
+  }
+}

@@ -22,6 +22,7 @@ struct Call {
   std::vector<double> dstran = std::vector<double>(6, 0.0);
   std::vector<double> props;
   double pnewdt = 1e30;  // Abaqus sets a large value before each call
+  double sse = 0, spd = 0, scd = 0;  // accumulated over calls, as Abaqus carries them
 
   void resize(int n) {
     ntens = n;
@@ -36,7 +37,7 @@ struct Call {
     char name[80];
     std::memset(name, ' ', sizeof name);
     std::memcpy(name, cmname.data(), std::min<std::size_t>(cmname.size(), 80));
-    double sse = 0, spd = 0, scd = 0, rpl = 0, drpldt = 0, dtime = 1, temp = 0, dtemp = 0,
+    double rpl = 0, drpldt = 0, dtime = 1, temp = 0, dtemp = 0,
            celent = 1;
     double ddsddt[6] = {}, drplde[6] = {}, time[2] = {}, predef[1] = {}, dpred[1] = {},
            coords[3] = {}, drot[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1},

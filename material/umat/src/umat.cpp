@@ -279,6 +279,25 @@ void run_umat(const UmatCall& c) {
   bool ok = is_success(r.status) && r.stress.allFinite() && r.tangent.allFinite();
   for (int i = 0; ok && i < ns; ++i) ok = std::isfinite(r.state[std::size_t(i)]);
   if (ok) {
+    // Energies per unit volume, trapezoidal over the increment (tension
+    // positive, Mandel dot = tensor contraction): dW = (s_n + s)/2 : d eps,
+    // elastic part d eps^e = D_n^-1 (s - s_n) with the start-of-increment
+    // isotropic moduli (K, G read off D_n), SPD += dW - (s_n + s)/2 : d eps^e,
+    // SSE += the rest. K(p) elasticity is hypoelastic: SSE is the integrated
+    // elastic work, not a state function. SCD (creep) is left as received.
+    if (c.sse || c.spd) {
+      const Matrix6 d_n = m.elastic_tangent(stress_n, state_n);
+      const double G = 0.5 * (d_n(0, 0) - d_n(0, 1)), K = d_n(0, 1) + 2 * G / 3;
+      const Vector6 ds = r.stress - stress_n, s_mid = 0.5 * (r.stress + stress_n);
+      const double tr = ds(0) + ds(1) + ds(2);
+      Vector6 de_el = ds / (2 * G);
+      de_el.head<3>().array() += tr / (9 * K) - tr / (6 * G);
+      const double w = s_mid.dot(dstrain), w_el = s_mid.dot(de_el);
+      if (std::isfinite(w) && std::isfinite(w_el) && G > 0 && K > 0) {
+        if (c.sse) *c.sse += w_el;
+        if (c.spd) *c.spd += w - w_el;
+      }
+    }
     mandel_to_stress(r.stress, c.stress, ntens);
     std::copy(r.state.begin(), r.state.begin() + ns, c.statev);
     mandel_to_ddsdde(r.tangent, c.ddsdde, ntens);
@@ -316,12 +335,12 @@ void umat_(double* stress, double* statev, double* ddsdde, double* sse, double* 
            const double* celent, const double* dfgrd0, const double* dfgrd1, const int* noel,
            const int* npt, const int* layer, const int* kspt, const int* kstep, int* kinc,
            int cmname_len) {
-  (void)sse, (void)spd, (void)scd, (void)stran, (void)time, (void)dtime, (void)temp, (void)dtemp;
+  (void)scd, (void)stran, (void)time, (void)dtime, (void)temp, (void)dtemp;
   (void)predef, (void)dpred, (void)coords, (void)drot, (void)celent, (void)dfgrd0, (void)dfgrd1;
   (void)layer, (void)kspt, (void)kstep, (void)kinc;
   UmatCall c{stress, statev, ddsdde, rpl, ddsddt, drplde, drpldt, dstran, cmname, cmname_len,
              *ndi, *nshr, *ntens, *nstatv_, props, *nprops, pnewdt, noel ? *noel : 0,
-             npt ? *npt : 0};
+             npt ? *npt : 0, sse, spd};
   try {
     run_umat(c);
   } catch (const std::exception& e) {  // nothing may escape into Fortran

@@ -27,6 +27,8 @@ struct UmatCall {
   int nprops;
   double* pnewdt;
   int noel, npt;
+  double* sse = nullptr;  ///< specific elastic strain energy, updated when not null
+  double* spd = nullptr;  ///< plastic dissipation, updated when not null
 };
 
 void run_umat(const UmatCall& call);
