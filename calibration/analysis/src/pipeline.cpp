@@ -486,6 +486,9 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   std::vector<std::vector<ContactSnapshot>> shear_snaps;
   std::vector<Series> shear_series;
   std::vector<fs::path> net_start_files;  // hydrostatic snapshot of each shear run (network moduli)
+  const std::string eq8_stress = m.str("eq8_stress", "contact");
+  if (eq8_stress != "contact" && eq8_stress != "walls") throw InputError(mf, "eq8_stress", "must be \"contact\" or \"walls\"");
+  const bool eq8_contact = eq8_stress == "contact";
   for (std::size_t k = 0; k < m.j["shear"].size(); ++k) {
     const json& e = m.j["shear"][k];
     const std::string field = "shear[" + std::to_string(k) + "]";
@@ -517,7 +520,13 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     for (std::size_t i = 0; i < snaps.size(); ++i) {
       const auto& sn = snaps[i];
       const double s1 = sn.number("sigma_1"), s3 = sn.number("sigma_3");
-      if (i > 0) eq8pts.push_back(eq8_point(ref.contacts, sn.contacts, s1, s3));
+      // eq. (8): q/p of the contact (Love-Weber) stress of the same contacts when the
+      // snapshot has it (manifest "eq8_stress": "contact" | "walls"), else the walls
+      if (i > 0) {
+        const bool lw = eq8_contact && sn.meta.count("sigma_1_contact") && sn.meta.count("sigma_3_contact");
+        eq8pts.push_back(eq8_point(ref.contacts, sn.contacts, lw ? sn.number("sigma_1_contact") : s1,
+                                   lw ? sn.number("sigma_3_contact") : s3));
+      }
       const double qp = 2 * (s1 - s3) / (s1 + s3);
       if (i == 0 || qp < 0.05) continue;
       const MobilizedPlaneStats ms = mobilized_plane_stats(sn.contacts, s1, s3);
@@ -582,6 +591,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
                  {"r2", e8.per_bin.r2},
                  {"r2_raw_counts", e8.per_bin_counts.r2},
                  {"n_points", eq8pts.size()},
+                 {"stress", eq8_contact ? "q/p of the Love-Weber contact stress of each snapshot" : "q/p of the wall stresses"},
                  {"formula", "dN_q/N = b q/p; dN_q = [N(90)-N_ref(90)] + [N_ref(0)-N(0)] from the 2nd-order Fourier fits"},
                  {"normalisations", "per_bin: N = circle radius N0 (count per 10-degree bin); total: N = sum of the 360-degree rose = 36 N0 = 2 N_c"},
                  {"data", "fits/fig13_eq8_points.csv"}};
