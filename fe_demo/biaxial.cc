@@ -1638,12 +1638,11 @@ namespace microplast::fe
         fig.width_px  = 700;
         fig.height_px = int(700 * par.height / par.width);
         std::ostringstream title;
-        title << (plastic_map ? "plastic shear strain eps_q_p" : "total shear strain") << " at eps_1 = "
-              << std::setprecision(3) << curve.at(curve.n_rows() - 1, "eps_1") << ", "
-              << triangulation.n_global_active_cells() << " cells";
+        title << (plastic_map ? "eps_q_p" : "shear strain") << " at eps_1 = " << std::setprecision(3)
+              << curve.at(curve.n_rows() - 1, "eps_1") << ", " << triangulation.n_global_active_cells() << " cells";
         if (band.measured)
-          title << "; band " << std::setprecision(3) << band.inclination_deg << " deg, width "
-                << band.width * 1e3 << " mm = " << band.width_cells << " cells";
+          title << "; band " << std::setprecision(3) << band.inclination_deg << " deg, "
+                << band.width * 1e3 << " mm = " << band.width_cells << " cells wide";
         fig.title     = title.str();
         auto &panel   = fig.panels.emplace_back();
         panel.xlabel  = "x [m]";
@@ -2091,11 +2090,12 @@ namespace microplast::fe
   // DEM file, first stage-2 row of an FE curve). The DEM wall stresses of a
   // small specimen fluctuate (+-15 %). Files written since commit 4cc6a97
   // carry time averages over each row's interval in sigma_1, sigma_3 and the
-  // instantaneous values in sigma_1_inst, sigma_3_inst (docs/csv_schema.md):
-  // those are drawn as they are (the instantaneous ratio as grey points).
-  // Older files have instantaneous sigma_1, sigma_3 only: the chart draws them
-  // as points and a centred running mean of sigma_1 and sigma_3 over a window
-  // of --dem-window in eps_1 (ratio of the means). The chart's data are written
+  // instantaneous values in sigma_1_inst, sigma_3_inst (docs/csv_schema.md);
+  // older files have instantaneous sigma_1, sigma_3 only. A row interval is
+  // far shorter than the fluctuations (the 5651-disk row averages still
+  // scatter by +-30 %), so in both cases the chart draws the instantaneous
+  // ratio as grey points and a centred running mean of sigma_1 and sigma_3
+  // over a window of --dem-window in eps_1 (ratio of the means; 0: none). The chart's data are written
   // as one CSV per curve beside the PNG, and the log lists the files used.
   // No file, no curve.
   namespace
@@ -2237,18 +2237,17 @@ namespace microplast::fe
             c.set_comment("source", f.string());
             std::ostringstream what;
             what << "shearing stage only, strains from its start; compression positive; stress_ratio = ";
-            if (averaged)
-              what << "sigma_1/sigma_3 of the DEM file (time averages over each row's interval); stress_ratio_raw = "
-                      "sigma_1_inst/sigma_3_inst (instantaneous)";
-            else
-              what << "running mean of sigma_1 over the running mean of sigma_3, centred window " << window
-                   << " in eps_1 (shortened at the ends); stress_ratio_raw = instantaneous wall stresses";
+            what << "running mean of sigma_1 over the running mean of sigma_3, centred window " << window
+                 << " in eps_1 (shortened near the ends, rows within a quarter window of an end dropped), of the "
+                 << (averaged ? "row-averaged wall stresses sigma_1, sigma_3" : "instantaneous wall stresses")
+                 << "; stress_ratio_raw = " << (averaged ? "sigma_1_inst/sigma_3_inst" : "sigma_1/sigma_3")
+                 << " (instantaneous)";
             c.set_comment("what", what.str());
             const double e1 = t.at(first, "eps_1"), ev = t.at(first, "eps_v");
             for (std::size_t i = first; i < t.n_rows(); ++i)
               {
                 double ratio = t.at(i, s1) / t.at(i, s3);
-                if (!averaged && window > 0)
+                if (window > 0)
                   {
                     double a = 0, b = 0;
                     const double x = t.at(i, "eps_1"), h = std::min({0.5 * window, x - e1, t.at(t.n_rows() - 1, "eps_1") - x});
@@ -2259,19 +2258,26 @@ namespace microplast::fe
                           b += t.at(j, "sigma_3");
                         }
                     ratio = a / b;
+                    // too close to an end for a mean: the window would be
+                    // shortened below half its width (the last points would
+                    // just repeat the instantaneous ratio)
+                    if (h < 0.25 * window)
+                      continue;
                   }
                 const double raw = t.at(i, s3_raw) > 0 ? t.at(i, s1_raw) / t.at(i, s3_raw) : t.at(i, "stress_ratio");
                 if (!std::isfinite(ratio) || !std::isfinite(raw))
                   continue;
                 c.add_row({t.at(i, "eps_1") - e1, ratio, t.at(i, "eps_v") - ev, raw});
               }
-            const std::string label = "DEM " + f.parent_path().filename().string();
+            std::string label = "DEM " + f.parent_path().filename().string();
+            std::replace(label.begin(), label.end(), '_', ' '); // (gnuplot would subscript)
             const fs::path path = out / ("chart_" + file_label(label) + ".csv");
             c.write(path);
             curves.push_back({label, path, true});
             ++dem_curves;
             std::cout << "  curve '" << label << "': " << f.string() << " (" << c.n_rows() << " points, median p "
-                      << p_median << " Pa, " << (averaged ? "time-averaged wall stresses" : "running mean, window " + std::to_string(window))
+                      << p_median << " Pa, " << (averaged ? "row-averaged wall stresses" : "instantaneous wall stresses") << ", running mean, window "
+                      << window
                       << ")\n";
           }
       }
@@ -2306,15 +2312,21 @@ namespace microplast::fe
     b.xlabel = "eps_1 from start of shearing [%]";
     b.ylabel = "eps_v [%]";
     b.commands = {"set key bottom left"};
+    // One colour per curve, the same in both panels (DEM curves black, grey).
+    const std::vector<std::string> colours = {"#0072b2", "#e69f00", "#009e73", "#cc79a7", "#d55e00", "#56b4e9"};
+    const std::vector<std::string> dem_colours = {"#000000", "#777777", "#aa3333"};
+    std::size_t next_colour = 0, next_dem = 0;
     for (const auto &c : curves)
       {
+        const std::string colour =
+          c.dem ? dem_colours[next_dem++ % dem_colours.size()] : colours[next_colour++ % colours.size()];
         if (c.dem)
           a.series.push_back({c.csv, "(100*column('eps_1'))", "stress_ratio_raw", c.label + " (instantaneous)", "points",
                               "pt 7 ps 0.3 lc rgb '#bbbbbb'"});
         a.series.push_back({c.csv, "(100*column('eps_1'))", "stress_ratio", c.dem ? c.label + " (mean)" : c.label,
-                            "lines", c.dem ? "lw 2 lc rgb '#000000'" : "lw 2"});
+                            "lines", "lw 2 lc rgb '" + colour + "'"});
         b.series.push_back({c.csv, "(100*column('eps_1'))", "(100*column('eps_v'))", c.label, "lines",
-                            c.dem ? "lw 2 lc rgb '#000000'" : "lw 2"});
+                            "lw 2 lc rgb '" + colour + "'"});
       }
     std::string message;
     if (!render_png(fig, out / "chart.png", &message))

@@ -53,6 +53,7 @@ for name in "${runs[@]}"; do
   echo "$name,$(grep -v '^#' "$s" | sed -n 2p)" >> "$tmp"
 done
 mv "$tmp" "$out/mesh_study.csv"
+chmod 644 "$out/mesh_study.csv"
 chart_args=()
 for name in "${runs[@]}"; do
   [ -f "$out/$name/curve.csv" ] && chart_args+=(--fe "${name//_/ }=$out/$name/curve.csv")

@@ -51,6 +51,7 @@ for round in $(seq 1 "$rounds"); do
   done
 done
 mv "$tmp" "$out/timing_runs.csv"
+chmod 644 "$out/timing_runs.csv"
 # medians over the rounds per (solver, ranks)
 awk -F, '
   /^#/ || $1 == "run" { if ($1 == "run") for (i = 1; i <= NF; i++) col[$i] = i; next }
