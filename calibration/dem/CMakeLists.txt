@@ -15,6 +15,8 @@ if(OpenMP_CXX_FOUND)
   target_link_libraries(microplast_dem PUBLIC OpenMP::OpenMP_CXX)
 endif()
 microplast_set_warnings(microplast_dem)
+# sqrt without the errno check (no branch + libm call per contact); results unchanged
+target_compile_options(microplast_dem PRIVATE -fno-math-errno)
 
 add_executable(microplast-dem apps/main.cpp)
 target_link_libraries(microplast-dem PRIVATE microplast_dem)

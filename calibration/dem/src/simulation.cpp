@@ -275,6 +275,8 @@ void Simulation::rebuild() {
   }
   hist_.assign(col_.size(), ContactHistory{});
   act_.assign(col_.size(), 0);
+  act_dx_.assign(col_.size(), 0.0);
+  act_dy_.assign(col_.size(), 0.0);
   fill_pair_meff();
   pair_fn_.assign(col_.size(), 0.0);
   pair_ft_.assign(col_.size(), 0.0);
@@ -399,6 +401,8 @@ void Simulation::compute_pair_range_impl(std::size_t row_begin, std::size_t row_
   const std::int32_t* __restrict col = col_.data();
   ContactHistory* __restrict H = hist_.data();
   std::int32_t* __restrict AK = act_.data() + static_cast<std::size_t>(ROW[row_begin]);
+  double* __restrict ADX = act_dx_.data() + static_cast<std::size_t>(ROW[row_begin]);
+  double* __restrict ADY = act_dy_.data() + static_cast<std::size_t>(ROW[row_begin]);
   auto min_image = [&](double& dx, double& dy) {
     if constexpr (per) {
       dx = dx > hx ? dx - lx : (dx < -hx ? dx + lx : dx);
@@ -421,6 +425,8 @@ void Simulation::compute_pair_range_impl(std::size_t row_begin, std::size_t row_
     const double rs = R[i] + R[j];
     const bool touch = dx * dx + dy * dy < rs * rs;
     AK[m] = k;
+    ADX[m] = dx;  // branch vectors kept for pass 2 (no second gather of the positions)
+    ADY[m] = dy;
     m += touch ? 1u : 0u;
     if (!touch & (H[k].touching != 0)) H[k] = ContactHistory{};  // just separated (rare)
     if constexpr (Diag) {
@@ -436,8 +442,7 @@ void Simulation::compute_pair_range_impl(std::size_t row_begin, std::size_t row_
     const std::int32_t k = AK[c];
     const std::size_t i = static_cast<std::size_t>(ROWOF[k]);
     const std::size_t j = static_cast<std::size_t>(col[k]);
-    double dx = X[j] - X[i], dy = Y[j] - Y[i];
-    min_image(dx, dy);
+    const double dx = ADX[c], dy = ADY[c];
     const double ri = R[i], rj = R[j];
     const double rs = ri + rj;
     const double d = std::sqrt(dx * dx + dy * dy);
@@ -989,6 +994,8 @@ void Simulation::load(std::istream& in) {
   get_vec(in, ux_); get_vec(in, uy_); get(in, max_disp2_); get_vec(in, split_);
   get(in, avg_);
   act_.assign(col_.size(), 0);
+  act_dx_.assign(col_.size(), 0.0);
+  act_dy_.assign(col_.size(), 0.0);
   fill_pair_meff();
   fill_scratch_ranges();
   scratch_.assign(static_cast<std::size_t>(threads_), {});

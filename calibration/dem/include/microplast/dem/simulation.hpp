@@ -188,6 +188,7 @@ class Simulation {
   std::vector<double> pair_fn_, pair_ft_;       // last forces per list entry
   std::vector<double> pair_meff_;               // effective mass per entry (mass_proportional only)
   std::vector<std::int32_t> act_;               // touching entries of the step
+  std::vector<double> act_dx_, act_dy_;         // their branch vectors (pass 1 -> pass 2)
   std::vector<std::int32_t> row_of_;            // first disk (row) of every entry
   std::vector<double> x0_, y0_;                 // positions at last rebuild
   Box box0_;                                    // box at last rebuild
