@@ -136,4 +136,16 @@ set title 'volumetric strain'
 plot '' every ::1 using 1:5 with lines lw 2 title 'eps_v'
 unset multiplot
 """ % here)
-print('written: rve, rate, dt, fig3_5651_smoothed (.csv/.png/.gp)')
+# ---- the same rate / time-step cases on the 1500-disk packing (a second specimen)
+cases = ['study1500_rate_I3e-03', 'study1500_rate_I1e-02', 'study1500_dt_implicit_0.05', 'study1500_dt_implicit_0.10',
+         'study1500_dt_implicit_0.20', 'study1500_dt_implicit_0.25', 'study1500_dt_explicit_0.06']
+cases = [c for c in cases if os.path.exists(os.path.join(runs, c + '.timeseries.csv'))]
+S = summary([os.path.join(runs, c + '.timeseries.csv') for c in cases])
+with open(os.path.join(here, 'study1500.csv'), 'w') as f:
+    w = csv.writer(f)
+    w.writerow(['case', 'inertial_number_mean', 'peak_ratio_wall', 'peak_ratio_lw', 'residual_ratio_wall', 'eps_v_max_pct',
+                'p_sd_kPa', 'cpu_s'])
+    for c, s in zip(cases, S):
+        w.writerow([c, s['inertial_number_mean'], s['peak_ratio_wall'], s['peak_ratio_lw'], s['residual_ratio_wall'],
+                    s['eps_v_max_pct'], s['p_sd_kPa'], times[c]['cpu_s']])
+print('written: rve, rate, dt, fig3_5651_smoothed (.csv/.png/.gp), study1500.csv')
