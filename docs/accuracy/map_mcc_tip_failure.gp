@@ -5,7 +5,7 @@ set datafile separator ','
 set datafile commentschars '#'
 set grid
 set key top left box opaque
-set multiplot layout 2,4 title 'mcc, tip (p/p_x = 0.980): outcome (0 ok, 1 failed safely, 2 unsafe, 3 NaN, 4 p<0, 5 drift) and iterations'
+set multiplot layout 2,4 title 'mcc, tip (p/p x = 0.980): outcome (0 ok, 1 failed safely, 2 unsafe, 3 NaN, 4 p<0, 5 silent drift, 6 flagged) and iterations'
 reset
 set datafile separator ','
 set grid
@@ -13,51 +13,51 @@ set key top left box opaque
 set title 'implicit: outcome'
 set xlabel 'alpha: normal strain / (p/K_v)'
 set ylabel 'beta: tangential strain / (p/K_v)'
-set cbrange [-0.5:5.5]
-set cbtics 0,1,5
-set palette maxcolors 6 defined (0 '#2ca02c', 1 '#1f77b4', 2 '#ff7f0e', 3 '#000000', 4 '#9467bd', 5 '#d62728')
+set cbrange [-0.5:6.5]
+set cbtics 0,1,6
+set palette maxcolors 7 defined (0 '#2ca02c', 1 '#1f77b4', 2 '#ff7f0e', 3 '#000000', 4 '#9467bd', 5 '#d62728', 6 '#17becf')
 set key off
 set size ratio -1
-plot '/tmp/acc_full/map_mcc_tip_implicit.csv' using (column('alpha')):(column('beta')):(column('outcome')) with image notitle
+plot 'docs/accuracy/map_mcc_tip_implicit.csv' using (column('alpha')):(column('beta')):(column('outcome')) with image notitle
 reset
 set datafile separator ','
 set grid
 set key top left box opaque
-set title 'explicit_stol1e-02: outcome'
+set title 'explicit stol1e-02: outcome'
 set xlabel 'alpha: normal strain / (p/K_v)'
 set ylabel 'beta: tangential strain / (p/K_v)'
-set cbrange [-0.5:5.5]
-set cbtics 0,1,5
-set palette maxcolors 6 defined (0 '#2ca02c', 1 '#1f77b4', 2 '#ff7f0e', 3 '#000000', 4 '#9467bd', 5 '#d62728')
+set cbrange [-0.5:6.5]
+set cbtics 0,1,6
+set palette maxcolors 7 defined (0 '#2ca02c', 1 '#1f77b4', 2 '#ff7f0e', 3 '#000000', 4 '#9467bd', 5 '#d62728', 6 '#17becf')
 set key off
 set size ratio -1
-plot '/tmp/acc_full/map_mcc_tip_explicit_stol1e-02.csv' using (column('alpha')):(column('beta')):(column('outcome')) with image notitle
+plot 'docs/accuracy/map_mcc_tip_explicit_stol1e-02.csv' using (column('alpha')):(column('beta')):(column('outcome')) with image notitle
 reset
 set datafile separator ','
 set grid
 set key top left box opaque
-set title 'explicit_stol1e-05: outcome'
+set title 'explicit stol1e-05: outcome'
 set xlabel 'alpha: normal strain / (p/K_v)'
 set ylabel 'beta: tangential strain / (p/K_v)'
-set cbrange [-0.5:5.5]
-set cbtics 0,1,5
-set palette maxcolors 6 defined (0 '#2ca02c', 1 '#1f77b4', 2 '#ff7f0e', 3 '#000000', 4 '#9467bd', 5 '#d62728')
+set cbrange [-0.5:6.5]
+set cbtics 0,1,6
+set palette maxcolors 7 defined (0 '#2ca02c', 1 '#1f77b4', 2 '#ff7f0e', 3 '#000000', 4 '#9467bd', 5 '#d62728', 6 '#17becf')
 set key off
 set size ratio -1
-plot '/tmp/acc_full/map_mcc_tip_explicit_stol1e-05.csv' using (column('alpha')):(column('beta')):(column('outcome')) with image notitle
+plot 'docs/accuracy/map_mcc_tip_explicit_stol1e-05.csv' using (column('alpha')):(column('beta')):(column('outcome')) with image notitle
 reset
 set datafile separator ','
 set grid
 set key top left box opaque
-set title 'forward_euler: outcome'
+set title 'forward euler: outcome'
 set xlabel 'alpha: normal strain / (p/K_v)'
 set ylabel 'beta: tangential strain / (p/K_v)'
-set cbrange [-0.5:5.5]
-set cbtics 0,1,5
-set palette maxcolors 6 defined (0 '#2ca02c', 1 '#1f77b4', 2 '#ff7f0e', 3 '#000000', 4 '#9467bd', 5 '#d62728')
+set cbrange [-0.5:6.5]
+set cbtics 0,1,6
+set palette maxcolors 7 defined (0 '#2ca02c', 1 '#1f77b4', 2 '#ff7f0e', 3 '#000000', 4 '#9467bd', 5 '#d62728', 6 '#17becf')
 set key off
 set size ratio -1
-plot '/tmp/acc_full/map_mcc_tip_forward_euler.csv' using (column('alpha')):(column('beta')):(column('outcome')) with image notitle
+plot 'docs/accuracy/map_mcc_tip_forward_euler.csv' using (column('alpha')):(column('beta')):(column('outcome')) with image notitle
 reset
 set datafile separator ','
 set grid
@@ -70,12 +70,12 @@ set logscale cb
 set cbrange [1:*]
 set key off
 set size ratio -1
-plot '/tmp/acc_full/map_mcc_tip_implicit.csv' using (column('alpha')):(column('beta')):(column('iterations') < 1 ? 1 : column('iterations')) with image notitle
+plot 'docs/accuracy/map_mcc_tip_implicit.csv' using (column('alpha')):(column('beta')):(column('iterations') < 1 ? 1 : column('iterations')) with image notitle
 reset
 set datafile separator ','
 set grid
 set key top left box opaque
-set title 'explicit_stol1e-02: iterations / substeps'
+set title 'explicit stol1e-02: iterations / substeps'
 set xlabel 'alpha: normal strain / (p/K_v)'
 set ylabel 'beta: tangential strain / (p/K_v)'
 set palette rgbformulae 30,31,32
@@ -83,12 +83,12 @@ set logscale cb
 set cbrange [1:*]
 set key off
 set size ratio -1
-plot '/tmp/acc_full/map_mcc_tip_explicit_stol1e-02.csv' using (column('alpha')):(column('beta')):(column('iterations') < 1 ? 1 : column('iterations')) with image notitle
+plot 'docs/accuracy/map_mcc_tip_explicit_stol1e-02.csv' using (column('alpha')):(column('beta')):(column('iterations') < 1 ? 1 : column('iterations')) with image notitle
 reset
 set datafile separator ','
 set grid
 set key top left box opaque
-set title 'explicit_stol1e-05: iterations / substeps'
+set title 'explicit stol1e-05: iterations / substeps'
 set xlabel 'alpha: normal strain / (p/K_v)'
 set ylabel 'beta: tangential strain / (p/K_v)'
 set palette rgbformulae 30,31,32
@@ -96,12 +96,12 @@ set logscale cb
 set cbrange [1:*]
 set key off
 set size ratio -1
-plot '/tmp/acc_full/map_mcc_tip_explicit_stol1e-05.csv' using (column('alpha')):(column('beta')):(column('iterations') < 1 ? 1 : column('iterations')) with image notitle
+plot 'docs/accuracy/map_mcc_tip_explicit_stol1e-05.csv' using (column('alpha')):(column('beta')):(column('iterations') < 1 ? 1 : column('iterations')) with image notitle
 reset
 set datafile separator ','
 set grid
 set key top left box opaque
-set title 'forward_euler: iterations / substeps'
+set title 'forward euler: iterations / substeps'
 set xlabel 'alpha: normal strain / (p/K_v)'
 set ylabel 'beta: tangential strain / (p/K_v)'
 set palette rgbformulae 30,31,32
@@ -109,6 +109,6 @@ set logscale cb
 set cbrange [1:*]
 set key off
 set size ratio -1
-plot '/tmp/acc_full/map_mcc_tip_forward_euler.csv' using (column('alpha')):(column('beta')):(column('iterations') < 1 ? 1 : column('iterations')) with image notitle
+plot 'docs/accuracy/map_mcc_tip_forward_euler.csv' using (column('alpha')):(column('beta')):(column('iterations') < 1 ? 1 : column('iterations')) with image notitle
 unset multiplot
 set output

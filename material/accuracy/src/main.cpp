@@ -123,7 +123,7 @@ int run_material_point(const fs::path& out, bool quick, const Selection& sel) {
   CsvTable map_summary({"model", "start", "p", "q", "integrator", "stol", "max_error_pct", "median_error_pct",
                         "points", "ok", "failed_safely", "unsafe_failure", "silent_nan", "silent_negative_p",
                         "silent_drift", "flagged_unreliable", "max_iterations", "reference_points"});
-  map_summary.set_comment("max_error_pct", "max and median over the reference_points points whose GSL reference finished (0 if none)");
+  map_summary.set_comment("max_error_pct", "max and median over the reference_points points whose GSL reference finished and whose integration succeeded (outcome 0 or 6; 0 if none)");
   map_summary.set_comment("model", "0 microstructural, 1 modified Cam-clay (index in this run)");
   map_summary.set_comment("start", "0 tip, 1 critical_state, 2 dry_side, 3 low_p");
   for (std::size_t mi = 0; mi < models.size(); ++mi) {
@@ -155,7 +155,8 @@ int run_material_point(const fs::path& out, bool quick, const Selection& sel) {
         // Error statistics over the points whose GSL reference finished.
         std::vector<double> sorted;
         for (std::size_t i = 0; i < one.n_rows(); ++i)
-          if (one.at(i, "reference_ok") > 0) sorted.push_back(one.at(i, "error_pct"));
+          if (one.at(i, "reference_ok") > 0 && (one.at(i, "outcome") == 0 || one.at(i, "outcome") == 6))
+            sorted.push_back(one.at(i, "error_pct"));
         std::sort(sorted.begin(), sorted.end());
         const double reference_points = static_cast<double>(sorted.size());
         if (sorted.empty()) sorted.push_back(0.0);
