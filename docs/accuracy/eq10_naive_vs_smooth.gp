@@ -15,12 +15,12 @@ set xlabel 'p / p_x'
 set ylabel 'f'
 set yrange [-2:2]
 set key bottom right
-plot '/tmp/acc_full/eq10_naive_vs_smooth.csv' using (column('p_over_px')):(column('q_over_px') == 0.00 && column('naive_defined') > 0 ? column('f_naive') : 1/0) with lines title 'eq. (10) as written, q/p_x = 0.00', \
-     '/tmp/acc_full/eq10_naive_vs_smooth.csv' using (column('p_over_px')):(column('q_over_px') == 0.00 && 1 ? column('g_smooth') : 1/0) with lines dt 2 title 'smooth g/p_x, q/p_x = 0.00', \
-     '/tmp/acc_full/eq10_naive_vs_smooth.csv' using (column('p_over_px')):(column('q_over_px') == 0.20 && column('naive_defined') > 0 ? column('f_naive') : 1/0) with lines title 'eq. (10) as written, q/p_x = 0.20', \
-     '/tmp/acc_full/eq10_naive_vs_smooth.csv' using (column('p_over_px')):(column('q_over_px') == 0.20 && 1 ? column('g_smooth') : 1/0) with lines dt 2 title 'smooth g/p_x, q/p_x = 0.20', \
-     '/tmp/acc_full/eq10_naive_vs_smooth.csv' using (column('p_over_px')):(column('q_over_px') == 0.40 && column('naive_defined') > 0 ? column('f_naive') : 1/0) with lines title 'eq. (10) as written, q/p_x = 0.40', \
-     '/tmp/acc_full/eq10_naive_vs_smooth.csv' using (column('p_over_px')):(column('q_over_px') == 0.40 && 1 ? column('g_smooth') : 1/0) with lines dt 2 title 'smooth g/p_x, q/p_x = 0.40'
+plot 'docs/accuracy/eq10_naive_vs_smooth.csv' using (column('p_over_px')):(column('q_over_px') == 0.00 && column('naive_defined') > 0 ? column('f_naive') : 1/0) with lines title 'eq. (10) as written, q/p_x = 0.00', \
+     'docs/accuracy/eq10_naive_vs_smooth.csv' using (column('p_over_px')):(column('q_over_px') == 0.00 && 1 ? column('g_smooth') : 1/0) with lines dt 2 title 'smooth g/p_x, q/p_x = 0.00', \
+     'docs/accuracy/eq10_naive_vs_smooth.csv' using (column('p_over_px')):(column('q_over_px') == 0.20 && column('naive_defined') > 0 ? column('f_naive') : 1/0) with lines title 'eq. (10) as written, q/p_x = 0.20', \
+     'docs/accuracy/eq10_naive_vs_smooth.csv' using (column('p_over_px')):(column('q_over_px') == 0.20 && 1 ? column('g_smooth') : 1/0) with lines dt 2 title 'smooth g/p_x, q/p_x = 0.20', \
+     'docs/accuracy/eq10_naive_vs_smooth.csv' using (column('p_over_px')):(column('q_over_px') == 0.40 && column('naive_defined') > 0 ? column('f_naive') : 1/0) with lines title 'eq. (10) as written, q/p_x = 0.40', \
+     'docs/accuracy/eq10_naive_vs_smooth.csv' using (column('p_over_px')):(column('q_over_px') == 0.40 && 1 ? column('g_smooth') : 1/0) with lines dt 2 title 'smooth g/p_x, q/p_x = 0.40'
 reset
 set datafile separator ','
 set grid
@@ -30,11 +30,11 @@ set xlabel 'p / p_x'
 set ylabel '|df/dp| (per p_x)'
 set logscale y
 set key top left
-plot '/tmp/acc_full/eq10_naive_vs_smooth.csv' using (column('p_over_px')):(column('q_over_px') == 0.00 && column('naive_defined') > 0 ? abs(column('dfdp_naive')) : 1/0) with lines title 'eq. (10), q/p_x = 0.00', \
-     '/tmp/acc_full/eq10_naive_vs_smooth.csv' using (column('p_over_px')):(column('q_over_px') == 0.00 && 1 ? abs(column('dgdp_smooth')) : 1/0) with lines dt 2 title 'smooth, q/p_x = 0.00', \
-     '/tmp/acc_full/eq10_naive_vs_smooth.csv' using (column('p_over_px')):(column('q_over_px') == 0.20 && column('naive_defined') > 0 ? abs(column('dfdp_naive')) : 1/0) with lines title 'eq. (10), q/p_x = 0.20', \
-     '/tmp/acc_full/eq10_naive_vs_smooth.csv' using (column('p_over_px')):(column('q_over_px') == 0.20 && 1 ? abs(column('dgdp_smooth')) : 1/0) with lines dt 2 title 'smooth, q/p_x = 0.20', \
-     '/tmp/acc_full/eq10_naive_vs_smooth.csv' using (column('p_over_px')):(column('q_over_px') == 0.40 && column('naive_defined') > 0 ? abs(column('dfdp_naive')) : 1/0) with lines title 'eq. (10), q/p_x = 0.40', \
-     '/tmp/acc_full/eq10_naive_vs_smooth.csv' using (column('p_over_px')):(column('q_over_px') == 0.40 && 1 ? abs(column('dgdp_smooth')) : 1/0) with lines dt 2 title 'smooth, q/p_x = 0.40'
+plot 'docs/accuracy/eq10_naive_vs_smooth.csv' using (column('p_over_px')):(column('q_over_px') == 0.00 && column('naive_defined') > 0 ? abs(column('dfdp_naive')) : 1/0) with lines title 'eq. (10), q/p_x = 0.00', \
+     'docs/accuracy/eq10_naive_vs_smooth.csv' using (column('p_over_px')):(column('q_over_px') == 0.00 && 1 ? abs(column('dgdp_smooth')) : 1/0) with lines dt 2 title 'smooth, q/p_x = 0.00', \
+     'docs/accuracy/eq10_naive_vs_smooth.csv' using (column('p_over_px')):(column('q_over_px') == 0.20 && column('naive_defined') > 0 ? abs(column('dfdp_naive')) : 1/0) with lines title 'eq. (10), q/p_x = 0.20', \
+     'docs/accuracy/eq10_naive_vs_smooth.csv' using (column('p_over_px')):(column('q_over_px') == 0.20 && 1 ? abs(column('dgdp_smooth')) : 1/0) with lines dt 2 title 'smooth, q/p_x = 0.20', \
+     'docs/accuracy/eq10_naive_vs_smooth.csv' using (column('p_over_px')):(column('q_over_px') == 0.40 && column('naive_defined') > 0 ? abs(column('dfdp_naive')) : 1/0) with lines title 'eq. (10), q/p_x = 0.40', \
+     'docs/accuracy/eq10_naive_vs_smooth.csv' using (column('p_over_px')):(column('q_over_px') == 0.40 && 1 ? abs(column('dgdp_smooth')) : 1/0) with lines dt 2 title 'smooth, q/p_x = 0.40'
 unset multiplot
 set output
