@@ -324,7 +324,10 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
   auto D = [&] { return tensor::isotropic_stiffness(mod.K, mod.G); };
   const tensor::Invariants tr = tensor::invariants(sc_tr, set);
   const double px_n = law.p_x(state_n);
-  const double y_n = std::log(px_n);
+  // Unknown 3 is y = ln(p_x/p_x,n) (0 at the start: no log, and no exp at the
+  // trial state); p_x = p_x,n e^y.
+  constexpr double y_n = 0.0;
+  auto px_of = [px_n](double y) { return y == 0.0 ? px_n : px_n * std::exp(y); };
   const double e_new = void_ratio_after(e_n, volumetric_compression(strain_increment));
   const double tol = options.yield_tolerance;
 
@@ -349,7 +352,7 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
     const double p = law.p_min;
     const double d_eps_v_p = (tr.p - p) / rm.K_p;  // negative: opening
     const double d_eps_q_p = tr.q / rm.G_q;
-    const double px = std::max(std::exp(y_n + H * d_eps_v_p), law.p_min);
+    const double px = std::max(px_of(y_n + H * d_eps_v_p), law.p_min);
     Vector6 sc = tensor::compose(p, 0.0, tr.direction, sc_tr, set);
     if (set == InvariantSet::plane_2d) sc(2) = sc_tr(2) - rm.c33 * (tr.p - p);
     res.stress = -sc;
@@ -369,7 +372,7 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
   using Vec4 = Eigen::Matrix<double, 4, 1>;
   using Mat4 = Eigen::Matrix<double, 4, 4>;
   auto residual = [&](const Vec4& x, Vec4& r, Mat4* J) {
-    const double p = x(0), q = x(1), dl = x(2), px = std::exp(x(3));
+    const double p = x(0), q = x(1), dl = x(2), px = px_of(x(3));
     const yield::Derivatives f = law.yield(p, q, px);
     const flow::Direction g = law.flow(p, q, px, f);
     r(0) = (p - tr.p) / rm.K_p + dl * g.m(0);
@@ -414,7 +417,7 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
       const double m0 = merit(r);
       double alpha = 1.0;
       if (x(1) + dx(1) < 0) {  // q would become negative
-        const double pxx = std::exp(x(3));
+        const double pxx = px_of(x(3));
         const bool vertex_applies = law.flow(x(0), 0.0, pxx, law.yield(x(0), 0.0, pxx)).m(1) > 0;
         if (vertex_applies && (vertex_shortcut || x(1) <= 1e-12 * px_n)) return 2;
         if (x(1) > 1e-12 * px_n) alpha = 0.9 * x(1) / (-dx(1));  // damp towards q = 0
@@ -441,7 +444,7 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
   using Vec3 = Eigen::Vector3d;
   using Mat3 = Eigen::Matrix3d;
   auto residual_v = [&](const Vec3& z_, Vec3& r_, Mat3* J_) {
-    const double p = z_(0), dl = z_(1), px = std::exp(z_(2));
+    const double p = z_(0), dl = z_(1), px = px_of(z_(2));
     const yield::Derivatives f = law.yield(p, 0.0, px);
     const flow::Direction g = law.flow(p, 0.0, px, f);
     r_(0) = (p - tr.p) / rm.K_p + dl * g.m(0);
@@ -529,7 +532,7 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
         if (H * vol > 50.0) return Side::inside;
         if (H * vol < -50.0) return Side::outside;
         const double y = y_n + H * vol;
-        const double px = std::exp(y), q = eta * p;
+        const double px = px_of(y), q = eta * p;
         const yield::Derivatives f = law.yield(p, q, px);
         if (!std::isfinite(f.value)) return Side::outside;
         if (!(f.value > -1.0)) return Side::inside;
@@ -560,7 +563,7 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
           if (!(p >= law.p_min)) return Side::inside;
           if (H * dl * mp > 50.0) return Side::inside;
           const double y = y_n + H * dl * mp;
-          const double px = std::exp(y);
+          const double px = px_of(y);
           const yield::Derivatives f = law.yield(p, 0.0, px);
           if (!std::isfinite(f.value)) return Side::outside;
           if (!(f.value > -1.0)) return Side::inside;
@@ -609,7 +612,7 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
   if (!converged || x(2) < 0 || !all_finite(x))
     return failure(stress_n, state_n, Status::max_iterations, 0.25, it);
 
-  const double p = x(0), q = x(1), px = std::exp(x(3));
+  const double p = x(0), q = x(1), px = px_of(x(3));
   const double d_eps_v_p = (tr.p - p) / rm.K_p;
   const double d_eps_q_p = (tr.q - q) / rm.G_q;
   Vector6 sc = tensor::compose(p, q, tr.direction, sc_tr, set);
