@@ -275,14 +275,25 @@ enum class Side { valid, outside, inside };  ///< valid: R, dR usable; outside/i
 /// bisection. Converged when |f| <= tol.
 template <class Eval>
 bool bracketed_newton(Eval&& eval, double a, const ScalarPoint& Pa, double b, double tol, int max_iter,
-                      ScalarPoint& out, int& iterations) {
+                      ScalarPoint& out, int& iterations, bool geometric_from_zero = false) {
   double x = a;
   ScalarPoint P = Pa;
   bool newton = true;
+  int zero_bisections = 0;
   for (int k = 0; k < max_iter; ++k) {
     const double lo = std::min(a, b), hi = std::max(a, b);
-    double xn = newton && P.dR != 0 ? x - P.R / P.dR : 0.5 * (a + b);
-    if (!(xn > lo && xn < hi)) xn = 0.5 * (a + b);
+    // bisection: geometric where the bracket spans decades (the stress-ratio
+    // root can sit at the tip fade, q/p ~ 1e-6, from a trial ratio ~ 0.2)
+    // (from a bracket [0, hi]: halve once, then jump by 1e-3)
+    double xn = newton && P.dR != 0 ? x - P.R / P.dR : -1.0;
+    if (!(xn > lo && xn < hi)) {
+      if (lo > 0 && hi > 10 * lo)
+        xn = std::sqrt(lo * hi);
+      else if (lo == 0 && geometric_from_zero && zero_bisections++ > 0)
+        xn = 1e-3 * hi;
+      else
+        xn = 0.5 * (a + b);
+    }
     ++iterations;
     ScalarPoint Pn;
     const Side side = eval(xn, Pn);
@@ -552,7 +563,7 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
       const Side side_a = eval_eta(eta_a, Pa);
       if (side_a == Side::outside || (side_a == Side::valid && Pa.R > 0)) {
         if (side_a != Side::valid) Pa = ScalarPoint{};  // bisect first: no derivative there
-        ok = bracketed_newton(eval_eta, eta_a, Pa, 0.0, tol, 120, sol, its);
+        ok = bracketed_newton(eval_eta, eta_a, Pa, 0.0, tol, 120, sol, its, true);
       }
     } else {
       const flow::Direction g0 = law.flow(1.0, 0.0, 1.0, no_f);
