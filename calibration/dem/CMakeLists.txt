@@ -17,6 +17,13 @@ endif()
 microplast_set_warnings(microplast_dem)
 # sqrt without the errno check (no branch + libm call per contact); results unchanged
 target_compile_options(microplast_dem PRIVATE -fno-math-errno)
+# Optional machine-specific build of the DEM kernels (AVX-512/FMA on the development EPYC:
+# 1.19x faster, docs/performance.md). Off by default: such binaries do not run on older
+# CPUs, and FMA changes the rounding (results differ from a generic build in the last bits).
+option(MICROPLAST_DEM_NATIVE "Build microplast_dem with -march=native" OFF)
+if(MICROPLAST_DEM_NATIVE)
+  target_compile_options(microplast_dem PRIVATE -march=native)
+endif()
 
 add_executable(microplast-dem apps/main.cpp)
 target_link_libraries(microplast-dem PRIVATE microplast_dem)
