@@ -24,7 +24,10 @@ stage "driver-drained-triaxial-mcc-example" "$driver_prog" preset drained_triaxi
 
 # DEM comparison: the constant-p shearing time series of the DEM, if any.
 driver_dem=""
-for f in "$root"/calibration/data/dem/*shear_p50*timeseries.csv "$root"/calibration/data/fits/inputs/*shear_p50*timeseries.csv "$results"/dem/*shear_p50*timeseries.csv; do
+# First choice: the series the embedded calibration was compared with (5651 disks,
+# running mean over +-0.25 % of eps_1, written by microplast-calibrate), so the RMS
+# printed here is the one in docs/calibration.md.
+for f in "$root"/calibration/data/fits/dem_shear_0_running_mean.timeseries.csv "$root"/calibration/data/dem/*shear_p50*timeseries.csv "$root"/calibration/data/fits/inputs/*shear_p50*timeseries.csv "$results"/dem/*shear_p50*timeseries.csv; do
   if [ -f "$f" ]; then driver_dem="$f"; break; fi
 done
 if [ -n "$driver_dem" ]; then
