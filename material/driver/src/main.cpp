@@ -43,7 +43,7 @@ void add_common(CLI::App* app, Common& c, bool with_out = true) {
                   "(default: the model file's model; microstructural for a calibration file)");
   app->add_option("--integrator", c.integrator, "implicit | explicit | forward_euler")
       ->capture_default_str();
-  app->add_option("--tolerance", c.tolerance, "explicit substepping STOL (default: file or 1e-6)");
+  app->add_option("--tolerance", c.tolerance, "explicit substepping STOL (default: file or 1e-4, IntegrationOptions)");
   app->add_option("--yield-tolerance", c.yield_tolerance, "|f| at convergence (default 1e-10)");
   app->add_option("--max-iterations", c.max_iterations, "local Newton iterations (default 50)");
   app->add_option("--p0", c.p0, "initial isotropic mean stress [Pa] (overrides the file)");
