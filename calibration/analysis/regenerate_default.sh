@@ -5,7 +5,7 @@
 #   calibration/data/dem/) -> microplast-calibrate run ->
 #   calibration/data/default_calibration.json + calibration/data/fits/
 #
-#   calibration/analysis/regenerate_default.sh [--build DIR] [--disks N] [--work DIR] [--dry-run]
+#   calibration/analysis/regenerate_default.sh [--build DIR] [--disks N] [--work DIR] [--dry-run] [--dem-dir DIR]
 #
 # --disks selects the committed data set: calibration/data/dem/isotropic_<N>/
 # (isotropic 5 kPa -> 1 MPa with holds and unload-reload cycles) and
@@ -21,19 +21,21 @@ build="$root/build/release"
 work="${TMPDIR:-/tmp}/microplast_default_$$"
 disks=""
 install=1
+dem_dir=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) build=$(cd "$2" && pwd); shift 2 ;;
     --work) work="$2"; shift 2 ;;
     --disks) disks="$2"; shift 2 ;;
     --dry-run) install=0; shift ;;
+    --dem-dir) dem_dir=$(cd "$2" && pwd); shift 2 ;;  # DEM data sets elsewhere (regenerate_from_scratch.sh)
     --skip-dem) shift ;;  # accepted for compatibility: no DEM is ever run here
-    *) echo "unknown option $1 (options: --build DIR --disks N --work DIR --dry-run)" >&2; exit 2 ;;
+    *) echo "unknown option $1 (options: --build DIR --disks N --work DIR --dry-run --dem-dir DIR)" >&2; exit 2 ;;
   esac
 done
 cal="$build/calibration/analysis/microplast-calibrate"
 [ -x "$cal" ] || { echo "missing $cal (build the target microplast-calibrate first, or pass --build)" >&2; exit 1; }
-dem="$root/calibration/data/dem"
+dem="${dem_dir:-$root/calibration/data/dem}"
 if [ -z "$disks" ]; then
   for d in $(ls -d "$dem"/isotropic_* 2>/dev/null | sed 's/.*_//' | sort -n); do
     ls -d "$dem"/shear_p*_"$d" > /dev/null 2>&1 && disks="$d"
