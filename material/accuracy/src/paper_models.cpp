@@ -11,6 +11,11 @@ double get(const ParameterSet& p, const char* name, double fallback) {
   return it == p.end() ? fallback : it->second;
 }
 
+// "invariants" parameter: 0 = the paper's plane_2d set, otherwise 3D (the model table's encoding).
+Invariants invariants_of(const ParameterSet& p) {
+  return get(p, "invariants", 0.0) == 0.0 ? Invariants::plane_2d : Invariants::three_d;
+}
+
 }  // namespace
 
 std::filesystem::path paper_calibration_file() { return MICROPLAST_PAPER_CALIBRATION; }
@@ -29,7 +34,7 @@ MicrostructuralParameters microstructural_rate_parameters(const ParameterSet& p)
   m.phi_cs_deg = get(p, "phi_cs_deg", m.phi_cs_deg);
   m.p_min = get(p, "p_min", m.p_min);
   m.flow_rule = static_cast<int>(get(p, "flow_rule", m.flow_rule));
-  m.invariants = get(p, "invariants", 0.0) == 0.0 ? Invariants::plane_2d : Invariants::three_d;
+  m.invariants = invariants_of(p);
   return m;
 }
 
@@ -40,7 +45,7 @@ CamClayParameters cam_clay_rate_parameters(const ParameterSet& p) {
   c.M = get(p, "M", c.M);
   c.nu = get(p, "nu", c.nu);
   c.p_min = get(p, "p_min", c.p_min);
-  c.invariants = get(p, "invariants", 0.0) == 0.0 ? Invariants::plane_2d : Invariants::three_d;
+  c.invariants = invariants_of(p);
   return c;
 }
 
