@@ -2108,6 +2108,26 @@ namespace microplast::fe
           ch = '_';
       return file;
     }
+
+    // The chart subcommands take "--option value" pairs; both read values
+    // and LABEL=path curve arguments through these two, so their messages
+    // agree.
+    std::string option_value(const std::vector<std::string> &args, std::size_t &i)
+    {
+      if (i + 1 >= args.size())
+        throw InputError("command line", args[i], "needs a value");
+      return args[++i];
+    }
+
+    std::pair<std::string, fs::path> labelled_path(const std::string &option,
+                                                   const std::string &value,
+                                                   const std::string &example)
+    {
+      const auto eq = value.find('=');
+      if (eq == std::string::npos || eq == 0)
+        throw InputError("command line", option, "expected LABEL=" + example + ", got '" + value + "'");
+      return {value.substr(0, eq), value.substr(eq + 1)};
+    }
   } // namespace
 
   int run_chart(const std::vector<std::string> &args)
@@ -2118,31 +2138,20 @@ namespace microplast::fe
     std::vector<std::pair<std::string, fs::path>> fe_runs;
     for (std::size_t i = 0; i < args.size(); ++i)
       {
-        auto value = [&](const std::string &name) {
-          if (i + 1 >= args.size())
-            throw InputError("command line", name, "needs a value");
-          return args[++i];
-        };
         if (args[i] == "--out")
-          out = value("--out");
+          out = option_value(args, i);
         else if (args[i] == "--dem-dir")
-          dem_dir = value("--dem-dir");
+          dem_dir = option_value(args, i);
         else if (args[i] == "--p")
-          p_target = Utilities::string_to_double(value("--p"));
+          p_target = Utilities::string_to_double(option_value(args, i));
         else if (args[i] == "--dem-window")
           {
-            window = Utilities::string_to_double(value("--dem-window"));
+            window = Utilities::string_to_double(option_value(args, i));
             if (!(window >= 0 && window < 0.2))
               throw InputError("command line", "--dem-window", "must be in [0, 0.2) (eps_1)");
           }
         else if (args[i] == "--fe")
-          {
-            const std::string v = value("--fe");
-            const auto eq = v.find('=');
-            if (eq == std::string::npos)
-              throw InputError("command line", "--fe", "expected LABEL=curve.csv, got '" + v + "'");
-            fe_runs.emplace_back(v.substr(0, eq), v.substr(eq + 1));
-          }
+          fe_runs.push_back(labelled_path("--fe", option_value(args, i), "curve.csv"));
         else
           throw InputError("command line", args[i], "unknown chart option (--out, --fe, --dem-dir, --p, --dem-window)");
       }
@@ -2352,28 +2361,17 @@ namespace microplast::fe
     std::vector<std::pair<std::string, fs::path>> runs;
     for (std::size_t i = 0; i < args.size(); ++i)
       {
-        auto value = [&](const std::string &name) {
-          if (i + 1 >= args.size())
-            throw InputError("command line", name, "needs a value");
-          return args[++i];
-        };
         if (args[i] == "--out")
-          out = value("--out");
+          out = option_value(args, i);
         else if (args[i] == "--steps")
           {
-            const int n = Utilities::string_to_int(value("--steps"));
+            const int n = Utilities::string_to_int(option_value(args, i));
             if (n < 1 || n > 20)
               throw InputError("command line", "--steps", "must be in [1, 20]");
             n_steps = unsigned(n);
           }
         else if (args[i] == "--run")
-          {
-            const std::string v = value("--run");
-            const auto eq = v.find('=');
-            if (eq == std::string::npos)
-              throw InputError("command line", "--run", "expected LABEL=newton.csv, got '" + v + "'");
-            runs.emplace_back(v.substr(0, eq), v.substr(eq + 1));
-          }
+          runs.push_back(labelled_path("--run", option_value(args, i), "newton.csv"));
         else
           throw InputError("command line", args[i], "unknown newton-chart option (--out, --run, --steps)");
       }
