@@ -1166,7 +1166,14 @@ std::vector<std::string> draw_figures(const fs::path& fits, const fs::path& out,
   std::vector<std::string> written;
   auto has = [&](const char* f) { return fs::exists(fits / f); };
   auto F = [&](const char* f) { return fs::absolute(fits / f); };
-  auto render = [&](const Figure& fig, const std::string& name) {
+  // Every figure puts its panels side by side, 650 px wide each (at most
+  // 1600 px), so the blocks below only say what is drawn.
+  auto render = [&](Figure fig, const std::string& name) {
+    if (fig.panels.size() > 1) {
+      fig.cols = int(fig.panels.size());
+      fig.width_px = std::min(1600, 650 * fig.cols);
+      fig.height_px = 600;
+    }
     std::string msg;
     if (microplast::render_png(fig, out / name, &msg)) written.push_back(name);
     else if (warnings) warnings->push_back(name + ": " + msg);
@@ -1174,9 +1181,6 @@ std::vector<std::string> draw_figures(const fs::path& fits, const fs::path& out,
   if (has("fig06_rose_hydrostatic.csv") && has("fig06_fit.csv")) {
     Figure f;
     f.title = "Fig. 6: N(alpha), 10-degree bins over 360 degrees";
-    f.cols = 2;
-    f.width_px = 1300;
-    f.height_px = 650;
     auto a = polar_panel("hydrostatic (start of shear)");
     a.series = {S(F("fig06_rose_hydrostatic.csv"), "angle_deg", "N", "N(alpha)", "lines", "lc rgb '#1f77b4'"),
                 S(F("fig06_fit.csv"), "angle_deg", "circle_hydrostatic", "circle N0", "lines", "dt 2 lc rgb '#444444'"),
@@ -1191,9 +1195,6 @@ std::vector<std::string> draw_figures(const fs::path& fits, const fs::path& out,
   if (has("fig07_pairs.csv")) {
     Figure f;
     f.title = "Fig. 7: steady, appearing and disappearing contacts (hydrostatic to peak)";
-    f.cols = 3;
-    f.width_px = 1600;
-    f.height_px = 600;
     const char* cols[3] = {"N_steady", "N_appearing", "N_disappearing"};
     const char* titles[3] = {"(a) steady N_s", "(b) appearing N_g", "(c) disappearing N_d"};
     for (int i = 0; i < 3; ++i) {
@@ -1230,9 +1231,6 @@ std::vector<std::string> draw_figures(const fs::path& fits, const fs::path& out,
   if (has("fig10_mobilized.csv")) {
     Figure f;
     f.title = "Fig. 10: macroscopic stress and dilatancy against the fabric on the mobilized plane";
-    f.cols = 2;
-    f.width_px = 1300;
-    f.height_px = 600;
     PlotPanel a, b;
     a.title = "eq. (2)";
     a.xlabel = "tan(1.08 phi_c)";
@@ -1269,9 +1267,6 @@ std::vector<std::string> draw_figures(const fs::path& fits, const fs::path& out,
     Figure f;
     f.title = "Hardening from the contraction in shear: p_x on the yield surface against eps_v^p";
     PlotPanel a, b;
-    f.cols = 2;
-    f.width_px = 1300;
-    f.height_px = 600;
     a.title = "eq. (10): p_x = p (1 + (q/(kappa p))^(1/n))";
     a.xlabel = "eps_v^p [%] (contracting branch, constant p)";
     a.ylabel = "ln(p_x/p)";
@@ -1309,9 +1304,6 @@ std::vector<std::string> draw_figures(const fs::path& fits, const fs::path& out,
   if (has("fig13_eq8_points.csv")) {
     Figure f;
     f.title = "Fig. 13: shearing at constant p, eq. (8)";
-    f.cols = 2;
-    f.width_px = 1300;
-    f.height_px = 600;
     PlotPanel a, b;
     a.title = "N = total of the rose (36 N0)";
     a.xlabel = "q/p";
@@ -1348,9 +1340,6 @@ std::vector<std::string> draw_figures(const fs::path& fits, const fs::path& out,
   if (has("fig02_isotropic.csv")) {
     Figure f;
     f.title = "Isotropic compression (Fig. 2) and N(p)";
-    f.cols = 2;
-    f.width_px = 1300;
-    f.height_px = 600;
     PlotPanel a, b;
     a.xlabel = "p [kPa]";
     a.ylabel = "e";
