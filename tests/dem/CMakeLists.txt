@@ -1,3 +1,4 @@
 # DEM tests (issue 3): reduced specimens, each asserting a number fixed by physics.
 microplast_add_gtest(test_dem_physics SOURCES test_physics.cpp LIBS microplast_dem LABELS dem)
 microplast_add_gtest(test_dem_scenario SOURCES test_scenario.cpp LIBS microplast_dem LABELS dem)
+microplast_add_gtest(test_dem_preparation SOURCES test_preparation.cpp LIBS microplast_dem LABELS dem)

@@ -187,7 +187,7 @@ Scenario parse_scenario(const json& j, const std::string& file) {
     else
       r.check_keys(st, w, {"type", "name", "control", "p", "sigma_3", "axial_strain", "inertial_number", "strain_rate",
                            "snapshot_interval", "snapshot_strains", "snapshot_stress_ratios", "snapshot_start",
-                           "snapshot_peak", "max_inertial_number", "servo_gain",
+                           "snapshot_peak", "peak_window", "max_inertial_number", "servo_gain",
                            "friction_angle_deg", "wall_friction_angle_deg", "reset_strain", "output_interval"});
     g.name = r.str(st, w, "name", g.type + std::to_string(k));
     if (g.name.empty() || g.name.find('/') != std::string::npos || !names.insert(g.name).second)
@@ -226,6 +226,7 @@ Scenario parse_scenario(const json& j, const std::string& file) {
     g.snapshot_stress_ratios = num_list("snapshot_stress_ratios", 0, 2);
     g.snapshot_start = r.boolean(st, w, "snapshot_start", true);
     g.snapshot_peak = r.boolean(st, w, "snapshot_peak", true);
+    g.peak_window = r.num(st, w, "peak_window", 0.005, 0, 0.1);
     if (st.contains("friction_angle_deg")) g.friction_angle_deg = r.num(st, w, "friction_angle_deg", 16, 0, 89);
     if (st.contains("wall_friction_angle_deg"))
       g.wall_friction_angle_deg = r.num(st, w, "wall_friction_angle_deg", 0, 0, 89);
@@ -600,7 +601,12 @@ bool Runner::advance_stage() {
     return false;
   }
   const double eps_stage = (st_.h_stage - sim_.box().ly()) / st_.h_stage;
-  const double ratio = row[8];  // time-averaged over the row interval
+  // Peak criterion: sigma_1/sigma_3 of the stresses averaged over the trailing peak_window
+  // of eps_1 (mean sigma_1 / mean sigma_3 of this stage's rows with eps_1 >= eps_1,now - window;
+  // the rows of a large specimen scatter by +-40 %, so the row ratio alone picks a fluctuation).
+  // No peak before the stage has covered one window (the first rows of shearing are transient).
+  // peak_window = 0: the row's own time-averaged ratio.
+  const double ratio = peak_window_ratio(g.peak_window);
   if (g.snapshot_peak && ratio > st_.best_ratio) {
     st_.best_ratio = ratio;
     if (eps_stage - st_.last_peak_check >= 0.0025) {
@@ -609,6 +615,22 @@ bool Runner::advance_stage() {
     }
   }
   return eps_stage >= g.axial_strain;
+}
+
+double Runner::peak_window_ratio(double window) const {
+  // rows_: t, eps_1, ..., sigma_1 [4], sigma_3 [5], ..., stress_ratio [8], ..., stage [21]
+  const auto& last = rows_.back();
+  if (!(window > 0)) return last[8];
+  double s1 = 0, s3 = 0;
+  bool full = false;  // the stage's rows reach back over the whole window (not at the start of shearing)
+  for (auto it = rows_.rbegin(); it != rows_.rend(); ++it) {
+    const auto& r = *it;
+    if (r[21] != last[21]) break;
+    if (r[1] < last[1] - window) { full = true; break; }
+    s1 += r[4];
+    s3 += r[5];
+  }
+  return full && s3 > 1e-9 ? s1 / s3 : 0.0;
 }
 
 void Runner::write_snapshot(const std::string& label) {
@@ -636,6 +658,8 @@ void Runner::write_snapshot(const std::string& label) {
       {"box", num(b.xlo) + " " + num(b.xhi) + " " + num(b.ylo) + " " + num(b.yhi)},
       {"seed", sc_.packing.empty() ? std::to_string(sc_.generation.seed) : "packing:" + sc_.packing},
       {"friction_angle_deg", num(std::atan(sim_.friction()) * 180.0 / std::numbers::pi)},
+      {"stress_ratio_window", g.type == "shear" && !rows_.empty() && rows_.back()[21] == st_.stage
+                                  ? num(peak_window_ratio(g.peak_window)) : num(0.0)},
       {"version", version_string()}};
   const fs::path base = fs::path(sc_.output_directory) / (sc_.name + "_" + g.name + "_" + label);
   write_contact_snapshot(base, sim_, cm);

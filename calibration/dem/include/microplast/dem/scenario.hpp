@@ -37,6 +37,7 @@ struct StageSpec {
   std::vector<double> snapshot_strains;       ///< explicit eps1 list (replaces the interval if given)
   std::vector<double> snapshot_stress_ratios; ///< q/p levels (filtered wall stresses), first crossing
   bool snapshot_start = true, snapshot_peak = true;
+  double peak_window = 0.005;       ///< eps1 width of the trailing mean behind the peak criterion (0: row ratio)
   // both
   std::optional<double> friction_angle_deg;  ///< sets tan(phi_mu) from this stage on
   std::optional<double> wall_friction_angle_deg;
@@ -111,6 +112,7 @@ class Runner {
   void progress(bool force);
   void control_step();
   std::string due_snapshot();  // label of a shear snapshot due at this step ("" if none)
+  double peak_window_ratio(double window) const;  // sigma_1/sigma_3 of the trailing eps1 window
 
   Scenario sc_;
   Simulation sim_;

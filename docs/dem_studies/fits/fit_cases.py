@@ -1,0 +1,119 @@
+#!/usr/bin/env python3
+"""kappa and n per DEM case (issue 7, DEM part): eq. (7) a, n and eq. (8) b, kappa = a/b
+fitted by `microplast-calibrate run` (as a user) on each case's isotropic run and its
+constant-p 50 kPa run, with the same manifest settings for every case:
+  eq. (7): starts 50, 100, 200 kPa on the isotropic run's loading hold ends, common window
+           (p_x - p)/p <= 4 (the embedded calibration's choice, docs/calibration.md);
+  eq. (8): the snapshots of the p = 50 kPa shear run, total normalisation, contact stress.
+
+  python3 docs/dem_studies/fits/fit_cases.py --cal BUILD/calibration/analysis/microplast-calibrate \
+      --work DIR --out docs/dem_studies/fits/fits.csv  LABEL:DEM_DIR:DISKS:SEED[:NOTE] ...
+DEM_DIR holds isotropic_<DISKS>/isotropic.timeseries.csv (+ snapshots) and
+shear_p50_<DISKS>/shear_p50.timeseries.csv (+ snapshots), the layout of
+calibration/data/dem and of docs/dem_studies/prep/run_campaign.sh.
+"""
+import argparse, glob, json, os, re, subprocess, sys, time
+
+
+def stages(series):
+    for l in open(series):
+        if l.startswith("# stages:"):
+            return [s.split("=", 1)[1] for s in l.split(":", 1)[1].split()]
+    raise SystemExit(f"{series}: no '# stages:' comment")
+
+
+def eps1(f):
+    for l in open(f):
+        if not l.startswith("#"):
+            break
+        if l.startswith("# eps_1:"):
+            return float(l.split(":", 1)[1])
+    return 1e9
+
+
+def manifest(dem, disks, seed, inp):
+    rel = lambda p: os.path.relpath(p, inp)
+    iso = f"{dem}/isotropic_{disks}/isotropic.timeseries.csv"
+    names = [s for s in stages(iso) if s != "prep"]
+    m = {"source": "dem", "seed": seed, "disks": disks, "p_ref": 50e3, "iso_p_min": 5e3, "ncl_p_min": 100e3,
+         "isotropic": [{"series": rel(iso), "stages": names, "reduce": "stage_end",
+                        "p_starts": [5e3, 20e3, 50e3, 100e3, 200e3]}],
+         "cycles": {"series": rel(iso), "stages": names, "reduce": "stage_end"},
+         "eq7_adopted_starts": [50e3, 100e3, 200e3], "eq7_x_max": 4.0, "shear": []}
+    d = f"{dem}/shear_p50_{disks}"
+    snaps = [f for f in glob.glob(f"{d}/shear_p50_shear_*.contacts.csv")
+             if not any(f.endswith(f"_shear_{x}.contacts.csv") for x in ("start", "peak", "end"))]
+    snaps.sort(key=eps1)
+    start, peak = f"{d}/shear_p50_shear_start.contacts.csv", f"{d}/shear_p50_shear_peak.contacts.csv"
+    lst = [start] + snaps + ([peak] if os.path.exists(peak) else [])
+    m["shear"].append({"series": rel(f"{d}/shear_p50.timeseries.csv"), "stages": ["shear"],
+                       "snapshots": [rel(s) for s in lst]})
+    m["network"] = [rel(f) for f in sorted(glob.glob(f"{dem}/isotropic_{disks}/isotropic_iso_*_end.contacts.csv"))
+                    if os.path.exists(f.replace(".contacts.csv", ".particles.csv"))]
+    for pk in sorted(glob.glob(f"{d}/packing_iso_*kPa_{disks}.txt")):  # committed 5651 data: no particle files
+        kpa = re.search(r"packing_iso_(\d+)kPa_", pk).group(1)
+        cf = f"{dem}/isotropic_{disks}/isotropic_iso_{kpa}kPa_end.contacts.csv"
+        if os.path.exists(cf) and not os.path.exists(cf.replace(".contacts.csv", ".particles.csv")):
+            m["network"].append({"contacts": rel(cf), "packing": rel(pk)})
+    m["scenario"] = f"{disks} disks, seed {seed}, {dem}"
+    return m
+
+
+def val(d, *keys):
+    for k in keys:
+        if not isinstance(d, dict) or k not in d:
+            return None
+        d = d[k]
+    return d
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--cal", required=True)
+    ap.add_argument("--work", required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("cases", nargs="+")
+    a = ap.parse_args()
+    cols = ["case", "disks", "seed", "eq7_a", "eq7_a_lo", "eq7_a_hi", "eq7_n", "eq7_n_lo", "eq7_n_hi", "eq7_r2",
+            "eq7_points", "eq8_b_total", "eq8_b_lo", "eq8_b_hi", "eq8_r2", "eq8_points", "kappa", "kappa_lo",
+            "kappa_hi", "dem_peak_q_over_p", "fit_status", "fit_wall_s", "note"]
+    rows = []
+    for spec in a.cases:
+        parts = spec.split(":")
+        label, dem, disks, seed = parts[0], os.path.abspath(parts[1]), int(parts[2]), int(parts[3])
+        note = parts[4] if len(parts) > 4 else ""
+        w = os.path.join(a.work, label)
+        inp = os.path.join(w, "inputs")
+        os.makedirs(inp, exist_ok=True)
+        json.dump(manifest(dem, disks, seed, inp), open(f"{inp}/manifest.json", "w"), indent=1)
+        t0 = time.time()
+        r = subprocess.run([a.cal, "run", "--manifest", f"{inp}/manifest.json", "--out", f"{w}/out"],
+                           capture_output=True, text=True)
+        wall = time.time() - t0
+        open(f"{w}/calibrate.log", "w").write(r.stdout + r.stderr)
+        status = "ok" if r.returncode == 0 else "refused: " + " ".join(
+            (l.strip() for l in (r.stdout + r.stderr).splitlines() if "rror" in l or "outside" in l)).replace(",", ";")[:200]
+        cal = f"{w}/out/calibration.json"
+        f = json.load(open(cal))["fits"] if r.returncode == 0 and os.path.exists(cal) else {}
+        e7, e8, k = f.get("eq7", {}), f.get("eq8", {}), f.get("kappa", {})
+        row = [label, disks, seed,
+               val(e7, "a", "value"), *(val(e7, "a", "ci95") or [None, None]),
+               val(e7, "n", "value"), *(val(e7, "n", "ci95") or [None, None]), val(e7, "r2"), val(e7, "n_points"),
+               val(e8, "b_total", "value"), *(val(e8, "b_total", "ci95") or [None, None]), val(e8, "r2"),
+               val(e8, "n_points"),
+               val(k, "total", "value"), *(val(k, "total", "ci95") or [None, None]), val(k, "dem_peak_q_over_p"),
+               status, round(wall, 1), note]
+        rows.append(row)
+        print(label, status, f"a={row[3]} n={row[6]} b={row[11]} kappa={row[16]} ({wall:.1f} s)", flush=True)
+    fmt = lambda v: "" if v is None else (f"{v:.6g}" if isinstance(v, float) else str(v))
+    with open(a.out + ".tmp", "w") as o:
+        o.write("# kappa and n per DEM case: docs/dem_studies/fits/fit_cases.py (command in docs/dem.md); "
+                "eq7 starts 50/100/200 kPa, x <= 4; eq8 total normalisation, contact stress, p = 50 kPa snapshots\n")
+        o.write(",".join(cols) + "\n")
+        for r in rows:
+            o.write(",".join(fmt(v) for v in r) + "\n")
+    os.replace(a.out + ".tmp", a.out)
+
+
+if __name__ == "__main__":
+    main()
