@@ -102,12 +102,14 @@ TEST(YieldDerivatives, SmoothEq10HasTheZeroSetOfTheWrittenForm) {
 // D = sin phi - 2 cos phi tan(phi - phi_cs); derivatives against FD
 // (relative 1e-6, plus the FD rounding floor 1e-14/h: m_q = 1 - O(1e-12) far
 // from the tip has a derivative ~1e-17 that FD cannot see). Samples include
-// the tip limit form, q = 0.5, 1 and 3 eta_fade p.
+// the tip limit form, q = 0.5, 1 and 3 eta_fade p, for the default fade and
+// the ends of the study in docs/models/stress_dilatancy.md (1e-6, 3e-2).
 TEST(FlowDerivatives, StressDilatancyDirectionAndDerivativeMatchFiniteDifferences) {
-  std::vector<Eigen::Vector3d> points(std::begin(samples), std::end(samples));
-  for (double k : {0.5, 1.0, 3.0}) points.push_back({50e3, k * flow::StressDilatancy::eta_fade * 50e3, 100e3});
+  for (double fade : {flow::StressDilatancy::default_eta_fade, 1e-6, 3e-2})
   for (InvariantSet set : {InvariantSet::plane_2d, InvariantSet::three_d}) {
-    const flow::StressDilatancy sd{10.0 * 3.14159265358979 / 180, set};
+    std::vector<Eigen::Vector3d> points(std::begin(samples), std::end(samples));
+    for (double k : {0.5, 1.0, 3.0}) points.push_back({50e3, k * fade * 50e3, 100e3});
+    const flow::StressDilatancy sd{10.0 * 3.14159265358979 / 180, set, fade};
     for (const auto& x : points) {
       const flow::Direction d = sd.direction(x(0), x(1));
       for (int i = 0; i < 2; ++i) {
@@ -118,7 +120,7 @@ TEST(FlowDerivatives, StressDilatancyDirectionAndDerivativeMatchFiniteDifference
         const Eigen::Vector2d fd = (sd.direction(xp(0), xp(1)).m - sd.direction(xm(0), xm(1)).m) / (2 * h);
         for (int k = 0; k < 2; ++k)
           EXPECT_NEAR(d.dm(k, i), fd(k), rel_tol * (std::abs(fd(k)) + d.dm.cwiseAbs().maxCoeff()) + 1e-14 / h)
-              << "p " << x(0) << " q " << x(1) << " component " << k << " wrt " << i;
+              << "fade " << fade << " p " << x(0) << " q " << x(1) << " component " << k << " wrt " << i;
       }
     }
   }

@@ -1,9 +1,10 @@
 // Return mapping and tangents of every model composition.
 //
 // Expected answers and tolerances:
-//  * consistent tangent (implicit) = central-difference tangent of the
+//  * consistent tangent (implicit) = finite-difference tangent of the
 //    integrated stress: ||T - T_fd|| / ||T_fd|| < 1e-6 (local tolerance 1e-13,
-//    FD step 1e-7: rounding ~1e-11, truncation ~1e-8);
+//    central differences at 1e-7 and 5e-8, Richardson-extrapolated: rounding
+//    ~1e-11, truncation O(h^4));
 //  * |f| <= 1e-10 after a converged implicit return;
 //  * an elastic step returns the elastic tangent exactly (1e-12 relative);
 //  * non-associated flow gives a non-symmetric tangent (||T - T^T|| / ||T|| > 1e-3).
@@ -26,8 +27,8 @@ using namespace microplast::testing;
 
 namespace {
 
-Matrix6 numerical_tangent(const Model& m, const Vector6& s, const StateVector& st, const Vector6& de,
-                          const IntegrationOptions& o, double h = 1e-7) {
+Matrix6 central_difference(const Model& m, const Vector6& s, const StateVector& st, const Vector6& de,
+                           const IntegrationOptions& o, double h) {
   Matrix6 T;
   for (int j = 0; j < 6; ++j) {
     Vector6 dp = de, dm = de;
@@ -36,6 +37,15 @@ Matrix6 numerical_tangent(const Model& m, const Vector6& s, const StateVector& s
     T.col(j) = (m.integrate(s, st, dp, o).stress - m.integrate(s, st, dm, o).stress) / (2 * h);
   }
   return T;
+}
+/// Richardson-extrapolated central differences (steps h and h/2): truncation
+/// O(h^4). Needed where a step ends inside the stress-dilatancy tip fade
+/// (q/p ~ eta_fade = 1e-3 after a 1e-4 increment from the tip), where plain
+/// central differences at h = 1e-7 are off by 5.5e-6 through h^2 truncation
+/// alone (measured: 5.5e-4, 5.0e-5, 5.5e-6, 5.0e-7, 5.5e-8 at h = 1e-6 ... 1e-8).
+Matrix6 numerical_tangent(const Model& m, const Vector6& s, const StateVector& st, const Vector6& de,
+                          const IntegrationOptions& o, double h = 1e-7) {
+  return (4 * central_difference(m, s, st, de, o, 0.5 * h) - central_difference(m, s, st, de, o, h)) / 3;
 }
 
 /// A sheared state on the yield surface: 20 plastic steps along a shear path from p0.

@@ -10,8 +10,9 @@
 //    relative 1e-8 (return tolerance 1e-10); D from std::tan, not the library;
 //  * plastic dissipation p d eps_v^p + q d eps_q^p > 0 on every plastic step of
 //    every composition; for stress-dilatancy in plane_2d it equals
-//    4 p cos phi (tan phi - tan(phi - phi_cs)) d eps_q^p (relative 1e-8, at
-//    q/p > 0.05 where the tip fade changes the ratio by < 2e-10);
+//    4 p cos phi (tan phi - tan(phi - phi_cs)) d eps_q^p + the tip fade's
+//    share 2 p D (sqrt(1 + (eta_fade/eta)^2) - 1) d eps_q^p (relative 1e-8,
+//    at q/p > 0.05);
 //  * constant p = 50 kPa plane-strain shearing with the stiff contact-density
 //    hardening of the 800-disk DEM calibration (H = h_N/beta = 8.36e4,
 //    K = 2.46 GPa): every implicit step converged (no internal cut: the case
@@ -135,6 +136,7 @@ TEST(StressDilatancy, ImplicitPlasticStrainRatioIsFTimesDOfTheEndStressRatio) {
                                   }()}) {
       const auto m = make_model("microstructural", P);
       const double phi_cs = P.at("phi_cs_deg") * pi / 180;
+      const double fade = m->parameters().at("eta_fade");
       InitialConditions ic;
       ic.stress = isotropic(50e3);
       std::mt19937 rng(7);
@@ -153,7 +155,7 @@ TEST(StressDilatancy, ImplicitPlasticStrainRatioIsFTimesDOfTheEndStressRatio) {
             const double eta = e.q / e.p;
             const double sin_phi = set == 0 ? eta / 2 : 3 * eta / (6 + eta);
             const double expected = (set == 0 ? 2.0 : 1.5) * dilatancy_D(sin_phi, phi_cs) *
-                                    std::sqrt(1 + std::pow(flow::StressDilatancy::eta_fade / eta, 2));
+                                    std::sqrt(1 + std::pow(fade / eta, 2));
             const double dv = r.state[3] - st[3], dq = r.state[4] - st[4];
             ASSERT_GT(dq, 0);
             EXPECT_NEAR(dv / dq, expected, 1e-8 * std::max(1.0, std::abs(expected)))
@@ -199,10 +201,13 @@ TEST(StressDilatancy, PlasticDissipationIsPositiveOnEveryPlasticStep) {
           const double dv = r.state[iv] - st[iv], dq = r.state[iq] - st[iq];
           const double work = e.p * dv + e.q * dq;
           EXPECT_GT(work, 0) << c.label << " p " << e.p << " q " << e.q;
-          if (micro && c.parameters.at("flow_rule") == 1 && set == 0 && e.q > 0.05 * e.p) {  // fade < 2e-10
+          if (micro && c.parameters.at("flow_rule") == 1 && set == 0 && e.q > 0.05 * e.p) {
             const double sin_phi = e.q / (2 * e.p), phi = std::asin(sin_phi);
             const double phi_cs = c.parameters.at("phi_cs_deg") * pi / 180;
-            const double expected = 4 * e.p * std::cos(phi) * (std::tan(phi) - std::tan(phi - phi_cs)) * dq;
+            // + the tip fade's share: d eps_v^p = 2 D s d eps_q^p with s = sqrt(1 + (eta_fade/eta)^2)
+            const double fade_factor = std::sqrt(1 + std::pow(m->parameters().at("eta_fade") * e.p / e.q, 2));
+            const double expected = 4 * e.p * std::cos(phi) * (std::tan(phi) - std::tan(phi - phi_cs)) * dq +
+                                    2 * e.p * dilatancy_D(sin_phi, phi_cs) * (fade_factor - 1) * dq;
             EXPECT_NEAR(work, expected, 1e-8 * expected) << c.label;
           }
           ++plastic;
@@ -380,7 +385,7 @@ TEST(StressDilatancy, TangentAtAnIsotropicPlasticStateIsFiniteAndMatchesFiniteDi
     const double m_p0 = (set == 0 ? 2.0 : 1.5) * dilatancy_D(0.0, phi_cs);
     const double dlambda = (r.state[3] - st[3]) / m_p0;
     const double G_q = set == 0 ? 4 * G : 3 * G;
-    const double shear = 2 * G / (1 + G_q * dlambda / (flow::StressDilatancy::eta_fade * e.p));
+    const double shear = 2 * G / (1 + G_q * dlambda / (m->parameters().at("eta_fade") * e.p));
     EXPECT_GT(shear, 0);
     EXPECT_NEAR(r.tangent(3, 3) / shear, 1.0, 1e-9) << "set " << set;
     Matrix6 T_fd;

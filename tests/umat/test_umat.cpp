@@ -221,6 +221,49 @@ TEST(UmatTangent, MicrostructuralStressDilatancyTangentIsNonSymmetricAndMatchesF
   }
 }
 
+// PROPS of session 2 (13 microstructural parameters, before eta_fade was
+// appended as PROPS 14; with and without the six tail entries) still define
+// the model, with eta_fade at its default: the same stress and DDSDDE
+// bit for bit as the full layout with PROPS(14) = default. A different
+// PROPS(14) reaches the model: at an isotropic plastic state the shear
+// modulus is 2G/(1 + G_q dlambda/(eta_fade p)), so it grows with eta_fade
+// (checked: DDSDDE(12,12) at eta_fade = 1e-2 larger than at the default).
+TEST(UmatProps, LayoutWithoutTheAppendedEtaFadeGivesTheDefaultAndPropsFourteenReachesTheModel) {
+  const auto run_with = [](std::vector<double> props) {
+    Call c;
+    c.cmname = "MICROSTRUCTURAL";
+    c.resize(4);
+    c.props = std::move(props);
+    umat_test::start_isotropic(c, 50e3, "microstructural");
+    const double d[4] = {-1e-4, -1e-4, 0.0, 0.0};  // isotropic compression from the NC tip: plastic, q = 0
+    for (int i = 0; i < 4; ++i) c.dstran[std::size_t(i)] = d[i];
+    c.run();
+    return c;
+  };
+  const std::vector<double> full = umat_test::props_for("microstructural", umat_test::microstructural_parameters());
+  ASSERT_EQ(int(full.size()), 20);  // 14 parameters + 6
+  std::vector<double> legacy(full.begin(), full.begin() + 13);
+  legacy.insert(legacy.end(), full.end() - 6, full.end());
+  const std::vector<double> legacy_short(full.begin(), full.begin() + 13);
+  const Call ref = run_with(full);
+  ASSERT_GT(ref.pnewdt, 1.0) << last_error();
+  for (const auto& props : {legacy, legacy_short}) {
+    const Call c = run_with(props);
+    ASSERT_GT(c.pnewdt, 1.0) << "NPROPS " << props.size() << ": " << last_error();
+    EXPECT_EQ(c.stress, ref.stress) << "NPROPS " << props.size();
+    EXPECT_EQ(c.ddsdde, ref.ddsdde) << "NPROPS " << props.size();
+  }
+  std::vector<double> stiff = full;
+  stiff[13] = 1e-2;
+  const Call s = run_with(stiff);
+  ASSERT_GT(s.pnewdt, 1.0) << last_error();
+  EXPECT_GT(s.D(3, 3), 1.5 * ref.D(3, 3)) << "PROPS(14) eta_fade does not reach the model";
+  std::vector<double> wrong(full.begin(), full.begin() + 12);  // neither layout
+  const Call w = run_with(wrong);
+  EXPECT_LT(w.pnewdt, 1.0);
+  EXPECT_NE(last_error().find("NPROPS"), std::string::npos) << last_error();
+}
+
 TEST(UmatFailure, NanIncrementKeepsStressAndStateAndCutsTheStep) {
   Call c = mcc_plastic_call(6);
   Call init = c;

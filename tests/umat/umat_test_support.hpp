@@ -53,18 +53,19 @@ struct Call {
   }
 };
 
-/// PROPS for `model` from named parameters (order from the library's table
-/// through microplast_umat_prop_name) plus the six tail entries
-/// (integrator, yield tol, substep tol, max iterations, OCR, e0).
-inline std::vector<double> props_for(const char* model, const microplast::ParameterSet& values,
+/// PROPS for `model` (library name) from named parameters (order from the
+/// library's table through microplast_umat_prop_name; parameters not given
+/// take the table's default, as make_model fills them) plus the six tail
+/// entries (integrator, yield tol, substep tol, max iterations, OCR, e0).
+inline std::vector<double> props_for(const char* model, const microplast::ParameterSet& given,
                                      std::array<double, 6> tail = {0, 0, 0, 0, 1, 0}) {
+  const microplast::ParameterSet values = microplast::make_model(model, given)->parameters();
   const int n = microplast_umat_nprops(model);
   std::vector<double> props;
   for (int i = 0; i < n - 6; ++i) {
     char name[64];
     microplast_umat_prop_name(model, i, name, sizeof name);
-    const auto it = values.find(std::string(name));
-    props.push_back(it == values.end() ? 0.0 : it->second);
+    props.push_back(values.at(std::string(name)));
   }
   for (double t : tail) props.push_back(t);
   return props;

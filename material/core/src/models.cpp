@@ -103,7 +103,7 @@ struct MicrostructuralLaw {
         elastic{P.at("K_ref"), P.at("p_ref"), P.at("m_K"), P.at("nu"), P.at("p_min")},
         surface{P.at("kappa"), P.at("n")},
         associated(P.at("flow_rule") == 0),
-        dilatancy{P.at("phi_cs_deg") * deg, invariants},
+        dilatancy{P.at("phi_cs_deg") * deg, invariants, P.at("eta_fade")},
         contacts{P.at("N_ref"), P.at("p_ref"), P.at("beta"), P.at("h_N")},
         eta_most_dilative(dilatancy.most_dilative_stress_ratio()) {}
 
@@ -115,6 +115,7 @@ struct MicrostructuralLaw {
   /// Stress-dilatancy: m = m(q/p), the implicit return is a scalar equation in q/p.
   bool flow_depends_on_stress_ratio_only() const { return !associated; }
   double flow_stress_ratio_limit() const { return eta_most_dilative; }
+  double flow_tip_fade() const { return dilatancy.eta_fade; }
   double p_x(const StateVector& s) const { return contacts.p_x(s[0]); }
   double void_ratio(const StateVector& s) const { return s[2]; }
   double hardening_modulus(double /*e*/) const { return contacts.modulus(); }

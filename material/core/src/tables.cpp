@@ -1,6 +1,8 @@
 // Parameter and state tables (names and bounds as docs/calibration_schema.md).
 #include "microplast/models/tables.hpp"
 
+#include "microplast/flow/stress_dilatancy.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -40,6 +42,10 @@ const std::vector<ParameterSpec>& microstructural_specs() {
       spec("p_min", "Pa", 0, true, inf, true, "floor of p in elasticity and yield evaluation (tension guard)", 1.0),
       spec("flow_rule", "-", 0, false, 1, false, "0 = associated, 1 = stress_dilatancy (eqs. 2, 3, 5, 6)", 1.0, true),
       spec("invariants", "-", 0, false, 1, false, "0 = plane_2d (p = (s1+s3)/2, q = s1-s3), 1 = 3d", 0.0, true),
+      // appended in session 3 (last, so PROPS 1..13 keep their meaning; the UMAT accepts the old NPROPS)
+      spec("eta_fade", "1", 0, true, 0.1, false,
+           "tip fade of the stress-dilatancy flow: m_q = eta/sqrt(eta^2 + eta_fade^2) (limit form at q = 0)",
+           flow::StressDilatancy::default_eta_fade),
   };
   return t;
 }

@@ -87,6 +87,10 @@ std::span<const VariableInfo> state_table(int index) {
   return models::state_infos(model_names[index]);
 }
 int n_model_parameters(int index) { return int(parameter_table(index).size()); }
+int n_legacy_model_parameters(int index) {
+  // microstructural: eta_fade (PROPS 14) was appended in session 3
+  return model_names[index] == "microstructural" ? n_model_parameters(index) - 1 : n_model_parameters(index);
+}
 int n_model_states(int index) { return int(state_table(index).size()); }
 
 namespace {
@@ -115,11 +119,21 @@ void build_entry(CacheEntry& e) {
   e.instance.reset();
   e.error.clear();
   const auto table = parameter_table(e.model);
-  const int p = int(table.size());
-  if (e.nprops != p && e.nprops != p + n_tail_props) {
+  const int p_full = int(table.size()), p_legacy = n_legacy_model_parameters(e.model);
+  // Model parameters given: the full table, or the older layout without the
+  // appended parameters (they take their table defaults).
+  int p = -1;
+  for (const int n : {p_full, p_legacy})
+    if (e.nprops == n || e.nprops == n + n_tail_props) p = n;
+  if (p < 0) {
     e.error = "NPROPS = " + std::to_string(e.nprops) + " for model '" +
-              std::string(model_names[e.model]) + "'; expected " + std::to_string(p) + " or " +
-              std::to_string(p + n_tail_props) + " (see docs/umat.md)";
+              std::string(model_names[e.model]) + "'; expected " + std::to_string(p_full) + " or " +
+              std::to_string(p_full + n_tail_props) +
+              (p_legacy != p_full ? " (or the layout without the appended parameters, " +
+                                        std::to_string(p_legacy) + " or " +
+                                        std::to_string(p_legacy + n_tail_props) + ")"
+                                  : std::string()) +
+              " (see docs/umat.md)";
     return;
   }
   ParameterSet parameters;

@@ -41,6 +41,10 @@ std::string_view model_name(int index);
 std::span<const VariableInfo> parameter_table(int index);
 std::span<const VariableInfo> state_table(int index);
 int n_model_parameters(int index);
+/// Parameters of the layout before parameters were appended to the model's
+/// table (session 2: 13 for microstructural, before eta_fade); NPROPS of that
+/// length (+ tail) stays valid, the appended parameters take their defaults.
+int n_legacy_model_parameters(int index);
 int n_model_states(int index);
 int nstatv(int model);
 

@@ -29,10 +29,13 @@
 // cone vertex absorbs every small deviatoric strain: zero shear tangent and
 // a non-unique strain under stress control). m_p = 2 D (D/eps_q ratio of
 // eqs. 2-6) is kept, so the flow ratio is that of eqs. (2)-(6) times
-// sqrt(1 + (eta_fade/eta)^2): relative change < 5e-7 for eta > 1e-3,
-// < 5e-11 for eta > 0.1.
-// eta_fade = 1e-6 is the fade of the independent reference rate equations
-// (material/accuracy, rate_models.cpp).
+// sqrt(1 + (eta_fade/eta)^2): relative change ~ (eta_fade/eta)^2 / 2
+// (with eta_fade = 1e-3: < 5e-5 for eta > 0.1, < 5e-7 for eta > 1).
+// eta_fade is the model parameter `eta_fade` (parameter table, calibration
+// JSON key microstructural.eta_fade, optional; default default_eta_fade,
+// chosen by the study in docs/models/stress_dilatancy.md). The smaller it is,
+// the stiffer the rate equations near q = 0 (ratio ~ 1/eta_fade) and the
+// softer the implicit shear tangent there.
 #include <algorithm>
 #include <cmath>
 
@@ -44,9 +47,11 @@ namespace microplast::flow {
 struct StressDilatancy {
   double phi_cs;  ///< radians: obliquity on the mobilized plane where -d eps_N/d gamma = 0 (= 1.08 delta)
   InvariantSet invariants;
+  double eta_fade = default_eta_fade;  ///< stress ratio below which m_q fades to 0 (tip limit form)
   double tan_phi_cs = std::tan(phi_cs);
   static constexpr double max_sin_phi = 0.995;  ///< phi is capped below 90 deg (tension side)
-  static constexpr double eta_fade = 1e-6;       ///< stress ratio below which m_q fades to 0 (tip limit form)
+  /// Default of the parameter eta_fade (docs/models/stress_dilatancy.md, "Choice of eta_fade").
+  static constexpr double default_eta_fade = 1e-3;
 
   /// D(phi) and dD/dphi from sin(phi), without trigonometric calls:
   /// tan(phi - phi_cs) = (tan phi - tan phi_cs)/(1 + tan phi tan phi_cs).

@@ -253,11 +253,14 @@ inline bool solve4(Eigen::Matrix<double, 4, 4> J, Eigen::Matrix<double, 4, NRHS>
 /// `bool flow_depends_on_stress_ratio_only() const`; the implicit integrator
 /// then solves the return as one scalar equation in eta (see below).
 /// Such laws also give `double flow_stress_ratio_limit() const`, the eta
-/// up to which the scalar return searches (above it: the 4x4 Newton).
+/// up to which the scalar return searches (above it: the 4x4 Newton), and
+/// `double flow_tip_fade() const`, the stress ratio below which the
+/// deviatoric flow fades out (eta_fade of stress_dilatancy.hpp).
 template <class Law>
 constexpr bool may_have_ratio_flow = requires(const Law& l) {
   { l.flow_depends_on_stress_ratio_only() } -> std::convertible_to<bool>;
   { l.flow_stress_ratio_limit() } -> std::convertible_to<double>;
+  { l.flow_tip_fade() } -> std::convertible_to<double>;
 };
 
 /// One point of the scalar (stress-ratio) return: R = ln(1 + f) and dR/dx.
@@ -528,7 +531,7 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
     // path with rounding in the deviator) is solved as isotropic, q then
     // follows in the 4x4 polish (r1 is linear in q there): bisecting eta over
     // many decades would cost ~20 iterations.
-    if (tr.q > 1e-9 * tr.p) {  // 1e-3 of the stress-dilatancy tip fade eta_fade = 1e-6
+    if (tr.q > 1e-3 * law.flow_tip_fade() * tr.p) {
       auto eval_eta = [&](double eta, ScalarPoint& P) {
         const flow::Direction g = law.flow(1.0, eta, 1.0, no_f);  // m(eta); dm/deta = dm(., 1) at p = 1
         const double mp = g.m(0), mq = g.m(1);
