@@ -12,4 +12,14 @@ if(TARGET microplast_accuracy AND TARGET microplast_material AND
     SOURCES conclusions_test.cpp
     LIBS microplast_accuracy
     LABELS accuracy)
+  # The failure maps (AccuracyConclusions.KnownFailureCasesOnTheMapsFailSafely):
+  # ~5 s in Release, 226 s under ASan/UBSan; the label keeps it out of
+  # test.sh's sanitizer stage (ctest -LE 'heavy|nosanitize|package' matches
+  # the substring) and in the Release stage. One label only: a list
+  # ("accuracy;nosanitize") reaches set_tests_properties flattened through
+  # microplast_add_gtest and only the first would apply.
+  microplast_add_gtest(accuracy_failure_maps_test
+    SOURCES failure_maps_test.cpp
+    LIBS microplast_accuracy
+    LABELS accuracy_nosanitize)
 endif()

@@ -7,8 +7,10 @@
 //    constant-p biaxial path (microstructural model, paper parameters,
 //    p = 50 kPa, eps_1 to 5 %), 100 load steps give a max relative error
 //    (stress and strain, point_driver.hpp) below 2.5 % against the reference
-//    (measured 1.48 %, docs/accuracy/wp_microstructural_constant_p.csv), and the error
-//    converges at about first order: 4x more steps cut it by at least 2.5x.
+//    (measured 1.48 % at eta_fade 1e-6, 1.50 % at 1e-3,
+//    docs/accuracy/wp_microstructural_constant_p.csv), and the stress error
+//    converges at first order: 4x more steps cut it by at least 3x (measured
+//    3.8x at eta_fade 1e-6 and 1e-3).
 // 3. Explicit substepping controls its own error: one straight strain increment
 //    (eps_1 = 2e-3, eps_3 = -1.2e-3) from the NC state integrated at STOL 1e-5
 //    is within 1e-4 of the exact integration (measured 1.7e-6), whatever the
@@ -22,8 +24,14 @@
 // 6. Eq. (10) as written: undefined for p > p_x and |df/dp| unbounded as
 //    p -> p_x (|df/dp| grows like (p_x/p - 1)^(n-1)); the smooth form keeps
 //    dg/dp = 1 at q = 0.
+// 7. (failure_maps_test.cpp, label nosanitize) known failure cases of the
+//    maps fail safely.
+// 8. The explicit default on constant p meets its tolerance and the bound.
+// 9. The stiff reference finishes at the vertex where rk8pd stalls, and the
+//    two agree where both finish (see the test).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -72,7 +80,7 @@ TEST(AccuracyConclusions, ImplicitDefaultAt100StepsOnConstantPIsBelow2p5PercentA
   const LoadPath path = start_from_model(*model, *rates, constant_p_path(50e3, 0.05));
   const ReferenceSolution ref = solve_reference(*rates, path, uniform_times(path, 400));
   ASSERT_TRUE(ref.ok) << ref.message;
-  double err[2];
+  double err[2], err_stress[2];
   const int steps[2] = {100, 400};
   for (int i = 0; i < 2; ++i) {
     DriveOptions o;
@@ -81,9 +89,19 @@ TEST(AccuracyConclusions, ImplicitDefaultAt100StepsOnConstantPIsBelow2p5PercentA
     ASSERT_TRUE(run.completed) << run.message;
     EXPECT_EQ(run.silent_failures, 0);
     err[i] = max_relative_error(run, ref, 400, steps[i]);
+    // The order on the stresses alone: `error` also holds the relative
+    // error of the lateral strain at the first load step, where the strain
+    // is tiny and the step starts inside the tip fade (eta < eta_fade); that
+    // part does not fall with the step size (docs/accuracy.md, "eta_fade").
+    err_stress[i] = 0.0;
+    const int stride = 400 / steps[i];
+    for (std::size_t k = 1; k < run.records.size(); ++k) {
+      const Vector6& s_ref = ref.points[k * stride].stress;
+      err_stress[i] = std::max(err_stress[i], (run.records[k].stress - s_ref).norm() / s_ref.norm());
+    }
   }
   EXPECT_LT(err[0], 0.025);
-  EXPECT_GT(err[0] / err[1], 2.5) << err[0] << " " << err[1];
+  EXPECT_GT(err_stress[0] / err_stress[1], 3.0) << err_stress[0] << " " << err_stress[1];
 }
 
 TEST(AccuracyConclusions, ExplicitSubsteppingMeetsItsToleranceOnOneIncrement) {
@@ -150,49 +168,6 @@ TEST(AccuracyConclusions, Eq10AsWrittenIsSingularAtTheTipSmoothFormIsNot) {
   EXPECT_NEAR(grad_1e6 / grad_1e3, std::pow(1000.0, 0.4), 0.05 * std::pow(1000.0, 0.4));
 }
 
-// 7. The known failure cases of the maps (docs/accuracy.md, "Iso-error and
-//    failure maps") still fail safely, at small size: on a 5 x 9 grid of
-//    strain increments (up to 10 elastic strains) around the four start
-//    points, for both paper models, every integrator's outcome is ok (0),
-//    failed safely (1: status, stress_n, ratio < 1) or flagged unreliable
-//    (6: converged_unreliable with ratio < 1) -- never an unsafe failure, a
-//    silent NaN, a silent p < 0 or a silent drift (2-5). Forward Euler's
-//    known failure (ending off the surface) must show up as flagged or failed
-//    on every start point (at least one point each), and MCC's implicit apex
-//    return in tension (trial p < p_min) as flagged.
-TEST(AccuracyConclusions, KnownFailureCasesOnTheMapsFailSafely) {
-  for (const std::string name : {"microstructural", "mcc"}) {
-    const PaperModel m = paper_model(name);
-    MapOptions mo;
-    mo.n_normal = 5;
-    mo.n_tangent = 9;
-    mo.with_reference = false;
-    mo.max_substeps = 20000;
-    mo.integrators = {{IntegratorKind::implicit_backward_euler, 0.0},
-                      {IntegratorKind::explicit_substepping, 1e-4},
-                      {IntegratorKind::forward_euler, 0.0}};
-    long implicit_flagged = 0;
-    for (const StartPoint& sp : standard_start_points(*m.rates, 100e3)) {
-      const CsvTable t = iso_error_map(*m.model, *m.rates, sp, mo);
-      ASSERT_EQ(t.n_rows(), 5u * 9u * 3u);
-      long fe_caught = 0;
-      for (std::size_t i = 0; i < t.n_rows(); ++i) {
-        const int outcome = static_cast<int>(t.at(i, "outcome"));
-        const int integrator = static_cast<int>(t.at(i, "integrator"));
-        EXPECT_TRUE(outcome == 0 || outcome == 1 || outcome == 6)
-            << name << " " << sp.name << " integrator " << integrator << " alpha " << t.at(i, "alpha")
-            << " beta " << t.at(i, "beta") << ": outcome " << outcome;
-        if (integrator == 2 && outcome != 0) ++fe_caught;
-        if (integrator == 0 && outcome == 6) ++implicit_flagged;
-      }
-      EXPECT_GT(fe_caught, 0) << name << " " << sp.name << ": forward Euler never off the surface?";
-    }
-    if (name == "mcc") {
-      EXPECT_GT(implicit_flagged, 0) << "MCC apex returns no longer flagged";
-    }
-  }
-}
-
 // 8. The project's explicit default (IntegrationOptions::substep_tolerance,
 //    1e-4 since the accuracy study) on the standard constant-p path
 //    (microstructural, paper calibration, eps_1 to 5 %, 10 load steps):
@@ -219,4 +194,61 @@ TEST(AccuracyConclusions, ExplicitDefaultOnConstantPMeetsItsToleranceAndTheState
   EXPECT_LT(t.at(0, "error_integrator"), stol);
   EXPECT_GT(t.at(0, "error_integrator"), 0.01 * stol);  // it is measured, not zero
   EXPECT_LT(t.at(0, "error"), 0.03);
+}
+
+// 9. The reference at the vertex q = 0 (stress-dilatancy flow, eta_fade =
+//    1e-6: the stiffest setting, ratio ~ 1/eta_fade, as in session 2): on a
+//    3 x 5 map around the tip start point (alpha 0, 5, 10; beta -10 .. 10
+//    elastic strains) of the paper calibration,
+//    - where rk8pd finishes within 5000 steps, msbdf (Jacobian by central
+//      differences) agrees with it to 1e-7 relative (measured <= 5e-9);
+//    - at least one increment ends at the vertex (q/p < 10 eta_fade) where
+//      rk8pd does not finish within 5000 steps and msbdf does, in under 2000
+//      steps (measured ~400-850), and there a second stiff stepper (bsimp,
+//      Bulirsch-Stoer) agrees with msbdf to 1e-6 (two independent stiff
+//      methods);
+//    - every other increment is a limit point of the rate equations (the
+//      plastic modulus a.D.m - a_h.h_p vanishes, |den / a.D.a| < 1e-3), where
+//      no stepper can continue -- nothing is left unfinished for budget.
+TEST(AccuracyConclusions, StiffReferenceFinishesAtTheVertexAndAgreesWithRk8pd) {
+  const PaperModel& pm = paper_micro();
+  MicrostructuralParameters mp = microstructural_rate_parameters(pm.model->parameters());
+  mp.eta_fade = 1e-6;
+  const auto rates = make_microstructural_rates(mp);
+  MapOptions mo;
+  mo.n_normal = 3;
+  mo.n_tangent = 5;
+  const StartPoint tip = standard_start_points(*rates, 100e3).front();
+  ASSERT_EQ(tip.name, "tip");
+  const CsvTable t = reference_stepper_check(*pm.model, *rates, tip, mo, 5000);
+  ASSERT_EQ(t.n_rows(), 15u);
+  const MapGrid grid = map_grid(*pm.model, *rates, tip, mo);
+  int vertex = 0, both = 0;
+  for (std::size_t i = 0; i < t.n_rows(); ++i) {
+    const bool rk = t.at(i, "rk8pd_ok") > 0, bdf = t.at(i, "msbdf_ok") > 0;
+    if (rk) {
+      ++both;
+      ASSERT_TRUE(bdf) << "point " << i;
+      EXPECT_LT(t.at(i, "difference"), 1e-7) << "point " << i;
+    }
+    if (!bdf) {
+      EXPECT_GE(t.at(i, "limit_t"), 0.0) << "point " << i << ": msbdf did not finish and it is not a limit point";
+      continue;
+    }
+    if (!rk && t.at(i, "q_over_p_end") < 10 * mp.eta_fade) {
+      ++vertex;
+      EXPECT_LT(t.at(i, "msbdf_steps"), 2000) << "point " << i;
+      LoadPath path = strain_increment_path(grid.stress0, grid.ocr, grid.points[i].deps);
+      path.initial_internal = grid.h0;
+      ReferenceOptions a, b;
+      a.stepper = ReferenceStepper::msbdf;
+      b.stepper = ReferenceStepper::bsimp;
+      const ReferenceSolution ra = solve_reference(*rates, path, {1.0}, a);
+      const ReferenceSolution rb = solve_reference(*rates, path, {1.0}, b);
+      ASSERT_TRUE(ra.ok && rb.ok) << ra.message << " / " << rb.message;
+      EXPECT_LT((ra.points.back().stress - rb.points.back().stress).norm(), 1e-6 * ra.points.back().stress.norm());
+    }
+  }
+  EXPECT_GT(vertex, 0) << "no increment ends at the vertex: the test lost its subject";
+  EXPECT_GT(both, 0);
 }

@@ -94,3 +94,30 @@ TEST(AccuracyReference, ElasticPlasticSwitchIsLocated) {
   const double v = 1.0 + cp.e0 - ke * std::log(2.0) - (cp.lambda - cp.kappa + ke) * std::log(2.0);
   EXPECT_NEAR(1.0 + end.internal[1], v, 1e-9);
 }
+
+// 5. The stiff stepper (msbdf, Jacobian by central differences) and rk8pd
+//    are two integrations of the same equations: on the constant-p path of
+//    both models (not stiff: rk8pd finishes) their stresses agree to 1e-8
+//    relative at every output point (measured: a few 1e-10), and `automatic`
+//    keeps rk8pd where it finishes.
+TEST(AccuracyReference, StiffAndExplicitSteppersAgreeOnConstantP) {
+  for (int model = 0; model < 2; ++model) {
+    auto rates = model == 0 ? make_cam_clay_rates({}) : make_microstructural_rates({});
+    const LoadPath path = constant_p_path(50e3, 0.05);
+    ReferenceOptions rk, bdf;
+    rk.stepper = ReferenceStepper::rk8pd;
+    bdf.stepper = ReferenceStepper::msbdf;
+    const auto a = solve_reference(*rates, path, uniform_times(path, 10), rk);
+    const auto b = solve_reference(*rates, path, uniform_times(path, 10), bdf);
+    ASSERT_TRUE(a.ok && b.ok) << a.message << " / " << b.message;
+    EXPECT_EQ(b.stepper_used, ReferenceStepper::msbdf);
+    EXPECT_GT(b.jacobian_evaluations, 0);
+    ASSERT_EQ(a.points.size(), b.points.size());
+    for (std::size_t k = 0; k < a.points.size(); ++k)
+      EXPECT_LT((a.points[k].stress - b.points[k].stress).norm(), 1e-8 * b.points[k].stress.norm())
+          << rates->name() << " t = " << a.points[k].t;
+    const auto c = solve_reference(*rates, path, uniform_times(path, 10));  // automatic
+    ASSERT_TRUE(c.ok);
+    EXPECT_EQ(c.stepper_used, ReferenceStepper::rk8pd) << rates->name();
+  }
+}

@@ -106,8 +106,13 @@ CsvTable work_precision(const Model& model, const RateModel& rates, const LoadPa
                   "iterations", "host_iterations", "step_cuts", "unreliable", "silent_failures"});
   table.set_comment("path", path.name + ": " + path.description);
   table.set_comment("model", std::string(model.name()));
-  table.set_comment("reference", std::string("GSL rk8pd, tolerance ") + std::to_string(wp.reference.tolerance) +
-                                     std::string(", max yield drift ") + std::to_string(ref.max_yield_drift));
+  {
+    char b[240];
+    std::snprintf(b, sizeof b, "GSL %s (%s), tolerance %g, %ld steps, max yield drift %.3g; replays of error_integrator: %s",
+                  stepper_name(ref.stepper_used), stepper_name(wp.reference.stepper), wp.reference.tolerance, ref.steps,
+                  ref.max_yield_drift, wp.reference.stepper == ReferenceStepper::automatic ? "rk8pd, msbdf where rk8pd stalls" : stepper_name(wp.reference.stepper));
+    table.set_comment("reference", b);
+  }
   table.set_comment("error", "max over load steps of max(|sigma - sigma_ref|/|sigma_ref|, |eps - eps_ref|/|eps_ref|) (Mandel norms)");
   table.set_comment("cpu_s", std::string("thread CPU seconds per path, median of ") + std::to_string(wp.repeats));
 
@@ -209,17 +214,17 @@ std::vector<StartPoint> standard_start_points(const RateModel& rates, double p_x
   return s;
 }
 
-CsvTable iso_error_map(const Model& model, const RateModel& rates, const StartPoint& start,
-                       const MapOptions& mo) {
+MapGrid map_grid(const Model& model, const RateModel& rates, const StartPoint& start, const MapOptions& mo) {
+  MapGrid g;
   // Start stress: plane-strain invariants with sigma_1 (axial, index 1) the
   // major; out of plane sigma_33 = p (the isotropic preparation keeps it near p).
   const double s1 = start.p + start.q / 2.0, s3 = start.p - start.q / 2.0;
-  const Vector6 stress0 = stress_from_components(s3, s1, start.p);
-  const double ocr = rates.ocr_on_surface(start.p, start.q);
+  g.stress0 = stress_from_components(s3, s1, start.p);
+  g.ocr = rates.ocr_on_surface(start.p, start.q);
   InitialConditions ic;
-  ic.stress = stress0;
-  ic.overconsolidation_ratio = ocr;
-  const StateVector state0 = model.initial_state(ic);
+  ic.stress = g.stress0;
+  ic.overconsolidation_ratio = g.ocr;
+  g.state0 = model.initial_state(ic);
 
   // In-plane strain directions (unit in the Mandel norm): u_v compresses
   // both in-plane axes, u_q compresses the axial and extends the lateral one.
@@ -230,20 +235,50 @@ CsvTable iso_error_map(const Model& model, const RateModel& rates, const StartPo
   // Normal: the yield gradient of the reference model, in (u_v, u_q) coordinates
   // mapped through the elastic stiffness (direction of strain that loads
   // straight outward); tangent: perpendicular, positive toward larger q.
-  const VectorX h0 = model.state_table().empty() ? rates.initial_internal(stress0, ocr)
-                                                 : rates.internal_from_state(model.state_table(), state0);
-  const Matrix6 D = rates.elastic_stiffness(stress0, h0);
-  const Vector6 a = rates.yield_gradient(stress0, h0);
+  g.h0 = model.state_table().empty() ? rates.initial_internal(g.stress0, g.ocr)
+                                     : rates.internal_from_state(model.state_table(), g.state0);
+  const Matrix6 D = rates.elastic_stiffness(g.stress0, g.h0);
+  const Vector6 a = rates.yield_gradient(g.stress0, g.h0);
   // Strain direction e such that D e is parallel to a: e = D^-1 a.
   const Vector6 e_dir = D.fullPivLu().solve(a);
-  Eigen::Vector2d nrm(u_v.dot(e_dir), u_q.dot(e_dir));
-  nrm.normalize();
-  const Eigen::Vector2d tng(-nrm[1], nrm[0]);
+  g.normal = Eigen::Vector2d(u_v.dot(e_dir), u_q.dot(e_dir));
+  g.normal.normalize();
+  const Eigen::Vector2d tng(-g.normal[1], g.normal[0]);
   const double k_v = u_v.dot(D * u_v);
-  const double eps_scale = start.p / k_v;
+  g.eps_scale = start.p / k_v;
+  for (int i = 0; i < mo.n_normal; ++i) {
+    const double alpha = mo.n_normal > 1 ? mo.extent * i / (mo.n_normal - 1.0) : 0.0;
+    for (int j = 0; j < mo.n_tangent; ++j) {
+      const double beta = mo.n_tangent > 1 ? -mo.extent + 2.0 * mo.extent * j / (mo.n_tangent - 1.0) : 0.0;
+      MapGrid::Point pt;
+      pt.alpha = alpha;
+      pt.beta = beta;
+      pt.d = g.eps_scale * (alpha * g.normal + beta * tng);
+      pt.deps = pt.d[0] * u_v + pt.d[1] * u_q;
+      g.points.push_back(pt);
+    }
+  }
+  return g;
+}
 
+CsvTable iso_error_map(const Model& model, const RateModel& rates, const StartPoint& start,
+                       const MapOptions& mo) {
+  const MapGrid grid = map_grid(model, rates, start, mo);
+  const Vector6& stress0 = grid.stress0;
+  const StateVector& state0 = grid.state0;
+  const Eigen::Vector2d& nrm = grid.normal;
+  const double eps_scale = grid.eps_scale;
   CsvTable table({"alpha", "beta", "deps_v", "deps_q", "integrator", "stol", "error_pct", "status",
-                  "ratio", "iterations", "outcome", "yield_end", "p_end", "reference_ok"});
+                  "ratio", "iterations", "outcome", "yield_end", "p_end", "reference_ok",
+                  "reference_stepper", "reference_steps"});
+  table.set_comment("reference_stepper", "GSL stepper of the point's reference: -1 none, the increment reaches a limit point of the rate equations (plastic modulus 0, lambda_dot unbounded; no solution beyond), 0 none (not finished or not asked), 1 rk8pd, 2 msbdf (stiff fallback), 3 bsimp, 4 rk4imp");
+  {
+    char b[200];
+    std::snprintf(b, sizeof b, "GSL, tolerance %g, stepper %s (rk8pd budget %ld steps, then msbdf), step budget %ld",
+                  mo.reference.tolerance, stepper_name(mo.reference.stepper), mo.reference.explicit_max_steps,
+                  mo.reference.max_steps);
+    table.set_comment("reference", b);
+  }
   table.set_comment("start", start.name + std::string(": p = ") + std::to_string(start.p) + " Pa, q = " +
                                  std::to_string(start.q) + " Pa, " + start.description);
   table.set_comment("model", std::string(model.name()));
@@ -252,14 +287,13 @@ CsvTable iso_error_map(const Model& model, const RateModel& rates, const StartPo
                                   ") in (deps_v, deps_q) unit directions");
   table.set_comment("outcome", "0 ok, 1 failed safely, 2 unsafe failure, 3 silent NaN, 4 silent p<0, 5 silent drift, 6 flagged unreliable (ratio < 1)");
 
-  for (int i = 0; i < mo.n_normal; ++i) {
-    const double alpha = mo.n_normal > 1 ? mo.extent * i / (mo.n_normal - 1.0) : 0.0;
-    for (int j = 0; j < mo.n_tangent; ++j) {
-      const double beta = mo.n_tangent > 1 ? -mo.extent + 2.0 * mo.extent * j / (mo.n_tangent - 1.0) : 0.0;
-      const Eigen::Vector2d d = eps_scale * (alpha * nrm + beta * tng);
-      const Vector6 deps = d[0] * u_v + d[1] * u_q;
-      LoadPath path = strain_increment_path(stress0, ocr, deps);
-      path.initial_internal = h0;
+  {
+    for (const MapGrid::Point& gp : grid.points) {
+      const double alpha = gp.alpha, beta = gp.beta;
+      const Eigen::Vector2d& d = gp.d;
+      const Vector6& deps = gp.deps;
+      LoadPath path = strain_increment_path(stress0, grid.ocr, deps);
+      path.initial_internal = grid.h0;
       const ReferenceSolution ref =
           mo.with_reference ? solve_reference(rates, path, {1.0}, mo.reference) : ReferenceSolution{};
       const bool ref_ok = mo.with_reference && ref.ok && !ref.points.empty();
@@ -296,9 +330,61 @@ CsvTable iso_error_map(const Model& model, const RateModel& rates, const StartPo
                        std::isfinite(res.suggested_step_ratio) ? res.suggested_step_ratio : -1.0,
                        static_cast<double>(res.iterations), static_cast<double>(static_cast<int>(out)),
                        std::isfinite(f_end) ? f_end : 1e3, std::isfinite(p_end) ? p_end : 0.0,
-                       ref_ok ? 1.0 : 0.0});
+                       ref_ok ? 1.0 : 0.0, ref_ok ? static_cast<double>(static_cast<int>(ref.stepper_used)) : (ref.ended_at_limit_point ? -1.0 : 0.0),
+                       static_cast<double>(ref.steps)});
       }
     }
+  }
+  return table;
+}
+
+CsvTable reference_stepper_check(const Model& model, const RateModel& rates, const StartPoint& start,
+                                 const MapOptions& mo, long explicit_budget) {
+  const MapGrid grid = map_grid(model, rates, start, mo);
+  CsvTable table({"alpha", "beta", "deps_v", "deps_q", "rk8pd_ok", "rk8pd_steps", "rk8pd_cpu_s", "msbdf_ok",
+                  "msbdf_steps", "msbdf_jacobians", "msbdf_cpu_s", "difference", "q_over_p_end", "limit_t",
+                  "failed_p_over_p0"});
+  table.set_comment("limit_t", "msbdf stopped at a limit point of the rate equations (plastic modulus a.D.m - a_h.h_p = 0, lambda_dot unbounded) at this fraction of the increment; -1 otherwise");
+  table.set_comment("start", start.name + std::string(": p = ") + std::to_string(start.p) + " Pa, q = " +
+                                 std::to_string(start.q) + " Pa");
+  table.set_comment("model", std::string(model.name()));
+  table.set_comment("difference", "|sigma_rk8pd - sigma_msbdf| / |sigma_msbdf| at the end of the increment (both finished; else -1)");
+  {
+    char b[240];
+    std::snprintf(b, sizeof b,
+                  "tolerance %g, rk8pd budget %ld steps, msbdf budget %ld steps, Jacobian by central differences (relative step %g)",
+                  mo.reference.tolerance, explicit_budget, mo.reference.max_steps, mo.reference.jacobian_step);
+    table.set_comment("reference", b);
+  }
+  for (const MapGrid::Point& gp : grid.points) {
+    LoadPath path = strain_increment_path(grid.stress0, grid.ocr, gp.deps);
+    path.initial_internal = grid.h0;
+    ReferenceOptions ro = mo.reference;
+    ro.stepper = ReferenceStepper::rk8pd;
+    ro.max_steps = explicit_budget;
+    double t0 = thread_cpu_seconds();
+    const ReferenceSolution a = solve_reference(rates, path, {1.0}, ro);
+    const double cpu_a = thread_cpu_seconds() - t0;
+    ro = mo.reference;
+    ro.stepper = ReferenceStepper::msbdf;
+    t0 = thread_cpu_seconds();
+    const ReferenceSolution b = solve_reference(rates, path, {1.0}, ro);
+    const double cpu_b = thread_cpu_seconds() - t0;
+    const bool ok_a = a.ok && !a.points.empty(), ok_b = b.ok && !b.points.empty();
+    double diff = -1.0, eta = -1.0;
+    if (ok_a && ok_b) {
+      const Vector6& sb = b.points.back().stress;
+      diff = (a.points.back().stress - sb).norm() / std::max(sb.norm(), 1e-300);
+    }
+    if (ok_b) {
+      const Vector6& sb = b.points.back().stress;
+      eta = rates.deviator(sb) / std::max(rates.mean_stress(sb), 1e-300);
+    }
+    table.add_row({gp.alpha, gp.beta, gp.d[0], gp.d[1], ok_a ? 1.0 : 0.0, static_cast<double>(a.steps), cpu_a,
+                   ok_b ? 1.0 : 0.0, static_cast<double>(b.steps), static_cast<double>(b.jacobian_evaluations), cpu_b,
+                   std::isfinite(diff) ? diff : -1.0, std::isfinite(eta) ? eta : -1.0,
+                   b.ended_at_limit_point ? b.failed_at_t : -1.0,
+                   ok_b ? 0.0 : b.failed_at_mean_stress / std::max(start.p, 1.0)});
   }
   return table;
 }

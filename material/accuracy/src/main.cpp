@@ -9,6 +9,7 @@
 // the same values (paper_models.hpp).
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -232,6 +233,79 @@ int run_probe(const std::string& model_name, const std::string& path_name, int i
   return 0;
 }
 
+// The two GSL references on every point of the maps: rk8pd within a step
+// budget and the stiff msbdf; CSV per start point, one PNG per model, a
+// summary CSV and lines on stdout.
+int run_reference_check(const fs::path& out, const std::string& model_name, const fs::path& parameters,
+                        int n_normal, int n_tangent, long rk8pd_budget, long msbdf_budget) {
+  fs::create_directories(out);
+  const PaperModel m = paper_model(model_name, -1, parameters);
+  MapOptions mo;
+  mo.n_normal = n_normal;
+  mo.n_tangent = n_tangent;
+  mo.reference.max_steps = msbdf_budget;
+  const auto starts = standard_start_points(*m.rates, 100e3);
+  Figure fig;
+  fig.title = "GSL references on the map increments, " + m.name + ": rk8pd (budget " + std::to_string(rk8pd_budget) +
+              " steps) against msbdf";
+  fig.rows = 2;
+  fig.cols = static_cast<int>(starts.size());
+  fig.width_px = 420 * fig.cols;
+  fig.height_px = 900;
+  std::vector<PlotPanel> top, bottom;
+  CsvTable summary({"start", "points", "rk8pd_finished", "msbdf_finished", "both", "max_difference",
+                    "median_difference", "rk8pd_cpu_s", "msbdf_cpu_s", "msbdf_max_steps"});
+  summary.set_comment("start", "0 tip, 1 critical_state, 2 dry_side, 3 low_p");
+  summary.set_comment("parameters", parameters.string());
+  summary.set_comment("difference", "relative difference of the final stresses where both finished");
+  Clock clock;
+  for (std::size_t si = 0; si < starts.size(); ++si) {
+    CsvTable t = reference_stepper_check(*m.model, *m.rates, starts[si], mo, rk8pd_budget);
+    t.set_comment("parameters", parameters.string());
+    const fs::path csv = out / ("reference_steppers_" + m.name + "_" + starts[si].name + ".csv");
+    t.write(csv);
+    std::vector<double> d;
+    double ca = 0, cb = 0, fa = 0, fb = 0, smax = 0;
+    for (std::size_t i = 0; i < t.n_rows(); ++i) {
+      fa += t.at(i, "rk8pd_ok");
+      fb += t.at(i, "msbdf_ok");
+      ca += t.at(i, "rk8pd_cpu_s");
+      cb += t.at(i, "msbdf_cpu_s");
+      smax = std::max(smax, t.at(i, "msbdf_steps"));
+      if (t.at(i, "difference") >= 0) d.push_back(t.at(i, "difference"));
+    }
+    std::sort(d.begin(), d.end());
+    const double dmax = d.empty() ? 0.0 : d.back(), dmed = d.empty() ? 0.0 : d[d.size() / 2];
+    summary.add_row({static_cast<double>(si), static_cast<double>(t.n_rows()), fa, fb, static_cast<double>(d.size()),
+                     dmax, dmed, ca, cb, smax});
+    std::cout << m.name << " " << starts[si].name << ": " << t.n_rows() << " points, rk8pd finished " << fa
+              << ", msbdf finished " << fb << ", both " << d.size() << ", difference max " << dmax << " median "
+              << dmed << ", CPU rk8pd " << ca << " s, msbdf " << cb << " s, msbdf max steps " << smax << "\n";
+    PlotPanel a;
+    a.title = starts[si].name + ": log10 |rk8pd - msbdf| / |msbdf|";
+    a.xlabel = "alpha: normal strain / (p/K_v)";
+    a.ylabel = "beta: tangential strain / (p/K_v)";
+    a.commands = {"set cbrange [-14:-6]", "set palette rgbformulae 33,13,10", "set key off", "set size ratio -1"};
+    a.series.push_back({csv, "alpha",
+                        "(column('beta')):(column('difference') >= 0 ? log10(column('difference') < 1e-16 ? 1e-16 : column('difference')) : 1/0)",
+                        "", "image", ""});
+    top.push_back(a);
+    PlotPanel b = a;
+    b.title = starts[si].name + ": msbdf steps (white: rk8pd did not finish)";
+    b.commands = {"set palette rgbformulae 30,31,32", "set logscale cb", "set cbrange [1:*]", "set key off",
+                  "set size ratio -1"};
+    b.series = {{csv, "alpha", "(column('beta')):(column('msbdf_steps') < 1 ? 1 : column('msbdf_steps'))", "", "image", ""},
+                {csv, "alpha", "(column('rk8pd_ok') > 0 ? 1/0 : column('beta'))", "", "points", "pt 6 ps 0.6 lc rgb 'white'"}};
+    bottom.push_back(b);
+    progress(clock, static_cast<int>(si) + 1, static_cast<int>(starts.size()), "reference check " + m.name + " " + starts[si].name);
+  }
+  for (auto& p : top) fig.panels.push_back(p);
+  for (auto& p : bottom) fig.panels.push_back(p);
+  summary.write(out / ("reference_steppers_" + m.name + "_summary.csv"));
+  render_or_warn(fig, out / ("reference_steppers_" + m.name + ".png"));
+  return 0;
+}
+
 // FE scenes (fe_demo, microplast-fe-biaxial: the element scene or the meshed
 // specimen) against load-step size per integrator; the error of the final
 // curve against a converged reference run (implicit, many steps).
@@ -244,6 +318,7 @@ struct FeStudy {
   bool forward_euler = true;
   int reference_steps = 400;
   int timeout_s = 300;                  ///< per run (forward Euler can stall)
+  double eta_fade = 0.0;                ///< > 0: override the calibration's eta_fade
 };
 
 int run_fe(const FeStudy& st, const fs::path& out) {
@@ -253,10 +328,15 @@ int run_fe(const FeStudy& st, const fs::path& out) {
   // the model's parameter-table order, then integrator, yield tolerance,
   // STOL, max iterations, OCR, e0.
   const PaperModel pm = paper_model("microstructural");
+  // Every parameter of the model's table (the file's value, else the table
+  // default, e.g. eta_fade), so PROPS match the UMAT of the same tree.
+  ParameterSet values = pm.model->parameters();
+  for (const auto& [key, v] : pm.spec.parameters) values[key] = v;
+  if (st.eta_fade > 0) values["eta_fade"] = st.eta_fade;
   std::string props;
   for (const auto& v : pm.model->parameter_table()) {
     char b[64];
-    std::snprintf(b, sizeof b, "%s%.17g", props.empty() ? "" : ", ", pm.spec.parameters.at(std::string(v.name)));
+    std::snprintf(b, sizeof b, "%s%.17g", props.empty() ? "" : ", ", values.at(std::string(v.name)));
     props += b;
   }
   const std::string stem = "fe_" + st.scene + "_steps";
@@ -418,10 +498,24 @@ int main(int argc, char** argv) {
   fe->add_option("--stols", fe_study.stols, "STOLs of the explicit runs");
   fe->add_option("--reference-steps", fe_study.reference_steps, "shear steps of the implicit reference run");
   fe->add_option("--timeout", fe_study.timeout_s, "seconds per run (a stalled run counts as not completed)");
+  fe->add_option("--eta-fade", fe_study.eta_fade, "override eta_fade of the microstructural calibration (PROPS)");
   bool fe_no_forward = false;
   fe->add_flag("--no-forward-euler", fe_no_forward, "skip forward Euler");
+  auto* refcheck = app.add_subcommand("reference-check", "rk8pd against the stiff msbdf reference on every map increment");
+  std::string rc_model = "microstructural";
+  fs::path rc_parameters = paper_calibration_file();
+  int rc_normal = 11, rc_tangent = 21;
+  long rc_rk8pd = 20000, rc_msbdf = 200000;
+  refcheck->add_option("--model", rc_model, "microstructural or mcc");
+  refcheck->add_option("--parameters", rc_parameters, "calibration file");
+  refcheck->add_option("--map-normal", rc_normal, "grid points along the normal");
+  refcheck->add_option("--map-tangent", rc_tangent, "grid points along the tangent");
+  refcheck->add_option("--rk8pd-steps", rc_rk8pd, "rk8pd step budget per point");
+  refcheck->add_option("--msbdf-steps", rc_msbdf, "msbdf step budget per point");
   CLI11_PARSE(app, argc, argv);
   try {
+    if (refcheck->parsed())
+      return run_reference_check(out, rc_model, rc_parameters, rc_normal, rc_tangent, rc_rk8pd, rc_msbdf);
     if (probe->parsed())
       return run_probe(probe_model, probe_path, probe_integrator, probe_stol, probe_steps, probe_csv, probe_flow);
     if (replot->parsed()) {

@@ -33,6 +33,7 @@ MicrostructuralParameters microstructural_rate_parameters(const ParameterSet& p)
   m.nu = get(p, "nu", m.nu);
   m.phi_cs_deg = get(p, "phi_cs_deg", m.phi_cs_deg);
   m.p_min = get(p, "p_min", m.p_min);
+  m.eta_fade = get(p, "eta_fade", m.eta_fade);
   m.flow_rule = static_cast<int>(get(p, "flow_rule", m.flow_rule));
   m.invariants = invariants_of(p);
   return m;
@@ -55,15 +56,20 @@ PaperModel paper_model(const std::string& name, int flow_rule, const std::filesy
   if (name == "microstructural") {
     m.spec = io::load_material(file, "microstructural");
     if (flow_rule >= 0) m.spec.parameters["flow_rule"] = static_cast<double>(flow_rule);
-    m.rates = make_microstructural_rates(microstructural_rate_parameters(m.spec.parameters));
   } else if (name == "mcc" || name == "modified_cam_clay") {
     m.name = "mcc";
     m.spec = io::load_material(file, "modified_cam_clay");
-    m.rates = make_cam_clay_rates(cam_clay_rate_parameters(m.spec.parameters));
   } else {
     throw InputError("command line", "--model", "'" + name + "' is not one of microstructural, mcc");
   }
   m.model = io::build_model(m.spec);
+  // The reference gets the numbers the model uses: the file's values, and
+  // for an optional key the file leaves out (e.g. eta_fade) the value of the
+  // model's parameter table -- numbers only, no code of material/core.
+  ParameterSet values = m.model->parameters();
+  for (const auto& [key, v] : m.spec.parameters) values[key] = v;
+  m.rates = m.name == "mcc" ? make_cam_clay_rates(cam_clay_rate_parameters(values))
+                            : make_microstructural_rates(microstructural_rate_parameters(values));
   return m;
 }
 

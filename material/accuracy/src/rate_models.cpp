@@ -213,9 +213,10 @@ class MicrostructuralRates final : public RateModel {
     const double D = sin_phi - 2.0 * std::cos(phi) * std::tan(phi - phi_cs);
     const double m_p = (plane ? 2.0 : 1.5) * D;
     // At q -> 0 the deviatoric direction is undefined (vertex); the deviatoric
-    // flow is faded out below q = 1e-6 p so that an isotropic path keeps q = 0
-    // instead of chattering around the vertex (changes nothing above 1e-5 p).
-    const double fade = q / std::sqrt(q * q + 1e-12 * p * p);
+    // flow fades out below q = eta_fade p, m_q = eta / sqrt(eta^2 + eta_fade^2),
+    // so that an isotropic path keeps q = 0 instead of chattering around the
+    // vertex (relative change of the flow ~ (eta_fade/eta)^2 / 2 above it).
+    const double fade = q / std::sqrt(q * q + p_.eta_fade * p_.eta_fade * p * p);
     return m_p * mean_stress_gradient(p_.invariants) + fade * deviator_gradient(s, p_.invariants);
   }
   VectorX internal_rate_plastic(const Vector6& s, const VectorX& h) const override {

@@ -4,6 +4,7 @@
 #include <gsl/gsl_odeiv2.h>
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -29,6 +30,8 @@ struct System {
   Vector6 c_rate;     // dc/dt on the current segment
   bool plastic = false;
   bool strain_controlled = false;  // A = I, B = 0: e_dot = c_rate (no solve)
+  double jacobian_step = 1e-9;     // central-difference step (relative, scaled variables)
+  long jacobians = 0;              // Jacobians formed
 
   int dim() const { return 12 + rates->n_internal(); }
 
@@ -109,22 +112,57 @@ int rhs(double /*t*/, const double y[], double dydt[], void* params) {
   return GSL_SUCCESS;
 }
 
+// Jacobian of the scaled rates by central differences of rhs() (the stiff
+// steppers need it; the rates are autonomous on a segment, so df/dt = 0). The
+// rates depend on sigma and h only, so the strain columns are zero.
+int jacobian(double t, const double y[], double* dfdy, double dfdt[], void* params) {
+  auto& sys = *static_cast<System*>(params);
+  const std::size_t n = static_cast<std::size_t>(sys.dim());
+  std::vector<double> yp(y, y + n), fp(n), fm(n);
+  for (std::size_t k = 0; k < n * n; ++k) dfdy[k] = 0.0;
+  for (std::size_t i = 0; i < n; ++i) dfdt[i] = 0.0;
+  for (std::size_t j = 0; j < n; ++j) {
+    if (j >= 6 && j < 12) continue;  // strain: no influence on the rates
+    const double d = sys.jacobian_step * std::max(1.0, std::abs(y[j]));
+    yp[j] = y[j] + d;
+    if (rhs(t, yp.data(), fp.data(), params) != GSL_SUCCESS) return GSL_EBADFUNC;
+    yp[j] = y[j] - d;
+    if (rhs(t, yp.data(), fm.data(), params) != GSL_SUCCESS) return GSL_EBADFUNC;
+    yp[j] = y[j];
+    for (std::size_t i = 0; i < n; ++i) dfdy[i * n + j] = (fp[i] - fm[i]) / (2.0 * d);
+  }
+  ++sys.jacobians;
+  return GSL_SUCCESS;
+}
+
+const gsl_odeiv2_step_type* gsl_type(ReferenceStepper s) {
+  switch (s) {
+    case ReferenceStepper::msbdf: return gsl_odeiv2_step_msbdf;
+    case ReferenceStepper::bsimp: return gsl_odeiv2_step_bsimp;
+    case ReferenceStepper::rk4imp: return gsl_odeiv2_step_rk4imp;
+    case ReferenceStepper::automatic:
+    case ReferenceStepper::rk8pd: break;
+  }
+  return gsl_odeiv2_step_rk8pd;
+}
+
+// A GSL driver object holds the stepper, control and evolve objects: the
+// multistep and implicit steppers (msbdf, rk4imp) read the control through it.
 struct GslOde {
   gsl_odeiv2_system sys;
+  gsl_odeiv2_driver* driver;
   gsl_odeiv2_step* step;
   gsl_odeiv2_control* control;
   gsl_odeiv2_evolve* evolve;
-  GslOde(System* s, double tol) {
-    sys = {rhs, nullptr, static_cast<std::size_t>(s->dim()), s};
-    step = gsl_odeiv2_step_alloc(gsl_odeiv2_step_rk8pd, sys.dimension);
-    control = gsl_odeiv2_control_standard_new(tol, tol, 1.0, 0.0);
-    evolve = gsl_odeiv2_evolve_alloc(sys.dimension);
+  GslOde(System* s, double tol, ReferenceStepper stepper) {
+    sys = {rhs, jacobian, static_cast<std::size_t>(s->dim()), s};
+    driver = gsl_odeiv2_driver_alloc_standard_new(&sys, gsl_type(stepper), 1e-6, tol, tol, 1.0, 0.0);
+    if (driver == nullptr) throw std::runtime_error("GSL driver allocation failed");
+    step = driver->s;
+    control = driver->c;
+    evolve = driver->e;
   }
-  ~GslOde() {
-    gsl_odeiv2_evolve_free(evolve);
-    gsl_odeiv2_control_free(control);
-    gsl_odeiv2_step_free(step);
-  }
+  ~GslOde() { gsl_odeiv2_driver_free(driver); }
   GslOde(const GslOde&) = delete;
   GslOde& operator=(const GslOde&) = delete;
   void reset() {
@@ -144,12 +182,25 @@ struct GslOde {
 
 }  // namespace
 
-ReferenceSolution solve_reference(const RateModel& rates, const LoadPath& path,
-                                  const std::vector<double>& output_times,
-                                  const ReferenceOptions& options) {
-  gsl_set_error_handler_off();
+const char* stepper_name(ReferenceStepper s) {
+  switch (s) {
+    case ReferenceStepper::automatic: return "automatic";
+    case ReferenceStepper::rk8pd: return "rk8pd";
+    case ReferenceStepper::msbdf: return "msbdf";
+    case ReferenceStepper::bsimp: return "bsimp";
+    case ReferenceStepper::rk4imp: return "rk4imp";
+  }
+  return "unknown";
+}
+
+namespace {
+
+ReferenceSolution solve_with(const RateModel& rates, const LoadPath& path, const std::vector<double>& output_times,
+                             const ReferenceOptions& options, ReferenceStepper stepper, long max_steps) {
   ReferenceSolution sol;
+  sol.stepper_used = stepper;
   System sys;
+  sys.jacobian_step = options.jacobian_step;
   sys.rates = &rates;
   sys.path = &path;
   sys.strain_controlled = path.A == Matrix6::Identity() && path.B.isZero(0.0);
@@ -163,7 +214,7 @@ ReferenceSolution solve_reference(const RateModel& rates, const LoadPath& path,
   std::vector<double> y(sys.dim());
   sys.pack(path.initial_stress, Vector6::Zero(), h, y.data());
 
-  GslOde ode(&sys, options.tolerance);
+  GslOde ode(&sys, options.tolerance, stepper);
   double t = 0.0;
   std::size_t next_out = 0;
   auto record = [&](double tt) {
@@ -198,10 +249,33 @@ ReferenceSolution solve_reference(const RateModel& rates, const LoadPath& path,
       const double t_prev = t;
       const int st = gsl_odeiv2_evolve_apply(ode.evolve, ode.control, ode.step, &ode.sys, &t,
                                              t_stop, &h_step, y.data());
-      if (st != GSL_SUCCESS || ++sol.steps > options.max_steps) {
+      if (st != GSL_SUCCESS || ++sol.steps > max_steps) {
         sol.ok = false;
-        sol.message = std::string("GSL integration failed at t = ") + std::to_string(t) + " (" +
-                      std::string(gsl_strerror(st)) + ")";
+        sol.jacobian_evaluations = sys.jacobians;
+        {
+          Vector6 s, e;
+          VectorX hh;
+          sys.unpack(y.data(), s, e, hh);
+          sol.failed_at_t = t;
+          sol.failed_at_mean_stress = rates.mean_stress(s);
+          // The strain-controlled rate problem ends where the plastic modulus
+          // a.D.m - a_h.h_p vanishes (lambda_dot = k.eps_dot / den -> infinity).
+          if (st != GSL_SUCCESS && sys.plastic) {
+            const Matrix6 D = rates.elastic_stiffness(s, hh);
+            const Vector6 a = rates.yield_gradient(s, hh);
+            const double aDa = a.dot(D * a);
+            const double den = a.dot(D * rates.flow_direction(s, hh)) -
+                               rates.yield_gradient_internal(s, hh).dot(rates.internal_rate_plastic(s, hh));
+            sol.plastic_modulus_ratio = aDa > 0.0 ? den / aDa : 0.0;
+            sol.ended_at_limit_point = std::abs(sol.plastic_modulus_ratio) < 1e-3;
+          }
+        }
+        sol.message = std::string(stepper_name(stepper)) +
+                      (st != GSL_SUCCESS ? std::string(": GSL integration failed at t = ") + std::to_string(t) + " (" +
+                                               std::string(gsl_strerror(st)) + ")"
+                                         : std::string(": step budget ") + std::to_string(max_steps) +
+                                               " exhausted at t = " + std::to_string(t)) +
+                      (sol.ended_at_limit_point ? " (limit point: the plastic modulus a.D.m - a_h.h_p vanishes)" : "");
         return sol;
       }
       if (sys.switch_value(y.data()) > 0.0) {
@@ -245,7 +319,27 @@ ReferenceSolution solve_reference(const RateModel& rates, const LoadPath& path,
       }
     }
   }
+  sol.jacobian_evaluations = sys.jacobians;
   return sol;
+}
+
+}  // namespace
+
+ReferenceSolution solve_reference(const RateModel& rates, const LoadPath& path,
+                                  const std::vector<double>& output_times,
+                                  const ReferenceOptions& options) {
+  gsl_set_error_handler_off();
+  if (options.stepper != ReferenceStepper::automatic)
+    return solve_with(rates, path, output_times, options, options.stepper, options.max_steps);
+  const long budget = std::min(options.explicit_max_steps, options.max_steps);
+  ReferenceSolution first = solve_with(rates, path, output_times, options, ReferenceStepper::rk8pd, budget);
+  if (first.ok) return first;
+  if (first.ended_at_limit_point) return first;  // no stepper continues past it
+  ReferenceSolution stiff =
+      solve_with(rates, path, output_times, options, ReferenceStepper::msbdf, options.max_steps);
+  stiff.explicit_steps_tried = first.steps;
+  if (!stiff.ok) stiff.message = first.message + "; then " + stiff.message;
+  return stiff;
 }
 
 }  // namespace microplast::accuracy

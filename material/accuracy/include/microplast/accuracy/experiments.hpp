@@ -89,11 +89,40 @@ enum class Outcome : int {
   flagged_unreliable = 6,  ///< converged_unreliable with ratio < 1 (e.g. apex return in tension): safe
 };
 
+/// The strain increments of a map around one start point: alpha along the
+/// elastic image of the yield normal, beta along the tangent, both in
+/// multiples of the elastic strain scale p / K_v.
+struct MapGrid {
+  struct Point {
+    double alpha = 0.0, beta = 0.0;
+    Eigen::Vector2d d = Eigen::Vector2d::Zero();  ///< (deps_v, deps_q)
+    Vector6 deps = Vector6::Zero();
+  };
+  Vector6 stress0 = Vector6::Zero();
+  StateVector state0;
+  VectorX h0;          ///< the reference's internal variables of state0
+  double ocr = 1.0;
+  Eigen::Vector2d normal = Eigen::Vector2d::Zero();
+  double eps_scale = 0.0;
+  std::vector<Point> points;  ///< n_normal x n_tangent, beta fastest
+};
+MapGrid map_grid(const Model& model, const RateModel& rates, const StartPoint& start, const MapOptions& options);
+
 /// Iso-error and failure map around one start point. Columns: alpha, beta
 /// (normalised), deps_v, deps_q, integrator, stol, error_pct, status, ratio,
-/// iterations, outcome, yield_end, p_end, reference_ok.
+/// iterations, outcome, yield_end, p_end, reference_ok, reference_stepper
+/// (0 none, 1 rk8pd, 2 msbdf ...), reference_steps.
 CsvTable iso_error_map(const Model& model, const RateModel& rates, const StartPoint& start,
                        const MapOptions& options);
+
+/// The two GSL references on every increment of a map: rk8pd (budget
+/// `explicit_budget` steps) and msbdf (options.reference.max_steps), their
+/// steps, CPU and the relative difference of the final stresses where both
+/// finish. Columns: alpha, beta, deps_v, deps_q, rk8pd_ok, rk8pd_steps,
+/// rk8pd_cpu_s, msbdf_ok, msbdf_steps, msbdf_jacobians, msbdf_cpu_s,
+/// difference, q_over_p_end.
+CsvTable reference_stepper_check(const Model& model, const RateModel& rates, const StartPoint& start,
+                                 const MapOptions& options, long explicit_budget);
 
 /// The eq. (10) surface as written, f = q/p - kappa (p_x/p - 1)^n, against the
 /// smooth form g/p_x = (p + p^(1-1/n)(q/kappa)^(1/n))/p_x - 1 along p at fixed

@@ -95,9 +95,14 @@ std::unique_ptr<RateModel> make_cam_clay_rates(const CamClayParameters& p);
 ///   g = p + p^(1 - 1/n) (q/kappa)^(1/n) - p_x   (= 0 exactly where eq. 10 is),
 /// p_x = p_ref (N/N_ref)^(1/beta), N_dot = h_N N epsv_p_dot, K = K_ref (p/p_ref)^m_K,
 /// associated or stress-dilatancy flow. Internal variables h = [N].
+/// Stress-dilatancy flow at the vertex q = 0: the deviatoric part is faded as
+/// m_q = eta / sqrt(eta^2 + eta_fade^2) (eta = q/p), the limit form of
+/// docs/models/stress_dilatancy.md; eta_fade is the calibration's key
+/// microstructural.eta_fade (the model's parameter of that name).
 struct MicrostructuralParameters {
   double kappa = 0.813, n = 0.6, N_ref = 3.9, p_ref = 50e3, beta = 0.05, h_N = 2.0;
   double K_ref = 2e7, m_K = 0.5, nu = 0.2, phi_cs_deg = 20.0, p_min = 1.0;
+  double eta_fade = 1e-6;
   int flow_rule = 0;  ///< 0 associated, 1 stress_dilatancy
   Invariants invariants = Invariants::plane_2d;
 };

@@ -1,0 +1,58 @@
+// The known failure cases of the maps, kept true at small size (item 7 of
+// docs/accuracy.md's tests). In an executable of its own with the ctest
+// label `nosanitize`: the ASan/UBSan stage of test.sh excludes that label
+// (ctest -LE 'heavy|nosanitize|package'; 226 s there against ~5 s in
+// Release), the Release stage runs it.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "microplast/accuracy/experiments.hpp"
+#include "microplast/accuracy/paper_models.hpp"
+
+using namespace microplast;
+using namespace microplast::accuracy;
+
+// 7. The known failure cases of the maps (docs/accuracy.md, "Iso-error and
+//    failure maps") still fail safely, at small size: on a 5 x 9 grid of
+//    strain increments (up to 10 elastic strains) around the four start
+//    points, for both paper models, every integrator's outcome is ok (0),
+//    failed safely (1: status, stress_n, ratio < 1) or flagged unreliable
+//    (6: converged_unreliable with ratio < 1) -- never an unsafe failure, a
+//    silent NaN, a silent p < 0 or a silent drift (2-5). Forward Euler's
+//    known failure (ending off the surface) must show up as flagged or failed
+//    on every start point (at least one point each), and MCC's implicit apex
+//    return in tension (trial p < p_min) as flagged.
+TEST(AccuracyConclusions, KnownFailureCasesOnTheMapsFailSafely) {
+  for (const std::string name : {"microstructural", "mcc"}) {
+    const PaperModel m = paper_model(name);
+    MapOptions mo;
+    mo.n_normal = 5;
+    mo.n_tangent = 9;
+    mo.with_reference = false;
+    mo.max_substeps = 20000;
+    mo.integrators = {{IntegratorKind::implicit_backward_euler, 0.0},
+                      {IntegratorKind::explicit_substepping, 1e-4},
+                      {IntegratorKind::forward_euler, 0.0}};
+    long implicit_flagged = 0;
+    for (const StartPoint& sp : standard_start_points(*m.rates, 100e3)) {
+      const CsvTable t = iso_error_map(*m.model, *m.rates, sp, mo);
+      ASSERT_EQ(t.n_rows(), 5u * 9u * 3u);
+      long fe_caught = 0;
+      for (std::size_t i = 0; i < t.n_rows(); ++i) {
+        const int outcome = static_cast<int>(t.at(i, "outcome"));
+        const int integrator = static_cast<int>(t.at(i, "integrator"));
+        EXPECT_TRUE(outcome == 0 || outcome == 1 || outcome == 6)
+            << name << " " << sp.name << " integrator " << integrator << " alpha " << t.at(i, "alpha")
+            << " beta " << t.at(i, "beta") << ": outcome " << outcome;
+        if (integrator == 2 && outcome != 0) ++fe_caught;
+        if (integrator == 0 && outcome == 6) ++implicit_flagged;
+      }
+      EXPECT_GT(fe_caught, 0) << name << " " << sp.name << ": forward Euler never off the surface?";
+    }
+    if (name == "mcc") {
+      EXPECT_GT(implicit_flagged, 0) << "MCC apex returns no longer flagged";
+    }
+  }
+}
+
