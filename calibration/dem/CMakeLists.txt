@@ -15,8 +15,13 @@ if(OpenMP_CXX_FOUND)
   target_link_libraries(microplast_dem PUBLIC OpenMP::OpenMP_CXX)
 endif()
 microplast_set_warnings(microplast_dem)
-# sqrt without the errno check (no branch + libm call per contact); results unchanged
-target_compile_options(microplast_dem PRIVATE -fno-math-errno)
+# sqrt without the errno check (no branch + libm call per contact); results unchanged.
+# -fno-trapping-math: lets the compiler compute both sides of a select (Coulomb cap,
+# minimum image, periodic wrap) and blend, so those loops vectorise; no value changes
+# (the code never reads the floating-point exception flags).
+# -fopenmp-simd: honours `#pragma omp simd` (reductions in the vectorised loops) also in
+# a build without OpenMP.
+target_compile_options(microplast_dem PRIVATE -fno-math-errno -fno-trapping-math -fopenmp-simd)
 # Optional machine-specific build of the DEM kernels (AVX-512/FMA on the development EPYC:
 # 1.19x faster, docs/performance.md). Off by default: such binaries do not run on older
 # CPUs, and FMA changes the rounding (results differ from a generic build in the last bits).

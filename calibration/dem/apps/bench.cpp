@@ -30,8 +30,8 @@ using namespace microplast::dem;
 namespace {
 void stats(const char* tag, Simulation& sim) {
   const auto& m = sim.measures();
-  std::printf("%s contacts=%lld z=%.4f e=%.5f sigma_xx=%.6g sigma_yy=%.6g rebuilds=%lld\n", tag,
-              static_cast<long long>(m.contacts), 2.0 * static_cast<double>(m.contacts) / static_cast<double>(sim.size()),
+  std::printf("%s contacts=%lld list_entries=%zu z=%.4f e=%.5f sigma_xx=%.6g sigma_yy=%.6g rebuilds=%lld\n", tag,
+              static_cast<long long>(m.contacts), sim.neighbour_entries(), 2.0 * static_cast<double>(m.contacts) / static_cast<double>(sim.size()),
               sim.void_ratio(), m.lw_xx, m.lw_yy, static_cast<long long>(sim.rebuilds()));
 }
 }  // namespace
@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
   try {
     if (argc < 3) {
       std::cerr << "usage: microplast-dem-bench <packing.txt> <steps> [--threads N] [--mode biaxial|static]"
-                   " [--skin-factor f] [--damping-factor f] [--warmup n]\n";
+                   " [--skin-factor f] [--damping-factor f] [--warmup n] [--profile] [--kernel scalar|vectorised]\n";
       return 2;
     }
     const std::string file = argv[1];
@@ -51,6 +51,7 @@ int main(int argc, char** argv) {
     double skinf = 0.15, dampf = 0.3;
     long long warmup = 2000;
     bool profile = false;
+    ForceKernel kernel = ForceKernel::scalar;
     for (int a = 3; a < argc; ++a) {
       const std::string k = argv[a];
       auto next = [&]() -> std::string {
@@ -63,6 +64,12 @@ int main(int argc, char** argv) {
       else if (k == "--damping-factor") dampf = std::atof(next().c_str());
       else if (k == "--warmup") warmup = std::atoll(next().c_str());
       else if (k == "--profile") profile = true;
+      else if (k == "--kernel") {
+        const std::string v = next();
+        if (v == "vectorised") kernel = ForceKernel::vectorised;
+        else if (v == "scalar") kernel = ForceKernel::scalar;
+        else throw InputError("command line", "--kernel", "scalar or vectorised");
+      }
       else throw InputError("command line", k, "unknown option");
     }
     if (threads < 1 || threads > 64) throw InputError("command line", "--threads", "allowed range 1..64");
@@ -81,6 +88,7 @@ int main(int argc, char** argv) {
       std::printf("note: dt=%.4g above the z=3 explicit limit %.4g (%s)\n", dt, lim.dt_max, lim.governing.c_str());
     Simulation sim;
     sim.init(p.x, p.y, p.r, p.box, p.has_boundary ? p.boundary : Boundary::periodic, mat, dt, skinf * 2 * rmin, threads);
+    sim.set_force_kernel(kernel);
     const double target = 1.0e5, tau = 1e-3, modulus = 1e9;
     auto servo = [&](bool both) {
       const double sx = sim.sigma_xx(), sy = sim.sigma_yy();
@@ -120,6 +128,7 @@ int main(int argc, char** argv) {
     stats("STATS_AFTER", sim);
     const double ns = std::chrono::duration<double, std::nano>(t1 - t0).count();
     const double ps = static_cast<double>(steps) * static_cast<double>(sim.size());
+    std::printf("kernel=%s\n", kernel == ForceKernel::vectorised ? "vectorised" : "scalar");
     std::printf("threads=%d steps=%lld particles=%zu wall_s=%.4f cpu_s=%.4f\n", threads, steps, sim.size(), ns * 1e-9, c1 - c0);
     std::printf("cpu_ns_per_particle_step=%.4f\n", (c1 - c0) * 1e9 / ps);
     if (profile) {

@@ -274,9 +274,7 @@ void Simulation::rebuild() {
     }
   }
   hist_.assign(col_.size(), ContactHistory{});
-  act_.assign(col_.size(), 0);
-  act_dx_.assign(col_.size(), 0.0);
-  act_dy_.assign(col_.size(), 0.0);
+  size_compact_list();
   fill_pair_meff();
   pair_fn_.assign(col_.size(), 0.0);
   pair_ft_.assign(col_.size(), 0.0);
@@ -310,6 +308,34 @@ void Simulation::rebuild() {
   ++rebuilds_;
 }
 
+void Simulation::size_compact_list() {
+  // slots of the compact contact list: one per list entry (a thread's range uses the
+  // slice that starts at its first entry)
+  const std::size_t ne = col_.size();
+  act_.assign(ne, 0);
+  act_i_.assign(ne, 0);
+  act_j_.assign(ne, 0);
+  act_dx_.assign(ne, 0.0);
+  act_dy_.assign(ne, 0.0);
+  act_s_.assign(ne, 0.0);
+  act_rs_.assign(ne, 0.0);
+  act_dvx_.assign(ne, 0.0);
+  act_dvy_.assign(ne, 0.0);
+  act_wi_.assign(ne, 0.0);
+  act_wj_.assign(ne, 0.0);
+  act_meff_.assign(ne, 0.0);
+  act_sl_.assign(ne, 0.0);
+  act_fx_.assign(ne, 0.0);
+  act_fy_.assign(ne, 0.0);
+  act_ft_.assign(ne, 0.0);
+  act_fn_.assign(ne, 0.0);
+  const bool implicit = material_.scheme == DampingScheme::implicit;
+  act_pxx_.assign(implicit ? ne : 0, 0.0);
+  act_pyy_.assign(implicit ? ne : 0, 0.0);
+  act_pxy_.assign(implicit ? ne : 0, 0.0);
+  act_ps_.assign(implicit ? ne : 0, 0.0);
+}
+
 void Simulation::fill_scratch_ranges() {
   // Thread t (>= 1) accumulates into its own buffer only for the disks of its rows and
   // their list partners: indices >= split_[t] (cells are sorted, partners come later),
@@ -334,9 +360,9 @@ void Simulation::fill_pair_meff() {
   row_of_.resize(col_.size());
   for (std::size_t i = 0; i + 1 < row_.size(); ++i)
     for (std::int32_t k = row_[i]; k < row_[i + 1]; ++k) row_of_[static_cast<std::size_t>(k)] = static_cast<std::int32_t>(i);
-  pair_meff_.clear();
+  // absolute dashpots: 1 (the vectorised pass multiplies eta by it, exact)
+  pair_meff_.assign(col_.size(), 1.0);
   if (material_.reference != DampingReference::mass_proportional) return;
-  pair_meff_.resize(col_.size());
   for (std::size_t i = 0; i + 1 < row_.size(); ++i)
     for (std::int32_t k = row_[i]; k < row_[i + 1]; ++k) {
       const std::size_t j = static_cast<std::size_t>(col_[static_cast<std::size_t>(k)]);
@@ -360,73 +386,79 @@ void Simulation::maybe_rebuild() {
 template <bool Diag, bool Implicit>
 void Simulation::compute_pair_range(std::size_t row_begin, std::size_t row_end, double* fx,
                                     double* fy, double* tq, double* pd, double* pr, Measures& acc) {
-  if (boundary_ == Boundary::periodic)
-    compute_pair_range_impl<Diag, Implicit, true>(row_begin, row_end, fx, fy, tq, pd, pr, acc);
-  else
-    compute_pair_range_impl<Diag, Implicit, false>(row_begin, row_end, fx, fy, tq, pd, pr, acc);
+  const bool per = boundary_ == Boundary::periodic;
+  if (kernel_ == ForceKernel::vectorised) {
+    if (per) compute_pair_range_impl<Diag, Implicit, true, true>(row_begin, row_end, fx, fy, tq, pd, pr, acc);
+    else compute_pair_range_impl<Diag, Implicit, false, true>(row_begin, row_end, fx, fy, tq, pd, pr, acc);
+  } else {
+    if (per) compute_pair_range_impl<Diag, Implicit, true, false>(row_begin, row_end, fx, fy, tq, pd, pr, acc);
+    else compute_pair_range_impl<Diag, Implicit, false, false>(row_begin, row_end, fx, fy, tq, pd, pr, acc);
+  }
 }
 
-template <bool Diag, bool Implicit, bool Periodic>
+template <bool Diag, bool Implicit, bool Periodic, bool Vectorised>
 void Simulation::compute_pair_range_impl(std::size_t row_begin, std::size_t row_end, double* __restrict fx,
                                          double* __restrict fy, double* __restrict tq, double* __restrict pd,
                                          double* __restrict pr, Measures& acc) {
-  // Two passes over the rows of this range:
-  //  1. every list entry: distance test only; the touching entries are appended to a
-  //     compact list (branch-free), a pair that has just separated loses its history;
-  //  2. the touching pairs: contact law, forces scattered to both disks.
-  // The separation test of a dense packing is a coin toss (about 60 % of the entries
+  // Pass 1 over every list entry of the rows of this range: distance test only; the
+  // touching entries are appended to the compact list of this range's slice of the
+  // act_* arrays (branch-free: every entry is written at slot m, m advances only when
+  // the pair touches), a pair that has just separated loses its history. The
+  // separation test of a dense packing is a coin toss (about 60 % of the entries
   // touch), so doing it in a loop of its own removes a mispredicted branch from the
-  // contact-law loop. The compact list uses this range's slice of act_ (no allocation).
+  // contact-law loop. Then the contact law on the compact list (contact_pass_*).
   constexpr bool per = Periodic;
-  const std::size_t np = x_.size();
-  double* __restrict py = pd + np;     // P_yy
-  double* __restrict pxyv = pd + 2 * np;  // P_xy
   const double lx = box_.lx(), ly = box_.ly(), hx = 0.5 * lx, hy = 0.5 * ly;
-  const double exx = per ? lx_dot_ / lx : 0.0, eyy = per ? ly_dot_ / ly : 0.0;
-  const double eta_n_rel = material_.eta_n * material_.damping_scale / m_eff_ref_;
-  const double eta_s_rel = material_.eta_s * material_.damping_scale / m_eff_ref_;
   const std::int32_t* __restrict ROW = row_.data();
-  const ContactParams cp = material_.contact;
-  const double dt = dt_;
-  const bool absolute = material_.reference == DampingReference::absolute;
-  const double eta_n_abs = material_.eta_n * material_.damping_scale;
-  const double eta_s_abs = material_.eta_s * material_.damping_scale;
   const double* __restrict X = x_.data();
   const double* __restrict Y = y_.data();
+  const double* __restrict R = r_.data();
+  const std::int32_t* __restrict col = col_.data();
+  ContactHistory* __restrict H = hist_.data();
+  const std::size_t base = static_cast<std::size_t>(ROW[row_begin]);
+  std::int32_t* __restrict AK = act_.data() + base;
+  std::int32_t* __restrict AI = act_i_.data() + base;
+  std::int32_t* __restrict AJ = act_j_.data() + base;
+  double* __restrict ADX = act_dx_.data() + base;
+  double* __restrict ADY = act_dy_.data() + base;
+  double* __restrict AS = act_s_.data() + base;
+  double* __restrict ARS = act_rs_.data() + base;
+  double* __restrict ADVX = act_dvx_.data() + base;
+  double* __restrict ADVY = act_dvy_.data() + base;
+  double* __restrict AWI = act_wi_.data() + base;
+  double* __restrict AWJ = act_wj_.data() + base;
+  double* __restrict AM = act_meff_.data() + base;
   const double* __restrict VX = vx_.data();
   const double* __restrict VY = vy_.data();
   const double* __restrict W = w_.data();
-  const double* __restrict R = r_.data();
   const double* __restrict PM = pair_meff_.data();
-  const std::int32_t* __restrict col = col_.data();
-  ContactHistory* __restrict H = hist_.data();
-  std::int32_t* __restrict AK = act_.data() + static_cast<std::size_t>(ROW[row_begin]);
-  double* __restrict ADX = act_dx_.data() + static_cast<std::size_t>(ROW[row_begin]);
-  double* __restrict ADY = act_dy_.data() + static_cast<std::size_t>(ROW[row_begin]);
-  auto min_image = [&](double& dx, double& dy) {
-    if constexpr (per) {
-      dx = dx > hx ? dx - lx : (dx < -hx ? dx + lx : dx);
-      dy = dy > hy ? dy - ly : (dy < -hy ? dy + ly : dy);
-    } else {
-      (void)dx;
-      (void)dy;
-    }
-  };
-  // ---- pass 1: which entries touch (one flat loop over the entries of the range: the
-  //      exits of short per-row loops were the most frequent mispredicted branch)
+  const double exx = per ? lx_dot_ / lx : 0.0, eyy = per ? ly_dot_ / ly : 0.0;
   std::size_t m = 0;
   const std::int32_t* __restrict ROWOF = row_of_.data();
   const std::int32_t kbeg = ROW[row_begin], kend = ROW[row_end];
   for (std::int32_t k = kbeg; k < kend; ++k) {
-    const std::size_t i = static_cast<std::size_t>(ROWOF[k]);
-    const std::size_t j = static_cast<std::size_t>(col[k]);
+    const std::int32_t i = ROWOF[k], j = col[k];
     double dx = X[j] - X[i], dy = Y[j] - Y[i];
-    min_image(dx, dy);
+    if constexpr (per) {
+      dx = dx > hx ? dx - lx : (dx < -hx ? dx + lx : dx);
+      dy = dy > hy ? dy - ly : (dy < -hy ? dy + ly : dy);
+    }
     const double rs = R[i] + R[j];
     const bool touch = dx * dx + dy * dy < rs * rs;
     AK[m] = k;
-    ADX[m] = dx;  // branch vectors kept for pass 2 (no second gather of the positions)
+    ADX[m] = dx;  // branch vectors kept for pass 2 (no second gather / minimum image)
     ADY[m] = dy;
+    if constexpr (Vectorised) {  // everything the vectorised law loop reads, so that it reads unit-stride only
+      AI[m] = i;
+      AJ[m] = j;
+      AS[m] = H[k].tangential_spring;
+      ARS[m] = rs;
+      ADVX[m] = VX[j] - VX[i] + exx * dx;
+      ADVY[m] = VY[j] - VY[i] + eyy * dy;
+      AWI[m] = W[i] * R[i];
+      AWJ[m] = W[j] * R[j];
+      AM[m] = PM[k];
+    }
     m += touch ? 1u : 0u;
     if (!touch & (H[k].touching != 0)) H[k] = ContactHistory{};  // just separated (rare)
     if constexpr (Diag) {
@@ -434,7 +466,41 @@ void Simulation::compute_pair_range_impl(std::size_t row_begin, std::size_t row_
       pair_ft_[static_cast<std::size_t>(k)] = 0;
     }
   }
-  // ---- pass 2: the contact law on the touching pairs
+  if constexpr (Vectorised)
+    contact_pass_vectorised<Diag, Implicit, Periodic>(m, fx, fy, tq, pd, pr, acc, base);
+  else
+    contact_pass_scalar<Diag, Implicit, Periodic>(m, fx, fy, tq, pd, pr, acc, base);
+}
+
+template <bool Diag, bool Implicit, bool Periodic>
+void Simulation::contact_pass_scalar(std::size_t m, double* __restrict fx, double* __restrict fy,
+                                     double* __restrict tq, double* __restrict pd, double* __restrict pr,
+                                     Measures& acc, std::size_t base) {
+  // Default pass: one scalar loop, linear_contact_force() per touching pair, forces
+  // scattered to both disks as they are computed.
+  const std::size_t np = x_.size();
+  double* __restrict py = pd + np;        // P_yy
+  double* __restrict pxyv = pd + 2 * np;  // P_xy
+  const double lx = box_.lx(), ly = box_.ly();
+  const double exx = Periodic ? lx_dot_ / lx : 0.0, eyy = Periodic ? ly_dot_ / ly : 0.0;
+  const double eta_n_rel = material_.eta_n * material_.damping_scale / m_eff_ref_;
+  const double eta_s_rel = material_.eta_s * material_.damping_scale / m_eff_ref_;
+  const ContactParams cp = material_.contact;
+  const double dt = dt_;
+  const bool absolute = material_.reference == DampingReference::absolute;
+  const double eta_n_abs = material_.eta_n * material_.damping_scale;
+  const double eta_s_abs = material_.eta_s * material_.damping_scale;
+  const double* __restrict VX = vx_.data();
+  const double* __restrict VY = vy_.data();
+  const double* __restrict W = w_.data();
+  const double* __restrict R = r_.data();
+  const double* __restrict PM = pair_meff_.data();
+  const std::int32_t* __restrict col = col_.data();
+  const std::int32_t* __restrict ROWOF = row_of_.data();
+  ContactHistory* __restrict H = hist_.data();
+  const std::int32_t* __restrict AK = act_.data() + base;
+  const double* __restrict ADX = act_dx_.data() + base;
+  const double* __restrict ADY = act_dy_.data() + base;
   double sxx = 0, syy = 0, sxy = 0, kxx = 0, kyy = 0;
   std::int64_t ns = 0;
   double fsum = 0, epot = 0;
@@ -493,14 +559,164 @@ void Simulation::compute_pair_range_impl(std::size_t row_begin, std::size_t row_
       ncontact_[j]++;
     }
   }
-  const std::int64_t nc = static_cast<std::int64_t>(m);
   acc.lw_xx += sxx;
   acc.lw_yy += syy;
   acc.lw_xy += sxy;
   acc.stiff_xx += kxx;
   acc.stiff_yy += kyy;
-  acc.contacts += nc;
+  acc.contacts += static_cast<std::int64_t>(m);
   acc.sliding += ns;
+  acc.mean_contact_force += fsum;
+  acc.elastic_energy += epot;
+}
+
+namespace {
+// Pass 2 of the vectorised force pass: the contact law on every slot c of the compact
+// contact list (inputs gathered by pass 1: branch vector dx, dy; rs = r_i + r_j; relative
+// velocity dvx, dvy = v_j - v_i (+ affine velocity of a periodic cell); wi = w_i r_i,
+// wj = w_j r_j; meff = m_eff (mass-proportional dashpots) or 1; spring in/out; outputs for
+// the scatter pass: sliding 0/1, force on j, f_t, f_n, implicit dashpot terms).
+// Unit-stride loads and stores only and no branch (linear_contact_force_select), so the
+// loop vectorises (check: -fopt-info-vec-optimized reports this loop); the same
+// operations in the same order as Simulation::contact_pass_scalar(). A free function with
+// restrict-qualified parameters: with the same loop over local restrict pointers (in the
+// member function, or copied from a struct) GCC 12 did not vectorise it.
+template <bool Implicit>
+void contact_law_on_compact_list(std::size_t m, const double* __restrict DX, const double* __restrict DY,
+                                 const double* __restrict RS, const double* __restrict DVX,
+                                 const double* __restrict DVY, const double* __restrict WI,
+                                 const double* __restrict WJ,
+                                 const double* __restrict ME, double* __restrict S, double* __restrict SL,
+                                 double* __restrict FX, double* __restrict FY, double* __restrict FT,
+                                 double* __restrict FN, double* __restrict PXX, double* __restrict PYY,
+                                 double* __restrict PXY, double* __restrict PS, double eta_n_coef,
+                                 double eta_s_coef, const ContactParams cp, double dt) {
+  for (std::size_t c = 0; c < m; ++c) {
+    const double dx = DX[c], dy = DY[c];
+    const double d = std::sqrt(dx * dx + dy * dy);
+    const double inv = 1.0 / d;
+    const double nx = dx * inv, ny = dy * inv;
+    const double tx = -ny, ty = nx;
+    const double dvx = DVX[c], dvy = DVY[c];
+    const double closing = -(dvx * nx + dvy * ny);
+    const double vt = dvx * tx + dvy * ty - WI[c] - WJ[c];
+    const double en = eta_n_coef * ME[c], es = eta_s_coef * ME[c];
+    ContactHistory h{S[c], 0u, 1u};
+    const ContactForce f = linear_contact_force_select(RS[c] - d, closing, vt, en, es, cp, dt, h);
+    S[c] = h.tangential_spring;
+    SL[c] = h.sliding ? 1.0 : 0.0;
+    FX[c] = f.f_n * nx + f.f_t * tx;
+    FY[c] = f.f_n * ny + f.f_t * ty;
+    FT[c] = f.f_t;
+    FN[c] = f.f_n;
+    if constexpr (Implicit) {
+      const double p = h.sliding ? 0.0 : 2 * es;  // as the scalar pass
+      PXX[c] = en * nx * nx + p * tx * tx;
+      PYY[c] = en * ny * ny + p * ty * ty;
+      PXY[c] = (en - p) * nx * ny;
+      PS[c] = p;
+    }
+  }
+}
+}  // namespace
+
+template <bool Diag, bool Implicit, bool Periodic>
+void Simulation::contact_pass_vectorised(std::size_t m, double* __restrict fx, double* __restrict fy,
+                                         double* __restrict tq, double* __restrict pd, double* __restrict pr,
+                                         Measures& acc, std::size_t base) {
+  // Pass 2: the contact law on the compact list, one branch-free loop over contact slots
+  // (velocities gathered by index, everything else unit-stride), results kept per slot.
+  // Pass 3: scatter of the slot results to the disks (scalar: two slots can share a disk)
+  // and the histories written back to the list entries.
+  // The arithmetic is that of contact_pass_scalar() operation for operation, so the
+  // forces, torques and histories are the same to the last bit; only the stress sums
+  // are added in another order (vector lanes).
+  const std::size_t np = x_.size();
+  double* __restrict py = pd + np;
+  double* __restrict pxyv = pd + 2 * np;
+  const ContactParams cp = material_.contact;
+  const double dt = dt_;
+  const double* __restrict R = r_.data();
+  const std::int32_t* __restrict AK = act_.data() + base;
+  const std::int32_t* __restrict AI = act_i_.data() + base;
+  const std::int32_t* __restrict AJ = act_j_.data() + base;
+  const double* __restrict ADX = act_dx_.data() + base;
+  const double* __restrict ADY = act_dy_.data() + base;
+  double* __restrict AS = act_s_.data() + base;
+  double* __restrict ASL = act_sl_.data() + base;  // 0/1 as double: one vector type in the loop
+  double* __restrict AFX = act_fx_.data() + base;
+  double* __restrict AFY = act_fy_.data() + base;
+  double* __restrict AFT = act_ft_.data() + base;
+  double* __restrict AFN = act_fn_.data() + base;
+  double* __restrict APXX = act_pxx_.data() + base;
+  double* __restrict APYY = act_pyy_.data() + base;
+  double* __restrict APXY = act_pxy_.data() + base;
+  double* __restrict APS = act_ps_.data() + base;
+  double sxx = 0, syy = 0, sxy = 0;
+  std::uint32_t ns = 0;
+  // the pair's dashpots: eta * (m_eff / m_eff_ref) or, absolute, eta * 1 (pair_meff_ = 1)
+  const bool absolute = material_.reference == DampingReference::absolute;
+  const double eta_n_coef = material_.eta_n * material_.damping_scale / (absolute ? 1.0 : m_eff_ref_);
+  const double eta_s_coef = material_.eta_s * material_.damping_scale / (absolute ? 1.0 : m_eff_ref_);
+  const double* __restrict ARS = act_rs_.data() + base;
+  const double* __restrict ADVX = act_dvx_.data() + base;
+  const double* __restrict ADVY = act_dvy_.data() + base;
+  const double* __restrict AWI = act_wi_.data() + base;
+  const double* __restrict AWJ = act_wj_.data() + base;
+  const double* __restrict AM = act_meff_.data() + base;
+  contact_law_on_compact_list<Implicit>(m, ADX, ADY, ARS, ADVX, ADVY, AWI, AWJ, AM, AS, ASL, AFX, AFY, AFT, AFN, APXX,
+                                        APYY, APXY, APS, eta_n_coef, eta_s_coef, cp, dt);
+  // ---- pass 3: scatter
+  ContactHistory* __restrict H = hist_.data();
+  double kxx = 0, kyy = 0, fsum = 0, epot = 0;
+  for (std::size_t c = 0; c < m; ++c) {
+    const std::size_t i = static_cast<std::size_t>(AI[c]), j = static_cast<std::size_t>(AJ[c]);
+    const double Fx = AFX[c], Fy = AFY[c], ft = AFT[c];
+    fx[i] -= Fx;
+    fy[i] -= Fy;
+    fx[j] += Fx;
+    fy[j] += Fy;
+    const double ri = R[i], rj = R[j];
+    tq[i] -= ri * ft;
+    tq[j] -= rj * ft;
+    if constexpr (Implicit) {
+      const double pxx = APXX[c], pyy = APYY[c], pxy = APXY[c], ps = APS[c];
+      pd[i] += pxx; pd[j] += pxx;
+      py[i] += pyy; py[j] += pyy;
+      pxyv[i] += pxy; pxyv[j] += pxy;
+      pr[i] += ps * ri * ri;
+      pr[j] += ps * rj * rj;
+    }
+    const std::size_t k = static_cast<std::size_t>(AK[c]);
+    const std::uint32_t sliding = ASL[c] != 0.0 ? 1u : 0u;
+    H[k] = ContactHistory{AS[c], sliding, 1u};
+    const double dx = ADX[c], dy = ADY[c];
+    sxx += dx * Fx;  // Love-Weber sums in contact order, as the scalar pass
+    syy += dy * Fy;
+    sxy += 0.5 * (dx * Fy + dy * Fx);
+    ns += sliding;
+    if constexpr (Diag) {
+      const double fn = AFN[c];
+      const double d = std::sqrt(dx * dx + dy * dy);
+      const double inv = 1.0 / d;
+      const double nx = dx * inv, ny = dy * inv;
+      pair_fn_[k] = fn;
+      pair_ft_[k] = ft;
+      fsum += std::sqrt(fn * fn + ft * ft);
+      kxx += cp.k_n * dx * dx * nx * nx;
+      kyy += cp.k_n * dy * dy * ny * ny;
+      epot += 0.5 * cp.k_n * (ri + rj - d) * (ri + rj - d) + 0.5 * AS[c] * AS[c] / cp.k_s;
+      ncontact_[i]++;
+      ncontact_[j]++;
+    }
+  }
+  acc.lw_xx += sxx;
+  acc.lw_yy += syy;
+  acc.lw_xy += sxy;
+  acc.stiff_xx += kxx;
+  acc.stiff_yy += kyy;
+  acc.contacts += static_cast<std::int64_t>(m);
+  acc.sliding += static_cast<std::int64_t>(ns);
   acc.mean_contact_force += fsum;
   acc.elastic_energy += epot;
 }
@@ -673,6 +889,63 @@ void Simulation::reduce_scratch() {
   scratch_pending_ = false;
 }
 
+namespace {
+// The update of disks [0, n) of the given arrays (central differences, the implicit
+// dashpot block or the explicit update, the periodic cell's affine map and wrap), clearing
+// the force accumulators; returns the largest squared displacement since the last
+// rebuild. A free function with restrict-qualified parameters and branch-free selects, so
+// that GCC vectorises it (2 disks per SSE2 register; -fopt-info-vec-optimized reports it).
+template <bool Implicit, bool Periodic>
+double integrate_kernel(std::size_t n, double* __restrict VX, double* __restrict VY, double* __restrict W,
+                        double* __restrict X, double* __restrict Y, double* __restrict FX, double* __restrict FY,
+                        double* __restrict TQ, double* __restrict PXX, double* __restrict PYY, double* __restrict PXY,
+                        double* __restrict PR, double* __restrict UX, double* __restrict UY,
+                        const double* __restrict MASS, const double* __restrict INER, const double* __restrict MINV,
+                        const double* __restrict IINV, double dt, double gx, double gy, double tq_on, double xc,
+                        double yc, double sx, double sy, double xlo, double xhi, double ylo, double yhi, double lx,
+                        double ly) {
+  double dmax2 = 0;
+  // omp simd: GCC does not vectorise the max reduction by itself (it keeps the scalar
+  // loop, "unsupported use in stmt"); max is exact, so the result is unchanged
+#pragma omp simd reduction(max : dmax2)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double fx = FX[i] + MASS[i] * gx, fy = FY[i] + MASS[i] * gy, tq = TQ[i] * tq_on;
+    if constexpr (Implicit) {
+      // (m I + dt P) dv = dt F, P the 2x2 dashpot matrix of the disk's contacts
+      const double a11 = MASS[i] + dt * PXX[i], a22 = MASS[i] + dt * PYY[i], a12 = dt * PXY[i];
+      const double inv_det = dt / (a11 * a22 - a12 * a12);
+      VX[i] += inv_det * (a22 * fx - a12 * fy);
+      VY[i] += inv_det * (a11 * fy - a12 * fx);
+      W[i] += dt / (INER[i] + dt * PR[i]) * tq;
+      PXX[i] = 0; PYY[i] = 0; PXY[i] = 0; PR[i] = 0;
+    } else {
+      VX[i] += dt * MINV[i] * fx;
+      VY[i] += dt * MINV[i] * fy;
+      W[i] += dt * IINV[i] * tq;
+    }
+    const double ddx = dt * VX[i], ddy = dt * VY[i];
+    if constexpr (Periodic) {
+      // move, then the affine map of the deforming cell and the wrap into the new cell
+      double xi = xc + (X[i] + ddx - xc) * sx, yi = yc + (Y[i] + ddy - yc) * sy;
+      xi = xi < xlo ? xi + lx : (xi >= xhi ? xi - lx : xi);
+      yi = yi < ylo ? yi + ly : (yi >= yhi ? yi - ly : yi);
+      X[i] = xi;
+      Y[i] = yi;
+    } else {
+      X[i] += ddx;
+      Y[i] += ddy;
+    }
+    const double ux = UX[i] + ddx, uy = UY[i] + ddy;
+    UX[i] = ux;
+    UY[i] = uy;
+    FX[i] = 0; FY[i] = 0; TQ[i] = 0;
+    const double d2 = ux * ux + uy * uy;
+    dmax2 = d2 > dmax2 ? d2 : dmax2;
+  }
+  return dmax2;
+}
+}  // namespace
+
 template <bool Implicit, bool Pending, bool Periodic>
 double Simulation::integrate_range(std::size_t begin, std::size_t end, const CellMap& cm) {
   // One flat loop per variant (no per-particle branches, no calls): adds the other
@@ -701,7 +974,6 @@ double Simulation::integrate_range(std::size_t begin, std::size_t end, const Cel
   const double* __restrict IINV = i_inv_.data();
   const double gx = gx_, gy = gy_;
   const double tq_on = rotation_locked_ ? 0.0 : 1.0;
-  double dmax2 = 0;
   if constexpr (Pending) {
     // thread t's buffer holds contributions to disks >= split_[t] and, across a periodic
     // wrap, < scratch_wrap_[t] only (fill_scratch_ranges): nothing to add elsewhere
@@ -721,41 +993,11 @@ double Simulation::integrate_range(std::size_t begin, std::size_t end, const Cel
       add(std::max(begin, std::max(scratch_wrap_[static_cast<std::size_t>(t)], split_[static_cast<std::size_t>(t)])), end);
     }
   }
-  for (std::size_t i = begin; i < end; ++i) {
-    const double fx = FX[i] + MASS[i] * gx, fy = FY[i] + MASS[i] * gy, tq = TQ[i] * tq_on;
-    if constexpr (Implicit) {
-      // (m I + dt P) dv = dt F, P the 2x2 dashpot matrix of the disk's contacts
-      const double a11 = MASS[i] + dt * PXX[i], a22 = MASS[i] + dt * PYY[i], a12 = dt * PXY[i];
-      const double inv_det = dt / (a11 * a22 - a12 * a12);
-      VX[i] += inv_det * (a22 * fx - a12 * fy);
-      VY[i] += inv_det * (a11 * fy - a12 * fx);
-      W[i] += dt / (INER[i] + dt * PR[i]) * tq;
-      PXX[i] = 0; PYY[i] = 0; PXY[i] = 0; PR[i] = 0;
-    } else {
-      VX[i] += dt * MINV[i] * fx;
-      VY[i] += dt * MINV[i] * fy;
-      W[i] += dt * IINV[i] * tq;
-    }
-    const double ddx = dt * VX[i], ddy = dt * VY[i];
-    if constexpr (Periodic) {
-      // move, then the affine map of the deforming cell and the wrap into the new cell
-      double xi = cm.xc + (X[i] + ddx - cm.xc) * cm.sx, yi = cm.yc + (Y[i] + ddy - cm.yc) * cm.sy;
-      xi = xi < cm.xlo ? xi + cm.lx : (xi >= cm.xhi ? xi - cm.lx : xi);
-      yi = yi < cm.ylo ? yi + cm.ly : (yi >= cm.yhi ? yi - cm.ly : yi);
-      X[i] = xi;
-      Y[i] = yi;
-    } else {
-      X[i] += ddx;
-      Y[i] += ddy;
-    }
-    const double ux = UX[i] + ddx, uy = UY[i] + ddy;
-    UX[i] = ux;
-    UY[i] = uy;
-    FX[i] = 0; FY[i] = 0; TQ[i] = 0;
-    const double d2 = ux * ux + uy * uy;
-    dmax2 = d2 > dmax2 ? d2 : dmax2;
-  }
-  return dmax2;
+  return integrate_kernel<Implicit, Periodic>(end - begin, VX + begin, VY + begin, W + begin, X + begin, Y + begin,
+                                              FX + begin, FY + begin, TQ + begin, PXX + begin, PYY + begin, PXY + begin,
+                                              PR + begin, UX + begin, UY + begin, MASS + begin, INER + begin,
+                                              MINV + begin, IINV + begin, dt, gx, gy, tq_on, cm.xc, cm.yc, cm.sx, cm.sy,
+                                              cm.xlo, cm.xhi, cm.ylo, cm.yhi, cm.lx, cm.ly);
 }
 
 void Simulation::integrate() {
@@ -861,6 +1103,28 @@ std::vector<Simulation::ParticleRow> Simulation::particles() const {
   std::vector<ParticleRow> out(x_.size());
   for (std::size_t k = 0; k < x_.size(); ++k)
     out[static_cast<std::size_t>(id_[k])] = {x_[k], y_[k], r_[k], vx_[k], vy_[k], w_[k]};
+  return out;
+}
+
+std::vector<Simulation::ParticleForce> Simulation::particle_forces() const {
+  const_cast<Simulation*>(this)->reduce_scratch();  // same additions integrate() would do
+  std::vector<ParticleForce> out(x_.size());
+  for (std::size_t k = 0; k < x_.size(); ++k) out[static_cast<std::size_t>(id_[k])] = {fx_[k], fy_[k], tq_[k]};
+  return out;
+}
+
+std::vector<Simulation::PairHistory> Simulation::pair_histories() const {
+  std::vector<PairHistory> out;
+  for (std::size_t i = 0; i < x_.size(); ++i)
+    for (std::int32_t k = row_[i]; k < row_[i + 1]; ++k) {
+      const std::size_t kk = static_cast<std::size_t>(k);
+      if (!hist_[kk].touching) continue;
+      const std::int32_t a = id_[i], b = id_[static_cast<std::size_t>(col_[kk])];
+      out.push_back({std::min(a, b), std::max(a, b), hist_[kk]});
+    }
+  std::sort(out.begin(), out.end(), [](const PairHistory& a, const PairHistory& b) {
+    return a.id_i != b.id_i ? a.id_i < b.id_i : a.id_j < b.id_j;
+  });
   return out;
 }
 
@@ -993,9 +1257,7 @@ void Simulation::load(std::istream& in) {
   get(in, gx_); get(in, gy_); get(in, rotation_locked_); get_vec(in, pos_of_id_);
   get_vec(in, ux_); get_vec(in, uy_); get(in, max_disp2_); get_vec(in, split_);
   get(in, avg_);
-  act_.assign(col_.size(), 0);
-  act_dx_.assign(col_.size(), 0.0);
-  act_dy_.assign(col_.size(), 0.0);
+  size_compact_list();
   fill_pair_meff();
   fill_scratch_ranges();
   scratch_.assign(static_cast<std::size_t>(threads_), {});

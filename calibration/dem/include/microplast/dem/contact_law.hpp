@@ -67,6 +67,32 @@ inline ContactForce linear_contact_force(double overlap, double closing_speed, d
   return out;
 }
 
+/// The same law as linear_contact_force(), operation for operation (so the same
+/// result to the last bit), written with selects instead of branches: both sides of
+/// the Coulomb test and of the tangential-dashpot cap are computed and one is kept.
+/// Inlined into a loop over a compact contact list, the compiler turns the selects
+/// into masks and blends and vectorises the loop (2 contacts per SSE2 register);
+/// the branchy form cannot be vectorised and mispredicts on every change between
+/// sticking and sliding. Needs -fno-trapping-math to be if-converted (the speculated
+/// arithmetic is harmless: it only ever produces values that are then discarded).
+inline ContactForce linear_contact_force_select(double overlap, double closing_speed, double v_t,
+                                                double eta_n, double eta_s, const ContactParams& p,
+                                                double dt, ContactHistory& h) {
+  double fn = p.k_n * overlap + eta_n * closing_speed;
+  fn = fn > 0.0 ? fn : 0.0;
+  const double s_trial = h.tangential_spring + p.k_s * v_t * dt;
+  const double limit = p.friction * fn;
+  const bool slide = std::fabs(s_trial) >= limit;
+  const double s_capped = std::copysign(limit, s_trial);
+  double ft_stick = -s_trial - eta_s * v_t;
+  ft_stick = std::fabs(ft_stick) > limit ? std::copysign(limit, ft_stick) : ft_stick;
+  const double s = slide ? s_capped : s_trial;
+  h.tangential_spring = s;
+  h.sliding = slide ? 1u : 0u;
+  h.touching = 1;
+  return ContactForce{fn, slide ? -s : ft_stick};
+}
+
 /// How the dashpot enters the velocity update.
 ///  explicit_: v' = v + dt F(x, v)/m (plain central differences; conditionally
 ///             stable, the multi-contact damping limit is ~ 2 m / (z eta)).

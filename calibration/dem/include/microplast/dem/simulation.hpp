@@ -23,6 +23,20 @@ const char* to_string(Boundary b);
 ///                      one gamma = eta / m_eff_ref; used by the benchmark to match LAMMPS)
 enum class DampingReference { absolute, mass_proportional };
 
+/// Which implementation of the particle-particle force pass step() uses. Same law, same
+/// forces, torques and histories to the last bit (tests/dem/test_speed_paths.cpp); the
+/// Love-Weber sums are added in the same order too.
+///  scalar     : (default) one scalar loop over the touching pairs calling
+///               linear_contact_force() and scattering the forces as it goes
+///  vectorised : the touching pairs' inputs gathered into a compact structure-of-arrays
+///               list, the contact law in a branch-free loop the compiler vectorises
+///               (linear_contact_force_select), the forces scattered in a third loop.
+///               Measured slower than `scalar` on the benchmark (1.03-1.10x the CPU time,
+///               generic and -march=native; docs/performance.md): the extra stores and
+///               loads of the compact list cost more than the vector arithmetic saves,
+///               since SSE2 has no gather. Kept as the tested alternative.
+enum class ForceKernel { scalar, vectorised };
+
 struct Material {
   ContactParams contact;                  ///< k_n, k_s, tan(phi_mu)
   double eta_n = 7.9e4;                   ///< normal dashpot, N s/m (Table 1)
@@ -97,6 +111,9 @@ class Simulation {
   void set_wall_friction(double mu) { material_.wall_friction = mu; }
   /// Body force per unit mass (m/s^2), e.g. gravity; zero by default (the paper has none).
   void set_gravity(double gx, double gy) { gx_ = gx; gy_ = gy; }
+  /// Force-pass implementation (not part of a checkpoint; scalar by default).
+  void set_force_kernel(ForceKernel k) { kernel_ = k; }
+  ForceKernel force_kernel() const { return kernel_; }
   /// Lock rotations (tests of sliding without rolling).
   void set_rotation_locked(bool locked) { rotation_locked_ = locked; }
   /// Sets the velocity of the disk with stable id `id`.
@@ -123,6 +140,8 @@ class Simulation {
   double void_ratio() const { return box_.lx() * box_.ly() / solid_area_ - 1.0; }
   double mean_diameter() const { return mean_diameter_; }
   std::int64_t rebuilds() const { return rebuilds_; }
+  /// Entries of the half neighbour list (pairs within r_i + r_j + skin at the last rebuild).
+  std::size_t neighbour_entries() const { return col_.size(); }
 
   /// Stress of the specimen, compression positive: walls mode = wall stresses,
   /// periodic = Love-Weber average.
@@ -138,6 +157,14 @@ class Simulation {
   /// Particles in packing order (id order).
   struct ParticleRow { double x, y, r, vx, vy, omega; };
   std::vector<ParticleRow> particles() const;
+  /// Net force and torque on every disk from the last force computation, in id order
+  /// (contacts, walls and gravity not included; N/m and N m/m).
+  struct ParticleForce { double fx, fy, torque; };
+  std::vector<ParticleForce> particle_forces() const;
+  /// Contact history of every touching particle-particle pair, with the pair's stable ids
+  /// (lower id first), sorted by ids.
+  struct PairHistory { std::int32_t id_i, id_j; ContactHistory h; };
+  std::vector<PairHistory> pair_histories() const;
   /// Particle-particle contacts of the current state (forces of the last step).
   std::vector<ContactRecord> contacts() const;
   /// Contact forces including walls, for VTU/pictures: segment ends and f_n.
@@ -158,7 +185,7 @@ class Simulation {
   template <bool Diag, bool Implicit>
   void compute_pair_range(std::size_t row_begin, std::size_t row_end, double* fx, double* fy,
                           double* tq, double* pd, double* pr, Measures& acc);
-  template <bool Diag, bool Implicit, bool Periodic>
+  template <bool Diag, bool Implicit, bool Periodic, bool Vectorised>
   void compute_pair_range_impl(std::size_t row_begin, std::size_t row_end, double* fx, double* fy,
                                double* tq, double* pd, double* pr, Measures& acc);
   template <bool Diag, bool Implicit>
@@ -172,6 +199,13 @@ class Simulation {
   void fill_pair_meff();
   void fill_scratch_ranges();
   void rebuild();
+  void size_compact_list();
+  template <bool Diag, bool Implicit, bool Periodic>
+  void contact_pass_scalar(std::size_t m, double* fx, double* fy, double* tq, double* pd,
+                           double* pr, Measures& acc, std::size_t base);
+  template <bool Diag, bool Implicit, bool Periodic>
+  void contact_pass_vectorised(std::size_t m, double* fx, double* fy, double* tq, double* pd,
+                               double* pr, Measures& acc, std::size_t base);
   void permute(const std::vector<std::int32_t>& order);
   double pair_eta(double mi, double mj, double eta) const;
 
@@ -186,9 +220,19 @@ class Simulation {
   std::vector<std::int32_t> row_, col_;
   std::vector<ContactHistory> hist_;
   std::vector<double> pair_fn_, pair_ft_;       // last forces per list entry
-  std::vector<double> pair_meff_;               // effective mass per entry (mass_proportional only)
+  std::vector<double> pair_meff_;               // effective mass per entry (mass_proportional; 1 if absolute)
   std::vector<std::int32_t> act_;               // touching entries of the step
   std::vector<double> act_dx_, act_dy_;         // their branch vectors (pass 1 -> pass 2)
+  // compact contact list of the vectorised pass (structure of arrays, slot c = c-th touching
+  // entry of a thread's range; capacity = list entries)
+  std::vector<std::int32_t> act_i_, act_j_;     // the two disks
+  std::vector<double> act_s_;                   // tangential spring in (pass 1) and out (pass 2)
+  std::vector<double> act_rs_, act_dvx_, act_dvy_, act_wi_, act_wj_, act_meff_;  // r_i + r_j,
+                                                // relative velocity, w_i r_i, w_j r_j, m_eff (gathered by pass 1)
+  std::vector<double> act_sl_;                  // sliding flag out (0 or 1)
+  std::vector<double> act_fx_, act_fy_, act_ft_, act_fn_;  // force on j, f_t, f_n
+  std::vector<double> act_pxx_, act_pyy_, act_pxy_, act_ps_;  // implicit dashpot terms
+  ForceKernel kernel_ = ForceKernel::scalar;
   std::vector<std::int32_t> row_of_;            // first disk (row) of every entry
   std::vector<double> x0_, y0_;                 // positions at last rebuild
   Box box0_;                                    // box at last rebuild

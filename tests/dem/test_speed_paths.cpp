@@ -1,0 +1,156 @@
+// The speed paths of the DEM compute the same physics as the reference:
+//  - linear_contact_force_select() (branch-free, for the vectorised loop) returns the same
+//    forces and history as linear_contact_force() for sticking, sliding (both signs),
+//    capped-dashpot, separating and grazing contacts: expected bit-identical (same
+//    operations in the same order), asserted with EXPECT_EQ on every double.
+//  - The vectorised force pass (compact structure-of-arrays contact list) and the scalar
+//    pass give the same forces, torques, contact histories and positions on a dense
+//    150-disk specimen sheared so that contacts slide (friction lowered to 0.1: sliding
+//    fraction > 2 % is asserted), for walls/periodic, implicit absolute dashpots (the
+//    paper's) and explicit mass-proportional ones (the benchmark's), 1 and 2 threads.
+//    Expected bit-identical; asserted to 1e-12 relative (of the mean contact force, of the
+//    mean |torque|, of the disk radius) after 200 steps (walls; 30 periodic), where any
+//    difference in rounding would have grown by many orders.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <vector>
+
+#include "microplast/dem/contact_law.hpp"
+#include "microplast/dem/scenario.hpp"
+#include "microplast/dem/simulation.hpp"
+
+using namespace microplast;
+using namespace microplast::dem;
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+TEST(DemSpeedPaths, SelectKernelEqualsBranchyKernelBitForBit) {
+  const ContactParams p;  // k_n 9e9, k_s 3e8, tan 16 deg
+  const double dt = 4.9e-7, eta_n = 7.9e4, eta_s = 1.4e4;
+  int slid = 0, stuck = 0, capped = 0, cases = 0;
+  for (const double overlap : {-1e-6, 0.0, 1e-9, 1e-7, 3e-6})
+    for (const double closing : {-0.2, -1e-3, 0.0, 1e-3, 0.2})
+      for (const double vt : {-0.5, -1e-3, 0.0, 2e-4, 0.5})
+        for (const double s0 : {-300.0, -1.0, 0.0, 5.0, 300.0}) {
+          ContactHistory h1{s0, 7u, 0u}, h2{s0, 7u, 0u};
+          const ContactForce a = linear_contact_force(overlap, closing, vt, eta_n, eta_s, p, dt, h1);
+          const ContactForce b = linear_contact_force_select(overlap, closing, vt, eta_n, eta_s, p, dt, h2);
+          EXPECT_EQ(a.f_n, b.f_n);
+          EXPECT_EQ(a.f_t, b.f_t);
+          EXPECT_EQ(h1.tangential_spring, h2.tangential_spring);
+          EXPECT_EQ(h1.sliding, h2.sliding);
+          EXPECT_EQ(h1.touching, h2.touching);
+          slid += h1.sliding;
+          stuck += a.f_n > 0 && !h1.sliding;
+          capped += a.f_n > 0 && !h1.sliding && std::fabs(a.f_t) == p.friction * a.f_n;
+          ++cases;
+        }
+  // the grid covers every branch of the law
+  EXPECT_GT(slid, 50);
+  EXPECT_GT(stuck, 50);
+  EXPECT_GT(capped, 0);
+  EXPECT_EQ(cases, 625);
+}
+
+namespace {
+// 150 disks held at 20 kPa by the servo (as the scenario tests), once.
+struct Held {
+  std::vector<double> x, y, r;
+  Box box;
+};
+const Held& held() {
+  static Held h;
+  if (h.x.empty()) {
+    const fs::path out = fs::temp_directory_path() / "microplast_dem_test_speed_paths";
+    fs::remove_all(out);
+    fs::create_directories(out);
+    json j;
+    j["name"] = "t";
+    j["specimen"] = {{"n_particles", 150}, {"seed", 4}};
+    j["output"] = {{"directory", out.string()}, {"vtu", false}, {"figures", false}, {"progress", false}};
+    j["numerics"] = {{"checkpoint_interval", 20000}};
+    j["stages"] = json::array();
+    j["stages"].push_back({{"type", "isotropic"}, {"name", "prep"}, {"p", 20e3}, {"max_inertial_number", 2e-2},
+                           {"unbalanced_tolerance", 1e-3}, {"stress_tolerance", 0.005}, {"output_interval", 1000}});
+    Runner run(parse_scenario(j, "speed_paths.json"));
+    EXPECT_TRUE(run.run(false));
+    for (const auto& q : run.simulation().particles()) {
+      h.x.push_back(q.x);
+      h.y.push_back(q.y);
+      h.r.push_back(q.r);
+    }
+    h.box = run.simulation().box();
+  }
+  return h;
+}
+
+Simulation sheared(ForceKernel kernel, Boundary boundary, bool paper_dashpots, int threads, int steps) {
+  const Held& h = held();
+  Material mat;
+  if (!paper_dashpots) {  // the benchmark's: explicit, mass-proportional, 0.3 x Table 1
+    mat.scheme = DampingScheme::explicit_;
+    mat.reference = DampingReference::mass_proportional;
+    mat.damping_scale = 0.3;
+  }
+  mat.contact.friction = 0.1;  // more sliding contacts
+  Simulation sim;
+  sim.init(h.x, h.y, h.r, h.box, boundary, mat, 0.1 * critical_time_step(mat, 0.0025), 0.00075, threads);
+  sim.set_force_kernel(kernel);
+  sim.set_box_rates(0.5 * h.box.lx(), -0.5 * h.box.ly());  // fast biaxial shear: sliding
+  sim.step(steps, true);
+  return sim;
+}
+}  // namespace
+
+TEST(DemSpeedPaths, VectorisedForcePassEqualsScalarPass) {
+  for (const Boundary b : {Boundary::walls, Boundary::periodic})
+    for (const bool paper : {true, false})
+      for (const int threads : {1, 2}) {
+        const int steps = b == Boundary::walls ? 200 : 30;
+        const Simulation ref = sheared(ForceKernel::scalar, b, paper, 1, steps);
+        const Simulation vec = sheared(ForceKernel::vectorised, b, paper, threads, steps);
+        SCOPED_TRACE(std::string(to_string(b)) + (paper ? " implicit absolute" : " explicit mass-proportional") +
+                     ", vectorised on " + std::to_string(threads) + " thread(s)");
+        ASSERT_GT(ref.measures().contacts, 100);
+        EXPECT_GT(ref.measures().sliding, ref.measures().contacts / 50);  // > 2 % sliding
+        EXPECT_EQ(ref.measures().contacts, vec.measures().contacts);
+        EXPECT_EQ(ref.measures().sliding, vec.measures().sliding);
+        const auto f1 = ref.particle_forces(), f2 = vec.particle_forces();
+        const auto p1 = ref.particles(), p2 = vec.particles();
+        const auto h1 = ref.pair_histories(), h2 = vec.pair_histories();
+        ASSERT_EQ(f1.size(), f2.size());
+        ASSERT_EQ(h1.size(), h2.size());
+        const double fmean = ref.measures().mean_contact_force;
+        double tmean = 0;
+        for (const auto& f : f1) tmean += std::fabs(f.torque) / static_cast<double>(f1.size());
+        ASSERT_GT(fmean, 0);
+        ASSERT_GT(tmean, 0);
+        double df = 0, dtq = 0, dx = 0, ds = 0;
+        for (std::size_t k = 0; k < f1.size(); ++k) {
+          df = std::max({df, std::fabs(f1[k].fx - f2[k].fx), std::fabs(f1[k].fy - f2[k].fy)});
+          dtq = std::max(dtq, std::fabs(f1[k].torque - f2[k].torque));
+          dx = std::max({dx, std::fabs(p1[k].x - p2[k].x), std::fabs(p1[k].y - p2[k].y)});
+        }
+        int sliding_pairs = 0;
+        for (std::size_t k = 0; k < h1.size(); ++k) {
+          ASSERT_EQ(h1[k].id_i, h2[k].id_i);
+          ASSERT_EQ(h1[k].id_j, h2[k].id_j);
+          EXPECT_EQ(h1[k].h.sliding, h2[k].h.sliding);
+          ds = std::max(ds, std::fabs(h1[k].h.tangential_spring - h2[k].h.tangential_spring));
+          sliding_pairs += h1[k].h.sliding;
+        }
+        std::cout << to_string(b) << (paper ? " implicit" : " explicit") << " threads " << threads << ": contacts "
+                  << h1.size() << " (" << sliding_pairs << " sliding), max |dF|/f " << df / fmean << ", |dT|/T "
+                  << dtq / tmean << ", |dS|/f " << ds / fmean << ", |dx|/r " << dx / 0.0025 << "\n";
+        EXPECT_GT(sliding_pairs, 0);
+        EXPECT_LE(df, 1e-12 * fmean);
+        EXPECT_LE(dtq, 1e-12 * tmean);
+        EXPECT_LE(ds, 1e-12 * fmean);
+        EXPECT_LE(dx, 1e-12 * 0.0025);
+        const double p = std::fabs(ref.measures().lw_xx) + std::fabs(ref.measures().lw_yy);
+        EXPECT_NEAR(vec.measures().lw_xx, ref.measures().lw_xx, 1e-12 * p);
+        EXPECT_NEAR(vec.measures().lw_yy, ref.measures().lw_yy, 1e-12 * p);
+      }
+}
