@@ -306,6 +306,155 @@ int run_reference_check(const fs::path& out, const std::string& model_name, cons
   return 0;
 }
 
+// Cost at the vertex against eta_fade: strain increments from the normally
+// consolidated isotropic state (the tip, where every FE Gauss point starts
+// shearing) with a small deviatoric part, integrated by each integrator and
+// by the two references, for eta_fade from 1e-6 to 1e-2; plus the
+// constant-p path (explicit at 10 steps, implicit at 100 steps).
+int run_fade_cost(const fs::path& out, const fs::path& parameters, const std::vector<double>& fades) {
+  fs::create_directories(out);
+  const PaperModel base = paper_model("microstructural", -1, parameters);
+  struct Case {
+    std::string name;
+    double deps_v, deps_q;  // in-plane volumetric (compression +) and eps_1 - eps_3 parts
+  };
+  const std::vector<Case> cases = {{"iso_1e-3", 1e-3, 0.0}, {"iso_1e-3_dev_1e-5", 1e-3, 1e-5},
+                                   {"iso_1e-4_dev_1e-7", 1e-4, 1e-7}, {"iso_1e-3_dev_1e-3", 1e-3, 1e-3}};
+  CsvTable t({"eta_fade", "case", "deps_v", "deps_q", "integrator", "stol", "status", "iterations", "cpu_us",
+              "error_pct", "q_over_p_end", "ref_rk8pd_ok", "ref_rk8pd_steps", "ref_msbdf_steps"});
+  t.set_comment("case", "0 iso_1e-3 (pure isotropic), 1 iso_1e-3_dev_1e-5, 2 iso_1e-4_dev_1e-7, 3 iso_1e-3_dev_1e-3; from the NC isotropic state at p = 50 kPa");
+  t.set_comment("integrator", "0 implicit, 1 explicit (stol), 2 forward Euler; iterations = Newton iterations or substeps");
+  t.set_comment("error_pct", "|sigma - sigma_ref| / |sigma_ref| in %, reference: msbdf at 1e-11 (the same eta_fade)");
+  t.set_comment("ref_rk8pd_steps", "rk8pd steps within a budget of 200000 (ref_rk8pd_ok = 0: not finished)");
+  t.set_comment("parameters", parameters.string());
+  CsvTable path_table({"eta_fade", "integrator", "stol", "steps", "completed", "error", "iterations",
+                       "host_iterations", "step_cuts", "cpu_s", "ratio_end"});
+  path_table.set_comment("path", "constant_p: p = 50 kPa, eps_1 to 5 %, from the NC isotropic state; reference automatic (rk8pd, msbdf where it stalls)");
+  path_table.set_comment("ratio_end", "sigma_1/sigma_3 at the end of the path");
+  Clock clock;
+  int done = 0;
+  for (double fade : fades) {
+    ParameterSet ps = base.model->parameters();
+    for (const auto& [k, v] : base.spec.parameters) ps[k] = v;
+    ps["eta_fade"] = fade;
+    const auto model = make_model("microstructural", ps);
+    MicrostructuralParameters mp = microstructural_rate_parameters(ps);
+    const auto rates = make_microstructural_rates(mp);
+    InitialConditions ic;
+    ic.stress = stress_from_components(50e3, 50e3, 50e3);
+    const StateVector st0 = model->initial_state(ic);
+    for (std::size_t ci = 0; ci < cases.size(); ++ci) {
+      const Case& c = cases[ci];
+      Vector6 de = Vector6::Zero();
+      de[0] = -0.5 * c.deps_v + 0.5 * c.deps_q;  // lateral (eps_3) less compressed
+      de[1] = -0.5 * c.deps_v - 0.5 * c.deps_q;  // axial (eps_1)
+      LoadPath path = strain_increment_path(ic.stress, 1.0, de);
+      path.initial_internal = rates->internal_from_state(model->state_table(), st0);
+      ReferenceOptions ro;
+      ro.stepper = ReferenceStepper::msbdf;
+      const ReferenceSolution ref = solve_reference(*rates, path, {1.0}, ro);
+      ro.stepper = ReferenceStepper::rk8pd;
+      ro.max_steps = 200000;
+      const ReferenceSolution rk = solve_reference(*rates, path, {1.0}, ro);
+      const std::vector<IntegratorSetting> settings = {{IntegratorKind::implicit_backward_euler, 0.0},
+                                                       {IntegratorKind::explicit_substepping, 1e-4},
+                                                       {IntegratorKind::explicit_substepping, 1e-6},
+                                                       {IntegratorKind::forward_euler, 0.0}};
+      for (const auto& s : settings) {
+        IntegrationOptions io;
+        io.integrator = s.kind;
+        io.substep_tolerance = s.substep_tolerance;
+        io.max_substeps = 1000000;
+        const Result r = model->integrate(ic.stress, st0, de, io);
+        int runs = 0;
+        const double t0 = thread_cpu_seconds();
+        double t1 = t0;
+        do {
+          (void)model->integrate(ic.stress, st0, de, io);
+          ++runs;
+          t1 = thread_cpu_seconds();
+        } while (t1 - t0 < 0.005 && runs < 10000);
+        double err = -1.0;
+        if (ref.ok && is_success(r.status) && r.stress.allFinite()) {
+          const Vector6& sr = ref.points.back().stress;
+          err = 100.0 * (r.stress - sr).norm() / sr.norm();
+        }
+        const double eta = r.stress.allFinite() ? rates->deviator(r.stress) / rates->mean_stress(r.stress) : -1.0;
+        t.add_row({fade, static_cast<double>(ci), c.deps_v, c.deps_q, static_cast<double>(s.code()),
+                   s.kind == IntegratorKind::explicit_substepping ? s.substep_tolerance : 0.0,
+                   static_cast<double>(static_cast<int>(r.status)), static_cast<double>(r.iterations),
+                   1e6 * (t1 - t0) / runs, err, eta, rk.ok ? 1.0 : 0.0, static_cast<double>(rk.steps),
+                   static_cast<double>(ref.steps)});
+      }
+    }
+    // The standard constant-p path with this eta_fade.
+    const LoadPath cp = start_from_model(*model, *rates, constant_p_path(50e3, 0.05));
+    const ReferenceSolution ref = solve_reference(*rates, cp, uniform_times(cp, 100));
+    for (const auto& [s, steps] : std::vector<std::pair<IntegratorSetting, int>>{
+             {{IntegratorKind::implicit_backward_euler, 0.0}, 100},
+             {{IntegratorKind::explicit_substepping, 1e-4}, 10},
+             {{IntegratorKind::explicit_substepping, 1e-6}, 10}}) {
+      DriveOptions o;
+      o.integration.integrator = s.kind;
+      o.integration.substep_tolerance = s.substep_tolerance;
+      o.steps_per_segment = steps;
+      if (s.kind == IntegratorKind::explicit_substepping) o.newton_tolerance = std::max(1e-10, s.substep_tolerance);
+      const double t0 = thread_cpu_seconds();
+      const DriveResult run = drive(*model, cp, o);
+      const double cpu = thread_cpu_seconds() - t0;
+      const double err = run.completed && ref.ok ? max_relative_error(run, ref, 100, steps) : -1.0;
+      const auto& last = run.records.back().stress;
+      path_table.add_row({fade, static_cast<double>(s.code()),
+                          s.kind == IntegratorKind::explicit_substepping ? s.substep_tolerance : 0.0,
+                          static_cast<double>(steps), run.completed ? 1.0 : 0.0, err,
+                          static_cast<double>(run.integrator_iterations), static_cast<double>(run.host_iterations),
+                          static_cast<double>(run.step_cuts), cpu, last[1] / last[0]});
+    }
+    progress(clock, ++done, static_cast<int>(fades.size()), "eta_fade " + std::to_string(fade));
+  }
+  const fs::path csv = out / "fade_vertex_cost.csv";
+  t.write(csv);
+  const fs::path pcsv = out / "fade_constant_p.csv";
+  path_table.write(pcsv);
+  Figure fig;
+  fig.title = "cost at the vertex q = 0 against eta_fade (NC isotropic state, p = 50 kPa)";
+  fig.rows = 1;
+  fig.cols = 2;
+  fig.width_px = 1400;
+  fig.height_px = 600;
+  PlotPanel a;
+  a.title = "explicit substeps per increment";
+  a.xlabel = "eta_fade";
+  a.ylabel = "substeps (implicit: Newton iterations)";
+  a.logx = a.logy = true;
+  a.commands = {"set key top right"};
+  PlotPanel b;
+  b.title = "reference steps per increment (GSL at 1e-11)";
+  b.xlabel = "eta_fade";
+  b.ylabel = "accepted steps";
+  b.logx = b.logy = true;
+  b.commands = {"set key top right"};
+  for (std::size_t ci = 0; ci < cases.size(); ++ci) {
+    std::string name = cases[ci].name;
+    std::replace(name.begin(), name.end(), '_', ' ');
+    const std::string sel = "column('case') == " + std::to_string(ci);
+    a.series.push_back({csv, "eta_fade", "(" + sel + " && column('integrator') == 1 && column('stol') < 5e-4 && column('stol') > 5e-5 ? column('iterations') : 1/0)",
+                        "explicit STOL 1e-4, " + name, "linespoints", ""});
+    a.series.push_back({csv, "eta_fade", "(" + sel + " && column('integrator') == 1 && column('stol') < 5e-6 ? column('iterations') : 1/0)",
+                        "explicit STOL 1e-6, " + name, "linespoints", "dt 2"});
+    if (ci == 1)
+      a.series.push_back({csv, "eta_fade", "(" + sel + " && column('integrator') == 0 ? column('iterations') : 1/0)",
+                          "implicit, " + name, "linespoints", "dt 3"});
+    b.series.push_back({csv, "eta_fade", "(" + sel + " && column('integrator') == 0 && column('ref_rk8pd_ok') > 0 ? column('ref_rk8pd_steps') : 1/0)",
+                        "rk8pd, " + name, "linespoints", ""});
+    b.series.push_back({csv, "eta_fade", "(" + sel + " && column('integrator') == 0 ? column('ref_msbdf_steps') : 1/0)",
+                        "msbdf, " + name, "linespoints", "dt 2"});
+  }
+  fig.panels = {a, b};
+  render_or_warn(fig, out / "fade_vertex_cost.png");
+  return 0;
+}
+
 // FE scenes (fe_demo, microplast-fe-biaxial: the element scene or the meshed
 // specimen) against load-step size per integrator; the error of the final
 // curve against a converged reference run (implicit, many steps).
@@ -319,6 +468,8 @@ struct FeStudy {
   int reference_steps = 400;
   int timeout_s = 300;                  ///< per run (forward Euler can stall)
   double eta_fade = 0.0;                ///< > 0: override the calibration's eta_fade
+  std::string umat;                     ///< UMAT library to load (default: the one fe_demo was built with)
+  std::string mesh;                     ///< "NXxNY": cells of the specimen (default: the prm's)
 };
 
 int run_fe(const FeStudy& st, const fs::path& out) {
@@ -340,6 +491,13 @@ int run_fe(const FeStudy& st, const fs::path& out) {
     props += b;
   }
   const std::string stem = "fe_" + st.scene + "_steps";
+  std::string mesh_args;
+  if (!st.mesh.empty()) {
+    const auto x = st.mesh.find('x');
+    if (x == std::string::npos) throw InputError("command line", "--mesh", "'" + st.mesh + "' is not NXxNY (e.g. 8x12)");
+    mesh_args = " --set 'Geometry/Cells in x=" + st.mesh.substr(0, x) + "' --set 'Geometry/Cells in y=" +
+                st.mesh.substr(x + 1) + "'";
+  }
   auto run = [&](int integrator, double stol, int steps, const fs::path& dir) {
     char tail[160];
     std::snprintf(tail, sizeof tail, ", %d, 1e-10, %g, 50, 1, 0.2685", integrator, stol);
@@ -347,7 +505,8 @@ int run_fe(const FeStudy& st, const fs::path& out) {
                             "' --set 'Scene/Scene=" + st.scene + "' --set 'Output/PNG=false'" +
                             " --set 'Output/VTU every=0' --set 'Refinement/Cycles=0' --set 'Loading/Shear steps=" +
                             std::to_string(steps) + "' --set 'Scene/Output directory=" + dir.string() +
-                            "' --set 'Material/Properties=" + props + tail + "' --set 'Material/State variables=" +
+                            "'" + (st.umat.empty() ? std::string() : " --set 'Material/UMAT library=" + st.umat + "'") +
+                            mesh_args + " --set 'Material/Properties=" + props + tail + "' --set 'Material/State variables=" +
                             std::to_string(pm.model->state_table().size() + 3) + "' > '" + (dir.string() + ".log") + "' 2>&1";
     fs::create_directories(dir);
     return std::system(cmd.c_str()) == 0;
@@ -371,8 +530,10 @@ int run_fe(const FeStudy& st, const fs::path& out) {
   std::cerr << "reference (" << st.reference_steps << " implicit steps) done in " << static_cast<int>(clock.seconds()) << " s\n";
   CsvTable t({"integrator", "stol", "steps", "completed", "newton_iterations", "step_cuts", "seconds", "final_ratio",
               "error_final", "error_max"});
-  t.set_comment("scene", "fe_demo " + st.scene + " scene (" + prm.string() +
-                             "), constant p, microstructural, material/data/paper_calibration.json");
+  t.set_comment("scene", "fe_demo " + st.scene + " scene (" + prm.string() + (st.mesh.empty() ? "" : ", mesh " + st.mesh) +
+                             "), constant p, microstructural, material/data/paper_calibration.json, eta_fade " +
+                             std::to_string(values.at("eta_fade")));
+  t.set_comment("programs", st.program + (st.umat.empty() ? std::string(" (its own UMAT)") : ", UMAT " + st.umat));
   t.set_comment("reference", "implicit, " + std::to_string(st.reference_steps) +
                                  " shear steps; error = |ratio - ratio_ref| / ratio_ref of sigma_1/sigma_3");
   t.set_comment("seconds", "sum of the per-step wall times of fe_demo's timing.csv (machine shared, noisy)");
@@ -499,6 +660,8 @@ int main(int argc, char** argv) {
   fe->add_option("--reference-steps", fe_study.reference_steps, "shear steps of the implicit reference run");
   fe->add_option("--timeout", fe_study.timeout_s, "seconds per run (a stalled run counts as not completed)");
   fe->add_option("--eta-fade", fe_study.eta_fade, "override eta_fade of the microstructural calibration (PROPS)");
+  fe->add_option("--umat", fe_study.umat, "UMAT library for fe_demo (Material/UMAT library; default: fe_demo's own)");
+  fe->add_option("--mesh", fe_study.mesh, "specimen cells NXxNY (default: the parameter file's)");
   bool fe_no_forward = false;
   fe->add_flag("--no-forward-euler", fe_no_forward, "skip forward Euler");
   auto* refcheck = app.add_subcommand("reference-check", "rk8pd against the stiff msbdf reference on every map increment");
@@ -512,8 +675,14 @@ int main(int argc, char** argv) {
   refcheck->add_option("--map-tangent", rc_tangent, "grid points along the tangent");
   refcheck->add_option("--rk8pd-steps", rc_rk8pd, "rk8pd step budget per point");
   refcheck->add_option("--msbdf-steps", rc_msbdf, "msbdf step budget per point");
+  auto* fade = app.add_subcommand("fade-cost", "explicit and reference cost at the q = 0 vertex against eta_fade");
+  std::vector<double> fade_values = {1e-6, 1e-5, 1e-4, 1e-3, 1e-2};
+  fs::path fade_parameters = paper_calibration_file();
+  fade->add_option("--eta-fade", fade_values, "eta_fade values");
+  fade->add_option("--parameters", fade_parameters, "calibration file");
   CLI11_PARSE(app, argc, argv);
   try {
+    if (fade->parsed()) return run_fade_cost(out, fade_parameters, fade_values);
     if (refcheck->parsed())
       return run_reference_check(out, rc_model, rc_parameters, rc_normal, rc_tangent, rc_rk8pd, rc_msbdf);
     if (probe->parsed())
