@@ -8,6 +8,7 @@
 #include <numbers>
 #include <ostream>
 #include <stdexcept>
+#include <type_traits>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -150,7 +151,8 @@ void Simulation::init(std::vector<double> x, std::vector<double> y, std::vector<
     }
   }
   scratch_.assign(static_cast<std::size_t>(threads_), {});
-  for (int t = 1; t < threads_; ++t) scratch_[static_cast<std::size_t>(t)].assign(7 * n, 0.0);
+  if (threads_ > 1)
+    for (int t = 0; t < threads_; ++t) scratch_[static_cast<std::size_t>(t)].assign(7 * n, 0.0);
   step_count_ = 0;
   time_ = 0;
   rebuilds_ = 0;
@@ -337,19 +339,29 @@ void Simulation::size_compact_list() {
 }
 
 void Simulation::fill_scratch_ranges() {
-  // Thread t (>= 1) accumulates into its own buffer only for the disks of its rows and
-  // their list partners: indices >= split_[t] (cells are sorted, partners come later),
-  // except across a periodic wrap, where partners can lie at the start: [0, wrap).
-  scratch_wrap_.assign(static_cast<std::size_t>(threads_), 0);
-  for (int t = 1; t < threads_; ++t) {
-    const std::size_t lo = split_[static_cast<std::size_t>(t)], hi = split_[static_cast<std::size_t>(t) + 1];
-    std::size_t wrap = 0;
+  // Thread t owns the disks of its rows [lo, hi) = [split_[t], split_[t+1]): it adds the
+  // forces of its contacts straight into the shared arrays for its own disks, and into its
+  // own buffer scratch_[t] for partners owned by another thread. With the disks sorted by
+  // cell those are the partners just past hi (the next cell rows) and, across a periodic
+  // wrap, partners at the start below lo: foreign_[4t .. 4t+3] = [a1, b1) below lo and
+  // [a2, b2) at or above hi (empty: a = b). Only these index ranges of a buffer are ever
+  // non-zero, so the owners add only them (integrate_range) instead of whole buffers.
+  const std::size_t T = static_cast<std::size_t>(threads_);
+  foreign_.assign(4 * T, 0);
+  if (T < 2) return;
+  for (std::size_t t = 0; t < T; ++t) {
+    const std::size_t lo = split_[t], hi = split_[t + 1];
+    std::size_t a1 = x_.size(), b1 = 0, a2 = x_.size(), b2 = 0;
     for (std::size_t i = lo; i < hi; ++i)
       for (std::int32_t k = row_[i]; k < row_[i + 1]; ++k) {
         const std::size_t j = static_cast<std::size_t>(col_[static_cast<std::size_t>(k)]);
-        if (j < lo) wrap = std::max(wrap, j + 1);
+        if (j < lo) { a1 = std::min(a1, j); b1 = std::max(b1, j + 1); }
+        if (j >= hi) { a2 = std::min(a2, j); b2 = std::max(b2, j + 1); }
       }
-    scratch_wrap_[static_cast<std::size_t>(t)] = wrap;
+    if (b1 == 0) a1 = 0;
+    if (b2 == 0) a2 = 0;
+    foreign_[4 * t] = a1; foreign_[4 * t + 1] = b1;
+    foreign_[4 * t + 2] = a2; foreign_[4 * t + 3] = b2;
   }
 }
 
@@ -384,22 +396,27 @@ void Simulation::maybe_rebuild() {
 // ---------------------------------------------------------------------------
 
 template <bool Diag, bool Implicit>
-void Simulation::compute_pair_range(std::size_t row_begin, std::size_t row_end, double* fx,
-                                    double* fy, double* tq, double* pd, double* pr, Measures& acc) {
+void Simulation::compute_pair_range(std::size_t row_begin, std::size_t row_end, double* scratch, Measures& acc) {
+  // scratch: this thread's buffer for partners owned by other threads (nullptr: one thread)
   const bool per = boundary_ == Boundary::periodic;
+  const bool split = scratch != nullptr;
+  auto run = [&](auto vec, auto periodic, auto sp) {
+    compute_pair_range_impl<Diag, Implicit, decltype(periodic)::value, decltype(vec)::value, decltype(sp)::value>(
+        row_begin, row_end, scratch, acc);
+  };
+  using T = std::true_type;
+  using F = std::false_type;
   if (kernel_ == ForceKernel::vectorised) {
-    if (per) compute_pair_range_impl<Diag, Implicit, true, true>(row_begin, row_end, fx, fy, tq, pd, pr, acc);
-    else compute_pair_range_impl<Diag, Implicit, false, true>(row_begin, row_end, fx, fy, tq, pd, pr, acc);
+    if (per) { if (split) run(T{}, T{}, T{}); else run(T{}, T{}, F{}); }
+    else { if (split) run(T{}, F{}, T{}); else run(T{}, F{}, F{}); }
   } else {
-    if (per) compute_pair_range_impl<Diag, Implicit, true, false>(row_begin, row_end, fx, fy, tq, pd, pr, acc);
-    else compute_pair_range_impl<Diag, Implicit, false, false>(row_begin, row_end, fx, fy, tq, pd, pr, acc);
+    if (per) { if (split) run(F{}, T{}, T{}); else run(F{}, T{}, F{}); }
+    else { if (split) run(F{}, F{}, T{}); else run(F{}, F{}, F{}); }
   }
 }
 
-template <bool Diag, bool Implicit, bool Periodic, bool Vectorised>
-void Simulation::compute_pair_range_impl(std::size_t row_begin, std::size_t row_end, double* __restrict fx,
-                                         double* __restrict fy, double* __restrict tq, double* __restrict pd,
-                                         double* __restrict pr, Measures& acc) {
+template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
+void Simulation::compute_pair_range_impl(std::size_t row_begin, std::size_t row_end, double* scratch, Measures& acc) {
   // Pass 1 over every list entry of the rows of this range: distance test only; the
   // touching entries are appended to the compact list of this range's slice of the
   // act_* arrays (branch-free: every entry is written at slot m, m advances only when
@@ -467,20 +484,48 @@ void Simulation::compute_pair_range_impl(std::size_t row_begin, std::size_t row_
     }
   }
   if constexpr (Vectorised)
-    contact_pass_vectorised<Diag, Implicit, Periodic>(m, fx, fy, tq, pd, pr, acc, base);
+    contact_pass_vectorised<Diag, Implicit, Periodic, Split>(m, scratch, row_begin, row_end, acc, base);
   else
-    contact_pass_scalar<Diag, Implicit, Periodic>(m, fx, fy, tq, pd, pr, acc, base);
+    contact_pass_scalar<Diag, Implicit, Periodic, Split>(m, scratch, row_begin, row_end, acc, base);
 }
 
-template <bool Diag, bool Implicit, bool Periodic>
-void Simulation::contact_pass_scalar(std::size_t m, double* __restrict fx, double* __restrict fy,
-                                     double* __restrict tq, double* __restrict pd, double* __restrict pr,
-                                     Measures& acc, std::size_t base) {
+namespace {
+// The arrays a contact adds to for disk j: the shared ones when j belongs to this thread
+// (always with one thread), this thread's buffer (same layout: fx, fy, tq, pxx, pyy, pxy,
+// pr at offsets 0, n, ..., 6n) otherwise. See Simulation::fill_scratch_ranges().
+struct ForceTargets {
+  double *fx, *fy, *tq, *pxx, *pyy, *pxy, *pr;
+};
+template <bool Split>
+inline ForceTargets targets_of(std::size_t j, std::size_t lo, std::size_t span, const ForceTargets& own,
+                               double* scratch, std::size_t n) {
+  if constexpr (Split) {
+    if (j - lo >= span)  // unsigned: j < lo or j >= lo + span
+      return {scratch, scratch + n, scratch + 2 * n, scratch + 3 * n, scratch + 4 * n, scratch + 5 * n, scratch + 6 * n};
+  } else {
+    (void)j; (void)lo; (void)span; (void)scratch; (void)n;
+  }
+  return own;
+}
+}  // namespace
+
+template <bool Diag, bool Implicit, bool Periodic, bool Split>
+void Simulation::contact_pass_scalar(std::size_t m, double* scratch, std::size_t lo, std::size_t hi, Measures& acc,
+                                     std::size_t base) {
   // Default pass: one scalar loop, linear_contact_force() per touching pair, forces
-  // scattered to both disks as they are computed.
+  // scattered to both disks as they are computed (disk i is always this thread's, j
+  // maybe not: targets_of).
   const std::size_t np = x_.size();
-  double* __restrict py = pd + np;        // P_yy
-  double* __restrict pxyv = pd + 2 * np;  // P_xy
+  const ForceTargets own{fx_.data(), fy_.data(), tq_.data(), pd_.data(), pd_.data() + np, pd_.data() + 2 * np, pr_.data()};
+  // not restrict: J.* below may be these same arrays (disk j of this thread)
+  double* fx = own.fx;
+  double* fy = own.fy;
+  double* tq = own.tq;
+  double* pd = own.pxx;
+  double* py = own.pyy;
+  double* pxyv = own.pxy;
+  double* pr = own.pr;
+  const std::size_t span = hi - lo;
   const double lx = box_.lx(), ly = box_.ly();
   const double exx = Periodic ? lx_dot_ / lx : 0.0, eyy = Periodic ? ly_dot_ / ly : 0.0;
   const double eta_n_rel = material_.eta_n * material_.damping_scale / m_eff_ref_;
@@ -527,22 +572,23 @@ void Simulation::contact_pass_scalar(std::size_t m, double* __restrict fx, doubl
     ContactHistory& h = H[k];
     const ContactForce f = linear_contact_force(rs - d, closing, vt, en, es, cp, dt, h);
     const double Fx = f.f_n * nx + f.f_t * tx, Fy = f.f_n * ny + f.f_t * ty;
+    const ForceTargets J = targets_of<Split>(j, lo, span, own, scratch, np);
     fx[i] -= Fx;
     fy[i] -= Fy;
-    fx[j] += Fx;
-    fy[j] += Fy;
+    J.fx[j] += Fx;
+    J.fy[j] += Fy;
     tq[i] -= ri * f.f_t;
-    tq[j] -= rj * f.f_t;
+    J.tq[j] -= rj * f.f_t;
     if constexpr (Implicit) {
       // P = eta_n n n^T + 2 eta_s t t^T (tangential part only while the dashpot acts)
       const double ps = h.sliding ? 0.0 : 2 * es;
       const double pxx = en * nx * nx + ps * tx * tx, pyy = en * ny * ny + ps * ty * ty;
       const double pxy = (en - ps) * nx * ny;
-      pd[i] += pxx; pd[j] += pxx;
-      py[i] += pyy; py[j] += pyy;
-      pxyv[i] += pxy; pxyv[j] += pxy;
+      pd[i] += pxx; J.pxx[j] += pxx;
+      py[i] += pyy; J.pyy[j] += pyy;
+      pxyv[i] += pxy; J.pxy[j] += pxy;
       pr[i] += ps * ri * ri;
-      pr[j] += ps * rj * rj;
+      J.pr[j] += ps * rj * rj;
     }
     sxx += dx * Fx;
     syy += dy * Fy;
@@ -620,9 +666,8 @@ void contact_law_on_compact_list(std::size_t m, const double* __restrict DX, con
 }
 }  // namespace
 
-template <bool Diag, bool Implicit, bool Periodic>
-void Simulation::contact_pass_vectorised(std::size_t m, double* __restrict fx, double* __restrict fy,
-                                         double* __restrict tq, double* __restrict pd, double* __restrict pr,
+template <bool Diag, bool Implicit, bool Periodic, bool Split>
+void Simulation::contact_pass_vectorised(std::size_t m, double* scratch, std::size_t lo, std::size_t hi,
                                          Measures& acc, std::size_t base) {
   // Pass 2: the contact law on the compact list, one branch-free loop over contact slots
   // (velocities gathered by index, everything else unit-stride), results kept per slot.
@@ -632,8 +677,16 @@ void Simulation::contact_pass_vectorised(std::size_t m, double* __restrict fx, d
   // forces, torques and histories are the same to the last bit; only the stress sums
   // are added in another order (vector lanes).
   const std::size_t np = x_.size();
-  double* __restrict py = pd + np;
-  double* __restrict pxyv = pd + 2 * np;
+  const ForceTargets own{fx_.data(), fy_.data(), tq_.data(), pd_.data(), pd_.data() + np, pd_.data() + 2 * np, pr_.data()};
+  // not restrict: J.* below may be these same arrays (disk j of this thread)
+  double* fx = own.fx;
+  double* fy = own.fy;
+  double* tq = own.tq;
+  double* pd = own.pxx;
+  double* py = own.pyy;
+  double* pxyv = own.pxy;
+  double* pr = own.pr;
+  const std::size_t span = hi - lo;
   const ContactParams cp = material_.contact;
   const double dt = dt_;
   const double* __restrict R = r_.data();
@@ -672,20 +725,21 @@ void Simulation::contact_pass_vectorised(std::size_t m, double* __restrict fx, d
   for (std::size_t c = 0; c < m; ++c) {
     const std::size_t i = static_cast<std::size_t>(AI[c]), j = static_cast<std::size_t>(AJ[c]);
     const double Fx = AFX[c], Fy = AFY[c], ft = AFT[c];
+    const ForceTargets J = targets_of<Split>(j, lo, span, own, scratch, np);
     fx[i] -= Fx;
     fy[i] -= Fy;
-    fx[j] += Fx;
-    fy[j] += Fy;
+    J.fx[j] += Fx;
+    J.fy[j] += Fy;
     const double ri = R[i], rj = R[j];
     tq[i] -= ri * ft;
-    tq[j] -= rj * ft;
+    J.tq[j] -= rj * ft;
     if constexpr (Implicit) {
       const double pxx = APXX[c], pyy = APYY[c], pxy = APXY[c], ps = APS[c];
-      pd[i] += pxx; pd[j] += pxx;
-      py[i] += pyy; py[j] += pyy;
-      pxyv[i] += pxy; pxyv[j] += pxy;
+      pd[i] += pxx; J.pxx[j] += pxx;
+      py[i] += pyy; J.pyy[j] += pyy;
+      pxyv[i] += pxy; J.pxy[j] += pxy;
       pr[i] += ps * ri * ri;
-      pr[j] += ps * rj * rj;
+      J.pr[j] += ps * rj * rj;
     }
     const std::size_t k = static_cast<std::size_t>(AK[c]);
     const std::uint32_t sliding = ASL[c] != 0.0 ? 1u : 0u;
@@ -787,37 +841,49 @@ void Simulation::compute_wall_forces(Measures& acc) {
   }
 }
 
+template <bool Diag>
+void Simulation::forces_start() {
+  // fx_, fy_, tq_, pd_, pr_ and the thread buffers are zero here (integrate() clears them
+  // while it reads them)
+  if constexpr (Diag) std::fill(ncontact_.begin(), ncontact_.end(), 0);
+  part_.assign(static_cast<std::size_t>(threads_), Measures{});
+}
+
+template <bool Diag, bool Implicit>
+void Simulation::force_rows(int t) {
+  const std::size_t ut = static_cast<std::size_t>(t);
+  if (threads_ == 1) compute_pair_range<Diag, Implicit>(0, x_.size(), nullptr, part_[0]);
+  else compute_pair_range<Diag, Implicit>(split_[ut], split_[ut + 1], scratch_[ut].data(), part_[ut]);
+}
+
 template <bool Diag, bool Implicit>
 void Simulation::compute_forces() {
-  // fx_, fy_, tq_, pd_, pr_ and the thread scratch arrays are zero here
-  // (integrate() clears them while it reads them).
-  const std::size_t n = x_.size();
-  if constexpr (Diag) std::fill(ncontact_.begin(), ncontact_.end(), 0);
-  Measures acc;
+  forces_start<Diag>();
   if (threads_ == 1) {
-    compute_pair_range<Diag, Implicit>(0, n, fx_.data(), fy_.data(), tq_.data(), pd_.data(), pr_.data(), acc);
+    force_rows<Diag, Implicit>(0);
   } else {
-    std::vector<Measures>& part = part_;
-    part.assign(static_cast<std::size_t>(threads_), Measures{});
-    const std::vector<std::size_t>& split = split_;
 #pragma omp parallel num_threads(threads_)
     {
       int t = 0;
 #ifdef _OPENMP
       t = omp_get_thread_num();
 #endif
-      const std::size_t ut = static_cast<std::size_t>(t);
-      if (t == 0) {
-        compute_pair_range<Diag, Implicit>(split[0], split[1], fx_.data(), fy_.data(), tq_.data(), pd_.data(), pr_.data(), part[0]);
-      } else if (ut < split.size() - 1) {
-        auto& s = scratch_[ut];
-        compute_pair_range<Diag, Implicit>(split[ut], split[ut + 1], s.data(), s.data() + n, s.data() + 2 * n,
-                                           s.data() + 3 * n, s.data() + 6 * n, part[ut]);
-      }
+      force_rows<Diag, Implicit>(t);
     }
+  }
+  forces_finish<Diag, Implicit>();
+}
+
+template <bool Diag, bool Implicit>
+void Simulation::forces_finish() {
+  const std::size_t n = x_.size();
+  Measures acc;
+  if (threads_ == 1) {
+    acc = part_[0];
+  } else {
     scratch_pending_ = true;
     if constexpr (Diag) reduce_scratch();
-    for (const auto& p : part) {
+    for (const auto& p : part_) {
       acc.lw_xx += p.lw_xx; acc.lw_yy += p.lw_yy; acc.lw_xy += p.lw_xy;
       acc.stiff_xx += p.stiff_xx; acc.stiff_yy += p.stiff_yy;
       acc.contacts += p.contacts; acc.sliding += p.sliding;
@@ -871,20 +937,21 @@ void Simulation::compute_forces() {
 // ---------------------------------------------------------------------------
 
 void Simulation::reduce_scratch() {
+  // the additions integrate_range() would make, in the same order for every disk
   if (!scratch_pending_) return;
   const std::size_t n = x_.size();
-  for (int t = 1; t < threads_; ++t) {
-    auto& s = scratch_[static_cast<std::size_t>(t)];
-    for (std::size_t i = 0; i < n; ++i) {
-      fx_[i] += s[i];
-      fy_[i] += s[n + i];
-      tq_[i] += s[2 * n + i];
-      pd_[i] += s[3 * n + i];
-      pd_[n + i] += s[4 * n + i];
-      pd_[2 * n + i] += s[5 * n + i];
-      pr_[i] += s[6 * n + i];
+  for (int t = 0; t < threads_; ++t) {
+    double* s = scratch_[static_cast<std::size_t>(t)].data();
+    for (int z = 0; z < 2; ++z) {
+      const std::size_t lo = foreign_[4 * static_cast<std::size_t>(t) + 2 * static_cast<std::size_t>(z)];
+      const std::size_t hi = foreign_[4 * static_cast<std::size_t>(t) + 2 * static_cast<std::size_t>(z) + 1];
+      for (std::size_t i = lo; i < hi; ++i) {
+        fx_[i] += s[i]; fy_[i] += s[n + i]; tq_[i] += s[2 * n + i];
+        pd_[i] += s[3 * n + i]; pd_[n + i] += s[4 * n + i]; pd_[2 * n + i] += s[5 * n + i];
+        pr_[i] += s[6 * n + i];
+        for (int q = 0; q < 7; ++q) s[static_cast<std::size_t>(q) * n + i] = 0;
+      }
     }
-    std::fill(s.begin(), s.end(), 0.0);
   }
   scratch_pending_ = false;
 }
@@ -975,11 +1042,13 @@ double Simulation::integrate_range(std::size_t begin, std::size_t end, const Cel
   const double gx = gx_, gy = gy_;
   const double tq_on = rotation_locked_ ? 0.0 : 1.0;
   if constexpr (Pending) {
-    // thread t's buffer holds contributions to disks >= split_[t] and, across a periodic
-    // wrap, < scratch_wrap_[t] only (fill_scratch_ranges): nothing to add elsewhere
-    for (int t = 1; t < threads_; ++t) {
+    // the other threads' contributions to these disks: thread t's buffer is non-zero only
+    // on its foreign ranges (fill_scratch_ranges); t ascending, as reduce_scratch()
+    for (int t = 0; t < threads_; ++t) {
       double* __restrict s = scratch_[static_cast<std::size_t>(t)].data();
-      auto add = [&](std::size_t lo, std::size_t hi) {
+      for (int z = 0; z < 2; ++z) {
+        const std::size_t lo = std::max(begin, foreign_[4 * static_cast<std::size_t>(t) + 2 * static_cast<std::size_t>(z)]);
+        const std::size_t hi = std::min(end, foreign_[4 * static_cast<std::size_t>(t) + 2 * static_cast<std::size_t>(z) + 1]);
         for (std::size_t i = lo; i < hi; ++i) {
           FX[i] += s[i]; FY[i] += s[n + i]; TQ[i] += s[2 * n + i];
           s[i] = 0; s[n + i] = 0; s[2 * n + i] = 0;
@@ -988,9 +1057,7 @@ double Simulation::integrate_range(std::size_t begin, std::size_t end, const Cel
             s[3 * n + i] = 0; s[4 * n + i] = 0; s[5 * n + i] = 0; s[6 * n + i] = 0;
           }
         }
-      };
-      add(begin, std::min(end, scratch_wrap_[static_cast<std::size_t>(t)]));
-      add(std::max(begin, std::max(scratch_wrap_[static_cast<std::size_t>(t)], split_[static_cast<std::size_t>(t)])), end);
+      }
     }
   }
   return integrate_kernel<Implicit, Periodic>(end - begin, VX + begin, VY + begin, W + begin, X + begin, Y + begin,
@@ -1000,53 +1067,90 @@ double Simulation::integrate_range(std::size_t begin, std::size_t end, const Cel
                                               cm.xlo, cm.xhi, cm.ylo, cm.yhi, cm.lx, cm.ly);
 }
 
-void Simulation::integrate() {
-  const std::size_t n = x_.size();
+Simulation::CellMap Simulation::integrate_plan() const {
+  // the box after this step: walls move symmetrically, a periodic cell deforms affinely
   const double dt = dt_;
+  const double lx1 = box_.lx() + lx_dot_ * dt, ly1 = box_.ly() + ly_dot_ * dt;
+  const double xc = 0.5 * (box_.xlo + box_.xhi), yc = 0.5 * (box_.ylo + box_.yhi);
+  return CellMap{xc, yc, lx1 / box_.lx(), ly1 / box_.ly(), xc - 0.5 * lx1, xc + 0.5 * lx1, yc - 0.5 * ly1,
+                 yc + 0.5 * ly1, lx1, ly1};
+}
+
+double Simulation::integrate_rows(int t, const CellMap& cm) {
+  // the disks of thread t's rows (the force pass's split): it reads the forces it wrote
+  // itself (cache-local) and adds the few the other threads left in their buffers
   const bool implicit = material_.scheme == DampingScheme::implicit;
   const bool pending = scratch_pending_ && threads_ > 1;
   const bool per = boundary_ == Boundary::periodic;
-  // the box after this step: walls move symmetrically, a periodic cell deforms affinely
-  const double lx1 = box_.lx() + lx_dot_ * dt, ly1 = box_.ly() + ly_dot_ * dt;
-  const double xc = 0.5 * (box_.xlo + box_.xhi), yc = 0.5 * (box_.ylo + box_.yhi);
-  CellMap cm{xc, yc, lx1 / box_.lx(), ly1 / box_.ly(), xc - 0.5 * lx1, xc + 0.5 * lx1, yc - 0.5 * ly1,
-             yc + 0.5 * ly1, lx1, ly1};
-  auto run = [&](std::size_t b, std::size_t e) {
-    if (per) {
-      if (implicit) return pending ? integrate_range<true, true, true>(b, e, cm) : integrate_range<true, false, true>(b, e, cm);
-      return pending ? integrate_range<false, true, true>(b, e, cm) : integrate_range<false, false, true>(b, e, cm);
-    }
-    if (implicit) return pending ? integrate_range<true, true, false>(b, e, cm) : integrate_range<true, false, false>(b, e, cm);
-    return pending ? integrate_range<false, true, false>(b, e, cm) : integrate_range<false, false, false>(b, e, cm);
-  };
-  double dmax2 = 0;
-  if (threads_ > 1) {
-#pragma omp parallel num_threads(threads_) reduction(max : dmax2)
-    {
-      int t = 0, nt = 1;
-#ifdef _OPENMP
-      t = omp_get_thread_num();
-      nt = omp_get_num_threads();
-#endif
-      // the same split as the force loop: each thread integrates the disks of its own rows,
-      // so it reads the partial forces it wrote itself (cache-local); only the rows near a
-      // split boundary see the other thread's writes
-      (void)nt;
-      const std::size_t b = split_[static_cast<std::size_t>(t)], e = split_[static_cast<std::size_t>(t) + 1];
-      dmax2 = std::max(dmax2, run(b, e));
-    }
-  } else {
-    dmax2 = run(0, n);
+  const std::size_t ut = static_cast<std::size_t>(t);
+  const std::size_t b = threads_ == 1 ? 0 : split_[ut], e = threads_ == 1 ? x_.size() : split_[ut + 1];
+  if (per) {
+    if (implicit) return pending ? integrate_range<true, true, true>(b, e, cm) : integrate_range<true, false, true>(b, e, cm);
+    return pending ? integrate_range<false, true, true>(b, e, cm) : integrate_range<false, false, true>(b, e, cm);
   }
+  if (implicit) return pending ? integrate_range<true, true, false>(b, e, cm) : integrate_range<true, false, false>(b, e, cm);
+  return pending ? integrate_range<false, true, false>(b, e, cm) : integrate_range<false, false, false>(b, e, cm);
+}
+
+void Simulation::integrate_finish(const CellMap& cm, double dmax2) {
+  const double dt = dt_;
   scratch_pending_ = false;
   max_disp2_ = dmax2;
-  if (per) {
+  if (boundary_ == Boundary::periodic) {
     box_.xlo = cm.xlo; box_.xhi = cm.xhi;
     box_.ylo = cm.ylo; box_.yhi = cm.yhi;
   } else {
     box_.xlo -= 0.5 * lx_dot_ * dt; box_.xhi += 0.5 * lx_dot_ * dt;
     box_.ylo -= 0.5 * ly_dot_ * dt; box_.yhi += 0.5 * ly_dot_ * dt;
   }
+}
+
+void Simulation::integrate() {
+  const CellMap cm = integrate_plan();
+  double dmax2 = 0;
+  if (threads_ > 1) {
+#pragma omp parallel num_threads(threads_) reduction(max : dmax2)
+    {
+      int t = 0;
+#ifdef _OPENMP
+      t = omp_get_thread_num();
+#endif
+      dmax2 = std::max(dmax2, integrate_rows(t, cm));
+    }
+  } else {
+    dmax2 = integrate_rows(0, cm);
+  }
+  integrate_finish(cm, dmax2);
+}
+
+template <bool Diag, bool Implicit>
+void Simulation::step_one_region() {
+  // One step on threads_ > 1 threads in one parallel region (instead of one region for the
+  // integration and one for the forces): integrate own rows | barrier | one thread: box,
+  // rebuild check (and the rebuild), start of the force pass | (implicit barrier) | force
+  // pass over own rows | end of region; then the serial end (walls, sums). The partition
+  // is fixed between rebuilds (split_), each thread's buffer is its own.
+  const CellMap cm = integrate_plan();
+  dmax_part_.assign(static_cast<std::size_t>(threads_), 0.0);
+#pragma omp parallel num_threads(threads_)
+  {
+    int t = 0;
+#ifdef _OPENMP
+    t = omp_get_thread_num();
+#endif
+    dmax_part_[static_cast<std::size_t>(t)] = integrate_rows(t, cm);
+#pragma omp barrier
+#pragma omp single
+    {
+      double dmax2 = 0;
+      for (const double d : dmax_part_) dmax2 = std::max(dmax2, d);
+      integrate_finish(cm, dmax2);
+      maybe_rebuild();
+      forces_start<Diag>();
+    }
+    force_rows<Diag, Implicit>(t);
+  }
+  forces_finish<Diag, Implicit>();
 }
 
 void Simulation::step(std::int64_t nsteps, bool diagnose) {
@@ -1073,6 +1177,12 @@ void Simulation::step(std::int64_t nsteps, bool diagnose) {
       phase_times_.rebuild += std::chrono::duration<double>(t2 - t1).count();
       phase_times_.forces += std::chrono::duration<double>(t3 - t2).count();
       ++phase_times_.steps;
+    } else if (threads_ > 1) {
+      if (implicit) {
+        if (diag) step_one_region<true, true>(); else step_one_region<false, true>();
+      } else {
+        if (diag) step_one_region<true, false>(); else step_one_region<false, false>();
+      }
     } else {
       integrate();
       maybe_rebuild();
@@ -1261,7 +1371,8 @@ void Simulation::load(std::istream& in) {
   fill_pair_meff();
   fill_scratch_ranges();
   scratch_.assign(static_cast<std::size_t>(threads_), {});
-  for (int t = 1; t < threads_; ++t) scratch_[static_cast<std::size_t>(t)].assign(7 * x_.size(), 0.0);
+  if (threads_ > 1)
+    for (int t = 0; t < threads_; ++t) scratch_[static_cast<std::size_t>(t)].assign(7 * x_.size(), 0.0);
 }
 
 }  // namespace microplast::dem

@@ -182,16 +182,25 @@ class Simulation {
  private:
   template <bool Diag, bool Implicit>
   void compute_forces();
+  template <bool Diag>
+  void forces_start();
   template <bool Diag, bool Implicit>
-  void compute_pair_range(std::size_t row_begin, std::size_t row_end, double* fx, double* fy,
-                          double* tq, double* pd, double* pr, Measures& acc);
-  template <bool Diag, bool Implicit, bool Periodic, bool Vectorised>
-  void compute_pair_range_impl(std::size_t row_begin, std::size_t row_end, double* fx, double* fy,
-                               double* tq, double* pd, double* pr, Measures& acc);
+  void force_rows(int t);
+  template <bool Diag, bool Implicit>
+  void forces_finish();
+  template <bool Diag, bool Implicit>
+  void step_one_region();
+  template <bool Diag, bool Implicit>
+  void compute_pair_range(std::size_t row_begin, std::size_t row_end, double* scratch, Measures& acc);
+  template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
+  void compute_pair_range_impl(std::size_t row_begin, std::size_t row_end, double* scratch, Measures& acc);
   template <bool Diag, bool Implicit>
   void compute_wall_forces(Measures& acc);
   void integrate();
   struct CellMap { double xc, yc, sx, sy, xlo, xhi, ylo, yhi, lx, ly; };  // periodic cell after the step
+  CellMap integrate_plan() const;
+  double integrate_rows(int t, const CellMap& cm);
+  void integrate_finish(const CellMap& cm, double dmax2);
   template <bool Implicit, bool Pending, bool Periodic>
   double integrate_range(std::size_t begin, std::size_t end, const CellMap& cm);
   void reduce_scratch();
@@ -200,12 +209,12 @@ class Simulation {
   void fill_scratch_ranges();
   void rebuild();
   void size_compact_list();
-  template <bool Diag, bool Implicit, bool Periodic>
-  void contact_pass_scalar(std::size_t m, double* fx, double* fy, double* tq, double* pd,
-                           double* pr, Measures& acc, std::size_t base);
-  template <bool Diag, bool Implicit, bool Periodic>
-  void contact_pass_vectorised(std::size_t m, double* fx, double* fy, double* tq, double* pd,
-                               double* pr, Measures& acc, std::size_t base);
+  template <bool Diag, bool Implicit, bool Periodic, bool Split>
+  void contact_pass_scalar(std::size_t m, double* scratch, std::size_t lo, std::size_t hi, Measures& acc,
+                           std::size_t base);
+  template <bool Diag, bool Implicit, bool Periodic, bool Split>
+  void contact_pass_vectorised(std::size_t m, double* scratch, std::size_t lo, std::size_t hi, Measures& acc,
+                               std::size_t base);
   void permute(const std::vector<std::int32_t>& order);
   double pair_eta(double mi, double mj, double eta) const;
 
@@ -250,7 +259,8 @@ class Simulation {
   std::vector<double> ux_, uy_;                 // displacement since the last rebuild
   double max_disp2_ = 0;
   std::vector<std::size_t> split_;              // thread row ranges
-  std::vector<std::size_t> scratch_wrap_;       // per thread: buffer entries below split_ in [0, wrap)
+  std::vector<std::size_t> foreign_;            // per thread: index ranges [a1, b1), [a2, b2) of its buffer
+  std::vector<double> dmax_part_;               // per thread: largest squared displacement of the step
   std::vector<Measures> part_;
   bool scratch_pending_ = false;
   double m_eff_ref_ = 1;
