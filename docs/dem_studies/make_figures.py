@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Regenerates the DEM study tables and figures of docs/dem_studies/ from the committed time
 series (runs/ and calibration/data/dem/), with summarize.py (0.5 % eps1 smoothing window):
-  rve.csv/.png   RVE size (500 x3 seeds, 1500, 5651): e0 at 5 kPa, peak/residual sigma1/sigma3, Z, cost
+  rve.csv/.png   RVE size (500 x3 seeds, 1500, 5651, 20000): e0 at 5 kPa, peak/residual sigma1/sigma3, Z, cost
   rate.csv/.png  inertial number 3e-4 .. 1e-2 against the peak (500 disks, same packing)
   dt.csv/.png    time step fraction of dt_c (implicit dashpot) and the explicit dashpot
   fig3_5651_smoothed.csv/.png  the 5651-disk p = 50 kPa curve, raw rows and 0.5 % window
@@ -46,8 +46,17 @@ with open(os.path.join(here, 'rve.csv'), 'w') as f:
     w.writerow([5651, 1, '%.5f' % e0, '%.3f' % z, s['peak_ratio_wall'], s['peak_ratio_lw'], s['eps1_peak_wall'],
                 s['residual_ratio_wall'], s['eps_v_max_pct'], s['eps_v_end_pct'], s['p_sd_kPa'], '%.1f' % cpu, '%.1f' % wall,
                 'isotropic_5651 + shear_p50_5651 (from the 50 kPa hold)'])
+    # session 3: 20000 disks, preset shear_p50 with its own preparation (session 3; may end before eps1 = 10 %)
+    big = 'rve_shear_p50_20000'
+    if os.path.exists(os.path.join(runs, big + '.timeseries.csv')):
+        s = summary([os.path.join(runs, big + '.timeseries.csv')])[0]
+        _, e0, z = e0_of(os.path.join(runs, big + '.elgp.csv'))
+        t = times[big]
+        w.writerow([20000, 1, '%.5f' % e0, '%.3f' % z, s['peak_ratio_wall'], s['peak_ratio_lw'], s['eps1_peak_wall'],
+                    s['residual_ratio_wall'], s['eps_v_max_pct'], s['eps_v_end_pct'], s['p_sd_kPa'], t['cpu_s'], t['wall_s'],
+                    big + ' (preset shear_p50, own preparation; sheared to eps1 = %s)' % s.get('eps1_end', '?')])
 gp('rve', """set logscale x
-set xrange [300:10000]
+set xrange [300:40000]
 set key top right
 set xlabel 'disks'
 set ylabel 'sigma_1/sigma_3 (0.5 %% window)'

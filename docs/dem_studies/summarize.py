@@ -12,7 +12,7 @@ if args and args[0] == '--window':
     win = float(args[1]); args = args[2:]
 cols = ['run', 'n_particles', 'e_start', 'p_mean_kPa', 'p_sd_kPa', 'peak_ratio_wall', 'eps1_peak_wall', 'peak_ratio_lw',
         'eps1_peak_lw', 'residual_ratio_wall', 'residual_ratio_lw', 'eps_v_max_pct', 'eps1_at_eps_v_max', 'eps_v_end_pct',
-        'Z_start', 'Z_end', 'inertial_number_mean', 'window_eps1']
+        'Z_start', 'Z_end', 'inertial_number_mean', 'window_eps1', 'eps1_end']
 w = csv.writer(sys.stdout)
 w.writerow(cols)
 def smooth(x, y, h):
@@ -46,4 +46,4 @@ for path in args:
                 '%.2f' % (st.pstdev(ps) / 1e3), '%.3f' % Rw[iw], '%.4f' % e1[iw], '%.3f' % Rl[il], '%.4f' % e1[il],
                 '%.3f' % st.mean(Rw[i] for i in end), '%.3f' % st.mean(Rl[i] for i in end), '%.3f' % (100 * ev[jv]),
                 '%.4f' % e1[jv], '%.3f' % (100 * ev[-1]), sh[0]['coordination'][:6], sh[-1]['coordination'][:6],
-                '%.2e' % st.mean(f(r, 'inertial_number') for r in sh[1:]), win])
+                '%.2e' % st.mean(f(r, 'inertial_number') for r in sh[1:]), win, '%.4f' % e1[-1]])

@@ -4,7 +4,8 @@ fitted by `microplast-calibrate run` (as a user) on each case's isotropic run an
 constant-p 50 kPa run, with the same manifest settings for every case:
   eq. (7): starts 50, 100, 200 kPa on the isotropic run's loading hold ends, common window
            (p_x - p)/p <= 4 (the embedded calibration's choice, docs/calibration.md);
-  eq. (8): the snapshots of the p = 50 kPa shear run, total normalisation, contact stress.
+  eq. (8): the snapshots of the p = 50 kPa shear run, total normalisation, contact stress;
+  h_N from the isotropic branch (hardening_source "isotropic"; kappa and n do not depend on it).
 
   python3 docs/dem_studies/fits/fit_cases.py --cal BUILD/calibration/analysis/microplast-calibrate \
       --work DIR --out docs/dem_studies/fits/fits.csv  LABEL:DEM_DIR:DISKS:SEED[:NOTE] ...
@@ -39,7 +40,11 @@ def manifest(dem, disks, seed, inp):
          "isotropic": [{"series": rel(iso), "stages": names, "reduce": "stage_end",
                         "p_starts": [5e3, 20e3, 50e3, 100e3, 200e3]}],
          "cycles": {"series": rel(iso), "stages": names, "reduce": "stage_end"},
-         "eq7_adopted_starts": [50e3, 100e3, 200e3], "eq7_x_max": 4.0, "shear": []}
+         "eq7_adopted_starts": [50e3, 100e3, 200e3], "eq7_x_max": 4.0,
+         # h_N from the isotropic branch: a dense specimen does not contract at the start of
+         # shearing, and the shear-based h_N (the embedded default's) is then negative and the
+         # whole file refused; kappa and n do not depend on h_N
+         "hardening_source": "isotropic", "shear": []}
     d = f"{dem}/shear_p50_{disks}"
     snaps = [f for f in glob.glob(f"{d}/shear_p50_shear_*.contacts.csv")
              if not any(f.endswith(f"_shear_{x}.contacts.csv") for x in ("start", "peak", "end"))]
@@ -96,6 +101,18 @@ def main():
         cal = f"{w}/out/calibration.json"
         f = json.load(open(cal))["fits"] if r.returncode == 0 and os.path.exists(cal) else {}
         e7, e8, k = f.get("eq7", {}), f.get("eq8", {}), f.get("kappa", {})
+        if not f and os.path.exists(f"{w}/out/fits/fig12_eq7_curve.csv"):
+            # refused by validation (e.g. h_N <= 0): the fits were made and their curves written;
+            # a, n from two points of the adopted eq. (7) curve, b from the eq. (8) line (no intervals)
+            c7 = [l.split(",") for l in open(f"{w}/out/fits/fig12_eq7_curve.csv").read().split()[1:]]
+            (x1, y1), (x2, y2) = [(float(r[0]), float(r[1])) for r in (c7[0], c7[-1])]
+            n7 = __import__("math").log(y2 / y1) / __import__("math").log(x2 / x1)
+            c8 = [l.split(",") for l in open(f"{w}/out/fits/fig13_eq8_curve.csv").read().split()[1:]]
+            b8 = float(c8[-1][2]) / float(c8[-1][0])
+            e7 = {"a": {"value": y1 / x1 ** n7}, "n": {"value": n7}}
+            e8 = {"b_total": {"value": b8}}
+            k = {"total": {"value": y1 / x1 ** n7 / b8}}
+            status += " [a n b kappa from fits/fig12_eq7_curve.csv and fig13_eq8_curve.csv; no intervals]"
         row = [label, disks, seed,
                val(e7, "a", "value"), *(val(e7, "a", "ci95") or [None, None]),
                val(e7, "n", "value"), *(val(e7, "n", "ci95") or [None, None]), val(e7, "r2"), val(e7, "n_points"),
@@ -108,7 +125,8 @@ def main():
     fmt = lambda v: "" if v is None else (f"{v:.6g}" if isinstance(v, float) else str(v))
     with open(a.out + ".tmp", "w") as o:
         o.write("# kappa and n per DEM case: docs/dem_studies/fits/fit_cases.py (command in docs/dem.md); "
-                "eq7 starts 50/100/200 kPa, x <= 4; eq8 total normalisation, contact stress, p = 50 kPa snapshots\n")
+                "eq7 starts 50/100/200 kPa, x <= 4; eq8 total normalisation, contact stress, p = 50 kPa snapshots; "
+                "hardening_source isotropic\n")
         o.write(",".join(cols) + "\n")
         for r in rows:
             o.write(",".join(fmt(v) for v in r) + "\n")

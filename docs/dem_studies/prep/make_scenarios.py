@@ -27,9 +27,20 @@ CASES = {
     "f30w30": (30.0, 30.0, 1500000),
     "f60w60": (60.0, 60.0, 1500000),
 }
+# frictional platens during shearing (wall friction angle of the shear stage, deg), the
+# preparation of the case named before the underscore: "wall and platen effects" (DESIGN.md)
+SHEAR_WALLS = {"f16sw16": ("f16", 16.0), "f05sw16": ("f05", 16.0)}
 
 
 def scenario(dem, preset, case):
+    if case in SHEAR_WALLS:
+        base, phi_sw = SHEAR_WALLS[case]
+        j = scenario(dem, preset, base)
+        for st in j["stages"]:
+            if st["type"] == "shear":
+                st["wall_friction_angle_deg"] = phi_sw
+        j["description"] += f"; walls at friction {phi_sw:g} deg during shearing (frictional platens)"
+        return j
     phi, phi_w, max_steps = CASES[case]
     j = json.loads(subprocess.run([dem, "--print-preset", preset], check=True, capture_output=True, text=True).stdout)
     st = j["stages"]
@@ -49,8 +60,8 @@ def scenario(dem, preset, case):
 if __name__ == "__main__":
     dem, out = sys.argv[1], sys.argv[2]
     os.makedirs(out, exist_ok=True)
-    for case in CASES:
-        for preset in ("isotropic", "shear_p50"):
+    for case in list(CASES) + list(SHEAR_WALLS):
+        for preset in (("isotropic", "shear_p50") if case in CASES else ("shear_p50",)):
             with open(os.path.join(out, f"{case}_{preset}.json"), "w") as f:
                 json.dump(scenario(dem, preset, case), f, indent=1)
-    print(f"{2 * len(CASES)} scenarios in {out}")
+    print(f"{2 * len(CASES) + len(SHEAR_WALLS)} scenarios in {out}")
