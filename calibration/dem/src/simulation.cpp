@@ -374,11 +374,23 @@ void Simulation::fill_pair_meff() {
     for (std::int32_t k = row_[i]; k < row_[i + 1]; ++k) row_of_[static_cast<std::size_t>(k)] = static_cast<std::int32_t>(i);
   // absolute dashpots: 1 (the vectorised pass multiplies eta by it, exact)
   pair_meff_.assign(col_.size(), 1.0);
+  // the pair's dashpot coefficients (the scalar pass reads them instead of a branch and
+  // two products per contact and step; same values: same products)
+  const double eta_n_abs = material_.eta_n * material_.damping_scale;
+  const double eta_s_abs = material_.eta_s * material_.damping_scale;
+  pair_eta_n_.assign(col_.size(), eta_n_abs);
+  pair_eta_s_.assign(col_.size(), eta_s_abs);
   if (material_.reference != DampingReference::mass_proportional) return;
+  const double eta_n_rel = material_.eta_n * material_.damping_scale / m_eff_ref_;
+  const double eta_s_rel = material_.eta_s * material_.damping_scale / m_eff_ref_;
   for (std::size_t i = 0; i + 1 < row_.size(); ++i)
     for (std::int32_t k = row_[i]; k < row_[i + 1]; ++k) {
-      const std::size_t j = static_cast<std::size_t>(col_[static_cast<std::size_t>(k)]);
-      pair_meff_[static_cast<std::size_t>(k)] = mass_[i] * mass_[j] / (mass_[i] + mass_[j]);
+      const std::size_t kk = static_cast<std::size_t>(k);
+      const std::size_t j = static_cast<std::size_t>(col_[kk]);
+      const double meff = mass_[i] * mass_[j] / (mass_[i] + mass_[j]);
+      pair_meff_[kk] = meff;
+      pair_eta_n_[kk] = eta_n_rel * meff;
+      pair_eta_s_[kk] = eta_s_rel * meff;
     }
 }
 
@@ -528,18 +540,14 @@ void Simulation::contact_pass_scalar(std::size_t m, double* scratch, std::size_t
   const std::size_t span = hi - lo;
   const double lx = box_.lx(), ly = box_.ly();
   const double exx = Periodic ? lx_dot_ / lx : 0.0, eyy = Periodic ? ly_dot_ / ly : 0.0;
-  const double eta_n_rel = material_.eta_n * material_.damping_scale / m_eff_ref_;
-  const double eta_s_rel = material_.eta_s * material_.damping_scale / m_eff_ref_;
   const ContactParams cp = material_.contact;
   const double dt = dt_;
-  const bool absolute = material_.reference == DampingReference::absolute;
-  const double eta_n_abs = material_.eta_n * material_.damping_scale;
-  const double eta_s_abs = material_.eta_s * material_.damping_scale;
   const double* __restrict VX = vx_.data();
   const double* __restrict VY = vy_.data();
   const double* __restrict W = w_.data();
   const double* __restrict R = r_.data();
-  const double* __restrict PM = pair_meff_.data();
+  const double* __restrict PEN = pair_eta_n_.data();
+  const double* __restrict PES = pair_eta_s_.data();
   const std::int32_t* __restrict col = col_.data();
   const std::int32_t* __restrict ROWOF = row_of_.data();
   ContactHistory* __restrict H = hist_.data();
@@ -563,12 +571,7 @@ void Simulation::contact_pass_scalar(std::size_t m, double* scratch, std::size_t
     const double dvx = VX[j] - VX[i] + exx * dx, dvy = VY[j] - VY[i] + eyy * dy;
     const double closing = -(dvx * nx + dvy * ny);
     const double vt = dvx * tx + dvy * ty - W[i] * ri - W[j] * rj;
-    double en = eta_n_abs, es = eta_s_abs;
-    if (!absolute) {
-      const double meff = PM[k];
-      en = eta_n_rel * meff;
-      es = eta_s_rel * meff;
-    }
+    const double en = PEN[k], es = PES[k];
     ContactHistory& h = H[k];
     const ContactForce f = linear_contact_force(rs - d, closing, vt, en, es, cp, dt, h);
     const double Fx = f.f_n * nx + f.f_t * tx, Fy = f.f_n * ny + f.f_t * ty;

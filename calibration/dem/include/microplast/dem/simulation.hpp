@@ -230,6 +230,7 @@ class Simulation {
   std::vector<ContactHistory> hist_;
   std::vector<double> pair_fn_, pair_ft_;       // last forces per list entry
   std::vector<double> pair_meff_;               // effective mass per entry (mass_proportional; 1 if absolute)
+  std::vector<double> pair_eta_n_, pair_eta_s_;  // dashpot coefficients per entry
   std::vector<std::int32_t> act_;               // touching entries of the step
   std::vector<double> act_dx_, act_dy_;         // their branch vectors (pass 1 -> pass 2)
   // compact contact list of the vectorised pass (structure of arrays, slot c = c-th touching
