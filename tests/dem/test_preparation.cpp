@@ -140,3 +140,28 @@ TEST(DemPreparation, PeakWindowOutsideItsRangeIsRejectedNamingTheField) {
     }
   }
 }
+
+// The dense presets (frictionless preparation, docs/dem.md "Preparation") are their base
+// preset with only the preparation's friction schedule changed: stage 0 at phi_mu = 0 with at
+// most 600k steps, 16 deg from the first hold on; every later stage identical; they parse.
+TEST(DemPreparation, DensePresetIsItsBaseWithAFrictionlessPreparation) {
+  for (const std::string base : {"shear_p50", "isotropic", "shear_p100"}) {
+    const json b = preset_json(base), d = preset_json(base + "_dense");
+    ASSERT_EQ(b["stages"].size(), d["stages"].size()) << base;
+    EXPECT_EQ(d["stages"][0]["friction_angle_deg"].get<double>(), 0.0);
+    EXPECT_EQ(d["stages"][0]["wall_friction_angle_deg"].get<double>(), 0.0);
+    EXPECT_EQ(d["stages"][0]["max_steps"].get<std::int64_t>(), 600000);
+    EXPECT_EQ(d["stages"][1]["friction_angle_deg"].get<double>(), 16.0);
+    for (std::size_t k = 2; k < b["stages"].size(); ++k) EXPECT_EQ(b["stages"][k], d["stages"][k]) << base << " stage " << k;
+    const Scenario s = parse_scenario(d, base + "_dense");
+    EXPECT_EQ(s.stages.size(), b["stages"].size());
+    EXPECT_DOUBLE_EQ(*s.stages[0].friction_angle_deg, 0.0);
+    EXPECT_DOUBLE_EQ(*s.stages[1].friction_angle_deg, 16.0);
+  }
+  try {
+    preset_json("demo_dense");
+    FAIL() << "demo_dense accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "preset");
+  }
+}

@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
   std::string redraw;
   app.add_option("--redraw", redraw, "redraw the force-chain PNGs of every *.forcechain.csv in this directory and exit");
   app.add_option("--scenario", scenario_file, "scenario JSON file (fields: docs/dem.md)");
-  app.add_option("--preset", preset, "built-in scenario: isotropic, shear_p50, shear_sigma3, paper, demo");
+  app.add_option("--preset", preset, "built-in scenario: isotropic, shear_p50, shear_p<kPa>, shear_sigma3, demo, or any of these + _dense (frictionless preparation)");
   app.add_option("--print-preset", print_preset, "print a preset as JSON and exit");
   app.add_option("--output", output, "output directory (overrides output.directory)");
   app.add_option("--n-particles", n_particles, "number of disks of the generated specimen");

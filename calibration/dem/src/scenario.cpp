@@ -257,7 +257,8 @@ Scenario read_scenario(const fs::path& path) {
 }
 
 std::vector<std::string> preset_names() {
-  return {"isotropic", "shear_p50", "shear_p100", "shear_p200", "shear_sigma3", "demo", "shear_p<kPa>"};
+  return {"isotropic", "shear_p50", "shear_p100", "shear_p200", "shear_sigma3", "demo", "shear_p<kPa>",
+          "isotropic_dense", "shear_p50_dense", "shear_p<kPa>_dense"};
 }
 
 namespace {
@@ -294,6 +295,27 @@ json shear_stage(double p, const std::string& control, const std::string& name) 
 }  // namespace
 
 json preset_json(const std::string& name) {
+  // "<preset>_dense": the same stages after a frictionless preparation (docs/dem.md,
+  // "Preparation"): the gas is compacted at phi_mu = 0 (walls smooth) for at most 600k steps
+  // (a frictionless packing does not settle at 5 kPa: sliding contacts have no tangential
+  // dashpot), then the working friction of Table 1 (16 deg) is restored from the first hold
+  // on. 1500 disks: e0 = 0.193 at 5 kPa, peak sigma1/sigma3 at p = 50 kPa 2.20 (walls, 0.5 %
+  // window) at eps1 = 0.8 %, dilation from the start (no contraction).
+  const std::string dense = "_dense";
+  if (name.size() > dense.size() && name.compare(name.size() - dense.size(), dense.size(), dense) == 0 &&
+      (name.rfind("shear_", 0) == 0 || name.rfind("isotropic", 0) == 0)) {
+    json j = preset_json(name.substr(0, name.size() - dense.size()));
+    j["name"] = name;
+    j["output"]["directory"] = "dem_" + name;
+    j["description"] = j["description"].get<std::string>() +
+                       "; dense preparation: compaction at friction 0 (at most 600k steps), 16 deg from the first hold on";
+    j["stages"][0]["friction_angle_deg"] = 0.0;
+    j["stages"][0]["wall_friction_angle_deg"] = 0.0;
+    j["stages"][0]["max_steps"] = 600000;
+    j["stages"][1]["friction_angle_deg"] = 16.0;
+    j["stages"][1]["wall_friction_angle_deg"] = 0.0;
+    return j;
+  }
   json j;
   j["name"] = name;
   j["specimen"] = {{"n_particles", 5651}, {"seed", 1}, {"boundary", "walls"}};
