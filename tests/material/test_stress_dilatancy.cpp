@@ -220,23 +220,39 @@ TEST(StressDilatancy, PlasticDissipationIsPositiveOnEveryPlasticStep) {
   }
 }
 
-TEST(StressDilatancy, ConstantPShearingWithStiffContactHardeningSettlesAtTheZeroDilatancyRatio) {
+/// Constant-p plane-strain shearing at p0 = 50 kPa of the DEM-like
+/// calibration: the model, its zero-dilatancy (critical) ratio and H, shared
+/// by the normally and the over-consolidated runs.
+class DemLikeConstantP : public ::testing::Test {
+ protected:
   const ParameterSet P = dem_like_parameters();
-  const auto m = make_model("microstructural", P);
-  const double p0 = 50e3, phi_c = critical_phi(P.at("phi_cs_deg") * pi / 180);
-  const double eta_c = 2 * std::sin(phi_c);
-  const double R_c = (1 + std::sin(phi_c)) / (1 - std::sin(phi_c));
-  const double H = P.at("h_N") / P.at("beta");
+  const std::unique_ptr<Model> m = make_model("microstructural", P);
+  const double p0 = 50e3;
+  const double phi_c = critical_phi(P.at("phi_cs_deg") * pi / 180);
+  const double eta_c = 2 * std::sin(phi_c);                             ///< q/p at D(phi_c) = 0
+  const double R_c = (1 + std::sin(phi_c)) / (1 - std::sin(phi_c));     ///< sigma_1/sigma_3 there
+  const double H = P.at("h_N") / P.at("beta");                          ///< d ln p_x / d eps_v^p
+
+  /// Initial stress and state at p0 with the given OCR.
+  void start(double ocr, Vector6& s, StateVector& st) const {
+    InitialConditions ic;
+    ic.stress = isotropic(p0);
+    ic.overconsolidation_ratio = ocr;
+    s = ic.stress;
+    st = m->initial_state(ic);
+  }
+};
+
+TEST_F(DemLikeConstantP, ShearingWithStiffContactHardeningSettlesAtTheZeroDilatancyRatio) {
   const double px_c = p0 * (1 + std::pow(eta_c / P.at("kappa"), 1 / P.at("n")));
   for (auto [kind, tol_R, tol_v] : {std::tuple{IntegratorKind::implicit_backward_euler, 1e-9, 1e-8},
                                     std::tuple{IntegratorKind::explicit_substepping, 1e-6, 1e-5}}) {
     IntegrationOptions o;
     o.integrator = kind;
     o.substep_tolerance = 1e-8;
-    InitialConditions ic;
-    ic.stress = isotropic(p0);
-    Vector6 s = ic.stress;
-    StateVector st = m->initial_state(ic);
+    Vector6 s;
+    StateVector st;
+    start(1.0, s, st);
     const double px0 = st[1];
     int unreliable = 0;
     for (int k = 0; k < 60; ++k) {  // eps_1 to 3 % in steps of 5e-4 (the run.sh stage's step)
@@ -254,17 +270,10 @@ TEST(StressDilatancy, ConstantPShearingWithStiffContactHardeningSettlesAtTheZero
   }
 }
 
-TEST(StressDilatancy, OverconsolidatedConstantPShearingPeaksThenDilatesAndSoftensToTheCriticalRatio) {
-  const ParameterSet P = dem_like_parameters();
-  const auto m = make_model("microstructural", P);
-  const double p0 = 50e3, phi_c = critical_phi(P.at("phi_cs_deg") * pi / 180);
-  const double R_c = (1 + std::sin(phi_c)) / (1 - std::sin(phi_c));
-  const double H = P.at("h_N") / P.at("beta");
-  InitialConditions ic;
-  ic.stress = isotropic(p0);
-  ic.overconsolidation_ratio = 1.5;
-  Vector6 s = ic.stress;
-  StateVector st = m->initial_state(ic);
+TEST_F(DemLikeConstantP, OverconsolidatedShearingPeaksThenDilatesAndSoftensToTheCriticalRatio) {
+  Vector6 s;
+  StateVector st;
+  start(1.5, s, st);
   const double px0 = st[1];
   double R_peak = 0, eps_v_at_peak = 0, px_prev = px0;
   bool softening_px_monotone = true;

@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "microplast/elasticity/elasticity.hpp"
 #include "microplast/flow/flow_rule.hpp"
@@ -167,6 +168,13 @@ struct CamClayLaw {
   yield::Derivatives yield(double p, double q, double px) const { return yield::evaluate(surface, p, q, px); }
   flow::Direction flow(double, double, double, const yield::Derivatives& f) const { return flow::associated(f); }
 
+  /// Modified Cam-clay: m_q = 2 q/p_x^2 (the implicit return eliminates q; return_mapping.hpp).
+  bool deviatoric_flow_linear_in_q() const { return std::is_same_v<Surface, yield::ModifiedCamClay>; }
+  /// m_q/q = f_qq = 2/p_x^2 (F = t^2 + M^2 r (r - 1)), independent of p.
+  flow::DeviatoricFlowFactor deviatoric_flow_factor(double /*p*/, double px) const {
+    const double ix = 1.0 / px, w = 2 * ix * ix;
+    return {w, 0.0, -2 * w * ix};
+  }
   double p_x(const StateVector& s) const { return s[0]; }
   double void_ratio(const StateVector& s) const { return s[1]; }
   double hardening_modulus(double e) const { return hard.modulus(e); }

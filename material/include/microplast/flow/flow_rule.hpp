@@ -16,6 +16,12 @@ struct Direction {
   Eigen::Matrix<double, 2, 3> dm = Eigen::Matrix<double, 2, 3>::Zero();  ///< d(m_p, m_q)/d(p, q, p_x)
 };
 
+/// A deviatoric flow linear in q, m_q = q w(p, p_x) (modified Cam-clay:
+/// w = 2/p_x^2): w and its partial derivatives (integrators/return_mapping.hpp).
+struct DeviatoricFlowFactor {
+  double w, dw_dp, dw_dpx;
+};
+
 /// Associated flow: m = (df/dp, df/dq), dm = rows 0, 1 of the yield Hessian.
 inline Direction associated(const yield::Derivatives& f) {
   Direction d;

@@ -263,6 +263,20 @@ constexpr bool may_have_ratio_flow = requires(const Law& l) {
   { l.flow_tip_fade() } -> std::convertible_to<double>;
 };
 
+/// Laws whose deviatoric flow is linear in q, m_q = q w(p, p_x) (modified
+/// Cam-clay: m_q = 2q/p_x^2), say so with
+/// `bool deviatoric_flow_linear_in_q() const` and give
+/// `flow::DeviatoricFlowFactor deviatoric_flow_factor(double p, double p_x) const`
+/// (w and its partial derivatives); r1 then
+/// gives q in closed form, q = q_tr/(1 + G_q dlambda w), r0 gives
+/// y = H (p_tr - p)/K_p, and the implicit return is a 2x2 Newton in
+/// (p, dlambda) (see below).
+template <class Law>
+constexpr bool may_have_linear_deviatoric_flow = requires(const Law& l) {
+  { l.deviatoric_flow_linear_in_q() } -> std::convertible_to<bool>;
+  { l.deviatoric_flow_factor(1.0, 1.0) } -> std::convertible_to<flow::DeviatoricFlowFactor>;
+};
+
 /// One point of the scalar (stress-ratio) return: R = ln(1 + f) and dR/dx.
 struct ScalarPoint {
   double R = 0, dR = 0, f = 0, p = 0, q = 0, dl = 0, y = 0;
@@ -275,10 +289,12 @@ enum class Side { valid, outside, inside };  ///< valid: R, dR usable; outside/i
 /// cannot be evaluated report the side they lie on (e.g. a hardening
 /// exponent beyond 50: inside; p_x -> 0: outside). A Newton step leaving the
 /// open bracket, or from a point without a derivative, is replaced by
-/// bisection. Converged when |f| <= tol.
+/// bisection. Below `reciprocal_below` the Newton step is taken in 1/x
+/// (see inside). Converged when |f| <= tol.
 template <class Eval>
 bool bracketed_newton(Eval&& eval, double a, const ScalarPoint& Pa, double b, double tol, int max_iter,
-                      ScalarPoint& out, int& iterations, bool geometric_from_zero = false) {
+                      ScalarPoint& out, int& iterations, bool geometric_from_zero = false,
+                      double reciprocal_below = 0.0) {
   double x = a;
   ScalarPoint P = Pa;
   bool newton = true;
@@ -288,7 +304,18 @@ bool bracketed_newton(Eval&& eval, double a, const ScalarPoint& Pa, double b, do
     // bisection: geometric where the bracket spans decades (the stress-ratio
     // root can sit at the tip fade, q/p ~ 1e-6, from a trial ratio ~ 0.2)
     // (from a bracket [0, hi]: halve once, then jump by 1e-3)
-    double xn = newton && P.dR != 0 ? x - P.R / P.dR : -1.0;
+    // Below reciprocal_below the Newton step is taken in 1/x: in the stress-
+    // ratio return inside the tip fade (m_q ~ eta/eta_fade) dlambda(eta) ~
+    // (q_tr/eta - p_tr)/const, so R is close to linear in 1/eta there
+    double xn = -1.0;
+    if (newton && P.dR != 0) {
+      if (x > 0 && x < reciprocal_below) {
+        const double d = 1 + P.R / (x * P.dR);
+        if (d > 0) xn = x / d;
+      } else {
+        xn = x - P.R / P.dR;
+      }
+    }
     if (!(xn > lo && xn < hi)) {
       if (lo > 0 && hi > 10 * lo)
         xn = std::sqrt(lo * hi);
@@ -412,6 +439,8 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
   Mat4 J;
   int it = 0;
   double vertex_dp_dptr = 0;  // dp/dp_tr at the vertex (consistent tangent)
+  bool have_A = false;         // A = d(p, q)/d(p_tr, q_tr) already known (reduced return)
+  double A_red[4] = {0, 0, 0, 0};
 
   // Regular problem (q > 0). Returns 0 converged, 1 failed, 2 q reached 0
   // where the vertex applies (m_q(p, 0) > 0).
@@ -566,7 +595,7 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
       const Side side_a = eval_eta(eta_a, Pa);
       if (side_a == Side::outside || (side_a == Side::valid && Pa.R > 0)) {
         if (side_a != Side::valid) Pa = ScalarPoint{};  // bisect first: no derivative there
-        ok = bracketed_newton(eval_eta, eta_a, Pa, 0.0, tol, 120, sol, its, true);
+        ok = bracketed_newton(eval_eta, eta_a, Pa, 0.0, tol, 120, sol, its, true, 3 * law.flow_tip_fade());
       }
     } else {
       const flow::Direction g0 = law.flow(1.0, 0.0, 1.0, no_f);
@@ -597,6 +626,135 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
     }
     if (!ratio_solved) x << tr.p, tr.q, 0.0, y_n;  // the 4x4 Newton starts from the trial state
     it += its;
+  }
+
+  // Reduced return for m_q = q w(p, p_x) (modified Cam-clay): with
+  //   q(p, dlambda) = q_tr / (1 + G_q dlambda w),  p_x(p) = p_x,n exp(H (p_tr - p)/K_p)
+  // (r1 and r3 solved exactly), two residuals remain,
+  //   g1 = (p - p_tr)/K_p + dlambda m_p(p, q, p_x),  g2 = f(p, q, p_x),
+  // solved by Newton on the 2x2 Jacobian of total derivatives with the
+  // same backtracking as the 4x4 Newton (one exp and one yield/flow
+  // evaluation per iteration, no 4x4 solve). At the solution the 4x4
+  // residual and Jacobian are evaluated once (consistent tangent as before);
+  // if the reduced Newton fails the 4x4 Newton runs from the trial state.
+  if constexpr (may_have_linear_deviatoric_flow<Law>) if (!ratio_solved && law.deviatoric_flow_linear_in_q()) {
+    struct Point {
+      double p, dl, q, px, y, g1, g2, J00, J01, J10, J11, S;
+      yield::Derivatives f;
+      flow::Direction g;
+    };
+    // (divisions kept off the iteration's dependency chain: 1/p_x in the yield
+    // evaluation, 1/den, 1/det; the rest are products)
+    const double inv_Kp = 1 / rm.K_p, H_over_Kp = H * inv_Kp;
+    auto eval = [&](double p, double dl, Point& P) {
+      P.p = p;
+      P.dl = dl;
+      P.y = H_over_Kp * (tr.p - p);
+      P.px = px_of(P.y);
+      const flow::DeviatoricFlowFactor w = law.deviatoric_flow_factor(p, P.px);
+      const double den = 1 + rm.G_q * dl * w.w, inv_den = 1 / den;
+      P.q = tr.q * inv_den;
+      P.f = law.yield(p, P.q, P.px);
+      P.g = law.flow(p, P.q, P.px, P.f);
+      const yield::Derivatives& f = P.f;
+      const flow::Direction& g = P.g;
+      P.g1 = (p - tr.p) * inv_Kp + dl * g.m(0);
+      // g2 = f den^2: for modified Cam-clay a quadratic in dlambda at given p
+      // (f itself is rational in dlambda through q): 4 instead of 5 iterations
+      // (scaling by (p_x/p_x,n)^2 as well, to make it linear in p_x, was tried: no fewer)
+      const double S = den * den;
+      P.g2 = f.value * S;
+      // total derivatives: p_x' = dp_x/dp = -p_x H/K_p; q_p = dq/dp, q_l = dq/d dlambda
+      const double pxp = -P.px * H_over_Kp;
+      const double wp = w.dw_dp + w.dw_dpx * pxp;
+      const double q_p = -P.q * rm.G_q * dl * wp * inv_den;
+      const double q_l = -P.q * rm.G_q * w.w * inv_den;
+      P.J00 = inv_Kp + dl * (g.dm(0, 0) + g.dm(0, 1) * q_p + g.dm(0, 2) * pxp);
+      P.J01 = g.m(0) + dl * g.dm(0, 1) * q_l;
+      // dS/dp = 2 S G_q dl wp/den, dS/d dlambda = 2 S G_q w/den
+      const double S_p = 2 * S * rm.G_q * dl * wp * inv_den;
+      const double S_l = 2 * S * rm.G_q * w.w * inv_den;
+      P.J10 = S * (f.gradient(0) + f.gradient(1) * q_p + f.gradient(2) * pxp) + f.value * S_p;
+      P.J11 = S * f.gradient(1) * q_l + f.value * S_l;
+      P.S = S;
+      return std::isfinite(P.g1) && std::isfinite(P.g2) && std::abs(P.y) <= 50.0;
+    };
+    // r0 scaled by K_p/p_x,n and r3 = -H g1 (dimensionless) both from g1
+    const double s_g1 = std::max(s_p, H);
+    auto norm2 = [&](const Point& P) { return std::max(std::abs(P.g1) * s_g1, std::abs(P.f.value)); };
+    auto merit2 = [&](const Point& P) { return P.g1 * P.g1 * s_g1 * s_g1 + P.g2 * P.g2; };
+    Point buffers[2];
+    Point* Pc = &buffers[0];  // current point; the trial point of the line search goes to the other buffer
+    bool ok = eval(tr.p, 0.0, *Pc);
+    bool done = false;
+    for (; ok && it < options.max_iterations; ++it) {
+      const Point& P = *Pc;
+      Point& Pt = *(Pc == &buffers[0] ? &buffers[1] : &buffers[0]);
+      if (norm2(P) <= tol) {
+        done = true;
+        break;
+      }
+      const double det = P.J00 * P.J11 - P.J01 * P.J10;
+      if (!(std::abs(det) > 0)) break;
+      const double inv_det = 1 / det;
+      const double dp = (-P.g1 * P.J11 + P.g2 * P.J01) * inv_det;
+      const double dd = (-P.g2 * P.J00 + P.g1 * P.J10) * inv_det;
+      const double m0 = merit2(P);
+      double alpha = 1.0;
+      bool accepted = false;
+      for (int ls = 0; ls < 10; ++ls) {
+        const double pt = std::max(P.p + alpha * dp, law.p_min), dlt = std::max(P.dl + alpha * dd, 0.0);
+        if (eval(pt, dlt, Pt) && merit2(Pt) <= (1 - 1e-4 * alpha) * m0) {
+          accepted = true;
+          break;
+        }
+        alpha *= 0.5;
+      }
+      if (!accepted) break;
+      Pc = &Pt;
+    }
+    const Point& P = *Pc;
+    if (done) {
+      x << P.p, P.q, P.dl, P.y;
+      ratio_solved = true;
+      // Consistent tangent from the reduced system (implicit function theorem,
+      // no 4x4 solve): with the partial derivatives of g = (g1, f) and of q
+      // with respect to the trial (p_tr, q_tr) at fixed (p, dlambda),
+      //   d(p, dlambda) = -Jr^-1 g_tr d(p_tr, q_tr),
+      //   dq = q_p dp + q_l d dlambda + q_tr-partials,
+      // Jr the 2x2 Jacobian with row 2 of f (= row 2 of f S divided by S at f = 0).
+      const yield::Derivatives& f = P.f;
+      const flow::Direction& g = P.g;
+      const double dl = P.dl, q = P.q;
+      const flow::DeviatoricFlowFactor w = law.deviatoric_flow_factor(P.p, P.px);
+      const double den = 1 + rm.G_q * dl * w.w, inv_den = 1 / den;
+      const double pxp = -P.px * H_over_Kp;  // dp_x/dp; dp_x/dp_tr = -pxp
+      const double q_p = -q * rm.G_q * dl * (w.dw_dp + w.dw_dpx * pxp) * inv_den;
+      const double q_l = -q * rm.G_q * w.w * inv_den;
+      const double q_ptr = q * rm.G_q * dl * w.dw_dpx * pxp * inv_den;  // -q G_q dl dw/dpx (dp_x/dp_tr)/den
+      const double q_qtr = inv_den;
+      const double inv_S = 1 / P.S, J10 = P.J10 * inv_S, J11 = P.J11 * inv_S;
+      const double g1_ptr = -inv_Kp + dl * (g.dm(0, 1) * q_ptr - g.dm(0, 2) * pxp);
+      const double g1_qtr = dl * g.dm(0, 1) * q_qtr;
+      const double g2_ptr = f.gradient(1) * q_ptr - f.gradient(2) * pxp;
+      const double g2_qtr = f.gradient(1) * q_qtr;
+      const double inv_det = 1 / (P.J00 * J11 - P.J01 * J10);
+      // -Jr^-1 = -(1/det) [J11 -J01; -J10 J00]
+      const double dp_ptr = -(J11 * g1_ptr - P.J01 * g2_ptr) * inv_det;
+      const double dp_qtr = -(J11 * g1_qtr - P.J01 * g2_qtr) * inv_det;
+      const double dl_ptr = -(-J10 * g1_ptr + P.J00 * g2_ptr) * inv_det;
+      const double dl_qtr = -(-J10 * g1_qtr + P.J00 * g2_qtr) * inv_det;
+      A_red[0] = dp_ptr;
+      A_red[1] = dp_qtr;
+      A_red[2] = q_p * dp_ptr + q_l * dl_ptr + q_ptr;
+      A_red[3] = q_p * dp_qtr + q_l * dl_qtr + q_qtr;
+      have_A = std::isfinite(A_red[0] + A_red[1] + A_red[2] + A_red[3]);
+      if (!have_A) {  // (not expected) fall back to the 4x4 Jacobian at the solution
+        residual(x, r, &J);
+        ratio_solved = scaled_norm(r) <= tol;
+      }
+    }
+    if (!ratio_solved) x << tr.p, tr.q, 0.0, y_n;
   }
 
   bool converged = ratio_solved, vertex = false;
@@ -640,6 +798,11 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
     double A00, A01 = 0, A10 = 0, A11 = 0;
     if (vertex) {
       A00 = vertex_dp_dptr;
+    } else if (have_A) {
+      A00 = A_red[0];
+      A01 = A_red[1];
+      A10 = A_red[2];
+      A11 = A_red[3];
     } else {
       const Mat4 Jinv = J.inverse();
       A00 = Jinv(0, 0) / rm.K_p;

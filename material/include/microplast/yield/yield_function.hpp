@@ -28,9 +28,10 @@ struct Derivatives {
 ///   f_pp = F_rr/p_x^2, f_pq = F_rt/p_x^2, f_qq = F_tt/p_x^2,
 ///   f_px = -(r F_rr + t F_rt + F_r)/p_x^2, f_qx = -(r F_rt + t F_tt + F_t)/p_x^2,
 ///   f_xx = (2 S + r^2 F_rr + 2 r t F_rt + t^2 F_tt)/p_x^2.
-inline Derivatives lift(const ScaledValue& s, double r, double t, double p_x) {
+/// (ix = 1/p_x, computed once by the caller: one division per evaluation)
+inline Derivatives lift(const ScaledValue& s, double r, double t, double ix) {
   Derivatives d;
-  const double ix = 1.0 / p_x, ix2 = ix * ix;
+  const double ix2 = ix * ix;
   const double S = r * s.Fr + t * s.Ft;
   d.value = s.F;
   d.gradient << s.Fr * ix, s.Ft * ix, -S * ix;
@@ -47,8 +48,8 @@ inline Derivatives lift(const ScaledValue& s, double r, double t, double p_x) {
 /// at (p, q, p_x).
 template <class Y>
 Derivatives evaluate(const Y& y, double p, double q, double p_x) {
-  const double r = p / p_x, t = q / p_x;
-  return lift(y.scaled(r, t), r, t, p_x);
+  const double ix = 1.0 / p_x, r = p * ix, t = q * ix;
+  return lift(y.scaled(r, t), r, t, ix);
 }
 
 }  // namespace microplast::yield
