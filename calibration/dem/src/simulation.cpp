@@ -604,8 +604,13 @@ void Simulation::contact_pass_scalar(std::size_t m, double* scratch, std::size_t
       kxx += cp.k_n * dx * dx * nx * nx;
       kyy += cp.k_n * dy * dy * ny * ny;
       epot += 0.5 * cp.k_n * (rs - d) * (rs - d) + 0.5 * h.tangential_spring * h.tangential_spring / cp.k_s;
-      ncontact_[i]++;
-      ncontact_[j]++;
+      // diagnostic steps only: another thread may count the same disk (atomic, not in the
+      // hot loop)
+      std::int32_t* nc = ncontact_.data();
+#pragma omp atomic update
+      nc[i]++;
+#pragma omp atomic update
+      nc[j]++;
     }
   }
   acc.lw_xx += sxx;
@@ -763,8 +768,13 @@ void Simulation::contact_pass_vectorised(std::size_t m, double* scratch, std::si
       kxx += cp.k_n * dx * dx * nx * nx;
       kyy += cp.k_n * dy * dy * ny * ny;
       epot += 0.5 * cp.k_n * (ri + rj - d) * (ri + rj - d) + 0.5 * AS[c] * AS[c] / cp.k_s;
-      ncontact_[i]++;
-      ncontact_[j]++;
+      // diagnostic steps only: another thread may count the same disk (atomic, not in the
+      // hot loop)
+      std::int32_t* nc = ncontact_.data();
+#pragma omp atomic update
+      nc[i]++;
+#pragma omp atomic update
+      nc[j]++;
     }
   }
   acc.lw_xx += sxx;
