@@ -131,6 +131,43 @@ def main():
         for r in rows:
             o.write(",".join(fmt(v) for v in r) + "\n")
     os.replace(a.out + ".tmp", a.out)
+    plot(a.out, cols, rows)
+
+
+def plot(out, cols, rows):
+    """fits.png: eq. (7) n and kappa = a/b against the specimen size (working-friction
+    preparation f16, filled; other preparations at their size, open), with 95 % intervals."""
+    base = os.path.splitext(out)[0]
+    dat = base + "_plot.dat"
+    ix = {c: i for i, c in enumerate(cols)}
+    with open(dat, "w") as f:
+        for r in rows:
+            g = lambda c: r[ix[c]] if r[ix[c]] is not None else float("nan")
+            prep = r[0].split("_")[1]  # case labels <disks>_<preparation>_<seed or source>
+            f.write("%d %g %g %g %g %g %g %d %s\n" % (r[ix["disks"]], g("eq7_n"), g("eq7_n_lo"), g("eq7_n_hi"), g("kappa"),
+                                                    g("kappa_lo"), g("kappa_hi"), 1 if prep == "f16" else 0, prep))
+    gp = base + ".gp"
+    with open(gp, "w") as f:
+        f.write(f"""set terminal pngcairo size 1400,600 font ',11'
+set output '{base}.png'
+set termoption noenhanced
+set multiplot layout 1,2 title 'eq. (7) n and kappa = a/b per DEM case (microplast-calibrate; starts 50/100/200 kPa, x <= 4; 95 % intervals)'
+set logscale x
+set xrange [350:8000]
+set grid
+set xlabel 'disks'
+set key top right
+set ylabel 'n of eqs. (7), (10)'
+plot '{dat}' u ($8==1?$1:1/0):2:3:4 w yerrorbars pt 7 ps 1.3 t 'preparation at 16 deg (presets)', \
+     '' u ($8==0?$1*1.04:1/0):2:9 w labels point pt 6 ps 1.3 offset 2,0 t 'other preparations (label)', \
+     1 dt 3 lc rgb 'black' t 'validation limit n <= 1', 0.6 dt 2 lc rgb 'red' t 'paper 0.6'
+set ylabel 'kappa = a/b (total normalisation)'
+plot '{dat}' u ($8==1?$1:1/0):5:6:7 w yerrorbars pt 7 ps 1.3 t 'preparation at 16 deg (presets)', \
+     '' u ($8==0?$1*1.04:1/0):5:9 w labels point pt 6 ps 1.3 offset 2,0 t 'other preparations (label)', \
+     0.813 dt 2 lc rgb 'red' t 'paper 0.813'
+unset multiplot
+""")
+    subprocess.run(["gnuplot", gp], check=False)
 
 
 if __name__ == "__main__":
