@@ -254,6 +254,8 @@ int main(int argc, char** argv) {
     const fs::path csv = out / "fade_study.csv";
     table.write(csv);
     // Figure: one CSV, calibration selected by a gnuplot expression
+    char ref_fade[32];
+    std::snprintf(ref_fade, sizeof ref_fade, "%.17g", fades.front());
     Figure fig;
     fig.title = std::string("Tip fade eta-fade of the stress-dilatancy flow (changes against eta-fade = ") + ref_fade + ")";
     fig.rows = 2;
@@ -261,8 +263,6 @@ int main(int argc, char** argv) {
     fig.width_px = 1200;
     fig.height_px = 900;
     const char* names[] = {"paper", "embedded DEM"};
-    char ref_fade[32];
-    std::snprintf(ref_fade, sizeof ref_fade, "%.17g", fades.front());
     // change panels leave out the reference row (change 0 on a log axis)
     auto sel = [&](std::size_t c, const std::string& col, bool change) {
       const std::string v = "column('" + col + "')";

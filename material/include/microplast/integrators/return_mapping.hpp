@@ -405,7 +405,7 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
     res.status = Status::converged_unreliable;
     res.suggested_step_ratio = 0.5;
     if (!all_finite(res.stress) || !all_finite(res.state, max_state_variables))
-      return failure(stress_n, state_n, Status::inadmissible_state, 0.25);
+      res = failure(stress_n, state_n, Status::inadmissible_state, 0.25);
     return res;
   }
 
@@ -781,8 +781,10 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
     if (!vertex) converged = status == 0;
   }
   res.iterations = it;
-  if (!converged || x(2) < 0 || !all_finite(x))
-    return failure(stress_n, state_n, Status::max_iterations, 0.25, it);
+  if (!converged || x(2) < 0 || !all_finite(x)) {
+    res = failure(stress_n, state_n, Status::max_iterations, 0.25, it);
+    return res;
+  }
 
   const double p = x(0), q = x(1), px = px_of(x(3));
   const double d_eps_v_p = (tr.p - p) / rm.K_p;
@@ -865,8 +867,8 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
     }
   }
   if (!all_finite(res.stress) || !all_finite(res.state, max_state_variables) || !all_finite(res.tangent))
-    return failure(stress_n, state_n, Status::max_iterations, 0.25, it);
-  return res;
+    res = failure(stress_n, state_n, Status::max_iterations, 0.25, it);
+  return res;  // (every path returns res: constructed in place, no copy)
 }
 
 }  // namespace detail
@@ -903,7 +905,8 @@ Result implicit_backward_euler(const Law& law, const Vector6& stress_n, const St
       return r;
     }
   }
-  return detail::failure(stress_n, state_n, Status::max_iterations, 0.25, total_iterations);
+  r = detail::failure(stress_n, state_n, Status::max_iterations, 0.25, total_iterations);
+  return r;  // (one named result on every path: returned in place, no copy of the 0.5 kB Result)
 }
 
 // ---------------------------------------------------------------------------
