@@ -11,47 +11,51 @@ set datafile separator ','
 set grid
 set key top left box opaque
 set title 'global Newton iterations (total)'
-set xlabel 'shear steps to eps_1 = 10 %'
+set xlabel 'shear steps to the final axial strain'
 set ylabel 'global Newton iterations (total)'
 set logscale x
 set logscale y
-plot '/tmp/acc_fe/fe_element_steps.csv' using (column('steps')):(column('integrator') == 0 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'implicit', \
-     '/tmp/acc_fe/fe_element_steps.csv' using (column('steps')):(column('integrator') == 1 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'explicit STOL 1e-4', \
-     '/tmp/acc_fe/fe_element_steps.csv' using (column('steps')):(column('integrator') == 2 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'forward Euler'
+plot 'docs/accuracy/fe_element_steps.csv' using (column('steps')):(column('integrator') == 0 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'implicit', \
+     'docs/accuracy/fe_element_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 0.0001) <= 1e-3 * 0.0001 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'explicit STOL 1e-04', \
+     'docs/accuracy/fe_element_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 1e-06) <= 1e-3 * 1e-06 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'explicit STOL 1e-06', \
+     'docs/accuracy/fe_element_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'forward Euler'
 reset
 set datafile separator ','
 set grid
 set key top left box opaque
 set title 'step cuts (total)'
-set xlabel 'shear steps to eps_1 = 10 %'
+set xlabel 'shear steps to the final axial strain'
 set ylabel 'step cuts (total)'
 set logscale x
-plot '/tmp/acc_fe/fe_element_steps.csv' using (column('steps')):(column('integrator') == 0 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'implicit', \
-     '/tmp/acc_fe/fe_element_steps.csv' using (column('steps')):(column('integrator') == 1 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'explicit STOL 1e-4', \
-     '/tmp/acc_fe/fe_element_steps.csv' using (column('steps')):(column('integrator') == 2 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'forward Euler'
+plot 'docs/accuracy/fe_element_steps.csv' using (column('steps')):(column('integrator') == 0 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'implicit', \
+     'docs/accuracy/fe_element_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 0.0001) <= 1e-3 * 0.0001 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'explicit STOL 1e-04', \
+     'docs/accuracy/fe_element_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 1e-06) <= 1e-3 * 1e-06 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'explicit STOL 1e-06', \
+     'docs/accuracy/fe_element_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'forward Euler'
 reset
 set datafile separator ','
 set grid
 set key top left box opaque
 set title 'wall time of the steps [s]'
-set xlabel 'shear steps to eps_1 = 10 %'
+set xlabel 'shear steps to the final axial strain'
 set ylabel 'wall time of the steps [s]'
 set logscale x
 set logscale y
-plot '/tmp/acc_fe/fe_element_steps.csv' using (column('steps')):(column('integrator') == 0 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'implicit', \
-     '/tmp/acc_fe/fe_element_steps.csv' using (column('steps')):(column('integrator') == 1 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'explicit STOL 1e-4', \
-     '/tmp/acc_fe/fe_element_steps.csv' using (column('steps')):(column('integrator') == 2 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'forward Euler'
+plot 'docs/accuracy/fe_element_steps.csv' using (column('steps')):(column('integrator') == 0 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'implicit', \
+     'docs/accuracy/fe_element_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 0.0001) <= 1e-3 * 0.0001 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'explicit STOL 1e-04', \
+     'docs/accuracy/fe_element_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 1e-06) <= 1e-3 * 1e-06 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'explicit STOL 1e-06', \
+     'docs/accuracy/fe_element_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'forward Euler'
 reset
 set datafile separator ','
 set grid
 set key top left box opaque
-set title 'max relative error of sigma_1/sigma_3 vs 400-step implicit'
-set xlabel 'shear steps to eps_1 = 10 %'
-set ylabel 'max relative error of sigma_1/sigma_3 vs 400-step implicit'
+set title 'max relative error of sigma_1/sigma_3 vs the reference'
+set xlabel 'shear steps to the final axial strain'
+set ylabel 'max relative error of sigma_1/sigma_3 vs the reference'
 set logscale x
 set logscale y
-plot '/tmp/acc_fe/fe_element_steps.csv' using (column('steps')):(column('integrator') == 0 && column('completed') == 1 ? (column('error_max') < 1e-12 ? 1e-12 : column('error_max')) : 1/0) with linespoints title 'implicit', \
-     '/tmp/acc_fe/fe_element_steps.csv' using (column('steps')):(column('integrator') == 1 && column('completed') == 1 ? (column('error_max') < 1e-12 ? 1e-12 : column('error_max')) : 1/0) with linespoints title 'explicit STOL 1e-4', \
-     '/tmp/acc_fe/fe_element_steps.csv' using (column('steps')):(column('integrator') == 2 && column('completed') == 1 ? (column('error_max') < 1e-12 ? 1e-12 : column('error_max')) : 1/0) with linespoints title 'forward Euler'
+plot 'docs/accuracy/fe_element_steps.csv' using (column('steps')):(column('integrator') == 0 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('error_max') < 1e-12 ? 1e-12 : column('error_max')) : 1/0) with linespoints title 'implicit', \
+     'docs/accuracy/fe_element_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 0.0001) <= 1e-3 * 0.0001 && column('completed') == 1 ? (column('error_max') < 1e-12 ? 1e-12 : column('error_max')) : 1/0) with linespoints title 'explicit STOL 1e-04', \
+     'docs/accuracy/fe_element_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 1e-06) <= 1e-3 * 1e-06 && column('completed') == 1 ? (column('error_max') < 1e-12 ? 1e-12 : column('error_max')) : 1/0) with linespoints title 'explicit STOL 1e-06', \
+     'docs/accuracy/fe_element_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('error_max') < 1e-12 ? 1e-12 : column('error_max')) : 1/0) with linespoints title 'forward Euler'
 unset multiplot
 set output

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cmath>
+#include <limits>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
@@ -107,6 +108,7 @@ CsvTable contour_segments(const CsvTable& table, const std::string& xc, const st
         const double cx[4] = {ux[i], ux[i + 1], ux[i + 1], ux[i]};
         const double cy[4] = {uy[j], uy[j], uy[j + 1], uy[j + 1]};
         const double cv[4] = {v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1)};
+        if (!std::isfinite(cv[0] + cv[1] + cv[2] + cv[3])) continue;  // a corner without a value
         std::vector<std::pair<double, double>> pts;
         for (int e = 0; e < 4; ++e) {
           const int a = e, b = (e + 1) % 4;
@@ -194,7 +196,7 @@ void write_map_charts(const CsvTable& table, const std::filesystem::path& stem, 
   Figure iso, fail;
   std::string plain = title;
   std::replace(plain.begin(), plain.end(), '_', ' ');
-  iso.title = plain + ": stress error of one increment [%] (log10 colour, contours 1, 5, 10, 50 %)";
+  iso.title = plain + ": stress error of one increment [%] (log10 colour, contours 1, 5, 10, 50 %; blank: no reference or the integrator failed)";
   fail.title = plain + ": outcome (0 ok, 1 failed safely, 2 unsafe, 3 NaN, 4 p<0, 5 silent drift, 6 flagged) and iterations";
   const int n = static_cast<int>(integrators.size());
   iso.rows = (n + 1) / 2;
@@ -213,9 +215,15 @@ void write_map_charts(const CsvTable& table, const std::filesystem::path& stem, 
     const std::filesystem::path csv = dir / (base + "_" + labels[k] + ".csv");
     one.write(csv);
     CsvTable logerr({"alpha", "beta", "log10_error_pct"});
-    for (std::size_t i = 0; i < one.n_rows(); ++i)
+    // No value (NaN, used only for the contours) where the reference did not
+    // finish or the integrator failed: its error_pct 0 is not a measurement.
+    for (std::size_t i = 0; i < one.n_rows(); ++i) {
+      const double outcome = one.at(i, "outcome");
+      const bool measured = one.at(i, "reference_ok") > 0 && (outcome == 0 || outcome == 6);
       logerr.add_row({one.at(i, "alpha"), one.at(i, "beta"),
-                      std::log10(std::max(one.at(i, "error_pct"), 1e-8))});
+                      measured ? std::log10(std::max(one.at(i, "error_pct"), 1e-8))
+                               : std::numeric_limits<double>::quiet_NaN()});
+    }
     const CsvTable contours = contour_segments(logerr, "alpha", "beta", "log10_error_pct",
                                                {0.0, std::log10(5.0), 1.0, std::log10(50.0)});
     const std::filesystem::path ccsv = dir / (base + "_" + labels[k] + "_contours.csv");
@@ -230,8 +238,9 @@ void write_map_charts(const CsvTable& table, const std::filesystem::path& stem, 
     p.ylabel = "beta: tangential strain / (p/K_v)";
     p.commands = {"set cbrange [-4:2]", "set palette rgbformulae 33,13,10", "set cblabel 'log10 error [%]'",
                   "set key off", "set size ratio -1"};
-    // Points whose GSL reference did not finish (reference_ok = 0) are left blank.
-    p.series.push_back({csv, "alpha", "(column('beta')):(column('reference_ok') > 0 ? log10(column('error_pct') < 1e-8 ? 1e-8 : column('error_pct')) : 1/0)",
+    // Points without a reference (reference_ok = 0: limit point or not
+    // finished) or where the integrator failed (outcome 1-5) are left blank.
+    p.series.push_back({csv, "alpha", "(column('beta')):(column('reference_ok') > 0 && (column('outcome') == 0 || column('outcome') == 6) ? log10(column('error_pct') < 1e-8 ? 1e-8 : column('error_pct')) : 1/0)",
                         "", "image", ""});
     if (contours.n_rows() > 0)
       p.series.push_back({ccsv, "x1", "(column('y1')):(column('x2')-column('x1')):(column('y2')-column('y1'))",

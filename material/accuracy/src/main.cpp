@@ -282,7 +282,9 @@ int run_reference_check(const fs::path& out, const std::string& model_name, cons
               << ", msbdf finished " << fb << ", both " << d.size() << ", difference max " << dmax << " median "
               << dmed << ", CPU rk8pd " << ca << " s, msbdf " << cb << " s, msbdf max steps " << smax << "\n";
     PlotPanel a;
-    a.title = starts[si].name + ": log10 |rk8pd - msbdf| / |msbdf|";
+    std::string label = starts[si].name;  // gnuplot's enhanced text reads '_' as a subscript
+    std::replace(label.begin(), label.end(), '_', ' ');
+    a.title = label + ": log10 |rk8pd - msbdf| / |msbdf|";
     a.xlabel = "alpha: normal strain / (p/K_v)";
     a.ylabel = "beta: tangential strain / (p/K_v)";
     a.commands = {"set cbrange [-14:-6]", "set palette rgbformulae 33,13,10", "set key off", "set size ratio -1"};
@@ -291,11 +293,11 @@ int run_reference_check(const fs::path& out, const std::string& model_name, cons
                         "", "image", ""});
     top.push_back(a);
     PlotPanel b = a;
-    b.title = starts[si].name + ": msbdf steps (white: rk8pd did not finish)";
+    b.title = label + ": msbdf steps (o: rk8pd did not finish; blank: limit point)";
     b.commands = {"set palette rgbformulae 30,31,32", "set logscale cb", "set cbrange [1:*]", "set key off",
                   "set size ratio -1"};
-    b.series = {{csv, "alpha", "(column('beta')):(column('msbdf_steps') < 1 ? 1 : column('msbdf_steps'))", "", "image", ""},
-                {csv, "alpha", "(column('rk8pd_ok') > 0 ? 1/0 : column('beta'))", "", "points", "pt 6 ps 0.6 lc rgb 'white'"}};
+    b.series = {{csv, "alpha", "(column('beta')):(column('msbdf_ok') > 0 ? (column('msbdf_steps') < 1 ? 1 : column('msbdf_steps')) : 1/0)", "", "image", ""},
+                {csv, "alpha", "(column('rk8pd_ok') > 0 || column('msbdf_ok') < 1 ? 1/0 : column('beta'))", "", "points", "pt 6 ps 0.6 lc rgb 'white'"}};
     bottom.push_back(b);
     progress(clock, static_cast<int>(si) + 1, static_cast<int>(starts.size()), "reference check " + m.name + " " + starts[si].name);
   }
@@ -333,6 +335,7 @@ int run_fade_cost(const fs::path& out, const fs::path& parameters, const std::ve
   path_table.set_comment("ratio_end", "sigma_1/sigma_3 at the end of the path");
   Clock clock;
   int done = 0;
+  std::vector<std::vector<double>> rows;  // sorted by case, integrator, stol, eta_fade: one run of rows per curve
   for (double fade : fades) {
     ParameterSet ps = base.model->parameters();
     for (const auto& [k, v] : base.spec.parameters) ps[k] = v;
@@ -380,7 +383,7 @@ int run_fade_cost(const fs::path& out, const fs::path& parameters, const std::ve
           err = 100.0 * (r.stress - sr).norm() / sr.norm();
         }
         const double eta = r.stress.allFinite() ? rates->deviator(r.stress) / rates->mean_stress(r.stress) : -1.0;
-        t.add_row({fade, static_cast<double>(ci), c.deps_v, c.deps_q, static_cast<double>(s.code()),
+        rows.push_back({fade, static_cast<double>(ci), c.deps_v, c.deps_q, static_cast<double>(s.code()),
                    s.kind == IntegratorKind::explicit_substepping ? s.substep_tolerance : 0.0,
                    static_cast<double>(static_cast<int>(r.status)), static_cast<double>(r.iterations),
                    1e6 * (t1 - t0) / runs, err, eta, rk.ok ? 1.0 : 0.0, static_cast<double>(rk.steps),
@@ -412,28 +415,32 @@ int run_fade_cost(const fs::path& out, const fs::path& parameters, const std::ve
     }
     progress(clock, ++done, static_cast<int>(fades.size()), "eta_fade " + std::to_string(fade));
   }
+  std::stable_sort(rows.begin(), rows.end(), [](const auto& x, const auto& y) {
+    return std::tie(x[1], x[4], x[5], x[0]) < std::tie(y[1], y[4], y[5], y[0]);
+  });
+  for (const auto& r : rows) t.add_row(r);
   const fs::path csv = out / "fade_vertex_cost.csv";
   t.write(csv);
   const fs::path pcsv = out / "fade_constant_p.csv";
   path_table.write(pcsv);
   Figure fig;
-  fig.title = "cost at the vertex q = 0 against eta_fade (NC isotropic state, p = 50 kPa)";
+  fig.title = "cost at the vertex q = 0 against the tip fade {/Symbol h}_{fade} (NC isotropic state, p = 50 kPa)";
   fig.rows = 1;
   fig.cols = 2;
   fig.width_px = 1400;
   fig.height_px = 600;
   PlotPanel a;
   a.title = "explicit substeps per increment";
-  a.xlabel = "eta_fade";
+  a.xlabel = "{/Symbol h}_{fade}";
   a.ylabel = "substeps (implicit: Newton iterations)";
   a.logx = a.logy = true;
-  a.commands = {"set key top right"};
+  a.commands = {"set key top right font ',9'", "set format x '10^{%L}'", "set format y '10^{%L}'"};
   PlotPanel b;
   b.title = "reference steps per increment (GSL at 1e-11)";
-  b.xlabel = "eta_fade";
+  b.xlabel = "{/Symbol h}_{fade}";
   b.ylabel = "accepted steps";
   b.logx = b.logy = true;
-  b.commands = {"set key top right"};
+  b.commands = {"set key top right font ',9'", "set format x '10^{%L}'", "set format y '10^{%L}'"};
   for (std::size_t ci = 0; ci < cases.size(); ++ci) {
     std::string name = cases[ci].name;
     std::replace(name.begin(), name.end(), '_', ' ');
@@ -470,6 +477,8 @@ struct FeStudy {
   double eta_fade = 0.0;                ///< > 0: override the calibration's eta_fade
   std::string umat;                     ///< UMAT library to load (default: the one fe_demo was built with)
   std::string mesh;                     ///< "NXxNY": cells of the specimen (default: the prm's)
+  bool explicit_residual_stol = true;   ///< explicit runs: fe_demo's Newton/Residual tolerance = STOL
+  bool explicit_runs = true;
 };
 
 int run_fe(const FeStudy& st, const fs::path& out) {
@@ -501,12 +510,20 @@ int run_fe(const FeStudy& st, const fs::path& out) {
   auto run = [&](int integrator, double stol, int steps, const fs::path& dir) {
     char tail[160];
     std::snprintf(tail, sizeof tail, ", %d, 1e-10, %g, 50, 1, 0.2685", integrator, stol);
-    const std::string cmd = "timeout " + std::to_string(st.timeout_s) + " '" + st.program + "' '" + prm.string() +
+    // Explicit substepping: its stress is not a smooth function of the
+    // increment (the substep count jumps), so the global residual cannot
+    // fall below ~STOL (relative to p0 W); fe_demo's default 1e-10 makes
+    // Newton fail and cut without end. As at the material point
+    // (work_precision: host tolerance STOL), the FE tolerance is STOL.
+    char newton[96] = "";
+    if (integrator == 1 && st.explicit_residual_stol)
+      std::snprintf(newton, sizeof newton, " --set 'Newton/Residual tolerance=%g'", std::min(std::max(stol, 1e-10), 5e-3));
+    const std::string cmd = "timeout " + std::to_string(st.timeout_s) + " stdbuf -oL '" + st.program + "' '" + prm.string() +
                             "' --set 'Scene/Scene=" + st.scene + "' --set 'Output/PNG=false'" +
                             " --set 'Output/VTU every=0' --set 'Refinement/Cycles=0' --set 'Loading/Shear steps=" +
                             std::to_string(steps) + "' --set 'Scene/Output directory=" + dir.string() +
                             "'" + (st.umat.empty() ? std::string() : " --set 'Material/UMAT library=" + st.umat + "'") +
-                            mesh_args + " --set 'Material/Properties=" + props + tail + "' --set 'Material/State variables=" +
+                            mesh_args + newton + " --set 'Material/Properties=" + props + tail + "' --set 'Material/State variables=" +
                             std::to_string(pm.model->state_table().size() + 3) + "' > '" + (dir.string() + ".log") + "' 2>&1";
     fs::create_directories(dir);
     return std::system(cmd.c_str()) == 0;
@@ -533,12 +550,15 @@ int run_fe(const FeStudy& st, const fs::path& out) {
   t.set_comment("scene", "fe_demo " + st.scene + " scene (" + prm.string() + (st.mesh.empty() ? "" : ", mesh " + st.mesh) +
                              "), constant p, microstructural, material/data/paper_calibration.json, eta_fade " +
                              std::to_string(values.at("eta_fade")));
+  t.set_comment("newton", st.explicit_residual_stol ? "explicit runs: Newton/Residual tolerance = STOL (the explicit stress is not smooth in the increment); implicit and forward Euler: the parameter file's"
+                                                    : "the parameter file's residual tolerance for every run");
   t.set_comment("programs", st.program + (st.umat.empty() ? std::string(" (its own UMAT)") : ", UMAT " + st.umat));
   t.set_comment("reference", "implicit, " + std::to_string(st.reference_steps) +
                                  " shear steps; error = |ratio - ratio_ref| / ratio_ref of sigma_1/sigma_3");
   t.set_comment("seconds", "sum of the per-step wall times of fe_demo's timing.csv (machine shared, noisy)");
   std::vector<std::pair<int, double>> settings = {{0, 0.0}};
-  for (double s : st.stols) settings.emplace_back(1, s);
+  if (st.explicit_runs)
+    for (double s : st.stols) settings.emplace_back(1, s);
   if (st.forward_euler) settings.emplace_back(2, 0.0);
   const int total = static_cast<int>(settings.size() * st.steps.size());
   int done = 0;
@@ -662,6 +682,9 @@ int main(int argc, char** argv) {
   fe->add_option("--eta-fade", fe_study.eta_fade, "override eta_fade of the microstructural calibration (PROPS)");
   fe->add_option("--umat", fe_study.umat, "UMAT library for fe_demo (Material/UMAT library; default: fe_demo's own)");
   fe->add_option("--mesh", fe_study.mesh, "specimen cells NXxNY (default: the parameter file's)");
+  bool fe_strict = false, fe_no_explicit = false;
+  fe->add_flag("--no-explicit", fe_no_explicit, "skip explicit substepping");
+  fe->add_flag("--explicit-strict-residual", fe_strict, "explicit runs keep the parameter file's residual tolerance (default: STOL)");
   bool fe_no_forward = false;
   fe->add_flag("--no-forward-euler", fe_no_forward, "skip forward Euler");
   auto* refcheck = app.add_subcommand("reference-check", "rk8pd against the stiff msbdf reference on every map increment");
@@ -702,6 +725,8 @@ int main(int argc, char** argv) {
     }
     if (fe->parsed()) {
       fe_study.forward_euler = !fe_no_forward;
+      fe_study.explicit_residual_stol = !fe_strict;
+      fe_study.explicit_runs = !fe_no_explicit;
       if (fe_study.scene != "element" && fe_study.scene != "specimen")
         throw InputError("command line", "--scene", "'" + fe_study.scene + "' is not one of element, specimen");
       return run_fe(fe_study, out);
