@@ -26,7 +26,10 @@ def gp(name, body):
     subprocess.run(['gnuplot', path], check=True)
 # ---- RVE size
 rve = [('rve_shear_p50_500', 'runs/rve_shear_p50_500', 500, 1), ('rve_shear_p50_500_s2', 'runs/rve_shear_p50_500_s2', 500, 2),
-       ('rve_shear_p50_500_s3', 'runs/rve_shear_p50_500_s3', 500, 3), ('rve_shear_p50_1500', 'runs/rve_shear_p50_1500', 1500, 1)]
+       ('rve_shear_p50_500_s3', 'runs/rve_shear_p50_500_s3', 500, 3), ('rve_shear_p50_1500', 'runs/rve_shear_p50_1500', 1500, 1),
+       # session 3 (binary of a4cafeb): seeds 2, 3 at 1500 disks, 3000 disks
+       ('rve_shear_p50_1500_s2', 'runs/rve_shear_p50_1500_s2', 1500, 2), ('rve_shear_p50_1500_s3', 'runs/rve_shear_p50_1500_s3', 1500, 3),
+       ('rve_shear_p50_3000', 'runs/rve_shear_p50_3000', 3000, 1)]
 files = [os.path.join(here, b + '.timeseries.csv') for _, b, _, _ in rve] + \
         [os.path.join(root, 'calibration/data/dem/shear_p50_5651/shear_p50.timeseries.csv')]
 S = summary(files)

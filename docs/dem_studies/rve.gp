@@ -2,7 +2,7 @@ set terminal pngcairo size 1000,650 font ',12'
 set output '/work/main/docs/dem_studies/rve.png'
 set datafile separator ','
 set logscale x
-set xrange [300:10000]
+set xrange [300:40000]
 set key top right
 set xlabel 'disks'
 set ylabel 'sigma_1/sigma_3 (0.5 % window)'

@@ -64,6 +64,18 @@ def manifest(dem, disks, seed, inp):
     return m
 
 
+def dem_cpu(dem, disks):
+    """CPU seconds of the two DEM runs (time.txt of run_campaign.sh: user sys wall)."""
+    tot = 0.0
+    for run in ("isotropic", "shear_p50"):
+        t = f"{dem}/{run}_{disks}/time.txt"
+        if not os.path.exists(t):
+            return None
+        u, sy, _ = open(t).read().split()
+        tot += float(u) + float(sy)
+    return round(tot, 1)
+
+
 def val(d, *keys):
     for k in keys:
         if not isinstance(d, dict) or k not in d:
@@ -81,7 +93,7 @@ def main():
     a = ap.parse_args()
     cols = ["case", "disks", "seed", "eq7_a", "eq7_a_lo", "eq7_a_hi", "eq7_n", "eq7_n_lo", "eq7_n_hi", "eq7_r2",
             "eq7_points", "eq8_b_total", "eq8_b_lo", "eq8_b_hi", "eq8_r2", "eq8_points", "kappa", "kappa_lo",
-            "kappa_hi", "dem_peak_q_over_p", "fit_status", "fit_wall_s", "note"]
+            "kappa_hi", "dem_peak_q_over_p", "fit_status", "fit_wall_s", "dem_cpu_s", "note"]
     rows = []
     for spec in a.cases:
         parts = spec.split(":")
@@ -119,7 +131,7 @@ def main():
                val(e8, "b_total", "value"), *(val(e8, "b_total", "ci95") or [None, None]), val(e8, "r2"),
                val(e8, "n_points"),
                val(k, "total", "value"), *(val(k, "total", "ci95") or [None, None]), val(k, "dem_peak_q_over_p"),
-               status, round(wall, 1), note]
+               status, round(wall, 1), dem_cpu(dem, disks), note]
         rows.append(row)
         print(label, status, f"a={row[3]} n={row[6]} b={row[11]} kappa={row[16]} ({wall:.1f} s)", flush=True)
     fmt = lambda v: "" if v is None else (f"{v:.6g}" if isinstance(v, float) else str(v))
