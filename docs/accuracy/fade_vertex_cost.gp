@@ -5,17 +5,19 @@ set datafile separator ','
 set datafile commentschars '#'
 set grid
 set key top left box opaque
-set multiplot layout 1,2 title 'cost at the vertex q = 0 against eta_fade (NC isotropic state, p = 50 kPa)'
+set multiplot layout 1,2 title 'cost at the vertex q = 0 against the tip fade {/Symbol h}_{fade} (NC isotropic state, p = 50 kPa)'
 reset
 set datafile separator ','
 set grid
 set key top left box opaque
 set title 'explicit substeps per increment'
-set xlabel 'eta_fade'
+set xlabel '{/Symbol h}_{fade}'
 set ylabel 'substeps (implicit: Newton iterations)'
 set logscale x
 set logscale y
-set key top right
+set key top right font ',9'
+set format x '10^{%L}'
+set format y '10^{%L}'
 plot 'docs/accuracy/fade_vertex_cost.csv' using (column('eta_fade')):(column('case') == 0 && column('integrator') == 1 && column('stol') < 5e-4 && column('stol') > 5e-5 ? column('iterations') : 1/0) with linespoints title 'explicit STOL 1e-4, iso 1e-3', \
      'docs/accuracy/fade_vertex_cost.csv' using (column('eta_fade')):(column('case') == 0 && column('integrator') == 1 && column('stol') < 5e-6 ? column('iterations') : 1/0) with linespoints dt 2 title 'explicit STOL 1e-6, iso 1e-3', \
      'docs/accuracy/fade_vertex_cost.csv' using (column('eta_fade')):(column('case') == 1 && column('integrator') == 1 && column('stol') < 5e-4 && column('stol') > 5e-5 ? column('iterations') : 1/0) with linespoints title 'explicit STOL 1e-4, iso 1e-3 dev 1e-5', \
@@ -30,11 +32,13 @@ set datafile separator ','
 set grid
 set key top left box opaque
 set title 'reference steps per increment (GSL at 1e-11)'
-set xlabel 'eta_fade'
+set xlabel '{/Symbol h}_{fade}'
 set ylabel 'accepted steps'
 set logscale x
 set logscale y
-set key top right
+set key top right font ',9'
+set format x '10^{%L}'
+set format y '10^{%L}'
 plot 'docs/accuracy/fade_vertex_cost.csv' using (column('eta_fade')):(column('case') == 0 && column('integrator') == 0 && column('ref_rk8pd_ok') > 0 ? column('ref_rk8pd_steps') : 1/0) with linespoints title 'rk8pd, iso 1e-3', \
      'docs/accuracy/fade_vertex_cost.csv' using (column('eta_fade')):(column('case') == 0 && column('integrator') == 0 ? column('ref_msbdf_steps') : 1/0) with linespoints dt 2 title 'msbdf, iso 1e-3', \
      'docs/accuracy/fade_vertex_cost.csv' using (column('eta_fade')):(column('case') == 1 && column('integrator') == 0 && column('ref_rk8pd_ok') > 0 ? column('ref_rk8pd_steps') : 1/0) with linespoints title 'rk8pd, iso 1e-3 dev 1e-5', \

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cmath>
+#include <tuple>
 #include <limits>
 #include <cstdlib>
 #include <fstream>
@@ -174,6 +175,16 @@ void plot_work_precision_chart(const CsvTable& table, const std::filesystem::pat
                             "linespoints", "pt 7 lc rgb '#1f77b4'"});
     panel.series.push_back({csv, "cpu_s", filt("column('integrator') == 2"), std::string("forward Euler, ") + steps_label,
                             "linespoints", "pt 5 lc rgb '#d62728'"});
+    if (column == "error" && table.has_column("error_stress")) {
+      // Stress alone (dashed): without the strain part of `error`, which at the
+      // first load step from the tip is relative to a tiny strain.
+      const std::string es = "(column('error_stress') < 1e-16 ? 1e-16 : column('error_stress'))";
+      for (const auto& [code, colour, name] : std::vector<std::tuple<int, std::string, std::string>>{
+               {0, "#1f77b4", "implicit"}, {2, "#d62728", "forward Euler"}})
+        panel.series.push_back({csv, "cpu_s",
+                                "((column('integrator') == " + std::to_string(code) + ") && column('completed') == 1 ? " + es + " : 1/0)",
+                                name + ", stress error only", "linespoints", "dt 2 pt 6 lc rgb '" + colour + "'"});
+    }
     int c = 0;
     for (double s : explicit_steps) {
       const std::string n = std::to_string(static_cast<int>(s));

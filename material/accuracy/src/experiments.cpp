@@ -103,7 +103,9 @@ CsvTable work_precision(const Model& model, const RateModel& rates, const LoadPa
   };
   CsvTable table({"integrator", "stol", "steps", "cpu_s", "error", "error_integrator",
                   "yield_at_reference", "completed",
-                  "iterations", "host_iterations", "step_cuts", "unreliable", "silent_failures"});
+                  "iterations", "host_iterations", "step_cuts", "unreliable", "silent_failures",
+                  "error_stress"});
+  table.set_comment("error_stress", "max over load steps of |sigma - sigma_ref|/|sigma_ref| alone (without the strain part of `error`, which at the first step of a path from the tip is relative to a tiny strain)");
   table.set_comment("path", path.name + ": " + path.description);
   table.set_comment("model", std::string(model.name()));
   {
@@ -131,9 +133,17 @@ CsvTable work_precision(const Model& model, const RateModel& rates, const LoadPa
     o.record_substeps = true;
     const DriveResult res = drive(model, path, o);
     o.record_substeps = false;
-    double err = 1.0, f_ref = 1.0, err_int = 1.0;
+    double err = 1.0, f_ref = 1.0, err_int = 1.0, err_stress = 1.0;
     if (res.completed) {
       err = max_relative_error(res, ref, wp.reference_per_segment, steps);
+      const int stride = wp.reference_per_segment / steps;
+      err_stress = 0.0;
+      for (std::size_t k = 1; k < res.records.size(); ++k) {
+        const std::size_t j = k * static_cast<std::size_t>(stride);
+        if (j >= ref.points.size()) break;
+        const Vector6& s_ref = ref.points[j].stress;
+        err_stress = std::max(err_stress, (res.records[k].stress - s_ref).norm() / std::max(s_ref.norm(), 1e-300));
+      }
       err_int = local_error(res);
       // The project's state layout is its own; how far its final surface sits
       // from the reference's final stress is |f_model(sigma_ref_end, state_end)|.
@@ -148,7 +158,7 @@ CsvTable work_precision(const Model& model, const RateModel& rates, const LoadPa
                    std::isfinite(f_ref) ? f_ref : 1.0, res.completed ? 1.0 : 0.0,
                    static_cast<double>(res.integrator_iterations), static_cast<double>(res.host_iterations),
                    static_cast<double>(res.step_cuts), static_cast<double>(res.unreliable),
-                   static_cast<double>(res.silent_failures)});
+                   static_cast<double>(res.silent_failures), std::isfinite(err_stress) ? err_stress : 1.0});
   };
   for (int steps : wp.steps) run({IntegratorKind::implicit_backward_euler, 0.0}, steps);
   for (int steps : wp.steps) run({IntegratorKind::forward_euler, 0.0}, steps);
