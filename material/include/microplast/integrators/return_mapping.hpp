@@ -281,6 +281,14 @@ constexpr bool may_have_linear_deviatoric_flow = requires(const Law& l) {
 struct ScalarPoint {
   double R = 0, dR = 0, f = 0, p = 0, q = 0, dl = 0, y = 0;
 };
+/// The scalar return's equation R(f) = ln(1 + f) outside (f > 0: f grows
+/// exponentially with the hardening there), R = f inside (f may reach and pass
+/// -1 when the hardening is stiff, H ~ 1e2-1e5); C1 at f = 0, so Newton keeps
+/// a derivative on both sides of the root.
+inline ScalarPoint scalar_point(double f, double df, double p, double q, double dl, double y) {
+  if (f > 0) return {std::log1p(f), df / (1.0 + f), f, p, q, dl, y};
+  return {f, df, f, p, q, dl, y};
+}
 /// Where an evaluation of the scalar return landed.
 enum class Side { valid, outside, inside };  ///< valid: R, dR usable; outside/inside: side of the root only
 
@@ -578,13 +586,12 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
         const double px = px_of(y), q = eta * p;
         const yield::Derivatives f = law.yield(p, q, px);
         if (!std::isfinite(f.value)) return Side::outside;
-        if (!(f.value > -1.0)) return Side::inside;
         const double dden = rm.G_q * g.dm(1, 1) - rm.K_p * mp - eta * rm.K_p * g.dm(0, 1);
         const double ddl = (-tr.p * den - num * dden) / (den * den);
         const double dvol = ddl * mp + dl * g.dm(0, 1);  // d(dlambda m_p)/deta
         const double dp = -rm.K_p * dvol;
         const double df = f.gradient(0) * dp + f.gradient(1) * (p + eta * dp) + f.gradient(2) * px * H * dvol;
-        P = {std::log1p(f.value), df / (1.0 + f.value), f.value, p, q, dl, y};
+        P = scalar_point(f.value, df, p, q, dl, y);
         return Side::valid;
       };
       // Upper end: eta_tr, or the law's limit of the physical branch (for the
@@ -609,9 +616,8 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
           const double px = px_of(y);
           const yield::Derivatives f = law.yield(p, 0.0, px);
           if (!std::isfinite(f.value)) return Side::outside;
-          if (!(f.value > -1.0)) return Side::inside;
           const double df = -f.gradient(0) * rm.K_p * mp + f.gradient(2) * px * H * mp;
-          P = {std::log1p(f.value), df / (1.0 + f.value), f.value, p, 0.0, dl, y};
+          P = scalar_point(f.value, df, p, 0.0, dl, y);
           return Side::valid;
         };
         ScalarPoint Pa;
