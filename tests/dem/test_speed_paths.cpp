@@ -86,7 +86,8 @@ const Held& held() {
   return h;
 }
 
-Simulation sheared(ForceKernel kernel, Boundary boundary, bool paper_dashpots, int threads, int steps) {
+Simulation sheared(ForceKernel kernel, Boundary boundary, bool paper_dashpots, int threads, int steps,
+                   double skin = 0.00075) {
   const Held& h = held();
   Material mat;
   if (!paper_dashpots) {  // the benchmark's: explicit, mass-proportional, 0.3 x Table 1
@@ -96,7 +97,7 @@ Simulation sheared(ForceKernel kernel, Boundary boundary, bool paper_dashpots, i
   }
   mat.contact.friction = 0.1;  // more sliding contacts
   Simulation sim;
-  sim.init(h.x, h.y, h.r, h.box, boundary, mat, 0.1 * critical_time_step(mat, 0.0025), 0.00075, threads);
+  sim.init(h.x, h.y, h.r, h.box, boundary, mat, 0.1 * critical_time_step(mat, 0.0025), skin, threads);
   sim.set_force_kernel(kernel);
   sim.set_box_rates(0.5 * h.box.lx(), -0.5 * h.box.ly());  // fast biaxial shear: sliding
   sim.step(steps, true);
@@ -153,4 +154,39 @@ TEST(DemSpeedPaths, VectorisedForcePassEqualsScalarPass) {
         EXPECT_NEAR(vec.measures().lw_xx, ref.measures().lw_xx, 1e-12 * p);
         EXPECT_NEAR(vec.measures().lw_yy, ref.measures().lw_yy, 1e-12 * p);
       }
+}
+
+// The neighbour list rebuilt inside the one-region-per-step path of two threads (a skin of
+// 2e-7 m makes a rebuild due every few steps: 32 in 200 steps with walls): the same forces, springs and positions as
+// one thread to 1e-12 relative (expected: rounding of the split's summation order only).
+TEST(DemSpeedPaths, TwoThreadsWithFrequentRebuildsEqualOneThread) {
+  for (const Boundary b : {Boundary::walls, Boundary::periodic}) {
+    const int steps = b == Boundary::walls ? 200 : 30;
+    const Simulation one = sheared(ForceKernel::scalar, b, true, 1, steps, 2e-7);
+    const Simulation two = sheared(ForceKernel::scalar, b, true, 2, steps, 2e-7);
+    SCOPED_TRACE(to_string(b));
+    EXPECT_GT(one.rebuilds(), 2);  // measured 32 (walls, 200 steps) and 3 (periodic, 30 steps)
+    EXPECT_EQ(one.rebuilds(), two.rebuilds());
+    const auto f1 = one.particle_forces(), f2 = two.particle_forces();
+    const auto p1 = one.particles(), p2 = two.particles();
+    const auto h1 = one.pair_histories(), h2 = two.pair_histories();
+    ASSERT_EQ(h1.size(), h2.size());
+    const double fmean = one.measures().mean_contact_force;
+    ASSERT_GT(fmean, 0);
+    double df = 0, dx = 0, ds = 0;
+    for (std::size_t k = 0; k < f1.size(); ++k) {
+      df = std::max({df, std::fabs(f1[k].fx - f2[k].fx), std::fabs(f1[k].fy - f2[k].fy)});
+      dx = std::max({dx, std::fabs(p1[k].x - p2[k].x), std::fabs(p1[k].y - p2[k].y)});
+    }
+    for (std::size_t k = 0; k < h1.size(); ++k) {
+      ASSERT_EQ(h1[k].id_i, h2[k].id_i);
+      ASSERT_EQ(h1[k].id_j, h2[k].id_j);
+      ds = std::max(ds, std::fabs(h1[k].h.tangential_spring - h2[k].h.tangential_spring));
+    }
+    std::cout << to_string(b) << ": rebuilds " << one.rebuilds() << ", max |dF|/f " << df / fmean << ", |dS|/f "
+              << ds / fmean << ", |dx|/r " << dx / 0.0025 << "\n";
+    EXPECT_LE(df, 1e-12 * fmean);
+    EXPECT_LE(ds, 1e-12 * fmean);
+    EXPECT_LE(dx, 1e-12 * 0.0025);
+  }
 }

@@ -394,13 +394,18 @@ void Simulation::fill_pair_meff() {
     }
 }
 
-void Simulation::maybe_rebuild() {
-  // displacement since the last build (without the affine part of a periodic
-  // cell, which is bounded through the strain of the cell since the build)
+double Simulation::rebuild_strain_margin() const {
+  // the affine part of a periodic cell's displacement since the last build, bounded
+  // through the strain of the cell since the build
   double strain = 0;
   if (boundary_ == Boundary::periodic)
     strain = std::fabs(box_.lx() / box0_.lx() - 1) + std::fabs(box_.ly() / box0_.ly() - 1);
-  if (2 * std::sqrt(max_disp2_) + (2 * r_max_ + skin_) * strain > skin_) rebuild();
+  return (2 * r_max_ + skin_) * strain;
+}
+
+void Simulation::maybe_rebuild() {
+  // displacement since the last build (without the affine part, see above)
+  if (2 * std::sqrt(max_disp2_) + rebuild_strain_margin() > skin_) rebuild();
 }
 
 // ---------------------------------------------------------------------------
@@ -1139,12 +1144,24 @@ void Simulation::integrate() {
 template <bool Diag, bool Implicit>
 void Simulation::step_one_region() {
   // One step on threads_ > 1 threads in one parallel region (instead of one region for the
-  // integration and one for the forces): integrate own rows | barrier | one thread: box,
-  // rebuild check (and the rebuild), start of the force pass | (implicit barrier) | force
-  // pass over own rows | end of region; then the serial end (walls, sums). The partition
-  // is fixed between rebuilds (split_), each thread's buffer is its own.
+  // integration and one for the forces): integrate own rows | barrier | every thread takes
+  // the same rebuild decision from the shared per-thread maxima; only when a rebuild is due,
+  // one thread rebuilds (single, with its barrier) | force pass over own rows | end of
+  // region; then the serial end (walls, sums). The box after the step is known before the
+  // integration (integrate_plan), so it is updated before the region and the force pass
+  // sees it without another barrier. The partition is fixed between rebuilds (split_),
+  // each thread's buffer is its own.
   const CellMap cm = integrate_plan();
+  const bool pending = scratch_pending_;
+  integrate_finish(cm, 0.0);  // box of the new step; max_disp2_ set below
+  scratch_pending_ = pending;  // read by integrate_rows; cleared after the integration
   dmax_part_.assign(static_cast<std::size_t>(threads_), 0.0);
+  forces_start<Diag>();
+  // computed before the region: rebuild() changes box0_ while other threads may still be
+  // deciding
+  const double margin = rebuild_strain_margin(), skin = skin_;
+  const std::int64_t rebuilds_before = rebuilds_;
+  double dmax2 = 0;
 #pragma omp parallel num_threads(threads_)
   {
     int t = 0;
@@ -1153,17 +1170,21 @@ void Simulation::step_one_region() {
 #endif
     dmax_part_[static_cast<std::size_t>(t)] = integrate_rows(t, cm);
 #pragma omp barrier
+    double d2 = 0;
+    for (const double d : dmax_part_) d2 = std::max(d2, d);
+    if (2 * std::sqrt(d2) + margin > skin) {  // the same decision on every thread (maybe_rebuild)
 #pragma omp single
-    {
-      double dmax2 = 0;
-      for (const double d : dmax_part_) dmax2 = std::max(dmax2, d);
-      integrate_finish(cm, dmax2);
-      maybe_rebuild();
-      forces_start<Diag>();
+      {
+        scratch_pending_ = false;  // the integration added the buffers
+        max_disp2_ = d2;
+        rebuild();
+      }
     }
+    if (t == 0) dmax2 = d2;
     force_rows<Diag, Implicit>(t);
   }
-  forces_finish<Diag, Implicit>();
+  if (rebuilds_ == rebuilds_before) max_disp2_ = dmax2;  // (a rebuild set it to 0)
+  forces_finish<Diag, Implicit>();  // sets scratch_pending_ for the next integration
 }
 
 void Simulation::step(std::int64_t nsteps, bool diagnose) {

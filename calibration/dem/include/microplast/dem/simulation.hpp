@@ -205,6 +205,7 @@ class Simulation {
   double integrate_range(std::size_t begin, std::size_t end, const CellMap& cm);
   void reduce_scratch();
   void maybe_rebuild();
+  double rebuild_strain_margin() const;
   void fill_pair_meff();
   void fill_scratch_ranges();
   void rebuild();
