@@ -255,7 +255,7 @@ int main(int argc, char** argv) {
     table.write(csv);
     // Figure: one CSV, calibration selected by a gnuplot expression
     char ref_fade[32];
-    std::snprintf(ref_fade, sizeof ref_fade, "%.17g", fades.front());
+    std::snprintf(ref_fade, sizeof ref_fade, "%g", fades.front());
     Figure fig;
     fig.title = std::string("Tip fade eta-fade of the stress-dilatancy flow (changes against eta-fade = ") + ref_fade + ")";
     fig.rows = 2;

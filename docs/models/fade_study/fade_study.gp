@@ -5,56 +5,68 @@ set datafile separator ','
 set datafile commentschars '#'
 set grid
 set key top left box opaque
-set multiplot layout 2,2 title 'Tip fade eta_fade of the stress-dilatancy flow (reference eta_fade = 1e-6)'
+set multiplot layout 2,2 title 'Tip fade eta-fade of the stress-dilatancy flow (changes against eta-fade = 9.9999999999999995e-07)'
 reset
 set datafile separator ','
 set grid
 set key top left box opaque
-set title 'change of sigma_1/sigma_3 (max relative)'
-set xlabel 'eta_fade [-]'
-set ylabel 'max |d(s1/s3)|/(s1/s3) [-]'
+set title 'change of sigma_1/sigma_3 along the path (max relative)'
+set xlabel 'tip fade eta-fade [-]'
+set ylabel 'max |d(s_1/s_3)|/(s_1/s_3) [-]'
 set logscale x
 set logscale y
-plot 'docs/models/fade_study/fade_study.csv' using (column('eta_fade')):(column('calibration') == 0 ? (column('constant_p_max_d_ratio_rel') > 1e-16 ? column('constant_p_max_d_ratio_rel') : 1e-16) : 1/0) with linespoints lw 2 title 'paper, constant p', \
-     'docs/models/fade_study/fade_study.csv' using (column('eta_fade')):(column('calibration') == 0 ? (column('constant_sigma3_max_d_ratio_rel') > 1e-16 ? column('constant_sigma3_max_d_ratio_rel') : 1e-16) : 1/0) with linespoints lw 2 title 'paper, constant s3', \
-     'docs/models/fade_study/fade_study.csv' using (column('eta_fade')):(column('calibration') == 1 ? (column('constant_p_max_d_ratio_rel') > 1e-16 ? column('constant_p_max_d_ratio_rel') : 1e-16) : 1/0) with linespoints lw 2 dt 2 title 'embedded DEM, constant p', \
-     'docs/models/fade_study/fade_study.csv' using (column('eta_fade')):(column('calibration') == 1 ? (column('constant_sigma3_max_d_ratio_rel') > 1e-16 ? column('constant_sigma3_max_d_ratio_rel') : 1e-16) : 1/0) with linespoints lw 2 dt 2 title 'embedded DEM, constant s3'
+set format x '10^{%L}'
+set format y '10^{%L}'
+set key left top
+plot 'docs/models/fade_study/fade_study.csv' using (column('eta_fade')):(column('calibration') == 0 && column('eta_fade') > 1.0001 * 9.9999999999999995e-07 ? column('constant_p_max_d_ratio_rel') : 1/0) with linespoints lw 2 title 'paper, constant p', \
+     'docs/models/fade_study/fade_study.csv' using (column('eta_fade')):(column('calibration') == 0 && column('eta_fade') > 1.0001 * 9.9999999999999995e-07 ? column('constant_sigma3_max_d_ratio_rel') : 1/0) with linespoints lw 2 title 'paper, constant s3', \
+     'docs/models/fade_study/fade_study.csv' using (column('eta_fade')):(column('calibration') == 1 && column('eta_fade') > 1.0001 * 9.9999999999999995e-07 ? column('constant_p_max_d_ratio_rel') : 1/0) with linespoints lw 2 dt 2 title 'embedded DEM, constant p', \
+     'docs/models/fade_study/fade_study.csv' using (column('eta_fade')):(column('calibration') == 1 && column('eta_fade') > 1.0001 * 9.9999999999999995e-07 ? column('constant_sigma3_max_d_ratio_rel') : 1/0) with linespoints lw 2 dt 2 title 'embedded DEM, constant s3'
 reset
 set datafile separator ','
 set grid
 set key top left box opaque
-set title 'change of eps_v (max absolute)'
-set xlabel 'eta_fade [-]'
+set title 'change of eps_v along the path (max absolute)'
+set xlabel 'tip fade eta-fade [-]'
 set ylabel 'max |d eps_v| [-]'
 set logscale x
 set logscale y
-plot 'docs/models/fade_study/fade_study.csv' using (column('eta_fade')):(column('calibration') == 0 ? (column('constant_p_max_d_eps_v') > 1e-16 ? column('constant_p_max_d_eps_v') : 1e-16) : 1/0) with linespoints lw 2 title 'paper, constant p', \
-     'docs/models/fade_study/fade_study.csv' using (column('eta_fade')):(column('calibration') == 0 ? (column('constant_sigma3_max_d_eps_v') > 1e-16 ? column('constant_sigma3_max_d_eps_v') : 1e-16) : 1/0) with linespoints lw 2 title 'paper, constant s3', \
-     'docs/models/fade_study/fade_study.csv' using (column('eta_fade')):(column('calibration') == 1 ? (column('constant_p_max_d_eps_v') > 1e-16 ? column('constant_p_max_d_eps_v') : 1e-16) : 1/0) with linespoints lw 2 dt 2 title 'embedded DEM, constant p', \
-     'docs/models/fade_study/fade_study.csv' using (column('eta_fade')):(column('calibration') == 1 ? (column('constant_sigma3_max_d_eps_v') > 1e-16 ? column('constant_sigma3_max_d_eps_v') : 1e-16) : 1/0) with linespoints lw 2 dt 2 title 'embedded DEM, constant s3'
+set format x '10^{%L}'
+set format y '10^{%L}'
+set key left top
+plot 'docs/models/fade_study/fade_study.csv' using (column('eta_fade')):(column('calibration') == 0 && column('eta_fade') > 1.0001 * 9.9999999999999995e-07 ? column('constant_p_max_d_eps_v') : 1/0) with linespoints lw 2 title 'paper, constant p', \
+     'docs/models/fade_study/fade_study.csv' using (column('eta_fade')):(column('calibration') == 0 && column('eta_fade') > 1.0001 * 9.9999999999999995e-07 ? column('constant_sigma3_max_d_eps_v') : 1/0) with linespoints lw 2 title 'paper, constant s3', \
+     'docs/models/fade_study/fade_study.csv' using (column('eta_fade')):(column('calibration') == 1 && column('eta_fade') > 1.0001 * 9.9999999999999995e-07 ? column('constant_p_max_d_eps_v') : 1/0) with linespoints lw 2 dt 2 title 'embedded DEM, constant p', \
+     'docs/models/fade_study/fade_study.csv' using (column('eta_fade')):(column('calibration') == 1 && column('eta_fade') > 1.0001 * 9.9999999999999995e-07 ? column('constant_sigma3_max_d_eps_v') : 1/0) with linespoints lw 2 dt 2 title 'embedded DEM, constant s3'
 reset
 set datafile separator ','
 set grid
 set key top left box opaque
 set title 'explicit substeps, near-isotropic increment from the tip'
-set xlabel 'eta_fade [-]'
+set xlabel 'tip fade eta-fade [-]'
 set ylabel 'substeps'
 set logscale x
 set logscale y
-plot 'docs/models/fade_study/fade_study.csv' using (column('eta_fade')):(column('calibration') == 0 ? (column('explicit_substeps_stol_1e-4') > 1e-16 ? column('explicit_substeps_stol_1e-4') : 1e-16) : 1/0) with linespoints lw 2 title 'paper, STOL 1e-4', \
-     'docs/models/fade_study/fade_study.csv' using (column('eta_fade')):(column('calibration') == 0 ? (column('explicit_substeps_stol_1e-6') > 1e-16 ? column('explicit_substeps_stol_1e-6') : 1e-16) : 1/0) with linespoints lw 2 title 'paper, STOL 1e-6', \
-     'docs/models/fade_study/fade_study.csv' using (column('eta_fade')):(column('calibration') == 1 ? (column('explicit_substeps_stol_1e-4') > 1e-16 ? column('explicit_substeps_stol_1e-4') : 1e-16) : 1/0) with linespoints lw 2 dt 2 title 'embedded DEM, STOL 1e-4', \
-     'docs/models/fade_study/fade_study.csv' using (column('eta_fade')):(column('calibration') == 1 ? (column('explicit_substeps_stol_1e-6') > 1e-16 ? column('explicit_substeps_stol_1e-6') : 1e-16) : 1/0) with linespoints lw 2 dt 2 title 'embedded DEM, STOL 1e-6'
+set format x '10^{%L}'
+set format y '10^{%L}'
+set key left top
+plot 'docs/models/fade_study/fade_study.csv' using (column('eta_fade')):(column('calibration') == 0 ? column('explicit_substeps_stol_1e-4') : 1/0) with linespoints lw 2 title 'paper, STOL 1e-4', \
+     'docs/models/fade_study/fade_study.csv' using (column('eta_fade')):(column('calibration') == 0 ? column('explicit_substeps_stol_1e-6') : 1/0) with linespoints lw 2 title 'paper, STOL 1e-6', \
+     'docs/models/fade_study/fade_study.csv' using (column('eta_fade')):(column('calibration') == 1 ? column('explicit_substeps_stol_1e-4') : 1/0) with linespoints lw 2 dt 2 title 'embedded DEM, STOL 1e-4', \
+     'docs/models/fade_study/fade_study.csv' using (column('eta_fade')):(column('calibration') == 1 ? column('explicit_substeps_stol_1e-6') : 1/0) with linespoints lw 2 dt 2 title 'embedded DEM, STOL 1e-6'
 reset
 set datafile separator ','
 set grid
 set key top left box opaque
 set title 'implicit shear tangent at q = 0'
-set xlabel 'eta_fade [-]'
+set xlabel 'tip fade eta-fade [-]'
 set ylabel 'DDSDDE(12,12)/(2G) [-]'
 set logscale x
 set logscale y
-plot 'docs/models/fade_study/fade_study.csv' using (column('eta_fade')):(column('calibration') == 0 ? (column('shear_tangent_over_2G') > 1e-16 ? column('shear_tangent_over_2G') : 1e-16) : 1/0) with linespoints lw 2 title 'paper, implicit', \
-     'docs/models/fade_study/fade_study.csv' using (column('eta_fade')):(column('calibration') == 1 ? (column('shear_tangent_over_2G') > 1e-16 ? column('shear_tangent_over_2G') : 1e-16) : 1/0) with linespoints lw 2 dt 2 title 'embedded DEM, implicit'
+set format x '10^{%L}'
+set format y '10^{%L}'
+set key left top
+plot 'docs/models/fade_study/fade_study.csv' using (column('eta_fade')):(column('calibration') == 0 ? column('shear_tangent_over_2G') : 1/0) with linespoints lw 2 title 'paper, implicit', \
+     'docs/models/fade_study/fade_study.csv' using (column('eta_fade')):(column('calibration') == 1 ? column('shear_tangent_over_2G') : 1/0) with linespoints lw 2 dt 2 title 'embedded DEM, implicit'
 unset multiplot
 set output
