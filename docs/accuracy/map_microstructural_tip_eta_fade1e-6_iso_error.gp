@@ -5,7 +5,7 @@ set datafile separator ','
 set datafile commentschars '#'
 set grid
 set key top left box opaque
-set multiplot layout 2,2 title 'microstructural, tip (p/p x = 0.980): stress error of one increment [%] (log10 colour, contours 1, 5, 10, 50 %)'
+set multiplot layout 2,2 title 'microstructural, tip (p/p x = 0.980): stress error of one increment [%] (log10 colour, contours 1, 5, 10, 50 %; blank: no reference or the integrator failed)'
 reset
 set datafile separator ','
 set grid
@@ -18,7 +18,7 @@ set palette rgbformulae 33,13,10
 set cblabel 'log10 error [%]'
 set key off
 set size ratio -1
-plot 'docs/accuracy/map_microstructural_tip_eta_fade1e-6_implicit.csv' using (column('alpha')):(column('beta')):(column('reference_ok') > 0 ? log10(column('error_pct') < 1e-8 ? 1e-8 : column('error_pct')) : 1/0) with image notitle, \
+plot 'docs/accuracy/map_microstructural_tip_eta_fade1e-6_implicit.csv' using (column('alpha')):(column('beta')):(column('reference_ok') > 0 && (column('outcome') == 0 || column('outcome') == 6) ? log10(column('error_pct') < 1e-8 ? 1e-8 : column('error_pct')) : 1/0) with image notitle, \
      'docs/accuracy/map_microstructural_tip_eta_fade1e-6_implicit_contours.csv' using (column('x1')):(column('y1')):(column('x2')-column('x1')):(column('y2')-column('y1')) with vectors nohead lc rgb 'black' lw 1 notitle
 reset
 set datafile separator ','
@@ -32,7 +32,7 @@ set palette rgbformulae 33,13,10
 set cblabel 'log10 error [%]'
 set key off
 set size ratio -1
-plot 'docs/accuracy/map_microstructural_tip_eta_fade1e-6_explicit_stol1e-02.csv' using (column('alpha')):(column('beta')):(column('reference_ok') > 0 ? log10(column('error_pct') < 1e-8 ? 1e-8 : column('error_pct')) : 1/0) with image notitle
+plot 'docs/accuracy/map_microstructural_tip_eta_fade1e-6_explicit_stol1e-02.csv' using (column('alpha')):(column('beta')):(column('reference_ok') > 0 && (column('outcome') == 0 || column('outcome') == 6) ? log10(column('error_pct') < 1e-8 ? 1e-8 : column('error_pct')) : 1/0) with image notitle
 reset
 set datafile separator ','
 set grid
@@ -45,7 +45,7 @@ set palette rgbformulae 33,13,10
 set cblabel 'log10 error [%]'
 set key off
 set size ratio -1
-plot 'docs/accuracy/map_microstructural_tip_eta_fade1e-6_explicit_stol1e-05.csv' using (column('alpha')):(column('beta')):(column('reference_ok') > 0 ? log10(column('error_pct') < 1e-8 ? 1e-8 : column('error_pct')) : 1/0) with image notitle
+plot 'docs/accuracy/map_microstructural_tip_eta_fade1e-6_explicit_stol1e-05.csv' using (column('alpha')):(column('beta')):(column('reference_ok') > 0 && (column('outcome') == 0 || column('outcome') == 6) ? log10(column('error_pct') < 1e-8 ? 1e-8 : column('error_pct')) : 1/0) with image notitle
 reset
 set datafile separator ','
 set grid
@@ -58,7 +58,7 @@ set palette rgbformulae 33,13,10
 set cblabel 'log10 error [%]'
 set key off
 set size ratio -1
-plot 'docs/accuracy/map_microstructural_tip_eta_fade1e-6_forward_euler.csv' using (column('alpha')):(column('beta')):(column('reference_ok') > 0 ? log10(column('error_pct') < 1e-8 ? 1e-8 : column('error_pct')) : 1/0) with image notitle, \
+plot 'docs/accuracy/map_microstructural_tip_eta_fade1e-6_forward_euler.csv' using (column('alpha')):(column('beta')):(column('reference_ok') > 0 && (column('outcome') == 0 || column('outcome') == 6) ? log10(column('error_pct') < 1e-8 ? 1e-8 : column('error_pct')) : 1/0) with image notitle, \
      'docs/accuracy/map_microstructural_tip_eta_fade1e-6_forward_euler_contours.csv' using (column('x1')):(column('y1')):(column('x2')-column('x1')):(column('y2')-column('y1')) with vectors nohead lc rgb 'black' lw 1 notitle
 unset multiplot
 set output
