@@ -20,6 +20,8 @@ set format y '10^{%T}'
 set format x '10^{%T}'
 plot 'docs/accuracy/wp_mcc_isotropic.csv' using (column('cpu_s')):((column('integrator') == 0) && column('completed') == 1 ? (column('error') < 1e-16 ? 1e-16 : column('error')) : 1/0) with linespoints pt 7 lc rgb '#1f77b4' title 'implicit (backward Euler), steps 5..500', \
      'docs/accuracy/wp_mcc_isotropic.csv' using (column('cpu_s')):((column('integrator') == 2) && column('completed') == 1 ? (column('error') < 1e-16 ? 1e-16 : column('error')) : 1/0) with linespoints pt 5 lc rgb '#d62728' title 'forward Euler, steps 5..500', \
+     'docs/accuracy/wp_mcc_isotropic.csv' using (column('cpu_s')):((column('integrator') == 0) && column('completed') == 1 ? (column('error_stress') < 1e-16 ? 1e-16 : column('error_stress')) : 1/0) with linespoints dt 2 pt 6 lc rgb '#1f77b4' title 'implicit, stress error only', \
+     'docs/accuracy/wp_mcc_isotropic.csv' using (column('cpu_s')):((column('integrator') == 2) && column('completed') == 1 ? (column('error_stress') < 1e-16 ? 1e-16 : column('error_stress')) : 1/0) with linespoints dt 2 pt 6 lc rgb '#d62728' title 'forward Euler, stress error only', \
      'docs/accuracy/wp_mcc_isotropic.csv' using (column('cpu_s')):((column('integrator') == 1 && column('steps') == 10) && column('completed') == 1 ? (column('error') < 1e-16 ? 1e-16 : column('error')) : 1/0) with linespoints pt 9 lc rgb '#2ca02c' title 'explicit substepping, STOL 1e-02..1e-08, 10 load steps'
 reset
 set datafile separator ','
