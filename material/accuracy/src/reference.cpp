@@ -336,7 +336,8 @@ ReferenceSolution solve_reference(const RateModel& rates, const LoadPath& path,
   if (first.ok) return first;
   if (first.ended_at_limit_point) return first;  // no stepper continues past it
   ReferenceSolution stiff =
-      solve_with(rates, path, output_times, options, ReferenceStepper::msbdf, options.max_steps);
+      solve_with(rates, path, output_times, options, ReferenceStepper::msbdf,
+                 std::min(options.max_steps, options.stiff_max_steps));
   stiff.explicit_steps_tried = first.steps;
   if (!stiff.ok) stiff.message = first.message + "; then " + stiff.message;
   return stiff;

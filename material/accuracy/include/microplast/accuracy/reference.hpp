@@ -34,6 +34,11 @@ struct ReferenceOptions {
   long max_steps = 2'000'000;         ///< accepted-step budget of the (final) stepper
   ReferenceStepper stepper = ReferenceStepper::automatic;
   long explicit_max_steps = 20'000;   ///< rk8pd budget before the stiff fallback (automatic)
+  /// msbdf budget of the fallback (automatic; min with max_steps): it needs
+  /// <= 1 300 steps on every map increment, so more means a start the rate
+  /// equations cannot follow (e.g. a replay from forward Euler's state off
+  /// the surface) -- fail fast instead of grinding.
+  long stiff_max_steps = 50'000;
   /// Central-difference step of the Jacobian, relative to max(1, |y_i|) of the
   /// scaled variables (stress / p0, h / h0): well below eta_fade = 1e-6, where
   /// the flow's curvature sits.
