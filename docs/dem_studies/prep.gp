@@ -3,7 +3,7 @@ set output '/work/main/docs/dem_studies/prep.png'
 set termoption noenhanced
 set multiplot layout 2,2 title 'Preparation study (walls, Table 1, working friction 16 deg from the 5 kPa hold on)'
 set grid
-set key top left
+set key bottom right
 set xlabel 'preparation friction angle [deg] (30, 60: walls as frictional as the disks)'
 set ylabel 'e0 at p = 5 kPa'
 set arrow 1 from graph 0, first 0.2685 to graph 1, first 0.2685 nohead dt 2 lc rgb 'red'
@@ -22,12 +22,15 @@ set yrange [*:*]
 set datafile separator ','
 set logscale x
 set xlabel 'p [kPa]'
+set xrange [3:2000]
 set ylabel 'void ratio e (hold ends, 1500 disks)'
-set key bottom left
-plot '/work/main/docs/dem_studies/prep_elgp.csv' u ((strcol(1) eq 'f00_1500_s1') ? $2 : 1/0):3 w lp pt 7 ps 0.7 t 'f00_1500_s1', '/work/main/docs/dem_studies/prep_elgp.csv' u ((strcol(1) eq 'f16_1500_s1') ? $2 : 1/0):3 w lp pt 7 ps 0.7 t 'f16_1500_s1', '/work/main/docs/dem_studies/prep_elgp.csv' u ((strcol(1) eq 'f16_1500_s2') ? $2 : 1/0):3 w lp pt 7 ps 0.7 t 'f16_1500_s2', '/work/main/docs/dem_studies/prep_elgp.csv' u ((strcol(1) eq 'f16_1500_s3') ? $2 : 1/0):3 w lp pt 7 ps 0.7 t 'f16_1500_s3'
+set key outside right
+plot '/work/main/docs/dem_studies/prep_elgp.csv' u ((strcol(1) eq 'f00_1500_s1' && strcol(4) ne 'prep') ? $2 : 1/0):3 w lp pt 7 ps 0.7 t 'f00_1500_s1', '/work/main/docs/dem_studies/prep_elgp.csv' u ((strcol(1) eq 'f05_1500_s1' && strcol(4) ne 'prep') ? $2 : 1/0):3 w lp pt 7 ps 0.7 t 'f05_1500_s1', '/work/main/docs/dem_studies/prep_elgp.csv' u ((strcol(1) eq 'f10_1500_s1' && strcol(4) ne 'prep') ? $2 : 1/0):3 w lp pt 7 ps 0.7 t 'f10_1500_s1', '/work/main/docs/dem_studies/prep_elgp.csv' u ((strcol(1) eq 'f16_1500_s1' && strcol(4) ne 'prep') ? $2 : 1/0):3 w lp pt 7 ps 0.7 t 'f16_1500_s1', '/work/main/docs/dem_studies/prep_elgp.csv' u ((strcol(1) eq 'f16_1500_s2' && strcol(4) ne 'prep') ? $2 : 1/0):3 w lp pt 7 ps 0.7 t 'f16_1500_s2', '/work/main/docs/dem_studies/prep_elgp.csv' u ((strcol(1) eq 'f16_1500_s3' && strcol(4) ne 'prep') ? $2 : 1/0):3 w lp pt 7 ps 0.7 t 'f16_1500_s3', '/work/main/docs/dem_studies/prep_elgp.csv' u ((strcol(1) eq 'f30w30_1500_s1' && strcol(4) ne 'prep') ? $2 : 1/0):3 w lp pt 7 ps 0.7 t 'f30w30_1500_s1', '/work/main/docs/dem_studies/prep_elgp.csv' u ((strcol(1) eq 'f60w60_1500_s1' && strcol(4) ne 'prep') ? $2 : 1/0):3 w lp pt 7 ps 0.7 t 'f60w60_1500_s1'
 unset logscale x
+set xrange [*:*]
+set yrange [1.2:2.4]
 set xlabel 'eps_1'
 set ylabel 'sigma_1/sigma_3 (0.5 % window), 1500 disks, p = 50 kPa'
-set key bottom right
-plot '/work/main/docs/dem_studies/prep_fig3.csv' u ((strcol(1) eq 'f00_1500_s1') ? $2 : 1/0):3 w l lw 2 t 'f00_1500_s1', '/work/main/docs/dem_studies/prep_fig3.csv' u ((strcol(1) eq 'f05_1500_s1') ? $2 : 1/0):3 w l lw 2 t 'f05_1500_s1', '/work/main/docs/dem_studies/prep_fig3.csv' u ((strcol(1) eq 'f05sw16_1500_s1') ? $2 : 1/0):3 w l lw 2 t 'f05sw16_1500_s1', '/work/main/docs/dem_studies/prep_fig3.csv' u ((strcol(1) eq 'f10_1500_s1') ? $2 : 1/0):3 w l lw 2 t 'f10_1500_s1', '/work/main/docs/dem_studies/prep_fig3.csv' u ((strcol(1) eq 'f16_1500_s1') ? $2 : 1/0):3 w l lw 2 t 'f16_1500_s1', '/work/main/docs/dem_studies/prep_fig3.csv' u ((strcol(1) eq 'f16_1500_s2') ? $2 : 1/0):3 w l lw 2 t 'f16_1500_s2', '/work/main/docs/dem_studies/prep_fig3.csv' u ((strcol(1) eq 'f16_1500_s3') ? $2 : 1/0):3 w l lw 2 t 'f16_1500_s3', '/work/main/docs/dem_studies/prep_fig3.csv' u ((strcol(1) eq 'f16sw16_1500_s1') ? $2 : 1/0):3 w l lw 2 t 'f16sw16_1500_s1', '/work/main/docs/dem_studies/prep_fig3.csv' u ((strcol(1) eq 'f30w30_1500_s1') ? $2 : 1/0):3 w l lw 2 t 'f30w30_1500_s1', 2.2 dt 2 lc rgb 'red' t 'paper peak'
+set key outside right
+plot '/work/main/docs/dem_studies/prep_fig3.csv' u ((strcol(1) eq 'f00_1500_s1') ? $2 : 1/0):3 w l lw 2 t 'f00_1500_s1', '/work/main/docs/dem_studies/prep_fig3.csv' u ((strcol(1) eq 'f05_1500_s1') ? $2 : 1/0):3 w l lw 2 t 'f05_1500_s1', '/work/main/docs/dem_studies/prep_fig3.csv' u ((strcol(1) eq 'f05sw16_1500_s1') ? $2 : 1/0):3 w l lw 2 t 'f05sw16_1500_s1', '/work/main/docs/dem_studies/prep_fig3.csv' u ((strcol(1) eq 'f10_1500_s1') ? $2 : 1/0):3 w l lw 2 t 'f10_1500_s1', '/work/main/docs/dem_studies/prep_fig3.csv' u ((strcol(1) eq 'f16_1500_s1') ? $2 : 1/0):3 w l lw 2 t 'f16_1500_s1', '/work/main/docs/dem_studies/prep_fig3.csv' u ((strcol(1) eq 'f16sw16_1500_s1') ? $2 : 1/0):3 w l lw 2 t 'f16sw16_1500_s1', '/work/main/docs/dem_studies/prep_fig3.csv' u ((strcol(1) eq 'f30w30_1500_s1') ? $2 : 1/0):3 w l lw 2 t 'f30w30_1500_s1', '/work/main/docs/dem_studies/prep_fig3.csv' u ((strcol(1) eq 'f60w60_1500_s1') ? $2 : 1/0):3 w l lw 2 t 'f60w60_1500_s1', 2.2 dt 2 lc rgb 'red' t 'paper peak'
 unset multiplot

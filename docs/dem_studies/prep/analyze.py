@@ -220,7 +220,7 @@ def plot(table, elgp_rows, fig3_rows):
                 f.write("%g %g %g %s %d\n" % (r["prep_friction_deg"], r["e0_5kPa"], r.get("peak_wall", float("nan")),
                                               r["case"], r["disks"]))
     runs = sorted({t[0] for t in elgp_rows})
-    runs3 = sorted({t[0] for t in fig3_rows})
+    runs3 = sorted({t[0] for t in fig3_rows if t[0].endswith("_s1")})  # seed 1 of every case (readability)
     gp = os.path.join(out, "prep.gp")
     with open(gp, "w") as f:
         f.write(f"""set terminal pngcairo size 1500,1000 font ',11'
@@ -228,7 +228,7 @@ set output '{out}/prep.png'
 set termoption noenhanced
 set multiplot layout 2,2 title 'Preparation study (walls, Table 1, working friction 16 deg from the 5 kPa hold on)'
 set grid
-set key top left
+set key bottom right
 set xlabel 'preparation friction angle [deg] (30, 60: walls as frictional as the disks)'
 set ylabel 'e0 at p = 5 kPa'
 set arrow 1 from graph 0, first 0.2685 to graph 1, first 0.2685 nohead dt 2 lc rgb 'red'
@@ -247,13 +247,16 @@ set yrange [*:*]
 set datafile separator ','
 set logscale x
 set xlabel 'p [kPa]'
+set xrange [3:2000]
 set ylabel 'void ratio e (hold ends, 1500 disks)'
-set key bottom left
-plot """ + ", ".join(f"'{out}/prep_elgp.csv' u ((strcol(1) eq '{r}') ? $2 : 1/0):3 w lp pt 7 ps 0.7 t '{r}'" for r in runs) + f"""
+set key outside right
+plot """ + ", ".join(f"'{out}/prep_elgp.csv' u ((strcol(1) eq '{r}' && strcol(4) ne 'prep') ? $2 : 1/0):3 w lp pt 7 ps 0.7 t '{r}'" for r in runs) + f"""
 unset logscale x
+set xrange [*:*]
+set yrange [1.2:2.4]
 set xlabel 'eps_1'
 set ylabel 'sigma_1/sigma_3 (0.5 % window), 1500 disks, p = 50 kPa'
-set key bottom right
+set key outside right
 plot """ + ", ".join(f"'{out}/prep_fig3.csv' u ((strcol(1) eq '{r}') ? $2 : 1/0):3 w l lw 2 t '{r}'" for r in runs3) + """, 2.2 dt 2 lc rgb 'red' t 'paper peak'
 unset multiplot
 """)
