@@ -59,14 +59,14 @@ with open(os.path.join(here, 'rve.csv'), 'w') as f:
                     s['residual_ratio_wall'], s['eps_v_max_pct'], s['eps_v_end_pct'], s['p_sd_kPa'], t['cpu_s'], t['wall_s'],
                     big + ' (preset shear_p50, own preparation; sheared to eps1 = %s)' % s.get('eps1_end', '?')])
 gp('rve', """set logscale x
-set xrange [300:40000]
+set xrange [300:10000]
 set key top right
 set xlabel 'disks'
 set ylabel 'sigma_1/sigma_3 (0.5 %% window)'
 set y2label 'void ratio e0 at 5 kPa'
 set y2tics
 set ytics nomirror
-set title 'RVE size at p = 50 kPa (walls, seed 1-3 at 500 disks): peak and residual stress ratio, e0'
+set title 'RVE size at p = 50 kPa (walls, seeds 1-3 at 500 and 1500 disks; 20000: preparation failed): peak and residual stress ratio, e0'
 plot '%s/rve.csv' every ::1 using 1:5 with points pt 7 ps 1.5 title 'peak (walls)', \\
      '' every ::1 using 1:6 with points pt 5 ps 1.3 title 'peak (Love-Weber)', \\
      '' every ::1 using 1:8 with points pt 9 ps 1.3 title 'residual, last 2 %% (walls)', \\
