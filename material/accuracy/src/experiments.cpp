@@ -1,5 +1,7 @@
 #include "microplast/accuracy/experiments.hpp"
 
+#include "microplast/support/error.hpp"
+
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
@@ -108,6 +110,7 @@ CsvTable work_precision(const Model& model, const RateModel& rates, const LoadPa
   table.set_comment("error_stress", "max over load steps of |sigma - sigma_ref|/|sigma_ref| alone (without the strain part of `error`, which at the first step of a path from the tip is relative to a tiny strain)");
   table.set_comment("path", path.name + ": " + path.description);
   table.set_comment("model", std::string(model.name()));
+  table.set_comment("build", std::string("microplast ") + version_string() + " (git describe at configure time)");
   {
     char b[240];
     std::snprintf(b, sizeof b, "GSL %s (%s), tolerance %g, %ld steps, max yield drift %.3g; replays of error_integrator: %s",
@@ -292,6 +295,7 @@ CsvTable iso_error_map(const Model& model, const RateModel& rates, const StartPo
   table.set_comment("start", start.name + std::string(": p = ") + std::to_string(start.p) + " Pa, q = " +
                                  std::to_string(start.q) + " Pa, " + start.description);
   table.set_comment("model", std::string(model.name()));
+  table.set_comment("build", std::string("microplast ") + version_string() + " (git describe at configure time)");
   table.set_comment("strain_scale", std::to_string(eps_scale) + " (= p / K_v, K_v = u_v.D.u_v)");
   table.set_comment("normal", std::string("(") + std::to_string(nrm[0]) + std::string(", ") + std::to_string(nrm[1]) +
                                   ") in (deps_v, deps_q) unit directions");
@@ -358,6 +362,7 @@ CsvTable reference_stepper_check(const Model& model, const RateModel& rates, con
   table.set_comment("start", start.name + std::string(": p = ") + std::to_string(start.p) + " Pa, q = " +
                                  std::to_string(start.q) + " Pa");
   table.set_comment("model", std::string(model.name()));
+  table.set_comment("build", std::string("microplast ") + version_string() + " (git describe at configure time)");
   table.set_comment("difference", "|sigma_rk8pd - sigma_msbdf| / |sigma_msbdf| at the end of the increment (both finished; else -1)");
   {
     char b[240];

@@ -175,6 +175,7 @@ int run_material_point(const fs::path& out, bool quick, const Selection& sel) {
     }
   }
   map_summary.set_comment("parameters", sel.parameters.string());
+  map_summary.set_comment("build", std::string("microplast ") + version_string() + " (git describe at configure time)");
   if (do_maps)
     map_summary.write(out / ((sel.model.empty() ? std::string("map_summary") : "map_summary_" + sel.model) + sel.map_tag + ".csv"));
   std::cerr << "material-point charts written to " << out.string() << " in " << clock.seconds() << " s\n";
@@ -257,6 +258,7 @@ int run_reference_check(const fs::path& out, const std::string& model_name, cons
                     "median_difference", "rk8pd_cpu_s", "msbdf_cpu_s", "msbdf_max_steps"});
   summary.set_comment("start", "0 tip, 1 critical_state, 2 dry_side, 3 low_p");
   summary.set_comment("parameters", parameters.string());
+  summary.set_comment("build", std::string("microplast ") + version_string() + " (git describe at configure time)");
   summary.set_comment("difference", "relative difference of the final stresses where both finished");
   Clock clock;
   for (std::size_t si = 0; si < starts.size(); ++si) {
@@ -329,10 +331,12 @@ int run_fade_cost(const fs::path& out, const fs::path& parameters, const std::ve
   t.set_comment("error_pct", "|sigma - sigma_ref| / |sigma_ref| in %, reference: msbdf at 1e-11 (the same eta_fade)");
   t.set_comment("ref_rk8pd_steps", "rk8pd steps within a budget of 200000 (ref_rk8pd_ok = 0: not finished)");
   t.set_comment("parameters", parameters.string());
+  t.set_comment("build", std::string("microplast ") + version_string() + " (git describe at configure time)");
   CsvTable path_table({"eta_fade", "integrator", "stol", "steps", "completed", "error", "iterations",
                        "host_iterations", "step_cuts", "cpu_s", "ratio_end"});
   path_table.set_comment("path", "constant_p: p = 50 kPa, eps_1 to 5 %, from the NC isotropic state; reference automatic (rk8pd, msbdf where it stalls)");
   path_table.set_comment("ratio_end", "sigma_1/sigma_3 at the end of the path");
+  path_table.set_comment("build", std::string("microplast ") + version_string() + " (git describe at configure time)");
   Clock clock;
   int done = 0;
   std::vector<std::vector<double>> rows;  // sorted by case, integrator, stol, eta_fade: one run of rows per curve
@@ -555,6 +559,7 @@ int run_fe(const FeStudy& st, const fs::path& out) {
   t.set_comment("programs", st.program + (st.umat.empty() ? std::string(" (its own UMAT)") : ", UMAT " + st.umat));
   t.set_comment("reference", "implicit, " + std::to_string(st.reference_steps) +
                                  " shear steps; error = |ratio - ratio_ref| / ratio_ref of sigma_1/sigma_3");
+  t.set_comment("build", std::string("microplast ") + version_string() + " (git describe at configure time), fe_demo: see its logs in fe_runs/");
   t.set_comment("seconds", "sum of the per-step wall times of fe_demo's timing.csv (machine shared, noisy)");
   std::vector<std::pair<int, double>> settings = {{0, 0.0}};
   if (st.explicit_runs)
