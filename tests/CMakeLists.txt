@@ -11,10 +11,15 @@ function(microplast_add_gtest name)
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   microplast_set_warnings(${name})
+  # gtest_discover_tests (CMake 3.25) flattens a list-valued property: with
+  # LABELS "umat;nosanitize" only the first label reached ctest. The labels are
+  # therefore joined into one ("umat_nosanitize"); ctest -L / -LE match labels
+  # as regular expressions, so -L umat and -LE nosanitize both still apply.
+  list(JOIN ARG_LABELS "_" label)
   gtest_discover_tests(${name}
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
     DISCOVERY_TIMEOUT 120
-    PROPERTIES LABELS "${ARG_LABELS}")
+    PROPERTIES LABELS "${label}")
 endfunction()
 
 file(GLOB children RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
