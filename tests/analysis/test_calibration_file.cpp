@@ -100,12 +100,25 @@ TEST(CalibrationFile, MalformedAndOutOfRangeFilesNameTheField) {
       {"fits.eq7.n", [](json& j) { j["fits"]["eq7"]["n"] = 0.0; }},
       {"fits.extra.x", [](json& j) { j["fits"]["extra"] = {{"x", nullptr}}; }},
       {"surprise", [](json& j) { j["surprise"] = 1; }},
+      // the optional tip fade: bounds (0, 0.1]
+      {"microstructural.eta_fade.value", [](json& j) { j["microstructural"]["eta_fade"]["value"] = 0.0; }},
+      {"microstructural.eta_fade.value", [](json& j) { j["microstructural"]["eta_fade"]["value"] = 0.2; }},
   };
   for (const auto& [field, mutate] : cases) {
     json j = good;
     mutate(j);
     EXPECT_EQ(rejected_field(j), field) << j.dump().substr(0, 200);
   }
+}
+
+// Expected: microstructural.eta_fade is optional (docs/calibration_schema.md):
+// a file without it loads with no entry (the material model applies its
+// default), a file with 0.1 (the upper bound, closed) loads that value exactly.
+TEST(CalibrationFile, OptionalTipFadeIsAcceptedWhenGivenAndAbsentWhenLeftOut) {
+  json j = to_json(sample());
+  EXPECT_EQ(calibration_from_json(j, "a.json").microstructural.count("eta_fade"), 0u);
+  j["microstructural"]["eta_fade"] = {{"value", 0.1}, {"unit", "1"}};
+  EXPECT_EQ(calibration_from_json(j, "b.json").microstructural.at("eta_fade").value, 0.1);
 }
 
 TEST(CalibrationFile, SyntaxErrorAndMissingFileAreInputErrors) {

@@ -107,6 +107,14 @@ Parameter parse_parameter(const json& v, const ParameterSpec& s, const std::stri
   return p;
 }
 
+// Parameters a file may leave out (docs/calibration_schema.md marks them
+// optional); the material model then uses its default (eta_fade:
+// flow::StressDilatancy::default_eta_fade in material/, 1e-3).
+const std::set<std::string>& optional_parameters() {
+  static const std::set<std::string> names = {"eta_fade"};
+  return names;
+}
+
 std::map<std::string, Parameter> parse_section(const json& j, const std::vector<ParameterSpec>& specs,
                                                const std::string& path, const std::string& file,
                                                const std::set<std::string>& extra_string_keys) {
@@ -122,7 +130,13 @@ std::map<std::string, Parameter> parse_section(const json& j, const std::vector<
       throw InputError(file, path + "." + it.key(), "unknown parameter (known: " + names + ")");
     }
   }
-  for (const auto& s : specs) out[s.name] = parse_parameter(member(j, s.name, path, file), s, path + "." + s.name, file);
+  for (const auto& s : specs) {
+    // An optional parameter the file leaves out stays out of the map: the
+    // material model applies its default, and a file written from this
+    // map loads back equal.
+    if (optional_parameters().count(s.name) && !j.contains(s.name)) continue;
+    out[s.name] = parse_parameter(member(j, s.name, path, file), s, path + "." + s.name, file);
+  }
   return out;
 }
 
@@ -194,7 +208,8 @@ const std::vector<ParameterSpec>& microstructural_specs() {
       {"m_K", "1", 0, 1, false, false, "K = K_ref (p/p_ref)^m_K"},
       {"nu", "1", 0, 0.5, false, true, "Poisson's ratio"},
       {"phi_cs_deg", "deg", 0, 60, true, true, "friction where dilatancy vanishes"},
-      {"p_min", "Pa", 0, kInf, true, true, "floor of p"}};
+      {"p_min", "Pa", 0, kInf, true, true, "floor of p"},
+      {"eta_fade", "1", 0, 0.1, true, false, "tip fade of the stress-dilatancy flow (optional, default 1e-3)"}};
   return s;
 }
 
