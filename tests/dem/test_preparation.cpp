@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "microplast/dem/scenario.hpp"
+#include "dem_test_support.hpp"
 #include "microplast/support/csv.hpp"
 #include "microplast/support/error.hpp"
 
@@ -31,12 +32,7 @@ using nlohmann::json;
 namespace fs = std::filesystem;
 
 namespace {
-fs::path tmpdir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("microplast_dem_prep_test_" + name);
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
+fs::path tmpdir(const std::string& name) { return test::fresh_tmpdir("prep_test", name); }
 json gas(int n, const fs::path& out, double phi_prep) {
   json j;
   j["name"] = "t";

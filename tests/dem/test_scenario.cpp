@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "microplast/dem/scenario.hpp"
+#include "dem_test_support.hpp"
 #include "microplast/support/csv.hpp"
 #include "microplast/support/error.hpp"
 
@@ -28,12 +29,7 @@ using nlohmann::json;
 namespace fs = std::filesystem;
 
 namespace {
-fs::path tmpdir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("microplast_dem_test_" + name);
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
+fs::path tmpdir(const std::string& name) { return test::fresh_tmpdir("test", name); }
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::stringstream s;
