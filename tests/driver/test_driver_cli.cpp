@@ -20,7 +20,10 @@ const std::string exe = MICROPLAST_POINT_EXE;
 const std::string src = MICROPLAST_SOURCE_DIR;
 
 int run(const std::string& args, std::string* output) {
-  const std::string log = ::testing::TempDir() + "/cli_out.txt";
+  // One log per test: ctest runs these tests as parallel processes that share
+  // TempDir(), and a shared log file let one test read another's output.
+  const std::string log = ::testing::TempDir() + "/cli_out_" +
+                          ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".txt";
   const int rc = std::system((exe + " " + args + " > " + log + " 2>&1").c_str());
   std::ifstream in(log);
   std::stringstream s;
