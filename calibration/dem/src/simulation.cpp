@@ -526,6 +526,43 @@ inline ForceTargets targets_of(std::size_t j, std::size_t lo, std::size_t span, 
 }
 }  // namespace
 
+void Simulation::ContactPassSums::add_love_weber(double dx, double dy, double Fx, double Fy, std::uint32_t slides) {
+  sxx += dx * Fx;
+  syy += dy * Fy;
+  sxy += 0.5 * (dx * Fy + dy * Fx);
+  sliding += slides;
+}
+
+void Simulation::ContactPassSums::add_to(Measures& acc, std::size_t contacts) const {
+  acc.lw_xx += sxx;
+  acc.lw_yy += syy;
+  acc.lw_xy += sxy;
+  acc.stiff_xx += kxx;
+  acc.stiff_yy += kyy;
+  acc.contacts += static_cast<std::int64_t>(contacts);
+  acc.sliding += sliding;
+  acc.mean_contact_force += fsum;
+  acc.elastic_energy += epot;
+}
+
+void Simulation::diagnose_contact(ContactPassSums& sums, const DiagnosticContact& c) {
+  // diagnostic steps only (both force passes): the contact's forces for snapshots, the
+  // mean contact force, the affine stiffness estimate, the elastic energy and the contact
+  // counts per disk (another thread may count the same disk: atomic, not in the hot loop)
+  const ContactParams& cp = material_.contact;
+  pair_fn_[c.k] = c.f_n;
+  pair_ft_[c.k] = c.f_t;
+  sums.fsum += std::sqrt(c.f_n * c.f_n + c.f_t * c.f_t);
+  sums.kxx += cp.k_n * c.dx * c.dx * c.nx * c.nx;
+  sums.kyy += cp.k_n * c.dy * c.dy * c.ny * c.ny;
+  sums.epot += 0.5 * cp.k_n * c.overlap * c.overlap + 0.5 * c.spring * c.spring / cp.k_s;
+  std::int32_t* nc = ncontact_.data();
+#pragma omp atomic update
+  nc[c.i]++;
+#pragma omp atomic update
+  nc[c.j]++;
+}
+
 template <bool Diag, bool Implicit, bool Periodic, bool Split>
 void Simulation::contact_pass_scalar(std::size_t m, double* scratch, std::size_t lo, std::size_t hi, Measures& acc,
                                      std::size_t base) {
@@ -559,9 +596,7 @@ void Simulation::contact_pass_scalar(std::size_t m, double* scratch, std::size_t
   const std::int32_t* __restrict AK = act_.data() + base;
   const double* __restrict ADX = act_dx_.data() + base;
   const double* __restrict ADY = act_dy_.data() + base;
-  double sxx = 0, syy = 0, sxy = 0, kxx = 0, kyy = 0;
-  std::int64_t ns = 0;
-  double fsum = 0, epot = 0;
+  ContactPassSums sums;
   for (std::size_t c = 0; c < m; ++c) {
     const std::int32_t k = AK[c];
     const std::size_t i = static_cast<std::size_t>(ROWOF[k]);
@@ -598,35 +633,12 @@ void Simulation::contact_pass_scalar(std::size_t m, double* scratch, std::size_t
       pr[i] += ps * ri * ri;
       J.pr[j] += ps * rj * rj;
     }
-    sxx += dx * Fx;
-    syy += dy * Fy;
-    sxy += 0.5 * (dx * Fy + dy * Fx);
-    ns += h.sliding;
-    if constexpr (Diag) {
-      pair_fn_[static_cast<std::size_t>(k)] = f.f_n;
-      pair_ft_[static_cast<std::size_t>(k)] = f.f_t;
-      fsum += std::sqrt(f.f_n * f.f_n + f.f_t * f.f_t);
-      kxx += cp.k_n * dx * dx * nx * nx;
-      kyy += cp.k_n * dy * dy * ny * ny;
-      epot += 0.5 * cp.k_n * (rs - d) * (rs - d) + 0.5 * h.tangential_spring * h.tangential_spring / cp.k_s;
-      // diagnostic steps only: another thread may count the same disk (atomic, not in the
-      // hot loop)
-      std::int32_t* nc = ncontact_.data();
-#pragma omp atomic update
-      nc[i]++;
-#pragma omp atomic update
-      nc[j]++;
-    }
+    sums.add_love_weber(dx, dy, Fx, Fy, h.sliding);
+    if constexpr (Diag)
+      diagnose_contact(sums, DiagnosticContact{static_cast<std::size_t>(k), i, j, f.f_n, f.f_t, dx, dy, nx, ny,
+                                               rs - d, h.tangential_spring});
   }
-  acc.lw_xx += sxx;
-  acc.lw_yy += syy;
-  acc.lw_xy += sxy;
-  acc.stiff_xx += kxx;
-  acc.stiff_yy += kyy;
-  acc.contacts += static_cast<std::int64_t>(m);
-  acc.sliding += ns;
-  acc.mean_contact_force += fsum;
-  acc.elastic_energy += epot;
+  sums.add_to(acc, m);
 }
 
 namespace {
@@ -718,8 +730,7 @@ void Simulation::contact_pass_vectorised(std::size_t m, double* scratch, std::si
   double* __restrict APYY = act_pyy_.data() + base;
   double* __restrict APXY = act_pxy_.data() + base;
   double* __restrict APS = act_ps_.data() + base;
-  double sxx = 0, syy = 0, sxy = 0;
-  std::uint32_t ns = 0;
+  ContactPassSums sums;
   // the pair's dashpots: eta * (m_eff / m_eff_ref) or, absolute, eta * 1 (pair_meff_ = 1)
   const bool absolute = material_.reference == DampingReference::absolute;
   const double eta_n_coef = material_.eta_n * material_.damping_scale / (absolute ? 1.0 : m_eff_ref_);
@@ -734,7 +745,6 @@ void Simulation::contact_pass_vectorised(std::size_t m, double* scratch, std::si
                                         APYY, APXY, APS, eta_n_coef, eta_s_coef, cp, dt);
   // ---- pass 3: scatter
   ContactHistory* __restrict H = hist_.data();
-  double kxx = 0, kyy = 0, fsum = 0, epot = 0;
   for (std::size_t c = 0; c < m; ++c) {
     const std::size_t i = static_cast<std::size_t>(AI[c]), j = static_cast<std::size_t>(AJ[c]);
     const double Fx = AFX[c], Fy = AFY[c], ft = AFT[c];
@@ -758,39 +768,14 @@ void Simulation::contact_pass_vectorised(std::size_t m, double* scratch, std::si
     const std::uint32_t sliding = ASL[c] != 0.0 ? 1u : 0u;
     H[k] = ContactHistory{AS[c], sliding, 1u};
     const double dx = ADX[c], dy = ADY[c];
-    sxx += dx * Fx;  // Love-Weber sums in contact order, as the scalar pass
-    syy += dy * Fy;
-    sxy += 0.5 * (dx * Fy + dy * Fx);
-    ns += sliding;
+    sums.add_love_weber(dx, dy, Fx, Fy, sliding);  // in contact order, as the scalar pass
     if constexpr (Diag) {
-      const double fn = AFN[c];
       const double d = std::sqrt(dx * dx + dy * dy);
       const double inv = 1.0 / d;
-      const double nx = dx * inv, ny = dy * inv;
-      pair_fn_[k] = fn;
-      pair_ft_[k] = ft;
-      fsum += std::sqrt(fn * fn + ft * ft);
-      kxx += cp.k_n * dx * dx * nx * nx;
-      kyy += cp.k_n * dy * dy * ny * ny;
-      epot += 0.5 * cp.k_n * (ri + rj - d) * (ri + rj - d) + 0.5 * AS[c] * AS[c] / cp.k_s;
-      // diagnostic steps only: another thread may count the same disk (atomic, not in the
-      // hot loop)
-      std::int32_t* nc = ncontact_.data();
-#pragma omp atomic update
-      nc[i]++;
-#pragma omp atomic update
-      nc[j]++;
+      diagnose_contact(sums, DiagnosticContact{k, i, j, AFN[c], ft, dx, dy, dx * inv, dy * inv, ri + rj - d, AS[c]});
     }
   }
-  acc.lw_xx += sxx;
-  acc.lw_yy += syy;
-  acc.lw_xy += sxy;
-  acc.stiff_xx += kxx;
-  acc.stiff_yy += kyy;
-  acc.contacts += static_cast<std::int64_t>(m);
-  acc.sliding += static_cast<std::int64_t>(ns);
-  acc.mean_contact_force += fsum;
-  acc.elastic_energy += epot;
+  sums.add_to(acc, m);
 }
 
 template <bool Diag, bool Implicit>

@@ -210,6 +210,21 @@ class Simulation {
   void fill_scratch_ranges();
   void rebuild();
   void size_compact_list();
+  // Sums of one force pass over a thread's rows, added to its Measures at the end
+  // (the same for both passes: Love-Weber sums in contact order, diagnostic extras).
+  struct ContactPassSums {
+    double sxx = 0, syy = 0, sxy = 0, kxx = 0, kyy = 0, fsum = 0, epot = 0;
+    std::int64_t sliding = 0;
+    void add_love_weber(double dx, double dy, double Fx, double Fy, std::uint32_t slides);
+    void add_to(Measures& acc, std::size_t contacts) const;
+  };
+  /// One contact on a diagnostic step: list entry k, disks i and j, forces, branch vector,
+  /// normal, overlap and tangential spring after the law.
+  struct DiagnosticContact {
+    std::size_t k, i, j;
+    double f_n, f_t, dx, dy, nx, ny, overlap, spring;
+  };
+  void diagnose_contact(ContactPassSums& sums, const DiagnosticContact& c);
   template <bool Diag, bool Implicit, bool Periodic, bool Split>
   void contact_pass_scalar(std::size_t m, double* scratch, std::size_t lo, std::size_t hi, Measures& acc,
                            std::size_t base);
