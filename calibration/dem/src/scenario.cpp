@@ -183,7 +183,8 @@ Scenario parse_scenario(const json& j, const std::string& file) {
     if (g.type == "isotropic")
       r.check_keys(st, w, {"type", "name", "p", "max_inertial_number", "stress_tolerance", "unbalanced_tolerance",
                            "min_steps", "max_steps", "snapshot", "friction_angle_deg", "wall_friction_angle_deg",
-                           "reset_strain", "output_interval", "servo_gain"});
+                           "reset_strain", "output_interval", "servo_gain", "wall_speed", "approach_wall_speed",
+                           "approach_coordination"});
     else
       r.check_keys(st, w, {"type", "name", "control", "p", "sigma_3", "axial_strain", "inertial_number", "strain_rate",
                            "snapshot_interval", "snapshot_strains", "snapshot_stress_ratios", "snapshot_start",
@@ -194,6 +195,9 @@ Scenario parse_scenario(const json& j, const std::string& file) {
       throw InputError(file, w + ".name", "must be unique, non-empty and without '/'");
     g.p = r.num(st, w, "p", 5.0e3, 0, 1e9, true);
     g.max_inertial_number = r.num(st, w, "max_inertial_number", g.type == "isotropic" ? 1e-3 : 1e-2, 0, 1, true);
+    g.wall_speed = r.num(st, w, "wall_speed", 0.0, 0, 100);
+    g.approach_wall_speed = r.num(st, w, "approach_wall_speed", 0.0, 0, 100);
+    g.approach_coordination = r.num(st, w, "approach_coordination", 1.0, 0, 6, true);
     g.stress_tolerance = r.num(st, w, "stress_tolerance", 0.01, 0, 1, true);
     g.unbalanced_tolerance = r.num(st, w, "unbalanced_tolerance", 5e-3, 0, 1, true);
     g.min_steps = r.integer(st, w, "min_steps", 2000, 0, std::int64_t{1} << 40);
@@ -449,6 +453,9 @@ void Runner::begin_stage() {
   st_.next_snapshot = g.snapshot_interval;
   st_.next_strain_idx = 0;
   st_.next_qp_idx = 0;
+  // a stage that starts without a contact network compacts a gas: wall-speed caps apply
+  st_.compaction = 2.0 * static_cast<double>(sim_.measures().contacts) / static_cast<double>(sim_.size()) <
+                           g.approach_coordination ? 0 : 2;
   if (g.type == "shear") {
     const double p_ref = g.control == "constant_p" ? g.p : (g.sigma_3 > 0 ? g.sigma_3 : sim_.sigma_xx());
     st_.sigma3_target = g.control == "constant_sigma3" ? (g.sigma_3 > 0 ? g.sigma_3 : sim_.sigma_xx()) : 0.0;
@@ -477,7 +484,8 @@ void Runner::control_step() {
   st_.sxx_f += a * (sim_.sigma_xx() - st_.sxx_f);
   st_.syy_f += a * (sim_.sigma_yy() - st_.syy_f);
   const double sxx = st_.sxx_f, syy = st_.syy_f;
-  const bool network = 2.0 * static_cast<double>(m.contacts) / n >= 1.0;
+  const double z = 2.0 * static_cast<double>(m.contacts) / n;
+  const bool network = z >= 1.0;
   // Stress servo, per axis, a PI controller on the filtered stress:
   //   strain rate = (sigma - target)/(K T) + integral,  d(integral)/dt = (sigma - target)/(K T T_i)
   // K = affine stiffness of the contact network along the axis, (1/A) sum k_n l^2 n^4
@@ -496,24 +504,47 @@ void Runner::control_step() {
     const double rho_bulk = rho * sim_.solid_area() / (lx * ly);
     const double T = std::max(lx, ly) / std::sqrt(k / rho_bulk) / g.servo_gain.value_or(sc_.servo_gain);
     const double p_term = (sigma - target) / (k * T);
+    // approach of a compaction: the integral, preloaded with the compaction rate, is dropped as
+    // soon as the stress passes the target (else the walls keep compressing a jammed packing
+    // while it unwinds: 500 disks, 5 kPa, p rose to 18 kPa after jamming at 7 kPa)
+    if (st_.compaction == 1 && sigma > target && integ < 0) integ = 0;
     integ = std::clamp(integ + p_term * dt_ / (4 * T), -cap_rate, cap_rate);
     return std::clamp(p_term + integ, -cap_rate, cap_rate) * L;
   };
   auto cap_of = [&](double I, double p) { return I * std::sqrt(std::max(p, 1.0) / rho) / d; };
   if (g.type == "isotropic") {
     const double pm = std::max(g.p, 0.5 * (sxx + syy));
-    const double cap = cap_of(g.max_inertial_number, pm);
+    // Compaction of a loose specimen (docs/dem.md, "Preparation: wall law"). A strain-rate cap
+    // alone moves the walls at a speed that grows with the box, and the impact of the moving
+    // disks at jamming then grows with it (session 3: overshoot 68 / 57 / 167 / 1458 kPa at
+    // 500 / 1500 / 5651 / 20000 disks for a 5 kPa target, limit cycle at 20000). So the speed of
+    // each wall is capped in m/s, a particle-scale speed independent of the box:
+    //   gas (Z < approach_coordination): wall_speed, default 0.5 sqrt(p/rho) (the kinetic
+    //     pressure of the gas on the walls, ~ rho phi v^2, stays near a tenth of the target);
+    //   approach (from the first Z >= approach_coordination to the end of the stage, also if the
+    //     network is lost again): approach_wall_speed, default I sqrt(p/rho) with I =
+    //     max_inertial_number, i.e. the wall moves against its first disk layer at the stage's
+    //     inertial number.
+    // A stage that starts on a contact network (every stage after the preparation) is not capped
+    // in m/s: its rate is set by the inertial number alone.
+    if (st_.compaction == 0 && z >= g.approach_coordination) st_.compaction = 1;
+    const double u = std::sqrt(g.p / rho);
+    const double v_wall = st_.compaction == 0 ? (g.wall_speed > 0 ? g.wall_speed : 0.5 * u)
+                        : st_.compaction == 1 ? (g.approach_wall_speed > 0 ? g.approach_wall_speed : g.max_inertial_number * u)
+                                              : 0.0;
+    // strain-rate cap of each axis: the inertial-number rate, and 2 v_wall / L (two walls per axis)
+    const double cap_rate = cap_of(g.max_inertial_number, pm);
+    const double cap_x = v_wall > 0 ? std::min(cap_rate, 2 * v_wall / lx) : cap_rate;
+    const double cap_y = v_wall > 0 ? std::min(cap_rate, 2 * v_wall / ly) : cap_rate;
     // far below the target on both axes (loose or unjammed packing, where the affine
     // stiffness grossly overestimates the modulus): compress at the cap
-    // (at a fifth of the cap once a contact network exists, to limit the overshoot at jamming)
     if (sxx < 0.5 * g.p && syy < 0.5 * g.p) {
-      const double c = network ? 0.2 * cap : cap;
-      st_.ix = -c;
-      st_.iy = -c;
-      sim_.set_box_rates(-c * lx, -c * ly);
+      st_.ix = -cap_x;
+      st_.iy = -cap_y;
+      sim_.set_box_rates(-cap_x * lx, -cap_y * ly);
       return;
     }
-    sim_.set_box_rates(servo(true, sxx, g.p, cap), servo(false, syy, g.p, cap));
+    sim_.set_box_rates(servo(true, sxx, g.p, cap_x), servo(false, syy, g.p, cap_y));
   } else {
     const double target3 = g.control == "constant_p" ? std::max(2 * g.p - syy, 0.0) : st_.sigma3_target;
     const double cap = std::max(3 * st_.strain_rate, cap_of(g.max_inertial_number, std::max(0.5 * (sxx + syy), target3)));
@@ -720,7 +751,7 @@ void Runner::write_timeseries() const {
 }
 
 namespace {
-constexpr std::uint64_t kRunnerMagic = 0x4d504c52554e3032ull;
+constexpr std::uint64_t kRunnerMagic = 0x4d504c52554e3033ull;
 template <class T>
 void put(std::ostream& o, const T& v) { o.write(reinterpret_cast<const char*>(&v), sizeof(T)); }
 template <class T>

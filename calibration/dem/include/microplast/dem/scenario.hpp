@@ -22,6 +22,11 @@ struct StageSpec {
   // isotropic: servo both axes to p, then hold until equilibrium
   double p = 5.0e3;                 ///< Pa
   double max_inertial_number = 1e-3;///< caps the servo strain rate
+  // compaction of a loose specimen (a stage that starts without a contact network, Z < 1):
+  // size-independent wall-speed caps (m/s, each wall; docs/dem.md "Preparation: wall law")
+  double wall_speed = 0;            ///< cap before the network forms (0: 0.5 sqrt(p / rho))
+  double approach_wall_speed = 0;   ///< cap from the network's formation to the end of the stage (0: max_inertial_number sqrt(p / rho))
+  double approach_coordination = 1.0; ///< Z at which the approach begins
   double stress_tolerance = 0.01;   ///< relative |sigma - target| / target to end a hold
   double unbalanced_tolerance = 5e-3; ///< unbalanced-force ratio to end a hold
   std::int64_t min_steps = 2000;
@@ -134,6 +139,7 @@ class Runner {
     double ix = 0, iy = 0;                // integral terms of the servo (strain rates)
     std::int32_t next_strain_idx = 0;     // into snapshot_strains
     std::int32_t next_qp_idx = 0;         // into snapshot_stress_ratios
+    std::int32_t compaction = 0;          // isotropic stage: 0 gas, 1 approach (network formed), 2 jammed at stage start
   } st_;
   std::vector<std::vector<double>> rows_, elgp_;
   std::vector<std::string> stage_names_;
