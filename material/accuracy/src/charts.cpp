@@ -74,6 +74,26 @@ bool rerender_patched(const std::filesystem::path& png, std::string& message) {
 
 }  // namespace
 
+Figure two_log_panel_figure(const std::string& title, int width_px, int height_px, const PanelAxes& left,
+                            const PanelAxes& right, const std::vector<std::string>& commands) {
+  Figure fig;
+  fig.title = title;
+  fig.rows = 1;
+  fig.cols = 2;
+  fig.width_px = width_px;
+  fig.height_px = height_px;
+  for (const PanelAxes& axes : {left, right}) {
+    PlotPanel panel;
+    panel.title = axes.title;
+    panel.xlabel = axes.xlabel;
+    panel.ylabel = axes.ylabel;
+    panel.logx = panel.logy = true;
+    panel.commands = commands;
+    fig.panels.push_back(panel);
+  }
+  return fig;
+}
+
 void render_or_warn(const Figure& figure, const std::filesystem::path& png) {
   std::string message;
   if (render_png(figure, png, &message)) return;
@@ -134,9 +154,6 @@ void write_work_precision_chart(const CsvTable& table, const std::filesystem::pa
 
 void plot_work_precision_chart(const CsvTable& table, const std::filesystem::path& csv,
                                const std::string& title) {
-  Figure fig;
-  fig.title = title;
-  std::replace(fig.title.begin(), fig.title.end(), '_', ' ');  // '_' is a gnuplot subscript
   // Legends from the data: the step counts and tolerances the table holds.
   double s_min = 1e300, s_max = 0, tol_min = 1e300, tol_max = 0;
   for (std::size_t i = 0; i < table.n_rows(); ++i) {
@@ -151,22 +168,20 @@ void plot_work_precision_chart(const CsvTable& table, const std::filesystem::pat
   char steps_label[64], tol_label[64];
   std::snprintf(steps_label, sizeof steps_label, "steps %.0f..%.0f", s_min, s_max);
   std::snprintf(tol_label, sizeof tol_label, "STOL %.0e..%.0e", tol_max, tol_min);
-  fig.rows = 1;
-  fig.cols = 2;
-  fig.width_px = 1500;
-  fig.height_px = 620;
+  Figure fig = two_log_panel_figure(
+      title, 1500, 620,
+      {"error against the continuum reference (what the user gets)", "CPU time per path [s]",
+       "max relative error along the path"},
+      {"largest local error of one load step (integrator only)", "CPU time per path [s]",
+       "max local relative stress error of a step"},
+      {"set key bottom left", "set format y '10^{%T}'", "set format x '10^{%T}'"});
+  std::replace(fig.title.begin(), fig.title.end(), '_', ' ');  // '_' is a gnuplot subscript
   std::set<double> explicit_steps;
   for (std::size_t i = 0; i < table.n_rows(); ++i)
     if (table.at(i, "integrator") == 1) explicit_steps.insert(table.at(i, "steps"));
   const char* colors[] = {"#2ca02c", "#9467bd", "#8c564b"};
   for (const std::string column : {"error", "error_integrator"}) {
-    PlotPanel panel;
-    panel.title = column == "error" ? "error against the continuum reference (what the user gets)"
-                                    : "largest local error of one load step (integrator only)";
-    panel.xlabel = "CPU time per path [s]";
-    panel.ylabel = column == "error" ? "max relative error along the path" : "max local relative stress error of a step";
-    panel.logx = panel.logy = true;
-    panel.commands = {"set key bottom left", "set format y '10^{%T}'", "set format x '10^{%T}'"};
+    PlotPanel& panel = fig.panels[column == "error" ? 0 : 1];
     const std::string err = "(column('" + column + "') < 1e-16 ? 1e-16 : column('" + column + "'))";
     auto filt = [&](const std::string& cond) {
       return "((" + cond + ") && column('completed') == 1 ? " + err + " : 1/0)";
@@ -192,7 +207,6 @@ void plot_work_precision_chart(const CsvTable& table, const std::filesystem::pat
                               "explicit substepping, " + std::string(tol_label) + ", " + n + " load steps", "linespoints",
                               std::string("pt 9 lc rgb '") + colors[c++ % 3] + "'"});
     }
-    fig.panels.push_back(panel);
   }
   std::filesystem::path png = csv;
   png.replace_extension(".png");

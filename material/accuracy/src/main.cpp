@@ -427,24 +427,13 @@ int run_fade_cost(const fs::path& out, const fs::path& parameters, const std::ve
   t.write(csv);
   const fs::path pcsv = out / "fade_constant_p.csv";
   path_table.write(pcsv);
-  Figure fig;
-  fig.title = "cost at the vertex q = 0 against the tip fade {/Symbol h}_{fade} (NC isotropic state, p = 50 kPa)";
-  fig.rows = 1;
-  fig.cols = 2;
-  fig.width_px = 1400;
-  fig.height_px = 600;
-  PlotPanel a;
-  a.title = "explicit substeps per increment";
-  a.xlabel = "{/Symbol h}_{fade}";
-  a.ylabel = "substeps (implicit: Newton iterations)";
-  a.logx = a.logy = true;
-  a.commands = {"set key top right font ',9'", "set format x '10^{%L}'", "set format y '10^{%L}'"};
-  PlotPanel b;
-  b.title = "reference steps per increment (GSL at 1e-11)";
-  b.xlabel = "{/Symbol h}_{fade}";
-  b.ylabel = "accepted steps";
-  b.logx = b.logy = true;
-  b.commands = {"set key top right font ',9'", "set format x '10^{%L}'", "set format y '10^{%L}'"};
+  Figure fig = two_log_panel_figure(
+      "cost at the vertex q = 0 against the tip fade {/Symbol h}_{fade} (NC isotropic state, p = 50 kPa)", 1400, 600,
+      {"explicit substeps per increment", "{/Symbol h}_{fade}", "substeps (implicit: Newton iterations)"},
+      {"reference steps per increment (GSL at 1e-11)", "{/Symbol h}_{fade}", "accepted steps"},
+      {"set key top right font ',9'", "set format x '10^{%L}'", "set format y '10^{%L}'"});
+  PlotPanel& a = fig.panels[0];
+  PlotPanel& b = fig.panels[1];
   for (std::size_t ci = 0; ci < cases.size(); ++ci) {
     std::string name = cases[ci].name;
     std::replace(name.begin(), name.end(), '_', ' ');
@@ -461,7 +450,6 @@ int run_fade_cost(const fs::path& out, const fs::path& parameters, const std::ve
     b.series.push_back({csv, "eta_fade", "(" + sel + " && column('integrator') == 0 ? column('ref_msbdf_steps') : 1/0)",
                         "msbdf, " + name, "linespoints", "dt 2"});
   }
-  fig.panels = {a, b};
   render_or_warn(fig, out / "fade_vertex_cost.png");
   return 0;
 }

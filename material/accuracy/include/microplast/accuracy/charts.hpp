@@ -36,6 +36,17 @@ void write_map_charts(const CsvTable& table, const std::filesystem::path& stem,
 /// Eq. (10) as written against the smooth form (naive_versus_smooth()).
 void write_naive_chart(const CsvTable& table, const std::filesystem::path& csv);
 
+/// Title and axis labels of one panel.
+struct PanelAxes {
+  std::string title, xlabel, ylabel;
+};
+
+/// One row of two log-log panels under one title (the work-precision and the
+/// fade-cost charts): both axes logarithmic, `commands` (key, tic format) in
+/// each panel; the caller adds the series to panels[0] and panels[1].
+Figure two_log_panel_figure(const std::string& title, int width_px, int height_px, const PanelAxes& left,
+                            const PanelAxes& right, const std::vector<std::string>& commands);
+
 /// Renders and reports (stderr) a failure of gnuplot without aborting.
 void render_or_warn(const Figure& figure, const std::filesystem::path& png);
 
