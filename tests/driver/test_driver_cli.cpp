@@ -9,9 +9,13 @@
 // modified Cam-clay (same curve, shear stage selected, strains re-zeroed).
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include <microplast/support/csv.hpp>
 
@@ -19,11 +23,31 @@ namespace {
 const std::string exe = MICROPLAST_POINT_EXE;
 const std::string src = MICROPLAST_SOURCE_DIR;
 
+// A file in TempDir() that no other test or process uses: ctest runs these
+// tests as parallel processes that share TempDir() (a shared log file let one
+// test read another's output), and two builds' suites may run at once.
+// They are removed when the test program ends.
+std::vector<std::string>& temp_files() {
+  static std::vector<std::string> files;
+  return files;
+}
+struct RemoveTempFiles : ::testing::Environment {
+  void TearDown() override {
+    std::error_code ec;
+    for (const auto& f : temp_files()) std::filesystem::remove_all(f, ec);
+  }
+};
+[[maybe_unused]] const auto* const remove_temp_files = ::testing::AddGlobalTestEnvironment(new RemoveTempFiles);
+
+std::string temp_file(const std::string& name) {
+  temp_files().push_back(::testing::TempDir() + "/driver_cli_" +
+                         ::testing::UnitTest::GetInstance()->current_test_info()->name() + "_" +
+                         std::to_string(::getpid()) + "_" + name);
+  return temp_files().back();
+}
+
 int run(const std::string& args, std::string* output) {
-  // One log per test: ctest runs these tests as parallel processes that share
-  // TempDir(), and a shared log file let one test read another's output.
-  const std::string log = ::testing::TempDir() + "/cli_out_" +
-                          ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".txt";
+  const std::string log = temp_file("out.txt");
   const int rc = std::system((exe + " " + args + " > " + log + " 2>&1").c_str());
   std::ifstream in(log);
   std::stringstream s;
@@ -34,7 +58,7 @@ int run(const std::string& args, std::string* output) {
 }  // namespace
 
 TEST(DriverCli, DrainedTriaxialOnModifiedCamClayWritesTheSchemaColumns) {
-  const std::string out = ::testing::TempDir() + "/mcc_drained.csv";
+  const std::string out = temp_file("mcc_drained.csv");
   std::string log;
   ASSERT_EQ(run("preset drained_triaxial --parameters " + src +
                     "/material/data/mcc_example.json --out " + out + " --no-png",
@@ -52,7 +76,7 @@ TEST(DriverCli, DrainedTriaxialOnModifiedCamClayWritesTheSchemaColumns) {
 }
 
 TEST(DriverCli, OutOfRangeParameterExitsOneNamingFileAndField) {
-  const std::string bad = ::testing::TempDir() + "/bad_nu.json";
+  const std::string bad = temp_file("bad_nu.json");
   std::ofstream(bad) << R"({"model": "modified_cam_clay", "parameters": {"lambda": 0.1,
     "kappa": 0.02, "M": 1.0, "nu": 0.7, "e_N": 1.2}, "initial_state": {"p0": 1e5}})";
   std::string log;
@@ -63,9 +87,9 @@ TEST(DriverCli, OutOfRangeParameterExitsOneNamingFileAndField) {
 }
 
 TEST(DriverCli, CompareWithSyntheticDemReportsZeroRmsForTheModelThatMadeIt) {
-  const std::string dir = ::testing::TempDir() + "/compare";
+  const std::string dir = temp_file("compare");
   const std::string calib = src + "/material/data/paper_calibration.json";
-  const std::string dem = ::testing::TempDir() + "/synthetic_dem.csv";
+  const std::string dem = temp_file("synthetic_dem.csv");
   std::string log;
   // "DEM" = modified Cam-clay of the calibration along the constant-p path.
   ASSERT_EQ(run("preset constant_p --parameters " + calib +
