@@ -21,10 +21,13 @@ microplast_set_warnings(microplast_dem)
 # (the code never reads the floating-point exception flags).
 # -fopenmp-simd: honours `#pragma omp simd` (reductions in the vectorised loops) also in
 # a build without OpenMP.
-target_compile_options(microplast_dem PRIVATE -fno-math-errno -fno-trapping-math -fopenmp-simd)
-# Optional machine-specific build of the DEM kernels (AVX-512/FMA on the development EPYC:
-# 1.19x faster, docs/performance.md). Off by default: such binaries do not run on older
-# CPUs, and FMA changes the rounding (results differ from a generic build in the last bits).
+# -ffp-contract=off: no fused multiply-add contraction (GCC contracts by default even in ISO
+# mode), so the kernel copies compiled for x86-64-v3/v4 (runtime dispatch, KernelIsa in
+# simulation.hpp) round exactly as the generic SSE2 code: the same results on every CPU.
+target_compile_options(microplast_dem PRIVATE -fno-math-errno -fno-trapping-math -fopenmp-simd -ffp-contract=off)
+# Optional machine-specific build of the whole DEM library. Not needed for speed any more:
+# the default build carries AVX2 and AVX-512 copies of the hot kernels and selects one at
+# run time (docs/dem_speed.md). Off by default: such binaries do not run on older CPUs.
 option(MICROPLAST_DEM_NATIVE "Build microplast_dem with -march=native" OFF)
 if(MICROPLAST_DEM_NATIVE)
   target_compile_options(microplast_dem PRIVATE -march=native)

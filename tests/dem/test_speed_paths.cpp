@@ -11,15 +11,28 @@
 //    Expected bit-identical; asserted to 1e-12 relative (of the mean contact force, of the
 //    mean |torque|, of the disk radius) after 200 steps (walls; 30 periodic), where any
 //    difference in rounding would have grown by many orders.
+//  - Runtime instruction-set dispatch (KernelIsa): every kernel copy this CPU runs
+//    (x86-64-v3 = AVX2, x86-64-v4 = AVX-512), with the scalar and the vectorised pass,
+//    gives the same state as the generic SSE2 scalar pass on the same thread count, bit for
+//    bit (EXPECT_EQ on every position, velocity, force, torque, spring, sliding flag and
+//    Love-Weber component): the copies are compiled with -ffp-contract=off (no FMA) and the
+//    vector loops have no floating-point sum reduction (the integration's max reduction is
+//    exact), so no rounding may differ. Same sheared specimens as above, walls/periodic,
+//    both dashpot schemes, 1 and 2 threads.
+//  - MICROPLAST_DEM_ISA=generic forces the generic path; an unknown value is refused with
+//    an InputError naming the variable.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "microplast/dem/contact_law.hpp"
 #include "microplast/dem/scenario.hpp"
 #include "microplast/dem/simulation.hpp"
+#include "microplast/support/error.hpp"
 
 using namespace microplast;
 using namespace microplast::dem;
@@ -87,7 +100,7 @@ const Held& held() {
 }
 
 Simulation sheared(ForceKernel kernel, Boundary boundary, bool paper_dashpots, int threads, int steps,
-                   double skin = 0.00075) {
+                   double skin = 0.00075, KernelIsa isa = KernelIsa::generic) {
   const Held& h = held();
   Material mat;
   if (!paper_dashpots) {  // the benchmark's: explicit, mass-proportional, 0.3 x Table 1
@@ -97,7 +110,14 @@ Simulation sheared(ForceKernel kernel, Boundary boundary, bool paper_dashpots, i
   }
   mat.contact.friction = 0.1;  // more sliding contacts
   Simulation sim;
+  // the level from the start (init() computes the first forces with default_kernel_isa())
+  const char* old = std::getenv("MICROPLAST_DEM_ISA");
+  const std::string saved = old ? old : "";
+  setenv("MICROPLAST_DEM_ISA", to_string(isa), 1);
   sim.init(h.x, h.y, h.r, h.box, boundary, mat, 0.1 * critical_time_step(mat, 0.0025), skin, threads);
+  if (old) setenv("MICROPLAST_DEM_ISA", saved.c_str(), 1);
+  else unsetenv("MICROPLAST_DEM_ISA");
+  EXPECT_EQ(sim.kernel_isa(), isa);
   sim.set_force_kernel(kernel);
   sim.set_box_rates(0.5 * h.box.lx(), -0.5 * h.box.ly());  // fast biaxial shear: sliding
   sim.step(steps, true);
@@ -189,4 +209,85 @@ TEST(DemSpeedPaths, TwoThreadsWithFrequentRebuildsEqualOneThread) {
     EXPECT_LE(ds, 1e-12 * fmean);
     EXPECT_LE(dx, 1e-12 * 0.0025);
   }
+}
+
+namespace {
+// Number of doubles/flags that differ between two states (0 = bit-identical up to the sign
+// of zero, which EXPECT_EQ-style == comparison does not distinguish and physics ignores).
+std::size_t state_differences(const Simulation& a, const Simulation& b) {
+  std::size_t diff = 0;
+  auto cmp = [&](double u, double v) { diff += u == v ? 0u : 1u; };
+  const auto pa = a.particles(), pb = b.particles();
+  const auto fa = a.particle_forces(), fb = b.particle_forces();
+  const auto ha = a.pair_histories(), hb = b.pair_histories();
+  if (pa.size() != pb.size() || ha.size() != hb.size()) return 1u << 30;
+  for (std::size_t k = 0; k < pa.size(); ++k) {
+    cmp(pa[k].x, pb[k].x); cmp(pa[k].y, pb[k].y);
+    cmp(pa[k].vx, pb[k].vx); cmp(pa[k].vy, pb[k].vy); cmp(pa[k].omega, pb[k].omega);
+    cmp(fa[k].fx, fb[k].fx); cmp(fa[k].fy, fb[k].fy); cmp(fa[k].torque, fb[k].torque);
+  }
+  for (std::size_t k = 0; k < ha.size(); ++k) {
+    diff += (ha[k].id_i == hb[k].id_i && ha[k].id_j == hb[k].id_j) ? 0u : 1u;
+    cmp(ha[k].h.tangential_spring, hb[k].h.tangential_spring);
+    diff += ha[k].h.sliding == hb[k].h.sliding ? 0u : 1u;
+  }
+  const Measures& ma = a.measures();
+  const Measures& mb = b.measures();
+  cmp(ma.lw_xx, mb.lw_xx); cmp(ma.lw_yy, mb.lw_yy); cmp(ma.lw_xy, mb.lw_xy);
+  cmp(ma.wall_sigma_xx, mb.wall_sigma_xx); cmp(ma.wall_sigma_yy, mb.wall_sigma_yy);
+  cmp(ma.mean_contact_force, mb.mean_contact_force); cmp(ma.elastic_energy, mb.elastic_energy);
+  cmp(ma.kinetic_energy, mb.kinetic_energy);
+  diff += ma.contacts == mb.contacts ? 0u : 1u;
+  diff += ma.sliding == mb.sliding ? 0u : 1u;
+  return diff;
+}
+}  // namespace
+
+TEST(DemSpeedPaths, EveryDispatchedKernelCopyEqualsGenericScalarBitForBit) {
+  std::vector<KernelIsa> levels;
+  for (const KernelIsa isa : {KernelIsa::x86_64_v3, KernelIsa::x86_64_v4})
+    if (kernel_isa_supported(isa)) levels.push_back(isa);
+  if (levels.empty()) GTEST_SKIP() << "this CPU or build has no kernel copy besides generic";
+  int compared = 0;
+  for (const Boundary b : {Boundary::walls, Boundary::periodic})
+    for (const bool paper : {true, false})
+      for (const int threads : {1, 2}) {
+        const int steps = b == Boundary::walls ? 200 : 30;
+        const Simulation ref = sheared(ForceKernel::scalar, b, paper, threads, steps, 0.00075, KernelIsa::generic);
+        ASSERT_EQ(ref.kernel_isa(), KernelIsa::generic);
+        ASSERT_GT(ref.measures().contacts, 100);
+        EXPECT_GT(ref.measures().sliding, ref.measures().contacts / 50);  // > 2 % sliding
+        for (const KernelIsa isa : levels)
+          for (const ForceKernel kernel : {ForceKernel::scalar, ForceKernel::vectorised}) {
+            const Simulation got = sheared(kernel, b, paper, threads, steps, 0.00075, isa);
+            ASSERT_EQ(got.kernel_isa(), isa);
+            SCOPED_TRACE(std::string(to_string(b)) + (paper ? " implicit absolute" : " explicit mass-proportional") +
+                         ", " + to_string(isa) + (kernel == ForceKernel::vectorised ? " vectorised" : " scalar") +
+                         " on " + std::to_string(threads) + " thread(s)");
+            EXPECT_EQ(state_differences(ref, got), 0u);
+            ++compared;
+          }
+      }
+  EXPECT_EQ(compared, 8 * 2 * static_cast<int>(levels.size()));
+}
+
+TEST(DemSpeedPaths, EnvironmentVariableSelectsTheKernelLevel) {
+  const char* old = std::getenv("MICROPLAST_DEM_ISA");
+  const std::string saved = old ? old : "";
+  setenv("MICROPLAST_DEM_ISA", "generic", 1);
+  EXPECT_EQ(default_kernel_isa(), KernelIsa::generic);
+  const Simulation forced = sheared(ForceKernel::scalar, Boundary::periodic, true, 1, 1);
+  EXPECT_EQ(forced.kernel_isa(), KernelIsa::generic);
+  setenv("MICROPLAST_DEM_ISA", "auto", 1);
+  EXPECT_EQ(default_kernel_isa(), best_kernel_isa());
+  setenv("MICROPLAST_DEM_ISA", "avx9", 1);
+  try {
+    (void)default_kernel_isa();
+    ADD_FAILURE() << "MICROPLAST_DEM_ISA=avx9 was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "MICROPLAST_DEM_ISA");
+    EXPECT_NE(std::string(e.what()).find("generic, x86-64-v3, x86-64-v4"), std::string::npos) << e.what();
+  }
+  if (old) setenv("MICROPLAST_DEM_ISA", saved.c_str(), 1);
+  else unsetenv("MICROPLAST_DEM_ISA");
 }

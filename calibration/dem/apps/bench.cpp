@@ -1,5 +1,9 @@
 // microplast-dem-bench <packing.txt> <steps> [--threads N] [--mode biaxial|static]
 //                      [--skin-factor 0.15] [--damping-factor 0.3] [--warmup 2000] [--profile]
+//                      [--kernel scalar|vectorised] [--isa auto|generic|x86-64-v3|x86-64-v4]
+// --isa: instruction-set level of the force and integration kernels (default auto: the
+// environment variable MICROPLAST_DEM_ISA if set, else the highest level the CPU runs;
+// generic = the SSE2 code any x86-64 runs). The level used is printed as isa=<name>.
 // --profile: wall time per phase of the step (integration, neighbour rebuild, forces) and
 // the CPU time of the process (on a loaded machine the CPU time per particle-step is the
 // steadier figure for one thread; the wall time is what the ratio to LAMMPS uses).
@@ -40,7 +44,8 @@ int main(int argc, char** argv) {
   try {
     if (argc < 3) {
       std::cerr << "usage: microplast-dem-bench <packing.txt> <steps> [--threads N] [--mode biaxial|static]"
-                   " [--skin-factor f] [--damping-factor f] [--warmup n] [--profile] [--kernel scalar|vectorised]\n";
+                   " [--skin-factor f] [--damping-factor f] [--warmup n] [--profile] [--kernel scalar|vectorised]"
+                   " [--isa auto|generic|x86-64-v3|x86-64-v4]\n";
       return 2;
     }
     const std::string file = argv[1];
@@ -52,6 +57,7 @@ int main(int argc, char** argv) {
     long long warmup = 2000;
     bool profile = false;
     ForceKernel kernel = ForceKernel::scalar;
+    std::string isa_name = "auto";
     for (int a = 3; a < argc; ++a) {
       const std::string k = argv[a];
       auto next = [&]() -> std::string {
@@ -70,6 +76,7 @@ int main(int argc, char** argv) {
         else if (v == "scalar") kernel = ForceKernel::scalar;
         else throw InputError("command line", "--kernel", "scalar or vectorised");
       }
+      else if (k == "--isa") isa_name = next();
       else throw InputError("command line", k, "unknown option");
     }
     if (threads < 1 || threads > 64) throw InputError("command line", "--threads", "allowed range 1..64");
@@ -89,6 +96,13 @@ int main(int argc, char** argv) {
     Simulation sim;
     sim.init(p.x, p.y, p.r, p.box, p.has_boundary ? p.boundary : Boundary::periodic, mat, dt, skinf * 2 * rmin, threads);
     sim.set_force_kernel(kernel);
+    if (isa_name != "auto") {
+      const KernelIsa isa = parse_kernel_isa(isa_name, "command line", "--isa");
+      if (!kernel_isa_supported(isa))
+        throw InputError("command line", "--isa",
+                         isa_name + " is not supported by this CPU or build (highest: " + to_string(best_kernel_isa()) + ")");
+      sim.set_kernel_isa(isa);
+    }
     const double target = 1.0e5, tau = 1e-3, modulus = 1e9;
     auto servo = [&](bool both) {
       const double sx = sim.sigma_xx(), sy = sim.sigma_yy();
@@ -128,7 +142,8 @@ int main(int argc, char** argv) {
     stats("STATS_AFTER", sim);
     const double ns = std::chrono::duration<double, std::nano>(t1 - t0).count();
     const double ps = static_cast<double>(steps) * static_cast<double>(sim.size());
-    std::printf("kernel=%s\n", kernel == ForceKernel::vectorised ? "vectorised" : "scalar");
+    std::printf("kernel=%s isa=%s\n", kernel == ForceKernel::vectorised ? "vectorised" : "scalar",
+                to_string(sim.kernel_isa()));
     std::printf("threads=%d steps=%lld particles=%zu wall_s=%.4f cpu_s=%.4f\n", threads, steps, sim.size(), ns * 1e-9, c1 - c0);
     std::printf("cpu_ns_per_particle_step=%.4f\n", (c1 - c0) * 1e9 / ps);
     if (profile) {

@@ -3,12 +3,15 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <istream>
 #include <numbers>
 #include <ostream>
 #include <stdexcept>
 #include <type_traits>
+
+#include "microplast/support/error.hpp"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -17,6 +20,59 @@
 namespace microplast::dem {
 
 const char* to_string(Boundary b) { return b == Boundary::walls ? "walls" : "periodic"; }
+
+// ---------------------------------------------------------------------------
+// instruction-set levels of the kernels (runtime dispatch)
+// ---------------------------------------------------------------------------
+
+const char* to_string(KernelIsa isa) {
+  switch (isa) {
+    case KernelIsa::x86_64_v3: return "x86-64-v3";
+    case KernelIsa::x86_64_v4: return "x86-64-v4";
+    default: return "generic";
+  }
+}
+
+KernelIsa parse_kernel_isa(const std::string& name, const std::string& source, const std::string& field) {
+  if (name == "generic") return KernelIsa::generic;
+  if (name == "x86-64-v3") return KernelIsa::x86_64_v3;
+  if (name == "x86-64-v4") return KernelIsa::x86_64_v4;
+  throw InputError(source, field, "'" + name + "' is not one of generic, x86-64-v3, x86-64-v4");
+}
+
+bool kernel_isa_supported(KernelIsa isa) {
+  if (isa == KernelIsa::generic) return true;
+#if MICROPLAST_DEM_ISA_DISPATCH
+  __builtin_cpu_init();
+  if (isa == KernelIsa::x86_64_v3) return __builtin_cpu_supports("x86-64-v3");
+  if (isa == KernelIsa::x86_64_v4) return __builtin_cpu_supports("x86-64-v4");
+#endif
+  return false;
+}
+
+KernelIsa best_kernel_isa() {
+  if (kernel_isa_supported(KernelIsa::x86_64_v4)) return KernelIsa::x86_64_v4;
+  if (kernel_isa_supported(KernelIsa::x86_64_v3)) return KernelIsa::x86_64_v3;
+  return KernelIsa::generic;
+}
+
+KernelIsa default_kernel_isa() {
+  const char* env = std::getenv("MICROPLAST_DEM_ISA");
+  if (env == nullptr || *env == '\0' || std::string(env) == "auto") return best_kernel_isa();
+  const KernelIsa isa = parse_kernel_isa(env, "environment", "MICROPLAST_DEM_ISA");
+  if (!kernel_isa_supported(isa))
+    throw InputError("environment", "MICROPLAST_DEM_ISA",
+                     std::string(to_string(isa)) + " is not supported by this CPU or build (highest: " +
+                         to_string(best_kernel_isa()) + "; allowed: auto, generic, x86-64-v3, x86-64-v4)");
+  return isa;
+}
+
+void Simulation::set_kernel_isa(KernelIsa isa) {
+  if (!kernel_isa_supported(isa))
+    throw std::invalid_argument(std::string("Simulation::set_kernel_isa: ") + to_string(isa) +
+                                " is not supported by this CPU or build (highest: " + to_string(best_kernel_isa()) + ")");
+  isa_ = isa;
+}
 
 namespace {
 constexpr double kPi = std::numbers::pi;
@@ -110,6 +166,7 @@ void Simulation::init(std::vector<double> x, std::vector<double> y, std::vector<
   dt_ = dt;
   skin_ = skin;
   threads_ = std::max(1, threads);
+  isa_ = default_kernel_isa();
   vx_.assign(n, 0.0);
   vy_.assign(n, 0.0);
   w_.assign(n, 0.0);
@@ -418,8 +475,14 @@ void Simulation::compute_pair_range(std::size_t row_begin, std::size_t row_end, 
   const bool per = boundary_ == Boundary::periodic;
   const bool split = scratch != nullptr;
   auto run = [&](auto vec, auto periodic, auto sp) {
-    compute_pair_range_impl<Diag, Implicit, decltype(periodic)::value, decltype(vec)::value, decltype(sp)::value>(
-        row_begin, row_end, scratch, acc);
+    constexpr bool P = decltype(periodic)::value, V = decltype(vec)::value, S = decltype(sp)::value;
+    switch (isa_) {
+#if MICROPLAST_DEM_ISA_DISPATCH
+      case KernelIsa::x86_64_v4: pair_range_v4<Diag, Implicit, P, V, S>(row_begin, row_end, scratch, acc); return;
+      case KernelIsa::x86_64_v3: pair_range_v3<Diag, Implicit, P, V, S>(row_begin, row_end, scratch, acc); return;
+#endif
+      default: pair_range_generic<Diag, Implicit, P, V, S>(row_begin, row_end, scratch, acc);
+    }
   };
   using T = std::true_type;
   using F = std::false_type;
@@ -432,8 +495,25 @@ void Simulation::compute_pair_range(std::size_t row_begin, std::size_t row_end, 
   }
 }
 
+// The copies of the force pass per instruction-set level: the same source (the body and
+// the passes it calls are always inlined), compiled for SSE2, AVX2 and AVX-512.
 template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
-void Simulation::compute_pair_range_impl(std::size_t row_begin, std::size_t row_end, double* scratch, Measures& acc) {
+void Simulation::pair_range_generic(std::size_t row_begin, std::size_t row_end, double* scratch, Measures& acc) {
+  compute_pair_range_impl<Diag, Implicit, Periodic, Vectorised, Split>(row_begin, row_end, scratch, acc);
+}
+template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
+MICROPLAST_DEM_TARGET_V3 void Simulation::pair_range_v3(std::size_t row_begin, std::size_t row_end, double* scratch,
+                                                        Measures& acc) {
+  compute_pair_range_impl<Diag, Implicit, Periodic, Vectorised, Split>(row_begin, row_end, scratch, acc);
+}
+template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
+MICROPLAST_DEM_TARGET_V4 void Simulation::pair_range_v4(std::size_t row_begin, std::size_t row_end, double* scratch,
+                                                        Measures& acc) {
+  compute_pair_range_impl<Diag, Implicit, Periodic, Vectorised, Split>(row_begin, row_end, scratch, acc);
+}
+
+template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
+[[gnu::always_inline]] inline void Simulation::compute_pair_range_impl(std::size_t row_begin, std::size_t row_end, double* scratch, Measures& acc) {
   // Pass 1 over every list entry of the rows of this range: distance test only; the
   // touching entries are appended to the compact list of this range's slice of the
   // act_* arrays (branch-free: every entry is written at slot m, m advances only when
@@ -494,7 +574,11 @@ void Simulation::compute_pair_range_impl(std::size_t row_begin, std::size_t row_
       AM[m] = PM[k];
     }
     m += touch ? 1u : 0u;
-    if (!touch & (H[k].touching != 0)) H[k] = ContactHistory{};  // just separated (rare)
+    // just separated (rare): one well-predicted test on an integer (written as `!touch &&
+    // H[k].touching`, the AVX2 copy branched on the touching flag first - a coin toss in a
+    // dense packing)
+    const std::uint32_t separated = static_cast<std::uint32_t>(!touch) & H[k].touching;
+    if (separated != 0) H[k] = ContactHistory{};
     if constexpr (Diag) {
       pair_fn_[static_cast<std::size_t>(k)] = 0;
       pair_ft_[static_cast<std::size_t>(k)] = 0;
@@ -525,13 +609,6 @@ inline ForceTargets targets_of(std::size_t j, std::size_t lo, std::size_t span, 
   return own;
 }
 }  // namespace
-
-void Simulation::ContactPassSums::add_love_weber(double dx, double dy, double Fx, double Fy, std::uint32_t slides) {
-  sxx += dx * Fx;
-  syy += dy * Fy;
-  sxy += 0.5 * (dx * Fy + dy * Fx);
-  sliding += slides;
-}
 
 void Simulation::ContactPassSums::add_to(Measures& acc, std::size_t contacts) const {
   acc.lw_xx += sxx;
@@ -564,7 +641,7 @@ void Simulation::diagnose_contact(ContactPassSums& sums, const DiagnosticContact
 }
 
 template <bool Diag, bool Implicit, bool Periodic, bool Split>
-void Simulation::contact_pass_scalar(std::size_t m, double* scratch, std::size_t lo, std::size_t hi, Measures& acc,
+[[gnu::always_inline]] inline void Simulation::contact_pass_scalar(std::size_t m, double* scratch, std::size_t lo, std::size_t hi, Measures& acc,
                                      std::size_t base) {
   // Default pass: one scalar loop, linear_contact_force() per touching pair, forces
   // scattered to both disks as they are computed (disk i is always this thread's, j
@@ -653,7 +730,7 @@ namespace {
 // restrict-qualified parameters: with the same loop over local restrict pointers (in the
 // member function, or copied from a struct) GCC 12 did not vectorise it.
 template <bool Implicit>
-void contact_law_on_compact_list(std::size_t m, const double* __restrict DX, const double* __restrict DY,
+[[gnu::always_inline]] inline void contact_law_on_compact_list(std::size_t m, const double* __restrict DX, const double* __restrict DY,
                                  const double* __restrict RS, const double* __restrict DVX,
                                  const double* __restrict DVY, const double* __restrict WI,
                                  const double* __restrict WJ,
@@ -692,7 +769,7 @@ void contact_law_on_compact_list(std::size_t m, const double* __restrict DX, con
 }  // namespace
 
 template <bool Diag, bool Implicit, bool Periodic, bool Split>
-void Simulation::contact_pass_vectorised(std::size_t m, double* scratch, std::size_t lo, std::size_t hi,
+[[gnu::always_inline]] inline void Simulation::contact_pass_vectorised(std::size_t m, double* scratch, std::size_t lo, std::size_t hi,
                                          Measures& acc, std::size_t base) {
   // Pass 2: the contact law on the compact list, one branch-free loop over contact slots
   // (velocities gathered by index, everything else unit-stride), results kept per slot.
@@ -966,7 +1043,7 @@ namespace {
 // rebuild. A free function with restrict-qualified parameters and branch-free selects, so
 // that GCC vectorises it (2 disks per SSE2 register; -fopt-info-vec-optimized reports it).
 template <bool Implicit, bool Periodic>
-double integrate_kernel(std::size_t n, double* __restrict VX, double* __restrict VY, double* __restrict W,
+[[gnu::always_inline]] inline double integrate_kernel(std::size_t n, double* __restrict VX, double* __restrict VY, double* __restrict W,
                         double* __restrict X, double* __restrict Y, double* __restrict FX, double* __restrict FY,
                         double* __restrict TQ, double* __restrict PXX, double* __restrict PYY, double* __restrict PXY,
                         double* __restrict PR, double* __restrict UX, double* __restrict UY,
@@ -1017,7 +1094,30 @@ double integrate_kernel(std::size_t n, double* __restrict VX, double* __restrict
 }  // namespace
 
 template <bool Implicit, bool Pending, bool Periodic>
-double Simulation::integrate_range(std::size_t begin, std::size_t end, const CellMap& cm) {
+double Simulation::integrate_range_generic(std::size_t begin, std::size_t end, const CellMap& cm) {
+  return integrate_range<Implicit, Pending, Periodic>(begin, end, cm);
+}
+template <bool Implicit, bool Pending, bool Periodic>
+MICROPLAST_DEM_TARGET_V3 double Simulation::integrate_range_v3(std::size_t begin, std::size_t end, const CellMap& cm) {
+  return integrate_range<Implicit, Pending, Periodic>(begin, end, cm);
+}
+template <bool Implicit, bool Pending, bool Periodic>
+MICROPLAST_DEM_TARGET_V4 double Simulation::integrate_range_v4(std::size_t begin, std::size_t end, const CellMap& cm) {
+  return integrate_range<Implicit, Pending, Periodic>(begin, end, cm);
+}
+template <bool Implicit, bool Pending, bool Periodic>
+double Simulation::integrate_range_isa(std::size_t begin, std::size_t end, const CellMap& cm) {
+  switch (isa_) {
+#if MICROPLAST_DEM_ISA_DISPATCH
+    case KernelIsa::x86_64_v4: return integrate_range_v4<Implicit, Pending, Periodic>(begin, end, cm);
+    case KernelIsa::x86_64_v3: return integrate_range_v3<Implicit, Pending, Periodic>(begin, end, cm);
+#endif
+    default: return integrate_range_generic<Implicit, Pending, Periodic>(begin, end, cm);
+  }
+}
+
+template <bool Implicit, bool Pending, bool Periodic>
+[[gnu::always_inline]] inline double Simulation::integrate_range(std::size_t begin, std::size_t end, const CellMap& cm) {
   // One flat loop per variant (no per-particle branches, no calls): adds the other
   // threads' partial sums (Pending), solves the implicit dashpot block or the explicit
   // update, moves the disk, clears the accumulators; returns the largest squared
@@ -1088,11 +1188,11 @@ double Simulation::integrate_rows(int t, const CellMap& cm) {
   const std::size_t ut = static_cast<std::size_t>(t);
   const std::size_t b = threads_ == 1 ? 0 : split_[ut], e = threads_ == 1 ? x_.size() : split_[ut + 1];
   if (per) {
-    if (implicit) return pending ? integrate_range<true, true, true>(b, e, cm) : integrate_range<true, false, true>(b, e, cm);
-    return pending ? integrate_range<false, true, true>(b, e, cm) : integrate_range<false, false, true>(b, e, cm);
+    if (implicit) return pending ? integrate_range_isa<true, true, true>(b, e, cm) : integrate_range_isa<true, false, true>(b, e, cm);
+    return pending ? integrate_range_isa<false, true, true>(b, e, cm) : integrate_range_isa<false, false, true>(b, e, cm);
   }
-  if (implicit) return pending ? integrate_range<true, true, false>(b, e, cm) : integrate_range<true, false, false>(b, e, cm);
-  return pending ? integrate_range<false, true, false>(b, e, cm) : integrate_range<false, false, false>(b, e, cm);
+  if (implicit) return pending ? integrate_range_isa<true, true, false>(b, e, cm) : integrate_range_isa<true, false, false>(b, e, cm);
+  return pending ? integrate_range_isa<false, true, false>(b, e, cm) : integrate_range_isa<false, false, false>(b, e, cm);
 }
 
 void Simulation::integrate_finish(const CellMap& cm, double dmax2) {
@@ -1386,6 +1486,7 @@ void Simulation::load(std::istream& in) {
   get(in, gx_); get(in, gy_); get(in, rotation_locked_); get_vec(in, pos_of_id_);
   get_vec(in, ux_); get_vec(in, uy_); get(in, max_disp2_); get_vec(in, split_);
   get(in, avg_);
+  isa_ = default_kernel_isa();
   size_compact_list();
   fill_pair_meff();
   fill_scratch_ranges();

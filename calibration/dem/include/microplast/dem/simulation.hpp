@@ -12,6 +12,18 @@
 
 #include "microplast/dem/contact_law.hpp"
 
+// Target attributes of the kernel copies (KernelIsa); empty where the build has only the
+// generic path.
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define MICROPLAST_DEM_ISA_DISPATCH 1
+#define MICROPLAST_DEM_TARGET_V3 __attribute__((target("arch=x86-64-v3")))
+#define MICROPLAST_DEM_TARGET_V4 __attribute__((target("arch=x86-64-v4")))
+#else
+#define MICROPLAST_DEM_ISA_DISPATCH 0
+#define MICROPLAST_DEM_TARGET_V3
+#define MICROPLAST_DEM_TARGET_V4
+#endif
+
 namespace microplast::dem {
 
 enum class Boundary { walls, periodic };
@@ -36,6 +48,31 @@ enum class DampingReference { absolute, mass_proportional };
 ///               loads of the compact list cost more than the vector arithmetic saves,
 ///               since SSE2 has no gather. Kept as the tested alternative.
 enum class ForceKernel { scalar, vectorised };
+
+/// Instruction set the hot kernels (force pass, integration) run with. The library is built
+/// for generic x86-64 (SSE2) and carries, on x86-64 with GCC or Clang, copies of the kernels
+/// compiled for the x86-64-v3 (AVX2, FMA, BMI2) and x86-64-v4 (AVX-512 F/BW/CD/DQ/VL) levels;
+/// Simulation::init() picks the highest level the CPU supports (default_kernel_isa()). Every
+/// copy is compiled with -ffp-contract=off (no fused multiply-add) and the vector loops have no
+/// floating-point sum reduction, so all levels give the same results to the last bit
+/// (tests/dem/test_speed_paths.cpp).
+///  generic   : SSE2 only (what the library is compiled for; runs on any x86-64)
+///  x86_64_v3 : AVX2 copies
+///  x86_64_v4 : AVX-512 copies
+enum class KernelIsa { generic, x86_64_v3, x86_64_v4 };
+/// "generic", "x86-64-v3", "x86-64-v4".
+const char* to_string(KernelIsa isa);
+/// Parses the names of to_string(); throws InputError(source, field, allowed values) otherwise.
+KernelIsa parse_kernel_isa(const std::string& name, const std::string& source, const std::string& field);
+/// Whether this build carries the level and this CPU can run it (generic: always).
+bool kernel_isa_supported(KernelIsa isa);
+/// The highest supported level.
+KernelIsa best_kernel_isa();
+/// The level Simulation::init() and load() select: the environment variable
+/// MICROPLAST_DEM_ISA (auto | generic | x86-64-v3 | x86-64-v4; unset or auto: best_kernel_isa())
+/// - so that any program, e.g. microplast-dem, can be forced onto the generic path. Throws
+/// InputError for another value or a level this CPU cannot run.
+KernelIsa default_kernel_isa();
 
 struct Material {
   ContactParams contact;                  ///< k_n, k_s, tan(phi_mu)
@@ -114,6 +151,11 @@ class Simulation {
   /// Force-pass implementation (not part of a checkpoint; scalar by default).
   void set_force_kernel(ForceKernel k) { kernel_ = k; }
   ForceKernel force_kernel() const { return kernel_; }
+  /// Instruction-set level of the kernels (not part of a checkpoint; init() and load() set
+  /// default_kernel_isa(), call this after them to override). Throws std::invalid_argument
+  /// for a level kernel_isa_supported() refuses.
+  void set_kernel_isa(KernelIsa isa);
+  KernelIsa kernel_isa() const { return isa_; }
   /// Lock rotations (tests of sliding without rolling).
   void set_rotation_locked(bool locked) { rotation_locked_ = locked; }
   /// Sets the velocity of the disk with stable id `id`.
@@ -194,6 +236,15 @@ class Simulation {
   void compute_pair_range(std::size_t row_begin, std::size_t row_end, double* scratch, Measures& acc);
   template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
   void compute_pair_range_impl(std::size_t row_begin, std::size_t row_end, double* scratch, Measures& acc);
+  // copies of compute_pair_range_impl per instruction-set level (kernel_isa())
+  template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
+  void pair_range_generic(std::size_t row_begin, std::size_t row_end, double* scratch, Measures& acc);
+  template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
+  MICROPLAST_DEM_TARGET_V3 void pair_range_v3(std::size_t row_begin, std::size_t row_end, double* scratch,
+                                              Measures& acc);
+  template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
+  MICROPLAST_DEM_TARGET_V4 void pair_range_v4(std::size_t row_begin, std::size_t row_end, double* scratch,
+                                              Measures& acc);
   template <bool Diag, bool Implicit>
   void compute_wall_forces(Measures& acc);
   void integrate();
@@ -203,6 +254,14 @@ class Simulation {
   void integrate_finish(const CellMap& cm, double dmax2);
   template <bool Implicit, bool Pending, bool Periodic>
   double integrate_range(std::size_t begin, std::size_t end, const CellMap& cm);
+  template <bool Implicit, bool Pending, bool Periodic>
+  double integrate_range_isa(std::size_t begin, std::size_t end, const CellMap& cm);
+  template <bool Implicit, bool Pending, bool Periodic>
+  double integrate_range_generic(std::size_t begin, std::size_t end, const CellMap& cm);
+  template <bool Implicit, bool Pending, bool Periodic>
+  MICROPLAST_DEM_TARGET_V3 double integrate_range_v3(std::size_t begin, std::size_t end, const CellMap& cm);
+  template <bool Implicit, bool Pending, bool Periodic>
+  MICROPLAST_DEM_TARGET_V4 double integrate_range_v4(std::size_t begin, std::size_t end, const CellMap& cm);
   void reduce_scratch();
   void maybe_rebuild();
   double rebuild_strain_margin() const;
@@ -215,7 +274,14 @@ class Simulation {
   struct ContactPassSums {
     double sxx = 0, syy = 0, sxy = 0, kxx = 0, kyy = 0, fsum = 0, epot = 0;
     std::int64_t sliding = 0;
-    void add_love_weber(double dx, double dy, double Fx, double Fy, std::uint32_t slides);
+    // (inline: it is called per contact in the hot loop of every kernel copy)
+    [[gnu::always_inline]] inline void add_love_weber(double dx, double dy, double Fx, double Fy,
+                                                      std::uint32_t slides) {
+      sxx += dx * Fx;
+      syy += dy * Fy;
+      sxy += 0.5 * (dx * Fy + dy * Fx);
+      sliding += slides;
+    }
     void add_to(Measures& acc, std::size_t contacts) const;
   };
   /// One contact on a diagnostic step: list entry k, disks i and j, forces, branch vector,
@@ -259,6 +325,7 @@ class Simulation {
   std::vector<double> act_fx_, act_fy_, act_ft_, act_fn_;  // force on j, f_t, f_n
   std::vector<double> act_pxx_, act_pyy_, act_pxy_, act_ps_;  // implicit dashpot terms
   ForceKernel kernel_ = ForceKernel::scalar;
+  KernelIsa isa_ = KernelIsa::generic;
   std::vector<std::int32_t> row_of_;            // first disk (row) of every entry
   std::vector<double> x0_, y0_;                 // positions at last rebuild
   Box box0_;                                    // box at last rebuild
