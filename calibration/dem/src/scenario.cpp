@@ -522,15 +522,17 @@ void Runner::control_step() {
     //   gas (Z < approach_coordination): wall_speed, default 0.5 sqrt(p/rho) (the kinetic
     //     pressure of the gas on the walls, ~ rho phi v^2, stays near a tenth of the target);
     //   approach (from the first Z >= approach_coordination to the end of the stage, also if the
-    //     network is lost again): approach_wall_speed, default I sqrt(p/rho) with I =
-    //     max_inertial_number, i.e. the wall moves against its first disk layer at the stage's
-    //     inertial number.
+    //     network is lost again): approach_wall_speed, default 3 I sqrt(p/rho) with I =
+    //     max_inertial_number (0.041 m/s for the preparation to 5 kPa at I = 1e-2), i.e. the wall
+    //     moves against its first disk layer at three times the stage's inertial number. Slower
+    //     approaches give looser specimens (500 disks: e0 0.2388 at 0.0136 m/s, 0.2304 at
+    //     0.04 m/s) and cost steps in proportion to the box (docs/dem.md).
     // A stage that starts on a contact network (every stage after the preparation) is not capped
     // in m/s: its rate is set by the inertial number alone.
     if (st_.compaction == 0 && z >= g.approach_coordination) st_.compaction = 1;
     const double u = std::sqrt(g.p / rho);
     const double v_wall = st_.compaction == 0 ? (g.wall_speed > 0 ? g.wall_speed : 0.5 * u)
-                        : st_.compaction == 1 ? (g.approach_wall_speed > 0 ? g.approach_wall_speed : g.max_inertial_number * u)
+                        : st_.compaction == 1 ? (g.approach_wall_speed > 0 ? g.approach_wall_speed : 3 * g.max_inertial_number * u)
                                               : 0.0;
     // strain-rate cap of each axis: the inertial-number rate, and 2 v_wall / L (two walls per axis)
     const double cap_rate = cap_of(g.max_inertial_number, pm);
