@@ -3,3 +3,4 @@ microplast_add_gtest(test_dem_physics SOURCES test_physics.cpp LIBS microplast_d
 microplast_add_gtest(test_dem_scenario SOURCES test_scenario.cpp LIBS microplast_dem LABELS dem)
 microplast_add_gtest(test_dem_preparation SOURCES test_preparation.cpp LIBS microplast_dem LABELS dem)
 microplast_add_gtest(test_dem_speed_paths SOURCES test_speed_paths.cpp LIBS microplast_dem LABELS dem)
+microplast_add_gtest(test_dem_compaction SOURCES test_compaction.cpp LIBS microplast_dem LABELS dem)

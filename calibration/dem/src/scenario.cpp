@@ -184,7 +184,7 @@ Scenario parse_scenario(const json& j, const std::string& file) {
       r.check_keys(st, w, {"type", "name", "p", "max_inertial_number", "stress_tolerance", "unbalanced_tolerance",
                            "min_steps", "max_steps", "snapshot", "friction_angle_deg", "wall_friction_angle_deg",
                            "reset_strain", "output_interval", "servo_gain", "wall_speed", "approach_wall_speed",
-                           "approach_coordination"});
+                           "approach_void_ratio"});
     else
       r.check_keys(st, w, {"type", "name", "control", "p", "sigma_3", "axial_strain", "inertial_number", "strain_rate",
                            "snapshot_interval", "snapshot_strains", "snapshot_stress_ratios", "snapshot_start",
@@ -197,7 +197,7 @@ Scenario parse_scenario(const json& j, const std::string& file) {
     g.max_inertial_number = r.num(st, w, "max_inertial_number", g.type == "isotropic" ? 1e-3 : 1e-2, 0, 1, true);
     g.wall_speed = r.num(st, w, "wall_speed", 0.0, 0, 100);
     g.approach_wall_speed = r.num(st, w, "approach_wall_speed", 0.0, 0, 100);
-    g.approach_coordination = r.num(st, w, "approach_coordination", 1.0, 0, 6, true);
+    g.approach_void_ratio = r.num(st, w, "approach_void_ratio", 0.35, 0, 10, true);
     g.stress_tolerance = r.num(st, w, "stress_tolerance", 0.01, 0, 1, true);
     g.unbalanced_tolerance = r.num(st, w, "unbalanced_tolerance", 5e-3, 0, 1, true);
     g.min_steps = r.integer(st, w, "min_steps", 2000, 0, std::int64_t{1} << 40);
@@ -453,9 +453,8 @@ void Runner::begin_stage() {
   st_.next_snapshot = g.snapshot_interval;
   st_.next_strain_idx = 0;
   st_.next_qp_idx = 0;
-  // a stage that starts without a contact network compacts a gas: wall-speed caps apply
-  st_.compaction = 2.0 * static_cast<double>(sim_.measures().contacts) / static_cast<double>(sim_.size()) <
-                           g.approach_coordination ? 0 : 2;
+  // a stage that starts without a contact network (Z < 1) compacts a gas: wall-speed caps apply
+  st_.compaction = 2.0 * static_cast<double>(sim_.measures().contacts) / static_cast<double>(sim_.size()) < 1.0 ? 0 : 2;
   if (g.type == "shear") {
     const double p_ref = g.control == "constant_p" ? g.p : (g.sigma_3 > 0 ? g.sigma_3 : sim_.sigma_xx());
     st_.sigma3_target = g.control == "constant_sigma3" ? (g.sigma_3 > 0 ? g.sigma_3 : sim_.sigma_xx()) : 0.0;
@@ -519,17 +518,19 @@ void Runner::control_step() {
     // disks at jamming then grows with it (session 3: overshoot 68 / 57 / 167 / 1458 kPa at
     // 500 / 1500 / 5651 / 20000 disks for a 5 kPa target, limit cycle at 20000). So the speed of
     // each wall is capped in m/s, a particle-scale speed independent of the box:
-    //   gas (Z < approach_coordination): wall_speed, default 0.5 sqrt(p/rho) (the kinetic
+    //   gas (e > approach_void_ratio): wall_speed, default 0.5 sqrt(p/rho) (the kinetic
     //     pressure of the gas on the walls, ~ rho phi v^2, stays near a tenth of the target);
-    //   approach (from the first Z >= approach_coordination to the end of the stage, also if the
-    //     network is lost again): approach_wall_speed, default 3 I sqrt(p/rho) with I =
+    //   approach (from the first e <= approach_void_ratio, default 0.35, to the end of the
+    //     stage, also if the packing loosens again): approach_wall_speed, default 3 I sqrt(p/rho) with I =
     //     max_inertial_number (0.041 m/s for the preparation to 5 kPa at I = 1e-2), i.e. the wall
     //     moves against its first disk layer at three times the stage's inertial number. Slower
     //     approaches give looser specimens (500 disks: e0 0.2388 at 0.0136 m/s, 0.2304 at
     //     0.04 m/s) and cost steps in proportion to the box (docs/dem.md).
     // A stage that starts on a contact network (every stage after the preparation) is not capped
     // in m/s: its rate is set by the inertial number alone.
-    if (st_.compaction == 0 && z >= g.approach_coordination) st_.compaction = 1;
+    // The trigger is the void ratio, not the coordination: in a large box the walls sweep the gas
+    // into dense layers, so Z >= 1 is reached long before jamming (20000 disks: at e = 0.65).
+    if (st_.compaction == 0 && sim_.void_ratio() <= g.approach_void_ratio) st_.compaction = 1;
     const double u = std::sqrt(g.p / rho);
     const double v_wall = st_.compaction == 0 ? (g.wall_speed > 0 ? g.wall_speed : 0.5 * u)
                         : st_.compaction == 1 ? (g.approach_wall_speed > 0 ? g.approach_wall_speed : 3 * g.max_inertial_number * u)

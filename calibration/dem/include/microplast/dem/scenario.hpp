@@ -26,7 +26,7 @@ struct StageSpec {
   // size-independent wall-speed caps (m/s, each wall; docs/dem.md "Preparation: wall law")
   double wall_speed = 0;            ///< cap before the network forms (0: 0.5 sqrt(p / rho))
   double approach_wall_speed = 0;   ///< cap from the network's formation to the end of the stage (0: 3 max_inertial_number sqrt(p / rho))
-  double approach_coordination = 1.0; ///< Z at which the approach begins
+  double approach_void_ratio = 0.35;  ///< e at which the approach begins (the gas jams near 0.23-0.25)
   double stress_tolerance = 0.01;   ///< relative |sigma - target| / target to end a hold
   double unbalanced_tolerance = 5e-3; ///< unbalanced-force ratio to end a hold
   std::int64_t min_steps = 2000;

@@ -1,0 +1,105 @@
+// Compaction of the generated gas (docs/dem.md, "Preparation: wall law").
+//  - The preset's preparation stage (shear_p50 stage 0: 5 kPa, max_inertial_number 1e-2, the
+//    default wall-speed caps) on a reduced specimen (300 disks, seed 2) reaches 5 kPa without
+//    overshoot: the largest row mean stress after the contact network formed (Z >= 1) stays
+//    below 2 x 5 kPa = 10 kPa, and the stage ends in equilibrium (p within 1 % of 5 kPa).
+//    Measured on 300 disks: 4.98 kPa (docs/dem_studies/prep_wall/ for 500-20000 disks).
+//  - It can fail: the same gas with the approach switched off (approach_void_ratio = 0.01, never
+//    reached: the walls keep the gas speed and the servo integral winds up past the target, the
+//    session-3 law but for its network factor) overshoots by more than 2 x the target
+//    (measured 147 kPa with the coordination trigger of the first version).
+//  - Bad wall-law fields are rejected naming the field and the allowed range.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+
+#include "dem_test_support.hpp"
+#include "microplast/dem/scenario.hpp"
+#include "microplast/support/csv.hpp"
+#include "microplast/support/error.hpp"
+
+using namespace microplast;
+using namespace microplast::dem;
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+constexpr double kTarget = 5e3;         // Pa, the preset's preparation target
+constexpr double kOvershootBound = 2.0; // x target
+
+json prep_only(const fs::path& out) {
+  json j = preset_json("shear_p50");
+  j["name"] = "c";
+  j["specimen"]["n_particles"] = 300;
+  j["specimen"]["seed"] = 2;
+  j["output"] = {{"directory", out.string()}, {"vtu", false}, {"figures", false}, {"progress", false}};
+  j["numerics"]["checkpoint_interval"] = 0;
+  json st = json::array();
+  st.push_back(j["stages"][0]);
+  j["stages"] = st;
+  return j;
+}
+
+struct PrepResult {
+  double max_p_after_network = 0;
+  double p_end = 0;
+};
+
+PrepResult run_prep(const json& j, const fs::path& out) {
+  Runner r(parse_scenario(j, "compaction.json"));
+  EXPECT_TRUE(r.run(false));
+  const CsvTable t = CsvTable::read(out / "c.timeseries.csv");
+  PrepResult res;
+  bool network = false;
+  for (std::size_t i = 0; i < t.n_rows(); ++i) {
+    network = network || t.at(i, "coordination") >= 1.0;
+    if (network) res.max_p_after_network = std::max(res.max_p_after_network, t.at(i, "p"));
+  }
+  res.p_end = t.at(t.n_rows() - 1, "p");
+  return res;
+}
+}  // namespace
+
+TEST(DemCompaction, PresetPreparationReachesTheTargetWithoutOvershoot) {
+  const fs::path out = test::fresh_tmpdir("compaction", "preset");
+  const PrepResult r = run_prep(prep_only(out), out);
+  std::cout << "preset preparation, 300 disks: max p after Z >= 1 = " << r.max_p_after_network / 1e3
+            << " kPa, p at the end " << r.p_end / 1e3 << " kPa\n";
+  EXPECT_LT(r.max_p_after_network, kOvershootBound * kTarget);
+  EXPECT_NEAR(r.p_end, kTarget, 0.01 * kTarget);
+}
+
+TEST(DemCompaction, WithoutTheApproachTheSameGasOvershoots) {
+  const fs::path out = test::fresh_tmpdir("compaction", "no_approach");
+  json j = prep_only(out);
+  j["stages"][0]["approach_void_ratio"] = 0.01;
+  const PrepResult r = run_prep(j, out);
+  std::cout << "no approach, 300 disks: max p after Z >= 1 = " << r.max_p_after_network / 1e3 << " kPa\n";
+  EXPECT_GT(r.max_p_after_network, kOvershootBound * kTarget);
+}
+
+TEST(DemCompaction, BadWallLawFieldsAreRejectedNamingTheField) {
+  const struct {
+    const char* key;
+    double value;
+    const char* range;
+  } bad[] = {{"wall_speed", -0.1, "[0, 100]"},
+             {"approach_wall_speed", 150.0, "[0, 100]"},
+             {"approach_void_ratio", 0.0, "(0, 10]"},
+             {"approach_void_ratio", 11.0, "(0, 10]"}};
+  for (const auto& b : bad) {
+    json j = prep_only(test::fresh_tmpdir("compaction", "bad"));
+    j["stages"][0][b.key] = b.value;
+    try {
+      parse_scenario(j, "bad.json");
+      FAIL() << "no InputError for " << b.key << " = " << b.value;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), "bad.json");
+      EXPECT_EQ(e.field(), std::string("stages[0].") + b.key) << e.what();
+      EXPECT_NE(std::string(e.what()).find(b.range), std::string::npos) << e.what();
+    }
+  }
+}
