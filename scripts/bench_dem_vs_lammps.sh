@@ -10,6 +10,9 @@
 #              PEER_BENCH [unset: path of another microplast-dem-bench, e.g. built from an
 #                          older commit, timed in the same rounds on 1 and 2 threads, so that
 #                          the change between two versions is a side-by-side ratio]
+#              GENERIC [1: also time the same binary forced onto its generic SSE2 kernels
+#                       (MICROPLAST_DEM_ISA=generic) on 1 and 2 threads in every round; the
+#                       default runs use the kernel level the CPU supports (isa= in the logs)]
 # Installs the Debian package `lammps` if `lmp` is missing (benchmark only, not a build
 # dependency). Both codes start from packing_5651.txt WITHOUT contact history and re-settle
 # it for WARMUP untimed steps under the same stress servo (Berendsen, 100 kPa on both axes,
@@ -17,6 +20,7 @@
 # time NSTEPS steps of the biaxial mode of bench.in. (USE_RESTART=1: LAMMPS uses instead the
 # restart built by run_lammps_anchor.sh, ~4 min on an idle machine.) Then ROUNDS interleaved rounds
 #   LAMMPS 1 rank | microplast 1 thread | microplast 2 threads [| LAMMPS 2 ranks] [| peer 1 | peer 2]
+#   [| generic 1 | generic 2]
 # and prints per-round ratios, medians, the ratio to LAMMPS and the thread speed-up (wall
 # time per particle-step, 1 vs 2 threads of the same binary in the same round). Last line:
 #   dem_vs_lammps_ratio=<LAMMPS ns / microplast ns, 1 thread, medians>
@@ -34,6 +38,7 @@ WARMUP=${WARMUP:-20000}
 USE_RESTART=${USE_RESTART:-0}
 LAMMPS_NP2=${LAMMPS_NP2:-1}
 PEER_BENCH=${PEER_BENCH:-}
+GENERIC=${GENERIC:-1}
 [ -z "$PEER_BENCH" ] || [ -x "$PEER_BENCH" ] || { echo "PEER_BENCH=$PEER_BENCH is not an executable" >&2; exit 1; }
 packing=$shared/packing_5651.txt
 
@@ -99,27 +104,29 @@ lammps_ns() {  # np -> ns per particle-step of one bench.in run
   # the timed run is the last "Loop time" line
   awk -v n="$NSTEPS" '/^Loop time of/ && $9==n {v=$4/(n*$12)*1e9} END {printf "%.3f\n", v}' "$log"
 }
-ours_ns() {  # threads round [binary tag] -> ns per particle-step
-  local exe=${3:-$bench} tag=${4:-dem}
-  "$exe" "$packing" "$NSTEPS" --threads "$1" --warmup "$WARMUP" > "${tag}_t$1_r$2.log"
+ours_ns() {  # threads round [binary tag [isa]] -> ns per particle-step
+  local exe=${3:-$bench} tag=${4:-dem} isa=${5:-auto}
+  MICROPLAST_DEM_ISA=$isa "$exe" "$packing" "$NSTEPS" --threads "$1" --warmup "$WARMUP" > "${tag}_t$1_r$2.log"
   tail -n 1 "${tag}_t$1_r$2.log" | sed 's/^ns_per_particle_step=//'
 }
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN{printf "%.2f", a/b}'; }
 median() { tr ' ' '\n' | grep -v '^$' | sort -g | awk '{v[NR]=$1} END{print v[int((NR+1)/2)]}'; }
 
 echo "host: $(nproc) cores; load at start: $(cut -d' ' -f1-3 /proc/loadavg); $(lmp -h | awk '/Large-scale/ {print; exit}')"
-echo "microplast: $bench"
+echo "microplast: $bench ($(MICROPLAST_DEM_ISA=auto "$bench" "$packing" 1 --warmup 1 | grep '^kernel='))"
 [ -n "$PEER_BENCH" ] && echo "peer: $PEER_BENCH"
-L1=""; L2=""; D1=""; D2=""; P1=""; P2=""
+L1=""; L2=""; D1=""; D2=""; P1=""; P2=""; G1=""; G2=""
 for r in $(seq 1 "$ROUNDS"); do
   load=$(cut -d' ' -f1 /proc/loadavg)
   l1=$(lammps_ns 1 "$r"); d1=$(ours_ns 1 "$r"); d2=$(ours_ns 2 "$r")
   l2=""; [ "$LAMMPS_NP2" = 1 ] && l2=$(lammps_ns 2 "$r")
   p1=""; p2=""
   if [ -n "$PEER_BENCH" ]; then p1=$(ours_ns 1 "$r" "$PEER_BENCH" peer); p2=$(ours_ns 2 "$r" "$PEER_BENCH" peer); fi
-  echo "round $r (load $load): lammps_1rank=$l1 microplast_1thread=$d1 microplast_2threads=$d2 ${l2:+lammps_2ranks=$l2 }${p1:+peer_1thread=$p1 peer_2threads=$p2 }ns/particle-step"
-  echo "round $r ratios: lammps/microplast_1thread=$(ratio "$l1" "$d1") speedup_1_to_2=$(ratio "$d1" "$d2")${p1:+ peer/microplast_1thread=$(ratio "$p1" "$d1") peer/microplast_2threads=$(ratio "$p2" "$d2") peer_speedup=$(ratio "$p1" "$p2")}"
-  L1="$L1 $l1"; D1="$D1 $d1"; D2="$D2 $d2"; L2="$L2 $l2"; P1="$P1 $p1"; P2="$P2 $p2"
+  g1=""; g2=""
+  if [ "$GENERIC" = 1 ]; then g1=$(ours_ns 1 "$r" "$bench" generic generic); g2=$(ours_ns 2 "$r" "$bench" generic generic); fi
+  echo "round $r (load $load): lammps_1rank=$l1 microplast_1thread=$d1 microplast_2threads=$d2 ${l2:+lammps_2ranks=$l2 }${p1:+peer_1thread=$p1 peer_2threads=$p2 }${g1:+generic_1thread=$g1 generic_2threads=$g2 }ns/particle-step"
+  echo "round $r ratios: lammps/microplast_1thread=$(ratio "$l1" "$d1") speedup_1_to_2=$(ratio "$d1" "$d2")${p1:+ peer/microplast_1thread=$(ratio "$p1" "$d1") peer/microplast_2threads=$(ratio "$p2" "$d2") peer_speedup=$(ratio "$p1" "$p2")}${g1:+ lammps/generic_1thread=$(ratio "$l1" "$g1") generic_speedup=$(ratio "$g1" "$g2") generic/microplast_1thread=$(ratio "$g1" "$d1")}"
+  L1="$L1 $l1"; D1="$D1 $d1"; D2="$D2 $d2"; L2="$L2 $l2"; P1="$P1 $p1"; P2="$P2 $p2"; G1="$G1 $g1"; G2="$G2 $g2"
 done
 ml1=$(echo "$L1" | median); md1=$(echo "$D1" | median); md2=$(echo "$D2" | median)
 echo "load at end: $(cut -d' ' -f1-3 /proc/loadavg)"
@@ -132,6 +139,12 @@ if [ -n "$PEER_BENCH" ]; then
   echo "median peer_1thread_ns=$mp1"
   echo "median peer_2threads_ns=$mp2"
   echo "peer_over_microplast_1thread=$(ratio "$mp1" "$md1") peer_over_microplast_2threads=$(ratio "$mp2" "$md2") (medians)"
+fi
+if [ "$GENERIC" = 1 ]; then
+  mg1=$(echo "$G1" | median); mg2=$(echo "$G2" | median)
+  echo "median generic_1thread_ns=$mg1"
+  echo "median generic_2threads_ns=$mg2"
+  echo "generic: dem_vs_lammps_ratio=$(ratio "$ml1" "$mg1") thread_speedup_1_to_2=$(ratio "$mg1" "$mg2") generic_over_microplast_1thread=$(ratio "$mg1" "$md1") (medians)"
 fi
 echo "thread_speedup_1_to_2=$(ratio "$md1" "$md2")"
 echo "ratio_2threads_vs_lammps_1rank=$(ratio "$ml1" "$md2")"

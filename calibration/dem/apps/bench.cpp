@@ -1,6 +1,7 @@
 // microplast-dem-bench <packing.txt> <steps> [--threads N] [--mode biaxial|static]
 //                      [--skin-factor 0.15] [--damping-factor 0.3] [--warmup 2000] [--profile]
-//                      [--kernel scalar|vectorised] [--isa auto|generic|x86-64-v3|x86-64-v4]
+//                      [--kernel auto|scalar|vectorised] [--isa auto|generic|x86-64-v3|x86-64-v4]
+// --kernel: force-pass implementation (default auto: vectorised on x86-64-v4, else scalar).
 // --isa: instruction-set level of the force and integration kernels (default auto: the
 // environment variable MICROPLAST_DEM_ISA if set, else the highest level the CPU runs;
 // generic = the SSE2 code any x86-64 runs). The level used is printed as isa=<name>.
@@ -14,6 +15,7 @@
 // skin 0.15 d_small; mode biaxial: y shortened at 0.01 /s, sigma_xx held at 100 kPa by a
 // Berendsen-type servo (tau 1 ms, modulus 1 GPa, as fix press/berendsen).
 // The last line printed is ns_per_particle_step=<value>.
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <cmath>
@@ -44,7 +46,7 @@ int main(int argc, char** argv) {
   try {
     if (argc < 3) {
       std::cerr << "usage: microplast-dem-bench <packing.txt> <steps> [--threads N] [--mode biaxial|static]"
-                   " [--skin-factor f] [--damping-factor f] [--warmup n] [--profile] [--kernel scalar|vectorised]"
+                   " [--skin-factor f] [--damping-factor f] [--warmup n] [--profile] [--kernel auto|scalar|vectorised]"
                    " [--isa auto|generic|x86-64-v3|x86-64-v4]\n";
       return 2;
     }
@@ -56,7 +58,7 @@ int main(int argc, char** argv) {
     double skinf = 0.15, dampf = 0.3;
     long long warmup = 2000;
     bool profile = false;
-    ForceKernel kernel = ForceKernel::scalar;
+    ForceKernel kernel = ForceKernel::automatic;
     std::string isa_name = "auto";
     for (int a = 3; a < argc; ++a) {
       const std::string k = argv[a];
@@ -74,7 +76,8 @@ int main(int argc, char** argv) {
         const std::string v = next();
         if (v == "vectorised") kernel = ForceKernel::vectorised;
         else if (v == "scalar") kernel = ForceKernel::scalar;
-        else throw InputError("command line", "--kernel", "scalar or vectorised");
+        else if (v == "auto") kernel = ForceKernel::automatic;
+        else throw InputError("command line", "--kernel", "auto, scalar or vectorised");
       }
       else if (k == "--isa") isa_name = next();
       else throw InputError("command line", k, "unknown option");
@@ -142,15 +145,31 @@ int main(int argc, char** argv) {
     stats("STATS_AFTER", sim);
     const double ns = std::chrono::duration<double, std::nano>(t1 - t0).count();
     const double ps = static_cast<double>(steps) * static_cast<double>(sim.size());
-    std::printf("kernel=%s isa=%s\n", kernel == ForceKernel::vectorised ? "vectorised" : "scalar",
-                to_string(sim.kernel_isa()));
+    std::printf("kernel=%s isa=%s\n", to_string(sim.effective_force_kernel()), to_string(sim.kernel_isa()));
     std::printf("threads=%d steps=%lld particles=%zu wall_s=%.4f cpu_s=%.4f\n", threads, steps, sim.size(), ns * 1e-9, c1 - c0);
     std::printf("cpu_ns_per_particle_step=%.4f\n", (c1 - c0) * 1e9 / ps);
     if (profile) {
       const auto& ph = sim.phase_times();
-      std::printf("profile_ns_per_particle_step integrate=%.3f rebuild=%.3f forces=%.3f (rebuilds %lld)\n",
-                  ph.integrate * 1e9 / ps, ph.rebuild * 1e9 / ps, ph.forces * 1e9 / ps,
-                  static_cast<long long>(sim.rebuilds()));
+      if (threads == 1) {
+        std::printf("profile_ns_per_particle_step integrate=%.3f rebuild=%.3f forces=%.3f (rebuilds %lld)\n",
+                    ph.integrate * 1e9 / ps, ph.rebuild * 1e9 / ps, ph.forces * 1e9 / ps,
+                    static_cast<long long>(sim.rebuilds()));
+      } else {
+        // per thread: busy = integrate + forces; the rest of the region is waiting at the
+        // barrier / join (imbalance) and the fork/join cost
+        double busy_max = 0;
+        std::printf("profile_ns_per_particle_step region=%.3f serial=%.3f rebuild=%.3f (rebuilds %lld)\n",
+                    ph.region * 1e9 / ps, ph.serial * 1e9 / ps, ph.rebuild * 1e9 / ps,
+                    static_cast<long long>(sim.rebuilds()));
+        for (std::size_t t = 0; t < ph.thread_integrate.size(); ++t) {
+          const double busy = ph.thread_integrate[t] + ph.thread_forces[t];
+          busy_max = std::max(busy_max, busy);
+          std::printf("profile_thread %zu integrate=%.3f forces=%.3f busy=%.3f\n", t, ph.thread_integrate[t] * 1e9 / ps,
+                      ph.thread_forces[t] * 1e9 / ps, busy * 1e9 / ps);
+        }
+        std::printf("profile_region_overhead=%.3f (region minus the busiest thread: waits, fork/join, rebuilds)\n",
+                    (ph.region - busy_max) * 1e9 / ps);
+      }
     }
     std::printf("ns_per_particle_step=%.4f\n", ns / (static_cast<double>(steps) * static_cast<double>(sim.size())));
     return 0;

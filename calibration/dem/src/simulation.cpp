@@ -21,6 +21,14 @@ namespace microplast::dem {
 
 const char* to_string(Boundary b) { return b == Boundary::walls ? "walls" : "periodic"; }
 
+const char* to_string(ForceKernel kernel) {
+  switch (kernel) {
+    case ForceKernel::scalar: return "scalar";
+    case ForceKernel::vectorised: return "vectorised";
+    default: return "auto";
+  }
+}
+
 // ---------------------------------------------------------------------------
 // instruction-set levels of the kernels (runtime dispatch)
 // ---------------------------------------------------------------------------
@@ -486,7 +494,7 @@ void Simulation::compute_pair_range(std::size_t row_begin, std::size_t row_end, 
   };
   using T = std::true_type;
   using F = std::false_type;
-  if (kernel_ == ForceKernel::vectorised) {
+  if (effective_force_kernel() == ForceKernel::vectorised) {
     if (per) { if (split) run(T{}, T{}, T{}); else run(T{}, T{}, F{}); }
     else { if (split) run(T{}, F{}, T{}); else run(T{}, F{}, F{}); }
   } else {
@@ -1247,27 +1255,44 @@ void Simulation::step_one_region() {
   const double margin = rebuild_strain_margin(), skin = skin_;
   const std::int64_t rebuilds_before = rebuilds_;
   double dmax2 = 0;
+  using clock = std::chrono::steady_clock;
+  const bool prof = profiling_;
+  clock::time_point t_region{};
+  if (prof) {
+    t_region = clock::now();
+    phase_times_.thread_integrate.resize(static_cast<std::size_t>(threads_), 0.0);
+    phase_times_.thread_forces.resize(static_cast<std::size_t>(threads_), 0.0);
+  }
 #pragma omp parallel num_threads(threads_)
   {
     int t = 0;
 #ifdef _OPENMP
     t = omp_get_thread_num();
 #endif
-    dmax_part_[static_cast<std::size_t>(t)] = integrate_rows(t, cm);
+    const std::size_t ut = static_cast<std::size_t>(t);
+    clock::time_point t0{};
+    if (prof) t0 = clock::now();
+    dmax_part_[ut] = integrate_rows(t, cm);
+    if (prof) phase_times_.thread_integrate[ut] += std::chrono::duration<double>(clock::now() - t0).count();
 #pragma omp barrier
     double d2 = 0;
     for (const double d : dmax_part_) d2 = std::max(d2, d);
     if (2 * std::sqrt(d2) + margin > skin) {  // the same decision on every thread (maybe_rebuild)
 #pragma omp single
       {
+        const clock::time_point tr = prof ? clock::now() : clock::time_point{};
         scratch_pending_ = false;  // the integration added the buffers
         max_disp2_ = d2;
         rebuild();
+        if (prof) phase_times_.rebuild += std::chrono::duration<double>(clock::now() - tr).count();
       }
     }
     if (t == 0) dmax2 = d2;
+    if (prof) t0 = clock::now();
     force_rows<Diag, Implicit>(t);
+    if (prof) phase_times_.thread_forces[ut] += std::chrono::duration<double>(clock::now() - t0).count();
   }
+  if (prof) phase_times_.region += std::chrono::duration<double>(clock::now() - t_region).count();
   if (rebuilds_ == rebuilds_before) max_disp2_ = dmax2;  // (a rebuild set it to 0)
   forces_finish<Diag, Implicit>();  // sets scratch_pending_ for the next integration
 }
@@ -1284,7 +1309,18 @@ void Simulation::step(std::int64_t nsteps, bool diagnose) {
         if (diag) compute_forces<true, false>(); else compute_forces<false, false>();
       }
     };
-    if (profiling_) {
+    if (profiling_ && threads_ > 1) {
+      const auto t0 = clock::now();
+      const double region_before = phase_times_.region;
+      if (implicit) {
+        if (diag) step_one_region<true, true>(); else step_one_region<false, true>();
+      } else {
+        if (diag) step_one_region<true, false>(); else step_one_region<false, false>();
+      }
+      phase_times_.serial +=
+          std::chrono::duration<double>(clock::now() - t0).count() - (phase_times_.region - region_before);
+      ++phase_times_.steps;
+    } else if (profiling_) {
       const auto t0 = clock::now();
       integrate();
       const auto t1 = clock::now();

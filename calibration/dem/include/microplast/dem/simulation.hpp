@@ -38,16 +38,19 @@ enum class DampingReference { absolute, mass_proportional };
 /// Which implementation of the particle-particle force pass step() uses. Same law, same
 /// forces, torques and histories to the last bit (tests/dem/test_speed_paths.cpp); the
 /// Love-Weber sums are added in the same order too.
-///  scalar     : (default) one scalar loop over the touching pairs calling
-///               linear_contact_force() and scattering the forces as it goes
+///  automatic  : (default) `vectorised` where the kernels run as x86-64-v4 (AVX-512: 8 contacts
+///               per register), `scalar` otherwise - the faster of the two on each level
+///               (docs/dem_speed.md)
+///  scalar     : one scalar loop over the touching pairs calling linear_contact_force() and
+///               scattering the forces as it goes
 ///  vectorised : the touching pairs' inputs gathered into a compact structure-of-arrays
 ///               list, the contact law in a branch-free loop the compiler vectorises
 ///               (linear_contact_force_select), the forces scattered in a third loop.
-///               Measured slower than `scalar` on the benchmark (1.03-1.10x the CPU time,
-///               generic and -march=native; docs/performance.md): the extra stores and
-///               loads of the compact list cost more than the vector arithmetic saves,
-///               since SSE2 has no gather. Kept as the tested alternative.
-enum class ForceKernel { scalar, vectorised };
+///               Slower than `scalar` in the generic SSE2 copy (no gather, 2 lanes: the
+///               extra stores and loads of the compact list cost more than the vector
+///               arithmetic saves), faster in the AVX-512 copy.
+enum class ForceKernel { automatic, scalar, vectorised };
+const char* to_string(ForceKernel kernel);
 
 /// Instruction set the hot kernels (force pass, integration) run with. The library is built
 /// for generic x86-64 (SSE2) and carries, on x86-64 with GCC or Clang, copies of the kernels
@@ -148,9 +151,14 @@ class Simulation {
   void set_wall_friction(double mu) { material_.wall_friction = mu; }
   /// Body force per unit mass (m/s^2), e.g. gravity; zero by default (the paper has none).
   void set_gravity(double gx, double gy) { gx_ = gx; gy_ = gy; }
-  /// Force-pass implementation (not part of a checkpoint; scalar by default).
+  /// Force-pass implementation (not part of a checkpoint; automatic by default).
   void set_force_kernel(ForceKernel k) { kernel_ = k; }
   ForceKernel force_kernel() const { return kernel_; }
+  /// The pass step() runs: scalar or vectorised (automatic resolved for kernel_isa()).
+  ForceKernel effective_force_kernel() const {
+    if (kernel_ != ForceKernel::automatic) return kernel_;
+    return isa_ == KernelIsa::x86_64_v4 ? ForceKernel::vectorised : ForceKernel::scalar;
+  }
   /// Instruction-set level of the kernels (not part of a checkpoint; init() and load() set
   /// default_kernel_isa(), call this after them to override). Throws std::invalid_argument
   /// for a level kernel_isa_supported() refuses.
@@ -214,7 +222,17 @@ class Simulation {
   std::vector<Segment> contact_segments() const;
 
   /// Wall-clock seconds per phase of step() when profiling is on (microplast-dem-bench --profile).
-  struct PhaseTimes { double integrate = 0, rebuild = 0, forces = 0; std::int64_t steps = 0; };
+  /// One thread: integrate, rebuild, forces (the whole step). Several threads (the step's
+  /// one parallel region as without profiling): per thread the time it spent integrating
+  /// its rows and in its force pass (thread_integrate[t], thread_forces[t]); region = wall
+  /// time of the regions (fork to join, including the barrier waits), serial = the rest of
+  /// the steps (box update, sums of the threads' measures, walls); rebuild = rebuilds.
+  struct PhaseTimes {
+    double integrate = 0, rebuild = 0, forces = 0;
+    double region = 0, serial = 0;
+    std::vector<double> thread_integrate, thread_forces;
+    std::int64_t steps = 0;
+  };
   void set_profiling(bool on) { profiling_ = on; }
   const PhaseTimes& phase_times() const { return phase_times_; }
 
@@ -324,7 +342,7 @@ class Simulation {
   std::vector<double> act_sl_;                  // sliding flag out (0 or 1)
   std::vector<double> act_fx_, act_fy_, act_ft_, act_fn_;  // force on j, f_t, f_n
   std::vector<double> act_pxx_, act_pyy_, act_pxy_, act_ps_;  // implicit dashpot terms
-  ForceKernel kernel_ = ForceKernel::scalar;
+  ForceKernel kernel_ = ForceKernel::automatic;
   KernelIsa isa_ = KernelIsa::generic;
   std::vector<std::int32_t> row_of_;            // first disk (row) of every entry
   std::vector<double> x0_, y0_;                 // positions at last rebuild
