@@ -25,7 +25,8 @@ Per case (RUN_ROOT/<case>/{isotropic,shear_p50}_1500/):
 import argparse, bisect, csv, json, math, os, re, subprocess, sys, tempfile
 
 CASES = [  # label, dt_factor, shear inertial number
-    ("dt0.05", 0.05, 1e-3), ("dt0.1", 0.1, 1e-3), ("dt0.2", 0.2, 1e-3), ("I3e-4", 0.1, 3e-4), ("I3e-3", 0.1, 3e-3)]
+    ("dt0.05", 0.05, 1e-3), ("dt0.1", 0.1, 1e-3), ("dt0.2", 0.2, 1e-3), ("I3e-4", 0.1, 3e-4), ("I3e-3", 0.1, 3e-3),
+    ("pk_dt0.05", 0.05, 1e-3), ("pk_dt0.1", 0.1, 1e-3), ("pk_dt0.2", 0.2, 1e-3)]
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.abspath(os.path.join(HERE, "..", "..", ".."))
 
@@ -120,14 +121,14 @@ def fit_b(build, runs, work):
     out = os.path.join(work, "fit_cases", "fits.csv")
     os.makedirs(os.path.dirname(out), exist_ok=True)
     done = lambda c: os.path.exists(os.path.join(runs, c, "shear_p50_1500", "shear_p50.final_packing.txt"))
-    # fit_cases.py labels are <disks>_<preparation>_<seed>: the case stands in the middle
-    specs = [f"1500_{c}_s1:{os.path.join(runs, c)}:1500:1" for c, _, _ in CASES if done(c)]
+    # fit_cases.py labels are <disks>_<preparation>_<seed>: the case stands in the middle ('_' -> '+')
+    specs = [f"1500_{c.replace('_', '+')}_s1:{os.path.join(runs, c)}:1500:1" for c, _, _ in CASES if done(c)]
     subprocess.run([sys.executable, os.path.join(ROOT, "docs/dem_studies/fits/fit_cases.py"), "--cal",
                     os.path.join(build, "calibration/analysis/microplast-calibrate"), "--work",
                     os.path.join(work, "fit_cases"), "--out", out] + specs, check=True, stdout=subprocess.DEVNULL)
     rows = list(csv.DictReader(l for l in open(out) if not l.startswith("#")))
     num = lambda v: float(v) if v not in ("", None) else None
-    return {r["case"].split("_")[1]: {"n": num(r["eq7_n"]), "n_lo": num(r["eq7_n_lo"]), "n_hi": num(r["eq7_n_hi"]),
+    return {r["case"].split("_")[1].replace("+", "_"): {"n": num(r["eq7_n"]), "n_lo": num(r["eq7_n_lo"]), "n_hi": num(r["eq7_n_hi"]),
                         "kappa": num(r["kappa"]), "kappa_lo": num(r["kappa_lo"]), "kappa_hi": num(r["kappa_hi"]),
                         "status": r["fit_status"]} for r in rows}
 
@@ -198,7 +199,7 @@ def main():
         o.write("# kappa, n, a, b_total (fit A): regenerate_default.sh --dry-run (eq. 7 from the 50 kPa start, "
                 "whole range; eq. 8 total normalisation); *_lo, *_hi: 95 % intervals; "
                 "kappa_B, n_B (fit B): docs/dem_studies/fits/fit_cases.py (starts 50/100/200 kPa, x <= 4)\n")
-        o.write("# cpu_s, wall_s: isotropic + shear run (the I cases share the isotropic run of dt0.1); "
+        o.write("# pk_dt*: the same specimen for every dt (isotropic run from the end of dt0.1's 5 kPa hold, shear run from the end of its 50 kPa hold; no preparation in their cost); cpu_s, wall_s: isotropic + shear run (the I cases share the isotropic run of dt0.1); "
                 "nice -n 10 on a shared 2-core machine (load 3-6): wall seconds are load-dependent\n")
         o.write(",".join(cols) + "\n")
         for r in rows:
@@ -211,39 +212,49 @@ def plot(out, rows):
     base = os.path.splitext(out)[0]
     dat = base + "_plot.dat"
     g = lambda v: "nan" if v is None else "%.6g" % v
+    lines = []  # (set, x, text): sorted so that each set's line runs along x
+    for r in rows:
+        c = r["case"]
+        for s, x in ((0, r["dt_factor"]), (1, r["inertial_number_target"]), (2, r["dt_factor"])):
+            if not ((s == 0 and c.startswith("dt")) or (s == 1 and c in ("I3e-4", "dt0.1", "I3e-3"))
+                    or (s == 2 and c.startswith("pk_"))):
+                continue
+            lines.append((s, x, " ".join([str(s), g(x)] + [g(r[k]) for k in (
+                "peak_ratio", "calib_peak_ratio", "kappa", "kappa_lo", "kappa_hi", "n", "n_lo", "n_hi", "kappa_B",
+                "kappa_B_lo", "kappa_B_hi", "n_B", "n_B_lo", "n_B_hi", "e0_5kPa", "e_shear_start", "cpu_s",
+                "wall_s", "shear_cpu_s", "shear_wall_s")])))
     with open(dat, "w") as f:
-        f.write("# set(0 dt, 1 rate) x peak_ratio calib_peak kappa lo hi n lo hi kappaB lo hi nB lo hi e0 e_start "
-                "cpu wall shear_cpu shear_wall\n")
-        for r in rows:
-            for s, x in ((0, r["dt_factor"]), (1, r["inertial_number_target"])):
-                if (s == 0 and r["case"].startswith("I")) or (s == 1 and r["case"] in ("dt0.05", "dt0.2")):
-                    continue
-                f.write(" ".join([str(s), g(x)] + [g(r[c]) for c in (
-                    "peak_ratio", "calib_peak_ratio", "kappa", "kappa_lo", "kappa_hi", "n", "n_lo", "n_hi", "kappa_B",
-                    "kappa_B_lo", "kappa_B_hi", "n_B", "n_B_lo", "n_B_hi", "e0_5kPa", "e_shear_start", "cpu_s",
-                    "wall_s", "shear_cpu_s", "shear_wall_s")]) + "\n")
+        f.write("# set(0 dt, 1 rate, 2 dt on one specimen) x peak_ratio calib_peak kappa lo hi n lo hi kappaB lo hi "
+                "nB lo hi e0 e_start cpu wall shear_cpu shear_wall\n")
+        for s, x, text in sorted(lines):
+            f.write(text + "\n")
     gp = base + ".gp"
     dat, png = os.path.basename(dat), os.path.basename(base) + ".png"  # the script redraws from its folder
     panels = []
-    for s, xl, xr in ((0, "dt / dt_c (I = 1e-3)", "[0.035:0.28]"), (1, "inertial number I of shearing (dt = 0.1 dt_c)", "[2e-4:4.5e-3]")):
-        sel = f"($1=={s}?$2:1/0)"
-        selB = f"($1=={s}?$2*1.06:1/0)"
-        lim = "\nset arrow from 0.2566, graph 0 to 0.2566, graph 1 nohead dt 3 lc rgb 'black'\nset label 'stability limit 0.257 dt_c' at 0.25, graph 0.5 right" if s == 0 else ""
+    for s, xl, xr in ((0, "dt / dt_c (I = 1e-3)", "[0.035:0.28]"),
+                      (1, "inertial number I of shearing (dt = 0.1 dt_c)", "[2e-4:4.5e-3]")):
+        sel, selB = f"($1=={s}?$2:1/0)", f"($1=={s}?$2*1.06:1/0)"
+        # top row: the cases rerun from the generated gas (filled) and on one specimen (open, set 2)
+        pk, pkB = "($1==2?$2*0.97:1/0)", "($1==2?$2*1.03:1/0)"
+        one = (lambda cols, title, style: f", '' u {pk}:{cols} w {style} pt 4 dt 4 lc rgb '#2ca02c' t '{title}'") if s == 0 \
+            else (lambda cols, title, style: "")
+        lim = ("\nset arrow from 0.2566, graph 0 to 0.2566, graph 1 nohead dt 3 lc rgb 'black'"
+               "\nset label 'stability limit' at 0.25, graph 0.5 right font ',9'") if s == 0 else ""
         panels.append(f"""set xlabel '{xl}'
 set xrange {xr}
 unset arrow; unset label{lim}
 set ylabel 'peak sigma_1/sigma_3 (walls, 0.5 % window)'
-plot '{dat}' u {sel}:3 w linespoints pt 7 ps 1.3 t 'peak of the shear run', '' u {sel}:4 w linespoints pt 6 dt 2 t 'microplast-calibrate dem peak'
+plot '{dat}' u {sel}:3 w linespoints pt 7 ps 1.3 t 'peak of the shear run'{one("3", "same specimen for every dt", "linespoints")}
 unset arrow; unset label
 set ylabel 'kappa = a/b (total normalisation)'
-plot '{dat}' u {sel}:5:6:7 w yerrorlines pt 7 ps 1.3 t 'fit A (regenerate_default.sh)', '' u {selB}:11:12:13 w yerrorlines pt 6 dt 2 t 'fit B (fit_cases.py, starts 50/100/200)', 0.813 dt 3 lc rgb 'red' t 'paper 0.813'
+plot '{dat}' u {sel}:5:6:7 w yerrorlines pt 7 ps 1.3 t 'fit A (regenerate_default.sh)', '' u {selB}:11:12:13 w yerrorlines pt 6 dt 2 t 'fit B (fit_cases.py, starts 50/100/200)'{one("5:6:7", "fit A, same specimen", "yerrorlines")}, 0.813 dt 3 lc rgb 'red' t 'paper 0.813'
 set ylabel 'n of eqs. (7), (10)'
-plot '{dat}' u {sel}:8:9:10 w yerrorlines pt 7 ps 1.3 t 'fit A', '' u {selB}:14:15:16 w yerrorlines pt 6 dt 2 t 'fit B', 0.6 dt 3 lc rgb 'red' t 'paper 0.6'
+plot '{dat}' u {sel}:8:9:10 w yerrorlines pt 7 ps 1.3 t 'fit A', '' u {selB}:14:15:16 w yerrorlines pt 6 dt 2 t 'fit B'{one("8:9:10", "fit A, same specimen", "yerrorlines")}, 0.6 dt 3 lc rgb 'red' t 'paper 0.6'
 set ylabel 'void ratio'
-plot '{dat}' u {sel}:17 w linespoints pt 7 t 'e0 at 5 kPa', '' u {sel}:18 w linespoints pt 5 t 'e at the start of shearing (50 kPa)'
+plot '{dat}' u {sel}:17 w linespoints pt 7 t 'e0 at 5 kPa', '' u {sel}:18 w linespoints pt 5 t 'e at the start of shearing (50 kPa)'{one("18", "e at 50 kPa, same specimen", "linespoints")}
 set ylabel 'seconds'
 set logscale y
-plot '{dat}' u {sel}:19 w linespoints pt 7 t 'CPU, isotropic + shear run', '' u {sel}:20 w linespoints pt 6 dt 2 t 'wall (nice 10, loaded)', '' u {sel}:21 w linespoints pt 5 t 'CPU, shear run'
+plot '{dat}' u {sel}:19 w linespoints pt 7 t 'CPU, isotropic + shear run', '' u {sel}:20 w linespoints pt 6 dt 2 t 'wall (nice 10, loaded)', '' u {sel}:21 w linespoints pt 5 t 'CPU, shear run'{one("19", "CPU, same specimen (no preparation)", "linespoints")}
 unset logscale y
 """)
     with open(gp, "w") as f:

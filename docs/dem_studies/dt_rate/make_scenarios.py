@@ -34,4 +34,24 @@ for rate in ("3e-4", "3e-3"):
     shear[0]["inertial_number"] = float(rate)
     j["description"] += f"; campaign dt_rate: shear inertial_number {rate}"
     write(f"I{rate}_shear_p50", j)
+# Common-specimen variant of the time-step cases (pk_dt<f>): the same specimen for every dt,
+# so that the difference is the time step's and not another realisation's. The isotropic run
+# starts from the state at the end of dt0.1's 5 kPa hold (stages from that hold on), the
+# shear run from the end of dt0.1's 50 kPa hold (re-settled at 50 kPa, then sheared); the
+# packings (positions only: no velocities, no contact history) are given with --packing by
+# run_campaign.sh.
+for f in (0.05, 0.1, 0.2):
+    j = json.loads(json.dumps(preset["isotropic"]))
+    j["numerics"]["dt_factor"] = f
+    j["stages"] = [s for s in j["stages"] if s["name"] != "prep"]
+    assert j["stages"][0]["name"] == "iso_5kPa" and j["stages"][0]["reset_strain"]
+    j["description"] += f"; campaign dt_rate: from the 5 kPa hold of dt0.1 (packing), numerics.dt_factor {f}"
+    write(f"pk_dt{f:g}_isotropic", j)
+    j = json.loads(json.dumps(preset["shear_p50"]))
+    j["numerics"]["dt_factor"] = f
+    hold = [s for s in j["stages"] if s["name"] == "iso_50kPa"][0]
+    hold["reset_strain"] = True
+    j["stages"] = [hold] + [s for s in j["stages"] if s["type"] == "shear"]
+    j["description"] += f"; campaign dt_rate: from the 50 kPa hold of dt0.1's isotropic run (packing), numerics.dt_factor {f}"
+    write(f"pk_dt{f:g}_shear_p50", j)
 print("scenarios in", out)

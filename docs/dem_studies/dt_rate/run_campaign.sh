@@ -4,6 +4,9 @@
 # Cases (1500 disks, seed 1, the presets' 16 deg preparation, threads 1):
 #   dt0.05  dt0.1  dt0.2   numerics.dt_factor of both runs (isotropic and shear_p50), I = 1e-3
 #   I3e-4   I3e-3          inertial_number of the shear stage; the isotropic run is dt0.1's
+#   pk_dt0.05 pk_dt0.1 pk_dt0.2   the same dt_factors on one specimen: the isotropic run from the
+#                          end of dt0.1's 5 kPa hold, the shear run from the end of its 50 kPa
+#                          hold (packings: positions only, re-settled at the hold's pressure)
 # (dt0.1 with I = 1e-3 is the base case). Scenarios: docs/dem_studies/dt_rate/scenarios/, made
 # from the binary's own presets by make_scenarios.py. Each run writes
 # RUN_ROOT/<case>/{isotropic,shear_p50}_1500/ (the layout regenerate_default.sh --dem-dir reads),
@@ -17,21 +20,48 @@ cases=("$@")
 [ ${#cases[@]} -gt 0 ] || cases=(dt0.1 dt0.05 dt0.2 I3e-3 I3e-4)
 mkdir -p "$root"
 [ -f "$root/times.csv" ] || echo "case,run,cpu_s,wall_s" > "$root/times.csv"
-run() {  # case run scenario
-  local case=$1 run=$2 scen=$3 dir="$root/$1/$2_1500"
+run() {  # case run scenario [packing]
+  local case=$1 run=$2 scen=$3 dir="$root/$1/$2_1500" pk=()
+  [ $# -gt 3 ] && pk=(--packing "$4")
   if [ -f "$dir/$2.final_packing.txt" ]; then echo "done already: $case $run"; return; fi
   mkdir -p "$dir"
   echo "$(date -u +%H:%M:%S) start $case $run ($scen)"
   /usr/bin/time -f "%U %S %e" -o "$dir/time.txt" nice -n 10 "$dem" --scenario "$scen" \
-    --n-particles 1500 --seed 1 --threads 1 --output "$dir" --no-vtu --no-progress --resume > "$dir/log.txt" 2>&1
+    "${pk[@]}" --n-particles 1500 --seed 1 --threads 1 --output "$dir" --no-vtu --no-progress --resume > "$dir/log.txt" 2>&1
   read -r u s e < "$dir/time.txt"
   echo "$case,$run,$(echo "$u + $s" | bc),$e" >> "$root/times.csv"
   echo "$(date -u +%H:%M:%S) done $case $run cpu $(echo "$u + $s" | bc) s wall $e s"
+}
+packing() {  # particles.csv of a hold -> packing file (x y r; box and boundary from its header)
+  python3 - "$1" "$2" <<'PY'
+import sys
+src, dst = sys.argv[1:]
+head, rows = {}, []
+for l in open(src):
+    if l.startswith("#"):
+        k, _, v = l[1:].partition(":")
+        head[k.strip()] = v.strip()
+    elif not l.startswith("id"):
+        c = l.split(",")
+        rows.append(f"{c[1]} {c[2]} {c[3]}")
+with open(dst + ".tmp", "w") as f:
+    f.write(f"# packing of {src} (positions only: no velocities, no contact history)\n")
+    f.write(f"# box {head['box']}\n# boundary {head['boundary']}\n" + "\n".join(rows) + "\n")
+import os; os.replace(dst + ".tmp", dst)
+PY
 }
 for c in "${cases[@]}"; do
   case $c in
     dt*) run "$c" isotropic "$here/scenarios/${c}_isotropic.json"
          run "$c" shear_p50 "$here/scenarios/${c}_shear_p50.json" ;;
+    pk_dt*) base="$root/dt0.1/isotropic_1500"
+         [ -f "$base/isotropic.final_packing.txt" ] || { echo "$c needs dt0.1's isotropic run first" >&2; exit 2; }
+         mkdir -p "$root/packings"
+         for h in 5 50; do
+           [ -f "$root/packings/dt0.1_iso_${h}kPa.txt" ] || packing "$base/isotropic_iso_${h}kPa_end.particles.csv" "$root/packings/dt0.1_iso_${h}kPa.txt"
+         done
+         run "$c" isotropic "$here/scenarios/${c}_isotropic.json" "$root/packings/dt0.1_iso_5kPa.txt"
+         run "$c" shear_p50 "$here/scenarios/${c}_shear_p50.json" "$root/packings/dt0.1_iso_50kPa.txt" ;;
     I*)  mkdir -p "$root/$c"
          [ -e "$root/$c/isotropic_1500" ] || ln -s ../dt0.1/isotropic_1500 "$root/$c/isotropic_1500"
          run "$c" shear_p50 "$here/scenarios/${c}_shear_p50.json" ;;
