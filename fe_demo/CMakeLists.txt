@@ -28,4 +28,15 @@ if(TARGET microplast_umat)
     target_include_directories(microplast-fe-biaxial PRIVATE ${_umat_includes})
   endif()
 endif()
-install(TARGETS microplast-fe-biaxial RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# Replays UMAT calls recorded by fe_demo (Debug/UMAT call log) through umat_
+# of a shared library, outside the FE host (no deal.II).
+add_executable(microplast-fe-umat-replay umat_replay.cc)
+target_include_directories(microplast-fe-umat-replay PRIVATE ${CLI11_INCLUDE_DIR})
+target_link_libraries(microplast-fe-umat-replay PRIVATE microplast_support ${CMAKE_DL_LIBS})
+microplast_set_warnings(microplast-fe-umat-replay)
+if(TARGET microplast_umat)
+  target_compile_definitions(microplast-fe-umat-replay PRIVATE
+    MICROPLAST_FE_DEFAULT_UMAT="$<TARGET_FILE:microplast_umat>")
+  add_dependencies(microplast-fe-umat-replay microplast_umat)
+endif()
+install(TARGETS microplast-fe-biaxial microplast-fe-umat-replay RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

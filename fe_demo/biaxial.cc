@@ -120,6 +120,8 @@ namespace microplast::fe
     double residual_tolerance;
     std::string linear_solver;
     double linear_tolerance;
+    std::string tangent;        // umat | perturbation | automatic
+    double perturbation_step;   // strain step of the perturbation tangent
     // Refinement
     unsigned int refinement_cycles, refine_every, max_level;
     double refine_from_strain, refine_fraction;
@@ -135,6 +137,12 @@ namespace microplast::fe
     // Output
     unsigned int vtu_every;
     bool write_png;
+    // Debug: record every UMAT call of a few increment attempts (inputs and
+    // outputs) and the Newton details of those attempts, for replay outside
+    // the FE host (microplast-fe-umat-replay).
+    std::string debug_call_log;
+    double      debug_from_time;
+    unsigned int debug_attempts;
 
     static void declare(ParameterHandler &prm);
     void        parse(ParameterHandler &prm);
@@ -189,6 +197,17 @@ namespace microplast::fe
                       "mumps: Trilinos Amesos MUMPS (non-symmetric, exact, distributed over the ranks); "
                       "gmres-amg: GMRES with ML algebraic multigrid (large meshes)");
     prm.declare_entry("Linear tolerance", "1e-12", Patterns::Double(0), "relative tolerance of GMRES");
+    prm.declare_entry("Tangent", "umat", Patterns::Selection("umat|perturbation|automatic"),
+                      "umat: the DDSDDE the UMAT returns; perturbation: the host differentiates the UMAT's "
+                      "stress update itself, one extra call per in-plane strain component (forward "
+                      "differences of DSTRAN by 'Perturbation step'), for UMATs whose DDSDDE is not the "
+                      "derivative of their stress update (explicit substepping and forward Euler return the "
+                      "continuum tangent at the end state: docs/accuracy/fe_meshed.md); about 4x the "
+                      "assembly time; automatic: the UMAT's DDSDDE until an increment fails after at least "
+                      "one Newton iteration (not a PNEWDT at the predictor), then perturbation for the rest "
+                      "of the load path (logged)");
+    prm.declare_entry("Perturbation step", "1e-8", Patterns::Double(0),
+                      "strain step of Tangent = perturbation (engineering shear strain for gamma_12)");
     prm.leave_subsection();
 
     prm.enter_subsection("Refinement");
@@ -241,6 +260,20 @@ namespace microplast::fe
     prm.declare_entry("VTU every", "10", Patterns::Integer(0), "write VTU every so many shear steps (0: last only)");
     prm.declare_entry("PNG", "true", Patterns::Bool(), "draw the band (cell map) and the curves as PNG");
     prm.leave_subsection();
+
+    prm.enter_subsection("Debug");
+    prm.declare_entry("UMAT call log", "", Patterns::Anything(),
+                      "file name (in the output directory) of a CSV with every UMAT call of the first "
+                      "'Attempts' increment attempts that start at t >= 'From time': Newton iteration, "
+                      "cell, point, STRESS, STRAN, DSTRAN, STATEV in and out, DDSDDE, PNEWDT (PROPS and "
+                      "CMNAME in its header); beside it <name>_newton.csv with the residual parts, the "
+                      "Newton update and the largest DSTRAN per iteration. Replay the calls with "
+                      "microplast-fe-umat-replay. Empty: off");
+    prm.declare_entry("From time", "1", Patterns::Double(0),
+                      "pseudo-time from which increments are recorded (stage 1: 0..1, shearing: 1..2)");
+    prm.declare_entry("Attempts", "3", Patterns::Integer(1, 1000),
+                      "increment attempts (accepted or abandoned) recorded from 'From time' on");
+    prm.leave_subsection();
   }
 
   namespace
@@ -285,6 +318,8 @@ namespace microplast::fe
     residual_tolerance    = prm.get_double("Residual tolerance");
     linear_solver         = prm.get("Linear solver");
     linear_tolerance      = prm.get_double("Linear tolerance");
+    tangent               = prm.get("Tangent");
+    perturbation_step     = prm.get_double("Perturbation step");
     prm.leave_subsection();
     prm.enter_subsection("Refinement");
     refinement_cycles  = prm.get_integer("Cycles");
@@ -326,6 +361,11 @@ namespace microplast::fe
     vtu_every = prm.get_integer("VTU every");
     write_png = prm.get_bool("PNG");
     prm.leave_subsection();
+    prm.enter_subsection("Debug");
+    debug_call_log  = prm.get("UMAT call log");
+    debug_from_time = prm.get_double("From time");
+    debug_attempts  = prm.get_integer("Attempts");
+    prm.leave_subsection();
 
     // Checks the patterns cannot express. Each names its entry.
     auto require = [this](bool ok, const std::string &entry, const std::string &what) {
@@ -340,6 +380,7 @@ namespace microplast::fe
     require(axial_strain > 0, "Loading/Axial strain", "must be in (0, 0.5]");
     require(residual_tolerance > 0 && residual_tolerance < 1e-2, "Newton/Residual tolerance", "must be in (0, 1e-2)");
     require(linear_tolerance > 0 && linear_tolerance < 1e-2, "Newton/Linear tolerance", "must be in (0, 1e-2)");
+    require(perturbation_step > 0 && perturbation_step <= 1e-4, "Newton/Perturbation step", "must be in (0, 1e-4]");
     require(refine_fraction > 0 || refinement_cycles == 0, "Refinement/Fraction", "must be > 0 when Refinement/Cycles > 0");
     require(imperfection_size > 0 || imperfection_amplitude == 0, "Geometry/Imperfection size",
             "must be > 0 when there is an imperfection");
@@ -461,15 +502,19 @@ namespace microplast::fe
     {
       double pnewdt = 1e30, top_force = 0;
       std::string pnewdt_where;
+      // largest |DSTRAN| component over the points, points with PNEWDT < 1
+      double max_dstran = 0;
+      unsigned int points_cut = 0;
     };
     AssemblyResult assemble(const double time, const double dtime, const int kinc);
     void           solve_linear(TrilinosWrappers::MPI::Vector &x, const TrilinosWrappers::MPI::Vector &b,
                                 bool factorize);
     struct IncrementResult
     {
-      bool        converged = false;
-      double      pnewdt    = 1e30;
-      std::string reason;
+      bool         converged = false;
+      double       pnewdt    = 1e30;
+      std::string  reason;
+      unsigned int iterations = 0; // Newton iterations (solves) done before it ended
     };
     IncrementResult solve_increment(double t_new, double dt, double target_top, double target_lateral,
                                     double delta_top_displacement, int kinc);
@@ -528,7 +573,15 @@ namespace microplast::fe
     CsvTable passes; // restart strategy: one row per pass
     double   assembly_seconds = 0, solver_seconds = 0;
     unsigned int step_newton = 0, step_cuts = 0;
+
+    // Debug recording (Debug/UMAT call log): on while an attempt is recorded.
+    CsvTable     debug_calls, debug_newton;
+    bool         debug_recording = false;
+    unsigned int debug_attempts_done = 0, debug_iteration = 0;
+    void         write_debug_logs() const;
     unsigned long regularized_points = 0, total_regularized = 0;
+    unsigned long perturbation_fallbacks = 0; // Tangent = perturbation: points left with the UMAT's DDSDDE
+    bool          perturbation_active    = false; // the perturbation tangent is in use (automatic: after a failure)
 
     // Energies per unit thickness [J/m]: the work of the boundary tractions
     // (from the measured curve) and the plastic dissipation, accumulated at
@@ -585,7 +638,42 @@ namespace microplast::fe
     timing     = CsvTable({"step", "t", "stage", "ranks", "n_dofs", "step_seconds", "newton_iterations",
                            "seconds_per_iteration", "assembly_seconds", "solver_seconds"});
     passes = CsvTable({"pass", "cells", "dofs", "shear_steps_done", "newton_iterations", "step_cuts", "seconds"});
-    for (CsvTable *t : {&curve, &newton_log, &timing, &passes})
+    if (!par.debug_call_log.empty())
+      {
+        std::vector<std::string> c = {"attempt", "kinc", "t", "dtime", "iteration", "noel", "npt", "x", "y"};
+        const std::size_t nstatv = card.initial_state.size();
+        for (const char *group : {"stress_in", "stran", "dstran"})
+          for (int i = 1; i <= 4; ++i)
+            c.push_back(std::string(group) + "_" + std::to_string(i));
+        for (std::size_t i = 1; i <= nstatv; ++i)
+          c.push_back("statev_in_" + std::to_string(i));
+        for (int i = 1; i <= 4; ++i)
+          c.push_back("stress_out_" + std::to_string(i));
+        for (std::size_t i = 1; i <= nstatv; ++i)
+          c.push_back("statev_out_" + std::to_string(i));
+        for (int j = 1; j <= 4; ++j)
+          for (int i = 1; i <= 4; ++i)
+            c.push_back("ddsdde_" + std::to_string(i) + std::to_string(j)); // DDSDDE(i, j)
+        c.push_back("pnewdt");
+        debug_calls  = CsvTable(c);
+        debug_newton = CsvTable({"attempt", "kinc", "t", "dt", "iteration", "residual", "residual_force",
+                                 "constraint", "max_dstran", "points_cut", "du_max", "d_lateral_traction",
+                                 "lateral_traction"});
+        std::ostringstream props;
+        props << std::setprecision(17);
+        for (std::size_t i = 0; i < card.props.size(); ++i)
+          props << (i ? ", " : "") << card.props[i];
+        for (CsvTable *t : {&debug_calls, &debug_newton})
+          {
+            t->set_comment("cmname", card.name);
+            t->set_comment("props", props.str());
+            t->set_comment("nstatv", std::to_string(nstatv));
+            t->set_comment("ntens", "4 (plane strain: 11, 22, 33, 12; gamma_12 engineering shear strain)");
+            t->set_comment("residual", "|R|/(p0 W) with R the out-of-balance force; constraint: c/p0 of the "
+                                       "constant-p row; residual = sqrt(residual_force^2 + constraint^2)");
+          }
+      }
+    for (CsvTable *t : {&curve, &newton_log, &timing, &passes, &debug_calls, &debug_newton})
       {
         t->set_comment("program", std::string("microplast-fe-biaxial ") + version_string());
         t->set_comment("parameters", par.file);
@@ -819,11 +907,36 @@ namespace microplast::fe
               double pnewdt = 1e30;
               const int npt = static_cast<int>(q) + 1;
               int kinc_arg = kinc;
+              for (const double d : dstran)
+                result.max_dstran = std::max(result.max_dstran, std::abs(d));
+              std::vector<double> debug_row;
+              if (debug_recording)
+                {
+                  debug_row = {double(debug_attempts_done), double(kinc), t, dtime, double(debug_iteration),
+                               double(noel), double(npt), x[0], x[1]};
+                  debug_row.insert(debug_row.end(), h.stress.begin(), h.stress.end());
+                  debug_row.insert(debug_row.end(), h.strain.begin(), h.strain.end());
+                  debug_row.insert(debug_row.end(), std::begin(dstran), std::end(dstran));
+                  debug_row.insert(debug_row.end(), h.statev.begin(), h.statev.end());
+                }
               library.umat(h.trial_stress.data(), h.trial_statev.data(), ddsdde, &sse, &spd, &scd, &rpl,
                            ddsddt, drplde, &drpldt, h.strain.data(), dstran, time_array, &dtime, &temp,
                            &dtemp, &predef, &dpred, card.name.c_str(), &ndi, &nshr, &ntens, &nstatv,
                            card.props.data(), &nprops, coords, identity, &pnewdt, &celent, identity,
                            identity, &noel, &npt, &layer, &kspt, &kstep, &kinc_arg, card.name.size());
+              if (debug_recording)
+                {
+                  debug_row.insert(debug_row.end(), h.trial_stress.begin(), h.trial_stress.end());
+                  debug_row.insert(debug_row.end(), h.trial_statev.begin(), h.trial_statev.end());
+                  debug_row.insert(debug_row.end(), std::begin(ddsdde), std::end(ddsdde));
+                  debug_row.push_back(std::min(pnewdt, 1e30));
+                  for (double &v : debug_row)
+                    if (!std::isfinite(v))
+                      v = 1e300; // the CSV never holds NaN; a non-finite output shows as 1e300
+                  debug_calls.add_row(debug_row);
+                }
+              if (pnewdt < 1)
+                ++result.points_cut;
               if (pnewdt < result.pnewdt)
                 {
                   result.pnewdt = pnewdt;
@@ -842,6 +955,37 @@ namespace microplast::fe
               for (unsigned int i = 0; i < 3; ++i)
                 for (unsigned int j = 0; j < 3; ++j)
                   h.tangent[3 * i + j] = ddsdde[in_plane[i] + 4 * in_plane[j]];
+              // Newton/Tangent = perturbation: the derivative of the UMAT's own
+              // stress update, column j from one more call with DSTRAN_j + step
+              // (same start state). A perturbed call that asks for a smaller
+              // step leaves the UMAT's DDSDDE for this point.
+              if (perturbation_active && pnewdt >= 1)
+                {
+                  std::array<double, 9> fd{};
+                  bool fd_ok = true;
+                  for (unsigned int j = 0; j < 3 && fd_ok; ++j)
+                    {
+                      double dstran_p[4] = {dstran[0], dstran[1], dstran[2], dstran[3]};
+                      dstran_p[in_plane[j]] += par.perturbation_step;
+                      std::array<double, 4> stress_p = h.stress;
+                      std::vector<double> statev_p = h.statev;
+                      double pnewdt_p = 1e30, sse_p = 0, spd_p = 0, scd_p = 0, ddsdde_p[16];
+                      library.umat(stress_p.data(), statev_p.data(), ddsdde_p, &sse_p, &spd_p, &scd_p, &rpl,
+                                   ddsddt, drplde, &drpldt, h.strain.data(), dstran_p, time_array, &dtime, &temp,
+                                   &dtemp, &predef, &dpred, card.name.c_str(), &ndi, &nshr, &ntens, &nstatv,
+                                   card.props.data(), &nprops, coords, identity, &pnewdt_p, &celent, identity,
+                                   identity, &noel, &npt, &layer, &kspt, &kstep, &kinc_arg, card.name.size());
+                      fd_ok = pnewdt_p >= 1;
+                      for (unsigned int i = 0; i < 3; ++i)
+                        fd[3 * i + j] = (stress_p[in_plane[i]] - h.trial_stress[in_plane[i]]) / par.perturbation_step;
+                    }
+                  for (const double d : fd)
+                    fd_ok = fd_ok && std::isfinite(d);
+                  if (fd_ok)
+                    h.tangent = fd;
+                  else
+                    ++perturbation_fallbacks;
+                }
               // A tangent without in-plane deviatoric stiffness (a return to
               // the isotropic tip of a yield surface gives dq = 0 for any
               // deviatoric strain) makes K singular on a homogeneous
@@ -1038,9 +1182,40 @@ namespace microplast::fe
     solution = u;
 
     const double force_scale = par.confining_pressure * par.width;
+    // Debug/UMAT call log: record this attempt if it is one of those asked for.
+    debug_recording = !par.debug_call_log.empty() && t_new - dt >= par.debug_from_time - 1e-12 &&
+                      debug_attempts_done < par.debug_attempts;
+    struct EndOfAttempt
+    {
+      BiaxialTest &self;
+      ~EndOfAttempt()
+      {
+        if (self.debug_recording)
+          {
+            ++self.debug_attempts_done;
+            self.debug_recording = false;
+            if (self.debug_attempts_done == self.par.debug_attempts)
+              self.write_debug_logs(); // as soon as complete: a run that stalls later still has them
+          }
+      }
+    } end_of_attempt{*this};
+    double du_max = 0, ds_applied = 0;
     for (unsigned int it = 0; it <= par.max_newton_iterations; ++it)
       {
+        debug_iteration = it;
+        out.iterations  = it;
         const AssemblyResult a = assemble(t_new, dt, kinc);
+        if (debug_recording)
+          {
+            const double sigma_1 = -a.top_force / par.width;
+            const double c = bordered ? sigma_1 + lateral_traction - 2 * par.confining_pressure : 0.0;
+            const double rf = residual.l2_norm() / force_scale, rc = c * par.width / force_scale;
+            const double rt = std::sqrt(rf * rf + rc * rc);
+            debug_newton.add_row({double(debug_attempts_done), double(kinc), t_new, dt, double(it),
+                                  std::isfinite(rt) ? rt : 1e300, std::isfinite(rf) ? rf : 1e300,
+                                  std::isfinite(rc) ? rc : 1e300, a.max_dstran, double(a.points_cut), du_max,
+                                  ds_applied, lateral_traction});
+          }
         if (a.pnewdt < 1)
           {
             out.pnewdt = a.pnewdt;
@@ -1069,6 +1244,7 @@ namespace microplast::fe
         if (it == par.max_newton_iterations)
           break;
         solve_linear(du, residual, true);
+        const double lateral_traction_before_update = lateral_traction;
         if (bordered)
           {
             solve_linear(du2, lateral_load, false);
@@ -1078,6 +1254,8 @@ namespace microplast::fe
             lateral_traction += ds;
           }
         newton_constraints.distribute(du);
+        du_max     = du.linfty_norm();
+        ds_applied = bordered ? lateral_traction - lateral_traction_before_update : 0.0;
         u = solution;
         u += du;
         solution = u;
@@ -1162,6 +1340,12 @@ namespace microplast::fe
           solve_increment(t_new, dt, top, lat, (lambda - lambda_old) * top_displacement_step, int(kinc_counter));
         if (!r.converged)
           {
+            if (par.tangent == "automatic" && !perturbation_active && r.iterations > 0)
+              {
+                perturbation_active = true;
+                pcout << "  step " << step << ": Newton/Tangent = automatic: the increment failed after " << r.iterations
+                      << " Newton iteration(s) with the UMAT's DDSDDE; the perturbation tangent is used from now on\n";
+              }
             restore_increment();
             top_traction = top0 + lambda_old * (top_target - top0);
             if (stage == Stage::isotropic || par.path != "constant p")
@@ -1805,8 +1989,24 @@ namespace microplast::fe
     std::cout << "\n";
   }
 
+  void BiaxialTest::write_debug_logs() const
+  {
+    if (par.debug_call_log.empty() || Utilities::MPI::this_mpi_process(comm) != 0)
+      return;
+    const fs::path calls = fs::path(par.output_directory) / par.debug_call_log;
+    fs::path newton = calls;
+    newton.replace_filename(calls.stem().string() + "_newton.csv");
+    fs::create_directories(calls.parent_path());
+    debug_calls.write(calls);
+    debug_newton.write(newton);
+    pcout << "  debug: " << debug_calls.n_rows() << " UMAT calls of " << debug_attempts_done
+          << " increment attempt(s) in " << calls.string() << ", Newton details in " << newton.string() << "\n";
+  }
+
   void BiaxialTest::write_outputs()
   {
+    if (debug_attempts_done < par.debug_attempts)
+      write_debug_logs();
     if (Utilities::MPI::this_mpi_process(comm) != 0)
       return;
     const fs::path dir(par.output_directory);
@@ -1900,7 +2100,12 @@ namespace microplast::fe
     write_summary();
     pcout << "  done: " << curve.n_rows() << " rows, " << total_newton << " Newton iterations, " << total_cuts
           << " step cuts, " << refinements_done << (restart ? " restarts on refined meshes, " : " refinements, ")
-          << total_regularized << " regularized tangents, " << dof_handler.n_dofs() << " dofs; wrote "
+          << total_regularized << " regularized tangents, "
+          << (perturbation_active
+                ? "perturbation tangent (" + std::to_string(Utilities::MPI::sum(perturbation_fallbacks, comm)) +
+                    " point evaluations kept the UMAT's DDSDDE), "
+                : std::string())
+          << dof_handler.n_dofs() << " dofs; wrote "
           << par.output_directory << "/{curve,newton,timing}.csv\n";
     if (failed)
       throw std::runtime_error("shearing stopped before the end (see the log)");
@@ -1912,6 +2117,7 @@ namespace microplast::fe
   {
     const unsigned int ranks = Utilities::MPI::n_mpi_processes(comm);
     stage = Stage::isotropic;
+    perturbation_active = par.tangent == "perturbation";
     setup_system();
     initialize_history(true);
     solution = 0;
