@@ -1,0 +1,143 @@
+#!/usr/bin/env python3
+"""Session-4 preparation (wall law of 196e1e6): preparation overshoot, e0/Z at 5 kPa, and the shear
+summary (summarize.py, 0.5 % window) of every preset run of run_preset.sh under RUN_ROOT.
+
+    python3 docs/dem_studies/runs_s4/analyze.py RUN_ROOT
+
+For each RUN_ROOT/<run>/ (shear_p50_<N>_s<seed>, isotropic_<N>_s<seed>, ...):
+  - copies <name>.timeseries.csv and <name>.elgp.csv to docs/dem_studies/runs_s4/<run>/ (small files; the
+    contact snapshots stay in RUN_ROOT),
+  - prep_wall.csv: disks, seed, overshoot = largest row mean stress of the preparation stage once the
+    approach has started (e <= 0.35; before it the wall stress is the kinetic pressure of the gas),
+    e0, Z at the end of the 5 kPa hold, preparation steps, CPU share of the preparation (CPU of the run
+    x preparation steps / all steps: an estimate), run CPU and wall seconds,
+  - rve_s4.csv (the columns of ../rve.csv + overshoot_kPa, eps1_end, commit) and the session-4 rows of
+    ../rve.csv (run column 's4: ...'; rows of the session-3 preparation kept as they are),
+  - rve_s4.png/.gp: peak and residual sigma1/sigma3 and e0 against the size, session 3 and 4 preparations.
+A run still in progress is summarised up to its last written row (eps1_end says how far)."""
+import csv, glob, io, os, shutil, subprocess, sys
+
+here = os.path.dirname(os.path.abspath(__file__))
+studies = os.path.dirname(here)
+root = sys.argv[1]
+
+
+def rows_of(path):
+    return list(csv.DictReader(l for l in open(path) if not l.startswith('#')))
+
+
+def comment(path, key):
+    for l in open(path):
+        if l.startswith('# ' + key + ':'):
+            return l.split(':', 1)[1].strip()
+    return ''
+
+
+prep_rows, rve_rows = [], []
+for d in sorted(glob.glob(os.path.join(root, '*'))):
+    run = os.path.basename(d)
+    ts = glob.glob(os.path.join(d, '*.timeseries.csv'))
+    if not ts:
+        continue
+    ts = ts[0]
+    name = os.path.basename(ts)[:-len('.timeseries.csv')]
+    el = os.path.join(d, name + '.elgp.csv')
+    os.makedirs(os.path.join(here, run), exist_ok=True)
+    for f in (ts, el):
+        if os.path.exists(f):
+            shutil.copyfile(f, os.path.join(here, run, os.path.basename(f)))
+    for f in ('time.txt', 'commit.txt'):
+        if os.path.exists(os.path.join(d, f)):
+            shutil.copyfile(os.path.join(d, f), os.path.join(here, run, f))
+    r = rows_of(ts)
+    n = int(comment(ts, 'n_particles') or 0)
+    seed = int(comment(ts, 'seed') or 0)
+    stage = [int(float(x['stage'])) for x in r]
+    prep = [x for x, s in zip(r, stage) if s == 0]
+    started, over = False, 0.0
+    for x in prep:
+        started = started or float(x['e']) <= 0.35
+        if started:
+            over = max(over, float(x['p']))
+    prep_steps = int(float(prep[-1]['step'])) if prep else 0
+    holds = rows_of(el) if os.path.exists(el) else []
+    e0 = z0 = ''
+    if len(holds) > 1:  # holds[0]: end of the preparation, holds[1]: the 5 kPa hold
+        e0, z0 = '%.5f' % float(holds[1]['e']), '%.3f' % float(holds[1]['coordination'])
+    t = open(os.path.join(d, 'time.txt')).read().split() if os.path.exists(os.path.join(d, 'time.txt')) else []
+    finished = len(t) >= 3
+    cpu = float(t[0]) + float(t[1]) if finished else float('nan')
+    wall = float(t[2]) if finished else float('nan')
+    steps = int(float(r[-1]['step']))
+    commit = open(os.path.join(d, 'commit.txt')).read().strip().replace('microplast-dem-', '') if os.path.exists(os.path.join(d, 'commit.txt')) else ''
+    prep_rows.append(dict(disks=n, seed=seed, run=run, overshoot_kPa='%.2f' % (over / 1e3), e0_5kPa=e0, Z_5kPa=z0,
+                          prep_steps=prep_steps, prep_cpu_s_est='%.0f' % (cpu * prep_steps / steps) if finished else '',
+                          run_cpu_s='%.1f' % cpu if finished else '', run_wall_s='%.1f' % wall if finished else '',
+                          finished=finished, commit=commit))
+    if name.startswith('shear') and max(stage) >= 4:
+        out = subprocess.run([sys.executable, os.path.join(studies, 'summarize.py'), ts], capture_output=True, text=True).stdout
+        s = next(csv.DictReader(io.StringIO(out)))
+        rve_rows.append(dict(n_particles=n, seed=seed, e0_5kPa=e0, Z_5kPa=z0, peak_ratio_wall=s['peak_ratio_wall'],
+                             peak_ratio_lw=s['peak_ratio_lw'], eps1_peak_wall=s['eps1_peak_wall'],
+                             residual_ratio_wall=s['residual_ratio_wall'], eps_v_max_pct=s['eps_v_max_pct'],
+                             eps_v_end_pct=s['eps_v_end_pct'], p_sd_kPa=s['p_sd_kPa'],
+                             cpu_s='%.1f' % cpu if finished else '', wall_s='%.1f' % wall if finished else '',
+                             run='s4: %s (preset %s, preparation of %s%s)' % (run, name, commit,
+                                 '' if finished else '; in progress at eps1 = ' + s['eps1_end']),
+                             overshoot_kPa='%.2f' % (over / 1e3), eps1_end=s['eps1_end'], commit=commit))
+
+
+def write(path, rows, head):
+    with open(path, 'w') as f:
+        f.write(head)
+        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+        w.writeheader()
+        w.writerows(rows)
+
+
+head = '# session-4 preparation (approach at 0.041 m/s from e <= 0.35, no servo windup); docs/dem_studies/runs_s4/analyze.py %s\n' % root
+if prep_rows:
+    write(os.path.join(here, 'prep_wall.csv'), prep_rows, head)
+if rve_rows:
+    write(os.path.join(here, 'rve_s4.csv'), rve_rows, head)
+    rve = os.path.join(studies, 'rve.csv')
+    old = [x for x in csv.DictReader(open(rve)) if not x['run'].startswith('s4:')]
+    cols = list(old[0].keys())
+    with open(rve, 'w') as f:
+        w = csv.DictWriter(f, fieldnames=cols)
+        w.writeheader()
+        w.writerows(old)
+        w.writerows({k: x[k] for k in cols} for x in rve_rows)
+    # figure: session 3 (rve.csv rows without 's4:') against session 4
+    s3 = os.path.join(here, 'rve_s3_points.csv')
+    with open(s3, 'w') as f:
+        w = csv.DictWriter(f, fieldnames=cols)
+        w.writeheader()
+        w.writerows(old)
+    s4 = os.path.join(here, 'rve_s4.csv')
+    gp = os.path.join(here, 'rve_s4.gp')
+    open(gp, 'w').write(f"""set terminal pngcairo size 1400,600 font ',11'
+set output '{here}/rve_s4.png'
+set datafile separator ','
+set multiplot layout 1,2 title 'RVE size at p = 50 kPa (walls): session-3 preparation (open) against session-4 preparation (filled)'
+set logscale x
+set xrange [300:30000]
+set grid
+set key bottom right
+set xlabel 'disks'
+set ylabel 'sigma_1/sigma_3 (0.5 % window, walls)'
+plot '{s3}' every ::1 using 1:5 with points pt 6 ps 1.5 lc rgb '#1f77b4' title 'peak, s3', \\
+     '{s4}' every ::1 using 1:5 with points pt 7 ps 1.5 lc rgb '#1f77b4' title 'peak, s4', \\
+     '{s3}' every ::1 using 1:8 with points pt 8 ps 1.3 lc rgb '#d62728' title 'residual (last 2 %), s3', \\
+     '{s4}' every ::1 using 1:8 with points pt 9 ps 1.3 lc rgb '#d62728' title 'residual (last 2 %), s4', \\
+     2.2 with lines dt 2 lc rgb '#888888' title 'paper peak 2.2'
+set ylabel 'void ratio e0 at 5 kPa'
+set key top right
+plot '{s3}' every ::1 using 1:3 with points pt 6 ps 1.5 lc rgb '#2ca02c' title 'e0, s3', \\
+     '{s4}' every ::1 using 1:3 with points pt 7 ps 1.5 lc rgb '#2ca02c' title 'e0, s4', \\
+     0.2685 with lines dt 2 lc rgb '#888888' title 'paper e0 0.2685'
+unset multiplot
+""")
+    subprocess.run(['gnuplot', gp], check=False)
+for x in prep_rows:
+    print(x)
