@@ -126,12 +126,14 @@ set grid
 set key bottom right
 set xlabel 'disks'
 set ylabel 'sigma_1/sigma_3 (0.5 % window, walls)'
+set yrange [1.5:2.35]
 plot '{s3}' every ::1 using 1:5 with points pt 6 ps 1.5 lc rgb '#1f77b4' title 'peak, s3', \\
      '{s4}' every ::1 using 1:5 with points pt 7 ps 1.5 lc rgb '#1f77b4' title 'peak, s4', \\
      '{s3}' every ::1 using 1:8 with points pt 8 ps 1.3 lc rgb '#d62728' title 'residual (last 2 %), s3', \\
      '{s4}' every ::1 using 1:8 with points pt 9 ps 1.3 lc rgb '#d62728' title 'residual (last 2 %), s4', \\
      2.2 with lines dt 2 lc rgb '#888888' title 'paper peak 2.2'
 set ylabel 'void ratio e0 at 5 kPa'
+set yrange [0.2:0.275]
 set key top right
 plot '{s3}' every ::1 using 1:3 with points pt 6 ps 1.5 lc rgb '#2ca02c' title 'e0, s3', \\
      '{s4}' every ::1 using 1:3 with points pt 7 ps 1.5 lc rgb '#2ca02c' title 'e0, s4', \\
