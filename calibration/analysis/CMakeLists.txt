@@ -17,7 +17,9 @@ add_library(microplast_analysis STATIC
 add_library(microplast::analysis ALIAS microplast_analysis)
 target_include_directories(microplast_analysis PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(microplast_analysis PUBLIC microplast_support GSL::gsl
+# microplast_material: the models' parameter tables (names, units, bounds,
+# defaults) that the calibration file's model sections are checked against.
+target_link_libraries(microplast_analysis PUBLIC microplast_support microplast_material GSL::gsl
                       nlohmann_json::nlohmann_json Eigen3::Eigen)
 microplast_set_warnings(microplast_analysis)
 

@@ -4,18 +4,22 @@
 // field incl. fits and provenance); every malformed or out-of-range file is
 // rejected with InputError whose field() is the JSON path of the offending
 // entry (exact string); the parameter names and bounds of this loader are
-// those of the tables in docs/calibration_schema.md (exact names).
+// those of the tables in docs/calibration_schema.md (exact names) and the
+// bounds and defaults those of the material models' parameter tables.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
+#include <cmath>
 #include <functional>
+#include <limits>
 #include <regex>
 #include <set>
 
 #include <unistd.h>
 
 #include "microplast/analysis/calibration_file.hpp"
+#include "microplast/models/tables.hpp"
 #include "microplast/support/error.hpp"
 
 using namespace microplast::analysis;
@@ -119,6 +123,60 @@ TEST(CalibrationFile, OptionalTipFadeIsAcceptedWhenGivenAndAbsentWhenLeftOut) {
   EXPECT_EQ(calibration_from_json(j, "a.json").microstructural.count("eta_fade"), 0u);
   j["microstructural"]["eta_fade"] = {{"value", 0.1}, {"unit", "1"}};
   EXPECT_EQ(calibration_from_json(j, "b.json").microstructural.at("eta_fade").value, 0.1);
+}
+
+// Expected: the model sections are checked against the material models' own
+// parameter tables (material/core tables.cpp), not a copy: for every numeric
+// row of models::parameter_specs("microstructural") and ("modified_cam_clay"),
+// the nearest double outside each finite bound is rejected with the field
+// "<section>.<name>.value", a closed bound itself is accepted, and a row with
+// a default (p_min, eta_fade) may be left out (no entry: the model applies
+// its default) while a row without one may not ("<section>.<name>").
+TEST(CalibrationFile, ModelSectionsFollowTheMaterialParameterTables) {
+  const json good = to_json(sample());
+  int checked = 0;
+  for (const auto& [section, model] : {std::pair<std::string, std::string>{"microstructural", "microstructural"},
+                                       {"modified_cam_clay", "modified_cam_clay"}}) {
+    for (const microplast::models::ParameterSpec& row : microplast::models::parameter_specs(model)) {
+      if (row.integer) continue;  // option codes are strings in the file
+      const std::string name(row.info.name), field = section + "." + name;
+      const double inf = std::numeric_limits<double>::infinity();
+      // bounds as written (open bounds are stored as the nearest double inside)
+      const double lo = row.lower_open ? std::nextafter(row.info.lower, -inf) : row.info.lower;
+      const double hi = row.upper_open && std::isfinite(row.info.upper) ? std::nextafter(row.info.upper, inf)
+                                                                          : row.info.upper;
+      auto with = [&](double v) {
+        json j = good;
+        j[section][name] = {{"value", v}, {"unit", std::string(row.info.unit)}};
+        return j;
+      };
+      EXPECT_EQ(rejected_field(with(row.lower_open ? lo : std::nextafter(lo, -inf))), field + ".value") << name;
+      ++checked;
+      if (std::isfinite(hi)) {
+        EXPECT_EQ(rejected_field(with(row.upper_open ? hi : std::nextafter(hi, inf))), field + ".value") << name;
+        ++checked;
+      }
+      const bool cross_checked = section == "modified_cam_clay" && (name == "kappa" || name == "lambda");
+      if (!cross_checked) {
+        if (!row.lower_open) {
+          EXPECT_EQ(rejected_field(with(lo)), "(accepted)") << name << " = " << lo;
+        }
+        if (std::isfinite(hi) && !row.upper_open) {
+          EXPECT_EQ(rejected_field(with(hi)), "(accepted)") << name << " = " << hi;
+        }
+      }
+      json without = good;
+      without[section].erase(name);
+      if (std::isnan(row.default_value)) {
+        EXPECT_EQ(rejected_field(without), field) << name << " is required";
+      } else {
+        EXPECT_EQ(rejected_field(without), "(accepted)") << name << " has a default";
+        const Calibration c = calibration_from_json(without, "w.json");
+        EXPECT_EQ((section == "microstructural" ? c.microstructural : c.modified_cam_clay).count(name), 0u);
+      }
+    }
+  }
+  EXPECT_GE(checked, 25) << "every numeric row of both tables, lower and finite upper bounds";
 }
 
 TEST(CalibrationFile, SyntaxErrorAndMissingFileAreInputErrors) {

@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "microplast/models/tables.hpp"
 #include "microplast/support/atomic_file.hpp"
 #include "microplast/support/error.hpp"
 
@@ -19,10 +20,34 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string range_text(const ParameterSpec& s) {
-  std::ostringstream o;
-  o << (s.low_open ? "(" : "[") << s.low << ", " << (std::isinf(s.high) ? std::string("inf") : std::to_string(s.high))
-    << (s.high_open ? ")" : "]");
-  return o.str();
+  auto num = [](double v) {
+    if (std::isinf(v)) return std::string(v > 0 ? "inf" : "-inf");
+    std::ostringstream o;
+    o.precision(15);
+    o << v;
+    return o.str();
+  };
+  return (s.low_open ? "(" : "[") + num(s.low) + ", " + num(s.high) + (s.high_open ? ")" : "]");
+}
+
+/// The numeric rows of a material model's parameter table, bounds as written
+/// (open bounds are stored there as the nearest double inside).
+std::vector<ParameterSpec> from_model_table(std::string_view model) {
+  std::vector<ParameterSpec> out;
+  for (const models::ParameterSpec& m : models::parameter_specs(model)) {
+    if (m.integer) continue;  // option codes: strings in the calibration file
+    ParameterSpec s;
+    s.name = m.info.name;
+    s.unit = m.info.unit;
+    s.low_open = m.lower_open;
+    s.high_open = m.upper_open;
+    s.low = m.lower_open ? std::nextafter(m.info.lower, -kInf) : m.info.lower;
+    s.high = m.upper_open && std::isfinite(m.info.upper) ? std::nextafter(m.info.upper, kInf) : m.info.upper;
+    s.meaning = m.info.description;
+    s.optional = !std::isnan(m.default_value);
+    out.push_back(std::move(s));
+  }
+  return out;
 }
 
 bool in_range(const ParameterSpec& s, double v) {
@@ -107,14 +132,6 @@ Parameter parse_parameter(const json& v, const ParameterSpec& s, const std::stri
   return p;
 }
 
-// Parameters a file may leave out (docs/calibration_schema.md marks them
-// optional); the material model then uses its default (eta_fade:
-// flow::StressDilatancy::default_eta_fade in material/, 1e-3).
-const std::set<std::string>& optional_parameters() {
-  static const std::set<std::string> names = {"eta_fade"};
-  return names;
-}
-
 std::map<std::string, Parameter> parse_section(const json& j, const std::vector<ParameterSpec>& specs,
                                                const std::string& path, const std::string& file,
                                                const std::set<std::string>& extra_string_keys) {
@@ -134,7 +151,7 @@ std::map<std::string, Parameter> parse_section(const json& j, const std::vector<
     // An optional parameter the file leaves out stays out of the map: the
     // material model applies its default, and a file written from this
     // map loads back equal.
-    if (optional_parameters().count(s.name) && !j.contains(s.name)) continue;
+    if (s.optional && !j.contains(s.name)) continue;
     out[s.name] = parse_parameter(member(j, s.name, path, file), s, path + "." + s.name, file);
   }
   return out;
@@ -197,30 +214,12 @@ void check_fits(const json& fits, const std::string& file, bool required) {
 }  // namespace
 
 const std::vector<ParameterSpec>& microstructural_specs() {
-  static const std::vector<ParameterSpec> s = {
-      {"kappa", "1", 0, 10, true, false, "kappa of eq. (10) = a/b of eqs. (7), (8)"},
-      {"n", "1", 0, 1, true, false, "n of eqs. (7) and (10)"},
-      {"N_ref", "1", 0, 12, true, false, "N on the isotropic loading branch at p_ref"},
-      {"p_ref", "Pa", 0, kInf, true, true, "reference pressure"},
-      {"beta", "1", 0, 2, true, false, "isotropic law N = N_ref (p/p_ref)^beta"},
-      {"h_N", "1", 0, kInf, true, true, "hardening dN/N = h_N d eps_v^p"},
-      {"K_ref", "Pa", 0, kInf, true, true, "elastic bulk modulus at p_ref"},
-      {"m_K", "1", 0, 1, false, false, "K = K_ref (p/p_ref)^m_K"},
-      {"nu", "1", 0, 0.5, false, true, "Poisson's ratio"},
-      {"phi_cs_deg", "deg", 0, 60, true, true, "friction where dilatancy vanishes"},
-      {"p_min", "Pa", 0, kInf, true, true, "floor of p"},
-      {"eta_fade", "1", 0, 0.1, true, false, "tip fade of the stress-dilatancy flow (optional, default 1e-3)"}};
+  static const std::vector<ParameterSpec> s = from_model_table("microstructural");
   return s;
 }
 
 const std::vector<ParameterSpec>& cam_clay_specs() {
-  static const std::vector<ParameterSpec> s = {
-      {"lambda", "1", 0, 1, true, true, "NCL slope in e-ln p"},
-      {"kappa", "1", 0, 1, true, true, "unload-reload slope, below lambda"},
-      {"M", "1", 0, 3, true, true, "critical-state stress ratio"},
-      {"nu", "1", 0, 0.5, false, true, "Poisson's ratio"},
-      {"e_N", "1", 0, 10, true, true, "void ratio on the NCL at p = 1 kPa"},
-      {"p_min", "Pa", 0, kInf, true, true, "floor of p"}};
+  static const std::vector<ParameterSpec> s = from_model_table("modified_cam_clay");
   return s;
 }
 

@@ -49,16 +49,25 @@ struct Calibration {
   bool operator==(const Calibration&) const = default;
 };
 
-/// Bounds of one named parameter (the schema tables).
+/// Bounds of one named parameter (the schema tables). The model sections are
+/// views of the material models' own parameter tables
+/// (material/core/src/tables.cpp, models::parameter_specs): the one table of
+/// names, units, bounds and defaults. A row with a default there is optional
+/// in the file (left out: no entry, the model applies its default).
 struct ParameterSpec {
-  const char* name;
-  const char* unit;
+  std::string name;
+  std::string unit;
   double low, high;
   bool low_open, high_open;
-  const char* meaning;
+  std::string meaning;
+  bool optional = false;
 };
+/// The numeric rows of models::parameter_specs("microstructural") (the option
+/// codes invariants and flow_rule are the file's strings, checked apart).
 const std::vector<ParameterSpec>& microstructural_specs();
+/// The numeric rows of models::parameter_specs("modified_cam_clay").
 const std::vector<ParameterSpec>& cam_clay_specs();
+/// p0, e0, N0 (no model table: the state the calibration was made at).
 const std::vector<ParameterSpec>& reference_state_specs();
 
 nlohmann::json to_json(const Calibration& c);
