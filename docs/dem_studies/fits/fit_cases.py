@@ -1,11 +1,16 @@
 #!/usr/bin/env python3
 """kappa and n per DEM case (issue 7, DEM part): eq. (7) a, n and eq. (8) b, kappa = a/b
 fitted by `microplast-calibrate run` (as a user) on each case's isotropic run and its
-constant-p 50 kPa run, with the same manifest settings for every case:
+constant-p 50 kPa run. The manifest is the one of calibration/analysis/regenerate_default.sh
+(`--dry-run --dem-dir DEM_DIR --disks N --work W/regenerate`: its data discovery, stage lists,
+snapshot order and network entries), with the per-case settings of this study applied on top
+(the only lines this script adds to it):
   eq. (7): starts 50, 100, 200 kPa on the isotropic run's loading hold ends, common window
            (p_x - p)/p <= 4 (the embedded calibration's choice, docs/calibration.md);
-  eq. (8): the snapshots of the p = 50 kPa shear run, total normalisation, contact stress;
-  h_N from the isotropic branch (hardening_source "isotropic"; kappa and n do not depend on it).
+  eq. (8): the snapshots of the p = 50 kPa shear run only (regenerate_default.sh takes every
+           shear_p<kPa>_<N> it finds), total normalisation, contact stress;
+  h_N from the isotropic branch (hardening_source "isotropic"; kappa and n do not depend on it);
+  the case's seed.
 
   python3 docs/dem_studies/fits/fit_cases.py --cal BUILD/calibration/analysis/microplast-calibrate \
       --work DIR --out docs/dem_studies/fits/fits.csv  LABEL:DEM_DIR:DISKS:SEED[:NOTE] ...
@@ -13,55 +18,36 @@ DEM_DIR holds isotropic_<DISKS>/isotropic.timeseries.csv (+ snapshots) and
 shear_p50_<DISKS>/shear_p50.timeseries.csv (+ snapshots), the layout of
 calibration/data/dem and of docs/dem_studies/prep/run_campaign.sh.
 """
-import argparse, glob, json, os, re, subprocess, sys, time
+import argparse, json, os, subprocess, sys, time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+REGENERATE = os.path.join(ROOT, "calibration", "analysis", "regenerate_default.sh")
 
 
-def stages(series):
-    for l in open(series):
-        if l.startswith("# stages:"):
-            return [s.split("=", 1)[1] for s in l.split(":", 1)[1].split()]
-    raise SystemExit(f"{series}: no '# stages:' comment")
-
-
-def eps1(f):
-    for l in open(f):
-        if not l.startswith("#"):
-            break
-        if l.startswith("# eps_1:"):
-            return float(l.split(":", 1)[1])
-    return 1e9
-
-
-def manifest(dem, disks, seed, inp):
-    rel = lambda p: os.path.relpath(p, inp)
-    iso = f"{dem}/isotropic_{disks}/isotropic.timeseries.csv"
-    names = [s for s in stages(iso) if s != "prep"]
-    m = {"source": "dem", "seed": seed, "disks": disks, "p_ref": 50e3, "iso_p_min": 5e3, "ncl_p_min": 100e3,
-         "isotropic": [{"series": rel(iso), "stages": names, "reduce": "stage_end",
-                        "p_starts": [5e3, 20e3, 50e3, 100e3, 200e3]}],
-         "cycles": {"series": rel(iso), "stages": names, "reduce": "stage_end"},
-         "eq7_adopted_starts": [50e3, 100e3, 200e3], "eq7_x_max": 4.0,
-         # h_N from the isotropic branch: a dense specimen does not contract at the start of
-         # shearing, and the shear-based h_N (the embedded default's) is then negative and the
-         # whole file refused; kappa and n do not depend on h_N
-         "hardening_source": "isotropic", "shear": []}
-    d = f"{dem}/shear_p50_{disks}"
-    snaps = [f for f in glob.glob(f"{d}/shear_p50_shear_*.contacts.csv")
-             if not any(f.endswith(f"_shear_{x}.contacts.csv") for x in ("start", "peak", "end"))]
-    snaps.sort(key=eps1)
-    start, peak = f"{d}/shear_p50_shear_start.contacts.csv", f"{d}/shear_p50_shear_peak.contacts.csv"
-    lst = [start] + snaps + ([peak] if os.path.exists(peak) else [])
-    m["shear"].append({"series": rel(f"{d}/shear_p50.timeseries.csv"), "stages": ["shear"],
-                       "snapshots": [rel(s) for s in lst]})
-    m["network"] = [rel(f) for f in sorted(glob.glob(f"{dem}/isotropic_{disks}/isotropic_iso_*_end.contacts.csv"))
-                    if os.path.exists(f.replace(".contacts.csv", ".particles.csv"))]
-    for pk in sorted(glob.glob(f"{d}/packing_iso_*kPa_{disks}.txt")):  # committed 5651 data: no particle files
-        kpa = re.search(r"packing_iso_(\d+)kPa_", pk).group(1)
-        cf = f"{dem}/isotropic_{disks}/isotropic_iso_{kpa}kPa_end.contacts.csv"
-        if os.path.exists(cf) and not os.path.exists(cf.replace(".contacts.csv", ".particles.csv")):
-            m["network"].append({"contacts": rel(cf), "packing": rel(pk)})
+def manifest(cal, dem, disks, seed, work):
+    """regenerate_default.sh's manifest of DEM_DIR (written to work/inputs/manifest.json by its
+    --dry-run, paths relative to that folder), with this study's per-case settings."""
+    build = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(cal))))
+    r = subprocess.run(["bash", REGENERATE, "--dry-run", "--build", build, "--dem-dir", dem, "--disks", str(disks),
+                        "--work", work], capture_output=True, text=True)
+    open(os.path.join(work, "regenerate.log"), "w").write(r.stdout + r.stderr)
+    inp = os.path.join(work, "inputs")
+    if not os.path.exists(os.path.join(inp, "manifest.json")):
+        raise SystemExit(f"regenerate_default.sh --dry-run wrote no manifest for {dem} (log: {work}/regenerate.log)")
+    m = json.load(open(os.path.join(inp, "manifest.json")))
+    m["seed"] = seed
+    m["eq7_adopted_starts"] = [50e3, 100e3, 200e3]
+    m["eq7_x_max"] = 4.0
+    # h_N from the isotropic branch: a dense specimen does not contract at the start of
+    # shearing, and the shear-based h_N (the embedded default's) is then negative and the
+    # whole file refused; kappa and n do not depend on h_N
+    m["hardening_source"] = "isotropic"
+    m["shear"] = [x for x in m["shear"] if os.path.basename(x["series"]) == "shear_p50.timeseries.csv"]
+    if not m["shear"]:
+        raise SystemExit(f"{dem}: no shear_p50_{disks} run with snapshots")
     m["scenario"] = f"{disks} disks, seed {seed}, {dem}"
-    return m
+    m.pop("notes", None)
+    return inp, m
 
 
 def dem_cpu(dem, disks):
@@ -100,11 +86,11 @@ def main():
         label, dem, disks, seed = parts[0], os.path.abspath(parts[1]), int(parts[2]), int(parts[3])
         note = parts[4] if len(parts) > 4 else ""
         w = os.path.join(a.work, label)
-        inp = os.path.join(w, "inputs")
-        os.makedirs(inp, exist_ok=True)
-        json.dump(manifest(dem, disks, seed, inp), open(f"{inp}/manifest.json", "w"), indent=1)
+        os.makedirs(w, exist_ok=True)
+        inp, m = manifest(a.cal, dem, disks, seed, os.path.join(w, "regenerate"))
+        json.dump(m, open(f"{inp}/manifest_case.json", "w"), indent=1)
         t0 = time.time()
-        r = subprocess.run([a.cal, "run", "--manifest", f"{inp}/manifest.json", "--out", f"{w}/out"],
+        r = subprocess.run([a.cal, "run", "--manifest", f"{inp}/manifest_case.json", "--out", f"{w}/out"],
                            capture_output=True, text=True)
         wall = time.time() - t0
         open(f"{w}/calibrate.log", "w").write(r.stdout + r.stderr)
