@@ -523,9 +523,10 @@ void Runner::control_step() {
     //   approach (from the first e <= approach_void_ratio, default 0.35, to the end of the
     //     stage, also if the packing loosens again): approach_wall_speed, default 3 I sqrt(p/rho) with I =
     //     max_inertial_number (0.041 m/s for the preparation to 5 kPa at I = 1e-2), i.e. the wall
-    //     moves against its first disk layer at three times the stage's inertial number. Slower
-    //     approaches give looser specimens (500 disks: e0 0.2388 at 0.0136 m/s, 0.2304 at
-    //     0.04 m/s) and cost steps in proportion to the box (docs/dem.md).
+    //     moves against its first disk layer at three times the stage's inertial number. The
+    //     approach costs steps in proportion to the box (5651 disks: 0.9M steps from e = 0.35);
+    //     at 500 disks a 3x slower approach gave a looser specimen (e0 0.2388 at 0.0136 m/s
+    //     against 0.2304 at 0.04 m/s, first version of this law; docs/dem.md).
     // A stage that starts on a contact network (every stage after the preparation) is not capped
     // in m/s: its rate is set by the inertial number alone.
     // The trigger is the void ratio, not the coordination: in a large box the walls sweep the gas

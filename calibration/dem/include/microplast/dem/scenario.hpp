@@ -24,8 +24,8 @@ struct StageSpec {
   double max_inertial_number = 1e-3;///< caps the servo strain rate
   // compaction of a loose specimen (a stage that starts without a contact network, Z < 1):
   // size-independent wall-speed caps (m/s, each wall; docs/dem.md "Preparation: wall law")
-  double wall_speed = 0;            ///< cap before the network forms (0: 0.5 sqrt(p / rho))
-  double approach_wall_speed = 0;   ///< cap from the network's formation to the end of the stage (0: 3 max_inertial_number sqrt(p / rho))
+  double wall_speed = 0;            ///< cap while e > approach_void_ratio, the gas (0: 0.5 sqrt(p / rho))
+  double approach_wall_speed = 0;   ///< cap from the first e <= approach_void_ratio to the end of the stage (0: 3 max_inertial_number sqrt(p / rho))
   double approach_void_ratio = 0.35;  ///< e at which the approach begins (the gas jams near 0.23-0.25)
   double stress_tolerance = 0.01;   ///< relative |sigma - target| / target to end a hold
   double unbalanced_tolerance = 5e-3; ///< unbalanced-force ratio to end a hold
@@ -139,7 +139,7 @@ class Runner {
     double ix = 0, iy = 0;                // integral terms of the servo (strain rates)
     std::int32_t next_strain_idx = 0;     // into snapshot_strains
     std::int32_t next_qp_idx = 0;         // into snapshot_stress_ratios
-    std::int32_t compaction = 0;          // isotropic stage: 0 gas, 1 approach (network formed), 2 jammed at stage start
+    std::int32_t compaction = 0;          // isotropic stage: 0 gas, 1 approach (e reached approach_void_ratio), 2 network at stage start
   } st_;
   std::vector<std::vector<double>> rows_, elgp_;
   std::vector<std::string> stage_names_;
