@@ -12,6 +12,8 @@ target_include_directories(microplast_support PUBLIC
 microplast_set_warnings(microplast_support)
 target_compile_definitions(microplast_support PUBLIC
   MICROPLAST_VERSION_STRING="${MICROPLAST_VERSION_STRING}")
+# provenance_path(): absolute paths inside the repository are recorded relative to it
+target_compile_definitions(microplast_support PRIVATE MICROPLAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 install(TARGETS microplast_support EXPORT microplastTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,11 +1,17 @@
 // render_png turns a CSV into a PNG through gnuplot: the file must exist, start
 // with the 8-byte PNG signature, and the kept .gp script must name the final
 // PNG (so a user can re-run it). A missing column must make gnuplot fail and
-// leave no PNG behind.
+// leave no PNG behind. The kept .gp, written for a figure whose paths were
+// given relative to the caller's cwd, must redraw the PNG when gnuplot runs it
+// from inside the figure folder, from the caller's cwd and from an unrelated
+// folder (paths relative to the script's folder + cd from ARG0).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <string>
 
 #include "microplast/support/csv.hpp"
 #include "microplast/support/plot.hpp"
@@ -14,7 +20,7 @@ namespace fs = std::filesystem;
 
 TEST(RenderPng, WritesValidPngAndScript) {
   if (!microplast::gnuplot_available()) GTEST_SKIP() << "gnuplot with pngcairo not installed";
-  const fs::path dir = fs::temp_directory_path() / "microplast_plot_test";
+  const fs::path dir = fs::temp_directory_path() / ("microplast_plot_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   microplast::CsvTable t({"eps_1", "stress_ratio"});
   for (int i = 0; i <= 10; ++i) t.add_row({0.01 * i, 1.0 + 0.1 * i});
@@ -38,7 +44,7 @@ TEST(RenderPng, WritesValidPngAndScript) {
 
 TEST(RenderPng, MissingColumnFailsWithoutPng) {
   if (!microplast::gnuplot_available()) GTEST_SKIP() << "gnuplot with pngcairo not installed";
-  const fs::path dir = fs::temp_directory_path() / "microplast_plot_test_bad";
+  const fs::path dir = fs::temp_directory_path() / ("microplast_plot_test_bad_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   fs::remove(dir / "bad.png");
   microplast::CsvTable t({"a", "b"});
@@ -50,4 +56,54 @@ TEST(RenderPng, MissingColumnFailsWithoutPng) {
   std::string msg;
   EXPECT_FALSE(microplast::render_png(fig, dir / "bad.png", &msg));
   EXPECT_FALSE(fs::exists(dir / "bad.png"));
+}
+
+namespace {
+bool is_png(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  unsigned char sig[8] = {};
+  in.read(reinterpret_cast<char*>(sig), 8);
+  const unsigned char png[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  for (int i = 0; i < 8; ++i)
+    if (sig[i] != png[i]) return false;
+  return true;
+}
+}  // namespace
+
+TEST(RenderPng, KeptScriptRedrawsFromAnyWorkingDirectoryWhenCalledWithRelativePaths) {
+  if (!microplast::gnuplot_available()) GTEST_SKIP() << "gnuplot with pngcairo not installed";
+  const fs::path base = fs::temp_directory_path() / ("microplast_plot_rel_" + std::to_string(::getpid()));
+  fs::remove_all(base);
+  fs::create_directories(base / "run" / "data");
+  fs::create_directories(base / "run" / "figs");
+  fs::create_directories(base / "elsewhere");
+  const fs::path cwd = fs::current_path();
+  fs::current_path(base / "run");  // the program's cwd; every path below is relative to it
+  microplast::CsvTable t({"eps_1", "stress_ratio"});
+  for (int i = 0; i <= 10; ++i) t.add_row({0.01 * i, 1.0 + 0.1 * i});
+  t.write("data/curve.csv");
+  microplast::Figure fig;
+  fig.panels.emplace_back().series.push_back({"data/curve.csv", "eps_1", "stress_ratio", "", "lines", "", false});
+  std::string msg;
+  const bool ok = microplast::render_png(fig, "figs/fig.png", &msg);
+  fs::current_path(cwd);
+  ASSERT_TRUE(ok) << msg;
+  const fs::path png = base / "run" / "figs" / "fig.png";
+  ASSERT_TRUE(is_png(png));
+  std::ifstream gp(base / "run" / "figs" / "fig.gp");
+  const std::string script((std::istreambuf_iterator<char>(gp)), {});
+  EXPECT_NE(script.find("'../data/curve.csv'"), std::string::npos) << "data path relative to the script's folder";
+  EXPECT_EQ(script.find(base.string()), std::string::npos) << "no absolute path in the kept script";
+  const std::string q = "'";
+  for (const auto& [from, script_arg] : {std::pair<fs::path, std::string>{base / "run" / "figs", "fig.gp"},
+                                         {base / "run", "figs/fig.gp"},
+                                         {base / "elsewhere", (base / "run" / "figs" / "fig.gp").string()},
+                                         {base / "elsewhere", "../run/figs/fig.gp"}}) {
+    fs::remove(png);
+    const std::string cmd = "cd " + q + from.string() + q + " && gnuplot " + q + script_arg + q + " 2>/dev/null";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    EXPECT_TRUE(is_png(png)) << cmd;
+  }
+  EXPECT_FALSE(fs::exists(base / "elsewhere" / "fig.png"));
+  fs::remove_all(base);
 }

@@ -48,6 +48,17 @@ std::vector<double> CsvTable::column(const std::string& name) const {
   return out;
 }
 
+std::string provenance_path(const std::filesystem::path& path) {
+  namespace fs = std::filesystem;
+  if (!path.is_absolute()) return path.string();
+  std::error_code ec;
+  const fs::path p = fs::weakly_canonical(path, ec).lexically_normal();
+  const fs::path root = fs::weakly_canonical(fs::path(MICROPLAST_SOURCE_DIR), ec).lexically_normal();
+  const fs::path rel = (ec ? path : p).lexically_relative(root);
+  if (!ec && !rel.empty() && *rel.begin() != "..") return rel.string();
+  return path.filename().string();
+}
+
 void CsvTable::write(const std::filesystem::path& path) const {
   for (std::size_t r = 0; r < rows_.size(); ++r)
     for (std::size_t j = 0; j < columns_.size(); ++j)
@@ -55,7 +66,8 @@ void CsvTable::write(const std::filesystem::path& path) const {
         throw std::runtime_error("refusing to write '" + path.string() + "': column '" +
                                  columns_[j] + "' row " + std::to_string(r) + " is not finite");
   write_file_atomically(path, [&](std::ostream& out) {
-    for (const auto& [k, v] : comments_) out << "# " << k << ": " << v << '\n';
+    for (const auto& [k, v] : comments_)
+      out << "# " << k << ": " << (!v.empty() && v.front() == '/' ? provenance_path(v) : v) << '\n';
     for (std::size_t j = 0; j < columns_.size(); ++j) out << (j ? "," : "") << columns_[j];
     out << '\n';
     char buf[32];

@@ -12,6 +12,12 @@
 
 namespace microplast {
 
+/// A path as recorded in provenance comments: an absolute path inside the
+/// repository this library was built from becomes repository-relative
+/// ("calibration/data/x.csv"), any other absolute path its file name
+/// ("curve.csv", e.g. for /tmp/run/curve.csv); a relative path is kept.
+std::string provenance_path(const std::filesystem::path& path);
+
 class CsvTable {
  public:
   CsvTable() = default;
@@ -35,6 +41,9 @@ class CsvTable {
   std::vector<double> column(const std::string& name) const;
 
   /// Free-form "# key: value" lines written before the header (provenance).
+  /// A value that is an absolute path is written through provenance_path():
+  /// relative to the repository if it lies inside it, else its file name, so
+  /// committed CSVs never record temporary folders (/tmp/...).
   void set_comment(const std::string& key, const std::string& value) { comments_[key] = value; }
   const std::map<std::string, std::string>& comments() const { return comments_; }
 
