@@ -873,9 +873,20 @@ void Simulation::compute_wall_forces(Measures& acc) {
   const double wall_pos[4] = {box_.xlo, box_.xhi, box_.ylo, box_.yhi};
   const double nxw[4] = {1, -1, 0, 0}, nyw[4] = {0, 0, 1, -1};
   const double vwall_n[4] = {-0.5 * lx_dot_, 0.5 * lx_dot_, -0.5 * ly_dot_, 0.5 * ly_dot_};
+  const ContactHistory* hist = wall_hist_.data();
   for (std::size_t i = 0; i < n; ++i) {
     const double ri = r_[i];
     const double dist[4] = {x_[i] - wall_pos[0], wall_pos[1] - x_[i], y_[i] - wall_pos[2], wall_pos[3] - y_[i]};
+    if constexpr (!Diag) {
+      // most disks are away from all four walls and have no wall history: then the loop
+      // below would only `continue` four times (no state change), so skip it. The same
+      // comparisons; on diagnostic steps the full loop runs (it clears wall_fn_/wall_ft_).
+      // Cachegrind, 1500 disks: this loop was 89 instructions per disk and step.
+      const bool near = (dist[0] < ri) | (dist[1] < ri) | (dist[2] < ri) | (dist[3] < ri);
+      const std::uint32_t touched = hist[4 * i].touching | hist[4 * i + 1].touching | hist[4 * i + 2].touching |
+                                    hist[4 * i + 3].touching;
+      if (!near & (touched == 0)) continue;
+    }
     for (int w = 0; w < 4; ++w) {
       ContactHistory& h = wall_hist_[4 * i + static_cast<std::size_t>(w)];
       if (dist[w] >= ri) {
