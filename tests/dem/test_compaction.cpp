@@ -9,7 +9,7 @@
 //  - It can fail: the same gas with the approach switched off (approach_void_ratio = 0.01, never
 //    reached: the walls keep the gas speed and the servo integral winds up past the target, the
 //    session-3 law but for its network factor) overshoots by more than 2 x the target
-//    (measured 147 kPa with the coordination trigger of the first version).
+//    (measured 146.6 kPa).
 //  - Bad wall-law fields are rejected naming the field and the allowed range.
 #include <gtest/gtest.h>
 
