@@ -33,6 +33,17 @@ bool finite_state(const StateVector& s) {
 
 }  // namespace
 
+// The explicit integrator's substep budget in the fuzz. Under ASan/UBSan
+// (./test.sh's Debug stage) the huge increments that exhaust 20000 substeps
+// cost ~250 s; there the budget is 2000: the same code paths (the budget
+// is then reached sooner, failing with max_iterations as it does at 20000),
+// the same calls and checks. Release keeps 20000.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int fuzz_max_substeps = 2000;
+#else
+constexpr int fuzz_max_substeps = 20000;
+#endif
+
 TEST(Robustness, FuzzedIncrementsNeverGiveNaNAndEveryFailureAsksForASmallerStep) {
   std::mt19937 rng(12345);
   std::uniform_real_distribution<double> u(-1, 1), expo(-14, 2);
@@ -63,7 +74,7 @@ TEST(Robustness, FuzzedIncrementsNeverGiveNaNAndEveryFailureAsksForASmallerStep)
                                IntegratorKind::forward_euler}) {
         IntegrationOptions o;
         o.integrator = k;
-        o.max_substeps = 20000;
+        o.max_substeps = fuzz_max_substeps;
         Result r;
         EXPECT_NO_THROW(r = m->integrate(s, st, de, o));
         ++calls;
