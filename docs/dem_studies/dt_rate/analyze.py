@@ -116,19 +116,21 @@ def fit_a(build, dem_dir, work):
     return out
 
 
-def fit_b(build, runs, work):
+def fit_b(build, runs, work, labels=None):
     """Session 3's method for every case at once (fit_cases.py as a user), read back from its CSV."""
-    out = os.path.join(work, "fit_cases", "fits.csv")
+    tag = "fit_cases" if labels is None else "fit_cases_seeds"
+    out = os.path.join(work, tag, "fits.csv")
     os.makedirs(os.path.dirname(out), exist_ok=True)
     done = lambda c: os.path.exists(os.path.join(runs, c, "shear_p50_1500", "shear_p50.final_packing.txt"))
     # fit_cases.py labels are <disks>_<preparation>_<seed>: the case stands in the middle ('_' -> '+')
-    specs = [f"1500_{c.replace('_', '+')}_s1:{os.path.join(runs, c)}:1500:1" for c, _, _ in CASES if done(c)]
+    labels = labels or [c for c, _, _ in CASES]
+    specs = [f"1500_{c.replace('_', '+')}_s1:{os.path.join(runs, c)}:1500:1" for c in labels if done(c)]
     subprocess.run([sys.executable, os.path.join(ROOT, "docs/dem_studies/fits/fit_cases.py"), "--cal",
                     os.path.join(build, "calibration/analysis/microplast-calibrate"), "--work",
-                    os.path.join(work, "fit_cases"), "--out", out] + specs, check=True, stdout=subprocess.DEVNULL)
+                    os.path.join(work, tag), "--out", out] + specs, check=True, stdout=subprocess.DEVNULL)
     rows = list(csv.DictReader(l for l in open(out) if not l.startswith("#")))
     num = lambda v: float(v) if v not in ("", None) else None
-    return {r["case"].split("_")[1].replace("+", "_"): {"n": num(r["eq7_n"]), "n_lo": num(r["eq7_n_lo"]), "n_hi": num(r["eq7_n_hi"]),
+    return {r["case"].split("_")[1].replace("+", "_"): {"a": num(r["eq7_a"]), "n": num(r["eq7_n"]), "n_lo": num(r["eq7_n_lo"]), "n_hi": num(r["eq7_n_hi"]),
                         "kappa": num(r["kappa"]), "kappa_lo": num(r["kappa_lo"]), "kappa_hi": num(r["kappa_hi"]),
                         "status": r["fit_status"]} for r in rows}
 
@@ -206,6 +208,62 @@ def main():
             o.write(",".join(fmt(r[c]) for c in cols) + "\n")
     os.replace(a.out + ".tmp", a.out)
     plot(a.out, rows)
+    seeds(build, runs, os.path.abspath(a.work), a.commit, os.path.join(os.path.dirname(a.out), "dt_rate_eq7_seeds.csv"))
+
+
+def seeds(build, runs, work, commit, out):
+    """Eq. (7) a, n against dt on one specimen for seeds 1-3 (the isotropic runs pk_dt* and
+    s<k>_pk_dt*, from the end of the 5 kPa hold of a 0.1 dt_c run of that seed)."""
+    labels = [(k, f, (f"s{k}_" if k > 1 else "") + f"pk_dt{f:g}") for k in (1, 2, 3) for f in (0.05, 0.1, 0.2)]
+    labels = [x for x in labels if os.path.exists(os.path.join(runs, x[2], "isotropic_1500", "isotropic.final_packing.txt"))]
+    fb = fit_b(build, runs, work, [c for _, _, c in labels])
+    cols = ["seed", "dt_factor", "case", "e0_5kPa", "a", "a_lo", "a_hi", "n", "n_lo", "n_hi", "eq7_points", "a_B", "n_B",
+            "n_B_lo", "n_B_hi", "iso_cpu_s", "iso_wall_s"]
+    rows = []
+    for k, f, c in labels:
+        d = os.path.join(runs, c)
+        iso = read_series(os.path.join(d, "isotropic_1500", "isotropic.timeseries.csv"))
+        fa = fit_a(build, d, os.path.join(work, c))
+        b = fb.get(c, {})
+        cpu, wall = times(os.path.join(d, "isotropic_1500"))
+        rows.append([k, f, c, stage_rows(iso, "iso_5kPa")["e"][-1], fa.get("a"), fa.get("a_lo"), fa.get("a_hi"),
+                     fa.get("n"), fa.get("n_lo"), fa.get("n_hi"), fa.get("eq7_points"), b.get("a"), b.get("n"),
+                     b.get("n_lo"), b.get("n_hi"), cpu, wall])
+        print(f"seed {k} dt {f}: a {fa.get('a')}, n {fa.get('n')} [{fa.get('n_lo')}, {fa.get('n_hi')}], n_B {b.get('n')}")
+    fmt = lambda v: "" if v is None else (f"{v:.6g}" if isinstance(v, float) else str(v))
+    with open(out + ".tmp", "w") as o:
+        o.write(f"# made_with: microplast-dem and microplast-calibrate of the snapshot of {commit} (run_campaign.sh, analyze.py); "
+                "seeds 2, 3: the 0.1 dt_c isotropic and shear runs of session 3 (a4cafeb, docs/dem_studies/fits/fits.csv rows "
+                "1500_f16_s2, _s3), whose code gives the bytes of 09df7b4 for seed 1\n")
+        o.write("# eq. (7) on one specimen per seed: isotropic runs at dt_factor 0.05 / 0.1 / 0.2 from the end of that seed's "
+                "5 kPa hold (positions only); a, n (fit A, regenerate_default.sh --dry-run: start 50 kPa, whole range) "
+                "with 95 % intervals; a_B, n_B (fit B, fit_cases.py: starts 50/100/200 kPa, x <= 4)\n")
+        o.write(",".join(cols) + "\n")
+        for r in rows:
+            o.write(",".join(fmt(v) for v in r) + "\n")
+    os.replace(out + ".tmp", out)
+    base = os.path.splitext(out)[0]
+    with open(base + ".gp", "w") as f:  # n against dt per seed, both fits (columns of the CSV)
+        f.write(f"""set terminal pngcairo size 1300,560 font ',11'
+set output '{os.path.basename(base)}.png.tmp'
+set termoption noenhanced
+set datafile separator ','
+set multiplot layout 1,2 title 'eq. (7) n against the time step on one specimen per seed (1500 disks; isotropic runs from the 5 kPa hold)'
+set logscale x
+set xrange [0.04:0.25]
+set xtics (0.05, 0.1, 0.2)
+set grid
+set key top left font ',9'
+set xlabel 'dt / dt_c'
+set ylabel 'n'
+set title 'fit A (regenerate_default.sh), 95 % intervals'
+plot for [k=1:3] '{os.path.basename(out)}' u ($1==k?$2*(0.97+0.03*k):1/0):8:9:10 w yerrorlines pt 6+k t sprintf('seed %d', k), 0.6 dt 3 lc rgb 'red' t 'paper 0.6'
+set title 'fit B (fit_cases.py), 95 % intervals'
+plot for [k=1:3] '{os.path.basename(out)}' u ($1==k?$2*(0.97+0.03*k):1/0):13:14:15 w yerrorlines pt 6+k t sprintf('seed %d', k), 0.6 dt 3 lc rgb 'red' t 'paper 0.6'
+unset multiplot
+""")
+    subprocess.run(["gnuplot", os.path.basename(base) + ".gp"], check=True, cwd=os.path.dirname(base) or ".")
+    os.replace(base + ".png.tmp", base + ".png")
 
 
 def plot(out, rows):

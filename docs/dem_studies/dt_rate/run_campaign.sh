@@ -7,6 +7,9 @@
 #   pk_dt0.05 pk_dt0.1 pk_dt0.2   the same dt_factors on one specimen: the isotropic run from the
 #                          end of dt0.1's 5 kPa hold, the shear run from the end of its 50 kPa
 #                          hold (packings: positions only, re-settled at the hold's pressure)
+#   s<k>_pk_dt0.05 ...     the one-specimen isotropic runs for seed k (eq. 7 only): from the end of
+#                          the 5 kPa hold of RUN_ROOT/s<k>_dt0.1/isotropic_1500 (a seed-k isotropic
+#                          run at 0.1 dt_c made beforehand); the shear run is s<k>_dt0.1's own
 # (dt0.1 with I = 1e-3 is the base case). Scenarios: docs/dem_studies/dt_rate/scenarios/, made
 # from the binary's own presets by make_scenarios.py. Each run writes
 # RUN_ROOT/<case>/{isotropic,shear_p50}_1500/ (the layout regenerate_default.sh --dem-dir reads),
@@ -54,6 +57,12 @@ for c in "${cases[@]}"; do
   case $c in
     dt*) run "$c" isotropic "$here/scenarios/${c}_isotropic.json"
          run "$c" shear_p50 "$here/scenarios/${c}_shear_p50.json" ;;
+    s[0-9]_pk_dt*) sd=${c%%_*}; f=${c#*_pk_}; base="$root/${sd}_dt0.1/isotropic_1500"
+         [ -f "$base/isotropic_iso_5kPa_end.particles.csv" ] || { echo "$c needs $base first" >&2; exit 2; }
+         mkdir -p "$root/packings" "$root/$c"
+         [ -f "$root/packings/${sd}_dt0.1_iso_5kPa.txt" ] || packing "$base/isotropic_iso_5kPa_end.particles.csv" "$root/packings/${sd}_dt0.1_iso_5kPa.txt"
+         [ -e "$root/$c/shear_p50_1500" ] || ln -s "../${sd}_dt0.1/shear_p50_1500" "$root/$c/shear_p50_1500"
+         run "$c" isotropic "$here/scenarios/pk_${f}_isotropic.json" "$root/packings/${sd}_dt0.1_iso_5kPa.txt" ;;
     pk_dt*) base="$root/dt0.1/isotropic_1500"
          [ -f "$base/isotropic.final_packing.txt" ] || { echo "$c needs dt0.1's isotropic run first" >&2; exit 2; }
          mkdir -p "$root/packings"
