@@ -45,7 +45,7 @@ KernelIsa parse_kernel_isa(const std::string& name, const std::string& source, c
   if (name == "generic") return KernelIsa::generic;
   if (name == "x86-64-v3") return KernelIsa::x86_64_v3;
   if (name == "x86-64-v4") return KernelIsa::x86_64_v4;
-  throw InputError(source, field, "'" + name + "' is not one of generic, x86-64-v3, x86-64-v4");
+  throw InputError(source, field, "'" + name + "' is not one of auto, generic, x86-64-v3, x86-64-v4");
 }
 
 bool kernel_isa_supported(KernelIsa isa) {

@@ -65,7 +65,8 @@ const char* to_string(ForceKernel kernel);
 enum class KernelIsa { generic, x86_64_v3, x86_64_v4 };
 /// "generic", "x86-64-v3", "x86-64-v4".
 const char* to_string(KernelIsa isa);
-/// Parses the names of to_string(); throws InputError(source, field, allowed values) otherwise.
+/// Parses the names of to_string() ("auto" is the callers' business: it means
+/// best_kernel_isa()); throws InputError(source, field, allowed values) otherwise.
 KernelIsa parse_kernel_isa(const std::string& name, const std::string& source, const std::string& field);
 /// Whether this build carries the level and this CPU can run it (generic: always).
 bool kernel_isa_supported(KernelIsa isa);
