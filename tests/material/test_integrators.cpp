@@ -116,6 +116,53 @@ TEST(Integrators, ImplicitConsistentTangentMatchesNumericalTangentForEveryCompos
   EXPECT_GE(checked, 70) << "of 80 (8 compositions x 2 states x 5 increments)";
 }
 
+// The explicit integrators' DDSDDE is the derivative of their own update
+// (difference_tangent), not the continuum tangent at the end state (which
+// misses by 30-87 % in the fe_demo replay): for every composition, both
+// start states and every increment that ends plastic and succeeds,
+// ||T - T_fd|| / ||T_fd|| against the test's own Richardson-extrapolated
+// differences of the returned stress is < 1e-5 for forward Euler (one step;
+// measured <= 4.2e-6: its elastic fraction is a root found to |f| <= 1e-10)
+// and < 1e-3 for explicit substepping (STOL 1e-4, measured <= 1.5e-4: the
+// adaptive substep sequence makes the update smooth only to ~1e-4 at the
+// perturbation scale; the continuum tangent would be off by 0.3-0.9). The isotropic increment is left out for explicit
+// substepping: it runs through the cone vertex in rate form, where the
+// update has kinks at the perturbation scale (two difference pairs disagree
+// by 2.5e-4 .. 4e-2), so no difference defines its derivative.
+TEST(Integrators, ExplicitTangentIsTheDerivativeOfTheUpdate) {
+  int checked = 0;
+  for (IntegratorKind kind : {IntegratorKind::explicit_substepping, IntegratorKind::forward_euler}) {
+    IntegrationOptions o;
+    o.integrator = kind;
+    for (const Case& c : all_cases()) {
+      const auto m = make_model(c.model, c.parameters);
+      Vector6 s0;
+      StateVector st0;
+      sheared_state(*m, s0, st0);
+      InitialConditions ic;
+      ic.stress = isotropic(100e3);
+      const Vector6 starts[] = {ic.stress, s0};
+      const StateVector states[] = {m->initial_state(ic), st0};
+      for (int k = 0; k < 2; ++k)
+        for (const Vector6& de : increments()) {
+          const Result r = m->integrate(starts[k], states[k], de, o);
+          if (!is_success(r.status) || !r.plastic) continue;
+          // same exclusion as the implicit test: the smooth eq. (10) tip, q ~ q_tr^1.5 from an isotropic trial
+          if (c.model == "microstructural" && c.parameters.at("flow_rule") == 0 && k == 0 &&
+              de(0) == de(1) && de(1) == de(2))
+            continue;
+          const bool explicit_kind = kind == IntegratorKind::explicit_substepping;
+          if (explicit_kind && de(0) == de(1) && de(1) == de(2)) continue;
+          const Matrix6 Tn = numerical_tangent(*m, starts[k], states[k], de, o);
+          EXPECT_LT((r.tangent - Tn).norm() / Tn.norm(), explicit_kind ? 1e-3 : 1e-5)
+              << to_string(kind) << " " << c.label << " start " << k << " de " << de.transpose();
+          ++checked;
+        }
+    }
+  }
+  EXPECT_GE(checked, 90) << "of 144 (forward Euler 8 x 2 x 5, explicit 8 x 2 x 4 increments; plastic ones only)";
+}
+
 TEST(Integrators, ConvergedImplicitReturnIsOnTheYieldSurface) {
   for (const Case& c : all_cases()) {
     const auto m = make_model(c.model, c.parameters);

@@ -114,6 +114,7 @@ TEST(Properties, ContinuumTangentIsSymmetricExactlyForAssociatedFlow) {
     ASSERT_TRUE(is_success(r0.status));
     IntegrationOptions o;
     o.integrator = IntegratorKind::explicit_substepping;
+    o.tangent = TangentRequest::continuum;  // D_ep itself (consistent = differences of the update)
     const Result r = m->integrate(r0.stress, r0.state, de * 0.01, o);
     ASSERT_TRUE(r.plastic) << c.label;
     const double asym = (r.tangent - r.tangent.transpose()).norm() / r.tangent.norm();

@@ -332,6 +332,10 @@ TEST(StressDilatancy, StressControlledIsotropicCompressionGivesIsotropicStrainWi
   for (int which : {0, 1}) {
     IntegrationOptions o;
     o.integrator = which == 0 ? IntegratorKind::implicit_backward_euler : IntegratorKind::explicit_substepping;
+    // the host Newton of the explicit run uses D_ep: the difference tangent of the
+    // substepped update is isotropic only to ~1e-5 (substep-sequence noise), which
+    // would leave e11/e22 - 1 ~ 6e-6 at the host's convergence, not 1e-12
+    if (which == 1) o.tangent = TangentRequest::continuum;
     o.substep_tolerance = 1e-8;
     const int steps = 40;
     InitialConditions ic;

@@ -40,7 +40,13 @@ constexpr bool is_success(Status s) {
 }
 const char* to_string(Status s);
 
-enum class TangentRequest { none, elastic, consistent };
+/// none; elastic: D at the start (implicit) or end (explicit) state;
+/// consistent: the derivative of the returned stress with respect to the
+/// strain increment (implicit: from the linearised return; explicit
+/// integrators: differences of their own update, 12 extra updates);
+/// continuum: D_ep at the end state for the explicit integrators (the
+/// consistent tangent for the implicit one; elastic steps D).
+enum class TangentRequest { none, elastic, consistent, continuum };
 
 enum class IntegratorKind {
   implicit_backward_euler,  ///< closest-point projection, consistent algorithmic tangent

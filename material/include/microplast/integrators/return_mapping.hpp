@@ -43,11 +43,16 @@
 // step factor 0.9 sqrt(STOL/R) in [0.1, 1.1], consistent drift correction
 // (normal correction if |f| grows), error control on elastic substeps too,
 // elastic fraction by the Pegasus method on the same elastic map, the cone
-// vertex in rate form, moduli following p continuously. Tangent: continuum
-// D_ep at the end.
+// vertex in rate form, moduli following p continuously. Tangent (consistent
+// request, plastic step): the derivative of the substepped update itself, by
+// central differences of the whole update (difference_tangent); the
+// continuum D_ep at the end state is 30-87 % off it (fe_demo replay of the
+// meshed scene), which stalls a global Newton. Elastic steps and the
+// `elastic` request: D at the end state.
 //
 // FORWARD EULER: elastic fraction by Pegasus, then one explicit step with
 // D_ep, no error control, no drift correction (the baseline that drifts).
+// Tangent as for explicit substepping (difference_tangent on plastic steps).
 //
 // All: never throw, no heap allocation, never NaN; every failure returns
 // stress_n, state_n, a status and suggested_step_ratio < 1.
@@ -802,7 +807,7 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
 
   if (options.tangent == TangentRequest::elastic) {
     res.tangent = D();
-  } else if (options.tangent == TangentRequest::consistent) {
+  } else if (options.tangent != TangentRequest::none) {  // consistent (continuum: the same here)
     double A00, A01 = 0, A10 = 0, A11 = 0;
     if (vertex) {
       A00 = vertex_dp_dptr;
@@ -914,6 +919,38 @@ Result implicit_backward_euler(const Law& law, const Vector6& stress_n, const St
   r = detail::failure(stress_n, state_n, Status::max_iterations, 0.25, total_iterations);
   return r;  // (one named result on every path: returned in place, no copy of the 0.5 kB Result)
 }
+
+namespace detail {
+/// Algorithmic tangent of an explicit update de -> sigma(de) (explicit
+/// substepping, forward Euler): central differences of the whole update,
+///   T(:, j) = (sigma(de + h e_j) - sigma(de - h e_j)) / (2h),
+/// h = clamp(1e-3 |de|_inf, 1e-9, 1e-7) (Mandel components in and out).
+/// The update is smooth between changes of its substep sequence (the fe_demo
+/// replay found its differences at 1e-9 .. 1e-7 to agree), so the
+/// truncation is ~(h/eps_c)^2 (eps_c ~ kappa/(1+e) ~ 1e-3: < 1e-8) and the
+/// rounding ~1e-16 |sigma|/(h |T|) (< 1e-10). Propagating the derivative
+/// through the substeps analytically would need dD_ep/dsigma, the Pegasus
+/// fraction and the drift correction's derivatives; the differences need
+/// none of them and are exact to the update the integrator returns.
+/// Cost: 12 more updates without tangent. If a perturbed update fails or is
+/// not finite, T is left as it was (the continuum tangent) and false returned.
+template <class Update>
+bool difference_tangent(Update&& update, const Vector6& de, Matrix6& T) {
+  const double h = std::clamp(1e-3 * de.cwiseAbs().maxCoeff(), 1e-9, 1e-7);
+  Matrix6 Tn;
+  for (int j = 0; j < 6; ++j) {
+    Vector6 dp = de, dm = de;
+    dp(j) += h;
+    dm(j) -= h;
+    Vector6 sp, sm;
+    if (!update(dp, sp) || !update(dm, sm)) return false;
+    Tn.col(j) = (sp - sm) / (2 * h);
+  }
+  if (!all_finite(Tn)) return false;
+  T = Tn;
+  return true;
+}
+}  // namespace detail
 
 // ---------------------------------------------------------------------------
 // Explicit substepping (Sloan, Abbo & Sheng 2001, modified Euler).
@@ -1074,12 +1111,23 @@ Result explicit_substepping(const Law& law, const Vector6& stress_n, const State
   if (options.tangent != TangentRequest::none) {
     const PointEval P = evaluate_point(law, sc, y, e_new);
     res.tangent = P.D;
-    if (options.tangent == TangentRequest::consistent && last_plastic && P.denom > 0)
-      res.tangent -= (P.D * P.b) * (P.a.transpose() * P.D) / P.denom;
+    if (options.tangent != TangentRequest::elastic && last_plastic && P.denom > 0)
+      res.tangent -= (P.D * P.b) * (P.a.transpose() * P.D) / P.denom;  // continuum D_ep
   }
   if (tensor::invariants(sc, set).p < law.p_min || !all_finite(res.stress) ||
       !all_finite(res.state, max_state_variables) || !all_finite(res.tangent))
     return failure(stress_n, state_n, Status::inadmissible_state, 0.25, nsub);
+  if (options.tangent == TangentRequest::consistent && res.plastic) {
+    IntegrationOptions o = options;
+    o.tangent = TangentRequest::none;
+    difference_tangent(
+        [&](const Vector6& d, Vector6& s) {
+          const Result r = explicit_substepping(law, stress_n, state_n, d, o);
+          s = r.stress;
+          return is_success(r.status);
+        },
+        strain_increment, res.tangent);
+  }
   return res;
 }
 
@@ -1133,8 +1181,8 @@ Result forward_euler(const Law& law, const Vector6& stress_n, const StateVector&
   law.write_state(state_n, std::exp(y), k.d_eps_v_p, k.d_eps_q_p, e_new, res.state);
   if (options.tangent != TangentRequest::none) {
     res.tangent = P.D;
-    if (options.tangent == TangentRequest::consistent && dl > 0 && P.denom > 0)
-      res.tangent -= (P.D * P.b) * (P.a.transpose() * P.D) / P.denom;
+    if (options.tangent != TangentRequest::elastic && dl > 0 && P.denom > 0)
+      res.tangent -= (P.D * P.b) * (P.a.transpose() * P.D) / P.denom;  // continuum D_ep
   }
   if (tensor::invariants(sc, set).p < law.p_min || !all_finite(res.stress) ||
       !all_finite(res.state, max_state_variables) || !all_finite(res.tangent))
@@ -1150,6 +1198,17 @@ Result forward_euler(const Law& law, const Vector6& stress_n, const StateVector&
       res.status = Status::converged_unreliable;
       res.suggested_step_ratio = std::clamp(0.9 * std::sqrt(tol / std::abs(f_end)), 0.1, 0.9);
     }
+  }
+  if (options.tangent == TangentRequest::consistent && dl > 0) {
+    IntegrationOptions o = options;
+    o.tangent = TangentRequest::none;
+    difference_tangent(
+        [&](const Vector6& d, Vector6& s) {
+          const Result r = forward_euler(law, stress_n, state_n, d, o);
+          s = r.stress;
+          return is_success(r.status);
+        },
+        strain_increment, res.tangent);
   }
   return res;
 }
