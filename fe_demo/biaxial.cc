@@ -72,6 +72,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -122,6 +123,9 @@ namespace microplast::fe
     double linear_tolerance;
     std::string tangent;        // umat | perturbation | automatic
     double perturbation_step;   // strain step of the perturbation tangent
+    double perturbation_from;   // pseudo-time from which Tangent = perturbation applies
+    unsigned int line_search_steps; // backtracking halvings per Newton iteration (0: none)
+    unsigned int freeze_tangent_after; // Newton iteration from which each point keeps its tangent (0: never)
     // Refinement
     unsigned int refinement_cycles, refine_every, max_level;
     double refine_from_strain, refine_fraction;
@@ -208,6 +212,20 @@ namespace microplast::fe
                       "of the load path (logged)");
     prm.declare_entry("Perturbation step", "1e-8", Patterns::Double(0),
                       "strain step of Tangent = perturbation (engineering shear strain for gamma_12)");
+    prm.declare_entry("Perturbation from time", "0", Patterns::Double(0),
+                      "Tangent = perturbation applies to increments starting at this pseudo-time or later "
+                      "(stage 1: 0..1, shearing: 1..2; e.g. 1 = shearing only)");
+    prm.declare_entry("Freeze tangent after", "0", Patterns::Integer(0, 1000),
+                      "from this Newton iteration of an increment on, each point keeps the tangent it had at "
+                      "that iteration (the residual stays exact, so the converged answer is unchanged): damps "
+                      "the elastic/plastic flip-flop of points at a kink of their response (the tip of the "
+                      "yield surface, docs/accuracy/fe_meshed.md); 0: the tangent of every iteration");
+    prm.declare_entry("Line search steps", "0", Patterns::Integer(0, 20),
+                      "backtracking line search: if a Newton update raises the residual norm (or an iterate "
+                      "makes a UMAT call ask for PNEWDT < 1), the update is halved up to this many times "
+                      "before it is taken; 0: full Newton steps, a PNEWDT < 1 at any iterate abandons the "
+                      "increment (Abaqus's rule). An increment is only accepted at an iterate where every "
+                      "UMAT call succeeded and the residual is below the tolerance");
     prm.leave_subsection();
 
     prm.enter_subsection("Refinement");
@@ -320,6 +338,9 @@ namespace microplast::fe
     linear_tolerance      = prm.get_double("Linear tolerance");
     tangent               = prm.get("Tangent");
     perturbation_step     = prm.get_double("Perturbation step");
+    perturbation_from     = prm.get_double("Perturbation from time");
+    line_search_steps     = prm.get_integer("Line search steps");
+    freeze_tangent_after  = prm.get_integer("Freeze tangent after");
     prm.leave_subsection();
     prm.enter_subsection("Refinement");
     refinement_cycles  = prm.get_integer("Cycles");
@@ -582,6 +603,7 @@ namespace microplast::fe
     unsigned long regularized_points = 0, total_regularized = 0;
     unsigned long perturbation_fallbacks = 0; // Tangent = perturbation: points left with the UMAT's DDSDDE
     bool          perturbation_active    = false; // the perturbation tangent is in use (automatic: after a failure)
+    unsigned long line_search_backtracks = 0;     // halvings of Newton updates (Newton/Line search steps)
 
     // Energies per unit thickness [J/m]: the work of the boundary tractions
     // (from the measured curve) and the plastic dissipation, accumulated at
@@ -952,14 +974,16 @@ namespace microplast::fe
                   result.pnewdt_where = where.str();
                 }
               // DDSDDE is Fortran column-major: DDSDDE(i, j) = ddsdde[i + 4 j].
-              for (unsigned int i = 0; i < 3; ++i)
-                for (unsigned int j = 0; j < 3; ++j)
-                  h.tangent[3 * i + j] = ddsdde[in_plane[i] + 4 * in_plane[j]];
+              const bool frozen = par.freeze_tangent_after > 0 && debug_iteration > par.freeze_tangent_after;
+              if (!frozen)
+                for (unsigned int i = 0; i < 3; ++i)
+                  for (unsigned int j = 0; j < 3; ++j)
+                    h.tangent[3 * i + j] = ddsdde[in_plane[i] + 4 * in_plane[j]];
               // Newton/Tangent = perturbation: the derivative of the UMAT's own
               // stress update, column j from one more call with DSTRAN_j + step
               // (same start state). A perturbed call that asks for a smaller
               // step leaves the UMAT's DDSDDE for this point.
-              if (perturbation_active && pnewdt >= 1)
+              if (perturbation_active && pnewdt >= 1 && !frozen)
                 {
                   std::array<double, 9> fd{};
                   bool fd_ok = true;
@@ -1182,6 +1206,8 @@ namespace microplast::fe
     solution = u;
 
     const double force_scale = par.confining_pressure * par.width;
+    if (par.tangent == "perturbation")
+      perturbation_active = t_new - dt >= par.perturbation_from - 1e-12;
     // Debug/UMAT call log: record this attempt if it is one of those asked for.
     debug_recording = !par.debug_call_log.empty() && t_new - dt >= par.debug_from_time - 1e-12 &&
                       debug_attempts_done < par.debug_attempts;
@@ -1200,11 +1226,42 @@ namespace microplast::fe
       }
     } end_of_attempt{*this};
     double du_max = 0, ds_applied = 0;
+    // Line search state: the last accepted iterate, its residual and update.
+    TrilinosWrappers::MPI::Vector u_accepted(owned_dofs, comm), du_accepted(owned_dofs, comm);
+    double r_accepted = std::numeric_limits<double>::infinity(), lateral_accepted = lateral_traction,
+           ds_accepted = 0, alpha = 1;
+    unsigned int backtracks = 0;
     for (unsigned int it = 0; it <= par.max_newton_iterations; ++it)
       {
         debug_iteration = it;
         out.iterations  = it;
         const AssemblyResult a = assemble(t_new, dt, kinc);
+        if (par.line_search_steps > 0 && it > 0)
+          {
+            // Backtrack while the update raised the residual (Armijo on |R|) or
+            // made a UMAT call fail; the iteration is repeated at the shorter step.
+            double r_trial = std::numeric_limits<double>::infinity();
+            if (a.pnewdt >= 1)
+              {
+                const double sigma_1 = -a.top_force / par.width;
+                const double c = bordered ? sigma_1 + lateral_traction - 2 * par.confining_pressure : 0.0;
+                r_trial = std::sqrt(std::pow(residual.l2_norm(), 2) + std::pow(c * par.width, 2)) / force_scale;
+              }
+            if (!(r_trial <= (1 - 1e-4 * alpha) * r_accepted) && backtracks < par.line_search_steps)
+              {
+                ++backtracks;
+                ++line_search_backtracks;
+                alpha *= 0.5;
+                u = u_accepted;
+                u.add(alpha, du_accepted);
+                solution = u;
+                lateral_traction = lateral_accepted + alpha * ds_accepted;
+                --it;
+                continue;
+              }
+          }
+        backtracks = 0;
+        alpha      = 1;
         if (debug_recording)
           {
             const double sigma_1 = -a.top_force / par.width;
@@ -1243,6 +1300,9 @@ namespace microplast::fe
           }
         if (it == par.max_newton_iterations)
           break;
+        r_accepted       = r;
+        u_accepted       = solution;
+        lateral_accepted = lateral_traction;
         solve_linear(du, residual, true);
         const double lateral_traction_before_update = lateral_traction;
         if (bordered)
@@ -1254,8 +1314,10 @@ namespace microplast::fe
             lateral_traction += ds;
           }
         newton_constraints.distribute(du);
-        du_max     = du.linfty_norm();
-        ds_applied = bordered ? lateral_traction - lateral_traction_before_update : 0.0;
+        du_max      = du.linfty_norm();
+        ds_applied  = bordered ? lateral_traction - lateral_traction_before_update : 0.0;
+        du_accepted = du;
+        ds_accepted = ds_applied;
         u = solution;
         u += du;
         solution = u;
@@ -2101,6 +2163,7 @@ namespace microplast::fe
     pcout << "  done: " << curve.n_rows() << " rows, " << total_newton << " Newton iterations, " << total_cuts
           << " step cuts, " << refinements_done << (restart ? " restarts on refined meshes, " : " refinements, ")
           << total_regularized << " regularized tangents, "
+          << (par.line_search_steps > 0 ? std::to_string(line_search_backtracks) + " line-search halvings, " : std::string())
           << (perturbation_active
                 ? "perturbation tangent (" + std::to_string(Utilities::MPI::sum(perturbation_fallbacks, comm)) +
                     " point evaluations kept the UMAT's DDSDDE), "
@@ -2117,7 +2180,7 @@ namespace microplast::fe
   {
     const unsigned int ranks = Utilities::MPI::n_mpi_processes(comm);
     stage = Stage::isotropic;
-    perturbation_active = par.tangent == "perturbation";
+    perturbation_active = par.tangent == "perturbation" && par.perturbation_from <= 0;
     setup_system();
     initialize_history(true);
     solution = 0;
@@ -2336,6 +2399,19 @@ namespace microplast::fe
     }
   } // namespace
 
+  // What a chart CSV records as its source: the path relative to the
+  // repository when the file lies inside it, else only the file's directory
+  // and name (a run directory under /tmp means nothing on another machine).
+  std::string source_label(const fs::path &file)
+  {
+    const fs::path root = fs::weakly_canonical(fs::path(MICROPLAST_FE_SOURCE_DIR).parent_path());
+    const fs::path f    = fs::weakly_canonical(fs::absolute(file));
+    const fs::path rel  = f.lexically_relative(root);
+    if (!rel.empty() && *rel.begin() != "..")
+      return rel.generic_string();
+    return (f.parent_path().filename() / f.filename()).generic_string() + " (outside the repository)";
+  }
+
   int run_chart(const std::vector<std::string> &args)
   {
     fs::path out = "chart";
@@ -2373,7 +2449,7 @@ namespace microplast::fe
     std::vector<Curve> curves;
     auto write_fe_curve = [&](const std::string &label, const CsvTable &t, std::size_t first, const std::string &source) {
       CsvTable c({"eps_1", "stress_ratio", "eps_v"});
-      c.set_comment("source", source);
+      c.set_comment("source", source_label(source));
       c.set_comment("what", "strains from the start of shearing; compression positive");
       const double e1 = t.at(first, "eps_1"), ev = t.at(first, "eps_v");
       for (std::size_t i = first; i < t.n_rows(); ++i)
@@ -2449,7 +2525,7 @@ namespace microplast::fe
             const std::string s1 = "sigma_1", s3 = "sigma_3";
             const std::string s1_raw = averaged ? "sigma_1_inst" : "sigma_1", s3_raw = averaged ? "sigma_3_inst" : "sigma_3";
             CsvTable c({"eps_1", "stress_ratio", "eps_v", "stress_ratio_raw"});
-            c.set_comment("source", f.string());
+            c.set_comment("source", source_label(f));
             std::ostringstream what;
             what << "shearing stage only, strains from its start; compression positive; stress_ratio = ";
             what << "running mean of sigma_1 over the running mean of sigma_3, centred window " << window
@@ -2619,7 +2695,7 @@ namespace microplast::fe
               chosen.push_back(k);
           }
         CsvTable c({"increment", "step", "iteration", "residual"});
-        c.set_comment("source", file.string());
+        c.set_comment("source", source_label(file));
         for (const auto k : chosen)
           {
             const auto [b, e] = increments[k];

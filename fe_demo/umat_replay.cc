@@ -5,6 +5,13 @@
 //
 //   microplast-fe-umat-replay --calls umat_calls.csv [--library libmicroplast_umat.so]
 //       [--prop INDEX=VALUE ...] [--attempt A] [--iteration I] [--fd 1e-7] [--out replay.csv]
+//   microplast-fe-umat-replay --calls umat_calls.csv --active-set [--plastic-statev eps_v_p,eps_q_p]
+//       [--out active_set.csv]
+//
+// --active-set (no UMAT call): per increment attempt and Newton iteration, how
+// many points were plastic (a recorded call changed one of the named STATEV,
+// looked up with the library's microplast_umat_statev_name) and how many
+// changed between elastic and plastic since the previous iteration (flips).
 //
 // For every selected call: the call again with the recorded inputs (STRESS,
 // STRAN, DSTRAN, STATEV, DTIME, PROPS, CMNAME; PROPS may be changed one entry
@@ -159,7 +166,11 @@ namespace microplast::fe
       app.add_option("--attempt", attempt, "replay only this increment attempt (column attempt)");
       app.add_option("--iteration", iteration, "replay only this Newton iteration (column iteration)");
       app.add_option("--fd", fd_step, "central-difference step in DSTRAN for the tangent check (0: off)");
-      app.add_option("--out", out, "CSV with one row per replayed call");
+      app.add_option("--out", out, "CSV with one row per replayed call (--active-set: per iteration)");
+      bool active_set = false;
+      std::string plastic_names = "eps_v_p,eps_q_p";
+      app.add_flag("--active-set", active_set, "count elastic/plastic points and flips per Newton iteration");
+      app.add_option("--plastic-statev", plastic_names, "STATEV names whose change marks a plastic call");
       try
         {
           app.parse(argc, argv);
@@ -199,6 +210,77 @@ namespace microplast::fe
         }
       const Library lib(library_path);
       const std::size_t nstatv = std::stoul(comment("nstatv"));
+      if (active_set)
+        {
+          auto statev_name = reinterpret_cast<int (*)(const char *, int, char *, int)>(
+            dlsym(lib.handle, "microplast_umat_statev_name"));
+          std::vector<std::size_t> watched;
+          std::stringstream names(plastic_names);
+          std::string name;
+          while (std::getline(names, name, ','))
+            for (std::size_t i = 0; statev_name != nullptr && i < nstatv; ++i)
+              {
+                char buffer[64] = {0};
+                if (statev_name(cmname.c_str(), int(i), buffer, int(sizeof buffer)) == 0 && name == buffer)
+                  watched.push_back(i);
+              }
+          if (watched.empty())
+            throw InputError("command line", "--plastic-statev",
+                             "none of '" + plastic_names + "' is a STATEV name of '" + cmname + "' in " + library_path);
+          CsvTable t({"attempt", "iteration", "dtime", "points", "plastic", "elastic", "flips"});
+          t.set_comment("source", std::filesystem::path(calls_file).filename().string());
+          t.set_comment("plastic", "a call changed STATEV " + plastic_names);
+          std::map<std::pair<int, int>, bool> previous, current; // (noel, npt) -> plastic
+          int attempt_now = -1, iteration_now = -1;
+          double dtime_now = 0;
+          auto flush = [&]() {
+            if (current.empty())
+              return;
+            double plastic = 0, flips = 0;
+            for (const auto &[point, is_plastic] : current)
+              {
+                plastic += is_plastic ? 1 : 0;
+                const auto before = previous.find(point);
+                if (before != previous.end() && before->second != is_plastic)
+                  flips += 1;
+              }
+            t.add_row({double(attempt_now), double(iteration_now), dtime_now, double(current.size()), plastic,
+                       double(current.size()) - plastic, flips});
+            previous = current;
+            current.clear();
+          };
+          for (std::size_t r = 0; r < calls.n_rows(); ++r)
+            {
+              const int a = int(calls.at(r, "attempt")), it = int(calls.at(r, "iteration"));
+              if (a != attempt_now || it != iteration_now)
+                {
+                  flush();
+                  if (a != attempt_now)
+                    previous.clear();
+                  attempt_now = a;
+                  iteration_now = it;
+                  dtime_now = calls.at(r, "dtime");
+                }
+              bool is_plastic = false;
+              for (const std::size_t i : watched)
+                is_plastic = is_plastic || calls.at(r, "statev_out_" + std::to_string(i + 1)) !=
+                                             calls.at(r, "statev_in_" + std::to_string(i + 1));
+              current[{int(calls.at(r, "noel")), int(calls.at(r, "npt"))}] = is_plastic;
+            }
+          flush();
+          // one line per attempt: elastic/flips per iteration
+          for (std::size_t r = 0; r < t.n_rows(); ++r)
+            {
+              if (r == 0 || t.at(r, "attempt") != t.at(r - 1, "attempt"))
+                std::cout << (r ? "\n" : "") << "attempt " << t.at(r, "attempt") << " (dtime " << t.at(r, "dtime")
+                          << ", " << t.at(r, "points") << " points) elastic/flips per iteration:";
+              std::cout << " " << t.at(r, "elastic") << "/" << t.at(r, "flips");
+            }
+          std::cout << "\n";
+          if (!out.empty())
+            t.write(out);
+          return 0;
+        }
       const int model_states = lib.nstatv ? lib.nstatv(cmname.c_str()) - 3 : -1;
       const std::size_t status_index = model_states >= 0 ? std::size_t(model_states) + 1 : nstatv;
 

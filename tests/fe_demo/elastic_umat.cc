@@ -14,8 +14,11 @@
 //   the history of converged increments only ends with STATEV(1) equal to
 //   the total volumetric strain tr(STRAN + DSTRAN).
 //
-// J2: PROPS = E, nu, max_increment, sigma_y, H; STATEV(1) as above,
-//   STATEV(2) = equivalent plastic strain.
+// J2: PROPS = E, nu, max_increment, sigma_y, H[, tangent]; STATEV(1) as above,
+//   STATEV(2) = equivalent plastic strain. tangent (PROPS(6), default 0): 0 the
+//   consistent tangent of the radial return; 1 the continuum elastoplastic
+//   tangent at the end state, C - 2G/(1 + H/3G) n (x) n, which is what an
+//   explicit integrator returns (not the derivative of the stress update).
 //
 // Tension positive, Voigt order 11, 22, 33, 12, 13, 23, engineering shear.
 #include <algorithm>
@@ -26,7 +29,7 @@
 namespace {
 // Von Mises return map in 3D (plane strain passes eps_33 = 0 via NTENS = 4).
 void j2_return(double* stress, double* statev, double* ddsdde, const double* dstran, int n,
-               int nstatv, const double* props) {
+               int nstatv, const double* props, bool continuum_tangent) {
   const double E = props[0], nu = props[1], sigma_y = props[3], H = props[4];
   const double K = E / (3 * (1 - 2 * nu)), G = E / (2 * (1 + nu));
   // Voigt index -> tensor pair, for NTENS = 4 (11, 22, 33, 12) or 6.
@@ -61,6 +64,10 @@ void j2_return(double* stress, double* statev, double* ddsdde, const double* dst
         sig[i][j] = p * (i == j) + theta * s[i][j];
       }
     if (nstatv > 1) statev[1] += dgamma * std::sqrt(2.0 / 3.0);
+    if (continuum_tangent) {
+      theta = 1;
+      theta_bar = 1 / (1 + H / (3 * G));
+    }
   }
   for (int a = 0; a < n; ++a) stress[a] = sig[pairs[a][0]][pairs[a][1]];
   for (int a = 0; a < n; ++a)
@@ -106,7 +113,7 @@ extern "C" void umat_(double* stress, double* statev, double* ddsdde, double* ss
       for (int i = 0; i < nd; ++i) dev += dstran[i];
       statev[0] += dev;
     }
-    j2_return(stress, statev, ddsdde, dstran, n, *nstatv, props);
+    j2_return(stress, statev, ddsdde, dstran, n, *nstatv, props, *nprops >= 6 && props[5] == 1.0);
     return;
   }
   for (int j = 0; j < n; ++j)

@@ -25,6 +25,18 @@
 //    specimen, r_{k+1}/r_k^2 < 1e3 for the last iterations of every plastic step
 //    (r_k < 1e-3, r_{k+1} > 1e-12 above the round-off floor; measured <= 10); a tangent that is wrong by a few percent gives linear convergence,
 //    r_{k+1}/r_k ~ 1e-2, i.e. r_{k+1}/r_k^2 ~ 1e-2/r_k > 1e4 once r_k < 1e-6.
+//  * Host perturbation tangent (Newton/Tangent = perturbation), J2 fixture returning
+//    the continuum tangent (PROPS(6) = 1, as explicit integrators do: not the
+//    derivative of its update), 4 x 6 meshed specimen, 10 shear steps: with the
+//    UMAT's DDSDDE the Newton rate is linear (at least 1.5x the shear iterations of
+//    the consistent-tangent run: measured 850 against 32) and with the perturbation
+//    tangent it is quadratic again (r_{k+1}/r_k^2 < 1e3, measured 10.6; 33
+//    iterations, within the consistent run's + 10 %), and the curve is that of the
+//    consistent run to 1e-6 relative (measured 3e-12; all converge to 1e-12).
+//  * Debug/UMAT call log + microplast-fe-umat-replay: the replayed calls give the
+//    recorded stresses exactly (0 differing), and the replay's central-difference
+//    check of DDSDDE reports <= 1e-5 for the consistent tangent and >= 0.05 for
+//    the continuum one (the plastic points of the first shear increment).
 //  * Serial vs 2 MPI ranks: the same curve to 1e-8 relative (solver tolerance).
 //  * Element test vs microplast-point (project's UMAT, both models): 1e-8 relative.
 //  * A malformed parameter file: exit code 2 and the entry named in the message.
@@ -47,6 +59,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <iostream>
+#include <utility>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -246,6 +260,81 @@ TEST(FeBiaxialNewton, ConsistentTangentGivesQuadraticConvergenceOnMeshedSpecimen
     if (c.at(i, "stage") == 2) {
       EXPECT_NEAR(c.at(i, "p"), p0, 1e-8 * p0) << "row " << i;
     }
+}
+
+// Sum of Newton iterations of the shearing stage, and the worst r_{k+1}/r_k^2
+// of its plastic iterations (as in the quadratic-rate test above).
+std::pair<double, double> shear_newton(const fs::path& dir) {
+  const auto n = CsvTable::read(dir / "newton.csv");
+  double iterations = 0, worst = 0;
+  for (std::size_t i = 0; i < n.n_rows(); ++i) {
+    if (n.at(i, "stage") != 2) continue;
+    if (n.at(i, "iteration") > 0) iterations += 1;
+    if (i == 0 || n.at(i, "iteration") == 0 || n.at(i, "t") != n.at(i - 1, "t")) continue;
+    const double rk = n.at(i - 1, "residual"), rk1 = n.at(i, "residual");
+    if (rk < 1e-3 && rk1 > 1e-12) worst = std::max(worst, rk1 / (rk * rk));
+  }
+  return {iterations, worst};
+}
+
+TEST(FeBiaxialNewton, PerturbationTangentRestoresQuadraticRateOfAContinuumTangentUmat) {
+  auto consistent = j2("constant p", 10, 0), continuum = consistent;
+  for (auto* v : {&consistent, &continuum})
+    for (auto& s : *v)
+      if (s.rfind("Material/Properties=", 0) == 0) s += v == &continuum ? ", 1" : ", 0";
+  auto perturbed = continuum;
+  perturbed.push_back("Newton/Tangent=perturbation");
+  const auto a = run_fe(work / "pt_consistent", consistent);
+  const auto b = run_fe(work / "pt_continuum", continuum);
+  const auto c = run_fe(work / "pt_perturbed", perturbed);
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  ASSERT_EQ(c.exit_code, 0) << c.output;
+  const auto [it_a, worst_a] = shear_newton(work / "pt_consistent");
+  const auto [it_b, worst_b] = shear_newton(work / "pt_continuum");
+  const auto [it_c, worst_c] = shear_newton(work / "pt_perturbed");
+  EXPECT_GT(it_b, 1.5 * it_a) << "the continuum tangent should cost Newton iterations, or this test proves nothing";
+  EXPECT_LT(worst_a, 1e3);
+  EXPECT_LT(worst_c, 1e3) << "perturbation tangent: Newton rate not quadratic";
+  EXPECT_LE(it_c, 1.1 * it_a);
+  const auto ca = CsvTable::read(work / "pt_consistent/curve.csv"), cc = CsvTable::read(work / "pt_perturbed/curve.csv");
+  ASSERT_EQ(ca.n_rows(), cc.n_rows());
+  ASSERT_GT(ca.at(ca.n_rows() - 1, "eps_p_eq"), 1e-3);
+  for (std::size_t i = 0; i < ca.n_rows(); ++i)
+    EXPECT_NEAR(cc.at(i, "stress_ratio"), ca.at(i, "stress_ratio"), 1e-6 * std::abs(ca.at(i, "stress_ratio"))) << "row " << i;
+  std::cout << "shear iterations: consistent " << it_a << ", continuum " << it_b << ", perturbation " << it_c
+            << "; worst r_{k+1}/r_k^2: " << worst_a << ", " << worst_c << "\n";
+}
+
+TEST(FeBiaxialDebug, RecordedUmatCallsReplayExactlyAndTheTangentCheckTellsConsistentFromContinuum) {
+  for (const std::string mode : {"0", "1"}) {
+    auto sets = j2("constant p", 10, 0);
+    for (auto& s : sets)
+      if (s.rfind("Material/Properties=", 0) == 0) s += ", " + mode;
+    sets.push_back("Debug/UMAT call log=calls.csv");
+    sets.push_back("Debug/Attempts=2");
+    const fs::path dir = work / ("replay_" + mode);
+    const auto r = run_fe(dir, sets);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    ASSERT_TRUE(fs::exists(dir / "calls.csv")) << r.output;
+    ASSERT_TRUE(fs::exists(dir / "calls_newton.csv")) << r.output;
+    const auto replay = run_command(quote(FE_REPLAY_PROGRAM) + " --library " + quote(FE_ELASTIC_UMAT) + " --calls " +
+                                    quote((dir / "calls.csv").string()) + " --fd 1e-8 --out " +
+                                    quote((dir / "replay.csv").string()));
+    ASSERT_EQ(replay.exit_code, 0) << replay.output;
+    const auto t = CsvTable::read(dir / "replay.csv");
+    ASSERT_GT(t.n_rows(), 100u);
+    double worst = 0, differ = 0;
+    for (std::size_t i = 0; i < t.n_rows(); ++i) {
+      worst = std::max(worst, t.at(i, "fd_tangent_error"));
+      differ += t.at(i, "max_stress_difference") > 0 ? 1 : 0;
+    }
+    EXPECT_EQ(differ, 0) << replay.output;
+    if (mode == "0")
+      EXPECT_LT(worst, 1e-5) << replay.output;
+    else
+      EXPECT_GT(worst, 0.05) << replay.output;
+  }
 }
 
 TEST(FeBiaxialParallel, TwoRanksGiveTheSerialCurve) {
