@@ -129,6 +129,15 @@ TEST(Integrators, ImplicitConsistentTangentMatchesNumericalTangentForEveryCompos
 // substepping: it runs through the cone vertex in rate form, where the
 // update has kinks at the perturbation scale (two difference pairs disagree
 // by 2.5e-4 .. 4e-2), so no difference defines its derivative.
+// Under ASan/UBSan (./test.sh's Debug stage) every difference of an explicit
+// update costs 13 updates, and this test ~200 s CPU: there it checks the
+// first two increments only (same code paths); Release checks all five.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr std::size_t explicit_tangent_increments = 2;
+#else
+constexpr std::size_t explicit_tangent_increments = 5;
+#endif
+
 TEST(Integrators, ExplicitTangentIsTheDerivativeOfTheUpdate) {
   int checked = 0;
   for (IntegratorKind kind : {IntegratorKind::explicit_substepping, IntegratorKind::forward_euler}) {
@@ -143,8 +152,10 @@ TEST(Integrators, ExplicitTangentIsTheDerivativeOfTheUpdate) {
       ic.stress = isotropic(100e3);
       const Vector6 starts[] = {ic.stress, s0};
       const StateVector states[] = {m->initial_state(ic), st0};
+      const std::vector<Vector6> all = increments();
       for (int k = 0; k < 2; ++k)
-        for (const Vector6& de : increments()) {
+        for (std::size_t i = 0; i < explicit_tangent_increments; ++i) {
+          const Vector6& de = all[i];
           const Result r = m->integrate(starts[k], states[k], de, o);
           if (!is_success(r.status) || !r.plastic) continue;
           // same exclusion as the implicit test: the smooth eq. (10) tip, q ~ q_tr^1.5 from an isotropic trial
@@ -160,7 +171,8 @@ TEST(Integrators, ExplicitTangentIsTheDerivativeOfTheUpdate) {
         }
     }
   }
-  EXPECT_GE(checked, 90) << "of 144 (forward Euler 8 x 2 x 5, explicit 8 x 2 x 4 increments; plastic ones only)";
+  EXPECT_GE(checked, explicit_tangent_increments == 5 ? 90 : 40)
+      << "of 144 (forward Euler 8 x 2 x 5, explicit 8 x 2 x 4 increments; plastic ones only; 64 under ASan)";
 }
 
 TEST(Integrators, ConvergedImplicitReturnIsOnTheYieldSurface) {
