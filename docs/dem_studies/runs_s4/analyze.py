@@ -64,15 +64,18 @@ for d in sorted(glob.glob(os.path.join(root, '*'))):
     e0 = z0 = ''
     if len(holds) > 1:  # holds[0]: end of the preparation, holds[1]: the 5 kPa hold
         e0, z0 = '%.5f' % float(holds[1]['e']), '%.3f' % float(holds[1]['coordination'])
-    t = open(os.path.join(d, 'time.txt')).read().split() if os.path.exists(os.path.join(d, 'time.txt')) else []
-    finished = len(t) >= 3
-    cpu = float(t[0]) + float(t[1]) if finished else float('nan')
-    wall = float(t[2]) if finished else float('nan')
+    # time.txt: '%U %S %e' lines of /usr/bin/time -a (a killed run adds 'Command terminated by signal N')
+    tt = open(os.path.join(d, 'time.txt')).read() if os.path.exists(os.path.join(d, 'time.txt')) else ''
+    nums = [l.split() for l in tt.splitlines() if len(l.split()) == 3 and l.split()[0][0].isdigit()]
+    killed = 'terminated' in tt
+    finished = bool(nums) and not killed
+    cpu = sum(float(x[0]) + float(x[1]) for x in nums) if nums else float('nan')
+    wall = sum(float(x[2]) for x in nums) if nums else float('nan')
     steps = int(float(r[-1]['step']))
     commit = open(os.path.join(d, 'commit.txt')).read().strip().replace('microplast-dem-', '') if os.path.exists(os.path.join(d, 'commit.txt')) else ''
     prep_rows.append(dict(disks=n, seed=seed, run=run, overshoot_kPa='%.2f' % (over / 1e3), e0_5kPa=e0, Z_5kPa=z0,
-                          prep_steps=prep_steps, prep_cpu_s_est='%.0f' % (cpu * prep_steps / steps) if finished else '',
-                          run_cpu_s='%.1f' % cpu if finished else '', run_wall_s='%.1f' % wall if finished else '',
+                          prep_steps=prep_steps, prep_cpu_s_est='%.0f' % (cpu * prep_steps / steps) if nums else '',
+                          run_cpu_s='%.1f' % cpu if nums else '', run_wall_s='%.1f' % wall if nums else '',
                           finished=finished, commit=commit))
     if name.startswith('shear') and max(stage) >= 4:
         out = subprocess.run([sys.executable, os.path.join(studies, 'summarize.py'), ts], capture_output=True, text=True).stdout
@@ -82,7 +85,7 @@ for d in sorted(glob.glob(os.path.join(root, '*'))):
                              residual_ratio_wall=s['residual_ratio_wall'], eps_v_max_pct=s['eps_v_max_pct'],
                              eps_v_end_pct=s['eps_v_end_pct'], p_sd_kPa=s['p_sd_kPa'],
                              cpu_s='%.1f' % cpu if finished else '', wall_s='%.1f' % wall if finished else '',
-                             run='s4: %s (preset %s, preparation of %s%s)' % (run, name, commit,
+                             run='s4: %s (preset %s; preparation of %s%s)' % (run, name, commit,
                                  '' if finished else '; in progress at eps1 = ' + s['eps1_end']),
                              overshoot_kPa='%.2f' % (over / 1e3), eps1_end=s['eps1_end'], commit=commit))
 
