@@ -934,8 +934,17 @@ namespace detail {
 /// none of them and are exact to the update the integrator returns.
 /// Cost: 12 more updates without tangent. If a perturbed update fails or is
 /// not finite, T is left as it was (the continuum tangent) and false returned.
-template <class Update>
-bool difference_tangent(Update&& update, const Vector6& de, Matrix6& T) {
+/// `integrate(de, options)` is the integrator itself (returns its Result); it
+/// is called with the caller's options and no tangent requested.
+template <class Integrate>
+bool difference_tangent(Integrate&& integrate, const Vector6& de, const IntegrationOptions& options, Matrix6& T) {
+  IntegrationOptions o = options;
+  o.tangent = TangentRequest::none;
+  auto update = [&](const Vector6& d, Vector6& s) {
+    const Result r = integrate(d, o);
+    s = r.stress;
+    return is_success(r.status);
+  };
   const double h = std::clamp(1e-3 * de.cwiseAbs().maxCoeff(), 1e-9, 1e-7);
   Matrix6 Tn;
   for (int j = 0; j < 6; ++j) {
@@ -1118,15 +1127,9 @@ Result explicit_substepping(const Law& law, const Vector6& stress_n, const State
       !all_finite(res.state, max_state_variables) || !all_finite(res.tangent))
     return failure(stress_n, state_n, Status::inadmissible_state, 0.25, nsub);
   if (options.tangent == TangentRequest::consistent && res.plastic) {
-    IntegrationOptions o = options;
-    o.tangent = TangentRequest::none;
     difference_tangent(
-        [&](const Vector6& d, Vector6& s) {
-          const Result r = explicit_substepping(law, stress_n, state_n, d, o);
-          s = r.stress;
-          return is_success(r.status);
-        },
-        strain_increment, res.tangent);
+        [&](const Vector6& d, const IntegrationOptions& o) { return explicit_substepping(law, stress_n, state_n, d, o); },
+        strain_increment, options, res.tangent);
   }
   return res;
 }
@@ -1200,15 +1203,9 @@ Result forward_euler(const Law& law, const Vector6& stress_n, const StateVector&
     }
   }
   if (options.tangent == TangentRequest::consistent && dl > 0) {
-    IntegrationOptions o = options;
-    o.tangent = TangentRequest::none;
     difference_tangent(
-        [&](const Vector6& d, Vector6& s) {
-          const Result r = forward_euler(law, stress_n, state_n, d, o);
-          s = r.stress;
-          return is_success(r.status);
-        },
-        strain_increment, res.tangent);
+        [&](const Vector6& d, const IntegrationOptions& o) { return forward_euler(law, stress_n, state_n, d, o); },
+        strain_increment, options, res.tangent);
   }
   return res;
 }
