@@ -23,3 +23,12 @@ if(TARGET microplast_accuracy AND TARGET microplast_material AND
     LIBS microplast_accuracy
     LABELS accuracy_nosanitize)
 endif()
+# microplast-accuracy fe's command line against a stand-in for fe_demo
+# (no deal.II needed): which runs get --explicit-set.
+if(TARGET microplast-accuracy)
+  microplast_add_gtest(accuracy_fe_cli_test
+    SOURCES fe_cli_test.cpp
+    LABELS accuracy)
+  target_compile_definitions(accuracy_fe_cli_test PRIVATE MICROPLAST_ACCURACY_EXE="$<TARGET_FILE:microplast-accuracy>")
+  add_dependencies(accuracy_fe_cli_test microplast-accuracy)
+endif()

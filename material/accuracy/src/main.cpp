@@ -471,7 +471,23 @@ struct FeStudy {
   std::string mesh;                     ///< "NXxNY": cells of the specimen (default: the prm's)
   bool explicit_residual_stol = true;   ///< explicit runs: fe_demo's Newton/Residual tolerance = STOL
   bool explicit_runs = true;
+  /// "Section/Entry=value" overrides passed to fe_demo as --set only in the
+  /// explicit-substepping and forward-Euler runs (never in the implicit runs
+  /// or the implicit reference), e.g. "Newton/Tangent=perturbation".
+  std::vector<std::string> explicit_sets;
 };
+
+// Checks one --explicit-set argument: "Section/Entry=value" with a non-empty
+// entry path and no single quote (the fe_demo command line quotes each --set
+// in single quotes).
+void check_explicit_set(const std::string& s) {
+  const auto eq = s.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw InputError("command line", "--explicit-set",
+                     "'" + s + "' is not \"Section/Entry=value\" (e.g. \"Newton/Tangent=perturbation\")");
+  if (s.find('\'') != std::string::npos)
+    throw InputError("command line", "--explicit-set", "'" + s + "' contains a single quote, which fe_demo's command line cannot carry");
+}
 
 int run_fe(const FeStudy& st, const fs::path& out) {
   fs::create_directories(out);
@@ -510,13 +526,18 @@ int run_fe(const FeStudy& st, const fs::path& out) {
     char newton[96] = "";
     if (integrator == 1 && st.explicit_residual_stol)
       std::snprintf(newton, sizeof newton, " --set 'Newton/Residual tolerance=%g'", std::min(std::max(stol, 1e-10), 5e-3));
+    // The user's explicit-only overrides come last, so they win over the
+    // study's own settings above (fe_demo applies --set in order).
+    std::string explicit_sets;
+    if (integrator != 0)
+      for (const auto& s : st.explicit_sets) explicit_sets += " --set '" + s + "'";
     const std::string cmd = "timeout " + std::to_string(st.timeout_s) + " stdbuf -oL '" + st.program + "' '" + prm.string() +
                             "' --set 'Scene/Scene=" + st.scene + "' --set 'Output/PNG=false'" +
                             " --set 'Output/VTU every=0' --set 'Refinement/Cycles=0' --set 'Loading/Shear steps=" +
                             std::to_string(steps) + "' --set 'Scene/Output directory=" + dir.string() +
                             "'" + (st.umat.empty() ? std::string() : " --set 'Material/UMAT library=" + st.umat + "'") +
                             mesh_args + newton + " --set 'Material/Properties=" + props + tail + "' --set 'Material/State variables=" +
-                            std::to_string(pm.model->state_table().size() + 3) + "' > '" + (dir.string() + ".log") + "' 2>&1";
+                            std::to_string(pm.model->state_table().size() + 3) + "'" + explicit_sets + " > '" + (dir.string() + ".log") + "' 2>&1";
     fs::create_directories(dir);
     return std::system(cmd.c_str()) == 0;
   };
@@ -544,6 +565,11 @@ int run_fe(const FeStudy& st, const fs::path& out) {
                              std::to_string(values.at("eta_fade")));
   t.set_comment("newton", st.explicit_residual_stol ? "explicit runs: Newton/Residual tolerance = STOL (the explicit stress is not smooth in the increment); implicit and forward Euler: the parameter file's"
                                                     : "the parameter file's residual tolerance for every run");
+  if (!st.explicit_sets.empty()) {
+    std::string joined;
+    for (const auto& s : st.explicit_sets) joined += (joined.empty() ? "" : "; ") + s;
+    t.set_comment("explicit_set", "explicit and forward Euler runs only: " + joined);
+  }
   t.set_comment("programs", st.program + (st.umat.empty() ? std::string(" (its own UMAT)") : ", UMAT " + st.umat));
   t.set_comment("reference", "implicit, " + std::to_string(st.reference_steps) +
                                  " shear steps; error = |ratio - ratio_ref| / ratio_ref of sigma_1/sigma_3");
@@ -680,6 +706,12 @@ int main(int argc, char** argv) {
   fe->add_flag("--explicit-strict-residual", fe_strict, "explicit runs keep the parameter file's residual tolerance (default: STOL)");
   bool fe_no_forward = false;
   fe->add_flag("--no-forward-euler", fe_no_forward, "skip forward Euler");
+  fe->add_option("--explicit-set", fe_study.explicit_sets,
+                 "\"Section/Entry=value\" passed to fe_demo as --set in the explicit and forward-Euler runs only "
+                 "(not the implicit runs or the reference), after the study's own settings; repeatable, "
+                 "e.g. --explicit-set \"Newton/Tangent=perturbation\"")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   auto* refcheck = app.add_subcommand("reference-check", "rk8pd against the stiff msbdf reference on every map increment");
   std::string rc_model = "microstructural";
   fs::path rc_parameters = paper_calibration_file();
@@ -720,6 +752,7 @@ int main(int argc, char** argv) {
       fe_study.forward_euler = !fe_no_forward;
       fe_study.explicit_residual_stol = !fe_strict;
       fe_study.explicit_runs = !fe_no_explicit;
+      for (const auto& s : fe_study.explicit_sets) check_explicit_set(s);
       if (fe_study.scene != "element" && fe_study.scene != "specimen")
         throw InputError("command line", "--scene", "'" + fe_study.scene + "' is not one of element, specimen");
       return run_fe(fe_study, out);

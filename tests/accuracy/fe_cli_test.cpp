@@ -1,0 +1,128 @@
+// microplast-accuracy fe: the --explicit-set overrides reach fe_demo only in
+// the explicit-substepping and forward-Euler runs.
+// Expected (exact counts, no tolerance): with a stand-in for fe_demo that
+// records its arguments, `fe --steps 10 20 --stols 1e-4 --explicit-set A
+// --explicit-set B` runs the implicit reference, 2 implicit, 2 explicit and 2
+// forward-Euler cases; each of the 4 explicit / forward-Euler command lines
+// carries "--set A" and "--set B" exactly once, after every other --set (so
+// they win over the study's own settings), and the 3 implicit command lines
+// (reference included) carry neither; the CSV records the overrides in its
+// '# explicit_set:' line. An argument without '=' exits 2 naming the option.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+const std::string exe = MICROPLAST_ACCURACY_EXE;
+
+// This test's own folder in TempDir() (ctest runs tests as parallel
+// processes, and two builds' suites may run at once), removed at the end.
+struct TempDir {
+  fs::path path;
+  explicit TempDir(const std::string& name)
+      : path(fs::path(::testing::TempDir()) / ("accuracy_fe_cli_" + name + "_" + std::to_string(::getpid()))) {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::vector<std::string> lines(const fs::path& p) {
+  std::vector<std::string> v;
+  std::ifstream in(p);
+  for (std::string l; std::getline(in, l);) v.push_back(l);
+  return v;
+}
+
+int exit_code(int rc) { return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1; }
+
+// fe_demo stand-in: one argument per line into <output directory>/args.txt,
+// and the two files the study reads (curve.csv, timing.csv).
+void write_fake_fe_demo(const fs::path& script) {
+  std::ofstream(script) << "#!/bin/sh\n"
+                           "out=''\n"
+                           "for a in \"$@\"; do case \"$a\" in 'Scene/Output directory='*) out=\"${a#Scene/Output directory=}\";; esac; done\n"
+                           "printf '%s\\n' \"$@\" > \"$out/args.txt\"\n"
+                           "printf 'stage,eps_1,stress_ratio,newton_iterations,step_cuts\\n1,0,1,1,0\\n2,0.01,1.5,2,0\\n2,0.05,1.6,2,0\\n'"
+                           " > \"$out/curve.csv\"\n"
+                           "printf 'step_seconds\\n0.1\\n' > \"$out/timing.csv\"\n";
+  fs::permissions(script, fs::perms::owner_all);
+}
+}  // namespace
+
+TEST(AccuracyFeCli, ExplicitSetReachesOnlyTheExplicitAndForwardEulerRunsAfterTheStudysOwnSettings) {
+  const TempDir tmp("explicit_set");
+  const fs::path fake = tmp.path / "fake_fe_demo.sh";
+  write_fake_fe_demo(fake);
+  const fs::path out = tmp.path / "out";
+  const std::string a = "Newton/Tangent=perturbation", b = "Newton/Line search steps=4";
+  const std::string cmd = exe + " --out '" + out.string() + "' fe --program '" + fake.string() +
+                          "' --steps 10 20 --stols 1e-4 --reference-steps 40 --timeout 30 --explicit-set '" + a +
+                          "' --explicit-set '" + b + "' > '" + (tmp.path / "log.txt").string() + "' 2>&1";
+  ASSERT_EQ(exit_code(std::system(cmd.c_str())), 0) << read(tmp.path / "log.txt");
+  int implicit_runs = 0, other_runs = 0;
+  for (const auto& dir : fs::directory_iterator(out / "fe_runs")) {
+    if (!dir.is_directory()) continue;
+    const std::string name = dir.path().filename().string();
+    const auto args = lines(dir.path() / "args.txt");
+    ASSERT_FALSE(args.empty()) << name;
+    int n_a = 0, n_b = 0;
+    std::size_t last_other_set = 0, first_override = args.size();
+    for (std::size_t i = 0; i + 1 < args.size(); ++i) {
+      if (args[i] != "--set") continue;
+      if (args[i + 1] == a || args[i + 1] == b) {
+        (args[i + 1] == a ? n_a : n_b) += 1;
+        first_override = std::min(first_override, i);
+      } else {
+        last_other_set = i;
+      }
+    }
+    const bool implicit = name.find("_int0_") != std::string::npos || name.find("reference_implicit") != std::string::npos;
+    if (implicit) {
+      ++implicit_runs;
+      EXPECT_EQ(n_a, 0) << name;
+      EXPECT_EQ(n_b, 0) << name;
+    } else {
+      ++other_runs;
+      EXPECT_EQ(n_a, 1) << name;
+      EXPECT_EQ(n_b, 1) << name;
+      EXPECT_GT(first_override, last_other_set) << name << ": the overrides must come after the study's own --set";
+    }
+  }
+  EXPECT_EQ(implicit_runs, 3);  // reference + 10 and 20 steps
+  EXPECT_EQ(other_runs, 4);     // explicit STOL 1e-4 and forward Euler at 10 and 20 steps
+  EXPECT_NE(read(out / "fe_element_steps.csv").find("# explicit_set: explicit and forward Euler runs only: " + a + "; " + b),
+            std::string::npos);
+}
+
+TEST(AccuracyFeCli, ExplicitSetWithoutAnEqualsSignExitsTwoNamingTheOption) {
+  const TempDir tmp("bad_explicit_set");
+  const fs::path log = tmp.path / "log.txt";
+  const std::string cmd = exe + " --out '" + (tmp.path / "out").string() +
+                          "' fe --program /bin/false --explicit-set Newton > '" + log.string() + "' 2>&1";
+  EXPECT_EQ(exit_code(std::system(cmd.c_str())), 2);
+  const std::string text = read(log);
+  EXPECT_NE(text.find("--explicit-set"), std::string::npos) << text;
+  EXPECT_NE(text.find("Section/Entry=value"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(tmp.path / "out" / "fe_runs")) << "nothing may run before the arguments are checked";
+}
