@@ -5,7 +5,7 @@
 #   calibration/data/dem/) -> microplast-calibrate run ->
 #   calibration/data/default_calibration.json + calibration/data/fits/
 #
-#   calibration/analysis/regenerate_default.sh [--build DIR] [--disks N] [--work DIR] [--dry-run] [--dem-dir DIR]
+#   calibration/analysis/regenerate_default.sh [--build DIR] [--disks N] [--work DIR] [--dry-run] [--manifest-only] [--dem-dir DIR]
 #
 # --disks selects the committed data set: calibration/data/dem/isotropic_<N>/
 # (isotropic 5 kPa -> 1 MPa with holds and unload-reload cycles) and
@@ -14,6 +14,11 @@
 # DEM runs themselves are documented in docs/dem.md (microplast-dem presets
 # 'isotropic' and 'shear_p<kPa>'), and take hours at 5651 disks on 2 cores.
 # --dry-run writes the manifest and the fit into --work without installing.
+# --manifest-only writes only the manifest it would fit (--work/inputs/manifest.json): no fit, no
+# install, no microplast-calibrate needed.
+# A warning goes to stderr when the adopted eq. (7) fit has a single start pressure (a set with
+# one shear pressure, e.g. only shear_p50): its n and kappa rest on one start and move far
+# (docs/dem.md, "kappa and n of the session-4 set").
 # Takes seconds (docs/calibration.md gives the measured time).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
@@ -21,6 +26,7 @@ build="$root/build/release"
 work="${TMPDIR:-/tmp}/microplast_default_$$"
 disks=""
 install=1
+manifest_only=0
 dem_dir=""
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -28,13 +34,14 @@ while [ $# -gt 0 ]; do
     --work) work="$2"; shift 2 ;;
     --disks) disks="$2"; shift 2 ;;
     --dry-run) install=0; shift ;;
+    --manifest-only) install=0; manifest_only=1; shift ;;
     --dem-dir) dem_dir=$(cd "$2" && pwd); shift 2 ;;  # DEM data sets elsewhere (regenerate_from_scratch.sh)
     --skip-dem) shift ;;  # accepted for compatibility: no DEM is ever run here
-    *) echo "unknown option $1 (options: --build DIR --disks N --work DIR --dry-run --dem-dir DIR)" >&2; exit 2 ;;
+    *) echo "unknown option $1 (options: --build DIR --disks N --work DIR --dry-run --manifest-only --dem-dir DIR)" >&2; exit 2 ;;
   esac
 done
 cal="$build/calibration/analysis/microplast-calibrate"
-[ -x "$cal" ] || { echo "missing $cal (build the target microplast-calibrate first, or pass --build)" >&2; exit 1; }
+[ "$manifest_only" = 1 ] || [ -x "$cal" ] || { echo "missing $cal (build the target microplast-calibrate first, or pass --build)" >&2; exit 1; }
 dem="${dem_dir:-$root/calibration/data/dem}"
 if [ -z "$disks" ]; then
   for d in $(ls -d "$dem"/isotropic_* 2>/dev/null | sed 's/.*_//' | sort -n); do
@@ -114,7 +121,15 @@ if disks != 5651:
     m["notes"] = f"DEM specimens of {disks} disks, not the paper's 5651 (calibration/data/fits/README.md)."
 json.dump(m, open(f"{inp}/manifest.json", "w"), indent=1)
 print(f"manifest: {disks} disks, isotropic run + shear at {ps} kPa")
+if len(m["eq7_adopted_starts"]) == 1:
+    print(f"warning: the adopted eq. (7) fit has a single start ({m['eq7_adopted_starts'][0] / 1e3:g} kPa: shear runs only at "
+          f"{ps} kPa); n and kappa from one start are not robust (docs/dem.md: a 50-kPa-only set gave n 0.41, kappa 1.43 "
+          f"against 0.62, 0.94 from three starts). Add shear_p100 and shear_p200 for the three-start fit.", file=sys.stderr)
 PY
+if [ "$manifest_only" = 1 ]; then
+  echo "manifest only (no fit, nothing installed): $in/manifest.json"
+  exit 0
+fi
 # The constant-p 50 kPa series is also copied beside the manifest: the driver
 # stage of ./run.sh compares the models with calibration/data/fits/inputs/*shear_p50*.
 [ -f "$dem/shear_p50_$disks/shear_p50.timeseries.csv" ] && cp "$dem/shear_p50_$disks/shear_p50.timeseries.csv" "$in/shear_p50.timeseries.csv"

@@ -2,7 +2,8 @@
 // reproducibility, checkpoint/resume bit-identity, reduced-specimen shearing.
 //  - Bad fields: InputError naming the file and the field (and the range).
 //  - Too large dt: refused with both numbers (dt and the limit) in the message.
-//  - Love-Weber stress equals the wall stress in equilibrium: |LW - wall| / p < 2 %.
+//  - Love-Weber stress equals the wall stress in equilibrium: |LW - wall| / p < 2 %; the time
+//    series header "# dt:" reads back as the simulation's dt exactly (full precision).
 //  - Same seed -> byte-identical time series; resume from a checkpoint -> byte-identical
 //    time series and final packing.
 //  - 300 disks (seed 1) on the shear_p50 preset's path (preparation to 5 kPa, holds, constant
@@ -143,6 +144,10 @@ TEST(DemScenario, LoveWeberStressEqualsWallStressInEquilibrium) {
                                          "unbalanced_force_ratio", "inertial_number"};
   ASSERT_GE(t.columns().size(), core.size());
   for (std::size_t k = 0; k < core.size(); ++k) EXPECT_EQ(t.columns()[k], core[k]);
+  // the "# dt:" header round-trips the time step exactly (%.17g; session 4 wrote "0.000000")
+  ASSERT_TRUE(t.comments().count("dt"));
+  EXPECT_EQ(std::stod(t.comments().at("dt")), sim.dt());
+  EXPECT_GT(sim.dt(), 0.0);
 }
 
 namespace {

@@ -739,7 +739,10 @@ void Runner::write_timeseries() const {
   t.set_comment("scenario", sc_.file);
   t.set_comment("boundary", to_string(sim_.boundary()));
   t.set_comment("n_particles", std::to_string(sim_.size()));
-  t.set_comment("dt", std::to_string(dt_));
+  // full precision: std::to_string's fixed 6 decimals wrote "0.000000" for dt ~ 1e-6 s
+  char dt_text[32];
+  std::snprintf(dt_text, sizeof dt_text, "%.17g", dt_);
+  t.set_comment("dt", dt_text);
   t.set_comment("seed", std::to_string(sc_.generation.seed));
   std::ostringstream names;
   for (std::size_t k = 0; k < stage_names_.size(); ++k) names << (k ? " " : "") << k << "=" << stage_names_[k];
