@@ -316,7 +316,15 @@ CsvTable iso_error_map(const Model& model, const RateModel& rates, const StartPo
         IntegrationOptions io;
         io.integrator = setting.kind;
         io.substep_tolerance = setting.substep_tolerance;
-        io.tangent = TangentRequest::consistent;
+        // The maps read the stress, status, step ratio, iterations and state,
+        // never the tangent. `continuum` returns exactly what `consistent`
+        // returns in all of those (since 945f0ea the explicit and forward-Euler
+        // consistent tangent is a central-difference derivative computed after
+        // the update, which replaces only Result::tangent; implicit returns
+        // the same matrix for both requests) and keeps the integrators'
+        // finiteness check of the tangent, so the classification is the
+        // host's; it skips the 12 extra updates per plastic explicit call.
+        io.tangent = TangentRequest::continuum;
         io.max_substeps = mo.max_substeps;
         const Result res = model.integrate(stress0, state0, deps, io);
         const bool finite = res.stress.allFinite();
