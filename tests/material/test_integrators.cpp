@@ -64,6 +64,30 @@ void sheared_state(const Model& m, Vector6& s, StateVector& st) {
   }
 }
 
+/// The two start points of the tangent tests: k = 0 the normally consolidated
+/// isotropic state at 100 kPa (the tip of the surface), k = 1 a sheared state
+/// on the surface (sheared_state).
+struct TangentStarts {
+  Vector6 stress[2];
+  StateVector state[2];
+};
+void tangent_starts(const Model& m, TangentStarts& t) {
+  InitialConditions ic;
+  ic.stress = isotropic(100e3);
+  t.stress[0] = ic.stress;
+  t.state[0] = m.initial_state(ic);
+  sheared_state(m, t.stress[1], t.state[1]);
+}
+
+/// The smooth eq. (10) surface has infinite curvature at its tip (q ~ (p_x - p)^n,
+/// n = 0.6): from an isotropic trial state q(q_tr) ~ q_tr^1.5, whose derivative (0,
+/// what the code returns) no finite difference resolves. The tangent tests skip
+/// that one point: associated flow, start at the tip, isotropic increment.
+bool associated_tip_isotropic(const Case& c, int start, const Vector6& de) {
+  return c.model == "microstructural" && c.parameters.at("flow_rule") == 0 && start == 0 && de(0) == de(1) &&
+         de(1) == de(2);
+}
+
 std::vector<Vector6> increments() {
   std::vector<Vector6> v;
   Vector6 d;
@@ -88,26 +112,16 @@ TEST(Integrators, ImplicitConsistentTangentMatchesNumericalTangentForEveryCompos
   int checked = 0;
   for (const Case& c : all_cases()) {
     const auto m = make_model(c.model, c.parameters);
-    Vector6 s0;
-    StateVector st0;
-    sheared_state(*m, s0, st0);
-    InitialConditions ic;
-    ic.stress = isotropic(100e3);
-    const Vector6 starts[] = {ic.stress, s0};
-    const StateVector states[] = {m->initial_state(ic), st0};
+    TangentStarts t;
+    tangent_starts(*m, t);
     for (int k = 0; k < 2; ++k) {
       for (const Vector6& de : increments()) {
-        const Result r = m->integrate(starts[k], states[k], de, o);
+        const Result r = m->integrate(t.stress[k], t.state[k], de, o);
         ASSERT_TRUE(is_success(r.status)) << c.label << " " << to_string(r.status);
         // Only a single converged backward-Euler step has an exact consistent tangent.
         if (!r.plastic || r.status != Status::converged) continue;
-        // The smooth eq. (10) surface has infinite curvature at its tip (q ~ (p_x - p)^n,
-        // n = 0.6): from an isotropic trial state q(q_tr) ~ q_tr^1.5, whose derivative (0,
-        // what the code returns) no finite difference resolves. Skip that one point.
-        if (c.model == "microstructural" && c.parameters.at("flow_rule") == 0 && k == 0 &&
-            de(0) == de(1) && de(1) == de(2))
-          continue;
-        const Matrix6 Tn = numerical_tangent(*m, starts[k], states[k], de, o);
+        if (associated_tip_isotropic(c, k, de)) continue;
+        const Matrix6 Tn = numerical_tangent(*m, t.stress[k], t.state[k], de, o);
         EXPECT_LT((r.tangent - Tn).norm() / Tn.norm(), 1e-6) << c.label << " start " << k << " de " << de.transpose();
         ++checked;
       }
@@ -145,26 +159,18 @@ TEST(Integrators, ExplicitTangentIsTheDerivativeOfTheUpdate) {
     o.integrator = kind;
     for (const Case& c : all_cases()) {
       const auto m = make_model(c.model, c.parameters);
-      Vector6 s0;
-      StateVector st0;
-      sheared_state(*m, s0, st0);
-      InitialConditions ic;
-      ic.stress = isotropic(100e3);
-      const Vector6 starts[] = {ic.stress, s0};
-      const StateVector states[] = {m->initial_state(ic), st0};
+      TangentStarts t;
+      tangent_starts(*m, t);
       const std::vector<Vector6> all = increments();
       for (int k = 0; k < 2; ++k)
         for (std::size_t i = 0; i < explicit_tangent_increments; ++i) {
           const Vector6& de = all[i];
-          const Result r = m->integrate(starts[k], states[k], de, o);
+          const Result r = m->integrate(t.stress[k], t.state[k], de, o);
           if (!is_success(r.status) || !r.plastic) continue;
-          // same exclusion as the implicit test: the smooth eq. (10) tip, q ~ q_tr^1.5 from an isotropic trial
-          if (c.model == "microstructural" && c.parameters.at("flow_rule") == 0 && k == 0 &&
-              de(0) == de(1) && de(1) == de(2))
-            continue;
+          if (associated_tip_isotropic(c, k, de)) continue;  // as in the implicit test
           const bool explicit_kind = kind == IntegratorKind::explicit_substepping;
           if (explicit_kind && de(0) == de(1) && de(1) == de(2)) continue;
-          const Matrix6 Tn = numerical_tangent(*m, starts[k], states[k], de, o);
+          const Matrix6 Tn = numerical_tangent(*m, t.stress[k], t.state[k], de, o);
           EXPECT_LT((r.tangent - Tn).norm() / Tn.norm(), explicit_kind ? 1e-3 : 1e-5)
               << to_string(kind) << " " << c.label << " start " << k << " de " << de.transpose();
           ++checked;
