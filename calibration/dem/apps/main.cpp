@@ -4,7 +4,7 @@
 //   microplast-dem --print-preset shear_p50 > my.json
 // Options override the scenario: --output DIR, --n-particles N, --seed S, --threads N,
 // --packing FILE, --boundary walls|periodic, --resume, --no-progress, --no-vtu,
-// --stop-after-steps N (testing checkpoint/resume).
+// --stop-after-steps N (testing checkpoint/resume), --start-from CHECKPOINT (another scenario's).
 #include <iostream>
 #include <optional>
 
@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
   std::optional<std::int64_t> n_particles, seed, stop_after;
   std::optional<int> threads;
   bool resume = false, no_progress = false, no_vtu = false, no_figures = false;
-  std::string redraw;
+  std::string redraw, start_from;
   app.add_option("--redraw", redraw, "redraw the force-chain PNGs of every *.forcechain.csv in this directory and exit");
   app.add_option("--scenario", scenario_file, "scenario JSON file (fields: docs/dem.md)");
   app.add_option("--preset", preset, "built-in scenario: isotropic, shear_p50, shear_p<kPa>, shear_sigma3, demo, or any of these + _dense (frictionless preparation)");
@@ -40,6 +40,9 @@ int main(int argc, char** argv) {
   app.add_option("--boundary", boundary, "walls or periodic");
   app.add_option("--stop-after-steps", stop_after, "stop (with a checkpoint) after this many steps");
   app.add_flag("--resume", resume, "continue from <output>/<name>.checkpoint if it exists");
+  app.add_option("--start-from", start_from,
+                 "begin from another scenario's checkpoint (same specimen, numerics and stages up to the checkpoint's; "
+                 "e.g. shear_p100 from a shear_p50 checkpoint in the 20 kPa hold); --resume takes precedence");
   app.add_flag("--no-progress", no_progress, "no progress line");
   app.add_flag("--no-vtu", no_vtu, "no VTU files");
   app.add_flag("--no-figures", no_figures, "no PNG figures");
@@ -98,7 +101,7 @@ int main(int argc, char** argv) {
     if (no_vtu) sc.vtu = false;
     if (no_figures) sc.figures = false;
     Runner runner(sc);
-    const bool finished = runner.run(resume, stop_after.value_or(0));
+    const bool finished = runner.run(resume, stop_after.value_or(0), start_from);
     std::cout << "microplast-dem: " << (finished ? "finished" : "stopped") << " after "
               << runner.simulation().steps_done() << " steps; outputs in " << sc.output_directory << "\n";
     return 0;

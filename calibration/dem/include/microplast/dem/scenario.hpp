@@ -98,8 +98,12 @@ class Runner {
   explicit Runner(Scenario sc);
   /// `resume`: continue from <name>.checkpoint if present. `stop_after_steps` > 0:
   /// stop (after writing a checkpoint) once that many steps are done in total
-  /// (tests of checkpoint/resume). Returns true if all stages finished.
-  bool run(bool resume, std::int64_t stop_after_steps = 0);
+  /// (tests of checkpoint/resume). `start_from` (if not empty and there is nothing to resume):
+  /// begin from another scenario's checkpoint file whose specimen, numerics, material and stages up
+  /// to the checkpoint's stage are this scenario's (e.g. shear_p100 from the shear_p50 run's
+  /// checkpoint in the 20 kPa hold: the common preparation is run once); the run then ends exactly
+  /// as one started from the gas. Returns true if all stages finished.
+  bool run(bool resume, std::int64_t stop_after_steps = 0, const std::filesystem::path& start_from = {});
   const Simulation& simulation() const { return sim_; }
   const Scenario& scenario() const { return sc_; }
   std::filesystem::path path(const std::string& suffix) const;
@@ -112,7 +116,7 @@ class Runner {
   void write_timeseries() const;
   void write_snapshot(const std::string& label);
   void write_checkpoint() const;
-  bool load_checkpoint();
+  bool load_checkpoint(const std::filesystem::path& from);  // empty: own checkpoint
   void write_figures() const;
   void progress(bool force);
   void control_step();

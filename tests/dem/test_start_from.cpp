@@ -1,0 +1,102 @@
+// Runner::run(..., start_from): a scenario begins from ANOTHER scenario's checkpoint when both share
+// the specimen, numerics, material and every stage up to the checkpoint's (docs/dem.md, "--start-from";
+// the 5651-disk calibration set runs its common preparation once).
+//  - Expected: scenario B (prep 20 kPa, hold 30 kPa, hold 45 kPa) started from the checkpoint that
+//    scenario A (prep 20 kPa, hold 30 kPa, hold 60 kPa; other name) wrote inside the 30 kPa hold ends
+//    byte-identical to B run from the gas: same time series (every row, including the shared stages)
+//    and the same final packing. Exact equality (0 tolerance): the state is copied, not re-created.
+//  - It can fail: a scenario C whose 30 kPa hold is at 35 kPa (a stage up to the checkpoint's differs)
+//    is refused with an InputError naming --start-from, and B from a checkpoint of other numerics
+//    (dt_factor) too.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <unistd.h>
+
+#include "microplast/dem/scenario.hpp"
+#include "microplast/support/csv.hpp"
+#include "microplast/support/error.hpp"
+
+using namespace microplast;
+using namespace microplast::dem;
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+fs::path fresh(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() /
+                     ("microplast_dem_start_from_" + name + "_" + std::to_string(static_cast<long>(::getpid())));
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+json hold(const std::string& name, double p) {
+  return {{"type", "isotropic"}, {"name", name}, {"p", p}, {"min_steps", 3000}, {"unbalanced_tolerance", 2e-3},
+          {"output_interval", 500}};
+}
+json scenario(const std::string& name, double p_hold1, double p_hold2, const fs::path& out) {
+  json j;
+  j["name"] = name;
+  j["specimen"] = {{"n_particles", 120}, {"seed", 4}};
+  j["output"] = {{"directory", out.string()}, {"vtu", false}, {"figures", false}, {"progress", false}};
+  j["numerics"] = {{"checkpoint_interval", 0}};
+  j["stages"] = json::array();
+  j["stages"].push_back({{"type", "isotropic"}, {"name", "prep"}, {"p", 20e3}, {"max_inertial_number", 2e-2},
+                         {"unbalanced_tolerance", 1e-3}, {"stress_tolerance", 0.005}, {"output_interval", 1000}});
+  j["stages"].push_back(hold("h1", p_hold1));
+  j["stages"].push_back(hold("h2", p_hold2));
+  return j;
+}
+}  // namespace
+
+TEST(DemStartFrom, OtherScenarioCheckpointInASharedStageGivesTheFromScratchRunExactly) {
+  const fs::path db = fresh("b"), da = fresh("a"), dc = fresh("c");
+  // B from the gas
+  Runner b(parse_scenario(scenario("b", 30e3, 45e3, db), "b.json"));
+  ASSERT_TRUE(b.run(false));
+  // a step in the middle of B's hold h1 (stage 1)
+  const CsvTable t = CsvTable::read(db / "b.timeseries.csv");
+  double first = -1, last = -1;
+  for (std::size_t i = 0; i < t.n_rows(); ++i)
+    if (t.at(i, "stage") == 1.0) {
+      if (first < 0) first = t.at(i, "step");
+      last = t.at(i, "step");
+    }
+  ASSERT_GT(last, first);
+  const auto stop = static_cast<std::int64_t>(0.5 * (first + last));
+  // A (other name, other last stage) stopped inside h1: its checkpoint a.checkpoint
+  Runner a(parse_scenario(scenario("a", 30e3, 60e3, da), "a.json"));
+  EXPECT_FALSE(a.run(false, stop));
+  ASSERT_TRUE(fs::exists(da / "a.checkpoint"));
+  // B again, from A's checkpoint, in its own directory
+  Runner b2(parse_scenario(scenario("b", 30e3, 45e3, dc), "b.json"));
+  ASSERT_TRUE(b2.run(false, 0, da / "a.checkpoint"));
+  EXPECT_EQ(b2.simulation().steps_done(), b.simulation().steps_done());
+  EXPECT_EQ(slurp(db / "b.timeseries.csv"), slurp(dc / "b.timeseries.csv"));
+  EXPECT_EQ(slurp(db / "b.final_packing.txt"), slurp(dc / "b.final_packing.txt"));
+  EXPECT_EQ(slurp(db / "b.elgp.csv"), slurp(dc / "b.elgp.csv"));
+  // a scenario whose h1 differs is refused
+  const fs::path dc2 = fresh("c2"), dd = fresh("d");
+  Runner c(parse_scenario(scenario("c", 35e3, 45e3, dc2), "c.json"));
+  try {
+    c.run(false, 0, da / "a.checkpoint");
+    FAIL() << "no InputError for a different stage before the checkpoint";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "--start-from") << e.what();
+  }
+  // other numerics are refused
+  json jd = scenario("b", 30e3, 45e3, dd);
+  jd["numerics"]["dt_factor"] = 0.05;
+  Runner d(parse_scenario(jd, "d.json"));
+  EXPECT_THROW(d.run(false, 0, da / "a.checkpoint"), InputError);
+  for (const auto& p : {db, da, dc, dc2, dd}) fs::remove_all(p);
+}
