@@ -266,14 +266,26 @@ std::vector<std::string> preset_names() {
 }
 
 namespace {
+// Preparation of the presets (session 5; docs/dem.md, "Preparation that contracts"): the gas is
+// compacted to p0 with disks and walls at 30 deg and the approach to jamming at 0.12 m/s (3x the
+// session-4 default 3 I sqrt(p/rho) = 0.041 m/s), then Table 1's 16 deg and smooth walls are
+// restored from the first hold on, where e0 is measured. Only the preparation differs from
+// Table 1. 1500 disks, seed 1: e0 0.2381 (session-4 preparation at 16 deg: 0.2241), contraction
+// +0.35 % then dilation to -0.71 % at p = 50 kPa; 5651 disks: see docs/dem.md.
+constexpr double kPrepFrictionDeg = 30.0;
+constexpr double kPrepWallFrictionDeg = 30.0;
+constexpr double kPrepApproachSpeed = 0.12;  // m/s
+constexpr double kWorkingFrictionDeg = 16.0;  // Table 1
 json prep_stages(double p0) {
-  // Preparation: compress the generated gas to p0 at the working friction, then hold.
   json st = json::array();
   st.push_back({{"type", "isotropic"}, {"name", "prep"}, {"p", p0}, {"max_inertial_number", 1e-2},
-                {"stress_tolerance", 0.01}, {"unbalanced_tolerance", 5e-3}, {"output_interval", 2000}});
+                {"stress_tolerance", 0.01}, {"unbalanced_tolerance", 5e-3}, {"output_interval", 2000},
+                {"friction_angle_deg", kPrepFrictionDeg}, {"wall_friction_angle_deg", kPrepWallFrictionDeg},
+                {"approach_wall_speed", kPrepApproachSpeed}});
   st.push_back({{"type", "isotropic"}, {"name", "iso_" + std::to_string(static_cast<int>(p0 / 1000)) + "kPa"},
                 {"p", p0}, {"reset_strain", true}, {"snapshot", true}, {"min_steps", 5000},
-                {"unbalanced_tolerance", 2e-3}, {"output_interval", 1000}});
+                {"unbalanced_tolerance", 2e-3}, {"output_interval", 1000},
+                {"friction_angle_deg", kWorkingFrictionDeg}, {"wall_friction_angle_deg", 0.0}});
   return st;
 }
 json iso_stage(double p, const std::string& name, bool snap) {
@@ -315,6 +327,7 @@ json preset_json(const std::string& name) {
                        "; dense preparation: compaction at friction 0 (at most 600k steps), 16 deg from the first hold on";
     j["stages"][0]["friction_angle_deg"] = 0.0;
     j["stages"][0]["wall_friction_angle_deg"] = 0.0;
+    j["stages"][0].erase("approach_wall_speed");  // the session-4 default approach, as before session 5
     j["stages"][0]["max_steps"] = 600000;
     j["stages"][1]["friction_angle_deg"] = 16.0;
     j["stages"][1]["wall_friction_angle_deg"] = 0.0;
@@ -810,9 +823,26 @@ void Runner::write_checkpoint() const {
   }, true);
 }
 
-bool Runner::load_checkpoint() {
-  const fs::path p = path(".checkpoint");
-  if (!fs::exists(p)) return false;
+namespace {
+std::vector<std::string> split_signature(const std::string& sig) {
+  std::vector<std::string> t;
+  std::size_t a = 0;
+  for (std::size_t b; (b = sig.find('|', a)) != std::string::npos; a = b + 1) t.push_back(sig.substr(a, b - a));
+  t.push_back(sig.substr(a));
+  return t;
+}
+// Fields of scenario_signature: 0 name, 1 packing, 2 n_particles, 3 seed, 4 dt_factor, 5 dt, 6 threads,
+// 7 number of stages, 8 k_n, 9 eta_n, 10 friction, 11 servo_gain, 12.. one per stage.
+constexpr std::size_t kSignatureHead = 12;
+}  // namespace
+
+bool Runner::load_checkpoint(const fs::path& from) {
+  const bool foreign = !from.empty();
+  const fs::path p = foreign ? from : path(".checkpoint");
+  if (!fs::exists(p)) {
+    if (foreign) throw InputError(p.string(), "--start-from", "no such checkpoint file");
+    return false;
+  }
   std::ifstream in(p, std::ios::binary);
   std::uint64_t magic = 0, n = 0;
   get(in, magic);
@@ -820,9 +850,26 @@ bool Runner::load_checkpoint() {
   get(in, n);
   std::string sig(n, '\0');
   in.read(sig.data(), static_cast<std::streamsize>(n));
-  if (sig != scenario_signature(sc_))
+  const std::string mine = scenario_signature(sc_);
+  if (!foreign && sig != mine)
     throw InputError(p.string(), "checkpoint", "was written for a different scenario (name, specimen, numerics or stages differ)");
   get(in, st_);
+  if (foreign) {
+    // another scenario's checkpoint: specimen, numerics and material must agree, and every stage up
+    // to the one the checkpoint is in must be the same (name, type, p, strain); the name and the
+    // later stages may differ. The run then continues exactly as if it had started from the gas.
+    const auto a = split_signature(sig), b = split_signature(mine);
+    bool same = a.size() >= kSignatureHead && b.size() >= kSignatureHead;
+    for (std::size_t k = 1; same && k < kSignatureHead; ++k)
+      if (k != 7 && a[k] != b[k]) same = false;
+    const std::size_t upto = kSignatureHead + static_cast<std::size_t>(std::max(st_.stage, 0));
+    for (std::size_t k = kSignatureHead; same && k <= upto; ++k)
+      if (k >= a.size() || k >= b.size() || a[k] != b[k]) same = false;
+    if (!same)
+      throw InputError(p.string(), "--start-from",
+                       "checkpoint of scenario '" + a[0] + "' in stage " + std::to_string(st_.stage + 1) +
+                           " does not share this scenario's specimen, numerics and stages 1.." + std::to_string(st_.stage + 1));
+  }
   get(in, dt_);
   get_rows(in, rows_);
   get_rows(in, elgp_);
@@ -856,10 +903,18 @@ void Runner::progress(bool force) {
   std::cerr << (isatty(2) ? "\r" : "") << o.str() << (isatty(2) ? "   " : "\n") << std::flush;
 }
 
-bool Runner::run(bool resume, std::int64_t stop_after_steps) {
+bool Runner::run(bool resume, std::int64_t stop_after_steps, const fs::path& start_from) {
   fs::create_directories(sc_.output_directory);
-  if (!(resume && load_checkpoint())) setup_specimen();
-  else if (sc_.progress) std::cerr << "microplast-dem: resumed from " << path(".checkpoint") << " at step " << sim_.steps_done() << "\n";
+  if (resume && load_checkpoint({})) {
+    if (sc_.progress) std::cerr << "microplast-dem: resumed from " << path(".checkpoint") << " at step " << sim_.steps_done() << "\n";
+  } else if (!start_from.empty()) {
+    load_checkpoint(start_from);
+    if (sc_.progress)
+      std::cerr << "microplast-dem: started from " << start_from << " (another scenario's checkpoint) at step "
+                << sim_.steps_done() << ", stage " << st_.stage + 1 << "\n";
+  } else {
+    setup_specimen();
+  }
   wall_start_ = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
   steps_at_start_ = sim_.steps_done();
   std::int64_t next_ckpt = sc_.checkpoint_interval > 0 ? (sim_.steps_done() / sc_.checkpoint_interval + 1) * sc_.checkpoint_interval : -1;
