@@ -29,6 +29,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include "microplast/dem/contact_law.hpp"
 #include "microplast/dem/scenario.hpp"
 #include "microplast/dem/simulation.hpp"
@@ -76,7 +78,8 @@ struct Held {
 const Held& held() {
   static Held h;
   if (h.x.empty()) {
-    const fs::path out = fs::temp_directory_path() / "microplast_dem_test_speed_paths";
+    // unique per process: ctest runs tests in parallel, the sanitizer and Release suites too
+    const fs::path out = fs::temp_directory_path() / ("microplast_dem_test_speed_paths_" + std::to_string(::getpid()));
     fs::remove_all(out);
     fs::create_directories(out);
     json j;
@@ -95,12 +98,14 @@ const Held& held() {
       h.r.push_back(q.r);
     }
     h.box = run.simulation().box();
+    fs::remove_all(out);
   }
   return h;
 }
 
 Simulation sheared(ForceKernel kernel, Boundary boundary, bool paper_dashpots, int threads, int steps,
-                   double skin = 0.00075, KernelIsa isa = KernelIsa::generic) {
+                   double skin = 0.00075, KernelIsa isa = KernelIsa::generic,
+                   Simulation::ShareSchedule schedule = Simulation::ShareSchedule::concurrent) {
   const Held& h = held();
   Material mat;
   if (!paper_dashpots) {  // the benchmark's: explicit, mass-proportional, 0.3 x Table 1
@@ -120,6 +125,10 @@ Simulation sheared(ForceKernel kernel, Boundary boundary, bool paper_dashpots, i
   EXPECT_EQ(sim.kernel_isa(), isa);
   sim.set_force_kernel(kernel);
   sim.set_box_rates(0.5 * h.box.lx(), -0.5 * h.box.ly());  // fast biaxial shear: sliding
+  if (schedule != Simulation::ShareSchedule::concurrent) {  // the profiling-only schedules
+    sim.set_profiling(true);
+    sim.set_share_schedule(schedule);
+  }
   sim.step(steps, true);
   return sim;
 }
@@ -290,4 +299,57 @@ TEST(DemSpeedPaths, EnvironmentVariableSelectsTheKernelLevel) {
   }
   if (old) setenv("MICROPLAST_DEM_ISA", saved.c_str(), 1);
   else unsetenv("MICROPLAST_DEM_ISA");
+}
+
+// The profiling schedules of microplast-dem-bench --schedule (docs/dem_speed.md) run the same
+// arithmetic as the threads' concurrent step: the threads' shares one at a time in the
+// region (alternating) or all on the calling thread (one_thread), with the same partition,
+// buffers and order of additions. Expected bit-identical: state_differences == 0 with `==`
+// on every position, velocity, force, torque, spring, flag and stress, on 2 and 3 threads
+// (3: the team's barrier with more than one waiter), walls and periodic, both dashpot
+// schemes, a frequent-rebuild skin included (rebuilds inside the step).
+TEST(DemSpeedPaths, ProfilingSchedulesEqualTheConcurrentStepBitForBit) {
+  int compared = 0;
+  for (const Boundary b : {Boundary::walls, Boundary::periodic})
+    for (const bool paper : {true, false})
+      for (const int threads : {2, 3})
+        for (const double skin : {0.00075, 2e-7}) {
+          const int steps = b == Boundary::walls ? 120 : 30;
+          const Simulation ref = sheared(ForceKernel::automatic, b, paper, threads, steps, skin, best_kernel_isa());
+          ASSERT_GT(ref.measures().contacts, 100);
+          for (const auto schedule : {Simulation::ShareSchedule::alternating, Simulation::ShareSchedule::one_thread}) {
+            const Simulation got =
+                sheared(ForceKernel::automatic, b, paper, threads, steps, skin, best_kernel_isa(), schedule);
+            SCOPED_TRACE(std::string(to_string(b)) + (paper ? " implicit" : " explicit") + ", " +
+                         std::to_string(threads) + " threads, skin " + std::to_string(skin) +
+                         (schedule == Simulation::ShareSchedule::one_thread ? ", one_thread" : ", alternating"));
+            EXPECT_EQ(got.rebuilds(), ref.rebuilds());
+            EXPECT_EQ(state_differences(ref, got), 0u);
+            ++compared;
+          }
+        }
+  EXPECT_EQ(compared, 32);
+}
+
+// TEMPORARY (experiment switches)
+TEST(DemSpeedPaths, TemporaryTuneVariantsBitForBit) {
+  for (const Boundary b : {Boundary::walls, Boundary::periodic})
+    for (const bool paper : {true, false})
+      for (const double skin : {0.00075, 2e-7}) {
+        const int steps = b == Boundary::walls ? 120 : 30;
+        setenv("MICROPLAST_DEM_TUNE", "0", 1);
+        const Simulation ref = sheared(ForceKernel::automatic, b, paper, 2, steps, skin, best_kernel_isa());
+        for (const char* tv : {"1", "4", "8", "13"}) {
+          setenv("MICROPLAST_DEM_TUNE", tv, 1);
+          const Simulation got = sheared(ForceKernel::automatic, b, paper, 2, steps, skin, best_kernel_isa());
+          SCOPED_TRACE(std::string("tune ") + tv + " " + to_string(b) + (paper ? " implicit" : " explicit") + " skin " + std::to_string(skin));
+          EXPECT_EQ(state_differences(ref, got), 0u);
+        }
+        for (const char* tv : {"2", "15"}) {
+          setenv("MICROPLAST_DEM_TUNE", tv, 1);
+          const Simulation got = sheared(ForceKernel::automatic, b, paper, 2, steps, skin, best_kernel_isa());
+          std::cout << "tune " << tv << " " << to_string(b) << " differences " << state_differences(ref, got) << "\n";
+        }
+        unsetenv("MICROPLAST_DEM_TUNE");
+      }
 }

@@ -1,6 +1,7 @@
 // microplast-dem-bench <packing.txt> <steps> [--threads N] [--mode biaxial|static]
 //                      [--skin-factor 0.15] [--damping-factor 0.3] [--warmup 2000] [--profile]
 //                      [--kernel auto|scalar|vectorised] [--isa auto|generic|x86-64-v3|x86-64-v4]
+//                      [--schedule concurrent|alternating|one_thread]
 // --kernel: force-pass implementation (default auto: vectorised on x86-64-v4, else scalar).
 // --isa: instruction-set level of the force and integration kernels (default auto: the
 // environment variable MICROPLAST_DEM_ISA if set, else the highest level the CPU runs;
@@ -8,6 +9,11 @@
 // --profile: wall time per phase of the step (integration, neighbour rebuild, forces) and
 // the CPU time of the process (on a loaded machine the CPU time per particle-step is the
 // steadier figure for one thread; the wall time is what the ratio to LAMMPS uses).
+// --schedule (with --profile and --threads >= 2): how the threads' shares of a step run -
+// concurrent (the real run), alternating (one thread at a time in the same region: the data
+// still moves between the cores, nothing runs concurrently) or one_thread (the calling
+// thread runs every share in turn: same partition, no data moving between cores); the
+// per-thread busy times of the three separate concurrency from partition costs.
 // Steps the dense periodic packing with the settings of the LAMMPS reference
 // (/work/shared/bench/lammps/bench.in): gran/hooke/history-equivalent contact law
 // (k_n = 9e9, k_t = 3e8, tan 16 deg), dashpots 0.3 x Table 1 referenced to a
@@ -47,7 +53,7 @@ int main(int argc, char** argv) {
     if (argc < 3) {
       std::cerr << "usage: microplast-dem-bench <packing.txt> <steps> [--threads N] [--mode biaxial|static]"
                    " [--skin-factor f] [--damping-factor f] [--warmup n] [--profile] [--kernel auto|scalar|vectorised]"
-                   " [--isa auto|generic|x86-64-v3|x86-64-v4]\n";
+                   " [--isa auto|generic|x86-64-v3|x86-64-v4] [--schedule concurrent|alternating|one_thread]\n";
       return 2;
     }
     const std::string file = argv[1];
@@ -60,6 +66,7 @@ int main(int argc, char** argv) {
     bool profile = false;
     ForceKernel kernel = ForceKernel::automatic;
     std::string isa_name = "auto";
+    Simulation::ShareSchedule schedule = Simulation::ShareSchedule::concurrent;
     for (int a = 3; a < argc; ++a) {
       const std::string k = argv[a];
       auto next = [&]() -> std::string {
@@ -80,6 +87,13 @@ int main(int argc, char** argv) {
         else throw InputError("command line", "--kernel", "auto, scalar or vectorised");
       }
       else if (k == "--isa") isa_name = next();
+      else if (k == "--schedule") {
+        const std::string v = next();
+        if (v == "concurrent") schedule = Simulation::ShareSchedule::concurrent;
+        else if (v == "alternating") schedule = Simulation::ShareSchedule::alternating;
+        else if (v == "one_thread") schedule = Simulation::ShareSchedule::one_thread;
+        else throw InputError("command line", "--schedule", "concurrent, alternating or one_thread");
+      }
       else throw InputError("command line", k, "unknown option");
     }
     if (threads < 1 || threads > 64) throw InputError("command line", "--threads", "allowed range 1..64");
@@ -122,6 +136,7 @@ int main(int argc, char** argv) {
     }
     stats("STATS_BEFORE", sim);
     sim.set_profiling(profile);
+    sim.set_share_schedule(schedule);
     auto cpu_now = [] {
       timespec ts{};
       clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
@@ -164,9 +179,14 @@ int main(int argc, char** argv) {
         for (std::size_t t = 0; t < ph.thread_integrate.size(); ++t) {
           const double busy = ph.thread_integrate[t] + ph.thread_forces[t];
           busy_max = std::max(busy_max, busy);
-          std::printf("profile_thread %zu integrate=%.3f forces=%.3f busy=%.3f\n", t, ph.thread_integrate[t] * 1e9 / ps,
-                      ph.thread_forces[t] * 1e9 / ps, busy * 1e9 / ps);
+          const double wait = t < ph.thread_wait.size() ? ph.thread_wait[t] : 0.0;
+          std::printf("profile_thread %zu integrate=%.3f forces=%.3f busy=%.3f mid_barrier_wait=%.3f\n", t,
+                      ph.thread_integrate[t] * 1e9 / ps, ph.thread_forces[t] * 1e9 / ps, busy * 1e9 / ps,
+                      wait * 1e9 / ps);
         }
+        for (const auto& sh : sim.thread_shares())
+          std::printf("partition first_disk=%zu disks=%zu entries=%zu foreign_disks=%zu foreign_entries=%zu\n",
+                      sh.first_disk, sh.disks, sh.entries, sh.foreign_disks, sh.foreign_entries);
         std::printf("profile_region_overhead=%.3f (region minus the busiest thread: waits, fork/join, rebuilds)\n",
                     (ph.region - busy_max) * 1e9 / ps);
       }

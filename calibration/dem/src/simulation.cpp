@@ -1,6 +1,7 @@
 #include "microplast/dem/simulation.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -9,15 +10,143 @@
 #include <numbers>
 #include <ostream>
 #include <stdexcept>
+#include <thread>
 #include <type_traits>
+#include <utility>
 
 #include "microplast/support/error.hpp"
 
 #ifdef _OPENMP
 #include <omp.h>
 #endif
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
 
 namespace microplast::dem {
+
+// ---------------------------------------------------------------------------
+// thread team: persistent workers, released and joined through flags
+// ---------------------------------------------------------------------------
+
+namespace {
+inline void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  _mm_pause();
+#endif
+}
+// A counter that threads wait on: spin for a while, then sleep in std::atomic::wait (a
+// futex), so that a team on a busy or oversubscribed machine does not take the core the
+// awaited thread needs. `sleepers` lets the publisher skip the wake-up call when nobody
+// sleeps (seq_cst on both sides: either the waiter sees the new value before it sleeps or
+// the publisher sees the sleeper).
+struct alignas(64) WaitFlag {
+  std::atomic<std::uint32_t> value{0};
+  alignas(64) std::atomic<int> sleepers{0};
+  template <class Pred>
+  std::uint32_t await(Pred done, int spins) {
+    std::uint32_t v = value.load(std::memory_order_acquire);
+    for (int k = 0; !done(v) && k < spins; ++k) {
+      cpu_relax();
+      v = value.load(std::memory_order_acquire);
+    }
+    if (done(v)) return v;
+    sleepers.fetch_add(1, std::memory_order_seq_cst);
+    v = value.load(std::memory_order_seq_cst);
+    while (!done(v)) {
+      value.wait(v, std::memory_order_seq_cst);
+      v = value.load(std::memory_order_seq_cst);
+    }
+    sleepers.fetch_sub(1, std::memory_order_seq_cst);
+    return v;
+  }
+  void wake() {
+    if (sleepers.load(std::memory_order_seq_cst) > 0) value.notify_all();
+  }
+};
+}  // namespace
+
+/// Threads 1..T-1 wait for a task between steps; run() hands them a function, runs share 0
+/// on the calling thread and returns when every share is done. barrier() is a
+/// sense-reversing barrier over the T threads inside run(). Every flag sits on its own
+/// cache line. What the flags cost on this VM: docs/dem_speed.md.
+class ThreadTeam {
+ public:
+  explicit ThreadTeam(int threads)
+      : size_(threads),
+        // more threads than cores: spin briefly, the awaited thread needs the core
+        spins_(static_cast<unsigned>(threads) <= std::max(1u, std::thread::hardware_concurrency()) ? 4096 : 64) {
+    for (int t = 1; t < size_; ++t) workers_.emplace_back([this, t] { work(t); });
+  }
+  ~ThreadTeam() {
+    stop_ = true;
+    epoch_.value.fetch_add(1, std::memory_order_seq_cst);
+    epoch_.value.notify_all();
+    for (auto& w : workers_) w.join();
+  }
+  ThreadTeam(const ThreadTeam&) = delete;
+  ThreadTeam& operator=(const ThreadTeam&) = delete;
+  int size() const { return size_; }
+  template <class F>
+  void run(F& body) {
+    fn_ = [](void* f, int t) { (*static_cast<F*>(f))(t); };
+    ctx_ = &body;
+    done_.value.store(0, std::memory_order_relaxed);
+    epoch_.value.fetch_add(1, std::memory_order_seq_cst);
+    epoch_.wake();
+    body(0);
+    const std::uint32_t all = static_cast<std::uint32_t>(size_ - 1);
+    done_.await([all](std::uint32_t v) { return v == all; }, spins_);
+  }
+  void barrier() {
+    const std::uint32_t gen = gen_.value.load(std::memory_order_acquire);
+    if (arrived_.fetch_add(1, std::memory_order_acq_rel) == size_ - 1) {
+      arrived_.store(0, std::memory_order_relaxed);
+      gen_.value.store(gen + 1, std::memory_order_seq_cst);
+      gen_.wake();
+      return;
+    }
+    gen_.await([gen](std::uint32_t v) { return v != gen; }, spins_);
+  }
+
+ private:
+  void work(int t) {
+    std::uint32_t seen = 0;
+    for (;;) {
+      seen = epoch_.await([seen](std::uint32_t v) { return v != seen; }, spins_);
+      if (stop_) return;
+      fn_(ctx_, t);
+      done_.value.fetch_add(1, std::memory_order_seq_cst);
+      done_.wake();
+    }
+  }
+  const int size_;
+  const int spins_;  // pause rounds before a waiter sleeps (4096: tens of microseconds, docs/dem_speed.md)
+  std::vector<std::thread> workers_;
+  void (*fn_)(void*, int) = nullptr;
+  void* ctx_ = nullptr;
+  bool stop_ = false;
+  WaitFlag epoch_, done_, gen_;
+  alignas(64) std::atomic<int> arrived_{0};
+};
+
+ThreadTeamHandle::ThreadTeamHandle() = default;
+ThreadTeamHandle::ThreadTeamHandle(const ThreadTeamHandle&) {}
+ThreadTeamHandle::ThreadTeamHandle(ThreadTeamHandle&&) noexcept = default;
+ThreadTeamHandle& ThreadTeamHandle::operator=(const ThreadTeamHandle&) {
+  team.reset();
+  return *this;
+}
+ThreadTeamHandle& ThreadTeamHandle::operator=(ThreadTeamHandle&&) noexcept = default;
+ThreadTeamHandle::~ThreadTeamHandle() = default;
+
+ThreadTeam& Simulation::team() {
+  if (!team_.team || team_.team->size() != threads_) {
+    team_.team.reset();
+    team_.team = std::make_unique<ThreadTeam>(threads_);
+  }
+  return *team_.team;
+}
 
 const char* to_string(Boundary b) { return b == Boundary::walls ? "walls" : "periodic"; }
 
@@ -175,6 +304,7 @@ void Simulation::init(std::vector<double> x, std::vector<double> y, std::vector<
   skin_ = skin;
   threads_ = std::max(1, threads);
   isa_ = default_kernel_isa();
+  if (const char* tv = std::getenv("MICROPLAST_DEM_TUNE")) tune_ = std::atoi(tv);
   vx_.assign(n, 0.0);
   vy_.assign(n, 0.0);
   w_.assign(n, 0.0);
@@ -277,12 +407,21 @@ void Simulation::rebuild() {
   const int ncy = std::max(1, static_cast<int>(gly / cut));
   const bool brute = per && (ncx < 3 || ncy < 3);
   const double csx = glx / ncx, csy = gly / ncy;
+  // Cell order. One thread: row-major (cy * ncx + cx). Several threads own contiguous
+  // index ranges, i.e. stripes of cells, and every disk near a stripe edge is read by two
+  // threads (cache lines moving between the cores, docs/dem_speed.md): so the stripes are
+  // cut across the longer side of the box (column-major order when the box is wider than
+  // tall), which makes the edges as short as the shorter side.
+  const bool column_major = threads_ > 1 && (tune_ & 2) && gly < glx;
+  auto cell_of = [&](int cx, int cy) { return column_major ? cx * ncy + cy : cy * ncx + cx; };
+  auto cell_coords = [&](std::size_t i) {
+    const int cx = static_cast<int>((x_[i] - gx0) / csx), cy = static_cast<int>((y_[i] - gy0) / csy);
+    return std::pair<int, int>{std::clamp(cx, 0, ncx - 1), std::clamp(cy, 0, ncy - 1)};
+  };
   std::vector<std::int32_t> cell(n);
   for (std::size_t i = 0; i < n; ++i) {
-    int cx = static_cast<int>((x_[i] - gx0) / csx), cy = static_cast<int>((y_[i] - gy0) / csy);
-    cx = std::clamp(cx, 0, ncx - 1);
-    cy = std::clamp(cy, 0, ncy - 1);
-    cell[i] = cy * ncx + cx;
+    const auto [cx, cy] = cell_coords(i);
+    cell[i] = cell_of(cx, cy);
   }
   const std::size_t ncell = static_cast<std::size_t>(ncx) * static_cast<std::size_t>(ncy);
   std::vector<std::int32_t> cstart(ncell + 1, 0);
@@ -315,25 +454,27 @@ void Simulation::rebuild() {
       row_[i + 1] = static_cast<std::int32_t>(col_.size());
     }
   } else {
-    const int stencil[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
+    // the forward half of the 8 neighbour cells, in the cell order (the partners of a
+    // cell lie in it and in the next cell row - or column - only)
+    const int row_stencil[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
+    const int column_stencil[4][2] = {{0, 1}, {1, -1}, {1, 0}, {1, 1}};
+    const int (*stencil)[2] = column_major ? column_stencil : row_stencil;
     for (std::size_t i = 0; i < n; ++i) {
-      const int c = [&] {
-        int cx = static_cast<int>((x_[i] - gx0) / csx), cy = static_cast<int>((y_[i] - gy0) / csy);
-        return std::clamp(cy, 0, ncy - 1) * ncx + std::clamp(cx, 0, ncx - 1);
-      }();
-      const int cx = c % ncx, cy = c / ncx;
+      const auto [cx, cy] = cell_coords(i);
+      const int c = cell_of(cx, cy);
       for (std::int32_t j = static_cast<std::int32_t>(i) + 1; j < cstart[static_cast<std::size_t>(c) + 1]; ++j)
         if (within(i, static_cast<std::size_t>(j))) col_.push_back(j);
-      for (const auto& s : stencil) {
+      for (int q = 0; q < 4; ++q) {
+        const int* s = stencil[q];
         int ox = cx + s[0], oy = cy + s[1];
         if (per) {
           ox = (ox + ncx) % ncx;
           oy = (oy + ncy) % ncy;
-        } else if (ox < 0 || ox >= ncx || oy >= ncy) {
+        } else if (ox < 0 || ox >= ncx || oy < 0 || oy >= ncy) {
           continue;
         }
         if (ncx == 1 && s[0] != 0 && !per) continue;
-        const std::size_t oc = static_cast<std::size_t>(oy * ncx + ox);
+        const std::size_t oc = static_cast<std::size_t>(cell_of(ox, oy));
         for (std::int32_t j = cstart[oc]; j < cstart[oc + 1]; ++j)
           if (within(i, static_cast<std::size_t>(j))) col_.push_back(j);
       }
@@ -428,6 +569,26 @@ void Simulation::fill_scratch_ranges() {
     foreign_[4 * t] = a1; foreign_[4 * t + 1] = b1;
     foreign_[4 * t + 2] = a2; foreign_[4 * t + 3] = b2;
   }
+}
+
+std::vector<Simulation::ThreadShare> Simulation::thread_shares() const {
+  std::vector<ThreadShare> out;
+  if (threads_ < 2) return out;
+  std::vector<char> seen(x_.size(), 0);
+  for (std::size_t t = 0; t + 1 < split_.size(); ++t) {
+    const std::size_t lo = split_[t], hi = split_[t + 1];
+    ThreadShare s{lo, hi - lo, static_cast<std::size_t>(row_[hi] - row_[lo]), 0, 0};
+    std::fill(seen.begin(), seen.end(), 0);
+    for (std::size_t i = lo; i < hi; ++i)
+      for (std::int32_t k = row_[i]; k < row_[i + 1]; ++k) {
+        const std::size_t j = static_cast<std::size_t>(col_[static_cast<std::size_t>(k)]);
+        if (j >= lo && j < hi) continue;
+        ++s.foreign_entries;
+        if (!seen[j]) { seen[j] = 1; ++s.foreign_disks; }
+      }
+    out.push_back(s);
+  }
+  return out;
 }
 
 void Simulation::fill_pair_meff() {
@@ -597,6 +758,17 @@ template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
   else
     contact_pass_scalar<Diag, Implicit, Periodic, Split>(m, scratch, row_begin, row_end, acc, base);
 }
+
+namespace {
+// Touches the cache lines of v[a, b) ahead of use (read, or for writing), so that the
+// misses on lines another core holds are in flight together instead of one by one inside
+// a loop whose iterations depend on each other.
+template <bool Write>
+inline void prefetch_lines(const double* v, std::size_t a, std::size_t b) {
+  for (std::size_t i = a; i < b; i += 8) __builtin_prefetch(v + i, Write ? 1 : 0, 3);
+  if (b > a) __builtin_prefetch(v + b - 1, Write ? 1 : 0, 3);
+}
+}  // namespace
 
 namespace {
 // The arrays a contact adds to for disk j: the shared ones when j belongs to this thread
@@ -864,8 +1036,12 @@ template <bool Diag, bool Implicit, bool Periodic, bool Split>
 }
 
 template <bool Diag, bool Implicit>
-void Simulation::compute_wall_forces(Measures& acc) {
+void Simulation::compute_wall_forces(Measures& acc, std::size_t first, std::size_t last) {
+  // disks [first, last): all of them on one thread; a thread's own rows on several (its
+  // disks' forces are its own to write; another thread may count their contacts at the
+  // same time on a diagnostic step, hence the atomic count there)
   const std::size_t n = x_.size();
+  const bool shared_counts = threads_ > 1;
   ContactParams cp = material_.contact;
   cp.friction = material_.wall_friction;
   const double xc = 0.5 * (box_.xlo + box_.xhi), yc = 0.5 * (box_.ylo + box_.yhi);
@@ -874,7 +1050,7 @@ void Simulation::compute_wall_forces(Measures& acc) {
   const double nxw[4] = {1, -1, 0, 0}, nyw[4] = {0, 0, 1, -1};
   const double vwall_n[4] = {-0.5 * lx_dot_, 0.5 * lx_dot_, -0.5 * ly_dot_, 0.5 * ly_dot_};
   const ContactHistory* hist = wall_hist_.data();
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = first; i < last; ++i) {
     const double ri = r_[i];
     const double dist[4] = {x_[i] - wall_pos[0], wall_pos[1] - x_[i], y_[i] - wall_pos[2], wall_pos[3] - y_[i]};
     if constexpr (!Diag) {
@@ -934,7 +1110,8 @@ void Simulation::compute_wall_forces(Measures& acc) {
         wall_ft_[4 * i + static_cast<std::size_t>(w)] = f.f_t;
         acc.elastic_energy += 0.5 * cp.k_n * (ri - dist[w]) * (ri - dist[w]) +
                               0.5 * h.tangential_spring * h.tangential_spring / cp.k_s;
-        ncontact_[i]++;
+        if (shared_counts) std::atomic_ref<std::int32_t>(ncontact_[i]).fetch_add(1, std::memory_order_relaxed);
+        else ncontact_[i]++;
       }
     }
   }
@@ -945,14 +1122,37 @@ void Simulation::forces_start() {
   // fx_, fy_, tq_, pd_, pr_ and the thread buffers are zero here (integrate() clears them
   // while it reads them)
   if constexpr (Diag) std::fill(ncontact_.begin(), ncontact_.end(), 0);
-  part_.assign(static_cast<std::size_t>(threads_), Measures{});
+  part_.assign(static_cast<std::size_t>(threads_), ThreadMeasures{});
 }
 
 template <bool Diag, bool Implicit>
 void Simulation::force_rows(int t) {
   const std::size_t ut = static_cast<std::size_t>(t);
   if (threads_ == 1) compute_pair_range<Diag, Implicit>(0, x_.size(), nullptr, part_[0]);
-  else compute_pair_range<Diag, Implicit>(split_[ut], split_[ut + 1], scratch_[ut].data(), part_[ut]);
+  else {
+    if (tune_ & 4) {
+      // this thread's buffer: zeroed by its writer at the start of its pass (the owners
+      // only read it), so that a buffer line moves to the owner once per step
+      double* sb = scratch_[ut].data();
+      const std::size_t n = x_.size();
+      const int arrays = Implicit ? 7 : 3;
+      for (int z = 0; z < 2; ++z) {
+        const std::size_t a = foreign_[4 * ut + 2 * static_cast<std::size_t>(z)];
+        const std::size_t b = foreign_[4 * ut + 2 * static_cast<std::size_t>(z) + 1];
+        for (int q = 0; q < arrays; ++q)
+          if (b > a) std::fill(sb + static_cast<std::size_t>(q) * n + a, sb + static_cast<std::size_t>(q) * n + b, 0.0);
+      }
+    }
+    if (tune_ & 8) {
+      for (int z = 0; z < 2; ++z) {
+        const std::size_t a = foreign_[4 * ut + 2 * static_cast<std::size_t>(z)];
+        const std::size_t b = foreign_[4 * ut + 2 * static_cast<std::size_t>(z) + 1];
+        for (const double* v : {x_.data(), y_.data(), vx_.data(), vy_.data(), w_.data()}) prefetch_lines<false>(v, a, b);
+      }
+    }
+    compute_pair_range<Diag, Implicit>(split_[ut], split_[ut + 1], scratch_[ut].data(), part_[ut]);
+    if (boundary_ == Boundary::walls) compute_wall_forces<Diag, Implicit>(part_[ut], split_[ut], split_[ut + 1]);
+  }
 }
 
 template <bool Diag, bool Implicit>
@@ -988,9 +1188,15 @@ void Simulation::forces_finish() {
       acc.contacts += p.contacts; acc.sliding += p.sliding;
       acc.mean_contact_force += p.mean_contact_force;
       acc.elastic_energy += p.elastic_energy;
+      for (int w = 0; w < 4; ++w) {
+        acc.wall_force[w] += p.wall_force[w];
+        acc.wall_contacts[w] += p.wall_contacts[w];
+      }
     }
   }
-  if (boundary_ == Boundary::walls) compute_wall_forces<Diag, Implicit>(acc);
+  // one thread: the walls here, after the contacts (several threads: each in its force
+  // pass, over its own disks, force_rows)
+  if (boundary_ == Boundary::walls && threads_ == 1) compute_wall_forces<Diag, Implicit>(acc, 0, n);
   const double area = box_.lx() * box_.ly();
   Measures out;
   out.lw_xx = acc.lw_xx / area;
@@ -1171,6 +1377,15 @@ template <bool Implicit, bool Pending, bool Periodic>
       for (int z = 0; z < 2; ++z) {
         const std::size_t lo = std::max(begin, foreign_[4 * static_cast<std::size_t>(t) + 2 * static_cast<std::size_t>(z)]);
         const std::size_t hi = std::min(end, foreign_[4 * static_cast<std::size_t>(t) + 2 * static_cast<std::size_t>(z) + 1]);
+        if (tune_ & 4) {
+          for (std::size_t i = lo; i < hi; ++i) {
+            FX[i] += s[i]; FY[i] += s[n + i]; TQ[i] += s[2 * n + i];
+            if constexpr (Implicit) {
+              PXX[i] += s[3 * n + i]; PYY[i] += s[4 * n + i]; PXY[i] += s[5 * n + i]; PR[i] += s[6 * n + i];
+            }
+          }
+          continue;
+        }
         for (std::size_t i = lo; i < hi; ++i) {
           FX[i] += s[i]; FY[i] += s[n + i]; TQ[i] += s[2 * n + i];
           s[i] = 0; s[n + i] = 0; s[2 * n + i] = 0;
@@ -1206,6 +1421,24 @@ double Simulation::integrate_rows(int t, const CellMap& cm) {
   const bool per = boundary_ == Boundary::periodic;
   const std::size_t ut = static_cast<std::size_t>(t);
   const std::size_t b = threads_ == 1 ? 0 : split_[ut], e = threads_ == 1 ? x_.size() : split_[ut + 1];
+  if (threads_ > 1 && (tune_ & 8)) {
+    // lines of this thread's disks that the other threads read in their force pass
+    // (their foreign ranges), about to be written; the other threads' buffers on them
+    const std::size_t n = x_.size();
+    for (std::size_t u = 0; u < static_cast<std::size_t>(threads_); ++u) {
+      if (u == ut) continue;
+      for (int z = 0; z < 2; ++z) {
+        const std::size_t lo = std::max(b, foreign_[4 * u + 2 * static_cast<std::size_t>(z)]);
+        const std::size_t hi = std::min(e, foreign_[4 * u + 2 * static_cast<std::size_t>(z) + 1]);
+        if (hi <= lo) continue;
+        for (double* v : {x_.data(), y_.data(), vx_.data(), vy_.data(), w_.data()}) prefetch_lines<true>(v, lo, hi);
+        if (pending) {
+          const double* sb = scratch_[u].data();
+          for (std::size_t q = 0; q < (implicit ? 7u : 3u); ++q) prefetch_lines<false>(sb + q * n, lo, hi);
+        }
+      }
+    }
+  }
   if (per) {
     if (implicit) return pending ? integrate_range_isa<true, true, true>(b, e, cm) : integrate_range_isa<true, false, true>(b, e, cm);
     return pending ? integrate_range_isa<false, true, true>(b, e, cm) : integrate_range_isa<false, false, true>(b, e, cm);
@@ -1259,7 +1492,7 @@ void Simulation::step_one_region() {
   const bool pending = scratch_pending_;
   integrate_finish(cm, 0.0);  // box of the new step; max_disp2_ set below
   scratch_pending_ = pending;  // read by integrate_rows; cleared after the integration
-  dmax_part_.assign(static_cast<std::size_t>(threads_), 0.0);
+  dmax_part_.assign(static_cast<std::size_t>(threads_), ThreadDouble{});
   forces_start<Diag>();
   // computed before the region: rebuild() changes box0_ while other threads may still be
   // deciding
@@ -1273,39 +1506,135 @@ void Simulation::step_one_region() {
     t_region = clock::now();
     phase_times_.thread_integrate.resize(static_cast<std::size_t>(threads_), 0.0);
     phase_times_.thread_forces.resize(static_cast<std::size_t>(threads_), 0.0);
+    phase_times_.thread_wait.resize(static_cast<std::size_t>(threads_), 0.0);
   }
-#pragma omp parallel num_threads(threads_)
-  {
-    int t = 0;
-#ifdef _OPENMP
-    t = omp_get_thread_num();
-#endif
+  // the step of thread t; sync() is the barrier of the team running it
+  auto body = [&](int t, auto&& sync) {
     const std::size_t ut = static_cast<std::size_t>(t);
     clock::time_point t0{};
     if (prof) t0 = clock::now();
-    dmax_part_[ut] = integrate_rows(t, cm);
-    if (prof) phase_times_.thread_integrate[ut] += std::chrono::duration<double>(clock::now() - t0).count();
-#pragma omp barrier
+    dmax_part_[ut].v = integrate_rows(t, cm);
+    clock::time_point t1{};
+    if (prof) {
+      t1 = clock::now();
+      phase_times_.thread_integrate[ut] += std::chrono::duration<double>(t1 - t0).count();
+    }
+    sync();
+    if (prof) phase_times_.thread_wait[ut] += std::chrono::duration<double>(clock::now() - t1).count();
     double d2 = 0;
-    for (const double d : dmax_part_) d2 = std::max(d2, d);
+    for (const ThreadDouble& d : dmax_part_) d2 = std::max(d2, d.v);
     if (2 * std::sqrt(d2) + margin > skin) {  // the same decision on every thread (maybe_rebuild)
-#pragma omp single
-      {
+      if (t == 0) {
         const clock::time_point tr = prof ? clock::now() : clock::time_point{};
         scratch_pending_ = false;  // the integration added the buffers
         max_disp2_ = d2;
         rebuild();
         if (prof) phase_times_.rebuild += std::chrono::duration<double>(clock::now() - tr).count();
       }
+      sync();
     }
     if (t == 0) dmax2 = d2;
     if (prof) t0 = clock::now();
     force_rows<Diag, Implicit>(t);
     if (prof) phase_times_.thread_forces[ut] += std::chrono::duration<double>(clock::now() - t0).count();
+  };
+  if (tune_ & 1) {
+    ThreadTeam& tm = team();
+    auto sync = [&tm] { tm.barrier(); };
+    auto run = [&](int t) { body(t, sync); };
+    tm.run(run);
+  } else {
+#pragma omp parallel num_threads(threads_)
+    {
+      int t = 0;
+#ifdef _OPENMP
+      t = omp_get_thread_num();
+#endif
+      body(t, [] {
+#pragma omp barrier
+      });
+    }
   }
   if (prof) phase_times_.region += std::chrono::duration<double>(clock::now() - t_region).count();
   if (rebuilds_ == rebuilds_before) max_disp2_ = dmax2;  // (a rebuild set it to 0)
   forces_finish<Diag, Implicit>();  // sets scratch_pending_ for the next integration
+}
+
+template <bool Diag, bool Implicit>
+void Simulation::step_shares_scheduled() {
+  // Profiling only (ShareSchedule alternating / one_thread): the work of step_one_region(),
+  // thread by thread. Same partition, buffers and order of additions, so the same results.
+  const CellMap cm = integrate_plan();
+  const bool pending = scratch_pending_;
+  integrate_finish(cm, 0.0);
+  scratch_pending_ = pending;
+  dmax_part_.assign(static_cast<std::size_t>(threads_), ThreadDouble{});
+  forces_start<Diag>();
+  const double margin = rebuild_strain_margin(), skin = skin_;
+  const std::int64_t rebuilds_before = rebuilds_;
+  using clock = std::chrono::steady_clock;
+  const std::size_t T = static_cast<std::size_t>(threads_);
+  phase_times_.thread_integrate.resize(T, 0.0);
+  phase_times_.thread_forces.resize(T, 0.0);
+  phase_times_.thread_wait.resize(T, 0.0);
+  auto seconds = [](clock::time_point a) { return std::chrono::duration<double>(clock::now() - a).count(); };
+  auto decide = [&] {  // as in step_one_region (called by one thread)
+    double d2 = 0;
+    for (const ThreadDouble& d : dmax_part_) d2 = std::max(d2, d.v);
+    if (2 * std::sqrt(d2) + margin > skin) {
+      const clock::time_point tr = clock::now();
+      scratch_pending_ = false;
+      max_disp2_ = d2;
+      rebuild();
+      phase_times_.rebuild += seconds(tr);
+    }
+    return d2;
+  };
+  double dmax2 = 0;
+  const clock::time_point t_region = clock::now();
+  if (schedule_ == ShareSchedule::one_thread) {
+    for (std::size_t t = 0; t < T; ++t) {
+      const clock::time_point t0 = clock::now();
+      dmax_part_[t].v = integrate_rows(static_cast<int>(t), cm);
+      phase_times_.thread_integrate[t] += seconds(t0);
+    }
+    dmax2 = decide();
+    for (std::size_t t = 0; t < T; ++t) {
+      const clock::time_point t0 = clock::now();
+      force_rows<Diag, Implicit>(static_cast<int>(t));
+      phase_times_.thread_forces[t] += seconds(t0);
+    }
+  } else {
+#pragma omp parallel num_threads(threads_)
+    {
+      int t = 0;
+#ifdef _OPENMP
+      t = omp_get_thread_num();
+#endif
+      const std::size_t ut = static_cast<std::size_t>(t);
+      for (int s = 0; s < threads_; ++s) {
+        if (s == t) {
+          const clock::time_point t0 = clock::now();
+          dmax_part_[ut].v = integrate_rows(t, cm);
+          phase_times_.thread_integrate[ut] += seconds(t0);
+        }
+#pragma omp barrier
+      }
+#pragma omp single
+      dmax2 = decide();
+      for (int s = 0; s < threads_; ++s) {
+        if (s == t) {
+          const clock::time_point t0 = clock::now();
+          force_rows<Diag, Implicit>(t);
+          phase_times_.thread_forces[ut] += seconds(t0);
+        }
+#pragma omp barrier
+      }
+    }
+  }
+  phase_times_.region += seconds(t_region);
+  if (rebuilds_ == rebuilds_before) max_disp2_ = dmax2;
+  forces_finish<Diag, Implicit>();
 }
 
 void Simulation::step(std::int64_t nsteps, bool diagnose) {
@@ -1323,7 +1652,13 @@ void Simulation::step(std::int64_t nsteps, bool diagnose) {
     if (profiling_ && threads_ > 1) {
       const auto t0 = clock::now();
       const double region_before = phase_times_.region;
-      if (implicit) {
+      if (schedule_ != ShareSchedule::concurrent) {
+        if (implicit) {
+          if (diag) step_shares_scheduled<true, true>(); else step_shares_scheduled<false, true>();
+        } else {
+          if (diag) step_shares_scheduled<true, false>(); else step_shares_scheduled<false, false>();
+        }
+      } else if (implicit) {
         if (diag) step_one_region<true, true>(); else step_one_region<false, true>();
       } else {
         if (diag) step_one_region<true, false>(); else step_one_region<false, false>();
@@ -1534,6 +1869,7 @@ void Simulation::load(std::istream& in) {
   get_vec(in, ux_); get_vec(in, uy_); get(in, max_disp2_); get_vec(in, split_);
   get(in, avg_);
   isa_ = default_kernel_isa();
+  if (const char* tv = std::getenv("MICROPLAST_DEM_TUNE")) tune_ = std::atoi(tv);
   size_compact_list();
   fill_pair_meff();
   fill_scratch_ranges();

@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <iosfwd>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -131,6 +132,20 @@ struct ContactRecord {
   int sliding;
 };
 
+/// The worker threads of a Simulation that runs on threads > 1 (simulation.cpp): kept
+/// between steps, released and joined through cache-line flags instead of a fork/join
+/// of an OpenMP parallel region per step. A copy of a Simulation starts its own team.
+class ThreadTeam;
+struct ThreadTeamHandle {
+  std::unique_ptr<ThreadTeam> team;
+  ThreadTeamHandle();
+  ThreadTeamHandle(const ThreadTeamHandle&);
+  ThreadTeamHandle(ThreadTeamHandle&&) noexcept;
+  ThreadTeamHandle& operator=(const ThreadTeamHandle&);
+  ThreadTeamHandle& operator=(ThreadTeamHandle&&) noexcept;
+  ~ThreadTeamHandle();
+};
+
 class Simulation {
  public:
   Simulation() = default;
@@ -228,13 +243,32 @@ class Simulation {
   /// its rows and in its force pass (thread_integrate[t], thread_forces[t]); region = wall
   /// time of the regions (fork to join, including the barrier waits), serial = the rest of
   /// the steps (box update, sums of the threads' measures, walls); rebuild = rebuilds.
+  /// thread_wait[t]: time thread t waited at the barrier between its integration and its
+  /// force pass.
   struct PhaseTimes {
     double integrate = 0, rebuild = 0, forces = 0;
     double region = 0, serial = 0;
-    std::vector<double> thread_integrate, thread_forces;
+    std::vector<double> thread_integrate, thread_forces, thread_wait;
     std::int64_t steps = 0;
   };
   void set_profiling(bool on) { profiling_ = on; }
+  /// Profiling only (threads > 1, set_profiling(true)): how the threads' shares of a step
+  /// run, to separate what concurrency costs from what the partition costs
+  /// (microplast-dem-bench --schedule; docs/dem_speed.md). Same arithmetic in every schedule.
+  ///  concurrent  : the threads run their shares at the same time (what step() does)
+  ///  alternating : one parallel region, one thread at a time, the others wait at a barrier:
+  ///                the same data moves between the cores, but nothing runs concurrently
+  ///  one_thread  : the calling thread runs every thread's share in turn (no region): the
+  ///                same partition and buffers, no data moving between cores
+  enum class ShareSchedule { concurrent, alternating, one_thread };
+  void set_share_schedule(ShareSchedule s) { schedule_ = s; }
+  /// The thread partition of the current neighbour list (threads > 1; diagnostics for
+  /// microplast-dem-bench --profile): per thread its disks, its list entries, the distinct
+  /// disks of other threads its entries reach and the list entries that reach them.
+  struct ThreadShare {
+    std::size_t first_disk, disks, entries, foreign_disks, foreign_entries;
+  };
+  std::vector<ThreadShare> thread_shares() const;
   const PhaseTimes& phase_times() const { return phase_times_; }
 
   void save(std::ostream& out) const;
@@ -252,6 +286,8 @@ class Simulation {
   template <bool Diag, bool Implicit>
   void step_one_region();
   template <bool Diag, bool Implicit>
+  void step_shares_scheduled();
+  template <bool Diag, bool Implicit>
   void compute_pair_range(std::size_t row_begin, std::size_t row_end, double* scratch, Measures& acc);
   template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
   void compute_pair_range_impl(std::size_t row_begin, std::size_t row_end, double* scratch, Measures& acc);
@@ -265,7 +301,7 @@ class Simulation {
   MICROPLAST_DEM_TARGET_V4 void pair_range_v4(std::size_t row_begin, std::size_t row_end, double* scratch,
                                               Measures& acc);
   template <bool Diag, bool Implicit>
-  void compute_wall_forces(Measures& acc);
+  void compute_wall_forces(Measures& acc, std::size_t first, std::size_t last);
   void integrate();
   struct CellMap { double xc, yc, sx, sy, xlo, xhi, ylo, yhi, lx, ly; };  // periodic cell after the step
   CellMap integrate_plan() const;
@@ -363,8 +399,11 @@ class Simulation {
   double max_disp2_ = 0;
   std::vector<std::size_t> split_;              // thread row ranges
   std::vector<std::size_t> foreign_;            // per thread: index ranges [a1, b1), [a2, b2) of its buffer
-  std::vector<double> dmax_part_;               // per thread: largest squared displacement of the step
-  std::vector<Measures> part_;
+  // per-thread values on cache lines of their own (each thread writes its entry every step)
+  struct alignas(64) ThreadDouble { double v = 0; };
+  struct alignas(64) ThreadMeasures : Measures {};
+  std::vector<ThreadDouble> dmax_part_;         // per thread: largest squared displacement of the step
+  std::vector<ThreadMeasures> part_;
   bool scratch_pending_ = false;
   double m_eff_ref_ = 1;
   int threads_ = 1;
@@ -373,6 +412,10 @@ class Simulation {
   Measures m_;
   StressAverage avg_;
   bool profiling_ = false;
+  int tune_ = 0;  // TEMPORARY experiment switches (MICROPLAST_DEM_TUNE)
+  ThreadTeamHandle team_;
+  ThreadTeam& team();
+  ShareSchedule schedule_ = ShareSchedule::concurrent;
   PhaseTimes phase_times_;
 };
 

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Machine ceiling of the 2-thread DEM speed-up, measured beside the 2-thread run itself:
+# per round, microplast-dem-bench on 1 thread alone, then two 1-thread benchmark PROCESSES
+# at once (no shared data, no synchronisation: what the two cores give when nothing is
+# shared), then the same binary on 2 threads. ceiling = 2 x alone / mean(two at once);
+# speed-up = alone / 2 threads. Prints per-round lines and medians.
+#
+#   scripts/bench_dem_ceiling.sh [build-dir]
+# Environment: ROUNDS [3]  NSTEPS [20000]  WARMUP [2000]  OUTDIR [/tmp/microplast-dem-ceiling]
+#              BENCH [path of microplast-dem-bench; default <build-dir>/calibration/dem/microplast-dem-bench]
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=$(cd "${1:-$root/build/dem}" && pwd)
+bench=${BENCH:-$build/calibration/dem/microplast-dem-bench}
+[ -x "$bench" ] || { echo "microplast-dem-bench not found: $bench" >&2; exit 1; }
+packing=${SHARED:-/work/shared/bench}/packing_5651.txt
+ROUNDS=${ROUNDS:-3}; NSTEPS=${NSTEPS:-20000}; WARMUP=${WARMUP:-2000}
+OUTDIR=${OUTDIR:-/tmp/microplast-dem-ceiling}
+mkdir -p "$OUTDIR"
+run() {  # threads log -> ns per particle-step
+  "$bench" "$packing" "$NSTEPS" --threads "$1" --warmup "$WARMUP" > "$OUTDIR/$2.log"
+  tail -n 1 "$OUTDIR/$2.log" | sed 's/^ns_per_particle_step=//'
+}
+median() { tr ' ' '\n' | grep -v '^$' | sort -g | awk '{v[NR]=$1} END{print v[int((NR+1)/2)]}'; }
+echo "ceiling: $bench, $NSTEPS steps (warm-up $WARMUP), load at start $(cut -d' ' -f1-3 /proc/loadavg)"
+A=""; C=""; S=""
+for r in $(seq 1 "$ROUNDS"); do
+  load=$(cut -d' ' -f1 /proc/loadavg)
+  alone=$(run 1 "alone_r$r")
+  run 1 "pair_a_r$r" > "$OUTDIR/pair_a_r$r.ns" & pa=$!
+  run 1 "pair_b_r$r" > "$OUTDIR/pair_b_r$r.ns" & pb=$!
+  wait "$pa" "$pb"
+  a=$(cat "$OUTDIR/pair_a_r$r.ns"); b=$(cat "$OUTDIR/pair_b_r$r.ns")
+  two=$(run 2 "threads2_r$r")
+  ceil=$(awk -v x="$alone" -v p="$a" -v q="$b" 'BEGIN{printf "%.2f", 2 * x / (0.5 * (p + q))}')
+  sp=$(awk -v x="$alone" -v y="$two" 'BEGIN{printf "%.2f", x / y}')
+  echo "round $r (load $load): alone=$alone two_processes=$a/$b threads2=$two ceiling=$ceil speedup=$sp"
+  A="$A $alone"; C="$C $ceil"; S="$S $sp"
+done
+echo "load at end: $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "median alone_ns=$(echo "$A" | median) ceiling=$(echo "$C" | median) thread_speedup_1_to_2=$(echo "$S" | median)"
