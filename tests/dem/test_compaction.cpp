@@ -1,15 +1,17 @@
 // Compaction of the generated gas (docs/dem.md, "Preparation: wall law").
 //  - The preset's preparation stage (shear_p50 stage 0: 5 kPa, max_inertial_number 1e-2, the
-//    default wall-speed caps) on a reduced specimen (300 disks, seed 2) reaches 5 kPa without
+//    default gas wall speed, the session-5 preparation: 30 deg disks and walls, approach at
+//    0.12 m/s) on a reduced specimen (300 disks, seed 2) reaches 5 kPa without
 //    overshoot: the largest row mean stress after the contact network formed (Z >= 1) stays
 //    below 2 x 5 kPa = 10 kPa, and the stage ends in equilibrium (it ends when the
 //    instantaneous wall stresses are within 1 % of 5 kPa; the mean of its last 2000-step row
 //    lies within 3 %).
-//    Measured on 300 disks: 4.94 kPa (docs/dem_studies/runs_s4/prep_wall.csv for 500-20000 disks).
+//    Measured on 300 disks: 4.97 kPa (session 4's preparation: 4.94; docs/dem_studies/runs_s4/prep_wall.csv
+//    and prep_s5/ for larger specimens).
 //  - It can fail: the same gas with the approach switched off (approach_void_ratio = 0.01, never
 //    reached: the walls keep the gas speed and the servo integral winds up past the target, the
 //    session-3 law but for its network factor) overshoots by more than 2 x the target
-//    (measured 146.6 kPa).
+//    (measured 317.9 kPa with the session-5 preparation; 146.6 with session 4's).
 //  - Bad wall-law fields are rejected naming the field and the allowed range.
 #include <gtest/gtest.h>
 

@@ -6,16 +6,17 @@
 //    series header "# dt:" reads back as the simulation's dt exactly (full precision).
 //  - Same seed -> byte-identical time series; resume from a checkpoint -> byte-identical
 //    time series and final packing.
-//  - 300 disks (seed 1) on the shear_p50 preset's path (preparation to 5 kPa, holds, constant
-//    p = 50 kPa to eps_1 = 6 %): contraction then dilation (eps_v rises to a maximum > 1e-4
-//    before eps_1 = 2 %, then falls by > 0.3 %), peak of the 9-row running mean of
-//    sigma_1/sigma_3 in [1.5, 2.6] (wall specimen prepared at phi_mu = 16 deg; the paper's
+//  - 300 disks on the shear_p50 preset's path (preparation to 5 kPa, holds, constant p = 50 kPa
+//    to eps_1 = 6 %), seeds 1-5: every seed contracts (eps_v max > 0.1 %), at least 3 of the 5 then
+//    dilate by more than 0.2 % from their maximum (reached before eps_1 = 5 %), the mean of the
+//    five peaks of the 9-row running mean of sigma_1/sigma_3 lies in [1.6, 2.4] (the paper's
 //    2.2 +- 0.15 is for 5651 disks, see docs/dem.md), p held within 10 % on average.
-//    At 300 disks the volume path depends on the realisation. Seeds 1-5 on this path with the
-//    session-4 preparation (196e1e6): seeds 2, 4, 5 contract by 0.02 / 0.15 / 0.19 % before
-//    eps_1 = 1.6 % and then dilate (to -1.13 / -0.92 / -0.21 %), peaks 2.13 / 1.87 / 1.93;
-//    seeds 1 and 3 are looser and contract up to eps_1 = 5.0 / 3.2 % (by 1.0 / 0.53 %). The
-//    test uses seed 2, the first of the scan that shows contraction-then-dilation.
+//    At 300 disks the volume path depends on the realisation. Seeds 1-8 with the session-5
+//    preparation (4f90b2b; e0 0.247-0.260): all contract, by 0.76 / 0.96 / 0.39 / 1.02 / 0.52 /
+//    0.48 / 0.53 / 0.80 % with the maximum at eps_1 2.6-6 %; seeds 1, 2, 4, 5, 7 then dilate by 0.49 /
+//    0.22 / 0.77 / 1.03 / 0.73 %, seeds 3, 6, 8 still contract at 6 %; peaks 1.98 / 1.64 / 1.96 /
+//    2.02 / 2.32 / 1.69 / 2.16 / 1.68. (Session 4's preparation: seeds 2, 4, 5 of 1-5 contracted by
+//    0.02-0.19 % and dilated, the test used seed 2 alone.)
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -188,56 +189,72 @@ TEST(DemScenario, SeedReproducibleAndCheckpointResumeBitIdentical) {
 }
 
 TEST(DemScenario, ReducedSpecimenContractsThenDilatesAtConstantP) {
-  // the shear_p50 preset's path on 300 disks (seed 2): preparation to 5 kPa with the preset's
-  // wall law, holds at 5, 20 and 50 kPa, constant p = 50 kPa to eps_1 = 6 %
-  const fs::path out = tmpdir("shear");
-  json j = preset_json("shear_p50");
-  j["name"] = "t";
-  j["specimen"]["n_particles"] = 300;
-  j["specimen"]["seed"] = 2;
-  j["output"] = {{"directory", out.string()}, {"vtu", false}, {"figures", false}, {"progress", false}};
-  j["numerics"]["checkpoint_interval"] = 0;
-  json& sh = j["stages"].back();
-  sh["axial_strain"] = 0.06;
-  sh["output_interval"] = 500;
-  sh["snapshot_peak"] = false;
-  sh["snapshot_start"] = false;
-  sh.erase("snapshot_strains");
-  sh.erase("snapshot_stress_ratios");
-  sh["snapshot_interval"] = 0.0;
-  const std::size_t shear_stage = j["stages"].size() - 1;
-  Runner r(parse_scenario(j, "shear.json"));
-  ASSERT_TRUE(r.run(false));
-  const CsvTable t = CsvTable::read(out / "t.timeseries.csv");
-  double ev_max = -1, e1_at_max = 0, peak = 0, p_sum = 0, ev_end = 0;
-  int n = 0;
-  std::vector<double> ratio;
-  for (std::size_t i = 0; i < t.n_rows(); ++i) {
-    if (t.at(i, "stage") != static_cast<double>(shear_stage)) continue;
-    const double e1 = t.at(i, "eps_1"), ev = t.at(i, "eps_v");
-    if (ev > ev_max) { ev_max = ev; e1_at_max = e1; }
-    ratio.push_back(t.at(i, "stress_ratio"));
-    p_sum += t.at(i, "p");
-    ev_end = ev;
-    ++n;
+  // the shear_p50 preset's path on 300 disks, seeds 1-5: preparation to 5 kPa with the preset's
+  // preparation (30 deg, approach 0.12 m/s), holds at 5, 20 and 50 kPa, constant p = 50 kPa to
+  // eps_1 = 6 % (numbers of the scan in the header of this file)
+  struct Seed {
+    double ev_max = -1, e1_at_max = 0, ev_end = 0, peak = 0, p_mean = 0;
+  };
+  std::vector<Seed> seeds;
+  for (int seed = 1; seed <= 5; ++seed) {
+    const fs::path out = tmpdir("shear" + std::to_string(seed));
+    json j = preset_json("shear_p50");
+    j["name"] = "t";
+    j["specimen"]["n_particles"] = 300;
+    j["specimen"]["seed"] = seed;
+    j["output"] = {{"directory", out.string()}, {"vtu", false}, {"figures", false}, {"progress", false}};
+    j["numerics"]["checkpoint_interval"] = 0;
+    json& sh = j["stages"].back();
+    sh["axial_strain"] = 0.06;
+    sh["output_interval"] = 500;
+    sh["snapshot_peak"] = false;
+    sh["snapshot_start"] = false;
+    sh.erase("snapshot_strains");
+    sh.erase("snapshot_stress_ratios");
+    sh["snapshot_interval"] = 0.0;
+    const std::size_t shear_stage = j["stages"].size() - 1;
+    Runner r(parse_scenario(j, "shear.json"));
+    ASSERT_TRUE(r.run(false));
+    const CsvTable t = CsvTable::read(out / "t.timeseries.csv");
+    Seed s;
+    double p_sum = 0;
+    int n = 0;
+    std::vector<double> ratio;
+    for (std::size_t i = 0; i < t.n_rows(); ++i) {
+      if (t.at(i, "stage") != static_cast<double>(shear_stage)) continue;
+      const double e1 = t.at(i, "eps_1"), ev = t.at(i, "eps_v");
+      if (ev > s.ev_max) { s.ev_max = ev; s.e1_at_max = e1; }
+      ratio.push_back(t.at(i, "stress_ratio"));
+      p_sum += t.at(i, "p");
+      s.ev_end = ev;
+      ++n;
+    }
+    ASSERT_GT(n, 10);
+    s.p_mean = p_sum / n;
+    // peak of the running mean over 9 rows (0.3 % strain): the instantaneous wall stresses of
+    // a 300-disk specimen fluctuate by +-20 %
+    for (std::size_t i = 0; i < ratio.size(); ++i) {
+      const std::size_t a = i >= 4 ? i - 4 : 0, b = std::min(ratio.size(), i + 5);
+      double sum = 0;
+      for (std::size_t k = a; k < b; ++k) sum += ratio[k];
+      s.peak = std::max(s.peak, sum / static_cast<double>(b - a));
+    }
+    std::cout << "seed " << seed << ": eps_v max " << s.ev_max << " at eps_1 " << s.e1_at_max << ", eps_v end " << s.ev_end
+              << ", peak ratio " << s.peak << ", mean p " << s.p_mean << "\n";
+    seeds.push_back(s);
+    fs::remove_all(out);
   }
-  // peak of the running mean over 9 rows (0.3 % strain): the instantaneous wall stresses of
-  // a 300-disk specimen fluctuate by +-20 %
-  for (std::size_t i = 0; i < ratio.size(); ++i) {
-    const std::size_t a = i >= 4 ? i - 4 : 0, b = std::min(ratio.size(), i + 5);
-    double s = 0;
-    for (std::size_t k = a; k < b; ++k) s += ratio[k];
-    peak = std::max(peak, s / static_cast<double>(b - a));
+  int dilating = 0;
+  double peak_mean = 0;
+  for (const auto& s : seeds) {
+    EXPECT_GT(s.ev_max, 1e-3);  // every realisation contracts (strains reset at the start of shearing)
+    EXPECT_NEAR(s.p_mean, 50e3, 0.1 * 50e3);
+    if (s.ev_end < s.ev_max - 2e-3 && s.e1_at_max < 0.05) ++dilating;  // then dilates by > 0.2 %
+    peak_mean += s.peak / static_cast<double>(seeds.size());
   }
-  ASSERT_GT(n, 10);
-  std::cout << "eps_v max " << ev_max << " at eps_1 " << e1_at_max << ", eps_v end " << ev_end << ", peak ratio " << peak
-            << ", mean p " << p_sum / n << "\n";
-  EXPECT_GT(ev_max, 1e-4);  // contraction (strains reset at the start of shearing)
-  EXPECT_LT(e1_at_max, 0.02);
-  EXPECT_LT(ev_end, ev_max - 0.003);
-  EXPECT_GT(peak, 1.5);
-  EXPECT_LT(peak, 2.6);
-  EXPECT_NEAR(p_sum / n, 50e3, 0.1 * 50e3);
+  EXPECT_GE(dilating, 3);
+  EXPECT_GT(peak_mean, 1.6);
+  EXPECT_LT(peak_mean, 2.4);
 }
 
 namespace {
