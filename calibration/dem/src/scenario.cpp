@@ -184,7 +184,7 @@ Scenario parse_scenario(const json& j, const std::string& file) {
       r.check_keys(st, w, {"type", "name", "p", "max_inertial_number", "stress_tolerance", "unbalanced_tolerance",
                            "min_steps", "max_steps", "snapshot", "friction_angle_deg", "wall_friction_angle_deg",
                            "reset_strain", "output_interval", "servo_gain", "wall_speed", "approach_wall_speed",
-                           "approach_void_ratio"});
+                           "approach_void_ratio", "max_wall_speed"});
     else
       r.check_keys(st, w, {"type", "name", "control", "p", "sigma_3", "axial_strain", "inertial_number", "strain_rate",
                            "snapshot_interval", "snapshot_strains", "snapshot_stress_ratios", "snapshot_start",
@@ -198,6 +198,7 @@ Scenario parse_scenario(const json& j, const std::string& file) {
     g.wall_speed = r.num(st, w, "wall_speed", 0.0, 0, 100);
     g.approach_wall_speed = r.num(st, w, "approach_wall_speed", 0.0, 0, 100);
     g.approach_void_ratio = r.num(st, w, "approach_void_ratio", 0.35, 0, 10, true);
+    g.max_wall_speed = r.num(st, w, "max_wall_speed", 0.0, 0, 100);
     g.stress_tolerance = r.num(st, w, "stress_tolerance", 0.01, 0, 1, true);
     g.unbalanced_tolerance = r.num(st, w, "unbalanced_tolerance", 5e-3, 0, 1, true);
     g.min_steps = r.integer(st, w, "min_steps", 2000, 0, std::int64_t{1} << 40);
@@ -269,8 +270,10 @@ namespace {
 // Preparation of the presets (session 5; docs/dem.md, "Preparation that contracts"): the gas is
 // compacted to p0 with disks and walls at 30 deg and the approach to jamming at 0.12 m/s (3x the
 // session-4 default 3 I sqrt(p/rho) = 0.041 m/s), then Table 1's 16 deg and smooth walls are
-// restored from the first hold on, where e0 is measured. Only the preparation differs from
-// Table 1. 1500 disks, seed 1: e0 0.2381 (session-4 preparation at 16 deg: 0.2241), contraction
+// restored from the first hold on, where e0 is measured; that hold caps the walls at the approach
+// speed too (max_wall_speed; without it the partial collapse at the friction reset was
+// re-compressed at the strain-rate cap: 40 kPa at 1500 disks, 308 kPa at 5651, for a 5 kPa hold).
+// Only the preparation differs from Table 1. 1500 disks, seed 1: e0 0.2381 (session-4 preparation at 16 deg: 0.2241), contraction
 // +0.35 % then dilation to -0.71 % at p = 50 kPa; 5651 disks: see docs/dem.md.
 constexpr double kPrepFrictionDeg = 30.0;
 constexpr double kPrepWallFrictionDeg = 30.0;
@@ -285,7 +288,8 @@ json prep_stages(double p0) {
   st.push_back({{"type", "isotropic"}, {"name", "iso_" + std::to_string(static_cast<int>(p0 / 1000)) + "kPa"},
                 {"p", p0}, {"reset_strain", true}, {"snapshot", true}, {"min_steps", 5000},
                 {"unbalanced_tolerance", 2e-3}, {"output_interval", 1000},
-                {"friction_angle_deg", kWorkingFrictionDeg}, {"wall_friction_angle_deg", 0.0}});
+                {"friction_angle_deg", kWorkingFrictionDeg}, {"wall_friction_angle_deg", 0.0},
+                {"max_wall_speed", kPrepApproachSpeed}});
   return st;
 }
 json iso_stage(double p, const std::string& name, bool snap) {
@@ -328,6 +332,7 @@ json preset_json(const std::string& name) {
     j["stages"][0]["friction_angle_deg"] = 0.0;
     j["stages"][0]["wall_friction_angle_deg"] = 0.0;
     j["stages"][0].erase("approach_wall_speed");  // the session-4 default approach, as before session 5
+    j["stages"][1].erase("max_wall_speed");
     j["stages"][0]["max_steps"] = 600000;
     j["stages"][1]["friction_angle_deg"] = 16.0;
     j["stages"][1]["wall_friction_angle_deg"] = 0.0;
@@ -519,7 +524,8 @@ void Runner::control_step() {
     // approach of a compaction: the integral, preloaded with the compaction rate, is dropped as
     // soon as the stress passes the target (else the walls keep compressing a jammed packing
     // while it unwinds: 500 disks, 5 kPa, p rose to 18 kPa after jamming at 7 kPa)
-    if (st_.compaction == 1 && sigma > target && integ < 0) integ = 0;
+    // (also in a stage with max_wall_speed: the hold after the preparation's friction is reset)
+    if ((st_.compaction == 1 || g.max_wall_speed > 0) && sigma > target && integ < 0) integ = 0;
     integ = std::clamp(integ + p_term * dt_ / (4 * T), -cap_rate, cap_rate);
     return std::clamp(p_term + integ, -cap_rate, cap_rate) * L;
   };
@@ -546,9 +552,13 @@ void Runner::control_step() {
     // into dense layers, so Z >= 1 is reached long before jamming (20000 disks: at e = 0.65).
     if (st_.compaction == 0 && sim_.void_ratio() <= g.approach_void_ratio) st_.compaction = 1;
     const double u = std::sqrt(g.p / rho);
-    const double v_wall = st_.compaction == 0 ? (g.wall_speed > 0 ? g.wall_speed : 0.5 * u)
-                        : st_.compaction == 1 ? (g.approach_wall_speed > 0 ? g.approach_wall_speed : 3 * g.max_inertial_number * u)
-                                              : 0.0;
+    double v_wall = st_.compaction == 0 ? (g.wall_speed > 0 ? g.wall_speed : 0.5 * u)
+                  : st_.compaction == 1 ? (g.approach_wall_speed > 0 ? g.approach_wall_speed : 3 * g.max_inertial_number * u)
+                                        : 0.0;
+    // max_wall_speed: a cap in m/s for the whole stage, also on a contact network (the hold after the
+    // preparation, where resetting the friction from 30 to 16 deg collapses part of the packing: the
+    // strain-rate cap alone then re-compressed a 5651-disk box at up to 308 kPa, limit-cycling)
+    if (g.max_wall_speed > 0) v_wall = v_wall > 0 ? std::min(v_wall, g.max_wall_speed) : g.max_wall_speed;
     // strain-rate cap of each axis: the inertial-number rate, and 2 v_wall / L (two walls per axis)
     const double cap_rate = cap_of(g.max_inertial_number, pm);
     const double cap_x = v_wall > 0 ? std::min(cap_rate, 2 * v_wall / lx) : cap_rate;

@@ -27,6 +27,7 @@ struct StageSpec {
   double wall_speed = 0;            ///< cap while e > approach_void_ratio, the gas (0: 0.5 sqrt(p / rho))
   double approach_wall_speed = 0;   ///< cap from the first e <= approach_void_ratio to the end of the stage (0: 3 max_inertial_number sqrt(p / rho))
   double approach_void_ratio = 0.35;  ///< e at which the approach begins (the gas jams near 0.23-0.25)
+  double max_wall_speed = 0;        ///< cap (m/s, each wall) for the whole stage, any state, with the approach's no-windup rule (0: none)
   double stress_tolerance = 0.01;   ///< relative |sigma - target| / target to end a hold
   double unbalanced_tolerance = 5e-3; ///< unbalanced-force ratio to end a hold
   std::int64_t min_steps = 2000;
