@@ -23,3 +23,14 @@ target_compile_definitions(test_driver_cli PRIVATE
   MICROPLAST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../.."
   MICROPLAST_POINT_EXE="$<TARGET_FILE:microplast-point>")
 add_dependencies(test_driver_cli microplast-point)
+# The reference-state table (p0, e0, N0) and its two readers: material/io
+# always, calibration/analysis's loader where that module is built.
+microplast_add_gtest(test_reference_state
+  SOURCES test_reference_state.cpp
+  LIBS microplast_io microplast_material microplast_support nlohmann_json::nlohmann_json
+  LABELS driver)
+target_compile_definitions(test_reference_state PRIVATE MICROPLAST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../..")
+if(TARGET microplast_analysis)
+  target_link_libraries(test_reference_state PRIVATE microplast_analysis)
+  target_compile_definitions(test_reference_state PRIVATE MICROPLAST_TEST_ANALYSIS_READER=1)
+endif()

@@ -96,7 +96,7 @@ TEST(ParameterFiles, MalformedAndOutOfRangeFilesNameTheField) {
   // Initial state.
   expect_input_error(std::string(mcc_ok).insert(std::string(mcc_ok).size() - 1,
                                                 R"(, "initial_state": {"p0": 1e5, "ocr": 0.5})"),
-                     "initial_state.ocr", "[1, 1e+06]");
+                     "initial_state.ocr", "[1, 1000000]");
   expect_input_error(std::string(mcc_ok).insert(std::string(mcc_ok).size() - 1,
                                                 R"(, "initial_state": {"p0": 1e5, "p_c0": 5e4})"),
                      "initial_state.p_c0", "below p0");

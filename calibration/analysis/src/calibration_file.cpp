@@ -32,9 +32,9 @@ std::string range_text(const ParameterSpec& s) {
 
 /// The numeric rows of a material model's parameter table, bounds as written
 /// (open bounds are stored there as the nearest double inside).
-std::vector<ParameterSpec> from_model_table(std::string_view model) {
+std::vector<ParameterSpec> from_material_table(std::span<const models::ParameterSpec> table) {
   std::vector<ParameterSpec> out;
-  for (const models::ParameterSpec& m : models::parameter_specs(model)) {
+  for (const models::ParameterSpec& m : table) {
     if (m.integer) continue;  // option codes: strings in the calibration file
     ParameterSpec s;
     s.name = m.info.name;
@@ -214,20 +214,19 @@ void check_fits(const json& fits, const std::string& file, bool required) {
 }  // namespace
 
 const std::vector<ParameterSpec>& microstructural_specs() {
-  static const std::vector<ParameterSpec> s = from_model_table("microstructural");
+  static const std::vector<ParameterSpec> s = from_material_table(models::parameter_specs("microstructural"));
   return s;
 }
 
 const std::vector<ParameterSpec>& cam_clay_specs() {
-  static const std::vector<ParameterSpec> s = from_model_table("modified_cam_clay");
+  static const std::vector<ParameterSpec> s = from_material_table(models::parameter_specs("modified_cam_clay"));
   return s;
 }
 
+// The rows of material's models::reference_state_specs(), the one table that
+// material/io's reader also checks (test ReferenceState.BothReaders...).
 const std::vector<ParameterSpec>& reference_state_specs() {
-  static const std::vector<ParameterSpec> s = {
-      {"p0", "Pa", 0, kInf, true, true, "reference mean stress"},
-      {"e0", "1", 0, 10, true, true, "void ratio at p0"},
-      {"N0", "1", 0, 12, true, false, "coordination number at p0"}};
+  static const std::vector<ParameterSpec> s = from_material_table(models::reference_state_specs());
   return s;
 }
 

@@ -71,6 +71,19 @@ const std::vector<ParameterSpec>& linear_elastic_specs() {
   return t;
 }
 
+// e0 (0, 10] and N0 (0, 12]: the bounds material/io checked (analysis had
+// e0 (0, 10)); 12 is N_ref's upper bound, 10 e_N's. ocr: optional (1),
+// material/io's [1, 1e6] (analysis rejected the key).
+const std::vector<ParameterSpec>& reference_state_table() {
+  static const std::vector<ParameterSpec> t = {
+      spec("p0", "Pa", 0, true, inf, true, "reference mean stress (start of the calibration's shearing)"),
+      spec("e0", "1", 0, true, 10, false, "void ratio at p0"),
+      spec("N0", "1", 0, true, 12, false, "coordination number at p0 (recorded; the model's N follows from p0 and the OCR)"),
+      spec("ocr", "1", 1, false, 1e6, false, "overconsolidation ratio p_x/p0 at the start of shearing", 1.0),
+  };
+  return t;
+}
+
 const std::vector<ParameterSpec>& specs_of(std::string_view model) {
   if (model == "microstructural") return microstructural_specs();
   if (model == "modified_cam_clay" || model == "original_cam_clay") return cam_clay_specs();
@@ -110,6 +123,8 @@ const std::vector<VariableInfo>& cam_clay_states() {
 }  // namespace
 
 std::span<const ParameterSpec> parameter_specs(std::string_view model_name) { return specs_of(model_name); }
+
+std::span<const ParameterSpec> reference_state_specs() { return reference_state_table(); }
 
 std::span<const VariableInfo> parameter_infos(std::string_view model_name) {
   static const std::vector<VariableInfo> micro = infos(microstructural_specs());

@@ -174,6 +174,25 @@ double read_plain(const json& object, const char* key, const std::string& file,
 
 constexpr double inf = std::numeric_limits<double>::infinity();
 
+/// p0, e0, N0 or ocr of reference_state / initial_state, checked against
+/// models::reference_state_specs() -- the one table of their units and bounds,
+/// which calibration/analysis's calibration-file reader also reads.
+/// `shift`: the row bounds v - shift (v0 = 1 + e0 is checked as v0 - 1 against e0's row).
+double read_reference_state(const json& object, std::string_view key, const std::string& file,
+                            const std::string& where, std::string_view row, double shift = 0.0) {
+  const models::ParameterSpec* s = find_spec(models::reference_state_specs(), row);
+  if (!s) throw std::logic_error("models::reference_state_specs() has no row " + std::string(row));
+  const std::string field = where + "." + std::string(key);
+  const double v = read_value(object.at(std::string(key)), file, field, s->info.unit);
+  if (!(v - shift >= s->info.lower && v - shift <= s->info.upper))
+    throw InputError(file, field,
+                     "value " + format_number(v) + " outside the allowed range " +
+                         (shift != 0.0 ? format_number(shift) + " + " + std::string(row) + ", " + std::string(row) + " in " : "") +
+                         models::format_bounds(*s) + " " + std::string(s->info.unit) + " (" +
+                         std::string(s->info.description) + ")");
+  return v;
+}
+
 /// reference_state (calibration) or initial_state (model file) -> initial conditions.
 void read_initial_state(const json& object, const std::string& file, const std::string& where,
                         bool calibration, MaterialSpec& spec) {
@@ -184,24 +203,23 @@ void read_initial_state(const json& object, const std::string& file, const std::
     check_keys(object, {"p0", "e0", "v0", "ocr", "p_c0", "p_x0", "notes", "comment"}, file,
                where);
   if (object.contains("p0")) {
-    spec.initial_mean_stress = read_plain(object, "p0", file, where, "Pa", 0.0, inf, true);
+    spec.initial_mean_stress = read_reference_state(object, "p0", file, where, "p0");
     const double p0 = spec.initial_mean_stress;
     spec.initial.stress << -p0, -p0, -p0, 0, 0, 0;
   }
   if (object.contains("e0") && object.contains("v0"))
     throw InputError(file, where + ".v0", "give either e0 or v0 (= 1 + e0), not both");
   if (object.contains("e0"))
-    spec.initial.void_ratio = read_plain(object, "e0", file, where, "1", 0.0, 10.0, true);
+    spec.initial.void_ratio = read_reference_state(object, "e0", file, where, "e0");
   if (object.contains("v0"))
-    spec.initial.void_ratio = read_plain(object, "v0", file, where, "1", 1.0, 11.0, true) - 1.0;
+    spec.initial.void_ratio = read_reference_state(object, "v0", file, where, "e0", 1.0) - 1.0;
   if (object.contains("N0"))  // recorded in the file for provenance; N follows from p0 and OCR
-    (void)read_plain(object, "N0", file, where, "1", 0.0, 12.0, true);
+    (void)read_reference_state(object, "N0", file, where, "N0");
   const int pc_keys = int(object.contains("p_c0")) + int(object.contains("p_x0"));
   if (pc_keys + int(object.contains("ocr")) > 1)
     throw InputError(file, where + ".ocr", "give one of ocr, p_c0, p_x0");
   if (object.contains("ocr"))
-    spec.initial.overconsolidation_ratio =
-        read_plain(object, "ocr", file, where, "1", 1.0, 1e6, false);
+    spec.initial.overconsolidation_ratio = read_reference_state(object, "ocr", file, where, "ocr");
   for (const char* key : {"p_c0", "p_x0"}) {
     if (!object.contains(key)) continue;
     if (!object.contains("p0"))

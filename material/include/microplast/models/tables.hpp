@@ -23,6 +23,12 @@ struct ParameterSpec {
 };
 
 std::span<const ParameterSpec> parameter_specs(std::string_view model_name);
+/// The reference state of a calibration file (p0, e0, N0 and the optional
+/// ocr: the state the calibration was made at; docs/calibration_schema.md
+/// "reference_state"), with units and bounds. Model-independent; material/io's
+/// reader (reference_state, initial_state) and calibration/analysis's loader
+/// both check against it. default_value NaN: required in a calibration file.
+std::span<const ParameterSpec> reference_state_specs();
 std::span<const VariableInfo> parameter_infos(std::string_view model_name);
 std::span<const VariableInfo> state_infos(std::string_view model_name);
 

@@ -67,7 +67,8 @@ struct ParameterSpec {
 const std::vector<ParameterSpec>& microstructural_specs();
 /// The numeric rows of models::parameter_specs("modified_cam_clay").
 const std::vector<ParameterSpec>& cam_clay_specs();
-/// p0, e0, N0 (no model table: the state the calibration was made at).
+/// p0, e0, N0 (the state the calibration was made at): the rows of
+/// material's models::reference_state_specs(), which material/io also reads.
 const std::vector<ParameterSpec>& reference_state_specs();
 
 nlohmann::json to_json(const Calibration& c);
