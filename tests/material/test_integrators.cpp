@@ -362,3 +362,77 @@ TEST(MicrostructuralPaths, IsochoricShearReachesTheZeroDilatancyStressRatio) {
     RecordProperty(to_string(kind), std::to_string(q / p) + " vs " + std::to_string(eta_c));
   }
 }
+
+// The tip fade of the stress-dilatancy flow (m_q = eta/sqrt(eta^2 + eta_fade^2),
+// eta_fade = 1e-3) makes the rate equations stiff below q/p ~ eta_fade: the
+// plastic deviatoric rate relaxes the deviator at d s/d lambda ~ -G_q/(eta_fade p) s.
+// Explicit substepping takes that mode linearly implicit (return_mapping.hpp,
+// plastic_rate). Expected, with the paper calibration
+// (material/data/paper_calibration.json, fe_demo's meshed scene):
+//  * one isotropic plane-strain call from p = 5 kPa (normally consolidated)
+//    with q/p = 1e-6 of deviator noise (what an FE host hands over after
+//    isotropic loading), d eps_11 = d eps_22 = -2e-3: explicit STOL 1e-4 needs
+//    <= 100 substeps (measured 45, as from q/p = 1e-12; 19311 with the
+//    explicit treatment of that mode), p within 1e-5 of explicit STOL 1e-10
+//    (measured 4.7e-7), and the deviator relaxes: q/p <= 1e-6 (measured 6e-10;
+//    exact: decays to 0; before 6.4e-5);
+//  * shearing from the tip at 50 kPa, 50 increments of (d eps_11, d eps_22,
+//    gamma_12) = (-1e-3, 4e-4, 3e-4) (principal axes turn, so both the radial
+//    and the tangential mode of the deviator are excited): explicit STOL 1e-4
+//    within 1e-4 of STOL 1e-10 in sigma_11, sigma_22, sigma_33 (measured
+//    1.2e-5) with <= 1000 substeps (measured 378; 9755 before).
+TEST(MicrostructuralPaths, ExplicitSubsteppingIsStableInTheTipFadeOfTheFlow) {
+  const ParameterSet paper = {{"kappa", 0.813}, {"n", 0.6},       {"N_ref", 3.6},        {"p_ref", 5e4},
+                              {"beta", 0.0135}, {"h_N", 2.14},    {"K_ref", 3.17e7},     {"m_K", 0.5},
+                              {"nu", 0.2},      {"phi_cs_deg", 7.1}, {"p_min", 1},       {"flow_rule", 1},
+                              {"invariants", 0}, {"eta_fade", 1e-3}};
+  const auto m = make_model("microstructural", paper);
+  auto options = [](double stol) {
+    IntegrationOptions o;
+    o.integrator = IntegratorKind::explicit_substepping;
+    o.substep_tolerance = stol;
+    o.max_substeps = 1000000;
+    o.tangent = TangentRequest::none;
+    return o;
+  };
+  auto p_of = [](const Vector6& s) { return -(s(0) + s(1)) / 2; };
+  auto q_of = [](const Vector6& s) { return std::hypot(s(0) - s(1), std::sqrt(2.0) * s(3)); };
+  {
+    const double p0 = 5e3, noise = 1e-6;
+    InitialConditions ic;
+    ic.stress << -p0 * (1 + noise), -p0 * (1 - noise), -p0, 0, 0, 0;
+    const StateVector st = m->initial_state(ic);
+    Vector6 de;
+    de << -2e-3, -2e-3, 0, 0, 0, 0;
+    const Result ref = m->integrate(ic.stress, st, de, options(1e-10));
+    const Result r = m->integrate(ic.stress, st, de, options(1e-4));
+    ASSERT_EQ(r.status, Status::converged);
+    EXPECT_LE(r.iterations, 100);
+    EXPECT_NEAR(p_of(r.stress) / p_of(ref.stress), 1.0, 1e-5);
+    EXPECT_LE(q_of(r.stress) / p_of(r.stress), 1e-6);
+  }
+  {
+    InitialConditions ic;
+    ic.stress = isotropic(50e3);
+    const StateVector st0 = m->initial_state(ic);
+    auto run = [&](const IntegrationOptions& o, long& substeps) {
+      Vector6 s = ic.stress, de;
+      StateVector st = st0;
+      de << -1e-3, 4e-4, 0, 3e-4, 0, 0;
+      substeps = 0;
+      for (int k = 0; k < 50; ++k) {
+        const Result r = m->integrate(s, st, de, o);
+        EXPECT_TRUE(is_success(r.status)) << k;
+        s = r.stress;
+        st = r.state;
+        substeps += r.iterations;
+      }
+      return s;
+    };
+    long n_ref = 0, n_ex = 0;
+    const Vector6 ref = run(options(1e-10), n_ref);
+    const Vector6 ex = run(options(1e-4), n_ex);
+    EXPECT_LE(n_ex, 1000);
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(ex(i) / ref(i), 1.0, 1e-4) << i;
+  }
+}

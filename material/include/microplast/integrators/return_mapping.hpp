@@ -148,7 +148,8 @@ struct PlasticRate {
   bool ok = true;
 };
 template <class Law>
-PlasticRate plastic_rate(const Law& law, const Vector6& sc, double y, double e, const Vector6& de) {
+PlasticRate plastic_rate(const Law& law, const Vector6& sc, double y, double e, const Vector6& de,
+                         bool implicit_tip_fade = false) {
   PlasticRate r;
   PointEval P = evaluate_point(law, sc, y, e);
   const Vector6 dse = P.D * de;
@@ -198,6 +199,67 @@ PlasticRate plastic_rate(const Law& law, const Vector6& sc, double y, double e, 
   r.dy = P.H * P.g.m(0) * dl;
   r.d_eps_v_p = dl * P.g.m(0);
   r.d_eps_q_p = P.inv.dq.squaredNorm() > 0 ? dl * P.g.m(1) : 0.0;
+  // Tip fade of the stress-dilatancy flow (m_q = eta/sqrt(eta^2 + eta_fade^2)):
+  // the plastic deviatoric rate -G_q dlambda m_q n relaxes the deviator s
+  // with the rates (Jacobian with respect to s, per dlambda)
+  //   radial (along n):      G_q dm_q/dq   ~ G_q eta_fade^2/(p rho^3),
+  //   tangential (turning n): G_q m_q/q     =  G_q/(p rho),   rho = sqrt(eta^2 + eta_fade^2),
+  // both G_q/(eta_fade p) below eta_fade: a stiff mode (relaxation over
+  // dlambda ~ 1e-3 p/G_q ~ 1e-6). Taken explicitly it limits the substep by
+  // stability, not accuracy (one isotropic call from q/p = 1e-6: 19311
+  // substeps at STOL 1e-4 against 45 from q/p = 1e-12; forward Euler turns
+  // q/p = 1e-6 into 5.7e-2). The deviatoric part of the increment is
+  // therefore taken linearly implicit in these two modes (a Rosenbrock
+  // W-step with the exact deviatoric Jacobian): its radial part / (1 + J_r),
+  // its tangential part / (1 + J_t), J = dlambda x the rates above. Radial:
+  // J_r -> 0 as (eta_fade/eta)^2, so on coaxial paths away from the tip the
+  // step is the explicit one; at q = 0 both give the implicit vertex tangent
+  // 2G/(1 + G_q dlambda/(eta_fade p)). The plastic deviatoric strain takes
+  // what q did not: d eps_q^p += dq_radial J_r/(1 + J_r)/G_q.
+  // Explicit substepping only (implicit_tip_fade): its error control keeps
+  // each substep inside the region where this Jacobian holds. Forward Euler
+  // (one step, no error control) keeps the explicit rate: a single step from
+  // the tip that leaves the fade (q_tr/p >> eta_fade) would take the fade's
+  // relaxation over the whole increment, and its update would depend on the
+  // compaction through J ~ G_q dlambda/(eta_fade p) with slopes ~1e10 Pa at
+  // the kink d eps_v = 0 (measured; Integrators.ExplicitTangentIsThe-
+  // DerivativeOfTheUpdate). Forward Euler's instability there stays a
+  // documented property (docs/accuracy/fe_meshed.md).
+  if constexpr (requires { law.flow_depends_on_stress_ratio_only(); law.flow_tip_fade(); }) {
+    const double cq = tensor::factors(law.invariants).c_q;
+    if (implicit_tip_fade && law.flow_depends_on_stress_ratio_only() && law.flow_tip_fade() > 0 && dl > 0 &&
+        P.inv.dq.squaredNorm() > 0) {
+      const double G_q = reduced(law.moduli(p_scale, e), law.invariants).G_q;
+      const double J_r = G_q * dl * P.g.dm(1, 1);
+      const double J_t = P.inv.q > 0 ? G_q * dl * P.g.m(1) / P.inv.q : J_r;
+      if (J_r >= 0 && J_t >= 0 && std::isfinite(J_r) && std::isfinite(J_t)) {
+        const Vector6 n = P.inv.dq / cq;  // unit deviator direction (the trial one at the vertex)
+        Vector6 dev = Vector6::Zero();
+        double mean = 0;
+        if (law.invariants == InvariantSet::three_d) {
+          mean = r.ds.head<3>().sum() / 3;
+          dev = r.ds;
+          dev.head<3>().array() -= mean;
+        } else {
+          mean = 0.5 * (r.ds(0) + r.ds(1));
+          dev(0) = 0.5 * (r.ds(0) - r.ds(1));
+          dev(1) = -dev(0);
+          dev(3) = r.ds(3);
+        }
+        const double radial = n.dot(dev);
+        const Vector6 dev_new = radial / (1 + J_r) * n + (dev - radial * n) / (1 + J_t);
+        if (law.invariants == InvariantSet::three_d) {
+          r.ds = dev_new;
+          r.ds.head<3>().array() += mean;
+        } else {
+          r.ds(0) = mean + dev_new(0);
+          r.ds(1) = mean + dev_new(1);
+          r.ds(3) = dev_new(3);
+        }
+        r.d_eps_q_p += cq * radial * (J_r / (1 + J_r)) / G_q;
+      }
+    }
+  }
   return r;
 }
 
@@ -1080,9 +1142,9 @@ Result explicit_substepping(const Law& law, const Vector6& stress_n, const State
       // no elastic part: plastic loading from here
     }
     // plastic modified Euler substep
-    const PlasticRate k1 = plastic_rate(law, sc, y, e0, de);
+    const PlasticRate k1 = plastic_rate(law, sc, y, e0, de, true);
     if (!k1.ok) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);
-    const PlasticRate k2 = plastic_rate(law, sc + k1.ds, y + k1.dy, e1, de);
+    const PlasticRate k2 = plastic_rate(law, sc + k1.ds, y + k1.dy, e1, de, true);
     if (!k2.ok) {
       if (dT <= dT_min) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);
       dT *= 0.25;
