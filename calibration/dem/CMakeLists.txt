@@ -11,6 +11,11 @@ add_library(microplast::dem ALIAS microplast_dem)
 target_include_directories(microplast_dem PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(microplast_dem PUBLIC microplast_support nlohmann_json::nlohmann_json)
+# Threads: the DEM's own thread team (simulation.cpp, persistent workers instead of an
+# OpenMP parallel region per step; docs/dem_speed.md). OpenMP stays linked for the other
+# users of this target; the DEM itself needs only -fopenmp-simd (below).
+find_package(Threads REQUIRED)
+target_link_libraries(microplast_dem PUBLIC Threads::Threads)
 if(OpenMP_CXX_FOUND)
   target_link_libraries(microplast_dem PUBLIC OpenMP::OpenMP_CXX)
 endif()

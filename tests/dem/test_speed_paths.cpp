@@ -21,6 +21,13 @@
 //    both dashpot schemes, 1 and 2 threads.
 //  - MICROPLAST_DEM_ISA=generic forces the generic path; an unknown value is refused with
 //    an InputError naming the variable.
+//  - Threads (session 5: the DEM's own thread team, column stripes, wall forces per thread):
+//    2 and 3 threads against 1 with a rebuild every few steps, 1e-12 relative on forces,
+//    springs, positions, Love-Weber and wall stresses (not `==`: the threads' partial sums
+//    are added in another order than one thread's); the profiling schedules (threads' shares
+//    one at a time, or all on one thread) against the concurrent step, `==` (same
+//    arithmetic, same order); a copied 2-thread Simulation (its own team) against the
+//    original, `==`.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -185,39 +192,62 @@ TEST(DemSpeedPaths, VectorisedForcePassEqualsScalarPass) {
       }
 }
 
-// The neighbour list rebuilt inside the one-region-per-step path of two threads (a skin of
-// 2e-7 m makes a rebuild due every few steps: 32 in 200 steps with walls): the same forces, springs and positions as
-// one thread to 1e-12 relative (expected: rounding of the split's summation order only).
+// The neighbour list rebuilt inside the thread team's step on 2 and 3 threads (a skin of
+// 2e-7 m makes a rebuild due every few steps: 32 in 200 steps with walls): the same forces,
+// springs, positions, Love-Weber and wall stresses as one thread to 1e-12 relative
+// (expected: rounding of the split's summation order only - the threads own stripes of
+// cells in another cell order, column by column once the sheared box is wider than tall,
+// and in walls mode each thread adds the wall forces of its own disks).
 TEST(DemSpeedPaths, TwoThreadsWithFrequentRebuildsEqualOneThread) {
-  for (const Boundary b : {Boundary::walls, Boundary::periodic}) {
-    const int steps = b == Boundary::walls ? 200 : 30;
-    const Simulation one = sheared(ForceKernel::scalar, b, true, 1, steps, 2e-7);
-    const Simulation two = sheared(ForceKernel::scalar, b, true, 2, steps, 2e-7);
-    SCOPED_TRACE(to_string(b));
-    EXPECT_GT(one.rebuilds(), 2);  // measured 32 (walls, 200 steps) and 3 (periodic, 30 steps)
-    EXPECT_EQ(one.rebuilds(), two.rebuilds());
-    const auto f1 = one.particle_forces(), f2 = two.particle_forces();
-    const auto p1 = one.particles(), p2 = two.particles();
-    const auto h1 = one.pair_histories(), h2 = two.pair_histories();
-    ASSERT_EQ(h1.size(), h2.size());
-    const double fmean = one.measures().mean_contact_force;
-    ASSERT_GT(fmean, 0);
-    double df = 0, dx = 0, ds = 0;
-    for (std::size_t k = 0; k < f1.size(); ++k) {
-      df = std::max({df, std::fabs(f1[k].fx - f2[k].fx), std::fabs(f1[k].fy - f2[k].fy)});
-      dx = std::max({dx, std::fabs(p1[k].x - p2[k].x), std::fabs(p1[k].y - p2[k].y)});
+  for (const Boundary b : {Boundary::walls, Boundary::periodic})
+    for (const int threads : {2, 3}) {
+      const int steps = b == Boundary::walls ? 200 : 30;
+      const Simulation one = sheared(ForceKernel::scalar, b, true, 1, steps, 2e-7);
+      const Simulation two = sheared(ForceKernel::scalar, b, true, threads, steps, 2e-7);
+      SCOPED_TRACE(std::string(to_string(b)) + ", " + std::to_string(threads) + " threads");
+      EXPECT_GT(one.rebuilds(), 2);  // measured 32 (walls, 200 steps) and 3 (periodic, 30 steps)
+      EXPECT_EQ(one.rebuilds(), two.rebuilds());
+      EXPECT_FALSE(one.column_stripes());
+      if (b == Boundary::walls) {
+        EXPECT_TRUE(two.column_stripes());  // the box is wider than tall by then
+      }
+      const auto f1 = one.particle_forces(), f2 = two.particle_forces();
+      const auto p1 = one.particles(), p2 = two.particles();
+      const auto h1 = one.pair_histories(), h2 = two.pair_histories();
+      ASSERT_EQ(h1.size(), h2.size());
+      const double fmean = one.measures().mean_contact_force;
+      ASSERT_GT(fmean, 0);
+      double df = 0, dx = 0, ds = 0;
+      for (std::size_t k = 0; k < f1.size(); ++k) {
+        df = std::max({df, std::fabs(f1[k].fx - f2[k].fx), std::fabs(f1[k].fy - f2[k].fy)});
+        dx = std::max({dx, std::fabs(p1[k].x - p2[k].x), std::fabs(p1[k].y - p2[k].y)});
+      }
+      for (std::size_t k = 0; k < h1.size(); ++k) {
+        ASSERT_EQ(h1[k].id_i, h2[k].id_i);
+        ASSERT_EQ(h1[k].id_j, h2[k].id_j);
+        ds = std::max(ds, std::fabs(h1[k].h.tangential_spring - h2[k].h.tangential_spring));
+      }
+      const Measures& m1 = one.measures();
+      const Measures& m2 = two.measures();
+      const double p = std::fabs(m1.lw_xx) + std::fabs(m1.lw_yy);
+      const double dlw = std::max({std::fabs(m1.lw_xx - m2.lw_xx), std::fabs(m1.lw_yy - m2.lw_yy),
+                                   std::fabs(m1.lw_xy - m2.lw_xy)});
+      const double dwall = std::max(std::fabs(m1.wall_sigma_xx - m2.wall_sigma_xx),
+                                    std::fabs(m1.wall_sigma_yy - m2.wall_sigma_yy));
+      std::cout << to_string(b) << " " << threads << " threads: rebuilds " << one.rebuilds() << ", max |dF|/f "
+                << df / fmean << ", |dS|/f " << ds / fmean << ", |dx|/r " << dx / 0.0025 << ", |dLW|/p " << dlw / p
+                << ", |d wall|/p " << dwall / p << "\n";
+      EXPECT_LE(df, 1e-12 * fmean);
+      EXPECT_LE(ds, 1e-12 * fmean);
+      EXPECT_LE(dx, 1e-12 * 0.0025);
+      EXPECT_LE(dlw, 1e-12 * p);
+      EXPECT_LE(dwall, 1e-12 * p);
+      EXPECT_EQ(m1.contacts, m2.contacts);
+      if (b == Boundary::walls) {
+        ASSERT_GT(m1.wall_sigma_xx, 0);
+        for (int w = 0; w < 4; ++w) EXPECT_EQ(m1.wall_contacts[w], m2.wall_contacts[w]);
+      }
     }
-    for (std::size_t k = 0; k < h1.size(); ++k) {
-      ASSERT_EQ(h1[k].id_i, h2[k].id_i);
-      ASSERT_EQ(h1[k].id_j, h2[k].id_j);
-      ds = std::max(ds, std::fabs(h1[k].h.tangential_spring - h2[k].h.tangential_spring));
-    }
-    std::cout << to_string(b) << ": rebuilds " << one.rebuilds() << ", max |dF|/f " << df / fmean << ", |dS|/f "
-              << ds / fmean << ", |dx|/r " << dx / 0.0025 << "\n";
-    EXPECT_LE(df, 1e-12 * fmean);
-    EXPECT_LE(ds, 1e-12 * fmean);
-    EXPECT_LE(dx, 1e-12 * 0.0025);
-  }
 }
 
 namespace {
@@ -331,25 +361,21 @@ TEST(DemSpeedPaths, ProfilingSchedulesEqualTheConcurrentStepBitForBit) {
   EXPECT_EQ(compared, 32);
 }
 
-// TEMPORARY (experiment switches)
-TEST(DemSpeedPaths, TemporaryTuneVariantsBitForBit) {
-  for (const Boundary b : {Boundary::walls, Boundary::periodic})
-    for (const bool paper : {true, false})
-      for (const double skin : {0.00075, 2e-7}) {
-        const int steps = b == Boundary::walls ? 120 : 30;
-        setenv("MICROPLAST_DEM_TUNE", "0", 1);
-        const Simulation ref = sheared(ForceKernel::automatic, b, paper, 2, steps, skin, best_kernel_isa());
-        for (const char* tv : {"1", "4", "8", "13"}) {
-          setenv("MICROPLAST_DEM_TUNE", tv, 1);
-          const Simulation got = sheared(ForceKernel::automatic, b, paper, 2, steps, skin, best_kernel_isa());
-          SCOPED_TRACE(std::string("tune ") + tv + " " + to_string(b) + (paper ? " implicit" : " explicit") + " skin " + std::to_string(skin));
-          EXPECT_EQ(state_differences(ref, got), 0u);
-        }
-        for (const char* tv : {"2", "15"}) {
-          setenv("MICROPLAST_DEM_TUNE", tv, 1);
-          const Simulation got = sheared(ForceKernel::automatic, b, paper, 2, steps, skin, best_kernel_isa());
-          std::cout << "tune " << tv << " " << to_string(b) << " differences " << state_differences(ref, got) << "\n";
-        }
-        unsetenv("MICROPLAST_DEM_TUNE");
-      }
+// A copy of a Simulation on 2 threads starts its own thread team: the copy and the
+// original, stepped on, stay the same to the last bit (state_differences == 0), and
+// destroying either leaves the other working.
+TEST(DemSpeedPaths, CopiedTwoThreadSimulationRunsItsOwnTeam) {
+  Simulation a = sheared(ForceKernel::automatic, Boundary::periodic, false, 2, 10, 0.00075, best_kernel_isa());
+  Simulation b = a;
+  a.step(20, true);
+  b.step(20, true);
+  EXPECT_EQ(state_differences(a, b), 0u);
+  {
+    Simulation c = b;
+    c.step(5);
+  }
+  b.step(5, true);
+  a.step(5, true);
+  EXPECT_EQ(state_differences(a, b), 0u);
+  EXPECT_EQ(a.steps_done(), 35);  // 10 + 20 + 5
 }

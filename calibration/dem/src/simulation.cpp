@@ -16,9 +16,6 @@
 
 #include "microplast/support/error.hpp"
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
 #endif
@@ -304,7 +301,6 @@ void Simulation::init(std::vector<double> x, std::vector<double> y, std::vector<
   skin_ = skin;
   threads_ = std::max(1, threads);
   isa_ = default_kernel_isa();
-  if (const char* tv = std::getenv("MICROPLAST_DEM_TUNE")) tune_ = std::atoi(tv);
   vx_.assign(n, 0.0);
   vy_.assign(n, 0.0);
   w_.assign(n, 0.0);
@@ -412,7 +408,8 @@ void Simulation::rebuild() {
   // threads (cache lines moving between the cores, docs/dem_speed.md): so the stripes are
   // cut across the longer side of the box (column-major order when the box is wider than
   // tall), which makes the edges as short as the shorter side.
-  const bool column_major = threads_ > 1 && (tune_ & 2) && gly < glx;
+  const bool column_major = threads_ > 1 && gly < glx;
+  column_major_ = column_major;
   auto cell_of = [&](int cx, int cy) { return column_major ? cx * ncy + cy : cy * ncx + cx; };
   auto cell_coords = [&](std::size_t i) {
     const int cx = static_cast<int>((x_[i] - gx0) / csx), cy = static_cast<int>((y_[i] - gy0) / csy);
@@ -760,17 +757,6 @@ template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
 }
 
 namespace {
-// Touches the cache lines of v[a, b) ahead of use (read, or for writing), so that the
-// misses on lines another core holds are in flight together instead of one by one inside
-// a loop whose iterations depend on each other.
-template <bool Write>
-inline void prefetch_lines(const double* v, std::size_t a, std::size_t b) {
-  for (std::size_t i = a; i < b; i += 8) __builtin_prefetch(v + i, Write ? 1 : 0, 3);
-  if (b > a) __builtin_prefetch(v + b - 1, Write ? 1 : 0, 3);
-}
-}  // namespace
-
-namespace {
 // The arrays a contact adds to for disk j: the shared ones when j belongs to this thread
 // (always with one thread), this thread's buffer (same layout: fx, fy, tq, pxx, pyy, pxy,
 // pr at offsets 0, n, ..., 6n) otherwise. See Simulation::fill_scratch_ranges().
@@ -814,10 +800,8 @@ void Simulation::diagnose_contact(ContactPassSums& sums, const DiagnosticContact
   sums.kyy += cp.k_n * c.dy * c.dy * c.ny * c.ny;
   sums.epot += 0.5 * cp.k_n * c.overlap * c.overlap + 0.5 * c.spring * c.spring / cp.k_s;
   std::int32_t* nc = ncontact_.data();
-#pragma omp atomic update
-  nc[c.i]++;
-#pragma omp atomic update
-  nc[c.j]++;
+  std::atomic_ref<std::int32_t>(nc[c.i]).fetch_add(1, std::memory_order_relaxed);
+  std::atomic_ref<std::int32_t>(nc[c.j]).fetch_add(1, std::memory_order_relaxed);
 }
 
 template <bool Diag, bool Implicit, bool Periodic, bool Split>
@@ -1130,26 +1114,6 @@ void Simulation::force_rows(int t) {
   const std::size_t ut = static_cast<std::size_t>(t);
   if (threads_ == 1) compute_pair_range<Diag, Implicit>(0, x_.size(), nullptr, part_[0]);
   else {
-    if (tune_ & 4) {
-      // this thread's buffer: zeroed by its writer at the start of its pass (the owners
-      // only read it), so that a buffer line moves to the owner once per step
-      double* sb = scratch_[ut].data();
-      const std::size_t n = x_.size();
-      const int arrays = Implicit ? 7 : 3;
-      for (int z = 0; z < 2; ++z) {
-        const std::size_t a = foreign_[4 * ut + 2 * static_cast<std::size_t>(z)];
-        const std::size_t b = foreign_[4 * ut + 2 * static_cast<std::size_t>(z) + 1];
-        for (int q = 0; q < arrays; ++q)
-          if (b > a) std::fill(sb + static_cast<std::size_t>(q) * n + a, sb + static_cast<std::size_t>(q) * n + b, 0.0);
-      }
-    }
-    if (tune_ & 8) {
-      for (int z = 0; z < 2; ++z) {
-        const std::size_t a = foreign_[4 * ut + 2 * static_cast<std::size_t>(z)];
-        const std::size_t b = foreign_[4 * ut + 2 * static_cast<std::size_t>(z) + 1];
-        for (const double* v : {x_.data(), y_.data(), vx_.data(), vy_.data(), w_.data()}) prefetch_lines<false>(v, a, b);
-      }
-    }
     compute_pair_range<Diag, Implicit>(split_[ut], split_[ut + 1], scratch_[ut].data(), part_[ut]);
     if (boundary_ == Boundary::walls) compute_wall_forces<Diag, Implicit>(part_[ut], split_[ut], split_[ut + 1]);
   }
@@ -1161,14 +1125,8 @@ void Simulation::compute_forces() {
   if (threads_ == 1) {
     force_rows<Diag, Implicit>(0);
   } else {
-#pragma omp parallel num_threads(threads_)
-    {
-      int t = 0;
-#ifdef _OPENMP
-      t = omp_get_thread_num();
-#endif
-      force_rows<Diag, Implicit>(t);
-    }
+    auto rows = [this](int t) { force_rows<Diag, Implicit>(t); };
+    team().run(rows);
   }
   forces_finish<Diag, Implicit>();
 }
@@ -1377,15 +1335,6 @@ template <bool Implicit, bool Pending, bool Periodic>
       for (int z = 0; z < 2; ++z) {
         const std::size_t lo = std::max(begin, foreign_[4 * static_cast<std::size_t>(t) + 2 * static_cast<std::size_t>(z)]);
         const std::size_t hi = std::min(end, foreign_[4 * static_cast<std::size_t>(t) + 2 * static_cast<std::size_t>(z) + 1]);
-        if (tune_ & 4) {
-          for (std::size_t i = lo; i < hi; ++i) {
-            FX[i] += s[i]; FY[i] += s[n + i]; TQ[i] += s[2 * n + i];
-            if constexpr (Implicit) {
-              PXX[i] += s[3 * n + i]; PYY[i] += s[4 * n + i]; PXY[i] += s[5 * n + i]; PR[i] += s[6 * n + i];
-            }
-          }
-          continue;
-        }
         for (std::size_t i = lo; i < hi; ++i) {
           FX[i] += s[i]; FY[i] += s[n + i]; TQ[i] += s[2 * n + i];
           s[i] = 0; s[n + i] = 0; s[2 * n + i] = 0;
@@ -1421,24 +1370,6 @@ double Simulation::integrate_rows(int t, const CellMap& cm) {
   const bool per = boundary_ == Boundary::periodic;
   const std::size_t ut = static_cast<std::size_t>(t);
   const std::size_t b = threads_ == 1 ? 0 : split_[ut], e = threads_ == 1 ? x_.size() : split_[ut + 1];
-  if (threads_ > 1 && (tune_ & 8)) {
-    // lines of this thread's disks that the other threads read in their force pass
-    // (their foreign ranges), about to be written; the other threads' buffers on them
-    const std::size_t n = x_.size();
-    for (std::size_t u = 0; u < static_cast<std::size_t>(threads_); ++u) {
-      if (u == ut) continue;
-      for (int z = 0; z < 2; ++z) {
-        const std::size_t lo = std::max(b, foreign_[4 * u + 2 * static_cast<std::size_t>(z)]);
-        const std::size_t hi = std::min(e, foreign_[4 * u + 2 * static_cast<std::size_t>(z) + 1]);
-        if (hi <= lo) continue;
-        for (double* v : {x_.data(), y_.data(), vx_.data(), vy_.data(), w_.data()}) prefetch_lines<true>(v, lo, hi);
-        if (pending) {
-          const double* sb = scratch_[u].data();
-          for (std::size_t q = 0; q < (implicit ? 7u : 3u); ++q) prefetch_lines<false>(sb + q * n, lo, hi);
-        }
-      }
-    }
-  }
   if (per) {
     if (implicit) return pending ? integrate_range_isa<true, true, true>(b, e, cm) : integrate_range_isa<true, false, true>(b, e, cm);
     return pending ? integrate_range_isa<false, true, true>(b, e, cm) : integrate_range_isa<false, false, true>(b, e, cm);
@@ -1464,14 +1395,10 @@ void Simulation::integrate() {
   const CellMap cm = integrate_plan();
   double dmax2 = 0;
   if (threads_ > 1) {
-#pragma omp parallel num_threads(threads_) reduction(max : dmax2)
-    {
-      int t = 0;
-#ifdef _OPENMP
-      t = omp_get_thread_num();
-#endif
-      dmax2 = std::max(dmax2, integrate_rows(t, cm));
-    }
+    dmax_part_.assign(static_cast<std::size_t>(threads_), ThreadDouble{});
+    auto rows = [&](int t) { dmax_part_[static_cast<std::size_t>(t)].v = integrate_rows(t, cm); };
+    team().run(rows);
+    for (const ThreadDouble& d : dmax_part_) dmax2 = std::max(dmax2, d.v);
   } else {
     dmax2 = integrate_rows(0, cm);
   }
@@ -1480,14 +1407,16 @@ void Simulation::integrate() {
 
 template <bool Diag, bool Implicit>
 void Simulation::step_one_region() {
-  // One step on threads_ > 1 threads in one parallel region (instead of one region for the
-  // integration and one for the forces): integrate own rows | barrier | every thread takes
-  // the same rebuild decision from the shared per-thread maxima; only when a rebuild is due,
-  // one thread rebuilds (single, with its barrier) | force pass over own rows | end of
-  // region; then the serial end (walls, sums). The box after the step is known before the
-  // integration (integrate_plan), so it is updated before the region and the force pass
-  // sees it without another barrier. The partition is fixed between rebuilds (split_),
-  // each thread's buffer is its own.
+  // One step on threads_ > 1 threads, as one task of the thread team (persistent workers
+  // released through a flag: no fork and join of a parallel region per step, which cost
+  // about 1.2 ns per particle-step of the 5651-disk benchmark, docs/dem_speed.md):
+  // integrate own rows | barrier | every thread takes the same rebuild decision from the
+  // shared per-thread maxima; only when a rebuild is due, thread 0 rebuilds, barrier | force
+  // pass over own rows (walls mode: and the wall forces of its own disks) | join; then the
+  // serial end (sums of the threads' measures). The box after the step is known before the
+  // integration (integrate_plan), so it is updated before the task and the force pass sees
+  // it without another barrier. The partition is fixed between rebuilds (split_), each
+  // thread's buffer is its own.
   const CellMap cm = integrate_plan();
   const bool pending = scratch_pending_;
   integrate_finish(cm, 0.0);  // box of the new step; max_disp2_ set below
@@ -1538,23 +1467,10 @@ void Simulation::step_one_region() {
     force_rows<Diag, Implicit>(t);
     if (prof) phase_times_.thread_forces[ut] += std::chrono::duration<double>(clock::now() - t0).count();
   };
-  if (tune_ & 1) {
-    ThreadTeam& tm = team();
-    auto sync = [&tm] { tm.barrier(); };
-    auto run = [&](int t) { body(t, sync); };
-    tm.run(run);
-  } else {
-#pragma omp parallel num_threads(threads_)
-    {
-      int t = 0;
-#ifdef _OPENMP
-      t = omp_get_thread_num();
-#endif
-      body(t, [] {
-#pragma omp barrier
-      });
-    }
-  }
+  ThreadTeam& tm = team();
+  auto sync = [&tm] { tm.barrier(); };
+  auto run = [&](int t) { body(t, sync); };
+  tm.run(run);
   if (prof) phase_times_.region += std::chrono::duration<double>(clock::now() - t_region).count();
   if (rebuilds_ == rebuilds_before) max_disp2_ = dmax2;  // (a rebuild set it to 0)
   forces_finish<Diag, Implicit>();  // sets scratch_pending_ for the next integration
@@ -1605,12 +1521,8 @@ void Simulation::step_shares_scheduled() {
       phase_times_.thread_forces[t] += seconds(t0);
     }
   } else {
-#pragma omp parallel num_threads(threads_)
-    {
-      int t = 0;
-#ifdef _OPENMP
-      t = omp_get_thread_num();
-#endif
+    ThreadTeam& tm = team();
+    auto run = [&](int t) {
       const std::size_t ut = static_cast<std::size_t>(t);
       for (int s = 0; s < threads_; ++s) {
         if (s == t) {
@@ -1618,19 +1530,20 @@ void Simulation::step_shares_scheduled() {
           dmax_part_[ut].v = integrate_rows(t, cm);
           phase_times_.thread_integrate[ut] += seconds(t0);
         }
-#pragma omp barrier
+        tm.barrier();
       }
-#pragma omp single
-      dmax2 = decide();
+      if (t == 0) dmax2 = decide();
+      tm.barrier();
       for (int s = 0; s < threads_; ++s) {
         if (s == t) {
           const clock::time_point t0 = clock::now();
           force_rows<Diag, Implicit>(t);
           phase_times_.thread_forces[ut] += seconds(t0);
         }
-#pragma omp barrier
+        tm.barrier();
       }
-    }
+    };
+    tm.run(run);
   }
   phase_times_.region += seconds(t_region);
   if (rebuilds_ == rebuilds_before) max_disp2_ = dmax2;
@@ -1869,7 +1782,6 @@ void Simulation::load(std::istream& in) {
   get_vec(in, ux_); get_vec(in, uy_); get(in, max_disp2_); get_vec(in, split_);
   get(in, avg_);
   isa_ = default_kernel_isa();
-  if (const char* tv = std::getenv("MICROPLAST_DEM_TUNE")) tune_ = std::atoi(tv);
   size_compact_list();
   fill_pair_meff();
   fill_scratch_ranges();

@@ -269,6 +269,10 @@ class Simulation {
     std::size_t first_disk, disks, entries, foreign_disks, foreign_entries;
   };
   std::vector<ThreadShare> thread_shares() const;
+  /// Whether the last rebuild ordered the cells column by column (threads > 1 and a box
+  /// wider than tall: the threads' stripes are cut across the longer side) instead of row
+  /// by row (always on one thread).
+  bool column_stripes() const { return column_major_; }
   const PhaseTimes& phase_times() const { return phase_times_; }
 
   void save(std::ostream& out) const;
@@ -412,7 +416,7 @@ class Simulation {
   Measures m_;
   StressAverage avg_;
   bool profiling_ = false;
-  int tune_ = 0;  // TEMPORARY experiment switches (MICROPLAST_DEM_TUNE)
+  bool column_major_ = false;  // cell order of the last rebuild (column_stripes())
   ThreadTeamHandle team_;
   ThreadTeam& team();
   ShareSchedule schedule_ = ShareSchedule::concurrent;
