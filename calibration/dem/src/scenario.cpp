@@ -270,10 +270,13 @@ namespace {
 // Preparation of the presets (session 5; docs/dem.md, "Preparation that contracts"): the gas is
 // compacted to p0 with disks and walls at 30 deg and the approach to jamming at 0.12 m/s (3x the
 // session-4 default 3 I sqrt(p/rho) = 0.041 m/s), then Table 1's 16 deg and smooth walls are
-// restored from the first hold on, where e0 is measured; that hold caps the walls at the approach
-// speed too (max_wall_speed; without it the partial collapse at the friction reset was
-// re-compressed at the strain-rate cap: 40 kPa at 1500 disks, 308 kPa at 5651, for a 5 kPa hold).
-// Only the preparation differs from Table 1. 1500 disks, seed 1: e0 0.2381 (session-4 preparation at 16 deg: 0.2241), contraction
+// restored from the first hold on, where e0 is measured. Only the preparation differs from Table 1.
+// The friction reset collapses part of the packing and the hold's strain-rate servo re-jams it with
+// a short excursion of the wall stress (row means up to 40 kPa at 1500 disks, 308 kPa at 5651 for a
+// 5 kPa hold); capping that hold's walls at 0.12 m/s (field max_wall_speed, 0ef8afe) removed the
+// excursion but let the 5651-disk packing creep from 0.228 to e0 0.2209, where it no longer
+// contracts at p = 50 kPa (without the cap: e0 0.2242, +0.20 % then -1.06 %), so the hold is not
+// capped (docs/dem.md, "Preparation that contracts"). 1500 disks, seed 1: e0 0.2381 (session-4 preparation at 16 deg: 0.2241), contraction
 // +0.35 % then dilation to -0.71 % at p = 50 kPa; 5651 disks: see docs/dem.md.
 constexpr double kPrepFrictionDeg = 30.0;
 constexpr double kPrepWallFrictionDeg = 30.0;
@@ -288,8 +291,7 @@ json prep_stages(double p0) {
   st.push_back({{"type", "isotropic"}, {"name", "iso_" + std::to_string(static_cast<int>(p0 / 1000)) + "kPa"},
                 {"p", p0}, {"reset_strain", true}, {"snapshot", true}, {"min_steps", 5000},
                 {"unbalanced_tolerance", 2e-3}, {"output_interval", 1000},
-                {"friction_angle_deg", kWorkingFrictionDeg}, {"wall_friction_angle_deg", 0.0},
-                {"max_wall_speed", kPrepApproachSpeed}});
+                {"friction_angle_deg", kWorkingFrictionDeg}, {"wall_friction_angle_deg", 0.0}});
   return st;
 }
 json iso_stage(double p, const std::string& name, bool snap) {
@@ -332,7 +334,6 @@ json preset_json(const std::string& name) {
     j["stages"][0]["friction_angle_deg"] = 0.0;
     j["stages"][0]["wall_friction_angle_deg"] = 0.0;
     j["stages"][0].erase("approach_wall_speed");  // the session-4 default approach, as before session 5
-    j["stages"][1].erase("max_wall_speed");
     j["stages"][0]["max_steps"] = 600000;
     j["stages"][1]["friction_angle_deg"] = 16.0;
     j["stages"][1]["wall_friction_angle_deg"] = 0.0;
@@ -555,9 +556,10 @@ void Runner::control_step() {
     double v_wall = st_.compaction == 0 ? (g.wall_speed > 0 ? g.wall_speed : 0.5 * u)
                   : st_.compaction == 1 ? (g.approach_wall_speed > 0 ? g.approach_wall_speed : 3 * g.max_inertial_number * u)
                                         : 0.0;
-    // max_wall_speed: a cap in m/s for the whole stage, also on a contact network (the hold after the
-    // preparation, where resetting the friction from 30 to 16 deg collapses part of the packing: the
-    // strain-rate cap alone then re-compressed a 5651-disk box at up to 308 kPa, limit-cycling)
+    // max_wall_speed: a cap in m/s for the whole stage, also on a contact network (tried on the hold
+    // after the 30-deg preparation, where resetting the friction to 16 deg collapses part of the
+    // packing and the strain-rate cap re-jams it at up to 308 kPa row mean at 5651 disks; not used
+    // by the presets, see prep_stages)
     if (g.max_wall_speed > 0) v_wall = v_wall > 0 ? std::min(v_wall, g.max_wall_speed) : g.max_wall_speed;
     // strain-rate cap of each axis: the inertial-number rate, and 2 v_wall / L (two walls per axis)
     const double cap_rate = cap_of(g.max_inertial_number, pm);
