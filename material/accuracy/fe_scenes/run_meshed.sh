@@ -13,8 +13,11 @@
 # = the accuracy build's material/umat/libmicroplast_umat.so (loaded into
 # fe_demo through Material/UMAT library, so the FE runs use this tree's
 # material code even if fe_demo was built earlier; pass "" for fe_demo's
-# own). Each run is limited to TIMEOUT seconds (default 20): a run that
-# stalls counts as not completed. Explicit runs get fe_demo's residual
+# own). Each run is limited to TIMEOUT seconds (default 150; session 5: explicit
+# STOL 1e-6 takes ~45 s CPU, most of it the isotropic stage with the
+# difference tangent): a run that stalls counts as not completed. STEPS,
+# STOLS (default "10 20 50 100 200", "1e-4 1e-6") and EXTRA (more options of
+# microplast-accuracy fe, e.g. --no-forward-euler) override the study's lists. Explicit runs get fe_demo's residual
 # tolerance = STOL (docs/accuracy.md). Runs under nice -n 10 (shared machine).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../../.." && pwd)
@@ -33,5 +36,5 @@ if [ -n "$umat" ]; then
   umat_args=(--umat "$(cd "$(dirname "$umat")" && pwd)/$(basename "$umat")")
 fi
 exec nice -n 10 "$acc" fe --scene specimen --prm material/accuracy/fe_scenes/meshed_biaxial.prm \
-  --program "$fe" "${umat_args[@]}" --steps 10 20 50 100 --stols 1e-4 1e-6 --reference-steps 200 \
-  --timeout "${TIMEOUT:-20}" --out "$out"
+  --program "$fe" "${umat_args[@]}" --steps ${STEPS:-10 20 50 100 200} --stols ${STOLS:-1e-4 1e-6} --reference-steps 200 \
+  --timeout "${TIMEOUT:-150}" --out "$out" ${EXTRA:-}
