@@ -1,0 +1,107 @@
+#!/usr/bin/env python3
+"""(Session 5 copy of runs_s4/paper_5651.py: the three committed sets s2, s4, s5, no arguments:
+    python3 docs/dem_studies/set_s5/paper_5651_s5.py)
+The 5651-disk paper runs: session 2 (calibration/data/dem/{isotropic,shear_p50}_5651, strain-rate
+preparation; shear started from the isotropic run's 50 kPa hold) against session 4 (the new preparation
+wall law; the isotropic and shear_p50 presets, each with its own preparation).
+
+    python3 docs/dem_studies/runs_s4/paper_5651.py S4_ISOTROPIC_DIR S4_SHEAR_P50_DIR
+
+Writes docs/dem_studies/runs_s4/paper_5651.csv (one row per set: e0 and Z at 5 kPa, e at 1 MPa, apparent
+yield stress of the bilinear e - lg p construction and the same construction on a linear e - p law at the
+same holds, plastic part of the loading step before each unload-reload cycle, peak sigma1/sigma3 on the
+centred 0.5 % eps1 window (walls / Love-Weber), residual (last 2 %), eps_v max / at / end) and
+paper_5651.png/.gp (e - lg p of the holds, sigma1/sigma3 and eps_v against eps1). Functions of
+docs/dem_studies/prep/analyze.py (bilinear, cycles, shear_summary)."""
+import csv, os, re, subprocess, sys
+
+here = os.path.dirname(os.path.abspath(__file__))
+root = os.path.dirname(os.path.dirname(os.path.dirname(here)))
+sys.path.insert(0, os.path.join(os.path.dirname(here), "prep"))
+import analyze as A  # noqa: E402
+
+sets = [("s2", os.path.join(root, "calibration/data/dem/isotropic_5651"), os.path.join(root, "calibration/data/dem/shear_p50_5651")),
+        ("s4", os.path.join(root, "calibration/data/dem/isotropic_5651_s4"), os.path.join(root, "calibration/data/dem/shear_p50_5651_s4")),
+        ("s5", os.path.join(root, "calibration/data/dem/isotropic_5651_s5"), os.path.join(root, "calibration/data/dem/shear_p50_5651_s5"))]
+rows, elgp_pts, fig3_pts = [], [], []
+for tag, idir, sdir in sets:
+    r = {"set": tag}
+    if os.path.exists(f"{idir}/isotropic.elgp.csv") and os.path.exists(f"{idir}/isotropic.timeseries.csv"):
+        icom, _ = A.read(f"{idir}/isotropic.timeseries.csv")
+        names = A.stage_names(icom)
+        holds = A.elgp(f"{idir}/isotropic.elgp.csv")
+        h5 = next(h for h in holds if names[int(h["stage"])] == "iso_5kPa")
+        load = [(h["p"], h["e"]) for h in holds if re.match(r"iso_\d+kPa$", names[int(h["stage"])])]
+        r.update(e0_5kPa="%.5f" % h5["e"], Z_5kPa="%.3f" % h5["coordination"])
+        if len(load) >= 5:
+            py, s_lo, s_hi = A.bilinear(load)
+            py_el, _, _ = A.bilinear([(p, -p) for p, _ in load])
+            r.update(e_last_hold="%.5f" % load[-1][1], p_last_hold_kPa="%.0f" % (load[-1][0] / 1e3),
+                     yield_bilinear_kPa="%.0f" % (py / 1e3), yield_bilinear_linear_elastic_kPa="%.0f" % (py_el / 1e3))
+            for pc, prev, dl, de, frac, gap in A.cycles(holds, names):
+                r[f"plastic_fraction_{prev}_{pc}kPa"] = "%.3f" % frac
+        for h in holds:
+            elgp_pts.append((tag, h["p"] / 1e3, h["e"], names[int(h["stage"])]))
+    ts = f"{sdir}/shear_p50.timeseries.csv"
+    if os.path.exists(ts):
+        res, com, _, sh = A.shear_summary(ts)
+        if "peak_wall" in res:
+            r.update({k: "%.4g" % res[k] for k in ("peak_wall", "eps1_peak_wall", "peak_lw", "residual_wall", "eps_v_max",
+                                                   "eps1_at_eps_v_max", "eps_v_end", "eps1_end")})
+            e1 = [x["eps_1"] for x in sh]
+            s1, s3 = A.smooth(e1, [x["sigma_1"] for x in sh], 0.005), A.smooth(e1, [x["sigma_3"] for x in sh], 0.005)
+            for x, a, b in zip(sh, s1, s3):
+                fig3_pts.append((tag, x["eps_1"], a / b, x["eps_v"]))
+        if "e0_5kPa" not in r:
+            h = A.elgp(f"{sdir}/shear_p50.elgp.csv")
+            r.update(e0_5kPa="%.5f" % h[1]["e"], Z_5kPa="%.3f" % h[1]["coordination"])
+    rows.append(r)
+cols = []
+for r in rows:
+    cols += [k for k in r if k not in cols]
+out = os.path.join(here, "paper_5651.csv")
+with open(out, "w") as f:
+    f.write("# 5651 disks, sessions 2, 4, 5 (calibration/data/dem/*_5651, *_5651_s4, *_5651_s5): docs/dem_studies/set_s5/paper_5651_s5.py\n")
+    w = csv.DictWriter(f, fieldnames=cols)
+    w.writeheader()
+    w.writerows(rows)
+dat = os.path.join(here, "paper_5651_points.csv")
+with open(dat, "w") as f:
+    f.write("set,kind,x,y,z\n")
+    for t, p, e, n in elgp_pts:
+        if n == "prep":  # the end of the preparation (at 30 deg in s5) is not a hold of the e-lg p curve
+            continue
+        f.write(f"{t},{'load' if re.match(r'iso_[0-9]+kPa$', n) else 'cycle'},{p:.6g},{e:.8g},0\n")
+    for t, e1, q, ev in fig3_pts:
+        f.write(f"{t},fig3,{e1:.6g},{q:.6g},{ev:.6g}\n")
+gp = os.path.join(here, "paper_5651.gp")
+sel = lambda t, k, col: f"(strcol(1) eq '{t}' && strcol(2) eq '{k}' ? ${col} : 1/0)"
+open(gp, "w").write(f"""set terminal pngcairo size 1800,600 font ',11'
+set output '{here}/paper_5651.png'
+set datafile separator ','
+set multiplot layout 1,3 title '5651 disks: session 2 / session 4 / session 5 preparation (the presets since 4f90b2b)'
+set logscale x
+set grid
+set xlabel 'p [kPa]'
+set ylabel 'void ratio e (hold ends)'
+set key top right
+plot '{dat}' every ::1 u {sel('s2', 'load', 3)}:4 w lp pt 6 t 's2 loading holds', \\
+     '' every ::1 u {sel('s2', 'cycle', 3)}:4 w p pt 2 t 's2 unload-reload', \\
+     '' every ::1 u {sel('s4', 'load', 3)}:4 w lp pt 7 t 's4 loading holds', \\
+     '' every ::1 u {sel('s4', 'cycle', 3)}:4 w p pt 1 t 's4 unload-reload', \\
+     '' every ::1 u {sel('s5', 'load', 3)}:4 w lp pt 5 t 's5 loading holds', \\
+     '' every ::1 u {sel('s5', 'cycle', 3)}:4 w p pt 3 t 's5 unload-reload'
+unset logscale x
+set xlabel 'eps_1'
+set ylabel 'sigma_1/sigma_3 (0.5 % window, walls)'
+set key bottom right
+plot '{dat}' every ::1 u {sel('s2', 'fig3', 3)}:4 w l lw 2 t 's2', '' every ::1 u {sel('s4', 'fig3', 3)}:4 w l lw 2 t 's4', '' every ::1 u {sel('s5', 'fig3', 3)}:4 w l lw 2 t 's5', \\
+     2.2 dt 2 lc rgb '#888888' t 'paper peak 2.2'
+set ylabel 'eps_v (contraction > 0)'
+set key top right
+plot '{dat}' every ::1 u {sel('s2', 'fig3', 3)}:5 w l lw 2 t 's2', '' every ::1 u {sel('s4', 'fig3', 3)}:5 w l lw 2 t 's4', '' every ::1 u {sel('s5', 'fig3', 3)}:5 w l lw 2 t 's5', 0 dt 3 lc rgb 'black' notitle
+unset multiplot
+""")
+subprocess.run(["gnuplot", gp], check=False)
+for r in rows:
+    print(r)
