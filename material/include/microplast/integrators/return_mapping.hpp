@@ -215,7 +215,12 @@ PlasticRate plastic_rate(const Law& law, const Vector6& sc, double y, double e, 
   // J_r -> 0 as (eta_fade/eta)^2, so on coaxial paths away from the tip the
   // step is the explicit one; at q = 0 both give the implicit vertex tangent
   // 2G/(1 + G_q dlambda/(eta_fade p)). The plastic deviatoric strain takes
-  // what q did not: d eps_q^p += dq_radial J_r/(1 + J_r)/G_q.
+  // what q did not. Only the stiff excess is taken implicit: each factor is
+  // 1/(1 + max(J - 1, 0)), so where J <= 1 (modified Euler stable and its
+  // error estimate valid) the substep stays explicit and second order; a
+  // plain W-factor 1/(1 + J) there left a first-order error the estimate
+  // does not see (local error on a cyclic path from the tip 117 x STOL at
+  // STOL 1e-8; with the threshold 0.07 x, as before the change).
   // Explicit substepping only (implicit_tip_fade): its error control keeps
   // each substep inside the region where this Jacobian holds. Forward Euler
   // (one step, no error control) keeps the explicit rate: a single step from
@@ -232,7 +237,8 @@ PlasticRate plastic_rate(const Law& law, const Vector6& sc, double y, double e, 
       const double G_q = reduced(law.moduli(p_scale, e), law.invariants).G_q;
       const double J_r = G_q * dl * P.g.dm(1, 1);
       const double J_t = P.inv.q > 0 ? G_q * dl * P.g.m(1) / P.inv.q : J_r;
-      if (J_r >= 0 && J_t >= 0 && std::isfinite(J_r) && std::isfinite(J_t)) {
+      constexpr double stiff_from = 1.0;
+      if (std::max(J_r, J_t) > stiff_from && std::isfinite(J_r) && std::isfinite(J_t)) {
         const Vector6 n = P.inv.dq / cq;  // unit deviator direction (the trial one at the vertex)
         Vector6 dev = Vector6::Zero();
         double mean = 0;
@@ -247,7 +253,8 @@ PlasticRate plastic_rate(const Law& law, const Vector6& sc, double y, double e, 
           dev(3) = r.ds(3);
         }
         const double radial = n.dot(dev);
-        const Vector6 dev_new = radial / (1 + J_r) * n + (dev - radial * n) / (1 + J_t);
+        const double shrink_r = 1 / (1 + std::max(J_r - stiff_from, 0.0)), shrink_t = 1 / (1 + std::max(J_t - stiff_from, 0.0));
+        const Vector6 dev_new = radial * shrink_r * n + (dev - radial * n) * shrink_t;
         if (law.invariants == InvariantSet::three_d) {
           r.ds = dev_new;
           r.ds.head<3>().array() += mean;
@@ -256,7 +263,7 @@ PlasticRate plastic_rate(const Law& law, const Vector6& sc, double y, double e, 
           r.ds(1) = mean + dev_new(1);
           r.ds(3) = dev_new(3);
         }
-        r.d_eps_q_p += cq * radial * (J_r / (1 + J_r)) / G_q;
+        r.d_eps_q_p += cq * radial * (1 - shrink_r) / G_q;
       }
     }
   }
