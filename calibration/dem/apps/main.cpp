@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
   app.add_option("--output", output, "output directory (overrides output.directory)");
   app.add_option("--n-particles", n_particles, "number of disks of the generated specimen");
   app.add_option("--seed", seed, "seed of the generated specimen");
-  app.add_option("--threads", threads, "OpenMP threads");
+  app.add_option("--threads", threads, "threads of the DEM thread team (results depend on the count to <= 1e-12 relative)");
   app.add_option("--packing", packing, "start from this packing file (x y r per line)");
   app.add_option("--boundary", boundary, "walls or periodic");
   app.add_option("--stop-after-steps", stop_after, "stop (with a checkpoint) after this many steps");
