@@ -172,9 +172,17 @@ TEST(AccuracyConclusions, Eq10AsWrittenIsSingularAtTheTipSmoothFormIsNot) {
 //    1e-4 since the accuracy study) on the standard constant-p path
 //    (microstructural, paper calibration, eps_1 to 5 %, 10 load steps):
 //    the integrator's own local error stays below its tolerance (measured
-//    1.96e-5 at STOL 1e-4: 0.2 x STOL, docs/accuracy/wp_microstructural_constant_p.csv),
+//    2.0e-5 at STOL 1e-4: 0.2 x STOL, docs/accuracy/wp_microstructural_constant_p.csv),
 //    and the user-visible error, dominated by the straight-increment load
-//    steps, stays under 3 % (measured 2.06 %).
+//    steps, stays under 3 % (measured 2.06 % with the continuum tangent of
+//    session 4, 2.06 % with the consistent one on a2692b0). The host asks for the
+//    consistent tangent, since 945f0ea the derivative of the explicit update:
+//    Newton with the exact Jacobian of a smooth update converges
+//    quadratically, so from the elastic predictor each load step needs at
+//    most 2 iterations to the host tolerance STOL p0 (bound 2 x 10; measured
+//    11) and no cuts (measured 0), while the continuum tangent D_ep (off the
+//    update's derivative by 30-87 %, docs/accuracy/fe_meshed.md) converges
+//    only linearly: more than 2 per step (measured 130 and 0 cuts).
 TEST(AccuracyConclusions, ExplicitDefaultOnConstantPMeetsItsToleranceAndTheStatedBound) {
   const Model* model = paper_micro().model.get();
   const RateModel* rates = paper_micro().rates.get();
@@ -194,6 +202,11 @@ TEST(AccuracyConclusions, ExplicitDefaultOnConstantPMeetsItsToleranceAndTheState
   EXPECT_LT(t.at(0, "error_integrator"), stol);
   EXPECT_GT(t.at(0, "error_integrator"), 0.01 * stol);  // it is measured, not zero
   EXPECT_LT(t.at(0, "error"), 0.03);
+  EXPECT_EQ(t.at(0, "step_cuts"), 0.0);
+  EXPECT_LE(t.at(0, "host_iterations"), 2 * 10);
+  EXPECT_EQ(t.at(0, "completed_continuum"), 1.0);
+  EXPECT_GT(t.at(0, "host_iterations_continuum"), 2 * 10);
+  EXPECT_LT(t.at(0, "error_continuum"), 0.03);
 }
 
 // 9. The reference at the vertex q = 0 (stress-dilatancy flow, eta_fade =

@@ -8,6 +8,11 @@
 // they win over the study's own settings), and the 3 implicit command lines
 // (reference included) carry neither; the CSV records the overrides in its
 // '# explicit_set:' line. An argument without '=' exits 2 naming the option.
+// The shear-start error: when the explicit runs' isotropic stage ends 0.001
+// further in eps_1 than the reference's and their shear curve is the
+// reference's shifted by that offset, error_max_shear = error_final_shear = 0
+// (to 1e-12: rounding of the shifted eps_1) while error_max along the total eps_1 is the offset times the
+// slope: |1.5 - (1.5 + 0.1 * 0.001 / 0.04)| / 1.5025 = 0.0025 / 1.5025 (to 1e-12).
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -16,6 +21,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -57,16 +63,43 @@ std::vector<std::string> lines(const fs::path& p) {
 int exit_code(int rc) { return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1; }
 
 // fe_demo stand-in: one argument per line into <output directory>/args.txt,
-// and the two files the study reads (curve.csv, timing.csv).
-void write_fake_fe_demo(const fs::path& script) {
+// and the two files the study reads (curve.csv, timing.csv). The curve:
+// isotropic stage ending at eps_1 = e0, then sigma_1/sigma_3 = 1.5 at
+// e0 + 0.01 and 1.6 at e0 + 0.05; e0 = 0, except 0.001 in the runs that get
+// a Newton/Residual tolerance (the explicit ones) when `shift_explicit`.
+void write_fake_fe_demo(const fs::path& script, bool shift_explicit = false) {
   std::ofstream(script) << "#!/bin/sh\n"
                            "out=''\n"
-                           "for a in \"$@\"; do case \"$a\" in 'Scene/Output directory='*) out=\"${a#Scene/Output directory=}\";; esac; done\n"
+                           "e0=0\n"
+                           "for a in \"$@\"; do case \"$a\" in 'Scene/Output directory='*) out=\"${a#Scene/Output directory=}\";; "
+                           "'Newton/Residual tolerance='*) " << (shift_explicit ? "e0=1" : "e0=0") << ";; esac; done\n"
                            "printf '%s\\n' \"$@\" > \"$out/args.txt\"\n"
+                           "if [ $e0 = 1 ]; then printf 'stage,eps_1,stress_ratio,newton_iterations,step_cuts\\n1,0.001,1,1,0\\n2,0.011,1.5,2,0\\n2,0.051,1.6,2,0\\n'"
+                           " > \"$out/curve.csv\"; else "
                            "printf 'stage,eps_1,stress_ratio,newton_iterations,step_cuts\\n1,0,1,1,0\\n2,0.01,1.5,2,0\\n2,0.05,1.6,2,0\\n'"
-                           " > \"$out/curve.csv\"\n"
+                           " > \"$out/curve.csv\"; fi\n"
                            "printf 'step_seconds\\n0.1\\n' > \"$out/timing.csv\"\n";
   fs::permissions(script, fs::perms::owner_all);
+}
+
+/// Rows of a CSV written by CsvTable (comment lines '#' skipped), by column name.
+std::vector<std::map<std::string, double>> csv_rows(const fs::path& p) {
+  std::vector<std::map<std::string, double>> out;
+  std::vector<std::string> names;
+  for (const std::string& l : lines(p)) {
+    if (l.empty() || l[0] == '#') continue;
+    std::vector<std::string> cells;
+    std::stringstream ss(l);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    if (names.empty()) {
+      names = cells;
+      continue;
+    }
+    std::map<std::string, double> row;
+    for (std::size_t i = 0; i < names.size() && i < cells.size(); ++i) row[names[i]] = std::stod(cells[i]);
+    out.push_back(row);
+  }
+  return out;
 }
 }  // namespace
 
@@ -125,4 +158,27 @@ TEST(AccuracyFeCli, ExplicitSetWithoutAnEqualsSignExitsTwoNamingTheOption) {
   EXPECT_NE(text.find("--explicit-set"), std::string::npos) << text;
   EXPECT_NE(text.find("Section/Entry=value"), std::string::npos) << text;
   EXPECT_FALSE(fs::exists(tmp.path / "out" / "fe_runs")) << "nothing may run before the arguments are checked";
+}
+
+TEST(AccuracyFeCli, ErrorFromTheStartOfShearingRemovesAnIsotropicStageOffset) {
+  const TempDir tmp("shear_start");
+  const fs::path fake = tmp.path / "fake_fe_demo.sh";
+  write_fake_fe_demo(fake, true);
+  const fs::path out = tmp.path / "out";
+  const std::string cmd = exe + " --out '" + out.string() + "' fe --program '" + fake.string() +
+                          "' --steps 10 --stols 1e-4 --no-forward-euler --reference-steps 40 --timeout 30 > '" +
+                          (tmp.path / "log.txt").string() + "' 2>&1";
+  ASSERT_EQ(exit_code(std::system(cmd.c_str())), 0) << read(tmp.path / "log.txt");
+  const auto rows = csv_rows(out / "fe_element_steps.csv");
+  ASSERT_EQ(rows.size(), 2u);  // implicit and explicit at 10 steps
+  for (const auto& r : rows) {
+    ASSERT_EQ(r.at("completed"), 1.0);
+    EXPECT_NEAR(r.at("error_max_shear"), 0.0, 1e-12) << "integrator " << r.at("integrator");
+    EXPECT_NEAR(r.at("error_final_shear"), 0.0, 1e-12) << "integrator " << r.at("integrator");
+    if (r.at("integrator") == 1.0) {
+      EXPECT_NEAR(r.at("error_max"), 0.0025 / 1.5025, 1e-12);
+    } else {
+      EXPECT_NEAR(r.at("error_max"), 0.0, 1e-15);
+    }
+  }
 }

@@ -169,12 +169,12 @@ void plot_work_precision_chart(const CsvTable& table, const std::filesystem::pat
   std::snprintf(steps_label, sizeof steps_label, "steps %.0f..%.0f", s_min, s_max);
   std::snprintf(tol_label, sizeof tol_label, "STOL %.0e..%.0e", tol_max, tol_min);
   Figure fig = two_log_panel_figure(
-      title, 1500, 620,
-      {"error against the continuum reference (what the user gets)", "CPU time per path [s]",
+      title, 1500, 780,
+      {"error against the continuum reference (what the user gets)", "CPU time per path [s] (solid: consistent tangent, dotted: continuum)",
        "max relative error along the path"},
       {"largest local error of one load step (integrator only)", "CPU time per path [s]",
        "max local relative stress error of a step"},
-      {"set key bottom left", "set format y '10^{%T}'", "set format x '10^{%T}'"});
+      {"set key below font ',9' maxrows 4", "set format y '10^{%T}'", "set format x '10^{%T}'"});
   std::replace(fig.title.begin(), fig.title.end(), '_', ' ');  // '_' is a gnuplot subscript
   std::set<double> explicit_steps;
   for (std::size_t i = 0; i < table.n_rows(); ++i)
@@ -206,6 +206,24 @@ void plot_work_precision_chart(const CsvTable& table, const std::filesystem::pat
       panel.series.push_back({csv, "cpu_s", filt("column('integrator') == 1 && column('steps') == " + n),
                               "explicit substepping, " + std::string(tol_label) + ", " + n + " load steps", "linespoints",
                               std::string("pt 9 lc rgb '") + colors[c++ % 3] + "'"});
+    }
+    if (column == "error" && table.has_column("cpu_s_continuum")) {
+      // The same runs with the continuum tangent D_ep (hollow symbols, dotted):
+      // the cost of a host that may use a quasi-Newton; the solid curves are
+      // the consistent tangent's, what the UMAT returns and an FE host pays.
+      const std::string ec = "(column('error_continuum') < 1e-16 ? 1e-16 : column('error_continuum'))";
+      auto filt_c = [&](const std::string& cond) {
+        return "((" + cond + ") && column('completed_continuum') == 1 ? " + ec + " : 1/0)";
+      };
+      panel.series.push_back({csv, "cpu_s_continuum", filt_c("column('integrator') == 2"),
+                              "forward Euler, continuum tangent", "linespoints", "dt 3 pt 4 lc rgb '#d62728'"});
+      c = 0;
+      for (double s : explicit_steps) {
+        const std::string n = std::to_string(static_cast<int>(s));
+        panel.series.push_back({csv, "cpu_s_continuum", filt_c("column('integrator') == 1 && column('steps') == " + n),
+                                "explicit, " + n + " load steps, continuum tangent", "linespoints",
+                                std::string("dt 3 pt 8 lc rgb '") + colors[c++ % 3] + "'"});
+      }
     }
   }
   std::filesystem::path png = csv;

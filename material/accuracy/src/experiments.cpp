@@ -62,6 +62,7 @@ double time_drive(const Model& model, const LoadPath& path, const DriveOptions& 
       t1 = thread_cpu_seconds();
     } while (t1 - t0 < wp.min_seconds && runs < 100000);
     samples.push_back((t1 - t0) / runs);
+    if (samples.back() > wp.single_sample_seconds) break;
   }
   return median(samples);
 }
@@ -106,7 +107,9 @@ CsvTable work_precision(const Model& model, const RateModel& rates, const LoadPa
   CsvTable table({"integrator", "stol", "steps", "cpu_s", "error", "error_integrator",
                   "yield_at_reference", "completed",
                   "iterations", "host_iterations", "step_cuts", "unreliable", "silent_failures",
-                  "error_stress"});
+                  "error_stress", "cpu_s_continuum", "error_continuum", "completed_continuum",
+                  "host_iterations_continuum", "step_cuts_continuum", "error_stress_continuum"});
+  table.set_comment("tangent", "cpu_s, host_iterations, step_cuts and the errors: the host asks the integrator for TangentRequest::consistent (the UMAT contract, what microplast-point and an FE host ask and pay: explicit and forward Euler return the central-difference derivative of their update, 12 extra updates per plastic call); *_continuum: the same run with TangentRequest::continuum (D_ep at the end state, a quasi-Newton for the stress-controlled rows; implicit returns the same matrix for both requests)");
   table.set_comment("error_stress", "max over load steps of |sigma - sigma_ref|/|sigma_ref| alone (without the strain part of `error`, which at the first step of a path from the tip is relative to a tiny strain)");
   table.set_comment("path", path.name + ": " + path.description);
   table.set_comment("model", std::string(model.name()));
@@ -119,8 +122,20 @@ CsvTable work_precision(const Model& model, const RateModel& rates, const LoadPa
     table.set_comment("reference", b);
   }
   table.set_comment("error", "max over load steps of max(|sigma - sigma_ref|/|sigma_ref|, |eps - eps_ref|/|eps_ref|) (Mandel norms)");
-  table.set_comment("cpu_s", std::string("thread CPU seconds per path, median of ") + std::to_string(wp.repeats));
+  table.set_comment("cpu_s", std::string("thread CPU seconds per path, median of ") + std::to_string(wp.repeats) +
+                                " (one sample where a run takes more than " + std::to_string(wp.single_sample_seconds).substr(0, 4) + " s)");
 
+  // Max over the load steps of the relative stress error alone.
+  auto stress_error = [&](const DriveResult& res, int stride) {
+    double e = 0.0;
+    for (std::size_t k = 1; k < res.records.size(); ++k) {
+      const std::size_t j = k * static_cast<std::size_t>(stride);
+      if (j >= ref.points.size()) break;
+      const Vector6& s_ref = ref.points[j].stress;
+      e = std::max(e, (res.records[k].stress - s_ref).norm() / std::max(s_ref.norm(), 1e-300));
+    }
+    return e;
+  };
   auto run = [&](const IntegratorSetting& setting, int steps) {
     if (wp.reference_per_segment % steps != 0)
       throw std::invalid_argument("work_precision: steps must divide reference_per_segment");
@@ -134,26 +149,48 @@ CsvTable work_precision(const Model& model, const RateModel& rates, const LoadPa
     if (setting.kind == IntegratorKind::explicit_substepping)
       o.newton_tolerance = std::max(1e-10, setting.substep_tolerance);
     o.record_substeps = true;
+    const double t_rec = thread_cpu_seconds();
     const DriveResult res = drive(model, path, o);
+    const double cpu_recorded = thread_cpu_seconds() - t_rec;
     o.record_substeps = false;
     double err = 1.0, f_ref = 1.0, err_int = 1.0, err_stress = 1.0;
     if (res.completed) {
       err = max_relative_error(res, ref, wp.reference_per_segment, steps);
       const int stride = wp.reference_per_segment / steps;
-      err_stress = 0.0;
-      for (std::size_t k = 1; k < res.records.size(); ++k) {
-        const std::size_t j = k * static_cast<std::size_t>(stride);
-        if (j >= ref.points.size()) break;
-        const Vector6& s_ref = ref.points[j].stress;
-        err_stress = std::max(err_stress, (res.records[k].stress - s_ref).norm() / std::max(s_ref.norm(), 1e-300));
-      }
+      err_stress = stress_error(res, stride);
       err_int = local_error(res);
       // The project's state layout is its own; how far its final surface sits
       // from the reference's final stress is |f_model(sigma_ref_end, state_end)|.
       const auto& end = res.records.back();
       f_ref = std::abs(model.yield_value(ref.points.back().stress, end.state));
     }
-    const double cpu = res.completed ? time_drive(model, path, o, wp) : 0.0;
+    // A run longer than single_sample_seconds is its own timing sample (the
+    // substep record costs < 1 % of such a run).
+    const double cpu = !res.completed                            ? 0.0
+                       : cpu_recorded > wp.single_sample_seconds ? cpu_recorded
+                                                                 : time_drive(model, path, o, wp);
+    // The same run with the continuum tangent: its cost and its error.
+    DriveOptions oc = o;
+    oc.integration.tangent = TangentRequest::continuum;
+    const double t_c = thread_cpu_seconds();
+    const DriveResult rc = drive(model, path, oc);
+    const double cpu_first_c = thread_cpu_seconds() - t_c;
+    const double err_c = rc.completed ? max_relative_error(rc, ref, wp.reference_per_segment, steps) : 1.0;
+    const double err_stress_c = rc.completed ? stress_error(rc, wp.reference_per_segment / steps) : 1.0;
+    const double cpu_c = !rc.completed                           ? 0.0
+                         : cpu_first_c > wp.single_sample_seconds ? cpu_first_c
+                                                                  : time_drive(model, path, oc, wp);
+    if (wp.on_run) {
+      char line[320];
+      std::snprintf(line, sizeof line,
+                    "%s, %d steps: consistent tangent %.3g s CPU per path, %ld host iterations, %ld cuts%s; "
+                    "continuum %.3g s, %ld host iterations, %ld cuts%s",
+                    setting.label().c_str(), steps, cpu, static_cast<long>(res.host_iterations),
+                    static_cast<long>(res.step_cuts), res.completed ? "" : " (not completed)", cpu_c,
+                    static_cast<long>(rc.host_iterations), static_cast<long>(rc.step_cuts),
+                    rc.completed ? "" : " (not completed)");
+      wp.on_run(line);
+    }
     table.add_row({static_cast<double>(setting.code()),
                    setting.kind == IntegratorKind::explicit_substepping ? setting.substep_tolerance : 0.0,
                    static_cast<double>(steps), cpu, std::isfinite(err) ? err : 1.0,
@@ -161,7 +198,10 @@ CsvTable work_precision(const Model& model, const RateModel& rates, const LoadPa
                    std::isfinite(f_ref) ? f_ref : 1.0, res.completed ? 1.0 : 0.0,
                    static_cast<double>(res.integrator_iterations), static_cast<double>(res.host_iterations),
                    static_cast<double>(res.step_cuts), static_cast<double>(res.unreliable),
-                   static_cast<double>(res.silent_failures), std::isfinite(err_stress) ? err_stress : 1.0});
+                   static_cast<double>(res.silent_failures), std::isfinite(err_stress) ? err_stress : 1.0, cpu_c,
+                   std::isfinite(err_c) ? err_c : 1.0, rc.completed ? 1.0 : 0.0,
+                   static_cast<double>(rc.host_iterations), static_cast<double>(rc.step_cuts),
+                   std::isfinite(err_stress_c) ? err_stress_c : 1.0});
   };
   for (int steps : wp.steps) run({IntegratorKind::implicit_backward_euler, 0.0}, steps);
   for (int steps : wp.steps) run({IntegratorKind::forward_euler, 0.0}, steps);

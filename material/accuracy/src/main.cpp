@@ -131,6 +131,10 @@ int run_material_point(const fs::path& out, bool quick, const Selection& sel) {
     auto& m = models[mi];
     for (const auto& path : paths) {
       if (!do_wp) break;
+      wp.on_run = [&](const std::string& line) {
+        std::cerr << "  " << m.name << " " << path.name << ": " << line << " (" << static_cast<int>(clock.seconds())
+                  << " s elapsed)\n";
+      };
       CsvTable t = work_precision(*m.model, *m.rates, path, wp);
       t.set_comment("parameters", sel.parameters.string());
       write_work_precision_chart(t, out / ("wp_" + m.name + "_" + path.name + sel.tag + ".csv"),
@@ -541,6 +545,12 @@ int run_fe(const FeStudy& st, const fs::path& out) {
     fs::create_directories(dir);
     return std::system(cmd.c_str()) == 0;
   };
+  // eps_1 at the start of shearing: the last row before the first stage-2 row.
+  auto shear_start = [](const CsvTable& c) {
+    for (std::size_t i = 1; i < c.n_rows(); ++i)
+      if (c.at(i, "stage") == 2) return c.at(i - 1, "eps_1");
+    return c.n_rows() ? c.at(0, "eps_1") : 0.0;
+  };
   auto ratio_at = [](const CsvTable& c, double eps) {
     double best = c.at(c.n_rows() - 1, "stress_ratio");
     for (std::size_t i = 1; i < c.n_rows(); ++i) {
@@ -558,8 +568,10 @@ int run_fe(const FeStudy& st, const fs::path& out) {
     throw std::runtime_error("FE reference run failed: see " + ref_dir.string() + ".log");
   const CsvTable ref = CsvTable::read(ref_dir / "curve.csv");
   std::cerr << "reference (" << st.reference_steps << " implicit steps) done in " << static_cast<int>(clock.seconds()) << " s\n";
+  const double ref_shear_start = shear_start(ref);
   CsvTable t({"integrator", "stol", "steps", "completed", "newton_iterations", "step_cuts", "seconds", "final_ratio",
-              "error_final", "error_max"});
+              "error_final", "error_max", "error_final_shear", "error_max_shear"});
+  t.set_comment("error_max_shear", "as error_max / error_final, with eps_1 counted from the start of shearing in the run and in the reference (an isotropic stage that ends at another eps_1 would otherwise read as an error of d(ratio)/d eps_1 times that offset)");
   t.set_comment("scene", "fe_demo " + st.scene + " scene (" + prm.string() + (st.mesh.empty() ? "" : ", mesh " + st.mesh) +
                              "), constant p, microstructural, material/data/paper_calibration.json, eta_fade " +
                              std::to_string(values.at("eta_fade")));
@@ -588,7 +600,7 @@ int run_fe(const FeStudy& st, const fs::path& out) {
       std::snprintf(name, sizeof name, "%s_int%d_stol%.0e_steps%d", st.scene.c_str(), integrator, stol, steps);
       const fs::path dir = out / "fe_runs" / name;
       const bool ok = run(integrator, stol, steps, dir) && fs::exists(dir / "curve.csv");
-      double its = 0, cuts = 0, secs = 0, fin = 0, emax = 1, efin = 1;
+      double its = 0, cuts = 0, secs = 0, fin = 0, emax = 1, efin = 1, emax_s = 1, efin_s = 1;
       if (ok) {
         const CsvTable c = CsvTable::read(dir / "curve.csv");
         for (std::size_t i = 0; i < c.n_rows(); ++i) {
@@ -601,14 +613,20 @@ int run_fe(const FeStudy& st, const fs::path& out) {
         const double r_end = ratio_at(ref, c.at(c.n_rows() - 1, "eps_1"));
         efin = std::abs(fin - r_end) / r_end;
         emax = 0;
+        emax_s = 0;
+        const double shift = ref_shear_start - shear_start(c);
+        const double r_end_s = ratio_at(ref, c.at(c.n_rows() - 1, "eps_1") + shift);
+        efin_s = std::abs(fin - r_end_s) / r_end_s;
         for (std::size_t i = 0; i < c.n_rows(); ++i)
           if (c.at(i, "stage") == 2) {
             const double r = ratio_at(ref, c.at(i, "eps_1"));
             emax = std::max(emax, std::abs(c.at(i, "stress_ratio") - r) / r);
+            const double rs = ratio_at(ref, c.at(i, "eps_1") + shift);
+            emax_s = std::max(emax_s, std::abs(c.at(i, "stress_ratio") - rs) / rs);
           }
       }
       t.add_row({static_cast<double>(integrator), integrator == 1 ? stol : 0.0, static_cast<double>(steps),
-                 ok ? 1.0 : 0.0, its, cuts, secs, fin, efin, emax});
+                 ok ? 1.0 : 0.0, its, cuts, secs, fin, efin, emax, efin_s, emax_s});
       progress(clock, ++done, total, std::string("FE ") + name + (ok ? "" : " (did not complete)"));
     }
   }
@@ -624,7 +642,7 @@ int run_fe(const FeStudy& st, const fs::path& out) {
            {"newton_iterations", "global Newton iterations (total)", true},
            {"step_cuts", "step cuts (total)", false},
            {"seconds", "wall time of the steps [s]", true},
-           {"error_max", "max relative error of sigma_1/sigma_3 vs the reference", true}}) {
+           {"error_max_shear", "max relative error of sigma_1/sigma_3 vs the reference (eps_1 from the start of shearing)", true}}) {
     PlotPanel p;
     p.title = label;
     p.xlabel = "shear steps to the final axial strain";

@@ -2,6 +2,7 @@
 // The experiments of issue 7 at the material point. Each returns a CsvTable
 // (docs/accuracy.md explains every column) so that the program, the tests and
 // the docs share one definition.
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,13 @@ struct WorkPrecisionOptions {
   int reference_per_segment = 2000;             ///< every entry of `steps` must divide it
   double min_seconds = 0.02;                    ///< repeat a run until this much CPU time
   int repeats = 3;                              ///< median of this many timings
+  /// A timing sample longer than this many CPU seconds is taken alone (no
+  /// repeats): its clock noise is small, and explicit runs at tight STOL with
+  /// the difference tangent take minutes each.
+  double single_sample_seconds = 1.0;
+  /// Called after each run (integrator setting and step count) with one line:
+  /// setting, CPU per path for both tangents, host iterations, cuts.
+  std::function<void(const std::string&)> on_run;
   /// error_integrator replays at most this many accepted sub-increments,
   /// evenly strided (0: all); the replays (GSL) dominate the cost of a chart.
   int max_replays = 0;
