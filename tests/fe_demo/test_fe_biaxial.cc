@@ -58,6 +58,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <unistd.h>
 #include <filesystem>
 #include <iostream>
 #include <utility>
@@ -490,3 +491,60 @@ TEST(FeBiaxialChart, DemSeriesIsCutToShearingAndRunningMeanRemovesNoise) {
 }
 
 }  // namespace
+
+// The meshed scene of the speed-vs-accuracy study (material/accuracy/fe_scenes/
+// meshed_biaxial.prm: 4 x 6 Q2, indentation, isotropic 5 -> 50 kPa, then
+// constant p) with the project's UMAT, paper calibration, eta_fade 1e-3.
+// Shearing starts at the tip of the yield surface (q/p ~ 1e-15, p = p_x).
+// Until session 5, explicit substepping stopped at the first shear increment
+// (10 cuts; docs/accuracy/fe_meshed.md): the tip fade of the flow made its
+// rate equations stiff there (explicit STOL 1e-4 took ~2e4 substeps per
+// isotropic call and its first shear update was far from linear). With the
+// linearly implicit deviatoric relaxation (return_mapping.hpp, plastic_rate)
+// it must pass. Expected, 100 shear steps to eps_1 = 5 % (first
+// increment 5e-4 of axial strain, where the tip kink lies):
+//  * explicit STOL 1e-4 completes with at most 2 step cuts (measured 0);
+//  * its sigma_1/sigma_3 agrees with the implicit run of the same steps at every
+//    shear step to 1e-2 relative (measured 5.4e-3, largest just after the start
+//    of shearing: each is within ~0.3 % of the implicit 200-step reference there,
+//    implicit 0.28 %, explicit 0.26 % counted from the start of shearing, with
+//    opposite signs; docs/accuracy/fe_meshed.md), and at the end to 1e-3
+//    (measured 8e-5: 4.3e-5 and 3.7e-5 off the reference).
+TEST(FeBiaxialMeshedTip, ExplicitSubsteppingPassesTheFirstShearIncrementsAndFollowsImplicit) {
+  if (std::string(FE_PROJECT_UMAT).empty()) GTEST_SKIP() << "microplast_umat is not part of this build";
+  const std::string props = "0.813, 0.6, 3.6, 50000, 0.0135, 2.14, 31700000, 0.5, 0.2, 7.1, 1, 1, 0, 0.001";
+  const fs::path dir = work / ("meshed_tip_" + std::to_string(getpid()));
+  auto run = [&](const std::string& name, const std::string& integrator, const std::string& tolerance) {
+    const fs::path out = dir / name;
+    fs::remove_all(out);
+    std::string cmd = quote(FE_PROGRAM) + " " +
+                      quote(std::string(FE_SOURCE_DIR) + "/material/accuracy/fe_scenes/meshed_biaxial.prm");
+    for (const std::string& s :
+         {"Scene/Output directory=" + out.string(), std::string("Output/PNG=false"), std::string("Output/VTU every=0"),
+          "Material/UMAT library=" + std::string(FE_PROJECT_UMAT), std::string("Material/State variables=8"),
+          "Material/Properties=" + props + ", " + integrator + ", 1e-10, 1e-4, 50, 1, 0.2685",
+          std::string("Loading/Shear steps=100"), "Newton/Residual tolerance=" + tolerance})
+      cmd += " --set " + quote(s);
+    const auto r = run_command(cmd);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return CsvTable::read(out / "curve.csv");
+  };
+  const auto implicit = run("implicit", "0", "1e-10");
+  const auto explicit_ = run("explicit", "1", "1e-4");
+  ASSERT_EQ(explicit_.n_rows(), implicit.n_rows());
+  double cuts = 0, worst = 0;
+  for (std::size_t i = 0; i < explicit_.n_rows(); ++i) {
+    cuts += explicit_.at(i, "step_cuts");
+    if (explicit_.at(i, "stage") != 2) continue;
+    const double a = implicit.at(i, "stress_ratio"), b = explicit_.at(i, "stress_ratio");
+    worst = std::max(worst, std::abs(b - a) / a);
+    EXPECT_NEAR(b, a, 1e-2 * a) << "row " << i;
+  }
+  EXPECT_NEAR(explicit_.at(explicit_.n_rows() - 1, "stress_ratio"), implicit.at(implicit.n_rows() - 1, "stress_ratio"),
+              1e-3 * implicit.at(implicit.n_rows() - 1, "stress_ratio"));
+  EXPECT_GT(implicit.at(implicit.n_rows() - 1, "stress_ratio"), 1.5) << "the run must have sheared";
+  EXPECT_LE(cuts, 2);
+  std::cout << "explicit STOL 1e-4 on the meshed scene: " << cuts << " step cuts, largest sigma_1/sigma_3 difference to implicit "
+            << worst << "\n";
+  fs::remove_all(dir);
+}
