@@ -380,7 +380,7 @@ TEST(MicrostructuralPaths, IsochoricShearReachesTheZeroDilatancyStressRatio) {
 //    gamma_12) = (-1e-3, 4e-4, 3e-4) (principal axes turn, so both the radial
 //    and the tangential mode of the deviator are excited): explicit STOL 1e-4
 //    within 1e-4 of STOL 1e-10 in sigma_11, sigma_22, sigma_33 (measured
-//    1.2e-5) with <= 1000 substeps (measured 378; 9755 before).
+//    1.6e-5; 1.2e-5 with a2692b0) with <= 1000 substeps (measured 394; 9755 before).
 TEST(MicrostructuralPaths, ExplicitSubsteppingIsStableInTheTipFadeOfTheFlow) {
   const ParameterSet paper = {{"kappa", 0.813}, {"n", 0.6},       {"N_ref", 3.6},        {"p_ref", 5e4},
                               {"beta", 0.0135}, {"h_N", 2.14},    {"K_ref", 3.17e7},     {"m_K", 0.5},
