@@ -240,29 +240,13 @@ PlasticRate plastic_rate(const Law& law, const Vector6& sc, double y, double e, 
       constexpr double stiff_from = 1.0;
       if (std::max(J_r, J_t) > stiff_from && std::isfinite(J_r) && std::isfinite(J_t)) {
         const Vector6 n = P.inv.dq / cq;  // unit deviator direction (the trial one at the vertex)
-        Vector6 dev = Vector6::Zero();
-        double mean = 0;
-        if (law.invariants == InvariantSet::three_d) {
-          mean = r.ds.head<3>().sum() / 3;
-          dev = r.ds;
-          dev.head<3>().array() -= mean;
-        } else {
-          mean = 0.5 * (r.ds(0) + r.ds(1));
-          dev(0) = 0.5 * (r.ds(0) - r.ds(1));
-          dev(1) = -dev(0);
-          dev(3) = r.ds(3);
-        }
+        // the deviatoric part of the increment the invariant set sees (the 2D set: the in-plane
+        // 11-22 deviator and 12; 33, 13, 23 and the mean stay as they are)
+        const Vector6 dev = (law.invariants == InvariantSet::three_d ? tensor::deviatoric_projector()
+                                                                     : tensor::in_plane_deviatoric_projector()) * r.ds;
         const double radial = n.dot(dev);
         const double shrink_r = 1 / (1 + std::max(J_r - stiff_from, 0.0)), shrink_t = 1 / (1 + std::max(J_t - stiff_from, 0.0));
-        const Vector6 dev_new = radial * shrink_r * n + (dev - radial * n) * shrink_t;
-        if (law.invariants == InvariantSet::three_d) {
-          r.ds = dev_new;
-          r.ds.head<3>().array() += mean;
-        } else {
-          r.ds(0) = mean + dev_new(0);
-          r.ds(1) = mean + dev_new(1);
-          r.ds(3) = dev_new(3);
-        }
+        r.ds += radial * shrink_r * n + (dev - radial * n) * shrink_t - dev;
         r.d_eps_q_p += cq * radial * (1 - shrink_r) / G_q;
       }
     }
