@@ -142,10 +142,12 @@ def main():
     ap.add_argument("--work", required=True)
     ap.add_argument("--commit", required=True)
     ap.add_argument("--out", default=os.path.join(HERE, "dt_rate_fits.csv"))
+    ap.add_argument("--scenarios", default=os.path.join(HERE, "scenarios"),
+                    help="the campaign's scenario files (make_scenarios.py OUT_DIR)")
     a = ap.parse_args()
     build, runs = os.path.abspath(a.build), os.path.abspath(a.runs)
     dem = os.path.join(build, "calibration/dem/microplast-dem")
-    dtc, dt_lim, scheme, governing = stability_limit(dem, os.path.join(HERE, "scenarios", "dt0.1_isotropic.json"))
+    dtc, dt_lim, scheme, governing = stability_limit(dem, os.path.join(a.scenarios, "dt0.1_isotropic.json"))
     b_fits = fit_b(build, runs, os.path.abspath(a.work))
     cols = ["case", "dt_factor", "dt_s", "dt_over_stability_limit", "inertial_number_target", "inertial_number_mean",
             "e0_5kPa", "e_shear_start", "peak_ratio", "eps1_at_peak", "peak_ratio_row_max", "calib_peak_ratio",

@@ -3,13 +3,15 @@
 binary's own presets 'isotropic' and 'shear_p50' (so they carry that binary's preparation):
   dt<f>_{isotropic,shear_p50}.json : numerics.dt_factor = f in both runs
   I<I>_shear_p50.json              : the shear stage's inertial_number = I (dt_factor 0.1)
-  python3 docs/dem_studies/dt_rate/make_scenarios.py DEM_BINARY
+  python3 docs/dem_studies/dt_rate/make_scenarios.py DEM_BINARY [OUT_DIR]
+OUT_DIR: default docs/dem_studies/dt_rate/scenarios (session 4's); session 7 wrote
+docs/dem_studies/dt_rate_s7/scenarios from the binary of 1341c9c (fixed servo).
 """
 import json, os, subprocess, sys
 
 dem = sys.argv[1]
 here = os.path.dirname(os.path.abspath(__file__))
-out = os.path.join(here, "scenarios")
+out = sys.argv[2] if len(sys.argv) > 2 else os.path.join(here, "scenarios")
 os.makedirs(out, exist_ok=True)
 preset = {p: json.loads(subprocess.run([dem, "--print-preset", p], check=True, capture_output=True,
                                        text=True).stdout) for p in ("isotropic", "shear_p50")}

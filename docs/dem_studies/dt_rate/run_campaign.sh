@@ -11,7 +11,8 @@
 #                          the 5 kPa hold of RUN_ROOT/s<k>_dt0.1/isotropic_1500 (a seed-k isotropic
 #                          run at 0.1 dt_c made beforehand); the shear run is s<k>_dt0.1's own
 # (dt0.1 with I = 1e-3 is the base case). Scenarios: docs/dem_studies/dt_rate/scenarios/, made
-# from the binary's own presets by make_scenarios.py. Each run writes
+# from the binary's own presets by make_scenarios.py (SCENARIOS=DIR takes them from DIR instead,
+# e.g. docs/dem_studies/dt_rate_s7/scenarios of session 7). Each run writes
 # RUN_ROOT/<case>/{isotropic,shear_p50}_1500/ (the layout regenerate_default.sh --dem-dir reads),
 # with time.txt (user sys wall) and log.txt, and appends "case,run,cpu_s,wall_s" to
 # RUN_ROOT/times.csv. One run at a time under nice -n 10; a finished run is skipped, an
@@ -20,6 +21,7 @@ set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 dem=$1; root=$2; shift 2
 cases=("$@")
+scen_dir=${SCENARIOS:-$here/scenarios}
 [ ${#cases[@]} -gt 0 ] || cases=(dt0.1 dt0.05 dt0.2 I3e-3 I3e-4)
 mkdir -p "$root"
 [ -f "$root/times.csv" ] || echo "case,run,cpu_s,wall_s" > "$root/times.csv"
@@ -55,25 +57,25 @@ PY
 }
 for c in "${cases[@]}"; do
   case $c in
-    dt*) run "$c" isotropic "$here/scenarios/${c}_isotropic.json"
-         run "$c" shear_p50 "$here/scenarios/${c}_shear_p50.json" ;;
+    dt*) run "$c" isotropic "$scen_dir/${c}_isotropic.json"
+         run "$c" shear_p50 "$scen_dir/${c}_shear_p50.json" ;;
     s[0-9]_pk_dt*) sd=${c%%_*}; f=${c#*_pk_}; base="$root/${sd}_dt0.1/isotropic_1500"
          [ -f "$base/isotropic_iso_5kPa_end.particles.csv" ] || { echo "$c needs $base first" >&2; exit 2; }
          mkdir -p "$root/packings" "$root/$c"
          [ -f "$root/packings/${sd}_dt0.1_iso_5kPa.txt" ] || packing "$base/isotropic_iso_5kPa_end.particles.csv" "$root/packings/${sd}_dt0.1_iso_5kPa.txt"
          [ -e "$root/$c/shear_p50_1500" ] || ln -s "../${sd}_dt0.1/shear_p50_1500" "$root/$c/shear_p50_1500"
-         run "$c" isotropic "$here/scenarios/pk_${f}_isotropic.json" "$root/packings/${sd}_dt0.1_iso_5kPa.txt" ;;
+         run "$c" isotropic "$scen_dir/pk_${f}_isotropic.json" "$root/packings/${sd}_dt0.1_iso_5kPa.txt" ;;
     pk_dt*) base="$root/dt0.1/isotropic_1500"
          [ -f "$base/isotropic.final_packing.txt" ] || { echo "$c needs dt0.1's isotropic run first" >&2; exit 2; }
          mkdir -p "$root/packings"
          for h in 5 50; do
            [ -f "$root/packings/dt0.1_iso_${h}kPa.txt" ] || packing "$base/isotropic_iso_${h}kPa_end.particles.csv" "$root/packings/dt0.1_iso_${h}kPa.txt"
          done
-         run "$c" isotropic "$here/scenarios/${c}_isotropic.json" "$root/packings/dt0.1_iso_5kPa.txt"
-         run "$c" shear_p50 "$here/scenarios/${c}_shear_p50.json" "$root/packings/dt0.1_iso_50kPa.txt" ;;
+         run "$c" isotropic "$scen_dir/${c}_isotropic.json" "$root/packings/dt0.1_iso_5kPa.txt"
+         run "$c" shear_p50 "$scen_dir/${c}_shear_p50.json" "$root/packings/dt0.1_iso_50kPa.txt" ;;
     I*)  mkdir -p "$root/$c"
          [ -e "$root/$c/isotropic_1500" ] || ln -s ../dt0.1/isotropic_1500 "$root/$c/isotropic_1500"
-         run "$c" shear_p50 "$here/scenarios/${c}_shear_p50.json" ;;
+         run "$c" shear_p50 "$scen_dir/${c}_shear_p50.json" ;;
     *) echo "unknown case $c" >&2; exit 2 ;;
   esac
 done

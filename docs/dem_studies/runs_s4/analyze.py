@@ -1,25 +1,34 @@
 #!/usr/bin/env python3
-"""Session-4 preparation (wall law of 196e1e6): preparation overshoot, e0/Z at 5 kPa, and the shear
-summary (summarize.py, 0.5 % window) of every preset run of run_preset.sh under RUN_ROOT.
+"""RVE summary of preset runs (session 4: the wall law of 196e1e6; session 7: the fixed servo of
+3fa613a, --out docs/dem_studies/rve_s7 --tag s7): preparation overshoot, e0/Z at 5 kPa, and the
+shear summary (summarize.py, 0.5 % window) of every preset run of run_preset.sh under RUN_ROOT.
 
-    python3 docs/dem_studies/runs_s4/analyze.py RUN_ROOT
+    python3 docs/dem_studies/runs_s4/analyze.py RUN_ROOT [--out DIR --tag TAG --compare TAG --head TEXT]
 
 For each RUN_ROOT/<run>/ (shear_p50_<N>_s<seed>, isotropic_<N>_s<seed>, ...):
-  - copies <name>.timeseries.csv and <name>.elgp.csv to docs/dem_studies/runs_s4/<run>/ (small files; the
+  - copies <name>.timeseries.csv and <name>.elgp.csv to DIR/<run>/ (small files; the
     contact snapshots stay in RUN_ROOT),
-  - prep_wall.csv: disks, seed, overshoot = largest row mean stress of the preparation stage once the
+  - DIR/prep_wall.csv: disks, seed, overshoot = largest row mean stress of the preparation stage once the
     approach has started (e <= 0.35; before it the wall stress is the kinetic pressure of the gas),
     e0, Z at the end of the 5 kPa hold, preparation steps, CPU share of the preparation (CPU of the run
     x preparation steps / all steps: an estimate), run CPU and wall seconds,
-  - rve_s4.csv (the columns of ../rve.csv + overshoot_kPa, eps1_end, commit) and the session-4 rows of
-    ../rve.csv (run column 's4: ...'; rows of the session-3 preparation kept as they are),
-  - rve_s4.png/.gp: peak and residual sigma1/sigma3 and e0 against the size, session 3 and 4 preparations.
+  - DIR/rve_TAG.csv (the columns of ../rve.csv + overshoot_kPa, eps1_end, commit) and the TAG rows of
+    ../rve.csv (run column 'TAG: ...'; the other rows kept as they are),
+  - DIR/rve_TAG.png/.gp: peak and residual sigma1/sigma3 and e0 against the size, the rows of
+    ../rve.csv tagged --compare (default: the untagged session-2/3 rows) against TAG.
+Defaults (session 4): DIR docs/dem_studies/runs_s4, TAG s4.
 A run still in progress is summarised up to its last written row (eps1_end says how far)."""
-import csv, glob, io, os, shutil, subprocess, sys
+import argparse, csv, glob, io, os, shutil, subprocess, sys
 
-here = os.path.dirname(os.path.abspath(__file__))
-studies = os.path.dirname(here)
-root = sys.argv[1]
+studies = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ap = argparse.ArgumentParser()
+ap.add_argument('root')
+ap.add_argument('--out', default=os.path.join(studies, 'runs_s4'))
+ap.add_argument('--tag', default='s4')
+ap.add_argument('--compare', default='', help="tag of the rve.csv rows drawn against TAG's ('': untagged rows)")
+ap.add_argument('--head', default='session-4 preparation (approach at 0.041 m/s from e <= 0.35, no servo windup)')
+args = ap.parse_args()
+here, root, tag = os.path.abspath(args.out), args.root, args.tag
 
 
 sys.path.insert(0, studies)
@@ -73,7 +82,7 @@ for d in sorted(glob.glob(os.path.join(root, '*'))):
                              residual_ratio_wall=s['residual_ratio_wall'], eps_v_max_pct=s['eps_v_max_pct'],
                              eps_v_end_pct=s['eps_v_end_pct'], p_sd_kPa=s['p_sd_kPa'],
                              cpu_s='%.1f' % cpu if finished else '', wall_s='%.1f' % wall if finished else '',
-                             run='s4: %s (preset %s; preparation of %s%s)' % (run, name, commit,
+                             run='%s: %s (preset %s; preparation of %s%s)' % (tag, run, name, commit,
                                  '' if finished else '; in progress at eps1 = ' + s['eps1_end']),
                              overshoot_kPa='%.2f' % (over / 1e3), eps1_end=s['eps1_end'], commit=commit))
 
@@ -86,31 +95,33 @@ def write(path, rows, head):
         w.writerows(rows)
 
 
-head = '# session-4 preparation (approach at 0.041 m/s from e <= 0.35, no servo windup); docs/dem_studies/runs_s4/analyze.py %s\n' % root
+head = '# %s; docs/dem_studies/runs_s4/analyze.py %s\n' % (args.head, ' '.join(sys.argv[1:]))
+tagged = lambda x, t: x['run'].startswith(t + ':') if t else ':' not in x['run'].split(' ')[0]
 if prep_rows:
     write(os.path.join(here, 'prep_wall.csv'), prep_rows, head)
 if rve_rows:
-    write(os.path.join(here, 'rve_s4.csv'), rve_rows, head)
+    write(os.path.join(here, 'rve_%s.csv' % tag), rve_rows, head)
     rve = os.path.join(studies, 'rve.csv')
-    old = [x for x in csv.DictReader(open(rve)) if not x['run'].startswith('s4:')]
+    old = [x for x in csv.DictReader(open(rve)) if not tagged(x, tag)]
     cols = list(old[0].keys())
     with open(rve, 'w') as f:
         w = csv.DictWriter(f, fieldnames=cols)
         w.writeheader()
         w.writerows(old)
         w.writerows({k: x[k] for k in cols} for x in rve_rows)
-    # figure: session 3 (rve.csv rows without 's4:') against session 4
-    s3 = os.path.join(here, 'rve_s3_points.csv')
+    # figure: the --compare rows of rve.csv (session 3: the untagged ones) against TAG's
+    ref = args.compare or 's3'
+    s3 = os.path.join(here, 'rve_%s_points.csv' % ref)
     with open(s3, 'w') as f:
         w = csv.DictWriter(f, fieldnames=cols)
         w.writeheader()
-        w.writerows(old)
-    s4 = os.path.join(here, 'rve_s4.csv')
-    gp = os.path.join(here, 'rve_s4.gp')
+        w.writerows(x for x in old if tagged(x, args.compare))
+    s4 = os.path.join(here, 'rve_%s.csv' % tag)
+    gp = os.path.join(here, 'rve_%s.gp' % tag)
     open(gp, 'w').write(f"""set terminal pngcairo size 1400,600 font ',11'
-set output '{here}/rve_s4.png'
+set output '{here}/rve_{tag}.png'
 set datafile separator ','
-set multiplot layout 1,2 title 'RVE size at p = 50 kPa (walls): session-3 preparation (open) against session-4 preparation (filled)'
+set multiplot layout 1,2 title 'RVE size at p = 50 kPa (walls): {ref} (open) against {tag} (filled)'
 set logscale x
 set xrange [300:30000]
 set grid
@@ -118,16 +129,17 @@ set key bottom right
 set xlabel 'disks'
 set ylabel 'sigma_1/sigma_3 (0.5 % window, walls)'
 set yrange [1.5:2.35]
-plot '{s3}' every ::1 using 1:5 with points pt 6 ps 1.5 lc rgb '#1f77b4' title 'peak, s3', \\
-     '{s4}' every ::1 using 1:5 with points pt 7 ps 1.5 lc rgb '#1f77b4' title 'peak, s4', \\
-     '{s3}' every ::1 using 1:8 with points pt 8 ps 1.3 lc rgb '#d62728' title 'residual (last 2 %), s3', \\
-     '{s4}' every ::1 using 1:8 with points pt 9 ps 1.3 lc rgb '#d62728' title 'residual (last 2 %), s4', \\
+plot '{s3}' every ::1 using 1:5 with points pt 6 ps 1.5 lc rgb '#1f77b4' title 'peak, {ref}', \\
+     '{s4}' every ::1 using 1:5 with points pt 7 ps 1.5 lc rgb '#1f77b4' title 'peak, {tag}', \\
+     '{s4}' every ::1 using 1:6 with points pt 5 ps 1.2 lc rgb '#9467bd' title 'peak Love-Weber, {tag}', \\
+     '{s3}' every ::1 using 1:8 with points pt 8 ps 1.3 lc rgb '#d62728' title 'residual (last 2 %), {ref}', \\
+     '{s4}' every ::1 using 1:8 with points pt 9 ps 1.3 lc rgb '#d62728' title 'residual (last 2 %), {tag}', \\
      2.2 with lines dt 2 lc rgb '#888888' title 'paper peak 2.2'
 set ylabel 'void ratio e0 at 5 kPa'
 set yrange [0.2:0.275]
 set key top right
-plot '{s3}' every ::1 using 1:3 with points pt 6 ps 1.5 lc rgb '#2ca02c' title 'e0, s3', \\
-     '{s4}' every ::1 using 1:3 with points pt 7 ps 1.5 lc rgb '#2ca02c' title 'e0, s4', \\
+plot '{s3}' every ::1 using 1:3 with points pt 6 ps 1.5 lc rgb '#2ca02c' title 'e0, {ref}', \\
+     '{s4}' every ::1 using 1:3 with points pt 7 ps 1.5 lc rgb '#2ca02c' title 'e0, {tag}', \\
      0.2685 with lines dt 2 lc rgb '#888888' title 'paper e0 0.2685'
 unset multiplot
 """)

@@ -1,7 +1,7 @@
 set terminal pngcairo size 1400,600 font ',11'
 set output '/work/main/docs/dem_studies/runs_s4/rve_s4.png'
 set datafile separator ','
-set multiplot layout 1,2 title 'RVE size at p = 50 kPa (walls): session-3 preparation (open) against session-4 preparation (filled)'
+set multiplot layout 1,2 title 'RVE size at p = 50 kPa (walls): s3 (open) against s4 (filled)'
 set logscale x
 set xrange [300:30000]
 set grid
@@ -11,6 +11,7 @@ set ylabel 'sigma_1/sigma_3 (0.5 % window, walls)'
 set yrange [1.5:2.35]
 plot '/work/main/docs/dem_studies/runs_s4/rve_s3_points.csv' every ::1 using 1:5 with points pt 6 ps 1.5 lc rgb '#1f77b4' title 'peak, s3', \
      '/work/main/docs/dem_studies/runs_s4/rve_s4.csv' every ::1 using 1:5 with points pt 7 ps 1.5 lc rgb '#1f77b4' title 'peak, s4', \
+     '/work/main/docs/dem_studies/runs_s4/rve_s4.csv' every ::1 using 1:6 with points pt 5 ps 1.2 lc rgb '#9467bd' title 'peak Love-Weber, s4', \
      '/work/main/docs/dem_studies/runs_s4/rve_s3_points.csv' every ::1 using 1:8 with points pt 8 ps 1.3 lc rgb '#d62728' title 'residual (last 2 %), s3', \
      '/work/main/docs/dem_studies/runs_s4/rve_s4.csv' every ::1 using 1:8 with points pt 9 ps 1.3 lc rgb '#d62728' title 'residual (last 2 %), s4', \
      2.2 with lines dt 2 lc rgb '#888888' title 'paper peak 2.2'
