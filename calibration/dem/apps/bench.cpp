@@ -1,7 +1,12 @@
 // microplast-dem-bench <packing.txt> <steps> [--threads N] [--mode biaxial|static]
 //                      [--skin-factor 0.15] [--damping-factor 0.3] [--warmup 2000] [--profile]
 //                      [--kernel auto|scalar|vectorised] [--isa auto|generic|x86-64-v3|x86-64-v4]
-//                      [--schedule concurrent|alternating|one_thread] [--step-times]
+//                      [--schedule concurrent|alternating|one_thread] [--step-times] [--shares S]
+// --shares: number of force shares (Simulation::set_force_shares; default 0: the environment
+// variable MICROPLAST_DEM_SHARES if set, else 1 on one thread and 16 on several). The bench
+// prints, per thread, the shares it took per force pass and its fraction of the disks over
+// the timed steps (share_counts), and state_checksum= (a hash of every disk's position,
+// velocity and spin bits after the run: equal checksums = the same trajectory to the bit).
 // --kernel: force-pass implementation (default auto: vectorised on x86-64-v4, else scalar).
 // --isa: instruction-set level of the force and integration kernels (default auto: the
 // environment variable MICROPLAST_DEM_ISA if set, else the highest level the CPU runs;
@@ -30,6 +35,7 @@
 #include <chrono>
 #include <ctime>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -59,13 +65,14 @@ int main(int argc, char** argv) {
     if (argc < 3) {
       std::cerr << "usage: microplast-dem-bench <packing.txt> <steps> [--threads N] [--mode biaxial|static]"
                    " [--skin-factor f] [--damping-factor f] [--warmup n] [--profile] [--kernel auto|scalar|vectorised]"
-                   " [--isa auto|generic|x86-64-v3|x86-64-v4] [--schedule concurrent|alternating|one_thread] [--step-times]\n";
+                   " [--isa auto|generic|x86-64-v3|x86-64-v4] [--schedule concurrent|alternating|one_thread] [--step-times]"
+                   " [--shares S]\n";
       return 2;
     }
     const std::string file = argv[1];
     const long long steps = std::atoll(argv[2]);
     if (steps < 1) throw InputError("command line", "steps", "must be >= 1");
-    int threads = 1;
+    int threads = 1, shares = 0;
     std::string mode = "biaxial";
     double skinf = 0.15, dampf = 0.3;
     long long warmup = 2000;
@@ -80,6 +87,7 @@ int main(int argc, char** argv) {
         return argv[++a];
       };
       if (k == "--threads") threads = std::atoi(next().c_str());
+      else if (k == "--shares") shares = std::atoi(next().c_str());
       else if (k == "--mode") mode = next();
       else if (k == "--skin-factor") skinf = std::atof(next().c_str());
       else if (k == "--damping-factor") dampf = std::atof(next().c_str());
@@ -104,6 +112,7 @@ int main(int argc, char** argv) {
       else throw InputError("command line", k, "unknown option");
     }
     if (threads < 1 || threads > 64) throw InputError("command line", "--threads", "allowed range 1..64");
+    if (shares < 0 || shares > 1024) throw InputError("command line", "--shares", "allowed range 0 (default) .. 1024");
     if (mode != "biaxial" && mode != "static") throw InputError("command line", "--mode", "biaxial or static");
     Packing p = read_packing(file);
     double rmin = 1e300;
@@ -118,6 +127,7 @@ int main(int argc, char** argv) {
     if (dt > lim.dt_max)
       std::printf("note: dt=%.4g above the z=3 explicit limit %.4g (%s)\n", dt, lim.dt_max, lim.governing.c_str());
     Simulation sim;
+    sim.set_force_shares(shares);
     sim.init(p.x, p.y, p.r, p.box, p.has_boundary ? p.boundary : Boundary::periodic, mat, dt, skinf * 2 * rmin, threads);
     sim.set_force_kernel(kernel);
     if (isa_name != "auto") {
@@ -149,6 +159,7 @@ int main(int argc, char** argv) {
       clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
       return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
     };
+    const Simulation::ShareCounts counts_before = sim.share_counts();
     const double c0 = cpu_now();
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<double> step_ns;
@@ -173,6 +184,7 @@ int main(int argc, char** argv) {
     }
     const auto t1 = std::chrono::steady_clock::now();
     const double c1 = cpu_now();
+    const Simulation::ShareCounts counts_after = sim.share_counts();
     sim.set_profiling(false);
     sim.step(1, true);
     stats("STATS_AFTER", sim);
@@ -199,6 +211,24 @@ int main(int argc, char** argv) {
       std::printf("step_times median_ns_per_particle_step=%.4f stalls(>2x median)=%zu stall_excess_fraction=%.4f "
                   "ns_per_particle_step_without_stall_excess=%.4f\n",
                   med / n_disks, stalls, excess / sum, (sum - excess) / (static_cast<double>(v.size()) * n_disks));
+    }
+    {
+      const double passes = static_cast<double>(counts_after.passes - counts_before.passes);
+      std::printf("shares=%d", sim.force_shares());
+      for (std::size_t t = 0; t < counts_after.shares.size(); ++t)
+        std::printf(" thread%zu_shares_per_pass=%.3f thread%zu_disk_fraction=%.4f", t,
+                    static_cast<double>(counts_after.shares[t] - counts_before.shares[t]) / std::max(1.0, passes), t,
+                    static_cast<double>(counts_after.disks[t] - counts_before.disks[t]) /
+                        std::max(1.0, passes * static_cast<double>(sim.size())));
+      std::printf(" (share_counts over %.0f force passes)\n", passes);
+      std::uint64_t h = 1469598103934665603ull;  // FNV-1a over the bits of x, y, vx, vy, omega
+      for (const auto& row : sim.particles())
+        for (double v : {row.x, row.y, row.vx, row.vy, row.omega}) {
+          std::uint64_t bits = 0;
+          std::memcpy(&bits, &v, sizeof bits);
+          for (int b = 0; b < 8; ++b) h = (h ^ ((bits >> (8 * b)) & 0xffu)) * 1099511628211ull;
+        }
+      std::printf("state_checksum=%016llx\n", static_cast<unsigned long long>(h));
     }
     std::printf("kernel=%s isa=%s\n", to_string(sim.effective_force_kernel()), to_string(sim.kernel_isa()));
     std::printf("threads=%d steps=%lld particles=%zu wall_s=%.4f cpu_s=%.4f\n", threads, steps, sim.size(), ns * 1e-9, c1 - c0);

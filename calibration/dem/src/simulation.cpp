@@ -123,6 +123,17 @@ class ThreadTeam {
     }
     gen_.await([gen](std::uint32_t v) { return v != gen; }, spins_);
   }
+  // Force shares claimed at run time (Simulation::force_claimed): a ticket counter reset
+  // before every task. claim(k) takes up to k of the `total` tickets and returns the first
+  // ticket number and how many it got (0: none left). Thread 0 maps its tickets to shares
+  // from the first up, thread 1 of a 2-thread team to shares from the last down: they meet
+  // where the faster has done more. The tickets only say how many shares are taken; the
+  // shares themselves are disjoint because no more than `total` tickets exist.
+  void reset_claims() { claims_.store(0, std::memory_order_relaxed); }
+  std::pair<int, int> claim(int k, int total) {
+    const int c = claims_.fetch_add(k, std::memory_order_relaxed);
+    return {c, std::max(0, std::min(k, total - c))};
+  }
 
  private:
   void work(int t) {
@@ -222,6 +233,7 @@ class ThreadTeam {
   bool stop_ = false;
   WaitFlag epoch_, done_, gen_;
   alignas(64) std::atomic<int> arrived_{0};
+  alignas(64) std::atomic<int> claims_{0};
 };
 
 ThreadTeamHandle::ThreadTeamHandle() = default;
@@ -380,6 +392,42 @@ void Simulation::add_affine_velocity(double exx_dot, double eyy_dot) {
   }
 }
 
+void Simulation::set_force_shares(int shares) {
+  if (shares < 0 || shares > 1024)
+    throw std::invalid_argument("Simulation::set_force_shares: shares must be 0 (default) .. 1024, got " +
+                                std::to_string(shares));
+  shares_request_ = shares;
+}
+
+namespace {
+// The number of force shares init() uses (Simulation::set_force_shares).
+int resolve_force_shares(int request, int threads) {
+  if (request > 0) return request;
+  if (const char* env = std::getenv("MICROPLAST_DEM_SHARES"); env != nullptr && *env != '\0') {
+    char* end = nullptr;
+    const long v = std::strtol(env, &end, 10);
+    if (end == env || *end != '\0' || v < 1 || v > 1024)
+      throw InputError("environment", "MICROPLAST_DEM_SHARES",
+                       "number of force shares, 1..1024 (got '" + std::string(env) + "')");
+    return static_cast<int>(v);
+  }
+  return threads > 1 ? std::max(kDefaultForceShares, threads) : 1;
+}
+}  // namespace
+
+void Simulation::size_share_buffers() {
+  // one buffer of 7 arrays per share (shares_ > 1); the integration follows the last force
+  // pass's assignment (share_owner_), initially share s on thread s * T / S
+  const std::size_t S = static_cast<std::size_t>(shares_);
+  scratch_.assign(S > 1 ? S : 0, {});
+  for (auto& b : scratch_) b.assign(7 * x_.size(), 0.0);
+  share_owner_.resize(S);
+  for (std::size_t q = 0; q < S; ++q) share_owner_[q] = static_cast<int>(q * static_cast<std::size_t>(threads_) / S);
+  share_counts_ = ShareCounts{};
+  share_counts_.shares.assign(static_cast<std::size_t>(threads_), 0);
+  share_counts_.disks.assign(static_cast<std::size_t>(threads_), 0);
+}
+
 double Simulation::pair_eta(double mi, double mj, double eta) const {
   if (material_.reference == DampingReference::absolute) return eta * material_.damping_scale;
   const double meff = mi * mj / (mi + mj);
@@ -442,9 +490,8 @@ void Simulation::init(std::vector<double> x, std::vector<double> y, std::vector<
       y_[i] = box_.ylo + std::fmod(std::fmod(y_[i] - box_.ylo, box_.ly()) + box_.ly(), box_.ly());
     }
   }
-  scratch_.assign(static_cast<std::size_t>(threads_), {});
-  if (threads_ > 1)
-    for (int t = 0; t < threads_; ++t) scratch_[static_cast<std::size_t>(t)].assign(7 * n, 0.0);
+  shares_ = resolve_force_shares(shares_request_, threads_);
+  size_share_buffers();
   step_count_ = 0;
   time_ = 0;
   rebuilds_ = 0;
@@ -504,12 +551,12 @@ void Simulation::rebuild() {
   const int ncy = std::max(1, static_cast<int>(gly / cut));
   const bool brute = per && (ncx < 3 || ncy < 3);
   const double csx = glx / ncx, csy = gly / ncy;
-  // Cell order. One thread: row-major (cy * ncx + cx). Several threads own contiguous
+  // Cell order. One share: row-major (cy * ncx + cx). Several shares own contiguous
   // index ranges, i.e. stripes of cells, and every disk near a stripe edge is read by two
-  // threads (cache lines moving between the cores, docs/dem_speed.md): so the stripes are
+  // shares (cache lines moving between the cores, docs/dem_speed.md): so the stripes are
   // cut across the longer side of the box (column-major order when the box is wider than
   // tall), which makes the edges as short as the shorter side.
-  const bool column_major = threads_ > 1 && gly < glx;
+  const bool column_major = shares_ > 1 && gly < glx;
   column_major_ = column_major;
   auto cell_of = [&](int cx, int cy) { return column_major ? cx * ncy + cy : cy * ncx + cx; };
   auto cell_coords = [&](std::size_t i) {
@@ -599,14 +646,14 @@ void Simulation::rebuild() {
   uy_.assign(n, 0.0);
   max_disp2_ = 0;
   box0_ = box_;
-  // rows split so that each thread gets about the same number of list entries
-  split_.assign(static_cast<std::size_t>(threads_) + 1, n);
+  // rows split so that each share gets about the same number of list entries
+  split_.assign(static_cast<std::size_t>(shares_) + 1, n);
   split_[0] = 0;
   {
     const double total = static_cast<double>(col_.size());
     std::size_t t = 1;
-    for (std::size_t i = 0; i < n && t < static_cast<std::size_t>(threads_); ++i)
-      if (static_cast<double>(row_[i]) >= total * static_cast<double>(t) / threads_) split_[t++] = i;
+    for (std::size_t i = 0; i < n && t < static_cast<std::size_t>(shares_); ++i)
+      if (static_cast<double>(row_[i]) >= total * static_cast<double>(t) / shares_) split_[t++] = i;
   }
   fill_scratch_ranges();
   pos_of_id_.resize(n);
@@ -655,10 +702,17 @@ void Simulation::fill_scratch_ranges() {
   // (periodic wrap) and in the lower cells of the column cut by the split, so the span
   // below lo covered almost the whole other share (2724 disks for 57 partners on the
   // bench packing) and its owner read and cleared all of it every step.
+  // Session 7: the same per share (S shares, threads claim them), and for every share s the
+  // pieces of the other shares' runs that fall into its disks, source ascending
+  // (incoming_): the integration of share s adds exactly those, in share order. A run
+  // never bridges a share's own disks (kept out of its runs even when they are few), so
+  // the pieces of different target shares are disjoint.
   constexpr std::size_t kRunGap = 8;
-  const std::size_t T = static_cast<std::size_t>(threads_);
+  const std::size_t T = static_cast<std::size_t>(shares_);
   foreign_.clear();
   foreign_off_.assign(T + 1, 0);
+  incoming_.clear();
+  incoming_off_.assign(T + 1, 0);
   if (T < 2) return;
   std::vector<char> hit(x_.size(), 0);
   for (std::size_t t = 0; t < T; ++t) {
@@ -673,18 +727,27 @@ void Simulation::fill_scratch_ranges() {
     bool open = false;
     for (std::size_t j = 0; j < hit.size(); ++j) {
       if (!hit[j]) continue;
-      if (open && j - last <= kRunGap) { last = j; continue; }
+      if (open && j - last <= kRunGap && !(last < lo && j >= hi)) { last = j; continue; }
       if (open) { foreign_.push_back(open_a); foreign_.push_back(last + 1); }
       open = true; open_a = j; last = j;
     }
     if (open) { foreign_.push_back(open_a); foreign_.push_back(last + 1); }
     foreign_off_[t + 1] = foreign_.size();
   }
+  for (std::size_t s = 0; s < T; ++s) {
+    const std::size_t lo = split_[s], hi = split_[s + 1];
+    for (std::size_t src = 0; src < T; ++src)
+      for (std::size_t z = foreign_off_[src]; z < foreign_off_[src + 1]; z += 2) {
+        const std::size_t a = std::max(lo, foreign_[z]), b = std::min(hi, foreign_[z + 1]);
+        if (a < b) incoming_.push_back({src, a, b});
+      }
+    incoming_off_[s + 1] = incoming_.size();
+  }
 }
 
 std::vector<Simulation::ThreadShare> Simulation::thread_shares() const {
   std::vector<ThreadShare> out;
-  if (threads_ < 2) return out;
+  if (shares_ < 2) return out;
   std::vector<char> seen(x_.size(), 0);
   for (std::size_t t = 0; t + 1 < split_.size(); ++t) {
     const std::size_t lo = split_[t], hi = split_[t + 1];
@@ -1140,7 +1203,7 @@ void Simulation::compute_wall_forces(Measures& acc, std::size_t first, std::size
   // disks' forces are its own to write; another thread may count their contacts at the
   // same time on a diagnostic step, hence the atomic count there)
   const std::size_t n = x_.size();
-  const bool shared_counts = threads_ > 1;
+  const bool shared_counts = shares_ > 1;
   ContactParams cp = material_.contact;
   cp.friction = material_.wall_friction;
   const double xc = 0.5 * (box_.xlo + box_.xhi), yc = 0.5 * (box_.ylo + box_.yhi);
@@ -1218,30 +1281,76 @@ void Simulation::compute_wall_forces(Measures& acc, std::size_t first, std::size
 
 template <bool Diag>
 void Simulation::forces_start() {
-  // fx_, fy_, tq_, pd_, pr_ and the thread buffers are zero here (integrate() clears them
+  // fx_, fy_, tq_, pd_, pr_ and the share buffers are zero here (integrate() clears them
   // while it reads them)
   if constexpr (Diag) std::fill(ncontact_.begin(), ncontact_.end(), 0);
-  part_.assign(static_cast<std::size_t>(threads_), ThreadMeasures{});
+  part_.assign(static_cast<std::size_t>(shares_), ThreadMeasures{});
+  ++share_counts_.passes;
 }
 
 template <bool Diag, bool Implicit>
-void Simulation::force_rows(int t) {
-  const std::size_t ut = static_cast<std::size_t>(t);
-  if (threads_ == 1) compute_pair_range<Diag, Implicit>(0, x_.size(), nullptr, part_[0]);
+void Simulation::force_share(std::size_t s) {
+  // share s: its contacts (own disks straight into the shared arrays, partners of other
+  // shares into its buffer) and, walls mode, the wall forces of its own disks; its sums
+  // into part_[s]. One share: the whole list, the walls after the contacts (forces_finish).
+  if (shares_ == 1) compute_pair_range<Diag, Implicit>(0, x_.size(), nullptr, part_[0]);
   else {
-    compute_pair_range<Diag, Implicit>(split_[ut], split_[ut + 1], scratch_[ut].data(), part_[ut]);
-    if (boundary_ == Boundary::walls) compute_wall_forces<Diag, Implicit>(part_[ut], split_[ut], split_[ut + 1]);
+    compute_pair_range<Diag, Implicit>(split_[s], split_[s + 1], scratch_[s].data(), part_[s]);
+    if (boundary_ == Boundary::walls) compute_wall_forces<Diag, Implicit>(part_[s], split_[s], split_[s + 1]);
   }
+}
+
+template <bool Diag, bool Implicit>
+void Simulation::force_claimed(int t) {
+  // The force pass of thread t (inside a team task; the team's claim counter was reset
+  // before the task): claim shares until none is left and compute them. Chunks shrink as
+  // the shares run out (a quarter of what is left per thread, at least one), so few claims
+  // are made and the threads meet within a share. Two threads: thread 0 takes shares from
+  // the first up, thread 1 from the last down (each keeps its shares from step to step
+  // while the speeds stay); more threads: ascending tickets.
+  const int S = shares_, T = threads_;
+  ThreadTeam& tm = *team_.team;
+  const std::size_t ut = static_cast<std::size_t>(t);
+  int seen = 0, lo = 0, hi = S, mine = 0;
+  std::size_t disks = 0;
+  for (;;) {
+    const int want = std::max(1, (S - seen) / (2 * T));
+    const auto [ticket, got] = tm.claim(want, S);
+    if (got == 0) break;
+    seen = ticket + got;
+    int first = ticket;
+    if (T == 2) {
+      if (t == 0) { first = lo; lo += got; }
+      else { hi -= got; first = hi; }
+    }
+    for (int q = first; q < first + got; ++q) {
+      const std::size_t uq = static_cast<std::size_t>(q);
+      force_share<Diag, Implicit>(uq);
+      share_owner_[uq] = t;
+      disks += split_[uq + 1] - split_[uq];
+    }
+    mine += got;
+  }
+  share_counts_.shares[ut] += mine;
+  share_counts_.disks[ut] += static_cast<std::int64_t>(disks);
 }
 
 template <bool Diag, bool Implicit>
 void Simulation::compute_forces() {
   forces_start<Diag>();
-  if (threads_ == 1) {
-    force_rows<Diag, Implicit>(0);
+  if (shares_ == 1 || threads_ == 1) {
+    // one thread: the shares in order (one share: the single-range pass)
+    for (std::size_t q = 0; q < static_cast<std::size_t>(shares_); ++q) {
+      force_share<Diag, Implicit>(q);
+      share_owner_[q] = 0;
+      share_counts_.disks[0] += static_cast<std::int64_t>(split_[q + 1] - split_[q]);
+    }
+    share_counts_.shares[0] += shares_;
   } else {
-    auto rows = [this](int t) { force_rows<Diag, Implicit>(t); };
-    team().run(rows);
+    ThreadTeam& tm = team();
+    tm.reset_claims();
+    auto rows = [this](int t) { force_claimed<Diag, Implicit>(t); };
+    tm.run(rows);
   }
   forces_finish<Diag, Implicit>();
 }
@@ -1250,7 +1359,7 @@ template <bool Diag, bool Implicit>
 void Simulation::forces_finish() {
   const std::size_t n = x_.size();
   Measures acc;
-  if (threads_ == 1) {
+  if (shares_ == 1) {
     acc = part_[0];
   } else {
     scratch_pending_ = true;
@@ -1267,9 +1376,9 @@ void Simulation::forces_finish() {
       }
     }
   }
-  // one thread: the walls here, after the contacts (several threads: each in its force
-  // pass, over its own disks, force_rows)
-  if (boundary_ == Boundary::walls && threads_ == 1) compute_wall_forces<Diag, Implicit>(acc, 0, n);
+  // one share: the walls here, after the contacts (several shares: each in its force
+  // pass, over its own disks, force_share; their sums added above in share order)
+  if (boundary_ == Boundary::walls && shares_ == 1) compute_wall_forces<Diag, Implicit>(acc, 0, n);
   const double area = box_.lx() * box_.ly();
   Measures out;
   out.lw_xx = acc.lw_xx / area;
@@ -1318,7 +1427,7 @@ void Simulation::reduce_scratch() {
   // the additions integrate_range() would make, in the same order for every disk
   if (!scratch_pending_) return;
   const std::size_t n = x_.size();
-  for (int t = 0; t < threads_; ++t) {
+  for (int t = 0; t < shares_; ++t) {
     double* s = scratch_[static_cast<std::size_t>(t)].data();
     for (std::size_t z = foreign_off_[static_cast<std::size_t>(t)]; z < foreign_off_[static_cast<std::size_t>(t) + 1]; z += 2) {
       const std::size_t lo = foreign_[z];
@@ -1392,30 +1501,33 @@ template <bool Implicit, bool Periodic>
 }  // namespace
 
 template <bool Implicit, bool Pending, bool Periodic>
-double Simulation::integrate_range_generic(std::size_t begin, std::size_t end, const CellMap& cm) {
-  return integrate_range<Implicit, Pending, Periodic>(begin, end, cm);
+double Simulation::integrate_range_generic(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm) {
+  return integrate_range<Implicit, Pending, Periodic>(begin, end, share, cm);
 }
 template <bool Implicit, bool Pending, bool Periodic>
-MICROPLAST_DEM_TARGET_V3 double Simulation::integrate_range_v3(std::size_t begin, std::size_t end, const CellMap& cm) {
-  return integrate_range<Implicit, Pending, Periodic>(begin, end, cm);
+MICROPLAST_DEM_TARGET_V3 double Simulation::integrate_range_v3(std::size_t begin, std::size_t end, std::size_t share,
+                                                               const CellMap& cm) {
+  return integrate_range<Implicit, Pending, Periodic>(begin, end, share, cm);
 }
 template <bool Implicit, bool Pending, bool Periodic>
-MICROPLAST_DEM_TARGET_V4 double Simulation::integrate_range_v4(std::size_t begin, std::size_t end, const CellMap& cm) {
-  return integrate_range<Implicit, Pending, Periodic>(begin, end, cm);
+MICROPLAST_DEM_TARGET_V4 double Simulation::integrate_range_v4(std::size_t begin, std::size_t end, std::size_t share,
+                                                               const CellMap& cm) {
+  return integrate_range<Implicit, Pending, Periodic>(begin, end, share, cm);
 }
 template <bool Implicit, bool Pending, bool Periodic>
-double Simulation::integrate_range_isa(std::size_t begin, std::size_t end, const CellMap& cm) {
+double Simulation::integrate_range_isa(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm) {
   switch (isa_) {
 #if MICROPLAST_DEM_ISA_DISPATCH
-    case KernelIsa::x86_64_v4: return integrate_range_v4<Implicit, Pending, Periodic>(begin, end, cm);
-    case KernelIsa::x86_64_v3: return integrate_range_v3<Implicit, Pending, Periodic>(begin, end, cm);
+    case KernelIsa::x86_64_v4: return integrate_range_v4<Implicit, Pending, Periodic>(begin, end, share, cm);
+    case KernelIsa::x86_64_v3: return integrate_range_v3<Implicit, Pending, Periodic>(begin, end, share, cm);
 #endif
-    default: return integrate_range_generic<Implicit, Pending, Periodic>(begin, end, cm);
+    default: return integrate_range_generic<Implicit, Pending, Periodic>(begin, end, share, cm);
   }
 }
 
 template <bool Implicit, bool Pending, bool Periodic>
-[[gnu::always_inline]] inline double Simulation::integrate_range(std::size_t begin, std::size_t end, const CellMap& cm) {
+[[gnu::always_inline]] inline double Simulation::integrate_range(std::size_t begin, std::size_t end, std::size_t share,
+                                                                 const CellMap& cm) {
   // One flat loop per variant (no per-particle branches, no calls): adds the other
   // threads' partial sums (Pending), solves the implicit dashpot block or the explicit
   // update, moves the disk, clears the accumulators; returns the largest squared
@@ -1443,13 +1555,13 @@ template <bool Implicit, bool Pending, bool Periodic>
   const double gx = gx_, gy = gy_;
   const double tq_on = rotation_locked_ ? 0.0 : 1.0;
   if constexpr (Pending) {
-    // the other threads' contributions to these disks: thread t's buffer is non-zero only
-    // on its foreign ranges (fill_scratch_ranges); t ascending, as reduce_scratch()
-    for (int t = 0; t < threads_; ++t) {
-      double* __restrict s = scratch_[static_cast<std::size_t>(t)].data();
-      for (std::size_t z = foreign_off_[static_cast<std::size_t>(t)]; z < foreign_off_[static_cast<std::size_t>(t) + 1]; z += 2) {
-        const std::size_t lo = std::max(begin, foreign_[z]);
-        const std::size_t hi = std::min(end, foreign_[z + 1]);
+    // the other shares' contributions to these disks (share `share`): the pieces of their
+    // buffers' runs inside it (fill_scratch_ranges), source share ascending, as
+    // reduce_scratch()
+    for (std::size_t z = incoming_off_[share]; z < incoming_off_[share + 1]; ++z) {
+      {
+        double* __restrict s = scratch_[incoming_[z].source].data();
+        const std::size_t lo = incoming_[z].begin, hi = incoming_[z].end;
         for (std::size_t i = lo; i < hi; ++i) {
           FX[i] += s[i]; FY[i] += s[n + i]; TQ[i] += s[2 * n + i];
           s[i] = 0; s[n + i] = 0; s[2 * n + i] = 0;
@@ -1477,20 +1589,30 @@ Simulation::CellMap Simulation::integrate_plan() const {
                  yc + 0.5 * ly1, lx1, ly1};
 }
 
-double Simulation::integrate_rows(int t, const CellMap& cm) {
-  // the disks of thread t's rows (the force pass's split): it reads the forces it wrote
-  // itself (cache-local) and adds the few the other threads left in their buffers
+double Simulation::integrate_share(std::size_t q, const CellMap& cm) {
+  // the disks of share q (the force pass's split; one share: all disks): the thread that
+  // computed its forces reads them cache-locally and adds the few the other shares left
+  // in their buffers
   const bool implicit = material_.scheme == DampingScheme::implicit;
-  const bool pending = scratch_pending_ && threads_ > 1;
+  const bool pending = scratch_pending_ && shares_ > 1;
   const bool per = boundary_ == Boundary::periodic;
-  const std::size_t ut = static_cast<std::size_t>(t);
-  const std::size_t b = threads_ == 1 ? 0 : split_[ut], e = threads_ == 1 ? x_.size() : split_[ut + 1];
+  const std::size_t b = shares_ == 1 ? 0 : split_[q], e = shares_ == 1 ? x_.size() : split_[q + 1];
   if (per) {
-    if (implicit) return pending ? integrate_range_isa<true, true, true>(b, e, cm) : integrate_range_isa<true, false, true>(b, e, cm);
-    return pending ? integrate_range_isa<false, true, true>(b, e, cm) : integrate_range_isa<false, false, true>(b, e, cm);
+    if (implicit) return pending ? integrate_range_isa<true, true, true>(b, e, q, cm) : integrate_range_isa<true, false, true>(b, e, q, cm);
+    return pending ? integrate_range_isa<false, true, true>(b, e, q, cm) : integrate_range_isa<false, false, true>(b, e, q, cm);
   }
-  if (implicit) return pending ? integrate_range_isa<true, true, false>(b, e, cm) : integrate_range_isa<true, false, false>(b, e, cm);
-  return pending ? integrate_range_isa<false, true, false>(b, e, cm) : integrate_range_isa<false, false, false>(b, e, cm);
+  if (implicit) return pending ? integrate_range_isa<true, true, false>(b, e, q, cm) : integrate_range_isa<true, false, false>(b, e, q, cm);
+  return pending ? integrate_range_isa<false, true, false>(b, e, q, cm) : integrate_range_isa<false, false, false>(b, e, q, cm);
+}
+
+double Simulation::integrate_owned(int t, const CellMap& cm) {
+  // the shares thread t computed in the last force pass (share_owner_): the integration is
+  // split as the force pass was, so the faster core integrates more disks too, without a
+  // claim; the largest squared displacement of its disks
+  double d2 = 0;
+  for (std::size_t q = 0; q < static_cast<std::size_t>(shares_); ++q)
+    if (share_owner_[q] == t) d2 = std::max(d2, integrate_share(q, cm));
+  return d2;
 }
 
 void Simulation::integrate_finish(const CellMap& cm, double dmax2) {
@@ -1509,13 +1631,13 @@ void Simulation::integrate_finish(const CellMap& cm, double dmax2) {
 void Simulation::integrate() {
   const CellMap cm = integrate_plan();
   double dmax2 = 0;
-  if (threads_ > 1) {
+  if (threads_ > 1 && shares_ > 1) {
     dmax_part_.assign(static_cast<std::size_t>(threads_), ThreadDouble{});
-    auto rows = [&](int t) { dmax_part_[static_cast<std::size_t>(t)].v = integrate_rows(t, cm); };
+    auto rows = [&](int t) { dmax_part_[static_cast<std::size_t>(t)].v = integrate_owned(t, cm); };
     team().run(rows);
     for (const ThreadDouble& d : dmax_part_) dmax2 = std::max(dmax2, d.v);
   } else {
-    dmax2 = integrate_rows(0, cm);
+    for (std::size_t q = 0; q < static_cast<std::size_t>(shares_); ++q) dmax2 = std::max(dmax2, integrate_share(q, cm));
   }
   integrate_finish(cm, dmax2);
 }
@@ -1525,17 +1647,19 @@ void Simulation::step_one_region() {
   // One step on threads_ > 1 threads, as one task of the thread team (persistent workers
   // released through a flag: no fork and join of a parallel region per step, which cost
   // about 1.2 ns per particle-step of the 5651-disk benchmark, docs/dem_speed.md):
-  // integrate own rows | barrier | every thread takes the same rebuild decision from the
-  // shared per-thread maxima; only when a rebuild is due, thread 0 rebuilds, barrier | force
-  // pass over own rows (walls mode: and the wall forces of its own disks) | join; then the
-  // serial end (sums of the threads' measures). The box after the step is known before the
-  // integration (integrate_plan), so it is updated before the task and the force pass sees
-  // it without another barrier. The partition is fixed between rebuilds (split_), each
-  // thread's buffer is its own.
+  // integrate the shares this thread computed in the last force pass | barrier | every
+  // thread takes the same rebuild decision from the shared per-thread maxima; only when a
+  // rebuild is due, thread 0 rebuilds, barrier | force pass over the shares it claims
+  // (force_claimed; walls mode: and the wall forces of their disks) | join; then the serial
+  // end (sums of the shares' measures in share order). The box after the step is known
+  // before the integration (integrate_plan), so it is updated before the task and the force
+  // pass sees it without another barrier. The partition into shares is fixed between
+  // rebuilds (split_), each share's buffer is its own (session 7: shares instead of one
+  // stripe per thread, so that a faster vCPU takes more of the step, docs/dem_speed.md).
   const CellMap cm = integrate_plan();
   const bool pending = scratch_pending_;
   integrate_finish(cm, 0.0);  // box of the new step; max_disp2_ set below
-  scratch_pending_ = pending;  // read by integrate_rows; cleared after the integration
+  scratch_pending_ = pending;  // read by integrate_share; cleared after the integration
   dmax_part_.assign(static_cast<std::size_t>(threads_), ThreadDouble{});
   forces_start<Diag>();
   // computed before the region: rebuild() changes box0_ while other threads may still be
@@ -1557,7 +1681,7 @@ void Simulation::step_one_region() {
     const std::size_t ut = static_cast<std::size_t>(t);
     clock::time_point t0{};
     if (prof) t0 = clock::now();
-    dmax_part_[ut].v = integrate_rows(t, cm);
+    dmax_part_[ut].v = integrate_owned(t, cm);
     clock::time_point t1{};
     if (prof) {
       t1 = clock::now();
@@ -1579,10 +1703,11 @@ void Simulation::step_one_region() {
     }
     if (t == 0) dmax2 = d2;
     if (prof) t0 = clock::now();
-    force_rows<Diag, Implicit>(t);
+    force_claimed<Diag, Implicit>(t);
     if (prof) phase_times_.thread_forces[ut] += std::chrono::duration<double>(clock::now() - t0).count();
   };
   ThreadTeam& tm = team();
+  tm.reset_claims();
   auto sync = [&tm] { tm.barrier(); };
   auto run = [&](int t) { body(t, sync); };
   tm.run(run);
@@ -1622,17 +1747,29 @@ void Simulation::step_shares_scheduled() {
     return d2;
   };
   double dmax2 = 0;
+  // the force shares of thread t here: the static blocks q * T / S == t (any assignment
+  // gives the same numbers)
+  const std::size_t S = static_cast<std::size_t>(shares_);
+  auto static_forces = [&](std::size_t t) {
+    for (std::size_t q = 0; q < S; ++q)
+      if (q * T / S == t) {
+        force_share<Diag, Implicit>(q);
+        share_owner_[q] = static_cast<int>(t);
+        ++share_counts_.shares[t];
+        share_counts_.disks[t] += static_cast<std::int64_t>(split_[q + 1] - split_[q]);
+      }
+  };
   const clock::time_point t_region = clock::now();
   if (schedule_ == ShareSchedule::one_thread) {
     for (std::size_t t = 0; t < T; ++t) {
       const clock::time_point t0 = clock::now();
-      dmax_part_[t].v = integrate_rows(static_cast<int>(t), cm);
+      dmax_part_[t].v = integrate_owned(static_cast<int>(t), cm);
       phase_times_.thread_integrate[t] += seconds(t0);
     }
     dmax2 = decide();
     for (std::size_t t = 0; t < T; ++t) {
       const clock::time_point t0 = clock::now();
-      force_rows<Diag, Implicit>(static_cast<int>(t));
+      static_forces(t);
       phase_times_.thread_forces[t] += seconds(t0);
     }
   } else {
@@ -1642,7 +1779,7 @@ void Simulation::step_shares_scheduled() {
       for (int s = 0; s < threads_; ++s) {
         if (s == t) {
           const clock::time_point t0 = clock::now();
-          dmax_part_[ut].v = integrate_rows(t, cm);
+          dmax_part_[ut].v = integrate_owned(t, cm);
           phase_times_.thread_integrate[ut] += seconds(t0);
         }
         tm.barrier();
@@ -1652,7 +1789,7 @@ void Simulation::step_shares_scheduled() {
       for (int s = 0; s < threads_; ++s) {
         if (s == t) {
           const clock::time_point t0 = clock::now();
-          force_rows<Diag, Implicit>(t);
+          static_forces(ut);
           phase_times_.thread_forces[ut] += seconds(t0);
         }
         tm.barrier();
@@ -1899,10 +2036,12 @@ void Simulation::load(std::istream& in) {
   isa_ = default_kernel_isa();
   size_compact_list();
   fill_pair_meff();
+  // the shares of the run that wrote the checkpoint (its split; a checkpoint of a
+  // session-6 binary on T threads: T shares, the partition it ran with)
+  if (split_.size() < 2) throw std::runtime_error("checkpoint: corrupt share partition");
+  shares_ = static_cast<int>(split_.size() - 1);
   fill_scratch_ranges();
-  scratch_.assign(static_cast<std::size_t>(threads_), {});
-  if (threads_ > 1)
-    for (int t = 0; t < threads_; ++t) scratch_[static_cast<std::size_t>(t)].assign(7 * x_.size(), 0.0);
+  size_share_buffers();
 }
 
 }  // namespace microplast::dem

@@ -146,9 +146,27 @@ struct ThreadTeamHandle {
   ~ThreadTeamHandle();
 };
 
+/// Default number of force shares of a run on threads > 1 (Simulation::set_force_shares;
+/// chosen by measurement, docs/dem_speed.md, session 7).
+inline constexpr int kDefaultForceShares = 16;
+
 class Simulation {
  public:
   Simulation() = default;
+  /// Number of force shares S (call before init(); 0 = the default). The disks are split
+  /// into S shares of about equal numbers of list entries (contiguous stripes of cells);
+  /// each share has its own force buffer for partners in other shares, and the shares'
+  /// buffers are added into the disks in share order. The threads claim shares at run time
+  /// (thread 0 from the first share up, thread 1 from the last down; more threads: in
+  /// ascending order), so a faster core does more of them, but which thread runs a share
+  /// changes no number: the results depend on S only - 1, 2, 3 ... threads with the same S
+  /// give the same results to the last bit (tests/dem/test_speed_paths.cpp).
+  /// S = 1: the single-range pass of one thread (no buffers; the order of every sum as
+  /// before session 7). Default: the environment variable MICROPLAST_DEM_SHARES (1..1024)
+  /// if set, else 1 on one thread and max(kDefaultForceShares, threads) on several.
+  /// A checkpoint keeps S (load() restores it).
+  void set_force_shares(int shares);
+  int force_shares() const { return shares_; }
   /// Particles in packing order (their index is their stable id).
   void init(std::vector<double> x, std::vector<double> y, std::vector<double> r,
             const Box& box, Boundary boundary, const Material& material, double dt,
@@ -251,6 +269,11 @@ class Simulation {
     std::vector<double> thread_integrate, thread_forces, thread_wait;
     std::int64_t steps = 0;
   };
+  /// Force shares (set_force_shares) each thread has computed since init() or load(), and
+  /// their disks, summed over the force passes; with S > 1 the integration of the next step
+  /// follows the same assignment. Always counted (one addition per claimed share).
+  struct ShareCounts { std::vector<std::int64_t> shares, disks; std::int64_t passes = 0; };
+  const ShareCounts& share_counts() const { return share_counts_; }
   void set_profiling(bool on) { profiling_ = on; }
   /// Profiling only (threads > 1, set_profiling(true)): how the threads' shares of a step
   /// run, to separate what concurrency costs from what the partition costs
@@ -262,18 +285,18 @@ class Simulation {
   ///                same partition and buffers, no data moving between cores
   enum class ShareSchedule { concurrent, alternating, one_thread };
   void set_share_schedule(ShareSchedule s) { schedule_ = s; }
-  /// The thread partition of the current neighbour list (threads > 1; diagnostics for
-  /// microplast-dem-bench --profile): per thread its disks, its list entries, the distinct
-  /// disks of other threads its entries reach and the list entries that reach them.
-  /// buffer_span: disks covered by the index ranges of this thread's buffer that the
+  /// The share partition of the current neighbour list (force_shares() > 1; diagnostics
+  /// for microplast-dem-bench --profile): per share its disks, its list entries, the
+  /// distinct disks of other shares its entries reach and the list entries that reach them.
+  /// buffer_span: disks covered by the index ranges of this share's buffer that the
   /// owners add every step (the foreign ranges; >= foreign_disks, the gaps included).
   struct ThreadShare {
     std::size_t first_disk, disks, entries, foreign_disks, foreign_entries, buffer_span;
   };
   std::vector<ThreadShare> thread_shares() const;
-  /// Whether the last rebuild ordered the cells column by column (threads > 1 and a box
-  /// wider than tall: the threads' stripes are cut across the longer side) instead of row
-  /// by row (always on one thread).
+  /// Whether the last rebuild ordered the cells column by column (force_shares() > 1 and a
+  /// box wider than tall: the shares' stripes are cut across the longer side) instead of
+  /// row by row (always with one share).
   bool column_stripes() const { return column_major_; }
   const PhaseTimes& phase_times() const { return phase_times_; }
   /// The thread team (threads > 1, after the first step; false / 0 before): whether its
@@ -294,7 +317,9 @@ class Simulation {
   template <bool Diag>
   void forces_start();
   template <bool Diag, bool Implicit>
-  void force_rows(int t);
+  void force_share(std::size_t s);
+  template <bool Diag, bool Implicit>
+  void force_claimed(int t);
   template <bool Diag, bool Implicit>
   void forces_finish();
   template <bool Diag, bool Implicit>
@@ -319,23 +344,27 @@ class Simulation {
   void integrate();
   struct CellMap { double xc, yc, sx, sy, xlo, xhi, ylo, yhi, lx, ly; };  // periodic cell after the step
   CellMap integrate_plan() const;
-  double integrate_rows(int t, const CellMap& cm);
+  double integrate_share(std::size_t s, const CellMap& cm);
+  double integrate_owned(int t, const CellMap& cm);
   void integrate_finish(const CellMap& cm, double dmax2);
   template <bool Implicit, bool Pending, bool Periodic>
-  double integrate_range(std::size_t begin, std::size_t end, const CellMap& cm);
+  double integrate_range(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm);
   template <bool Implicit, bool Pending, bool Periodic>
-  double integrate_range_isa(std::size_t begin, std::size_t end, const CellMap& cm);
+  double integrate_range_isa(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm);
   template <bool Implicit, bool Pending, bool Periodic>
-  double integrate_range_generic(std::size_t begin, std::size_t end, const CellMap& cm);
+  double integrate_range_generic(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm);
   template <bool Implicit, bool Pending, bool Periodic>
-  MICROPLAST_DEM_TARGET_V3 double integrate_range_v3(std::size_t begin, std::size_t end, const CellMap& cm);
+  MICROPLAST_DEM_TARGET_V3 double integrate_range_v3(std::size_t begin, std::size_t end, std::size_t share,
+                                                     const CellMap& cm);
   template <bool Implicit, bool Pending, bool Periodic>
-  MICROPLAST_DEM_TARGET_V4 double integrate_range_v4(std::size_t begin, std::size_t end, const CellMap& cm);
+  MICROPLAST_DEM_TARGET_V4 double integrate_range_v4(std::size_t begin, std::size_t end, std::size_t share,
+                                                     const CellMap& cm);
   void reduce_scratch();
   void maybe_rebuild();
   double rebuild_strain_margin() const;
   void fill_pair_meff();
   void fill_scratch_ranges();
+  void size_share_buffers();
   void rebuild();
   void size_compact_list();
   // Sums of one force pass over a thread's rows, added to its Measures at the end
@@ -398,7 +427,7 @@ class Simulation {
   std::vector<std::int32_t> row_of_;            // first disk (row) of every entry
   std::vector<double> x0_, y0_;                 // positions at last rebuild
   Box box0_;                                    // box at last rebuild
-  // per-thread scratch
+  // per-share force buffers (shares_ > 1)
   std::vector<std::vector<double>> scratch_;
 
   Box box_;
@@ -411,9 +440,17 @@ class Simulation {
   std::vector<std::int32_t> pos_of_id_;
   std::vector<double> ux_, uy_;                 // displacement since the last rebuild
   double max_disp2_ = 0;
-  std::vector<std::size_t> split_;              // thread row ranges
-  std::vector<std::size_t> foreign_;            // runs [a, b) of the threads' buffers (fill_scratch_ranges)
-  std::vector<std::size_t> foreign_off_;        // thread t's runs: foreign_[foreign_off_[t] .. foreign_off_[t+1])
+  std::vector<std::size_t> split_;              // share row ranges (shares_ + 1 entries)
+  std::vector<std::size_t> foreign_;            // runs [a, b) of the shares' buffers (fill_scratch_ranges)
+  std::vector<std::size_t> foreign_off_;        // share s's runs: foreign_[foreign_off_[s] .. foreign_off_[s+1])
+  // the runs of the other shares' buffers that fall into share s's disks, source share
+  // ascending: incoming_[incoming_off_[s] .. incoming_off_[s+1]) (fill_scratch_ranges)
+  struct IncomingRun { std::size_t source, begin, end; };
+  std::vector<IncomingRun> incoming_;
+  std::vector<std::size_t> incoming_off_;
+  std::vector<int> share_owner_;                // thread that ran share s in the last force pass
+  ShareCounts share_counts_;
+  int shares_ = 1, shares_request_ = 0;
   // per-thread values on cache lines of their own (each thread writes its entry every step)
   struct alignas(64) ThreadDouble { double v = 0; };
   struct alignas(64) ThreadMeasures : Measures {};
