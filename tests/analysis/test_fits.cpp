@@ -15,6 +15,18 @@
 //    m_K = 1 within 0.01 (K = (1+e0) p / kappa), and the hardening slope
 //    h_N = beta (1 + e_start)/(lambda - kappa) within 1.5 % (Cam-clay consistency; K from central differences is 2 % stiff).
 //  - Too few points for the parameters: std::invalid_argument.
+//  - Eq. (7) start = the measured hold (laws.hpp kEq7StartTolerance = 2 %): three
+//    runs from 50, 100, 200 kPa with holds at 50 ... 1000 kPa that all end 1 % below
+//    (and, second case, 1 % above) their targets, Z = N_start (1 + a x^n) from the
+//    measured start, a = 0.0127, n = 0.7 (the s6 values), windowed as the pipeline does:
+//    noise-free, a and n recovered to 1e-9 relative (10 points in the window x <= 4);
+//    with the DEM hold-end row noise (sd 0.0025 on Z, docs/dem_studies/eq7_s6/noise.txt),
+//    seed 3: n 0.633 +- 0.083 covers 0.7, half-width < 0.2 asserted (over seeds 1-200:
+//    covered in 191, half-width < 0.2 in 200). The old rule (nominal start, the hold
+//    below it dropped: 7 points; here = start_tolerance 0, since its first-hold snap
+//    does not apply to holds below target) gives n 0.7014 noise-free (bias 1.4e-3,
+//    > 1e-4 asserted) and, seed 3, n 1.07 +- 0.80 (> 0.5 asserted; > 0.5 in 157 of
+//    seeds 1-200): undetermined, as on the s6 set (n +- 2.37).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -71,8 +83,8 @@ TEST(NonlinearFit, MultistartFindsTheSameOptimumFromAFarGuess) {
   // The same data as N = 3.9 (1 + y): eq. (7) with N_start free recovers n and N_start.
   Eq7Fit e = fit_eq7([&] {
     std::vector<Eq7Point> p;
-    p.push_back({5e3, 5e3, 0.0, 0.0, 3.9, 0});
-    for (std::size_t i = 0; i < x.size(); ++i) p.push_back({5e3, 5e3 * (1 + x[i]), x[i], y[i], 3.9 * (1 + y[i]), 0});
+    p.push_back({5e3, 5e3, 0.0, 0.0, 3.9, 0, 5e3});
+    for (std::size_t i = 0; i < x.size(); ++i) p.push_back({5e3, 5e3 * (1 + x[i]), x[i], y[i], 3.9 * (1 + y[i]), 0, 5e3});
     return p;
   }());
   EXPECT_NEAR(e.pooled["n"], 0.6, e.pooled.ci95_half[1]);
@@ -162,4 +174,74 @@ TEST(Laws, IsotropicCyclesGiveNclElasticityAndConsistentHardening) {
   const double h_expected = c.beta * (1 + e_start) / (c.lambda - c.kappa);
   EXPECT_NEAR(h.value[1], h_expected, 0.015 * h_expected);  // K from central differences: <= 2 % on the elastic part
   std::filesystem::remove_all(dir);
+}
+
+namespace {
+// The hold-end states of isotropic runs from 50, 100 and 200 kPa (one run each,
+// holds at 50 ... 1000 kPa at or above the start), each hold ending at `end_ratio`
+// times its target, Z following eq. (7) from the run's measured start.
+std::vector<Series> eq7_runs(double a, double n, double end_ratio, double sd, std::mt19937_64& rng) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<Series> runs;
+  for (double start : {50e3, 100e3, 200e3}) {
+    Series s;
+    s.file = "synthetic";
+    const double p0 = end_ratio * start, N0 = 2.8 * std::pow(start / 50e3, 0.05);
+    for (double target : {50e3, 100e3, 200e3, 400e3, 700e3, 1000e3}) {
+      if (target < start) continue;
+      const double p = end_ratio * target;
+      s.t.push_back(static_cast<double>(s.t.size()));
+      for (auto* v : {&s.eps_1, &s.eps_3, &s.eps_v, &s.q, &s.eps_v_e}) v->push_back(0.0);
+      for (auto* v : {&s.sigma_1, &s.sigma_3, &s.p}) v->push_back(p);
+      s.e.push_back(0.23);
+      s.Z.push_back(N0 * (1 + a * std::pow((p - p0) / p0, n)) + (sd > 0 ? sd * g(rng) : 0.0));
+    }
+    runs.push_back(std::move(s));
+  }
+  return runs;
+}
+// The adopted eq. (7) fit of the pipeline: every run's groups, common window of x.
+Eq7Fit eq7_adopted(const std::vector<Series>& runs, double start_tolerance) {
+  std::vector<Eq7Point> pts;
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    const double start = runs[r].p.front() > 150e3 ? 200e3 : runs[r].p.front() > 75e3 ? 100e3 : 50e3;
+    const auto q = eq7_points(runs[r], {start}, r, start_tolerance);
+    pts.insert(pts.end(), q.begin(), q.end());
+  }
+  return fit_eq7(eq7_window(pts, eq7_common_x_max(pts)), {0.3, 0.6, 1.0}, 4);
+}
+}  // namespace
+
+TEST(Eq7Start, MeasuredHoldWithinServoAccuracyIsTheStartAboveOrBelowTarget) {
+  const double a = 0.0127, n = 0.7;
+  std::mt19937_64 rng(7);
+  for (double end_ratio : {0.99, 1.01}) {
+    const auto runs = eq7_runs(a, n, end_ratio, 0.0, rng);
+    const auto pts = eq7_points(runs[0], {50e3}, 0);
+    ASSERT_FALSE(pts.empty());
+    EXPECT_DOUBLE_EQ(pts.front().p_start, end_ratio * 50e3);  // the hold, not the nominal 50 kPa
+    EXPECT_EQ(pts.front().x, 0.0);
+    EXPECT_EQ(pts.front().p_nominal, 50e3);
+    const Eq7Fit f = eq7_adopted(runs, kEq7StartTolerance);
+    EXPECT_EQ(f.pooled.n, 10u) << "3 + 3 + 4 points in the window x <= 4";
+    EXPECT_NEAR(f.pooled["a"], a, 1e-9 * a) << end_ratio;
+    EXPECT_NEAR(f.pooled["n"], n, 1e-9 * n) << end_ratio;
+  }
+  // The old rule on the holds below target: the start hold is dropped and the fit biased.
+  const auto low = eq7_runs(a, n, 0.99, 0.0, rng);
+  const Eq7Fit old = eq7_adopted(low, 0.0);
+  EXPECT_EQ(old.pooled.n, 7u);
+  EXPECT_GT(std::fabs(old.pooled["n"] - n), 1e-4);
+}
+
+TEST(Eq7Start, MeasuredHoldDeterminesNAtTheDemHoldNoise) {
+  const double a = 0.0127, n = 0.7, sd = 0.0025;
+  std::mt19937_64 rng(3);
+  const auto runs = eq7_runs(a, n, 0.99, sd, rng);
+  const Eq7Fit f = eq7_adopted(runs, kEq7StartTolerance);
+  EXPECT_LE(f.pooled.ci_low(1), n);
+  EXPECT_GE(f.pooled.ci_high(1), n);
+  EXPECT_LT(f.pooled.ci95_half[1], 0.2);
+  const Eq7Fit old = eq7_adopted(runs, 0.0);
+  EXPECT_GT(old.pooled.ci95_half[1], 0.5) << "old rule n " << old.pooled["n"];
 }

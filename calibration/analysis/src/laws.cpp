@@ -60,8 +60,8 @@ double interp_log(const std::vector<double>& x, const std::vector<double>& y, do
 }
 }  // namespace
 
-std::vector<Eq7Point> eq7_points(const Series& iso, const std::vector<double>& p_starts, double max_ratio) {
-  static int next_group = 0;  // distinct groups across calls (runs)
+std::vector<Eq7Point> eq7_points(const Series& iso, const std::vector<double>& p_starts, std::size_t run,
+                                 double start_tolerance, double max_ratio) {
   const auto idx = loading_branch(iso.p);
   std::vector<double> p, N;
   for (auto i : idx)
@@ -71,18 +71,34 @@ std::vector<Eq7Point> eq7_points(const Series& iso, const std::vector<double>& p
     }
   std::vector<Eq7Point> out;
   if (p.size() < 2) return out;
-  for (double p0 : p_starts) {
-    // a start a little below the first hold (servo within 2 % of its target) is that hold
-    if (p0 < p.front() && p0 >= 0.98 * p.front()) p0 = p.front();
-    if (p0 < p.front() * (1 - 1e-9) || p0 >= p.back()) continue;
-    const double N0 = interp_log(p, N, p0);
-    if (!(N0 > 0)) continue;
-    const int g = next_group++;
-    for (std::size_t k = 0; k < p.size(); ++k) {
-      if (p[k] < p0 * (1 - 1e-9)) continue;
+  for (std::size_t s = 0; s < p_starts.size(); ++s) {
+    const double p_nominal = p_starts[s];
+    // The start is the measured hold within the servo's accuracy of the nominal
+    // p, above or below it: its own state is the x = 0 point of the group. (A
+    // nominal start with the hold ending below it would drop that hold, and the
+    // group's free N_start would then trade off against a: eq7_s6/README.md.)
+    double p0 = p_nominal, N0 = 0;
+    std::size_t first = p.size();
+    for (std::size_t k = 0; k < p.size(); ++k)
+      if (std::fabs(p[k] - p_nominal) <= start_tolerance * p_nominal) {
+        first = k;
+        break;
+      }
+    if (first < p.size()) {
+      p0 = p[first];
+      N0 = N[first];
+    } else {
+      // no hold there: N at the nominal p, interpolated in ln p
+      if (p0 < p.front() || p0 >= p.back()) continue;
+      N0 = interp_log(p, N, p0);
+      first = static_cast<std::size_t>(std::lower_bound(p.begin(), p.end(), p0) - p.begin());
+    }
+    if (p0 >= p.back() || !(N0 > 0)) continue;
+    const int g = static_cast<int>(run * p_starts.size() + s);
+    for (std::size_t k = first; k < p.size(); ++k) {
       const double x = std::max(0.0, (p[k] - p0) / p0);
       if (x > max_ratio) break;
-      out.push_back({p0, p[k], x, (N[k] - N0) / N0, N[k], g});
+      out.push_back({p0, p[k], x, (N[k] - N0) / N0, N[k], g, p_nominal});
     }
   }
   return out;
@@ -128,14 +144,19 @@ Eq7Fit fit_eq7(const std::vector<Eq7Point>& pts, const std::vector<double>& n_gu
     const std::size_t g = static_cast<std::size_t>(std::find(groups.begin(), groups.end(), p.group) - groups.begin());
     f.y.push_back(p.N_x / f.pooled.value[2 + g] - 1.0);
   }
-  std::vector<int> all_groups = groups;
-  for (int g : all_groups) {
+  // per nominal start (every run's group of it together, each with its N_start)
+  std::vector<double> nominal;
+  for (const auto& p : pts)
+    if (std::find(nominal.begin(), nominal.end(), p.p_nominal) == nominal.end()) nominal.push_back(p.p_nominal);
+  for (double s : nominal) {
     std::vector<Eq7Point> sub;
     for (const auto& p : pts)
-      if (p.group == g) sub.push_back(p);
-    if (sub.size() >= std::max<std::size_t>(min_group_points, 4)) {
-      std::vector<int> gg;
-      f.starts.push_back(sub.front().p_start);
+      if (p.p_nominal == s) sub.push_back(p);
+    std::vector<int> gg;
+    for (const auto& p : sub)
+      if (std::find(gg.begin(), gg.end(), p.group) == gg.end()) gg.push_back(p.group);
+    if (sub.size() >= std::max<std::size_t>(min_group_points, 4) + (gg.size() - 1)) {
+      f.starts.push_back(s);
       f.per_start.push_back(fit_set(sub, gg));
     }
   }
@@ -153,7 +174,7 @@ std::vector<Eq7Point> eq7_select_starts(const std::vector<Eq7Point>& pts, const 
   std::vector<Eq7Point> out;
   for (const auto& p : pts)
     for (double s : starts)
-      if (std::fabs(p.p_start - s) <= 1e-6 * s) { out.push_back(p); break; }
+      if (std::fabs(p.p_nominal - s) <= 1e-6 * s) { out.push_back(p); break; }
   return out;
 }
 

@@ -247,7 +247,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     } else {
       starts.push_back(std::max(s.p.front(), iso_p_min));
     }
-    auto pts = eq7_points(s, starts);
+    auto pts = eq7_points(s, starts, k);  // groups numbered per run
     eq7pts.insert(eq7pts.end(), pts.begin(), pts.end());
     iso_runs.push_back(std::move(s));
   }
@@ -270,8 +270,8 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     }
   } else {
     for (const auto& p : eq7pts)
-      if (std::find(adopted_starts.begin(), adopted_starts.end(), p.p_start) == adopted_starts.end())
-        adopted_starts.push_back(p.p_start);
+      if (std::find(adopted_starts.begin(), adopted_starts.end(), p.p_nominal) == adopted_starts.end())
+        adopted_starts.push_back(p.p_nominal);
   }
   const std::vector<Eq7Point> sel = eq7_select_starts(eq7pts, adopted_starts);
   if (sel.size() < 6) throw InputError(mf, "eq7_adopted_starts", "fewer than 6 isotropic loading points from these starting p");
@@ -294,11 +294,13 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   const FitResult pow_law = fit_isotropic_law(ip, iN, p_ref_7);
   const FitResult jam_law = fit_jamming_law(ip, iN, p_ref_7);
   {
-    CsvTable t({"p_start", "p_x", "x", "dNp_over_N", "adopted"});
+    // p_start: the nominal start (manifest p_starts); p_start_measured: the start state (origin of x)
+    CsvTable t({"p_start", "p_x", "x", "dNp_over_N", "adopted", "p_start_measured", "run_group"});
     for (std::size_t i = 0; i < eq7pts.size(); ++i) {
-      const bool in = std::find(adopted_starts.begin(), adopted_starts.end(), eq7pts[i].p_start) != adopted_starts.end() &&
+      const bool in = std::find(adopted_starts.begin(), adopted_starts.end(), eq7pts[i].p_nominal) != adopted_starts.end() &&
                       eq7pts[i].x <= x_win * (1 + 1e-9);
-      t.add_row({eq7pts[i].p_start, eq7pts[i].p_x, eq7pts[i].x, e7_full.y[i], in ? 1.0 : 0.0});
+      t.add_row({eq7pts[i].p_nominal, eq7pts[i].p_x, eq7pts[i].x, e7_full.y[i], in ? 1.0 : 0.0, eq7pts[i].p_start,
+                 static_cast<double>(eq7pts[i].group)});
     }
     write(t, "fig12_eq7_points.csv");
     CsvTable c({"x", "fit", "fit_all_starts_full_range", "paper"});
@@ -322,7 +324,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
       const double p0 = e7_full.starts[i];
       std::vector<double> xs, xsw;
       for (const auto& p : eq7pts)
-        if (p.p_start == p0) { xs.push_back(p.x); if (p.x <= xw_all * (1 + 1e-9)) xsw.push_back(p.x); }
+        if (p.p_nominal == p0) { xs.push_back(p.x); if (p.x <= xw_all * (1 + 1e-9)) xsw.push_back(p.x); }
       const auto& f = e7_full.per_start[i];
       std::size_t w = e7_win_all.starts.size();
       for (std::size_t k = 0; k < e7_win_all.starts.size(); ++k)

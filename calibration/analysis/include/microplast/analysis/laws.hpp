@@ -33,15 +33,29 @@ std::vector<std::size_t> loading_branch(const std::vector<double>& p);
 
 // ---- eq. (7): Delta N_p / N = a ((p_x - p)/p)^n -----------------------------
 struct Eq7Point {
-  double p_start = 0, p_x = 0, x = 0;
-  double y = 0;     ///< (N_x - N_start)/N_start with N_start interpolated from the data
+  double p_start = 0;  ///< p of the start state, the origin of x (the measured hold, or the nominal p interpolated)
+  double p_x = 0, x = 0;
+  double y = 0;     ///< (N_x - N_start)/N_start with N_start the start state's N
   double N_x = 0;   ///< N at p_x
   int group = 0;    ///< one group per (run, starting p)
+  double p_nominal = 0;  ///< the requested starting p (manifest p_starts): selects and labels the start
 };
-/// For each starting p within the loading branch: N at the start (linear
-/// interpolation in ln p), then every later loading point with p_x > p_start.
-std::vector<Eq7Point> eq7_points(const Series& iso, const std::vector<double>& p_starts,
-                                 double max_ratio = 1e9);
+/// Servo accuracy of a DEM hold: a hold ends within this fraction of its target.
+/// The session-6 set (fixed servo, calibration/data/dem/*_5651_s6) ends its holds
+/// 0.5-1.4 % below target (49.32, 98.93, 198.45 kPa ...), session 2's 0.02-1.4 %
+/// above (docs/dem_studies/eq7_s6/README.md, table N1): 2 % covers both.
+inline constexpr double kEq7StartTolerance = 0.02;
+/// The points of eq. (7) from one isotropic run. The loading branch is the
+/// states at or above the running maximum of p, with strictly increasing p.
+/// For each requested starting p (p_nominal): the start is the first loading
+/// state within +- start_tolerance of p_nominal (the measured hold; its p is
+/// the origin of x and it is the group's x = 0 point); if no state is that
+/// close, the start is p_nominal itself with N interpolated in ln p. Then every
+/// later loading state gives x = (p_x - p_start)/p_start, y = N_x/N_start - 1.
+/// Groups are numbered run * p_starts.size() + (index of the start): give
+/// each run of a pooled fit its own `run`.
+std::vector<Eq7Point> eq7_points(const Series& iso, const std::vector<double>& p_starts, std::size_t run = 0,
+                                 double start_tolerance = kEq7StartTolerance, double max_ratio = 1e9);
 /// The fit treats N at the start of each group as a free parameter,
 ///   N_x = N_start,g (1 + a ((p_x - p)/p)^n),
 /// so that the noise of the single measured N at the start is not passed on,
@@ -50,8 +64,8 @@ std::vector<Eq7Point> eq7_points(const Series& iso, const std::vector<double>& p
 struct Eq7Fit {
   FitResult pooled;                    ///< a, n (then N_start of each group) over all starting p
   std::vector<double> y;               ///< Delta N_p / N per point with the fitted N_start of its group
-  std::vector<double> starts;          ///< starting p of each per-start fit
-  std::vector<FitResult> per_start;    ///< a, n for each starting p
+  std::vector<double> starts;          ///< nominal starting p of each per-start fit
+  std::vector<FitResult> per_start;    ///< a, n for each nominal starting p (every run's group of it, pooled)
   std::vector<std::vector<double>> n_starts;  ///< starting guesses tried
 };
 Eq7Fit fit_eq7(const std::vector<Eq7Point>& points,
@@ -59,7 +73,7 @@ Eq7Fit fit_eq7(const std::vector<Eq7Point>& points,
 
 /// The points with x <= x_max (a common window of (p_x - p)/p for every start).
 std::vector<Eq7Point> eq7_window(const std::vector<Eq7Point>& points, double x_max);
-/// The points whose starting p is one of `p_starts` (relative tolerance 1e-6).
+/// The points whose nominal starting p is one of `p_starts` (relative tolerance 1e-6).
 std::vector<Eq7Point> eq7_select_starts(const std::vector<Eq7Point>& points, const std::vector<double>& p_starts);
 /// The largest x reached from every starting p: min over groups of the group's largest x.
 double eq7_common_x_max(const std::vector<Eq7Point>& points);
