@@ -30,6 +30,14 @@
 //    original, `==`.
 //  - Session 6: the buffers' runs cover every foreign partner and little else; pinning the
 //    team to CPUs and the spin length change no number (`==`), bad values are refused.
+//  - Session 7 (force shares claimed at run time): with the same number of shares S, 1, 2
+//    and 3 threads give the same state to the last bit (`==`, state_differences == 0): the
+//    results depend on S only, never on which thread ran a share; each share is computed
+//    exactly once per force pass (share counts: S shares and n disks per pass, summed over
+//    the threads); a checkpoint of a 16-share run resumes bit-identically with its S. Against
+//    the single-range 1-thread pass (S = 1) the shares reorder sums (buffers added after the
+//    own contacts, Love-Weber and wall sums per share): 1e-12 relative, in
+//    TwoThreadsWithFrequentRebuildsEqualOneThread.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -37,6 +45,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -118,7 +127,7 @@ const Held& held() {
 
 Simulation sheared(ForceKernel kernel, Boundary boundary, bool paper_dashpots, int threads, int steps,
                    double skin = 0.00075, KernelIsa isa = KernelIsa::generic,
-                   Simulation::ShareSchedule schedule = Simulation::ShareSchedule::concurrent) {
+                   Simulation::ShareSchedule schedule = Simulation::ShareSchedule::concurrent, int shares = 0) {
   const Held& h = held();
   Material mat;
   if (!paper_dashpots) {  // the benchmark's: explicit, mass-proportional, 0.3 x Table 1
@@ -128,6 +137,7 @@ Simulation sheared(ForceKernel kernel, Boundary boundary, bool paper_dashpots, i
   }
   mat.contact.friction = 0.1;  // more sliding contacts
   Simulation sim;
+  sim.set_force_shares(shares);
   // the level from the start (init() computes the first forces with default_kernel_isa())
   const char* old = std::getenv("MICROPLAST_DEM_ISA");
   const std::string saved = old ? old : "";
@@ -201,15 +211,20 @@ TEST(DemSpeedPaths, VectorisedForcePassEqualsScalarPass) {
 // The neighbour list rebuilt inside the thread team's step on 2 and 3 threads (a skin of
 // 2e-7 m makes a rebuild due every few steps: 32 in 200 steps with walls): the same forces,
 // springs, positions, Love-Weber and wall stresses as one thread to 1e-12 relative
-// (expected: rounding of the split's summation order only - the threads own stripes of
-// cells in another cell order, column by column once the sheared box is wider than tall,
-// and in walls mode each thread adds the wall forces of its own disks).
+// (expected: rounding of the shares' summation order only - the 16 default shares own
+// stripes of cells in another cell order, column by column once the sheared box is wider
+// than tall, their buffers are added after the own contacts, and in walls mode each share
+// adds the wall forces of its own disks). Also 1 thread with 16 shares (`threads` 1 below):
+// the same reordering without any concurrency.
 TEST(DemSpeedPaths, TwoThreadsWithFrequentRebuildsEqualOneThread) {
   for (const Boundary b : {Boundary::walls, Boundary::periodic})
-    for (const int threads : {2, 3}) {
+    for (const int threads : {1, 2, 3}) {
       const int steps = b == Boundary::walls ? 200 : 30;
       const Simulation one = sheared(ForceKernel::scalar, b, true, 1, steps, 2e-7);
-      const Simulation two = sheared(ForceKernel::scalar, b, true, threads, steps, 2e-7);
+      const Simulation two = sheared(ForceKernel::scalar, b, true, threads, steps, 2e-7, KernelIsa::generic,
+                                     Simulation::ShareSchedule::concurrent, threads == 1 ? kDefaultForceShares : 0);
+      ASSERT_EQ(one.force_shares(), 1);
+      ASSERT_EQ(two.force_shares(), kDefaultForceShares);
       SCOPED_TRACE(std::string(to_string(b)) + ", " + std::to_string(threads) + " threads");
       EXPECT_GT(one.rebuilds(), 2);  // measured 32 (walls, 200 steps) and 3 (periodic, 30 steps)
       EXPECT_EQ(one.rebuilds(), two.rebuilds());
@@ -421,10 +436,10 @@ TEST(DemSpeedPaths, BufferRunsCoverTheForeignPartnersAndLittleElse) {
     SCOPED_TRACE(std::to_string(threads) + " threads");
     EXPECT_TRUE(sim.column_stripes());
     const auto shares = sim.thread_shares();
-    ASSERT_EQ(shares.size(), static_cast<std::size_t>(threads));
+    ASSERT_EQ(shares.size(), static_cast<std::size_t>(sim.force_shares()));
     std::size_t foreign = 0;
     for (const auto& sh : shares) {
-      std::cout << threads << " threads: share at " << sh.first_disk << ", " << sh.disks << " disks, foreign "
+      std::cout << threads << " threads, " << sim.force_shares() << " shares: share at " << sh.first_disk << ", " << sh.disks << " disks, foreign "
                 << sh.foreign_disks << ", buffer span " << sh.buffer_span << "\n";
       EXPECT_GE(sh.buffer_span, sh.foreign_disks);
       EXPECT_LE(sh.buffer_span, 3 * sh.foreign_disks);
@@ -508,6 +523,91 @@ TEST(DemSpeedPaths, PinnedAndSpinOptionsChangeNoNumber) {
       ADD_FAILURE() << name << "=" << value << " was accepted";
     } catch (const InputError& e) {
       EXPECT_EQ(e.field(), name);
+    }
+  }
+}
+
+// Session 7: the threads claim the force shares at run time, so which thread computes a
+// share changes from step to step and run to run; the results must not. Expected: with the
+// same number of shares S (16 = the default on several threads, and 5), 1, 2 and 3 threads give the same state to the last bit
+// (state_differences == 0 with `==` on every position, velocity, force, torque, spring,
+// flag and stress), walls and periodic, both dashpot schemes, with a frequent-rebuild skin
+// (rebuilds inside the step: the partition changes under the claims). Each share is
+// computed exactly once per force pass: over the threads the share counts add up to S
+// shares and n disks per pass (a share run twice would double its forces; one skipped
+// would lose them - both also break the equality above).
+TEST(DemSpeedPaths, SharesGiveTheSameStateOnOneTwoAndThreeThreadsBitForBit) {
+  int compared = 0;
+  for (const Boundary b : {Boundary::walls, Boundary::periodic})
+    for (const bool paper : {true, false})
+      for (const int shares : {kDefaultForceShares, 5}) {
+        const int steps = b == Boundary::walls ? 120 : 30;
+        const Simulation ref = sheared(ForceKernel::automatic, b, paper, 1, steps, 2e-7, best_kernel_isa(),
+                                       Simulation::ShareSchedule::concurrent, shares);
+        ASSERT_EQ(ref.force_shares(), shares);
+        ASSERT_GT(ref.measures().contacts, 100);
+        EXPECT_GT(ref.rebuilds(), 2);
+        for (const int threads : {2, 3}) {
+          const Simulation got = sheared(ForceKernel::automatic, b, paper, threads, steps, 2e-7, best_kernel_isa(),
+                                         Simulation::ShareSchedule::concurrent, shares);
+          SCOPED_TRACE(std::string(to_string(b)) + (paper ? " implicit" : " explicit") + ", " +
+                       std::to_string(shares) + " shares, " + std::to_string(threads) + " threads");
+          EXPECT_EQ(got.rebuilds(), ref.rebuilds());
+          EXPECT_EQ(state_differences(ref, got), 0u);
+          const auto& c = got.share_counts();
+          ASSERT_EQ(c.shares.size(), static_cast<std::size_t>(threads));
+          std::int64_t total_shares = 0, total_disks = 0;
+          for (std::size_t t = 0; t < c.shares.size(); ++t) {
+            total_shares += c.shares[t];
+            total_disks += c.disks[t];
+          }
+          EXPECT_EQ(c.passes, steps + 1);  // init's force pass and one per step
+          EXPECT_EQ(total_shares, static_cast<std::int64_t>(shares) * c.passes);
+          EXPECT_EQ(total_disks, static_cast<std::int64_t>(got.size()) * c.passes);
+          ++compared;
+        }
+      }
+  EXPECT_EQ(compared, 16);
+}
+
+// A checkpoint keeps the number of shares: a 2-thread 16-share run saved after 25 steps and
+// loaded into a fresh Simulation (no set_force_shares) continues with 16 shares, and after
+// 25 more steps both are the same to the last bit (state_differences == 0); walls (wall
+// forces per share) with the paper's implicit dashpots and a frequent-rebuild skin.
+TEST(DemSpeedPaths, CheckpointOfASharedRunResumesBitIdentically) {
+  Simulation a = sheared(ForceKernel::automatic, Boundary::walls, true, 2, 25, 2e-7, best_kernel_isa());
+  ASSERT_EQ(a.force_shares(), kDefaultForceShares);
+  std::stringstream buf;
+  a.save(buf);
+  Simulation b;
+  b.load(buf);
+  EXPECT_EQ(b.force_shares(), kDefaultForceShares);
+  a.step(25, true);
+  b.step(25, true);
+  EXPECT_EQ(state_differences(a, b), 0u);
+  EXPECT_EQ(b.steps_done(), 50);
+}
+
+// set_force_shares refuses counts outside 0..1024, MICROPLAST_DEM_SHARES sets the default
+// (a 1-thread run with it set gets that many shares), and a bad value of the variable is an
+// InputError naming it.
+TEST(DemSpeedPaths, ShareCountOptionAndEnvironmentVariable) {
+  Simulation s;
+  EXPECT_THROW(s.set_force_shares(-1), std::invalid_argument);
+  EXPECT_THROW(s.set_force_shares(1025), std::invalid_argument);
+  {
+    ScopedEnv env("MICROPLAST_DEM_SHARES", "7");
+    const Simulation got = sheared(ForceKernel::automatic, Boundary::periodic, false, 1, 2, 0.00075, best_kernel_isa());
+    EXPECT_EQ(got.force_shares(), 7);
+  }
+  const ScopedEnv keep_isa("MICROPLAST_DEM_ISA", std::getenv("MICROPLAST_DEM_ISA") ? std::getenv("MICROPLAST_DEM_ISA") : "auto");
+  for (const char* bad : {"0", "x", "2000"}) {
+    ScopedEnv env("MICROPLAST_DEM_SHARES", bad);
+    try {
+      (void)sheared(ForceKernel::automatic, Boundary::periodic, false, 1, 1, 0.00075, best_kernel_isa());
+      ADD_FAILURE() << "MICROPLAST_DEM_SHARES=" << bad << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.field(), "MICROPLAST_DEM_SHARES");
     }
   }
 }

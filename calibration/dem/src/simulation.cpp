@@ -714,19 +714,22 @@ void Simulation::fill_scratch_ranges() {
   incoming_.clear();
   incoming_off_.assign(T + 1, 0);
   if (T < 2) return;
-  std::vector<char> hit(x_.size(), 0);
+  // (the partners of each share sorted, not a scan over all disks per share: the cost per
+  // rebuild stays O(list entries) whatever S)
+  std::vector<std::size_t> partners;
   for (std::size_t t = 0; t < T; ++t) {
     const std::size_t lo = split_[t], hi = split_[t + 1];
-    std::fill(hit.begin(), hit.end(), 0);
+    partners.clear();
     for (std::size_t i = lo; i < hi; ++i)
       for (std::int32_t k = row_[i]; k < row_[i + 1]; ++k) {
         const std::size_t j = static_cast<std::size_t>(col_[static_cast<std::size_t>(k)]);
-        if (j < lo || j >= hi) hit[j] = 1;
+        if (j < lo || j >= hi) partners.push_back(j);
       }
+    std::sort(partners.begin(), partners.end());
+    partners.erase(std::unique(partners.begin(), partners.end()), partners.end());
     std::size_t open_a = 0, last = 0;
     bool open = false;
-    for (std::size_t j = 0; j < hit.size(); ++j) {
-      if (!hit[j]) continue;
+    for (const std::size_t j : partners) {
       if (open && j - last <= kRunGap && !(last < lo && j >= hi)) { last = j; continue; }
       if (open) { foreign_.push_back(open_a); foreign_.push_back(last + 1); }
       open = true; open_a = j; last = j;
