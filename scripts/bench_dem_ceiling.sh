@@ -6,7 +6,9 @@
 # speed-up = alone / 2 threads. Prints per-round lines and medians. Every run also records
 # its step times (microplast-dem-bench --step-times): per run the median step in ns per
 # particle-step and the stall excess (share of the wall time spent in steps longer than 2x
-# the median, beyond the median) - how much of each result is descheduled-vCPU stalls.
+# the median, beyond the median) - how much of each result is descheduled-vCPU stalls - and,
+# for the 2-thread run, the force shares thread 0 took per step and its fraction of the disks
+# (session 7: the threads claim shares at run time, the faster vCPU should take more).
 #
 #   scripts/bench_dem_ceiling.sh [build-dir]
 # Environment: ROUNDS [3]  NSTEPS [20000]  WARMUP [2000]  OUTDIR [/tmp/microplast-dem-ceiling]
@@ -24,9 +26,10 @@ run() {  # threads log -> ns per particle-step
   "$bench" "$packing" "$NSTEPS" --threads "$1" --warmup "$WARMUP" --step-times > "$OUTDIR/$2.log"
   tail -n 1 "$OUTDIR/$2.log" | sed 's/^ns_per_particle_step=//'
 }
-stalls() {  # log -> median ns/stall excess
+stalls() {  # log -> median ns/stall excess[/t0:shares per step/disk fraction of thread 0 (2 threads)]
   awk '/^step_times median_ns/ {for (i=1;i<=NF;i++) {split($i,kv,"="); if (kv[1]=="median_ns_per_particle_step") m=kv[2]; if (kv[1]=="stall_excess_fraction") e=kv[2]}}
-       END {printf "%.2f/%.3f", m, e}' "$OUTDIR/$1.log"
+       /^shares=/ {for (i=1;i<=NF;i++) {split($i,kv,"="); if (kv[1]=="thread0_shares_per_pass") s0=kv[2]; if (kv[1]=="thread0_disk_fraction") f0=kv[2]}}
+       END {printf "%.2f/%.3f", m, e; if (s0 != "" && f0 != 1) printf "/t0:%s/%s", s0, f0}' "$OUTDIR/$1.log"
 }
 median() { tr ' ' '\n' | grep -v '^$' | sort -g | awk '{v[NR]=$1} END{print v[int((NR+1)/2)]}'; }
 echo "ceiling: $bench, $NSTEPS steps (warm-up $WARMUP), load at start $(cut -d' ' -f1-3 /proc/loadavg)"

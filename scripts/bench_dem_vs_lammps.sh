@@ -125,6 +125,7 @@ for r in $(seq 1 "$ROUNDS"); do
   g1=""; g2=""
   if [ "$GENERIC" = 1 ]; then g1=$(ours_ns 1 "$r" "$bench" generic generic); g2=$(ours_ns 2 "$r" "$bench" generic generic); fi
   echo "round $r (load $load): lammps_1rank=$l1 microplast_1thread=$d1 microplast_2threads=$d2 ${l2:+lammps_2ranks=$l2 }${p1:+peer_1thread=$p1 peer_2threads=$p2 }${g1:+generic_1thread=$g1 generic_2threads=$g2 }ns/particle-step"
+  echo "round $r shares of the 2-thread run: $(grep '^shares=' "dem_t2_r$r.log" | sed 's/ (share_counts.*//')${p1:+; peer: $(grep -c '^shares=' "peer_t2_r$r.log" >/dev/null && grep '^shares=' "peer_t2_r$r.log" | sed 's/ (share_counts.*//' || echo 'one fixed half per thread')}"
   echo "round $r ratios: lammps/microplast_1thread=$(ratio "$l1" "$d1") speedup_1_to_2=$(ratio "$d1" "$d2")${p1:+ peer/microplast_1thread=$(ratio "$p1" "$d1") peer/microplast_2threads=$(ratio "$p2" "$d2") peer_speedup=$(ratio "$p1" "$p2")}${g1:+ lammps/generic_1thread=$(ratio "$l1" "$g1") generic_speedup=$(ratio "$g1" "$g2") generic/microplast_1thread=$(ratio "$g1" "$d1")}"
   L1="$L1 $l1"; D1="$D1 $d1"; D2="$D2 $d2"; L2="$L2 $l2"; P1="$P1 $p1"; P2="$P2 $p2"; G1="$G1 $g1"; G2="$G2 $g2"
 done
