@@ -15,6 +15,15 @@
 //    m_K = 1 within 0.01 (K = (1+e0) p / kappa), and the hardening slope
 //    h_N = beta (1 + e_start)/(lambda - kappa) within 1.5 % (Cam-clay consistency; K from central differences is 2 % stiff).
 //  - Too few points for the parameters: std::invalid_argument.
+//  - Unloading branches start at the hold end of the stage the unloading leaves: a
+//    staged series (virgin e = e_N - lambda ln p, exactly elastic e = e(p_c) + kappa ln(p_c/p)
+//    below the largest p so far) with cycles 100 -> 50, 400 -> 200 kPa (its loading step
+//    overshoots to 424 kPa, dips to 376 and ends its hold at 400) and 1000 -> 500 kPa,
+//    each unloading undershooting to 0.45 of its hold: 3 of 3 branches, with and without
+//    the stage column, p_max = the hold end, kappa_e = kappa and K_2d = p_mean (1+e0)/kappa
+//    to 1e-9 relative. The old rule (start only at the running maximum) found 2 of 3: its
+//    walk from the 424 kPa overshoot row ends at the 376 kPa dip (drop 11 % < 20 %), and the
+//    unloading from 400 kPa never starts at the running maximum (s6's 1000 -> 500 kPa cycle).
 //  - Eq. (7) start = the measured hold (laws.hpp kEq7StartTolerance = 2 %): three
 //    runs from 50, 100, 200 kPa with holds at 50 ... 1000 kPa that all end 1 % below
 //    (and, second case, 1 % above) their targets, Z = N_start (1 + a x^n) from the
@@ -244,4 +253,65 @@ TEST(Eq7Start, MeasuredHoldDeterminesNAtTheDemHoldNoise) {
   EXPECT_LT(f.pooled.ci95_half[1], 0.2);
   const Eq7Fit old = eq7_adopted(runs, 0.0);
   EXPECT_GT(old.pooled.ci95_half[1], 0.5) << "old rule n " << old.pooled["n"];
+}
+
+namespace {
+// An isotropic DEM-like series with stages: virgin e = e_N - lambda ln(p/1 kPa),
+// elastic e = e(p_c) + kappa ln(p_c/p) below the largest p reached so far (p_c),
+// so every unloading branch below p_c is exactly elastic.
+struct StagedIsotropic {
+  double e_N = 0.30, lambda = 0.008, kappa = 0.002;
+  double p_c = 0;
+  Series s;
+  double stage = 0;
+  void row(double p) {
+    p_c = std::max(p_c, p);
+    const double e = e_N - lambda * std::log(p_c / 1e3) + kappa * std::log(p_c / p);
+    s.t.push_back(static_cast<double>(s.t.size()));
+    for (auto* v : {&s.eps_1, &s.eps_3, &s.eps_v, &s.q}) v->push_back(0.0);
+    for (auto* v : {&s.sigma_1, &s.sigma_3, &s.p}) v->push_back(p);
+    s.e.push_back(e);
+    s.Z.push_back(3.0);
+    s.eps_v_e.push_back((s.e.front() - e) / (1 + s.e.front()));
+    s.stage.push_back(stage);
+  }
+  // one stage: the rows p_target * f for f in `shape`
+  void step(double target, std::initializer_list<double> shape) {
+    for (double f : shape) row(target * f);
+    stage += 1;
+  }
+};
+}  // namespace
+
+TEST(UnloadBranches, StartAtTheHoldEndOfTheStageTheUnloadingLeavesEvenAfterAnOvershoot) {
+  StagedIsotropic d;
+  const std::initializer_list<double> load = {0.6, 0.9, 1.0, 1.0}, overshoot = {0.7, 1.06, 0.94, 0.97, 1.0, 1.0},
+                                      unload = {0.75, 0.55, 0.45, 0.47, 0.49, 0.5};  // undershoot below the hold
+  d.step(20e3, load);
+  d.step(50e3, load);
+  d.step(100e3, load);
+  d.step(100e3, unload);  // unload 100 -> 50 kPa
+  d.step(100e3, load);    // reload
+  d.step(200e3, load);
+  d.step(400e3, overshoot);  // the loading step's overshoot row (1.06) is the running maximum
+  d.step(400e3, unload);     // unload 400 -> 200 kPa from the hold end
+  d.step(400e3, load);
+  d.step(1000e3, load);
+  d.step(1000e3, unload);  // unload 1000 -> 500 kPa
+  d.step(1000e3, load);
+  const double e0 = d.s.e.front();
+  const std::vector<double> p_max = {100e3, 400e3, 1000e3}, p_min = {45e3, 180e3, 450e3};
+  Series rows = d.s;  // the same series without the stage column: any row followed by a drop may begin
+  rows.stage.clear();
+  for (const Series* s : {&d.s, &rows}) {
+    const auto br = unload_branches(*s);
+    ASSERT_EQ(br.size(), 3u) << (s->stage.empty() ? "no stage column" : "stages");
+    for (std::size_t k = 0; k < br.size(); ++k) {
+      EXPECT_DOUBLE_EQ(br[k].p_max, p_max[k]);
+      EXPECT_NEAR(br[k].p_min, p_min[k], 1e-9 * p_min[k]);
+      EXPECT_NEAR(br[k].kappa_e, d.kappa, 1e-9 * d.kappa);
+      const double K = std::sqrt(p_max[k] * p_min[k]) * (1 + e0) / d.kappa;  // dp/d eps_v at the geometric-mean p
+      EXPECT_NEAR(br[k].K_2d, K, 1e-9 * K);
+    }
+  }
 }

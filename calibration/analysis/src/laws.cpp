@@ -21,10 +21,13 @@ Series series_from_table(const CsvTable& t, const std::string& file) {
       throw InputError(file, name, "column is missing (docs/csv_schema.md core + DEM columns)");
   std::vector<std::size_t> idx;
   for (const auto& [name, dst] : cols) (void)dst, idx.push_back(t.column_index(name));
+  const bool has_stage = t.has_column("stage");
+  const std::size_t i_stage = has_stage ? t.column_index("stage") : 0;
   for (std::size_t r = 0; r < t.n_rows(); ++r) {
     const auto& row = t.row(r);
     if (!(row[idx[6]] > 0)) { ++s.dropped; continue; }
     for (std::size_t k = 0; k < idx.size(); ++k) cols[k].second->push_back(row[idx[k]]);
+    if (has_stage) s.stage.push_back(row[i_stage]);
   }
   if (s.size() < 3)
     throw InputError(file, "p", "need at least 3 rows with p > 0 (compression positive), got " + std::to_string(s.size()));
@@ -276,11 +279,14 @@ FitResult fit_isotropic_law(const std::vector<double>& p, const std::vector<doub
 std::vector<UnloadBranch> unload_branches(const Series& s, double min_drop) {
   std::vector<UnloadBranch> out;
   const std::size_t n = s.size();
+  const bool staged = s.stage.size() == n;
   std::size_t i = 0;
-  double running_max = s.p[0];
   while (i + 1 < n) {
-    running_max = std::max(running_max, s.p[i]);
-    if (s.p[i] >= running_max && s.p[i + 1] < s.p[i]) {
+    // the hold end the unloading leaves: the last row of a stage (any row
+    // without stages) followed by a lower p; not the running maximum, which
+    // after a loading step's overshoot is a row inside the hold
+    const bool stage_end = !staged || s.stage[i + 1] != s.stage[i];
+    if (stage_end && s.p[i + 1] < s.p[i]) {
       // the next minimum: walk on while p stays within 5 % of its running
       // minimum (servo-controlled DEM unloading is not monotone row by row)
       std::size_t j = i + 1, jmin = i + 1;

@@ -20,11 +20,14 @@ struct Series {
   /// with e_0 the first row: immune to strain resets between DEM stages; used
   /// by the isotropic analyses (elasticity, plastic strain).
   std::vector<double> eps_v_e;
+  /// The DEM `stage` column (docs/csv_schema.md) when the table has one, else empty:
+  /// unload_branches starts a branch at the last row of a stage.
+  std::vector<double> stage;
   std::size_t dropped = 0;  ///< rows with p <= 0 (loose gas before jamming) left out
   std::size_t size() const { return t.size(); }
 };
 /// Extracts and checks the columns (t, eps_1, eps_3, eps_v, sigma_1, sigma_3,
-/// p, q, e, coordination); throws InputError naming the file and the column.
+/// p, q, e, coordination; stage if present); throws InputError naming the file and the column.
 /// Rows with p <= 0 (an unjammed specimen during preparation) are dropped.
 Series series_from_table(const CsvTable& table, const std::string& file);
 
@@ -125,8 +128,13 @@ struct UnloadBranch {
   double N_max = 0, eps_v_max = 0, e_max = 0;
   std::vector<double> tangent_p, tangent_K;  ///< dp/d eps_v by central differences inside the branch
 };
-/// Unloading branches: a reversal from a running maximum followed by a drop of
-/// p by at least `min_drop` (relative).
+/// Unloading branches. A branch begins at the last row of a stage (with no
+/// `stage` column: any row) whose next row has a lower p: the hold end the
+/// unloading leaves, not a running maximum (a loading step's overshoot row
+/// is the running maximum but not where the unloading starts). It runs while
+/// p stays within 5 % of its running minimum and below the start, and ends at
+/// that minimum, where the reload begins; kept if p dropped by at least
+/// `min_drop` (relative) over at least 3 rows.
 std::vector<UnloadBranch> unload_branches(const Series& s, double min_drop = 0.2);
 
 struct Elasticity {
