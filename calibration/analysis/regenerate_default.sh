@@ -6,6 +6,7 @@
 #   calibration/data/default_calibration.json + calibration/data/fits/
 #
 #   calibration/analysis/regenerate_default.sh [--build DIR] [--disks N] [--set TAG] [--work DIR] [--dry-run] [--manifest-only] [--dem-dir DIR]
+#                                              [--extra-isotropic DIR]...
 #
 # --disks selects the committed data set: calibration/data/dem/isotropic_<N>/
 # (isotropic 5 kPa -> 1 MPa with holds and unload-reload cycles) and
@@ -16,6 +17,10 @@
 # DEM runs themselves are documented in docs/dem.md (microplast-dem presets
 # 'isotropic' and 'shear_p<kPa>'), and take hours at 5651 disks on 2 cores.
 # --dry-run writes the manifest and the fit into --work without installing.
+# --extra-isotropic DIR (repeatable) adds DIR/isotropic.timeseries.csv (another seed of the isotropic preset
+# at the same disk count, e.g. calibration/data/dem/isotropic_5651_s7_seed2) to the manifest's isotropic list:
+# eq. (7) pools its hold ends with those of the set's own run (one N_start per run and start); elasticity,
+# hardening and the NCL stay from the set's run ('cycles').
 # --manifest-only writes only the manifest it would fit (--work/inputs/manifest.json): no fit, no
 # install, no microplast-calibrate needed.
 # A warning goes to stderr when the adopted eq. (7) fit has a single start pressure (a set with
@@ -31,6 +36,7 @@ set_suffix=""
 install=1
 manifest_only=0
 dem_dir=""
+extra_iso=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) build=$(cd "$2" && pwd); shift 2 ;;
@@ -40,8 +46,10 @@ while [ $# -gt 0 ]; do
     --dry-run) install=0; shift ;;
     --manifest-only) install=0; manifest_only=1; shift ;;
     --dem-dir) dem_dir=$(cd "$2" && pwd); shift 2 ;;  # DEM data sets elsewhere (regenerate_from_scratch.sh)
+    --extra-isotropic) [ -f "$2/isotropic.timeseries.csv" ] || { echo "--extra-isotropic $2: no isotropic.timeseries.csv there" >&2; exit 2; }
+                       extra_iso+=("$(cd "$2" && pwd)"); shift 2 ;;
     --skip-dem) shift ;;  # accepted for compatibility: no DEM is ever run here
-    *) echo "unknown option $1 (options: --build DIR --disks N --set TAG --work DIR --dry-run --manifest-only --dem-dir DIR)" >&2; exit 2 ;;
+    *) echo "unknown option $1 (options: --build DIR --disks N --set TAG --work DIR --dry-run --manifest-only --dem-dir DIR --extra-isotropic DIR)" >&2; exit 2 ;;
   esac
 done
 cal="$build/calibration/analysis/microplast-calibrate"
@@ -60,9 +68,10 @@ in="$work/inputs"
 [ "$install" = 1 ] && in="$data/fits/inputs"
 mkdir -p "$work" "$in"
 rm -f "$in"/*
-python3 - "$dem" "$in" "$disks" "$set_suffix" <<'PY'
+python3 - "$dem" "$in" "$disks" "$set_suffix" "${extra_iso[@]}" <<'PY'
 import glob, json, os, re, sys
 dem, inp, disks, sfx = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4]
+extra = sys.argv[5:]
 rel = lambda p: os.path.relpath(p, inp)
 
 def stages(series):
@@ -78,6 +87,13 @@ m = {"source": "dem", "seed": 1, "disks": disks, "p_ref": 50e3, "iso_p_min": 5e3
                     "p_starts": [5e3, 20e3, 50e3, 100e3, 200e3]}],
      "cycles": {"series": rel(iso), "stages": names, "reduce": "stage_end"},
      "shear": []}
+# further isotropic runs (other seeds): eq. (7) only
+for d in extra:
+    ts = f"{d}/isotropic.timeseries.csv"
+    if os.path.exists(f"{d}/commit.txt") is False:
+        print(f"warning: {d} has no commit.txt (provenance)", file=sys.stderr)
+    m["isotropic"].append({"series": rel(ts), "stages": [s for s in stages(ts) if s != "prep"], "reduce": "stage_end",
+                           "p_starts": m["isotropic"][0]["p_starts"]})
 ps = []
 for d in sorted(glob.glob(f"{dem}/shear_p*_{disks}{sfx}"), key=lambda d: int(re.search(r"shear_p(\d+)_", d).group(1))):
     kp = int(re.search(r"shear_p(\d+)_", d).group(1))
@@ -121,6 +137,8 @@ if not m["shear"]:
     raise SystemExit(f"no shear runs with snapshots for {disks} disks")
 m["scenario"] = (f"microplast-dem presets 'isotropic' and 'shear_p<kPa>', {disks} disks between walls, seed 1 "
                  f"(calibration/data/dem/*_{disks}{sfx}); constant-p shearing at " + ", ".join(map(str, ps)) + " kPa")
+if extra:
+    m["scenario"] += "; eq. (7) also from the isotropic runs " + ", ".join(os.path.relpath(d, dem) for d in extra)
 if disks != 5651:
     m["notes"] = f"DEM specimens of {disks} disks, not the paper's 5651 (calibration/data/fits/README.md)."
 json.dump(m, open(f"{inp}/manifest.json", "w"), indent=1)
