@@ -1037,24 +1037,36 @@ template <bool Diag, bool Implicit, bool Periodic, bool Split>
     ContactHistory& h = H[k];
     const ContactForce f = linear_contact_force(rs - d, closing, vt, en, es, cp, dt, h);
     const double Fx = f.f_n * nx + f.f_t * tx, Fy = f.f_n * ny + f.f_t * ty;
-    const ForceTargets J = targets_of<Split>(j, lo, span, own, scratch, np);
     fx[i] -= Fx;
     fy[i] -= Fy;
-    J.fx[j] += Fx;
-    J.fy[j] += Fy;
     tq[i] -= ri * f.f_t;
-    J.tq[j] -= rj * f.f_t;
+    // P = eta_n n n^T + 2 eta_s t t^T (tangential part only while the dashpot acts)
+    const double ps = Implicit ? (h.sliding ? 0.0 : 2 * es) : 0.0;
+    const double pxx = en * nx * nx + ps * tx * tx, pyy = en * ny * ny + ps * ty * ty;
+    const double pxy = (en - ps) * nx * ny;
     if constexpr (Implicit) {
-      // P = eta_n n n^T + 2 eta_s t t^T (tangential part only while the dashpot acts)
-      const double ps = h.sliding ? 0.0 : 2 * es;
-      const double pxx = en * nx * nx + ps * tx * tx, pyy = en * ny * ny + ps * ty * ty;
-      const double pxy = (en - ps) * nx * ny;
-      pd[i] += pxx; J.pxx[j] += pxx;
-      py[i] += pyy; J.pyy[j] += pyy;
-      pxyv[i] += pxy; J.pxy[j] += pxy;
+      pd[i] += pxx;
+      py[i] += pyy;
+      pxyv[i] += pxy;
       pr[i] += ps * ri * ri;
-      J.pr[j] += ps * rj * rj;
     }
+    // disk j: the same additions into the shared arrays or, for a partner of another share,
+    // into this share's buffer - a branch, not a select of the target pointers: it goes the
+    // same way for ~97 % of the contacts (session 7: the selects cost ~12 instructions per
+    // contact in the split pass)
+    auto add_j = [&](const ForceTargets& J) {
+      J.fx[j] += Fx;
+      J.fy[j] += Fy;
+      J.tq[j] -= rj * f.f_t;
+      if constexpr (Implicit) {
+        J.pxx[j] += pxx;
+        J.pyy[j] += pyy;
+        J.pxy[j] += pxy;
+        J.pr[j] += ps * rj * rj;
+      }
+    };
+    if (!Split || j - lo < span) add_j(own);
+    else add_j(targets_of<Split>(j, lo, span, own, scratch, np));
     sums.add_love_weber(dx, dy, Fx, Fy, h.sliding);
     if constexpr (Diag)
       diagnose_contact(sums, DiagnosticContact{static_cast<std::size_t>(k), i, j, f.f_n, f.f_t, dx, dy, nx, ny,
@@ -1170,22 +1182,30 @@ template <bool Diag, bool Implicit, bool Periodic, bool Split>
   for (std::size_t c = 0; c < m; ++c) {
     const std::size_t i = static_cast<std::size_t>(AI[c]), j = static_cast<std::size_t>(AJ[c]);
     const double Fx = AFX[c], Fy = AFY[c], ft = AFT[c];
-    const ForceTargets J = targets_of<Split>(j, lo, span, own, scratch, np);
     fx[i] -= Fx;
     fy[i] -= Fy;
-    J.fx[j] += Fx;
-    J.fy[j] += Fy;
     const double ri = R[i], rj = R[j];
     tq[i] -= ri * ft;
-    J.tq[j] -= rj * ft;
     if constexpr (Implicit) {
-      const double pxx = APXX[c], pyy = APYY[c], pxy = APXY[c], ps = APS[c];
-      pd[i] += pxx; J.pxx[j] += pxx;
-      py[i] += pyy; J.pyy[j] += pyy;
-      pxyv[i] += pxy; J.pxy[j] += pxy;
-      pr[i] += ps * ri * ri;
-      J.pr[j] += ps * rj * rj;
+      pd[i] += APXX[c];
+      py[i] += APYY[c];
+      pxyv[i] += APXY[c];
+      pr[i] += APS[c] * ri * ri;
     }
+    // disk j: shared arrays or this share's buffer, by a branch (as contact_pass_scalar)
+    auto add_j = [&](const ForceTargets& J) {
+      J.fx[j] += Fx;
+      J.fy[j] += Fy;
+      J.tq[j] -= rj * ft;
+      if constexpr (Implicit) {
+        J.pxx[j] += APXX[c];
+        J.pyy[j] += APYY[c];
+        J.pxy[j] += APXY[c];
+        J.pr[j] += APS[c] * rj * rj;
+      }
+    };
+    if (!Split || j - lo < span) add_j(own);
+    else add_j(targets_of<Split>(j, lo, span, own, scratch, np));
     const std::size_t k = static_cast<std::size_t>(AK[c]);
     const std::uint32_t sliding = ASL[c] != 0.0 ? 1u : 0u;
     H[k] = ContactHistory{AS[c], sliding, 1u};
