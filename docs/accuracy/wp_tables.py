@@ -3,6 +3,7 @@
 (wp_<model>_<path>.csv written by `microplast-accuracy material-point --only wp`):
 
   python3 docs/accuracy/wp_tables.py microstructural    # or mcc; prints the table(s)
+  python3 docs/accuracy/wp_tables.py mcc DIR            # the CSVs of another folder (a rerun into /tmp)
 
 CSVs with the *_continuum columns (session 5 on): the first table is the
 host asking for the consistent tangent (the UMAT contract); a second table
@@ -12,8 +13,8 @@ noise and are not repeated).
 """
 import csv, math, os, sys
 
-here = os.path.dirname(os.path.abspath(__file__))
 model = sys.argv[1]
+here = sys.argv[2] if len(sys.argv) > 2 else os.path.dirname(os.path.abspath(__file__))
 names = {0: "implicit", 1: "explicit", 2: "forward Euler"}
 paths = ("constant_p", "constant_sigma3", "cyclic", "isotropic")
 

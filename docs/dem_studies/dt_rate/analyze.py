@@ -95,12 +95,12 @@ def ci(node, key):
     return v.get("value"), lo, hi
 
 
-def fit_a(build, dem_dir, work):
+def fit_a(build, dem_dir, work, disks=1500):
     os.makedirs(os.path.dirname(work), exist_ok=True)
     log = work + ".log"
     with open(log, "w") as f:
         r = subprocess.run([os.path.join(ROOT, "calibration/analysis/regenerate_default.sh"), "--build", build,
-                            "--dry-run", "--dem-dir", dem_dir, "--work", work, "--disks", "1500"],
+                            "--dry-run", "--dem-dir", dem_dir, "--work", work, "--disks", str(disks)],
                            stdout=f, stderr=subprocess.STDOUT)
     cal = os.path.join(work, "out", "calibration.json")
     if r.returncode != 0 or not os.path.exists(cal):

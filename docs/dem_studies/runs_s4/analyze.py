@@ -7,7 +7,8 @@ shear summary (summarize.py, 0.5 % window) of every preset run of run_preset.sh 
 
 For each RUN_ROOT/<run>/ (shear_p50_<N>_s<seed>, isotropic_<N>_s<seed>, ...):
   - copies <name>.timeseries.csv and <name>.elgp.csv to DIR/<run>/ (small files; the
-    contact snapshots stay in RUN_ROOT),
+    contact snapshots stay in RUN_ROOT; files that are symbolic links, e.g. to a committed data set,
+    are not copied),
   - DIR/prep_wall.csv: disks, seed, overshoot = largest row mean stress of the preparation stage once the
     approach has started (e <= 0.35; before it the wall stress is the kinetic pressure of the gas),
     e0, Z at the end of the 5 kPa hold, preparation steps, CPU share of the preparation (CPU of the run
@@ -46,7 +47,7 @@ for d in sorted(glob.glob(os.path.join(root, '*'))):
     el = os.path.join(d, name + '.elgp.csv')
     os.makedirs(os.path.join(here, run), exist_ok=True)
     for f in (ts, el):
-        if os.path.exists(f):
+        if os.path.exists(f) and not os.path.islink(f):  # a linked file is committed data elsewhere
             shutil.copyfile(f, os.path.join(here, run, os.path.basename(f)))
     for f in ('time.txt', 'commit.txt'):
         if os.path.exists(os.path.join(d, f)):
