@@ -58,6 +58,7 @@ set termoption noenhanced
 array T[{len(summary)}] = [{titles}]
 set multiplot layout 1,2 title 'isotropic preset at the fixed servo: loading holds 5 kPa -> 1 MPa, by specimen size and seed'
 set logscale x
+set xrange [3:2000]
 set grid
 set key bottom left font ',9'
 set xlabel 'p [kPa]'
