@@ -182,12 +182,28 @@ TEST(Parameters, OutOfBoundsMissingOrUnknownParametersAreRejectedByName) {
 }
 
 // Forward Euler has no error control, but it must not fail silently
-// (issue 7: the failure maps found |f| up to 27 reported as converged).
-// Expected, for every model: a plastic forward-Euler step that ends with
-// |f(sigma, p_x)| > 1e-6 (the drift tolerance) is converged_unreliable with
-// 0.1 <= ratio < 1; a step reported converged ends on the surface within it.
-TEST(Robustness, ForwardEulerFlagsDriftOffTheSurface) {
-  int flagged = 0;
+// (issue 7: the failure maps found |f| up to 27 reported as converged), and
+// since session 7 it corrects its drift (return_mapping.hpp, correct_drift)
+// so that the next call starts on the surface. Its error indicator is the
+// step's own drift before the correction, |f| / (|df/dsigma| p), or the
+// stress the tip fade's W-step changed over p, whichever is larger; above
+// 1e-2 the step is flagged. Expected, for every model, from the tip
+// (isotropic 100 kPa, on the surface) with increments of 1e-6, 1e-4, 1e-2:
+//  * every successful plastic step ends on the updated surface:
+//    |f(sigma, p_x)| <= 1e-10 (the default yield tolerance, the correction's
+//    target; measured <= 3.2e-11);
+//  * a step reported converged is within 3e-2 in |sigma| of explicit
+//    substepping at STOL 1e-8 (a one-step method's error is about its
+//    indicator: 1e-2, 3x for the first-order distance against the error);
+//    a flagged step has 0.1 <= ratio < 1;
+//  * a 1 % strain step from the tip is flagged or fails safely for the
+//    microstructural cases, never reported converged (uncorrected |f|
+//    22-24; with the W-step, micro-dilatancy/3d drifts by less than 1e-2,
+//    but its error is 0.21: the W-step term flags it).
+// Without the correction the first expectation fails (uncorrected |f| 1e-4
+// .. 24); with the drift alone as indicator the second and third do.
+TEST(Robustness, ForwardEulerCorrectsItsDriftAndFlagsLargeDrift) {
+  int flagged = 0, converged_plastic = 0;
   for (const Case& c : all_cases()) {
     if (c.model == std::string("linear_elastic")) continue;
     const auto m = make_model(c.model, c.parameters);
@@ -200,19 +216,35 @@ TEST(Robustness, ForwardEulerFlagsDriftOffTheSurface) {
       IntegrationOptions o;
       o.integrator = IntegratorKind::forward_euler;
       const Result r = m->integrate(ic.stress, st, de, o);
-      ASSERT_TRUE(is_success(r.status)) << c.label << " " << mag;
+      if (!is_success(r.status)) {  // fails safely: start state, smaller step
+        EXPECT_EQ(r.stress, ic.stress) << c.label << " " << mag;
+        EXPECT_LT(r.suggested_step_ratio, 1.0) << c.label << " " << mag;
+        EXPECT_EQ(mag, 1e-2) << c.label << ": only the 1 % step may fail";
+        continue;
+      }
       if (!r.plastic) continue;
-      const double f = m->yield_value(r.stress, r.state);
+      EXPECT_LE(std::abs(m->yield_value(r.stress, r.state)), 1e-10) << c.label << " " << mag;
       if (r.status == Status::converged) {
-        EXPECT_LE(std::abs(f), 1e-6) << c.label << " " << mag;
+        ++converged_plastic;
+        IntegrationOptions x;
+        x.integrator = IntegratorKind::explicit_substepping;
+        x.substep_tolerance = 1e-8;
+        const Result ref = m->integrate(ic.stress, st, de, x);
+        ASSERT_TRUE(is_success(ref.status)) << c.label << " " << mag;
+        EXPECT_LT((r.stress - ref.stress).norm() / ref.stress.norm(), 3e-2) << c.label << " " << mag;
+        if (c.model == std::string("microstructural")) {
+          EXPECT_NE(mag, 1e-2) << c.label << ": 1 % step not flagged";
+        }
       } else {
         ++flagged;
-        EXPECT_GT(std::abs(f), 1e-6) << c.label << " " << mag;
+        EXPECT_EQ(r.status, Status::converged_unreliable) << c.label << " " << mag;
         EXPECT_LT(r.suggested_step_ratio, 1.0);
         EXPECT_GE(r.suggested_step_ratio, 0.1);
       }
     }
   }
-  // A 1 % strain step from the tip drifts far: some must have been flagged.
+  // The 1 % steps from the tip drift far: some must have been flagged; the
+  // 1e-6 steps drift by ~1e-12 p: those converge.
   EXPECT_GT(flagged, 0);
+  EXPECT_GE(converged_plastic, 8) << "the 1e-6 steps of the 8 compositions";
 }

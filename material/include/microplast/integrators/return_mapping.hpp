@@ -50,9 +50,15 @@
 // meshed scene), which stalls a global Newton. Elastic steps and the
 // `elastic` request: D at the end state.
 //
-// FORWARD EULER: elastic fraction by Pegasus, then one explicit step with
-// D_ep, no error control, no drift correction (the baseline that drifts).
-// Tangent as for explicit substepping (difference_tangent on plastic steps).
+// FORWARD EULER (+ drift correction, session 7): elastic fraction by
+// Pegasus, then one explicit step with D_ep (the tip fade's W-step as in
+// explicit substepping), no error control, then the consistent drift
+// correction of explicit substepping (Potts & Gens 1985, Sloan et al. 2001:
+// back to the updated surface along the plastic flow, N/p_x hardening with
+// it). A step whose own drift before the correction (a relative stress
+// distance) or W-step change exceeds 1e-2 p is flagged (converged_unreliable,
+// ratio < 1). Tangent as for explicit substepping (difference_tangent on
+// plastic steps).
 //
 // All: never throw, no heap allocation, never NaN; every failure returns
 // stress_n, state_n, a status and suggested_step_ratio < 1.
@@ -61,6 +67,7 @@
 #include <algorithm>
 #include <cmath>
 #include <concepts>
+#include <limits>
 
 #include "microplast/elasticity/elasticity.hpp"
 #include "microplast/flow/flow_rule.hpp"
@@ -145,6 +152,7 @@ PointEval evaluate_point(const Law& law, const Vector6& sc, double y, double e) 
 struct PlasticRate {
   Vector6 ds;
   double dy = 0, d_eps_v_p = 0, d_eps_q_p = 0;
+  double stiff_change = 0;  ///< |stress change of the tip-fade W-step| (0 where it is not taken)
   bool ok = true;
 };
 template <class Law>
@@ -221,15 +229,15 @@ PlasticRate plastic_rate(const Law& law, const Vector6& sc, double y, double e, 
   // plain W-factor 1/(1 + J) there left a first-order error the estimate
   // does not see (local error on a cyclic path from the tip 117 x STOL at
   // STOL 1e-8; with the threshold 0.07 x, as before the change).
-  // Explicit substepping only (implicit_tip_fade): its error control keeps
-  // each substep inside the region where this Jacobian holds. Forward Euler
-  // (one step, no error control) keeps the explicit rate: a single step from
-  // the tip that leaves the fade (q_tr/p >> eta_fade) would take the fade's
-  // relaxation over the whole increment, and its update would depend on the
-  // compaction through J ~ G_q dlambda/(eta_fade p) with slopes ~1e10 Pa at
-  // the kink d eps_v = 0 (measured; Integrators.ExplicitTangentIsThe-
-  // DerivativeOfTheUpdate). Forward Euler's instability there stays a
-  // documented property (docs/accuracy/fe_meshed.md).
+  // Explicit substepping (implicit_tip_fade): its error control keeps each
+  // substep inside the region where this Jacobian holds. Forward Euler
+  // (one step, no error control) takes it too since session 7: with the
+  // explicit rate its stiff mode made the meshed isotropic stage fail at any
+  // increment. A single step from the tip that leaves the fade (q_tr/p >>
+  // eta_fade) then takes the fade's relaxation over the whole increment and
+  // its update depends on the compaction through J (slopes ~1e10 Pa at the
+  // kink d eps_v = 0, session 5): forward Euler flags such a step by the
+  // stress the W-step changed (stiff_change; docs/accuracy/fe_meshed.md).
   if constexpr (requires { law.flow_depends_on_stress_ratio_only(); law.flow_tip_fade(); }) {
     const double cq = tensor::factors(law.invariants).c_q;
     if (implicit_tip_fade && law.flow_depends_on_stress_ratio_only() && law.flow_tip_fade() > 0 && dl > 0 &&
@@ -245,7 +253,9 @@ PlasticRate plastic_rate(const Law& law, const Vector6& sc, double y, double e, 
         const Vector6 dev = tensor::deviatoric_projector(law.invariants) * r.ds;
         const double radial = n.dot(dev);
         const double shrink_r = 1 / (1 + std::max(J_r - stiff_from, 0.0)), shrink_t = 1 / (1 + std::max(J_t - stiff_from, 0.0));
-        r.ds += radial * shrink_r * n + (dev - radial * n) * shrink_t - dev;
+        const Vector6 w_change = radial * shrink_r * n + (dev - radial * n) * shrink_t - dev;
+        r.stiff_change = w_change.norm();
+        r.ds += w_change;
         r.d_eps_q_p += cq * radial * (1 - shrink_r) / G_q;
       }
     }
@@ -1013,6 +1023,73 @@ bool difference_tangent(Integrate&& integrate, const Vector6& de, const Integrat
 }
 }  // namespace detail
 
+namespace detail {
+/// Normalised yield value at a compression-positive stress (tension, p < p_min: outside, 1).
+template <class Law>
+double yield_value_at(const Law& law, const Vector6& s, double y) {
+  const tensor::Invariants inv = tensor::invariants(s, law.invariants);
+  if (inv.p < law.p_min) return 1.0;
+  return law.yield(inv.p, inv.q, std::exp(y)).value;
+}
+
+/// Drift correction back to the yield surface at fixed strain (Potts & Gens
+/// 1985; Sloan, Abbo & Sheng 2001, Engineering Computations 18:121-194, the
+/// "consistent correction"; REFERENCES.md 3.1 item 5): with a = df/dsigma,
+/// b the plastic strain direction and the hardening at (s, y),
+///   dl = f / (a.D b - f_x p_x H m_p),  s -= dl D b,  y += H m_p dl,
+/// the plastic strains grow by dl (m_p, m_q); if that raises |f| the normal
+/// correction s -= f a / |a|^2 (p_x kept) is taken instead. At most 10
+/// rounds until |f| <= ftol; false if |f| is still above 1e3 ftol then, or
+/// if the denominator is not positive. Used after every accepted substep of
+/// explicit substepping and after the one step of forward Euler.
+template <class Law>
+bool correct_drift(const Law& law, Vector6& s, double& yy, double e, double ftol, double& eps_v_p, double& eps_q_p) {
+  const InvariantSet set = law.invariants;
+  for (int k = 0; k < 10; ++k) {
+    const double f0 = yield_value_at(law, s, yy);
+    if (std::abs(f0) <= ftol) return true;
+    const PointEval P = evaluate_point(law, s, yy, e);
+    if (!(P.denom > 0)) return false;
+    const double dl = f0 / P.denom;
+    Vector6 correction = dl * (P.D * P.b);
+    double shrink_q = 1;  // share of the deviatoric correction kept (tip fade, below)
+    // Tip fade of the stress-dilatancy flow: the deviatoric part of the
+    // correction, G_q dl m_q n, relaxes q with the stiff rate of
+    // plastic_rate (J = G_q dl m_q/q, secant, or G_q dl dm_q/dq, tangent);
+    // taken explicitly with J > 1 it flips the deviator through the vertex
+    // (q/p 4.7e-6 -> 4.1e-5 at eta_fade 1e-5, where the substeps keep q/p
+    // ~ 0.3 eta_fade), and the substeps then chatter outside the fade at
+    // R ~ STOL (8698 substeps for one call from the tip, docs/accuracy.md
+    // "Why the fade cost rises at small eta_fade"). Like the substeps, only
+    // the stiff excess is taken implicit: the deviatoric part / J if J > 1.
+    if constexpr (requires { law.flow_depends_on_stress_ratio_only(); law.flow_tip_fade(); }) {
+      if (law.flow_depends_on_stress_ratio_only() && law.flow_tip_fade() > 0 && dl > 0 && P.inv.q > 0) {
+        const double G_q = reduced(law.moduli(std::max(P.inv.p, law.p_min), e), set).G_q;
+        const double J = std::max(G_q * dl * P.g.m(1) / P.inv.q, G_q * dl * P.g.dm(1, 1));
+        if (J > 1 && std::isfinite(J)) {
+          shrink_q = 1 / J;
+          const Vector6 dev = tensor::deviatoric_projector(set) * correction;
+          correction += (shrink_q - 1) * dev;
+        }
+      }
+    }
+    Vector6 s1 = s - correction;
+    double y1 = yy + P.H * P.g.m(0) * dl;
+    if (std::abs(yield_value_at(law, s1, y1)) > std::abs(f0)) {
+      const double dl2 = f0 / P.a.squaredNorm();
+      s1 = s - dl2 * P.a;
+      y1 = yy;
+    } else {
+      eps_v_p += dl * P.g.m(0);
+      eps_q_p += P.inv.q > 0 ? shrink_q * dl * P.g.m(1) : 0.0;
+    }
+    s = s1;
+    yy = y1;
+  }
+  return std::abs(yield_value_at(law, s, yy)) <= 1e3 * ftol;
+}
+}  // namespace detail
+
 // ---------------------------------------------------------------------------
 // Explicit substepping (Sloan, Abbo & Sheng 2001, modified Euler).
 // ---------------------------------------------------------------------------
@@ -1046,50 +1123,8 @@ Result explicit_substepping(const Law& law, const Vector6& stress_n, const State
     const elasticity::Moduli m = law.moduli(std::max(inv.p, law.p_min), e);
     return tensor::isotropic_stiffness(m.K, m.G);
   };
-  auto drift_correct = [&](Vector6& s, double& yy, double e) {
-    for (int k = 0; k < 10; ++k) {
-      const double f0 = yield_at(s, yy);
-      if (std::abs(f0) <= FTOL) return true;
-      const PointEval P = evaluate_point(law, s, yy, e);
-      if (!(P.denom > 0)) return false;
-      const double dl = f0 / P.denom;
-      Vector6 correction = dl * (P.D * P.b);
-      double shrink_q = 1;  // share of the deviatoric correction kept (tip fade, below)
-      // Tip fade of the stress-dilatancy flow: the deviatoric part of the
-      // correction, G_q dl m_q n, relaxes q with the stiff rate of
-      // plastic_rate (J = G_q dl m_q/q, secant, or G_q dl dm_q/dq, tangent);
-      // taken explicitly with J > 1 it flips the deviator through the vertex
-      // (q/p 4.7e-6 -> 4.1e-5 at eta_fade 1e-5, where the substeps keep q/p
-      // ~ 0.3 eta_fade), and the substeps then chatter outside the fade at
-      // R ~ STOL (8698 substeps for one call from the tip, docs/accuracy.md
-      // "Why the fade cost rises at small eta_fade"). Like the substeps, only
-      // the stiff excess is taken implicit: the deviatoric part / J if J > 1.
-      if constexpr (requires { law.flow_depends_on_stress_ratio_only(); law.flow_tip_fade(); }) {
-        if (law.flow_depends_on_stress_ratio_only() && law.flow_tip_fade() > 0 && dl > 0 && P.inv.q > 0) {
-          const double G_q = reduced(law.moduli(std::max(P.inv.p, law.p_min), e), set).G_q;
-          const double J = std::max(G_q * dl * P.g.m(1) / P.inv.q, G_q * dl * P.g.dm(1, 1));
-          if (J > 1 && std::isfinite(J)) {
-            shrink_q = 1 / J;
-            const Vector6 dev = tensor::deviatoric_projector(set) * correction;
-            correction += (shrink_q - 1) * dev;
-          }
-        }
-      }
-      Vector6 s1 = s - correction;
-      double y1 = yy + P.H * P.g.m(0) * dl;
-      if (std::abs(yield_at(s1, y1)) > std::abs(f0)) {
-        const double dl2 = f0 / P.a.squaredNorm();
-        s1 = s - dl2 * P.a;
-        y1 = yy;
-      } else {
-        eps_v_p += dl * P.g.m(0);
-        eps_q_p += P.inv.q > 0 ? shrink_q * dl * P.g.m(1) : 0.0;
-      }
-      s = s1;
-      yy = y1;
-    }
-    return std::abs(yield_at(s, yy)) <= 1e3 * FTOL;
-  };
+  // consistent drift correction after each accepted plastic substep (detail::correct_drift)
+  auto drift_correct = [&](Vector6& s, double& yy, double e) { return correct_drift(law, s, yy, e, FTOL, eps_v_p, eps_q_p); };
 
   while (T < 1.0 - 1e-14) {
     if (++nsub > options.max_substeps) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);
@@ -1209,11 +1244,41 @@ Result explicit_substepping(const Law& law, const Vector6& stress_n, const State
 }
 
 // ---------------------------------------------------------------------------
-// Forward Euler: one explicit step, no error control, no drift correction.
-// A plastic step that ends with |f| > forward_euler_drift_tolerance (on the
-// normalised yield value) returns converged_unreliable and a step ratio < 1.
+// Forward Euler: one explicit step with D_ep, no error control, then the
+// consistent drift correction back to the updated surface (detail::correct_drift,
+// as after every substep of explicit substepping). The step's own drift
+// before the correction, as a relative stress distance (below), is its error
+// indicator: above forward_euler_drift_tolerance the result is flagged
+// (converged_unreliable, step ratio < 1).
 // ---------------------------------------------------------------------------
-inline constexpr double forward_euler_drift_tolerance = 1e-6;
+/// Drift tolerance of forward Euler: the largest first-order distance from the updated yield surface,
+/// |f| / |df/dsigma| relative to max(p, p_min), that one step may drift
+/// before its correction. The drift of a forward-Euler step is O(de^2), like
+/// its local error, so PNEWDT = 0.9 sqrt(tol/distance) is the step the host
+/// needs. |f| alone is no distance: f is scaled by p_x and, for eq. (10) as
+/// written, its gradient is unbounded at the tip (docs/accuracy/fe_meshed.md,
+/// session 7: fe_demo's isotropic step 6, |f| 1.05e-2 = distance 1.50e-2 p).
+/// Sessions 1-6 tested |f| <= max(1e-6, yield tolerance) at the end without a
+/// correction: every later call started off the surface and the test
+/// ratcheted. The yield tolerance is now the correction's target only.
+inline constexpr double forward_euler_drift_tolerance = 1e-2;
+
+namespace detail {
+/// |f| / (|df/dsigma| max(p, p_min)) at a compression-positive stress: the
+/// first-order stress distance from the surface f = 0 at fixed p_x, relative
+/// to p. df/dsigma = f_p dp/dsigma + f_q dq/dsigma (Mandel).
+template <class Law>
+double relative_drift_distance(const Law& law, const Vector6& s, double y, double f_value) {
+  const tensor::Invariants inv = tensor::invariants(s, law.invariants);
+  const double p = std::max(inv.p, law.p_min);
+  const yield::Derivatives f = law.yield(p, inv.q, std::exp(y));
+  const Vector6 a = f.gradient(0) * inv.dp + f.gradient(1) * inv.dq;
+  const double grad = a.norm();
+  if (!(grad > 0)) return f_value == 0 ? 0.0 : std::numeric_limits<double>::infinity();
+  return std::abs(f_value) / (grad * p);
+}
+}  // namespace detail
+
 template <class Law>
 Result forward_euler(const Law& law, const Vector6& stress_n, const StateVector& state_n,
                      const Vector6& strain_increment, const IntegrationOptions& options) {
@@ -1226,11 +1291,7 @@ Result forward_euler(const Law& law, const Vector6& stress_n, const StateVector&
   const double e_new = void_ratio_after(e_n, volumetric_compression(strain_increment));
   const PointEval P0 = evaluate_point(law, sc_n, y_n, e_n);
   const Vector6 sc_tr = sc_n + P0.D * dec;
-  auto yield_at = [&](const Vector6& s) {
-    const tensor::Invariants inv = tensor::invariants(s, set);
-    if (inv.p < law.p_min) return 1.0;
-    return law.yield(inv.p, inv.q, std::exp(y_n)).value;
-  };
+  auto yield_at = [&](const Vector6& s) { return yield_value_at(law, s, y_n); };
   Result res;
   const double f_tr = yield_at(sc_tr);
   if (f_tr <= options.yield_tolerance) {
@@ -1246,37 +1307,63 @@ Result forward_euler(const Law& law, const Vector6& stress_n, const StateVector&
   alpha = std::clamp(alpha, 0.0, 1.0);
   const Vector6 sc_a = sc_n + alpha * (P0.D * dec);
   const Vector6 de = (1 - alpha) * dec;
-  const PlasticRate k = plastic_rate(law, sc_a, y_n, e_n, de);
+  const PlasticRate k = plastic_rate(law, sc_a, y_n, e_n, de, true);
   if (!k.ok) return failure(stress_n, state_n, Status::max_iterations, 0.25, 1);
-  const PointEval P = evaluate_point(law, sc_a, y_n, e_n);
-  const Vector6 sc = sc_a + k.ds;
-  const double y = y_n + k.dy;
-  const double dl = k.d_eps_v_p != 0 || k.d_eps_q_p != 0 ? 1.0 : 0.0;
+  Vector6 sc = sc_a + k.ds;
+  double y = y_n + k.dy;
+  double eps_v_p = k.d_eps_v_p, eps_q_p = k.d_eps_q_p;
+  // The tip fade's deviatoric relaxation is taken linearly implicit (the
+  // W-step of plastic_rate, as in each substep of explicit substepping):
+  // taken explicitly, its stiff mode (J ~ G_q dlambda/(eta_fade p) >> 1 for
+  // any practical increment) made fe_demo's corner points ask PNEWDT 0.1-0.85
+  // for increments down to 1e-7 of the isotropic step (session 7).
+  // The step's own drift: f at the end minus f where the plastic part began
+  // (on the surface after the elastic fraction, or the drift the start state
+  // inherited), as a relative stress distance. The trial state was outside,
+  // so this is measured and corrected even where the linearised loading
+  // test gave no plastic flow (a·D de <= 0 at a kink of the surface, e.g.
+  // dilation from the Cam-clay tip with a deviatoric increment: sessions 1-6
+  // returned that end state, |f| 2e-2 outside, as an elastic step).
+  const double f_end = yield_value_at(law, sc, y);
+  // With it, the error indicator takes the stress the tip fade's W-step
+  // changed (relative to p): where the fade's stiff mode is not resolved by
+  // the increment (J >> 1) the step is first order in that mode whatever the
+  // drift (a 1 % step from the tip, micro-dilatancy 3d: drift below 1e-2,
+  // error 0.21 against explicit substepping at STOL 1e-8).
+  const double drift =
+      std::max(relative_drift_distance(law, sc, y, f_end - yield_value_at(law, sc_a, y_n)),
+               k.stiff_change / std::max(tensor::invariants(sc, set).p, law.p_min));
+  // The drift correction (at the end void ratio, to |f| <= the yield
+  // tolerance): without it the drift of each step, O(de^2), is inherited by
+  // the next call (sessions 1-6: fe_demo's isotropic calls all ended at
+  // |f| 1.05e-2 and the old end test ratcheted, PNEWDT 0.88 however small the
+  // increment). If it does not converge the step fails (as a substep of
+  // explicit substepping does).
+  if (!correct_drift(law, sc, y, e_new, std::max(options.yield_tolerance, 1e-12), eps_v_p, eps_q_p))
+    return failure(stress_n, state_n, Status::max_iterations, 0.25, 1);
+  const bool plastic = eps_v_p != 0 || eps_q_p != 0;
   res.stress = -sc;
-  res.plastic = dl > 0;
+  res.plastic = plastic;
   res.iterations = 1;
-  law.write_state(state_n, std::exp(y), k.d_eps_v_p, k.d_eps_q_p, e_new, res.state);
+  law.write_state(state_n, std::exp(y), eps_v_p, eps_q_p, e_new, res.state);
   if (options.tangent != TangentRequest::none) {
+    const PointEval P = evaluate_point(law, sc_a, y_n, e_n);
     res.tangent = P.D;
-    if (options.tangent != TangentRequest::elastic && dl > 0 && P.denom > 0)
-      res.tangent -= (P.D * P.b) * (P.a.transpose() * P.D) / P.denom;  // continuum D_ep
+    if (options.tangent != TangentRequest::elastic && plastic && P.denom > 0)
+      res.tangent -= (P.D * P.b) * (P.a.transpose() * P.D) / P.denom;  // continuum D_ep of the step
   }
   if (tensor::invariants(sc, set).p < law.p_min || !all_finite(res.stress) ||
       !all_finite(res.state, max_state_variables) || !all_finite(res.tangent))
     return failure(stress_n, state_n, Status::inadmissible_state, 0.25, 1);
-  // No error control, but no silent failure either: a step that ends off the
-  // updated yield surface by more than the drift tolerance is usable but
-  // flagged, with a step ratio from the O(de^2) drift of one explicit step.
-  if (dl > 0) {
-    const tensor::Invariants inv = tensor::invariants(sc, set);
-    const double f_end = law.yield(inv.p, inv.q, std::exp(y)).value;
-    const double tol = std::max(forward_euler_drift_tolerance, options.yield_tolerance);
-    if (!(std::abs(f_end) <= tol)) {
-      res.status = Status::converged_unreliable;
-      res.suggested_step_ratio = std::clamp(0.9 * std::sqrt(tol / std::abs(f_end)), 0.1, 0.9);
-    }
+  // No error control, but no silent failure either: a step whose own drift
+  // exceeds the drift tolerance is usable (corrected) but flagged, with a
+  // step ratio from the O(de^2) drift of one explicit step.
+  const double tol = forward_euler_drift_tolerance;
+  if (plastic && !(drift <= tol)) {
+    res.status = Status::converged_unreliable;
+    res.suggested_step_ratio = std::isfinite(drift) ? std::clamp(0.9 * std::sqrt(tol / drift), 0.1, 0.9) : 0.1;
   }
-  if (options.tangent == TangentRequest::consistent && dl > 0) {
+  if (options.tangent == TangentRequest::consistent && plastic) {
     difference_tangent(
         [&](const Vector6& d, const IntegrationOptions& o) { return forward_euler(law, stress_n, state_n, d, o); },
         strain_increment, options, res.tangent);
