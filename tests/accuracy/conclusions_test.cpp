@@ -16,8 +16,10 @@
 //    is within 1e-4 of the exact integration (measured 1.7e-6), whatever the
 //    load-step error.
 // 4. Forward Euler has no error control: the same increment is off by more
-//    than 1 % (measured 112 %: it is the baseline that fails) and drifts off
-//    the surface -- which it now reports (converged_unreliable, ratio < 1).
+//    than 1 % (measured 2.9 % since 3a40b5e's drift correction after its one
+//    step, 112 % before: it is still the baseline that fails) and reports it
+//    (converged_unreliable, ratio < 1: measured 0.1, the step's own drift
+//    before the correction is above 1e-2 of p).
 // 5. Failure cases fail safely: a non-finite strain increment and a huge
 //    increment return a non-success status with stress = stress_n (finite)
 //    and suggested_step_ratio < 1 for every integrator, never a NaN.

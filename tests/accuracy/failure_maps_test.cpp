@@ -20,9 +20,13 @@ using namespace microplast::accuracy;
 //    failed safely (1: status, stress_n, ratio < 1) or flagged unreliable
 //    (6: converged_unreliable with ratio < 1) -- never an unsafe failure, a
 //    silent NaN, a silent p < 0 or a silent drift (2-5). Forward Euler's
-//    known failure (ending off the surface) must show up as flagged or failed
-//    on every start point (at least one point each), and MCC's implicit apex
-//    return in tension (trial p < p_min) as flagged.
+//    known failure must show up as flagged or failed on most of the grid at
+//    every start point: at least 30 of the 45 increments (measured 42-44
+//    microstructural, 40-44 MCC at 3a40b5e, where forward Euler corrects its
+//    drift after the step and flags a step whose own drift exceeds 1e-2 of p;
+//    before, it ended off the surface and was flagged for that), and MCC's
+//    implicit apex return in tension (trial p < p_min) as flagged (measured
+//    73 of 180 implicit points).
 TEST(AccuracyConclusions, KnownFailureCasesOnTheMapsFailSafely) {
   for (const std::string name : {"microstructural", "mcc"}) {
     const PaperModel m = paper_model(name);
@@ -48,7 +52,7 @@ TEST(AccuracyConclusions, KnownFailureCasesOnTheMapsFailSafely) {
         if (integrator == 2 && outcome != 0) ++fe_caught;
         if (integrator == 0 && outcome == 6) ++implicit_flagged;
       }
-      EXPECT_GT(fe_caught, 0) << name << " " << sp.name << ": forward Euler never off the surface?";
+      EXPECT_GE(fe_caught, 30) << name << " " << sp.name << ": forward Euler no longer flagged where it fails?";
     }
     if (name == "mcc") {
       EXPECT_GT(implicit_flagged, 0) << "MCC apex returns no longer flagged";

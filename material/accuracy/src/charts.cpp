@@ -191,14 +191,14 @@ void plot_work_precision_chart(const CsvTable& table, const std::filesystem::pat
     };
     panel.series.push_back({csv, "cpu_s", filt("column('integrator') == 0"), std::string("implicit (backward Euler), ") + steps_label,
                             "linespoints", "pt 7 lc rgb '#1f77b4'"});
-    panel.series.push_back({csv, "cpu_s", filt("column('integrator') == 2"), std::string("forward Euler, ") + steps_label,
+    panel.series.push_back({csv, "cpu_s", filt("column('integrator') == 2"), std::string("forward Euler + drift correction, ") + steps_label,
                             "linespoints", "pt 5 lc rgb '#d62728'"});
     if (column == "error" && table.has_column("error_stress")) {
       // Stress alone (dashed): without the strain part of `error`, which at the
       // first load step from the tip is relative to a tiny strain.
       const std::string es = "(column('error_stress') < 1e-16 ? 1e-16 : column('error_stress'))";
       for (const auto& [code, colour, name] : std::vector<std::tuple<int, std::string, std::string>>{
-               {0, "#1f77b4", "implicit"}, {2, "#d62728", "forward Euler"}})
+               {0, "#1f77b4", "implicit"}, {2, "#d62728", "forward Euler + drift correction"}})
         panel.series.push_back({csv, "cpu_s",
                                 "((column('integrator') == " + std::to_string(code) + ") && column('completed') == 1 ? " + es + " : 1/0)",
                                 name + ", stress error only", "linespoints", "dt 2 pt 6 lc rgb '" + colour + "'"});
@@ -219,7 +219,7 @@ void plot_work_precision_chart(const CsvTable& table, const std::filesystem::pat
         return "((" + cond + ") && column('completed_continuum') == 1 ? " + ec + " : 1/0)";
       };
       panel.series.push_back({csv, "cpu_s_continuum", filt_c("column('integrator') == 2"),
-                              "forward Euler, continuum tangent", "linespoints", "dt 3 pt 4 lc rgb '#d62728'"});
+                              "forward Euler + drift correction, continuum tangent", "linespoints", "dt 3 pt 4 lc rgb '#d62728'"});
       c = 0;
       for (double s : explicit_steps) {
         const std::string n = std::to_string(static_cast<int>(s));
