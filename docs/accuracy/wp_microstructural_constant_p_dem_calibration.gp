@@ -22,11 +22,11 @@ set bmargin 12
 set format y '10^{%T}'
 set format x '10^{%T}'
 plot 'wp_microstructural_constant_p_dem_calibration.csv' using (column('cpu_s')):((column('integrator') == 0) && column('completed') == 1 ? (column('error') < 1e-16 ? 1e-16 : column('error')) : 1/0) with linespoints pt 7 lc rgb '#1f77b4' title 'implicit (backward Euler), steps 5..500', \
-     'wp_microstructural_constant_p_dem_calibration.csv' using (column('cpu_s')):((column('integrator') == 2) && column('completed') == 1 ? (column('error') < 1e-16 ? 1e-16 : column('error')) : 1/0) with linespoints pt 5 lc rgb '#d62728' title 'forward Euler, steps 5..500', \
+     'wp_microstructural_constant_p_dem_calibration.csv' using (column('cpu_s')):((column('integrator') == 2) && column('completed') == 1 ? (column('error') < 1e-16 ? 1e-16 : column('error')) : 1/0) with linespoints pt 5 lc rgb '#d62728' title 'forward Euler + drift correction, steps 5..500', \
      'wp_microstructural_constant_p_dem_calibration.csv' using (column('cpu_s')):((column('integrator') == 0) && column('completed') == 1 ? (column('error_stress') < 1e-16 ? 1e-16 : column('error_stress')) : 1/0) with linespoints dt 2 pt 6 lc rgb '#1f77b4' title 'implicit, stress error only', \
-     'wp_microstructural_constant_p_dem_calibration.csv' using (column('cpu_s')):((column('integrator') == 2) && column('completed') == 1 ? (column('error_stress') < 1e-16 ? 1e-16 : column('error_stress')) : 1/0) with linespoints dt 2 pt 6 lc rgb '#d62728' title 'forward Euler, stress error only', \
+     'wp_microstructural_constant_p_dem_calibration.csv' using (column('cpu_s')):((column('integrator') == 2) && column('completed') == 1 ? (column('error_stress') < 1e-16 ? 1e-16 : column('error_stress')) : 1/0) with linespoints dt 2 pt 6 lc rgb '#d62728' title 'forward Euler + drift correction, stress error only', \
      'wp_microstructural_constant_p_dem_calibration.csv' using (column('cpu_s')):((column('integrator') == 1 && column('steps') == 10) && column('completed') == 1 ? (column('error') < 1e-16 ? 1e-16 : column('error')) : 1/0) with linespoints pt 9 lc rgb '#2ca02c' title 'explicit substepping, STOL 1e-02..1e-08, 10 load steps', \
-     'wp_microstructural_constant_p_dem_calibration.csv' using (column('cpu_s_continuum')):((column('integrator') == 2) && column('completed_continuum') == 1 ? (column('error_continuum') < 1e-16 ? 1e-16 : column('error_continuum')) : 1/0) with linespoints dt 3 pt 4 lc rgb '#d62728' title 'forward Euler, continuum tangent', \
+     'wp_microstructural_constant_p_dem_calibration.csv' using (column('cpu_s_continuum')):((column('integrator') == 2) && column('completed_continuum') == 1 ? (column('error_continuum') < 1e-16 ? 1e-16 : column('error_continuum')) : 1/0) with linespoints dt 3 pt 4 lc rgb '#d62728' title 'forward Euler + drift correction, continuum tangent', \
      'wp_microstructural_constant_p_dem_calibration.csv' using (column('cpu_s_continuum')):((column('integrator') == 1 && column('steps') == 10) && column('completed_continuum') == 1 ? (column('error_continuum') < 1e-16 ? 1e-16 : column('error_continuum')) : 1/0) with linespoints dt 3 pt 8 lc rgb '#2ca02c' title 'explicit, 10 load steps, continuum tangent'
 reset
 set datafile separator ','
@@ -42,7 +42,7 @@ set bmargin 12
 set format y '10^{%T}'
 set format x '10^{%T}'
 plot 'wp_microstructural_constant_p_dem_calibration.csv' using (column('cpu_s')):((column('integrator') == 0) && column('completed') == 1 ? (column('error_integrator') < 1e-16 ? 1e-16 : column('error_integrator')) : 1/0) with linespoints pt 7 lc rgb '#1f77b4' title 'implicit (backward Euler), steps 5..500', \
-     'wp_microstructural_constant_p_dem_calibration.csv' using (column('cpu_s')):((column('integrator') == 2) && column('completed') == 1 ? (column('error_integrator') < 1e-16 ? 1e-16 : column('error_integrator')) : 1/0) with linespoints pt 5 lc rgb '#d62728' title 'forward Euler, steps 5..500', \
+     'wp_microstructural_constant_p_dem_calibration.csv' using (column('cpu_s')):((column('integrator') == 2) && column('completed') == 1 ? (column('error_integrator') < 1e-16 ? 1e-16 : column('error_integrator')) : 1/0) with linespoints pt 5 lc rgb '#d62728' title 'forward Euler + drift correction, steps 5..500', \
      'wp_microstructural_constant_p_dem_calibration.csv' using (column('cpu_s')):((column('integrator') == 1 && column('steps') == 10) && column('completed') == 1 ? (column('error_integrator') < 1e-16 ? 1e-16 : column('error_integrator')) : 1/0) with linespoints pt 9 lc rgb '#2ca02c' title 'explicit substepping, STOL 1e-02..1e-08, 10 load steps'
 unset multiplot
 set output
