@@ -142,7 +142,16 @@ TEST(Integrators, ImplicitConsistentTangentMatchesNumericalTangentForEveryCompos
 // perturbation scale; the continuum tangent would be off by 0.3-0.9). The isotropic increment is left out for explicit
 // substepping: it runs through the cone vertex in rate form, where the
 // update has kinks at the perturbation scale (two difference pairs disagree
-// by 2.5e-4 .. 4e-2), so no difference defines its derivative.
+// by 2.5e-4 .. 4e-2), so no difference defines its derivative. Since session 7
+// forward Euler ends with a drift correction back to the surface (3a40b5e), which
+// passes the same corner and tip fade on the isotropic increment (difference pairs
+// disagree by 0.045-0.61), so that increment is left out for it too; and a forward-Euler
+// step it flags (converged_unreliable, PNEWDT < 1: the host discards and retries it)
+// has no tangent the host uses, and its central differences at h = 1e-7 carry
+// 2-3.4e-5 of truncation from the update's curvature, so flagged steps are skipped.
+// Measured at 3a40b5e (Release): 82 checked = 64 explicit + 18 forward Euler;
+// forward Euler's largest error 1.7e-7 (bound 1e-5), explicit's 7.7e-6 (bound 1e-3).
+// Under ASan (two increments): 46 checked (bound 40).
 // Under ASan/UBSan (./test.sh's Debug stage) every difference of an explicit
 // update costs 13 updates, and this test ~200 s CPU: there it checks the
 // first two increments only (same code paths); Release checks all five.
@@ -169,7 +178,8 @@ TEST(Integrators, ExplicitTangentIsTheDerivativeOfTheUpdate) {
           if (!is_success(r.status) || !r.plastic) continue;
           if (associated_tip_isotropic(c, k, de)) continue;  // as in the implicit test
           const bool explicit_kind = kind == IntegratorKind::explicit_substepping;
-          if (explicit_kind && de(0) == de(1) && de(1) == de(2)) continue;
+          if (de(0) == de(1) && de(1) == de(2)) continue;  // through the vertex: see above
+          if (!explicit_kind && r.status != Status::converged) continue;  // flagged: the host retries the step
           const Matrix6 Tn = numerical_tangent(*m, t.stress[k], t.state[k], de, o);
           EXPECT_LT((r.tangent - Tn).norm() / Tn.norm(), explicit_kind ? 1e-3 : 1e-5)
               << to_string(kind) << " " << c.label << " start " << k << " de " << de.transpose();
@@ -177,8 +187,8 @@ TEST(Integrators, ExplicitTangentIsTheDerivativeOfTheUpdate) {
         }
     }
   }
-  EXPECT_GE(checked, explicit_tangent_increments == 5 ? 90 : 40)
-      << "of 144 (forward Euler 8 x 2 x 5, explicit 8 x 2 x 4 increments; plastic ones only; 64 under ASan)";
+  EXPECT_GE(checked, explicit_tangent_increments == 5 ? 80 : 40)
+      << "of 128 (8 cases x 2 starts x 4 non-isotropic increments per integrator; plastic and, for forward Euler, unflagged ones only; fewer increments under ASan)";
 }
 
 TEST(Integrators, ConvergedImplicitReturnIsOnTheYieldSurface) {
