@@ -193,7 +193,7 @@ def main():
     fmt = lambda v: "" if v is None else (f"{v:.6g}" if isinstance(v, float) else str(v))
     with open(a.out + ".tmp", "w") as o:
         o.write(f"# made_with: microplast-dem and microplast-calibrate built from a snapshot of {a.commit} "
-                f"(git archive {a.commit}; the preparation of that commit's presets, 16 deg; threads 1); "
+                f"(git archive {a.commit}; the preparation of that commit's presets: session 4 16 deg, session 5 on 30 deg with 30 deg walls, then 16 deg; threads 1); "
                 "docs/dem_studies/dt_rate/run_campaign.sh + analyze.py\n")
         o.write(f"# specimen: 1500 disks, seed 1, walls; constant p = 50 kPa shearing to eps_1 = 10 %; "
                 f"dt_c = 2 sqrt(m_small/k_n) = {dtc:.6g} s; stability limit reported by the program: "
@@ -234,9 +234,11 @@ def seeds(build, runs, work, commit, out):
         print(f"seed {k} dt {f}: a {fa.get('a')}, n {fa.get('n')} [{fa.get('n_lo')}, {fa.get('n_hi')}], n_B {b.get('n')}")
     fmt = lambda v: "" if v is None else (f"{v:.6g}" if isinstance(v, float) else str(v))
     with open(out + ".tmp", "w") as o:
+        others = ("seeds 2, 3: the 0.1 dt_c isotropic and shear runs of session 3 (a4cafeb, docs/dem_studies/fits/fits.csv rows "
+                  "1500_f16_s2, _s3), whose code gives the bytes of 09df7b4 for seed 1") if any(k > 1 for k, _, _ in labels) \
+            else "seed 1 only (no s2_pk_dt*, s3_pk_dt* runs in this campaign)"
         o.write(f"# made_with: microplast-dem and microplast-calibrate of the snapshot of {commit} (run_campaign.sh, analyze.py); "
-                "seeds 2, 3: the 0.1 dt_c isotropic and shear runs of session 3 (a4cafeb, docs/dem_studies/fits/fits.csv rows "
-                "1500_f16_s2, _s3), whose code gives the bytes of 09df7b4 for seed 1\n")
+                f"{others}\n")
         o.write("# eq. (7) on one specimen per seed: isotropic runs at dt_factor 0.05 / 0.1 / 0.2 from the end of that seed's "
                 "5 kPa hold (positions only); a, n (fit A, regenerate_default.sh --dry-run: start 50 kPa, whole range) "
                 "with 95 % intervals; a_B, n_B (fit B, fit_cases.py: starts 50/100/200 kPa, x <= 4)\n")
