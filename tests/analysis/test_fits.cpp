@@ -35,7 +35,9 @@
 //    below it dropped: 7 points; here = start_tolerance 0, since its first-hold snap
 //    does not apply to holds below target) gives n 0.7014 noise-free (bias 1.4e-3,
 //    > 1e-4 asserted) and, seed 3, n 1.07 +- 0.80 (> 0.5 asserted; > 0.5 in 157 of
-//    seeds 1-200): undetermined, as on the s6 set (n +- 2.37).
+//    seeds 1-200): undetermined, as on the s6 set (n +- 2.37). Checked on the old code:
+//    these series through 1341c9c's eq7_points give the same 7 points, n 0.701398 and
+//    1.0662 +- 0.8031, so both tests fail there (the 1 % above case passes there too).
 #include <gtest/gtest.h>
 
 #include <cmath>
