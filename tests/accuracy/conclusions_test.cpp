@@ -13,7 +13,7 @@
 //    3.8x at eta_fade 1e-6 and 1e-3).
 // 3. Explicit substepping controls its own error: one straight strain increment
 //    (eps_1 = 2e-3, eps_3 = -1.2e-3) from the NC state integrated at STOL 1e-5
-//    is within 1e-4 of the exact integration (measured 1.7e-6), whatever the
+//    is within 1e-4 of the exact integration (measured 1.9e-6 at 3a40b5e), whatever the
 //    load-step error.
 // 4. Forward Euler has no error control: the same increment is off by more
 //    than 1 % (measured 2.9 % since 3a40b5e's drift correction after its one
