@@ -234,8 +234,9 @@ def seeds(build, runs, work, commit, out):
         print(f"seed {k} dt {f}: a {fa.get('a')}, n {fa.get('n')} [{fa.get('n_lo')}, {fa.get('n_hi')}], n_B {b.get('n')}")
     fmt = lambda v: "" if v is None else (f"{v:.6g}" if isinstance(v, float) else str(v))
     with open(out + ".tmp", "w") as o:
-        others = ("seeds 2, 3: the 0.1 dt_c isotropic and shear runs of session 3 (a4cafeb, docs/dem_studies/fits/fits.csv rows "
-                  "1500_f16_s2, _s3), whose code gives the bytes of 09df7b4 for seed 1") if any(k > 1 for k, _, _ in labels) \
+        others = ("seeds 2, 3: from the 5 kPa hold of that seed's 0.1 dt_c isotropic run RUNS/s<k>_dt0.1 (session 4: the runs "
+                  "1500_f16_s2, _s3 of session 3, a4cafeb, whose code gives the bytes of 09df7b4 for seed 1; session 7: the RVE "
+                  "study's rve_s7 runs of the same binary)") if any(k > 1 for k, _, _ in labels) \
             else "seed 1 only (no s2_pk_dt*, s3_pk_dt* runs in this campaign)"
         o.write(f"# made_with: microplast-dem and microplast-calibrate of the snapshot of {commit} (run_campaign.sh, analyze.py); "
                 f"{others}\n")
