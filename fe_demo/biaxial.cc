@@ -2645,23 +2645,28 @@ namespace microplast::fe
     a.title = "stress ratio";
     a.xlabel = "eps_1 from start of shearing [%]";
     a.ylabel = "sigma_1/sigma_3";
-    a.commands = {"set key bottom right"};
+    // Keys in the corners the curves leave free (top right: above the DEM
+    // means and the FE plateaus, only scattered instantaneous points; bottom
+    // left: below the early contraction), small font: up to 5 DEM series.
+    a.commands = {"set key top right font ',9' spacing 0.9 samplen 2"};
     auto &b = fig.panels[1];
     b.title = "volumetric strain (compression positive)";
     b.xlabel = "eps_1 from start of shearing [%]";
     b.ylabel = "eps_v [%]";
-    b.commands = {"set key bottom left"};
+    b.commands = {"set key bottom left font ',9' spacing 0.9 samplen 2"};
     // One colour per curve, the same in both panels (DEM curves black, grey).
     const std::vector<std::string> colours = {"#0072b2", "#e69f00", "#009e73", "#cc79a7", "#d55e00", "#56b4e9"};
-    const std::vector<std::string> dem_colours = {"#000000", "#777777", "#aa3333"};
+    // DEM: dark, distinct shades (session 7: five 50 kPa series, the third colour repeated before).
+    const std::vector<std::string> dem_colours = {"#000000", "#777777", "#aa3333", "#6a3d9a", "#b15928"};
     std::size_t next_colour = 0, next_dem = 0;
     for (const auto &c : curves)
       {
         const std::string colour =
           c.dem ? dem_colours[next_dem++ % dem_colours.size()] : colours[next_colour++ % colours.size()];
-        if (c.dem)
-          a.series.push_back({c.csv, "(100*column('eps_1'))", "stress_ratio_raw", c.label + " (instantaneous)", "points",
-                              "pt 7 ps 0.3 lc rgb '#bbbbbb'"});
+        if (c.dem)  // the instantaneous clouds share one key entry
+          a.series.push_back({c.csv, "(100*column('eps_1'))", "stress_ratio_raw",
+                              next_dem == 1 ? std::string("DEM, instantaneous ratio (every series)") : std::string(),
+                              "points", "pt 7 ps 0.3 lc rgb '#bbbbbb'"});
         a.series.push_back({c.csv, "(100*column('eps_1'))", "stress_ratio", c.dem ? c.label + " (mean)" : c.label,
                             "lines", "lw 2 lc rgb '" + colour + "'"});
         b.series.push_back({c.csv, "(100*column('eps_1'))", "(100*column('eps_v'))", c.label, "lines",

@@ -572,8 +572,10 @@ TEST(FeBiaxialChart, DemSeriesIsCutToShearingAndRunningMeanRemovesNoise) {
 namespace {
 // One run of the meshed scene (meshed_biaxial.prm) with the project's UMAT, paper calibration,
 // eta_fade 1e-3; integrator 0 implicit, 1 explicit STOL 1e-4. Returns curve.csv; exit code checked.
+// must_complete = false: the run is expected to stop (non-zero exit), its log goes to *log.
 CsvTable run_meshed_scene(const fs::path& out, const std::string& integrator, const std::string& tolerance,
-                          const std::vector<std::string>& extra) {
+                          const std::vector<std::string>& extra, bool must_complete = true,
+                          std::string* log = nullptr) {
   const std::string props = "0.813, 0.6, 3.6, 50000, 0.0135, 2.14, 31700000, 0.5, 0.2, 7.1, 1, 1, 0, 0.001";
   fs::remove_all(out);
   std::string cmd = quote(FE_PROGRAM) + " " +
@@ -585,7 +587,12 @@ CsvTable run_meshed_scene(const fs::path& out, const std::string& integrator, co
   sets.insert(sets.end(), extra.begin(), extra.end());
   for (const std::string& s : sets) cmd += " --set " + quote(s);
   const auto r = run_command(cmd);
-  EXPECT_EQ(r.exit_code, 0) << r.output;
+  if (must_complete) {
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+  } else {
+    EXPECT_NE(r.exit_code, 0) << r.output;
+  }
+  if (log) *log = r.output;
   return CsvTable::read(out / "curve.csv");
 }
 
@@ -651,5 +658,49 @@ TEST(FeBiaxialMeshedTip, ExplicitSubsteppingAtTheTwoHundredStepSizePassesWithThe
             << " step cuts, largest sigma_1/sigma_3 difference to implicit " << worst << ", at the end "
             << std::abs(explicit_.at(explicit_.n_rows() - 1, "stress_ratio") / implicit.at(implicit.n_rows() - 1, "stress_ratio") - 1)
             << "\n";
+  fs::remove_all(dir);
+}
+
+// Session 7: forward Euler is "forward Euler + drift correction" (return_mapping.hpp: after its
+// one step, the consistent correction back to the updated surface; a step whose own drift
+// before it, as a relative stress distance, or whose tip-fade W-step change exceeds 1e-2 p is
+// flagged, PNEWDT < 1). Sessions 1-6 (no correction, |f| <= 1e-6 at the end) gave up in
+// the isotropic stage: every call of a step ended at |f| 1.05e-2 and the check ratcheted
+// (with these settings and a UMAT of session 6's material code, built 13:48: gave up at
+// isotropic step 8 after 4 cuts, so this test fails there).
+// Expected, meshed scene, 10 isotropic steps 5 -> 50 kPa, then 10 shear steps, at most 4 cuts:
+//  * the isotropic stage completes: 11 rows (start + 10 steps), p = 50 kPa at its end, with at
+//    most 15 step cuts in all (measured 11: flagged steps of 1.5e-2 drift at PNEWDT 0.73);
+//  * its volumetric strain follows the implicit run of the same steps to 2e-2 at every
+//    isotropic step (measured 1.2e-2 at step 1, 6.2e-3 at the end: two first-order methods
+//    of opposite sign, docs/accuracy/fe_meshed.md);
+//  * the first shear step from the tip fails safely: non-zero exit after "giving up" (a
+//    5e-4 step from the tip: q/p 0 against 0.24 of explicit STOL 1e-8, flagged; cut
+//    increments end at the tip kink) -- forward Euler's known failure case in this scene.
+TEST(FeBiaxialMeshedTip, DriftCorrectedForwardEulerPassesTheIsotropicStageAndStopsSafelyAtTheTip) {
+  if (std::string(FE_PROJECT_UMAT).empty()) GTEST_SKIP() << "microplast_umat is not part of this build";
+  const fs::path dir = work / ("meshed_forward_euler_" + std::to_string(getpid()));
+  const std::vector<std::string> steps = {"Loading/Shear steps=10", "Loading/Maximum step cuts=4",
+                                          "Refinement/Cycles=0"};
+  const auto implicit = run_meshed_scene(dir / "implicit", "0", "1e-10", steps);
+  std::string log;
+  const auto euler = run_meshed_scene(dir / "forward_euler", "2", "1e-10", steps, false, &log);
+  EXPECT_NE(log.find("giving up"), std::string::npos) << log;
+  ASSERT_EQ(euler.n_rows(), 11u) << log;
+  double cuts = 0, worst = 0;
+  for (std::size_t i = 0; i < euler.n_rows(); ++i) {
+    EXPECT_EQ(euler.at(i, "stage"), 1.0) << "row " << i;
+    EXPECT_NEAR(euler.at(i, "t"), implicit.at(i, "t"), 1e-12) << "row " << i;
+    cuts += euler.at(i, "step_cuts");
+    const double a = implicit.at(i, "eps_v"), b = euler.at(i, "eps_v");
+    ASSERT_TRUE(std::isfinite(b)) << "row " << i;
+    if (i == 0) continue;
+    worst = std::max(worst, std::abs(b - a) / std::abs(a));
+    EXPECT_NEAR(b, a, 2e-2 * std::abs(a)) << "row " << i;
+  }
+  EXPECT_NEAR(euler.at(10, "p"), 50e3, 1e-6 * 50e3);
+  EXPECT_LE(cuts, 15);
+  std::cout << "forward Euler + drift correction, isotropic stage: " << cuts << " step cuts, largest eps_v difference to implicit "
+            << worst << "\n";
   fs::remove_all(dir);
 }

@@ -13,8 +13,9 @@ isotropic offset.
   material/accuracy/fe_scenes/shear_start_errors.py RUNS_DIR OUT.csv
 
 RUNS_DIR: the fe_runs/ folder of run_meshed.sh (specimen_reference_implicit_200
-and specimen_int*_stol*_steps*). Runs without curve.csv are listed as not
-completed.
+and specimen_int*_stol*_steps*). Runs without curve.csv, or whose log says
+they stopped ("giving up", "stopped before the end"), are listed as not
+completed (a stopped run keeps its isotropic offset).
 """
 import bisect
 import csv
@@ -59,6 +60,12 @@ def main():
             lines.append([integrator, stol, steps, 0, "", "", "", ""])
             continue
         e0, c = load(d)
+        log = d + ".log"
+        stopped = os.path.exists(log) and any(
+            s in open(log, errors="replace").read() for s in ("giving up", "stopped before the end"))
+        if stopped:  # a partial curve (session 7: forward Euler ends after the isotropic stage)
+            lines.append([integrator, stol, steps, 0, "%.7g" % (e0 - e0_ref), "", "", ""])
+            continue
         worst, where = 0.0, 0.0
         for x, y in c[1:]:
             yr = interp(ref, x)
