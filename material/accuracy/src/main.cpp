@@ -755,7 +755,8 @@ int run_fe(const FeStudy& st, const fs::path& out) {
   const fs::path csv = out / (stem + ".csv");
   t.write(csv);
   Figure fig;
-  fig.title = "FE " + st.scene + " scene (fe_demo): cost and error against the number of shear steps";
+  // no '_' in titles: gnuplot's enhanced text reads it as a subscript (fe_demo -> fe_{d}emo)
+  fig.title = "FE " + st.scene + " scene (microplast-fe-biaxial): cost and error against the number of shear steps";
   fig.rows = 2;
   fig.cols = 2;
   fig.width_px = 1300;
@@ -764,7 +765,7 @@ int run_fe(const FeStudy& st, const fs::path& out) {
            {"newton_iterations", "global Newton iterations (total)", true},
            {"step_cuts", "step cuts (total)", false},
            {"seconds", "wall time of the steps [s]", true},
-           {"error_max_shear", "max relative error of sigma_1/sigma_3 vs the reference (eps_1 from the start of shearing)", true}}) {
+           {"error_max_shear", "max error of sigma_1/sigma_3 vs the reference (from the start of shearing)", true}}) {
     PlotPanel p;
     p.title = label;
     p.xlabel = "shear steps to the final axial strain";
@@ -772,12 +773,12 @@ int run_fe(const FeStudy& st, const fs::path& out) {
     p.logx = true;
     p.logy = logy;
     for (const auto& [integrator, stol] : settings) {
-      char sel[200], lab[64];
+      char sel[200], lab[64];  // lab: the longest label is 32 characters
       std::snprintf(sel, sizeof sel, "column('integrator') == %d && abs(column('stol') - %g) <= 1e-3 * %g && column('completed') == 1",
                     integrator, integrator == 1 ? stol : 0.0, integrator == 1 ? stol : 0.0);
       if (integrator == 0) std::snprintf(lab, sizeof lab, "implicit");
       else if (integrator == 1) std::snprintf(lab, sizeof lab, "explicit STOL %.0e", stol);
-      else std::snprintf(lab, sizeof lab, "forward Euler");
+      else std::snprintf(lab, sizeof lab, "forward Euler + drift correction");
       // error panel: the reference run itself (implicit at the reference's step count) has
       // error 0 by construction; leave it out instead of drawing it at the 1e-12 floor
       std::string cond = sel;
