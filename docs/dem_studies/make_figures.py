@@ -5,7 +5,9 @@ series (runs/ and calibration/data/dem/), with summarize.py (0.5 % eps1 smoothin
   rate.csv/.png  inertial number 3e-4 .. 1e-2 against the peak (500 disks, same packing)
   dt.csv/.png    time step fraction of dt_c (implicit dashpot) and the explicit dashpot
   fig3_5651_smoothed.csv/.png  the 5651-disk p = 50 kPa curve, raw rows and 0.5 % window
-    python3 docs/dem_studies/make_figures.py"""
+    python3 docs/dem_studies/make_figures.py
+    python3 docs/dem_studies/make_figures.py --fig3 SRC NAME [TITLE]   only the Fig. 3 figure of the time
+        series SRC into NAME.csv/.png/.gp (session 7: fig3_5651_s6_smoothed from calibration/data/dem/shear_p50_5651_s6)"""
 import csv, io, os, subprocess, sys
 here = os.path.dirname(os.path.abspath(__file__))
 root = os.path.abspath(os.path.join(here, '..', '..'))
@@ -24,6 +26,42 @@ def gp(name, body):
     open(path, 'w').write("set terminal pngcairo size 1000,650 font ',12'\nset output '%s/%s.png'\nset datafile separator ','\n"
                           % (here, name) + body)
     subprocess.run(['gnuplot', path], check=True)
+# ---- smoothed Fig. 3 of a 5651-disk p = 50 kPa run
+def fig3(src, name, title):
+    rows = [r for r in csv.DictReader(l for l in open(src) if not l.startswith('#'))]
+    last = max(int(float(r['stage'])) for r in rows)
+    sh = [r for r in rows if int(float(r['stage'])) == last]
+    e1 = [float(r['eps_1']) for r in sh]
+    def sm(k):
+        v = [float(r[k]) for r in sh]
+        return [sum(v[j] for j in range(len(v)) if abs(e1[j] - e1[i]) <= 0.0025) /
+                sum(1 for j in range(len(v)) if abs(e1[j] - e1[i]) <= 0.0025) for i in range(len(v))]
+    s1, s3, l1, l3 = sm('sigma_1'), sm('sigma_3'), sm('sigma_1_contact'), sm('sigma_3_contact')
+    with open(os.path.join(here, name + '.csv'), 'w') as f:
+        w = csv.writer(f)
+        w.writerow(['eps_1_pct', 'stress_ratio_row', 'stress_ratio_wall_window', 'stress_ratio_lw_window', 'eps_v_pct', 'eps_3_pct', 'p_kPa'])
+        for i, r in enumerate(sh):
+            w.writerow(['%.4f' % (100 * e1[i]), r['stress_ratio'], '%.4f' % (s1[i] / s3[i]), '%.4f' % (l1[i] / l3[i]),
+                        '%.4f' % (100 * float(r['eps_v'])), '%.4f' % (100 * float(r['eps_3'])), '%.3f' % (float(r['p']) / 1e3)])
+    gp(name, """set multiplot layout 2,1
+set key top right
+set xlabel 'eps_1 [%%]'
+set ylabel 'sigma_1/sigma_3'
+set title '%s'
+plot '%s/%s.csv' every ::1 using 1:2 with lines lc rgb '#bbbbbb' title 'rows (walls)', \\
+     '' every ::1 using 1:3 with lines lw 2 title 'walls, 0.5 %% window', '' every ::1 using 1:4 with lines lw 2 title 'Love-Weber, 0.5 %% window', \\
+     2.2 with lines dt 2 lc rgb '#888888' title 'paper peak 2.2'
+set ylabel 'strain [%%] (compression positive)'
+set title 'volumetric strain'
+plot '' every ::1 using 1:5 with lines lw 2 title 'eps_v'
+unset multiplot
+""" % (title, here, name))
+
+
+FIG3_TITLE = '5651 disks, p = 50 kPa: rows (1000-step means) and 0.5 % eps_1 window'
+if len(sys.argv) > 1 and sys.argv[1] == '--fig3':  # only this figure, from another run: --fig3 SRC NAME [TITLE]
+    fig3(sys.argv[2], sys.argv[3], sys.argv[4] if len(sys.argv) > 4 else FIG3_TITLE)
+    sys.exit(0)
 # ---- RVE size
 rve = [('rve_shear_p50_500', 'runs/rve_shear_p50_500', 500, 1), ('rve_shear_p50_500_s2', 'runs/rve_shear_p50_500_s2', 500, 2),
        ('rve_shear_p50_500_s3', 'runs/rve_shear_p50_500_s3', 500, 3), ('rve_shear_p50_1500', 'runs/rve_shear_p50_1500', 1500, 1),
@@ -118,36 +156,7 @@ plot '%s/dt.csv' every ::1 using (strcol(2) eq 'implicit' ? $1 : 1/0):3 with lin
      '' every ::1 using (strcol(2) eq 'explicit' ? $1 : 1/0):3 with points pt 9 ps 2 title 'explicit dashpot, walls', \\
      '' every ::1 using 1:8 axes x1y2 with points pt 13 ps 1.3 title 'CPU s (right)'
 """ % here)
-# ---- smoothed Fig. 3 of the 5651-disk run
-src = os.path.join(root, 'calibration/data/dem/shear_p50_5651/shear_p50.timeseries.csv')
-rows = [r for r in csv.DictReader(l for l in open(src) if not l.startswith('#'))]
-last = max(int(float(r['stage'])) for r in rows)
-sh = [r for r in rows if int(float(r['stage'])) == last]
-e1 = [float(r['eps_1']) for r in sh]
-def sm(k):
-    v = [float(r[k]) for r in sh]
-    return [sum(v[j] for j in range(len(v)) if abs(e1[j] - e1[i]) <= 0.0025) /
-            sum(1 for j in range(len(v)) if abs(e1[j] - e1[i]) <= 0.0025) for i in range(len(v))]
-s1, s3, l1, l3 = sm('sigma_1'), sm('sigma_3'), sm('sigma_1_contact'), sm('sigma_3_contact')
-with open(os.path.join(here, 'fig3_5651_smoothed.csv'), 'w') as f:
-    w = csv.writer(f)
-    w.writerow(['eps_1_pct', 'stress_ratio_row', 'stress_ratio_wall_window', 'stress_ratio_lw_window', 'eps_v_pct', 'eps_3_pct', 'p_kPa'])
-    for i, r in enumerate(sh):
-        w.writerow(['%.4f' % (100 * e1[i]), r['stress_ratio'], '%.4f' % (s1[i] / s3[i]), '%.4f' % (l1[i] / l3[i]),
-                    '%.4f' % (100 * float(r['eps_v'])), '%.4f' % (100 * float(r['eps_3'])), '%.3f' % (float(r['p']) / 1e3)])
-gp('fig3_5651_smoothed', """set multiplot layout 2,1
-set key top right
-set xlabel 'eps_1 [%%]'
-set ylabel 'sigma_1/sigma_3'
-set title '5651 disks, p = 50 kPa: rows (1000-step means) and 0.5 %% eps_1 window'
-plot '%s/fig3_5651_smoothed.csv' every ::1 using 1:2 with lines lc rgb '#bbbbbb' title 'rows (walls)', \\
-     '' every ::1 using 1:3 with lines lw 2 title 'walls, 0.5 %% window', '' every ::1 using 1:4 with lines lw 2 title 'Love-Weber, 0.5 %% window', \\
-     2.2 with lines dt 2 lc rgb '#888888' title 'paper peak 2.2'
-set ylabel 'strain [%%] (compression positive)'
-set title 'volumetric strain'
-plot '' every ::1 using 1:5 with lines lw 2 title 'eps_v'
-unset multiplot
-""" % here)
+fig3(os.path.join(root, 'calibration/data/dem/shear_p50_5651/shear_p50.timeseries.csv'), 'fig3_5651_smoothed', FIG3_TITLE)
 # ---- the same rate / time-step cases on the 1500-disk packing (a second specimen)
 cases = ['study1500_rate_I3e-03', 'study1500_rate_I1e-02', 'study1500_dt_implicit_0.05', 'study1500_dt_implicit_0.10',
          'study1500_dt_implicit_0.20', 'study1500_dt_implicit_0.25', 'study1500_dt_explicit_0.06']
