@@ -8,6 +8,7 @@
 #include <cstring>
 #include <istream>
 #include <numbers>
+#include <optional>
 #include <ostream>
 #include <stdexcept>
 #include <string>
@@ -33,6 +34,20 @@ namespace microplast::dem {
 // ---------------------------------------------------------------------------
 
 namespace {
+// An integer environment variable of the DEM team (MICROPLAST_DEM_SPIN, _SHARES):
+// nullopt when unset or empty, the value when it lies in lo..hi, else an input error
+// naming the variable, what it sets and the range.
+std::optional<long> integer_from_environment(const char* name, long lo, long hi, const char* what) {
+  const char* env = std::getenv(name);
+  if (env == nullptr || *env == '\0') return std::nullopt;
+  char* end = nullptr;
+  const long v = std::strtol(env, &end, 10);
+  if (end == env || *end != '\0' || v < lo || v > hi)
+    throw InputError("environment", name,
+                     std::string(what) + ", " + std::to_string(lo) + ".." + std::to_string(hi) + " (got '" + env + "')");
+  return v;
+}
+
 inline void cpu_relax() {
 #if defined(__x86_64__) || defined(__i386__)
   _mm_pause();
@@ -164,14 +179,9 @@ class ThreadTeam {
       else if (v == "0" || v == "off") o.pin = false;
       else throw InputError("environment", "MICROPLAST_DEM_PIN", "0, off, 1 or on (got '" + v + "')");
     }
-    if (const char* spin = std::getenv("MICROPLAST_DEM_SPIN"); spin != nullptr && *spin != '\0') {
-      char* end = nullptr;
-      const long v = std::strtol(spin, &end, 10);
-      if (end == spin || *end != '\0' || v < 0 || v > 100000000)
-        throw InputError("environment", "MICROPLAST_DEM_SPIN",
-                         "pause rounds before a waiting thread sleeps, 0..100000000 (got '" + std::string(spin) + "')");
-      o.spins = static_cast<int>(v);
-    }
+    if (const auto v = integer_from_environment("MICROPLAST_DEM_SPIN", 0, 100000000,
+                                                "pause rounds before a waiting thread sleeps"))
+      o.spins = static_cast<int>(*v);
     return o;
   }
 #if defined(__linux__)
@@ -403,14 +413,8 @@ namespace {
 // The number of force shares init() uses (Simulation::set_force_shares).
 int resolve_force_shares(int request, int threads) {
   if (request > 0) return request;
-  if (const char* env = std::getenv("MICROPLAST_DEM_SHARES"); env != nullptr && *env != '\0') {
-    char* end = nullptr;
-    const long v = std::strtol(env, &end, 10);
-    if (end == env || *end != '\0' || v < 1 || v > 1024)
-      throw InputError("environment", "MICROPLAST_DEM_SHARES",
-                       "number of force shares, 1..1024 (got '" + std::string(env) + "')");
-    return static_cast<int>(v);
-  }
+  if (const auto v = integer_from_environment("MICROPLAST_DEM_SHARES", 1, 1024, "number of force shares"))
+    return static_cast<int>(*v);
   return threads > 1 ? std::max(kDefaultForceShares, threads) : 1;
 }
 }  // namespace
