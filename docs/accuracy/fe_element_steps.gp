@@ -7,7 +7,7 @@ set datafile separator ','
 set datafile commentschars '#'
 set grid
 set key top left box opaque
-set multiplot layout 2,2 title 'FE element scene (fe_demo): cost and error against the number of shear steps'
+set multiplot layout 2,2 title 'FE element scene (microplast-fe-biaxial): cost and error against the number of shear steps'
 reset
 set datafile separator ','
 set grid
@@ -20,7 +20,7 @@ set logscale y
 plot 'fe_element_steps.csv' using (column('steps')):(column('integrator') == 0 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'implicit', \
      'fe_element_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 0.0001) <= 1e-3 * 0.0001 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'explicit STOL 1e-04', \
      'fe_element_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 1e-06) <= 1e-3 * 1e-06 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'explicit STOL 1e-06', \
-     'fe_element_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'forward Euler'
+     'fe_element_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'forward Euler + drift correction'
 reset
 set datafile separator ','
 set grid
@@ -32,7 +32,7 @@ set logscale x
 plot 'fe_element_steps.csv' using (column('steps')):(column('integrator') == 0 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'implicit', \
      'fe_element_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 0.0001) <= 1e-3 * 0.0001 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'explicit STOL 1e-04', \
      'fe_element_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 1e-06) <= 1e-3 * 1e-06 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'explicit STOL 1e-06', \
-     'fe_element_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'forward Euler'
+     'fe_element_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'forward Euler + drift correction'
 reset
 set datafile separator ','
 set grid
@@ -45,19 +45,19 @@ set logscale y
 plot 'fe_element_steps.csv' using (column('steps')):(column('integrator') == 0 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'implicit', \
      'fe_element_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 0.0001) <= 1e-3 * 0.0001 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'explicit STOL 1e-04', \
      'fe_element_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 1e-06) <= 1e-3 * 1e-06 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'explicit STOL 1e-06', \
-     'fe_element_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'forward Euler'
+     'fe_element_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'forward Euler + drift correction'
 reset
 set datafile separator ','
 set grid
 set key top left box opaque
-set title 'max relative error of sigma_1/sigma_3 vs the reference (eps_1 from the start of shearing)'
+set title 'max error of sigma_1/sigma_3 vs the reference (from the start of shearing)'
 set xlabel 'shear steps to the final axial strain'
-set ylabel 'max relative error of sigma_1/sigma_3 vs the reference (eps_1 from the start of shearing)'
+set ylabel 'max error of sigma_1/sigma_3 vs the reference (from the start of shearing)'
 set logscale x
 set logscale y
 plot 'fe_element_steps.csv' using (column('steps')):(column('integrator') == 0 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 && column('steps') != 400 ? (column('error_max_shear') < 1e-12 ? 1e-12 : column('error_max_shear')) : 1/0) with linespoints title 'implicit', \
      'fe_element_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 0.0001) <= 1e-3 * 0.0001 && column('completed') == 1 ? (column('error_max_shear') < 1e-12 ? 1e-12 : column('error_max_shear')) : 1/0) with linespoints title 'explicit STOL 1e-04', \
      'fe_element_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 1e-06) <= 1e-3 * 1e-06 && column('completed') == 1 ? (column('error_max_shear') < 1e-12 ? 1e-12 : column('error_max_shear')) : 1/0) with linespoints title 'explicit STOL 1e-06', \
-     'fe_element_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('error_max_shear') < 1e-12 ? 1e-12 : column('error_max_shear')) : 1/0) with linespoints title 'forward Euler'
+     'fe_element_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('error_max_shear') < 1e-12 ? 1e-12 : column('error_max_shear')) : 1/0) with linespoints title 'forward Euler + drift correction'
 unset multiplot
 set output
