@@ -7,7 +7,7 @@ set datafile separator ','
 set datafile commentschars '#'
 set grid
 set key top left box opaque
-set multiplot layout 2,2 title 'FE specimen scene (fe_demo): cost and error against the number of shear steps'
+set multiplot layout 2,2 title 'FE specimen scene (microplast-fe-biaxial): cost and error against the number of shear steps'
 reset
 set datafile separator ','
 set grid
@@ -20,7 +20,7 @@ set logscale y
 plot 'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 0 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'implicit', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 0.0001) <= 1e-3 * 0.0001 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'explicit STOL 1e-04', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 1e-06) <= 1e-3 * 1e-06 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'explicit STOL 1e-06', \
-     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'forward Euler'
+     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'forward Euler + drift correction'
 reset
 set datafile separator ','
 set grid
@@ -32,7 +32,7 @@ set logscale x
 plot 'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 0 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'implicit', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 0.0001) <= 1e-3 * 0.0001 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'explicit STOL 1e-04', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 1e-06) <= 1e-3 * 1e-06 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'explicit STOL 1e-06', \
-     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'forward Euler'
+     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'forward Euler + drift correction'
 reset
 set datafile separator ','
 set grid
@@ -45,7 +45,7 @@ set logscale y
 plot 'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 0 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'implicit', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 0.0001) <= 1e-3 * 0.0001 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'explicit STOL 1e-04', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 1e-06) <= 1e-3 * 1e-06 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'explicit STOL 1e-06', \
-     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'forward Euler'
+     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'forward Euler + drift correction'
 reset
 set datafile separator ','
 set grid
@@ -58,6 +58,6 @@ set logscale y
 plot 'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 0 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 && column('steps') != 200 ? (column('error_max_shear') < 1e-12 ? 1e-12 : column('error_max_shear')) : 1/0) with linespoints title 'implicit', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 0.0001) <= 1e-3 * 0.0001 && column('completed') == 1 ? (column('error_max_shear') < 1e-12 ? 1e-12 : column('error_max_shear')) : 1/0) with linespoints title 'explicit STOL 1e-04', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 1e-06) <= 1e-3 * 1e-06 && column('completed') == 1 ? (column('error_max_shear') < 1e-12 ? 1e-12 : column('error_max_shear')) : 1/0) with linespoints title 'explicit STOL 1e-06', \
-     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('error_max_shear') < 1e-12 ? 1e-12 : column('error_max_shear')) : 1/0) with linespoints title 'forward Euler'
+     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('error_max_shear') < 1e-12 ? 1e-12 : column('error_max_shear')) : 1/0) with linespoints title 'forward Euler + drift correction'
 unset multiplot
 set output
