@@ -9,16 +9,9 @@ set -euo pipefail
 commit=${1:-}
 out=${2:-$(mktemp -d)}
 root=$(cd "$(dirname "$0")/../.." && pwd)
-src=$root
-if [ -n "$commit" ]; then
-  src=$out/src_$commit
-  mkdir -p "$src"
-  git -C "$root" archive "$commit" material/include material/core | tar -x -C "$src"
-fi
+mkdir -p "$out"
 bin=$out/count_${commit:-worktree}
-g++ -std=c++20 -O3 -DNDEBUG -I/usr/include/eigen3 -I"$src/material/include" \
-  "$root/material/bench/count_instructions.cpp" "$src/material/core/src/models.cpp" \
-  "$src/material/core/src/tables.cpp" -o "$bin"
+"$root/material/bench/build_against_tree.sh" "$commit" "$out" "$root/material/bench/count_instructions.cpp" "$bin" -O3
 for step in plastic elastic plastic3d tip; do
   ir() {
     valgrind --tool=callgrind --callgrind-out-file="$out/cg.$step.$1" "$bin" "$step" "$1" 2>&1 |

@@ -7,7 +7,7 @@
 # CALLS.csv: fe_demo's recorded isotropic step 6 (diagnose_s6.sh, isotropic_record/calls.csv).
 # For each COMMIT (default: 1341c9c = session 6's final forward Euler, and the working tree "")
 # it builds forward_euler_drift_probe.cpp against that tree's material/include + material/core
-# (g++ -O2, as material/bench/count_instructions.sh) and runs its replay and tip parts.
+# (g++ -O2 through material/bench/build_against_tree.sh, as count_instructions.sh) and runs its replay and tip parts.
 # A few seconds of CPU per tree; nice -n 10.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../../.." && pwd)
@@ -18,16 +18,9 @@ commits=("$@")
 [ ${#commits[@]} -gt 0 ] || commits=(1341c9c "")
 mkdir -p "$out"
 for c in "${commits[@]}"; do
-  src=$root
-  if [ -n "$c" ]; then
-    src=$out/src_$c
-    mkdir -p "$src"
-    git -C "$root" archive "$c" material/include material/core | tar -x -C "$src"
-  fi
   bin=$out/probe_${c:-worktree}
-  nice -n 10 g++ -std=c++20 -O2 -DNDEBUG -I/usr/include/eigen3 -I"$src/material/include" \
-    -I"$root/material/accuracy/fe_scenes" "$root/material/accuracy/fe_scenes/forward_euler_drift_probe.cpp" \
-    "$src/material/core/src/models.cpp" "$src/material/core/src/tables.cpp" -o "$bin"
+  nice -n 10 "$root/material/bench/build_against_tree.sh" "$c" "$out" \
+    "$root/material/accuracy/fe_scenes/forward_euler_drift_probe.cpp" "$bin" -O2 -I"$root/material/accuracy/fe_scenes"
   echo "== forward Euler at ${c:-the working tree}"
   nice -n 10 "$bin" replay "$calls" 2
   nice -n 10 "$bin" tip 50e3
