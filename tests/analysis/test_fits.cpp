@@ -216,7 +216,7 @@ Eq7Fit eq7_adopted(const std::vector<Series>& runs, double start_tolerance) {
   std::vector<Eq7Point> pts;
   for (std::size_t r = 0; r < runs.size(); ++r) {
     const double start = runs[r].p.front() > 150e3 ? 200e3 : runs[r].p.front() > 75e3 ? 100e3 : 50e3;
-    const auto q = eq7_points(runs[r], {start}, r, start_tolerance);
+    const auto q = eq7_points(runs[r], {start}, r, start_tolerance);  // one start per run: first group r
     pts.insert(pts.end(), q.begin(), q.end());
   }
   return fit_eq7(eq7_window(pts, eq7_common_x_max(pts)), {0.3, 0.6, 1.0}, 4);

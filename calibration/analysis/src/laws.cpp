@@ -63,7 +63,7 @@ double interp_log(const std::vector<double>& x, const std::vector<double>& y, do
 }
 }  // namespace
 
-std::vector<Eq7Point> eq7_points(const Series& iso, const std::vector<double>& p_starts, std::size_t run,
+std::vector<Eq7Point> eq7_points(const Series& iso, const std::vector<double>& p_starts, std::size_t first_group,
                                  double start_tolerance, double max_ratio) {
   const auto idx = loading_branch(iso.p);
   std::vector<double> p, N;
@@ -97,7 +97,7 @@ std::vector<Eq7Point> eq7_points(const Series& iso, const std::vector<double>& p
       first = static_cast<std::size_t>(std::lower_bound(p.begin(), p.end(), p0) - p.begin());
     }
     if (p0 >= p.back() || !(N0 > 0)) continue;
-    const int g = static_cast<int>(run * p_starts.size() + s);
+    const int g = static_cast<int>(first_group + s);
     for (std::size_t k = first; k < p.size(); ++k) {
       const double x = std::max(0.0, (p[k] - p0) / p0);
       if (x > max_ratio) break;

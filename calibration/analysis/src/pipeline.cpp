@@ -234,6 +234,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   // ---- eq. (7) from isotropic runs --------------------------------------------
   std::vector<Eq7Point> eq7pts;
   std::vector<Series> iso_runs;
+  std::size_t eq7_groups = 0;  // groups of the runs so far (each run's starts are its own groups)
   for (std::size_t k = 0; k < m.j["isotropic"].size(); ++k) {
     const json& e = m.j["isotropic"][k];
     const std::string field = "isotropic[" + std::to_string(k) + "]";
@@ -247,7 +248,8 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     } else {
       starts.push_back(std::max(s.p.front(), iso_p_min));
     }
-    auto pts = eq7_points(s, starts, k);  // groups numbered per run
+    auto pts = eq7_points(s, starts, eq7_groups);
+    eq7_groups += starts.size();
     eq7pts.insert(eq7pts.end(), pts.begin(), pts.end());
     iso_runs.push_back(std::move(s));
   }

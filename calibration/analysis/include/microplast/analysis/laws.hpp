@@ -55,9 +55,10 @@ inline constexpr double kEq7StartTolerance = 0.02;
 /// the origin of x and it is the group's x = 0 point); if no state is that
 /// close, the start is p_nominal itself with N interpolated in ln p. Then every
 /// later loading state gives x = (p_x - p_start)/p_start, y = N_x/N_start - 1.
-/// Groups are numbered run * p_starts.size() + (index of the start): give
-/// each run of a pooled fit its own `run`.
-std::vector<Eq7Point> eq7_points(const Series& iso, const std::vector<double>& p_starts, std::size_t run = 0,
+/// Groups are numbered first_group + (index of the start): in a pooled fit,
+/// give each run the number of groups of the runs before it (their starts
+/// may differ in number), so that no two runs share a group.
+std::vector<Eq7Point> eq7_points(const Series& iso, const std::vector<double>& p_starts, std::size_t first_group = 0,
                                  double start_tolerance = kEq7StartTolerance, double max_ratio = 1e9);
 /// The fit treats N at the start of each group as a free parameter,
 ///   N_x = N_start,g (1 + a ((p_x - p)/p)^n),
