@@ -1,0 +1,98 @@
+// eq. (7) groups across isotropic runs whose start lists differ in length
+// (b39b654: group id = the number of groups of the earlier runs + the start's
+// index; 17a4ebc numbered run * p_starts.size() + start, so run 0 with two
+// starts and run 1 with the single default start both got group 1, i.e. one
+// N_start for two packings).
+//
+// Campaign: the synthetic one of test_pipeline.cpp without noise (noise_N = 0),
+// its isotropic list replaced by two runs that follow eq. (7) exactly,
+//   N_x = N_start (1 + a x^n), a = 0.009755, n = 0.6, x = (p_x - p_start)/p_start,
+//   run 0: iso_from_20kPa.csv with its own p_starts [5, 20] kPa; it begins at
+//          20 kPa (as a run started from another's 20 kPa checkpoint), so the
+//          5 kPa start has no state and makes no points, but it counts: the
+//          20 kPa start is group 1, N_start,1 = 3.9 (20/50)^0.05 = 3.72535450541;
+//   run 1: iso_from_50kPa.csv without p_starts: the default start, its first
+//          state (50 kPa), group 2, N_start,2 = 3.9.
+// Expected (fits/fig12_eq7_points.csv written by run_calibration):
+//   * 61 points of each run (every state from its start to 1 MPa), run_group 1
+//     for the 20 kPa start and 2 for the run without p_starts (exact integers);
+//   * each group's fitted N_start, N_x / (1 + dNp_over_N) with N_x from its own
+//     series, equals that run's N_start above to 1e-7 relative at every point,
+//     and dNp_over_N = a x^n to 1e-7 (the exact law is recovered).
+// With 17a4ebc's numbering both runs are group 1: one N_start for both, so at
+// least one run's implied N_start is off by (3.9 - 3.725)/3.8 ~ 2-5 % and the
+// test fails.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "microplast/analysis/pipeline.hpp"
+#include "microplast/analysis/synthetic.hpp"
+#include "microplast/support/csv.hpp"
+
+using namespace microplast::analysis;
+namespace fs = std::filesystem;
+
+TEST(Eq7Groups, RunsWithStartListsOfDifferentLengthGetOneNStartEach) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("mp_eq7_groups_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "in");
+  SyntheticCampaign spec;
+  spec.noise_N = 0.0;
+  write_synthetic_campaign(spec, dir / "in", 2);
+  nlohmann::json m;
+  {
+    std::ifstream in(dir / "in" / "manifest.json");
+    m = nlohmann::json::parse(in);
+  }
+  m["isotropic"] = nlohmann::json::array(
+      {{{"series", "iso_from_20kPa.csv"}, {"p_starts", {5e3, 20e3}}}, {{"series", "iso_from_50kPa.csv"}}});
+  {
+    std::ofstream out(dir / "in" / "manifest.json");
+    out << m.dump(1) << "\n";
+  }
+  PipelineOptions o;
+  o.manifest = dir / "in" / "manifest.json";
+  o.out = dir / "out";
+  o.figures = false;
+  o.verbose = false;
+  run_calibration(o);
+
+  const double N_start_20 = 3.9 * std::pow(20.0 / 50.0, 0.05);  // 3.72535450541
+  const double N_start_50 = 3.9;
+  // N_x of each run at its states, from its own series
+  std::map<double, std::map<double, double>> Z_of;  // start -> p -> Z
+  for (const auto& [start, file] : {std::pair{20e3, "iso_from_20kPa.csv"}, std::pair{50e3, "iso_from_50kPa.csv"}}) {
+    const auto t = microplast::CsvTable::read(dir / "in" / file);
+    const auto p = t.column("p"), Z = t.column("coordination");
+    for (std::size_t i = 0; i < p.size(); ++i) Z_of[start][p[i]] = Z[i];
+  }
+  const auto pts = microplast::CsvTable::read(dir / "out" / "fits" / "fig12_eq7_points.csv");
+  const auto p_start = pts.column("p_start"), p_x = pts.column("p_x"), x = pts.column("x"),
+             y = pts.column("dNp_over_N"), group = pts.column("run_group");
+  std::map<double, int> count;
+  for (std::size_t i = 0; i < p_start.size(); ++i) {
+    ASSERT_TRUE(p_start[i] == 20e3 || p_start[i] == 50e3) << "unexpected start " << p_start[i];
+    ++count[p_start[i]];
+    const bool first_run = p_start[i] == 20e3;
+    EXPECT_EQ(group[i], first_run ? 1.0 : 2.0) << "p_start " << p_start[i] << " p_x " << p_x[i];
+    const auto& Z = Z_of[p_start[i]];
+    const auto it = Z.find(p_x[i]);
+    ASSERT_NE(it, Z.end()) << "p_x " << p_x[i] << " not a state of its run";
+    const double N_start_fitted = it->second / (1.0 + y[i]);
+    const double N_start = first_run ? N_start_20 : N_start_50;
+    EXPECT_NEAR(N_start_fitted, N_start, 1e-7 * N_start) << "p_start " << p_start[i] << " p_x " << p_x[i];
+    EXPECT_NEAR(y[i], spec.a7 * std::pow(x[i], spec.n7), 1e-7) << "p_start " << p_start[i] << " x " << x[i];
+  }
+  EXPECT_EQ(count[20e3], 61);
+  EXPECT_EQ(count[50e3], 61);
+  fs::remove_all(dir);
+}
