@@ -21,6 +21,9 @@
 # at the same disk count, e.g. calibration/data/dem/isotropic_5651_s7_seed2) to the manifest's isotropic list:
 # eq. (7) pools its hold ends with those of the set's own run (one N_start per run and start); elasticity,
 # hardening and the NCL stay from the set's run ('cycles').
+# Every isotropic and shear entry of the manifest carries "seed", read from its series' '# seed:'
+# comment; the top-level "seed" (provenance.seed) is that of the set's own runs (shear + its isotropic
+# run, which must agree); the scenario string names each extra run's seed.
 # --manifest-only writes only the manifest it would fit (--work/inputs/manifest.json): no fit, no
 # install, no microplast-calibrate needed.
 # A warning goes to stderr when the adopted eq. (7) fit has a single start pressure (a set with
@@ -80,10 +83,19 @@ def stages(series):
             return [s.split("=", 1)[1] for s in l.split(":", 1)[1].split()]
     raise SystemExit(f"{series}: no '# stages:' comment")
 
+def seed(series):
+    """the specimen seed of a DEM run: its time series' '# seed:' comment (microplast-dem writes it)"""
+    for l in open(series):
+        if not l.startswith("#"):
+            break
+        if l.startswith("# seed:"):
+            return int(l.split(":", 1)[1])
+    raise SystemExit(f"{series}: no '# seed:' comment (the run's seed cannot be recorded)")
+
 iso = f"{dem}/isotropic_{disks}{sfx}/isotropic.timeseries.csv"
 names = [s for s in stages(iso) if s != "prep"]
-m = {"source": "dem", "seed": 1, "disks": disks, "p_ref": 50e3, "iso_p_min": 5e3, "ncl_p_min": 100e3,
-     "isotropic": [{"series": rel(iso), "stages": names, "reduce": "stage_end",
+m = {"source": "dem", "disks": disks, "p_ref": 50e3, "iso_p_min": 5e3, "ncl_p_min": 100e3,
+     "isotropic": [{"series": rel(iso), "seed": seed(iso), "stages": names, "reduce": "stage_end",
                     "p_starts": [5e3, 20e3, 50e3, 100e3, 200e3]}],
      "cycles": {"series": rel(iso), "stages": names, "reduce": "stage_end"},
      "shear": []}
@@ -92,8 +104,8 @@ for d in extra:
     ts = f"{d}/isotropic.timeseries.csv"
     if os.path.exists(f"{d}/commit.txt") is False:
         print(f"warning: {d} has no commit.txt (provenance)", file=sys.stderr)
-    m["isotropic"].append({"series": rel(ts), "stages": [s for s in stages(ts) if s != "prep"], "reduce": "stage_end",
-                           "p_starts": m["isotropic"][0]["p_starts"]})
+    m["isotropic"].append({"series": rel(ts), "seed": seed(ts), "stages": [s for s in stages(ts) if s != "prep"],
+                           "reduce": "stage_end", "p_starts": m["isotropic"][0]["p_starts"]})
 ps = []
 for d in sorted(glob.glob(f"{dem}/shear_p*_{disks}{sfx}"), key=lambda d: int(re.search(r"shear_p(\d+)_", d).group(1))):
     kp = int(re.search(r"shear_p(\d+)_", d).group(1))
@@ -118,7 +130,7 @@ for d in sorted(glob.glob(f"{dem}/shear_p*_{disks}{sfx}"), key=lambda d: int(re.
     if not os.path.exists(start) or not snaps:
         continue
     lst = [start] + snaps + ([peak] if os.path.exists(peak) else [])
-    m["shear"].append({"series": rel(ts), "stages": ["shear"], "snapshots": [rel(s) for s in lst]})
+    m["shear"].append({"series": rel(ts), "seed": seed(ts), "stages": ["shear"], "snapshots": [rel(s) for s in lst]})
     ps.append(kp)
 # eq. (7): kappa = a/b pairs a with the b measured in shear, so the adopted
 # eq. (7) fit uses the starts at the shear pressures (docs/calibration.md)
@@ -135,10 +147,17 @@ for pk in sorted(glob.glob(f"{dem}/shear_p*_{disks}{sfx}/packing_iso_*kPa_{disks
         m["network"].append({"contacts": rel(cf), "packing": rel(pk)})
 if not m["shear"]:
     raise SystemExit(f"no shear runs with snapshots for {disks} disks")
-m["scenario"] = (f"microplast-dem presets 'isotropic' and 'shear_p<kPa>', {disks} disks between walls, seed 1 "
+# top-level seed (provenance.seed): the seed of the set's own runs, i.e. the shear runs and the
+# set's isotropic run (every entry also carries its own seed, read from its series)
+own = sorted({e["seed"] for e in m["shear"]} | {m["isotropic"][0]["seed"]})
+if len(own) != 1:
+    raise SystemExit(f"the set's own runs (isotropic_{disks}{sfx}, shear_p*_{disks}{sfx}) have seeds {own}: one set, one seed")
+m = {"source": m.pop("source"), "seed": own[0], **m}
+m["scenario"] = (f"microplast-dem presets 'isotropic' and 'shear_p<kPa>', {disks} disks between walls, seed {own[0]} "
                  f"(calibration/data/dem/*_{disks}{sfx}); constant-p shearing at " + ", ".join(map(str, ps)) + " kPa")
 if extra:
-    m["scenario"] += "; eq. (7) also from the isotropic runs " + ", ".join(os.path.relpath(d, dem) for d in extra)
+    m["scenario"] += "; eq. (7) also from the isotropic runs " + ", ".join(
+        f"{os.path.relpath(d, dem)} (seed {e['seed']})" for d, e in zip(extra, m["isotropic"][1:]))
 if disks != 5651:
     m["notes"] = f"DEM specimens of {disks} disks, not the paper's 5651 (calibration/data/fits/README.md)."
 json.dump(m, open(f"{inp}/manifest.json", "w"), indent=1)

@@ -22,6 +22,13 @@
 // With 17a4ebc's numbering both runs are group 1: one N_start for both, so at
 // least one run's implied N_start is off by (3.9 - 3.725)/3.8 ~ 2-5 % and the
 // test fails.
+//
+// ManifestSeed: each isotropic entry carries the seed of its run, and the
+// pipeline checks it against the series' '# seed:' comment (what microplast-dem
+// writes). Expected: with series of seeds 4 and 7 and the manifest saying 4, 7,
+// fits.eq7.isotropic_seeds = [4, 7] (exact); with the manifest saying 5 for the
+// seed-7 run, an InputError whose field is "isotropic[1].seed"; an entry without
+// "seed" takes the comment's.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -36,16 +43,18 @@
 #include "microplast/analysis/pipeline.hpp"
 #include "microplast/analysis/synthetic.hpp"
 #include "microplast/support/csv.hpp"
+#include "microplast/support/error.hpp"
 
 using namespace microplast::analysis;
 namespace fs = std::filesystem;
 
-TEST(Eq7Groups, RunsWithStartListsOfDifferentLengthGetOneNStartEach) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("mp_eq7_groups_" + std::to_string(::getpid()));
+namespace {
+// The noise-free synthetic campaign in <tmp>/<tag>_<pid>/in with the manifest's
+// isotropic list replaced by `isotropic`; returns the options of a run on it.
+PipelineOptions campaign_with(const std::string& tag, const nlohmann::json& isotropic, SyntheticCampaign& spec) {
+  const fs::path dir = fs::temp_directory_path() / (tag + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir / "in");
-  SyntheticCampaign spec;
   spec.noise_N = 0.0;
   write_synthetic_campaign(spec, dir / "in", 2);
   nlohmann::json m;
@@ -53,8 +62,7 @@ TEST(Eq7Groups, RunsWithStartListsOfDifferentLengthGetOneNStartEach) {
     std::ifstream in(dir / "in" / "manifest.json");
     m = nlohmann::json::parse(in);
   }
-  m["isotropic"] = nlohmann::json::array(
-      {{{"series", "iso_from_20kPa.csv"}, {"p_starts", {5e3, 20e3}}}, {{"series", "iso_from_50kPa.csv"}}});
+  m["isotropic"] = isotropic;
   {
     std::ofstream out(dir / "in" / "manifest.json");
     out << m.dump(1) << "\n";
@@ -64,6 +72,17 @@ TEST(Eq7Groups, RunsWithStartListsOfDifferentLengthGetOneNStartEach) {
   o.out = dir / "out";
   o.figures = false;
   o.verbose = false;
+  return o;
+}
+}  // namespace
+
+TEST(Eq7Groups, RunsWithStartListsOfDifferentLengthGetOneNStartEach) {
+  SyntheticCampaign spec;
+  const PipelineOptions o = campaign_with(
+      "mp_eq7_groups",
+      nlohmann::json::array({{{"series", "iso_from_20kPa.csv"}, {"p_starts", {5e3, 20e3}}}, {{"series", "iso_from_50kPa.csv"}}}),
+      spec);
+  const fs::path dir = o.manifest.parent_path().parent_path();
   run_calibration(o);
 
   const double N_start_20 = 3.9 * std::pow(20.0 / 50.0, 0.05);  // 3.72535450541
@@ -94,5 +113,39 @@ TEST(Eq7Groups, RunsWithStartListsOfDifferentLengthGetOneNStartEach) {
   }
   EXPECT_EQ(count[20e3], 61);
   EXPECT_EQ(count[50e3], 61);
+  fs::remove_all(dir);
+}
+
+TEST(ManifestSeed, EachIsotropicRunCarriesItsOwnSeedCheckedAgainstItsSeries) {
+  SyntheticCampaign spec;
+  PipelineOptions o = campaign_with(
+      "mp_manifest_seed",
+      nlohmann::json::array({{{"series", "iso_from_20kPa.csv"}, {"seed", 4}}, {{"series", "iso_from_50kPa.csv"}}}), spec);
+  const fs::path dir = o.manifest.parent_path().parent_path();
+  // the runs' own record of their seeds, as microplast-dem writes it
+  for (const auto& [file, seed] : {std::pair{"iso_from_20kPa.csv", "4"}, std::pair{"iso_from_50kPa.csv", "7"}}) {
+    auto t = microplast::CsvTable::read(dir / "in" / file);
+    t.set_comment("seed", seed);
+    t.write(dir / "in" / file);
+  }
+  const PipelineResult r = run_calibration(o);
+  EXPECT_EQ(r.calibration.fits["eq7"]["isotropic_seeds"], nlohmann::json::array({4, 7}));
+  // a manifest seed that is not the run's
+  nlohmann::json m;
+  {
+    std::ifstream in(o.manifest);
+    m = nlohmann::json::parse(in);
+  }
+  m["isotropic"][1]["seed"] = 5;
+  {
+    std::ofstream out(o.manifest);
+    out << m.dump(1) << "\n";
+  }
+  try {
+    run_calibration(o);
+    ADD_FAILURE() << "seed 5 for a seed-7 series was accepted";
+  } catch (const microplast::InputError& e) {
+    EXPECT_EQ(e.field(), "isotropic[1].seed") << e.what();
+  }
   fs::remove_all(dir);
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -67,10 +68,34 @@ struct Manifest {
   }
 };
 
+// The specimen seed of a run: the entry's "seed" (the DEM run's seed, written by
+// regenerate_default.sh from the series' `# seed:` comment), checked against that
+// comment when both exist; -1 when neither says.
+long long run_seed(const Manifest& m, const json& entry, const std::string& field, const CsvTable& t,
+                   const fs::path& p) {
+  long long from_file = -1;
+  if (t.comments().count("seed")) {
+    const std::string& c = t.comments().at("seed");
+    char* end = nullptr;
+    from_file = std::strtoll(c.c_str(), &end, 10);
+    if (end == c.c_str() || from_file < 0) throw InputError(p.string(), "seed", "comment '" + c + "' is not an integer >= 0");
+  }
+  if (!entry.is_object() || !entry.contains("seed")) return from_file;
+  const json& v = entry["seed"];
+  if (!v.is_number_integer() || v.get<long long>() < 0)
+    throw InputError(m.file.string(), field + ".seed", "must be an integer >= 0 (the DEM specimen seed of the run)");
+  const long long s = v.get<long long>();
+  if (from_file >= 0 && s != from_file)
+    throw InputError(m.file.string(), field + ".seed",
+                     "is " + std::to_string(s) + " but " + p.string() + " says '# seed: " + std::to_string(from_file) + "'");
+  return s;
+}
+
 // A series is a file name, or {"series": file, "stages": [names or numbers]}:
 // DEM time series carry a `stage` column and a `# stages: 0=prep 1=iso_5kPa ...`
-// comment; only the rows of the listed stages are kept.
-Series load_series(const Manifest& m, const json& entry, const std::string& field) {
+// comment; only the rows of the listed stages are kept. `seed` (if given)
+// receives the run's specimen seed (run_seed).
+Series load_series(const Manifest& m, const json& entry, const std::string& field, long long* seed = nullptr) {
   const json* name = &entry;
   if (entry.is_object()) {
     if (!entry.contains("series")) throw InputError(m.file.string(), field + ".series", "is required");
@@ -79,6 +104,8 @@ Series load_series(const Manifest& m, const json& entry, const std::string& fiel
   if (!name->is_string()) throw InputError(m.file.string(), field, "must be a file name");
   const fs::path p = m.dir / name->get<std::string>();
   CsvTable t = CsvTable::read(p);
+  const long long run_s = run_seed(m, entry, field, t, p);
+  if (seed) *seed = run_s;
   if (entry.is_object() && entry.contains("stages")) {
     const json& st = entry["stages"];
     if (!st.is_array() || st.empty()) throw InputError(m.file.string(), field + ".stages", "must be a non-empty array");
@@ -235,12 +262,17 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   std::vector<Eq7Point> eq7pts;
   std::vector<Series> iso_runs;
   std::size_t eq7_groups = 0;  // groups of the runs so far (each run's starts are its own groups)
+  json iso_seeds = json::array();  // specimen seed of each isotropic run (written if every run records one)
+  bool seeds_known = true;
   for (std::size_t k = 0; k < m.j["isotropic"].size(); ++k) {
     const json& e = m.j["isotropic"][k];
     const std::string field = "isotropic[" + std::to_string(k) + "]";
     if (!e.is_object() || !e.contains("series")) throw InputError(mf, field + ".series", "is required");
-    Series s = load_series(m, e, field);
+    long long seed = -1;
+    Series s = load_series(m, e, field, &seed);
     data_files.push_back(series_name(e));
+    if (seed >= 0) iso_seeds.push_back(seed);
+    else seeds_known = false;
     std::vector<double> starts;
     if (e.contains("p_starts")) {
       if (!e["p_starts"].is_array()) throw InputError(mf, field + ".p_starts", "must be an array of Pa");
@@ -368,6 +400,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   };
   fits["eq7"] = eq7_json(e7, win);
   fits["eq7"]["adopted_starts"] = adopted_starts;
+  if (seeds_known) fits["eq7"]["isotropic_seeds"] = iso_seeds;
   fits["eq7"]["x_max"] = x_win;
   fits["eq7"]["choice"] = "starts at the pressures of the shear tests, common window of (p_x - p)/p reached from every one of them";
   fits["eq7"]["data"] = "fits/fig12_eq7_points.csv (adopted = 1), fits/eq7_per_start.csv";
@@ -497,8 +530,13 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     const json& e = m.j["shear"][k];
     const std::string field = "shear[" + std::to_string(k) + "]";
     if (!e.is_object() || !e.contains("series")) throw InputError(mf, field + ".series", "is required");
-    Series s = load_series(m, e, field);
+    long long seed = -1;
+    Series s = load_series(m, e, field, &seed);
     data_files.push_back(series_name(e));
+    // provenance.seed is the manifest's "seed": the seed of the set's shear runs
+    if (seed >= 0 && m.j.contains("seed") && m.j["seed"].is_number_integer() && m.j["seed"].get<long long>() != seed)
+      res.warnings.push_back(mf + ": seed " + m.j["seed"].dump() + " (provenance.seed) but " + field + " is seed " +
+                             std::to_string(seed));
     ShearSummary sum = summarize_shear(s);
     write(running_mean_table(m, e, 0.0025), "dem_shear_" + std::to_string(k) + "_running_mean.timeseries.csv");
     summaries.push_back(sum);
