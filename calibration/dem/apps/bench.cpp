@@ -2,6 +2,19 @@
 //                      [--skin-factor 0.15] [--damping-factor 0.3] [--warmup 2000] [--profile]
 //                      [--kernel auto|scalar|vectorised] [--isa auto|generic|x86-64-v3|x86-64-v4]
 //                      [--schedule concurrent|alternating|one_thread] [--step-times] [--shares S]
+//                      [--independent K] [--assignment claimed|static_blocks|static_interleaved]
+// --assignment (threads >= 2, diagnostics, Simulation::set_share_assignment): the force
+// shares claimed at run time (default), in fixed contiguous blocks, or interleaved (share q
+// on thread q % T: every share border is a border between threads). Same results.
+// --independent K (session 8, a diagnosis of the 2-thread step): K copies of the specimen in
+// one process, each stepped by its own std::thread on 1 thread (with --shares S: each copy
+// runs the S-share split on its thread, i.e. the arithmetic of the S-share K-thread step)
+// and built in that thread (first touch); the copies share no written data and do not
+// synchronise except one start barrier after the warm-up. Prints per copy its wall time per
+// particle-step, and as the last line the throughput of the K copies in the units of one
+// run: ns_per_particle_step = 1 / sum_k (1 / t_k). Equal to K independent processes: the
+// threads of one process cost nothing by themselves; equal to the K-thread step: the loss
+// of the K-thread step is not its shared data (docs/dem_speed.md, session 8).
 // --shares: number of force shares (Simulation::set_force_shares; default 0: the environment
 // variable MICROPLAST_DEM_SHARES if set, else 1 on one thread and 16 on several). The bench
 // prints, per thread, the shares it took per force pass and its fraction of the disks over
@@ -32,6 +45,7 @@
 // Berendsen-type servo (tau 1 ms, modulus 1 GPa, as fix press/berendsen).
 // The last line printed is ns_per_particle_step=<value>.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <ctime>
 #include <cmath>
@@ -41,7 +55,9 @@
 #include <cstring>
 #include <iostream>
 #include <numbers>
+#include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "microplast/dem/packing.hpp"
@@ -58,6 +74,18 @@ void stats(const char* tag, Simulation& sim) {
               static_cast<long long>(m.contacts), sim.neighbour_entries(), 2.0 * static_cast<double>(m.contacts) / static_cast<double>(sim.size()),
               sim.void_ratio(), m.lw_xx, m.lw_yy, static_cast<long long>(sim.rebuilds()));
 }
+// FNV-1a over the bits of every disk's x, y, vx, vy, omega: equal checksums = the same
+// trajectory to the bit
+std::uint64_t state_checksum(const Simulation& sim) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (const auto& row : sim.particles())
+    for (double v : {row.x, row.y, row.vx, row.vy, row.omega}) {
+      std::uint64_t bits = 0;
+      std::memcpy(&bits, &v, sizeof bits);
+      for (int b = 0; b < 8; ++b) h = (h ^ ((bits >> (8 * b)) & 0xffu)) * 1099511628211ull;
+    }
+  return h;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -66,13 +94,13 @@ int main(int argc, char** argv) {
       std::cerr << "usage: microplast-dem-bench <packing.txt> <steps> [--threads N] [--mode biaxial|static]"
                    " [--skin-factor f] [--damping-factor f] [--warmup n] [--profile] [--kernel auto|scalar|vectorised]"
                    " [--isa auto|generic|x86-64-v3|x86-64-v4] [--schedule concurrent|alternating|one_thread] [--step-times]"
-                   " [--shares S]\n";
+                   " [--shares S] [--independent K] [--assignment claimed|static_blocks|static_interleaved]\n";
       return 2;
     }
     const std::string file = argv[1];
     const long long steps = std::atoll(argv[2]);
     if (steps < 1) throw InputError("command line", "steps", "must be >= 1");
-    int threads = 1, shares = 0;
+    int threads = 1, shares = 0, independent = 0;
     std::string mode = "biaxial";
     double skinf = 0.15, dampf = 0.3;
     long long warmup = 2000;
@@ -80,6 +108,7 @@ int main(int argc, char** argv) {
     ForceKernel kernel = ForceKernel::automatic;
     std::string isa_name = "auto";
     Simulation::ShareSchedule schedule = Simulation::ShareSchedule::concurrent;
+    Simulation::ShareAssignment assignment = Simulation::ShareAssignment::claimed;
     for (int a = 3; a < argc; ++a) {
       const std::string k = argv[a];
       auto next = [&]() -> std::string {
@@ -88,6 +117,7 @@ int main(int argc, char** argv) {
       };
       if (k == "--threads") threads = std::atoi(next().c_str());
       else if (k == "--shares") shares = std::atoi(next().c_str());
+      else if (k == "--independent") independent = std::atoi(next().c_str());
       else if (k == "--mode") mode = next();
       else if (k == "--skin-factor") skinf = std::atof(next().c_str());
       else if (k == "--damping-factor") dampf = std::atof(next().c_str());
@@ -102,6 +132,13 @@ int main(int argc, char** argv) {
         else throw InputError("command line", "--kernel", "auto, scalar or vectorised");
       }
       else if (k == "--isa") isa_name = next();
+      else if (k == "--assignment") {
+        const std::string v = next();
+        if (v == "claimed") assignment = Simulation::ShareAssignment::claimed;
+        else if (v == "static_blocks") assignment = Simulation::ShareAssignment::static_blocks;
+        else if (v == "static_interleaved") assignment = Simulation::ShareAssignment::static_interleaved;
+        else throw InputError("command line", "--assignment", "claimed, static_blocks or static_interleaved");
+      }
       else if (k == "--schedule") {
         const std::string v = next();
         if (v == "concurrent") schedule = Simulation::ShareSchedule::concurrent;
@@ -113,6 +150,9 @@ int main(int argc, char** argv) {
     }
     if (threads < 1 || threads > 64) throw InputError("command line", "--threads", "allowed range 1..64");
     if (shares < 0 || shares > 1024) throw InputError("command line", "--shares", "allowed range 0 (default) .. 1024");
+    if (independent < 0 || independent > 64) throw InputError("command line", "--independent", "allowed range 1..64 copies");
+    if (independent > 0 && (mode != "biaxial" || profile || step_times || threads != 1))
+      throw InputError("command line", "--independent", "biaxial mode only, without --profile, --step-times and --threads");
     if (mode != "biaxial" && mode != "static") throw InputError("command line", "--mode", "biaxial or static");
     Packing p = read_packing(file);
     double rmin = 1e300;
@@ -126,34 +166,89 @@ int main(int argc, char** argv) {
     const auto lim = stability_limit(mat, rmin, rmin * 1.8, 3);
     if (dt > lim.dt_max)
       std::printf("note: dt=%.4g above the z=3 explicit limit %.4g (%s)\n", dt, lim.dt_max, lim.governing.c_str());
-    Simulation sim;
-    sim.set_force_shares(shares);
-    sim.init(p.x, p.y, p.r, p.box, p.has_boundary ? p.boundary : Boundary::periodic, mat, dt, skinf * 2 * rmin, threads);
-    sim.set_force_kernel(kernel);
-    if (isa_name != "auto") {
-      const KernelIsa isa = parse_kernel_isa(isa_name, "command line", "--isa");
-      if (!kernel_isa_supported(isa))
-        throw InputError("command line", "--isa",
-                         isa_name + " is not supported by this CPU or build (highest: " + to_string(best_kernel_isa()) + ")");
-      sim.set_kernel_isa(isa);
-    }
+    // a specimen at the start of the timed steps: built, kernel set, re-settled under the
+    // stress servo (also what every copy of --independent does in its own thread)
     const double target = 1.0e5, tau = 1e-3, modulus = 1e9;
-    auto servo = [&](bool both) {
+    auto servo = [&](Simulation& sim, bool both) {
       const double sx = sim.sigma_xx(), sy = sim.sigma_yy();
       auto rate = [&](double s, double l) {
         return l * (std::cbrt(1.0 - dt / tau * (target - s) / modulus) - 1.0) / dt;
       };
       sim.set_box_rates(rate(sx, sim.box().lx()), both ? rate(sy, sim.box().ly()) : -0.01 * sim.box().ly());
     };
-    // untimed re-settling under the stress servo (the packing file carries no
-    // tangential springs, see bench/README.md)
-    for (long long s = 0; s < warmup; ++s) {
-      servo(true);
-      sim.step(1, s == warmup - 1);
+    auto prepare = [&](Simulation& sim, int sim_threads) {
+      sim.set_force_shares(shares);
+      sim.init(p.x, p.y, p.r, p.box, p.has_boundary ? p.boundary : Boundary::periodic, mat, dt, skinf * 2 * rmin,
+               sim_threads);
+      sim.set_force_kernel(kernel);
+      if (isa_name != "auto") {
+        const KernelIsa isa = parse_kernel_isa(isa_name, "command line", "--isa");
+        if (!kernel_isa_supported(isa))
+          throw InputError("command line", "--isa",
+                           isa_name + " is not supported by this CPU or build (highest: " + to_string(best_kernel_isa()) + ")");
+        sim.set_kernel_isa(isa);
+      }
+      // untimed re-settling under the stress servo (the packing file carries no
+      // tangential springs, see bench/README.md)
+      for (long long s = 0; s < warmup; ++s) {
+        servo(sim, true);
+        sim.step(1, s == warmup - 1);
+      }
+    };
+    if (independent > 0) {
+      // K copies, one std::thread each (1 thread per copy), built and warmed up in their
+      // thread, timed from one start barrier; biaxial mode
+      const int K = independent;
+      std::vector<double> wall(static_cast<std::size_t>(K), 0.0);
+      std::vector<std::string> sums(static_cast<std::size_t>(K));
+      std::vector<std::string> errors(static_cast<std::size_t>(K));
+      std::atomic<int> ready{0};
+      auto copy = [&](int c) {
+        const std::size_t uc = static_cast<std::size_t>(c);
+        try {
+          auto sim = std::make_unique<Simulation>();
+          prepare(*sim, 1);
+          ready.fetch_add(1);
+          while (ready.load() < K) std::this_thread::yield();
+          const auto a = std::chrono::steady_clock::now();
+          for (long long s = 0; s < steps; ++s) {
+            servo(*sim, false);
+            sim->step(1);
+          }
+          wall[uc] = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - a).count();
+          sim->step(1, true);  // the untimed diagnostic step of a single run, so the checksums compare
+          char buf[48];
+          std::snprintf(buf, sizeof buf, "%016llx/%d", static_cast<unsigned long long>(state_checksum(*sim)),
+                        sim->force_shares());
+          sums[uc] = buf;
+        } catch (const std::exception& e) {
+          errors[uc] = e.what();
+          ready.fetch_add(K);  // release the others
+        }
+      };
+      std::vector<std::thread> pool;
+      for (int c = 0; c < K; ++c) pool.emplace_back(copy, c);
+      for (auto& t : pool) t.join();
+      for (const auto& e : errors)
+        if (!e.empty()) throw std::runtime_error(e);
+      const double ps = static_cast<double>(steps) * static_cast<double>(p.x.size());
+      double rate = 0;
+      std::printf("independent copies=%d steps=%lld particles=%zu", K, steps, p.x.size());
+      for (int c = 0; c < K; ++c) {
+        const double t = wall[static_cast<std::size_t>(c)] / ps;
+        rate += 1.0 / t;
+        std::printf(" copy%d_ns=%.4f copy%d_checksum/shares=%s", c, t, c, sums[static_cast<std::size_t>(c)].c_str());
+      }
+      std::printf("\n");
+      std::printf("ns_per_particle_step=%.4f\n", 1.0 / rate);
+      return 0;
     }
+    Simulation sim;
+    prepare(sim, threads);
     stats("STATS_BEFORE", sim);
     sim.set_profiling(profile);
     sim.set_share_schedule(schedule);
+    sim.set_share_assignment(assignment);
     auto cpu_now = [] {
       timespec ts{};
       clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
@@ -167,7 +262,7 @@ int main(int argc, char** argv) {
       step_ns.reserve(static_cast<std::size_t>(steps));
       auto ts = std::chrono::steady_clock::now();
       for (long long s = 0; s < steps; ++s) {
-        servo(false);
+        servo(sim, false);
         sim.step(1);
         const auto te = std::chrono::steady_clock::now();
         step_ns.push_back(std::chrono::duration<double, std::nano>(te - ts).count());
@@ -175,7 +270,7 @@ int main(int argc, char** argv) {
       }
     } else if (mode == "biaxial") {
       for (long long s = 0; s < steps; ++s) {
-        servo(false);
+        servo(sim, false);
         sim.step(1);
       }
     } else {
@@ -220,15 +315,9 @@ int main(int argc, char** argv) {
                     static_cast<double>(counts_after.shares[t] - counts_before.shares[t]) / std::max(1.0, passes), t,
                     static_cast<double>(counts_after.disks[t] - counts_before.disks[t]) /
                         std::max(1.0, passes * static_cast<double>(sim.size())));
-      std::printf(" (share_counts over %.0f force passes)\n", passes);
-      std::uint64_t h = 1469598103934665603ull;  // FNV-1a over the bits of x, y, vx, vy, omega
-      for (const auto& row : sim.particles())
-        for (double v : {row.x, row.y, row.vx, row.vy, row.omega}) {
-          std::uint64_t bits = 0;
-          std::memcpy(&bits, &v, sizeof bits);
-          for (int b = 0; b < 8; ++b) h = (h ^ ((bits >> (8 * b)) & 0xffu)) * 1099511628211ull;
-        }
-      std::printf("state_checksum=%016llx\n", static_cast<unsigned long long>(h));
+      std::printf(" moved_shares_per_pass=%.4f (share_counts over %.0f force passes)\n",
+                  static_cast<double>(counts_after.moved - counts_before.moved) / std::max(1.0, passes), passes);
+      std::printf("state_checksum=%016llx\n", static_cast<unsigned long long>(state_checksum(sim)));
     }
     std::printf("kernel=%s isa=%s\n", to_string(sim.effective_force_kernel()), to_string(sim.kernel_isa()));
     std::printf("threads=%d steps=%lld particles=%zu wall_s=%.4f cpu_s=%.4f\n", threads, steps, sim.size(), ns * 1e-9, c1 - c0);

@@ -427,9 +427,22 @@ void Simulation::size_share_buffers() {
   for (auto& b : scratch_) b.assign(7 * x_.size(), 0.0);
   share_owner_.resize(S);
   for (std::size_t q = 0; q < S; ++q) share_owner_[q] = static_cast<int>(q * static_cast<std::size_t>(threads_) / S);
-  share_counts_ = ShareCounts{};
-  share_counts_.shares.assign(static_cast<std::size_t>(threads_), 0);
-  share_counts_.disks.assign(static_cast<std::size_t>(threads_), 0);
+  thread_share_counts_.assign(static_cast<std::size_t>(threads_), ThreadShareCount{});
+  share_passes_ = 0;
+  part_.assign(S, ThreadMeasures{});
+}
+
+const Simulation::ShareCounts& Simulation::share_counts() const {
+  share_counts_.shares.assign(thread_share_counts_.size(), 0);
+  share_counts_.disks.assign(thread_share_counts_.size(), 0);
+  share_counts_.moved = 0;
+  for (std::size_t t = 0; t < thread_share_counts_.size(); ++t) {
+    share_counts_.shares[t] = thread_share_counts_[t].shares;
+    share_counts_.disks[t] = thread_share_counts_[t].disks;
+    share_counts_.moved += thread_share_counts_[t].moved;
+  }
+  share_counts_.passes = share_passes_;
+  return share_counts_;
 }
 
 double Simulation::pair_eta(double mi, double mj, double eta) const {
@@ -1311,8 +1324,10 @@ void Simulation::forces_start() {
   // fx_, fy_, tq_, pd_, pr_ and the share buffers are zero here (integrate() clears them
   // while it reads them)
   if constexpr (Diag) std::fill(ncontact_.begin(), ncontact_.end(), 0);
-  part_.assign(static_cast<std::size_t>(shares_), ThreadMeasures{});
-  ++share_counts_.passes;
+  // (part_[s] is cleared by the thread that computes share s, force_share: session 8, the
+  // calling thread clearing all S entries here moved the other thread's lines to it and back)
+  if (part_.size() != static_cast<std::size_t>(shares_)) part_.assign(static_cast<std::size_t>(shares_), ThreadMeasures{});
+  ++share_passes_;
 }
 
 template <bool Diag, bool Implicit>
@@ -1320,6 +1335,7 @@ void Simulation::force_share(std::size_t s) {
   // share s: its contacts (own disks straight into the shared arrays, partners of other
   // shares into its buffer) and, walls mode, the wall forces of its own disks; its sums
   // into part_[s]. One share: the whole list, the walls after the contacts (forces_finish).
+  part_[s] = ThreadMeasures{};
   if (shares_ == 1) compute_pair_range<Diag, Implicit>(0, x_.size(), nullptr, part_[0]);
   else {
     compute_pair_range<Diag, Implicit>(split_[s], split_[s + 1], scratch_[s].data(), part_[s]);
@@ -1340,7 +1356,23 @@ void Simulation::force_claimed(int t) {
   const std::size_t ut = static_cast<std::size_t>(t);
   int seen = 0, lo = 0, hi = S, mine = 0;
   std::size_t disks = 0;
-  for (;;) {
+  std::int64_t moved = 0;
+  auto compute = [&](int q) {
+    const std::size_t uq = static_cast<std::size_t>(q);
+    force_share<Diag, Implicit>(uq);
+    if (share_owner_[uq] != t) {  // written only when it changes (one line, read by both threads)
+      share_owner_[uq] = t;
+      ++moved;
+    }
+    disks += split_[uq + 1] - split_[uq];
+    ++mine;
+  };
+  if (assignment_ != ShareAssignment::claimed) {  // diagnostics: a fixed assignment, no claims
+    for (int q = 0; q < S; ++q)
+      if ((assignment_ == ShareAssignment::static_blocks ? q * T / S : q % T) == t) compute(q);
+    seen = S;
+  }
+  while (seen < S) {
     const int want = std::max(1, (S - seen) / (2 * T));
     const auto [ticket, got] = tm.claim(want, S);
     if (got == 0) break;
@@ -1350,16 +1382,12 @@ void Simulation::force_claimed(int t) {
       if (t == 0) { first = lo; lo += got; }
       else { hi -= got; first = hi; }
     }
-    for (int q = first; q < first + got; ++q) {
-      const std::size_t uq = static_cast<std::size_t>(q);
-      force_share<Diag, Implicit>(uq);
-      share_owner_[uq] = t;
-      disks += split_[uq + 1] - split_[uq];
-    }
-    mine += got;
+    for (int q = first; q < first + got; ++q) compute(q);
   }
-  share_counts_.shares[ut] += mine;
-  share_counts_.disks[ut] += static_cast<std::int64_t>(disks);
+  ThreadShareCount& c = thread_share_counts_[ut];
+  c.shares += mine;
+  c.disks += static_cast<std::int64_t>(disks);
+  c.moved += moved;
 }
 
 template <bool Diag, bool Implicit>
@@ -1369,10 +1397,13 @@ void Simulation::compute_forces() {
     // one thread: the shares in order (one share: the single-range pass)
     for (std::size_t q = 0; q < static_cast<std::size_t>(shares_); ++q) {
       force_share<Diag, Implicit>(q);
-      share_owner_[q] = 0;
-      share_counts_.disks[0] += static_cast<std::int64_t>(split_[q + 1] - split_[q]);
+      if (share_owner_[q] != 0) {
+        share_owner_[q] = 0;
+        ++thread_share_counts_[0].moved;
+      }
+      thread_share_counts_[0].disks += static_cast<std::int64_t>(split_[q + 1] - split_[q]);
     }
-    share_counts_.shares[0] += shares_;
+    thread_share_counts_[0].shares += shares_;
   } else {
     ThreadTeam& tm = team();
     tm.reset_claims();
@@ -1642,6 +1673,13 @@ double Simulation::integrate_owned(int t, const CellMap& cm) {
   return d2;
 }
 
+void Simulation::size_thread_maxima() {
+  // every thread writes its own entry before any is read (session 8: no longer cleared by
+  // the calling thread each step, which moved the other thread's line to it and back)
+  if (dmax_part_.size() != static_cast<std::size_t>(threads_))
+    dmax_part_.assign(static_cast<std::size_t>(threads_), ThreadDouble{});
+}
+
 void Simulation::integrate_finish(const CellMap& cm, double dmax2) {
   const double dt = dt_;
   scratch_pending_ = false;
@@ -1659,7 +1697,7 @@ void Simulation::integrate() {
   const CellMap cm = integrate_plan();
   double dmax2 = 0;
   if (threads_ > 1 && shares_ > 1) {
-    dmax_part_.assign(static_cast<std::size_t>(threads_), ThreadDouble{});
+    size_thread_maxima();
     auto rows = [&](int t) { dmax_part_[static_cast<std::size_t>(t)].v = integrate_owned(t, cm); };
     team().run(rows);
     for (const ThreadDouble& d : dmax_part_) dmax2 = std::max(dmax2, d.v);
@@ -1687,7 +1725,7 @@ void Simulation::step_one_region() {
   const bool pending = scratch_pending_;
   integrate_finish(cm, 0.0);  // box of the new step; max_disp2_ set below
   scratch_pending_ = pending;  // read by integrate_share; cleared after the integration
-  dmax_part_.assign(static_cast<std::size_t>(threads_), ThreadDouble{});
+  size_thread_maxima();
   forces_start<Diag>();
   // computed before the region: rebuild() changes box0_ while other threads may still be
   // deciding
@@ -1751,7 +1789,7 @@ void Simulation::step_shares_scheduled() {
   const bool pending = scratch_pending_;
   integrate_finish(cm, 0.0);
   scratch_pending_ = pending;
-  dmax_part_.assign(static_cast<std::size_t>(threads_), ThreadDouble{});
+  size_thread_maxima();
   forces_start<Diag>();
   const double margin = rebuild_strain_margin(), skin = skin_;
   const std::int64_t rebuilds_before = rebuilds_;
@@ -1781,9 +1819,12 @@ void Simulation::step_shares_scheduled() {
     for (std::size_t q = 0; q < S; ++q)
       if (q * T / S == t) {
         force_share<Diag, Implicit>(q);
-        share_owner_[q] = static_cast<int>(t);
-        ++share_counts_.shares[t];
-        share_counts_.disks[t] += static_cast<std::int64_t>(split_[q + 1] - split_[q]);
+        if (share_owner_[q] != static_cast<int>(t)) {
+          share_owner_[q] = static_cast<int>(t);
+          ++thread_share_counts_[t].moved;
+        }
+        ++thread_share_counts_[t].shares;
+        thread_share_counts_[t].disks += static_cast<std::int64_t>(split_[q + 1] - split_[q]);
       }
   };
   const clock::time_point t_region = clock::now();

@@ -272,8 +272,14 @@ class Simulation {
   /// Force shares (set_force_shares) each thread has computed since init() or load(), and
   /// their disks, summed over the force passes; with S > 1 the integration of the next step
   /// follows the same assignment. Always counted (one addition per claimed share).
-  struct ShareCounts { std::vector<std::int64_t> shares, disks; std::int64_t passes = 0; };
-  const ShareCounts& share_counts() const { return share_counts_; }
+  /// moved: shares whose thread changed from one force pass to the next, summed over the
+  /// passes (each such share's disks and list entries move to another core's cache).
+  struct ShareCounts {
+    std::vector<std::int64_t> shares, disks;
+    std::int64_t passes = 0;
+    std::int64_t moved = 0;
+  };
+  const ShareCounts& share_counts() const;
   void set_profiling(bool on) { profiling_ = on; }
   /// Profiling only (threads > 1, set_profiling(true)): how the threads' shares of a step
   /// run, to separate what concurrency costs from what the partition costs
@@ -285,6 +291,17 @@ class Simulation {
   ///                same partition and buffers, no data moving between cores
   enum class ShareSchedule { concurrent, alternating, one_thread };
   void set_share_schedule(ShareSchedule s) { schedule_ = s; }
+  /// Diagnostics (threads > 1, S > 1; microplast-dem-bench --assignment; docs/dem_speed.md,
+  /// session 8): which thread computes which force share in step().
+  ///  claimed            : (default) claimed at run time from both ends (force_claimed)
+  ///  static_blocks      : share q on thread q * T / S, no claims (contiguous blocks: on 2
+  ///                       threads one or, periodic, two borders between the threads)
+  ///  static_interleaved : share q on thread q % T, no claims (every share border is a
+  ///                       border between threads: the cost of the data the threads share
+  ///                       at a border, multiplied)
+  /// Which thread runs a share changes no number (the results depend on S only).
+  enum class ShareAssignment { claimed, static_blocks, static_interleaved };
+  void set_share_assignment(ShareAssignment a) { assignment_ = a; }
   /// The share partition of the current neighbour list (force_shares() > 1; diagnostics
   /// for microplast-dem-bench --profile): per share its disks, its list entries, the
   /// distinct disks of other shares its entries reach and the list entries that reach them.
@@ -347,6 +364,7 @@ class Simulation {
   double integrate_share(std::size_t s, const CellMap& cm);
   double integrate_owned(int t, const CellMap& cm);
   void integrate_finish(const CellMap& cm, double dmax2);
+  void size_thread_maxima();
   template <bool Implicit, bool Pending, bool Periodic>
   double integrate_range(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm);
   template <bool Implicit, bool Pending, bool Periodic>
@@ -449,7 +467,12 @@ class Simulation {
   std::vector<IncomingRun> incoming_;
   std::vector<std::size_t> incoming_off_;
   std::vector<int> share_owner_;                // thread that ran share s in the last force pass
-  ShareCounts share_counts_;
+  // per-thread counters of share_counts() on cache lines of their own (each thread adds to
+  // its entry every force pass; session 8: the two entries of a plain vector shared a line)
+  struct alignas(64) ThreadShareCount { std::int64_t shares = 0, disks = 0, moved = 0; };
+  std::vector<ThreadShareCount> thread_share_counts_;
+  std::int64_t share_passes_ = 0;
+  mutable ShareCounts share_counts_;            // gathered by share_counts()
   int shares_ = 1, shares_request_ = 0;
   // per-thread values on cache lines of their own (each thread writes its entry every step)
   struct alignas(64) ThreadDouble { double v = 0; };
@@ -468,6 +491,7 @@ class Simulation {
   ThreadTeamHandle team_;
   ThreadTeam& team();
   ShareSchedule schedule_ = ShareSchedule::concurrent;
+  ShareAssignment assignment_ = ShareAssignment::claimed;
   PhaseTimes phase_times_;
 };
 
