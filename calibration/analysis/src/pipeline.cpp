@@ -337,14 +337,26 @@ PipelineResult run_calibration(const PipelineOptions& o) {
                  static_cast<double>(eq7pts[i].group)});
     }
     write(t, "fig12_eq7_points.csv");
-    CsvTable c({"x", "fit", "fit_all_starts_full_range", "paper"});
-    double xmax = 0;
-    for (const auto& p : eq7pts) xmax = std::max(xmax, p.x);
-    for (int i = 1; i <= 200; ++i) {
-      const double x = xmax * i / 200.0;
-      c.add_row({x, e7.pooled["a"] * std::pow(x, e7.pooled["n"]), e7_full.pooled["a"] * std::pow(x, e7_full.pooled["n"]),
-                 kPaperA7 * std::pow(x, kPaperN7)});
+    // The curves on a log grid over the points' positive x, with the adopted fit's
+    // window x_win on the grid: `in_fit_range` marks x <= x_win (where the adopted
+    // fit was fitted), `beyond_fit_range` x >= x_win (its extrapolation; both 1 at
+    // x_win so that the two pieces join).
+    CsvTable c({"x", "fit", "fit_all_starts_full_range", "paper", "in_fit_range", "beyond_fit_range"});
+    double xmax = 0, xmin = 0;
+    for (const auto& p : eq7pts) {
+      xmax = std::max(xmax, p.x);
+      if (p.x > 0 && (xmin == 0 || p.x < xmin)) xmin = p.x;
     }
+    std::vector<double> xs;
+    if (xmax > 0) {
+      xmin = std::min(xmin, x_win);
+      for (int i = 0; i <= 200; ++i) xs.push_back(xmin * std::pow(xmax / xmin, i / 200.0));
+      if (x_win < xmax) xs.push_back(x_win);
+      std::sort(xs.begin(), xs.end());
+    }
+    for (const double x : xs)
+      c.add_row({x, e7.pooled["a"] * std::pow(x, e7.pooled["n"]), e7_full.pooled["a"] * std::pow(x, e7_full.pooled["n"]),
+                 kPaperA7 * std::pow(x, kPaperN7), x <= x_win ? 1.0 : 0.0, x >= x_win ? 1.0 : 0.0});
     write(c, "fig12_eq7_curve.csv");
     // per start: whole range, common window, and what the isotropic laws imply for the same x
     CsvTable ps({"p_start", "x_max", "a", "a_ci95_half", "n", "n_ci95_half", "r2", "x_window", "a_window", "a_window_ci95_half",
@@ -1299,7 +1311,10 @@ std::vector<std::string> draw_figures(const fs::path& fits, const fs::path& out,
     p.series = {S(F("fig12_eq7_points.csv"), "x", "dNp_over_N", "DEM, every start", "points", "pt 6 ps 0.8 lc rgb '#888888'"),
                 S(F("fig12_eq7_points.csv"), "x", "(column('adopted')>0?column('dNp_over_N'):NaN)",
                   "DEM, adopted (shear-test starts, common x window)", "points", "pt 7 ps 0.8 lc rgb '#d62728'"),
-                S(F("fig12_eq7_curve.csv"), "x", "fit", "adopted fit", "lines", "lw 2 lc rgb '#d62728'"),
+                S(F("fig12_eq7_curve.csv"), "x", "(column('in_fit_range')>0?column('fit'):NaN)",
+                  "adopted fit, over its fitted window", "lines", "lw 2 lc rgb '#d62728'"),
+                S(F("fig12_eq7_curve.csv"), "x", "(column('beyond_fit_range')>0?column('fit'):NaN)",
+                  "adopted fit, extrapolated beyond its window", "lines", "lw 1 dt 4 lc rgb '#d62728'"),
                 S(F("fig12_eq7_curve.csv"), "x", "fit_all_starts_full_range", "one fit to every start, whole range", "lines", "dt 3 lc rgb '#444444'"),
                 S(F("fig12_eq7_curve.csv"), "x", "paper", "paper 0.009755 x^{0.6}", "lines", "dt 2 lc rgb '#1f77b4'")};
     f.panels = {p};
