@@ -83,14 +83,21 @@ def stages(series):
             return [s.split("=", 1)[1] for s in l.split(":", 1)[1].split()]
     raise SystemExit(f"{series}: no '# stages:' comment")
 
-def seed(series):
-    """the specimen seed of a DEM run: its time series' '# seed:' comment (microplast-dem writes it)"""
-    for l in open(series):
+def header(f, key):
+    """the value of the '# key:' comment at the top of a CSV file (None if absent)"""
+    for l in open(f):
         if not l.startswith("#"):
             break
-        if l.startswith("# seed:"):
-            return int(l.split(":", 1)[1])
-    raise SystemExit(f"{series}: no '# seed:' comment (the run's seed cannot be recorded)")
+        if l.startswith(f"# {key}:"):
+            return l.split(":", 1)[1].strip()
+    return None
+
+def seed(series):
+    """the specimen seed of a DEM run: its time series' '# seed:' comment (microplast-dem writes it)"""
+    s = header(series, "seed")
+    if s is None:
+        raise SystemExit(f"{series}: no '# seed:' comment (the run's seed cannot be recorded)")
+    return int(s)
 
 iso = f"{dem}/isotropic_{disks}{sfx}/isotropic.timeseries.csv"
 names = [s for s in stages(iso) if s != "prep"]
@@ -115,12 +122,8 @@ for d in sorted(glob.glob(f"{dem}/shear_p*_{disks}{sfx}"), key=lambda d: int(re.
     # the hydrostatic state first, then every sheared snapshot in the order of eps_1, then the peak
     # every sheared snapshot (eps1_*, early ones at small q/p, ...) in the order of its eps_1
     def eps1(f):
-        for l in open(f):
-            if not l.startswith("#"):
-                break
-            if l.startswith("# eps_1:"):
-                return float(l.split(":", 1)[1])
-        return 1e9
+        v = header(f, "eps_1")
+        return 1e9 if v is None else float(v)
     labels_out = ("start", "peak", "end")
     snaps = [f for f in glob.glob(f"{d}/shear_p{kp}_shear_*.contacts.csv")
              if not any(f.endswith(f"_shear_{x}.contacts.csv") for x in labels_out)]
