@@ -12,7 +12,8 @@
 #   t2        the 2-thread step (16 shares claimed at run time)
 #   (also accepted in RUNS: t2_sN = 2 threads with N shares, indep_sN = indep with N shares,
 #    t2_pin = 2 threads pinned, MICROPLAST_DEM_PIN=1, t2_blocks / t2_inter = 2 threads with
-#    the static contiguous / interleaved share assignment, --assignment)
+#    the static contiguous / interleaved share assignment, --assignment; peer_t1, peer_t2,
+#    peer_t2_inter = the same with PEER_BENCH, another microplast-dem-bench)
 # indep = procs: threads of one process cost nothing by themselves; indep16 = t2: the loss of
 # the 2-thread step is not the data its threads share; indep16 = procs16 and t2 slower: it is.
 #
@@ -20,6 +21,7 @@
 # Environment: ROUNDS [5]  NSTEPS [10000]  WARMUP [2000]  OUTDIR [/tmp/microplast-dem-sharing]
 #              BENCH [microplast-dem-bench; default <build-dir>/calibration/dem/microplast-dem-bench]
 #              RUNS [t1 procs procs16 indep indep16 t2: which runs, in this order]
+#              PEER_BENCH [another microplast-dem-bench for the peer_* runs]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=$(cd "${1:-$root/build/dem}" && pwd)
@@ -29,6 +31,7 @@ packing=${SHARED:-/work/shared/bench}/packing_5651.txt
 ROUNDS=${ROUNDS:-5}; NSTEPS=${NSTEPS:-10000}; WARMUP=${WARMUP:-2000}
 OUTDIR=${OUTDIR:-/tmp/microplast-dem-sharing}
 RUNS=${RUNS:-t1 procs procs16 indep indep16 t2}
+PEER_BENCH=${PEER_BENCH:-}
 mkdir -p "$OUTDIR"
 one() {  # log args... -> ns
   local log=$1; shift
@@ -65,11 +68,14 @@ for r in $(seq 1 "$ROUNDS"); do
       t2_s*) v=$(one "${n}_r$r" --threads 2 --shares "${n#t2_s}"); v="$v $v" ;;
       t2_pin) v=$(MICROPLAST_DEM_PIN=1 one "${n}_r$r" --threads 2); v="$v $v" ;;
       t2_blocks) v=$(one "${n}_r$r" --threads 2 --assignment static_blocks); v="$v $v" ;;
+      peer_t2) v=$(bench=$PEER_BENCH one "${n}_r$r" --threads 2); v="$v $v" ;;
+      peer_t2_inter) v=$(bench=$PEER_BENCH one "${n}_r$r" --threads 2 --assignment static_interleaved); v="$v $v" ;;
+      peer_t1) v=$(bench=$PEER_BENCH one "${n}_r$r" --threads 1); v="$v $v" ;;
       t2_inter) v=$(one "${n}_r$r" --threads 2 --assignment static_interleaved); v="$v $v" ;;
       *) echo "unknown run $n" >&2; exit 1 ;;
     esac
     ALL[$n]="${ALL[$n]:-} ${v##* }"
-    case $n in t1|t2|t2_*) line="$line $n=${v##* }" ;; *) line="$line $n=${v% *}:${v##* }" ;; esac
+    case $n in t1|t2|t2_*|peer_*) line="$line $n=${v##* }" ;; *) line="$line $n=${v% *}:${v##* }" ;; esac
   done
   echo "$line"
 done

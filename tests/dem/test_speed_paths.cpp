@@ -127,7 +127,8 @@ const Held& held() {
 
 Simulation sheared(ForceKernel kernel, Boundary boundary, bool paper_dashpots, int threads, int steps,
                    double skin = 0.00075, KernelIsa isa = KernelIsa::generic,
-                   Simulation::ShareSchedule schedule = Simulation::ShareSchedule::concurrent, int shares = 0) {
+                   Simulation::ShareSchedule schedule = Simulation::ShareSchedule::concurrent, int shares = 0,
+                   Simulation::ShareAssignment assignment = Simulation::ShareAssignment::claimed) {
   const Held& h = held();
   Material mat;
   if (!paper_dashpots) {  // the benchmark's: explicit, mass-proportional, 0.3 x Table 1
@@ -148,6 +149,7 @@ Simulation sheared(ForceKernel kernel, Boundary boundary, bool paper_dashpots, i
   EXPECT_EQ(sim.kernel_isa(), isa);
   sim.set_force_kernel(kernel);
   sim.set_box_rates(0.5 * h.box.lx(), -0.5 * h.box.ly());  // fast biaxial shear: sliding
+  sim.set_share_assignment(assignment);
   if (schedule != Simulation::ShareSchedule::concurrent) {  // the profiling-only schedules
     sim.set_profiling(true);
     sim.set_share_schedule(schedule);
@@ -568,6 +570,47 @@ TEST(DemSpeedPaths, SharesGiveTheSameStateOnOneTwoAndThreeThreadsBitForBit) {
         }
       }
   EXPECT_EQ(compared, 16);
+}
+
+// Session 8: the diagnostic fixed assignments (Simulation::ShareAssignment static_blocks: share
+// q on thread q * T / S; static_interleaved: q % T) compute the same shares as the claims, so
+// the same state to the last bit as 1 thread with the same 16 shares (state_differences ==
+// 0), walls and periodic, 2 and 3 threads, a frequent-rebuild skin. Then 10 more steps: each
+// thread computes exactly the shares of the pattern every pass (its share count grows by 10 x
+// the number of q with owner(q) == t), and the moved-share counter, which counts the shares
+// whose thread changed between two passes, does not grow (a counter of claims or passes
+// would); with claims it may.
+TEST(DemSpeedPaths, FixedShareAssignmentsGiveTheSameStateAndMoveNoShare) {
+  int compared = 0;
+  for (const Boundary b : {Boundary::walls, Boundary::periodic}) {
+    const int steps = b == Boundary::walls ? 60 : 30;
+    const Simulation ref = sheared(ForceKernel::automatic, b, true, 1, steps, 2e-7, best_kernel_isa(),
+                                   Simulation::ShareSchedule::concurrent, kDefaultForceShares);
+    ASSERT_GT(ref.rebuilds(), 2);
+    for (const int threads : {2, 3})
+      for (const auto a : {Simulation::ShareAssignment::static_blocks, Simulation::ShareAssignment::static_interleaved}) {
+        const bool blocks = a == Simulation::ShareAssignment::static_blocks;
+        Simulation got = sheared(ForceKernel::automatic, b, true, threads, steps, 2e-7, best_kernel_isa(),
+                                 Simulation::ShareSchedule::concurrent, kDefaultForceShares, a);
+        SCOPED_TRACE(std::string(to_string(b)) + ", " + std::to_string(threads) + " threads, " +
+                     (blocks ? "static_blocks" : "static_interleaved"));
+        EXPECT_EQ(got.rebuilds(), ref.rebuilds());
+        EXPECT_EQ(state_differences(ref, got), 0u);
+        const Simulation::ShareCounts before = got.share_counts();
+        got.step(10);
+        const Simulation::ShareCounts& after = got.share_counts();
+        EXPECT_EQ(after.moved, before.moved);
+        for (int t = 0; t < threads; ++t) {
+          std::int64_t mine = 0;
+          for (int q = 0; q < kDefaultForceShares; ++q)
+            mine += (blocks ? q * threads / kDefaultForceShares : q % threads) == t ? 1 : 0;
+          const std::size_t ut = static_cast<std::size_t>(t);
+          EXPECT_EQ(after.shares[ut] - before.shares[ut], 10 * mine) << "thread " << t;
+        }
+        ++compared;
+      }
+  }
+  EXPECT_EQ(compared, 8);
 }
 
 // A checkpoint keeps the number of shares: a 2-thread 16-share run saved after 25 steps and

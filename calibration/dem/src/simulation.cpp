@@ -423,8 +423,7 @@ void Simulation::size_share_buffers() {
   // one buffer of 7 arrays per share (shares_ > 1); the integration follows the last force
   // pass's assignment (share_owner_), initially share s on thread s * T / S
   const std::size_t S = static_cast<std::size_t>(shares_);
-  scratch_.assign(S > 1 ? S : 0, {});
-  for (auto& b : scratch_) b.assign(7 * x_.size(), 0.0);
+  scratch_.assign(S > 1 ? S : 0, {});  // sized by fill_scratch_ranges() at every rebuild
   share_owner_.resize(S);
   for (std::size_t q = 0; q < S; ++q) share_owner_[q] = static_cast<int>(q * static_cast<std::size_t>(threads_) / S);
   thread_share_counts_.assign(static_cast<std::size_t>(threads_), ThreadShareCount{});
@@ -707,61 +706,70 @@ void Simulation::size_compact_list() {
 }
 
 void Simulation::fill_scratch_ranges() {
-  // Thread t owns the disks of its rows [lo, hi) = [split_[t], split_[t+1]): it adds the
+  // Share s owns the disks of its rows [lo, hi) = [split_[s], split_[s+1]): it adds the
   // forces of its contacts straight into the shared arrays for its own disks, and into its
-  // own buffer scratch_[t] for partners owned by another thread. Only those partners'
-  // entries of a buffer are ever non-zero, so the owners add only them (integrate_range):
-  // the runs [foreign_[k], foreign_[k+1]) for k = foreign_off_[t], foreign_off_[t] + 2, ...
-  // < foreign_off_[t+1], ascending, disjoint, covering every foreign partner of thread t
-  // (runs closer than kRunGap disks are merged: the zeros between add nothing).
-  // Session 6: the runs replace two spans per thread (min..max below lo and at or above
-  // hi); with column stripes a thread's partners below lo lie in the first cell column
-  // (periodic wrap) and in the lower cells of the column cut by the split, so the span
-  // below lo covered almost the whole other share (2724 disks for 57 partners on the
-  // bench packing) and its owner read and cleared all of it every step.
-  // Session 7: the same per share (S shares, threads claim them), and for every share s the
-  // pieces of the other shares' runs that fall into its disks, source ascending
-  // (incoming_): the integration of share s adds exactly those, in share order. A run
-  // never bridges a share's own disks (kept out of its runs even when they are few), so
-  // the pieces of different target shares are disjoint.
-  constexpr std::size_t kRunGap = 8;
+  // own buffer scratch_[s] for partners owned by another share.
+  // Session 8: the buffer is compact - one slot per distinct foreign partner of the share
+  // (slot_disk_[slot_off_[s] + c] = the disk of slot c, ascending), 7 arrays of
+  // scratch_stride_ slots (fx, fy, tq, pxx, pyy, pxy, pr), and entry_slot_[k] the slot of
+  // list entry k's partner when it is foreign. Sessions 6-7 indexed the buffer by disk (7 x n
+  // doubles per share) and added runs of it: the lines a share's buffer touches - written by
+  // one thread, read and cleared by the owner of the partners, every step, and at a border
+  // between the threads moving between the cores twice per step - were the partners' disk
+  // span (100-121 disks per share on the bench packing) instead of the partners (53-66).
+  // For every share q the slots of the other shares whose disks fall into q, source
+  // ascending (incoming_, contiguous slot ranges since the slots are sorted by disk): the
+  // integration of share q adds exactly those, in share order - per disk the same additions
+  // in the same order as the disk-indexed buffers, so the same results to the bit.
   const std::size_t T = static_cast<std::size_t>(shares_);
-  foreign_.clear();
-  foreign_off_.assign(T + 1, 0);
+  slot_disk_.clear();
+  slot_off_.assign(T + 1, 0);
   incoming_.clear();
   incoming_off_.assign(T + 1, 0);
-  if (T < 2) return;
+  if (T < 2) {
+    entry_slot_.clear();
+    scratch_stride_ = 0;
+    return;
+  }
+  entry_slot_.assign(col_.size(), -1);
   // (the partners of each share sorted, not a scan over all disks per share: the cost per
   // rebuild stays O(list entries) whatever S)
-  std::vector<std::size_t> partners;
+  std::vector<std::int32_t> partners;
+  std::size_t widest = 0;
   for (std::size_t t = 0; t < T; ++t) {
     const std::size_t lo = split_[t], hi = split_[t + 1];
     partners.clear();
     for (std::size_t i = lo; i < hi; ++i)
       for (std::int32_t k = row_[i]; k < row_[i + 1]; ++k) {
-        const std::size_t j = static_cast<std::size_t>(col_[static_cast<std::size_t>(k)]);
-        if (j < lo || j >= hi) partners.push_back(j);
+        const std::int32_t j = col_[static_cast<std::size_t>(k)];
+        if (static_cast<std::size_t>(j) < lo || static_cast<std::size_t>(j) >= hi) partners.push_back(j);
       }
     std::sort(partners.begin(), partners.end());
     partners.erase(std::unique(partners.begin(), partners.end()), partners.end());
-    std::size_t open_a = 0, last = 0;
-    bool open = false;
-    for (const std::size_t j : partners) {
-      if (open && j - last <= kRunGap && !(last < lo && j >= hi)) { last = j; continue; }
-      if (open) { foreign_.push_back(open_a); foreign_.push_back(last + 1); }
-      open = true; open_a = j; last = j;
-    }
-    if (open) { foreign_.push_back(open_a); foreign_.push_back(last + 1); }
-    foreign_off_[t + 1] = foreign_.size();
-  }
-  for (std::size_t s = 0; s < T; ++s) {
-    const std::size_t lo = split_[s], hi = split_[s + 1];
-    for (std::size_t src = 0; src < T; ++src)
-      for (std::size_t z = foreign_off_[src]; z < foreign_off_[src + 1]; z += 2) {
-        const std::size_t a = std::max(lo, foreign_[z]), b = std::min(hi, foreign_[z + 1]);
-        if (a < b) incoming_.push_back({src, a, b});
+    for (std::size_t i = lo; i < hi; ++i)
+      for (std::int32_t k = row_[i]; k < row_[i + 1]; ++k) {
+        const std::size_t uk = static_cast<std::size_t>(k);
+        const std::int32_t j = col_[uk];
+        if (static_cast<std::size_t>(j) >= lo && static_cast<std::size_t>(j) < hi) continue;
+        entry_slot_[uk] = static_cast<std::int32_t>(std::lower_bound(partners.begin(), partners.end(), j) - partners.begin());
       }
-    incoming_off_[s + 1] = incoming_.size();
+    slot_disk_.insert(slot_disk_.end(), partners.begin(), partners.end());
+    slot_off_[t + 1] = slot_disk_.size();
+    widest = std::max(widest, partners.size());
+  }
+  // one stride for every share (a multiple of 8 slots: each of the 7 arrays starts a line)
+  scratch_stride_ = std::max<std::size_t>(8, (widest + 7) / 8 * 8);
+  for (auto& buf : scratch_) buf.assign(7 * scratch_stride_, 0.0);
+  for (std::size_t q = 0; q < T; ++q) {
+    const std::int32_t lo = static_cast<std::int32_t>(split_[q]), hi = static_cast<std::int32_t>(split_[q + 1]);
+    for (std::size_t src = 0; src < T; ++src) {
+      const auto first = slot_disk_.begin() + static_cast<std::ptrdiff_t>(slot_off_[src]);
+      const auto last = slot_disk_.begin() + static_cast<std::ptrdiff_t>(slot_off_[src + 1]);
+      const auto a = std::lower_bound(first, last, lo), b = std::lower_bound(first, last, hi);
+      if (a < b)
+        incoming_.push_back({src, static_cast<std::size_t>(a - first), static_cast<std::size_t>(b - first)});
+    }
+    incoming_off_[q + 1] = incoming_.size();
   }
 }
 
@@ -772,7 +780,7 @@ std::vector<Simulation::ThreadShare> Simulation::thread_shares() const {
   for (std::size_t t = 0; t + 1 < split_.size(); ++t) {
     const std::size_t lo = split_[t], hi = split_[t + 1];
     ThreadShare s{lo, hi - lo, static_cast<std::size_t>(row_[hi] - row_[lo]), 0, 0, 0};
-    for (std::size_t k = foreign_off_[t]; k < foreign_off_[t + 1]; k += 2) s.buffer_span += foreign_[k + 1] - foreign_[k];
+    s.buffer_span = slot_off_[t + 1] - slot_off_[t];
     std::fill(seen.begin(), seen.end(), 0);
     for (std::size_t i = lo; i < hi; ++i)
       for (std::int32_t k = row_[i]; k < row_[i + 1]; ++k) {
@@ -955,22 +963,15 @@ template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
 }
 
 namespace {
-// The arrays a contact adds to for disk j: the shared ones when j belongs to this thread
-// (always with one thread), this thread's buffer (same layout: fx, fy, tq, pxx, pyy, pxy,
-// pr at offsets 0, n, ..., 6n) otherwise. See Simulation::fill_scratch_ranges().
+// The arrays a contact adds to for disk j: the shared ones (index j) when j belongs to this
+// share (always with one share), this share's compact buffer (index entry_slot_[k]; the 7
+// arrays at offsets 0, M, ..., 6M, M = scratch_stride_) otherwise. See
+// Simulation::fill_scratch_ranges().
 struct ForceTargets {
   double *fx, *fy, *tq, *pxx, *pyy, *pxy, *pr;
 };
-template <bool Split>
-inline ForceTargets targets_of(std::size_t j, std::size_t lo, std::size_t span, const ForceTargets& own,
-                               double* scratch, std::size_t n) {
-  if constexpr (Split) {
-    if (j - lo >= span)  // unsigned: j < lo or j >= lo + span
-      return {scratch, scratch + n, scratch + 2 * n, scratch + 3 * n, scratch + 4 * n, scratch + 5 * n, scratch + 6 * n};
-  } else {
-    (void)j; (void)lo; (void)span; (void)scratch; (void)n;
-  }
-  return own;
+inline ForceTargets buffer_targets(double* scratch, std::size_t M) {
+  return {scratch, scratch + M, scratch + 2 * M, scratch + 3 * M, scratch + 4 * M, scratch + 5 * M, scratch + 6 * M};
 }
 }  // namespace
 
@@ -1019,6 +1020,8 @@ template <bool Diag, bool Implicit, bool Periodic, bool Split>
   double* pxyv = own.pxy;
   double* pr = own.pr;
   const std::size_t span = hi - lo;
+  const std::size_t M = scratch_stride_;                       // compact buffer stride (Split)
+  const std::int32_t* __restrict ESLOT = entry_slot_.data();  // buffer slot of a foreign partner (Split)
   const double lx = box_.lx(), ly = box_.ly();
   const double exx = Periodic ? lx_dot_ / lx : 0.0, eyy = Periodic ? ly_dot_ / ly : 0.0;
   const ContactParams cp = material_.contact;
@@ -1071,19 +1074,19 @@ template <bool Diag, bool Implicit, bool Periodic, bool Split>
     // into this share's buffer - a branch, not a select of the target pointers: it goes the
     // same way for ~97 % of the contacts (session 7: the selects cost ~12 instructions per
     // contact in the split pass)
-    auto add_j = [&](const ForceTargets& J) {
-      J.fx[j] += Fx;
-      J.fy[j] += Fy;
-      J.tq[j] -= rj * f.f_t;
+    auto add_j = [&](const ForceTargets& J, std::size_t q) {
+      J.fx[q] += Fx;
+      J.fy[q] += Fy;
+      J.tq[q] -= rj * f.f_t;
       if constexpr (Implicit) {
-        J.pxx[j] += pxx;
-        J.pyy[j] += pyy;
-        J.pxy[j] += pxy;
-        J.pr[j] += ps * rj * rj;
+        J.pxx[q] += pxx;
+        J.pyy[q] += pyy;
+        J.pxy[q] += pxy;
+        J.pr[q] += ps * rj * rj;
       }
     };
-    if (!Split || j - lo < span) add_j(own);
-    else add_j(targets_of<Split>(j, lo, span, own, scratch, np));
+    if (!Split || j - lo < span) add_j(own, j);
+    else add_j(buffer_targets(scratch, M), static_cast<std::size_t>(ESLOT[k]));
     sums.add_love_weber(dx, dy, Fx, Fy, h.sliding);
     if constexpr (Diag)
       diagnose_contact(sums, DiagnosticContact{static_cast<std::size_t>(k), i, j, f.f_n, f.f_t, dx, dy, nx, ny,
@@ -1163,6 +1166,8 @@ template <bool Diag, bool Implicit, bool Periodic, bool Split>
   double* pxyv = own.pxy;
   double* pr = own.pr;
   const std::size_t span = hi - lo;
+  const std::size_t M = scratch_stride_;                       // compact buffer stride (Split)
+  const std::int32_t* __restrict ESLOT = entry_slot_.data();  // buffer slot of a foreign partner (Split)
   const ContactParams cp = material_.contact;
   const double dt = dt_;
   const double* __restrict R = r_.data();
@@ -1210,20 +1215,20 @@ template <bool Diag, bool Implicit, bool Periodic, bool Split>
       pr[i] += APS[c] * ri * ri;
     }
     // disk j: shared arrays or this share's buffer, by a branch (as contact_pass_scalar)
-    auto add_j = [&](const ForceTargets& J) {
-      J.fx[j] += Fx;
-      J.fy[j] += Fy;
-      J.tq[j] -= rj * ft;
+    const std::size_t k = static_cast<std::size_t>(AK[c]);
+    auto add_j = [&](const ForceTargets& J, std::size_t q) {
+      J.fx[q] += Fx;
+      J.fy[q] += Fy;
+      J.tq[q] -= rj * ft;
       if constexpr (Implicit) {
-        J.pxx[j] += APXX[c];
-        J.pyy[j] += APYY[c];
-        J.pxy[j] += APXY[c];
-        J.pr[j] += APS[c] * rj * rj;
+        J.pxx[q] += APXX[c];
+        J.pyy[q] += APYY[c];
+        J.pxy[q] += APXY[c];
+        J.pr[q] += APS[c] * rj * rj;
       }
     };
-    if (!Split || j - lo < span) add_j(own);
-    else add_j(targets_of<Split>(j, lo, span, own, scratch, np));
-    const std::size_t k = static_cast<std::size_t>(AK[c]);
+    if (!Split || j - lo < span) add_j(own, j);
+    else add_j(buffer_targets(scratch, M), static_cast<std::size_t>(ESLOT[k]));
     const std::uint32_t sliding = ASL[c] != 0.0 ? 1u : 0u;
     H[k] = ContactHistory{AS[c], sliding, 1u};
     const double dx = ADX[c], dy = ADY[c];
@@ -1484,18 +1489,16 @@ void Simulation::forces_finish() {
 void Simulation::reduce_scratch() {
   // the additions integrate_range() would make, in the same order for every disk
   if (!scratch_pending_) return;
-  const std::size_t n = x_.size();
-  for (int t = 0; t < shares_; ++t) {
-    double* s = scratch_[static_cast<std::size_t>(t)].data();
-    for (std::size_t z = foreign_off_[static_cast<std::size_t>(t)]; z < foreign_off_[static_cast<std::size_t>(t) + 1]; z += 2) {
-      const std::size_t lo = foreign_[z];
-      const std::size_t hi = foreign_[z + 1];
-      for (std::size_t i = lo; i < hi; ++i) {
-        fx_[i] += s[i]; fy_[i] += s[n + i]; tq_[i] += s[2 * n + i];
-        pd_[i] += s[3 * n + i]; pd_[n + i] += s[4 * n + i]; pd_[2 * n + i] += s[5 * n + i];
-        pr_[i] += s[6 * n + i];
-        for (int q = 0; q < 7; ++q) s[static_cast<std::size_t>(q) * n + i] = 0;
-      }
+  const std::size_t n = x_.size(), M = scratch_stride_;
+  for (std::size_t t = 0; t < static_cast<std::size_t>(shares_); ++t) {
+    double* s = scratch_[t].data();
+    const std::int32_t* disk = slot_disk_.data() + slot_off_[t];
+    for (std::size_t c = 0; c < slot_off_[t + 1] - slot_off_[t]; ++c) {
+      const std::size_t i = static_cast<std::size_t>(disk[c]);
+      fx_[i] += s[c]; fy_[i] += s[M + c]; tq_[i] += s[2 * M + c];
+      pd_[i] += s[3 * M + c]; pd_[n + i] += s[4 * M + c]; pd_[2 * n + i] += s[5 * M + c];
+      pr_[i] += s[6 * M + c];
+      for (std::size_t q = 0; q < 7; ++q) s[q * M + c] = 0;
     }
   }
   scratch_pending_ = false;
@@ -1613,20 +1616,21 @@ template <bool Implicit, bool Pending, bool Periodic>
   const double gx = gx_, gy = gy_;
   const double tq_on = rotation_locked_ ? 0.0 : 1.0;
   if constexpr (Pending) {
-    // the other shares' contributions to these disks (share `share`): the pieces of their
-    // buffers' runs inside it (fill_scratch_ranges), source share ascending, as
+    // the other shares' contributions to these disks (share `share`): the slots of their
+    // buffers whose disks are in it (fill_scratch_ranges), source share ascending, as
     // reduce_scratch()
+    const std::size_t M = scratch_stride_;
     for (std::size_t z = incoming_off_[share]; z < incoming_off_[share + 1]; ++z) {
-      {
-        double* __restrict s = scratch_[incoming_[z].source].data();
-        const std::size_t lo = incoming_[z].begin, hi = incoming_[z].end;
-        for (std::size_t i = lo; i < hi; ++i) {
-          FX[i] += s[i]; FY[i] += s[n + i]; TQ[i] += s[2 * n + i];
-          s[i] = 0; s[n + i] = 0; s[2 * n + i] = 0;
-          if constexpr (Implicit) {
-            PXX[i] += s[3 * n + i]; PYY[i] += s[4 * n + i]; PXY[i] += s[5 * n + i]; PR[i] += s[6 * n + i];
-            s[3 * n + i] = 0; s[4 * n + i] = 0; s[5 * n + i] = 0; s[6 * n + i] = 0;
-          }
+      const IncomingRun& run = incoming_[z];
+      double* __restrict s = scratch_[run.source].data();
+      const std::int32_t* __restrict disk = slot_disk_.data() + slot_off_[run.source];
+      for (std::size_t c = run.begin; c < run.end; ++c) {
+        const std::size_t i = static_cast<std::size_t>(disk[c]);
+        FX[i] += s[c]; FY[i] += s[M + c]; TQ[i] += s[2 * M + c];
+        s[c] = 0; s[M + c] = 0; s[2 * M + c] = 0;
+        if constexpr (Implicit) {
+          PXX[i] += s[3 * M + c]; PYY[i] += s[4 * M + c]; PXY[i] += s[5 * M + c]; PR[i] += s[6 * M + c];
+          s[3 * M + c] = 0; s[4 * M + c] = 0; s[5 * M + c] = 0; s[6 * M + c] = 0;
         }
       }
     }
@@ -2108,8 +2112,8 @@ void Simulation::load(std::istream& in) {
   // session-6 binary on T threads: T shares, the partition it ran with)
   if (split_.size() < 2) throw std::runtime_error("checkpoint: corrupt share partition");
   shares_ = static_cast<int>(split_.size() - 1);
-  fill_scratch_ranges();
   size_share_buffers();
+  fill_scratch_ranges();  // (after size_share_buffers: it sizes the S compact buffers)
 }
 
 }  // namespace microplast::dem

@@ -305,8 +305,8 @@ class Simulation {
   /// The share partition of the current neighbour list (force_shares() > 1; diagnostics
   /// for microplast-dem-bench --profile): per share its disks, its list entries, the
   /// distinct disks of other shares its entries reach and the list entries that reach them.
-  /// buffer_span: disks covered by the index ranges of this share's buffer that the
-  /// owners add every step (the foreign ranges; >= foreign_disks, the gaps included).
+  /// buffer_span: slots of this share's buffer that the owners add every step (session 8:
+  /// one per foreign disk, = foreign_disks; sessions 6-7: the disk-index runs, gaps included).
   struct ThreadShare {
     std::size_t first_disk, disks, entries, foreign_disks, foreign_entries, buffer_span;
   };
@@ -459,11 +459,16 @@ class Simulation {
   std::vector<double> ux_, uy_;                 // displacement since the last rebuild
   double max_disp2_ = 0;
   std::vector<std::size_t> split_;              // share row ranges (shares_ + 1 entries)
-  std::vector<std::size_t> foreign_;            // runs [a, b) of the shares' buffers (fill_scratch_ranges)
-  std::vector<std::size_t> foreign_off_;        // share s's runs: foreign_[foreign_off_[s] .. foreign_off_[s+1])
+  // compact share buffers (fill_scratch_ranges): share s's slots c = 0 .. slot_off_[s+1] -
+  // slot_off_[s] hold the forces on disk slot_disk_[slot_off_[s] + c] (ascending); 7 arrays
+  // of scratch_stride_ slots per buffer; entry_slot_[k]: the slot of entry k's foreign partner
+  std::vector<std::int32_t> slot_disk_;
+  std::vector<std::size_t> slot_off_;
+  std::vector<std::int32_t> entry_slot_;
+  std::size_t scratch_stride_ = 0;
   // the runs of the other shares' buffers that fall into share s's disks, source share
   // ascending: incoming_[incoming_off_[s] .. incoming_off_[s+1]) (fill_scratch_ranges)
-  struct IncomingRun { std::size_t source, begin, end; };
+  struct IncomingRun { std::size_t source, begin, end; };  // slots [begin, end) of share source's buffer
   std::vector<IncomingRun> incoming_;
   std::vector<std::size_t> incoming_off_;
   std::vector<int> share_owner_;                // thread that ran share s in the last force pass
