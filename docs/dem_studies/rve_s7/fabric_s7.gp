@@ -1,6 +1,6 @@
 set terminal pngcairo size 1500,500 font ',11'
 set output '/work/main/docs/dem_studies/rve_s7/fabric_s7.png'
-set multiplot layout 1,3 title 'RVE size at the fixed servo (session 7), constant p = 50 kPa (500, 1500 disks: seeds 1-3; 5651: the s6 set)'
+set multiplot layout 1,3 title 'RVE size at the fixed servo (sessions 7-8), constant p = 50 kPa (500, 1500 disks: seeds 1-3; 5651: the s6 set; 20000: seed 1, session 8)'
 set logscale x; set xrange [300:30000]; set grid; set xlabel 'disks'
 set ylabel 'void ratio at 5 kPa'; set key top right
 plot '/work/main/docs/dem_studies/rve_s7/fabric_s7_plot.dat' index 0 using 1:2 with points pt 7 ps 1.4 title 'whole box', '' index 0 using 1:3 with points pt 5 ps 1.4 title 'interior (3 d from the walls)'
