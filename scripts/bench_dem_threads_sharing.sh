@@ -51,7 +51,7 @@ indep() {  # tag args... -> "A/B pair" (two copies in one process)
   awk -v p="$ns" '/^independent/ {for (i=1;i<=NF;i++) {split($i,kv,"="); if (kv[1]=="copy0_ns") a=kv[2]; if (kv[1]=="copy1_ns") b=kv[2]}}
                   END {printf "%.2f/%.2f %.3f", a, b, p}' "$OUTDIR/$tag.log"
 }
-median() { tr ' ' '\n' | grep -v '^$' | sort -g | awk '{v[NR]=$1} END{print v[int((NR+1)/2)]}'; }
+median() { tr ' ' '\n' | { grep -v '^$' || true; } | sort -g | awk '{v[NR]=$1} END{print v[int((NR+1)/2)]}'; }
 echo "sharing: $bench, $NSTEPS steps (warm-up $WARMUP), load at start $(cut -d' ' -f1-3 /proc/loadavg)"
 declare -A ALL
 for r in $(seq 1 "$ROUNDS"); do
@@ -82,5 +82,9 @@ done
 echo "load at end: $(cut -d' ' -f1-3 /proc/loadavg)"
 t1=$(echo "${ALL[t1]:-}" | median)
 out="median ns per particle-step (pairs: throughput in the units of one run):"
-for n in $RUNS; do m=$(echo "${ALL[$n]}" | median); out="$out $n=$m"; [ -n "$t1" ] && out="$out (x$(awk -v a="$t1" -v b="$m" 'BEGIN{printf "%.2f", a/b}'))"; done
+for n in $RUNS; do
+  m=$(echo "${ALL[$n]:-}" | median)
+  if [ -z "$m" ]; then out="$out $n=n/a"; continue; fi  # (e.g. a peer without the option)
+  out="$out $n=$m"; [ -n "$t1" ] && out="$out (x$(awk -v a="$t1" -v b="$m" 'BEGIN{printf "%.2f", a/b}'))"
+done
 echo "$out"
