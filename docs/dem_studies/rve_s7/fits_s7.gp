@@ -4,7 +4,7 @@ set termoption noenhanced
 set datafile separator ','
 set multiplot layout 1,2 title 'kappa and n against the specimen size at the fixed servo (fit of regenerate_default.sh --dry-run, 95 % intervals)'
 set logscale x
-set xrange [350:8000]
+set xrange [350:30000]
 set grid
 set key top right font ',9'
 set xlabel 'disks'
