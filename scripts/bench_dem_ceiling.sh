@@ -26,11 +26,8 @@
 #              FAST_NS [28: vCPU speed label threshold]  PINNED [1: also the cpu0/cpu1 runs]
 #              INDEP [1: also the indep run (needs a bench with --independent, session 8)]
 set -euo pipefail
-root=$(cd "$(dirname "$0")/.." && pwd)
-build=$(cd "${1:-$root/build/dem}" && pwd)
-bench=${BENCH:-$build/calibration/dem/microplast-dem-bench}
-[ -x "$bench" ] || { echo "microplast-dem-bench not found: $bench" >&2; exit 1; }
-packing=${SHARED:-/work/shared/bench}/packing_5651.txt
+# root, build, bench, packing (BENCH, SHARED)
+source "$(dirname "$0")/bench_dem_common.sh" "${1:-}"
 ROUNDS=${ROUNDS:-3}; NSTEPS=${NSTEPS:-20000}; WARMUP=${WARMUP:-2000}
 OUTDIR=${OUTDIR:-/tmp/microplast-dem-ceiling}
 FAST_NS=${FAST_NS:-28}; PINNED=${PINNED:-1}; INDEP=${INDEP:-1}

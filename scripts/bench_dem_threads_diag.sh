@@ -14,11 +14,8 @@
 # Environment: ROUNDS [5]  NSTEPS [10000]  WARMUP [2000]  OUTDIR [/tmp/microplast-dem-diag]
 #              PEER_BENCH [another microplast-dem-bench timed on 2 threads in every round]
 set -euo pipefail
-root=$(cd "$(dirname "$0")/.." && pwd)
-build=$(cd "${1:-$root/build/dem}" && pwd)
-bench=$build/calibration/dem/microplast-dem-bench
-[ -x "$bench" ] || { echo "microplast-dem-bench not found: $bench" >&2; exit 1; }
-packing=${SHARED:-/work/shared/bench}/packing_5651.txt
+# root, build, bench, packing (BENCH, SHARED)
+source "$(dirname "$0")/bench_dem_common.sh" "${1:-}"
 ROUNDS=${ROUNDS:-5}; NSTEPS=${NSTEPS:-10000}; WARMUP=${WARMUP:-2000}
 OUTDIR=${OUTDIR:-/tmp/microplast-dem-diag}
 PEER_BENCH=${PEER_BENCH:-}

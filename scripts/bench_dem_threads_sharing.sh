@@ -23,11 +23,8 @@
 #              RUNS [t1 procs procs16 indep indep16 t2: which runs, in this order]
 #              PEER_BENCH [another microplast-dem-bench for the peer_* runs]
 set -euo pipefail
-root=$(cd "$(dirname "$0")/.." && pwd)
-build=$(cd "${1:-$root/build/dem}" && pwd)
-bench=${BENCH:-$build/calibration/dem/microplast-dem-bench}
-[ -x "$bench" ] || { echo "microplast-dem-bench not found: $bench" >&2; exit 1; }
-packing=${SHARED:-/work/shared/bench}/packing_5651.txt
+# root, build, bench, packing (BENCH, SHARED)
+source "$(dirname "$0")/bench_dem_common.sh" "${1:-}"
 ROUNDS=${ROUNDS:-5}; NSTEPS=${NSTEPS:-10000}; WARMUP=${WARMUP:-2000}
 OUTDIR=${OUTDIR:-/tmp/microplast-dem-sharing}
 RUNS=${RUNS:-t1 procs procs16 indep indep16 t2}
