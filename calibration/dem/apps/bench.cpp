@@ -150,7 +150,7 @@ int main(int argc, char** argv) {
     }
     if (threads < 1 || threads > 64) throw InputError("command line", "--threads", "allowed range 1..64");
     if (shares < 0 || shares > 1024) throw InputError("command line", "--shares", "allowed range 0 (default) .. 1024");
-    if (independent < 0 || independent > 64) throw InputError("command line", "--independent", "allowed range 1..64 copies");
+    if (independent < 0 || independent > 64) throw InputError("command line", "--independent", "allowed range 0 (off) .. 64 copies");
     if (independent > 0 && (mode != "biaxial" || profile || step_times || threads != 1))
       throw InputError("command line", "--independent", "biaxial mode only, without --profile, --step-times and --threads");
     if (mode != "biaxial" && mode != "static") throw InputError("command line", "--mode", "biaxial or static");

@@ -431,17 +431,27 @@ void Simulation::size_share_buffers() {
   part_.assign(S, ThreadMeasures{});
 }
 
-const Simulation::ShareCounts& Simulation::share_counts() const {
-  share_counts_.shares.assign(thread_share_counts_.size(), 0);
-  share_counts_.disks.assign(thread_share_counts_.size(), 0);
-  share_counts_.moved = 0;
-  for (std::size_t t = 0; t < thread_share_counts_.size(); ++t) {
-    share_counts_.shares[t] = thread_share_counts_[t].shares;
-    share_counts_.disks[t] = thread_share_counts_[t].disks;
-    share_counts_.moved += thread_share_counts_[t].moved;
+Simulation::ShareCounts Simulation::share_counts() const {
+  ShareCounts c;
+  c.passes = share_passes_;
+  for (const ThreadShareCount& t : thread_share_counts_) {
+    c.shares.push_back(t.shares);
+    c.disks.push_back(t.disks);
+    c.moved += t.moved;
   }
-  share_counts_.passes = share_passes_;
-  return share_counts_;
+  return c;
+}
+
+void Simulation::count_share_run(int t, std::size_t q) {
+  // thread t computed share q in this force pass; share_owner_[q] is written only when it
+  // changes (one line, read by both threads), the counters are thread t's own line
+  ThreadShareCount& c = thread_share_counts_[static_cast<std::size_t>(t)];
+  if (share_owner_[q] != t) {
+    share_owner_[q] = t;
+    ++c.moved;
+  }
+  ++c.shares;
+  c.disks += static_cast<std::int64_t>(split_[q + 1] - split_[q]);
 }
 
 double Simulation::pair_eta(double mi, double mj, double eta) const {
@@ -1358,19 +1368,11 @@ void Simulation::force_claimed(int t) {
   // while the speeds stay); more threads: ascending tickets.
   const int S = shares_, T = threads_;
   ThreadTeam& tm = *team_.team;
-  const std::size_t ut = static_cast<std::size_t>(t);
-  int seen = 0, lo = 0, hi = S, mine = 0;
-  std::size_t disks = 0;
-  std::int64_t moved = 0;
+  int seen = 0, lo = 0, hi = S;
   auto compute = [&](int q) {
     const std::size_t uq = static_cast<std::size_t>(q);
     force_share<Diag, Implicit>(uq);
-    if (share_owner_[uq] != t) {  // written only when it changes (one line, read by both threads)
-      share_owner_[uq] = t;
-      ++moved;
-    }
-    disks += split_[uq + 1] - split_[uq];
-    ++mine;
+    count_share_run(t, uq);
   };
   if (assignment_ != ShareAssignment::claimed) {  // diagnostics: a fixed assignment, no claims
     for (int q = 0; q < S; ++q)
@@ -1389,10 +1391,6 @@ void Simulation::force_claimed(int t) {
     }
     for (int q = first; q < first + got; ++q) compute(q);
   }
-  ThreadShareCount& c = thread_share_counts_[ut];
-  c.shares += mine;
-  c.disks += static_cast<std::int64_t>(disks);
-  c.moved += moved;
 }
 
 template <bool Diag, bool Implicit>
@@ -1402,13 +1400,8 @@ void Simulation::compute_forces() {
     // one thread: the shares in order (one share: the single-range pass)
     for (std::size_t q = 0; q < static_cast<std::size_t>(shares_); ++q) {
       force_share<Diag, Implicit>(q);
-      if (share_owner_[q] != 0) {
-        share_owner_[q] = 0;
-        ++thread_share_counts_[0].moved;
-      }
-      thread_share_counts_[0].disks += static_cast<std::int64_t>(split_[q + 1] - split_[q]);
+      count_share_run(0, q);
     }
-    thread_share_counts_[0].shares += shares_;
   } else {
     ThreadTeam& tm = team();
     tm.reset_claims();
@@ -1823,12 +1816,7 @@ void Simulation::step_shares_scheduled() {
     for (std::size_t q = 0; q < S; ++q)
       if (q * T / S == t) {
         force_share<Diag, Implicit>(q);
-        if (share_owner_[q] != static_cast<int>(t)) {
-          share_owner_[q] = static_cast<int>(t);
-          ++thread_share_counts_[t].moved;
-        }
-        ++thread_share_counts_[t].shares;
-        thread_share_counts_[t].disks += static_cast<std::int64_t>(split_[q + 1] - split_[q]);
+        count_share_run(static_cast<int>(t), q);
       }
   };
   const clock::time_point t_region = clock::now();

@@ -279,7 +279,7 @@ class Simulation {
     std::int64_t passes = 0;
     std::int64_t moved = 0;
   };
-  const ShareCounts& share_counts() const;
+  ShareCounts share_counts() const;
   void set_profiling(bool on) { profiling_ = on; }
   /// Profiling only (threads > 1, set_profiling(true)): how the threads' shares of a step
   /// run, to separate what concurrency costs from what the partition costs
@@ -365,6 +365,7 @@ class Simulation {
   double integrate_owned(int t, const CellMap& cm);
   void integrate_finish(const CellMap& cm, double dmax2);
   void size_thread_maxima();
+  void count_share_run(int t, std::size_t q);
   template <bool Implicit, bool Pending, bool Periodic>
   double integrate_range(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm);
   template <bool Implicit, bool Pending, bool Periodic>
@@ -477,7 +478,6 @@ class Simulation {
   struct alignas(64) ThreadShareCount { std::int64_t shares = 0, disks = 0, moved = 0; };
   std::vector<ThreadShareCount> thread_share_counts_;
   std::int64_t share_passes_ = 0;
-  mutable ShareCounts share_counts_;            // gathered by share_counts()
   int shares_ = 1, shares_request_ = 0;
   // per-thread values on cache lines of their own (each thread writes its entry every step)
   struct alignas(64) ThreadDouble { double v = 0; };
