@@ -153,13 +153,15 @@ Scenario parse_scenario(const json& j, const std::string& file) {
   {
     const json& n = j.contains("numerics") ? j["numerics"] : empty;
     r.check_keys(n, "numerics", {"dt_factor", "dt", "skin_factor", "threads", "servo_gain", "servo_feedforward",
-                                 "stability_contacts", "checkpoint_interval"});
+                                 "shear_start_ramp", "servo_max_strain", "stability_contacts", "checkpoint_interval"});
     s.dt_factor = r.num(n, "numerics", "dt_factor", 0.1, 0, 10, true);
     s.dt = r.num(n, "numerics", "dt", 0.0, 0, 1);
     s.skin_factor = r.num(n, "numerics", "skin_factor", 0.15, 0.01, 2);
     s.threads = static_cast<int>(r.integer(n, "numerics", "threads", 1, 1, 64));
     s.servo_gain = r.num(n, "numerics", "servo_gain", 1.0, 0, 100, true);
     s.servo_feedforward = r.boolean(n, "numerics", "servo_feedforward", true);
+    s.shear_start_ramp = r.num(n, "numerics", "shear_start_ramp", 10.0, 0, 1000);
+    s.servo_max_strain = r.num(n, "numerics", "servo_max_strain", 3e-5, 0, 1);
     s.stability_contacts = static_cast<int>(r.integer(n, "numerics", "stability_contacts", 4, 1, 12));
     s.checkpoint_interval = r.integer(n, "numerics", "checkpoint_interval", 200000, 0, std::int64_t{1} << 40);
   }
@@ -485,11 +487,28 @@ void Runner::begin_stage() {
                                         : g.inertial_number / (sim_.mean_diameter() * std::sqrt(sc_.material.density / std::max(p_ref, 1.0)));
     if (g.snapshot_start) write_snapshot("start");
     // the disks start with the affine velocity field of the stage's strain rates (constant p:
-    // isochoric, see control_step), so the platens do not hit a specimen at rest
-    if (sc_.servo_feedforward)
+    // isochoric, see control_step), so the platens do not hit a specimen at rest; with a start
+    // ramp (shear_start_ramp > 0) the field grows with the ramp instead (control_step)
+    if (sc_.servo_feedforward && !(sc_.shear_start_ramp > 0))
       sim_.add_affine_velocity(g.control == "constant_p" ? st_.strain_rate : 0.0, -st_.strain_rate);
+    if (sc_.progress) {
+      const double t_c = crossing_time();
+      std::cerr << "microplast-dem: shear stage '" << g.name << "': strain rate " << st_.strain_rate << " 1/s, crossing time "
+                << t_c << " s (" << t_c / dt_ << " steps), start ramp " << sc_.shear_start_ramp * t_c / dt_ << " steps\n";
+    }
   }
   st_.stage_started = 1;
+}
+
+double Runner::crossing_time() const {
+  // crossing time of a contact-stiffness wave over the specimen: max(lx, ly) / (d sqrt(k_n / m))
+  const double m_mean = sc_.material.density * sim_.solid_area() / static_cast<double>(sim_.size());
+  return std::max(sim_.box().lx(), sim_.box().ly()) / (sim_.mean_diameter() * std::sqrt(sc_.material.contact.k_n / m_mean));
+}
+
+double Runner::start_ramp(double t_stage) const {
+  if (!(sc_.shear_start_ramp > 0)) return 1.0;
+  return std::clamp(t_stage / (sc_.shear_start_ramp * crossing_time()), 0.0, 1.0);
 }
 
 void Runner::control_step() {
@@ -500,8 +519,7 @@ void Runner::control_step() {
   // Low-pass filtered stresses (time constant = crossing time of a contact-stiffness
   // wave over the specimen): single disk-wall impacts do not steer the walls.
   const double n = static_cast<double>(sim_.size());
-  const double m_mean = rho * sim_.solid_area() / n;
-  const double tau_f = std::max(lx, ly) / (d * std::sqrt(sc_.material.contact.k_n / m_mean));
+  const double tau_f = crossing_time();
   const double a = std::min(1.0, dt_ / tau_f);
   st_.sxx_f += a * (sim_.sigma_xx() - st_.sxx_f);
   st_.syy_f += a * (sim_.sigma_yy() - st_.syy_f);
@@ -524,7 +542,12 @@ void Runner::control_step() {
       return (sigma > target ? cap_rate : -cap_rate) * L;
     }
     const double rho_bulk = rho * sim_.solid_area() / (lx * ly);
-    const double T = std::max(lx, ly) / std::sqrt(k / rho_bulk) / g.servo_gain.value_or(sc_.servo_gain);
+    double T = std::max(lx, ly) / std::sqrt(k / rho_bulk) / g.servo_gain.value_or(sc_.servo_gain);
+    // shearing: at most servo_max_strain of axial strain per servo time. T grows with the box
+    // while the strain rate of a fixed inertial number does not, so without the cap the strain
+    // over which the servo corrects grows with the specimen (the start-of-shearing dip, docs/dem.md)
+    if (g.type == "shear" && sc_.servo_max_strain > 0 && st_.strain_rate > 0)
+      T = std::min(T, sc_.servo_max_strain / st_.strain_rate);
     const double p_term = (sigma - target) / (k * T);
     // approach of a compaction: the integral, preloaded with the compaction rate, is dropped as
     // soon as the stress passes the target (else the walls keep compressing a jammed packing
@@ -601,8 +624,19 @@ void Runner::control_step() {
     // eps3_dot = -eps1_dot holds p without a servo error; the servo corrects the rest
     // (contraction, dilatancy). Without it the servo lags the stiff network and p jumps
     // to several times its target in the first 0.05 % of axial strain.
-    const double ff = g.control == "constant_p" && sc_.servo_feedforward ? st_.strain_rate * lx : 0.0;
-    sim_.set_box_rates(ff + servo(true, sxx, target3, cap), -st_.strain_rate * ly);
+    // Start ramp (shear_start_ramp > 0): the axial rate (and the feed-forward and the disks' affine
+    // velocities with it) rises linearly from 0 over shear_start_ramp crossing times, so the
+    // specimen and the servo follow the start over several wave crossings (docs/dem.md)
+    const double t_stage = static_cast<double>(st_.stage_steps + interval_step_) * dt_;
+    const double ramp = start_ramp(t_stage);
+    const double rate1 = ramp * st_.strain_rate;
+    if (ramp < 1.0 || t_stage < sc_.shear_start_ramp * tau_f + dt_) {
+      const double d_rate = (ramp - start_ramp(t_stage - dt_)) * st_.strain_rate;
+      if (d_rate > 0 && sc_.servo_feedforward)
+        sim_.add_affine_velocity(g.control == "constant_p" ? d_rate : 0.0, -d_rate);
+    }
+    const double ff = g.control == "constant_p" && sc_.servo_feedforward ? rate1 * lx : 0.0;
+    sim_.set_box_rates(ff + servo(true, sxx, target3, cap), -rate1 * ly);
   }
 }
 
@@ -680,6 +714,7 @@ bool Runner::advance_stage() {
   const StageSpec& g = sc_.stages[static_cast<std::size_t>(st_.stage)];
   const bool shear = g.type == "shear";
   for (std::int64_t k = 0; k < g.output_interval; ++k) {
+    interval_step_ = k;
     control_step();
     const std::string label = shear ? due_snapshot() : std::string();
     sim_.step(1, k == g.output_interval - 1 || !label.empty());

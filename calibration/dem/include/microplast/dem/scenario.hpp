@@ -71,6 +71,8 @@ struct Scenario {
   int threads = 1;
   double servo_gain = 1.0;          ///< servo time = wave crossing time / servo_gain
   bool servo_feedforward = true;    ///< constant p: isochoric feed-forward + affine start velocities
+  double shear_start_ramp = 10;     ///< shear: axial rate ramped from 0 over this many crossing times (0: full rate at once)
+  double servo_max_strain = 3e-5;   ///< shear: servo time <= this / strain rate (0: no cap)
   int stability_contacts = 4;       ///< z of the multi-contact stability check
   std::int64_t checkpoint_interval = 200000;  ///< steps (0: no checkpoints)
   // outputs
@@ -121,12 +123,15 @@ class Runner {
   void write_figures() const;
   void progress(bool force);
   void control_step();
+  double crossing_time() const;            // wave crossing time of the box (the servo filter's time constant)
+  double start_ramp(double t_stage) const;  // factor [0, 1] of the shear stage's strain rate at stage time t_stage
   std::string due_snapshot();  // label of a shear snapshot due at this step ("" if none)
   double peak_window_ratio(double window) const;  // sigma_1/sigma_3 of the trailing eps1 window
 
   Scenario sc_;
   Simulation sim_;
   double dt_ = 0;
+  std::int64_t interval_step_ = 0;  // step within the current output interval (advance_stage; 0 at every checkpoint)
   // runner state (checkpointed)
   struct State {
     std::int32_t stage = 0;
