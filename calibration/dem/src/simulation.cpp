@@ -1336,8 +1336,8 @@ void Simulation::compute_wall_forces(Measures& acc, std::size_t first, std::size
 
 template <bool Diag>
 void Simulation::forces_start() {
-  // fx_, fy_, tq_, pd_, pr_ and the share buffers are zero here (integrate() clears them
-  // while it reads them)
+  // fx_, fy_, tq_, pd_, pr_ are zero here (integrate() clears them while it reads them);
+  // each share's buffer is cleared by its own force pass (force_share, session 9)
   if constexpr (Diag) std::fill(ncontact_.begin(), ncontact_.end(), 0);
   // (part_[s] is cleared by the thread that computes share s, force_share: session 8, the
   // calling thread clearing all S entries here moved the other thread's lines to it and back)
@@ -1353,7 +1353,16 @@ void Simulation::force_share(std::size_t s) {
   part_[s] = ThreadMeasures{};
   if (shares_ == 1) compute_pair_range<Diag, Implicit>(0, x_.size(), nullptr, part_[0]);
   else {
-    compute_pair_range<Diag, Implicit>(split_[s], split_[s + 1], scratch_[s].data(), part_[s]);
+    // the buffer's slots are cleared here, by the thread that fills them, not by the
+    // integration that reads them (session 9): at a border between the threads each of its
+    // lines then crosses the cores once per step with its data (read by the partners' owner:
+    // the line becomes shared) and comes back as an invalidation only, instead of twice with
+    // its data (read and cleared: owned by the partners' owner; then written again here).
+    // The same zeros before the same additions: the same results.
+    double* buf = scratch_[s].data();
+    const std::size_t slots = slot_off_[s + 1] - slot_off_[s], M = scratch_stride_;
+    for (std::size_t a = 0; a < (Implicit ? 7u : 3u); ++a) std::fill_n(buf + a * M, slots, 0.0);
+    compute_pair_range<Diag, Implicit>(split_[s], split_[s + 1], buf, part_[s]);
     if (boundary_ == Boundary::walls) compute_wall_forces<Diag, Implicit>(part_[s], split_[s], split_[s + 1]);
   }
 }
@@ -1615,16 +1624,15 @@ template <bool Implicit, bool Pending, bool Periodic>
     const std::size_t M = scratch_stride_;
     for (std::size_t z = incoming_off_[share]; z < incoming_off_[share + 1]; ++z) {
       const IncomingRun& run = incoming_[z];
-      double* __restrict s = scratch_[run.source].data();
+      const double* __restrict s = scratch_[run.source].data();
       const std::int32_t* __restrict disk = slot_disk_.data() + slot_off_[run.source];
       for (std::size_t c = run.begin; c < run.end; ++c) {
         const std::size_t i = static_cast<std::size_t>(disk[c]);
         FX[i] += s[c]; FY[i] += s[M + c]; TQ[i] += s[2 * M + c];
-        s[c] = 0; s[M + c] = 0; s[2 * M + c] = 0;
         if constexpr (Implicit) {
           PXX[i] += s[3 * M + c]; PYY[i] += s[4 * M + c]; PXY[i] += s[5 * M + c]; PR[i] += s[6 * M + c];
-          s[3 * M + c] = 0; s[4 * M + c] = 0; s[5 * M + c] = 0; s[6 * M + c] = 0;
         }
+        // (read only: the force pass that fills the buffer clears it first, force_share)
       }
     }
   }
