@@ -6,3 +6,5 @@ microplast_add_gtest(test_dem_speed_paths SOURCES test_speed_paths.cpp LIBS micr
 microplast_add_gtest(test_dem_compaction SOURCES test_compaction.cpp LIBS microplast_dem LABELS dem)
 microplast_add_gtest(test_dem_start_from SOURCES test_start_from.cpp LIBS microplast_dem LABELS dem)
 microplast_add_gtest(test_dem_loading_steps SOURCES test_loading_steps.cpp LIBS microplast_dem LABELS dem)
+microplast_add_gtest(test_dem_shear_start SOURCES test_shear_start.cpp LIBS microplast_dem LABELS dem)
+target_compile_definitions(test_dem_shear_start PRIVATE MICROPLAST_DEM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
