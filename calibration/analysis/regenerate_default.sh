@@ -5,7 +5,7 @@
 #   calibration/data/dem/) -> microplast-calibrate run ->
 #   calibration/data/default_calibration.json + calibration/data/fits/
 #
-#   calibration/analysis/regenerate_default.sh [--build DIR] [--disks N] [--set TAG] [--work DIR] [--dry-run] [--manifest-only] [--dem-dir DIR]
+#   calibration/analysis/regenerate_default.sh [--build DIR] [--disks N] [--set TAG] [--shear-set TAG] [--work DIR] [--dry-run] [--manifest-only] [--dem-dir DIR]
 #                                              [--extra-isotropic DIR]...
 #
 # --disks selects the committed data set: calibration/data/dem/isotropic_<N>/
@@ -13,7 +13,10 @@
 # calibration/data/dem/shear_p<kPa>_<N>/ (constant-p shearing, every p found).
 # The default is the largest N for which both exist. --set TAG takes the
 # folders isotropic_<N>_<TAG>/ and shear_p<kPa>_<N>_<TAG>/ instead (e.g. --set s6: the
-# session-6 set of calibration/data/dem/*_5651_s6; the manifest then points into them). No DEM run is made: the
+# session-6 set of calibration/data/dem/*_5651_s6; the manifest then points into them). --shear-set TAG takes the
+# shear folders shear_p<kPa>_<N>_<TAG>/ from another set than the isotropic run (e.g. --set s6 --shear-set s9:
+# the session-6 isotropic run with the session-9 shear runs, restarted from the s6 packings with the ramped
+# shear start, docs/dem.md); the default is --set's TAG. No DEM run is made: the
 # DEM runs themselves are documented in docs/dem.md (microplast-dem presets
 # 'isotropic' and 'shear_p<kPa>'), and take hours at 5651 disks on 2 cores.
 # --dry-run writes the manifest and the fit into --work without installing.
@@ -36,6 +39,8 @@ build="$root/build/release"
 work="${TMPDIR:-/tmp}/microplast_default_$$"
 disks=""
 set_suffix=""
+shear_suffix=""
+shear_set=0
 install=1
 manifest_only=0
 dem_dir=""
@@ -46,24 +51,26 @@ while [ $# -gt 0 ]; do
     --work) work="$2"; shift 2 ;;
     --disks) disks="$2"; shift 2 ;;
     --set) set_suffix="_$2"; shift 2 ;;
+    --shear-set) shear_suffix="_$2"; shear_set=1; shift 2 ;;
     --dry-run) install=0; shift ;;
     --manifest-only) install=0; manifest_only=1; shift ;;
     --dem-dir) dem_dir=$(cd "$2" && pwd); shift 2 ;;  # DEM data sets elsewhere (regenerate_from_scratch.sh)
     --extra-isotropic) [ -f "$2/isotropic.timeseries.csv" ] || { echo "--extra-isotropic $2: no isotropic.timeseries.csv there" >&2; exit 2; }
                        extra_iso+=("$(cd "$2" && pwd)"); shift 2 ;;
     --skip-dem) shift ;;  # accepted for compatibility: no DEM is ever run here
-    *) echo "unknown option $1 (options: --build DIR --disks N --set TAG --work DIR --dry-run --manifest-only --dem-dir DIR --extra-isotropic DIR)" >&2; exit 2 ;;
+    *) echo "unknown option $1 (options: --build DIR --disks N --set TAG --shear-set TAG --work DIR --dry-run --manifest-only --dem-dir DIR --extra-isotropic DIR)" >&2; exit 2 ;;
   esac
 done
 cal="$build/calibration/analysis/microplast-calibrate"
 [ "$manifest_only" = 1 ] || [ -x "$cal" ] || { echo "missing $cal (build the target microplast-calibrate first, or pass --build)" >&2; exit 1; }
 dem="${dem_dir:-$root/calibration/data/dem}"
+[ "$shear_set" = 1 ] || shear_suffix="$set_suffix"
 if [ -z "$disks" ]; then
   for d in $(ls -d "$dem"/isotropic_*"$set_suffix" 2>/dev/null | sed "s/$set_suffix\$//; s/.*_//" | grep -E '^[0-9]+$' | sort -n); do
-    ls -d "$dem"/shear_p*_"$d$set_suffix" > /dev/null 2>&1 && disks="$d"
+    ls -d "$dem"/shear_p*_"$d$shear_suffix" > /dev/null 2>&1 && disks="$d"
   done
 fi
-[ -n "$disks" ] || { echo "no committed DEM data set (calibration/data/dem/isotropic_<N>$set_suffix and shear_p<kPa>_<N>$set_suffix)" >&2; exit 2; }
+[ -n "$disks" ] || { echo "no committed DEM data set (calibration/data/dem/isotropic_<N>$set_suffix and shear_p<kPa>_<N>$shear_suffix)" >&2; exit 2; }
 [ -d "$dem/isotropic_$disks$set_suffix" ] || { echo "missing $dem/isotropic_$disks$set_suffix" >&2; exit 2; }
 t0=$(date +%s.%N)
 data="$root/calibration/data"
@@ -71,10 +78,10 @@ in="$work/inputs"
 [ "$install" = 1 ] && in="$data/fits/inputs"
 mkdir -p "$work" "$in"
 rm -f "$in"/*
-python3 - "$dem" "$in" "$disks" "$set_suffix" "${extra_iso[@]}" <<'PY'
+python3 - "$dem" "$in" "$disks" "$set_suffix" "$shear_suffix" "${extra_iso[@]}" <<'PY'
 import glob, json, os, re, sys
-dem, inp, disks, sfx = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4]
-extra = sys.argv[5:]
+dem, inp, disks, sfx, shear_sfx = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4], sys.argv[5]
+extra = sys.argv[6:]
 rel = lambda p: os.path.relpath(p, inp)
 
 def stages(series):
@@ -114,7 +121,7 @@ for d in extra:
     m["isotropic"].append({"series": rel(ts), "seed": seed(ts), "stages": [s for s in stages(ts) if s != "prep"],
                            "reduce": "stage_end", "p_starts": m["isotropic"][0]["p_starts"]})
 ps = []
-for d in sorted(glob.glob(f"{dem}/shear_p*_{disks}{sfx}"), key=lambda d: int(re.search(r"shear_p(\d+)_", d).group(1))):
+for d in sorted(glob.glob(f"{dem}/shear_p*_{disks}{shear_sfx}"), key=lambda d: int(re.search(r"shear_p(\d+)_", d).group(1))):
     kp = int(re.search(r"shear_p(\d+)_", d).group(1))
     ts = f"{d}/shear_p{kp}.timeseries.csv"
     if not os.path.exists(ts):
@@ -143,7 +150,7 @@ m["network"] = [rel(f) for f in sorted(glob.glob(f"{dem}/isotropic_{disks}{sfx}/
                 if os.path.exists(f.replace(".contacts.csv", ".particles.csv"))]
 # runs without particle files: the packing a shear run started from is the state of the
 # isotropic hold at its pressure (positions x y r, id = line)
-for pk in sorted(glob.glob(f"{dem}/shear_p*_{disks}{sfx}/packing_iso_*kPa_{disks}.txt")):
+for pk in sorted(glob.glob(f"{dem}/shear_p*_{disks}{shear_sfx}/packing_iso_*kPa_{disks}.txt")):
     kpa = re.search(r"packing_iso_(\d+)kPa_", pk).group(1)
     cf = f"{dem}/isotropic_{disks}{sfx}/isotropic_iso_{kpa}kPa_end.contacts.csv"
     if os.path.exists(cf) and not os.path.exists(cf.replace(".contacts.csv", ".particles.csv")):
@@ -154,10 +161,11 @@ if not m["shear"]:
 # set's isotropic run (every entry also carries its own seed, read from its series)
 own = sorted({e["seed"] for e in m["shear"]} | {m["isotropic"][0]["seed"]})
 if len(own) != 1:
-    raise SystemExit(f"the set's own runs (isotropic_{disks}{sfx}, shear_p*_{disks}{sfx}) have seeds {own}: one set, one seed")
+    raise SystemExit(f"the set's own runs (isotropic_{disks}{sfx}, shear_p*_{disks}{shear_sfx}) have seeds {own}: one set, one seed")
 m = {"source": m.pop("source"), "seed": own[0], **m}
 m["scenario"] = (f"microplast-dem presets 'isotropic' and 'shear_p<kPa>', {disks} disks between walls, seed {own[0]} "
-                 f"(calibration/data/dem/*_{disks}{sfx}); constant-p shearing at " + ", ".join(map(str, ps)) + " kPa")
+                 f"(calibration/data/dem/*_{disks}{sfx}); constant-p shearing at " + ", ".join(map(str, ps)) + " kPa"
+                 + (f" (calibration/data/dem/shear_p*_{disks}{shear_sfx})" if shear_sfx != sfx else ""))
 if extra:
     m["scenario"] += "; eq. (7) also from the isotropic runs " + ", ".join(
         f"{os.path.relpath(d, dem)} (seed {e['seed']})" for d, e in zip(extra, m["isotropic"][1:]))
@@ -176,7 +184,7 @@ if [ "$manifest_only" = 1 ]; then
 fi
 # The constant-p 50 kPa series is also copied beside the manifest: the driver
 # stage of ./run.sh compares the models with calibration/data/fits/inputs/*shear_p50*.
-[ -f "$dem/shear_p50_$disks$set_suffix/shear_p50.timeseries.csv" ] && cp "$dem/shear_p50_$disks$set_suffix/shear_p50.timeseries.csv" "$in/shear_p50.timeseries.csv"
+[ -f "$dem/shear_p50_$disks$shear_suffix/shear_p50.timeseries.csv" ] && cp "$dem/shear_p50_$disks$shear_suffix/shear_p50.timeseries.csv" "$in/shear_p50.timeseries.csv"
 "$cal" run --manifest "$in/manifest.json" --out "$work/out"
 
 if [ "$install" = 1 ]; then
