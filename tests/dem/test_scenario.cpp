@@ -22,6 +22,10 @@
 //    mean peak 1.97. The bounds: contraction > 0.2 % is below half the smallest (0.44 %); mean
 //    dilation > 0.15 % is half the measured mean (a specimen set that stops dilating gives ~0);
 //    the peak band is the mean +- 3 standard errors of a 5-seed mean (sd of the 8 peaks 0.26).
+//    Session 9 (the ramped start with the servo-time cap, 9430c74, the default since): seeds 1-5
+//    contract by 0.76 / 0.95 / 0.29 / 1.05 / 0.50 %, mean dilation 0.36 %, mean peak 1.97 (the old
+//    start: 0.84 / 0.94 / 0.59 / 0.93 / 0.44 %, 0.32 %, 1.97); seed 3's 0.29 % is the closest to the
+//    0.2 % bound. Mean p 49.94-50.02 kPa.
 //    The session-5 assertion "at least 3 of 5 dilate by > 0.2 %" holds with exactly 3 and was
 //    replaced by the mean, which does not hang on one realisation. (Session 5, preloaded: all of
 //    seeds 1-8 contracted 0.39-1.02 %, seeds 1, 2, 4, 5, 7 dilated 0.22-1.03 %.)
