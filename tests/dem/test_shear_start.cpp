@@ -17,11 +17,16 @@
 // test fails if the new defaults stop acting or the old start is no longer reachable).
 // The ramp costs shear_start_ramp / 2 crossing times of strain (at I = 1e-3: 816 steps, 0.3 % of the
 // stage's steps to eps_1 = 10 %; 2 % at 20000 disks).
-// Also: bad values of the two fields are refused with the file and the field.
+// Also: bad values of the two fields are refused with the file and the field; a run stopped inside the
+// ramp (500 steps into the shear stage, the ramp is 10 crossing times = 1632 steps at 500 disks) and
+// resumed from its checkpoint ends byte-identical to the uninterrupted run (the ramp is a function of
+// the checkpointed stage step count and the box, nothing else).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "dem_test_support.hpp"
 #include "microplast/dem/scenario.hpp"
@@ -86,6 +91,36 @@ TEST(DemShearStart, NewStartHoldsPWithinTenPercentWhereTheOldStartDips) {
   ASSERT_GT(old.rows, 10);
   EXPECT_LT(old.lo, 0.8 * kTarget);
   EXPECT_GT(old.hi, 1.2 * kTarget);
+}
+
+TEST(DemShearStart, RunStoppedInsideTheRampResumesBitIdentical) {
+  auto slurp = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  };
+  const fs::path a = test::fresh_tmpdir("shear_start", "rampA"), b = test::fresh_tmpdir("shear_start", "rampB");
+  json ja = start_scenario(a, json::object());
+  Runner ra(parse_scenario(ja, "a.json"));
+  ASSERT_TRUE(ra.run(false));
+  const CsvTable t = CsvTable::read(a / "t.timeseries.csv");
+  double hold_end = 0;
+  for (std::size_t i = 0; i < t.n_rows(); ++i)
+    if (t.at(i, "stage") == 0.0) hold_end = t.at(i, "step");
+  ASSERT_GT(hold_end, 0.0);
+  const auto stop = static_cast<std::int64_t>(hold_end) + 500;  // inside the 1632-step ramp
+  json jb = start_scenario(b, json::object());
+  jb["numerics"]["checkpoint_interval"] = 250;
+  Runner rb1(parse_scenario(jb, "a.json"));
+  EXPECT_FALSE(rb1.run(false, stop));
+  EXPECT_EQ(rb1.simulation().steps_done(), stop);
+  Runner rb2(parse_scenario(jb, "a.json"));
+  ASSERT_TRUE(rb2.run(true));
+  EXPECT_EQ(slurp(a / "t.timeseries.csv"), slurp(b / "t.timeseries.csv"));
+  EXPECT_EQ(slurp(a / "t.final_packing.txt"), slurp(b / "t.final_packing.txt"));
+  fs::remove_all(a);
+  fs::remove_all(b);
 }
 
 TEST(DemShearStart, BadRampAndServoStrainAreRejectedWithFileAndField) {
