@@ -423,7 +423,6 @@ void Simulation::size_share_buffers() {
   // one buffer of 7 arrays per share (shares_ > 1); the integration follows the last force
   // pass's assignment (share_owner_), initially share s on thread s * T / S
   const std::size_t S = static_cast<std::size_t>(shares_);
-  scratch_.assign(S > 1 ? S : 0, {});  // sized by fill_scratch_ranges() at every rebuild
   share_owner_.resize(S);
   for (std::size_t q = 0; q < S; ++q) share_owner_[q] = static_cast<int>(q * static_cast<std::size_t>(threads_) / S);
   thread_share_counts_.assign(static_cast<std::size_t>(threads_), ThreadShareCount{});
@@ -484,6 +483,7 @@ void Simulation::init(std::vector<double> x, std::vector<double> y, std::vector<
   tq_.assign(n, 0.0);
   pd_.assign(3 * n, 0.0);
   pr_.assign(n, 0.0);
+  force_stride_ = n;  // (fill_scratch_ranges adds the buffer slots)
   mass_.resize(n);
   inertia_.resize(n);
   m_inv_.resize(n);
@@ -718,11 +718,12 @@ void Simulation::size_compact_list() {
 void Simulation::fill_scratch_ranges() {
   // Share s owns the disks of its rows [lo, hi) = [split_[s], split_[s+1]): it adds the
   // forces of its contacts straight into the shared arrays for its own disks, and into its
-  // own buffer scratch_[s] for partners owned by another share.
+  // own buffer for partners owned by another share.
   // Session 8: the buffer is compact - one slot per distinct foreign partner of the share
-  // (slot_disk_[slot_off_[s] + c] = the disk of slot c, ascending), 7 arrays of
-  // scratch_stride_ slots (fx, fy, tq, pxx, pyy, pxy, pr), and entry_slot_[k] the slot of
-  // list entry k's partner when it is foreign. Sessions 6-7 indexed the buffer by disk (7 x n
+  // (slot_disk_[slot_off_[s] + c] = the disk of slot c, ascending), 7 arrays (fx, fy, tq,
+  // pxx, pyy, pxy, pr), and entry_slot_[k] the slot of list entry k's partner when it is
+  // foreign. Session 9: the 7 arrays are the tails of fx_, fy_, tq_, pd_'s sections, pr_
+  // (below), cleared by the share's own force pass. Sessions 6-7 indexed the buffer by disk (7 x n
   // doubles per share) and added runs of it: the lines a share's buffer touches - written by
   // one thread, read and cleared by the owner of the partners, every step, and at a border
   // between the threads moving between the cores twice per step - were the partners' disk
@@ -738,7 +739,9 @@ void Simulation::fill_scratch_ranges() {
   incoming_off_.assign(T + 1, 0);
   if (T < 2) {
     entry_slot_.clear();
-    scratch_stride_ = 0;
+    force_col_.clear();
+    buffer_off_.assign(T + 1, 0);
+    resize_force_arrays(0);
     return;
   }
   entry_slot_.assign(col_.size(), -1);
@@ -767,9 +770,27 @@ void Simulation::fill_scratch_ranges() {
     slot_off_[t + 1] = slot_disk_.size();
     widest = std::max(widest, partners.size());
   }
-  // one stride for every share (a multiple of 8 slots: each of the 7 arrays starts a line)
-  scratch_stride_ = std::max<std::size_t>(8, (widest + 7) / 8 * 8);
-  for (auto& buf : scratch_) buf.assign(7 * scratch_stride_, 0.0);
+  (void)widest;
+  // the buffers in the tails of the force arrays (session 9): share s's slot c is entry
+  // n + buffer_off_[s] + c of fx_, fy_, tq_, pr_ and of the three sections of pd_; each
+  // share's run starts a cache line (multiples of 8 slots). force_col_[k]: where list entry
+  // k adds the force on its partner - the partner itself (own share) or its slot - so the
+  // force pass adds through one index, without the test and branch per contact of
+  // sessions 7-8 (same additions in the same order into the same zero-started slots: the
+  // same results).
+  buffer_off_.assign(T + 1, 0);
+  for (std::size_t t = 0; t < T; ++t)
+    buffer_off_[t + 1] = buffer_off_[t] + (slot_off_[t + 1] - slot_off_[t] + 7) / 8 * 8;
+  resize_force_arrays(buffer_off_[T]);
+  const std::size_t n = x_.size();
+  force_col_.assign(col_.begin(), col_.end());
+  for (std::size_t q = 0; q < T; ++q)
+    for (std::size_t i = split_[q]; i < split_[q + 1]; ++i)
+      for (std::int32_t k = row_[i]; k < row_[i + 1]; ++k) {
+        const std::size_t uk = static_cast<std::size_t>(k);
+        if (entry_slot_[uk] >= 0)
+          force_col_[uk] = static_cast<std::int32_t>(n + buffer_off_[q] + static_cast<std::size_t>(entry_slot_[uk]));
+      }
   for (std::size_t q = 0; q < T; ++q) {
     const std::int32_t lo = static_cast<std::int32_t>(split_[q]), hi = static_cast<std::int32_t>(split_[q + 1]);
     for (std::size_t src = 0; src < T; ++src) {
@@ -781,6 +802,23 @@ void Simulation::fill_scratch_ranges() {
     }
     incoming_off_[q + 1] = incoming_.size();
   }
+}
+
+void Simulation::resize_force_arrays(std::size_t slots) {
+  // fx_, fy_, tq_, pr_: the n disks, then `slots` buffer slots (zero); pd_: three sections of
+  // that stride, the disks' values kept (a checkpoint's pending dashpot sums)
+  const std::size_t n = x_.size(), stride = n + slots, old = force_stride_;
+  for (auto* v : {&fx_, &fy_, &tq_, &pr_}) {
+    v->resize(n);
+    v->resize(stride, 0.0);
+  }
+  if (stride != old || pd_.size() != 3 * stride) {
+    std::vector<double> pd(3 * stride, 0.0);
+    for (std::size_t a = 0; a < 3; ++a)
+      for (std::size_t i = 0; i < n; ++i) pd[a * stride + i] = pd_[a * old + i];
+    pd_.swap(pd);
+  }
+  force_stride_ = stride;
 }
 
 std::vector<Simulation::ThreadShare> Simulation::thread_shares() const {
@@ -967,22 +1005,20 @@ template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
     }
   }
   if constexpr (Vectorised)
-    contact_pass_vectorised<Diag, Implicit, Periodic, Split>(m, scratch, row_begin, row_end, acc, base);
+    contact_pass_vectorised<Diag, Implicit, Periodic, Split>(m, acc, base);
   else
-    contact_pass_scalar<Diag, Implicit, Periodic, Split>(m, scratch, row_begin, row_end, acc, base);
+    contact_pass_scalar<Diag, Implicit, Periodic, Split>(m, acc, base);
+  (void)scratch;  // (only whether it is null: Split, the share's own buffer slots)
 }
 
 namespace {
-// The arrays a contact adds to for disk j: the shared ones (index j) when j belongs to this
-// share (always with one share), this share's compact buffer (index entry_slot_[k]; the 7
-// arrays at offsets 0, M, ..., 6M, M = scratch_stride_) otherwise. See
-// Simulation::fill_scratch_ranges().
+// The arrays a contact adds to: fx_, fy_, tq_, the three sections of pd_, pr_ - for disk j
+// at index j when j belongs to this share (always with one share), otherwise at its slot of
+// this share's compact buffer in the arrays' tails (force_col_[k]; see
+// Simulation::fill_scratch_ranges()).
 struct ForceTargets {
   double *fx, *fy, *tq, *pxx, *pyy, *pxy, *pr;
 };
-inline ForceTargets buffer_targets(double* scratch, std::size_t M) {
-  return {scratch, scratch + M, scratch + 2 * M, scratch + 3 * M, scratch + 4 * M, scratch + 5 * M, scratch + 6 * M};
-}
 }  // namespace
 
 void Simulation::ContactPassSums::add_to(Measures& acc, std::size_t contacts) const {
@@ -1014,12 +1050,11 @@ void Simulation::diagnose_contact(ContactPassSums& sums, const DiagnosticContact
 }
 
 template <bool Diag, bool Implicit, bool Periodic, bool Split>
-[[gnu::always_inline]] inline void Simulation::contact_pass_scalar(std::size_t m, double* scratch, std::size_t lo, std::size_t hi, Measures& acc,
-                                     std::size_t base) {
+[[gnu::always_inline]] inline void Simulation::contact_pass_scalar(std::size_t m, Measures& acc, std::size_t base) {
   // Default pass: one scalar loop, linear_contact_force() per touching pair, forces
   // scattered to both disks as they are computed (disk i is always this thread's, j
   // maybe not: targets_of).
-  const std::size_t np = x_.size();
+  const std::size_t np = force_stride_;  // (the sections of pd_; = disks with one share)
   const ForceTargets own{fx_.data(), fy_.data(), tq_.data(), pd_.data(), pd_.data() + np, pd_.data() + 2 * np, pr_.data()};
   // not restrict: J.* below may be these same arrays (disk j of this thread)
   double* fx = own.fx;
@@ -1029,9 +1064,8 @@ template <bool Diag, bool Implicit, bool Periodic, bool Split>
   double* py = own.pyy;
   double* pxyv = own.pxy;
   double* pr = own.pr;
-  const std::size_t span = hi - lo;
-  const std::size_t M = scratch_stride_;                       // compact buffer stride (Split)
-  const std::int32_t* __restrict ESLOT = entry_slot_.data();  // buffer slot of a foreign partner (Split)
+  // Split: where entry k adds the force on its partner (the partner or its buffer slot)
+  const std::int32_t* __restrict FCOL = force_col_.data();
   const double lx = box_.lx(), ly = box_.ly();
   const double exx = Periodic ? lx_dot_ / lx : 0.0, eyy = Periodic ? ly_dot_ / ly : 0.0;
   const ContactParams cp = material_.contact;
@@ -1081,9 +1115,7 @@ template <bool Diag, bool Implicit, bool Periodic, bool Split>
       pr[i] += ps * ri * ri;
     }
     // disk j: the same additions into the shared arrays or, for a partner of another share,
-    // into this share's buffer - a branch, not a select of the target pointers: it goes the
-    // same way for ~97 % of the contacts (session 7: the selects cost ~12 instructions per
-    // contact in the split pass)
+    // into this share's buffer slot (Split: index force_col_[k], no branch)
     auto add_j = [&](const ForceTargets& J, std::size_t q) {
       J.fx[q] += Fx;
       J.fy[q] += Fy;
@@ -1095,8 +1127,7 @@ template <bool Diag, bool Implicit, bool Periodic, bool Split>
         J.pr[q] += ps * rj * rj;
       }
     };
-    if (!Split || j - lo < span) add_j(own, j);
-    else add_j(buffer_targets(scratch, M), static_cast<std::size_t>(ESLOT[k]));
+    add_j(own, Split ? static_cast<std::size_t>(FCOL[k]) : j);
     sums.add_love_weber(dx, dy, Fx, Fy, h.sliding);
     if constexpr (Diag)
       diagnose_contact(sums, DiagnosticContact{static_cast<std::size_t>(k), i, j, f.f_n, f.f_t, dx, dy, nx, ny,
@@ -1156,8 +1187,7 @@ template <bool Implicit>
 }  // namespace
 
 template <bool Diag, bool Implicit, bool Periodic, bool Split>
-[[gnu::always_inline]] inline void Simulation::contact_pass_vectorised(std::size_t m, double* scratch, std::size_t lo, std::size_t hi,
-                                         Measures& acc, std::size_t base) {
+[[gnu::always_inline]] inline void Simulation::contact_pass_vectorised(std::size_t m, Measures& acc, std::size_t base) {
   // Pass 2: the contact law on the compact list, one branch-free loop over contact slots
   // (velocities gathered by index, everything else unit-stride), results kept per slot.
   // Pass 3: scatter of the slot results to the disks (scalar: two slots can share a disk)
@@ -1165,7 +1195,7 @@ template <bool Diag, bool Implicit, bool Periodic, bool Split>
   // The arithmetic is that of contact_pass_scalar() operation for operation, so the
   // forces, torques and histories are the same to the last bit; only the stress sums
   // are added in another order (vector lanes).
-  const std::size_t np = x_.size();
+  const std::size_t np = force_stride_;  // (the sections of pd_; = disks with one share)
   const ForceTargets own{fx_.data(), fy_.data(), tq_.data(), pd_.data(), pd_.data() + np, pd_.data() + 2 * np, pr_.data()};
   // not restrict: J.* below may be these same arrays (disk j of this thread)
   double* fx = own.fx;
@@ -1175,9 +1205,7 @@ template <bool Diag, bool Implicit, bool Periodic, bool Split>
   double* py = own.pyy;
   double* pxyv = own.pxy;
   double* pr = own.pr;
-  const std::size_t span = hi - lo;
-  const std::size_t M = scratch_stride_;                       // compact buffer stride (Split)
-  const std::int32_t* __restrict ESLOT = entry_slot_.data();  // buffer slot of a foreign partner (Split)
+  const std::int32_t* __restrict FCOL = force_col_.data();  // (Split) partner or its buffer slot
   const ContactParams cp = material_.contact;
   const double dt = dt_;
   const double* __restrict R = r_.data();
@@ -1224,7 +1252,7 @@ template <bool Diag, bool Implicit, bool Periodic, bool Split>
       pxyv[i] += APXY[c];
       pr[i] += APS[c] * ri * ri;
     }
-    // disk j: shared arrays or this share's buffer, by a branch (as contact_pass_scalar)
+    // disk j: shared arrays or this share's buffer slot (as contact_pass_scalar)
     const std::size_t k = static_cast<std::size_t>(AK[c]);
     auto add_j = [&](const ForceTargets& J, std::size_t q) {
       J.fx[q] += Fx;
@@ -1237,8 +1265,7 @@ template <bool Diag, bool Implicit, bool Periodic, bool Split>
         J.pr[q] += APS[c] * rj * rj;
       }
     };
-    if (!Split || j - lo < span) add_j(own, j);
-    else add_j(buffer_targets(scratch, M), static_cast<std::size_t>(ESLOT[k]));
+    add_j(own, Split ? static_cast<std::size_t>(FCOL[k]) : j);
     const std::uint32_t sliding = ASL[c] != 0.0 ? 1u : 0u;
     H[k] = ContactHistory{AS[c], sliding, 1u};
     const double dx = ADX[c], dy = ADY[c];
@@ -1257,7 +1284,6 @@ void Simulation::compute_wall_forces(Measures& acc, std::size_t first, std::size
   // disks [first, last): all of them on one thread; a thread's own rows on several (its
   // disks' forces are its own to write; another thread may count their contacts at the
   // same time on a diagnostic step, hence the atomic count there)
-  const std::size_t n = x_.size();
   const bool shared_counts = shares_ > 1;
   ContactParams cp = material_.contact;
   cp.friction = material_.wall_friction;
@@ -1312,8 +1338,8 @@ void Simulation::compute_wall_forces(Measures& acc, std::size_t first, std::size
       if constexpr (Implicit) {
         const double ps = h.sliding ? 0.0 : 2 * es;
         pd_[i] += en * nx * nx + ps * tx * tx;
-        pd_[n + i] += en * ny * ny + ps * ty * ty;
-        pd_[2 * n + i] += (en - ps) * nx * ny;
+        pd_[force_stride_ + i] += en * ny * ny + ps * ty * ty;
+        pd_[2 * force_stride_ + i] += (en - ps) * nx * ny;
         pr_[i] += ps * ri * ri;
       }
       // Love-Weber: (contact point -> centre) = dist * n_w
@@ -1359,10 +1385,13 @@ void Simulation::force_share(std::size_t s) {
     // the line becomes shared) and comes back as an invalidation only, instead of twice with
     // its data (read and cleared: owned by the partners' owner; then written again here).
     // The same zeros before the same additions: the same results.
-    double* buf = scratch_[s].data();
-    const std::size_t slots = slot_off_[s + 1] - slot_off_[s], M = scratch_stride_;
-    for (std::size_t a = 0; a < (Implicit ? 7u : 3u); ++a) std::fill_n(buf + a * M, slots, 0.0);
-    compute_pair_range<Diag, Implicit>(split_[s], split_[s + 1], buf, part_[s]);
+    const std::size_t first = x_.size() + buffer_off_[s], slots = slot_off_[s + 1] - slot_off_[s];
+    for (auto* v : {&fx_, &fy_, &tq_}) std::fill_n(v->data() + first, slots, 0.0);
+    if constexpr (Implicit) {
+      for (std::size_t a = 0; a < 3; ++a) std::fill_n(pd_.data() + a * force_stride_ + first, slots, 0.0);
+      std::fill_n(pr_.data() + first, slots, 0.0);
+    }
+    compute_pair_range<Diag, Implicit>(split_[s], split_[s + 1], fx_.data() + first, part_[s]);
     if (boundary_ == Boundary::walls) compute_wall_forces<Diag, Implicit>(part_[s], split_[s], split_[s + 1]);
   }
 }
@@ -1491,16 +1520,15 @@ void Simulation::forces_finish() {
 void Simulation::reduce_scratch() {
   // the additions integrate_range() would make, in the same order for every disk
   if (!scratch_pending_) return;
-  const std::size_t n = x_.size(), M = scratch_stride_;
+  const std::size_t n = x_.size(), N = force_stride_;
   for (std::size_t t = 0; t < static_cast<std::size_t>(shares_); ++t) {
-    double* s = scratch_[t].data();
     const std::int32_t* disk = slot_disk_.data() + slot_off_[t];
     for (std::size_t c = 0; c < slot_off_[t + 1] - slot_off_[t]; ++c) {
-      const std::size_t i = static_cast<std::size_t>(disk[c]);
-      fx_[i] += s[c]; fy_[i] += s[M + c]; tq_[i] += s[2 * M + c];
-      pd_[i] += s[3 * M + c]; pd_[n + i] += s[4 * M + c]; pd_[2 * n + i] += s[5 * M + c];
-      pr_[i] += s[6 * M + c];
-      for (std::size_t q = 0; q < 7; ++q) s[q * M + c] = 0;
+      const std::size_t i = static_cast<std::size_t>(disk[c]), z = n + buffer_off_[t] + c;
+      fx_[i] += fx_[z]; fy_[i] += fy_[z]; tq_[i] += tq_[z];
+      pd_[i] += pd_[z]; pd_[N + i] += pd_[N + z]; pd_[2 * N + i] += pd_[2 * N + z];
+      pr_[i] += pr_[z];
+      fx_[z] = 0; fy_[z] = 0; tq_[z] = 0; pd_[z] = 0; pd_[N + z] = 0; pd_[2 * N + z] = 0; pr_[z] = 0;
     }
   }
   scratch_pending_ = false;
@@ -1605,9 +1633,10 @@ template <bool Implicit, bool Pending, bool Periodic>
   double* __restrict FX = fx_.data();
   double* __restrict FY = fy_.data();
   double* __restrict TQ = tq_.data();
+  const std::size_t N = force_stride_;  // sections of pd_ (disks, then the buffer slots)
   double* __restrict PXX = pd_.data();
-  double* __restrict PYY = pd_.data() + n;
-  double* __restrict PXY = pd_.data() + 2 * n;
+  double* __restrict PYY = pd_.data() + N;
+  double* __restrict PXY = pd_.data() + 2 * N;
   double* __restrict PR = pr_.data();
   double* __restrict UX = ux_.data();
   double* __restrict UY = uy_.data();
@@ -1621,18 +1650,17 @@ template <bool Implicit, bool Pending, bool Periodic>
     // the other shares' contributions to these disks (share `share`): the slots of their
     // buffers whose disks are in it (fill_scratch_ranges), source share ascending, as
     // reduce_scratch()
-    const std::size_t M = scratch_stride_;
     for (std::size_t z = incoming_off_[share]; z < incoming_off_[share + 1]; ++z) {
       const IncomingRun& run = incoming_[z];
-      const double* __restrict s = scratch_[run.source].data();
+      const std::size_t b = n + buffer_off_[run.source];  // slot c of share run.source: entry b + c
       const std::int32_t* __restrict disk = slot_disk_.data() + slot_off_[run.source];
       for (std::size_t c = run.begin; c < run.end; ++c) {
         const std::size_t i = static_cast<std::size_t>(disk[c]);
-        FX[i] += s[c]; FY[i] += s[M + c]; TQ[i] += s[2 * M + c];
+        FX[i] += FX[b + c]; FY[i] += FY[b + c]; TQ[i] += TQ[b + c];
         if constexpr (Implicit) {
-          PXX[i] += s[3 * M + c]; PYY[i] += s[4 * M + c]; PXY[i] += s[5 * M + c]; PR[i] += s[6 * M + c];
+          PXX[i] += PXX[b + c]; PYY[i] += PYY[b + c]; PXY[i] += PXY[b + c]; PR[i] += PR[b + c];
         }
-        // (read only: the force pass that fills the buffer clears it first, force_share)
+        // (read only: the force pass that fills the slots clears them first, force_share)
       }
     }
   }
@@ -2052,6 +2080,11 @@ void put_vec(std::ostream& o, const std::vector<T>& v) {
   put(o, static_cast<std::uint64_t>(v.size()));
   o.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
 }
+// the first n entries of v, in put_vec's format
+void put_prefix(std::ostream& o, const std::vector<double>& v, std::size_t n) {
+  put(o, static_cast<std::uint64_t>(n));
+  o.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(n * sizeof(double)));
+}
 template <class T>
 void get_vec(std::istream& in, std::vector<T>& v) {
   std::uint64_t n = 0;
@@ -2071,7 +2104,12 @@ void Simulation::save(std::ostream& o) const {
   put(o, kMagic);
   put_vec(o, x_); put_vec(o, y_); put_vec(o, vx_); put_vec(o, vy_); put_vec(o, w_); put_vec(o, r_);
   put_vec(o, m_inv_); put_vec(o, i_inv_); put_vec(o, mass_); put_vec(o, inertia_);
-  put_vec(o, fx_); put_vec(o, fy_); put_vec(o, tq_); put_vec(o, pd_); put_vec(o, pr_);
+  // the disks' entries only, not the buffer slots (the format of every session: pd_ as 3 n)
+  const std::size_t n = x_.size();
+  std::vector<double> pd(3 * n);
+  for (std::size_t a = 0; a < 3; ++a)
+    for (std::size_t i = 0; i < n; ++i) pd[a * n + i] = pd_[a * force_stride_ + i];
+  put_prefix(o, fx_, n); put_prefix(o, fy_, n); put_prefix(o, tq_, n); put_vec(o, pd); put_prefix(o, pr_, n);
   put_vec(o, id_); put_vec(o, ncontact_); put_vec(o, wall_hist_); put_vec(o, wall_fn_); put_vec(o, wall_ft_);
   put_vec(o, row_); put_vec(o, col_); put_vec(o, hist_); put_vec(o, pair_fn_); put_vec(o, pair_ft_);
   put_vec(o, x0_); put_vec(o, y0_);
@@ -2101,6 +2139,8 @@ void Simulation::load(std::istream& in) {
   get(in, gx_); get(in, gy_); get(in, rotation_locked_); get_vec(in, pos_of_id_);
   get_vec(in, ux_); get_vec(in, uy_); get(in, max_disp2_); get_vec(in, split_);
   get(in, avg_);
+  force_stride_ = x_.size();  // pd_ as saved: 3 sections of n (fill_scratch_ranges re-lays it)
+  if (fx_.size() != x_.size() || pd_.size() != 3 * x_.size()) throw std::runtime_error("checkpoint: corrupt force arrays");
   isa_ = default_kernel_isa();
   size_compact_list();
   fill_pair_meff();

@@ -384,6 +384,7 @@ class Simulation {
   void fill_pair_meff();
   void fill_scratch_ranges();
   void size_share_buffers();
+  void resize_force_arrays(std::size_t slots);
   void rebuild();
   void size_compact_list();
   // Sums of one force pass over a thread's rows, added to its Measures at the end
@@ -409,17 +410,19 @@ class Simulation {
   };
   void diagnose_contact(ContactPassSums& sums, const DiagnosticContact& c);
   template <bool Diag, bool Implicit, bool Periodic, bool Split>
-  void contact_pass_scalar(std::size_t m, double* scratch, std::size_t lo, std::size_t hi, Measures& acc,
-                           std::size_t base);
+  void contact_pass_scalar(std::size_t m, Measures& acc, std::size_t base);
   template <bool Diag, bool Implicit, bool Periodic, bool Split>
-  void contact_pass_vectorised(std::size_t m, double* scratch, std::size_t lo, std::size_t hi, Measures& acc,
-                               std::size_t base);
+  void contact_pass_vectorised(std::size_t m, Measures& acc, std::size_t base);
   void permute(const std::vector<std::int32_t>& order);
   double pair_eta(double mi, double mj, double eta) const;
 
   // particles (SoA, cell order)
   std::vector<double> x_, y_, vx_, vy_, w_, r_, m_inv_, i_inv_, mass_, inertia_;
-  std::vector<double> fx_, fy_, tq_, pd_, pr_;  // force, torque, implicit damping sums
+  // force, torque, implicit damping sums: fx_, fy_, tq_, pr_ of force_stride_ entries and pd_
+  // of three sections of it (pxx, pyy, pxy): the disks, then (shares_ > 1) the compact
+  // buffer slots of the shares (fill_scratch_ranges)
+  std::vector<double> fx_, fy_, tq_, pd_, pr_;
+  std::size_t force_stride_ = 0;
   std::vector<std::int32_t> id_;
   std::vector<std::int32_t> ncontact_;          // diagnostics only
   std::vector<ContactHistory> wall_hist_;       // 4 per particle
@@ -446,8 +449,6 @@ class Simulation {
   std::vector<std::int32_t> row_of_;            // first disk (row) of every entry
   std::vector<double> x0_, y0_;                 // positions at last rebuild
   Box box0_;                                    // box at last rebuild
-  // per-share force buffers (shares_ > 1)
-  std::vector<std::vector<double>> scratch_;
 
   Box box_;
   Boundary boundary_ = Boundary::walls;
@@ -461,12 +462,16 @@ class Simulation {
   double max_disp2_ = 0;
   std::vector<std::size_t> split_;              // share row ranges (shares_ + 1 entries)
   // compact share buffers (fill_scratch_ranges): share s's slots c = 0 .. slot_off_[s+1] -
-  // slot_off_[s] hold the forces on disk slot_disk_[slot_off_[s] + c] (ascending); 7 arrays
-  // of scratch_stride_ slots per buffer; entry_slot_[k]: the slot of entry k's foreign partner
+  // slot_off_[s] hold the forces on disk slot_disk_[slot_off_[s] + c] (ascending); entry_slot_[k]:
+  // the slot of entry k's foreign partner
   std::vector<std::int32_t> slot_disk_;
   std::vector<std::size_t> slot_off_;
   std::vector<std::int32_t> entry_slot_;
-  std::size_t scratch_stride_ = 0;
+  // session 9: the buffers live in the tails of the force arrays - share s's slot c is entry
+  // disks + buffer_off_[s] + c (runs padded to 8 slots); force_col_[k] = where entry k adds
+  // the force on its partner: col_[k] (own share) or its slot
+  std::vector<std::size_t> buffer_off_;
+  std::vector<std::int32_t> force_col_;
   // the runs of the other shares' buffers that fall into share s's disks, source share
   // ascending: incoming_[incoming_off_[s] .. incoming_off_[s+1]) (fill_scratch_ranges)
   struct IncomingRun { std::size_t source, begin, end; };  // slots [begin, end) of share source's buffer
