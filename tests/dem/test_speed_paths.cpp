@@ -631,6 +631,32 @@ TEST(DemSpeedPaths, CheckpointOfASharedRunResumesBitIdentically) {
   EXPECT_EQ(b.steps_done(), 50);
 }
 
+// Session 9: a run with shares keeps its compact force buffers in the tails of the force
+// arrays (fx_, fy_, tq_, pr_ and pd_'s sections grow by one entry per buffer slot), but a
+// checkpoint keeps the format of every session - the disks' entries only. Expected: the
+// checkpoint of a 16-share run on 2 threads is longer than that of the same specimen with one
+// share by exactly the 15 more entries of the share partition split_ (15 x 8 bytes), and by
+// nothing else: every other vector has the same length (n disks, 3 n dashpot sums, the same
+// neighbour pairs - asserted). Writing the buffer slots would add 7 x 8 bytes per slot (here
+// hundreds of slots), so the test fails then.
+TEST(DemSpeedPaths, CheckpointOfASharedRunHoldsTheDisksOnly) {
+  const Simulation one = sheared(ForceKernel::automatic, Boundary::periodic, true, 1, 25, 0.00075, best_kernel_isa(),
+                                 Simulation::ShareSchedule::concurrent, 1);
+  const Simulation shared = sheared(ForceKernel::automatic, Boundary::periodic, true, 2, 25, 0.00075, best_kernel_isa(),
+                                    Simulation::ShareSchedule::concurrent, 16);
+  ASSERT_EQ(one.force_shares(), 1);
+  ASSERT_EQ(shared.force_shares(), 16);
+  ASSERT_EQ(one.size(), shared.size());
+  ASSERT_EQ(one.neighbour_entries(), shared.neighbour_entries());
+  std::size_t slots = 0;
+  for (const auto& s : shared.thread_shares()) slots += s.buffer_span;
+  EXPECT_GT(slots, 16u);  // there are buffer slots that a wrong save would write
+  std::stringstream a, b;
+  one.save(a);
+  shared.save(b);
+  EXPECT_EQ(b.str().size(), a.str().size() + 15 * sizeof(std::size_t));
+}
+
 // set_force_shares refuses counts outside 0..1024, MICROPLAST_DEM_SHARES sets the default
 // (a 1-thread run with it set gets that many shares), and a bad value of the variable is an
 // InputError naming it.
