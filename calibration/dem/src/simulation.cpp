@@ -748,7 +748,6 @@ void Simulation::fill_scratch_ranges() {
   // (the partners of each share sorted, not a scan over all disks per share: the cost per
   // rebuild stays O(list entries) whatever S)
   std::vector<std::int32_t> partners;
-  std::size_t widest = 0;
   for (std::size_t t = 0; t < T; ++t) {
     const std::size_t lo = split_[t], hi = split_[t + 1];
     partners.clear();
@@ -768,9 +767,7 @@ void Simulation::fill_scratch_ranges() {
       }
     slot_disk_.insert(slot_disk_.end(), partners.begin(), partners.end());
     slot_off_[t + 1] = slot_disk_.size();
-    widest = std::max(widest, partners.size());
   }
-  (void)widest;
   // the buffers in the tails of the force arrays (session 9): share s's slot c is entry
   // n + buffer_off_[s] + c of fx_, fy_, tq_, pr_ and of the three sections of pd_; each
   // share's run starts a cache line (multiples of 8 slots). force_col_[k]: where list entry
