@@ -887,18 +887,18 @@ void Simulation::maybe_rebuild() {
 // ---------------------------------------------------------------------------
 
 template <bool Diag, bool Implicit>
-void Simulation::compute_pair_range(std::size_t row_begin, std::size_t row_end, double* scratch, Measures& acc) {
-  // scratch: this thread's buffer for partners owned by other threads (nullptr: one thread)
+void Simulation::compute_pair_range(std::size_t row_begin, std::size_t row_end, bool split, Measures& acc) {
+  // split: rows of one of several shares - forces on partners of other shares go to this
+  // share's buffer slots (force_col_, fill_scratch_ranges); false: one share, every disk
   const bool per = boundary_ == Boundary::periodic;
-  const bool split = scratch != nullptr;
   auto run = [&](auto vec, auto periodic, auto sp) {
     constexpr bool P = decltype(periodic)::value, V = decltype(vec)::value, S = decltype(sp)::value;
     switch (isa_) {
 #if MICROPLAST_DEM_ISA_DISPATCH
-      case KernelIsa::x86_64_v4: pair_range_v4<Diag, Implicit, P, V, S>(row_begin, row_end, scratch, acc); return;
-      case KernelIsa::x86_64_v3: pair_range_v3<Diag, Implicit, P, V, S>(row_begin, row_end, scratch, acc); return;
+      case KernelIsa::x86_64_v4: pair_range_v4<Diag, Implicit, P, V, S>(row_begin, row_end, acc); return;
+      case KernelIsa::x86_64_v3: pair_range_v3<Diag, Implicit, P, V, S>(row_begin, row_end, acc); return;
 #endif
-      default: pair_range_generic<Diag, Implicit, P, V, S>(row_begin, row_end, scratch, acc);
+      default: pair_range_generic<Diag, Implicit, P, V, S>(row_begin, row_end, acc);
     }
   };
   using T = std::true_type;
@@ -915,22 +915,20 @@ void Simulation::compute_pair_range(std::size_t row_begin, std::size_t row_end, 
 // The copies of the force pass per instruction-set level: the same source (the body and
 // the passes it calls are always inlined), compiled for SSE2, AVX2 and AVX-512.
 template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
-void Simulation::pair_range_generic(std::size_t row_begin, std::size_t row_end, double* scratch, Measures& acc) {
-  compute_pair_range_impl<Diag, Implicit, Periodic, Vectorised, Split>(row_begin, row_end, scratch, acc);
+void Simulation::pair_range_generic(std::size_t row_begin, std::size_t row_end, Measures& acc) {
+  compute_pair_range_impl<Diag, Implicit, Periodic, Vectorised, Split>(row_begin, row_end, acc);
 }
 template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
-MICROPLAST_DEM_TARGET_V3 void Simulation::pair_range_v3(std::size_t row_begin, std::size_t row_end, double* scratch,
-                                                        Measures& acc) {
-  compute_pair_range_impl<Diag, Implicit, Periodic, Vectorised, Split>(row_begin, row_end, scratch, acc);
+MICROPLAST_DEM_TARGET_V3 void Simulation::pair_range_v3(std::size_t row_begin, std::size_t row_end, Measures& acc) {
+  compute_pair_range_impl<Diag, Implicit, Periodic, Vectorised, Split>(row_begin, row_end, acc);
 }
 template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
-MICROPLAST_DEM_TARGET_V4 void Simulation::pair_range_v4(std::size_t row_begin, std::size_t row_end, double* scratch,
-                                                        Measures& acc) {
-  compute_pair_range_impl<Diag, Implicit, Periodic, Vectorised, Split>(row_begin, row_end, scratch, acc);
+MICROPLAST_DEM_TARGET_V4 void Simulation::pair_range_v4(std::size_t row_begin, std::size_t row_end, Measures& acc) {
+  compute_pair_range_impl<Diag, Implicit, Periodic, Vectorised, Split>(row_begin, row_end, acc);
 }
 
 template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
-[[gnu::always_inline]] inline void Simulation::compute_pair_range_impl(std::size_t row_begin, std::size_t row_end, double* scratch, Measures& acc) {
+[[gnu::always_inline]] inline void Simulation::compute_pair_range_impl(std::size_t row_begin, std::size_t row_end, Measures& acc) {
   // Pass 1 over every list entry of the rows of this range: distance test only; the
   // touching entries are appended to the compact list of this range's slice of the
   // act_* arrays (branch-free: every entry is written at slot m, m advances only when
@@ -1005,7 +1003,6 @@ template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
     contact_pass_vectorised<Diag, Implicit, Periodic, Split>(m, acc, base);
   else
     contact_pass_scalar<Diag, Implicit, Periodic, Split>(m, acc, base);
-  (void)scratch;  // (only whether it is null: Split, the share's own buffer slots)
 }
 
 namespace {
@@ -1374,7 +1371,7 @@ void Simulation::force_share(std::size_t s) {
   // shares into its buffer) and, walls mode, the wall forces of its own disks; its sums
   // into part_[s]. One share: the whole list, the walls after the contacts (forces_finish).
   part_[s] = ThreadMeasures{};
-  if (shares_ == 1) compute_pair_range<Diag, Implicit>(0, x_.size(), nullptr, part_[0]);
+  if (shares_ == 1) compute_pair_range<Diag, Implicit>(0, x_.size(), false, part_[0]);
   else {
     // the buffer's slots are cleared here, by the thread that fills them, not by the
     // integration that reads them (session 9): at a border between the threads each of its
@@ -1388,7 +1385,7 @@ void Simulation::force_share(std::size_t s) {
       for (std::size_t a = 0; a < 3; ++a) std::fill_n(pd_.data() + a * force_stride_ + first, slots, 0.0);
       std::fill_n(pr_.data() + first, slots, 0.0);
     }
-    compute_pair_range<Diag, Implicit>(split_[s], split_[s + 1], fx_.data() + first, part_[s]);
+    compute_pair_range<Diag, Implicit>(split_[s], split_[s + 1], true, part_[s]);
     if (boundary_ == Boundary::walls) compute_wall_forces<Diag, Implicit>(part_[s], split_[s], split_[s + 1]);
   }
 }
@@ -2072,15 +2069,15 @@ void get(std::istream& in, T& v) {
   in.read(reinterpret_cast<char*>(&v), sizeof(T));
   if (!in) throw std::runtime_error("checkpoint: truncated file");
 }
+// the first n entries of v: their count, then the entries
+template <class T>
+void put_prefix(std::ostream& o, const std::vector<T>& v, std::size_t n) {
+  put(o, static_cast<std::uint64_t>(n));
+  o.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
+}
 template <class T>
 void put_vec(std::ostream& o, const std::vector<T>& v) {
-  put(o, static_cast<std::uint64_t>(v.size()));
-  o.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
-}
-// the first n entries of v, in put_vec's format
-void put_prefix(std::ostream& o, const std::vector<double>& v, std::size_t n) {
-  put(o, static_cast<std::uint64_t>(n));
-  o.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(n * sizeof(double)));
+  put_prefix(o, v, v.size());
 }
 template <class T>
 void get_vec(std::istream& in, std::vector<T>& v) {

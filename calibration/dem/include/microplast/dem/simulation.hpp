@@ -344,18 +344,16 @@ class Simulation {
   template <bool Diag, bool Implicit>
   void step_shares_scheduled();
   template <bool Diag, bool Implicit>
-  void compute_pair_range(std::size_t row_begin, std::size_t row_end, double* scratch, Measures& acc);
+  void compute_pair_range(std::size_t row_begin, std::size_t row_end, bool split, Measures& acc);
   template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
-  void compute_pair_range_impl(std::size_t row_begin, std::size_t row_end, double* scratch, Measures& acc);
+  void compute_pair_range_impl(std::size_t row_begin, std::size_t row_end, Measures& acc);
   // copies of compute_pair_range_impl per instruction-set level (kernel_isa())
   template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
-  void pair_range_generic(std::size_t row_begin, std::size_t row_end, double* scratch, Measures& acc);
+  void pair_range_generic(std::size_t row_begin, std::size_t row_end, Measures& acc);
   template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
-  MICROPLAST_DEM_TARGET_V3 void pair_range_v3(std::size_t row_begin, std::size_t row_end, double* scratch,
-                                              Measures& acc);
+  MICROPLAST_DEM_TARGET_V3 void pair_range_v3(std::size_t row_begin, std::size_t row_end, Measures& acc);
   template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
-  MICROPLAST_DEM_TARGET_V4 void pair_range_v4(std::size_t row_begin, std::size_t row_end, double* scratch,
-                                              Measures& acc);
+  MICROPLAST_DEM_TARGET_V4 void pair_range_v4(std::size_t row_begin, std::size_t row_end, Measures& acc);
   template <bool Diag, bool Implicit>
   void compute_wall_forces(Measures& acc, std::size_t first, std::size_t last);
   void integrate();
