@@ -506,12 +506,12 @@ double Runner::crossing_time() const {
   return std::max(sim_.box().lx(), sim_.box().ly()) / (sim_.mean_diameter() * std::sqrt(sc_.material.contact.k_n / m_mean));
 }
 
-double Runner::start_ramp(double t_stage) const {
+double Runner::start_ramp(double t_stage, double t_c) const {
   if (!(sc_.shear_start_ramp > 0)) return 1.0;
-  return std::clamp(t_stage / (sc_.shear_start_ramp * crossing_time()), 0.0, 1.0);
+  return std::clamp(t_stage / (sc_.shear_start_ramp * t_c), 0.0, 1.0);
 }
 
-void Runner::control_step() {
+void Runner::control_step(std::int64_t interval_step) {
   const StageSpec& g = sc_.stages[static_cast<std::size_t>(st_.stage)];
   const Measures& m = sim_.measures();
   const double rho = sc_.material.density, d = sim_.mean_diameter();
@@ -627,11 +627,11 @@ void Runner::control_step() {
     // Start ramp (shear_start_ramp > 0): the axial rate (and the feed-forward and the disks' affine
     // velocities with it) rises linearly from 0 over shear_start_ramp crossing times, so the
     // specimen and the servo follow the start over several wave crossings (docs/dem.md)
-    const double t_stage = static_cast<double>(st_.stage_steps + interval_step_) * dt_;
-    const double ramp = start_ramp(t_stage);
+    const double t_stage = static_cast<double>(st_.stage_steps + interval_step) * dt_;
+    const double ramp = start_ramp(t_stage, tau_f);
     const double rate1 = ramp * st_.strain_rate;
-    if (ramp < 1.0 || t_stage < sc_.shear_start_ramp * tau_f + dt_) {
-      const double d_rate = (ramp - start_ramp(t_stage - dt_)) * st_.strain_rate;
+    if (sc_.shear_start_ramp > 0 && t_stage < sc_.shear_start_ramp * tau_f + dt_) {  // the ramp's steps and the one after
+      const double d_rate = (ramp - start_ramp(t_stage - dt_, tau_f)) * st_.strain_rate;
       if (d_rate > 0 && sc_.servo_feedforward)
         sim_.add_affine_velocity(g.control == "constant_p" ? d_rate : 0.0, -d_rate);
     }
@@ -714,8 +714,7 @@ bool Runner::advance_stage() {
   const StageSpec& g = sc_.stages[static_cast<std::size_t>(st_.stage)];
   const bool shear = g.type == "shear";
   for (std::int64_t k = 0; k < g.output_interval; ++k) {
-    interval_step_ = k;
-    control_step();
+    control_step(k);
     const std::string label = shear ? due_snapshot() : std::string();
     sim_.step(1, k == g.output_interval - 1 || !label.empty());
     if (!label.empty()) write_snapshot(label);

@@ -122,16 +122,15 @@ class Runner {
   bool load_checkpoint(const std::filesystem::path& from);  // empty: own checkpoint
   void write_figures() const;
   void progress(bool force);
-  void control_step();
+  void control_step(std::int64_t interval_step);  // interval_step: step within the current output interval
   double crossing_time() const;            // wave crossing time of the box (the servo filter's time constant)
-  double start_ramp(double t_stage) const;  // factor [0, 1] of the shear stage's strain rate at stage time t_stage
+  double start_ramp(double t_stage, double t_c) const;  // factor [0, 1] of the shear stage's strain rate at stage time t_stage (t_c: crossing_time())
   std::string due_snapshot();  // label of a shear snapshot due at this step ("" if none)
   double peak_window_ratio(double window) const;  // sigma_1/sigma_3 of the trailing eps1 window
 
   Scenario sc_;
   Simulation sim_;
   double dt_ = 0;
-  std::int64_t interval_step_ = 0;  // step within the current output interval (advance_stage; 0 at every checkpoint)
   // runner state (checkpointed)
   struct State {
     std::int32_t stage = 0;
