@@ -1521,8 +1521,7 @@ void Simulation::reduce_scratch() {
       const std::size_t i = static_cast<std::size_t>(disk[c]), z = n + buffer_off_[t] + c;
       fx_[i] += fx_[z]; fy_[i] += fy_[z]; tq_[i] += tq_[z];
       pd_[i] += pd_[z]; pd_[N + i] += pd_[N + z]; pd_[2 * N + i] += pd_[2 * N + z];
-      pr_[i] += pr_[z];
-      fx_[z] = 0; fy_[z] = 0; tq_[z] = 0; pd_[z] = 0; pd_[N + z] = 0; pd_[2 * N + z] = 0; pr_[z] = 0;
+      pr_[i] += pr_[z];  // (the slots are not cleared here: the next force pass clears them first, force_share)
     }
   }
   scratch_pending_ = false;
