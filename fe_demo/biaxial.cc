@@ -2396,12 +2396,18 @@ namespace microplast::fe
   }
   // @sect3{The comparison chart}
   //
-  //   microplast-fe-biaxial chart --out DIR --fe LABEL=curve.csv ... [--dem-dir DIR] [--p 50e3]
-  //                               [--dem-window 0.01]
+  //   microplast-fe-biaxial chart --out DIR --fe LABEL=curve.csv ... [--dem LABEL=series.csv ...]
+  //                               [--dem-dir DIR] [--p 50e3] [--dem-window 0.01] [--ratio-max 3]
   //
   // sigma_1/sigma_3 and eps_v against eps_1 during shearing, for FE runs and
-  // every DEM time series (docs/csv_schema.md) found under --dem-dir (searched
-  // recursively) whose mean stress p during shearing is within 20 % of --p.
+  // DEM time series (docs/csv_schema.md): each --dem file, which must be a
+  // shearing test at --p (else an input error naming it), and every time
+  // series found under --dem-dir (searched recursively; files that are not a
+  // shearing test at --p are skipped and listed) whose mean stress p during
+  // shearing is within 20 % of --p. ./run.sh passes the shearing runs the
+  // embedded calibration was fitted from (its manifest), so that the chart
+  // compares the models with their own DEM data; --dem-dir draws a whole
+  // archive of runs.
   // A DEM file with a `stage` column is cut to its last stage (the shearing);
   // strains are counted from the start of shearing (first shearing row of a
   // DEM file, first stage-2 row of an FE curve). The DEM wall stresses of a
@@ -2464,8 +2470,8 @@ namespace microplast::fe
   {
     fs::path out = "chart";
     fs::path dem_dir;
-    double p_target = 50e3, window = 0.01;
-    std::vector<std::pair<std::string, fs::path>> fe_runs;
+    double p_target = 50e3, window = 0.01, ratio_max = 3;
+    std::vector<std::pair<std::string, fs::path>> fe_runs, dem_runs;
     for (std::size_t i = 0; i < args.size(); ++i)
       {
         if (args[i] == "--out")
@@ -2480,10 +2486,19 @@ namespace microplast::fe
             if (!(window >= 0 && window < 0.2))
               throw InputError("command line", "--dem-window", "must be in [0, 0.2) (eps_1)");
           }
+        else if (args[i] == "--ratio-max")
+          {
+            ratio_max = Utilities::string_to_double(option_value(args, i));
+            if (!(ratio_max > 1 && ratio_max <= 100))
+              throw InputError("command line", "--ratio-max", "must be in (1, 100] (top of the stress-ratio axis)");
+          }
         else if (args[i] == "--fe")
           fe_runs.push_back(labelled_path("--fe", option_value(args, i), "curve.csv"));
+        else if (args[i] == "--dem")
+          dem_runs.push_back(labelled_path("--dem", option_value(args, i), "series.timeseries.csv"));
         else
-          throw InputError("command line", args[i], "unknown chart option (--out, --fe, --dem-dir, --p, --dem-window)");
+          throw InputError("command line", args[i],
+                           "unknown chart option (--out, --fe, --dem, --dem-dir, --p, --dem-window, --ratio-max)");
       }
     if (!(p_target > 0))
       throw InputError("command line", "--p", "must be > 0 Pa");
@@ -2509,6 +2524,115 @@ namespace microplast::fe
     };
     std::cout << "chart at p = " << p_target << " Pa:\n";
     unsigned int dem_curves = 0;
+    // One DEM series: cut to its shearing stage, running mean, one chart CSV.
+    // Returns why it is not drawn (empty: drawn); a CSV that is no time series
+    // at all (a fit table, a snapshot) says so with not_series first, and the
+    // directory scan passes over it without a line. label empty: "DEM <folder>".
+    const std::string not_series = "not a time series";
+    auto add_dem_curve = [&](const fs::path &f, std::string label) -> std::string {
+      {
+        // Only time series: the header must have the core columns.
+        std::ifstream in(f);
+        if (!in)
+          return "cannot be read";
+        std::string line;
+        while (std::getline(in, line) && !line.empty() && line[0] == '#')
+          ;
+        if (line.find("eps_1") == std::string::npos || line.find("stress_ratio") == std::string::npos ||
+            line.find("eps_v") == std::string::npos)
+          return not_series + " (no eps_1, stress_ratio, eps_v columns)";
+      }
+      CsvTable t;
+      try
+        {
+          t = CsvTable::read(f);
+        }
+      catch (const std::exception &e)
+        {
+          return e.what();
+        }
+      if (!t.has_column("p") || !t.has_column("sigma_1") || !t.has_column("sigma_3") || t.n_rows() < 3)
+        return "not a time series with sigma_1, sigma_3, p";
+      // The shearing: the rows of the last stage.
+      std::size_t first = 0;
+      if (t.has_column("stage"))
+        {
+          const double last_stage = t.at(t.n_rows() - 1, "stage");
+          first = t.n_rows() - 1;
+          while (first > 0 && t.at(first - 1, "stage") == last_stage)
+            --first;
+        }
+      if (t.n_rows() - first < 3)
+        return "fewer than 3 rows in its last stage (no shearing stage)";
+      std::vector<double> p;
+      double ratio_peak = 0;
+      for (std::size_t i = first; i < t.n_rows(); ++i)
+        {
+          p.push_back(t.at(i, "p"));
+          ratio_peak = std::max(ratio_peak, t.at(i, "stress_ratio"));
+        }
+      std::sort(p.begin(), p.end());
+      const double p_median = p[p.size() / 2];
+      if (std::abs(p_median - p_target) > 0.2 * p_target || ratio_peak < 1.05)
+        {
+          std::ostringstream why;
+          why << "median p = " << p_median << " Pa, max sigma_1/sigma_3 = " << ratio_peak << " (not a shearing test at p)";
+          return why.str();
+        }
+      const bool averaged = t.has_column("sigma_1_inst") && t.has_column("sigma_3_inst");
+      const std::string s1_raw = averaged ? "sigma_1_inst" : "sigma_1", s3_raw = averaged ? "sigma_3_inst" : "sigma_3";
+      CsvTable c({"eps_1", "stress_ratio", "eps_v", "stress_ratio_raw"});
+      c.set_comment("source", source_label(f));
+      std::ostringstream what;
+      what << "shearing stage only, strains from its start; compression positive; stress_ratio = ";
+      what << "running mean of sigma_1 over the running mean of sigma_3, centred window " << window
+           << " in eps_1 (shortened near the ends, rows within a quarter window of an end dropped), of the "
+           << (averaged ? "row-averaged wall stresses sigma_1, sigma_3" : "instantaneous wall stresses")
+           << "; stress_ratio_raw = " << (averaged ? "sigma_1_inst/sigma_3_inst" : "sigma_1/sigma_3")
+           << " (instantaneous)";
+      c.set_comment("what", what.str());
+      const double e1 = t.at(first, "eps_1"), ev = t.at(first, "eps_v");
+      for (std::size_t i = first; i < t.n_rows(); ++i)
+        {
+          double ratio = t.at(i, "sigma_1") / t.at(i, "sigma_3");
+          if (window > 0)
+            {
+              double a = 0, b = 0;
+              const double x = t.at(i, "eps_1"), h = std::min({0.5 * window, x - e1, t.at(t.n_rows() - 1, "eps_1") - x});
+              for (std::size_t j = first; j < t.n_rows(); ++j)
+                if (std::abs(t.at(j, "eps_1") - x) <= h)
+                  {
+                    a += t.at(j, "sigma_1");
+                    b += t.at(j, "sigma_3");
+                  }
+              ratio = a / b;
+              // too close to an end for a mean: the window would be
+              // shortened below half its width (the last points would
+              // just repeat the instantaneous ratio)
+              if (h < 0.25 * window)
+                continue;
+            }
+          const double raw = t.at(i, s3_raw) > 0 ? t.at(i, s1_raw) / t.at(i, s3_raw) : t.at(i, "stress_ratio");
+          if (!std::isfinite(ratio) || !std::isfinite(raw))
+            continue;
+          c.add_row({t.at(i, "eps_1") - e1, ratio, t.at(i, "eps_v") - ev, raw});
+        }
+      if (label.empty())
+        label = "DEM " + f.parent_path().filename().string();
+      std::replace(label.begin(), label.end(), '_', ' '); // (gnuplot would subscript)
+      const fs::path path = out / ("chart_" + file_label(label) + ".csv");
+      c.write(path);
+      curves.push_back({label, path, true});
+      ++dem_curves;
+      std::cout << "  curve '" << label << "': " << f.string() << " (" << c.n_rows() << " points, median p " << p_median
+                << " Pa, " << (averaged ? "row-averaged wall stresses" : "instantaneous wall stresses")
+                << ", running mean, window " << window << ")\n";
+      return {};
+    };
+    // Named series first (the calibration's own): each must be drawn.
+    for (const auto &[label, file] : dem_runs)
+      if (const std::string why = add_dem_curve(file, label); !why.empty())
+        throw InputError(file.string(), "--dem", why);
     if (!dem_dir.empty() && fs::is_directory(dem_dir))
       {
         std::vector<fs::path> files;
@@ -2517,112 +2641,12 @@ namespace microplast::fe
             files.push_back(f.path());
         std::sort(files.begin(), files.end());
         for (const auto &f : files)
-          {
-            // Only time series: the header must have the core columns.
-            {
-              std::ifstream in(f);
-              std::string line;
-              while (std::getline(in, line) && !line.empty() && line[0] == '#')
-                ;
-              if (line.find("eps_1") == std::string::npos || line.find("stress_ratio") == std::string::npos ||
-                  line.find("eps_v") == std::string::npos)
-                continue;
-            }
-            CsvTable t;
-            try
-              {
-                t = CsvTable::read(f);
-              }
-            catch (const std::exception &e)
-              {
-                std::cout << "  skipped " << f.string() << ": " << e.what() << "\n";
-                continue;
-              }
-            if (!t.has_column("p") || !t.has_column("sigma_1") || !t.has_column("sigma_3") || t.n_rows() < 3)
-              {
-                std::cout << "  skipped " << f.string() << ": not a time series with sigma_1, sigma_3, p\n";
-                continue;
-              }
-            // The shearing: the rows of the last stage.
-            std::size_t first = 0;
-            if (t.has_column("stage"))
-              {
-                const double last_stage = t.at(t.n_rows() - 1, "stage");
-                first = t.n_rows() - 1;
-                while (first > 0 && t.at(first - 1, "stage") == last_stage)
-                  --first;
-              }
-            if (t.n_rows() - first < 3)
-              continue;
-            std::vector<double> p;
-            double ratio_max = 0;
-            for (std::size_t i = first; i < t.n_rows(); ++i)
-              {
-                p.push_back(t.at(i, "p"));
-                ratio_max = std::max(ratio_max, t.at(i, "stress_ratio"));
-              }
-            std::sort(p.begin(), p.end());
-            const double p_median = p[p.size() / 2];
-            if (std::abs(p_median - p_target) > 0.2 * p_target || ratio_max < 1.05)
-              {
-                std::cout << "  skipped " << f.string() << ": median p = " << p_median << " Pa, max sigma_1/sigma_3 = "
-                          << ratio_max << " (not a shearing test at p)\n";
-                continue;
-              }
-            const bool averaged = t.has_column("sigma_1_inst") && t.has_column("sigma_3_inst");
-            const std::string s1 = "sigma_1", s3 = "sigma_3";
-            const std::string s1_raw = averaged ? "sigma_1_inst" : "sigma_1", s3_raw = averaged ? "sigma_3_inst" : "sigma_3";
-            CsvTable c({"eps_1", "stress_ratio", "eps_v", "stress_ratio_raw"});
-            c.set_comment("source", source_label(f));
-            std::ostringstream what;
-            what << "shearing stage only, strains from its start; compression positive; stress_ratio = ";
-            what << "running mean of sigma_1 over the running mean of sigma_3, centred window " << window
-                 << " in eps_1 (shortened near the ends, rows within a quarter window of an end dropped), of the "
-                 << (averaged ? "row-averaged wall stresses sigma_1, sigma_3" : "instantaneous wall stresses")
-                 << "; stress_ratio_raw = " << (averaged ? "sigma_1_inst/sigma_3_inst" : "sigma_1/sigma_3")
-                 << " (instantaneous)";
-            c.set_comment("what", what.str());
-            const double e1 = t.at(first, "eps_1"), ev = t.at(first, "eps_v");
-            for (std::size_t i = first; i < t.n_rows(); ++i)
-              {
-                double ratio = t.at(i, s1) / t.at(i, s3);
-                if (window > 0)
-                  {
-                    double a = 0, b = 0;
-                    const double x = t.at(i, "eps_1"), h = std::min({0.5 * window, x - e1, t.at(t.n_rows() - 1, "eps_1") - x});
-                    for (std::size_t j = first; j < t.n_rows(); ++j)
-                      if (std::abs(t.at(j, "eps_1") - x) <= h)
-                        {
-                          a += t.at(j, "sigma_1");
-                          b += t.at(j, "sigma_3");
-                        }
-                    ratio = a / b;
-                    // too close to an end for a mean: the window would be
-                    // shortened below half its width (the last points would
-                    // just repeat the instantaneous ratio)
-                    if (h < 0.25 * window)
-                      continue;
-                  }
-                const double raw = t.at(i, s3_raw) > 0 ? t.at(i, s1_raw) / t.at(i, s3_raw) : t.at(i, "stress_ratio");
-                if (!std::isfinite(ratio) || !std::isfinite(raw))
-                  continue;
-                c.add_row({t.at(i, "eps_1") - e1, ratio, t.at(i, "eps_v") - ev, raw});
-              }
-            std::string label = "DEM " + f.parent_path().filename().string();
-            std::replace(label.begin(), label.end(), '_', ' '); // (gnuplot would subscript)
-            const fs::path path = out / ("chart_" + file_label(label) + ".csv");
-            c.write(path);
-            curves.push_back({label, path, true});
-            ++dem_curves;
-            std::cout << "  curve '" << label << "': " << f.string() << " (" << c.n_rows() << " points, median p "
-                      << p_median << " Pa, " << (averaged ? "row-averaged wall stresses" : "instantaneous wall stresses") << ", running mean, window "
-                      << window
-                      << ")\n";
-          }
+          if (const std::string why = add_dem_curve(f, ""); !why.empty() && why.find(not_series) != 0)
+            std::cout << "  skipped " << f.string() << ": " << why << "\n";
       }
     if (dem_curves == 0)
-      std::cout << "  no DEM time series at this p in " << (dem_dir.empty() ? std::string("(none given)") : dem_dir.string())
-                << ": the chart has no DEM curve\n";
+      std::cout << "  no DEM time series at this p (no --dem, and none in "
+                << (dem_dir.empty() ? std::string("--dem-dir: none given") : dem_dir.string()) << "): the chart has no DEM curve\n";
     for (const auto &[label, file] : fe_runs)
       {
         const CsvTable t = CsvTable::read(file);
@@ -2647,8 +2671,13 @@ namespace microplast::fe
     a.ylabel = "sigma_1/sigma_3";
     // Keys in the corners the curves leave free (top right: above the DEM
     // means and the FE plateaus, only scattered instantaneous points; bottom
-    // left: below the early contraction), small font: up to 5 DEM series.
-    a.commands = {"set key top right font ',9' spacing 0.9 samplen 2"};
+    // left: below the early contraction), small font: up to 8 DEM series.
+    // The instantaneous ratios of a DEM series reach 5-7 at single rows;
+    // the axis stops at --ratio-max (3) so that the means and the models,
+    // between 1 and 2.2, fill the panel (the key says the cloud is cut).
+    std::ostringstream ratio_top;
+    ratio_top << ratio_max;
+    a.commands = {"set key top right font ',9' spacing 0.9 samplen 2", "set yrange [0:" + ratio_top.str() + "]"};
     auto &b = fig.panels[1];
     b.title = "volumetric strain (compression positive)";
     b.xlabel = "eps_1 from start of shearing [%]";
@@ -2656,8 +2685,10 @@ namespace microplast::fe
     b.commands = {"set key bottom left font ',9' spacing 0.9 samplen 2"};
     // One colour per curve, the same in both panels (DEM curves black, grey).
     const std::vector<std::string> colours = {"#0072b2", "#e69f00", "#009e73", "#cc79a7", "#d55e00", "#56b4e9"};
-    // DEM: dark, distinct shades (session 7: five 50 kPa series, the third colour repeated before).
-    const std::vector<std::string> dem_colours = {"#000000", "#777777", "#aa3333", "#6a3d9a", "#b15928"};
+    // DEM: dark, distinct shades, eight before one repeats (session 10: the
+    // archive under calibration/data/dem/ holds seven 50 kPa series).
+    const std::vector<std::string> dem_colours = {"#000000", "#777777", "#aa3333", "#6a3d9a",
+                                                  "#b15928", "#1f5f3f", "#2c4a8a", "#8a6d00"};
     std::size_t next_colour = 0, next_dem = 0;
     for (const auto &c : curves)
       {
@@ -2665,7 +2696,8 @@ namespace microplast::fe
           c.dem ? dem_colours[next_dem++ % dem_colours.size()] : colours[next_colour++ % colours.size()];
         if (c.dem)  // the instantaneous clouds share one key entry
           a.series.push_back({c.csv, "(100*column('eps_1'))", "stress_ratio_raw",
-                              next_dem == 1 ? std::string("DEM, instantaneous ratio (every series)") : std::string(),
+                              next_dem == 1 ? "DEM, instantaneous ratio (every series; axis cut at " + ratio_top.str() + ")"
+                                            : std::string(),
                               "points", "pt 7 ps 0.3 lc rgb '#bbbbbb'"});
         a.series.push_back({c.csv, "(100*column('eps_1'))", "stress_ratio", c.dem ? c.label + " (mean)" : c.label,
                             "lines", "lw 2 lc rgb '" + colour + "'"});

@@ -14,8 +14,22 @@ for fe_model in microstructural modified_cam_clay; do
     --set "Loading/Shear steps=100" --set "Loading/Axial strain=0.15" \
     --set "Scene/Output directory=$results/fe_demo/element_$fe_model"
 done
+# DEM curves of the chart: the p = 50 kPa shearing runs the embedded
+# calibration was fitted from (the "series" of its manifest), so the models
+# are compared with their own data; `chart --dem-dir calibration/data/dem`
+# draws every archived run instead (docs/fe_demo.md).
+fe_chart_dem=()
+fe_manifest="$root/calibration/data/fits/inputs/manifest.json"
+if [ -f "$fe_manifest" ]; then
+  while read -r fe_series; do
+    fe_series_path="$root/calibration/data/fits/inputs/$fe_series"
+    [ -f "$fe_series_path" ] || continue
+    fe_chart_dem+=(--dem "DEM $(basename "$(dirname "$fe_series")") (calibration)=$fe_series_path")
+  done < <(grep -o '"series": *"[^"]*shear_p50[^"]*timeseries.csv"' "$fe_manifest" | sed 's/.*"\([^"]*\)"$/\1/' | sort -u)
+fi
+[ ${#fe_chart_dem[@]} -gt 0 ] || fe_chart_dem=(--dem-dir "$root/calibration/data/dem")
 stage fe_chart "$fe" chart --out "$results/fe_demo/chart" --p 50e3 \
-  --dem-dir "$root/calibration/data/dem" --dem-window 0.01 \
+  "${fe_chart_dem[@]}" --dem-window 0.01 \
   --fe "eq. (10) model, FE=$results/fe_demo/element_microstructural/curve.csv" \
   --fe "modified Cam-clay, FE=$results/fe_demo/element_modified_cam_clay/curve.csv"
 stage fe_newton "$fe" newton-chart --out "$results/fe_demo/newton" --steps 4 \

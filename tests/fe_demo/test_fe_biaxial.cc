@@ -549,6 +549,41 @@ TEST(FeBiaxialChart, DemSeriesIsCutToShearingAndRunningMeanRemovesNoise) {
   }
 }
 
+// --dem LABEL=file (what ./run.sh passes: the calibration's own shearing run)
+// draws that file under that label, with the same running mean as the
+// directory scan; a named file that is not a shearing test at --p is an input
+// error naming the file and --dem (exit 2, no chart), where the directory scan
+// would only skip it.
+TEST(FeBiaxialChart, NamedDemSeriesIsDrawnUnderItsLabelAndOneAtAnotherPIsRefused) {
+  const fs::path dir = work / "chart_named";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  auto write_series = [&](const fs::path &file, double p) {
+    CsvTable t({"t", "eps_1", "eps_3", "eps_v", "sigma_1", "sigma_3", "p", "q", "stress_ratio", "stage"});
+    for (int i = 0; i <= 400; ++i) {
+      const double s3 = p / 1.5, s1 = 2 * s3;  // ratio 2, no noise
+      t.add_row({double(i), 1e-4 * i, -1e-4 * i, 0, s1, s3, 0.5 * (s1 + s3), s1 - s3, s1 / s3, 1});
+    }
+    t.write(file);
+  };
+  write_series(dir / "at50.timeseries.csv", 50e3);
+  write_series(dir / "at100.timeseries.csv", 100e3);
+  const std::string chart = quote(FE_PROGRAM) + " chart --p 50e3 --dem-window 0.01 --out ";
+  const auto ok = run_command(chart + quote((dir / "out").string()) + " --dem " +
+                              quote("DEM own run=" + (dir / "at50.timeseries.csv").string()));
+  ASSERT_EQ(ok.exit_code, 0) << ok.output;
+  const auto c = CsvTable::read(dir / "out" / "chart_DEM_own_run.csv");
+  ASSERT_GE(c.n_rows(), 349u);  // 401 rows less 25 at either end (as the directory scan)
+  for (std::size_t i = 0; i < c.n_rows(); ++i) ASSERT_NEAR(c.at(i, "stress_ratio"), 2.0, 1e-12) << "row " << i;
+  const auto bad = run_command(chart + quote((dir / "out_bad").string()) + " --dem " +
+                               quote("DEM wrong p=" + (dir / "at100.timeseries.csv").string()));
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;  // input errors exit 2 (main)
+  EXPECT_NE(bad.output.find("at100.timeseries.csv"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("--dem"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("not a shearing test at p"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(dir / "out_bad" / "chart.png")) << "no chart after a refused --dem";
+}
+
 }  // namespace
 
 // The meshed scene of the speed-vs-accuracy study (material/accuracy/fe_scenes/
