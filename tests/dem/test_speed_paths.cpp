@@ -680,3 +680,43 @@ TEST(DemSpeedPaths, ShareCountOptionAndEnvironmentVariable) {
     }
   }
 }
+
+// Session 10: a step no longer waits for a team thread that has not joined it (a thread
+// another process keeps off the CPU): its tasks (the integration and the force pass of its
+// shares) are left to the threads that are there. Simulated deterministically with
+// hold_team_workers(true): the worker of a 2-thread 16-share run takes no part in 40 of the
+// steps. Expected: (1) the run finishes - with the lock-step team of sessions 5-9 (mid-step
+// barrier, join of every thread) a held worker stalls the first held step forever and the
+// test times out; (2) during the hold the calling thread computes all 16 shares of every
+// force pass (thread 1's share count does not grow, thread 0's grows by 16 x 40); (3) the
+// state after all steps equals the 1-thread run with the same 16 shares to the last bit
+// (state_differences == 0: which thread ran a share changes no number), walls and
+// periodic, both dashpot schemes, a frequent-rebuild skin (rebuilds inside the hold
+// asserted).
+TEST(DemSpeedPaths, WorkerHeldBackForManyStepsLeavesItsTasksToTheOtherThreadBitForBit) {
+  int compared = 0;
+  for (const Boundary b : {Boundary::walls, Boundary::periodic})
+    for (const bool paper : {true, false}) {
+      constexpr int kBefore = 20, kHeld = 40, kAfter = 20;
+      const Simulation ref = sheared(ForceKernel::automatic, b, paper, 1, kBefore + kHeld + kAfter, 2e-7,
+                                     best_kernel_isa(), Simulation::ShareSchedule::concurrent, kDefaultForceShares);
+      Simulation got = sheared(ForceKernel::automatic, b, paper, 2, kBefore, 2e-7, best_kernel_isa(),
+                               Simulation::ShareSchedule::concurrent, kDefaultForceShares);
+      SCOPED_TRACE(std::string(to_string(b)) + (paper ? " implicit" : " explicit"));
+      got.hold_team_workers(true);
+      const Simulation::ShareCounts before = got.share_counts();
+      const std::int64_t rebuilds_before = got.rebuilds();
+      got.step(kHeld);
+      const Simulation::ShareCounts held = got.share_counts();
+      EXPECT_GT(got.rebuilds(), rebuilds_before);
+      EXPECT_EQ(held.shares[1], before.shares[1]);
+      EXPECT_EQ(held.shares[0] - before.shares[0], static_cast<std::int64_t>(kDefaultForceShares) * kHeld);
+      got.hold_team_workers(false);
+      got.step(kAfter, true);
+      EXPECT_EQ(got.steps_done(), ref.steps_done());
+      EXPECT_EQ(got.rebuilds(), ref.rebuilds());
+      EXPECT_EQ(state_differences(ref, got), 0u);
+      ++compared;
+    }
+  EXPECT_EQ(compared, 4);
+}

@@ -115,13 +115,14 @@ class ThreadTeam {
   int spins() const { return spins_; }
   std::int64_t sleeps() const {
     return epoch_.sleeps.load(std::memory_order_relaxed) + done_.sleeps.load(std::memory_order_relaxed) +
-           gen_.sleeps.load(std::memory_order_relaxed);
+           gen_.sleeps.load(std::memory_order_relaxed) + phase_.sleeps.load(std::memory_order_relaxed);
   }
   template <class F>
   void run(F& body) {
     fn_ = [](void* f, int t) { (*static_cast<F*>(f))(t); };
     ctx_ = &body;
     done_.value.store(0, std::memory_order_relaxed);
+    task_.store(std::uint64_t{epoch_.value.load(std::memory_order_relaxed) + 1} << 8, std::memory_order_relaxed);
     epoch_.value.fetch_add(1, std::memory_order_seq_cst);
     epoch_.wake();
     body(0);
@@ -150,6 +151,55 @@ class ThreadTeam {
     return {c, std::max(0, std::min(k, total - c))};
   }
 
+  // ---- session 10: the step as claimable tasks (Simulation::step_one_region) ----------
+  // A step has two phases of `total` tasks each (integrate share q; force pass of share q),
+  // taken through tickets by whichever team thread is there, and one transition between them
+  // (the rebuild decision and the rebuild), run by the thread that completes the last
+  // integration. No thread waits for another that holds no task: a worker that has not
+  // joined the step yet (descheduled, asleep) leaves its part to the others - the calling
+  // thread alone does the whole step if it must - and joins where it arrives. The only waits
+  // are for a task in progress (the transition needs every integration; the end of the step
+  // every force pass). Which thread runs a task changes no number (the shares' arithmetic
+  // and its order of additions are fixed by the partition), so the results stay those of
+  // the 16-share step on any number of threads.
+  // The ticket words hold the step's serial (the epoch), the number of tasks and the tickets
+  // taken from the bottom (lo) and from the top (hi): a claim is a compare-exchange that
+  // fails once the step is over, so a late thread never takes a task of a later step for
+  // one of its own, and it touches the step's data (ctx) only while it holds a task - the
+  // step cannot end before that task is done.
+  enum StepKind : int { kIntegrate = 0, kTransition = 1, kForces = 2, kIntegrateFixed = 3, kForcesFixed = 4 };
+  using StepFn = int (*)(void* ctx, int t, int kind, int first, int count);
+  struct StepFlags { bool fixed = false, profiling = false; };
+  // Runs one step (calling thread = thread 0): returns when every force pass is done.
+  void run_step(StepFn fn, void* ctx, int total, StepFlags flags) {
+    step_fn_ = fn;
+    step_ctx_ = ctx;
+    const std::uint32_t s = epoch_.value.load(std::memory_order_relaxed) + 1;
+    idone_.store(0, std::memory_order_relaxed);
+    fdone_.store(0, std::memory_order_relaxed);
+    phase_.value.store(phase_value(s, 0), std::memory_order_relaxed);
+    const unsigned T = static_cast<unsigned>(total);
+    ftk_.store(pack(s, T, kClosed, 0), std::memory_order_relaxed);
+    itk_.store(pack(s, T, 0, 0), std::memory_order_relaxed);
+    task_.store((std::uint64_t{s} << 8) | 1u | (flags.fixed ? 2u : 0u) | (flags.profiling ? 4u : 0u),
+                std::memory_order_relaxed);
+    epoch_.value.fetch_add(1, std::memory_order_seq_cst);  // publishes all of the above
+    epoch_.wake();
+    participate(0, s, flags);
+    const std::uint32_t end = phase_value(s, 2);
+    phase_.await([end](std::uint32_t v) { return v == end; }, spins_);
+  }
+  // Diagnostics and tests (Simulation::hold_team_workers): while on, the workers take no
+  // part in steps - as threads that another process keeps off the CPU - and the calling
+  // thread does every task; run() tasks are not held (they need every thread).
+  void hold_workers(bool on) {
+    held_.value.store(on ? 1u : 0u, std::memory_order_seq_cst);
+    held_.wake();
+  }
+  // seconds thread t waited for the transition since the last call (profiling)
+  double take_wait(int t) { return wait_s_[static_cast<std::size_t>(t)].v.exchange(0.0, std::memory_order_relaxed); }
+  std::int64_t step_sleeps() const { return phase_.sleeps.load(std::memory_order_relaxed); }
+
  private:
   void work(int t) {
 #if defined(__linux__)
@@ -159,9 +209,98 @@ class ThreadTeam {
     for (;;) {
       seen = epoch_.await([seen](std::uint32_t v) { return v != seen; }, spins_);
       if (stop_) return;
+      // what the epoch is (written before it): a task every thread must run (run()), or a
+      // step (run_step); a step that is already over is skipped (its tag is older)
+      const std::uint64_t task = task_.load(std::memory_order_acquire);
+      if (static_cast<std::uint32_t>(task >> 8) != seen) continue;
+      if (task & 1u) {
+        if ((task & 2u) == 0 && held_.value.load(std::memory_order_relaxed) != 0)  // (fixed: never held)
+          held_.await([](std::uint32_t v) { return v == 0; }, 0);
+        participate(t, seen, StepFlags{(task & 2u) != 0, (task & 4u) != 0});
+        continue;
+      }
       fn_(ctx_, t);
       done_.value.fetch_add(1, std::memory_order_seq_cst);
       done_.wake();
+    }
+  }
+  // ticket words: serial (31 bits) | total (11) | lo (11) | hi (11); lo = kClosed: the force
+  // tickets before the transition
+  static constexpr unsigned kClosed = 0x7ff;
+  static constexpr std::uint64_t pack(std::uint32_t s, unsigned total, unsigned lo, unsigned hi) {
+    return (std::uint64_t{s & 0x7fffffffu} << 33) | (std::uint64_t{total} << 22) | (std::uint64_t{lo} << 11) | hi;
+  }
+  static constexpr std::uint32_t phase_value(std::uint32_t s, std::uint32_t phase) { return s * 4u + phase; }
+  // Claims up to a quarter of what is left per thread (at least one) from ticket word w of
+  // step s: thread 1 of a 2-thread team from the top, the others from the bottom (so each
+  // thread keeps its shares from step to step while the speeds stay, and the integration
+  // of a share mostly runs where its force pass ran). {first task, count, total}; count 0:
+  // none left, or the step is over.
+  struct Claim { int first = 0, count = 0, total = 0; };
+  Claim claim_tasks(std::atomic<std::uint64_t>& w, std::uint32_t s, int t) {
+    std::uint64_t cur = w.load(std::memory_order_acquire);
+    for (;;) {
+      if ((cur >> 33) != (s & 0x7fffffffu)) return {};
+      const unsigned total = static_cast<unsigned>(cur >> 22) & 0x7ffu, lo = static_cast<unsigned>(cur >> 11) & 0x7ffu,
+                     hi = static_cast<unsigned>(cur) & 0x7ffu;
+      if (lo == kClosed || lo + hi >= total) return {};
+      const unsigned left = total - lo - hi;
+      const unsigned got = std::max(1u, left / (2u * static_cast<unsigned>(size_)));
+      const bool top = size_ == 2 && t == 1;
+      const std::uint64_t next = top ? pack(s, total, lo, hi + got) : pack(s, total, lo + got, hi);
+      if (w.compare_exchange_weak(cur, next, std::memory_order_acq_rel, std::memory_order_acquire))
+        return {static_cast<int>(top ? total - hi - got : lo), static_cast<int>(got), static_cast<int>(total)};
+    }
+  }
+  // thread t's part of step s (see run_step)
+  void participate(int t, std::uint32_t s, StepFlags flags) {
+    using clock = std::chrono::steady_clock;
+    auto integrated = [&](int count, int total) {  // count tasks of the first phase done
+      if (idone_.fetch_add(count, std::memory_order_acq_rel) + count != total) return;
+      step_fn_(step_ctx_, t, kTransition, 0, 0);  // the last one: the transition
+      ftk_.store(pack(s, static_cast<unsigned>(total), 0, 0), std::memory_order_release);
+      phase_.value.store(phase_value(s, 1), std::memory_order_seq_cst);
+      phase_.wake();
+    };
+    auto forced = [&](int count, int total) {
+      if (fdone_.fetch_add(count, std::memory_order_acq_rel) + count != total) return;
+      phase_.value.store(phase_value(s, 2), std::memory_order_seq_cst);
+      phase_.wake();
+    };
+    int total = 0;
+    if (flags.fixed) {
+      // diagnostics (fixed share assignments): every thread does its own shares, so the step
+      // waits for all of them, as before session 10; it cannot end without this thread
+      total = static_cast<int>((itk_.load(std::memory_order_acquire) >> 22) & 0x7ffu);
+      const int n = step_fn_(step_ctx_, t, kIntegrateFixed, 0, 0);
+      if (n > 0) integrated(n, total);
+    } else {
+      for (;;) {
+        const Claim c = claim_tasks(itk_, s, t);
+        if (c.count == 0) break;
+        step_fn_(step_ctx_, t, kIntegrate, c.first, c.count);
+        integrated(c.count, c.total);
+      }
+    }
+    // the force tickets open with the transition
+    const std::uint32_t open = phase_value(s, 0);
+    if (phase_.value.load(std::memory_order_acquire) == open) {
+      const clock::time_point w0 = flags.profiling ? clock::now() : clock::time_point{};
+      phase_.await([open](std::uint32_t v) { return v != open; }, spins_);
+      if (flags.profiling)
+        wait_s_[static_cast<std::size_t>(t)].v.fetch_add(std::chrono::duration<double>(clock::now() - w0).count(),
+                                                         std::memory_order_relaxed);
+    }
+    if (flags.fixed) {
+      const int n = step_fn_(step_ctx_, t, kForcesFixed, 0, 0);
+      if (n > 0) forced(n, total);
+      return;
+    }
+    for (;;) {
+      const Claim c = claim_tasks(ftk_, s, t);
+      if (c.count == 0) return;
+      step_fn_(step_ctx_, t, kForces, c.first, c.count);
+      forced(c.count, c.total);
     }
   }
   struct Options {
@@ -244,6 +383,19 @@ class ThreadTeam {
   WaitFlag epoch_, done_, gen_;
   alignas(64) std::atomic<int> arrived_{0};
   alignas(64) std::atomic<int> claims_{0};
+  // run_step: the task kind of the epoch, the two ticket words, the completed tasks of each
+  // phase, the phase (serial * 4 + 0 integrating, 1 force passes, 2 done), the step's code
+  alignas(64) std::atomic<std::uint64_t> task_{0};
+  alignas(64) std::atomic<std::uint64_t> itk_{0};
+  alignas(64) std::atomic<std::uint64_t> ftk_{0};
+  alignas(64) std::atomic<int> idone_{0};
+  alignas(64) std::atomic<int> fdone_{0};
+  WaitFlag phase_;
+  WaitFlag held_;  // hold_workers
+  StepFn step_fn_ = nullptr;
+  void* step_ctx_ = nullptr;
+  struct alignas(64) WaitSeconds { std::atomic<double> v{0.0}; };
+  std::vector<WaitSeconds> wait_s_ = std::vector<WaitSeconds>(static_cast<std::size_t>(size_));
 };
 
 ThreadTeamHandle::ThreadTeamHandle() = default;
@@ -267,6 +419,9 @@ ThreadTeam& Simulation::team() {
 bool Simulation::threads_pinned() const { return team_.team && team_.team->pinned(); }
 int Simulation::team_spin_rounds() const { return team_.team ? team_.team->spins() : 0; }
 std::int64_t Simulation::team_sleeps() const { return team_.team ? team_.team->sleeps() : 0; }
+void Simulation::hold_team_workers(bool on) {
+  if (threads_ > 1) team().hold_workers(on);
+}
 
 const char* to_string(Boundary b) { return b == Boundary::walls ? "walls" : "periodic"; }
 
@@ -1735,29 +1890,35 @@ void Simulation::integrate() {
 
 template <bool Diag, bool Implicit>
 void Simulation::step_one_region() {
-  // One step on threads_ > 1 threads, as one task of the thread team (persistent workers
+  // One step on threads_ > 1 threads, as one step of the thread team (persistent workers
   // released through a flag: no fork and join of a parallel region per step, which cost
-  // about 1.2 ns per particle-step of the 5651-disk benchmark, docs/dem_speed.md):
-  // integrate the shares this thread computed in the last force pass | barrier | every
-  // thread takes the same rebuild decision from the shared per-thread maxima; only when a
-  // rebuild is due, thread 0 rebuilds, barrier | force pass over the shares it claims
-  // (force_claimed; walls mode: and the wall forces of their disks) | join; then the serial
-  // end (sums of the shares' measures in share order). The box after the step is known
-  // before the integration (integrate_plan), so it is updated before the task and the force
-  // pass sees it without another barrier. The partition into shares is fixed between
-  // rebuilds (split_), each share's buffer is its own (session 7: shares instead of one
-  // stripe per thread, so that a faster vCPU takes more of the step, docs/dem_speed.md).
+  // about 1.2 ns per particle-step of the 5651-disk benchmark, docs/dem_speed.md). Session
+  // 10: the step is 2 S tasks taken by whichever thread is there (ThreadTeam::run_step):
+  // the integration of every share (claimed like the force shares: thread 0 from the first
+  // share up, thread 1 from the last down, so a share is mostly integrated where its forces
+  // were computed) | the transition, run by the thread that integrated last: the rebuild
+  // decision from the shares' maxima and, when due, the rebuild | the force passes of the
+  // shares (force_share; walls mode: and the wall forces of their disks) | then the serial
+  // end here (sums of the shares' measures in share order). Until session 9 both threads
+  // met at a barrier after their integration and the step waited for each of them, so a
+  // thread descheduled by another process on the machine stalled every step (the 2-thread
+  // step ran at 42-72 ns beside a busy process, slower than 1 thread); now a thread that has
+  // not arrived leaves its tasks to the other. The box after the step is known before the
+  // integration (integrate_plan), so it is updated before the step and the force pass sees
+  // it. The partition into shares is fixed between rebuilds (split_), each share's buffer is
+  // its own; which thread runs a task changes no number.
   const CellMap cm = integrate_plan();
   const bool pending = scratch_pending_;
   integrate_finish(cm, 0.0);  // box of the new step; max_disp2_ set below
   scratch_pending_ = pending;  // read by integrate_share; cleared after the integration
-  size_thread_maxima();
   forces_start<Diag>();
-  // computed before the region: rebuild() changes box0_ while other threads may still be
-  // deciding
-  const double margin = rebuild_strain_margin(), skin = skin_;
+  const std::size_t S = static_cast<std::size_t>(shares_);
+  if (dmax_share_.size() != S) dmax_share_.assign(S, 0.0);
+  // computed before the step: rebuild() changes box0_
+  step_cm_ = cm;
+  step_margin_ = rebuild_strain_margin();
+  step_dmax2_ = 0;
   const std::int64_t rebuilds_before = rebuilds_;
-  double dmax2 = 0;
   using clock = std::chrono::steady_clock;
   const bool prof = profiling_;
   clock::time_point t_region{};
@@ -1767,44 +1928,84 @@ void Simulation::step_one_region() {
     phase_times_.thread_forces.resize(static_cast<std::size_t>(threads_), 0.0);
     phase_times_.thread_wait.resize(static_cast<std::size_t>(threads_), 0.0);
   }
-  // the step of thread t; sync() is the barrier of the team running it
-  auto body = [&](int t, auto&& sync) {
-    const std::size_t ut = static_cast<std::size_t>(t);
-    clock::time_point t0{};
-    if (prof) t0 = clock::now();
-    dmax_part_[ut].v = integrate_owned(t, cm);
-    clock::time_point t1{};
-    if (prof) {
-      t1 = clock::now();
-      phase_times_.thread_integrate[ut] += std::chrono::duration<double>(t1 - t0).count();
-    }
-    sync();
-    if (prof) phase_times_.thread_wait[ut] += std::chrono::duration<double>(clock::now() - t1).count();
-    double d2 = 0;
-    for (const ThreadDouble& d : dmax_part_) d2 = std::max(d2, d.v);
-    if (2 * std::sqrt(d2) + margin > skin) {  // the same decision on every thread (maybe_rebuild)
-      if (t == 0) {
-        const clock::time_point tr = prof ? clock::now() : clock::time_point{};
+  ThreadTeam& tm = team();
+  ThreadTeam::StepFn fn = +[](void* sim, int t, int kind, int first, int count) {
+    return static_cast<Simulation*>(sim)->step_task<Diag, Implicit>(t, kind, first, count);
+  };
+  tm.run_step(fn, this, shares_, ThreadTeam::StepFlags{assignment_ != ShareAssignment::claimed, prof});
+  if (prof) {
+    phase_times_.region += std::chrono::duration<double>(clock::now() - t_region).count();
+    for (int t = 0; t < threads_; ++t) phase_times_.thread_wait[static_cast<std::size_t>(t)] += tm.take_wait(t);
+  }
+  if (rebuilds_ == rebuilds_before) max_disp2_ = step_dmax2_;  // (a rebuild set it to 0)
+  forces_finish<Diag, Implicit>();  // sets scratch_pending_ for the next integration
+}
+
+template <bool Diag, bool Implicit>
+int Simulation::step_task(int t, int kind, int first, int count) {
+  // One task of step_one_region on thread t (ThreadTeam::run_step; called only while the
+  // step cannot end without it): shares [first, first + count) of a phase, the transition,
+  // or (fixed share assignments, diagnostics) all of thread t's shares of a phase - then it
+  // returns how many.
+  using clock = std::chrono::steady_clock;
+  const bool prof = profiling_;
+  const std::size_t ut = static_cast<std::size_t>(t);
+  const clock::time_point t0 = prof ? clock::now() : clock::time_point{};
+  int done = count;
+  const int S = shares_, T = threads_;
+  switch (kind) {
+    case ThreadTeam::kIntegrate:
+      for (int q = first; q < first + count; ++q) {
+        const std::size_t uq = static_cast<std::size_t>(q);
+        dmax_share_[uq] = integrate_share(uq, step_cm_);
+      }
+      break;
+    case ThreadTeam::kIntegrateFixed:
+      done = 0;
+      for (std::size_t q = 0; q < static_cast<std::size_t>(S); ++q)
+        if (share_owner_[q] == t) {
+          dmax_share_[q] = integrate_share(q, step_cm_);
+          ++done;
+        }
+      break;
+    case ThreadTeam::kTransition: {
+      // every share is integrated: the same decision as maybe_rebuild() (max is exact: the
+      // same whoever integrated what)
+      double d2 = 0;
+      for (const double d : dmax_share_) d2 = std::max(d2, d);
+      step_dmax2_ = d2;
+      if (2 * std::sqrt(d2) + step_margin_ > skin_) {
         scratch_pending_ = false;  // the integration added the buffers
         max_disp2_ = d2;
         rebuild();
-        if (prof) phase_times_.rebuild += std::chrono::duration<double>(clock::now() - tr).count();
+        if (prof) phase_times_.rebuild += std::chrono::duration<double>(clock::now() - t0).count();
       }
-      sync();
+      return 0;
     }
-    if (t == 0) dmax2 = d2;
-    if (prof) t0 = clock::now();
-    force_claimed<Diag, Implicit>(t);
-    if (prof) phase_times_.thread_forces[ut] += std::chrono::duration<double>(clock::now() - t0).count();
-  };
-  ThreadTeam& tm = team();
-  tm.reset_claims();
-  auto sync = [&tm] { tm.barrier(); };
-  auto run = [&](int t) { body(t, sync); };
-  tm.run(run);
-  if (prof) phase_times_.region += std::chrono::duration<double>(clock::now() - t_region).count();
-  if (rebuilds_ == rebuilds_before) max_disp2_ = dmax2;  // (a rebuild set it to 0)
-  forces_finish<Diag, Implicit>();  // sets scratch_pending_ for the next integration
+    case ThreadTeam::kForces:
+      for (int q = first; q < first + count; ++q) {
+        const std::size_t uq = static_cast<std::size_t>(q);
+        force_share<Diag, Implicit>(uq);
+        count_share_run(t, uq);
+      }
+      break;
+    case ThreadTeam::kForcesFixed:
+      done = 0;
+      for (int q = 0; q < S; ++q)
+        if ((assignment_ == ShareAssignment::static_blocks ? q * T / S : q % T) == t) {
+          force_share<Diag, Implicit>(static_cast<std::size_t>(q));
+          count_share_run(t, static_cast<std::size_t>(q));
+          ++done;
+        }
+      break;
+    default: break;
+  }
+  if (prof) {
+    const double sec = std::chrono::duration<double>(clock::now() - t0).count();
+    (kind == ThreadTeam::kForces || kind == ThreadTeam::kForcesFixed ? phase_times_.thread_forces
+                                                                      : phase_times_.thread_integrate)[ut] += sec;
+  }
+  return done;
 }
 
 template <bool Diag, bool Implicit>

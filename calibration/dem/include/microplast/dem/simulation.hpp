@@ -324,6 +324,12 @@ class Simulation {
   bool threads_pinned() const;
   int team_spin_rounds() const;
   std::int64_t team_sleeps() const;
+  /// Diagnostics and tests (threads > 1; session 10): while on, the team's worker threads take
+  /// no part in the steps - as threads another process keeps off the CPU - and the calling
+  /// thread does all of every step; off: they join again from the next step (or task) they
+  /// see. Changes no number (which thread runs a share never does); without it a step only
+  /// waits for a thread that holds a task in progress, never for one that has not arrived.
+  void hold_team_workers(bool on);
 
   void save(std::ostream& out) const;
   void load(std::istream& in);
@@ -341,6 +347,8 @@ class Simulation {
   void forces_finish();
   template <bool Diag, bool Implicit>
   void step_one_region();
+  template <bool Diag, bool Implicit>
+  int step_task(int t, int kind, int first, int count);
   template <bool Diag, bool Implicit>
   void step_shares_scheduled();
   template <bool Diag, bool Implicit>
@@ -487,6 +495,12 @@ class Simulation {
   struct alignas(64) ThreadMeasures : Measures {};
   std::vector<ThreadDouble> dmax_part_;         // per thread: largest squared displacement of the step
   std::vector<ThreadMeasures> part_;
+  // the step of step_one_region (session 10): per share the largest squared displacement of
+  // its integration (whichever thread ran it), the box map and strain margin of the step,
+  // the maximum the transition found
+  std::vector<double> dmax_share_;
+  CellMap step_cm_{};
+  double step_margin_ = 0, step_dmax2_ = 0;
   bool scratch_pending_ = false;
   double m_eff_ref_ = 1;
   int threads_ = 1;
