@@ -2890,8 +2890,8 @@ namespace
           {
             std::cout << "usage: microplast-fe-biaxial [parameters.prm] [--set 'Section/Entry=value']... "
                          "[--print-parameters]\n"
-                         "       microplast-fe-biaxial chart --out DIR --fe LABEL=curve.csv... [--dem-dir DIR] [--p Pa] "
-                         "[--dem-window eps]\n"
+                         "       microplast-fe-biaxial chart --out DIR --fe LABEL=curve.csv... [--dem LABEL=series.csv...] "
+                         "[--dem-dir DIR] [--p Pa] [--dem-window eps] [--ratio-max R]\n"
                          "       microplast-fe-biaxial newton-chart --out DIR --run LABEL=newton.csv... [--steps N]\n";
             return 0;
           }
