@@ -2671,7 +2671,9 @@ namespace microplast::fe
     a.ylabel = "sigma_1/sigma_3";
     // Keys in the corners the curves leave free (top right: above the DEM
     // means and the FE plateaus, only scattered instantaneous points; bottom
-    // left: below the early contraction), small font: up to 8 DEM series.
+    // right, below the FE plateaus, with a quarter of the panel added under
+    // the lowest curve for it - bottom left covered the end of the DEM's
+    // dilation), small font: up to 8 DEM series.
     // The instantaneous ratios of a DEM series reach 5-7 at single rows;
     // the axis stops at --ratio-max (3) so that the means and the models,
     // between 1 and 2.2, fill the panel (the key says the cloud is cut).
@@ -2682,7 +2684,7 @@ namespace microplast::fe
     b.title = "volumetric strain (compression positive)";
     b.xlabel = "eps_1 from start of shearing [%]";
     b.ylabel = "eps_v [%]";
-    b.commands = {"set key bottom left font ',9' spacing 0.9 samplen 2"};
+    b.commands = {"set offsets 0, 0, 0, graph 0.25", "set key bottom right font ',9' spacing 0.9 samplen 2"};
     // One colour per curve, the same in both panels (DEM curves black, grey).
     const std::vector<std::string> colours = {"#0072b2", "#e69f00", "#009e73", "#cc79a7", "#d55e00", "#56b4e9"};
     // DEM: dark, distinct shades, eight before one repeats (session 10: the
