@@ -170,17 +170,33 @@ class ThreadTeam {
   enum StepKind : int { kIntegrate = 0, kTransition = 1, kForces = 2, kIntegrateFixed = 3, kForcesFixed = 4 };
   using StepFn = int (*)(void* ctx, int t, int kind, int first, int count);
   struct StepFlags { bool fixed = false, profiling = false; };
-  // Runs one step (calling thread = thread 0): returns when every force pass is done.
-  void run_step(StepFn fn, void* ctx, int total, StepFlags flags) {
+  struct alignas(64) Word { std::atomic<std::uint64_t> v{0}; };  // a ticket word on its own line
+  // Runs one step (calling thread = thread 0): returns when every force pass is done. On 2
+  // threads, `split` = the shares thread 0 computed in the last force pass ([0, split); thread
+  // 1 had [split, total)): each thread first takes the tasks of its own range, one at a time,
+  // from a ticket word of its own (a compare-exchange on a line that stays in its core while
+  // the other thread is busy with its range), then those left in the other's range from the
+  // far end - the shares next to its own (so the ranges stay contiguous and follow the
+  // faster core, and a share is integrated and computed where it was the step before).
+  void run_step(StepFn fn, void* ctx, int total, int split, StepFlags flags) {
     step_fn_ = fn;
     step_ctx_ = ctx;
     const std::uint32_t s = epoch_.value.load(std::memory_order_relaxed) + 1;
     idone_.store(0, std::memory_order_relaxed);
     fdone_.store(0, std::memory_order_relaxed);
     phase_.value.store(phase_value(s, 0), std::memory_order_relaxed);
-    const unsigned T = static_cast<unsigned>(total);
-    ftk_.store(pack(s, T, kClosed, 0), std::memory_order_relaxed);
-    itk_.store(pack(s, T, 0, 0), std::memory_order_relaxed);
+    const unsigned n = static_cast<unsigned>(total), k = static_cast<unsigned>(std::clamp(split, 0, total));
+    total_ = total;
+    split_ = k;
+    if (size_ == 2) {
+      itk_[0].v.store(pack(s, k, 0, 0), std::memory_order_relaxed);
+      itk_[1].v.store(pack(s, n, k, 0), std::memory_order_relaxed);
+      ftk_[0].v.store(pack(s, k, kClosed, 0), std::memory_order_relaxed);
+      ftk_[1].v.store(pack(s, n, kClosed, 0), std::memory_order_relaxed);
+    } else {
+      itk_[0].v.store(pack(s, n, 0, 0), std::memory_order_relaxed);
+      ftk_[0].v.store(pack(s, n, kClosed, 0), std::memory_order_relaxed);
+    }
     task_.store((std::uint64_t{s} << 8) | 1u | (flags.fixed ? 2u : 0u) | (flags.profiling ? 4u : 0u),
                 std::memory_order_relaxed);
     epoch_.value.fetch_add(1, std::memory_order_seq_cst);  // publishes all of the above
@@ -231,13 +247,12 @@ class ThreadTeam {
     return (std::uint64_t{s & 0x7fffffffu} << 33) | (std::uint64_t{total} << 22) | (std::uint64_t{lo} << 11) | hi;
   }
   static constexpr std::uint32_t phase_value(std::uint32_t s, std::uint32_t phase) { return s * 4u + phase; }
-  // Claims up to a quarter of what is left per thread (at least one) from ticket word w of
-  // step s: thread 1 of a 2-thread team from the top, the others from the bottom (so each
-  // thread keeps its shares from step to step while the speeds stay, and the integration
-  // of a share mostly runs where its force pass ran). {first task, count, total}; count 0:
-  // none left, or the step is over.
-  struct Claim { int first = 0, count = 0, total = 0; };
-  Claim claim_tasks(std::atomic<std::uint64_t>& w, std::uint32_t s, int t) {
+  // Claims from ticket word w of step s, from the top or the bottom of its interval
+  // [lo, total - hi): `chunk` tasks, or (chunk 0) a quarter of what is left per thread, at
+  // least one. {first task, count}; count 0: none left, the word is closed, or the step is
+  // over.
+  struct Claim { int first = 0, count = 0; };
+  Claim claim_tasks(std::atomic<std::uint64_t>& w, std::uint32_t s, bool top, unsigned chunk) {
     std::uint64_t cur = w.load(std::memory_order_acquire);
     for (;;) {
       if ((cur >> 33) != (s & 0x7fffffffu)) return {};
@@ -245,42 +260,76 @@ class ThreadTeam {
                      hi = static_cast<unsigned>(cur) & 0x7ffu;
       if (lo == kClosed || lo + hi >= total) return {};
       const unsigned left = total - lo - hi;
-      const unsigned got = std::max(1u, left / (2u * static_cast<unsigned>(size_)));
-      const bool top = size_ == 2 && t == 1;
+      const unsigned got = std::min(left, chunk > 0 ? chunk : std::max(1u, left / (2u * static_cast<unsigned>(size_))));
       const std::uint64_t next = top ? pack(s, total, lo, hi + got) : pack(s, total, lo + got, hi);
       if (w.compare_exchange_weak(cur, next, std::memory_order_acq_rel, std::memory_order_acquire))
-        return {static_cast<int>(top ? total - hi - got : lo), static_cast<int>(got), static_cast<int>(total)};
+        return {static_cast<int>(top ? total - hi - got : lo), static_cast<int>(got)};
     }
   }
-  // thread t's part of step s (see run_step)
+  // The tasks of one phase thread t takes (kind: kIntegrate or kForces); how many. 2 threads:
+  // its own range one at a time, then the other's from the far end (run_step); more threads:
+  // one word, ascending, chunks shrinking as the tasks run out.
+  template <class Done>
+  int claim_phase(Word* w, int t, std::uint32_t s, int kind, Done&& done) {
+    int mine = 0;
+    if (size_ == 2) {
+      // the force passes: thread 0 from the bottom, thread 1 from the top; the integration
+      // of its own range ascending on both threads (as integrate_owned did in sessions 7-9:
+      // measured faster than either thread descending, which starts a new memory stream per
+      // share), the other's range from its top (away from where its owner works)
+      const bool integrating = kind != kForces;
+      for (int r = 0; r < 2; ++r)
+        for (;;) {
+          const bool top = integrating ? r == 1 : t == 1;
+          const Claim c = claim_tasks(w[r == 0 ? t : 1 - t].v, s, top, 1);
+          if (c.count == 0) break;
+          step_fn_(step_ctx_, t, kind, c.first, c.count);
+          mine += c.count;
+          done(c.count);
+        }
+      return mine;
+    }
+    for (;;) {
+      const Claim c = claim_tasks(w[0].v, s, false, 0);
+      if (c.count == 0) return mine;
+      step_fn_(step_ctx_, t, kind, c.first, c.count);
+      mine += c.count;
+      done(c.count);
+    }
+  }
+  // thread t's part of step s (see run_step). The tasks done are counted right after each
+  // claim's tasks (counting them once per thread when no ticket is left put a failed claim,
+  // a cache miss, between the last task and the end of the phase: measured slower); the
+  // last count of the integration runs the transition and opens the force tickets, the last
+  // of the force passes ends the step.
   void participate(int t, std::uint32_t s, StepFlags flags) {
     using clock = std::chrono::steady_clock;
-    auto integrated = [&](int count, int total) {  // count tasks of the first phase done
+    auto integrated = [&](int count) {
+      const int total = total_;  // (read while this thread's tasks keep the step open)
       if (idone_.fetch_add(count, std::memory_order_acq_rel) + count != total) return;
       step_fn_(step_ctx_, t, kTransition, 0, 0);  // the last one: the transition
-      ftk_.store(pack(s, static_cast<unsigned>(total), 0, 0), std::memory_order_release);
+      const unsigned n = static_cast<unsigned>(total), k = split_;
+      if (size_ == 2) {
+        ftk_[0].v.store(pack(s, k, 0, 0), std::memory_order_release);
+        ftk_[1].v.store(pack(s, n, k, 0), std::memory_order_release);
+      } else {
+        ftk_[0].v.store(pack(s, n, 0, 0), std::memory_order_release);
+      }
       phase_.value.store(phase_value(s, 1), std::memory_order_seq_cst);
       phase_.wake();
     };
-    auto forced = [&](int count, int total) {
-      if (fdone_.fetch_add(count, std::memory_order_acq_rel) + count != total) return;
+    auto forced = [&](int count) {
+      if (fdone_.fetch_add(count, std::memory_order_acq_rel) + count != total_) return;
       phase_.value.store(phase_value(s, 2), std::memory_order_seq_cst);
       phase_.wake();
     };
-    int total = 0;
+    // diagnostics (fixed share assignments): every thread does its own shares, so the step
+    // waits for all of them, as before session 10; it cannot end without this thread
     if (flags.fixed) {
-      // diagnostics (fixed share assignments): every thread does its own shares, so the step
-      // waits for all of them, as before session 10; it cannot end without this thread
-      total = static_cast<int>((itk_.load(std::memory_order_acquire) >> 22) & 0x7ffu);
-      const int n = step_fn_(step_ctx_, t, kIntegrateFixed, 0, 0);
-      if (n > 0) integrated(n, total);
+      const int ni = step_fn_(step_ctx_, t, kIntegrateFixed, 0, 0);
+      if (ni > 0) integrated(ni);
     } else {
-      for (;;) {
-        const Claim c = claim_tasks(itk_, s, t);
-        if (c.count == 0) break;
-        step_fn_(step_ctx_, t, kIntegrate, c.first, c.count);
-        integrated(c.count, c.total);
-      }
+      claim_phase(itk_, t, s, kIntegrate, integrated);
     }
     // the force tickets open with the transition
     const std::uint32_t open = phase_value(s, 0);
@@ -292,15 +341,10 @@ class ThreadTeam {
                                                          std::memory_order_relaxed);
     }
     if (flags.fixed) {
-      const int n = step_fn_(step_ctx_, t, kForcesFixed, 0, 0);
-      if (n > 0) forced(n, total);
-      return;
-    }
-    for (;;) {
-      const Claim c = claim_tasks(ftk_, s, t);
-      if (c.count == 0) return;
-      step_fn_(step_ctx_, t, kForces, c.first, c.count);
-      forced(c.count, c.total);
+      const int nf = step_fn_(step_ctx_, t, kForcesFixed, 0, 0);
+      if (nf > 0) forced(nf);
+    } else {
+      claim_phase(ftk_, t, s, kForces, forced);
     }
   }
   struct Options {
@@ -386,8 +430,9 @@ class ThreadTeam {
   // run_step: the task kind of the epoch, the two ticket words, the completed tasks of each
   // phase, the phase (serial * 4 + 0 integrating, 1 force passes, 2 done), the step's code
   alignas(64) std::atomic<std::uint64_t> task_{0};
-  alignas(64) std::atomic<std::uint64_t> itk_{0};
-  alignas(64) std::atomic<std::uint64_t> ftk_{0};
+  Word itk_[2], ftk_[2];  // 2 threads: one per thread's range; more: [0]
+  int total_ = 0;         // tasks per phase of the current step
+  unsigned split_ = 0;    // 2 threads: thread 0's range [0, split_)
   alignas(64) std::atomic<int> idone_{0};
   alignas(64) std::atomic<int> fdone_{0};
   WaitFlag phase_;
@@ -1927,15 +1972,22 @@ void Simulation::step_one_region() {
     phase_times_.thread_integrate.resize(static_cast<std::size_t>(threads_), 0.0);
     phase_times_.thread_forces.resize(static_cast<std::size_t>(threads_), 0.0);
     phase_times_.thread_wait.resize(static_cast<std::size_t>(threads_), 0.0);
+    prof_thread_.assign(static_cast<std::size_t>(threads_), ProfileSeconds{});
   }
   ThreadTeam& tm = team();
   ThreadTeam::StepFn fn = +[](void* sim, int t, int kind, int first, int count) {
     return static_cast<Simulation*>(sim)->step_task<Diag, Implicit>(t, kind, first, count);
   };
-  tm.run_step(fn, this, shares_, ThreadTeam::StepFlags{assignment_ != ShareAssignment::claimed, prof});
+  int split = 0;  // thread 0's shares of the last force pass (2 threads: [0, split), ThreadTeam::run_step)
+  for (const int o : share_owner_) split += o == 0 ? 1 : 0;
+  tm.run_step(fn, this, shares_, split, ThreadTeam::StepFlags{assignment_ != ShareAssignment::claimed, prof});
   if (prof) {
     phase_times_.region += std::chrono::duration<double>(clock::now() - t_region).count();
-    for (int t = 0; t < threads_; ++t) phase_times_.thread_wait[static_cast<std::size_t>(t)] += tm.take_wait(t);
+    for (std::size_t t = 0; t < static_cast<std::size_t>(threads_); ++t) {
+      phase_times_.thread_wait[t] += tm.take_wait(static_cast<int>(t));
+      phase_times_.thread_integrate[t] += prof_thread_[t].integrate;
+      phase_times_.thread_forces[t] += prof_thread_[t].forces;
+    }
   }
   if (rebuilds_ == rebuilds_before) max_disp2_ = step_dmax2_;  // (a rebuild set it to 0)
   forces_finish<Diag, Implicit>();  // sets scratch_pending_ for the next integration
@@ -2000,10 +2052,10 @@ int Simulation::step_task(int t, int kind, int first, int count) {
       break;
     default: break;
   }
-  if (prof) {
+  if (prof) {  // (on thread t's own line: the chunks of both threads would share the vectors' line)
     const double sec = std::chrono::duration<double>(clock::now() - t0).count();
-    (kind == ThreadTeam::kForces || kind == ThreadTeam::kForcesFixed ? phase_times_.thread_forces
-                                                                      : phase_times_.thread_integrate)[ut] += sec;
+    ProfileSeconds& p = prof_thread_[ut];
+    (kind == ThreadTeam::kForces || kind == ThreadTeam::kForcesFixed ? p.forces : p.integrate) += sec;
   }
   return done;
 }

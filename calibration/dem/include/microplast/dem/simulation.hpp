@@ -501,6 +501,8 @@ class Simulation {
   std::vector<double> dmax_share_;
   CellMap step_cm_{};
   double step_margin_ = 0, step_dmax2_ = 0;
+  struct alignas(64) ProfileSeconds { double integrate = 0, forces = 0; };  // per thread, one step (profiling)
+  std::vector<ProfileSeconds> prof_thread_;
   bool scratch_pending_ = false;
   double m_eff_ref_ = 1;
   int threads_ = 1;
