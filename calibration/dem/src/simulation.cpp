@@ -102,7 +102,7 @@ class ThreadTeam {
     for (int t = 1; t < size_; ++t) workers_.emplace_back([this, t] { work(t); });
   }
   ~ThreadTeam() {
-    stop_ = true;
+    stop_.store(true, std::memory_order_relaxed);
     epoch_.value.fetch_add(1, std::memory_order_seq_cst);
     epoch_.value.notify_all();
     for (auto& w : workers_) w.join();
@@ -224,7 +224,7 @@ class ThreadTeam {
     std::uint32_t seen = 0;
     for (;;) {
       seen = epoch_.await([seen](std::uint32_t v) { return v != seen; }, spins_);
-      if (stop_) return;
+      if (stop_.load(std::memory_order_relaxed)) return;
       // what the epoch is (written before it): a task every thread must run (run()), or a
       // step (run_step); a step that is already over is skipped (its tag is older)
       const std::uint64_t task = task_.load(std::memory_order_acquire);
@@ -305,7 +305,7 @@ class ThreadTeam {
   void participate(int t, std::uint32_t s, StepFlags flags) {
     using clock = std::chrono::steady_clock;
     auto integrated = [&](int count) {
-      const int total = total_;  // (read while this thread's tasks keep the step open)
+      const int total = total_;  // (read while this thread's tasks keep the step open: before the addition)
       if (idone_.fetch_add(count, std::memory_order_acq_rel) + count != total) return;
       step_fn_(step_ctx_, t, kTransition, 0, 0);  // the last one: the transition
       const unsigned n = static_cast<unsigned>(total), k = split_;
@@ -319,7 +319,8 @@ class ThreadTeam {
       phase_.wake();
     };
     auto forced = [&](int count) {
-      if (fdone_.fetch_add(count, std::memory_order_acq_rel) + count != total_) return;
+      const int total = total_;  // (before the addition: after it the step may be over and the next one set up)
+      if (fdone_.fetch_add(count, std::memory_order_acq_rel) + count != total) return;
       phase_.value.store(phase_value(s, 2), std::memory_order_seq_cst);
       phase_.wake();
     };
@@ -423,7 +424,9 @@ class ThreadTeam {
   std::vector<std::thread> workers_;
   void (*fn_)(void*, int) = nullptr;
   void* ctx_ = nullptr;
-  bool stop_ = false;
+  // (atomic since session 10: a worker may read it after a step that ended without it while
+  // the team is destroyed; found by ThreadSanitizer)
+  std::atomic<bool> stop_{false};
   WaitFlag epoch_, done_, gen_;
   alignas(64) std::atomic<int> arrived_{0};
   alignas(64) std::atomic<int> claims_{0};
@@ -1980,7 +1983,9 @@ void Simulation::step_one_region() {
   };
   int split = 0;  // thread 0's shares of the last force pass (2 threads: [0, split), ThreadTeam::run_step)
   for (const int o : share_owner_) split += o == 0 ? 1 : 0;
-  tm.run_step(fn, this, shares_, split, ThreadTeam::StepFlags{assignment_ != ShareAssignment::claimed, prof});
+  // (fixed assignments need every thread to have shares, S >= T; else the claims)
+  const bool fixed = assignment_ != ShareAssignment::claimed && shares_ >= threads_;
+  tm.run_step(fn, this, shares_, split, ThreadTeam::StepFlags{fixed, prof});
   if (prof) {
     phase_times_.region += std::chrono::duration<double>(clock::now() - t_region).count();
     for (std::size_t t = 0; t < static_cast<std::size_t>(threads_); ++t) {
@@ -2005,6 +2010,7 @@ int Simulation::step_task(int t, int kind, int first, int count) {
   const clock::time_point t0 = prof ? clock::now() : clock::time_point{};
   int done = count;
   const int S = shares_, T = threads_;
+  auto fixed_owner = [&](int q) { return assignment_ == ShareAssignment::static_blocks ? q * T / S : q % T; };
   switch (kind) {
     case ThreadTeam::kIntegrate:
       for (int q = first; q < first + count; ++q) {
@@ -2013,10 +2019,13 @@ int Simulation::step_task(int t, int kind, int first, int count) {
       }
       break;
     case ThreadTeam::kIntegrateFixed:
+      // (by the fixed pattern, like the force pass below - not by share_owner_, which the other
+      // threads' force passes may already be writing when this thread has nothing to integrate)
       done = 0;
-      for (std::size_t q = 0; q < static_cast<std::size_t>(S); ++q)
-        if (share_owner_[q] == t) {
-          dmax_share_[q] = integrate_share(q, step_cm_);
+      for (int q = 0; q < S; ++q)
+        if (fixed_owner(q) == t) {
+          const std::size_t uq = static_cast<std::size_t>(q);
+          dmax_share_[uq] = integrate_share(uq, step_cm_);
           ++done;
         }
       break;
@@ -2044,7 +2053,7 @@ int Simulation::step_task(int t, int kind, int first, int count) {
     case ThreadTeam::kForcesFixed:
       done = 0;
       for (int q = 0; q < S; ++q)
-        if ((assignment_ == ShareAssignment::static_blocks ? q * T / S : q % T) == t) {
+        if (fixed_owner(q) == t) {
           force_share<Diag, Implicit>(static_cast<std::size_t>(q));
           count_share_run(t, static_cast<std::size_t>(q));
           ++done;
