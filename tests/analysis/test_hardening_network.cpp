@@ -26,6 +26,10 @@
 //    mechanism behind "n depends on the starting p").
 //  - Jamming-law fit on noisy data (sd 0.003 on N, 10 holds 5 kPa - 1 MPa,
 //    200 seeds): the 95 % interval of gamma covers the truth in 88-99 %.
+//  - phi_mo at zero dilatancy (summarize_shear) is read from the running means of sigma_1, sigma_3 over
+//    +-0.25 % of eps_1 (the window of R_peak), not from the raw row: a constant-p series with sigma_1 = 100 kPa,
+//    sigma_3 = 50 kPa and one row of sigma_1 = 300 kPa exactly at the largest contraction gives
+//    R = (4 x 100 + 300)/5 / 50 = 2.8, phi = asin(1.8/3.8) = 28.275 deg (1e-9), not the raw row's 45.58 deg.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -270,4 +274,30 @@ TEST(Eq7Shape, JammingLawIntervalsCoverTheExponent) {
   }
   EXPECT_GE(cover, 0.88 * seeds);
   EXPECT_LE(cover, 0.99 * seeds);
+}
+
+TEST(ShearSummary, FrictionAtZeroDilatancyComesFromTheRunningMeanNotTheRawRow) {
+  Series s;
+  s.file = "synthetic_spike.csv";
+  const int n = 101, imax = 40;  // rows every 0.1 % of eps_1 to 10 %; largest contraction at 4 %
+  for (int i = 0; i < n; ++i) {
+    const double e1 = 0.001 * i;
+    s.t.push_back(i);
+    s.eps_1.push_back(e1);
+    s.eps_3.push_back(-e1);
+    s.eps_v.push_back(i <= imax ? 1e-3 * e1 / 0.04 : 1e-3 - 2e-3 * (e1 - 0.04) / 0.06);  // contracts, then dilates
+    s.sigma_1.push_back(i == imax ? 300e3 : 100e3);
+    s.sigma_3.push_back(50e3);
+    s.p.push_back(0.5 * (s.sigma_1.back() + s.sigma_3.back()));
+    s.q.push_back(s.sigma_1.back() - s.sigma_3.back());
+    s.e.push_back(0.22);
+    s.Z.push_back(2.8);
+  }
+  const ShearSummary m = summarize_shear(s, 0.0025);
+  ASSERT_TRUE(m.dilates);
+  const double R = (4 * 100e3 + 300e3) / 5 / 50e3;  // rows 38-42 lie within +-0.25 % of row 40
+  const double expected = std::asin((R - 1) / (R + 1)) * 180.0 / std::numbers::pi;  // 28.275 deg
+  EXPECT_NEAR(m.phi_zero_dilatancy_deg, expected, 1e-9);
+  const double raw = std::asin((6.0 - 1) / (6.0 + 1)) * 180.0 / std::numbers::pi;  // 45.58 deg: the old rule
+  EXPECT_GT(std::fabs(m.phi_zero_dilatancy_deg - raw), 10.0);
 }

@@ -15,12 +15,22 @@
 // = 2 deg +- 0.2; the written file loads and equals the returned calibration;
 // every figure CSV exists, and with gnuplot every PNG. The embedded default
 // validates and is reproduced from its committed inputs (1e-9 relative).
+// Snapshot stress (session 10): the "peak" snapshot of Figs. 6-9 is the sheared snapshot
+// with the largest contact (Love-Weber) sigma_1/sigma_3; a header wall spike (sigma_1 = 10
+// sigma_3 on an early snapshot of the 50 kPa run, contact stresses untouched) is not picked:
+// the picked eps_1 equals that of the largest contact ratio exactly, and with the manifest's
+// "snapshot_stress": "walls" (the rule before session 10) the spike's eps_1 is picked exactly.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
 
 #include <unistd.h>
+
+#include <nlohmann/json.hpp>
 
 #include "microplast/analysis/pipeline.hpp"
 #include "microplast/analysis/synthetic.hpp"
@@ -132,4 +142,89 @@ TEST(EmbeddedDefault, ValidatesIfPresent) {
   if (!fs::exists(p)) GTEST_SKIP() << p << " does not exist yet";
   const Calibration c = load_calibration(p);
   EXPECT_GT(c.microstructural.at("kappa").value, 0.0);
+}
+
+namespace {
+// the value of a '# key: value' header line of a snapshot file
+double header_value(const fs::path& f, const std::string& key) {
+  std::ifstream in(f);
+  for (std::string l; std::getline(in, l) && l.rfind("#", 0) == 0;)
+    if (l.rfind("# " + key + ":", 0) == 0) return std::stod(l.substr(key.size() + 3));
+  return std::nan("");
+}
+// replaces the '# key: value' header line of a snapshot file
+void set_header_value(const fs::path& f, const std::string& key, double v) {
+  std::ifstream in(f);
+  std::stringstream out;
+  for (std::string l; std::getline(in, l);) {
+    if (l.rfind("# " + key + ":", 0) == 0) {
+      std::ostringstream num;
+      num.precision(17);
+      num << v;
+      l = "# " + key + ": " + num.str();
+    }
+    out << l << "\n";
+  }
+  in.close();
+  std::ofstream(f) << out.str();
+}
+}  // namespace
+
+TEST(SnapshotStress, FabricPeakIsTheLargestContactStressRatioNotAWallSpike) {
+  const fs::path dir = fs::temp_directory_path() / ("mp_snapstress_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "in");
+  SyntheticCampaign spec;
+  write_synthetic_campaign(spec, dir / "in", 2);
+  const fs::path mf = dir / "in" / "manifest.json";
+  nlohmann::json m;
+  {
+    std::ifstream in(mf);
+    m = nlohmann::json::parse(in);
+  }
+  // the run of Figs. 6-9: the one closest to p_ref = 50 kPa (its start snapshot's mean wall stress)
+  std::size_t run = 0;
+  double best = 1e300;
+  for (std::size_t k = 0; k < m["shear"].size(); ++k) {
+    const fs::path f0 = dir / "in" / m["shear"][k]["snapshots"][0].get<std::string>();
+    const double dp = std::fabs(0.5 * (header_value(f0, "sigma_1") + header_value(f0, "sigma_3")) - 50e3);
+    if (dp < best) best = dp, run = k;
+  }
+  const auto& snaps = m["shear"][run]["snapshots"];
+  ASSERT_GE(snaps.size(), 4u);
+  std::size_t ic = 1;  // largest contact ratio among the sheared snapshots
+  for (std::size_t i = 1; i < snaps.size(); ++i) {
+    const fs::path f = dir / "in" / snaps[i].get<std::string>(), g = dir / "in" / snaps[ic].get<std::string>();
+    if (header_value(f, "sigma_1_contact") / header_value(f, "sigma_3_contact") >
+        header_value(g, "sigma_1_contact") / header_value(g, "sigma_3_contact"))
+      ic = i;
+  }
+  const std::size_t is = ic == 1 ? 2 : 1;  // an early snapshot that is not the contact peak: the wall spike
+  const fs::path spike = dir / "in" / snaps[is].get<std::string>();
+  set_header_value(spike, "sigma_1", 10 * header_value(spike, "sigma_3"));
+  const double eps_contact_peak = header_value(dir / "in" / snaps[ic].get<std::string>(), "eps_1");
+  const double eps_spike = header_value(spike, "eps_1");
+  ASSERT_NE(eps_contact_peak, eps_spike);
+  PipelineOptions o;
+  o.manifest = mf;
+  o.out = dir / "out";
+  o.figures = false;
+  o.verbose = false;
+  const PipelineResult r = run_calibration(o);
+  EXPECT_EQ(r.calibration.fits["fabric"]["snapshot_stress"], "contact");
+  EXPECT_EQ(r.calibration.fits["fabric"]["peak_snapshot_eps_1"].get<double>(), eps_contact_peak);
+  m["snapshot_stress"] = "walls";  // the rule before session 10: the header's wall stresses
+  std::ofstream(mf) << m.dump(1) << "\n";
+  o.out = dir / "out_walls";
+  const PipelineResult w = run_calibration(o);
+  EXPECT_EQ(w.calibration.fits["fabric"]["peak_snapshot_eps_1"].get<double>(), eps_spike);
+  m["snapshot_stress"] = "both";
+  std::ofstream(mf) << m.dump(1) << "\n";
+  try {
+    (void)run_calibration(o);
+    ADD_FAILURE() << "snapshot_stress \"both\" was accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("snapshot_stress"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
 }

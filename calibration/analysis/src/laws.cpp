@@ -428,7 +428,9 @@ ShearSummary summarize_shear(const Series& s, double hw) {
     if (s.eps_v[i] > s.eps_v[imax]) imax = i;
   m.eps_v_min = s.eps_v[imax];
   m.dilates = imax + 1 < s.size() && s.eps_v.back() < s.eps_v[imax] - 1e-5;
-  if (m.dilates && imax > 0) m.phi_zero_dilatancy_deg = mobilized_friction_deg(s.sigma_1[imax], s.sigma_3[imax]);
+  // phi_mo there from the running means of sigma_1, sigma_3 (the window of R_peak), not the raw row: the
+  // 1000-step rows of the walls swing by +-20 % (stick-slip), more since the ramped start of shearing
+  if (m.dilates && imax > 0) m.phi_zero_dilatancy_deg = mobilized_friction_deg(s1[imax], s3[imax]);
   return m;
 }
 

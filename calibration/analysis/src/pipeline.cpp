@@ -538,6 +538,18 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   const std::string eq8_stress = m.str("eq8_stress", "contact");
   if (eq8_stress != "contact" && eq8_stress != "walls") throw InputError(mf, "eq8_stress", "must be \"contact\" or \"walls\"");
   const bool eq8_contact = eq8_stress == "contact";
+  // the stress of a sheared snapshot for Figs. 6-10 and eqs. (2), (3): its contact (Love-Weber) stress when the
+  // snapshot has it (manifest "snapshot_stress": "contact" | "walls"), else the walls. The header's wall
+  // stresses are those of one step and swing with the stick-slip (5651 disks, ramped start: sigma_1/sigma_3
+  // 0.86-4.38 over the snapshots of one run, Love-Weber 1.26-1.86), so the largest wall ratio is a spike.
+  const std::string snapshot_stress = m.str("snapshot_stress", "contact");
+  if (snapshot_stress != "contact" && snapshot_stress != "walls")
+    throw InputError(mf, "snapshot_stress", "must be \"contact\" or \"walls\"");
+  const auto stress_of = [&](const ContactSnapshot& sn) {
+    if (snapshot_stress == "contact" && sn.meta.count("sigma_1_contact") && sn.meta.count("sigma_3_contact"))
+      return std::pair<double, double>{sn.number("sigma_1_contact"), sn.number("sigma_3_contact")};
+    return std::pair<double, double>{sn.number("sigma_1"), sn.number("sigma_3")};
+  };
   for (std::size_t k = 0; k < m.j["shear"].size(); ++k) {
     const json& e = m.j["shear"][k];
     const std::string field = "shear[" + std::to_string(k) + "]";
@@ -573,13 +585,13 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     const auto& ref = snaps.front();
     for (std::size_t i = 0; i < snaps.size(); ++i) {
       const auto& sn = snaps[i];
-      const double s1 = sn.number("sigma_1"), s3 = sn.number("sigma_3");
+      const auto [s1, s3] = stress_of(sn);
       // eq. (8): q/p of the contact (Love-Weber) stress of the same contacts when the
       // snapshot has it (manifest "eq8_stress": "contact" | "walls"), else the walls
       if (i > 0) {
         const bool lw = eq8_contact && sn.meta.count("sigma_1_contact") && sn.meta.count("sigma_3_contact");
-        eq8pts.push_back(eq8_point(ref.contacts, sn.contacts, lw ? sn.number("sigma_1_contact") : s1,
-                                   lw ? sn.number("sigma_3_contact") : s3));
+        eq8pts.push_back(eq8_point(ref.contacts, sn.contacts, sn.number(lw ? "sigma_1_contact" : "sigma_1"),
+                                   sn.number(lw ? "sigma_3_contact" : "sigma_3")));
       }
       const double qp = 2 * (s1 - s3) / (s1 + s3);
       if (i == 0 || qp < 0.05) continue;
@@ -906,10 +918,11 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   // ---- Figs. 6-9: hydrostatic state and peak of the run closest to 50 kPa -------
   {
     const auto& snaps = shear_snaps[pair_run];
+    // the "peak": the sheared snapshot with the largest sigma_1/sigma_3 of stress_of (contact stress)
     std::size_t ipk = 1;
+    const auto ratio = [&](std::size_t i) { const auto [a1, a3] = stress_of(snaps[i]); return a1 / a3; };
     for (std::size_t i = 1; i < snaps.size(); ++i)
-      if (snaps[i].number("sigma_1") / snaps[i].number("sigma_3") >
-          snaps[ipk].number("sigma_1") / snaps[ipk].number("sigma_3")) ipk = i;
+      if (ratio(i) > ratio(ipk)) ipk = i;
     const auto& A = snaps.front();
     const auto& B = snaps[ipk];
     const FourierFabric fa = fit_fabric(A.contacts), fb = fit_fabric(B.contacts);
@@ -926,7 +939,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
                   {"F11", f.F11}, {"F22", f.F22}, {"F12", f.F12}};
     };
     const PairChange pc = classify_contacts(A, B);
-    const double s1 = B.number("sigma_1"), s3 = B.number("sigma_3");
+    const auto [s1, s3] = stress_of(B);
     const AngleChangeRose ar = angle_change_rose(pc, s1, s3);
     fits["fabric"] = {{"run", summaries[pair_run].file}, {"hydrostatic", fab(fa)}, {"peak", fab(fb)},
                       {"Z_hydrostatic", A.coordination()}, {"Z_peak", B.coordination()},
@@ -934,7 +947,9 @@ PipelineResult run_calibration(const PipelineOptions& o) {
                       {"relation", "N0 = 2 N_c / 36 = Z N_p / 36 (count per 10-degree bin of the 360-degree rose)"},
                       {"steady", pc.steady.size()}, {"appearing", pc.appearing.size()}, {"disappearing", pc.disappearing.size()},
                       {"delta_alpha_slope_deg", ar.slope_deg}, {"delta_alpha_slope_se_deg", ar.slope_se_deg},
-                      {"delta_alpha_correlation", ar.correlation}};
+                      {"delta_alpha_correlation", ar.correlation},
+                      {"peak_snapshot_eps_1", B.number("eps_1")}, {"peak_snapshot_stress_ratio", s1 / s3},
+                      {"snapshot_stress", snapshot_stress}};
     const auto ns = rose_counts_of(pc.steady_alpha_before), ng = rose_counts_of(pc.appearing_alpha),
                nd = rose_counts_of(pc.disappearing_alpha);
     const CsvTable t7 = rose_table({"N_steady", "N_appearing", "N_disappearing"}, {ns, ng, nd});
