@@ -25,6 +25,23 @@ if [ "${MICROPLAST_SKIP_SANITIZE:-0}" != 1 ]; then
      ctest --output-on-failure -j "${JOBS:-$(nproc)}" -LE 'heavy|nosanitize|package' --timeout 900) \
     || san_status=$?
 fi
+# 1b. ThreadSanitizer build of the DEM's threaded-step tests (DemSpeedPaths: 1, 2 and 3
+#     threads, rebuilds, a worker held back, checkpoints): the step is a lock-free task
+#     protocol since session 10 (calibration/dem/src/simulation.cpp, ThreadTeam::run_step),
+#     whose races only a race detector finds reliably. Only that test program is built
+#     (session 10: 3-4 min to build and 150 s to run, 290 s CPU, on 2 shared cores).
+#     MICROPLAST_SKIP_TSAN=1 skips it.
+if [ "${MICROPLAST_SKIP_TSAN:-0}" != 1 ]; then
+  TSAN_DIR=${TSAN_DIR:-build/tsan}
+  cmake -S . -B "$TSAN_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMICROPLAST_WERROR=ON \
+        -DCMAKE_CXX_FLAGS=-fsanitize=thread -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread \
+        -DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=thread \
+        -DMICROPLAST_WITH_DEALII=OFF -DMICROPLAST_BUILD_TESTS=ON -DMICROPLAST_BUILD_BENCHMARKS=OFF
+  cmake --build "$TSAN_DIR" --target test_dem_speed_paths -j "${JOBS:-$(nproc)}"
+  (cd "$TSAN_DIR" && TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
+     ctest --output-on-failure -j "${JOBS:-$(nproc)}" -R '^DemSpeedPaths[.]' --timeout 900) \
+    || san_status=$?
+fi
 t_san=$(date +%s)
 
 # 2. Release build and the whole suite.
@@ -42,7 +59,7 @@ t_test=$(date +%s)
 
 echo "test.sh: install $((t_install - start)) s, sanitizer stage $((t_san - t_install)) s, release build $((t_build - t_san)) s, release tests $((t_test - t_build)) s, total $((t_test - start)) s"
 if [ "$san_status" != 0 ]; then
-  echo "test.sh: the sanitizer stage FAILED (exit $san_status); see its output above"
+  echo "test.sh: a sanitizer stage (AddressSanitizer/UBSan or ThreadSanitizer) FAILED (exit $san_status); see its output above"
   status=1
 fi
 exit $status
