@@ -40,6 +40,7 @@
 //    TwoThreadsWithFrequentRebuildsEqualOneThread.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -47,6 +48,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -692,7 +694,7 @@ TEST(DemSpeedPaths, ShareCountOptionAndEnvironmentVariable) {
 // state after all steps equals the 1-thread run with the same 16 shares to the last bit
 // (state_differences == 0: which thread ran a share changes no number), walls and
 // periodic, both dashpot schemes, a frequent-rebuild skin (rebuilds inside the hold
-// asserted).
+// asserted); (4) a copy destroyed while its workers are held ends (no hang at the join).
 TEST(DemSpeedPaths, WorkerHeldBackForManyStepsLeavesItsTasksToTheOtherThreadBitForBit) {
   int compared = 0;
   for (const Boundary b : {Boundary::walls, Boundary::periodic})
@@ -716,6 +718,15 @@ TEST(DemSpeedPaths, WorkerHeldBackForManyStepsLeavesItsTasksToTheOtherThreadBitF
       EXPECT_EQ(got.steps_done(), ref.steps_done());
       EXPECT_EQ(got.rebuilds(), ref.rebuilds());
       EXPECT_EQ(state_differences(ref, got), 0u);
+      {  // a Simulation destroyed while its workers are held ends (its team releases them)
+        Simulation held_copy = got;
+        held_copy.hold_team_workers(true);
+        held_copy.step(2);
+        EXPECT_EQ(held_copy.steps_done(), got.steps_done() + 2);
+        // (time for the worker to see a held step and wait on the hold: without the release
+        // in the team's destructor the join below then never returns)
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      }
       ++compared;
     }
   EXPECT_EQ(compared, 4);

@@ -103,6 +103,7 @@ class ThreadTeam {
   }
   ~ThreadTeam() {
     stop_.store(true, std::memory_order_relaxed);
+    hold_workers(false);  // (a held worker sleeps on held_, not on the epoch)
     epoch_.value.fetch_add(1, std::memory_order_seq_cst);
     epoch_.value.notify_all();
     for (auto& w : workers_) w.join();
