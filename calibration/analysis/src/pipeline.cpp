@@ -545,11 +545,14 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   const std::string snapshot_stress = m.str("snapshot_stress", "contact");
   if (snapshot_stress != "contact" && snapshot_stress != "walls")
     throw InputError(mf, "snapshot_stress", "must be \"contact\" or \"walls\"");
-  const auto stress_of = [&](const ContactSnapshot& sn) {
-    if (snapshot_stress == "contact" && sn.meta.count("sigma_1_contact") && sn.meta.count("sigma_3_contact"))
+  // (sigma_1, sigma_3) of a snapshot: its contact stress when asked for and present, else the walls
+  const auto contact_or_walls = [](const ContactSnapshot& sn, bool contact) {
+    if (contact && sn.meta.count("sigma_1_contact") && sn.meta.count("sigma_3_contact"))
       return std::pair<double, double>{sn.number("sigma_1_contact"), sn.number("sigma_3_contact")};
     return std::pair<double, double>{sn.number("sigma_1"), sn.number("sigma_3")};
   };
+  const bool snapshot_contact = snapshot_stress == "contact";
+  const auto stress_of = [&](const ContactSnapshot& sn) { return contact_or_walls(sn, snapshot_contact); };
   for (std::size_t k = 0; k < m.j["shear"].size(); ++k) {
     const json& e = m.j["shear"][k];
     const std::string field = "shear[" + std::to_string(k) + "]";
@@ -589,9 +592,8 @@ PipelineResult run_calibration(const PipelineOptions& o) {
       // eq. (8): q/p of the contact (Love-Weber) stress of the same contacts when the
       // snapshot has it (manifest "eq8_stress": "contact" | "walls"), else the walls
       if (i > 0) {
-        const bool lw = eq8_contact && sn.meta.count("sigma_1_contact") && sn.meta.count("sigma_3_contact");
-        eq8pts.push_back(eq8_point(ref.contacts, sn.contacts, sn.number(lw ? "sigma_1_contact" : "sigma_1"),
-                                   sn.number(lw ? "sigma_3_contact" : "sigma_3")));
+        const auto [e1, e3] = contact_or_walls(sn, eq8_contact);
+        eq8pts.push_back(eq8_point(ref.contacts, sn.contacts, e1, e3));
       }
       const double qp = 2 * (s1 - s3) / (s1 + s3);
       if (i == 0 || qp < 0.05) continue;

@@ -1612,7 +1612,7 @@ void Simulation::force_claimed(int t) {
   };
   if (assignment_ != ShareAssignment::claimed) {  // diagnostics: a fixed assignment, no claims
     for (int q = 0; q < S; ++q)
-      if ((assignment_ == ShareAssignment::static_blocks ? q * T / S : q % T) == t) compute(q);
+      if (fixed_share_owner(q) == t) compute(q);
     seen = S;
   }
   while (seen < S) {
@@ -2010,8 +2010,7 @@ int Simulation::step_task(int t, int kind, int first, int count) {
   const std::size_t ut = static_cast<std::size_t>(t);
   const clock::time_point t0 = prof ? clock::now() : clock::time_point{};
   int done = count;
-  const int S = shares_, T = threads_;
-  auto fixed_owner = [&](int q) { return assignment_ == ShareAssignment::static_blocks ? q * T / S : q % T; };
+  const int S = shares_;
   switch (kind) {
     case ThreadTeam::kIntegrate:
       for (int q = first; q < first + count; ++q) {
@@ -2024,7 +2023,7 @@ int Simulation::step_task(int t, int kind, int first, int count) {
       // threads' force passes may already be writing when this thread has nothing to integrate)
       done = 0;
       for (int q = 0; q < S; ++q)
-        if (fixed_owner(q) == t) {
+        if (fixed_share_owner(q) == t) {
           const std::size_t uq = static_cast<std::size_t>(q);
           dmax_share_[uq] = integrate_share(uq, step_cm_);
           ++done;
@@ -2054,7 +2053,7 @@ int Simulation::step_task(int t, int kind, int first, int count) {
     case ThreadTeam::kForcesFixed:
       done = 0;
       for (int q = 0; q < S; ++q)
-        if (fixed_owner(q) == t) {
+        if (fixed_share_owner(q) == t) {
           force_share<Diag, Implicit>(static_cast<std::size_t>(q));
           count_share_run(t, static_cast<std::size_t>(q));
           ++done;

@@ -372,6 +372,11 @@ class Simulation {
   void integrate_finish(const CellMap& cm, double dmax2);
   void size_thread_maxima();
   void count_share_run(int t, std::size_t q);
+  // thread of share q under a fixed assignment (static_blocks: q T / S; static_interleaved:
+  // q mod T), for the diagnostics' lock-step paths
+  int fixed_share_owner(int q) const {
+    return assignment_ == ShareAssignment::static_blocks ? q * threads_ / shares_ : q % threads_;
+  }
   template <bool Implicit, bool Pending, bool Periodic>
   double integrate_range(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm);
   template <bool Implicit, bool Pending, bool Periodic>
