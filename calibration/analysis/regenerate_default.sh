@@ -104,6 +104,10 @@ def seed(series):
     s = header(series, "seed")
     if s is None:
         raise SystemExit(f"{series}: no '# seed:' comment (the run's seed cannot be recorded)")
+    if s.startswith("packing:"):
+        raise SystemExit(f"{series}: '# seed: {s}': the specimen was read from a packing file; the default "
+                         "calibration is made from preset runs generated from a seed (write the manifest by hand "
+                         "for runs from a packing, docs/calibration.md)")
     return int(s)
 
 iso = f"{dem}/isotropic_{disks}{sfx}/isotropic.timeseries.csv"

@@ -29,6 +29,11 @@
 // fits.eq7.isotropic_seeds = [4, 7] (exact); with the manifest saying 5 for the
 // seed-7 run, an InputError whose field is "isotropic[1].seed"; an entry without
 // "seed" takes the comment's.
+// ManifestSeed (packing): a run whose specimen was read from a packing file says
+// '# seed: packing:<file>' (no seed of its own). Expected: the manifest's seed for it is
+// taken unchecked (seeds [4, 7] exactly, no error); without a manifest seed for it the
+// seeds are unknown and fits.eq7.isotropic_seeds is absent. Before session 11 the
+// comment was read as an integer: an InputError "not an integer".
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -147,5 +152,34 @@ TEST(ManifestSeed, EachIsotropicRunCarriesItsOwnSeedCheckedAgainstItsSeries) {
   } catch (const microplast::InputError& e) {
     EXPECT_EQ(e.field(), "isotropic[1].seed") << e.what();
   }
+  fs::remove_all(dir);
+}
+
+TEST(ManifestSeed, RunReadFromAPackingHasNoSeedToCheckAndTakesTheManifestsUnchecked) {
+  SyntheticCampaign spec;
+  PipelineOptions o = campaign_with(
+      "mp_manifest_seed_packing",
+      nlohmann::json::array({{{"series", "iso_from_20kPa.csv"}, {"seed", 4}}, {{"series", "iso_from_50kPa.csv"}}}), spec);
+  const fs::path dir = o.manifest.parent_path().parent_path();
+  for (const auto& [file, seed] : {std::pair{"iso_from_20kPa.csv", "packing:pk.txt"}, std::pair{"iso_from_50kPa.csv", "7"}}) {
+    auto t = microplast::CsvTable::read(dir / "in" / file);
+    t.set_comment("seed", seed);
+    t.write(dir / "in" / file);
+  }
+  const PipelineResult r = run_calibration(o);
+  EXPECT_EQ(r.calibration.fits["eq7"]["isotropic_seeds"], nlohmann::json::array({4, 7}));
+  // no manifest seed for the packing run: its seed is unknown
+  nlohmann::json m;
+  {
+    std::ifstream in(o.manifest);
+    m = nlohmann::json::parse(in);
+  }
+  m["isotropic"][0].erase("seed");
+  {
+    std::ofstream out(o.manifest);
+    out << m.dump(1) << "\n";
+  }
+  const PipelineResult r2 = run_calibration(o);
+  EXPECT_FALSE(r2.calibration.fits["eq7"].contains("isotropic_seeds")) << r2.calibration.fits["eq7"].dump();
   fs::remove_all(dir);
 }

@@ -230,6 +230,35 @@ TEST(DemScenario, CheckpointOfTheOlderFormatIsRefusedNamingTheFile) {
   fs::remove_all(d);
 }
 
+TEST(DemScenario, SpecimenOriginInEveryHeaderIsTheSeedOrThePackingFile) {
+  // The "# seed:" header says where the specimen came from, the same in the time series and in
+  // every contact snapshot: the generation seed ("4"), or for a specimen read from a packing file
+  // "packing:<file>" (until session 11 the time series of a run from a packing said "1", the unused
+  // default seed, while its snapshots named the packing). Exact string equality.
+  const fs::path a = tmpdir("origin_gen"), b = tmpdir("origin_pack");
+  // (a short shear stage: it writes the start and end snapshots)
+  Runner ra(parse_scenario(with_shear(small_scenario(60, a), 0.002), "a.json"));
+  ASSERT_TRUE(ra.run(false));
+  const fs::path packing = a / "t.final_packing.txt";
+  ASSERT_TRUE(fs::exists(packing));
+  json jb = with_shear(small_scenario(60, b), 0.002);
+  jb["specimen"] = {{"packing", packing.string()}};
+  Runner rb(parse_scenario(jb, "b.json"));
+  ASSERT_TRUE(rb.run(false));
+  for (const auto& [dir, expected] : {std::pair{a, std::string("4")}, std::pair{b, "packing:" + packing.string()}}) {
+    EXPECT_EQ(CsvTable::read(dir / "t.timeseries.csv").comments().at("seed"), expected) << dir;
+    int snapshots = 0;
+    for (const auto& f : fs::directory_iterator(dir))
+      if (f.path().string().ends_with(".contacts.csv")) {
+        EXPECT_EQ(CsvTable::read(f.path()).comments().at("seed"), expected) << f.path();
+        ++snapshots;
+      }
+    EXPECT_GE(snapshots, 1) << dir;
+  }
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
 TEST(DemScenario, ReducedSpecimenContractsThenDilatesAtConstantP) {
   // the shear_p50 preset's path on 300 disks, seeds 1-5: preparation to 5 kPa with the preset's
   // preparation (30 deg, approach 0.12 m/s), holds at 5, 20 and 50 kPa, constant p = 50 kPa to

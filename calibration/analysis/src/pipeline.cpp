@@ -70,11 +70,14 @@ struct Manifest {
 
 // The specimen seed of a run: the entry's "seed" (the DEM run's seed, written by
 // regenerate_default.sh from the series' `# seed:` comment), checked against that
-// comment when both exist; -1 when neither says.
+// comment when both exist; -1 when neither says. A run whose specimen was read from a
+// packing file says `# seed: packing:<file>` (microplast-dem since session 11): it has
+// no seed of its own to check, so the entry's seed (e.g. that of the run that made the
+// packing) is taken as given.
 long long run_seed(const Manifest& m, const json& entry, const std::string& field, const CsvTable& t,
                    const fs::path& p) {
   long long from_file = -1;
-  if (t.comments().count("seed")) {
+  if (t.comments().count("seed") && !t.comments().at("seed").starts_with("packing:")) {
     const std::string& c = t.comments().at("seed");
     char* end = nullptr;
     from_file = std::strtoll(c.c_str(), &end, 10);

@@ -791,7 +791,7 @@ void Runner::write_snapshot(const std::string& label) {
       {"n_particles", std::to_string(sim_.size())},
       {"boundary", to_string(sim_.boundary())},
       {"box", num(b.xlo) + " " + num(b.xhi) + " " + num(b.ylo) + " " + num(b.yhi)},
-      {"seed", sc_.packing.empty() ? std::to_string(sc_.generation.seed) : "packing:" + sc_.packing},
+      {"seed", specimen_origin()},
       {"friction_angle_deg", num(std::atan(sim_.friction()) * 180.0 / std::numbers::pi)},
       {"stress_ratio_window", g.type == "shear" && !rows_.empty() && rows_.back()[21] == st_.stage
                                   ? num(peak_window_ratio(g.peak_window)) : num(0.0)},
@@ -810,6 +810,13 @@ void Runner::write_snapshot(const std::string& label) {
   }
 }
 
+std::string Runner::specimen_origin() const {
+  // the "# seed:" header of the time series and of every snapshot: the generation seed, or the
+  // packing file the specimen was read from (until session 11 the time series of a run from a
+  // packing said "seed: 1", the unused default, while its snapshots named the packing)
+  return sc_.packing.empty() ? std::to_string(sc_.generation.seed) : "packing:" + sc_.packing;
+}
+
 void Runner::write_timeseries() const {
   CsvTable t(timeseries_columns());
   for (const auto& r : rows_) t.add_row(r);
@@ -821,7 +828,7 @@ void Runner::write_timeseries() const {
   char dt_text[32];
   std::snprintf(dt_text, sizeof dt_text, "%.17g", dt_);
   t.set_comment("dt", dt_text);
-  t.set_comment("seed", std::to_string(sc_.generation.seed));
+  t.set_comment("seed", specimen_origin());
   std::ostringstream names;
   for (std::size_t k = 0; k < stage_names_.size(); ++k) names << (k ? " " : "") << k << "=" << stage_names_[k];
   t.set_comment("stages", names.str());

@@ -117,6 +117,7 @@ class Runner {
   bool advance_stage();  // one control interval; returns true when the stage is done
   void record_row();
   void write_timeseries() const;
+  std::string specimen_origin() const;  // "# seed:" header value: the seed, or "packing:<file>"
   void write_snapshot(const std::string& label);
   void write_checkpoint() const;
   bool load_checkpoint(const std::filesystem::path& from);  // empty: own checkpoint
