@@ -10,11 +10,11 @@
 # attached to the one target.
 find_package(deal.II 9.4 REQUIRED HINTS ${DEAL_II_DIR} /usr/share/deal.II /usr/share/cmake/deal.II)
 
-add_executable(microplast-fe-biaxial biaxial.cc)
+add_executable(microplast-fe-biaxial biaxial.cc calibration_manifest.cc)
 target_include_directories(microplast-fe-biaxial SYSTEM PRIVATE ${DEAL_II_INCLUDE_DIRS})
 target_compile_definitions(microplast-fe-biaxial PRIVATE ${DEAL_II_USER_DEFINITIONS}
   MICROPLAST_FE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
-target_link_libraries(microplast-fe-biaxial PRIVATE ${DEAL_II_LIBRARIES_RELEASE} microplast_support ${CMAKE_DL_LIBS})
+target_link_libraries(microplast-fe-biaxial PRIVATE ${DEAL_II_LIBRARIES_RELEASE} microplast_support nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 microplast_set_warnings(microplast-fe-biaxial)
 
 # The default UMAT library is the project's own, when it is part of this build.

@@ -79,6 +79,7 @@
 #include <string>
 #include <vector>
 
+#include "calibration_manifest.hpp"
 #include "microplast/support/atomic_file.hpp"
 #include "microplast/support/csv.hpp"
 #include "microplast/support/error.hpp"
@@ -2397,17 +2398,21 @@ namespace microplast::fe
   // @sect3{The comparison chart}
   //
   //   microplast-fe-biaxial chart --out DIR --fe LABEL=curve.csv ... [--dem LABEL=series.csv ...]
-  //                               [--dem-dir DIR] [--p 50e3] [--dem-window 0.01] [--ratio-max 3]
+  //                               [--dem-manifest manifest.json] [--dem-dir DIR] [--p 50e3]
+  //                               [--dem-window 0.01] [--ratio-max 3]
   //
   // sigma_1/sigma_3 and eps_v against eps_1 during shearing, for FE runs and
   // DEM time series (docs/csv_schema.md): each --dem file, which must be a
   // shearing test at --p (else an input error naming it), and every time
   // series found under --dem-dir (searched recursively; files that are not a
   // shearing test at --p are skipped and listed) whose mean stress p during
-  // shearing is within 20 % of --p. ./run.sh passes the shearing runs the
-  // embedded calibration was fitted from (its manifest), so that the chart
-  // compares the models with their own DEM data; --dem-dir draws a whole
-  // archive of runs.
+  // shearing is within 20 % of --p. --dem-manifest reads a calibration
+  // manifest (docs/calibration.md; series relative to its folder) and draws
+  // those of its "shear" runs that are at --p, labelled "DEM <folder>
+  // (calibration)"; a listed series that is missing is an input error naming
+  // the manifest and the entry. ./run.sh passes the embedded calibration's
+  // manifest, so that the chart compares the models with their own DEM data;
+  // --dem-dir draws a whole archive of runs.
   // A DEM file with a `stage` column is cut to its last stage (the shearing);
   // strains are counted from the start of shearing (first shearing row of a
   // DEM file, first stage-2 row of an FE curve). The DEM wall stresses of a
@@ -2469,7 +2474,7 @@ namespace microplast::fe
   int run_chart(const std::vector<std::string> &args)
   {
     fs::path out = "chart";
-    fs::path dem_dir;
+    fs::path dem_dir, dem_manifest;
     double p_target = 50e3, window = 0.01, ratio_max = 3;
     std::vector<std::pair<std::string, fs::path>> fe_runs, dem_runs;
     for (std::size_t i = 0; i < args.size(); ++i)
@@ -2478,6 +2483,8 @@ namespace microplast::fe
           out = option_value(args, i);
         else if (args[i] == "--dem-dir")
           dem_dir = option_value(args, i);
+        else if (args[i] == "--dem-manifest")
+          dem_manifest = option_value(args, i);
         else if (args[i] == "--p")
           p_target = Utilities::string_to_double(option_value(args, i));
         else if (args[i] == "--dem-window")
@@ -2498,7 +2505,7 @@ namespace microplast::fe
           dem_runs.push_back(labelled_path("--dem", option_value(args, i), "series.timeseries.csv"));
         else
           throw InputError("command line", args[i],
-                           "unknown chart option (--out, --fe, --dem, --dem-dir, --p, --dem-window, --ratio-max)");
+                           "unknown chart option (--out, --fe, --dem, --dem-manifest, --dem-dir, --p, --dem-window, --ratio-max)");
       }
     if (!(p_target > 0))
       throw InputError("command line", "--p", "must be > 0 Pa");
@@ -2633,6 +2640,17 @@ namespace microplast::fe
     for (const auto &[label, file] : dem_runs)
       if (const std::string why = add_dem_curve(file, label); !why.empty())
         throw InputError(file.string(), "--dem", why);
+    // The shearing runs of a calibration manifest: those at --p are drawn
+    // (a manifest holds the runs at every p of the calibration).
+    if (!dem_manifest.empty())
+      {
+        for (const auto &[field, series] : microplast::fe::manifest_shear_series(dem_manifest))
+          {
+            const std::string label = "DEM " + series.parent_path().filename().string() + " (calibration)";
+            if (const std::string why = add_dem_curve(series, label); !why.empty())
+              std::cout << "  manifest run not drawn (" << field << "): " << series.string() << ": " << why << "\n";
+          }
+      }
     if (!dem_dir.empty() && fs::is_directory(dem_dir))
       {
         std::vector<fs::path> files;
@@ -2645,7 +2663,7 @@ namespace microplast::fe
             std::cout << "  skipped " << f.string() << ": " << why << "\n";
       }
     if (dem_curves == 0)
-      std::cout << "  no DEM time series at this p (no --dem, and none in "
+      std::cout << "  no DEM time series at this p (none from --dem or --dem-manifest, and none in "
                 << (dem_dir.empty() ? std::string("--dem-dir: none given") : dem_dir.string()) << "): the chart has no DEM curve\n";
     for (const auto &[label, file] : fe_runs)
       {
@@ -2893,7 +2911,7 @@ namespace
             std::cout << "usage: microplast-fe-biaxial [parameters.prm] [--set 'Section/Entry=value']... "
                          "[--print-parameters]\n"
                          "       microplast-fe-biaxial chart --out DIR --fe LABEL=curve.csv... [--dem LABEL=series.csv...] "
-                         "[--dem-dir DIR] [--p Pa] [--dem-window eps] [--ratio-max R]\n"
+                         "[--dem-manifest FILE] [--dem-dir DIR] [--p Pa] [--dem-window eps] [--ratio-max R]\n"
                          "       microplast-fe-biaxial newton-chart --out DIR --run LABEL=newton.csv... [--steps N]\n";
             return 0;
           }

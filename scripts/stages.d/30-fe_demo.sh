@@ -15,19 +15,16 @@ for fe_model in microstructural modified_cam_clay; do
     --set "Scene/Output directory=$results/fe_demo/element_$fe_model"
 done
 # DEM curves of the chart: the p = 50 kPa shearing runs the embedded
-# calibration was fitted from (the "series" of its manifest), so the models
-# are compared with their own data; `chart --dem-dir calibration/data/dem`
-# draws every archived run instead (docs/fe_demo.md).
-fe_chart_dem=()
+# calibration was fitted from (the "shear" series of its manifest, read by the
+# chart itself), so the models are compared with their own data;
+# `chart --dem-dir calibration/data/dem` draws every archived run instead
+# (docs/fe_demo.md).
 fe_manifest="$root/calibration/data/fits/inputs/manifest.json"
 if [ -f "$fe_manifest" ]; then
-  while read -r fe_series; do
-    fe_series_path="$root/calibration/data/fits/inputs/$fe_series"
-    [ -f "$fe_series_path" ] || continue
-    fe_chart_dem+=(--dem "DEM $(basename "$(dirname "$fe_series")") (calibration)=$fe_series_path")
-  done < <(grep -o '"series": *"[^"]*shear_p50[^"]*timeseries.csv"' "$fe_manifest" | sed 's/.*"\([^"]*\)"$/\1/' | sort -u)
+  fe_chart_dem=(--dem-manifest "$fe_manifest")
+else
+  fe_chart_dem=(--dem-dir "$root/calibration/data/dem")
 fi
-[ ${#fe_chart_dem[@]} -gt 0 ] || fe_chart_dem=(--dem-dir "$root/calibration/data/dem")
 stage fe_chart "$fe" chart --out "$results/fe_demo/chart" --p 50e3 \
   "${fe_chart_dem[@]}" --dem-window 0.01 \
   --fe "eq. (10) model, FE=$results/fe_demo/element_microstructural/curve.csv" \

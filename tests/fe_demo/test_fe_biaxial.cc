@@ -584,6 +584,53 @@ TEST(FeBiaxialChart, NamedDemSeriesIsDrawnUnderItsLabelAndOneAtAnotherPIsRefused
   EXPECT_FALSE(fs::exists(dir / "out_bad" / "chart.png")) << "no chart after a refused --dem";
 }
 
+// --dem-manifest FILE (what ./run.sh passes: the embedded calibration's
+// manifest) draws the manifest's "shear" series that are shearing tests at --p,
+// each labelled "DEM <its folder> (calibration)", and leaves out those at
+// another p (a manifest lists every p of the calibration). Expected: of runs at
+// 50 and 100 kPa, with --p 50e3, exactly the 50 kPa one is drawn (its ratio 2 to
+// 1e-12); an entry naming a missing file is an input error (exit 2) naming the
+// manifest and "shear[1].series", and no chart is written.
+TEST(FeBiaxialChart, ManifestShearRunsAtThePAreDrawnAndAMissingOneIsRefusedNamingTheEntry) {
+  const fs::path dir = work / "chart_manifest";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "runs" / "shear_p50_x");
+  fs::create_directories(dir / "runs" / "shear_p100_x");
+  auto write_series = [&](const fs::path &file, double p) {
+    CsvTable t({"t", "eps_1", "eps_3", "eps_v", "sigma_1", "sigma_3", "p", "q", "stress_ratio", "stage"});
+    for (int i = 0; i <= 400; ++i) {
+      const double s3 = p / 1.5, s1 = 2 * s3;
+      t.add_row({double(i), 1e-4 * i, -1e-4 * i, 0, s1, s3, 0.5 * (s1 + s3), s1 - s3, s1 / s3, 1});
+    }
+    t.write(file);
+  };
+  write_series(dir / "runs" / "shear_p50_x" / "shear_p50.timeseries.csv", 50e3);
+  write_series(dir / "runs" / "shear_p100_x" / "shear_p100.timeseries.csv", 100e3);
+  auto write_manifest = [&](const fs::path &file, const std::vector<std::string> &series) {
+    std::ofstream out(file);
+    out << "{\"source\": \"dem\", \"shear\": [";
+    for (std::size_t k = 0; k < series.size(); ++k)
+      out << (k ? ", " : "") << "{\"series\": \"" << series[k] << "\", \"stages\": [\"shear\"]}";
+    out << "]}\n";
+  };
+  write_manifest(dir / "manifest.json", {"runs/shear_p50_x/shear_p50.timeseries.csv", "runs/shear_p100_x/shear_p100.timeseries.csv"});
+  const std::string chart = quote(FE_PROGRAM) + " chart --p 50e3 --dem-window 0.01 --out ";
+  const auto ok = run_command(chart + quote((dir / "out").string()) + " --dem-manifest " + quote((dir / "manifest.json").string()));
+  ASSERT_EQ(ok.exit_code, 0) << ok.output;
+  const fs::path drawn = dir / "out" / "chart_DEM_shear_p50_x__calibration_.csv";
+  ASSERT_TRUE(fs::exists(drawn)) << ok.output;
+  EXPECT_FALSE(fs::exists(dir / "out" / "chart_DEM_shear_p100_x__calibration_.csv")) << ok.output;
+  const auto c = CsvTable::read(drawn);
+  ASSERT_GE(c.n_rows(), 349u);
+  for (std::size_t i = 0; i < c.n_rows(); ++i) ASSERT_NEAR(c.at(i, "stress_ratio"), 2.0, 1e-12) << "row " << i;
+  write_manifest(dir / "bad.json", {"runs/shear_p50_x/shear_p50.timeseries.csv", "runs/none/shear_p50.timeseries.csv"});
+  const auto bad = run_command(chart + quote((dir / "out_bad").string()) + " --dem-manifest " + quote((dir / "bad.json").string()));
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("bad.json"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("shear[1].series"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(dir / "out_bad" / "chart.png")) << "no chart after a refused manifest";
+}
+
 }  // namespace
 
 // The meshed scene of the speed-vs-accuracy study (material/accuracy/fe_scenes/
