@@ -30,6 +30,12 @@
 //    +-0.25 % of eps_1 (the window of R_peak), not from the raw row: a constant-p series with sigma_1 = 100 kPa,
 //    sigma_3 = 50 kPa and one row of sigma_1 = 300 kPa exactly at the largest contraction gives
 //    R = (4 x 100 + 300)/5 / 50 = 2.8, phi = asin(1.8/3.8) = 28.275 deg (1e-9), not the raw row's 45.58 deg.
+//  - The contact-stress peak (ShearSummary::R_peak_contact): series_from_table reads sigma_1_contact,
+//    sigma_3_contact, and summarize_shear takes the same +-0.25 % running-mean peak of them. A series with
+//    a wall spike (sigma_1 300 kPa at eps_1 = 4 %, else 100 kPa; sigma_3 50 kPa) and a contact sigma_1 of
+//    90 kPa with one row of 100 kPa at 7 % (sigma_3_contact 50 kPa) gives R_peak = 2.8 at 4 % and
+//    R_peak_contact = (4 x 90 + 100)/5 / 50 = 1.84 at 7 % (1e-12; located at 3.8 % and 6.8 %, the first row
+//    whose window holds the spike); without the contact columns 0.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -40,6 +46,7 @@
 
 #include "microplast/analysis/laws.hpp"
 #include "microplast/analysis/network.hpp"
+#include "microplast/support/csv.hpp"
 #include "microplast/support/error.hpp"
 
 using namespace microplast::analysis;
@@ -300,4 +307,29 @@ TEST(ShearSummary, FrictionAtZeroDilatancyComesFromTheRunningMeanNotTheRawRow) {
   EXPECT_NEAR(m.phi_zero_dilatancy_deg, expected, 1e-9);
   const double raw = std::asin((6.0 - 1) / (6.0 + 1)) * 180.0 / std::numbers::pi;  // 45.58 deg: the old rule
   EXPECT_GT(std::fabs(m.phi_zero_dilatancy_deg - raw), 10.0);
+}
+
+TEST(ShearSummary, ContactStressPeakIsTheSameRunningMeanOfTheLoveWeberColumns) {
+  const int n = 101;  // rows every 0.1 % of eps_1 to 10 %
+  auto table = [&](bool contact) {
+    std::vector<std::string> cols = {"t", "eps_1", "eps_3", "eps_v", "sigma_1", "sigma_3", "p", "q", "e", "coordination"};
+    if (contact) cols.insert(cols.end(), {"sigma_1_contact", "sigma_3_contact"});
+    microplast::CsvTable t(cols);
+    for (int i = 0; i < n; ++i) {
+      const double e1 = 0.001 * i, s1 = i == 40 ? 300e3 : 100e3, s3 = 50e3;
+      std::vector<double> row = {double(i), e1, -e1, 1e-3 * e1, s1, s3, 0.5 * (s1 + s3), s1 - s3, 0.22, 2.8};
+      if (contact) row.insert(row.end(), {i == 70 ? 100e3 : 90e3, 50e3});
+      t.add_row(row);
+    }
+    return t;
+  };
+  const ShearSummary m = summarize_shear(series_from_table(table(true), "synthetic_contact.csv"), 0.0025);
+  EXPECT_NEAR(m.R_peak, (4 * 100e3 + 300e3) / 5 / 50e3, 1e-12);
+  // (rows 38-42 all hold the spike in their window, with the same mean: the first of them is the peak)
+  EXPECT_NEAR(m.eps_1_peak, 0.038, 1e-12);
+  EXPECT_NEAR(m.R_peak_contact, (4 * 90e3 + 100e3) / 5 / 50e3, 1e-12);
+  EXPECT_NEAR(m.eps_1_peak_contact, 0.068, 1e-12);
+  const ShearSummary w = summarize_shear(series_from_table(table(false), "synthetic_walls.csv"), 0.0025);
+  EXPECT_EQ(w.R_peak_contact, 0.0);
+  EXPECT_NEAR(w.R_peak, m.R_peak, 1e-12);
 }

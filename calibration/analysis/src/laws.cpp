@@ -23,11 +23,18 @@ Series series_from_table(const CsvTable& t, const std::string& file) {
   for (const auto& [name, dst] : cols) (void)dst, idx.push_back(t.column_index(name));
   const bool has_stage = t.has_column("stage");
   const std::size_t i_stage = has_stage ? t.column_index("stage") : 0;
+  const bool has_contact = t.has_column("sigma_1_contact") && t.has_column("sigma_3_contact");
+  const std::size_t i_c1 = has_contact ? t.column_index("sigma_1_contact") : 0,
+                    i_c3 = has_contact ? t.column_index("sigma_3_contact") : 0;
   for (std::size_t r = 0; r < t.n_rows(); ++r) {
     const auto& row = t.row(r);
     if (!(row[idx[6]] > 0)) { ++s.dropped; continue; }
     for (std::size_t k = 0; k < idx.size(); ++k) cols[k].second->push_back(row[idx[k]]);
     if (has_stage) s.stage.push_back(row[i_stage]);
+    if (has_contact) {
+      s.sigma_1_contact.push_back(row[i_c1]);
+      s.sigma_3_contact.push_back(row[i_c3]);
+    }
   }
   if (s.size() < 3)
     throw InputError(file, "p", "need at least 3 rows with p > 0 (compression positive), got " + std::to_string(s.size()));
@@ -413,6 +420,18 @@ ShearSummary summarize_shear(const Series& s, double hw) {
   m.phi_peak_deg = mobilized_friction_deg(s1[ipk], s3[ipk]);
   m.eps_1_peak = s.eps_1[ipk] - s.eps_1.front();  // from the start of the series (of shearing)
   m.q_over_p_peak = 2 * (s1[ipk] - s3[ipk]) / (s1[ipk] + s3[ipk]);
+  if (s.sigma_1_contact.size() == s.size() && s.sigma_3_contact.size() == s.size()) {
+    // the same peak of the same running mean, of the contact (Love-Weber) stresses
+    const std::vector<double> c1 = hw > 0 ? running_mean(s.eps_1, s.sigma_1_contact, hw) : s.sigma_1_contact;
+    const std::vector<double> c3 = hw > 0 ? running_mean(s.eps_1, s.sigma_3_contact, hw) : s.sigma_3_contact;
+    std::size_t ic = 0;
+    for (std::size_t i = 0; i < s.size(); ++i)
+      if (c3[i] > 0 && (c3[ic] <= 0 || c1[i] / c3[i] > c1[ic] / c3[ic])) ic = i;
+    if (c3[ic] > 0) {
+      m.R_peak_contact = c1[ic] / c3[ic];
+      m.eps_1_peak_contact = s.eps_1[ic] - s.eps_1.front();
+    }
+  }
   const double e1_0 = s.eps_1.front(), e1_end = s.eps_1.back() - e1_0;
   double R = 0, qp = 0;
   std::size_t k = 0;

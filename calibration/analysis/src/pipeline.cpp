@@ -890,18 +890,24 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   fits["stress_dilatancy"] = sd;
 
   // ---- peak and critical state; Cam-clay ---------------------------------------
-  double M = 0, phi_peak = 0, R_peak = 0;
+  double M = 0, phi_peak = 0, R_peak = 0, R_peak_contact = 0;
+  bool all_contact = !summaries.empty();  // every run has the contact-stress peak
   {
+    // R_peak_contact: the same running-mean peak of the Love-Weber stresses (0: no such columns)
     CsvTable t({"p", "R_peak", "phi_peak_deg", "eps_1_peak", "q_over_p_peak", "R_end", "phi_end_deg", "q_over_p_end",
-                "phi_zero_dilatancy_deg", "dilates"});
+                "phi_zero_dilatancy_deg", "dilates", "R_peak_contact", "eps_1_peak_contact"});
     for (const auto& s : summaries) {
       t.add_row({s.p, s.R_peak, s.phi_peak_deg, s.eps_1_peak, s.q_over_p_peak, s.R_end, s.phi_end_deg, s.q_over_p_end,
-                 s.phi_zero_dilatancy_deg, s.dilates ? 1.0 : 0.0});
+                 s.phi_zero_dilatancy_deg, s.dilates ? 1.0 : 0.0, s.R_peak_contact, s.eps_1_peak_contact});
       M += s.q_over_p_end / summaries.size();
       phi_peak += s.phi_peak_deg / summaries.size();
       R_peak += s.R_peak / summaries.size();
-      fits["shear"].push_back({{"p", s.p}, {"R_peak", s.R_peak}, {"phi_peak_deg", s.phi_peak_deg},
-                               {"R_end", s.R_end}, {"q_over_p_end", s.q_over_p_end}, {"dilates", s.dilates}});
+      R_peak_contact += s.R_peak_contact / summaries.size();
+      all_contact = all_contact && s.R_peak_contact > 0;
+      json row = {{"p", s.p}, {"R_peak", s.R_peak}, {"phi_peak_deg", s.phi_peak_deg},
+                  {"R_end", s.R_end}, {"q_over_p_end", s.q_over_p_end}, {"dilates", s.dilates}};
+      if (s.R_peak_contact > 0) row["R_peak_contact"] = s.R_peak_contact;
+      fits["shear"].push_back(row);
     }
     write(t, "shear_summary.csv");
   }
@@ -919,6 +925,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   fits["ncl"]["kappa_unloading"] = kappa_mcc;
   fits["peak"] = {{"R_peak", R_peak}, {"phi_peak_deg", phi_peak}, {"M_6sin_over_3minus_sin", M_paper_form},
                   {"M_critical_plane_2d", M}, {"paper_R_peak", 2.2}, {"paper_phi_deg", 22.0}, {"paper_M", kPaperM}};
+  if (all_contact) fits["peak"]["R_peak_contact"] = R_peak_contact;
 
   // ---- Figs. 6-9: hydrostatic state and peak of the run closest to 50 kPa -------
   {
@@ -1156,7 +1163,10 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     };
     std::ostringstream md;
     md << "| quantity | paper | ours | note |\n|---|---|---|---|\n";
-    md << "| peak σ1/σ3 (R_peak) | 2.2 | " << f3(R_peak) << " | mean over " << summaries.size() << " constant-p run(s) |\n";
+    md << "| peak σ1/σ3 (R_peak) | 2.2 | " << f3(R_peak) << " | wall stresses; mean over " << summaries.size() << " constant-p run(s) |\n";
+    if (all_contact)
+      md << "| peak σ1/σ3 of the contact (Love–Weber) stress | – | " << f3(R_peak_contact)
+         << " | same running mean and runs; the walls' σ3 mirrors σ1's stick-slip under held p |\n";
     md << "| peak friction φ (deg) | 22 | " << f3(phi_peak) << " | sin φ = (R−1)/(R+1) |\n";
     md << "| M = 6 sin φ/(3 − sin φ) | 0.856 | " << f3(M_paper_form) << " | from the peak φ, as in the paper |\n";
     md << "| M at the end of shearing (plane_2d q/p) | – | " << f3(M) << " | Cam-clay M of the file |\n";

@@ -23,6 +23,9 @@ struct Series {
   /// The DEM `stage` column (docs/csv_schema.md) when the table has one, else empty:
   /// unload_branches starts a branch at the last row of a stage.
   std::vector<double> stage;
+  /// sigma_1_contact, sigma_3_contact (the Love-Weber stress of the contact forces, DEM
+  /// columns of docs/csv_schema.md) when the table has both, else empty.
+  std::vector<double> sigma_1_contact, sigma_3_contact;
   std::size_t dropped = 0;  ///< rows with p <= 0 (loose gas before jamming) left out
   std::size_t size() const { return t.size(); }
 };
@@ -163,6 +166,11 @@ struct ShearSummary {
   double R_peak = 0, phi_peak_deg = 0, eps_1_peak = 0, q_over_p_peak = 0;
   double R_end = 0, phi_end_deg = 0, q_over_p_end = 0;  ///< mean over the last 10 % of eps_1
   double phi_zero_dilatancy_deg = 0;  ///< phi_mo where d eps_v / d eps_1 changes sign (0 if never)
+  /// The peak of the same running mean of the contact (Love-Weber) stresses, and its eps_1 from
+  /// the start of the series; 0 when the series has no contact columns. The wall peak (R_peak)
+  /// is the paper's macroscopic figure; with the wall sigma_3 mirroring sigma_1's stick-slip
+  /// (held p) it reads higher than the contact stress (docs/dem.md, session 10).
+  double R_peak_contact = 0, eps_1_peak_contact = 0;
   bool dilates = false;
   double eps_v_min = 0;
 };
