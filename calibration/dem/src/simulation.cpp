@@ -87,10 +87,11 @@ struct alignas(64) WaitFlag {
 };
 }  // namespace
 
-/// Threads 1..T-1 wait for a task between steps; run() hands them a function, runs share 0
-/// on the calling thread and returns when every share is done. barrier() is a
-/// sense-reversing barrier over the T threads inside run(). Every flag sits on its own
-/// cache line. What the flags cost on this VM: docs/dem_speed.md.
+/// Threads 1..T-1 wait for a task between steps. run_step() runs one step of the DEM as
+/// claimable tasks (below); run() hands every thread one function and returns when all are
+/// done, with barrier() a sense-reversing barrier over the T threads inside run() - used
+/// only by the profiling schedules (Simulation::step_shares_scheduled). Every flag sits on
+/// its own cache line. What the flags cost on this VM: docs/dem_speed.md.
 class ThreadTeam {
  public:
   explicit ThreadTeam(int threads)
@@ -140,18 +141,6 @@ class ThreadTeam {
     }
     gen_.await([gen](std::uint32_t v) { return v != gen; }, spins_);
   }
-  // Force shares claimed at run time (Simulation::force_claimed): a ticket counter reset
-  // before every task. claim(k) takes up to k of the `total` tickets and returns the first
-  // ticket number and how many it got (0: none left). Thread 0 maps its tickets to shares
-  // from the first up, thread 1 of a 2-thread team to shares from the last down: they meet
-  // where the faster has done more. The tickets only say how many shares are taken; the
-  // shares themselves are disjoint because no more than `total` tickets exist.
-  void reset_claims() { claims_.store(0, std::memory_order_relaxed); }
-  std::pair<int, int> claim(int k, int total) {
-    const int c = claims_.fetch_add(k, std::memory_order_relaxed);
-    return {c, std::max(0, std::min(k, total - c))};
-  }
-
   // ---- session 10: the step as claimable tasks (Simulation::step_one_region) ----------
   // A step has two phases of `total` tasks each (integrate share q; force pass of share q),
   // taken through tickets by whichever team thread is there, and one transition between them
@@ -430,7 +419,6 @@ class ThreadTeam {
   std::atomic<bool> stop_{false};
   WaitFlag epoch_, done_, gen_;
   alignas(64) std::atomic<int> arrived_{0};
-  alignas(64) std::atomic<int> claims_{0};
   // run_step: the task kind of the epoch, the two ticket words, the completed tasks of each
   // phase, the phase (serial * 4 + 0 integrating, 1 force passes, 2 done), the step's code
   alignas(64) std::atomic<std::uint64_t> task_{0};
@@ -1595,54 +1583,17 @@ void Simulation::force_share(std::size_t s) {
 }
 
 template <bool Diag, bool Implicit>
-void Simulation::force_claimed(int t) {
-  // The force pass of thread t (inside a team task; the team's claim counter was reset
-  // before the task): claim shares until none is left and compute them. Chunks shrink as
-  // the shares run out (a quarter of what is left per thread, at least one), so few claims
-  // are made and the threads meet within a share. Two threads: thread 0 takes shares from
-  // the first up, thread 1 from the last down (each keeps its shares from step to step
-  // while the speeds stay); more threads: ascending tickets.
-  const int S = shares_, T = threads_;
-  ThreadTeam& tm = *team_.team;
-  int seen = 0, lo = 0, hi = S;
-  auto compute = [&](int q) {
-    const std::size_t uq = static_cast<std::size_t>(q);
-    force_share<Diag, Implicit>(uq);
-    count_share_run(t, uq);
-  };
-  if (assignment_ != ShareAssignment::claimed) {  // diagnostics: a fixed assignment, no claims
-    for (int q = 0; q < S; ++q)
-      if (fixed_share_owner(q) == t) compute(q);
-    seen = S;
-  }
-  while (seen < S) {
-    const int want = std::max(1, (S - seen) / (2 * T));
-    const auto [ticket, got] = tm.claim(want, S);
-    if (got == 0) break;
-    seen = ticket + got;
-    int first = ticket;
-    if (T == 2) {
-      if (t == 0) { first = lo; lo += got; }
-      else { hi -= got; first = hi; }
-    }
-    for (int q = first; q < first + got; ++q) compute(q);
-  }
-}
-
-template <bool Diag, bool Implicit>
 void Simulation::compute_forces() {
+  // The force pass outside a step: the 1-thread step, and the forces of the initial state
+  // (init) on any thread count. The shares in order on the calling thread (one share: the
+  // single-range pass); a share's arithmetic does not depend on the thread that runs it, so
+  // this gives the multi-thread step's numbers too. (Until session 11 the initial pass of a
+  // multi-thread run was claimed by the team through a second claim protocol of its own,
+  // force_claimed, kept only for this one pass.)
   forces_start<Diag>();
-  if (shares_ == 1 || threads_ == 1) {
-    // one thread: the shares in order (one share: the single-range pass)
-    for (std::size_t q = 0; q < static_cast<std::size_t>(shares_); ++q) {
-      force_share<Diag, Implicit>(q);
-      count_share_run(0, q);
-    }
-  } else {
-    ThreadTeam& tm = team();
-    tm.reset_claims();
-    auto rows = [this](int t) { force_claimed<Diag, Implicit>(t); };
-    tm.run(rows);
+  for (std::size_t q = 0; q < static_cast<std::size_t>(shares_); ++q) {
+    force_share<Diag, Implicit>(q);
+    count_share_run(0, q);
   }
   forces_finish<Diag, Implicit>();
 }
@@ -1924,16 +1875,11 @@ void Simulation::integrate_finish(const CellMap& cm, double dmax2) {
 }
 
 void Simulation::integrate() {
+  // The integration of the 1-thread step (step(); more threads integrate inside
+  // step_one_region or, profiling, step_shares_scheduled): the shares in order.
   const CellMap cm = integrate_plan();
   double dmax2 = 0;
-  if (threads_ > 1 && shares_ > 1) {
-    size_thread_maxima();
-    auto rows = [&](int t) { dmax_part_[static_cast<std::size_t>(t)].v = integrate_owned(t, cm); };
-    team().run(rows);
-    for (const ThreadDouble& d : dmax_part_) dmax2 = std::max(dmax2, d.v);
-  } else {
-    for (std::size_t q = 0; q < static_cast<std::size_t>(shares_); ++q) dmax2 = std::max(dmax2, integrate_share(q, cm));
-  }
+  for (std::size_t q = 0; q < static_cast<std::size_t>(shares_); ++q) dmax2 = std::max(dmax2, integrate_share(q, cm));
   integrate_finish(cm, dmax2);
 }
 

@@ -293,7 +293,7 @@ class Simulation {
   void set_share_schedule(ShareSchedule s) { schedule_ = s; }
   /// Diagnostics (threads > 1, S > 1; microplast-dem-bench --assignment; docs/dem_speed.md,
   /// session 8): which thread computes which force share in step().
-  ///  claimed            : (default) claimed at run time from both ends (force_claimed)
+  ///  claimed            : (default) claimed at run time from both ends (ThreadTeam::run_step)
   ///  static_blocks      : share q on thread q * T / S, no claims (contiguous blocks: on 2
   ///                       threads one or, periodic, two borders between the threads)
   ///  static_interleaved : share q on thread q % T, no claims (every share border is a
@@ -341,8 +341,6 @@ class Simulation {
   void forces_start();
   template <bool Diag, bool Implicit>
   void force_share(std::size_t s);
-  template <bool Diag, bool Implicit>
-  void force_claimed(int t);
   template <bool Diag, bool Implicit>
   void forces_finish();
   template <bool Diag, bool Implicit>
