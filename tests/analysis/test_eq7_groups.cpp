@@ -121,6 +121,29 @@ TEST(Eq7Groups, RunsWithStartListsOfDifferentLengthGetOneNStartEach) {
   fs::remove_all(dir);
 }
 
+namespace {
+// The '# seed:' comment of each named series of the campaign, as microplast-dem writes it.
+void set_seed_comments(const fs::path& dir, std::initializer_list<std::pair<const char*, const char*>> seeds) {
+  for (const auto& [file, seed] : seeds) {
+    auto t = microplast::CsvTable::read(dir / "in" / file);
+    t.set_comment("seed", seed);
+    t.write(dir / "in" / file);
+  }
+}
+// Reads the manifest, lets `edit` change it, writes it back.
+template <class Edit>
+void edit_manifest(const fs::path& manifest, Edit&& edit) {
+  nlohmann::json m;
+  {
+    std::ifstream in(manifest);
+    m = nlohmann::json::parse(in);
+  }
+  edit(m);
+  std::ofstream out(manifest);
+  out << m.dump(1) << "\n";
+}
+}  // namespace
+
 TEST(ManifestSeed, EachIsotropicRunCarriesItsOwnSeedCheckedAgainstItsSeries) {
   SyntheticCampaign spec;
   PipelineOptions o = campaign_with(
@@ -128,24 +151,11 @@ TEST(ManifestSeed, EachIsotropicRunCarriesItsOwnSeedCheckedAgainstItsSeries) {
       nlohmann::json::array({{{"series", "iso_from_20kPa.csv"}, {"seed", 4}}, {{"series", "iso_from_50kPa.csv"}}}), spec);
   const fs::path dir = o.manifest.parent_path().parent_path();
   // the runs' own record of their seeds, as microplast-dem writes it
-  for (const auto& [file, seed] : {std::pair{"iso_from_20kPa.csv", "4"}, std::pair{"iso_from_50kPa.csv", "7"}}) {
-    auto t = microplast::CsvTable::read(dir / "in" / file);
-    t.set_comment("seed", seed);
-    t.write(dir / "in" / file);
-  }
+  set_seed_comments(dir, {{"iso_from_20kPa.csv", "4"}, {"iso_from_50kPa.csv", "7"}});
   const PipelineResult r = run_calibration(o);
   EXPECT_EQ(r.calibration.fits["eq7"]["isotropic_seeds"], nlohmann::json::array({4, 7}));
   // a manifest seed that is not the run's
-  nlohmann::json m;
-  {
-    std::ifstream in(o.manifest);
-    m = nlohmann::json::parse(in);
-  }
-  m["isotropic"][1]["seed"] = 5;
-  {
-    std::ofstream out(o.manifest);
-    out << m.dump(1) << "\n";
-  }
+  edit_manifest(o.manifest, [](nlohmann::json& m) { m["isotropic"][1]["seed"] = 5; });
   try {
     run_calibration(o);
     ADD_FAILURE() << "seed 5 for a seed-7 series was accepted";
@@ -161,24 +171,11 @@ TEST(ManifestSeed, RunReadFromAPackingHasNoSeedToCheckAndTakesTheManifestsUnchec
       "mp_manifest_seed_packing",
       nlohmann::json::array({{{"series", "iso_from_20kPa.csv"}, {"seed", 4}}, {{"series", "iso_from_50kPa.csv"}}}), spec);
   const fs::path dir = o.manifest.parent_path().parent_path();
-  for (const auto& [file, seed] : {std::pair{"iso_from_20kPa.csv", "packing:pk.txt"}, std::pair{"iso_from_50kPa.csv", "7"}}) {
-    auto t = microplast::CsvTable::read(dir / "in" / file);
-    t.set_comment("seed", seed);
-    t.write(dir / "in" / file);
-  }
+  set_seed_comments(dir, {{"iso_from_20kPa.csv", "packing:pk.txt"}, {"iso_from_50kPa.csv", "7"}});
   const PipelineResult r = run_calibration(o);
   EXPECT_EQ(r.calibration.fits["eq7"]["isotropic_seeds"], nlohmann::json::array({4, 7}));
   // no manifest seed for the packing run: its seed is unknown
-  nlohmann::json m;
-  {
-    std::ifstream in(o.manifest);
-    m = nlohmann::json::parse(in);
-  }
-  m["isotropic"][0].erase("seed");
-  {
-    std::ofstream out(o.manifest);
-    out << m.dump(1) << "\n";
-  }
+  edit_manifest(o.manifest, [](nlohmann::json& m) { m["isotropic"][0].erase("seed"); });
   const PipelineResult r2 = run_calibration(o);
   EXPECT_FALSE(r2.calibration.fits["eq7"].contains("isotropic_seeds")) << r2.calibration.fits["eq7"].dump();
   fs::remove_all(dir);
