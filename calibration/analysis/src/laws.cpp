@@ -404,32 +404,43 @@ std::vector<double> running_mean(const std::vector<double>& x, const std::vector
   return out;
 }
 
+namespace {
+// sigma_1, sigma_3 as running means over +-hw of eps_1 (hw 0: the rows themselves), and the
+// first row of their largest ratio among those with sigma_3 > 0: the peak of summarize_shear,
+// of the wall and of the contact stresses alike
+struct RatioPeak {
+  std::vector<double> s1, s3;
+  std::size_t i = 0;
+};
+RatioPeak ratio_peak(const std::vector<double>& eps_1, const std::vector<double>& sigma_1,
+                     const std::vector<double>& sigma_3, double hw) {
+  RatioPeak r{hw > 0 ? running_mean(eps_1, sigma_1, hw) : sigma_1, hw > 0 ? running_mean(eps_1, sigma_3, hw) : sigma_3};
+  for (std::size_t i = 0; i < r.s1.size(); ++i)
+    if (r.s3[i] > 0 && (r.s3[r.i] <= 0 || r.s1[i] / r.s3[i] > r.s1[r.i] / r.s3[r.i])) r.i = i;
+  return r;
+}
+}  // namespace
+
 ShearSummary summarize_shear(const Series& s, double hw) {
   ShearSummary m;
   m.file = s.file;
   double psum = 0;
-  const std::vector<double> s1 = hw > 0 ? running_mean(s.eps_1, s.sigma_1, hw) : s.sigma_1;
-  const std::vector<double> s3 = hw > 0 ? running_mean(s.eps_1, s.sigma_3, hw) : s.sigma_3;
-  std::size_t ipk = 0;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    psum += s.p[i];
-    if (s3[i] > 0 && (s3[ipk] <= 0 || s1[i] / s3[i] > s1[ipk] / s3[ipk])) ipk = i;
-  }
+  for (std::size_t i = 0; i < s.size(); ++i) psum += s.p[i];
   m.p = psum / s.size();
+  const RatioPeak walls = ratio_peak(s.eps_1, s.sigma_1, s.sigma_3, hw);
+  const std::vector<double>& s1 = walls.s1;
+  const std::vector<double>& s3 = walls.s3;
+  const std::size_t ipk = walls.i;
   m.R_peak = s1[ipk] / s3[ipk];
   m.phi_peak_deg = mobilized_friction_deg(s1[ipk], s3[ipk]);
   m.eps_1_peak = s.eps_1[ipk] - s.eps_1.front();  // from the start of the series (of shearing)
   m.q_over_p_peak = 2 * (s1[ipk] - s3[ipk]) / (s1[ipk] + s3[ipk]);
   if (s.sigma_1_contact.size() == s.size() && s.sigma_3_contact.size() == s.size()) {
     // the same peak of the same running mean, of the contact (Love-Weber) stresses
-    const std::vector<double> c1 = hw > 0 ? running_mean(s.eps_1, s.sigma_1_contact, hw) : s.sigma_1_contact;
-    const std::vector<double> c3 = hw > 0 ? running_mean(s.eps_1, s.sigma_3_contact, hw) : s.sigma_3_contact;
-    std::size_t ic = 0;
-    for (std::size_t i = 0; i < s.size(); ++i)
-      if (c3[i] > 0 && (c3[ic] <= 0 || c1[i] / c3[i] > c1[ic] / c3[ic])) ic = i;
-    if (c3[ic] > 0) {
-      m.R_peak_contact = c1[ic] / c3[ic];
-      m.eps_1_peak_contact = s.eps_1[ic] - s.eps_1.front();
+    const RatioPeak c = ratio_peak(s.eps_1, s.sigma_1_contact, s.sigma_3_contact, hw);
+    if (c.s3[c.i] > 0) {
+      m.R_peak_contact = c.s1[c.i] / c.s3[c.i];
+      m.eps_1_peak_contact = s.eps_1[c.i] - s.eps_1.front();
     }
   }
   const double e1_0 = s.eps_1.front(), e1_end = s.eps_1.back() - e1_0;
