@@ -483,8 +483,13 @@ std::size_t cpus_in_mask() {
 // affinity mask is restored when the last pinned team on it ends, in whatever order the
 // teams of copied Simulations end (expected: 1 CPU while one lives, the count before after).
 // With MICROPLAST_DEM_SPIN=0 every wait that is not already over sleeps at once: expected
-// sleeps > 0 (the worker waits for the next step's release every step). Bad values are
-// refused with an InputError naming the variable.
+// sleeps > 0 - at the latest when the idle worker waits for a step that does not come, so
+// the count is polled for up to 5 s after the steps. (Since session 10 a worker the
+// scheduler keeps off the CPU leaves its tasks to the calling thread, so on a loaded machine
+// the 40 steps themselves may pass without any wait; until session 11 the initial force
+// pass, a team task that the calling thread always waited for, hid this. Fresh-clone
+// ./test.sh, 04:37: 0 sleeps right after the steps.) Bad values are refused with an
+// InputError naming the variable.
 TEST(DemSpeedPaths, PinnedAndSpinOptionsChangeNoNumber) {
   const std::size_t mask_before = cpus_in_mask();
   const Simulation ref = sheared(ForceKernel::automatic, Boundary::periodic, false, 2, 40, 2e-7, best_kernel_isa());
@@ -514,6 +519,7 @@ TEST(DemSpeedPaths, PinnedAndSpinOptionsChangeNoNumber) {
     ScopedEnv spin("MICROPLAST_DEM_SPIN", "0");
     const Simulation got = sheared(ForceKernel::automatic, Boundary::periodic, false, 2, 40, 2e-7, best_kernel_isa());
     EXPECT_EQ(got.team_spin_rounds(), 0);
+    for (int k = 0; k < 5000 && got.team_sleeps() == 0; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(1));
     EXPECT_GT(got.team_sleeps(), 0);
     EXPECT_EQ(state_differences(ref, got), 0u);
   }
