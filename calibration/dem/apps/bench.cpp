@@ -86,6 +86,50 @@ std::uint64_t state_checksum(const Simulation& sim) {
     }
   return h;
 }
+// Per-share times of the claimed 2+-thread step (--profile; session 12, docs/dem_speed.md):
+// for every share, the mean microseconds per run of its integration and force pass on each
+// thread, and how often that thread ran it. Then per thread the "border excess": its time
+// on all shares minus runs x its typical share time (the lower quartile of the mean times of
+// the shares it ran in at least half the steps), per step - what the shares next to the
+// other thread's (and the shares it took over) cost beyond an interior share. The lower
+// quartile, not the median: up to half a thread's shares can sit at a border when it has few.
+void print_share_profile(const Simulation::PhaseTimes& ph, double steps) {
+  const std::size_t T = ph.share_forces.size();
+  if (T == 0 || steps <= 0) return;
+  const std::size_t S = ph.share_forces[0].size();
+  auto mean_us = [](double sec, std::int64_t runs) { return runs > 0 ? sec / static_cast<double>(runs) * 1e6 : 0.0; };
+  for (std::size_t q = 0; q < S; ++q) {
+    std::printf("profile_share %zu", q);
+    for (std::size_t t = 0; t < T; ++t)
+      std::printf(" t%zu integrate_us=%.3f runs=%lld forces_us=%.3f runs=%lld", t,
+                  mean_us(ph.share_integrate[t][q], ph.share_integrate_runs[t][q]),
+                  static_cast<long long>(ph.share_integrate_runs[t][q]), mean_us(ph.share_forces[t][q], ph.share_force_runs[t][q]),
+                  static_cast<long long>(ph.share_force_runs[t][q]));
+    std::printf("\n");
+  }
+  auto excess = [&](const std::vector<double>& sec, const std::vector<std::int64_t>& runs, double& typical) {
+    std::vector<double> means;
+    double total = 0;
+    for (std::size_t q = 0; q < S; ++q) {
+      total += sec[q];
+      if (static_cast<double>(runs[q]) >= 0.5 * steps) means.push_back(sec[q] / static_cast<double>(runs[q]));
+    }
+    if (means.empty()) { typical = 0; return 0.0; }
+    std::sort(means.begin(), means.end());
+    typical = means[means.size() / 4];
+    double ex = total;
+    for (std::size_t q = 0; q < S; ++q) ex -= static_cast<double>(runs[q]) * typical;
+    return ex / steps * 1e6;
+  };
+  for (std::size_t t = 0; t < T; ++t) {
+    double ti = 0, tf = 0;
+    const double ei = excess(ph.share_integrate[t], ph.share_integrate_runs[t], ti);
+    const double ef = excess(ph.share_forces[t], ph.share_force_runs[t], tf);
+    std::printf("profile_border_excess thread %zu integrate_us_per_step=%.3f forces_us_per_step=%.3f "
+                "(typical share: integrate %.3f us, forces %.3f us)\n", t, ei, ef, ti * 1e6, tf * 1e6);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -348,6 +392,7 @@ int main(int argc, char** argv) {
                       sh.first_disk, sh.disks, sh.entries, sh.foreign_disks, sh.foreign_entries, sh.buffer_span);
         std::printf("profile_region_overhead=%.3f (region minus the busiest thread: waits, fork/join, rebuilds)\n",
                     (ph.region - busy_max) * 1e9 / ps);
+        print_share_profile(ph, static_cast<double>(steps));
       }
     }
     std::printf("ns_per_particle_step=%.4f\n", ns / (static_cast<double>(steps) * static_cast<double>(sim.size())));

@@ -256,6 +256,38 @@ class ThreadTeam {
         return {static_cast<int>(top ? total - hi - got : lo), static_cast<int>(got)};
     }
   }
+  // Session 12: before thread t takes an integration task of the other thread's range (2
+  // threads), it lets the other finish its own range while that thread is at work in it.
+  // A stolen integration moves the share's disk data (~15 arrays, ~700 lines of a 366-disk
+  // share) to the stealing core and, for the force pass that follows on its owner, back:
+  // per-share times (microplast-dem-bench --profile) showed thread 0 integrating thread 1's
+  // last share in 82 % of the steps, at 3.5-4 us against 0.7-1.3 us for that share's
+  // owner, and the owner's force pass of it 3.5 us slower. Waiting here costs at most the
+  // rest of one integration task (0.7-5 us). "At work": the other has claimed a task of its
+  // range in this step; a thread that has not (descheduled, asleep) is not waited for, and
+  // one that makes no claim for kIntegrationHoldRounds pause rounds (~10 us on this VM,
+  // twice the longest integration task) is given up on - so a thread the scheduler takes
+  // off its core mid-range still leaves its tasks to the other (session 10's rule).
+  // Which thread integrates a share changes no number.
+  static constexpr int kIntegrationHoldRounds = 512;
+  void hold_off_integration(const std::atomic<std::uint64_t>& other, int t, std::uint32_t s) const {
+    const unsigned first = t == 1 ? 0u : split_;  // the other's range starts there (run_step)
+    std::uint64_t seen = other.load(std::memory_order_acquire);
+    for (int idle = 0; idle < kIntegrationHoldRounds;) {
+      if ((seen >> 33) != (s & 0x7fffffffu)) return;  // the step is over
+      const unsigned total = static_cast<unsigned>(seen >> 22) & 0x7ffu, lo = static_cast<unsigned>(seen >> 11) & 0x7ffu,
+                     hi = static_cast<unsigned>(seen) & 0x7ffu;
+      if (lo == first || lo + hi >= total) return;  // not arrived, or nothing left to take
+      cpu_relax();
+      const std::uint64_t now = other.load(std::memory_order_acquire);
+      if (now != seen) {
+        seen = now;
+        idle = 0;
+      } else {
+        ++idle;
+      }
+    }
+  }
   // The tasks of one phase thread t takes (kind: kIntegrate or kForces); how many. 2 threads:
   // its own range one at a time, then the other's from the far end (run_step); more threads:
   // one word, ascending, chunks shrinking as the tasks run out.
@@ -271,6 +303,7 @@ class ThreadTeam {
       for (int r = 0; r < 2; ++r)
         for (;;) {
           const bool top = integrating ? r == 1 : t == 1;
+          if (integrating && r == 1) hold_off_integration(w[1 - t].v, t, s);
           const Claim c = claim_tasks(w[r == 0 ? t : 1 - t].v, s, top, 1);
           if (c.count == 0) break;
           step_fn_(step_ctx_, t, kind, c.first, c.count);
@@ -967,7 +1000,12 @@ void Simulation::fill_scratch_ranges() {
   // force pass adds through one index, without the test and branch per contact of
   // sessions 7-8 (same additions in the same order into the same zero-started slots: the
   // same results).
+  // (session 12: the first run starts at the first line boundary after the n disks, and the
+  // arrays start on a line (LineVector): until then the tail of one array - share S-1's last
+  // slots - and the first disks of share 0 in the next could share a line, and a run's first
+  // line could hold the last disks of share S-1; no number depends on where a slot lives)
   buffer_off_.assign(T + 1, 0);
+  buffer_off_[0] = (x_.size() + 7) / 8 * 8 - x_.size();
   for (std::size_t t = 0; t < T; ++t)
     buffer_off_[t + 1] = buffer_off_[t] + (slot_off_[t + 1] - slot_off_[t] + 7) / 8 * 8;
   resize_force_arrays(buffer_off_[T]);
@@ -1002,7 +1040,7 @@ void Simulation::resize_force_arrays(std::size_t slots) {
     v->resize(stride, 0.0);
   }
   if (stride != old || pd_.size() != 3 * stride) {
-    std::vector<double> pd(3 * stride, 0.0);
+    LineVector<double> pd(3 * stride, 0.0);
     for (std::size_t a = 0; a < 3; ++a)
       for (std::size_t i = 0; i < n; ++i) pd[a * stride + i] = pd_[a * old + i];
     pd_.swap(pd);
@@ -1923,6 +1961,16 @@ void Simulation::step_one_region() {
     phase_times_.thread_forces.resize(static_cast<std::size_t>(threads_), 0.0);
     phase_times_.thread_wait.resize(static_cast<std::size_t>(threads_), 0.0);
     prof_thread_.assign(static_cast<std::size_t>(threads_), ProfileSeconds{});
+    // (per thread, one heap block each, written only by that thread; the per-share times
+    // are taken per share inside step_task)
+    auto size_rows = [&](auto& rows) {
+      rows.resize(static_cast<std::size_t>(threads_));
+      for (auto& r : rows) r.resize(S, 0);
+    };
+    size_rows(phase_times_.share_integrate);
+    size_rows(phase_times_.share_forces);
+    size_rows(phase_times_.share_integrate_runs);
+    size_rows(phase_times_.share_force_runs);
   }
   ThreadTeam& tm = team();
   ThreadTeam::StepFn fn = +[](void* sim, int t, int kind, int first, int count) {
@@ -1957,11 +2005,19 @@ int Simulation::step_task(int t, int kind, int first, int count) {
   const clock::time_point t0 = prof ? clock::now() : clock::time_point{};
   int done = count;
   const int S = shares_;
+  // profiling: the time of each share of the task, on thread t's own row
+  auto share_done = [&](std::size_t q, bool forces, clock::time_point since) {
+    const double sec = std::chrono::duration<double>(clock::now() - since).count();
+    (forces ? phase_times_.share_forces : phase_times_.share_integrate)[ut][q] += sec;
+    ++(forces ? phase_times_.share_force_runs : phase_times_.share_integrate_runs)[ut][q];
+  };
   switch (kind) {
     case ThreadTeam::kIntegrate:
       for (int q = first; q < first + count; ++q) {
         const std::size_t uq = static_cast<std::size_t>(q);
+        const clock::time_point a = prof ? clock::now() : clock::time_point{};
         dmax_share_[uq] = integrate_share(uq, step_cm_);
+        if (prof) share_done(uq, false, a);
       }
       break;
     case ThreadTeam::kIntegrateFixed:
@@ -1992,7 +2048,9 @@ int Simulation::step_task(int t, int kind, int first, int count) {
     case ThreadTeam::kForces:
       for (int q = first; q < first + count; ++q) {
         const std::size_t uq = static_cast<std::size_t>(q);
+        const clock::time_point a = prof ? clock::now() : clock::time_point{};
         force_share<Diag, Implicit>(uq);
+        if (prof) share_done(uq, true, a);
         count_share_run(t, uq);
       }
       break;
@@ -2277,17 +2335,17 @@ void get(std::istream& in, T& v) {
   if (!in) throw std::runtime_error("checkpoint: truncated file");
 }
 // the first n entries of v: their count, then the entries
-template <class T>
-void put_prefix(std::ostream& o, const std::vector<T>& v, std::size_t n) {
+template <class T, class A>
+void put_prefix(std::ostream& o, const std::vector<T, A>& v, std::size_t n) {
   put(o, static_cast<std::uint64_t>(n));
   o.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
 }
-template <class T>
-void put_vec(std::ostream& o, const std::vector<T>& v) {
+template <class T, class A>
+void put_vec(std::ostream& o, const std::vector<T, A>& v) {
   put_prefix(o, v, v.size());
 }
-template <class T>
-void get_vec(std::istream& in, std::vector<T>& v) {
+template <class T, class A>
+void get_vec(std::istream& in, std::vector<T, A>& v) {
   std::uint64_t n = 0;
   get(in, n);
   if (n > (1ull << 32)) throw std::runtime_error("checkpoint: corrupt vector size");

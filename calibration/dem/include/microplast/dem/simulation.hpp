@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <iosfwd>
 #include <memory>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,25 @@
 #endif
 
 namespace microplast::dem {
+
+/// Storage that starts on a 64-byte cache line, so that index multiples of 8 doubles are
+/// line boundaries (Simulation's force arrays: a share's buffer run never shares a line with
+/// another share's run or with another array; session 12, docs/dem_speed.md).
+template <class T>
+struct CacheLineAllocator {
+  using value_type = T;
+  static constexpr std::align_val_t alignment{64};
+  CacheLineAllocator() = default;
+  template <class U>
+  CacheLineAllocator(const CacheLineAllocator<U>&) noexcept {}
+  T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), alignment)); }
+  void deallocate(T* p, std::size_t) noexcept { ::operator delete(p, alignment); }
+  template <class U>
+  bool operator==(const CacheLineAllocator<U>&) const noexcept { return true; }
+};
+template <class T>
+using LineVector = std::vector<T, CacheLineAllocator<T>>;
+
 
 enum class Boundary { walls, periodic };
 const char* to_string(Boundary b);
@@ -267,6 +287,11 @@ class Simulation {
     double integrate = 0, rebuild = 0, forces = 0;
     double region = 0, serial = 0;
     std::vector<double> thread_integrate, thread_forces, thread_wait;
+    /// [thread][share] (threads > 1, the claimed step): seconds thread t spent integrating /
+    /// computing the forces of share q, and how many times it did (session 12: what a share
+    /// at a border between the threads costs against the thread's other shares)
+    std::vector<std::vector<double>> share_integrate, share_forces;
+    std::vector<std::vector<std::int64_t>> share_integrate_runs, share_force_runs;
     std::int64_t steps = 0;
   };
   /// Force shares (set_force_shares) each thread has computed since init() or load(), and
@@ -430,7 +455,7 @@ class Simulation {
   // force, torque, implicit damping sums: fx_, fy_, tq_, pr_ of force_stride_ entries and pd_
   // of three sections of it (pxx, pyy, pxy): the disks, then (shares_ > 1) the compact
   // buffer slots of the shares (fill_scratch_ranges)
-  std::vector<double> fx_, fy_, tq_, pd_, pr_;
+  LineVector<double> fx_, fy_, tq_, pd_, pr_;
   std::size_t force_stride_ = 0;
   std::vector<std::int32_t> id_;
   std::vector<std::int32_t> ncontact_;          // diagnostics only
