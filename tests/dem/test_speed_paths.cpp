@@ -737,3 +737,67 @@ TEST(DemSpeedPaths, WorkerHeldBackForManyStepsLeavesItsTasksToTheOtherThreadBitF
     }
   EXPECT_EQ(compared, 4);
 }
+
+// Session 12 (microplast-dem-bench --profile's per-share lines): the profile's per-share
+// counts conserve the step's tasks. Every share is integrated once and its force pass is
+// computed once per step, by one thread or the other: expected, for every share q,
+// sum over the threads of runs[t][q] == steps exactly, for both phases. The per-share times
+// lie inside the per-thread task times (sum over q of thread t's share seconds <= its
+// thread_forces / thread_integrate, which time whole tasks around them). With the worker
+// held back (a thread that never arrives) the calling thread runs every share of both
+// phases, steps times each - the hold-off before an integration steal (session 12) waits
+// only for a thread that has claimed a task of its range in the step.
+TEST(DemSpeedPaths, ShareProfileCountsEveryShareOncePerPhaseAndStep) {
+  const int nx = 60, ny = 30;
+  const double a = 0.002, r0 = 0.00098;
+  std::vector<double> x, y, r;
+  std::uint32_t seed = 4711;
+  auto jitter = [&] {  // deterministic, +-0.5
+    seed = seed * 1664525u + 1013904223u;
+    return static_cast<double>(seed >> 8) / static_cast<double>(1u << 24) - 0.5;
+  };
+  for (int i = 0; i < nx; ++i)
+    for (int j = 0; j < ny; ++j) {
+      x.push_back((i + 0.5) * a + 0.05 * a * jitter());
+      y.push_back((j + 0.5) * a + 0.05 * a * jitter());
+      r.push_back(r0 * (1.0 + 0.02 * jitter()));
+    }
+  const Box box{0, nx * a, 0, ny * a};
+  Material mat;
+  for (const bool held : {false, true}) {
+    SCOPED_TRACE(held ? "worker held back" : "both threads");
+    constexpr int kSteps = 60;
+    Simulation sim;
+    sim.init(x, y, r, box, Boundary::periodic, mat, 0.1 * critical_time_step(mat, 0.9 * r0), 0.15 * r0, 2);
+    sim.hold_team_workers(held);
+    sim.set_profiling(true);
+    sim.step(kSteps);
+    sim.set_profiling(false);
+    sim.hold_team_workers(false);
+    const Simulation::PhaseTimes& ph = sim.phase_times();
+    const std::size_t S = static_cast<std::size_t>(sim.force_shares());
+    ASSERT_EQ(ph.share_forces.size(), 2u);
+    ASSERT_EQ(ph.share_integrate_runs.size(), 2u);
+    for (std::size_t t = 0; t < 2; ++t) {
+      ASSERT_EQ(ph.share_forces[t].size(), S);
+      double forces = 0, integrate = 0;
+      for (std::size_t q = 0; q < S; ++q) {
+        EXPECT_GE(ph.share_forces[t][q], 0.0);
+        EXPECT_GE(ph.share_integrate[t][q], 0.0);
+        forces += ph.share_forces[t][q];
+        integrate += ph.share_integrate[t][q];
+      }
+      EXPECT_LE(forces, ph.thread_forces[t]);
+      EXPECT_LE(integrate, ph.thread_integrate[t]);
+    }
+    for (std::size_t q = 0; q < S; ++q) {
+      SCOPED_TRACE("share " + std::to_string(q));
+      EXPECT_EQ(ph.share_force_runs[0][q] + ph.share_force_runs[1][q], kSteps);
+      EXPECT_EQ(ph.share_integrate_runs[0][q] + ph.share_integrate_runs[1][q], kSteps);
+      if (held) {
+        EXPECT_EQ(ph.share_force_runs[1][q], 0);
+        EXPECT_EQ(ph.share_integrate_runs[1][q], 0);
+      }
+    }
+  }
+}
