@@ -416,22 +416,35 @@ TEST(DemSpeedPaths, CopiedTwoThreadSimulationRunsItsOwnTeam) {
 // above fail if one is not: forces would be lost) and buffer_span <= 3 x foreign_disks
 // (runs closer than 8 disks merged); with the old spans the last share's buffer covered
 // most of share 0 (> 10 x its partners), which the second bound rejects.
-TEST(DemSpeedPaths, BufferRunsCoverTheForeignPartnersAndLittleElse) {
-  const int nx = 60, ny = 30;
-  const double a = 0.002, r0 = 0.00098;
+namespace {
+// nx x ny touching disks (radius r0 +-1 %) on a square lattice of spacing a, positions
+// jittered by +-2.5 % of a (a deterministic linear congruential sequence from `seed`), in
+// the periodic box [0, nx a] x [0, ny a]
+struct Lattice {
   std::vector<double> x, y, r;
-  std::uint32_t seed = 12345;
+  Box box;
+};
+Lattice jittered_lattice(int nx, int ny, double a, double r0, std::uint32_t seed) {
+  Lattice l;
   auto jitter = [&] {  // deterministic, +-0.5
     seed = seed * 1664525u + 1013904223u;
     return static_cast<double>(seed >> 8) / static_cast<double>(1u << 24) - 0.5;
   };
   for (int i = 0; i < nx; ++i)
     for (int j = 0; j < ny; ++j) {
-      x.push_back((i + 0.5) * a + 0.05 * a * jitter());
-      y.push_back((j + 0.5) * a + 0.05 * a * jitter());
-      r.push_back(r0 * (1.0 + 0.02 * jitter()));
+      l.x.push_back((i + 0.5) * a + 0.05 * a * jitter());
+      l.y.push_back((j + 0.5) * a + 0.05 * a * jitter());
+      l.r.push_back(r0 * (1.0 + 0.02 * jitter()));
     }
-  const Box box{0, nx * a, 0, ny * a};
+  l.box = Box{0, nx * a, 0, ny * a};
+  return l;
+}
+}  // namespace
+
+TEST(DemSpeedPaths, BufferRunsCoverTheForeignPartnersAndLittleElse) {
+  const double r0 = 0.00098;
+  const Lattice l = jittered_lattice(60, 30, 0.002, r0, 12345);
+  const auto& [x, y, r, box] = l;
   Material mat;
   for (const int threads : {2, 3}) {
     Simulation sim;
@@ -748,21 +761,9 @@ TEST(DemSpeedPaths, WorkerHeldBackForManyStepsLeavesItsTasksToTheOtherThreadBitF
 // phases, steps times each - the hold-off before an integration steal (session 12) waits
 // only for a thread that has claimed a task of its range in the step.
 TEST(DemSpeedPaths, ShareProfileCountsEveryShareOncePerPhaseAndStep) {
-  const int nx = 60, ny = 30;
-  const double a = 0.002, r0 = 0.00098;
-  std::vector<double> x, y, r;
-  std::uint32_t seed = 4711;
-  auto jitter = [&] {  // deterministic, +-0.5
-    seed = seed * 1664525u + 1013904223u;
-    return static_cast<double>(seed >> 8) / static_cast<double>(1u << 24) - 0.5;
-  };
-  for (int i = 0; i < nx; ++i)
-    for (int j = 0; j < ny; ++j) {
-      x.push_back((i + 0.5) * a + 0.05 * a * jitter());
-      y.push_back((j + 0.5) * a + 0.05 * a * jitter());
-      r.push_back(r0 * (1.0 + 0.02 * jitter()));
-    }
-  const Box box{0, nx * a, 0, ny * a};
+  const double r0 = 0.00098;
+  const Lattice l = jittered_lattice(60, 30, 0.002, r0, 4711);
+  const auto& [x, y, r, box] = l;
   Material mat;
   for (const bool held : {false, true}) {
     SCOPED_TRACE(held ? "worker held back" : "both threads");
