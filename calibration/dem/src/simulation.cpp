@@ -267,17 +267,19 @@ class ThreadTeam {
   // range in this step; a thread that has not (descheduled, asleep) is not waited for, and
   // one that makes no claim for kIntegrationHoldRounds pause rounds (~10 us on this VM,
   // twice the longest integration task) is given up on - so a thread the scheduler takes
-  // off its core mid-range still leaves its tasks to the other (session 10's rule).
-  // Which thread integrates a share changes no number.
+  // off its core mid-range still leaves its tasks to the other (session 10's rule); false
+  // then, and the caller takes the rest without holding again in this phase (else each of
+  // up to S/2 steals would wait its own hold). Which thread integrates a share changes no
+  // number.
   static constexpr int kIntegrationHoldRounds = 512;
-  void hold_off_integration(const std::atomic<std::uint64_t>& other, int t, std::uint32_t s) const {
+  bool hold_off_integration(const std::atomic<std::uint64_t>& other, int t, std::uint32_t s) const {
     const unsigned first = t == 1 ? 0u : split_;  // the other's range starts there (run_step)
     std::uint64_t seen = other.load(std::memory_order_acquire);
     for (int idle = 0; idle < kIntegrationHoldRounds;) {
-      if ((seen >> 33) != (s & 0x7fffffffu)) return;  // the step is over
+      if ((seen >> 33) != (s & 0x7fffffffu)) return true;  // the step is over
       const unsigned total = static_cast<unsigned>(seen >> 22) & 0x7ffu, lo = static_cast<unsigned>(seen >> 11) & 0x7ffu,
                      hi = static_cast<unsigned>(seen) & 0x7ffu;
-      if (lo == first || lo + hi >= total) return;  // not arrived, or nothing left to take
+      if (lo == first || lo + hi >= total) return true;  // not arrived, or nothing left to take
       cpu_relax();
       const std::uint64_t now = other.load(std::memory_order_acquire);
       if (now != seen) {
@@ -287,6 +289,7 @@ class ThreadTeam {
         ++idle;
       }
     }
+    return false;
   }
   // The tasks of one phase thread t takes (kind: kIntegrate or kForces); how many. 2 threads:
   // its own range one at a time, then the other's from the far end (run_step); more threads:
@@ -300,10 +303,11 @@ class ThreadTeam {
       // measured faster than either thread descending, which starts a new memory stream per
       // share), the other's range from its top (away from where its owner works)
       const bool integrating = kind != kForces;
+      bool given_up = false;  // (once the other thread made no claim within the hold, it is not waited for again)
       for (int r = 0; r < 2; ++r)
         for (;;) {
           const bool top = integrating ? r == 1 : t == 1;
-          if (integrating && r == 1) hold_off_integration(w[1 - t].v, t, s);
+          if (integrating && r == 1 && !given_up) given_up = !hold_off_integration(w[1 - t].v, t, s);
           const Claim c = claim_tasks(w[r == 0 ? t : 1 - t].v, s, top, 1);
           if (c.count == 0) break;
           step_fn_(step_ctx_, t, kind, c.first, c.count);
