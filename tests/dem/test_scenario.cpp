@@ -259,6 +259,29 @@ TEST(DemScenario, SpecimenOriginInEveryHeaderIsTheSeedOrThePackingFile) {
   fs::remove_all(b);
 }
 
+TEST(DemScenario, HeadersNameTheForceSharesTheNumbersDependOn) {
+  // A multi-thread run's numbers depend on its share partition (Simulation::set_force_shares),
+  // not on the thread count: the time series and every contact snapshot say "# force_shares:"
+  // (session 12). Expected exactly "1" on 1 thread and kDefaultForceShares ("16") on 2.
+  for (const int threads : {1, 2}) {
+    const fs::path d = tmpdir("shares" + std::to_string(threads));
+    json j = with_shear(small_scenario(60, d), 0.002);
+    j["numerics"]["threads"] = threads;
+    Runner r(parse_scenario(j, "s.json"));
+    ASSERT_TRUE(r.run(false));
+    const std::string expected = threads == 1 ? "1" : std::to_string(kDefaultForceShares);
+    EXPECT_EQ(CsvTable::read(d / "t.timeseries.csv").comments().at("force_shares"), expected) << threads;
+    int snapshots = 0;
+    for (const auto& f : fs::directory_iterator(d))
+      if (f.path().string().ends_with(".contacts.csv")) {
+        EXPECT_EQ(CsvTable::read(f.path()).comments().at("force_shares"), expected) << f.path();
+        ++snapshots;
+      }
+    EXPECT_GE(snapshots, 1) << threads;
+    fs::remove_all(d);
+  }
+}
+
 TEST(DemScenario, ReducedSpecimenContractsThenDilatesAtConstantP) {
   // the shear_p50 preset's path on 300 disks, seeds 1-5: preparation to 5 kPa with the preset's
   // preparation (30 deg, approach 0.12 m/s), holds at 5, 20 and 50 kPa, constant p = 50 kPa to
