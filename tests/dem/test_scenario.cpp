@@ -230,6 +230,21 @@ TEST(DemScenario, CheckpointOfTheOlderFormatIsRefusedNamingTheFile) {
   fs::remove_all(d);
 }
 
+namespace {
+// `# key:` of the time series t.timeseries.csv and of every contact snapshot in dir, each
+// expected to be `expected`; returns how many snapshots were checked
+int expect_header_everywhere(const fs::path& dir, const std::string& key, const std::string& expected) {
+  EXPECT_EQ(CsvTable::read(dir / "t.timeseries.csv").comments().at(key), expected) << dir;
+  int snapshots = 0;
+  for (const auto& f : fs::directory_iterator(dir))
+    if (f.path().string().ends_with(".contacts.csv")) {
+      EXPECT_EQ(CsvTable::read(f.path()).comments().at(key), expected) << f.path();
+      ++snapshots;
+    }
+  return snapshots;
+}
+}  // namespace
+
 TEST(DemScenario, SpecimenOriginInEveryHeaderIsTheSeedOrThePackingFile) {
   // The "# seed:" header says where the specimen came from, the same in the time series and in
   // every contact snapshot: the generation seed ("4"), or for a specimen read from a packing file
@@ -245,16 +260,8 @@ TEST(DemScenario, SpecimenOriginInEveryHeaderIsTheSeedOrThePackingFile) {
   jb["specimen"] = {{"packing", packing.string()}};
   Runner rb(parse_scenario(jb, "b.json"));
   ASSERT_TRUE(rb.run(false));
-  for (const auto& [dir, expected] : {std::pair{a, std::string("4")}, std::pair{b, "packing:" + packing.string()}}) {
-    EXPECT_EQ(CsvTable::read(dir / "t.timeseries.csv").comments().at("seed"), expected) << dir;
-    int snapshots = 0;
-    for (const auto& f : fs::directory_iterator(dir))
-      if (f.path().string().ends_with(".contacts.csv")) {
-        EXPECT_EQ(CsvTable::read(f.path()).comments().at("seed"), expected) << f.path();
-        ++snapshots;
-      }
-    EXPECT_GE(snapshots, 1) << dir;
-  }
+  for (const auto& [dir, expected] : {std::pair{a, std::string("4")}, std::pair{b, "packing:" + packing.string()}})
+    EXPECT_GE(expect_header_everywhere(dir, "seed", expected), 1) << dir;
   fs::remove_all(a);
   fs::remove_all(b);
 }
@@ -270,14 +277,7 @@ TEST(DemScenario, HeadersNameTheForceSharesTheNumbersDependOn) {
     Runner r(parse_scenario(j, "s.json"));
     ASSERT_TRUE(r.run(false));
     const std::string expected = threads == 1 ? "1" : std::to_string(kDefaultForceShares);
-    EXPECT_EQ(CsvTable::read(d / "t.timeseries.csv").comments().at("force_shares"), expected) << threads;
-    int snapshots = 0;
-    for (const auto& f : fs::directory_iterator(d))
-      if (f.path().string().ends_with(".contacts.csv")) {
-        EXPECT_EQ(CsvTable::read(f.path()).comments().at("force_shares"), expected) << f.path();
-        ++snapshots;
-      }
-    EXPECT_GE(snapshots, 1) << threads;
+    EXPECT_GE(expect_header_everywhere(d, "force_shares", expected), 1) << threads;
     fs::remove_all(d);
   }
 }

@@ -236,6 +236,16 @@ class ThreadTeam {
   static constexpr std::uint64_t pack(std::uint32_t s, unsigned total, unsigned lo, unsigned hi) {
     return (std::uint64_t{s & 0x7fffffffu} << 33) | (std::uint64_t{total} << 22) | (std::uint64_t{lo} << 11) | hi;
   }
+  // the fields of a ticket word; `open`: it belongs to step s and has tasks left to take
+  struct Tickets {
+    bool open;
+    unsigned total, lo, hi;
+  };
+  static constexpr Tickets unpack(std::uint64_t w, std::uint32_t s) {
+    const unsigned total = static_cast<unsigned>(w >> 22) & 0x7ffu, lo = static_cast<unsigned>(w >> 11) & 0x7ffu,
+                   hi = static_cast<unsigned>(w) & 0x7ffu;
+    return {(w >> 33) == (s & 0x7fffffffu) && lo != kClosed && lo + hi < total, total, lo, hi};
+  }
   static constexpr std::uint32_t phase_value(std::uint32_t s, std::uint32_t phase) { return s * 4u + phase; }
   // Claims from ticket word w of step s, from the top or the bottom of its interval
   // [lo, total - hi): `chunk` tasks, or (chunk 0) a quarter of what is left per thread, at
@@ -245,10 +255,8 @@ class ThreadTeam {
   Claim claim_tasks(std::atomic<std::uint64_t>& w, std::uint32_t s, bool top, unsigned chunk) {
     std::uint64_t cur = w.load(std::memory_order_acquire);
     for (;;) {
-      if ((cur >> 33) != (s & 0x7fffffffu)) return {};
-      const unsigned total = static_cast<unsigned>(cur >> 22) & 0x7ffu, lo = static_cast<unsigned>(cur >> 11) & 0x7ffu,
-                     hi = static_cast<unsigned>(cur) & 0x7ffu;
-      if (lo == kClosed || lo + hi >= total) return {};
+      const auto [open, total, lo, hi] = unpack(cur, s);
+      if (!open) return {};  // another step's word, closed, or nothing left
       const unsigned left = total - lo - hi;
       const unsigned got = std::min(left, chunk > 0 ? chunk : std::max(1u, left / (2u * static_cast<unsigned>(size_))));
       const std::uint64_t next = top ? pack(s, total, lo, hi + got) : pack(s, total, lo + got, hi);
@@ -276,10 +284,8 @@ class ThreadTeam {
     const unsigned first = t == 1 ? 0u : split_;  // the other's range starts there (run_step)
     std::uint64_t seen = other.load(std::memory_order_acquire);
     for (int idle = 0; idle < kIntegrationHoldRounds;) {
-      if ((seen >> 33) != (s & 0x7fffffffu)) return true;  // the step is over
-      const unsigned total = static_cast<unsigned>(seen >> 22) & 0x7ffu, lo = static_cast<unsigned>(seen >> 11) & 0x7ffu,
-                     hi = static_cast<unsigned>(seen) & 0x7ffu;
-      if (lo == first || lo + hi >= total) return true;  // not arrived, or nothing left to take
+      const Tickets k = unpack(seen, s);
+      if (!k.open || k.lo == first) return true;  // step over / nothing left, or not arrived
       cpu_relax();
       const std::uint64_t now = other.load(std::memory_order_acquire);
       if (now != seen) {
