@@ -38,6 +38,12 @@
 //    the single-range 1-thread pass (S = 1) the shares reorder sums (buffers added after the
 //    own contacts, Love-Weber and wall sums per share): 1e-12 relative, in
 //    TwoThreadsWithFrequentRebuildsEqualOneThread.
+//  - Session 13: the simulation's arrays (LineVector) start on a 64-byte line and keep
+//    CacheLineAllocator::kGuardBytes (4096) unused bytes on both sides, so that two arrays'
+//    elements are at least 2 x 4096 bytes apart (a prefetcher streaming off the end of one
+//    array, on the other thread's core, does not reach the next array's first lines);
+//    asserted on the addresses of two live allocations, and the guard bytes are written
+//    (AddressSanitizer reports it if they are not part of the allocation).
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -800,5 +806,33 @@ TEST(DemSpeedPaths, ShareProfileCountsEveryShareOncePerPhaseAndStep) {
         EXPECT_EQ(ph.share_integrate_runs[1][q], 0);
       }
     }
+  }
+}
+
+TEST(DemSpeedPaths, LineVectorsStartOnALineWithAGuardPageOnEitherSide) {
+  // expected: data() % 64 == 0; the elements of two live vectors at least 2 x kGuardBytes
+  // apart (each has kGuardBytes of its own block before and after its elements); writing
+  // the guard bytes stays inside the allocation (checked by the sanitizer build)
+  constexpr std::size_t guard = CacheLineAllocator<double>::kGuardBytes;
+  static_assert(guard == 4096, "one 4 KiB page: hardware prefetchers stop at a page boundary");
+  for (const std::size_t n : {std::size_t{1}, std::size_t{7}, std::size_t{5651}, std::size_t{40000}}) {
+    LineVector<double> a(n, 1.0), b(n, 2.0);
+    LineVector<std::int32_t> c(n, 3);
+    for (const auto* p : {static_cast<const void*>(a.data()), static_cast<const void*>(b.data()), static_cast<const void*>(c.data())})
+      EXPECT_EQ(reinterpret_cast<std::uintptr_t>(p) % 64, 0u) << "n = " << n;
+    auto gap = [](std::uintptr_t b0, std::uintptr_t e0, std::uintptr_t b1, std::uintptr_t e1) {
+      return b1 >= e0 ? b1 - e0 : b0 - e1;  // the blocks do not overlap
+    };
+    const auto ab = reinterpret_cast<std::uintptr_t>(a.data()), ae = reinterpret_cast<std::uintptr_t>(a.data() + n);
+    const auto bb = reinterpret_cast<std::uintptr_t>(b.data()), be = reinterpret_cast<std::uintptr_t>(b.data() + n);
+    const auto cb = reinterpret_cast<std::uintptr_t>(c.data()), ce = reinterpret_cast<std::uintptr_t>(c.data() + n);
+    EXPECT_GE(gap(ab, ae, bb, be), 2 * guard) << "n = " << n;
+    EXPECT_GE(gap(ab, ae, cb, ce), 2 * guard) << "n = " << n;
+    EXPECT_GE(gap(bb, be, cb, ce), 2 * guard) << "n = " << n;
+    auto* bytes = reinterpret_cast<unsigned char*>(a.data());
+    for (std::size_t k = 1; k <= guard; ++k) bytes[-static_cast<std::ptrdiff_t>(k)] = 0xAB;
+    for (std::size_t k = 0; k < guard; ++k) bytes[n * sizeof(double) + k] = 0xAB;
+    EXPECT_EQ(a.front(), 1.0);
+    EXPECT_EQ(a.back(), 1.0);
   }
 }

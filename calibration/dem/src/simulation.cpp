@@ -700,9 +700,9 @@ void Simulation::init(std::vector<double> x, std::vector<double> y, std::vector<
   const std::size_t n = x.size();
   if (y.size() != n || r.size() != n || n == 0)
     throw std::invalid_argument("Simulation::init: x, y, r must have the same non-zero size");
-  x_ = std::move(x);
-  y_ = std::move(y);
-  r_ = std::move(r);
+  x_.assign(x.begin(), x.end());
+  y_.assign(y.begin(), y.end());
+  r_.assign(r.begin(), r.end());
   box_ = box;
   boundary_ = boundary;
   material_ = material;

@@ -30,16 +30,30 @@ namespace microplast::dem {
 
 /// Storage that starts on a 64-byte cache line, so that index multiples of 8 doubles are
 /// line boundaries (Simulation's force arrays: a share's buffer run never shares a line with
-/// another share's run or with another array; session 12, docs/dem_speed.md).
+/// another share's run or with another array; session 12, docs/dem_speed.md), with a guard of
+/// kGuardBytes unused bytes before and after the elements (session 13). The guard is for the
+/// hardware prefetchers: a core that streams to the end of one array (the last share of the
+/// other thread's range) runs on by some lines, and when the next allocation begins there -
+/// share 0's first disks or list entries of another array - it pulls those lines to itself
+/// every step, so that the owner of share 0 fetches them back from the other core in its
+/// force pass. Measured on the bench packing: share 0's force pass 13-17 us against 9-11 us
+/// for share 1 without guards, the same as share 1 with them (docs/dem_speed.md, session 13).
+/// Prefetchers do not cross a 4 KiB page, so one page of guard on each side suffices.
 template <class T>
 struct CacheLineAllocator {
   using value_type = T;
   static constexpr std::align_val_t alignment{64};
+  static constexpr std::size_t kGuardBytes = 4096;
   CacheLineAllocator() = default;
   template <class U>
   CacheLineAllocator(const CacheLineAllocator<U>&) noexcept {}
-  T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), alignment)); }
-  void deallocate(T* p, std::size_t) noexcept { ::operator delete(p, alignment); }
+  T* allocate(std::size_t n) {
+    auto* p = static_cast<unsigned char*>(::operator new(n * sizeof(T) + 2 * kGuardBytes, alignment));
+    return reinterpret_cast<T*>(p + kGuardBytes);
+  }
+  void deallocate(T* p, std::size_t) noexcept {
+    ::operator delete(reinterpret_cast<unsigned char*>(p) - kGuardBytes, alignment);
+  }
   template <class U>
   bool operator==(const CacheLineAllocator<U>&) const noexcept { return true; }
 };
@@ -451,37 +465,37 @@ class Simulation {
   double pair_eta(double mi, double mj, double eta) const;
 
   // particles (SoA, cell order)
-  std::vector<double> x_, y_, vx_, vy_, w_, r_, m_inv_, i_inv_, mass_, inertia_;
+  LineVector<double> x_, y_, vx_, vy_, w_, r_, m_inv_, i_inv_, mass_, inertia_;
   // force, torque, implicit damping sums: fx_, fy_, tq_, pr_ of force_stride_ entries and pd_
   // of three sections of it (pxx, pyy, pxy): the disks, then (shares_ > 1) the compact
   // buffer slots of the shares (fill_scratch_ranges)
   LineVector<double> fx_, fy_, tq_, pd_, pr_;
   std::size_t force_stride_ = 0;
-  std::vector<std::int32_t> id_;
-  std::vector<std::int32_t> ncontact_;          // diagnostics only
-  std::vector<ContactHistory> wall_hist_;       // 4 per particle
-  std::vector<double> wall_fn_, wall_ft_;       // 4 per particle, last forces (for output)
+  LineVector<std::int32_t> id_;
+  LineVector<std::int32_t> ncontact_;          // diagnostics only
+  LineVector<ContactHistory> wall_hist_;       // 4 per particle
+  LineVector<double> wall_fn_, wall_ft_;       // 4 per particle, last forces (for output)
   // half neighbour list (CSR over particles)
-  std::vector<std::int32_t> row_, col_;
-  std::vector<ContactHistory> hist_;
-  std::vector<double> pair_fn_, pair_ft_;       // last forces per list entry
-  std::vector<double> pair_meff_;               // effective mass per entry (mass_proportional; 1 if absolute)
-  std::vector<double> pair_eta_n_, pair_eta_s_;  // dashpot coefficients per entry
-  std::vector<std::int32_t> act_;               // touching entries of the step
-  std::vector<double> act_dx_, act_dy_;         // their branch vectors (pass 1 -> pass 2)
+  LineVector<std::int32_t> row_, col_;
+  LineVector<ContactHistory> hist_;
+  LineVector<double> pair_fn_, pair_ft_;       // last forces per list entry
+  LineVector<double> pair_meff_;               // effective mass per entry (mass_proportional; 1 if absolute)
+  LineVector<double> pair_eta_n_, pair_eta_s_;  // dashpot coefficients per entry
+  LineVector<std::int32_t> act_;               // touching entries of the step
+  LineVector<double> act_dx_, act_dy_;         // their branch vectors (pass 1 -> pass 2)
   // compact contact list of the vectorised pass (structure of arrays, slot c = c-th touching
   // entry of a thread's range; capacity = list entries)
-  std::vector<std::int32_t> act_i_, act_j_;     // the two disks
-  std::vector<double> act_s_;                   // tangential spring in (pass 1) and out (pass 2)
-  std::vector<double> act_rs_, act_dvx_, act_dvy_, act_wi_, act_wj_, act_meff_;  // r_i + r_j,
+  LineVector<std::int32_t> act_i_, act_j_;     // the two disks
+  LineVector<double> act_s_;                   // tangential spring in (pass 1) and out (pass 2)
+  LineVector<double> act_rs_, act_dvx_, act_dvy_, act_wi_, act_wj_, act_meff_;  // r_i + r_j,
                                                 // relative velocity, w_i r_i, w_j r_j, m_eff (gathered by pass 1)
-  std::vector<double> act_sl_;                  // sliding flag out (0 or 1)
-  std::vector<double> act_fx_, act_fy_, act_ft_, act_fn_;  // force on j, f_t, f_n
-  std::vector<double> act_pxx_, act_pyy_, act_pxy_, act_ps_;  // implicit dashpot terms
+  LineVector<double> act_sl_;                  // sliding flag out (0 or 1)
+  LineVector<double> act_fx_, act_fy_, act_ft_, act_fn_;  // force on j, f_t, f_n
+  LineVector<double> act_pxx_, act_pyy_, act_pxy_, act_ps_;  // implicit dashpot terms
   ForceKernel kernel_ = ForceKernel::automatic;
   KernelIsa isa_ = KernelIsa::generic;
-  std::vector<std::int32_t> row_of_;            // first disk (row) of every entry
-  std::vector<double> x0_, y0_;                 // positions at last rebuild
+  LineVector<std::int32_t> row_of_;            // first disk (row) of every entry
+  LineVector<double> x0_, y0_;                 // positions at last rebuild
   Box box0_;                                    // box at last rebuild
 
   Box box_;
@@ -491,21 +505,21 @@ class Simulation {
   double lx_dot_ = 0, ly_dot_ = 0;
   double gx_ = 0, gy_ = 0;
   bool rotation_locked_ = false;
-  std::vector<std::int32_t> pos_of_id_;
-  std::vector<double> ux_, uy_;                 // displacement since the last rebuild
+  LineVector<std::int32_t> pos_of_id_;
+  LineVector<double> ux_, uy_;                 // displacement since the last rebuild
   double max_disp2_ = 0;
   std::vector<std::size_t> split_;              // share row ranges (shares_ + 1 entries)
   // compact share buffers (fill_scratch_ranges): share s's slots c = 0 .. slot_off_[s+1] -
   // slot_off_[s] hold the forces on disk slot_disk_[slot_off_[s] + c] (ascending); entry_slot_[k]:
   // the slot of entry k's foreign partner
-  std::vector<std::int32_t> slot_disk_;
+  LineVector<std::int32_t> slot_disk_;
   std::vector<std::size_t> slot_off_;
-  std::vector<std::int32_t> entry_slot_;
+  LineVector<std::int32_t> entry_slot_;
   // session 9: the buffers live in the tails of the force arrays - share s's slot c is entry
   // disks + buffer_off_[s] + c (runs padded to 8 slots); force_col_[k] = where entry k adds
   // the force on its partner: col_[k] (own share) or its slot
   std::vector<std::size_t> buffer_off_;
-  std::vector<std::int32_t> force_col_;
+  LineVector<std::int32_t> force_col_;
   // the runs of the other shares' buffers that fall into share s's disks, source share
   // ascending: incoming_[incoming_off_[s] .. incoming_off_[s+1]) (fill_scratch_ranges)
   struct IncomingRun { std::size_t source, begin, end; };  // slots [begin, end) of share source's buffer
