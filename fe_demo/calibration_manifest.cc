@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "microplast/support/error.hpp"
+#include "microplast/support/manifest_entry.hpp"
 
 namespace microplast::fe
 {
@@ -29,12 +30,9 @@ namespace microplast::fe
     std::vector<ManifestSeries> out;
     for (std::size_t k = 0; k < m["shear"].size(); ++k)
       {
-        const nlohmann::json &e     = m["shear"][k];
-        const std::string     field = "shear[" + std::to_string(k) + "].series";
-        const nlohmann::json *name  = e.is_object() && e.contains("series") ? &e["series"] : &e;
-        if (!name->is_string() || name->get<std::string>().empty())
-          throw InputError(mf, field, "must be the file name of a DEM time series");
-        const std::filesystem::path series = manifest.parent_path() / name->get<std::string>();
+        const std::string           entry  = "shear[" + std::to_string(k) + "]";
+        const std::string           field  = entry + ".series";
+        const std::filesystem::path series = manifest.parent_path() / manifest_entry_series(m["shear"][k], mf, entry);
         if (!std::filesystem::is_regular_file(series))
           throw InputError(mf, field, "no such file: " + series.string());
         out.push_back({field, series});

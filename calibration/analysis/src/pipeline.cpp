@@ -18,6 +18,7 @@
 #include "microplast/support/atomic_file.hpp"
 #include "microplast/support/csv.hpp"
 #include "microplast/support/error.hpp"
+#include "microplast/support/manifest_entry.hpp"
 #include "microplast/analysis/figure.hpp"
 
 namespace microplast::analysis {
@@ -99,13 +100,7 @@ long long run_seed(const Manifest& m, const json& entry, const std::string& fiel
 // comment; only the rows of the listed stages are kept. `seed` (if given)
 // receives the run's specimen seed (run_seed).
 Series load_series(const Manifest& m, const json& entry, const std::string& field, long long* seed = nullptr) {
-  const json* name = &entry;
-  if (entry.is_object()) {
-    if (!entry.contains("series")) throw InputError(m.file.string(), field + ".series", "is required");
-    name = &entry["series"];
-  }
-  if (!name->is_string()) throw InputError(m.file.string(), field, "must be a file name");
-  const fs::path p = m.dir / name->get<std::string>();
+  const fs::path p = m.dir / manifest_entry_series(entry, m.file.string(), field);
   CsvTable t = CsvTable::read(p);
   const long long run_s = run_seed(m, entry, field, t, p);
   if (seed) *seed = run_s;
@@ -153,8 +148,8 @@ Series load_series(const Manifest& m, const json& entry, const std::string& fiel
 // replaced by their running mean over +- hw of eps_1 (the instantaneous wall
 // stresses fluctuate by 10-20 %), in the DEM layout (stage names kept), so the
 // material-point driver can compare the models with it.
-CsvTable running_mean_table(const Manifest& m, const json& entry, double hw) {
-  const fs::path p = m.dir / entry["series"].get<std::string>();
+CsvTable running_mean_table(const Manifest& m, const json& entry, const std::string& field, double hw) {
+  const fs::path p = m.dir / manifest_entry_series(entry, m.file.string(), field);
   CsvTable t = CsvTable::read(p);
   std::vector<double> keep;
   std::map<std::string, double> ids;
@@ -196,8 +191,10 @@ CsvTable running_mean_table(const Manifest& m, const json& entry, double hw) {
   return g;
 }
 
-std::string series_name(const json& entry) {
-  return entry.is_object() ? entry["series"].get<std::string>() : entry.get<std::string>();
+// (the file name an entry names, after load_series accepted the entry: the one rule of
+// manifest_entry_series)
+std::string series_name(const Manifest& m, const json& entry, const std::string& field) {
+  return manifest_entry_series(entry, m.file.string(), field);
 }
 
 void log(bool v, const std::string& s) {
@@ -273,7 +270,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     if (!e.is_object() || !e.contains("series")) throw InputError(mf, field + ".series", "is required");
     long long seed = -1;
     Series s = load_series(m, e, field, &seed);
-    data_files.push_back(series_name(e));
+    data_files.push_back(series_name(m, e, field));
     if (seed >= 0) iso_seeds.push_back(seed);
     else seeds_known = false;
     std::vector<double> starts;
@@ -432,7 +429,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   if (m.j.contains("cycles")) {
     cyc_owned = load_series(m, m.j["cycles"], "cycles");
     cyc = &cyc_owned;
-    data_files.push_back(series_name(m.j["cycles"]));
+    data_files.push_back(series_name(m, m.j["cycles"], "cycles"));
   } else {
     cyc = &*std::max_element(iso_runs.begin(), iso_runs.end(), [](const Series& a, const Series& b) {
       return a.p.back() / a.p.front() < b.p.back() / b.p.front();
@@ -562,13 +559,13 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     if (!e.is_object() || !e.contains("series")) throw InputError(mf, field + ".series", "is required");
     long long seed = -1;
     Series s = load_series(m, e, field, &seed);
-    data_files.push_back(series_name(e));
+    data_files.push_back(series_name(m, e, field));
     // provenance.seed is the manifest's "seed": the seed of the set's shear runs
     if (seed >= 0 && m.j.contains("seed") && m.j["seed"].is_number_integer() && m.j["seed"].get<long long>() != seed)
       res.warnings.push_back(mf + ": seed " + m.j["seed"].dump() + " (provenance.seed) but " + field + " is seed " +
                              std::to_string(seed));
     ShearSummary sum = summarize_shear(s);
-    write(running_mean_table(m, e, 0.0025), "dem_shear_" + std::to_string(k) + "_running_mean.timeseries.csv");
+    write(running_mean_table(m, e, field, 0.0025), "dem_shear_" + std::to_string(k) + "_running_mean.timeseries.csv");
     summaries.push_back(sum);
     const double G = initial_shear_modulus(s);
     if (G > 0) { G_list.push_back(G); G_p.push_back(sum.p); }
