@@ -41,14 +41,8 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
 find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
 
-# Version string compiled into programs (provenance of calibration files).
-execute_process(COMMAND git -C ${CMAKE_SOURCE_DIR} describe --always --dirty
-                OUTPUT_VARIABLE MICROPLAST_GIT_VERSION OUTPUT_STRIP_TRAILING_WHITESPACE
-                ERROR_QUIET)
-if(NOT MICROPLAST_GIT_VERSION)
-  set(MICROPLAST_GIT_VERSION "unknown")
-endif()
-set(MICROPLAST_VERSION_STRING "${PROJECT_VERSION}+${MICROPLAST_GIT_VERSION}")
+# Version string compiled into programs (provenance of calibration files): written at
+# every build by cmake/write_version.cmake (material/support/CMakeLists.txt).
 
 add_subdirectory(material)
 # Exported names: outside projects link microplast::material, microplast::support,

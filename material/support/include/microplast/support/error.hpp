@@ -20,7 +20,9 @@ class InputError : public std::runtime_error {
   std::string file_, field_;
 };
 
-/// Version of this build, e.g. "0.1.0+abc123" (git describe), for provenance.
-inline const char* version_string() { return MICROPLAST_VERSION_STRING; }
+/// Version of this build, e.g. "0.1.0+abc123" (`git describe --always --dirty` when the
+/// library was built, "+unknown" outside a git checkout), for provenance. Defined in a
+/// source generated at every build (cmake/write_version.cmake).
+const char* version_string();
 
 }  // namespace microplast
