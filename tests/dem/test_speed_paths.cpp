@@ -43,7 +43,13 @@
 //    elements are at least 2 x 4096 bytes apart (a prefetcher streaming off the end of one
 //    array, on the other thread's core, does not reach the next array's first lines);
 //    asserted on the addresses of two live allocations, and the guard bytes are written
-//    (AddressSanitizer reports it if they are not part of the allocation).
+//    (AddressSanitizer reports it if they are not part of the allocation). On 2 threads the
+//    force arrays also keep a 4 KiB gap between the two threads' home ranges, and thread 0
+//    integrates its range from the top, each share from its last disk down: layout and
+//    order only, so SharesGiveTheSameStateOnOneTwoAndThreeThreadsBitForBit (2 threads with
+//    the gap against 1 and 3 without) and CheckpointOfASharedRunResumesBitIdentically (a
+//    2-thread checkpoint, whose disk forces are saved in disk order and re-laid on load)
+//    hold it to the bit.
 #include <gtest/gtest.h>
 
 #include <chrono>

@@ -157,7 +157,7 @@ class ThreadTeam {
   // fails once the step is over, so a late thread never takes a task of a later step for
   // one of its own, and it touches the step's data (ctx) only while it holds a task - the
   // step cannot end before that task is done.
-  enum StepKind : int { kIntegrate = 0, kTransition = 1, kForces = 2, kIntegrateFixed = 3, kForcesFixed = 4 };
+  enum StepKind : int { kIntegrate = 0, kTransition = 1, kForces = 2, kIntegrateFixed = 3, kForcesFixed = 4, kIntegrateDown = 5 };
   using StepFn = int (*)(void* ctx, int t, int kind, int first, int count);
   struct StepFlags { bool fixed = false, profiling = false; };
   struct alignas(64) Word { std::atomic<std::uint64_t> v{0}; };  // a ticket word on its own line
@@ -281,11 +281,13 @@ class ThreadTeam {
   // number.
   static constexpr int kIntegrationHoldRounds = 512;
   bool hold_off_integration(const std::atomic<std::uint64_t>& other, int t, std::uint32_t s) const {
-    const unsigned first = t == 1 ? 0u : split_;  // the other's range starts there (run_step)
+    // (not arrived: thread 0 claims its range from the top, thread 1 from the bottom, see
+    // claim_phase; the other's range starts at `first`, run_step)
+    const unsigned first = t == 1 ? 0u : split_;
     std::uint64_t seen = other.load(std::memory_order_acquire);
     for (int idle = 0; idle < kIntegrationHoldRounds;) {
       const Tickets k = unpack(seen, s);
-      if (!k.open || k.lo == first) return true;  // step over / nothing left, or not arrived
+      if (!k.open || (t == 1 ? k.hi == 0 : k.lo == first)) return true;  // step over / nothing left, or not arrived
       cpu_relax();
       const std::uint64_t now = other.load(std::memory_order_acquire);
       if (now != seen) {
@@ -304,19 +306,24 @@ class ThreadTeam {
   int claim_phase(Word* w, int t, std::uint32_t s, int kind, Done&& done) {
     int mine = 0;
     if (size_ == 2) {
-      // the force passes: thread 0 from the bottom, thread 1 from the top; the integration
-      // of its own range ascending on both threads (as integrate_owned did in sessions 7-9:
-      // measured faster than either thread descending, which starts a new memory stream per
-      // share), the other's range from its top (away from where its owner works)
+      // the force passes: thread 0 from the bottom, thread 1 from the top. The integration
+      // (session 13): both threads from the border between their ranges outwards - thread 0
+      // its range from the top, each share from its last disk down (kIntegrateDown), thread 1
+      // from the bottom, ascending - so that neither thread's streams run off into the
+      // other's first lines (docs/dem_speed.md, session 13: with the force arrays' gap, 0.966
+      // and 0.956 of the time); the other's range from its far end (away from where its
+      // owner works): thread 0 takes thread 1's from the top, thread 1 thread 0's from the
+      // bottom. (Sessions 7-12 integrated both ranges ascending; thread 0 descending share by
+      // share with ascending shares was measured slower in session 9: a new stream per share.)
       const bool integrating = kind != kForces;
       bool given_up = false;  // (once the other thread made no claim within the hold, it is not waited for again)
       for (int r = 0; r < 2; ++r)
         for (;;) {
-          const bool top = integrating ? r == 1 : t == 1;
+          const bool top = t == 0 ? integrating : !integrating;
           if (integrating && r == 1 && !given_up) given_up = !hold_off_integration(w[1 - t].v, t, s);
           const Claim c = claim_tasks(w[r == 0 ? t : 1 - t].v, s, top, 1);
           if (c.count == 0) break;
-          step_fn_(step_ctx_, t, kind, c.first, c.count);
+          step_fn_(step_ctx_, t, integrating && t == 0 && r == 0 ? kIntegrateDown : kind, c.first, c.count);
           mine += c.count;
           done(c.count);
         }
@@ -719,6 +726,7 @@ void Simulation::init(std::vector<double> x, std::vector<double> y, std::vector<
   pd_.assign(3 * n, 0.0);
   pr_.assign(n, 0.0);
   force_stride_ = n;  // (fill_scratch_ranges adds the buffer slots)
+  set_force_layout_plain();
   mass_.resize(n);
   inertia_.resize(n);
   m_inv_.resize(n);
@@ -774,7 +782,12 @@ void Simulation::permute(const std::vector<std::int32_t>& order) {
     for (std::size_t k = 0; k < n; ++k) v[k] = tmp[static_cast<std::size_t>(order[k])];
   };
   perm(x_); perm(y_); perm(vx_); perm(vy_); perm(w_); perm(r_); perm(m_inv_); perm(i_inv_);
-  perm(mass_); perm(inertia_); perm(fx_); perm(fy_); perm(tq_); perm(pr_); perm(id_);  // pd_ (3n) is zero at a rebuild
+  perm(mass_); perm(inertia_); perm(id_);
+  auto perm_forces = [&](auto& v) {  // (the entries of the disks, in the current layout)
+    auto tmp = v;
+    for (std::size_t k = 0; k < n; ++k) v[force_index(k)] = tmp[force_index(static_cast<std::size_t>(order[k]))];
+  };
+  perm_forces(fx_); perm_forces(fy_); perm_forces(tq_); perm_forces(pr_);  // pd_ (3n) is zero at a rebuild
   auto perm4 = [&](auto& v) {
     auto tmp = v;
     for (std::size_t k = 0; k < n; ++k)
@@ -976,7 +989,7 @@ void Simulation::fill_scratch_ranges() {
     entry_slot_.clear();
     force_col_.clear();
     buffer_off_.assign(T + 1, 0);
-    resize_force_arrays(0);
+    resize_force_arrays(0, ~std::size_t{0}, 0);
     return;
   }
   entry_slot_.assign(col_.size(), -1);
@@ -1014,20 +1027,27 @@ void Simulation::fill_scratch_ranges() {
   // arrays start on a line (LineVector): until then the tail of one array - share S-1's last
   // slots - and the first disks of share 0 in the next could share a line, and a run's first
   // line could hold the last disks of share S-1; no number depends on where a slot lives)
+  // (session 13: on 2 threads the gap of kForceGapEntries between the home ranges, before
+  // share T/2's disks; the slots start after it)
+  const bool gap = threads_ == 2;
+  const std::size_t gap_at = gap ? split_[T / 2] : ~std::size_t{0}, gap_entries = gap ? kForceGapEntries : 0;
   buffer_off_.assign(T + 1, 0);
-  buffer_off_[0] = (x_.size() + 7) / 8 * 8 - x_.size();
+  buffer_off_[0] = (x_.size() + gap_entries + 7) / 8 * 8 - x_.size();
   for (std::size_t t = 0; t < T; ++t)
     buffer_off_[t + 1] = buffer_off_[t] + (slot_off_[t + 1] - slot_off_[t] + 7) / 8 * 8;
-  resize_force_arrays(buffer_off_[T]);
+  resize_force_arrays(buffer_off_[T], gap_at, gap_entries);
   const std::size_t n = x_.size();
   force_col_.assign(col_.begin(), col_.end());
-  for (std::size_t q = 0; q < T; ++q)
+  for (std::size_t q = 0; q < T; ++q) {
+    // relative to the share's own disks' base (force_index(split_[q]) - split_[q] entries on)
+    const std::size_t shift = force_index(split_[q]) - split_[q];
     for (std::size_t i = split_[q]; i < split_[q + 1]; ++i)
       for (std::int32_t k = row_[i]; k < row_[i + 1]; ++k) {
         const std::size_t uk = static_cast<std::size_t>(k);
         if (entry_slot_[uk] >= 0)
-          force_col_[uk] = static_cast<std::int32_t>(n + buffer_off_[q] + static_cast<std::size_t>(entry_slot_[uk]));
+          force_col_[uk] = static_cast<std::int32_t>(n + buffer_off_[q] + static_cast<std::size_t>(entry_slot_[uk]) - shift);
       }
+  }
   for (std::size_t q = 0; q < T; ++q) {
     const std::int32_t lo = static_cast<std::int32_t>(split_[q]), hi = static_cast<std::int32_t>(split_[q + 1]);
     for (std::size_t src = 0; src < T; ++src) {
@@ -1041,21 +1061,25 @@ void Simulation::fill_scratch_ranges() {
   }
 }
 
-void Simulation::resize_force_arrays(std::size_t slots) {
-  // fx_, fy_, tq_, pr_: the n disks, then `slots` buffer slots (zero); pd_: three sections of
-  // that stride, the disks' values kept (a checkpoint's pending dashpot sums)
+void Simulation::resize_force_arrays(std::size_t slots, std::size_t gap_at, std::size_t gap) {
+  // fx_, fy_, tq_, pr_: the n disks (from gap_at on, gap entries further on), then the
+  // buffer slots, `slots` entries from n on (zero); pd_: three sections of that stride. The
+  // disks' values are kept, moved from the current layout to the new one (a checkpoint's
+  // pending dashpot sums; zero at a rebuild).
   const std::size_t n = x_.size(), stride = n + slots, old = force_stride_;
+  auto to = [&](std::size_t i) { return i >= gap_at ? i + gap : i; };
   for (auto* v : {&fx_, &fy_, &tq_, &pr_}) {
-    v->resize(n);
-    v->resize(stride, 0.0);
+    LineVector<double> w(stride, 0.0);
+    for (std::size_t i = 0; i < n; ++i) w[to(i)] = (*v)[force_index(i)];
+    v->swap(w);
   }
-  if (stride != old || pd_.size() != 3 * stride) {
-    LineVector<double> pd(3 * stride, 0.0);
-    for (std::size_t a = 0; a < 3; ++a)
-      for (std::size_t i = 0; i < n; ++i) pd[a * stride + i] = pd_[a * old + i];
-    pd_.swap(pd);
-  }
+  LineVector<double> pd(3 * stride, 0.0);
+  for (std::size_t a = 0; a < 3; ++a)
+    for (std::size_t i = 0; i < n; ++i) pd[a * stride + to(i)] = pd_[a * old + force_index(i)];
+  pd_.swap(pd);
   force_stride_ = stride;
+  force_gap_at_ = gap_at;
+  force_gap_ = gap;
 }
 
 std::vector<Simulation::ThreadShare> Simulation::thread_shares() const {
@@ -1239,10 +1263,11 @@ template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
       pair_ft_[static_cast<std::size_t>(k)] = 0;
     }
   }
+  const std::size_t shift = force_index(row_begin) - row_begin;  // (the share's disks: one side of the gap)
   if constexpr (Vectorised)
-    contact_pass_vectorised<Diag, Implicit, Periodic, Split>(m, acc, base);
+    contact_pass_vectorised<Diag, Implicit, Periodic, Split>(m, acc, base, shift);
   else
-    contact_pass_scalar<Diag, Implicit, Periodic, Split>(m, acc, base);
+    contact_pass_scalar<Diag, Implicit, Periodic, Split>(m, acc, base, shift);
 }
 
 namespace {
@@ -1284,12 +1309,15 @@ void Simulation::diagnose_contact(ContactPassSums& sums, const DiagnosticContact
 }
 
 template <bool Diag, bool Implicit, bool Periodic, bool Split>
-[[gnu::always_inline]] inline void Simulation::contact_pass_scalar(std::size_t m, Measures& acc, std::size_t base) {
+[[gnu::always_inline]] inline void Simulation::contact_pass_scalar(std::size_t m, Measures& acc, std::size_t base,
+                                                                   std::size_t shift) {
   // Default pass: one scalar loop, linear_contact_force() per touching pair, forces
   // scattered to both disks as they are computed (disk i is always this thread's, j
   // maybe not: targets_of).
   const std::size_t np = force_stride_;  // (the sections of pd_; = disks with one share)
-  const ForceTargets own{fx_.data(), fy_.data(), tq_.data(), pd_.data(), pd_.data() + np, pd_.data() + 2 * np, pr_.data()};
+  // (shift: where this share's disks' entries are, force_index; disk i at own.fx[i])
+  const ForceTargets own{fx_.data() + shift, fy_.data() + shift, tq_.data() + shift, pd_.data() + shift,
+                         pd_.data() + np + shift, pd_.data() + 2 * np + shift, pr_.data() + shift};
   // not restrict: J.* below may be these same arrays (disk j of this thread)
   double* fx = own.fx;
   double* fy = own.fy;
@@ -1421,7 +1449,8 @@ template <bool Implicit>
 }  // namespace
 
 template <bool Diag, bool Implicit, bool Periodic, bool Split>
-[[gnu::always_inline]] inline void Simulation::contact_pass_vectorised(std::size_t m, Measures& acc, std::size_t base) {
+[[gnu::always_inline]] inline void Simulation::contact_pass_vectorised(std::size_t m, Measures& acc, std::size_t base,
+                                                                       std::size_t shift) {
   // Pass 2: the contact law on the compact list, one branch-free loop over contact slots
   // (velocities gathered by index, everything else unit-stride), results kept per slot.
   // Pass 3: scatter of the slot results to the disks (scalar: two slots can share a disk)
@@ -1430,7 +1459,9 @@ template <bool Diag, bool Implicit, bool Periodic, bool Split>
   // forces, torques and histories are the same to the last bit; only the stress sums
   // are added in another order (vector lanes).
   const std::size_t np = force_stride_;  // (the sections of pd_; = disks with one share)
-  const ForceTargets own{fx_.data(), fy_.data(), tq_.data(), pd_.data(), pd_.data() + np, pd_.data() + 2 * np, pr_.data()};
+  // (shift: where this share's disks' entries are, force_index; disk i at own.fx[i])
+  const ForceTargets own{fx_.data() + shift, fy_.data() + shift, tq_.data() + shift, pd_.data() + shift,
+                         pd_.data() + np + shift, pd_.data() + 2 * np + shift, pr_.data() + shift};
   // not restrict: J.* below may be these same arrays (disk j of this thread)
   double* fx = own.fx;
   double* fy = own.fy;
@@ -1566,15 +1597,16 @@ void Simulation::compute_wall_forces(Measures& acc, std::size_t first, std::size
       }
       const ContactForce f = linear_contact_force(ri - dist[w], closing, vt, en, es, cp, dt_, h);
       const double Fx = f.f_n * nx + f.f_t * tx, Fy = f.f_n * ny + f.f_t * ty;
-      fx_[i] += Fx;
-      fy_[i] += Fy;
-      tq_[i] -= ri * f.f_t;
+      const std::size_t fi = force_index(i);
+      fx_[fi] += Fx;
+      fy_[fi] += Fy;
+      tq_[fi] -= ri * f.f_t;
       if constexpr (Implicit) {
         const double ps = h.sliding ? 0.0 : 2 * es;
-        pd_[i] += en * nx * nx + ps * tx * tx;
-        pd_[force_stride_ + i] += en * ny * ny + ps * ty * ty;
-        pd_[2 * force_stride_ + i] += (en - ps) * nx * ny;
-        pr_[i] += ps * ri * ri;
+        pd_[fi] += en * nx * nx + ps * tx * tx;
+        pd_[force_stride_ + fi] += en * ny * ny + ps * ty * ty;
+        pd_[2 * force_stride_ + fi] += (en - ps) * nx * ny;
+        pr_[fi] += ps * ri * ri;
       }
       // Love-Weber: (contact point -> centre) = dist * n_w
       acc.lw_xx += dist[w] * nx * Fx;
@@ -1690,7 +1722,8 @@ void Simulation::forces_finish() {
     double fnet = 0, ke = 0;
     std::int64_t nr = 0, nrc = 0;
     for (std::size_t i = 0; i < n; ++i) {
-      fnet += std::sqrt(fx_[i] * fx_[i] + fy_[i] * fy_[i]);
+      const std::size_t fi = force_index(i);
+      fnet += std::sqrt(fx_[fi] * fx_[fi] + fy_[fi] * fy_[fi]);
       ke += 0.5 * mass_[i] * (vx_[i] * vx_[i] + vy_[i] * vy_[i]) + 0.5 * inertia_[i] * w_[i] * w_[i];
       if (ncontact_[i] >= 2) { ++nr; nrc += ncontact_[i]; }
     }
@@ -1721,7 +1754,7 @@ void Simulation::reduce_scratch() {
   for (std::size_t t = 0; t < static_cast<std::size_t>(shares_); ++t) {
     const std::int32_t* disk = slot_disk_.data() + slot_off_[t];
     for (std::size_t c = 0; c < slot_off_[t + 1] - slot_off_[t]; ++c) {
-      const std::size_t i = static_cast<std::size_t>(disk[c]), z = n + buffer_off_[t] + c;
+      const std::size_t i = force_index(static_cast<std::size_t>(disk[c])), z = n + buffer_off_[t] + c;
       fx_[i] += fx_[z]; fy_[i] += fy_[z]; tq_[i] += tq_[z];
       pd_[i] += pd_[z]; pd_[N + i] += pd_[N + z]; pd_[2 * N + i] += pd_[2 * N + z];
       pr_[i] += pr_[z];  // (the slots are not cleared here: the next force pass clears them first, force_share)
@@ -1736,7 +1769,10 @@ namespace {
 // the force accumulators; returns the largest squared displacement since the last
 // rebuild. A free function with restrict-qualified parameters and branch-free selects, so
 // that GCC vectorises it (2 disks per SSE2 register; -fopt-info-vec-optimized reports it).
-template <bool Implicit, bool Periodic>
+// Down: the disks from n - 1 to 0 (session 13: thread 0 integrates its home range away from
+// thread 1's, so that its streams end below disk 0, in the arrays' guard, not in the first
+// lines of thread 1's range; each disk gets the same operations, and max is exact).
+template <bool Implicit, bool Periodic, bool Down>
 [[gnu::always_inline]] inline double integrate_kernel(std::size_t n, double* __restrict VX, double* __restrict VY, double* __restrict W,
                         double* __restrict X, double* __restrict Y, double* __restrict FX, double* __restrict FY,
                         double* __restrict TQ, double* __restrict PXX, double* __restrict PYY, double* __restrict PXY,
@@ -1749,7 +1785,8 @@ template <bool Implicit, bool Periodic>
   // omp simd: GCC does not vectorise the max reduction by itself (it keeps the scalar
   // loop, "unsupported use in stmt"); max is exact, so the result is unchanged
 #pragma omp simd reduction(max : dmax2)
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t r = 0; r < n; ++r) {
+    const std::size_t i = Down ? n - 1 - r : r;
     const double fx = FX[i] + MASS[i] * gx, fy = FY[i] + MASS[i] * gy, tq = TQ[i] * tq_on;
     if constexpr (Implicit) {
       // (m I + dt P) dv = dt F, P the 2x2 dashpot matrix of the disk's contacts
@@ -1788,33 +1825,33 @@ template <bool Implicit, bool Periodic>
 }  // namespace
 
 template <bool Implicit, bool Pending, bool Periodic>
-double Simulation::integrate_range_generic(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm) {
-  return integrate_range<Implicit, Pending, Periodic>(begin, end, share, cm);
+double Simulation::integrate_range_generic(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm, bool down) {
+  return integrate_range<Implicit, Pending, Periodic>(begin, end, share, cm, down);
 }
 template <bool Implicit, bool Pending, bool Periodic>
 MICROPLAST_DEM_TARGET_V3 double Simulation::integrate_range_v3(std::size_t begin, std::size_t end, std::size_t share,
-                                                               const CellMap& cm) {
-  return integrate_range<Implicit, Pending, Periodic>(begin, end, share, cm);
+                                                               const CellMap& cm, bool down) {
+  return integrate_range<Implicit, Pending, Periodic>(begin, end, share, cm, down);
 }
 template <bool Implicit, bool Pending, bool Periodic>
 MICROPLAST_DEM_TARGET_V4 double Simulation::integrate_range_v4(std::size_t begin, std::size_t end, std::size_t share,
-                                                               const CellMap& cm) {
-  return integrate_range<Implicit, Pending, Periodic>(begin, end, share, cm);
+                                                               const CellMap& cm, bool down) {
+  return integrate_range<Implicit, Pending, Periodic>(begin, end, share, cm, down);
 }
 template <bool Implicit, bool Pending, bool Periodic>
-double Simulation::integrate_range_isa(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm) {
+double Simulation::integrate_range_isa(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm, bool down) {
   switch (isa_) {
 #if MICROPLAST_DEM_ISA_DISPATCH
-    case KernelIsa::x86_64_v4: return integrate_range_v4<Implicit, Pending, Periodic>(begin, end, share, cm);
-    case KernelIsa::x86_64_v3: return integrate_range_v3<Implicit, Pending, Periodic>(begin, end, share, cm);
+    case KernelIsa::x86_64_v4: return integrate_range_v4<Implicit, Pending, Periodic>(begin, end, share, cm, down);
+    case KernelIsa::x86_64_v3: return integrate_range_v3<Implicit, Pending, Periodic>(begin, end, share, cm, down);
 #endif
-    default: return integrate_range_generic<Implicit, Pending, Periodic>(begin, end, share, cm);
+    default: return integrate_range_generic<Implicit, Pending, Periodic>(begin, end, share, cm, down);
   }
 }
 
 template <bool Implicit, bool Pending, bool Periodic>
 [[gnu::always_inline]] inline double Simulation::integrate_range(std::size_t begin, std::size_t end, std::size_t share,
-                                                                 const CellMap& cm) {
+                                                                 const CellMap& cm, bool down) {
   // One flat loop per variant (no per-particle branches, no calls): adds the other
   // threads' partial sums (Pending), solves the implicit dashpot block or the explicit
   // update, moves the disk, clears the accumulators; returns the largest squared
@@ -1851,7 +1888,7 @@ template <bool Implicit, bool Pending, bool Periodic>
       const std::size_t b = n + buffer_off_[run.source];  // slot c of share run.source: entry b + c
       const std::int32_t* __restrict disk = slot_disk_.data() + slot_off_[run.source];
       for (std::size_t c = run.begin; c < run.end; ++c) {
-        const std::size_t i = static_cast<std::size_t>(disk[c]);
+        const std::size_t i = force_index(static_cast<std::size_t>(disk[c]));
         FX[i] += FX[b + c]; FY[i] += FY[b + c]; TQ[i] += TQ[b + c];
         if constexpr (Implicit) {
           PXX[i] += PXX[b + c]; PYY[i] += PYY[b + c]; PXY[i] += PXY[b + c]; PR[i] += PR[b + c];
@@ -1860,9 +1897,16 @@ template <bool Implicit, bool Pending, bool Periodic>
       }
     }
   }
-  return integrate_kernel<Implicit, Periodic>(end - begin, VX + begin, VY + begin, W + begin, X + begin, Y + begin,
-                                              FX + begin, FY + begin, TQ + begin, PXX + begin, PYY + begin, PXY + begin,
-                                              PR + begin, UX + begin, UY + begin, MASS + begin, INER + begin,
+  const std::size_t fb = force_index(begin);  // (a share's disks lie on one side of the force gap)
+  if (down)
+    return integrate_kernel<Implicit, Periodic, true>(end - begin, VX + begin, VY + begin, W + begin, X + begin, Y + begin,
+                                              FX + fb, FY + fb, TQ + fb, PXX + fb, PYY + fb, PXY + fb,
+                                              PR + fb, UX + begin, UY + begin, MASS + begin, INER + begin,
+                                              MINV + begin, IINV + begin, dt, gx, gy, tq_on, cm.xc, cm.yc, cm.sx, cm.sy,
+                                              cm.xlo, cm.xhi, cm.ylo, cm.yhi, cm.lx, cm.ly);
+  return integrate_kernel<Implicit, Periodic, false>(end - begin, VX + begin, VY + begin, W + begin, X + begin, Y + begin,
+                                              FX + fb, FY + fb, TQ + fb, PXX + fb, PYY + fb, PXY + fb,
+                                              PR + fb, UX + begin, UY + begin, MASS + begin, INER + begin,
                                               MINV + begin, IINV + begin, dt, gx, gy, tq_on, cm.xc, cm.yc, cm.sx, cm.sy,
                                               cm.xlo, cm.xhi, cm.ylo, cm.yhi, cm.lx, cm.ly);
 }
@@ -1876,7 +1920,7 @@ Simulation::CellMap Simulation::integrate_plan() const {
                  yc + 0.5 * ly1, lx1, ly1};
 }
 
-double Simulation::integrate_share(std::size_t q, const CellMap& cm) {
+double Simulation::integrate_share(std::size_t q, const CellMap& cm, bool down) {
   // the disks of share q (the force pass's split; one share: all disks): the thread that
   // computed its forces reads them cache-locally and adds the few the other shares left
   // in their buffers
@@ -1885,11 +1929,11 @@ double Simulation::integrate_share(std::size_t q, const CellMap& cm) {
   const bool per = boundary_ == Boundary::periodic;
   const std::size_t b = shares_ == 1 ? 0 : split_[q], e = shares_ == 1 ? x_.size() : split_[q + 1];
   if (per) {
-    if (implicit) return pending ? integrate_range_isa<true, true, true>(b, e, q, cm) : integrate_range_isa<true, false, true>(b, e, q, cm);
-    return pending ? integrate_range_isa<false, true, true>(b, e, q, cm) : integrate_range_isa<false, false, true>(b, e, q, cm);
+    if (implicit) return pending ? integrate_range_isa<true, true, true>(b, e, q, cm, down) : integrate_range_isa<true, false, true>(b, e, q, cm, down);
+    return pending ? integrate_range_isa<false, true, true>(b, e, q, cm, down) : integrate_range_isa<false, false, true>(b, e, q, cm, down);
   }
-  if (implicit) return pending ? integrate_range_isa<true, true, false>(b, e, q, cm) : integrate_range_isa<true, false, false>(b, e, q, cm);
-  return pending ? integrate_range_isa<false, true, false>(b, e, q, cm) : integrate_range_isa<false, false, false>(b, e, q, cm);
+  if (implicit) return pending ? integrate_range_isa<true, true, false>(b, e, q, cm, down) : integrate_range_isa<true, false, false>(b, e, q, cm, down);
+  return pending ? integrate_range_isa<false, true, false>(b, e, q, cm, down) : integrate_range_isa<false, false, false>(b, e, q, cm, down);
 }
 
 double Simulation::integrate_owned(int t, const CellMap& cm) {
@@ -2023,10 +2067,11 @@ int Simulation::step_task(int t, int kind, int first, int count) {
   };
   switch (kind) {
     case ThreadTeam::kIntegrate:
+    case ThreadTeam::kIntegrateDown:
       for (int q = first; q < first + count; ++q) {
         const std::size_t uq = static_cast<std::size_t>(q);
         const clock::time_point a = prof ? clock::now() : clock::time_point{};
-        dmax_share_[uq] = integrate_share(uq, step_cm_);
+        dmax_share_[uq] = integrate_share(uq, step_cm_, kind == ThreadTeam::kIntegrateDown);
         if (prof) share_done(uq, false, a);
       }
       break;
@@ -2250,7 +2295,10 @@ std::vector<Simulation::ParticleRow> Simulation::particles() const {
 std::vector<Simulation::ParticleForce> Simulation::particle_forces() const {
   const_cast<Simulation*>(this)->reduce_scratch();  // same additions integrate() would do
   std::vector<ParticleForce> out(x_.size());
-  for (std::size_t k = 0; k < x_.size(); ++k) out[static_cast<std::size_t>(id_[k])] = {fx_[k], fy_[k], tq_[k]};
+  for (std::size_t k = 0; k < x_.size(); ++k) {
+    const std::size_t f = force_index(k);
+    out[static_cast<std::size_t>(id_[k])] = {fx_[f], fy_[f], tq_[f]};
+  }
   return out;
 }
 
@@ -2377,8 +2425,13 @@ void Simulation::save(std::ostream& o) const {
   const std::size_t n = x_.size();
   std::vector<double> pd(3 * n);
   for (std::size_t a = 0; a < 3; ++a)
-    for (std::size_t i = 0; i < n; ++i) pd[a * n + i] = pd_[a * force_stride_ + i];
-  put_prefix(o, fx_, n); put_prefix(o, fy_, n); put_prefix(o, tq_, n); put_vec(o, pd); put_prefix(o, pr_, n);
+    for (std::size_t i = 0; i < n; ++i) pd[a * n + i] = pd_[a * force_stride_ + force_index(i)];
+  auto disks_of = [&](const LineVector<double>& v) {  // (the disks' entries in disk order, force_index)
+    std::vector<double> d(n);
+    for (std::size_t i = 0; i < n; ++i) d[i] = v[force_index(i)];
+    return d;
+  };
+  put_vec(o, disks_of(fx_)); put_vec(o, disks_of(fy_)); put_vec(o, disks_of(tq_)); put_vec(o, pd); put_vec(o, disks_of(pr_));
   put_vec(o, id_); put_vec(o, ncontact_); put_vec(o, wall_hist_); put_vec(o, wall_fn_); put_vec(o, wall_ft_);
   put_vec(o, row_); put_vec(o, col_); put_vec(o, hist_); put_vec(o, pair_fn_); put_vec(o, pair_ft_);
   put_vec(o, x0_); put_vec(o, y0_);
@@ -2409,6 +2462,7 @@ void Simulation::load(std::istream& in) {
   get_vec(in, ux_); get_vec(in, uy_); get(in, max_disp2_); get_vec(in, split_);
   get(in, avg_);
   force_stride_ = x_.size();  // pd_ as saved: 3 sections of n (fill_scratch_ranges re-lays it)
+  set_force_layout_plain();   // (the disks in order, as saved)
   if (fx_.size() != x_.size() || pd_.size() != 3 * x_.size()) throw std::runtime_error("checkpoint: corrupt force arrays");
   isa_ = default_kernel_isa();
   size_compact_list();

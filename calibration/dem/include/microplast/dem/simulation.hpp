@@ -404,7 +404,8 @@ class Simulation {
   void integrate();
   struct CellMap { double xc, yc, sx, sy, xlo, xhi, ylo, yhi, lx, ly; };  // periodic cell after the step
   CellMap integrate_plan() const;
-  double integrate_share(std::size_t s, const CellMap& cm);
+  // down: the disks from the last to the first (same numbers: the update is per disk)
+  double integrate_share(std::size_t s, const CellMap& cm, bool down = false);
   double integrate_owned(int t, const CellMap& cm);
   void integrate_finish(const CellMap& cm, double dmax2);
   void size_thread_maxima();
@@ -415,24 +416,24 @@ class Simulation {
     return assignment_ == ShareAssignment::static_blocks ? q * threads_ / shares_ : q % threads_;
   }
   template <bool Implicit, bool Pending, bool Periodic>
-  double integrate_range(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm);
+  double integrate_range(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm, bool down);
   template <bool Implicit, bool Pending, bool Periodic>
-  double integrate_range_isa(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm);
+  double integrate_range_isa(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm, bool down);
   template <bool Implicit, bool Pending, bool Periodic>
-  double integrate_range_generic(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm);
+  double integrate_range_generic(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm, bool down);
   template <bool Implicit, bool Pending, bool Periodic>
   MICROPLAST_DEM_TARGET_V3 double integrate_range_v3(std::size_t begin, std::size_t end, std::size_t share,
-                                                     const CellMap& cm);
+                                                     const CellMap& cm, bool down);
   template <bool Implicit, bool Pending, bool Periodic>
   MICROPLAST_DEM_TARGET_V4 double integrate_range_v4(std::size_t begin, std::size_t end, std::size_t share,
-                                                     const CellMap& cm);
+                                                     const CellMap& cm, bool down);
   void reduce_scratch();
   void maybe_rebuild();
   double rebuild_strain_margin() const;
   void fill_pair_meff();
   void fill_scratch_ranges();
   void size_share_buffers();
-  void resize_force_arrays(std::size_t slots);
+  void resize_force_arrays(std::size_t slots, std::size_t gap_at, std::size_t gap);
   void rebuild();
   void size_compact_list();
   // Sums of one force pass over a thread's rows, added to its Measures at the end
@@ -458,9 +459,9 @@ class Simulation {
   };
   void diagnose_contact(ContactPassSums& sums, const DiagnosticContact& c);
   template <bool Diag, bool Implicit, bool Periodic, bool Split>
-  void contact_pass_scalar(std::size_t m, Measures& acc, std::size_t base);
+  void contact_pass_scalar(std::size_t m, Measures& acc, std::size_t base, std::size_t shift);
   template <bool Diag, bool Implicit, bool Periodic, bool Split>
-  void contact_pass_vectorised(std::size_t m, Measures& acc, std::size_t base);
+  void contact_pass_vectorised(std::size_t m, Measures& acc, std::size_t base, std::size_t shift);
   void permute(const std::vector<std::int32_t>& order);
   double pair_eta(double mi, double mj, double eta) const;
 
@@ -471,6 +472,17 @@ class Simulation {
   // buffer slots of the shares (fill_scratch_ranges)
   LineVector<double> fx_, fy_, tq_, pd_, pr_;
   std::size_t force_stride_ = 0;
+  // Session 13: on 2 threads the force entries of the disks from force_gap_at_ on (the first
+  // disk of thread 1's home range, share S/2) sit force_gap_ = kForceGapEntries entries
+  // further on, 4 KiB of unused entries between the two home ranges in fx_, fy_, tq_, pr_
+  // and each section of pd_ (the buffer slots after them move likewise): thread 0's streams
+  // over share S/2 - 1 then end in the gap, not in the first lines of share S/2 (its
+  // prefetcher pulled them to its core every step; docs/dem_speed.md, session 13). No
+  // number depends on where an entry lives. force_index(i): the entry of disk i.
+  static constexpr std::size_t kForceGapEntries = 4096 / sizeof(double);
+  std::size_t force_gap_at_ = ~std::size_t{0}, force_gap_ = 0;
+  std::size_t force_index(std::size_t i) const { return i >= force_gap_at_ ? i + force_gap_ : i; }
+  void set_force_layout_plain() { force_gap_at_ = ~std::size_t{0}; force_gap_ = 0; }
   LineVector<std::int32_t> id_;
   LineVector<std::int32_t> ncontact_;          // diagnostics only
   LineVector<ContactHistory> wall_hist_;       // 4 per particle
