@@ -247,6 +247,9 @@ class ThreadTeam {
     return {(w >> 33) == (s & 0x7fffffffu) && lo != kClosed && lo + hi < total, total, lo, hi};
   }
   static constexpr std::uint32_t phase_value(std::uint32_t s, std::uint32_t phase) { return s * 4u + phase; }
+  // 2 threads: thread t claims its own integration range from the top (thread 0) or the
+  // bottom (thread 1), and the other's from the same end (claim_phase, session 13)
+  static constexpr bool integrates_from_top(int t) { return t == 0; }
   // Claims from ticket word w of step s, from the top or the bottom of its interval
   // [lo, total - hi): `chunk` tasks, or (chunk 0) a quarter of what is left per thread, at
   // least one. {first task, count}; count 0: none left, the word is closed, or the step is
@@ -287,7 +290,8 @@ class ThreadTeam {
     std::uint64_t seen = other.load(std::memory_order_acquire);
     for (int idle = 0; idle < kIntegrationHoldRounds;) {
       const Tickets k = unpack(seen, s);
-      if (!k.open || (t == 1 ? k.hi == 0 : k.lo == first)) return true;  // step over / nothing left, or not arrived
+      const bool arrived = integrates_from_top(1 - t) ? k.hi != 0 : k.lo != first;
+      if (!k.open || !arrived) return true;  // step over / nothing left, or not arrived
       cpu_relax();
       const std::uint64_t now = other.load(std::memory_order_acquire);
       if (now != seen) {
@@ -319,11 +323,11 @@ class ThreadTeam {
       bool given_up = false;  // (once the other thread made no claim within the hold, it is not waited for again)
       for (int r = 0; r < 2; ++r)
         for (;;) {
-          const bool top = t == 0 ? integrating : !integrating;
+          const bool top = integrating ? integrates_from_top(t) : t == 1;
           if (integrating && r == 1 && !given_up) given_up = !hold_off_integration(w[1 - t].v, t, s);
           const Claim c = claim_tasks(w[r == 0 ? t : 1 - t].v, s, top, 1);
           if (c.count == 0) break;
-          step_fn_(step_ctx_, t, integrating && t == 0 && r == 0 ? kIntegrateDown : kind, c.first, c.count);
+          step_fn_(step_ctx_, t, integrating && r == 0 && integrates_from_top(t) ? kIntegrateDown : kind, c.first, c.count);
           mine += c.count;
           done(c.count);
         }
@@ -1067,7 +1071,7 @@ void Simulation::resize_force_arrays(std::size_t slots, std::size_t gap_at, std:
   // disks' values are kept, moved from the current layout to the new one (a checkpoint's
   // pending dashpot sums; zero at a rebuild).
   const std::size_t n = x_.size(), stride = n + slots, old = force_stride_;
-  auto to = [&](std::size_t i) { return i >= gap_at ? i + gap : i; };
+  auto to = [&](std::size_t i) { return gapped_index(i, gap_at, gap); };
   for (auto* v : {&fx_, &fy_, &tq_, &pr_}) {
     LineVector<double> w(stride, 0.0);
     for (std::size_t i = 0; i < n; ++i) w[to(i)] = (*v)[force_index(i)];
@@ -1879,6 +1883,8 @@ template <bool Implicit, bool Pending, bool Periodic>
   const double* __restrict IINV = i_inv_.data();
   const double gx = gx_, gy = gy_;
   const double tq_on = rotation_locked_ ? 0.0 : 1.0;
+  // this share's disks' force entries: fb + (i - begin) (they lie on one side of the force gap)
+  const std::size_t fb = force_index(begin), fsh = fb - begin;
   if constexpr (Pending) {
     // the other shares' contributions to these disks (share `share`): the slots of their
     // buffers whose disks are in it (fill_scratch_ranges), source share ascending, as
@@ -1888,7 +1894,7 @@ template <bool Implicit, bool Pending, bool Periodic>
       const std::size_t b = n + buffer_off_[run.source];  // slot c of share run.source: entry b + c
       const std::int32_t* __restrict disk = slot_disk_.data() + slot_off_[run.source];
       for (std::size_t c = run.begin; c < run.end; ++c) {
-        const std::size_t i = force_index(static_cast<std::size_t>(disk[c]));
+        const std::size_t i = static_cast<std::size_t>(disk[c]) + fsh;
         FX[i] += FX[b + c]; FY[i] += FY[b + c]; TQ[i] += TQ[b + c];
         if constexpr (Implicit) {
           PXX[i] += PXX[b + c]; PYY[i] += PYY[b + c]; PXY[i] += PXY[b + c]; PR[i] += PR[b + c];
@@ -1897,9 +1903,9 @@ template <bool Implicit, bool Pending, bool Periodic>
       }
     }
   }
-  const std::size_t fb = force_index(begin);  // (a share's disks lie on one side of the force gap)
-  if (down)
-    return integrate_kernel<Implicit, Periodic, true>(end - begin, VX + begin, VY + begin, W + begin, X + begin, Y + begin,
+  // (two calls, not a generic lambda: GCC does not give a lambda's body the ISA copy's
+  // target attribute, so the kernel inlined there could be compiled for the generic level)
+  if (down) return integrate_kernel<Implicit, Periodic, true>(end - begin, VX + begin, VY + begin, W + begin, X + begin, Y + begin,
                                               FX + fb, FY + fb, TQ + fb, PXX + fb, PYY + fb, PXY + fb,
                                               PR + fb, UX + begin, UY + begin, MASS + begin, INER + begin,
                                               MINV + begin, IINV + begin, dt, gx, gy, tq_on, cm.xc, cm.yc, cm.sx, cm.sy,

@@ -481,7 +481,10 @@ class Simulation {
   // number depends on where an entry lives. force_index(i): the entry of disk i.
   static constexpr std::size_t kForceGapEntries = 4096 / sizeof(double);
   std::size_t force_gap_at_ = ~std::size_t{0}, force_gap_ = 0;
-  std::size_t force_index(std::size_t i) const { return i >= force_gap_at_ ? i + force_gap_ : i; }
+  static constexpr std::size_t gapped_index(std::size_t i, std::size_t gap_at, std::size_t gap) {
+    return i >= gap_at ? i + gap : i;
+  }
+  std::size_t force_index(std::size_t i) const { return gapped_index(i, force_gap_at_, force_gap_); }
   void set_force_layout_plain() { force_gap_at_ = ~std::size_t{0}; force_gap_ = 0; }
   LineVector<std::int32_t> id_;
   LineVector<std::int32_t> ncontact_;          // diagnostics only
