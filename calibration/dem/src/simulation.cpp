@@ -166,8 +166,8 @@ class ThreadTeam {
   // 1 had [split, total)): each thread first takes the tasks of its own range, one at a time,
   // from a ticket word of its own (a compare-exchange on a line that stays in its core while
   // the other thread is busy with its range), then those left in the other's range from the
-  // far end - the shares next to its own (so the ranges stay contiguous and follow the
-  // faster core, and a share is integrated and computed where it was the step before).
+  // end its owner works away from (claim_phase); the ranges follow the faster core, and a
+  // share is integrated and computed where it was the step before.
   void run_step(StepFn fn, void* ctx, int total, int split, StepFlags flags) {
     step_fn_ = fn;
     step_ctx_ = ctx;
@@ -247,9 +247,10 @@ class ThreadTeam {
     return {(w >> 33) == (s & 0x7fffffffu) && lo != kClosed && lo + hi < total, total, lo, hi};
   }
   static constexpr std::uint32_t phase_value(std::uint32_t s, std::uint32_t phase) { return s * 4u + phase; }
-  // 2 threads: thread t claims its own integration range from the top (thread 0) or the
-  // bottom (thread 1), and the other's from the same end (claim_phase, session 13)
-  static constexpr bool integrates_from_top(int t) { return t == 0; }
+  // 2 threads (session 14): both threads claim their own range from the top in the
+  // integration and from the bottom in the force pass, the other's range from the opposite
+  // end (claim_phase)
+  static constexpr bool claims_own_from_top(bool integrating) { return integrating; }
   // Claims from ticket word w of step s, from the top or the bottom of its interval
   // [lo, total - hi): `chunk` tasks, or (chunk 0) a quarter of what is left per thread, at
   // least one. {first task, count}; count 0: none left, the word is closed, or the step is
@@ -283,14 +284,14 @@ class ThreadTeam {
   // up to S/2 steals would wait its own hold). Which thread integrates a share changes no
   // number.
   static constexpr int kIntegrationHoldRounds = 512;
-  bool hold_off_integration(const std::atomic<std::uint64_t>& other, int t, std::uint32_t s) const {
-    // (not arrived: thread 0 claims its range from the top, thread 1 from the bottom, see
-    // claim_phase; the other's range starts at `first`, run_step)
-    const unsigned first = t == 1 ? 0u : split_;
+  bool hold_off_integration(const std::atomic<std::uint64_t>& other, std::uint32_t s) const {
+    // (not arrived: the other has claimed nothing from the top of its range, where each
+    // thread's integration starts, claim_phase)
+    static_assert(claims_own_from_top(true));
     std::uint64_t seen = other.load(std::memory_order_acquire);
     for (int idle = 0; idle < kIntegrationHoldRounds;) {
       const Tickets k = unpack(seen, s);
-      const bool arrived = integrates_from_top(1 - t) ? k.hi != 0 : k.lo != first;
+      const bool arrived = k.hi != 0;
       if (!k.open || !arrived) return true;  // step over / nothing left, or not arrived
       cpu_relax();
       const std::uint64_t now = other.load(std::memory_order_acquire);
@@ -304,30 +305,33 @@ class ThreadTeam {
     return false;
   }
   // The tasks of one phase thread t takes (kind: kIntegrate or kForces); how many. 2 threads:
-  // its own range one at a time, then the other's from the far end (run_step); more threads:
-  // one word, ascending, chunks shrinking as the tasks run out.
+  // its own range one at a time, then the other's (run_step); more threads: one word,
+  // ascending, chunks shrinking as the tasks run out.
   template <class Done>
   int claim_phase(Word* w, int t, std::uint32_t s, int kind, Done&& done) {
     int mine = 0;
     if (size_ == 2) {
-      // the force passes: thread 0 from the bottom, thread 1 from the top. The integration
-      // (session 13): both threads from the border between their ranges outwards - thread 0
-      // its range from the top, each share from its last disk down (kIntegrateDown), thread 1
-      // from the bottom, ascending - so that neither thread's streams run off into the
-      // other's first lines (docs/dem_speed.md, session 13: with the force arrays' gap, 0.966
-      // and 0.956 of the time); the other's range from its far end (away from where its
-      // owner works): thread 0 takes thread 1's from the top, thread 1 thread 0's from the
-      // bottom. (Sessions 7-12 integrated both ranges ascending; thread 0 descending share by
-      // share with ascending shares was measured slower in session 9: a new stream per share.)
+      // Session 14: both threads go the same way, half the shares apart. Each integrates its
+      // own range from the top down (each share from its last disk down, kIntegrateDown) and
+      // then computes its forces from the bottom up, starting with the share it integrated
+      // last; the other's range it takes from the end its owner works away from (the
+      // integration: from the bottom, ascending; the force pass: from the top). So the two
+      // threads are never at work on neighbouring shares at the same time, except in a
+      // stolen task: a share's force pass reads the first disks of the next share (its
+      // buffer's partners) and the integration of those disks reads that buffer, and both
+      // now happen long after the other thread last wrote them. Until session 13 thread 0's
+      // force pass went up and thread 1's down, so both ended at the border between their
+      // ranges at the same time, and thread 1's last share took 12.6-15.6 us against 9.5-10.5
+      // for its others (docs/dem_speed.md, session 14: 0.972 and 0.984 of the time).
       const bool integrating = kind != kForces;
       bool given_up = false;  // (once the other thread made no claim within the hold, it is not waited for again)
       for (int r = 0; r < 2; ++r)
         for (;;) {
-          const bool top = integrating ? integrates_from_top(t) : t == 1;
-          if (integrating && r == 1 && !given_up) given_up = !hold_off_integration(w[1 - t].v, t, s);
+          const bool top = r == 0 ? claims_own_from_top(integrating) : !claims_own_from_top(integrating);
+          if (integrating && r == 1 && !given_up) given_up = !hold_off_integration(w[1 - t].v, s);
           const Claim c = claim_tasks(w[r == 0 ? t : 1 - t].v, s, top, 1);
           if (c.count == 0) break;
-          step_fn_(step_ctx_, t, integrating && r == 0 && integrates_from_top(t) ? kIntegrateDown : kind, c.first, c.count);
+          step_fn_(step_ctx_, t, integrating && r == 0 ? kIntegrateDown : kind, c.first, c.count);
           mine += c.count;
           done(c.count);
         }
@@ -1773,9 +1777,9 @@ namespace {
 // the force accumulators; returns the largest squared displacement since the last
 // rebuild. A free function with restrict-qualified parameters and branch-free selects, so
 // that GCC vectorises it (2 disks per SSE2 register; -fopt-info-vec-optimized reports it).
-// Down: the disks from n - 1 to 0 (session 13: thread 0 integrates its home range away from
-// thread 1's, so that its streams end below disk 0, in the arrays' guard, not in the first
-// lines of thread 1's range; each disk gets the same operations, and max is exact).
+// Down: the disks from n - 1 to 0 (sessions 13-14: on 2 threads each thread integrates its
+// home range from the top down, ThreadTeam::claim_phase; each disk gets the same operations,
+// and max is exact).
 template <bool Implicit, bool Periodic, bool Down>
 [[gnu::always_inline]] inline double integrate_kernel(std::size_t n, double* __restrict VX, double* __restrict VY, double* __restrict W,
                         double* __restrict X, double* __restrict Y, double* __restrict FX, double* __restrict FY,
@@ -1987,9 +1991,9 @@ void Simulation::step_one_region() {
   // released through a flag: no fork and join of a parallel region per step, which cost
   // about 1.2 ns per particle-step of the 5651-disk benchmark, docs/dem_speed.md). Session
   // 10: the step is 2 S tasks taken by whichever thread is there (ThreadTeam::run_step):
-  // the integration of every share (claimed like the force shares: thread 0 from the first
-  // share up, thread 1 from the last down, so a share is mostly integrated where its forces
-  // were computed) | the transition, run by the thread that integrated last: the rebuild
+  // the integration of every share (claimed from the same home ranges as the force shares,
+  // so a share is mostly integrated where its forces were computed; on 2 threads each range
+  // from the top down, the force passes from the bottom up, ThreadTeam::claim_phase) | the transition, run by the thread that integrated last: the rebuild
   // decision from the shares' maxima and, when due, the rebuild | the force passes of the
   // shares (force_share; walls mode: and the wall forces of their disks) | then the serial
   // end here (sums of the shares' measures in share order). Until session 9 both threads

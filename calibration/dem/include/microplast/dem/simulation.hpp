@@ -191,8 +191,8 @@ class Simulation {
   /// into S shares of about equal numbers of list entries (contiguous stripes of cells);
   /// each share has its own force buffer for partners in other shares, and the shares'
   /// buffers are added into the disks in share order. The threads claim shares at run time
-  /// (thread 0 from the first share up, thread 1 from the last down; more threads: in
-  /// ascending order), so a faster core does more of them, but which thread runs a share
+  /// (2 threads: each from a home range that follows the faster core, then what is left of
+  /// the other's; more threads: in ascending order), so a faster core does more of them, but which thread runs a share
   /// changes no number: the results depend on S only - 1, 2, 3 ... threads with the same S
   /// give the same results to the last bit (tests/dem/test_speed_paths.cpp).
   /// S = 1: the single-range pass of one thread (no buffers; the order of every sum as
