@@ -453,6 +453,70 @@ Lattice jittered_lattice(int nx, int ny, double a, double r0, std::uint32_t seed
 }
 }  // namespace
 
+// Session 14: the force pass runs over the list entries block by block
+// (Simulation::kContactBlockEntries at a time, the compact contact list in one block per
+// thread). Expected: the first force pass of a jittered lattice at rest - every contact a
+// linear spring k_n * overlap along the line of centres, no dashpot (no velocity) and no
+// tangential force (no history) - equals a pairwise sum over all disk pairs (minimum image)
+// with the same number of contacts and none sliding, on 1 thread (one range of 32 blocks)
+// and on 2 and 3 threads (16 shares of 2 blocks each). Tolerance 1e-11 of the mean contact
+// force: the order of the additions differs, and the overlap r_i + r_j - d is a difference
+// of branch lengths taken from coordinates ~50 times larger (measured 1.7e-12). The
+// Love-Weber stress (sum of branch x force over the cell area, summed on across the
+// blocks) to 1e-12 of its size.
+TEST(DemSpeedPaths, ForcePassOverManyBlocksEqualsAPairwiseSum) {
+  const double r0 = 0.00098;
+  const Lattice l = jittered_lattice(90, 45, 0.0019, r0, 777);  // (spacing below 2 r0: most neighbours touch)
+  const auto& [x, y, r, box] = l;
+  const std::size_t n = x.size();
+  Material mat;
+  const double lx = box.lx(), ly = box.ly();
+  std::vector<double> fx(n, 0.0), fy(n, 0.0);
+  std::int64_t pairs = 0;
+  double fsum = 0, sxx = 0, syy = 0, sxy = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) {
+      double dx = x[j] - x[i], dy = y[j] - y[i];
+      dx -= lx * std::round(dx / lx);
+      dy -= ly * std::round(dy / ly);
+      const double d = std::sqrt(dx * dx + dy * dy), overlap = r[i] + r[j] - d;
+      if (overlap <= 0) continue;
+      const double f = mat.contact.k_n * overlap, ux = dx / d, uy = dy / d;
+      fx[i] -= f * ux;
+      fy[i] -= f * uy;
+      fx[j] += f * ux;
+      fy[j] += f * uy;
+      sxx += dx * f * ux;
+      syy += dy * f * uy;
+      sxy += 0.5 * (dx * f * uy + dy * f * ux);
+      ++pairs;
+      fsum += f;
+    }
+  ASSERT_GT(pairs, 7000);
+  const double fmean = fsum / static_cast<double>(pairs);
+  for (const int threads : {1, 2, 3}) {
+    SCOPED_TRACE(std::to_string(threads) + " thread(s)");
+    Simulation sim;
+    sim.init(x, y, r, box, Boundary::periodic, mat, 0.1 * critical_time_step(mat, 0.9 * r0), 0.15 * r0, threads);
+    // more than one block per range: one range on 1 thread, 16 shares on 2 and 3
+    const std::size_t ranges = threads == 1 ? 1 : static_cast<std::size_t>(sim.force_shares());
+    EXPECT_GT(sim.neighbour_entries() / ranges, Simulation::kContactBlockEntries);
+    EXPECT_EQ(sim.measures().contacts, pairs);
+    EXPECT_EQ(sim.measures().sliding, 0);
+    const auto f = sim.particle_forces();  // (id order = packing order)
+    ASSERT_EQ(f.size(), n);
+    double df = 0;
+    for (std::size_t i = 0; i < n; ++i) df = std::max({df, std::fabs(f[i].fx - fx[i]), std::fabs(f[i].fy - fy[i])});
+    std::cout << threads << " thread(s): " << sim.neighbour_entries() << " list entries in " << ranges
+              << " range(s), " << pairs << " contacts, max |dF| / mean contact force " << df / fmean << "\n";
+    EXPECT_LE(df, 1e-11 * fmean);
+    const double area = lx * ly, size = (std::fabs(sxx) + std::fabs(syy)) / area;
+    EXPECT_NEAR(sim.measures().lw_xx, sxx / area, 1e-12 * size);
+    EXPECT_NEAR(sim.measures().lw_yy, syy / area, 1e-12 * size);
+    EXPECT_NEAR(sim.measures().lw_xy, sxy / area, 1e-12 * size);
+  }
+}
+
 TEST(DemSpeedPaths, BufferRunsCoverTheForeignPartnersAndLittleElse) {
   const double r0 = 0.00098;
   const Lattice l = jittered_lattice(60, 30, 0.002, r0, 12345);

@@ -944,9 +944,9 @@ void Simulation::rebuild() {
 }
 
 void Simulation::size_compact_list() {
-  // slots of the compact contact list: one per list entry (a thread's range uses the
-  // slice that starts at its first entry)
-  const std::size_t ne = col_.size();
+  // slots of the compact contact list: one block of kContactBlockStride per thread (the
+  // force pass of a share uses the block of the thread that runs it, compute_pair_range_impl)
+  const std::size_t ne = static_cast<std::size_t>(std::max(threads_, 1)) * kContactBlockStride;
   act_.assign(ne, 0);
   act_i_.assign(ne, 0);
   act_j_.assign(ne, 0);
@@ -1159,18 +1159,20 @@ void Simulation::maybe_rebuild() {
 // ---------------------------------------------------------------------------
 
 template <bool Diag, bool Implicit>
-void Simulation::compute_pair_range(std::size_t row_begin, std::size_t row_end, bool split, Measures& acc) {
+void Simulation::compute_pair_range(std::size_t row_begin, std::size_t row_end, bool split, std::size_t block,
+                                    Measures& acc) {
   // split: rows of one of several shares - forces on partners of other shares go to this
-  // share's buffer slots (force_col_, fill_scratch_ranges); false: one share, every disk
+  // share's buffer slots (force_col_, fill_scratch_ranges); false: one share, every disk.
+  // block: the first slot of the calling thread's block of the compact list
   const bool per = boundary_ == Boundary::periodic;
   auto run = [&](auto vec, auto periodic, auto sp) {
     constexpr bool P = decltype(periodic)::value, V = decltype(vec)::value, S = decltype(sp)::value;
     switch (isa_) {
 #if MICROPLAST_DEM_ISA_DISPATCH
-      case KernelIsa::x86_64_v4: pair_range_v4<Diag, Implicit, P, V, S>(row_begin, row_end, acc); return;
-      case KernelIsa::x86_64_v3: pair_range_v3<Diag, Implicit, P, V, S>(row_begin, row_end, acc); return;
+      case KernelIsa::x86_64_v4: pair_range_v4<Diag, Implicit, P, V, S>(row_begin, row_end, block, acc); return;
+      case KernelIsa::x86_64_v3: pair_range_v3<Diag, Implicit, P, V, S>(row_begin, row_end, block, acc); return;
 #endif
-      default: pair_range_generic<Diag, Implicit, P, V, S>(row_begin, row_end, acc);
+      default: pair_range_generic<Diag, Implicit, P, V, S>(row_begin, row_end, block, acc);
     }
   };
   using T = std::true_type;
@@ -1187,27 +1189,35 @@ void Simulation::compute_pair_range(std::size_t row_begin, std::size_t row_end, 
 // The copies of the force pass per instruction-set level: the same source (the body and
 // the passes it calls are always inlined), compiled for SSE2, AVX2 and AVX-512.
 template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
-void Simulation::pair_range_generic(std::size_t row_begin, std::size_t row_end, Measures& acc) {
-  compute_pair_range_impl<Diag, Implicit, Periodic, Vectorised, Split>(row_begin, row_end, acc);
+void Simulation::pair_range_generic(std::size_t row_begin, std::size_t row_end, std::size_t block, Measures& acc) {
+  compute_pair_range_impl<Diag, Implicit, Periodic, Vectorised, Split>(row_begin, row_end, block, acc);
 }
 template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
-MICROPLAST_DEM_TARGET_V3 void Simulation::pair_range_v3(std::size_t row_begin, std::size_t row_end, Measures& acc) {
-  compute_pair_range_impl<Diag, Implicit, Periodic, Vectorised, Split>(row_begin, row_end, acc);
+MICROPLAST_DEM_TARGET_V3 void Simulation::pair_range_v3(std::size_t row_begin, std::size_t row_end, std::size_t block,
+                                                        Measures& acc) {
+  compute_pair_range_impl<Diag, Implicit, Periodic, Vectorised, Split>(row_begin, row_end, block, acc);
 }
 template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
-MICROPLAST_DEM_TARGET_V4 void Simulation::pair_range_v4(std::size_t row_begin, std::size_t row_end, Measures& acc) {
-  compute_pair_range_impl<Diag, Implicit, Periodic, Vectorised, Split>(row_begin, row_end, acc);
+MICROPLAST_DEM_TARGET_V4 void Simulation::pair_range_v4(std::size_t row_begin, std::size_t row_end, std::size_t block,
+                                                        Measures& acc) {
+  compute_pair_range_impl<Diag, Implicit, Periodic, Vectorised, Split>(row_begin, row_end, block, acc);
 }
 
 template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
-[[gnu::always_inline]] inline void Simulation::compute_pair_range_impl(std::size_t row_begin, std::size_t row_end, Measures& acc) {
-  // Pass 1 over every list entry of the rows of this range: distance test only; the
-  // touching entries are appended to the compact list of this range's slice of the
-  // act_* arrays (branch-free: every entry is written at slot m, m advances only when
-  // the pair touches), a pair that has just separated loses its history. The
-  // separation test of a dense packing is a coin toss (about 60 % of the entries
-  // touch), so doing it in a loop of its own removes a mispredicted branch from the
-  // contact-law loop. Then the contact law on the compact list (contact_pass_*).
+[[gnu::always_inline]] inline void Simulation::compute_pair_range_impl(std::size_t row_begin, std::size_t row_end,
+                                                                      std::size_t block, Measures& acc) {
+  // The list entries of the rows of this range, kContactBlockEntries at a time (session 14:
+  // the compact list of a block stays in the core's first-level cache between the passes;
+  // on one thread 0.93 of the time). Pass 1 over the block's entries: distance test only;
+  // the touching entries are appended to the compact list in the calling thread's block of
+  // the act_* arrays (branch-free: every entry is written at slot m, m advances only when
+  // the pair touches), a pair that has just separated loses its history. The separation
+  // test of a dense packing is a coin toss (about 60 % of the entries touch), so doing it
+  // in a loop of its own removes a mispredicted branch from the contact-law loop. Then the
+  // contact law on the compact list and the scatter (contact_pass_*). Every contact gets
+  // the same operations, the forces are added in list order and the Love-Weber sums run
+  // on across the blocks (one ContactPassSums), so the results do not depend on the block
+  // size.
   constexpr bool per = Periodic;
   const double lx = box_.lx(), ly = box_.ly(), hx = 0.5 * lx, hy = 0.5 * ly;
   const std::int32_t* __restrict ROW = row_.data();
@@ -1216,7 +1226,7 @@ template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
   const double* __restrict R = r_.data();
   const std::int32_t* __restrict col = col_.data();
   ContactHistory* __restrict H = hist_.data();
-  const std::size_t base = static_cast<std::size_t>(ROW[row_begin]);
+  const std::size_t base = block;
   std::int32_t* __restrict AK = act_.data() + base;
   std::int32_t* __restrict AI = act_i_.data() + base;
   std::int32_t* __restrict AJ = act_j_.data() + base;
@@ -1234,9 +1244,15 @@ template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
   const double* __restrict W = w_.data();
   const double* __restrict PM = pair_meff_.data();
   const double exx = per ? lx_dot_ / lx : 0.0, eyy = per ? ly_dot_ / ly : 0.0;
-  std::size_t m = 0;
   const std::int32_t* __restrict ROWOF = row_of_.data();
-  const std::int32_t kbeg = ROW[row_begin], kend = ROW[row_end];
+  const std::size_t shift = force_index(row_begin) - row_begin;  // (the share's disks: one side of the gap)
+  ContactPassSums sums;
+  std::size_t contacts = 0;
+  const std::int32_t first = ROW[row_begin], last = ROW[row_end];
+  constexpr auto B = static_cast<std::int32_t>(kContactBlockEntries);
+  for (std::int32_t kbeg = first; kbeg < last; kbeg += B) {
+  const std::int32_t kend = std::min(last, kbeg + B);
+  std::size_t m = 0;
   for (std::int32_t k = kbeg; k < kend; ++k) {
     const std::int32_t i = ROWOF[k], j = col[k];
     double dx = X[j] - X[i], dy = Y[j] - Y[i];
@@ -1271,11 +1287,13 @@ template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
       pair_ft_[static_cast<std::size_t>(k)] = 0;
     }
   }
-  const std::size_t shift = force_index(row_begin) - row_begin;  // (the share's disks: one side of the gap)
   if constexpr (Vectorised)
-    contact_pass_vectorised<Diag, Implicit, Periodic, Split>(m, acc, base, shift);
+    contact_pass_vectorised<Diag, Implicit, Periodic, Split>(m, sums, base, shift);
   else
-    contact_pass_scalar<Diag, Implicit, Periodic, Split>(m, acc, base, shift);
+    contact_pass_scalar<Diag, Implicit, Periodic, Split>(m, sums, base, shift);
+  contacts += m;
+  }
+  sums.add_to(acc, contacts);
 }
 
 namespace {
@@ -1317,8 +1335,8 @@ void Simulation::diagnose_contact(ContactPassSums& sums, const DiagnosticContact
 }
 
 template <bool Diag, bool Implicit, bool Periodic, bool Split>
-[[gnu::always_inline]] inline void Simulation::contact_pass_scalar(std::size_t m, Measures& acc, std::size_t base,
-                                                                   std::size_t shift) {
+[[gnu::always_inline]] inline void Simulation::contact_pass_scalar(std::size_t m, ContactPassSums& sums,
+                                                                   std::size_t base, std::size_t shift) {
   // Default pass: one scalar loop, linear_contact_force() per touching pair, forces
   // scattered to both disks as they are computed (disk i is always this thread's, j
   // maybe not: targets_of).
@@ -1352,7 +1370,6 @@ template <bool Diag, bool Implicit, bool Periodic, bool Split>
   const std::int32_t* __restrict AK = act_.data() + base;
   const double* __restrict ADX = act_dx_.data() + base;
   const double* __restrict ADY = act_dy_.data() + base;
-  ContactPassSums sums;
   for (std::size_t c = 0; c < m; ++c) {
     const std::int32_t k = AK[c];
     const std::size_t i = static_cast<std::size_t>(ROWOF[k]);
@@ -1403,7 +1420,6 @@ template <bool Diag, bool Implicit, bool Periodic, bool Split>
       diagnose_contact(sums, DiagnosticContact{static_cast<std::size_t>(k), i, j, f.f_n, f.f_t, dx, dy, nx, ny,
                                                rs - d, h.tangential_spring});
   }
-  sums.add_to(acc, m);
 }
 
 namespace {
@@ -1457,8 +1473,8 @@ template <bool Implicit>
 }  // namespace
 
 template <bool Diag, bool Implicit, bool Periodic, bool Split>
-[[gnu::always_inline]] inline void Simulation::contact_pass_vectorised(std::size_t m, Measures& acc, std::size_t base,
-                                                                       std::size_t shift) {
+[[gnu::always_inline]] inline void Simulation::contact_pass_vectorised(std::size_t m, ContactPassSums& sums,
+                                                                       std::size_t base, std::size_t shift) {
   // Pass 2: the contact law on the compact list, one branch-free loop over contact slots
   // (velocities gathered by index, everything else unit-stride), results kept per slot.
   // Pass 3: scatter of the slot results to the disks (scalar: two slots can share a disk)
@@ -1497,7 +1513,6 @@ template <bool Diag, bool Implicit, bool Periodic, bool Split>
   double* __restrict APYY = act_pyy_.data() + base;
   double* __restrict APXY = act_pxy_.data() + base;
   double* __restrict APS = act_ps_.data() + base;
-  ContactPassSums sums;
   // the pair's dashpots: eta * (m_eff / m_eff_ref) or, absolute, eta * 1 (pair_meff_ = 1)
   const bool absolute = material_.reference == DampingReference::absolute;
   const double eta_n_coef = material_.eta_n * material_.damping_scale / (absolute ? 1.0 : m_eff_ref_);
@@ -1549,7 +1564,6 @@ template <bool Diag, bool Implicit, bool Periodic, bool Split>
       diagnose_contact(sums, DiagnosticContact{k, i, j, AFN[c], ft, dx, dy, dx * inv, dy * inv, ri + rj - d, AS[c]});
     }
   }
-  sums.add_to(acc, m);
 }
 
 template <bool Diag, bool Implicit>
@@ -1646,12 +1660,13 @@ void Simulation::forces_start() {
 }
 
 template <bool Diag, bool Implicit>
-void Simulation::force_share(std::size_t s) {
+void Simulation::force_share(std::size_t s, int t) {
   // share s: its contacts (own disks straight into the shared arrays, partners of other
   // shares into its buffer) and, walls mode, the wall forces of its own disks; its sums
   // into part_[s]. One share: the whole list, the walls after the contacts (forces_finish).
   part_[s] = ThreadMeasures{};
-  if (shares_ == 1) compute_pair_range<Diag, Implicit>(0, x_.size(), false, part_[0]);
+  const std::size_t block = static_cast<std::size_t>(t) * kContactBlockStride;
+  if (shares_ == 1) compute_pair_range<Diag, Implicit>(0, x_.size(), false, block, part_[0]);
   else {
     // the buffer's slots are cleared here, by the thread that fills them, not by the
     // integration that reads them (session 9): at a border between the threads each of its
@@ -1665,7 +1680,7 @@ void Simulation::force_share(std::size_t s) {
       for (std::size_t a = 0; a < 3; ++a) std::fill_n(pd_.data() + a * force_stride_ + first, slots, 0.0);
       std::fill_n(pr_.data() + first, slots, 0.0);
     }
-    compute_pair_range<Diag, Implicit>(split_[s], split_[s + 1], true, part_[s]);
+    compute_pair_range<Diag, Implicit>(split_[s], split_[s + 1], true, block, part_[s]);
     if (boundary_ == Boundary::walls) compute_wall_forces<Diag, Implicit>(part_[s], split_[s], split_[s + 1]);
   }
 }
@@ -1680,7 +1695,7 @@ void Simulation::compute_forces() {
   // force_claimed, kept only for this one pass.)
   forces_start<Diag>();
   for (std::size_t q = 0; q < static_cast<std::size_t>(shares_); ++q) {
-    force_share<Diag, Implicit>(q);
+    force_share<Diag, Implicit>(q, 0);
     count_share_run(0, q);
   }
   forces_finish<Diag, Implicit>();
@@ -2114,7 +2129,7 @@ int Simulation::step_task(int t, int kind, int first, int count) {
       for (int q = first; q < first + count; ++q) {
         const std::size_t uq = static_cast<std::size_t>(q);
         const clock::time_point a = prof ? clock::now() : clock::time_point{};
-        force_share<Diag, Implicit>(uq);
+        force_share<Diag, Implicit>(uq, t);
         if (prof) share_done(uq, true, a);
         count_share_run(t, uq);
       }
@@ -2123,7 +2138,7 @@ int Simulation::step_task(int t, int kind, int first, int count) {
       done = 0;
       for (int q = 0; q < S; ++q)
         if (fixed_share_owner(q) == t) {
-          force_share<Diag, Implicit>(static_cast<std::size_t>(q));
+          force_share<Diag, Implicit>(static_cast<std::size_t>(q), t);
           count_share_run(t, static_cast<std::size_t>(q));
           ++done;
         }
@@ -2175,7 +2190,7 @@ void Simulation::step_shares_scheduled() {
   auto static_forces = [&](std::size_t t) {
     for (std::size_t q = 0; q < S; ++q)
       if (q * T / S == t) {
-        force_share<Diag, Implicit>(q);
+        force_share<Diag, Implicit>(q, static_cast<int>(t));
         count_share_run(static_cast<int>(t), q);
       }
   };

@@ -187,6 +187,8 @@ inline constexpr int kDefaultForceShares = 16;
 class Simulation {
  public:
   Simulation() = default;
+  /// List entries the force pass takes at a time (passes 1-3 per block; session 14).
+  static constexpr std::size_t kContactBlockEntries = 256;
   /// Number of force shares S (call before init(); 0 = the default). The disks are split
   /// into S shares of about equal numbers of list entries (contiguous stripes of cells);
   /// each share has its own force buffer for partners in other shares, and the shares'
@@ -379,7 +381,7 @@ class Simulation {
   template <bool Diag>
   void forces_start();
   template <bool Diag, bool Implicit>
-  void force_share(std::size_t s);
+  void force_share(std::size_t s, int t);  // (t: the thread that runs it, whose compact-list block it uses)
   template <bool Diag, bool Implicit>
   void forces_finish();
   template <bool Diag, bool Implicit>
@@ -389,16 +391,16 @@ class Simulation {
   template <bool Diag, bool Implicit>
   void step_shares_scheduled();
   template <bool Diag, bool Implicit>
-  void compute_pair_range(std::size_t row_begin, std::size_t row_end, bool split, Measures& acc);
+  void compute_pair_range(std::size_t row_begin, std::size_t row_end, bool split, std::size_t block, Measures& acc);
   template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
-  void compute_pair_range_impl(std::size_t row_begin, std::size_t row_end, Measures& acc);
+  void compute_pair_range_impl(std::size_t row_begin, std::size_t row_end, std::size_t block, Measures& acc);
   // copies of compute_pair_range_impl per instruction-set level (kernel_isa())
   template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
-  void pair_range_generic(std::size_t row_begin, std::size_t row_end, Measures& acc);
+  void pair_range_generic(std::size_t row_begin, std::size_t row_end, std::size_t block, Measures& acc);
   template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
-  MICROPLAST_DEM_TARGET_V3 void pair_range_v3(std::size_t row_begin, std::size_t row_end, Measures& acc);
+  MICROPLAST_DEM_TARGET_V3 void pair_range_v3(std::size_t row_begin, std::size_t row_end, std::size_t block, Measures& acc);
   template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
-  MICROPLAST_DEM_TARGET_V4 void pair_range_v4(std::size_t row_begin, std::size_t row_end, Measures& acc);
+  MICROPLAST_DEM_TARGET_V4 void pair_range_v4(std::size_t row_begin, std::size_t row_end, std::size_t block, Measures& acc);
   template <bool Diag, bool Implicit>
   void compute_wall_forces(Measures& acc, std::size_t first, std::size_t last);
   void integrate();
@@ -459,9 +461,9 @@ class Simulation {
   };
   void diagnose_contact(ContactPassSums& sums, const DiagnosticContact& c);
   template <bool Diag, bool Implicit, bool Periodic, bool Split>
-  void contact_pass_scalar(std::size_t m, Measures& acc, std::size_t base, std::size_t shift);
+  void contact_pass_scalar(std::size_t m, ContactPassSums& sums, std::size_t base, std::size_t shift);
   template <bool Diag, bool Implicit, bool Periodic, bool Split>
-  void contact_pass_vectorised(std::size_t m, Measures& acc, std::size_t base, std::size_t shift);
+  void contact_pass_vectorised(std::size_t m, ContactPassSums& sums, std::size_t base, std::size_t shift);
   void permute(const std::vector<std::int32_t>& order);
   double pair_eta(double mi, double mj, double eta) const;
 
@@ -496,10 +498,18 @@ class Simulation {
   LineVector<double> pair_fn_, pair_ft_;       // last forces per list entry
   LineVector<double> pair_meff_;               // effective mass per entry (mass_proportional; 1 if absolute)
   LineVector<double> pair_eta_n_, pair_eta_s_;  // dashpot coefficients per entry
-  LineVector<std::int32_t> act_;               // touching entries of the step
+  // The compact contact list (session 14): the force pass runs passes 1-3 block by block,
+  // kContactBlockEntries list entries at a time, and keeps the touching ones of a block in
+  // the calling thread's block of these arrays (thread t: slots from t * kContactBlockStride;
+  // the rest of the stride is a gap, so that one thread's streams do not run into the next
+  // block). Until session 13 every share had a slice as long as its list entries: the
+  // arrays (17 x 8 bytes per entry, 1.7 MB for the 5651-disk specimen) were written and read
+  // back once per step, and on one thread they did not stay in the core's cache.
+  static constexpr std::size_t kContactBlockStride = kContactBlockEntries + 512;
+  LineVector<std::int32_t> act_;               // touching entries of the block
   LineVector<double> act_dx_, act_dy_;         // their branch vectors (pass 1 -> pass 2)
   // compact contact list of the vectorised pass (structure of arrays, slot c = c-th touching
-  // entry of a thread's range; capacity = list entries)
+  // entry of the block)
   LineVector<std::int32_t> act_i_, act_j_;     // the two disks
   LineVector<double> act_s_;                   // tangential spring in (pass 1) and out (pass 2)
   LineVector<double> act_rs_, act_dvx_, act_dvy_, act_wi_, act_wj_, act_meff_;  // r_i + r_j,
