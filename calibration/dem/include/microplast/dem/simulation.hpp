@@ -194,9 +194,10 @@ class Simulation {
   /// each share has its own force buffer for partners in other shares, and the shares'
   /// buffers are added into the disks in share order. The threads claim shares at run time
   /// (2 threads: each from a home range that follows the faster core, then what is left of
-  /// the other's; more threads: in ascending order), so a faster core does more of them, but which thread runs a share
-  /// changes no number: the results depend on S only - 1, 2, 3 ... threads with the same S
-  /// give the same results to the last bit (tests/dem/test_speed_paths.cpp).
+  /// the other's; more threads: in ascending order), so a faster core does more of them,
+  /// but which thread runs a share changes no number: the results depend on S only - 1, 2,
+  /// 3 ... threads with the same S give the same results to the last bit
+  /// (tests/dem/test_speed_paths.cpp).
   /// S = 1: the single-range pass of one thread (no buffers; the order of every sum as
   /// before session 7). Default: the environment variable MICROPLAST_DEM_SHARES (1..1024)
   /// if set, else 1 on one thread and max(kDefaultForceShares, threads) on several.
@@ -398,9 +399,11 @@ class Simulation {
   template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
   void pair_range_generic(std::size_t row_begin, std::size_t row_end, std::size_t block, Measures& acc);
   template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
-  MICROPLAST_DEM_TARGET_V3 void pair_range_v3(std::size_t row_begin, std::size_t row_end, std::size_t block, Measures& acc);
+  MICROPLAST_DEM_TARGET_V3 void pair_range_v3(std::size_t row_begin, std::size_t row_end, std::size_t block,
+                                              Measures& acc);
   template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
-  MICROPLAST_DEM_TARGET_V4 void pair_range_v4(std::size_t row_begin, std::size_t row_end, std::size_t block, Measures& acc);
+  MICROPLAST_DEM_TARGET_V4 void pair_range_v4(std::size_t row_begin, std::size_t row_end, std::size_t block,
+                                              Measures& acc);
   template <bool Diag, bool Implicit>
   void compute_wall_forces(Measures& acc, std::size_t first, std::size_t last);
   void integrate();
