@@ -7,6 +7,10 @@
 # Environment: ROUNDS [20]  NSTEPS [5000]  WARMUP [1000]  THREADS [2]
 #              EXTRA [extra bench options for every run, e.g. "--assignment static_interleaved"]
 #              PACKING [/work/shared/bench/packing_5651.txt]
+#              PIN [a command put before every run, e.g. "taskset -c 1": with THREADS=1 the
+#              run otherwise lands on either vCPU, and on this VM their speeds differ by ~20 %,
+#              which swamps a few-percent difference - session 14: 1.050 unpinned against
+#              0.999 and 0.932 pinned to each CPU, the same two binaries]
 # Prints per round the wall ns per particle-step of each binary (in the order given) and the
 # load, then per binary the median, the median of its per-round ratios to the first binary
 # and in how many rounds it was faster than the first.
@@ -23,7 +27,7 @@ for r in $(seq 1 "$R"); do
   for o in $(seq 0 $((nb - 1))); do
     b=${bins[$(( (o + r) % nb ))]}
     # shellcheck disable=SC2086
-    v=$("$b" "$pk" "$NS" --warmup "$WU" --threads "$T" $EXTRA | tail -n 1 | sed 's/^ns_per_particle_step=//')
+    v=$(${PIN:-} "$b" "$pk" "$NS" --warmup "$WU" --threads "$T" $EXTRA | tail -n 1 | sed 's/^ns_per_particle_step=//')
     V[$b]="${V[$b]:-} $v"
   done
   for b in "${bins[@]}"; do line="$line $(printf %.2f "$(echo ${V[$b]} | awk '{print $NF}')")"; done
