@@ -1208,7 +1208,8 @@ template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
                                                                       std::size_t block, Measures& acc) {
   // The list entries of the rows of this range, kContactBlockEntries at a time (session 14:
   // the compact list of a block stays in the core's first-level cache between the passes;
-  // on one thread 0.93 of the time). Pass 1 over the block's entries: distance test only;
+  // one thread took 0.93 of the time on the development VM's slow vCPU, the same on its
+  // fast one). Pass 1 over the block's entries: distance test only;
   // the touching entries are appended to the compact list in the calling thread's block of
   // the act_* arrays (branch-free: every entry is written at slot m, m advances only when
   // the pair touches), a pair that has just separated loses its history. The separation
@@ -1251,47 +1252,47 @@ template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
   const std::int32_t first = ROW[row_begin], last = ROW[row_end];
   constexpr auto B = static_cast<std::int32_t>(kContactBlockEntries);
   for (std::int32_t kbeg = first; kbeg < last; kbeg += B) {
-  const std::int32_t kend = std::min(last, kbeg + B);
-  std::size_t m = 0;
-  for (std::int32_t k = kbeg; k < kend; ++k) {
-    const std::int32_t i = ROWOF[k], j = col[k];
-    double dx = X[j] - X[i], dy = Y[j] - Y[i];
-    if constexpr (per) {
-      dx = dx > hx ? dx - lx : (dx < -hx ? dx + lx : dx);
-      dy = dy > hy ? dy - ly : (dy < -hy ? dy + ly : dy);
+    const std::int32_t kend = std::min(last, kbeg + B);
+    std::size_t m = 0;
+    for (std::int32_t k = kbeg; k < kend; ++k) {
+      const std::int32_t i = ROWOF[k], j = col[k];
+      double dx = X[j] - X[i], dy = Y[j] - Y[i];
+      if constexpr (per) {
+        dx = dx > hx ? dx - lx : (dx < -hx ? dx + lx : dx);
+        dy = dy > hy ? dy - ly : (dy < -hy ? dy + ly : dy);
+      }
+      const double rs = R[i] + R[j];
+      const bool touch = dx * dx + dy * dy < rs * rs;
+      AK[m] = k;
+      ADX[m] = dx;  // branch vectors kept for pass 2 (no second gather / minimum image)
+      ADY[m] = dy;
+      if constexpr (Vectorised) {  // everything the vectorised law loop reads, so that it reads unit-stride only
+        AI[m] = i;
+        AJ[m] = j;
+        AS[m] = H[k].tangential_spring;
+        ARS[m] = rs;
+        ADVX[m] = VX[j] - VX[i] + exx * dx;
+        ADVY[m] = VY[j] - VY[i] + eyy * dy;
+        AWI[m] = W[i] * R[i];
+        AWJ[m] = W[j] * R[j];
+        AM[m] = PM[k];
+      }
+      m += touch ? 1u : 0u;
+      // just separated (rare): one well-predicted test on an integer (written as `!touch &&
+      // H[k].touching`, the AVX2 copy branched on the touching flag first - a coin toss in a
+      // dense packing)
+      const std::uint32_t separated = static_cast<std::uint32_t>(!touch) & H[k].touching;
+      if (separated != 0) H[k] = ContactHistory{};
+      if constexpr (Diag) {
+        pair_fn_[static_cast<std::size_t>(k)] = 0;
+        pair_ft_[static_cast<std::size_t>(k)] = 0;
+      }
     }
-    const double rs = R[i] + R[j];
-    const bool touch = dx * dx + dy * dy < rs * rs;
-    AK[m] = k;
-    ADX[m] = dx;  // branch vectors kept for pass 2 (no second gather / minimum image)
-    ADY[m] = dy;
-    if constexpr (Vectorised) {  // everything the vectorised law loop reads, so that it reads unit-stride only
-      AI[m] = i;
-      AJ[m] = j;
-      AS[m] = H[k].tangential_spring;
-      ARS[m] = rs;
-      ADVX[m] = VX[j] - VX[i] + exx * dx;
-      ADVY[m] = VY[j] - VY[i] + eyy * dy;
-      AWI[m] = W[i] * R[i];
-      AWJ[m] = W[j] * R[j];
-      AM[m] = PM[k];
-    }
-    m += touch ? 1u : 0u;
-    // just separated (rare): one well-predicted test on an integer (written as `!touch &&
-    // H[k].touching`, the AVX2 copy branched on the touching flag first - a coin toss in a
-    // dense packing)
-    const std::uint32_t separated = static_cast<std::uint32_t>(!touch) & H[k].touching;
-    if (separated != 0) H[k] = ContactHistory{};
-    if constexpr (Diag) {
-      pair_fn_[static_cast<std::size_t>(k)] = 0;
-      pair_ft_[static_cast<std::size_t>(k)] = 0;
-    }
-  }
-  if constexpr (Vectorised)
-    contact_pass_vectorised<Diag, Implicit, Periodic, Split>(m, sums, base, shift);
-  else
-    contact_pass_scalar<Diag, Implicit, Periodic, Split>(m, sums, base, shift);
-  contacts += m;
+    if constexpr (Vectorised)
+      contact_pass_vectorised<Diag, Implicit, Periodic, Split>(m, sums, base, shift);
+    else
+      contact_pass_scalar<Diag, Implicit, Periodic, Split>(m, sums, base, shift);
+    contacts += m;
   }
   sums.add_to(acc, contacts);
 }
