@@ -459,7 +459,11 @@ Lattice jittered_lattice(int nx, int ny, double a, double r0, std::uint32_t seed
 // linear spring k_n * overlap along the line of centres, no dashpot (no velocity) and no
 // tangential force (no history) - equals a pairwise sum over all disk pairs (minimum image)
 // with the same number of contacts and none sliding, on 1 thread (one range of 32 blocks)
-// and on 2 and 3 threads (16 shares of 2 blocks each). Tolerance 1e-11 of the mean contact
+// and with 16 shares of 2 blocks each (simulations set up for 2 and 3 threads). This is
+// init()'s force pass, which runs on the calling thread in thread 0's block (and on the
+// diagnostic path); the threads' own blocks in concurrent steps are covered by the
+// bit-identity tests on 2 and 3 threads (SharesGiveTheSameStateOnOneTwoAndThreeThreadsBitForBit)
+// and ThreadSanitizer. Tolerance 1e-11 of the mean contact
 // force: the order of the additions differs, and the overlap r_i + r_j - d is a difference
 // of branch lengths taken from coordinates ~50 times larger (measured 1.7e-12). The
 // Love-Weber stress (sum of branch x force over the cell area, summed on across the

@@ -166,8 +166,11 @@ class ThreadTeam {
   // 1 had [split, total)): each thread first takes the tasks of its own range, one at a time,
   // from a ticket word of its own (a compare-exchange on a line that stays in its core while
   // the other thread is busy with its range), then those left in the other's range from the
-  // end its owner works away from (claim_phase); the ranges follow the faster core, and a
-  // share is integrated and computed where it was the step before.
+  // end its owner reaches last (claim_phase); the ranges follow the faster core. A share is
+  // integrated and computed where it was computed the step before, except after thread 0
+  // took j force tasks from thread 1's range: it takes them from the top, but its next range
+  // is [0, split) - a count - so the j shares above its old border move to it and the j it
+  // took move back to thread 1 (docs/dem_speed.md, session 14, Left).
   void run_step(StepFn fn, void* ctx, int total, int split, StepFlags flags) {
     step_fn_ = fn;
     step_ctx_ = ctx;
@@ -314,7 +317,7 @@ class ThreadTeam {
       // Session 14: both threads go the same way, half the shares apart. Each integrates its
       // own range from the top down (each share from its last disk down, kIntegrateDown) and
       // then computes its forces from the bottom up, starting with the share it integrated
-      // last; the other's range it takes from the end its owner works away from (the
+      // last; the other's range it takes from the end its owner reaches last (the
       // integration: from the bottom, ascending; the force pass: from the top). So the two
       // threads are never at work on neighbouring shares at the same time, except in a
       // stolen task: a share's force pass reads the first disks of the next share (its
