@@ -250,10 +250,6 @@ class ThreadTeam {
     return {(w >> 33) == (s & 0x7fffffffu) && lo != kClosed && lo + hi < total, total, lo, hi};
   }
   static constexpr std::uint32_t phase_value(std::uint32_t s, std::uint32_t phase) { return s * 4u + phase; }
-  // 2 threads (session 14): both threads claim their own range from the top in the
-  // integration and from the bottom in the force pass, the other's range from the opposite
-  // end (claim_phase)
-  static constexpr bool claims_own_from_top(bool integrating) { return integrating; }
   // Claims from ticket word w of step s, from the top or the bottom of its interval
   // [lo, total - hi): `chunk` tasks, or (chunk 0) a quarter of what is left per thread, at
   // least one. {first task, count}; count 0: none left, the word is closed, or the step is
@@ -290,7 +286,6 @@ class ThreadTeam {
   bool hold_off_integration(const std::atomic<std::uint64_t>& other, std::uint32_t s) const {
     // (not arrived: the other has claimed nothing from the top of its range, where each
     // thread's integration starts, claim_phase)
-    static_assert(claims_own_from_top(true));
     std::uint64_t seen = other.load(std::memory_order_acquire);
     for (int idle = 0; idle < kIntegrationHoldRounds;) {
       const Tickets k = unpack(seen, s);
@@ -330,7 +325,7 @@ class ThreadTeam {
       bool given_up = false;  // (once the other thread made no claim within the hold, it is not waited for again)
       for (int r = 0; r < 2; ++r)
         for (;;) {
-          const bool top = r == 0 ? claims_own_from_top(integrating) : !claims_own_from_top(integrating);
+          const bool top = (r == 0) == integrating;  // own range: integration from the top, forces from the bottom
           if (integrating && r == 1 && !given_up) given_up = !hold_off_integration(w[1 - t].v, s);
           const Claim c = claim_tasks(w[r == 0 ? t : 1 - t].v, s, top, 1);
           if (c.count == 0) break;
@@ -949,7 +944,11 @@ void Simulation::rebuild() {
 void Simulation::size_compact_list() {
   // slots of the compact contact list: one block of kContactBlockStride per thread (the
   // force pass of a share uses the block of the thread that runs it, compute_pair_range_impl)
+  // (every slot is written by pass 1 before it is read, so the blocks need no clearing: a
+  // rebuild with the same thread count and damping scheme keeps them)
   const std::size_t ne = static_cast<std::size_t>(std::max(threads_, 1)) * kContactBlockStride;
+  const bool implicit = material_.scheme == DampingScheme::implicit;
+  if (act_.size() == ne && act_pxx_.size() == (implicit ? ne : 0)) return;
   act_.assign(ne, 0);
   act_i_.assign(ne, 0);
   act_j_.assign(ne, 0);
@@ -967,7 +966,6 @@ void Simulation::size_compact_list() {
   act_fy_.assign(ne, 0.0);
   act_ft_.assign(ne, 0.0);
   act_fn_.assign(ne, 0.0);
-  const bool implicit = material_.scheme == DampingScheme::implicit;
   act_pxx_.assign(implicit ? ne : 0, 0.0);
   act_pyy_.assign(implicit ? ne : 0, 0.0);
   act_pxy_.assign(implicit ? ne : 0, 0.0);

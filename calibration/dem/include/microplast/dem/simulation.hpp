@@ -484,7 +484,7 @@ class Simulation {
   // over share S/2 - 1 then end in the gap, not in the first lines of share S/2 (its
   // prefetcher pulled them to its core every step; docs/dem_speed.md, session 13). No
   // number depends on where an entry lives. force_index(i): the entry of disk i.
-  static constexpr std::size_t kForceGapEntries = 4096 / sizeof(double);
+  static constexpr std::size_t kForceGapEntries = CacheLineAllocator<double>::kGuardBytes / sizeof(double);
   std::size_t force_gap_at_ = ~std::size_t{0}, force_gap_ = 0;
   static constexpr std::size_t gapped_index(std::size_t i, std::size_t gap_at, std::size_t gap) {
     return i >= gap_at ? i + gap : i;
@@ -508,7 +508,8 @@ class Simulation {
   // block). Until session 13 every share had a slice as long as its list entries: the
   // arrays (17 x 8 bytes per entry, 1.7 MB for the 5651-disk specimen) were written and read
   // back once per step, and on one thread they did not stay in the core's cache.
-  static constexpr std::size_t kContactBlockStride = kContactBlockEntries + 512;
+  static constexpr std::size_t kContactBlockStride =
+      kContactBlockEntries + CacheLineAllocator<double>::kGuardBytes / sizeof(double);
   LineVector<std::int32_t> act_;               // touching entries of the block
   LineVector<double> act_dx_, act_dy_;         // their branch vectors (pass 1 -> pass 2)
   // compact contact list of the vectorised pass (structure of arrays, slot c = c-th touching
