@@ -10,7 +10,8 @@
 //    constant p = 50 kPa to eps_1 = 6 %), seeds 1-5: every seed contracts (eps_v max > 0.2 %), the
 //    mean over the seeds of the dilation from the eps_v maximum to the end exceeds 0.15 %, the mean
 //    of the five peaks of the 9-row running mean of sigma_1/sigma_3 lies in [1.6, 2.35] (the paper's
-//    2.2 +- 0.15 is for 5651 disks, see docs/dem.md), p held within 10 % on average.
+//    2.2 +- 0.15 is for 5651 disks, see docs/dem.md), p held within 10 % on average, and the mean
+//    reported inertial number between 0.95 x the preset's axial value and 1e-3.
 //    Why these numbers (session 6, after the loading-servo fix 3fa613a): before it the 20 -> 50 kPa
 //    step overshot (1.2 MPa at 5651 disks) and every specimen was sheared overconsolidated; now the
 //    largest p before shearing is 50.0-50.2 kPa and the specimens are normally consolidated, so they
@@ -26,6 +27,11 @@
 //    contract by 0.76 / 0.95 / 0.29 / 1.05 / 0.50 %, mean dilation 0.36 %, mean peak 1.97 (the old
 //    start: 0.84 / 0.94 / 0.59 / 0.93 / 0.44 %, 0.32 %, 1.97); seed 3's 0.29 % is the closest to the
 //    0.2 % bound. Mean p 49.94-50.02 kPa.
+//    Session 15 (the presets' axial rate I = 7e-4 instead of 1e-3, docs/dem.md "Shear rate of the
+//    presets"): seeds 1-5 contract by 0.91 / 1.12 / 0.37 / 1.06 / 0.35 %, mean dilation 0.51 %, mean
+//    peak 1.88; the reported inertial number (max(|eps1'|, |eps3'|), 500-step rows) has a mean of
+//    7.1-7.9e-4 per seed (at least the platens' 7e-4, below 1e-3: asserted) and a largest row of
+//    0.87-1.05e-3 (the 5651-disk preset run with 1000-step rows: at most 0.95e-3).
 //    The session-5 assertion "at least 3 of 5 dilate by > 0.2 %" holds with exactly 3 and was
 //    replaced by the mean, which does not hang on one realisation. (Session 5, preloaded: all of
 //    seeds 1-8 contracted 0.39-1.02 %, seeds 1, 2, 4, 5, 7 dilated 0.22-1.03 %.)
@@ -287,13 +293,15 @@ TEST(DemScenario, ReducedSpecimenContractsThenDilatesAtConstantP) {
   // preparation (30 deg, approach 0.12 m/s), holds at 5, 20 and 50 kPa, constant p = 50 kPa to
   // eps_1 = 6 % (numbers of the scan in the header of this file)
   struct Seed {
-    double ev_max = -1, e1_at_max = 0, ev_end = 0, peak = 0, p_mean = 0;
+    double ev_max = -1, e1_at_max = 0, ev_end = 0, peak = 0, p_mean = 0, inertial_max = 0, inertial_mean = 0;
   };
   std::vector<Seed> seeds;
+  double axial_inertial = 0;  // the preset's axial rate as an inertial number
   for (int seed = 1; seed <= 5; ++seed) {
     const fs::path out = tmpdir("shear" + std::to_string(seed));
     json j = test::reduced_preset("shear_p50", "t", 300, seed, out);
     json& sh = j["stages"].back();
+    axial_inertial = sh.at("inertial_number").get<double>();
     sh["axial_strain"] = 0.06;
     sh["output_interval"] = 500;
     sh["snapshot_peak"] = false;
@@ -314,12 +322,15 @@ TEST(DemScenario, ReducedSpecimenContractsThenDilatesAtConstantP) {
       const double e1 = t.at(i, "eps_1"), ev = t.at(i, "eps_v");
       if (ev > s.ev_max) { s.ev_max = ev; s.e1_at_max = e1; }
       ratio.push_back(t.at(i, "stress_ratio"));
+      s.inertial_max = std::max(s.inertial_max, t.at(i, "inertial_number"));
+      s.inertial_mean += t.at(i, "inertial_number");
       p_sum += t.at(i, "p");
       s.ev_end = ev;
       ++n;
     }
     ASSERT_GT(n, 10);
     s.p_mean = p_sum / n;
+    s.inertial_mean /= n;
     // peak of the running mean over 9 rows (0.3 % strain): the instantaneous wall stresses of
     // a 300-disk specimen fluctuate by +-20 %
     for (std::size_t i = 0; i < ratio.size(); ++i) {
@@ -329,7 +340,8 @@ TEST(DemScenario, ReducedSpecimenContractsThenDilatesAtConstantP) {
       s.peak = std::max(s.peak, sum / static_cast<double>(b - a));
     }
     std::cout << "seed " << seed << ": eps_v max " << s.ev_max << " at eps_1 " << s.e1_at_max << ", eps_v end " << s.ev_end
-              << ", peak ratio " << s.peak << ", mean p " << s.p_mean << "\n";
+              << ", peak ratio " << s.peak << ", mean p " << s.p_mean << ", row inertial number mean "
+              << s.inertial_mean << " max " << s.inertial_max << "\n";
     seeds.push_back(s);
     fs::remove_all(out);
   }
@@ -337,6 +349,11 @@ TEST(DemScenario, ReducedSpecimenContractsThenDilatesAtConstantP) {
   for (const auto& s : seeds) {
     EXPECT_GT(s.ev_max, 2e-3);  // every realisation contracts (strains reset at the start of shearing)
     EXPECT_NEAR(s.p_mean, 50e3, 0.1 * 50e3);
+    // the reported inertial number (of the faster axis) is at least the platens' (p within a
+    // few % of its target: I ~ 1/sqrt(p)), and the preset's rate keeps it below the
+    // quasi-static bound 1e-3 that issue 3 asks for
+    EXPECT_GT(s.inertial_mean, 0.95 * axial_inertial);
+    EXPECT_LT(s.inertial_mean, 1e-3);
     dilation_mean += (s.ev_max - s.ev_end) / static_cast<double>(seeds.size());
     peak_mean += s.peak / static_cast<double>(seeds.size());
   }

@@ -311,8 +311,13 @@ json shear_stage(double p, const std::string& control, const std::string& name) 
   // Snapshots for the microstructure analysis: early ones at q/p = 0.1, 0.2, 0.3 (eq. 8
   // from small q/p), every 0.5 % of eps1 up to 4 % (the peak region), then 5, 6, 8, 10 %
   // (the end snapshot), and the peak.
+  // Axial rate at I = 7e-4 (session 15; 1e-3 until then): the time series reports the
+  // inertial number of the faster axis, max(|eps1'|, |eps3'|), and while the specimen
+  // dilates the lateral wall moves faster than the platens - in the 5651-disk set s10
+  // (axial I = 1e-3) the rows reached 1.32e-3, 64 % of them above 1e-3. At 7e-4 the
+  // reported value stays below 1e-3 throughout (docs/dem.md, "Shear rate of the presets").
   json s = {{"type", "shear"}, {"name", name}, {"control", control}, {"axial_strain", 0.10},
-            {"inertial_number", 1e-3}, {"output_interval", 1000}, {"servo_gain", 3.0},
+            {"inertial_number", 7e-4}, {"output_interval", 1000}, {"servo_gain", 3.0},
             {"snapshot_stress_ratios", {0.1, 0.2, 0.3}},
             {"snapshot_strains", {0.0025, 0.005, 0.01, 0.015, 0.02, 0.025, 0.03, 0.035, 0.04, 0.05, 0.06, 0.08}}};
   if (control == "constant_p") s["p"] = p;

@@ -3,7 +3,8 @@
     python3 docs/dem_studies/set_s10/compare_sets.py REF_DIR NEW_DIR NAME [N_STAGES]
 NAME is the scenario name (isotropic, shear_p50, ...): REF_DIR/NAME.timeseries.csv etc.
 Header lines that name the binary or the scenario source ('# program:', '# version:', '# scenario:', the packing's
-'# microplast-dem packing, ... <version>' line) are left out; everything else is compared as text.
+'# microplast-dem packing, ... <version>' line) and '# force_shares:' (written since session 11: the force
+shares of the run, which change no number on one thread) are left out; everything else is compared as text.
 Without N_STAGES every file must be equal. With N_STAGES (the index of the first stage allowed to
 differ, e.g. 4 = the shear stage of shear_p50) only the data rows of the time series and of the e-lg p
 file with stage < N_STAGES must be equal, and the contact snapshots of those stages (every snapshot
@@ -13,7 +14,7 @@ import glob, os, sys
 
 ref, new, name = sys.argv[1], sys.argv[2], sys.argv[3]
 n_stages = int(sys.argv[4]) if len(sys.argv) > 4 else None
-SKIP = ("# program:", "# version:", "# scenario:", "# microplast-dem packing,")
+SKIP = ("# program:", "# version:", "# scenario:", "# microplast-dem packing,", "# force_shares:")
 
 
 def lines(path):
