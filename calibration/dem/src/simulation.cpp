@@ -1252,9 +1252,18 @@ template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
   std::size_t contacts = 0;
   const std::int32_t first = ROW[row_begin], last = ROW[row_end];
   constexpr auto B = static_cast<std::int32_t>(kContactBlockEntries);
+  // Vectorised: passes 2-3 of a block take whole vectors of kLawVector slots only; the
+  // touching entries left over (fewer than kLawVector) move to the front of the compact list
+  // and go first in the next block's passes 2-3, so only the range's last block has a
+  // vector loop epilogue (session 15: with one per block, 1 thread took 1.03 x session 13's
+  // time on the fast vCPU; with the carry 0.94-0.97 x the session-14 step on 1 thread and
+  // 0.976-0.989 x on 2, docs/dem_speed.md). The same contacts in the same order: the same
+  // additions, the same results.
+  constexpr std::size_t kLawVector = 8;  // doubles per AVX-512 register (a multiple of the AVX2 and SSE2 widths)
+  static_assert(kContactBlockStride >= kContactBlockEntries + kLawVector - 1, "a block's slots hold the carry too");
+  std::size_t m = 0;                     // (Vectorised: the entries carried over from the last block)
   for (std::int32_t kbeg = first; kbeg < last; kbeg += B) {
     const std::int32_t kend = std::min(last, kbeg + B);
-    std::size_t m = 0;
     for (std::int32_t k = kbeg; k < kend; ++k) {
       const std::int32_t i = ROWOF[k], j = col[k];
       double dx = X[j] - X[i], dy = Y[j] - Y[i];
@@ -1289,11 +1298,21 @@ template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
         pair_ft_[static_cast<std::size_t>(k)] = 0;
       }
     }
-    if constexpr (Vectorised)
-      contact_pass_vectorised<Diag, Implicit, Periodic, Split>(m, sums, base, shift);
-    else
+    if constexpr (Vectorised) {
+      const std::size_t full = kend == last ? m : m / kLawVector * kLawVector, rest = m - full;
+      contact_pass_vectorised<Diag, Implicit, Periodic, Split>(full, sums, base, shift);
+      contacts += full;
+      for (std::size_t c = 0; c < rest; ++c) {  // (what pass 1 wrote for the law loop, see above)
+        const std::size_t f = full + c;
+        AK[c] = AK[f]; AI[c] = AI[f]; AJ[c] = AJ[f]; ADX[c] = ADX[f]; ADY[c] = ADY[f]; AS[c] = AS[f];
+        ARS[c] = ARS[f]; ADVX[c] = ADVX[f]; ADVY[c] = ADVY[f]; AWI[c] = AWI[f]; AWJ[c] = AWJ[f]; AM[c] = AM[f];
+      }
+      m = rest;
+    } else {
       contact_pass_scalar<Diag, Implicit, Periodic, Split>(m, sums, base, shift);
-    contacts += m;
+      contacts += m;
+      m = 0;
+    }
   }
   sums.add_to(acc, contacts);
 }
