@@ -296,12 +296,12 @@ TEST(DemScenario, ReducedSpecimenContractsThenDilatesAtConstantP) {
     double ev_max = -1, e1_at_max = 0, ev_end = 0, peak = 0, p_mean = 0, inertial_max = 0, inertial_mean = 0;
   };
   std::vector<Seed> seeds;
-  double axial_inertial = 0;  // the preset's axial rate as an inertial number
+  // the preset's axial rate as an inertial number
+  const double axial_inertial = preset_json("shear_p50")["stages"].back().at("inertial_number").get<double>();
   for (int seed = 1; seed <= 5; ++seed) {
     const fs::path out = tmpdir("shear" + std::to_string(seed));
     json j = test::reduced_preset("shear_p50", "t", 300, seed, out);
     json& sh = j["stages"].back();
-    axial_inertial = sh.at("inertial_number").get<double>();
     sh["axial_strain"] = 0.06;
     sh["output_interval"] = 500;
     sh["snapshot_peak"] = false;

@@ -1209,8 +1209,8 @@ template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
                                                                       std::size_t block, Measures& acc) {
   // The list entries of the rows of this range, kContactBlockEntries at a time (session 14:
   // the compact list of a block stays in the core's first-level cache between the passes;
-  // one thread took 0.93 of the time on the development VM's slow vCPU, the same on its
-  // fast one). Pass 1 over the block's entries: distance test only;
+  // with the carry below, one thread takes 0.94-0.97 of the time of one slice per share,
+  // session 15). Pass 1 over the block's entries: distance test only;
   // the touching entries are appended to the compact list in the calling thread's block of
   // the act_* arrays (branch-free: every entry is written at slot m, m advances only when
   // the pair touches), a pair that has just separated loses its history. The separation

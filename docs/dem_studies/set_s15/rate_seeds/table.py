@@ -5,14 +5,16 @@ One row per run: summarize.py's 0.5 % window numbers, the mean and largest row i
 shear stage, and q/p at the end (row mean over eps_1 >= 9 %, walls: the MCC M input). Run from the
 repository root:
     python3 docs/dem_studies/set_s15/rate_seeds/table.py > docs/dem_studies/set_s15/rate_seeds_p50.csv"""
-import csv, os, subprocess
+import os, subprocess, sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.abspath(os.path.join(HERE, "../../../.."))
+sys.path.insert(0, os.path.join(ROOT, "docs/dem_studies"))
+from study_csv import rows_of  # noqa: E402
 
 
 def stats(f):
-    rows = list(csv.DictReader(l for l in open(f) if not l.startswith("#")))
+    rows = rows_of(f)
     st = [r for r in rows if r["stage"] == rows[-1]["stage"]]
     v = [float(r["inertial_number"]) for r in st]
     end = [r for r in st if float(r["eps_1"]) >= 0.09]

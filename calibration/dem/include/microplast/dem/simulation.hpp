@@ -506,9 +506,10 @@ class Simulation {
   // the calling thread's block of these arrays (thread t: slots from t * kContactBlockStride;
   // up to kContactBlockEntries + 7 slots are used - the touching entries carried over from
   // the previous block first, session 15 - and the rest of the stride is a gap, so that one
-  // thread's streams do not run into the next block). Until session 13 every share had a slice as long as its list entries: the
-  // arrays (17 x 8 bytes per entry, 1.7 MB for the 5651-disk specimen) were written and read
-  // back once per step, and on one thread they did not stay in the core's cache.
+  // thread's streams do not run into the next block). Until session 13 every share had a
+  // slice as long as its list entries: the arrays (17 x 8 bytes per entry, 1.7 MB for the
+  // 5651-disk specimen) were written and read back once per step, and on one thread they
+  // did not stay in the core's cache.
   static constexpr std::size_t kContactBlockStride =
       kContactBlockEntries + CacheLineAllocator<double>::kGuardBytes / sizeof(double);
   LineVector<std::int32_t> act_;               // touching entries of the block
