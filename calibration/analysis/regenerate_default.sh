@@ -6,7 +6,7 @@
 #   calibration/data/default_calibration.json + calibration/data/fits/
 #
 #   calibration/analysis/regenerate_default.sh [--build DIR] [--disks N] [--set TAG] [--shear-set TAG] [--work DIR] [--dry-run] [--manifest-only] [--dem-dir DIR]
-#                                              [--extra-isotropic DIR]...
+#                                              [--extra-isotropic DIR]... [--extra-shear DIR]...
 #
 # --disks selects the committed data set: calibration/data/dem/isotropic_<N>/
 # (isotropic 5 kPa -> 1 MPa with holds and unload-reload cycles) and
@@ -24,6 +24,11 @@
 # at the same disk count, e.g. calibration/data/dem/isotropic_5651_s7_seed2) to the manifest's isotropic list:
 # eq. (7) pools its hold ends with those of the set's own run (one N_start per run and start); elasticity,
 # hardening and the NCL stay from the set's run ('cycles').
+# --extra-shear DIR (repeatable) adds the constant-p run of DIR (DIR/shear_p<kPa>.timeseries.csv and its
+# shear_p<kPa>_shear_*.contacts.csv snapshots, e.g. calibration/data/dem/shear_p50_5651_s15_seed2, another seed
+# of the same preset at the same disk count) to the manifest's shear list, after the set's own runs and marked
+# "pooled": true: eq. (8), M, h_N, lambda, phi_cs and R_peak pool it with them (every run one weight);
+# Figs. 6-9 stay on the set's own run at p_ref (the first listed); the network moduli stay the set's.
 # Every isotropic and shear entry of the manifest carries "seed", read from its series' '# seed:'
 # comment; the top-level "seed" (provenance.seed) is that of the set's own runs (shear + its isotropic
 # run, which must agree); the scenario string names each extra run's seed.
@@ -45,6 +50,7 @@ install=1
 manifest_only=0
 dem_dir=""
 extra_iso=()
+extra_shear=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) build=$(cd "$2" && pwd); shift 2 ;;
@@ -57,8 +63,10 @@ while [ $# -gt 0 ]; do
     --dem-dir) dem_dir=$(cd "$2" && pwd); shift 2 ;;  # DEM data sets elsewhere (regenerate_from_scratch.sh)
     --extra-isotropic) [ -f "$2/isotropic.timeseries.csv" ] || { echo "--extra-isotropic $2: no isotropic.timeseries.csv there" >&2; exit 2; }
                        extra_iso+=("$(cd "$2" && pwd)"); shift 2 ;;
+    --extra-shear) ls "$2"/shear_p*.timeseries.csv > /dev/null 2>&1 || { echo "--extra-shear $2: no shear_p<kPa>.timeseries.csv there" >&2; exit 2; }
+                   extra_shear+=("$(cd "$2" && pwd)"); shift 2 ;;
     --skip-dem) shift ;;  # accepted for compatibility: no DEM is ever run here
-    *) echo "unknown option $1 (options: --build DIR --disks N --set TAG --shear-set TAG --work DIR --dry-run --manifest-only --dem-dir DIR --extra-isotropic DIR)" >&2; exit 2 ;;
+    *) echo "unknown option $1 (options: --build DIR --disks N --set TAG --shear-set TAG --work DIR --dry-run --manifest-only --dem-dir DIR --extra-isotropic DIR --extra-shear DIR)" >&2; exit 2 ;;
   esac
 done
 cal="$build/calibration/analysis/microplast-calibrate"
@@ -78,10 +86,11 @@ in="$work/inputs"
 [ "$install" = 1 ] && in="$data/fits/inputs"
 mkdir -p "$work" "$in"
 rm -f "$in"/*
-python3 - "$dem" "$in" "$disks" "$set_suffix" "$shear_suffix" "${extra_iso[@]}" <<'PY'
+python3 - "$dem" "$in" "$disks" "$set_suffix" "$shear_suffix" "${extra_iso[@]}" -- "${extra_shear[@]}" <<'PY'
 import glob, json, os, re, sys
 dem, inp, disks, sfx, shear_sfx = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4], sys.argv[5]
-extra = sys.argv[6:]
+cut = sys.argv.index("--", 6)
+extra, extra_shear = sys.argv[6:cut], sys.argv[cut + 1:]
 rel = lambda p: os.path.relpath(p, inp)
 
 def stages(series):
@@ -125,11 +134,11 @@ for d in extra:
     m["isotropic"].append({"series": rel(ts), "seed": seed(ts), "stages": [s for s in stages(ts) if s != "prep"],
                            "reduce": "stage_end", "p_starts": m["isotropic"][0]["p_starts"]})
 ps = []
-for d in sorted(glob.glob(f"{dem}/shear_p*_{disks}{shear_sfx}"), key=lambda d: int(re.search(r"shear_p(\d+)_", d).group(1))):
-    kp = int(re.search(r"shear_p(\d+)_", d).group(1))
+def shear_entry(d, kp):
+    """the manifest entry of the constant-p run in folder d at kp kPa (None without the snapshots)"""
     ts = f"{d}/shear_p{kp}.timeseries.csv"
     if not os.path.exists(ts):
-        continue
+        return None
     # the hydrostatic state first, then every sheared snapshot in the order of eps_1, then the peak
     # every sheared snapshot (eps1_*, early ones at small q/p, ...) in the order of its eps_1
     def eps1(f):
@@ -142,10 +151,35 @@ for d in sorted(glob.glob(f"{dem}/shear_p*_{disks}{shear_sfx}"), key=lambda d: i
     start = f"{d}/shear_p{kp}_shear_start.contacts.csv"
     peak = f"{d}/shear_p{kp}_shear_peak.contacts.csv"
     if not os.path.exists(start) or not snaps:
-        continue
+        return None
     lst = [start] + snaps + ([peak] if os.path.exists(peak) else [])
-    m["shear"].append({"series": rel(ts), "seed": seed(ts), "stages": ["shear"], "snapshots": [rel(s) for s in lst]})
+    return {"series": rel(ts), "seed": seed(ts), "stages": ["shear"], "snapshots": [rel(s) for s in lst]}
+for d in sorted(glob.glob(f"{dem}/shear_p*_{disks}{shear_sfx}"), key=lambda d: int(re.search(r"shear_p(\d+)_", d).group(1))):
+    kp = int(re.search(r"shear_p(\d+)_", d).group(1))
+    e = shear_entry(d, kp)
+    if e is None:
+        continue
+    m["shear"].append(e)
     ps.append(kp)
+# further constant-p runs (other seeds), after the set's own: pooled into the fits
+pooled = []
+for d in extra_shear:
+    tss = glob.glob(f"{d}/shear_p*.timeseries.csv")
+    if len(tss) != 1:
+        raise SystemExit(f"--extra-shear {d}: {len(tss)} shear_p<kPa>.timeseries.csv files there (one run per folder)")
+    kp = int(re.search(r"shear_p(\d+)\.timeseries", tss[0]).group(1))
+    if kp not in ps:
+        raise SystemExit(f"--extra-shear {d}: a run at {kp} kPa, but the set's own runs are at {ps} kPa (pool seeds at the set's pressures)")
+    if header(tss[0], "n_particles") not in (None, str(disks)):
+        raise SystemExit(f"--extra-shear {d}: {header(tss[0], 'n_particles')} disks, the set has {disks}")
+    e = shear_entry(d, kp)
+    if e is None:
+        raise SystemExit(f"--extra-shear {d}: no shear_p{kp}_shear_start.contacts.csv or no sheared snapshots there")
+    if os.path.exists(f"{d}/commit.txt") is False:
+        print(f"warning: {d} has no commit.txt (provenance)", file=sys.stderr)
+    e["pooled"] = True
+    m["shear"].append(e)
+    pooled.append((d, kp, e["seed"]))
 # eq. (7): kappa = a/b pairs a with the b measured in shear, so the adopted
 # eq. (7) fit uses the starts at the shear pressures (docs/calibration.md)
 m["eq7_adopted_starts"] = [kp * 1e3 for kp in ps if kp * 1e3 in m["isotropic"][0]["p_starts"]] or m["isotropic"][0]["p_starts"]
@@ -163,20 +197,23 @@ if not m["shear"]:
     raise SystemExit(f"no shear runs with snapshots for {disks} disks")
 # top-level seed (provenance.seed): the seed of the set's own runs, i.e. the shear runs and the
 # set's isotropic run (every entry also carries its own seed, read from its series)
-own = sorted({e["seed"] for e in m["shear"]} | {m["isotropic"][0]["seed"]})
+own = sorted({e["seed"] for e in m["shear"] if not e.get("pooled")} | {m["isotropic"][0]["seed"]})
 if len(own) != 1:
     raise SystemExit(f"the set's own runs (isotropic_{disks}{sfx}, shear_p*_{disks}{shear_sfx}) have seeds {own}: one set, one seed")
 m = {"source": m.pop("source"), "seed": own[0], **m}
 m["scenario"] = (f"microplast-dem presets 'isotropic' and 'shear_p<kPa>', {disks} disks between walls, seed {own[0]} "
                  f"(calibration/data/dem/*_{disks}{sfx}); constant-p shearing at " + ", ".join(map(str, ps)) + " kPa"
                  + (f" (calibration/data/dem/shear_p*_{disks}{shear_sfx})" if shear_sfx != sfx else ""))
+if pooled:
+    m["scenario"] += "; pooled with the constant-p runs " + ", ".join(
+        f"{os.path.relpath(d, dem)} (seed {sd})" for d, kp, sd in pooled)
 if extra:
     m["scenario"] += "; eq. (7) also from the isotropic runs " + ", ".join(
         f"{os.path.relpath(d, dem)} (seed {e['seed']})" for d, e in zip(extra, m["isotropic"][1:]))
 if disks != 5651:
     m["notes"] = f"DEM specimens of {disks} disks, not the paper's 5651 (calibration/data/fits/README.md)."
 json.dump(m, open(f"{inp}/manifest.json", "w"), indent=1)
-print(f"manifest: {disks} disks, isotropic run + shear at {ps} kPa")
+print(f"manifest: {disks} disks, isotropic run + shear at {ps} kPa" + (f" + {len(pooled)} pooled shear runs" if pooled else ""))
 if len(m["eq7_adopted_starts"]) == 1:
     print(f"warning: the adopted eq. (7) fit has a single start ({m['eq7_adopted_starts'][0] / 1e3:g} kPa: shear runs only at "
           f"{ps} kPa); n and kappa from one start are not robust (docs/dem.md: a 50-kPa-only set gave n 0.41, kappa 1.43 "

@@ -11,6 +11,7 @@ if(TARGET microplast_analysis)
   target_compile_definitions(test_analysis_pipeline PRIVATE
     MICROPLAST_DEFAULT_CALIBRATION="${CMAKE_CURRENT_SOURCE_DIR}/../../calibration/data/default_calibration.json")
   microplast_add_gtest(test_analysis_eq7_groups SOURCES test_eq7_groups.cpp LIBS microplast_analysis LABELS analysis)
+  microplast_add_gtest(test_analysis_pooled_shear SOURCES test_pooled_shear.cpp LIBS microplast_analysis LABELS analysis)
 endif()
 if(TARGET test_analysis_calibration_file)
   target_compile_definitions(test_analysis_calibration_file PRIVATE

@@ -535,6 +535,9 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   std::vector<std::vector<ContactSnapshot>> shear_snaps;
   std::vector<Series> shear_series;
   std::vector<fs::path> net_start_files;  // hydrostatic snapshot of each shear run (network moduli)
+  std::vector<double> shear_p;            // mean p of each shear run (summarize_shear)
+  std::vector<long long> shear_seeds;     // seed of each shear run (-1: not recorded)
+  std::vector<bool> shear_pooled;         // "pooled": true (a run of another seed, on purpose)
   const std::string eq8_stress = m.str("eq8_stress", "contact");
   if (eq8_stress != "contact" && eq8_stress != "walls") throw InputError(mf, "eq8_stress", "must be \"contact\" or \"walls\"");
   const bool eq8_contact = eq8_stress == "contact";
@@ -560,10 +563,20 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     long long seed = -1;
     Series s = load_series(m, e, field, &seed);
     data_files.push_back(series_name(m, e, field));
-    // provenance.seed is the manifest's "seed": the seed of the set's shear runs
-    if (seed >= 0 && m.j.contains("seed") && m.j["seed"].is_number_integer() && m.j["seed"].get<long long>() != seed)
+    // provenance.seed is the manifest's "seed": the seed of the set's shear runs. An entry with
+    // "pooled": true is a run of another specimen (seed) pooled into the fits on purpose
+    // (regenerate_default.sh --extra-shear): its own seed is recorded in fits.shear[k].seed, no warning.
+    bool pooled = false;
+    if (e.contains("pooled")) {
+      if (!e["pooled"].is_boolean()) throw InputError(mf, field + ".pooled", "must be true or false");
+      pooled = e["pooled"].get<bool>();
+    }
+    if (!pooled && seed >= 0 && m.j.contains("seed") && m.j["seed"].is_number_integer() &&
+        m.j["seed"].get<long long>() != seed)
       res.warnings.push_back(mf + ": seed " + m.j["seed"].dump() + " (provenance.seed) but " + field + " is seed " +
-                             std::to_string(seed));
+                             std::to_string(seed) + " (mark a run of another seed pooled into the fits \"pooled\": true)");
+    shear_seeds.push_back(seed);
+    shear_pooled.push_back(pooled);
     ShearSummary sum = summarize_shear(s);
     write(running_mean_table(m, e, field, 0.0025), "dem_shear_" + std::to_string(k) + "_running_mean.timeseries.csv");
     summaries.push_back(sum);
@@ -615,10 +628,20 @@ PipelineResult run_calibration(const PipelineOptions& o) {
       e3y.push_back(dil);
       deltas.push_back(ms.delta_deg);
     }
-    if (std::fabs(sum.p - o.pair_analysis_p) < best_dp) { best_dp = std::fabs(sum.p - o.pair_analysis_p); pair_run = k; }
+    shear_p.push_back(sum.p);
     shear_snaps.push_back(std::move(snaps));
     shear_series.push_back(std::move(s));
   }
+  // The run of Figs. 6-9: the one closest to pair_analysis_p; among the runs within the servo's
+  // accuracy (kEq7StartTolerance, 2 %) of that closest pressure, the first listed. With several seeds
+  // at one pressure their mean p differ by noise (0.1-0.3 %), so the nearest alone would pick a seed at
+  // random; the first listed is the set's own run (regenerate_default.sh lists the pooled ones after it).
+  for (double p : shear_p) best_dp = std::min(best_dp, std::fabs(p - o.pair_analysis_p));
+  for (std::size_t k = 0; k < shear_p.size(); ++k)
+    if (std::fabs(shear_p[k] - o.pair_analysis_p) <= best_dp + kEq7StartTolerance * o.pair_analysis_p) {
+      pair_run = k;
+      break;
+    }
   write(mob, "fig10_mobilized.csv");
   const Eq8Fit e8 = fit_eq8(eq8pts);
   {
@@ -893,7 +916,8 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     // R_peak_contact: the same running-mean peak of the Love-Weber stresses (0: no such columns)
     CsvTable t({"p", "R_peak", "phi_peak_deg", "eps_1_peak", "q_over_p_peak", "R_end", "phi_end_deg", "q_over_p_end",
                 "phi_zero_dilatancy_deg", "dilates", "R_peak_contact", "eps_1_peak_contact"});
-    for (const auto& s : summaries) {
+    for (std::size_t k = 0; k < summaries.size(); ++k) {
+      const auto& s = summaries[k];
       t.add_row({s.p, s.R_peak, s.phi_peak_deg, s.eps_1_peak, s.q_over_p_peak, s.R_end, s.phi_end_deg, s.q_over_p_end,
                  s.phi_zero_dilatancy_deg, s.dilates ? 1.0 : 0.0, s.R_peak_contact, s.eps_1_peak_contact});
       M += s.q_over_p_end / summaries.size();
@@ -904,6 +928,8 @@ PipelineResult run_calibration(const PipelineOptions& o) {
       json row = {{"p", s.p}, {"R_peak", s.R_peak}, {"phi_peak_deg", s.phi_peak_deg},
                   {"R_end", s.R_end}, {"q_over_p_end", s.q_over_p_end}, {"dilates", s.dilates}};
       if (s.R_peak_contact > 0) row["R_peak_contact"] = s.R_peak_contact;
+      if (shear_seeds[k] >= 0) row["seed"] = shear_seeds[k];
+      if (shear_pooled[k]) row["pooled"] = true;
       fits["shear"].push_back(row);
     }
     write(t, "shear_summary.csv");
@@ -923,6 +949,14 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   fits["peak"] = {{"R_peak", R_peak}, {"phi_peak_deg", phi_peak}, {"M_6sin_over_3minus_sin", M_paper_form},
                   {"M_critical_plane_2d", M}, {"paper_R_peak", 2.2}, {"paper_phi_deg", 22.0}, {"paper_M", kPaperM}};
   if (all_contact) fits["peak"]["R_peak_contact"] = R_peak_contact;
+  // M's 95 % interval from the spread of the runs' ends (Student t, runs - 1 degrees of freedom)
+  double M_half = 0;
+  if (summaries.size() > 1) {
+    double var = 0;
+    for (const auto& s : summaries) var += (s.q_over_p_end - M) * (s.q_over_p_end - M) / (summaries.size() - 1);
+    M_half = t95(summaries.size() - 1) * std::sqrt(var / summaries.size());
+    fits["peak"]["M_critical_plane_2d_ci95"] = {M - M_half, M + M_half};
+  }
 
   // ---- Figs. 6-9: hydrostatic state and peak of the run closest to 50 kPa -------
   {
@@ -1016,7 +1050,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
         hs.push_back(beta_iso * h.slope);
         const double lk = (1 + e0_ref_guess(*cyc, p_ref)) / hm.slope;  // lambda - kappa
         hs_mcc.push_back(lk);
-        runs.push_back({{"p", summaries[k].p}, {"d_ln_px_d_eps_v_p", pjson(h.slope, h.line.ci_low(1), h.line.ci_high(1))},
+        runs.push_back({{"run", k}, {"p", summaries[k].p}, {"d_ln_px_d_eps_v_p", pjson(h.slope, h.line.ci_low(1), h.line.ci_high(1))},
                         {"h_N", beta_iso * h.slope}, {"r2", h.line.r2}, {"points", h.eps_v_p.size()},
                         {"eps_v_max", h.eps_v_max}, {"eps_1_at_max", h.eps_1_at_max}, {"q_over_p_at_max", h.q_over_p_at_max},
                         {"mcc_lambda_minus_kappa", lk}});
@@ -1030,15 +1064,19 @@ PipelineResult run_calibration(const PipelineOptions& o) {
                                            "+-0.25 % of eps_1); ln p_x = c + (h_N/beta) eps_v^p, eps_v^p = eps_v - eps_v(0) at constant p"},
                                {"beta", beta_iso}, {"data", "fits/hardening_shear.csv"}};
   }
-  double h_shear = 0, h_shear_half = 0, lk_shear = 0;
+  double h_shear = 0, h_shear_half = 0, lk_shear = 0, lk_shear_half = 0;
   if (!hs.empty()) {
     double var = 0;
     for (double v : hs) h_shear += v / hs.size();
     for (double v : hs) var += (v - h_shear) * (v - h_shear) / std::max<std::size_t>(1, hs.size() - 1);
     h_shear_half = hs.size() > 1 ? t95(hs.size() - 1) * std::sqrt(var / hs.size()) : 0.5 * h_shear;
     for (double v : hs_mcc) lk_shear += v / hs_mcc.size();
+    double var_lk = 0;
+    for (double v : hs_mcc) var_lk += (v - lk_shear) * (v - lk_shear) / std::max<std::size_t>(1, hs_mcc.size() - 1);
+    lk_shear_half = hs_mcc.size() > 1 ? t95(hs_mcc.size() - 1) * std::sqrt(var_lk / hs_mcc.size()) : 0.5 * lk_shear;
     fits["hardening_shear"]["h_N"] = pjson(h_shear, std::max(1e-9, h_shear - h_shear_half), h_shear + h_shear_half);
     fits["hardening_shear"]["mcc_lambda_minus_kappa"] = lk_shear;
+    fits["hardening_shear"]["mcc_lambda_minus_kappa_ci95"] = {lk_shear - lk_shear_half, lk_shear + lk_shear_half};
   }
   // One volumetric hardening modulus per model cannot fit both the isotropic
   // branch and the contraction in shear of these disks; the default follows
@@ -1114,7 +1152,8 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   const Parameter lambda_ncl = mc["lambda"];
   mc["kappa"] = param(branches.empty() ? ncl.lambda * 0.2 : std::min(kappa_mcc, 0.99 * ncl.lambda), "1",
                       branches.empty() ? "assumed lambda/5 (no unloading)" : "mean unloading slope in e-ln p");
-  mc["M"] = param(M, "1", "q/p at the end of shearing (critical state, plane_2d invariants)");
+  mc["M"] = param(M, "1", "q/p at the end of shearing (critical state, plane_2d invariants), mean over the shear runs");
+  if (M_half > 0) mc["M"].ci95 = std::array<double, 2>{std::max(1e-9, M - M_half), M + M_half};
   mc["nu"] = param(nu, "1", ms["nu"].source);
   mc["e_N"] = param(ncl.e_N, "1", "NCL at p = 1 kPa");
   mc["p_min"] = param(1.0, "Pa", "numerical floor");
@@ -1123,6 +1162,8 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     const double kap = cc.modified_cam_clay["kappa"].value, lam = kap + lk_shear;
     cc.modified_cam_clay["lambda"] = param(lam, "1", "kappa + (1 + e0)/(d ln p_c / d eps_v^p) from the contraction at the start of "
                                                      "constant-p shearing (fits.hardening_shear), not the isotropic NCL (fits.ncl)");
+    if (lk_shear_half > 0 && hs_mcc.size() > 1)
+      cc.modified_cam_clay["lambda"].ci95 = std::array<double, 2>{std::max(kap * 1.000001, lam - lk_shear_half), lam + lk_shear_half};
     cc.modified_cam_clay["e_N"] = param(e0 + lam * std::log(p_ref / 1e3), "1", "NCL of slope lambda through e0 at p0");
   };
   if (h_from_shear) shear_lambda(c);
