@@ -147,7 +147,9 @@ TEST(PooledShear, RunsOfAnotherSeedPoolIntoMAndHardeningAndTheFabricRunIsTheFirs
   ASSERT_LT(a50, 3u);
   ASSERT_LT(b50, 6u);
   ASSERT_NE(ps[a50], ps[b50]) << "the two 50 kPa runs have the same mean p: the order test says nothing";
-  const auto path_of = [&](std::size_t k) { return (dir / "in" / m["shear"][k]["series"].get<std::string>()).string(); };
+  // fits.fabric.run names the series as the manifest does (relative to it; until session 16 the absolute
+  // path of the machine that fitted, which the committed default carried)
+  const auto path_of = [&](std::size_t k) { return m["shear"][k]["series"].get<std::string>(); };
   EXPECT_EQ(fits["fabric"]["run"], path_of(a50));
   std::swap(m["shear"][a50], m["shear"][b50]);
   write_json(mf, m);

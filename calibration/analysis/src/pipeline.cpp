@@ -538,6 +538,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   std::vector<double> shear_p;            // mean p of each shear run (summarize_shear)
   std::vector<long long> shear_seeds;     // seed of each shear run (-1: not recorded)
   std::vector<bool> shear_pooled;         // "pooled": true (a run of another seed, on purpose)
+  std::vector<std::string> shear_names;   // each run's series as the manifest names it (relative to it)
   const std::string eq8_stress = m.str("eq8_stress", "contact");
   if (eq8_stress != "contact" && eq8_stress != "walls") throw InputError(mf, "eq8_stress", "must be \"contact\" or \"walls\"");
   const bool eq8_contact = eq8_stress == "contact";
@@ -563,6 +564,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     long long seed = -1;
     Series s = load_series(m, e, field, &seed);
     data_files.push_back(series_name(m, e, field));
+    shear_names.push_back(data_files.back());
     // provenance.seed is the manifest's "seed": the seed of the set's shear runs. An entry with
     // "pooled": true is a run of another specimen (seed) pooled into the fits on purpose
     // (regenerate_default.sh --extra-shear): its own seed is recorded in fits.shear[k].seed, no warning.
@@ -984,7 +986,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     const PairChange pc = classify_contacts(A, B);
     const auto [s1, s3] = stress_of(B);
     const AngleChangeRose ar = angle_change_rose(pc, s1, s3);
-    fits["fabric"] = {{"run", summaries[pair_run].file}, {"hydrostatic", fab(fa)}, {"peak", fab(fb)},
+    fits["fabric"] = {{"run", shear_names[pair_run]}, {"hydrostatic", fab(fa)}, {"peak", fab(fb)},
                       {"Z_hydrostatic", A.coordination()}, {"Z_peak", B.coordination()},
                       {"N0_over_Z", fa.N0 / A.coordination()},
                       {"relation", "N0 = 2 N_c / 36 = Z N_p / 36 (count per 10-degree bin of the 360-degree rose)"},
