@@ -183,9 +183,17 @@ for d in extra_shear:
 # eq. (7): kappa = a/b pairs a with the b measured in shear, so the adopted
 # eq. (7) fit uses the starts at the shear pressures (docs/calibration.md)
 m["eq7_adopted_starts"] = [kp * 1e3 for kp in ps if kp * 1e3 in m["isotropic"][0]["p_starts"]] or m["isotropic"][0]["p_starts"]
-# small-strain moduli of the contact network at every isotropic hold (and the start of every shear run)
+# small-strain moduli of the contact network at the isotropic holds at the shear pressures (and the start
+# of every shear run): the hold snapshots with their particle files (a fresh run of the isotropic preset
+# writes them at every hold), else, below, the packing of that hold beside the shear run. The committed
+# set s6 keeps no particle files, so until session 16 this was the same three holds by the second route;
+# restricting the first route to the shear pressures makes a fresh run (regenerate_from_scratch.sh) fit
+# the same network as the committed data.
+def hold_kpa(f):
+    g = re.search(r"_iso_(\d+)kPa_end\.contacts\.csv$", f)
+    return int(g.group(1)) if g else None
 m["network"] = [rel(f) for f in sorted(glob.glob(f"{dem}/isotropic_{disks}{sfx}/isotropic_iso_*_end.contacts.csv"))
-                if os.path.exists(f.replace(".contacts.csv", ".particles.csv"))]
+                if hold_kpa(f) in ps and os.path.exists(f.replace(".contacts.csv", ".particles.csv"))]
 # runs without particle files: the packing a shear run started from is the state of the
 # isotropic hold at its pressure (positions x y r, id = line)
 for pk in sorted(glob.glob(f"{dem}/shear_p*_{disks}{shear_sfx}/packing_iso_*kPa_{disks}.txt")):
