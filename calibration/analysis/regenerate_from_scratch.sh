@@ -18,8 +18,10 @@
 # --dry-run     fit into a temporary folder, do not install the calibration
 # Runs are resumable: an interrupted run restarts from its checkpoint (--resume).
 # Each run is the preset of the committed data sets behind the default (1 thread), so at 5651 disks
-# and 5 seeds the runs equal them and the fit equals the installed default (docs/calibration.md,
-# "From scratch"). Cost: 4 K runs; docs/calibration.md gives the measured times.
+# and 5 seeds the runs equal them, and the fit equals the installed default to 1e-11 except the
+# elastic-network moduli: the fresh shear folders keep the particle files of their hydrostatic
+# snapshots, so the network has 18 snapshots instead of 3 (nu +0.45 %; docs/calibration.md, "Session 16:
+# the embedded default from scratch"). Cost: 4 K runs, 2669 s at 5651 disks and K = 5 on 2 cores.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build="$root/build/release"
