@@ -51,20 +51,22 @@ manifest_only=0
 dem_dir=""
 extra_iso=()
 extra_shear=()
+fit_args=()  # the options that choose the data, recorded in the manifest ("regenerate_args")
+rel_root() { case "$1" in "$root"/*) echo "${1#"$root"/}" ;; *) echo "$1" ;; esac; }
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) build=$(cd "$2" && pwd); shift 2 ;;
     --work) work="$2"; shift 2 ;;
-    --disks) disks="$2"; shift 2 ;;
-    --set) set_suffix="_$2"; shift 2 ;;
-    --shear-set) shear_suffix="_$2"; shear_set=1; shift 2 ;;
+    --disks) disks="$2"; fit_args+=(--disks "$2"); shift 2 ;;
+    --set) set_suffix="_$2"; fit_args+=(--set "$2"); shift 2 ;;
+    --shear-set) shear_suffix="_$2"; shear_set=1; fit_args+=(--shear-set "$2"); shift 2 ;;
     --dry-run) install=0; shift ;;
     --manifest-only) install=0; manifest_only=1; shift ;;
-    --dem-dir) dem_dir=$(cd "$2" && pwd); shift 2 ;;  # DEM data sets elsewhere (regenerate_from_scratch.sh)
+    --dem-dir) dem_dir=$(cd "$2" && pwd); fit_args+=(--dem-dir "$(rel_root "$dem_dir")"); shift 2 ;;  # DEM data sets elsewhere (regenerate_from_scratch.sh)
     --extra-isotropic) [ -f "$2/isotropic.timeseries.csv" ] || { echo "--extra-isotropic $2: no isotropic.timeseries.csv there" >&2; exit 2; }
-                       extra_iso+=("$(cd "$2" && pwd)"); shift 2 ;;
+                       extra_iso+=("$(cd "$2" && pwd)"); fit_args+=(--extra-isotropic "$(rel_root "${extra_iso[-1]}")"); shift 2 ;;
     --extra-shear) ls "$2"/shear_p*.timeseries.csv > /dev/null 2>&1 || { echo "--extra-shear $2: no shear_p<kPa>.timeseries.csv there" >&2; exit 2; }
-                   extra_shear+=("$(cd "$2" && pwd)"); shift 2 ;;
+                   extra_shear+=("$(cd "$2" && pwd)"); fit_args+=(--extra-shear "$(rel_root "${extra_shear[-1]}")"); shift 2 ;;
     --skip-dem) shift ;;  # accepted for compatibility: no DEM is ever run here
     *) echo "unknown option $1 (options: --build DIR --disks N --set TAG --shear-set TAG --work DIR --dry-run --manifest-only --dem-dir DIR --extra-isotropic DIR --extra-shear DIR)" >&2; exit 2 ;;
   esac
@@ -86,6 +88,7 @@ in="$work/inputs"
 [ "$install" = 1 ] && in="$data/fits/inputs"
 mkdir -p "$work" "$in"
 rm -f "$in"/*
+REGEN_ARGS=$(printf '%s\n' "${fit_args[@]}") \
 python3 - "$dem" "$in" "$disks" "$set_suffix" "$shear_suffix" "${extra_iso[@]}" -- "${extra_shear[@]}" <<'PY'
 import glob, json, os, re, sys
 dem, inp, disks, sfx, shear_sfx = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4], sys.argv[5]
@@ -220,6 +223,9 @@ if extra:
         f"{os.path.relpath(d, dem)} (seed {e['seed']})" for d, e in zip(extra, m["isotropic"][1:]))
 if disks != 5651:
     m["notes"] = f"DEM specimens of {disks} disks, not the paper's 5651 (calibration/data/fits/README.md)."
+# the options of this script that chose the data (paths relative to the repository root): the manifest can be
+# rewritten from the committed data with them (test EmbeddedDefault.ManifestIsWhatRegenerateDefaultWrites)
+m["regenerate_args"] = [a for a in os.environ.get("REGEN_ARGS", "").split("\n") if a]
 json.dump(m, open(f"{inp}/manifest.json", "w"), indent=1)
 print(f"manifest: {disks} disks, isotropic run + shear at {ps} kPa" + (f" + {len(pooled)} pooled shear runs" if pooled else ""))
 if len(m["eq7_adopted_starts"]) == 1:

@@ -14,7 +14,9 @@
 // disappearing = contacts of the hydrostatic state (exact); Delta alpha slope
 // = 2 deg +- 0.2; the written file loads and equals the returned calibration;
 // every figure CSV exists, and with gnuplot every PNG. The embedded default
-// validates and is reproduced from its committed inputs (1e-9 relative).
+// validates and is reproduced from its committed inputs (1e-9 relative), and its manifest is what
+// regenerate_default.sh writes from the committed data with the options the manifest records (every
+// named file and value equal; session 16).
 // Snapshot stress (session 10): the "peak" snapshot of Figs. 6-9 is the sheared snapshot
 // with the largest contact (Love-Weber) sigma_1/sigma_3; a header wall spike (sigma_1 = 10
 // sigma_3 on an early snapshot of the 50 kPa run, contact stresses untouched) is not picked:
@@ -23,6 +25,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -135,6 +138,56 @@ TEST(EmbeddedDefault, IsReproducedFromItsCommittedInputs) {
     EXPECT_NEAR(r.calibration.modified_cam_clay.at(k).value, v.value, 1e-9 * std::fabs(v.value)) << k;
   EXPECT_EQ(r.calibration.provenance.disks, committed.provenance.disks);
   fs::remove_all(o.out);
+}
+
+namespace {
+// Every file a manifest names, resolved against the manifest's folder (weakly canonical), so that two
+// manifests written into different folders compare equal when they name the same files.
+nlohmann::json resolved(nlohmann::json j, const fs::path& dir) {
+  if (j.is_string()) {
+    const std::string v = j.get<std::string>();
+    if (v.ends_with(".csv") || v.ends_with(".txt")) return fs::weakly_canonical(dir / v).string();
+    return j;
+  }
+  if (j.is_array() || j.is_object())
+    for (auto& e : j) e = resolved(e, dir);
+  return j;
+}
+}  // namespace
+
+// The committed manifest is what calibration/analysis/regenerate_default.sh writes from the committed DEM
+// data with the options recorded in it ("regenerate_args", written by the script since session 16):
+// re-run with --manifest-only into a temporary folder, the two manifests name the same files and carry the
+// same values (every path resolved; "scenario" names folders relative to the data and is compared as text).
+TEST(EmbeddedDefault, ManifestIsWhatRegenerateDefaultWritesFromTheCommittedData) {
+  const fs::path p = MICROPLAST_DEFAULT_CALIBRATION;
+  const fs::path manifest = p.parent_path() / "fits" / "inputs" / "manifest.json";
+  if (!fs::exists(manifest)) GTEST_SKIP() << "no embedded default with inputs";
+  if (std::system("command -v bash > /dev/null 2>&1 && command -v python3 > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "bash or python3 not available";
+  nlohmann::json committed;
+  {
+    std::ifstream in(manifest);
+    committed = nlohmann::json::parse(in);
+  }
+  ASSERT_TRUE(committed.contains("regenerate_args")) << manifest << " has no regenerate_args (installed before session 16)";
+  const fs::path root = p.parent_path().parent_path().parent_path();
+  const fs::path work = fs::temp_directory_path() / ("mp_regen_" + std::to_string(::getpid()));
+  fs::remove_all(work);
+  std::string cmd = "cd '" + root.string() + "' && bash calibration/analysis/regenerate_default.sh --manifest-only --work '" +
+                    work.string() + "'";
+  for (const auto& a : committed["regenerate_args"]) cmd += " '" + a.get<std::string>() + "'";
+  cmd += " > '" + (work.string() + ".log") + "' 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  nlohmann::json fresh;
+  {
+    std::ifstream in(work / "inputs" / "manifest.json");
+    fresh = nlohmann::json::parse(in);
+  }
+  EXPECT_EQ(resolved(fresh, work / "inputs"), resolved(committed, manifest.parent_path()));
+  EXPECT_EQ(fresh["shear"].size(), committed["shear"].size());
+  fs::remove_all(work);
+  fs::remove(work.string() + ".log");
 }
 
 TEST(EmbeddedDefault, ValidatesIfPresent) {
