@@ -45,6 +45,11 @@ def write_table(path, command, rows, fieldnames=None):
         w.writerows(rows)
 
 
+def last_stage(rows):
+    """the rows of a time series' last stage (e.g. the shear stage of a shear preset)"""
+    return [x for x in rows if x['stage'] == rows[-1]['stage']]
+
+
 def preparation(rows):
     """(the preparation's rows (stage 0), the largest p from the first e <= 0.35 on) of a
     time series: the preparation's overshoot past jamming (the approach starts at the scenario's

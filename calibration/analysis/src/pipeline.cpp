@@ -44,6 +44,21 @@ Parameter param_fit(const FitResult& f, std::size_t i, std::string unit, std::st
   return p;
 }
 json pjson(double v, double lo, double hi) { return {{"value", v}, {"ci95", {lo, hi}}}; }
+// The mean of v and the half-width of its 95 % interval from the spread of the values (Student t with
+// n - 1 degrees of freedom; 0 for fewer than two values): the network's nu, Cam-clay M, h_N and
+// lambda - kappa over the shear runs.
+struct MeanCi {
+  double mean = 0, half = 0;
+};
+MeanCi mean_ci95(const std::vector<double>& v) {
+  MeanCi r;
+  for (double x : v) r.mean += x / v.size();
+  if (v.size() < 2) return r;
+  double var = 0;
+  for (double x : v) var += (x - r.mean) * (x - r.mean) / (v.size() - 1);
+  r.half = t95(v.size() - 1) * std::sqrt(var / v.size());
+  return r;
+}
 json fit_json(const FitResult& f) {
   json j;
   for (std::size_t i = 0; i < f.names.size(); ++i) j[f.names[i]] = pjson(f.value[i], f.ci_low(i), f.ci_high(i));
@@ -535,7 +550,6 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   std::vector<std::vector<ContactSnapshot>> shear_snaps;
   std::vector<Series> shear_series;
   std::vector<fs::path> net_start_files;  // hydrostatic snapshot of each shear run (network moduli)
-  std::vector<double> shear_p;            // mean p of each shear run (summarize_shear)
   std::vector<long long> shear_seeds;     // seed of each shear run (-1: not recorded)
   std::vector<bool> shear_pooled;         // "pooled": true (a run of another seed, on purpose)
   std::vector<std::string> shear_names;   // each run's series as the manifest names it (relative to it)
@@ -630,7 +644,6 @@ PipelineResult run_calibration(const PipelineOptions& o) {
       e3y.push_back(dil);
       deltas.push_back(ms.delta_deg);
     }
-    shear_p.push_back(sum.p);
     shear_snaps.push_back(std::move(snaps));
     shear_series.push_back(std::move(s));
   }
@@ -638,9 +651,9 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   // accuracy (kEq7StartTolerance, 2 %) of that closest pressure, the first listed. With several seeds
   // at one pressure their mean p differ by noise (0.1-0.3 %), so the nearest alone would pick a seed at
   // random; the first listed is the set's own run (regenerate_default.sh lists the pooled ones after it).
-  for (double p : shear_p) best_dp = std::min(best_dp, std::fabs(p - o.pair_analysis_p));
-  for (std::size_t k = 0; k < shear_p.size(); ++k)
-    if (std::fabs(shear_p[k] - o.pair_analysis_p) <= best_dp + kEq7StartTolerance * o.pair_analysis_p) {
+  for (const auto& sm : summaries) best_dp = std::min(best_dp, std::fabs(sm.p - o.pair_analysis_p));
+  for (std::size_t k = 0; k < summaries.size(); ++k)
+    if (std::fabs(summaries[k].p - o.pair_analysis_p) <= best_dp + kEq7StartTolerance * o.pair_analysis_p) {
       pair_run = k;
       break;
     }
@@ -822,11 +835,9 @@ PipelineResult run_calibration(const PipelineOptions& o) {
              {"relation", "K_2d = dp/d eps_v (plane strain, p = (s1+s3)/2) = K_3d + G/3; dq = 2 G d(eps_1 - eps_3); "
                           "nu = (3K - 2G)/(2(3K + G)); K_3d = K_2d 2(1 + nu)/3"}};
   if (!net_nu.empty()) {
-    double mean = 0, var = 0, kr = 0;
-    for (double v : net_nu) mean += v / net_nu.size();
-    for (double v : net_nu) var += (v - mean) * (v - mean) / std::max<std::size_t>(1, net_nu.size() - 1);
+    const auto [mean, half] = mean_ci95(net_nu);
+    double kr = 0;
     for (std::size_t i = 0; i < net_p.size(); ++i) kr += net_K[i] / (K2d_ref * std::pow(net_p[i] / p_ref, m_K)) / net_p.size();
-    const double half = net_nu.size() > 1 ? t95(net_nu.size() - 1) * std::sqrt(var / net_nu.size()) : 0.0;
     double nu2 = 0, G2r = 0;
     for (std::size_t i = 0; i < net_nu2.size(); ++i) {
       nu2 += net_nu2[i] / net_nu2.size();
@@ -912,7 +923,8 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   fits["stress_dilatancy"] = sd;
 
   // ---- peak and critical state; Cam-clay ---------------------------------------
-  double M = 0, phi_peak = 0, R_peak = 0, R_peak_contact = 0;
+  double phi_peak = 0, R_peak = 0, R_peak_contact = 0;
+  std::vector<double> ends;  // q/p at the end of each run: Cam-clay M is their mean
   bool all_contact = !summaries.empty();  // every run has the contact-stress peak
   {
     // R_peak_contact: the same running-mean peak of the Love-Weber stresses (0: no such columns)
@@ -922,7 +934,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
       const auto& s = summaries[k];
       t.add_row({s.p, s.R_peak, s.phi_peak_deg, s.eps_1_peak, s.q_over_p_peak, s.R_end, s.phi_end_deg, s.q_over_p_end,
                  s.phi_zero_dilatancy_deg, s.dilates ? 1.0 : 0.0, s.R_peak_contact, s.eps_1_peak_contact});
-      M += s.q_over_p_end / summaries.size();
+      ends.push_back(s.q_over_p_end);
       phi_peak += s.phi_peak_deg / summaries.size();
       R_peak += s.R_peak / summaries.size();
       R_peak_contact += s.R_peak_contact / summaries.size();
@@ -936,6 +948,8 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     }
     write(t, "shear_summary.csv");
   }
+  // M and its 95 % interval from the spread of the runs' ends
+  const auto [M, M_half] = mean_ci95(ends);
   const double sphi = std::sin(phi_peak * kDeg);
   const double M_paper_form = 6 * sphi / (3 - sphi);
   fits["isotropic_law"] = fit_json(iso_law);
@@ -951,14 +965,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   fits["peak"] = {{"R_peak", R_peak}, {"phi_peak_deg", phi_peak}, {"M_6sin_over_3minus_sin", M_paper_form},
                   {"M_critical_plane_2d", M}, {"paper_R_peak", 2.2}, {"paper_phi_deg", 22.0}, {"paper_M", kPaperM}};
   if (all_contact) fits["peak"]["R_peak_contact"] = R_peak_contact;
-  // M's 95 % interval from the spread of the runs' ends (Student t, runs - 1 degrees of freedom)
-  double M_half = 0;
-  if (summaries.size() > 1) {
-    double var = 0;
-    for (const auto& s : summaries) var += (s.q_over_p_end - M) * (s.q_over_p_end - M) / (summaries.size() - 1);
-    M_half = t95(summaries.size() - 1) * std::sqrt(var / summaries.size());
-    fits["peak"]["M_critical_plane_2d_ci95"] = {M - M_half, M + M_half};
-  }
+  if (summaries.size() > 1) fits["peak"]["M_critical_plane_2d_ci95"] = {M - M_half, M + M_half};
 
   // ---- Figs. 6-9: hydrostatic state and peak of the run closest to 50 kPa -------
   {
@@ -1068,14 +1075,11 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   }
   double h_shear = 0, h_shear_half = 0, lk_shear = 0, lk_shear_half = 0;
   if (!hs.empty()) {
-    double var = 0;
-    for (double v : hs) h_shear += v / hs.size();
-    for (double v : hs) var += (v - h_shear) * (v - h_shear) / std::max<std::size_t>(1, hs.size() - 1);
-    h_shear_half = hs.size() > 1 ? t95(hs.size() - 1) * std::sqrt(var / hs.size()) : 0.5 * h_shear;
-    for (double v : hs_mcc) lk_shear += v / hs_mcc.size();
-    double var_lk = 0;
-    for (double v : hs_mcc) var_lk += (v - lk_shear) * (v - lk_shear) / std::max<std::size_t>(1, hs_mcc.size() - 1);
-    lk_shear_half = hs_mcc.size() > 1 ? t95(hs_mcc.size() - 1) * std::sqrt(var_lk / hs_mcc.size()) : 0.5 * lk_shear;
+    const MeanCi h = mean_ci95(hs), lk = mean_ci95(hs_mcc);
+    h_shear = h.mean;
+    h_shear_half = hs.size() > 1 ? h.half : 0.5 * h_shear;
+    lk_shear = lk.mean;
+    lk_shear_half = hs_mcc.size() > 1 ? lk.half : 0.5 * lk_shear;
     fits["hardening_shear"]["h_N"] = pjson(h_shear, std::max(1e-9, h_shear - h_shear_half), h_shear + h_shear_half);
     fits["hardening_shear"]["mcc_lambda_minus_kappa"] = lk_shear;
     fits["hardening_shear"]["mcc_lambda_minus_kappa_ci95"] = {lk_shear - lk_shear_half, lk_shear + lk_shear_half};

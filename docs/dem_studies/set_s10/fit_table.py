@@ -4,15 +4,16 @@
 an interval from the spread of the shear runs they average (Student t, n - 1 = 2 for three runs):
 M = mean of fits.shear[].q_over_p_end, lambda = kappa_unloading + mean of
 fits.hardening_shear.runs[].mcc_lambda_minus_kappa (docs/calibration.md, "Fits of section 4").
-    python3 docs/dem_studies/set_s10/fit_table.py OUT.csv LABEL=calibration.json ..."""
+    python3 docs/dem_studies/set_s10/fit_table.py OUT.csv LABEL=calibration.json ...
+(session 16: the functions are shared with set_s16/fit_table.py, which imports this file; the table is
+written only when it runs as a script)"""
 import json, math, os, statistics as st, sys
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from study_csv import write_table  # noqa: E402
 
-T975 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776}
-out, args = sys.argv[1], sys.argv[2:]
-cals = [(a.split('=', 1)[0], json.load(open(a.split('=', 1)[1]))) for a in args]
+T975 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262,
+        10: 2.228, 11: 2.201, 12: 2.179, 13: 2.160, 14: 2.145}
 
 
 def vci(x):
@@ -52,15 +53,25 @@ def params(j):
 
 
 fmt = lambda t: ('%.4g' % t) if isinstance(t, float) else str(t)
-tab = {lab: params(j) for lab, j in cals}
-rows = []
-for name in next(iter(tab.values())):
-    r = {'parameter': name}
-    for lab in tab:
-        v, ci = tab[lab][name]
-        r[lab] = fmt(v)
-        r[lab + ' ci95'] = '[%s, %s]' % (fmt(ci[0]), fmt(ci[1])) if ci else ''
-    rows.append(r)
-write_table(out, 'python3 docs/dem_studies/set_s10/fit_table.py %s %s' % (out, ' '.join(args)), rows)
-for r in rows:
-    print(' | '.join(str(v) for v in r.values()))
+
+
+def table(out, script, args, params_of):
+    """writes OUT (one row per parameter, a value and an interval column per LABEL=calibration.json of args)
+    with the command line 'python3 <script> OUT args' and prints it"""
+    cals = [(a.split('=', 1)[0], json.load(open(a.split('=', 1)[1]))) for a in args]
+    tab = {lab: params_of(j) for lab, j in cals}
+    rows = []
+    for name in next(iter(tab.values())):
+        r = {'parameter': name}
+        for lab in tab:
+            v, ci = tab[lab][name]
+            r[lab] = fmt(v)
+            r[lab + ' ci95'] = '[%s, %s]' % (fmt(ci[0]), fmt(ci[1])) if ci else ''
+        rows.append(r)
+    write_table(out, 'python3 %s %s %s' % (script, out, ' '.join(args)), rows)
+    for r in rows:
+        print(' | '.join(str(v) for v in r.values()))
+
+
+if __name__ == '__main__':
+    table(sys.argv[1], 'docs/dem_studies/set_s10/fit_table.py', sys.argv[2:], params)

@@ -1,31 +1,15 @@
 #!/usr/bin/env python3
-"""The parameter table of docs/calibration.md (session 16; session 10's fit_table.py with any number of shear runs:
-the per-run rows become the mean over the runs at each pressure, and the M and lambda intervals are the file's
-when it has them, session 16 on, else from the spread as before) (session 10): calibration.json files side by side with the
-95 % intervals the fit gives, and for the modified Cam-clay M and lambda (which the file gives without one)
-an interval from the spread of the shear runs they average (Student t, n - 1 = 2 for three runs):
-M = mean of fits.shear[].q_over_p_end, lambda = kappa_unloading + mean of
-fits.hardening_shear.runs[].mcc_lambda_minus_kappa (docs/calibration.md, "Fits of section 4").
-    python3 docs/dem_studies/set_s10/fit_table.py OUT.csv LABEL=calibration.json ..."""
-import json, math, os, statistics as st, sys
+"""The parameter table of docs/calibration.md, session 16: set_s10/fit_table.py's table (its functions, imported)
+for any number of shear runs. The per-run rows of h_N and M become the mean over the runs at each pressure
+(with the number of runs), the M and lambda intervals are the file's when it has them (session 16 on; else
+set_s10's from the spread), and two rows are added: the Love-Weber peak and the number of shear runs.
+    python3 docs/dem_studies/set_s16/fit_table.py OUT.csv LABEL=calibration.json ..."""
+import importlib.util, os, statistics as st, sys
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from study_csv import write_table  # noqa: E402
-
-T975 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262,
-        10: 2.228, 11: 2.201, 12: 2.179, 13: 2.160, 14: 2.145}
-out, args = sys.argv[1], sys.argv[2:]
-cals = [(a.split('=', 1)[0], json.load(open(a.split('=', 1)[1]))) for a in args]
-
-
-def vci(x):
-    return (x['value'], x.get('ci95')) if isinstance(x, dict) else (x, None)
-
-
-def spread(vals, offset=0.0):
-    m = st.mean(vals) + offset
-    h = T975[len(vals) - 1] * st.stdev(vals) / math.sqrt(len(vals))
-    return m, [m - h, m + h]
+HERE = os.path.dirname(os.path.abspath(__file__))
+_spec = importlib.util.spec_from_file_location("fit_table_s10", os.path.join(HERE, "../set_s10/fit_table.py"))
+s10 = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(s10)
 
 
 def per_p(runs, key, fmt_):
@@ -37,48 +21,29 @@ def per_p(runs, key, fmt_):
 
 
 def with_file_ci(value_ci, param):
-    """the (value, ci) of spread() with the file's interval when the parameter has one"""
+    """the (value, ci) of s10.spread() with the file's interval when the parameter has one"""
     return (value_ci[0], param.get('ci95') or value_ci[1])
 
 
 def params(j):
-    f, ms, mcc = j['fits'], j['microstructural'], j['modified_cam_clay']
-    k_un = f['ncl']['kappa_unloading']
-    return {
-        'kappa': vci(ms['kappa']),
-        'n (eq. 7)': vci(ms['n']),
-        'a (eq. 7)': vci(f['eq7']['a']),
-        'b_total (eq. 8)': vci(f['eq8']['b_total']),
-        'h_N': vci(f['hardening_shear']['h_N']),
-        'h_N per pressure (50/100/200 kPa; runs)': (per_p(f['hardening_shear']['runs'], 'h_N', '%.2f'), None),
-        'K_ref (Pa)': vci(ms['K_ref']),
-        'm_K': vci(ms['m_K']),
-        'nu': vci(ms['nu']),
-        'beta': vci(ms['beta']),
-        'phi_cs (deg)': vci(ms['phi_cs_deg']),
-        'MCC lambda': with_file_ci(spread([r['mcc_lambda_minus_kappa'] for r in f['hardening_shear']['runs']], k_un), mcc['lambda']),
-        'MCC kappa': (mcc['kappa']['value'], None),
-        'MCC M': with_file_ci(spread([r['q_over_p_end'] for r in f['shear']]), mcc['M']),
-        'MCC M per pressure (q/p at the end; runs)': (per_p(f['shear'], 'q_over_p_end', '%.3f'), None),
-        'MCC e_N': (mcc['e_N']['value'], None),
-        'e0 (reference state)': vci(j['reference_state']['e0']),
-        'R_peak (fit input, mean of the runs)': (f['peak']['R_peak'], None),
-        'R_peak_contact (Love-Weber, mean of the runs)': (f['peak'].get('R_peak_contact', float('nan')), None),
-        'shear runs': (len(f['shear']), None),
-        'software_version': (j['provenance']['software_version'], None),
-    }
+    f, mcc = j['fits'], j['modified_cam_clay']
+    rows = {}
+    for name, v in s10.params(j).items():
+        if name == 'h_N per run (50/100/200 kPa)':
+            rows['h_N per pressure (50/100/200 kPa; runs)'] = (per_p(f['hardening_shear']['runs'], 'h_N', '%.2f'), None)
+        elif name == 'MCC lambda':
+            rows[name] = with_file_ci(v, mcc['lambda'])
+        elif name == 'MCC M':
+            rows[name] = with_file_ci(v, mcc['M'])
+        elif name == 'MCC M per run (q/p at the end)':
+            rows['MCC M per pressure (q/p at the end; runs)'] = (per_p(f['shear'], 'q_over_p_end', '%.3f'), None)
+        else:
+            rows[name] = v
+        if name == 'R_peak (fit input, mean of the runs)':
+            rows['R_peak_contact (Love-Weber, mean of the runs)'] = (f['peak'].get('R_peak_contact', float('nan')), None)
+            rows['shear runs'] = (len(f['shear']), None)
+    return rows
 
 
-fmt = lambda t: ('%.4g' % t) if isinstance(t, float) else str(t)
-tab = {lab: params(j) for lab, j in cals}
-rows = []
-for name in next(iter(tab.values())):
-    r = {'parameter': name}
-    for lab in tab:
-        v, ci = tab[lab][name]
-        r[lab] = fmt(v)
-        r[lab + ' ci95'] = '[%s, %s]' % (fmt(ci[0]), fmt(ci[1])) if ci else ''
-    rows.append(r)
-write_table(out, 'python3 docs/dem_studies/set_s16/fit_table.py %s %s' % (out, ' '.join(args)), rows)
-for r in rows:
-    print(' | '.join(str(v) for v in r.values()))
+if __name__ == '__main__':
+    s10.table(sys.argv[1], 'docs/dem_studies/set_s16/fit_table.py', sys.argv[2:], params)

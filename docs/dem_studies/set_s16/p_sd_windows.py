@@ -10,7 +10,7 @@ import os, statistics as st, sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.abspath(os.path.join(HERE, "../../.."))
 sys.path.insert(0, os.path.join(ROOT, "docs/dem_studies"))
-from study_csv import rows_of, write_table  # noqa: E402
+from study_csv import last_stage, rows_of, write_table  # noqa: E402
 
 RATE = os.path.join(ROOT, "docs/dem_studies/set_s15/rate_seeds")
 W = 0.0025
@@ -19,8 +19,7 @@ for s in range(1, 6):
     for tag, lab in (("i10", "1e-3"), ("i7", "7e-4")):
         f = (os.path.join(ROOT, "calibration/data/dem", "shear_p50_5651_" + ("s10" if tag == "i10" else "s15"),
                           "shear_p50.timeseries.csv") if s == 1 else os.path.join(RATE, f"shear_p50_seed{s}_{tag}.timeseries.csv"))
-        r = rows_of(f)
-        sh = [x for x in r if x["stage"] == r[-1]["stage"]]
+        sh = last_stage(rows_of(f))
         col = lambda k, sc=1e-3: [float(x[k]) * sc for x in sh]
         e1 = col("eps_1", 1.0)
         g = {}

@@ -10,12 +10,11 @@ import os, subprocess, sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.abspath(os.path.join(HERE, "../../../.."))
 sys.path.insert(0, os.path.join(ROOT, "docs/dem_studies"))
-from study_csv import rows_of  # noqa: E402
+from study_csv import last_stage, rows_of  # noqa: E402
 
 
 def stats(f):
-    rows = rows_of(f)
-    st = [r for r in rows if r["stage"] == rows[-1]["stage"]]
+    st = last_stage(rows_of(f))
     v = [float(r["inertial_number"]) for r in st]
     end = [r for r in st if float(r["eps_1"]) >= 0.09]
     return max(v), sum(v) / len(v), sum(float(r["q"]) / float(r["p"]) for r in end) / len(end)
