@@ -2,7 +2,7 @@
 //                      [--skin-factor 0.15] [--damping-factor 0.3] [--warmup 2000] [--profile]
 //                      [--kernel auto|scalar|vectorised] [--isa auto|generic|x86-64-v3|x86-64-v4]
 //                      [--schedule concurrent|alternating|one_thread] [--step-times] [--shares S]
-//                      [--independent K] [--assignment claimed|static_blocks|static_interleaved]
+//                      [--independent K [--lockstep]] [--assignment claimed|static_blocks|static_interleaved]
 // --assignment (threads >= 2, diagnostics, Simulation::set_share_assignment): the force
 // shares claimed at run time (default), in fixed contiguous blocks, or interleaved (share q
 // on thread q % T: every share border is a border between threads). Same results.
@@ -15,6 +15,11 @@
 // run: ns_per_particle_step = 1 / sum_k (1 / t_k). Equal to K independent processes: the
 // threads of one process cost nothing by themselves; equal to the K-thread step: the loss
 // of the K-thread step is not its shared data (docs/dem_speed.md, session 8).
+// --lockstep (session 17, with --independent): the copies also meet at a spinning barrier
+// after every step, as the threads of one step must; they still share no data. K copies
+// in lockstep with --shares S are a K-thread step with the S-share arithmetic, one meeting
+// per step, equal work per thread and nothing crossing between the cores: what the real
+// step would reach without its borders and its in-step waits (docs/dem_speed.md, session 17).
 // --shares: number of force shares (Simulation::set_force_shares; default 0: the environment
 // variable MICROPLAST_DEM_SHARES if set, else 1 on one thread and 16 on several). The bench
 // prints, per thread, the shares it took per force pass and its fraction of the disks over
@@ -138,13 +143,14 @@ int main(int argc, char** argv) {
       std::cerr << "usage: microplast-dem-bench <packing.txt> <steps> [--threads N] [--mode biaxial|static]"
                    " [--skin-factor f] [--damping-factor f] [--warmup n] [--profile] [--kernel auto|scalar|vectorised]"
                    " [--isa auto|generic|x86-64-v3|x86-64-v4] [--schedule concurrent|alternating|one_thread] [--step-times]"
-                   " [--shares S] [--independent K] [--assignment claimed|static_blocks|static_interleaved]\n";
+                   " [--shares S] [--independent K [--lockstep]] [--assignment claimed|static_blocks|static_interleaved]\n";
       return 2;
     }
     const std::string file = argv[1];
     const long long steps = std::atoll(argv[2]);
     if (steps < 1) throw InputError("command line", "steps", "must be >= 1");
     int threads = 1, shares = 0, independent = 0;
+    bool lockstep = false;
     std::string mode = "biaxial";
     double skinf = 0.15, dampf = 0.3;
     long long warmup = 2000;
@@ -162,6 +168,7 @@ int main(int argc, char** argv) {
       if (k == "--threads") threads = std::atoi(next().c_str());
       else if (k == "--shares") shares = std::atoi(next().c_str());
       else if (k == "--independent") independent = std::atoi(next().c_str());
+      else if (k == "--lockstep") lockstep = true;
       else if (k == "--mode") mode = next();
       else if (k == "--skin-factor") skinf = std::atof(next().c_str());
       else if (k == "--damping-factor") dampf = std::atof(next().c_str());
@@ -195,6 +202,7 @@ int main(int argc, char** argv) {
     if (threads < 1 || threads > 64) throw InputError("command line", "--threads", "allowed range 1..64");
     if (shares < 0 || shares > 1024) throw InputError("command line", "--shares", "allowed range 0 (default) .. 1024");
     if (independent < 0 || independent > 64) throw InputError("command line", "--independent", "allowed range 0 (off) .. 64 copies");
+    if (lockstep && independent < 2) throw InputError("command line", "--lockstep", "needs --independent K with K >= 2");
     if (independent > 0 && (mode != "biaxial" || profile || step_times || threads != 1))
       throw InputError("command line", "--independent", "biaxial mode only, without --profile, --step-times and --threads");
     if (mode != "biaxial" && mode != "static") throw InputError("command line", "--mode", "biaxial or static");
@@ -247,6 +255,18 @@ int main(int argc, char** argv) {
       std::vector<std::string> sums(static_cast<std::size_t>(K));
       std::vector<std::string> errors(static_cast<std::size_t>(K));
       std::atomic<int> ready{0};
+      // --lockstep: a spinning barrier after every step (sense by the step count)
+      alignas(64) std::atomic<long long> arrived{0};
+      std::atomic<bool> failed{false};  // (a copy that threw releases the others' barrier)
+      auto meet = [&](long long s) {
+        arrived.fetch_add(1, std::memory_order_acq_rel);
+        const long long goal = (s + 1) * K;
+        while (arrived.load(std::memory_order_acquire) < goal && !failed.load(std::memory_order_relaxed)) {
+#if defined(__x86_64__) || defined(__i386__)
+          __builtin_ia32_pause();
+#endif
+        }
+      };
       auto copy = [&](int c) {
         const std::size_t uc = static_cast<std::size_t>(c);
         try {
@@ -258,6 +278,7 @@ int main(int argc, char** argv) {
           for (long long s = 0; s < steps; ++s) {
             servo(*sim, false);
             sim->step(1);
+            if (lockstep) meet(s);
           }
           wall[uc] = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - a).count();
           sim->step(1, true);  // the untimed diagnostic step of a single run, so the checksums compare
@@ -267,6 +288,7 @@ int main(int argc, char** argv) {
           sums[uc] = buf;
         } catch (const std::exception& e) {
           errors[uc] = e.what();
+          failed.store(true);
           ready.fetch_add(K);  // release the others
         }
       };
@@ -277,7 +299,7 @@ int main(int argc, char** argv) {
         if (!e.empty()) throw std::runtime_error(e);
       const double ps = static_cast<double>(steps) * static_cast<double>(p.x.size());
       double rate = 0;
-      std::printf("independent copies=%d steps=%lld particles=%zu", K, steps, p.x.size());
+      std::printf("independent copies=%d lockstep=%d steps=%lld particles=%zu", K, lockstep ? 1 : 0, steps, p.x.size());
       for (int c = 0; c < K; ++c) {
         const double t = wall[static_cast<std::size_t>(c)] / ps;
         rate += 1.0 / t;
