@@ -2703,12 +2703,15 @@ namespace microplast::fe
     b.xlabel = "eps_1 from start of shearing [%]";
     b.ylabel = "eps_v [%]";
     b.commands = {"set offsets 0, 0, 0, graph 0.25", "set key bottom right font ',9' spacing 0.9 samplen 2"};
-    // One colour per curve, the same in both panels (DEM curves black, grey).
+    // One colour per curve, the same in both panels.
     const std::vector<std::string> colours = {"#0072b2", "#e69f00", "#009e73", "#cc79a7", "#d55e00", "#56b4e9"};
     // DEM: dark, distinct shades, eight before one repeats (session 10: the
-    // archive under calibration/data/dem/ holds seven 50 kPa series).
-    const std::vector<std::string> dem_colours = {"#000000", "#777777", "#aa3333", "#6a3d9a",
-                                                  "#b15928", "#1f5f3f", "#2c4a8a", "#8a6d00"};
+    // archive under calibration/data/dem/ holds seven 50 kPa series); the first
+    // five (the calibration's five seeds since session 16) stay apart from the
+    // models' colours and from the grey of the instantaneous points (session 17:
+    // the second was a grey close to theirs).
+    const std::vector<std::string> dem_colours = {"#000000", "#1b7837", "#aa3333", "#6a3d9a",
+                                                  "#8c510a", "#2c4a8a", "#8a6d00", "#777777"};
     std::size_t next_colour = 0, next_dem = 0;
     for (const auto &c : curves)
       {
