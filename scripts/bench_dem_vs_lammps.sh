@@ -10,6 +10,12 @@
 #              PEER_BENCH [unset: path of another microplast-dem-bench, e.g. built from an
 #                          older commit, timed in the same rounds on 1 and 2 threads, so that
 #                          the change between two versions is a side-by-side ratio]
+#              VCPUS [1: also time the 1-thread run pinned to each of the first two CPUs of
+#                     the affinity mask in every round (taskset), and print the 2-thread
+#                     speed-up against the faster and the slower of them and the fraction of
+#                     two processes' throughput 1/(1/t_cpu0 + 1/t_cpu1) the 2-thread step
+#                     reaches (session 17: this VM's vCPUs change speed by phases, and the
+#                     unpinned 1-thread run lands on either)]
 #              GENERIC [1: also time the same binary forced onto its generic SSE2 kernels
 #                       (MICROPLAST_DEM_ISA=generic) on 1 and 2 threads in every round; the
 #                       default runs use the kernel level the CPU supports (isa= in the logs)]
@@ -39,6 +45,15 @@ USE_RESTART=${USE_RESTART:-0}
 LAMMPS_NP2=${LAMMPS_NP2:-1}
 PEER_BENCH=${PEER_BENCH:-}
 GENERIC=${GENERIC:-1}
+VCPUS=${VCPUS:-1}
+cpus=()
+if [ "$VCPUS" = 1 ]; then
+  if command -v taskset >/dev/null 2>&1; then
+    mapfile -t cpus < <(taskset -cp $$ | sed 's/.*: //' | tr ',' '\n' |
+                        awk -F- '{if (NF == 2) for (c = $1; c <= $2; ++c) print c; else print $1}' | head -n 2)
+  fi
+  [ "${#cpus[@]}" = 2 ] || { echo "VCPUS=1 needs taskset and two CPUs in the affinity mask; timing without it" >&2; VCPUS=0; }
+fi
 [ -z "$PEER_BENCH" ] || [ -x "$PEER_BENCH" ] || { echo "PEER_BENCH=$PEER_BENCH is not an executable" >&2; exit 1; }
 packing=$shared/packing_5651.txt
 
@@ -104,9 +119,10 @@ lammps_ns() {  # np -> ns per particle-step of one bench.in run
   # the timed run is the last "Loop time" line
   awk -v n="$NSTEPS" '/^Loop time of/ && $9==n {v=$4/(n*$12)*1e9} END {printf "%.3f\n", v}' "$log"
 }
-ours_ns() {  # threads round [binary tag [isa]] -> ns per particle-step
-  local exe=${3:-$bench} tag=${4:-dem} isa=${5:-auto}
-  MICROPLAST_DEM_ISA=$isa "$exe" "$packing" "$NSTEPS" --threads "$1" --warmup "$WARMUP" > "${tag}_t$1_r$2.log"
+ours_ns() {  # threads round [binary tag [isa [cpu]]] -> ns per particle-step
+  local exe=${3:-$bench} tag=${4:-dem} isa=${5:-auto} cpu=${6:-}
+  local pin=(); [ -n "$cpu" ] && pin=(taskset -c "$cpu")
+  MICROPLAST_DEM_ISA=$isa "${pin[@]}" "$exe" "$packing" "$NSTEPS" --threads "$1" --warmup "$WARMUP" > "${tag}_t$1_r$2.log"
   tail -n 1 "${tag}_t$1_r$2.log" | sed 's/^ns_per_particle_step=//'
 }
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN{printf "%.2f", a/b}'; }
@@ -115,7 +131,7 @@ median() { tr ' ' '\n' | grep -v '^$' | sort -g | awk '{v[NR]=$1} END{print v[in
 echo "host: $(nproc) cores; load at start: $(cut -d' ' -f1-3 /proc/loadavg); $(lmp -h | awk '/Large-scale/ {print; exit}')"
 echo "microplast: $bench ($(MICROPLAST_DEM_ISA=auto "$bench" "$packing" 1 --warmup 1 | grep '^kernel='))"
 [ -n "$PEER_BENCH" ] && echo "peer: $PEER_BENCH"
-L1=""; L2=""; D1=""; D2=""; P1=""; P2=""; G1=""; G2=""
+L1=""; L2=""; D1=""; D2=""; P1=""; P2=""; G1=""; G2=""; VF=""; VS=""; VC=""
 for r in $(seq 1 "$ROUNDS"); do
   load=$(cut -d' ' -f1 /proc/loadavg)
   l1=$(lammps_ns 1 "$r"); d1=$(ours_ns 1 "$r"); d2=$(ours_ns 2 "$r")
@@ -124,9 +140,18 @@ for r in $(seq 1 "$ROUNDS"); do
   if [ -n "$PEER_BENCH" ]; then p1=$(ours_ns 1 "$r" "$PEER_BENCH" peer); p2=$(ours_ns 2 "$r" "$PEER_BENCH" peer); fi
   g1=""; g2=""
   if [ "$GENERIC" = 1 ]; then g1=$(ours_ns 1 "$r" "$bench" generic generic); g2=$(ours_ns 2 "$r" "$bench" generic generic); fi
-  echo "round $r (load $load): lammps_1rank=$l1 microplast_1thread=$d1 microplast_2threads=$d2 ${l2:+lammps_2ranks=$l2 }${p1:+peer_1thread=$p1 peer_2threads=$p2 }${g1:+generic_1thread=$g1 generic_2threads=$g2 }ns/particle-step"
+  c0=""; c1=""
+  if [ "$VCPUS" = 1 ]; then c0=$(ours_ns 1 "$r" "$bench" cpu"${cpus[0]}" auto "${cpus[0]}"); c1=$(ours_ns 1 "$r" "$bench" cpu"${cpus[1]}" auto "${cpus[1]}"); fi
+  echo "round $r (load $load): lammps_1rank=$l1 microplast_1thread=$d1 microplast_2threads=$d2 ${l2:+lammps_2ranks=$l2 }${p1:+peer_1thread=$p1 peer_2threads=$p2 }${g1:+generic_1thread=$g1 generic_2threads=$g2 }${c0:+1thread_cpu${cpus[0]}=$c0 1thread_cpu${cpus[1]}=$c1 }ns/particle-step"
   echo "round $r shares of the 2-thread run: $(grep '^shares=' "dem_t2_r$r.log" | sed 's/ (share_counts.*//')${p1:+; peer: $(grep -c '^shares=' "peer_t2_r$r.log" >/dev/null && grep '^shares=' "peer_t2_r$r.log" | sed 's/ (share_counts.*//' || echo 'one fixed half per thread')}"
   echo "round $r ratios: lammps/microplast_1thread=$(ratio "$l1" "$d1") speedup_1_to_2=$(ratio "$d1" "$d2")${p1:+ peer/microplast_1thread=$(ratio "$p1" "$d1") peer/microplast_2threads=$(ratio "$p2" "$d2") peer_speedup=$(ratio "$p1" "$p2")}${g1:+ lammps/generic_1thread=$(ratio "$l1" "$g1") generic_speedup=$(ratio "$g1" "$g2") generic/microplast_1thread=$(ratio "$g1" "$d1")}"
+  if [ -n "$c0" ]; then
+    vf=$(awk -v a="$c0" -v b="$c1" -v d="$d2" 'BEGIN{printf "%.2f", (a < b ? a : b) / d}')
+    vs=$(awk -v a="$c0" -v b="$c1" -v d="$d2" 'BEGIN{printf "%.2f", (a > b ? a : b) / d}')
+    vc=$(awk -v a="$c0" -v b="$c1" -v d="$d2" 'BEGIN{printf "%.3f", 1 / (1 / a + 1 / b) / d}')
+    echo "round $r vCPUs: speedup_vs_faster_vcpu=$vf speedup_vs_slower_vcpu=$vs fraction_of_two_processes=$vc"
+    VF="$VF $vf"; VS="$VS $vs"; VC="$VC $vc"
+  fi
   L1="$L1 $l1"; D1="$D1 $d1"; D2="$D2 $d2"; L2="$L2 $l2"; P1="$P1 $p1"; P2="$P2 $p2"; G1="$G1 $g1"; G2="$G2 $g2"
 done
 ml1=$(echo "$L1" | median); md1=$(echo "$D1" | median); md2=$(echo "$D2" | median)
@@ -146,6 +171,9 @@ if [ "$GENERIC" = 1 ]; then
   echo "median generic_1thread_ns=$mg1"
   echo "median generic_2threads_ns=$mg2"
   echo "generic: dem_vs_lammps_ratio=$(ratio "$ml1" "$mg1") thread_speedup_1_to_2=$(ratio "$mg1" "$mg2") generic_over_microplast_1thread=$(ratio "$mg1" "$md1") (medians)"
+fi
+if [ "$VCPUS" = 1 ]; then
+  echo "vCPUs (medians of the rounds): speedup_vs_faster_vcpu=$(echo "$VF" | median) speedup_vs_slower_vcpu=$(echo "$VS" | median) fraction_of_two_processes=$(echo "$VC" | median)"
 fi
 echo "thread_speedup_1_to_2=$(ratio "$md1" "$md2")"
 echo "ratio_2threads_vs_lammps_1rank=$(ratio "$ml1" "$md2")"
