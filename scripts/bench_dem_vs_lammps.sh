@@ -146,9 +146,8 @@ for r in $(seq 1 "$ROUNDS"); do
   echo "round $r shares of the 2-thread run: $(grep '^shares=' "dem_t2_r$r.log" | sed 's/ (share_counts.*//')${p1:+; peer: $(grep -c '^shares=' "peer_t2_r$r.log" >/dev/null && grep '^shares=' "peer_t2_r$r.log" | sed 's/ (share_counts.*//' || echo 'one fixed half per thread')}"
   echo "round $r ratios: lammps/microplast_1thread=$(ratio "$l1" "$d1") speedup_1_to_2=$(ratio "$d1" "$d2")${p1:+ peer/microplast_1thread=$(ratio "$p1" "$d1") peer/microplast_2threads=$(ratio "$p2" "$d2") peer_speedup=$(ratio "$p1" "$p2")}${g1:+ lammps/generic_1thread=$(ratio "$l1" "$g1") generic_speedup=$(ratio "$g1" "$g2") generic/microplast_1thread=$(ratio "$g1" "$d1")}"
   if [ -n "$c0" ]; then
-    vf=$(awk -v a="$c0" -v b="$c1" -v d="$d2" 'BEGIN{printf "%.2f", (a < b ? a : b) / d}')
-    vs=$(awk -v a="$c0" -v b="$c1" -v d="$d2" 'BEGIN{printf "%.2f", (a > b ? a : b) / d}')
-    vc=$(awk -v a="$c0" -v b="$c1" -v d="$d2" 'BEGIN{printf "%.3f", 1 / (1 / a + 1 / b) / d}')
+    read -r vf vs vc < <(awk -v a="$c0" -v b="$c1" -v d="$d2" \
+      'BEGIN{printf "%.2f %.2f %.3f\n", (a < b ? a : b) / d, (a > b ? a : b) / d, 1 / (1 / a + 1 / b) / d}')
     echo "round $r vCPUs: speedup_vs_faster_vcpu=$vf speedup_vs_slower_vcpu=$vs fraction_of_two_processes=$vc"
     VF="$VF $vf"; VS="$VS $vs"; VC="$VC $vc"
   fi
