@@ -273,17 +273,21 @@ TEST(DemScenario, SpecimenOriginInEveryHeaderIsTheSeedOrThePackingFile) {
 }
 
 TEST(DemScenario, HeadersNameTheForceSharesTheNumbersDependOn) {
-  // A multi-thread run's numbers depend on its share partition (Simulation::set_force_shares),
-  // not on the thread count: the time series and every contact snapshot say "# force_shares:"
-  // (session 12). Expected exactly "1" on 1 thread and kDefaultForceShares ("16") on 2.
-  for (const int threads : {1, 2}) {
+  // A multi-thread run's numbers depend on its force partition (Simulation::set_force_shares,
+  // set_force_partition), not on the thread count: the time series and every contact snapshot
+  // say "# force_shares:" (session 12) and "# force_partition:" (session 18). Expected "1" and
+  // "shares" on 1 thread, "1" and "two_ranges" on 2 (the default there: the 1-thread
+  // trajectory), kDefaultForceShares ("16") and "shares" on 3.
+  for (const int threads : {1, 2, 3}) {
     const fs::path d = tmpdir("shares" + std::to_string(threads));
     json j = with_shear(small_scenario(60, d), 0.002);
     j["numerics"]["threads"] = threads;
     Runner r(parse_scenario(j, "s.json"));
     ASSERT_TRUE(r.run(false));
-    const std::string expected = threads == 1 ? "1" : std::to_string(kDefaultForceShares);
-    EXPECT_GE(expect_header_everywhere(d, "force_shares", expected), 1) << threads;
+    const std::string shares = threads == 3 ? std::to_string(kDefaultForceShares) : "1";
+    const std::string partition = threads == 2 ? "two_ranges" : "shares";
+    EXPECT_GE(expect_header_everywhere(d, "force_shares", shares), 1) << threads;
+    EXPECT_GE(expect_header_everywhere(d, "force_partition", partition), 1) << threads;
     fs::remove_all(d);
   }
 }

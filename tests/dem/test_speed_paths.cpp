@@ -237,8 +237,9 @@ TEST(DemSpeedPaths, TwoThreadsWithFrequentRebuildsEqualOneThread) {
     for (const int threads : {1, 2, 3}) {
       const int steps = b == Boundary::walls ? 200 : 30;
       const Simulation one = sheared(ForceKernel::scalar, b, true, 1, steps, 2e-7);
+      // (the share partition: on 2 threads asked for, the default there being two ranges)
       const Simulation two = sheared(ForceKernel::scalar, b, true, threads, steps, 2e-7, KernelIsa::generic,
-                                     Simulation::ShareSchedule::concurrent, threads == 1 ? kDefaultForceShares : 0);
+                                     Simulation::ShareSchedule::concurrent, threads == 3 ? 0 : kDefaultForceShares);
       ASSERT_EQ(one.force_shares(), 1);
       ASSERT_EQ(two.force_shares(), kDefaultForceShares);
       SCOPED_TRACE(std::string(to_string(b)) + ", " + std::to_string(threads) + " threads");
@@ -382,11 +383,12 @@ TEST(DemSpeedPaths, ProfilingSchedulesEqualTheConcurrentStepBitForBit) {
       for (const int threads : {2, 3})
         for (const double skin : {0.00075, 2e-7}) {
           const int steps = b == Boundary::walls ? 120 : 30;
-          const Simulation ref = sheared(ForceKernel::automatic, b, paper, threads, steps, skin, best_kernel_isa());
+          const Simulation ref = sheared(ForceKernel::automatic, b, paper, threads, steps, skin, best_kernel_isa(),
+                                         Simulation::ShareSchedule::concurrent, kDefaultForceShares);
           ASSERT_GT(ref.measures().contacts, 100);
           for (const auto schedule : {Simulation::ShareSchedule::alternating, Simulation::ShareSchedule::one_thread}) {
-            const Simulation got =
-                sheared(ForceKernel::automatic, b, paper, threads, steps, skin, best_kernel_isa(), schedule);
+            const Simulation got = sheared(ForceKernel::automatic, b, paper, threads, steps, skin, best_kernel_isa(),
+                                           schedule, kDefaultForceShares);
             SCOPED_TRACE(std::string(to_string(b)) + (paper ? " implicit" : " explicit") + ", " +
                          std::to_string(threads) + " threads, skin " + std::to_string(skin) +
                          (schedule == Simulation::ShareSchedule::one_thread ? ", one_thread" : ", alternating"));
@@ -528,6 +530,7 @@ TEST(DemSpeedPaths, BufferRunsCoverTheForeignPartnersAndLittleElse) {
   Material mat;
   for (const int threads : {2, 3}) {
     Simulation sim;
+    sim.set_force_shares(kDefaultForceShares);  // (2 threads: the share partition asked for)
     sim.init(x, y, r, box, Boundary::periodic, mat, 0.1 * critical_time_step(mat, 0.9 * r0), 0.15 * r0, threads);
     sim.step(2);
     SCOPED_TRACE(std::to_string(threads) + " threads");
@@ -719,7 +722,8 @@ TEST(DemSpeedPaths, FixedShareAssignmentsGiveTheSameStateAndMoveNoShare) {
 // 25 more steps both are the same to the last bit (state_differences == 0); walls (wall
 // forces per share) with the paper's implicit dashpots and a frequent-rebuild skin.
 TEST(DemSpeedPaths, CheckpointOfASharedRunResumesBitIdentically) {
-  Simulation a = sheared(ForceKernel::automatic, Boundary::walls, true, 2, 25, 2e-7, best_kernel_isa());
+  Simulation a = sheared(ForceKernel::automatic, Boundary::walls, true, 2, 25, 2e-7, best_kernel_isa(),
+                         Simulation::ShareSchedule::concurrent, kDefaultForceShares);
   ASSERT_EQ(a.force_shares(), kDefaultForceShares);
   std::stringstream buf;
   a.save(buf);
@@ -849,6 +853,7 @@ TEST(DemSpeedPaths, ShareProfileCountsEveryShareOncePerPhaseAndStep) {
     SCOPED_TRACE(held ? "worker held back" : "both threads");
     constexpr int kSteps = 60;
     Simulation sim;
+    sim.set_force_shares(kDefaultForceShares);  // (the share partition: two ranges are the default on 2 threads)
     sim.init(x, y, r, box, Boundary::periodic, mat, 0.1 * critical_time_step(mat, 0.9 * r0), 0.15 * r0, 2);
     sim.hold_team_workers(held);
     sim.set_profiling(true);
@@ -908,5 +913,236 @@ TEST(DemSpeedPaths, LineVectorsStartOnALineWithAGuardPageOnEitherSide) {
     for (std::size_t k = 0; k < guard; ++k) bytes[n * sizeof(double) + k] = 0xAB;
     EXPECT_EQ(a.front(), 1.0);
     EXPECT_EQ(a.back(), 1.0);
+  }
+}
+
+// ---- session 18: the two-range partition (ForcePartition::two_ranges) ------------------
+namespace {
+// Number of doubles/flags of the trajectory that differ (positions, velocities, spins,
+// forces, torques, springs, sliding flags; the wall stresses): state_differences without
+// the Love-Weber and diagnostic sums.
+std::size_t trajectory_differences(const Simulation& a, const Simulation& b) {
+  std::size_t diff = 0;
+  auto cmp = [&](double u, double v) { diff += u == v ? 0u : 1u; };
+  const auto pa = a.particles(), pb = b.particles();
+  const auto fa = a.particle_forces(), fb = b.particle_forces();
+  const auto ha = a.pair_histories(), hb = b.pair_histories();
+  if (pa.size() != pb.size() || ha.size() != hb.size()) return 1u << 30;
+  for (std::size_t k = 0; k < pa.size(); ++k) {
+    cmp(pa[k].x, pb[k].x); cmp(pa[k].y, pb[k].y);
+    cmp(pa[k].vx, pb[k].vx); cmp(pa[k].vy, pb[k].vy); cmp(pa[k].omega, pb[k].omega);
+    cmp(fa[k].fx, fb[k].fx); cmp(fa[k].fy, fb[k].fy); cmp(fa[k].torque, fb[k].torque);
+  }
+  for (std::size_t k = 0; k < ha.size(); ++k) {
+    diff += (ha[k].id_i == hb[k].id_i && ha[k].id_j == hb[k].id_j) ? 0u : 1u;
+    cmp(ha[k].h.tangential_spring, hb[k].h.tangential_spring);
+    diff += ha[k].h.sliding == hb[k].h.sliding ? 0u : 1u;
+  }
+  cmp(a.measures().wall_sigma_xx, b.measures().wall_sigma_xx);
+  cmp(a.measures().wall_sigma_yy, b.measures().wall_sigma_yy);
+  for (int w = 0; w < 4; ++w) diff += a.measures().wall_contacts[w] == b.measures().wall_contacts[w] ? 0u : 1u;
+  diff += a.measures().contacts == b.measures().contacts ? 0u : 1u;
+  diff += a.measures().sliding == b.measures().sliding ? 0u : 1u;
+  return diff;
+}
+
+Simulation sheared_two_range(Boundary boundary, bool paper_dashpots, int threads, int steps, double fraction,
+                             ForceKernel kernel = ForceKernel::automatic) {
+  // as sheared(), with the two-range partition and range 0's fraction of the work fixed
+  const Held& h = held();
+  Material mat;
+  if (!paper_dashpots) {
+    mat.scheme = DampingScheme::explicit_;
+    mat.reference = DampingReference::mass_proportional;
+    mat.damping_scale = 0.3;
+  }
+  mat.contact.friction = 0.1;
+  Simulation sim;
+  sim.set_force_partition(ForcePartition::two_ranges);
+  sim.set_two_range_fraction(fraction);
+  sim.init(h.x, h.y, h.r, h.box, boundary, mat, 0.1 * critical_time_step(mat, 0.0025), 2e-7, threads);
+  sim.set_force_kernel(kernel);
+  sim.set_box_rates(0.5 * h.box.lx(), -0.5 * h.box.ly());
+  sim.step(steps, true);
+  return sim;
+}
+}  // namespace
+
+// The two-range step is the default on 2 threads. Each range adds the forces on its disks
+// in the 1-thread list order (border contacts computed by both sides, fill_two_range), and
+// the wall forces are summed in disk order, so the 2-thread run is the 1-thread
+// single-range run (S = 1) to the last bit: expected trajectory_differences == 0 (`==` on
+// every position, velocity, spin, force, torque, spring, sliding flag, wall stress and
+// count). The Love-Weber sums are folded over chunks of 32 rows instead of one running sum,
+// so they differ in the last bits only: 1e-12 relative of |lw_xx| + |lw_yy| (measured
+// ~1e-16). Walls and periodic (fixed box rates, no servo: the Love-Weber sums do not feed
+// back), both dashpot schemes, the scalar and the dispatched kernel, a frequent-rebuild
+// skin (rebuilds asserted). The border entries are asserted to exist (the test would pass
+// vacuously with one range empty): walls - range 1 only (the half list's partners lie
+// above the row); periodic - both (the wrap-around entries).
+TEST(DemSpeedPaths, TwoRangeStepOnTwoThreadsEqualsTheOneThreadStepBitForBit) {
+  int compared = 0;
+  for (const Boundary b : {Boundary::walls, Boundary::periodic})
+    for (const bool paper : {true, false})
+      for (const ForceKernel kernel : {ForceKernel::scalar, ForceKernel::automatic}) {
+        const int steps = b == Boundary::walls ? 200 : 30;
+        SCOPED_TRACE(std::string(to_string(b)) + (paper ? " implicit" : " explicit") + ", kernel " + to_string(kernel));
+        const Simulation one = sheared(kernel, b, paper, 1, steps, 2e-7, best_kernel_isa());
+        const Simulation two = sheared(kernel, b, paper, 2, steps, 2e-7, best_kernel_isa());
+        ASSERT_EQ(one.force_partition(), ForcePartition::shares);
+        ASSERT_EQ(one.force_shares(), 1);
+        ASSERT_EQ(two.force_partition(), ForcePartition::two_ranges);
+        EXPECT_GT(one.rebuilds(), 2);
+        EXPECT_EQ(one.rebuilds(), two.rebuilds());
+        const auto [e0, e1] = two.two_range_border_entries();
+        EXPECT_GT(e1, 0u);
+        if (b == Boundary::walls) {
+          EXPECT_EQ(e0, 0u);  // (periodic: the cell is too small for cells, a j > i list)
+        }
+        EXPECT_GT(two.two_range_border(), 0u);
+        EXPECT_LT(two.two_range_border(), two.size());
+        EXPECT_EQ(trajectory_differences(one, two), 0u);
+        const Measures& m1 = one.measures();
+        const Measures& m2 = two.measures();
+        const double p = std::fabs(m1.lw_xx) + std::fabs(m1.lw_yy);
+        ASSERT_GT(p, 0);
+        EXPECT_LE(std::fabs(m1.lw_xx - m2.lw_xx), 1e-12 * p);
+        EXPECT_LE(std::fabs(m1.lw_yy - m2.lw_yy), 1e-12 * p);
+        EXPECT_LE(std::fabs(m1.lw_xy - m2.lw_xy), 1e-12 * p);
+        EXPECT_LE(std::fabs(m1.elastic_energy - m2.elastic_energy), 1e-12 * m1.elastic_energy);
+        ++compared;
+      }
+  EXPECT_EQ(compared, 8);
+  // a periodic cell large enough for the cell list (60 x 30 disks): wrap-around entries,
+  // border entries on both sides; sheared at fixed box rates for 40 steps
+  const double r0 = 0.00098;
+  const Lattice l = jittered_lattice(60, 30, 0.0019, r0, 4242);
+  Material mat;
+  mat.contact.friction = 0.1;
+  Simulation one, two;
+  for (Simulation* s : {&one, &two}) {
+    s->init(l.x, l.y, l.r, l.box, Boundary::periodic, mat, 0.1 * critical_time_step(mat, 0.9 * r0), 0.15 * r0,
+            s == &one ? 1 : 2);
+    s->set_box_rates(0.2 * l.box.lx(), -0.2 * l.box.ly());
+    s->step(40, true);
+  }
+  ASSERT_EQ(two.force_partition(), ForcePartition::two_ranges);
+  EXPECT_GT(two.two_range_border_entries().first, 0u);
+  EXPECT_GT(two.two_range_border_entries().second, 0u);
+  EXPECT_GT(one.measures().contacts, 2000);
+  EXPECT_EQ(trajectory_differences(one, two), 0u);
+}
+
+// No number depends on where the border between the two ranges lies: range 0's fraction of
+// the work 0.3, 0.5 and 0.7 (borders asserted distinct), on 1 thread (the two ranges one
+// after the other) and on 2, and a border moved twice during the run, give the same state
+// to the last bit - the Love-Weber and diagnostic sums included (state_differences == 0:
+// the chunk sums are folded in a fixed order, folded_sums). This is what lets the border
+// follow the threads' measured speeds (rebalance_two_range) without making a run depend on
+// timing. Walls and periodic, both dashpot schemes.
+TEST(DemSpeedPaths, TwoRangeResultsDoNotDependOnTheBorder) {
+  const ScopedEnv even("MICROPLAST_DEM_BALANCE", "0");  // (the borders asserted below stay where they were set)
+  for (const Boundary b : {Boundary::walls, Boundary::periodic})
+    for (const bool paper : {true, false}) {
+      const int steps = b == Boundary::walls ? 120 : 30;
+      SCOPED_TRACE(std::string(to_string(b)) + (paper ? " implicit" : " explicit"));
+      const Simulation ref = sheared_two_range(b, paper, 1, steps, 0.5);
+      for (const double f : {0.15, 0.85})
+        for (const int threads : {1, 2}) {
+          const Simulation got = sheared_two_range(b, paper, threads, steps, f);
+          SCOPED_TRACE("fraction " + std::to_string(f) + ", " + std::to_string(threads) + " thread(s)");
+          EXPECT_NE(got.two_range_border(), ref.two_range_border());
+          EXPECT_EQ(state_differences(ref, got), 0u);
+        }
+      // the border moved during the run (as the balance moves it), on 2 threads
+      const Held& h = held();
+      Material mat;
+      if (!paper) {
+        mat.scheme = DampingScheme::explicit_;
+        mat.reference = DampingReference::mass_proportional;
+        mat.damping_scale = 0.3;
+      }
+      mat.contact.friction = 0.1;
+      Simulation moved;
+      moved.set_force_partition(ForcePartition::two_ranges);
+      moved.init(h.x, h.y, h.r, h.box, b, mat, 0.1 * critical_time_step(mat, 0.0025), 2e-7, 2);
+      moved.set_box_rates(0.5 * h.box.lx(), -0.5 * h.box.ly());
+      moved.step(steps / 3);
+      moved.set_two_range_fraction(0.25);
+      const std::size_t border = moved.two_range_border();
+      moved.step(steps / 3);
+      moved.set_two_range_fraction(0.8);
+      EXPECT_GT(moved.two_range_border(), border);
+      moved.step(steps - 2 * (steps / 3), true);
+      EXPECT_EQ(state_differences(ref, moved), 0u);
+    }
+  Simulation s;
+  EXPECT_THROW(s.set_two_range_fraction(0.05), std::invalid_argument);
+  EXPECT_THROW(s.set_two_range_fraction(0.95), std::invalid_argument);
+}
+
+// A checkpoint of a 2-thread two-range run (walls, implicit dashpots, frequent rebuilds)
+// resumes on the two-range partition with the same border and ends the same to the last
+// bit (state_differences == 0) as the run that went on; a checkpoint of the 1-thread
+// single-range run loads as the share partition. MICROPLAST_DEM_BALANCE=0 keeps the even
+// split (no rebalance), a bad value is refused naming the variable; two ranges on 3 threads
+// are refused by init().
+TEST(DemSpeedPaths, CheckpointOfATwoRangeRunResumesBitIdentically) {
+  Simulation a = sheared(ForceKernel::automatic, Boundary::walls, true, 2, 25, 2e-7, best_kernel_isa());
+  ASSERT_EQ(a.force_partition(), ForcePartition::two_ranges);
+  std::stringstream buf;
+  a.save(buf);
+  Simulation b;
+  b.load(buf);
+  EXPECT_EQ(b.force_partition(), ForcePartition::two_ranges);
+  EXPECT_EQ(b.two_range_border(), a.two_range_border());
+  EXPECT_EQ(b.two_range_border_entries(), a.two_range_border_entries());
+  a.step(25, true);
+  b.step(25, true);
+  EXPECT_EQ(state_differences(a, b), 0u);
+  EXPECT_EQ(b.steps_done(), 50);
+  const Simulation one = sheared(ForceKernel::automatic, Boundary::walls, true, 1, 5, 2e-7, best_kernel_isa());
+  std::stringstream buf1;
+  one.save(buf1);
+  Simulation c;
+  c.load(buf1);
+  EXPECT_EQ(c.force_partition(), ForcePartition::shares);
+  {
+    ScopedEnv env("MICROPLAST_DEM_BALANCE", "0");
+    const Simulation even = sheared(ForceKernel::automatic, Boundary::periodic, false, 2, 600, 0.00075, best_kernel_isa());
+    EXPECT_FALSE(even.two_range_balancing());
+    EXPECT_EQ(even.two_range_rebalances(), 0);
+  }
+  {
+    ScopedEnv env("MICROPLAST_DEM_BALANCE", "maybe");
+    try {
+      (void)sheared(ForceKernel::automatic, Boundary::periodic, false, 2, 1, 0.00075, best_kernel_isa());
+      ADD_FAILURE() << "MICROPLAST_DEM_BALANCE=maybe was accepted";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.field(), "MICROPLAST_DEM_BALANCE");
+    }
+  }
+  const Held& h = held();
+  Simulation three;
+  three.set_force_partition(ForcePartition::two_ranges);
+  EXPECT_THROW(three.init(h.x, h.y, h.r, h.box, Boundary::walls, Material{}, 1e-7, 2e-7, 3), std::invalid_argument);
+}
+
+// A two-range step does not wait for a worker that has not joined it: with the worker held
+// (hold_team_workers, as a thread another process keeps off its CPU) for 40 of 80 steps,
+// the calling thread computes both ranges; expected the same state to the last bit as the
+// run without the hold (which thread runs a range changes no number), walls and periodic.
+TEST(DemSpeedPaths, TwoRangeWorkerHeldBackLeavesItsRangeToTheOtherThreadBitForBit) {
+  for (const Boundary b : {Boundary::walls, Boundary::periodic}) {
+    SCOPED_TRACE(to_string(b));
+    const Simulation ref = sheared(ForceKernel::automatic, b, true, 2, 80, 2e-7, best_kernel_isa());
+    Simulation got = sheared(ForceKernel::automatic, b, true, 2, 20, 2e-7, best_kernel_isa());
+    got.hold_team_workers(true);
+    const std::int64_t before = got.rebuilds();
+    got.step(40);
+    got.hold_team_workers(false);
+    EXPECT_GT(got.rebuilds(), before);
+    got.step(20, true);
+    EXPECT_EQ(state_differences(ref, got), 0u);
   }
 }

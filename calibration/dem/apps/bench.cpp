@@ -383,6 +383,14 @@ int main(int argc, char** argv) {
                         std::max(1.0, passes * static_cast<double>(sim.size())));
       std::printf(" moved_shares_per_pass=%.4f (share_counts over %.0f force passes)\n",
                   static_cast<double>(counts_after.moved - counts_before.moved) / std::max(1.0, passes), passes);
+      std::printf("partition=%s", to_string(sim.force_partition()));
+      if (sim.force_partition() == ForcePartition::two_ranges) {
+        const auto [e0, e1] = sim.two_range_border_entries();
+        std::printf(" border_disk=%zu border_fraction=%.4f border_entries=%zu/%zu balancing=%d rebalances=%lld",
+                    sim.two_range_border(), static_cast<double>(sim.two_range_border()) / static_cast<double>(sim.size()),
+                    e0, e1, sim.two_range_balancing() ? 1 : 0, static_cast<long long>(sim.two_range_rebalances()));
+      }
+      std::printf("\n");
       std::printf("state_checksum=%016llx\n", static_cast<unsigned long long>(state_checksum(sim)));
     }
     std::printf("kernel=%s isa=%s\n", to_string(sim.effective_force_kernel()), to_string(sim.kernel_isa()));

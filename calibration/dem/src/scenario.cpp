@@ -798,6 +798,7 @@ void Runner::write_snapshot(const std::string& label) {
       {"box", num(b.xlo) + " " + num(b.xhi) + " " + num(b.ylo) + " " + num(b.yhi)},
       {"seed", specimen_origin()},
       {"force_shares", std::to_string(sim_.force_shares())},
+      {"force_partition", to_string(sim_.force_partition())},
       {"friction_angle_deg", num(std::atan(sim_.friction()) * 180.0 / std::numbers::pi)},
       {"stress_ratio_window", g.type == "shear" && !rows_.empty() && rows_.back()[21] == st_.stage
                                   ? num(peak_window_ratio(g.peak_window)) : num(0.0)},
@@ -835,9 +836,12 @@ void Runner::write_timeseries() const {
   std::snprintf(dt_text, sizeof dt_text, "%.17g", dt_);
   t.set_comment("dt", dt_text);
   t.set_comment("seed", specimen_origin());
-  // the share partition the numbers depend on (1 on one thread, 16 on 2-16 by default; which
-  // thread ran a share changes no number, the number of shares does: docs/dem_speed.md)
+  // the partition the numbers depend on: shares (1 on one thread, 16 on 3-16 by default;
+  // which thread ran a share changes no number, the number of shares does) or two_ranges
+  // (2 threads by default: the 1-thread single-range trajectory, Love-Weber sums folded
+  // over chunks of rows; docs/dem_speed.md)
   t.set_comment("force_shares", std::to_string(sim_.force_shares()));
+  t.set_comment("force_partition", to_string(sim_.force_partition()));
   std::ostringstream names;
   for (std::size_t k = 0; k < stage_names_.size(); ++k) names << (k ? " " : "") << k << "=" << stage_names_[k];
   t.set_comment("stages", names.str());

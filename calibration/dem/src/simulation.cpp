@@ -48,6 +48,17 @@ std::optional<long> integer_from_environment(const char* name, long lo, long hi,
   return v;
 }
 
+// MICROPLAST_DEM_BALANCE (0/off, 1/on; default on): whether the two-range step moves its
+// border towards the faster thread (Simulation::rebalance_two_range).
+bool balance_from_environment() {
+  const char* env = std::getenv("MICROPLAST_DEM_BALANCE");
+  if (env == nullptr || *env == '\0') return true;
+  const std::string v = env;
+  if (v == "1" || v == "on") return true;
+  if (v == "0" || v == "off") return false;
+  throw InputError("environment", "MICROPLAST_DEM_BALANCE", "0, off, 1 or on (got '" + v + "')");
+}
+
 inline void cpu_relax() {
 #if defined(__x86_64__) || defined(__i386__)
   _mm_pause();
@@ -518,6 +529,14 @@ void Simulation::hold_team_workers(bool on) {
 
 const char* to_string(Boundary b) { return b == Boundary::walls ? "walls" : "periodic"; }
 
+const char* to_string(ForcePartition p) {
+  switch (p) {
+    case ForcePartition::shares: return "shares";
+    case ForcePartition::two_ranges: return "two_ranges";
+    default: return "automatic";
+  }
+}
+
 const char* to_string(ForceKernel kernel) {
   switch (kernel) {
     case ForceKernel::scalar: return "scalar";
@@ -766,6 +785,22 @@ void Simulation::init(std::vector<double> x, std::vector<double> y, std::vector<
     }
   }
   shares_ = resolve_force_shares(shares_request_, threads_);
+  // the two-range partition: asked for, or on 2 threads when no share count is
+  // (ForcePartition, set_force_partition; MICROPLAST_DEM_SHARES counts as asking for shares)
+  const bool shares_asked = shares_request_ > 0 || std::getenv("MICROPLAST_DEM_SHARES") != nullptr;
+  two_range_ = partition_ == ForcePartition::two_ranges ||
+               (partition_ == ForcePartition::automatic && threads_ == 2 && !shares_asked);
+  if (two_range_) {
+    if (threads_ > 2)
+      throw std::invalid_argument("Simulation::init: the two-range force partition runs on 1 or 2 threads, got " +
+                                  std::to_string(threads_));
+    shares_ = 1;
+    two_frac_ = two_frac_set_;
+    two_busy_[0].v = two_busy_[1].v = 0;
+    two_steps_ = 0;
+    two_rebalances_ = 0;
+    two_balance_ = threads_ == 2 && balance_from_environment();
+  }
   size_share_buffers();
   step_count_ = 0;
   time_ = 0;
@@ -836,6 +871,7 @@ void Simulation::rebuild() {
   // shares (cache lines moving between the cores, docs/dem_speed.md): so the stripes are
   // cut across the longer side of the box (column-major order when the box is wider than
   // tall), which makes the edges as short as the shorter side.
+  // (the two-range partition keeps the 1-thread order: its results are the 1-thread step's)
   const bool column_major = shares_ > 1 && gly < glx;
   column_major_ = column_major;
   auto cell_of = [&](int cx, int cy) { return column_major ? cx * ncy + cy : cy * ncx + cx; };
@@ -936,9 +972,109 @@ void Simulation::rebuild() {
       if (static_cast<double>(row_[i]) >= total * static_cast<double>(t) / shares_) split_[t++] = i;
   }
   fill_scratch_ranges();
+  if (two_range_) fill_two_range();
   pos_of_id_.resize(n);
   for (std::size_t k = 0; k < n; ++k) pos_of_id_[static_cast<std::size_t>(id_[k])] = static_cast<std::int32_t>(k);
   ++rebuilds_;
+}
+
+void Simulation::fill_two_range(std::size_t border) {
+  // The two-range partition (ForcePartition::two_ranges; the step: step_two_range). Range 0
+  // is rows [0, b), range 1 rows [b, n). Each range computes the list entries of its rows;
+  // the force on a partner in the other range is dropped there (kPassDrop) and computed
+  // again by the partner's range (its border entries mir_k_[q], kPassMirror, with its own
+  // copy of their histories, mir_hist_). Range 1's border entries come from rows below its
+  // own, range 0's (periodic cells only: the list's wrap-around entries, partner below the
+  // row) from rows above; range 1 runs them before its rows and range 0 after its rows, so
+  // every disk gets the additions of one thread's single-range pass in the same order: the
+  // forces, torques and histories of the 1-thread step to the last bit, whatever b is.
+  // b (border = npos): range 0 gets the fraction two_frac_ of the work (its entries and its
+  // border entries; 1/2 until rebalance_two_range measures the threads).
+  const std::size_t n = x_.size();
+  const double total = static_cast<double>(col_.size());
+  auto cut = [&](double target) {  // the first row whose entries start at or after target
+    std::size_t i = 0;
+    while (i < n && static_cast<double>(row_[i]) < target) ++i;
+    return i;
+  };
+  auto fill = [&](std::size_t at) {
+    for (auto& m : mir_k_) m.clear();
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::int32_t k = row_[i]; k < row_[i + 1]; ++k) {
+        const bool row_in_0 = i < at, col_in_0 = static_cast<std::size_t>(col_[static_cast<std::size_t>(k)]) < at;
+        if (row_in_0 != col_in_0) mir_k_[row_in_0 ? 1 : 0].push_back(k);
+      }
+  };
+  std::size_t b = border;
+  if (b == kNoBorder) {
+    const double f0 = two_frac_;
+    b = cut(f0 * total);
+    fill(b);  // (the border entries of a first guess, then the cut with them counted)
+    b = cut(f0 * (total + static_cast<double>(mir_k_[0].size() + mir_k_[1].size())) -
+            static_cast<double>(mir_k_[0].size()));
+  }
+  // (a multiple of the chunk of the Love-Weber sums, or n: folded_sums)
+  b = std::min(n, (b + kTwoRangeChunkRows / 2) / kTwoRangeChunkRows * kTwoRangeChunkRows);
+  fill(b);
+  mirror_b_ = b;
+  const std::size_t nchunks = (n + kTwoRangeChunkRows - 1) / kTwoRangeChunkRows;
+  for (int w = 0; w < 2; ++w) {
+    lw_chunk_[w].assign(nchunks, Partial{});
+    lw_super_[w].assign((nchunks + kTwoRangeSuperChunk - 1) / kTwoRangeSuperChunk, Partial{});
+  }
+  mir_hist_.assign(col_.size(), ContactHistory{});
+  for (const auto& m : mir_k_)
+    for (const std::int32_t k : m) mir_hist_[static_cast<std::size_t>(k)] = hist_[static_cast<std::size_t>(k)];
+  // the disks of the other range each range reads (the rows of its border entries, the
+  // partners its rows drop), as cache lines of the disk arrays: prefetched at the start of
+  // its force pass (two_range_forces)
+  for (int q = 0; q < 2; ++q) {
+    std::vector<std::int32_t> lines;
+    for (const std::int32_t k : mir_k_[q]) lines.push_back(row_of_[static_cast<std::size_t>(k)] / 8);
+    for (const std::int32_t k : mir_k_[1 - q]) lines.push_back(col_[static_cast<std::size_t>(k)] / 8);
+    std::sort(lines.begin(), lines.end());
+    lines.erase(std::unique(lines.begin(), lines.end()), lines.end());
+    two_foreign_[q].assign(lines.begin(), lines.end());
+  }
+  // the force arrays with the gap of the claimed 2-thread step between the ranges (disk b
+  // at entry b + kForceGapEntries); the dropped forces go to entries of the gap
+  resize_force_arrays((n + kForceGapEntries + 7) / 8 * 8 - n, b, kForceGapEntries);
+  for (auto& r : wall_rec_) r.reserve(n);
+}
+
+void Simulation::set_two_range_fraction(double f) {
+  if (!(f >= kTwoRangeMinFraction && f <= 1.0 - kTwoRangeMinFraction))
+    throw std::invalid_argument("Simulation::set_two_range_fraction: fraction must lie in " +
+                                std::to_string(kTwoRangeMinFraction) + " .. " + std::to_string(1.0 - kTwoRangeMinFraction) +
+                                ", got " + std::to_string(f));
+  two_frac_set_ = f;
+  two_frac_ = f;
+  if (two_range_ && !row_.empty()) fill_two_range();
+}
+
+void Simulation::rebalance_two_range() {
+  // The threads' speeds (work per busy second of each range over the last
+  // kTwoRangeBalanceSteps steps) give the fraction of the work that would have taken both
+  // the same time; the border moves half way there (the times are noisy) when that moves it
+  // by at least kTwoRangeBalanceMinMove of the disks. No number of the trajectory depends on
+  // b (fill_two_range); the Love-Weber sums do, in their last bits (two sums instead of one).
+  const double t0 = two_busy_[0].v, t1 = two_busy_[1].v;
+  two_busy_[0].v = two_busy_[1].v = 0;
+  two_steps_ = 0;
+  if (!(t0 > 0 && t1 > 0)) return;
+  const double total = static_cast<double>(col_.size());
+  const double e0 = static_cast<double>(row_[mirror_b_]);
+  const double w0 = e0 + static_cast<double>(mir_k_[0].size());
+  const double w1 = total - e0 + static_cast<double>(mir_k_[1].size());
+  if (!(w0 > 0 && w1 > 0)) return;
+  const double s0 = w0 / t0, s1 = w1 / t1;
+  const double next = std::clamp(two_frac_ + 0.5 * (s0 / (s0 + s1) - two_frac_), kTwoRangeMinFraction, 1.0 - kTwoRangeMinFraction);
+  if (std::fabs(next - two_frac_) * static_cast<double>(x_.size()) <
+      std::max(static_cast<double>(kTwoRangeChunkRows), kTwoRangeBalanceMinMove * static_cast<double>(x_.size())))
+    return;
+  two_frac_ = next;
+  fill_two_range();
+  ++two_rebalances_;
 }
 
 void Simulation::size_compact_list() {
@@ -946,7 +1082,7 @@ void Simulation::size_compact_list() {
   // force pass of a share uses the block of the thread that runs it, compute_pair_range_impl)
   // (every slot is written by pass 1 before it is read, so the blocks need no clearing: a
   // rebuild with the same thread count and damping scheme keeps them)
-  const std::size_t ne = static_cast<std::size_t>(std::max(threads_, 1)) * kContactBlockStride;
+  const std::size_t ne = static_cast<std::size_t>(std::max(threads_, two_range_ ? 2 : 1)) * kContactBlockStride;
   const bool implicit = material_.scheme == DampingScheme::implicit;
   if (act_.size() == ne && act_pxx_.size() == (implicit ? ne : 0)) return;
   act_.assign(ne, 0);
@@ -1160,51 +1296,60 @@ void Simulation::maybe_rebuild() {
 // ---------------------------------------------------------------------------
 
 template <bool Diag, bool Implicit>
-void Simulation::compute_pair_range(std::size_t row_begin, std::size_t row_end, bool split, std::size_t block,
+void Simulation::compute_pair_range(std::size_t row_begin, std::size_t row_end, int mode, std::size_t block,
                                     Measures& acc) {
-  // split: rows of one of several shares - forces on partners of other shares go to this
-  // share's buffer slots (force_col_, fill_scratch_ranges); false: one share, every disk.
-  // block: the first slot of the calling thread's block of the compact list
+  // mode: what the pass does with the force on an entry's partner (kPassPlain ..
+  // kPassMirror, see the declaration). block: the first slot of the calling thread's block
+  // of the compact list. kPassMirror ignores the rows: it runs over mir_k_.
   const bool per = boundary_ == Boundary::periodic;
-  auto run = [&](auto vec, auto periodic, auto sp) {
-    constexpr bool P = decltype(periodic)::value, V = decltype(vec)::value, S = decltype(sp)::value;
+  auto run = [&](auto vec, auto periodic, auto md) {
+    constexpr bool P = decltype(periodic)::value, V = decltype(vec)::value;
+    constexpr int M = decltype(md)::value;
     switch (isa_) {
 #if MICROPLAST_DEM_ISA_DISPATCH
-      case KernelIsa::x86_64_v4: pair_range_v4<Diag, Implicit, P, V, S>(row_begin, row_end, block, acc); return;
-      case KernelIsa::x86_64_v3: pair_range_v3<Diag, Implicit, P, V, S>(row_begin, row_end, block, acc); return;
+      case KernelIsa::x86_64_v4: pair_range_v4<Diag, Implicit, P, V, M>(row_begin, row_end, block, acc); return;
+      case KernelIsa::x86_64_v3: pair_range_v3<Diag, Implicit, P, V, M>(row_begin, row_end, block, acc); return;
 #endif
-      default: pair_range_generic<Diag, Implicit, P, V, S>(row_begin, row_end, block, acc);
+      default: pair_range_generic<Diag, Implicit, P, V, M>(row_begin, row_end, block, acc);
     }
   };
   using T = std::true_type;
   using F = std::false_type;
-  if (effective_force_kernel() == ForceKernel::vectorised) {
-    if (per) { if (split) run(T{}, T{}, T{}); else run(T{}, T{}, F{}); }
-    else { if (split) run(T{}, F{}, T{}); else run(T{}, F{}, F{}); }
-  } else {
-    if (per) { if (split) run(F{}, T{}, T{}); else run(F{}, T{}, F{}); }
-    else { if (split) run(F{}, F{}, T{}); else run(F{}, F{}, F{}); }
-  }
+  using Plain = std::integral_constant<int, kPassPlain>;
+  using SplitM = std::integral_constant<int, kPassSplit>;
+  using Drop = std::integral_constant<int, kPassDrop>;
+  using Mirror = std::integral_constant<int, kPassMirror>;
+  auto by_mode = [&](auto vec, auto periodic) {
+    if (mode == kPassSplit) run(vec, periodic, SplitM{});
+    else if (mode == kPassPlain) run(vec, periodic, Plain{});
+    else {  // (the two-range step)
+      if (mode == kPassDrop) run(vec, periodic, Drop{});
+      else run(vec, periodic, Mirror{});
+    }
+  };
+  const bool vec = effective_force_kernel() == ForceKernel::vectorised;
+  if (vec) { if (per) by_mode(T{}, T{}); else by_mode(T{}, F{}); }
+  else { if (per) by_mode(F{}, T{}); else by_mode(F{}, F{}); }
 }
 
 // The copies of the force pass per instruction-set level: the same source (the body and
 // the passes it calls are always inlined), compiled for SSE2, AVX2 and AVX-512.
-template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
+template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, int Mode>
 void Simulation::pair_range_generic(std::size_t row_begin, std::size_t row_end, std::size_t block, Measures& acc) {
-  compute_pair_range_impl<Diag, Implicit, Periodic, Vectorised, Split>(row_begin, row_end, block, acc);
+  compute_pair_range_impl<Diag, Implicit, Periodic, Vectorised, Mode>(row_begin, row_end, block, acc);
 }
-template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
+template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, int Mode>
 MICROPLAST_DEM_TARGET_V3 void Simulation::pair_range_v3(std::size_t row_begin, std::size_t row_end, std::size_t block,
                                                         Measures& acc) {
-  compute_pair_range_impl<Diag, Implicit, Periodic, Vectorised, Split>(row_begin, row_end, block, acc);
+  compute_pair_range_impl<Diag, Implicit, Periodic, Vectorised, Mode>(row_begin, row_end, block, acc);
 }
-template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
+template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, int Mode>
 MICROPLAST_DEM_TARGET_V4 void Simulation::pair_range_v4(std::size_t row_begin, std::size_t row_end, std::size_t block,
                                                         Measures& acc) {
-  compute_pair_range_impl<Diag, Implicit, Periodic, Vectorised, Split>(row_begin, row_end, block, acc);
+  compute_pair_range_impl<Diag, Implicit, Periodic, Vectorised, Mode>(row_begin, row_end, block, acc);
 }
 
-template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
+template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, int Mode>
 [[gnu::always_inline]] inline void Simulation::compute_pair_range_impl(std::size_t row_begin, std::size_t row_end,
                                                                       std::size_t block, Measures& acc) {
   // The list entries of the rows of this range, kContactBlockEntries at a time (session 14:
@@ -1227,7 +1372,12 @@ template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
   const double* __restrict Y = y_.data();
   const double* __restrict R = r_.data();
   const std::int32_t* __restrict col = col_.data();
-  ContactHistory* __restrict H = hist_.data();
+  // (kPassMirror: the range's copy of its border entries' histories, same entry index)
+  constexpr bool mirror = Mode == kPassMirror;
+  ContactHistory* __restrict H = mirror ? mir_hist_.data() : hist_.data();
+  // (kPassMirror: the border entries of the range, 1 when its disks lie after the force gap)
+  const LineVector<std::int32_t>& mirrors = mir_k_[force_index(row_begin) != row_begin ? 1 : 0];
+  const std::int32_t* __restrict MK = mirrors.data();
   const std::size_t base = block;
   std::int32_t* __restrict AK = act_.data() + base;
   std::int32_t* __restrict AI = act_i_.data() + base;
@@ -1250,7 +1400,15 @@ template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
   const std::size_t shift = force_index(row_begin) - row_begin;  // (the share's disks: one side of the gap)
   ContactPassSums sums;
   std::size_t contacts = 0;
-  const std::int32_t first = ROW[row_begin], last = ROW[row_end];
+  if constexpr (Mode == kPassDrop) {
+    // (two-range partition: the range's chunks start at zero, empty ones stay so)
+    const std::size_t C = kTwoRangeChunkRows;  // (an empty range clears nothing: its chunk is the other's)
+    if (row_end > row_begin)
+      for (std::size_t c = row_begin / C; c < (row_end + C - 1) / C; ++c) lw_chunk_[0][c] = Partial{};
+    sums.start_chunks(row_begin, lw_chunk_[0].data());
+  }
+  // (kPassMirror: positions in mir_k_, the entry k = mir_k_[position])
+  const std::int32_t first = mirror ? 0 : ROW[row_begin], last = mirror ? static_cast<std::int32_t>(mirrors.size()) : ROW[row_end];
   constexpr auto B = static_cast<std::int32_t>(kContactBlockEntries);
   // Vectorised: passes 2-3 of a block take whole vectors of kLawVector slots only; the
   // touching entries left over (fewer than kLawVector) move to the front of the compact list
@@ -1264,7 +1422,8 @@ template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
   std::size_t m = 0;                     // (Vectorised: the entries carried over from the last block)
   for (std::int32_t kbeg = first; kbeg < last; kbeg += B) {
     const std::int32_t kend = std::min(last, kbeg + B);
-    for (std::int32_t k = kbeg; k < kend; ++k) {
+    for (std::int32_t q = kbeg; q < kend; ++q) {
+      const std::int32_t k = mirror ? MK[q] : q;
       const std::int32_t i = ROWOF[k], j = col[k];
       double dx = X[j] - X[i], dy = Y[j] - Y[i];
       if constexpr (per) {
@@ -1293,14 +1452,14 @@ template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
       // dense packing)
       const std::uint32_t separated = static_cast<std::uint32_t>(!touch) & H[k].touching;
       if (separated != 0) H[k] = ContactHistory{};
-      if constexpr (Diag) {
+      if constexpr (Diag && !mirror) {
         pair_fn_[static_cast<std::size_t>(k)] = 0;
         pair_ft_[static_cast<std::size_t>(k)] = 0;
       }
     }
     if constexpr (Vectorised) {
       const std::size_t full = kend == last ? m : m / kLawVector * kLawVector, rest = m - full;
-      contact_pass_vectorised<Diag, Implicit, Periodic, Split>(full, sums, base, shift);
+      contact_pass_vectorised<Diag, Implicit, Periodic, Mode>(full, sums, base, shift);
       contacts += full;
       for (std::size_t c = 0; c < rest; ++c) {  // (what pass 1 wrote for the law loop, see above)
         const std::size_t f = full + c;
@@ -1309,12 +1468,16 @@ template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
       }
       m = rest;
     } else {
-      contact_pass_scalar<Diag, Implicit, Periodic, Split>(m, sums, base, shift);
+      contact_pass_scalar<Diag, Implicit, Periodic, Mode>(m, sums, base, shift);
       contacts += m;
       m = 0;
     }
   }
-  sums.add_to(acc, contacts);
+  if constexpr (Mode == kPassDrop) {
+    if (row_end > row_begin) sums.flush(row_end);  // (the doubles now sit in the chunks; add_to adds the counts)
+  }
+  if constexpr (!mirror) sums.add_to(acc, contacts);
+  else (void)acc;
 }
 
 namespace {
@@ -1326,6 +1489,58 @@ struct ForceTargets {
   double *fx, *fy, *tq, *pxx, *pyy, *pxy, *pr;
 };
 }  // namespace
+
+void Simulation::ContactPassSums::start_chunks(std::size_t row, Partial* p) {
+  partials = p;
+  chunk = row / kTwoRangeChunkRows;
+  chunk_end = (chunk + 1) * kTwoRangeChunkRows;
+}
+
+void Simulation::ContactPassSums::flush(std::size_t row) {
+  // the sums so far belong to the current chunk (one pass per chunk: stored, not added)
+  Partial& p = partials[chunk];
+  p.sxx = sxx; p.syy = syy; p.sxy = sxy; p.kxx = kxx; p.kyy = kyy; p.fsum = fsum; p.epot = epot;
+  sxx = syy = sxy = kxx = kyy = fsum = epot = 0;
+  chunk = row / kTwoRangeChunkRows;
+  chunk_end = (chunk + 1) * kTwoRangeChunkRows;
+}
+
+bool Simulation::superchunk_within(std::size_t g, std::size_t first_row, std::size_t last_row) const {
+  // whether superchunk g's chunks all lie in rows [first_row, last_row) (chunk multiples, or n)
+  const std::size_t C = kTwoRangeChunkRows, G = kTwoRangeSuperChunk, nchunks = lw_chunk_[0].size();
+  const std::size_t c0 = first_row / C, c1 = last_row >= x_.size() ? nchunks : last_row / C;
+  return g * G >= c0 && std::min(nchunks, (g + 1) * G) <= c1;
+}
+
+void Simulation::fold_superchunks(std::size_t first_row, std::size_t last_row) {
+  // the superchunks that lie in rows [first_row, last_row) entirely: the left fold of
+  // their chunks (one across the border: folded_sums)
+  const std::size_t G = kTwoRangeSuperChunk, nchunks = lw_chunk_[0].size();
+  for (std::size_t g = 0; g < lw_super_[0].size(); ++g)
+    if (superchunk_within(g, first_row, last_row))
+      for (int w = 0; w < 2; ++w) {
+        Partial p;
+        for (std::size_t c = g * G; c < std::min(nchunks, (g + 1) * G); ++c) p.add(lw_chunk_[w][c]);
+        lw_super_[w][g] = p;
+      }
+}
+
+Simulation::Partial Simulation::folded_sums(int which) const {
+  // the superchunks in order; one that neither range holds entirely (the border's) from
+  // its chunks, the same left fold fold_superchunks makes
+  const std::size_t G = kTwoRangeSuperChunk, nchunks = lw_chunk_[0].size(), n = x_.size();
+  Partial total;
+  for (std::size_t g = 0; g < lw_super_[0].size(); ++g) {
+    if (superchunk_within(g, 0, mirror_b_) || superchunk_within(g, mirror_b_, n)) {
+      total.add(lw_super_[which][g]);
+      continue;
+    }
+    Partial p;
+    for (std::size_t c = g * G; c < std::min(nchunks, (g + 1) * G); ++c) p.add(lw_chunk_[which][c]);
+    total.add(p);
+  }
+  return total;
+}
 
 void Simulation::ContactPassSums::add_to(Measures& acc, std::size_t contacts) const {
   acc.lw_xx += sxx;
@@ -1355,7 +1570,7 @@ void Simulation::diagnose_contact(ContactPassSums& sums, const DiagnosticContact
   std::atomic_ref<std::int32_t>(nc[c.j]).fetch_add(1, std::memory_order_relaxed);
 }
 
-template <bool Diag, bool Implicit, bool Periodic, bool Split>
+template <bool Diag, bool Implicit, bool Periodic, int Mode>
 [[gnu::always_inline]] inline void Simulation::contact_pass_scalar(std::size_t m, ContactPassSums& sums,
                                                                    std::size_t base, std::size_t shift) {
   // Default pass: one scalar loop, linear_contact_force() per touching pair, forces
@@ -1375,6 +1590,15 @@ template <bool Diag, bool Implicit, bool Periodic, bool Split>
   double* pr = own.pr;
   // Split: where entry k adds the force on its partner (the partner or its buffer slot)
   const std::int32_t* __restrict FCOL = force_col_.data();
+  constexpr bool Split = Mode == kPassSplit, mirror = Mode == kPassMirror, drop = Mode == kPassDrop;
+  // (two-range step) where the dropped side's force goes: an entry of the gap between the
+  // two threads' disks that nothing reads - thread 0 the first, thread 1 the last line of it
+  // (two-range partition: the range's disks [lo, lo + span), range 1 when they lie after
+  // the force gap; the dropped side's forces go to an entry of the gap that nothing reads -
+  // range 0 the gap's first entry, range 1 its last line)
+  const bool second = shift != 0;
+  const std::size_t lo = second ? mirror_b_ : 0, span = second ? x_.size() - mirror_b_ : mirror_b_;
+  const std::size_t trash = (second ? mirror_b_ + force_gap_ - 8 : mirror_b_) - shift;
   const double lx = box_.lx(), ly = box_.ly();
   const double exx = Periodic ? lx_dot_ / lx : 0.0, eyy = Periodic ? ly_dot_ / ly : 0.0;
   const ContactParams cp = material_.contact;
@@ -1387,7 +1611,7 @@ template <bool Diag, bool Implicit, bool Periodic, bool Split>
   const double* __restrict PES = pair_eta_s_.data();
   const std::int32_t* __restrict col = col_.data();
   const std::int32_t* __restrict ROWOF = row_of_.data();
-  ContactHistory* __restrict H = hist_.data();
+  ContactHistory* __restrict H = mirror ? mir_hist_.data() : hist_.data();
   const std::int32_t* __restrict AK = act_.data() + base;
   const double* __restrict ADX = act_dx_.data() + base;
   const double* __restrict ADY = act_dy_.data() + base;
@@ -1409,18 +1633,19 @@ template <bool Diag, bool Implicit, bool Periodic, bool Split>
     ContactHistory& h = H[k];
     const ContactForce f = linear_contact_force(rs - d, closing, vt, en, es, cp, dt, h);
     const double Fx = f.f_n * nx + f.f_t * tx, Fy = f.f_n * ny + f.f_t * ty;
-    fx[i] -= Fx;
-    fy[i] -= Fy;
-    tq[i] -= ri * f.f_t;
+    const std::size_t ii = mirror ? trash : i;
+    fx[ii] -= Fx;
+    fy[ii] -= Fy;
+    tq[ii] -= ri * f.f_t;
     // P = eta_n n n^T + 2 eta_s t t^T (tangential part only while the dashpot acts)
     const double ps = Implicit ? (h.sliding ? 0.0 : 2 * es) : 0.0;
     const double pxx = en * nx * nx + ps * tx * tx, pyy = en * ny * ny + ps * ty * ty;
     const double pxy = (en - ps) * nx * ny;
     if constexpr (Implicit) {
-      pd[i] += pxx;
-      py[i] += pyy;
-      pxyv[i] += pxy;
-      pr[i] += ps * ri * ri;
+      pd[ii] += pxx;
+      py[ii] += pyy;
+      pxyv[ii] += pxy;
+      pr[ii] += ps * ri * ri;
     }
     // disk j: the same additions into the shared arrays or, for a partner of another share,
     // into this share's buffer slot (Split: index force_col_[k], no branch)
@@ -1435,9 +1660,12 @@ template <bool Diag, bool Implicit, bool Periodic, bool Split>
         J.pr[q] += ps * rj * rj;
       }
     };
-    add_j(own, Split ? static_cast<std::size_t>(FCOL[k]) : j);
-    sums.add_love_weber(dx, dy, Fx, Fy, h.sliding);
-    if constexpr (Diag)
+    add_j(own, Split ? static_cast<std::size_t>(FCOL[k]) : drop ? (j - lo < span ? j : trash) : j);
+    if constexpr (drop) {
+      if (i >= sums.chunk_end) sums.flush(i);
+    }
+    if constexpr (!mirror) sums.add_love_weber(dx, dy, Fx, Fy, h.sliding);
+    if constexpr (Diag && !mirror)
       diagnose_contact(sums, DiagnosticContact{static_cast<std::size_t>(k), i, j, f.f_n, f.f_t, dx, dy, nx, ny,
                                                rs - d, h.tangential_spring});
   }
@@ -1493,7 +1721,7 @@ template <bool Implicit>
 }
 }  // namespace
 
-template <bool Diag, bool Implicit, bool Periodic, bool Split>
+template <bool Diag, bool Implicit, bool Periodic, int Mode>
 [[gnu::always_inline]] inline void Simulation::contact_pass_vectorised(std::size_t m, ContactPassSums& sums,
                                                                        std::size_t base, std::size_t shift) {
   // Pass 2: the contact law on the compact list, one branch-free loop over contact slots
@@ -1516,6 +1744,14 @@ template <bool Diag, bool Implicit, bool Periodic, bool Split>
   double* pxyv = own.pxy;
   double* pr = own.pr;
   const std::int32_t* __restrict FCOL = force_col_.data();  // (Split) partner or its buffer slot
+  constexpr bool Split = Mode == kPassSplit, mirror = Mode == kPassMirror, drop = Mode == kPassDrop;
+  // (two-range step) where the dropped side's force goes: as contact_pass_scalar
+  // (two-range partition: the range's disks [lo, lo + span), range 1 when they lie after
+  // the force gap; the dropped side's forces go to an entry of the gap that nothing reads -
+  // range 0 the gap's first entry, range 1 its last line)
+  const bool second = shift != 0;
+  const std::size_t lo = second ? mirror_b_ : 0, span = second ? x_.size() - mirror_b_ : mirror_b_;
+  const std::size_t trash = (second ? mirror_b_ + force_gap_ - 8 : mirror_b_) - shift;
   const ContactParams cp = material_.contact;
   const double dt = dt_;
   const double* __restrict R = r_.data();
@@ -1547,19 +1783,20 @@ template <bool Diag, bool Implicit, bool Periodic, bool Split>
   contact_law_on_compact_list<Implicit>(m, ADX, ADY, ARS, ADVX, ADVY, AWI, AWJ, AM, AS, ASL, AFX, AFY, AFT, AFN, APXX,
                                         APYY, APXY, APS, eta_n_coef, eta_s_coef, cp, dt);
   // ---- pass 3: scatter
-  ContactHistory* __restrict H = hist_.data();
+  ContactHistory* __restrict H = mirror ? mir_hist_.data() : hist_.data();
   for (std::size_t c = 0; c < m; ++c) {
     const std::size_t i = static_cast<std::size_t>(AI[c]), j = static_cast<std::size_t>(AJ[c]);
     const double Fx = AFX[c], Fy = AFY[c], ft = AFT[c];
-    fx[i] -= Fx;
-    fy[i] -= Fy;
+    const std::size_t ii = mirror ? trash : i;
+    fx[ii] -= Fx;
+    fy[ii] -= Fy;
     const double ri = R[i], rj = R[j];
-    tq[i] -= ri * ft;
+    tq[ii] -= ri * ft;
     if constexpr (Implicit) {
-      pd[i] += APXX[c];
-      py[i] += APYY[c];
-      pxyv[i] += APXY[c];
-      pr[i] += APS[c] * ri * ri;
+      pd[ii] += APXX[c];
+      py[ii] += APYY[c];
+      pxyv[ii] += APXY[c];
+      pr[ii] += APS[c] * ri * ri;
     }
     // disk j: shared arrays or this share's buffer slot (as contact_pass_scalar)
     const std::size_t k = static_cast<std::size_t>(AK[c]);
@@ -1574,12 +1811,15 @@ template <bool Diag, bool Implicit, bool Periodic, bool Split>
         J.pr[q] += APS[c] * rj * rj;
       }
     };
-    add_j(own, Split ? static_cast<std::size_t>(FCOL[k]) : j);
+    add_j(own, Split ? static_cast<std::size_t>(FCOL[k]) : drop ? (j - lo < span ? j : trash) : j);
     const std::uint32_t sliding = ASL[c] != 0.0 ? 1u : 0u;
     H[k] = ContactHistory{AS[c], sliding, 1u};
     const double dx = ADX[c], dy = ADY[c];
-    sums.add_love_weber(dx, dy, Fx, Fy, sliding);  // in contact order, as the scalar pass
-    if constexpr (Diag) {
+    if constexpr (drop) {
+      if (i >= sums.chunk_end) sums.flush(i);
+    }
+    if constexpr (!mirror) sums.add_love_weber(dx, dy, Fx, Fy, sliding);  // in contact order, as the scalar pass
+    if constexpr (Diag && !mirror) {
       const double d = std::sqrt(dx * dx + dy * dy);
       const double inv = 1.0 / d;
       diagnose_contact(sums, DiagnosticContact{k, i, j, AFN[c], ft, dx, dy, dx * inv, dy * inv, ri + rj - d, AS[c]});
@@ -1587,12 +1827,12 @@ template <bool Diag, bool Implicit, bool Periodic, bool Split>
   }
 }
 
-template <bool Diag, bool Implicit>
-void Simulation::compute_wall_forces(Measures& acc, std::size_t first, std::size_t last) {
+template <bool Diag, bool Implicit, bool TwoRange>
+void Simulation::compute_wall_forces(Measures& acc, std::size_t first, std::size_t last, bool record) {
   // disks [first, last): all of them on one thread; a thread's own rows on several (its
   // disks' forces are its own to write; another thread may count their contacts at the
   // same time on a diagnostic step, hence the atomic count there)
-  const bool shared_counts = shares_ > 1;
+  const bool shared_counts = shares_ > 1 || two_range_;
   ContactParams cp = material_.contact;
   cp.friction = material_.wall_friction;
   const double xc = 0.5 * (box_.xlo + box_.xhi), yc = 0.5 * (box_.ylo + box_.yhi);
@@ -1601,6 +1841,15 @@ void Simulation::compute_wall_forces(Measures& acc, std::size_t first, std::size
   const double nxw[4] = {1, -1, 0, 0}, nyw[4] = {0, 0, 1, -1};
   const double vwall_n[4] = {-0.5 * lx_dot_, 0.5 * lx_dot_, -0.5 * ly_dot_, 0.5 * ly_dot_};
   const ContactHistory* hist = wall_hist_.data();
+  // (two-range partition: the Love-Weber and energy sums per chunk, lw_chunk_[1]; range 1
+  // records its wall forces, forces_finish adds them after range 0's in disk order)
+  ContactPassSums ws;
+  if constexpr (TwoRange) {
+    const std::size_t C = kTwoRangeChunkRows;
+    if (last > first)
+      for (std::size_t c = first / C; c < (last + C - 1) / C; ++c) lw_chunk_[1][c] = Partial{};
+    ws.start_chunks(first, lw_chunk_[1].data());
+  }
   for (std::size_t i = first; i < last; ++i) {
     const double ri = r_[i];
     const double dist[4] = {x_[i] - wall_pos[0], wall_pos[1] - x_[i], y_[i] - wall_pos[2], wall_pos[3] - y_[i]};
@@ -1652,20 +1901,33 @@ void Simulation::compute_wall_forces(Measures& acc, std::size_t first, std::size
         pr_[fi] += ps * ri * ri;
       }
       // Love-Weber: (contact point -> centre) = dist * n_w
-      acc.lw_xx += dist[w] * nx * Fx;
-      acc.lw_yy += dist[w] * ny * Fy;
-      acc.lw_xy += 0.5 * dist[w] * (nx * Fy + ny * Fx);
-      acc.wall_force[w] += f.f_n;
+      if constexpr (TwoRange) {
+        if (i >= ws.chunk_end) ws.flush(i);
+        ws.sxx += dist[w] * nx * Fx;
+        ws.syy += dist[w] * ny * Fy;
+        ws.sxy += 0.5 * dist[w] * (nx * Fy + ny * Fx);
+      } else {
+        acc.lw_xx += dist[w] * nx * Fx;
+        acc.lw_yy += dist[w] * ny * Fy;
+        acc.lw_xy += 0.5 * dist[w] * (nx * Fy + ny * Fx);
+      }
+      if (TwoRange && record) wall_rec_[w].push_back(f.f_n);
+      else acc.wall_force[w] += f.f_n;
       acc.wall_contacts[w]++;
       if constexpr (Diag) {
         wall_fn_[4 * i + static_cast<std::size_t>(w)] = f.f_n;
         wall_ft_[4 * i + static_cast<std::size_t>(w)] = f.f_t;
-        acc.elastic_energy += 0.5 * cp.k_n * (ri - dist[w]) * (ri - dist[w]) +
-                              0.5 * h.tangential_spring * h.tangential_spring / cp.k_s;
+        const double e = 0.5 * cp.k_n * (ri - dist[w]) * (ri - dist[w]) +
+                         0.5 * h.tangential_spring * h.tangential_spring / cp.k_s;
+        if constexpr (TwoRange) ws.epot += e;
+        else acc.elastic_energy += e;
         if (shared_counts) std::atomic_ref<std::int32_t>(ncontact_[i]).fetch_add(1, std::memory_order_relaxed);
         else ncontact_[i]++;
       }
     }
+  }
+  if constexpr (TwoRange) {
+    if (last > first) ws.flush(last);
   }
 }
 
@@ -1687,7 +1949,7 @@ void Simulation::force_share(std::size_t s, int t) {
   // into part_[s]. One share: the whole list, the walls after the contacts (forces_finish).
   part_[s] = ThreadMeasures{};
   const std::size_t block = static_cast<std::size_t>(t) * kContactBlockStride;
-  if (shares_ == 1) compute_pair_range<Diag, Implicit>(0, x_.size(), false, block, part_[0]);
+  if (shares_ == 1) compute_pair_range<Diag, Implicit>(0, x_.size(), kPassPlain, block, part_[0]);
   else {
     // the buffer's slots are cleared here, by the thread that fills them, not by the
     // integration that reads them (session 9): at a border between the threads each of its
@@ -1701,7 +1963,7 @@ void Simulation::force_share(std::size_t s, int t) {
       for (std::size_t a = 0; a < 3; ++a) std::fill_n(pd_.data() + a * force_stride_ + first, slots, 0.0);
       std::fill_n(pr_.data() + first, slots, 0.0);
     }
-    compute_pair_range<Diag, Implicit>(split_[s], split_[s + 1], true, block, part_[s]);
+    compute_pair_range<Diag, Implicit>(split_[s], split_[s + 1], kPassSplit, block, part_[s]);
     if (boundary_ == Boundary::walls) compute_wall_forces<Diag, Implicit>(part_[s], split_[s], split_[s + 1]);
   }
 }
@@ -1715,18 +1977,70 @@ void Simulation::compute_forces() {
   // multi-thread run was claimed by the team through a second claim protocol of its own,
   // force_claimed, kept only for this one pass.)
   forces_start<Diag>();
-  for (std::size_t q = 0; q < static_cast<std::size_t>(shares_); ++q) {
-    force_share<Diag, Implicit>(q, 0);
-    count_share_run(0, q);
+  if (two_range_) {
+    two_range_forces<Diag, Implicit>(0, 0);
+    two_range_forces<Diag, Implicit>(1, 0);
+  } else {
+    for (std::size_t q = 0; q < static_cast<std::size_t>(shares_); ++q) {
+      force_share<Diag, Implicit>(q, 0);
+      count_share_run(0, q);
+    }
   }
   forces_finish<Diag, Implicit>();
+}
+
+template <bool Diag, bool Implicit>
+void Simulation::two_range_forces(std::size_t q, int t) {
+  // range q's force pass (fill_two_range) on thread t (whose compact-list block it uses),
+  // its sums into two_part_[q]: range 1 its border entries, its rows, its walls; range 0
+  // its rows, its border entries (periodic wrap-around), its walls
+  for (const std::int32_t l : two_foreign_[q]) {  // (the other range's disks it reads, fill_two_range)
+    const std::size_t o = static_cast<std::size_t>(l) * 8;
+    __builtin_prefetch(x_.data() + o);
+    __builtin_prefetch(y_.data() + o);
+    __builtin_prefetch(vx_.data() + o);
+    __builtin_prefetch(vy_.data() + o);
+    __builtin_prefetch(w_.data() + o);
+  }
+  ThreadMeasures& acc = two_part_[q];
+  acc = ThreadMeasures{};
+  const std::size_t n = x_.size(), b = mirror_b_, block = static_cast<std::size_t>(t) * kContactBlockStride;
+  const std::size_t lo = q == 0 ? 0 : b, hi = q == 0 ? b : n;
+  if (q == 1) compute_pair_range<Diag, Implicit>(lo, hi, kPassMirror, block, acc);
+  compute_pair_range<Diag, Implicit>(lo, hi, kPassDrop, block, acc);
+  if (q == 0) compute_pair_range<Diag, Implicit>(lo, hi, kPassMirror, block, acc);
+  if (boundary_ == Boundary::walls) compute_wall_forces<Diag, Implicit, true>(acc, lo, hi, q == 1);
+  fold_superchunks(lo, hi);
 }
 
 template <bool Diag, bool Implicit>
 void Simulation::forces_finish() {
   const std::size_t n = x_.size();
   Measures acc;
-  if (shares_ == 1) {
+  if (two_range_) {
+    // the counts of both ranges; the Love-Weber and diagnostic sums over the chunks
+    // (folded_sums: the same wherever the border lies), contacts then walls; the wall
+    // forces in disk order, range 0's sums then range 1's records (as one thread's pass)
+    acc = two_part_[0];
+    const Measures& p = two_part_[1];
+    acc.contacts += p.contacts;
+    acc.sliding += p.sliding;
+    const Partial pc = folded_sums(0);
+    acc.lw_xx = pc.sxx; acc.lw_yy = pc.syy; acc.lw_xy = pc.sxy;
+    acc.stiff_xx = pc.kxx; acc.stiff_yy = pc.kyy;
+    acc.mean_contact_force = pc.fsum;
+    acc.elastic_energy = pc.epot;
+    if (boundary_ == Boundary::walls) {
+      const Partial pw = folded_sums(1);
+      acc.lw_xx += pw.sxx; acc.lw_yy += pw.syy; acc.lw_xy += pw.sxy;
+      acc.elastic_energy += pw.epot;
+    }
+    for (int w = 0; w < 4; ++w) {
+      for (const double f : wall_rec_[w]) acc.wall_force[w] += f;
+      wall_rec_[w].clear();
+      acc.wall_contacts[w] += p.wall_contacts[w];
+    }
+  } else if (shares_ == 1) {
     acc = part_[0];
   } else {
     scratch_pending_ = true;
@@ -1745,7 +2059,7 @@ void Simulation::forces_finish() {
   }
   // one share: the walls here, after the contacts (several shares: each in its force
   // pass, over its own disks, force_share; their sums added above in share order)
-  if (boundary_ == Boundary::walls && shares_ == 1) compute_wall_forces<Diag, Implicit>(acc, 0, n);
+  if (boundary_ == Boundary::walls && shares_ == 1 && !two_range_) compute_wall_forces<Diag, Implicit>(acc, 0, n);
   const double area = box_.lx() * box_.ly();
   Measures out;
   out.lw_xx = acc.lw_xx / area;
@@ -1973,6 +2287,17 @@ double Simulation::integrate_share(std::size_t q, const CellMap& cm, bool down) 
   const bool implicit = material_.scheme == DampingScheme::implicit;
   const bool pending = scratch_pending_ && shares_ > 1;
   const bool per = boundary_ == Boundary::periodic;
+  if (two_range_) {  // (the two ranges lie on the two sides of the force gap)
+    const std::size_t mb = mirror_b_, n = x_.size();
+    auto both = [&](auto impl, auto periodic) {
+      constexpr bool I = decltype(impl)::value, P = decltype(periodic)::value;
+      return std::max(integrate_range_isa<I, false, P>(0, mb, 0, cm, down), integrate_range_isa<I, false, P>(mb, n, 0, cm, down));
+    };
+    using T = std::true_type;
+    using F = std::false_type;
+    if (per) return implicit ? both(T{}, T{}) : both(F{}, T{});
+    return implicit ? both(T{}, F{}) : both(F{}, F{});
+  }
   const std::size_t b = shares_ == 1 ? 0 : split_[q], e = shares_ == 1 ? x_.size() : split_[q + 1];
   if (per) {
     if (implicit) return pending ? integrate_range_isa<true, true, true>(b, e, q, cm, down) : integrate_range_isa<true, false, true>(b, e, q, cm, down);
@@ -2258,6 +2583,100 @@ void Simulation::step_shares_scheduled() {
   forces_finish<Diag, Implicit>();
 }
 
+template <bool Diag, bool Implicit>
+void Simulation::step_two_range() {
+  // One step of the two-range partition on 2 threads (fill_two_range), as the thread
+  // team's step of two tasks per phase (ThreadTeam::run_step: task q = range q; thread 0
+  // takes range 0 and thread 1 range 1, and a thread that has not arrived leaves its range
+  // to the other): the integration of each range's disks | the transition (the rebuild
+  // decision from both ranges' maxima, the rebuild) | each range's force pass. A range's
+  // forces are complete when its own pass ends (no partial sums of the other range to add),
+  // so the next integration needs no reduction; the serial end here adds the two ranges'
+  // sums (forces_finish). Which thread runs a range changes no number.
+  if (two_balance_ && two_steps_ >= kTwoRangeBalanceSteps) rebalance_two_range();
+  ++two_steps_;
+  const CellMap cm = integrate_plan();
+  integrate_finish(cm, 0.0);  // box of the new step; max_disp2_ set below
+  forces_start<Diag>();
+  step_cm_ = cm;  // (computed before the step: rebuild() changes box0_)
+  step_margin_ = rebuild_strain_margin();
+  step_dmax2_ = 0;
+  const std::int64_t rebuilds_before = rebuilds_;
+  const bool prof = profiling_;
+  using clock = std::chrono::steady_clock;
+  clock::time_point t_region{};
+  if (prof) {
+    t_region = clock::now();
+    phase_times_.thread_integrate.resize(static_cast<std::size_t>(threads_), 0.0);
+    phase_times_.thread_forces.resize(static_cast<std::size_t>(threads_), 0.0);
+    phase_times_.thread_wait.resize(static_cast<std::size_t>(threads_), 0.0);
+    prof_thread_.assign(static_cast<std::size_t>(threads_), ProfileSeconds{});
+  }
+  ThreadTeam& tm = team();
+  ThreadTeam::StepFn fn = +[](void* sim, int t, int kind, int first, int count) {
+    return static_cast<Simulation*>(sim)->two_range_task<Diag, Implicit>(t, kind, first, count);
+  };
+  tm.run_step(fn, this, 2, 1, ThreadTeam::StepFlags{false, prof});
+  if (prof) {
+    phase_times_.region += std::chrono::duration<double>(clock::now() - t_region).count();
+    for (std::size_t t = 0; t < static_cast<std::size_t>(threads_); ++t) {
+      phase_times_.thread_wait[t] += tm.take_wait(static_cast<int>(t));
+      phase_times_.thread_integrate[t] += prof_thread_[t].integrate;
+      phase_times_.thread_forces[t] += prof_thread_[t].forces;
+    }
+  }
+  if (rebuilds_ == rebuilds_before) max_disp2_ = step_dmax2_;  // (a rebuild set it to 0)
+  forces_finish<Diag, Implicit>();
+}
+
+template <bool Diag, bool Implicit>
+int Simulation::two_range_task(int t, int kind, int first, int count) {
+  // One task of step_two_range on thread t (ThreadTeam::run_step): ranges [first, first +
+  // count) of a phase, or the transition. The busy time of each range feeds the balance
+  // (rebalance_two_range), the thread's time the profile.
+  using clock = std::chrono::steady_clock;
+  const bool timed = two_balance_ || profiling_;
+  const clock::time_point t0 = timed ? clock::now() : clock::time_point{};
+  const bool per = boundary_ == Boundary::periodic;
+  switch (kind) {
+    case ThreadTeam::kIntegrate:
+    case ThreadTeam::kIntegrateDown:
+      for (int q = first; q < first + count; ++q) {
+        const std::size_t uq = static_cast<std::size_t>(q);
+        const std::size_t lo = uq == 0 ? 0 : mirror_b_, hi = uq == 0 ? mirror_b_ : x_.size();
+        const bool down = kind == ThreadTeam::kIntegrateDown;
+        two_dmax_[uq].v = per ? integrate_range_isa<Implicit, false, true>(lo, hi, 0, step_cm_, down)
+                              : integrate_range_isa<Implicit, false, false>(lo, hi, 0, step_cm_, down);
+      }
+      break;
+    case ThreadTeam::kTransition: {
+      // both ranges integrated: the decision of maybe_rebuild() (max is exact)
+      const double d2 = std::max(two_dmax_[0].v, two_dmax_[1].v);
+      step_dmax2_ = d2;
+      if (2 * std::sqrt(d2) + step_margin_ > skin_) {
+        max_disp2_ = d2;
+        rebuild();
+        if (profiling_) phase_times_.rebuild += std::chrono::duration<double>(clock::now() - t0).count();
+      }
+      return 0;
+    }
+    case ThreadTeam::kForces:
+      for (int q = first; q < first + count; ++q) two_range_forces<Diag, Implicit>(static_cast<std::size_t>(q), t);
+      break;
+    default: break;
+  }
+  if (timed) {
+    const double sec = std::chrono::duration<double>(clock::now() - t0).count();
+    // (one task is one range: count 1; the busy time of range `first`, whoever ran it)
+    if (two_balance_ && count == 1) two_busy_[static_cast<std::size_t>(first)].v += sec;
+    if (profiling_) {
+      ProfileSeconds& p = prof_thread_[static_cast<std::size_t>(t)];
+      (kind == ThreadTeam::kForces ? p.forces : p.integrate) += sec;
+    }
+  }
+  return count;
+}
+
 void Simulation::step(std::int64_t nsteps, bool diagnose) {
   const bool implicit = material_.scheme == DampingScheme::implicit;
   using clock = std::chrono::steady_clock;
@@ -2270,7 +2689,14 @@ void Simulation::step(std::int64_t nsteps, bool diagnose) {
         if (diag) compute_forces<true, false>(); else compute_forces<false, false>();
       }
     };
-    if (profiling_ && threads_ > 1) {
+    if (two_range_ && threads_ == 2) {
+      if (implicit) {
+        if (diag) step_two_range<true, true>(); else step_two_range<false, true>();
+      } else {
+        if (diag) step_two_range<true, false>(); else step_two_range<false, false>();
+      }
+      if (profiling_) ++phase_times_.steps;
+    } else if (profiling_ && threads_ > 1) {
       const auto t0 = clock::now();
       const double region_before = phase_times_.region;
       if (schedule_ != ShareSchedule::concurrent) {
@@ -2457,7 +2883,8 @@ void get_vec(std::istream& in, std::vector<T, A>& v) {
   in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
   if (!in) throw std::runtime_error("checkpoint: truncated file");
 }
-constexpr std::uint64_t kMagic = 0x4d504c44454d3032ull;  // "MPLDEM02"
+constexpr std::uint64_t kMagic = 0x4d504c44454d3033ull;    // "MPLDEM03": 02 and the force partition (session 18)
+constexpr std::uint64_t kMagic02 = 0x4d504c44454d3032ull;  // "MPLDEM02" (read: the share partition of split_)
 }  // namespace
 
 void Simulation::save(std::ostream& o) const {
@@ -2488,12 +2915,16 @@ void Simulation::save(std::ostream& o) const {
   put(o, gx_); put(o, gy_); put(o, rotation_locked_); put_vec(o, pos_of_id_);
   put_vec(o, ux_); put_vec(o, uy_); put(o, max_disp2_); put_vec(o, split_);
   put(o, avg_);
+  // the partition: two ranges or shares, the border and the balance's fraction (MPLDEM03)
+  put(o, static_cast<std::uint64_t>(two_range_ ? 1 : 0));
+  put(o, static_cast<std::uint64_t>(mirror_b_));
+  put(o, two_frac_);
 }
 
 void Simulation::load(std::istream& in) {
   std::uint64_t magic = 0;
   get(in, magic);
-  if (magic != kMagic) throw std::runtime_error("checkpoint: not a microplast-dem checkpoint");
+  if (magic != kMagic && magic != kMagic02) throw std::runtime_error("checkpoint: not a microplast-dem checkpoint");
   get_vec(in, x_); get_vec(in, y_); get_vec(in, vx_); get_vec(in, vy_); get_vec(in, w_); get_vec(in, r_);
   get_vec(in, m_inv_); get_vec(in, i_inv_); get_vec(in, mass_); get_vec(in, inertia_);
   get_vec(in, fx_); get_vec(in, fy_); get_vec(in, tq_); get_vec(in, pd_); get_vec(in, pr_);
@@ -2507,6 +2938,16 @@ void Simulation::load(std::istream& in) {
   get(in, gx_); get(in, gy_); get(in, rotation_locked_); get_vec(in, pos_of_id_);
   get_vec(in, ux_); get_vec(in, uy_); get(in, max_disp2_); get_vec(in, split_);
   get(in, avg_);
+  std::uint64_t two = 0, border = 0;
+  double frac = 0.5;
+  if (magic == kMagic) {
+    get(in, two);
+    get(in, border);
+    get(in, frac);
+    if (two > 1 || border > x_.size() || !(frac >= kTwoRangeMinFraction && frac <= 1.0 - kTwoRangeMinFraction))
+      throw std::runtime_error("checkpoint: corrupt force partition");
+  }
+  two_range_ = two == 1;
   force_stride_ = x_.size();  // pd_ as saved: 3 sections of n (fill_scratch_ranges re-lays it)
   set_force_layout_plain();   // (the disks in order, as saved)
   if (fx_.size() != x_.size() || pd_.size() != 3 * x_.size()) throw std::runtime_error("checkpoint: corrupt force arrays");
@@ -2517,8 +2958,18 @@ void Simulation::load(std::istream& in) {
   // session-6 binary on T threads: T shares, the partition it ran with)
   if (split_.size() < 2) throw std::runtime_error("checkpoint: corrupt share partition");
   shares_ = static_cast<int>(split_.size() - 1);
+  if (two_range_ && (shares_ != 1 || threads_ > 2)) throw std::runtime_error("checkpoint: corrupt force partition");
   size_share_buffers();
   fill_scratch_ranges();  // (after size_share_buffers: it sizes the S compact buffers)
+  if (two_range_) {
+    // the border of the run that wrote it (no number of the trajectory depends on it); the
+    // balance starts again from its fraction
+    two_frac_ = frac;
+    two_busy_[0].v = two_busy_[1].v = 0;
+    two_steps_ = 0;
+    two_balance_ = threads_ == 2 && balance_from_environment();
+    fill_two_range(static_cast<std::size_t>(border));
+  }
 }
 
 }  // namespace microplast::dem

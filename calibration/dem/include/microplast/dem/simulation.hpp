@@ -184,6 +184,17 @@ struct ThreadTeamHandle {
 /// chosen by measurement, docs/dem_speed.md, session 7).
 inline constexpr int kDefaultForceShares = 16;
 
+/// How the force pass is split between threads (Simulation::set_force_partition).
+///  - shares: S force shares with buffers, claimed by the threads (set_force_shares); the
+///    results depend on S only.
+///  - two_ranges (1 or 2 threads, session 18): two contiguous ranges of disks, the border
+///    contacts computed by both sides, no buffers; the results are those of the 1-thread
+///    single-range step (walls: to the last bit; the Love-Weber sums are two partial sums).
+///  - automatic: two_ranges on 2 threads unless a share count is asked for (set_force_shares
+///    or MICROPLAST_DEM_SHARES), else shares.
+enum class ForcePartition { automatic, shares, two_ranges };
+const char* to_string(ForcePartition p);
+
 class Simulation {
  public:
   Simulation() = default;
@@ -204,6 +215,31 @@ class Simulation {
   /// A checkpoint keeps S (load() restores it).
   void set_force_shares(int shares);
   int force_shares() const { return shares_; }
+  /// Force partition (call before init(); automatic by default; ForcePartition). On 2
+  /// threads the two-range step moves the border between the ranges towards the faster
+  /// thread every kTwoRangeBalanceSteps steps from the measured busy times of the ranges
+  /// (environment MICROPLAST_DEM_BALANCE=0 keeps the even split); no number of the
+  /// trajectory depends on the border. init() throws std::invalid_argument for two_ranges
+  /// on more than 2 threads.
+  void set_force_partition(ForcePartition p) { partition_ = p; }
+  /// The partition init() or load() chose (shares or two_ranges).
+  ForcePartition force_partition() const { return two_range_ ? ForcePartition::two_ranges : ForcePartition::shares; }
+  /// Two-range partition: the first disk of range 1, the border entries each range
+  /// computes again (range 0, range 1), and how often the border moved since init().
+  std::size_t two_range_border() const { return mirror_b_; }
+  std::pair<std::size_t, std::size_t> two_range_border_entries() const { return {mir_k_[0].size(), mir_k_[1].size()}; }
+  std::int64_t two_range_rebalances() const { return two_rebalances_; }
+  /// Two-range partition: range 0's fraction of the work (list entries, border ones
+  /// included), kTwoRangeMinFraction .. 1 - kTwoRangeMinFraction; the border moves to it
+  /// now (after init()) or at init(). For tests and diagnostics: no number of the
+  /// trajectory or of the sums depends on it. Throws std::invalid_argument out of range.
+  void set_two_range_fraction(double f);
+  bool two_range_balancing() const { return two_balance_; }
+  /// Steps between two balance decisions of the two-range step, the least fraction of the
+  /// work either range keeps, and the least move of the border (fraction of the disks).
+  static constexpr int kTwoRangeBalanceSteps = 256;
+  static constexpr double kTwoRangeMinFraction = 0.1;
+  static constexpr double kTwoRangeBalanceMinMove = 0.0025;
   /// Particles in packing order (their index is their stable id).
   void init(std::vector<double> x, std::vector<double> y, std::vector<double> r,
             const Box& box, Boundary boundary, const Material& material, double dt,
@@ -391,21 +427,39 @@ class Simulation {
   int step_task(int t, int kind, int first, int count);
   template <bool Diag, bool Implicit>
   void step_shares_scheduled();
+  // What a force pass over a range of rows does with the force on an entry's partner j
+  // (compute_pair_range): kPassPlain, into disk j; kPassSplit, into j or this share's buffer
+  // slot (force_col_, shares_ > 1); kPassDrop (two-range step, thread 0's rows), into j when
+  // j < mirror_b_, else nowhere - thread 1 computes that entry again (kPassMirror: the
+  // border entries mir_k_, with their own copy of the history mir_hist_, adding to disk j
+  // only and to no sum). Step_two_range.
+  static constexpr int kPassPlain = 0, kPassSplit = 1, kPassDrop = 2, kPassMirror = 3;
   template <bool Diag, bool Implicit>
-  void compute_pair_range(std::size_t row_begin, std::size_t row_end, bool split, std::size_t block, Measures& acc);
-  template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
+  void compute_pair_range(std::size_t row_begin, std::size_t row_end, int mode, std::size_t block, Measures& acc);
+  template <bool Diag, bool Implicit>
+  void step_two_range();
+  template <bool Diag, bool Implicit>
+  int two_range_task(int t, int kind, int first, int count);
+  template <bool Diag, bool Implicit>
+  void two_range_forces(std::size_t q, int t);
+  static constexpr std::size_t kNoBorder = ~std::size_t{0};
+  void fill_two_range(std::size_t border = kNoBorder);
+  template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, int Mode>
   void compute_pair_range_impl(std::size_t row_begin, std::size_t row_end, std::size_t block, Measures& acc);
   // copies of compute_pair_range_impl per instruction-set level (kernel_isa())
-  template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
+  template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, int Mode>
   void pair_range_generic(std::size_t row_begin, std::size_t row_end, std::size_t block, Measures& acc);
-  template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
+  template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, int Mode>
   MICROPLAST_DEM_TARGET_V3 void pair_range_v3(std::size_t row_begin, std::size_t row_end, std::size_t block,
                                               Measures& acc);
-  template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, bool Split>
+  template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, int Mode>
   MICROPLAST_DEM_TARGET_V4 void pair_range_v4(std::size_t row_begin, std::size_t row_end, std::size_t block,
                                               Measures& acc);
-  template <bool Diag, bool Implicit>
-  void compute_wall_forces(Measures& acc, std::size_t first, std::size_t last);
+  // TwoRange: the Love-Weber and energy sums into the chunks (lw_chunk_[1]); record: the
+  // normal force on each wall appended to wall_rec_[w] instead of summed (range 1 of the
+  // two-range partition: forces_finish adds them after range 0's sums, in disk order)
+  template <bool Diag, bool Implicit, bool TwoRange = false>
+  void compute_wall_forces(Measures& acc, std::size_t first, std::size_t last, bool record = false);
   void integrate();
   struct CellMap { double xc, yc, sx, sy, xlo, xhi, ylo, yhi, lx, ly; };  // periodic cell after the step
   CellMap integrate_plan() const;
@@ -441,11 +495,25 @@ class Simulation {
   void resize_force_arrays(std::size_t slots, std::size_t gap_at, std::size_t gap);
   void rebuild();
   void size_compact_list();
+  // The two-range partition's Love-Weber and diagnostic sums, per chunk of
+  // kTwoRangeChunkRows rows (contact pass and walls apart), folded per superchunk of
+  // kTwoRangeSuperChunk chunks and then over the superchunks in order: the same sums
+  // wherever the border lies (a chunk multiple), so that moving the border changes no number.
+  struct Partial {
+    double sxx = 0, syy = 0, sxy = 0, kxx = 0, kyy = 0, fsum = 0, epot = 0;
+    void add(const Partial& p) { sxx += p.sxx; syy += p.syy; sxy += p.sxy; kxx += p.kxx; kyy += p.kyy; fsum += p.fsum; epot += p.epot; }
+  };
   // Sums of one force pass over a thread's rows, added to its Measures at the end
   // (the same for both passes: Love-Weber sums in contact order, diagnostic extras).
   struct ContactPassSums {
     double sxx = 0, syy = 0, sxy = 0, kxx = 0, kyy = 0, fsum = 0, epot = 0;
     std::int64_t sliding = 0;
+    // (two-range partition: the sums of rows [chunk C, (chunk + 1) C) go to partials[chunk],
+    // C = kTwoRangeChunkRows; flush() when the pass reaches a row at or after chunk_end)
+    std::size_t chunk = 0, chunk_end = ~std::size_t{0};
+    Partial* partials = nullptr;
+    void start_chunks(std::size_t row, Partial* p);
+    void flush(std::size_t row);
     // (inline: it is called per contact in the hot loop of every kernel copy)
     [[gnu::always_inline]] inline void add_love_weber(double dx, double dy, double Fx, double Fy,
                                                       std::uint32_t slides) {
@@ -456,6 +524,11 @@ class Simulation {
     }
     void add_to(Measures& acc, std::size_t contacts) const;
   };
+  static constexpr std::size_t kTwoRangeChunkRows = 32, kTwoRangeSuperChunk = 8;
+  std::vector<Partial> lw_chunk_[2], lw_super_[2];  // [0] contact passes, [1] walls
+  bool superchunk_within(std::size_t g, std::size_t first_row, std::size_t last_row) const;
+  void fold_superchunks(std::size_t first_row, std::size_t last_row);  // a range's complete superchunks
+  Partial folded_sums(int which) const;             // over all superchunks (forces_finish)
   /// One contact on a diagnostic step: list entry k, disks i and j, forces, branch vector,
   /// normal, overlap and tangential spring after the law.
   struct DiagnosticContact {
@@ -463,9 +536,9 @@ class Simulation {
     double f_n, f_t, dx, dy, nx, ny, overlap, spring;
   };
   void diagnose_contact(ContactPassSums& sums, const DiagnosticContact& c);
-  template <bool Diag, bool Implicit, bool Periodic, bool Split>
+  template <bool Diag, bool Implicit, bool Periodic, int Mode>
   void contact_pass_scalar(std::size_t m, ContactPassSums& sums, std::size_t base, std::size_t shift);
-  template <bool Diag, bool Implicit, bool Periodic, bool Split>
+  template <bool Diag, bool Implicit, bool Periodic, int Mode>
   void contact_pass_vectorised(std::size_t m, ContactPassSums& sums, std::size_t base, std::size_t shift);
   void permute(const std::vector<std::int32_t>& order);
   double pair_eta(double mi, double mj, double eta) const;
@@ -585,6 +658,22 @@ class Simulation {
   StressAverage avg_;
   bool profiling_ = false;
   bool column_major_ = false;  // cell order of the last rebuild (column_stripes())
+  // the two-range step (2 threads, walls): thread 0 rows [0, mirror_b_), thread 1 the rest
+  ForcePartition partition_ = ForcePartition::automatic;
+  bool two_range_ = false, two_balance_ = false;
+  std::size_t mirror_b_ = 0;
+  LineVector<std::int32_t> mir_k_[2];          // thread t's border entries: other range's rows, partner in t's
+  LineVector<ContactHistory> mir_hist_;        // thread 1's copy of their histories (indexed by entry)
+  std::vector<double> wall_rec_[4];
+  ThreadMeasures two_part_[2];
+  ThreadDouble two_busy_[2];                   // busy seconds of each range since the last balance
+  ThreadDouble two_dmax_[2];                   // largest squared displacement of each range's integration
+  LineVector<std::int32_t> two_foreign_[2];    // lines of the other range's disks a range reads
+  int two_steps_ = 0;
+  std::int64_t two_rebalances_ = 0;
+  double two_frac_ = 0.5;                      // range 0's fraction of the work
+  double two_frac_set_ = 0.5;                  // (set_two_range_fraction: the start of init())
+  void rebalance_two_range();
   ThreadTeamHandle team_;
   ThreadTeam& team();
   ShareSchedule schedule_ = ShareSchedule::concurrent;
