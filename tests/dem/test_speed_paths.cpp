@@ -50,6 +50,14 @@
 //    the gap against 1 and 3 without) and CheckpointOfASharedRunResumesBitIdentically (a
 //    2-thread checkpoint, whose disk forces are saved in disk order and re-laid on load)
 //    hold it to the bit.
+//  - Session 18 (the two-range partition, the default on 2 threads): two contiguous ranges
+//    of disks, the border contacts computed by both sides, no buffers. 2 threads give the
+//    1-thread single-range trajectory to the bit (`==` on every position, velocity, force,
+//    torque, spring, sliding flag and wall stress; the Love-Weber sums, folded over chunks of
+//    rows, to 1e-12 relative); no number, the sums included, depends on the border (`==`
+//    for three borders, on 1 and 2 threads, and a border moved during the run); a checkpoint
+//    resumes bit-identically; a held worker leaves its range to the other thread. The tests
+//    that are about the share machinery ask for 16 shares on 2 threads.
 #include <gtest/gtest.h>
 
 #include <chrono>

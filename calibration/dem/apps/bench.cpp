@@ -21,7 +21,9 @@
 // per step, equal work per thread and nothing crossing between the cores: what the real
 // step would reach without its borders and its in-step waits (docs/dem_speed.md, session 17).
 // --shares: number of force shares (Simulation::set_force_shares; default 0: the environment
-// variable MICROPLAST_DEM_SHARES if set, else 1 on one thread and 16 on several). The bench
+// variable MICROPLAST_DEM_SHARES if set, else 1 on one thread, the two-range partition on 2
+// (session 18: no shares; partition= line: its border, border entries and rebalances;
+// MICROPLAST_DEM_BALANCE=0 keeps the even split) and 16 shares on 3 or more). The bench
 // prints, per thread, the shares it took per force pass and its fraction of the disks over
 // the timed steps (share_counts), and state_checksum= (a hash of every disk's position,
 // velocity and spin bits after the run: equal checksums = the same trajectory to the bit).

@@ -1056,8 +1056,8 @@ void Simulation::rebalance_two_range() {
   // The threads' speeds (work per busy second of each range over the last
   // kTwoRangeBalanceSteps steps) give the fraction of the work that would have taken both
   // the same time; the border moves half way there (the times are noisy) when that moves it
-  // by at least kTwoRangeBalanceMinMove of the disks. No number of the trajectory depends on
-  // b (fill_two_range); the Love-Weber sums do, in their last bits (two sums instead of one).
+  // by at least kTwoRangeBalanceMinMove of the disks (and one chunk of the sums). No number
+  // depends on b: not the forces (fill_two_range), not the sums (folded_sums).
   const double t0 = two_busy_[0].v, t1 = two_busy_[1].v;
   two_busy_[0].v = two_busy_[1].v = 0;
   two_steps_ = 0;

@@ -188,8 +188,10 @@ inline constexpr int kDefaultForceShares = 16;
 ///  - shares: S force shares with buffers, claimed by the threads (set_force_shares); the
 ///    results depend on S only.
 ///  - two_ranges (1 or 2 threads, session 18): two contiguous ranges of disks, the border
-///    contacts computed by both sides, no buffers; the results are those of the 1-thread
-///    single-range step (walls: to the last bit; the Love-Weber sums are two partial sums).
+///    contacts computed by both sides, no buffers; the forces of the 1-thread single-range
+///    step to the last bit (between walls its whole trajectory), the Love-Weber sums folded
+///    over chunks of rows (the last bits differ from one running sum; a periodic cell's
+///    stress servo reads them). No number depends on where the border lies.
 ///  - automatic: two_ranges on 2 threads unless a share count is asked for (set_force_shares
 ///    or MICROPLAST_DEM_SHARES), else shares.
 enum class ForcePartition { automatic, shares, two_ranges };
@@ -211,7 +213,8 @@ class Simulation {
   /// (tests/dem/test_speed_paths.cpp).
   /// S = 1: the single-range pass of one thread (no buffers; the order of every sum as
   /// before session 7). Default: the environment variable MICROPLAST_DEM_SHARES (1..1024)
-  /// if set, else 1 on one thread and max(kDefaultForceShares, threads) on several.
+  /// if set, else 1 on one thread and max(kDefaultForceShares, threads) on 3 or more; on 2
+  /// threads the two-range partition unless S is asked for (set_force_partition).
   /// A checkpoint keeps S (load() restores it).
   void set_force_shares(int shares);
   int force_shares() const { return shares_; }
