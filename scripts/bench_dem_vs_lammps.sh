@@ -144,6 +144,8 @@ for r in $(seq 1 "$ROUNDS"); do
   if [ "$VCPUS" = 1 ]; then c0=$(ours_ns 1 "$r" "$bench" cpu"${cpus[0]}" auto "${cpus[0]}"); c1=$(ours_ns 1 "$r" "$bench" cpu"${cpus[1]}" auto "${cpus[1]}"); fi
   echo "round $r (load $load): lammps_1rank=$l1 microplast_1thread=$d1 microplast_2threads=$d2 ${l2:+lammps_2ranks=$l2 }${p1:+peer_1thread=$p1 peer_2threads=$p2 }${g1:+generic_1thread=$g1 generic_2threads=$g2 }${c0:+1thread_cpu${cpus[0]}=$c0 1thread_cpu${cpus[1]}=$c1 }ns/particle-step"
   echo "round $r shares of the 2-thread run: $(grep '^shares=' "dem_t2_r$r.log" | sed 's/ (share_counts.*//')${p1:+; peer: $(grep -c '^shares=' "peer_t2_r$r.log" >/dev/null && grep '^shares=' "peer_t2_r$r.log" | sed 's/ (share_counts.*//' || echo 'one fixed half per thread')}"
+  # (session 18: the two-range partition's border, border entries and rebalances; older benches print no such line)
+  if grep -q '^partition=' "dem_t2_r$r.log"; then echo "round $r $(grep '^partition=' "dem_t2_r$r.log")"; fi
   echo "round $r ratios: lammps/microplast_1thread=$(ratio "$l1" "$d1") speedup_1_to_2=$(ratio "$d1" "$d2")${p1:+ peer/microplast_1thread=$(ratio "$p1" "$d1") peer/microplast_2threads=$(ratio "$p2" "$d2") peer_speedup=$(ratio "$p1" "$p2")}${g1:+ lammps/generic_1thread=$(ratio "$l1" "$g1") generic_speedup=$(ratio "$g1" "$g2") generic/microplast_1thread=$(ratio "$g1" "$d1")}"
   if [ -n "$c0" ]; then
     read -r vf vs vc < <(awk -v a="$c0" -v b="$c1" -v d="$d2" \

@@ -40,7 +40,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
+#include <string>
 #include <vector>
 
 #include "microplast/dem/scenario.hpp"
@@ -290,6 +292,55 @@ TEST(DemScenario, HeadersNameTheForceSharesTheNumbersDependOn) {
     EXPECT_GE(expect_header_everywhere(d, "force_partition", partition), 1) << threads;
     fs::remove_all(d);
   }
+}
+
+// Session 18: on 2 threads (the two-range partition) a run between walls is the 1-thread run
+// to the last bit. Expected, for a 200-disk specimen prepared to 20 kPa and sheared at
+// constant p to 1 % (the servo reads the contact stiffness, the stages the unbalanced force
+// ratio, both 1-thread sums on the diagnostic steps): every column of the time series but
+// the five contact-stress ones equal as doubles (`==`), those (time averages of Love-Weber
+// sums folded over chunks on the other steps) to 1e-12 of the row's |p_contact|; every
+// contact snapshot's rows equal (`==` on every field).
+TEST(DemScenario, TwoThreadsGiveTheOneThreadRunButTheContactStressesBitForBit) {
+  std::vector<fs::path> dirs;
+  for (const int threads : {1, 2}) {
+    const fs::path d = tmpdir("two_ranges" + std::to_string(threads));
+    json j = with_shear(small_scenario(200, d), 0.01);
+    j["numerics"]["threads"] = threads;
+    Runner r(parse_scenario(j, "s.json"));
+    ASSERT_TRUE(r.run(false));
+    dirs.push_back(d);
+  }
+  const CsvTable a = CsvTable::read(dirs[0] / "t.timeseries.csv"), b = CsvTable::read(dirs[1] / "t.timeseries.csv");
+  ASSERT_EQ(a.columns(), b.columns());
+  ASSERT_EQ(a.n_rows(), b.n_rows());
+  ASSERT_GT(a.n_rows(), 20u);
+  const std::set<std::string> contact = {"sigma_1_contact", "sigma_3_contact", "p_contact", "q_contact", "sigma_xy_contact"};
+  const std::size_t ip = a.column_index("p_contact");
+  std::size_t differing = 0, compared = 0;
+  for (std::size_t i = 0; i < a.n_rows(); ++i)
+    for (std::size_t c = 0; c < a.n_columns(); ++c) {
+      const double u = a.row(i)[c], v = b.row(i)[c];
+      if (contact.count(a.columns()[c])) {
+        EXPECT_LE(std::fabs(u - v), 1e-12 * std::fabs(a.row(i)[ip])) << a.columns()[c] << ", row " << i;
+        differing += u == v ? 0u : 1u;
+      } else {
+        EXPECT_EQ(u, v) << a.columns()[c] << ", row " << i;
+        ++compared;
+      }
+    }
+  std::cout << compared << " values equal, " << differing << " contact-stress values differ in the last bits\n";
+  int snapshots = 0;
+  for (const auto& f : fs::directory_iterator(dirs[0])) {
+    const std::string name = f.path().filename().string();
+    if (name.size() < 13 || name.compare(name.size() - 13, 13, ".contacts.csv") != 0) continue;
+    const CsvTable sa = CsvTable::read(f.path()), sb = CsvTable::read(dirs[1] / f.path().filename());
+    ASSERT_EQ(sa.n_rows(), sb.n_rows()) << f.path();
+    for (std::size_t i = 0; i < sa.n_rows(); ++i) EXPECT_EQ(sa.row(i), sb.row(i)) << f.path() << ", row " << i;
+    ++snapshots;
+  }
+  EXPECT_GE(snapshots, 2);
+  for (const auto& d : dirs) fs::remove_all(d);
 }
 
 TEST(DemScenario, ReducedSpecimenContractsThenDilatesAtConstantP) {

@@ -981,13 +981,16 @@ Simulation sheared_two_range(Boundary boundary, bool paper_dashpots, int threads
 // the wall forces are summed in disk order, so the 2-thread run is the 1-thread
 // single-range run (S = 1) to the last bit: expected trajectory_differences == 0 (`==` on
 // every position, velocity, spin, force, torque, spring, sliding flag, wall stress and
-// count). The Love-Weber sums are folded over chunks of 32 rows instead of one running sum,
-// so they differ in the last bits only: 1e-12 relative of |lw_xx| + |lw_yy| (measured
-// ~1e-16). Walls and periodic (fixed box rates, no servo: the Love-Weber sums do not feed
-// back), both dashpot schemes, the scalar and the dispatched kernel, a frequent-rebuild
-// skin (rebuilds asserted). The border entries are asserted to exist (the test would pass
+// count). On a diagnostic step (the last one here) the sums are the 1-thread sums too
+// (range 1's terms added after range 0's, record_two_range_terms): state_differences == 0,
+// Love-Weber, mean contact force and energies included. On other steps the Love-Weber sums
+// are folded over chunks of 32 rows: after one plain step more, 1e-12 relative of
+// |lw_xx| + |lw_yy| (the last bits). Walls and periodic (fixed box rates, no servo),
+// both dashpot schemes, the scalar and the dispatched kernel, a frequent-rebuild skin
+// (rebuilds asserted). The border entries are asserted to exist (the test would pass
 // vacuously with one range empty): walls - range 1 only (the half list's partners lie
-// above the row); periodic - both (the wrap-around entries).
+// above the row); periodic - both (the wrap-around entries, on a cell large enough for
+// the cell list).
 TEST(DemSpeedPaths, TwoRangeStepOnTwoThreadsEqualsTheOneThreadStepBitForBit) {
   int compared = 0;
   for (const Boundary b : {Boundary::walls, Boundary::periodic})
@@ -1010,14 +1013,18 @@ TEST(DemSpeedPaths, TwoRangeStepOnTwoThreadsEqualsTheOneThreadStepBitForBit) {
         EXPECT_GT(two.two_range_border(), 0u);
         EXPECT_LT(two.two_range_border(), two.size());
         EXPECT_EQ(trajectory_differences(one, two), 0u);
-        const Measures& m1 = one.measures();
-        const Measures& m2 = two.measures();
+        EXPECT_EQ(state_differences(one, two), 0u);
+        Simulation one_more = one, two_more = two;
+        one_more.step(1);  // (a step without diagnostics: the chunked sums)
+        two_more.step(1);
+        EXPECT_EQ(trajectory_differences(one_more, two_more), 0u);
+        const Measures& m1 = one_more.measures();
+        const Measures& m2 = two_more.measures();
         const double p = std::fabs(m1.lw_xx) + std::fabs(m1.lw_yy);
         ASSERT_GT(p, 0);
         EXPECT_LE(std::fabs(m1.lw_xx - m2.lw_xx), 1e-12 * p);
         EXPECT_LE(std::fabs(m1.lw_yy - m2.lw_yy), 1e-12 * p);
         EXPECT_LE(std::fabs(m1.lw_xy - m2.lw_xy), 1e-12 * p);
-        EXPECT_LE(std::fabs(m1.elastic_energy - m2.elastic_energy), 1e-12 * m1.elastic_energy);
         ++compared;
       }
   EXPECT_EQ(compared, 8);

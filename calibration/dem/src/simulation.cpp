@@ -1400,8 +1400,9 @@ template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, int Mode>
   const std::size_t shift = force_index(row_begin) - row_begin;  // (the share's disks: one side of the gap)
   ContactPassSums sums;
   std::size_t contacts = 0;
-  if constexpr (Mode == kPassDrop) {
-    // (two-range partition: the range's chunks start at zero, empty ones stay so)
+  if constexpr (Mode == kPassDrop && !Diag) {
+    // (two-range partition: the range's chunks start at zero, empty ones stay so; a
+    // diagnostic step sums as one thread does, record_two_range_terms)
     const std::size_t C = kTwoRangeChunkRows;  // (an empty range clears nothing: its chunk is the other's)
     if (row_end > row_begin)
       for (std::size_t c = row_begin / C; c < (row_end + C - 1) / C; ++c) lw_chunk_[0][c] = Partial{};
@@ -1473,7 +1474,7 @@ template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, int Mode>
       m = 0;
     }
   }
-  if constexpr (Mode == kPassDrop) {
+  if constexpr (Mode == kPassDrop && !Diag) {
     if (row_end > row_begin) sums.flush(row_end);  // (the doubles now sit in the chunks; add_to adds the counts)
   }
   if constexpr (!mirror) sums.add_to(acc, contacts);
@@ -1540,6 +1541,13 @@ Simulation::Partial Simulation::folded_sums(int which) const {
     total.add(p);
   }
   return total;
+}
+
+void Simulation::record_two_range_terms(ContactPassSums& sums, const ContactPassSums& one) {
+  // one contact's terms of the sums (each a single addition to zero: the term itself), kept
+  // in list order for the serial end (forces_finish) to add after range 0's running sums
+  two_rec_.push_back(Partial{one.sxx, one.syy, one.sxy, one.kxx, one.kyy, one.fsum, one.epot});
+  sums.sliding += one.sliding;
 }
 
 void Simulation::ContactPassSums::add_to(Measures& acc, std::size_t contacts) const {
@@ -1661,13 +1669,20 @@ template <bool Diag, bool Implicit, bool Periodic, int Mode>
       }
     };
     add_j(own, Split ? static_cast<std::size_t>(FCOL[k]) : drop ? (j - lo < span ? j : trash) : j);
-    if constexpr (drop) {
+    if constexpr (drop && !Diag) {
       if (i >= sums.chunk_end) sums.flush(i);
     }
-    if constexpr (!mirror) sums.add_love_weber(dx, dy, Fx, Fy, h.sliding);
+    // (two-range partition, diagnostic step: range 1 records each contact's terms, which the
+    // serial end adds after range 0's sums - the 1-thread order, record_two_range_terms)
+    ContactPassSums one;
+    ContactPassSums& into = drop && Diag && second ? one : sums;
+    if constexpr (!mirror) into.add_love_weber(dx, dy, Fx, Fy, h.sliding);
     if constexpr (Diag && !mirror)
-      diagnose_contact(sums, DiagnosticContact{static_cast<std::size_t>(k), i, j, f.f_n, f.f_t, dx, dy, nx, ny,
+      diagnose_contact(into, DiagnosticContact{static_cast<std::size_t>(k), i, j, f.f_n, f.f_t, dx, dy, nx, ny,
                                                rs - d, h.tangential_spring});
+    if constexpr (drop && Diag) {
+      if (second) record_two_range_terms(sums, one);
+    }
   }
 }
 
@@ -1815,14 +1830,19 @@ template <bool Diag, bool Implicit, bool Periodic, int Mode>
     const std::uint32_t sliding = ASL[c] != 0.0 ? 1u : 0u;
     H[k] = ContactHistory{AS[c], sliding, 1u};
     const double dx = ADX[c], dy = ADY[c];
-    if constexpr (drop) {
+    if constexpr (drop && !Diag) {
       if (i >= sums.chunk_end) sums.flush(i);
     }
-    if constexpr (!mirror) sums.add_love_weber(dx, dy, Fx, Fy, sliding);  // in contact order, as the scalar pass
+    ContactPassSums one;  // (as contact_pass_scalar)
+    ContactPassSums& into = drop && Diag && second ? one : sums;
+    if constexpr (!mirror) into.add_love_weber(dx, dy, Fx, Fy, sliding);  // in contact order, as the scalar pass
     if constexpr (Diag && !mirror) {
       const double d = std::sqrt(dx * dx + dy * dy);
       const double inv = 1.0 / d;
-      diagnose_contact(sums, DiagnosticContact{k, i, j, AFN[c], ft, dx, dy, dx * inv, dy * inv, ri + rj - d, AS[c]});
+      diagnose_contact(into, DiagnosticContact{k, i, j, AFN[c], ft, dx, dy, dx * inv, dy * inv, ri + rj - d, AS[c]});
+    }
+    if constexpr (drop && Diag) {
+      if (second) record_two_range_terms(sums, one);
     }
   }
 }
@@ -1844,7 +1864,7 @@ void Simulation::compute_wall_forces(Measures& acc, std::size_t first, std::size
   // (two-range partition: the Love-Weber and energy sums per chunk, lw_chunk_[1]; range 1
   // records its wall forces, forces_finish adds them after range 0's in disk order)
   ContactPassSums ws;
-  if constexpr (TwoRange) {
+  if constexpr (TwoRange && !Diag) {
     const std::size_t C = kTwoRangeChunkRows;
     if (last > first)
       for (std::size_t c = first / C; c < (last + C - 1) / C; ++c) lw_chunk_[1][c] = Partial{};
@@ -1901,7 +1921,12 @@ void Simulation::compute_wall_forces(Measures& acc, std::size_t first, std::size
         pr_[fi] += ps * ri * ri;
       }
       // Love-Weber: (contact point -> centre) = dist * n_w
-      if constexpr (TwoRange) {
+      if constexpr (TwoRange && Diag) {
+        // (diagnostic step: each wall contact's terms, added at the serial end after all the
+        // contacts' in disk order, as one thread; the energy term below)
+        two_wall_rec_[record ? 1 : 0].push_back(Partial{dist[w] * nx * Fx, dist[w] * ny * Fy,
+                                                         0.5 * dist[w] * (nx * Fy + ny * Fx), 0, 0, 0, 0});
+      } else if constexpr (TwoRange) {
         if (i >= ws.chunk_end) ws.flush(i);
         ws.sxx += dist[w] * nx * Fx;
         ws.syy += dist[w] * ny * Fy;
@@ -1919,14 +1944,14 @@ void Simulation::compute_wall_forces(Measures& acc, std::size_t first, std::size
         wall_ft_[4 * i + static_cast<std::size_t>(w)] = f.f_t;
         const double e = 0.5 * cp.k_n * (ri - dist[w]) * (ri - dist[w]) +
                          0.5 * h.tangential_spring * h.tangential_spring / cp.k_s;
-        if constexpr (TwoRange) ws.epot += e;
+        if constexpr (TwoRange) two_wall_rec_[record ? 1 : 0].back().epot = e;
         else acc.elastic_energy += e;
         if (shared_counts) std::atomic_ref<std::int32_t>(ncontact_[i]).fetch_add(1, std::memory_order_relaxed);
         else ncontact_[i]++;
       }
     }
   }
-  if constexpr (TwoRange) {
+  if constexpr (TwoRange && !Diag) {
     if (last > first) ws.flush(last);
   }
 }
@@ -2025,6 +2050,30 @@ void Simulation::forces_finish() {
     const Measures& p = two_part_[1];
     acc.contacts += p.contacts;
     acc.sliding += p.sliding;
+    if constexpr (Diag) {
+      // a diagnostic step: range 0's running sums, then range 1's contacts' terms, then the
+      // walls' terms of both ranges in disk order - the 1-thread sums to the last bit (the
+      // scenario's servo reads the stiffness and its stages the unbalanced force ratio)
+      for (const Partial& t : two_rec_) {
+        acc.lw_xx += t.sxx; acc.lw_yy += t.syy; acc.lw_xy += t.sxy;
+        acc.stiff_xx += t.kxx; acc.stiff_yy += t.kyy;
+        acc.mean_contact_force += t.fsum;
+        acc.elastic_energy += t.epot;
+      }
+      two_rec_.clear();
+      for (auto& rec : two_wall_rec_) {
+        for (const Partial& t : rec) {
+          acc.lw_xx += t.sxx; acc.lw_yy += t.syy; acc.lw_xy += t.sxy;
+          acc.elastic_energy += t.epot;
+        }
+        rec.clear();
+      }
+      for (int w = 0; w < 4; ++w) {
+        for (const double f : wall_rec_[w]) acc.wall_force[w] += f;
+        wall_rec_[w].clear();
+        acc.wall_contacts[w] += p.wall_contacts[w];
+      }
+    } else {
     const Partial pc = folded_sums(0);
     acc.lw_xx = pc.sxx; acc.lw_yy = pc.syy; acc.lw_xy = pc.sxy;
     acc.stiff_xx = pc.kxx; acc.stiff_yy = pc.kyy;
@@ -2039,6 +2088,7 @@ void Simulation::forces_finish() {
       for (const double f : wall_rec_[w]) acc.wall_force[w] += f;
       wall_rec_[w].clear();
       acc.wall_contacts[w] += p.wall_contacts[w];
+    }
     }
   } else if (shares_ == 1) {
     acc = part_[0];

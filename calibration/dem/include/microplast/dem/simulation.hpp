@@ -532,6 +532,9 @@ class Simulation {
   bool superchunk_within(std::size_t g, std::size_t first_row, std::size_t last_row) const;
   void fold_superchunks(std::size_t first_row, std::size_t last_row);  // a range's complete superchunks
   Partial folded_sums(int which) const;             // over all superchunks (forces_finish)
+  // diagnostic steps: range 1's contacts' terms and both ranges' wall terms, in order
+  std::vector<Partial> two_rec_, two_wall_rec_[2];
+  void record_two_range_terms(ContactPassSums& sums, const ContactPassSums& one);
   /// One contact on a diagnostic step: list entry k, disks i and j, forces, branch vector,
   /// normal, overlap and tangential spring after the law.
   struct DiagnosticContact {
