@@ -297,9 +297,10 @@ TEST(DemSpeedPaths, TwoThreadsWithFrequentRebuildsEqualOneThread) {
 }
 
 namespace {
-// Number of doubles/flags that differ between two states (0 = bit-identical up to the sign
-// of zero, which EXPECT_EQ-style == comparison does not distinguish and physics ignores).
-std::size_t state_differences(const Simulation& a, const Simulation& b) {
+// Number of doubles/flags of the trajectory that differ (positions, velocities, spins,
+// forces, torques, springs, sliding flags; the wall stresses): state_differences without
+// the Love-Weber and diagnostic sums.
+std::size_t trajectory_differences(const Simulation& a, const Simulation& b) {
   std::size_t diff = 0;
   auto cmp = [&](double u, double v) { diff += u == v ? 0u : 1u; };
   const auto pa = a.particles(), pb = b.particles();
@@ -316,14 +317,26 @@ std::size_t state_differences(const Simulation& a, const Simulation& b) {
     cmp(ha[k].h.tangential_spring, hb[k].h.tangential_spring);
     diff += ha[k].h.sliding == hb[k].h.sliding ? 0u : 1u;
   }
+  cmp(a.measures().wall_sigma_xx, b.measures().wall_sigma_xx);
+  cmp(a.measures().wall_sigma_yy, b.measures().wall_sigma_yy);
+  for (int w = 0; w < 4; ++w) diff += a.measures().wall_contacts[w] == b.measures().wall_contacts[w] ? 0u : 1u;
+  diff += a.measures().contacts == b.measures().contacts ? 0u : 1u;
+  diff += a.measures().sliding == b.measures().sliding ? 0u : 1u;
+  return diff;
+}
+
+// Number of doubles/flags that differ between two states (0 = bit-identical up to the sign
+// of zero, which EXPECT_EQ-style == comparison does not distinguish and physics ignores):
+// the trajectory and the Love-Weber, contact-force and energy sums.
+std::size_t state_differences(const Simulation& a, const Simulation& b) {
+  std::size_t diff = trajectory_differences(a, b);
+  if (diff >= (1u << 30)) return diff;
+  auto cmp = [&](double u, double v) { diff += u == v ? 0u : 1u; };
   const Measures& ma = a.measures();
   const Measures& mb = b.measures();
   cmp(ma.lw_xx, mb.lw_xx); cmp(ma.lw_yy, mb.lw_yy); cmp(ma.lw_xy, mb.lw_xy);
-  cmp(ma.wall_sigma_xx, mb.wall_sigma_xx); cmp(ma.wall_sigma_yy, mb.wall_sigma_yy);
   cmp(ma.mean_contact_force, mb.mean_contact_force); cmp(ma.elastic_energy, mb.elastic_energy);
   cmp(ma.kinetic_energy, mb.kinetic_energy);
-  diff += ma.contacts == mb.contacts ? 0u : 1u;
-  diff += ma.sliding == mb.sliding ? 0u : 1u;
   return diff;
 }
 }  // namespace
@@ -926,34 +939,6 @@ TEST(DemSpeedPaths, LineVectorsStartOnALineWithAGuardPageOnEitherSide) {
 
 // ---- session 18: the two-range partition (ForcePartition::two_ranges) ------------------
 namespace {
-// Number of doubles/flags of the trajectory that differ (positions, velocities, spins,
-// forces, torques, springs, sliding flags; the wall stresses): state_differences without
-// the Love-Weber and diagnostic sums.
-std::size_t trajectory_differences(const Simulation& a, const Simulation& b) {
-  std::size_t diff = 0;
-  auto cmp = [&](double u, double v) { diff += u == v ? 0u : 1u; };
-  const auto pa = a.particles(), pb = b.particles();
-  const auto fa = a.particle_forces(), fb = b.particle_forces();
-  const auto ha = a.pair_histories(), hb = b.pair_histories();
-  if (pa.size() != pb.size() || ha.size() != hb.size()) return 1u << 30;
-  for (std::size_t k = 0; k < pa.size(); ++k) {
-    cmp(pa[k].x, pb[k].x); cmp(pa[k].y, pb[k].y);
-    cmp(pa[k].vx, pb[k].vx); cmp(pa[k].vy, pb[k].vy); cmp(pa[k].omega, pb[k].omega);
-    cmp(fa[k].fx, fb[k].fx); cmp(fa[k].fy, fb[k].fy); cmp(fa[k].torque, fb[k].torque);
-  }
-  for (std::size_t k = 0; k < ha.size(); ++k) {
-    diff += (ha[k].id_i == hb[k].id_i && ha[k].id_j == hb[k].id_j) ? 0u : 1u;
-    cmp(ha[k].h.tangential_spring, hb[k].h.tangential_spring);
-    diff += ha[k].h.sliding == hb[k].h.sliding ? 0u : 1u;
-  }
-  cmp(a.measures().wall_sigma_xx, b.measures().wall_sigma_xx);
-  cmp(a.measures().wall_sigma_yy, b.measures().wall_sigma_yy);
-  for (int w = 0; w < 4; ++w) diff += a.measures().wall_contacts[w] == b.measures().wall_contacts[w] ? 0u : 1u;
-  diff += a.measures().contacts == b.measures().contacts ? 0u : 1u;
-  diff += a.measures().sliding == b.measures().sliding ? 0u : 1u;
-  return diff;
-}
-
 Simulation sheared_two_range(Boundary boundary, bool paper_dashpots, int threads, int steps, double fraction,
                              ForceKernel kernel = ForceKernel::automatic) {
   // as sheared(), with the two-range partition and range 0's fraction of the work fixed

@@ -2396,6 +2396,26 @@ void Simulation::integrate() {
   integrate_finish(cm, dmax2);
 }
 
+std::chrono::steady_clock::time_point Simulation::profile_step_begin() {
+  // a profiled team step (step_one_region, step_two_range): the per-thread rows, the start
+  const std::size_t T = static_cast<std::size_t>(threads_);
+  phase_times_.thread_integrate.resize(T, 0.0);
+  phase_times_.thread_forces.resize(T, 0.0);
+  phase_times_.thread_wait.resize(T, 0.0);
+  prof_thread_.assign(T, ProfileSeconds{});
+  return std::chrono::steady_clock::now();
+}
+
+void Simulation::profile_step_end(ThreadTeam& tm, std::chrono::steady_clock::time_point t_region) {
+  // the region's time and each thread's waits and busy times of the step
+  phase_times_.region += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_region).count();
+  for (std::size_t t = 0; t < static_cast<std::size_t>(threads_); ++t) {
+    phase_times_.thread_wait[t] += tm.take_wait(static_cast<int>(t));
+    phase_times_.thread_integrate[t] += prof_thread_[t].integrate;
+    phase_times_.thread_forces[t] += prof_thread_[t].forces;
+  }
+}
+
 template <bool Diag, bool Implicit>
 void Simulation::step_one_region() {
   // One step on threads_ > 1 threads, as one step of the thread team (persistent workers
@@ -2429,13 +2449,8 @@ void Simulation::step_one_region() {
   const std::int64_t rebuilds_before = rebuilds_;
   using clock = std::chrono::steady_clock;
   const bool prof = profiling_;
-  clock::time_point t_region{};
+  const clock::time_point t_region = prof ? profile_step_begin() : clock::time_point{};
   if (prof) {
-    t_region = clock::now();
-    phase_times_.thread_integrate.resize(static_cast<std::size_t>(threads_), 0.0);
-    phase_times_.thread_forces.resize(static_cast<std::size_t>(threads_), 0.0);
-    phase_times_.thread_wait.resize(static_cast<std::size_t>(threads_), 0.0);
-    prof_thread_.assign(static_cast<std::size_t>(threads_), ProfileSeconds{});
     // (per thread, one heap block each, written only by that thread; the per-share times
     // are taken per share inside step_task)
     auto size_rows = [&](auto& rows) {
@@ -2456,14 +2471,7 @@ void Simulation::step_one_region() {
   // (fixed assignments need every thread to have shares, S >= T; else the claims)
   const bool fixed = assignment_ != ShareAssignment::claimed && shares_ >= threads_;
   tm.run_step(fn, this, shares_, split, ThreadTeam::StepFlags{fixed, prof});
-  if (prof) {
-    phase_times_.region += std::chrono::duration<double>(clock::now() - t_region).count();
-    for (std::size_t t = 0; t < static_cast<std::size_t>(threads_); ++t) {
-      phase_times_.thread_wait[t] += tm.take_wait(static_cast<int>(t));
-      phase_times_.thread_integrate[t] += prof_thread_[t].integrate;
-      phase_times_.thread_forces[t] += prof_thread_[t].forces;
-    }
-  }
+  if (prof) profile_step_end(tm, t_region);
   if (rebuilds_ == rebuilds_before) max_disp2_ = step_dmax2_;  // (a rebuild set it to 0)
   forces_finish<Diag, Implicit>();  // sets scratch_pending_ for the next integration
 }
@@ -2654,27 +2662,13 @@ void Simulation::step_two_range() {
   const std::int64_t rebuilds_before = rebuilds_;
   const bool prof = profiling_;
   using clock = std::chrono::steady_clock;
-  clock::time_point t_region{};
-  if (prof) {
-    t_region = clock::now();
-    phase_times_.thread_integrate.resize(static_cast<std::size_t>(threads_), 0.0);
-    phase_times_.thread_forces.resize(static_cast<std::size_t>(threads_), 0.0);
-    phase_times_.thread_wait.resize(static_cast<std::size_t>(threads_), 0.0);
-    prof_thread_.assign(static_cast<std::size_t>(threads_), ProfileSeconds{});
-  }
+  const clock::time_point t_region = prof ? profile_step_begin() : clock::time_point{};
   ThreadTeam& tm = team();
   ThreadTeam::StepFn fn = +[](void* sim, int t, int kind, int first, int count) {
     return static_cast<Simulation*>(sim)->two_range_task<Diag, Implicit>(t, kind, first, count);
   };
   tm.run_step(fn, this, 2, 1, ThreadTeam::StepFlags{false, prof});
-  if (prof) {
-    phase_times_.region += std::chrono::duration<double>(clock::now() - t_region).count();
-    for (std::size_t t = 0; t < static_cast<std::size_t>(threads_); ++t) {
-      phase_times_.thread_wait[t] += tm.take_wait(static_cast<int>(t));
-      phase_times_.thread_integrate[t] += prof_thread_[t].integrate;
-      phase_times_.thread_forces[t] += prof_thread_[t].forces;
-    }
-  }
+  if (prof) profile_step_end(tm, t_region);
   if (rebuilds_ == rebuilds_before) max_disp2_ = step_dmax2_;  // (a rebuild set it to 0)
   forces_finish<Diag, Implicit>();
 }

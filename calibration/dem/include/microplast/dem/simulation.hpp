@@ -5,6 +5,7 @@
 // Loading control (servo, strain rates) is set from outside through
 // set_box_rates(); see scenario.hpp for the stages.
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <iosfwd>
 #include <memory>
@@ -441,6 +442,8 @@ class Simulation {
   void compute_pair_range(std::size_t row_begin, std::size_t row_end, int mode, std::size_t block, Measures& acc);
   template <bool Diag, bool Implicit>
   void step_two_range();
+  std::chrono::steady_clock::time_point profile_step_begin();
+  void profile_step_end(ThreadTeam& tm, std::chrono::steady_clock::time_point t_region);
   template <bool Diag, bool Implicit>
   int two_range_task(int t, int kind, int first, int count);
   template <bool Diag, bool Implicit>
