@@ -147,18 +147,26 @@ const Held& held() {
   return h;
 }
 
+// The material of the sheared specimens: the paper's implicit absolute dashpots, or the
+// benchmark's explicit mass-proportional ones at 0.3 x Table 1; friction lowered to 0.1 (more
+// sliding contacts).
+Material sheared_material(bool paper_dashpots) {
+  Material mat;
+  if (!paper_dashpots) {
+    mat.scheme = DampingScheme::explicit_;
+    mat.reference = DampingReference::mass_proportional;
+    mat.damping_scale = 0.3;
+  }
+  mat.contact.friction = 0.1;
+  return mat;
+}
+
 Simulation sheared(ForceKernel kernel, Boundary boundary, bool paper_dashpots, int threads, int steps,
                    double skin = 0.00075, KernelIsa isa = KernelIsa::generic,
                    Simulation::ShareSchedule schedule = Simulation::ShareSchedule::concurrent, int shares = 0,
                    Simulation::ShareAssignment assignment = Simulation::ShareAssignment::claimed) {
   const Held& h = held();
-  Material mat;
-  if (!paper_dashpots) {  // the benchmark's: explicit, mass-proportional, 0.3 x Table 1
-    mat.scheme = DampingScheme::explicit_;
-    mat.reference = DampingReference::mass_proportional;
-    mat.damping_scale = 0.3;
-  }
-  mat.contact.friction = 0.1;  // more sliding contacts
+  const Material mat = sheared_material(paper_dashpots);
   Simulation sim;
   sim.set_force_shares(shares);
   // the level from the start (init() computes the first forces with default_kernel_isa())
@@ -943,13 +951,7 @@ Simulation sheared_two_range(Boundary boundary, bool paper_dashpots, int threads
                              ForceKernel kernel = ForceKernel::automatic) {
   // as sheared(), with the two-range partition and range 0's fraction of the work fixed
   const Held& h = held();
-  Material mat;
-  if (!paper_dashpots) {
-    mat.scheme = DampingScheme::explicit_;
-    mat.reference = DampingReference::mass_proportional;
-    mat.damping_scale = 0.3;
-  }
-  mat.contact.friction = 0.1;
+  const Material mat = sheared_material(paper_dashpots);
   Simulation sim;
   sim.set_force_partition(ForcePartition::two_ranges);
   sim.set_two_range_fraction(fraction);
@@ -1056,13 +1058,7 @@ TEST(DemSpeedPaths, TwoRangeResultsDoNotDependOnTheBorder) {
         }
       // the border moved during the run (as the balance moves it), on 2 threads
       const Held& h = held();
-      Material mat;
-      if (!paper) {
-        mat.scheme = DampingScheme::explicit_;
-        mat.reference = DampingReference::mass_proportional;
-        mat.damping_scale = 0.3;
-      }
-      mat.contact.friction = 0.1;
+      const Material mat = sheared_material(paper);
       Simulation moved;
       moved.set_force_partition(ForcePartition::two_ranges);
       moved.init(h.x, h.y, h.r, h.box, b, mat, 0.1 * critical_time_step(mat, 0.0025), 2e-7, 2);
