@@ -1400,14 +1400,9 @@ template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, int Mode>
   const std::size_t shift = force_index(row_begin) - row_begin;  // (the share's disks: one side of the gap)
   ContactPassSums sums;
   std::size_t contacts = 0;
-  if constexpr (Mode == kPassDrop && !Diag) {
-    // (two-range partition: the range's chunks start at zero, empty ones stay so; a
-    // diagnostic step sums as one thread does, record_two_range_terms)
-    const std::size_t C = kTwoRangeChunkRows;  // (an empty range clears nothing: its chunk is the other's)
-    if (row_end > row_begin)
-      for (std::size_t c = row_begin / C; c < (row_end + C - 1) / C; ++c) lw_chunk_[0][c] = Partial{};
-    sums.start_chunks(row_begin, lw_chunk_[0].data());
-  }
+  // (two-range partition: the sums per chunk of rows; a diagnostic step sums as one thread
+  // does, record_two_range_terms)
+  if constexpr (Mode == kPassDrop && !Diag) start_range_chunks(sums, 0, row_begin, row_end);
   // (kPassMirror: positions in mir_k_, the entry k = mir_k_[position])
   const std::int32_t first = mirror ? 0 : ROW[row_begin], last = mirror ? static_cast<std::int32_t>(mirrors.size()) : ROW[row_end];
   constexpr auto B = static_cast<std::int32_t>(kContactBlockEntries);
@@ -1490,6 +1485,25 @@ struct ForceTargets {
   double *fx, *fy, *tq, *pxx, *pyy, *pxy, *pr;
 };
 }  // namespace
+
+Simulation::TwoRangeTargets Simulation::two_range_targets(std::size_t shift) const {
+  // (two-range partition) the range of a force pass whose disks sit `shift` entries on in the
+  // force arrays: range 1 when they lie after the force gap; its disks [lo, lo + span); the
+  // entry, relative to the range's base, where its dropped forces go - one of the gap, which
+  // nothing reads: range 0 the gap's first entry, range 1 its last line
+  const bool second = shift != 0;
+  return {second, second ? mirror_b_ : 0, second ? x_.size() - mirror_b_ : mirror_b_,
+          (second ? mirror_b_ + force_gap_ - 8 : mirror_b_) - shift};
+}
+
+void Simulation::start_range_chunks(ContactPassSums& sums, int which, std::size_t first, std::size_t last) {
+  // (two-range partition) the chunks of rows [first, last) start at zero, empty ones stay so
+  // (an empty range clears nothing: its chunk is the other range's), and the sums go to them
+  const std::size_t C = kTwoRangeChunkRows;
+  if (last > first)
+    for (std::size_t c = first / C; c < (last + C - 1) / C; ++c) lw_chunk_[which][c] = Partial{};
+  sums.start_chunks(first, lw_chunk_[which].data());
+}
 
 void Simulation::ContactPassSums::start_chunks(std::size_t row, Partial* p) {
   partials = p;
@@ -1599,14 +1613,7 @@ template <bool Diag, bool Implicit, bool Periodic, int Mode>
   // Split: where entry k adds the force on its partner (the partner or its buffer slot)
   const std::int32_t* __restrict FCOL = force_col_.data();
   constexpr bool Split = Mode == kPassSplit, mirror = Mode == kPassMirror, drop = Mode == kPassDrop;
-  // (two-range step) where the dropped side's force goes: an entry of the gap between the
-  // two threads' disks that nothing reads - thread 0 the first, thread 1 the last line of it
-  // (two-range partition: the range's disks [lo, lo + span), range 1 when they lie after
-  // the force gap; the dropped side's forces go to an entry of the gap that nothing reads -
-  // range 0 the gap's first entry, range 1 its last line)
-  const bool second = shift != 0;
-  const std::size_t lo = second ? mirror_b_ : 0, span = second ? x_.size() - mirror_b_ : mirror_b_;
-  const std::size_t trash = (second ? mirror_b_ + force_gap_ - 8 : mirror_b_) - shift;
+  const auto [second, lo, span, trash] = two_range_targets(shift);  // (kPassDrop, kPassMirror)
   const double lx = box_.lx(), ly = box_.ly();
   const double exx = Periodic ? lx_dot_ / lx : 0.0, eyy = Periodic ? ly_dot_ / ly : 0.0;
   const ContactParams cp = material_.contact;
@@ -1760,13 +1767,7 @@ template <bool Diag, bool Implicit, bool Periodic, int Mode>
   double* pr = own.pr;
   const std::int32_t* __restrict FCOL = force_col_.data();  // (Split) partner or its buffer slot
   constexpr bool Split = Mode == kPassSplit, mirror = Mode == kPassMirror, drop = Mode == kPassDrop;
-  // (two-range step) where the dropped side's force goes: as contact_pass_scalar
-  // (two-range partition: the range's disks [lo, lo + span), range 1 when they lie after
-  // the force gap; the dropped side's forces go to an entry of the gap that nothing reads -
-  // range 0 the gap's first entry, range 1 its last line)
-  const bool second = shift != 0;
-  const std::size_t lo = second ? mirror_b_ : 0, span = second ? x_.size() - mirror_b_ : mirror_b_;
-  const std::size_t trash = (second ? mirror_b_ + force_gap_ - 8 : mirror_b_) - shift;
+  const auto [second, lo, span, trash] = two_range_targets(shift);  // (kPassDrop, kPassMirror)
   const ContactParams cp = material_.contact;
   const double dt = dt_;
   const double* __restrict R = r_.data();
@@ -1864,12 +1865,7 @@ void Simulation::compute_wall_forces(Measures& acc, std::size_t first, std::size
   // (two-range partition: the Love-Weber and energy sums per chunk, lw_chunk_[1]; range 1
   // records its wall forces, forces_finish adds them after range 0's in disk order)
   ContactPassSums ws;
-  if constexpr (TwoRange && !Diag) {
-    const std::size_t C = kTwoRangeChunkRows;
-    if (last > first)
-      for (std::size_t c = first / C; c < (last + C - 1) / C; ++c) lw_chunk_[1][c] = Partial{};
-    ws.start_chunks(first, lw_chunk_[1].data());
-  }
+  if constexpr (TwoRange && !Diag) start_range_chunks(ws, 1, first, last);
   for (std::size_t i = first; i < last; ++i) {
     const double ri = r_[i];
     const double dist[4] = {x_[i] - wall_pos[0], wall_pos[1] - x_[i], y_[i] - wall_pos[2], wall_pos[3] - y_[i]};
@@ -2068,27 +2064,22 @@ void Simulation::forces_finish() {
         }
         rec.clear();
       }
-      for (int w = 0; w < 4; ++w) {
-        for (const double f : wall_rec_[w]) acc.wall_force[w] += f;
-        wall_rec_[w].clear();
-        acc.wall_contacts[w] += p.wall_contacts[w];
-      }
     } else {
-    const Partial pc = folded_sums(0);
-    acc.lw_xx = pc.sxx; acc.lw_yy = pc.syy; acc.lw_xy = pc.sxy;
-    acc.stiff_xx = pc.kxx; acc.stiff_yy = pc.kyy;
-    acc.mean_contact_force = pc.fsum;
-    acc.elastic_energy = pc.epot;
-    if (boundary_ == Boundary::walls) {
-      const Partial pw = folded_sums(1);
-      acc.lw_xx += pw.sxx; acc.lw_yy += pw.syy; acc.lw_xy += pw.sxy;
-      acc.elastic_energy += pw.epot;
+      const Partial pc = folded_sums(0);
+      acc.lw_xx = pc.sxx; acc.lw_yy = pc.syy; acc.lw_xy = pc.sxy;
+      acc.stiff_xx = pc.kxx; acc.stiff_yy = pc.kyy;
+      acc.mean_contact_force = pc.fsum;
+      acc.elastic_energy = pc.epot;
+      if (boundary_ == Boundary::walls) {
+        const Partial pw = folded_sums(1);
+        acc.lw_xx += pw.sxx; acc.lw_yy += pw.syy; acc.lw_xy += pw.sxy;
+        acc.elastic_energy += pw.epot;
+      }
     }
     for (int w = 0; w < 4; ++w) {
       for (const double f : wall_rec_[w]) acc.wall_force[w] += f;
       wall_rec_[w].clear();
       acc.wall_contacts[w] += p.wall_contacts[w];
-    }
     }
   } else if (shares_ == 1) {
     acc = part_[0];

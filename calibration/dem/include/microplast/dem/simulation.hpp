@@ -538,6 +538,9 @@ class Simulation {
   // diagnostic steps: range 1's contacts' terms and both ranges' wall terms, in order
   std::vector<Partial> two_rec_, two_wall_rec_[2];
   void record_two_range_terms(ContactPassSums& sums, const ContactPassSums& one);
+  void start_range_chunks(ContactPassSums& sums, int which, std::size_t first, std::size_t last);
+  struct TwoRangeTargets { bool second; std::size_t lo, span, trash; };
+  TwoRangeTargets two_range_targets(std::size_t shift) const;
   /// One contact on a diagnostic step: list entry k, disks i and j, forces, branch vector,
   /// normal, overlap and tangential spring after the law.
   struct DiagnosticContact {
