@@ -945,6 +945,44 @@ TEST(DemSpeedPaths, LineVectorsStartOnALineWithAGuardPageOnEitherSide) {
   }
 }
 
+TEST(DemSpeedPaths, ColouredLineVectorsStartTheirColourInLinesAfterAPageAndKeepItWhenCopiedMovedOrSwapped) {
+  // expected: data() % 4096 == 64 * colour for colours 0, 5 and 63 (and 64 wraps to 0); the
+  // guard of the previous test on both sides; a copy, a move assignment and a swap carry the
+  // colour with the storage (the allocator propagates), and a vector reallocated by growth keeps
+  // it; uncoloured vectors get colours 7 lines apart in allocation order (not all at one offset)
+  constexpr std::size_t page = CacheLineAllocator<double>::kPageBytes, line = CacheLineAllocator<double>::kLineBytes;
+  static_assert(page == 4096 && line == 64 && CacheLineAllocator<double>::kColours == 64);
+  auto offset = [&](const auto& v) { return reinterpret_cast<std::uintptr_t>(v.data()) % page; };
+  for (const std::uint32_t c : {0u, 5u, 63u, 64u}) {
+    LineVector<double> a{CacheLineAllocator<double>(c)};
+    a.assign(5651, 1.0);
+    EXPECT_EQ(offset(a), (c % 64) * line) << "colour " << c;
+    auto* bytes = reinterpret_cast<unsigned char*>(a.data());
+    for (std::size_t k = 1; k <= CacheLineAllocator<double>::kGuardBytes; ++k) bytes[-static_cast<std::ptrdiff_t>(k)] = 0xAB;
+    for (std::size_t k = 0; k < CacheLineAllocator<double>::kGuardBytes; ++k) bytes[a.size() * sizeof(double) + k] = 0xAB;
+    EXPECT_EQ(a.front(), 1.0);
+    a.resize(40000, 2.0);  // (growth: a new block from the same allocator)
+    EXPECT_EQ(offset(a), (c % 64) * line) << "colour " << c << " after growth";
+  }
+  LineVector<double> a{CacheLineAllocator<double>(9)}, b{CacheLineAllocator<double>(33)};
+  a.assign(100, 1.0);
+  b.assign(200, 2.0);
+  const LineVector<double> copy = a;
+  EXPECT_EQ(offset(copy), 9 * line);
+  EXPECT_EQ(copy, a);
+  a.swap(b);
+  EXPECT_EQ(offset(a), 33 * line);
+  EXPECT_EQ(a.size(), 200u);
+  EXPECT_EQ(offset(b), 9 * line);
+  LineVector<double> c{CacheLineAllocator<double>(1)};
+  c = std::move(a);
+  EXPECT_EQ(offset(c), 33 * line);
+  EXPECT_EQ(c.get_allocator().colour, 33u);
+  EXPECT_FALSE(CacheLineAllocator<double>(9) == CacheLineAllocator<double>(33));
+  LineVector<double> u1(8, 0.0), u2(8, 0.0);
+  EXPECT_EQ((u2.get_allocator().colour + 64 - u1.get_allocator().colour) % 64, 7u);
+}
+
 // ---- session 18: the two-range partition (ForcePartition::two_ranges) ------------------
 namespace {
 Simulation sheared_two_range(Boundary boundary, bool paper_dashpots, int threads, int steps, double fraction,

@@ -2,7 +2,13 @@
 //                      [--skin-factor 0.15] [--damping-factor 0.3] [--warmup 2000] [--profile]
 //                      [--kernel auto|scalar|vectorised] [--isa auto|generic|x86-64-v3|x86-64-v4]
 //                      [--schedule concurrent|alternating|one_thread] [--step-times] [--shares S]
-//                      [--independent K [--lockstep]] [--assignment claimed|static_blocks|static_interleaved]
+//                      [--partition auto|shares|two_ranges] [--independent K [--lockstep]]
+//                      [--assignment claimed|static_blocks|static_interleaved]
+// --partition (Simulation::set_force_partition; default auto: two ranges on 2 threads
+// unless --shares is given, shares otherwise): two_ranges on 1 thread runs both ranges of
+// the 2-thread step in turn on the calling thread - the two-range arithmetic (border
+// entries, dropped partner forces, chunked sums) without a second thread, so that the
+// 2-thread step's cost splits into its arithmetic and its concurrency (session 19).
 // --assignment (threads >= 2, diagnostics, Simulation::set_share_assignment): the force
 // shares claimed at run time (default), in fixed contiguous blocks, or interleaved (share q
 // on thread q % T: every share border is a border between threads). Same results.
@@ -145,7 +151,8 @@ int main(int argc, char** argv) {
       std::cerr << "usage: microplast-dem-bench <packing.txt> <steps> [--threads N] [--mode biaxial|static]"
                    " [--skin-factor f] [--damping-factor f] [--warmup n] [--profile] [--kernel auto|scalar|vectorised]"
                    " [--isa auto|generic|x86-64-v3|x86-64-v4] [--schedule concurrent|alternating|one_thread] [--step-times]"
-                   " [--shares S] [--independent K [--lockstep]] [--assignment claimed|static_blocks|static_interleaved]\n";
+                   " [--shares S] [--partition auto|shares|two_ranges] [--independent K [--lockstep]]"
+                   " [--assignment claimed|static_blocks|static_interleaved]\n";
       return 2;
     }
     const std::string file = argv[1];
@@ -161,6 +168,7 @@ int main(int argc, char** argv) {
     std::string isa_name = "auto";
     Simulation::ShareSchedule schedule = Simulation::ShareSchedule::concurrent;
     Simulation::ShareAssignment assignment = Simulation::ShareAssignment::claimed;
+    ForcePartition partition = ForcePartition::automatic;
     for (int a = 3; a < argc; ++a) {
       const std::string k = argv[a];
       auto next = [&]() -> std::string {
@@ -185,6 +193,13 @@ int main(int argc, char** argv) {
         else throw InputError("command line", "--kernel", "auto, scalar or vectorised");
       }
       else if (k == "--isa") isa_name = next();
+      else if (k == "--partition") {
+        const std::string v = next();
+        if (v == "auto") partition = ForcePartition::automatic;
+        else if (v == "shares") partition = ForcePartition::shares;
+        else if (v == "two_ranges") partition = ForcePartition::two_ranges;
+        else throw InputError("command line", "--partition", "auto, shares or two_ranges");
+      }
       else if (k == "--assignment") {
         const std::string v = next();
         if (v == "claimed") assignment = Simulation::ShareAssignment::claimed;
@@ -232,6 +247,7 @@ int main(int argc, char** argv) {
     };
     auto prepare = [&](Simulation& sim, int sim_threads) {
       sim.set_force_shares(shares);
+      sim.set_force_partition(partition);
       sim.init(p.x, p.y, p.r, p.box, p.has_boundary ? p.boundary : Boundary::periodic, mat, dt, skinf * 2 * rmin,
                sim_threads);
       sim.set_force_kernel(kernel);

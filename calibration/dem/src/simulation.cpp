@@ -1214,11 +1214,11 @@ void Simulation::resize_force_arrays(std::size_t slots, std::size_t gap_at, std:
   const std::size_t n = x_.size(), stride = n + slots, old = force_stride_;
   auto to = [&](std::size_t i) { return gapped_index(i, gap_at, gap); };
   for (auto* v : {&fx_, &fy_, &tq_, &pr_}) {
-    LineVector<double> w(stride, 0.0);
+    LineVector<double> w(stride, 0.0, v->get_allocator());  // (its colour)
     for (std::size_t i = 0; i < n; ++i) w[to(i)] = (*v)[force_index(i)];
     v->swap(w);
   }
-  LineVector<double> pd(3 * stride, 0.0);
+  LineVector<double> pd(3 * stride, 0.0, pd_.get_allocator());
   for (std::size_t a = 0; a < 3; ++a)
     for (std::size_t i = 0; i < n; ++i) pd[a * stride + to(i)] = pd_[a * old + force_index(i)];
   pd_.swap(pd);
@@ -1484,6 +1484,19 @@ namespace {
 struct ForceTargets {
   double *fx, *fy, *tq, *pxx, *pyy, *pxy, *pr;
 };
+}  // namespace
+
+namespace {
+// A prefetch that asks for the line in the exclusive state (PREFETCHW; GCC's
+// __builtin_prefetch(p, 1) emits it only where the target has PRFCHW, which x86-64-v4 does not
+// imply, and prefetcht0 otherwise; CPUs without it execute the opcode as a no-op)
+inline void prefetch_for_write(const void* p) {
+#if defined(__x86_64__)
+  asm volatile("prefetchw %0" : : "m"(*static_cast<const char*>(p)));
+#else
+  __builtin_prefetch(p, 1);
+#endif
+}
 }  // namespace
 
 Simulation::TwoRangeTargets Simulation::two_range_targets(std::size_t shift) const {
@@ -2679,7 +2692,17 @@ int Simulation::two_range_task(int t, int kind, int first, int count) {
       for (int q = first; q < first + count; ++q) {
         const std::size_t uq = static_cast<std::size_t>(q);
         const std::size_t lo = uq == 0 ? 0 : mirror_b_, hi = uq == 0 ? mirror_b_ : x_.size();
-        const bool down = kind == ThreadTeam::kIntegrateDown;
+        // Session 19: ascending, not from the top down as the share step (whose reason - two
+        // threads never on neighbouring shares - a range does not have): a range's integration
+        // took 1.07 against 1.25 ns per particle-step (bench packing, 3 pairs of runs). First
+        // the range's own lines that the other range read in the last force pass (its border
+        // disks: two_foreign_ of the other) are asked for in the exclusive state, so that the
+        // writes below do not each wait for the other core to give its copy up.
+        const bool down = false;
+        for (const std::int32_t l : two_foreign_[1 - uq]) {
+          const std::size_t o = static_cast<std::size_t>(l) * 8;
+          for (const double* a : {x_.data(), y_.data(), vx_.data(), vy_.data(), w_.data()}) prefetch_for_write(a + o);
+        }
         two_dmax_[uq].v = per ? integrate_range_isa<Implicit, false, true>(lo, hi, 0, step_cm_, down)
                               : integrate_range_isa<Implicit, false, false>(lo, hi, 0, step_cm_, down);
       }

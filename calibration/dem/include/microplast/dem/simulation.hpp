@@ -5,12 +5,14 @@
 // Loading control (servo, strain rates) is set from outside through
 // set_box_rates(); see scenario.hpp for the stages.
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <iosfwd>
 #include <memory>
 #include <new>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "microplast/dem/contact_law.hpp"
@@ -40,23 +42,53 @@ namespace microplast::dem {
 /// force pass. Measured on the bench packing: share 0's force pass 13-17 us against 9-11 us
 /// for share 1 without guards, the same as share 1 with them (docs/dem_speed.md, session 13).
 /// Prefetchers do not cross a 4 KiB page, so one page of guard on each side suffices.
+///
+/// Session 19: the colour. The elements start `colour` cache lines after a 4 KiB page
+/// boundary (kColours = 64 colours, one per line of a page), so that the arrays one loop
+/// streams at the same index (the integration's 16, the compact contact list's 18) can be
+/// given offsets far apart within the page (Simulation's member initialisers). Left to the
+/// heap, their offsets were whatever the allocation history gave: arrays whose elements sit at
+/// the same page offset alias in the first-level cache's sets and in the core's store-to-load
+/// address check (4 KiB aliasing), and the border moves of the two-range step reallocate the
+/// force arrays, so a run drew a new layout every few hundred steps. Measured on the bench
+/// packing: the integration of one range on 2 threads took 1.0-1.5 ns per particle-step in
+/// most runs and 0.50-0.68 in others; 1 thread with every array at the same page offset
+/// (glibc MALLOC_MMAP_THRESHOLD_=4096) 2.18 against 1.37 (docs/dem_speed.md, session 19).
+/// The default colour is drawn from a counter, so that arrays nobody coloured spread too.
+/// The allocator carries its colour (it propagates on copy, move and swap; two allocators
+/// are equal when their colours are).
 template <class T>
 struct CacheLineAllocator {
   using value_type = T;
-  static constexpr std::align_val_t alignment{64};
-  static constexpr std::size_t kGuardBytes = 4096;
-  CacheLineAllocator() = default;
+  using propagate_on_container_copy_assignment = std::true_type;
+  using propagate_on_container_move_assignment = std::true_type;
+  using propagate_on_container_swap = std::true_type;
+  using is_always_equal = std::false_type;
+  static constexpr std::size_t kPageBytes = 4096, kLineBytes = 64, kColours = kPageBytes / kLineBytes;
+  static constexpr std::align_val_t alignment{kPageBytes};
+  static constexpr std::size_t kGuardBytes = kPageBytes;
+  std::uint32_t colour;
+  CacheLineAllocator() noexcept : colour(next_colour()) {}
+  explicit CacheLineAllocator(std::uint32_t c) noexcept : colour(static_cast<std::uint32_t>(c % kColours)) {}
   template <class U>
-  CacheLineAllocator(const CacheLineAllocator<U>&) noexcept {}
+  CacheLineAllocator(const CacheLineAllocator<U>& o) noexcept : colour(o.colour) {}
+  std::size_t lead_bytes() const noexcept { return kGuardBytes + colour * kLineBytes; }
   T* allocate(std::size_t n) {
-    auto* p = static_cast<unsigned char*>(::operator new(n * sizeof(T) + 2 * kGuardBytes, alignment));
-    return reinterpret_cast<T*>(p + kGuardBytes);
+    auto* p = static_cast<unsigned char*>(::operator new(lead_bytes() + n * sizeof(T) + kGuardBytes, alignment));
+    return reinterpret_cast<T*>(p + lead_bytes());
   }
   void deallocate(T* p, std::size_t) noexcept {
-    ::operator delete(reinterpret_cast<unsigned char*>(p) - kGuardBytes, alignment);
+    ::operator delete(reinterpret_cast<unsigned char*>(p) - lead_bytes(), alignment);
   }
   template <class U>
-  bool operator==(const CacheLineAllocator<U>&) const noexcept { return true; }
+  bool operator==(const CacheLineAllocator<U>& o) const noexcept { return colour == o.colour; }
+
+ private:
+  // (the uncoloured arrays: 7 lines apart in allocation order, 7 prime to 64)
+  static std::uint32_t next_colour() noexcept {
+    static std::atomic<std::uint32_t> counter{0};
+    return static_cast<std::uint32_t>((counter.fetch_add(1, std::memory_order_relaxed) * 7u) % kColours);
+  }
 };
 template <class T>
 using LineVector = std::vector<T, CacheLineAllocator<T>>;
@@ -553,14 +585,23 @@ class Simulation {
   template <bool Diag, bool Implicit, bool Periodic, int Mode>
   void contact_pass_vectorised(std::size_t m, ContactPassSums& sums, std::size_t base, std::size_t shift);
   void permute(const std::vector<std::int32_t>& order);
+  // an empty array whose elements start `colour` lines after a page boundary (CacheLineAllocator)
+  template <class T>
+  static LineVector<T> coloured(std::uint32_t colour) { return LineVector<T>(CacheLineAllocator<T>(colour)); }
   double pair_eta(double mi, double mj, double eta) const;
 
   // particles (SoA, cell order)
-  LineVector<double> x_, y_, vx_, vy_, w_, r_, m_inv_, i_inv_, mass_, inertia_;
+  // (the colours, CacheLineAllocator: the 16 arrays of the integration 4 lines apart, the
+  // compact list's 18 in the lines between; coloured() below)
+  LineVector<double> x_ = coloured<double>(0), y_ = coloured<double>(4), vx_ = coloured<double>(8),
+                     vy_ = coloured<double>(12), w_ = coloured<double>(16), r_ = coloured<double>(2),
+                     m_inv_ = coloured<double>(56), i_inv_ = coloured<double>(60), mass_ = coloured<double>(48),
+                     inertia_ = coloured<double>(52);
   // force, torque, implicit damping sums: fx_, fy_, tq_, pr_ of force_stride_ entries and pd_
   // of three sections of it (pxx, pyy, pxy): the disks, then (shares_ > 1) the compact
   // buffer slots of the shares (fill_scratch_ranges)
-  LineVector<double> fx_, fy_, tq_, pd_, pr_;
+  LineVector<double> fx_ = coloured<double>(20), fy_ = coloured<double>(24), tq_ = coloured<double>(28),
+                     pd_ = coloured<double>(32), pr_ = coloured<double>(36);
   std::size_t force_stride_ = 0;
   // Session 13: on 2 threads the force entries of the disks from force_gap_at_ on (the first
   // disk of thread 1's home range, share S/2) sit force_gap_ = kForceGapEntries entries
@@ -598,16 +639,20 @@ class Simulation {
   static constexpr std::size_t kContactBlockStride =
       kContactBlockEntries + CacheLineAllocator<double>::kGuardBytes / sizeof(double);
   LineVector<std::int32_t> act_;               // touching entries of the block
-  LineVector<double> act_dx_, act_dy_;         // their branch vectors (pass 1 -> pass 2)
+  LineVector<double> act_dx_ = coloured<double>(1), act_dy_ = coloured<double>(5);  // their branch vectors (pass 1 -> pass 2)
   // compact contact list of the vectorised pass (structure of arrays, slot c = c-th touching
   // entry of the block)
   LineVector<std::int32_t> act_i_, act_j_;     // the two disks
-  LineVector<double> act_s_;                   // tangential spring in (pass 1) and out (pass 2)
-  LineVector<double> act_rs_, act_dvx_, act_dvy_, act_wi_, act_wj_, act_meff_;  // r_i + r_j,
+  LineVector<double> act_s_ = coloured<double>(9);  // tangential spring in (pass 1) and out (pass 2)
+  LineVector<double> act_rs_ = coloured<double>(13), act_dvx_ = coloured<double>(17), act_dvy_ = coloured<double>(21),
+                     act_wi_ = coloured<double>(25), act_wj_ = coloured<double>(29),
+                     act_meff_ = coloured<double>(33);  // r_i + r_j,
                                                 // relative velocity, w_i r_i, w_j r_j, m_eff (gathered by pass 1)
-  LineVector<double> act_sl_;                  // sliding flag out (0 or 1)
-  LineVector<double> act_fx_, act_fy_, act_ft_, act_fn_;  // force on j, f_t, f_n
-  LineVector<double> act_pxx_, act_pyy_, act_pxy_, act_ps_;  // implicit dashpot terms
+  LineVector<double> act_sl_ = coloured<double>(37);  // sliding flag out (0 or 1)
+  LineVector<double> act_fx_ = coloured<double>(41), act_fy_ = coloured<double>(45), act_ft_ = coloured<double>(49),
+                     act_fn_ = coloured<double>(53);  // force on j, f_t, f_n
+  LineVector<double> act_pxx_ = coloured<double>(57), act_pyy_ = coloured<double>(61), act_pxy_ = coloured<double>(3),
+                     act_ps_ = coloured<double>(7);  // implicit dashpot terms
   ForceKernel kernel_ = ForceKernel::automatic;
   KernelIsa isa_ = KernelIsa::generic;
   LineVector<std::int32_t> row_of_;            // first disk (row) of every entry
@@ -622,7 +667,7 @@ class Simulation {
   double gx_ = 0, gy_ = 0;
   bool rotation_locked_ = false;
   LineVector<std::int32_t> pos_of_id_;
-  LineVector<double> ux_, uy_;                 // displacement since the last rebuild
+  LineVector<double> ux_ = coloured<double>(40), uy_ = coloured<double>(44);  // displacement since the last rebuild
   double max_disp2_ = 0;
   std::vector<std::size_t> split_;              // share row ranges (shares_ + 1 entries)
   // compact share buffers (fill_scratch_ranges): share s's slots c = 0 .. slot_off_[s+1] -
