@@ -2694,7 +2694,7 @@ int Simulation::two_range_task(int t, int kind, int first, int count) {
         const std::size_t lo = uq == 0 ? 0 : mirror_b_, hi = uq == 0 ? mirror_b_ : x_.size();
         // Session 19: ascending, not from the top down as the share step (whose reason - two
         // threads never on neighbouring shares - a range does not have): a range's integration
-        // took 1.07 against 1.25 ns per particle-step (bench packing, 3 pairs of runs). First
+        // took 0.98-1.16 against 1.19-1.31 ns per particle-step (bench packing, 3 pairs). First
         // the range's own lines that the other range read in the last force pass (its border
         // disks: two_foreign_ of the other) are asked for in the exclusive state, so that the
         // writes below do not each wait for the other core to give its copy up.
