@@ -1069,6 +1069,14 @@ TEST(DemSpeedPaths, TwoRangeStepOnTwoThreadsEqualsTheOneThreadStepBitForBit) {
   ASSERT_EQ(two.force_partition(), ForcePartition::two_ranges);
   EXPECT_GT(two.two_range_border_entries().first, 0u);
   EXPECT_GT(two.two_range_border_entries().second, 0u);
+  {  // each range reads the other's disks of the border entries: at least one line, at most one per entry
+    const auto [e0, e1] = two.two_range_border_entries();
+    const auto [l0, l1] = two.two_range_foreign_lines();
+    EXPECT_GT(l0, 0u);
+    EXPECT_GT(l1, 0u);
+    EXPECT_LE(l0, e0 + e1);
+    EXPECT_LE(l1, e0 + e1);
+  }
   EXPECT_GT(one.measures().contacts, 2000);
   EXPECT_EQ(trajectory_differences(one, two), 0u);
 }
@@ -1131,6 +1139,7 @@ TEST(DemSpeedPaths, CheckpointOfATwoRangeRunResumesBitIdentically) {
   EXPECT_EQ(b.force_partition(), ForcePartition::two_ranges);
   EXPECT_EQ(b.two_range_border(), a.two_range_border());
   EXPECT_EQ(b.two_range_border_entries(), a.two_range_border_entries());
+  EXPECT_EQ(b.two_range_foreign_lines(), a.two_range_foreign_lines());
   a.step(25, true);
   b.step(25, true);
   EXPECT_EQ(state_differences(a, b), 0u);

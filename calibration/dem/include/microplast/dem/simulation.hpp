@@ -265,6 +265,10 @@ class Simulation {
   std::size_t two_range_border() const { return mirror_b_; }
   std::pair<std::size_t, std::size_t> two_range_border_entries() const { return {mir_k_[0].size(), mir_k_[1].size()}; }
   std::int64_t two_range_rebalances() const { return two_rebalances_; }
+  /// Two-range partition: the cache lines of disk data (8 disks each) of the other range that
+  /// range 0 and range 1 read in their force passes (per array; the lines prefetched there,
+  /// and the ones the owner asks back for write before its integration).
+  std::pair<std::size_t, std::size_t> two_range_foreign_lines() const { return {two_foreign_[0].size(), two_foreign_[1].size()}; }
   /// Two-range partition: range 0's fraction of the work (list entries, border ones
   /// included), kTwoRangeMinFraction .. 1 - kTwoRangeMinFraction; the border moves to it
   /// now (after init()) or at init(). For tests and diagnostics: no number of the
