@@ -1499,6 +1499,19 @@ inline void prefetch_for_write(const void* p) {
 }
 }  // namespace
 
+void Simulation::prefetch_disk_lines(const LineVector<std::int32_t>& lines, bool for_write) const {
+  // (two-range partition) the lines `lines` (of 8 disks) of the arrays a force pass reads of a
+  // partner - x, y, vx, vy, w: for reading (a range's force pass, the other range's lines it
+  // reads) or in the exclusive state (before a range's integration, its own lines the other read)
+  for (const std::int32_t l : lines) {
+    const std::size_t o = static_cast<std::size_t>(l) * 8;
+    for (const double* a : {x_.data(), y_.data(), vx_.data(), vy_.data(), w_.data()}) {
+      if (for_write) prefetch_for_write(a + o);
+      else __builtin_prefetch(a + o);
+    }
+  }
+}
+
 Simulation::TwoRangeTargets Simulation::two_range_targets(std::size_t shift) const {
   // (two-range partition) the range of a force pass whose disks sit `shift` entries on in the
   // force arrays: range 1 when they lie after the force gap; its disks [lo, lo + span); the
@@ -2028,14 +2041,7 @@ void Simulation::two_range_forces(std::size_t q, int t) {
   // range q's force pass (fill_two_range) on thread t (whose compact-list block it uses),
   // its sums into two_part_[q]: range 1 its border entries, its rows, its walls; range 0
   // its rows, its border entries (periodic wrap-around), its walls
-  for (const std::int32_t l : two_foreign_[q]) {  // (the other range's disks it reads, fill_two_range)
-    const std::size_t o = static_cast<std::size_t>(l) * 8;
-    __builtin_prefetch(x_.data() + o);
-    __builtin_prefetch(y_.data() + o);
-    __builtin_prefetch(vx_.data() + o);
-    __builtin_prefetch(vy_.data() + o);
-    __builtin_prefetch(w_.data() + o);
-  }
+  prefetch_disk_lines(two_foreign_[q], false);  // (the other range's disks it reads, fill_two_range)
   ThreadMeasures& acc = two_part_[q];
   acc = ThreadMeasures{};
   const std::size_t n = x_.size(), b = mirror_b_, block = static_cast<std::size_t>(t) * kContactBlockStride;
@@ -2698,13 +2704,9 @@ int Simulation::two_range_task(int t, int kind, int first, int count) {
         // the range's own lines that the other range read in the last force pass (its border
         // disks: two_foreign_ of the other) are asked for in the exclusive state, so that the
         // writes below do not each wait for the other core to give its copy up.
-        const bool down = false;
-        for (const std::int32_t l : two_foreign_[1 - uq]) {
-          const std::size_t o = static_cast<std::size_t>(l) * 8;
-          for (const double* a : {x_.data(), y_.data(), vx_.data(), vy_.data(), w_.data()}) prefetch_for_write(a + o);
-        }
-        two_dmax_[uq].v = per ? integrate_range_isa<Implicit, false, true>(lo, hi, 0, step_cm_, down)
-                              : integrate_range_isa<Implicit, false, false>(lo, hi, 0, step_cm_, down);
+        prefetch_disk_lines(two_foreign_[1 - uq], true);
+        two_dmax_[uq].v = per ? integrate_range_isa<Implicit, false, true>(lo, hi, 0, step_cm_, false)
+                              : integrate_range_isa<Implicit, false, false>(lo, hi, 0, step_cm_, false);
       }
       break;
     case ThreadTeam::kTransition: {

@@ -730,6 +730,7 @@ class Simulation {
   ThreadDouble two_busy_[2];                   // busy seconds of each range since the last balance
   ThreadDouble two_dmax_[2];                   // largest squared displacement of each range's integration
   LineVector<std::int32_t> two_foreign_[2];    // lines of the other range's disks a range reads
+  void prefetch_disk_lines(const LineVector<std::int32_t>& lines, bool for_write) const;
   int two_steps_ = 0;
   std::int64_t two_rebalances_ = 0;
   double two_frac_ = 0.5;                      // range 0's fraction of the work
