@@ -1077,6 +1077,21 @@ TEST(DemSpeedPaths, TwoRangeStepOnTwoThreadsEqualsTheOneThreadStepBitForBit) {
     EXPECT_LE(l0, e0 + e1);
     EXPECT_LE(l1, e0 + e1);
   }
+  {  // the 2-thread integration writes exactly the lines the other range reads with streaming
+     // stores (1800 disks: every line whole), in a step whose lists the transition kept
+     // (a rebuild refills them after the integration); the 1-thread step streams none
+    Simulation probe = two;
+    for (int s = 0; s < 10; ++s) {
+      const std::int64_t before = probe.rebuilds();
+      probe.step(1);
+      if (probe.rebuilds() == before) break;
+    }
+    const auto [l0, l1] = probe.two_range_foreign_lines();
+    const auto [s0, s1] = probe.two_range_streamed_lines();
+    EXPECT_EQ(s0, static_cast<std::int64_t>(l1));
+    EXPECT_EQ(s1, static_cast<std::int64_t>(l0));
+    EXPECT_EQ(one.two_range_streamed_lines(), (std::pair<std::int64_t, std::int64_t>{0, 0}));
+  }
   EXPECT_GT(one.measures().contacts, 2000);
   EXPECT_EQ(trajectory_differences(one, two), 0u);
 }

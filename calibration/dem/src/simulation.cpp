@@ -1487,28 +1487,14 @@ struct ForceTargets {
 }  // namespace
 
 namespace {
-// A prefetch that asks for the line in the exclusive state (PREFETCHW; GCC's
-// __builtin_prefetch(p, 1) emits it only where the target has PRFCHW, which x86-64-v4 does not
-// imply, and prefetcht0 otherwise; CPUs without it execute the opcode as a no-op)
-inline void prefetch_for_write(const void* p) {
-#if defined(__x86_64__)
-  asm volatile("prefetchw %0" : : "m"(*static_cast<const char*>(p)));
-#else
-  __builtin_prefetch(p, 1);
-#endif
-}
 }  // namespace
 
-void Simulation::prefetch_disk_lines(const LineVector<std::int32_t>& lines, bool for_write) const {
+void Simulation::prefetch_disk_lines(const LineVector<std::int32_t>& lines) const {
   // (two-range partition) the lines `lines` (of 8 disks) of the arrays a force pass reads of a
-  // partner - x, y, vx, vy, w: for reading (a range's force pass, the other range's lines it
-  // reads) or in the exclusive state (before a range's integration, its own lines the other read)
+  // partner - x, y, vx, vy, w (a range's force pass, the other range's lines it reads)
   for (const std::int32_t l : lines) {
     const std::size_t o = static_cast<std::size_t>(l) * 8;
-    for (const double* a : {x_.data(), y_.data(), vx_.data(), vy_.data(), w_.data()}) {
-      if (for_write) prefetch_for_write(a + o);
-      else __builtin_prefetch(a + o);
-    }
+    for (const double* a : {x_.data(), y_.data(), vx_.data(), vy_.data(), w_.data()}) __builtin_prefetch(a + o);
   }
 }
 
@@ -2041,7 +2027,7 @@ void Simulation::two_range_forces(std::size_t q, int t) {
   // range q's force pass (fill_two_range) on thread t (whose compact-list block it uses),
   // its sums into two_part_[q]: range 1 its border entries, its rows, its walls; range 0
   // its rows, its border entries (periodic wrap-around), its walls
-  prefetch_disk_lines(two_foreign_[q], false);  // (the other range's disks it reads, fill_two_range)
+  prefetch_disk_lines(two_foreign_[q]);  // (the other range's disks it reads, fill_two_range)
   ThreadMeasures& acc = two_part_[q];
   acc = ThreadMeasures{};
   const std::size_t n = x_.size(), b = mirror_b_, block = static_cast<std::size_t>(t) * kContactBlockStride;
@@ -2182,6 +2168,21 @@ void Simulation::reduce_scratch() {
 }
 
 namespace {
+// One line (8 doubles, 64-byte aligned) written with streaming stores, which do not wait for
+// another core to give up its copy (the line leaves this core's caches too), and the fence
+// that orders them before what follows; plain copies where there are none.
+inline void stream_line(double* dst, const double* src) {
+#if defined(__x86_64__)
+  for (int c = 0; c < 8; c += 2) _mm_stream_pd(dst + c, _mm_load_pd(src + c));
+#else
+  std::memcpy(dst, src, 8 * sizeof(double));
+#endif
+}
+inline void stream_fence() {
+#if defined(__x86_64__)
+  _mm_sfence();
+#endif
+}
 // The update of disks [0, n) of the given arrays (central differences, the implicit
 // dashpot block or the explicit update, the periodic cell's affine map and wrap), clearing
 // the force accumulators; returns the largest squared displacement since the last
@@ -2243,33 +2244,38 @@ template <bool Implicit, bool Periodic, bool Down>
 }  // namespace
 
 template <bool Implicit, bool Pending, bool Periodic>
-double Simulation::integrate_range_generic(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm, bool down) {
-  return integrate_range<Implicit, Pending, Periodic>(begin, end, share, cm, down);
+double Simulation::integrate_range_generic(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm, bool down,
+                                           const LineVector<std::int32_t>* streamed) {
+  return integrate_range<Implicit, Pending, Periodic>(begin, end, share, cm, down, streamed);
 }
 template <bool Implicit, bool Pending, bool Periodic>
 MICROPLAST_DEM_TARGET_V3 double Simulation::integrate_range_v3(std::size_t begin, std::size_t end, std::size_t share,
-                                                               const CellMap& cm, bool down) {
-  return integrate_range<Implicit, Pending, Periodic>(begin, end, share, cm, down);
+                                                               const CellMap& cm, bool down,
+                                                               const LineVector<std::int32_t>* streamed) {
+  return integrate_range<Implicit, Pending, Periodic>(begin, end, share, cm, down, streamed);
 }
 template <bool Implicit, bool Pending, bool Periodic>
 MICROPLAST_DEM_TARGET_V4 double Simulation::integrate_range_v4(std::size_t begin, std::size_t end, std::size_t share,
-                                                               const CellMap& cm, bool down) {
-  return integrate_range<Implicit, Pending, Periodic>(begin, end, share, cm, down);
+                                                               const CellMap& cm, bool down,
+                                                               const LineVector<std::int32_t>* streamed) {
+  return integrate_range<Implicit, Pending, Periodic>(begin, end, share, cm, down, streamed);
 }
 template <bool Implicit, bool Pending, bool Periodic>
-double Simulation::integrate_range_isa(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm, bool down) {
+double Simulation::integrate_range_isa(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm, bool down,
+                                       const LineVector<std::int32_t>* streamed) {
   switch (isa_) {
 #if MICROPLAST_DEM_ISA_DISPATCH
-    case KernelIsa::x86_64_v4: return integrate_range_v4<Implicit, Pending, Periodic>(begin, end, share, cm, down);
-    case KernelIsa::x86_64_v3: return integrate_range_v3<Implicit, Pending, Periodic>(begin, end, share, cm, down);
+    case KernelIsa::x86_64_v4: return integrate_range_v4<Implicit, Pending, Periodic>(begin, end, share, cm, down, streamed);
+    case KernelIsa::x86_64_v3: return integrate_range_v3<Implicit, Pending, Periodic>(begin, end, share, cm, down, streamed);
 #endif
-    default: return integrate_range_generic<Implicit, Pending, Periodic>(begin, end, share, cm, down);
+    default: return integrate_range_generic<Implicit, Pending, Periodic>(begin, end, share, cm, down, streamed);
   }
 }
 
 template <bool Implicit, bool Pending, bool Periodic>
 [[gnu::always_inline]] inline double Simulation::integrate_range(std::size_t begin, std::size_t end, std::size_t share,
-                                                                 const CellMap& cm, bool down) {
+                                                                 const CellMap& cm, bool down,
+                                                                 const LineVector<std::int32_t>* streamed) {
   // One flat loop per variant (no per-particle branches, no calls): adds the other
   // threads' partial sums (Pending), solves the implicit dashpot block or the explicit
   // update, moves the disk, clears the accumulators; returns the largest squared
@@ -2316,6 +2322,50 @@ template <bool Implicit, bool Pending, bool Periodic>
         // (read only: the force pass that fills the slots clears them first, force_share)
       }
     }
+  }
+  if (streamed != nullptr && !down) {
+    // Session 20 (two-range step): the lines the other range's force pass read (its border
+    // partners) are integrated in a copy on the stack and written back with streaming stores,
+    // the runs between them in place. A plain store to a line the other core holds waits for
+    // that core to give its copy up, and stores retire in order: writing 200 such lines took
+    // 11.6-13.2 ns per line against 0.75-3.4 streamed (docs/dem_studies/speed_s20/line_transfer.cpp,
+    // docs/dem_speed.md). Each disk gets the same operations of the same kernel, so the
+    // numbers do not change.
+    double dmax2 = 0;
+    std::size_t at = begin, streamed_lines = 0;
+    const std::size_t nl = streamed->size();
+    for (std::size_t z = 0; z <= nl; ++z) {
+      std::size_t a = end;  // (z == nl: the run after the last line)
+      if (z < nl) {
+        a = static_cast<std::size_t>((*streamed)[z]) * 8;
+        if (a < at || a + 8 > end) continue;  // (a line that is not whole in the range: in place)
+      }
+      if (a > at) {  // the disks [at, a) in place
+        const std::size_t f = at + fsh;
+        const double d = integrate_kernel<Implicit, Periodic, false>(
+            a - at, VX + at, VY + at, W + at, X + at, Y + at, FX + f, FY + f, TQ + f, PXX + f, PYY + f, PXY + f, PR + f,
+            UX + at, UY + at, MASS + at, INER + at, MINV + at, IINV + at, dt, gx, gy, tq_on, cm.xc, cm.yc, cm.sx, cm.sy,
+            cm.xlo, cm.xhi, cm.ylo, cm.yhi, cm.lx, cm.ly);
+        dmax2 = d > dmax2 ? d : dmax2;
+      }
+      if (z == nl) break;
+      // the line [a, a + 8): x, y, vx, vy, w in the copy (the accumulators and the rest in place)
+      alignas(64) double line[5][8];
+      double* const state[5] = {X + a, Y + a, VX + a, VY + a, W + a};
+      for (int c = 0; c < 5; ++c) std::memcpy(line[c], state[c], sizeof line[c]);
+      const std::size_t f = a + fsh;
+      const double d = integrate_kernel<Implicit, Periodic, false>(
+          8, line[2], line[3], line[4], line[0], line[1], FX + f, FY + f, TQ + f, PXX + f, PYY + f, PXY + f, PR + f,
+          UX + a, UY + a, MASS + a, INER + a, MINV + a, IINV + a, dt, gx, gy, tq_on, cm.xc, cm.yc, cm.sx, cm.sy, cm.xlo,
+          cm.xhi, cm.ylo, cm.yhi, cm.lx, cm.ly);
+      dmax2 = d > dmax2 ? d : dmax2;
+      for (int c = 0; c < 5; ++c) stream_line(state[c], line[c]);
+      ++streamed_lines;
+      at = a + 8;
+    }
+    stream_fence();  // (the other range's force pass reads them after the team's meeting)
+    two_streamed_[begin < mirror_b_ ? 0 : 1].v = static_cast<std::int64_t>(streamed_lines);
+    return dmax2;
   }
   // (two calls, not a generic lambda: GCC does not give a lambda's body the ISA copy's
   // target attribute, so the kernel inlined there could be compiled for the generic level)
@@ -2700,13 +2750,14 @@ int Simulation::two_range_task(int t, int kind, int first, int count) {
         const std::size_t lo = uq == 0 ? 0 : mirror_b_, hi = uq == 0 ? mirror_b_ : x_.size();
         // Session 19: ascending, not from the top down as the share step (whose reason - two
         // threads never on neighbouring shares - a range does not have): a range's integration
-        // took 0.98-1.16 against 1.19-1.31 ns per particle-step (bench packing, 3 pairs). First
-        // the range's own lines that the other range read in the last force pass (its border
-        // disks: two_foreign_ of the other) are asked for in the exclusive state, so that the
-        // writes below do not each wait for the other core to give its copy up.
-        prefetch_disk_lines(two_foreign_[1 - uq], true);
-        two_dmax_[uq].v = per ? integrate_range_isa<Implicit, false, true>(lo, hi, 0, step_cm_, false)
-                              : integrate_range_isa<Implicit, false, false>(lo, hi, 0, step_cm_, false);
+        // took 0.98-1.16 against 1.19-1.31 ns per particle-step (bench packing, 3 pairs). The
+        // range's own lines that the other range read in the last force pass (its border disks:
+        // two_foreign_ of the other) are written with streaming stores (session 20; session 19
+        // asked for them in the exclusive state first, PREFETCHW: 0.98 of the step time, the
+        // streaming stores 0.98 of that, docs/dem_speed.md).
+        const LineVector<std::int32_t>* streamed = &two_foreign_[1 - uq];
+        two_dmax_[uq].v = per ? integrate_range_isa<Implicit, false, true>(lo, hi, 0, step_cm_, false, streamed)
+                              : integrate_range_isa<Implicit, false, false>(lo, hi, 0, step_cm_, false, streamed);
       }
       break;
     case ThreadTeam::kTransition: {

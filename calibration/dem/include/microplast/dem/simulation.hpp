@@ -267,8 +267,12 @@ class Simulation {
   std::int64_t two_range_rebalances() const { return two_rebalances_; }
   /// Two-range partition: the cache lines of disk data (8 disks each) of the other range that
   /// range 0 and range 1 read in their force passes (per array; the lines prefetched there,
-  /// and the ones the owner asks back for write before its integration).
+  /// and the ones the owner writes with streaming stores in its integration).
   std::pair<std::size_t, std::size_t> two_range_foreign_lines() const { return {two_foreign_[0].size(), two_foreign_[1].size()}; }
+  /// Two-range partition on 2 threads: the lines of its own disks range 0 / range 1 wrote
+  /// with streaming stores in the last step's integration (those the other range read,
+  /// whole in the range; per array).
+  std::pair<std::int64_t, std::int64_t> two_range_streamed_lines() const { return {two_streamed_[0].v, two_streamed_[1].v}; }
   /// Two-range partition: range 0's fraction of the work (list entries, border ones
   /// included), kTwoRangeMinFraction .. 1 - kTwoRangeMinFraction; the border moves to it
   /// now (after init()) or at init(). For tests and diagnostics: no number of the
@@ -516,18 +520,25 @@ class Simulation {
   int fixed_share_owner(int q) const {
     return assignment_ == ShareAssignment::static_blocks ? q * threads_ / shares_ : q % threads_;
   }
+  // (streamed: lines of 8 disks in [begin, end), ascending, whose x, y, vx, vy, w are written
+  // with streaming stores - the two-range step's border lines, two_range_task)
   template <bool Implicit, bool Pending, bool Periodic>
-  double integrate_range(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm, bool down);
+  double integrate_range(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm, bool down,
+                         const LineVector<std::int32_t>* streamed);
   template <bool Implicit, bool Pending, bool Periodic>
-  double integrate_range_isa(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm, bool down);
+  double integrate_range_isa(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm, bool down,
+                             const LineVector<std::int32_t>* streamed = nullptr);
   template <bool Implicit, bool Pending, bool Periodic>
-  double integrate_range_generic(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm, bool down);
+  double integrate_range_generic(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm, bool down,
+                                 const LineVector<std::int32_t>* streamed);
   template <bool Implicit, bool Pending, bool Periodic>
   MICROPLAST_DEM_TARGET_V3 double integrate_range_v3(std::size_t begin, std::size_t end, std::size_t share,
-                                                     const CellMap& cm, bool down);
+                                                     const CellMap& cm, bool down,
+                                                     const LineVector<std::int32_t>* streamed);
   template <bool Implicit, bool Pending, bool Periodic>
   MICROPLAST_DEM_TARGET_V4 double integrate_range_v4(std::size_t begin, std::size_t end, std::size_t share,
-                                                     const CellMap& cm, bool down);
+                                                     const CellMap& cm, bool down,
+                                                     const LineVector<std::int32_t>* streamed);
   void reduce_scratch();
   void maybe_rebuild();
   double rebuild_strain_margin() const;
@@ -699,6 +710,7 @@ class Simulation {
   int shares_ = 1, shares_request_ = 0;
   // per-thread values on cache lines of their own (each thread writes its entry every step)
   struct alignas(64) ThreadDouble { double v = 0; };
+  struct alignas(64) ThreadCount { std::int64_t v = 0; };
   struct alignas(64) ThreadMeasures : Measures {};
   std::vector<ThreadDouble> dmax_part_;         // per thread: largest squared displacement of the step
   std::vector<ThreadMeasures> part_;
@@ -730,7 +742,8 @@ class Simulation {
   ThreadDouble two_busy_[2];                   // busy seconds of each range since the last balance
   ThreadDouble two_dmax_[2];                   // largest squared displacement of each range's integration
   LineVector<std::int32_t> two_foreign_[2];    // lines of the other range's disks a range reads
-  void prefetch_disk_lines(const LineVector<std::int32_t>& lines, bool for_write) const;
+  ThreadCount two_streamed_[2];                // lines range q wrote with streaming stores in its last integration
+  void prefetch_disk_lines(const LineVector<std::int32_t>& lines) const;
   int two_steps_ = 0;
   std::int64_t two_rebalances_ = 0;
   double two_frac_ = 0.5;                      // range 0's fraction of the work
