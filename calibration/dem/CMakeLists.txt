@@ -45,4 +45,5 @@ microplast_set_warnings(microplast-dem)
 
 add_executable(microplast-dem-bench apps/bench.cpp)
 target_link_libraries(microplast-dem-bench PRIVATE microplast_dem)
+target_include_directories(microplast-dem-bench PRIVATE ${CLI11_INCLUDE_DIR})
 microplast_set_warnings(microplast-dem-bench)

@@ -74,12 +74,29 @@
 #include <thread>
 #include <vector>
 
+#include <map>
+
+#include <CLI/CLI.hpp>
+
 #include "microplast/dem/packing.hpp"
 #include "microplast/dem/simulation.hpp"
 #include "microplast/support/error.hpp"
 
 using namespace microplast;
 using namespace microplast::dem;
+
+namespace {
+// an option that takes one of the names of `values` (the message lists them) into `target`
+template <class T>
+CLI::Option* add_choice(CLI::App& app, const std::string& name, T& target, const std::map<std::string, T>& values,
+                        const std::string& help) {
+  std::vector<std::string> names;
+  for (const auto& [k, v] : values) names.push_back(k);
+  return app
+      .add_option_function<std::string>(name, [&target, values](const std::string& v) { target = values.at(v); }, help)
+      ->check(CLI::IsMember(names));
+}
+}  // namespace
 
 namespace {
 void stats(const char* tag, Simulation& sim) {
@@ -148,17 +165,11 @@ void print_share_profile(const Simulation::PhaseTimes& ph, double steps) {
 
 int main(int argc, char** argv) {
   try {
-    if (argc < 3) {
-      std::cerr << "usage: microplast-dem-bench <packing.txt> <steps> [--threads N] [--mode biaxial|static]"
-                   " [--skin-factor f] [--damping-factor f] [--warmup n] [--profile] [--kernel auto|scalar|vectorised]"
-                   " [--isa auto|generic|x86-64-v3|x86-64-v4] [--schedule concurrent|alternating|one_thread] [--step-times]"
-                   " [--shares S] [--partition auto|shares|two_ranges] [--independent K [--lockstep]]"
-                   " [--assignment claimed|static_blocks|static_interleaved]\n";
-      return 2;
-    }
-    const std::string file = argv[1];
-    const long long steps = std::atoll(argv[2]);
-    if (steps < 1) throw InputError("command line", "steps", "must be >= 1");
+    // the command line (CLI11, as microplast-dem): a bad value names its option and what is
+    // allowed, the program exits non-zero
+    CLI::App app{"microplast-dem-bench: ns per particle-step of the DEM step on a packing (docs/performance.md)"};
+    std::string file;
+    long long steps = 0;
     int threads = 1, shares = 0, independent = 0;
     bool lockstep = false;
     std::string mode = "biaxial";
@@ -170,60 +181,39 @@ int main(int argc, char** argv) {
     Simulation::ShareSchedule schedule = Simulation::ShareSchedule::concurrent;
     Simulation::ShareAssignment assignment = Simulation::ShareAssignment::claimed;
     ForcePartition partition = ForcePartition::automatic;
-    for (int a = 3; a < argc; ++a) {
-      const std::string k = argv[a];
-      auto next = [&]() -> std::string {
-        if (a + 1 >= argc) throw InputError("command line", k, "needs a value");
-        return argv[++a];
-      };
-      if (k == "--threads") threads = std::atoi(next().c_str());
-      else if (k == "--shares") shares = std::atoi(next().c_str());
-      else if (k == "--independent") independent = std::atoi(next().c_str());
-      else if (k == "--lockstep") lockstep = true;
-      else if (k == "--mode") mode = next();
-      else if (k == "--skin-factor") skinf = std::atof(next().c_str());
-      else if (k == "--damping-factor") dampf = std::atof(next().c_str());
-      else if (k == "--warmup") warmup = std::atoll(next().c_str());
-      else if (k == "--profile") profile = true;
-      else if (k == "--step-times") step_times = true;
-      else if (k == "--kernel") {
-        const std::string v = next();
-        if (v == "vectorised") kernel = ForceKernel::vectorised;
-        else if (v == "scalar") kernel = ForceKernel::scalar;
-        else if (v == "auto") kernel = ForceKernel::automatic;
-        else throw InputError("command line", "--kernel", "auto, scalar or vectorised");
-      }
-      else if (k == "--isa") isa_name = next();
-      else if (k == "--partition") {
-        const std::string v = next();
-        if (v == "auto") partition = ForcePartition::automatic;
-        else if (v == "shares") partition = ForcePartition::shares;
-        else if (v == "two_ranges") partition = ForcePartition::two_ranges;
-        else throw InputError("command line", "--partition", "auto, shares or two_ranges");
-      }
-      else if (k == "--assignment") {
-        const std::string v = next();
-        if (v == "claimed") assignment = Simulation::ShareAssignment::claimed;
-        else if (v == "static_blocks") assignment = Simulation::ShareAssignment::static_blocks;
-        else if (v == "static_interleaved") assignment = Simulation::ShareAssignment::static_interleaved;
-        else throw InputError("command line", "--assignment", "claimed, static_blocks or static_interleaved");
-      }
-      else if (k == "--schedule") {
-        const std::string v = next();
-        if (v == "concurrent") schedule = Simulation::ShareSchedule::concurrent;
-        else if (v == "alternating") schedule = Simulation::ShareSchedule::alternating;
-        else if (v == "one_thread") schedule = Simulation::ShareSchedule::one_thread;
-        else throw InputError("command line", "--schedule", "concurrent, alternating or one_thread");
-      }
-      else throw InputError("command line", k, "unknown option");
-    }
-    if (threads < 1 || threads > 64) throw InputError("command line", "--threads", "allowed range 1..64");
-    if (shares < 0 || shares > 1024) throw InputError("command line", "--shares", "allowed range 0 (default) .. 1024");
-    if (independent < 0 || independent > 64) throw InputError("command line", "--independent", "allowed range 0 (off) .. 64 copies");
+    using Schedule = Simulation::ShareSchedule;
+    using Assignment = Simulation::ShareAssignment;
+    app.add_option("packing", file, "packing file (x y r per line)")->required()->check(CLI::ExistingFile);
+    app.add_option("steps", steps, "timed steps")->required()->check(CLI::Range(1LL, 1000000000LL));
+    app.add_option("--threads", threads, "threads of the step")->check(CLI::Range(1, 64));
+    app.add_option("--mode", mode, "biaxial (y shortened, sigma_xx servo) or static")
+        ->check(CLI::IsMember({"biaxial", "static"}));
+    app.add_option("--skin-factor", skinf, "neighbour-list skin in small-disk diameters")->check(CLI::Range(0.01, 2.0));
+    app.add_option("--damping-factor", dampf, "dashpots as a fraction of Table 1")->check(CLI::Range(0.0, 10.0));
+    app.add_option("--warmup", warmup, "untimed re-settling steps")->check(CLI::Range(0LL, 1000000000LL));
+    app.add_flag("--profile", profile, "wall time per phase and CPU time");
+    add_choice(app, "--kernel", kernel, std::map<std::string, ForceKernel>{{"auto", ForceKernel::automatic},
+                                                                              {"scalar", ForceKernel::scalar},
+                                                                              {"vectorised", ForceKernel::vectorised}}, "force-pass implementation");
+    app.add_option("--isa", isa_name, "kernel instruction-set level")
+        ->check(CLI::IsMember({"auto", "generic", "x86-64-v3", "x86-64-v4"}));
+    add_choice(app, "--schedule", schedule, std::map<std::string, Schedule>{{"concurrent", Schedule::concurrent},
+                                                                           {"alternating", Schedule::alternating},
+                                                                           {"one_thread", Schedule::one_thread}}, "profiling schedule of the threads' shares (with --profile)");
+    app.add_flag("--step-times", step_times, "wall time of every timed step");
+    app.add_option("--shares", shares, "force shares (0: the default)")->check(CLI::Range(0, 1024));
+    add_choice(app, "--partition", partition, std::map<std::string, ForcePartition>{
+            {"auto", ForcePartition::automatic}, {"shares", ForcePartition::shares},
+            {"two_ranges", ForcePartition::two_ranges}}, "force partition");
+    app.add_option("--independent", independent, "K copies, one thread each (0: off)")->check(CLI::Range(0, 64));
+    app.add_flag("--lockstep", lockstep, "with --independent: the copies meet after every step");
+    add_choice(app, "--assignment", assignment, std::map<std::string, Assignment>{
+            {"claimed", Assignment::claimed}, {"static_blocks", Assignment::static_blocks},
+            {"static_interleaved", Assignment::static_interleaved}}, "share assignment (threads >= 2, diagnostics)");
+    CLI11_PARSE(app, argc, argv);
     if (lockstep && independent < 2) throw InputError("command line", "--lockstep", "needs --independent K with K >= 2");
     if (independent > 0 && (mode != "biaxial" || profile || step_times || threads != 1))
       throw InputError("command line", "--independent", "biaxial mode only, without --profile, --step-times and --threads");
-    if (mode != "biaxial" && mode != "static") throw InputError("command line", "--mode", "biaxial or static");
     Packing p = read_packing(file);
     double rmin = 1e300;
     for (double r : p.r) rmin = std::min(rmin, r);
