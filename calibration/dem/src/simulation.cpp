@@ -1016,7 +1016,7 @@ void Simulation::fill_two_range(std::size_t border) {
   // (a multiple of the chunk of the Love-Weber sums, or n: folded_sums)
   b = std::min(n, (b + kTwoRangeChunkRows / 2) / kTwoRangeChunkRows * kTwoRangeChunkRows);
   fill(b);
-  mirror_b_ = b;
+  two_border_ = b;
   const std::size_t nchunks = (n + kTwoRangeChunkRows - 1) / kTwoRangeChunkRows;
   for (int w = 0; w < 2; ++w) {
     lw_chunk_[w].assign(nchunks, Partial{});
@@ -1063,7 +1063,7 @@ void Simulation::rebalance_two_range() {
   two_steps_ = 0;
   if (!(t0 > 0 && t1 > 0)) return;
   const double total = static_cast<double>(col_.size());
-  const double e0 = static_cast<double>(row_[mirror_b_]);
+  const double e0 = static_cast<double>(row_[two_border_]);
   const double w0 = e0 + static_cast<double>(mir_k_[0].size());
   const double w1 = total - e0 + static_cast<double>(mir_k_[1].size());
   if (!(w0 > 0 && w1 > 0)) return;
@@ -1504,8 +1504,8 @@ Simulation::TwoRangeTargets Simulation::two_range_targets(std::size_t shift) con
   // entry, relative to the range's base, where its dropped forces go - one of the gap, which
   // nothing reads: range 0 the gap's first entry, range 1 its last line
   const bool second = shift != 0;
-  return {second, second ? mirror_b_ : 0, second ? x_.size() - mirror_b_ : mirror_b_,
-          (second ? mirror_b_ + force_gap_ - 8 : mirror_b_) - shift};
+  return {second, second ? two_border_ : 0, second ? x_.size() - two_border_ : two_border_,
+          (second ? two_border_ + force_gap_ - 8 : two_border_) - shift};
 }
 
 void Simulation::start_range_chunks(ContactPassSums& sums, int which, std::size_t first, std::size_t last) {
@@ -1525,9 +1525,9 @@ void Simulation::ContactPassSums::start_chunks(std::size_t row, Partial* p) {
 
 void Simulation::ContactPassSums::flush(std::size_t row) {
   // the sums so far belong to the current chunk (one pass per chunk: stored, not added)
-  Partial& p = partials[chunk];
-  p.sxx = sxx; p.syy = syy; p.sxy = sxy; p.kxx = kxx; p.kyy = kyy; p.fsum = fsum; p.epot = epot;
-  sxx = syy = sxy = kxx = kyy = fsum = epot = 0;
+  Partial& sums = *this;
+  partials[chunk] = sums;
+  sums = Partial{};
   chunk = row / kTwoRangeChunkRows;
   chunk_end = (chunk + 1) * kTwoRangeChunkRows;
 }
@@ -1558,7 +1558,7 @@ Simulation::Partial Simulation::folded_sums(int which) const {
   const std::size_t G = kTwoRangeSuperChunk, nchunks = lw_chunk_[0].size(), n = x_.size();
   Partial total;
   for (std::size_t g = 0; g < lw_super_[0].size(); ++g) {
-    if (superchunk_within(g, 0, mirror_b_) || superchunk_within(g, mirror_b_, n)) {
+    if (superchunk_within(g, 0, two_border_) || superchunk_within(g, two_border_, n)) {
       total.add(lw_super_[which][g]);
       continue;
     }
@@ -1572,7 +1572,7 @@ Simulation::Partial Simulation::folded_sums(int which) const {
 void Simulation::record_two_range_terms(ContactPassSums& sums, const ContactPassSums& one) {
   // one contact's terms of the sums (each a single addition to zero: the term itself), kept
   // in list order for the serial end (forces_finish) to add after range 0's running sums
-  two_rec_.push_back(Partial{one.sxx, one.syy, one.sxy, one.kxx, one.kyy, one.fsum, one.epot});
+  two_rec_.push_back(static_cast<const Partial&>(one));
   sums.sliding += one.sliding;
 }
 
@@ -2030,7 +2030,7 @@ void Simulation::two_range_forces(std::size_t q, int t) {
   prefetch_disk_lines(two_foreign_[q]);  // (the other range's disks it reads, fill_two_range)
   ThreadMeasures& acc = two_part_[q];
   acc = ThreadMeasures{};
-  const std::size_t n = x_.size(), b = mirror_b_, block = static_cast<std::size_t>(t) * kContactBlockStride;
+  const std::size_t n = x_.size(), b = two_border_, block = static_cast<std::size_t>(t) * kContactBlockStride;
   const std::size_t lo = q == 0 ? 0 : b, hi = q == 0 ? b : n;
   if (q == 1) compute_pair_range<Diag, Implicit>(lo, hi, kPassMirror, block, acc);
   compute_pair_range<Diag, Implicit>(lo, hi, kPassDrop, block, acc);
@@ -2364,7 +2364,7 @@ template <bool Implicit, bool Pending, bool Periodic>
       at = a + 8;
     }
     stream_fence();  // (the other range's force pass reads them after the team's meeting)
-    two_streamed_[begin < mirror_b_ ? 0 : 1].v = static_cast<std::int64_t>(streamed_lines);
+    two_streamed_[begin < two_border_ ? 0 : 1].v = static_cast<std::int64_t>(streamed_lines);
     return dmax2;
   }
   // (two calls, not a generic lambda: GCC does not give a lambda's body the ISA copy's
@@ -2398,7 +2398,7 @@ double Simulation::integrate_share(std::size_t q, const CellMap& cm, bool down) 
   const bool pending = scratch_pending_ && shares_ > 1;
   const bool per = boundary_ == Boundary::periodic;
   if (two_range_) {  // (the two ranges lie on the two sides of the force gap)
-    const std::size_t mb = mirror_b_, n = x_.size();
+    const std::size_t mb = two_border_, n = x_.size();
     auto both = [&](auto impl, auto periodic) {
       constexpr bool I = decltype(impl)::value, P = decltype(periodic)::value;
       return std::max(integrate_range_isa<I, false, P>(0, mb, 0, cm, down), integrate_range_isa<I, false, P>(mb, n, 0, cm, down));
@@ -2747,7 +2747,7 @@ int Simulation::two_range_task(int t, int kind, int first, int count) {
     case ThreadTeam::kIntegrateDown:
       for (int q = first; q < first + count; ++q) {
         const std::size_t uq = static_cast<std::size_t>(q);
-        const std::size_t lo = uq == 0 ? 0 : mirror_b_, hi = uq == 0 ? mirror_b_ : x_.size();
+        const std::size_t lo = uq == 0 ? 0 : two_border_, hi = uq == 0 ? two_border_ : x_.size();
         // Session 19: ascending, not from the top down as the share step (whose reason - two
         // threads never on neighbouring shares - a range does not have): a range's integration
         // took 0.98-1.16 against 1.19-1.31 ns per particle-step (bench packing, 3 pairs). The
@@ -3028,7 +3028,7 @@ void Simulation::save(std::ostream& o) const {
   put(o, avg_);
   // the partition: two ranges or shares, the border and the balance's fraction (MPLDEM03)
   put(o, static_cast<std::uint64_t>(two_range_ ? 1 : 0));
-  put(o, static_cast<std::uint64_t>(mirror_b_));
+  put(o, static_cast<std::uint64_t>(two_border_));
   put(o, two_frac_);
 }
 

@@ -262,7 +262,7 @@ class Simulation {
   ForcePartition force_partition() const { return two_range_ ? ForcePartition::two_ranges : ForcePartition::shares; }
   /// Two-range partition: the first disk of range 1, the border entries each range
   /// computes again (range 0, range 1), and how often the border moved since init().
-  std::size_t two_range_border() const { return mirror_b_; }
+  std::size_t two_range_border() const { return two_border_; }
   std::pair<std::size_t, std::size_t> two_range_border_entries() const { return {mir_k_[0].size(), mir_k_[1].size()}; }
   std::int64_t two_range_rebalances() const { return two_rebalances_; }
   /// Two-range partition: the cache lines of disk data (8 disks each) of the other range that
@@ -473,10 +473,10 @@ class Simulation {
   void step_shares_scheduled();
   // What a force pass over a range of rows does with the force on an entry's partner j
   // (compute_pair_range): kPassPlain, into disk j; kPassSplit, into j or this share's buffer
-  // slot (force_col_, shares_ > 1); kPassDrop (two-range step, thread 0's rows), into j when
-  // j < mirror_b_, else nowhere - thread 1 computes that entry again (kPassMirror: the
-  // border entries mir_k_, with their own copy of the history mir_hist_, adding to disk j
-  // only and to no sum). Step_two_range.
+  // slot (force_col_, shares_ > 1); kPassDrop (two-range partition, a range's rows), into j
+  // when j lies in the range, else into an unused entry of the force gap - the partner's
+  // range computes that entry again (kPassMirror: its border entries mir_k_, with its own
+  // copy of the history mir_hist_, adding to its own disk only and to no sum). fill_two_range.
   static constexpr int kPassPlain = 0, kPassSplit = 1, kPassDrop = 2, kPassMirror = 3;
   template <bool Diag, bool Implicit>
   void compute_pair_range(std::size_t row_begin, std::size_t row_end, int mode, std::size_t block, Measures& acc);
@@ -558,8 +558,7 @@ class Simulation {
   };
   // Sums of one force pass over a thread's rows, added to its Measures at the end
   // (the same for both passes: Love-Weber sums in contact order, diagnostic extras).
-  struct ContactPassSums {
-    double sxx = 0, syy = 0, sxy = 0, kxx = 0, kyy = 0, fsum = 0, epot = 0;
+  struct ContactPassSums : Partial {  // (the 7 running sums are the Partial's)
     std::int64_t sliding = 0;
     // (two-range partition: the sums of rows [chunk C, (chunk + 1) C) go to partials[chunk],
     // C = kTwoRangeChunkRows; flush() when the pass reaches a row at or after chunk_end)
@@ -731,12 +730,12 @@ class Simulation {
   StressAverage avg_;
   bool profiling_ = false;
   bool column_major_ = false;  // cell order of the last rebuild (column_stripes())
-  // the two-range step (2 threads, walls): thread 0 rows [0, mirror_b_), thread 1 the rest
+  // the two-range partition (fill_two_range): range 0 rows [0, two_border_), range 1 the rest
   ForcePartition partition_ = ForcePartition::automatic;
   bool two_range_ = false, two_balance_ = false;
-  std::size_t mirror_b_ = 0;
-  LineVector<std::int32_t> mir_k_[2];          // thread t's border entries: other range's rows, partner in t's
-  LineVector<ContactHistory> mir_hist_;        // thread 1's copy of their histories (indexed by entry)
+  std::size_t two_border_ = 0;
+  LineVector<std::int32_t> mir_k_[2];          // range q's border entries: the other range's rows, partner in q
+  LineVector<ContactHistory> mir_hist_;        // the ranges' copies of their histories (indexed by entry)
   std::vector<double> wall_rec_[4];
   ThreadMeasures two_part_[2];
   ThreadDouble two_busy_[2];                   // busy seconds of each range since the last balance
