@@ -1486,9 +1486,6 @@ struct ForceTargets {
 };
 }  // namespace
 
-namespace {
-}  // namespace
-
 void Simulation::prefetch_disk_lines(const LineVector<std::int32_t>& lines) const {
   // (two-range partition) the lines `lines` (of 8 disks) of the arrays a force pass reads of a
   // partner - x, y, vx, vy, w (a range's force pass, the other range's lines it reads)
@@ -2327,10 +2324,10 @@ template <bool Implicit, bool Pending, bool Periodic>
     // Session 20 (two-range step): the lines the other range's force pass read (its border
     // partners) are integrated in a copy on the stack and written back with streaming stores,
     // the runs between them in place. A plain store to a line the other core holds waits for
-    // that core to give its copy up, and stores retire in order: writing 200 such lines took
-    // 11.6-13.2 ns per line against 0.75-3.4 streamed (docs/dem_studies/speed_s20/line_transfer.cpp,
-    // docs/dem_speed.md). Each disk gets the same operations of the same kernel, so the
-    // numbers do not change.
+    // that core to give its copy up, and 200 such waits hardly overlap: 9-25 ns per line in the
+    // VM's "far" vCPU placement against 4.4-8.2 streamed (in the "near" one 3.0-3.4 against
+    // 4.0-4.6; docs/dem_studies/speed_s20/line_transfer.cpp, docs/dem_speed.md "Session 20").
+    // Each disk gets the same operations of the same kernel, so the numbers do not change.
     double dmax2 = 0;
     std::size_t at = begin, streamed_lines = 0;
     const std::size_t nl = streamed->size();
@@ -2363,7 +2360,10 @@ template <bool Implicit, bool Pending, bool Periodic>
       ++streamed_lines;
       at = a + 8;
     }
-    stream_fence();  // (the other range's force pass reads them after the team's meeting)
+    // (streaming stores are weakly ordered, also against the release store with which the team
+    // ends the phase: the fence makes them visible before it, so the other range's force pass,
+    // which starts after it, reads the new values)
+    stream_fence();
     two_streamed_[begin < two_border_ ? 0 : 1].v = static_cast<std::int64_t>(streamed_lines);
     return dmax2;
   }
