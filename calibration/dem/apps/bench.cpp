@@ -71,10 +71,9 @@
 #include <numbers>
 #include <memory>
 #include <string>
+#include <map>
 #include <thread>
 #include <vector>
-
-#include <map>
 
 #include <CLI/CLI.hpp>
 
@@ -96,9 +95,7 @@ CLI::Option* add_choice(CLI::App& app, const std::string& name, T& target, const
       .add_option_function<std::string>(name, [&target, values](const std::string& v) { target = values.at(v); }, help)
       ->check(CLI::IsMember(names));
 }
-}  // namespace
 
-namespace {
 void stats(const char* tag, Simulation& sim) {
   const auto& m = sim.measures();
   std::printf("%s contacts=%lld list_entries=%zu z=%.4f e=%.5f sigma_xx=%.6g sigma_yy=%.6g rebuilds=%lld\n", tag,
