@@ -69,6 +69,7 @@
 #include <cstring>
 #include <iostream>
 #include <numbers>
+#include <optional>
 #include <memory>
 #include <string>
 #include <map>
@@ -192,8 +193,7 @@ int main(int argc, char** argv) {
     add_choice(app, "--kernel", kernel, std::map<std::string, ForceKernel>{{"auto", ForceKernel::automatic},
                                                                               {"scalar", ForceKernel::scalar},
                                                                               {"vectorised", ForceKernel::vectorised}}, "force-pass implementation");
-    app.add_option("--isa", isa_name, "kernel instruction-set level")
-        ->check(CLI::IsMember({"auto", "generic", "x86-64-v3", "x86-64-v4"}));
+    app.add_option("--isa", isa_name, "kernel instruction-set level: auto, generic, x86-64-v3 or x86-64-v4");
     add_choice(app, "--schedule", schedule, std::map<std::string, Schedule>{{"concurrent", Schedule::concurrent},
                                                                            {"alternating", Schedule::alternating},
                                                                            {"one_thread", Schedule::one_thread}}, "profiling schedule of the threads' shares (with --profile)");
@@ -208,6 +208,14 @@ int main(int argc, char** argv) {
             {"claimed", Assignment::claimed}, {"static_blocks", Assignment::static_blocks},
             {"static_interleaved", Assignment::static_interleaved}}, "share assignment (threads >= 2, diagnostics)");
     CLI11_PARSE(app, argc, argv);
+    // (the level's names are parse_kernel_isa's; checked here, before the packing is read)
+    std::optional<KernelIsa> isa;
+    if (isa_name != "auto") {
+      isa = parse_kernel_isa(isa_name, "command line", "--isa");
+      if (!kernel_isa_supported(*isa))
+        throw InputError("command line", "--isa",
+                         isa_name + " is not supported by this CPU or build (highest: " + to_string(best_kernel_isa()) + ")");
+    }
     if (lockstep && independent < 2) throw InputError("command line", "--lockstep", "needs --independent K with K >= 2");
     if (independent > 0 && (mode != "biaxial" || profile || step_times || threads != 1))
       throw InputError("command line", "--independent", "biaxial mode only, without --profile, --step-times and --threads");
@@ -239,13 +247,7 @@ int main(int argc, char** argv) {
       sim.init(p.x, p.y, p.r, p.box, p.has_boundary ? p.boundary : Boundary::periodic, mat, dt, skinf * 2 * rmin,
                sim_threads);
       sim.set_force_kernel(kernel);
-      if (isa_name != "auto") {
-        const KernelIsa isa = parse_kernel_isa(isa_name, "command line", "--isa");
-        if (!kernel_isa_supported(isa))
-          throw InputError("command line", "--isa",
-                           isa_name + " is not supported by this CPU or build (highest: " + to_string(best_kernel_isa()) + ")");
-        sim.set_kernel_isa(isa);
-      }
+      if (isa) sim.set_kernel_isa(*isa);
       // untimed re-settling under the stress servo (the packing file carries no
       // tangential springs, see bench/README.md)
       for (long long s = 0; s < warmup; ++s) {

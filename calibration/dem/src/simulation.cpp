@@ -2320,65 +2320,61 @@ template <bool Implicit, bool Pending, bool Periodic>
       }
     }
   }
-  if (streamed != nullptr && !down) {
-    // Session 20 (two-range step): the lines the other range's force pass read (its border
-    // partners) are integrated in a copy on the stack and written back with streaming stores,
-    // the runs between them in place. A plain store to a line the other core holds waits for
-    // that core to give its copy up, and 200 such waits hardly overlap: 9-25 ns per line in the
-    // VM's "far" vCPU placement against 4.4-8.2 streamed (in the "near" one 3.0-3.4 against
-    // 4.0-4.6; docs/dem_studies/speed_s20/line_transfer.cpp, docs/dem_speed.md "Session 20").
-    // Each disk gets the same operations of the same kernel, so the numbers do not change.
-    double dmax2 = 0;
-    std::size_t at = begin, streamed_lines = 0;
-    const std::size_t nl = streamed->size();
-    for (std::size_t z = 0; z <= nl; ++z) {
-      std::size_t a = end;  // (z == nl: the run after the last line)
-      if (z < nl) {
-        a = static_cast<std::size_t>((*streamed)[z]) * 8;
-        if (a < at || a + 8 > end) continue;  // (a line that is not whole in the range: in place)
-      }
-      if (a > at) {  // the disks [at, a) in place
-        const std::size_t f = at + fsh;
-        const double d = integrate_kernel<Implicit, Periodic, false>(
-            a - at, VX + at, VY + at, W + at, X + at, Y + at, FX + f, FY + f, TQ + f, PXX + f, PYY + f, PXY + f, PR + f,
-            UX + at, UY + at, MASS + at, INER + at, MINV + at, IINV + at, dt, gx, gy, tq_on, cm.xc, cm.yc, cm.sx, cm.sy,
-            cm.xlo, cm.xhi, cm.ylo, cm.yhi, cm.lx, cm.ly);
-        dmax2 = d > dmax2 ? d : dmax2;
-      }
-      if (z == nl) break;
-      // the line [a, a + 8): x, y, vx, vy, w in the copy (the accumulators and the rest in place)
-      alignas(64) double line[5][8];
-      double* const state[5] = {X + a, Y + a, VX + a, VY + a, W + a};
-      for (int c = 0; c < 5; ++c) std::memcpy(line[c], state[c], sizeof line[c]);
-      const std::size_t f = a + fsh;
-      const double d = integrate_kernel<Implicit, Periodic, false>(
-          8, line[2], line[3], line[4], line[0], line[1], FX + f, FY + f, TQ + f, PXX + f, PYY + f, PXY + f, PR + f,
-          UX + a, UY + a, MASS + a, INER + a, MINV + a, IINV + a, dt, gx, gy, tq_on, cm.xc, cm.yc, cm.sx, cm.sy, cm.xlo,
-          cm.xhi, cm.ylo, cm.yhi, cm.lx, cm.ly);
-      dmax2 = d > dmax2 ? d : dmax2;
-      for (int c = 0; c < 5; ++c) stream_line(state[c], line[c]);
-      ++streamed_lines;
-      at = a + 8;
-    }
-    // (streaming stores are weakly ordered, also against the release store with which the team
-    // ends the phase: the fence makes them visible before it, so the other range's force pass,
-    // which starts after it, reads the new values)
-    stream_fence();
-    two_streamed_[begin < two_border_ ? 0 : 1].v = static_cast<std::int64_t>(streamed_lines);
-    return dmax2;
-  }
-  // (two calls, not a generic lambda: GCC does not give a lambda's body the ISA copy's
-  // target attribute, so the kernel inlined there could be compiled for the generic level)
+  // (calls, not a generic lambda: GCC does not give a lambda's body the ISA copy's target
+  // attribute, so the kernel inlined there could be compiled for the generic level)
   if (down) return integrate_kernel<Implicit, Periodic, true>(end - begin, VX + begin, VY + begin, W + begin, X + begin, Y + begin,
                                               FX + fb, FY + fb, TQ + fb, PXX + fb, PYY + fb, PXY + fb,
                                               PR + fb, UX + begin, UY + begin, MASS + begin, INER + begin,
                                               MINV + begin, IINV + begin, dt, gx, gy, tq_on, cm.xc, cm.yc, cm.sx, cm.sy,
                                               cm.xlo, cm.xhi, cm.ylo, cm.yhi, cm.lx, cm.ly);
-  return integrate_kernel<Implicit, Periodic, false>(end - begin, VX + begin, VY + begin, W + begin, X + begin, Y + begin,
-                                              FX + fb, FY + fb, TQ + fb, PXX + fb, PYY + fb, PXY + fb,
-                                              PR + fb, UX + begin, UY + begin, MASS + begin, INER + begin,
-                                              MINV + begin, IINV + begin, dt, gx, gy, tq_on, cm.xc, cm.yc, cm.sx, cm.sy,
-                                              cm.xlo, cm.xhi, cm.ylo, cm.yhi, cm.lx, cm.ly);
+  // Ascending: the disks in place, except the lines in `streamed` (session 20, two-range step:
+  // the lines the other range's force pass read, its border partners), which are integrated
+  // in a copy on the stack and written back with streaming stores. A plain store to a line the
+  // other core holds waits for that core to give its copy up, and 200 such waits hardly
+  // overlap: 9-25 ns per line in the VM's "far" vCPU placement against 4.4-8.2 streamed (in the
+  // "near" one 3.0-3.4 against 4.0-4.6; docs/dem_studies/speed_s20/line_transfer.cpp,
+  // docs/dem_speed.md "Session 20"). Each disk gets the same operations of the same kernel, so
+  // the numbers do not change. Without `streamed`: one run, [begin, end).
+  double dmax2 = 0;
+  std::size_t at = begin, streamed_lines = 0;
+  const std::size_t nl = streamed != nullptr ? streamed->size() : 0;
+  for (std::size_t z = 0; z <= nl; ++z) {
+    std::size_t a = end;  // (z == nl: the run after the last line)
+    if (z < nl) {
+      a = static_cast<std::size_t>((*streamed)[z]) * 8;
+      if (a < at || a + 8 > end) continue;  // (a line that is not whole in the range: in place)
+    }
+    if (a > at) {  // the disks [at, a) in place
+      const std::size_t f = at + fsh;
+      const double d = integrate_kernel<Implicit, Periodic, false>(
+          a - at, VX + at, VY + at, W + at, X + at, Y + at, FX + f, FY + f, TQ + f, PXX + f, PYY + f, PXY + f, PR + f,
+          UX + at, UY + at, MASS + at, INER + at, MINV + at, IINV + at, dt, gx, gy, tq_on, cm.xc, cm.yc, cm.sx, cm.sy,
+          cm.xlo, cm.xhi, cm.ylo, cm.yhi, cm.lx, cm.ly);
+      dmax2 = d > dmax2 ? d : dmax2;
+    }
+    if (z == nl) break;
+    // the line [a, a + 8): x, y, vx, vy, w in the copy (the accumulators and the rest in place)
+    alignas(64) double line[5][8];
+    double* const state[5] = {X + a, Y + a, VX + a, VY + a, W + a};
+    for (int c = 0; c < 5; ++c) std::memcpy(line[c], state[c], sizeof line[c]);
+    const std::size_t f = a + fsh;
+    const double d = integrate_kernel<Implicit, Periodic, false>(
+        8, line[2], line[3], line[4], line[0], line[1], FX + f, FY + f, TQ + f, PXX + f, PYY + f, PXY + f, PR + f,
+        UX + a, UY + a, MASS + a, INER + a, MINV + a, IINV + a, dt, gx, gy, tq_on, cm.xc, cm.yc, cm.sx, cm.sy, cm.xlo,
+        cm.xhi, cm.ylo, cm.yhi, cm.lx, cm.ly);
+    dmax2 = d > dmax2 ? d : dmax2;
+    for (int c = 0; c < 5; ++c) stream_line(state[c], line[c]);
+    ++streamed_lines;
+    at = a + 8;
+  }
+  if (streamed != nullptr) {
+    // (streaming stores are weakly ordered, also against the release store with which the team
+    // ends the phase: the fence makes them visible before it, so the other range's force pass,
+    // which starts after it, reads the new values)
+    if (streamed_lines > 0) stream_fence();
+    two_streamed_[begin < two_border_ ? 0 : 1].v = static_cast<std::int64_t>(streamed_lines);
+  }
+  return dmax2;
 }
 
 Simulation::CellMap Simulation::integrate_plan() const {

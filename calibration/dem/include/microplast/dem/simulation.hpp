@@ -521,7 +521,7 @@ class Simulation {
     return assignment_ == ShareAssignment::static_blocks ? q * threads_ / shares_ : q % threads_;
   }
   // (streamed: lines of 8 disks in [begin, end), ascending, whose x, y, vx, vy, w are written
-  // with streaming stores - the two-range step's border lines, two_range_task)
+  // with streaming stores - the two-range step's border lines, two_range_task; not with down)
   template <bool Implicit, bool Pending, bool Periodic>
   double integrate_range(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm, bool down,
                          const LineVector<std::int32_t>* streamed);
