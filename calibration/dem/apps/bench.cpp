@@ -29,7 +29,8 @@
 // --shares: number of force shares (Simulation::set_force_shares; default 0: the environment
 // variable MICROPLAST_DEM_SHARES if set, else 1 on one thread, the two-range partition on 2
 // (session 18: no shares; partition= line: its border, border entries, the lines of the other
-// range's disks each range reads (foreign_lines, per disk array; session 19) and rebalances;
+// range's disks each range reads (foreign_lines, per disk array; session 19), the rows whose
+// pass drops a partner's force (drop_rows, session 21) and rebalances;
 // MICROPLAST_DEM_BALANCE=0 keeps the even split) and 16 shares on 3 or more). The bench
 // prints, per thread, the shares it took per force pass and its fraction of the disks over
 // the timed steps (share_counts), and state_checksum= (a hash of every disk's position,
@@ -395,9 +396,11 @@ int main(int argc, char** argv) {
       if (sim.force_partition() == ForcePartition::two_ranges) {
         const auto [e0, e1] = sim.two_range_border_entries();
         const auto [l0, l1] = sim.two_range_foreign_lines();
-        std::printf(" border_disk=%zu border_fraction=%.4f border_entries=%zu/%zu foreign_lines=%zu/%zu balancing=%d rebalances=%lld",
+        const auto [d0, d1] = sim.two_range_drop_rows();
+        std::printf(" border_disk=%zu border_fraction=%.4f border_entries=%zu/%zu foreign_lines=%zu/%zu drop_rows=%zu/%zu"
+                    " balancing=%d rebalances=%lld",
                     sim.two_range_border(), static_cast<double>(sim.two_range_border()) / static_cast<double>(sim.size()),
-                    e0, e1, l0, l1, sim.two_range_balancing() ? 1 : 0, static_cast<long long>(sim.two_range_rebalances()));
+                    e0, e1, l0, l1, d0, d1, sim.two_range_balancing() ? 1 : 0, static_cast<long long>(sim.two_range_rebalances()));
       }
       std::printf("\n");
       std::printf("state_checksum=%016llx\n", static_cast<unsigned long long>(state_checksum(sim)));

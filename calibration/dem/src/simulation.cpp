@@ -1036,10 +1036,33 @@ void Simulation::fill_two_range(std::size_t border) {
     lines.erase(std::unique(lines.begin(), lines.end()), lines.end());
     two_foreign_[q].assign(lines.begin(), lines.end());
   }
+  // the chunks of range q's rows that hold an entry whose partner lies in the other range (its
+  // drop entries are the other range's border entries): only those need kPassDrop's select
+  // (session 21: the select and the pass it sits in took 1.06 x the single-range pass, docs/dem_speed.md)
+  for (std::size_t q = 0; q < 2; ++q) {
+    const std::size_t C = kTwoRangeChunkRows, lo = q == 0 ? 0 : b, hi = q == 0 ? b : n;
+    std::vector<char> drops((n + C - 1) / C, 0);
+    for (const std::int32_t k : mir_k_[1 - q]) drops[static_cast<std::size_t>(row_of_[static_cast<std::size_t>(k)]) / C] = 1;
+    auto& runs = two_drop_runs_[q];
+    runs.clear();
+    for (std::size_t c = lo / C; c * C < hi; ++c) {
+      if (!drops[c]) continue;
+      const std::size_t begin = c * C, end = std::min(hi, (c + 1) * C);
+      if (!runs.empty() && runs.back() == begin) runs.back() = end;
+      else runs.insert(runs.end(), {begin, end});
+    }
+  }
   // the force arrays with the gap of the claimed 2-thread step between the ranges (disk b
   // at entry b + kForceGapEntries); the dropped forces go to entries of the gap
   resize_force_arrays((n + kForceGapEntries + 7) / 8 * 8 - n, b, kForceGapEntries);
   for (auto& r : wall_rec_) r.reserve(n);
+}
+
+std::pair<std::size_t, std::size_t> Simulation::two_range_drop_rows() const {
+  std::size_t rows[2] = {0, 0};
+  for (int q = 0; q < 2; ++q)
+    for (std::size_t r = 0; r < two_drop_runs_[q].size(); r += 2) rows[q] += two_drop_runs_[q][r + 1] - two_drop_runs_[q][r];
+  return {rows[0], rows[1]};
 }
 
 void Simulation::set_two_range_fraction(double f) {
@@ -1319,10 +1342,13 @@ void Simulation::compute_pair_range(std::size_t row_begin, std::size_t row_end, 
   using SplitM = std::integral_constant<int, kPassSplit>;
   using Drop = std::integral_constant<int, kPassDrop>;
   using Mirror = std::integral_constant<int, kPassMirror>;
+  using Rows = std::integral_constant<int, kPassRows>;
   auto by_mode = [&](auto vec, auto periodic) {
     if (mode == kPassSplit) run(vec, periodic, SplitM{});
     else if (mode == kPassPlain) run(vec, periodic, Plain{});
-    else {  // (the two-range step)
+    else {  // (the two-range step; kPassRows only on an ordinary step, two_range_forces)
+      if constexpr (!Diag)
+        if (mode == kPassRows) return run(vec, periodic, Rows{});
       if (mode == kPassDrop) run(vec, periodic, Drop{});
       else run(vec, periodic, Mirror{});
     }
@@ -1402,7 +1428,7 @@ template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, int Mode>
   std::size_t contacts = 0;
   // (two-range partition: the sums per chunk of rows; a diagnostic step sums as one thread
   // does, record_two_range_terms)
-  if constexpr (Mode == kPassDrop && !Diag) start_range_chunks(sums, 0, row_begin, row_end);
+  if constexpr ((Mode == kPassDrop || Mode == kPassRows) && !Diag) start_range_chunks(sums, 0, row_begin, row_end);
   // (kPassMirror: positions in mir_k_, the entry k = mir_k_[position])
   const std::int32_t first = mirror ? 0 : ROW[row_begin], last = mirror ? static_cast<std::int32_t>(mirrors.size()) : ROW[row_end];
   constexpr auto B = static_cast<std::int32_t>(kContactBlockEntries);
@@ -1469,7 +1495,7 @@ template <bool Diag, bool Implicit, bool Periodic, bool Vectorised, int Mode>
       m = 0;
     }
   }
-  if constexpr (Mode == kPassDrop && !Diag) {
+  if constexpr ((Mode == kPassDrop || Mode == kPassRows) && !Diag) {
     if (row_end > row_begin) sums.flush(row_end);  // (the doubles now sit in the chunks; add_to adds the counts)
   }
   if constexpr (!mirror) sums.add_to(acc, contacts);
@@ -1622,6 +1648,7 @@ template <bool Diag, bool Implicit, bool Periodic, int Mode>
   // Split: where entry k adds the force on its partner (the partner or its buffer slot)
   const std::int32_t* __restrict FCOL = force_col_.data();
   constexpr bool Split = Mode == kPassSplit, mirror = Mode == kPassMirror, drop = Mode == kPassDrop;
+  constexpr bool chunked = drop || Mode == kPassRows;  // (a range's rows: the sums per chunk)
   const auto [second, lo, span, trash] = two_range_targets(shift);  // (kPassDrop, kPassMirror)
   const double lx = box_.lx(), ly = box_.ly();
   const double exx = Periodic ? lx_dot_ / lx : 0.0, eyy = Periodic ? ly_dot_ / ly : 0.0;
@@ -1685,7 +1712,7 @@ template <bool Diag, bool Implicit, bool Periodic, int Mode>
       }
     };
     add_j(own, Split ? static_cast<std::size_t>(FCOL[k]) : drop ? (j - lo < span ? j : trash) : j);
-    if constexpr (drop && !Diag) {
+    if constexpr (chunked && !Diag) {
       if (i >= sums.chunk_end) sums.flush(i);
     }
     // (two-range partition, diagnostic step: range 1 records each contact's terms, which the
@@ -1776,6 +1803,7 @@ template <bool Diag, bool Implicit, bool Periodic, int Mode>
   double* pr = own.pr;
   const std::int32_t* __restrict FCOL = force_col_.data();  // (Split) partner or its buffer slot
   constexpr bool Split = Mode == kPassSplit, mirror = Mode == kPassMirror, drop = Mode == kPassDrop;
+  constexpr bool chunked = drop || Mode == kPassRows;  // (a range's rows: the sums per chunk)
   const auto [second, lo, span, trash] = two_range_targets(shift);  // (kPassDrop, kPassMirror)
   const ContactParams cp = material_.contact;
   const double dt = dt_;
@@ -1840,7 +1868,7 @@ template <bool Diag, bool Implicit, bool Periodic, int Mode>
     const std::uint32_t sliding = ASL[c] != 0.0 ? 1u : 0u;
     H[k] = ContactHistory{AS[c], sliding, 1u};
     const double dx = ADX[c], dy = ADY[c];
-    if constexpr (drop && !Diag) {
+    if constexpr (chunked && !Diag) {
       if (i >= sums.chunk_end) sums.flush(i);
     }
     ContactPassSums one;  // (as contact_pass_scalar)
@@ -2030,7 +2058,22 @@ void Simulation::two_range_forces(std::size_t q, int t) {
   const std::size_t n = x_.size(), b = two_border_, block = static_cast<std::size_t>(t) * kContactBlockStride;
   const std::size_t lo = q == 0 ? 0 : b, hi = q == 0 ? b : n;
   if (q == 1) compute_pair_range<Diag, Implicit>(lo, hi, kPassMirror, block, acc);
-  compute_pair_range<Diag, Implicit>(lo, hi, kPassDrop, block, acc);
+  if constexpr (Diag) {
+    // (one pass: a diagnostic step's sums run through the pass, split they would be added in
+    // another order)
+    compute_pair_range<Diag, Implicit>(lo, hi, kPassDrop, block, acc);
+  } else {
+    // the rows with a partner in the other range with the select (kPassDrop), the others
+    // without (kPassRows); the runs are whole chunks, so the sums are the chunks' all the same
+    std::size_t at = lo;
+    const auto& runs = two_drop_runs_[q];
+    for (std::size_t r = 0; r < runs.size(); r += 2) {
+      if (runs[r] > at) compute_pair_range<Diag, Implicit>(at, runs[r], kPassRows, block, acc);
+      compute_pair_range<Diag, Implicit>(runs[r], runs[r + 1], kPassDrop, block, acc);
+      at = runs[r + 1];
+    }
+    if (hi > at) compute_pair_range<Diag, Implicit>(at, hi, kPassRows, block, acc);
+  }
   if (q == 0) compute_pair_range<Diag, Implicit>(lo, hi, kPassMirror, block, acc);
   if (boundary_ == Boundary::walls) compute_wall_forces<Diag, Implicit, true>(acc, lo, hi, q == 1);
   fold_superchunks(lo, hi);

@@ -269,6 +269,10 @@ class Simulation {
   /// range 0 and range 1 read in their force passes (per array; the lines prefetched there,
   /// and the ones the owner writes with streaming stores in its integration).
   std::pair<std::size_t, std::size_t> two_range_foreign_lines() const { return {two_foreign_[0].size(), two_foreign_[1].size()}; }
+  /// Two-range partition: the rows of range 0 / range 1 whose force pass drops a partner's
+  /// force (kPassDrop: whole chunks of the sums that hold such a row; the others run without
+  /// the select, kPassRows).
+  std::pair<std::size_t, std::size_t> two_range_drop_rows() const;
   /// Two-range partition on 2 threads: the lines of its own disks range 0 / range 1 wrote
   /// with streaming stores in the last step's integration (those the other range read,
   /// whole in the range; per array).
@@ -476,8 +480,10 @@ class Simulation {
   // slot (force_col_, shares_ > 1); kPassDrop (two-range partition, a range's rows), into j
   // when j lies in the range, else into an unused entry of the force gap - the partner's
   // range computes that entry again (kPassMirror: its border entries mir_k_, with its own
-  // copy of the history mir_hist_, adding to its own disk only and to no sum). fill_two_range.
-  static constexpr int kPassPlain = 0, kPassSplit = 1, kPassDrop = 2, kPassMirror = 3;
+  // copy of the history mir_hist_, adding to its own disk only and to no sum); kPassRows
+  // (session 21), a range's rows none of whose partners lies in the other range: into j, as
+  // kPassPlain, with kPassDrop's sums per chunk (two_drop_runs_). fill_two_range.
+  static constexpr int kPassPlain = 0, kPassSplit = 1, kPassDrop = 2, kPassMirror = 3, kPassRows = 4;
   template <bool Diag, bool Implicit>
   void compute_pair_range(std::size_t row_begin, std::size_t row_end, int mode, std::size_t block, Measures& acc);
   template <bool Diag, bool Implicit>
@@ -741,6 +747,9 @@ class Simulation {
   ThreadDouble two_busy_[2];                   // busy seconds of each range since the last balance
   ThreadDouble two_dmax_[2];                   // largest squared displacement of each range's integration
   LineVector<std::int32_t> two_foreign_[2];    // lines of the other range's disks a range reads
+  // the rows of range q that drop a partner's force (kPassDrop), as [begin, end) pairs of whole
+  // chunks of the sums, ascending; its other rows run as kPassRows (two_range_forces)
+  std::vector<std::size_t> two_drop_runs_[2];
   ThreadCount two_streamed_[2];                // lines range q wrote with streaming stores in its last integration
   void prefetch_disk_lines(const LineVector<std::int32_t>& lines) const;
   int two_steps_ = 0;
