@@ -1038,7 +1038,8 @@ void Simulation::fill_two_range(std::size_t border) {
   }
   // the chunks of range q's rows that hold an entry whose partner lies in the other range (its
   // drop entries are the other range's border entries): only those need kPassDrop's select
-  // (session 21: the select and the pass it sits in took 1.06 x the single-range pass, docs/dem_speed.md)
+  // (session 21: with the select on every row the two-range pass took 1.044-1.051 of the
+  // single-range pass on 1 thread, with it on these chunks only 1.009-1.040, docs/dem_speed.md)
   for (std::size_t q = 0; q < 2; ++q) {
     const std::size_t C = kTwoRangeChunkRows, lo = q == 0 ? 0 : b, hi = q == 0 ? b : n;
     std::vector<char> drops((n + C - 1) / C, 0);
