@@ -69,11 +69,11 @@
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
+#include <map>
+#include <memory>
 #include <numbers>
 #include <optional>
-#include <memory>
 #include <string>
-#include <map>
 #include <thread>
 #include <vector>
 

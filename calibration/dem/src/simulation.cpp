@@ -1040,10 +1040,13 @@ void Simulation::fill_two_range(std::size_t border) {
   // drop entries are the other range's border entries): only those need kPassDrop's select
   // (session 21: with the select on every row the two-range pass took 1.044-1.051 of the
   // single-range pass on 1 thread, with it on these chunks only 1.009-1.040, docs/dem_speed.md)
+  // (one flag per chunk for both ranges: b is a chunk multiple, so no chunk holds rows of both)
+  const std::size_t C = kTwoRangeChunkRows;
+  std::vector<char> drops((n + C - 1) / C, 0);
+  for (const auto& border_entries : mir_k_)
+    for (const std::int32_t k : border_entries) drops[static_cast<std::size_t>(row_of_[static_cast<std::size_t>(k)]) / C] = 1;
   for (std::size_t q = 0; q < 2; ++q) {
-    const std::size_t C = kTwoRangeChunkRows, lo = q == 0 ? 0 : b, hi = q == 0 ? b : n;
-    std::vector<char> drops((n + C - 1) / C, 0);
-    for (const std::int32_t k : mir_k_[1 - q]) drops[static_cast<std::size_t>(row_of_[static_cast<std::size_t>(k)]) / C] = 1;
+    const std::size_t lo = q == 0 ? 0 : b, hi = q == 0 ? b : n;
     auto& runs = two_drop_runs_[q];
     runs.clear();
     for (std::size_t c = lo / C; c * C < hi; ++c) {
@@ -1347,11 +1350,17 @@ void Simulation::compute_pair_range(std::size_t row_begin, std::size_t row_end, 
   auto by_mode = [&](auto vec, auto periodic) {
     if (mode == kPassSplit) run(vec, periodic, SplitM{});
     else if (mode == kPassPlain) run(vec, periodic, Plain{});
-    else {  // (the two-range step; kPassRows only on an ordinary step, two_range_forces)
-      if constexpr (!Diag)
-        if (mode == kPassRows) return run(vec, periodic, Rows{});
-      if (mode == kPassDrop) run(vec, periodic, Drop{});
-      else run(vec, periodic, Mirror{});
+    else {  // (the two-range step)
+      // kPassRows: its own instances on an ordinary step only; a diagnostic step runs such rows
+      // as kPassDrop, which gives them the same forces (none of their partners is dropped)
+      if (mode == kPassRows) {
+        if constexpr (Diag) run(vec, periodic, Drop{});
+        else run(vec, periodic, Rows{});
+      } else if (mode == kPassDrop) {
+        run(vec, periodic, Drop{});
+      } else {
+        run(vec, periodic, Mirror{});
+      }
     }
   };
   const bool vec = effective_force_kernel() == ForceKernel::vectorised;
