@@ -309,6 +309,10 @@ TEST(DemScenario, TwoThreadsGiveTheOneThreadRunButTheContactStressesBitForBit) {
     j["numerics"]["threads"] = threads;
     Runner r(parse_scenario(j, "s.json"));
     ASSERT_TRUE(r.run(false));
+    // (session 22: the 2-thread run integrates ahead between its steps, NextCall::step)
+    if (threads == 2) {
+      EXPECT_GT(r.simulation().steps_integrated_ahead(), 1000);
+    }
     dirs.push_back(d);
   }
   const CsvTable a = CsvTable::read(dirs[0] / "t.timeseries.csv"), b = CsvTable::read(dirs[1] / "t.timeseries.csv");

@@ -1204,3 +1204,134 @@ TEST(DemSpeedPaths, TwoRangeWorkerHeldBackLeavesItsRangeToTheOtherThreadBitForBi
     EXPECT_EQ(state_differences(ref, got), 0u);
   }
 }
+
+// ---- session 22: the two-range step that integrates ahead (NextCall::step) ---------------
+namespace {
+// A servo-controlled run of `steps` single steps, as the scenario's and the bench's loops: the
+// box rates set from the wall stresses before every step (walls), each step called with
+// NextCall::step but the last; then one diagnostic step.
+Simulation servo_run(Boundary boundary, bool paper_dashpots, int threads, int steps, bool hold = false,
+                     double fraction = 0.5) {
+  const Held& h = held();
+  const Material mat = sheared_material(paper_dashpots);
+  Simulation sim;
+  sim.set_two_range_fraction(fraction);
+  sim.init(h.x, h.y, h.r, h.box, boundary, mat, 0.1 * critical_time_step(mat, 0.0025), 2e-7, threads);
+  if (hold) sim.hold_team_workers(true);
+  for (int s = 0; s < steps; ++s) {
+    // lateral stress held at 20 kPa, axial compression at a fixed rate (a periodic cell: fixed
+    // rates, its stress is the Love-Weber sum, whose last bits differ from 1 thread's)
+    const double rate = boundary == Boundary::walls ? 2e-3 * (sim.sigma_xx() - 20e3) / 20e3 : 1e-3;
+    sim.set_box_rates(rate * sim.box().lx(), -0.3 * sim.box().ly());
+    sim.step(1, false, s + 1 < steps ? NextCall::step : NextCall::any);
+  }
+  if (hold) sim.hold_team_workers(false);
+  sim.step(1, true);
+  return sim;
+}
+}  // namespace
+
+// Between walls the 2-thread step integrates the next step's disks at the end of a step
+// whose caller promises another step (NextCall::step): each range right after its force
+// pass, its border disks once the other range has read them, the worker's part while the
+// caller sets the next rates. Every disk gets the same operations, and the rebuild decision
+// is taken from the same maxima, so the run is the 1-thread run to the last bit: expected
+// trajectory_differences == 0 and state_differences == 0 after 300 servo-controlled steps
+// with rebuilds (asserted), both dashpot schemes; also with range 0's fraction of the work
+// 0.85 and 0.15 (one thread ends its force pass long before the other, so its border disks
+// must wait for the other's pass: without that wait these runs differ from 1 thread, and
+// ThreadSanitizer, test.sh, reports the race) and with the worker held (the calling thread
+// takes both ranges, their heads before the tails). Expected steps_integrated_ahead()
+// = 299 (every step but the first and the diagnostic one), and 0 in a periodic cell (its
+// integration maps the disks with the next step's box rates, so it never integrates ahead),
+// on 1 thread and with MICROPLAST_DEM_AHEAD=0 - which give the same state all the same.
+TEST(DemSpeedPaths, IntegratingAheadBetweenStepCallsGivesTheOneThreadRunBitForBit) {
+  const int steps = 300;
+  for (const bool paper : {true, false}) {
+    SCOPED_TRACE(paper ? "implicit" : "explicit");
+    const Simulation one = servo_run(Boundary::walls, paper, 1, steps);
+    const Simulation two = servo_run(Boundary::walls, paper, 2, steps);
+    const Simulation two_held = servo_run(Boundary::walls, paper, 2, steps, true);
+    for (const double fraction : {0.85, 0.15}) {
+      const ScopedEnv kept("MICROPLAST_DEM_BALANCE", "0");  // (the border stays where it is set)
+      const Simulation lopsided = servo_run(Boundary::walls, paper, 2, steps, false, fraction);
+      EXPECT_EQ(lopsided.steps_integrated_ahead(), steps - 1);
+      EXPECT_EQ(state_differences(one, lopsided), 0u) << "fraction " << fraction;
+    }
+    ASSERT_EQ(two.force_partition(), ForcePartition::two_ranges);
+    ASSERT_TRUE(two.integrates_ahead());
+    EXPECT_EQ(two.steps_integrated_ahead(), steps - 1);
+    EXPECT_EQ(two_held.steps_integrated_ahead(), steps - 1);
+    EXPECT_EQ(one.steps_integrated_ahead(), 0);
+    EXPECT_GT(one.rebuilds(), 2);
+    EXPECT_EQ(one.rebuilds(), two.rebuilds());
+    EXPECT_EQ(trajectory_differences(one, two), 0u);
+    EXPECT_EQ(state_differences(one, two), 0u);
+    EXPECT_EQ(state_differences(one, two_held), 0u);
+  }
+  {
+    const Simulation one = servo_run(Boundary::periodic, true, 1, 40);
+    const Simulation two = servo_run(Boundary::periodic, true, 2, 40);
+    EXPECT_EQ(two.steps_integrated_ahead(), 0);
+    EXPECT_EQ(trajectory_differences(one, two), 0u);
+  }
+  {
+    Simulation off;
+    {
+      const ScopedEnv no("MICROPLAST_DEM_AHEAD", "0");
+      off = servo_run(Boundary::walls, true, 2, 100);
+    }
+    const Simulation on = servo_run(Boundary::walls, true, 2, 100);
+    EXPECT_FALSE(off.integrates_ahead());
+    EXPECT_EQ(off.steps_integrated_ahead(), 0);
+    EXPECT_EQ(on.steps_integrated_ahead(), 99);
+    EXPECT_EQ(state_differences(off, on), 0u);
+    const ScopedEnv bad_value("MICROPLAST_DEM_AHEAD", "sometimes");
+    Simulation bad;
+    const Held& h = held();
+    EXPECT_THROW(bad.init(h.x, h.y, h.r, h.box, Boundary::walls, Material{}, 1e-7, 2e-7, 2), InputError);
+  }
+}
+
+// After step(..., NextCall::step) on 2 threads between walls the disks are those of the next
+// step (the worker may still be writing them): every method that reads or changes them
+// throws std::logic_error naming itself, the stresses and the box stay readable and the box
+// rates settable, and the next step() settles the state. On 1 thread NextCall::step changes
+// nothing. Expected: integrated_ahead() true, then false after the next plain step.
+TEST(DemSpeedPaths, MethodsThatTouchTheDisksRefuseAStateIntegratedAhead) {
+  Simulation sim = sheared(ForceKernel::automatic, Boundary::walls, true, 2, 5, 2e-7, best_kernel_isa());
+  ASSERT_FALSE(sim.integrated_ahead());
+  sim.step(1, false, NextCall::step);
+  ASSERT_TRUE(sim.integrated_ahead());
+  auto refuses = [](auto&& call, const std::string& name) {
+    try {
+      call();
+      ADD_FAILURE() << name << " did not throw";
+    } catch (const std::logic_error& e) {
+      EXPECT_NE(std::string(e.what()).find("Simulation::" + name), std::string::npos) << e.what();
+    }
+  };
+  refuses([&] { (void)sim.particles(); }, "particles");
+  refuses([&] { (void)sim.particle_forces(); }, "particle_forces");
+  refuses([&] { (void)sim.pair_histories(); }, "pair_histories");
+  refuses([&] { (void)sim.contacts(); }, "contacts");
+  refuses([&] { (void)sim.contact_segments(); }, "contact_segments");
+  refuses([&] { std::ostringstream o; sim.save(o); }, "save");
+  refuses([&] { sim.set_velocity(0, 0.0, 0.0, 0.0); }, "set_velocity");
+  refuses([&] { sim.add_affine_velocity(1.0, -1.0); }, "add_affine_velocity");
+  refuses([&] { sim.set_gravity(0.0, -9.81); }, "set_gravity");
+  refuses([&] { sim.set_rotation_locked(true); }, "set_rotation_locked");
+  refuses([&] { sim.set_two_range_fraction(0.3); }, "set_two_range_fraction");
+  refuses([&] { sim.set_kernel_isa(KernelIsa::generic); }, "set_kernel_isa");
+  refuses([&] { sim.hold_team_workers(true); }, "hold_team_workers");
+  EXPECT_GT(sim.sigma_yy(), 0.0);  // (allowed: the stresses, the box, the rates)
+  EXPECT_GT(sim.box().lx(), 0.0);
+  sim.set_box_rates(0.0, 0.0);
+  sim.step(1);
+  EXPECT_FALSE(sim.integrated_ahead());
+  EXPECT_EQ(sim.particles().size(), sim.size());
+  Simulation one = sheared(ForceKernel::automatic, Boundary::walls, true, 1, 5, 2e-7, best_kernel_isa());
+  one.step(1, false, NextCall::step);
+  EXPECT_FALSE(one.integrated_ahead());
+  EXPECT_EQ(one.particles().size(), one.size());
+}

@@ -30,7 +30,9 @@
 // variable MICROPLAST_DEM_SHARES if set, else 1 on one thread, the two-range partition on 2
 // (session 18: no shares; partition= line: its border, border entries, the lines of the other
 // range's disks each range reads (foreign_lines, per disk array; session 19), the rows whose
-// pass drops a partner's force (drop_rows, session 21) and rebalances;
+// pass drops a partner's force (drop_rows, session 21), rebalances and the steps since init()
+// whose disks were integrated at the end of the step before (integrated_ahead_steps, session
+// 22: the step called with NextCall::step; MICROPLAST_DEM_AHEAD=0 turns it off);
 // MICROPLAST_DEM_BALANCE=0 keeps the even split) and 16 shares on 3 or more). The bench
 // prints, per thread, the shares it took per force pass and its fraction of the disks over
 // the timed steps (share_counts), and state_checksum= (a hash of every disk's position,
@@ -253,7 +255,7 @@ int main(int argc, char** argv) {
       // tangential springs, see bench/README.md)
       for (long long s = 0; s < warmup; ++s) {
         servo(sim, true);
-        sim.step(1, s == warmup - 1);
+        sim.step(1, s == warmup - 1, s + 1 < warmup ? NextCall::step : NextCall::any);
       }
     };
     if (independent > 0) {
@@ -286,7 +288,7 @@ int main(int argc, char** argv) {
           const auto a = std::chrono::steady_clock::now();
           for (long long s = 0; s < steps; ++s) {
             servo(*sim, false);
-            sim->step(1);
+            sim->step(1, false, s + 1 < steps ? NextCall::step : NextCall::any);
             if (lockstep) meet(s);
           }
           wall[uc] = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - a).count();
@@ -338,15 +340,15 @@ int main(int argc, char** argv) {
       auto ts = std::chrono::steady_clock::now();
       for (long long s = 0; s < steps; ++s) {
         servo(sim, false);
-        sim.step(1);
+        sim.step(1, false, s + 1 < steps ? NextCall::step : NextCall::any);
         const auto te = std::chrono::steady_clock::now();
         step_ns.push_back(std::chrono::duration<double, std::nano>(te - ts).count());
         ts = te;
       }
     } else if (mode == "biaxial") {
       for (long long s = 0; s < steps; ++s) {
-        servo(sim, false);
-        sim.step(1);
+        servo(sim, false);  // (reads the wall stresses, sets the box rates: NextCall::step allows that)
+        sim.step(1, false, s + 1 < steps ? NextCall::step : NextCall::any);
       }
     } else {
       sim.set_box_rates(0, 0);
@@ -398,9 +400,10 @@ int main(int argc, char** argv) {
         const auto [l0, l1] = sim.two_range_foreign_lines();
         const auto [d0, d1] = sim.two_range_drop_rows();
         std::printf(" border_disk=%zu border_fraction=%.4f border_entries=%zu/%zu foreign_lines=%zu/%zu drop_rows=%zu/%zu"
-                    " balancing=%d rebalances=%lld",
+                    " balancing=%d rebalances=%lld integrated_ahead_steps=%lld",
                     sim.two_range_border(), static_cast<double>(sim.two_range_border()) / static_cast<double>(sim.size()),
-                    e0, e1, l0, l1, d0, d1, sim.two_range_balancing() ? 1 : 0, static_cast<long long>(sim.two_range_rebalances()));
+                    e0, e1, l0, l1, d0, d1, sim.two_range_balancing() ? 1 : 0, static_cast<long long>(sim.two_range_rebalances()),
+                    static_cast<long long>(sim.steps_integrated_ahead()));
       }
       std::printf("\n");
       std::printf("state_checksum=%016llx\n", static_cast<unsigned long long>(state_checksum(sim)));

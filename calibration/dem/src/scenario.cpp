@@ -715,13 +715,26 @@ std::string Runner::due_snapshot() {
   return "";
 }
 
+bool Runner::control_may_move_disks(std::int64_t interval_step) const {
+  // (control_step: the feed-forward of the start ramp adds affine velocities while t_stage <
+  // shear_start_ramp * tau_f + dt; here with twice that time, tau_f changes slowly with the box)
+  const StageSpec& g = sc_.stages[static_cast<std::size_t>(st_.stage)];
+  if (g.type == "isotropic" || !(sc_.shear_start_ramp > 0) || !sc_.servo_feedforward) return false;
+  const double t_stage = static_cast<double>(st_.stage_steps + interval_step) * dt_;
+  return t_stage < 2 * (sc_.shear_start_ramp * crossing_time() + dt_);
+}
+
 bool Runner::advance_stage() {
   const StageSpec& g = sc_.stages[static_cast<std::size_t>(st_.stage)];
   const bool shear = g.type == "shear";
   for (std::int64_t k = 0; k < g.output_interval; ++k) {
     control_step(k);
     const std::string label = shear ? due_snapshot() : std::string();
-    sim_.step(1, k == g.output_interval - 1 || !label.empty());
+    const bool diag = k == g.output_interval - 1 || !label.empty();
+    // NextCall::step: until the next step() only the next control_step (box rates, reading the
+    // stresses) and due_snapshot(); the 2-thread step between walls may then integrate ahead
+    const bool next_is_step = !diag && k + 1 < g.output_interval && !control_may_move_disks(k + 1);
+    sim_.step(1, diag, next_is_step ? NextCall::step : NextCall::any);
     if (!label.empty()) write_snapshot(label);
   }
   st_.stage_steps += g.output_interval;

@@ -59,6 +59,17 @@ bool balance_from_environment() {
   throw InputError("environment", "MICROPLAST_DEM_BALANCE", "0, off, 1 or on (got '" + v + "')");
 }
 
+// MICROPLAST_DEM_AHEAD (0/off, 1/on; default on): whether the 2-thread two-range step between
+// walls integrates the next step's disks at the end of a step (NextCall::step; session 22).
+bool ahead_from_environment() {
+  const char* env = std::getenv("MICROPLAST_DEM_AHEAD");
+  if (env == nullptr || *env == '\0') return true;
+  const std::string v = env;
+  if (v == "1" || v == "on") return true;
+  if (v == "0" || v == "off") return false;
+  throw InputError("environment", "MICROPLAST_DEM_AHEAD", "0, off, 1 or on (got '" + v + "')");
+}
+
 inline void cpu_relax() {
 #if defined(__x86_64__) || defined(__i386__)
   _mm_pause();
@@ -128,7 +139,9 @@ class ThreadTeam {
   int spins() const { return spins_; }
   std::int64_t sleeps() const {
     return epoch_.sleeps.load(std::memory_order_relaxed) + done_.sleeps.load(std::memory_order_relaxed) +
-           gen_.sleeps.load(std::memory_order_relaxed) + phase_.sleeps.load(std::memory_order_relaxed);
+           gen_.sleeps.load(std::memory_order_relaxed) + phase_.sleeps.load(std::memory_order_relaxed) +
+           head_[0].sleeps.load(std::memory_order_relaxed) + head_[1].sleeps.load(std::memory_order_relaxed) +
+           ahead_[0].sleeps.load(std::memory_order_relaxed) + ahead_[1].sleeps.load(std::memory_order_relaxed);
   }
   template <class F>
   void run(F& body) {
@@ -168,9 +181,16 @@ class ThreadTeam {
   // fails once the step is over, so a late thread never takes a task of a later step for
   // one of its own, and it touches the step's data (ctx) only while it holds a task - the
   // step cannot end before that task is done.
-  enum StepKind : int { kIntegrate = 0, kTransition = 1, kForces = 2, kIntegrateFixed = 3, kForcesFixed = 4, kIntegrateDown = 5 };
+  // Session 22 (2 threads, the two-range step that integrates ahead, Simulation::step_two_range):
+  // a step whose disks were integrated at the end of the step before has no integration
+  // phase (skip_integration: the force tickets open at once); with `ahead` a force task is
+  // kForcesHead (the range's force pass), kIntegrateInterior (the integration of its disks that
+  // the other range does not read) and, once the other range's head is done, kIntegrateTail
+  // (the rest; claim_ahead).
+  enum StepKind : int { kIntegrate = 0, kTransition = 1, kForces = 2, kIntegrateFixed = 3, kForcesFixed = 4, kIntegrateDown = 5,
+                        kForcesHead = 6, kIntegrateInterior = 7, kIntegrateTail = 8 };
   using StepFn = int (*)(void* ctx, int t, int kind, int first, int count);
-  struct StepFlags { bool fixed = false, profiling = false; };
+  struct StepFlags { bool fixed = false, profiling = false, skip_integration = false, ahead = false; };
   struct alignas(64) Word { std::atomic<std::uint64_t> v{0}; };  // a ticket word on its own line
   // Runs one step (calling thread = thread 0): returns when every force pass is done. On 2
   // threads, `split` = the shares thread 0 computed in the last force pass ([0, split); thread
@@ -193,15 +213,19 @@ class ThreadTeam {
     total_ = total;
     split_ = k;
     if (size_ == 2) {
-      itk_[0].v.store(pack(s, k, 0, 0), std::memory_order_relaxed);
-      itk_[1].v.store(pack(s, n, k, 0), std::memory_order_relaxed);
-      ftk_[0].v.store(pack(s, k, kClosed, 0), std::memory_order_relaxed);
-      ftk_[1].v.store(pack(s, n, kClosed, 0), std::memory_order_relaxed);
+      // (skip_integration: no integration tickets, the force tickets open)
+      const unsigned lo0 = flags.skip_integration ? 0 : kClosed, lo1 = flags.skip_integration ? k : kClosed;
+      itk_[0].v.store(pack(s, k, flags.skip_integration ? kClosed : 0, 0), std::memory_order_relaxed);
+      itk_[1].v.store(pack(s, n, flags.skip_integration ? kClosed : k, 0), std::memory_order_relaxed);
+      ftk_[0].v.store(pack(s, k, lo0, 0), std::memory_order_relaxed);
+      ftk_[1].v.store(pack(s, n, lo1, 0), std::memory_order_relaxed);
+      if (flags.skip_integration) phase_.value.store(phase_value(s, 1), std::memory_order_relaxed);
     } else {
       itk_[0].v.store(pack(s, n, 0, 0), std::memory_order_relaxed);
       ftk_[0].v.store(pack(s, n, kClosed, 0), std::memory_order_relaxed);
     }
-    task_.store((std::uint64_t{s} << 8) | 1u | (flags.fixed ? 2u : 0u) | (flags.profiling ? 4u : 0u),
+    task_.store((std::uint64_t{s} << 8) | 1u | (flags.fixed ? 2u : 0u) | (flags.profiling ? 4u : 0u) |
+                    (flags.skip_integration ? 8u : 0u) | (flags.ahead ? 16u : 0u),
                 std::memory_order_relaxed);
     epoch_.value.fetch_add(1, std::memory_order_seq_cst);  // publishes all of the above
     epoch_.wake();
@@ -236,7 +260,7 @@ class ThreadTeam {
       if (task & 1u) {
         if ((task & 2u) == 0 && held_.value.load(std::memory_order_relaxed) != 0)  // (fixed: never held)
           held_.await([](std::uint32_t v) { return v == 0; }, 0);
-        participate(t, seen, StepFlags{(task & 2u) != 0, (task & 4u) != 0});
+        participate(t, seen, StepFlags{(task & 2u) != 0, (task & 4u) != 0, (task & 8u) != 0, (task & 16u) != 0});
         continue;
       }
       fn_(ctx_, t);
@@ -354,6 +378,55 @@ class ThreadTeam {
       done(c.count);
     }
   }
+  // Session 22: the force phase of a step that integrates ahead (2 threads; flags.ahead). Thread
+  // t takes its own range and then, if it is still untaken, the other's, as claim_phase. A
+  // taken range q runs kForcesHead (its force pass; head_[q] = s then says that it has read the
+  // other range's disks) and counts as done: the step ends when both force passes are done, so
+  // thread 0 goes on to the serial end while the integration continues. Then each taken range
+  // integrates its disks for the next step: kIntegrateInterior (those the other range does not
+  // read), and, once the other range's head is done, kIntegrateTail (those it reads); ahead_[q]
+  // = s says that range q is integrated (await_ahead, before anything of the next step touches
+  // the disks). Thread 0 integrates its range before its run_step returns, thread 1 meanwhile
+  // (its integration overlaps thread 0's serial end). The waits cannot deadlock: a thread waits
+  // only for a head another thread has taken (the ticket it failed to get), and no head waits.
+  // Profiling: a range counts as done after its integration (the profile of the step reads the
+  // threads' times when it ends).
+  template <class Done>
+  void claim_ahead(int t, std::uint32_t s, bool profiling, Done&& done) {
+    const std::uint32_t open = phase_value(s, 0);
+    if (phase_.value.load(std::memory_order_acquire) == open)
+      phase_.await([open](std::uint32_t v) { return v != open; }, spins_);
+    int taken[2];
+    int nt = 0;
+    for (int r = 0; r < 2; ++r) {
+      const Claim c = claim_tasks(ftk_[r == 0 ? t : 1 - t].v, s, r == 1, 1);
+      if (c.count == 0) continue;
+      step_fn_(step_ctx_, t, kForcesHead, c.first, 1);
+      head_[c.first].value.store(s, std::memory_order_seq_cst);
+      head_[c.first].wake();
+      if (!profiling) done(1);
+      taken[nt++] = c.first;
+    }
+    for (int k = 0; k < nt; ++k) {
+      const int q = taken[k];
+      step_fn_(step_ctx_, t, kIntegrateInterior, q, 1);
+      head_[1 - q].await([s](std::uint32_t v) { return v == s; }, spins_);
+      step_fn_(step_ctx_, t, kIntegrateTail, q, 1);
+      ahead_[q].value.store(s, std::memory_order_seq_cst);
+      ahead_[q].wake();
+      if (profiling) done(1);
+    }
+  }
+
+ public:
+  // (calling thread, after a step that integrated ahead, before anything touches the disks)
+  // waits until both ranges of the last step are integrated (claim_ahead)
+  void await_ahead() {
+    const std::uint32_t s = epoch_.value.load(std::memory_order_relaxed);
+    for (int q = 0; q < 2; ++q) ahead_[q].await([s](std::uint32_t v) { return v == s; }, spins_);
+  }
+
+ private:
   // thread t's part of step s (see run_step). The tasks done are counted right after each
   // claim's tasks (counting them once per thread when no ticket is left put a failed claim,
   // a cache miss, between the last task and the end of the phase: measured slower); the
@@ -383,11 +456,17 @@ class ThreadTeam {
     };
     // diagnostics (fixed share assignments): every thread does its own shares, so the step
     // waits for all of them, as before session 10; it cannot end without this thread
-    if (flags.fixed) {
+    if (flags.skip_integration) {
+      // (the disks are integrated already, the force tickets open)
+    } else if (flags.fixed) {
       const int ni = step_fn_(step_ctx_, t, kIntegrateFixed, 0, 0);
       if (ni > 0) integrated(ni);
     } else {
       claim_phase(itk_, t, s, kIntegrate, integrated);
+    }
+    if (flags.ahead) {
+      claim_ahead(t, s, flags.profiling, forced);
+      return;
     }
     // the force tickets open with the transition
     const std::uint32_t open = phase_value(s, 0);
@@ -495,6 +574,8 @@ class ThreadTeam {
   alignas(64) std::atomic<int> idone_{0};
   alignas(64) std::atomic<int> fdone_{0};
   WaitFlag phase_;
+  WaitFlag head_[2];   // claim_ahead: the step whose kForcesHead of range q is done
+  WaitFlag ahead_[2];  // claim_ahead: the step that integrated range q for the next one
   WaitFlag held_;  // hold_workers
   StepFn step_fn_ = nullptr;
   void* step_ctx_ = nullptr;
@@ -524,6 +605,7 @@ bool Simulation::threads_pinned() const { return team_.team && team_.team->pinne
 int Simulation::team_spin_rounds() const { return team_.team ? team_.team->spins() : 0; }
 std::int64_t Simulation::team_sleeps() const { return team_.team ? team_.team->sleeps() : 0; }
 void Simulation::hold_team_workers(bool on) {
+  require_settled("hold_team_workers");
   if (threads_ > 1) team().hold_workers(on);
 }
 
@@ -592,6 +674,7 @@ KernelIsa default_kernel_isa() {
 }
 
 void Simulation::set_kernel_isa(KernelIsa isa) {
+  require_settled("set_kernel_isa");
   if (!kernel_isa_supported(isa))
     throw std::invalid_argument(std::string("Simulation::set_kernel_isa: ") + to_string(isa) +
                                 " is not supported by this CPU or build (highest: " + to_string(best_kernel_isa()) + ")");
@@ -653,7 +736,15 @@ StabilityLimit stability_limit(const Material& mat, double r_min, double r_max, 
   return best;
 }
 
+void Simulation::require_settled(const char* what) const {
+  if (ahead_)
+    throw std::logic_error(std::string("Simulation::") + what +
+                           ": called after step(..., NextCall::step) and before the next step (the disks are "
+                           "integrated for the next step already)");
+}
+
 void Simulation::set_velocity(std::int32_t id, double vx, double vy, double omega) {
+  require_settled("set_velocity");
   const std::size_t k = static_cast<std::size_t>(pos_of_id_.at(static_cast<std::size_t>(id)));
   vx_[k] = vx;
   vy_[k] = vy;
@@ -661,6 +752,7 @@ void Simulation::set_velocity(std::int32_t id, double vx, double vy, double omeg
 }
 
 void Simulation::add_affine_velocity(double exx_dot, double eyy_dot) {
+  require_settled("add_affine_velocity");
   if (boundary_ != Boundary::walls) return;
   const double xc = 0.5 * (box_.xlo + box_.xhi), yc = 0.5 * (box_.ylo + box_.yhi);
   for (std::size_t k = 0; k < x_.size(); ++k) {
@@ -802,6 +894,9 @@ void Simulation::init(std::vector<double> x, std::vector<double> y, std::vector<
     two_balance_ = threads_ == 2 && balance_from_environment();
   }
   size_share_buffers();
+  ahead_ = false;
+  ahead_steps_ = 0;
+  ahead_enabled_ = ahead_from_environment();
   step_count_ = 0;
   time_ = 0;
   rebuilds_ = 0;
@@ -1070,6 +1165,7 @@ std::pair<std::size_t, std::size_t> Simulation::two_range_drop_rows() const {
 }
 
 void Simulation::set_two_range_fraction(double f) {
+  require_settled("set_two_range_fraction");
   if (!(f >= kTwoRangeMinFraction && f <= 1.0 - kTwoRangeMinFraction))
     throw std::invalid_argument("Simulation::set_two_range_fraction: fraction must lie in " +
                                 std::to_string(kTwoRangeMinFraction) + " .. " + std::to_string(1.0 - kTwoRangeMinFraction) +
@@ -2295,37 +2391,37 @@ template <bool Implicit, bool Periodic, bool Down>
 
 template <bool Implicit, bool Pending, bool Periodic>
 double Simulation::integrate_range_generic(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm, bool down,
-                                           const LineVector<std::int32_t>* streamed) {
-  return integrate_range<Implicit, Pending, Periodic>(begin, end, share, cm, down, streamed);
+                                           const LineVector<std::int32_t>* streamed, int part) {
+  return integrate_range<Implicit, Pending, Periodic>(begin, end, share, cm, down, streamed, part);
 }
 template <bool Implicit, bool Pending, bool Periodic>
 MICROPLAST_DEM_TARGET_V3 double Simulation::integrate_range_v3(std::size_t begin, std::size_t end, std::size_t share,
                                                                const CellMap& cm, bool down,
-                                                               const LineVector<std::int32_t>* streamed) {
-  return integrate_range<Implicit, Pending, Periodic>(begin, end, share, cm, down, streamed);
+                                                               const LineVector<std::int32_t>* streamed, int part) {
+  return integrate_range<Implicit, Pending, Periodic>(begin, end, share, cm, down, streamed, part);
 }
 template <bool Implicit, bool Pending, bool Periodic>
 MICROPLAST_DEM_TARGET_V4 double Simulation::integrate_range_v4(std::size_t begin, std::size_t end, std::size_t share,
                                                                const CellMap& cm, bool down,
-                                                               const LineVector<std::int32_t>* streamed) {
-  return integrate_range<Implicit, Pending, Periodic>(begin, end, share, cm, down, streamed);
+                                                               const LineVector<std::int32_t>* streamed, int part) {
+  return integrate_range<Implicit, Pending, Periodic>(begin, end, share, cm, down, streamed, part);
 }
 template <bool Implicit, bool Pending, bool Periodic>
 double Simulation::integrate_range_isa(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm, bool down,
-                                       const LineVector<std::int32_t>* streamed) {
+                                       const LineVector<std::int32_t>* streamed, int part) {
   switch (isa_) {
 #if MICROPLAST_DEM_ISA_DISPATCH
-    case KernelIsa::x86_64_v4: return integrate_range_v4<Implicit, Pending, Periodic>(begin, end, share, cm, down, streamed);
-    case KernelIsa::x86_64_v3: return integrate_range_v3<Implicit, Pending, Periodic>(begin, end, share, cm, down, streamed);
+    case KernelIsa::x86_64_v4: return integrate_range_v4<Implicit, Pending, Periodic>(begin, end, share, cm, down, streamed, part);
+    case KernelIsa::x86_64_v3: return integrate_range_v3<Implicit, Pending, Periodic>(begin, end, share, cm, down, streamed, part);
 #endif
-    default: return integrate_range_generic<Implicit, Pending, Periodic>(begin, end, share, cm, down, streamed);
+    default: return integrate_range_generic<Implicit, Pending, Periodic>(begin, end, share, cm, down, streamed, part);
   }
 }
 
 template <bool Implicit, bool Pending, bool Periodic>
 [[gnu::always_inline]] inline double Simulation::integrate_range(std::size_t begin, std::size_t end, std::size_t share,
                                                                  const CellMap& cm, bool down,
-                                                                 const LineVector<std::int32_t>* streamed) {
+                                                                 const LineVector<std::int32_t>* streamed, int part) {
   // One flat loop per variant (no per-particle branches, no calls): adds the other
   // threads' partial sums (Pending), solves the implicit dashpot block or the explicit
   // update, moves the disk, clears the accumulators; returns the largest squared
@@ -2386,26 +2482,23 @@ template <bool Implicit, bool Pending, bool Periodic>
   // other core holds waits for that core to give its copy up, and 200 such waits hardly
   // overlap: 9-25 ns per line in the VM's "far" vCPU placement against 4.4-8.2 streamed (in the
   // "near" one 3.0-3.4 against 4.0-4.6; docs/dem_studies/speed_s20/line_transfer.cpp,
-  // docs/dem_speed.md "Session 20"). Each disk gets the same operations of the same kernel, so
-  // the numbers do not change. Without `streamed`: one run, [begin, end).
+  // docs/dem_speed.md "Session 20"). Without `streamed`: one run, [begin, end).
+  // `part` (session 22, the step that integrates ahead, step_two_range): kIntegrateInterior
+  // integrates only the disks outside the streamed lines (while the other range's force pass
+  // may still read those lines), kIntegrateBorder only the lines (once it has read them; a
+  // line not whole in [begin, end) in place). Each disk gets the same operations of the same
+  // kernel in any of these runs, so the numbers do not change.
   double dmax2 = 0;
   std::size_t at = begin, streamed_lines = 0;
-  const std::size_t nl = streamed != nullptr ? streamed->size() : 0;
-  for (std::size_t z = 0; z <= nl; ++z) {
-    std::size_t a = end;  // (z == nl: the run after the last line)
-    if (z < nl) {
-      a = static_cast<std::size_t>((*streamed)[z]) * 8;
-      if (a < at || a + 8 > end) continue;  // (a line that is not whole in the range: in place)
-    }
-    if (a > at) {  // the disks [at, a) in place
-      const std::size_t f = at + fsh;
-      const double d = integrate_kernel<Implicit, Periodic, false>(
-          a - at, VX + at, VY + at, W + at, X + at, Y + at, FX + f, FY + f, TQ + f, PXX + f, PYY + f, PXY + f, PR + f,
-          UX + at, UY + at, MASS + at, INER + at, MINV + at, IINV + at, dt, gx, gy, tq_on, cm.xc, cm.yc, cm.sx, cm.sy,
-          cm.xlo, cm.xhi, cm.ylo, cm.yhi, cm.lx, cm.ly);
-      dmax2 = d > dmax2 ? d : dmax2;
-    }
-    if (z == nl) break;
+  auto in_place = [&](std::size_t a, std::size_t e) {  // the disks [a, e)
+    const std::size_t f = a + fsh;
+    const double d = integrate_kernel<Implicit, Periodic, false>(
+        e - a, VX + a, VY + a, W + a, X + a, Y + a, FX + f, FY + f, TQ + f, PXX + f, PYY + f, PXY + f, PR + f,
+        UX + a, UY + a, MASS + a, INER + a, MINV + a, IINV + a, dt, gx, gy, tq_on, cm.xc, cm.yc, cm.sx, cm.sy,
+        cm.xlo, cm.xhi, cm.ylo, cm.yhi, cm.lx, cm.ly);
+    dmax2 = d > dmax2 ? d : dmax2;
+  };
+  auto streamed_line = [&](std::size_t a) {
     // the line [a, a + 8): x, y, vx, vy, w in the copy (the accumulators and the rest in place)
     alignas(64) double line[5][8];
     double* const state[5] = {X + a, Y + a, VX + a, VY + a, W + a};
@@ -2418,9 +2511,25 @@ template <bool Implicit, bool Pending, bool Periodic>
     dmax2 = d > dmax2 ? d : dmax2;
     for (int c = 0; c < 5; ++c) stream_line(state[c], line[c]);
     ++streamed_lines;
-    at = a + 8;
+  };
+  const std::size_t nl = streamed != nullptr ? streamed->size() : 0;
+  for (std::size_t z = 0; z <= nl; ++z) {
+    std::size_t a = end, e = end;  // (z == nl: the run after the last line)
+    if (z < nl) {
+      a = static_cast<std::size_t>((*streamed)[z]) * 8;
+      if (a < at || a >= end) continue;
+      e = std::min(a + 8, end);
+      if (part == kIntegrateAll && e - a < 8) continue;  // (a line not whole in the range: in the run)
+    }
+    if (part != kIntegrateBorder && a > at) in_place(at, a);
+    if (z == nl) break;
+    if (part != kIntegrateInterior) {
+      if (e - a == 8) streamed_line(a);
+      else in_place(a, e);
+    }
+    at = e;
   }
-  if (streamed != nullptr) {
+  if (streamed != nullptr && part != kIntegrateInterior) {
     // (streaming stores are weakly ordered, also against the release store with which the team
     // ends the phase: the fence makes them visible before it, so the other range's force pass,
     // which starts after it, reads the new values)
@@ -2751,7 +2860,7 @@ void Simulation::step_shares_scheduled() {
 }
 
 template <bool Diag, bool Implicit>
-void Simulation::step_two_range() {
+void Simulation::step_two_range(bool ahead) {
   // One step of the two-range partition on 2 threads (fill_two_range), as the thread
   // team's step of two tasks per phase (ThreadTeam::run_step: task q = range q; thread 0
   // takes range 0 and thread 1 range 1, and a thread that has not arrived leaves its range
@@ -2760,23 +2869,49 @@ void Simulation::step_two_range() {
   // forces are complete when its own pass ends (no partial sums of the other range to add),
   // so the next integration needs no reduction; the serial end here adds the two ranges'
   // sums (forces_finish). Which thread runs a range changes no number.
-  if (two_balance_ && two_steps_ >= kTwoRangeBalanceSteps) rebalance_two_range();
-  ++two_steps_;
+  // Session 22, `ahead` (the caller's next call is a step, no diagnostics, walls): each range
+  // integrates its disks for the next step right after its force pass - between walls the
+  // integration does not depend on the box, which the rates set before the next step move -
+  // its border disks once the other range's pass has read them (ThreadTeam::claim_ahead).
+  // The step ends with the force passes: thread 1's integration runs while thread 0 adds the
+  // sums and the caller sets the rates. The next step then waits for it, takes the rebuild
+  // decision here, on thread 0, and starts with the force passes: the threads meet once per
+  // step instead of twice, and thread 1 does not wait through the serial end. Every number
+  // is unchanged.
+  const bool pre = ahead_;  // this step's integration was done at the end of the last one
   const CellMap cm = integrate_plan();
   integrate_finish(cm, 0.0);  // box of the new step; max_disp2_ set below
   forces_start<Diag>();
+  ThreadTeam& tm = team();
+  // (before anything below touches what the integration reads or writes, step_cm_ included:
+  // thread 1 may still be at it)
+  if (pre) tm.await_ahead();
   step_cm_ = cm;  // (computed before the step: rebuild() changes box0_)
   step_margin_ = rebuild_strain_margin();
   step_dmax2_ = 0;
+  if (two_balance_ && two_steps_ >= kTwoRangeBalanceSteps) rebalance_two_range();
+  ++two_steps_;
   const std::int64_t rebuilds_before = rebuilds_;
   const bool prof = profiling_;
   using clock = std::chrono::steady_clock;
   const clock::time_point t_region = prof ? profile_step_begin() : clock::time_point{};
-  ThreadTeam& tm = team();
+  if (pre) {
+    // the transition of the step (two_range_task) before the team's step
+    const double d2 = std::max(two_dmax_[0].v, two_dmax_[1].v);
+    step_dmax2_ = d2;
+    if (2 * std::sqrt(d2) + step_margin_ > skin_) {
+      max_disp2_ = d2;
+      const clock::time_point tr = prof ? clock::now() : clock::time_point{};
+      rebuild();
+      if (prof) phase_times_.rebuild += std::chrono::duration<double>(clock::now() - tr).count();
+    }
+    ++ahead_steps_;
+  }
   ThreadTeam::StepFn fn = +[](void* sim, int t, int kind, int first, int count) {
     return static_cast<Simulation*>(sim)->two_range_task<Diag, Implicit>(t, kind, first, count);
   };
-  tm.run_step(fn, this, 2, 1, ThreadTeam::StepFlags{false, prof});
+  tm.run_step(fn, this, 2, 1, ThreadTeam::StepFlags{false, prof, pre, ahead});
+  ahead_ = ahead;
   if (prof) profile_step_end(tm, t_region);
   if (rebuilds_ == rebuilds_before) max_disp2_ = step_dmax2_;  // (a rebuild set it to 0)
   forces_finish<Diag, Implicit>();
@@ -2823,6 +2958,21 @@ int Simulation::two_range_task(int t, int kind, int first, int count) {
     case ThreadTeam::kForces:
       for (int q = first; q < first + count; ++q) two_range_forces<Diag, Implicit>(static_cast<std::size_t>(q), t);
       break;
+    case ThreadTeam::kForcesHead:
+      two_range_forces<Diag, Implicit>(static_cast<std::size_t>(first), t);
+      break;
+    case ThreadTeam::kIntegrateInterior:
+    case ThreadTeam::kIntegrateTail: {
+      // (step_two_range, ahead: never periodic, never a diagnostic step) range q's disks the
+      // other range does not read | those it reads (claim_ahead)
+      const std::size_t uq = static_cast<std::size_t>(first);
+      const std::size_t lo = uq == 0 ? 0 : two_border_, hi = uq == 0 ? two_border_ : x_.size();
+      const bool tail = kind == ThreadTeam::kIntegrateTail;
+      const double d = integrate_range_isa<Implicit, false, false>(lo, hi, 0, step_cm_, false, &two_foreign_[1 - uq],
+                                                                   tail ? kIntegrateBorder : kIntegrateInterior);
+      two_dmax_[uq].v = tail ? std::max(two_dmax_[uq].v, d) : d;
+      break;
+    }
     default: break;
   }
   if (timed) {
@@ -2831,17 +2981,24 @@ int Simulation::two_range_task(int t, int kind, int first, int count) {
     if (two_balance_ && count == 1) two_busy_[static_cast<std::size_t>(first)].v += sec;
     if (profiling_) {
       ProfileSeconds& p = prof_thread_[static_cast<std::size_t>(t)];
-      (kind == ThreadTeam::kForces ? p.forces : p.integrate) += sec;
+      (kind == ThreadTeam::kForces || kind == ThreadTeam::kForcesHead ? p.forces : p.integrate) += sec;
     }
   }
   return count;
 }
 
-void Simulation::step(std::int64_t nsteps, bool diagnose) {
+void Simulation::step(std::int64_t nsteps, bool diagnose, NextCall next) {
   const bool implicit = material_.scheme == DampingScheme::implicit;
   using clock = std::chrono::steady_clock;
+  // (integrated ahead only by the 2-thread two-range step, which every later step takes until
+  // init() or load())
+  if (ahead_ && !(two_range_ && threads_ == 2)) throw std::logic_error("Simulation::step: integrated ahead off the two-range step");
   for (std::int64_t s = 0; s < nsteps; ++s) {
     const bool diag = diagnose && s == nsteps - 1;
+    // the next step's integration at the end of this one (step_two_range): not on a diagnostic
+    // step (forces_finish reads the forces and velocities of the step), not in a periodic cell
+    // (its integration maps the disks with the next step's box rates)
+    const bool ahead = ahead_enabled_ && !diag && boundary_ == Boundary::walls && (s + 1 < nsteps || next == NextCall::step);
     auto forces = [&] {
       if (implicit) {
         if (diag) compute_forces<true, true>(); else compute_forces<false, true>();
@@ -2851,9 +3008,9 @@ void Simulation::step(std::int64_t nsteps, bool diagnose) {
     };
     if (two_range_ && threads_ == 2) {
       if (implicit) {
-        if (diag) step_two_range<true, true>(); else step_two_range<false, true>();
+        if (diag) step_two_range<true, true>(false); else step_two_range<false, true>(ahead);
       } else {
-        if (diag) step_two_range<true, false>(); else step_two_range<false, false>();
+        if (diag) step_two_range<true, false>(false); else step_two_range<false, false>(ahead);
       }
       if (profiling_) ++phase_times_.steps;
     } else if (profiling_ && threads_ > 1) {
@@ -2918,6 +3075,7 @@ Simulation::MeanStress Simulation::mean_stress() const {
 // ---------------------------------------------------------------------------
 
 std::vector<Simulation::ParticleRow> Simulation::particles() const {
+  require_settled("particles");
   std::vector<ParticleRow> out(x_.size());
   for (std::size_t k = 0; k < x_.size(); ++k)
     out[static_cast<std::size_t>(id_[k])] = {x_[k], y_[k], r_[k], vx_[k], vy_[k], w_[k]};
@@ -2925,6 +3083,7 @@ std::vector<Simulation::ParticleRow> Simulation::particles() const {
 }
 
 std::vector<Simulation::ParticleForce> Simulation::particle_forces() const {
+  require_settled("particle_forces");
   const_cast<Simulation*>(this)->reduce_scratch();  // same additions integrate() would do
   std::vector<ParticleForce> out(x_.size());
   for (std::size_t k = 0; k < x_.size(); ++k) {
@@ -2935,6 +3094,7 @@ std::vector<Simulation::ParticleForce> Simulation::particle_forces() const {
 }
 
 std::vector<Simulation::PairHistory> Simulation::pair_histories() const {
+  require_settled("pair_histories");
   std::vector<PairHistory> out;
   for (std::size_t i = 0; i < x_.size(); ++i)
     for (std::int32_t k = row_[i]; k < row_[i + 1]; ++k) {
@@ -2950,6 +3110,7 @@ std::vector<Simulation::PairHistory> Simulation::pair_histories() const {
 }
 
 std::vector<ContactRecord> Simulation::contacts() const {
+  require_settled("contacts");
   std::vector<ContactRecord> out;
   const bool per = boundary_ == Boundary::periodic;
   const double lx = box_.lx(), ly = box_.ly();
@@ -2985,6 +3146,7 @@ std::vector<ContactRecord> Simulation::contacts() const {
 }
 
 std::vector<Simulation::Segment> Simulation::contact_segments() const {
+  require_settled("contact_segments");
   std::vector<Segment> out;
   const bool per = boundary_ == Boundary::periodic;
   const double lx = box_.lx(), ly = box_.ly();
@@ -3048,6 +3210,7 @@ constexpr std::uint64_t kMagic02 = 0x4d504c44454d3032ull;  // "MPLDEM02" (read: 
 }  // namespace
 
 void Simulation::save(std::ostream& o) const {
+  require_settled("save");
   // fold pending thread partial forces into the main arrays first: the same
   // additions integrate() would do, in the same order (bit-identical resume)
   const_cast<Simulation*>(this)->reduce_scratch();
@@ -3098,6 +3261,9 @@ void Simulation::load(std::istream& in) {
   get(in, gx_); get(in, gy_); get(in, rotation_locked_); get_vec(in, pos_of_id_);
   get_vec(in, ux_); get_vec(in, uy_); get(in, max_disp2_); get_vec(in, split_);
   get(in, avg_);
+  ahead_ = false;  // (save() refuses an integrated-ahead state)
+  ahead_steps_ = 0;
+  ahead_enabled_ = ahead_from_environment();
   std::uint64_t two = 0, border = 0;
   double frac = 0.5;
   if (magic == kMagic) {

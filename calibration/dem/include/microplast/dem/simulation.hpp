@@ -228,6 +228,20 @@ inline constexpr int kDefaultForceShares = 16;
 ///  - automatic: two_ranges on 2 threads unless a share count is asked for (set_force_shares
 ///    or MICROPLAST_DEM_SHARES), else shares.
 enum class ForcePartition { automatic, shares, two_ranges };
+
+/// What the caller does after a call of Simulation::step() (its `next` argument).
+///  - any (the default): anything; the state is that of the end of the last step.
+///  - step: it calls step() again, and in between it calls no method of the Simulation (and
+///    does not copy it) but the const ones that do not read the disks (measures(), box(),
+///    sigma_xx() ..., mean_stress(), void_ratio()), set_box_rates(), set_friction(),
+///    set_wall_friction(), reset_stress_average() and set_force_kernel(). The 2-thread
+///    two-range step between walls may then integrate the disks of the next step at the
+///    end of this one, each thread right after its own force pass (the integration does not
+///    depend on the box, which moves with the rates set in between; session 22): the worker
+///    thread's integration runs on while the caller works, and the threads meet once per
+///    step instead of twice; every number is the same. Until the next step() the methods
+///    that read or change the disks throw std::logic_error (integrated_ahead()).
+enum class NextCall { any, step };
 const char* to_string(ForcePartition p);
 
 class Simulation {
@@ -305,7 +319,11 @@ class Simulation {
   void set_friction(double mu) { material_.contact.friction = mu; }
   void set_wall_friction(double mu) { material_.wall_friction = mu; }
   /// Body force per unit mass (m/s^2), e.g. gravity; zero by default (the paper has none).
-  void set_gravity(double gx, double gy) { gx_ = gx; gy_ = gy; }
+  void set_gravity(double gx, double gy) {
+    require_settled("set_gravity");
+    gx_ = gx;
+    gy_ = gy;
+  }
   /// Force-pass implementation (not part of a checkpoint; automatic by default).
   void set_force_kernel(ForceKernel k) { kernel_ = k; }
   ForceKernel force_kernel() const { return kernel_; }
@@ -320,7 +338,10 @@ class Simulation {
   void set_kernel_isa(KernelIsa isa);
   KernelIsa kernel_isa() const { return isa_; }
   /// Lock rotations (tests of sliding without rolling).
-  void set_rotation_locked(bool locked) { rotation_locked_ = locked; }
+  void set_rotation_locked(bool locked) {
+    require_settled("set_rotation_locked");
+    rotation_locked_ = locked;
+  }
   /// Sets the velocity of the disk with stable id `id`.
   void set_velocity(std::int32_t id, double vx, double vy, double omega);
   /// Adds the affine velocity field of the box strain rates (exx_dot, eyy_dot, 1/s) about the
@@ -330,8 +351,16 @@ class Simulation {
   void add_affine_velocity(double exx_dot, double eyy_dot);
   double friction() const { return material_.contact.friction; }
   /// Advances `n` steps. With `diagnose` the last step also fills the
-  /// per-step diagnostics of measures().
-  void step(std::int64_t n = 1, bool diagnose = false);
+  /// per-step diagnostics of measures(). `next`: what the caller does after this call
+  /// (NextCall; the steps of one call always run as with NextCall::step between them).
+  void step(std::int64_t n = 1, bool diagnose = false, NextCall next = NextCall::any);
+  /// Whether the disks are already integrated for the next step (a step(..., NextCall::step)
+  /// of the 2-thread two-range step between walls; the next step() goes on from there).
+  bool integrated_ahead() const { return ahead_; }
+  /// Steps since init() whose disks were integrated at the end of the step before, and whether
+  /// this run may do so (environment MICROPLAST_DEM_AHEAD=0 turns it off; diagnostics).
+  std::int64_t steps_integrated_ahead() const { return ahead_steps_; }
+  bool integrates_ahead() const { return ahead_enabled_; }
 
   // ---- state ------------------------------------------------------------
   std::size_t size() const { return x_.size(); }
@@ -487,7 +516,7 @@ class Simulation {
   template <bool Diag, bool Implicit>
   void compute_pair_range(std::size_t row_begin, std::size_t row_end, int mode, std::size_t block, Measures& acc);
   template <bool Diag, bool Implicit>
-  void step_two_range();
+  void step_two_range(bool ahead);
   std::chrono::steady_clock::time_point profile_step_begin();
   void profile_step_end(ThreadTeam& tm, std::chrono::steady_clock::time_point t_region);
   template <bool Diag, bool Implicit>
@@ -527,24 +556,27 @@ class Simulation {
     return assignment_ == ShareAssignment::static_blocks ? q * threads_ / shares_ : q % threads_;
   }
   // (streamed: lines of 8 disks in [begin, end), ascending, whose x, y, vx, vy, w are written
-  // with streaming stores - the two-range step's border lines, two_range_task; not with down)
+  // with streaming stores - the two-range step's border lines, two_range_task; not with down.
+  // part: all disks in order; only those outside the streamed lines (kIntegrateInterior); only
+  // the streamed lines (kIntegrateBorder) - the step that integrates ahead, step_two_range)
+  static constexpr int kIntegrateAll = 0, kIntegrateInterior = 1, kIntegrateBorder = 2;
   template <bool Implicit, bool Pending, bool Periodic>
   double integrate_range(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm, bool down,
-                         const LineVector<std::int32_t>* streamed);
+                         const LineVector<std::int32_t>* streamed, int part);
   template <bool Implicit, bool Pending, bool Periodic>
   double integrate_range_isa(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm, bool down,
-                             const LineVector<std::int32_t>* streamed = nullptr);
+                             const LineVector<std::int32_t>* streamed = nullptr, int part = kIntegrateAll);
   template <bool Implicit, bool Pending, bool Periodic>
   double integrate_range_generic(std::size_t begin, std::size_t end, std::size_t share, const CellMap& cm, bool down,
-                                 const LineVector<std::int32_t>* streamed);
+                                 const LineVector<std::int32_t>* streamed, int part);
   template <bool Implicit, bool Pending, bool Periodic>
   MICROPLAST_DEM_TARGET_V3 double integrate_range_v3(std::size_t begin, std::size_t end, std::size_t share,
                                                      const CellMap& cm, bool down,
-                                                     const LineVector<std::int32_t>* streamed);
+                                                     const LineVector<std::int32_t>* streamed, int part);
   template <bool Implicit, bool Pending, bool Periodic>
   MICROPLAST_DEM_TARGET_V4 double integrate_range_v4(std::size_t begin, std::size_t end, std::size_t share,
                                                      const CellMap& cm, bool down,
-                                                     const LineVector<std::int32_t>* streamed);
+                                                     const LineVector<std::int32_t>* streamed, int part);
   void reduce_scratch();
   void maybe_rebuild();
   double rebuild_strain_margin() const;
@@ -751,6 +783,11 @@ class Simulation {
   // chunks of the sums, ascending; its other rows run as kPassRows (two_range_forces)
   std::vector<std::size_t> two_drop_runs_[2];
   ThreadCount two_streamed_[2];                // lines range q wrote with streaming stores in its last integration
+  // the next step's integration done at the end of the last step (NextCall::step, step_two_range)
+  bool ahead_ = false, ahead_enabled_ = true;
+  std::int64_t ahead_steps_ = 0;
+  // throws std::logic_error naming `what` while ahead_ (the disks are those of the next step)
+  void require_settled(const char* what) const;
   void prefetch_disk_lines(const LineVector<std::int32_t>& lines) const;
   int two_steps_ = 0;
   std::int64_t two_rebalances_ = 0;
