@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
   app.add_option("--output", output, "output directory (overrides output.directory)");
   app.add_option("--n-particles", n_particles, "number of disks of the generated specimen");
   app.add_option("--seed", seed, "seed of the generated specimen");
-  app.add_option("--threads", threads, "threads of the DEM thread team (1: the single-range pass; 2: two ranges with the border contacts computed on both sides - the 1-thread trajectory to the last bit between walls, contact (Love-Weber) stresses to the last bits - their border following the faster core, env MICROPLAST_DEM_BALANCE=0 keeps it even; 3 or more, or env MICROPLAST_DEM_SHARES set: force shares claimed at run time, results set by the share count alone - default max(16, threads) - within 1e-12 relative of 1 thread)");
+  app.add_option("--threads", threads, "threads of the DEM thread team (1: the single-range pass; 2: two ranges with the border contacts computed on both sides - the 1-thread trajectory to the last bit between walls, contact (Love-Weber) stresses to the last bits - their border following the faster core, env MICROPLAST_DEM_BALANCE=0 keeps it even; between walls each range integrates the next step right after its force pass, env MICROPLAST_DEM_AHEAD=0 turns that off; 3 or more, or env MICROPLAST_DEM_SHARES set: force shares claimed at run time, results set by the share count alone - default max(16, threads) - within 1e-12 relative of 1 thread)");
   app.add_option("--packing", packing, "start from this packing file (x y r per line)");
   app.add_option("--boundary", boundary, "walls or periodic");
   app.add_option("--stop-after-steps", stop_after, "stop (with a checkpoint) after this many steps");
