@@ -1294,10 +1294,10 @@ TEST(DemSpeedPaths, IntegratingAheadBetweenStepCallsGivesTheOneThreadRunBitForBi
 }
 
 // After step(..., NextCall::step) on 2 threads between walls the disks are those of the next
-// step (the worker may still be writing them): every method that reads or changes them
-// throws std::logic_error naming itself, the stresses and the box stay readable and the box
-// rates settable, and the next step() settles the state. On 1 thread NextCall::step changes
-// nothing. Expected: integrated_ahead() true, then false after the next plain step.
+// step (the worker may still be writing them): every method that reads or changes them (16
+// here) throws std::logic_error naming itself, the stresses and the box stay readable and the
+// box rates settable, and the next step() settles the state. On 1 thread NextCall::step
+// changes nothing. Expected: integrated_ahead() true, then false after the next plain step.
 TEST(DemSpeedPaths, MethodsThatTouchTheDisksRefuseAStateIntegratedAhead) {
   Simulation sim = sheared(ForceKernel::automatic, Boundary::walls, true, 2, 5, 2e-7, best_kernel_isa());
   ASSERT_FALSE(sim.integrated_ahead());
@@ -1324,6 +1324,12 @@ TEST(DemSpeedPaths, MethodsThatTouchTheDisksRefuseAStateIntegratedAhead) {
   refuses([&] { sim.set_two_range_fraction(0.3); }, "set_two_range_fraction");
   refuses([&] { sim.set_kernel_isa(KernelIsa::generic); }, "set_kernel_isa");
   refuses([&] { sim.hold_team_workers(true); }, "hold_team_workers");
+  refuses([&] { (void)sim.two_range_streamed_lines(); }, "two_range_streamed_lines");
+  refuses([&] { std::istringstream in; sim.load(in); }, "load");
+  refuses([&] {
+    const Held& h = held();
+    sim.init(h.x, h.y, h.r, h.box, Boundary::walls, Material{}, 1e-7, 2e-7, 2);
+  }, "init");
   EXPECT_GT(sim.sigma_yy(), 0.0);  // (allowed: the stresses, the box, the rates)
   EXPECT_GT(sim.box().lx(), 0.0);
   sim.set_box_rates(0.0, 0.0);

@@ -48,27 +48,22 @@ std::optional<long> integer_from_environment(const char* name, long lo, long hi,
   return v;
 }
 
-// MICROPLAST_DEM_BALANCE (0/off, 1/on; default on): whether the two-range step moves its
-// border towards the faster thread (Simulation::rebalance_two_range).
-bool balance_from_environment() {
-  const char* env = std::getenv("MICROPLAST_DEM_BALANCE");
+// A switch in the environment: 0/off, 1/on, unset or empty = on; anything else is an input
+// error naming the variable.
+bool switch_from_environment(const char* name) {
+  const char* env = std::getenv(name);
   if (env == nullptr || *env == '\0') return true;
   const std::string v = env;
   if (v == "1" || v == "on") return true;
   if (v == "0" || v == "off") return false;
-  throw InputError("environment", "MICROPLAST_DEM_BALANCE", "0, off, 1 or on (got '" + v + "')");
+  throw InputError("environment", name, "0, off, 1 or on (got '" + v + "')");
 }
-
-// MICROPLAST_DEM_AHEAD (0/off, 1/on; default on): whether the 2-thread two-range step between
-// walls integrates the next step's disks at the end of a step (NextCall::step; session 22).
-bool ahead_from_environment() {
-  const char* env = std::getenv("MICROPLAST_DEM_AHEAD");
-  if (env == nullptr || *env == '\0') return true;
-  const std::string v = env;
-  if (v == "1" || v == "on") return true;
-  if (v == "0" || v == "off") return false;
-  throw InputError("environment", "MICROPLAST_DEM_AHEAD", "0, off, 1 or on (got '" + v + "')");
-}
+// MICROPLAST_DEM_BALANCE: whether the two-range step moves its border towards the faster
+// thread (Simulation::rebalance_two_range).
+bool balance_from_environment() { return switch_from_environment("MICROPLAST_DEM_BALANCE"); }
+// MICROPLAST_DEM_AHEAD: whether the 2-thread two-range step between walls integrates the next
+// step's disks at the end of a step (NextCall::step; session 22).
+bool ahead_from_environment() { return switch_from_environment("MICROPLAST_DEM_AHEAD"); }
 
 inline void cpu_relax() {
 #if defined(__x86_64__) || defined(__i386__)
@@ -192,9 +187,10 @@ class ThreadTeam {
   using StepFn = int (*)(void* ctx, int t, int kind, int first, int count);
   struct StepFlags { bool fixed = false, profiling = false, skip_integration = false, ahead = false; };
   struct alignas(64) Word { std::atomic<std::uint64_t> v{0}; };  // a ticket word on its own line
-  // Runs one step (calling thread = thread 0): returns when every force pass is done. On 2
-  // threads, `split` = the shares thread 0 computed in the last force pass ([0, split); thread
-  // 1 had [split, total)): each thread first takes the tasks of its own range, one at a time,
+  // Runs one step (calling thread = thread 0): returns when every force pass is done (with
+  // flags.ahead also thread 0's integration of the next step; the worker's may still run, until
+  // await_ahead). On 2 threads, `split` = the shares thread 0 computed in the last force pass
+  // ([0, split); thread 1 had [split, total)): each thread first takes the tasks of its own range, one at a time,
   // from a ticket word of its own (a compare-exchange on a line that stays in its core while
   // the other thread is busy with its range), then those left in the other's range from the
   // end its owner reaches last (claim_phase); the ranges follow the faster core. A share is
@@ -821,6 +817,7 @@ double Simulation::pair_eta(double mi, double mj, double eta) const {
 void Simulation::init(std::vector<double> x, std::vector<double> y, std::vector<double> r,
                       const Box& box, Boundary boundary, const Material& material, double dt,
                       double skin, int threads) {
+  require_settled("init");  // (the worker may still be integrating the disks of the last step)
   const std::size_t n = x.size();
   if (y.size() != n || r.size() != n || n == 0)
     throw std::invalid_argument("Simulation::init: x, y, r must have the same non-zero size");
@@ -3245,6 +3242,7 @@ void Simulation::save(std::ostream& o) const {
 }
 
 void Simulation::load(std::istream& in) {
+  require_settled("load");  // (the worker may still be integrating the disks of the last step)
   std::uint64_t magic = 0;
   get(in, magic);
   if (magic != kMagic && magic != kMagic02) throw std::runtime_error("checkpoint: not a microplast-dem checkpoint");

@@ -290,7 +290,10 @@ class Simulation {
   /// Two-range partition on 2 threads: the lines of its own disks range 0 / range 1 wrote
   /// with streaming stores in the last step's integration (those the other range read,
   /// whole in the range; per array).
-  std::pair<std::int64_t, std::int64_t> two_range_streamed_lines() const { return {two_streamed_[0].v, two_streamed_[1].v}; }
+  std::pair<std::int64_t, std::int64_t> two_range_streamed_lines() const {
+    require_settled("two_range_streamed_lines");
+    return {two_streamed_[0].v, two_streamed_[1].v};
+  }
   /// Two-range partition: range 0's fraction of the work (list entries, border ones
   /// included), kTwoRangeMinFraction .. 1 - kTwoRangeMinFraction; the border moves to it
   /// now (after init()) or at init(). For tests and diagnostics: no number of the
