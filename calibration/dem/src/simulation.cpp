@@ -209,13 +209,13 @@ class ThreadTeam {
     total_ = total;
     split_ = k;
     if (size_ == 2) {
-      // (skip_integration: no integration tickets, the force tickets open)
-      const unsigned lo0 = flags.skip_integration ? 0 : kClosed, lo1 = flags.skip_integration ? k : kClosed;
-      itk_[0].v.store(pack(s, k, flags.skip_integration ? kClosed : 0, 0), std::memory_order_relaxed);
-      itk_[1].v.store(pack(s, n, flags.skip_integration ? kClosed : k, 0), std::memory_order_relaxed);
-      ftk_[0].v.store(pack(s, k, lo0, 0), std::memory_order_relaxed);
-      ftk_[1].v.store(pack(s, n, lo1, 0), std::memory_order_relaxed);
-      if (flags.skip_integration) phase_.value.store(phase_value(s, 1), std::memory_order_relaxed);
+      // (skip_integration: the force tickets open; nobody claims an integration ticket)
+      const bool open = flags.skip_integration;
+      itk_[0].v.store(pack(s, k, 0, 0), std::memory_order_relaxed);
+      itk_[1].v.store(pack(s, n, k, 0), std::memory_order_relaxed);
+      ftk_[0].v.store(pack(s, k, open ? 0 : kClosed, 0), std::memory_order_relaxed);
+      ftk_[1].v.store(pack(s, n, open ? k : kClosed, 0), std::memory_order_relaxed);
+      if (open) phase_.value.store(phase_value(s, 1), std::memory_order_relaxed);
     } else {
       itk_[0].v.store(pack(s, n, 0, 0), std::memory_order_relaxed);
       ftk_[0].v.store(pack(s, n, kClosed, 0), std::memory_order_relaxed);
@@ -386,12 +386,9 @@ class ThreadTeam {
   // (its integration overlaps thread 0's serial end). The waits cannot deadlock: a thread waits
   // only for a head another thread has taken (the ticket it failed to get), and no head waits.
   // Profiling: a range counts as done after its integration (the profile of the step reads the
-  // threads' times when it ends).
+  // threads' times when it ends). Called once the force tickets are open (participate).
   template <class Done>
   void claim_ahead(int t, std::uint32_t s, bool profiling, Done&& done) {
-    const std::uint32_t open = phase_value(s, 0);
-    if (phase_.value.load(std::memory_order_acquire) == open)
-      phase_.await([open](std::uint32_t v) { return v != open; }, spins_);
     int taken[2];
     int nt = 0;
     for (int r = 0; r < 2; ++r) {
@@ -460,10 +457,6 @@ class ThreadTeam {
     } else {
       claim_phase(itk_, t, s, kIntegrate, integrated);
     }
-    if (flags.ahead) {
-      claim_ahead(t, s, flags.profiling, forced);
-      return;
-    }
     // the force tickets open with the transition
     const std::uint32_t open = phase_value(s, 0);
     if (phase_.value.load(std::memory_order_acquire) == open) {
@@ -473,7 +466,9 @@ class ThreadTeam {
         wait_s_[static_cast<std::size_t>(t)].v.fetch_add(std::chrono::duration<double>(clock::now() - w0).count(),
                                                          std::memory_order_relaxed);
     }
-    if (flags.fixed) {
+    if (flags.ahead) {
+      claim_ahead(t, s, flags.profiling, forced);
+    } else if (flags.fixed) {
       const int nf = step_fn_(step_ctx_, t, kForcesFixed, 0, 0);
       if (nf > 0) forced(nf);
     } else {
@@ -1138,7 +1133,7 @@ void Simulation::fill_two_range(std::size_t border) {
   for (const auto& border_entries : mir_k_)
     for (const std::int32_t k : border_entries) drops[static_cast<std::size_t>(row_of_[static_cast<std::size_t>(k)]) / C] = 1;
   for (std::size_t q = 0; q < 2; ++q) {
-    const std::size_t lo = q == 0 ? 0 : b, hi = q == 0 ? b : n;
+    const auto [lo, hi] = two_range_rows(q);
     auto& runs = two_drop_runs_[q];
     runs.clear();
     for (std::size_t c = lo / C; c * C < hi; ++c) {
@@ -1152,6 +1147,10 @@ void Simulation::fill_two_range(std::size_t border) {
   // at entry b + kForceGapEntries); the dropped forces go to entries of the gap
   resize_force_arrays((n + kForceGapEntries + 7) / 8 * 8 - n, b, kForceGapEntries);
   for (auto& r : wall_rec_) r.reserve(n);
+}
+
+std::pair<std::size_t, std::size_t> Simulation::two_range_rows(std::size_t q) const {
+  return q == 0 ? std::pair<std::size_t, std::size_t>{0, two_border_} : std::pair<std::size_t, std::size_t>{two_border_, x_.size()};
 }
 
 std::pair<std::size_t, std::size_t> Simulation::two_range_drop_rows() const {
@@ -2158,8 +2157,8 @@ void Simulation::two_range_forces(std::size_t q, int t) {
   prefetch_disk_lines(two_foreign_[q]);  // (the other range's disks it reads, fill_two_range)
   ThreadMeasures& acc = two_part_[q];
   acc = ThreadMeasures{};
-  const std::size_t n = x_.size(), b = two_border_, block = static_cast<std::size_t>(t) * kContactBlockStride;
-  const std::size_t lo = q == 0 ? 0 : b, hi = q == 0 ? b : n;
+  const std::size_t block = static_cast<std::size_t>(t) * kContactBlockStride;
+  const auto [lo, hi] = two_range_rows(q);
   if (q == 1) compute_pair_range<Diag, Implicit>(lo, hi, kPassMirror, block, acc);
   if constexpr (Diag) {
     // (one pass: a diagnostic step's sums run through the pass, split they would be added in
@@ -2466,8 +2465,9 @@ template <bool Implicit, bool Pending, bool Periodic>
       }
     }
   }
-  // (calls, not a generic lambda: GCC does not give a lambda's body the ISA copy's target
-  // attribute, so the kernel inlined there could be compiled for the generic level)
+  // (calls, or lambdas always inlined into this function: GCC does not give a lambda's body the
+  // ISA copy's target attribute, so the kernel inlined there could be compiled for the generic
+  // level)
   if (down) return integrate_kernel<Implicit, Periodic, true>(end - begin, VX + begin, VY + begin, W + begin, X + begin, Y + begin,
                                               FX + fb, FY + fb, TQ + fb, PXX + fb, PYY + fb, PXY + fb,
                                               PR + fb, UX + begin, UY + begin, MASS + begin, INER + begin,
@@ -2487,7 +2487,8 @@ template <bool Implicit, bool Pending, bool Periodic>
   // kernel in any of these runs, so the numbers do not change.
   double dmax2 = 0;
   std::size_t at = begin, streamed_lines = 0;
-  auto in_place = [&](std::size_t a, std::size_t e) {  // the disks [a, e)
+  // (always_inline: the kernel must be compiled inside this ISA copy, see above)
+  auto in_place = [&](std::size_t a, std::size_t e) __attribute__((always_inline)) {  // the disks [a, e)
     const std::size_t f = a + fsh;
     const double d = integrate_kernel<Implicit, Periodic, false>(
         e - a, VX + a, VY + a, W + a, X + a, Y + a, FX + f, FY + f, TQ + f, PXX + f, PYY + f, PXY + f, PR + f,
@@ -2495,7 +2496,7 @@ template <bool Implicit, bool Pending, bool Periodic>
         cm.xlo, cm.xhi, cm.ylo, cm.yhi, cm.lx, cm.ly);
     dmax2 = d > dmax2 ? d : dmax2;
   };
-  auto streamed_line = [&](std::size_t a) {
+  auto streamed_line = [&](std::size_t a) __attribute__((always_inline)) {
     // the line [a, a + 8): x, y, vx, vy, w in the copy (the accumulators and the rest in place)
     alignas(64) double line[5][8];
     double* const state[5] = {X + a, Y + a, VX + a, VY + a, W + a};
@@ -2893,15 +2894,7 @@ void Simulation::step_two_range(bool ahead) {
   using clock = std::chrono::steady_clock;
   const clock::time_point t_region = prof ? profile_step_begin() : clock::time_point{};
   if (pre) {
-    // the transition of the step (two_range_task) before the team's step
-    const double d2 = std::max(two_dmax_[0].v, two_dmax_[1].v);
-    step_dmax2_ = d2;
-    if (2 * std::sqrt(d2) + step_margin_ > skin_) {
-      max_disp2_ = d2;
-      const clock::time_point tr = prof ? clock::now() : clock::time_point{};
-      rebuild();
-      if (prof) phase_times_.rebuild += std::chrono::duration<double>(clock::now() - tr).count();
-    }
+    two_range_transition();  // (the step's transition before the team's step)
     ++ahead_steps_;
   }
   ThreadTeam::StepFn fn = +[](void* sim, int t, int kind, int first, int count) {
@@ -2912,6 +2905,20 @@ void Simulation::step_two_range(bool ahead) {
   if (prof) profile_step_end(tm, t_region);
   if (rebuilds_ == rebuilds_before) max_disp2_ = step_dmax2_;  // (a rebuild set it to 0)
   forces_finish<Diag, Implicit>();
+}
+
+void Simulation::two_range_transition() {
+  // both ranges integrated: the decision of maybe_rebuild() from the two maxima (max is exact;
+  // the team's kTransition, or step_two_range after an integration ahead)
+  const double d2 = std::max(two_dmax_[0].v, two_dmax_[1].v);
+  step_dmax2_ = d2;
+  if (2 * std::sqrt(d2) + step_margin_ > skin_) {
+    max_disp2_ = d2;
+    using clock = std::chrono::steady_clock;
+    const clock::time_point t0 = profiling_ ? clock::now() : clock::time_point{};
+    rebuild();
+    if (profiling_) phase_times_.rebuild += std::chrono::duration<double>(clock::now() - t0).count();
+  }
 }
 
 template <bool Diag, bool Implicit>
@@ -2928,7 +2935,7 @@ int Simulation::two_range_task(int t, int kind, int first, int count) {
     case ThreadTeam::kIntegrateDown:
       for (int q = first; q < first + count; ++q) {
         const std::size_t uq = static_cast<std::size_t>(q);
-        const std::size_t lo = uq == 0 ? 0 : two_border_, hi = uq == 0 ? two_border_ : x_.size();
+        const auto [lo, hi] = two_range_rows(uq);
         // Session 19: ascending, not from the top down as the share step (whose reason - two
         // threads never on neighbouring shares - a range does not have): a range's integration
         // took 0.98-1.16 against 1.19-1.31 ns per particle-step (bench packing, 3 pairs). The
@@ -2941,17 +2948,9 @@ int Simulation::two_range_task(int t, int kind, int first, int count) {
                               : integrate_range_isa<Implicit, false, false>(lo, hi, 0, step_cm_, false, streamed);
       }
       break;
-    case ThreadTeam::kTransition: {
-      // both ranges integrated: the decision of maybe_rebuild() (max is exact)
-      const double d2 = std::max(two_dmax_[0].v, two_dmax_[1].v);
-      step_dmax2_ = d2;
-      if (2 * std::sqrt(d2) + step_margin_ > skin_) {
-        max_disp2_ = d2;
-        rebuild();
-        if (profiling_) phase_times_.rebuild += std::chrono::duration<double>(clock::now() - t0).count();
-      }
+    case ThreadTeam::kTransition:
+      two_range_transition();
       return 0;
-    }
     case ThreadTeam::kForces:
       for (int q = first; q < first + count; ++q) two_range_forces<Diag, Implicit>(static_cast<std::size_t>(q), t);
       break;
@@ -2963,7 +2962,7 @@ int Simulation::two_range_task(int t, int kind, int first, int count) {
       // (step_two_range, ahead: never periodic, never a diagnostic step) range q's disks the
       // other range does not read | those it reads (claim_ahead)
       const std::size_t uq = static_cast<std::size_t>(first);
-      const std::size_t lo = uq == 0 ? 0 : two_border_, hi = uq == 0 ? two_border_ : x_.size();
+      const auto [lo, hi] = two_range_rows(uq);
       const bool tail = kind == ThreadTeam::kIntegrateTail;
       const double d = integrate_range_isa<Implicit, false, false>(lo, hi, 0, step_cm_, false, &two_foreign_[1 - uq],
                                                                    tail ? kIntegrateBorder : kIntegrateInterior);

@@ -524,6 +524,8 @@ class Simulation {
   void profile_step_end(ThreadTeam& tm, std::chrono::steady_clock::time_point t_region);
   template <bool Diag, bool Implicit>
   int two_range_task(int t, int kind, int first, int count);
+  void two_range_transition();
+  std::pair<std::size_t, std::size_t> two_range_rows(std::size_t q) const;  // range q's disks [lo, hi)
   template <bool Diag, bool Implicit>
   void two_range_forces(std::size_t q, int t);
   static constexpr std::size_t kNoBorder = ~std::size_t{0};
