@@ -1298,17 +1298,33 @@ TEST(DemSpeedPaths, IntegratingAheadBetweenStepCallsGivesTheOneThreadRunBitForBi
 // here) throws std::logic_error naming itself, the stresses and the box stay readable and the
 // box rates settable, and the next step() settles the state. On 1 thread NextCall::step
 // changes nothing. Expected: integrated_ahead() true, then false after the next plain step.
+// A move of a Simulation whose worker may still be integrating into its arrays cannot be
+// refused with an exception (moves are noexcept): it ends the program with a message.
+TEST(DemSpeedPaths, MovingAStateIntegratedAheadEndsTheProgramWithAMessage) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_DEATH(
+      {
+        Simulation sim = sheared(ForceKernel::automatic, Boundary::walls, true, 2, 5, 2e-7, best_kernel_isa());
+        sim.step(1, false, NextCall::step);
+        if (!sim.integrated_ahead()) std::abort();  // (then the message below is missing)
+        Simulation moved = std::move(sim);
+        moved.step(1);
+      },
+      "moved while its disks were integrated for the next step");
+}
+
 TEST(DemSpeedPaths, MethodsThatTouchTheDisksRefuseAStateIntegratedAhead) {
   Simulation sim = sheared(ForceKernel::automatic, Boundary::walls, true, 2, 5, 2e-7, best_kernel_isa());
   ASSERT_FALSE(sim.integrated_ahead());
   sim.step(1, false, NextCall::step);
   ASSERT_TRUE(sim.integrated_ahead());
-  auto refuses = [](auto&& call, const std::string& name) {
+  // (the message names the method, "Simulation::name", or for a copy "Simulation: copied")
+  auto refuses = [](auto&& call, const std::string& name, const std::string& prefix = "Simulation::") {
     try {
       call();
       ADD_FAILURE() << name << " did not throw";
     } catch (const std::logic_error& e) {
-      EXPECT_NE(std::string(e.what()).find("Simulation::" + name), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(prefix + name), std::string::npos) << e.what();
     }
   };
   refuses([&] { (void)sim.particles(); }, "particles");
@@ -1330,12 +1346,22 @@ TEST(DemSpeedPaths, MethodsThatTouchTheDisksRefuseAStateIntegratedAhead) {
     const Held& h = held();
     sim.init(h.x, h.y, h.r, h.box, Boundary::walls, Material{}, 1e-7, 2e-7, 2);
   }, "init");
+  // a copy, and an assignment from or to the state, throw before any member is copied: a copy
+  // would step on a new team that never integrated the disks
+  refuses([&] { Simulation copy = sim; }, "copied", "Simulation: ");
+  Simulation other = sheared(ForceKernel::automatic, Boundary::walls, true, 1, 5, 2e-7, best_kernel_isa());
+  refuses([&] { other = sim; }, "copied", "Simulation: ");
+  refuses([&] { sim = other; }, "assigned to", "Simulation: ");
+  EXPECT_EQ(other.steps_done(), 5);  // (the refused assignment left it as it was)
+  EXPECT_TRUE(sim.integrated_ahead());
   EXPECT_GT(sim.sigma_yy(), 0.0);  // (allowed: the stresses, the box, the rates)
   EXPECT_GT(sim.box().lx(), 0.0);
   sim.set_box_rates(0.0, 0.0);
   sim.step(1);
   EXPECT_FALSE(sim.integrated_ahead());
   EXPECT_EQ(sim.particles().size(), sim.size());
+  Simulation copy = sim;  // (settled: copies as before)
+  EXPECT_EQ(state_differences(copy, sim), 0u);
   Simulation one = sheared(ForceKernel::automatic, Boundary::walls, true, 1, 5, 2e-7, best_kernel_isa());
   one.step(1, false, NextCall::step);
   EXPECT_FALSE(one.integrated_ahead());

@@ -244,6 +244,9 @@ int main(int argc, char** argv) {
       };
       sim.set_box_rates(rate(sx, sim.box().lx()), both ? rate(sy, sim.box().ly()) : -0.01 * sim.box().ly());
     };
+    // what follows step s of n: another step (NextCall::step: in between only the servo, which
+    // reads the stresses and the box and sets the box rates) unless it is the last
+    auto after = [](long long s, long long n) { return s + 1 < n ? NextCall::step : NextCall::any; };
     auto prepare = [&](Simulation& sim, int sim_threads) {
       sim.set_force_shares(shares);
       sim.set_force_partition(partition);
@@ -255,7 +258,7 @@ int main(int argc, char** argv) {
       // tangential springs, see bench/README.md)
       for (long long s = 0; s < warmup; ++s) {
         servo(sim, true);
-        sim.step(1, s == warmup - 1, s + 1 < warmup ? NextCall::step : NextCall::any);
+        sim.step(1, s == warmup - 1, after(s, warmup));
       }
     };
     if (independent > 0) {
@@ -288,7 +291,7 @@ int main(int argc, char** argv) {
           const auto a = std::chrono::steady_clock::now();
           for (long long s = 0; s < steps; ++s) {
             servo(*sim, false);
-            sim->step(1, false, s + 1 < steps ? NextCall::step : NextCall::any);
+            sim->step(1, false, after(s, steps));
             if (lockstep) meet(s);
           }
           wall[uc] = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - a).count();
@@ -340,15 +343,15 @@ int main(int argc, char** argv) {
       auto ts = std::chrono::steady_clock::now();
       for (long long s = 0; s < steps; ++s) {
         servo(sim, false);
-        sim.step(1, false, s + 1 < steps ? NextCall::step : NextCall::any);
+        sim.step(1, false, after(s, steps));
         const auto te = std::chrono::steady_clock::now();
         step_ns.push_back(std::chrono::duration<double, std::nano>(te - ts).count());
         ts = te;
       }
     } else if (mode == "biaxial") {
       for (long long s = 0; s < steps; ++s) {
-        servo(sim, false);  // (reads the wall stresses, sets the box rates: NextCall::step allows that)
-        sim.step(1, false, s + 1 < steps ? NextCall::step : NextCall::any);
+        servo(sim, false);
+        sim.step(1, false, after(s, steps));
       }
     } else {
       sim.set_box_rates(0, 0);

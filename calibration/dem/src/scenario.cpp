@@ -635,10 +635,9 @@ void Runner::control_step(std::int64_t interval_step) {
     const double t_stage = static_cast<double>(st_.stage_steps + interval_step) * dt_;
     const double ramp = start_ramp(t_stage, tau_f);
     const double rate1 = ramp * st_.strain_rate;
-    if (sc_.shear_start_ramp > 0 && t_stage < sc_.shear_start_ramp * tau_f + dt_) {  // the ramp's steps and the one after
+    if (start_ramp_moves_disks(t_stage, tau_f)) {
       const double d_rate = (ramp - start_ramp(t_stage - dt_, tau_f)) * st_.strain_rate;
-      if (d_rate > 0 && sc_.servo_feedforward)
-        sim_.add_affine_velocity(g.control == "constant_p" ? d_rate : 0.0, -d_rate);
+      if (d_rate > 0) sim_.add_affine_velocity(g.control == "constant_p" ? d_rate : 0.0, -d_rate);
     }
     const double ff = g.control == "constant_p" && sc_.servo_feedforward ? rate1 * lx : 0.0;
     sim_.set_box_rates(ff + servo(true, sxx, target3, cap), -rate1 * ly);
@@ -715,13 +714,20 @@ std::string Runner::due_snapshot() {
   return "";
 }
 
-bool Runner::control_may_move_disks(std::int64_t interval_step) const {
-  // (control_step: the feed-forward of the start ramp adds affine velocities while t_stage <
-  // shear_start_ramp * tau_f + dt; here with twice that time, tau_f changes slowly with the box)
+bool Runner::start_ramp_moves_disks(double t_stage, double t_c) const {
+  // the shear stage's start ramp with the feed-forward: control_step adds the affine velocities
+  // of the ramp's rate increments to the disks in the ramp's steps and the one after
   const StageSpec& g = sc_.stages[static_cast<std::size_t>(st_.stage)];
-  if (g.type == "isotropic" || !(sc_.shear_start_ramp > 0) || !sc_.servo_feedforward) return false;
+  return g.type != "isotropic" && sc_.shear_start_ramp > 0 && sc_.servo_feedforward &&
+         t_stage < sc_.shear_start_ramp * t_c + dt_;
+}
+
+bool Runner::control_may_move_disks(std::int64_t interval_step) const {
+  // whether control_step(interval_step) may add velocities to the disks, asked before the step
+  // before it: the crossing time then is that of the box one step earlier, so it is taken twice
+  // (it changes slowly with the box)
   const double t_stage = static_cast<double>(st_.stage_steps + interval_step) * dt_;
-  return t_stage < 2 * (sc_.shear_start_ramp * crossing_time() + dt_);
+  return start_ramp_moves_disks(t_stage, 2 * crossing_time());
 }
 
 bool Runner::advance_stage() {
@@ -733,7 +739,8 @@ bool Runner::advance_stage() {
     const bool diag = k == g.output_interval - 1 || !label.empty();
     // NextCall::step: until the next step() only the next control_step (box rates, reading the
     // stresses) and due_snapshot(); the 2-thread step between walls may then integrate ahead
-    const bool next_is_step = !diag && k + 1 < g.output_interval && !control_may_move_disks(k + 1);
+    // (!diag: not the interval's last step)
+    const bool next_is_step = !diag && !control_may_move_disks(k + 1);
     sim_.step(1, diag, next_is_step ? NextCall::step : NextCall::any);
     if (!label.empty()) write_snapshot(label);
   }

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <istream>
@@ -728,10 +729,41 @@ StabilityLimit stability_limit(const Material& mat, double r_min, double r_max, 
 }
 
 void Simulation::require_settled(const char* what) const {
-  if (ahead_)
+  if (ahead_.on)
     throw std::logic_error(std::string("Simulation::") + what +
                            ": called after step(..., NextCall::step) and before the next step (the disks are "
                            "integrated for the next step already)");
+}
+
+namespace {
+[[noreturn]] void refuse_copy_ahead(const char* what) {
+  throw std::logic_error(std::string("Simulation: ") + what +
+                         " while the disks are integrated for the next step (after step(..., NextCall::step)); "
+                         "call step() first");
+}
+}  // namespace
+
+Simulation::AheadFlag::AheadFlag(const AheadFlag& o) : on(o.on) {
+  if (on) refuse_copy_ahead("copied");
+}
+Simulation::AheadFlag& Simulation::AheadFlag::operator=(const AheadFlag& o) {
+  if (on || o.on) refuse_copy_ahead(on ? "assigned to" : "copied");
+  return *this;
+}
+Simulation::AheadFlag::AheadFlag(AheadFlag&& o) noexcept : on(o.on) {
+  if (on) {
+    std::fputs("microplast: a Simulation was moved while its disks were integrated for the next step "
+               "(after step(..., NextCall::step)); that is not allowed (NextCall)\n", stderr);
+    std::abort();
+  }
+}
+Simulation::AheadFlag& Simulation::AheadFlag::operator=(AheadFlag&& o) noexcept {
+  if (on || o.on) {
+    std::fputs("microplast: a Simulation was move-assigned while the disks of one side were integrated for "
+               "the next step (after step(..., NextCall::step)); that is not allowed (NextCall)\n", stderr);
+    std::abort();
+  }
+  return *this;
 }
 
 void Simulation::set_velocity(std::int32_t id, double vx, double vy, double omega) {
@@ -886,7 +918,7 @@ void Simulation::init(std::vector<double> x, std::vector<double> y, std::vector<
     two_balance_ = threads_ == 2 && balance_from_environment();
   }
   size_share_buffers();
-  ahead_ = false;
+  ahead_.on = false;
   ahead_steps_ = 0;
   ahead_enabled_ = ahead_from_environment();
   step_count_ = 0;
@@ -2876,7 +2908,7 @@ void Simulation::step_two_range(bool ahead) {
   // decision here, on thread 0, and starts with the force passes: the threads meet once per
   // step instead of twice, and thread 1 does not wait through the serial end. Every number
   // is unchanged.
-  const bool pre = ahead_;  // this step's integration was done at the end of the last one
+  const bool pre = ahead_.on;  // this step's integration was done at the end of the last one
   const CellMap cm = integrate_plan();
   integrate_finish(cm, 0.0);  // box of the new step; max_disp2_ set below
   forces_start<Diag>();
@@ -2901,7 +2933,7 @@ void Simulation::step_two_range(bool ahead) {
     return static_cast<Simulation*>(sim)->two_range_task<Diag, Implicit>(t, kind, first, count);
   };
   tm.run_step(fn, this, 2, 1, ThreadTeam::StepFlags{false, prof, pre, ahead});
-  ahead_ = ahead;
+  ahead_.on = ahead;
   if (prof) profile_step_end(tm, t_region);
   if (rebuilds_ == rebuilds_before) max_disp2_ = step_dmax2_;  // (a rebuild set it to 0)
   forces_finish<Diag, Implicit>();
@@ -2988,7 +3020,7 @@ void Simulation::step(std::int64_t nsteps, bool diagnose, NextCall next) {
   using clock = std::chrono::steady_clock;
   // (integrated ahead only by the 2-thread two-range step, which every later step takes until
   // init() or load())
-  if (ahead_ && !(two_range_ && threads_ == 2)) throw std::logic_error("Simulation::step: integrated ahead off the two-range step");
+  if (ahead_.on && !(two_range_ && threads_ == 2)) throw std::logic_error("Simulation::step: integrated ahead off the two-range step");
   for (std::int64_t s = 0; s < nsteps; ++s) {
     const bool diag = diagnose && s == nsteps - 1;
     // the next step's integration at the end of this one (step_two_range): not on a diagnostic
@@ -3258,7 +3290,7 @@ void Simulation::load(std::istream& in) {
   get(in, gx_); get(in, gy_); get(in, rotation_locked_); get_vec(in, pos_of_id_);
   get_vec(in, ux_); get_vec(in, uy_); get(in, max_disp2_); get_vec(in, split_);
   get(in, avg_);
-  ahead_ = false;  // (save() refuses an integrated-ahead state)
+  ahead_.on = false;  // (save() refuses an integrated-ahead state)
   ahead_steps_ = 0;
   ahead_enabled_ = ahead_from_environment();
   std::uint64_t two = 0, border = 0;

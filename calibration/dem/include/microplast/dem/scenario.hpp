@@ -127,6 +127,7 @@ class Runner {
   // whether control_step(interval_step) may add velocities to the disks (a shear stage's start
   // ramp; conservative): the step before it must not integrate ahead (NextCall, advance_stage)
   bool control_may_move_disks(std::int64_t interval_step) const;
+  bool start_ramp_moves_disks(double t_stage, double t_c) const;  // control_step adds the ramp's affine velocities at t_stage
   double crossing_time() const;            // wave crossing time of the box (the servo filter's time constant)
   double start_ramp(double t_stage, double t_c) const;  // factor [0, 1] of the shear stage's strain rate at stage time t_stage (t_c: crossing_time())
   std::string due_snapshot();  // label of a shear snapshot due at this step ("" if none)

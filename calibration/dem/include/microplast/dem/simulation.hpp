@@ -232,7 +232,7 @@ enum class ForcePartition { automatic, shares, two_ranges };
 /// What the caller does after a call of Simulation::step() (its `next` argument).
 ///  - any (the default): anything; the state is that of the end of the last step.
 ///  - step: it calls step() again, and in between it calls no method of the Simulation (and
-///    does not copy it) but the const ones that do not read the disks (measures(), box(),
+///    does not copy or move it: a copy throws std::logic_error, a move ends the program) but the const ones that do not read the disks (measures(), box(),
 ///    sigma_xx() ..., mean_stress(), void_ratio()), set_box_rates(), set_friction(),
 ///    set_wall_friction(), reset_stress_average() and set_force_kernel(). The 2-thread
 ///    two-range step between walls may then integrate the disks of the next step at the
@@ -359,7 +359,7 @@ class Simulation {
   void step(std::int64_t n = 1, bool diagnose = false, NextCall next = NextCall::any);
   /// Whether the disks are already integrated for the next step (a step(..., NextCall::step)
   /// of the 2-thread two-range step between walls; the next step() goes on from there).
-  bool integrated_ahead() const { return ahead_; }
+  bool integrated_ahead() const { return ahead_.on; }
   /// Steps since init() whose disks were integrated at the end of the step before, and whether
   /// this run may do so (environment MICROPLAST_DEM_AHEAD=0 turns it off; diagnostics).
   std::int64_t steps_integrated_ahead() const { return ahead_steps_; }
@@ -619,6 +619,21 @@ class Simulation {
     }
     void add_to(Measures& acc, std::size_t contacts) const;
   };
+  // Whether the disks are integrated for the next step (NextCall::step, step_two_range). A
+  // copy of that state would step on a new team that never integrated it (a deadlock), and a
+  // move would leave the worker writing into the moved-from arrays, so both are refused (the
+  // header of NextCall forbids them): a copy or copy assignment throws std::logic_error, a
+  // move ends the program with a message (moves are noexcept). The first data member, so that
+  // the refusal comes before any other member is copied or assigned.
+  struct AheadFlag {
+    bool on = false;
+    AheadFlag() = default;
+    AheadFlag(const AheadFlag& o);
+    AheadFlag(AheadFlag&& o) noexcept;
+    AheadFlag& operator=(const AheadFlag& o);
+    AheadFlag& operator=(AheadFlag&& o) noexcept;
+  };
+  AheadFlag ahead_;
   static constexpr std::size_t kTwoRangeChunkRows = 32, kTwoRangeSuperChunk = 8;
   std::vector<Partial> lw_chunk_[2], lw_super_[2];  // [0] contact passes, [1] walls
   bool superchunk_within(std::size_t g, std::size_t first_row, std::size_t last_row) const;
@@ -788,8 +803,7 @@ class Simulation {
   // chunks of the sums, ascending; its other rows run as kPassRows (two_range_forces)
   std::vector<std::size_t> two_drop_runs_[2];
   ThreadCount two_streamed_[2];                // lines range q wrote with streaming stores in its last integration
-  // the next step's integration done at the end of the last step (NextCall::step, step_two_range)
-  bool ahead_ = false, ahead_enabled_ = true;
+  bool ahead_enabled_ = true;  // (the integration ahead: ahead_, above)
   std::int64_t ahead_steps_ = 0;
   // throws std::logic_error naming `what` while ahead_ (the disks are those of the next step)
   void require_settled(const char* what) const;
