@@ -1293,11 +1293,6 @@ TEST(DemSpeedPaths, IntegratingAheadBetweenStepCallsGivesTheOneThreadRunBitForBi
   }
 }
 
-// After step(..., NextCall::step) on 2 threads between walls the disks are those of the next
-// step (the worker may still be writing them): every method that reads or changes them (16
-// here) throws std::logic_error naming itself, the stresses and the box stay readable and the
-// box rates settable, and the next step() settles the state. On 1 thread NextCall::step
-// changes nothing. Expected: integrated_ahead() true, then false after the next plain step.
 // A move of a Simulation whose worker may still be integrating into its arrays cannot be
 // refused with an exception (moves are noexcept): it ends the program with a message.
 TEST(DemSpeedPaths, MovingAStateIntegratedAheadEndsTheProgramWithAMessage) {
@@ -1313,6 +1308,12 @@ TEST(DemSpeedPaths, MovingAStateIntegratedAheadEndsTheProgramWithAMessage) {
       "moved while its disks were integrated for the next step");
 }
 
+// After step(..., NextCall::step) on 2 threads between walls the disks are those of the next
+// step (the worker may still be writing them): every method that reads or changes them (16
+// here) throws std::logic_error naming itself, and so do a copy and a copy assignment from or
+// to it (the assigned Simulation unchanged); the stresses and the box stay readable and the
+// box rates settable, and the next step() settles the state (then a copy equals it). On 1 thread NextCall::step
+// changes nothing. Expected: integrated_ahead() true, then false after the next plain step.
 TEST(DemSpeedPaths, MethodsThatTouchTheDisksRefuseAStateIntegratedAhead) {
   Simulation sim = sheared(ForceKernel::automatic, Boundary::walls, true, 2, 5, 2e-7, best_kernel_isa());
   ASSERT_FALSE(sim.integrated_ahead());

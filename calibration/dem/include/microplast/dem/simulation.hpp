@@ -231,8 +231,9 @@ enum class ForcePartition { automatic, shares, two_ranges };
 
 /// What the caller does after a call of Simulation::step() (its `next` argument).
 ///  - any (the default): anything; the state is that of the end of the last step.
-///  - step: it calls step() again, and in between it calls no method of the Simulation (and
-///    does not copy or move it: a copy throws std::logic_error, a move ends the program) but the const ones that do not read the disks (measures(), box(),
+///  - step: it calls step() again, and in between it does not copy or move the Simulation (a
+///    copy throws std::logic_error, a move ends the program) and calls none of its methods
+///    but the const ones that do not read the disks (measures(), box(),
 ///    sigma_xx() ..., mean_stress(), void_ratio()), set_box_rates(), set_friction(),
 ///    set_wall_friction(), reset_stress_average() and set_force_kernel(). The 2-thread
 ///    two-range step between walls may then integrate the disks of the next step at the
