@@ -445,8 +445,12 @@ int main(int argc, char** argv) {
     }
     std::printf("ns_per_particle_step=%.4f\n", ns / (static_cast<double>(steps) * static_cast<double>(sim.size())));
     return 0;
+  } catch (const InputError& e) {
+    // (as microplast-dem: a bad packing file or option is an input error, exit code 2)
+    std::cerr << "microplast-dem-bench: input error: " << e.what() << "\n";
+    return 2;
   } catch (const std::exception& e) {
-    std::cerr << "microplast-dem-bench: " << e.what() << "\n";
+    std::cerr << "microplast-dem-bench: error: " << e.what() << "\n";
     return 1;
   }
 }

@@ -1,0 +1,118 @@
+// microplast-dem and microplast-dem-bench as a user runs them (issue 3: "bad scenario files ...
+// are rejected with messages that name the field"; the README's bench contract).
+// Expected:
+//  - the bench on a 500-disk packing exits 0 and prints ns_per_particle_step=<v> as its last
+//    line, v > 0 and finite, and the same state checksum on 1 and 2 threads (between walls the
+//    2-thread step is the 1-thread step to the last bit, docs/dem.md);
+//  - a packing line that is not "x y r", and --lockstep without --independent, exit with 2 and
+//    a message naming the file (or "command line") and the field;
+//  - a scenario field out of range exits with 2, names the file, the field and the allowed
+//    range, and creates no output directory.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+const std::string dem_exe = MICROPLAST_DEM_EXE;
+const std::string bench_exe = MICROPLAST_DEM_BENCH_EXE;
+const std::string data = MICROPLAST_DEM_TEST_DATA;
+
+// a path in TempDir() of this test and process only (ctest runs the tests in parallel)
+std::string temp_path(const std::string& name) {
+  return ::testing::TempDir() + "/dem_cli_" + ::testing::UnitTest::GetInstance()->current_test_info()->name() + "_" +
+         std::to_string(::getpid()) + "_" + name;
+}
+
+struct Outcome {
+  int code = -1;
+  std::string out, err;
+};
+Outcome run(const std::string& exe, const std::string& args) {
+  const std::string out = temp_path("stdout.txt"), err = temp_path("stderr.txt");
+  const int rc = std::system((exe + " " + args + " > " + out + " 2> " + err).c_str());
+  auto slurp = [](const std::string& f) {
+    std::ifstream in(f);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  };
+  Outcome r{WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(out), slurp(err)};
+  std::filesystem::remove(out);
+  std::filesystem::remove(err);
+  return r;
+}
+std::string last_line(const std::string& s) {
+  std::string line, last;
+  std::istringstream in(s);
+  while (std::getline(in, line))
+    if (!line.empty()) last = line;
+  return last;
+}
+std::string value_of(const std::string& s, const std::string& key) {  // "key=value" anywhere in s
+  const auto at = s.find(key + "=");
+  if (at == std::string::npos) return "";
+  const auto b = at + key.size() + 1;
+  return s.substr(b, s.find_first_of(" \n", b) - b);
+}
+}  // namespace
+
+TEST(DemCli, BenchPrintsNsPerParticleStepLastAndTheSameChecksumOnOneAndTwoThreads) {
+  const std::string packing = data + "/packing_500_50kPa.txt";
+  const Outcome one = run(bench_exe, packing + " 60 --warmup 20 --threads 1");
+  const Outcome two = run(bench_exe, packing + " 60 --warmup 20 --threads 2");
+  ASSERT_EQ(one.code, 0) << one.err;
+  ASSERT_EQ(two.code, 0) << two.err;
+  for (const Outcome* r : {&one, &two}) {
+    const std::string last = last_line(r->out);
+    ASSERT_EQ(last.rfind("ns_per_particle_step=", 0), 0u) << last;
+    const double v = std::stod(last.substr(std::string("ns_per_particle_step=").size()));
+    EXPECT_TRUE(std::isfinite(v) && v > 0) << last;
+  }
+  const std::string c1 = value_of(one.out, "checksum"), c2 = value_of(two.out, "checksum");
+  ASSERT_EQ(c1.size(), 16u) << one.out;
+  EXPECT_EQ(c1, c2);
+}
+
+TEST(DemCli, BenchRejectsAMalformedPackingLineWithExitCode2NamingTheFileAndTheLine) {
+  const std::string packing = temp_path("packing.txt");
+  {
+    std::ofstream f(packing);
+    f << "# box 0 1 0 1\n0.25 0.25 0.005\n0.5 0.5 abc\n";
+  }
+  const Outcome r = run(bench_exe, packing + " 10");
+  std::filesystem::remove(packing);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find(packing), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("field 'line 3'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("'x y r'"), std::string::npos) << r.err;
+  EXPECT_EQ(r.out.find("ns_per_particle_step="), std::string::npos) << r.out;
+}
+
+TEST(DemCli, BenchRejectsLockstepWithoutIndependentCopiesWithExitCode2) {
+  const Outcome r = run(bench_exe, data + "/packing_500_50kPa.txt 10 --lockstep");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("command line: field '--lockstep'"), std::string::npos) << r.err;
+}
+
+TEST(DemCli, SimulatorRejectsAnOutOfRangeScenarioFieldAndWritesNothing) {
+  const std::string scenario = temp_path("scenario.json"), out = temp_path("out");
+  {
+    std::ofstream f(scenario);
+    f << R"({"specimen": {"n_particles": 0}})";
+  }
+  const Outcome r = run(dem_exe, "--scenario " + scenario + " --output " + out + " --no-progress");
+  std::filesystem::remove(scenario);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find(scenario), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("field 'specimen.n_particles'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("[2, 2000000]"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
