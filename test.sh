@@ -21,6 +21,13 @@ if [ "${MICROPLAST_SKIP_SANITIZE:-0}" != 1 ]; then
   cmake -S . -B "$SAN_DIR" -DCMAKE_BUILD_TYPE=Debug -DMICROPLAST_SANITIZE=ON -DMICROPLAST_WERROR=ON \
         -DMICROPLAST_WITH_DEALII=OFF -DMICROPLAST_WITH_CALIBRATION=OFF -DMICROPLAST_BUILD_BENCHMARKS=OFF
   cmake --build "$SAN_DIR" -j "${JOBS:-$(nproc)}"
+  # ctest starts the longest tests first when it knows their costs (Testing/Temporary/
+  # CTestCostData.txt, written by every run). A fresh build has none, so the file is seeded from
+  # tests/ctest_costs_sanitize.txt, the costs of a fresh clone's run (session 23: there the 288 s
+  # test started last, and the suite took 541 s of wall time for 896 s of tests on 2 cores).
+  mkdir -p "$SAN_DIR/Testing/Temporary"
+  [ -f "$SAN_DIR/Testing/Temporary/CTestCostData.txt" ] ||
+    cp tests/ctest_costs_sanitize.txt "$SAN_DIR/Testing/Temporary/CTestCostData.txt"
   (cd "$SAN_DIR" && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
      ctest --output-on-failure -j "${JOBS:-$(nproc)}" -LE 'heavy|nosanitize|package' --timeout 900) \
     || san_status=$?
