@@ -10,8 +10,6 @@
 //    range, and creates no output directory.
 #include <gtest/gtest.h>
 
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -20,23 +18,25 @@
 #include <string>
 #include <vector>
 
+#include "dem_test_support.hpp"
+
 namespace {
+using microplast::dem::test::fresh_tmpdir;
 const std::string dem_exe = MICROPLAST_DEM_EXE;
 const std::string bench_exe = MICROPLAST_DEM_BENCH_EXE;
 const std::string data = MICROPLAST_DEM_TEST_DATA;
 
-// a path in TempDir() of this test and process only (ctest runs the tests in parallel)
-std::string temp_path(const std::string& name) {
-  return ::testing::TempDir() + "/dem_cli_" + ::testing::UnitTest::GetInstance()->current_test_info()->name() + "_" +
-         std::to_string(::getpid()) + "_" + name;
+// this test's own empty folder (fresh_tmpdir: unique to the test and the process)
+std::filesystem::path test_dir() {
+  return fresh_tmpdir("cli", ::testing::UnitTest::GetInstance()->current_test_info()->name());
 }
 
 struct Outcome {
   int code = -1;
   std::string out, err;
 };
-Outcome run(const std::string& exe, const std::string& args) {
-  const std::string out = temp_path("stdout.txt"), err = temp_path("stderr.txt");
+Outcome run(const std::string& exe, const std::string& args, const std::filesystem::path& dir) {
+  const std::string out = (dir / "stdout.txt").string(), err = (dir / "stderr.txt").string();
   const int rc = std::system((exe + " " + args + " > " + out + " 2> " + err).c_str());
   auto slurp = [](const std::string& f) {
     std::ifstream in(f);
@@ -44,10 +44,7 @@ Outcome run(const std::string& exe, const std::string& args) {
     s << in.rdbuf();
     return s.str();
   };
-  Outcome r{WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(out), slurp(err)};
-  std::filesystem::remove(out);
-  std::filesystem::remove(err);
-  return r;
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(out), slurp(err)};
 }
 std::string last_line(const std::string& s) {
   std::string line, last;
@@ -65,9 +62,11 @@ std::string value_of(const std::string& s, const std::string& key) {  // "key=va
 }  // namespace
 
 TEST(DemCli, BenchPrintsNsPerParticleStepLastAndTheSameChecksumOnOneAndTwoThreads) {
+  const std::filesystem::path dir = test_dir();
   const std::string packing = data + "/packing_500_50kPa.txt";
-  const Outcome one = run(bench_exe, packing + " 60 --warmup 20 --threads 1");
-  const Outcome two = run(bench_exe, packing + " 60 --warmup 20 --threads 2");
+  const Outcome one = run(bench_exe, packing + " 60 --warmup 20 --threads 1", dir);
+  const Outcome two = run(bench_exe, packing + " 60 --warmup 20 --threads 2", dir);
+  std::filesystem::remove_all(dir);
   ASSERT_EQ(one.code, 0) << one.err;
   ASSERT_EQ(two.code, 0) << two.err;
   for (const Outcome* r : {&one, &two}) {
@@ -82,13 +81,14 @@ TEST(DemCli, BenchPrintsNsPerParticleStepLastAndTheSameChecksumOnOneAndTwoThread
 }
 
 TEST(DemCli, BenchRejectsAMalformedPackingLineWithExitCode2NamingTheFileAndTheLine) {
-  const std::string packing = temp_path("packing.txt");
+  const std::filesystem::path dir = test_dir();
+  const std::string packing = (dir / "packing.txt").string();
   {
     std::ofstream f(packing);
     f << "# box 0 1 0 1\n0.25 0.25 0.005\n0.5 0.5 abc\n";
   }
-  const Outcome r = run(bench_exe, packing + " 10");
-  std::filesystem::remove(packing);
+  const Outcome r = run(bench_exe, packing + " 10", dir);
+  std::filesystem::remove_all(dir);
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find(packing), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("field 'line 3'"), std::string::npos) << r.err;
@@ -97,22 +97,26 @@ TEST(DemCli, BenchRejectsAMalformedPackingLineWithExitCode2NamingTheFileAndTheLi
 }
 
 TEST(DemCli, BenchRejectsLockstepWithoutIndependentCopiesWithExitCode2) {
-  const Outcome r = run(bench_exe, data + "/packing_500_50kPa.txt 10 --lockstep");
+  const std::filesystem::path dir = test_dir();
+  const Outcome r = run(bench_exe, data + "/packing_500_50kPa.txt 10 --lockstep", dir);
+  std::filesystem::remove_all(dir);
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("command line: field '--lockstep'"), std::string::npos) << r.err;
 }
 
 TEST(DemCli, SimulatorRejectsAnOutOfRangeScenarioFieldAndWritesNothing) {
-  const std::string scenario = temp_path("scenario.json"), out = temp_path("out");
+  const std::filesystem::path dir = test_dir();
+  const std::string scenario = (dir / "scenario.json").string(), out = (dir / "out").string();
   {
     std::ofstream f(scenario);
     f << R"({"specimen": {"n_particles": 0}})";
   }
-  const Outcome r = run(dem_exe, "--scenario " + scenario + " --output " + out + " --no-progress");
-  std::filesystem::remove(scenario);
+  const Outcome r = run(dem_exe, "--scenario " + scenario + " --output " + out + " --no-progress", dir);
+  const bool wrote_output = std::filesystem::exists(out);
+  std::filesystem::remove_all(dir);
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find(scenario), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("field 'specimen.n_particles'"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("[2, 2000000]"), std::string::npos) << r.err;
-  EXPECT_FALSE(std::filesystem::exists(out));
+  EXPECT_FALSE(wrote_output);
 }

@@ -741,6 +741,14 @@ namespace {
                          " while the disks are integrated for the next step (after step(..., NextCall::step)); "
                          "call step() first");
 }
+// (moves are noexcept: the program ends, with the message the death test reads)
+[[noreturn]] void abort_move_ahead(const char* what) {
+  std::fprintf(stderr,
+               "microplast: a Simulation was %s while its disks were integrated for the next step "
+               "(after step(..., NextCall::step)); that is not allowed (NextCall)\n",
+               what);
+  std::abort();
+}
 }  // namespace
 
 Simulation::AheadFlag::AheadFlag(const AheadFlag& o) : on(o.on) {
@@ -751,18 +759,10 @@ Simulation::AheadFlag& Simulation::AheadFlag::operator=(const AheadFlag& o) {
   return *this;
 }
 Simulation::AheadFlag::AheadFlag(AheadFlag&& o) noexcept : on(o.on) {
-  if (on) {
-    std::fputs("microplast: a Simulation was moved while its disks were integrated for the next step "
-               "(after step(..., NextCall::step)); that is not allowed (NextCall)\n", stderr);
-    std::abort();
-  }
+  if (on) abort_move_ahead("moved");
 }
 Simulation::AheadFlag& Simulation::AheadFlag::operator=(AheadFlag&& o) noexcept {
-  if (on || o.on) {
-    std::fputs("microplast: a Simulation was move-assigned while the disks of one side were integrated for "
-               "the next step (after step(..., NextCall::step)); that is not allowed (NextCall)\n", stderr);
-    std::abort();
-  }
+  if (on || o.on) abort_move_ahead(on ? "move-assigned to" : "moved");
   return *this;
 }
 
