@@ -2,7 +2,11 @@
 // Expected: the README command (drained triaxial on modified Cam-clay) exits 0
 // and writes the core + material-point columns of docs/csv_schema.md, with
 // sigma_3 held at p0 = 200 kPa (to 1e-10 relative); a file with an out-of-range
-// parameter exits 1 naming the file and the field; the comparison mode on a
+// parameter exits 2 naming the file and the field (the project's programs share the
+// codes: 0 done, 1 a run that stopped, 2 bad input); a stress-controlled path that
+// asks for more than the critical state q = M p exits 1 and keeps the rows below it,
+// none above q = M p; the integrator is the parameter file's unless --integrator
+// names one (the CSV's '# integrator:' comment); the comparison mode on a
 // DEM-format CSV made from the modified Cam-clay run itself (with an
 // isotropic stage before the shearing stage, strains counted from the start
 // of the test) reports RMS of sigma_1/sigma_3 and eps_v below 1e-9 for
@@ -75,15 +79,68 @@ TEST(DriverCli, DrainedTriaxialOnModifiedCamClayWritesTheSchemaColumns) {
   EXPECT_NEAR(t.at(t.n_rows() - 1, "eps_1"), 0.15, 1e-12);
 }
 
-TEST(DriverCli, OutOfRangeParameterExitsOneNamingFileAndField) {
+TEST(DriverCli, OutOfRangeParameterExitsTwoNamingFileAndField) {
   const std::string bad = temp_file("bad_nu.json");
   std::ofstream(bad) << R"({"model": "modified_cam_clay", "parameters": {"lambda": 0.1,
     "kappa": 0.02, "M": 1.0, "nu": 0.7, "e_N": 1.2}, "initial_state": {"p0": 1e5}})";
   std::string log;
-  EXPECT_EQ(run("preset drained_triaxial --parameters " + bad + " --out /dev/null --no-png", &log), 1);
+  EXPECT_EQ(run("preset drained_triaxial --parameters " + bad + " --out /dev/null --no-png", &log), 2);
   EXPECT_NE(log.find("bad_nu.json"), std::string::npos) << log;
   EXPECT_NE(log.find("parameters.nu"), std::string::npos) << log;
   EXPECT_NE(log.find("[0, 0.5)"), std::string::npos) << log;
+}
+
+TEST(DriverCli, StressPathBeyondTheCriticalStateExitsOneAndKeepsTheRowsBelowIt) {
+  // mcc_example.json: M = 1.2, p0 = 200 kPa, 3D invariants. With sigma_2 = sigma_3 = 200 kPa held,
+  // q = M p is reached at sigma_1 = 600 kPa (sigma_1 - 200 = 1.2 (sigma_1 + 400) / 3); the path asks
+  // for 800 kPa in 100 increments of 6 kPa, so it must stop at some sigma_1 < 600 kPa.
+  const std::string path = temp_file("beyond_critical.json");
+  std::ofstream(path) << R"({"name": "beyond critical state", "geometry": "triaxial", "steps": [
+    {"increments": 100, "impose": {"sigma_1": 800e3, "sigma_2": "hold", "sigma_3": "hold"}}]})";
+  const std::string out = temp_file("beyond_critical.csv");
+  std::string log;
+  ASSERT_EQ(run("run --path " + path + " --parameters " + src + "/material/data/mcc_example.json --out " + out +
+                    " --no-png --quiet",
+                &log),
+            1)
+      << log;
+  EXPECT_NE(log.find("stopped early"), std::string::npos) << log;
+  const auto t = microplast::CsvTable::read(out);
+  ASSERT_GE(t.n_rows(), 2u);
+  EXPECT_EQ(t.comments().count("stopped"), 1u);
+  const double M = 1.2;
+  for (std::size_t i = 0; i < t.n_rows(); ++i) {
+    ASSERT_LT(t.at(i, "q"), M * t.at(i, "p")) << "row " << i;
+    ASSERT_NEAR(t.at(i, "sigma_3"), 200e3, 1e-9 * 200e3) << "row " << i;
+  }
+  // the increments end at 200 + 6k kPa: the last whole one below 600 kPa is 596 kPa (measured:
+  // 67 rows, the last at 596 kPa); the next, 602 kPa, cannot be carried and is bisected away
+  EXPECT_GT(t.at(t.n_rows() - 1, "sigma_1"), 590e3);
+  EXPECT_LT(t.at(t.n_rows() - 1, "sigma_1"), 600e3);
+}
+
+TEST(DriverCli, IntegratorIsTheFilesUnlessTheCommandLineNamesOne) {
+  // mcc_example.json asks for implicit_backward_euler; the copy asks for explicit_substepping.
+  std::ifstream in(src + "/material/data/mcc_example.json");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string json = text.str();
+  const auto at = json.find("\"implicit_backward_euler\"");
+  ASSERT_NE(at, std::string::npos);
+  json.replace(at, std::string("\"implicit_backward_euler\"").size(), "\"explicit_substepping\"");
+  const std::string file = temp_file("mcc_explicit.json");
+  std::ofstream(file) << json;
+  const std::string out = temp_file("mcc_explicit.csv");
+  std::string log;
+  const std::string common = "preset drained_triaxial --increments 20 --eps-max 0.01 --no-png --quiet --parameters ";
+  ASSERT_EQ(run(common + file + " --out " + out, &log), 0) << log;
+  EXPECT_EQ(microplast::CsvTable::read(out).comments().at("integrator"), "explicit_substepping");
+  ASSERT_EQ(run(common + file + " --integrator implicit --out " + out, &log), 0) << log;
+  EXPECT_EQ(microplast::CsvTable::read(out).comments().at("integrator"), "implicit_backward_euler");
+  ASSERT_EQ(run(common + src + "/material/data/mcc_example.json --out " + out, &log), 0) << log;
+  EXPECT_EQ(microplast::CsvTable::read(out).comments().at("integrator"), "implicit_backward_euler");
+  // compare has no --model (its models are --models): CLI11 refuses it with its own code
+  EXPECT_NE(run("compare -m microstructural --dem " + out + " -f " + file + " -d " + temp_file("cmp"), &log), 0) << log;
 }
 
 TEST(DriverCli, CompareWithSyntheticDemReportsZeroRmsForTheModelThatMadeIt) {

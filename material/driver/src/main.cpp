@@ -27,22 +27,25 @@ using namespace microplast::driver;
 namespace {
 
 struct Common {
-  std::string parameters, model, integrator = "implicit", out = "microplast_point.csv";
+  std::string parameters, model, integrator, out = "microplast_point.csv";
   double tolerance = 0, yield_tolerance = 0, p0 = 0, ocr = 0, e0 = 0;
   int max_iterations = 0;
   bool no_png = false, quiet = false;
 };
 
-void add_common(CLI::App* app, Common& c, bool with_out = true) {
+// compare runs the models of its --models list, so it has no --model (with_model = false).
+void add_common(CLI::App* app, Common& c, bool with_out = true, bool with_model = true) {
   app->add_option("--parameters,-f", c.parameters,
                   "calibration or model file (docs/parameter_files.md)")
       ->required()
       ->check(CLI::ExistingFile);
-  app->add_option("--model,-m", c.model,
-                  "microstructural | modified_cam_clay | original_cam_clay | linear_elastic "
-                  "(default: the model file's model; microstructural for a calibration file)");
-  app->add_option("--integrator", c.integrator, "implicit | explicit | forward_euler")
-      ->capture_default_str();
+  if (with_model)
+    app->add_option("--model,-m", c.model,
+                    "microstructural | modified_cam_clay | original_cam_clay | linear_elastic "
+                    "(default: the model file's model; microstructural for a calibration file)");
+  app->add_option("--integrator", c.integrator,
+                  "implicit | explicit | forward_euler (default: the file's integration.integrator, "
+                  "implicit if it has none)");
   app->add_option("--tolerance", c.tolerance, "explicit substepping STOL (default: file or 1e-4, IntegrationOptions)");
   app->add_option("--yield-tolerance", c.yield_tolerance, "|f| at convergence (default 1e-10)");
   app->add_option("--max-iterations", c.max_iterations, "local Newton iterations (default 50)");
@@ -82,7 +85,7 @@ Material load(const Common& c, const std::string& model_override = {}) {
   }
   m.model = io::build_model(m.spec);
   m.options.integration = m.spec.integration;
-  if (c.integrator != "file")
+  if (!c.integrator.empty())
     m.options.integration.integrator =
         io::integrator_from_string(c.integrator, "command line", "--integrator");
   if (c.tolerance != 0) {
@@ -139,7 +142,7 @@ int write_run(const RunResult& run, const Material& m, const Common& c, const st
   }
   if (!run.completed) {
     std::fprintf(stderr, "error: the path stopped early: %s\n", run.message.c_str());
-    return 2;
+    return 1;
   }
   return 0;
 }
@@ -225,7 +228,7 @@ int main(int argc, char** argv) {
   cmp->add_option("--out-dir,-d", out_dir, "output folder")->capture_default_str();
   cmp->add_option("--increments,-n", cmp_increments, "increments of the model runs")->capture_default_str();
   cmp->add_option("--models", cmp_models, "models to compare")->capture_default_str();
-  add_common(cmp, cmp_c, false);
+  add_common(cmp, cmp_c, false, false);
 
   auto* list = app.add_subcommand("list", "list presets, models and path quantities");
 
@@ -324,7 +327,7 @@ int main(int argc, char** argv) {
         copy.table.write(csv);
         if (!r.completed) {
           std::fprintf(stderr, "warning: %s stopped early: %s\n", cmp_models[k].c_str(), r.message.c_str());
-          status = 2;
+          status = 1;
         }
         const Comparison cm = compare_with_dem(r.table, dem);
         rms.add_row({double(k), cm.rms_stress_ratio, cm.rms_eps_v, double(cm.points)});
@@ -350,7 +353,7 @@ int main(int argc, char** argv) {
     }
   } catch (const InputError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;
