@@ -34,6 +34,10 @@
 // taken unchecked (seeds [4, 7] exactly, no error); without a manifest seed for it the
 // seeds are unknown and fits.eq7.isotropic_seeds is absent. Before session 11 the
 // comment was read as an integer: an InputError "not an integer".
+// ManifestKeys: a top-level key the pipeline does not know (here the misspelt
+// "eq8_normalization" for eq8_normalisation) is an InputError whose field is that key and
+// whose message lists the allowed keys; before session 24 it was ignored and the fit ran
+// with the default normalisation.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -178,5 +182,22 @@ TEST(ManifestSeed, RunReadFromAPackingHasNoSeedToCheckAndTakesTheManifestsUnchec
   edit_manifest(o.manifest, [](nlohmann::json& m) { m["isotropic"][0].erase("seed"); });
   const PipelineResult r2 = run_calibration(o);
   EXPECT_FALSE(r2.calibration.fits["eq7"].contains("isotropic_seeds")) << r2.calibration.fits["eq7"].dump();
+  fs::remove_all(dir);
+}
+
+TEST(ManifestKeys, MisspeltTopLevelKeyIsAnInputErrorNamingItAndTheAllowedKeys) {
+  SyntheticCampaign spec;
+  PipelineOptions o = campaign_with("mp_manifest_keys", nlohmann::json::array({{{"series", "iso_from_50kPa.csv"}}}), spec);
+  const fs::path dir = o.manifest.parent_path().parent_path();
+  edit_manifest(o.manifest, [](nlohmann::json& m) { m["eq8_normalization"] = "per_bin"; });
+  try {
+    run_calibration(o);
+    ADD_FAILURE() << "the misspelt key eq8_normalization was accepted";
+  } catch (const microplast::InputError& e) {
+    EXPECT_EQ(e.field(), "eq8_normalization") << e.what();
+    EXPECT_NE(std::string(e.what()).find("eq8_normalisation"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(o.manifest.string()), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(o.out / "calibration.json"));
   fs::remove_all(dir);
 }

@@ -8,6 +8,7 @@
 #include <iostream>
 #include <map>
 #include <numbers>
+#include <set>
 #include <sstream>
 
 #include "microplast/analysis/contacts.hpp"
@@ -258,6 +259,21 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     }
   }
   const std::string mf = o.manifest.string();
+  if (!m.j.is_object()) throw InputError(mf, "(root)", "must be a JSON object");
+  // Every top-level key the pipeline reads (docs/calibration.md, "The manifest"), plus what the
+  // writers record and nothing reads (regenerate_default.sh's regenerate_args, the synthetic
+  // campaign's truth) and free text. A misspelt option is an error, not a silent default.
+  static const std::set<std::string> manifest_keys = {
+      "source", "scenario", "disks", "seed", "p_ref", "iso_p_min", "ncl_p_min", "isotropic", "cycles", "shear",
+      "eq7_adopted_starts", "eq7_x_max", "eq8_normalisation", "eq8_stress", "eq8_early_q_over_p",
+      "hardening_source", "snapshot_stress", "network", "network_boundary_layer", "k_n", "k_t",
+      "notes", "description", "comment", "regenerate_args", "truth"};
+  for (auto it = m.j.begin(); it != m.j.end(); ++it)
+    if (!manifest_keys.count(it.key())) {
+      std::string allowed;
+      for (const auto& k : manifest_keys) allowed += (allowed.empty() ? "" : ", ") + k;
+      throw InputError(mf, it.key(), "unknown manifest key (allowed: " + allowed + ")");
+    }
   for (const char* k : {"isotropic", "shear"})
     if (!m.j.contains(k) || !m.j[k].is_array() || m.j[k].empty())
       throw InputError(mf, k, "must be a non-empty array");
