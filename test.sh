@@ -18,13 +18,18 @@ t_install=$(date +%s)
 #    MICROPLAST_SKIP_SANITIZE=1 skips it.
 if [ "${MICROPLAST_SKIP_SANITIZE:-0}" != 1 ]; then
   SAN_DIR=${SAN_DIR:-build/sanitize}
+  # -O1, as the AddressSanitizer documentation advises: session 24 measured, on this 2-core
+  # machine, a clean build of 446 s and tests of 67 s at -O1 against 218 s and 390 s at -O0 (the
+  # two Eigen-heavy tests of 225 and 185 s at -O0 take 33 and 24 s). Debug assertions stay on.
   cmake -S . -B "$SAN_DIR" -DCMAKE_BUILD_TYPE=Debug -DMICROPLAST_SANITIZE=ON -DMICROPLAST_WERROR=ON \
+        "-DCMAKE_CXX_FLAGS_DEBUG=-g -O1" \
         -DMICROPLAST_WITH_DEALII=OFF -DMICROPLAST_WITH_CALIBRATION=OFF -DMICROPLAST_BUILD_BENCHMARKS=OFF
   cmake --build "$SAN_DIR" -j "${JOBS:-$(nproc)}"
   # ctest starts the longest tests first when it knows their costs (Testing/Temporary/
   # CTestCostData.txt, written by every run). A fresh build has none, so the file is seeded from
-  # tests/ctest_costs_sanitize.txt, the costs of a fresh clone's run (session 23: there the 288 s
-  # test started last, and the suite took 541 s of wall time for 896 s of tests on 2 cores).
+  # tests/ctest_costs_sanitize.txt, the costs of an unseeded run (session 23, at -O0: there the
+  # 288 s test started last, and the suite took 541 s of wall time for 896 s of tests on 2 cores;
+  # session 24 refreshed it at -O1: 81 s unseeded, 67 s seeded).
   mkdir -p "$SAN_DIR/Testing/Temporary"
   [ -f "$SAN_DIR/Testing/Temporary/CTestCostData.txt" ] ||
     cp tests/ctest_costs_sanitize.txt "$SAN_DIR/Testing/Temporary/CTestCostData.txt"

@@ -14,6 +14,11 @@ std::atomic<long> allocations{0};
 std::atomic<bool> counting{false};
 }  // namespace
 
+// The replacements pair operator new with malloc and operator delete with free, as the
+// standard allows. Once GCC inlines them into a caller (at -O1 and above) it sees free() on a
+// pointer from operator new and warns (-Wmismatched-new-delete); the pairing is deliberate here.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t n) {
   if (counting.load()) allocations.fetch_add(1);
   if (void* p = std::malloc(n ? n : 1)) return p;
@@ -21,6 +26,7 @@ void* operator new(std::size_t n) {
 }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
 
 TEST(UmatAllocation, NoHeapAllocationPerCallAfterTheFirst) {
   using umat_test::Call;
