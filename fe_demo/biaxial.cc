@@ -2343,6 +2343,14 @@ namespace microplast::fe
       throw InputError(par.file, "Material/Properties",
                        "is empty and the UMAT library has no microplast_umat_props_from_file / "
                        "microplast_umat_nstatv helper: give PROPS and State variables explicitly");
+    // The model name first: an unknown one would otherwise surface as an error of the
+    // calibration file, which is not where the mistake is.
+    const int nstatv = nstatv_of(par.model.c_str());
+    if (nstatv < 0)
+      throw InputError(par.file, "Material/Model",
+                       "'" + par.model + "' is not a model of " + par.umat_library +
+                         " (microstructural, modified_cam_clay, original_cam_clay, linear_elastic, or the "
+                         "aliases of docs/umat.md)");
     std::string calibration = par.calibration_file;
     if (calibration.empty())
       {
@@ -2376,9 +2384,6 @@ namespace microplast::fe
           throw InputError(par.file, "Material/Overconsolidation ratio at p0", "must be >= 1 (or 0: file's value)");
         props[nprops - 2] = par.ocr_at_p0 * par.confining_pressure / par.initial_pressure;
       }
-    const int nstatv = nstatv_of(par.model.c_str());
-    if (nstatv < 0)
-      throw InputError(par.file, "Material/Model", "'" + par.model + "' is not a model of " + par.umat_library);
     card.props = props;
     // STATEV all zero: the library builds its state from STRESS on the first call.
     card.initial_state.assign(nstatv, 0.0);

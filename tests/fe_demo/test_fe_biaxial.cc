@@ -431,6 +431,9 @@ TEST(FeBiaxialParameters, MalformedFileIsRejectedWithTheEntryNamed) {
   expect_rejected("subsection Material\n  set UMAT library = /nonexistent/libnone.so\n"
                   "  set Properties = 1\nend\n",
                   "Material/UMAT library");
+  // a model name the project's UMAT does not know (before session 24 the .prm's comment offered
+  // "cam_clay", and the error named the calibration file)
+  expect_rejected("subsection Material\n  set Model = cam_clay\nend\n", "Material/Model");
 }
 
 // The element test of the issue: one element through the project's UMAT
