@@ -29,8 +29,9 @@
  *   STATEV(S+3) local iterations / substeps of the last call.
  * NSTATV must be >= S + 3 = microplast_umat_nstatv(model).
  * On any failure STRESS and STATEV(1..S) keep their start-of-increment
- * values, DDSDDE is the elastic stiffness (zero if the model cannot be
- * built) and PNEWDT is set below 1 (the model's suggested step ratio).
+ * values, DDSDDE is the elastic stiffness (zero on a configuration error:
+ * a model that cannot be built, NPROPS or NSTATV too small, PROPS out of
+ * bounds) and PNEWDT is set below 1 (the model's suggested step ratio).
  */
 #ifndef MICROPLAST_UMAT_H
 #define MICROPLAST_UMAT_H
