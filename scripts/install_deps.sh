@@ -26,6 +26,8 @@ packages=(
   nlohmann-json3-dev     # calibration file, parameter files
   libcli11-dev           # command-line parsing
   gnuplot-nox            # PNG figures (pngcairo terminal)
+  python3                # calibration/analysis/regenerate_default.sh (its manifest test), docs/dem_studies scripts
+  git                    # the version string names the commit (git describe); its test
 )
 if [ "$with_dealii" = 1 ]; then
   packages+=(libdeal.ii-dev openmpi-bin)   # fe_demo/: deal.II 9.4 with MPI, p4est, PETSc, Trilinos

@@ -8,7 +8,9 @@
 //    fabric tensor (delta method) cover the truth in 90-99 % of the seeds
 //    (binomial 95 % band for 200 trials is about +-3 %), the pulls have mean
 //    0 +- 0.2 and standard deviation 1 +- 0.15; the least-squares fit of the
-//    bin counts agrees with the tensor estimate within 2 of its standard errors.
+//    bin counts agrees with the tensor estimate within 1 of its standard errors for a and
+//    alpha0 on every seed (measured at most 0.67 and 0.53), and its mean error over the
+//    seeds is within 3 standard errors of the mean (measured 0.6).
 //  - Isotropic contacts: circle chi^2/dof = 1 (17 dof, sd 0.34 per set; mean of 200 seeds: 1 +- 0.08, 3.3 sd).
 //  - Hand-made pair of states: steady/appearing/disappearing classified exactly,
 //    including a pair stored in the opposite order and a pair whose alpha wraps
@@ -56,6 +58,7 @@ TEST(Fabric, FourierFitRecoversAnisotropyWithinItsStatisticalError) {
   const int seeds = 200;
   int cover_a = 0, cover_alpha = 0;
   double pull_sum = 0, pull_sum2 = 0;
+  double ls_sum = 0, ls_sum2 = 0, ls_gap_max = 0, ls_alpha_gap_max = 0;
   for (int s = 0; s < seeds; ++s) {
     std::mt19937_64 rng(1000 + s);
     const auto alpha = sample_fourier_angles(4000, a_true, alpha0_true, rng);
@@ -66,8 +69,14 @@ TEST(Fabric, FourierFitRecoversAnisotropyWithinItsStatisticalError) {
     if (std::fabs(f.a - a_true) <= 1.96 * f.a_se) ++cover_a;
     if (std::fabs(line_difference_deg(f.alpha0_deg, alpha0_true)) <= 1.96 * f.alpha0_se_deg) ++cover_alpha;
     // Second, independent path: least squares on the bin counts.
-    EXPECT_NEAR(f.ls_a, f.a, 2.0 * f.a_se + 0.01);
-    EXPECT_NEAR(line_difference_deg(f.ls_alpha0_deg, f.alpha0_deg), 0.0, 2.0 * f.alpha0_se_deg + 0.5);
+    // (the two estimates come from the same sample: measured at most 0.67 / 0.53 standard errors
+    // apart over these 200 seeds, so held to 1)
+    EXPECT_NEAR(f.ls_a, f.a, 1.0 * f.a_se);
+    ls_sum += f.ls_a - a_true;
+    ls_sum2 += (f.ls_a - a_true) * (f.ls_a - a_true);
+    ls_gap_max = std::max(ls_gap_max, std::fabs(f.ls_a - f.a) / f.a_se);
+    ls_alpha_gap_max = std::max(ls_alpha_gap_max, std::fabs(line_difference_deg(f.ls_alpha0_deg, f.alpha0_deg)) / f.alpha0_se_deg);
+    EXPECT_NEAR(line_difference_deg(f.ls_alpha0_deg, f.alpha0_deg), 0.0, 1.0 * f.alpha0_se_deg);
     EXPECT_NEAR(f.N0, 2.0 * 4000 / 36, 1e-9);
   }
   const double mean = pull_sum / seeds, sd = std::sqrt(pull_sum2 / seeds - mean * mean);
@@ -77,16 +86,30 @@ TEST(Fabric, FourierFitRecoversAnisotropyWithinItsStatisticalError) {
   EXPECT_LE(cover_alpha, 0.99 * seeds);
   EXPECT_NEAR(mean, 0.0, 0.2);
   EXPECT_NEAR(sd, 1.0, 0.15);
+  const double ls_mean = ls_sum / seeds, ls_sd = std::sqrt(ls_sum2 / seeds - ls_mean * ls_mean);
+  // the least-squares path is unbiased on its own: its mean error over the seeds within 3 of its
+  // standard errors (measured 0.00088 against 0.0015)
+  EXPECT_NEAR(ls_mean, 0.0, 3.0 * ls_sd / std::sqrt(double(seeds)));
+  RecordProperty("ls_a_bias", std::to_string(ls_mean));
+  RecordProperty("ls_a_sd", std::to_string(ls_sd));
+  RecordProperty("ls_gap_max_in_se", std::to_string(ls_gap_max));
+  RecordProperty("ls_alpha_gap_max_in_se", std::to_string(ls_alpha_gap_max));
 }
 
 TEST(Fabric, FabricTensorOfAKnownSetIsExact) {
-  // Two contacts at 0 and 90 deg: F = diag(1/2, 1/2), a = 0; all at 90: a = 2 (F22 - F11) = 2.
+  // As many contacts at 0 as at 90 deg: F = diag(1/2, 1/2), a = 0; all at 90: a = 2 (F22 - F11) = 2.
   std::vector<double> a(20, 90.0);
   const FourierFabric f = fit_fabric_angles(a);
   EXPECT_NEAR(f.F22, 1.0, 1e-12);
   EXPECT_NEAR(f.F11, 0.0, 1e-12);
   EXPECT_NEAR(f.a, 2.0, 1e-12);
   EXPECT_NEAR(f.alpha0_deg, 90.0, 1e-9);
+  std::vector<double> cross(10, 0.0);  // ten at 0 deg and ten at 90 deg (the fit needs >= 10 contacts)
+  cross.insert(cross.end(), 10, 90.0);
+  const FourierFabric g = fit_fabric_angles(cross);
+  EXPECT_NEAR(g.F11, 0.5, 1e-12);
+  EXPECT_NEAR(g.F22, 0.5, 1e-12);
+  EXPECT_NEAR(g.a, 0.0, 1e-12);
 }
 
 TEST(Fabric, IsotropicContactsFitACircle) {

@@ -148,7 +148,11 @@ TEST(NetworkModuli, HexagonalLatticeRelaxesToTheAffineField) {
   // full lattice: K_2d = sqrt(3)/2 k_n, G = sqrt(3)/4 (k_n + k_t) per contact density;
   // here scaled by the actual contact count per area (missing neighbours at the edges)
   const double A = area_of(L.snap), d = 5e-3;
-  const double density = L.snap.contacts.size() * d * d / A;  // = 2/sqrt(3) for the infinite lattice
+  // = 2 sqrt(3) for the infinite lattice (3 contacts per disk, sqrt(3)/2 d^2 of area per disk),
+  // which gives K_2d = density k_n / 4 = (sqrt(3)/2) k_n; smaller here by the edges' missing contacts
+  const double density = L.snap.contacts.size() * d * d / A;
+  EXPECT_GT(density, 0.9 * 2 * std::sqrt(3.0));
+  EXPECT_LT(density, 2 * std::sqrt(3.0));
   EXPECT_NEAR(m.K2d_affine, density * kN / 4, 1e-10 * m.K2d_affine);
   EXPECT_NEAR(m.G_affine, density * (kN + kT) / 8, 0.02 * m.G_affine);  // 3 directions: isotropic 4th moment up to edge counts
 }

@@ -8,12 +8,15 @@
 // shifted by 1; pairs ordered so that alpha in [0,180): 0, 90, 0 (across the
 // periodic x boundary) and 30 deg; f_n = 100, 50, 80, 60; f_t = 10, -5, 0, 6;
 // the force is detected as acting on the first particle; the contact stress
-// (Love-Weber, area 1) equals the hand sum of f (x) l; a missing column is an
-// InputError naming it.
+// (Love-Weber, area 1) equals the hand sum of f (x) l; with the force taken on
+// the wrong particle the same four pairs have f_n = 0 (attraction, clipped); a
+// missing column is an InputError naming it, and fx given by its 1-based column
+// index gives the snapshot of the named column exactly.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
+#include <string>
 
 #include "microplast/analysis/lammps_dump.hpp"
 #include "microplast/support/error.hpp"
@@ -56,12 +59,20 @@ TEST(LammpsImport, SmallPeriodicDumpGivesTheHandComputedContacts) {
   EXPECT_NEAR(r.contacts.number("sigma_xy_contact"), sxy, 1e-9);
 }
 
-TEST(LammpsImport, ForcesOnTheSecondParticleGiveTheSameSnapshot) {
+TEST(LammpsImport, ForcesTakenOnTheWrongParticleFlipToAttractionAndAreClippedToZero) {
   const std::string dir = MICROPLAST_ANALYSIS_TEST_DATA;
   LammpsImportOptions o;
   o.force_on = "second";  // wrong on purpose: every normal force flips to attraction, clipped at 0
   const LammpsImport r = import_lammps(dir + "/small.local.dump", dir + "/small.atoms.dump", o);
-  for (const auto& c : r.contacts.contacts) EXPECT_EQ(c.f_n, 0.0);
+  EXPECT_EQ(r.force_on, "second");
+  ASSERT_EQ(r.contacts.contacts.size(), 4u);  // the same four pairs, in the same order
+  const std::int64_t ii[] = {0, 0, 4, 5}, jj[] = {1, 2, 3, 6};
+  for (int k = 0; k < 4; ++k) {
+    const auto& c = r.contacts.contacts[k];
+    EXPECT_EQ(c.f_n, 0.0) << k;
+    EXPECT_EQ(c.id_i, ii[k]) << k;
+    EXPECT_EQ(c.id_j, jj[k]) << k;
+  }
 }
 
 TEST(LammpsImport, MissingColumnIsNamed) {
@@ -74,7 +85,15 @@ TEST(LammpsImport, MissingColumnIsNamed) {
   } catch (const microplast::InputError& e) {
     EXPECT_EQ(e.field(), "c_force[1]");
   }
-  o = LammpsImportOptions{};
-  o.fx = "3";  // by 1-based index: same as c_cf[1]
-  EXPECT_NO_THROW(import_lammps(dir + "/small.local.dump", dir + "/small.atoms.dump", o));
+  // by 1-based index: the column of c_cf[1], so the same snapshot exactly
+  const LammpsImport by_name = import_lammps(dir + "/small.local.dump", dir + "/small.atoms.dump", LammpsImportOptions{});
+  LammpsImportOptions by_column;
+  by_column.fx = std::to_string(3);  // (a literal here trips GCC 12's false -Wrestrict on string assignment)
+  const LammpsImport by_index = import_lammps(dir + "/small.local.dump", dir + "/small.atoms.dump", by_column);
+  ASSERT_EQ(by_index.contacts.contacts.size(), by_name.contacts.contacts.size());
+  for (std::size_t k = 0; k < by_name.contacts.contacts.size(); ++k) {
+    EXPECT_EQ(by_index.contacts.contacts[k].f_n, by_name.contacts.contacts[k].f_n) << k;
+    EXPECT_EQ(by_index.contacts.contacts[k].f_t, by_name.contacts.contacts[k].f_t) << k;
+    EXPECT_EQ(by_index.contacts.contacts[k].alpha_deg, by_name.contacts.contacts[k].alpha_deg) << k;
+  }
 }

@@ -87,8 +87,10 @@ TEST_F(Pipeline, IsotropicLawCamClayAndHardeningAreConsistent) {
   EXPECT_NEAR(c.modified_cam_clay.at("lambda").value, spec_.lambda, 1e-6);
   EXPECT_NEAR(c.modified_cam_clay.at("e_N").value, spec_.e_N, 1e-6);
   EXPECT_NEAR(c.modified_cam_clay.at("kappa").value, spec_.kappa, 1e-6);
-  EXPECT_NEAR(c.microstructural.at("N_ref").value, spec_.N_ref, 1e-3 * spec_.N_ref);
-  EXPECT_NEAR(c.microstructural.at("beta").value, spec_.beta, 1e-3 * spec_.beta * 10);
+  EXPECT_NEAR(c.microstructural.at("N_ref").value, spec_.N_ref, 1e-3 * spec_.N_ref);  // measured 1.9e-5
+  EXPECT_NEAR(c.microstructural.at("beta").value, spec_.beta, 1e-3 * spec_.beta);  // measured -1.2e-4 (seed 2)
+  RecordProperty("beta_relative_error", std::to_string(c.microstructural.at("beta").value / spec_.beta - 1));
+  RecordProperty("N_ref_relative_error", std::to_string(c.microstructural.at("N_ref").value / spec_.N_ref - 1));
   const double e_start = spec_.e_N - spec_.lambda * std::log(5.0);
   const double h = spec_.beta * (1 + e_start) / (spec_.lambda - spec_.kappa);
   // the isotropic route of h_N (fits.hardening; the file's h_N is adopted from
@@ -163,8 +165,10 @@ TEST(EmbeddedDefault, ManifestIsWhatRegenerateDefaultWritesFromTheCommittedData)
   const fs::path p = MICROPLAST_DEFAULT_CALIBRATION;
   const fs::path manifest = p.parent_path() / "fits" / "inputs" / "manifest.json";
   if (!fs::exists(manifest)) GTEST_SKIP() << "no embedded default with inputs";
-  if (std::system("command -v bash > /dev/null 2>&1 && command -v python3 > /dev/null 2>&1") != 0)
-    GTEST_SKIP() << "bash or python3 not available";
+  // The committed manifest exists, so the script must be able to run: python3 and bash are
+  // installed by scripts/install_deps.sh, and a missing one is a failure, not a skip.
+  ASSERT_EQ(std::system("command -v bash > /dev/null 2>&1 && command -v python3 > /dev/null 2>&1"), 0)
+      << "bash or python3 not available (scripts/install_deps.sh installs both)";
   nlohmann::json committed;
   {
     std::ifstream in(manifest);

@@ -7,8 +7,8 @@
 //  * modified Cam-clay, isotropic compression on the NCL: de/d ln p = -lambda
 //    (rate equations: d eps_v = lambda dp/((1+e)p), de = -(1+e) d eps_v); the
 //    integrated slope differs from lambda by a first-order error in the step,
-//    checked to 1e-3 relative with 400 increments over ln(4) and shown to
-//    shrink when the steps are halved;
+//    checked to 1e-3 relative with 400 increments over ln(4), and halving the
+//    steps halves it (ratio of the errors at 200 and 400 increments in [1.9, 2.1]);
 //  * undrained triaxial: eps_vol = 0 to 1e-12 at every row; modified
 //    Cam-clay from the NCL reaches the closed-form critical state
 //    p_f = p0 2^(-(lambda-kappa)/lambda), q_f = M p_f, to 0.5 %;
@@ -18,7 +18,12 @@
 //    q/p = M = 1 from below (> 0.9 M at eps_1 = 10 %);
 //  * constant-p biaxial (the DEM's path): (sigma_1+sigma_3)/2 = p0 to 1e-10 relative,
 //    eps_2 = 0 to 1e-14;
-//  * DEM comparison of a run with itself: RMS < 1e-12; against another model > 1e-3.
+//  * DEM comparison of a run with itself: RMS < 1e-12; against another model > 1e-3;
+//    against a copy with known errors (ratio + 0.05, eps_v + 0.02 x): RMS 0.05 and
+//    0.02 sqrt(mean x^2) to 1e-9 relative;
+//  * every preset on the microstructural model: the constraints that define it at
+//    every row (stresses to 1e-9 p0, eps_2 = 0 to 1e-14, eps_vol = 0 to 1e-12) and its
+//    end (p_max then p0; +a then 0; eps_1 = eps_max to 1e-12).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -107,8 +112,11 @@ TEST(DriverModifiedCamClay, IsotropicCompressionFollowsTheNclWithSlopeLambda) {
   const double lambda = 0.1;
   const double s400 = ncl_slope(400), s200 = ncl_slope(200);
   EXPECT_NEAR(s400, lambda, 1e-3 * lambda);
-  // First-order convergence: halving the step does not increase the error.
-  EXPECT_LE(std::abs(s400 - lambda), std::abs(s200 - lambda) + 1e-15);
+  // First-order convergence: halving the step halves the error (ratio 2; measured 2.0038, held to [1.9, 2.1]).
+  const double ratio = (s200 - lambda) / (s400 - lambda);
+  EXPECT_GT(ratio, 1.9) << "slope error " << s200 - lambda << " at 200 and " << s400 - lambda << " at 400 steps";
+  EXPECT_LT(ratio, 2.1) << "slope error " << s200 - lambda << " at 200 and " << s400 - lambda << " at 400 steps";
+  RecordProperty("error_ratio_200_over_400", std::to_string(ratio));
 }
 
 TEST(DriverModifiedCamClay, UndrainedTriaxialKeepsVolumeAndReachesClosedFormCriticalState) {
@@ -173,13 +181,51 @@ TEST(DriverPresets, EveryPresetRunsOnTheMicrostructuralModel) {
   o.p_max = 200e3;
   o.cycles = 1;
   o.amplitude = 0.005;
+  const double p0 = 50e3, tol = 1e-9 * p0;  // stress rows: the global Newton's 1e-11 relative, with margin
   for (const auto& name : preset_names()) {
-    const RunResult r = run_path(*model, isotropic(50e3), make_preset(name, o), DriverOptions{});
+    const RunResult r = run_path(*model, isotropic(p0), make_preset(name, o), DriverOptions{});
     EXPECT_TRUE(r.completed) << name << ": " << r.message;
     EXPECT_TRUE(r.table.has_column("N"));
     EXPECT_TRUE(r.table.has_column("p_x"));
-    for (std::size_t i = 0; i < r.table.n_rows(); ++i)
-      for (double v : r.table.row(i)) ASSERT_TRUE(std::isfinite(v)) << name;
+    const auto& t = r.table;
+    ASSERT_GT(t.n_rows(), 2u) << name;
+    for (std::size_t i = 0; i < t.n_rows(); ++i)
+      for (double v : t.row(i)) ASSERT_TRUE(std::isfinite(v)) << name;
+    // What defines each preset (docs/driver.md, "Presets"), at every row, and where it ends.
+    const std::size_t last = t.n_rows() - 1;
+    double p_peak = 0, eps1_max = 0;
+    for (std::size_t i = 0; i < t.n_rows(); ++i) {
+      const double s1 = t.at(i, "sigma_1"), s2 = t.at(i, "sigma_2"), s3 = t.at(i, "sigma_3");
+      p_peak = std::max(p_peak, t.at(i, "p"));
+      eps1_max = std::max(eps1_max, t.at(i, "eps_1"));
+      if (name == "isotropic") {
+        ASSERT_NEAR(s1, s3, tol) << name << " row " << i;
+        ASSERT_NEAR(s2, s3, tol) << name << " row " << i;
+      } else if (name == "constant_p") {
+        ASSERT_NEAR(0.5 * (s1 + s3), p0, tol) << name << " row " << i;
+        ASSERT_NEAR(t.at(i, "eps_2"), 0.0, 1e-14) << name << " row " << i;
+      } else if (name == "constant_sigma3" || name == "cyclic") {
+        ASSERT_NEAR(s3, p0, tol) << name << " row " << i;
+        ASSERT_NEAR(t.at(i, "eps_2"), 0.0, 1e-14) << name << " row " << i;  // cyclic: biaxial by default
+      } else if (name == "drained_triaxial") {
+        ASSERT_NEAR(s3, p0, tol) << name << " row " << i;
+        ASSERT_NEAR(s2, p0, tol) << name << " row " << i;
+      } else if (name == "undrained_triaxial") {
+        ASSERT_NEAR(t.at(i, "eps_vol"), 0.0, 1e-12) << name << " row " << i;
+        ASSERT_NEAR(s2, s3, tol) << name << " row " << i;
+      } else {
+        ADD_FAILURE() << "preset " << name << " has no check here";
+      }
+    }
+    if (name == "isotropic") {
+      EXPECT_NEAR(p_peak, o.p_max, 1e-10 * o.p_max);  // loaded to p_max ...
+      EXPECT_NEAR(t.at(last, "p"), p0, 1e-10 * p0);   // ... and unloaded to p_end = p0
+    } else if (name == "cyclic") {
+      EXPECT_NEAR(eps1_max, o.amplitude, 1e-12);      // +a reached
+      EXPECT_NEAR(t.at(last, "eps_1"), 0.0, 1e-12);   // and back to 0
+    } else {
+      EXPECT_NEAR(t.at(last, "eps_1"), o.eps_max, 1e-12) << name;
+    }
   }
 }
 
@@ -235,6 +281,28 @@ TEST(DriverComparison, RunAgainstItselfHasZeroRmsAndAgainstAnotherModelNot) {
   const Comparison other = compare_with_dem(b.table, a.table);
   EXPECT_GT(other.points, 0);
   EXPECT_GT(other.rms_stress_ratio, 1e-3);
+  // A "DEM" series made from the run with known errors: every stress ratio + 0.05, eps_v +
+  // c (eps_1 - eps_1,0), and both strains offset by constants (the comparison re-zeroes the DEM's
+  // strains at its first row). Expected: RMS of the ratio 0.05 and of eps_v c sqrt(mean x^2), x the
+  // re-zeroed eps_1, to 1e-9 relative (the interpolation at the same eps_1 is exact but for rounding).
+  const double d_ratio = 0.05, c = 0.02, e1_offset = 0.01, ev_offset = 0.003;
+  CsvTable dem(a.table.columns());
+  const std::size_t i1 = a.table.column_index("eps_1"), iv = a.table.column_index("eps_v"),
+                    ir = a.table.column_index("stress_ratio");
+  double sum_x2 = 0;
+  for (std::size_t i = 0; i < a.table.n_rows(); ++i) {
+    std::vector<double> row = a.table.row(i);
+    const double x = row[i1] - a.table.row(0)[i1];
+    sum_x2 += x * x;
+    row[ir] += d_ratio;
+    row[iv] += c * x + ev_offset;
+    row[i1] += e1_offset;
+    dem.add_row(row);
+  }
+  const Comparison shifted = compare_with_dem(a.table, dem);
+  EXPECT_EQ(shifted.points, int(a.table.n_rows()));
+  EXPECT_NEAR(shifted.rms_stress_ratio / d_ratio, 1.0, 1e-9);
+  EXPECT_NEAR(shifted.rms_eps_v / (c * std::sqrt(sum_x2 / a.table.n_rows())), 1.0, 1e-9);
 }
 
 TEST(DriverIntegrators, ImplicitConvergesToExplicitAtFirstOrderAlongDrainedTriaxial) {

@@ -139,8 +139,10 @@ TEST(DriverCli, IntegratorIsTheFilesUnlessTheCommandLineNamesOne) {
   EXPECT_EQ(microplast::CsvTable::read(out).comments().at("integrator"), "implicit_backward_euler");
   ASSERT_EQ(run(common + src + "/material/data/mcc_example.json --out " + out, &log), 0) << log;
   EXPECT_EQ(microplast::CsvTable::read(out).comments().at("integrator"), "implicit_backward_euler");
-  // compare has no --model (its models are --models): CLI11 refuses it with its own code
-  EXPECT_NE(run("compare -m microstructural --dem " + out + " -f " + file + " -d " + temp_file("cmp"), &log), 0) << log;
+  // compare has no --model (its models are --models): CLI11 refuses the extra argument with its
+  // ExtrasError code, 109, and names it
+  EXPECT_EQ(run("compare -m microstructural --dem " + out + " -f " + file + " -d " + temp_file("cmp"), &log), 109) << log;
+  EXPECT_NE(log.find("-m"), std::string::npos) << log;
 }
 
 TEST(DriverCli, CompareWithSyntheticDemReportsZeroRmsForTheModelThatMadeIt) {

@@ -1,7 +1,9 @@
 // The docs tables (docs/models/*.md) are the code's tables: each model page
 // must contain, verbatim, the parameter and state tables rendered from
 // parameter_specs()/state_infos(), and the names agree with
-// docs/calibration_schema.md. Run with --print to regenerate the tables.
+// docs/calibration_schema.md. To print the tables for the docs (a tool, not a test; it
+// asserts nothing and is registered disabled):
+//   test_material_tables --gtest_also_run_disabled_tests --gtest_filter=Tables.DISABLED_Print
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -101,6 +103,6 @@ TEST(Tables, ModelTablesMatchTheFactory) {
 }
 
 TEST(Tables, DISABLED_Print) {
-  for (const char* model : {"microstructural", "modified_cam_clay", "linear_elastic"})
+  for (const char* model : {"microstructural", "modified_cam_clay", "original_cam_clay", "linear_elastic"})
     std::printf("## %s\n\n%s\n%s\n", model, parameter_table(model).c_str(), state_table(model).c_str());
 }

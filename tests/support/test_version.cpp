@@ -2,13 +2,14 @@
 // written at build time (cmake/write_version.cmake), so it must name the tree the binary
 // was built from, not the one CMake last configured. Expected: exactly
 // "<project version>+<git describe --always --dirty>" of the source tree, as git reports it
-// now (test.sh builds right before it tests); skipped outside a git checkout. (A build
+// now (test.sh builds right before it tests); skipped only where the source tree has no .git. (A build
 // directory configured at an older commit fails it with the configure-time string of
 // sessions 1-12; a fresh configure passed with either.)
 #include <gtest/gtest.h>
 
 #include <array>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -22,6 +23,12 @@ TEST(Version, NamesTheCommitTheTreeIsAtNotTheOneCMakeConfigured) {
   std::array<char, 256> buf{};
   while (std::fgets(buf.data(), buf.size(), pipe.get()) != nullptr) describe += buf.data();
   while (!describe.empty() && (describe.back() == '\n' || describe.back() == '\r')) describe.pop_back();
-  if (describe.empty()) GTEST_SKIP() << "not a git checkout: the version is '+unknown'";
+  // Skipped only outside a checkout (a source tarball): in a checkout, git missing or refusing
+  // the repository (safe.directory) would leave the version '+unknown', a failure, not a skip.
+  std::error_code ec;
+  if (!std::filesystem::exists(std::filesystem::path(MICROPLAST_TEST_SOURCE_DIR) / ".git", ec))
+    GTEST_SKIP() << "not a git checkout: the version is '+unknown'";
+  ASSERT_FALSE(describe.empty()) << "a git checkout, but '" << cmd << "' printed nothing (git missing or the "
+                                 << "repository refused, e.g. git config safe.directory)";
   EXPECT_EQ(std::string(microplast::version_string()), std::string(MICROPLAST_TEST_PROJECT_VERSION) + "+" + describe);
 }

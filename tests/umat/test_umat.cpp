@@ -445,8 +445,8 @@ TEST(UmatDocs, PropsAndStatevTablesInDocsMatchTheCode) {
         {"integrator", "0 implicit backward Euler, 1 explicit substepping, 2 forward Euler"},
         {"yield_tolerance", "tolerance on the yield value f at convergence (<= 0: 1e-10)"},
         {"substep_tolerance", "STOL of explicit substepping (<= 0: 1e-4)"},
-        {"max_iterations", "local Newton iterations (<= 0: 50)"},
-        {"initial_ocr", "p_x/p when STATEV is initialised (<= 0: 1)"},
+        {"max_iterations", "local Newton iterations (a value below 1 or from 1e6 on: 50; a fraction is truncated)"},
+        {"initial_ocr", "p_x/p when STATEV is initialised (<= 0: 1; a value in (0, 1) is a configuration error)"},
         {"initial_void_ratio", "e0 when STATEV is initialised (<= 0: the model's default)"}};
     for (int t = 0; t < 6; ++t)
       props << "| " << p + t + 1 << " | `" << tail[t][0] << "` | - | - | " << tail[t][1] << " |\n";
