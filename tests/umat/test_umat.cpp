@@ -429,7 +429,9 @@ TEST(UmatDocs, PropsAndStatevTablesInDocsMatchTheCode) {
   std::stringstream text;
   text << in.rdbuf();
   const std::string doc = text.str();
-  for (const char* m : {"microstructural", "modified_cam_clay", "linear_elastic"}) {
+  // original Cam-clay shares the Cam-clay section's tables (the same parameters and state), so
+  // its generated tables must be found there too
+  for (const char* m : {"microstructural", "modified_cam_clay", "original_cam_clay", "linear_elastic"}) {
     // the defaults the PROPS table states are those of IntegrationOptions
     EXPECT_EQ(IntegrationOptions{}.substep_tolerance, 1e-4);
     EXPECT_EQ(IntegrationOptions{}.yield_tolerance, 1e-10);
