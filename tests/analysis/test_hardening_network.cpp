@@ -36,6 +36,8 @@
 //    90 kPa with one row of 100 kPa at 7 % (sigma_3_contact 50 kPa) gives R_peak = 2.8 at 4 % and
 //    R_peak_contact = (4 x 90 + 100)/5 / 50 = 1.84 at 7 % (1e-12; located at 3.8 % and 6.8 %, the first row
 //    whose window holds the spike); without the contact columns 0.
+//  - A NaN or inf in a column series_from_table reads (sigma_1, coordination, sigma_3_contact) is an
+//    InputError naming the file, the column and the row; one in a column it does not read is not.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -336,4 +338,34 @@ TEST(ShearSummary, ContactStressPeakIsTheSameRunningMeanOfTheLoveWeberColumns) {
   const ShearSummary w = summarize_shear(series_from_table(table(false), "synthetic_walls.csv"), 0.0025);
   EXPECT_EQ(w.R_peak_contact, 0.0);
   EXPECT_NEAR(w.R_peak, m.R_peak, 1e-12);
+}
+
+TEST(ShearSummary, NonFiniteValueInAColumnTheFitsUseIsAnInputErrorNamingColumnAndRow) {
+  // CsvTable::read accepts 'nan' and 'inf'. Expected: series_from_table refuses them in a column it
+  // reads (field = the column, message = the 1-based row), contact columns included; a NaN in a
+  // column it does not read (stress_ratio) is no error.
+  auto table = [](const std::string& bad_column, std::size_t bad_row, double bad) {
+    const std::vector<std::string> cols = {"t", "eps_1", "eps_3", "eps_v", "sigma_1", "sigma_3", "p", "q",
+                                           "e", "coordination", "stress_ratio", "sigma_1_contact", "sigma_3_contact"};
+    microplast::CsvTable t(cols);
+    for (std::size_t i = 0; i < 20; ++i) {
+      const double e1 = 0.001 * double(i);
+      std::vector<double> row = {double(i), e1, -e1, 0.0, 100e3, 50e3, 75e3, 50e3, 0.22, 2.8, 2.0, 90e3, 50e3};
+      if (i == bad_row) row[t.column_index(bad_column)] = bad;
+      t.add_row(row);
+    }
+    return t;
+  };
+  for (const auto& [column, value] : std::vector<std::pair<std::string, double>>{
+           {"sigma_1", std::nan("")}, {"coordination", INFINITY}, {"sigma_3_contact", -INFINITY}}) {
+    try {
+      (void)series_from_table(table(column, 7, value), "bad.csv");
+      ADD_FAILURE() << column << " = " << value << " was accepted";
+    } catch (const microplast::InputError& e) {
+      EXPECT_EQ(e.field(), column) << e.what();
+      EXPECT_NE(std::string(e.what()).find("row 8"), std::string::npos) << e.what();
+      EXPECT_EQ(e.file(), "bad.csv");
+    }
+  }
+  EXPECT_NO_THROW((void)series_from_table(table("stress_ratio", 7, std::nan("")), "unread_column.csv"));
 }

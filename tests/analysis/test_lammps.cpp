@@ -11,12 +11,17 @@
 // (Love-Weber, area 1) equals the hand sum of f (x) l; with the force taken on
 // the wrong particle the same four pairs have f_n = 0 (attraction, clipped); a
 // missing column is an InputError naming it, and fx given by its 1-based column
-// index gives the snapshot of the named column exactly.
+// index gives the snapshot of the named column exactly; a header integer that is not one
+// (a negative count, a word for the timestep) is an InputError naming its item.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <numbers>
 #include <string>
+
+#include <unistd.h>
 
 #include "microplast/analysis/lammps_dump.hpp"
 #include "microplast/support/error.hpp"
@@ -96,4 +101,25 @@ TEST(LammpsImport, MissingColumnIsNamed) {
     EXPECT_EQ(by_index.contacts.contacts[k].f_t, by_name.contacts.contacts[k].f_t) << k;
     EXPECT_EQ(by_index.contacts.contacts[k].alpha_deg, by_name.contacts.contacts[k].alpha_deg) << k;
   }
+}
+
+TEST(LammpsImport, MalformedHeaderIntegerIsAnInputErrorNamingTheItem) {
+  // A negative count and a non-number timestep: each an InputError naming its item and line
+  // (before session 24: std::stoll's bare "stoll", or a count wrapped to a huge size).
+  const std::string dir = MICROPLAST_ANALYSIS_TEST_DATA;
+  const std::string local = ::testing::TempDir() + "/lammps_bad_" + std::to_string(::getpid()) + ".local.dump";
+  const std::pair<const char*, const char*> cases[] = {
+      {"ITEM: TIMESTEP\n1000\nITEM: NUMBER OF ENTRIES\n-4\n", "NUMBER"},
+      {"ITEM: TIMESTEP\nlate\nITEM: NUMBER OF ENTRIES\n4\n", "TIMESTEP"}};
+  for (const auto& [text, field] : cases) {
+    std::ofstream(local) << text;
+    try {
+      import_lammps(local, dir + "/small.atoms.dump", LammpsImportOptions{});
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const microplast::InputError& e) {
+      EXPECT_EQ(e.field(), field) << e.what();
+      EXPECT_NE(std::string(e.what()).find("line "), std::string::npos) << e.what();
+    }
+  }
+  std::remove(local.c_str());
 }

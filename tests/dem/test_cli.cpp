@@ -7,7 +7,8 @@
 //  - a packing line that is not "x y r", and --lockstep without --independent, exit with 2 and
 //    a message naming the file (or "command line") and the field;
 //  - a scenario field out of range exits with 2, names the file, the field and the allowed
-//    range, and creates no output directory.
+//    range, and creates no output directory; so do --n-particles, --seed and
+//    --stop-after-steps out of the scenario fields' ranges.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -119,4 +120,28 @@ TEST(DemCli, SimulatorRejectsAnOutOfRangeScenarioFieldAndWritesNothing) {
   EXPECT_NE(r.err.find("field 'specimen.n_particles'"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("[2, 2000000]"), std::string::npos) << r.err;
   EXPECT_FALSE(wrote_output);
+}
+
+TEST(DemCli, CommandLineSpecimenOptionsHaveTheScenarioFieldsRangesAndWriteNothing) {
+  // --n-particles, --seed and --stop-after-steps override a scenario after it is read, so the
+  // program checks them itself: the ranges of specimen.n_particles [2, 2000000] and specimen.seed
+  // [0, 2^62], and a stop after at least one step. Expected: exit 2, "command line", the option
+  // and its range named, no output directory.
+  const std::filesystem::path dir = test_dir();
+  const std::string out = (dir / "out").string(), scenario = (dir / "scenario.json").string();
+  {
+    std::ofstream f(scenario);  // valid: the options are checked after it is read
+    f << R"({"specimen": {"n_particles": 50}, "stages": [{"type": "isotropic", "name": "h", "p": 5e3}]})";
+  }
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"--n-particles 3000000", "field '--n-particles': allowed range [2, 2000000]"},
+      {"--seed -1", "field '--seed': allowed range [0, 2^62]"},
+      {"--stop-after-steps 0", "field '--stop-after-steps': allowed range [1, inf)"}};
+  for (const auto& [option, message] : cases) {
+    const Outcome r = run(dem_exe, "--scenario " + scenario + " --output " + out + " --no-progress " + option, dir);
+    EXPECT_EQ(r.code, 2) << option << ": " << r.err;
+    EXPECT_NE(r.err.find("command line: " + message), std::string::npos) << option << ": " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out)) << option;
+  }
+  std::filesystem::remove_all(dir);
 }

@@ -145,6 +145,24 @@ TEST(DriverCli, IntegratorIsTheFilesUnlessTheCommandLineNamesOne) {
   EXPECT_NE(log.find("-m"), std::string::npos) << log;
 }
 
+TEST(DriverCli, PresetOptionsOutOfRangeExitTwoNamingTheOptionAndItsRange) {
+  // Each is refused before anything runs (exit 2, "command line", the option, the range).
+  const std::string file = src + "/material/data/mcc_example.json";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"preset cyclic --cycles 0", "field '--cycles': allowed range [1, 1000]"},
+      {"preset drained_triaxial --eps-max 0", "field '--eps-max': allowed range [-1, 1] without 0"},
+      {"preset isotropic --p-max -1e5", "field '--p-max': allowed range (0, inf) Pa"},
+      {"preset cyclic --amplitude 0.8", "field '--amplitude': allowed range (0, 0.5]"},
+      {"preset drained_triaxial --max-iterations 5000", "field '--max-iterations': allowed range [1, 1000]"}};
+  for (const auto& [args, message] : cases) {
+    const std::string out = temp_file("range.csv");
+    std::string log;
+    EXPECT_EQ(run(args + " --parameters " + file + " --out " + out + " --no-png --quiet", &log), 2) << args << ": " << log;
+    EXPECT_NE(log.find("command line: " + message), std::string::npos) << args << ": " << log;
+    EXPECT_FALSE(std::filesystem::exists(out)) << args;
+  }
+}
+
 TEST(DriverCli, CompareWithSyntheticDemReportsZeroRmsForTheModelThatMadeIt) {
   const std::string dir = temp_file("compare");
   const std::string calib = src + "/material/data/paper_calibration.json";

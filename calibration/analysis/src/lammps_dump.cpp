@@ -39,6 +39,22 @@ std::vector<DumpFrame> read_lammps_dump(const std::filesystem::path& path) {
     ++line_no;
     return line;
   };
+  // an integer field of its own line ("ITEM: TIMESTEP", "ITEM: NUMBER OF ..."), at least `min`
+  auto integer = [&](const char* what, long long min) {
+    const std::string text = next(what);
+    std::size_t used = 0;
+    long long v = 0;
+    try {
+      v = std::stoll(text, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || text.find_first_not_of(" \t\r", used) != std::string::npos || v < min)
+      throw InputError(file, what,
+                       "line " + std::to_string(line_no) + ": expected an integer >= " + std::to_string(min) +
+                           ", got '" + text + "'");
+    return v;
+  };
   while (std::getline(in, line)) {
     ++line_no;
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
@@ -46,13 +62,13 @@ std::vector<DumpFrame> read_lammps_dump(const std::filesystem::path& path) {
       throw InputError(file, "ITEM: TIMESTEP",
                        "line " + std::to_string(line_no) + ": expected a new frame, got '" + line + "'");
     DumpFrame f;
-    f.timestep = std::stoll(next("TIMESTEP"));
+    f.timestep = integer("TIMESTEP", 0);
     std::size_t count = 0;
     bool have_count = false;
     while (true) {
       next("ITEM");
       if (line.rfind("ITEM: NUMBER OF", 0) == 0) {
-        count = static_cast<std::size_t>(std::stoll(next("NUMBER")));
+        count = static_cast<std::size_t>(integer("NUMBER", 0));
         have_count = true;
       } else if (line.rfind("ITEM: BOX BOUNDS", 0) == 0) {
         f.box_flags = line.substr(16);

@@ -28,6 +28,14 @@ Series series_from_table(const CsvTable& t, const std::string& file) {
                     i_c3 = has_contact ? t.column_index("sigma_3_contact") : 0;
   for (std::size_t r = 0; r < t.n_rows(); ++r) {
     const auto& row = t.row(r);
+    // CsvTable::read accepts 'nan' and 'inf'; a column the fits use must be finite in every row,
+    // or the fits would carry it to an output file that refuses it (naming that file, not this one)
+    for (std::size_t k = 0; k < idx.size(); ++k)
+      if (!std::isfinite(row[idx[k]]))
+        throw InputError(file, cols[k].first, "row " + std::to_string(r + 1) + " is not a finite number");
+    if (has_contact && !(std::isfinite(row[i_c1]) && std::isfinite(row[i_c3])))
+      throw InputError(file, std::isfinite(row[i_c1]) ? "sigma_3_contact" : "sigma_1_contact",
+                       "row " + std::to_string(r + 1) + " is not a finite number");
     if (!(row[idx[6]] > 0)) { ++s.dropped; continue; }
     for (std::size_t k = 0; k < idx.size(); ++k) cols[k].second->push_back(row[idx[k]]);
     if (has_stage) s.stage.push_back(row[i_stage]);

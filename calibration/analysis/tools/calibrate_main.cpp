@@ -12,7 +12,10 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <sstream>
+#include <stdexcept>
 
 #include "microplast/analysis/calibration_file.hpp"
 #include "microplast/analysis/contacts.hpp"
@@ -89,7 +92,8 @@ int main(int argc, char** argv) {
   SyntheticCampaign spec;
   syn->add_option("--out", syn_out, "output folder")->required();
   syn->add_option("--seed", seed, "random seed")->capture_default_str();
-  syn->add_option("--disks", spec.n_particles, "number of particles")->capture_default_str();
+  // at least 100: the campaign draws distinct contact pairs among the particles (synthetic.cpp)
+  syn->add_option("--disks", spec.n_particles, "number of particles")->capture_default_str()->check(CLI::Range(100, 2000000));
 
   try {
     app.parse(argc, argv);
@@ -123,9 +127,16 @@ int main(int argc, char** argv) {
       std::vector<std::string> warnings;
       const fs::path data = fs::path(fig_out) / "data";
       fs::create_directories(data);
+      // copied through the atomic writer: a failed copy never leaves a truncated CSV that the
+      // kept .gp scripts would draw
       for (const auto& entry : fs::directory_iterator(fits_dir))
-        if (entry.path().extension() == ".csv")
-          fs::copy_file(entry.path(), data / entry.path().filename(), fs::copy_options::overwrite_existing);
+        if (entry.path().extension() == ".csv") {
+          std::ifstream in(entry.path(), std::ios::binary);
+          if (!in) throw std::runtime_error("cannot read " + entry.path().string());
+          std::ostringstream content;
+          content << in.rdbuf();
+          write_text_atomically(data / entry.path().filename(), content.str());
+        }
       const auto w = draw_figures(data, fig_out, &warnings);
       for (const auto& f : w) std::cout << "wrote " << (fs::path(fig_out) / f).string() << "\n";
       for (const auto& m : warnings) std::cerr << "warning: " << m << "\n";

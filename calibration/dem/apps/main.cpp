@@ -81,11 +81,20 @@ int main(int argc, char** argv) {
       sc = parse_scenario(j, "preset " + preset);
     }
     if (!output.empty()) sc.output_directory = output;
+    // The same ranges as the scenario file's specimen.n_particles and specimen.seed (scenario.cpp):
+    // these options are applied after a --scenario file was read, so they are checked here too.
     if (n_particles) {
-      if (*n_particles < 2) throw InputError("command line", "--n-particles", "must be >= 2");
+      if (*n_particles < 2 || *n_particles > 2000000)
+        throw InputError("command line", "--n-particles", "allowed range [2, 2000000]");
       sc.generation.n_particles = *n_particles;
     }
-    if (seed) sc.generation.seed = static_cast<std::uint64_t>(*seed);
+    if (seed) {
+      if (*seed < 0 || *seed > (std::int64_t{1} << 62))
+        throw InputError("command line", "--seed", "allowed range [0, 2^62]");
+      sc.generation.seed = static_cast<std::uint64_t>(*seed);
+    }
+    if (stop_after && *stop_after < 1)
+      throw InputError("command line", "--stop-after-steps", "allowed range [1, inf) (omit it to run to the end)");
     if (threads) {
       if (*threads < 1 || *threads > 64) throw InputError("command line", "--threads", "allowed range 1..64");
       sc.threads = *threads;

@@ -99,7 +99,8 @@ Material load(const Common& c, const std::string& model_override = {}) {
     m.options.integration.yield_tolerance = c.yield_tolerance;
   }
   if (c.max_iterations != 0) {
-    if (c.max_iterations < 1) throw InputError("command line", "--max-iterations", "allowed range [1, inf)");
+    if (c.max_iterations < 1 || c.max_iterations > 1000)
+      throw InputError("command line", "--max-iterations", "allowed range [1, 1000] (as the file's max_iterations)");
     m.options.integration.max_iterations = c.max_iterations;
   }
   return m;
@@ -255,7 +256,18 @@ int main(int argc, char** argv) {
       Material m = load(pre_c);
       po.p0 = m.spec.initial_mean_stress;
       po.cyclic_geometry = triaxial_cycles ? Geometry::triaxial : Geometry::biaxial;
-      if (po.increments < 1) throw InputError("command line", "--increments", "allowed range [1, 1e7]");
+      // the ranges of a path file's fields (path_file.cpp) and what the presets can run
+      if (po.increments < 1 || po.increments > 10000000)
+        throw InputError("command line", "--increments", "allowed range [1, 1e7]");
+      if (!(std::isfinite(po.eps_max) && po.eps_max != 0 && std::fabs(po.eps_max) <= 1))
+        throw InputError("command line", "--eps-max", "allowed range [-1, 1] without 0");
+      if (!(std::isfinite(po.p_max) && po.p_max > 0))
+        throw InputError("command line", "--p-max", "allowed range (0, inf) Pa (compression positive)");
+      if (!(std::isfinite(po.p_end) && po.p_end >= 0))
+        throw InputError("command line", "--p-end", "allowed range (0, inf) Pa, or 0 for p0");
+      if (!(std::isfinite(po.amplitude) && po.amplitude > 0 && po.amplitude <= 0.5))
+        throw InputError("command line", "--amplitude", "allowed range (0, 0.5]");
+      if (po.cycles < 1 || po.cycles > 1000) throw InputError("command line", "--cycles", "allowed range [1, 1000]");
       Path path;
       try {
         path = make_preset(preset, po);
@@ -267,6 +279,8 @@ int main(int argc, char** argv) {
       return write_run(r, m, pre_c, preset);
     }
     if (cmp->parsed()) {
+      if (cmp_increments < 1 || cmp_increments > 10000000)
+        throw InputError("command line", "--increments", "allowed range [1, 1e7]");
       const CsvTable dem = select_dem_stage(CsvTable::read(dem_file), dem_file, dem_stage);
       for (const char* col : {"eps_1", "eps_v", "stress_ratio", "p"})
         if (!dem.has_column(col))
