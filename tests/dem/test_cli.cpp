@@ -8,7 +8,9 @@
 //    a message naming the file (or "command line") and the field;
 //  - a scenario field out of range exits with 2, names the file, the field and the allowed
 //    range, and creates no output directory; so do --n-particles, --seed and
-//    --stop-after-steps out of the scenario fields' ranges.
+//    --stop-after-steps out of the scenario fields' ranges;
+//  - --resume refuses, with exit 2 and the checkpoint named, a checkpoint written before
+//    material.density was edited and one cut to half its length.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -143,5 +145,38 @@ TEST(DemCli, CommandLineSpecimenOptionsHaveTheScenarioFieldsRangesAndWriteNothin
     EXPECT_NE(r.err.find("command line: " + message), std::string::npos) << option << ": " << r.err;
     EXPECT_FALSE(std::filesystem::exists(out)) << option;
   }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(DemCli, ResumeRefusesACheckpointOfAnotherMaterialAndATruncatedOneNamingTheFile) {
+  // A 50-disk run stopped after 200 steps leaves <output>/<name>.checkpoint. Expected, each with
+  // exit 2 and the checkpoint's path in the message: --resume after material.density was edited
+  // is refused as "a different scenario" (before session 24 the signature held only k_n, eta_n,
+  // the friction and the servo gain, and the run resumed with the checkpoint's density in the
+  // disks and the new one in the servo); the same checkpoint cut to half its length is refused as
+  // truncated (before: "checkpoint: truncated file" without the file, exit 1).
+  const std::filesystem::path dir = test_dir();
+  const std::string out = (dir / "out").string();
+  auto scenario = [&](double density) {
+    const std::string f = (dir / ("scenario_" + std::to_string(int(density)) + ".json")).string();
+    std::ofstream(f) << R"({"name": "ck", "specimen": {"n_particles": 50}, "material": {"density": )" << density
+                     << R"(}, "stages": [{"type": "isotropic", "name": "h", "p": 5e3}]})";
+    return f;
+  };
+  const std::string base = scenario(2700), edited = scenario(2600);
+  const std::string common = " --output " + out + " --no-progress --no-vtu --no-figures";
+  const Outcome first = run(dem_exe, "--scenario " + base + common + " --stop-after-steps 200", dir);
+  ASSERT_EQ(first.code, 0) << first.err;
+  const std::filesystem::path checkpoint = std::filesystem::path(out) / "ck.checkpoint";
+  ASSERT_TRUE(std::filesystem::exists(checkpoint));
+  const Outcome other = run(dem_exe, "--scenario " + edited + common + " --resume --stop-after-steps 10", dir);
+  EXPECT_EQ(other.code, 2) << other.err;
+  EXPECT_NE(other.err.find(checkpoint.string()), std::string::npos) << other.err;
+  EXPECT_NE(other.err.find("different scenario"), std::string::npos) << other.err;
+  std::filesystem::resize_file(checkpoint, std::filesystem::file_size(checkpoint) / 2);
+  const Outcome cut = run(dem_exe, "--scenario " + base + common + " --resume --stop-after-steps 10", dir);
+  EXPECT_EQ(cut.code, 2) << cut.err;
+  EXPECT_NE(cut.err.find(checkpoint.string()), std::string::npos) << cut.err;
+  EXPECT_NE(cut.err.find("truncated"), std::string::npos) << cut.err;
   std::filesystem::remove_all(dir);
 }

@@ -897,10 +897,13 @@ void put_rows(std::ostream& o, const std::vector<std::vector<double>>& rows) {
 void get_rows(std::istream& in, std::vector<std::vector<double>>& rows) {
   std::uint64_t n = 0;
   get(in, n);
+  // a corrupt count must not become a huge allocation (the same cap as Simulation's vectors)
+  if (n > (1ull << 32)) throw std::runtime_error("checkpoint: corrupt row count");
   rows.resize(n);
   for (auto& r : rows) {
     std::uint64_t m = 0;
     get(in, m);
+    if (m > 4096) throw std::runtime_error("checkpoint: corrupt row length");
     r.resize(m);
     in.read(reinterpret_cast<char*>(r.data()), static_cast<std::streamsize>(m * sizeof(double)));
   }
@@ -912,7 +915,10 @@ void get_rows(std::istream& in, std::vector<std::vector<double>>& rows) {
 // '|'-separated), parse() reads it back into the same parts; the layout lives only in these two.
 struct ScenarioSignature {
   static constexpr std::size_t kSpecimenFields = 6;  // packing, n_particles, seed, dt_factor, dt, threads
-  static constexpr std::size_t kMaterialFields = 4;  // k_n, eta_n, friction_angle_deg, servo_gain
+  // k_n, eta_n, friction_angle_deg, servo_gain, then (session 24) k_s, eta_s, damping_scale, damping
+  // scheme and reference, m_eff_ref, density, wall_friction_angle_deg, skin_factor: a resume with any
+  // of them edited would mix the checkpoint's material with the scenario's
+  static constexpr std::size_t kMaterialFields = 13;
   std::string name;
   std::vector<std::string> specimen;  // kSpecimenFields
   std::vector<std::string> material;  // kMaterialFields
@@ -928,7 +934,10 @@ struct ScenarioSignature {
     ScenarioSignature g;
     g.name = s.name;
     g.specimen = {s.packing, text(s.generation.n_particles), text(s.generation.seed), text(s.dt_factor), text(s.dt), text(s.threads)};
-    g.material = {text(s.material.contact.k_n), text(s.material.eta_n), text(s.friction_angle_deg), text(s.servo_gain)};
+    g.material = {text(s.material.contact.k_n), text(s.material.eta_n), text(s.friction_angle_deg), text(s.servo_gain),
+                  text(s.material.contact.k_s), text(s.material.eta_s), text(s.material.damping_scale),
+                  text(int(s.material.scheme)), text(int(s.material.reference)), text(s.material.m_eff_ref),
+                  text(s.material.density), text(s.wall_friction_angle_deg), text(s.skin_factor)};
     for (const auto& st : s.stages) g.stages.push_back(st.name + ":" + st.type + ":" + text(st.p) + ":" + text(st.axial_strain));
     return g;
   }
@@ -988,7 +997,19 @@ bool Runner::load_checkpoint(const fs::path& from) {
     if (foreign) throw InputError(p.string(), "--start-from", "no such checkpoint file");
     return false;
   }
+  try {
+    return read_checkpoint(p, foreign);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    // the readers' own messages ("checkpoint: truncated file", "... corrupt ...") with the file
+    throw InputError(p.string(), foreign ? "--start-from" : "checkpoint", e.what());
+  }
+}
+
+bool Runner::read_checkpoint(const fs::path& p, bool foreign) {
   std::ifstream in(p, std::ios::binary);
+  if (!in) throw InputError(p.string(), foreign ? "--start-from" : "checkpoint", "cannot open the file");
   std::uint64_t magic = 0, n = 0;
   get(in, magic);
   if (magic == kRunnerMagicBefore)
@@ -997,11 +1018,14 @@ bool Runner::load_checkpoint(const fs::path& from) {
                      "resume it with the binary that wrote it or rerun from the start");
   if (magic != kRunnerMagic) throw InputError(p.string(), "checkpoint", "not a microplast-dem checkpoint");
   get(in, n);
+  if (n > (1ull << 20)) throw std::runtime_error("checkpoint: corrupt scenario signature length");
   std::string sig(n, '\0');
   in.read(sig.data(), static_cast<std::streamsize>(n));
   const ScenarioSignature mine = ScenarioSignature::of(sc_);
   if (!foreign && sig != mine.str())
-    throw InputError(p.string(), "checkpoint", "was written for a different scenario (name, specimen, numerics or stages differ)");
+    throw InputError(p.string(), "checkpoint",
+                     "was written for a different scenario (name, specimen, numerics, material or stages differ; "
+                     "checkpoints before session 24 recorded less of the material and do not resume)");
   get(in, st_);
   if (foreign) {
     // another scenario's checkpoint: specimen, numerics and material must agree, and every stage up

@@ -121,6 +121,7 @@ class Runner {
   void write_snapshot(const std::string& label);
   void write_checkpoint() const;
   bool load_checkpoint(const std::filesystem::path& from);  // empty: own checkpoint
+  bool read_checkpoint(const std::filesystem::path& file, bool foreign);  // load_checkpoint's reading
   void write_figures() const;
   void progress(bool force);
   void control_step(std::int64_t interval_step);  // interval_step: step within the current output interval
