@@ -180,3 +180,20 @@ TEST(DemCli, ResumeRefusesACheckpointOfAnotherMaterialAndATruncatedOneNamingTheF
   EXPECT_NE(cut.err.find("truncated"), std::string::npos) << cut.err;
   std::filesystem::remove_all(dir);
 }
+
+TEST(DemCli, BenchRejectsCoincidentCentresAndAWallsDiskOutsideItsBoxNamingTheLines) {
+  // Expected: exit 2; two disks at the same centre name the later line and the earlier one (before
+  // session 24 the force law divided by their zero distance, and the run died with NaN at its
+  // first output); with '# boundary walls', a centre outside '# box' names its line.
+  const std::filesystem::path dir = test_dir();
+  const std::string twin = (dir / "twin.txt").string(), outside = (dir / "outside.txt").string();
+  std::ofstream(twin) << "# box 0 1 0 1\n# boundary walls\n0.25 0.25 0.005\n0.5 0.5 0.005\n0.25 0.25 0.0045\n";
+  std::ofstream(outside) << "# box 0 1 0 1\n# boundary walls\n0.25 0.25 0.005\n1.5 0.5 0.005\n";
+  const Outcome a = run(bench_exe, twin + " 10", dir);
+  const Outcome b = run(bench_exe, outside + " 10", dir);
+  std::filesystem::remove_all(dir);
+  EXPECT_EQ(a.code, 2) << a.err;
+  EXPECT_NE(a.err.find(twin + ": field 'line 5': a disk at the same centre as line 3"), std::string::npos) << a.err;
+  EXPECT_EQ(b.code, 2) << b.err;
+  EXPECT_NE(b.err.find(outside + ": field 'line 4': the centre lies outside"), std::string::npos) << b.err;
+}

@@ -1,11 +1,13 @@
 #include "microplast/dem/packing.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
 #include <numbers>
 #include <random>
 #include <sstream>
+#include <vector>
 
 #include "microplast/support/atomic_file.hpp"
 #include "microplast/support/error.hpp"
@@ -19,6 +21,7 @@ Packing read_packing(const std::filesystem::path& path) {
   std::string line;
   bool periodic_word = false;
   std::size_t lineno = 0;
+  std::vector<std::size_t> disk_line;  // the file line of each disk, for the checks below
   while (std::getline(in, line)) {
     ++lineno;
     const auto first = line.find_first_not_of(" \t\r");
@@ -62,8 +65,32 @@ Packing read_packing(const std::filesystem::path& path) {
     p.x.push_back(x);
     p.y.push_back(y);
     p.r.push_back(r);
+    disk_line.push_back(lineno);
   }
   if (p.x.empty()) throw InputError(path.string(), "packing", "no disks in the file");
+  // Two disks at the same centre have no contact normal (the force law divides by the distance):
+  // refused here, naming both lines, rather than as NaN at the first output.
+  {
+    std::vector<std::size_t> order(p.x.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return p.x[a] != p.x[b] ? p.x[a] < p.x[b] : p.y[a] < p.y[b];
+    });
+    for (std::size_t k = 1; k < order.size(); ++k) {
+      const std::size_t a = order[k - 1], b = order[k];
+      if (p.x[a] == p.x[b] && p.y[a] == p.y[b])
+        throw InputError(path.string(), "line " + std::to_string(std::max(disk_line[a], disk_line[b])),
+                         "a disk at the same centre as line " +
+                             std::to_string(std::min(disk_line[a], disk_line[b])));
+    }
+  }
+  // Between walls (the header says so) every centre must lie inside the box: a disk outside it
+  // would sit across a wall and widen the neighbour grid to its position.
+  if (p.has_box && p.has_boundary && p.boundary == Boundary::walls)
+    for (std::size_t i = 0; i < p.x.size(); ++i)
+      if (!(p.x[i] >= p.box.xlo && p.x[i] <= p.box.xhi && p.y[i] >= p.box.ylo && p.y[i] <= p.box.yhi))
+        throw InputError(path.string(), "line " + std::to_string(disk_line[i]),
+                         "the centre lies outside the '# box' of a walls packing");
   if (!p.has_boundary && periodic_word) {
     p.boundary = Boundary::periodic;
     p.has_boundary = true;
