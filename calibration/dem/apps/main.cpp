@@ -81,15 +81,15 @@ int main(int argc, char** argv) {
       sc = parse_scenario(j, "preset " + preset);
     }
     if (!output.empty()) sc.output_directory = output;
-    // The same ranges as the scenario file's specimen.n_particles and specimen.seed (scenario.cpp):
-    // these options are applied after a --scenario file was read, so they are checked here too.
+    // The ranges of the scenario file's specimen.n_particles and specimen.seed (kMinParticles ...
+    // in scenario.hpp): these options are applied after a --scenario file was read.
     if (n_particles) {
-      if (*n_particles < 2 || *n_particles > 2000000)
+      if (*n_particles < kMinParticles || *n_particles > kMaxParticles)
         throw InputError("command line", "--n-particles", "allowed range [2, 2000000]");
       sc.generation.n_particles = *n_particles;
     }
     if (seed) {
-      if (*seed < 0 || *seed > (std::int64_t{1} << 62))
+      if (*seed < 0 || *seed > kMaxSeed)
         throw InputError("command line", "--seed", "allowed range [0, 2^62]");
       sc.generation.seed = static_cast<std::uint64_t>(*seed);
     }

@@ -116,7 +116,7 @@ Scenario parse_scenario(const json& j, const std::string& file) {
                                   "height", "generation_solid_fraction", "seed", "boundary"});
     s.packing = r.str(sp, "specimen", "packing", "");
     auto& g = s.generation;
-    g.n_particles = r.integer(sp, "specimen", "n_particles", 5651, 2, 2000000);
+    g.n_particles = r.integer(sp, "specimen", "n_particles", 5651, kMinParticles, kMaxParticles);
     g.d_small = r.num(sp, "specimen", "d_small", 0.005, 0, 1, true);
     g.d_large = r.num(sp, "specimen", "d_large", 0.009, 0, 1, true);
     if (g.d_large < g.d_small) throw InputError(file, "specimen.d_large", "must be >= specimen.d_small");
@@ -124,7 +124,7 @@ Scenario parse_scenario(const json& j, const std::string& file) {
     g.width = r.num(sp, "specimen", "width", 0.53, 0, 1e3, true);
     g.height = r.num(sp, "specimen", "height", 0.36, 0, 1e3, true);
     g.solid_fraction = r.num(sp, "specimen", "generation_solid_fraction", 0.45, 0.01, 0.5);
-    g.seed = static_cast<std::uint64_t>(r.integer(sp, "specimen", "seed", 1, 0, std::int64_t{1} << 62));
+    g.seed = static_cast<std::uint64_t>(r.integer(sp, "specimen", "seed", 1, 0, kMaxSeed));
     if (sp.contains("boundary")) {
       s.boundary = r.str(sp, "specimen", "boundary", "walls", {"walls", "periodic"}) == "walls" ? Boundary::walls : Boundary::periodic;
       s.boundary_given = true;

@@ -58,6 +58,13 @@ void add_common(CLI::App* app, Common& c, bool with_out = true, bool with_model 
   app->add_flag("--quiet,-q", c.quiet, "no progress output");
 }
 
+// A command-line option outside its range: an InputError naming it (exit 2).
+void require_option(bool ok, const char* option, const char* range) {
+  if (!ok) throw InputError("command line", option, range);
+}
+// --increments of preset and compare: the range of a path file's steps[].increments
+void check_increments(int n) { require_option(n >= 1 && n <= 10000000, "--increments", "allowed range [1, 1e7]"); }
+
 struct Material {
   io::MaterialSpec spec;
   std::unique_ptr<Model> model;
@@ -257,17 +264,15 @@ int main(int argc, char** argv) {
       po.p0 = m.spec.initial_mean_stress;
       po.cyclic_geometry = triaxial_cycles ? Geometry::triaxial : Geometry::biaxial;
       // the ranges of a path file's fields (path_file.cpp) and what the presets can run
-      if (po.increments < 1 || po.increments > 10000000)
-        throw InputError("command line", "--increments", "allowed range [1, 1e7]");
-      if (!(std::isfinite(po.eps_max) && po.eps_max != 0 && std::fabs(po.eps_max) <= 1))
-        throw InputError("command line", "--eps-max", "allowed range [-1, 1] without 0");
-      if (!(std::isfinite(po.p_max) && po.p_max > 0))
-        throw InputError("command line", "--p-max", "allowed range (0, inf) Pa (compression positive)");
-      if (!(std::isfinite(po.p_end) && po.p_end >= 0))
-        throw InputError("command line", "--p-end", "allowed range (0, inf) Pa, or 0 for p0");
-      if (!(std::isfinite(po.amplitude) && po.amplitude > 0 && po.amplitude <= 0.5))
-        throw InputError("command line", "--amplitude", "allowed range (0, 0.5]");
-      if (po.cycles < 1 || po.cycles > 1000) throw InputError("command line", "--cycles", "allowed range [1, 1000]");
+      check_increments(po.increments);
+      require_option(std::isfinite(po.eps_max) && po.eps_max != 0 && std::fabs(po.eps_max) <= 1, "--eps-max",
+                     "allowed range [-1, 1] without 0");
+      require_option(std::isfinite(po.p_max) && po.p_max > 0, "--p-max",
+                     "allowed range (0, inf) Pa (compression positive)");
+      require_option(std::isfinite(po.p_end) && po.p_end >= 0, "--p-end", "allowed range (0, inf) Pa, or 0 for p0");
+      require_option(std::isfinite(po.amplitude) && po.amplitude > 0 && po.amplitude <= 0.5, "--amplitude",
+                     "allowed range (0, 0.5]");
+      require_option(po.cycles >= 1 && po.cycles <= 1000, "--cycles", "allowed range [1, 1000]");
       Path path;
       try {
         path = make_preset(preset, po);
@@ -279,8 +284,7 @@ int main(int argc, char** argv) {
       return write_run(r, m, pre_c, preset);
     }
     if (cmp->parsed()) {
-      if (cmp_increments < 1 || cmp_increments > 10000000)
-        throw InputError("command line", "--increments", "allowed range [1, 1e7]");
+      check_increments(cmp_increments);
       const CsvTable dem = select_dem_stage(CsvTable::read(dem_file), dem_file, dem_stage);
       for (const char* col : {"eps_1", "eps_v", "stress_ratio", "p"})
         if (!dem.has_column(col))
