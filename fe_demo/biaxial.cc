@@ -569,6 +569,11 @@ namespace microplast::fe
     bool            run_load_path();
     void            record_row(unsigned int step);
     void            write_vtu(unsigned int step);
+    // The VTU of the end of the run carries this step number.
+    static constexpr unsigned int final_vtu_step = 9999999;
+    // VTU outputs refused because a field was not finite (the run then ends with an error).
+    unsigned int    vtu_refused = 0;
+    std::string     first_vtu_refusal;
     void            write_band_map();
     void            write_outputs();
     double          boundary_mean_displacement(types::boundary_id id, unsigned int component) const;
@@ -1715,6 +1720,16 @@ namespace microplast::fe
   // principal fabric direction (fabric_x, fabric_y).
   namespace
   {
+    // A double as VTU stores it: out-of-range values become +-infinity
+    // explicitly (the conversion of an out-of-range double to float is
+    // undefined in C++), NaN stays NaN; the check before writing sees both.
+    float single_precision(const double x)
+    {
+      if (std::isfinite(x) && std::abs(x) > double(std::numeric_limits<float>::max()))
+        return x > 0 ? std::numeric_limits<float>::infinity() : -std::numeric_limits<float>::infinity();
+      return static_cast<float>(x);
+    }
+
     struct CellSummary
     {
       double sxx = 0, syy = 0, sxy = 0, szz = 0, gamma = 0;
@@ -1766,9 +1781,9 @@ namespace microplast::fe
           const std::vector<double> v = {sxx, syy, sxy, s[2], p, q, gamma / vol, ratio * std::cos(angle),
                                          ratio * std::sin(angle), double(triangulation.locally_owned_subdomain())};
           for (unsigned int i = 0; i < v.size(); ++i)
-            fields[i][c] = float(v[i]);
+            fields[i][c] = single_precision(v[i]);
           for (unsigned int k = 0; k < st.size(); ++k)
-            fields[v.size() + k][c] = float(st[k] / vol);
+            fields[v.size() + k][c] = single_precision(st[k] / vol);
         }
     DataOut<dim> data_out;
     data_out.attach_dof_handler(dof_handler);
@@ -1779,8 +1794,95 @@ namespace microplast::fe
     for (unsigned int i = 0; i < names.size(); ++i)
       data_out.add_data_vector(fields[i], names[i], DataOut<dim>::type_cell_data);
     data_out.build_patches(par.degree);
-    fs::create_directories(par.output_directory);
-    data_out.write_vtu_with_pvtu_record(par.output_directory + "/", "biaxial", step, comm, 4);
+
+    // Nothing non-finite is written. VTU holds the patch values in single
+    // precision (deal.II's patches are float), so a value that is finite in
+    // double but beyond 3.4e38 is infinite in the file: the values checked are
+    // the patches themselves (the displacement at every output point, the
+    // cell fields, the point coordinates). Rows of a patch are the dof data
+    // (the dim displacement components) and then the cell data, in the order
+    // they were added. The counts are summed over the ranks, so that all ranks
+    // take the same decision.
+    std::vector<std::string> row_names;
+    for (unsigned int d = 0; d < dim; ++d)
+      row_names.push_back(std::string("displacement_") + char('x' + d));
+    row_names.insert(row_names.end(), names.begin(), names.end());
+    row_names.push_back("point coordinates"); // the vertices, and the mapped points of a curved patch
+    std::vector<unsigned int> non_finite(row_names.size(), 0), non_finite_all(row_names.size(), 0);
+    unsigned int points = 0;
+    for (const auto &patch : data_out.get_patches())
+      {
+        points += patch.data.n_cols();
+        for (unsigned int r = 0; r < patch.data.n_rows(); ++r)
+          for (unsigned int k = 0; k < patch.data.n_cols(); ++k)
+            if (!std::isfinite(patch.data(r, k)))
+              ++non_finite[std::min<std::size_t>(r, row_names.size() - 1)];
+        for (const auto &vertex : patch.vertices)
+          for (unsigned int d = 0; d < dim; ++d)
+            if (!std::isfinite(single_precision(vertex[d])))
+              ++non_finite.back();
+      }
+    Utilities::MPI::sum(non_finite, comm, non_finite_all);
+    const unsigned int points_all = Utilities::MPI::sum(points, comm);
+
+    // The names deal.II's write_vtu_with_pvtu_record(dir, "biaxial", step,
+    // comm, 4) gave (n_groups = 0: one piece per rank): the step padded to 4
+    // digits, the rank to the digits of the largest rank.
+    const unsigned int rank = Utilities::MPI::this_mpi_process(comm);
+    const unsigned int ranks = Utilities::MPI::n_mpi_processes(comm);
+    const std::string stem = "biaxial_" + Utilities::int_to_string(step, 4);
+    std::vector<std::string> pieces;
+    for (unsigned int r = 0; r < ranks; ++r)
+      pieces.push_back(stem + "." + Utilities::int_to_string(r, Utilities::needed_digits(ranks - 1)) + ".vtu");
+
+    std::ostringstream refused;
+    for (std::size_t r = 0; r < row_names.size(); ++r)
+      if (non_finite_all[r] > 0)
+        refused << (refused.tellp() > 0 ? ", " : "") << "field '" << row_names[r] << "' at " << non_finite_all[r]
+                << " of " << points_all << " output points";
+    if (refused.tellp() > 0)
+      {
+        const std::string why = "step " + std::to_string(step) + (step == final_vtu_step ? " (end of the run)" : "") +
+                                ": " + stem + ".pvtu not written: " + refused.str() +
+                                " not finite in single precision (|x| > 3.4e38 is infinite in a VTU)";
+        pcout << "  " << why << "\n";
+        if (vtu_refused++ == 0)
+          first_vtu_refusal = why;
+        return;
+      }
+
+    // Each rank's piece through a temporary and a rename; the record only
+    // when every rank has renamed its piece (the sum over the ranks returns
+    // on no rank before all have entered it), likewise. A failure on one rank
+    // is made known to all, which then stop together.
+    const fs::path dir(par.output_directory);
+    auto stop_if_any_failed = [&](const std::string &error, const std::string &file) {
+      if (Utilities::MPI::max(error.empty() ? 0u : 1u, comm) == 0)
+        return;
+      throw std::runtime_error("step " + std::to_string(step) + ": " + file + " not written: " +
+                               (error.empty() ? "writing failed on another rank" : error));
+    };
+    std::string error;
+    try
+      {
+        write_file_atomically(dir / pieces[rank], [&](std::ostream &out) { data_out.write_vtu(out); });
+      }
+    catch (const std::exception &e)
+      {
+        error = e.what();
+      }
+    stop_if_any_failed(error, error.empty() ? stem + " VTU" : pieces[rank]);
+    if (rank == 0)
+      try
+        {
+          write_file_atomically(dir / (stem + ".pvtu"),
+                                [&](std::ostream &out) { data_out.write_pvtu_record(out, pieces); });
+        }
+      catch (const std::exception &e)
+        {
+          error = e.what();
+        }
+    stop_if_any_failed(error, error.empty() ? stem + " VTU" : stem + ".pvtu");
   }
 
   // The PNG: every active cell as a filled rectangle coloured by its total
@@ -2063,7 +2165,10 @@ namespace microplast::fe
     std::vector<double> row;
     for (auto &[name, value] : v)
       {
-        if (!std::isfinite(value)) // e.g. angles of a path in tension: undefined, reported as 0
+        // An angle of a path in tension is undefined and reported as 0 (the
+        // file says so); any other value that is not finite stops the write
+        // (CsvTable::write names the column).
+        if (!std::isfinite(value) && name.ends_with("_deg"))
           value = 0;
         names.push_back(name);
         row.push_back(value);
@@ -2168,6 +2273,8 @@ namespace microplast::fe
             step_newton = step_cuts = 0;
             total_regularized = regularized_points = 0;
             plastic_work = external_work = 0;
+            vtu_refused = 0; // (the last pass's VTU alone counts, as its curve)
+            first_vtu_refusal.clear();
             have_previous_increment = false;
             previous_dt = 0;
           }
@@ -2184,7 +2291,7 @@ namespace microplast::fe
       }
     if (par.scene == "specimen")
       {
-        write_vtu(9999999);
+        write_vtu(final_vtu_step);
         write_band_map();
       }
     write_outputs();
@@ -2201,8 +2308,11 @@ namespace microplast::fe
                 : std::string())
           << dof_handler.n_dofs() << " dofs; wrote "
           << par.output_directory << "/{curve,newton,timing}.csv\n";
-    if (failed)
-      throw std::runtime_error("shearing stopped before the end (see the log)");
+    if (failed || vtu_refused > 0)
+      throw std::runtime_error(
+        std::string(failed ? "shearing stopped before the end (see the log)" : "") + (failed && vtu_refused ? "; " : "") +
+        (vtu_refused ? std::to_string(vtu_refused) + " VTU output(s) not written, the first at " + first_vtu_refusal
+                     : std::string()));
   }
 
   // One pass of the load path on the current mesh: isotropic compression,

@@ -53,6 +53,7 @@ done
 mv "$tmp" "$out/timing_runs.csv"
 chmod 644 "$out/timing_runs.csv"
 # medians over the rounds per (solver, ranks)
+tmp=$(mktemp "$out/.medians.XXXXXX")
 awk -F, '
   /^#/ || $1 == "run" { if ($1 == "run") for (i = 1; i <= NF; i++) col[$i] = i; next }
   { key = ($2 == 0 ? "klu" : "mumps") " np" $(col["ranks"]); n[key]++;
@@ -62,4 +63,7 @@ awk -F, '
     return m % 2 ? v[(m + 1) / 2] : 0.5 * (v[m / 2] + v[m / 2 + 1]) }
   END { printf "%-10s %6s %16s %20s %10s\n", "config", "runs", "s/load step", "s/Newton iteration", "wall s";
         for (k in n) printf "%-10s %6d %16.4f %20.5f %10.1f\n", k, n[k], med(s, k, n[k]), med(it, k, n[k]), med(w, k, n[k]) }
-' "$out/timing_runs.csv" | tee "$out/timing_medians.txt"
+' "$out/timing_runs.csv" > "$tmp"
+mv "$tmp" "$out/timing_medians.txt"
+chmod 644 "$out/timing_medians.txt"
+cat "$out/timing_medians.txt"

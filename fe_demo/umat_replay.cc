@@ -130,6 +130,8 @@ namespace microplast::fe
       for (int i : in_plane)
         for (int j : in_plane)
           scale = std::max(scale, std::abs(base.ddsdde[std::size_t(i + 4 * j)]));
+      if (!std::isfinite(scale))
+        return 1e300;
       for (int j : in_plane)
         {
           std::array<double, 4> plus = c.dstran, minus = c.dstran;
@@ -141,7 +143,10 @@ namespace microplast::fe
           for (int i : in_plane)
             {
               const double fd = (a.stress[std::size_t(i)] - b.stress[std::size_t(i)]) / (2 * h);
-              err = std::max(err, std::abs(fd - base.ddsdde[std::size_t(i + 4 * j)]));
+              const double e  = std::abs(fd - base.ddsdde[std::size_t(i + 4 * j)]);
+              if (!std::isfinite(e)) // (std::max would pass over a NaN)
+                return 1e300;
+              err = std::max(err, e);
             }
         }
       return scale > 0 ? err / scale : 1e300;
@@ -313,16 +318,24 @@ namespace microplast::fe
           c.npt   = int(calls.at(r, "npt"));
           c.kinc  = int(calls.at(r, "kinc"));
           const Outcome o = call_umat(lib, c, cmname, props, c.dstran);
+          // A non-finite returned stress counts as 1e300, as the call log
+          // records one: a NaN is then no "0 difference" (std::max would pass
+          // over it), and a NaN the host saw and the replay reproduces is.
           double diff = 0;
           for (int i = 0; i < 4; ++i)
-            diff = std::max(diff, std::abs(o.stress[std::size_t(i)] - calls.at(r, "stress_out_" + std::to_string(i + 1))));
+            {
+              const double s = std::isfinite(o.stress[std::size_t(i)]) ? o.stress[std::size_t(i)] : 1e300;
+              diff = std::max(diff, std::abs(s - calls.at(r, "stress_out_" + std::to_string(i + 1))));
+            }
           const double p = -(c.stress[0] + c.stress[1]) / 2,
                        q = std::sqrt(std::pow(c.stress[0] - c.stress[1], 2) + 4 * c.stress[3] * c.stress[3]);
           double dmax = 0;
           for (double d : c.dstran)
             dmax = std::max(dmax, std::abs(d));
           const int status = status_index < nstatv ? int(o.statev[status_index]) : -1;
-          const double substeps = status_index + 1 < nstatv ? o.statev[status_index + 1] : -1;
+          double substeps = status_index + 1 < nstatv ? o.statev[status_index + 1] : -1;
+          if (!std::isfinite(substeps))
+            substeps = 1e300; // (as the call log records a non-finite STATEV)
           double fd = 0, fd10 = 0, fd100 = 0;
           if (fd_step > 0 && o.pnewdt >= 1)
             {

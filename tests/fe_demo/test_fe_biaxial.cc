@@ -52,8 +52,18 @@
 //    mean over 1 % of eps_1 removes the noise: the chart CSV gives the noise-free ratio
 //    2 to 1e-2, while the raw column keeps the +-10 %; strains count from the start of
 //    shearing.
+//  * VTU output (elastic fixture, 3 x 4 cells, 2 + 2 steps, VTU every step): exactly
+//    biaxial_0003, _0004 and _9999999 (end), each one .pvtu and one .<rank>.vtu piece per
+//    rank (deal.II's write_vtu_with_pvtu_record names, kept), every piece a complete VTU,
+//    the record naming exactly the pieces of its step, and no temporary (*.tmp*) left.
+//    A STATEV of 1e39 (finite in double, infinite in the VTU's single precision): no
+//    biaxial_* file at all, the log names the step and the field, exit code 1, and
+//    curve.csv (double) is still written with the value. A piece that cannot be renamed on
+//    one of 2 ranks (a directory in its place): both ranks stop with exit code 1, no
+//    record, no temporary.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -95,12 +105,14 @@ Run run_command(const std::string& command) {
   return r;
 }
 
-// Runs the demo with the default parameter file and --set overrides.
-Run run_fe(const fs::path& out, const std::vector<std::string>& sets, int ranks = 1) {
-  fs::remove_all(out);
-  std::string cmd;
+// Runs the demo with the default parameter file and --set overrides (fresh: in an empty
+// output directory; prefix: e.g. "timeout 120 ").
+Run run_fe(const fs::path& out, const std::vector<std::string>& sets, int ranks = 1, bool fresh = true,
+           const std::string& prefix = "") {
+  if (fresh) fs::remove_all(out);
+  std::string cmd = prefix;
   if (ranks > 1)
-    cmd = std::string("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ") + FE_MPIEXEC +
+    cmd = std::string("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ") + prefix + FE_MPIEXEC +
           " --oversubscribe --mca mpi_yield_when_idle 1 -np " + std::to_string(ranks) + " ";
   cmd += quote(FE_PROGRAM) + " " + quote(std::string(FE_SOURCE_DIR) + "/fe_demo/parameters.prm");
   std::vector<std::string> all = {"Scene/Output directory=" + out.string(), "Output/PNG=false",
@@ -411,6 +423,113 @@ TEST(FeBiaxialParallel, TwoRanksGiveTheSerialCurve) {
       const double x = a.at(i, col), y = b.at(i, col);
       EXPECT_NEAR(x, y, 1e-8 * std::max(std::abs(x), col[0] == 's' ? p0 : 1e-6)) << col << " row " << i;
     }
+}
+
+// The VTU scene: the elastic specimen, 2 isotropic + 2 shear steps, VTU at every shear step
+// (steps 3 and 4) and at the end (9999999).
+std::vector<std::string> vtu_every_step() {
+  auto sets = elastic("specimen", "constant p", 1e-3);
+  sets.insert(sets.end(), {"Loading/Isotropic steps=2", "Loading/Shear steps=2", "Output/VTU every=1"});
+  return sets;
+}
+
+std::vector<std::string> files_in(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+std::string read_text(const fs::path& f) {
+  std::ifstream in(f);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// The Piece Source="..." entries of a .pvtu record.
+std::vector<std::string> pvtu_pieces(const fs::path& pvtu) {
+  const std::string text = read_text(pvtu), key = "<Piece Source=\"";
+  std::vector<std::string> pieces;
+  for (std::size_t at = text.find(key); at != std::string::npos; at = text.find(key, at)) {
+    at += key.size();
+    pieces.push_back(text.substr(at, text.find('"', at) - at));
+  }
+  return pieces;
+}
+
+void expect_vtu_records_of_every_step(const fs::path& dir, unsigned int ranks) {
+  std::vector<std::string> expected, vtu_files;
+  for (const char* step : {"0003", "0004", "9999999"}) {
+    const std::string stem = std::string("biaxial_") + step;
+    std::vector<std::string> pieces;
+    for (unsigned int r = 0; r < ranks; ++r) pieces.push_back(stem + "." + std::to_string(r) + ".vtu");
+    EXPECT_EQ(pvtu_pieces(dir / (stem + ".pvtu")), pieces) << stem << ".pvtu";
+    for (const auto& piece : pieces) {
+      const std::string text = read_text(dir / piece);
+      EXPECT_NE(text.find("</VTKFile>"), std::string::npos) << piece << " is not a complete VTU";
+      expected.push_back(piece);
+    }
+    expected.push_back(stem + ".pvtu");
+  }
+  std::sort(expected.begin(), expected.end());
+  for (const auto& name : files_in(dir)) {
+    EXPECT_EQ(name.find(".tmp"), std::string::npos) << "temporary left: " << name;
+    if (name.rfind("biaxial_", 0) == 0) vtu_files.push_back(name);
+  }
+  EXPECT_EQ(vtu_files, expected);
+}
+
+TEST(FeBiaxialVtu, EveryStepGivesOnePieceAndARecordOfExactlyItWithNoTemporaryLeft) {
+  const auto r = run_fe(work / "v1", vtu_every_step());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  expect_vtu_records_of_every_step(work / "v1", 1);
+}
+
+TEST(FeBiaxialVtu, TwoRanksWriteTwoPiecesPerStepAndTheRecordNamesBoth) {
+  if (std::string(FE_MPIEXEC).empty()) GTEST_SKIP() << "no mpirun found at configure time";
+  const auto r = run_fe(work / "v2", vtu_every_step(), 2);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  expect_vtu_records_of_every_step(work / "v2", 2);
+}
+
+TEST(FeBiaxialVtu, StateBeyondSinglePrecisionWritesNoVtuAndTheRunFailsNamingStepAndField) {
+  // STATEV(1) = 1e39 + the volumetric strain: finite in double (curve.csv), +inf as the
+  // float a VTU stores.
+  auto sets = vtu_every_step();
+  sets.push_back("Material/Initial state=1e39");
+  const auto r = run_fe(work / "v3", sets);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  for (const char* step : {"step 3: biaxial_0003.pvtu", "step 4: biaxial_0004.pvtu",
+                           "step 9999999 (end of the run): biaxial_9999999.pvtu"})
+    EXPECT_NE(r.output.find(std::string(step) + " not written: field 'trace_strain' at 108 of 108 output points"),
+              std::string::npos)
+        << step << ":\n" << r.output;
+  EXPECT_NE(r.output.find("error: 3 VTU output(s) not written, the first at step 3"), std::string::npos) << r.output;
+  for (const auto& name : files_in(work / "v3")) {
+    EXPECT_NE(name.rfind("biaxial_", 0), 0u) << "VTU written: " << name;
+    EXPECT_EQ(name.find(".tmp"), std::string::npos) << "temporary left: " << name;
+  }
+  const auto c = CsvTable::read(work / "v3/curve.csv");
+  ASSERT_EQ(c.n_rows(), 5u);
+  EXPECT_NEAR(c.at(4, "trace_strain"), 1e39, 1e24);
+}
+
+TEST(FeBiaxialVtu, APieceThatCannotBeRenamedStopsBothRanksWithNoRecordAndNoTemporary) {
+  // A directory (not empty) where rank 1's piece of step 3 goes: its rename fails on rank 1
+  // only; both ranks must stop there (no rank waits for the other), the record of step 3
+  // must not be written and the temporary must be gone. (timeout: a hang fails the test.)
+  if (std::string(FE_MPIEXEC).empty()) GTEST_SKIP() << "no mpirun found at configure time";
+  const fs::path out = work / "v4";
+  fs::remove_all(out);
+  fs::create_directories(out / "biaxial_0003.1.vtu" / "occupied");
+  const auto r = run_fe(out, vtu_every_step(), 2, false, "timeout 120 ");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("step 3: biaxial_0003.1.vtu not written: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("step 3: biaxial_0003 VTU not written: writing failed on another rank"), std::string::npos)
+      << r.output;
+  EXPECT_EQ(files_in(out), (std::vector<std::string>{"biaxial_0003.0.vtu", "biaxial_0003.1.vtu"}));
+  EXPECT_TRUE(fs::is_directory(out / "biaxial_0003.1.vtu"));
 }
 
 void expect_rejected(const std::string& prm_text, const std::string& entry) {
