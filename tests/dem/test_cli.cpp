@@ -10,11 +10,19 @@
 //    range, and creates no output directory; so do --n-particles, --seed and
 //    --stop-after-steps out of the scenario fields' ranges;
 //  - --resume refuses, with exit 2 and the checkpoint named, a checkpoint written before
-//    material.density was edited and one cut to half its length.
+//    material.density was edited and one cut to half its length;
+//  - a non-finite number in a time-series row or in the state stops the run (exit 1) naming the
+//    step and the number, and the last checkpoint and time series stay as they were;
+//  - --redraw refuses a snapshot's '# box:' comment that does not parse (exit 2, file and line);
+//  - a specimen that cannot be generated names the scenario file and the specimen field;
+//  - the bench refuses a packing with two disks closer than half their radii (exit 2, both lines).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -196,4 +204,165 @@ TEST(DemCli, BenchRejectsCoincidentCentresAndAWallsDiskOutsideItsBoxNamingTheLin
   EXPECT_NE(a.err.find(twin + ": field 'line 5': a disk at the same centre as line 3"), std::string::npos) << a.err;
   EXPECT_EQ(b.code, 2) << b.err;
   EXPECT_NE(b.err.find(outside + ": field 'line 4': the centre lies outside"), std::string::npos) << b.err;
+}
+
+namespace {
+std::string bytes_of(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+std::vector<std::string> names_in(const std::filesystem::path& dir) {
+  std::vector<std::string> n;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) n.push_back(e.path().filename().string());
+  std::sort(n.begin(), n.end());
+  return n;
+}
+// offset of the first 8 bytes equal to `v` at or after `from` (npos if none)
+std::size_t find_double(const std::string& b, double v, std::size_t from) {
+  const std::string pat(reinterpret_cast<const char*>(&v), sizeof v);
+  return b.find(pat, from);
+}
+}  // namespace
+
+TEST(DemCli, NonFiniteStateIsNeverCheckpointedAndTheLastCheckpointIsKept) {
+  // A run on the 500-disk test packing (walls, box height L = yhi - ylo) stops after 200 steps
+  // with a checkpoint. NaN is then written into two numbers of that checkpoint's runner state (the
+  // state after the 16-byte head and the scenario signature; found by value): (a) the strain
+  // reference h_ref (= L), which makes the next time-series row's eps_1 NaN, and (b) the next
+  // shear snapshot strain next_snapshot (= 0.01, unused in an isotropic hold), which no row shows
+  // and only the full state check before a checkpoint finds. A --resume to step 400 must then, for
+  // (a) at the row of step 300 and for (b) at the checkpoint of step 400, exit non-zero naming the
+  // step and the non-finite number, and leave the checkpoint (the crafted one) and the time series
+  // byte for byte as they were, with no other file in the output directory. (Before: the checkpoint
+  // was written before the time series refused the NaN, so (b) was saved as a valid checkpoint.)
+  // The NaN is injected through the checkpoint because no scenario input makes the stepping blow
+  // up: dt, the material and the packing are all range-checked before the run.
+  const std::filesystem::path dir = test_dir();
+  const std::string packing = data + "/packing_500_50kPa.txt", scenario = (dir / "nf.json").string();
+  const std::filesystem::path out = dir / "out", ck = out / "nf.checkpoint", ts = out / "nf.timeseries.csv";
+  std::ofstream(scenario) << R"({"name": "nf", "specimen": {"packing": ")" << packing
+                          << R"("}, "stages": [{"type": "isotropic", "name": "h", "p": 5e4, "output_interval": 100}]})";
+  double ylo = 0, yhi = 0;
+  {
+    std::ifstream in(packing);
+    std::string line;
+    while (std::getline(in, line))
+      if (line.rfind("# box ", 0) == 0) {
+        std::istringstream b(line.substr(6));
+        double xlo, xhi;
+        b >> xlo >> xhi >> ylo >> yhi;
+      }
+  }
+  const double height = yhi - ylo;
+  ASSERT_GT(height, 0.0);
+  const std::string common = "--scenario " + scenario + " --output " + out.string() + " --no-progress --no-vtu --no-figures";
+  const Outcome first = run(dem_exe, common + " --stop-after-steps 200", dir);
+  ASSERT_EQ(first.code, 0) << first.err;
+  const std::string good = bytes_of(ck), series = bytes_of(ts);
+  ASSERT_GT(good.size(), 16u);
+  std::uint64_t sig = 0;
+  std::memcpy(&sig, good.data() + 8, sizeof sig);
+  const std::size_t state = 16 + sig;
+  struct Case {
+    double value;
+    std::string step, what, before;
+  };
+  const std::vector<Case> cases = {
+      {height, "step 300 (stage 1/1 'h')", "the time-series column 'eps_1' (nan) is not finite", "its time-series row"},
+      {0.01, "step 400 (stage 1/1 'h')", "the runner's next_snapshot (nan) is not finite", "the checkpoint"}};
+  for (const auto& c : cases) {
+    const std::size_t at = find_double(good, c.value, state);
+    ASSERT_LT(at, state + 256) << "the runner state no longer holds " << c.value << " near its start";
+    std::string bad = good;
+    const double nan = std::nan("");
+    std::memcpy(bad.data() + at, &nan, sizeof nan);
+    std::ofstream(ck, std::ios::binary | std::ios::trunc) << bad;
+    const auto files = names_in(out);
+    const Outcome r = run(dem_exe, common + " --resume --stop-after-steps 400", dir);
+    EXPECT_EQ(r.code, 1) << r.err;
+    EXPECT_NE(r.err.find(c.step + ": " + c.what + "; the run stops before writing " + c.before), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("the checkpoint " + ck.string() + " of step 200 is kept"), std::string::npos) << r.err;
+    EXPECT_TRUE(bytes_of(ck) == bad) << c.what;  // not overwritten
+    EXPECT_TRUE(bytes_of(ts) == series) << c.what;
+    EXPECT_EQ(names_in(out), files) << c.what;  // no temporary or other file left
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(DemCli, RedrawRefusesAnUnparsableBoxCommentNamingTheFileAndLineAndDrawsNothing) {
+  // --redraw reads "# box: xlo xhi ylo yhi" from each snapshot's contacts file. Expected: a box
+  // that does not parse (or is not xhi > xlo, yhi > ylo) exits 2 naming the contacts file and the
+  // line, before any picture is drawn (also the snapshot with a good box: no PNG at all); a
+  // --redraw path that is not a directory exits 2 naming the option.
+  const std::filesystem::path dir = test_dir(), snaps = dir / "snaps";
+  std::filesystem::create_directories(snaps);
+  std::ofstream(snaps / "a.forcechain.csv") << "x0,y0,dx,dy,f_n,width\n0.1,0.1,0.01,0,1,1\n";
+  std::ofstream(snaps / "a.contacts.csv") << "# step: 10\n# box: 0 1 0 1\nid_i,id_j\n";
+  std::ofstream(snaps / "b.forcechain.csv") << "x0,y0,dx,dy,f_n,width\n0.1,0.1,0.01,0,1,1\n";
+  std::ofstream(snaps / "b.contacts.csv") << "# step: 10\n# box: 0 1 zero 1\nid_i,id_j\n";
+  std::ofstream(snaps / "c.forcechain.csv") << "x0,y0,dx,dy,f_n,width\n0.1,0.1,0.01,0,1,1\n";
+  std::ofstream(snaps / "c.contacts.csv") << "# step: 10\n# label: end\n# box: 0 1 1 0\nid_i,id_j\n";
+  const std::string b = (snaps / "b.contacts.csv").string(), c = (snaps / "c.contacts.csv").string();
+  const Outcome r1 = run(dem_exe, "--redraw " + snaps.string(), dir);
+  std::filesystem::remove(b);
+  std::filesystem::remove(snaps / "b.forcechain.csv");
+  const Outcome r2 = run(dem_exe, "--redraw " + snaps.string(), dir);
+  const Outcome r3 = run(dem_exe, "--redraw " + (dir / "missing").string(), dir);
+  int pngs = 0;
+  for (const auto& e : std::filesystem::directory_iterator(snaps)) pngs += e.path().extension() == ".png";
+  std::filesystem::remove_all(dir);
+  EXPECT_EQ(r1.code, 2) << r1.err;
+  const bool one_of = r1.err.find(b + ": field 'box (line 2)': expected '# box: xlo xhi ylo yhi'") != std::string::npos ||
+                      r1.err.find(c + ": field 'box (line 3)'") != std::string::npos;  // (directory order)
+  EXPECT_TRUE(one_of) << r1.err;
+  EXPECT_EQ(r2.code, 2) << r2.err;
+  EXPECT_NE(r2.err.find(c + ": field 'box (line 3)': expected '# box: xlo xhi ylo yhi' (four finite numbers, "
+                            "xhi > xlo, yhi > ylo), got '0 1 1 0'"), std::string::npos) << r2.err;
+  EXPECT_EQ(r3.code, 2) << r3.err;
+  EXPECT_NE(r3.err.find("command line: field '--redraw'"), std::string::npos) << r3.err;
+  EXPECT_EQ(pngs, 0);
+}
+
+TEST(DemCli, SpecimenGenerationFailureNamesTheScenarioFileAndFieldAndWritesNothing) {
+  // 4 equal disks at generation solid fraction 0.5 (the field's upper bound) do not fit by random
+  // sequential placement. Expected: exit 2, the scenario file and the field
+  // 'specimen.generation_solid_fraction' named (before: file "specimen", field "solid_fraction"),
+  // and no output directory.
+  const std::filesystem::path dir = test_dir();
+  const std::string scenario = (dir / "gen.json").string(), out = (dir / "out").string();
+  std::ofstream(scenario) << R"({"name": "g", "specimen": {"n_particles": 4, "d_small": 0.005, "d_large": 0.005,)"
+                          << R"( "generation_solid_fraction": 0.5, "seed": 2},)"
+                          << R"( "stages": [{"type": "isotropic", "name": "h", "p": 5e3}]})";
+  const Outcome r = run(dem_exe, "--scenario " + scenario + " --output " + out + " --no-progress", dir);
+  const bool wrote = std::filesystem::exists(out);
+  std::filesystem::remove_all(dir);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find(scenario + ": field 'specimen.generation_solid_fraction': random placement of disk"),
+            std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("use a lower specimen.generation_solid_fraction"), std::string::npos) << r.err;
+  EXPECT_FALSE(wrote);
+}
+
+TEST(DemCli, BenchRejectsDisksOverlappingByMoreThanHalfNamingBothLinesAndTheDistance) {
+  // Expected: exit 2 and the later line named, with the earlier line and the centre distance, for
+  // two 5 mm disks 2 mm apart (an overlap of 60 % of a diameter; before, they were accepted and thrown
+  // apart at 239 m/s in the first step at 1e-9 m), also when the pair straddles the edge of a
+  // periodic cell (1 mm from either side of a unit box).
+  const std::filesystem::path dir = test_dir();
+  const std::string walls = (dir / "walls.txt").string(), periodic = (dir / "periodic.txt").string();
+  std::ofstream(walls) << "# box 0 1 0 1\n# boundary walls\n0.25 0.25 0.0025\n0.5 0.5 0.0025\n0.252 0.25 0.0025\n";
+  std::ofstream(periodic) << "# box 0 1 0 1\n# boundary periodic\n0.001 0.5 0.0025\n0.5 0.5 0.0025\n0.999 0.5 0.0025\n";
+  const Outcome a = run(bench_exe, walls + " 10", dir);
+  const Outcome b = run(bench_exe, periodic + " 10", dir);
+  std::filesystem::remove_all(dir);
+  EXPECT_EQ(a.code, 2) << a.err;
+  EXPECT_NE(a.err.find(walls + ": field 'line 5': the disk overlaps the disk of line 3 by more than half: centre "
+                               "distance 0.002 m < (r_i + r_j)/2 = 0.0025 m"), std::string::npos) << a.err;
+  EXPECT_EQ(b.code, 2) << b.err;
+  EXPECT_NE(b.err.find(periodic + ": field 'line 5': the disk overlaps the disk of line 3 (across the periodic "
+                                  "boundary) by more than half: centre distance 0.002 m"), std::string::npos) << b.err;
+  EXPECT_EQ(a.out.find("ns_per_particle_step="), std::string::npos);
+  EXPECT_EQ(b.out.find("ns_per_particle_step="), std::string::npos);
 }

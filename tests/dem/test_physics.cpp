@@ -7,19 +7,27 @@
 //  - Stick/slip of a disk (rotation locked) on a wall: below tan(phi_mu) it stops
 //    (|v| < 1e-6 m/s), above it slides with a = g (tan(beta) - mu) (1 % of the difference).
 //  - Energy without damping and friction: drift of E = K + U below 0.2 % over 200k steps.
-//  - Packings: read back what was written (bit-exact x y r), generation reproducible by seed.
+//  - Packings: read back what was written (bit-exact x y r), generation reproducible by seed;
+//    two disks closer than (r_i + r_j)/2 refused naming both lines (periodic: minimum image),
+//    0.51 (r_i + r_j) accepted; generation errors name the given file and the scenario field.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iomanip>
 #include <numbers>
 #include <random>
+#include <sstream>
+#include <string>
 
 #include "microplast/dem/packing.hpp"
 #include "microplast/dem/simulation.hpp"
 #include "dem_test_support.hpp"
+#include "microplast/support/error.hpp"
 
 using namespace microplast::dem;
+using microplast::InputError;
 
 namespace {
 constexpr double kPi = std::numbers::pi;
@@ -229,4 +237,68 @@ TEST(DemPacking, WriteReadRoundTripAndSeededGeneration) {
   EXPECT_EQ(back.boundary, Boundary::walls);
   EXPECT_DOUBLE_EQ(back.box.xhi, a.box.xhi);
   std::filesystem::remove_all(path.parent_path());
+}
+
+TEST(DemPacking, DisksCloserThanHalfTheirRadiiAreRefusedNamingBothLinesAndJustFartherPass) {
+  // check_disk_overlaps (read_packing): a pair whose centre distance is below (r_i + r_j)/2 is an
+  // InputError naming the file, the later line as the field and the earlier line and the distance
+  // in the message; at 0.51 (r_i + r_j) the packing passes (its overlap, 49 % of the radii sum, is
+  // absurd for a DEM packing but not a degenerate contact). Periodic packings are checked with
+  // minimum images, walls packings without. A 40 000-disk lattice whose neighbours overlap by
+  // 0.1 % passes (the grid's cells, many per axis).
+  const auto dir = test::fresh_tmpdir("DemPacking", "overlaps");
+  auto write = [&](const std::string& name, const std::string& text) {
+    const auto p = dir / name;
+    std::ofstream(p) << text;
+    return p;
+  };
+  const auto deep = write("deep.txt", "# box 0 1 0 1\n# boundary walls\n0.5 0.5 0.0045\n0.3 0.3 0.0025\n0.5 0.5034 0.0025\n");
+  try {
+    read_packing(deep);
+    FAIL() << "0.49 (r_i + r_j) was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), deep.string());
+    EXPECT_EQ(e.field(), "line 5");
+    EXPECT_NE(std::string(e.what()).find("overlaps the disk of line 3 by more than half: centre distance 0.0034 m < "
+                                         "(r_i + r_j)/2 = 0.0035 m"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(read_packing(write("ok.txt", "# box 0 1 0 1\n# boundary walls\n0.5 0.5 0.0045\n0.5 0.50357 0.0025\n")));
+  // 0.49 (r_i + r_j) through the periodic edge: refused when periodic, accepted between walls
+  const std::string pair = "# box 0 1 0 1\n0.0012 0.5 0.0025\n0.5 0.5 0.0025\n0.99875 0.5 0.0025\n";
+  EXPECT_NO_THROW(read_packing(write("edge_walls.txt", "# boundary walls\n" + pair)));
+  EXPECT_THROW(read_packing(write("edge_periodic.txt", "# boundary periodic\n" + pair)), InputError);
+  EXPECT_THROW(read_packing(write("edge_unknown.txt", pair)), InputError);  // (the bench runs it periodic)
+  std::ostringstream lattice;
+  lattice << "# box 0 1 0 1\n# boundary periodic\n" << std::setprecision(17);
+  for (int i = 0; i < 200; ++i)
+    for (int k = 0; k < 200; ++k) lattice << (i + 0.5) * 0.005 << " " << (k + 0.5) * 0.005 << " 0.0025025\n";
+  const Packing big = read_packing(write("lattice.txt", lattice.str()));
+  EXPECT_EQ(big.x.size(), 40000u);
+  EXPECT_EQ(big.line.front(), 3u);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(DemPacking, GenerationErrorsNameTheGivenFileAndTheScenarioField) {
+  // Expected: generate_specimen's InputErrors carry the file it is given (the scenario file) and
+  // the scenario's field names (before: file "specimen", fields "n_particles", "solid_fraction").
+  GenerationOptions o;
+  o.n_particles = 0;
+  try {
+    generate_specimen(o, "my.json");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "my.json");
+    EXPECT_EQ(e.field(), "specimen.n_particles");
+  }
+  o.n_particles = 4;
+  o.d_large = o.d_small;
+  o.solid_fraction = 0.5;
+  o.seed = 2;
+  try {
+    generate_specimen(o, "my.json");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "my.json");
+    EXPECT_EQ(e.field(), "specimen.generation_solid_fraction");
+  }
 }

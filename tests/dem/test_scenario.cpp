@@ -1,6 +1,8 @@
 // Scenario layer: rejection of bad input, Love-Weber vs wall stress, seeded
 // reproducibility, checkpoint/resume bit-identity, reduced-specimen shearing.
-//  - Bad fields: InputError naming the file and the field (and the range).
+//  - Bad fields: InputError naming the file and the field (and the range); stages[i].min_steps
+//    above max_steps names both values; a walls packing run periodic is checked for overlaps
+//    across the cell's edges (the packing file and line named, no output directory).
 //  - Too large dt: refused with both numbers (dt and the limit) in the message.
 //  - Love-Weber stress equals the wall stress in equilibrium: |LW - wall| / p < 2 %; the time
 //    series header "# dt:" reads back as the simulation's dt exactly (full precision).
@@ -510,4 +512,65 @@ TEST(DemThreads, OneAndTwoThreadsGiveTheSameContactForcesToRounding) {
     EXPECT_NEAR(s2.measures().lw_xx, s1.measures().lw_xx, 1e-12 * p);
     EXPECT_NEAR(s2.measures().wall_sigma_yy, s1.measures().wall_sigma_yy, 1e-12 * p);
   }
+}
+
+TEST(DemScenario, MinStepsAboveMaxStepsIsRejectedNamingTheFieldAndBothValues) {
+  // A hold ends at max_steps whatever min_steps says. Expected: stages[i].min_steps above
+  // stages[i].max_steps is an InputError naming the file, the field stages[i].min_steps and both
+  // values (also against the default max_steps 4e6); the default min_steps (2000) is capped at a
+  // smaller given max_steps (the stage ran to max_steps with 2000 as well), and equal values pass.
+  json j = small_scenario(50, "/tmp/x");
+  j["stages"].push_back({{"type", "isotropic"}, {"name", "hold"}, {"p", 20e3}, {"min_steps", 5000}, {"max_steps", 1000}});
+  try {
+    parse_scenario(j, "bad.json");
+    FAIL() << "min_steps 5000 > max_steps 1000 was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "bad.json");
+    EXPECT_EQ(e.field(), "stages[1].min_steps");
+    EXPECT_NE(std::string(e.what()).find("value 5000 exceeds stages[1].max_steps = 1000; allowed: min_steps <= max_steps"),
+              std::string::npos) << e.what();
+  }
+  j["stages"][1].erase("max_steps");
+  j["stages"][1]["min_steps"] = 5000000;
+  try {
+    parse_scenario(j, "bad.json");
+    FAIL() << "min_steps 5e6 > the default max_steps 4e6 was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "stages[1].min_steps");
+    EXPECT_NE(std::string(e.what()).find("value 5000000 exceeds stages[1].max_steps = 4000000 (the default)"),
+              std::string::npos) << e.what();
+  }
+  j["stages"][1].erase("min_steps");
+  j["stages"][1]["max_steps"] = 1000;
+  EXPECT_EQ(parse_scenario(j, "ok.json").stages[1].min_steps, 1000);
+  j["stages"][1]["min_steps"] = 1000;
+  EXPECT_EQ(parse_scenario(j, "ok.json").stages[1].min_steps, 1000);
+  j["stages"][1].erase("max_steps");
+  j["stages"][1].erase("min_steps");
+  EXPECT_EQ(parse_scenario(j, "ok.json").stages[1].min_steps, 2000);
+}
+
+TEST(DemScenario, WallsPackingRunPeriodicIsCheckedAcrossTheCellEdgesAndWritesNothing) {
+  // read_packing checks a '# boundary walls' packing without periodic images; a scenario that runs
+  // it periodic (specimen.boundary) must check the pairs across the cell's edges. Expected: two disks
+  // 1 mm inside opposite edges of a unit box (2 mm apart through the edge, radii 2.5 mm) are refused
+  // by Runner::run naming the packing file and the later line, and no output directory is made;
+  // between walls the same packing passes the reader.
+  const fs::path dir = tmpdir("walls_as_periodic"), packing = dir / "edge.txt", out = dir / "out";
+  std::ofstream(packing) << "# box 0 1 0 1\n# boundary walls\n0.001 0.5 0.0025\n0.5 0.5 0.0025\n0.999 0.5 0.0025\n";
+  EXPECT_NO_THROW(read_packing(packing));
+  json j = small_scenario(50, out);
+  j["specimen"] = {{"packing", packing.string()}, {"boundary", "periodic"}};
+  Runner r(parse_scenario(j, "edge.json"));
+  try {
+    r.run(false);
+    FAIL() << "a pair 2 mm apart across the periodic edge was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), packing.string());
+    EXPECT_EQ(e.field(), "line 5");
+    EXPECT_NE(std::string(e.what()).find("line 3 (across the periodic boundary) by more than half"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(fs::exists(out));
+  fs::remove_all(dir);
 }

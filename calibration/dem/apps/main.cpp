@@ -5,8 +5,12 @@
 // Options override the scenario: --output DIR, --n-particles N, --seed S, --threads N,
 // --packing FILE, --boundary walls|periodic, --resume, --no-progress, --no-vtu,
 // --stop-after-steps N (testing checkpoint/resume), --start-from CHECKPOINT (another scenario's).
+#include <cmath>
+#include <fstream>
 #include <iostream>
 #include <optional>
+#include <utility>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -20,6 +24,38 @@
 
 using namespace microplast;
 using namespace microplast::dem;
+
+namespace {
+// The "# box: xlo xhi ylo yhi" comment of a snapshot's contacts file (`value`, as CsvTable read it):
+// four finite numbers with xhi > xlo and yhi > ylo, else an input error naming the file and the
+// comment's line (the last "# box:" line, the one CsvTable keeps).
+Box snapshot_box(const std::string& file, const std::string& value) {
+  std::size_t line_no = 0, at = 0;
+  {
+    std::ifstream in(file);
+    std::string line;
+    while (std::getline(in, line)) {
+      ++line_no;
+      if (line.empty() || line[0] != '#') continue;
+      const auto colon = line.find(':');
+      if (colon == std::string::npos) continue;
+      std::string key = line.substr(1, colon - 1);
+      key.erase(0, key.find_first_not_of(" \t"));
+      key.erase(key.find_last_not_of(" \t") + 1);
+      if (key == "box") at = line_no;
+    }
+  }
+  std::istringstream in(value);
+  Box b;
+  std::string rest;
+  const bool read = static_cast<bool>(in >> b.xlo >> b.xhi >> b.ylo >> b.yhi) && !(in >> rest);
+  if (!read || !std::isfinite(b.xlo) || !std::isfinite(b.xhi) || !std::isfinite(b.ylo) || !std::isfinite(b.yhi) ||
+      !(b.xhi > b.xlo) || !(b.yhi > b.ylo))
+    throw InputError(file, "box (line " + std::to_string(at) + ")",
+                     "expected '# box: xlo xhi ylo yhi' (four finite numbers, xhi > xlo, yhi > ylo), got '" + value + "'");
+  return b;
+}
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"microplast-dem: 2D DEM of disks (biaxial tests of the paper, Table 1)"};
@@ -49,19 +85,22 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     if (!redraw.empty()) {
-      int n = 0;
+      if (!std::filesystem::is_directory(redraw))
+        throw InputError("command line", "--redraw", "'" + redraw + "' is not a directory");
+      // every snapshot's box is read first: a bad one is an input error before any picture is redrawn
+      std::vector<std::pair<std::string, Box>> jobs;
       for (const auto& f : std::filesystem::directory_iterator(redraw)) {
         const std::string s = f.path().string();
         const std::string tag = ".forcechain.csv";
         if (s.size() < tag.size() || s.compare(s.size() - tag.size(), tag.size(), tag) != 0) continue;
         const std::string base = s.substr(0, s.size() - tag.size());
-        const auto c = CsvTable::read(base + ".contacts.csv");
+        const std::string contacts = base + ".contacts.csv";
+        const auto c = CsvTable::read(contacts);
         if (!c.comments().count("box")) continue;
-        std::istringstream b(c.comments().at("box"));
-        Box box;
-        b >> box.xlo >> box.xhi >> box.ylo >> box.yhi;
-        n += render_force_chain(base, box) ? 1 : 0;
+        jobs.emplace_back(base, snapshot_box(contacts, c.comments().at("box")));
       }
+      int n = 0;
+      for (const auto& [base, box] : jobs) n += render_force_chain(base, box) ? 1 : 0;
       std::cout << "microplast-dem: drew " << n << " force-chain pictures in " << redraw << "\n";
       return 0;
     }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <iomanip>
 #include <numbers>
@@ -13,6 +14,116 @@
 #include "microplast/support/error.hpp"
 
 namespace microplast::dem {
+
+namespace {
+std::string fmt_g(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+}  // namespace
+
+void check_disk_overlaps(const Packing& p, bool periodic, const std::string& file) {
+  // Each disk is tested against the disks before it in the file that lie in its own or the 8
+  // neighbouring cells of a grid whose cells are at least r_max wide (a pair closer than
+  // (r_i + r_j)/2 <= r_max is in neighbouring cells), inserting it after its test: O(n) for any
+  // packing whose disks are not much larger than its mean spacing. The first disk in file order
+  // that fails is reported, with the earlier disk of the deepest overlap (smallest distance over
+  // r_i + r_j; ties: the earlier line). Periodic: minimum-image distances in p.box, the centres
+  // wrapped into it for the grid.
+  const std::size_t n = p.x.size();
+  if (n < 2) return;
+  auto where = [&](std::size_t i) {
+    return i < p.line.size() ? "line " + std::to_string(p.line[i]) : "disk " + std::to_string(i);
+  };
+  double rmax = 0;
+  for (double r : p.r) rmax = std::max(rmax, r);
+  const double bx = p.box.lx(), by = p.box.ly();
+  periodic = periodic && bx > 0 && by > 0 && std::isfinite(bx) && std::isfinite(by);
+  // grid extent: the box (periodic) or the bounding box of the centres
+  double xlo = p.box.xlo, ylo = p.box.ylo, lx = bx, ly = by;
+  std::vector<double> gx(p.x), gy(p.y);
+  if (periodic) {
+    for (std::size_t i = 0; i < n; ++i) {
+      gx[i] -= bx * std::floor((gx[i] - xlo) / bx);
+      gy[i] -= by * std::floor((gy[i] - ylo) / by);
+    }
+  } else {
+    const auto [x0, x1] = std::minmax_element(p.x.begin(), p.x.end());
+    const auto [y0, y1] = std::minmax_element(p.y.begin(), p.y.end());
+    xlo = *x0;
+    ylo = *y0;
+    lx = *x1 - *x0;
+    ly = *y1 - *y0;
+  }
+  // cells at least r_max wide, at most max(2 n, 2^20) of them (a far outlier widens the cells
+  // instead of allocating the empty space between)
+  const double max_cells = std::max(2.0 * static_cast<double>(n), 1048576.0);
+  double fx = std::clamp(std::floor(lx / rmax), 1.0, max_cells), fy = std::clamp(std::floor(ly / rmax), 1.0, max_cells);
+  if (fx * fy > max_cells) {
+    const double f = std::sqrt(max_cells / (fx * fy));
+    fx = std::max(1.0, std::floor(fx * f));
+    fy = std::max(1.0, std::floor(fy * f));
+  }
+  const auto nx = static_cast<std::int64_t>(fx), ny = static_cast<std::int64_t>(fy);
+  const double cwx = lx / static_cast<double>(nx), cwy = ly / static_cast<double>(ny);
+  auto cell_of = [](double v, double lo, double w, std::int64_t m) {
+    const double c = w > 0 ? std::floor((v - lo) / w) : 0.0;
+    return static_cast<std::int64_t>(std::clamp(c, 0.0, static_cast<double>(m - 1)));
+  };
+  std::vector<std::int64_t> head(static_cast<std::size_t>(nx * ny), -1), next(n, -1);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int64_t cx = cell_of(gx[i], xlo, cwx, nx), cy = cell_of(gy[i], ylo, cwy, ny);
+    std::int64_t best = -1;
+    double best_ratio = 0, best_d = 0;
+    bool best_image = false;
+    for (std::int64_t oy = -1; oy <= 1; ++oy)
+      for (std::int64_t ox = -1; ox <= 1; ++ox) {
+        std::int64_t qx = cx + ox, qy = cy + oy;
+        if (periodic) {
+          qx = (qx % nx + nx) % nx;
+          qy = (qy % ny + ny) % ny;
+          // (fewer than 3 cells along an axis: a neighbour cell repeats; the test below is idempotent)
+        } else if (qx < 0 || qx >= nx || qy < 0 || qy >= ny) {
+          continue;
+        }
+        for (std::int64_t j = head[static_cast<std::size_t>(qy * nx + qx)]; j >= 0; j = next[static_cast<std::size_t>(j)]) {
+          const auto k = static_cast<std::size_t>(j);
+          double dx = p.x[i] - p.x[k], dy = p.y[i] - p.y[k];
+          bool image = false;
+          if (periodic) {
+            const double sx = bx * std::round(dx / bx), sy = by * std::round(dy / by);
+            image = sx != 0 || sy != 0;
+            dx -= sx;
+            dy -= sy;
+          }
+          const double d = std::sqrt(dx * dx + dy * dy), rr = p.r[i] + p.r[k];
+          if (!(d < 0.5 * rr)) continue;
+          const double ratio = d / rr;
+          if (best < 0 || ratio < best_ratio || (ratio == best_ratio && j < best)) {
+            best = j;
+            best_ratio = ratio;
+            best_d = d;
+            best_image = image;
+          }
+        }
+      }
+    if (best >= 0) {
+      const auto k = static_cast<std::size_t>(best);
+      if (best_d == 0)
+        throw InputError(file, where(i), "a disk at the same centre as " + where(k) +
+                                             (best_image ? " (across the periodic boundary)" : ""));
+      throw InputError(file, where(i),
+                       "the disk overlaps the disk of " + where(k) + (best_image ? " (across the periodic boundary)" : "") +
+                           " by more than half: centre distance " + fmt_g(best_d) + " m < (r_i + r_j)/2 = " +
+                           fmt_g(0.5 * (p.r[i] + p.r[k])) + " m (r " + fmt_g(p.r[i]) + ", " + fmt_g(p.r[k]) +
+                           " m); the overlaps of a packing are below 1 % of a diameter");
+    }
+    const auto c = static_cast<std::size_t>(cy * nx + cx);
+    next[i] = head[c];
+    head[c] = static_cast<std::int64_t>(i);
+  }
+}
 
 Packing read_packing(const std::filesystem::path& path) {
   std::ifstream in(path);
@@ -68,22 +179,6 @@ Packing read_packing(const std::filesystem::path& path) {
     disk_line.push_back(lineno);
   }
   if (p.x.empty()) throw InputError(path.string(), "packing", "no disks in the file");
-  // Two disks at the same centre have no contact normal (the force law divides by the distance):
-  // refused here, naming both lines, rather than as NaN at the first output.
-  {
-    std::vector<std::size_t> order(p.x.size());
-    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-      return p.x[a] != p.x[b] ? p.x[a] < p.x[b] : p.y[a] < p.y[b];
-    });
-    for (std::size_t k = 1; k < order.size(); ++k) {
-      const std::size_t a = order[k - 1], b = order[k];
-      if (p.x[a] == p.x[b] && p.y[a] == p.y[b])
-        throw InputError(path.string(), "line " + std::to_string(std::max(disk_line[a], disk_line[b])),
-                         "a disk at the same centre as line " +
-                             std::to_string(std::min(disk_line[a], disk_line[b])));
-    }
-  }
   // Between walls (the header says so) every centre must lie inside the box: a disk outside it
   // would sit across a wall and widen the neighbour grid to its position.
   if (p.has_box && p.has_boundary && p.boundary == Boundary::walls)
@@ -103,6 +198,11 @@ Packing read_packing(const std::filesystem::path& path) {
     }
     p.box = b;
   }
+  p.line = std::move(disk_line);
+  // Coincident and almost coincident centres (the force law divides by the distance, and an
+  // overlap of half the radii throws the disks apart at once). A packing without a '# boundary'
+  // line is also checked across the periodic boundary: microplast-dem-bench runs it periodic.
+  check_disk_overlaps(p, p.boundary == Boundary::periodic || !p.has_boundary, path.string());
   return p;
 }
 
@@ -130,8 +230,9 @@ struct Uniform {
 };
 }  // namespace
 
-Packing generate_specimen(const GenerationOptions& o) {
-  if (o.n_particles < 1) throw InputError("specimen", "n_particles", "must be >= 1");
+Packing generate_specimen(const GenerationOptions& o, const std::string& file) {
+  if (o.n_particles < 1)
+    throw InputError(file, "specimen.n_particles", "value " + std::to_string(o.n_particles) + " outside the allowed range [1, inf)");
   const double ratio = o.small_to_large_area * (o.d_large * o.d_large) / (o.d_small * o.d_small);
   const auto n_large = static_cast<std::int64_t>(std::llround(static_cast<double>(o.n_particles) / (1.0 + ratio)));
   const std::int64_t n_small = o.n_particles - n_large;
@@ -171,8 +272,10 @@ Packing generate_specimen(const GenerationOptions& o) {
         }
       }
       if (!ok)
-        throw InputError("specimen", "solid_fraction",
-                         "random placement failed; use a generation solid_fraction below 0.5");
+        throw InputError(file, "specimen.generation_solid_fraction",
+                         "random placement of disk " + std::to_string(p.x.size() + 1) + " of " +
+                             std::to_string(o.n_particles) + " failed after 200000 attempts at solid fraction " +
+                             fmt_g(o.solid_fraction) + "; use a lower specimen.generation_solid_fraction");
     }
   };
   place(rl, n_large);

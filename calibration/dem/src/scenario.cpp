@@ -204,8 +204,16 @@ Scenario parse_scenario(const json& j, const std::string& file) {
     g.max_wall_speed = r.num(st, w, "max_wall_speed", 0.0, 0, 100);
     g.stress_tolerance = r.num(st, w, "stress_tolerance", 0.01, 0, 1, true);
     g.unbalanced_tolerance = r.num(st, w, "unbalanced_tolerance", 5e-3, 0, 1, true);
-    g.min_steps = r.integer(st, w, "min_steps", 2000, 0, std::int64_t{1} << 40);
     g.max_steps = r.integer(st, w, "max_steps", 4000000, 1, std::int64_t{1} << 40);
+    // a hold ends at max_steps whatever min_steps says: a given min_steps above max_steps is an
+    // error, the default 2000 is capped at a smaller max_steps (the stage ran to max_steps with
+    // either, so no run changes)
+    g.min_steps = r.integer(st, w, "min_steps", std::min<std::int64_t>(2000, g.max_steps), 0, std::int64_t{1} << 40);
+    if (g.min_steps > g.max_steps)
+      throw InputError(file, w + ".min_steps",
+                       "value " + std::to_string(g.min_steps) + " exceeds " + w + ".max_steps = " +
+                           std::to_string(g.max_steps) + (st.contains("max_steps") ? "" : " (the default)") +
+                           "; allowed: min_steps <= max_steps");
     g.snapshot = r.boolean(st, w, "snapshot", false);
     g.control = r.str(st, w, "control", "constant_p", {"constant_p", "constant_sigma3"});
     g.sigma_3 = r.num(st, w, "sigma_3", 0.0, 0, 1e9);
@@ -434,9 +442,13 @@ void Runner::setup_specimen() {
   if (!sc_.packing.empty()) {
     p = read_packing(sc_.packing);
   } else {
-    p = generate_specimen(sc_.generation);
+    p = generate_specimen(sc_.generation, sc_.file);
   }
   const Boundary b = sc_.boundary_given ? sc_.boundary : (p.has_boundary ? p.boundary : Boundary::walls);
+  // read_packing checked a '# boundary walls' packing without periodic images: run periodic
+  // (specimen.boundary, --boundary), its pairs across the cell's edges are checked here
+  if (!sc_.packing.empty() && b == Boundary::periodic && p.has_boundary && p.boundary == Boundary::walls)
+    check_disk_overlaps(p, true, sc_.packing);
   double rmin = 1e300, rmax = 0;
   for (double r : p.r) { rmin = std::min(rmin, r); rmax = std::max(rmax, r); }
   Material mat = sc_.material;
@@ -746,6 +758,7 @@ bool Runner::advance_stage() {
   }
   st_.stage_steps += g.output_interval;
   record_row();
+  require_finite("its time-series row", false, false);  // the row's stresses, strains, e, kinetic energy
   const auto& row = rows_.back();
   if (g.type == "isotropic") {
     const double sxx = sim_.sigma_xx(), syy = sim_.sigma_yy();
@@ -794,6 +807,7 @@ double Runner::peak_window_ratio(double window) const {
 }
 
 void Runner::write_snapshot(const std::string& label) {
+  require_finite("the snapshot '" + label + "'", true, false);
   const StageSpec& g = sc_.stages[static_cast<std::size_t>(st_.stage)];
   const Measures& m = sim_.measures();
   const double c = 0.5 * (m.lw_xx + m.lw_yy);
@@ -976,7 +990,80 @@ struct ScenarioSignature {
 };
 }  // namespace
 
-void Runner::write_checkpoint() const {
+namespace {
+// a number of a non-finite-state message: "nan" whatever its sign bit, "inf", "-inf", else %.17g
+std::string state_number(double v) {
+  if (std::isnan(v)) return "nan";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+}  // namespace
+
+std::string Runner::non_finite_state(bool forces) const {
+  auto bad = [](double v) { return !std::isfinite(v); };
+  const auto num = state_number;
+  const Box& b = sim_.box();
+  if (bad(b.xlo) || bad(b.xhi) || bad(b.ylo) || bad(b.yhi))
+    return "the box (" + num(b.xlo) + " " + num(b.xhi) + " " + num(b.ylo) + " " + num(b.yhi) + ")";
+  if (bad(sim_.lx_dot()) || bad(sim_.ly_dot())) return "the box rates (" + num(sim_.lx_dot()) + ", " + num(sim_.ly_dot()) + ")";
+  if (bad(sim_.time())) return "the time (" + num(sim_.time()) + ")";
+  if (bad(dt_)) return "the time step (" + num(dt_) + ")";
+  const auto parts = sim_.particles();
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const auto& q = parts[i];
+    if (bad(q.x) || bad(q.y)) return "the position of disk " + std::to_string(i) + " (" + num(q.x) + ", " + num(q.y) + ")";
+    if (bad(q.vx) || bad(q.vy) || bad(q.omega))
+      return "the velocity of disk " + std::to_string(i) + " (" + num(q.vx) + ", " + num(q.vy) + ", spin " + num(q.omega) + ")";
+  }
+  if (forces) {
+    const auto f = sim_.particle_forces();
+    for (std::size_t i = 0; i < f.size(); ++i)
+      if (bad(f[i].fx) || bad(f[i].fy) || bad(f[i].torque))
+        return "the force on disk " + std::to_string(i) + " (" + num(f[i].fx) + ", " + num(f[i].fy) + ", torque " +
+               num(f[i].torque) + ")";
+  }
+  const std::pair<const char*, double> runner[] = {
+      {"h_ref", st_.h_ref}, {"w_ref", st_.w_ref}, {"h_stage", st_.h_stage}, {"w_stage", st_.w_stage},
+      {"strain_rate", st_.strain_rate}, {"sigma3_target", st_.sigma3_target}, {"next_snapshot", st_.next_snapshot},
+      {"best_ratio", st_.best_ratio}, {"last_peak_check", st_.last_peak_check}, {"last_t", st_.last_t},
+      {"last_e1", st_.last_e1}, {"last_e3", st_.last_e3}, {"sxx_f", st_.sxx_f}, {"syy_f", st_.syy_f},
+      {"ix", st_.ix}, {"iy", st_.iy}};
+  for (const auto& [name, v] : runner)
+    if (bad(v)) return std::string("the runner's ") + name + " (" + num(v) + ")";
+  return "";
+}
+
+void Runner::require_finite(const std::string& what, bool full, bool forces) const {
+  std::string found;
+  if (!rows_.empty()) {
+    const auto& row = rows_.back();
+    const auto& cols = timeseries_columns();
+    for (std::size_t c = 0; c < row.size() && found.empty(); ++c)
+      if (!std::isfinite(row[c]))
+        found = "the time-series column '" + (c < cols.size() ? cols[c] : std::to_string(c)) + "' (" +
+                state_number(row[c]) + ")";
+  }
+  if (found.empty() && full) found = non_finite_state(forces);
+  if (found.empty()) return;
+  const auto stage = static_cast<std::size_t>(std::clamp<std::int32_t>(st_.stage, 0, static_cast<std::int32_t>(sc_.stages.size()) - 1));
+  std::string msg = "step " + std::to_string(sim_.steps_done()) + " (stage " + std::to_string(stage + 1) + "/" +
+                    std::to_string(sc_.stages.size()) + " '" + sc_.stages[stage].name + "'): " + found +
+                    " is not finite; the run stops before writing " + what + " (the state has blown up); ";
+  msg += last_checkpoint_step_ >= 0
+             ? "the checkpoint " + path(".checkpoint").string() + " of step " + std::to_string(last_checkpoint_step_) +
+                   " is kept"
+             : std::string("this run has written no checkpoint");
+  throw std::runtime_error(msg);
+}
+
+void Runner::write_checkpoint_and_timeseries() {
+  require_finite("the checkpoint", true, true);
+  write_timeseries();
+  write_checkpoint();
+}
+
+void Runner::write_checkpoint() {
   write_file_atomically(path(".checkpoint"), [&](std::ostream& o) {
     put(o, kRunnerMagic);
     const std::string sig = ScenarioSignature::of(sc_).str();
@@ -988,6 +1075,7 @@ void Runner::write_checkpoint() const {
     put_rows(o, elgp_);
     sim_.save(o);
   }, true);
+  last_checkpoint_step_ = sim_.steps_done();
 }
 
 bool Runner::load_checkpoint(const fs::path& from) {
@@ -1042,6 +1130,7 @@ bool Runner::read_checkpoint(const fs::path& p, bool foreign) {
   get_rows(in, rows_);
   get_rows(in, elgp_);
   sim_.load(in);
+  if (!foreign) last_checkpoint_step_ = sim_.steps_done();
   return true;
 }
 
@@ -1072,7 +1161,6 @@ void Runner::progress(bool force) {
 }
 
 bool Runner::run(bool resume, std::int64_t stop_after_steps, const fs::path& start_from) {
-  fs::create_directories(sc_.output_directory);
   if (resume && load_checkpoint({})) {
     if (sc_.progress) std::cerr << "microplast-dem: resumed from " << path(".checkpoint") << " at step " << sim_.steps_done() << "\n";
   } else if (!start_from.empty()) {
@@ -1083,6 +1171,8 @@ bool Runner::run(bool resume, std::int64_t stop_after_steps, const fs::path& sta
   } else {
     setup_specimen();
   }
+  // (after the specimen: a bad packing, generation or time step writes nothing)
+  fs::create_directories(sc_.output_directory);
   wall_start_ = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
   steps_at_start_ = sim_.steps_done();
   std::int64_t next_ckpt = sc_.checkpoint_interval > 0 ? (sim_.steps_done() / sc_.checkpoint_interval + 1) * sc_.checkpoint_interval : -1;
@@ -1106,20 +1196,19 @@ bool Runner::run(bool resume, std::int64_t stop_after_steps, const fs::path& sta
       write_timeseries();
     }
     if (next_ckpt > 0 && sim_.steps_done() >= next_ckpt) {
-      write_checkpoint();
-      write_timeseries();
+      write_checkpoint_and_timeseries();
       next_ckpt += sc_.checkpoint_interval;
     }
     if (stop_after_steps > 0 && sim_.steps_done() >= stop_after_steps &&
         st_.stage < static_cast<std::int32_t>(sc_.stages.size())) {
-      write_checkpoint();
-      write_timeseries();
+      write_checkpoint_and_timeseries();
       if (sc_.progress) std::cerr << "\nmicroplast-dem: stopped after " << sim_.steps_done() << " steps (checkpoint written)\n";
       return false;
     }
   }
   progress(true);
   if (sc_.progress) std::cerr << "\n";
+  require_finite("the final packing", true, true);
   write_timeseries();
   write_packing(path(".final_packing.txt"), sim_, {"written by microplast-dem at the end of scenario " + sc_.name});
   if (sc_.figures) write_figures();

@@ -18,13 +18,24 @@ struct Packing {
   Boundary boundary = Boundary::walls;
   bool has_boundary = false;
   std::vector<std::string> header;  ///< the '#' lines, without '#'
+  std::vector<std::size_t> line;    ///< file line of each disk (read_packing; empty if generated)
 };
 
 /// Reads a packing. Accepts "# box xlo xhi ylo yhi" and "# box = xlo xhi ylo yhi ..."
 /// (the format of /work/shared/bench/packing_5651.txt); a header without a
 /// "# boundary" line but mentioning "periodic" is read as periodic.
-/// Throws InputError naming the file and line.
+/// Throws InputError naming the file and line: a malformed line or header, a walls packing's
+/// centre outside its '# box', and two disks closer than half the sum of their radii
+/// (check_disk_overlaps; across the periodic boundary too if the packing is periodic or has no
+/// '# boundary' line).
 Packing read_packing(const std::filesystem::path& path);
+
+/// Refuses (InputError naming `file`, the later disk's line as the field, and the earlier line and
+/// the distance in the message) two disks whose centres are closer than (r_i + r_j)/2: coincident
+/// centres have no contact normal, and an overlap that deep throws the disks apart at once (the
+/// overlaps of a DEM packing are below 1 % of a diameter). `periodic`: minimum-image distances in
+/// p.box. O(n) cell grid (cells >= the largest radius).
+void check_disk_overlaps(const Packing& p, bool periodic, const std::string& file);
 
 /// Writes the packing in id order (atomically), with box and boundary header lines.
 void write_packing(const std::filesystem::path& path, const Simulation& sim,
@@ -42,7 +53,9 @@ struct GenerationOptions {
 /// Random sequential placement of non-overlapping disks (large ones first) in a
 /// box of the requested aspect whose area gives `solid_fraction`. The number of
 /// large disks is round(n / (1 + ratio d_l^2/d_s^2)). Reproducible for a seed
-/// (own uniform generator on std::mt19937_64, platform independent).
-Packing generate_specimen(const GenerationOptions& opt);
+/// (own uniform generator on std::mt19937_64, platform independent). Throws InputError naming
+/// `file` (the scenario file) and the scenario field (specimen.n_particles,
+/// specimen.generation_solid_fraction).
+Packing generate_specimen(const GenerationOptions& opt, const std::string& file = "specimen generation");
 
 }  // namespace microplast::dem

@@ -35,7 +35,7 @@ struct StageSpec {
   double max_wall_speed = 0;        ///< cap (m/s, each wall) for the whole stage, any state, with the approach's no-windup rule (0: none)
   double stress_tolerance = 0.01;   ///< relative |sigma - target| / target to end a hold
   double unbalanced_tolerance = 5e-3; ///< unbalanced-force ratio to end a hold
-  std::int64_t min_steps = 2000;
+  std::int64_t min_steps = 2000;    ///< parse_scenario: default min(2000, max_steps); min_steps <= max_steps
   std::int64_t max_steps = 4000000;
   bool snapshot = false;            ///< contact snapshot at the end of the hold
   // shear
@@ -104,6 +104,9 @@ std::vector<std::string> preset_names();
 class Runner {
  public:
   explicit Runner(Scenario sc);
+  /// A non-finite number in a time-series row or in the state (positions, velocities, spins,
+  /// forces, box, servo) stops the run with a std::runtime_error naming the step and the number,
+  /// before anything of that state is written: the last good checkpoint and time series stay.
   /// `resume`: continue from <name>.checkpoint if present. `stop_after_steps` > 0:
   /// stop (after writing a checkpoint) once that many steps are done in total
   /// (tests of checkpoint/resume). `start_from` (if not empty and there is nothing to resume):
@@ -124,7 +127,17 @@ class Runner {
   void write_timeseries() const;
   std::string specimen_origin() const;  // "# seed:" header value: the seed, or "packing:<file>"
   void write_snapshot(const std::string& label);
-  void write_checkpoint() const;
+  void write_checkpoint();
+  // the time series and then the checkpoint, after require_finite(full state): a blown-up state
+  // is never checkpointed (the previous checkpoint stays)
+  void write_checkpoint_and_timeseries();
+  // the first non-finite number of the state ("" if none): box, box rates, time, dt, every disk's
+  // position, velocity and spin, with `forces` the net forces and torques, and the runner's
+  // servo and strain state
+  std::string non_finite_state(bool forces) const;
+  // throws std::runtime_error naming the step, the stage and what is not finite, before `what` is
+  // written: the last time-series row (every row), and with `full` non_finite_state(forces)
+  void require_finite(const std::string& what, bool full, bool forces) const;
   bool load_checkpoint(const std::filesystem::path& from);  // empty: own checkpoint
   bool read_checkpoint(const std::filesystem::path& file, bool foreign);  // load_checkpoint's reading
   void write_figures() const;
@@ -164,6 +177,7 @@ class Runner {
   } st_;
   std::vector<std::vector<double>> rows_, elgp_;
   std::vector<std::string> stage_names_;
+  std::int64_t last_checkpoint_step_ = -1;  // step of the checkpoint this run wrote or resumed from (-1: none)
   // progress (not checkpointed)
   double wall_start_ = 0, last_print_ = 0;
   std::int64_t steps_at_start_ = 0;
