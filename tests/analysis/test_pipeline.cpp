@@ -37,6 +37,7 @@
 
 #include "microplast/analysis/pipeline.hpp"
 #include "microplast/analysis/synthetic.hpp"
+#include "microplast/support/error.hpp"
 #include "microplast/support/plot.hpp"
 
 using namespace microplast::analysis;
@@ -282,6 +283,47 @@ TEST(SnapshotStress, FabricPeakIsTheLargestContactStressRatioNotAWallSpike) {
     ADD_FAILURE() << "snapshot_stress \"both\" was accepted";
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("snapshot_stress"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+// A sheared snapshot whose sigma_3 is 0 (a specimen without contacts, e.g. a gas stage) is an
+// input error naming that snapshot file and the stress it is analysed with: sigma_3_contact
+// with the default "snapshot_stress": "contact", sigma_3 with "walls". Nothing is written
+// (before, sigma_1/sigma_3 = inf reached the fits and save_calibration refused the file).
+TEST(SnapshotStress, ASnapshotWithZeroSigma3IsAnInputErrorNamingItsFileAndNoCalibrationIsWritten) {
+  const fs::path dir = fs::temp_directory_path() / ("mp_snapzero_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "in");
+  SyntheticCampaign spec;
+  write_synthetic_campaign(spec, dir / "in", 2);
+  const fs::path mf = dir / "in" / "manifest.json";
+  nlohmann::json m;
+  {
+    std::ifstream in(mf);
+    m = nlohmann::json::parse(in);
+  }
+  const std::string name = m["shear"][0]["snapshots"][2].get<std::string>();
+  const fs::path bad = dir / "in" / name;
+  for (const auto& [stress, field] : {std::pair<std::string, std::string>{"contact", "sigma_3_contact"},
+                                      std::pair<std::string, std::string>{"walls", "sigma_3"}}) {
+    set_header_value(bad, field, 0.0);
+    m["snapshot_stress"] = stress;
+    std::ofstream(mf) << m.dump(1) << "\n";
+    PipelineOptions o;
+    o.manifest = mf;
+    o.out = dir / ("out_" + stress);
+    o.figures = false;
+    o.verbose = false;
+    try {
+      (void)run_calibration(o);
+      ADD_FAILURE() << field << " = 0 was accepted";
+    } catch (const microplast::InputError& e) {
+      EXPECT_EQ(e.field(), field);
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("compressed specimen"), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(o.out / "calibration.json"));
   }
   fs::remove_all(dir);
 }

@@ -1,6 +1,8 @@
 // CSV tables and atomic files: what is written is read back bit for bit
 // (17 significant digits round-trip every double exactly), non-finite values
-// are refused, and bad input names the file and the column.
+// are refused (in the rows and as printed numbers in the '# key: value'
+// comments), and bad input names the file and the column. stage_names reads
+// the DEM's '# stages:' comment and names a malformed token.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -76,4 +78,55 @@ TEST(CsvTable, AbsolutePathCommentsAreRepositoryRelativeOrFileNames) {
   EXPECT_EQ(r.comments().at("parameters_file"), "material/data/paper_calibration.json");
   EXPECT_EQ(r.comments().at("scenario"), "constant p / 50 kPa");
   fs::remove(p);
+}
+
+// Expected: a comment holding a printed non-finite number ("nan", "-nan", "inf",
+// "nan(0x8000)" as a token of "a=1 b=nan", "[0.1, inf]", "(-inf)") or a line break is
+// refused and no file is left; prose with a capitalised "NaN" (a legend) is written.
+TEST(CsvTable, RefusesANonFiniteNumberOrALineBreakInACommentAndLeavesNoFile) {
+  const fs::path p = fs::temp_directory_path() / ("microplast_csv_comment_" + std::to_string(::getpid()) + ".csv");
+  for (const std::string v : {"nan", "-nan", "a=1 b=nan", "[0.1, inf]", "(-inf)", "x: +inf; y: 2", "nan(0x8000)",
+                              "one\ntwo", "one\r"}) {
+    CsvTable t({"p"});
+    t.add_row({1.0});
+    t.set_comment("value", v);
+    fs::remove(p);
+    try {
+      t.write(p);
+      ADD_FAILURE() << "comment '" << v << "' was written";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("comment 'value'"), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(p)) << v;
+  }
+  CsvTable t({"p"});
+  t.add_row({1.0});
+  t.set_comment("outcome", "0 ok, 3 silent NaN, 4 infinite loop guard, nano, info");
+  t.write(p);
+  EXPECT_EQ(CsvTable::read(p).comments().at("outcome"), "0 ok, 3 silent NaN, 4 infinite loop guard, nano, info");
+  fs::remove(p);
+}
+
+// Expected: "0=prep 1=iso_5kPa 12=shear" gives {prep: 0, iso_5kPa: 1, shear: 12}; no comment
+// gives an empty map; a token without '=', with a non-integer or negative number, with
+// no name, or a name given twice is an InputError with field "stages" naming the file.
+TEST(StageNames, ReadsTheDemCommentAndNamesAMalformedToken) {
+  CsvTable t({"stage"});
+  EXPECT_TRUE(microplast::stage_names(t, "run.csv").empty());
+  t.set_comment("stages", "0=prep 1=iso_5kPa 12=shear");
+  const auto n = microplast::stage_names(t, "run.csv");
+  ASSERT_EQ(n.size(), 3u);
+  EXPECT_EQ(n.at("prep"), 0);
+  EXPECT_EQ(n.at("iso_5kPa"), 1);
+  EXPECT_EQ(n.at("shear"), 12);
+  for (const std::string bad : {"0=prep shear", "x=prep", "1.5=prep", "-1=prep", "0=", "=prep", "0=a 1=a"}) {
+    t.set_comment("stages", bad);
+    try {
+      (void)microplast::stage_names(t, "run.csv");
+      ADD_FAILURE() << "'" << bad << "' was accepted";
+    } catch (const microplast::InputError& e) {
+      EXPECT_EQ(e.field(), "stages") << bad;
+      EXPECT_NE(std::string(e.what()).find("run.csv"), std::string::npos) << e.what();
+    }
+  }
 }

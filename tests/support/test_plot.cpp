@@ -107,3 +107,35 @@ TEST(RenderPng, KeptScriptRedrawsFromAnyWorkingDirectoryWhenCalledWithRelativePa
   EXPECT_FALSE(fs::exists(base / "elsewhere" / "fig.png"));
   fs::remove_all(base);
 }
+
+// Expected: a figure whose file name holds a quote (fig's.png) is drawn (PNG signature) to that
+// name, and no temporary (.tmp.png, .gp.run) is left beside it: the name is quoted in the
+// script gnuplot runs (gnuplot's '' escape) and the shell command (session 25 removed the
+// accuracy charts' re-render, which wrote the final PNG directly for such names).
+TEST(RenderPng, ANameWithAQuoteIsDrawnAndLeavesNoTemporary) {
+  if (!microplast::gnuplot_available()) GTEST_SKIP() << "gnuplot with pngcairo not installed";
+  const fs::path dir = fs::temp_directory_path() / ("microplast_plot_quote_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  microplast::CsvTable t({"x", "y"});
+  for (int i = 0; i <= 4; ++i) t.add_row({double(i), double(i * i)});
+  t.write(dir / "it's data.csv");
+  microplast::Figure fig;
+  fig.title = "a 'quoted' title";
+  auto& panel = fig.panels.emplace_back();
+  panel.series.push_back({dir / "it's data.csv", "x", "y", "y's", "lines", "", false});
+  std::string msg;
+  ASSERT_TRUE(microplast::render_png(fig, dir / "fig's.png", &msg)) << msg;
+  std::ifstream in(dir / "fig's.png", std::ios::binary);
+  char sig[4] = {};
+  in.read(sig, 4);
+  EXPECT_EQ(std::string(sig + 1, 3), "PNG");
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    ++files;
+    EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
+    EXPECT_NE(e.path().extension(), ".run") << e.path();
+  }
+  EXPECT_EQ(files, 3u);  // the data, the PNG and its kept script
+  fs::remove_all(dir);
+}

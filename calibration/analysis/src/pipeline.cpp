@@ -98,7 +98,7 @@ long long run_seed(const Manifest& m, const json& entry, const std::string& fiel
     const std::string& c = t.comments().at("seed");
     char* end = nullptr;
     from_file = std::strtoll(c.c_str(), &end, 10);
-    if (end == c.c_str() || from_file < 0) throw InputError(p.string(), "seed", "comment '" + c + "' is not an integer >= 0");
+    if (end == c.c_str() || *end != '\0' || from_file < 0) throw InputError(p.string(), "seed", "comment '" + c + "' is not an integer >= 0");
   }
   if (!entry.is_object() || !entry.contains("seed")) return from_file;
   const json& v = entry["seed"];
@@ -124,19 +124,11 @@ Series load_series(const Manifest& m, const json& entry, const std::string& fiel
     const json& st = entry["stages"];
     if (!st.is_array() || st.empty()) throw InputError(m.file.string(), field + ".stages", "must be a non-empty array");
     if (!t.has_column("stage")) throw InputError(p.string(), "stage", "column is missing (needed by " + field + ".stages)");
-    std::map<std::string, double> ids;
-    if (t.comments().count("stages")) {
-      std::istringstream ss(t.comments().at("stages"));
-      std::string tok;
-      while (ss >> tok) {
-        const auto eq = tok.find('=');
-        if (eq != std::string::npos) ids[tok.substr(eq + 1)] = std::stod(tok.substr(0, eq));
-      }
-    }
+    const std::map<std::string, int> ids = stage_names(t, p.string());
     std::vector<double> keep;
     for (const auto& v : st) {
       if (v.is_number()) keep.push_back(v.get<double>());
-      else if (v.is_string() && ids.count(v.get<std::string>())) keep.push_back(ids[v.get<std::string>()]);
+      else if (v.is_string() && ids.count(v.get<std::string>())) keep.push_back(ids.at(v.get<std::string>()));
       else throw InputError(m.file.string(), field + ".stages", "unknown stage " + v.dump() + " (the file's '# stages:' comment lists them)");
     }
     CsvTable f(t.columns());
@@ -587,6 +579,21 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   };
   const bool snapshot_contact = snapshot_stress == "contact";
   const auto stress_of = [&](const ContactSnapshot& sn) { return contact_or_walls(sn, snapshot_contact); };
+  // A snapshot of a compressed specimen: both principal stresses it is analysed with > 0 (a
+  // snapshot of a gas or a stage without contacts would give an infinite sigma_1/sigma_3 and
+  // tau/sigma_N, which the calibration file then refuses, far from the cause).
+  const auto require_compressed = [&](const ContactSnapshot& sn, bool contact) {
+    const bool c = contact && sn.meta.count("sigma_1_contact") && sn.meta.count("sigma_3_contact");
+    const auto [a1, a3] = contact_or_walls(sn, contact);
+    for (const auto& [key, v] : {std::pair<std::string, double>{c ? "sigma_1_contact" : "sigma_1", a1},
+                                 std::pair<std::string, double>{c ? "sigma_3_contact" : "sigma_3", a3}})
+      if (!(v > 0)) {
+        std::ostringstream value;
+        value << v;
+        throw InputError(sn.source, key,
+                         "is " + value.str() + " Pa: the fabric analysis needs a compressed specimen (both principal stresses > 0)");
+      }
+  };
   for (std::size_t k = 0; k < m.j["shear"].size(); ++k) {
     const json& e = m.j["shear"][k];
     const std::string field = "shear[" + std::to_string(k) + "]";
@@ -633,6 +640,8 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     const auto& ref = snaps.front();
     for (std::size_t i = 0; i < snaps.size(); ++i) {
       const auto& sn = snaps[i];
+      require_compressed(sn, snapshot_contact);
+      if (i > 0) require_compressed(sn, eq8_contact);
       const auto [s1, s3] = stress_of(sn);
       // eq. (8): q/p of the contact (Love-Weber) stress of the same contacts when the
       // snapshot has it (manifest "eq8_stress": "contact" | "walls"), else the walls
@@ -1253,7 +1262,12 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     md << "| Δα ∝ τ/σ_N (Fig. 8): slope (deg), correlation | proportional | " << f3(fits["fabric"]["delta_alpha_slope_deg"].get<double>())
        << ", r = " << f3(fits["fabric"]["delta_alpha_correlation"].get<double>()) << " | steady contacts, hydrostatic → peak |\n";
     md << "| anisotropy a at the peak | – | " << f3(fits["fabric"]["peak"]["a"]["value"].get<double>()) << " | fabric tensor, a = 2(F1 − F2) |\n";
-    md << "| Cam-clay λ, κ, e_N | – | " << f3(ncl.lambda) << ", " << f3(c.modified_cam_clay["kappa"].value) << ", " << f3(ncl.e_N, 4) << " | e–ln p (NCL) |\n";
+    // the file's modified Cam-clay (λ and e_N from shear or from the NCL, row "λ − κ" below), then the NCL fit itself
+    md << "| Cam-clay λ, κ, e_N of the file | – | " << f3(c.modified_cam_clay["lambda"].value) << ", "
+       << f3(c.modified_cam_clay["kappa"].value) << ", " << f3(c.modified_cam_clay["e_N"].value, 4) << " | λ and e_N from "
+       << (h_from_shear ? "the contraction in shear" : "the NCL") << " (row λ − κ) |\n";
+    md << "| NCL fit: λ, e_N | – | " << f3(ncl.lambda) << ", " << f3(ncl.e_N, 4) << " | e–ln p, loading branch"
+       << (h_from_shear ? " (not adopted)" : "") << " |\n";
     {
       const json& fr = fits["eq7_all_starts_full_range"];
       md << "| eq. (7) a, n: every start, whole range | 0.009755, 0.6 | " << f3(g(fr, "a"), 3) << ci(fr["a"]) << ", " << f3(g(fr, "n"))

@@ -6,73 +6,13 @@
 #include <tuple>
 #include <limits>
 #include <cstdlib>
-#include <fstream>
 #include <iostream>
-#include <sstream>
 #include <map>
 #include <set>
 
-#include "microplast/support/atomic_file.hpp"
 #include "microplast/support/plot.hpp"
 
 namespace microplast::accuracy {
-
-namespace {
-
-std::string read_text(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void replace_all(std::string& s, const std::string& from, const std::string& to) {
-  for (std::size_t pos = 0; (pos = s.find(from, pos)) != std::string::npos; pos += to.size())
-    s.replace(pos, from.size(), to);
-}
-
-// WORKAROUND (reported to the support library's owner): render_png writes
-// "set key best", which gnuplot 5.4 rejects ("unknown key option"), so every
-// figure fails. The kept script is patched here (key option, and data paths
-// made relative to the figure's folder so the script redraws from there), then
-// run in that folder; the PNG goes to a temporary renamed on success.
-bool rerender_patched(const std::filesystem::path& png, std::string& message) {
-  namespace fs = std::filesystem;
-  fs::path script = png;
-  script.replace_extension(".gp");
-  std::string text = read_text(script);
-  if (text.empty()) return false;
-  replace_all(text, "set key best", "set key default");
-  const fs::path dir = fs::absolute(png).parent_path();
-  replace_all(text, "'" + dir.string() + "/", "'");
-  if (png.has_parent_path()) replace_all(text, "'" + png.parent_path().string() + "/", "'");
-  write_text_atomically(script, text);
-  const std::string out_line = "set output '" + png.filename().string() + "'";
-  const std::string tmp_name = png.filename().string() + ".tmp.png";
-  std::string run = text;
-  replace_all(run, out_line, "set output '" + tmp_name + "'");
-  const fs::path run_script = dir / (script.filename().string() + ".run");
-  write_text_atomically(run_script, run);
-  const std::string cmd = "cd '" + dir.string() + "' && gnuplot '" + run_script.filename().string() + "' 2>'" +
-                          script.filename().string() + ".log'";
-  const int rc = std::system(cmd.c_str());
-  std::error_code ec;
-  fs::remove(run_script, ec);
-  if (rc != 0) {
-    fs::remove(dir / tmp_name, ec);
-    message = "gnuplot failed on the patched " + script.string() + " (see .gp.log)";
-    return false;
-  }
-  fs::rename(dir / tmp_name, png, ec);
-  if (ec) {
-    message = ec.message();
-    return false;
-  }
-  fs::remove(dir / (script.filename().string() + ".log"), ec);
-  return true;
-}
-
-}  // namespace
 
 Figure two_log_panel_figure(const std::string& title, int width_px, int height_px, const PanelAxes& left,
                             const PanelAxes& right, const std::vector<std::string>& commands) {
@@ -97,7 +37,6 @@ Figure two_log_panel_figure(const std::string& title, int width_px, int height_p
 void render_or_warn(const Figure& figure, const std::filesystem::path& png) {
   std::string message;
   if (render_png(figure, png, &message)) return;
-  if (gnuplot_available() && rerender_patched(png, message)) return;
   std::cerr << "warning: " << png.string() << " not drawn: " << message << "\n";
 }
 

@@ -161,15 +161,7 @@ int write_run(const RunResult& run, const Material& m, const Common& c, const st
 /// used whole.
 CsvTable select_dem_stage(const CsvTable& dem, const std::string& file, const std::string& wanted) {
   if (!dem.has_column("stage")) return dem;
-  std::map<std::string, int> by_name;
-  if (dem.comments().count("stages")) {
-    std::istringstream in(dem.comments().at("stages"));
-    std::string item;
-    while (in >> item) {
-      const auto eq = item.find('=');
-      if (eq != std::string::npos) by_name[item.substr(eq + 1)] = std::atoi(item.substr(0, eq).c_str());
-    }
-  }
+  const std::map<std::string, int> by_name = stage_names(dem, file);
   const auto stages = dem.column("stage");
   int stage = -1;
   if (!wanted.empty()) {

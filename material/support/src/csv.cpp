@@ -1,6 +1,7 @@
 #include "microplast/support/csv.hpp"
 
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -59,7 +60,41 @@ std::string provenance_path(const std::filesystem::path& path) {
   return path.filename().string();
 }
 
+namespace {
+// A token of a comment value as a stream or std::to_string prints a non-finite double
+// ("nan", "-nan", "inf", "-inf", "nan(0x8000)"); the delimiters are those of the project's
+// comments ("a=1 b=2", "[0.1, 0.2]", "x: 3; y: 4"). Capitalised words ("silent NaN" in a
+// legend) are prose, not printed numbers.
+std::string non_finite_token(const std::string& value) {
+  const std::string delimiters = " \t,;=:()[]{}";
+  std::size_t i = 0;
+  while (i < value.size()) {
+    const std::size_t a = value.find_first_not_of(delimiters, i);
+    if (a == std::string::npos) break;
+    std::size_t b = value.find_first_of(" \t,;=:[]{}", a);
+    if (b == std::string::npos) b = value.size();
+    std::string t = value.substr(a, b - a);
+    std::string u = t;
+    if (!u.empty() && (u.front() == '-' || u.front() == '+')) u.erase(0, 1);
+    if (u.size() > 4 && u.starts_with("nan(") && u.back() == ')') u = "nan";
+    while (!u.empty() && u.back() == ')') u.pop_back();
+    if (u == "nan" || u == "inf" || u == "infinity") return t;
+    i = b;
+  }
+  return {};
+}
+}  // namespace
+
 void CsvTable::write(const std::filesystem::path& path) const {
+  for (const auto& [k, v] : comments_) {
+    if (k.empty() || k.find_first_of(":\n\r") != std::string::npos || v.find_first_of("\n\r") != std::string::npos)
+      throw std::runtime_error("refusing to write '" + path.string() + "': comment '" + k +
+                               "' has an empty key, a ':' in its key or a line break (one '# key: value' line each)");
+    const std::string t = non_finite_token(v);
+    if (!t.empty())
+      throw std::runtime_error("refusing to write '" + path.string() + "': comment '" + k + "' holds the non-finite number '" +
+                               t + "' (" + v + ")");
+  }
   for (std::size_t r = 0; r < rows_.size(); ++r)
     for (std::size_t j = 0; j < columns_.size(); ++j)
       if (!std::isfinite(rows_[r][j]))
@@ -141,6 +176,26 @@ CsvTable CsvTable::read(const std::filesystem::path& path) {
     table.rows_.push_back(std::move(row));
   }
   return table;
+}
+
+std::map<std::string, int> stage_names(const CsvTable& table, const std::string& file) {
+  std::map<std::string, int> names;
+  const auto it = table.comments().find("stages");
+  if (it == table.comments().end()) return names;
+  std::istringstream in(it->second);
+  std::string token;
+  while (in >> token) {
+    const auto eq = token.find('=');
+    const std::string number = eq == std::string::npos ? token : token.substr(0, eq);
+    const std::string name = eq == std::string::npos ? std::string() : token.substr(eq + 1);
+    char* end = nullptr;
+    const long v = std::strtol(number.c_str(), &end, 10);
+    if (eq == std::string::npos || number.empty() || *end != '\0' || v < 0 || v > 1000000 || name.empty())
+      throw InputError(file, "stages", "comment token '" + token + "' is not <stage number>=<name> (e.g. '# stages: 0=prep 1=shear')");
+    if (!names.emplace(name, static_cast<int>(v)).second)
+      throw InputError(file, "stages", "comment names stage '" + name + "' twice");
+  }
+  return names;
 }
 
 }  // namespace microplast

@@ -63,4 +63,10 @@ class CsvTable {
   std::map<std::string, std::string> comments_;
 };
 
+/// The stage names of a DEM time series: its "# stages: 0=prep 1=iso_5kPa ..." comment
+/// (docs/csv_schema.md) as name -> the `stage` column's value; empty when the comment is
+/// absent. Throws microplast::InputError(file, "stages", ...) naming a token that is not
+/// <integer >= 0>=<name>, or a name given twice.
+std::map<std::string, int> stage_names(const CsvTable& table, const std::string& file);
+
 }  // namespace microplast
