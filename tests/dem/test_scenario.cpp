@@ -114,6 +114,15 @@ TEST(DemScenario, BadFieldsAreRejectedWithFileAndField) {
   j = good;
   j["stages"].push_back({{"type", "shear"}, {"control", "constant_p"}});
   expect_input_error(j, "stages[1].p");
+  // names go into file names, the '# stages: k=name' comment and the checkpoint's '|' signature
+  for (const std::string bad : {"iso 5kPa", "a=b", "a|b", "a:b", ".hidden", "a/b", ""}) {
+    j = good;
+    j["stages"][0]["name"] = bad;
+    expect_input_error(j, "stages[0].name");
+    j = good;
+    j["name"] = bad;
+    expect_input_error(j, "name");
+  }
   // the message carries the allowed range
   j = good;
   j["specimen"]["generation_solid_fraction"] = 0.9;

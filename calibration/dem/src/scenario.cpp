@@ -1,5 +1,6 @@
 #include "microplast/dem/scenario.hpp"
 
+#include <cctype>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -33,6 +34,16 @@ std::string fmt(double v) {
   std::ostringstream s;
   s << v;
   return s.str();
+}
+
+// A name that goes into file names, the time series' "# stages: 0=prep 1=shear" comment (space
+// separated, '=' between number and name) and the checkpoint's '|'-separated signature: letters,
+// digits and . _ + -, not starting with '.' (no hidden files, no "." or "..").
+bool is_plain_name(const std::string& n) {
+  if (n.empty() || n.front() == '.') return false;
+  for (const char c : n)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '+' || c == '-')) return false;
+  return true;
 }
 
 struct Reader {
@@ -107,8 +118,8 @@ Scenario parse_scenario(const json& j, const std::string& file) {
   s.file = file;
   r.check_keys(j, "", {"name", "specimen", "material", "numerics", "output", "stages", "description"});
   s.name = r.str(j, "", "name", "dem");
-  if (s.name.empty() || s.name.find('/') != std::string::npos)
-    throw InputError(file, "name", "must be a non-empty file-name stem without '/'");
+  if (!is_plain_name(s.name))
+    throw InputError(file, "name", "must be a non-empty file-name stem of letters, digits and . _ + - (got '" + s.name + "')");
   const json empty = json::object();
   {
     const json& sp = j.contains("specimen") ? j["specimen"] : empty;
@@ -194,8 +205,10 @@ Scenario parse_scenario(const json& j, const std::string& file) {
                            "snapshot_peak", "peak_window", "max_inertial_number", "servo_gain",
                            "friction_angle_deg", "wall_friction_angle_deg", "reset_strain", "output_interval"});
     g.name = r.str(st, w, "name", g.type + std::to_string(k));
-    if (g.name.empty() || g.name.find('/') != std::string::npos || !names.insert(g.name).second)
-      throw InputError(file, w + ".name", "must be unique, non-empty and without '/'");
+    if (!is_plain_name(g.name) || !names.insert(g.name).second)
+      throw InputError(file, w + ".name",
+                       "must be unique, non-empty and of letters, digits and . _ + - (got '" + g.name +
+                           "'; it names the output files and the time series' '# stages: k=name' comment)");
     g.p = r.num(st, w, "p", 5.0e3, 0, 1e9, true);
     g.max_inertial_number = r.num(st, w, "max_inertial_number", g.type == "isotropic" ? 1e-3 : 1e-2, 0, 1, true);
     g.wall_speed = r.num(st, w, "wall_speed", 0.0, 0, 100);
