@@ -297,6 +297,14 @@ TEST(UmatFailure, ConfigurationErrorsAreReportedWithPnewdtBelowOne) {
       {"lambda out of range", [](Call& c) { c.props[0] = 2.0; }, "lambda"},
       {"kappa above lambda", [](Call& c) { c.props[1] = 0.5; }, "kappa"},
       {"integrator code", [](Call& c) { c.props[7] = 7.0; }, "integrator"},
+      // the PROPS tail (session 25): not finite, or a max_iterations that is not a whole number
+      // below 1e6, is an error (it used to take the default silently); <= 0 still takes it
+      {"yield_tolerance NaN", [](Call& c) { c.props[c.props.size() - 5] = std::nan(""); }, "yield_tolerance"},
+      {"substep_tolerance inf", [](Call& c) { c.props[c.props.size() - 4] = HUGE_VAL; }, "substep_tolerance"},
+      {"max_iterations 0.5", [](Call& c) { c.props[c.props.size() - 3] = 0.5; }, "max_iterations"},
+      {"max_iterations 20.5", [](Call& c) { c.props[c.props.size() - 3] = 20.5; }, "max_iterations"},
+      {"max_iterations 1e6", [](Call& c) { c.props[c.props.size() - 3] = 1e6; }, "max_iterations"},
+      {"initial_void_ratio -inf", [](Call& c) { c.props[c.props.size() - 1] = -HUGE_VAL; }, "initial_void_ratio"},
   };
   for (const auto& k : cases) {
     Call c = mcc_plastic_call(6);
@@ -307,6 +315,15 @@ TEST(UmatFailure, ConfigurationErrorsAreReportedWithPnewdtBelowOne) {
     EXPECT_NE(last_error().find(k.message_part), std::string::npos)
         << k.what << ": message '" << last_error() << "'";
     EXPECT_EQ(c.stress, stress0) << k.what;
+  }
+  // <= 0 in the tail takes the defaults: the same step as the zeros of mcc_plastic_call
+  {
+    Call ref = mcc_plastic_call(6), neg = mcc_plastic_call(6);
+    for (std::size_t k : {5u, 4u, 3u, 1u}) neg.props[neg.props.size() - k] = -1.0;
+    ref.run();
+    neg.run();
+    EXPECT_GT(neg.pnewdt, 1.0) << last_error();
+    EXPECT_EQ(neg.stress, ref.stress);
   }
   // Plane stress (NDI = 2, NTENS = 3) is not supported.
   Call c = mcc_plastic_call(4);
@@ -443,15 +460,8 @@ TEST(UmatDocs, PropsAndStatevTablesInDocsMatchTheCode) {
       props << "| " << k++ << " | `" << s.info.name << "` | " << s.info.unit << " | "
             << models::format_bounds(s) << " | " << s.info.description << " |\n";
     const int p = k - 1;
-    const char* tail[6][2] = {
-        {"integrator", "0 implicit backward Euler, 1 explicit substepping, 2 forward Euler"},
-        {"yield_tolerance", "tolerance on the yield value f at convergence (<= 0: 1e-10)"},
-        {"substep_tolerance", "STOL of explicit substepping (<= 0: 1e-4)"},
-        {"max_iterations", "local Newton iterations (a value below 1 or from 1e6 on: 50; a fraction is truncated)"},
-        {"initial_ocr", "p_x/p when STATEV is initialised (<= 0: 1; a value in (0, 1) is a configuration error)"},
-        {"initial_void_ratio", "e0 when STATEV is initialised (<= 0: the model's default)"}};
-    for (int t = 0; t < 6; ++t)
-      props << "| " << p + t + 1 << " | `" << tail[t][0] << "` | - | - | " << tail[t][1] << " |\n";
+    for (int t = 0; t < umat::n_props_tail; ++t)
+      props << "| " << p + t + 1 << " | `" << umat::props_tail[t].name << "` | - | - | " << umat::props_tail[t].description << " |\n";
     statev << "| STATEV | name | unit | meaning |\n|---|---|---|---|\n";
     k = 1;
     for (const auto& s : models::state_infos(m))

@@ -149,6 +149,12 @@ void build_entry(CacheEntry& e) {
   InitialConditions ic;
   if (e.nprops == p + n_tail_props) {
     const double* t = e.props.data() + p;
+    // every tail entry finite; 0 (or below, documented) takes the default
+    for (int k = 0; k < n_tail_props; ++k)
+      if (!std::isfinite(t[k])) {
+        e.error = "PROPS(" + std::to_string(p + k + 1) + ") (" + props_tail[k].name + ") is not finite";
+        return;
+      }
     const double code = t[0];
     if (!(code == 0.0 || code == 1.0 || code == 2.0)) {
       e.error = "PROPS(" + std::to_string(p + 1) +
@@ -157,10 +163,17 @@ void build_entry(CacheEntry& e) {
       return;
     }
     o.integrator = IntegratorKind(int(code));
-    if (t[1] > 0 && std::isfinite(t[1])) o.yield_tolerance = t[1];
-    if (t[2] > 0 && std::isfinite(t[2])) o.substep_tolerance = t[2];
-    if (t[3] >= 1 && t[3] < 1e6) o.max_iterations = int(t[3]);
-    if (t[4] > 0 && std::isfinite(t[4])) {
+    if (t[1] > 0) o.yield_tolerance = t[1];
+    if (t[2] > 0) o.substep_tolerance = t[2];
+    if (t[3] > 0) {
+      if (!(t[3] >= 1 && t[3] < 1e6 && t[3] == std::floor(t[3]))) {
+        e.error = "PROPS(" + std::to_string(p + 4) + ") (max_iterations) must be <= 0 (the default, 50) or a whole " +
+                  "number from 1 to 999999, got " + std::to_string(t[3]);
+        return;
+      }
+      o.max_iterations = int(t[3]);
+    }
+    if (t[4] > 0) {
       if (t[4] < 1.0) {
         e.error = "PROPS(" + std::to_string(p + 5) + ") (initial OCR) must be >= 1, got " +
                   std::to_string(t[4]);
@@ -168,7 +181,7 @@ void build_entry(CacheEntry& e) {
       }
       ic.overconsolidation_ratio = t[4];
     }
-    if (t[5] > 0 && std::isfinite(t[5])) ic.void_ratio = t[5];
+    if (t[5] > 0) ic.void_ratio = t[5];
   }
   try {
     e.instance = make_model(model_names[e.model], parameters);
@@ -440,12 +453,9 @@ int microplast_umat_prop_name(const char* model, int index, char* name, int name
   const int m = model_index_from_c_string(model);
   if (m < 0 || index < 0) return -1;
   const auto table = parameter_table(m);
-  static constexpr const char* tail[n_tail_props] = {
-      "integrator", "yield_tolerance", "substep_tolerance", "max_iterations", "initial_ocr",
-      "initial_void_ratio"};
   std::string s;
   if (index < int(table.size())) s = std::string(table[std::size_t(index)].name);
-  else if (index < int(table.size()) + n_tail_props) s = tail[index - int(table.size())];
+  else if (index < int(table.size()) + n_tail_props) s = props_tail[index - int(table.size())].name;
   else return -1;
   copy_message(s, name, name_len);
   return 0;

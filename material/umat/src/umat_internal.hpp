@@ -3,11 +3,12 @@
 #include <string_view>
 
 #include <microplast/model.hpp>
+#include <microplast/umat_adapter.hpp>
 
 namespace microplast::umat {
 
 inline constexpr int max_props = 64;        ///< largest NPROPS accepted
-inline constexpr int n_tail_props = 6;      ///< integrator options + initial state after the parameters
+inline constexpr int n_tail_props = n_props_tail;  ///< integrator options + initial state after the parameters (props_tail)
 inline constexpr int n_adapter_states = 3;  ///< initialised flag, last status, last iterations
 
 /// The arguments umat_ uses, by name.
