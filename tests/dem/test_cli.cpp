@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "dem_test_support.hpp"
+#include "microplast/support/csv.hpp"
 
 namespace {
 using microplast::dem::test::fresh_tmpdir;
@@ -291,11 +292,49 @@ TEST(DemCli, NonFiniteStateIsNeverCheckpointedAndTheLastCheckpointIsKept) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(DemCli, ResumeRefusesACheckpointWithANonFiniteRowNamingTheFileAndWritesNothing) {
+  // A checkpoint is written only after its state passed the finiteness check, so a NaN in one
+  // comes from a damaged file (or a binary before session 25). Expected: the 500-disk hold of the
+  // test above stops after 200 steps; NaN written over the first time-series row's p in the
+  // checkpoint (found by value: the CSV's 17 digits give the same double) makes --resume exit 2
+  // naming the checkpoint file, "time-series row 1" and "not finite", before any step, and the
+  // checkpoint and the time series stay as they were.
+  const std::filesystem::path dir = test_dir();
+  const std::string packing = data + "/packing_500_50kPa.txt", scenario = (dir / "nfr.json").string();
+  const std::filesystem::path out = dir / "out", ck = out / "nfr.checkpoint", ts = out / "nfr.timeseries.csv";
+  std::ofstream(scenario) << R"({"name": "nfr", "specimen": {"packing": ")" << packing
+                          << R"("}, "stages": [{"type": "isotropic", "name": "h", "p": 5e4, "output_interval": 100}]})";
+  const std::string common = "--scenario " + scenario + " --output " + out.string() + " --no-progress --no-vtu --no-figures";
+  const Outcome first = run(dem_exe, common + " --stop-after-steps 200", dir);
+  ASSERT_EQ(first.code, 0) << first.err;
+  const microplast::CsvTable series = microplast::CsvTable::read(ts);
+  ASSERT_GE(series.n_rows(), 1u);
+  const double p_row1 = series.at(0, "p");
+  ASSERT_GT(p_row1, 0.0);
+  const std::string good = bytes_of(ck), series_bytes = bytes_of(ts);
+  std::uint64_t sig = 0;
+  std::memcpy(&sig, good.data() + 8, sizeof sig);
+  const std::size_t at = find_double(good, p_row1, 16 + sig);
+  ASSERT_NE(at, std::string::npos) << "the checkpoint does not hold row 1's p";
+  std::string bad = good;
+  const double nan = std::nan("");
+  std::memcpy(bad.data() + at, &nan, sizeof nan);
+  std::ofstream(ck, std::ios::binary | std::ios::trunc) << bad;
+  const Outcome r = run(dem_exe, common + " --resume --stop-after-steps 400", dir);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find(ck.string()), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("time-series row 1 (nan) is not finite"), std::string::npos) << r.err;
+  EXPECT_TRUE(bytes_of(ck) == bad);
+  EXPECT_TRUE(bytes_of(ts) == series_bytes);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(DemCli, RedrawRefusesAnUnparsableBoxCommentNamingTheFileAndLineAndDrawsNothing) {
   // --redraw reads "# box: xlo xhi ylo yhi" from each snapshot's contacts file. Expected: a box
   // that does not parse (or is not xhi > xlo, yhi > ylo) exits 2 naming the contacts file and the
   // line, before any picture is drawn (also the snapshot with a good box: no PNG at all); a
-  // --redraw path that is not a directory exits 2 naming the option.
+  // --redraw path that is not a directory exits 2 naming the option; a contacts file without the
+  // box line exits 2 naming it and the field 'box'.
   const std::filesystem::path dir = test_dir(), snaps = dir / "snaps";
   std::filesystem::create_directories(snaps);
   std::ofstream(snaps / "a.forcechain.csv") << "x0,y0,dx,dy,f_n,width\n0.1,0.1,0.01,0,1,1\n";
@@ -310,6 +349,10 @@ TEST(DemCli, RedrawRefusesAnUnparsableBoxCommentNamingTheFileAndLineAndDrawsNoth
   std::filesystem::remove(snaps / "b.forcechain.csv");
   const Outcome r2 = run(dem_exe, "--redraw " + snaps.string(), dir);
   const Outcome r3 = run(dem_exe, "--redraw " + (dir / "missing").string(), dir);
+  // a contacts file with no '# box:' line at all (session 25: it was skipped without a word)
+  std::filesystem::remove(c);
+  std::ofstream(c) << "# step: 10\nid_i,id_j\n";
+  const Outcome r4 = run(dem_exe, "--redraw " + snaps.string(), dir);
   int pngs = 0;
   for (const auto& e : std::filesystem::directory_iterator(snaps)) pngs += e.path().extension() == ".png";
   std::filesystem::remove_all(dir);
@@ -322,6 +365,8 @@ TEST(DemCli, RedrawRefusesAnUnparsableBoxCommentNamingTheFileAndLineAndDrawsNoth
                             "xhi > xlo, yhi > ylo), got '0 1 1 0'"), std::string::npos) << r2.err;
   EXPECT_EQ(r3.code, 2) << r3.err;
   EXPECT_NE(r3.err.find("command line: field '--redraw'"), std::string::npos) << r3.err;
+  EXPECT_EQ(r4.code, 2) << r4.err;
+  EXPECT_NE(r4.err.find(c + ": field 'box': no '# box: xlo xhi ylo yhi' comment"), std::string::npos) << r4.err;
   EXPECT_EQ(pngs, 0);
 }
 

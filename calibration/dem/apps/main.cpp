@@ -96,7 +96,9 @@ int main(int argc, char** argv) {
         const std::string base = s.substr(0, s.size() - tag.size());
         const std::string contacts = base + ".contacts.csv";
         const auto c = CsvTable::read(contacts);
-        if (!c.comments().count("box")) continue;
+        if (!c.comments().count("box"))
+          throw InputError(contacts, "box",
+                           "no '# box: xlo xhi ylo yhi' comment: the force chain of " + s + " cannot be drawn without it");
         jobs.emplace_back(base, snapshot_box(contacts, c.comments().at("box")));
       }
       int n = 0;

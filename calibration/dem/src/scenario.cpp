@@ -1013,7 +1013,7 @@ std::string state_number(double v) {
 }
 }  // namespace
 
-std::string Runner::non_finite_state(bool forces) const {
+std::string Runner::non_finite_state(bool forces, bool runner_state) const {
   auto bad = [](double v) { return !std::isfinite(v); };
   const auto num = state_number;
   const Box& b = sim_.box();
@@ -1036,6 +1036,7 @@ std::string Runner::non_finite_state(bool forces) const {
         return "the force on disk " + std::to_string(i) + " (" + num(f[i].fx) + ", " + num(f[i].fy) + ", torque " +
                num(f[i].torque) + ")";
   }
+  if (!runner_state) return "";
   const std::pair<const char*, double> runner[] = {
       {"h_ref", st_.h_ref}, {"w_ref", st_.w_ref}, {"h_stage", st_.h_stage}, {"w_stage", st_.w_stage},
       {"strain_rate", st_.strain_rate}, {"sigma3_target", st_.sigma3_target}, {"next_snapshot", st_.next_snapshot},
@@ -1143,6 +1144,22 @@ bool Runner::read_checkpoint(const fs::path& p, bool foreign) {
   get_rows(in, rows_);
   get_rows(in, elgp_);
   sim_.load(in);
+  // A checkpoint is written only after the state passed require_finite; one that holds a
+  // non-finite disk, box or row anyway (damaged, or written before session 25) is refused here,
+  // before a step builds its neighbour grid from it. The runner's own numbers are checked by the
+  // run at its next row and checkpoint (require_finite), which names the step.
+  std::string found = non_finite_state(true, false);
+  for (const auto* rows : {&rows_, &elgp_})
+    for (std::size_t r = 0; r < rows->size() && found.empty(); ++r)
+      for (const double v : (*rows)[r])
+        if (!std::isfinite(v)) {
+          found = std::string(rows == &rows_ ? "time-series" : "e-lg p") + " row " + std::to_string(r + 1) + " (" +
+                  state_number(v) + ")";
+          break;
+        }
+  if (!found.empty())
+    throw InputError(p.string(), foreign ? "--start-from" : "checkpoint",
+                     "holds a non-finite state: " + found + " is not finite; rerun from an earlier checkpoint or the start");
   if (!foreign) last_checkpoint_step_ = sim_.steps_done();
   return true;
 }

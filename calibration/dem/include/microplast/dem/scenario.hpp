@@ -133,8 +133,9 @@ class Runner {
   void write_checkpoint_and_timeseries();
   // the first non-finite number of the state ("" if none): box, box rates, time, dt, every disk's
   // position, velocity and spin, with `forces` the net forces and torques, and the runner's
-  // servo and strain state
-  std::string non_finite_state(bool forces) const;
+  // servo and strain state (not with `runner` false: a loaded checkpoint's disks, box and rows
+  // are checked at load, its runner numbers by the run's next require_finite)
+  std::string non_finite_state(bool forces, bool runner = true) const;
   // throws std::runtime_error naming the step, the stage and what is not finite, before `what` is
   // written: the last time-series row (every row), and with `full` non_finite_state(forces)
   void require_finite(const std::string& what, bool full, bool forces) const;
