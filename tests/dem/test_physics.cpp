@@ -301,4 +301,30 @@ TEST(DemPacking, GenerationErrorsNameTheGivenFileAndTheScenarioField) {
     EXPECT_EQ(e.file(), "my.json");
     EXPECT_EQ(e.field(), "specimen.generation_solid_fraction");
   }
+  // a box narrower than its largest disk (session 25: that disk was placed across the walls):
+  // 100 disks at 1 m : 1e-4 m give a box about 4e-4 m high, below d_large = 0.009 m
+  GenerationOptions thin;
+  thin.n_particles = 100;
+  thin.width = 1.0;
+  thin.height = 1e-4;
+  try {
+    generate_specimen(thin, "my.json");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "my.json");
+    EXPECT_EQ(e.field(), "specimen.height");
+    EXPECT_NE(std::string(e.what()).find("narrower than its largest disk"), std::string::npos) << e.what();
+  }
+  thin.width = 1e-4;
+  thin.height = 1.0;
+  try {
+    generate_specimen(thin, "my.json");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "specimen.width");
+  }
+  // the presets' box (0.53 : 0.36) passes down to the smallest specimen, 2 (small) disks
+  GenerationOptions small;
+  small.n_particles = 2;
+  EXPECT_EQ(generate_specimen(small, "my.json").x.size(), 2u);
 }

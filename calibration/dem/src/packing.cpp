@@ -241,6 +241,14 @@ Packing generate_specimen(const GenerationOptions& o, const std::string& file) {
   const double area = solid / o.solid_fraction;
   const double aspect = o.width / o.height;
   const double ly = std::sqrt(area / aspect), lx = aspect * ly;
+  // a box narrower than its largest disk puts that disk across the walls (x = r + (lx - 2r) u < r)
+  const double d_max = n_large > 0 ? o.d_large : o.d_small;
+  if (!(std::min(lx, ly) >= d_max))
+    throw InputError(file, lx < ly ? "specimen.width" : "specimen.height",
+                     "the generated box is " + fmt_g(lx) + " m x " + fmt_g(ly) + " m (specimen.width : specimen.height = " +
+                         fmt_g(o.width) + " : " + fmt_g(o.height) + " at " + std::to_string(o.n_particles) +
+                         " disks), narrower than its largest disk (" + fmt_g(d_max) +
+                         " m); use a less extreme aspect ratio or more disks");
   Packing p;
   p.box = {0.0, lx, 0.0, ly};
   p.has_box = true;
