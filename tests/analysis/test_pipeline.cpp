@@ -226,20 +226,23 @@ void set_header_value(const fs::path& f, const std::string& key, double v) {
   in.close();
   std::ofstream(f) << out.str();
 }
+// a fresh synthetic campaign (seed 2) in dir/in; returns its manifest
+fs::path fresh_synthetic_campaign(const fs::path& dir) {
+  fs::remove_all(dir);
+  fs::create_directories(dir / "in");
+  write_synthetic_campaign(SyntheticCampaign{}, dir / "in", 2);
+  return dir / "in" / "manifest.json";
+}
+nlohmann::json read_json(const fs::path& f) {
+  std::ifstream in(f);
+  return nlohmann::json::parse(in);
+}
 }  // namespace
 
 TEST(SnapshotStress, FabricPeakIsTheLargestContactStressRatioNotAWallSpike) {
   const fs::path dir = fs::temp_directory_path() / ("mp_snapstress_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir / "in");
-  SyntheticCampaign spec;
-  write_synthetic_campaign(spec, dir / "in", 2);
-  const fs::path mf = dir / "in" / "manifest.json";
-  nlohmann::json m;
-  {
-    std::ifstream in(mf);
-    m = nlohmann::json::parse(in);
-  }
+  const fs::path mf = fresh_synthetic_campaign(dir);
+  nlohmann::json m = read_json(mf);
   // the run of Figs. 6-9: the one closest to p_ref = 50 kPa (its start snapshot's mean wall stress)
   std::size_t run = 0;
   double best = 1e300;
@@ -293,16 +296,8 @@ TEST(SnapshotStress, FabricPeakIsTheLargestContactStressRatioNotAWallSpike) {
 // (before, sigma_1/sigma_3 = inf reached the fits and save_calibration refused the file).
 TEST(SnapshotStress, ASnapshotWithZeroSigma3IsAnInputErrorNamingItsFileAndNoCalibrationIsWritten) {
   const fs::path dir = fs::temp_directory_path() / ("mp_snapzero_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir / "in");
-  SyntheticCampaign spec;
-  write_synthetic_campaign(spec, dir / "in", 2);
-  const fs::path mf = dir / "in" / "manifest.json";
-  nlohmann::json m;
-  {
-    std::ifstream in(mf);
-    m = nlohmann::json::parse(in);
-  }
+  const fs::path mf = fresh_synthetic_campaign(dir);
+  nlohmann::json m = read_json(mf);
   const std::string name = m["shear"][0]["snapshots"][2].get<std::string>();
   const fs::path bad = dir / "in" / name;
   for (const auto& [stress, field] : {std::pair<std::string, std::string>{"contact", "sigma_3_contact"},

@@ -225,6 +225,23 @@ std::size_t find_double(const std::string& b, double v, std::size_t from) {
   const std::string pat(reinterpret_cast<const char*>(&v), sizeof v);
   return b.find(pat, from);
 }
+// An isotropic 50 kPa hold of the 500-disk test packing (walls) named `name`, run for 200 steps
+// with a checkpoint: its output folder, checkpoint and time series, and the options of the run.
+struct HoldCheckpoint {
+  std::filesystem::path out, ck, ts;
+  std::string common;
+};
+void hold_checkpoint_after_200_steps(const std::filesystem::path& dir, const std::string& name, HoldCheckpoint& h) {
+  const std::string scenario = (dir / (name + ".json")).string();
+  h.out = dir / "out";
+  h.ck = h.out / (name + ".checkpoint");
+  h.ts = h.out / (name + ".timeseries.csv");
+  std::ofstream(scenario) << R"({"name": ")" << name << R"(", "specimen": {"packing": ")" << data
+                          << R"(/packing_500_50kPa.txt"}, "stages": [{"type": "isotropic", "name": "h", "p": 5e4, "output_interval": 100}]})";
+  h.common = "--scenario " + scenario + " --output " + h.out.string() + " --no-progress --no-vtu --no-figures";
+  const Outcome first = run(dem_exe, h.common + " --stop-after-steps 200", dir);
+  ASSERT_EQ(first.code, 0) << first.err;
+}
 }  // namespace
 
 TEST(DemCli, NonFiniteStateIsNeverCheckpointedAndTheLastCheckpointIsKept) {
@@ -241,10 +258,7 @@ TEST(DemCli, NonFiniteStateIsNeverCheckpointedAndTheLastCheckpointIsKept) {
   // The NaN is injected through the checkpoint because no scenario input makes the stepping blow
   // up: dt, the material and the packing are all range-checked before the run.
   const std::filesystem::path dir = test_dir();
-  const std::string packing = data + "/packing_500_50kPa.txt", scenario = (dir / "nf.json").string();
-  const std::filesystem::path out = dir / "out", ck = out / "nf.checkpoint", ts = out / "nf.timeseries.csv";
-  std::ofstream(scenario) << R"({"name": "nf", "specimen": {"packing": ")" << packing
-                          << R"("}, "stages": [{"type": "isotropic", "name": "h", "p": 5e4, "output_interval": 100}]})";
+  const std::string packing = data + "/packing_500_50kPa.txt";
   double ylo = 0, yhi = 0;
   {
     std::ifstream in(packing);
@@ -258,9 +272,10 @@ TEST(DemCli, NonFiniteStateIsNeverCheckpointedAndTheLastCheckpointIsKept) {
   }
   const double height = yhi - ylo;
   ASSERT_GT(height, 0.0);
-  const std::string common = "--scenario " + scenario + " --output " + out.string() + " --no-progress --no-vtu --no-figures";
-  const Outcome first = run(dem_exe, common + " --stop-after-steps 200", dir);
-  ASSERT_EQ(first.code, 0) << first.err;
+  HoldCheckpoint h;
+  ASSERT_NO_FATAL_FAILURE(hold_checkpoint_after_200_steps(dir, "nf", h));
+  const std::filesystem::path &out = h.out, &ck = h.ck, &ts = h.ts;
+  const std::string& common = h.common;
   const std::string good = bytes_of(ck), series = bytes_of(ts);
   ASSERT_GT(good.size(), 16u);
   std::uint64_t sig = 0;
@@ -300,13 +315,10 @@ TEST(DemCli, ResumeRefusesACheckpointWithANonFiniteRowNamingTheFileAndWritesNoth
   // naming the checkpoint file, "time-series row 1" and "not finite", before any step, and the
   // checkpoint and the time series stay as they were.
   const std::filesystem::path dir = test_dir();
-  const std::string packing = data + "/packing_500_50kPa.txt", scenario = (dir / "nfr.json").string();
-  const std::filesystem::path out = dir / "out", ck = out / "nfr.checkpoint", ts = out / "nfr.timeseries.csv";
-  std::ofstream(scenario) << R"({"name": "nfr", "specimen": {"packing": ")" << packing
-                          << R"("}, "stages": [{"type": "isotropic", "name": "h", "p": 5e4, "output_interval": 100}]})";
-  const std::string common = "--scenario " + scenario + " --output " + out.string() + " --no-progress --no-vtu --no-figures";
-  const Outcome first = run(dem_exe, common + " --stop-after-steps 200", dir);
-  ASSERT_EQ(first.code, 0) << first.err;
+  HoldCheckpoint h;
+  ASSERT_NO_FATAL_FAILURE(hold_checkpoint_after_200_steps(dir, "nfr", h));
+  const std::filesystem::path &ck = h.ck, &ts = h.ts;
+  const std::string& common = h.common;
   const microplast::CsvTable series = microplast::CsvTable::read(ts);
   ASSERT_GE(series.n_rows(), 1u);
   const double p_row1 = series.at(0, "p");
