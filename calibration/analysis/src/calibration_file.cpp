@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "microplast/models/tables.hpp"
+#include "microplast/support/json_keys.hpp"
 #include "microplast/support/atomic_file.hpp"
 #include "microplast/support/error.hpp"
 
@@ -91,10 +92,7 @@ Parameter parse_parameter(const json& v, const ParameterSpec& s, const std::stri
   if (v.is_number()) {
     p.value = finite_number(v, path, file);
   } else if (v.is_object()) {
-    static const std::set<std::string> known = {"value", "unit", "ci95", "r2", "source"};
-    for (auto it = v.begin(); it != v.end(); ++it)
-      if (!known.count(it.key()))
-        throw InputError(file, path + "." + it.key(), "unknown key (allowed: value, unit, ci95, r2, source)");
+    reject_unknown_keys(v, {"value", "unit", "ci95", "r2", "source"}, file, path);
     p.value = finite_number(member(v, "value", path, file), path + ".value", file);
     if (!in_range(s, p.value))
       throw InputError(file, path + ".value",
@@ -260,8 +258,7 @@ Calibration calibration_from_json(const json& j, const std::string& file) {
                                                  "; this build reads version " + std::to_string(kCalibrationSchemaVersion));
   static const std::set<std::string> top = {"schema", "schema_version", "provenance", "reference_state",
                                             "microstructural", "modified_cam_clay", "fits"};
-  for (auto it = j.begin(); it != j.end(); ++it)
-    if (!top.count(it.key())) throw InputError(file, it.key(), "unknown top-level key");
+  reject_unknown_keys(j, top, file, "");
 
   const json& pv = member(j, "provenance", "", file);
   auto& p = c.provenance;

@@ -17,6 +17,7 @@
 #include "microplast/analysis/mobilized.hpp"
 #include "microplast/analysis/network.hpp"
 #include "microplast/support/atomic_file.hpp"
+#include "microplast/support/json_keys.hpp"
 #include "microplast/support/csv.hpp"
 #include "microplast/support/error.hpp"
 #include "microplast/support/manifest_entry.hpp"
@@ -260,12 +261,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
       "eq7_adopted_starts", "eq7_x_max", "eq8_normalisation", "eq8_stress", "eq8_early_q_over_p",
       "hardening_source", "snapshot_stress", "network", "network_boundary_layer", "k_n", "k_t",
       "notes", "description", "comment", "regenerate_args", "truth"};
-  for (auto it = m.j.begin(); it != m.j.end(); ++it)
-    if (!manifest_keys.count(it.key())) {
-      std::string allowed;
-      for (const auto& k : manifest_keys) allowed += (allowed.empty() ? "" : ", ") + k;
-      throw InputError(mf, it.key(), "unknown manifest key (allowed: " + allowed + ")");
-    }
+  reject_unknown_keys(m.j, manifest_keys, mf, "");
   for (const char* k : {"isotropic", "shear"})
     if (!m.j.contains(k) || !m.j[k].is_array() || m.j[k].empty())
       throw InputError(mf, k, "must be a non-empty array");

@@ -17,6 +17,7 @@
 #include "microplast/support/atomic_file.hpp"
 #include "microplast/support/csv.hpp"
 #include "microplast/support/error.hpp"
+#include "microplast/support/json_keys.hpp"
 #include "microplast/support/plot.hpp"
 
 namespace microplast::dem {
@@ -50,17 +51,7 @@ struct Reader {
   const std::string& file;
   void check_keys(const json& j, const std::string& where, const std::set<std::string>& allowed) const {
     if (!j.is_object()) throw InputError(file, where, "must be a JSON object");
-    for (const auto& [k, v] : j.items()) {
-      (void)v;
-      if (!allowed.count(k)) {
-        std::string list;
-        for (const auto& a : allowed) {
-          if (!list.empty()) list += ", ";
-          list += a;
-        }
-        throw InputError(file, where.empty() ? k : where + "." + k, "unknown field; allowed: " + list);
-      }
-    }
+    reject_unknown_keys(j, allowed, file, where);
   }
   double num(const json& j, const std::string& where, const std::string& key, double def, double lo,
              double hi, bool lo_open = false) const {

@@ -8,6 +8,7 @@
 
 #include <microplast/driver/point_driver.hpp>
 #include <microplast/support/error.hpp>
+#include <microplast/support/json_keys.hpp>
 
 namespace microplast::driver {
 namespace {
@@ -132,10 +133,7 @@ Path parse_path(const std::string& text, const std::string& file) {
   }
   if (!root.is_object()) throw InputError(file, "(top level)", "must be an object");
   Path path;
-  for (const auto& [k, v] : root.items()) {
-    if (k != "name" && k != "geometry" && k != "steps" && k != "description" && k != "comment")
-      throw InputError(file, k, "unknown field; allowed: name, geometry, steps, description");
-  }
+  reject_unknown_keys(root, {"name", "geometry", "steps", "description", "comment"}, file, "");
   path.name = root.value("name", std::string("path"));
   if (root.contains("geometry")) {
     const std::string g = root.at("geometry").is_string() ? root.at("geometry").get<std::string>() : "";
@@ -150,10 +148,7 @@ Path parse_path(const std::string& text, const std::string& file) {
     const std::string where = "steps[" + std::to_string(index++) + "]";
     if (!js.is_object()) throw InputError(file, where, "must be an object");
     Step step;
-    for (const auto& [k, v] : js.items()) {
-      if (k != "duration" && k != "increments" && k != "impose" && k != "comment")
-        throw InputError(file, where + "." + k, "unknown field; allowed: duration, increments, impose");
-    }
+    reject_unknown_keys(js, {"duration", "increments", "impose", "comment"}, file, where);
     if (js.contains("duration")) {
       if (!js.at("duration").is_number() || !(js.at("duration").get<double>() > 0))
         throw InputError(file, where + ".duration", "must be a number in (0, inf)");

@@ -11,6 +11,7 @@
 
 #include <microplast/models/tables.hpp>
 #include <microplast/support/error.hpp>
+#include <microplast/support/json_keys.hpp>
 
 namespace microplast::io {
 namespace {
@@ -145,16 +146,7 @@ ParameterSet read_parameter_section(const json& section, const std::string& mode
 
 void check_keys(const json& object, std::initializer_list<std::string_view> allowed,
                 const std::string& file, const std::string& where) {
-  for (const auto& [key, value] : object.items()) {
-    bool ok = false;
-    for (auto a : allowed) ok = ok || key == a;
-    if (!ok) {
-      std::string list;
-      for (auto a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-      throw InputError(file, where.empty() ? key : where + "." + key,
-                       "unknown field; allowed: " + list);
-    }
-  }
+  reject_unknown_keys(object, allowed, file, where);
 }
 
 double read_plain(const json& object, const char* key, const std::string& file,
