@@ -2294,6 +2294,10 @@ namespace microplast::fe
         write_vtu(final_vtu_step);
         write_band_map();
       }
+    // the last collective before the files that rank 0 alone writes: a refusal there (a
+    // non-finite value, CsvTable::write) throws on rank 0 only, and no rank may then wait in a
+    // collective call for it
+    const auto fallbacks_all_ranks = perturbation_active ? Utilities::MPI::sum(perturbation_fallbacks, comm) : 0;
     write_outputs();
     if (restart && Utilities::MPI::this_mpi_process(comm) == 0)
       passes.write(fs::path(par.output_directory) / "passes.csv");
@@ -2303,7 +2307,7 @@ namespace microplast::fe
           << total_regularized << " regularized tangents, "
           << (par.line_search_steps > 0 ? std::to_string(line_search_backtracks) + " line-search halvings, " : std::string())
           << (perturbation_active
-                ? "perturbation tangent (" + std::to_string(Utilities::MPI::sum(perturbation_fallbacks, comm)) +
+                ? "perturbation tangent (" + std::to_string(fallbacks_all_ranks) +
                     " point evaluations kept the UMAT's DDSDDE), "
                 : std::string())
           << dof_handler.n_dofs() << " dofs; wrote "

@@ -335,7 +335,9 @@ namespace microplast::fe
           // the status slot holds a small whole number; anything else (NaN, out of int's range:
           // a converting cast would be undefined) is reported as -2, "not a status"
           const double status_slot = status_index < nstatv ? o.statev[status_index] : -1.0;
-          const int status = std::isfinite(status_slot) && std::abs(status_slot) < 1e6 ? int(status_slot) : -2;
+          const int status = std::isfinite(status_slot) && std::abs(status_slot) < 1e6 && status_slot == std::floor(status_slot)
+                                 ? int(status_slot)
+                                 : -2;
           double substeps = status_index + 1 < nstatv ? o.statev[status_index + 1] : -1;
           if (!std::isfinite(substeps))
             substeps = 1e300; // (as the call log records a non-finite STATEV)

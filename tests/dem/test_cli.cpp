@@ -31,6 +31,7 @@
 
 #include "dem_test_support.hpp"
 #include "microplast/support/csv.hpp"
+#include "microplast/support/plot.hpp"
 
 namespace {
 using microplast::dem::test::fresh_tmpdir;
@@ -367,6 +368,17 @@ TEST(DemCli, RedrawRefusesAnUnparsableBoxCommentNamingTheFileAndLineAndDrawsNoth
   const Outcome r4 = run(dem_exe, "--redraw " + snaps.string(), dir);
   int pngs = 0;
   for (const auto& e : std::filesystem::directory_iterator(snaps)) pngs += e.path().extension() == ".png";
+  // the positive control: with gnuplot, the good snapshot alone is drawn (so "no PNG" above means
+  // the refusal, not a machine that cannot draw)
+  bool control_drawn = false;
+  const bool can_draw = microplast::gnuplot_available();
+  if (can_draw) {
+    std::filesystem::remove(c);
+    std::filesystem::remove(snaps / "c.forcechain.csv");
+    const Outcome r5 = run(dem_exe, "--redraw " + snaps.string(), dir);
+    EXPECT_EQ(r5.code, 0) << r5.err;
+    control_drawn = std::filesystem::exists(snaps / "a.forcechain.png");
+  }
   std::filesystem::remove_all(dir);
   EXPECT_EQ(r1.code, 2) << r1.err;
   const bool one_of = r1.err.find(b + ": field 'box (line 2)': expected '# box: xlo xhi ylo yhi'") != std::string::npos ||
@@ -380,6 +392,9 @@ TEST(DemCli, RedrawRefusesAnUnparsableBoxCommentNamingTheFileAndLineAndDrawsNoth
   EXPECT_EQ(r4.code, 2) << r4.err;
   EXPECT_NE(r4.err.find(c + ": field 'box': no '# box: xlo xhi ylo yhi' comment"), std::string::npos) << r4.err;
   EXPECT_EQ(pngs, 0);
+  if (can_draw) {
+    EXPECT_TRUE(control_drawn);
+  }
 }
 
 TEST(DemCli, SpecimenGenerationFailureNamesTheScenarioFileAndFieldAndWritesNothing) {

@@ -245,7 +245,8 @@ TEST(DemPacking, DisksCloserThanHalfTheirRadiiAreRefusedNamingBothLinesAndJustFa
   // in the message; at 0.51 (r_i + r_j) the packing passes (its overlap, 49 % of the radii sum, is
   // absurd for a DEM packing but not a degenerate contact). Periodic packings are checked with
   // minimum images, walls packings without. A 40 000-disk lattice whose neighbours overlap by
-  // 0.1 % passes (the grid's cells, many per axis).
+  // 0.1 % passes (only acceptance is asserted here, not the grid's speed: 2e6 disks took 0.64 s
+  // by hand in session 25).
   const auto dir = test::fresh_tmpdir("DemPacking", "overlaps");
   auto write = [&](const std::string& name, const std::string& text) {
     const auto p = dir / name;

@@ -115,7 +115,7 @@ TEST(DemScenario, BadFieldsAreRejectedWithFileAndField) {
   j["stages"].push_back({{"type", "shear"}, {"control", "constant_p"}});
   expect_input_error(j, "stages[1].p");
   // names go into file names, the '# stages: k=name' comment and the checkpoint's '|' signature
-  for (const std::string bad : {"iso 5kPa", "a=b", "a|b", "a:b", ".hidden", "a/b", ""}) {
+  for (const std::string bad : {"iso 5kPa", "a=b", "a|b", "a:b", ".hidden", "a/b", "", "nan", "-inf", "infinity"}) {
     j = good;
     j["stages"][0]["name"] = bad;
     expect_input_error(j, "stages[0].name");

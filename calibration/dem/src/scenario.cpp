@@ -39,9 +39,12 @@ std::string fmt(double v) {
 
 // A name that goes into file names, the time series' "# stages: 0=prep 1=shear" comment (space
 // separated, '=' between number and name) and the checkpoint's '|'-separated signature: letters,
-// digits and . _ + -, not starting with '.' (no hidden files, no "." or "..").
+// digits and . _ + -, not starting with '.' (no hidden files, no "." or ".."), and not nan / inf.
 bool is_plain_name(const std::string& n) {
   if (n.empty() || n.front() == '.') return false;
+  // nor a word the CSV writer takes for a printed non-finite number ("# stages: 0=nan")
+  const std::string unsigned_name = n.front() == '+' || n.front() == '-' ? n.substr(1) : n;
+  if (unsigned_name == "nan" || unsigned_name == "inf" || unsigned_name == "infinity") return false;
   for (const char c : n)
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '+' || c == '-')) return false;
   return true;

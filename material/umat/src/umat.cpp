@@ -149,7 +149,7 @@ void build_entry(CacheEntry& e) {
   InitialConditions ic;
   if (e.nprops == p + n_tail_props) {
     const double* t = e.props.data() + p;
-    // every tail entry finite; 0 (or below, documented) takes the default
+    // every tail entry finite; 0 (or below, documented) takes the default, except the integrator code
     for (int k = 0; k < n_tail_props; ++k)
       if (!std::isfinite(t[k])) {
         e.error = "PROPS(" + std::to_string(p + k + 1) + ") (" + props_tail[k].name + ") is not finite";
@@ -168,7 +168,11 @@ void build_entry(CacheEntry& e) {
     if (t[3] > 0) {
       if (!(t[3] >= 1 && t[3] < 1e6 && t[3] == std::floor(t[3]))) {
         e.error = "PROPS(" + std::to_string(p + 4) + ") (max_iterations) must be <= 0 (the default, 50) or a whole " +
-                  "number from 1 to 999999, got " + std::to_string(t[3]);
+                  "number from 1 to 999999, got " + [&] {
+                    char buf[32];
+                    std::snprintf(buf, sizeof buf, "%.17g", t[3]);
+                    return std::string(buf);
+                  }();
         return;
       }
       o.max_iterations = int(t[3]);

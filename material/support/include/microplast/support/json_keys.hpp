@@ -1,5 +1,5 @@
 // The one rule for unknown keys in the project's JSON inputs (parameter files, DEM scenarios,
-// calibration files, calibration manifests): a key outside the allowed set is an input error
+// calibration files, calibration manifests, the driver's path files): a key outside the allowed set is an input error
 // naming the file, the key's place and the allowed keys, so that a misspelt key is never
 // ignored in favour of a default. Until session 25 each reader had its own copy.
 #pragma once
