@@ -76,6 +76,7 @@
 #include <map>
 #include <memory>
 #include <sstream>
+#include <regex>
 #include <string>
 #include <vector>
 
@@ -569,6 +570,7 @@ namespace microplast::fe
     bool            run_load_path();
     void            record_row(unsigned int step);
     void            write_vtu(unsigned int step);
+    void            remove_stale_vtu();
     // The VTU of the end of the run carries this step number.
     static constexpr unsigned int final_vtu_step = 9999999;
     // VTU outputs refused because a field was not finite (the run then ends with an error).
@@ -1737,6 +1739,32 @@ namespace microplast::fe
     };
   } // namespace
 
+  // The VTU files of an earlier run in the same output directory (the names
+  // write_vtu gives: biaxial_<step>.<rank>.vtu and biaxial_<step>.pvtu) are
+  // removed before the first is written, so that the directory's series is
+  // this run's alone: a step this run refuses, or one it does not reach, must
+  // not show an older run's picture. Other files are left alone.
+  void BiaxialTest::remove_stale_vtu()
+  {
+    unsigned int removed = 0;
+    if (Utilities::MPI::this_mpi_process(comm) == 0)
+      {
+        static const std::regex vtu_name(R"(biaxial_[0-9]{4,}\.([0-9]+\.vtu|pvtu))");
+        std::error_code ec;
+        std::vector<fs::path> stale;
+        if (fs::is_directory(par.output_directory, ec))
+          for (const auto &entry : fs::directory_iterator(par.output_directory, ec))
+            if (entry.is_regular_file(ec) && std::regex_match(entry.path().filename().string(), vtu_name))
+              stale.push_back(entry.path());
+        for (const auto &f : stale)
+          removed += fs::remove(f, ec) ? 1 : 0;
+      }
+    // (the other ranks write their pieces only after this)
+    removed = Utilities::MPI::sum(removed, comm);
+    if (removed > 0)
+      pcout << "  removed " << removed << " VTU file(s) of an earlier run from " << par.output_directory << "\n";
+  }
+
   void BiaxialTest::write_vtu(const unsigned int step)
   {
     const unsigned int n = triangulation.n_active_cells();
@@ -1859,6 +1887,10 @@ namespace microplast::fe
     auto stop_if_any_failed = [&](const std::string &error, const std::string &file) {
       if (Utilities::MPI::max(error.empty() ? 0u : 1u, comm) == 0)
         return;
+      // no piece of this step stays without its record
+      std::error_code ignored;
+      if (fs::is_regular_file(dir / pieces[rank], ignored))
+        fs::remove(dir / pieces[rank], ignored);
       throw std::runtime_error("step " + std::to_string(step) + ": " + file + " not written: " +
                                (error.empty() ? "writing failed on another rank" : error));
     };
@@ -2255,6 +2287,7 @@ namespace microplast::fe
           << "  UMAT " << par.umat_library << ", CMNAME " << card.name << ", " << card.props.size()
           << " PROPS (" << card.source << "), NSTATV " << card.initial_state.size() << "\n";
     make_grid();
+    remove_stale_vtu();
     curve_template = curve;
     newton_template = newton_log;
     timing_template = timing;

@@ -481,9 +481,19 @@ void expect_vtu_records_of_every_step(const fs::path& dir, unsigned int ranks) {
 }
 
 TEST(FeBiaxialVtu, EveryStepGivesOnePieceAndARecordOfExactlyItWithNoTemporaryLeft) {
-  const auto r = run_fe(work / "v1", vtu_every_step());
+  // The output directory holds an earlier run's VTU files (a step this run does not write, and a
+  // piece of a 4-rank run): they are removed, and files of other names stay (session 25).
+  const fs::path out = work / "v1";
+  fs::remove_all(out);
+  fs::create_directories(out);
+  for (const char* stale : {"biaxial_0042.0.vtu", "biaxial_0042.pvtu", "biaxial_0003.3.vtu"})
+    std::ofstream(out / stale) << "<VTKFile/>\n";
+  for (const char* other : {"notes.txt", "mesh.vtu"}) std::ofstream(out / other) << "kept\n";
+  const auto r = run_fe(out, vtu_every_step(), 1, false);
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  expect_vtu_records_of_every_step(work / "v1", 1);
+  EXPECT_NE(r.output.find("removed 3 VTU file(s) of an earlier run"), std::string::npos) << r.output;
+  expect_vtu_records_of_every_step(out, 1);
+  for (const char* other : {"notes.txt", "mesh.vtu"}) EXPECT_TRUE(fs::exists(out / other)) << other;
 }
 
 TEST(FeBiaxialVtu, TwoRanksWriteTwoPiecesPerStepAndTheRecordNamesBoth) {
@@ -518,7 +528,8 @@ TEST(FeBiaxialVtu, StateBeyondSinglePrecisionWritesNoVtuAndTheRunFailsNamingStep
 TEST(FeBiaxialVtu, APieceThatCannotBeRenamedStopsBothRanksWithNoRecordAndNoTemporary) {
   // A directory (not empty) where rank 1's piece of step 3 goes: its rename fails on rank 1
   // only; both ranks must stop there (no rank waits for the other), the record of step 3
-  // must not be written and the temporary must be gone. (timeout: a hang fails the test.)
+  // must not be written, rank 0's piece and the temporary must be gone, and the directory (not
+  // a regular file) is not taken for an earlier run's VTU. (timeout: a hang fails the test.)
   if (std::string(FE_MPIEXEC).empty()) GTEST_SKIP() << "no mpirun found at configure time";
   const fs::path out = work / "v4";
   fs::remove_all(out);
@@ -528,7 +539,8 @@ TEST(FeBiaxialVtu, APieceThatCannotBeRenamedStopsBothRanksWithNoRecordAndNoTempo
   EXPECT_NE(r.output.find("step 3: biaxial_0003.1.vtu not written: "), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("step 3: biaxial_0003 VTU not written: writing failed on another rank"), std::string::npos)
       << r.output;
-  EXPECT_EQ(files_in(out), (std::vector<std::string>{"biaxial_0003.0.vtu", "biaxial_0003.1.vtu"}));
+  // rank 0's piece of step 3 is removed again: no piece stays without its record (session 25)
+  EXPECT_EQ(files_in(out), (std::vector<std::string>{"biaxial_0003.1.vtu"}));
   EXPECT_TRUE(fs::is_directory(out / "biaxial_0003.1.vtu"));
 }
 
