@@ -41,6 +41,7 @@ run adaptive "${extra[@]+"${extra[@]}"}"
 
 # One table of the summaries, and the curves in one chart.
 tmp=$(mktemp "$out/.mesh_study.XXXXXX")
+trap 'rm -f "$tmp"' EXIT  # (an aborted run leaves no temporary; after the mv there is nothing to remove)
 first=1
 for name in "${runs[@]}"; do
   s="$out/$name/summary.csv"

@@ -24,6 +24,7 @@ mpirun=$(command -v mpirun || command -v mpiexec)
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 mkdir -p "$out"
 tmp=$(mktemp "$out/.timing.XXXXXX")
+trap 'rm -f "$tmp"' EXIT  # (an aborted run leaves no temporary; after the mv there is nothing to remove)
 header=""
 for round in $(seq 1 "$rounds"); do
   for solver in ${SOLVERS:-direct mumps}; do
