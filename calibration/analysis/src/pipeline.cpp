@@ -20,6 +20,7 @@
 #include "microplast/support/json_keys.hpp"
 #include "microplast/support/csv.hpp"
 #include "microplast/support/error.hpp"
+#include "microplast/support/format.hpp"
 #include "microplast/support/manifest_entry.hpp"
 #include "microplast/analysis/figure.hpp"
 
@@ -583,12 +584,9 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     const auto [a1, a3] = contact_or_walls(sn, contact);
     for (const auto& [key, v] : {std::pair<std::string, double>{c ? "sigma_1_contact" : "sigma_1", a1},
                                  std::pair<std::string, double>{c ? "sigma_3_contact" : "sigma_3", a3}})
-      if (!(v > 0)) {
-        std::ostringstream value;
-        value << v;
+      if (!(v > 0))
         throw InputError(sn.source, key,
-                         "is " + value.str() + " Pa: the fabric analysis needs a compressed specimen (both principal stresses > 0)");
-      }
+                         "is " + format_g(v) + " Pa: the fabric analysis needs a compressed specimen (both principal stresses > 0)");
   };
   for (std::size_t k = 0; k < m.j["shear"].size(); ++k) {
     const json& e = m.j["shear"][k];

@@ -28,32 +28,31 @@ using namespace microplast::dem;
 namespace {
 // The "# box: xlo xhi ylo yhi" comment of a snapshot's contacts file (`value`, as CsvTable read it):
 // four finite numbers with xhi > xlo and yhi > ylo, else an input error naming the file and the
-// comment's line (the last "# box:" line, the one CsvTable keeps).
+// comment's line (the last "# box:" line before the header, the one CsvTable keeps; the file is
+// read again for it only when the box is refused).
 Box snapshot_box(const std::string& file, const std::string& value) {
-  std::size_t line_no = 0, at = 0;
-  {
-    std::ifstream in(file);
-    std::string line;
-    while (std::getline(in, line)) {
-      ++line_no;
-      if (line.empty() || line[0] != '#') continue;
-      const auto colon = line.find(':');
-      if (colon == std::string::npos) continue;
-      std::string key = line.substr(1, colon - 1);
-      key.erase(0, key.find_first_not_of(" \t"));
-      key.erase(key.find_last_not_of(" \t") + 1);
-      if (key == "box") at = line_no;
-    }
-  }
   std::istringstream in(value);
   Box b;
   std::string rest;
   const bool read = static_cast<bool>(in >> b.xlo >> b.xhi >> b.ylo >> b.yhi) && !(in >> rest);
-  if (!read || !std::isfinite(b.xlo) || !std::isfinite(b.xhi) || !std::isfinite(b.ylo) || !std::isfinite(b.yhi) ||
-      !(b.xhi > b.xlo) || !(b.yhi > b.ylo))
-    throw InputError(file, "box (line " + std::to_string(at) + ")",
-                     "expected '# box: xlo xhi ylo yhi' (four finite numbers, xhi > xlo, yhi > ylo), got '" + value + "'");
-  return b;
+  if (read && std::isfinite(b.xlo) && std::isfinite(b.xhi) && std::isfinite(b.ylo) && std::isfinite(b.yhi) &&
+      b.xhi > b.xlo && b.yhi > b.ylo)
+    return b;
+  std::size_t line_no = 0, at = 0;
+  std::ifstream text(file);
+  for (std::string line; std::getline(text, line);) {
+    ++line_no;
+    if (line.empty()) continue;
+    if (line[0] != '#') break;  // the header: CsvTable keeps the comments before it
+    const auto colon = line.find(':');
+    if (colon == std::string::npos) continue;
+    std::string key = line.substr(1, colon - 1);
+    key.erase(0, key.find_first_not_of(" \t"));
+    key.erase(key.find_last_not_of(" \t") + 1);
+    if (key == "box") at = line_no;
+  }
+  throw InputError(file, "box (line " + std::to_string(at) + ")",
+                   "expected '# box: xlo xhi ylo yhi' (four finite numbers, xhi > xlo, yhi > ylo), got '" + value + "'");
 }
 }  // namespace
 

@@ -12,16 +12,9 @@
 
 #include "microplast/support/atomic_file.hpp"
 #include "microplast/support/error.hpp"
+#include "microplast/support/format.hpp"
 
 namespace microplast::dem {
-
-namespace {
-std::string fmt_g(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
-}  // namespace
 
 void check_disk_overlaps(const Packing& p, bool periodic, const std::string& file) {
   // Each disk is tested against the disks before it in the file that lie in its own or the 8
@@ -115,8 +108,8 @@ void check_disk_overlaps(const Packing& p, bool periodic, const std::string& fil
                                              (best_image ? " (across the periodic boundary)" : ""));
       throw InputError(file, where(i),
                        "the disk overlaps the disk of " + where(k) + (best_image ? " (across the periodic boundary)" : "") +
-                           " by more than half: centre distance " + fmt_g(best_d) + " m < (r_i + r_j)/2 = " +
-                           fmt_g(0.5 * (p.r[i] + p.r[k])) + " m (r " + fmt_g(p.r[i]) + ", " + fmt_g(p.r[k]) +
+                           " by more than half: centre distance " + format_g(best_d) + " m < (r_i + r_j)/2 = " +
+                           format_g(0.5 * (p.r[i] + p.r[k])) + " m (r " + format_g(p.r[i]) + ", " + format_g(p.r[k]) +
                            " m); the overlaps of a packing are below 1 % of a diameter");
     }
     const auto c = static_cast<std::size_t>(cy * nx + cx);
@@ -245,9 +238,9 @@ Packing generate_specimen(const GenerationOptions& o, const std::string& file) {
   const double d_max = n_large > 0 ? o.d_large : o.d_small;
   if (!(std::min(lx, ly) >= d_max))
     throw InputError(file, lx < ly ? "specimen.width" : "specimen.height",
-                     "the generated box is " + fmt_g(lx) + " m x " + fmt_g(ly) + " m (specimen.width : specimen.height = " +
-                         fmt_g(o.width) + " : " + fmt_g(o.height) + " at " + std::to_string(o.n_particles) +
-                         " disks), narrower than its largest disk (" + fmt_g(d_max) +
+                     "the generated box is " + format_g(lx) + " m x " + format_g(ly) + " m (specimen.width : specimen.height = " +
+                         format_g(o.width) + " : " + format_g(o.height) + " at " + std::to_string(o.n_particles) +
+                         " disks), narrower than its largest disk (" + format_g(d_max) +
                          " m); use a less extreme aspect ratio or more disks");
   Packing p;
   p.box = {0.0, lx, 0.0, ly};
@@ -283,7 +276,7 @@ Packing generate_specimen(const GenerationOptions& o, const std::string& file) {
         throw InputError(file, "specimen.generation_solid_fraction",
                          "random placement of disk " + std::to_string(p.x.size() + 1) + " of " +
                              std::to_string(o.n_particles) + " failed after 200000 attempts at solid fraction " +
-                             fmt_g(o.solid_fraction) + "; use a lower specimen.generation_solid_fraction");
+                             format_g(o.solid_fraction) + "; use a lower specimen.generation_solid_fraction");
     }
   };
   place(rl, n_large);

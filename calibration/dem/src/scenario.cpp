@@ -17,6 +17,7 @@
 #include "microplast/support/atomic_file.hpp"
 #include "microplast/support/csv.hpp"
 #include "microplast/support/error.hpp"
+#include "microplast/support/format.hpp"
 #include "microplast/support/json_keys.hpp"
 #include "microplast/support/plot.hpp"
 
@@ -31,11 +32,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string fmt(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
+std::string fmt(double v) { return format_g(v); }
 
 // A name that goes into file names, the time series' "# stages: 0=prep 1=shear" comment (space
 // separated, '=' between number and name) and the checkpoint's '|'-separated signature: letters,
@@ -43,8 +40,7 @@ std::string fmt(double v) {
 bool is_plain_name(const std::string& n) {
   if (n.empty() || n.front() == '.') return false;
   // nor a word the CSV writer takes for a printed non-finite number ("# stages: 0=nan")
-  const std::string unsigned_name = n.front() == '+' || n.front() == '-' ? n.substr(1) : n;
-  if (unsigned_name == "nan" || unsigned_name == "inf" || unsigned_name == "infinity") return false;
+  if (!non_finite_token(n).empty()) return false;
   for (const char c : n)
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '+' || c == '-')) return false;
   return true;
@@ -999,12 +995,7 @@ struct ScenarioSignature {
 
 namespace {
 // a number of a non-finite-state message: "nan" whatever its sign bit, "inf", "-inf", else %.17g
-std::string state_number(double v) {
-  if (std::isnan(v)) return "nan";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
+std::string state_number(double v) { return format_g(v, 17); }
 }  // namespace
 
 std::string Runner::non_finite_state(bool forces, bool runner_state) const {

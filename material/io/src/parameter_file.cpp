@@ -11,6 +11,7 @@
 
 #include <microplast/models/tables.hpp>
 #include <microplast/support/error.hpp>
+#include <microplast/support/format.hpp>
 #include <microplast/support/json_keys.hpp>
 
 namespace microplast::io {
@@ -18,13 +19,7 @@ namespace {
 
 using nlohmann::json;
 
-std::string format_number(double v) {
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
-}
+std::string format_number(double v) { return format_g(v); }
 
 std::string join(const std::vector<std::string>& names) {
   std::string out;

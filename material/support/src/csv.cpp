@@ -60,11 +60,6 @@ std::string provenance_path(const std::filesystem::path& path) {
   return path.filename().string();
 }
 
-namespace {
-// A token of a comment value as a stream or std::to_string prints a non-finite double
-// ("nan", "-nan", "inf", "-inf", "nan(0x8000)"); the delimiters are those of the project's
-// comments ("a=1 b=2", "[0.1, 0.2]", "x: 3; y: 4"). Capitalised words ("silent NaN" in a
-// legend) are prose, not printed numbers.
 std::string non_finite_token(const std::string& value) {
   const std::string delimiters = " \t,;=:()[]{}";
   std::size_t i = 0;
@@ -83,7 +78,6 @@ std::string non_finite_token(const std::string& value) {
   }
   return {};
 }
-}  // namespace
 
 void CsvTable::write(const std::filesystem::path& path) const {
   for (const auto& [k, v] : comments_) {

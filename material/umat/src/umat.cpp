@@ -17,6 +17,7 @@
 #include <microplast/io/parameter_file.hpp>
 #include <microplast/model.hpp>
 #include <microplast/models/tables.hpp>
+#include <microplast/support/format.hpp>
 #include <microplast/umat_adapter.hpp>
 
 #include "umat_internal.hpp"
@@ -168,11 +169,7 @@ void build_entry(CacheEntry& e) {
     if (t[3] > 0) {
       if (!(t[3] >= 1 && t[3] < 1e6 && t[3] == std::floor(t[3]))) {
         e.error = "PROPS(" + std::to_string(p + 4) + ") (max_iterations) must be <= 0 (the default, 50) or a whole " +
-                  "number from 1 to 999999, got " + [&] {
-                    char buf[32];
-                    std::snprintf(buf, sizeof buf, "%.17g", t[3]);
-                    return std::string(buf);
-                  }();
+                  "number from 1 to 999999, got " + format_g(t[3], 17);
         return;
       }
       o.max_iterations = int(t[3]);

@@ -63,6 +63,12 @@ class CsvTable {
   std::map<std::string, std::string> comments_;
 };
 
+/// The first token of a comment value that prints a non-finite double ("nan", "-nan", "inf",
+/// "-inf", "nan(0x8000)"), "" if none. The delimiters are those of the project's comments
+/// ("a=1 b=2", "[0.1, 0.2]", "x: 3; y: 4"); capitalised words ("silent NaN" in a legend) are
+/// prose, not printed numbers. CsvTable::write refuses a comment that has one.
+std::string non_finite_token(const std::string& value);
+
 /// The stage names of a DEM time series: its "# stages: 0=prep 1=iso_5kPa ..." comment
 /// (docs/csv_schema.md) as name -> the `stage` column's value; empty when the comment is
 /// absent. Throws microplast::InputError(file, "stages", ...) naming a token that is not
