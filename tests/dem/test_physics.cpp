@@ -268,7 +268,26 @@ TEST(DemPacking, DisksCloserThanHalfTheirRadiiAreRefusedNamingBothLinesAndJustFa
   const std::string pair = "# box 0 1 0 1\n0.0012 0.5 0.0025\n0.5 0.5 0.0025\n0.99875 0.5 0.0025\n";
   EXPECT_NO_THROW(read_packing(write("edge_walls.txt", "# boundary walls\n" + pair)));
   EXPECT_THROW(read_packing(write("edge_periodic.txt", "# boundary periodic\n" + pair)), InputError);
-  EXPECT_THROW(read_packing(write("edge_unknown.txt", pair)), InputError);  // (the bench runs it periodic)
+  // a file without '# boundary' takes the run's: walls for microplast-dem, periodic for the bench;
+  // the run's own boundary (specimen.boundary) wins over the file's
+  EXPECT_NO_THROW(read_packing(write("edge_unknown.txt", pair)));
+  EXPECT_THROW(read_packing(dir / "edge_unknown.txt", {std::nullopt, Boundary::periodic}), InputError);
+  EXPECT_EQ(read_packing(dir / "edge_unknown.txt").boundary, Boundary::walls);
+  EXPECT_THROW(read_packing(dir / "edge_walls.txt", {Boundary::periodic}), InputError);
+  EXPECT_NO_THROW(read_packing(dir / "edge_periodic.txt", {Boundary::walls}));
+  EXPECT_EQ(read_packing(dir / "edge_periodic.txt", {Boundary::walls}).boundary, Boundary::walls);
+  // a centre outside the box: refused between walls whatever the file says, accepted periodic
+  const auto outside = write("outside.txt", "# box 0 1 0 1\n# boundary periodic\n0.5 0.5 0.0025\n1.2 0.5 0.0025\n");
+  EXPECT_NO_THROW(read_packing(outside));
+  try {
+    read_packing(outside, {Boundary::walls});
+    FAIL() << "a centre at x = 1.2 in a box [0, 1] was accepted between walls";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), outside.string());
+    EXPECT_EQ(e.field(), "line 4");
+    EXPECT_NE(std::string(e.what()).find("outside the '# box' of a packing run between walls (the file says periodic)"),
+              std::string::npos) << e.what();
+  }
   std::ostringstream lattice;
   lattice << "# box 0 1 0 1\n# boundary periodic\n" << std::setprecision(17);
   for (int i = 0; i < 200; ++i)

@@ -560,8 +560,9 @@ TEST(DemScenario, MinStepsAboveMaxStepsIsRejectedNamingTheFieldAndBothValues) {
 }
 
 TEST(DemScenario, WallsPackingRunPeriodicIsCheckedAcrossTheCellEdgesAndWritesNothing) {
-  // read_packing checks a '# boundary walls' packing without periodic images; a scenario that runs
-  // it periodic (specimen.boundary) must check the pairs across the cell's edges. Expected: two disks
+  // A '# boundary walls' packing is checked without periodic images when run between walls; a
+  // scenario that runs it periodic (specimen.boundary) must check the pairs across the cell's edges
+  // (read_packing is given the run's boundary). Expected: two disks
   // 1 mm inside opposite edges of a unit box (2 mm apart through the edge, radii 2.5 mm) are refused
   // by Runner::run naming the packing file and the later line, and no output directory is made;
   // between walls the same packing passes the reader.

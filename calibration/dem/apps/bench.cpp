@@ -222,7 +222,7 @@ int main(int argc, char** argv) {
     if (lockstep && independent < 2) throw InputError("command line", "--lockstep", "needs --independent K with K >= 2");
     if (independent > 0 && (mode != "biaxial" || profile || step_times || threads != 1))
       throw InputError("command line", "--independent", "biaxial mode only, without --profile, --step-times and --threads");
-    Packing p = read_packing(file);
+    Packing p = read_packing(file, {std::nullopt, Boundary::periodic});  // a packing that names no boundary runs periodic
     double rmin = 1e300;
     for (double r : p.r) rmin = std::min(rmin, r);
     Material mat;
@@ -250,7 +250,7 @@ int main(int argc, char** argv) {
     auto prepare = [&](Simulation& sim, int sim_threads) {
       sim.set_force_shares(shares);
       sim.set_force_partition(partition);
-      sim.init(p.x, p.y, p.r, p.box, p.has_boundary ? p.boundary : Boundary::periodic, mat, dt, skinf * 2 * rmin,
+      sim.init(p.x, p.y, p.r, p.box, p.boundary, mat, dt, skinf * 2 * rmin,
                sim_threads);
       sim.set_force_kernel(kernel);
       if (isa) sim.set_kernel_isa(*isa);

@@ -118,7 +118,7 @@ void check_disk_overlaps(const Packing& p, bool periodic, const std::string& fil
   }
 }
 
-Packing read_packing(const std::filesystem::path& path) {
+Packing read_packing(const std::filesystem::path& path, const PackingRun& run) {
   std::ifstream in(path);
   if (!in) throw InputError(path.string(), "packing", "cannot open the file");
   Packing p;
@@ -172,17 +172,20 @@ Packing read_packing(const std::filesystem::path& path) {
     disk_line.push_back(lineno);
   }
   if (p.x.empty()) throw InputError(path.string(), "packing", "no disks in the file");
-  // Between walls (the header says so) every centre must lie inside the box: a disk outside it
-  // would sit across a wall and widen the neighbour grid to its position.
-  if (p.has_box && p.has_boundary && p.boundary == Boundary::walls)
-    for (std::size_t i = 0; i < p.x.size(); ++i)
-      if (!(p.x[i] >= p.box.xlo && p.x[i] <= p.box.xhi && p.y[i] >= p.box.ylo && p.y[i] <= p.box.yhi))
-        throw InputError(path.string(), "line " + std::to_string(disk_line[i]),
-                         "the centre lies outside the '# box' of a walls packing");
   if (!p.has_boundary && periodic_word) {
     p.boundary = Boundary::periodic;
     p.has_boundary = true;
   }
+  const Boundary file_boundary = p.boundary;
+  p.boundary = run.forced ? *run.forced : (p.has_boundary ? file_boundary : run.fallback);
+  // Between walls every centre must lie inside the box: a disk outside it would sit across a wall
+  // and widen the neighbour grid to its position. (A periodic cell wraps its centres into the box.)
+  if (p.has_box && p.boundary == Boundary::walls)
+    for (std::size_t i = 0; i < p.x.size(); ++i)
+      if (!(p.x[i] >= p.box.xlo && p.x[i] <= p.box.xhi && p.y[i] >= p.box.ylo && p.y[i] <= p.box.yhi))
+        throw InputError(path.string(), "line " + std::to_string(disk_line[i]),
+                         std::string("the centre lies outside the '# box' of a packing run between walls") +
+                             (p.has_boundary && file_boundary == Boundary::periodic ? " (the file says periodic)" : ""));
   if (!p.has_box) {  // bounding box of the disks
     Box b{1e300, -1e300, 1e300, -1e300};
     for (std::size_t i = 0; i < p.x.size(); ++i) {
@@ -193,9 +196,8 @@ Packing read_packing(const std::filesystem::path& path) {
   }
   p.line = std::move(disk_line);
   // Coincident and almost coincident centres (the force law divides by the distance, and an
-  // overlap of half the radii throws the disks apart at once). A packing without a '# boundary'
-  // line is also checked across the periodic boundary: microplast-dem-bench runs it periodic.
-  check_disk_overlaps(p, p.boundary == Boundary::periodic || !p.has_boundary, path.string());
+  // overlap of half the radii throws the disks apart at once), with the images of the run's cell.
+  check_disk_overlaps(p, p.boundary == Boundary::periodic, path.string());
   return p;
 }
 

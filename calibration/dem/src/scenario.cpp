@@ -443,15 +443,13 @@ fs::path Runner::path(const std::string& suffix) const {
 void Runner::setup_specimen() {
   Packing p;
   if (!sc_.packing.empty()) {
-    p = read_packing(sc_.packing);
+    // the run's boundary: specimen.boundary (--boundary), else the file's, else walls
+    p = read_packing(sc_.packing, {sc_.boundary_given ? std::optional<Boundary>(sc_.boundary) : std::nullopt,
+                                   Boundary::walls});
   } else {
     p = generate_specimen(sc_.generation, sc_.file);
   }
-  const Boundary b = sc_.boundary_given ? sc_.boundary : (p.has_boundary ? p.boundary : Boundary::walls);
-  // read_packing checked a '# boundary walls' packing without periodic images: run periodic
-  // (specimen.boundary, --boundary), its pairs across the cell's edges are checked here
-  if (!sc_.packing.empty() && b == Boundary::periodic && p.has_boundary && p.boundary == Boundary::walls)
-    check_disk_overlaps(p, true, sc_.packing);
+  const Boundary b = sc_.boundary_given ? sc_.boundary : p.boundary;  // (a generated specimen: walls)
   double rmin = 1e300, rmax = 0;
   for (double r : p.r) { rmin = std::min(rmin, r); rmax = std::max(rmax, r); }
   Material mat = sc_.material;

@@ -4,6 +4,7 @@
 // seeded random generation of the paper's specimen.
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,20 +16,28 @@ struct Packing {
   std::vector<double> x, y, r;
   Box box;
   bool has_box = false;
-  Boundary boundary = Boundary::walls;
-  bool has_boundary = false;
+  Boundary boundary = Boundary::walls;  ///< the run's (read_packing: see PackingRun)
+  bool has_boundary = false;            ///< the file has a '# boundary' line (or says periodic)
   std::vector<std::string> header;  ///< the '#' lines, without '#'
   std::vector<std::size_t> line;    ///< file line of each disk (read_packing; empty if generated)
 };
 
+/// How the run that reads a packing treats its boundary. `forced` (the scenario's
+/// specimen.boundary, `--boundary`) wins over the file's "# boundary" line, which wins over
+/// `fallback` (walls for microplast-dem, periodic for microplast-dem-bench).
+struct PackingRun {
+  std::optional<Boundary> forced;
+  Boundary fallback = Boundary::walls;
+};
+
 /// Reads a packing. Accepts "# box xlo xhi ylo yhi" and "# box = xlo xhi ylo yhi ..."
 /// (the format of /work/shared/bench/packing_5651.txt); a header without a
-/// "# boundary" line but mentioning "periodic" is read as periodic.
-/// Throws InputError naming the file and line: a malformed line or header, a walls packing's
-/// centre outside its '# box', and two disks closer than half the sum of their radii
-/// (check_disk_overlaps; across the periodic boundary too if the packing is periodic or has no
-/// '# boundary' line).
-Packing read_packing(const std::filesystem::path& path);
+/// "# boundary" line but mentioning "periodic" says periodic. The returned `boundary` is the one
+/// the run uses (`run`); `has_boundary` says whether the file named one.
+/// Throws InputError naming the file and line: a malformed line or header, a centre outside the
+/// '# box' of a packing run between walls, and two disks closer than half the sum of their radii
+/// (check_disk_overlaps; across the periodic boundary too if the run is periodic).
+Packing read_packing(const std::filesystem::path& path, const PackingRun& run = {});
 
 /// Refuses (InputError naming `file`, the later disk's line as the field, and the earlier line and
 /// the distance in the message) two disks whose centres are closer than (r_i + r_j)/2: coincident
