@@ -1835,23 +1835,42 @@ namespace microplast::fe
     for (unsigned int d = 0; d < dim; ++d)
       row_names.push_back(std::string("displacement_") + char('x' + d));
     row_names.insert(row_names.end(), names.begin(), names.end());
-    row_names.push_back("point coordinates"); // the vertices, and the mapped points of a curved patch
+    // The coordinates: the mapped points of a curved patch are rows after the
+    // fields; the vertices are the patch corners. Each is counted once per
+    // point or vertex, not per component.
+    const std::size_t coordinates = row_names.size(), vertices = row_names.size() + 1;
+    row_names.push_back("point coordinates");
+    row_names.push_back("patch vertex coordinates");
     std::vector<unsigned int> non_finite(row_names.size(), 0), non_finite_all(row_names.size(), 0);
-    unsigned int points = 0;
+    unsigned int points = 0, n_vertices = 0;
     for (const auto &patch : data_out.get_patches())
       {
         points += patch.data.n_cols();
-        for (unsigned int r = 0; r < patch.data.n_rows(); ++r)
-          for (unsigned int k = 0; k < patch.data.n_cols(); ++k)
-            if (!std::isfinite(patch.data(r, k)))
-              ++non_finite[std::min<std::size_t>(r, row_names.size() - 1)];
+        for (unsigned int k = 0; k < patch.data.n_cols(); ++k)
+          {
+            bool coordinate_bad = false;
+            for (unsigned int r = 0; r < patch.data.n_rows(); ++r)
+              if (!std::isfinite(patch.data(r, k)))
+                {
+                  if (r < coordinates)
+                    ++non_finite[r];
+                  else
+                    coordinate_bad = true;
+                }
+            non_finite[coordinates] += coordinate_bad ? 1 : 0;
+          }
         for (const auto &vertex : patch.vertices)
-          for (unsigned int d = 0; d < dim; ++d)
-            if (!std::isfinite(single_precision(vertex[d])))
-              ++non_finite.back();
+          {
+            ++n_vertices;
+            bool vertex_bad = false;
+            for (unsigned int d = 0; d < dim; ++d)
+              vertex_bad = vertex_bad || !std::isfinite(single_precision(vertex[d]));
+            non_finite[vertices] += vertex_bad ? 1 : 0;
+          }
       }
     Utilities::MPI::sum(non_finite, comm, non_finite_all);
     const unsigned int points_all = Utilities::MPI::sum(points, comm);
+    const unsigned int vertices_all = Utilities::MPI::sum(n_vertices, comm);
 
     // The names deal.II's write_vtu_with_pvtu_record(dir, "biaxial", step,
     // comm, 4) gave (n_groups = 0: one piece per rank): the step padded to 4
@@ -1867,7 +1886,8 @@ namespace microplast::fe
     for (std::size_t r = 0; r < row_names.size(); ++r)
       if (non_finite_all[r] > 0)
         refused << (refused.tellp() > 0 ? ", " : "") << "field '" << row_names[r] << "' at " << non_finite_all[r]
-                << " of " << points_all << " output points";
+                << " of " << (r == vertices ? vertices_all : points_all)
+                << (r == vertices ? " patch vertices" : " output points");
     if (refused.tellp() > 0)
       {
         const std::string why = "step " + std::to_string(step) + (step == final_vtu_step ? " (end of the run)" : "") +

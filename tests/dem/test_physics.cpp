@@ -302,13 +302,18 @@ TEST(DemPacking, GenerationErrorsNameTheGivenFileAndTheScenarioField) {
   // Expected: generate_specimen's InputErrors carry the file it is given (the scenario file) and
   // the scenario's field names (before: file "specimen", fields "n_particles", "solid_fraction").
   GenerationOptions o;
-  o.n_particles = 0;
-  try {
-    generate_specimen(o, "my.json");
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.file(), "my.json");
-    EXPECT_EQ(e.field(), "specimen.n_particles");
+  // The allowed range is the scenario's, [2, 2000000] (kMinParticles, kMaxParticles; before
+  // session 26 the generator said "[1, inf)").
+  for (const std::int64_t n : {std::int64_t{0}, std::int64_t{1}, kMaxParticles + 1}) {
+    o.n_particles = n;
+    try {
+      generate_specimen(o, "my.json");
+      FAIL() << n;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), "my.json");
+      EXPECT_EQ(e.field(), "specimen.n_particles");
+      EXPECT_NE(std::string(e.what()).find("outside the allowed range [2, 2000000]"), std::string::npos) << e.what();
+    }
   }
   o.n_particles = 4;
   o.d_large = o.d_small;

@@ -226,8 +226,10 @@ struct Uniform {
 }  // namespace
 
 Packing generate_specimen(const GenerationOptions& o, const std::string& file) {
-  if (o.n_particles < 1)
-    throw InputError(file, "specimen.n_particles", "value " + std::to_string(o.n_particles) + " outside the allowed range [1, inf)");
+  if (o.n_particles < kMinParticles || o.n_particles > kMaxParticles)
+    throw InputError(file, "specimen.n_particles",
+                     "value " + std::to_string(o.n_particles) + " outside the allowed range [" + std::to_string(kMinParticles) +
+                         ", " + std::to_string(kMaxParticles) + "]");
   const double ratio = o.small_to_large_area * (o.d_large * o.d_large) / (o.d_small * o.d_small);
   const auto n_large = static_cast<std::int64_t>(std::llround(static_cast<double>(o.n_particles) / (1.0 + ratio)));
   const std::int64_t n_small = o.n_particles - n_large;

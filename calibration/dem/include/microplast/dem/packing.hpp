@@ -50,6 +50,9 @@ void check_disk_overlaps(const Packing& p, bool periodic, const std::string& fil
 void write_packing(const std::filesystem::path& path, const Simulation& sim,
                    const std::vector<std::string>& extra_header = {});
 
+/// The disk counts a specimen may have (specimen.n_particles, --n-particles, generate_specimen).
+inline constexpr std::int64_t kMinParticles = 2, kMaxParticles = 2000000;
+
 struct GenerationOptions {
   std::int64_t n_particles = 5651;
   double d_small = 0.005, d_large = 0.009;

@@ -16,9 +16,9 @@
 
 namespace microplast::dem {
 
-/// Allowed ranges of specimen.n_particles and specimen.seed, shared by the scenario file and the
+/// Allowed ranges of specimen.n_particles (kMinParticles, kMaxParticles: packing.hpp, which
+/// generate_specimen checks too) and specimen.seed, shared by the scenario file and the
 /// command-line overrides --n-particles and --seed (apps/main.cpp).
-inline constexpr std::int64_t kMinParticles = 2, kMaxParticles = 2000000;
 inline constexpr std::int64_t kMaxSeed = std::int64_t{1} << 62;
 
 struct StageSpec {
