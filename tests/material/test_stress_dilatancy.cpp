@@ -418,3 +418,54 @@ TEST(StressDilatancy, TangentAtAnIsotropicPlasticStateIsFiniteAndMatchesFiniteDi
     EXPECT_NEAR(T_fd(3, 3) / shear, 1.0, 1e-5) << "set " << set;
   }
 }
+
+// Expected: along 50 increments of isotropic compression (each starting from
+// the previous end stress, whose deviator is at rounding level, q_tr ~ 1e-10 Pa
+// at p ~ 1e5 Pa: the implicit return solves those as isotropic) the shear
+// entries of the consistent tangent equal central differences (FD step 1e-8,
+// return tolerance 1e-13) within 1e-5 relative, for plane_2d (12) and 3d
+// (12, 13, 23), and the whole tangent within 1e-6 of its norm. Before session
+// 26 the 3d tangent had a zero shear stiffness where rounding left q_tr > 0
+// but q = 0 (q/q_tr = 0), 12 of 50 increments with the default calibration.
+TEST(StressDilatancy, ShearTangentAlongAnIsotropicPathWithRoundingMatchesFiniteDifferencesEveryIncrement) {
+  for (int set : {0, 1}) {
+    const ParameterSet P = micro_parameters(1, set);
+    const auto m = make_model("microstructural", P);
+    InitialConditions ic;
+    ic.stress = isotropic(50e3);
+    StateVector st = m->initial_state(ic);
+    Vector6 s = ic.stress;
+    Vector6 de;
+    de << -1e-4, -1e-4, set == 0 ? 0.0 : -1e-4, 0, 0, 0;
+    IntegrationOptions o;
+    o.yield_tolerance = 1e-13;
+    int rounded = 0;  // increments whose trial deviator is non-zero (rounding)
+    for (int i = 0; i < 50; ++i) {
+      const Result r = m->integrate(s, st, de, o);
+      ASSERT_EQ(r.status, Status::converged) << "set " << set << " increment " << i;
+      Matrix6 T_fd;
+      const double h = 1e-8;
+      for (int j = 0; j < 6; ++j) {
+        Vector6 dp = de, dm = de;
+        dp(j) += h;
+        dm(j) -= h;
+        T_fd.col(j) = (m->integrate(s, st, dp, o).stress - m->integrate(s, st, dm, o).stress) / (2 * h);
+      }
+      const PQ trial = invariants_of(s + m->elastic_tangent(s, st) * de, set);
+      rounded += trial.q > 0 ? 1 : 0;
+      for (int k : set == 0 ? std::vector<int>{3} : std::vector<int>{3, 4, 5}) {
+        ASSERT_GT(T_fd(k, k), 0);
+        EXPECT_NEAR(r.tangent(k, k) / T_fd(k, k), 1.0, 1e-5) << "set " << set << " increment " << i << " entry " << k;
+      }
+      const int b = set == 0 ? 4 : 6;
+      EXPECT_LT((r.tangent - T_fd).topLeftCorner(b, b).norm() / T_fd.topLeftCorner(b, b).norm(), 1e-6)
+          << "set " << set << " increment " << i;
+      s = r.stress;
+      st = r.state;
+    }
+    RecordProperty(set == 0 ? "rounded_trials_plane_2d" : "rounded_trials_3d", rounded);
+    if (set == 1) {
+      EXPECT_GT(rounded, 0) << "the path never had a rounding-level deviator: the case is not exercised";
+    }
+  }
+}

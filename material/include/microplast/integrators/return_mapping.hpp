@@ -626,6 +626,9 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
   // solution gives the consistent tangent as before; if the scalar solve
   // fails the 4x4 Newton runs.
   bool ratio_solved = false;
+  // Solved as isotropic (the trial deviator at rounding level): the tangent is
+  // the isotropic one (below), whatever direction the rounding gave the deviator.
+  bool isotropic_return = false;
   if constexpr (may_have_ratio_flow<Law>) if (law.flow_depends_on_stress_ratio_only()) {
     const yield::Derivatives no_f{};
     ScalarPoint sol;
@@ -690,6 +693,7 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
         ScalarPoint Pa;
         if (eval_dl(0.0, Pa) != Side::valid) Pa = ScalarPoint{};
         ok = bracketed_newton(eval_dl, 0.0, Pa, (tr.p - law.p_min) / (rm.K_p * mp), tol, 120, sol, its);
+        isotropic_return = ok;
       }
     }
     if (ok) {
@@ -697,6 +701,7 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
       residual(x, r, &J);
       ratio_solved = scaled_norm(r) <= tol || solve_regular(false) == 0;  // polish if rounding left r0, r1 off
     }
+    isotropic_return = isotropic_return && ratio_solved;
     if (!ratio_solved) x << tr.p, tr.q, 0.0, y_n;  // the 4x4 Newton starts from the trial state
     it += its;
   }
@@ -885,6 +890,15 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
       A10 = Jinv(1, 0) / rm.K_p;
       A11 = Jinv(1, 1) / rm.G_q;
     }
+    // An isotropic trial (q_tr at rounding level, solved as isotropic): q_tr is
+    // a norm, so p and q are not differentiable in the deviatoric strain there;
+    // the tangent is the limit of the central difference, which sees no p-q
+    // coupling (+h and -h raise q alike) and the same dq/dq_tr = A11 in every
+    // deviatoric direction. Before session 26 the coupling came with the
+    // rounding's direction and, with q_tr > 0 from rounding and q = 0, the
+    // deviatoric stiffness q/q_tr = 0 (a shear tangent of zero in 3d).
+    const bool isotropic_tangent = isotropic_return && !vertex;
+    if (isotropic_tangent) A01 = A10 = 0;
     const double c = tensor::factors(set).c_q;
     if (set == InvariantSet::plane_2d) {
       // T = C D written out: only the (11, 22, 33, 12) block and the elastic
@@ -896,7 +910,7 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
       //   row 33: D row 33 - c33 (v_p - D_p);  beta = q/q_tr (A11 at an isotropic trial, 0 at the vertex).
       const double G2 = 2 * mod.G;
       const double vp01 = mod.K + mod.G / 3;
-      const double beta = vertex ? 0.0 : (tr.q > 0 ? q / tr.q : A11);
+      const double beta = vertex ? 0.0 : (tr.q > 0 && !isotropic_tangent ? q / tr.q : A11);
       const double n0 = tr.direction(0), n1 = tr.direction(1), n3 = tr.direction(3);
       const double vq0 = G2 * c * n0, vq1 = G2 * c * n1, vq3 = G2 * c * n3;
       const double Dp[4] = {A00 * vp01 + A01 * vq0, A00 * vp01 + A01 * vq1, A00 * lame, A01 * vq3};
@@ -918,16 +932,16 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
     Matrix6 C;
     if (set == InvariantSet::three_d) {
       C = tensor::identity() * dp_row.transpose() + (tr.direction / c) * dq_row.transpose();
-      if (!vertex && tr.q > 0)
+      if (!vertex && tr.q > 0 && !isotropic_tangent)
         C += (q / tr.q) * (tensor::deviatoric_projector() - tr.direction * tr.direction.transpose());
       else if (!vertex)  // isotropic trial state: the deviator is scaled by dq/dq_tr in every direction
-        C += A11 * tensor::deviatoric_projector();
+        C += A11 * (tensor::deviatoric_projector() - tr.direction * tr.direction.transpose());
     } else {
       C = tensor::identity_in_plane() * dp_row.transpose() + (tr.direction / c) * dq_row.transpose();
-      if (!vertex && tr.q > 0)
+      if (!vertex && tr.q > 0 && !isotropic_tangent)
         C += (q / tr.q) * (tensor::in_plane_deviatoric_projector() - tr.direction * tr.direction.transpose());
       else if (!vertex)
-        C += A11 * tensor::in_plane_deviatoric_projector();
+        C += A11 * (tensor::in_plane_deviatoric_projector() - tr.direction * tr.direction.transpose());
       C(2, 2) += 1.0;
       C(4, 4) += 1.0;
       C(5, 5) += 1.0;
