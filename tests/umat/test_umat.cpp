@@ -19,6 +19,7 @@
 #include <fstream>
 #include <random>
 #include <sstream>
+#include <thread>
 
 #include <microplast/io/parameter_file.hpp>
 #include <microplast/model.hpp>
@@ -262,6 +263,234 @@ TEST(UmatProps, LayoutWithoutTheAppendedEtaFadeGivesTheDefaultAndPropsFourteenRe
   const Call w = run_with(wrong);
   EXPECT_LT(w.pnewdt, 1.0);
   EXPECT_NE(last_error().find("NPROPS"), std::string::npos) << last_error();
+}
+
+// D4 (session 26): the state is built from the incoming STRESS on the first call; a STRESS with
+// p <= p_min (zero: Abaqus's default without *INITIAL CONDITIONS, TYPE=STRESS; tension; p = p_min)
+// or not finite is a configuration error for every model with a p_min: PNEWDT = 0.25 exactly,
+// DDSDDE zero, STRESS and STATEV(1..S) unchanged, umat_initialised still 0, umat_status 4
+// (3 for a non-finite STRESS), and a message naming the element, the point, the p found, p_min
+// and what to set. Before, microstructural built p_x = p_min silently (status 0, D11 ~ 142 Pa)
+// and Cam-clay returned status 1 with PNEWDT 0.5 on every call. Linear elasticity needs no
+// initial stress: a zero STRESS is fine there.
+TEST(UmatInitialStress, PAtOrBelowPminOrNonFiniteIsAConfigurationErrorNamingThePoint) {
+  struct Material {
+    const char* cmname;
+    const char* model;
+    microplast::ParameterSet parameters;
+  };
+  const std::vector<Material> materials = {
+      {"MICROSTRUCTURAL", "microstructural", umat_test::microstructural_parameters()},
+      {"MCC", "modified_cam_clay", umat_test::mcc_parameters()},
+      {"OCC", "original_cam_clay", umat_test::mcc_parameters(0.0)},
+  };
+  struct Start {
+    const char* what;
+    double s11, s22, s33;  // tension positive; p_min = 1 Pa in all three materials
+    const char* p_text;
+  };
+  const std::vector<Start> starts = {{"zero", 0, 0, 0, "p = 0 Pa"},
+                                     {"tension", 1e3, 1e3, 1e3, "p = -1000 Pa"},
+                                     {"p = p_min", -1, -1, -1, "p = 1 Pa"},
+                                     {"below p_min", -0.5, -0.5, -0.5, "p = 0.5 Pa"}};
+  for (const auto& m : materials)
+    for (int ntens : {4, 6})
+      for (const auto& st : starts) {
+        Call c;
+        c.cmname = m.cmname;
+        c.resize(ntens);
+        c.props = umat_test::props_for(m.model, m.parameters);
+        umat_test::start_isotropic(c, 0.0, m.model);
+        c.stress[0] = st.s11, c.stress[1] = st.s22, c.stress[2] = st.s33;
+        c.dstran[0] = c.dstran[1] = -1e-4;
+        c.noel = 17, c.npt = 3;
+        std::fill(c.ddsdde.begin(), c.ddsdde.end(), 123.0);
+        const auto stress0 = c.stress;
+        c.run();
+        const std::string where = std::string(m.model) + " NTENS=" + std::to_string(ntens) + " " + st.what;
+        const std::string msg = last_error();
+        EXPECT_EQ(c.pnewdt, 0.25) << where << ": " << msg;
+        EXPECT_EQ(c.stress, stress0) << where;
+        for (double v : c.ddsdde) EXPECT_EQ(v, 0.0) << where;
+        const int ns = int(c.statev.size()) - 3;
+        for (int k = 0; k < ns; ++k) EXPECT_EQ(c.statev[std::size_t(k)], 0.0) << where;
+        EXPECT_EQ(c.statev[std::size_t(ns)], 0.0) << where << ": umat_initialised must stay 0";
+        EXPECT_EQ(c.statev[std::size_t(ns + 1)], double(int(Status::inadmissible_state))) << where;
+        for (const char* part : {"initial STRESS at element 17, point 3", st.p_text, "<= p_min = 1 Pa",
+                                 "*INITIAL CONDITIONS, TYPE=STRESS", "umat_initialised = 1", m.model})
+          EXPECT_NE(msg.find(part), std::string::npos) << where << ": '" << part << "' not in '" << msg << "'";
+        // Once the host sets an initial stress the same STATEV (flag still 0) initialises normally.
+        umat_test::start_isotropic(c, 50e3, m.model);
+        c.run();
+        EXPECT_EQ(c.pnewdt, 1e30) << where << ": " << last_error();
+        EXPECT_EQ(c.statev[std::size_t(ns)], 1.0) << where;
+      }
+  // Just above p_min the state is built (the check is p > p_min, nothing more).
+  {
+    Call c;
+    c.cmname = "MCC";
+    c.props = umat_test::props_for("modified_cam_clay", umat_test::mcc_parameters());
+    umat_test::start_isotropic(c, 2.0, "modified_cam_clay");
+    c.run();
+    EXPECT_EQ(last_error().find("initial STRESS"), std::string::npos) << last_error();
+    EXPECT_EQ(c.statev[std::size_t(microplast_umat_nstatv("MCC") - 3)], 1.0);
+  }
+  // A non-finite initial STRESS: status 3, the component named.
+  {
+    Call c;
+    c.cmname = "MICROSTRUCTURAL";
+    c.props = umat_test::props_for("microstructural", umat_test::microstructural_parameters());
+    umat_test::start_isotropic(c, 50e3, "microstructural");
+    c.stress[1] = std::nan("");
+    c.noel = 5, c.npt = 2;
+    c.run();
+    EXPECT_EQ(c.pnewdt, 0.25);
+    EXPECT_TRUE(std::isnan(c.stress[1]));
+    EXPECT_EQ(c.stress[0], -50e3);
+    for (double v : c.ddsdde) EXPECT_EQ(v, 0.0);
+    const int ns = int(c.statev.size()) - 3;
+    EXPECT_EQ(c.statev[std::size_t(ns)], 0.0);
+    EXPECT_EQ(c.statev[std::size_t(ns + 1)], double(int(Status::non_finite_input)));
+    EXPECT_NE(last_error().find("initial STRESS(2) = nan at element 5, point 2 is not finite"), std::string::npos)
+        << last_error();
+  }
+  // Linear elasticity: a zero initial STRESS is its natural start.
+  {
+    Call c;
+    c.cmname = "ELASTIC";
+    c.props = umat_test::props_for("linear_elastic", {{"E", 2e8}, {"nu", 0.25}});
+    umat_test::start_isotropic(c, 0.0, "linear_elastic");
+    c.dstran[0] = -1e-4;
+    c.run();
+    EXPECT_EQ(c.pnewdt, 1e30) << last_error();
+    EXPECT_EQ(last_error(), "");
+    EXPECT_LT(c.stress[0], 0.0);
+  }
+  // An initialised point whose stress has come down to zero (unloading) is not an initial state:
+  // no configuration error (the integrator answers it, as before).
+  {
+    Call c;
+    c.cmname = "MCC";
+    c.props = umat_test::props_for("modified_cam_clay", umat_test::mcc_parameters());
+    umat_test::start_isotropic(c, 100e3, "modified_cam_clay");
+    c.run();
+    ASSERT_EQ(c.statev[std::size_t(microplast_umat_nstatv("MCC") - 3)], 1.0);
+    std::fill(c.stress.begin(), c.stress.end(), 0.0);
+    c.run();
+    EXPECT_EQ(last_error().find("initial STRESS"), std::string::npos) << last_error();
+  }
+}
+
+// D5 (session 26): a microstructural PROPS list one entry short (NPROPS = 19) is read as the
+// session-2 layout without eta_fade; every error then says so (the old message said only
+// "PROPS(14) (integrator) must be 0, 1 or 2, got 0.001000", eta_fade read as the integrator).
+TEST(UmatProps, ErrorsOfTheLayoutWithoutEtaFadeSayHowNpropsWasRead) {
+  const std::vector<double> full =
+      umat_test::props_for("microstructural", umat_test::microstructural_parameters());
+  ASSERT_EQ(full.size(), 20u);
+  Call c;
+  c.cmname = "MICROSTRUCTURAL";
+  c.props.assign(full.begin(), full.end() - 1);  // initial_void_ratio dropped: 19
+  umat_test::start_isotropic(c, 50e3, "microstructural");
+  c.run();
+  EXPECT_EQ(c.pnewdt, 0.25);
+  std::string msg = last_error();
+  for (const char* part : {"PROPS(14) (integrator)", "got 0.001 ",
+                           "NPROPS = 19 is read as the layout without 'eta_fade'",
+                           "PROPS(14..19) the six integrator/initial-state entries",
+                           "the full layout has 20 (or 14), PROPS(14) = 'eta_fade'"})
+    EXPECT_NE(msg.find(part), std::string::npos) << "'" << part << "' not in '" << msg << "'";
+  // 13 entries with one parameter missing (kappa): the shifted n = 3.6 is out of bounds
+  c.props.assign(full.begin() + 1, full.begin() + 14);
+  umat_test::start_isotropic(c, 50e3, "microstructural");
+  c.run();
+  EXPECT_EQ(c.pnewdt, 0.25);
+  msg = last_error();
+  for (const char* part : {"parameter 'n'", "NPROPS = 13 is read as the layout without 'eta_fade'",
+                           "the full layout has 20 (or 14)"})
+    EXPECT_NE(msg.find(part), std::string::npos) << "'" << part << "' not in '" << msg << "'";
+  EXPECT_EQ(msg.find("integrator/initial-state"), std::string::npos) << msg;
+  // the full layout's errors carry no such note
+  c.props = full;
+  c.props[14] = 3.0;  // integrator
+  c.run();
+  EXPECT_EQ(c.pnewdt, 0.25);
+  EXPECT_NE(last_error().find("PROPS(15) (integrator)"), std::string::npos) << last_error();
+  EXPECT_EQ(last_error().find("read as the layout"), std::string::npos) << last_error();
+}
+
+// D6 (session 26): a non-finite incoming STRESS or STATEV(1..S) of an initialised point is left
+// as received (the adapter invents no stress), DDSDDE zero, PNEWDT = 0.25, umat_status 3, and
+// the message names the component. Before: PNEWDT 0.5 and DDSDDE zero without a message naming it.
+TEST(UmatFailure, NonFiniteIncomingStressOrStatevIsLeftAsReceivedWithZeroDdsddeAndPnewdtQuarter) {
+  for (int which : {0, 1}) {
+    Call c = mcc_plastic_call(6);
+    Call init = c;
+    std::fill(init.dstran.begin(), init.dstran.end(), 0.0);
+    init.run();
+    ASSERT_EQ(init.pnewdt, 1e30) << last_error();
+    c.statev = init.statev;
+    if (which == 0) c.stress[1] = HUGE_VAL;
+    else c.statev[0] = std::nan("");  // p_x
+    c.noel = 9, c.npt = 4;
+    const auto stress0 = c.stress;
+    const auto statev0 = c.statev;
+    c.run();
+    EXPECT_EQ(c.pnewdt, 0.25);
+    for (double v : c.ddsdde) EXPECT_EQ(v, 0.0);
+    const int ns = int(c.statev.size()) - 3;
+    for (std::size_t i = 0; i < stress0.size(); ++i) EXPECT_EQ(c.stress[i], stress0[i]);
+    for (int k = 1; k < ns; ++k) EXPECT_EQ(c.statev[std::size_t(k)], statev0[std::size_t(k)]);
+    EXPECT_EQ(c.statev[std::size_t(ns + 1)], double(int(Status::non_finite_input)));
+    const std::string part = which == 0 ? "incoming STRESS(2) = inf at element 9, point 4 is not finite"
+                                        : "incoming STATEV(1) (p_x) = nan at element 9, point 4 is not finite";
+    EXPECT_NE(last_error().find(part), std::string::npos) << last_error();
+  }
+}
+
+// D6 (session 26): microplast_umat_last_error belongs to the last call on the thread: cleared at
+// the entry of every umat_ call, set by integration failures ("integration failed: <status>
+// (element, point)") and converged_unreliable results as well as by configuration errors. Before,
+// it was never cleared: a converged call after a failure still returned the failure's message.
+TEST(UmatLastError, ClearedAtEveryCallSetByIntegrationFailuresAndPerThread) {
+  Call c = mcc_plastic_call(6);
+  c.dstran[0] = std::nan("");
+  c.noel = 11, c.npt = 2;
+  c.run();
+  ASSERT_LT(c.pnewdt, 1.0);
+  EXPECT_EQ(last_error(), "integration failed: non_finite_input (element 11, point 2)");
+  char buf[8];
+  EXPECT_EQ(microplast_umat_last_error(buf, sizeof buf),
+            int(std::strlen("integration failed: non_finite_input (element 11, point 2)")));
+  Call ok = mcc_plastic_call(6);
+  ok.run();
+  ASSERT_EQ(ok.pnewdt, 1e30);
+  EXPECT_EQ(last_error(), "");
+  EXPECT_EQ(microplast_umat_last_error(buf, sizeof buf), 0);
+  // converged_unreliable: a huge tensile increment ends at the apex (status 1, PNEWDT < 1)
+  Call t = mcc_plastic_call(6);
+  std::fill(t.dstran.begin(), t.dstran.end(), 0.0);
+  t.dstran[0] = t.dstran[1] = t.dstran[2] = 0.5;
+  t.run();
+  const int ns = int(t.statev.size()) - 3;
+  EXPECT_EQ(t.statev[std::size_t(ns + 1)], double(int(Status::converged_unreliable)));
+  EXPECT_LT(t.pnewdt, 1.0);
+  EXPECT_NE(last_error().find("integration converged_unreliable (element 1, point 1)"), std::string::npos)
+      << last_error();
+  // another thread's calls do not touch this thread's message
+  Call bad = mcc_plastic_call(6);
+  bad.cmname = "DRUCKER_PRAGER";
+  bad.run();
+  const std::string here = last_error();
+  ASSERT_NE(here.find("CMNAME"), std::string::npos);
+  std::string there = "unset";
+  std::thread([&] {
+    Call other = mcc_plastic_call(6);
+    other.run();
+    there = last_error();
+  }).join();
+  EXPECT_EQ(there, "");
+  EXPECT_EQ(last_error(), here);
 }
 
 TEST(UmatFailure, NanIncrementKeepsStressAndStateAndCutsTheStep) {

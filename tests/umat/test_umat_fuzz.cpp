@@ -1,7 +1,10 @@
 // UMAT-level fuzzing: random strain increments (huge, tiny, NaN, inf,
 // tension), start states near the yield-surface tip (on the NCL, OCR = 1)
 // and near p = 0 (1 mPa .. 10 Pa, and tensile stresses), chained increments,
-// for every model, NTENS = 4 and 6.
+// for every model, NTENS = 4 and 6. The starts near p = 0 and in tension are
+// reached from a state initialised at 10 kPa (since session 26 a first call
+// with p <= p_min is a configuration error, tests/umat/test_umat.cpp
+// UmatInitialStress.*; the stress then drops as in unloading).
 // Expected, for every one of the ~24 000 calls: no crash; STRESS, DDSDDE and
 // STATEV finite; umat_status in 0..5; status >= 2 (failure) -> PNEWDT < 1
 // and STRESS bit-identical to the input; status 1 -> PNEWDT < 1;
@@ -58,6 +61,14 @@ TEST(UmatFuzz, RandomIncrementsNeverGiveNanAndFailuresCutTheStep) {
         double p = 100e3 * u(rng) + 1e3;
         if (start % 5 == 1) p = std::pow(10.0, -3 + 4 * u(rng));
         umat_test::start_isotropic(c, p, m.model);
+        if (start % 5 == 1 || start % 5 == 2) {
+          // build the state at 10 kPa (zero increment), then start from the low or tensile stress
+          umat_test::Call init = c;
+          umat_test::start_isotropic(init, 10e3, m.model);
+          init.run();
+          ASSERT_EQ(init.pnewdt, 1e30) << m.model;
+          c.statev = init.statev;
+        }
         if (start % 5 == 2) {
           for (int i = 0; i < 3; ++i) c.stress[std::size_t(i)] = 1e3 * u(rng);  // tension
         }

@@ -23,6 +23,7 @@ struct Call {
   std::vector<double> props;
   double pnewdt = 1e30;  // Abaqus sets a large value before each call
   double sse = 0, spd = 0, scd = 0;  // accumulated over calls, as Abaqus carries them
+  int noel = 1, npt = 1;             // element and integration point (named in messages)
 
   void resize(int n) {
     ntens = n;
@@ -43,7 +44,7 @@ struct Call {
            coords[3] = {}, drot[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1},
            dfgrd[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
     const int ndi = 3, nshr = ntens - 3, nstatv = int(statev.size()), nprops = int(props.size());
-    const int noel = 1, npt = 1, layer = 1, kspt = 1, kstep = 1;
+    const int layer = 1, kspt = 1, kstep = 1;
     int kinc = 1;
     pnewdt = 1e30;
     umat_(stress.data(), statev.data(), ddsdde.data(), &sse, &spd, &scd, &rpl, ddsddt, drplde,

@@ -18,6 +18,7 @@
 #include <microplast/model.hpp>
 #include <microplast/models/tables.hpp>
 #include <microplast/support/format.hpp>
+#include <microplast/tensor/mandel.hpp>
 #include <microplast/umat_adapter.hpp>
 
 #include "umat_internal.hpp"
@@ -38,6 +39,8 @@ constexpr Alias aliases[] = {
 constexpr std::string_view model_names[] = {"microstructural", "modified_cam_clay",
                                             "original_cam_clay", "linear_elastic"};
 
+// The message of the last umat_ call on this thread: cleared at the entry of every call (umat_),
+// set by configuration errors (and printed), integration failures and converged_unreliable results.
 thread_local char last_error[512] = "";
 
 void set_error(const char* text) {
@@ -106,6 +109,11 @@ struct CacheEntry {
   std::unique_ptr<Model> instance;
   IntegrationOptions options;
   InitialConditions initial;
+  /// The state is built from the incoming STRESS (every model with a p_min, i.e. all but
+  /// linear_elastic): p must exceed p_min there (p in the model's invariants).
+  bool needs_initial_stress = false;
+  double p_min = 0.0;
+  InvariantSet invariants = InvariantSet::plane_2d;
   std::string error;  // non-empty: PROPS could not be turned into a model
 };
 
@@ -137,11 +145,26 @@ void build_entry(CacheEntry& e) {
               " (see docs/umat.md)";
     return;
   }
+  // NPROPS of the older layout (e.g. 19 for microstructural: a full PROPS list missing one entry
+  // reads so) is said with every error, so that a shifted list is recognised as such.
+  const auto layout_note = [&]() -> std::string {
+    if (p == p_full) return std::string();
+    const std::string full_name(table[std::size_t(p_legacy)].name);
+    return " (NPROPS = " + std::to_string(e.nprops) + " is read as the layout without '" + full_name +
+           "': PROPS(1.." + std::to_string(p_legacy) + ") the parameters" +
+           (e.nprops == p + n_tail_props
+                ? ", PROPS(" + std::to_string(p_legacy + 1) + ".." + std::to_string(e.nprops) +
+                      ") the six integrator/initial-state entries"
+                : std::string()) +
+           "; the full layout has " + std::to_string(p_full + n_tail_props) + " (or " +
+           std::to_string(p_full) + "), PROPS(" + std::to_string(p_legacy + 1) + ") = '" + full_name +
+           "'; see docs/umat.md)";
+  };
   ParameterSet parameters;
   for (int i = 0; i < p; ++i) {
     if (!std::isfinite(e.props[std::size_t(i)])) {
       e.error = "PROPS(" + std::to_string(i + 1) + ") (" + std::string(table[std::size_t(i)].name) +
-                ") is not finite";
+                ") is not finite" + layout_note();
       return;
     }
     parameters[std::string(table[std::size_t(i)].name)] = e.props[std::size_t(i)];
@@ -153,14 +176,15 @@ void build_entry(CacheEntry& e) {
     // every tail entry finite; 0 (or below, documented) takes the default, except the integrator code
     for (int k = 0; k < n_tail_props; ++k)
       if (!std::isfinite(t[k])) {
-        e.error = "PROPS(" + std::to_string(p + k + 1) + ") (" + props_tail[k].name + ") is not finite";
+        e.error = "PROPS(" + std::to_string(p + k + 1) + ") (" + props_tail[k].name + ") is not finite" +
+                  layout_note();
         return;
       }
     const double code = t[0];
     if (!(code == 0.0 || code == 1.0 || code == 2.0)) {
       e.error = "PROPS(" + std::to_string(p + 1) +
                 ") (integrator) must be 0 (implicit), 1 (explicit substepping) or 2 (forward "
-                "Euler), got " + std::to_string(code);
+                "Euler), got " + format_g(code, 17) + layout_note();
       return;
     }
     o.integrator = IntegratorKind(int(code));
@@ -169,7 +193,7 @@ void build_entry(CacheEntry& e) {
     if (t[3] > 0) {
       if (!(t[3] >= 1 && t[3] < 1e6 && t[3] == std::floor(t[3]))) {
         e.error = "PROPS(" + std::to_string(p + 4) + ") (max_iterations) must be <= 0 (the default, 50) or a whole " +
-                  "number from 1 to 999999, got " + format_g(t[3], 17);
+                  "number from 1 to 999999, got " + format_g(t[3], 17) + layout_note();
         return;
       }
       o.max_iterations = int(t[3]);
@@ -177,7 +201,7 @@ void build_entry(CacheEntry& e) {
     if (t[4] > 0) {
       if (t[4] < 1.0) {
         e.error = "PROPS(" + std::to_string(p + 5) + ") (initial OCR) must be >= 1, got " +
-                  std::to_string(t[4]);
+                  format_g(t[4], 17) + layout_note();
         return;
       }
       ic.overconsolidation_ratio = t[4];
@@ -188,11 +212,16 @@ void build_entry(CacheEntry& e) {
     e.instance = make_model(model_names[e.model], parameters);
   } catch (const std::exception& ex) {
     e.error = std::string("PROPS do not define a valid '") + std::string(model_names[e.model]) +
-              "': " + ex.what();
+              "': " + ex.what() + layout_note();
     return;
   }
   e.options = o;
   e.initial = ic;
+  const ParameterSet values = e.instance->parameters();
+  const auto p_min = values.find("p_min"), inv = values.find("invariants");
+  e.needs_initial_stress = p_min != values.end();
+  e.p_min = e.needs_initial_stress ? p_min->second : 0.0;
+  e.invariants = (inv != values.end() && inv->second == 1.0) ? InvariantSet::three_d : InvariantSet::plane_2d;
 }
 
 /// The entry of exactly this CMNAME and PROPS, or nullptr.
@@ -282,11 +311,63 @@ void run_umat(const UmatCall& c) {
     return;
   }
 
+  double* adapter = c.statev + ns;
+  const bool initialise = adapter[0] != 1.0;
+  // The start of the increment must be a state: a non-finite incoming STRESS (or STATEV(1..S)
+  // of an initialised point) is the host's, and cutting the step cannot mend it. STRESS and
+  // STATEV stay as received, umat_status = 3, DDSDDE zero, PNEWDT <= 0.25, the message printed.
+  auto fail_on_start = [&](Status status, const char* text) {
+    fail_before_model(text);
+    adapter[1] = double(static_cast<int>(status));
+    adapter[2] = 0.0;
+  };
+  for (int k = 0; k < ntens; ++k)
+    if (!std::isfinite(c.stress[k])) {
+      char text[300];
+      std::snprintf(text, sizeof text,
+                    "%s STRESS(%d) = %g at element %d, point %d is not finite: there is no "
+                    "start-of-increment state to integrate from (STRESS and STATEV left as received; "
+                    "docs/umat.md, failure policy)",
+                    initialise ? "initial" : "incoming", k + 1, c.stress[k], c.noel, c.npt);
+      fail_on_start(Status::non_finite_input, text);
+      return;
+    }
+  if (!initialise)
+    for (int k = 0; k < ns; ++k)
+      if (!std::isfinite(c.statev[k])) {
+        char text[300];
+        std::snprintf(text, sizeof text,
+                      "incoming STATEV(%d) (%s) = %g at element %d, point %d is not finite: there is "
+                      "no start-of-increment state to integrate from (STRESS and STATEV left as "
+                      "received)",
+                      k + 1, std::string(m.state_table()[std::size_t(k)].name).c_str(), c.statev[k],
+                      c.noel, c.npt);
+        fail_on_start(Status::non_finite_input, text);
+        return;
+      }
   const Vector6 stress_n = stress_to_mandel(c.stress, ntens);
+  // The state is built from STRESS: p <= p_min there (zero is Abaqus's default without
+  // *INITIAL CONDITIONS, TYPE=STRESS) would give p_x = p_min, i.e. a material without strength and
+  // stiffness (microstructural) or one cut back on every call (Cam-clay). A configuration error.
+  if (initialise && e.needs_initial_stress) {
+    const double p = tensor::invariants(tensor::to_compression_positive(stress_n), e.invariants).p;
+    if (!(p > e.p_min)) {
+      char text[512];
+      std::snprintf(text, sizeof text,
+                    "initial STRESS at element %d, point %d has p = %g Pa (compression positive, %s "
+                    "invariants) <= p_min = %g Pa: model '%s' cannot build its state from it (a zero "
+                    "STRESS is Abaqus's default without *INITIAL CONDITIONS, TYPE=STRESS). Set an "
+                    "initial stress with p > p_min (*INITIAL CONDITIONS, TYPE=STRESS, e.g. "
+                    "geostatic), or preset STATEV with umat_initialised = 1 (TYPE=SOLUTION)",
+                    c.noel, c.npt, p == 0.0 ? 0.0 : p, e.invariants == InvariantSet::three_d ? "3d" : "plane_2d",
+                    e.p_min, std::string(model_names[model]).c_str());
+      fail_on_start(Status::inadmissible_state, text);
+      return;
+    }
+  }
   const Vector6 dstrain = strain_to_mandel(c.dstran, ntens);
   StateVector state_n{};
-  double* adapter = c.statev + ns;
-  if (adapter[0] != 1.0) {
+  if (initialise) {
     InitialConditions ic = e.initial;
     ic.stress = stress_n;
     state_n = m.initial_state(ic);
@@ -329,8 +410,14 @@ void run_umat(const UmatCall& c) {
     mandel_to_stress(r.stress, c.stress, ntens);
     std::copy(r.state.begin(), r.state.begin() + ns, c.statev);
     mandel_to_ddsdde(r.tangent, c.ddsdde, ntens);
-    if (r.status == Status::converged_unreliable)
-      *c.pnewdt = std::min(*c.pnewdt, step_ratio(r.suggested_step_ratio));
+    if (r.status == Status::converged_unreliable) {
+      const double ratio = step_ratio(r.suggested_step_ratio);
+      *c.pnewdt = std::min(*c.pnewdt, ratio);
+      std::snprintf(last_error, sizeof last_error,
+                    "integration converged_unreliable (element %d, point %d): result kept, step ratio "
+                    "%g requested through PNEWDT",
+                    c.noel, c.npt, ratio);
+    }
     return;
   }
   // Failure: start-of-increment stress and state (written back: the first
@@ -366,6 +453,7 @@ void umat_(double* stress, double* statev, double* ddsdde, double* sse, double* 
   (void)scd, (void)stran, (void)time, (void)dtime, (void)temp, (void)dtemp;
   (void)predef, (void)dpred, (void)coords, (void)drot, (void)celent, (void)dfgrd0, (void)dfgrd1;
   (void)layer, (void)kspt, (void)kstep, (void)kinc;
+  last_error[0] = '\0';  // the message belongs to this call only
   UmatCall c{stress, statev, ddsdde, rpl, ddsddt, drplde, drpldt, dstran, cmname, cmname_len,
              *ndi, *nshr, *ntens, *nstatv_, props, *nprops, pnewdt, noel ? *noel : 0,
              npt ? *npt : 0, sse, spd};

@@ -6,7 +6,9 @@
  * NTENS = 4 (plane strain / axisymmetric: NDI = 3, NSHR = 1, components
  * 11, 22, 33, 12; sigma_33 is returned, eps_33 is DSTRAN(3) as given, i.e.
  * 0 in plane strain). DDSDDE(i,j) = d(dSTRESS_i)/d(dSTRAN_j), column-major
- * (Fortran), the consistent tangent, non-symmetric for non-associated flow.
+ * (Fortran), the integrator's tangent (consistent for the implicit integrator;
+ * a central difference for the explicit ones, unreliable with explicit
+ * substepping), non-symmetric in general. Units: SI (Pa).
  *
  * CMNAME selects the model (case-insensitive, trailing blanks ignored, any
  * suffix after '-', '_', '.' or ' ' ignored):
@@ -24,14 +26,19 @@
  * NPROPS is P (tail defaults) or P + 6.
  * STATEV: the model's state table (STATEV(1..S)), then three adapter slots:
  *   STATEV(S+1) 1 once initialised (0 on the first call: the state is then
- *               built from STRESS, PROPS(P+5) and PROPS(P+6)),
+ *               built from STRESS, PROPS(P+5) and PROPS(P+6); STRESS must then
+ *               be finite with p > p_min, else a configuration error, except
+ *               for LINEAR_ELASTIC),
  *   STATEV(S+2) status of the last call (0 converged, see docs/umat.md),
  *   STATEV(S+3) local iterations / substeps of the last call.
  * NSTATV must be >= S + 3 = microplast_umat_nstatv(model).
  * On any failure STRESS and STATEV(1..S) keep their start-of-increment
  * values, DDSDDE is the elastic stiffness (zero on a configuration error:
  * a model that cannot be built, NPROPS or NSTATV too small, PROPS out of
- * bounds) and PNEWDT is set below 1 (the model's suggested step ratio).
+ * bounds, an initial STRESS with p <= p_min, a non-finite incoming STRESS or
+ * STATEV, which is left as received) and PNEWDT is set below 1 (the model's
+ * suggested step ratio; 0.25 on a configuration error). docs/umat.md has the
+ * full table.
  */
 #ifndef MICROPLAST_UMAT_H
 #define MICROPLAST_UMAT_H
@@ -93,8 +100,10 @@ MICROPLAST_UMAT_API int microplast_umat_prop_name(const char* model, int index, 
 MICROPLAST_UMAT_API int microplast_umat_statev_name(const char* model, int index, char* name,
                                                     int name_len);
 
-/* Last error message of umat_ on the calling thread ("" if none);
- * returns its full length. */
+/* Message of the last umat_ call on the calling thread: cleared at the entry
+ * of every call, so "" after a converged call; set by configuration errors
+ * (also printed to stderr), integration failures and converged_unreliable
+ * results. Returns its full length. */
 MICROPLAST_UMAT_API int microplast_umat_last_error(char* message, int message_len);
 
 #ifdef __cplusplus
