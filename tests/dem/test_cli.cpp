@@ -438,3 +438,135 @@ TEST(DemCli, BenchRejectsDisksOverlappingByMoreThanHalfNamingBothLinesAndTheDist
   EXPECT_EQ(a.out.find("ns_per_particle_step="), std::string::npos);
   EXPECT_EQ(b.out.find("ns_per_particle_step="), std::string::npos);
 }
+
+TEST(DemCli, APackingLineWithAFourthValueIsRefusedNamingTheFileAndTheLine) {
+  // docs/dem.md: "A line that is not `x y r` ... is an input error". Expected: a line "x y r 7"
+  // (or an "id x y r" / "x y z r" file) exits 2 in both programs, naming the file, the line and
+  // the stray value, and microplast-dem creates no output directory (until session 26 the fourth
+  // value was dropped and the run was byte-identical to the three-column file's); commas still
+  // separate like blanks, so "x,y,r" reads and "x,y,r,7" is refused the same way.
+  const std::filesystem::path dir = test_dir();
+  const std::string four = (dir / "four.txt").string(), commas = (dir / "commas.txt").string(),
+                    commas4 = (dir / "commas4.txt").string(), out = (dir / "out").string(),
+                    scenario = (dir / "four.json").string();
+  std::ofstream(four) << "# box 0 1 0 1\n# boundary walls\n0.25 0.25 0.005\n0.5 0.5 0.005 7\n";
+  std::ofstream(commas) << "# box 0 1 0 1\n# boundary walls\n0.25,0.25,0.005\n0.5, 0.5, 0.005\n";
+  std::ofstream(commas4) << "# box 0 1 0 1\n0.25,0.25,0.005\n0.5,0.5,0.005,7\n";
+  std::ofstream(scenario) << R"({"name": "f", "specimen": {"packing": "four.txt"}, "stages": [{"type": "isotropic", "name": "h", "p": 5e3}]})";
+  const Outcome dem = run(dem_exe, "--scenario " + scenario + " --output " + out + " --no-progress --no-vtu --no-figures", dir);
+  const bool wrote = std::filesystem::exists(out);
+  const Outcome bench = run(bench_exe, four + " 10", dir);
+  const Outcome bench_commas = run(bench_exe, commas + " 10", dir);
+  const Outcome bench_commas4 = run(bench_exe, commas4 + " 10", dir);
+  std::filesystem::remove_all(dir);
+  const std::string expected = ": field 'line 4': expected 'x y r' (metres, r > 0), got '0.5 0.5 0.005 7': a value after r "
+                               "('7'); a packing line holds exactly three numbers";
+  EXPECT_EQ(dem.code, 2) << dem.err;
+  EXPECT_EQ(dem.err, "microplast-dem: input error: " + (dir / "four.txt").string() + expected + "\n");
+  EXPECT_FALSE(wrote);
+  EXPECT_EQ(bench.code, 2) << bench.err;
+  EXPECT_NE(bench.err.find(four + expected), std::string::npos) << bench.err;
+  EXPECT_EQ(bench_commas.code, 0) << bench_commas.err;
+  EXPECT_EQ(bench_commas4.code, 2) << bench_commas4.err;
+  EXPECT_NE(bench_commas4.err.find(commas4 + ": field 'line 3': expected 'x y r' (metres, r > 0), got '0.5,0.5,0.005,7': "
+                                              "a value after r ('7')"),
+            std::string::npos)
+      << bench_commas4.err;
+}
+
+TEST(DemCli, PresetSpecimenOverridesAreRefusedAsCommandLineOptions) {
+  // --n-particles and --seed with --preset are checked as command-line options, as with
+  // --scenario (docs/dem.md). Expected: exit 2 and exactly "command line: field '--n-particles':
+  // allowed range [2, 2000000]" (until session 26 a preset put them into its JSON and the message
+  // read "preset isotropic: field 'specimen.n_particles': ..."), the same for --seed, and no output.
+  const std::filesystem::path dir = test_dir();
+  const std::string out = (dir / "out").string();
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"--n-particles 1", "command line: field '--n-particles': allowed range [2, 2000000]"},
+      {"--n-particles 3000000", "command line: field '--n-particles': allowed range [2, 2000000]"},
+      {"--seed -1", "command line: field '--seed': allowed range [0, 2^62]"}};
+  for (const std::string preset : {"isotropic", "shear_p50"})
+    for (const auto& [option, message] : cases) {
+      const Outcome r = run(dem_exe, "--preset " + preset + " --output " + out + " --no-progress " + option, dir);
+      EXPECT_EQ(r.code, 2) << preset << " " << option << ": " << r.err;
+      EXPECT_EQ(r.err, "microplast-dem: input error: " + message + "\n") << preset << " " << option;
+      EXPECT_FALSE(std::filesystem::exists(out)) << preset << " " << option;
+    }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(DemCli, ResumeRefusalNamesTheFirstPartOfTheScenarioThatDiffers) {
+  // A 50-disk run stopped after 100 steps leaves a checkpoint; --resume with a scenario edited in
+  // one place must exit 2 naming the checkpoint and that place with both values, as the scenario
+  // file names the field (until session 26: "name, specimen, numerics, material or stages differ").
+  const std::filesystem::path dir = test_dir();
+  const std::string out = (dir / "out").string();
+  auto scenario = [&](const std::string& tag, const std::string& specimen, const std::string& material,
+                      const std::string& stages) {
+    const std::string f = (dir / ("s_" + tag + ".json")).string();
+    std::ofstream(f) << R"({"name": "ck", "specimen": {"n_particles": )" << specimen << R"(}, "material": {)" << material
+                     << R"(}, "stages": [)" << stages << "]}";
+    return f;
+  };
+  const std::string hold = R"({"type": "isotropic", "name": "h", "p": 5e3})";
+  const std::string base = scenario("base", "50", R"("density": 2700)", hold);
+  const std::string common = " --output " + out + " --no-progress --no-vtu --no-figures";
+  const Outcome first = run(dem_exe, "--scenario " + base + common + " --stop-after-steps 100", dir);
+  ASSERT_EQ(first.code, 0) << first.err;
+  const std::string ck = (std::filesystem::path(out) / "ck.checkpoint").string();
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {scenario("np", "60", R"("density": 2700)", hold), "specimen.n_particles: checkpoint 50, scenario 60"},
+      {scenario("rho", "50", R"("density": 2600)", hold), "material.density: checkpoint 2700, scenario 2600"},
+      {scenario("damp", "50", R"("density": 2700, "damping": "explicit")", hold),
+       "material.damping: checkpoint 'implicit', scenario 'explicit'"},
+      {scenario("p", "50", R"("density": 2700)", R"({"type": "isotropic", "name": "h", "p": 6e3})"),
+       "stages[0].p: checkpoint 5000, scenario 6000"},
+      {scenario("p17", "50", R"("density": 2700)", R"({"type": "isotropic", "name": "h", "p": 5000.0000001})"),
+       "stages[0].p: checkpoint 5000, scenario 5000.0000000999999"},
+      {scenario("more", "50", R"("density": 2700)", hold + R"(, {"type": "isotropic", "name": "h2", "p": 6e3})"),
+       "the number of stages: checkpoint 1, scenario 2"}};
+  for (const auto& [file, what] : cases) {
+    const Outcome r = run(dem_exe, "--scenario " + file + common + " --resume --stop-after-steps 110", dir);
+    EXPECT_EQ(r.code, 2) << what << ": " << r.err;
+    EXPECT_EQ(r.err, "microplast-dem: input error: " + ck + ": field 'checkpoint': was written for a different scenario: " +
+                         what + "; resume with the scenario that wrote it, or run without --resume to start again\n");
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(DemCli, ShearStageLogLineIsPrintedWithAndWithoutTheProgressLine) {
+  // The start of a shear stage logs its strain rate, crossing time and start ramp; --resume and
+  // --stop-after-steps log a line too. These are log lines, not progress: expected with
+  // --no-progress as well (until session 26 they were not printed), with no progress line
+  // ("[name] stage ...") then. A 500-disk packing sheared from its first step at a given strain
+  // rate (rows of 100 steps: a stop is checked at a row's end), stopped after 100 steps and
+  // resumed to 200.
+  const std::filesystem::path dir = test_dir();
+  const std::string scenario = (dir / "sh.json").string(), out = (dir / "out").string();
+  std::ofstream(scenario) << R"({"name": "sh", "specimen": {"packing": ")" << data
+                          << R"(/packing_500_50kPa.txt"}, "stages": [{"type": "shear", "name": "s", "control": "constant_p", )"
+                          << R"("p": 5e4, "strain_rate": 0.25, "axial_strain": 0.01, "output_interval": 100}]})";
+  const std::string common = "--scenario " + scenario + " --output " + out + " --no-vtu --no-figures";
+  const Outcome quiet = run(dem_exe, common + " --no-progress --stop-after-steps 100", dir);
+  const Outcome resumed = run(dem_exe, common + " --no-progress --resume --stop-after-steps 200", dir);
+  std::filesystem::remove_all(out);
+  const Outcome loud = run(dem_exe, common + " --stop-after-steps 100", dir);
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(quiet.code, 0) << quiet.err;
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  ASSERT_EQ(loud.code, 0) << loud.err;
+  const std::string head = "microplast-dem: shear stage 's': strain rate 0.25 1/s, crossing time ";
+  for (const Outcome* r : {&quiet, &loud}) {
+    const auto at = r->err.find(head);
+    ASSERT_NE(at, std::string::npos) << r->err;
+    const std::string line = r->err.substr(at, r->err.find('\n', at) - at);
+    EXPECT_NE(line.find(" steps), start ramp "), std::string::npos) << line;
+    EXPECT_EQ(line.substr(line.size() - 6), " steps") << line;
+  }
+  EXPECT_EQ(quiet.err.find("[sh] stage"), std::string::npos) << quiet.err;
+  EXPECT_NE(loud.err.find("[sh] stage 1/1 s"), std::string::npos) << loud.err;
+  EXPECT_NE(quiet.err.find("microplast-dem: stopped after 100 steps (checkpoint written)\n"), std::string::npos) << quiet.err;
+  EXPECT_NE(resumed.err.find("microplast-dem: resumed from \"" + out + "/sh.checkpoint\" at step 100\n"), std::string::npos)
+      << resumed.err;
+  EXPECT_NE(resumed.err.find("microplast-dem: stopped after 200 steps (checkpoint written)\n"), std::string::npos) << resumed.err;
+}

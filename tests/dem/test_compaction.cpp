@@ -13,6 +13,9 @@
 //    session-3 law but for its network factor) overshoots by more than 2 x the target
 //    (measured 317.9 kPa with the session-5 preparation; 146.6 with session 4's).
 //  - Bad wall-law fields are rejected naming the field and the allowed range.
+//  - stress_ratio (docs/dem.md): sigma_1 / sigma_3 of the row, and 0 where sigma_3 <= 1e-9 Pa: the
+//    preset preparation's gas has rows with sigma_3 exactly 0 (no side-wall contact yet), each with
+//    stress_ratio 0; every other row has sigma_1 / sigma_3 to 1e-15 relative (17-digit CSV).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -45,6 +48,8 @@ json prep_only(const fs::path& out) {
 struct PrepResult {
   double max_p_after_network = 0;
   double p_end = 0;
+  std::size_t zero_sigma3_rows = 0;   // rows with sigma_3 <= 1e-9 Pa
+  std::size_t bad_ratio_rows = 0;     // rows whose stress_ratio breaks the documented convention
 };
 
 PrepResult run_prep(const json& j, const fs::path& out) {
@@ -56,6 +61,13 @@ PrepResult run_prep(const json& j, const fs::path& out) {
   for (std::size_t i = 0; i < t.n_rows(); ++i) {
     network = network || t.at(i, "coordination") >= 1.0;
     if (network) res.max_p_after_network = std::max(res.max_p_after_network, t.at(i, "p"));
+    const double s1 = t.at(i, "sigma_1"), s3 = t.at(i, "sigma_3"), ratio = t.at(i, "stress_ratio");
+    if (s3 <= 1e-9) {
+      ++res.zero_sigma3_rows;
+      if (ratio != 0.0) ++res.bad_ratio_rows;
+    } else if (!(std::abs(ratio - s1 / s3) <= 1e-15 * std::abs(s1 / s3))) {
+      ++res.bad_ratio_rows;
+    }
   }
   res.p_end = t.at(t.n_rows() - 1, "p");
   return res;
@@ -69,6 +81,8 @@ TEST(DemCompaction, PresetPreparationReachesTheTargetWithoutOvershoot) {
             << " kPa, p at the end " << r.p_end / 1e3 << " kPa\n";
   EXPECT_LT(r.max_p_after_network, kOvershootBound * kTarget);
   EXPECT_NEAR(r.p_end, kTarget, 0.03 * kTarget);
+  EXPECT_GT(r.zero_sigma3_rows, 0u);
+  EXPECT_EQ(r.bad_ratio_rows, 0u);
 }
 
 TEST(DemCompaction, WithoutTheApproachTheSameGasOvershoots) {

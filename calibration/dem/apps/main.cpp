@@ -115,17 +115,18 @@ int main(int argc, char** argv) {
     if (!scenario_file.empty()) {
       sc = read_scenario(scenario_file);
     } else {
-      auto j = preset_json(preset);
-      if (n_particles) j["specimen"]["n_particles"] = *n_particles;
-      if (seed) j["specimen"]["seed"] = *seed;
-      sc = parse_scenario(j, "preset " + preset);
+      sc = parse_scenario(preset_json(preset), "preset " + preset);
     }
     if (!output.empty()) sc.output_directory = output;
     // The ranges of the scenario file's specimen.n_particles and specimen.seed (kMinParticles ...
-    // in scenario.hpp): these options are applied after a --scenario file was read.
+    // in packing.hpp / scenario.hpp): these options are applied after the scenario was read or the
+    // preset built, for --scenario and --preset alike, so a bad value names the command line
+    // (until session 26 a preset took them into its JSON, and the refusal named 'preset <name>:
+    // field specimen.n_particles').
     if (n_particles) {
       if (*n_particles < kMinParticles || *n_particles > kMaxParticles)
-        throw InputError("command line", "--n-particles", "allowed range [2, 2000000]");
+        throw InputError("command line", "--n-particles",
+                         "allowed range [" + std::to_string(kMinParticles) + ", " + std::to_string(kMaxParticles) + "]");
       sc.generation.n_particles = *n_particles;
     }
     if (seed) {

@@ -160,12 +160,20 @@ Packing read_packing(const std::filesystem::path& path, const PackingRun& run) {
       }
       continue;
     }
-    for (auto& c : line) if (c == ',') c = ' ';
-    std::istringstream ls(line);
+    // commas separate like blanks ("x,y,r"); exactly three numbers: a fourth value (an "x y z r" or
+    // "id x y r" file, or a stray column) is refused, not dropped (until session 26 it was dropped)
+    std::string numbers = line;
+    for (auto& c : numbers) if (c == ',') c = ' ';
+    std::istringstream ls(numbers);
     double x, y, r;
+    std::string extra;
     if (!(ls >> x >> y >> r) || !std::isfinite(x) || !std::isfinite(y) || !(r > 0) || !std::isfinite(r))
       throw InputError(path.string(), "line " + std::to_string(lineno),
                        "expected 'x y r' (metres, r > 0), got '" + line + "'");
+    if (ls >> extra)
+      throw InputError(path.string(), "line " + std::to_string(lineno),
+                       "expected 'x y r' (metres, r > 0), got '" + line + "': a value after r ('" + extra +
+                           "'); a packing line holds exactly three numbers");
     p.x.push_back(x);
     p.y.push_back(y);
     p.r.push_back(r);

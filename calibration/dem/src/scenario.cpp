@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <numbers>
@@ -509,11 +510,12 @@ void Runner::begin_stage() {
     // ramp (shear_start_ramp > 0) the field grows with the ramp instead (control_step)
     if (sc_.servo_feedforward && !(sc_.shear_start_ramp > 0))
       sim_.add_affine_velocity(g.control == "constant_p" ? st_.strain_rate : 0.0, -st_.strain_rate);
-    if (sc_.progress) {
-      const double t_c = crossing_time();
-      std::cerr << "microplast-dem: shear stage '" << g.name << "': strain rate " << st_.strain_rate << " 1/s, crossing time "
-                << t_c << " s (" << t_c / dt_ << " steps), start ramp " << sc_.shear_start_ramp * t_c / dt_ << " steps\n";
-    }
+    // a log line, not progress: printed with --no-progress / output.progress false too (until
+    // session 26 it was not); on a terminal it starts a new line after the progress line
+    const double t_c = crossing_time();
+    std::cerr << (sc_.progress && isatty(2) ? "\n" : "") << "microplast-dem: shear stage '" << g.name << "': strain rate "
+              << format_g(st_.strain_rate) << " 1/s, crossing time " << format_g(t_c) << " s (" << format_g(t_c / dt_)
+              << " steps), start ramp " << format_g(sc_.shear_start_ramp * t_c / dt_) << " steps\n";
   }
   st_.stage_started = 1;
 }
@@ -981,6 +983,73 @@ struct ScenarioSignature {
     if (count != std::to_string(g.stages.size())) return std::nullopt;
     return g;
   }
+  // The first part in which this (the scenario's) signature differs from `ckpt` (a checkpoint's), for
+  // the --resume refusal: "<field>: checkpoint <a>, scenario <b>", the field as the scenario file
+  // names it; "" if none. Order: name, specimen and numerics, material and servo, the stages one by
+  // one (a stage record's name, type, p, axial_strain), then the stage count.
+  std::string first_difference(const ScenarioSignature& ckpt) const {
+    auto shown = [](const std::string& a, const std::string& b) {
+      // numbers as messages print them (format_g), with 17 digits where 6 do not tell them apart
+      auto number = [](const std::string& t, double& v) {
+        if (t.empty()) return false;
+        char* end = nullptr;
+        v = std::strtod(t.c_str(), &end);
+        return end == t.c_str() + t.size();
+      };
+      double x = 0, y = 0;
+      if (number(a, x) && number(b, y)) {
+        const int digits = format_g(x) == format_g(y) ? 17 : 6;
+        return "checkpoint " + format_g(x, digits) + ", scenario " + format_g(y, digits);
+      }
+      return "checkpoint '" + a + "', scenario '" + b + "'";
+    };
+    auto differ = [&](const std::string& field, const std::string& theirs, const std::string& ours) {
+      return field + ": " + shown(theirs, ours);
+    };
+    static const char* const specimen_fields[kSpecimenFields] = {
+        "specimen.packing", "specimen.n_particles", "specimen.seed", "numerics.dt_factor", "numerics.dt", "numerics.threads"};
+    static const char* const material_fields[kMaterialFields] = {
+        "material.k_n", "material.eta_n", "material.friction_angle_deg", "numerics.servo_gain", "material.k_s",
+        "material.eta_s", "material.damping_scale", "material.damping", "material.damping_reference",
+        "the damping's reference mass (m_eff_ref)", "material.density", "material.wall_friction_angle_deg",
+        "numerics.skin_factor"};
+    if (name != ckpt.name) return differ("name", ckpt.name, name);
+    for (std::size_t k = 0; k < kSpecimenFields && k < specimen.size() && k < ckpt.specimen.size(); ++k)
+      if (specimen[k] != ckpt.specimen[k]) return differ(specimen_fields[k], ckpt.specimen[k], specimen[k]);
+    for (std::size_t k = 0; k < kMaterialFields && k < material.size() && k < ckpt.material.size(); ++k)
+      if (material[k] != ckpt.material[k]) {
+        if (k == 7 || k == 8) {  // the enums as the scenario file spells them
+          auto word = [k](const std::string& t) {
+            const bool first = t == std::to_string(k == 7 ? int(DampingScheme::implicit) : int(DampingReference::absolute));
+            return k == 7 ? std::string(first ? "implicit" : "explicit") : std::string(first ? "absolute" : "mass_proportional");
+          };
+          return differ(material_fields[k], word(ckpt.material[k]), word(material[k]));
+        }
+        return differ(material_fields[k], ckpt.material[k], material[k]);
+      }
+    // a stage record is name:type:p:axial_strain (a name holds no ':', parse_scenario refuses it)
+    auto split = [](const std::string& rec) {
+      std::vector<std::string> f;
+      std::size_t a = 0;
+      for (std::size_t b; (b = rec.find(':', a)) != std::string::npos; a = b + 1) f.push_back(rec.substr(a, b - a));
+      f.push_back(rec.substr(a));
+      return f;
+    };
+    static const char* const stage_fields[] = {"name", "type", "p", "axial_strain"};
+    for (std::size_t k = 0; k < stages.size() && k < ckpt.stages.size(); ++k) {
+      if (stages[k] == ckpt.stages[k]) continue;
+      const auto ours = split(stages[k]), theirs = split(ckpt.stages[k]);
+      const std::string at = "stages[" + std::to_string(k) + "]";
+      if (ours.size() == 4 && theirs.size() == 4)
+        for (std::size_t f = 0; f < 4; ++f)
+          if (ours[f] != theirs[f]) return differ(at + "." + stage_fields[f], theirs[f], ours[f]);
+      return differ(at, ckpt.stages[k], stages[k]);
+    }
+    if (stages.size() != ckpt.stages.size())
+      return "the number of stages: checkpoint " + std::to_string(ckpt.stages.size()) + ", scenario " +
+             std::to_string(stages.size());
+    return "";
+  }
   // a run may continue from `o`'s checkpoint in stage `stage`: same specimen, numerics, material and
   // servo, and the same stages 0..stage (the name and the later stages may differ)
   bool shares_up_to(const ScenarioSignature& o, std::size_t stage) const {
@@ -1107,10 +1176,18 @@ bool Runner::read_checkpoint(const fs::path& p, bool foreign) {
   std::string sig(n, '\0');
   in.read(sig.data(), static_cast<std::streamsize>(n));
   const ScenarioSignature mine = ScenarioSignature::of(sc_);
-  if (!foreign && sig != mine.str())
+  if (!foreign && sig != mine.str()) {
+    // name the first part that differs (until session 26 the message listed the possible parts)
+    const auto theirs = ScenarioSignature::parse(sig);
+    const std::string what = theirs ? mine.first_difference(*theirs) : "";
     throw InputError(p.string(), "checkpoint",
-                     "was written for a different scenario (name, specimen, numerics, material or stages differ; "
-                     "checkpoints before session 24 recorded less of the material and do not resume)");
+                     "was written for a different scenario: " +
+                         (!what.empty() ? what
+                                        : std::string("its record of the scenario is not of this version's layout "
+                                                      "(checkpoints before session 24 recorded less of the material and "
+                                                      "do not resume)")) +
+                         "; resume with the scenario that wrote it, or run without --resume to start again");
+  }
   get(in, st_);
   if (foreign) {
     // another scenario's checkpoint: specimen, numerics and material must agree, and every stage up
@@ -1174,13 +1251,14 @@ void Runner::progress(bool force) {
 }
 
 bool Runner::run(bool resume, std::int64_t stop_after_steps, const fs::path& start_from) {
+  // The log lines (resumed / started from, a shear stage's rate and crossing time, stopped) are
+  // printed whatever output.progress says; --no-progress turns off the progress line alone.
   if (resume && load_checkpoint({})) {
-    if (sc_.progress) std::cerr << "microplast-dem: resumed from " << path(".checkpoint") << " at step " << sim_.steps_done() << "\n";
+    std::cerr << "microplast-dem: resumed from " << path(".checkpoint") << " at step " << sim_.steps_done() << "\n";
   } else if (!start_from.empty()) {
     load_checkpoint(start_from);
-    if (sc_.progress)
-      std::cerr << "microplast-dem: started from " << start_from << " (another scenario's checkpoint) at step "
-                << sim_.steps_done() << ", stage " << st_.stage + 1 << "\n";
+    std::cerr << "microplast-dem: started from " << start_from << " (another scenario's checkpoint) at step "
+              << sim_.steps_done() << ", stage " << st_.stage + 1 << "\n";
   } else {
     setup_specimen();
   }
@@ -1215,7 +1293,8 @@ bool Runner::run(bool resume, std::int64_t stop_after_steps, const fs::path& sta
     if (stop_after_steps > 0 && sim_.steps_done() >= stop_after_steps &&
         st_.stage < static_cast<std::int32_t>(sc_.stages.size())) {
       write_checkpoint_and_timeseries();
-      if (sc_.progress) std::cerr << "\nmicroplast-dem: stopped after " << sim_.steps_done() << " steps (checkpoint written)\n";
+      std::cerr << (sc_.progress ? "\n" : "") << "microplast-dem: stopped after " << sim_.steps_done()
+                << " steps (checkpoint written)\n";
       return false;
     }
   }
