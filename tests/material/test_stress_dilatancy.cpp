@@ -469,3 +469,64 @@ TEST(StressDilatancy, ShearTangentAlongAnIsotropicPathWithRoundingMatchesFiniteD
     }
   }
 }
+
+// Expected: a trial in tension (p_tr < p_min) with a large deviator, from a
+// state sheared above the zero-dilatancy ratio, is returned to the yield
+// surface when the dilative flow raises p back above p_min (backward Euler has
+// that solution, and increments just short of p_tr = p_min reach it
+// continuously): status converged, |f| <= 1e-9, p > 1 kPa, the stress moved
+// from the last increment with p_tr > 0 by at most twice the rate of the
+// regular response there (and by less than q/5; the apex is q away), and the tangent equal to
+// central differences within 1e-6 of its norm. Before session 26 every trial
+// with p_tr < p_min went to the apex (sigma = -p_min, status
+// converged_unreliable): a jump of the whole stress within 1e-4 of strain
+// (FE-host audit D3, where a host's Newton then stalled).
+TEST(StressDilatancy, TrialInTensionThatDilatancyBringsBackIsReturnedToTheSurfaceNotTheApex) {
+  const ParameterSet P = micro_parameters(1, 0);
+  const auto m = make_model("microstructural", P);
+  InitialConditions ic;
+  ic.stress = isotropic(50e3);
+  StateVector st = m->initial_state(ic);
+  Vector6 s = ic.stress;
+  Vector6 de;
+  de << 0.5e-4, -1e-4, 0, 0, 0, 0;  // plane-strain shear, 60 increments
+  IntegrationOptions o;
+  o.yield_tolerance = 1e-12;
+  for (int i = 0; i < 60; ++i) {
+    const Result r = m->integrate(s, st, de, o);
+    ASSERT_EQ(r.status, Status::converged);
+    s = r.stress;
+    st = r.state;
+  }
+  auto increment = [](double e11) {
+    Vector6 d;
+    d << e11, -1e-4, 0, 0, 0, 0;
+    return d;
+  };
+  const Result earlier = m->integrate(s, st, increment(2.0e-3), o), before = m->integrate(s, st, increment(2.1e-3), o);
+  ASSERT_EQ(earlier.status, Status::converged);
+  ASSERT_EQ(before.status, Status::converged);
+  for (const double e11 : {2.2e-3, 2.3e-3}) {
+    const Vector6 d = increment(e11);
+    const Vector6 trial = s + m->elastic_tangent(s, st) * d;
+    ASSERT_LT(-(trial(0) + trial(1)) / 2, 1.0) << "premise: the trial is in tension (p_min = 1 Pa)";
+    const Result r = m->integrate(s, st, d, o);
+    EXPECT_EQ(r.status, Status::converged) << e11;
+    EXPECT_LE(std::abs(m->yield_value(r.stress, r.state)), 1e-9) << e11;
+    const PQ e = invariants_of(r.stress, 0), eb = invariants_of(before.stress, 0);
+    EXPECT_GT(e.p, 1e3) << e11;
+    // continuity: at most twice the rate of the regular response just before
+    const double rate = (before.stress - earlier.stress).head<4>().norm() / 1e-4;
+    EXPECT_LT((r.stress - before.stress).head<4>().norm(), 2 * rate * (e11 - 2.1e-3)) << e11;
+    EXPECT_GT(eb.q, 5 * (r.stress - before.stress).head<4>().norm()) << e11;
+    Matrix6 T_fd;
+    const double h = 1e-9;
+    for (int j = 0; j < 6; ++j) {
+      Vector6 dp = d, dm = d;
+      dp(j) += h;
+      dm(j) -= h;
+      T_fd.col(j) = (m->integrate(s, st, dp, o).stress - m->integrate(s, st, dm, o).stress) / (2 * h);
+    }
+    EXPECT_LT((r.tangent - T_fd).topLeftCorner(4, 4).norm() / T_fd.topLeftCorner(4, 4).norm(), 1e-6) << e11;
+  }
+}

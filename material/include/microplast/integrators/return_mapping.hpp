@@ -463,26 +463,36 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
   const ReducedModuli rm = reduced(mod, set);
   const double H = law.hardening_modulus(e_n);
 
-  if (tension) {
-    // Apex return: a cohesionless material carries no tension.
+  // Apex return: a cohesionless material carries no tension. A trial in
+  // tension with a deviator first tries the regular return: dilative flow
+  // (m_p < 0 above the zero-dilatancy ratio, the dry side of Cam-clay) raises
+  // p from p_tr back to the surface, which neighbouring increments reach
+  // continuously. Before session 26 every trial with p_tr < p_min went to the
+  // apex: the response jumped from the surface (p ~ 70 kPa) to p_min within
+  // 1e-5 of strain on a drained biaxial path, and a host's Newton stalled
+  // (FE-host audit D3).
+  auto apex_return = [&]() {
+    Result ra;
+    ra.plastic = true;
     const double p = law.p_min;
     const double d_eps_v_p = (tr.p - p) / rm.K_p;  // negative: opening
     const double d_eps_q_p = tr.q / rm.G_q;
     const double px = std::max(px_of(y_n + H * d_eps_v_p), law.p_min);
     Vector6 sc = tensor::compose(p, 0.0, tr.direction, sc_tr, set);
     if (set == InvariantSet::plane_2d) sc(2) = sc_tr(2) - rm.c33 * (tr.p - p);
-    res.stress = -sc;
-    law.write_state(state_n, px, d_eps_v_p, d_eps_q_p, e_new, res.state);
+    ra.stress = -sc;
+    law.write_state(state_n, px, d_eps_v_p, d_eps_q_p, e_new, ra.state);
     if (options.tangent != TangentRequest::none) {
       const elasticity::Moduli m0 = law.moduli(law.p_min, e_new);
-      res.tangent = tensor::isotropic_stiffness(m0.K, m0.G);
+      ra.tangent = tensor::isotropic_stiffness(m0.K, m0.G);
     }
-    res.status = Status::converged_unreliable;
-    res.suggested_step_ratio = 0.5;
-    if (!all_finite(res.stress) || !all_finite(res.state, max_state_variables))
-      res = failure(stress_n, state_n, Status::inadmissible_state, 0.25);
-    return res;
-  }
+    ra.status = Status::converged_unreliable;
+    ra.suggested_step_ratio = 0.5;
+    if (!all_finite(ra.stress) || !all_finite(ra.state, max_state_variables))
+      ra = failure(stress_n, state_n, Status::inadmissible_state, 0.25);
+    return ra;
+  };
+  if (tension && !(tr.q > 0)) return apex_return();
 
   const double s_p = rm.K_p / px_n, s_q = rm.G_q / px_n;  // residual scaling to dimensionless
   using Vec4 = Eigen::Matrix<double, 4, 1>;
@@ -667,7 +677,8 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
       // Upper end: eta_tr, or the law's limit of the physical branch (for the
       // stress-dilatancy the most dilative ratio: above it D rises again and
       // the equation has spurious roots; dlambda(eta) has a pole beyond the cap).
-      const double eta_a = std::min(tr.q / tr.p, law.flow_stress_ratio_limit());
+      // (a trial in tension, p_tr <= 0: the ratio is beyond every limit)
+      const double eta_a = tr.p > 0 ? std::min(tr.q / tr.p, law.flow_stress_ratio_limit()) : law.flow_stress_ratio_limit();
       ScalarPoint Pa;
       const Side side_a = eval_eta(eta_a, Pa);
       if (side_a == Side::outside || (side_a == Side::valid && Pa.R > 0)) {
@@ -860,6 +871,11 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
   }
   res.iterations = it;
   if (!converged || x(2) < 0 || !all_finite(x)) {
+    if (tension) {  // no regular return from this trial: the apex
+      res = apex_return();
+      res.iterations = it;
+      return res;
+    }
     res = failure(stress_n, state_n, Status::max_iterations, 0.25, it);
     return res;
   }
