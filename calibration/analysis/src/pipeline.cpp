@@ -6,10 +6,13 @@
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <set>
 #include <sstream>
+
+#include <unistd.h>
 
 #include "microplast/analysis/contacts.hpp"
 #include "microplast/analysis/fabric.hpp"
@@ -72,6 +75,30 @@ json fit_json(const FitResult& f) {
   return j;
 }
 
+// "[lo, hi]", "(lo, hi]": an allowed range as the messages print it
+std::string range_text(double lo, double hi, bool lo_open) {
+  return (lo_open ? "(" : "[") + format_g(lo) + ", " + format_g(hi) + "]";
+}
+// A number of the manifest (or of one of its entries): finite and in [lo, hi] ((lo, hi] when lo_open),
+// else an InputError naming the manifest, the field and the range (since session 26; p_ref -5e4 ended
+// in "fit_line: all x are equal").
+double checked_number(const json& v, const std::string& file, const std::string& field, double lo, double hi,
+                      bool lo_open) {
+  if (!v.is_number()) throw InputError(file, field, "must be a number in " + range_text(lo, hi, lo_open));
+  const double x = v.get<double>();
+  if (!std::isfinite(x) || x < lo || x > hi || (lo_open && x <= lo))
+    throw InputError(file, field, "value " + format_g(x) + " outside the allowed range " + range_text(lo, hi, lo_open));
+  return x;
+}
+
+// The allowed ranges of the manifest's numbers (docs/calibration.md, "What is checked").
+constexpr double kMaxPressure = 1e9;      // Pa: p_ref, iso_p_min, ncl_p_min, p_starts, eq7_adopted_starts
+constexpr double kMaxEq7X = 1e6;          // eq7_x_max, (p_x - p)/p
+constexpr double kMaxQOverP = 2.0;        // eq8_early_q_over_p: plane_2d q/p = 2 sin(phi) <= 2
+constexpr double kMaxStiffness = 1e15;    // N/m: k_n, k_t
+constexpr double kMaxBoundaryLayer = 10;  // m: network_boundary_layer
+constexpr long long kMaxDisks = 1000000000;
+
 struct Manifest {
   fs::path dir, file;
   json j;
@@ -80,12 +107,84 @@ struct Manifest {
     if (!j[k].is_string()) throw InputError(file.string(), k, "must be a string");
     return j[k].get<std::string>();
   }
-  double num(const char* k, double def) const {
+  double num(const char* k, double def, double lo, double hi, bool lo_open) const {
     if (!j.contains(k)) return def;
-    if (!j[k].is_number()) throw InputError(file.string(), k, "must be a number");
-    return j[k].get<double>();
+    return checked_number(j[k], file.string(), k, lo, hi, lo_open);
+  }
+  // A file the manifest names (relative to its folder), which must be readable: an InputError
+  // naming the manifest and the entry otherwise (before session 26 the reader said "field '(file)'").
+  fs::path input(const std::string& name, const std::string& field) const {
+    const fs::path p = dir / name;
+    std::error_code ec;
+    if (!fs::is_regular_file(p, ec) || !std::ifstream(p))
+      throw InputError(file.string(), field, "cannot open '" + p.string() + "' (names are relative to the manifest's folder)");
+    return p;
   }
 };
+
+// The rows of the stages an entry selects (manifest "stages": names or numbers from the file's
+// `stage` column and `# stages:` comment, or "all"). A series whose rows span several stages must
+// say which: a DEM shear series also holds its preparation and isotropic holds, and taking them
+// as shear (M 0.089 instead of 0.424 on a preset run) or a shear stage as an unloading branch
+// (K_ref -17 %) was silent before session 26.
+CsvTable select_stages(const std::string& mf, const json& entry, const std::string& field, CsvTable t,
+                       const fs::path& p) {
+  const bool given = entry.is_object() && entry.contains("stages");
+  if (given && entry["stages"].is_string() && entry["stages"].get<std::string>() == "all") return t;
+  if (!given) {
+    if (!t.has_column("stage")) return t;
+    const std::vector<double> st = t.column("stage");
+    std::vector<double> present;  // the stages of the rows, in order
+    for (double v : st)
+      if (std::find(present.begin(), present.end(), v) == present.end()) present.push_back(v);
+    if (present.size() <= 1) return t;
+    const std::map<std::string, int> ids = stage_names(t, p.string());
+    std::string listed, shear, other;  // shear: the stages named *shear*; other: the rest but "prep"
+    for (double v : present) {
+      std::string name;
+      for (const auto& [n, id] : ids)
+        if (id == v) name = n;
+      if (!listed.empty()) listed += ' ';
+      listed += format_g(v);
+      if (!name.empty()) listed.append("=").append(name);
+      std::string& to = name.find("shear") != std::string::npos ? shear : other;
+      if (name.empty() || (&to == &other && name == "prep")) continue;
+      if (!to.empty()) to += ", ";
+      to.append("\"").append(name).append("\"");
+    }
+    const bool is_shear = field.starts_with("shear[");
+    throw InputError(mf, field + ".stages",
+                     "is required: " + p.string() + " holds " + std::to_string(present.size()) + " stages (" + listed +
+                         "); say which to fit, e.g. \"stages\": [" +
+                         (is_shear ? (shear.empty() ? std::string("\"shear\"") : shear)
+                                   : (other.empty() ? std::string("\"iso_5kPa\", ...") : other)) +
+                         "], or \"stages\": \"all\" for every row");
+  }
+  const json& st = entry["stages"];
+  if (!st.is_array() || st.empty())
+    throw InputError(mf, field + ".stages", "must be a non-empty array of stage names or numbers, or \"all\"");
+  if (!t.has_column("stage")) throw InputError(p.string(), "stage", "column is missing (needed by " + field + ".stages)");
+  const std::map<std::string, int> ids = stage_names(t, p.string());
+  const std::vector<double> rows = t.column("stage");
+  std::vector<double> keep;
+  for (std::size_t i = 0; i < st.size(); ++i) {
+    const json& v = st[i];
+    const std::string fi = field + ".stages[" + std::to_string(i) + "]";
+    double id = -1;
+    if (v.is_number_integer() && v.get<long long>() >= 0) id = static_cast<double>(v.get<long long>());
+    else if (v.is_string() && ids.count(v.get<std::string>())) id = ids.at(v.get<std::string>());
+    else if (v.is_number()) throw InputError(mf, fi, "value " + v.dump() + " is not a stage number (an integer >= 0)");
+    else throw InputError(mf, fi, "unknown stage " + v.dump() + " (the file's '# stages:' comment lists them)");
+    if (std::find(rows.begin(), rows.end(), id) == rows.end())
+      throw InputError(mf, fi, "stage " + v.dump() + " has no row in " + p.string());
+    keep.push_back(id);
+  }
+  CsvTable f(t.columns());
+  for (const auto& [k, v] : t.comments()) f.set_comment(k, v);
+  for (std::size_t r = 0; r < t.n_rows(); ++r)
+    if (std::find(keep.begin(), keep.end(), rows[r]) != keep.end()) f.add_row(t.row(r));
+  return f;
+}
 
 // The specimen seed of a run: the entry's "seed" (the DEM run's seed, written by
 // regenerate_default.sh from the series' `# seed:` comment), checked against that
@@ -113,33 +212,18 @@ long long run_seed(const Manifest& m, const json& entry, const std::string& fiel
   return s;
 }
 
-// A series is a file name, or {"series": file, "stages": [names or numbers]}:
+// A series is a file name, or {"series": file, "stages": [names or numbers] | "all"}:
 // DEM time series carry a `stage` column and a `# stages: 0=prep 1=iso_5kPa ...`
-// comment; only the rows of the listed stages are kept. `seed` (if given)
-// receives the run's specimen seed (run_seed).
+// comment; only the rows of the listed stages are kept, and a file whose rows span
+// several stages needs `stages` (select_stages). `seed` (if given) receives the run's
+// specimen seed (run_seed).
 Series load_series(const Manifest& m, const json& entry, const std::string& field, long long* seed = nullptr) {
-  const fs::path p = m.dir / manifest_entry_series(entry, m.file.string(), field);
+  const std::string name = manifest_entry_series(entry, m.file.string(), field);
+  const fs::path p = m.input(name, entry.is_object() ? field + ".series" : field);
   CsvTable t = CsvTable::read(p);
   const long long run_s = run_seed(m, entry, field, t, p);
   if (seed) *seed = run_s;
-  if (entry.is_object() && entry.contains("stages")) {
-    const json& st = entry["stages"];
-    if (!st.is_array() || st.empty()) throw InputError(m.file.string(), field + ".stages", "must be a non-empty array");
-    if (!t.has_column("stage")) throw InputError(p.string(), "stage", "column is missing (needed by " + field + ".stages)");
-    const std::map<std::string, int> ids = stage_names(t, p.string());
-    std::vector<double> keep;
-    for (const auto& v : st) {
-      if (v.is_number()) keep.push_back(v.get<double>());
-      else if (v.is_string() && ids.count(v.get<std::string>())) keep.push_back(ids.at(v.get<std::string>()));
-      else throw InputError(m.file.string(), field + ".stages", "unknown stage " + v.dump() + " (the file's '# stages:' comment lists them)");
-    }
-    CsvTable f(t.columns());
-    for (const auto& [k, v] : t.comments()) f.set_comment(k, v);
-    const std::size_t c = t.column_index("stage");
-    for (std::size_t r = 0; r < t.n_rows(); ++r)
-      if (std::find(keep.begin(), keep.end(), t.row(r)[c]) != keep.end()) f.add_row(t.row(r));
-    t = std::move(f);
-  }
+  t = select_stages(m.file.string(), entry, field, std::move(t), p);
   if (entry.is_object() && entry.contains("reduce")) {
     if (entry["reduce"] != "stage_end") throw InputError(m.file.string(), field + ".reduce", "must be \"stage_end\"");
     if (!t.has_column("stage")) throw InputError(p.string(), "stage", "column is missing (needed by " + field + ".reduce)");
@@ -159,28 +243,15 @@ Series load_series(const Manifest& m, const json& entry, const std::string& fiel
 // stresses fluctuate by 10-20 %), in the DEM layout (stage names kept), so the
 // material-point driver can compare the models with it.
 CsvTable running_mean_table(const Manifest& m, const json& entry, const std::string& field, double hw) {
-  const fs::path p = m.dir / manifest_entry_series(entry, m.file.string(), field);
-  CsvTable t = CsvTable::read(p);
-  std::vector<double> keep;
-  std::map<std::string, double> ids;
-  if (t.comments().count("stages")) {
-    std::istringstream ss(t.comments().at("stages"));
-    std::string tok;
-    while (ss >> tok) {
-      const auto eq = tok.find('=');
-      if (eq != std::string::npos) ids[tok.substr(eq + 1)] = std::stod(tok.substr(0, eq));
-    }
-  }
-  if (entry.contains("stages"))
-    for (const auto& v : entry["stages"]) keep.push_back(v.is_number() ? v.get<double>() : ids[v.get<std::string>()]);
+  const std::string name = manifest_entry_series(entry, m.file.string(), field);
+  const fs::path p = m.input(name, entry.is_object() ? field + ".series" : field);
+  // the rows load_series keeps (select_stages), with every row of them (no p <= 0 dropped)
+  const CsvTable t = select_stages(m.file.string(), entry, field, CsvTable::read(p), p);
   CsvTable f(t.columns());
   for (const auto& [k, v] : t.comments()) f.set_comment(k, v);
   f.set_comment("running_mean", "sigma_1, sigma_3, p, q, stress_ratio: running mean over +-" + std::to_string(hw) +
                                     " of eps_1 (microplast-calibrate)");
-  const bool has_stage = t.has_column("stage");
-  const std::size_t cs = has_stage ? t.column_index("stage") : 0;
-  for (std::size_t r = 0; r < t.n_rows(); ++r)
-    if (keep.empty() || !has_stage || std::find(keep.begin(), keep.end(), t.row(r)[cs]) != keep.end()) f.add_row(t.row(r));
+  for (std::size_t r = 0; r < t.n_rows(); ++r) f.add_row(t.row(r));
   if (f.n_rows() == 0) return f;
   std::vector<double> e1 = f.column("eps_1");
   const std::vector<double> s1 = running_mean(e1, f.column("sigma_1"), hw), s3 = running_mean(e1, f.column("sigma_3"), hw);
@@ -236,6 +307,132 @@ double e0_ref_guess(const Series& cyc, double p_ref) {
     }
   return cyc.e.front();
 }
+
+// Everything the manifest names and every number it gives, checked before anything is computed or
+// written (since session 26): a missing snapshot used to be found after 8 fit CSVs were written.
+void check_manifest_inputs(const Manifest& m) {
+  const std::string mf = m.file.string();
+  (void)m.num("p_ref", 50e3, 0, kMaxPressure, true);
+  (void)m.num("ncl_p_min", 100e3, 0, kMaxPressure, false);
+  (void)m.num("iso_p_min", 5e3, 0, kMaxPressure, false);
+  (void)m.num("eq7_x_max", 1, 0, kMaxEq7X, true);
+  (void)m.num("eq8_early_q_over_p", 0.5, 0, kMaxQOverP, true);
+  (void)m.num("k_n", 9.0e9, 0, kMaxStiffness, true);
+  (void)m.num("k_t", 3.0e8, 0, kMaxStiffness, true);
+  (void)m.num("network_boundary_layer", 0.0, 0, kMaxBoundaryLayer, false);
+  for (const auto& [k, hi] : {std::pair<const char*, long long>{"seed", std::numeric_limits<long long>::max()},
+                              std::pair<const char*, long long>{"disks", kMaxDisks}})
+    if (m.j.contains(k)) {
+      const long long lo = std::string(k) == "seed" ? 0 : 1;
+      const std::string r = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+      if (!m.j[k].is_number_integer()) throw InputError(mf, k, "must be an integer in " + r);
+      const long long v = m.j[k].get<long long>();
+      if (v < lo || v > hi) throw InputError(mf, k, "value " + std::to_string(v) + " outside the allowed range " + r);
+    }
+  auto series = [&](const json& e, const std::string& field) {
+    const std::string name = manifest_entry_series(e, mf, field);
+    (void)m.input(name, e.is_object() ? field + ".series" : field);
+  };
+  for (const char* k : {"isotropic", "shear"})
+    for (std::size_t i = 0; i < m.j[k].size(); ++i) {
+      const json& e = m.j[k][i];
+      const std::string field = std::string(k) + "[" + std::to_string(i) + "]";
+      if (!e.is_object() || !e.contains("series")) throw InputError(mf, field + ".series", "is required");
+      series(e, field);
+    }
+  if (m.j.contains("cycles")) series(m.j["cycles"], "cycles");
+  for (std::size_t i = 0; i < m.j["shear"].size(); ++i) {
+    const json& e = m.j["shear"][i];
+    const std::string field = "shear[" + std::to_string(i) + "]";
+    if (!e.contains("snapshots") || !e["snapshots"].is_array() || e["snapshots"].size() < 2)
+      throw InputError(mf, field + ".snapshots", "needs at least 2 contact snapshots (hydrostatic reference first)");
+    for (std::size_t k = 0; k < e["snapshots"].size(); ++k) {
+      const std::string fi = field + ".snapshots[" + std::to_string(k) + "]";
+      if (!e["snapshots"][k].is_string()) throw InputError(mf, fi, "must be a file name");
+      (void)m.input(e["snapshots"][k].get<std::string>(), fi);
+    }
+  }
+  if (m.j.contains("network") && m.j["network"].is_array())
+    for (std::size_t k = 0; k < m.j["network"].size(); ++k) {
+      const json& v = m.j["network"][k];
+      const std::string fld = "network[" + std::to_string(k) + "]";
+      if (v.is_string()) (void)m.input(v.get<std::string>(), fld);
+      else if (v.is_object() && v.contains("contacts") && v["contacts"].is_string() && v.contains("packing") &&
+               v["packing"].is_string()) {
+        (void)m.input(v["contacts"].get<std::string>(), fld + ".contacts");
+        (void)m.input(v["packing"].get<std::string>(), fld + ".packing");
+      }
+    }
+}
+
+// The outputs of `run` are written into a staging folder beside OUT and moved into OUT only when
+// every fit succeeded (since session 26): a failed run leaves OUT as it was (a missing snapshot
+// left 8 fit CSVs), and the outputs an earlier run left there (calibration.json,
+// paper_comparison.md, fits/*.csv, variants/*.json, figures/*.png and *.gp) are replaced as a
+// whole, so no old file survives beside new fits. Other files in OUT are not touched.
+class Staging {
+ public:
+  explicit Staging(const fs::path& out) {
+    fs::path o = fs::absolute(out).lexically_normal();
+    if (o.filename().empty()) o = o.parent_path();
+    out_ = o;
+    std::error_code ec;
+    if (fs::exists(out_, ec) && !fs::is_directory(out_, ec))
+      throw InputError("command line", "--out", "'" + out.string() + "' exists and is not a directory");
+    // the ancestors this run creates, removed again if it fails
+    for (fs::path a = out_.parent_path(); !a.empty() && !fs::exists(a, ec); a = a.parent_path()) {
+      created_.push_back(a);
+      if (a == a.parent_path()) break;
+    }
+    static int counter = 0;
+    dir_ = out_.parent_path() /
+           ("." + out_.filename().string() + ".calibrate-partial-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+    fs::create_directories(dir_);
+  }
+  Staging(const Staging&) = delete;
+  Staging& operator=(const Staging&) = delete;
+  ~Staging() {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+    if (!committed_)
+      for (const auto& a : created_) fs::remove(a, ec);  // (only if empty; innermost first)
+  }
+  const fs::path& dir() const { return dir_; }
+  const fs::path& out() const { return out_; }
+  // Removes the outputs of an earlier run from OUT and moves this run's in.
+  void commit() {
+    fs::create_directories(out_);
+    remove_owned(out_);
+    std::vector<fs::path> files;
+    for (const auto& e : fs::recursive_directory_iterator(dir_)) {
+      const fs::path rel = fs::relative(e.path(), dir_);
+      if (e.is_directory()) fs::create_directories(out_ / rel);
+      else files.push_back(rel);
+    }
+    for (const auto& rel : files) fs::rename(dir_ / rel, out_ / rel);
+    committed_ = true;
+  }
+  // The files a run owns in `root`: calibration.json, paper_comparison.md, fits/*.csv,
+  // variants/*.json, figures/*.png, figures/*.gp.
+  static void remove_owned(const fs::path& root) {
+    for (const char* f : {"calibration.json", "paper_comparison.md"}) fs::remove(root / f);
+    for (const auto& [sub, exts] : {std::pair<const char*, std::vector<std::string>>{"fits", {".csv"}},
+                                    std::pair<const char*, std::vector<std::string>>{"variants", {".json"}},
+                                    std::pair<const char*, std::vector<std::string>>{"figures", {".png", ".gp"}}}) {
+      if (!fs::is_directory(root / sub)) continue;
+      std::vector<fs::path> old;
+      for (const auto& e : fs::directory_iterator(root / sub))
+        if (e.is_regular_file() && std::find(exts.begin(), exts.end(), e.path().extension().string()) != exts.end())
+          old.push_back(e.path());
+      for (const auto& f : old) fs::remove(f);
+    }
+  }
+
+ private:
+  fs::path out_, dir_;
+  std::vector<fs::path> created_;
+  bool committed_ = false;
+};
 }  // namespace
 
 PipelineResult run_calibration(const PipelineOptions& o) {
@@ -266,15 +463,18 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   for (const char* k : {"isotropic", "shear"})
     if (!m.j.contains(k) || !m.j[k].is_array() || m.j[k].empty())
       throw InputError(mf, k, "must be a non-empty array");
-  const fs::path fits_dir = o.out / "fits";
+  check_manifest_inputs(m);
+  Staging staging(o.out);  // nothing is written into o.out before every fit succeeded
+  const fs::path work = staging.dir();
+  const fs::path fits_dir = work / "fits";
   fs::create_directories(fits_dir);
   auto write = [&](const CsvTable& t, const std::string& name) {
     t.write(fits_dir / name);
     res.written.push_back("fits/" + name);
   };
-  const double p_ref = m.num("p_ref", 50e3);
-  const double ncl_p_min = m.num("ncl_p_min", 100e3);
-  const double iso_p_min = m.num("iso_p_min", 5e3);  // below: preparation, not the tested range
+  const double p_ref = m.num("p_ref", 50e3, 0, kMaxPressure, true);
+  const double ncl_p_min = m.num("ncl_p_min", 100e3, 0, kMaxPressure, false);
+  const double iso_p_min = m.num("iso_p_min", 5e3, 0, kMaxPressure, false);  // below: preparation, not the tested range
   std::vector<std::string> data_files;
   json fits;
 
@@ -296,7 +496,9 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     std::vector<double> starts;
     if (e.contains("p_starts")) {
       if (!e["p_starts"].is_array()) throw InputError(mf, field + ".p_starts", "must be an array of Pa");
-      for (const auto& v : e["p_starts"]) starts.push_back(v.get<double>());
+      for (std::size_t i = 0; i < e["p_starts"].size(); ++i)
+        starts.push_back(checked_number(e["p_starts"][i], mf, field + ".p_starts[" + std::to_string(i) + "]", 0,
+                                        kMaxPressure, true));
     } else {
       starts.push_back(std::max(s.p.front(), iso_p_min));
     }
@@ -318,10 +520,9 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   if (m.j.contains("eq7_adopted_starts")) {
     if (!m.j["eq7_adopted_starts"].is_array() || m.j["eq7_adopted_starts"].empty())
       throw InputError(mf, "eq7_adopted_starts", "must be a non-empty array of starting p (Pa)");
-    for (const auto& v : m.j["eq7_adopted_starts"]) {
-      if (!v.is_number()) throw InputError(mf, "eq7_adopted_starts", "entries must be numbers (Pa)");
-      adopted_starts.push_back(v.get<double>());
-    }
+    for (std::size_t i = 0; i < m.j["eq7_adopted_starts"].size(); ++i)
+      adopted_starts.push_back(checked_number(m.j["eq7_adopted_starts"][i], mf, "eq7_adopted_starts[" + std::to_string(i) + "]",
+                                              0, kMaxPressure, true));
   } else {
     for (const auto& p : eq7pts)
       if (std::find(adopted_starts.begin(), adopted_starts.end(), p.p_nominal) == adopted_starts.end())
@@ -329,8 +530,9 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   }
   const std::vector<Eq7Point> sel = eq7_select_starts(eq7pts, adopted_starts);
   if (sel.size() < 6) throw InputError(mf, "eq7_adopted_starts", "fewer than 6 isotropic loading points from these starting p");
-  const double x_win = m.num("eq7_x_max", eq7_common_x_max(sel));
-  if (!(x_win > 0)) throw InputError(mf, "eq7_x_max", "must be > 0");
+  const double x_win = m.num("eq7_x_max", eq7_common_x_max(sel), 0, kMaxEq7X, true);
+  if (!(x_win > 0)) throw InputError(mf, "eq7_x_max", "the common window of the adopted starts is empty: give eq7_x_max in " +
+                                                          range_text(0, kMaxEq7X, true));
   const std::vector<Eq7Point> win = eq7_window(sel, x_win);
   const Eq7Fit e7 = fit_eq7(win, {0.3, 0.6, 1.0}, 4);
   // The same common window from every start (per-start values in the window).
@@ -344,7 +546,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     pn.erase(std::unique(pn.begin(), pn.end(), [](const auto& a, const auto& b) { return a.first == b.first; }), pn.end());
     for (const auto& [pp, nn] : pn) { ip.push_back(pp); iN.push_back(nn); }
   }
-  const double p_ref_7 = m.num("p_ref", 50e3);
+  const double p_ref_7 = p_ref;
   const FitResult pow_law = fit_isotropic_law(ip, iN, p_ref_7);
   const FitResult jam_law = fit_jamming_law(ip, iN, p_ref_7);
   {
@@ -554,7 +756,8 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   double best_dp = 1e300;
   std::vector<std::vector<ContactSnapshot>> shear_snaps;
   std::vector<Series> shear_series;
-  std::vector<fs::path> net_start_files;  // hydrostatic snapshot of each shear run (network moduli)
+  // hydrostatic snapshot of each shear run (network moduli): the file and its name in the manifest
+  std::vector<std::pair<fs::path, std::string>> net_start_files;
   std::vector<long long> shear_seeds;     // seed of each shear run (-1: not recorded)
   std::vector<bool> shear_pooled;         // "pooled": true (a run of another seed, on purpose)
   std::vector<std::string> shear_names;   // each run's series as the manifest names it (relative to it)
@@ -625,11 +828,36 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     std::vector<ContactSnapshot> snaps;
     if (!e.contains("snapshots") || !e["snapshots"].is_array() || e["snapshots"].size() < 2)
       throw InputError(mf, field + ".snapshots", "needs at least 2 contact snapshots (hydrostatic reference first)");
-    for (const auto& sn : e["snapshots"]) {
-      if (!sn.is_string()) throw InputError(mf, field + ".snapshots", "entries must be file names");
-      snaps.push_back(read_contact_snapshot(m.dir / sn.get<std::string>()));
-      if (snaps.size() == 1) net_start_files.push_back(m.dir / sn.get<std::string>());
+    for (std::size_t i = 0; i < e["snapshots"].size(); ++i) {
+      const json& sn = e["snapshots"][i];
+      const std::string fi = field + ".snapshots[" + std::to_string(i) + "]";
+      if (!sn.is_string()) throw InputError(mf, fi, "must be a file name");
+      snaps.push_back(read_contact_snapshot(m.input(sn.get<std::string>(), fi)));
+      if (snaps.size() == 1) net_start_files.push_back({m.dir / sn.get<std::string>(), sn.get<std::string>()});
       data_files.push_back(sn.get<std::string>());
+    }
+    // The first snapshot is the hydrostatic reference of eq. (8) and Figs. 6-9: its wall stresses
+    // (servo-controlled in a hold) must each be within kEq7StartTolerance (2 %, the servo's accuracy)
+    // of their mean (since session 26; a reversed list gave kappa 4.08 instead of 1.32). The walls,
+    // not the contact stress: in the DEM's holds the Love-Weber principal values differ by 4-6 % of p.
+    {
+      const auto walls_off = [](const ContactSnapshot& sn) {
+        const double a = sn.number("sigma_1"), b = sn.number("sigma_3");
+        return std::fabs(a - b) / std::fabs(a + b);
+      };
+      const double off = walls_off(snaps.front());
+      if (!(off <= kEq7StartTolerance)) {
+        std::string hint;
+        for (std::size_t i = 1; i < snaps.size() && hint.empty(); ++i)
+          if (walls_off(snaps[i]) <= kEq7StartTolerance)
+            hint = "; snapshots[" + std::to_string(i) + "] ('" + e["snapshots"][i].get<std::string>() + "') is hydrostatic";
+        throw InputError(mf, field + ".snapshots[0]",
+                         "'" + e["snapshots"][0].get<std::string>() + "' is not a hydrostatic state: its wall stresses sigma_1 = " +
+                             format_g(snaps.front().number("sigma_1")) + " Pa and sigma_3 = " +
+                             format_g(snaps.front().number("sigma_3")) + " Pa differ from their mean by " +
+                             format_g(100 * off, 3) + " % (allowed: " + format_g(100 * kEq7StartTolerance) +
+                             " %); the first snapshot of a shear run must be its hydrostatic state (start of shearing)" + hint);
+      }
     }
     const auto& ref = snaps.front();
     for (std::size_t i = 0; i < snaps.size(); ++i) {
@@ -724,7 +952,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     // Is the line through the origin supported? A free intercept, and the
     // early snapshots alone (q/p <= eq8_early_q_over_p, default 0.5).
     std::vector<double> x, yt, xe, yte, yb, ybe;
-    const double qe = m.num("eq8_early_q_over_p", 0.5);
+    const double qe = m.num("eq8_early_q_over_p", 0.5, 0, kMaxQOverP, true);
     for (const auto& p : eq8pts) {
       x.push_back(p.q_over_p);
       yt.push_back(p.dNq_fourier / p.N_total);
@@ -764,10 +992,10 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   double G_secant_ref = 0;
   for (std::size_t i = 0; i < G_list.size(); ++i) G_secant_ref += G_list[i] * std::pow(p_ref / G_p[i], m_K) / G_list.size();
   NetworkOptions nopt;
-  nopt.k_n = m.num("k_n", 9.0e9);
-  nopt.k_t = m.num("k_t", 3.0e8);
-  nopt.boundary_layer = m.num("network_boundary_layer", 0.0);
-  std::vector<fs::path> net_files = net_start_files;
+  nopt.k_n = m.num("k_n", 9.0e9, 0, kMaxStiffness, true);
+  nopt.k_t = m.num("k_t", 3.0e8, 0, kMaxStiffness, true);
+  nopt.boundary_layer = m.num("network_boundary_layer", 0.0, 0, kMaxBoundaryLayer, false);
+  std::vector<std::pair<fs::path, std::string>> net_files = net_start_files;  // (file, its name in the manifest)
   std::map<std::string, fs::path> net_packing;  // contacts file -> DEM packing file (x y r per line, id = line)
   if (m.j.contains("network")) {
     if (!m.j["network"].is_array()) throw InputError(mf, "network", "must be an array of contact snapshot files");
@@ -775,11 +1003,11 @@ PipelineResult run_calibration(const PipelineOptions& o) {
       const json& v = m.j["network"][k];
       const std::string fld = "network[" + std::to_string(k) + "]";
       if (v.is_string()) {
-        net_files.push_back(m.dir / v.get<std::string>());
+        net_files.push_back({m.input(v.get<std::string>(), fld), v.get<std::string>()});
       } else if (v.is_object() && v.contains("contacts") && v["contacts"].is_string() && v.contains("packing") &&
                  v["packing"].is_string()) {
-        net_files.push_back(m.dir / v["contacts"].get<std::string>());
-        net_packing[net_files.back().string()] = m.dir / v["packing"].get<std::string>();
+        net_files.push_back({m.input(v["contacts"].get<std::string>(), fld + ".contacts"), v["contacts"].get<std::string>()});
+        net_packing[net_files.back().first.string()] = m.input(v["packing"].get<std::string>(), fld + ".packing");
       } else {
         throw InputError(mf, fld, "must be a <name>.contacts.csv file name or {\"contacts\": file, \"packing\": file}");
       }
@@ -809,7 +1037,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     CsvTable t({"p", "K2d_affine", "G_affine", "nu_affine", "K2d_relaxed", "G_relaxed", "nu_relaxed", "K2d_dem_unloading",
                 "contacts", "sliding", "free_particles", "boundary_particles", "K2d_relaxed_sliding_free",
                 "G_relaxed_sliding_free", "nu_relaxed_sliding_free", "G_relaxed_layer2", "nu_relaxed_layer2"});
-    for (const auto& f : net_files) {
+    for (const auto& [f, fname] : net_files) {
       std::string pf = f.string();
       const bool from_packing = net_packing.count(f.string()) > 0;
       if (from_packing) {
@@ -821,7 +1049,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
       }
       if (!fs::exists(pf)) {
         // the hydrostatic snapshots of the shear runs are tried silently; listed ones must have their particles
-        if (std::find(net_start_files.begin(), net_start_files.end(), f) == net_start_files.end())
+        if (std::none_of(net_start_files.begin(), net_start_files.end(), [&](const auto& s) { return s.first == f; }))
           res.warnings.push_back("network moduli: " + pf + " missing, snapshot skipped");
         continue;
       }
@@ -845,7 +1073,10 @@ PipelineResult run_calibration(const PipelineOptions& o) {
       net_G.push_back(nm.G);
       net_K.push_back(nm.K2d);
       net_nu.push_back(nm.nu);
-      data_files.push_back(fs::relative(f, m.dir).string());
+      // the name as the manifest writes it (fs::relative(f, m.dir) gave "" for a manifest in the working
+      // folder, whose m.dir is empty: two "" ended provenance.data_files before session 26), once
+      // (a shear run's hydrostatic snapshot is listed already)
+      if (std::find(data_files.begin(), data_files.end(), fname) == data_files.end()) data_files.push_back(fname);
     }
     if (!net_p.empty()) write(t, "elastic_network.csv");
   }
@@ -1194,10 +1425,22 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   if (h_from_shear) shear_lambda(c);
   c.fits = fits;
   if (!res.warnings.empty()) c.fits["warnings"] = res.warnings;
-  save_calibration(c, o.out / "calibration.json");
+  // (a refusal of save_calibration names OUT/calibration.json, not the staging folder)
+  const auto save = [&](const Calibration& cc, const fs::path& rel) {
+    try {
+      save_calibration(cc, work / rel);
+    } catch (const InputError& e) {
+      const std::string prefix = e.file() + ": field '" + e.field() + "': ";
+      std::string file = e.file();
+      const std::string staged = (work / rel).string();
+      if (file.starts_with(staged)) file = (staging.out() / rel).string() + file.substr(staged.size());
+      throw InputError(file, e.field(), std::string(e.what()).substr(prefix.size()));
+    }
+  };
+  save(c, "calibration.json");
   {
     // The other source of the hardening of both models, for the comparison with the DEM.
-    fs::create_directories(o.out / "variants");
+    fs::create_directories(work / "variants");
     Calibration v = c;
     std::string name;
     if (h_from_shear) {
@@ -1213,7 +1456,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
       name = "hardening_shear.json";
     }
     if (!name.empty()) {
-      save_calibration(v, o.out / "variants" / name);
+      save(v, fs::path("variants") / name);
       res.written.push_back("variants/" + name);
     }
   }
@@ -1289,13 +1532,15 @@ PipelineResult run_calibration(const PipelineOptions& o) {
        << (h_from_shear ? "shear" : "isotropic") << " |\n";
     md << "| Cam-clay λ − κ: shear / NCL | – | " << f3(lk_shear) << " / " << f3(ncl.lambda - kappa_mcc) << " | adopted: "
        << (h_from_shear ? "shear" : "NCL") << " |\n";
-    write_text_atomically(o.out / "paper_comparison.md", md.str());
+    write_text_atomically(work / "paper_comparison.md", md.str());
     res.written.push_back("paper_comparison.md");
   }
   res.written.push_back("calibration.json");
   res.calibration = c;
+  staging.commit();
+  // drawn from OUT/fits after the move: the .gp scripts kept beside the PNGs name their CSVs by path
   if (o.figures) {
-    auto pngs = draw_figures(fits_dir, o.out / "figures", &res.warnings);
+    auto pngs = draw_figures(staging.out() / "fits", staging.out() / "figures", &res.warnings);
     for (auto& p : pngs) res.written.push_back("figures/" + p);
   }
   return res;

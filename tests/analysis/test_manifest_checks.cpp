@@ -1,0 +1,450 @@
+// What `microplast-calibrate run` checks in a manifest before it fits, and that a failed run
+// writes nothing (session 26, the defects D1-D5 and D9 of a user audit; docs/calibration.md,
+// "What is checked"). Each test fails on the code before session 26:
+//  - a series whose rows span several stages needs "stages": a synthetic shear series with a
+//    preparation and a hold before its shear rows (the layout of a microplast-dem series) is
+//    refused naming the manifest and `shear[0].stages`; with "stages": ["shear"] M, h_N and
+//    R_peak equal those of the campaign without the extra stages exactly; "stages": "all" (what an
+//    entry without "stages" did) gives a different M. The same for a `cycles` series that ends in
+//    a shear stage (K_ref);
+//  - the first snapshot of a shear run must be hydrostatic (walls within 2 %): a reversed list is
+//    refused naming `shear[1].snapshots[0]` and the snapshot that is hydrostatic;
+//  - every number of the manifest is range-checked (InputError naming the manifest, the field and
+//    the range; exit 2 from the program);
+//  - a missing snapshot is an InputError naming `shear[0].snapshots[3]`; a failed run leaves OUT as
+//    it was (nothing created, or an earlier run's files untouched); a successful one replaces an
+//    earlier run's outputs (no stale fit CSV, variant, figure), other files in OUT are kept;
+//  - provenance.data_files are the names the manifest gives (no "" for a manifest in the working
+//    folder).
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <numbers>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "microplast/analysis/contacts.hpp"
+#include "microplast/analysis/pipeline.hpp"
+#include "microplast/analysis/synthetic.hpp"
+#include "microplast/support/csv.hpp"
+#include "microplast/support/error.hpp"
+
+using namespace microplast;
+using namespace microplast::analysis;
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+fs::path campaign(const std::string& tag) {
+  const fs::path dir = fs::temp_directory_path() / ("mp_mcheck_" + tag + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "in");
+  write_synthetic_campaign(SyntheticCampaign{}, dir / "in", 2);
+  return dir;
+}
+json read_json(const fs::path& f) {
+  std::ifstream in(f);
+  return json::parse(in);
+}
+void write_json(const json& j, const fs::path& f) { std::ofstream(f) << j.dump(1) << "\n"; }
+PipelineResult run(const fs::path& manifest, const fs::path& out) {
+  PipelineOptions o;
+  o.manifest = manifest;
+  o.out = out;
+  o.figures = false;
+  o.verbose = false;
+  return run_calibration(o);
+}
+// The InputError of a run that must fail (an empty error when it did not fail).
+struct Failure {
+  bool failed = false;
+  std::string file, field, what;
+};
+Failure run_failing(const fs::path& manifest, const fs::path& out) {
+  Failure f;
+  try {
+    (void)run(manifest, out);
+  } catch (const InputError& e) {
+    f = {true, e.file(), e.field(), e.what()};
+  }
+  return f;
+}
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+// No ".<out>.calibrate-partial-*" staging folder is left beside `out`.
+bool no_staging_left(const fs::path& out) {
+  for (const auto& e : fs::directory_iterator(out.parent_path()))
+    if (e.path().filename().string().starts_with("." + out.filename().string() + ".calibrate-partial")) return false;
+  return true;
+}
+
+// `file` with a `stage` column and a `# stages:` comment: `before` rows of an isotropic
+// preparation (p from 1 kPa to p0, stage 0 "prep") and a hold at p0 (stage 1 "iso_hold") ahead of
+// the file's own rows (stage 2, `name`), or, with `before` = 0, the file's rows as stage 0 `name`
+// followed by a shear stage (stage 1 "shear", the rows of `shear_file` from its p).
+void add_stages(const fs::path& file, const std::string& name, int before, const fs::path& shear_file = {}) {
+  const CsvTable t = CsvTable::read(file);
+  std::vector<std::string> cols = t.columns();
+  cols.push_back("stage");
+  CsvTable out(cols);
+  for (const auto& [k, v] : t.comments()) out.set_comment(k, v);
+  const std::size_t ip = t.column_index("p"), i1 = t.column_index("sigma_1"), i3 = t.column_index("sigma_3"),
+                    iq = t.column_index("q"), ir = t.column_index("stress_ratio"), ie1 = t.column_index("eps_1"),
+                    ie3 = t.column_index("eps_3"), iev = t.column_index("eps_v");
+  if (before > 0) {
+    out.set_comment("stages", "0=prep 1=iso_hold 2=" + name);
+    const std::vector<double> first = t.row(0);
+    const double p0 = first[ip];
+    for (int k = 0; k < 2 * before; ++k) {
+      std::vector<double> row = first;
+      const double p = k < before ? 1e3 * std::pow(p0 / 1e3, double(k) / before) : p0;
+      const double strain = -1e-4 * (2 * before - k);  // compression before the shear's origin
+      row[ip] = row[i1] = row[i3] = p;
+      row[iq] = 0;
+      row[ir] = 1;
+      row[ie1] = row[ie3] = strain;
+      row[iev] = 2 * strain;
+      row.push_back(k < before ? 0 : 1);
+      out.add_row(row);
+    }
+    for (std::size_t r = 0; r < t.n_rows(); ++r) {
+      std::vector<double> row = t.row(r);
+      row.push_back(2);
+      out.add_row(row);
+    }
+  } else {
+    // the file's rows as stages <name>0, <name>1, ...: one per monotonic run of p (loading,
+    // unloading, reloading), as microplast-dem numbers its holds and cycles
+    std::vector<double> id(t.n_rows(), 0);
+    int dir = 0;
+    for (std::size_t r = 1; r < t.n_rows(); ++r) {
+      const int d = t.row(r)[ip] > t.row(r - 1)[ip] ? 1 : -1;
+      id[r] = id[r - 1] + (dir != 0 && d != dir ? 1 : 0);
+      dir = d;
+    }
+    std::string comment;
+    for (int k = 0; k <= int(id.back()); ++k) comment += std::to_string(k) + "=" + name + std::to_string(k) + " ";
+    out.set_comment("stages", comment + std::to_string(int(id.back()) + 1) + "=shear");
+    for (std::size_t r = 0; r < t.n_rows(); ++r) {
+      std::vector<double> row = t.row(r);
+      row.push_back(id[r]);
+      out.add_row(row);
+    }
+    const double shear_id = id.back() + 1;
+    const CsvTable s = CsvTable::read(shear_file);
+    const std::vector<double> last = t.row(t.n_rows() - 1);
+    for (std::size_t r = 0; r < s.n_rows(); ++r) {
+      std::vector<double> row = s.row(r);
+      for (const std::size_t c : {ie1, ie3, iev}) row[c] += last[c];
+      row[t.column_index("t")] += last[t.column_index("t")] + 0.01;
+      row.push_back(shear_id);
+      out.add_row(row);
+    }
+  }
+  out.write(file);
+}
+
+}  // namespace
+
+// D1: a shear series that also holds its preparation and a hold (as every microplast-dem shear
+// series does) needs "stages"; ["shear"] gives exactly the fit of the shear rows alone.
+TEST(ManifestStages, ShearSeriesWithSeveralStagesNeedsStagesAndTheShearStageFitsTheShearRowsAlone) {
+  const fs::path dir = campaign("shear");
+  const fs::path mf = dir / "in" / "manifest.json";
+  const PipelineResult base = run(mf, dir / "base");
+  json m = read_json(mf);
+  const std::string series = m["shear"][0]["series"].get<std::string>();
+  add_stages(dir / "in" / series, "shear", 20);
+  m["shear"][0] = {{"series", series}, {"snapshots", m["shear"][0]["snapshots"]}};
+  write_json(m, mf);
+  const Failure f = run_failing(mf, dir / "out");
+  ASSERT_TRUE(f.failed) << "a 3-stage shear series without \"stages\" was accepted";
+  EXPECT_EQ(f.file, mf.string());
+  EXPECT_EQ(f.field, "shear[0].stages");
+  EXPECT_TRUE(contains(f.what, series)) << f.what;
+  EXPECT_TRUE(contains(f.what, "0=prep 1=iso_hold 2=shear")) << f.what;
+  EXPECT_TRUE(contains(f.what, "\"stages\": [\"shear\"]")) << f.what;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  EXPECT_TRUE(no_staging_left(dir / "out"));
+
+  m["shear"][0]["stages"] = {"shear"};
+  write_json(m, mf);
+  const PipelineResult sel = run(mf, dir / "sel");
+  const auto& bc = base.calibration;
+  const auto& sc = sel.calibration;
+  EXPECT_EQ(sc.modified_cam_clay.at("M").value, bc.modified_cam_clay.at("M").value);
+  EXPECT_EQ(sc.microstructural.at("h_N").value, bc.microstructural.at("h_N").value);
+  EXPECT_EQ(sc.fits["peak"]["R_peak"].get<double>(), bc.fits["peak"]["R_peak"].get<double>());
+  EXPECT_EQ(sc.microstructural.at("kappa").value, bc.microstructural.at("kappa").value);
+
+  // "all": every row, what an entry without "stages" took before session 26 — another M
+  m["shear"][0]["stages"] = "all";
+  write_json(m, mf);
+  const PipelineResult all = run(mf, dir / "all");
+  EXPECT_NE(all.calibration.fits["shear"][0]["p"].get<double>(), bc.fits["shear"][0]["p"].get<double>());
+  std::cout << "shear[0]: stages [shear] p " << sc.fits["shear"][0]["p"] << " R_peak " << sc.fits["shear"][0]["R_peak"]
+            << " M " << sc.modified_cam_clay.at("M").value << " h_N " << sc.microstructural.at("h_N").value << "; all: p "
+            << all.calibration.fits["shear"][0]["p"] << " R_peak " << all.calibration.fits["shear"][0]["R_peak"] << " M "
+            << all.calibration.modified_cam_clay.at("M").value << " h_N " << all.calibration.microstructural.at("h_N").value
+            << "\n";
+
+  m["shear"][0]["stages"] = {"shear", 7};
+  write_json(m, mf);
+  const Failure g = run_failing(mf, dir / "out");
+  ASSERT_TRUE(g.failed);
+  EXPECT_EQ(g.field, "shear[0].stages[1]");
+  EXPECT_TRUE(contains(g.what, "has no row")) << g.what;
+  fs::remove_all(dir);
+}
+
+// D1, cycles: a cycles series that ends in a shear stage needs "stages"; with the cycles stage
+// alone K_ref equals the campaign's.
+TEST(ManifestStages, CyclesSeriesEndingInShearNeedsStagesAndTheCyclesStageGivesTheUnloadingFit) {
+  const fs::path dir = campaign("cycles");
+  const fs::path mf = dir / "in" / "manifest.json";
+  const PipelineResult base = run(mf, dir / "base");
+  json m = read_json(mf);
+  const std::string cycles = m["cycles"].get<std::string>();
+  add_stages(dir / "in" / cycles, "cycles", 0, dir / "in" / m["shear"][2]["series"].get<std::string>());
+  const Failure f = run_failing(mf, dir / "out");
+  ASSERT_TRUE(f.failed) << "a cycles series ending in shear without \"stages\" was accepted";
+  EXPECT_EQ(f.file, mf.string());
+  EXPECT_EQ(f.field, "cycles.stages");
+  EXPECT_TRUE(contains(f.what, "0=cycles0 1=cycles1 2=cycles2")) << f.what;
+  EXPECT_TRUE(contains(f.what, "=shear)")) << f.what;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+
+  json stages = json::array();
+  for (const auto& [n, id] : stage_names(CsvTable::read(dir / "in" / cycles), cycles))
+    if (n != "shear") stages.push_back(n);
+  m["cycles"] = {{"series", cycles}, {"stages", stages}};
+  write_json(m, mf);
+  const PipelineResult sel = run(mf, dir / "sel");
+  EXPECT_EQ(sel.calibration.microstructural.at("K_ref").value, base.calibration.microstructural.at("K_ref").value);
+  EXPECT_EQ(sel.calibration.modified_cam_clay.at("kappa").value, base.calibration.modified_cam_clay.at("kappa").value);
+  EXPECT_EQ(sel.calibration.fits["elasticity"]["unload_branches"], base.calibration.fits["elasticity"]["unload_branches"]);
+  EXPECT_EQ(base.calibration.fits["elasticity"]["unload_branches"].get<int>(), 5);
+  // "all": the shear rows taken as isotropic rows (what an entry without "stages" did)
+  m["cycles"]["stages"] = "all";
+  write_json(m, mf);
+  const PipelineResult all = run(mf, dir / "all");
+  EXPECT_NE(all.calibration.microstructural.at("K_ref").value, base.calibration.microstructural.at("K_ref").value);
+  std::cout << "K_ref: cycles stages " << sel.calibration.microstructural.at("K_ref").value << ", all "
+            << all.calibration.microstructural.at("K_ref").value << "\n";
+  fs::remove_all(dir);
+}
+
+// D2: the first snapshot of a shear run is its hydrostatic reference; a reversed list is refused.
+TEST(ManifestSnapshots, FirstSnapshotOfAShearRunMustBeHydrostatic) {
+  const fs::path dir = campaign("order");
+  const fs::path mf = dir / "in" / "manifest.json";
+  json m = read_json(mf);
+  json snaps = m["shear"][1]["snapshots"];
+  const std::size_t n = snaps.size();
+  json rev = json::array();
+  for (std::size_t i = n; i-- > 0;) rev.push_back(snaps[i]);
+  m["shear"][1]["snapshots"] = rev;
+  write_json(m, mf);
+  const Failure f = run_failing(mf, dir / "out");
+  ASSERT_TRUE(f.failed) << "a reversed snapshot list was accepted";
+  EXPECT_EQ(f.file, mf.string());
+  EXPECT_EQ(f.field, "shear[1].snapshots[0]");
+  EXPECT_TRUE(contains(f.what, "is not a hydrostatic state")) << f.what;
+  EXPECT_TRUE(contains(f.what, "snapshots[" + std::to_string(n - 1) + "] ('" + snaps[0].get<std::string>() + "') is hydrostatic"))
+      << f.what;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  fs::remove_all(dir);
+}
+
+// D3: every number of the manifest is range-checked, naming the manifest, the field and the range.
+TEST(ManifestNumbers, EveryNumberIsRangeCheckedNamingFieldAndRange) {
+  const fs::path dir = campaign("numbers");
+  const fs::path mf = dir / "in" / "manifest.json";
+  const json good = read_json(mf);
+  struct Case {
+    std::string pointer, field;
+    json value;
+    std::string range;
+  };
+  const std::vector<Case> cases = {
+      {"/p_ref", "p_ref", -5e4, "outside the allowed range (0, 1e+09]"},
+      {"/p_ref", "p_ref", "50e3", "must be a number in (0, 1e+09]"},
+      {"/iso_p_min", "iso_p_min", -1, "outside the allowed range [0, 1e+09]"},
+      {"/ncl_p_min", "ncl_p_min", 2e9, "outside the allowed range [0, 1e+09]"},
+      {"/eq7_x_max", "eq7_x_max", 0, "outside the allowed range (0, 1e+06]"},
+      {"/eq8_early_q_over_p", "eq8_early_q_over_p", 3, "outside the allowed range (0, 2]"},
+      {"/k_n", "k_n", 0, "outside the allowed range (0, 1e+15]"},
+      {"/k_t", "k_t", -3e8, "outside the allowed range (0, 1e+15]"},
+      {"/network_boundary_layer", "network_boundary_layer", -0.01, "outside the allowed range [0, 10]"},
+      {"/disks", "disks", 0, "outside the allowed range [1, 1000000000]"},
+      {"/disks", "disks", 56.5, "must be an integer in [1, 1000000000]"},
+      {"/seed", "seed", -1, "outside the allowed range [0, "},
+      {"/isotropic/1/p_starts", "isotropic[1].p_starts[0]", json::array({-5e3}), "outside the allowed range (0, 1e+09]"},
+      {"/eq7_adopted_starts", "eq7_adopted_starts[1]", json::array({50e3, 0}), "outside the allowed range (0, 1e+09]"},
+  };
+  for (const auto& c : cases) {
+    json m = good;
+    m[json::json_pointer(c.pointer)] = c.value;
+    write_json(m, mf);
+    const Failure f = run_failing(mf, dir / "out");
+    ASSERT_TRUE(f.failed) << c.pointer << " = " << c.value.dump() << " was accepted";
+    EXPECT_EQ(f.file, mf.string()) << c.pointer;
+    EXPECT_EQ(f.field, c.field) << f.what;
+    EXPECT_TRUE(contains(f.what, c.range)) << f.what;
+    EXPECT_FALSE(fs::exists(dir / "out")) << c.pointer;
+  }
+  // the program: exit 2 and the message (before: exit 1, "fit_line: all x are equal")
+  json m = good;
+  m["p_ref"] = -5e4;
+  write_json(m, mf);
+  const std::string cmd = std::string("'") + MICROPLAST_CALIBRATE + "' run --manifest '" + mf.string() + "' --out '" +
+                          (dir / "out").string() + "' --no-figures --quiet 2> '" + (dir / "err.txt").string() + "'";
+  const int st = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(st)) << cmd;
+  EXPECT_EQ(WEXITSTATUS(st), 2);
+  std::ifstream in(dir / "err.txt");
+  std::stringstream err;
+  err << in.rdbuf();
+  EXPECT_EQ(err.str(), "input error: " + mf.string() + ": field 'p_ref': value -50000 outside the allowed range (0, 1e+09]\n");
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  fs::remove_all(dir);
+}
+
+// D4, D5: a missing file names its manifest entry; a failed run leaves OUT as it was; a successful
+// run replaces every output of an earlier one and keeps the other files.
+TEST(ManifestFiles, MissingSnapshotNamesItsEntryAndAFailedRunLeavesOutAsItWas) {
+  const fs::path dir = campaign("files");
+  const fs::path mf = dir / "in" / "manifest.json";
+  const json good = read_json(mf);
+  json m = good;
+  m["shear"][0]["snapshots"][3] = "nosuch.contacts.csv";
+  write_json(m, mf);
+  const fs::path deep = dir / "a" / "b" / "out";
+  const Failure f = run_failing(mf, deep);
+  ASSERT_TRUE(f.failed);
+  EXPECT_EQ(f.file, mf.string());
+  EXPECT_EQ(f.field, "shear[0].snapshots[3]");
+  EXPECT_EQ(f.what, mf.string() + ": field 'shear[0].snapshots[3]': cannot open '" + (dir / "in" / "nosuch.contacts.csv").string() +
+                        "' (names are relative to the manifest's folder)");
+  EXPECT_FALSE(fs::exists(dir / "a")) << "a failed run created the folders of OUT";
+
+  // an earlier run's outputs, a stale one of a run with more shear runs, and a file of the user
+  write_json(good, mf);
+  const fs::path out = dir / "out";
+  (void)run(mf, out);
+  std::ofstream(out / "fits" / "fig03_shear_9.csv") << "eps_1\n0\n";
+  std::ofstream(out / "variants" / "old_variant.json") << "{}\n";
+  fs::create_directories(out / "figures");
+  std::ofstream(out / "figures" / "old.png") << "x";
+  std::ofstream(out / "notes.txt") << "mine\n";
+  std::ofstream(out / "fits" / "README.md") << "mine\n";
+  const auto before = fs::last_write_time(out / "calibration.json");
+  std::ifstream c0(out / "calibration.json");
+  std::stringstream cal_before;
+  cal_before << c0.rdbuf();
+
+  write_json(m, mf);  // the missing snapshot again: OUT stays as it was
+  const Failure g = run_failing(mf, out);
+  ASSERT_TRUE(g.failed);
+  EXPECT_EQ(g.field, "shear[0].snapshots[3]");
+  EXPECT_EQ(fs::last_write_time(out / "calibration.json"), before);
+  EXPECT_TRUE(fs::exists(out / "fits" / "fig03_shear_9.csv"));
+  EXPECT_TRUE(no_staging_left(out));
+
+  // a failure after some fits were computed (a reversed snapshot list of the last run): OUT as it was
+  json late = good;
+  json rev = json::array();
+  for (std::size_t i = good["shear"][2]["snapshots"].size(); i-- > 0;) rev.push_back(good["shear"][2]["snapshots"][i]);
+  late["shear"][2]["snapshots"] = rev;
+  write_json(late, mf);
+  const Failure h = run_failing(mf, out);
+  ASSERT_TRUE(h.failed);
+  EXPECT_EQ(h.field, "shear[2].snapshots[0]");
+  std::ifstream c1(out / "calibration.json");
+  std::stringstream cal_after;
+  cal_after << c1.rdbuf();
+  EXPECT_EQ(cal_after.str(), cal_before.str());
+  EXPECT_TRUE(no_staging_left(out));
+
+  write_json(good, mf);
+  const PipelineResult r = run(mf, out);
+  EXPECT_FALSE(fs::exists(out / "fits" / "fig03_shear_9.csv")) << "a stale fit CSV survived";
+  EXPECT_FALSE(fs::exists(out / "variants" / "old_variant.json"));
+  EXPECT_FALSE(fs::exists(out / "figures" / "old.png"));
+  EXPECT_TRUE(fs::exists(out / "notes.txt"));
+  EXPECT_TRUE(fs::exists(out / "fits" / "README.md"));
+  for (const auto& w : r.written) EXPECT_TRUE(fs::exists(out / w)) << w;
+  std::size_t csv = 0;
+  for (const auto& e : fs::directory_iterator(out / "fits")) csv += e.path().extension() == ".csv";
+  std::size_t listed = 0;
+  for (const auto& w : r.written) listed += w.starts_with("fits/");
+  EXPECT_EQ(csv, listed);
+  EXPECT_TRUE(no_staging_left(out));
+  fs::remove_all(dir);
+}
+
+// D9: provenance.data_files are the names the manifest gives, for a manifest in the working folder
+// too (fs::relative(f, "") gave "" for every network snapshot).
+TEST(ManifestFiles, DataFilesAreTheManifestsNamesForAManifestInTheWorkingFolder) {
+  const fs::path dir = campaign("data_files");
+  const fs::path in = dir / "in";
+  // a network snapshot with its particles: a hexagonal lattice of 10 x 10 disks, d = 1 mm
+  ContactSnapshot snap;
+  std::vector<Particle> parts;
+  const double d = 1e-3, h = d * std::sqrt(3.0) / 2;
+  for (int j = 0; j < 10; ++j)
+    for (int i = 0; i < 10; ++i) parts.push_back({j * 10 + i, d * (i + 0.5 * (j % 2)) + d, h * j + d, d / 2, 0, 0, 0});
+  for (std::size_t a = 0; a < parts.size(); ++a)
+    for (std::size_t b = a + 1; b < parts.size(); ++b) {
+      const double dx = parts[b].x - parts[a].x, dy = parts[b].y - parts[a].y;
+      if (std::fabs(std::hypot(dx, dy) - d) > 1e-9 * d) continue;
+      Contact c;
+      double al = std::atan2(dy, dx) * 180 / std::numbers::pi;
+      c.id_i = parts[a].id;
+      c.id_j = parts[b].id;
+      if (al < 0) { al += 180; std::swap(c.id_i, c.id_j); }
+      if (al >= 180) al -= 180;
+      c.alpha_deg = al;
+      c.branch_length = d;
+      c.f_n = 1;
+      snap.contacts.push_back(c);
+    }
+  snap.meta["box"] = "0 0.012 0 0.0105";
+  snap.meta["n_particles"] = "100";
+  snap.meta["sigma_1"] = snap.meta["sigma_3"] = "50000";
+  write_contact_snapshot(snap, in / "lattice.contacts.csv");
+  write_particles(parts, {}, in / "lattice.particles.csv");
+  json m = read_json(in / "manifest.json");
+  m["network"] = {"lattice.contacts.csv"};
+  write_json(m, in / "manifest.json");
+  std::vector<std::string> names;
+  for (const auto& e : m["isotropic"]) names.push_back(e["series"].get<std::string>());
+  names.push_back(m["cycles"].get<std::string>());
+  for (const auto& e : m["shear"]) {
+    names.push_back(e["series"].get<std::string>());
+    for (const auto& s : e["snapshots"]) names.push_back(s.get<std::string>());
+  }
+  names.push_back("lattice.contacts.csv");
+  const fs::path cwd = fs::current_path();
+  fs::current_path(in);
+  PipelineResult r;
+  try {
+    r = run("manifest.json", dir / "out");
+  } catch (...) {
+    fs::current_path(cwd);
+    throw;
+  }
+  fs::current_path(cwd);
+  EXPECT_EQ(r.calibration.provenance.data_files, names);
+  EXPECT_EQ(r.calibration.fits["elasticity"]["network"]["snapshots"].get<int>(), 1);
+  fs::remove_all(dir);
+}
