@@ -104,7 +104,7 @@ const std::vector<VariableInfo>& microstructural_states() {
       {"N", "1", std::numeric_limits<double>::min(), inf,
        "hardening variable: mean coordination number Z (calibration_schema.md)"},
       {"p_x", "Pa", 0, inf, "isotropic yield stress of eq. (10), p_ref (N/N_ref)^(1/beta) (derived output)"},
-      {"e", "1", 0, inf, "void ratio, updated from the total volumetric strain: de = -(1 + e) d eps_v"},
+      {"e", "1", 0, inf, "void ratio, updated from the total volumetric strain: de = -(1 + e) d eps_v, eps_v compression positive (exactly: 1 + e = (1 + e0) exp(-eps_v))"},
       {"eps_v_p", "1", -inf, inf, "accumulated plastic volumetric strain (conjugate to p, compression positive)"},
       {"eps_q_p", "1", -inf, inf, "accumulated plastic deviatoric strain (conjugate to q)"},
   };
@@ -113,7 +113,7 @@ const std::vector<VariableInfo>& microstructural_states() {
 const std::vector<VariableInfo>& cam_clay_states() {
   static const std::vector<VariableInfo> t = {
       {"p_x", "Pa", std::numeric_limits<double>::min(), inf, "preconsolidation pressure p_x of eqs. (11), (12)"},
-      {"e", "1", 0, inf, "void ratio, updated from the total volumetric strain: de = -(1 + e) d eps_v"},
+      {"e", "1", 0, inf, "void ratio, updated from the total volumetric strain: de = -(1 + e) d eps_v, eps_v compression positive (exactly: 1 + e = (1 + e0) exp(-eps_v))"},
       {"eps_v_p", "1", -inf, inf, "accumulated plastic volumetric strain (conjugate to p, compression positive)"},
       {"eps_q_p", "1", -inf, inf, "accumulated plastic deviatoric strain (conjugate to q)"},
   };
