@@ -99,6 +99,11 @@ TEST(DemScenario, BadFieldsAreRejectedWithFileAndField) {
   j = good;
   j["stages"][0]["pressure"] = 1.0;
   expect_input_error(j, "stages[0].pressure");
+  // a misspelt 'type' is named as the unknown key (before session 26: "'stages[0].type': missing")
+  j = good;
+  j["stages"][0].erase("type");
+  j["stages"][0]["tpye"] = "isotropic";
+  expect_input_error(j, "stages[0].tpye");
   j = good;
   j["material"]["friction_angle_deg"] = 95;
   expect_input_error(j, "material.friction_angle_deg");

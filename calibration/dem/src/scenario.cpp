@@ -183,18 +183,25 @@ Scenario parse_scenario(const json& j, const std::string& file) {
     const std::string w = "stages[" + std::to_string(k) + "]";
     StageSpec g;
     if (!st.is_object()) throw InputError(file, w, "must be an object");
+    static const std::set<std::string> isotropic_keys = {
+        "type", "name", "p", "max_inertial_number", "stress_tolerance", "unbalanced_tolerance",
+        "min_steps", "max_steps", "snapshot", "friction_angle_deg", "wall_friction_angle_deg",
+        "reset_strain", "output_interval", "servo_gain", "wall_speed", "approach_wall_speed",
+        "approach_void_ratio", "max_wall_speed"};
+    static const std::set<std::string> shear_keys = {
+        "type", "name", "control", "p", "sigma_3", "axial_strain", "inertial_number", "strain_rate",
+        "snapshot_interval", "snapshot_strains", "snapshot_stress_ratios", "snapshot_start",
+        "snapshot_peak", "peak_window", "max_inertial_number", "servo_gain",
+        "friction_angle_deg", "wall_friction_angle_deg", "reset_strain", "output_interval"};
     g.type = r.str(st, w, "type", "", {"isotropic", "shear"});
-    if (g.type.empty()) throw InputError(file, w + ".type", "missing; one of: isotropic, shear");
-    if (g.type == "isotropic")
-      r.check_keys(st, w, {"type", "name", "p", "max_inertial_number", "stress_tolerance", "unbalanced_tolerance",
-                           "min_steps", "max_steps", "snapshot", "friction_angle_deg", "wall_friction_angle_deg",
-                           "reset_strain", "output_interval", "servo_gain", "wall_speed", "approach_wall_speed",
-                           "approach_void_ratio", "max_wall_speed"});
-    else
-      r.check_keys(st, w, {"type", "name", "control", "p", "sigma_3", "axial_strain", "inertial_number", "strain_rate",
-                           "snapshot_interval", "snapshot_strains", "snapshot_stress_ratios", "snapshot_start",
-                           "snapshot_peak", "peak_window", "max_inertial_number", "servo_gain",
-                           "friction_angle_deg", "wall_friction_angle_deg", "reset_strain", "output_interval"});
+    if (g.type.empty()) {
+      // a misspelt 'type' is named as the unknown key it is, not only as 'type' missing
+      std::set<std::string> any = isotropic_keys;
+      any.insert(shear_keys.begin(), shear_keys.end());
+      r.check_keys(st, w, any);
+      throw InputError(file, w + ".type", "missing; one of: isotropic, shear");
+    }
+    r.check_keys(st, w, g.type == "isotropic" ? isotropic_keys : shear_keys);
     g.name = r.str(st, w, "name", g.type + std::to_string(k));
     if (!is_plain_name(g.name) || !names.insert(g.name).second)
       throw InputError(file, w + ".name",
