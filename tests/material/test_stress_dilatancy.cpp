@@ -530,3 +530,67 @@ TEST(StressDilatancy, TrialInTensionThatDilatancyBringsBackIsReturnedToTheSurfac
     EXPECT_LT((r.tangent - T_fd).topLeftCorner(4, 4).norm() / T_fd.topLeftCorner(4, 4).norm(), 1e-6) << e11;
   }
 }
+
+// Expected: the explicit-substepping tangent equals the central difference of
+// the update (step 1e-9) within 1e-2 of its norm on every one of 100
+// increments around the 110th shear increment of a 3d path with the stiff DEM
+// hardening, wherever that difference does not itself cross a change of the
+// substep count (the reference is skipped there). Before session 26 the
+// integrator differenced its adaptive update with steps of 1e-7, which
+// crossed such changes (jumps of ~STOL |sigma|): 10 of the 100 off by more
+// than 1e-3, the worst by 1.11 (FE-host audit D2: 0.50). The decisions of the
+// run are now replayed on the perturbed increments (measured worst 1.3e-3).
+TEST(StressDilatancy, ExplicitTangentIsTheDerivativeOfTheUpdateWhereTheSubstepCountChangesNearby) {
+  ParameterSet P = dem_like_parameters();
+  P["invariants"] = 1;
+  const auto m = make_model("microstructural", P);
+  InitialConditions ic;
+  ic.stress = isotropic(50e3);
+  StateVector st = m->initial_state(ic);
+  Vector6 s = ic.stress;
+  IntegrationOptions o;
+  o.integrator = IntegratorKind::explicit_substepping;
+  IntegrationOptions on = o;
+  on.tangent = TangentRequest::none;
+  Vector6 de;
+  de << -1e-4, -1e-4, -1e-4, 0, 0, 0;
+  for (int i = 0; i < 50; ++i) {
+    const Result r = m->integrate(s, st, de, o);
+    ASSERT_EQ(r.status, Status::converged);
+    s = r.stress;
+    st = r.state;
+  }
+  de << 4e-5, -1e-4, 0, 2e-5 * std::sqrt(2.0), 0, 0;
+  for (int i = 0; i < 110; ++i) {
+    const Result r = m->integrate(s, st, de, o);
+    ASSERT_EQ(r.status, Status::converged);
+    s = r.stress;
+    st = r.state;
+  }
+  int checked = 0;
+  double worst = 0;
+  for (int k = 0; k < 100; ++k) {
+    Vector6 d = de;
+    d(1) *= 1 + 1e-3 * k;
+    const Result r = m->integrate(s, st, d, o);
+    ASSERT_EQ(r.status, Status::converged);
+    const double h = 1e-9;
+    Matrix6 T_fd;
+    bool smooth = true;  // the reference's own +-h have the substep count of d
+    for (int j = 0; j < 6 && smooth; ++j) {
+      Vector6 dp = d, dm = d;
+      dp(j) += h;
+      dm(j) -= h;
+      const Result a = m->integrate(s, st, dp, on), b = m->integrate(s, st, dm, on);
+      smooth = a.iterations == r.iterations && b.iterations == r.iterations;
+      T_fd.col(j) = (a.stress - b.stress) / (2 * h);
+    }
+    if (!smooth) continue;
+    ++checked;
+    const double e = (r.tangent - T_fd).norm() / T_fd.norm();
+    worst = std::max(worst, e);
+    EXPECT_LT(e, 1e-2) << "increment " << k << " (" << r.iterations << " substeps)";
+  }
+  EXPECT_GE(checked, 90);
+  RecordProperty("worst_relative_error", std::to_string(worst));
+}

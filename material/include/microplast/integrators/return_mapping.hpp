@@ -65,6 +65,8 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 #include <algorithm>
+#include <array>
+#include <cstddef>
 #include <cmath>
 #include <concepts>
 #include <limits>
@@ -1123,9 +1125,28 @@ bool correct_drift(const Law& law, Vector6& s, double& yy, double e, double ftol
 // ---------------------------------------------------------------------------
 // Explicit substepping (Sloan, Abbo & Sheng 2001, modified Euler).
 // ---------------------------------------------------------------------------
+namespace detail {
+/// The decisions of an explicit substepping run (elastic or plastic substep,
+/// substep rejected or accepted, elastic part up to the surface or not), for
+/// its consistent tangent: the perturbed increments of difference_tangent
+/// take the same decisions and run the same step-size formulas, so the
+/// differences see one smooth map (the step sizes follow the strain through
+/// the error estimates) and not the jumps where the adaptive control decides
+/// otherwise (~STOL |sigma| where the substep count changes: an O(1) error in
+/// the differences before session 26). Fixed capacity (the integrator
+/// allocates nothing); a run with more decisions is differenced without it.
+struct SubstepDecisions {
+  static constexpr std::size_t capacity = 4096;
+  std::array<bool, capacity> taken;
+  std::size_t size = 0;
+  bool overflow = false;
+};
+}  // namespace detail
+
 template <class Law>
 Result explicit_substepping(const Law& law, const Vector6& stress_n, const StateVector& state_n,
-                            const Vector6& strain_increment, const IntegrationOptions& options) {
+                            const Vector6& strain_increment, const IntegrationOptions& options,
+                            const detail::SubstepDecisions* replay = nullptr) {
   using namespace detail;
   const InvariantSet set = law.invariants;
   const double STOL = std::max(options.substep_tolerance, 1e-14);
@@ -1156,8 +1177,33 @@ Result explicit_substepping(const Law& law, const Vector6& stress_n, const State
   // consistent drift correction after each accepted plastic substep (detail::correct_drift)
   auto drift_correct = [&](Vector6& s, double& yy, double e) { return correct_drift(law, s, yy, e, FTOL, eps_v_p, eps_q_p); };
 
+  // record the decisions when the tangent will be differenced; replay them on its perturbed increments
+  SubstepDecisions record;
+  const bool recording = !replay && options.tangent == TangentRequest::consistent;
+  std::size_t next = 0;
+  bool replay_lost = false;  // the replay ran out of decisions
+  auto decide = [&](bool natural) {
+    if (replay) {
+      if (next >= replay->size) {
+        replay_lost = true;
+        return natural;
+      }
+      return replay->taken[next++];
+    }
+    if (recording) {
+      if (record.size < SubstepDecisions::capacity)
+        record.taken[record.size++] = natural;
+      else
+        record.overflow = true;
+    }
+    return natural;
+  };
+
   while (T < 1.0 - 1e-14) {
     if (++nsub > options.max_substeps) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);
+    if (replay_lost) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);
+    // (every branch below is a decision that a replay takes as recorded)
+    if (decide(dT >= 1.0 - T)) dT = 1.0 - T;
     dT = std::min(dT, 1.0 - T);
     const Vector6 de = dT * dec;
     const double e0 = e_at(T), e1 = e_at(T + dT);
@@ -1167,7 +1213,7 @@ Result explicit_substepping(const Law& law, const Vector6& stress_n, const State
       const PointEval P = evaluate_point(law, sc, y, e0);
       plastic = P.a.dot(P.D * de) > 0 || f0 > FTOL;
     }
-    if (!plastic) {
+    if (!decide(plastic)) {
       // Modified Euler elastic step over alpha de (moduli following p).
       auto elastic_step = [&](double alpha, double& R_out) {
         const Vector6 da = alpha * de;
@@ -1179,12 +1225,12 @@ Result explicit_substepping(const Law& law, const Vector6& stress_n, const State
       };
       double R;
       const Vector6 se = elastic_step(1.0, R);
-      if (R > STOL && dT > dT_min) {  // error control first: the elastic part must be accurate too
+      if (decide(R > STOL && dT > dT_min)) {  // error control first: the elastic part must be accurate too
         dT *= std::clamp(0.9 * std::sqrt(STOL / R), 0.1, 1.0);
         continue;
       }
       const double fe = yield_at(se, y);
-      if (fe <= FTOL) {
+      if (decide(fe <= FTOL)) {
         sc = se;
         T += dT;
         dT *= std::clamp(0.9 * std::sqrt(STOL / R), 0.1, 1.1);
@@ -1209,7 +1255,8 @@ Result explicit_substepping(const Law& law, const Vector6& stress_n, const State
       }
       double alpha = 0;
       if (a0 >= 0 && g0 < 0) alpha = std::clamp(pegasus(g, a0, 1.0, g0, fe, FTOL), 0.0, 1.0);
-      if (alpha > 0) {
+      if (decide(alpha > 0)) {
+        if (!(alpha > 0)) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);  // (a replay only)
         sc = elastic_step(alpha, Ra);
         T += alpha * dT;
         dT *= (1 - alpha);
@@ -1222,11 +1269,12 @@ Result explicit_substepping(const Law& law, const Vector6& stress_n, const State
     const PlasticRate k1 = plastic_rate(law, sc, y, e0, de, true);
     if (!k1.ok) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);
     const PlasticRate k2 = plastic_rate(law, sc + k1.ds, y + k1.dy, e1, de, true);
-    if (!k2.ok) {
+    if (decide(!k2.ok)) {
       if (dT <= dT_min) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);
       dT *= 0.25;
       continue;
     }
+    if (!k2.ok) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);  // (a replay only)
     const Vector6& ds1 = k1.ds;
     const Vector6& ds2 = k2.ds;
     const double dy1 = k1.dy, dy2 = k2.dy;
@@ -1234,11 +1282,12 @@ Result explicit_substepping(const Law& law, const Vector6& stress_n, const State
     double y_new = y + 0.5 * (dy1 + dy2);
     double R = std::max(0.5 * (ds2 - ds1).norm() / std::max(s_new.norm(), law.p_min), 0.5 * std::abs(dy2 - dy1));
     R = std::max(R, 1e-16);
-    if (!std::isfinite(R) || (R > STOL && dT > dT_min)) {
+    if (decide(!std::isfinite(R) || (R > STOL && dT > dT_min))) {
       if (!std::isfinite(R) && dT <= dT_min) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);
       dT *= std::isfinite(R) ? std::clamp(0.9 * std::sqrt(STOL / R), 0.1, 1.0) : 0.1;
       continue;
     }
+    if (!std::isfinite(R)) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);  // (a replay only)
     eps_v_p += 0.5 * (k1.d_eps_v_p + k2.d_eps_v_p);
     eps_q_p += 0.5 * (k1.d_eps_q_p + k2.d_eps_q_p);
     if (!drift_correct(s_new, y_new, e1)) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);
@@ -1249,6 +1298,7 @@ Result explicit_substepping(const Law& law, const Vector6& stress_n, const State
     last_plastic = true;
     if (!all_finite(sc)) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);
   }
+  if (replay && next != replay->size) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);
 
   Result res;
   res.iterations = nsub;
@@ -1266,9 +1316,15 @@ Result explicit_substepping(const Law& law, const Vector6& stress_n, const State
       !all_finite(res.state, max_state_variables) || !all_finite(res.tangent))
     return failure(stress_n, state_n, Status::inadmissible_state, 0.25, nsub);
   if (options.tangent == TangentRequest::consistent && res.plastic) {
-    difference_tangent(
-        [&](const Vector6& d, const IntegrationOptions& o) { return explicit_substepping(law, stress_n, state_n, d, o); },
+    // differences of the update with this run's decisions; where a perturbed
+    // replay fails (or the record overflowed), of the adaptive update itself
+    const bool replayed = !record.overflow && difference_tangent(
+        [&](const Vector6& d, const IntegrationOptions& o) { return explicit_substepping(law, stress_n, state_n, d, o, &record); },
         strain_increment, options, res.tangent);
+    if (!replayed)
+      difference_tangent(
+          [&](const Vector6& d, const IntegrationOptions& o) { return explicit_substepping(law, stress_n, state_n, d, o); },
+          strain_increment, options, res.tangent);
   }
   return res;
 }
