@@ -80,10 +80,14 @@ Failure run_failing(const fs::path& manifest, const fs::path& out) {
   return f;
 }
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
-// No ".<out>.calibrate-partial-*" staging folder is left beside `out`.
+// No staging folder is left: ".calibrate-partial-*" / ".calibrate-previous-*" inside `out` (since
+// the second session-26 change) or ".<out>.calibrate-partial-*" beside it (the first).
 bool no_staging_left(const fs::path& out) {
   for (const auto& e : fs::directory_iterator(out.parent_path()))
     if (e.path().filename().string().starts_with("." + out.filename().string() + ".calibrate-partial")) return false;
+  if (fs::is_directory(out))
+    for (const auto& e : fs::directory_iterator(out))
+      if (e.path().filename().string().starts_with(".calibrate-")) return false;
   return true;
 }
 
@@ -388,6 +392,29 @@ TEST(ManifestFiles, MissingSnapshotNamesItsEntryAndAFailedRunLeavesOutAsItWas) {
   std::size_t listed = 0;
   for (const auto& w : r.written) listed += w.starts_with("fits/");
   EXPECT_EQ(csv, listed);
+  EXPECT_TRUE(no_staging_left(out));
+
+  // a move into OUT that fails (OUT/fits is a file, so the new fits/ cannot be made): the earlier
+  // run's outputs are put back as they were, nothing of this run stays, and the error is reported
+  std::ifstream c2(out / "calibration.json");
+  std::stringstream cal_good;
+  cal_good << c2.rdbuf();
+  fs::remove_all(out / "fits");
+  std::ofstream(out / "fits") << "not a folder\n";
+  bool threw = false;
+  try {
+    (void)run(mf, out);
+  } catch (const std::exception&) {
+    threw = true;
+  }
+  EXPECT_TRUE(threw) << "a run whose outputs could not be moved into OUT did not fail";
+  std::ifstream c3(out / "calibration.json");
+  std::stringstream cal_back;
+  cal_back << c3.rdbuf();
+  EXPECT_EQ(cal_back.str(), cal_good.str()) << "the earlier calibration.json was not put back";
+  EXPECT_TRUE(fs::exists(out / "variants")) ;
+  EXPECT_TRUE(fs::is_regular_file(out / "fits"));
+  EXPECT_TRUE(fs::exists(out / "notes.txt"));
   EXPECT_TRUE(no_staging_left(out));
   fs::remove_all(dir);
 }

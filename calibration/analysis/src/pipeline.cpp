@@ -1,9 +1,11 @@
 #include "microplast/analysis/pipeline.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -365,11 +367,12 @@ void check_manifest_inputs(const Manifest& m) {
     }
 }
 
-// The outputs of `run` are written into a staging folder beside OUT and moved into OUT only when
-// every fit succeeded (since session 26): a failed run leaves OUT as it was (a missing snapshot
-// left 8 fit CSVs), and the outputs an earlier run left there (calibration.json,
-// paper_comparison.md, fits/*.csv, variants/*.json, figures/*.png and *.gp) are replaced as a
-// whole, so no old file survives beside new fits. Other files in OUT are not touched.
+// The outputs of `run` are written into a staging folder inside OUT (.calibrate-partial-XXXXXX)
+// and moved into OUT only when every fit succeeded (since session 26): a failed run leaves OUT as
+// it was (a missing snapshot left 8 fit CSVs), and the outputs an earlier run left there
+// (calibration.json, paper_comparison.md, fits/*.csv, variants/*.json, figures/*.png and *.gp)
+// are replaced as a whole, so no old file survives beside new fits; a failed move puts them back.
+// Other files in OUT are not touched.
 class Staging {
  public:
   explicit Staging(const fs::path& out) {
@@ -379,15 +382,16 @@ class Staging {
     std::error_code ec;
     if (fs::exists(out_, ec) && !fs::is_directory(out_, ec))
       throw InputError("command line", "--out", "'" + out.string() + "' exists and is not a directory");
-    // the ancestors this run creates, removed again if it fails
-    for (fs::path a = out_.parent_path(); !a.empty() && !fs::exists(a, ec); a = a.parent_path()) {
+    // OUT and the ancestors this run creates, removed again if it fails (innermost first)
+    for (fs::path a = out_; !a.empty() && !fs::exists(a, ec); a = a.parent_path()) {
       created_.push_back(a);
       if (a == a.parent_path()) break;
     }
-    static int counter = 0;
-    dir_ = out_.parent_path() /
-           ("." + out_.filename().string() + ".calibrate-partial-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
-    fs::create_directories(dir_);
+    fs::create_directories(out_);
+    // The staging folder lies inside OUT (through a symlinked OUT too), so that every move of
+    // commit() is a rename within one file system; made exclusively (mkdtemp), so that a folder
+    // a killed run left behind is never taken for this run's.
+    dir_ = unique_dir(".calibrate-partial-");
   }
   Staging(const Staging&) = delete;
   Staging& operator=(const Staging&) = delete;
@@ -399,36 +403,64 @@ class Staging {
   }
   const fs::path& dir() const { return dir_; }
   const fs::path& out() const { return out_; }
-  // Removes the outputs of an earlier run from OUT and moves this run's in.
+  // Moves the outputs of an earlier run (owned(): calibration.json, paper_comparison.md,
+  // fits/*.csv, variants/*.json, figures/*.png|gp) aside, then this run's in; if any move
+  // fails, this run's files are taken out again and the earlier ones put back, so OUT is as it
+  // was (and the error is rethrown). The earlier outputs are deleted only after every move.
   void commit() {
-    fs::create_directories(out_);
-    remove_owned(out_);
-    std::vector<fs::path> files;
-    for (const auto& e : fs::recursive_directory_iterator(dir_)) {
-      const fs::path rel = fs::relative(e.path(), dir_);
-      if (e.is_directory()) fs::create_directories(out_ / rel);
-      else files.push_back(rel);
+    const fs::path previous = unique_dir(".calibrate-previous-");
+    std::vector<fs::path> aside, moved;  // relative paths
+    try {
+      for (const fs::path& rel : owned(out_)) {
+        fs::create_directories((previous / rel).parent_path());
+        fs::rename(out_ / rel, previous / rel);
+        aside.push_back(rel);
+      }
+      std::vector<fs::path> files;
+      for (const auto& e : fs::recursive_directory_iterator(dir_)) {
+        const fs::path rel = fs::relative(e.path(), dir_);
+        if (e.is_directory()) fs::create_directories(out_ / rel);
+        else files.push_back(rel);
+      }
+      for (const auto& rel : files) {
+        fs::rename(dir_ / rel, out_ / rel);
+        moved.push_back(rel);
+      }
+    } catch (...) {
+      std::error_code ec;
+      for (const auto& rel : moved) fs::rename(out_ / rel, dir_ / rel, ec);
+      for (const auto& rel : aside) fs::rename(previous / rel, out_ / rel, ec);
+      fs::remove_all(previous, ec);
+      throw;
     }
-    for (const auto& rel : files) fs::rename(dir_ / rel, out_ / rel);
+    std::error_code ec;
+    fs::remove_all(previous, ec);
     committed_ = true;
   }
-  // The files a run owns in `root`: calibration.json, paper_comparison.md, fits/*.csv,
-  // variants/*.json, figures/*.png, figures/*.gp.
-  static void remove_owned(const fs::path& root) {
-    for (const char* f : {"calibration.json", "paper_comparison.md"}) fs::remove(root / f);
+  // The files a run owns in `root` (relative paths): calibration.json, paper_comparison.md,
+  // fits/*.csv, variants/*.json, figures/*.png, figures/*.gp.
+  static std::vector<fs::path> owned(const fs::path& root) {
+    std::vector<fs::path> r;
+    for (const char* f : {"calibration.json", "paper_comparison.md"})
+      if (fs::is_regular_file(root / f)) r.push_back(f);
     for (const auto& [sub, exts] : {std::pair<const char*, std::vector<std::string>>{"fits", {".csv"}},
                                     std::pair<const char*, std::vector<std::string>>{"variants", {".json"}},
                                     std::pair<const char*, std::vector<std::string>>{"figures", {".png", ".gp"}}}) {
       if (!fs::is_directory(root / sub)) continue;
-      std::vector<fs::path> old;
       for (const auto& e : fs::directory_iterator(root / sub))
         if (e.is_regular_file() && std::find(exts.begin(), exts.end(), e.path().extension().string()) != exts.end())
-          old.push_back(e.path());
-      for (const auto& f : old) fs::remove(f);
+          r.push_back(fs::path(sub) / e.path().filename());
     }
+    return r;
   }
 
  private:
+  fs::path unique_dir(const std::string& prefix) const {
+    std::string t = (out_ / (prefix + "XXXXXX")).string();
+    if (!::mkdtemp(t.data()))
+      throw std::runtime_error("cannot create a staging folder in '" + out_.string() + "': " + std::strerror(errno));
+    return t;
+  }
   fs::path out_, dir_;
   std::vector<fs::path> created_;
   bool committed_ = false;
