@@ -872,7 +872,8 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
     if (!vertex) converged = status == 0;
   }
   res.iterations = it;
-  if (!converged || x(2) < 0 || !all_finite(x)) {
+  // (x(0) < p_min: a Newton that stopped at the unclamped trial point of a tension trial)
+  if (!converged || x(2) < 0 || !all_finite(x) || x(0) < law.p_min) {
     if (tension) {  // no regular return from this trial: the apex
       res = apex_return();
       res.iterations = it;
@@ -1298,7 +1299,8 @@ Result explicit_substepping(const Law& law, const Vector6& stress_n, const State
     last_plastic = true;
     if (!all_finite(sc)) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);
   }
-  if (replay && next != replay->size) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);
+  // a replay must take every recorded decision and no more (replay_lost: it ran out in its last substep)
+  if (replay && (replay_lost || next != replay->size)) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);
 
   Result res;
   res.iterations = nsub;

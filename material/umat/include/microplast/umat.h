@@ -7,8 +7,9 @@
  * 11, 22, 33, 12; sigma_33 is returned, eps_33 is DSTRAN(3) as given, i.e.
  * 0 in plane strain). DDSDDE(i,j) = d(dSTRESS_i)/d(dSTRAN_j), column-major
  * (Fortran), the integrator's tangent (consistent for the implicit integrator;
- * a central difference for the explicit ones, unreliable with explicit
- * substepping), non-symmetric in general. Units: SI (Pa).
+ * a central difference of the update for the explicit ones, with explicit
+ * substepping replaying the run's own substep decisions: within about STOL of
+ * the update, docs/umat.md), non-symmetric in general. Units: SI (Pa).
  *
  * CMNAME selects the model (case-insensitive, trailing blanks ignored, any
  * suffix after '-', '_', '.' or ' ' ignored):
