@@ -529,6 +529,13 @@ TEST(StressDilatancy, TrialInTensionThatDilatancyBringsBackIsReturnedToTheSurfac
     }
     EXPECT_LT((r.tangent - T_fd).topLeftCorner(4, 4).norm() / T_fd.topLeftCorner(4, 4).norm(), 1e-6) << e11;
   }
+  // 2.4e-3 of lateral strain has no regular return (at the most dilative ratio the return lands
+  // inside the surface): the apex, sigma = -p_min in the in-plane direct components, flagged
+  const Result apex = m->integrate(s, st, increment(2.4e-3), o);
+  EXPECT_EQ(apex.status, Status::converged_unreliable);
+  EXPECT_EQ(apex.suggested_step_ratio, 0.5);
+  EXPECT_DOUBLE_EQ(apex.stress(0), -1.0);
+  EXPECT_DOUBLE_EQ(apex.stress(1), -1.0);
 }
 
 // Expected: the explicit-substepping tangent equals the central difference of
@@ -593,4 +600,35 @@ TEST(StressDilatancy, ExplicitTangentIsTheDerivativeOfTheUpdateWhereTheSubstepCo
   }
   EXPECT_GE(checked, 90);
   RecordProperty("worst_relative_error", std::to_string(worst));
+}
+
+// Expected: recording the substep decisions for the tangent changes nothing of the update: the
+// stress and state of explicit substepping with a consistent tangent requested equal, bit for bit,
+// those with no tangent requested, on 40 increments of the stiff 3d shear path.
+TEST(StressDilatancy, RecordingTheSubstepDecisionsLeavesTheExplicitUpdateBitIdentical) {
+  ParameterSet P = dem_like_parameters();
+  P["invariants"] = 1;
+  const auto m = make_model("microstructural", P);
+  InitialConditions ic;
+  ic.stress = isotropic(50e3);
+  StateVector st = m->initial_state(ic);
+  Vector6 s = ic.stress;
+  IntegrationOptions with, without;
+  with.integrator = without.integrator = IntegratorKind::explicit_substepping;
+  with.tangent = TangentRequest::consistent;
+  without.tangent = TangentRequest::none;
+  Vector6 de;
+  de << 4e-5, -1e-4, 0, 2e-5 * std::sqrt(2.0), 0, 0;
+  int plastic = 0;
+  for (int i = 0; i < 40; ++i) {
+    const Result a = m->integrate(s, st, de, with), b = m->integrate(s, st, de, without);
+    ASSERT_EQ(a.status, Status::converged);
+    for (int k = 0; k < 6; ++k) EXPECT_EQ(a.stress(k), b.stress(k)) << "increment " << i;
+    for (std::size_t k = 0; k < m->state_table().size(); ++k) EXPECT_EQ(a.state[k], b.state[k]) << "increment " << i;
+    EXPECT_EQ(a.iterations, b.iterations);
+    plastic += a.plastic ? 1 : 0;
+    s = a.stress;
+    st = a.state;
+  }
+  EXPECT_GT(plastic, 30);
 }
