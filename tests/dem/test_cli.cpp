@@ -444,13 +444,14 @@ TEST(DemCli, APackingLineWithAFourthValueIsRefusedNamingTheFileAndTheLine) {
   // (or an "id x y r" / "x y z r" file) exits 2 in both programs, naming the file, the line and
   // the stray value, and microplast-dem creates no output directory (until session 26 the fourth
   // value was dropped and the run was byte-identical to the three-column file's); commas still
-  // separate like blanks, so "x,y,r" reads and "x,y,r,7" is refused the same way.
+  // separate like blanks, so "x,y,r" reads and "x,y,r,7" is refused the same way; a trailing
+  // "# ..." after r is a comment and reads.
   const std::filesystem::path dir = test_dir();
   const std::string four = (dir / "four.txt").string(), commas = (dir / "commas.txt").string(),
                     commas4 = (dir / "commas4.txt").string(), out = (dir / "out").string(),
                     scenario = (dir / "four.json").string();
   std::ofstream(four) << "# box 0 1 0 1\n# boundary walls\n0.25 0.25 0.005\n0.5 0.5 0.005 7\n";
-  std::ofstream(commas) << "# box 0 1 0 1\n# boundary walls\n0.25,0.25,0.005\n0.5, 0.5, 0.005\n";
+  std::ofstream(commas) << "# box 0 1 0 1\n# boundary walls\n0.25,0.25,0.005\n0.5, 0.5, 0.005  # a trailing comment\n";
   std::ofstream(commas4) << "# box 0 1 0 1\n0.25,0.25,0.005\n0.5,0.5,0.005,7\n";
   std::ofstream(scenario) << R"({"name": "f", "specimen": {"packing": "four.txt"}, "stages": [{"type": "isotropic", "name": "h", "p": 5e3}]})";
   const Outcome dem = run(dem_exe, "--scenario " + scenario + " --output " + out + " --no-progress --no-vtu --no-figures", dir);

@@ -170,7 +170,8 @@ Packing read_packing(const std::filesystem::path& path, const PackingRun& run) {
     if (!(ls >> x >> y >> r) || !std::isfinite(x) || !std::isfinite(y) || !(r > 0) || !std::isfinite(r))
       throw InputError(path.string(), "line " + std::to_string(lineno),
                        "expected 'x y r' (metres, r > 0), got '" + line + "'");
-    if (ls >> extra)
+    // (a trailing '# ...' is a comment, as on the header lines)
+    if (ls >> extra && extra[0] != '#')
       throw InputError(path.string(), "line " + std::to_string(lineno),
                        "expected 'x y r' (metres, r > 0), got '" + line + "': a value after r ('" + extra +
                            "'); a packing line holds exactly three numbers");
