@@ -632,3 +632,75 @@ TEST(StressDilatancy, RecordingTheSubstepDecisionsLeavesTheExplicitUpdateBitIden
   }
   EXPECT_GT(plastic, 30);
 }
+
+// Expected: an explicit run of more than 4096 substep decisions (> 1024 substeps: one increment of
+// 15 % lateral strain on the stiff 3d path, 1784 substeps at the default STOL 1e-4) still has the
+// derivative of its replayed update as tangent: within 1e-3 (measured <= 5.2e-6) of central
+// differences of step 1e-9 at four increments 3e-8 and 8e-8 on either side of a change of the
+// substep count (found by bisection), where those differences cross none. There the adaptive
+// update's own differences at the integrator's step (1e-7) cross the change and are off by more than
+// 0.5 (measured 1.57-1.59): until session 27 the decisions were kept in a fixed buffer of 4096, and
+// a longer run was differenced that way, silently.
+TEST(StressDilatancy, ExplicitTangentOfARunWithMoreThan4096DecisionsStillReplaysThem) {
+  ParameterSet P = dem_like_parameters();
+  P["invariants"] = 1;
+  const auto m = make_model("microstructural", P);
+  InitialConditions ic;
+  ic.stress = isotropic(50e3);
+  StateVector st = m->initial_state(ic);
+  Vector6 s = ic.stress;
+  IntegrationOptions o;
+  o.integrator = IntegratorKind::explicit_substepping;
+  IntegrationOptions on = o;
+  on.tangent = TangentRequest::none;
+  Vector6 de;
+  de << -1e-4, -1e-4, -1e-4, 0, 0, 0;
+  for (int i = 0; i < 50; ++i) {
+    const Result r = m->integrate(s, st, de, o);
+    ASSERT_EQ(r.status, Status::converged);
+    s = r.stress;
+    st = r.state;
+  }
+  Vector6 big;
+  big << 0.06, -0.15, 0, 0.03 * std::sqrt(2.0), 0, 0;
+  auto at = [&](double e22) {
+    Vector6 d = big;
+    d(1) = e22;
+    return d;
+  };
+  auto substeps = [&](double e22) { return m->integrate(s, st, at(e22), on).iterations; };
+  // a change of the substep count: a bracket on e22, then bisection to the last bit
+  double lo = big(1), hi = lo;
+  const int n_lo = substeps(lo);
+  ASSERT_GT(n_lo, 1024) << "premise: more than 4096 decisions (at least 4 per substep)";
+  for (int k = 1; k <= 100 && substeps(hi) == n_lo; ++k) hi = big(1) * (1 + 1e-4 * k);
+  ASSERT_NE(substeps(hi), n_lo) << "no change of the substep count within 1 % of e22";
+  for (int it = 0; it < 80 && std::abs(hi - lo) > 1e-15; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (substeps(mid) == n_lo ? lo : hi) = mid;
+  }
+  auto differences = [&](const Vector6& d, double h, bool& smooth, int n) {
+    Matrix6 T;
+    smooth = true;
+    for (int j = 0; j < 6; ++j) {
+      Vector6 dp = d, dm = d;
+      dp(j) += h;
+      dm(j) -= h;
+      const Result a = m->integrate(s, st, dp, on), b = m->integrate(s, st, dm, on);
+      smooth = smooth && a.iterations == n && b.iterations == n;
+      T.col(j) = (a.stress - b.stress) / (2 * h);
+    }
+    return T;
+  };
+  for (const double offset : {-8e-8, -3e-8, 3e-8, 8e-8}) {
+    const Vector6 d = at(lo + offset);
+    const Result r = m->integrate(s, st, d, o);
+    ASSERT_EQ(r.status, Status::converged) << offset;
+    bool smooth = false, crossing = false;
+    const Matrix6 T_fd = differences(d, 1e-9, smooth, r.iterations);
+    ASSERT_TRUE(smooth) << "premise: the reference crosses no change (offset " << offset << ")";
+    const Matrix6 T_adaptive = differences(d, 1e-7, crossing, r.iterations);
+    EXPECT_GT((T_adaptive - T_fd).norm() / T_fd.norm(), 0.5) << "premise: the adaptive differences cross the change";
+    EXPECT_LT((r.tangent - T_fd).norm() / T_fd.norm(), 1e-3) << "offset " << offset << " (" << r.iterations << " substeps)";
+  }
+}

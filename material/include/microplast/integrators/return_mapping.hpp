@@ -70,6 +70,7 @@
 #include <cmath>
 #include <concepts>
 #include <limits>
+#include <vector>
 
 #include "microplast/elasticity/elasticity.hpp"
 #include "microplast/flow/flow_rule.hpp"
@@ -1134,13 +1135,23 @@ namespace detail {
 /// differences see one smooth map (the step sizes follow the strain through
 /// the error estimates) and not the jumps where the adaptive control decides
 /// otherwise (~STOL |sigma| where the substep count changes: an O(1) error in
-/// the differences before session 26). Fixed capacity (the integrator
-/// allocates nothing); a run with more decisions is differenced without it.
+/// the differences before session 26). The first 4096 decisions (about 1000
+/// plastic substeps) are stored in place, with no allocation; a longer run
+/// stores the rest on the heap. Until session 27 a longer run was differenced
+/// without its decisions, silently with the O(1) error above.
 struct SubstepDecisions {
-  static constexpr std::size_t capacity = 4096;
-  std::array<bool, capacity> taken;
+  static constexpr std::size_t inline_capacity = 4096;
+  std::array<bool, inline_capacity> taken_inline;
+  std::vector<bool> taken_beyond;  // decisions inline_capacity, inline_capacity + 1, ...
   std::size_t size = 0;
-  bool overflow = false;
+  void push(bool taken) {
+    if (size < inline_capacity)
+      taken_inline[size] = taken;
+    else
+      taken_beyond.push_back(taken);
+    ++size;
+  }
+  bool operator[](std::size_t k) const { return k < inline_capacity ? taken_inline[k] : taken_beyond[k - inline_capacity]; }
 };
 }  // namespace detail
 
@@ -1189,14 +1200,9 @@ Result explicit_substepping(const Law& law, const Vector6& stress_n, const State
         replay_lost = true;
         return natural;
       }
-      return replay->taken[next++];
+      return (*replay)[next++];
     }
-    if (recording) {
-      if (record.size < SubstepDecisions::capacity)
-        record.taken[record.size++] = natural;
-      else
-        record.overflow = true;
-    }
+    if (recording) record.push(natural);
     return natural;
   };
 
@@ -1319,8 +1325,8 @@ Result explicit_substepping(const Law& law, const Vector6& stress_n, const State
     return failure(stress_n, state_n, Status::inadmissible_state, 0.25, nsub);
   if (options.tangent == TangentRequest::consistent && res.plastic) {
     // differences of the update with this run's decisions; where a perturbed
-    // replay fails (or the record overflowed), of the adaptive update itself
-    const bool replayed = !record.overflow && difference_tangent(
+    // replay fails, of the adaptive update itself
+    const bool replayed = difference_tangent(
         [&](const Vector6& d, const IntegrationOptions& o) { return explicit_substepping(law, stress_n, state_n, d, o, &record); },
         strain_increment, options, res.tangent);
     if (!replayed)
