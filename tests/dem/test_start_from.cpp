@@ -100,3 +100,44 @@ TEST(DemStartFrom, OtherScenarioCheckpointInASharedStageGivesTheFromScratchRunEx
   EXPECT_THROW(d.run(false, 0, da / "a.checkpoint"), InputError);
   for (const auto& p : {db, da, dc, dc2, dd}) fs::remove_all(p);
 }
+
+// Expected: a packing whose path holds '|' (the separator of the checkpoint's record of its scenario)
+// is read back from that record as one path: scenario B (same packing and preparation, another hold)
+// starts from scenario A's checkpoint taken in the preparation, and a --resume of A with its hold
+// edited is refused naming that hold's p with both values. Until session 27 the record was split at
+// every '|': B was refused ("does not share this scenario's specimen") and the resume refusal said
+// the record was not of this version's layout.
+TEST(DemStartFrom, APackingPathWithTheRecordSeparatorIsReadBackAsOnePath) {
+  const fs::path dir = fresh("bar"), da = dir / "a", db = dir / "b";
+  fs::create_directories(dir / "packs|one");
+  const fs::path packing = dir / "packs|one" / "lattice|10x10.txt";
+  {
+    std::ofstream o(packing);
+    o << "# box 0 0.055 0 0.055\n# boundary walls\n";
+    for (int i = 0; i < 10; ++i)
+      for (int j = 0; j < 10; ++j) o << 0.00275 + 0.0055 * i << " " << 0.00275 + 0.0055 * j << " 0.0025\n";
+  }
+  auto with_packing = [&](const std::string& name, double p_hold, const fs::path& out) {
+    json j = scenario(name, p_hold, p_hold, out);
+    j["specimen"] = {{"packing", packing.string()}};
+    j["stages"].erase(2);
+    return j;
+  };
+  Runner a(parse_scenario(with_packing("a", 30e3, da), (dir / "a.json").string()));
+  EXPECT_FALSE(a.run(false, 400));
+  ASSERT_TRUE(fs::exists(da / "a.checkpoint"));
+  ASSERT_GE(a.simulation().steps_done(), 400);
+  // B, another hold: starts from A's checkpoint (stage 1, the preparation, is shared)
+  Runner b(parse_scenario(with_packing("b", 45e3, db), (dir / "b.json").string()));
+  EXPECT_NO_THROW(EXPECT_FALSE(b.run(false, 800, da / "a.checkpoint")));
+  EXPECT_GE(b.simulation().steps_done(), 800);
+  // A resumed with its hold edited: the refusal names the hold's p
+  Runner a2(parse_scenario(with_packing("a", 45e3, da), (dir / "a.json").string()));
+  try {
+    a2.run(true);
+    FAIL() << "no InputError for a resume with an edited stage";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("stages[1].p: checkpoint 30000, scenario 45000"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}

@@ -979,16 +979,26 @@ struct ScenarioSignature {
     std::size_t a = 0;
     for (std::size_t b; (b = sig.find('|', a)) != std::string::npos; a = b + 1) t.push_back(sig.substr(a, b - a));
     t.push_back(sig.substr(a));
-    const std::size_t head = 1 + kSpecimenFields + 1 + kMaterialFields;
-    if (t.size() < head) return std::nullopt;
-    ScenarioSignature g;
-    g.name = t[0];
-    g.specimen.assign(t.begin() + 1, t.begin() + 1 + kSpecimenFields);
-    const std::string& count = t[1 + kSpecimenFields];
-    g.material.assign(t.begin() + 2 + kSpecimenFields, t.begin() + head);
-    g.stages.assign(t.begin() + head, t.end());
-    if (count != std::to_string(g.stages.size())) return std::nullopt;
-    return g;
+    // The packing path (the first specimen field) may itself hold '|' (names and stage records
+    // cannot: is_plain_name), so it takes k >= 1 tokens: the k for which the stage count after the
+    // specimen equals the number of stage records left. Until session 27 k was 1, and a checkpoint
+    // of such a packing was refused by --start-from as not sharing the scenario's specimen.
+    const std::size_t fixed = 1 + (kSpecimenFields - 1) + 1 + kMaterialFields;  // besides the path
+    for (std::size_t k = 1; fixed + k <= t.size(); ++k) {
+      const std::size_t head = fixed + k;
+      const std::size_t n_stages = t.size() - head;
+      if (t[k + kSpecimenFields] != std::to_string(n_stages)) continue;
+      ScenarioSignature g;
+      g.name = t[0];
+      std::string packing = t[1];
+      for (std::size_t j = 2; j <= k; ++j) packing += "|" + t[j];
+      g.specimen.push_back(packing);
+      g.specimen.insert(g.specimen.end(), t.begin() + 1 + k, t.begin() + k + kSpecimenFields);
+      g.material.assign(t.begin() + 1 + k + kSpecimenFields, t.begin() + head);
+      g.stages.assign(t.begin() + head, t.end());
+      return g;
+    }
+    return std::nullopt;
   }
   // The first part in which this (the scenario's) signature differs from `ckpt` (a checkpoint's), for
   // the --resume refusal: "<field>: checkpoint <a>, scenario <b>", the field as the scenario file
