@@ -480,7 +480,9 @@ TEST(StressDilatancy, ShearTangentAlongAnIsotropicPathWithRoundingMatchesFiniteD
 // central differences within 1e-6 of its norm. Before session 26 every trial
 // with p_tr < p_min went to the apex (sigma = -p_min, status
 // converged_unreliable): a jump of the whole stress within 1e-4 of strain
-// (FE-host audit D3, where a host's Newton then stalled).
+// (FE-host audit D3, where a host's Newton then stalled). A trial with no
+// regular return in one step takes the internal cuts before the apex (since
+// session 27; the tail of the test).
 TEST(StressDilatancy, TrialInTensionThatDilatancyBringsBackIsReturnedToTheSurfaceNotTheApex) {
   const ParameterSet P = micro_parameters(1, 0);
   const auto m = make_model("microstructural", P);
@@ -529,9 +531,34 @@ TEST(StressDilatancy, TrialInTensionThatDilatancyBringsBackIsReturnedToTheSurfac
     }
     EXPECT_LT((r.tangent - T_fd).topLeftCorner(4, 4).norm() / T_fd.topLeftCorner(4, 4).norm(), 1e-6) << e11;
   }
-  // 2.4e-3 of lateral strain has no regular return (at the most dilative ratio the return lands
-  // inside the surface): the apex, sigma = -p_min in the in-plane direct components, flagged
-  const Result apex = m->integrate(s, st, increment(2.4e-3), o);
+  // 2.4e-3 of lateral strain has no regular return in one step (at the most dilative ratio the
+  // return lands inside the surface). Since session 27 the internal cuts are tried before the apex:
+  // two steps of 1.2e-3 return regularly (flagged, ratio 1/2), within 6 % (measured 3.0 %) of 1000
+  // steps, where the apex (sigma = -p_min in plane, what session 26 returned) is 59 % away.
+  auto fine = [&](const Vector6& d) {
+    Vector6 sf = s;
+    StateVector stf = st;
+    for (int k = 0; k < 1000; ++k) {
+      const Result q = m->integrate(sf, stf, d / 1000, o);
+      EXPECT_EQ(q.status, Status::converged) << "reference step " << k;
+      sf = q.stress;
+      stf = q.state;
+    }
+    return sf;
+  };
+  const Result cut = m->integrate(s, st, increment(2.4e-3), o);
+  const Vector6 ref = fine(increment(2.4e-3));
+  EXPECT_EQ(cut.status, Status::converged_unreliable);
+  EXPECT_EQ(cut.suggested_step_ratio, 0.5);
+  EXPECT_GT(invariants_of(cut.stress, 0).p, 1e3);
+  EXPECT_LE(std::abs(m->yield_value(cut.stress, cut.state)), 1e-9);
+  EXPECT_LT((cut.stress - ref).norm() / ref.norm(), 0.06);
+  Vector6 at_apex = cut.stress;
+  at_apex(0) = at_apex(1) = -1.0;
+  EXPECT_GT((at_apex - ref).norm() / ref.norm(), 0.5);
+  // 0.1 of lateral strain meets the apex in every cut (the material reaches its tension corner: a
+  // path of 1000 steps fails there): the apex, sigma = -p_min in the in-plane direct components, flagged
+  const Result apex = m->integrate(s, st, increment(0.1), o);
   EXPECT_EQ(apex.status, Status::converged_unreliable);
   EXPECT_EQ(apex.suggested_step_ratio, 0.5);
   EXPECT_DOUBLE_EQ(apex.stress(0), -1.0);
@@ -704,3 +731,4 @@ TEST(StressDilatancy, ExplicitTangentOfARunWithMoreThan4096DecisionsStillReplays
     EXPECT_LT((r.tangent - T_fd).norm() / T_fd.norm(), 1e-3) << "offset " << offset << " (" << r.iterations << " substeps)";
   }
 }
+

@@ -31,7 +31,9 @@
 // vertex of the cone q = c|s| is solved instead (q = 0, the deviatoric
 // plastic strain consumes the trial deviator, which the subgradient allows
 // while q_tr <= G_q dlambda m_q). Trial states with p_tr < p_min (tension)
-// are returned to the apex p = p_min, q = 0 (converged_unreliable, ratio 0.5).
+// take the regular return first; with none, the internal cuts below, and only
+// if every cut meets the apex, the apex p = p_min, q = 0 (converged_unreliable,
+// ratio 0.5).
 // The consistent tangent follows from the linearised residuals at the
 // solution: d(p, q) = A d(p_tr, q_tr), A from J^-1; it is non-symmetric for
 // non-associated flow (and slightly so for associated flow, through the
@@ -988,7 +990,13 @@ template <class Law>
 Result implicit_backward_euler(const Law& law, const Vector6& stress_n, const StateVector& state_n,
                                const Vector6& strain_increment, const IntegrationOptions& options) {
   Result r = detail::implicit_single_step(law, stress_n, state_n, strain_increment, options);
-  if (r.status != Status::max_iterations) return r;
+  // A single step is converged_unreliable only at the tension apex (no regular return from the
+  // trial, or a local Newton that failed from it). The cuts are tried there too (since session 27):
+  // a path of smaller steps that all return regularly is the response that neighbouring increments
+  // reach continuously; if every cut meets the apex again, the apex stands.
+  const bool apex = r.status == Status::converged_unreliable;
+  if (r.status != Status::max_iterations && !apex) return r;
+  const Result apex_result = apex ? r : Result{};
   int total_iterations = r.iterations;
   for (int m = 2; m <= 16; m *= 2) {
     Vector6 s = stress_n;
@@ -999,7 +1007,7 @@ Result implicit_backward_euler(const Law& law, const Vector6& stress_n, const St
     for (int k = 0; k < m && ok; ++k) {
       r = detail::implicit_single_step(law, s, st, de, options);
       total_iterations += r.iterations;
-      ok = is_success(r.status);
+      ok = apex ? r.status == Status::converged : is_success(r.status);
       plastic = plastic || r.plastic;
       s = r.stress;
       st = r.state;
@@ -1011,6 +1019,11 @@ Result implicit_backward_euler(const Law& law, const Vector6& stress_n, const St
       r.plastic = plastic;
       return r;
     }
+  }
+  if (apex) {
+    r = apex_result;
+    r.iterations = total_iterations;
+    return r;
   }
   r = detail::failure(stress_n, state_n, Status::max_iterations, 0.25, total_iterations);
   return r;  // (one named result on every path: returned in place, no copy of the 0.5 kB Result)
