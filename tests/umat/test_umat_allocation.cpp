@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cmath>
 #include <cstdlib>
 #include <new>
 
@@ -59,4 +60,43 @@ TEST(UmatAllocation, NoHeapAllocationPerCallAfterTheFirst) {
   counting = false;
   EXPECT_EQ(allocations.load(), 0);
   for (const auto& c : calls) EXPECT_GT(c.pnewdt, 0.0);
+}
+
+// Expected: an explicit-substepping call (integrator 1) with more than 4096 substep decisions (one
+// shear increment of 15 % on the stiff DEM-like hardening, NTENS = 6, 3d invariants) allocates
+// the decisions past the 4096th in its thread's buffer the first time (count > 0: the premise that
+// the record went past its in-place part), and the same call again allocates nothing (count 0):
+// the buffer is reused (since session 27; before, such a call's DDSDDE was differenced without its
+// decisions). DDSDDE finite, PNEWDT not lowered.
+TEST(UmatAllocation, AnExplicitCallPastTheInPlaceDecisionRecordAllocatesOnlyTheFirstTime) {
+  using umat_test::Call;
+  const microplast::ParameterSet dem_like = {
+      {"kappa", 1.2430181262472009}, {"n", 0.29483815326118606}, {"N_ref", 2.6826246032235184},
+      {"p_ref", 50e3},               {"beta", 0.02272226882487719}, {"h_N", 1899.8455414297382},
+      {"K_ref", 2455173778.267715},  {"m_K", 0.026531802114130712}, {"nu", 0.2},
+      {"phi_cs_deg", 10.11619191817939}, {"flow_rule", 1.0},      {"invariants", 1.0}, {"p_min", 1.0}};
+  Call c;
+  c.cmname = "MICROSTRUCTURAL";
+  c.resize(6);
+  c.props = umat_test::props_for("microstructural", dem_like, {1, 0, 0, 0, 1, 0});
+  umat_test::start_isotropic(c, 50e3, "microstructural");
+  c.dstran = {-1e-5, -1e-5, -1e-5, 0, 0, 0};
+  c.run();  // the model is built and cached, STATEV initialised
+  ASSERT_GE(c.pnewdt, 1.0);
+  const std::vector<double> stress = c.stress, statev = c.statev;
+  c.dstran = {0.06, -0.15, 0, 0.06, 0, 0};
+  long first = 0, again = 0;
+  allocations = 0;
+  counting = true;
+  c.run();
+  first = allocations.exchange(0);
+  c.stress = stress;
+  c.statev = statev;
+  c.run();
+  again = allocations.load();
+  counting = false;
+  EXPECT_GT(first, 0) << "premise: more than 4096 decisions";
+  EXPECT_EQ(again, 0);
+  EXPECT_GE(c.pnewdt, 1.0);
+  for (const double d : c.ddsdde) EXPECT_TRUE(std::isfinite(d));
 }

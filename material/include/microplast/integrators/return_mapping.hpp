@@ -63,7 +63,10 @@
 // plastic steps).
 //
 // All: never throw, no heap allocation, never NaN; every failure returns
-// stress_n, state_n, a status and suggested_step_ratio < 1.
+// stress_n, state_n, a status and suggested_step_ratio < 1. (One exception to
+// "no allocation": an explicit run with a consistent tangent and more than 4096
+// substep decisions keeps the rest in its thread's reused buffer, which grows
+// when a run is longer than any before it on that thread: SubstepDecisions.)
 #include <Eigen/Core>
 #include <Eigen/LU>
 #include <algorithm>
@@ -1149,22 +1152,37 @@ namespace detail {
 /// the error estimates) and not the jumps where the adaptive control decides
 /// otherwise (~STOL |sigma| where the substep count changes: an O(1) error in
 /// the differences before session 26). The first 4096 decisions (about 1000
-/// plastic substeps) are stored in place, with no allocation; a longer run
-/// stores the rest on the heap. Until session 27 a longer run was differenced
-/// without its decisions, silently with the O(1) error above.
+/// substeps) are stored in place; a longer run stores the rest in a buffer of
+/// its thread, which is reused, so it allocates only when a run is longer than
+/// any before it on that thread (a replay only reads; a recording run never
+/// nests another). Until session 27 a longer run was differenced without its
+/// decisions, silently with the O(1) error above; now only a buffer that
+/// cannot grow (out of memory: `overflow`, no exception) falls back to that.
 struct SubstepDecisions {
   static constexpr std::size_t inline_capacity = 4096;
   std::array<bool, inline_capacity> taken_inline;
-  std::vector<bool> taken_beyond;  // decisions inline_capacity, inline_capacity + 1, ...
+  std::vector<bool>* taken_beyond = nullptr;  // decisions inline_capacity, inline_capacity + 1, ...
   std::size_t size = 0;
-  void push(bool taken) {
-    if (size < inline_capacity)
-      taken_inline[size] = taken;
-    else
-      taken_beyond.push_back(taken);
-    ++size;
+  bool overflow = false;
+  void push(bool taken) noexcept {
+    if (overflow) return;
+    if (size < inline_capacity) {
+      taken_inline[size++] = taken;
+      return;
+    }
+    try {
+      static thread_local std::vector<bool> buffer;
+      if (size == inline_capacity) {
+        buffer.clear();
+        taken_beyond = &buffer;
+      }
+      taken_beyond->push_back(taken);
+      ++size;
+    } catch (...) {  // std::bad_alloc
+      overflow = true;
+    }
   }
-  bool operator[](std::size_t k) const { return k < inline_capacity ? taken_inline[k] : taken_beyond[k - inline_capacity]; }
+  bool operator[](std::size_t k) const { return k < inline_capacity ? taken_inline[k] : (*taken_beyond)[k - inline_capacity]; }
 };
 }  // namespace detail
 
@@ -1338,8 +1356,8 @@ Result explicit_substepping(const Law& law, const Vector6& stress_n, const State
     return failure(stress_n, state_n, Status::inadmissible_state, 0.25, nsub);
   if (options.tangent == TangentRequest::consistent && res.plastic) {
     // differences of the update with this run's decisions; where a perturbed
-    // replay fails, of the adaptive update itself
-    const bool replayed = difference_tangent(
+    // replay fails (or the record could not grow), of the adaptive update itself
+    const bool replayed = !record.overflow && difference_tangent(
         [&](const Vector6& d, const IntegrationOptions& o) { return explicit_substepping(law, stress_n, state_n, d, o, &record); },
         strain_increment, options, res.tangent);
     if (!replayed)
