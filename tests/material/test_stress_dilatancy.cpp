@@ -64,6 +64,34 @@ ParameterSet dem_like_parameters() {
           {"phi_cs_deg", 10.11619191817939}, {"flow_rule", 1.0},      {"invariants", 0.0}, {"p_min", 1.0}};
 }
 
+/// The start of the explicit-tangent tests' stiff 3d path: the DEM-like
+/// hardening with 3d invariants, normally consolidated at 50 kPa, then 50
+/// isotropic increments of 1e-4 with explicit substepping (all converged).
+struct StiffPath {
+  std::unique_ptr<Model> model;
+  IntegrationOptions options;
+  Vector6 stress;
+  StateVector state;
+};
+StiffPath stiff_3d_path_after_isotropic_compression() {
+  ParameterSet P = dem_like_parameters();
+  P["invariants"] = 1;
+  StiffPath path{make_model("microstructural", P), {}, isotropic(50e3), {}};
+  path.options.integrator = IntegratorKind::explicit_substepping;
+  InitialConditions ic;
+  ic.stress = path.stress;
+  path.state = path.model->initial_state(ic);
+  Vector6 de;
+  de << -1e-4, -1e-4, -1e-4, 0, 0, 0;
+  for (int i = 0; i < 50; ++i) {
+    const Result r = path.model->integrate(path.stress, path.state, de, path.options);
+    EXPECT_EQ(r.status, Status::converged) << "isotropic increment " << i;
+    path.stress = r.stress;
+    path.state = r.state;
+  }
+  return path;
+}
+
 /// D(phi) written independently of the library (trigonometric form).
 double dilatancy_D(double sin_phi, double phi_cs) {
   const double phi = std::asin(sin_phi);
@@ -575,25 +603,14 @@ TEST(StressDilatancy, TrialInTensionThatDilatancyBringsBackIsReturnedToTheSurfac
 // than 1e-3, the worst by 1.11 (FE-host audit D2: 0.50). The decisions of the
 // run are now replayed on the perturbed increments (measured worst 1.3e-3).
 TEST(StressDilatancy, ExplicitTangentIsTheDerivativeOfTheUpdateWhereTheSubstepCountChangesNearby) {
-  ParameterSet P = dem_like_parameters();
-  P["invariants"] = 1;
-  const auto m = make_model("microstructural", P);
-  InitialConditions ic;
-  ic.stress = isotropic(50e3);
-  StateVector st = m->initial_state(ic);
-  Vector6 s = ic.stress;
-  IntegrationOptions o;
-  o.integrator = IntegratorKind::explicit_substepping;
+  const StiffPath path = stiff_3d_path_after_isotropic_compression();
+  const auto& m = path.model;
+  Vector6 s = path.stress;
+  StateVector st = path.state;
+  const IntegrationOptions o = path.options;
   IntegrationOptions on = o;
   on.tangent = TangentRequest::none;
   Vector6 de;
-  de << -1e-4, -1e-4, -1e-4, 0, 0, 0;
-  for (int i = 0; i < 50; ++i) {
-    const Result r = m->integrate(s, st, de, o);
-    ASSERT_EQ(r.status, Status::converged);
-    s = r.stress;
-    st = r.state;
-  }
   de << 4e-5, -1e-4, 0, 2e-5 * std::sqrt(2.0), 0, 0;
   for (int i = 0; i < 110; ++i) {
     const Result r = m->integrate(s, st, de, o);
@@ -669,25 +686,13 @@ TEST(StressDilatancy, RecordingTheSubstepDecisionsLeavesTheExplicitUpdateBitIden
 // 0.5 (measured 1.57-1.59): until session 27 the decisions were kept in a fixed buffer of 4096, and
 // a longer run was differenced that way, silently.
 TEST(StressDilatancy, ExplicitTangentOfARunWithMoreThan4096DecisionsStillReplaysThem) {
-  ParameterSet P = dem_like_parameters();
-  P["invariants"] = 1;
-  const auto m = make_model("microstructural", P);
-  InitialConditions ic;
-  ic.stress = isotropic(50e3);
-  StateVector st = m->initial_state(ic);
-  Vector6 s = ic.stress;
-  IntegrationOptions o;
-  o.integrator = IntegratorKind::explicit_substepping;
+  const StiffPath path = stiff_3d_path_after_isotropic_compression();
+  const auto& m = path.model;
+  Vector6 s = path.stress;
+  StateVector st = path.state;
+  const IntegrationOptions o = path.options;
   IntegrationOptions on = o;
   on.tangent = TangentRequest::none;
-  Vector6 de;
-  de << -1e-4, -1e-4, -1e-4, 0, 0, 0;
-  for (int i = 0; i < 50; ++i) {
-    const Result r = m->integrate(s, st, de, o);
-    ASSERT_EQ(r.status, Status::converged);
-    s = r.stress;
-    st = r.state;
-  }
   Vector6 big;
   big << 0.06, -0.15, 0, 0.03 * std::sqrt(2.0), 0, 0;
   auto at = [&](double e22) {
