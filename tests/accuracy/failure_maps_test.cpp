@@ -25,10 +25,12 @@ using namespace microplast::accuracy;
 //    microstructural, 40-44 MCC at 3a40b5e, where forward Euler corrects its
 //    drift after the step and flags a step whose own drift exceeds 1e-2 of p;
 //    before, it ended off the surface and was flagged for that), and MCC's
-//    implicit apex return in tension (trial p < p_min, no regular return) as
-//    flagged (measured 1 of 180 implicit points since session 26, when a
-//    trial in tension first takes the regular return; 73 before, when every
-//    trial with p_tr < p_min went to the apex; microstructural 56).
+//    implicit tension trial (p_tr < p_min) without a regular return in one
+//    step as flagged (converged_unreliable: since session 27 the result of the
+//    internal cuts where one returns regularly, else the apex; measured 1 of
+//    180 implicit points since session 26, when a trial in tension first takes
+//    the regular return; 73 before, when every trial with p_tr < p_min went to
+//    the apex; microstructural 56).
 TEST(AccuracyConclusions, KnownFailureCasesOnTheMapsFailSafely) {
   for (const std::string name : {"microstructural", "mcc"}) {
     const PaperModel m = paper_model(name);
@@ -58,7 +60,7 @@ TEST(AccuracyConclusions, KnownFailureCasesOnTheMapsFailSafely) {
     }
     RecordProperty(name + "_implicit_flagged", static_cast<int>(implicit_flagged));
     if (name == "mcc") {
-      EXPECT_GT(implicit_flagged, 0) << "MCC apex returns no longer flagged";
+      EXPECT_GT(implicit_flagged, 0) << "MCC tension trials without a one-step return no longer flagged";
     }
   }
 }

@@ -102,11 +102,13 @@ TEST(DemStartFrom, OtherScenarioCheckpointInASharedStageGivesTheFromScratchRunEx
 }
 
 // Expected: a packing whose path holds '|' (the separator of the checkpoint's record of its scenario)
-// is read back from that record as one path: scenario B (same packing and preparation, another hold)
-// starts from scenario A's checkpoint taken in the preparation, and a --resume of A with its hold
-// edited is refused naming that hold's p with both values. Until session 27 the record was split at
-// every '|': B was refused ("does not share this scenario's specimen") and the resume refusal said
-// the record was not of this version's layout.
+// is read back from that record as one path: scenario B (same packing and preparation, another name)
+// starts from scenario A's checkpoint taken in the preparation, and a --resume of A with its
+// preparation's p edited is refused naming that p with both values. The run has 2 threads and 1
+// stage, and the path 3 tokens: a parse that took the path as 2 tokens would read the threads field
+// as the stage count and find it equal (the session-27 review's case). Until session 27 the record
+// was split at every '|': B was refused ("does not share this scenario's specimen") and the resume
+// refusal said the record was not of this version's layout.
 TEST(DemStartFrom, APackingPathWithTheRecordSeparatorIsReadBackAsOnePath) {
   const fs::path dir = fresh("bar"), da = dir / "a", db = dir / "b";
   fs::create_directories(dir / "packs|one");
@@ -117,27 +119,30 @@ TEST(DemStartFrom, APackingPathWithTheRecordSeparatorIsReadBackAsOnePath) {
     for (int i = 0; i < 10; ++i)
       for (int j = 0; j < 10; ++j) o << 0.00275 + 0.0055 * i << " " << 0.00275 + 0.0055 * j << " 0.0025\n";
   }
-  auto with_packing = [&](const std::string& name, double p_hold, const fs::path& out) {
-    json j = scenario(name, p_hold, p_hold, out);
+  auto with_packing = [&](const std::string& name, double p_prep, const fs::path& out) {
+    json j = scenario(name, 30e3, 30e3, out);
     j["specimen"] = {{"packing", packing.string()}};
+    j["numerics"]["threads"] = 2;
     j["stages"].erase(2);
+    j["stages"].erase(1);
+    j["stages"][0]["p"] = p_prep;
     return j;
   };
-  Runner a(parse_scenario(with_packing("a", 30e3, da), (dir / "a.json").string()));
+  Runner a(parse_scenario(with_packing("a", 20e3, da), (dir / "a.json").string()));
   EXPECT_FALSE(a.run(false, 400));
   ASSERT_TRUE(fs::exists(da / "a.checkpoint"));
   ASSERT_GE(a.simulation().steps_done(), 400);
-  // B, another hold: starts from A's checkpoint (stage 1, the preparation, is shared)
-  Runner b(parse_scenario(with_packing("b", 45e3, db), (dir / "b.json").string()));
+  // B, another name: starts from A's checkpoint (stage 1, the preparation, is shared)
+  Runner b(parse_scenario(with_packing("b", 20e3, db), (dir / "b.json").string()));
   EXPECT_NO_THROW(EXPECT_FALSE(b.run(false, 800, da / "a.checkpoint")));
   EXPECT_GE(b.simulation().steps_done(), 800);
-  // A resumed with its hold edited: the refusal names the hold's p
-  Runner a2(parse_scenario(with_packing("a", 45e3, da), (dir / "a.json").string()));
+  // A resumed with its preparation's p edited: the refusal names that p
+  Runner a2(parse_scenario(with_packing("a", 25e3, da), (dir / "a.json").string()));
   try {
     a2.run(true);
     FAIL() << "no InputError for a resume with an edited stage";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("stages[1].p: checkpoint 30000, scenario 45000"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("stages[0].p: checkpoint 20000, scenario 25000"), std::string::npos) << e.what();
   }
   fs::remove_all(dir);
 }

@@ -561,8 +561,9 @@ TEST(StressDilatancy, TrialInTensionThatDilatancyBringsBackIsReturnedToTheSurfac
   }
   // 2.4e-3 of lateral strain has no regular return in one step (at the most dilative ratio the
   // return lands inside the surface). Since session 27 the internal cuts are tried before the apex:
-  // two steps of 1.2e-3 return regularly (flagged, ratio 1/2), within 6 % (measured 3.0 %) of 1000
-  // steps, where the apex (sigma = -p_min in plane, what session 26 returned) is 59 % away.
+  // two steps of 1.2e-3 return regularly (flagged, ratio 1/2), within 8 % (measured 5.0 %) of 1000
+  // steps in the in-plane components, where the apex (sigma_11 = sigma_22 = -p_min, what session 26
+  // returned) is 100 % away.
   auto fine = [&](const Vector6& d) {
     Vector6 sf = s;
     StateVector stf = st;
@@ -580,10 +581,14 @@ TEST(StressDilatancy, TrialInTensionThatDilatancyBringsBackIsReturnedToTheSurfac
   EXPECT_EQ(cut.suggested_step_ratio, 0.5);
   EXPECT_GT(invariants_of(cut.stress, 0).p, 1e3);
   EXPECT_LE(std::abs(m->yield_value(cut.stress, cut.state)), 1e-9);
-  EXPECT_LT((cut.stress - ref).norm() / ref.norm(), 0.06);
-  Vector6 at_apex = cut.stress;
-  at_apex(0) = at_apex(1) = -1.0;
-  EXPECT_GT((at_apex - ref).norm() / ref.norm(), 0.5);
+  // in-plane components (sigma_11, sigma_22, sigma_12): the apex sets sigma_11 = sigma_22 = -p_min
+  auto in_plane = [](const Vector6& v) { return Eigen::Vector3d(v(0), v(1), v(3)); };
+  const double cut_error = (in_plane(cut.stress) - in_plane(ref)).norm() / in_plane(ref).norm();
+  const double apex_error = (Eigen::Vector3d(-1.0, -1.0, 0.0) - in_plane(ref)).norm() / in_plane(ref).norm();
+  EXPECT_LT(cut_error, 0.08);
+  EXPECT_GT(apex_error, 0.9);
+  RecordProperty("cut_in_plane_error", std::to_string(cut_error));
+  RecordProperty("apex_in_plane_error", std::to_string(apex_error));
   // 0.1 of lateral strain meets the apex in every cut (the material reaches its tension corner: a
   // path of 1000 steps fails there): the apex, sigma = -p_min in the in-plane direct components, flagged
   const Result apex = m->integrate(s, st, increment(0.1), o);
@@ -677,7 +682,7 @@ TEST(StressDilatancy, RecordingTheSubstepDecisionsLeavesTheExplicitUpdateBitIden
   EXPECT_GT(plastic, 30);
 }
 
-// Expected: an explicit run of more than 4096 substep decisions (> 1024 substeps: one increment of
+// Expected: an explicit run of more than 4096 substep decisions (> 1366 substeps: one increment of
 // 15 % lateral strain on the stiff 3d path, 1784 substeps at the default STOL 1e-4) still has the
 // derivative of its replayed update as tangent: within 1e-3 (measured <= 5.2e-6) of central
 // differences of step 1e-9 at four increments 3e-8 and 8e-8 on either side of a change of the
@@ -704,7 +709,7 @@ TEST(StressDilatancy, ExplicitTangentOfARunWithMoreThan4096DecisionsStillReplays
   // a change of the substep count: a bracket on e22, then bisection to the last bit
   double lo = big(1), hi = lo;
   const int n_lo = substeps(lo);
-  ASSERT_GT(n_lo, 1024) << "premise: more than 4096 decisions (at least 4 per substep)";
+  ASSERT_GT(n_lo, 1366) << "premise: more than 4096 decisions (at least 3 per pass of the substep loop)";
   for (int k = 1; k <= 100 && substeps(hi) == n_lo; ++k) hi = big(1) * (1 + 1e-4 * k);
   ASSERT_NE(substeps(hi), n_lo) << "no change of the substep count within 1 % of e22";
   for (int it = 0; it < 80 && std::abs(hi - lo) > 1e-15; ++it) {

@@ -64,8 +64,9 @@ TEST(UmatAllocation, NoHeapAllocationPerCallAfterTheFirst) {
 
 // Expected: an explicit-substepping call (integrator 1) with more than 4096 substep decisions (one
 // shear increment of 15 % on the stiff DEM-like hardening, NTENS = 6, 3d invariants) allocates
-// the decisions past the 4096th in its thread's buffer the first time (count > 0: the premise that
-// the record went past its in-place part), and the same call again allocates nothing (count 0):
+// the decisions past the 4096th in its thread's buffer the first time (count > 0; the premise, more
+// than 1366 substeps, is read from STATEV's umat_iterations), and the same call again allocates
+// nothing (count 0):
 // the buffer is reused (since session 27; before, such a call's DDSDDE was differenced without its
 // decisions). DDSDDE finite, PNEWDT not lowered.
 TEST(UmatAllocation, AnExplicitCallPastTheInPlaceDecisionRecordAllocatesOnlyTheFirstTime) {
@@ -90,12 +91,14 @@ TEST(UmatAllocation, AnExplicitCallPastTheInPlaceDecisionRecordAllocatesOnlyTheF
   counting = true;
   c.run();
   first = allocations.exchange(0);
+  const double substeps = c.statev.back();  // the adapter's umat_iterations slot
   c.stress = stress;
   c.statev = statev;
   c.run();
   again = allocations.load();
   counting = false;
-  EXPECT_GT(first, 0) << "premise: more than 4096 decisions";
+  EXPECT_GT(substeps, 1366) << "premise: more than 4096 decisions (at least 3 per substep pass)";
+  EXPECT_GT(first, 0) << "the first such call fills the thread's buffer";
   EXPECT_EQ(again, 0);
   EXPECT_GE(c.pnewdt, 1.0);
   for (const double d : c.ddsdde) EXPECT_TRUE(std::isfinite(d));

@@ -981,13 +981,19 @@ struct ScenarioSignature {
     t.push_back(sig.substr(a));
     // The packing path (the first specimen field) may itself hold '|' (names and stage records
     // cannot: is_plain_name), so it takes k >= 1 tokens: the k for which the stage count after the
-    // specimen equals the number of stage records left. Until session 27 k was 1, and a checkpoint
-    // of such a packing was refused by --start-from as not sharing the scenario's specimen.
+    // specimen equals the number of stage records left and every one of those is a stage record
+    // (name:type:p:strain; no number holds ':'). The count alone is not enough: with k one short
+    // of the path's tokens the count is compared with the threads field, and threads = stages + 1
+    // matched (session-27 review). Until session 27 k was 1, and a checkpoint of such a packing
+    // was refused by --start-from as not sharing the scenario's specimen.
     const std::size_t fixed = 1 + (kSpecimenFields - 1) + 1 + kMaterialFields;  // besides the path
     for (std::size_t k = 1; fixed + k <= t.size(); ++k) {
       const std::size_t head = fixed + k;
       const std::size_t n_stages = t.size() - head;
       if (t[k + kSpecimenFields] != std::to_string(n_stages)) continue;
+      if (!std::all_of(t.begin() + static_cast<std::ptrdiff_t>(head), t.end(),
+                       [](const std::string& r) { return r.find(':') != std::string::npos; }))
+        continue;
       ScenarioSignature g;
       g.name = t[0];
       std::string packing = t[1];

@@ -32,7 +32,7 @@
 // plastic strain consumes the trial deviator, which the subgradient allows
 // while q_tr <= G_q dlambda m_q). Trial states with p_tr < p_min (tension)
 // take the regular return first; with none, the internal cuts below, and only
-// if every cut meets the apex, the apex p = p_min, q = 0 (converged_unreliable,
+// if no cut returns regularly in every substep, the apex p = p_min, q = 0 (converged_unreliable,
 // ratio 0.5).
 // The consistent tangent follows from the linearised residuals at the
 // solution: d(p, q) = A d(p_tr, q_tr), A from J^-1; it is non-symmetric for
@@ -996,7 +996,7 @@ Result implicit_backward_euler(const Law& law, const Vector6& stress_n, const St
   // A single step is converged_unreliable only at the tension apex (no regular return from the
   // trial, or a local Newton that failed from it). The cuts are tried there too (since session 27):
   // a path of smaller steps that all return regularly is the response that neighbouring increments
-  // reach continuously; if every cut meets the apex again, the apex stands.
+  // reach continuously; if no cut returns regularly in every substep (one meets the apex again or fails), the apex stands.
   const bool apex = r.status == Status::converged_unreliable;
   if (r.status != Status::max_iterations && !apex) return r;
   const Result apex_result = apex ? r : Result{};
