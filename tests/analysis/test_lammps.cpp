@@ -62,6 +62,10 @@ TEST(LammpsImport, SmallPeriodicDumpGivesTheHandComputedContacts) {
   EXPECT_NEAR(r.contacts.number("sigma_1_contact"), m + rad, 1e-9);
   EXPECT_NEAR(r.contacts.number("sigma_3_contact"), m - rad, 1e-9);
   EXPECT_NEAR(r.contacts.number("sigma_xy_contact"), sxy, 1e-9);
+  // sigma_1 / sigma_3 as the DEM's snapshots (walls' counterpart): the axis components, axial y
+  EXPECT_NEAR(r.contacts.number("sigma_1"), syy, 1e-9);
+  EXPECT_NEAR(r.contacts.number("sigma_3"), sxx, 1e-9);
+  ASSERT_GT(std::abs(sxy), 1.0) << "premise: the hand case has a shear component, so axis and principal values differ";
 }
 
 TEST(LammpsImport, ForcesTakenOnTheWrongParticleFlipToAttractionAndAreClippedToZero) {

@@ -228,8 +228,13 @@ LammpsImport import_lammps(const std::filesystem::path& local_dump,
   m["sigma_1_contact"] = num(s_major);
   m["sigma_3_contact"] = num(s_minor);
   m["sigma_xy_contact"] = num(sigma(0, 1));
-  m["sigma_1"] = num(s_major);
-  m["sigma_3"] = num(s_minor);
+  // sigma_1 / sigma_3 are the counterpart of the DEM snapshots' wall stresses: the axis components
+  // sigma_yy (axial, y) and sigma_xx of the contact stress (since session 27; the principal values
+  // before). Between rigid walls the contact stress carries sigma_xy/p up to ~0.07 in a hold, so
+  // the principal values of a hydrostatic hold differ by several % of p and the calibration's
+  // hydrostatic check (2 %) refused them; the axis components agree with the walls (docs/dem.md).
+  m["sigma_1"] = num(sigma(1, 1));
+  m["sigma_3"] = num(sigma(0, 0));
   m["eps_1"] = "0";
   m["eps_3"] = "0";
   m["e"] = num((area - solid) / solid);
