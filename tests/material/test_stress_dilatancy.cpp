@@ -67,17 +67,20 @@ ParameterSet dem_like_parameters() {
 /// The start of the explicit-tangent tests' stiff 3d path: the DEM-like
 /// hardening with 3d invariants, normally consolidated at 50 kPa, then 50
 /// isotropic increments of 1e-4 with explicit substepping (all converged).
+/// `options`: explicit substepping with a consistent tangent; `no_tangent`: the same without.
 struct StiffPath {
   std::unique_ptr<Model> model;
-  IntegrationOptions options;
+  IntegrationOptions options, no_tangent;
   Vector6 stress;
   StateVector state;
 };
 StiffPath stiff_3d_path_after_isotropic_compression() {
   ParameterSet P = dem_like_parameters();
   P["invariants"] = 1;
-  StiffPath path{make_model("microstructural", P), {}, isotropic(50e3), {}};
+  StiffPath path{make_model("microstructural", P), {}, {}, isotropic(50e3), {}};
   path.options.integrator = IntegratorKind::explicit_substepping;
+  path.no_tangent = path.options;
+  path.no_tangent.tangent = TangentRequest::none;
   InitialConditions ic;
   ic.stress = path.stress;
   path.state = path.model->initial_state(ic);
@@ -608,13 +611,7 @@ TEST(StressDilatancy, TrialInTensionThatDilatancyBringsBackIsReturnedToTheSurfac
 // than 1e-3, the worst by 1.11 (FE-host audit D2: 0.50). The decisions of the
 // run are now replayed on the perturbed increments (measured worst 1.3e-3).
 TEST(StressDilatancy, ExplicitTangentIsTheDerivativeOfTheUpdateWhereTheSubstepCountChangesNearby) {
-  const StiffPath path = stiff_3d_path_after_isotropic_compression();
-  const auto& m = path.model;
-  Vector6 s = path.stress;
-  StateVector st = path.state;
-  const IntegrationOptions o = path.options;
-  IntegrationOptions on = o;
-  on.tangent = TangentRequest::none;
+  auto [m, o, on, s, st] = stiff_3d_path_after_isotropic_compression();
   Vector6 de;
   de << 4e-5, -1e-4, 0, 2e-5 * std::sqrt(2.0), 0, 0;
   for (int i = 0; i < 110; ++i) {
@@ -691,13 +688,7 @@ TEST(StressDilatancy, RecordingTheSubstepDecisionsLeavesTheExplicitUpdateBitIden
 // 0.5 (measured 1.57-1.59): until session 27 the decisions were kept in a fixed buffer of 4096, and
 // a longer run was differenced that way, silently.
 TEST(StressDilatancy, ExplicitTangentOfARunWithMoreThan4096DecisionsStillReplaysThem) {
-  const StiffPath path = stiff_3d_path_after_isotropic_compression();
-  const auto& m = path.model;
-  Vector6 s = path.stress;
-  StateVector st = path.state;
-  const IntegrationOptions o = path.options;
-  IntegrationOptions on = o;
-  on.tangent = TangentRequest::none;
+  auto [m, o, on, s, st] = stiff_3d_path_after_isotropic_compression();
   Vector6 big;
   big << 0.06, -0.15, 0, 0.03 * std::sqrt(2.0), 0, 0;
   auto at = [&](double e22) {

@@ -13,6 +13,8 @@
 #include <numbers>
 #include <set>
 #include <sstream>
+#include <stdexcept>
+#include <string_view>
 
 #include <unistd.h>
 
@@ -101,6 +103,24 @@ constexpr double kMaxStiffness = 1e15;    // N/m: k_n, k_t
 constexpr double kMaxBoundaryLayer = 10;  // m: network_boundary_layer
 constexpr long long kMaxDisks = 1000000000;
 
+// The manifest's top-level numbers and their ranges, one table for the up-front check
+// (check_manifest_inputs) and for every read (Manifest::num).
+struct ManifestNumber {
+  std::string_view key;
+  double lo, hi;
+  bool lo_open;
+};
+constexpr ManifestNumber kManifestNumbers[] = {
+    {"p_ref", 0, kMaxPressure, true},          {"ncl_p_min", 0, kMaxPressure, false},
+    {"iso_p_min", 0, kMaxPressure, false},     {"eq7_x_max", 0, kMaxEq7X, true},
+    {"eq8_early_q_over_p", 0, kMaxQOverP, true}, {"k_n", 0, kMaxStiffness, true},
+    {"k_t", 0, kMaxStiffness, true},           {"network_boundary_layer", 0, kMaxBoundaryLayer, false}};
+const ManifestNumber& manifest_number(std::string_view key) {
+  for (const auto& n : kManifestNumbers)
+    if (n.key == key) return n;
+  throw std::logic_error("manifest number '" + std::string(key) + "' has no range in kManifestNumbers");
+}
+
 struct Manifest {
   fs::path dir, file;
   json j;
@@ -109,9 +129,12 @@ struct Manifest {
     if (!j[k].is_string()) throw InputError(file.string(), k, "must be a string");
     return j[k].get<std::string>();
   }
-  double num(const char* k, double def, double lo, double hi, bool lo_open) const {
-    if (!j.contains(k)) return def;
-    return checked_number(j[k], file.string(), k, lo, hi, lo_open);
+  // a number of kManifestNumbers: `def` when absent, else range-checked
+  double num(std::string_view k, double def) const {
+    const std::string key(k);
+    if (!j.contains(key)) return def;
+    const ManifestNumber& r = manifest_number(k);
+    return checked_number(j[key], file.string(), key, r.lo, r.hi, r.lo_open);
   }
   // A file the manifest names (relative to its folder), which must be readable: an InputError
   // naming the manifest and the entry otherwise (before session 26 the reader said "field '(file)'").
@@ -314,14 +337,7 @@ double e0_ref_guess(const Series& cyc, double p_ref) {
 // written (since session 26): a missing snapshot used to be found after 8 fit CSVs were written.
 void check_manifest_inputs(const Manifest& m) {
   const std::string mf = m.file.string();
-  (void)m.num("p_ref", 50e3, 0, kMaxPressure, true);
-  (void)m.num("ncl_p_min", 100e3, 0, kMaxPressure, false);
-  (void)m.num("iso_p_min", 5e3, 0, kMaxPressure, false);
-  (void)m.num("eq7_x_max", 1, 0, kMaxEq7X, true);
-  (void)m.num("eq8_early_q_over_p", 0.5, 0, kMaxQOverP, true);
-  (void)m.num("k_n", 9.0e9, 0, kMaxStiffness, true);
-  (void)m.num("k_t", 3.0e8, 0, kMaxStiffness, true);
-  (void)m.num("network_boundary_layer", 0.0, 0, kMaxBoundaryLayer, false);
+  for (const auto& n : kManifestNumbers) (void)m.num(n.key, 0.0);
   for (const auto& [k, hi] : {std::pair<const char*, long long>{"seed", std::numeric_limits<long long>::max()},
                               std::pair<const char*, long long>{"disks", kMaxDisks}})
     if (m.j.contains(k)) {
@@ -504,9 +520,9 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     t.write(fits_dir / name);
     res.written.push_back("fits/" + name);
   };
-  const double p_ref = m.num("p_ref", 50e3, 0, kMaxPressure, true);
-  const double ncl_p_min = m.num("ncl_p_min", 100e3, 0, kMaxPressure, false);
-  const double iso_p_min = m.num("iso_p_min", 5e3, 0, kMaxPressure, false);  // below: preparation, not the tested range
+  const double p_ref = m.num("p_ref", 50e3);
+  const double ncl_p_min = m.num("ncl_p_min", 100e3);
+  const double iso_p_min = m.num("iso_p_min", 5e3);  // below: preparation, not the tested range
   std::vector<std::string> data_files;
   json fits;
 
@@ -562,9 +578,9 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   }
   const std::vector<Eq7Point> sel = eq7_select_starts(eq7pts, adopted_starts);
   if (sel.size() < 6) throw InputError(mf, "eq7_adopted_starts", "fewer than 6 isotropic loading points from these starting p");
-  const double x_win = m.num("eq7_x_max", eq7_common_x_max(sel), 0, kMaxEq7X, true);
+  const double x_win = m.num("eq7_x_max", eq7_common_x_max(sel));
   if (!(x_win > 0)) throw InputError(mf, "eq7_x_max", "the common window of the adopted starts is empty: give eq7_x_max in " +
-                                                          range_text(0, kMaxEq7X, true));
+                                                          range_text(manifest_number("eq7_x_max").lo, manifest_number("eq7_x_max").hi, true));
   const std::vector<Eq7Point> win = eq7_window(sel, x_win);
   const Eq7Fit e7 = fit_eq7(win, {0.3, 0.6, 1.0}, 4);
   // The same common window from every start (per-start values in the window).
@@ -984,7 +1000,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     // Is the line through the origin supported? A free intercept, and the
     // early snapshots alone (q/p <= eq8_early_q_over_p, default 0.5).
     std::vector<double> x, yt, xe, yte, yb, ybe;
-    const double qe = m.num("eq8_early_q_over_p", 0.5, 0, kMaxQOverP, true);
+    const double qe = m.num("eq8_early_q_over_p", 0.5);
     for (const auto& p : eq8pts) {
       x.push_back(p.q_over_p);
       yt.push_back(p.dNq_fourier / p.N_total);
@@ -1024,9 +1040,9 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   double G_secant_ref = 0;
   for (std::size_t i = 0; i < G_list.size(); ++i) G_secant_ref += G_list[i] * std::pow(p_ref / G_p[i], m_K) / G_list.size();
   NetworkOptions nopt;
-  nopt.k_n = m.num("k_n", 9.0e9, 0, kMaxStiffness, true);
-  nopt.k_t = m.num("k_t", 3.0e8, 0, kMaxStiffness, true);
-  nopt.boundary_layer = m.num("network_boundary_layer", 0.0, 0, kMaxBoundaryLayer, false);
+  nopt.k_n = m.num("k_n", 9.0e9);
+  nopt.k_t = m.num("k_t", 3.0e8);
+  nopt.boundary_layer = m.num("network_boundary_layer", 0.0);
   std::vector<std::pair<fs::path, std::string>> net_files = net_start_files;  // (file, its name in the manifest)
   std::map<std::string, fs::path> net_packing;  // contacts file -> DEM packing file (x y r per line, id = line)
   if (m.j.contains("network")) {

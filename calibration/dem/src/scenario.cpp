@@ -980,31 +980,26 @@ struct ScenarioSignature {
     for (std::size_t b; (b = sig.find('|', a)) != std::string::npos; a = b + 1) t.push_back(sig.substr(a, b - a));
     t.push_back(sig.substr(a));
     // The packing path (the first specimen field) may itself hold '|' (names and stage records
-    // cannot: is_plain_name), so it takes k >= 1 tokens: the k for which the stage count after the
-    // specimen equals the number of stage records left and every one of those is a stage record
-    // (name:type:p:strain; no number holds ':'). The count alone is not enough: with k one short
-    // of the path's tokens the count is compared with the threads field, and threads = stages + 1
-    // matched (session-27 review). Until session 27 k was 1, and a checkpoint of such a packing
-    // was refused by --start-from as not sharing the scenario's specimen.
+    // cannot: is_plain_name), so it takes k >= 1 tokens. The stage records are the trailing tokens
+    // that hold ':' (name:type:p:strain; no number does, and 18 numbers lie between them and the
+    // path), so their count fixes k; the stage count after the specimen must then equal it. Until
+    // session 27 k was 1, and a checkpoint of such a packing was refused by --start-from as not
+    // sharing the scenario's specimen.
+    std::size_t n_stages = 0;
+    while (n_stages < t.size() && t[t.size() - 1 - n_stages].find(':') != std::string::npos) ++n_stages;
     const std::size_t fixed = 1 + (kSpecimenFields - 1) + 1 + kMaterialFields;  // besides the path
-    for (std::size_t k = 1; fixed + k <= t.size(); ++k) {
-      const std::size_t head = fixed + k;
-      const std::size_t n_stages = t.size() - head;
-      if (t[k + kSpecimenFields] != std::to_string(n_stages)) continue;
-      if (!std::all_of(t.begin() + static_cast<std::ptrdiff_t>(head), t.end(),
-                       [](const std::string& r) { return r.find(':') != std::string::npos; }))
-        continue;
-      ScenarioSignature g;
-      g.name = t[0];
-      std::string packing = t[1];
-      for (std::size_t j = 2; j <= k; ++j) packing += "|" + t[j];
-      g.specimen.push_back(packing);
-      g.specimen.insert(g.specimen.end(), t.begin() + 1 + k, t.begin() + k + kSpecimenFields);
-      g.material.assign(t.begin() + 1 + k + kSpecimenFields, t.begin() + head);
-      g.stages.assign(t.begin() + head, t.end());
-      return g;
-    }
-    return std::nullopt;
+    if (t.size() < fixed + 1 + n_stages) return std::nullopt;
+    const std::size_t k = t.size() - n_stages - fixed, head = fixed + k;
+    if (t[k + kSpecimenFields] != std::to_string(n_stages)) return std::nullopt;
+    ScenarioSignature g;
+    g.name = t[0];
+    std::string packing = t[1];
+    for (std::size_t q = 2; q <= k; ++q) packing += "|" + t[q];
+    g.specimen.push_back(packing);
+    g.specimen.insert(g.specimen.end(), t.begin() + 1 + k, t.begin() + k + kSpecimenFields);
+    g.material.assign(t.begin() + 1 + k + kSpecimenFields, t.begin() + head);
+    g.stages.assign(t.begin() + head, t.end());
+    return g;
   }
   // The first part in which this (the scenario's) signature differs from `ckpt` (a checkpoint's), for
   // the --resume refusal: "<field>: checkpoint <a>, scenario <b>", the field as the scenario file
