@@ -9,7 +9,7 @@
 // typical FE increment (trial stress change ~ 6 % for MCC with kappa = 0.002);
 // plastic_large: 1e-3 (~ 65 %)) and
 // integrator (implicit backward Euler, explicit substepping at STOL 1e-6,
-// forward Euler). Counters: local iterations or substeps per call.
+// forward Euler, and implicit with step_error_tolerance 1e-3). Counters: local iterations or substeps per call.
 // The same call is repeated from the same start state, so every iteration
 // does identical work. Run with --benchmark_repetitions=N and report medians.
 #include <benchmark/benchmark.h>
@@ -32,7 +32,7 @@ ParameterSet mcc(int inv) {
 }
 
 void integrate_once(benchmark::State& state, std::string model, ParameterSet params, bool plane_strain,
-                    int step, IntegratorKind kind) {
+                    int step, IntegratorKind kind, double step_error_tolerance) {
   const bool plastic = step > 0;  // 0 elastic, 1 plastic (1e-4), 2 plastic_large (1e-3)
   const auto m = make_model(model, params);
   InitialConditions ic;
@@ -58,6 +58,7 @@ void integrate_once(benchmark::State& state, std::string model, ParameterSet par
   if (step == 1) de *= 0.1;
   IntegrationOptions o;
   o.integrator = kind;
+  o.step_error_tolerance = step_error_tolerance;
   Result r = m->integrate(sigma0, s0, de, o);
   if (!is_success(r.status) || r.plastic != plastic) {
     state.SkipWithError("unexpected status or plasticity of the benchmark step");
@@ -104,14 +105,17 @@ int register_all() {
                        M{"micro_associated", "microstructural", 0}})
     for (bool plane : {true, false})
       for (int step : {1, 2, 0})
-        for (IntegratorKind k : {IntegratorKind::implicit_backward_euler, IntegratorKind::explicit_substepping,
-                                 IntegratorKind::forward_euler}) {
+        for (int variant = 0; variant < 4; ++variant) {
+          // variant 3: implicit with the step error control (step_error_tolerance 1e-3: two to four more
+          // returns per call, whether the step is then flagged or not)
+          const IntegratorKind k = variant == 3 ? IntegratorKind::implicit_backward_euler : IntegratorKind(variant);
           const int inv = plane ? 0 : 1;
           const ParameterSet p = mod.flow < 0 ? mcc(inv) : micro(mod.flow, inv);
           const std::string name = std::string(mod.label) + "/" + (plane ? "plane_strain" : "3d") + "/" +
                                    (step == 0 ? "elastic" : step == 1 ? "plastic" : "plastic_large") + "/" +
-                                   short_name(k);
-          benchmark::RegisterBenchmark(name.c_str(), integrate_once, std::string(mod.model), p, plane, step, k)
+                                   (variant == 3 ? "implicit_error_control" : short_name(k));
+          benchmark::RegisterBenchmark(name.c_str(), integrate_once, std::string(mod.model), p, plane, step, k,
+                                       variant == 3 ? 1e-3 : 0.0)
               ->Unit(benchmark::kMicrosecond);
         }
   benchmark::RegisterBenchmark("reference/dependent_multiply_add_x1000", reference_dependent_multiply_add)

@@ -334,3 +334,53 @@ TEST(DriverIntegrators, ImplicitConvergesToExplicitAtFirstOrderAlongDrainedTriax
   const double s_ref = end_of(IntegratorKind::explicit_substepping, 300, "sigma_1");
   EXPECT_NEAR(end_of(IntegratorKind::implicit_backward_euler, 300, "sigma_1"), s_ref, 1e-3 * s_ref);
 }
+
+TEST(DriverIntegrators, StepErrorToleranceBoundsTheConstantPPathErrorWhereTenIncrementsAreSixteenPercentOff) {
+  // The implicit step error control (IntegrationOptions::step_error_tolerance, the driver retrying a
+  // converged_unreliable increment with its ratio: cut_unreliable) on the paper calibration's
+  // constant-p path to eps_1 = 15 %, 10 increments, against 3000 plain increments (their own error is
+  // ~1/300 of 10 increments' at first order). The largest relative error of q over the 10 increment
+  // ends falls with the tolerance (measured: 16.3 % without, 3.7 / 0.54 / 0.069 % at 1e-2 / 1e-3 / 1e-4,
+  // 10 / 56 / 237 retried sub-increments), i.e. about 5 tol: asserted below 10 tol, and each step of
+  // the tolerance (off, 1e-2, 1e-3, 1e-4) at least 4x more accurate (measured 4.4, 6.9, 7.8). Without
+  // cut_unreliable the flags change no number.
+  const microplast::accuracy::PaperModel pm = microplast::accuracy::paper_model("microstructural");
+  PresetOptions o;
+  o.p0 = pm.spec.initial_mean_stress;
+  o.eps_max = 0.15;
+  auto run = [&](int increments, double tol, bool cut) {
+    o.increments = increments;
+    DriverOptions opt;
+    opt.integration.step_error_tolerance = tol;
+    opt.cut_unreliable = cut;
+    const RunResult r = run_path(*pm.model, pm.spec.initial, make_preset("constant_p", o), opt);
+    EXPECT_TRUE(r.completed) << r.message;
+    return r;
+  };
+  const RunResult ref = run(3000, 0, false);
+  auto q_error = [&](const RunResult& r) {
+    double e = 0;
+    const std::size_t n = r.table.n_rows() - 1, stride = (ref.table.n_rows() - 1) / n;
+    for (std::size_t i = 1; i <= n; ++i) {
+      const double q_ref = ref.table.at(i * stride, "q");
+      e = std::max(e, std::abs(r.table.at(i, "q") - q_ref) / std::abs(q_ref));
+    }
+    return e;
+  };
+  const RunResult plain = run(10, 0, false);
+  const double e_plain = q_error(plain);
+  EXPECT_GT(e_plain, 0.1) << "the premise: 10 plain increments are far off";
+  // the flags alone (no retry) change no number
+  const RunResult flagged = run(10, 1e-3, false);
+  EXPECT_EQ(flagged.final_state.stress, plain.final_state.stress);
+  double previous = e_plain;
+  for (double tol : {1e-2, 1e-3, 1e-4}) {
+    const RunResult r = run(10, tol, true);
+    const double e = q_error(r);
+    std::printf("step_error_tolerance %g: q error %.3g, %ld retried sub-increments\n", tol, e, r.statistics.unreliable_cuts);
+    EXPECT_LT(e, 10 * tol);
+    EXPECT_LT(e, previous / 4);
+    EXPECT_GT(r.statistics.unreliable_cuts, 0);
+    previous = e;
+  }
+}

@@ -153,7 +153,10 @@ TEST(DriverCli, PresetOptionsOutOfRangeExitTwoNamingTheOptionAndItsRange) {
       {"preset drained_triaxial --eps-max 0", "field '--eps-max': allowed range [-1, 1] without 0"},
       {"preset isotropic --p-max -1e5", "field '--p-max': allowed range (0, inf) Pa"},
       {"preset cyclic --amplitude 0.8", "field '--amplitude': allowed range (0, 0.5]"},
-      {"preset drained_triaxial --max-iterations 5000", "field '--max-iterations': allowed range [1, 1000]"}};
+      {"preset drained_triaxial --max-iterations 5000", "field '--max-iterations': allowed range [1, 1000]"},
+      {"preset drained_triaxial --step-error-tolerance 2", "field '--step-error-tolerance': allowed range (0, 1]"},
+      {"preset drained_triaxial --integrator explicit --step-error-tolerance 1e-3",
+       "field '--step-error-tolerance': applies to --integrator implicit only"}};
   for (const auto& [args, message] : cases) {
     const std::string out = temp_file("range.csv");
     std::string log;

@@ -452,3 +452,124 @@ TEST(MicrostructuralPaths, ExplicitSubsteppingIsStableInTheTipFadeOfTheFlow) {
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(ex(i) / ref(i), 1.0, 1e-4) << i;
   }
 }
+
+namespace {
+/// The implicit step's error against the same step taken as 1024 implicit substeps (whose own error
+/// is ~1/1024 of one step's: local error C de^2), in the estimator's measure: max of the stress
+/// difference relative to max(|sigma_ref|, p_min) and the difference of ln p_x.
+struct StepErrorProbe {
+  double estimate = 0, actual = 0;
+  bool plastic = false;
+  Status status = Status::converged;
+};
+StepErrorProbe probe_step_error(const Model& m, const Vector6& s, const StateVector& st, const Vector6& de,
+                                double p_min) {
+  IntegrationOptions o;
+  o.step_error_tolerance = 1e-300;  // every step flagged: the estimate is what is read
+  const Result r = m.integrate(s, st, de, o);
+  StepErrorProbe out;
+  out.estimate = r.local_error_estimate;
+  out.plastic = r.plastic;
+  out.status = r.status;
+  Vector6 sr = s;
+  StateVector str = st;
+  const IntegrationOptions plain;
+  for (int k = 0; k < 1024; ++k) {
+    const Result q = m.integrate(sr, str, de / 1024, plain);
+    if (!is_success(q.status)) return out;
+    sr = q.stress;
+    str = q.state;
+  }
+  std::size_t ix = 0;
+  while (m.state_table()[ix].name != "p_x") ++ix;
+  const double p_x = r.state[ix], p_x_ref = str[ix];
+  out.actual = std::max((r.stress - sr).norm() / std::max(sr.norm(), p_min), std::abs(std::log(p_x / p_x_ref)));
+  return out;
+}
+}  // namespace
+
+// Step error control of the implicit integrator (IntegrationOptions::step_error_tolerance):
+//  * the estimate E is the step's actual error within a factor 2.5 either way on every
+//    composition, from the tip, from a sheared state and from inside the surface (OCR 2: the
+//    step crosses the yield surface), for the five increments at 0.1, 1 and 4 times their size;
+//    actual = against the same step in 1024 implicit substeps, in the estimator's measure
+//    (measured: E / actual in [0.49, 2.14], within 25 % on 304 of 338 steps);
+//  * stress, state and tangent are bit for bit those without the option: it only flags, and
+//    flags exactly the steps with E > tol;
+//  * a host that retries a flagged step with the suggested ratio until it is accepted needs at
+//    most 8 attempts (measured 7; 211 of 213 within 4), and the accepted step's actual error is
+//    below 2 tol (tol 1e-3; measured 1.56 tol).
+TEST(Integrators, ImplicitStepErrorEstimateIsTheStepsErrorWithinAFactorTwoAndAHalf) {
+  constexpr double lo = 0.4, hi = 2.5, tol = 1e-3;
+  int checked = 0, within_quarter = 0, retried = 0, retry_within = 0;
+  double worst_lo = 1e300, worst_hi = 0;
+  int worst_attempts = 0;
+  double worst_accepted_actual = 0;
+  for (const Case& c : all_cases()) {
+    const auto m = make_model(c.model, c.parameters);
+    const double p_min = m->parameters().at("p_min");
+    TangentStarts t;
+    tangent_starts(*m, t);
+    Vector6 stress[3] = {t.stress[0], t.stress[1], isotropic(100e3)};
+    InitialConditions ic;
+    ic.stress = stress[2];
+    ic.overconsolidation_ratio = 2;
+    StateVector state[3] = {t.state[0], t.state[1], m->initial_state(ic)};
+    for (int k = 0; k < 3; ++k) {
+      for (const Vector6& dir : increments()) {
+        for (double scale : {0.1, 1.0, 4.0}) {
+          const Vector6 de = scale * dir;
+          const StepErrorProbe p = probe_step_error(*m, stress[k], state[k], de, p_min);
+          // the option does not change the result
+          IntegrationOptions on;
+          on.step_error_tolerance = tol;
+          const Result a = m->integrate(stress[k], state[k], de, IntegrationOptions{});
+          const Result b = m->integrate(stress[k], state[k], de, on);
+          EXPECT_TRUE(a.stress == b.stress && a.tangent == b.tangent && a.state == b.state) << c.label;
+          EXPECT_EQ(a.local_error_estimate, 0.0);
+          if (a.status != Status::converged) continue;  // cut or apex: flagged without an estimate
+          if (!(p.actual > 1e-12)) continue;            // an exact step (elastic, isotropic): nothing to compare
+          const double ratio = p.estimate / p.actual;
+          EXPECT_TRUE(ratio >= lo && ratio <= hi)
+              << c.label << " start " << k << " scale " << scale << ": estimate " << p.estimate << ", actual " << p.actual
+              << " status " << to_string(p.status);
+          worst_lo = std::min(worst_lo, ratio);
+          worst_hi = std::max(worst_hi, ratio);
+          within_quarter += std::abs(ratio - 1) <= 0.25;
+          ++checked;
+          // flagged exactly when the estimate exceeds the tolerance; the retry meets it
+          EXPECT_EQ(b.status == Status::converged_unreliable, p.estimate > tol) << c.label;
+          if (b.status == Status::converged_unreliable) {
+            EXPECT_GE(b.suggested_step_ratio, 0.1);
+            EXPECT_LE(b.suggested_step_ratio, 0.9);
+            // a host's cutback: retry the first part of the increment with the suggested ratio
+            // until a step is accepted
+            double h = 1;
+            Result step = b;
+            int attempts = 1;
+            while (step.status == Status::converged_unreliable && attempts < 12) {
+              h *= step.suggested_step_ratio;
+              step = m->integrate(stress[k], state[k], h * de, on);
+              ++attempts;
+            }
+            ++retried;
+            EXPECT_EQ(step.status, Status::converged) << c.label << " start " << k << " scale " << scale;
+            retry_within += attempts <= 4;
+            worst_attempts = std::max(worst_attempts, attempts);
+            const StepErrorProbe acc = probe_step_error(*m, stress[k], state[k], h * de, p_min);
+            worst_accepted_actual = std::max(worst_accepted_actual, acc.actual / tol);
+            EXPECT_LT(acc.actual, 2 * tol) << c.label << " start " << k << " scale " << scale << " accepted at " << h;
+          }
+        }
+      }
+    }
+  }
+  std::printf("checked %d: estimate / actual in [%.3f, %.3f], within 25 %% on %d; flagged %d, accepted within 4 "
+              "attempts %d, worst %d attempts; accepted steps' actual error <= %.3f tol\n",
+              checked, worst_lo, worst_hi, within_quarter, retried, retry_within, worst_attempts, worst_accepted_actual);
+  EXPECT_GE(checked, 250) << "of 360 (8 compositions x 3 starts x 5 increments x 3 sizes)";
+  EXPECT_GE(within_quarter, 0.8 * checked);
+  EXPECT_GE(retried, 150);
+  EXPECT_GE(retry_within, 0.95 * retried);
+  EXPECT_LE(worst_attempts, 8);
+}

@@ -70,11 +70,13 @@ TEST(Robustness, FuzzedIncrementsNeverGiveNaNAndEveryFailureAsksForASmallerStep)
       if (trial % 17 == 0) de(trial % 6) = nan;
       if (trial % 19 == 0) de(trial % 6) = inf;
       if (trial % 23 == 0) de.setZero();
-      for (IntegratorKind k : {IntegratorKind::implicit_backward_euler, IntegratorKind::explicit_substepping,
-                               IntegratorKind::forward_euler}) {
+      // variant 3: implicit with the step error control (tolerance 1e-3)
+      for (int variant = 0; variant < 4; ++variant) {
+        const IntegratorKind k = variant == 3 ? IntegratorKind::implicit_backward_euler : IntegratorKind(variant);
         IntegrationOptions o;
         o.integrator = k;
         o.max_substeps = fuzz_max_substeps;
+        if (variant == 3) o.step_error_tolerance = 1e-3;
         Result r;
         EXPECT_NO_THROW(r = m->integrate(s, st, de, o));
         ++calls;
@@ -120,10 +122,11 @@ TEST(Robustness, IntegrateDoesNotAllocate) {
     const StateVector st = m->initial_state(ic);
     Vector6 de;
     de << -2e-3, 1e-3, 0, 5e-4, 0, 0;
-    for (IntegratorKind k : {IntegratorKind::implicit_backward_euler, IntegratorKind::explicit_substepping,
-                             IntegratorKind::forward_euler}) {
+    for (int variant = 0; variant < 4; ++variant) {  // 3: implicit with the step error control
+      const IntegratorKind k = variant == 3 ? IntegratorKind::implicit_backward_euler : IntegratorKind(variant);
       IntegrationOptions o;
       o.integrator = k;
+      if (variant == 3) o.step_error_tolerance = 1e-3;
       const long before = allocation_count();
       double sink = 0;
       for (int i = 0; i < 10; ++i) sink += m->integrate(ic.stress, st, de * (1 + 0.1 * i), o).stress(0);

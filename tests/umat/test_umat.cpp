@@ -599,7 +599,9 @@ TEST(UmatHelpers, NstatvNpropsAndNamesFollowTheModelTables) {
     }
     ASSERT_EQ(microplast_umat_prop_name(m, np + 4, name, sizeof name), 0);
     EXPECT_STREQ(name, "initial_ocr");
-    EXPECT_EQ(microplast_umat_prop_name(m, np + 6, name, sizeof name), -1);
+    ASSERT_EQ(microplast_umat_prop_name(m, np + 6, name, sizeof name), 0);  // the optional seventh entry
+    EXPECT_STREQ(name, "step_error_tolerance");
+    EXPECT_EQ(microplast_umat_prop_name(m, np + 7, name, sizeof name), -1);
     ASSERT_EQ(microplast_umat_statev_name(m, ns, name, sizeof name), 0);
     EXPECT_STREQ(name, "umat_initialised");
   }
@@ -748,5 +750,101 @@ TEST(UmatEnergies, ElasticEnergyIsHalfStressStrainAndPlasticDissipationIsPositiv
     }
     EXPECT_NEAR((c.sse + c.spd) / work, 1.0, 1e-12);
     EXPECT_GT(c.spd, 0.1 * work);
+  }
+}
+
+// The optional seventh tail entry, step_error_tolerance (NPROPS = P + 7, implicit only):
+//  * 0 gives the P + 6 call bit for bit (stress, DDSDDE, STATEV; PNEWDT untouched);
+//  * one drained shear increment of 1 % from the normally consolidated state (paper calibration,
+//    NTENS = 4, plane strain, the 2D invariants) has a local error estimate far above 1e-3: PNEWDT < 1,
+//    umat_status 1, the message names the estimate and the tolerance, the result is kept;
+//  * a host that cuts the increment by PNEWDT until a call leaves it alone is accepted within 8
+//    attempts (measured 3: two cuts to 0.1, the ratio's floor), and the accepted increment's stress
+//    is within 2e-3 of the same increment taken in 1000 calls without the option (measured 5.4e-4
+//    of |sigma|);
+//  * a tolerance above 1, or with explicit substepping, is a configuration error naming
+//    PROPS(P + 7).
+TEST(UmatStepError, ToleranceCutsAnIncrementWhoseEstimateExceedsItAndZeroChangesNothing) {
+  constexpr double tol = 1e-3;
+  auto start = [](std::vector<double> props) {
+    Call c;
+    c.cmname = "MICROSTRUCTURAL";
+    c.resize(4);
+    c.props = std::move(props);
+    umat_test::start_isotropic(c, 100e3, "microstructural");
+    Call init = c;  // initialise STATEV with a zero increment
+    init.run();
+    c.statev = init.statev;
+    c.stress = init.stress;
+    return c;
+  };
+  const std::vector<double> standard = umat_test::props_for("microstructural", umat_test::microstructural_parameters());
+  std::vector<double> off = standard, on = standard;
+  off.push_back(0.0);
+  on.push_back(tol);
+  const double de[4] = {-1e-2, 0.5e-2, 0, 0};  // axial compression with lateral extension (tension positive)
+  auto with_increment = [&](Call c, double h) {
+    for (int i = 0; i < 4; ++i) c.dstran[std::size_t(i)] = h * de[i];
+    return c;
+  };
+  // 0 = off: the standard layout's call bit for bit
+  Call a = with_increment(start(standard), 1), b = with_increment(start(off), 1);
+  a.run();
+  b.run();
+  EXPECT_EQ(a.stress, b.stress);
+  EXPECT_EQ(a.ddsdde, b.ddsdde);
+  EXPECT_EQ(a.statev, b.statev);
+  EXPECT_GT(b.pnewdt, 1.0) << last_error();
+  // on: the whole increment is cut, the result kept and the reason named
+  const int ns = microplast_umat_nstatv("microstructural") - 3;
+  Call big = with_increment(start(on), 1);
+  big.run();
+  ASSERT_LT(big.pnewdt, 1.0);
+  EXPECT_EQ(big.statev[std::size_t(ns + 1)], 1.0) << "umat_status";
+  EXPECT_EQ(big.stress, a.stress) << "the result is kept";
+  EXPECT_NE(last_error().find("local error estimate"), std::string::npos) << last_error();
+  EXPECT_NE(last_error().find("step_error_tolerance 0.001"), std::string::npos) << last_error();
+  // a host's cutback
+  double h = 1;
+  int attempts = 1;
+  Call step = big;
+  while (step.pnewdt < 1.0 && attempts < 12) {
+    h *= step.pnewdt;
+    step = with_increment(start(on), h);
+    step.run();
+    ++attempts;
+  }
+  ASSERT_GE(step.pnewdt, 1.0) << "not accepted after " << attempts << " attempts: " << last_error();
+  EXPECT_LE(attempts, 8);
+  // the accepted increment against 1000 calls without the option
+  Call fine = start(off);
+  for (int k = 0; k < 1000; ++k) {
+    fine = with_increment(fine, h / 1000);
+    fine.run();
+    ASSERT_GT(fine.pnewdt, 1.0) << last_error();
+  }
+  double diff = 0, norm = 0;
+  for (int i = 0; i < 4; ++i) {
+    const double w = i == 3 ? 2 : 1;  // the shear component twice (tensor norm)
+    diff += w * std::pow(step.stress[std::size_t(i)] - fine.stress[std::size_t(i)], 2);
+    norm += w * std::pow(fine.stress[std::size_t(i)], 2);
+  }
+  const double error = std::sqrt(diff / norm);
+  std::printf("accepted fraction %.4g after %d attempts, stress error %.3g (tolerance %g)\n", h, attempts, error, tol);
+  EXPECT_LT(error, 2 * tol);
+  // configuration errors name PROPS(P + 7)
+  std::vector<double> too_large = standard, explicit_on = standard;
+  too_large.push_back(2.0);
+  explicit_on[standard.size() - 6] = 1.0;  // integrator = explicit substepping
+  explicit_on.push_back(tol);
+  const std::string entry = "PROPS(" + std::to_string(standard.size() + 1) + ") (step_error_tolerance)";
+  for (const auto& [props, words] : {std::pair{too_large, std::string("in (0, 1]")},
+                                     std::pair{explicit_on, std::string("implicit integrator only")}}) {
+    Call c = with_increment(start(standard), 1);
+    c.props = props;
+    c.run();
+    EXPECT_LE(c.pnewdt, 0.25);
+    EXPECT_NE(last_error().find(entry), std::string::npos) << last_error();
+    EXPECT_NE(last_error().find(words), std::string::npos) << last_error();
   }
 }

@@ -28,7 +28,7 @@ namespace {
 
 struct Common {
   std::string parameters, model, integrator, out = "microplast_point.csv";
-  double tolerance = 0, yield_tolerance = 0, p0 = 0, ocr = 0, e0 = 0;
+  double tolerance = 0, yield_tolerance = 0, step_error_tolerance = 0, p0 = 0, ocr = 0, e0 = 0;
   int max_iterations = 0;
   bool no_png = false, quiet = false;
 };
@@ -48,6 +48,9 @@ void add_common(CLI::App* app, Common& c, bool with_out = true, bool with_model 
                   "implicit if it has none)");
   app->add_option("--tolerance", c.tolerance, "explicit substepping STOL (default: file or 1e-4, IntegrationOptions)");
   app->add_option("--yield-tolerance", c.yield_tolerance, "|f| at convergence (default 1e-10)");
+  app->add_option("--step-error-tolerance", c.step_error_tolerance,
+                  "implicit only: local error estimate per increment above which it is cut and retried "
+                  "(default 0: off; docs/models/integrators.md, 'Step error control')");
   app->add_option("--max-iterations", c.max_iterations, "local Newton iterations (default 50)");
   app->add_option("--p0", c.p0, "initial isotropic mean stress [Pa] (overrides the file)");
   app->add_option("--ocr", c.ocr, "initial overconsolidation ratio p_x/p (overrides the file)");
@@ -104,6 +107,15 @@ Material load(const Common& c, const std::string& model_override = {}) {
     if (!(c.yield_tolerance > 0 && c.yield_tolerance < 1e-2))
       throw InputError("command line", "--yield-tolerance", "allowed range (0, 0.01)");
     m.options.integration.yield_tolerance = c.yield_tolerance;
+  }
+  if (c.step_error_tolerance != 0) {
+    if (!(c.step_error_tolerance > 0 && c.step_error_tolerance <= 1))
+      throw InputError("command line", "--step-error-tolerance", "allowed range (0, 1]");
+    if (m.options.integration.integrator != IntegratorKind::implicit_backward_euler)
+      throw InputError("command line", "--step-error-tolerance",
+                       "applies to --integrator implicit only (explicit substepping controls its error by --tolerance)");
+    m.options.integration.step_error_tolerance = c.step_error_tolerance;
+    m.options.cut_unreliable = true;  // what a host honouring PNEWDT does
   }
   if (c.max_iterations != 0) {
     if (c.max_iterations < 1 || c.max_iterations > 1000)

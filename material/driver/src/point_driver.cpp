@@ -297,7 +297,7 @@ RunResult run_path(const Model& model, const InitialConditions& initial, const P
       const double f_begin = double(inc - 1) / step.increments;
       double f_done = f_begin;
       double h = f_end - f_done;
-      int cuts = 0, newton_total = 0;
+      int cuts = 0, error_cuts = 0, newton_total = 0;  // error_cuts: those of converged_unreliable results
       IncrementOutcome last;
       while (f_done < f_end - 1e-15) {
         const double f = std::min(f_done + h, f_end);
@@ -306,7 +306,7 @@ RunResult run_path(const Model& model, const InitialConditions& initial, const P
         if (!o.ok) {
           const std::string where = "step " + std::to_string(k + 1) + ", increment " + std::to_string(inc) +
                                     " (t = " + std::to_string(t0 + f * step.duration) + "): ";
-          if (cuts >= opt.max_bisections)
+          if (cuts - error_cuts >= opt.max_bisections)
             return stop(where + o.message + " after " + std::to_string(cuts) + " bisections", o.status);
           h *= opt.cut_rule == CutRule::halve ? 0.5 : std::clamp(o.ratio, 0.1, 0.5);
           ++cuts;
@@ -315,6 +315,25 @@ RunResult run_path(const Model& model, const InitialConditions& initial, const P
             return stop(where + o.message + "; sub-increment below the minimum after " +
                             std::to_string(cuts) + " cuts",
                         o.status);
+          continue;
+        }
+        if (o.result.status == Status::converged_unreliable && opt.cut_unreliable) {
+          // retried like a failure, with the result's own ratio, outside the failures' budget
+          h *= std::clamp(o.result.suggested_step_ratio, 0.1, 0.9);
+          ++stats.cuts;
+          ++stats.unreliable_cuts;
+          ++cuts;
+          ++error_cuts;
+          if (h < 1e-6 * (f_end - f_begin)) {
+            const std::string where = "step " + std::to_string(k + 1) + ", increment " + std::to_string(inc) +
+                                      " (t = " + std::to_string(t0 + f * step.duration) + "): ";
+            return stop(where + "converged_unreliable at a sub-increment below 1e-6 of the increment (" +
+                            (o.result.local_error_estimate > 0
+                                 ? "local error estimate " + std::to_string(o.result.local_error_estimate)
+                                 : std::string("no error estimate")) +
+                            ")",
+                        o.result.status);
+          }
           continue;
         }
         if (o.result.status == Status::converged_unreliable) ++stats.unreliable;

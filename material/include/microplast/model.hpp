@@ -62,6 +62,13 @@ struct IntegrationOptions {
   double substep_tolerance = 1e-4;   ///< STOL: relative stress error per substep (explicit); local error ~0.24 STOL (docs/accuracy.md)
   int max_iterations = 50;           ///< local Newton iterations (implicit)
   int max_substeps = 100000;         ///< explicit substepping
+  /// Implicit backward Euler only; 0 = off (the default). > 0: every converged step is also taken as
+  /// two half steps, and its local error is estimated from the difference (step doubling, local error
+  /// O(de^2)): E = 2 max(|sigma_1 - sigma_2| / max(|sigma_2|, p_min), |ln p_x,1 - ln p_x,2|). A step with
+  /// E > step_error_tolerance is converged_unreliable with suggested_step_ratio = 0.9 sqrt(tol/E) in
+  /// [0.1, 0.9] (the host retries with that fraction: PNEWDT). Costs two more returns per call, without
+  /// tangent (docs/models/integrators.md, "Step error control").
+  double step_error_tolerance = 0;
 };
 
 /// One row of a model's parameter or state table: drives validation, the
@@ -85,6 +92,9 @@ struct Result {
   double suggested_step_ratio = 1.0; ///< < 1: retry with this fraction of the increment (PNEWDT)
   int iterations = 0;                ///< Newton iterations (implicit) or substeps (explicit)
   bool plastic = false;              ///< the step was (partly) plastic
+  /// IntegrationOptions::step_error_tolerance > 0 (implicit): the step's local error estimate E;
+  /// infinity where the two half steps did not both converge regularly; 0 when not estimated.
+  double local_error_estimate = 0;
 };
 
 /// Initial conditions of a material point.

@@ -131,13 +131,18 @@ void build_entry(CacheEntry& e) {
   const int p_full = int(table.size()), p_legacy = n_legacy_model_parameters(e.model);
   // Model parameters given: the full table, or the older layout without the
   // appended parameters (they take their table defaults).
+  // The optional seventh tail entry (step_error_tolerance) needs the full table: the older
+  // layout plus seven would read as the full one plus six (microstructural: 13 + 7 = 14 + 6).
   int p = -1;
   for (const int n : {p_full, p_legacy})
-    if (e.nprops == n || e.nprops == n + n_tail_props) p = n;
+    if (e.nprops == n || e.nprops == n + n_tail_props || (n == p_full && e.nprops == n + n_tail_props_extended)) {
+      p = n;
+      break;
+    }
   if (p < 0) {
     e.error = "NPROPS = " + std::to_string(e.nprops) + " for model '" +
-              std::string(model_names[e.model]) + "'; expected " + std::to_string(p_full) + " or " +
-              std::to_string(p_full + n_tail_props) +
+              std::string(model_names[e.model]) + "'; expected " + std::to_string(p_full) + ", " +
+              std::to_string(p_full + n_tail_props) + " or " + std::to_string(p_full + n_tail_props_extended) +
               (p_legacy != p_full ? " (or the layout without the appended parameters, " +
                                         std::to_string(p_legacy) + " or " +
                                         std::to_string(p_legacy + n_tail_props) + ")"
@@ -171,10 +176,11 @@ void build_entry(CacheEntry& e) {
   }
   IntegrationOptions o;
   InitialConditions ic;
-  if (e.nprops == p + n_tail_props) {
+  const int n_tail = e.nprops - p;  // 0, 6 or 7 (the optional step_error_tolerance)
+  if (n_tail >= n_tail_props) {
     const double* t = e.props.data() + p;
     // every tail entry finite; 0 (or below, documented) takes the default, except the integrator code
-    for (int k = 0; k < n_tail_props; ++k)
+    for (int k = 0; k < n_tail; ++k)
       if (!std::isfinite(t[k])) {
         e.error = "PROPS(" + std::to_string(p + k + 1) + ") (" + props_tail[k].name + ") is not finite" +
                   layout_note();
@@ -207,6 +213,20 @@ void build_entry(CacheEntry& e) {
       ic.overconsolidation_ratio = t[4];
     }
     if (t[5] > 0) ic.void_ratio = t[5];
+    if (n_tail == n_tail_props_extended && t[6] > 0) {
+      if (t[6] > 1) {
+        e.error = "PROPS(" + std::to_string(p + 7) + ") (step_error_tolerance) must be <= 0 (off) or in (0, 1], got " +
+                  format_g(t[6], 17);
+        return;
+      }
+      if (o.integrator != IntegratorKind::implicit_backward_euler) {
+        e.error = "PROPS(" + std::to_string(p + 7) + ") (step_error_tolerance) = " + format_g(t[6], 17) +
+                  " applies to the implicit integrator only (PROPS(" + std::to_string(p + 1) + ") = 0), got integrator " +
+                  format_g(t[0], 17) + " (explicit substepping has its own control: substep_tolerance)";
+        return;
+      }
+      o.step_error_tolerance = t[6];
+    }
   }
   try {
     e.instance = make_model(model_names[e.model], parameters);
@@ -413,10 +433,16 @@ void run_umat(const UmatCall& c) {
     if (r.status == Status::converged_unreliable) {
       const double ratio = step_ratio(r.suggested_step_ratio);
       *c.pnewdt = std::min(*c.pnewdt, ratio);
-      std::snprintf(last_error, sizeof last_error,
-                    "integration converged_unreliable (element %d, point %d): result kept, step ratio "
-                    "%g requested through PNEWDT",
-                    c.noel, c.npt, ratio);
+      if (r.local_error_estimate > e.options.step_error_tolerance && e.options.step_error_tolerance > 0)
+        std::snprintf(last_error, sizeof last_error,
+                      "integration converged_unreliable (element %d, point %d): local error estimate %.3g above "
+                      "step_error_tolerance %.3g, result kept, step ratio %g requested through PNEWDT",
+                      c.noel, c.npt, r.local_error_estimate, e.options.step_error_tolerance, ratio);
+      else
+        std::snprintf(last_error, sizeof last_error,
+                      "integration converged_unreliable (element %d, point %d): result kept, step ratio "
+                      "%g requested through PNEWDT",
+                      c.noel, c.npt, ratio);
     }
     return;
   }
@@ -544,7 +570,7 @@ int microplast_umat_prop_name(const char* model, int index, char* name, int name
   const auto table = parameter_table(m);
   std::string s;
   if (index < int(table.size())) s = std::string(table[std::size_t(index)].name);
-  else if (index < int(table.size()) + n_tail_props) s = props_tail[index - int(table.size())].name;
+  else if (index < int(table.size()) + n_tail_props_extended) s = props_tail[index - int(table.size())].name;
   else return -1;
   copy_message(s, name, name_len);
   return 0;

@@ -8,7 +8,8 @@
 namespace microplast::umat {
 
 inline constexpr int max_props = 64;        ///< largest NPROPS accepted
-inline constexpr int n_tail_props = n_props_tail;  ///< integrator options + initial state after the parameters (props_tail)
+inline constexpr int n_tail_props = n_props_tail_standard;  ///< integrator options + initial state after the parameters (props_tail)
+inline constexpr int n_tail_props_extended = n_props_tail;  ///< with the optional step_error_tolerance
 inline constexpr int n_adapter_states = 3;  ///< initialised flag, last status, last iterations
 
 /// The arguments umat_ uses, by name.

@@ -985,14 +985,87 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
 
 }  // namespace detail
 
+namespace detail {
+/// Step error control of the implicit integrator (IntegrationOptions::step_error_tolerance > 0):
+/// the converged one-step result r is compared with a finer path over the same increment (no
+/// tangent): the elastic part, to where the trial path of the step's own elastic map (moduli frozen
+/// at the start) meets the yield surface, and the plastic rest, each in two backward-Euler halves;
+/// a step that starts on the surface, or stays elastic, is simply taken in two halves. Backward Euler's
+/// local error is C de^2 + O(de^3), so the one step is off by ~C de^2, the two halves by ~C de^2 / 2,
+/// and the difference estimates the one step's error as twice itself (Richardson). The elastic part
+/// is split off because two plain halves put the whole plastic part into the second half when the
+/// step crosses the surface past its middle, and then repeat the one step exactly (measured:
+/// estimate 0 against an error of 1e-5 for an isochoric increment from OCR 2). Stress relative to
+/// max(|sigma|, p_min); the hardening variable as ln p_x (the stress scale of the surface), as
+/// explicit substepping measures it. The returned stress stays the one step's, so that the tangent
+/// is its derivative; a step above the tolerance is flagged converged_unreliable with the ratio
+/// 0.9 tol / E in [0.1, 0.9]: first order, because from the tip of a surface (a kink) the error of
+/// one step grows only linearly with its size (measured: 4x the increment, 4x the error), and a
+/// square-root rule left most retries above the tolerance.
+template <class Law>
+void estimate_step_error(const Law& law, const Vector6& stress_n, const StateVector& state_n,
+                         const Vector6& strain_increment, const IntegrationOptions& options, Result& r) {
+  IntegrationOptions o = options;
+  o.tangent = TangentRequest::none;
+  o.step_error_tolerance = 0;
+  // the elastic part: the fraction alpha of the increment where the step's elastic map meets f = 0
+  double alpha = 0;
+  if (r.plastic) {
+    const Vector6 sc_n = tensor::to_compression_positive(stress_n);
+    const Vector6 dsc = evaluate_point(law, sc_n, std::log(law.p_x(state_n)), law.void_ratio(state_n)).D *
+                        tensor::to_compression_positive(strain_increment);
+    const double p_x = law.p_x(state_n);
+    auto f_at = [&](double a) {
+      const tensor::Invariants inv = tensor::invariants(sc_n + a * dsc, law.invariants);
+      return inv.p < law.p_min ? 1.0 : law.yield(inv.p, inv.q, p_x).value;
+    };
+    const double f0 = f_at(0), f1 = f_at(1);
+    if (f0 < -options.yield_tolerance && f1 > 0)
+      alpha = std::clamp(pegasus(f_at, 0.0, 1.0, f0, f1, options.yield_tolerance), 0.0, 1.0);
+  }
+  Vector6 s = stress_n;
+  StateVector st = state_n;
+  bool ok = true;
+  // each part in two halves: the elastic part's error is that of moduli frozen at its start
+  // (K ~ p^m_K: 4 % for an elastic step from 100 to 150 kPa), the plastic part's that of the return
+  const double fractions[4] = {0.5 * alpha, 0.5 * alpha, 0.5 * (1 - alpha), 0.5 * (1 - alpha)};
+  for (int k = alpha > 0 ? 0 : 2; k < 4 && ok; ++k) {
+    const Result h = implicit_single_step(law, s, st, fractions[k] * strain_increment, o);
+    ok = h.status == Status::converged;
+    s = h.stress;
+    st = h.state;
+  }
+  double estimate = std::numeric_limits<double>::infinity();
+  if (ok) {
+    const double scale = std::max(s.norm(), law.p_min);
+    const double d_stress = (r.stress - s).norm() / scale;
+    const double d_y = std::abs(std::log(law.p_x(r.state)) - std::log(law.p_x(st)));
+    estimate = 2 * std::max(d_stress, d_y);
+  }
+  r.local_error_estimate = estimate;
+  const double tol = options.step_error_tolerance;
+  if (!(estimate <= tol)) {
+    r.status = Status::converged_unreliable;
+    r.suggested_step_ratio = std::isfinite(estimate) ? std::clamp(0.9 * tol / estimate, 0.1, 0.9) : 0.5;
+  }
+}
+}  // namespace detail
+
 /// Backward Euler on the whole increment; where Newton fails, the increment
 /// is cut internally into 2, 4, 8, 16 equal substeps. A result obtained by
 /// cutting is returned as converged_unreliable (its tangent is the consistent
 /// tangent of the last substep) with suggested_step_ratio = 1/substeps.
+/// With IntegrationOptions::step_error_tolerance > 0 a converged result also
+/// has its local error estimated (detail::estimate_step_error) and is
+/// converged_unreliable where the estimate exceeds the tolerance.
 template <class Law>
 Result implicit_backward_euler(const Law& law, const Vector6& stress_n, const StateVector& state_n,
                                const Vector6& strain_increment, const IntegrationOptions& options) {
   Result r = detail::implicit_single_step(law, stress_n, state_n, strain_increment, options);
+  if (r.status == Status::converged && options.step_error_tolerance > 0) {
+    detail::estimate_step_error(law, stress_n, state_n, strain_increment, options, r);
+    return r;
+  }
   // A single step is converged_unreliable only at the tension apex (no regular return from the
   // trial, or a local Newton that failed from it). The cuts are tried there too (since session 27):
   // a path of smaller steps that all return regularly is the response that neighbouring increments

@@ -23,8 +23,11 @@
  *   PROPS(P+3)   substep tolerance STOL (<= 0: default 1e-4);
  *   PROPS(P+4)   max local iterations (<= 0: default 50);
  *   PROPS(P+5)   initial overconsolidation ratio p_x/p (<= 0: 1);
- *   PROPS(P+6)   initial void ratio e0 (<= 0: the model's default).
- * NPROPS is P (tail defaults) or P + 6.
+ *   PROPS(P+6)   initial void ratio e0 (<= 0: the model's default);
+ *   PROPS(P+7)   optional: step error tolerance of the implicit integrator (<= 0: off;
+ *                a converged increment whose local error estimate exceeds it keeps its
+ *                result and lowers PNEWDT to 0.9 tol/estimate in [0.1, 0.9]).
+ * NPROPS is P (tail defaults), P + 6 or P + 7.
  * STATEV: the model's state table (STATEV(1..S)), then three adapter slots:
  *   STATEV(S+1) 1 once initialised (0 on the first call: the state is then
  *               built from STRESS, PROPS(P+5) and PROPS(P+6); STRESS must then
@@ -75,7 +78,8 @@ MICROPLAST_UMAT_API void umat_(double* stress, double* statev, double* ddsdde, d
  * alias), or -1 for an unknown model. */
 MICROPLAST_UMAT_API int microplast_umat_nstatv(const char* model);
 
-/* Number of PROPS (parameters + 6 tail entries), or -1 for an unknown model. */
+/* Number of PROPS of the standard layout (parameters + 6 tail entries; a 7th, the
+   optional step error tolerance, may be appended), or -1 for an unknown model. */
 MICROPLAST_UMAT_API int microplast_umat_nprops(const char* model);
 
 /* Fills props[0..*nprops) from a calibration or model file

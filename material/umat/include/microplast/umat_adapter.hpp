@@ -18,22 +18,28 @@ namespace microplast::umat {
 
 inline constexpr double sqrt2 = 1.41421356237309504880;
 
-/// The six PROPS after a model's parameters (integration options and the initial state), in
-/// order: the one table of their names and meanings (docs/umat.md's PROPS tables are checked
-/// against it). A 0 takes the default; a value that is not finite, an initial OCR in (0, 1), or a
-/// max_iterations that is not a whole number below 1e6 is a configuration error.
+/// The PROPS after a model's parameters (integration options and the initial state), in order:
+/// the one table of their names and meanings (docs/umat.md's PROPS tables are checked against
+/// it). The standard layout has the first six (n_props_tail_standard: what
+/// microplast_umat_nprops and microplast_umat_props_from_file give); the seventh,
+/// step_error_tolerance, is optional (NPROPS = P + 7). A 0 takes the default; a value that is not
+/// finite, an initial OCR in (0, 1), a max_iterations that is not a whole number below 1e6, or a
+/// step_error_tolerance above 1 or with an integrator other than implicit is a configuration error.
 struct PropsTailEntry {
   const char* name;
   const char* description;
 };
-inline constexpr int n_props_tail = 6;
+inline constexpr int n_props_tail = 7;
+inline constexpr int n_props_tail_standard = 6;
 inline constexpr PropsTailEntry props_tail[n_props_tail] = {
     {"integrator", "0 implicit backward Euler, 1 explicit substepping, 2 forward Euler"},
     {"yield_tolerance", "tolerance on the yield value f at convergence (<= 0: 1e-10)"},
     {"substep_tolerance", "STOL of explicit substepping (<= 0: 1e-4)"},
     {"max_iterations", "local Newton iterations (<= 0: 50; else a whole number below 1e6)"},
     {"initial_ocr", "p_x/p when STATEV is initialised (<= 0: 1; a value in (0, 1) is a configuration error)"},
-    {"initial_void_ratio", "e0 when STATEV is initialised (<= 0: the model's default)"}};
+    {"initial_void_ratio", "e0 when STATEV is initialised (<= 0: the model's default)"},
+    {"step_error_tolerance", "optional (NPROPS = P + 7), implicit only: local error estimate above which a converged "
+                             "increment asks PNEWDT < 1 (<= 0: off; at most 1)"}};
 
 /// Mandel index of Abaqus component k for NSHR shear components (1 or 3).
 /// NSHR = 1: 11, 22, 33, 12 -> 0, 1, 2, 3. NSHR = 3: identity.
