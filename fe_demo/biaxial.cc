@@ -142,6 +142,7 @@ namespace microplast::fe
     std::vector<double> initial_state;
     std::map<std::string, int> state_names;
     double ocr_at_p0;
+    double step_error_tolerance;
     std::string work_invariants;
     // Output
     unsigned int vtu_every;
@@ -279,6 +280,11 @@ namespace microplast::fe
                       "calibration file's value. Sets the library's PROPS(P+5), the OCR at the initial "
                       "pressure, to this value times p0/(initial pressure): stage 1 is elastic as long as "
                       "p stays below p_x");
+    prm.declare_entry("Step error tolerance", "0", Patterns::Double(0, 1),
+                      "the library's optional PROPS(P+7) (implicit integrator only): a UMAT call whose local "
+                      "error estimate exceeds it asks PNEWDT < 1, and the increment is cut as Maximum step "
+                      "cuts allows (docs/umat.md, 'Accuracy and step size'); 0: off. Needs the calibration "
+                      "file's PROPS (with explicit Properties, append it there)");
     prm.declare_entry("Plastic work invariants", "plane_2d", Patterns::Selection("plane_2d|3d"),
                       "invariants to which the STATEV eps_v_p and eps_q_p are conjugate (the model's): the "
                       "dissipated energy is accumulated as p d eps_v_p + q d eps_q_p (midpoint rule); "
@@ -377,6 +383,7 @@ namespace microplast::fe
     n_state_variables = prm.get_integer("State variables");
     initial_state     = parse_doubles(prm.get("Initial state"));
     ocr_at_p0         = prm.get_double("Overconsolidation ratio at p0");
+    step_error_tolerance = prm.get_double("Step error tolerance");
     work_invariants   = prm.get("Plastic work invariants");
     for (const auto &item : Utilities::split_string_list(prm.get("State variable names"), ','))
       {
@@ -2484,6 +2491,10 @@ namespace microplast::fe
     card.name = par.model;
     if (!par.properties.empty())
       {
+        if (par.step_error_tolerance > 0)
+          throw InputError(par.file, "Material/Step error tolerance",
+                           "is set with explicit Material/Properties: append it to the Properties as their "
+                           "PROPS(P+7) instead (or leave Properties empty)");
         card.props         = par.properties;
         card.initial_state = par.initial_state;
         card.initial_state.resize(par.n_state_variables, 0.0);
@@ -2551,6 +2562,9 @@ namespace microplast::fe
           throw InputError(par.file, "Material/Overconsolidation ratio at p0", "must be >= 1 (or 0: file's value)");
         props[nprops - 2] = par.ocr_at_p0 * par.confining_pressure / par.initial_pressure;
       }
+    // The optional seventh entry after the standard P + 6 (umat.h): the UMAT's step error control.
+    if (par.step_error_tolerance > 0)
+      props.push_back(par.step_error_tolerance);
     card.props = props;
     // STATEV all zero: the library builds its state from STRESS on the first call.
     card.initial_state.assign(nstatv, 0.0);

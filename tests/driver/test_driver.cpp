@@ -337,13 +337,13 @@ TEST(DriverIntegrators, ImplicitConvergesToExplicitAtFirstOrderAlongDrainedTriax
 
 TEST(DriverIntegrators, StepErrorToleranceBoundsTheConstantPPathErrorWhereTenIncrementsAreSixteenPercentOff) {
   // The implicit step error control (IntegrationOptions::step_error_tolerance, the driver retrying a
-  // converged_unreliable increment with its ratio: cut_unreliable) on the paper calibration's
+  // increment it flags with its ratio: retry_step_error) on the paper calibration's
   // constant-p path to eps_1 = 15 %, 10 increments, against 3000 plain increments (their own error is
   // ~1/300 of 10 increments' at first order). The largest relative error of q over the 10 increment
   // ends falls with the tolerance (measured: 16.3 % without, 3.7 / 0.54 / 0.069 % at 1e-2 / 1e-3 / 1e-4,
   // 10 / 56 / 237 retried sub-increments), i.e. about 5 tol: asserted below 10 tol, and each step of
   // the tolerance (off, 1e-2, 1e-3, 1e-4) at least 4x more accurate (measured 4.4, 6.9, 7.8). Without
-  // cut_unreliable the flags change no number.
+  // retry_step_error the flags change no number.
   const microplast::accuracy::PaperModel pm = microplast::accuracy::paper_model("microstructural");
   PresetOptions o;
   o.p0 = pm.spec.initial_mean_stress;
@@ -352,7 +352,7 @@ TEST(DriverIntegrators, StepErrorToleranceBoundsTheConstantPPathErrorWhereTenInc
     o.increments = increments;
     DriverOptions opt;
     opt.integration.step_error_tolerance = tol;
-    opt.cut_unreliable = cut;
+    opt.retry_step_error = cut;
     const RunResult r = run_path(*pm.model, pm.spec.initial, make_preset("constant_p", o), opt);
     EXPECT_TRUE(r.completed) << r.message;
     return r;
@@ -370,17 +370,55 @@ TEST(DriverIntegrators, StepErrorToleranceBoundsTheConstantPPathErrorWhereTenInc
   const RunResult plain = run(10, 0, false);
   const double e_plain = q_error(plain);
   EXPECT_GT(e_plain, 0.1) << "the premise: 10 plain increments are far off";
-  // the flags alone (no retry) change no number
+  // the flags alone (no retry) change no number, in any row
   const RunResult flagged = run(10, 1e-3, false);
-  EXPECT_EQ(flagged.final_state.stress, plain.final_state.stress);
+  ASSERT_EQ(flagged.table.n_rows(), plain.table.n_rows());
+  for (std::size_t i = 0; i < plain.table.n_rows(); ++i)
+    for (const char* col : {"sigma_1", "sigma_3", "eps_1", "eps_3", "eps_v", "q", "p_x"})
+      EXPECT_EQ(flagged.table.at(i, col), plain.table.at(i, col)) << col << " row " << i;
   double previous = e_plain;
   for (double tol : {1e-2, 1e-3, 1e-4}) {
     const RunResult r = run(10, tol, true);
     const double e = q_error(r);
-    std::printf("step_error_tolerance %g: q error %.3g, %ld retried sub-increments\n", tol, e, r.statistics.unreliable_cuts);
+    std::printf("step_error_tolerance %g: q error %.3g, %ld retried sub-increments\n", tol, e, r.statistics.step_error_cuts);
     EXPECT_LT(e, 10 * tol);
     EXPECT_LT(e, previous / 4);
-    EXPECT_GT(r.statistics.unreliable_cuts, 0);
+    EXPECT_GT(r.statistics.step_error_cuts, 0);
     previous = e;
   }
+}
+
+TEST(DriverIntegrators, StepErrorRetriesLeaveTheTensionApexAndTheInternalCutsToTheModel) {
+  // A strain-controlled isotropic extension of 1 % from 100 kPa (paper calibration, microstructural,
+  // K ~ p^0.5) reaches p_min after ~0.45 % and then stays at the tension apex (converged_unreliable,
+  // ratio 0.5, no error estimate): a smaller increment meets it again. With the step error control
+  // and its retries the path still completes, as without them, and ends at the same apex state
+  // (measured: 51 retries before the apex, the 13 apex increments accepted as without the control;
+  // before session 28's review mend the driver retried the apex as well and stopped at 1e-6 of an
+  // increment).
+  const microplast::accuracy::PaperModel pm = microplast::accuracy::paper_model("microstructural");
+  Path path;
+  Step s;
+  s.increments = 20;
+  s.constraints = {make("eps_1", Constraint::Mode::change, -0.01 / 3), make("eps_2", Constraint::Mode::change, -0.01 / 3),
+                   make("eps_3", Constraint::Mode::change, -0.01 / 3)};
+  path.geometry = Geometry::triaxial;
+  path.steps.push_back(with_shear_holds(s));
+  auto run = [&](double tol) {
+    DriverOptions opt;
+    opt.integration.step_error_tolerance = tol;
+    opt.retry_step_error = tol > 0;
+    return run_path(*pm.model, isotropic(100e3), path, opt);
+  };
+  const RunResult plain = run(0), controlled = run(1e-3);
+  ASSERT_TRUE(plain.completed) << plain.message;
+  ASSERT_TRUE(controlled.completed) << controlled.message;
+  const std::size_t last = plain.table.n_rows() - 1;
+  const double p_min = pm.model->parameters().at("p_min");
+  EXPECT_LE(plain.table.at(last, "p"), 1.001 * p_min) << "the premise: the path ends at the apex";
+  EXPECT_NEAR(controlled.table.at(last, "p"), plain.table.at(last, "p"), 1e-9 * p_min);
+  EXPECT_GT(plain.statistics.unreliable, 0) << "the apex results are accepted as unreliable";
+  EXPECT_GT(controlled.statistics.unreliable, 0);
+  std::printf("apex path: %ld step error retries, %ld unreliable accepted (plain: %ld)\n",
+              controlled.statistics.step_error_cuts, controlled.statistics.unreliable, plain.statistics.unreliable);
 }

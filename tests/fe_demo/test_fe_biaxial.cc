@@ -565,6 +565,11 @@ TEST(FeBiaxialParameters, MalformedFileIsRejectedWithTheEntryNamed) {
   // a model name the project's UMAT does not know (before session 24 the .prm's comment offered
   // "cam_clay", and the error named the calibration file)
   expect_rejected("subsection Material\n  set Model = cam_clay\nend\n", "Material/Model");
+  // the UMAT's step error control is appended to the calibration file's PROPS; with explicit
+  // Properties it belongs in them (session 28)
+  expect_rejected("subsection Material\n  set Properties = 1e8, 0.25\n  set Step error tolerance = 1e-3\nend\n",
+                  "Material/Step error tolerance");
+  expect_rejected("subsection Material\n  set Step error tolerance = 2\nend\n", "Step error tolerance");
 }
 
 // The element test of the issue: one element through the project's UMAT
@@ -625,6 +630,48 @@ TEST(FeBiaxialElementTest, MicrostructuralConstantPMatchesPointDriver) { compare
 TEST(FeBiaxialElementTest, CamClayConstantPMatchesPointDriver) { compare_with_point_driver("modified_cam_clay", "constant p"); }
 TEST(FeBiaxialElementTest, MicrostructuralConstantSigma3MatchesPointDriver) {
   compare_with_point_driver("microstructural", "constant sigma3");
+}
+
+// Material/Step error tolerance (the UMAT's PROPS(P+7), session 28) in the FE host: one element,
+// paper calibration, constant p from 50 kPa to eps_1 = 10 % in 10 shear steps. Without it the
+// stress ratio at the 10 step ends is up to 6.6 % off a 1000-step run (asserted > 3 %, the
+// premise); with 1e-3 the UMAT's PNEWDT cuts the steps where the local error estimate exceeds the
+// tolerance (measured 22 cuts, 32 growths) and the ratio is within 0.18 % (asserted < 0.5 %).
+TEST(FeBiaxialElementTest, StepErrorToleranceCutsTheShearStepsAndBringsTheCurveToTheFineRun) {
+  if (std::string(FE_PROJECT_UMAT).empty()) GTEST_SKIP() << "microplast_umat is not part of this build";
+  auto run = [&](const std::string& tag, int steps, const std::string& tol) {
+    const auto r = run_fe(work / ("step_error_" + tag),
+                          {"Scene/Scene=element", "Scene/Path=constant p", "Material/Calibration file=" + calibration_file(),
+                           "Loading/Initial pressure=50e3", "Loading/Isotropic steps=1", "Loading/Axial strain=0.1",
+                           "Loading/Shear steps=" + std::to_string(steps), "Material/Step error tolerance=" + tol});
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    const auto c = CsvTable::read(work / ("step_error_" + tag) / "curve.csv");
+    std::vector<std::size_t> rows;
+    for (std::size_t i = 0; i < c.n_rows(); ++i)
+      if (c.at(i, "stage") == 2) rows.push_back(i);
+    return std::pair{c, rows};
+  };
+  const auto [ref, ref_rows] = run("ref", 1000, "0");
+  auto worst_ratio_error = [&](const CsvTable& c, const std::vector<std::size_t>& rows) {
+    EXPECT_EQ(rows.size(), 10u);
+    double worst = 0;
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      const std::size_t j = ref_rows[(k + 1) * 100 - 1];
+      EXPECT_NEAR(c.at(rows[k], "eps_1"), ref.at(j, "eps_1"), 1e-12) << "the step ends align";
+      worst = std::max(worst, std::abs(c.at(rows[k], "stress_ratio") / ref.at(j, "stress_ratio") - 1));
+    }
+    return worst;
+  };
+  const auto [plain, plain_rows] = run("off", 10, "0");
+  const auto [controlled, controlled_rows] = run("on", 10, "1e-3");
+  const double e_plain = worst_ratio_error(plain, plain_rows), e_on = worst_ratio_error(controlled, controlled_rows);
+  double cuts = 0;
+  for (std::size_t i : controlled_rows) cuts += controlled.at(i, "step_cuts");
+  std::cout << "step error tolerance in fe_demo: stress ratio error " << e_plain << " without, " << e_on
+            << " with 1e-3 (" << cuts << " step cuts)\n";
+  EXPECT_GT(e_plain, 0.03);
+  EXPECT_LT(e_on, 5e-3);
+  EXPECT_GT(cuts, 0);
 }
 
 

@@ -459,6 +459,7 @@ namespace {
 /// difference relative to max(|sigma_ref|, p_min) and the difference of ln p_x.
 struct StepErrorProbe {
   double estimate = 0, actual = 0;
+  bool reference = false;  ///< the 1024-substep reference completed
   bool plastic = false;
   Status status = Status::converged;
 };
@@ -480,6 +481,7 @@ StepErrorProbe probe_step_error(const Model& m, const Vector6& s, const StateVec
     sr = q.stress;
     str = q.state;
   }
+  out.reference = true;
   std::size_t ix = 0;
   while (m.state_table()[ix].name != "p_x") ++ix;
   const double p_x = r.state[ix], p_x_ref = str[ix];
@@ -501,7 +503,7 @@ StepErrorProbe probe_step_error(const Model& m, const Vector6& s, const StateVec
 //    below 2 tol (tol 1e-3; measured 1.56 tol).
 TEST(Integrators, ImplicitStepErrorEstimateIsTheStepsErrorWithinAFactorTwoAndAHalf) {
   constexpr double lo = 0.4, hi = 2.5, tol = 1e-3;
-  int checked = 0, within_quarter = 0, retried = 0, retry_within = 0;
+  int checked = 0, exact = 0, within_quarter = 0, retried = 0, retry_within = 0;
   double worst_lo = 1e300, worst_hi = 0;
   int worst_attempts = 0;
   double worst_accepted_actual = 0;
@@ -528,7 +530,12 @@ TEST(Integrators, ImplicitStepErrorEstimateIsTheStepsErrorWithinAFactorTwoAndAHa
           EXPECT_TRUE(a.stress == b.stress && a.tangent == b.tangent && a.state == b.state) << c.label;
           EXPECT_EQ(a.local_error_estimate, 0.0);
           if (a.status != Status::converged) continue;  // cut or apex: flagged without an estimate
-          if (!(p.actual > 1e-12)) continue;            // an exact step (elastic, isotropic): nothing to compare
+          EXPECT_TRUE(p.reference) << c.label << " start " << k << " scale " << scale << ": no reference";
+          EXPECT_TRUE(std::isfinite(p.estimate)) << c.label << " start " << k << " scale " << scale;
+          if (!(p.actual > 1e-12)) {  // an exact step (elastic with constant moduli): nothing to compare
+            ++exact;
+            continue;
+          }
           const double ratio = p.estimate / p.actual;
           EXPECT_TRUE(ratio >= lo && ratio <= hi)
               << c.label << " start " << k << " scale " << scale << ": estimate " << p.estimate << ", actual " << p.actual
@@ -540,8 +547,6 @@ TEST(Integrators, ImplicitStepErrorEstimateIsTheStepsErrorWithinAFactorTwoAndAHa
           // flagged exactly when the estimate exceeds the tolerance; the retry meets it
           EXPECT_EQ(b.status == Status::converged_unreliable, p.estimate > tol) << c.label;
           if (b.status == Status::converged_unreliable) {
-            EXPECT_GE(b.suggested_step_ratio, 0.1);
-            EXPECT_LE(b.suggested_step_ratio, 0.9);
             // a host's cutback: retry the first part of the increment with the suggested ratio
             // until a step is accepted
             double h = 1;
@@ -557,6 +562,7 @@ TEST(Integrators, ImplicitStepErrorEstimateIsTheStepsErrorWithinAFactorTwoAndAHa
             retry_within += attempts <= 4;
             worst_attempts = std::max(worst_attempts, attempts);
             const StepErrorProbe acc = probe_step_error(*m, stress[k], state[k], h * de, p_min);
+            EXPECT_TRUE(acc.reference) << c.label << " start " << k << " scale " << scale;
             worst_accepted_actual = std::max(worst_accepted_actual, acc.actual / tol);
             EXPECT_LT(acc.actual, 2 * tol) << c.label << " start " << k << " scale " << scale << " accepted at " << h;
           }
@@ -567,7 +573,8 @@ TEST(Integrators, ImplicitStepErrorEstimateIsTheStepsErrorWithinAFactorTwoAndAHa
   std::printf("checked %d: estimate / actual in [%.3f, %.3f], within 25 %% on %d; flagged %d, accepted within 4 "
               "attempts %d, worst %d attempts; accepted steps' actual error <= %.3f tol\n",
               checked, worst_lo, worst_hi, within_quarter, retried, retry_within, worst_attempts, worst_accepted_actual);
-  EXPECT_GE(checked, 250) << "of 360 (8 compositions x 3 starts x 5 increments x 3 sizes)";
+  EXPECT_GE(checked, 320) << "of 360 (8 compositions x 3 starts x 5 increments x 3 sizes; measured 338, "
+                         << exact << " exact steps)";
   EXPECT_GE(within_quarter, 0.8 * checked);
   EXPECT_GE(retried, 150);
   EXPECT_GE(retry_within, 0.95 * retried);

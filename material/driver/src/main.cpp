@@ -115,7 +115,7 @@ Material load(const Common& c, const std::string& model_override = {}) {
       throw InputError("command line", "--step-error-tolerance",
                        "applies to --integrator implicit only (explicit substepping controls its error by --tolerance)");
     m.options.integration.step_error_tolerance = c.step_error_tolerance;
-    m.options.cut_unreliable = true;  // what a host honouring PNEWDT does
+    m.options.retry_step_error = true;  // what a host honouring PNEWDT does
   }
   if (c.max_iterations != 0) {
     if (c.max_iterations < 1 || c.max_iterations > 1000)

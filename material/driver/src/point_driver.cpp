@@ -307,7 +307,9 @@ RunResult run_path(const Model& model, const InitialConditions& initial, const P
           const std::string where = "step " + std::to_string(k + 1) + ", increment " + std::to_string(inc) +
                                     " (t = " + std::to_string(t0 + f * step.duration) + "): ";
           if (cuts - error_cuts >= opt.max_bisections)
-            return stop(where + o.message + " after " + std::to_string(cuts) + " bisections", o.status);
+            return stop(where + o.message + " after " + std::to_string(cuts - error_cuts) + " bisections" +
+                            (error_cuts > 0 ? " (and " + std::to_string(error_cuts) + " step error retries)" : std::string()),
+                        o.status);
           h *= opt.cut_rule == CutRule::halve ? 0.5 : std::clamp(o.ratio, 0.1, 0.5);
           ++cuts;
           ++stats.cuts;
@@ -317,21 +319,22 @@ RunResult run_path(const Model& model, const InitialConditions& initial, const P
                         o.status);
           continue;
         }
-        if (o.result.status == Status::converged_unreliable && opt.cut_unreliable) {
+        const double tol = opt.integration.step_error_tolerance;
+        if (opt.retry_step_error && tol > 0 && o.result.status == Status::converged_unreliable &&
+            o.result.local_error_estimate > tol && std::isfinite(o.result.local_error_estimate)) {
           // retried like a failure, with the result's own ratio, outside the failures' budget
           h *= std::clamp(o.result.suggested_step_ratio, 0.1, 0.9);
           ++stats.cuts;
-          ++stats.unreliable_cuts;
+          ++stats.step_error_cuts;
           ++cuts;
           ++error_cuts;
-          if (h < 1e-6 * (f_end - f_begin)) {
+          const double floor = std::max(opt.min_increment_fraction, 1e-6);
+          if (h < floor * (f_end - f_begin)) {
             const std::string where = "step " + std::to_string(k + 1) + ", increment " + std::to_string(inc) +
                                       " (t = " + std::to_string(t0 + f * step.duration) + "): ";
-            return stop(where + "converged_unreliable at a sub-increment below 1e-6 of the increment (" +
-                            (o.result.local_error_estimate > 0
-                                 ? "local error estimate " + std::to_string(o.result.local_error_estimate)
-                                 : std::string("no error estimate")) +
-                            ")",
+            return stop(where + "local error estimate " + std::to_string(o.result.local_error_estimate) +
+                            " above step_error_tolerance " + std::to_string(tol) + " at a sub-increment below " +
+                            std::to_string(floor) + " of the increment",
                         o.result.status);
           }
           continue;

@@ -62,12 +62,14 @@ struct IntegrationOptions {
   double substep_tolerance = 1e-4;   ///< STOL: relative stress error per substep (explicit); local error ~0.24 STOL (docs/accuracy.md)
   int max_iterations = 50;           ///< local Newton iterations (implicit)
   int max_substeps = 100000;         ///< explicit substepping
-  /// Implicit backward Euler only; 0 = off (the default). > 0: every converged step is also taken as
-  /// two half steps, and its local error is estimated from the difference (step doubling, local error
-  /// O(de^2)): E = 2 max(|sigma_1 - sigma_2| / max(|sigma_2|, p_min), |ln p_x,1 - ln p_x,2|). A step with
-  /// E > step_error_tolerance is converged_unreliable with suggested_step_ratio = 0.9 sqrt(tol/E) in
-  /// [0.1, 0.9] (the host retries with that fraction: PNEWDT). Costs two more returns per call, without
-  /// tangent (docs/models/integrators.md, "Step error control").
+  /// Implicit backward Euler only; 0 = off (the default). > 0: every converged step is also taken on a
+  /// finer path (its elastic part up to the yield surface and its plastic rest, each in two halves;
+  /// two halves where one part is empty), and its local error is estimated from the difference (local
+  /// error O(de^2)): E = 2 max(|sigma_1 - sigma_fine| / max(|sigma_fine|, p_min), |ln p_x,1 - ln p_x,fine|).
+  /// A step with E > step_error_tolerance is converged_unreliable with suggested_step_ratio =
+  /// 0.9 tol/E in [0.1, 0.9] (the host retries with that fraction: PNEWDT); where the finer path does
+  /// not converge regularly E is infinity and the step is not flagged. Costs two to four more returns
+  /// per call, without tangent (docs/models/integrators.md, "Step error control").
   double step_error_tolerance = 0;
 };
 
@@ -93,7 +95,8 @@ struct Result {
   int iterations = 0;                ///< Newton iterations (implicit) or substeps (explicit)
   bool plastic = false;              ///< the step was (partly) plastic
   /// IntegrationOptions::step_error_tolerance > 0 (implicit): the step's local error estimate E;
-  /// infinity where the two half steps did not both converge regularly; 0 when not estimated.
+  /// infinity where a step of the finer path did not converge regularly (then not flagged); 0 when
+  /// not estimated (option off, or a result of the internal cuts or the tension apex).
   double local_error_estimate = 0;
 };
 

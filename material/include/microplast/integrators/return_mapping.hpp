@@ -1000,8 +1000,9 @@ namespace detail {
 /// explicit substepping measures it. The returned stress stays the one step's, so that the tangent
 /// is its derivative; a step above the tolerance is flagged converged_unreliable with the ratio
 /// 0.9 tol / E in [0.1, 0.9]: first order, because from the tip of a surface (a kink) the error of
-/// one step grows only linearly with its size (measured: 4x the increment, 4x the error), and a
-/// square-root rule left most retries above the tolerance.
+/// one step grows only linearly with its size (measured: 4x the increment, 4x the error), and with
+/// a square-root rule only 58 of 213 flagged steps met the tolerance after one retry (113 with the
+/// linear rule; both measured with plain halves, before the elastic part was split off).
 template <class Law>
 void estimate_step_error(const Law& law, const Vector6& stress_n, const StateVector& state_n,
                          const Vector6& strain_increment, const IntegrationOptions& options, Result& r) {
@@ -1043,10 +1044,13 @@ void estimate_step_error(const Law& law, const Vector6& stress_n, const StateVec
     estimate = 2 * std::max(d_stress, d_y);
   }
   r.local_error_estimate = estimate;
+  // Not flagged where E is unknown (a step of the finer path met the tension apex or failed while the
+  // one step returned regularly): a smaller increment would meet the same there, and an opt-in accuracy
+  // control must not turn a completed path into one that a host cuts to its minimum increment.
   const double tol = options.step_error_tolerance;
-  if (!(estimate <= tol)) {
+  if (std::isfinite(estimate) && estimate > tol) {
     r.status = Status::converged_unreliable;
-    r.suggested_step_ratio = std::isfinite(estimate) ? std::clamp(0.9 * tol / estimate, 0.1, 0.9) : 0.5;
+    r.suggested_step_ratio = std::clamp(0.9 * tol / estimate, 0.1, 0.9);
   }
 }
 }  // namespace detail

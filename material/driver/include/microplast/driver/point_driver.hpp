@@ -123,11 +123,13 @@ struct DriverOptions {
   /// Smallest sub-increment as a fraction of the increment; a cut below it
   /// ends the run (0: only max_bisections limits the cuts).
   double min_increment_fraction = 0.0;
-  /// true: an accepted sub-increment whose result is converged_unreliable (the implicit step error
-  /// control above its tolerance, an internal cut, the tension apex) is retried with the result's
-  /// suggested ratio, as an FE host honouring PNEWDT does. These cuts do not count against
-  /// max_bisections (which bounds failures); a sub-increment below 1e-6 of the increment ends the run.
-  bool cut_unreliable = false;
+  /// true: a converged sub-increment that the implicit step error control flagged (its
+  /// local_error_estimate above integration.step_error_tolerance) is retried with the result's
+  /// suggested ratio, as a host honouring PNEWDT does; other converged_unreliable results (the
+  /// internal cuts, the tension apex) are accepted as without it, since a smaller increment does not
+  /// remove them. These cuts do not count against max_bisections (which bounds failures); a
+  /// sub-increment below min_increment_fraction (or 1e-6) of the increment ends the run.
+  bool retry_step_error = false;
   /// false: no CSV table is built (RunResult::table has only its header);
   /// for timing runs and callers that observe through the callbacks.
   bool record_table = true;
@@ -147,7 +149,7 @@ struct RunStatistics {
   long integrator_iterations = 0;  ///< sum of Result::iterations over those calls
   long newton_iterations = 0;      ///< global (mixed-control) Newton corrections
   long cuts = 0;                   ///< sub-increment cuts (= RunResult::bisections), both kinds
-  long unreliable_cuts = 0;        ///< of those, cuts of a converged_unreliable result (cut_unreliable)
+  long step_error_cuts = 0;        ///< of those, retries of a step the step error control flagged (retry_step_error)
   long unreliable = 0;             ///< accepted sub-increments with converged_unreliable
   long silent_failures = 0;        ///< "success" with a non-finite stress (a model defect if > 0)
   Status failure = Status::converged;  ///< model status behind the stop (when not completed)
