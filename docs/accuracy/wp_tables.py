@@ -15,7 +15,7 @@ import csv, math, os, sys
 
 model = sys.argv[1]
 here = sys.argv[2] if len(sys.argv) > 2 else os.path.dirname(os.path.abspath(__file__))
-names = {0: "implicit", 1: "explicit", 2: "forward Euler"}
+names = {0: "implicit", 1: "explicit", 2: "forward Euler", 3: "implicit + step error control"}
 paths = ("constant_p", "constant_sigma3", "cyclic", "isotropic")
 
 
@@ -24,7 +24,7 @@ def rows_of(path):
 
 
 def groups(rows):
-    for code in (0, 1, 2):
+    for code in (0, 1, 2, 3):
         rs = [r for r in rows if int(float(r["integrator"])) == code
               # explicit: the even decades of STOL, 1e-2, 1e-4, 1e-6, 1e-8
               and (code != 1 or round(math.log10(float(r["stol"]))) % 2 == 0)]
@@ -32,6 +32,8 @@ def groups(rows):
             continue
         if code == 1:
             setting = "STOL " + " / ".join("%.0e" % float(r["stol"]) for r in rs) + ", %d steps" % int(float(rs[0]["steps"]))
+        elif code == 3:
+            setting = "tol " + " / ".join("%.0e" % float(r["stol"]) for r in rs) + ", %d steps" % int(float(rs[0]["steps"]))
         else:
             setting = " / ".join("%d" % int(float(r["steps"])) for r in rs) + " steps"
         yield code, setting, rs
@@ -57,7 +59,7 @@ def table(suffix, codes):
             print("| " + " | ".join(cells) + " |")
 
 
-table("", (0, 1, 2))
+table("", (0, 1, 2, 3))
 if "cpu_s_continuum" in rows_of("constant_p")[0]:
     print()
     print("With the continuum tangent (TangentRequest::continuum), explicit and forward Euler:")

@@ -212,6 +212,39 @@ TEST(AccuracyConclusions, ExplicitDefaultOnConstantPMeetsItsToleranceAndTheState
   EXPECT_LT(t.at(0, "error_continuum"), 0.03);
 }
 
+// 8b. Implicit with the step error control (session 28) in the work-precision experiment: the
+//    constant-p path to 5 % at 10 load steps, the host retrying the steps the control flags. Each
+//    run completes with step cuts (the flags), the local error of its accepted steps against the
+//    reference (error_integrator) is below 2.5 tol, and the path error at 1e-3 is at least 3x
+//    smaller than at 1e-2 (measured: error_integrator 0.0120 / 0.00116 = 1.2 / 1.16 tol, 7 / 52
+//    cuts, stress error along the path 0.70 % / 0.117 %).
+TEST(AccuracyConclusions, ImplicitWithTheStepErrorControlKeepsItsLocalErrorNearTheTolerance) {
+  const Model* model = paper_micro().model.get();
+  const RateModel* rates = paper_micro().rates.get();
+  WorkPrecisionOptions wp;
+  wp.steps = {};
+  wp.stols = {};
+  wp.explicit_steps = {10};
+  wp.step_error_tolerances = {1e-2, 1e-3};
+  wp.reference_per_segment = 100;
+  wp.repeats = 1;
+  wp.min_seconds = 0.0;
+  const CsvTable t = work_precision(*model, *rates, constant_p_path(50e3, 0.05), wp);
+  ASSERT_EQ(t.n_rows(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const double tol = wp.step_error_tolerances[i];
+    EXPECT_EQ(t.at(i, "integrator"), 3.0);
+    EXPECT_EQ(t.at(i, "stol"), tol);
+    EXPECT_EQ(t.at(i, "completed"), 1.0);
+    EXPECT_EQ(t.at(i, "silent_failures"), 0.0);
+    EXPECT_GT(t.at(i, "step_cuts"), 0.0);
+    EXPECT_LT(t.at(i, "error_integrator"), 2.5 * tol);
+    std::printf("tol %g: error %.3g, error_stress %.3g, error_integrator %.3g, %g cuts\n", tol, t.at(i, "error"),
+                t.at(i, "error_stress"), t.at(i, "error_integrator"), t.at(i, "step_cuts"));
+  }
+  EXPECT_LT(t.at(1, "error_stress"), t.at(0, "error_stress") / 3);
+}
+
 // 9. The reference at the vertex q = 0 (stress-dilatancy flow, eta_fade =
 //    1e-6: the stiffest setting, ratio ~ 1/eta_fade, as in session 2): on a
 //    3 x 5 map around the tip start point (alpha 0, 5, 10; beta -10 .. 10

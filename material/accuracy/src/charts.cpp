@@ -94,9 +94,13 @@ void write_work_precision_chart(const CsvTable& table, const std::filesystem::pa
 void plot_work_precision_chart(const CsvTable& table, const std::filesystem::path& csv,
                                const std::string& title) {
   // Legends from the data: the step counts and tolerances the table holds.
-  double s_min = 1e300, s_max = 0, tol_min = 1e300, tol_max = 0;
+  double s_min = 1e300, s_max = 0, tol_min = 1e300, tol_max = 0, etol_min = 1e300, etol_max = 0, etol_steps = 0;
   for (std::size_t i = 0; i < table.n_rows(); ++i) {
-    if (table.at(i, "integrator") != 1) {
+    if (table.at(i, "integrator") == 3) {  // implicit with the step error control: its tolerance in `stol`
+      etol_min = std::min(etol_min, table.at(i, "stol"));
+      etol_max = std::max(etol_max, table.at(i, "stol"));
+      etol_steps = table.at(i, "steps");
+    } else if (table.at(i, "integrator") != 1) {
       s_min = std::min(s_min, table.at(i, "steps"));
       s_max = std::max(s_max, table.at(i, "steps"));
     } else {
@@ -141,6 +145,13 @@ void plot_work_precision_chart(const CsvTable& table, const std::filesystem::pat
         panel.series.push_back({csv, "cpu_s",
                                 "((column('integrator') == " + std::to_string(code) + ") && column('completed') == 1 ? " + es + " : 1/0)",
                                 name + ", stress error only", "linespoints", "dt 2 pt 6 lc rgb '" + colour + "'"});
+    }
+    if (etol_steps > 0) {
+      char label[128];
+      std::snprintf(label, sizeof label, "implicit + step error control, tol %.0e..%.0e, %.0f load steps", etol_max,
+                    etol_min, etol_steps);
+      panel.series.push_back({csv, "cpu_s", filt("column('integrator') == 3"), label, "linespoints",
+                              "pt 13 ps 1.3 lc rgb '#ff7f0e'"});
     }
     int c = 0;
     for (double s : explicit_steps) {

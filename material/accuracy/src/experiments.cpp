@@ -19,7 +19,12 @@ double thread_cpu_seconds() {
 
 std::string IntegratorSetting::label() const {
   switch (kind) {
-    case IntegratorKind::implicit_backward_euler: return "implicit";
+    case IntegratorKind::implicit_backward_euler: {
+      if (!(step_error_tolerance > 0)) return "implicit";
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "implicit_tol%.0e", step_error_tolerance);
+      return buf;
+    }
     case IntegratorKind::forward_euler: return "forward_euler";
     case IntegratorKind::explicit_substepping: {
       char buf[32];
@@ -32,7 +37,7 @@ std::string IntegratorSetting::label() const {
 
 int IntegratorSetting::code() const {
   switch (kind) {
-    case IntegratorKind::implicit_backward_euler: return 0;
+    case IntegratorKind::implicit_backward_euler: return step_error_tolerance > 0 ? 3 : 0;
     case IntegratorKind::explicit_substepping: return 1;
     case IntegratorKind::forward_euler: return 2;
   }
@@ -142,6 +147,8 @@ CsvTable work_precision(const Model& model, const RateModel& rates, const LoadPa
     DriveOptions o;
     o.integration.integrator = setting.kind;
     o.integration.substep_tolerance = setting.substep_tolerance;
+    o.integration.step_error_tolerance = setting.step_error_tolerance;
+    o.retry_step_error = setting.step_error_tolerance > 0;
     o.integration.tangent = TangentRequest::consistent;
     o.steps_per_segment = steps;
     // The explicit result is not a smooth function of the increment (the
@@ -192,7 +199,8 @@ CsvTable work_precision(const Model& model, const RateModel& rates, const LoadPa
       wp.on_run(line);
     }
     table.add_row({static_cast<double>(setting.code()),
-                   setting.kind == IntegratorKind::explicit_substepping ? setting.substep_tolerance : 0.0,
+                   setting.kind == IntegratorKind::explicit_substepping ? setting.substep_tolerance
+                                                                         : setting.step_error_tolerance,
                    static_cast<double>(steps), cpu, std::isfinite(err) ? err : 1.0,
                    std::isfinite(err_int) ? err_int : 1.0,
                    std::isfinite(f_ref) ? f_ref : 1.0, res.completed ? 1.0 : 0.0,
@@ -207,6 +215,9 @@ CsvTable work_precision(const Model& model, const RateModel& rates, const LoadPa
   for (int steps : wp.steps) run({IntegratorKind::forward_euler, 0.0}, steps);
   for (int steps : wp.explicit_steps)
     for (double stol : wp.stols) run({IntegratorKind::explicit_substepping, stol}, steps);
+  if (!wp.explicit_steps.empty())
+    for (double tol : wp.step_error_tolerances)
+      run({IntegratorKind::implicit_backward_euler, 0.0, tol}, wp.explicit_steps.front());
   return table;
 }
 
@@ -387,7 +398,8 @@ CsvTable iso_error_map(const Model& model, const RateModel& rates, const StartPo
         if (is_success(res.status) && finite && ref_ok)
           err = 100.0 * (res.stress - s_ref).norm() / std::max(s_ref.norm(), 1e-300);
         table.add_row({alpha, beta, d[0], d[1], static_cast<double>(setting.code()),
-                       setting.kind == IntegratorKind::explicit_substepping ? setting.substep_tolerance : 0.0,
+                       setting.kind == IntegratorKind::explicit_substepping ? setting.substep_tolerance
+                                                                         : setting.step_error_tolerance,
                        std::isfinite(err) ? err : 1e3, static_cast<double>(static_cast<int>(res.status)),
                        std::isfinite(res.suggested_step_ratio) ? res.suggested_step_ratio : -1.0,
                        static_cast<double>(res.iterations), static_cast<double>(static_cast<int>(out)),

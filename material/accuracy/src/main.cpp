@@ -83,6 +83,7 @@ int run_material_point(const fs::path& out, bool quick, const Selection& sel) {
   WorkPrecisionOptions wp;
   wp.steps = {5, 20, 100, 500};
   wp.explicit_steps = {10};
+  wp.step_error_tolerances = {1e-2, 1e-3, 1e-4, 1e-5};  // implicit with the step error control (session 28)
   wp.reference_per_segment = 500;
   wp.min_seconds = 0.01;
   wp.max_replays = 200;
@@ -100,6 +101,7 @@ int run_material_point(const fs::path& out, bool quick, const Selection& sel) {
     wp.steps = {5, 20, 100};
     wp.stols = {1e-2, 1e-4, 1e-6};
     wp.explicit_steps = {10};
+    wp.step_error_tolerances = {1e-2, 1e-4};
     wp.reference_per_segment = 100;
     wp.repeats = 1;
     wp.min_seconds = 0.002;

@@ -65,6 +65,7 @@ DriveResult drive(const Model& model, const LoadPath& path, const DriveOptions& 
   d.absolute_stress_tolerance = o.newton_tolerance * p0;
   d.cut_rule = driver::CutRule::step_ratio;
   d.min_increment_fraction = o.min_step_fraction;
+  d.retry_step_error = o.retry_step_error;
   d.record_table = false;
   d.on_increment = [&](const driver::IncrementReport& r) {
     out.records.push_back({r.state->stress, r.state->strain, r.state->state});

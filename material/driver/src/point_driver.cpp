@@ -362,7 +362,9 @@ RunResult run_path(const Model& model, const InitialConditions& initial, const P
         newton_total += o.newton;
         last = o;
         f_done = f;
-        if (opt.cut_rule == CutRule::halve && cuts > 0) h = std::min(2 * h, f_end - f_done);  // grow back
+        // grow back: after any cut with the halving rule; with the step-ratio rule after step error
+        // retries (their sub-increment is set by the error, which changes along the path)
+        if ((opt.cut_rule == CutRule::halve && cuts > 0) || error_cuts > 0) h = std::min(2 * h, f_end - f_done);
       }
       s.time = t0 + f_end * step.duration;
       run.bisections += cuts;

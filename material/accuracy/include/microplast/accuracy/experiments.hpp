@@ -22,14 +22,18 @@ double thread_cpu_seconds();
 struct IntegratorSetting {
   IntegratorKind kind = IntegratorKind::implicit_backward_euler;
   double substep_tolerance = 1e-6;  ///< STOL (explicit only)
-  std::string label() const;        ///< "implicit", "explicit_stol1e-4", "forward_euler"
-  int code() const;                 ///< 0 implicit, 1 explicit, 2 forward Euler
+  double step_error_tolerance = 0;  ///< implicit only: > 0 the step error control, the host retrying flagged steps
+  std::string label() const;        ///< "implicit", "implicit_tol1e-3", "explicit_stol1e-4", "forward_euler"
+  int code() const;                 ///< 0 implicit, 1 explicit, 2 forward Euler, 3 implicit with step error control
 };
 
 struct WorkPrecisionOptions {
   std::vector<int> steps = {5, 10, 20, 50, 100, 200, 500, 1000, 2000};  ///< load steps per segment
   std::vector<double> stols = {1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8};
   std::vector<int> explicit_steps = {10, 100};  ///< load steps at which the STOL curve is drawn
+  /// Implicit with the step error control (code 3, the tolerance in the `stol` column), at the first
+  /// of explicit_steps load steps; empty: none.
+  std::vector<double> step_error_tolerances = {};
   int reference_per_segment = 2000;             ///< every entry of `steps` must divide it
   double min_seconds = 0.02;                    ///< repeat a run until this much CPU time
   int repeats = 3;                              ///< median of this many timings

@@ -27,6 +27,7 @@ struct DriveOptions {
   double min_step_fraction = 1e-4;   ///< of the load step
   bool allow_cuts = true;            ///< false: the first failure ends the run
   bool record_substeps = false;      ///< keep every accepted (sub-)increment (DriveResult::substeps)
+  bool retry_step_error = false;     ///< retry the steps the step error control flags (driver::DriverOptions)
 };
 
 /// One accepted call of the final host iteration: start state, increment, result.
