@@ -2562,9 +2562,17 @@ namespace microplast::fe
           throw InputError(par.file, "Material/Overconsolidation ratio at p0", "must be >= 1 (or 0: file's value)");
         props[nprops - 2] = par.ocr_at_p0 * par.confining_pressure / par.initial_pressure;
       }
-    // The optional seventh entry after the standard P + 6 (umat.h): the UMAT's step error control.
+    // The optional seventh entry after the standard P + 6 (umat.h): the UMAT's step error control,
+    // for the implicit integrator only (PROPS(P+1) = 0; the library refuses it otherwise, at every call).
     if (par.step_error_tolerance > 0)
-      props.push_back(par.step_error_tolerance);
+      {
+        if (nprops < 6 || props[nprops - 6] != 0.0)
+          throw InputError(par.file, "Material/Step error tolerance",
+                           "applies to the implicit integrator only, and " + calibration +
+                             " selects integrator " + (nprops < 6 ? std::string("?") : std::to_string(props[nprops - 6])) +
+                             " (PROPS(P+1)): set its integration.integrator to implicit, or leave this 0");
+        props.push_back(par.step_error_tolerance);
+      }
     card.props = props;
     // STATEV all zero: the library builds its state from STRESS on the first call.
     card.initial_state.assign(nstatv, 0.0);

@@ -6,7 +6,7 @@
 import csv, sys, os, glob, math
 old, new = sys.argv[1], sys.argv[2]
 skip = {"cpu_s", "cpu_s_continuum"}
-names = {0: "implicit", 1: "explicit", 2: "forward_euler"}
+names = {0: "implicit", 1: "explicit", 2: "forward_euler", 3: "implicit_step_error_control"}
 def rows(p):
     return list(csv.DictReader(l for l in open(p) if not l.startswith("#")))
 for f in sorted(glob.glob(os.path.join(new, "wp_*.csv"))):
@@ -25,5 +25,5 @@ for f in sorted(glob.glob(os.path.join(new, "wp_*.csv"))):
             if rel > 1e-9: diffs.append(f"{k} {x:.4g}->{y:.4g}")
         if diffs:
             nd += 1
-            print(f"{b}: {names[int(float(c['integrator']))]} stol={c['stol']} steps={c['steps']}: " + "; ".join(diffs))
+            print(f"{b}: {names.get(int(float(c['integrator'])), c['integrator'])} stol={c['stol']} steps={c['steps']}: " + "; ".join(diffs))
     if nd == 0: print(b, "identical but CPU")

@@ -215,9 +215,10 @@ TEST(AccuracyConclusions, ExplicitDefaultOnConstantPMeetsItsToleranceAndTheState
 // 8b. Implicit with the step error control (session 28) in the work-precision experiment: the
 //    constant-p path to 5 % at 10 load steps, the host retrying the steps the control flags. Each
 //    run completes with step cuts (the flags), the local error of its accepted steps against the
-//    reference (error_integrator) is below 2.5 tol, and the path error at 1e-3 is at least 3x
-//    smaller than at 1e-2 (measured: error_integrator 0.0120 / 0.00116 = 1.2 / 1.16 tol, 7 / 52
-//    cuts, stress error along the path 0.70 % / 0.117 %).
+//    reference (error_integrator) is between 0.3 and 2.5 tol (the control neither misses the
+//    tolerance nor over-refines by more than ~3x), and the stress error along the path at 1e-3 is
+//    at least 3x smaller than at 1e-2 (measured: error_integrator 0.012 / 0.0011 = 1.2 / 1.1 tol,
+//    5 / 12 cuts, stress error 0.66 % / 0.135 %).
 TEST(AccuracyConclusions, ImplicitWithTheStepErrorControlKeepsItsLocalErrorNearTheTolerance) {
   const Model* model = paper_micro().model.get();
   const RateModel* rates = paper_micro().rates.get();
@@ -239,6 +240,7 @@ TEST(AccuracyConclusions, ImplicitWithTheStepErrorControlKeepsItsLocalErrorNearT
     EXPECT_EQ(t.at(i, "silent_failures"), 0.0);
     EXPECT_GT(t.at(i, "step_cuts"), 0.0);
     EXPECT_LT(t.at(i, "error_integrator"), 2.5 * tol);
+    EXPECT_GT(t.at(i, "error_integrator"), 0.3 * tol);
     std::printf("tol %g: error %.3g, error_stress %.3g, error_integrator %.3g, %g cuts\n", tol, t.at(i, "error"),
                 t.at(i, "error_stress"), t.at(i, "error_integrator"), t.at(i, "step_cuts"));
   }

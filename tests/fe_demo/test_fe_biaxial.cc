@@ -652,8 +652,12 @@ TEST(FeBiaxialElementTest, StepErrorToleranceCutsTheShearStepsAndBringsTheCurveT
     return std::pair{c, rows};
   };
   const auto [ref, ref_rows] = run("ref", 1000, "0");
+  ASSERT_EQ(ref_rows.size(), 1000u);
   auto worst_ratio_error = [&](const CsvTable& c, const std::vector<std::size_t>& rows) {
-    EXPECT_EQ(rows.size(), 10u);
+    if (rows.size() != 10u) {
+      ADD_FAILURE() << rows.size() << " shear rows, expected 10";
+      return 1.0;
+    }
     double worst = 0;
     for (std::size_t k = 0; k < rows.size(); ++k) {
       const std::size_t j = ref_rows[(k + 1) * 100 - 1];
@@ -665,13 +669,33 @@ TEST(FeBiaxialElementTest, StepErrorToleranceCutsTheShearStepsAndBringsTheCurveT
   const auto [plain, plain_rows] = run("off", 10, "0");
   const auto [controlled, controlled_rows] = run("on", 10, "1e-3");
   const double e_plain = worst_ratio_error(plain, plain_rows), e_on = worst_ratio_error(controlled, controlled_rows);
-  double cuts = 0;
+  double cuts = 0, plain_cuts = 0;
   for (std::size_t i : controlled_rows) cuts += controlled.at(i, "step_cuts");
+  for (std::size_t i : plain_rows) plain_cuts += plain.at(i, "step_cuts");
   std::cout << "step error tolerance in fe_demo: stress ratio error " << e_plain << " without, " << e_on
             << " with 1e-3 (" << cuts << " step cuts)\n";
   EXPECT_GT(e_plain, 0.03);
   EXPECT_LT(e_on, 5e-3);
+  EXPECT_EQ(plain_cuts, 0) << "the plain run needs no cut: the cuts below are the control's";
   EXPECT_GT(cuts, 0);
+  // a model file that selects explicit substepping: refused up front, naming the entry (the UMAT
+  // would refuse PROPS(P+7) at every call, which the load stepping would take for a convergence failure)
+  std::ifstream in(fs::path(FE_SOURCE_DIR) / "material/data/mcc_example.json");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string json = text.str();
+  const auto at = json.find("\"implicit_backward_euler\"");
+  ASSERT_NE(at, std::string::npos);
+  json.replace(at, std::string("\"implicit_backward_euler\"").size(), "\"explicit_substepping\"");
+  fs::create_directories(work);
+  const fs::path file = work / "mcc_explicit.json";
+  std::ofstream(file) << json;
+  const auto r = run_fe(work / "step_error_explicit",
+                        {"Scene/Scene=element", "Material/Model=modified_cam_clay", "Material/Calibration file=" + file.string(),
+                         "Material/Step error tolerance=1e-3"});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("Material/Step error tolerance"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("implicit integrator only"), std::string::npos) << r.output;
 }
 
 

@@ -115,6 +115,7 @@ CsvTable work_precision(const Model& model, const RateModel& rates, const LoadPa
                   "error_stress", "cpu_s_continuum", "error_continuum", "completed_continuum",
                   "host_iterations_continuum", "step_cuts_continuum", "error_stress_continuum"});
   table.set_comment("tangent", "cpu_s, host_iterations, step_cuts and the errors: the host asks the integrator for TangentRequest::consistent (the UMAT contract, what microplast-point and an FE host ask and pay: explicit and forward Euler return the central-difference derivative of their update, 12 extra updates per plastic call); *_continuum: the same run with TangentRequest::continuum (D_ep at the end state, a quasi-Newton for the stress-controlled rows; implicit returns the same matrix for both requests)");
+  table.set_comment("integrator", "0 implicit backward Euler, 1 explicit substepping (stol = STOL), 2 forward Euler + drift correction, 3 implicit with the step error control (stol = step_error_tolerance; the host retries the steps it flags; step_cuts counts those retries and any failure cuts)");
   table.set_comment("error_stress", "max over load steps of |sigma - sigma_ref|/|sigma_ref| alone (without the strain part of `error`, which at the first step of a path from the tip is relative to a tiny strain)");
   table.set_comment("path", path.name + ": " + path.description);
   table.set_comment("model", std::string(model.name()));

@@ -297,7 +297,8 @@ RunResult run_path(const Model& model, const InitialConditions& initial, const P
       const double f_begin = double(inc - 1) / step.increments;
       double f_done = f_begin;
       double h = f_end - f_done;
-      int cuts = 0, error_cuts = 0, newton_total = 0;  // error_cuts: those of converged_unreliable results
+      int cuts = 0, error_cuts = 0, newton_total = 0;  // error_cuts: the step error control's retries
+      bool last_cut_failure = false;                    // the latest cut of this increment was a failure's
       IncrementOutcome last;
       while (f_done < f_end - 1e-15) {
         const double f = std::min(f_done + h, f_end);
@@ -313,6 +314,7 @@ RunResult run_path(const Model& model, const InitialConditions& initial, const P
           h *= opt.cut_rule == CutRule::halve ? 0.5 : std::clamp(o.ratio, 0.1, 0.5);
           ++cuts;
           ++stats.cuts;
+          last_cut_failure = true;
           if (opt.min_increment_fraction > 0 && h < opt.min_increment_fraction * (f_end - f_begin))
             return stop(where + o.message + "; sub-increment below the minimum after " +
                             std::to_string(cuts) + " cuts",
@@ -328,6 +330,7 @@ RunResult run_path(const Model& model, const InitialConditions& initial, const P
           ++stats.step_error_cuts;
           ++cuts;
           ++error_cuts;
+          last_cut_failure = false;
           const double floor = std::max(opt.min_increment_fraction, 1e-6);
           if (h < floor * (f_end - f_begin)) {
             const std::string where = "step " + std::to_string(k + 1) + ", increment " + std::to_string(inc) +
@@ -362,9 +365,19 @@ RunResult run_path(const Model& model, const InitialConditions& initial, const P
         newton_total += o.newton;
         last = o;
         f_done = f;
-        // grow back: after any cut with the halving rule; with the step-ratio rule after step error
-        // retries (their sub-increment is set by the error, which changes along the path)
-        if ((opt.cut_rule == CutRule::halve && cuts > 0) || error_cuts > 0) h = std::min(2 * h, f_end - f_done);
+        // Grow back. After a failure's cut as before: x2 with the halving rule, the cut size kept with
+        // the step-ratio rule. After the step error control's retries by what the accepted step's own
+        // estimate allows, 0.9 tol / E in [1, 2] (first order, as the control's ratio): an accepted
+        // step near the tolerance keeps its size instead of doubling into a rejected one.
+        if (cuts > 0 && last_cut_failure) {
+          if (opt.cut_rule == CutRule::halve) h = std::min(2 * h, f_end - f_done);
+        } else if (error_cuts > 0) {
+          const double e = o.result.local_error_estimate, tol = opt.integration.step_error_tolerance;
+          const double grow = e > 0 && std::isfinite(e) ? std::clamp(0.9 * tol / e, 1.0, 2.0) : 2.0;
+          h = std::min(grow * h, f_end - f_done);
+        } else if (opt.cut_rule == CutRule::halve && cuts > 0) {
+          h = std::min(2 * h, f_end - f_done);
+        }
       }
       s.time = t0 + f_end * step.duration;
       run.bisections += cuts;

@@ -54,7 +54,8 @@ struct WorkPrecisionOptions {
 /// own initial state (same p_x, N, e), so both start from one point.
 LoadPath start_from_model(const Model& model, const RateModel& rates, LoadPath path);
 
-/// Columns: integrator (0 implicit, 1 explicit, 2 forward Euler), stol, steps,
+/// Columns: integrator (0 implicit, 1 explicit, 2 forward Euler, 3 implicit with
+/// the step error control), stol (explicit: STOL; code 3: step_error_tolerance), steps,
 /// cpu_s (per path), error (point_driver.hpp: max relative stress/strain error
 /// along the path against the continuum reference: integrator + load-step
 /// error), error_integrator (largest local error of one load step: the step's

@@ -95,7 +95,9 @@ enum class CutRule {
   halve,
   /// Multiply it by the model's suggested_step_ratio (PNEWDT) clamped to
   /// [0.1, 0.5] and keep the cut size for the rest of the increment, as an FE
-  /// host does (the accuracy study).
+  /// host does (the accuracy study). (With either rule, after a retry of the
+  /// step error control, DriverOptions::retry_step_error, the next
+  /// sub-increment grows by 0.9 tol/E of the accepted one, in [1, 2].)
   step_ratio
 };
 
