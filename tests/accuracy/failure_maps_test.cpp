@@ -65,3 +65,46 @@ TEST(AccuracyConclusions, KnownFailureCasesOnTheMapsFailSafely) {
   }
 }
 
+
+// 7b. Implicit with the step error control on the same small maps (session 28): every outcome is
+//     safe (0, 1 or 6), the control flags every point that plain implicit flags and more (the maps'
+//     increments reach 10 elastic strains: most are far above a 1e-3 local error; measured 176 and
+//     172 of 180 points against plain implicit's 56 and 1, microstructural and MCC), and a point it
+//     leaves ok is ok for plain implicit too.
+TEST(AccuracyConclusions, StepErrorControlOnTheMapsFlagsLargeIncrementsAndChangesNoResult) {
+  for (const std::string name : {"microstructural", "mcc"}) {
+    const PaperModel m = paper_model(name);
+    MapOptions mo;
+    mo.n_normal = 5;
+    mo.n_tangent = 9;
+    mo.with_reference = false;
+    IntegratorSetting controlled{IntegratorKind::implicit_backward_euler, 0.0};
+    controlled.step_error_tolerance = 1e-3;
+    mo.integrators = {{IntegratorKind::implicit_backward_euler, 0.0}, controlled};
+    long plain_flagged = 0, control_flagged = 0, points = 0;
+    for (const StartPoint& sp : standard_start_points(*m.rates, 100e3)) {
+      const CsvTable t = iso_error_map(*m.model, *m.rates, sp, mo);
+      ASSERT_EQ(t.n_rows(), 5u * 9u * 2u);
+      for (std::size_t i = 0; i + 1 < t.n_rows(); i += 2) {  // rows: per point, the settings in order
+        ASSERT_EQ(t.at(i, "integrator"), 0.0);
+        ASSERT_EQ(t.at(i + 1, "integrator"), 3.0);
+        ASSERT_EQ(t.at(i + 1, "stol"), 1e-3);
+        const int a = static_cast<int>(t.at(i, "outcome")), b = static_cast<int>(t.at(i + 1, "outcome"));
+        EXPECT_TRUE(b == 0 || b == 1 || b == 6) << name << " " << sp.name << " row " << i << ": outcome " << b;
+        if (a == 6) {
+          EXPECT_EQ(b, 6) << name << " " << sp.name << " row " << i;
+        }
+        if (b == 0) {
+          EXPECT_EQ(a, 0) << name << " " << sp.name << " row " << i;
+        }
+        plain_flagged += a == 6;
+        control_flagged += b == 6;
+        ++points;
+      }
+    }
+    std::printf("%s: %ld of %ld map points flagged by the control (plain implicit %ld)\n", name.c_str(), control_flagged,
+                points, plain_flagged);
+    EXPECT_GT(control_flagged, plain_flagged);
+    EXPECT_GT(control_flagged, points / 4);
+  }
+}

@@ -368,6 +368,7 @@ CsvTable iso_error_map(const Model& model, const RateModel& rates, const StartPo
         IntegrationOptions io;
         io.integrator = setting.kind;
         io.substep_tolerance = setting.substep_tolerance;
+        io.step_error_tolerance = setting.step_error_tolerance;  // code 3: a flagged step is outcome 6
         // The maps read the stress, status, step ratio, iterations and state,
         // never the tangent. `continuum` returns exactly what `consistent`
         // returns in all of those (since 945f0ea the explicit and forward-Euler

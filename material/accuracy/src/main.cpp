@@ -151,7 +151,8 @@ int run_material_point(const fs::path& out, bool quick, const Selection& sel) {
       std::vector<std::pair<int, double>> ints;
       std::vector<std::string> labels;
       for (const auto& s : mo.integrators) {
-        ints.emplace_back(s.code(), s.kind == IntegratorKind::explicit_substepping ? s.substep_tolerance : 0.0);
+        ints.emplace_back(s.code(), s.kind == IntegratorKind::explicit_substepping ? s.substep_tolerance
+                                                                                  : s.step_error_tolerance);
         labels.push_back(s.label());
       }
       write_map_charts(t, out / ("map_" + m.name + "_" + sp.name + sel.map_tag),
