@@ -7,9 +7,13 @@
 fe="$build/fe_demo/microplast-fe-biaxial"
 fe_calib="$calib"
 [ -f "$fe_calib" ] || fe_calib="$root/material/data/paper_calibration.json"
+# The element runs keep full Newton steps (parameters.prm's line search, for the
+# meshed specimen, would pick another of the first shear increment's solutions
+# at the tip; the element is the comparison with microplast-point, whose Newton
+# takes full steps: docs/fe_demo.md, "Line search").
 for fe_model in microstructural modified_cam_clay; do
   stage "fe_element_$fe_model" "$fe" "$root/fe_demo/parameters.prm" \
-    --set "Scene/Scene=element" --set "Scene/Path=constant p" \
+    --set "Scene/Scene=element" --set "Scene/Path=constant p" --set "Newton/Line search steps=0" \
     --set "Material/Model=$fe_model" --set "Material/Calibration file=$fe_calib" \
     --set "Loading/Shear steps=100" --set "Loading/Axial strain=0.15" \
     --set "Scene/Output directory=$results/fe_demo/element_$fe_model"

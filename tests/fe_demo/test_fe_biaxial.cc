@@ -632,6 +632,32 @@ TEST(FeBiaxialElementTest, MicrostructuralConstantSigma3MatchesPointDriver) {
   compare_with_point_driver("microstructural", "constant sigma3");
 }
 
+// The documented first command: fe_demo/parameters.prm as it stands, the meshed specimen with the
+// embedded calibration (or the paper's where the tree has none). Until session 28 it stopped at the
+// first shear increment (full Newton steps overshoot at the tip of the yield surface); with the file's
+// line search it completes its 100 shear steps (measured: 0 step cuts, 6 halvings, 430 Newton
+// iterations on 168 cells).
+TEST(FeBiaxialDefaults, TheParameterFileAsShippedCompletesTheMeshedSpecimen) {
+  if (std::string(FE_PROJECT_UMAT).empty()) GTEST_SKIP() << "microplast_umat is not part of this build";
+  // run_fe tightens the residual tolerance to 1e-12 for the analytic tests; the file's own is 1e-10
+  // (at 1e-12 the round-off floor stops Newton late in shearing)
+  const auto r = run_fe(work / "default_specimen", {"Newton/Residual tolerance=1e-10"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto c = CsvTable::read(work / "default_specimen" / "curve.csv");
+  double start = 0, last = 0;
+  std::size_t shear_rows = 0;
+  for (std::size_t i = 0; i < c.n_rows(); ++i) {
+    if (c.at(i, "stage") != 2) {
+      start = c.at(i, "eps_1");
+      continue;
+    }
+    ++shear_rows;
+    last = c.at(i, "eps_1");
+  }
+  EXPECT_EQ(shear_rows, 100u);
+  EXPECT_NEAR(last - start, 0.1, 1e-9) << "the axial strain of parameters.prm's shearing stage";
+}
+
 // Material/Step error tolerance (the UMAT's PROPS(P+7), session 28) in the FE host: one element,
 // paper calibration, constant p from 50 kPa to eps_1 = 10 % in 10 shear steps. Without it the
 // stress ratio at the 10 step ends is up to 6.6 % off a 1000-step run (asserted > 3 %, the

@@ -662,7 +662,10 @@ int run_fe(const FeStudy& st, const fs::path& out) {
       for (const auto& s : st.explicit_sets) explicit_sets += " --set '" + s + "'";
     const std::string cmd = "timeout " + std::to_string(st.timeout_s) + " stdbuf -oL '" + st.program + "' '" + prm.string() +
                             "' --set 'Scene/Scene=" + st.scene + "' --set 'Output/PNG=false'" +
-                            " --set 'Output/VTU every=0' --set 'Refinement/Cycles=0' --set 'Loading/Shear steps=" +
+                            " --set 'Output/VTU every=0' --set 'Refinement/Cycles=0'" +
+                            // full Newton steps, as the committed fe_*_steps charts were made (parameters.prm
+                            // takes a line search since session 28: docs/fe_demo.md, "Line search")
+                            " --set 'Newton/Line search steps=0' --set 'Loading/Shear steps=" +
                             std::to_string(steps) + "' --set 'Scene/Output directory=" + dir.string() +
                             "'" + (st.umat.empty() ? std::string() : " --set 'Material/UMAT library=" + st.umat + "'") +
                             mesh_args + newton + " --set 'Material/Properties=" + props + tail + "' --set 'Material/State variables=" +
