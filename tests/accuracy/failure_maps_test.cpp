@@ -31,13 +31,21 @@ using namespace microplast::accuracy;
 //    180 implicit points since session 26, when a trial in tension first takes
 //    the regular return; 73 before, when every trial with p_tr < p_min went to
 //    the apex; microstructural 56).
+namespace {
+/// The small maps of these tests: 5 x 9 strain increments around a start point, no reference.
+MapOptions small_map_options() {
+  MapOptions mo;
+  mo.n_normal = 5;
+  mo.n_tangent = 9;
+  mo.with_reference = false;
+  return mo;
+}
+}  // namespace
+
 TEST(AccuracyConclusions, KnownFailureCasesOnTheMapsFailSafely) {
   for (const std::string name : {"microstructural", "mcc"}) {
     const PaperModel m = paper_model(name);
-    MapOptions mo;
-    mo.n_normal = 5;
-    mo.n_tangent = 9;
-    mo.with_reference = false;
+    MapOptions mo = small_map_options();
     mo.max_substeps = 20000;
     mo.integrators = {{IntegratorKind::implicit_backward_euler, 0.0},
                       {IntegratorKind::explicit_substepping, 1e-4},
@@ -74,10 +82,7 @@ TEST(AccuracyConclusions, KnownFailureCasesOnTheMapsFailSafely) {
 TEST(AccuracyConclusions, StepErrorControlOnTheMapsFlagsLargeIncrementsAndChangesNoResult) {
   for (const std::string name : {"microstructural", "mcc"}) {
     const PaperModel m = paper_model(name);
-    MapOptions mo;
-    mo.n_normal = 5;
-    mo.n_tangent = 9;
-    mo.with_reference = false;
+    MapOptions mo = small_map_options();
     IntegratorSetting controlled{IntegratorKind::implicit_backward_euler, 0.0};
     controlled.step_error_tolerance = 1e-3;
     mo.integrators = {{IntegratorKind::implicit_backward_euler, 0.0}, controlled};
