@@ -10,6 +10,7 @@ function(microplast_add_gtest name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
   microplast_set_warnings(${name})
   # gtest_discover_tests (CMake 3.25) flattens a list-valued property: with
   # LABELS "umat;nosanitize" only the first label reached ctest. The labels are

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include <microplast/support/csv.hpp>
+#include "microplast_test/text_files.hpp"
 
 namespace {
 const std::string exe = MICROPLAST_POINT_EXE;
@@ -121,15 +122,8 @@ TEST(DriverCli, StressPathBeyondTheCriticalStateExitsOneAndKeepsTheRowsBelowIt) 
 
 TEST(DriverCli, IntegratorIsTheFilesUnlessTheCommandLineNamesOne) {
   // mcc_example.json asks for implicit_backward_euler; the copy asks for explicit_substepping.
-  std::ifstream in(src + "/material/data/mcc_example.json");
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string json = text.str();
-  const auto at = json.find("\"implicit_backward_euler\"");
-  ASSERT_NE(at, std::string::npos);
-  json.replace(at, std::string("\"implicit_backward_euler\"").size(), "\"explicit_substepping\"");
   const std::string file = temp_file("mcc_explicit.json");
-  std::ofstream(file) << json;
+  microplast_test::copy_with_integrator(src + "/material/data/mcc_example.json", file, "explicit_substepping");
   const std::string out = temp_file("mcc_explicit.csv");
   std::string log;
   const std::string common = "preset drained_triaxial --increments 20 --eps-max 0.01 --no-png --quiet --parameters ";

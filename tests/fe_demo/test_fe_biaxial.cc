@@ -78,6 +78,7 @@
 #include <vector>
 
 #include "microplast/support/csv.hpp"
+#include "microplast_test/text_files.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -440,12 +441,7 @@ std::vector<std::string> files_in(const fs::path& dir) {
   return names;
 }
 
-std::string read_text(const fs::path& f) {
-  std::ifstream in(f);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using microplast_test::read_text;
 
 // The Piece Source="..." entries of a .pvtu record.
 std::vector<std::string> pvtu_pieces(const fs::path& pvtu) {
@@ -706,16 +702,10 @@ TEST(FeBiaxialElementTest, StepErrorToleranceCutsTheShearStepsAndBringsTheCurveT
   EXPECT_GT(cuts, 0);
   // a model file that selects explicit substepping: refused up front, naming the entry (the UMAT
   // would refuse PROPS(P+7) at every call, which the load stepping would take for a convergence failure)
-  std::ifstream in(fs::path(FE_SOURCE_DIR) / "material/data/mcc_example.json");
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string json = text.str();
-  const auto at = json.find("\"implicit_backward_euler\"");
-  ASSERT_NE(at, std::string::npos);
-  json.replace(at, std::string("\"implicit_backward_euler\"").size(), "\"explicit_substepping\"");
   fs::create_directories(work);
   const fs::path file = work / "mcc_explicit.json";
-  std::ofstream(file) << json;
+  microplast_test::copy_with_integrator(fs::path(FE_SOURCE_DIR) / "material/data/mcc_example.json", file,
+                                        "explicit_substepping");
   const auto r = run_fe(work / "step_error_explicit",
                         {"Scene/Scene=element", "Material/Model=modified_cam_clay", "Material/Calibration file=" + file.string(),
                          "Material/Step error tolerance=1e-3"});

@@ -300,13 +300,17 @@ RunResult run_path(const Model& model, const InitialConditions& initial, const P
       int cuts = 0, error_cuts = 0, newton_total = 0;  // error_cuts: the step error control's retries
       bool last_cut_failure = false;                    // the latest cut of this increment was a failure's
       IncrementOutcome last;
+      // the prefix of a stop message: where on the path the sub-increment ending at fraction f lies
+      auto location = [&](double f) {
+        return "step " + std::to_string(k + 1) + ", increment " + std::to_string(inc) +
+               " (t = " + std::to_string(t0 + f * step.duration) + "): ";
+      };
       while (f_done < f_end - 1e-15) {
         const double f = std::min(f_done + h, f_end);
         const Vector6 c = sys.start + f * (sys.end - sys.start);
         IncrementOutcome o = solve_increment(model, s, sys, c, tangent, opt, stats);
         if (!o.ok) {
-          const std::string where = "step " + std::to_string(k + 1) + ", increment " + std::to_string(inc) +
-                                    " (t = " + std::to_string(t0 + f * step.duration) + "): ";
+          const std::string where = location(f);
           if (cuts - error_cuts >= opt.max_bisections)
             return stop(where + o.message + " after " + std::to_string(cuts - error_cuts) + " bisections" +
                             (error_cuts > 0 ? " (and " + std::to_string(error_cuts) + " step error retries)" : std::string()),
@@ -333,9 +337,7 @@ RunResult run_path(const Model& model, const InitialConditions& initial, const P
           last_cut_failure = false;
           const double floor = std::max(opt.min_increment_fraction, 1e-6);
           if (h < floor * (f_end - f_begin)) {
-            const std::string where = "step " + std::to_string(k + 1) + ", increment " + std::to_string(inc) +
-                                      " (t = " + std::to_string(t0 + f * step.duration) + "): ";
-            return stop(where + "local error estimate " + std::to_string(o.result.local_error_estimate) +
+            return stop(location(f) + "local error estimate " + std::to_string(o.result.local_error_estimate) +
                             " above step_error_tolerance " + std::to_string(tol) + " at a sub-increment below " +
                             std::to_string(floor) + " of the increment",
                         o.result.status);

@@ -986,6 +986,21 @@ Result implicit_single_step(const Law& law, const Vector6& stress_n, const State
 }  // namespace detail
 
 namespace detail {
+/// Normalised yield value at a compression-positive stress and a given p_x (tension, p < p_min:
+/// outside, 1).
+template <class Law>
+double yield_value_at_p_x(const Law& law, const Vector6& s, double p_x) {
+  const tensor::Invariants inv = tensor::invariants(s, law.invariants);
+  if (inv.p < law.p_min) return 1.0;
+  return law.yield(inv.p, inv.q, p_x).value;
+}
+
+/// The same with the hardening variable as y = ln p_x (the integrators' unknown).
+template <class Law>
+double yield_value_at(const Law& law, const Vector6& s, double y) {
+  return yield_value_at_p_x(law, s, std::exp(y));
+}
+
 /// Step error control of the implicit integrator (IntegrationOptions::step_error_tolerance > 0):
 /// the converged one-step result r is compared with a finer path over the same increment (no
 /// tangent): the elastic part, to where the trial path of the step's own elastic map (moduli frozen
@@ -1016,10 +1031,7 @@ void estimate_step_error(const Law& law, const Vector6& stress_n, const StateVec
     const Vector6 dsc = evaluate_point(law, sc_n, std::log(law.p_x(state_n)), law.void_ratio(state_n)).D *
                         tensor::to_compression_positive(strain_increment);
     const double p_x = law.p_x(state_n);
-    auto f_at = [&](double a) {
-      const tensor::Invariants inv = tensor::invariants(sc_n + a * dsc, law.invariants);
-      return inv.p < law.p_min ? 1.0 : law.yield(inv.p, inv.q, p_x).value;
-    };
+    auto f_at = [&](double a) { return yield_value_at_p_x(law, Vector6(sc_n + a * dsc), p_x); };
     const double f0 = f_at(0), f1 = f_at(1);
     if (f0 < -options.yield_tolerance && f1 > 0)
       alpha = std::clamp(pegasus(f_at, 0.0, 1.0, f0, f1, options.yield_tolerance), 0.0, 1.0);
@@ -1151,14 +1163,6 @@ bool difference_tangent(Integrate&& integrate, const Vector6& de, const Integrat
 }  // namespace detail
 
 namespace detail {
-/// Normalised yield value at a compression-positive stress (tension, p < p_min: outside, 1).
-template <class Law>
-double yield_value_at(const Law& law, const Vector6& s, double y) {
-  const tensor::Invariants inv = tensor::invariants(s, law.invariants);
-  if (inv.p < law.p_min) return 1.0;
-  return law.yield(inv.p, inv.q, std::exp(y)).value;
-}
-
 /// Drift correction back to the yield surface at fixed strain (Potts & Gens
 /// 1985; Sloan, Abbo & Sheng 2001, Engineering Computations 18:121-194, the
 /// "consistent correction"; REFERENCES.md 3.1 item 5): with a = df/dsigma,
@@ -1284,11 +1288,7 @@ Result explicit_substepping(const Law& law, const Vector6& stress_n, const State
   int nsub = 0;
   bool last_plastic = false;
 
-  auto yield_at = [&](const Vector6& s, double yy) {
-    const tensor::Invariants inv = tensor::invariants(s, set);
-    if (inv.p < law.p_min) return 1.0;  // tension: outside
-    return law.yield(inv.p, inv.q, std::exp(yy)).value;
-  };
+  auto yield_at = [&](const Vector6& s, double yy) { return yield_value_at(law, s, yy); };  // tension: 1
   auto elastic_D = [&](const Vector6& s, double e) {
     const tensor::Invariants inv = tensor::invariants(s, set);
     const elasticity::Moduli m = law.moduli(std::max(inv.p, law.p_min), e);
