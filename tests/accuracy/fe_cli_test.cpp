@@ -182,3 +182,68 @@ TEST(AccuracyFeCli, ErrorFromTheStartOfShearingRemovesAnIsotropicStageOffset) {
     }
   }
 }
+
+// --step-error-tolerances: the implicit runs with the step error control pass the tolerance to the
+// UMAT as PROPS(P+7) and nothing else differs from a plain implicit run. Expected (exact, no
+// tolerance): with the stand-in, `fe --steps 10 --no-explicit --no-forward-euler
+// --step-error-tolerances 1e-3 1e-2` runs the reference, one plain implicit and two controlled
+// cases; the plain runs' Material/Properties have P + 6 entries, the controlled runs' P + 7, their
+// first P + 6 equal to the plain run's and the last the tolerance; the CSV has rows integrator 3 with
+// stol 1e-3 and 1e-2. A tolerance outside (0, 1] exits 2 naming the option before anything runs.
+namespace {
+std::vector<double> properties_of(const fs::path& args_file) {
+  const std::string key = "Material/Properties=";
+  for (const std::string& a : lines(args_file))
+    if (a.rfind(key, 0) == 0) {
+      std::vector<double> v;
+      std::stringstream ss(a.substr(key.size()));
+      for (std::string c; std::getline(ss, c, ',');) v.push_back(std::stod(c));
+      return v;
+    }
+  return {};
+}
+}  // namespace
+
+TEST(AccuracyFeCli, StepErrorToleranceRunsAreTheImplicitRunsWithPropsEntryP7) {
+  const TempDir tmp("step_error");
+  const fs::path fake = tmp.path / "fake_fe_demo.sh";
+  write_fake_fe_demo(fake);
+  const fs::path out = tmp.path / "out";
+  const std::string cmd = exe + " --out '" + out.string() + "' fe --program '" + fake.string() +
+                          "' --steps 10 --no-explicit --no-forward-euler --step-error-tolerances 1e-3 1e-2"
+                          " --reference-steps 40 --timeout 30 > '" + (tmp.path / "log.txt").string() + "' 2>&1";
+  ASSERT_EQ(exit_code(std::system(cmd.c_str())), 0) << read(tmp.path / "log.txt");
+  const std::vector<double> plain = properties_of(out / "fe_runs" / "element_int0_stol1e-04_steps10" / "args.txt");
+  ASSERT_GT(plain.size(), 6u);
+  const std::size_t P = plain.size() - 6;
+  EXPECT_EQ(plain[P], 0.0) << "PROPS(P+1): implicit";
+  EXPECT_EQ(properties_of(out / "fe_runs" / "element_reference_implicit_40" / "args.txt").size(), P + 6);
+  for (const auto& [dir, tol] : std::vector<std::pair<std::string, double>>{{"element_int3_stol1e-03_steps10", 1e-3},
+                                                                            {"element_int3_stol1e-02_steps10", 1e-2}}) {
+    const std::vector<double> controlled = properties_of(out / "fe_runs" / dir / "args.txt");
+    ASSERT_EQ(controlled.size(), P + 7) << dir;
+    for (std::size_t i = 0; i < P + 6; ++i) EXPECT_EQ(controlled[i], plain[i]) << dir << " PROPS(" << i + 1 << ")";
+    EXPECT_EQ(controlled[P + 6], tol) << dir;
+  }
+  const auto rows = csv_rows(out / "fe_element_steps.csv");
+  ASSERT_EQ(rows.size(), 3u);  // implicit, then the two controlled settings, at 10 steps
+  EXPECT_EQ(rows[0].at("integrator"), 0.0);
+  EXPECT_EQ(rows[1].at("integrator"), 3.0);
+  EXPECT_EQ(rows[1].at("stol"), 1e-3);
+  EXPECT_EQ(rows[2].at("integrator"), 3.0);
+  EXPECT_EQ(rows[2].at("stol"), 1e-2);
+}
+
+TEST(AccuracyFeCli, StepErrorToleranceOutsideZeroOneExitsTwoNamingTheOption) {
+  for (const std::string bad : {"0", "1.5", "-1e-3"}) {
+    const TempDir tmp("bad_step_error");
+    const fs::path log = tmp.path / "log.txt";
+    const std::string cmd = exe + " --out '" + (tmp.path / "out").string() +
+                            "' fe --program /bin/false --step-error-tolerances=" + bad + " > '" + log.string() + "' 2>&1";
+    EXPECT_EQ(exit_code(std::system(cmd.c_str())), 2) << bad;
+    const std::string text = read(log);
+    EXPECT_NE(text.find("--step-error-tolerances"), std::string::npos) << text;
+    EXPECT_NE(text.find("(0, 1]"), std::string::npos) << text;
+    EXPECT_FALSE(fs::exists(tmp.path / "out" / "fe_runs")) << "nothing may run before the arguments are checked";
+  }
+}

@@ -592,6 +592,10 @@ struct FeStudy {
   std::string scene = "element";        ///< element | specimen
   std::vector<int> steps = {10, 20, 50, 100};
   std::vector<double> stols = {1e-4};   ///< explicit substepping tolerances
+  /// implicit runs with the step error control (PROPS(P+7) = each tolerance; integrator code 3 in
+  /// the CSV, the tolerance in its stol column, as in the work-precision charts): fe_demo's load
+  /// stepping then cuts and grows its increments on the UMAT's PNEWDT
+  std::vector<double> step_error_tolerances;
   bool forward_euler = true;
   int reference_steps = 400;
   int timeout_s = 300;                  ///< per run (forward Euler can stall)
@@ -644,9 +648,13 @@ int run_fe(const FeStudy& st, const fs::path& out) {
     mesh_args = " --set 'Geometry/Cells in x=" + st.mesh.substr(0, x) + "' --set 'Geometry/Cells in y=" +
                 st.mesh.substr(x + 1) + "'";
   }
+  // integrator: PROPS code 0/1/2, or 3 = implicit (code 0) with PROPS(P+7) = step_error_tolerance
   auto run = [&](int integrator, double stol, int steps, const fs::path& dir) {
     char tail[160];
-    std::snprintf(tail, sizeof tail, ", %d, 1e-10, %g, 50, 1, 0.2685", integrator, stol);
+    if (integrator == 3)
+      std::snprintf(tail, sizeof tail, ", 0, 1e-10, 1e-4, 50, 1, 0.2685, %.17g", stol);
+    else
+      std::snprintf(tail, sizeof tail, ", %d, 1e-10, %g, 50, 1, 0.2685", integrator, stol);
     // Explicit substepping: its stress is not a smooth function of the
     // increment (the substep count jumps), so the global residual cannot
     // fall below ~STOL (relative to p0 W); fe_demo's default 1e-10 makes
@@ -658,7 +666,7 @@ int run_fe(const FeStudy& st, const fs::path& out) {
     // The user's explicit-only overrides come last, so they win over the
     // study's own settings above (fe_demo applies --set in order).
     std::string explicit_sets;
-    if (integrator != 0)
+    if (integrator == 1 || integrator == 2)
       for (const auto& s : st.explicit_sets) explicit_sets += " --set '" + s + "'";
     const std::string cmd = "timeout " + std::to_string(st.timeout_s) + " stdbuf -oL '" + st.program + "' '" + prm.string() +
                             "' --set 'Scene/Scene=" + st.scene + "' --set 'Output/PNG=false'" +
@@ -711,6 +719,8 @@ int run_fe(const FeStudy& st, const fs::path& out) {
     t.set_comment("explicit_set", "explicit and forward Euler runs only: " + joined);
   }
   t.set_comment("programs", st.program + (st.umat.empty() ? std::string(" (its own UMAT)") : ", UMAT " + st.umat));
+  t.set_comment("integrator", "PROPS integrator code: 0 implicit, 1 explicit substepping (stol = STOL), 2 forward Euler, "
+                              "3 = implicit with the step error control (PROPS(P+7) = stol), fe_demo cutting on its PNEWDT");
   t.set_comment("reference", "implicit, " + std::to_string(st.reference_steps) +
                                  " shear steps; error = |ratio - ratio_ref| / ratio_ref of sigma_1/sigma_3");
   t.set_comment("build", std::string("microplast ") + version_string() + " (git describe at configure time), fe_demo: see its logs in fe_runs/");
@@ -719,10 +729,11 @@ int run_fe(const FeStudy& st, const fs::path& out) {
   if (st.explicit_runs)
     for (double s : st.stols) settings.emplace_back(1, s);
   if (st.forward_euler) settings.emplace_back(2, 0.0);
+  for (double tol : st.step_error_tolerances) settings.emplace_back(3, tol);
   const int total = static_cast<int>(settings.size() * st.steps.size());
   int done = 0;
   for (const auto& [integrator, stol_] : settings) {
-    const double stol = integrator == 1 ? stol_ : 1e-4;
+    const double stol = integrator == 1 || integrator == 3 ? stol_ : 1e-4;
     for (int steps : st.steps) {
       char name[96];
       std::snprintf(name, sizeof name, "%s_int%d_stol%.0e_steps%d", st.scene.c_str(), integrator, stol, steps);
@@ -753,7 +764,7 @@ int run_fe(const FeStudy& st, const fs::path& out) {
             emax_s = std::max(emax_s, std::abs(c.at(i, "stress_ratio") - rs) / rs);
           }
       }
-      t.add_row({static_cast<double>(integrator), integrator == 1 ? stol : 0.0, static_cast<double>(steps),
+      t.add_row({static_cast<double>(integrator), integrator == 1 || integrator == 3 ? stol : 0.0, static_cast<double>(steps),
                  ok ? 1.0 : 0.0, its, cuts, secs, fin, efin, emax, efin_s, emax_s});
       progress(clock, ++done, total, std::string("FE ") + name + (ok ? "" : " (did not complete)"));
     }
@@ -781,9 +792,10 @@ int run_fe(const FeStudy& st, const fs::path& out) {
     for (const auto& [integrator, stol] : settings) {
       char sel[200], lab[64];  // lab: the longest label is 32 characters
       std::snprintf(sel, sizeof sel, "column('integrator') == %d && abs(column('stol') - %g) <= 1e-3 * %g && column('completed') == 1",
-                    integrator, integrator == 1 ? stol : 0.0, integrator == 1 ? stol : 0.0);
+                    integrator, integrator == 1 || integrator == 3 ? stol : 0.0, integrator == 1 || integrator == 3 ? stol : 0.0);
       if (integrator == 0) std::snprintf(lab, sizeof lab, "implicit");
       else if (integrator == 1) std::snprintf(lab, sizeof lab, "explicit STOL %.0e", stol);
+      else if (integrator == 3) std::snprintf(lab, sizeof lab, "implicit, step error tol %.0e", stol);
       else std::snprintf(lab, sizeof lab, "forward Euler + drift correction");
       // error panel: the reference run itself (implicit at the reference's step count) has
       // error 0 by construction; leave it out instead of drawing it at the 1e-12 floor
@@ -847,6 +859,8 @@ int main(int argc, char** argv) {
   fe->add_option("--scene", fe_study.scene, "element or specimen");
   fe->add_option("--steps", fe_study.steps, "shear step counts");
   fe->add_option("--stols", fe_study.stols, "STOLs of the explicit runs");
+  fe->add_option("--step-error-tolerances", fe_study.step_error_tolerances,
+                 "implicit runs with the step error control at these tolerances (PROPS(P+7), (0, 1]; CSV integrator 3)");
   fe->add_option("--reference-steps", fe_study.reference_steps, "shear steps of the implicit reference run");
   fe->add_option("--timeout", fe_study.timeout_s, "seconds per run (a stalled run counts as not completed)");
   fe->add_option("--eta-fade", fe_study.eta_fade, "override eta_fade of the microstructural calibration (PROPS)");
@@ -915,6 +929,9 @@ int main(int argc, char** argv) {
       for (const auto& s : fe_study.explicit_sets) check_explicit_set(s);
       if (fe_study.scene != "element" && fe_study.scene != "specimen")
         throw InputError("command line", "--scene", "'" + fe_study.scene + "' is not one of element, specimen");
+      for (double tol : fe_study.step_error_tolerances)
+        if (!(tol > 0 && tol <= 1))
+          throw InputError("command line", "--step-error-tolerances", std::to_string(tol) + " is outside (0, 1]");
       return run_fe(fe_study, out);
     }
     if (mp->parsed() || all->parsed()) return run_material_point(out, quick, sel);
