@@ -121,6 +121,7 @@ namespace microplast::fe
     unsigned int isotropic_steps, shear_steps, max_cuts;
     unsigned int growth_after;  // converged increments after a cut before the increment grows again (0: never)
     double       growth_factor; // growth per such run of increments, up to the nominal step
+    double       min_increment; // floor of a cut increment, fraction of the nominal load step
     // Newton and linear solver
     unsigned int max_newton_iterations;
     double residual_tolerance;
@@ -198,6 +199,10 @@ namespace microplast::fe
                       "this much and the other Shear steps - 1 share the rest equally; 0: equal steps");
     prm.declare_entry("Maximum step cuts", "10", Patterns::Integer(0, 30),
                       "an increment is halved (or cut as PNEWDT asks) at most this many times in a row");
+    prm.declare_entry("Minimum increment", "1e-5", Patterns::Double(0, 1),
+                      "smallest increment a cut may make, as a fraction of the nominal load step (Abaqus/"
+                      "Standard's minimum time increment, 1e-5 of the step by default); a cut below it stops "
+                      "the run; 0: no floor (only Maximum step cuts in a row)");
     prm.declare_entry("Step growth after", "2", Patterns::Integer(0, 1000),
                       "after a cut, the increment grows again by Step growth factor once this many increments "
                       "in a row have converged (Abaqus/Standard: 2), up to the nominal load step; 0: a cut "
@@ -351,6 +356,7 @@ namespace microplast::fe
     shear_steps        = prm.get_integer("Shear steps");
     first_shear_increment = prm.get_double("First shear increment");
     max_cuts           = prm.get_integer("Maximum step cuts");
+    min_increment      = prm.get_double("Minimum increment");
     growth_after       = prm.get_integer("Step growth after");
     growth_factor      = prm.get_double("Step growth factor");
     e0                 = prm.get_double("Initial void ratio");
@@ -1460,6 +1466,16 @@ namespace microplast::fe
               }
             const double factor = std::clamp(r.pnewdt, 0.1, 0.5);
             fraction_step = dt / (t_target - t0) * factor;
+            // Without a floor, a scene where tiny increments converge now and then (points
+            // flipping between the branches of the kink at the tip of the surface) cuts and
+            // grows for ever at one point of the load path; Abaqus stops there too.
+            if (fraction_step < par.min_increment)
+              {
+                pcout << "  step " << step << ": giving up: the increment from t = " << t << " would be cut to "
+                      << fraction_step << " of the load step, below Loading/Minimum increment = " << par.min_increment
+                      << " (" << r.reason << ")\n";
+                return false;
+              }
             converged_since_change = 0;
             pcout << "  step " << step << ": increment t = " << t << " -> " << t_new << " abandoned: " << r.reason
                   << "; retrying with dt x " << factor << "\n";

@@ -247,3 +247,57 @@ TEST(AccuracyFeCli, StepErrorToleranceOutsideZeroOneExitsTwoNamingTheOption) {
     EXPECT_FALSE(fs::exists(tmp.path / "out" / "fe_runs")) << "nothing may run before the arguments are checked";
   }
 }
+
+// --set: reaches every run, the reference included, once, after the study's own --set and before
+// the --explicit-set overrides. Expected (exact counts): `fe --steps 10 --stols 1e-4 --set S
+// --explicit-set E` runs the reference, implicit, explicit and forward Euler (4 runs); each carries
+// "--set S" once, after every other --set but E's; the explicit and forward-Euler runs carry E after
+// S; the CSV records S in its '# set:' line. A --set without '=' exits 2 naming the option.
+TEST(AccuracyFeCli, SetReachesEveryRunAfterTheStudysOwnSettingsAndBeforeTheExplicitOverrides) {
+  const TempDir tmp("set");
+  const fs::path fake = tmp.path / "fake_fe_demo.sh";
+  write_fake_fe_demo(fake);
+  const fs::path out = tmp.path / "out";
+  const std::string every = "Newton/Line search steps=8", expl = "Newton/Tangent=perturbation";
+  const std::string cmd = exe + " --out '" + out.string() + "' fe --program '" + fake.string() +
+                          "' --steps 10 --stols 1e-4 --reference-steps 40 --timeout 30 --set '" + every +
+                          "' --explicit-set '" + expl + "' > '" + (tmp.path / "log.txt").string() + "' 2>&1";
+  ASSERT_EQ(exit_code(std::system(cmd.c_str())), 0) << read(tmp.path / "log.txt");
+  int runs = 0;
+  for (const auto& dir : fs::directory_iterator(out / "fe_runs")) {
+    if (!dir.is_directory()) continue;
+    ++runs;
+    const std::string name = dir.path().filename().string();
+    const auto args = lines(dir.path() / "args.txt");
+    int n_every = 0, n_expl = 0;
+    std::size_t at_every = 0, at_expl = 0, last_own = 0;
+    for (std::size_t i = 0; i + 1 < args.size(); ++i) {
+      if (args[i] != "--set") continue;
+      if (args[i + 1] == every) {
+        ++n_every;
+        at_every = i;
+      } else if (args[i + 1] == expl) {
+        ++n_expl;
+        at_expl = i;
+      } else {
+        last_own = i;
+      }
+    }
+    EXPECT_EQ(n_every, 1) << name;
+    EXPECT_GT(at_every, last_own) << name << ": --set must come after the study's own settings";
+    const bool implicit = name.find("_int0_") != std::string::npos || name.find("reference_implicit") != std::string::npos;
+    EXPECT_EQ(n_expl, implicit ? 0 : 1) << name;
+    if (!implicit) {
+      EXPECT_GT(at_expl, at_every) << name << ": --explicit-set comes last";
+    }
+  }
+  EXPECT_EQ(runs, 4);
+  EXPECT_NE(read(out / "fe_element_steps.csv").find("# set: every run, the reference included: " + every), std::string::npos);
+
+  const fs::path log = tmp.path / "bad.txt";
+  const std::string bad = exe + " --out '" + (tmp.path / "bad_out").string() + "' fe --program /bin/false --set Newton > '" +
+                          log.string() + "' 2>&1";
+  EXPECT_EQ(exit_code(std::system(bad.c_str())), 2);
+  EXPECT_NE(read(log).find("--set"), std::string::npos) << read(log);
+  EXPECT_FALSE(fs::exists(tmp.path / "bad_out" / "fe_runs"));
+}

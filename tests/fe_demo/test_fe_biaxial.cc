@@ -288,6 +288,29 @@ TEST(FeBiaxialStepControl, AfterAForcedCutTheIncrementGrowsBackByTheAbaqusRule) 
   fs::remove_all(dir);
 }
 
+// Loading/Minimum increment: the same forced cut as above leaves 0.1, then 0.015 of the first
+// shear load step. With a floor of 0.02 the second cut falls below it: the run stops (exit 1)
+// and the message names the entry and the fraction (0.015); with 0.01 both cuts are allowed and
+// the run completes with the analytic elastic answer (1e-9).
+TEST(FeBiaxialStepControl, ACutBelowTheMinimumIncrementStopsTheRunNamingTheEntry) {
+  auto settings = [](const std::string& floor) {
+    auto s = elastic("element", "constant sigma3", 1e-2, "6e-5, 1.000000001");
+    s.push_back("Loading/Minimum increment=" + floor);
+    return s;
+  };
+  const fs::path dir = work / ("min_increment_" + std::to_string(getpid()));
+  const auto stopped = run_fe(dir / "m02", settings("0.02"));
+  EXPECT_EQ(stopped.exit_code, 1) << stopped.output;
+  EXPECT_NE(stopped.output.find("would be cut to 0.015 of the load step, below Loading/Minimum increment = 0.02"),
+            std::string::npos)
+      << stopped.output;
+  const auto completed = run_fe(dir / "m01", settings("0.01"));
+  ASSERT_EQ(completed.exit_code, 0) << completed.output;
+  EXPECT_NE(completed.output.find("abandoned: UMAT returned PNEWDT"), std::string::npos) << completed.output;
+  expect_elastic_answer(CsvTable::read(dir / "m01/curve.csv"), false);
+  fs::remove_all(dir);
+}
+
 std::vector<std::string> j2(const std::string& path, unsigned steps, unsigned cycles) {
   return {"Material/UMAT library=" + std::string(FE_ELASTIC_UMAT),
           "Material/Model=J2",

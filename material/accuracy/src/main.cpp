@@ -608,18 +608,22 @@ struct FeStudy {
   /// explicit-substepping and forward-Euler runs (never in the implicit runs
   /// or the implicit reference), e.g. "Newton/Tangent=perturbation".
   std::vector<std::string> explicit_sets;
+  /// "Section/Entry=value" overrides passed to every run, the reference included, after the study's
+  /// own settings and before explicit_sets (e.g. "Newton/Line search steps=8": the meshed specimen with
+  /// the step error control needs the line search, docs/accuracy.md)
+  std::vector<std::string> sets;
 };
 
-// Checks one --explicit-set argument: "Section/Entry=value" with a non-empty
-// entry path and no single quote (the fe_demo command line quotes each --set
-// in single quotes).
-void check_explicit_set(const std::string& s) {
+// Checks one --explicit-set or --set argument: "Section/Entry=value" with a
+// non-empty entry path and no single quote (the fe_demo command line quotes
+// each --set in single quotes).
+void check_set_argument(const std::string& option, const std::string& s) {
   const auto eq = s.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw InputError("command line", "--explicit-set",
+    throw InputError("command line", option,
                      "'" + s + "' is not \"Section/Entry=value\" (e.g. \"Newton/Tangent=perturbation\")");
   if (s.find('\'') != std::string::npos)
-    throw InputError("command line", "--explicit-set", "'" + s + "' contains a single quote, which fe_demo's command line cannot carry");
+    throw InputError("command line", option, "'" + s + "' contains a single quote, which fe_demo's command line cannot carry");
 }
 
 int run_fe(const FeStudy& st, const fs::path& out) {
@@ -663,9 +667,10 @@ int run_fe(const FeStudy& st, const fs::path& out) {
     char newton[96] = "";
     if (integrator == 1 && st.explicit_residual_stol)
       std::snprintf(newton, sizeof newton, " --set 'Newton/Residual tolerance=%g'", std::min(std::max(stol, 1e-10), 5e-3));
-    // The user's explicit-only overrides come last, so they win over the
-    // study's own settings above (fe_demo applies --set in order).
+    // The user's overrides come last, every run's then the explicit-only ones, so they win over
+    // the study's own settings above (fe_demo applies --set in order).
     std::string explicit_sets;
+    for (const auto& s : st.sets) explicit_sets += " --set '" + s + "'";
     if (integrator == 1 || integrator == 2)
       for (const auto& s : st.explicit_sets) explicit_sets += " --set '" + s + "'";
     const std::string cmd = "timeout " + std::to_string(st.timeout_s) + " stdbuf -oL '" + st.program + "' '" + prm.string() +
@@ -717,6 +722,11 @@ int run_fe(const FeStudy& st, const fs::path& out) {
     std::string joined;
     for (const auto& s : st.explicit_sets) joined += (joined.empty() ? "" : "; ") + s;
     t.set_comment("explicit_set", "explicit and forward Euler runs only: " + joined);
+  }
+  if (!st.sets.empty()) {
+    std::string joined;
+    for (const auto& s : st.sets) joined += (joined.empty() ? "" : "; ") + s;
+    t.set_comment("set", "every run, the reference included: " + joined);
   }
   t.set_comment("programs", st.program + (st.umat.empty() ? std::string(" (its own UMAT)") : ", UMAT " + st.umat));
   t.set_comment("integrator", "PROPS integrator code: 0 implicit, 1 explicit substepping (stol = STOL), 2 forward Euler, "
@@ -877,6 +887,11 @@ int main(int argc, char** argv) {
                  "e.g. --explicit-set \"Newton/Tangent=perturbation\"")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  fe->add_option("--set", fe_study.sets,
+                 "\"Section/Entry=value\" passed to fe_demo as --set in every run, the reference included, after the "
+                 "study's own settings and before --explicit-set; repeatable, e.g. --set \"Newton/Line search steps=8\"")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   auto* refcheck = app.add_subcommand("reference-check", "rk8pd against the stiff msbdf reference on every map increment");
   std::string rc_model = "microstructural";
   fs::path rc_parameters = paper_calibration_file();
@@ -926,7 +941,8 @@ int main(int argc, char** argv) {
       fe_study.forward_euler = !fe_no_forward;
       fe_study.explicit_residual_stol = !fe_strict;
       fe_study.explicit_runs = !fe_no_explicit;
-      for (const auto& s : fe_study.explicit_sets) check_explicit_set(s);
+      for (const auto& s : fe_study.explicit_sets) check_set_argument("--explicit-set", s);
+      for (const auto& s : fe_study.sets) check_set_argument("--set", s);
       if (fe_study.scene != "element" && fe_study.scene != "specimen")
         throw InputError("command line", "--scene", "'" + fe_study.scene + "' is not one of element, specimen");
       for (double tol : fe_study.step_error_tolerances)
