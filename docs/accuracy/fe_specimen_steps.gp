@@ -17,10 +17,14 @@ set xlabel 'shear steps to the final axial strain'
 set ylabel 'global Newton iterations (total)'
 set logscale x
 set logscale y
+set yrange [*:37770]
+set key top right font ',9'
 plot 'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 0 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'implicit', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 0.0001) <= 1e-3 * 0.0001 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'explicit STOL 1e-04', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 1e-06) <= 1e-3 * 1e-06 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'explicit STOL 1e-06', \
-     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'forward Euler + drift correction'
+     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'forward Euler + drift correction (no run completed)', \
+     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 3 && abs(column('stol') - 0.01) <= 1e-3 * 0.01 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'implicit, step error tol 1e-02', \
+     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 3 && abs(column('stol') - 0.001) <= 1e-3 * 0.001 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'implicit, step error tol 1e-03 (no run completed)'
 reset
 set datafile separator ','
 set grid
@@ -29,10 +33,14 @@ set title 'step cuts (total)'
 set xlabel 'shear steps to the final axial strain'
 set ylabel 'step cuts (total)'
 set logscale x
+set yrange [*:13.2]
+set key top right font ',9'
 plot 'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 0 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'implicit', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 0.0001) <= 1e-3 * 0.0001 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'explicit STOL 1e-04', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 1e-06) <= 1e-3 * 1e-06 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'explicit STOL 1e-06', \
-     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'forward Euler + drift correction'
+     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'forward Euler + drift correction (no run completed)', \
+     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 3 && abs(column('stol') - 0.01) <= 1e-3 * 0.01 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'implicit, step error tol 1e-02', \
+     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 3 && abs(column('stol') - 0.001) <= 1e-3 * 0.001 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'implicit, step error tol 1e-03 (no run completed)'
 reset
 set datafile separator ','
 set grid
@@ -42,22 +50,30 @@ set xlabel 'shear steps to the final axial strain'
 set ylabel 'wall time of the steps [s]'
 set logscale x
 set logscale y
+set yrange [*:2228.71]
+set key top right font ',9'
 plot 'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 0 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'implicit', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 0.0001) <= 1e-3 * 0.0001 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'explicit STOL 1e-04', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 1e-06) <= 1e-3 * 1e-06 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'explicit STOL 1e-06', \
-     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'forward Euler + drift correction'
+     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'forward Euler + drift correction (no run completed)', \
+     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 3 && abs(column('stol') - 0.01) <= 1e-3 * 0.01 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'implicit, step error tol 1e-02', \
+     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 3 && abs(column('stol') - 0.001) <= 1e-3 * 0.001 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'implicit, step error tol 1e-03 (no run completed)'
 reset
 set datafile separator ','
 set grid
 set key top left box opaque
-set title 'max relative error of sigma_1/sigma_3 vs the reference (eps_1 from the start of shearing)'
+set title 'max error of sigma_1/sigma_3 vs the reference (from the start of shearing)'
 set xlabel 'shear steps to the final axial strain'
-set ylabel 'max relative error of sigma_1/sigma_3 vs the reference (eps_1 from the start of shearing)'
+set ylabel 'max error of sigma_1/sigma_3 vs the reference (from the start of shearing)'
 set logscale x
 set logscale y
-plot 'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 0 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 && column('steps') != 200 ? (column('error_max_shear') < 1e-12 ? 1e-12 : column('error_max_shear')) : 1/0) with linespoints title 'implicit', \
+set yrange [*:1.20259]
+set key top right font ',9'
+plot 'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 0 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 && column('steps') != 2000 ? (column('error_max_shear') < 1e-12 ? 1e-12 : column('error_max_shear')) : 1/0) with linespoints title 'implicit', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 0.0001) <= 1e-3 * 0.0001 && column('completed') == 1 ? (column('error_max_shear') < 1e-12 ? 1e-12 : column('error_max_shear')) : 1/0) with linespoints title 'explicit STOL 1e-04', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 1e-06) <= 1e-3 * 1e-06 && column('completed') == 1 ? (column('error_max_shear') < 1e-12 ? 1e-12 : column('error_max_shear')) : 1/0) with linespoints title 'explicit STOL 1e-06', \
-     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('error_max_shear') < 1e-12 ? 1e-12 : column('error_max_shear')) : 1/0) with linespoints title 'forward Euler + drift correction'
+     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('error_max_shear') < 1e-12 ? 1e-12 : column('error_max_shear')) : 1/0) with linespoints title 'forward Euler + drift correction (no run completed)', \
+     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 3 && abs(column('stol') - 0.01) <= 1e-3 * 0.01 && column('completed') == 1 ? (column('error_max_shear') < 1e-12 ? 1e-12 : column('error_max_shear')) : 1/0) with linespoints title 'implicit, step error tol 1e-02', \
+     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 3 && abs(column('stol') - 0.001) <= 1e-3 * 0.001 && column('completed') == 1 ? (column('error_max_shear') < 1e-12 ? 1e-12 : column('error_max_shear')) : 1/0) with linespoints title 'implicit, step error tol 1e-03 (no run completed)'
 unset multiplot
 set output

@@ -626,6 +626,71 @@ void check_set_argument(const std::string& option, const std::string& s) {
     throw InputError("command line", option, "'" + s + "' contains a single quote, which fe_demo's command line cannot carry");
 }
 
+// The fe_<scene>_steps chart from its CSV: Newton iterations, cuts, wall time and the error from
+// the start of shearing against the number of shear steps, one series per (integrator, stol) in
+// the order of the rows. Used by `fe` and by `replot` (which reads reference_steps from the CSV's
+// '# reference:' comment).
+void plot_fe_steps_chart(const CsvTable& t, const fs::path& csv, const std::string& scene, int reference_steps,
+                         const fs::path& png) {
+  std::vector<std::pair<int, double>> settings;
+  for (std::size_t i = 0; i < t.n_rows(); ++i) {
+    const std::pair<int, double> key{static_cast<int>(t.at(i, "integrator")), t.at(i, "stol")};
+    if (std::find(settings.begin(), settings.end(), key) == settings.end()) settings.push_back(key);
+  }
+  Figure fig;
+  // no '_' in titles: gnuplot's enhanced text reads it as a subscript (fe_demo -> fe_{d}emo)
+  fig.title = "FE " + scene + " scene (microplast-fe-biaxial): cost and error against the number of shear steps";
+  fig.rows = 2;
+  fig.cols = 2;
+  fig.width_px = 1300;
+  fig.height_px = 900;
+  for (const auto& [col, label, logy] : std::vector<std::tuple<std::string, std::string, bool>>{
+           {"newton_iterations", "global Newton iterations (total)", true},
+           {"step_cuts", "step cuts (total)", false},
+           {"seconds", "wall time of the steps [s]", true},
+           {"error_max_shear", "max error of sigma_1/sigma_3 vs the reference (from the start of shearing)", true}}) {
+    PlotPanel p;
+    p.title = label;
+    p.xlabel = "shear steps to the final axial strain";
+    p.ylabel = label;
+    p.logx = true;
+    p.logy = logy;
+    // the legend (up to 7 series) in the top right, above the data: the y range extends to a
+    // decade and a half above the largest value (log axes) or to twice it (linear)
+    double ymax = 0;
+    for (std::size_t i = 0; i < t.n_rows(); ++i)
+      if (t.at(i, "completed") == 1) ymax = std::max(ymax, t.at(i, col));
+    if (ymax > 0) {
+      char range[96];
+      std::snprintf(range, sizeof range, "set yrange [*:%g]", logy ? ymax * 30 : ymax * 2.2);
+      p.commands = {range, "set key top right font ',9'"};
+    }
+    for (const auto& [integrator, stol] : settings) {
+      char sel[200], lab[64];  // lab: the longest label is 33 characters
+      std::snprintf(sel, sizeof sel, "column('integrator') == %d && abs(column('stol') - %g) <= 1e-3 * %g && column('completed') == 1",
+                    integrator, integrator == 1 || integrator == 3 ? stol : 0.0, integrator == 1 || integrator == 3 ? stol : 0.0);
+      if (integrator == 0) std::snprintf(lab, sizeof lab, "implicit");
+      else if (integrator == 1) std::snprintf(lab, sizeof lab, "explicit STOL %.0e", stol);
+      else if (integrator == 3) std::snprintf(lab, sizeof lab, "implicit, step error tol %.0e", stol);
+      else std::snprintf(lab, sizeof lab, "forward Euler + drift correction");
+      bool any_completed = false;
+      for (std::size_t i = 0; i < t.n_rows(); ++i)
+        any_completed |= t.at(i, "integrator") == integrator && t.at(i, "stol") == stol && t.at(i, "completed") == 1;
+      const std::string label = any_completed ? std::string(lab) : std::string(lab) + " (no run completed)";
+      // error panel: the reference run itself (implicit at the reference's step count) has
+      // error 0 by construction; leave it out instead of drawing it at the 1e-12 floor
+      std::string cond = sel;
+      if (col.rfind("error", 0) == 0 && integrator == 0)
+        cond += " && column('steps') != " + std::to_string(reference_steps);
+      p.series.push_back({csv, "steps",
+                          "(" + cond + " ? (column('" + col + "') < 1e-12 ? 1e-12 : column('" + col + "')) : 1/0)",
+                          label, "linespoints", ""});
+    }
+    fig.panels.push_back(p);
+  }
+  render_or_warn(fig, png);
+}
+
 int run_fe(const FeStudy& st, const fs::path& out) {
   fs::create_directories(out);
   const fs::path prm = st.prm.empty() ? fs::path(MICROPLAST_SOURCE_DIR) / "fe_demo" / "parameters.prm" : st.prm;
@@ -781,44 +846,7 @@ int run_fe(const FeStudy& st, const fs::path& out) {
   }
   const fs::path csv = out / (stem + ".csv");
   t.write(csv);
-  Figure fig;
-  // no '_' in titles: gnuplot's enhanced text reads it as a subscript (fe_demo -> fe_{d}emo)
-  fig.title = "FE " + st.scene + " scene (microplast-fe-biaxial): cost and error against the number of shear steps";
-  fig.rows = 2;
-  fig.cols = 2;
-  fig.width_px = 1300;
-  fig.height_px = 900;
-  for (const auto& [col, label, logy] : std::vector<std::tuple<std::string, std::string, bool>>{
-           {"newton_iterations", "global Newton iterations (total)", true},
-           {"step_cuts", "step cuts (total)", false},
-           {"seconds", "wall time of the steps [s]", true},
-           {"error_max_shear", "max error of sigma_1/sigma_3 vs the reference (from the start of shearing)", true}}) {
-    PlotPanel p;
-    p.title = label;
-    p.xlabel = "shear steps to the final axial strain";
-    p.ylabel = label;
-    p.logx = true;
-    p.logy = logy;
-    for (const auto& [integrator, stol] : settings) {
-      char sel[200], lab[64];  // lab: the longest label is 32 characters
-      std::snprintf(sel, sizeof sel, "column('integrator') == %d && abs(column('stol') - %g) <= 1e-3 * %g && column('completed') == 1",
-                    integrator, integrator == 1 || integrator == 3 ? stol : 0.0, integrator == 1 || integrator == 3 ? stol : 0.0);
-      if (integrator == 0) std::snprintf(lab, sizeof lab, "implicit");
-      else if (integrator == 1) std::snprintf(lab, sizeof lab, "explicit STOL %.0e", stol);
-      else if (integrator == 3) std::snprintf(lab, sizeof lab, "implicit, step error tol %.0e", stol);
-      else std::snprintf(lab, sizeof lab, "forward Euler + drift correction");
-      // error panel: the reference run itself (implicit at the reference's step count) has
-      // error 0 by construction; leave it out instead of drawing it at the 1e-12 floor
-      std::string cond = sel;
-      if (col.rfind("error", 0) == 0 && integrator == 0)
-        cond += " && column('steps') != " + std::to_string(st.reference_steps);
-      p.series.push_back({csv, "steps",
-                          "(" + cond + " ? (column('" + col + "') < 1e-12 ? 1e-12 : column('" + col + "')) : 1/0)",
-                          lab, "linespoints", ""});
-    }
-    fig.panels.push_back(p);
-  }
-  render_or_warn(fig, out / (stem + ".png"));
+  plot_fe_steps_chart(t, csv, st.scene, st.reference_steps, out / (stem + ".png"));
   return 0;
 }
 
@@ -859,7 +887,7 @@ int main(int argc, char** argv) {
   probe->add_option("--csv", probe_csv, "record of the run against the reference");
   int probe_flow = -1;
   probe->add_option("--flow-rule", probe_flow, "microstructural flow rule: 0 associated, 1 stress-dilatancy (default: the file's)");
-  auto* replot = app.add_subcommand("replot", "redraw the PNG of work-precision CSVs (wp_<model>_<path>[tag].csv)");
+  auto* replot = app.add_subcommand("replot", "redraw the PNG of work-precision CSVs (wp_<model>_<path>[tag].csv) and FE charts (fe_<scene>_steps.csv)");
   std::vector<std::string> replot_files;
   replot->add_option("files", replot_files, "work-precision CSV files")->required();
   auto* fe = app.add_subcommand("fe", "FE scene (element or meshed specimen): Newton iterations, cuts, time and error vs load steps");
@@ -927,7 +955,20 @@ int main(int argc, char** argv) {
     if (replot->parsed()) {
       for (const auto& f : replot_files) {
         const fs::path csv(f);
-        std::string stem = csv.stem().string();  // wp_<model>_<path>
+        std::string stem = csv.stem().string();  // wp_<model>_<path>, or fe_<scene>_steps
+        const std::string fe_suffix = "_steps";
+        if (stem.rfind("fe_", 0) == 0 && stem.size() > 3 + fe_suffix.size() &&
+            stem.compare(stem.size() - fe_suffix.size(), fe_suffix.size(), fe_suffix) == 0) {
+          const CsvTable t = CsvTable::read(csv);
+          const auto ref = t.comments().find("reference");
+          const std::string prefix = "implicit, ";
+          if (ref == t.comments().end() || ref->second.rfind(prefix, 0) != 0)
+            throw InputError(csv.string(), "# reference", "missing, or not \"implicit, N shear steps; ...\"");
+          const int reference_steps = std::stoi(ref->second.substr(prefix.size()));
+          plot_fe_steps_chart(t, csv, stem.substr(3, stem.size() - 3 - fe_suffix.size()), reference_steps,
+                              fs::path(csv).replace_extension(".png"));
+          continue;
+        }
         if (stem.rfind("wp_", 0) == 0) stem = stem.substr(3);
         const auto cut = stem.find('_');
         const std::string title = cut == std::string::npos
