@@ -205,3 +205,29 @@ TEST(DriverCli, CompareWithSyntheticDemReportsZeroRmsForTheModelThatMadeIt) {
   EXPECT_GT(rms.at(0, "rms_stress_ratio"), 1e-3);  // the microstructural model differs
   EXPECT_EQ(rms.at(1, "points"), 201);
 }
+
+// The summary line with --step-error-tolerance: "B bisections, R of them step error retries", where B
+// is the sum of the CSV's per-increment `bisections` column (two counts of the same cuts) and R the
+// control's retries (1 <= R <= B). The paper calibration's constant-p path to 15 % in 10 increments
+// needs retries at 1e-3 (DriverIntegrators.StepErrorToleranceBounds...: 6) and none without the
+// option, whose summary names no retries.
+TEST(DriverCli, StepErrorToleranceSummaryCountsTheRetriesAmongTheBisections) {
+  const std::string common = "preset constant_p --eps-max 0.15 --increments 10 --no-png --quiet --parameters " + src +
+                             "/material/data/paper_calibration.json --out ";
+  const std::string controlled = temp_file("controlled.csv"), plain = temp_file("plain.csv");
+  std::string log;
+  ASSERT_EQ(run(common + controlled + " --step-error-tolerance 1e-3", &log), 0) << log;
+  const auto open = log.find(" increments, "), close = log.find(" of them step error retries)");
+  ASSERT_NE(open, std::string::npos) << log;
+  ASSERT_NE(close, std::string::npos) << log;
+  int bisections = -1, retries = -1;
+  ASSERT_EQ(std::sscanf(log.c_str() + open, " increments, %d bisections, %d of them", &bisections, &retries), 2) << log;
+  const auto t = microplast::CsvTable::read(controlled);
+  double column_sum = 0;
+  for (std::size_t i = 0; i < t.n_rows(); ++i) column_sum += t.at(i, "bisections");
+  EXPECT_EQ(column_sum, bisections);
+  EXPECT_GE(retries, 1);
+  EXPECT_LE(retries, bisections);
+  ASSERT_EQ(run(common + plain, &log), 0) << log;
+  EXPECT_EQ(log.find("step error retries"), std::string::npos) << log;
+}
