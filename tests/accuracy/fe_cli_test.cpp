@@ -101,6 +101,21 @@ std::vector<std::map<std::string, double>> csv_rows(const fs::path& p) {
   }
   return out;
 }
+
+// `fe ARGS` with a program that must never run: exit 2, the output names `option` and contains
+// `phrase`, and nothing ran (no fe_runs folder).
+void expect_rejected(const std::string& name, const std::string& args, const std::string& option,
+                     const std::string& phrase) {
+  const TempDir tmp(name);
+  const fs::path log = tmp.path / "log.txt";
+  const std::string cmd =
+      exe + " --out '" + (tmp.path / "out").string() + "' fe --program /bin/false " + args + " > '" + log.string() + "' 2>&1";
+  EXPECT_EQ(exit_code(std::system(cmd.c_str())), 2) << args;
+  const std::string text = read(log);
+  EXPECT_NE(text.find(option), std::string::npos) << text;
+  EXPECT_NE(text.find(phrase), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(tmp.path / "out" / "fe_runs")) << "nothing may run before the arguments are checked";
+}
 }  // namespace
 
 TEST(AccuracyFeCli, ExplicitSetReachesOnlyTheExplicitAndForwardEulerRunsAfterTheStudysOwnSettings) {
@@ -149,15 +164,7 @@ TEST(AccuracyFeCli, ExplicitSetReachesOnlyTheExplicitAndForwardEulerRunsAfterThe
 }
 
 TEST(AccuracyFeCli, ExplicitSetWithoutAnEqualsSignExitsTwoNamingTheOption) {
-  const TempDir tmp("bad_explicit_set");
-  const fs::path log = tmp.path / "log.txt";
-  const std::string cmd = exe + " --out '" + (tmp.path / "out").string() +
-                          "' fe --program /bin/false --explicit-set Newton > '" + log.string() + "' 2>&1";
-  EXPECT_EQ(exit_code(std::system(cmd.c_str())), 2);
-  const std::string text = read(log);
-  EXPECT_NE(text.find("--explicit-set"), std::string::npos) << text;
-  EXPECT_NE(text.find("Section/Entry=value"), std::string::npos) << text;
-  EXPECT_FALSE(fs::exists(tmp.path / "out" / "fe_runs")) << "nothing may run before the arguments are checked";
+  expect_rejected("bad_explicit_set", "--explicit-set Newton", "--explicit-set", "Section/Entry=value");
 }
 
 TEST(AccuracyFeCli, ErrorFromTheStartOfShearingRemovesAnIsotropicStageOffset) {
@@ -211,7 +218,8 @@ TEST(AccuracyFeCli, StepErrorToleranceRunsAreTheImplicitRunsWithPropsEntryP7) {
   const fs::path out = tmp.path / "out";
   const std::string cmd = exe + " --out '" + out.string() + "' fe --program '" + fake.string() +
                           "' --steps 10 --no-explicit --no-forward-euler --step-error-tolerances 1e-3 1e-2"
-                          " --reference-steps 40 --timeout 30 > '" + (tmp.path / "log.txt").string() + "' 2>&1";
+                          " --explicit-set 'Newton/Tangent=perturbation' --reference-steps 40 --timeout 30 > '" +
+                          (tmp.path / "log.txt").string() + "' 2>&1";
   ASSERT_EQ(exit_code(std::system(cmd.c_str())), 0) << read(tmp.path / "log.txt");
   const std::vector<double> plain = properties_of(out / "fe_runs" / "element_int0_stol1e-04_steps10" / "args.txt");
   ASSERT_GT(plain.size(), 6u);
@@ -224,6 +232,8 @@ TEST(AccuracyFeCli, StepErrorToleranceRunsAreTheImplicitRunsWithPropsEntryP7) {
     ASSERT_EQ(controlled.size(), P + 7) << dir;
     for (std::size_t i = 0; i < P + 6; ++i) EXPECT_EQ(controlled[i], plain[i]) << dir << " PROPS(" << i + 1 << ")";
     EXPECT_EQ(controlled[P + 6], tol) << dir;
+    for (const std::string& a : lines(out / "fe_runs" / dir / "args.txt"))
+      EXPECT_NE(a, "Newton/Tangent=perturbation") << dir << ": --explicit-set reaches explicit and forward Euler only";
   }
   const auto rows = csv_rows(out / "fe_element_steps.csv");
   ASSERT_EQ(rows.size(), 3u);  // implicit, then the two controlled settings, at 10 steps
@@ -235,17 +245,12 @@ TEST(AccuracyFeCli, StepErrorToleranceRunsAreTheImplicitRunsWithPropsEntryP7) {
 }
 
 TEST(AccuracyFeCli, StepErrorToleranceOutsideZeroOneExitsTwoNamingTheOption) {
-  for (const std::string bad : {"0", "1.5", "-1e-3"}) {
-    const TempDir tmp("bad_step_error");
-    const fs::path log = tmp.path / "log.txt";
-    const std::string cmd = exe + " --out '" + (tmp.path / "out").string() +
-                            "' fe --program /bin/false --step-error-tolerances=" + bad + " > '" + log.string() + "' 2>&1";
-    EXPECT_EQ(exit_code(std::system(cmd.c_str())), 2) << bad;
-    const std::string text = read(log);
-    EXPECT_NE(text.find("--step-error-tolerances"), std::string::npos) << text;
-    EXPECT_NE(text.find("(0, 1]"), std::string::npos) << text;
-    EXPECT_FALSE(fs::exists(tmp.path / "out" / "fe_runs")) << "nothing may run before the arguments are checked";
-  }
+  expect_rejected("bad_step_error_0", "--step-error-tolerances=0", "--step-error-tolerances", "0 is outside (0, 1]");
+  expect_rejected("bad_step_error_1", "--step-error-tolerances=1.5", "--step-error-tolerances", "1.5 is outside (0, 1]");
+  expect_rejected("bad_step_error_2", "--step-error-tolerances=-1e-09", "--step-error-tolerances", "-1e-09 is outside (0, 1]");
+  // two tolerances that the runs' folder names (one digit) cannot tell apart
+  expect_rejected("bad_step_error_3", "--step-error-tolerances 1e-3 1.4e-3", "--step-error-tolerances", "print as 1e-03");
+  expect_rejected("bad_stols", "--stols 1e-4 1.2e-4", "--stols", "print as 1e-04");
 }
 
 // --set: reaches every run, the reference included, once, after the study's own --set and before
@@ -294,10 +299,40 @@ TEST(AccuracyFeCli, SetReachesEveryRunAfterTheStudysOwnSettingsAndBeforeTheExpli
   EXPECT_EQ(runs, 4);
   EXPECT_NE(read(out / "fe_element_steps.csv").find("# set: every run, the reference included: " + every), std::string::npos);
 
-  const fs::path log = tmp.path / "bad.txt";
-  const std::string bad = exe + " --out '" + (tmp.path / "bad_out").string() + "' fe --program /bin/false --set Newton > '" +
-                          log.string() + "' 2>&1";
-  EXPECT_EQ(exit_code(std::system(bad.c_str())), 2);
-  EXPECT_NE(read(log).find("--set"), std::string::npos) << read(log);
-  EXPECT_FALSE(fs::exists(tmp.path / "bad_out" / "fe_runs"));
+  expect_rejected("bad_set", "--set Newton", "--set", "Section/Entry=value");
+}
+
+// replot of an FE chart: from a CSV with a '# reference: implicit, 40 shear steps' comment, an
+// implicit setting with two completed rows and a code-3 setting with none. Expected (exact): the
+// gnuplot script draws both settings in each of the 4 panels, labels the code-3 one "(no run
+// completed)" in each (4 times), and leaves the 40-step reference row out of the error panel; a CSV
+// without the comment exits 2 naming '# reference'.
+TEST(AccuracyFeCli, ReplotDrawsTheFeChartFromItsCsvAndSaysWhichSettingNeverCompleted) {
+  const TempDir tmp("replot");
+  const fs::path csv = tmp.path / "fe_element_steps.csv";
+  const std::string header = "integrator,stol,steps,completed,newton_iterations,step_cuts,seconds,final_ratio,"
+                             "error_final,error_max,error_final_shear,error_max_shear\n";
+  const std::string rows = "0,0,10,1,80,0,0.01,1.6,1e-3,0.05,1e-3,0.05\n"
+                           "0,0,40,1,200,0,0.03,1.6,0,0,0,0\n"
+                           "3,0.001,10,0,0,0,0,0,1,1,1,1\n";
+  std::ofstream(csv) << "# reference: implicit, 40 shear steps; error = |ratio - ratio_ref| / ratio_ref\n" << header << rows;
+  const fs::path log = tmp.path / "log.txt";
+  ASSERT_EQ(exit_code(std::system((exe + " replot '" + csv.string() + "' > '" + log.string() + "' 2>&1").c_str())), 0)
+      << read(log);
+  const std::string gp = read(tmp.path / "fe_element_steps.gp");
+  auto count = [&](const std::string& what) {
+    std::size_t n = 0;
+    for (auto at = gp.find(what); at != std::string::npos; at = gp.find(what, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("implicit, step error tol 1e-03 (no run completed)"), 4u) << gp;
+  EXPECT_EQ(count("title 'implicit'"), 4u) << gp;
+  EXPECT_EQ(count("column('steps') != 40"), 1u) << gp;  // the error panel only
+  EXPECT_TRUE(fs::exists(tmp.path / "fe_element_steps.png"));
+
+  const fs::path bare = tmp.path / "no_reference" / "fe_element_steps.csv";
+  fs::create_directories(bare.parent_path());
+  std::ofstream(bare) << header << rows;
+  EXPECT_EQ(exit_code(std::system((exe + " replot '" + bare.string() + "' > '" + log.string() + "' 2>&1").c_str())), 2);
+  EXPECT_NE(read(log).find("# reference"), std::string::npos) << read(log);
 }

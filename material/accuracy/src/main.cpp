@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <set>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -889,7 +890,7 @@ int main(int argc, char** argv) {
   probe->add_option("--flow-rule", probe_flow, "microstructural flow rule: 0 associated, 1 stress-dilatancy (default: the file's)");
   auto* replot = app.add_subcommand("replot", "redraw the PNG of work-precision CSVs (wp_<model>_<path>[tag].csv) and FE charts (fe_<scene>_steps.csv)");
   std::vector<std::string> replot_files;
-  replot->add_option("files", replot_files, "work-precision CSV files")->required();
+  replot->add_option("files", replot_files, "work-precision CSV files (wp_*.csv) and FE charts (fe_<scene>_steps.csv)")->required();
   auto* fe = app.add_subcommand("fe", "FE scene (element or meshed specimen): Newton iterations, cuts, time and error vs load steps");
   FeStudy fe_study;
   fe->add_option("--program", fe_study.program, "microplast-fe-biaxial to run");
@@ -964,8 +965,11 @@ int main(int argc, char** argv) {
           const std::string prefix = "implicit, ";
           if (ref == t.comments().end() || ref->second.rfind(prefix, 0) != 0)
             throw InputError(csv.string(), "# reference", "missing, or not \"implicit, N shear steps; ...\"");
-          const int reference_steps = std::stoi(ref->second.substr(prefix.size()));
-          plot_fe_steps_chart(t, csv, stem.substr(3, stem.size() - 3 - fe_suffix.size()), reference_steps,
+          char* end = nullptr;
+          const long reference_steps = std::strtol(ref->second.c_str() + prefix.size(), &end, 10);
+          if (end == ref->second.c_str() + prefix.size() || reference_steps < 1)
+            throw InputError(csv.string(), "# reference", "'" + ref->second + "' does not start with \"implicit, N\"");
+          plot_fe_steps_chart(t, csv, stem.substr(3, stem.size() - 3 - fe_suffix.size()), static_cast<int>(reference_steps),
                               fs::path(csv).replace_extension(".png"));
           continue;
         }
@@ -987,8 +991,23 @@ int main(int argc, char** argv) {
       if (fe_study.scene != "element" && fe_study.scene != "specimen")
         throw InputError("command line", "--scene", "'" + fe_study.scene + "' is not one of element, specimen");
       for (double tol : fe_study.step_error_tolerances)
-        if (!(tol > 0 && tol <= 1))
-          throw InputError("command line", "--step-error-tolerances", std::to_string(tol) + " is outside (0, 1]");
+        if (!(tol > 0 && tol <= 1)) {
+          char b[64];
+          std::snprintf(b, sizeof b, "%g", tol);
+          throw InputError("command line", "--step-error-tolerances", std::string(b) + " is outside (0, 1]");
+        }
+      // the runs' folders and legend labels print a tolerance with one digit (%.0e): two that print
+      // alike would share a folder (one run's files overwritten) and a label
+      for (const auto* list : {&fe_study.stols, &fe_study.step_error_tolerances}) {
+        std::set<std::string> printed;
+        for (double tol : *list) {
+          char b[32];
+          std::snprintf(b, sizeof b, "%.0e", tol);
+          if (!printed.insert(b).second)
+            throw InputError("command line", list == &fe_study.stols ? "--stols" : "--step-error-tolerances",
+                             "two values print as " + std::string(b) + " (one digit): give distinct ones");
+        }
+      }
       return run_fe(fe_study, out);
     }
     if (mp->parsed() || all->parsed()) return run_material_point(out, quick, sel);
