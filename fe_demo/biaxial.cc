@@ -131,7 +131,6 @@ namespace microplast::fe
     double perturbation_step;   // strain step of the perturbation tangent
     double perturbation_from;   // pseudo-time from which Tangent = perturbation applies
     unsigned int line_search_steps; // backtracking halvings per Newton iteration (0: none)
-    bool         pnewdt_at_convergence; // PNEWDT < 1 judged at the converged iterate only (default: every iteration)
     unsigned int freeze_tangent_after; // Newton iteration from which each point keeps its tangent (0: never)
     // Refinement
     unsigned int refinement_cycles, refine_every, max_level;
@@ -249,13 +248,6 @@ namespace microplast::fe
                       "before it is taken; 0: full Newton steps, a PNEWDT < 1 at any iterate abandons the "
                       "increment (Abaqus's rule). An increment is only accepted at an iterate where every "
                       "UMAT call succeeded and the residual is below the tolerance");
-    prm.declare_entry("PNEWDT at", "every iteration", Patterns::Selection("every iteration|convergence"),
-                      "every iteration: a PNEWDT < 1 from any UMAT call abandons the increment at once "
-                      "(Abaqus/Standard's rule); convergence: Newton goes on through iterates that ask for "
-                      "PNEWDT < 1 and the increment is judged by the PNEWDT of its converged iterate (a UMAT "
-                      "whose step error control flags overshooting iterates, e.g. at the tip of a yield "
-                      "surface); an increment that does not converge is cut by the smallest PNEWDT of its "
-                      "last iterate (at most 0.5)");
     prm.leave_subsection();
 
     prm.enter_subsection("Refinement");
@@ -379,7 +371,6 @@ namespace microplast::fe
     perturbation_step     = prm.get_double("Perturbation step");
     perturbation_from     = prm.get_double("Perturbation from time");
     line_search_steps     = prm.get_integer("Line search steps");
-    pnewdt_at_convergence = prm.get("PNEWDT at") == "convergence";
     freeze_tangent_after  = prm.get_integer("Freeze tangent after");
     prm.leave_subsection();
     prm.enter_subsection("Refinement");
@@ -1280,7 +1271,6 @@ namespace microplast::fe
     double r_accepted = std::numeric_limits<double>::infinity(), lateral_accepted = lateral_traction,
            ds_accepted = 0, alpha = 1;
     unsigned int backtracks = 0;
-    double last_pnewdt = 1e30; // the last iterate's PNEWDT (< 1 only with PNEWDT at = convergence)
     for (unsigned int it = 0; it <= par.max_newton_iterations; ++it)
       {
         debug_iteration = it;
@@ -1291,7 +1281,7 @@ namespace microplast::fe
             // Backtrack while the update raised the residual (Armijo on |R|) or
             // made a UMAT call fail; the iteration is repeated at the shorter step.
             double r_trial = std::numeric_limits<double>::infinity();
-            if (a.pnewdt >= 1 || par.pnewdt_at_convergence)
+            if (a.pnewdt >= 1)
               {
                 const double sigma_1 = -a.top_force / par.width;
                 const double c = bordered ? sigma_1 + lateral_traction - 2 * par.confining_pressure : 0.0;
@@ -1323,15 +1313,13 @@ namespace microplast::fe
                                   std::isfinite(rc) ? rc : 1e300, a.max_dstran, double(a.points_cut), du_max,
                                   ds_applied, lateral_traction});
           }
-        auto abandon_on_pnewdt = [&](const AssemblyResult &b) {
-          out.pnewdt = b.pnewdt;
-          out.reason = "UMAT returned PNEWDT = " + std::to_string(b.pnewdt) +
-                       (b.pnewdt_where.empty() ? std::string() : " (" + b.pnewdt_where + ")") +
-                       (par.pnewdt_at_convergence ? " at the converged iterate" : "");
-          return out;
-        };
-        if (a.pnewdt < 1 && !par.pnewdt_at_convergence)
-          return abandon_on_pnewdt(a);
+        if (a.pnewdt < 1)
+          {
+            out.pnewdt = a.pnewdt;
+            out.reason = "UMAT returned PNEWDT = " + std::to_string(a.pnewdt) +
+                         (a.pnewdt_where.empty() ? std::string() : " (" + a.pnewdt_where + ")");
+            return out;
+          }
         const double sigma_1 = -a.top_force / par.width;
         const double c = bordered ? sigma_1 + lateral_traction - 2 * par.confining_pressure : 0.0;
         const double r = std::sqrt(std::pow(residual.l2_norm(), 2) + std::pow(c * par.width, 2)) / force_scale;
@@ -1347,13 +1335,9 @@ namespace microplast::fe
         ++step_newton;
         if (converged)
           {
-            // PNEWDT at = convergence: the converged iterate's PNEWDT decides
-            if (a.pnewdt < 1)
-              return abandon_on_pnewdt(a);
             out.converged = true;
             return out;
           }
-        last_pnewdt = a.pnewdt;
         if (it == par.max_newton_iterations)
           break;
         r_accepted       = r;
@@ -1378,7 +1362,7 @@ namespace microplast::fe
         u += du;
         solution = u;
       }
-    out.pnewdt = std::min(0.5, last_pnewdt);
+    out.pnewdt = 0.5;
     out.reason = "Newton did not converge in " + std::to_string(par.max_newton_iterations) + " iterations";
     return out;
   }

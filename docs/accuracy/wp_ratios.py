@@ -3,11 +3,15 @@
 
     python3 docs/accuracy/wp_ratios.py [DIR]        (DIR default docs/accuracy)
 
-For every wp_*.csv: the explicit run at STOL 1e-4 and 10 load steps (the chart's explicit rows; its
-stress error is set by the load steps, not by STOL) against implicit backward Euler at the same
-stress error, implicit's CPU interpolated log-log in its stress error between its step counts
-(5, 20, 100, 500). Both tangent requests: consistent (cpu_s, error_stress; what a UMAT host pays)
-and continuum (*_continuum). Paths where implicit is exact (isotropic) have no such ratio.
+For every wp_*.csv: the explicit run at STOL 1e-4 and 10 load steps (the chart's explicit rows; with
+the consistent tangent its stress error is set by the load steps, not by STOL; with the continuum
+tangent the host's cuts refine the steps, so STOL matters there) against implicit backward Euler at
+the same stress error, implicit's CPU interpolated log-log in its stress error between its step
+counts (5, 20, 100, 500). Both tangent requests: consistent (cpu_s, error_stress; what a UMAT host
+pays) and continuum (*_continuum). Implicit returns the same matrix for both requests, so its two
+CPU columns time the same work: the smaller of the two is used (the timings differ by up to 2.3x at
+500 steps on the cyclic paths, which makes the cyclic ratios the least certain). Ratios below 20 are
+printed with one decimal. Paths where implicit is exact (isotropic) have no such ratio.
 """
 import csv
 import glob
@@ -22,7 +26,7 @@ def rows_of(path):
 
 
 def ratio(rows, error_col, cpu_col, completed_col):
-    imp = sorted((float(r['error_stress']), float(r['cpu_s'])) for r in rows
+    imp = sorted((float(r['error_stress']), min(float(r['cpu_s']), float(r['cpu_s_continuum']))) for r in rows
                  if r['integrator'] == '0' and r['completed'] == '1')
     ex = [r for r in rows if r['integrator'] == '1' and abs(float(r['stol']) - 1e-4) < 1e-12
           and r['steps'] == '10' and r[completed_col] == '1']
@@ -33,7 +37,9 @@ def ratio(rows, error_col, cpu_col, completed_col):
         if e1 <= e <= e2 and e1 > 0:
             t = (math.log(e) - math.log(e1)) / (math.log(e2) - math.log(e1))
             ci = math.exp(math.log(c1) + t * (math.log(c2) - math.log(c1)))
-            return f'explicit {100 * e:.3g} % in {1e3 * c:.3g} ms, implicit {1e3 * ci:.3g} ms: {c / ci:.0f}x'
+            q = c / ci
+            return (f'explicit {100 * e:.3g} % in {1e3 * c:.3g} ms, implicit {1e3 * ci:.3g} ms: '
+                    + (f'{q:.0f}x' if q >= 20 else f'{q:.1f}x'))
     return f'explicit error {e:.3g} outside implicit\'s range {imp[0][0]:.3g}-{imp[-1][0]:.3g}'
 
 

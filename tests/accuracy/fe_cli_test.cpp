@@ -306,7 +306,7 @@ TEST(AccuracyFeCli, SetReachesEveryRunAfterTheStudysOwnSettingsAndBeforeTheExpli
 // implicit setting with two completed rows and a code-3 setting with none. Expected (exact): the
 // gnuplot script draws both settings in each of the 4 panels, labels the code-3 one "(no run
 // completed)" in each (4 times), and leaves the 40-step reference row out of the error panel; a CSV
-// without the comment exits 2 naming '# reference'.
+// without the comment, or with one that gives no step count, exits 2 naming '# reference'.
 TEST(AccuracyFeCli, ReplotDrawsTheFeChartFromItsCsvAndSaysWhichSettingNeverCompleted) {
   const TempDir tmp("replot");
   const fs::path csv = tmp.path / "fe_element_steps.csv";
@@ -335,4 +335,10 @@ TEST(AccuracyFeCli, ReplotDrawsTheFeChartFromItsCsvAndSaysWhichSettingNeverCompl
   std::ofstream(bare) << header << rows;
   EXPECT_EQ(exit_code(std::system((exe + " replot '" + bare.string() + "' > '" + log.string() + "' 2>&1").c_str())), 2);
   EXPECT_NE(read(log).find("# reference"), std::string::npos) << read(log);
+  // a comment without the step count ("implicit, " then no number) is refused the same way
+  const fs::path no_count = tmp.path / "no_count" / "fe_element_steps.csv";
+  fs::create_directories(no_count.parent_path());
+  std::ofstream(no_count) << "# reference: implicit, shear steps\n" << header << rows;
+  EXPECT_EQ(exit_code(std::system((exe + " replot '" + no_count.string() + "' > '" + log.string() + "' 2>&1").c_str())), 2);
+  EXPECT_NE(read(log).find("does not start with \"implicit, N\""), std::string::npos) << read(log);
 }

@@ -385,6 +385,9 @@ TEST(DriverIntegrators, StepErrorToleranceBoundsTheConstantPPathErrorWhereTenInc
     EXPECT_LT(e, 20 * tol);
     EXPECT_LT(e, previous / 4);
     EXPECT_GT(r.statistics.step_error_cuts, 0);
+    // a completed run: the per-increment count (RunResult, the CLI's summary) is the statistics' count
+    EXPECT_EQ(r.step_error_retries, r.statistics.step_error_cuts);
+    EXPECT_LE(r.step_error_retries, r.bisections);
     previous = e;
   }
 }

@@ -208,9 +208,11 @@ TEST(DriverCli, CompareWithSyntheticDemReportsZeroRmsForTheModelThatMadeIt) {
 
 // The summary line with --step-error-tolerance: "B bisections, R of them step error retries", where B
 // is the sum of the CSV's per-increment `bisections` column (two counts of the same cuts) and R the
-// control's retries (1 <= R <= B). The paper calibration's constant-p path to 15 % in 10 increments
-// needs retries at 1e-3 (DriverIntegrators.StepErrorToleranceBounds...: 6) and none without the
-// option, whose summary names no retries.
+// control's retries (R <= B). The paper calibration's constant-p path to 15 % in 10 increments
+// needs exactly 6 retries at 1e-3, the count of the library test
+// DriverIntegrators.StepErrorToleranceBounds... (RunStatistics::step_error_cuts there, the CLI's
+// per-increment count here: two counts of the same retries), and none without the option, whose
+// summary names no retries.
 TEST(DriverCli, StepErrorToleranceSummaryCountsTheRetriesAmongTheBisections) {
   const std::string common = "preset constant_p --eps-max 0.15 --increments 10 --no-png --quiet --parameters " + src +
                              "/material/data/paper_calibration.json --out ";
@@ -226,7 +228,7 @@ TEST(DriverCli, StepErrorToleranceSummaryCountsTheRetriesAmongTheBisections) {
   double column_sum = 0;
   for (std::size_t i = 0; i < t.n_rows(); ++i) column_sum += t.at(i, "bisections");
   EXPECT_EQ(column_sum, bisections);
-  EXPECT_GE(retries, 1);
+  EXPECT_EQ(retries, 6);
   EXPECT_LE(retries, bisections);
   ASSERT_EQ(run(common + plain, &log), 0) << log;
   EXPECT_EQ(log.find("step error retries"), std::string::npos) << log;

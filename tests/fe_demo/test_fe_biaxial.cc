@@ -229,41 +229,6 @@ TEST(FeBiaxialElastic, PnewdtBelowOneCutsTheIncrementAndKeepsTheAnswer) {
   expect_elastic_answer(c, false);
 }
 
-// Newton/PNEWDT at = convergence: the fixture's PNEWDT depends on |DSTRAN| only, which a linear
-// elastic increment has already at Newton's predictor, so the default rule (every iteration)
-// abandons each too-large increment there and the deferred rule at its converged iterate: the same
-// cuts (exactly), the same curve (1e-12 relative) with the analytic answer (1e-9), and every
-// abandoned increment's message says it was the converged iterate's PNEWDT.
-TEST(FeBiaxialElastic, PnewdtAtConvergenceCutsTheSameIncrementsAsEveryIteration) {
-  auto cuts_of = [](const CsvTable& c) {
-    double n = 0;
-    for (std::size_t i = 0; i < c.n_rows(); ++i) n += c.at(i, "step_cuts");
-    return n;
-  };
-  const auto every = run_fe(work / "pnewdt_every", elastic("element", "constant sigma3", 1e-3, "6e-5"));
-  ASSERT_EQ(every.exit_code, 0) << every.output;
-  auto deferred_sets = elastic("element", "constant sigma3", 1e-3, "6e-5");
-  deferred_sets.push_back("Newton/PNEWDT at=convergence");
-  const auto deferred = run_fe(work / "pnewdt_convergence", deferred_sets);
-  ASSERT_EQ(deferred.exit_code, 0) << deferred.output;
-  const auto a = CsvTable::read(work / "pnewdt_every/curve.csv"), b = CsvTable::read(work / "pnewdt_convergence/curve.csv");
-  ASSERT_GE(cuts_of(a), 5.0);
-  EXPECT_EQ(cuts_of(b), cuts_of(a));
-  ASSERT_EQ(a.n_rows(), b.n_rows());
-  for (std::size_t i = 0; i < a.n_rows(); ++i)
-    EXPECT_NEAR(b.at(i, "sigma_1"), a.at(i, "sigma_1"), 1e-12 * std::abs(a.at(i, "sigma_1"))) << "row " << i;
-  expect_elastic_answer(b, false);
-  std::size_t abandoned = 0, at_convergence = 0;
-  for (std::size_t at = deferred.output.find("abandoned: UMAT returned PNEWDT"); at != std::string::npos;
-       at = deferred.output.find("abandoned: UMAT returned PNEWDT", at + 1)) {
-    ++abandoned;
-    const std::string line = deferred.output.substr(at, deferred.output.find('\n', at) - at);
-    if (line.find("at the converged iterate") != std::string::npos) ++at_convergence;
-  }
-  EXPECT_EQ(double(abandoned), cuts_of(b));
-  EXPECT_EQ(at_convergence, abandoned);
-}
-
 // Step growth after a cut (Loading/Step growth after = 2, factor 1.5, the Abaqus/Standard
 // rule): 5 shear load steps of 2e-3 in eps_1 (element, constant sigma_3); the fixture limits
 // |DSTRAN| to 6e-5 only for increments that start at the start of shearing (TIME < 1 + 1e-9:

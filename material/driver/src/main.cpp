@@ -150,9 +150,10 @@ int write_run(const RunResult& run, const Material& m, const Common& c, const st
   r.table.set_comment("parameters_file", m.spec.file);
   r.table.set_comment("parameters_source", m.spec.source.empty() ? "unspecified" : m.spec.source);
   r.table.write(c.out);
-  // with --step-error-tolerance the bisections count the control's retries too: say how many
+  // with --step-error-tolerance the bisections count the control's retries too: say how many (both
+  // over the completed increments, the CSV's rows)
   const std::string retries = m.options.retry_step_error
-                                  ? ", " + std::to_string(run.statistics.step_error_cuts) + " of them step error retries"
+                                  ? ", " + std::to_string(run.step_error_retries) + " of them step error retries"
                                   : std::string();
   std::printf("wrote %s (%zu rows, %d increments, %d bisections%s)\n", c.out.c_str(), r.table.n_rows(),
               run.increments, run.bisections, retries.c_str());

@@ -383,6 +383,7 @@ RunResult run_path(const Model& model, const InitialConditions& initial, const P
       }
       s.time = t0 + f_end * step.duration;
       run.bisections += cuts;
+      run.step_error_retries += error_cuts;
       ++run.increments;
       if (opt.record_table)
         run.table.add_row(make_row(cols, path.geometry, s, tr, int(last.result.status),

@@ -163,6 +163,9 @@ struct RunResult {
   std::string message;  ///< why the path stopped early ("" when completed)
   int increments = 0;
   int bisections = 0;
+  /// of those, the step error control's retries (retry_step_error); like bisections, counted over the
+  /// completed increments (the CSV's rows), so step_error_retries <= bisections
+  int step_error_retries = 0;
   PointState final_state;
   RunStatistics statistics;
 };
