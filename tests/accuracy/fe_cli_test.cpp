@@ -116,18 +116,26 @@ void expect_rejected(const std::string& name, const std::string& args, const std
   EXPECT_NE(text.find(phrase), std::string::npos) << text;
   EXPECT_FALSE(fs::exists(tmp.path / "out" / "fe_runs")) << "nothing may run before the arguments are checked";
 }
+
+// `fe --program <stand-in> ARGS` with the study's output in tmp/out and its log in tmp/log.txt;
+// returns the exit code.
+int run_with_stand_in(const TempDir& tmp, const std::string& args, bool shift_explicit = false) {
+  const fs::path fake = tmp.path / "fake_fe_demo.sh";
+  write_fake_fe_demo(fake, shift_explicit);
+  const std::string cmd = exe + " --out '" + (tmp.path / "out").string() + "' fe --program '" + fake.string() + "' " +
+                          args + " > '" + (tmp.path / "log.txt").string() + "' 2>&1";
+  return exit_code(std::system(cmd.c_str()));
+}
 }  // namespace
 
 TEST(AccuracyFeCli, ExplicitSetReachesOnlyTheExplicitAndForwardEulerRunsAfterTheStudysOwnSettings) {
   const TempDir tmp("explicit_set");
-  const fs::path fake = tmp.path / "fake_fe_demo.sh";
-  write_fake_fe_demo(fake);
   const fs::path out = tmp.path / "out";
   const std::string a = "Newton/Tangent=perturbation", b = "Newton/Line search steps=4";
-  const std::string cmd = exe + " --out '" + out.string() + "' fe --program '" + fake.string() +
-                          "' --steps 10 20 --stols 1e-4 --reference-steps 40 --timeout 30 --explicit-set '" + a +
-                          "' --explicit-set '" + b + "' > '" + (tmp.path / "log.txt").string() + "' 2>&1";
-  ASSERT_EQ(exit_code(std::system(cmd.c_str())), 0) << read(tmp.path / "log.txt");
+  ASSERT_EQ(run_with_stand_in(tmp, "--steps 10 20 --stols 1e-4 --reference-steps 40 --timeout 30 --explicit-set '" + a +
+                                       "' --explicit-set '" + b + "'"),
+            0)
+      << read(tmp.path / "log.txt");
   int implicit_runs = 0, other_runs = 0;
   for (const auto& dir : fs::directory_iterator(out / "fe_runs")) {
     if (!dir.is_directory()) continue;
@@ -169,13 +177,9 @@ TEST(AccuracyFeCli, ExplicitSetWithoutAnEqualsSignExitsTwoNamingTheOption) {
 
 TEST(AccuracyFeCli, ErrorFromTheStartOfShearingRemovesAnIsotropicStageOffset) {
   const TempDir tmp("shear_start");
-  const fs::path fake = tmp.path / "fake_fe_demo.sh";
-  write_fake_fe_demo(fake, true);
   const fs::path out = tmp.path / "out";
-  const std::string cmd = exe + " --out '" + out.string() + "' fe --program '" + fake.string() +
-                          "' --steps 10 --stols 1e-4 --no-forward-euler --reference-steps 40 --timeout 30 > '" +
-                          (tmp.path / "log.txt").string() + "' 2>&1";
-  ASSERT_EQ(exit_code(std::system(cmd.c_str())), 0) << read(tmp.path / "log.txt");
+  ASSERT_EQ(run_with_stand_in(tmp, "--steps 10 --stols 1e-4 --no-forward-euler --reference-steps 40 --timeout 30", true), 0)
+      << read(tmp.path / "log.txt");
   const auto rows = csv_rows(out / "fe_element_steps.csv");
   ASSERT_EQ(rows.size(), 2u);  // implicit and explicit at 10 steps
   for (const auto& r : rows) {
@@ -213,14 +217,11 @@ std::vector<double> properties_of(const fs::path& args_file) {
 
 TEST(AccuracyFeCli, StepErrorToleranceRunsAreTheImplicitRunsWithPropsEntryP7) {
   const TempDir tmp("step_error");
-  const fs::path fake = tmp.path / "fake_fe_demo.sh";
-  write_fake_fe_demo(fake);
   const fs::path out = tmp.path / "out";
-  const std::string cmd = exe + " --out '" + out.string() + "' fe --program '" + fake.string() +
-                          "' --steps 10 --no-explicit --no-forward-euler --step-error-tolerances 1e-3 1e-2"
-                          " --explicit-set 'Newton/Tangent=perturbation' --reference-steps 40 --timeout 30 > '" +
-                          (tmp.path / "log.txt").string() + "' 2>&1";
-  ASSERT_EQ(exit_code(std::system(cmd.c_str())), 0) << read(tmp.path / "log.txt");
+  ASSERT_EQ(run_with_stand_in(tmp, "--steps 10 --no-explicit --no-forward-euler --step-error-tolerances 1e-3 1e-2"
+                                   " --explicit-set 'Newton/Tangent=perturbation' --reference-steps 40 --timeout 30"),
+            0)
+      << read(tmp.path / "log.txt");
   const std::vector<double> plain = properties_of(out / "fe_runs" / "element_int0_stol1e-04_steps10" / "args.txt");
   ASSERT_GT(plain.size(), 6u);
   const std::size_t P = plain.size() - 6;
@@ -260,14 +261,12 @@ TEST(AccuracyFeCli, StepErrorToleranceOutsideZeroOneExitsTwoNamingTheOption) {
 // S; the CSV records S in its '# set:' line. A --set without '=' exits 2 naming the option.
 TEST(AccuracyFeCli, SetReachesEveryRunAfterTheStudysOwnSettingsAndBeforeTheExplicitOverrides) {
   const TempDir tmp("set");
-  const fs::path fake = tmp.path / "fake_fe_demo.sh";
-  write_fake_fe_demo(fake);
   const fs::path out = tmp.path / "out";
   const std::string every = "Newton/Line search steps=8", expl = "Newton/Tangent=perturbation";
-  const std::string cmd = exe + " --out '" + out.string() + "' fe --program '" + fake.string() +
-                          "' --steps 10 --stols 1e-4 --reference-steps 40 --timeout 30 --set '" + every +
-                          "' --explicit-set '" + expl + "' > '" + (tmp.path / "log.txt").string() + "' 2>&1";
-  ASSERT_EQ(exit_code(std::system(cmd.c_str())), 0) << read(tmp.path / "log.txt");
+  ASSERT_EQ(run_with_stand_in(tmp, "--steps 10 --stols 1e-4 --reference-steps 40 --timeout 30 --set '" + every +
+                                       "' --explicit-set '" + expl + "'"),
+            0)
+      << read(tmp.path / "log.txt");
   int runs = 0;
   for (const auto& dir : fs::directory_iterator(out / "fe_runs")) {
     if (!dir.is_directory()) continue;

@@ -199,9 +199,7 @@ CsvTable work_precision(const Model& model, const RateModel& rates, const LoadPa
                     rc.completed ? "" : " (not completed)");
       wp.on_run(line);
     }
-    table.add_row({static_cast<double>(setting.code()),
-                   setting.kind == IntegratorKind::explicit_substepping ? setting.substep_tolerance
-                                                                         : setting.step_error_tolerance,
+    table.add_row({static_cast<double>(setting.code()), setting.stol_column(),
                    static_cast<double>(steps), cpu, std::isfinite(err) ? err : 1.0,
                    std::isfinite(err_int) ? err_int : 1.0,
                    std::isfinite(f_ref) ? f_ref : 1.0, res.completed ? 1.0 : 0.0,

@@ -152,8 +152,7 @@ int run_material_point(const fs::path& out, bool quick, const Selection& sel) {
       std::vector<std::pair<int, double>> ints;
       std::vector<std::string> labels;
       for (const auto& s : mo.integrators) {
-        ints.emplace_back(s.code(), s.kind == IntegratorKind::explicit_substepping ? s.substep_tolerance
-                                                                                  : s.step_error_tolerance);
+        ints.emplace_back(s.code(), s.stol_column());
         labels.push_back(s.label());
       }
       write_map_charts(t, out / ("map_" + m.name + "_" + sp.name + sel.map_tag),
@@ -627,16 +626,44 @@ void check_set_argument(const std::string& option, const std::string& s) {
     throw InputError("command line", option, "'" + s + "' contains a single quote, which fe_demo's command line cannot carry");
 }
 
+// FE study integrator codes with a tolerance of their own in the CSV's `stol` column: 1 explicit
+// substepping (STOL), 3 implicit with the step error control (its tolerance); 0 and 2 have none.
+bool fe_code_has_tolerance(int code) { return code == 1 || code == 3; }
+
+// A tolerance as the FE study prints it in run folders and legend labels (one digit, "1e-03"); two
+// tolerances of one list must print differently (checked on the command line).
+std::string fe_tolerance_tag(double tol) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.0e", tol);
+  return b;
+}
+
+// "a; b; c"
+std::string joined(const std::vector<std::string>& items) {
+  std::string s;
+  for (const auto& i : items) s += (s.empty() ? "" : "; ") + i;
+  return s;
+}
+
 // The fe_<scene>_steps chart from its CSV: Newton iterations, cuts, wall time and the error from
 // the start of shearing against the number of shear steps, one series per (integrator, stol) in
 // the order of the rows. Used by `fe` and by `replot` (which reads reference_steps from the CSV's
 // '# reference:' comment).
 void plot_fe_steps_chart(const CsvTable& t, const fs::path& csv, const std::string& scene, int reference_steps,
                          const fs::path& png) {
+  // the settings in the order of the rows (the stol column is 0 for codes without a tolerance), and
+  // whether any run of each completed
   std::vector<std::pair<int, double>> settings;
+  std::vector<bool> any_completed;
   for (std::size_t i = 0; i < t.n_rows(); ++i) {
     const std::pair<int, double> key{static_cast<int>(t.at(i, "integrator")), t.at(i, "stol")};
-    if (std::find(settings.begin(), settings.end(), key) == settings.end()) settings.push_back(key);
+    auto at = std::find(settings.begin(), settings.end(), key);
+    if (at == settings.end()) {
+      settings.push_back(key);
+      any_completed.push_back(false);
+      at = settings.end() - 1;
+    }
+    if (t.at(i, "completed") == 1) any_completed[at - settings.begin()] = true;
   }
   Figure fig;
   // no '_' in titles: gnuplot's enhanced text reads it as a subscript (fe_demo -> fe_{d}emo)
@@ -666,18 +693,16 @@ void plot_fe_steps_chart(const CsvTable& t, const fs::path& csv, const std::stri
       std::snprintf(range, sizeof range, "set yrange [*:%g]", logy ? ymax * 30 : ymax * 2.2);
       p.commands = {range, "set key top right font ',9'"};
     }
-    for (const auto& [integrator, stol] : settings) {
-      char sel[200], lab[64];  // lab: the longest label is 33 characters
+    for (std::size_t k = 0; k < settings.size(); ++k) {
+      const auto [integrator, stol] = settings[k];
+      char sel[200];
       std::snprintf(sel, sizeof sel, "column('integrator') == %d && abs(column('stol') - %g) <= 1e-3 * %g && column('completed') == 1",
-                    integrator, integrator == 1 || integrator == 3 ? stol : 0.0, integrator == 1 || integrator == 3 ? stol : 0.0);
-      if (integrator == 0) std::snprintf(lab, sizeof lab, "implicit");
-      else if (integrator == 1) std::snprintf(lab, sizeof lab, "explicit STOL %.0e", stol);
-      else if (integrator == 3) std::snprintf(lab, sizeof lab, "implicit, step error tol %.0e", stol);
-      else std::snprintf(lab, sizeof lab, "forward Euler + drift correction");
-      bool any_completed = false;
-      for (std::size_t i = 0; i < t.n_rows(); ++i)
-        any_completed |= t.at(i, "integrator") == integrator && t.at(i, "stol") == stol && t.at(i, "completed") == 1;
-      const std::string label = any_completed ? std::string(lab) : std::string(lab) + " (no run completed)";
+                    integrator, stol, stol);
+      const std::string lab = integrator == 0   ? std::string("implicit")
+                              : integrator == 1 ? "explicit STOL " + fe_tolerance_tag(stol)
+                              : integrator == 3 ? "implicit, step error tol " + fe_tolerance_tag(stol)
+                                                : std::string("forward Euler + drift correction");
+      const std::string label = any_completed[k] ? lab : lab + " (no run completed)";
       // error panel: the reference run itself (implicit at the reference's step count) has
       // error 0 by construction; leave it out instead of drawing it at the 1e-12 floor
       std::string cond = sel;
@@ -784,16 +809,8 @@ int run_fe(const FeStudy& st, const fs::path& out) {
                              std::to_string(values.at("eta_fade")));
   t.set_comment("newton", st.explicit_residual_stol ? "explicit runs: Newton/Residual tolerance = STOL (the explicit stress is not smooth in the increment); implicit and forward Euler: the parameter file's"
                                                     : "the parameter file's residual tolerance for every run");
-  if (!st.explicit_sets.empty()) {
-    std::string joined;
-    for (const auto& s : st.explicit_sets) joined += (joined.empty() ? "" : "; ") + s;
-    t.set_comment("explicit_set", "explicit and forward Euler runs only: " + joined);
-  }
-  if (!st.sets.empty()) {
-    std::string joined;
-    for (const auto& s : st.sets) joined += (joined.empty() ? "" : "; ") + s;
-    t.set_comment("set", "every run, the reference included: " + joined);
-  }
+  if (!st.explicit_sets.empty()) t.set_comment("explicit_set", "explicit and forward Euler runs only: " + joined(st.explicit_sets));
+  if (!st.sets.empty()) t.set_comment("set", "every run, the reference included: " + joined(st.sets));
   t.set_comment("programs", st.program + (st.umat.empty() ? std::string(" (its own UMAT)") : ", UMAT " + st.umat));
   t.set_comment("integrator", "PROPS integrator code: 0 implicit, 1 explicit substepping (stol = STOL), 2 forward Euler, "
                               "3 = implicit with the step error control (PROPS(P+7) = stol), fe_demo cutting on its PNEWDT");
@@ -809,10 +826,11 @@ int run_fe(const FeStudy& st, const fs::path& out) {
   const int total = static_cast<int>(settings.size() * st.steps.size());
   int done = 0;
   for (const auto& [integrator, stol_] : settings) {
-    const double stol = integrator == 1 || integrator == 3 ? stol_ : 1e-4;
+    const double stol = fe_code_has_tolerance(integrator) ? stol_ : 1e-4;  // codes 0 and 2: PROPS STOL 1e-4
     for (int steps : st.steps) {
       char name[96];
-      std::snprintf(name, sizeof name, "%s_int%d_stol%.0e_steps%d", st.scene.c_str(), integrator, stol, steps);
+      std::snprintf(name, sizeof name, "%s_int%d_stol%s_steps%d", st.scene.c_str(), integrator,
+                    fe_tolerance_tag(stol).c_str(), steps);
       const fs::path dir = out / "fe_runs" / name;
       const bool ok = run(integrator, stol, steps, dir) && fs::exists(dir / "curve.csv");
       double its = 0, cuts = 0, secs = 0, fin = 0, emax = 1, efin = 1, emax_s = 1, efin_s = 1;
@@ -840,7 +858,7 @@ int run_fe(const FeStudy& st, const fs::path& out) {
             emax_s = std::max(emax_s, std::abs(c.at(i, "stress_ratio") - rs) / rs);
           }
       }
-      t.add_row({static_cast<double>(integrator), integrator == 1 || integrator == 3 ? stol : 0.0, static_cast<double>(steps),
+      t.add_row({static_cast<double>(integrator), fe_code_has_tolerance(integrator) ? stol : 0.0, static_cast<double>(steps),
                  ok ? 1.0 : 0.0, its, cuts, secs, fin, efin, emax, efin_s, emax_s});
       progress(clock, ++done, total, std::string("FE ") + name + (ok ? "" : " (did not complete)"));
     }
@@ -1000,13 +1018,10 @@ int main(int argc, char** argv) {
       // alike would share a folder (one run's files overwritten) and a label
       for (const auto* list : {&fe_study.stols, &fe_study.step_error_tolerances}) {
         std::set<std::string> printed;
-        for (double tol : *list) {
-          char b[32];
-          std::snprintf(b, sizeof b, "%.0e", tol);
-          if (!printed.insert(b).second)
+        for (double tol : *list)
+          if (!printed.insert(fe_tolerance_tag(tol)).second)
             throw InputError("command line", list == &fe_study.stols ? "--stols" : "--step-error-tolerances",
-                             "two values print as " + std::string(b) + " (one digit): give distinct ones");
-        }
+                             "two values print as " + fe_tolerance_tag(tol) + " (one digit): give distinct ones");
       }
       return run_fe(fe_study, out);
     }

@@ -371,14 +371,13 @@ RunResult run_path(const Model& model, const InitialConditions& initial, const P
         // the step-ratio rule. After the step error control's retries by what the accepted step's own
         // estimate allows, 0.9 tol / E in [1, 2] (first order, as the control's ratio): an accepted
         // step near the tolerance keeps its size instead of doubling into a rejected one.
+        // (cuts > 0 with the last cut a retry implies error_cuts > 0)
         if (cuts > 0 && last_cut_failure) {
           if (opt.cut_rule == CutRule::halve) h = std::min(2 * h, f_end - f_done);
         } else if (error_cuts > 0) {
           const double e = o.result.local_error_estimate, tol = opt.integration.step_error_tolerance;
           const double grow = e > 0 && std::isfinite(e) ? std::clamp(0.9 * tol / e, 1.0, 2.0) : 2.0;
           h = std::min(grow * h, f_end - f_done);
-        } else if (opt.cut_rule == CutRule::halve && cuts > 0) {
-          h = std::min(2 * h, f_end - f_done);
         }
       }
       s.time = t0 + f_end * step.duration;

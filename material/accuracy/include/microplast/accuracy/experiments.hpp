@@ -25,6 +25,10 @@ struct IntegratorSetting {
   double step_error_tolerance = 0;  ///< implicit only: > 0 the step error control, the host retrying flagged steps
   std::string label() const;        ///< "implicit", "implicit_tol1e-3", "explicit_stol1e-4", "forward_euler"
   int code() const;                 ///< 0 implicit, 1 explicit, 2 forward Euler, 3 implicit with step error control
+  /// The CSVs' `stol` column: STOL (explicit), step_error_tolerance (implicit: 0 without the control)
+  double stol_column() const {
+    return kind == IntegratorKind::explicit_substepping ? substep_tolerance : step_error_tolerance;
+  }
 };
 
 struct WorkPrecisionOptions {
