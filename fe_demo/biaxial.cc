@@ -196,7 +196,11 @@ namespace microplast::fe
     prm.declare_entry("First shear increment", "0", Patterns::Double(0, 0.5),
                       "floor on the axial strain of the first shear step (from the isotropic state, the tip "
                       "of the yield surface); when Axial strain / Shear steps is smaller, the first step takes "
-                      "this much and the other Shear steps - 1 share the rest equally; 0: equal steps");
+                      "this much and the other Shear steps - 1 share the rest equally; 0: equal steps. With the "
+                      "UMAT's step error control (Material/Step error tolerance or a PROPS(P+7) in Properties) "
+                      "this much axial strain is also the one increment taken without the control (PROPS(P+7) "
+                      "passed as 0), the rest of step 1 and every later step with it: from the tip the control "
+                      "would cut below the floor (docs/fe_demo.md)");
     prm.declare_entry("Maximum step cuts", "10", Patterns::Integer(0, 30),
                       "an increment is halved (or cut as PNEWDT asks) at most this many times in a row");
     prm.declare_entry("Minimum increment", "1e-5", Patterns::Double(0, 1),
@@ -290,7 +294,9 @@ namespace microplast::fe
                       "the library's optional PROPS(P+7) (implicit integrator only): a UMAT call whose local "
                       "error estimate exceeds it asks PNEWDT < 1, and the increment is cut as Maximum step "
                       "cuts allows (docs/umat.md, 'Accuracy and step size'); 0: off. Needs the calibration "
-                      "file's PROPS (with explicit Properties, append it there)");
+                      "file's PROPS (with explicit Properties, append it there). On a meshed specimen set "
+                      "Loading/First shear increment too: that first increment from the tip is taken without "
+                      "the control");
     prm.declare_entry("Plastic work invariants", "plane_2d", Patterns::Selection("plane_2d|3d"),
                       "invariants to which the STATEV eps_v_p and eps_q_p are conjugate (the model's): the "
                       "dissipated energy is accumulated as p d eps_v_p + q d eps_q_p (midpoint rule); "
@@ -476,6 +482,12 @@ namespace microplast::fe
     std::vector<double>           initial_state;
     std::map<std::string, int>    state_index; // e.g. "N" -> 0
     std::string                   source;      // where PROPS came from (for the log)
+    // 0-based index of the library's optional PROPS(P+7), the step error control (umat.h), when
+    // fe_demo can tell that the list has it (it appended it, or NPROPS = microplast_umat_nprops + 1);
+    // -1 otherwise. props_held: the same PROPS with that entry 0 (the control off).
+    int                           step_error_entry = -1;
+    std::vector<double>           props_held;
+    bool step_error_control() const { return step_error_entry >= 0 && props[step_error_entry] > 0; }
   };
 
   class UmatLibrary
@@ -643,6 +655,7 @@ namespace microplast::fe
     unsigned long regularized_points = 0, total_regularized = 0;
     unsigned long perturbation_fallbacks = 0; // Tangent = perturbation: points left with the UMAT's DDSDDE
     bool          perturbation_active    = false; // the perturbation tangent is in use (automatic: after a failure)
+    bool          step_error_held        = false; // the first shear increment: PROPS(P+7) passed as 0 (run())
     unsigned long line_search_backtracks = 0;     // halvings of Newton updates (Newton/Line search steps)
 
     // Energies per unit thickness [J/m]: the work of the boundary tractions
@@ -935,6 +948,9 @@ namespace microplast::fe
               kstep = static_cast<int>(stage);
     const double time_array[2] = {t - dtime, t - dtime};
     const double identity[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    // (Loading/First shear increment with the step error control: that increment's calls get the
+    // control's entry as 0, the rest of the load path the card's PROPS)
+    const double *call_props = step_error_held ? card.props_held.data() : card.props.data();
     double sse = 0, spd = 0, scd = 0, rpl = 0, ddsddt[4] = {}, drplde[4] = {}, drpldt = 0;
     const double temp = 0, dtemp = 0, predef = 0, dpred = 0;
     double ddsdde[16];
@@ -984,7 +1000,7 @@ namespace microplast::fe
               library.umat(h.trial_stress.data(), h.trial_statev.data(), ddsdde, &sse, &spd, &scd, &rpl,
                            ddsddt, drplde, &drpldt, h.strain.data(), dstran, time_array, &dtime, &temp,
                            &dtemp, &predef, &dpred, card.name.c_str(), &ndi, &nshr, &ntens, &nstatv,
-                           card.props.data(), &nprops, coords, identity, &pnewdt, &celent, identity,
+                           call_props, &nprops, coords, identity, &pnewdt, &celent, identity,
                            identity, &noel, &npt, &layer, &kspt, &kstep, &kinc_arg, card.name.size());
               if (debug_recording)
                 {
@@ -1037,7 +1053,7 @@ namespace microplast::fe
                       library.umat(stress_p.data(), statev_p.data(), ddsdde_p, &sse_p, &spd_p, &scd_p, &rpl,
                                    ddsddt, drplde, &drpldt, h.strain.data(), dstran_p, time_array, &dtime, &temp,
                                    &dtemp, &predef, &dpred, card.name.c_str(), &ndi, &nshr, &ntens, &nstatv,
-                                   card.props.data(), &nprops, coords, identity, &pnewdt_p, &celent, identity,
+                                   call_props, &nprops, coords, identity, &pnewdt_p, &celent, identity,
                                    identity, &noel, &npt, &layer, &kspt, &kstep, &kinc_arg, card.name.size());
                       fd_ok = pnewdt_p >= 1;
                       for (unsigned int i = 0; i < 3; ++i)
@@ -2476,6 +2492,22 @@ namespace microplast::fe
     if (uneven)
       pcout << "  first shear step: axial strain " << first << " (Loading/First shear increment; nominal " << nominal
             << "), then " << par.shear_steps - 1 << " steps of " << (par.axial_strain - first) / (par.shear_steps - 1) << "\n";
+    // With the UMAT's step error control, the first First shear increment of axial strain is one
+    // increment without it (PROPS(P+7) passed as 0), the rest of the path with it. Every point
+    // starts that increment at the tip of the surface, where the one-step error hardly falls with
+    // the step: the control would cut it below the floor, to where the global Newton stalls on the
+    // points that flip between the elastic and the plastic branch (docs/accuracy.md, "Finite
+    // element", sessions 29-30). Its own failures (PNEWDT < 1 for any other reason, Newton) still cut it.
+    const double held = card.step_error_control() && par.first_shear_increment > 0
+                          ? std::min(par.first_shear_increment, shear_fraction_at(1) * par.axial_strain)
+                          : 0.0;
+    if (held == 0 && card.step_error_control() && par.scene == "specimen")
+      pcout << "  note: the step error control applies from the tip of the surface (Loading/First shear increment = 0); "
+               "if the first shear step stops, set it (e.g. 5e-4, docs/fe_demo.md)\n";
+    if (held > 0)
+      pcout << "  first shear increment: axial strain " << held
+            << " without the step error control (Loading/First shear increment), then with PROPS("
+            << card.step_error_entry + 1 << ") = " << card.props[card.step_error_entry] << "\n";
     bool failed = false;
     const bool during = par.refinement_strategy == "during shearing";
     for (unsigned int k = 1; k <= par.shear_steps; ++k)
@@ -2484,7 +2516,22 @@ namespace microplast::fe
         const double top_step =
           uneven ? (shear_fraction_at(k) - shear_fraction_at(k - 1)) * par.axial_strain * par.height
                  : par.axial_strain / par.shear_steps * par.height;
-        if (!advance(1.0 + shear_fraction_at(k), 0.0, par.confining_pressure, top_step, par.isotropic_steps + k))
+        bool done = true;
+        if (k == 1 && held > 0)
+          {
+            // the held piece, then (if the first step is longer) the rest of step 1 under the control
+            const double first_strain = shear_fraction_at(1) * par.axial_strain, part = held / first_strain;
+            step_error_held = true;
+            done = advance(part < 1 ? 1.0 + held / par.axial_strain : 1.0 + shear_fraction_at(1), 0.0,
+                           par.confining_pressure, top_step * part, par.isotropic_steps + k);
+            step_error_held = false;
+            if (done && part < 1)
+              done = advance(1.0 + shear_fraction_at(1), 0.0, par.confining_pressure, top_step * (1 - part),
+                             par.isotropic_steps + k);
+          }
+        else
+          done = advance(1.0 + shear_fraction_at(k), 0.0, par.confining_pressure, top_step, par.isotropic_steps + k);
+        if (!done)
           {
             pcout << "  stopping shearing at step " << k << ": the increment could not be completed\n";
             failed = true;
@@ -2516,6 +2563,16 @@ namespace microplast::fe
         card.initial_state = par.initial_state;
         card.initial_state.resize(par.n_state_variables, 0.0);
         card.source        = "parameter file";
+        using NpropsOf        = int (*)(const char *);
+        const auto nprops_of  = reinterpret_cast<NpropsOf>(lib.symbol("microplast_umat_nprops"));
+        const int  standard   = nprops_of != nullptr ? nprops_of(par.model.c_str()) : -1;
+        if (standard > 0 && card.props.size() == std::size_t(standard) + 1)
+          card.step_error_entry = standard;
+        if (card.step_error_entry >= 0)
+          {
+            card.props_held                        = card.props;
+            card.props_held[card.step_error_entry] = 0.0;
+          }
         for (const auto &[name, index] : par.state_names)
           {
             if (index >= int(card.initial_state.size()))
@@ -2589,6 +2646,9 @@ namespace microplast::fe
                              " selects integrator " + (nprops < 6 ? std::string("?") : std::to_string(props[nprops - 6])) +
                              " (PROPS(P+1)): set its integration.integrator to implicit, or leave this 0");
         props.push_back(par.step_error_tolerance);
+        card.step_error_entry = int(props.size()) - 1;
+        card.props_held       = props;
+        card.props_held.back() = 0.0;
       }
     card.props = props;
     // STATEV all zero: the library builds its state from STRESS on the first call.

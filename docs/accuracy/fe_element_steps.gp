@@ -67,7 +67,7 @@ set grid
 set key top left box opaque
 set title 'max error of sigma_1/sigma_3 vs the reference (from the start of shearing)'
 set xlabel 'shear steps to the final axial strain'
-set ylabel 'max error of sigma_1/sigma_3 vs the reference (from the start of shearing)'
+set ylabel 'max error of sigma_1/sigma_3'
 set logscale x
 set logscale y
 set yrange [*:2.0073]

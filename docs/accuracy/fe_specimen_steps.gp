@@ -17,14 +17,15 @@ set xlabel 'shear steps to the final axial strain'
 set ylabel 'global Newton iterations (total)'
 set logscale x
 set logscale y
-set yrange [*:37770]
+set yrange [*:53550]
 set key top right font ',9'
 plot 'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 0 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'implicit', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 0.0001) <= 1e-3 * 0.0001 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'explicit STOL 1e-04', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 1e-06) <= 1e-3 * 1e-06 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'explicit STOL 1e-06', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'forward Euler + drift correction (no run completed)', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 3 && abs(column('stol') - 0.01) <= 1e-3 * 0.01 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'implicit, step error tol 1e-02', \
-     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 3 && abs(column('stol') - 0.001) <= 1e-3 * 0.001 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'implicit, step error tol 1e-03 (no run completed)'
+     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 3 && abs(column('stol') - 0.001) <= 1e-3 * 0.001 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'implicit, step error tol 1e-03', \
+     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 3 && abs(column('stol') - 0.0001) <= 1e-3 * 0.0001 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'implicit, step error tol 1e-04'
 reset
 set datafile separator ','
 set grid
@@ -33,14 +34,15 @@ set title 'step cuts (total)'
 set xlabel 'shear steps to the final axial strain'
 set ylabel 'step cuts (total)'
 set logscale x
-set yrange [*:13.2]
+set yrange [*:281.6]
 set key top right font ',9'
 plot 'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 0 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'implicit', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 0.0001) <= 1e-3 * 0.0001 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'explicit STOL 1e-04', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 1e-06) <= 1e-3 * 1e-06 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'explicit STOL 1e-06', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'forward Euler + drift correction (no run completed)', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 3 && abs(column('stol') - 0.01) <= 1e-3 * 0.01 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'implicit, step error tol 1e-02', \
-     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 3 && abs(column('stol') - 0.001) <= 1e-3 * 0.001 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'implicit, step error tol 1e-03 (no run completed)'
+     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 3 && abs(column('stol') - 0.001) <= 1e-3 * 0.001 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'implicit, step error tol 1e-03', \
+     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 3 && abs(column('stol') - 0.0001) <= 1e-3 * 0.0001 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'implicit, step error tol 1e-04'
 reset
 set datafile separator ','
 set grid
@@ -50,21 +52,22 @@ set xlabel 'shear steps to the final axial strain'
 set ylabel 'wall time of the steps [s]'
 set logscale x
 set logscale y
-set yrange [*:2228.71]
+set yrange [*:2225.6]
 set key top right font ',9'
 plot 'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 0 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'implicit', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 0.0001) <= 1e-3 * 0.0001 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'explicit STOL 1e-04', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 1e-06) <= 1e-3 * 1e-06 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'explicit STOL 1e-06', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'forward Euler + drift correction (no run completed)', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 3 && abs(column('stol') - 0.01) <= 1e-3 * 0.01 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'implicit, step error tol 1e-02', \
-     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 3 && abs(column('stol') - 0.001) <= 1e-3 * 0.001 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'implicit, step error tol 1e-03 (no run completed)'
+     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 3 && abs(column('stol') - 0.001) <= 1e-3 * 0.001 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'implicit, step error tol 1e-03', \
+     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 3 && abs(column('stol') - 0.0001) <= 1e-3 * 0.0001 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'implicit, step error tol 1e-04'
 reset
 set datafile separator ','
 set grid
 set key top left box opaque
 set title 'max error of sigma_1/sigma_3 vs the reference (from the start of shearing)'
 set xlabel 'shear steps to the final axial strain'
-set ylabel 'max error of sigma_1/sigma_3 vs the reference (from the start of shearing)'
+set ylabel 'max error of sigma_1/sigma_3'
 set logscale x
 set logscale y
 set yrange [*:1.20259]
@@ -74,6 +77,7 @@ plot 'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 0 
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 1e-06) <= 1e-3 * 1e-06 && column('completed') == 1 ? (column('error_max_shear') < 1e-12 ? 1e-12 : column('error_max_shear')) : 1/0) with linespoints title 'explicit STOL 1e-06', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 2 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('error_max_shear') < 1e-12 ? 1e-12 : column('error_max_shear')) : 1/0) with linespoints title 'forward Euler + drift correction (no run completed)', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 3 && abs(column('stol') - 0.01) <= 1e-3 * 0.01 && column('completed') == 1 ? (column('error_max_shear') < 1e-12 ? 1e-12 : column('error_max_shear')) : 1/0) with linespoints title 'implicit, step error tol 1e-02', \
-     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 3 && abs(column('stol') - 0.001) <= 1e-3 * 0.001 && column('completed') == 1 ? (column('error_max_shear') < 1e-12 ? 1e-12 : column('error_max_shear')) : 1/0) with linespoints title 'implicit, step error tol 1e-03 (no run completed)'
+     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 3 && abs(column('stol') - 0.001) <= 1e-3 * 0.001 && column('completed') == 1 ? (column('error_max_shear') < 1e-12 ? 1e-12 : column('error_max_shear')) : 1/0) with linespoints title 'implicit, step error tol 1e-03', \
+     'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 3 && abs(column('stol') - 0.0001) <= 1e-3 * 0.0001 && column('completed') == 1 ? (column('error_max_shear') < 1e-12 ? 1e-12 : column('error_max_shear')) : 1/0) with linespoints title 'implicit, step error tol 1e-04'
 unset multiplot
 set output

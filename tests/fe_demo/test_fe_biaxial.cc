@@ -899,16 +899,18 @@ namespace {
 // One run of the meshed scene (meshed_biaxial.prm) with the project's UMAT, paper calibration,
 // eta_fade 1e-3; integrator 0 implicit, 1 explicit STOL 1e-4. Returns curve.csv; exit code checked.
 // must_complete = false: the run is expected to stop (non-zero exit), its log goes to *log.
+// step_error_tolerance non-empty: appended to the PROPS as PROPS(P+7) (the UMAT's step error control).
 CsvTable run_meshed_scene(const fs::path& out, const std::string& integrator, const std::string& tolerance,
                           const std::vector<std::string>& extra, bool must_complete = true,
-                          std::string* log = nullptr) {
+                          std::string* log = nullptr, const std::string& step_error_tolerance = "") {
   const std::string props = "0.813, 0.6, 3.6, 50000, 0.0135, 2.14, 31700000, 0.5, 0.2, 7.1, 1, 1, 0, 0.001";
   fs::remove_all(out);
   std::string cmd = quote(FE_PROGRAM) + " " +
                     quote(std::string(FE_SOURCE_DIR) + "/material/accuracy/fe_scenes/meshed_biaxial.prm");
   std::vector<std::string> sets = {"Scene/Output directory=" + out.string(), "Output/PNG=false", "Output/VTU every=0",
                                    "Material/UMAT library=" + std::string(FE_PROJECT_UMAT), "Material/State variables=8",
-                                   "Material/Properties=" + props + ", " + integrator + ", 1e-10, 1e-4, 50, 1, 0.2685",
+                                   "Material/Properties=" + props + ", " + integrator + ", 1e-10, 1e-4, 50, 1, 0.2685" +
+                                       (step_error_tolerance.empty() ? "" : ", " + step_error_tolerance),
                                    "Newton/Residual tolerance=" + tolerance};
   sets.insert(sets.end(), extra.begin(), extra.end());
   for (const std::string& s : sets) cmd += " --set " + quote(s);
@@ -1028,5 +1030,77 @@ TEST(FeBiaxialMeshedTip, DriftCorrectedForwardEulerPassesTheIsotropicStageAndSto
   EXPECT_LE(cuts, 15);
   std::cout << "forward Euler + drift correction, isotropic stage: " << cuts << " step cuts, largest eps_v difference to implicit "
             << worst << "\n";
+  fs::remove_all(dir);
+}
+
+// Session 30: the UMAT's step error control (PROPS(P+7), session 28) on the meshed scene. Every
+// point starts shearing at the tip of the surface, where the one-step error hardly falls with the
+// increment; until session 29 the control cut the first shear increment below the scene's
+// 5e-4 floor, where the global Newton stalls on points flipping between the elastic and the
+// plastic branch, and every run stopped at the first shear step. fe_demo now takes the first
+// Loading/First shear increment of axial strain as one increment without the control (PROPS(P+7)
+// passed as 0), then applies it. Expected, 10 shear steps to eps_1 = 5 %, PROPS(P+7) = 1e-3:
+//  * the run completes and says so in its log;
+//  * at the 10 step ends its sigma_1/sigma_3 is within 0.5 % of the implicit 400-step run
+//    (measured 0.13 %, 29 step cuts; the 400-step run is itself ~0.1 % off a 2000-step one,
+//    docs/accuracy.md), where the same 10 steps without the control are more than 2 % off
+//    (measured 3.9 %: the premise);
+//  * with Loading/First shear increment = 0 (no held increment) the run stops safely, as before
+//    (non-zero exit, "giving up"), after a note that names the entry: the hold is what lets it
+//    through.
+TEST(FeBiaxialMeshedTip, StepErrorControlCompletesTheMeshedScenePastTheHeldFirstShearIncrement) {
+  if (std::string(FE_PROJECT_UMAT).empty()) GTEST_SKIP() << "microplast_umat is not part of this build";
+  const fs::path dir = work / ("meshed_step_error_" + std::to_string(getpid()));
+  const std::vector<std::string> ten = {"Loading/Shear steps=10"};
+  const auto reference = run_meshed_scene(dir / "reference", "0", "1e-10", {"Loading/Shear steps=400"});
+  const auto plain = run_meshed_scene(dir / "plain", "0", "1e-10", ten);
+  std::string log;
+  const auto controlled = run_meshed_scene(dir / "controlled", "0", "1e-10", ten, true, &log, "1e-3");
+  EXPECT_NE(log.find("first shear increment: axial strain 0.0005 without the step error control"), std::string::npos)
+      << log;
+  auto shear_rows = [](const CsvTable& c) {
+    std::vector<std::size_t> rows;
+    for (std::size_t i = 0; i < c.n_rows(); ++i)
+      if (c.at(i, "stage") == 2) rows.push_back(i);
+    return rows;
+  };
+  const auto ref_rows = shear_rows(reference), plain_rows = shear_rows(plain), on_rows = shear_rows(controlled);
+  ASSERT_EQ(ref_rows.size(), 400u);
+  ASSERT_EQ(plain_rows.size(), 10u);
+  ASSERT_EQ(on_rows.size(), 10u) << log;
+  // the reference's stress ratio at a pseudo-time of the shearing stage (linear in the axial
+  // strain), linearly between its rows: its first step is the 5e-4 floor, then 399 of 1.24e-4
+  auto reference_at = [&](double t) {
+    for (std::size_t k = 1; k < ref_rows.size(); ++k) {
+      const double t0 = reference.at(ref_rows[k - 1], "t"), t1 = reference.at(ref_rows[k], "t");
+      if (t <= t1 + 1e-12) {
+        const double w = (t - t0) / (t1 - t0);
+        return (1 - w) * reference.at(ref_rows[k - 1], "stress_ratio") + w * reference.at(ref_rows[k], "stress_ratio");
+      }
+    }
+    ADD_FAILURE() << "t = " << t << " beyond the reference";
+    return 1.0;
+  };
+  auto worst = [&](const CsvTable& c, const std::vector<std::size_t>& rows) {
+    double w = 0;
+    for (std::size_t i : rows) w = std::max(w, std::abs(c.at(i, "stress_ratio") / reference_at(c.at(i, "t")) - 1));
+    return w;
+  };
+  const double e_off = worst(plain, plain_rows), e_on = worst(controlled, on_rows);
+  double cuts = 0;
+  for (std::size_t i : on_rows) cuts += controlled.at(i, "step_cuts");
+  std::cout << "step error control 1e-3 on the meshed scene, 10 shear steps: sigma_1/sigma_3 within " << e_on
+            << " of 400 implicit steps (" << cuts << " step cuts), " << e_off << " without the control\n";
+  EXPECT_GT(e_off, 2e-2);
+  EXPECT_LT(e_on, 5e-3);
+  EXPECT_GT(cuts, 0) << "the control must have acted after the held increment";
+  std::string stopped_log;
+  run_meshed_scene(dir / "no_floor", "0", "1e-10", {"Loading/Shear steps=10", "Loading/First shear increment=0"}, false,
+                   &stopped_log, "1e-3");
+  EXPECT_NE(stopped_log.find("giving up"), std::string::npos) << stopped_log;
+  EXPECT_NE(stopped_log.find("note: the step error control applies from the tip of the surface (Loading/First shear "
+                             "increment = 0)"),
+            std::string::npos)
+      << stopped_log;
   fs::remove_all(dir);
 }

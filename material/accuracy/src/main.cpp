@@ -672,15 +672,18 @@ void plot_fe_steps_chart(const CsvTable& t, const fs::path& csv, const std::stri
   fig.cols = 2;
   fig.width_px = 1300;
   fig.height_px = 900;
-  for (const auto& [col, label, logy] : std::vector<std::tuple<std::string, std::string, bool>>{
-           {"newton_iterations", "global Newton iterations (total)", true},
-           {"step_cuts", "step cuts (total)", false},
-           {"seconds", "wall time of the steps [s]", true},
-           {"error_max_shear", "max error of sigma_1/sigma_3 vs the reference (from the start of shearing)", true}}) {
+  // (the error panel's axis label is shorter than its title: the whole title did not fit the
+  // panel's height and was cut at the left edge)
+  for (const auto& [col, label, axis, logy] : std::vector<std::tuple<std::string, std::string, std::string, bool>>{
+           {"newton_iterations", "global Newton iterations (total)", "global Newton iterations (total)", true},
+           {"step_cuts", "step cuts (total)", "step cuts (total)", false},
+           {"seconds", "wall time of the steps [s]", "wall time of the steps [s]", true},
+           {"error_max_shear", "max error of sigma_1/sigma_3 vs the reference (from the start of shearing)",
+            "max error of sigma_1/sigma_3", true}}) {
     PlotPanel p;
     p.title = label;
     p.xlabel = "shear steps to the final axial strain";
-    p.ylabel = label;
+    p.ylabel = axis;
     p.logx = true;
     p.logy = logy;
     // the legend (up to 7 series) in the top right, above the data: the y range extends to a
