@@ -585,8 +585,10 @@ namespace microplast::fe
     };
     IncrementResult solve_increment(double t_new, double dt, double target_top, double target_lateral,
                                     double delta_top_displacement, int kinc);
+    // nominal_span > 0: the pseudo-time span that Loading/Minimum increment refers to, when a load
+    // step is advanced in pieces (the held first shear increment); 0: t_new - time
     bool            advance(double t_new, double top_traction, double lateral_traction,
-                            double top_displacement_increment, unsigned int step);
+                            double top_displacement_increment, unsigned int step, double nominal_span = 0);
     void            accept_increment();
     void            restore_increment();
     void            refine_mesh();
@@ -730,6 +732,7 @@ namespace microplast::fe
           for (int i = 1; i <= 4; ++i)
             c.push_back("ddsdde_" + std::to_string(i) + std::to_string(j)); // DDSDDE(i, j)
         c.push_back("pnewdt");
+        c.push_back("props_held"); // 1: the call got the props_held PROPS (the held first shear increment)
         debug_calls  = CsvTable(c);
         debug_newton = CsvTable({"attempt", "kinc", "t", "dt", "iteration", "residual", "residual_force",
                                  "constraint", "max_dstran", "points_cut", "du_max", "d_lateral_traction",
@@ -738,10 +741,18 @@ namespace microplast::fe
         props << std::setprecision(17);
         for (std::size_t i = 0; i < card.props.size(); ++i)
           props << (i ? ", " : "") << card.props[i];
+        std::ostringstream held;
+        held << std::setprecision(17);
+        for (std::size_t i = 0; i < card.props_held.size(); ++i)
+          held << (i ? ", " : "") << card.props_held[i];
         for (CsvTable *t : {&debug_calls, &debug_newton})
           {
             t->set_comment("cmname", card.name);
             t->set_comment("props", props.str());
+            if (!card.props_held.empty())
+              t->set_comment("props_held", held.str() + " (the calls with props_held = 1: PROPS(" +
+                                             std::to_string(card.step_error_entry + 1) +
+                                             ") = 0 in the held first shear increment)");
             t->set_comment("nstatv", std::to_string(nstatv));
             t->set_comment("ntens", "4 (plane strain: 11, 22, 33, 12; gamma_12 engineering shear strain)");
             t->set_comment("residual", "|R|/(p0 W) with R the out-of-balance force; constraint: c/p0 of the "
@@ -1008,6 +1019,7 @@ namespace microplast::fe
                   debug_row.insert(debug_row.end(), h.trial_statev.begin(), h.trial_statev.end());
                   debug_row.insert(debug_row.end(), std::begin(ddsdde), std::end(ddsdde));
                   debug_row.push_back(std::min(pnewdt, 1e30));
+                  debug_row.push_back(step_error_held ? 1.0 : 0.0);
                   for (double &v : debug_row)
                     if (!std::isfinite(v))
                       v = 1e300; // the CSV never holds NaN; a non-finite output shows as 1e300
@@ -1444,9 +1456,10 @@ namespace microplast::fe
   // nor past its end. (Sessions 1-5 kept the cut size to the end of the load
   // step; Step growth after = 0 restores that.)
   bool BiaxialTest::advance(const double t_target, const double top_target, const double lateral_target,
-                            const double top_displacement_step, const unsigned int step)
+                            const double top_displacement_step, const unsigned int step, const double nominal_span)
   {
     const double t0 = time, top0 = top_traction, lat0 = lateral_traction;
+    const double load_step = nominal_span > 0 ? nominal_span : t_target - t0;
     double t = t0, fraction_step = 1.0;
     unsigned int consecutive_cuts = 0, converged_since_change = 0;
     while (t < t_target - 1e-14 * std::max(1.0, t_target))
@@ -1486,10 +1499,11 @@ namespace microplast::fe
             // Without a floor, a scene where tiny increments converge now and then (points
             // flipping between the branches of the kink at the tip of the surface) cuts and
             // grows for ever at one point of the load path; Abaqus stops there too.
-            if (fraction_step < par.min_increment)
+            const double of_load_step = fraction_step * (t_target - t0) / load_step;
+            if (of_load_step < par.min_increment)
               {
                 pcout << "  step " << step << ": giving up: the increment from t = " << t << " would be cut to "
-                      << fraction_step << " of the load step, below Loading/Minimum increment = " << par.min_increment
+                      << of_load_step << " of the load step, below Loading/Minimum increment = " << par.min_increment
                       << " (" << r.reason << ")\n";
                 return false;
               }
@@ -2504,10 +2518,13 @@ namespace microplast::fe
     if (held == 0 && card.step_error_control() && par.scene == "specimen")
       pcout << "  note: the step error control applies from the tip of the surface (Loading/First shear increment = 0); "
                "if the first shear step stops, set it (e.g. 5e-4, docs/fe_demo.md)\n";
-    if (held > 0)
+    if (held > 0 && held < par.axial_strain)
       pcout << "  first shear increment: axial strain " << held
             << " without the step error control (Loading/First shear increment), then with PROPS("
             << card.step_error_entry + 1 << ") = " << card.props[card.step_error_entry] << "\n";
+    else if (held > 0)
+      pcout << "  note: Loading/First shear increment covers the whole shearing stage (one shear step): the "
+               "step error control does not act in it\n";
     bool failed = false;
     const bool during = par.refinement_strategy == "during shearing";
     for (unsigned int k = 1; k <= par.shear_steps; ++k)
@@ -2519,15 +2536,23 @@ namespace microplast::fe
         bool done = true;
         if (k == 1 && held > 0)
           {
-            // the held piece, then (if the first step is longer) the rest of step 1 under the control
+            // the held piece, then (if the first step is longer) the rest of step 1 under the control;
+            // both pieces cut relative to the whole step 1 (Loading/Minimum increment)
             const double first_strain = shear_fraction_at(1) * par.axial_strain, part = held / first_strain;
-            step_error_held = true;
-            done = advance(part < 1 ? 1.0 + held / par.axial_strain : 1.0 + shear_fraction_at(1), 0.0,
-                           par.confining_pressure, top_step * part, par.isotropic_steps + k);
-            step_error_held = false;
+            const double span = shear_fraction_at(1);
+            {
+              struct Hold // (reset also if advance() throws)
+              {
+                bool &flag;
+                ~Hold() { flag = false; }
+              } hold{step_error_held};
+              step_error_held = true;
+              done = advance(part < 1 ? 1.0 + held / par.axial_strain : 1.0 + shear_fraction_at(1), 0.0,
+                             par.confining_pressure, top_step * part, par.isotropic_steps + k, span);
+            }
             if (done && part < 1)
               done = advance(1.0 + shear_fraction_at(1), 0.0, par.confining_pressure, top_step * (1 - part),
-                             par.isotropic_steps + k);
+                             par.isotropic_steps + k, span);
           }
         else
           done = advance(1.0 + shear_fraction_at(k), 0.0, par.confining_pressure, top_step, par.isotropic_steps + k);

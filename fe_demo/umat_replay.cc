@@ -213,6 +213,22 @@ namespace microplast::fe
                              "'" + change + "' is not INDEX=VALUE with INDEX in [1, " + std::to_string(props.size()) + "]");
           props[index - 1] = value;
         }
+      // A log with the held first shear increment (fe_demo: the step error control off in it) names
+      // those calls in its props_held column and their PROPS in '# props_held:'; --prop changes both.
+      std::vector<double> props_held;
+      if (calls.has_column("props_held") && comments.count("props_held"))
+        {
+          std::string list = comments.at("props_held");
+          list = list.substr(0, list.find(" ("));
+          props_held = parse_list(list);
+          for (const std::string &change : prop_changes)
+            {
+              const auto eq = change.find('=');
+              const std::size_t index = std::stoul(change.substr(0, eq));
+              if (index >= 1 && index <= props_held.size())
+                props_held[index - 1] = std::stod(change.substr(eq + 1));
+            }
+        }
       const Library lib(library_path);
       const std::size_t nstatv = std::stoul(comment("nstatv"));
       if (active_set)
@@ -317,7 +333,9 @@ namespace microplast::fe
           c.noel  = int(calls.at(r, "noel"));
           c.npt   = int(calls.at(r, "npt"));
           c.kinc  = int(calls.at(r, "kinc"));
-          const Outcome o = call_umat(lib, c, cmname, props, c.dstran);
+          const bool held = !props_held.empty() && calls.at(r, "props_held") == 1;
+          const std::vector<double> &call_props = held ? props_held : props;
+          const Outcome o = call_umat(lib, c, cmname, call_props, c.dstran);
           // A non-finite returned stress counts as 1e300, as the call log
           // records one: a NaN is then no "0 difference" (std::max would pass
           // over it), and a NaN the host saw and the replay reproduces is.
@@ -344,9 +362,9 @@ namespace microplast::fe
           double fd = 0, fd10 = 0, fd100 = 0;
           if (fd_step > 0 && o.pnewdt >= 1)
             {
-              fd    = fd_tangent_error(lib, c, cmname, props, o, fd_step);
-              fd10  = fd_tangent_error(lib, c, cmname, props, o, 10 * fd_step);
-              fd100 = fd_tangent_error(lib, c, cmname, props, o, 100 * fd_step);
+              fd    = fd_tangent_error(lib, c, cmname, call_props, o, fd_step);
+              fd10  = fd_tangent_error(lib, c, cmname, call_props, o, 10 * fd_step);
+              fd100 = fd_tangent_error(lib, c, cmname, call_props, o, 100 * fd_step);
               worst_fd     = std::max(worst_fd, fd);
               worst_fd_10  = std::max(worst_fd_10, fd10);
               worst_fd_100 = std::max(worst_fd_100, fd100);

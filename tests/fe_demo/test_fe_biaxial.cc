@@ -1040,14 +1040,19 @@ TEST(FeBiaxialMeshedTip, DriftCorrectedForwardEulerPassesTheIsotropicStageAndSto
 // plastic branch, and every run stopped at the first shear step. fe_demo now takes the first
 // Loading/First shear increment of axial strain as one increment without the control (PROPS(P+7)
 // passed as 0), then applies it. Expected, 10 shear steps to eps_1 = 5 %, PROPS(P+7) = 1e-3:
-//  * the run completes and says so in its log;
+//  * the run completes, its log names the held increment, and after that line the control cuts
+//    ("above step_error_tolerance"); the shearing ends at eps_1 = 5 % after its start (1e-9: the
+//    top displacement of step 1 is split between the two pieces);
 //  * at the 10 step ends its sigma_1/sigma_3 is within 0.5 % of the implicit 400-step run
 //    (measured 0.13 %, 29 step cuts; the 400-step run is itself ~0.1 % off a 2000-step one,
 //    docs/accuracy.md), where the same 10 steps without the control are more than 2 % off
 //    (measured 3.9 %: the premise);
 //  * with Loading/First shear increment = 0 (no held increment) the run stops safely, as before
-//    (non-zero exit, "giving up"), after a note that names the entry: the hold is what lets it
-//    through.
+//    ("stopping shearing at step 1", non-zero exit), after a note that names the entry: the hold is
+//    what lets it through;
+//  * the held increment's calls, recorded (Debug/UMAT call log, From time 1, 1 attempt) and
+//    replayed by microplast-fe-umat-replay, give the recorded stresses exactly and the recorded
+//    PNEWDT: the log's props_held column and '# props_held:' PROPS are what the calls got.
 TEST(FeBiaxialMeshedTip, StepErrorControlCompletesTheMeshedScenePastTheHeldFirstShearIncrement) {
   if (std::string(FE_PROJECT_UMAT).empty()) GTEST_SKIP() << "microplast_umat is not part of this build";
   const fs::path dir = work / ("meshed_step_error_" + std::to_string(getpid()));
@@ -1055,9 +1060,13 @@ TEST(FeBiaxialMeshedTip, StepErrorControlCompletesTheMeshedScenePastTheHeldFirst
   const auto reference = run_meshed_scene(dir / "reference", "0", "1e-10", {"Loading/Shear steps=400"});
   const auto plain = run_meshed_scene(dir / "plain", "0", "1e-10", ten);
   std::string log;
-  const auto controlled = run_meshed_scene(dir / "controlled", "0", "1e-10", ten, true, &log, "1e-3");
-  EXPECT_NE(log.find("first shear increment: axial strain 0.0005 without the step error control"), std::string::npos)
-      << log;
+  const auto controlled = run_meshed_scene(dir / "controlled", "0", "1e-10",
+                                           {"Loading/Shear steps=10", "Debug/UMAT call log=calls.csv", "Debug/From time=1",
+                                            "Debug/Attempts=1"},
+                                           true, &log, "1e-3");
+  const auto held_line = log.find("first shear increment: axial strain 0.0005 without the step error control");
+  ASSERT_NE(held_line, std::string::npos) << log;
+  EXPECT_NE(log.find("above step_error_tolerance", held_line), std::string::npos) << "no control cut after the hold\n" << log;
   auto shear_rows = [](const CsvTable& c) {
     std::vector<std::size_t> rows;
     for (std::size_t i = 0; i < c.n_rows(); ++i)
@@ -1094,10 +1103,40 @@ TEST(FeBiaxialMeshedTip, StepErrorControlCompletesTheMeshedScenePastTheHeldFirst
   EXPECT_GT(e_off, 2e-2);
   EXPECT_LT(e_on, 5e-3);
   EXPECT_GT(cuts, 0) << "the control must have acted after the held increment";
+  {
+    double start = 0;
+    for (std::size_t i = 0; i < controlled.n_rows(); ++i)
+      if (controlled.at(i, "stage") != 2) start = controlled.at(i, "eps_1");
+    EXPECT_NEAR(controlled.at(controlled.n_rows() - 1, "eps_1") - start, 0.05, 1e-9);
+  }
+  // the recorded held increment, replayed with the PROPS its calls got
+  const fs::path calls = dir / "controlled" / "calls.csv";
+  ASSERT_TRUE(fs::exists(calls)) << log;
+  const auto recorded = CsvTable::read(calls);
+  ASSERT_TRUE(recorded.has_column("props_held"));
+  ASSERT_GT(recorded.n_rows(), 100u);
+  double held_calls = 0, recorded_cut = 0;
+  for (std::size_t i = 0; i < recorded.n_rows(); ++i) {
+    held_calls += recorded.at(i, "props_held");
+    recorded_cut += recorded.at(i, "pnewdt") < 1 ? 1 : 0;
+  }
+  EXPECT_EQ(held_calls, double(recorded.n_rows())) << "the first recorded attempt is the held increment";
+  const auto replay = run_command(quote(FE_REPLAY_PROGRAM) + " --library " + quote(FE_PROJECT_UMAT) + " --calls " +
+                                  quote(calls.string()) + " --out " + quote((dir / "replay.csv").string()));
+  ASSERT_EQ(replay.exit_code, 0) << replay.output;
+  const auto t = CsvTable::read(dir / "replay.csv");
+  ASSERT_EQ(t.n_rows(), recorded.n_rows());
+  double differ = 0, replay_cut = 0;
+  for (std::size_t i = 0; i < t.n_rows(); ++i) {
+    differ += t.at(i, "max_stress_difference") > 0 ? 1 : 0;
+    replay_cut += t.at(i, "pnewdt") < 1 ? 1 : 0;
+  }
+  EXPECT_EQ(differ, 0) << replay.output;
+  EXPECT_EQ(replay_cut, recorded_cut) << replay.output;
   std::string stopped_log;
   run_meshed_scene(dir / "no_floor", "0", "1e-10", {"Loading/Shear steps=10", "Loading/First shear increment=0"}, false,
                    &stopped_log, "1e-3");
-  EXPECT_NE(stopped_log.find("giving up"), std::string::npos) << stopped_log;
+  EXPECT_NE(stopped_log.find("stopping shearing at step 1"), std::string::npos) << stopped_log;
   EXPECT_NE(stopped_log.find("note: the step error control applies from the tip of the surface (Loading/First shear "
                              "increment = 0)"),
             std::string::npos)
