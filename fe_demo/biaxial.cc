@@ -234,8 +234,9 @@ namespace microplast::fe
                       "derivative of their stress update (explicit substepping and forward Euler return the "
                       "continuum tangent at the end state: docs/accuracy/fe_meshed.md); about 4x the "
                       "assembly time; automatic: the UMAT's DDSDDE until an increment fails after at least "
-                      "one Newton iteration (not a PNEWDT at the predictor), then perturbation for the rest "
-                      "of the load path (logged)");
+                      "one Newton iteration (not a PNEWDT at the predictor, nor a PNEWDT < 1 from calls that "
+                      "all kept their result: STATEV umat_status = 1, e.g. the step error control), then "
+                      "perturbation for the rest of the load path (logged)");
     prm.declare_entry("Perturbation step", "1e-8", Patterns::Double(0),
                       "strain step of Tangent = perturbation (engineering shear strain for gamma_12)");
     prm.declare_entry("Perturbation from time", "0", Patterns::Double(0),
@@ -572,6 +573,9 @@ namespace microplast::fe
       // largest |DSTRAN| component over the points, points with PNEWDT < 1
       double max_dstran = 0;
       unsigned int points_cut = 0;
+      // every call that asked PNEWDT < 1 kept a usable result (the project's STATEV umat_status = 1:
+      // a step size request, e.g. the step error control), rather than failing
+      bool step_size_requests_only = true;
     };
     AssemblyResult assemble(const double time, const double dtime, const int kinc);
     void           solve_linear(TrilinosWrappers::MPI::Vector &x, const TrilinosWrappers::MPI::Vector &b,
@@ -582,6 +586,7 @@ namespace microplast::fe
       double       pnewdt    = 1e30;
       std::string  reason;
       unsigned int iterations = 0; // Newton iterations (solves) done before it ended
+      bool         step_size_request = false; // abandoned on PNEWDT < 1 from calls that all kept a usable result
     };
     IncrementResult solve_increment(double t_new, double dt, double target_top, double target_lateral,
                                     double delta_top_displacement, int kinc);
@@ -1026,7 +1031,12 @@ namespace microplast::fe
                   debug_calls.add_row(debug_row);
                 }
               if (pnewdt < 1)
-                ++result.points_cut;
+                {
+                  ++result.points_cut;
+                  const auto status = card.state_index.find("umat_status");
+                  if (status == card.state_index.end() || h.trial_statev[status->second] != 1)
+                    result.step_size_requests_only = false;
+                }
               if (pnewdt < result.pnewdt)
                 {
                   result.pnewdt = pnewdt;
@@ -1105,6 +1115,8 @@ namespace microplast::fe
                 finite = finite && std::isfinite(s);
               for (const double d : h.tangent)
                 finite = finite && std::isfinite(d);
+              if (!finite)
+                result.step_size_requests_only = false;
               if (!finite && result.pnewdt >= 1)
                 {
                   result.pnewdt       = 0.25;
@@ -1158,6 +1170,7 @@ namespace microplast::fe
     result.pnewdt = Utilities::MPI::min(result.pnewdt, comm);
     if (local_pnewdt != result.pnewdt)
       result.pnewdt_where.clear();
+    result.step_size_requests_only = Utilities::MPI::min(result.step_size_requests_only ? 1 : 0, comm) == 1;
     assembly_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return result;
   }
@@ -1343,7 +1356,8 @@ namespace microplast::fe
           }
         if (a.pnewdt < 1)
           {
-            out.pnewdt = a.pnewdt;
+            out.pnewdt            = a.pnewdt;
+            out.step_size_request = a.step_size_requests_only;
             out.reason = "UMAT returned PNEWDT = " + std::to_string(a.pnewdt) +
                          (a.pnewdt_where.empty() ? std::string() : " (" + a.pnewdt_where + ")");
             return out;
@@ -1475,7 +1489,9 @@ namespace microplast::fe
           solve_increment(t_new, dt, top, lat, (lambda - lambda_old) * top_displacement_step, int(kinc_counter));
         if (!r.converged)
           {
-            if (par.tangent == "automatic" && !perturbation_active && r.iterations > 0)
+            // (not on a step size request: an increment the UMAT asked to cut with its result kept,
+            // e.g. by the step error control, says nothing about the tangent)
+            if (par.tangent == "automatic" && !perturbation_active && r.iterations > 0 && !r.step_size_request)
               {
                 perturbation_active = true;
                 pcout << "  step " << step << ": Newton/Tangent = automatic: the increment failed after " << r.iterations

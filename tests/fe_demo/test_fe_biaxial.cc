@@ -738,6 +738,47 @@ TEST(FeBiaxialElementTest, StepErrorToleranceCutsTheShearStepsAndBringsTheCurveT
 }
 
 
+// Newton/Tangent = automatic switches to the perturbation tangent after an increment fails with the
+// UMAT's DDSDDE. Since session 30 an increment abandoned on a PNEWDT < 1 whose calls all kept a
+// usable result (the project's STATEV umat_status = 1: here the step error control) is no such
+// failure. Expected:
+//  * the element scene of the step error test below (paper calibration, constant p, 10 shear steps,
+//    Step error tolerance 1e-3; 23 cuts, all the control's) with automatic: no switch in the log, and
+//    the curve of the Tangent = umat run to 1e-12 (the same iterations: without a switch automatic is
+//    umat); before the change it switched at the first cut (shear step 1, after 4 iterations);
+//  * the J2 fixture returning its continuum tangent (no umat_status STATEV) on the meshed specimen
+//    with at most 6 Newton iterations per increment: an increment fails to converge and automatic
+//    switches (the log says so), as before.
+TEST(FeBiaxialNewton, AutomaticTangentSwitchesOnAFailureButNotOnAStepSizeRequest) {
+  if (std::string(FE_PROJECT_UMAT).empty()) GTEST_SKIP() << "microplast_umat is not part of this build";
+  const std::string switched = "Newton/Tangent = automatic: the increment failed after";
+  auto element = [&](const std::string& tag, const std::string& tangent) {
+    const auto r = run_fe(work / ("auto_" + tag),
+                          {"Scene/Scene=element", "Scene/Path=constant p", "Material/Calibration file=" + calibration_file(),
+                           "Loading/Initial pressure=50e3", "Loading/Isotropic steps=1", "Loading/Axial strain=0.1",
+                           "Loading/Shear steps=10", "Material/Step error tolerance=1e-3", "Newton/Tangent=" + tangent});
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return r.output;
+  };
+  const std::string umat_log = element("umat", "umat"), auto_log = element("automatic", "automatic");
+  EXPECT_NE(auto_log.find("above step_error_tolerance"), std::string::npos) << "the control must cut here\n" << auto_log;
+  EXPECT_EQ(auto_log.find(switched), std::string::npos) << auto_log;
+  const auto a = CsvTable::read(work / "auto_umat/curve.csv"), b = CsvTable::read(work / "auto_automatic/curve.csv");
+  ASSERT_EQ(a.n_rows(), b.n_rows());
+  for (std::size_t i = 0; i < a.n_rows(); ++i) {
+    EXPECT_NEAR(b.at(i, "stress_ratio"), a.at(i, "stress_ratio"), 1e-12 * a.at(i, "stress_ratio")) << "row " << i;
+    EXPECT_EQ(b.at(i, "newton_iterations"), a.at(i, "newton_iterations")) << "row " << i;
+  }
+  auto continuum = j2("constant p", 10, 0);
+  for (auto& s : continuum)
+    if (s.rfind("Material/Properties=", 0) == 0) s += ", 1";
+  continuum.push_back("Newton/Tangent=automatic");
+  continuum.push_back("Newton/Maximum iterations=6");
+  const auto c = run_fe(work / "auto_continuum", continuum);
+  EXPECT_EQ(c.exit_code, 0) << c.output;
+  EXPECT_NE(c.output.find(switched), std::string::npos) << c.output;
+}
+
 TEST(FeBiaxialEnergy, ExternalWorkEqualsElasticEnergyPlusPlasticDissipation) {
   const auto r = run_fe(work / "w1", {"Material/UMAT library=" + std::string(FE_ELASTIC_UMAT), "Material/Model=J2",
                                       "Material/Properties=1e8, 0.25, 0, 1e5, 1e6", "Material/State variables=3",
