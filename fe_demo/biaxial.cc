@@ -489,6 +489,12 @@ namespace microplast::fe
     int                           step_error_entry = -1;
     std::vector<double>           props_held;
     bool step_error_control() const { return step_error_entry >= 0 && props[step_error_entry] > 0; }
+    void set_step_error_entry(int index)
+    {
+      step_error_entry               = index;
+      props_held                     = props;
+      props_held[std::size_t(index)] = 0.0;
+    }
   };
 
   class UmatLibrary
@@ -663,6 +669,7 @@ namespace microplast::fe
     unsigned long perturbation_fallbacks = 0; // Tangent = perturbation: points left with the UMAT's DDSDDE
     bool          perturbation_active    = false; // the perturbation tangent is in use (automatic: after a failure)
     bool          step_error_held        = false; // the first shear increment: PROPS(P+7) passed as 0 (run())
+    int           umat_status_index      = -1;    // the project's STATEV umat_status (0-based), -1: none
     unsigned long line_search_backtracks = 0;     // halvings of Newton updates (Newton/Line search steps)
 
     // Energies per unit thickness [J/m]: the work of the boundary tractions
@@ -710,6 +717,8 @@ namespace microplast::fe
     }
     for (const auto &[name, index] : card.state_index)
       columns.push_back(name);
+    if (const auto status = card.state_index.find("umat_status"); status != card.state_index.end())
+      umat_status_index = status->second;
     if (par.refinement_indicator == "plastic strain" && card.state_index.count("eps_q_p") == 0)
       throw InputError(par.file, "Refinement/Indicator",
                        "'plastic strain' needs a state variable named eps_q_p (Material/State variable names)");
@@ -742,22 +751,24 @@ namespace microplast::fe
         debug_newton = CsvTable({"attempt", "kinc", "t", "dt", "iteration", "residual", "residual_force",
                                  "constraint", "max_dstran", "points_cut", "du_max", "d_lateral_traction",
                                  "lateral_traction"});
-        std::ostringstream props;
-        props << std::setprecision(17);
-        for (std::size_t i = 0; i < card.props.size(); ++i)
-          props << (i ? ", " : "") << card.props[i];
-        std::ostringstream held;
-        held << std::setprecision(17);
-        for (std::size_t i = 0; i < card.props_held.size(); ++i)
-          held << (i ? ", " : "") << card.props_held[i];
+        auto listed = [](const std::vector<double> &values) {
+          std::ostringstream out;
+          out << std::setprecision(17);
+          for (std::size_t i = 0; i < values.size(); ++i)
+            out << (i ? ", " : "") << values[i];
+          return out.str();
+        };
         for (CsvTable *t : {&debug_calls, &debug_newton})
           {
             t->set_comment("cmname", card.name);
-            t->set_comment("props", props.str());
+            t->set_comment("props", listed(card.props));
             if (!card.props_held.empty())
-              t->set_comment("props_held", held.str() + " (the calls with props_held = 1: PROPS(" +
-                                             std::to_string(card.step_error_entry + 1) +
-                                             ") = 0 in the held first shear increment)");
+              {
+                t->set_comment("props_held", listed(card.props_held));
+                t->set_comment("props_held_calls", "the calls with props_held = 1 got these PROPS (PROPS(" +
+                                                     std::to_string(card.step_error_entry + 1) +
+                                                     ") = 0: the held first shear increment)");
+              }
             t->set_comment("nstatv", std::to_string(nstatv));
             t->set_comment("ntens", "4 (plane strain: 11, 22, 33, 12; gamma_12 engineering shear strain)");
             t->set_comment("residual", "|R|/(p0 W) with R the out-of-balance force; constraint: c/p0 of the "
@@ -1033,8 +1044,7 @@ namespace microplast::fe
               if (pnewdt < 1)
                 {
                   ++result.points_cut;
-                  const auto status = card.state_index.find("umat_status");
-                  if (status == card.state_index.end() || h.trial_statev[status->second] != 1)
+                  if (umat_status_index < 0 || h.trial_statev[std::size_t(umat_status_index)] != 1)
                     result.step_size_requests_only = false;
                 }
               if (pnewdt < result.pnewdt)
@@ -1046,9 +1056,8 @@ namespace microplast::fe
                   if (!why.empty())
                     where << ": " << why;
                   // The project's library also reports its status in STATEV.
-                  const auto status = card.state_index.find("umat_status");
-                  if (status != card.state_index.end())
-                    where << ", STATEV umat_status = " << h.trial_statev[status->second];
+                  if (umat_status_index >= 0)
+                    where << ", STATEV umat_status = " << h.trial_statev[std::size_t(umat_status_index)];
                   result.pnewdt_where = where.str();
                 }
               // DDSDDE is Fortran column-major: DDSDDE(i, j) = ddsdde[i + 4 j].
@@ -2608,12 +2617,7 @@ namespace microplast::fe
         const auto nprops_of  = reinterpret_cast<NpropsOf>(lib.symbol("microplast_umat_nprops"));
         const int  standard   = nprops_of != nullptr ? nprops_of(par.model.c_str()) : -1;
         if (standard > 0 && card.props.size() == std::size_t(standard) + 1)
-          card.step_error_entry = standard;
-        if (card.step_error_entry >= 0)
-          {
-            card.props_held                        = card.props;
-            card.props_held[card.step_error_entry] = 0.0;
-          }
+          card.set_step_error_entry(standard);
         for (const auto &[name, index] : par.state_names)
           {
             if (index >= int(card.initial_state.size()))
@@ -2687,11 +2691,10 @@ namespace microplast::fe
                              " selects integrator " + (nprops < 6 ? std::string("?") : std::to_string(props[nprops - 6])) +
                              " (PROPS(P+1)): set its integration.integrator to implicit, or leave this 0");
         props.push_back(par.step_error_tolerance);
-        card.step_error_entry = int(props.size()) - 1;
-        card.props_held       = props;
-        card.props_held.back() = 0.0;
       }
     card.props = props;
+    if (par.step_error_tolerance > 0)
+      card.set_step_error_entry(int(props.size()) - 1);
     // STATEV all zero: the library builds its state from STRESS on the first call.
     card.initial_state.assign(nstatv, 0.0);
     card.source = calibration;

@@ -194,6 +194,7 @@ namespace microplast::fe
       };
       const std::string cmname = comment("cmname");
       std::vector<double> props = parse_list(comment("props"));
+      std::vector<std::pair<std::size_t, double>> changes; // --prop, validated against PROPS
       for (const std::string &change : prop_changes)
         {
           const auto eq = change.find('=');
@@ -211,23 +212,19 @@ namespace microplast::fe
           if (eq == std::string::npos || index < 1 || index > props.size())
             throw InputError("command line", "--prop",
                              "'" + change + "' is not INDEX=VALUE with INDEX in [1, " + std::to_string(props.size()) + "]");
-          props[index - 1] = value;
+          changes.emplace_back(index - 1, value);
         }
+      for (const auto &[i, value] : changes)
+        props[i] = value;
       // A log with the held first shear increment (fe_demo: the step error control off in it) names
       // those calls in its props_held column and their PROPS in '# props_held:'; --prop changes both.
       std::vector<double> props_held;
       if (calls.has_column("props_held") && comments.count("props_held"))
         {
-          std::string list = comments.at("props_held");
-          list = list.substr(0, list.find(" ("));
-          props_held = parse_list(list);
-          for (const std::string &change : prop_changes)
-            {
-              const auto eq = change.find('=');
-              const std::size_t index = std::stoul(change.substr(0, eq));
-              if (index >= 1 && index <= props_held.size())
-                props_held[index - 1] = std::stod(change.substr(eq + 1));
-            }
+          props_held = parse_list(comments.at("props_held"));
+          for (const auto &[i, value] : changes)
+            if (i < props_held.size())
+              props_held[i] = value;
         }
       const Library lib(library_path);
       const std::size_t nstatv = std::stoul(comment("nstatv"));
