@@ -140,6 +140,9 @@ std::vector<std::string> elastic(const std::string& scene, const std::string& pa
           "Refinement/Cycles=0",
           "Loading/Isotropic steps=5",
           "Loading/Shear steps=5",
+          // equal steps: parameters.prm's floor (5e-4 since session 31) is for the microstructural
+          // tip, and the analytic checks read the step ends at equal fractions of the strain
+          "Loading/First shear increment=0",
           "Loading/Axial strain=" + std::to_string(strain)};
 }
 
@@ -677,6 +680,65 @@ TEST(FeBiaxialDefaults, TheParameterFileAsShippedCompletesTheMeshedSpecimen) {
   EXPECT_NEAR(last - start, 0.1, 1e-9) << "the axial strain of parameters.prm's shearing stage";
 }
 
+// The same file with the step error control switched on (Material/Step error tolerance = 1e-3): the
+// file ships Loading/First shear increment = 5e-4 since session 31, so the first 5e-4 of axial strain
+// from the tip is one increment without the control and the run gets past shear step 1 (with 0 it
+// stops there: FeBiaxialMeshedTip below). Shortened to 5 shear steps to eps_1 = 0.5 %, no refinement
+// (the tip is at the start; 96 cells). Expected, against 200 uniform implicit steps of the same file
+// (its first step is the 5e-4 floor, then 199 of 2.26e-5; itself 0.011 % off 800 steps):
+//  * the controlled run completes, its log names the held increment and the control cuts after it;
+//    the shearing ends at eps_1 = 0.5 % after its start (1e-9);
+//  * its sigma_1/sigma_3 at the 5 step ends is within 0.2 % of the 200-step run (measured 0.020 %,
+//    42 cuts), where the 5 uniform steps without the control are more than 0.3 % off (measured
+//    0.63 %: the premise).
+TEST(FeBiaxialDefaults, TheParameterFileAsShippedCompletesTheMeshedSpecimenWithTheStepErrorControl) {
+  if (std::string(FE_PROJECT_UMAT).empty()) GTEST_SKIP() << "microplast_umat is not part of this build";
+  auto run = [&](const std::string& tag, int steps, const std::string& tol) {
+    const auto r = run_fe(work / ("shipped_" + tag),
+                          {"Newton/Residual tolerance=1e-10", "Refinement/Cycles=0", "Loading/Axial strain=0.005",
+                           "Loading/Shear steps=" + std::to_string(steps), "Material/Step error tolerance=" + tol});
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return std::pair{CsvTable::read(work / ("shipped_" + tag) / "curve.csv"), r.output};
+  };
+  const auto [fine, fine_log] = run("fine", 200, "0");
+  const auto [plain, plain_log] = run("plain", 5, "0");
+  const auto [controlled, log] = run("controlled", 5, "1e-3");
+  const auto held_line = log.find("first shear increment: axial strain 0.0005 without the step error control");
+  ASSERT_NE(held_line, std::string::npos) << log;
+  EXPECT_NE(log.find("above step_error_tolerance", held_line), std::string::npos) << "no control cut after the hold\n" << log;
+  auto shear = [](const CsvTable& c) {
+    std::vector<std::pair<double, double>> rows; // (eps_1, sigma_1/sigma_3) at the shear step ends
+    for (std::size_t i = 0; i < c.n_rows(); ++i)
+      if (c.at(i, "stage") == 2) rows.emplace_back(c.at(i, "eps_1"), c.at(i, "stress_ratio"));
+    return rows;
+  };
+  const auto f = shear(fine), p = shear(plain), on = shear(controlled);
+  ASSERT_EQ(f.size(), 200u);
+  ASSERT_EQ(p.size(), 5u);
+  ASSERT_EQ(on.size(), 5u) << log;
+  auto fine_at = [&](double eps) { // linear between the fine run's step ends (all scenes share eps_1 at the start)
+    for (std::size_t k = 1; k < f.size(); ++k)
+      if (eps <= f[k].first + 1e-15) {
+        const double w = (eps - f[k - 1].first) / (f[k].first - f[k - 1].first);
+        return (1 - w) * f[k - 1].second + w * f[k].second;
+      }
+    ADD_FAILURE() << "eps_1 = " << eps << " beyond the fine run";
+    return 1.0;
+  };
+  auto worst = [&](const std::vector<std::pair<double, double>>& rows) {
+    double w = 0;
+    for (const auto& [eps, ratio] : rows) w = std::max(w, std::abs(ratio / fine_at(eps) - 1));
+    return w;
+  };
+  const double e_off = worst(p), e_on = worst(on);
+  std::cout << "parameters.prm with the step error control 1e-3, 5 shear steps to 0.5 %: sigma_1/sigma_3 within " << e_on
+            << " of 200 implicit steps, " << e_off << " without the control\n";
+  EXPECT_GT(e_off, 3e-3);
+  EXPECT_LT(e_on, 2e-3);
+  const double start = fine.at(fine.n_rows() - f.size() - 1, "eps_1");
+  EXPECT_NEAR(on.back().first - start, 0.005, 1e-9);
+}
+
 // Material/Step error tolerance (the UMAT's PROPS(P+7), session 28) in the FE host: one element,
 // paper calibration, constant p from 50 kPa to eps_1 = 10 % in 10 shear steps. Without it the
 // stress ratio at the 10 step ends is up to 6.6 % off a 1000-step run (asserted > 3 %, the
@@ -688,7 +750,10 @@ TEST(FeBiaxialElementTest, StepErrorToleranceCutsTheShearStepsAndBringsTheCurveT
     const auto r = run_fe(work / ("step_error_" + tag),
                           {"Scene/Scene=element", "Scene/Path=constant p", "Material/Calibration file=" + calibration_file(),
                            "Loading/Initial pressure=50e3", "Loading/Isotropic steps=1", "Loading/Axial strain=0.1",
-                           "Loading/Shear steps=" + std::to_string(steps), "Material/Step error tolerance=" + tol});
+                           "Loading/Shear steps=" + std::to_string(steps), "Material/Step error tolerance=" + tol,
+                           // equal steps and the control from the tip, as measured (the element has no
+                           // Newton trouble there; parameters.prm ships a 5e-4 floor since session 31)
+                           "Loading/First shear increment=0"});
     EXPECT_EQ(r.exit_code, 0) << r.output;
     const auto c = CsvTable::read(work / ("step_error_" + tag) / "curve.csv");
     std::vector<std::size_t> rows;
