@@ -16,6 +16,8 @@
 //  - --redraw refuses a snapshot's '# box:' comment that does not parse (exit 2, file and line);
 //  - a specimen that cannot be generated names the scenario file and the specimen field;
 //  - the bench refuses a packing with two disks closer than half their radii (exit 2, both lines).
+//  - a command line CLI11 cannot parse exits 2 in both programs (CLI11's message; --help 0); an
+//    --output or output.directory that is an existing file exits 2 naming the option or field.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -570,4 +572,56 @@ TEST(DemCli, ShearStageLogLineIsPrintedWithAndWithoutTheProgressLine) {
   EXPECT_NE(resumed.err.find("microplast-dem: resumed from \"" + out + "/sh.checkpoint\" at step 100\n"), std::string::npos)
       << resumed.err;
   EXPECT_NE(resumed.err.find("microplast-dem: stopped after 200 steps (checkpoint written)\n"), std::string::npos) << resumed.err;
+}
+
+TEST(DemCli, CommandLineParseErrorsExitWith2KeepingCli11sMessageAndHelpExits0) {
+  // Expected: an option value CLI11 cannot convert (--n-particles abc: CLI11's code 104 until
+  // session 32), an unknown option (was 109) and, for the bench, a packing that does not exist (a
+  // CLI11 check, was 105) exit with 2, the input-error code, and CLI11's message; --help exits 0.
+  const std::filesystem::path dir = test_dir();
+  const Outcome abc = run(dem_exe, "--preset demo --n-particles abc --output " + (dir / "o").string(), dir);
+  const Outcome unknown = run(dem_exe, "--preset demo --bogus", dir);
+  const Outcome help = run(dem_exe, "--help", dir);
+  const Outcome b_unknown = run(bench_exe, data + "/packing_500_50kPa.txt 10 --bogus", dir);
+  const Outcome b_missing = run(bench_exe, (dir / "nope.txt").string() + " 10", dir);
+  const Outcome b_range = run(bench_exe, data + "/packing_500_50kPa.txt 10 --threads 0", dir);
+  const Outcome b_help = run(bench_exe, "--help", dir);
+  const bool wrote = std::filesystem::exists(dir / "o");
+  std::filesystem::remove_all(dir);
+  EXPECT_EQ(abc.code, 2) << abc.err;
+  EXPECT_NE(abc.err.find("Could not convert: --n-particles = abc"), std::string::npos) << abc.err;
+  EXPECT_FALSE(wrote);
+  EXPECT_EQ(unknown.code, 2) << unknown.err;
+  EXPECT_NE(unknown.err.find("--bogus"), std::string::npos) << unknown.err;
+  EXPECT_EQ(help.code, 0) << help.err;
+  EXPECT_NE(help.out.find("--n-particles"), std::string::npos);
+  EXPECT_EQ(b_unknown.code, 2) << b_unknown.err;
+  EXPECT_NE(b_unknown.err.find("--bogus"), std::string::npos) << b_unknown.err;
+  EXPECT_EQ(b_missing.code, 2) << b_missing.err;
+  EXPECT_NE(b_missing.err.find("nope.txt"), std::string::npos) << b_missing.err;
+  EXPECT_EQ(b_range.code, 2) << b_range.err;
+  EXPECT_EQ(b_help.code, 0) << b_help.err;
+}
+
+TEST(DemCli, AnOutputThatIsAnExistingFileIsRefusedWithExit2NamingTheOptionAndThePath) {
+  // Expected: --output FILE and --output FILE/sub (FILE an existing file) exit 2 with "command line:
+  // field '--output'" and the path, the scenario's output.directory naming the scenario file and
+  // field (until session 32 "filesystem error: cannot create directories", exit 1), before any step.
+  const std::filesystem::path dir = test_dir();
+  const std::string file = (dir / "afile").string(), scenario = (dir / "s.json").string();
+  std::ofstream(file) << "not a directory\n";
+  std::ofstream(scenario) << R"({"output": {"directory": ")" << file << R"("}, "specimen": {"n_particles": 20},
+                               "stages": [{"type": "isotropic"}]})";
+  const Outcome a = run(dem_exe, "--preset demo --no-progress --output " + file, dir);
+  const Outcome b = run(dem_exe, "--preset demo --no-progress --output " + file + "/sub", dir);
+  const Outcome c = run(dem_exe, "--scenario " + scenario + " --no-progress", dir);
+  std::filesystem::remove_all(dir);
+  EXPECT_EQ(a.code, 2) << a.err;
+  EXPECT_NE(a.err.find("command line: field '--output': '" + file + "' cannot be made a directory: it is an existing file"),
+            std::string::npos) << a.err;
+  EXPECT_EQ(b.code, 2) << b.err;
+  EXPECT_NE(b.err.find("command line: field '--output'"), std::string::npos) << b.err;
+  EXPECT_NE(b.err.find("'" + file + "' is an existing file"), std::string::npos) << b.err;
+  EXPECT_EQ(c.code, 2) << c.err;
+  EXPECT_NE(c.err.find(scenario + ": field 'output.directory'"), std::string::npos) << c.err;
 }

@@ -4,6 +4,8 @@
 //    above max_steps names both values; a walls packing run periodic is checked for overlaps
 //    across the cell's edges (the packing file and line named, no output directory).
 //  - Too large dt: refused with both numbers (dt and the limit) in the message.
+//  - The peak force chain is drawn in the peak snapshot's box; shear_p5 has one 5 kPa hold and
+//    shear_p7.5 names its hold iso_7.5kPa; "p": 1e400 and an empty output.directory are input errors.
 //  - Love-Weber stress equals the wall stress in equilibrium: |LW - wall| / p < 2 %; the time
 //    series header "# dt:" reads back as the simulation's dt exactly (full precision).
 //  - Same seed -> byte-identical time series; resume from a checkpoint -> byte-identical
@@ -41,12 +43,14 @@
 
 #include <cmath>
 #include <filesystem>
+#include <iomanip>
 #include <fstream>
 #include <set>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "microplast/dem/output.hpp"
 #include "microplast/dem/scenario.hpp"
 #include "dem_test_support.hpp"
 #include "microplast/support/csv.hpp"
@@ -587,5 +591,84 @@ TEST(DemScenario, WallsPackingRunPeriodicIsCheckedAcrossTheCellEdgesAndWritesNot
         << e.what();
   }
   EXPECT_FALSE(fs::exists(out));
+  fs::remove_all(dir);
+}
+
+TEST(DemScenario, PeakForceChainIsDrawnInTheBoxOfThePeakSnapshot) {
+  // The peak snapshot is written during the shear stage, its picture at the end of the stage.
+  // Expected: the xrange/yrange of <name>_shear_peak.forcechain.gp are the '# box:' of the peak
+  // snapshot's contacts file, printed as the picture prints them (10 digits; exact text), and a
+  // --redraw would draw the same; the end snapshot's box differs from it (else the check could not
+  // tell them apart). Until session 32 the picture had the box at the end of the stage.
+  // 100 disks of the demo preset sheared to 1.2 %, figures on (the .gp script is written also
+  // without gnuplot).
+  const fs::path dir = tmpdir("peak_box");
+  json j = test::reduced_preset("demo", "pk", 100, 1, dir);
+  j["output"]["figures"] = true;
+  json& sh = j["stages"][j["stages"].size() - 1];
+  sh["axial_strain"] = 0.012;
+  sh["snapshot_strains"] = json::array();
+  sh["snapshot_stress_ratios"] = json::array();
+  sh["snapshot_interval"] = 0;
+  Runner r(parse_scenario(j, "peak.json"));
+  ASSERT_TRUE(r.run(false));
+  const fs::path peak = dir / "pk_shear_peak.contacts.csv", end = dir / "pk_shear_end.contacts.csv";
+  ASSERT_TRUE(fs::exists(peak));
+  const Box bp = snapshot_box(peak), be = snapshot_box(end);
+  EXPECT_NE(bp.yhi, be.yhi) << "the peak and end boxes coincide: the test cannot tell them apart";
+  std::ostringstream want;
+  want << std::setprecision(10) << "set xrange [" << bp.xlo << ":" << bp.xhi << "]\nset yrange [" << bp.ylo << ":"
+       << bp.yhi << "]";
+  const std::string gp = slurp(dir / "pk_shear_peak.forcechain.gp");
+  EXPECT_NE(gp.find(want.str()), std::string::npos) << "want:\n" << want.str() << "\ngot:\n" << gp;
+  fs::remove_all(dir);
+}
+
+TEST(DemScenario, ShearPresetAtThePreparationPressureHasOneHoldAndStagesNameTheExactPressure) {
+  // shear_p5 shears at the preparation's pressure: expected stages prep, iso_5kPa (the preparation's
+  // hold, with its snapshot), shear, and a valid scenario (until session 32 a second hold iso_5kPa
+  // was refused as a duplicate stage name, exit 2). shear_p7.5: the hold iso_7.5kPa and the
+  // description "p = 7.5kPa" (were iso_8kPa and "p = 8kPa", kPa rounded).
+  auto names = [](const Scenario& s) {
+    std::vector<std::string> v;
+    for (const auto& g : s.stages) v.push_back(g.name);
+    return v;
+  };
+  Scenario s5;
+  ASSERT_NO_THROW(s5 = parse_scenario(preset_json("shear_p5"), "preset shear_p5"));
+  EXPECT_EQ(names(s5), (std::vector<std::string>{"prep", "iso_5kPa", "shear"}));
+  EXPECT_DOUBLE_EQ(s5.stages[2].p, 5e3);
+  EXPECT_TRUE(s5.stages[1].snapshot);
+  const json j75 = preset_json("shear_p7.5");
+  const Scenario s75 = parse_scenario(j75, "preset shear_p7.5");
+  EXPECT_EQ(names(s75), (std::vector<std::string>{"prep", "iso_5kPa", "iso_7.5kPa", "shear"}));
+  EXPECT_NE(j75["description"].get<std::string>().find("p = 7.5kPa"), std::string::npos) << j75["description"];
+  // whole kPa are named as before
+  EXPECT_EQ(names(parse_scenario(preset_json("shear_p50"), "p50")),
+            (std::vector<std::string>{"prep", "iso_5kPa", "iso_20kPa", "iso_50kPa", "shear"}));
+}
+
+TEST(DemScenario, ANumberBeyondADoubleAndAnEmptyOutputDirectoryAreInputErrorsNamingTheFile) {
+  // Expected: "p": 1e400 (nlohmann's out_of_range.406 while parsing) is an InputError naming the
+  // scenario file (until session 32 the library's exception, exit 1); "output": {"directory": ""}
+  // an InputError naming the file and the field output.directory (was the filesystem's "cannot
+  // create directories", exit 1).
+  const fs::path dir = tmpdir("overflow"), f = dir / "big.json", g = dir / "empty_out.json";
+  std::ofstream(f) << R"({"stages": [{"type": "isotropic", "p": 1e400}]})";
+  std::ofstream(g) << R"({"output": {"directory": ""}, "stages": [{"type": "isotropic"}]})";
+  try {
+    read_scenario(f);
+    ADD_FAILURE() << "1e400 accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), f.string());
+    EXPECT_NE(std::string(e.what()).find("number overflow"), std::string::npos) << e.what();
+  }
+  try {
+    read_scenario(g);
+    ADD_FAILURE() << "an empty output.directory accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), g.string());
+    EXPECT_EQ(e.field(), "output.directory");
+  }
   fs::remove_all(dir);
 }

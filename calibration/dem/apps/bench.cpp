@@ -210,7 +210,15 @@ int main(int argc, char** argv) {
     add_choice(app, "--assignment", assignment, std::map<std::string, Assignment>{
             {"claimed", Assignment::claimed}, {"static_blocks", Assignment::static_blocks},
             {"static_interleaved", Assignment::static_interleaved}}, "share assignment (threads >= 2, diagnostics)");
-    CLI11_PARSE(app, argc, argv);
+    // a command line CLI11 cannot parse (unknown option, missing or malformed value, a value its
+    // check refuses) exits with 2, the input-error code, and CLI11's message (until session 32 with
+    // CLI11's own codes 105-109 and 104 for a value that is not a number); --help exits 0
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+      const int rc = app.exit(e);
+      return rc == 0 ? 0 : 2;
+    }
     // (the level's names are parse_kernel_isa's; checked here, before the packing is read)
     std::optional<KernelIsa> isa;
     if (isa_name != "auto") {

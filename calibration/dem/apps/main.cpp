@@ -25,36 +25,6 @@
 using namespace microplast;
 using namespace microplast::dem;
 
-namespace {
-// The "# box: xlo xhi ylo yhi" comment of a snapshot's contacts file (`value`, as CsvTable read it):
-// four finite numbers with xhi > xlo and yhi > ylo, else an input error naming the file and the
-// comment's line (the last "# box:" line before the header, the one CsvTable keeps; the file is
-// read again for it only when the box is refused).
-Box snapshot_box(const std::string& file, const std::string& value) {
-  std::istringstream in(value);
-  Box b;
-  std::string rest;
-  const bool read = static_cast<bool>(in >> b.xlo >> b.xhi >> b.ylo >> b.yhi) && !(in >> rest);
-  if (read && std::isfinite(b.xlo) && std::isfinite(b.xhi) && std::isfinite(b.ylo) && std::isfinite(b.yhi) &&
-      b.xhi > b.xlo && b.yhi > b.ylo)
-    return b;
-  std::size_t line_no = 0, at = 0;
-  std::ifstream text(file);
-  for (std::string line; std::getline(text, line);) {
-    ++line_no;
-    if (line.empty()) continue;
-    if (line[0] != '#') break;  // the header: CsvTable keeps the comments before it
-    const auto colon = line.find(':');
-    if (colon == std::string::npos) continue;
-    std::string key = line.substr(1, colon - 1);
-    key.erase(0, key.find_first_not_of(" \t"));
-    key.erase(key.find_last_not_of(" \t") + 1);
-    if (key == "box") at = line_no;
-  }
-  throw InputError(file, "box (line " + std::to_string(at) + ")",
-                   "expected '# box: xlo xhi ylo yhi' (four finite numbers, xhi > xlo, yhi > ylo), got '" + value + "'");
-}
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"microplast-dem: 2D DEM of disks (biaxial tests of the paper, Table 1)"};
@@ -81,7 +51,15 @@ int main(int argc, char** argv) {
   app.add_flag("--no-progress", no_progress, "no progress line");
   app.add_flag("--no-vtu", no_vtu, "no VTU files");
   app.add_flag("--no-figures", no_figures, "no PNG figures");
-  CLI11_PARSE(app, argc, argv);
+  // a command line CLI11 cannot parse (unknown option, missing or malformed value, a value its
+  // check refuses) exits with 2, the input-error code, and CLI11's message (until session 32 with
+  // CLI11's own codes 105-109 and 104 for a value that is not a number); --help exits 0
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
   try {
     if (!redraw.empty()) {
       if (!std::filesystem::is_directory(redraw))
@@ -93,12 +71,7 @@ int main(int argc, char** argv) {
         const std::string tag = ".forcechain.csv";
         if (s.size() < tag.size() || s.compare(s.size() - tag.size(), tag.size(), tag) != 0) continue;
         const std::string base = s.substr(0, s.size() - tag.size());
-        const std::string contacts = base + ".contacts.csv";
-        const auto c = CsvTable::read(contacts);
-        if (!c.comments().count("box"))
-          throw InputError(contacts, "box",
-                           "no '# box: xlo xhi ylo yhi' comment: the force chain of " + s + " cannot be drawn without it");
-        jobs.emplace_back(base, snapshot_box(contacts, c.comments().at("box")));
+        jobs.emplace_back(base, snapshot_box(base + ".contacts.csv"));
       }
       int n = 0;
       for (const auto& [base, box] : jobs) n += render_force_chain(base, box) ? 1 : 0;
@@ -117,7 +90,12 @@ int main(int argc, char** argv) {
     } else {
       sc = parse_scenario(preset_json(preset), "preset " + preset);
     }
-    if (!output.empty()) sc.output_directory = output;
+    if (app.count("--output")) {
+      if (output.empty()) throw InputError("command line", "--output", "must be a directory path, not empty");
+      sc.output_directory = output;
+      sc.output_directory_file = "command line";
+      sc.output_directory_field = "--output";
+    }
     // The ranges of the scenario file's specimen.n_particles and specimen.seed (kMinParticles ...
     // in packing.hpp / scenario.hpp): these options are applied after the scenario was read or the
     // preset built, for --scenario and --preset alike, so a bad value names the command line

@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <iomanip>
 #include <ostream>
 #include <sstream>
 
 #include "microplast/support/atomic_file.hpp"
 #include "microplast/support/csv.hpp"
+#include "microplast/support/error.hpp"
 #include "microplast/support/plot.hpp"
 
 namespace microplast::dem {
@@ -124,6 +126,45 @@ bool render_force_chain(const fs::path& base, const Box& b) {
   panel.series.push_back({csv, "x0", "(column('y0')):(column('dx')):(column('dy')):(column('f_n')/column('f_n')*column('width')/0.8)", "",
                           "vectors nohead", "lw 1.6 lc palette"});
   return render_png(fig, with_suffix(base, ".forcechain.png"));
+}
+
+Box snapshot_box(const fs::path& contacts_csv) {
+  const std::string file = contacts_csv.string();
+  const auto c = CsvTable::read(contacts_csv);
+  if (!c.comments().count("box")) {
+    std::string base = file;
+    const std::string tag = ".contacts.csv";
+    if (base.size() >= tag.size() && base.compare(base.size() - tag.size(), tag.size(), tag) == 0)
+      base.resize(base.size() - tag.size());
+    throw InputError(file, "box",
+                     "no '# box: xlo xhi ylo yhi' comment: the force chain of " + base +
+                         ".forcechain.csv cannot be drawn without it");
+  }
+  const std::string value = c.comments().at("box");
+  std::istringstream in(value);
+  Box b;
+  std::string rest;
+  const bool read = static_cast<bool>(in >> b.xlo >> b.xhi >> b.ylo >> b.yhi) && !(in >> rest);
+  if (read && std::isfinite(b.xlo) && std::isfinite(b.xhi) && std::isfinite(b.ylo) && std::isfinite(b.yhi) &&
+      b.xhi > b.xlo && b.yhi > b.ylo)
+    return b;
+  // the comment's line: the last "# box:" line before the header, the one CsvTable keeps (the file
+  // is read again for it only when the box is refused)
+  std::size_t line_no = 0, at = 0;
+  std::ifstream text(contacts_csv);
+  for (std::string line; std::getline(text, line);) {
+    ++line_no;
+    if (line.empty()) continue;
+    if (line[0] != '#') break;  // the header: CsvTable keeps the comments before it
+    const auto colon = line.find(':');
+    if (colon == std::string::npos) continue;
+    std::string key = line.substr(1, colon - 1);
+    key.erase(0, key.find_first_not_of(" \t"));
+    key.erase(key.find_last_not_of(" \t") + 1);
+    if (key == "box") at = line_no;
+  }
+  throw InputError(file, "box (line " + std::to_string(at) + ")",
+                   "expected '# box: xlo xhi ylo yhi' (four finite numbers, xhi > xlo, yhi > ylo), got '" + value + "'");
 }
 
 }  // namespace microplast::dem

@@ -171,6 +171,8 @@ Scenario parse_scenario(const json& j, const std::string& file) {
     const json& o = j.contains("output") ? j["output"] : empty;
     r.check_keys(o, "output", {"directory", "vtu", "figures", "progress"});
     s.output_directory = r.str(o, "output", "directory", "dem_out");
+    if (s.output_directory.empty())
+      throw InputError(file, "output.directory", "must be a directory path, not empty (omit it for dem_out)");
     s.vtu = r.boolean(o, "output", "vtu", true);
     s.figures = r.boolean(o, "output", "figures", true);
     s.progress = r.boolean(o, "output", "progress", true);
@@ -275,8 +277,17 @@ Scenario read_scenario(const fs::path& path) {
     in >> j;
   } catch (const json::parse_error& e) {
     throw InputError(path.string(), "scenario", std::string("not valid JSON: ") + e.what());
+  } catch (const json::exception& e) {
+    // e.g. a number beyond the range of a double ("p": 1e400, out_of_range.406): until session 32
+    // the library's message alone, exit 1
+    throw InputError(path.string(), "scenario", std::string("cannot be read: ") + e.what());
   }
-  Scenario s = parse_scenario(j, path.string());
+  Scenario s;
+  try {
+    s = parse_scenario(j, path.string());
+  } catch (const json::exception& e) {
+    throw InputError(path.string(), "scenario", std::string("cannot be read: ") + e.what());
+  }
   // a relative packing path is relative to the scenario file
   if (!s.packing.empty() && fs::path(s.packing).is_relative())
     s.packing = (path.parent_path() / s.packing).string();
@@ -306,13 +317,17 @@ constexpr double kPrepFrictionDeg = 30.0;
 constexpr double kPrepWallFrictionDeg = 30.0;
 constexpr double kPrepApproachSpeed = 0.12;  // m/s
 constexpr double kWorkingFrictionDeg = 16.0;  // Table 1
+constexpr double kPrepPressure = 5e3;  // Pa: the presets' preparation and its hold (iso_5kPa)
+// a pressure in a stage name or a description: the kPa value as given, "50kPa", "7.5kPa" (until
+// session 32 rounded to whole kPa: shear_p7.5 named its hold iso_8kPa and said "p = 8kPa")
+std::string kpa(double p) { return format_g(p / 1000, 12) + "kPa"; }
 json prep_stages(double p0) {
   json st = json::array();
   st.push_back({{"type", "isotropic"}, {"name", "prep"}, {"p", p0}, {"max_inertial_number", 1e-2},
                 {"stress_tolerance", 0.01}, {"unbalanced_tolerance", 5e-3}, {"output_interval", 2000},
                 {"friction_angle_deg", kPrepFrictionDeg}, {"wall_friction_angle_deg", kPrepWallFrictionDeg},
                 {"approach_wall_speed", kPrepApproachSpeed}});
-  st.push_back({{"type", "isotropic"}, {"name", "iso_" + std::to_string(static_cast<int>(p0 / 1000)) + "kPa"},
+  st.push_back({{"type", "isotropic"}, {"name", "iso_" + kpa(p0)},
                 {"p", p0}, {"reset_strain", true}, {"snapshot", true}, {"min_steps", 5000},
                 {"unbalanced_tolerance", 2e-3}, {"output_interval", 1000},
                 {"friction_angle_deg", kWorkingFrictionDeg}, {"wall_friction_angle_deg", 0.0}});
@@ -322,7 +337,6 @@ json iso_stage(double p, const std::string& name, bool snap) {
   return {{"type", "isotropic"}, {"name", name}, {"p", p}, {"snapshot", snap}, {"min_steps", 5000},
           {"max_steps", 400000}, {"unbalanced_tolerance", 2e-3}, {"output_interval", 1000}};
 }
-std::string kpa(double p) { return std::to_string(static_cast<int>(std::lround(p / 1000))) + "kPa"; }
 json shear_stage(double p, const std::string& control, const std::string& name) {
   // Servo gain 3 in shearing: the lateral wall must follow dilatancy and the stress drops of
   // avalanches (1500 disks, p = 50 kPa, eps1 to 2 %: sd of p over the rows 11.5 kPa at gain 1,
@@ -374,13 +388,13 @@ json preset_json(const std::string& name) {
   j["material"] = json::object();
   j["numerics"] = {{"dt_factor", 0.1}, {"threads", 1}};
   j["output"] = {{"directory", "dem_" + name}};
-  json st = prep_stages(5e3);
+  json st = prep_stages(kPrepPressure);
   double shear_p = 0;
   if (name.rfind("shear_p", 0) == 0) {
     try {
       std::size_t used = 0;
       shear_p = std::stod(name.substr(7), &used) * 1e3;
-      if (used != name.size() - 7 || !(shear_p >= 5e3 && shear_p <= 1e7)) shear_p = 0;
+      if (used != name.size() - 7 || !(shear_p >= kPrepPressure && shear_p <= 1e7)) shear_p = 0;
     } catch (const std::exception&) {
       shear_p = 0;
     }
@@ -402,7 +416,9 @@ json preset_json(const std::string& name) {
                                    : "Constant sigma3 = 50 kPa shearing to eps1 = 10 %";
     for (double q : {20e3, 50e3, 100e3, 200e3, 400e3, 1000e3})
       if (q < p) st.push_back(iso_stage(q, "iso_" + kpa(q), false));
-    st.push_back(iso_stage(p, "iso_" + kpa(p), true));
+    // the hold at p, unless the preparation's own hold (iso_5kPa, with its snapshot) is already at p:
+    // shear_p5 (until session 32 a second stage iso_5kPa, refused as a duplicate name)
+    if (p != kPrepPressure) st.push_back(iso_stage(p, "iso_" + kpa(p), true));
     st.push_back(shear_stage(p, shear_p > 0 ? "constant_p" : "constant_sigma3", "shear"));
   } else if (name == "demo") {
     j["description"] = "Quick demo: 300 disks, isotropic 5 -> 50 kPa, constant-p shearing to 4 %";
@@ -1268,7 +1284,28 @@ void Runner::progress(bool force) {
   std::cerr << (isatty(2) ? "\r" : "") << o.str() << (isatty(2) ? "   " : "\n") << std::flush;
 }
 
+void Runner::check_output_directory() const {
+  const std::string file = sc_.output_directory_file.empty() ? sc_.file : sc_.output_directory_file;
+  if (sc_.output_directory.empty())
+    throw InputError(file, sc_.output_directory_field, "must be a directory path, not empty");
+  // the directory, or its nearest existing parent, must be a directory (until session 32 a file
+  // there gave the library's "filesystem error: cannot create directories", exit 1)
+  std::error_code ec;
+  for (fs::path q = sc_.output_directory; !q.empty(); q = q.parent_path()) {
+    if (fs::exists(q, ec)) {
+      if (!fs::is_directory(q, ec))
+        throw InputError(file, sc_.output_directory_field,
+                         "'" + sc_.output_directory + "' cannot be made a directory: " +
+                             (q == fs::path(sc_.output_directory) ? std::string("it is") : "'" + q.string() + "' is") +
+                             " an existing file");
+      break;
+    }
+    if (q == q.parent_path()) break;
+  }
+}
+
 bool Runner::run(bool resume, std::int64_t stop_after_steps, const fs::path& start_from) {
+  check_output_directory();
   // The log lines (resumed / started from, a shear stage's rate and crossing time, stopped) are
   // printed whatever output.progress says; --no-progress turns off the progress line alone.
   if (resume && load_checkpoint({})) {
@@ -1281,7 +1318,12 @@ bool Runner::run(bool resume, std::int64_t stop_after_steps, const fs::path& sta
     setup_specimen();
   }
   // (after the specimen: a bad packing, generation or time step writes nothing)
-  fs::create_directories(sc_.output_directory);
+  try {
+    fs::create_directories(sc_.output_directory);
+  } catch (const fs::filesystem_error& e) {
+    throw InputError(sc_.output_directory_file.empty() ? sc_.file : sc_.output_directory_file, sc_.output_directory_field,
+                     "cannot create the directory '" + sc_.output_directory + "': " + e.code().message());
+  }
   wall_start_ = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
   steps_at_start_ = sim_.steps_done();
   std::int64_t next_ckpt = sc_.checkpoint_interval > 0 ? (sim_.steps_done() / sc_.checkpoint_interval + 1) * sc_.checkpoint_interval : -1;
@@ -1297,8 +1339,13 @@ bool Runner::run(bool resume, std::int64_t stop_after_steps, const fs::path& sta
         if (g.snapshot) write_snapshot("end");
       } else {
         write_snapshot("end");
-        if (sc_.figures && g.snapshot_peak)
-          render_force_chain(fs::path(sc_.output_directory) / (sc_.name + "_" + g.name + "_peak"), sim_.box());
+        // the peak picture with the box of the peak snapshot (its contacts file's '# box:', the
+        // box it was written in; until session 32 the box at the end of the stage, so the picture
+        // and a --redraw of it differed)
+        const fs::path peak = fs::path(sc_.output_directory) / (sc_.name + "_" + g.name + "_peak");
+        fs::path peak_contacts = peak;
+        peak_contacts += ".contacts.csv";
+        if (sc_.figures && g.snapshot_peak && fs::exists(peak_contacts)) render_force_chain(peak, snapshot_box(peak_contacts));
       }
       st_.stage++;
       st_.stage_started = 0;

@@ -24,5 +24,12 @@ void write_vtu(const std::filesystem::path& base, const Simulation& sim);
 void write_force_chain_csv(const std::filesystem::path& base, const Simulation& sim, const std::string& title);
 /// <base>.forcechain.png from <base>.forcechain.csv (paper Fig. 5). False if no picture.
 bool render_force_chain(const std::filesystem::path& base, const Box& box);
+/// The box of a snapshot: the "# box: xlo xhi ylo yhi" comment of its <base>.contacts.csv
+/// (written with 17 digits, so the snapshot's box to the last bit). Four finite numbers with
+/// xhi > xlo and yhi > ylo, else an InputError naming the file and the comment's line (field
+/// 'box (line N)'); a file without the comment: InputError naming the file and the field 'box'.
+/// The peak force chain is drawn with it (the peak snapshot is written before the end of the
+/// stage, its box is not the box at the end), and so is every picture of --redraw.
+Box snapshot_box(const std::filesystem::path& contacts_csv);
 
 }  // namespace microplast::dem

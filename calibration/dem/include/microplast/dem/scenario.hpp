@@ -82,6 +82,9 @@ struct Scenario {
   std::int64_t checkpoint_interval = 200000;  ///< steps (0: no checkpoints)
   // outputs
   std::string output_directory = "dem_out";
+  /// where output_directory was set, for the refusal of a directory that cannot be made (an empty
+  /// file: the scenario's `file`): output.directory of the scenario, or "command line" / "--output"
+  std::string output_directory_file, output_directory_field = "output.directory";
   bool vtu = true, figures = true, progress = true;
   std::vector<StageSpec> stages;
 };
@@ -121,6 +124,9 @@ class Runner {
 
  private:
   void setup_specimen();
+  // an output directory that cannot be made (empty, or itself or a parent an existing file):
+  // InputError naming output.directory (or --output) and the path, before anything is run
+  void check_output_directory() const;
   void begin_stage();
   bool advance_stage();  // one control interval; returns true when the stage is done
   void record_row();
