@@ -133,9 +133,9 @@ TEST(DriverCli, IntegratorIsTheFilesUnlessTheCommandLineNamesOne) {
   EXPECT_EQ(microplast::CsvTable::read(out).comments().at("integrator"), "implicit_backward_euler");
   ASSERT_EQ(run(common + src + "/material/data/mcc_example.json --out " + out, &log), 0) << log;
   EXPECT_EQ(microplast::CsvTable::read(out).comments().at("integrator"), "implicit_backward_euler");
-  // compare has no --model (its models are --models): CLI11 refuses the extra argument with its
-  // ExtrasError code, 109, and names it
-  EXPECT_EQ(run("compare -m microstructural --dem " + out + " -f " + file + " -d " + temp_file("cmp"), &log), 109) << log;
+  // compare has no --model (its models are --models): CLI11 refuses the extra argument and names
+  // it; like every command-line error it exits 2 (CLI11's own ExtrasError code, 109, until session 32)
+  EXPECT_EQ(run("compare -m microstructural --dem " + out + " -f " + file + " -d " + temp_file("cmp"), &log), 2) << log;
   EXPECT_NE(log.find("-m"), std::string::npos) << log;
 }
 
@@ -232,4 +232,98 @@ TEST(DriverCli, StepErrorToleranceSummaryCountsTheRetriesAmongTheBisections) {
   EXPECT_LE(retries, bisections);
   ASSERT_EQ(run(common + plain, &log), 0) << log;
   EXPECT_EQ(log.find("step error retries"), std::string::npos) << log;
+}
+
+// Session 32 (user audit, items 1-2): an override given on the command line is checked whatever its
+// value -- until then 0 meant "not given", so `--p0 0`, `--e0 0`, `--tolerance 0` and
+// `--max-iterations 0` ran the file's values with exit 0, NaN passed every check, and inf / 1e300
+// failed later as exit 1 with messages about bisections or "constraints not independent". Each
+// case: exit 2, "command line: field '<option>': <range>, got <value>", no CSV written. The
+// ranges: --p0 (0, 1e10] Pa (the driver's own bound, main.cpp kMaxP0), --ocr and --e0 those of
+// the files' reference_state table ([1, 1e6], (0, 10]), the others as docs/driver.md states.
+TEST(DriverCli, GivenOverridesMustBeFiniteAndInRangeEvenWhenZero) {
+  const std::string file = src + "/material/data/mcc_example.json";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"--p0 0", "field '--p0': allowed range (0, 1e10] Pa, got 0"},
+      {"--p0 nan", "field '--p0': allowed range (0, 1e10] Pa, got nan"},
+      {"--p0 inf", "field '--p0': allowed range (0, 1e10] Pa, got inf"},
+      {"--p0 1e300", "field '--p0': allowed range (0, 1e10] Pa, got 1e+300"},
+      {"--p0 -5e4", "field '--p0': allowed range (0, 1e10] Pa, got -50000"},
+      {"--ocr inf", "field '--ocr': allowed range [1, 1000000] (as the file's ocr), got inf"},
+      {"--ocr nan", "field '--ocr': allowed range [1, 1000000] (as the file's ocr), got nan"},
+      {"--ocr 0.5", "field '--ocr': allowed range [1, 1000000] (as the file's ocr), got 0.5"},
+      {"--e0 0", "field '--e0': allowed range (0, 10] (as the file's e0), got 0"},
+      {"--e0 nan", "field '--e0': allowed range (0, 10] (as the file's e0), got nan"},
+      {"--integrator explicit --tolerance 0", "field '--tolerance': allowed range (0, 0.1), got 0"},
+      {"--tolerance nan", "field '--tolerance': allowed range (0, 0.1), got nan"},
+      {"--yield-tolerance 0", "field '--yield-tolerance': allowed range (0, 0.01), got 0"},
+      {"--step-error-tolerance nan", "field '--step-error-tolerance': allowed range (0, 1], or 0 for off, got nan"},
+      {"--max-iterations 0", "field '--max-iterations': allowed range [1, 1000] (as the file's max_iterations), got 0"}};
+  for (const auto& [args, message] : cases) {
+    const std::string out = temp_file("override.csv");
+    std::string log;
+    EXPECT_EQ(run("preset drained_triaxial -n 10 " + args + " --parameters " + file + " --out " + out + " --no-png --quiet", &log), 2)
+        << args << ": " << log;
+    EXPECT_NE(log.find("command line: " + message), std::string::npos) << args << ": " << log;
+    EXPECT_FALSE(std::filesystem::exists(out)) << args;
+  }
+  // the bounds themselves are accepted and run: --p0 1e10, --ocr 1e6 with --e0 10 complete the short path
+  for (const std::string args : {"--p0 1e10", "--ocr 1e6 --e0 10"}) {
+    std::string log;
+    EXPECT_EQ(run("preset drained_triaxial -n 10 --eps-max 0.01 " + args + " --parameters " + file + " --out " +
+                      temp_file("bounds.csv") + " --no-png --quiet",
+                  &log),
+              0)
+        << args << ": " << log;
+  }
+}
+
+// Session 32 (item 3): every command-line error CLI11 finds exits 2, the project's input-error code,
+// with CLI11's message (a missing --parameters file was 105, an integer that does not parse 104);
+// --help stays 0.
+TEST(DriverCli, CommandLineParseErrorsExitTwoWithTheMessageOfCli11) {
+  std::string log;
+  EXPECT_EQ(run("preset drained_triaxial -f " + temp_file("nonexistent.json") + " --no-png", &log), 2) << log;
+  EXPECT_NE(log.find("nonexistent.json"), std::string::npos) << log;
+  EXPECT_EQ(run("preset drained_triaxial -n abc -f " + src + "/material/data/mcc_example.json --no-png", &log), 2) << log;
+  EXPECT_NE(log.find("abc"), std::string::npos) << log;
+  EXPECT_EQ(run("preset drained_triaxial --no-such-option -f " + src + "/material/data/mcc_example.json", &log), 2) << log;
+  EXPECT_EQ(run("", &log), 2) << log;  // a subcommand is required
+  EXPECT_EQ(run("--help", &log), 0) << log;
+  EXPECT_EQ(run("compare --help", &log), 0) << log;
+}
+
+// Session 32 (item 5): compare loads every model of --models (and checks every option) before it
+// writes or prints anything: an unknown model exits 2 naming it and leaves no output folder (until
+// then compare_dem_input.csv and the RMS table's header came first). --models takes the
+// comma-separated form its --help shows as the default, and gives the same table as the
+// space-separated one.
+TEST(DriverCli, CompareChecksEveryModelBeforeWritingAndTakesTheCommaSeparatedDefault) {
+  const std::string calib = src + "/calibration/data/default_calibration.json";
+  const std::string dem = src + "/calibration/data/fits/dem_shear_0_running_mean.timeseries.csv";
+  std::string log;
+  const std::string bad_dir = temp_file("cmp_bad");
+  EXPECT_EQ(run("compare -f " + calib + " --dem " + dem + " --models drucker -n 10 --no-png -d " + bad_dir, &log), 2) << log;
+  EXPECT_NE(log.find("drucker"), std::string::npos) << log;
+  EXPECT_EQ(log.find("rms("), std::string::npos) << log;
+  EXPECT_FALSE(std::filesystem::exists(bad_dir));
+  EXPECT_EQ(run("compare -f " + calib + " --dem " + dem + " --models microstructural drucker -n 10 --no-png -d " + bad_dir, &log), 2)
+      << log;
+  EXPECT_FALSE(std::filesystem::exists(bad_dir));
+  EXPECT_EQ(run("compare -f " + calib + " --dem " + dem + " --p0 0 -n 10 --no-png -d " + bad_dir, &log), 2) << log;
+  EXPECT_NE(log.find("field '--p0'"), std::string::npos) << log;
+  EXPECT_FALSE(std::filesystem::exists(bad_dir));
+
+  ASSERT_EQ(run("compare --help", &log), 0);
+  EXPECT_NE(log.find("[microstructural,modified_cam_clay]"), std::string::npos) << log;
+  const std::string comma = temp_file("cmp_comma"), space = temp_file("cmp_space");
+  ASSERT_EQ(run("compare -f " + calib + " --dem " + dem + " --models microstructural,modified_cam_clay -n 20 --no-png -q -d " + comma, &log), 0)
+      << log;
+  ASSERT_EQ(run("compare -f " + calib + " --dem " + dem + " --models microstructural modified_cam_clay -n 20 --no-png -q -d " + space, &log), 0)
+      << log;
+  const auto a = microplast::CsvTable::read(comma + "/compare_rms.csv"), b = microplast::CsvTable::read(space + "/compare_rms.csv");
+  ASSERT_EQ(a.n_rows(), 2u);
+  ASSERT_EQ(b.n_rows(), 2u);
+  EXPECT_EQ(a.comments().at("model_1"), "modified_cam_clay");
+  for (std::size_t i = 0; i < 2; ++i) EXPECT_EQ(a.at(i, "rms_stress_ratio"), b.at(i, "rms_stress_ratio")) << i;
 }

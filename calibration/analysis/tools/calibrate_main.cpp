@@ -95,10 +95,13 @@ int main(int argc, char** argv) {
   // at least 100: the campaign draws distinct contact pairs among the particles (synthetic.cpp)
   syn->add_option("--disks", spec.n_particles, "number of particles")->capture_default_str()->check(CLI::Range(100, 2000000));
 
+  // every command-line error exits 2, the project's input-error code, with CLI11's message
+  // (--help: 0; until session 32 CLI11's own codes, e.g. 105 for a missing file)
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
   }
 
   try {

@@ -8,16 +8,20 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <algorithm>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include <microplast/driver/point_driver.hpp>
 #include <microplast/io/parameter_file.hpp>
+#include <microplast/models/tables.hpp>
 #include <microplast/support/csv.hpp>
 #include <microplast/support/error.hpp>
+#include <microplast/support/format.hpp>
 #include <microplast/support/plot.hpp>
 
 namespace fs = std::filesystem;
@@ -26,10 +30,12 @@ using namespace microplast::driver;
 
 namespace {
 
+// The overrides are optional: "not given" is no value (until session 32 it was 0, so that
+// `--p0 0`, `--e0 0`, `--tolerance 0` or `--max-iterations 0` were silently the file's values).
 struct Common {
   std::string parameters, model, integrator, out = "microplast_point.csv";
-  double tolerance = 0, yield_tolerance = 0, step_error_tolerance = 0, p0 = 0, ocr = 0, e0 = 0;
-  int max_iterations = 0;
+  std::optional<double> tolerance, yield_tolerance, step_error_tolerance, p0, ocr, e0;
+  std::optional<int> max_iterations;
   bool no_png = false, quiet = false;
 };
 
@@ -46,15 +52,15 @@ void add_common(CLI::App* app, Common& c, bool with_out = true, bool with_model 
   app->add_option("--integrator", c.integrator,
                   "implicit | explicit | forward_euler (default: the file's integration.integrator, "
                   "implicit if it has none)");
-  app->add_option("--tolerance", c.tolerance, "explicit substepping STOL (default: file or 1e-4, IntegrationOptions)");
-  app->add_option("--yield-tolerance", c.yield_tolerance, "|f| at convergence (default 1e-10)");
+  app->add_option("--tolerance", c.tolerance, "explicit substepping STOL, (0, 0.1) (default: file or 1e-4, IntegrationOptions)");
+  app->add_option("--yield-tolerance", c.yield_tolerance, "|f| at convergence, (0, 0.01) (default 1e-10)");
   app->add_option("--step-error-tolerance", c.step_error_tolerance,
                   "implicit only: local error estimate per increment above which it is cut and retried "
                   "(default 0: off; docs/models/integrators.md, 'Step error control')");
-  app->add_option("--max-iterations", c.max_iterations, "local Newton iterations (default 50)");
-  app->add_option("--p0", c.p0, "initial isotropic mean stress [Pa] (overrides the file)");
-  app->add_option("--ocr", c.ocr, "initial overconsolidation ratio p_x/p (overrides the file)");
-  app->add_option("--e0", c.e0, "initial void ratio (overrides the file)");
+  app->add_option("--max-iterations", c.max_iterations, "local Newton iterations, [1, 1000] (default 50)");
+  app->add_option("--p0", c.p0, "initial isotropic mean stress [Pa], (0, 1e10] (overrides the file)");
+  app->add_option("--ocr", c.ocr, "initial overconsolidation ratio p_x/p, [1, 1e6] (overrides the file)");
+  app->add_option("--e0", c.e0, "initial void ratio, (0, 10] (overrides the file)");
   if (with_out)
     app->add_option("--out,-o", c.out, "CSV output (the PNG goes beside it)")->capture_default_str();
   app->add_flag("--no-png", c.no_png, "do not draw the PNG");
@@ -62,8 +68,63 @@ void add_common(CLI::App* app, Common& c, bool with_out = true, bool with_model 
 }
 
 // A command-line option outside its range: an InputError naming it (exit 2).
-void require_option(bool ok, const char* option, const char* range) {
+void require_option(bool ok, const char* option, const std::string& range) {
   if (!ok) throw InputError("command line", option, range);
+}
+
+/// The shortest %g that reads back as v (6 to 17 digits): "1e-07", "0.813", "1e+300", "nan".
+std::string exact_number(double v) {
+  for (int digits = 6; digits < 17; ++digits) {
+    const std::string s = format_g(v, digits);
+    if (std::strtod(s.c_str(), nullptr) == v) return s;
+  }
+  return format_g(v, 17);
+}
+
+/// A given option's value: finite and in its range, else exit 2 naming the option, the range and
+/// the value (NaN fails every comparison, so each check is written as "ok" and negated).
+void require_value(double v, bool in_range, const char* option, const std::string& range) {
+  require_option(std::isfinite(v) && in_range, option, range + ", got " + exact_number(v));
+}
+
+/// --e0 and --ocr: the bounds of the file's reference_state / initial_state fields (one table,
+/// models::reference_state_specs(), which both file readers use).
+void require_reference_state(double v, std::string_view row, const char* option) {
+  for (const models::ParameterSpec& s : models::reference_state_specs())
+    if (s.info.name == row) {
+      require_value(v, v >= s.info.lower && v <= s.info.upper, option,
+                    "allowed range " + models::format_bounds(s) +
+                        (s.info.unit == "1" ? std::string() : " " + std::string(s.info.unit)) +
+                        " (as the file's " + std::string(row) + ")");
+      return;
+    }
+  throw std::logic_error("models::reference_state_specs() has no row " + std::string(row));
+}
+
+/// Largest p0 the driver takes from the command line or a DEM median [Pa], 10 GPa, beyond any
+/// soil. The files' table (models::reference_state_specs()) has (0, inf), but the driver's
+/// constraint Newton judges its rank against pivots of the stiffness's size: with
+/// mcc_example.json drained_triaxial stops at 1e12 ("singular constraint Jacobian") and 1e13
+/// and above are refused as "the six constraints are not independent"; 3e11 completes.
+constexpr double kMaxP0 = 1e10;
+constexpr const char* kP0Range = "allowed range (0, 1e10] Pa";
+
+/// Every override the command line gives, checked before any file is read or written.
+void check_overrides(const Common& c) {
+  if (c.p0) require_value(*c.p0, *c.p0 > 0 && *c.p0 <= kMaxP0, "--p0", kP0Range);
+  if (c.ocr) require_reference_state(*c.ocr, "ocr", "--ocr");
+  if (c.e0) require_reference_state(*c.e0, "e0", "--e0");
+  if (c.tolerance)
+    require_value(*c.tolerance, *c.tolerance > 0 && *c.tolerance < 0.1, "--tolerance", "allowed range (0, 0.1)");
+  if (c.yield_tolerance)
+    require_value(*c.yield_tolerance, *c.yield_tolerance > 0 && *c.yield_tolerance < 1e-2, "--yield-tolerance",
+                  "allowed range (0, 0.01)");
+  if (c.step_error_tolerance)  // 0 = off, the default (the help says so)
+    require_value(*c.step_error_tolerance, *c.step_error_tolerance >= 0 && *c.step_error_tolerance <= 1,
+                  "--step-error-tolerance", "allowed range (0, 1], or 0 for off");
+  if (c.max_iterations)
+    require_option(*c.max_iterations >= 1 && *c.max_iterations <= 1000, "--max-iterations",
+                   "allowed range [1, 1000] (as the file's max_iterations), got " + std::to_string(*c.max_iterations));
 }
 // --increments of preset and compare: the range of a path file's steps[].increments
 void check_increments(int n) { require_option(n >= 1 && n <= 10000000, "--increments", "allowed range [1, 1e7]"); }
@@ -75,53 +136,33 @@ struct Material {
 };
 
 Material load(const Common& c, const std::string& model_override = {}) {
+  check_overrides(c);
   Material m;
   m.spec = io::load_material(c.parameters, model_override.empty() ? c.model : model_override);
-  if (c.p0 < 0) throw InputError("command line", "--p0", "must be > 0 Pa");
-  if (c.p0 > 0) {
-    m.spec.initial_mean_stress = c.p0;
-    m.spec.initial.stress << -c.p0, -c.p0, -c.p0, 0, 0, 0;
+  if (c.p0) {
+    m.spec.initial_mean_stress = *c.p0;
+    m.spec.initial.stress << -*c.p0, -*c.p0, -*c.p0, 0, 0, 0;
   }
   if (!(m.spec.initial_mean_stress > 0))
     throw InputError(c.parameters, "initial_state.p0",
                      "missing: give the initial mean stress in the file or with --p0 (Pa, > 0)");
-  if (c.ocr != 0) {
-    if (c.ocr < 1) throw InputError("command line", "--ocr", "allowed range [1, inf)");
-    m.spec.initial.overconsolidation_ratio = c.ocr;
-  }
-  if (c.e0 != 0) {
-    if (!(c.e0 > 0 && c.e0 < 10)) throw InputError("command line", "--e0", "allowed range (0, 10)");
-    m.spec.initial.void_ratio = c.e0;
-  }
+  if (c.ocr) m.spec.initial.overconsolidation_ratio = *c.ocr;
+  if (c.e0) m.spec.initial.void_ratio = *c.e0;
   m.model = io::build_model(m.spec);
   m.options.integration = m.spec.integration;
   if (!c.integrator.empty())
     m.options.integration.integrator =
         io::integrator_from_string(c.integrator, "command line", "--integrator");
-  if (c.tolerance != 0) {
-    if (!(c.tolerance > 0 && c.tolerance < 0.1))
-      throw InputError("command line", "--tolerance", "allowed range (0, 0.1)");
-    m.options.integration.substep_tolerance = c.tolerance;
-  }
-  if (c.yield_tolerance != 0) {
-    if (!(c.yield_tolerance > 0 && c.yield_tolerance < 1e-2))
-      throw InputError("command line", "--yield-tolerance", "allowed range (0, 0.01)");
-    m.options.integration.yield_tolerance = c.yield_tolerance;
-  }
-  if (c.step_error_tolerance != 0) {
-    if (!(c.step_error_tolerance > 0 && c.step_error_tolerance <= 1))
-      throw InputError("command line", "--step-error-tolerance", "allowed range (0, 1]");
+  if (c.tolerance) m.options.integration.substep_tolerance = *c.tolerance;
+  if (c.yield_tolerance) m.options.integration.yield_tolerance = *c.yield_tolerance;
+  if (c.step_error_tolerance && *c.step_error_tolerance > 0) {
     if (m.options.integration.integrator != IntegratorKind::implicit_backward_euler)
       throw InputError("command line", "--step-error-tolerance",
                        "applies to --integrator implicit only (explicit substepping controls its error by --tolerance)");
-    m.options.integration.step_error_tolerance = c.step_error_tolerance;
+    m.options.integration.step_error_tolerance = *c.step_error_tolerance;
     m.options.retry_step_error = true;  // what a host honouring PNEWDT does
   }
-  if (c.max_iterations != 0) {
-    if (c.max_iterations < 1 || c.max_iterations > 1000)
-      throw InputError("command line", "--max-iterations", "allowed range [1, 1000] (as the file's max_iterations)");
-    m.options.integration.max_iterations = c.max_iterations;
-  }
+  if (c.max_iterations) m.options.integration.max_iterations = *c.max_iterations;
   return m;
 }
 
@@ -244,12 +285,20 @@ int main(int argc, char** argv) {
                   "stage of the DEM time series to compare (name or index; default: 'shear' or the last)");
   cmp->add_option("--out-dir,-d", out_dir, "output folder")->capture_default_str();
   cmp->add_option("--increments,-n", cmp_increments, "increments of the model runs")->capture_default_str();
-  cmp->add_option("--models", cmp_models, "models to compare")->capture_default_str();
+  // space- or comma-separated (the help shows the default with commas)
+  cmp->add_option("--models", cmp_models, "models to compare")->delimiter(',')->capture_default_str();
   add_common(cmp, cmp_c, false, false);
 
   auto* list = app.add_subcommand("list", "list presets, models and path quantities");
 
-  CLI11_PARSE(app, argc, argv);
+  // every command-line error exits 2, the project's input-error code, with CLI11's message
+  // (--help and --version: 0)
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
   try {
     if (list->parsed()) {
       std::printf("presets:");
@@ -293,7 +342,10 @@ int main(int argc, char** argv) {
       return write_run(r, m, pre_c, preset);
     }
     if (cmp->parsed()) {
+      // Everything is checked and every model loaded before anything is written or printed
+      // (until session 32 a bad --models entry was found after compare_dem_input.csv was written).
       check_increments(cmp_increments);
+      check_overrides(cmp_c);
       const CsvTable dem = select_dem_stage(CsvTable::read(dem_file), dem_file, dem_stage);
       for (const char* col : {"eps_1", "eps_v", "stress_ratio", "p"})
         if (!dem.has_column(col))
@@ -308,7 +360,14 @@ int main(int argc, char** argv) {
       std::vector<double> dem_p = dem.column("p");
       std::nth_element(dem_p.begin(), dem_p.begin() + long(dem_p.size() / 2), dem_p.end());
       const double dem_p0 = dem_p[dem_p.size() / 2];
-      if (!(dem_p0 > 0)) throw InputError(dem_file, "p", "median of the stage is not positive");
+      if (!(dem_p0 > 0 && dem_p0 <= kMaxP0))
+        throw InputError(dem_file, "p", "median of the stage is " + exact_number(dem_p0) + ", outside the " + kP0Range);
+      std::vector<Material> materials;
+      for (const std::string& name : cmp_models) {
+        Common c = cmp_c;
+        if (!c.p0) c.p0 = dem_p0;
+        materials.push_back(load(c, name));
+      }
       std::printf("DEM: %zu rows, p0 = median p = %.6g Pa, eps_1 range %.4g\n", dem.n_rows(), dem_p0, eps_max);
       fs::create_directories(out_dir);
       // DEM curve relative to the start of shearing (the model starts there).
@@ -338,14 +397,12 @@ int main(int argc, char** argv) {
       int status = 0;
       std::printf("%-20s %18s %12s %8s\n", "model", "rms(sigma1/sigma3)", "rms(eps_v)", "points");
       for (std::size_t k = 0; k < cmp_models.size(); ++k) {
-        Common c = cmp_c;
-        if (c.p0 == 0) c.p0 = dem_p0;
-        Material m = load(c, cmp_models[k]);
+        Material& m = materials[k];
         PresetOptions o;
         o.p0 = m.spec.initial_mean_stress;
         o.eps_max = eps_max;
         o.increments = cmp_increments;
-        m.options.progress = progress_printer(c.quiet, cmp_models[k]);
+        m.options.progress = progress_printer(cmp_c.quiet, cmp_models[k]);
         const RunResult r = run_path(*m.model, m.spec.initial, make_preset("constant_p", o), m.options);
         const fs::path csv = fs::path(out_dir) / ("compare_" + cmp_models[k] + ".csv");
         RunResult copy = r;
