@@ -226,12 +226,11 @@ TEST(Integrators, ElasticStepReturnsTheElasticTangent) {
         const Matrix6 De = m->elastic_tangent(ic.stress, st);
         EXPECT_LT((r.tangent - De).norm(), 1e-12 * De.norm()) << c.label;
       }
-      // Explicit substepping is left out: its DDSDDE is the derivative of its adaptive update
-      // (difference_tangent), smooth only to ~1e-4 at the perturbation scale. On this 1e-5
-      // increment De at the start and that derivative differ by 3.3-8.9e-4 (measured, session 24:
-      // Richardson differences against De; the explicit tangent is 2.4-7.2e-4 from the differences), inside
-      // that noise, so nothing here tells them apart. ExplicitTangentIsTheDerivativeOfTheUpdate
-      // checks the property on plastic increments, where the two differ by 0.3-0.9.
+      // Explicit substepping is left out: its tangent is the derivative of its adaptive update, on
+      // elastic increments too since session 32 (moduli following p, so not De at the start; the
+      // UMAT test UmatTangent.ExplicitElasticIncrementDdsddeIsTheDerivativeOfTheUpdate checks it
+      // against differences). On this 1e-5 increment De and that derivative differ by 3.3-8.9e-4
+      // (measured, session 24). ExplicitTangentIsTheDerivativeOfTheUpdate checks plastic increments.
     }
   }
 }

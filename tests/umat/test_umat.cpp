@@ -222,6 +222,110 @@ TEST(UmatTangent, MicrostructuralStressDilatancyTangentIsNonSymmetricAndMatchesF
   }
 }
 
+namespace {
+/// max |FD - DDSDDE| / max |DDSDDE| of one umat_ call from (stress, statev) with dstran, the FD
+/// central differences of STRESS through umat_ with step h; `out` gets the call itself.
+double explicit_fd_error(const Call& start, double h, Call* out = nullptr) {
+  Call base = start;
+  base.run();
+  if (out) *out = base;
+  const int n = start.ntens;
+  double scale = 0, worst = 0;
+  for (double v : base.ddsdde) scale = std::max(scale, std::abs(v));
+  for (int j = 0; j < n; ++j) {
+    Call plus = start, minus = start;
+    plus.dstran[std::size_t(j)] += h;
+    minus.dstran[std::size_t(j)] -= h;
+    plus.run();
+    minus.run();
+    for (int i = 0; i < n; ++i) {
+      const double fd = (plus.stress[std::size_t(i)] - minus.stress[std::size_t(i)]) / (2 * h);
+      worst = std::max(worst, std::abs(fd - base.D(i, j)));
+    }
+  }
+  return worst / scale;
+}
+
+Call default_calibration_explicit_call(double flow_rule, double stol) {
+  Call c;
+  c.cmname = "MICROSTRUCTURAL";
+  c.resize(4);
+  double props[64];
+  int nprops = 0;
+  char msg[512];
+  const std::string file = source_dir + "/calibration/data/default_calibration.json";
+  EXPECT_EQ(microplast_umat_props_from_file(file.c_str(), "microstructural", props, 64, &nprops, msg, sizeof msg), 0) << msg;
+  c.props.assign(props, props + nprops);
+  c.props[11] = flow_rule;                    // PROPS(12) flow_rule
+  c.props[std::size_t(nprops) - 6] = 1.0;     // PROPS(P+1) integrator: explicit substepping
+  c.props[std::size_t(nprops) - 4] = stol;    // PROPS(P+3) STOL
+  umat_test::start_isotropic(c, 50e3, "microstructural");
+  return c;
+}
+}  // namespace
+
+// The UMAT audit's path (session 32): default calibration (K/p ~ 4e4, so the dilatancy makes a stiff
+// mode of relaxation strain ~ p/K ~ 1.5e-5), explicit substepping, NTENS = 4, p0 = 50 kPa, then
+// eight isochoric shear increments DSTRAN = (-2e-4, 2e-4, 0, 0). From increment 2 the stress sits
+// at the critical state, an equilibrium of that mode: the run accepts substeps of half the
+// increment (7-15 substeps) while 1e-7 of volumetric strain excites the mode (52 substeps). The
+// run's decisions replayed on the perturbed increments then gave a DDSDDE 1.0-1.1 of max|D| off
+// the central differences of STRESS through umat_ (both flow rules, STOL 1e-4 and 1e-6).
+// Expected: max |FD - DDSDDE| / max |DDSDDE| <= 5e-3 at STOL 1e-4 and <= 1e-4 at STOL 1e-6 on every
+// increment (FD step 1e-7; measured <= 1.3e-3 and <= 1.1e-5: at STOL 1e-4 the update itself is
+// rough at this level, differences of step 1e-6 and 1e-8 differ from those of 1e-7 by 4e-4 and 7e-2
+// for the associated flow), and no call reports a rough tangent.
+TEST(UmatTangent, ExplicitDdsddeOnTheDefaultCalibrationAtTheCriticalStateMatchesFiniteDifferences) {
+  for (double flow_rule : {1.0, 0.0})
+    for (double stol : {1e-4, 1e-6}) {
+      const double tolerance = stol == 1e-4 ? 5e-3 : 1e-4;
+      Call c = default_calibration_explicit_call(flow_rule, stol);
+      c.run();  // initialise with a zero increment
+      ASSERT_GT(c.pnewdt, 1.0) << last_error();
+      c.dstran = {-2e-4, 2e-4, 0.0, 0.0};
+      for (int k = 1; k <= 8; ++k) {
+        Call done;
+        const double e = explicit_fd_error(c, 1e-7, &done);
+        ASSERT_GT(done.pnewdt, 1.0) << last_error();
+        EXPECT_LE(e, tolerance) << "flow_rule " << flow_rule << " STOL " << stol << " increment " << k << " ("
+                                << done.statev[7] << " substeps)";
+        c.stress = done.stress;
+        c.statev = done.statev;
+        c.run();  // (the same call again, for its message: the FD calls above overwrote it)
+        EXPECT_EQ(last_error(), "") << "increment " << k;
+      }
+    }
+}
+
+// An elastic increment of explicit substepping (moduli following p: K ~ p^m_K) has as DDSDDE the
+// derivative of its update, like a plastic one (before session 32: D at the end state, 3.6e-3 off
+// the differences at 1e-5 of strain for the default calibration's K(p), D(4,1) = 0 where the
+// differences give -2.8e5). Expected: max |FD - DDSDDE| / max |DDSDDE| <= 1e-6 (measured 2.4e-8;
+// FD step 1e-7 of the increment), the increment elastic (plastic strains unchanged), for the
+// microstructural model and MCC (K = (1 + e) p / kappa).
+TEST(UmatTangent, ExplicitElasticIncrementDdsddeIsTheDerivativeOfTheUpdate) {
+  Call micro = default_calibration_explicit_call(1.0, 1e-4);
+  micro.run();
+  ASSERT_GT(micro.pnewdt, 1.0) << last_error();
+  micro.dstran = {1e-5, 5e-6, 2e-6, 7e-6};  // extension from the isotropic normally consolidated state: unloading
+  Call mcc = mcc_plastic_call(4);
+  mcc.props[mcc.props.size() - 6] = 1.0;
+  std::fill(mcc.dstran.begin(), mcc.dstran.end(), 0.0);
+  mcc.run();
+  ASSERT_GT(mcc.pnewdt, 1.0) << last_error();
+  mcc.dstran = {1e-5, 5e-6, 2e-6, 7e-6};
+  for (Call* c : {&micro, &mcc}) {
+    const int ns = c == &micro ? 5 : 4, evp = c == &micro ? 3 : 2;
+    Call done;
+    const double e = explicit_fd_error(*c, 1e-12, &done);
+    ASSERT_GT(done.pnewdt, 1.0) << last_error();
+    EXPECT_EQ(done.statev[std::size_t(evp)], c->statev[std::size_t(evp)]) << c->cmname << ": not elastic";
+    EXPECT_EQ(done.statev[std::size_t(evp + 1)], c->statev[std::size_t(evp + 1)]) << c->cmname << ": not elastic";
+    EXPECT_LE(e, 1e-6) << c->cmname;
+    (void)ns;
+  }
+}
+
 // PROPS of session 2 (13 microstructural parameters, before eta_fade was
 // appended as PROPS 14; with and without the six tail entries) still define
 // the model, with eta_fade at its default: the same stress and DDSDDE
@@ -534,6 +638,12 @@ TEST(UmatFailure, ConfigurationErrorsAreReportedWithPnewdtBelowOne) {
       {"max_iterations 20.5", [](Call& c) { c.props[c.props.size() - 3] = 20.5; }, "max_iterations"},
       {"max_iterations 1e6", [](Call& c) { c.props[c.props.size() - 3] = 1e6; }, "max_iterations"},
       {"initial_void_ratio -inf", [](Call& c) { c.props[c.props.size() - 1] = -HUGE_VAL; }, "initial_void_ratio"},
+      // session 32: the bounds of the driver's --ocr [1, 1e6] and --e0 (0, 10] and of the files
+      {"initial_ocr 1e9", [](Call& c) { c.props[c.props.size() - 2] = 1e9; }, "initial_ocr"},
+      {"initial_ocr just above 1e6", [](Call& c) { c.props[c.props.size() - 2] = 1.000001e6; }, "initial_ocr"},
+      {"initial_ocr 0.5", [](Call& c) { c.props[c.props.size() - 2] = 0.5; }, "initial_ocr"},
+      {"initial_void_ratio 50", [](Call& c) { c.props[c.props.size() - 1] = 50.0; }, "initial_void_ratio"},
+      {"initial_void_ratio 10.5", [](Call& c) { c.props[c.props.size() - 1] = 10.5; }, "initial_void_ratio"},
   };
   for (const auto& k : cases) {
     Call c = mcc_plastic_call(6);
@@ -578,12 +688,20 @@ TEST(UmatCmname, AliasesSuffixesAndCaseSelectTheSameModel) {
   Call ref = mcc_plastic_call(6);
   ref.run();
   for (const char* name : {"MCC", "mcc", "MCC-CLAY", "MODIFIED_CAM_CLAY_SAND", "ABAQUSMCC",
-                           "modified_cam_clay"}) {
+                           "ABAQUS_MCC", "ABAQUS-MCC", "abaqus.mcc", "ABAQUS MCC", "modified_cam_clay"}) {
     Call c = mcc_plastic_call(6);
     c.cmname = name;
     c.run();
     EXPECT_GT(c.pnewdt, 1.0) << name << ": " << last_error();
     EXPECT_EQ(c.stress, ref.stress) << name;
+  }
+  // rejected: a leading blank, two separators after ABAQUS, letters after the alias
+  for (const char* name : {" MCC", "ABAQUS__MCC", "ABAQUS-_MCC", "MCCX"}) {
+    Call c = mcc_plastic_call(6);
+    c.cmname = name;
+    c.run();
+    EXPECT_LT(c.pnewdt, 1.0) << name;
+    EXPECT_NE(last_error().find("CMNAME"), std::string::npos) << name << ": " << last_error();
   }
 }
 

@@ -98,6 +98,12 @@ struct Result {
   /// infinity where a step of the finer path did not converge regularly (then not flagged); 0 when
   /// not estimated (option off, or a result of the internal cuts or the tension apex).
   double local_error_estimate = 0;
+  /// Explicit substepping, consistent tangent: true where a column of the tangent had to difference
+  /// two perturbed updates that take different substep decisions (neither replays at the other's
+  /// accuracy; integrators::detail::neighbour_difference_tangent), so that it may cross a jump of
+  /// the update of ~STOL |sigma| (docs/models/integrators.md, "Tangent"). The UMAT says so in its
+  /// message (microplast_umat_last_error); stress, state and status are unaffected.
+  bool tangent_rough = false;
 };
 
 /// Initial conditions of a material point.

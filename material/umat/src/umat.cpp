@@ -65,7 +65,8 @@ int model_index_from_name(const char* name, int length) {
   while (n > 0 && (upper[n - 1] == ' ' || upper[n - 1] == '\t')) --n;
   std::string_view s(upper, std::size_t(n));
   // CalculiX prefixes user materials with "ABAQUS" (ABAQUS<name>).
-  if (s.substr(0, 6) == "ABAQUS" && s.size() > 6) s.remove_prefix(s[6] == '_' ? 7 : 6);
+  // One separator after it is stripped too: "ABAQUS_MICRO", "ABAQUS-MICRO", "ABAQUS.MICRO", "ABAQUS MICRO".
+  if (s.substr(0, 6) == "ABAQUS" && s.size() > 6) s.remove_prefix(std::strchr("-_. ", s[6]) != nullptr ? 7 : 6);
   for (const auto& a : aliases) {
     if (s.substr(0, a.alias.size()) != a.alias) continue;
     if (s.size() == a.alias.size() || std::strchr("-_. ", s[a.alias.size()]) != nullptr) {
@@ -204,15 +205,23 @@ void build_entry(CacheEntry& e) {
       }
       o.max_iterations = int(t[3]);
     }
+    // the driver's --ocr / --e0 and the material files' bounds: OCR in [1, 1e6], e0 in (0, 10]
     if (t[4] > 0) {
-      if (t[4] < 1.0) {
-        e.error = "PROPS(" + std::to_string(p + 5) + ") (initial OCR) must be >= 1, got " +
+      if (!(t[4] >= 1.0 && t[4] <= 1e6)) {
+        e.error = "PROPS(" + std::to_string(p + 5) + ") (initial_ocr) must be <= 0 (the default, 1) or in [1, 1e6], got " +
                   format_g(t[4], 17) + layout_note();
         return;
       }
       ic.overconsolidation_ratio = t[4];
     }
-    if (t[5] > 0) ic.void_ratio = t[5];
+    if (t[5] > 0) {
+      if (!(t[5] <= 10.0)) {
+        e.error = "PROPS(" + std::to_string(p + 6) + ") (initial_void_ratio) must be <= 0 (the model's default) or in (0, 10], got " +
+                  format_g(t[5], 17) + layout_note();
+        return;
+      }
+      ic.void_ratio = t[5];
+    }
     if (n_tail == n_tail_props_extended && t[6] > 0) {
       if (t[6] > 1) {
         e.error = "PROPS(" + std::to_string(p + 7) + ") (step_error_tolerance) must be <= 0 (off) or in (0, 1], got " +
@@ -430,6 +439,12 @@ void run_umat(const UmatCall& c) {
     mandel_to_stress(r.stress, c.stress, ntens);
     std::copy(r.state.begin(), r.state.begin() + ns, c.statev);
     mandel_to_ddsdde(r.tangent, c.ddsdde, ntens);
+    if (r.tangent_rough && r.status == Status::converged)
+      std::snprintf(last_error, sizeof last_error,
+                    "explicit substepping tangent (element %d, point %d): DDSDDE differences perturbed updates that "
+                    "take different substep decisions and may be off by up to ~STOL |sigma|/1e-7 (docs/umat.md, "
+                    "'Tangent: accuracy and symmetry'); stress, state and PNEWDT are unaffected",
+                    c.noel, c.npt);
     if (r.status == Status::converged_unreliable) {
       const double ratio = step_ratio(r.suggested_step_ratio);
       *c.pnewdt = std::min(*c.pnewdt, ratio);

@@ -46,11 +46,13 @@
 // (normal correction if |f| grows), error control on elastic substeps too,
 // elastic fraction by the Pegasus method on the same elastic map, the cone
 // vertex in rate form, moduli following p continuously. Tangent (consistent
-// request, plastic step): the derivative of the substepped update itself, by
-// central differences of the whole update (difference_tangent); the
-// continuum D_ep at the end state is 30-87 % off it (fe_demo replay of the
-// meshed scene), which stalls a global Newton. Elastic steps and the
-// `elastic` request: D at the end state.
+// request, plastic and elastic steps): the derivative of the substepped update
+// itself, by central differences of the whole update replaying the run's
+// decisions (difference_tangent), or, where such a replay leaves the run's
+// accuracy (replay_error_factor), of the neighbouring updates
+// (neighbour_difference_tangent); the continuum D_ep at the end state is
+// 30-87 % off it (fe_demo replay of the meshed scene), which stalls a global
+// Newton. The `elastic` request: D at the end state.
 //
 // FORWARD EULER (+ drift correction, session 7): elastic fraction by
 // Pegasus, then one explicit step with D_ep (the tip fade's W-step as in
@@ -1265,12 +1267,79 @@ struct SubstepDecisions {
   }
   bool operator[](std::size_t k) const { return k < inline_capacity ? taken_inline[k] : (*taken_beyond)[k - inline_capacity]; }
 };
+
+/// A replayed run (the perturbed updates of the tangent) that must accept a substep whose error
+/// estimate R exceeds this multiple of STOL, where the run itself would reject it, fails instead:
+/// the recorded decisions are then no discretisation of the perturbed increment to the run's
+/// accuracy, and their differences are not the derivative of the update. Perturbations of 1e-7
+/// change R by ~1e-3 of itself where the update is smooth in the strain (a replay accepts at most a
+/// few per cent above STOL there); next to an equilibrium of a stiff mode they need not: at the
+/// critical state of the default calibration's eq. (10) an isochoric shear increment leaves the
+/// stress where it is (the run accepts a substep of the whole increment, R ~ 3e-4), while 1e-7 of
+/// volumetric strain excites the mode (R ~ 5e-2, 52 substeps instead of 7). Replayed there, the
+/// run's decisions gave a tangent 1.08 of max|D| off the update's differences (UMAT audit).
+inline constexpr double replay_error_factor = 2.0;
+
+/// The tangent's fallback where the run's own decisions do not replay (see replay_error_factor, or a
+/// replay that fails): column j from the natural (adaptive) update at de + h e_j, recorded, and its
+/// decisions replayed at de - h e_j (or the other way round where that replay fails), so that each
+/// column differences one smooth map through the neighbouring updates, which are those a host's
+/// differences see. Where neither side replays at the other, the column is the difference of the two
+/// natural updates (it may cross a jump of ~STOL |sigma|: `smooth` set false). False (T unchanged)
+/// if a natural perturbed update fails or a column is not finite.
+template <class Run>
+bool neighbour_difference_tangent(Run&& run, const Vector6& de, const IntegrationOptions& options, Matrix6& T,
+                                  bool* smooth = nullptr) {
+  IntegrationOptions o = options;
+  o.tangent = TangentRequest::none;
+  const double h = std::clamp(1e-3 * de.cwiseAbs().maxCoeff(), 1e-9, 1e-7);
+  SubstepDecisions rec;
+  bool all_smooth = true;
+  Matrix6 Tn;
+  for (int j = 0; j < 6; ++j) {
+    Vector6 dp = de, dm = de;
+    dp(j) += h;
+    dm(j) -= h;
+    // the natural update at `from` (recorded) and `to` with those decisions, or nothing
+    auto pair = [&](const Vector6& from, const Vector6& to, Vector6& s_from, Vector6& s_to, bool& replayed) {
+      rec.size = 0;
+      rec.overflow = false;
+      const Result a = run(from, o, nullptr, &rec);
+      if (!is_success(a.status)) return false;
+      s_from = a.stress;
+      replayed = !rec.overflow;
+      if (replayed) {
+        const Result b = run(to, o, &rec, nullptr);
+        replayed = is_success(b.status);
+        if (replayed) s_to = b.stress;
+      }
+      return true;
+    };
+    Vector6 sp, sm;
+    bool replayed = false;
+    if (!pair(dp, dm, sp, sm, replayed)) return false;
+    if (!replayed) {
+      const Vector6 sp_natural = sp;
+      if (!pair(dm, dp, sm, sp, replayed)) return false;
+      if (!replayed) {  // sm is the natural update at dm
+        sp = sp_natural;
+        all_smooth = false;
+      }
+    }
+    Tn.col(j) = (sp - sm) / (2 * h);
+  }
+  if (!all_finite(Tn)) return false;
+  T = Tn;
+  if (smooth) *smooth = all_smooth;
+  return true;
+}
 }  // namespace detail
 
 template <class Law>
 Result explicit_substepping(const Law& law, const Vector6& stress_n, const StateVector& state_n,
                             const Vector6& strain_increment, const IntegrationOptions& options,
-                            const detail::SubstepDecisions* replay = nullptr) {
+                            const detail::SubstepDecisions* replay = nullptr,
+                            detail::SubstepDecisions* record_into = nullptr) {
   using namespace detail;
   const InvariantSet set = law.invariants;
   const double STOL = std::max(options.substep_tolerance, 1e-14);
@@ -1298,8 +1367,10 @@ Result explicit_substepping(const Law& law, const Vector6& stress_n, const State
   auto drift_correct = [&](Vector6& s, double& yy, double e) { return correct_drift(law, s, yy, e, FTOL, eps_v_p, eps_q_p); };
 
   // record the decisions when the tangent will be differenced; replay them on its perturbed increments
-  SubstepDecisions record;
-  const bool recording = !replay && options.tangent == TangentRequest::consistent;
+  // (record_into: a perturbed run of the tangent's neighbour differences records there instead)
+  SubstepDecisions own_record;
+  SubstepDecisions& record = record_into ? *record_into : own_record;
+  const bool recording = !replay && (record_into || options.tangent == TangentRequest::consistent);
   std::size_t next = 0;
   bool replay_lost = false;  // the replay ran out of decisions
   auto decide = [&](bool natural) {
@@ -1344,6 +1415,8 @@ Result explicit_substepping(const Law& law, const Vector6& stress_n, const State
         dT *= std::clamp(0.9 * std::sqrt(STOL / R), 0.1, 1.0);
         continue;
       }
+      if (replay && R > replay_error_factor * STOL && dT > dT_min)  // a replay that leaves the update's accuracy
+        return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);
       const double fe = yield_at(se, y);
       if (decide(fe <= FTOL)) {
         sc = se;
@@ -1403,6 +1476,8 @@ Result explicit_substepping(const Law& law, const Vector6& stress_n, const State
       continue;
     }
     if (!std::isfinite(R)) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);  // (a replay only)
+    if (replay && R > replay_error_factor * STOL && dT > dT_min)  // a replay that leaves the update's accuracy
+      return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);
     eps_v_p += 0.5 * (k1.d_eps_v_p + k2.d_eps_v_p);
     eps_q_p += 0.5 * (k1.d_eps_q_p + k2.d_eps_q_p);
     if (!drift_correct(s_new, y_new, e1)) return failure(stress_n, state_n, Status::max_iterations, 0.25, nsub);
@@ -1431,16 +1506,22 @@ Result explicit_substepping(const Law& law, const Vector6& stress_n, const State
   if (tensor::invariants(sc, set).p < law.p_min || !all_finite(res.stress) ||
       !all_finite(res.state, max_state_variables) || !all_finite(res.tangent))
     return failure(stress_n, state_n, Status::inadmissible_state, 0.25, nsub);
-  if (options.tangent == TangentRequest::consistent && res.plastic) {
-    // differences of the update with this run's decisions; where a perturbed
-    // replay fails (or the record could not grow), of the adaptive update itself
+  if (options.tangent == TangentRequest::consistent && !replay && !record_into) {
+    // differences of the update with this run's decisions (elastic runs too: D at the end state is
+    // not the derivative of an update whose moduli follow p); where a perturbed replay fails or
+    // leaves the update's accuracy (or the record could not grow), each column from one
+    // perturbed run's decisions replayed at the other (neighbour_difference_tangent)
     const bool replayed = !record.overflow && difference_tangent(
         [&](const Vector6& d, const IntegrationOptions& o) { return explicit_substepping(law, stress_n, state_n, d, o, &record); },
         strain_increment, options, res.tangent);
+    bool smooth = true;
     if (!replayed)
-      difference_tangent(
-          [&](const Vector6& d, const IntegrationOptions& o) { return explicit_substepping(law, stress_n, state_n, d, o); },
-          strain_increment, options, res.tangent);
+      neighbour_difference_tangent(
+          [&](const Vector6& d, const IntegrationOptions& o, const SubstepDecisions* rp, SubstepDecisions* rec) {
+            return explicit_substepping(law, stress_n, state_n, d, o, rp, rec);
+          },
+          strain_increment, options, res.tangent, &smooth);
+    res.tangent_rough = !smooth;
   }
   return res;
 }

@@ -7,12 +7,17 @@
  * 11, 22, 33, 12; sigma_33 is returned, eps_33 is DSTRAN(3) as given, i.e.
  * 0 in plane strain). DDSDDE(i,j) = d(dSTRESS_i)/d(dSTRAN_j), column-major
  * (Fortran), the integrator's tangent (consistent for the implicit integrator;
- * a central difference of the update for the explicit ones, with explicit
- * substepping replaying the run's own substep decisions: within about STOL of
- * the update, docs/umat.md), non-symmetric in general. Units: SI (Pa).
+ * a central difference of the update for the explicit ones, on elastic
+ * increments too; explicit substepping replays the run's own substep
+ * decisions where they stay accurate for the perturbed increments, else those
+ * of a neighbouring update: the derivative of the update to its own
+ * roughness, docs/umat.md "Tangent: accuracy and symmetry"; where no replay
+ * holds, the message says so), non-symmetric in general. Units: SI (Pa).
  *
  * CMNAME selects the model (case-insensitive, trailing blanks ignored, any
- * suffix after '-', '_', '.' or ' ' ignored):
+ * suffix after '-', '_', '.' or ' ' ignored, a prefix ABAQUS with at most one
+ * such separator after it stripped; the name must start at the first
+ * character, a leading blank is an error):
  *   MICROSTRUCTURAL | MICRO, MODIFIED_CAM_CLAY | MCC,
  *   ORIGINAL_CAM_CLAY | OCC, LINEAR_ELASTIC | ELASTIC.
  * PROPS carries the parameters as reals (see docs/umat.md for the table):
@@ -22,8 +27,8 @@
  *   PROPS(P+2)   yield tolerance (<= 0: default 1e-10);
  *   PROPS(P+3)   substep tolerance STOL (<= 0: default 1e-4);
  *   PROPS(P+4)   max local iterations (<= 0: default 50);
- *   PROPS(P+5)   initial overconsolidation ratio p_x/p (<= 0: 1);
- *   PROPS(P+6)   initial void ratio e0 (<= 0: the model's default);
+ *   PROPS(P+5)   initial overconsolidation ratio p_x/p (<= 0: 1; else in [1, 1e6]);
+ *   PROPS(P+6)   initial void ratio e0 (<= 0: the model's default; else in (0, 10]);
  *   PROPS(P+7)   optional: step error tolerance of the implicit integrator (<= 0: off;
  *                a converged increment whose local error estimate exceeds it keeps its
  *                result and lowers PNEWDT to 0.9 tol/estimate in [0.1, 0.9]).

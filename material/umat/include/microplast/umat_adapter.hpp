@@ -23,8 +23,10 @@ inline constexpr double sqrt2 = 1.41421356237309504880;
 /// it). The standard layout has the first six (n_props_tail_standard: what
 /// microplast_umat_nprops and microplast_umat_props_from_file give); the seventh,
 /// step_error_tolerance, is optional (NPROPS = P + 7). A 0 takes the default; a value that is not
-/// finite, an initial OCR in (0, 1), a max_iterations that is not a whole number below 1e6, or a
-/// step_error_tolerance above 1 or with an integrator other than implicit is a configuration error.
+/// finite, an initial OCR in (0, 1) or above 1e6, an initial void ratio above 10 (the bounds of the
+/// driver's --ocr / --e0 and of the material files), a max_iterations that is not a whole number
+/// below 1e6, or a step_error_tolerance above 1 or with an integrator other than implicit is a
+/// configuration error.
 struct PropsTailEntry {
   const char* name;
   const char* description;
