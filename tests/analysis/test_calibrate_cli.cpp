@@ -1,7 +1,12 @@
 // microplast-calibrate as a user runs it (session 32, items of a user audit). Each test states the
 // answer it expects:
 //  - every command line CLI11 cannot parse exits 2 (the project's input-error code) with CLI11's
-//    message; --help exits 0 (until session 32 CLI11's own codes: 105 for a missing file).
+//    message; --help exits 0 (until session 32 CLI11's own codes: 105 for a missing file);
+//  - `fabric` draws its roses as the pipeline's fig06 does (rose_outline.hpp): the .gp script in
+//    polar mode uses no 'steps' style (gnuplot 5.4: "This plot style is not available in polar
+//    mode", so no PNG was written until session 32), the CSV is the outline of 5 rows per
+//    10-degree bin (180 rows) whose N column holds the bin counts, and with gnuplot installed both
+//    PNGs are written with no warning.
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -12,6 +17,10 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+
+#include "microplast/analysis/synthetic.hpp"
+#include "microplast/support/csv.hpp"
+#include "microplast/support/plot.hpp"
 
 namespace fs = std::filesystem;
 
@@ -38,6 +47,21 @@ int calibrate(const std::string& args, const fs::path& dir, std::string* output)
   return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
+std::string read_text(const fs::path& f) {
+  std::ifstream in(f);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A small synthetic campaign (1000 disks) in dir/in: its contact snapshots shear_p100_<k>.contacts.csv.
+fs::path campaign(const fs::path& dir) {
+  microplast::analysis::SyntheticCampaign spec;
+  spec.n_particles = 1000;
+  microplast::analysis::write_synthetic_campaign(spec, dir / "in", 2);
+  return dir / "in";
+}
+
 }  // namespace
 
 TEST(CalibrateCli, CommandLineParseErrorsExitTwoWithTheMessageOfCli11) {
@@ -55,5 +79,35 @@ TEST(CalibrateCli, CommandLineParseErrorsExitTwoWithTheMessageOfCli11) {
   EXPECT_FALSE(fs::exists(dir / "s"));
   EXPECT_EQ(calibrate("--help", dir, &log), 0) << log;
   EXPECT_EQ(calibrate("pairs --help", dir, &log), 0) << log;
+  fs::remove_all(dir);
+}
+
+TEST(CalibrateCli, FabricRosesAreDrawnAsPolarOutlinesWithoutSteps) {
+  const fs::path dir = scratch("fabric");
+  const fs::path in = campaign(dir), out = dir / "fab";
+  std::string log;
+  ASSERT_EQ(calibrate("fabric '" + (in / "shear_p100_0.contacts.csv").string() + "' '" +
+                          (in / "shear_p100_10.contacts.csv").string() + "' --out '" + out.string() + "'",
+                      dir, &log),
+            0)
+      << log;
+  for (const char* k : {"0", "1"}) {
+    const std::string gp = read_text(out / ("rose_" + std::string(k) + ".gp"));
+    EXPECT_NE(gp.find("set polar"), std::string::npos) << gp;
+    EXPECT_EQ(gp.find("with steps"), std::string::npos) << gp;
+    EXPECT_NE(gp.find("(column('N')) with lines"), std::string::npos) << gp;
+    const auto t = microplast::CsvTable::read(out / ("rose_" + std::string(k) + ".csv"));
+    ASSERT_EQ(t.n_rows(), 180u);
+    EXPECT_EQ(t.at(0, "angle_deg"), -5.0);
+    EXPECT_EQ(t.at(179, "angle_deg"), 355.0);
+    EXPECT_EQ(t.at(0, "N"), t.at(4, "N"));  // one bin's five rows
+    double total = 0;
+    for (std::size_t r = 0; r < t.n_rows(); r += 5) total += t.at(r, "N");
+    EXPECT_GT(total, 0.0);
+  }
+  if (!microplast::gnuplot_available()) GTEST_SKIP() << "gnuplot not installed: PNGs not checked";
+  EXPECT_TRUE(fs::exists(out / "rose_0.png"));
+  EXPECT_TRUE(fs::exists(out / "rose_1.png"));
+  EXPECT_EQ(log.find("warning"), std::string::npos) << log;
   fs::remove_all(dir);
 }

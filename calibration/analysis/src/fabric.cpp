@@ -6,6 +6,7 @@
 
 #include "microplast/analysis/nlfit.hpp"
 #include "microplast/support/error.hpp"
+#include "rose_outline.hpp"
 
 namespace microplast::analysis {
 
@@ -25,6 +26,21 @@ struct PairHash {
 };
 PairKey key_of(const Contact& c) { return {std::min(c.id_i, c.id_j), std::max(c.id_i, c.id_j)}; }
 }  // namespace
+
+// Rose outline: each 10-degree bin as an arc from its lower to its upper edge
+// (gnuplot's polar mode has no 'steps' style); bin centres in `centre_deg`.
+CsvTable rose_table(const std::vector<std::string>& names, const std::vector<std::array<double, kRoseBins>>& n) {
+  std::vector<std::string> cols = {"angle_deg", "centre_deg"};
+  cols.insert(cols.end(), names.begin(), names.end());
+  CsvTable t(cols);
+  for (int k = 0; k < kRoseBins; ++k)
+    for (int e = 0; e <= 4; ++e) {
+      std::vector<double> row = {rose_bin_centre_deg(k) - 5.0 + 2.5 * e, rose_bin_centre_deg(k)};
+      for (const auto& a : n) row.push_back(a[k]);
+      t.add_row(row);
+    }
+  return t;
+}
 
 int rose_bin(double angle_deg) {
   double a = std::fmod(angle_deg + 0.5 * kRoseBinDeg, 360.0);

@@ -30,6 +30,7 @@
 #include "microplast/support/format.hpp"
 #include "microplast/support/manifest_entry.hpp"
 #include "microplast/analysis/figure.hpp"
+#include "rose_outline.hpp"
 
 namespace microplast::analysis {
 
@@ -307,20 +308,7 @@ void log(bool v, const std::string& s) {
   if (v) std::cerr << "[calibrate] " << s << std::endl;
 }
 
-// Rose outline: each 10-degree bin as an arc from its lower to its upper edge
-// (gnuplot's polar mode has no 'steps' style); bin centres in `centre_deg`.
-CsvTable rose_table(const std::vector<std::string>& names, const std::vector<std::array<double, kRoseBins>>& n) {
-  std::vector<std::string> cols = {"angle_deg", "centre_deg"};
-  cols.insert(cols.end(), names.begin(), names.end());
-  CsvTable t(cols);
-  for (int k = 0; k < kRoseBins; ++k)
-    for (int e = 0; e <= 4; ++e) {
-      std::vector<double> row = {rose_bin_centre_deg(k) - 5.0 + 2.5 * e, rose_bin_centre_deg(k)};
-      for (const auto& a : n) row.push_back(a[k]);
-      t.add_row(row);
-    }
-  return t;
-}
+// (rose_table, the rose outline of the polar figures: rose_outline.hpp, fabric.cpp)
 // Void ratio at p_ref on the loading branch (log interpolation).
 double e0_ref_guess(const Series& cyc, double p_ref) {
   const auto idx = loading_branch(cyc.p);

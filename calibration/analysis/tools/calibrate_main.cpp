@@ -28,6 +28,7 @@
 #include "microplast/support/csv.hpp"
 #include "microplast/support/error.hpp"
 #include "microplast/analysis/figure.hpp"
+#include "../src/rose_outline.hpp"
 
 namespace fs = std::filesystem;
 
@@ -165,11 +166,16 @@ int main(int argc, char** argv) {
       for (std::size_t i = 0; i < fab_files.size(); ++i) {
         const ContactSnapshot s = read_contact_snapshot(fab_files[i]);
         const FourierFabric f = fit_fabric(s.contacts);
-        const auto rose = rose_counts(s.contacts);
-        CsvTable t({"angle_deg", "N", "fourier", "circle"});
-        for (int k = 0; k <= kRoseBins; ++k) {
-          const double a = rose_bin_centre_deg(k % kRoseBins) + (k == kRoseBins ? 360 : 0);
-          t.add_row({a, rose[k % kRoseBins], f.evaluate(a), f.N0});
+        // the rose as the outline of the pipeline's fig06 (rose_outline.hpp: polar mode has no
+        // 'steps', which gnuplot refused until session 32), the fits at the outline's angles
+        const CsvTable outline = rose_table({"N"}, {rose_counts(s.contacts)});
+        std::vector<std::string> cols = outline.columns();
+        cols.insert(cols.end(), {"fourier", "circle"});
+        CsvTable t(cols);
+        for (std::size_t r = 0; r < outline.n_rows(); ++r) {
+          std::vector<double> row = outline.row(r);
+          row.insert(row.end(), {f.evaluate(outline.at(r, "angle_deg")), f.N0});
+          t.add_row(row);
         }
         const fs::path csv = fs::path(fab_out) / ("rose_" + std::to_string(i) + ".csv");
         t.write(csv);
@@ -179,7 +185,7 @@ int main(int argc, char** argv) {
         PlotPanel p;
         p.commands = {"set polar", "set angles degrees", "set size square", "unset xtics", "unset ytics",
                       "set border 0", "set grid polar 30", "set rtics"};
-        p.series = {S(fs::absolute(csv), "angle_deg", "N", "N(alpha)", "steps"),
+        p.series = {S(fs::absolute(csv), "angle_deg", "N", "N(alpha)", "lines"),
                     S(fs::absolute(csv), "angle_deg", "fourier", "N0(1+a cos 2(alpha-alpha0))", "lines"),
                     S(fs::absolute(csv), "angle_deg", "circle", "circle", "lines", "dt 2")};
         fig.panels = {p};
