@@ -4,6 +4,8 @@
 //    above max_steps names both values; a walls packing run periodic is checked for overlaps
 //    across the cell's edges (the packing file and line named, no output directory).
 //  - Too large dt: refused with both numbers (dt and the limit) in the message.
+//  - The demo preset's preparation and holds in a periodic cell (200 disks) end by their
+//    equilibrium criteria and the cell's mean velocity stays below 1e-9 m/s.
 //  - The peak force chain is drawn in the peak snapshot's box; shear_p5 has one 5 kPa hold and
 //    shear_p7.5 names its hold iso_7.5kPa; "p": 1e400 and an empty output.directory are input errors.
 //  - Love-Weber stress equals the wall stress in equilibrium: |LW - wall| / p < 2 %; the time
@@ -670,5 +672,49 @@ TEST(DemScenario, ANumberBeyondADoubleAndAnEmptyOutputDirectoryAreInputErrorsNam
     EXPECT_EQ(e.file(), g.string());
     EXPECT_EQ(e.field(), "output.directory");
   }
+  fs::remove_all(dir);
+}
+
+TEST(DemScenario, PeriodicDemoPreparationReachesEquilibriumAndTheCellKeepsZeroMomentum) {
+  // The demo preset's preparation and holds in a periodic cell, 200 disks, seed 1 (the gas at rest:
+  // total momentum 0). Expected: (a) the preparation ends by its equilibrium criterion (|sigma -
+  // 5 kPa| <= 1 % on both axes and unbalanced ratio <= 5e-3 at its last row) before max_steps =
+  // 4e6 (measured: step 554000, e 0.2275, Z 2.46); so do the holds; (b) the mass-weighted mean
+  // velocity of the disks at the end is below 1e-9 m/s on each axis (measured ~1e-15, rounding).
+  // Until session 32: the preparation ran to max_steps (instantaneous p 0-22 kPa, Z 0-0.3 at
+  // e 0.193: the gas law's full-rate servo in a cell that opens every contact at once), and the
+  // implicit dashpots pumped momentum into the cell: mean velocity (0.180, 0.159) m/s.
+  const fs::path dir = tmpdir("periodic_prep");
+  json j = test::reduced_preset("demo", "per", 200, 1, dir);
+  j["specimen"]["boundary"] = "periodic";
+  j["stages"].erase(j["stages"].size() - 1);  // the shear stage: not needed here
+  const Scenario sc = parse_scenario(j, "periodic.json");
+  Runner r(sc);
+  ASSERT_TRUE(r.run(false));
+  const CsvTable ts = CsvTable::read(dir / "per.timeseries.csv");
+  const auto& stage = ts.column("stage");
+  const auto& step = ts.column("step");
+  double stage_start = 0;  // the step at which stage k began (the previous stage's last row)
+  for (std::size_t k = 0; k < sc.stages.size(); ++k) {
+    std::size_t last = ts.n_rows();  // the stage's last row
+    for (std::size_t q = 0; q < ts.n_rows(); ++q)
+      if (stage[q] == static_cast<double>(k)) last = q;
+    ASSERT_LT(last, ts.n_rows()) << "stage " << k << " has no row";
+    const StageSpec& g = sc.stages[k];
+    EXPECT_LT(step[last] - stage_start, static_cast<double>(g.max_steps)) << g.name << " ran to max_steps";
+    stage_start = step[last];
+    EXPECT_LE(ts.column("unbalanced_force_ratio")[last], g.unbalanced_tolerance) << g.name;
+    EXPECT_NEAR(ts.column("sigma_1_inst")[last], g.p, g.stress_tolerance * g.p) << g.name;
+    EXPECT_NEAR(ts.column("sigma_3_inst")[last], g.p, g.stress_tolerance * g.p) << g.name;
+  }
+  double px = 0, py = 0, m = 0;
+  for (const auto& q : r.simulation().particles()) {
+    const double mq = q.r * q.r;  // (the density and pi cancel)
+    px += mq * q.vx;
+    py += mq * q.vy;
+    m += mq;
+  }
+  EXPECT_LT(std::fabs(px / m), 1e-9) << "mean vx " << px / m << " m/s";
+  EXPECT_LT(std::fabs(py / m), 1e-9) << "mean vy " << py / m << " m/s";
   fs::remove_all(dir);
 }

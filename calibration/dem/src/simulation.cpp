@@ -3027,6 +3027,22 @@ void Simulation::step(std::int64_t nsteps, bool diagnose, NextCall next) {
     // step (forces_finish reads the forces and velocities of the step), not in a periodic cell
     // (its integration maps the disks with the next step's box rates)
     const bool ahead = ahead_enabled_ && !diag && boundary_ == Boundary::walls && (s + 1 < nsteps || next == NextCall::step);
+    // A periodic cell with the implicit dashpots: the step's momentum is restored (below). The
+    // implicit block solves each disk's dashpots with its own new velocity and its partners' old
+    // ones, (m_i I + dt P_i) dv_i = dt F_i, so the pair's damping impulses are not equal and
+    // opposite and the cell's momentum changes by -dt sum_i P_i dv_i per step: nothing (no wall)
+    // takes it up, and it random-walked into a drift of the whole cell (200 disks, the demo preset
+    // periodic: mean velocity (0.180, 0.159) m/s after 4M steps, spread 0.001 m/s; until session
+    // 32). Pairwise forces conserve it, so the change that is not dt M g (gravity) is removed from
+    // every disk's velocity. Between walls (the walls take up momentum) and with the explicit
+    // scheme (conservative to rounding) nothing changes.
+    const bool restore_momentum = implicit && boundary_ == Boundary::periodic;
+    double px0 = 0, py0 = 0;
+    if (restore_momentum)
+      for (std::size_t k = 0; k < x_.size(); ++k) {
+        px0 += mass_[k] * vx_[k];
+        py0 += mass_[k] * vy_[k];
+      }
     auto forces = [&] {
       if (implicit) {
         if (diag) compute_forces<true, true>(); else compute_forces<false, true>();
@@ -3080,6 +3096,20 @@ void Simulation::step(std::int64_t nsteps, bool diagnose, NextCall next) {
       integrate();
       maybe_rebuild();
       forces();
+    }
+    if (restore_momentum) {
+      const std::size_t n = x_.size();
+      double px = 0, py = 0, mt = 0;
+      for (std::size_t k = 0; k < n; ++k) {
+        px += mass_[k] * vx_[k];
+        py += mass_[k] * vy_[k];
+        mt += mass_[k];
+      }
+      const double ux = (px - px0) / mt - dt_ * gx_, uy = (py - py0) / mt - dt_ * gy_;
+      for (std::size_t k = 0; k < n; ++k) {
+        vx_[k] -= ux;
+        vy_[k] -= uy;
+      }
     }
     ++step_count_;
     time_ += dt_;
