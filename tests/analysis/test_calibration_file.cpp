@@ -211,3 +211,35 @@ TEST(CalibrationFile, ParameterNamesAreThoseOfTheSchemaPage) {
   EXPECT_EQ(micro, ours_micro);
   EXPECT_EQ(mcc, ours_mcc);
 }
+
+// Session 32 (user audit, item 6): an out-of-range value is printed as given, the shortest %g that
+// reads back as it (std::to_string's %f printed kappa = -1e-7 as "-0.000000" and 0.5000000001 as
+// "0.500000", both read as in range or as zero). Expected messages, exactly as below.
+TEST(CalibrationFile, OutOfRangeMessagesPrintTheValueAsGiven) {
+  const json good = to_json(sample());
+  auto message = [](const json& j) -> std::string {
+    try {
+      calibration_from_json(j, "bad.json");
+    } catch (const microplast::InputError& e) {
+      return e.what();
+    }
+    return "(accepted)";
+  };
+  json j = good;
+  j["microstructural"]["kappa"]["value"] = -1e-7;
+  EXPECT_EQ(message(j), "bad.json: field 'microstructural.kappa.value': -1e-07 is outside the allowed range (0, 10] "
+                        "(kappa of eq. (10) (= a/b of eqs. 7 and 8))");
+  j = good;
+  j["microstructural"]["kappa"] = -1e-7;  // a bare number: the other message of parse_parameter
+  EXPECT_EQ(message(j), "bad.json: field 'microstructural.kappa': -1e-07 is outside the allowed range (0, 10] "
+                        "(kappa of eq. (10) (= a/b of eqs. 7 and 8))");
+  j = good;
+  j["microstructural"]["nu"]["value"] = 0.5000000001;
+  EXPECT_NE(message(j).find("'microstructural.nu.value': 0.5000000001 is outside the allowed range [0, 0.5)"),
+            std::string::npos)
+      << message(j);
+  j = good;
+  j["modified_cam_clay"]["lambda"]["value"] = 0.0123456789;
+  j["modified_cam_clay"]["kappa"]["value"] = 0.02;
+  EXPECT_EQ(message(j), "bad.json: field 'modified_cam_clay.kappa': must be below lambda (0.0123456789)");
+}

@@ -146,3 +146,23 @@ TEST(ParameterFiles, CalibrationSchemaDocNamesEveryTableParameter) {
       EXPECT_NE(doc.find("| `" + std::string(info.name) + "` |"), std::string::npos)
           << m << " parameter " << info.name << " is not in docs/calibration_schema.md";
 }
+
+// Session 32 (user audit, item 6): the models' own messages print a value as given (the shortest
+// %g that reads back as it; std::to_string printed kappa = -1e-7 as "-0.000000" and
+// 0.0100000001 as "0.010000", equal to lambda). Expected texts exactly as below.
+TEST(ParameterFiles, ModelMessagesPrintTheValueAsGiven) {
+  auto message = [](std::string_view model, const ParameterSet& p) -> std::string {
+    try {
+      (void)make_model(model, p);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "(accepted)";
+  };
+  const ParameterSet mcc = {{"lambda", 0.01}, {"kappa", 0.0100000001}, {"M", 1.0}, {"nu", 0.3}, {"e_N", 1.2}};
+  EXPECT_EQ(message("modified_cam_clay", mcc), "parameter 'kappa' = 0.0100000001 must be smaller than 'lambda' = 0.01");
+  ParameterSet bad = mcc;
+  bad["kappa"] = -1e-7;
+  EXPECT_EQ(message("modified_cam_clay", bad).rfind("model 'modified_cam_clay': parameter 'kappa' = -1e-07 outside its range (0, 1)", 0), 0u)
+      << message("modified_cam_clay", bad);
+}

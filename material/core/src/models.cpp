@@ -2,6 +2,8 @@
 // yield function, a flow rule and a hardening law, all integrated by the
 // integrators of microplast/integrators/return_mapping.hpp.
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -50,6 +52,19 @@ constexpr double kPa = 1e3;
 /// gives none: the paper's initial 2D void ratio (e does not enter the model).
 constexpr double default_void_ratio_microstructural = 0.2685;
 
+/// A value in a message: the shortest %g (6 to 17 digits) that reads back as v, so that -1e-07
+/// does not read "-0.000000" (std::to_string's %f). The rule of microplast::format_g, written
+/// here with snprintf: this library depends on Eigen only (material/core/CMakeLists.txt).
+std::string message_number(double v) {
+  if (std::isnan(v)) return "nan";
+  char b[40];
+  for (int digits = 6; digits <= 17; ++digits) {
+    std::snprintf(b, sizeof b, "%.*g", digits, v);
+    if (digits == 17 || std::strtod(b, nullptr) == v) break;
+  }
+  return b;
+}
+
 /// Validated parameter values in table order, with defaults filled in.
 ParameterSet validate(std::string_view model, const ParameterSet& given) {
   const auto specs = models::parameter_specs(model);
@@ -78,7 +93,7 @@ ParameterSet validate(std::string_view model, const ParameterSet& given) {
     }
     if (!(v >= s.info.lower && v <= s.info.upper) || (s.integer && v != std::round(v)))
       throw std::invalid_argument("model '" + std::string(model) + "': parameter '" + name + "' = " +
-                                  std::to_string(v) + " outside its range " + models::format_bounds(s) +
+                                  message_number(v) + " outside its range " + models::format_bounds(s) +
                                   (s.integer ? " (an integer code)" : "") + " " + std::string(s.info.unit));
     out[name] = v;
   }
@@ -160,8 +175,8 @@ struct CamClayLaw {
         kappa(P.at("kappa")),
         e_N(P.at("e_N")) {
     if (!(kappa < lambda))
-      throw std::invalid_argument("parameter 'kappa' = " + std::to_string(kappa) +
-                                  " must be smaller than 'lambda' = " + std::to_string(lambda));
+      throw std::invalid_argument("parameter 'kappa' = " + message_number(kappa) +
+                                  " must be smaller than 'lambda' = " + message_number(lambda));
   }
 
   elasticity::Moduli moduli(double p, double e) const { return elastic.moduli(p, e); }
