@@ -6,7 +6,12 @@
 //    polar mode uses no 'steps' style (gnuplot 5.4: "This plot style is not available in polar
 //    mode", so no PNG was written until session 32), the CSV is the outline of 5 rows per
 //    10-degree bin (180 rows) whose N column holds the bin counts, and with gnuplot installed both
-//    PNGs are written with no warning.
+//    PNGs are written with no warning;
+//  - `pairs A A` (one state twice) exits 2 naming both files, "no steady contacts changed between
+//    the two snapshots (same state?)", and leaves no output folder (until session 32: exit 1
+//    "fit_proportional: all x are zero" and an empty folder for a hydrostatic A, exit 0 with a
+//    slope of 0 for a sheared one); a hydrostatic later snapshot exits 2 naming it and sigma_1;
+//    a real pair (hydrostatic, then 10 % of the shearing) still exits 0 and writes pairs.csv.
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -109,5 +114,28 @@ TEST(CalibrateCli, FabricRosesAreDrawnAsPolarOutlinesWithoutSteps) {
   EXPECT_TRUE(fs::exists(out / "rose_0.png"));
   EXPECT_TRUE(fs::exists(out / "rose_1.png"));
   EXPECT_EQ(log.find("warning"), std::string::npos) << log;
+  fs::remove_all(dir);
+}
+
+TEST(CalibrateCli, PairsOfOneStateTwiceAreRefusedNamingBothFilesAndLeaveNothing) {
+  const fs::path dir = scratch("pairs");
+  const fs::path in = campaign(dir);
+  const std::string hydro = (in / "shear_p100_0.contacts.csv").string(), sheared = (in / "shear_p100_10.contacts.csv").string();
+  for (const std::string& a : {hydro, sheared}) {
+    const fs::path out = dir / "same";
+    std::string log;
+    EXPECT_EQ(calibrate("pairs '" + a + "' '" + a + "' --out '" + out.string() + "'", dir, &log), 2) << log;
+    EXPECT_NE(log.find("no steady contacts changed between the two snapshots (same state?): " + a + " and " + a),
+              std::string::npos)
+        << log;
+    EXPECT_FALSE(fs::exists(out)) << a;
+  }
+  std::string log;
+  EXPECT_EQ(calibrate("pairs '" + sheared + "' '" + hydro + "' --out '" + (dir / "reversed").string() + "'", dir, &log), 2) << log;
+  EXPECT_NE(log.find(hydro + ": field 'sigma_1': equals sigma_3"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(dir / "reversed"));
+  ASSERT_EQ(calibrate("pairs '" + hydro + "' '" + sheared + "' --out '" + (dir / "ok").string() + "'", dir, &log), 0) << log;
+  EXPECT_TRUE(fs::exists(dir / "ok" / "pairs.csv"));
+  EXPECT_TRUE(fs::exists(dir / "ok" / "theta.csv"));
   fs::remove_all(dir);
 }

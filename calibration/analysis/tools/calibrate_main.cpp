@@ -27,6 +27,7 @@
 #include "microplast/support/atomic_file.hpp"
 #include "microplast/support/csv.hpp"
 #include "microplast/support/error.hpp"
+#include "microplast/support/format.hpp"
 #include "microplast/analysis/figure.hpp"
 #include "../src/rose_outline.hpp"
 
@@ -199,10 +200,21 @@ int main(int argc, char** argv) {
       }
       summary.write(fs::path(fab_out) / "fabric_summary.csv");
     } else if (*pairs) {
-      fs::create_directories(pairs_out);
+      // Everything is checked and computed before the folder is made (a refused pair leaves nothing).
       const ContactSnapshot A = read_contact_snapshot(pa), B = read_contact_snapshot(pb);
       const PairChange pc = classify_contacts(A, B);
+      // the same state twice (e.g. `pairs A A`): until session 32 "fit_proportional: all x are zero"
+      // (exit 1, no file named) or, for a sheared A, a slope of 0 with r = 0 (exit 0)
+      if (pc.appearing.empty() && pc.disappearing.empty() && pc.steady_alpha_before == pc.steady_alpha_after)
+        throw InputError(pb, "(contacts)",
+                         "no steady contacts changed between the two snapshots (same state?): " + pa + " and " + pb);
       const double s1 = B.number("sigma_1"), s3 = B.number("sigma_3");
+      // Delta alpha is fitted against tau/sigma_N of the later state, which is 0 in every direction
+      // when it is hydrostatic
+      if (!(s1 != s3))
+        throw InputError(pb, "sigma_1",
+                         "equals sigma_3 (" + format_g(s3) + " Pa): the later snapshot b is hydrostatic, "
+                         "so Delta alpha has no tau/sigma_N to be fitted against (is the order a b reversed?)");
       const AngleChangeRose ar = angle_change_rose(pc, s1, s3);
       const auto ns = rose_counts_of(pc.steady_alpha_before), ng = rose_counts_of(pc.appearing_alpha),
                  nd = rose_counts_of(pc.disappearing_alpha);
