@@ -327,3 +327,31 @@ TEST(DriverCli, CompareChecksEveryModelBeforeWritingAndTakesTheCommaSeparatedDef
   EXPECT_EQ(a.comments().at("model_1"), "modified_cam_clay");
   for (std::size_t i = 0; i < 2; ++i) EXPECT_EQ(a.at(i, "rms_stress_ratio"), b.at(i, "rms_stress_ratio")) << i;
 }
+
+// Session 32 (user audit, item 8): --out into folders that do not exist makes them (as mkdir -p,
+// kept: the project's programs all make their output folders; docs/driver.md "Output files") and
+// writes the CSV atomically (a temporary <name>.tmp.<pid> beside it, renamed): after the run the
+// new folder holds the CSV and, with gnuplot, its .gp and .png, and no temporary. A refused
+// command line makes no folder.
+TEST(DriverCli, OutMakesMissingFoldersWritesAtomicallyAndARefusedRunMakesNone) {
+  const std::string root = temp_file("made");
+  const std::string out = root + "/x/y/run.csv";
+  std::string log;
+  ASSERT_EQ(run("preset drained_triaxial -n 10 --eps-max 0.01 --quiet --parameters " + src +
+                    "/material/data/mcc_example.json --out " + out,
+                &log),
+            0)
+      << log;
+  EXPECT_EQ(microplast::CsvTable::read(out).n_rows(), 11u);
+  for (const auto& entry : std::filesystem::directory_iterator(root + "/x/y")) {
+    const std::string name = entry.path().filename().string();
+    EXPECT_TRUE(name == "run.csv" || name == "run.gp" || name == "run.png") << name;
+  }
+  const std::string refused = temp_file("refused");
+  EXPECT_EQ(run("preset drained_triaxial --p0 0 --no-png --parameters " + src + "/material/data/mcc_example.json --out " +
+                    refused + "/x/run.csv",
+                &log),
+            2)
+      << log;
+  EXPECT_FALSE(std::filesystem::exists(refused));
+}
