@@ -11,7 +11,11 @@
 //    the two snapshots (same state?)", and leaves no output folder (until session 32: exit 1
 //    "fit_proportional: all x are zero" and an empty folder for a hydrostatic A, exit 0 with a
 //    slope of 0 for a sheared one); a hydrostatic later snapshot exits 2 naming it and sigma_1;
-//    a real pair (hydrostatic, then 10 % of the shearing) still exits 0 and writes pairs.csv.
+//    a real pair (hydrostatic, then 10 % of the shearing) still exits 0 and writes pairs.csv;
+//  - `validate` warns (exit 0, the file is valid) when phi_cs is not below asin(1/3) = 19.4712 deg,
+//    the existence limit of a critical state with the stress_dilatancy flow rule
+//    (docs/models/stress_dilatancy.md), naming the file, the field and both numbers; no warning for
+//    the shipped calibration (8.52 deg), for 19.47 deg, or for 25 deg with the associated flow rule.
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -22,6 +26,8 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "microplast/analysis/synthetic.hpp"
 #include "microplast/support/csv.hpp"
@@ -137,5 +143,42 @@ TEST(CalibrateCli, PairsOfOneStateTwiceAreRefusedNamingBothFilesAndLeaveNothing)
   ASSERT_EQ(calibrate("pairs '" + hydro + "' '" + sheared + "' --out '" + (dir / "ok").string() + "'", dir, &log), 0) << log;
   EXPECT_TRUE(fs::exists(dir / "ok" / "pairs.csv"));
   EXPECT_TRUE(fs::exists(dir / "ok" / "theta.csv"));
+  fs::remove_all(dir);
+}
+
+TEST(CalibrateCli, ValidateWarnsWhenPhiCsAllowsNoCriticalState) {
+  const fs::path dir = scratch("phi");
+  nlohmann::json j;
+  {
+    std::ifstream in(std::string(MICROPLAST_SOURCE_DIR) + "/calibration/data/default_calibration.json");
+    j = nlohmann::json::parse(in);
+  }
+  auto validate = [&](double phi, const std::string& flow_rule, std::string* log) {
+    nlohmann::json k = j;
+    k["microstructural"]["phi_cs_deg"]["value"] = phi;
+    k["microstructural"]["flow_rule"] = flow_rule;
+    const fs::path f = dir / "phi.json";
+    std::ofstream(f) << k.dump(1);
+    return calibrate("validate '" + f.string() + "'", dir, log);
+  };
+  const std::string warning = "warning: " + (dir / "phi.json").string() +
+                              ": field 'microstructural.phi_cs_deg': value 25 deg is not below 19.4712 deg, the largest "
+                              "phi_cs for which the stress_dilatancy flow rule has a critical state";
+  std::string log;
+  ASSERT_EQ(validate(25.0, "stress_dilatancy", &log), 0) << log;
+  EXPECT_NE(log.find(warning), std::string::npos) << log;
+  EXPECT_NE(log.find("valid calibration file"), std::string::npos) << log;
+  ASSERT_EQ(validate(19.47, "stress_dilatancy", &log), 0) << log;
+  EXPECT_EQ(log.find("warning"), std::string::npos) << log;
+  // asin(1/3) in degrees is 19.47122063449069...; 19.4712206344907 is above it, and where 6 digits
+  // read the same both numbers are printed with 17
+  ASSERT_EQ(validate(19.4712206344907, "stress_dilatancy", &log), 0) << log;
+  EXPECT_NE(log.find("field 'microstructural.phi_cs_deg': value 19.47122063449069"), std::string::npos) << log;
+  EXPECT_NE(log.find("deg is not below 19.47122063449069"), std::string::npos) << log;
+  ASSERT_EQ(validate(25.0, "associated", &log), 0) << log;
+  EXPECT_EQ(log.find("warning"), std::string::npos) << log;
+  ASSERT_EQ(calibrate("validate '" + std::string(MICROPLAST_SOURCE_DIR) + "/calibration/data/default_calibration.json'", dir, &log), 0)
+      << log;
+  EXPECT_EQ(log.find("warning"), std::string::npos) << log;
   fs::remove_all(dir);
 }

@@ -355,3 +355,32 @@ TEST(DriverCli, OutMakesMissingFoldersWritesAtomicallyAndARefusedRunMakesNone) {
       << log;
   EXPECT_FALSE(std::filesystem::exists(refused));
 }
+
+// Session 32 (user audit, item 9): a microstructural model with the stress_dilatancy flow rule and
+// phi_cs not below asin(1/3) = 19.4712 deg has no critical state (docs/models/stress_dilatancy.md,
+// "Where dilatancy vanishes"): the driver warns at load time naming the file, the field and both
+// numbers, and runs (a warning, not an error). Below the limit, or with the associated flow rule,
+// no warning.
+TEST(DriverCli, PhiCsWithoutACriticalStateIsWarnedAtLoadTime) {
+  auto model_file = [&](double phi, const char* flow_rule) {
+    const std::string f = temp_file("phi.json");
+    std::ofstream(f) << R"({"model": "microstructural", "parameters": {"kappa": 0.813, "n": 0.6, "N_ref": 3.6,
+      "p_ref": 5e4, "beta": 0.0135, "h_N": 2.14, "K_ref": 3.17e7, "m_K": 0.5, "nu": 0.2, "phi_cs_deg": )"
+                     << phi << R"(, "flow_rule": ")" << flow_rule << R"("}, "initial_state": {"p0": 5e4}})";
+    return f;
+  };
+  std::string log;
+  const std::string f25 = model_file(25, "stress_dilatancy");
+  const std::string args = "preset constant_p -n 5 --eps-max 0.001 --no-png --quiet --out " + temp_file("phi.csv") + " -f ";
+  ASSERT_EQ(run(args + f25, &log), 0) << log;
+  EXPECT_NE(log.find("warning: " + f25 + ": field 'parameters.phi_cs_deg': value 25 deg is not below 19.4712 deg, the largest "
+                     "phi_cs for which the stress_dilatancy flow rule has a critical state"),
+            std::string::npos)
+      << log;
+  ASSERT_EQ(run(args + model_file(19.47, "stress_dilatancy"), &log), 0) << log;
+  EXPECT_EQ(log.find("warning"), std::string::npos) << log;
+  ASSERT_EQ(run(args + model_file(25, "associated"), &log), 0) << log;
+  EXPECT_EQ(log.find("warning"), std::string::npos) << log;
+  ASSERT_EQ(run(args + src + "/material/data/paper_calibration.json", &log), 0) << log;  // 7.1 deg
+  EXPECT_EQ(log.find("warning"), std::string::npos) << log;
+}

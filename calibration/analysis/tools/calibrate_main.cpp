@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
 
@@ -151,6 +152,16 @@ int main(int argc, char** argv) {
       }
     } else if (*val) {
       const Calibration c = load_calibration(vfile);
+      // a warning, not an error (the docs state no bound): with the stress_dilatancy flow rule a
+      // critical state exists only for phi_cs < asin(1/3) = 19.47 deg (docs/models/stress_dilatancy.md)
+      const double phi_limit = std::asin(1.0 / 3.0) * 180.0 / std::numbers::pi;
+      const double phi = c.microstructural.count("phi_cs_deg") ? c.microstructural.at("phi_cs_deg").value : 0.0;
+      const int digits = format_g(phi) == format_g(phi_limit) ? 17 : 6;  // both printed apart
+      if (c.micro_flow_rule == "stress_dilatancy" && phi >= phi_limit)
+        std::cerr << "warning: " << vfile << ": field 'microstructural.phi_cs_deg': value " << format_g(phi, digits)
+                  << " deg is not below " << format_g(phi_limit, digits) << " deg, the largest phi_cs for which the stress_dilatancy flow rule "
+                  << "has a critical state (docs/models/stress_dilatancy.md, 'Where dilatancy vanishes'): sheared, "
+                  << "the model contracts without end\n";
       std::cout << vfile << ": valid calibration file, schema version " << c.schema_version
                 << ", source '" << c.provenance.source << "', " << c.provenance.disks << " disks, "
                 << c.provenance.date << "\n";

@@ -135,10 +135,37 @@ struct Material {
   DriverOptions options;
 };
 
+/// The largest phi_cs [deg] for which the stress_dilatancy flow rule has a critical state:
+/// max over phi of phi - atan(tan(phi)/2) = asin(1/3) = 19.4712 deg (docs/models/stress_dilatancy.md,
+/// "Where dilatancy vanishes"; the same D(phi) in both invariant sets).
+double critical_state_phi_cs_limit_deg() { return std::asin(1.0 / 3.0) * 180.0 / 3.14159265358979323846; }
+
+/// A warning (not an error: the docs state no bound) for a microstructural model with the
+/// stress_dilatancy flow rule whose phi_cs is at or above that limit: sheared, it contracts without
+/// end, and a constant-p path stops ("global Newton did not converge").
+void warn_phi_cs_without_critical_state(const io::MaterialSpec& spec) {
+  if (spec.model != "microstructural" || !spec.parameters.count("phi_cs_deg")) return;
+  double flow_rule = 1.0;  // the table's default: stress_dilatancy
+  for (const models::ParameterSpec& s : models::parameter_specs("microstructural"))
+    if (s.info.name == "flow_rule") flow_rule = s.default_value;
+  if (spec.parameters.count("flow_rule")) flow_rule = spec.parameters.at("flow_rule");
+  const double phi = spec.parameters.at("phi_cs_deg"), limit = critical_state_phi_cs_limit_deg();
+  if (flow_rule != io::option_code("flow_rule", "stress_dilatancy", spec.file, "flow_rule") || phi < limit) return;
+  const std::string field = std::string(spec.kind == io::FileKind::calibration ? "microstructural" : "parameters") +
+                            ".phi_cs_deg";
+  std::fprintf(stderr,
+               "warning: %s: field '%s': value %s deg is not below %s deg, the largest phi_cs for which the "
+               "stress_dilatancy flow rule has a critical state (docs/models/stress_dilatancy.md, 'Where dilatancy "
+               "vanishes'): sheared, the model contracts without end\n",
+               spec.file.c_str(), field.c_str(), format_g(phi, format_g(phi) == format_g(limit) ? 17 : 6).c_str(),
+               format_g(limit, format_g(phi) == format_g(limit) ? 17 : 6).c_str());
+}
+
 Material load(const Common& c, const std::string& model_override = {}) {
   check_overrides(c);
   Material m;
   m.spec = io::load_material(c.parameters, model_override.empty() ? c.model : model_override);
+  warn_phi_cs_without_critical_state(m.spec);
   if (c.p0) {
     m.spec.initial_mean_stress = *c.p0;
     m.spec.initial.stress << -*c.p0, -*c.p0, -*c.p0, 0, 0, 0;
