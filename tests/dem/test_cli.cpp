@@ -569,7 +569,7 @@ TEST(DemCli, ShearStageLogLineIsPrintedWithAndWithoutTheProgressLine) {
   EXPECT_EQ(quiet.err.find("[sh] stage"), std::string::npos) << quiet.err;
   EXPECT_NE(loud.err.find("[sh] stage 1/1 s"), std::string::npos) << loud.err;
   EXPECT_NE(quiet.err.find("microplast-dem: stopped after 100 steps (checkpoint written)\n"), std::string::npos) << quiet.err;
-  EXPECT_NE(resumed.err.find("microplast-dem: resumed from \"" + out + "/sh.checkpoint\" at step 100\n"), std::string::npos)
+  EXPECT_NE(resumed.err.find("microplast-dem: resumed from " + out + "/sh.checkpoint at step 100\n"), std::string::npos)
       << resumed.err;
   EXPECT_NE(resumed.err.find("microplast-dem: stopped after 200 steps (checkpoint written)\n"), std::string::npos) << resumed.err;
 }
@@ -624,4 +624,45 @@ TEST(DemCli, AnOutputThatIsAnExistingFileIsRefusedWithExit2NamingTheOptionAndThe
   EXPECT_NE(b.err.find("'" + file + "' is an existing file"), std::string::npos) << b.err;
   EXPECT_EQ(c.code, 2) << c.err;
   EXPECT_NE(c.err.find(scenario + ": field 'output.directory'"), std::string::npos) << c.err;
+}
+
+TEST(DemCli, MissingPackingOptionSnapshotStrainWarningAndTheLastProgressLine) {
+  // Expected: (a) --packing FILE that does not exist exits 2 with "command line: field '--packing':
+  // cannot open the packing file"; (b) a shear stage whose snapshot_strains go beyond its
+  // axial_strain prints a warning naming the scenario file and the entry; (c) a two-stage run to its
+  // end with the progress line: the last progress line says "stage 2/2" (until session 32
+  // "stage 3/2"), no "3/2" anywhere; (d) --n-particles with a packing prints that it is ignored.
+  const std::filesystem::path dir = test_dir();
+  const std::string scenario = (dir / "s.json").string(), out = (dir / "out").string();
+  std::ofstream(scenario) << R"({"specimen": {"n_particles": 20, "seed": 1},
+    "numerics": {"checkpoint_interval": 0}, "output": {"vtu": false, "figures": false},
+    "stages": [{"type": "isotropic", "name": "a", "p": 5000, "max_steps": 1000, "min_steps": 0},
+               {"type": "shear", "name": "b", "p": 5000, "axial_strain": 0.001, "snapshot_strains": [0.0005, 0.002],
+                "output_interval": 1000}]})";
+  const Outcome a = run(dem_exe, "--preset demo --packing " + (dir / "nope.txt").string() + " --output " + out, dir);
+  const Outcome b = run(dem_exe, "--scenario " + scenario + " --output " + out + " --stop-after-steps 1 --no-progress", dir);
+  std::ofstream(dir / "two.json") << R"({"specimen": {"n_particles": 20, "seed": 1},
+    "numerics": {"checkpoint_interval": 0}, "output": {"vtu": false, "figures": false},
+    "stages": [{"type": "isotropic", "name": "a", "p": 5000, "max_steps": 1000, "min_steps": 0},
+               {"type": "isotropic", "name": "c", "p": 5000, "max_steps": 1000, "min_steps": 0}]})";
+  const Outcome c = run(dem_exe, "--scenario " + (dir / "two.json").string() + " --output " + out + "2", dir);
+  const Outcome d = run(dem_exe, "--preset demo --packing " + data + "/packing_500_50kPa.txt --n-particles 40 --output " +
+                                     out + "3 --stop-after-steps 1 --no-progress --no-vtu --no-figures", dir);
+  std::filesystem::remove_all(dir);
+  EXPECT_EQ(a.code, 2) << a.err;
+  EXPECT_NE(a.err.find("command line: field '--packing': cannot open the packing file"), std::string::npos) << a.err;
+  EXPECT_EQ(b.code, 0) << b.err;
+  EXPECT_NE(b.err.find("warning: " + scenario + ": stages[1].snapshot_strains[1] = 0.002 (and any later) exceeds the "
+                       "stage's axial_strain 0.001"), std::string::npos) << b.err;
+  EXPECT_EQ(c.code, 0) << c.err;
+  std::string last_progress;
+  {
+    std::istringstream in(c.err);
+    for (std::string line; std::getline(in, line);)
+      if (line.find("] stage ") != std::string::npos) last_progress = line;
+  }
+  EXPECT_NE(last_progress.find("stage 2/2 c"), std::string::npos) << c.err;
+  EXPECT_EQ(c.err.find("3/2"), std::string::npos) << c.err;
+  EXPECT_EQ(d.code, 0) << d.err;
+  EXPECT_NE(d.err.find("--n-particles ignored: the specimen is read from"), std::string::npos) << d.err;
 }

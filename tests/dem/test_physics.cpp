@@ -264,18 +264,35 @@ TEST(DemPacking, DisksCloserThanHalfTheirRadiiAreRefusedNamingBothLinesAndJustFa
                                          "(r_i + r_j)/2 = 0.0035 m"), std::string::npos) << e.what();
   }
   EXPECT_NO_THROW(read_packing(write("ok.txt", "# box 0 1 0 1\n# boundary walls\n0.5 0.5 0.0045\n0.5 0.50357 0.0025\n")));
-  // 0.49 (r_i + r_j) through the periodic edge: refused when periodic, accepted between walls
+  // 0.49 (r_i + r_j) through the periodic edge: refused when periodic; between walls (since
+  // session 32) refused too, by the wall check: the disk of line 3 is 0.48 of its radius from the
+  // left wall (any pair closer than (r_i + r_j)/2 through an edge has a disk closer than r/2 to its
+  // wall; until session 32 accepted between walls)
   const std::string pair = "# box 0 1 0 1\n0.0012 0.5 0.0025\n0.5 0.5 0.0025\n0.99875 0.5 0.0025\n";
-  EXPECT_NO_THROW(read_packing(write("edge_walls.txt", "# boundary walls\n" + pair)));
+  auto wall_refusal = [](const std::filesystem::path& f, const PackingRun& run) {
+    try {
+      read_packing(f, run);
+    } catch (const InputError& e) {
+      return std::string(e.field()) + ": " + e.what();
+    }
+    return std::string("accepted");
+  };
+  const auto edge_walls = write("edge_walls.txt", "# boundary walls\n" + pair);
+  EXPECT_NE(wall_refusal(edge_walls, {}).find("line 3: "), std::string::npos) << wall_refusal(edge_walls, {});
+  EXPECT_NE(wall_refusal(edge_walls, {}).find("overlaps the left (xlo) wall"), std::string::npos);
   EXPECT_THROW(read_packing(write("edge_periodic.txt", "# boundary periodic\n" + pair)), InputError);
   // a file without '# boundary' takes the run's: walls for microplast-dem, periodic for the bench;
   // the run's own boundary (specimen.boundary) wins over the file's
-  EXPECT_NO_THROW(read_packing(write("edge_unknown.txt", pair)));
-  EXPECT_THROW(read_packing(dir / "edge_unknown.txt", {std::nullopt, Boundary::periodic}), InputError);
-  EXPECT_EQ(read_packing(dir / "edge_unknown.txt").boundary, Boundary::walls);
-  EXPECT_THROW(read_packing(dir / "edge_walls.txt", {Boundary::periodic}), InputError);
-  EXPECT_NO_THROW(read_packing(dir / "edge_periodic.txt", {Boundary::walls}));
-  EXPECT_EQ(read_packing(dir / "edge_periodic.txt", {Boundary::walls}).boundary, Boundary::walls);
+  const auto edge_unknown = write("edge_unknown.txt", pair);
+  EXPECT_NE(wall_refusal(edge_unknown, {}).find("left (xlo) wall"), std::string::npos);
+  EXPECT_NE(wall_refusal(edge_unknown, {std::nullopt, Boundary::periodic}).find("across the periodic boundary"), std::string::npos);
+  EXPECT_NE(wall_refusal(edge_walls, {Boundary::periodic}).find("across the periodic boundary"), std::string::npos);
+  EXPECT_NE(wall_refusal(dir / "edge_periodic.txt", {Boundary::walls}).find("left (xlo) wall"), std::string::npos);
+  const std::string apart = "# box 0 1 0 1\n0.2 0.5 0.0025\n0.5 0.5 0.0025\n";
+  EXPECT_EQ(read_packing(write("apart_unknown.txt", apart)).boundary, Boundary::walls);
+  EXPECT_EQ(read_packing(dir / "apart_unknown.txt", {std::nullopt, Boundary::periodic}).boundary, Boundary::periodic);
+  EXPECT_EQ(read_packing(write("apart_periodic.txt", "# boundary periodic\n" + apart), {Boundary::walls}).boundary,
+            Boundary::walls);
   // a centre outside the box: refused between walls whatever the file says, accepted periodic
   const auto outside = write("outside.txt", "# box 0 1 0 1\n# boundary periodic\n0.5 0.5 0.0025\n1.2 0.5 0.0025\n");
   EXPECT_NO_THROW(read_packing(outside));
@@ -295,6 +312,39 @@ TEST(DemPacking, DisksCloserThanHalfTheirRadiiAreRefusedNamingBothLinesAndJustFa
   const Packing big = read_packing(write("lattice.txt", lattice.str()));
   EXPECT_EQ(big.x.size(), 40000u);
   EXPECT_EQ(big.line.front(), 3u);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(DemPacking, ADiskMoreThanHalfItsRadiusThroughAWallIsRefusedBetweenWallsNamingTheLine) {
+  // Between walls a disk's centre must lie at least r/2 inside every wall of the '# box' (the
+  // disk-disk limit of check_disk_overlaps, centre distance >= (r_i + r_j)/2, with the wall as the
+  // other disk). Expected: r = 2.5 mm at 0.1 mm from the left wall (96 % of its radius through it,
+  // the audit's packing: its 50 kPa hold's first row read 5.6 MPa), and at 1.2 mm from the top wall
+  // (0.48 r), refused naming the file, the line and the wall; at 1.3 mm (0.52 r) accepted; the first
+  // file run periodic (no walls) accepted. Until session 32 only the centre had to lie in the box.
+  const auto dir = test::fresh_tmpdir("DemPacking", "wall_overlap");
+  const auto left = dir / "left.txt", top = dir / "top.txt", ok = dir / "ok.txt";
+  std::ofstream(left) << "# box 0 1 0 1\n# boundary walls\n0.5 0.5 0.0025\n0.0001 0.3 0.0025\n";
+  std::ofstream(top) << "# box 0 1 0 1\n# boundary walls\n0.5 0.5 0.0025\n0.5 0.2 0.0025\n0.4 0.9988 0.0025\n";
+  std::ofstream(ok) << "# box 0 1 0 1\n# boundary walls\n0.5 0.5 0.0025\n0.0013 0.3 0.0025\n0.4 0.9987 0.0025\n";
+  try {
+    read_packing(left);
+    ADD_FAILURE() << "a disk 96 % of its radius through the left wall was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), left.string());
+    EXPECT_EQ(e.field(), "line 4");
+    EXPECT_NE(std::string(e.what()).find("overlaps the left (xlo) wall of the '# box' by more than half its radius: "
+                                         "centre 0.0001 m from the wall < r/2 = 0.00125 m"), std::string::npos) << e.what();
+  }
+  try {
+    read_packing(top);
+    ADD_FAILURE() << "a disk 0.48 r from the top wall was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "line 5");
+    EXPECT_NE(std::string(e.what()).find("top (yhi) wall"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(read_packing(ok));
+  EXPECT_NO_THROW(read_packing(left, {Boundary::periodic}));
   std::filesystem::remove_all(dir);
 }
 

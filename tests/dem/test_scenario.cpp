@@ -575,11 +575,12 @@ TEST(DemScenario, WallsPackingRunPeriodicIsCheckedAcrossTheCellEdgesAndWritesNot
   // scenario that runs it periodic (specimen.boundary) must check the pairs across the cell's edges
   // (read_packing is given the run's boundary). Expected: two disks
   // 1 mm inside opposite edges of a unit box (2 mm apart through the edge, radii 2.5 mm) are refused
-  // by Runner::run naming the packing file and the later line, and no output directory is made;
-  // between walls the same packing passes the reader.
+  // by Runner::run naming the packing file and the later line, and no output directory is made
+  // (between walls the same packing passed the reader until session 32; now its wall check refuses it).
   const fs::path dir = tmpdir("walls_as_periodic"), packing = dir / "edge.txt", out = dir / "out";
   std::ofstream(packing) << "# box 0 1 0 1\n# boundary walls\n0.001 0.5 0.0025\n0.5 0.5 0.0025\n0.999 0.5 0.0025\n";
-  EXPECT_NO_THROW(read_packing(packing));
+  // (between walls the reader refuses it since session 32 too, for the disk 0.4 r from the left wall)
+  EXPECT_THROW(read_packing(packing), InputError);
   json j = small_scenario(50, out);
   j["specimen"] = {{"packing", packing.string()}, {"boundary", "periodic"}};
   Runner r(parse_scenario(j, "edge.json"));
@@ -623,6 +624,10 @@ TEST(DemScenario, PeakForceChainIsDrawnInTheBoxOfThePeakSnapshot) {
        << bp.yhi << "]";
   const std::string gp = slurp(dir / "pk_shear_peak.forcechain.gp");
   EXPECT_NE(gp.find(want.str()), std::string::npos) << "want:\n" << want.str() << "\ngot:\n" << gp;
+  // the Fig. 3 title names the control with its underscore escaped for gnuplot's enhanced text
+  // (until session 32 "constant_p" printed as "constant" with a subscript p)
+  const std::string fig3 = slurp(dir / "pk_shear.fig3.gp");
+  EXPECT_NE(fig3.find("Biaxial shearing (constant\\_p), paper Fig. 3"), std::string::npos) << fig3.substr(0, 400);
   fs::remove_all(dir);
 }
 
@@ -717,4 +722,58 @@ TEST(DemScenario, PeriodicDemoPreparationReachesEquilibriumAndTheCellKeepsZeroMo
   EXPECT_LT(std::fabs(px / m), 1e-9) << "mean vx " << px / m << " m/s";
   EXPECT_LT(std::fabs(py / m), 1e-9) << "mean vy " << py / m << " m/s";
   fs::remove_all(dir);
+}
+
+TEST(DemScenario, WholeValuedFloatsAreAcceptedForIntegerFieldsAndFractionsAreNot) {
+  // docs/dem.md writes defaults as 4e6. Expected: "max_steps": 4e6 -> 4000000, "threads": 2.0 -> 2,
+  // "seed": 1e3 -> 1000; 4.5 and 1e20 (beyond 2^40) refused naming the field (until session 32
+  // every float was refused, "must be an integer").
+  json j = small_scenario(50, "/tmp/x");
+  j["stages"][0]["max_steps"] = 4e6;
+  j["numerics"]["threads"] = 2.0;
+  j["specimen"]["seed"] = 1e3;
+  const Scenario s = parse_scenario(j, "f.json");
+  EXPECT_EQ(s.stages[0].max_steps, 4000000);
+  EXPECT_EQ(s.threads, 2);
+  EXPECT_EQ(s.generation.seed, 1000u);
+  j["stages"][0]["max_steps"] = 4.5;
+  expect_input_error(j, "stages[0].max_steps");
+  j["stages"][0]["max_steps"] = 1e20;
+  expect_input_error(j, "stages[0].max_steps");
+  j["stages"][0]["max_steps"] = 1000;
+  j["stages"][0]["output_interval"] = 0.5;
+  expect_input_error(j, "stages[0].output_interval");
+}
+
+TEST(DemScenario, APackingThatCannotBeOpenedNamesTheScenarioFileAndSpecimenPacking) {
+  // Expected: Runner::run of a scenario whose specimen.packing does not exist throws an InputError
+  // naming the scenario file, the field specimen.packing and the packing's path, and writes no output
+  // (until session 32 "<packing>: field 'packing': cannot open the file", naming neither).
+  const fs::path dir = tmpdir("missing_packing"), scenario = dir / "s.json", out = dir / "out";
+  std::ofstream(scenario) << R"({"specimen": {"packing": "nope.txt"}, "output": {"directory": ")" << out.string()
+                          << R"(", "progress": false}, "stages": [{"type": "isotropic"}]})";
+  Runner r(read_scenario(scenario));
+  try {
+    r.run(false);
+    ADD_FAILURE() << "a missing packing was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), scenario.string());
+    EXPECT_EQ(e.field(), "specimen.packing");
+    EXPECT_NE(std::string(e.what()).find("cannot open the packing file '" + (dir / "nope.txt").string() + "' (no such file)"),
+              std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(out));
+  fs::remove_all(dir);
+}
+
+TEST(DemScenario, TheDemoPresetsSnapshotStrainsEndAtItsAxialStrain) {
+  // Expected: every snapshot strain of the demo's shear stage <= its axial strain 0.04 (until
+  // session 32 the list went to 0.08 and 0.05, 0.06, 0.08 were never written); the shear presets'
+  // list (to 0.08 at axial strain 0.10) unchanged.
+  const Scenario d = parse_scenario(preset_json("demo"), "demo");
+  const StageSpec& sh = d.stages.back();
+  ASSERT_FALSE(sh.snapshot_strains.empty());
+  EXPECT_LE(sh.snapshot_strains.back(), sh.axial_strain);
+  EXPECT_DOUBLE_EQ(sh.snapshot_strains.back(), 0.04);
+  EXPECT_DOUBLE_EQ(parse_scenario(preset_json("shear_p50"), "p50").stages.back().snapshot_strains.back(), 0.08);
 }

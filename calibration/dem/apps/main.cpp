@@ -1,5 +1,5 @@
 // microplast-dem: the 2D DEM biaxial test of the paper (issue 3).
-//   microplast-dem --preset paper|isotropic|shear_p50|shear_sigma3|demo [options]
+//   microplast-dem --preset isotropic|shear_p50|shear_p<kPa>|shear_sigma3|demo|<any but demo>_dense [options]
 //   microplast-dem --scenario my.json [options]
 //   microplast-dem --print-preset shear_p50 > my.json
 // Options override the scenario: --output DIR, --n-particles N, --seed S, --threads N,
@@ -38,12 +38,14 @@ int main(int argc, char** argv) {
   app.add_option("--preset", preset, "built-in scenario: isotropic, shear_p50, shear_p<kPa>, shear_sigma3, demo, or any of these + _dense (frictionless preparation)");
   app.add_option("--print-preset", print_preset, "print a preset as JSON and exit");
   app.add_option("--output", output, "output directory (overrides output.directory)");
-  app.add_option("--n-particles", n_particles, "number of disks of the generated specimen");
+  app.add_option("--n-particles", n_particles, "number of disks of the generated specimen (ignored with a packing)");
   app.add_option("--seed", seed, "seed of the generated specimen");
   app.add_option("--threads", threads, "threads of the DEM thread team (1: the single-range pass; 2: two ranges with the border contacts computed on both sides - the 1-thread trajectory to the last bit between walls, contact (Love-Weber) stresses to the last bits - their border following the faster core, env MICROPLAST_DEM_BALANCE=0 keeps it even; between walls each range integrates the next step right after its force pass, env MICROPLAST_DEM_AHEAD=0 turns that off; 3 or more, or env MICROPLAST_DEM_SHARES set: force shares claimed at run time, results set by the share count alone - default max(16, threads) - within 1e-12 relative of 1 thread)");
   app.add_option("--packing", packing, "start from this packing file (x y r per line)");
   app.add_option("--boundary", boundary, "walls or periodic");
-  app.add_option("--stop-after-steps", stop_after, "stop (with a checkpoint) after this many steps");
+  app.add_option("--stop-after-steps", stop_after,
+                 "stop (with a checkpoint) at the end of the first time-series row (output_interval steps) at or "
+                 "after this many steps in total: --stop-after-steps 10 with 1000-step rows stops at step 1000");
   app.add_flag("--resume", resume, "continue from <output>/<name>.checkpoint if it exists");
   app.add_option("--start-from", start_from,
                  "begin from another scenario's checkpoint (same specimen, numerics and stages up to the checkpoint's; "
@@ -118,7 +120,18 @@ int main(int argc, char** argv) {
       if (*threads < 1 || *threads > 64) throw InputError("command line", "--threads", "allowed range 1..64");
       sc.threads = *threads;
     }
-    if (!packing.empty()) sc.packing = packing;
+    if (app.count("--packing")) {
+      if (packing.empty()) throw InputError("command line", "--packing", "must be a packing file, not empty");
+      sc.packing = packing;
+      sc.packing_file = "command line";
+      sc.packing_field = "--packing";
+    }
+    // a specimen read from a packing has the packing's disks: --n-particles and --seed (which only
+    // generate a specimen) are ignored, and said to be
+    if (!sc.packing.empty() && (n_particles || seed))
+      std::cerr << "microplast-dem: note: " << (n_particles ? "--n-particles" : "--seed")
+                << (n_particles && seed ? " and --seed" : "") << " ignored: the specimen is read from " << sc.packing
+                << " (its own disks)\n";
     if (!boundary.empty()) {
       if (boundary != "walls" && boundary != "periodic")
         throw InputError("command line", "--boundary", "walls or periodic");

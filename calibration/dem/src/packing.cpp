@@ -195,6 +195,23 @@ Packing read_packing(const std::filesystem::path& path, const PackingRun& run) {
         throw InputError(path.string(), "line " + std::to_string(disk_line[i]),
                          std::string("the centre lies outside the '# box' of a packing run between walls") +
                              (p.has_boundary && file_boundary == Boundary::periodic ? " (the file says periodic)" : ""));
+  // Between walls a disk may not overlap a wall by more than the disk-disk limit of
+  // check_disk_overlaps: its centre at least half its radius inside (an overlap of half the radius
+  // throws it off the wall at once; until session 32 a disk 96 % of its radius through a wall was
+  // accepted, and the first row of a 50 kPa hold read 5.6 MPa).
+  if (p.has_box && p.boundary == Boundary::walls)
+    for (std::size_t i = 0; i < p.x.size(); ++i) {
+      const double gaps[4] = {p.x[i] - p.box.xlo, p.box.xhi - p.x[i], p.y[i] - p.box.ylo, p.box.yhi - p.y[i]};
+      static const char* const walls[4] = {"left (xlo)", "right (xhi)", "bottom (ylo)", "top (yhi)"};
+      std::size_t w = 0;
+      for (std::size_t q = 1; q < 4; ++q)
+        if (gaps[q] < gaps[w]) w = q;
+      if (gaps[w] < 0.5 * p.r[i])
+        throw InputError(path.string(), "line " + std::to_string(disk_line[i]),
+                         std::string("the disk overlaps the ") + walls[w] + " wall of the '# box' by more than half its radius: centre " +
+                             format_g(gaps[w]) + " m from the wall < r/2 = " + format_g(0.5 * p.r[i]) +
+                             " m (r " + format_g(p.r[i]) + " m); the overlaps of a packing are below 1 % of a diameter");
+    }
   if (!p.has_box) {  // bounding box of the disks
     Box b{1e300, -1e300, 1e300, -1e300};
     for (std::size_t i = 0; i < p.x.size(); ++i) {

@@ -67,9 +67,22 @@ struct Reader {
                        std::int64_t lo, std::int64_t hi) const {
     if (!j.contains(key)) return def;
     const std::string f = where.empty() ? key : where + "." + key;
-    if (!j[key].is_number_integer())
-      throw InputError(file, f, "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-    const auto v = j[key].get<std::int64_t>();
+    const std::string allowed = "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    std::int64_t v = 0;
+    if (j[key].is_number_integer()) {
+      v = j[key].get<std::int64_t>();
+    } else if (j[key].is_number_float()) {
+      // a whole number written as a float ("max_steps": 4e6, as docs/dem.md writes the defaults):
+      // accepted within the range; 4.5 is not an integer (until session 32 both were refused)
+      const double d = j[key].get<double>();
+      if (!std::isfinite(d) || d != std::floor(d)) throw InputError(file, f, allowed + " (got " + fmt(d) + ")");
+      if (d < static_cast<double>(lo) || d > static_cast<double>(hi))
+        throw InputError(file, f, "value " + fmt(d) + " outside the allowed range [" + std::to_string(lo) + ", " +
+                                      std::to_string(hi) + "]");
+      v = static_cast<std::int64_t>(d);
+    } else {
+      throw InputError(file, f, allowed);
+    }
     if (v < lo || v > hi)
       throw InputError(file, f, "value " + std::to_string(v) + " outside the allowed range [" +
                                     std::to_string(lo) + ", " + std::to_string(hi) + "]");
@@ -426,6 +439,12 @@ json preset_json(const std::string& name) {
     st.push_back(iso_stage(50e3, "iso_50kPa", true));
     json sh = shear_stage(50e3, "constant_p", "shear");
     sh["axial_strain"] = 0.04;
+    // the snapshots up to the stage's 4 % (the shear presets' list goes to 8 %; until session 32 the
+    // demo kept it, and 5, 6 and 8 % were never written)
+    json strains = json::array();
+    for (const auto& e : sh["snapshot_strains"])
+      if (e.get<double>() <= 0.04) strains.push_back(e);
+    sh["snapshot_strains"] = strains;
     sh["inertial_number"] = 2e-3;
     sh["output_interval"] = 500;
     st.push_back(sh);
@@ -467,6 +486,12 @@ fs::path Runner::path(const std::string& suffix) const {
 void Runner::setup_specimen() {
   Packing p;
   if (!sc_.packing.empty()) {
+    // a packing that cannot be opened: named with the field or option that gave it (until session
+    // 32 "<packing>: field 'packing': cannot open the file", which named neither)
+    if (!std::ifstream(sc_.packing))
+      throw InputError(sc_.packing_file.empty() ? sc_.file : sc_.packing_file, sc_.packing_field,
+                       "cannot open the packing file '" + sc_.packing + "'" +
+                           (fs::exists(sc_.packing) ? "" : " (no such file)"));
     // the run's boundary: specimen.boundary (--boundary), else the file's, else walls
     p = read_packing(sc_.packing, {sc_.boundary_given ? std::optional<Boundary>(sc_.boundary) : std::nullopt,
                                    Boundary::walls});
@@ -1278,7 +1303,9 @@ void Runner::progress(bool force) {
   const double rate = static_cast<double>(sim_.steps_done() - steps_at_start_) / std::max(now - wall_start_, 1e-9);
   std::ostringstream o;
   o.precision(4);
-  o << "[" << sc_.name << "] stage " << st_.stage + 1 << "/" << sc_.stages.size() << " " << g.name << " | step "
+  // (after the last stage st_.stage is the stage count: the line names the last stage, "4/4", not "5/4")
+  const auto shown = std::min<std::size_t>(static_cast<std::size_t>(st_.stage) + 1, sc_.stages.size());
+  o << "[" << sc_.name << "] stage " << shown << "/" << sc_.stages.size() << " " << g.name << " | step "
     << sim_.steps_done() << " | " << rate / 1000 << " kstep/s | ";
   if (g.type == "shear") {
     const double eps = (st_.h_stage - sim_.box().ly()) / st_.h_stage;
@@ -1316,14 +1343,31 @@ void Runner::check_output_directory() const {
 
 bool Runner::run(bool resume, std::int64_t stop_after_steps, const fs::path& start_from) {
   check_output_directory();
+  // a snapshot strain beyond its stage's axial strain is never reached: said, not dropped silently
+  for (std::size_t k = 0; k < sc_.stages.size(); ++k) {
+    const StageSpec& g = sc_.stages[k];
+    if (g.type != "shear") continue;
+    for (std::size_t q = 0; q < g.snapshot_strains.size(); ++q)
+      if (g.snapshot_strains[q] > g.axial_strain + 1e-12) {
+        std::cerr << "microplast-dem: warning: " << sc_.file << ": stages[" << k << "].snapshot_strains[" << q
+                  << "] = " << format_g(g.snapshot_strains[q]) << " (and any later) exceeds the stage's axial_strain "
+                  << format_g(g.axial_strain) << ": no snapshot is written there\n";
+        break;
+      }
+  }
   // The log lines (resumed / started from, a shear stage's rate and crossing time, stopped) are
   // printed whatever output.progress says; --no-progress turns off the progress line alone.
   if (resume && load_checkpoint({})) {
-    std::cerr << "microplast-dem: resumed from " << path(".checkpoint") << " at step " << sim_.steps_done() << "\n";
+    std::cerr << "microplast-dem: resumed from " << path(".checkpoint").string() << " at step " << sim_.steps_done() << "\n";
   } else if (!start_from.empty()) {
     load_checkpoint(start_from);
-    std::cerr << "microplast-dem: started from " << start_from << " (another scenario's checkpoint) at step "
-              << sim_.steps_done() << ", stage " << st_.stage + 1 << "\n";
+    // the stage as the progress line counts it (1-based, of the stage count) and by name, with the
+    // time series' 0-based 'stage' column (until session 32 "stage 2" alone, read against the
+    // CSV's stage 1)
+    const auto k = static_cast<std::size_t>(std::clamp<std::int32_t>(st_.stage, 0, static_cast<std::int32_t>(sc_.stages.size()) - 1));
+    std::cerr << "microplast-dem: started from " << start_from.string() << " (another scenario's checkpoint) at step "
+              << sim_.steps_done() << ", stage " << k + 1 << "/" << sc_.stages.size() << " '" << sc_.stages[k].name
+              << "' (time-series stage " << k << ")\n";
   } else {
     setup_specimen();
   }
@@ -1427,7 +1471,10 @@ void Runner::write_figures() const {
     const fs::path csv = path("_" + sc_.stages[k].name + ".fig3.csv");
     t.write(csv);
     Figure f;
-    f.title = "Biaxial shearing (" + sc_.stages[k].control + "), paper Fig. 3";
+    // (the control's '_' escaped: gnuplot's enhanced text made "constant_p" a subscript p)
+    std::string control;
+    for (const char c : sc_.stages[k].control) control += c == '_' ? std::string("\\_") : std::string(1, c);
+    f.title = "Biaxial shearing (" + control + "), paper Fig. 3";
     f.rows = 2;
     f.height_px = 900;
     auto& a = f.panels.emplace_back();

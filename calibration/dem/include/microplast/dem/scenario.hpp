@@ -62,6 +62,9 @@ struct Scenario {
   std::string name = "dem";
   // specimen
   std::string packing;              ///< packing file ("" = generate)
+  /// where packing was set, for the refusal of a file that cannot be opened (an empty file: the
+  /// scenario's `file`): specimen.packing of the scenario, or "command line" / "--packing"
+  std::string packing_file, packing_field = "specimen.packing";
   GenerationOptions generation;
   Boundary boundary = Boundary::walls;
   bool boundary_given = false;
