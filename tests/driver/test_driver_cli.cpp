@@ -384,3 +384,34 @@ TEST(DriverCli, PhiCsWithoutACriticalStateIsWarnedAtLoadTime) {
   ASSERT_EQ(run(args + src + "/material/data/paper_calibration.json", &log), 0) << log;  // 7.1 deg
   EXPECT_EQ(log.find("warning"), std::string::npos) << log;
 }
+
+// Session 31: with --integrator explicit the global Newton judges its stress rows relative to
+// 0.1 STOL (was 1e-11): explicit substepping's stress is accurate to about STOL and not a smooth
+// function of the increment below that. Expected on the embedded DEM calibration's constant-p
+// preset (300 increments, STOL 1e-4; its critical state excites the stiff dilatancy mode): the
+// explicit run completes (with 1e-11 it stopped at increment 112 once the UMAT audit's tangent fix
+// made DDSDDE the update's derivative) with at most the implicit run's 3 bisections + 2, and its
+// sigma_1/sigma_3 stays within 1 % of the implicit run's at every increment (measured 0.37 %).
+TEST(DriverCli, ExplicitRunsJudgeTheGlobalNewtonAtTheSubstepToleranceAndCompleteOnTheDemCalibration) {
+  const std::string calib = src + "/calibration/data/default_calibration.json";
+  const std::string imp = temp_file("dem_implicit.csv"), exp = temp_file("dem_explicit.csv");
+  auto bisections = [](const std::string& log) { // from "wrote <file> (301 rows, 300 increments, B bisections)"
+    const auto end = log.find(" bisections)");
+    const auto start = log.rfind(", ", end);
+    return end == std::string::npos || start == std::string::npos ? -1 : std::stoi(log.substr(start + 2, end - start - 2));
+  };
+  std::string ilog, log;
+  ASSERT_EQ(run("preset constant_p --no-png --quiet -f " + calib + " --out " + imp, &ilog), 0) << ilog;
+  ASSERT_EQ(run("preset constant_p --no-png --quiet --integrator explicit -f " + calib + " --out " + exp, &log), 0) << log;
+  ASSERT_GE(bisections(ilog), 0) << ilog;
+  ASSERT_GE(bisections(log), 0) << log;
+  EXPECT_LE(bisections(log), bisections(ilog) + 2) << log;
+  const auto a = microplast::CsvTable::read(imp), b = microplast::CsvTable::read(exp);
+  ASSERT_EQ(a.n_rows(), 301u);
+  ASSERT_EQ(b.n_rows(), a.n_rows());
+  double worst = 0;
+  for (std::size_t i = 0; i < a.n_rows(); ++i)
+    worst = std::max(worst, std::abs(b.at(i, "stress_ratio") / a.at(i, "stress_ratio") - 1));
+  EXPECT_LT(worst, 1e-2);
+  EXPECT_NE(log.find("300 increments"), std::string::npos) << log;
+}

@@ -190,6 +190,14 @@ Material load(const Common& c, const std::string& model_override = {}) {
     m.options.retry_step_error = true;  // what a host honouring PNEWDT does
   }
   if (c.max_iterations) m.options.integration.max_iterations = *c.max_iterations;
+  // Explicit substepping's stress is accurate to about STOL and not a smooth function of the
+  // increment below that (the substep count jumps), so the global Newton cannot be asked for more:
+  // its stress rows are judged relative to STOL, as in the accuracy host (material/accuracy,
+  // host tolerance STOL). With 1e-11 an explicit constant-p path of the DEM calibration stopped
+  // at increment 112 (session 31), once the tangent was the update's derivative.
+  if (m.options.integration.integrator == IntegratorKind::explicit_substepping)
+    m.options.stress_tolerance =
+        std::max(m.options.stress_tolerance, 0.1 * m.options.integration.substep_tolerance);
   return m;
 }
 
