@@ -26,7 +26,7 @@ if(TARGET microplast_analysis AND TARGET microplast-calibrate)
   target_compile_definitions(test_analysis_manifest_checks PRIVATE MICROPLAST_CALIBRATE="$<TARGET_FILE:microplast-calibrate>")
   add_dependencies(test_analysis_manifest_checks microplast-calibrate)
 endif()
-# session 32: microplast-calibrate's command line, fabric's rose figure, pairs of one state, the
+# session 31: microplast-calibrate's command line, fabric's rose figure, pairs of one state, the
 # phi_cs warning of validate (runs the program)
 if(TARGET microplast-calibrate)
   microplast_add_gtest(test_analysis_calibrate_cli SOURCES test_calibrate_cli.cpp LIBS microplast_analysis LABELS analysis)

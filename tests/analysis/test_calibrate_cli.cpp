@@ -1,14 +1,14 @@
-// microplast-calibrate as a user runs it (session 32, items of a user audit). Each test states the
+// microplast-calibrate as a user runs it (session 31, items of a user audit). Each test states the
 // answer it expects:
 //  - every command line CLI11 cannot parse exits 2 (the project's input-error code) with CLI11's
-//    message; --help exits 0 (until session 32 CLI11's own codes: 105 for a missing file);
+//    message; --help exits 0 (until session 31 CLI11's own codes: 105 for a missing file);
 //  - `fabric` draws its roses as the pipeline's fig06 does (rose_outline.hpp): the .gp script in
 //    polar mode uses no 'steps' style (gnuplot 5.4: "This plot style is not available in polar
-//    mode", so no PNG was written until session 32), the CSV is the outline of 5 rows per
+//    mode", so no PNG was written until session 31), the CSV is the outline of 5 rows per
 //    10-degree bin (180 rows) whose N column holds the bin counts, and with gnuplot installed both
 //    PNGs are written with no warning;
 //  - `pairs A A` (one state twice) exits 2 naming both files, "no steady contacts changed between
-//    the two snapshots (same state?)", and leaves no output folder (until session 32: exit 1
+//    the two snapshots (same state?)", and leaves no output folder (until session 31: exit 1
 //    "fit_proportional: all x are zero" and an empty folder for a hydrostatic A, exit 0 with a
 //    slope of 0 for a sheared one); a hydrostatic later snapshot exits 2 naming it and sigma_1;
 //    a real pair (hydrostatic, then 10 % of the shearing) still exits 0 and writes pairs.csv;

@@ -212,7 +212,7 @@ TEST(CalibrationFile, ParameterNamesAreThoseOfTheSchemaPage) {
   EXPECT_EQ(mcc, ours_mcc);
 }
 
-// Session 32 (user audit, item 6): an out-of-range value is printed as given, the shortest %g that
+// Session 31 (user audit, item 6): an out-of-range value is printed as given, the shortest %g that
 // reads back as it (std::to_string's %f printed kappa = -1e-7 as "-0.000000" and 0.5000000001 as
 // "0.500000", both read as in range or as zero). Expected messages, exactly as below.
 TEST(CalibrationFile, OutOfRangeMessagesPrintTheValueAsGiven) {

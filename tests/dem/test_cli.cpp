@@ -576,7 +576,7 @@ TEST(DemCli, ShearStageLogLineIsPrintedWithAndWithoutTheProgressLine) {
 
 TEST(DemCli, CommandLineParseErrorsExitWith2KeepingCli11sMessageAndHelpExits0) {
   // Expected: an option value CLI11 cannot convert (--n-particles abc: CLI11's code 104 until
-  // session 32), an unknown option (was 109) and, for the bench, a packing that does not exist (a
+  // session 31), an unknown option (was 109) and, for the bench, a packing that does not exist (a
   // CLI11 check, was 105) exit with 2, the input-error code, and CLI11's message; --help exits 0.
   const std::filesystem::path dir = test_dir();
   const Outcome abc = run(dem_exe, "--preset demo --n-particles abc --output " + (dir / "o").string(), dir);
@@ -606,7 +606,7 @@ TEST(DemCli, CommandLineParseErrorsExitWith2KeepingCli11sMessageAndHelpExits0) {
 TEST(DemCli, AnOutputThatIsAnExistingFileIsRefusedWithExit2NamingTheOptionAndThePath) {
   // Expected: --output FILE and --output FILE/sub (FILE an existing file) exit 2 with "command line:
   // field '--output'" and the path, the scenario's output.directory naming the scenario file and
-  // field (until session 32 "filesystem error: cannot create directories", exit 1), before any step.
+  // field (until session 31 "filesystem error: cannot create directories", exit 1), before any step.
   const std::filesystem::path dir = test_dir();
   const std::string file = (dir / "afile").string(), scenario = (dir / "s.json").string();
   std::ofstream(file) << "not a directory\n";
@@ -630,7 +630,7 @@ TEST(DemCli, MissingPackingOptionSnapshotStrainWarningAndTheLastProgressLine) {
   // Expected: (a) --packing FILE that does not exist exits 2 with "command line: field '--packing':
   // cannot open the packing file"; (b) a shear stage whose snapshot_strains go beyond its
   // axial_strain prints a warning naming the scenario file and the entry; (c) a two-stage run to its
-  // end with the progress line: the last progress line says "stage 2/2" (until session 32
+  // end with the progress line: the last progress line says "stage 2/2" (until session 31
   // "stage 3/2"), no "3/2" anywhere; (d) --n-particles with a packing prints that it is ignored.
   const std::filesystem::path dir = test_dir();
   const std::string scenario = (dir / "s.json").string(), out = (dir / "out").string();

@@ -265,9 +265,9 @@ TEST(DemPacking, DisksCloserThanHalfTheirRadiiAreRefusedNamingBothLinesAndJustFa
   }
   EXPECT_NO_THROW(read_packing(write("ok.txt", "# box 0 1 0 1\n# boundary walls\n0.5 0.5 0.0045\n0.5 0.50357 0.0025\n")));
   // 0.49 (r_i + r_j) through the periodic edge: refused when periodic; between walls (since
-  // session 32) refused too, by the wall check: the disk of line 3 is 0.48 of its radius from the
+  // session 31) refused too, by the wall check: the disk of line 3 is 0.48 of its radius from the
   // left wall (any pair closer than (r_i + r_j)/2 through an edge has a disk closer than r/2 to its
-  // wall; until session 32 accepted between walls)
+  // wall; until session 31 accepted between walls)
   const std::string pair = "# box 0 1 0 1\n0.0012 0.5 0.0025\n0.5 0.5 0.0025\n0.99875 0.5 0.0025\n";
   auto wall_refusal = [](const std::filesystem::path& f, const PackingRun& run) {
     try {
@@ -321,7 +321,7 @@ TEST(DemPacking, ADiskMoreThanHalfItsRadiusThroughAWallIsRefusedBetweenWallsNami
   // other disk). Expected: r = 2.5 mm at 0.1 mm from the left wall (96 % of its radius through it,
   // the audit's packing: its 50 kPa hold's first row read 5.6 MPa), and at 1.2 mm from the top wall
   // (0.48 r), refused naming the file, the line and the wall; at 1.3 mm (0.52 r) accepted; the first
-  // file run periodic (no walls) accepted. Until session 32 only the centre had to lie in the box.
+  // file run periodic (no walls) accepted. Until session 31 only the centre had to lie in the box.
   const auto dir = test::fresh_tmpdir("DemPacking", "wall_overlap");
   const auto left = dir / "left.txt", top = dir / "top.txt", ok = dir / "ok.txt";
   std::ofstream(left) << "# box 0 1 0 1\n# boundary walls\n0.5 0.5 0.0025\n0.0001 0.3 0.0025\n";

@@ -576,10 +576,10 @@ TEST(DemScenario, WallsPackingRunPeriodicIsCheckedAcrossTheCellEdgesAndWritesNot
   // (read_packing is given the run's boundary). Expected: two disks
   // 1 mm inside opposite edges of a unit box (2 mm apart through the edge, radii 2.5 mm) are refused
   // by Runner::run naming the packing file and the later line, and no output directory is made
-  // (between walls the same packing passed the reader until session 32; now its wall check refuses it).
+  // (between walls the same packing passed the reader until session 31; now its wall check refuses it).
   const fs::path dir = tmpdir("walls_as_periodic"), packing = dir / "edge.txt", out = dir / "out";
   std::ofstream(packing) << "# box 0 1 0 1\n# boundary walls\n0.001 0.5 0.0025\n0.5 0.5 0.0025\n0.999 0.5 0.0025\n";
-  // (between walls the reader refuses it since session 32 too, for the disk 0.4 r from the left wall)
+  // (between walls the reader refuses it since session 31 too, for the disk 0.4 r from the left wall)
   EXPECT_THROW(read_packing(packing), InputError);
   json j = small_scenario(50, out);
   j["specimen"] = {{"packing", packing.string()}, {"boundary", "periodic"}};
@@ -602,7 +602,7 @@ TEST(DemScenario, PeakForceChainIsDrawnInTheBoxOfThePeakSnapshot) {
   // Expected: the xrange/yrange of <name>_shear_peak.forcechain.gp are the '# box:' of the peak
   // snapshot's contacts file, printed as the picture prints them (10 digits; exact text), and a
   // --redraw would draw the same; the end snapshot's box differs from it (else the check could not
-  // tell them apart). Until session 32 the picture had the box at the end of the stage.
+  // tell them apart). Until session 31 the picture had the box at the end of the stage.
   // 100 disks of the demo preset sheared to 1.2 %, figures on (the .gp script is written also
   // without gnuplot).
   const fs::path dir = tmpdir("peak_box");
@@ -625,7 +625,7 @@ TEST(DemScenario, PeakForceChainIsDrawnInTheBoxOfThePeakSnapshot) {
   const std::string gp = slurp(dir / "pk_shear_peak.forcechain.gp");
   EXPECT_NE(gp.find(want.str()), std::string::npos) << "want:\n" << want.str() << "\ngot:\n" << gp;
   // the Fig. 3 title names the control with its underscore escaped for gnuplot's enhanced text
-  // (until session 32 "constant_p" printed as "constant" with a subscript p)
+  // (until session 31 "constant_p" printed as "constant" with a subscript p)
   const std::string fig3 = slurp(dir / "pk_shear.fig3.gp");
   EXPECT_NE(fig3.find("Biaxial shearing (constant\\_p), paper Fig. 3"), std::string::npos) << fig3.substr(0, 400);
   fs::remove_all(dir);
@@ -633,7 +633,7 @@ TEST(DemScenario, PeakForceChainIsDrawnInTheBoxOfThePeakSnapshot) {
 
 TEST(DemScenario, ShearPresetAtThePreparationPressureHasOneHoldAndStagesNameTheExactPressure) {
   // shear_p5 shears at the preparation's pressure: expected stages prep, iso_5kPa (the preparation's
-  // hold, with its snapshot), shear, and a valid scenario (until session 32 a second hold iso_5kPa
+  // hold, with its snapshot), shear, and a valid scenario (until session 31 a second hold iso_5kPa
   // was refused as a duplicate stage name, exit 2). shear_p7.5: the hold iso_7.5kPa and the
   // description "p = 7.5kPa" (were iso_8kPa and "p = 8kPa", kPa rounded).
   auto names = [](const Scenario& s) {
@@ -657,7 +657,7 @@ TEST(DemScenario, ShearPresetAtThePreparationPressureHasOneHoldAndStagesNameTheE
 
 TEST(DemScenario, ANumberBeyondADoubleAndAnEmptyOutputDirectoryAreInputErrorsNamingTheFile) {
   // Expected: "p": 1e400 (nlohmann's out_of_range.406 while parsing) is an InputError naming the
-  // scenario file (until session 32 the library's exception, exit 1); "output": {"directory": ""}
+  // scenario file (until session 31 the library's exception, exit 1); "output": {"directory": ""}
   // an InputError naming the file and the field output.directory (was the filesystem's "cannot
   // create directories", exit 1).
   const fs::path dir = tmpdir("overflow"), f = dir / "big.json", g = dir / "empty_out.json";
@@ -686,7 +686,7 @@ TEST(DemScenario, PeriodicDemoPreparationReachesEquilibriumAndTheCellKeepsZeroMo
   // 5 kPa| <= 1 % on both axes and unbalanced ratio <= 5e-3 at its last row) before max_steps =
   // 4e6 (measured: step 554000, e 0.2275, Z 2.46); so do the holds; (b) the mass-weighted mean
   // velocity of the disks at the end is below 1e-9 m/s on each axis (measured ~1e-15, rounding).
-  // Until session 32: the preparation ran to max_steps (instantaneous p 0-22 kPa, Z 0-0.3 at
+  // Until session 31: the preparation ran to max_steps (instantaneous p 0-22 kPa, Z 0-0.3 at
   // e 0.193: the gas law's full-rate servo in a cell that opens every contact at once), and the
   // implicit dashpots pumped momentum into the cell: mean velocity (0.180, 0.159) m/s.
   const fs::path dir = tmpdir("periodic_prep");
@@ -726,7 +726,7 @@ TEST(DemScenario, PeriodicDemoPreparationReachesEquilibriumAndTheCellKeepsZeroMo
 
 TEST(DemScenario, WholeValuedFloatsAreAcceptedForIntegerFieldsAndFractionsAreNot) {
   // docs/dem.md writes defaults as 4e6. Expected: "max_steps": 4e6 -> 4000000, "threads": 2.0 -> 2,
-  // "seed": 1e3 -> 1000; 4.5 and 1e20 (beyond 2^40) refused naming the field (until session 32
+  // "seed": 1e3 -> 1000; 4.5 and 1e20 (beyond 2^40) refused naming the field (until session 31
   // every float was refused, "must be an integer").
   json j = small_scenario(50, "/tmp/x");
   j["stages"][0]["max_steps"] = 4e6;
@@ -748,7 +748,7 @@ TEST(DemScenario, WholeValuedFloatsAreAcceptedForIntegerFieldsAndFractionsAreNot
 TEST(DemScenario, APackingThatCannotBeOpenedNamesTheScenarioFileAndSpecimenPacking) {
   // Expected: Runner::run of a scenario whose specimen.packing does not exist throws an InputError
   // naming the scenario file, the field specimen.packing and the packing's path, and writes no output
-  // (until session 32 "<packing>: field 'packing': cannot open the file", naming neither).
+  // (until session 31 "<packing>: field 'packing': cannot open the file", naming neither).
   const fs::path dir = tmpdir("missing_packing"), scenario = dir / "s.json", out = dir / "out";
   std::ofstream(scenario) << R"({"specimen": {"packing": "nope.txt"}, "output": {"directory": ")" << out.string()
                           << R"(", "progress": false}, "stages": [{"type": "isotropic"}]})";
@@ -768,7 +768,7 @@ TEST(DemScenario, APackingThatCannotBeOpenedNamesTheScenarioFileAndSpecimenPacki
 
 TEST(DemScenario, TheDemoPresetsSnapshotStrainsEndAtItsAxialStrain) {
   // Expected: every snapshot strain of the demo's shear stage <= its axial strain 0.04 (until
-  // session 32 the list went to 0.08 and 0.05, 0.06, 0.08 were never written); the shear presets'
+  // session 31 the list went to 0.08 and 0.05, 0.06, 0.08 were never written); the shear presets'
   // list (to 0.08 at axial strain 0.10) unchanged.
   const Scenario d = parse_scenario(preset_json("demo"), "demo");
   const StageSpec& sh = d.stages.back();

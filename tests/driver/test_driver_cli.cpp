@@ -134,7 +134,7 @@ TEST(DriverCli, IntegratorIsTheFilesUnlessTheCommandLineNamesOne) {
   ASSERT_EQ(run(common + src + "/material/data/mcc_example.json --out " + out, &log), 0) << log;
   EXPECT_EQ(microplast::CsvTable::read(out).comments().at("integrator"), "implicit_backward_euler");
   // compare has no --model (its models are --models): CLI11 refuses the extra argument and names
-  // it; like every command-line error it exits 2 (CLI11's own ExtrasError code, 109, until session 32)
+  // it; like every command-line error it exits 2 (CLI11's own ExtrasError code, 109, until session 31)
   EXPECT_EQ(run("compare -m microstructural --dem " + out + " -f " + file + " -d " + temp_file("cmp"), &log), 2) << log;
   EXPECT_NE(log.find("-m"), std::string::npos) << log;
 }
@@ -234,7 +234,7 @@ TEST(DriverCli, StepErrorToleranceSummaryCountsTheRetriesAmongTheBisections) {
   EXPECT_EQ(log.find("step error retries"), std::string::npos) << log;
 }
 
-// Session 32 (user audit, items 1-2): an override given on the command line is checked whatever its
+// Session 31 (user audit, items 1-2): an override given on the command line is checked whatever its
 // value -- until then 0 meant "not given", so `--p0 0`, `--e0 0`, `--tolerance 0` and
 // `--max-iterations 0` ran the file's values with exit 0, NaN passed every check, and inf / 1e300
 // failed later as exit 1 with messages about bisections or "constraints not independent". Each
@@ -278,7 +278,7 @@ TEST(DriverCli, GivenOverridesMustBeFiniteAndInRangeEvenWhenZero) {
   }
 }
 
-// Session 32 (item 3): every command-line error CLI11 finds exits 2, the project's input-error code,
+// Session 31 (item 3): every command-line error CLI11 finds exits 2, the project's input-error code,
 // with CLI11's message (a missing --parameters file was 105, an integer that does not parse 104);
 // --help stays 0.
 TEST(DriverCli, CommandLineParseErrorsExitTwoWithTheMessageOfCli11) {
@@ -293,7 +293,7 @@ TEST(DriverCli, CommandLineParseErrorsExitTwoWithTheMessageOfCli11) {
   EXPECT_EQ(run("compare --help", &log), 0) << log;
 }
 
-// Session 32 (item 5): compare loads every model of --models (and checks every option) before it
+// Session 31 (item 5): compare loads every model of --models (and checks every option) before it
 // writes or prints anything: an unknown model exits 2 naming it and leaves no output folder (until
 // then compare_dem_input.csv and the RMS table's header came first). --models takes the
 // comma-separated form its --help shows as the default, and gives the same table as the
@@ -328,7 +328,7 @@ TEST(DriverCli, CompareChecksEveryModelBeforeWritingAndTakesTheCommaSeparatedDef
   for (std::size_t i = 0; i < 2; ++i) EXPECT_EQ(a.at(i, "rms_stress_ratio"), b.at(i, "rms_stress_ratio")) << i;
 }
 
-// Session 32 (user audit, item 8): --out into folders that do not exist makes them (as mkdir -p,
+// Session 31 (user audit, item 8): --out into folders that do not exist makes them (as mkdir -p,
 // kept: the project's programs all make their output folders; docs/driver.md "Output files") and
 // writes the CSV atomically (a temporary <name>.tmp.<pid> beside it, renamed): after the run the
 // new folder holds the CSV and, with gnuplot, its .gp and .png, and no temporary. A refused
@@ -356,7 +356,7 @@ TEST(DriverCli, OutMakesMissingFoldersWritesAtomicallyAndARefusedRunMakesNone) {
   EXPECT_FALSE(std::filesystem::exists(refused));
 }
 
-// Session 32 (user audit, item 9): a microstructural model with the stress_dilatancy flow rule and
+// Session 31 (user audit, item 9): a microstructural model with the stress_dilatancy flow rule and
 // phi_cs not below asin(1/3) = 19.4712 deg has no critical state (docs/models/stress_dilatancy.md,
 // "Where dilatancy vanishes"): the driver warns at load time naming the file, the field and both
 // numbers, and runs (a warning, not an error). Below the limit, or with the associated flow rule,

@@ -147,7 +147,7 @@ TEST(ParameterFiles, CalibrationSchemaDocNamesEveryTableParameter) {
           << m << " parameter " << info.name << " is not in docs/calibration_schema.md";
 }
 
-// Session 32 (user audit, item 6): the models' own messages print a value as given (the shortest
+// Session 31 (user audit, item 6): the models' own messages print a value as given (the shortest
 // %g that reads back as it; std::to_string printed kappa = -1e-7 as "-0.000000" and
 // 0.0100000001 as "0.010000", equal to lambda). Expected texts exactly as below.
 TEST(ParameterFiles, ModelMessagesPrintTheValueAsGiven) {

@@ -227,7 +227,7 @@ TEST(Integrators, ElasticStepReturnsTheElasticTangent) {
         EXPECT_LT((r.tangent - De).norm(), 1e-12 * De.norm()) << c.label;
       }
       // Explicit substepping is left out: its tangent is the derivative of its adaptive update, on
-      // elastic increments too since session 32 (moduli following p, so not De at the start; the
+      // elastic increments too since session 31 (moduli following p, so not De at the start; the
       // UMAT test UmatTangent.ExplicitElasticIncrementDdsddeIsTheDerivativeOfTheUpdate checks it
       // against differences). On this 1e-5 increment De and that derivative differ by 3.3-8.9e-4
       // (measured, session 24). ExplicitTangentIsTheDerivativeOfTheUpdate checks plastic increments.

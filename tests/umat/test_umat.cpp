@@ -264,7 +264,7 @@ Call default_calibration_explicit_call(double flow_rule, double stol) {
 }
 }  // namespace
 
-// The UMAT audit's path (session 32): default calibration (K/p ~ 4e4, so the dilatancy makes a stiff
+// The UMAT audit's path (session 31): default calibration (K/p ~ 4e4, so the dilatancy makes a stiff
 // mode of relaxation strain ~ p/K ~ 1.5e-5), explicit substepping, NTENS = 4, p0 = 50 kPa, then
 // eight isochoric shear increments DSTRAN = (-2e-4, 2e-4, 0, 0). From increment 2 the stress sits
 // at the critical state, an equilibrium of that mode: the run accepts substeps of half the
@@ -298,7 +298,7 @@ TEST(UmatTangent, ExplicitDdsddeOnTheDefaultCalibrationAtTheCriticalStateMatches
 }
 
 // An elastic increment of explicit substepping (moduli following p: K ~ p^m_K) has as DDSDDE the
-// derivative of its update, like a plastic one (before session 32: D at the end state, 3.6e-3 off
+// derivative of its update, like a plastic one (before session 31: D at the end state, 3.6e-3 off
 // the differences at 1e-5 of strain for the default calibration's K(p), D(4,1) = 0 where the
 // differences give -2.8e5). Expected: max |FD - DDSDDE| / max |DDSDDE| <= 1e-6 (measured 2.4e-8;
 // FD step 1e-7 of the increment), the increment elastic (plastic strains unchanged), for the
@@ -638,7 +638,7 @@ TEST(UmatFailure, ConfigurationErrorsAreReportedWithPnewdtBelowOne) {
       {"max_iterations 20.5", [](Call& c) { c.props[c.props.size() - 3] = 20.5; }, "max_iterations"},
       {"max_iterations 1e6", [](Call& c) { c.props[c.props.size() - 3] = 1e6; }, "max_iterations"},
       {"initial_void_ratio -inf", [](Call& c) { c.props[c.props.size() - 1] = -HUGE_VAL; }, "initial_void_ratio"},
-      // session 32: the bounds of the driver's --ocr [1, 1e6] and --e0 (0, 10] and of the files
+      // session 31: the bounds of the driver's --ocr [1, 1e6] and --e0 (0, 10] and of the files
       {"initial_ocr 1e9", [](Call& c) { c.props[c.props.size() - 2] = 1e9; }, "initial_ocr"},
       {"initial_ocr just above 1e6", [](Call& c) { c.props[c.props.size() - 2] = 1.000001e6; }, "initial_ocr"},
       {"initial_ocr 0.5", [](Call& c) { c.props[c.props.size() - 2] = 0.5; }, "initial_ocr"},

@@ -99,7 +99,7 @@ int main(int argc, char** argv) {
   syn->add_option("--disks", spec.n_particles, "number of particles")->capture_default_str()->check(CLI::Range(100, 2000000));
 
   // every command-line error exits 2, the project's input-error code, with CLI11's message
-  // (--help: 0; until session 32 CLI11's own codes, e.g. 105 for a missing file)
+  // (--help: 0; until session 31 CLI11's own codes, e.g. 105 for a missing file)
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -179,7 +179,7 @@ int main(int argc, char** argv) {
         const ContactSnapshot s = read_contact_snapshot(fab_files[i]);
         const FourierFabric f = fit_fabric(s.contacts);
         // the rose as the outline of the pipeline's fig06 (rose_outline.hpp: polar mode has no
-        // 'steps', which gnuplot refused until session 32), the fits at the outline's angles
+        // 'steps', which gnuplot refused until session 31), the fits at the outline's angles
         const CsvTable outline = rose_table({"N"}, {rose_counts(s.contacts)});
         std::vector<std::string> cols = outline.columns();
         cols.insert(cols.end(), {"fourier", "circle"});
@@ -214,7 +214,7 @@ int main(int argc, char** argv) {
       // Everything is checked and computed before the folder is made (a refused pair leaves nothing).
       const ContactSnapshot A = read_contact_snapshot(pa), B = read_contact_snapshot(pb);
       const PairChange pc = classify_contacts(A, B);
-      // the same state twice (e.g. `pairs A A`): until session 32 "fit_proportional: all x are zero"
+      // the same state twice (e.g. `pairs A A`): until session 31 "fit_proportional: all x are zero"
       // (exit 1, no file named) or, for a sheared A, a slope of 0 with r = 0 (exit 0)
       if (pc.appearing.empty() && pc.disappearing.empty() && pc.steady_alpha_before == pc.steady_alpha_after)
         throw InputError(pb, "(contacts)",

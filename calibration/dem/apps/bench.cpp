@@ -211,7 +211,7 @@ int main(int argc, char** argv) {
             {"claimed", Assignment::claimed}, {"static_blocks", Assignment::static_blocks},
             {"static_interleaved", Assignment::static_interleaved}}, "share assignment (threads >= 2, diagnostics)");
     // a command line CLI11 cannot parse (unknown option, missing or malformed value, a value its
-    // check refuses) exits with 2, the input-error code, and CLI11's message (until session 32 with
+    // check refuses) exits with 2, the input-error code, and CLI11's message (until session 31 with
     // CLI11's own codes 105-109 and 104 for a value that is not a number); --help exits 0
     try {
       app.parse(argc, argv);

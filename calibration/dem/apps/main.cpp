@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-vtu", no_vtu, "no VTU files");
   app.add_flag("--no-figures", no_figures, "no PNG figures");
   // a command line CLI11 cannot parse (unknown option, missing or malformed value, a value its
-  // check refuses) exits with 2, the input-error code, and CLI11's message (until session 32 with
+  // check refuses) exits with 2, the input-error code, and CLI11's message (until session 31 with
   // CLI11's own codes 105-109 and 104 for a value that is not a number); --help exits 0
   try {
     app.parse(argc, argv);

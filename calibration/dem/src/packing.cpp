@@ -197,7 +197,7 @@ Packing read_packing(const std::filesystem::path& path, const PackingRun& run) {
                              (p.has_boundary && file_boundary == Boundary::periodic ? " (the file says periodic)" : ""));
   // Between walls a disk may not overlap a wall by more than the disk-disk limit of
   // check_disk_overlaps: its centre at least half its radius inside (an overlap of half the radius
-  // throws it off the wall at once; until session 32 a disk 96 % of its radius through a wall was
+  // throws it off the wall at once; until session 31 a disk 96 % of its radius through a wall was
   // accepted, and the first row of a 50 kPa hold read 5.6 MPa).
   if (p.has_box && p.boundary == Boundary::walls)
     for (std::size_t i = 0; i < p.x.size(); ++i) {

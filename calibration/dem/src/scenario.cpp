@@ -73,7 +73,7 @@ struct Reader {
       v = j[key].get<std::int64_t>();
     } else if (j[key].is_number_float()) {
       // a whole number written as a float ("max_steps": 4e6, as docs/dem.md writes the defaults):
-      // accepted within the range; 4.5 is not an integer (until session 32 both were refused)
+      // accepted within the range; 4.5 is not an integer (until session 31 both were refused)
       const double d = j[key].get<double>();
       if (!std::isfinite(d) || d != std::floor(d)) throw InputError(file, f, allowed + " (got " + fmt(d) + ")");
       if (d < static_cast<double>(lo) || d > static_cast<double>(hi))
@@ -291,7 +291,7 @@ Scenario read_scenario(const fs::path& path) {
   } catch (const json::parse_error& e) {
     throw InputError(path.string(), "scenario", std::string("not valid JSON: ") + e.what());
   } catch (const json::exception& e) {
-    // e.g. a number beyond the range of a double ("p": 1e400, out_of_range.406): until session 32
+    // e.g. a number beyond the range of a double ("p": 1e400, out_of_range.406): until session 31
     // the library's message alone, exit 1
     throw InputError(path.string(), "scenario", std::string("cannot be read: ") + e.what());
   }
@@ -332,7 +332,7 @@ constexpr double kPrepApproachSpeed = 0.12;  // m/s
 constexpr double kWorkingFrictionDeg = 16.0;  // Table 1
 constexpr double kPrepPressure = 5e3;  // Pa: the presets' preparation and its hold (iso_5kPa)
 // a pressure in a stage name or a description: the kPa value as given, "50kPa", "7.5kPa" (until
-// session 32 rounded to whole kPa: shear_p7.5 named its hold iso_8kPa and said "p = 8kPa")
+// session 31 rounded to whole kPa: shear_p7.5 named its hold iso_8kPa and said "p = 8kPa")
 std::string kpa(double p) { return format_g(p / 1000, 12) + "kPa"; }
 json prep_stages(double p0) {
   json st = json::array();
@@ -430,7 +430,7 @@ json preset_json(const std::string& name) {
     for (double q : {20e3, 50e3, 100e3, 200e3, 400e3, 1000e3})
       if (q < p) st.push_back(iso_stage(q, "iso_" + kpa(q), false));
     // the hold at p, unless the preparation's own hold (iso_5kPa, with its snapshot) is already at p:
-    // shear_p5 (until session 32 a second stage iso_5kPa, refused as a duplicate name)
+    // shear_p5 (until session 31 a second stage iso_5kPa, refused as a duplicate name)
     if (p != kPrepPressure) st.push_back(iso_stage(p, "iso_" + kpa(p), true));
     st.push_back(shear_stage(p, shear_p > 0 ? "constant_p" : "constant_sigma3", "shear"));
   } else if (name == "demo") {
@@ -439,7 +439,7 @@ json preset_json(const std::string& name) {
     st.push_back(iso_stage(50e3, "iso_50kPa", true));
     json sh = shear_stage(50e3, "constant_p", "shear");
     sh["axial_strain"] = 0.04;
-    // the snapshots up to the stage's 4 % (the shear presets' list goes to 8 %; until session 32 the
+    // the snapshots up to the stage's 4 % (the shear presets' list goes to 8 %; until session 31 the
     // demo kept it, and 5, 6 and 8 % were never written)
     json strains = json::array();
     for (const auto& e : sh["snapshot_strains"])
@@ -612,7 +612,7 @@ void Runner::control_step(std::int64_t interval_step) {
       // contact at once (the affine map), so a packing at jamming opens all of them under a
       // dilation of about p / k_n (1e-6 at 5 kPa); the gas law's full cap rate of either sign then
       // drove a limit cycle of about cap x filter lag (5e-5 of strain at 200 disks), the row's last
-      // step found Z between 0 and 0.3 and the preparation never settled (until session 32: 4M
+      // step found Z between 0 and 0.3 and the preparation never settled (until session 31: 4M
       // steps, e 0.193; now the demo's preparation on 200 disks ends at 422000 steps, e 0.2368,
       // Z 2.43). In the gas (sigma ~ 0) the rate is the cap, as before; walls unchanged.
       if (sim_.boundary() == Boundary::periodic && st_.compaction >= 1)
@@ -1325,7 +1325,7 @@ void Runner::check_output_directory() const {
   const std::string file = sc_.output_directory_file.empty() ? sc_.file : sc_.output_directory_file;
   if (sc_.output_directory.empty())
     throw InputError(file, sc_.output_directory_field, "must be a directory path, not empty");
-  // the directory, or its nearest existing parent, must be a directory (until session 32 a file
+  // the directory, or its nearest existing parent, must be a directory (until session 31 a file
   // there gave the library's "filesystem error: cannot create directories", exit 1)
   std::error_code ec;
   for (fs::path q = sc_.output_directory; !q.empty(); q = q.parent_path()) {
@@ -1362,7 +1362,7 @@ bool Runner::run(bool resume, std::int64_t stop_after_steps, const fs::path& sta
   } else if (!start_from.empty()) {
     load_checkpoint(start_from);
     // the stage as the progress line counts it (1-based, of the stage count) and by name, with the
-    // time series' 0-based 'stage' column (until session 32 "stage 2" alone, read against the
+    // time series' 0-based 'stage' column (until session 31 "stage 2" alone, read against the
     // CSV's stage 1)
     const auto k = static_cast<std::size_t>(std::clamp<std::int32_t>(st_.stage, 0, static_cast<std::int32_t>(sc_.stages.size()) - 1));
     std::cerr << "microplast-dem: started from " << start_from.string() << " (another scenario's checkpoint) at step "
@@ -1394,7 +1394,7 @@ bool Runner::run(bool resume, std::int64_t stop_after_steps, const fs::path& sta
       } else {
         write_snapshot("end");
         // the peak picture with the box of the peak snapshot (its contacts file's '# box:', the
-        // box it was written in; until session 32 the box at the end of the stage, so the picture
+        // box it was written in; until session 31 the box at the end of the stage, so the picture
         // and a --redraw of it differed)
         const fs::path peak = fs::path(sc_.output_directory) / (sc_.name + "_" + g.name + "_peak");
         fs::path peak_contacts = peak;

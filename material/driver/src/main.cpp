@@ -30,7 +30,7 @@ using namespace microplast::driver;
 
 namespace {
 
-// The overrides are optional: "not given" is no value (until session 32 it was 0, so that
+// The overrides are optional: "not given" is no value (until session 31 it was 0, so that
 // `--p0 0`, `--e0 0`, `--tolerance 0` or `--max-iterations 0` were silently the file's values).
 struct Common {
   std::string parameters, model, integrator, out = "microplast_point.csv";
@@ -378,7 +378,7 @@ int main(int argc, char** argv) {
     }
     if (cmp->parsed()) {
       // Everything is checked and every model loaded before anything is written or printed
-      // (until session 32 a bad --models entry was found after compare_dem_input.csv was written).
+      // (until session 31 a bad --models entry was found after compare_dem_input.csv was written).
       check_increments(cmp_increments);
       check_overrides(cmp_c);
       const CsvTable dem = select_dem_stage(CsvTable::read(dem_file), dem_file, dem_stage);
