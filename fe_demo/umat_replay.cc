@@ -182,7 +182,9 @@ namespace microplast::fe
         }
       catch (const CLI::ParseError &e)
         {
-          return app.exit(e);
+          // a command-line error is an input error: exit 2 with CLI11's message (--help: 0), as
+          // every program of the project since session 31
+          return app.exit(e) == 0 ? 0 : 2;
         }
       const CsvTable calls = CsvTable::read(calls_file);
       const auto &comments = calls.comments();

@@ -175,6 +175,15 @@ TEST(AccuracyFeCli, ExplicitSetWithoutAnEqualsSignExitsTwoNamingTheOption) {
   expect_rejected("bad_explicit_set", "--explicit-set Newton", "--explicit-set", "Section/Entry=value");
 }
 
+// A command-line error that CLI11 finds (an unknown option, a value that does not convert) exits 2,
+// the project's input-error code, with CLI11's message naming the option (session 31; CLI11's own
+// 109 / 104 before); --help exits 0.
+TEST(AccuracyFeCli, CommandLineParseErrorsExitTwoNamingTheOptionAndHelpExitsZero) {
+  expect_rejected("unknown_option", "--no-such-option 1", "--no-such-option", "");
+  expect_rejected("not_a_number", "--steps ten", "--steps", "ten");
+  EXPECT_EQ(exit_code(std::system((exe + " --help > /dev/null 2>&1").c_str())), 0);
+}
+
 TEST(AccuracyFeCli, ErrorFromTheStartOfShearingRemovesAnIsotropicStageOffset) {
   const TempDir tmp("shear_start");
   const fs::path out = tmp.path / "out";

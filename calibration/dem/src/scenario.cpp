@@ -487,7 +487,7 @@ void Runner::setup_specimen() {
   Packing p;
   if (!sc_.packing.empty()) {
     // a packing that cannot be opened: named with the field or option that gave it (until session
-    // 32 "<packing>: field 'packing': cannot open the file", which named neither)
+    // 31 "<packing>: field 'packing': cannot open the file", which named neither)
     if (!std::ifstream(sc_.packing))
       throw InputError(sc_.packing_file.empty() ? sc_.file : sc_.packing_file, sc_.packing_field,
                        "cannot open the packing file '" + sc_.packing + "'" +

@@ -3033,7 +3033,7 @@ void Simulation::step(std::int64_t nsteps, bool diagnose, NextCall next) {
     // opposite and the cell's momentum changes by -dt sum_i P_i dv_i per step: nothing (no wall)
     // takes it up, and it random-walked into a drift of the whole cell (200 disks, the demo preset
     // periodic: mean velocity (0.180, 0.159) m/s after 4M steps, spread 0.001 m/s; until session
-    // 32). Pairwise forces conserve it, so the change that is not dt M g (gravity) is removed from
+    // 31). Pairwise forces conserve it, so the change that is not dt M g (gravity) is removed from
     // every disk's velocity. Between walls (the walls take up momentum) and with the explicit
     // scheme (conservative to rounding) nothing changes.
     const bool restore_momentum = implicit && boundary_ == Boundary::periodic;

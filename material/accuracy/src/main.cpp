@@ -966,7 +966,13 @@ int main(int argc, char** argv) {
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   fade_cmp->add_option("--name", fade_cmp_name, "file stem of the chart (default fade_cost_builds)");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // a command-line error is an input error: exit 2 with CLI11's message (--help: 0), as every
+    // program of the project since session 31
+    return app.exit(e) == 0 ? 0 : 2;
+  }
   try {
     if (fade->parsed()) return run_fade_cost(out, fade_parameters, fade_values);
     if (fade_cmp->parsed()) return run_fade_compare(out, fade_runs, fade_cmp_name);
