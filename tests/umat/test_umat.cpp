@@ -154,7 +154,45 @@ TEST(UmatAgainstCxx, StressAndTangentEqualIntegrateAfterVoigtMandelMap) {
 
 namespace {
 
-/// Central finite-difference DDSDDE through umat_ from an initialised start.
+/// Central differences of STRESS through umat_ with step h against DDSDDE of the call at `start`
+/// (its STATEV as given): the largest |FD - DDSDDE| relative to max |DDSDDE|, where it is, and
+/// whether every perturbed call converged (PNEWDT > 1); `base` gets the call itself.
+struct FdTangentError {
+  double relative = 0;  ///< max |FD - D| / max |D|
+  int i = 0, j = 0;     ///< where
+  double d = 0, fd = 0;
+  bool converged = true;
+};
+FdTangentError fd_tangent_error(const Call& start, double h, Call* base_out = nullptr) {
+  Call base = start;
+  base.run();
+  if (base_out) *base_out = base;
+  FdTangentError e;
+  e.converged = base.pnewdt > 1.0;
+  const int n = start.ntens;
+  double scale = 0, worst = -1;
+  for (double v : base.ddsdde) scale = std::max(scale, std::abs(v));
+  for (int j = 0; j < n; ++j) {
+    Call plus = start, minus = start;
+    plus.dstran[std::size_t(j)] += h;
+    minus.dstran[std::size_t(j)] -= h;
+    plus.run();
+    minus.run();
+    e.converged = e.converged && plus.pnewdt > 1.0 && minus.pnewdt > 1.0;
+    for (int i = 0; i < n; ++i) {
+      const double fd = (plus.stress[std::size_t(i)] - minus.stress[std::size_t(i)]) / (2 * h);
+      if (std::abs(fd - base.D(i, j)) > worst) {
+        worst = std::abs(fd - base.D(i, j));
+        e.i = i, e.j = j, e.d = base.D(i, j), e.fd = fd;
+      }
+    }
+  }
+  e.relative = worst / scale;
+  return e;
+}
+
+/// Central finite-difference DDSDDE through umat_ from an initialised start (step 1e-7 of the
+/// largest strain increment component), within tolerance * max |DDSDDE|.
 void check_fd_tangent(Call start, double tolerance) {
   // Initialise STATEV with a zero increment (elastic, changes nothing).
   Call init = start;
@@ -162,30 +200,12 @@ void check_fd_tangent(Call start, double tolerance) {
   init.run();
   ASSERT_GT(init.pnewdt, 1.0) << last_error();
   start.statev = init.statev;
-  Call base = start;
-  base.run();
-  ASSERT_GT(base.pnewdt, 1.0) << last_error();
-  const int n = start.ntens;
-  double scale = 0;
-  for (double v : base.ddsdde) scale = std::max(scale, std::abs(v));
   double dmax = 0;
   for (double v : start.dstran) dmax = std::max(dmax, std::abs(v));
-  const double h = 1e-7 * dmax;
-  for (int j = 0; j < n; ++j) {
-    Call plus = start, minus = start;
-    plus.dstran[std::size_t(j)] += h;
-    minus.dstran[std::size_t(j)] -= h;
-    plus.run();
-    minus.run();
-    ASSERT_GT(plus.pnewdt, 1.0);
-    ASSERT_GT(minus.pnewdt, 1.0);
-    for (int i = 0; i < n; ++i) {
-      const double fd = (plus.stress[std::size_t(i)] - minus.stress[std::size_t(i)]) / (2 * h);
-      EXPECT_LE(std::abs(fd - base.D(i, j)), tolerance * scale)
-          << start.cmname << " NTENS=" << n << " D(" << i << "," << j << ") = " << base.D(i, j)
-          << ", finite difference " << fd;
-    }
-  }
+  const FdTangentError e = fd_tangent_error(start, 1e-7 * dmax);
+  ASSERT_TRUE(e.converged) << last_error();
+  EXPECT_LE(e.relative, tolerance) << start.cmname << " NTENS=" << start.ntens << " D(" << e.i << "," << e.j
+                                   << ") = " << e.d << ", finite difference " << e.fd;
 }
 
 }  // namespace
@@ -223,28 +243,8 @@ TEST(UmatTangent, MicrostructuralStressDilatancyTangentIsNonSymmetricAndMatchesF
 }
 
 namespace {
-/// max |FD - DDSDDE| / max |DDSDDE| of one umat_ call from (stress, statev) with dstran, the FD
-/// central differences of STRESS through umat_ with step h; `out` gets the call itself.
-double explicit_fd_error(const Call& start, double h, Call* out = nullptr) {
-  Call base = start;
-  base.run();
-  if (out) *out = base;
-  const int n = start.ntens;
-  double scale = 0, worst = 0;
-  for (double v : base.ddsdde) scale = std::max(scale, std::abs(v));
-  for (int j = 0; j < n; ++j) {
-    Call plus = start, minus = start;
-    plus.dstran[std::size_t(j)] += h;
-    minus.dstran[std::size_t(j)] -= h;
-    plus.run();
-    minus.run();
-    for (int i = 0; i < n; ++i) {
-      const double fd = (plus.stress[std::size_t(i)] - minus.stress[std::size_t(i)]) / (2 * h);
-      worst = std::max(worst, std::abs(fd - base.D(i, j)));
-    }
-  }
-  return worst / scale;
-}
+/// max |FD - DDSDDE| / max |DDSDDE| of one umat_ call (fd_tangent_error above); `out` gets the call.
+double explicit_fd_error(const Call& start, double h, Call* out = nullptr) { return fd_tangent_error(start, h, out).relative; }
 
 Call default_calibration_explicit_call(double flow_rule, double stol) {
   Call c;

@@ -613,8 +613,9 @@ void Runner::control_step(std::int64_t interval_step) {
       // dilation of about p / k_n (1e-6 at 5 kPa); the gas law's full cap rate of either sign then
       // drove a limit cycle of about cap x filter lag (5e-5 of strain at 200 disks), the row's last
       // step found Z between 0 and 0.3 and the preparation never settled (until session 31: 4M
-      // steps, e 0.193; now the demo's preparation on 200 disks ends at 422000 steps, e 0.2368,
-      // Z 2.43). In the gas (sigma ~ 0) the rate is the cap, as before; walls unchanged.
+      // steps, e 0.193; with the momentum fix of Simulation::step the demo's preparation on 200
+      // disks ends at step 554000, e 0.2275, Z 2.46). In the gas (sigma ~ 0) the rate is the cap,
+      // as before; walls unchanged.
       if (sim_.boundary() == Boundary::periodic && st_.compaction >= 1)
         return std::clamp((sigma - target) / target, -1.0, 1.0) * cap_rate * L;
       return (sigma > target ? cap_rate : -cap_rate) * L;
