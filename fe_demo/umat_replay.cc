@@ -182,9 +182,7 @@ namespace microplast::fe
         }
       catch (const CLI::ParseError &e)
         {
-          // a command-line error is an input error: exit 2 with CLI11's message (--help: 0), as
-          // every program of the project since session 31
-          return app.exit(e) == 0 ? 0 : 2;
+          return command_line_exit_code(app, e);
         }
       const CsvTable calls = CsvTable::read(calls_file);
       const auto &comments = calls.comments();

@@ -22,15 +22,6 @@ using nlohmann::json;
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-/// A value in a message: the shortest format_g (6 to 17 digits) that reads back as v, so that
-/// -1e-07 does not read "-0.000000" (std::to_string's %f) nor 0.50000001 as "0.5".
-std::string message_number(double v) {
-  for (int digits = 6; digits < 17; ++digits) {
-    const std::string s = format_g(v, digits);
-    if (std::strtod(s.c_str(), nullptr) == v) return s;
-  }
-  return format_g(v, 17);
-}
 
 std::string range_text(const ParameterSpec& s) {
   auto num = [](double v) {
@@ -108,7 +99,7 @@ Parameter parse_parameter(const json& v, const ParameterSpec& s, const std::stri
     p.value = finite_number(member(v, "value", path, file), path + ".value", file);
     if (!in_range(s, p.value))
       throw InputError(file, path + ".value",
-                       message_number(p.value) + " is outside the allowed range " + range_text(s) + " (" + s.meaning + ")");
+                       format_exact(p.value) + " is outside the allowed range " + range_text(s) + " (" + s.meaning + ")");
     if (v.contains("unit")) {
       if (!v["unit"].is_string()) throw InputError(file, path + ".unit", "must be a string");
       p.unit = v["unit"].get<std::string>();
@@ -138,7 +129,7 @@ Parameter parse_parameter(const json& v, const ParameterSpec& s, const std::stri
   }
   if (!in_range(s, p.value))
     throw InputError(file, path + (v.is_object() ? ".value" : ""),
-                     message_number(p.value) + " is outside the allowed range " + range_text(s) + " (" + s.meaning + ")");
+                     format_exact(p.value) + " is outside the allowed range " + range_text(s) + " (" + s.meaning + ")");
   return p;
 }
 
@@ -315,7 +306,7 @@ Calibration calibration_from_json(const json& j, const std::string& file) {
   c.modified_cam_clay = parse_section(mc, cam_clay_specs(), "modified_cam_clay", file, {"invariants"});
   if (!(c.modified_cam_clay["kappa"].value < c.modified_cam_clay["lambda"].value))
     throw InputError(file, "modified_cam_clay.kappa", "must be below lambda (" +
-                                                          message_number(c.modified_cam_clay["lambda"].value) + ")");
+                                                          format_exact(c.modified_cam_clay["lambda"].value) + ")");
   if (j.contains("fits")) {
     check_fits(j["fits"], file, p.source == "dem");
     c.fits = j["fits"];

@@ -59,8 +59,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : 2;
+    return command_line_exit_code(app, e);
   }
   try {
     if (!redraw.empty()) {

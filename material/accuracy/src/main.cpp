@@ -969,9 +969,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    // a command-line error is an input error: exit 2 with CLI11's message (--help: 0), as every
-    // program of the project since session 31
-    return app.exit(e) == 0 ? 0 : 2;
+    return command_line_exit_code(app, e);
   }
   try {
     if (fade->parsed()) return run_fade_cost(out, fade_parameters, fade_values);

@@ -53,8 +53,8 @@ constexpr double kPa = 1e3;
 constexpr double default_void_ratio_microstructural = 0.2685;
 
 /// A value in a message: the shortest %g (6 to 17 digits) that reads back as v, so that -1e-07
-/// does not read "-0.000000" (std::to_string's %f). The rule of microplast::format_g, written
-/// here with snprintf: this library depends on Eigen only (material/core/CMakeLists.txt).
+/// does not read "-0.000000" (std::to_string's %f). microplast::format_exact (support/format.hpp)
+/// written here with snprintf: this library depends on Eigen only (material/core/CMakeLists.txt).
 std::string message_number(double v) {
   if (std::isnan(v)) return "nan";
   char b[40];

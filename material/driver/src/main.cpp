@@ -72,19 +72,11 @@ void require_option(bool ok, const char* option, const std::string& range) {
   if (!ok) throw InputError("command line", option, range);
 }
 
-/// The shortest %g that reads back as v (6 to 17 digits): "1e-07", "0.813", "1e+300", "nan".
-std::string exact_number(double v) {
-  for (int digits = 6; digits < 17; ++digits) {
-    const std::string s = format_g(v, digits);
-    if (std::strtod(s.c_str(), nullptr) == v) return s;
-  }
-  return format_g(v, 17);
-}
 
 /// A given option's value: finite and in its range, else exit 2 naming the option, the range and
 /// the value (NaN fails every comparison, so each check is written as "ok" and negated).
 void require_value(double v, bool in_range, const char* option, const std::string& range) {
-  require_option(std::isfinite(v) && in_range, option, range + ", got " + exact_number(v));
+  require_option(std::isfinite(v) && in_range, option, range + ", got " + format_exact(v));
 }
 
 /// --e0 and --ocr: the bounds of the file's reference_state / initial_state fields (one table,
@@ -331,8 +323,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : 2;
+    return command_line_exit_code(app, e);
   }
   try {
     if (list->parsed()) {
@@ -396,7 +387,7 @@ int main(int argc, char** argv) {
       std::nth_element(dem_p.begin(), dem_p.begin() + long(dem_p.size() / 2), dem_p.end());
       const double dem_p0 = dem_p[dem_p.size() / 2];
       if (!(dem_p0 > 0 && dem_p0 <= kMaxP0))
-        throw InputError(dem_file, "p", "median of the stage is " + exact_number(dem_p0) + ", outside the " + kP0Range);
+        throw InputError(dem_file, "p", "median of the stage is " + format_exact(dem_p0) + ", outside the " + kP0Range);
       std::vector<Material> materials;
       for (const std::string& name : cmp_models) {
         Common c = cmp_c;
