@@ -30,6 +30,7 @@
 #include "microplast/support/error.hpp"
 #include "microplast/support/format.hpp"
 #include "microplast/analysis/figure.hpp"
+#include "microplast/flow/stress_dilatancy.hpp"
 #include "../src/rose_outline.hpp"
 
 namespace fs = std::filesystem;
@@ -153,7 +154,7 @@ int main(int argc, char** argv) {
       const Calibration c = load_calibration(vfile);
       // a warning, not an error (the docs state no bound): with the stress_dilatancy flow rule a
       // critical state exists only for phi_cs < asin(1/3) = 19.47 deg (docs/models/stress_dilatancy.md)
-      const double phi_limit = std::asin(1.0 / 3.0) * 180.0 / std::numbers::pi;
+      const double phi_limit = flow::StressDilatancy::critical_state_phi_cs_limit() * 180.0 / std::numbers::pi;
       const double phi = c.microstructural.count("phi_cs_deg") ? c.microstructural.at("phi_cs_deg").value : 0.0;
       const int digits = format_g(phi) == format_g(phi_limit) ? 17 : 6;  // both printed apart
       if (c.micro_flow_rule == "stress_dilatancy" && phi >= phi_limit)

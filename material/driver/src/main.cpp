@@ -13,10 +13,12 @@
 #include <algorithm>
 #include <iostream>
 #include <map>
+#include <numbers>
 #include <optional>
 #include <sstream>
 
 #include <microplast/driver/point_driver.hpp>
+#include <microplast/flow/stress_dilatancy.hpp>
 #include <microplast/io/parameter_file.hpp>
 #include <microplast/models/tables.hpp>
 #include <microplast/support/csv.hpp>
@@ -127,10 +129,11 @@ struct Material {
   DriverOptions options;
 };
 
-/// The largest phi_cs [deg] for which the stress_dilatancy flow rule has a critical state:
-/// max over phi of phi - atan(tan(phi)/2) = asin(1/3) = 19.4712 deg (docs/models/stress_dilatancy.md,
-/// "Where dilatancy vanishes"; the same D(phi) in both invariant sets).
-double critical_state_phi_cs_limit_deg() { return std::asin(1.0 / 3.0) * 180.0 / 3.14159265358979323846; }
+/// The largest phi_cs [deg] for which the stress_dilatancy flow rule has a critical state
+/// (flow::StressDilatancy::critical_state_phi_cs_limit, 19.4712 deg).
+double critical_state_phi_cs_limit_deg() {
+  return flow::StressDilatancy::critical_state_phi_cs_limit() * 180.0 / std::numbers::pi;
+}
 
 /// A warning (not an error: the docs state no bound) for a microstructural model with the
 /// stress_dilatancy flow rule whose phi_cs is at or above that limit: sheared, it contracts without

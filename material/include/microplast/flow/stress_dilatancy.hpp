@@ -52,6 +52,11 @@ struct StressDilatancy {
   static constexpr double max_sin_phi = 0.995;  ///< phi is capped below 90 deg (tension side)
   /// Default of the parameter eta_fade (docs/models/stress_dilatancy.md, "Choice of eta_fade").
   static constexpr double default_eta_fade = 1e-3;
+  /// The largest phi_cs [rad] for which the volumetric rate vanishes somewhere (a critical state):
+  /// max over phi of phi - atan(tan(phi)/2) = asin(1/3) = 19.4712 deg (docs/models/stress_dilatancy.md,
+  /// "Where dilatancy vanishes"; the same D(phi) in both invariant sets). At or above it the
+  /// model, sheared, contracts without end.
+  static double critical_state_phi_cs_limit() { return std::asin(1.0 / 3.0); }
 
   /// D(phi) and dD/dphi from sin(phi), without trigonometric calls:
   /// tan(phi - phi_cs) = (tan phi - tan phi_cs)/(1 + tan phi tan phi_cs).
