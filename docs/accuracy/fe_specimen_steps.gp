@@ -52,7 +52,7 @@ set xlabel 'shear steps to the final axial strain'
 set ylabel 'wall time of the steps [s]'
 set logscale x
 set logscale y
-set yrange [*:2225.6]
+set yrange [*:2162.09]
 set key top right font ',9'
 plot 'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 0 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'implicit', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 0.0001) <= 1e-3 * 0.0001 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'explicit STOL 1e-04', \
