@@ -436,6 +436,27 @@ TEST(FeBiaxialDebug, RecordedUmatCallsReplayExactlyAndTheTangentCheckTellsConsis
   }
 }
 
+// microplast-fe-umat-replay's command line (session 31, 02d5faf: through command_line_exit_code, as
+// the project's other programs). Expected: an unknown option, a value that does not convert and a
+// missing required --calls each exit 2 (the project's input-error code; CLI11's own codes were
+// 109 / 105 / 106) with CLI11's message naming the option; --help exits 0 and prints the usage.
+TEST(FeBiaxialDebug, ReplayCommandLineErrorsExitTwoNamingTheOptionAndHelpExitsZero) {
+  const std::string replay = quote(FE_REPLAY_PROGRAM);
+  const struct { std::string arguments, named; } cases[] = {
+      {" --calls x.csv --no-such-option 1", "--no-such-option"},
+      {" --calls x.csv --fd ten", "--fd"},
+      {" --fd 1e-8", "--calls"},
+  };
+  for (const auto& c : cases) {
+    const auto r = run_command(replay + c.arguments);
+    EXPECT_EQ(r.exit_code, 2) << c.arguments << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.named), std::string::npos) << c.arguments << "\n" << r.output;
+  }
+  const auto help = run_command(replay + " --help");
+  EXPECT_EQ(help.exit_code, 0) << help.output;
+  EXPECT_NE(help.output.find("--calls"), std::string::npos) << help.output;
+}
+
 TEST(FeBiaxialParallel, TwoRanksGiveTheSerialCurve) {
   if (std::string(FE_MPIEXEC).empty()) GTEST_SKIP() << "no mpirun found at configure time";
   const auto r1 = run_fe(work / "s1", j2("constant p", 8, 1), 1);
