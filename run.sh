@@ -12,7 +12,13 @@ root=$(pwd)
 
 ./scripts/install_deps.sh
 BUILD_DIR=${BUILD_DIR:-build/release}
-cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DMICROPLAST_BUILD_TESTS=OFF >/dev/null
+# A fresh build directory is configured without the tests (faster); one that ./test.sh has
+# configured keeps them (its test programs are already built, and `ctest` there keeps working).
+if [ -f "$BUILD_DIR/CMakeCache.txt" ]; then
+  cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release >/dev/null
+else
+  cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DMICROPLAST_BUILD_TESTS=OFF >/dev/null
+fi
 cmake --build "$BUILD_DIR" -j "$(nproc)"
 
 RESULTS_DIR=${RESULTS_DIR:-results}
