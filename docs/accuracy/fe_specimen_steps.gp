@@ -17,7 +17,7 @@ set xlabel 'shear steps to the final axial strain'
 set ylabel 'global Newton iterations (total)'
 set logscale x
 set logscale y
-set yrange [*:53550]
+set yrange [*:49114.6]
 set key top right font ',9'
 plot 'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 0 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'implicit', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 0.0001) <= 1e-3 * 0.0001 && column('completed') == 1 ? (column('newton_iterations') < 1e-12 ? 1e-12 : column('newton_iterations')) : 1/0) with linespoints title 'explicit STOL 1e-04', \
@@ -34,7 +34,7 @@ set title 'step cuts (total)'
 set xlabel 'shear steps to the final axial strain'
 set ylabel 'step cuts (total)'
 set logscale x
-set yrange [*:281.6]
+set yrange [*:209.836]
 set key top right font ',9'
 plot 'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 0 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'implicit', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 0.0001) <= 1e-3 * 0.0001 && column('completed') == 1 ? (column('step_cuts') < 1e-12 ? 1e-12 : column('step_cuts')) : 1/0) with linespoints title 'explicit STOL 1e-04', \
@@ -52,7 +52,7 @@ set xlabel 'shear steps to the final axial strain'
 set ylabel 'wall time of the steps [s]'
 set logscale x
 set logscale y
-set yrange [*:2162.09]
+set yrange [*:21095.2]
 set key top right font ',9'
 plot 'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 0 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'implicit', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 0.0001) <= 1e-3 * 0.0001 && column('completed') == 1 ? (column('seconds') < 1e-12 ? 1e-12 : column('seconds')) : 1/0) with linespoints title 'explicit STOL 1e-04', \
@@ -70,7 +70,7 @@ set xlabel 'shear steps to the final axial strain'
 set ylabel 'max error of sigma_1/sigma_3'
 set logscale x
 set logscale y
-set yrange [*:1.20259]
+set yrange [*:1.85016]
 set key top right font ',9'
 plot 'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 0 && abs(column('stol') - 0) <= 1e-3 * 0 && column('completed') == 1 && column('steps') != 2000 ? (column('error_max_shear') < 1e-12 ? 1e-12 : column('error_max_shear')) : 1/0) with linespoints title 'implicit', \
      'fe_specimen_steps.csv' using (column('steps')):(column('integrator') == 1 && abs(column('stol') - 0.0001) <= 1e-3 * 0.0001 && column('completed') == 1 ? (column('error_max_shear') < 1e-12 ? 1e-12 : column('error_max_shear')) : 1/0) with linespoints title 'explicit STOL 1e-04', \

@@ -18,6 +18,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -349,4 +350,44 @@ TEST(AccuracyFeCli, ReplotDrawsTheFeChartFromItsCsvAndSaysWhichSettingNeverCompl
   std::ofstream(no_count) << "# reference: implicit, shear steps\n" << header << rows;
   EXPECT_EQ(exit_code(std::system((exe + " replot '" + no_count.string() + "' > '" + log.string() + "' 2>&1").c_str())), 2);
   EXPECT_NE(read(log).find("does not start with \"implicit, N\""), std::string::npos) << read(log);
+}
+
+// The FE chart's legend (one line per setting, top right, opaque box) must not hide data. Measured
+// on the committed 2 x 2 chart (1300 x 900 px, 7 settings): the box covers 0.29 of a panel's plot
+// height. Expected: in every panel the y range's top leaves at least that fraction free above the
+// largest completed value, on the log panels counted from the decade below the smallest value
+// (gnuplot's autoscaled bottom), on the linear cuts panel from 0. The values below span the
+// meshed specimen's (wall time 0.006-72 s: session 31's 30x headroom left 0.23 free there, and
+// the legend hid explicit STOL 1e-6's times).
+TEST(AccuracyFeCli, ReplotLeavesTheLegendsShareOfEveryPanelFreeOfData) {
+  const TempDir tmp("replot_legend");
+  const fs::path csv = tmp.path / "fe_specimen_steps.csv";
+  std::ofstream(csv) << "# reference: implicit, 2000 shear steps\n"
+                     << "integrator,stol,steps,completed,newton_iterations,step_cuts,seconds,final_ratio,"
+                        "error_final,error_max,error_final_shear,error_max_shear\n"
+                     << "0,0,10,1,90,0,0.0063,1.66,1e-3,0.04,1e-3,0.04\n"
+                     << "0,0,400,1,1300,0,0.86,1.66,1e-5,1e-3,1e-5,1e-3\n"
+                     << "1,1e-4,10,1,69,0,8.1,1.66,1e-3,0.02,1e-3,0.022\n"
+                     << "1,1e-6,400,1,850,0,72,1.66,1e-5,3e-3,1e-5,3.1e-3\n"
+                     << "2,0,10,0,0,0,0,0,1,1,1,1\n"
+                     << "3,1e-2,10,1,148,6,0.32,1.66,1e-3,0.014,1e-3,0.014\n"
+                     << "3,1e-3,10,1,469,39,1.3,1.66,1e-3,0.002,1e-3,0.002\n"
+                     << "3,1e-4,50,1,1337,128,2.6,1.66,1e-4,4.2e-4,1e-4,4.2e-4\n";
+  const fs::path log = tmp.path / "log.txt";
+  ASSERT_EQ(exit_code(std::system((exe + " replot '" + csv.string() + "' > '" + log.string() + "' 2>&1").c_str())), 0)
+      << read(log);
+  const std::string gp = read(tmp.path / "fe_specimen_steps.gp");
+  std::vector<double> tops;
+  for (auto at = gp.find("set yrange [*:"); at != std::string::npos; at = gp.find("set yrange [*:", at + 1))
+    tops.push_back(std::stod(gp.substr(at + 14)));
+  ASSERT_EQ(tops.size(), 4u) << gp;  // Newton iterations, cuts, seconds, error (the panels' order)
+  const double legend_share = 0.29;
+  auto free_log = [](double top, double largest, double smallest) {
+    const double bottom = std::floor(std::log10(smallest));
+    return (std::log10(top) - std::log10(largest)) / (std::log10(top) - bottom);
+  };
+  EXPECT_GE(free_log(tops[0], 1337, 69), legend_share) << gp;
+  EXPECT_GE((tops[1] - 128) / tops[1], legend_share) << gp;
+  EXPECT_GE(free_log(tops[2], 72, 0.0063), legend_share) << gp;
+  EXPECT_GE(free_log(tops[3], 0.04, 4.2e-4), legend_share) << gp;
 }

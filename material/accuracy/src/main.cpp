@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -686,14 +687,28 @@ void plot_fe_steps_chart(const CsvTable& t, const fs::path& csv, const std::stri
     p.ylabel = axis;
     p.logx = true;
     p.logy = logy;
-    // the legend (up to 7 series) in the top right, above the data: the y range extends to a
-    // decade and a half above the largest value (log axes) or to twice it (linear)
-    double ymax = 0;
+    // The legend (one line per series) in the top right, above the data. Its box takes about
+    // 0.05 of the plot's height per line (font 9 in a 900-pixel figure of 2 x 2 panels), so the
+    // y range is extended until that top fraction f is free of data: on a log axis by
+    // f / (1 - f) of the decades the data span from the decade below their smallest value (where
+    // gnuplot's autoscale puts the bottom), on a linear one by f / (1 - f) of the span from 0.
+    // Until session 32 the top was 30 x / 2.2 x the largest value, and on the meshed specimen the
+    // legend hid explicit STOL 1e-6's wall times (40-300 s) in the wall-time panel.
+    double ymax = 0, ymin = std::numeric_limits<double>::infinity();
+    const bool error_panel = col.rfind("error", 0) == 0;
     for (std::size_t i = 0; i < t.n_rows(); ++i)
-      if (t.at(i, "completed") == 1) ymax = std::max(ymax, t.at(i, col));
+      if (t.at(i, "completed") == 1 &&
+          !(error_panel && t.at(i, "integrator") == 0 && t.at(i, "steps") == reference_steps)) {  // (not drawn)
+        const double v = error_panel ? std::max(t.at(i, col), 1e-12) : t.at(i, col);
+        ymax = std::max(ymax, v);
+        if (v > 0) ymin = std::min(ymin, v);
+      }
     if (ymax > 0) {
+      const double f = std::min(0.6, 0.05 * static_cast<double>(settings.size()) + 0.04), grow = f / (1 - f);
+      const double top = logy ? ymax * std::pow(10.0, grow * (std::log10(ymax) - std::floor(std::log10(ymin))))
+                              : ymax * (1 + grow);
       char range[96];
-      std::snprintf(range, sizeof range, "set yrange [*:%g]", logy ? ymax * 30 : ymax * 2.2);
+      std::snprintf(range, sizeof range, "set yrange [*:%g]", top);
       p.commands = {range, "set key top right font ',9'"};
     }
     for (std::size_t k = 0; k < settings.size(); ++k) {
