@@ -43,15 +43,20 @@ def fig3(src, name, title):
         for i, r in enumerate(sh):
             w.writerow(['%.4f' % (100 * e1[i]), r['stress_ratio'], '%.4f' % (s1[i] / s3[i]), '%.4f' % (l1[i] / l3[i]),
                         '%.4f' % (100 * float(r['eps_v'])), '%.4f' % (100 * float(r['eps_3'])), '%.3f' % (float(r['p']) / 1e3)])
+    # (session 32: the ratio axis cut at 0.5 and 4.5, so that the window means and the paper's 2.2 are not
+    # squeezed under the rows' spikes (up to 6.4 in the seed-1 run), and the legends boxed)
     gp(name, """set multiplot layout 2,1
-set key top right
+set key top left box opaque
 set xlabel 'eps_1 [%%]'
 set ylabel 'sigma_1/sigma_3'
+set yrange [0.5:4.5]
 set title '%s'
-plot '%s/%s.csv' every ::1 using 1:2 with lines lc rgb '#bbbbbb' title 'rows (walls)', \\
+plot '%s/%s.csv' every ::1 using 1:2 with lines lc rgb '#bbbbbb' title 'rows (walls; axis cut at 0.5 and 4.5)', \\
      '' every ::1 using 1:3 with lines lw 2 title 'walls, 0.5 %% window', '' every ::1 using 1:4 with lines lw 2 title 'Love-Weber, 0.5 %% window', \\
      2.2 with lines dt 2 lc rgb '#888888' title 'paper peak 2.2'
 set ylabel 'strain [%%] (compression positive)'
+set yrange [*:*]
+set key bottom left box opaque
 set title 'volumetric strain'
 plot '' every ::1 using 1:5 with lines lw 2 title 'eps_v'
 unset multiplot
