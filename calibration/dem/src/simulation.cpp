@@ -3021,28 +3021,31 @@ void Simulation::step(std::int64_t nsteps, bool diagnose, NextCall next) {
   // (integrated ahead only by the 2-thread two-range step, which every later step takes until
   // init() or load())
   if (ahead_.on && !(two_range_ && threads_ == 2)) throw std::logic_error("Simulation::step: integrated ahead off the two-range step");
+  // A periodic cell with the implicit dashpots: each step's momentum is restored (below). The
+  // implicit block solves each disk's dashpots with its own new velocity and its partners' old
+  // ones, (m_i I + dt P_i) dv_i = dt F_i, so the pair's damping impulses are not equal and
+  // opposite and the cell's momentum changes by -dt sum_i P_i dv_i per step: nothing (no wall)
+  // takes it up, and it random-walked into a drift of the whole cell (200 disks, the demo preset
+  // periodic: mean velocity (0.180, 0.159) m/s after 4M steps, spread 0.001 m/s; until session
+  // 31). Pairwise forces conserve it, so the change that is not dt M g (gravity) is removed from
+  // every disk's velocity. Between walls (the walls take up momentum) and with the explicit
+  // scheme (conservative to rounding) nothing changes. The momentum at the start of a step is
+  // summed here for the first step of the call and, for the others, in the previous step's
+  // correction pass over the same velocities in the same order (session 32; until then a pass of
+  // its own at the start of every step): the same sums to the last bit.
+  const bool restore_momentum = implicit && boundary_ == Boundary::periodic;
+  double px0 = 0, py0 = 0;
+  if (restore_momentum)
+    for (std::size_t k = 0; k < x_.size(); ++k) {
+      px0 += mass_[k] * vx_[k];
+      py0 += mass_[k] * vy_[k];
+    }
   for (std::int64_t s = 0; s < nsteps; ++s) {
     const bool diag = diagnose && s == nsteps - 1;
     // the next step's integration at the end of this one (step_two_range): not on a diagnostic
     // step (forces_finish reads the forces and velocities of the step), not in a periodic cell
     // (its integration maps the disks with the next step's box rates)
     const bool ahead = ahead_enabled_ && !diag && boundary_ == Boundary::walls && (s + 1 < nsteps || next == NextCall::step);
-    // A periodic cell with the implicit dashpots: the step's momentum is restored (below). The
-    // implicit block solves each disk's dashpots with its own new velocity and its partners' old
-    // ones, (m_i I + dt P_i) dv_i = dt F_i, so the pair's damping impulses are not equal and
-    // opposite and the cell's momentum changes by -dt sum_i P_i dv_i per step: nothing (no wall)
-    // takes it up, and it random-walked into a drift of the whole cell (200 disks, the demo preset
-    // periodic: mean velocity (0.180, 0.159) m/s after 4M steps, spread 0.001 m/s; until session
-    // 31). Pairwise forces conserve it, so the change that is not dt M g (gravity) is removed from
-    // every disk's velocity. Between walls (the walls take up momentum) and with the explicit
-    // scheme (conservative to rounding) nothing changes.
-    const bool restore_momentum = implicit && boundary_ == Boundary::periodic;
-    double px0 = 0, py0 = 0;
-    if (restore_momentum)
-      for (std::size_t k = 0; k < x_.size(); ++k) {
-        px0 += mass_[k] * vx_[k];
-        py0 += mass_[k] * vy_[k];
-      }
     auto forces = [&] {
       if (implicit) {
         if (diag) compute_forces<true, true>(); else compute_forces<false, true>();
@@ -3106,9 +3109,13 @@ void Simulation::step(std::int64_t nsteps, bool diagnose, NextCall next) {
         mt += mass_[k];
       }
       const double ux = (px - px0) / mt - dt_ * gx_, uy = (py - py0) / mt - dt_ * gy_;
+      px0 = 0;
+      py0 = 0;
       for (std::size_t k = 0; k < n; ++k) {
         vx_[k] -= ux;
         vy_[k] -= uy;
+        px0 += mass_[k] * vx_[k];  // (the next step's start: nothing changes the velocities in between)
+        py0 += mass_[k] * vy_[k];
       }
     }
     ++step_count_;
