@@ -2,11 +2,14 @@
 // answer it expects:
 //  - every command line CLI11 cannot parse exits 2 (the project's input-error code) with CLI11's
 //    message; --help exits 0 (until session 31 CLI11's own codes: 105 for a missing file);
-//  - `fabric` draws its roses as the pipeline's fig06 does (rose_outline.hpp): the .gp script in
+//  - `fabric` draws its roses as the pipeline's fig06 does (rose_table, fabric.hpp): the .gp script in
 //    polar mode uses no 'steps' style (gnuplot 5.4: "This plot style is not available in polar
 //    mode", so no PNG was written until session 31), the CSV is the outline of 5 rows per
-//    10-degree bin (180 rows) whose N column holds the bin counts, and with gnuplot installed both
-//    PNGs are written with no warning;
+//    10-degree bin whose N column holds the bin counts, closed by the first row again at
+//    -5 + 360 = 355 deg (181 rows; N, centre and circle equal to the first row's exactly, the
+//    Fourier fit to 1e-12), and with gnuplot installed both PNGs are written with no warning;
+//  - `fabric`'s rose titles print the snapshot file names literally (gnuplot_literal: \ ^ _ @ & ~ { }
+//    get a backslash; "shear_peak" lost "_p" to a subscript until session 32);
 //  - `pairs A A` (one state twice) exits 2 naming both files, "no steady contacts changed between
 //    the two snapshots (same state?)", and leaves no output folder (until session 31: exit 1
 //    "fit_proportional: all x are zero" and an empty folder for a hydrostatic A, exit 0 with a
@@ -16,6 +19,9 @@
 //    the existence limit of a critical state with the stress_dilatancy flow rule
 //    (docs/models/stress_dilatancy.md), naming the file, the field and both numbers; no warning for
 //    the shipped calibration (8.52 deg), for 19.47 deg, or for 25 deg with the associated flow rule.
+//  - `run` prints that warning for the calibration.json it wrote (one function with validate,
+//    critical_state_warning): a synthetic campaign fitted to phi_cs 24.7457 deg warns, the default one
+//    (3.1057 deg) does not.
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -29,8 +35,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "microplast/analysis/figure.hpp"
 #include "microplast/analysis/synthetic.hpp"
 #include "microplast/support/csv.hpp"
+#include "microplast/support/format.hpp"
 #include "microplast/support/plot.hpp"
 
 namespace fs = std::filesystem;
@@ -108,14 +116,47 @@ TEST(CalibrateCli, FabricRosesAreDrawnAsPolarOutlinesWithoutSteps) {
     EXPECT_EQ(gp.find("with steps"), std::string::npos) << gp;
     EXPECT_NE(gp.find("(column('N')) with lines"), std::string::npos) << gp;
     const auto t = microplast::CsvTable::read(out / ("rose_" + std::string(k) + ".csv"));
-    ASSERT_EQ(t.n_rows(), 180u);
+    ASSERT_EQ(t.n_rows(), 181u);
     EXPECT_EQ(t.at(0, "angle_deg"), -5.0);
     EXPECT_EQ(t.at(179, "angle_deg"), 355.0);
     EXPECT_EQ(t.at(0, "N"), t.at(4, "N"));  // one bin's five rows
+    // closed (session 31's audit: a gap at 355 deg): the first row again at -5 + 360 = 355 deg
+    EXPECT_EQ(t.at(180, "angle_deg"), 355.0);
+    EXPECT_EQ(t.at(180, "centre_deg"), t.at(0, "centre_deg"));
+    EXPECT_EQ(t.at(180, "N"), t.at(0, "N"));
+    EXPECT_EQ(t.at(180, "circle"), t.at(0, "circle"));
+    EXPECT_NEAR(t.at(180, "fourier"), t.at(0, "fourier"), 1e-12 * t.at(0, "fourier"));  // the fit at 355 = at -5
     double total = 0;
-    for (std::size_t r = 0; r < t.n_rows(); r += 5) total += t.at(r, "N");
+    for (std::size_t r = 0; r < 180; r += 5) total += t.at(r, "N");
     EXPECT_GT(total, 0.0);
   }
+  if (!microplast::gnuplot_available()) GTEST_SKIP() << "gnuplot not installed: PNGs not checked";
+  EXPECT_TRUE(fs::exists(out / "rose_0.png"));
+  EXPECT_TRUE(fs::exists(out / "rose_1.png"));
+  EXPECT_EQ(log.find("warning"), std::string::npos) << log;
+  fs::remove_all(dir);
+}
+
+// Names a user gives are printed as they are in the figures of microplast-calibrate (session 31's
+// audit: gnuplot's enhanced text turned "shear_peak" into "shear" with a subscript "p"). Expected,
+// exactly: gnuplot_literal puts a backslash before each of \ ^ _ @ & ~ { } and leaves every other
+// character; `fabric`'s title of each rose is "N(alpha): " and the snapshot's file name in that form
+// (the only title or legend of this program built from a user's name: the pipeline's titles are its
+// own text, "run <k>" for the runs).
+TEST(CalibrateCli, FabricTitlesPrintTheSnapshotFileNamesLiterally) {
+  EXPECT_EQ(microplast::analysis::gnuplot_literal("shear_peak"), "shear\\_peak");
+  EXPECT_EQ(microplast::analysis::gnuplot_literal("a\\b^c_d@e&f~g{h}i j.k'l"), "a\\\\b\\^c\\_d\\@e\\&f\\~g\\{h\\}i j.k'l");
+  const fs::path dir = scratch("titles");
+  const fs::path in = campaign(dir), out = dir / "fab";
+  const fs::path peak = dir / "shear_peak_{p}^2@x&y~z.contacts.csv", start = dir / "iso_start.contacts.csv";
+  fs::copy_file(in / "shear_p100_10.contacts.csv", peak);
+  fs::copy_file(in / "shear_p100_0.contacts.csv", start);
+  std::string log;
+  ASSERT_EQ(calibrate("fabric '" + peak.string() + "' '" + start.string() + "' --out '" + out.string() + "'", dir, &log), 0) << log;
+  const std::string gp0 = read_text(out / "rose_0.gp"), gp1 = read_text(out / "rose_1.gp");
+  EXPECT_NE(gp0.find("set title 'N(alpha): shear\\_peak\\_\\{p\\}\\^2\\@x\\&y\\~z.contacts.csv'\n"), std::string::npos) << gp0;
+  EXPECT_EQ(gp0.find("shear_peak"), std::string::npos) << gp0;  // the unescaped form of the old title
+  EXPECT_NE(gp1.find("set title 'N(alpha): iso\\_start.contacts.csv'\n"), std::string::npos) << gp1;
   if (!microplast::gnuplot_available()) GTEST_SKIP() << "gnuplot not installed: PNGs not checked";
   EXPECT_TRUE(fs::exists(out / "rose_0.png"));
   EXPECT_TRUE(fs::exists(out / "rose_1.png"));
@@ -180,5 +221,54 @@ TEST(CalibrateCli, ValidateWarnsWhenPhiCsAllowsNoCriticalState) {
   ASSERT_EQ(calibrate("validate '" + std::string(MICROPLAST_SOURCE_DIR) + "/calibration/data/default_calibration.json'", dir, &log), 0)
       << log;
   EXPECT_EQ(log.find("warning"), std::string::npos) << log;
+  fs::remove_all(dir);
+}
+
+// `run` warns for the file it wrote as `validate` does (session 31's audit: run wrote a phi_cs above
+// the critical-state limit without a word). A synthetic campaign (1000 disks, seed 2) whose contact
+// tangential forces have the other sign and are 4 times larger (f_at = -0.6 instead of 0.15; the
+// force inclination enters phi_c of eq. 2) gives, measured, phi_cs = 1.08 delta = 24.7457 deg (delta
+// 22.91 deg over 21 sheared snapshots, the fit's main route), above asin(1/3) = 19.4712 deg.
+// Expected: exit 0, and the output holds exactly the line validate prints for that file, "warning:
+// OUT/calibration.json: field 'microstructural.phi_cs_deg': value <phi_cs, 6 digits> deg is not below
+// 19.4712 deg, ..." (validate of that file prints the same line); the default campaign (f_at 0.15,
+// phi_cs 3.1057 deg, measured) gives no such warning. phi_cs to 1e-4 deg of the measured values.
+TEST(CalibrateCli, RunWarnsWhenTheFittedPhiCsAllowsNoCriticalState) {
+  const fs::path dir = scratch("runphi");
+  for (const double f_at : {-0.6, 0.15}) {
+    microplast::analysis::SyntheticCampaign spec;
+    spec.n_particles = 1000;
+    spec.f_at = f_at;
+    const fs::path in = dir / "in", out = dir / "out";
+    fs::remove_all(in);
+    fs::remove_all(out);
+    microplast::analysis::write_synthetic_campaign(spec, in, 2);
+    std::string log;
+    ASSERT_EQ(calibrate("run --manifest '" + (in / "manifest.json").string() + "' --out '" + out.string() + "' --no-figures --quiet",
+                        dir, &log),
+              0)
+        << log;
+    nlohmann::json c;
+    {
+      std::ifstream f(out / "calibration.json");
+      c = nlohmann::json::parse(f);
+    }
+    const double phi = c["microstructural"]["phi_cs_deg"]["value"].get<double>();
+    const std::string line = "warning: " + (out / "calibration.json").string() +
+                             ": field 'microstructural.phi_cs_deg': value " + microplast::format_g(phi) +
+                             " deg is not below 19.4712 deg, the largest phi_cs for which the stress_dilatancy "
+                             "flow rule has a critical state";
+    if (f_at != 0.15) {
+      EXPECT_NEAR(phi, 24.7457, 1e-4) << log;  // measured, the route 1.08 delta
+      EXPECT_GT(phi, 19.4712206344907) << log;
+      EXPECT_NE(log.find(line), std::string::npos) << log;
+      std::string vlog;
+      ASSERT_EQ(calibrate("validate '" + (out / "calibration.json").string() + "'", dir, &vlog), 0) << vlog;
+      EXPECT_NE(vlog.find(line), std::string::npos) << vlog;  // the same line
+    } else {
+      EXPECT_NEAR(phi, 3.1057, 1e-4) << log;
+      EXPECT_EQ(log.find("phi_cs_deg"), std::string::npos) << log;
+    }
+  }
   fs::remove_all(dir);
 }

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <numbers>
 #include <regex>
 #include <set>
 
@@ -242,4 +243,32 @@ TEST(CalibrationFile, OutOfRangeMessagesPrintTheValueAsGiven) {
   j["modified_cam_clay"]["lambda"]["value"] = 0.0123456789;
   j["modified_cam_clay"]["kappa"]["value"] = 0.02;
   EXPECT_EQ(message(j), "bad.json: field 'modified_cam_clay.kappa': must be below lambda (0.0123456789)");
+}
+
+// critical_state_warning, the one text of `validate` and `run` (session 31's audit: run wrote such a
+// file without a word). Expected: with the stress_dilatancy flow rule, a phi_cs at or above
+// asin(1/3) = 19.471220634490692 deg warns with exactly this text, naming the file and the field,
+// both numbers with 6 digits, or with 17 where 6 read the same; just below (limit - 1e-9 deg, and
+// 19.4712 + 1e-9 deg, which is still 2.06e-5 deg below the limit) and with the associated flow rule
+// nothing ("").
+TEST(CriticalStateWarning, NamesTheFileAndFieldWhenPhiCsIsAtOrAboveAsinOneThird) {
+  const double limit = std::asin(1.0 / 3.0) * 180.0 / std::numbers::pi;
+  Calibration c = sample();
+  ASSERT_EQ(c.micro_flow_rule, "stress_dilatancy");
+  const std::string tail =
+      " deg, the largest phi_cs for which the stress_dilatancy flow rule has a critical state "
+      "(docs/models/stress_dilatancy.md, 'Where dilatancy vanishes'): sheared, the model contracts without end";
+  auto warning = [&](double phi) {
+    c.microstructural["phi_cs_deg"].value = phi;
+    return critical_state_warning(c, "out/calibration.json");
+  };
+  EXPECT_EQ(warning(25.0), "out/calibration.json: field 'microstructural.phi_cs_deg': value 25 deg is not below 19.4712" + tail);
+  EXPECT_EQ(warning(limit + 1e-9),
+            "out/calibration.json: field 'microstructural.phi_cs_deg': value 19.471220635490692 deg is not below 19.471220634490692" + tail);
+  EXPECT_EQ(warning(limit), "out/calibration.json: field 'microstructural.phi_cs_deg': value 19.471220634490692 deg is not below 19.471220634490692" + tail);
+  EXPECT_EQ(warning(limit - 1e-9), "");
+  EXPECT_EQ(warning(19.4712 + 1e-9), "");
+  EXPECT_EQ(warning(8.52), "");
+  c.micro_flow_rule = "associated";
+  EXPECT_EQ(warning(25.0), "");
 }

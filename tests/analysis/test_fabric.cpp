@@ -3,6 +3,8 @@
 // Expected answers and tolerances:
 //  - Rose: 36 bins centred on 10k degrees; each contact counted at alpha and
 //    alpha + 180, so the bins sum to exactly 2 N_c and bin k equals bin k + 18.
+//  - rose_table, the outline of the polar roses: 5 rows per bin and a closing row equal to the
+//    first at its angle + 360 deg (181 rows), every value exact.
 //  - Contacts sampled from N0 (1 + a cos 2(alpha - alpha0)), a = 0.3,
 //    alpha0 = 70 deg, 4000 contacts, 200 seeds: the 95 % intervals from the
 //    fabric tensor (delta method) cover the truth in 90-99 % of the seeds
@@ -24,9 +26,12 @@
 //    isochoric straining gives -d eps_N/d gamma = tan(phi_mo)/2 (Mohr), to 1e-12.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "microplast/analysis/fabric.hpp"
 #include "microplast/analysis/mobilized.hpp"
@@ -51,6 +56,39 @@ TEST(Rose, BinsAreCentredAndEachContactIsCountedTwice) {
   for (double v : n) sum += v;
   EXPECT_EQ(sum, 2000.0);
   for (int k = 0; k < 18; ++k) EXPECT_EQ(n[k], n[k + 18]);
+}
+
+// rose_table (public in fabric.hpp since session 32): the outline of gnuplot's polar figures.
+// Expected, exactly (the angles are sums of multiples of 2.5): counts n_k = k + 1 give 36 * 5 + 1 =
+// 181 rows; row 5k + e is (10k - 5 + 2.5 e, 10k, n_k); the last row repeats the first, (-5, 0, n_0),
+// at angle -5 + 360 = 355 deg, so the outline is closed: the radial step from bin 35 (n = 36) back to
+// bin 0 (n = 1) at 355 deg is drawn. Before the fix 180 rows ended at (355, 350, 36): the gap.
+// With two named roses every column of the closing row equals the first row's.
+TEST(Rose, OutlineTableIsClosedByItsFirstRowAgainOneTurnLater) {
+  std::array<double, kRoseBins> n{}, m{};
+  for (int k = 0; k < kRoseBins; ++k) {
+    n[k] = k + 1;
+    m[k] = 100 - k;
+  }
+  const microplast::CsvTable t = rose_table({"N", "M"}, {n, m});
+  ASSERT_EQ(t.columns(), (std::vector<std::string>{"angle_deg", "centre_deg", "N", "M"}));
+  ASSERT_EQ(t.n_rows(), std::size_t(kRoseBins * 5 + 1));
+  for (int k = 0; k < kRoseBins; ++k)
+    for (int e = 0; e <= 4; ++e) {
+      const std::size_t r = 5 * k + e;
+      EXPECT_EQ(t.at(r, "angle_deg"), 10.0 * k - 5.0 + 2.5 * e) << r;
+      EXPECT_EQ(t.at(r, "centre_deg"), 10.0 * k) << r;
+      EXPECT_EQ(t.at(r, "N"), k + 1.0) << r;
+      EXPECT_EQ(t.at(r, "M"), 100.0 - k) << r;
+    }
+  const std::size_t last = t.n_rows() - 1;
+  EXPECT_EQ(t.at(last - 1, "angle_deg"), 355.0);  // bin 35's upper edge, N = 36
+  EXPECT_EQ(t.at(last - 1, "N"), 36.0);
+  EXPECT_EQ(t.at(last, "angle_deg"), t.at(0, "angle_deg") + 360.0);
+  EXPECT_EQ(t.at(last, "angle_deg"), 355.0);
+  EXPECT_EQ(t.at(last, "centre_deg"), 0.0);
+  EXPECT_EQ(t.at(last, "N"), 1.0);
+  EXPECT_EQ(t.at(last, "M"), 100.0);
 }
 
 TEST(Fabric, FourierFitRecoversAnisotropyWithinItsStatisticalError) {

@@ -13,7 +13,8 @@
 // relative; h_N = beta (1+e_start)/(lambda - kappa) +- 2 %; steady +
 // disappearing = contacts of the hydrostatic state (exact); Delta alpha slope
 // = 2 deg +- 0.2; the written file loads and equals the returned calibration;
-// every figure CSV exists, and with gnuplot every PNG. The embedded default
+// every figure CSV exists, and with gnuplot every PNG. The rose CSVs of fig06 and fig07 are closed
+// outlines: 181 rows, the last equal to the first at its angle + 360 deg (exact; since session 32). The embedded default
 // validates and is reproduced from its committed inputs (1e-9 relative), and its manifest is what
 // regenerate_default.sh writes from the committed data with the options the manifest records (every
 // named file and value equal; session 16).
@@ -37,6 +38,7 @@
 
 #include "microplast/analysis/pipeline.hpp"
 #include "microplast/analysis/synthetic.hpp"
+#include "microplast/support/csv.hpp"
 #include "microplast/support/error.hpp"
 #include "microplast/support/plot.hpp"
 
@@ -120,6 +122,27 @@ TEST_F(Pipeline, WrittenFileLoadsBackAndFiguresExist) {
   for (const char* f : {"fig06_rose.png", "fig07_pairs.png", "fig08_delta_alpha.png", "fig09_theta.png",
                         "fig10_mobilized.png", "fig12_eq7.png", "fig13_eq8.png", "fig14_yield.png"})
     EXPECT_TRUE(fs::exists(dir_ / "out" / "figures" / f)) << f;
+}
+
+// The CSVs behind the polar roses of fig06 and fig07 are closed outlines (session 31's audit: the
+// PNGs had a gap at 355 deg, the step from bin 35 back to bin 0 was not drawn). Expected, exactly:
+// 36 * 5 + 1 = 181 rows; the last row equals the first but for its angle, first + 360 = 355 deg; the
+// row before it is bin 35's upper edge (355 deg, centre 350). The PNGs are drawn from these files.
+TEST_F(Pipeline, RoseCsvsOfFig06AndFig07AreClosedOutlines) {
+  for (const char* f : {"fig06_rose_hydrostatic.csv", "fig06_rose_peak.csv", "fig07_pairs.csv"}) {
+    const auto t = microplast::CsvTable::read(dir_ / "out" / "fits" / f);
+    ASSERT_EQ(t.n_rows(), 181u) << f;
+    const std::size_t last = t.n_rows() - 1;
+    EXPECT_EQ(t.at(0, "angle_deg"), -5.0) << f;
+    EXPECT_EQ(t.at(last - 1, "angle_deg"), 355.0) << f;
+    EXPECT_EQ(t.at(last - 1, "centre_deg"), 350.0) << f;
+    EXPECT_EQ(t.at(last, "angle_deg"), 355.0) << f;
+    for (const auto& c : t.columns()) {
+      if (c != "angle_deg") {
+        EXPECT_EQ(t.at(last, c), t.at(0, c)) << f << " " << c;
+      }
+    }
+  }
 }
 
 // The embedded default is reproduced, parameter for parameter (1e-9 relative),

@@ -6,7 +6,6 @@
 
 #include "microplast/analysis/nlfit.hpp"
 #include "microplast/support/error.hpp"
-#include "rose_outline.hpp"
 
 namespace microplast::analysis {
 
@@ -27,8 +26,9 @@ struct PairHash {
 PairKey key_of(const Contact& c) { return {std::min(c.id_i, c.id_j), std::max(c.id_i, c.id_j)}; }
 }  // namespace
 
-// Rose outline: each 10-degree bin as an arc from its lower to its upper edge
-// (gnuplot's polar mode has no 'steps' style); bin centres in `centre_deg`.
+// Rose outline (fabric.hpp): each 10-degree bin as an arc from its lower to its upper edge
+// (gnuplot's polar mode has no 'steps' style); bin centres in `centre_deg`; closed by the first
+// row again at +360 degrees.
 CsvTable rose_table(const std::vector<std::string>& names, const std::vector<std::array<double, kRoseBins>>& n) {
   std::vector<std::string> cols = {"angle_deg", "centre_deg"};
   cols.insert(cols.end(), names.begin(), names.end());
@@ -39,6 +39,9 @@ CsvTable rose_table(const std::vector<std::string>& names, const std::vector<std
       for (const auto& a : n) row.push_back(a[k]);
       t.add_row(row);
     }
+  std::vector<double> closing = t.row(0);
+  closing[0] += 360.0;
+  t.add_row(closing);
   return t;
 }
 

@@ -30,7 +30,6 @@
 #include "microplast/support/format.hpp"
 #include "microplast/support/manifest_entry.hpp"
 #include "microplast/analysis/figure.hpp"
-#include "rose_outline.hpp"
 
 namespace microplast::analysis {
 
@@ -308,7 +307,7 @@ void log(bool v, const std::string& s) {
   if (v) std::cerr << "[calibrate] " << s << std::endl;
 }
 
-// (rose_table, the rose outline of the polar figures: rose_outline.hpp, fabric.cpp)
+// (rose_table, the closed rose outline of the polar figures: fabric.hpp, fabric.cpp)
 // Void ratio at p_ref on the loading branch (log interpolation).
 double e0_ref_guess(const Series& cyc, double p_ref) {
   const auto idx = loading_branch(cyc.p);

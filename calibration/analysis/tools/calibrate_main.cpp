@@ -14,7 +14,6 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <numbers>
 #include <sstream>
 #include <stdexcept>
 
@@ -30,8 +29,6 @@
 #include "microplast/support/error.hpp"
 #include "microplast/support/format.hpp"
 #include "microplast/analysis/figure.hpp"
-#include "microplast/flow/stress_dilatancy.hpp"
-#include "../src/rose_outline.hpp"
 
 namespace fs = std::filesystem;
 
@@ -117,8 +114,11 @@ int main(int argc, char** argv) {
       o.pair_analysis_p = pair_p;
       o.verbose = !quiet;
       const PipelineResult r = run_calibration(o);
+      const std::string written = (fs::path(out) / "calibration.json").string();
+      // the file run wrote, checked as validate checks it (until session 32 only validate warned)
+      if (const std::string w = critical_state_warning(r.calibration, written); !w.empty()) std::cerr << "warning: " << w << "\n";
       const auto& ms = r.calibration.microstructural;
-      std::cout << "calibration written to " << (fs::path(out) / "calibration.json").string() << "\n"
+      std::cout << "calibration written to " << written << "\n"
                 << "  kappa = " << ms.at("kappa").value << " (" << r.calibration.fits["kappa"]["adopted"].get<std::string>()
                 << " normalisation; per-bin " << r.calibration.fits["kappa"]["per_bin"]["value"].get<double>()
                 << ", total " << r.calibration.fits["kappa"]["total"]["value"].get<double>() << "; paper 0.813)\n"
@@ -152,16 +152,8 @@ int main(int argc, char** argv) {
       }
     } else if (*val) {
       const Calibration c = load_calibration(vfile);
-      // a warning, not an error (the docs state no bound): with the stress_dilatancy flow rule a
-      // critical state exists only for phi_cs < asin(1/3) = 19.47 deg (docs/models/stress_dilatancy.md)
-      const double phi_limit = flow::StressDilatancy::critical_state_phi_cs_limit() * 180.0 / std::numbers::pi;
-      const double phi = c.microstructural.count("phi_cs_deg") ? c.microstructural.at("phi_cs_deg").value : 0.0;
-      const int digits = format_g(phi) == format_g(phi_limit) ? 17 : 6;  // both printed apart
-      if (c.micro_flow_rule == "stress_dilatancy" && phi >= phi_limit)
-        std::cerr << "warning: " << vfile << ": field 'microstructural.phi_cs_deg': value " << format_g(phi, digits)
-                  << " deg is not below " << format_g(phi_limit, digits) << " deg, the largest phi_cs for which the stress_dilatancy flow rule "
-                  << "has a critical state (docs/models/stress_dilatancy.md, 'Where dilatancy vanishes'): sheared, "
-                  << "the model contracts without end\n";
+      // a warning, not an error (the file is valid): no critical state with this phi_cs (run too)
+      if (const std::string w = critical_state_warning(c, vfile); !w.empty()) std::cerr << "warning: " << w << "\n";
       std::cout << vfile << ": valid calibration file, schema version " << c.schema_version
                 << ", source '" << c.provenance.source << "', " << c.provenance.disks << " disks, "
                 << c.provenance.date << "\n";
@@ -178,8 +170,8 @@ int main(int argc, char** argv) {
       for (std::size_t i = 0; i < fab_files.size(); ++i) {
         const ContactSnapshot s = read_contact_snapshot(fab_files[i]);
         const FourierFabric f = fit_fabric(s.contacts);
-        // the rose as the outline of the pipeline's fig06 (rose_outline.hpp: polar mode has no
-        // 'steps', which gnuplot refused until session 31), the fits at the outline's angles
+        // the rose as the closed outline of the pipeline's fig06 (rose_table, fabric.hpp: polar mode
+        // has no 'steps', which gnuplot refused until session 31), the fits at the outline's angles
         const CsvTable outline = rose_table({"N"}, {rose_counts(s.contacts)});
         std::vector<std::string> cols = outline.columns();
         cols.insert(cols.end(), {"fourier", "circle"});
@@ -192,7 +184,8 @@ int main(int argc, char** argv) {
         const fs::path csv = fs::path(fab_out) / ("rose_" + std::to_string(i) + ".csv");
         t.write(csv);
         Figure fig;
-        fig.title = "N(alpha): " + fs::path(fab_files[i]).filename().string();
+        // the file name printed as it is (gnuplot_literal: "shear_peak" lost its "_p" to a subscript)
+        fig.title = "N(alpha): " + gnuplot_literal(fs::path(fab_files[i]).filename().string());
         fig.width_px = fig.height_px = 800;
         PlotPanel p;
         p.commands = {"set polar", "set angles degrees", "set size square", "unset xtics", "unset ytics",

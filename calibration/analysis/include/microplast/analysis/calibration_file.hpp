@@ -78,6 +78,15 @@ Calibration load_calibration(const std::filesystem::path& path);
 /// Validates (through calibration_from_json of its own JSON) then writes atomically.
 void save_calibration(const Calibration& c, const std::filesystem::path& path);
 
+/// The warning of a file whose model, sheared, has no critical state: flow rule stress_dilatancy and
+/// microstructural.phi_cs_deg at or above flow::StressDilatancy::critical_state_phi_cs_limit()
+/// (asin(1/3) = 19.4712 deg; docs/models/stress_dilatancy.md). The text names `file` and the field,
+/// "FILE: field 'microstructural.phi_cs_deg': value 25 deg is not below 19.4712 deg, ..." (both
+/// numbers with 17 digits where 6 read the same); "" when there is nothing to warn about. The file
+/// stays valid: `microplast-calibrate validate` and `run` (for the file it wrote) print it as
+/// "warning: " + text on stderr.
+std::string critical_state_warning(const Calibration& c, const std::string& file);
+
 /// ISO-8601 UTC now, e.g. "2026-12-13T20:00:00Z".
 std::string utc_now();
 

@@ -14,9 +14,11 @@
 // weighted least-squares fit of the bin counts (Poisson weights).
 #include <array>
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include "microplast/analysis/contacts.hpp"
+#include "microplast/support/csv.hpp"
 
 namespace microplast::analysis {
 
@@ -32,6 +34,18 @@ inline double rose_bin_centre_deg(int k) { return kRoseBinDeg * k; }
 std::array<double, kRoseBins> rose_counts(const std::vector<Contact>& contacts);
 /// Same for a list of directions in [0,180).
 std::array<double, kRoseBins> rose_counts_of(const std::vector<double>& alpha_deg);
+
+/// The outline of 10-degree roses for gnuplot's polar mode, drawn with "lines" (the pipeline's
+/// fig06, fig07 and microplast-calibrate's `fabric` roses). gnuplot 5.4 refuses the 'steps' style in
+/// polar mode ("This plot style is not available in polar mode"): each bin is an arc from its lower
+/// to its upper edge (five rows, 2.5 degrees apart, angle_deg = 10k - 5 ... 10k + 5), consecutive
+/// bins meet in a radial step at their common edge, and a last row repeats the first (bin 0 at its
+/// lower edge, -5 deg) one turn later, at 355 deg, so that the outline is closed: the step from
+/// bin 35 to bin 0 is drawn (before session 32 it was missing, a gap at 355 deg in every rose; an
+/// item of session 31's audit).
+/// Columns angle_deg, centre_deg (the row's bin centre), then one column per name with that rose's
+/// count of the bin; kRoseBins * 5 + 1 rows.
+CsvTable rose_table(const std::vector<std::string>& names, const std::vector<std::array<double, kRoseBins>>& n);
 
 struct FourierFabric {
   std::size_t contacts = 0;
