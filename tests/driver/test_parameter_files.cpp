@@ -166,3 +166,24 @@ TEST(ParameterFiles, ModelMessagesPrintTheValueAsGiven) {
   EXPECT_EQ(message("modified_cam_clay", bad).rfind("model 'modified_cam_clay': parameter 'kappa' = -1e-07 outside its range (0, 1)", 0), 0u)
       << message("modified_cam_clay", bad);
 }
+
+// A value just outside its range is printed as given (io's format_number is format_exact, the
+// shortest %g that reads back as the value): with 6 digits "nu": 0.5000001 was refused as "value 0.5
+// outside the allowed range [0, 0.5)", and p_c0 = 99999.9999 as "value 100000 below p0 = 100000".
+// Expected texts exactly as below (the bounds are the constants printed before).
+TEST(ParameterFiles, ValuesJustOutsideTheirRangeArePrintedAsGivenNotAsTheBound) {
+  expect_input_error(R"({"model": "modified_cam_clay", "parameters": {"lambda": 0.1, "kappa": 0.02, "M": 1.0,
+    "nu": 0.5000001, "e_N": 1.2}})",
+                     "parameters.nu", "value 0.5000001 outside the allowed range [0, 0.5) 1");
+  auto with = [](const std::string& extra) {
+    return std::string(mcc_ok).insert(std::string(mcc_ok).size() - 1, extra);
+  };
+  expect_input_error(with(R"(, "initial_state": {"p0": 1e5, "e0": 10.0000001})"), "initial_state.e0",
+                     "value 10.0000001 outside the allowed range (0, 10] 1");
+  expect_input_error(with(R"(, "initial_state": {"p0": 1e5, "v0": 11.0000001})"), "initial_state.v0",
+                     "value 11.0000001 outside the allowed range 1 + e0, e0 in (0, 10] 1");
+  expect_input_error(with(R"(, "initial_state": {"p0": 1e5, "p_c0": 99999.9999})"), "initial_state.p_c0",
+                     "value 99999.9999 below p0 = 100000 Pa");
+  expect_input_error(with(R"(, "integration": {"yield_tolerance": 0.0100000001})"), "integration.yield_tolerance",
+                     "value 0.0100000001 outside the allowed range (0, 0.01] 1");
+}

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include <microplast/support/error.hpp>
+#include <microplast/support/format.hpp>
 #include <microplast/support/plot.hpp>
 
 namespace microplast::driver {
@@ -337,9 +338,10 @@ RunResult run_path(const Model& model, const InitialConditions& initial, const P
           last_cut_failure = false;
           const double floor = std::max(opt.min_increment_fraction, 1e-6);
           if (h < floor * (f_end - f_begin)) {
-            return stop(location(f) + "local error estimate " + std::to_string(o.result.local_error_estimate) +
-                            " above step_error_tolerance " + std::to_string(tol) + " at a sub-increment below " +
-                            std::to_string(floor) + " of the increment",
+            // (format_exact: std::to_string's %f printed a tolerance of 1e-7 as "0.000000")
+            return stop(location(f) + "local error estimate " + format_exact(o.result.local_error_estimate) +
+                            " above step_error_tolerance " + format_exact(tol) + " at a sub-increment below " +
+                            format_exact(floor) + " of the increment",
                         o.result.status);
           }
           continue;

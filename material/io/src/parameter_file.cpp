@@ -19,7 +19,11 @@ namespace {
 
 using nlohmann::json;
 
-std::string format_number(double v) { return format_g(v); }
+/// A number in a message: the shortest %g that reads back as v (format_exact), so that a value just
+/// outside its range does not print as the bound ("nu" = 0.5000001 printed "value 0.5 outside the
+/// allowed range [0, 0.5)" with 6 digits). The bounds printed here are constants (0, 1e-2, 0.1, 1,
+/// 1000, 1e7, inf, the shift 1) and read the same with either.
+std::string format_number(double v) { return format_exact(v); }
 
 std::string join(const std::vector<std::string>& names) {
   std::string out;
