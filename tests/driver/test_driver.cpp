@@ -23,10 +23,16 @@
 //    0.02 sqrt(mean x^2) to 1e-9 relative;
 //  * every preset on the microstructural model: the constraints that define it at
 //    every row (stresses to 1e-9 p0, eps_2 = 0 to 1e-14, eps_vol = 0 to 1e-12) and its
-//    end (p_max then p0; +a then 0; eps_1 = eps_max to 1e-12).
+//    end (p_max then p0; +a then 0; eps_1 = eps_max to 1e-12);
+//  * scale invariance: a path at p0 and at 1e8 p0 with every stress-like parameter scaled alike
+//    gives stress ratios and sigma_1/(1e8 sigma_1) equal to 1e-11 relative, strains to 1e-11;
+//  * dependent constraints refused and uniaxial stress solved (sigma_1 = E eps_1 to 1e-9) at
+//    E = 1e8 and 1e16 Pa.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include <microplast/accuracy/paper_models.hpp>
 #include <microplast/driver/point_driver.hpp>
@@ -426,4 +432,132 @@ TEST(DriverIntegrators, StepErrorRetriesLeaveTheTensionApexAndTheInternalCutsToT
   EXPECT_GT(controlled.statistics.step_error_cuts, 0) << "the control did retry before the apex";
   std::printf("apex path: %ld step error retries, %ld unreliable accepted (plain: %ld)\n",
               controlled.statistics.step_error_cuts, controlled.statistics.unreliable, plain.statistics.unreliable);
+}
+
+// The driver is scale-free: its constraint system's rank test and the global Newton's singularity
+// test judge rows of one scale (point_driver.cpp, rows_independent). Both models are homogeneous of
+// degree 1 in stress when every stress-like parameter is scaled with the initial stress (modified
+// Cam-clay: K = (1 + e) max(p, p_min)/kappa, the other parameters dimensionless, e_N only enters the
+// default e0, which is given here; microstructural: K = K_ref (p/p_ref)^m_K, p_x = p_ref
+// (N/N_ref)^(1/beta), p_min; material/include/microplast/elasticity/elasticity.hpp, tables.cpp), so
+// a path run at p0 and at s p0 with s = 1e8 gives the same strains and stress ratios, and stresses
+// s times as large. Expected, at every row: stress_ratio and sigma_1 / (s sigma_1) equal to 1e-11
+// relative (the global Newton's stress tolerance), eps_v and eps_3 to 1e-11 absolute (measured: at
+// most 1.5e-14 relative and 1.3e-16: the two Newton sequences are the same but for rounding).
+// Before rows_independent the scaled runs (K ~ 1e15 .. 1e17 Pa) were refused: "step 1: the six
+// constraints are not independent".
+namespace {
+RunResult run_or_fail(const Model& model, const InitialConditions& ic, const Path& path) {
+  try {
+    return run_path(model, ic, path, DriverOptions{});
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << path.name << ": refused: " << e.what();
+    RunResult r;
+    r.completed = false;
+    return r;
+  }
+}
+
+void expect_scaled_alike(const RunResult& base, const RunResult& scaled, double s, const std::string& label) {
+  ASSERT_TRUE(base.completed) << label << ": " << base.message;
+  ASSERT_TRUE(scaled.completed) << label << " (scaled): " << scaled.message;
+  ASSERT_EQ(base.table.n_rows(), scaled.table.n_rows()) << label;
+  double worst_ratio = 0, worst_stress = 0, worst_strain = 0;
+  for (std::size_t i = 1; i < base.table.n_rows(); ++i) {
+    const double r0 = base.table.at(i, "stress_ratio"), r1 = scaled.table.at(i, "stress_ratio");
+    worst_ratio = std::max(worst_ratio, std::abs(r1 - r0) / std::abs(r0));
+    const double s0 = s * base.table.at(i, "sigma_1"), s1 = scaled.table.at(i, "sigma_1");
+    worst_stress = std::max(worst_stress, std::abs(s1 - s0) / std::abs(s0));
+    for (const char* col : {"eps_v", "eps_3"})
+      worst_strain = std::max(worst_strain, std::abs(scaled.table.at(i, col) - base.table.at(i, col)));
+  }
+  EXPECT_LE(worst_ratio, 1e-11) << label;
+  EXPECT_LE(worst_stress, 1e-11) << label;
+  EXPECT_LE(worst_strain, 1e-11) << label;
+  std::printf("%s: largest differences ratio %.3g, sigma_1 %.3g (relative), strains %.3g\n", label.c_str(),
+              worst_ratio, worst_stress, worst_strain);
+  // the premise: the path is plastic and reaches a different stress ratio than it started with
+  EXPECT_GT(base.table.at(base.table.n_rows() - 1, "stress_ratio"), 1.3) << label;
+}
+}  // namespace
+
+TEST(DriverScaleInvariance, StressRatiosAreTheSameToOneE11WhenP0AndTheStressLikeParametersAreScaledByOneE8) {
+  const double s = 1e8;
+  // modified Cam-clay: the numbers of material/data/mcc_example.json (p0 = 200 kPa -> 2e13 Pa)
+  ParameterSet mcc = {{"lambda", 0.077}, {"kappa", 0.0066}, {"M", 1.2}, {"nu", 0.3},
+                      {"e_N", 1.19597},  {"p_min", 1.0},    {"invariants", 1}};
+  ParameterSet mcc_scaled = mcc;
+  mcc_scaled["p_min"] *= s;
+  const auto a = make_model("modified_cam_clay", mcc), b = make_model("modified_cam_clay", mcc_scaled);
+  PresetOptions o;
+  o.eps_max = 0.1;
+  o.increments = 100;
+  for (const char* preset : {"drained_triaxial", "constant_p"}) {
+    for (double ocr : {1.0, 2.0}) {
+      InitialConditions ic = isotropic(200e3, ocr), ics = isotropic(200e3 * s, ocr);
+      ic.void_ratio = ics.void_ratio = 0.788;
+      o.p0 = 200e3;
+      const RunResult base = run_or_fail(*a, ic, make_preset(preset, o));
+      o.p0 = 200e3 * s;
+      const RunResult scaled = run_or_fail(*b, ics, make_preset(preset, o));
+      expect_scaled_alike(base, scaled, s, std::string("modified_cam_clay ") + preset + " OCR " + std::to_string(int(ocr)));
+    }
+  }
+  // microstructural: the paper calibration (p0 = 50 kPa -> 5e12 Pa), p_ref, K_ref and p_min scaled
+  const accuracy::PaperModel pm = accuracy::paper_model("microstructural");
+  ParameterSet micro_scaled = pm.model->parameters();
+  for (const char* k : {"p_ref", "K_ref", "p_min"}) micro_scaled[k] *= s;
+  const auto m = make_model("microstructural", micro_scaled);
+  InitialConditions ics = pm.spec.initial;
+  ics.stress *= s;
+  for (const char* preset : {"constant_p", "drained_triaxial"}) {
+    o.p0 = pm.spec.initial_mean_stress;
+    const RunResult base = run_or_fail(*pm.model, pm.spec.initial, make_preset(preset, o));
+    o.p0 = pm.spec.initial_mean_stress * s;
+    const RunResult scaled = run_or_fail(*m, ics, make_preset(preset, o));
+    expect_scaled_alike(base, scaled, s, std::string("microstructural ") + preset);
+  }
+}
+
+// The scale-free rank test still refuses what is dependent at any scale, and solves what is not.
+// Linear elasticity with E = 1e8 and 1e16 Pa (the second is beyond the old test on J, where the
+// strain rows' pivots 1 fell below 6 eps of the stress rows' 1.35e16). Expected: three dependent
+// sets refused with std::invalid_argument ("not independent") at both E: sigma_1 twice (with
+// sigma_3: sigma_2 controlled by nothing), sigma_1 with p_2d and q_2d (sigma_1 = p_2d + q_2d/2),
+// and p_3d with eps_vol and q_2d (the volume twice: p = K eps_vol, a stress row and a strain row);
+// and uniaxial stress by mixed control solved at both: sigma_1 = E eps_1, eps_2 = eps_3 = -nu eps_1
+// to 1e-9 relative. (A test that counted every nonzero pivot of J, Eigen's threshold 0, accepts the
+// second and third sets at E = 1e8 and the second at 1e16: measured.)
+TEST(DriverPaths, DependentConstraintsAreRefusedAndIndependentOnesSolvedAtEveryStiffnessScale) {
+  const double nu = 0.3, eps = 1e-3;
+  const char* dependent[] = {
+      R"({"steps": [{"impose": [{"quantity": "sigma_1", "target": 0}, {"quantity": "sigma_1", "target": 0},
+                                {"quantity": "sigma_3", "target": 0}]}]})",
+      R"({"steps": [{"impose": {"sigma_1": 0, "p_2d": 0, "q_2d": 0}}]})",
+      R"({"steps": [{"impose": {"p_3d": 0, "eps_vol": 0, "q_2d": 0}}]})"};
+  for (double E : {1e8, 1e16}) {
+    const auto model = make_model("linear_elastic", {{"E", E}, {"nu", nu}});
+    for (const char* text : dependent) {
+      const Path p = parse_path(text, "dep.json");
+      ASSERT_EQ(p.steps.at(0).constraints.size(), 6u) << text;
+      try {
+        (void)run_path(*model, InitialConditions{}, p, DriverOptions{});
+        ADD_FAILURE() << "E = " << E << ": accepted " << text;
+      } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find("not independent"), std::string::npos) << e.what();
+      }
+    }
+    Path path;
+    Step s;
+    s.increments = 10;
+    s.constraints = {make("eps_1", Constraint::Mode::target, eps), make("sigma_2", Constraint::Mode::target, 0.0),
+                     make("sigma_3", Constraint::Mode::target, 0.0)};
+    path.steps.push_back(with_shear_holds(s));
+    const RunResult r = run_or_fail(*model, InitialConditions{}, path);
+    ASSERT_TRUE(r.completed) << "E = " << E << ": " << r.message;
+    const std::size_t last = r.table.n_rows() - 1;
+    EXPECT_NEAR(r.table.at(last, "sigma_1"), E * eps, 1e-9 * E * eps) << "E = " << E;
+    EXPECT_NEAR(r.table.at(last, "eps_3"), -nu * eps, 1e-9 * nu * eps) << "E = " << E;
+    EXPECT_NEAR(r.table.at(last, "eps_2"), -nu * eps, 1e-9 * nu * eps) << "E = " << E;
+  }
 }

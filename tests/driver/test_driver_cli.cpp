@@ -19,6 +19,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <tuple>
 #include <vector>
 
 #include <microplast/support/csv.hpp>
@@ -239,16 +241,16 @@ TEST(DriverCli, StepErrorToleranceSummaryCountsTheRetriesAmongTheBisections) {
 // `--max-iterations 0` ran the file's values with exit 0, NaN passed every check, and inf / 1e300
 // failed later as exit 1 with messages about bisections or "constraints not independent". Each
 // case: exit 2, "command line: field '<option>': <range>, got <value>", no CSV written. The
-// ranges: --p0 (0, 1e10] Pa (the driver's own bound, main.cpp kMaxP0), --ocr and --e0 those of
-// the files' reference_state table ([1, 1e6], (0, 10]), the others as docs/driver.md states.
+// ranges: --p0 (0, 1e+10] Pa (the files' p0 bound too, io::max_initial_mean_stress), --ocr and --e0
+// those of the files' reference_state table ([1, 1e6], (0, 10]), the others as docs/driver.md states.
 TEST(DriverCli, GivenOverridesMustBeFiniteAndInRangeEvenWhenZero) {
   const std::string file = src + "/material/data/mcc_example.json";
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {"--p0 0", "field '--p0': allowed range (0, 1e10] Pa, got 0"},
-      {"--p0 nan", "field '--p0': allowed range (0, 1e10] Pa, got nan"},
-      {"--p0 inf", "field '--p0': allowed range (0, 1e10] Pa, got inf"},
-      {"--p0 1e300", "field '--p0': allowed range (0, 1e10] Pa, got 1e+300"},
-      {"--p0 -5e4", "field '--p0': allowed range (0, 1e10] Pa, got -50000"},
+      {"--p0 0", "field '--p0': allowed range (0, 1e+10] Pa (as the file's p0), got 0"},
+      {"--p0 nan", "field '--p0': allowed range (0, 1e+10] Pa (as the file's p0), got nan"},
+      {"--p0 inf", "field '--p0': allowed range (0, 1e+10] Pa (as the file's p0), got inf"},
+      {"--p0 1e300", "field '--p0': allowed range (0, 1e+10] Pa (as the file's p0), got 1e+300"},
+      {"--p0 -5e4", "field '--p0': allowed range (0, 1e+10] Pa (as the file's p0), got -50000"},
       {"--ocr inf", "field '--ocr': allowed range [1, 1000000] (as the file's ocr), got inf"},
       {"--ocr nan", "field '--ocr': allowed range [1, 1000000] (as the file's ocr), got nan"},
       {"--ocr 0.5", "field '--ocr': allowed range [1, 1000000] (as the file's ocr), got 0.5"},
@@ -414,4 +416,55 @@ TEST(DriverCli, ExplicitRunsJudgeTheGlobalNewtonAtTheSubstepToleranceAndComplete
     worst = std::max(worst, std::abs(b.at(i, "stress_ratio") / a.at(i, "stress_ratio") - 1));
   EXPECT_LT(worst, 1e-2);
   EXPECT_NE(log.find("300 increments"), std::string::npos) << log;
+}
+
+// A file's p0 has the bound of --p0, io::max_initial_mean_stress = 1e10 Pa (set by the models: the
+// microstructural model of default_calibration.json fails its isotropic preset from p0 = 1e11 Pa).
+// Until then a file's p0 was allowed up to inf, and mcc_example.json with p0 = 1e13 Pa was refused
+// with exit 1 as "step 1: the six constraints are not independent". Expected: p0 = 1e13 in a model
+// file and in a calibration file exits 2 with "<file>: field '<section>.p0': value 1e+13 outside the
+// allowed range (0, 1e+10] Pa" and writes no CSV; p0 = 1e10 in the model file completes (exit 0).
+TEST(DriverCli, AFilesP0AboveTheBoundOfP0ExitsTwoNamingTheFileTheFieldAndTheRange) {
+  auto with_p0 = [](const std::string& source, const std::string& name, const std::string& section, double p0) {
+    std::ifstream in(src + source);
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string j = text.str();
+    // the shipped files give p0 as {"value": ..., "unit": ...}: replace that object
+    const std::size_t at = j.find("\"p0\"", j.find("\"" + section + "\""));
+    const std::size_t end = j.find('}', at);
+    EXPECT_NE(at, std::string::npos);
+    std::ostringstream value;
+    value.precision(17);
+    value << "\"p0\": {\"value\": " << p0 << ", \"unit\": \"Pa\"";
+    j.replace(at, end - at, value.str());
+    // mcc_example.json starts on its yield surface: p_c0 = p0
+    const std::size_t pc = j.find("\"p_c0\"");
+    if (pc != std::string::npos) {
+      const std::size_t pc_end = j.find('}', pc);
+      std::ostringstream pcv;
+      pcv.precision(17);
+      pcv << "\"p_c0\": {\"value\": " << p0 << ", \"unit\": \"Pa\"";
+      j.replace(pc, pc_end - pc, pcv.str());
+    }
+    const std::string file = temp_file(name);
+    std::ofstream(file) << j;
+    return file;
+  };
+  const std::vector<std::tuple<std::string, std::string, std::string>> files = {
+      {"/material/data/mcc_example.json", "mcc_p0.json", "initial_state"},
+      {"/calibration/data/default_calibration.json", "default_p0.json", "reference_state"}};
+  for (const auto& [source, name, section] : files) {
+    const std::string file = with_p0(source, name, section, 1e13), out = temp_file("p0.csv");
+    std::string log;
+    EXPECT_EQ(run("preset drained_triaxial -n 10 -f " + file + " --out " + out + " --no-png --quiet", &log), 2) << log;
+    EXPECT_NE(log.find(file + ": field '" + section + ".p0': value 1e+13 outside the allowed range (0, 1e+10] Pa"),
+              std::string::npos)
+        << log;
+    EXPECT_FALSE(std::filesystem::exists(out));
+  }
+  const std::string at_bound = with_p0("/material/data/mcc_example.json", "mcc_p0_bound.json", "initial_state", 1e10);
+  std::string log;
+  EXPECT_EQ(run("preset drained_triaxial -n 10 -f " + at_bound + " --out " + temp_file("bound.csv") + " --no-png --quiet", &log), 0)
+      << log;
 }

@@ -102,7 +102,15 @@ TEST(ParameterFiles, MalformedAndOutOfRangeFilesNameTheField) {
                      "initial_state.p_c0", "below p0");
   expect_input_error(std::string(mcc_ok).insert(std::string(mcc_ok).size() - 1,
                                                 R"(, "initial_state": {"p0": -5})"),
-                     "initial_state.p0", "(0, inf)");
+                     "initial_state.p0", "value -5 outside the allowed range (0, 1e+10] Pa");
+  // p0's upper bound is io::max_initial_mean_stress (1e10 Pa), --p0's too: 1e10 is accepted, the next
+  // double above refused (with the 17 digits that tell it from the bound)
+  EXPECT_NO_THROW((void)io::parse_material(std::string(mcc_ok).insert(std::string(mcc_ok).size() - 1,
+                                                                      R"(, "initial_state": {"p0": 1e10})"),
+                                           "case.json"));
+  expect_input_error(std::string(mcc_ok).insert(std::string(mcc_ok).size() - 1,
+                                                R"(, "initial_state": {"p0": 10000000000.000002})"),
+                     "initial_state.p0", "value 10000000000.000002 outside the allowed range (0, 1e+10] Pa");
   expect_input_error(std::string(mcc_ok).insert(std::string(mcc_ok).size() - 1,
                                                 R"(, "integration": {"integrator": "rk4"})"),
                      "integration.integrator", "forward_euler");

@@ -60,7 +60,8 @@ void add_common(CLI::App* app, Common& c, bool with_out = true, bool with_model 
                   "implicit only: local error estimate per increment above which it is cut and retried "
                   "(default 0: off; docs/models/integrators.md, 'Step error control')");
   app->add_option("--max-iterations", c.max_iterations, "local Newton iterations, [1, 1000] (default 50)");
-  app->add_option("--p0", c.p0, "initial isotropic mean stress [Pa], (0, 1e10] (overrides the file)");
+  app->add_option("--p0", c.p0, "initial isotropic mean stress, " + io::initial_mean_stress_range() +
+                                    " (overrides the file's p0; the same range)");
   app->add_option("--ocr", c.ocr, "initial overconsolidation ratio p_x/p, [1, 1e6] (overrides the file)");
   app->add_option("--e0", c.e0, "initial void ratio, (0, 10] (overrides the file)");
   if (with_out)
@@ -95,17 +96,21 @@ void require_reference_state(double v, std::string_view row, const char* option)
   throw std::logic_error("models::reference_state_specs() has no row " + std::string(row));
 }
 
-/// Largest p0 the driver takes from the command line or a DEM median [Pa], 10 GPa, beyond any
-/// soil. The files' table (models::reference_state_specs()) has (0, inf), but the driver's
-/// constraint Newton judges its rank against pivots of the stiffness's size: with
-/// mcc_example.json drained_triaxial stops at 1e12 ("singular constraint Jacobian") and 1e13
-/// and above are refused as "the six constraints are not independent"; 3e11 completes.
-constexpr double kMaxP0 = 1e10;
-constexpr const char* kP0Range = "allowed range (0, 1e10] Pa";
+/// Largest p0 the driver takes from the command line or a DEM median [Pa]: the files' bound,
+/// io::max_initial_mean_stress (10 GPa; the one constant, which material/io's reader applies to a
+/// file's p0). Until this bound was shared the files allowed (0, inf) and the driver's rank tests
+/// judged rows of mixed scale: with mcc_example.json drained_triaxial stopped at p0 = 1e12
+/// ("singular constraint Jacobian") and 1e13 and above were refused as "the six constraints are not
+/// independent". The rank tests are scale-free now (point_driver.cpp, rows_independent): that file's
+/// drained_triaxial and constant_p complete up to p0 = 1e100; the bound is set by the models (the
+/// microstructural model of default_calibration.json fails its isotropic preset from p0 = 1e11;
+/// parameter_file.hpp).
+constexpr double kMaxP0 = io::max_initial_mean_stress;
+const std::string kP0Range = "allowed range " + io::initial_mean_stress_range();
 
 /// Every override the command line gives, checked before any file is read or written.
 void check_overrides(const Common& c) {
-  if (c.p0) require_value(*c.p0, *c.p0 > 0 && *c.p0 <= kMaxP0, "--p0", kP0Range);
+  if (c.p0) require_value(*c.p0, *c.p0 > 0 && *c.p0 <= kMaxP0, "--p0", kP0Range + " (as the file's p0)");
   if (c.ocr) require_reference_state(*c.ocr, "ocr", "--ocr");
   if (c.e0) require_reference_state(*c.e0, "e0", "--e0");
   if (c.tolerance)

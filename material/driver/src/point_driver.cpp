@@ -124,6 +124,40 @@ struct IncrementOutcome {
   std::string message;
 };
 
+/// Whether the six rows of a constraint Jacobian J = A C + B are independent, judged on rows of one
+/// scale: each row is divided by its largest |entry| before Eigen's rank test (a pivot counts when it
+/// is above 6 eps of the largest). Stress rows carry the stiffness (1e5 .. 1e16 Pa and more), strain
+/// rows coefficients of size 1; on J itself the relative threshold counted the strain rows' pivots
+/// as zero once the stiffness passed ~1e15 (before this test mcc_example.json's drained_triaxial
+/// stopped at p0 = 1e12 Pa, "singular constraint Jacobian", and was refused as "not independent" from
+/// 1e13 Pa). Scaling a row changes no row's independence, so this test is scale-free; at the usual
+/// scales it takes the decisions of the test on J (measured: every preset of the three shipped files
+/// with each integrator, compare, and microplast-accuracy material-point --quick bit-identical).
+bool rows_independent(const Matrix6& J) {
+  if (!J.allFinite()) return false;
+  Matrix6 S = J;
+  for (int i = 0; i < 6; ++i) {
+    const double m = S.row(i).cwiseAbs().maxCoeff();
+    if (!(m > 0)) return false;  // a row of zeros controls nothing
+    S.row(i) /= m;
+  }
+  return Eigen::FullPivLU<Matrix6>(S).rank() == 6;
+}
+
+/// The global Newton's LU of J: regular is rows_independent(J); the solve uses every nonzero pivot of
+/// J's own LU (threshold 0), so that a stiff J judged regular is solved in full. Where J's own rank
+/// test also gave 6 (every run that converged before this test) the solve is the same, bit for bit.
+struct JacobianLu {
+  Eigen::FullPivLU<Matrix6> lu;
+  bool regular = false;
+  JacobianLu() { lu.setThreshold(0.0); }
+  void compute(const Matrix6& J) {
+    regular = rows_independent(J);
+    lu.compute(J);
+  }
+  Vector6 solve(const Vector6& r) const { return lu.solve(r); }
+};
+
 /// Solves A sigma(eps_n + d) + B (eps_n + d) = c for d by Newton.
 IncrementOutcome solve_increment(const Model& model, const PointState& n, const StepSystem& sys,
                                  const Vector6& c, const Matrix6& predictor_tangent,
@@ -131,9 +165,10 @@ IncrementOutcome solve_increment(const Model& model, const PointState& n, const 
   IncrementOutcome out;
   const Vector6 r0 = sys.A * n.stress + sys.B * n.strain - c;
   Matrix6 J = sys.A * predictor_tangent + sys.B;
-  Eigen::FullPivLU<Matrix6> lu(J);
-  if (lu.rank() < 6) lu.compute(sys.A * model.elastic_tangent(n.stress, n.state) + sys.B);
-  if (lu.rank() < 6) {
+  JacobianLu lu;
+  lu.compute(J);
+  if (!lu.regular) lu.compute(sys.A * model.elastic_tangent(n.stress, n.state) + sys.B);
+  if (!lu.regular) {
     out.message = "singular constraint Jacobian at the predictor";
     return out;
   }
@@ -184,12 +219,12 @@ IncrementOutcome solve_increment(const Model& model, const PointState& n, const 
                                 ? Matrix6(out.result.tangent)
                                 : model.elastic_tangent(out.result.stress, out.result.state);
     J = sys.A * tangent + sys.B;
-    lu.compute(J);
-    if (lu.rank() < 6 || elastic_jacobian) {
+    if (!elastic_jacobian) lu.compute(J);  // (once on the elastic fallback, J is not used again)
+    if (elastic_jacobian || !lu.regular) {
       if (!elastic_jacobian) budget = std::max(budget, 10 * opt.max_newton_iterations);
       elastic_jacobian = true;
       lu.compute(sys.A * model.elastic_tangent(out.result.stress, out.result.state) + sys.B);
-      if (lu.rank() < 6) {
+      if (!lu.regular) {
         out.message = "singular constraint Jacobian (the path asks for a stress the model cannot carry)";
         return out;
       }
@@ -283,13 +318,11 @@ RunResult run_path(const Model& model, const InitialConditions& initial, const P
                    : con.mode == Constraint::Mode::change ? now + con.value
                                                           : now;
     }
-    {
-      const Matrix6 J = sys.A * model.elastic_tangent(s.stress, s.state) + sys.B;
-      if (Eigen::FullPivLU<Matrix6>(J).rank() < 6)
-        throw std::invalid_argument("step " + std::to_string(k + 1) +
-                                    ": the six constraints are not independent (each strain or "
-                                    "stress component must be controlled exactly once)");
-    }
+    // judged with the elastic stiffness, on rows of one scale (rows_independent)
+    if (!rows_independent(sys.A * model.elastic_tangent(s.stress, s.state) + sys.B))
+      throw std::invalid_argument("step " + std::to_string(k + 1) +
+                                  ": the six constraints are not independent (each strain or "
+                                  "stress component must be controlled exactly once)");
     previous = sys;
     const double t0 = s.time;
     for (int inc = 1; inc <= step.increments; ++inc) {

@@ -2,6 +2,7 @@
 // docs/parameter_files.md).
 #include "microplast/io/parameter_file.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -184,6 +185,20 @@ double read_reference_state(const json& object, std::string_view key, const std:
   return v;
 }
 
+/// p0 of reference_state / initial_state: the table's row (its unit; (0, inf)) bounded above by
+/// max_initial_mean_stress, the bound microplast-point's --p0 has too (parameter_file.hpp).
+double read_initial_mean_stress(const json& object, const std::string& file, const std::string& where) {
+  const models::ParameterSpec* s = find_spec(models::reference_state_specs(), "p0");
+  if (!s) throw std::logic_error("models::reference_state_specs() has no row p0");
+  const std::string field = where + ".p0";
+  const double v = read_value(object.at("p0"), file, field, s->info.unit);
+  if (!(v >= s->info.lower && v <= std::min(s->info.upper, max_initial_mean_stress)))
+    throw InputError(file, field,
+                     "value " + format_number(v) + " outside the allowed range " + initial_mean_stress_range() +
+                         " (" + std::string(s->info.description) + ")");
+  return v;
+}
+
 /// reference_state (calibration) or initial_state (model file) -> initial conditions.
 void read_initial_state(const json& object, const std::string& file, const std::string& where,
                         bool calibration, MaterialSpec& spec) {
@@ -194,7 +209,7 @@ void read_initial_state(const json& object, const std::string& file, const std::
     check_keys(object, {"p0", "e0", "v0", "ocr", "p_c0", "p_x0", "notes", "comment"}, file,
                where);
   if (object.contains("p0")) {
-    spec.initial_mean_stress = read_reference_state(object, "p0", file, where, "p0");
+    spec.initial_mean_stress = read_initial_mean_stress(object, file, where);
     const double p0 = spec.initial_mean_stress;
     spec.initial.stress << -p0, -p0, -p0, 0, 0, 0;
   }
@@ -265,6 +280,8 @@ void check_model_name(const std::string& model, const std::string& file, const s
 }
 
 }  // namespace
+
+std::string initial_mean_stress_range() { return "(0, " + format_exact(max_initial_mean_stress) + "] Pa"; }
 
 const std::vector<std::string>& known_models() {
   static const std::vector<std::string> names = {"microstructural", "modified_cam_clay",
