@@ -25,7 +25,9 @@
 // "snapshot_stress": "walls" (the rule before session 10) the spike's eps_1 is picked exactly.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -122,6 +124,41 @@ TEST_F(Pipeline, WrittenFileLoadsBackAndFiguresExist) {
   for (const char* f : {"fig06_rose.png", "fig07_pairs.png", "fig08_delta_alpha.png", "fig09_theta.png",
                         "fig10_mobilized.png", "fig12_eq7.png", "fig13_eq8.png", "fig14_yield.png"})
     EXPECT_TRUE(fs::exists(dir_ / "out" / "figures" / f)) << f;
+}
+
+// The two roses of Fig. 6 are drawn at one scale (session 32; until then each panel took its own
+// radius and its legend's room, so the hydrostatic rose came out smaller and at another scale).
+// Expected, exactly as printed (6 digits): both panels of fig06_rose.gp set rrange [0:R] with R =
+// 1.05 x the largest value of the plotted columns (the two roses' N, the circles' and the fits'),
+// and x and y ranges [-R:R].
+TEST_F(Pipeline, BothRosesOfFig06AreDrawnAtOneScale) {
+  if (!microplast::gnuplot_available()) GTEST_SKIP() << "gnuplot not installed: no .gp written";
+  const fs::path fits = dir_ / "out" / "fits";
+  double m = 0;
+  for (const auto& [f, cols] : std::vector<std::pair<const char*, std::vector<std::string>>>{
+           {"fig06_rose_hydrostatic.csv", {"N"}},
+           {"fig06_rose_peak.csv", {"N"}},
+           {"fig06_fit.csv", {"circle_hydrostatic", "fourier_hydrostatic", "circle_peak", "fourier_peak"}}}) {
+    const auto t = microplast::CsvTable::read(fits / f);
+    for (const auto& c : cols)
+      for (const double v : t.column(c)) m = std::max(m, v);
+  }
+  ASSERT_GT(m, 0.0);
+  char r[64];
+  std::snprintf(r, sizeof r, "%.6g", 1.05 * m);
+  std::ifstream in(dir_ / "out" / "figures" / "fig06_rose.gp");
+  std::stringstream gp;
+  gp << in.rdbuf();
+  const std::string text = gp.str();
+  auto count = [&](const std::string& what) {
+    std::size_t n = 0;
+    for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("set rrange [0:" + std::string(r) + "]"), 2u) << text;
+  EXPECT_EQ(count("set xrange [-" + std::string(r) + ":" + r + "]"), 2u) << text;
+  EXPECT_EQ(count("set yrange [-" + std::string(r) + ":" + r + "]"), 2u) << text;
+  EXPECT_EQ(count("set rrange"), 2u) << text;  // no other radius
 }
 
 // The CSVs behind the polar roses of fig06 and fig07 are closed outlines (session 31's audit: the

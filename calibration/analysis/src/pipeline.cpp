@@ -1584,12 +1584,39 @@ PipelineResult run_calibration(const PipelineOptions& o) {
 // ---- figures ------------------------------------------------------------------------
 namespace {
 
-PlotPanel polar_panel(const std::string& title) {
+// A polar panel drawn to radius r_max (> 0), so that the panels of one figure share their scale
+// and their size: until session 32 each panel took its own radius and 'set key outside bottom'
+// took room of the panel, so the hydrostatic rose of Fig. 6 (the longer legend) was drawn smaller
+// than the peak's and at another scale (its 400 ring at 0.8 of the peak's). The legend sits
+// below the panel, outside the square, in a fixed bottom margin; `legend` false: none (Fig. 7's
+// panels have one series each and their titles say what it is).
+PlotPanel polar_panel(const std::string& title, double r_max, bool legend = true) {
   PlotPanel p;
   p.title = title;
+  const std::string r = format_g(r_max, 6);
   p.commands = {"set polar", "set angles degrees", "set size square", "unset xtics", "unset ytics",
-                "set border 0", "set grid polar 30", "set rtics", "set key outside bottom"};
+                "set border 0", "set grid polar 30", "set rtics", "set rrange [0:" + r + "]",
+                "set xrange [-" + r + ":" + r + "]", "set yrange [-" + r + ":" + r + "]"};
+  if (legend) {
+    p.commands.push_back("set bmargin 7");
+    p.commands.push_back("set key at graph 0.5, graph -0.04 center top box opaque");
+  } else {
+    p.commands.push_back("set key off");
+  }
   return p;
+}
+
+// The largest value of the given columns of the given CSVs, times 1.05 (the outer ring of a
+// figure's polar panels); 1 if there is none.
+double polar_radius(const std::vector<std::pair<fs::path, std::vector<std::string>>>& columns) {
+  double m = 0;
+  for (const auto& [file, names] : columns) {
+    const CsvTable t = CsvTable::read(file);
+    for (const auto& name : names)
+      for (const double v : t.column(name))
+        if (std::isfinite(v)) m = std::max(m, v);
+  }
+  return m > 0 ? 1.05 * m : 1.0;
 }
 }  // namespace
 
@@ -1613,11 +1640,14 @@ std::vector<std::string> draw_figures(const fs::path& fits, const fs::path& out,
   if (has("fig06_rose_hydrostatic.csv") && has("fig06_fit.csv")) {
     Figure f;
     f.title = "Fig. 6: N(alpha), 10-degree bins over 360 degrees";
-    auto a = polar_panel("hydrostatic (start of shear)");
+    const double r6 = polar_radius({{F("fig06_rose_hydrostatic.csv"), {"N"}},
+                                    {F("fig06_rose_peak.csv"), {"N"}},
+                                    {F("fig06_fit.csv"), {"circle_hydrostatic", "fourier_hydrostatic", "circle_peak", "fourier_peak"}}});
+    auto a = polar_panel("hydrostatic (start of shear)", r6);
     a.series = {S(F("fig06_rose_hydrostatic.csv"), "angle_deg", "N", "N(alpha)", "lines", "lc rgb '#1f77b4'"),
                 S(F("fig06_fit.csv"), "angle_deg", "circle_hydrostatic", "circle N0", "lines", "dt 2 lc rgb '#444444'"),
                 S(F("fig06_fit.csv"), "angle_deg", "fourier_hydrostatic", "N0(1+a cos 2(alpha-alpha0))", "lines", "lc rgb '#d62728'")};
-    auto b = polar_panel("peak");
+    auto b = polar_panel("peak", r6);
     b.series = {S(F("fig06_rose_peak.csv"), "angle_deg", "N", "N(alpha)", "lines", "lc rgb '#1f77b4'"),
                 S(F("fig06_fit.csv"), "angle_deg", "circle_peak", "circle N0", "lines", "dt 2 lc rgb '#444444'"),
                 S(F("fig06_fit.csv"), "angle_deg", "fourier_peak", "Fourier fit", "lines", "lc rgb '#d62728'")};
@@ -1629,8 +1659,11 @@ std::vector<std::string> draw_figures(const fs::path& fits, const fs::path& out,
     f.title = "Fig. 7: steady, appearing and disappearing contacts (hydrostatic to peak)";
     const char* cols[3] = {"N_steady", "N_appearing", "N_disappearing"};
     const char* titles[3] = {"(a) steady N_s", "(b) appearing N_g", "(c) disappearing N_d"};
+    // (a) at its own scale, (b) and (c) at one (appearing against disappearing is the comparison)
+    const double r_steady = polar_radius({{F("fig07_pairs.csv"), {cols[0]}}}),
+                 r_changes = polar_radius({{F("fig07_pairs.csv"), {cols[1], cols[2]}}});
     for (int i = 0; i < 3; ++i) {
-      auto p = polar_panel(titles[i]);
+      auto p = polar_panel(titles[i], i == 0 ? r_steady : r_changes, false);
       p.series = {S(F("fig07_pairs.csv"), "angle_deg", cols[i], "", "lines", "lc rgb '#1f77b4'")};
       f.panels.push_back(p);
     }
