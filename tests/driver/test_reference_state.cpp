@@ -126,5 +126,5 @@ TEST(ReferenceState, BothReadersAcceptAndRejectExactlyTheBoundsOfTheOneTable) {
       ++checked;
     }
   }
-  EXPECT_EQ(checked, 18);  // p0: 2 bound probes (no upper) + own; e0, N0, ocr: 4 + own
+  EXPECT_EQ(checked, 20);  // p0, e0, N0, ocr: 4 bound probes + own (p0's upper bound 1e10 since session 32)
 }

@@ -73,10 +73,12 @@ const std::vector<ParameterSpec>& linear_elastic_specs() {
 
 // e0 (0, 10] and N0 (0, 12]: the bounds material/io checked (analysis had
 // e0 (0, 10)); 12 is N_ref's upper bound, 10 e_N's. ocr: optional (1),
-// material/io's [1, 1e6] (analysis rejected the key).
+// material/io's [1, 1e6] (analysis rejected the key). p0 (0, 1e10] since session 32
+// (was (0, inf); material/io bounded it at 1e10 in that session, and the table is the one source).
 const std::vector<ParameterSpec>& reference_state_table() {
   static const std::vector<ParameterSpec> t = {
-      spec("p0", "Pa", 0, true, inf, true, "reference mean stress (start of the calibration's shearing)"),
+      spec("p0", "Pa", 0, true, max_reference_mean_stress, false,
+           "reference mean stress (start of the calibration's shearing)"),
       spec("e0", "1", 0, true, 10, false, "void ratio at p0"),
       spec("N0", "1", 0, true, 12, false, "coordination number at p0 (recorded; the model's N follows from p0 and the OCR)"),
       spec("ocr", "1", 1, false, 1e6, false, "overconsolidation ratio p_x/p0 at the start of shearing", 1.0),

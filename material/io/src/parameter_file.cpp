@@ -185,8 +185,8 @@ double read_reference_state(const json& object, std::string_view key, const std:
   return v;
 }
 
-/// p0 of reference_state / initial_state: the table's row (its unit; (0, inf)) bounded above by
-/// max_initial_mean_stress, the bound microplast-point's --p0 has too (parameter_file.hpp).
+/// p0 of reference_state / initial_state: the table's row (its unit and its range (0, 1e10], whose
+/// upper bound is max_initial_mean_stress, the bound microplast-point's --p0 has too).
 double read_initial_mean_stress(const json& object, const std::string& file, const std::string& where) {
   const models::ParameterSpec* s = find_spec(models::reference_state_specs(), "p0");
   if (!s) throw std::logic_error("models::reference_state_specs() has no row p0");

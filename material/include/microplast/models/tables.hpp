@@ -29,6 +29,10 @@ std::span<const ParameterSpec> parameter_specs(std::string_view model_name);
 /// reader (reference_state, initial_state) and calibration/analysis's loader
 /// both check against it. default_value NaN: required in a calibration file.
 std::span<const ParameterSpec> reference_state_specs();
+/// The upper bound of reference_state_specs()'s p0 [Pa], 10 GPa, beyond any soil; also
+/// microplast-point's --p0 and compare's DEM median (io::max_initial_mean_stress). Why this value:
+/// material/io/include/microplast/io/parameter_file.hpp (the models' integration, not the driver).
+inline constexpr double max_reference_mean_stress = 1e10;
 std::span<const VariableInfo> parameter_infos(std::string_view model_name);
 std::span<const VariableInfo> state_infos(std::string_view model_name);
 

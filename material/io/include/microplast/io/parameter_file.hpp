@@ -21,6 +21,7 @@
 #include <vector>
 
 #include <microplast/model.hpp>
+#include <microplast/models/tables.hpp>
 
 namespace microplast::io {
 
@@ -40,9 +41,9 @@ struct MaterialSpec {
 };
 
 /// Largest initial mean stress p0 [Pa] of a file (reference_state.p0, initial_state.p0) and of
-/// microplast-point's --p0 and compare's DEM median: 10 GPa, beyond any soil. The one bound of p0;
-/// models::reference_state_specs() (material/core) has (0, inf) and calibration/analysis's reader
-/// follows that table. Not the driver's limit: its rank tests are scale-free (a path at 1e8 times
+/// microplast-point's --p0 and compare's DEM median: 10 GPa, beyond any soil. The one bound of p0,
+/// the p0 row of models::reference_state_specs() (material/core; calibration/analysis's reader and
+/// docs/calibration_schema.md follow that table). Not the driver's limit: its rank tests are scale-free (a path at 1e8 times
 /// the stresses gives the same ratios to 1e-14, test DriverScaleInvariance.*), and modified Cam-clay
 /// (mcc_example.json) completes drained_triaxial and constant_p up to p0 = 1e100 Pa (not 1e150).
 /// The models' own: with calibration/data/default_calibration.json the microstructural model's
@@ -50,7 +51,7 @@ struct MaterialSpec {
 /// its p_ref is 50 kPa) and, implicit, on constant_p at p0 = 1e13 Pa (max_iterations); every preset of
 /// the three shipped files, each model and integrator, completes at p0 = 1e9 and 1e10 Pa (100
 /// increments; measured when this bound was set).
-inline constexpr double max_initial_mean_stress = 1e10;
+inline constexpr double max_initial_mean_stress = models::max_reference_mean_stress;
 /// "(0, 1e+10] Pa": the allowed range of p0 as the messages print it.
 std::string initial_mean_stress_range();
 
