@@ -1794,7 +1794,8 @@ std::vector<std::string> draw_figures(const fs::path& fits, const fs::path& out,
     PlotPanel p;
     p.xlabel = "p/p_x";
     p.ylabel = "q/p_x";
-    p.commands = {"set xrange [0:1]", "set yrange [0:*]"};
+    // the legend below the plot (inside, top left, it hid the paper's eq. (10) near its peak)
+    p.commands = {"set xrange [0:1]", "set yrange [0:*]", "set key below box maxrows 3"};
     const auto d = F("fig14_yield.csv");
     p.series = {S(d, "p_over_px", "eq10_paper", "eq. (10), paper kappa=0.813, n=0.6", "lines", "lw 2 lc rgb '#d62728'"),
                 S(d, "p_over_px", "eq10_ours", "eq. (10), fitted kappa, n", "lines", "lw 2 dt 2 lc rgb '#d62728'"),
