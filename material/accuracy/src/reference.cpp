@@ -1,5 +1,7 @@
 #include "microplast/accuracy/reference.hpp"
 
+#include "microplast/tensor/row_scaled_rank.hpp"
+
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_odeiv2.h>
 
@@ -74,9 +76,13 @@ struct System {
     if (strain_controlled) {
       e_dot = c_rate;
     } else {
+      // (independence judged on rows of one scale, and the solve with every nonzero pivot: where
+      // J's own rank test found 6, the same solve; stiff states are no longer refused)
       const Matrix6 J = path->A + path->B * Dx;
-      Eigen::FullPivLU<Matrix6> lu(J);
-      if (!lu.isInvertible()) return false;
+      if (!rows_independent(J)) return false;
+      Eigen::FullPivLU<Matrix6> lu;
+      lu.setThreshold(0.0);
+      lu.compute(J);
       e_dot = lu.solve(c_rate);
     }
     s_dot = Dx * e_dot;

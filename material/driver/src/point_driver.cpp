@@ -2,6 +2,8 @@
 // (see point_driver.hpp for the equations).
 #include "microplast/driver/point_driver.hpp"
 
+#include "microplast/tensor/row_scaled_rank.hpp"
+
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
@@ -124,25 +126,9 @@ struct IncrementOutcome {
   std::string message;
 };
 
-/// Whether the six rows of a constraint Jacobian J = A C + B are independent, judged on rows of one
-/// scale: each row is divided by its largest |entry| before Eigen's rank test (a pivot counts when it
-/// is above 6 eps of the largest). Stress rows carry the stiffness (1e5 .. 1e16 Pa and more), strain
-/// rows coefficients of size 1; on J itself the relative threshold counted the strain rows' pivots
-/// as zero once the stiffness passed ~1e15 (before this test mcc_example.json's drained_triaxial
-/// stopped at p0 = 1e12 Pa, "singular constraint Jacobian", and was refused as "not independent" from
-/// 1e13 Pa). Scaling a row changes no row's independence, so this test is scale-free; at the usual
-/// scales it takes the decisions of the test on J (measured: every preset of the three shipped files
-/// with each integrator, compare, and microplast-accuracy material-point --quick bit-identical).
-bool rows_independent(const Matrix6& J) {
-  if (!J.allFinite()) return false;
-  Matrix6 S = J;
-  for (int i = 0; i < 6; ++i) {
-    const double m = S.row(i).cwiseAbs().maxCoeff();
-    if (!(m > 0)) return false;  // a row of zeros controls nothing
-    S.row(i) /= m;
-  }
-  return Eigen::FullPivLU<Matrix6>(S).rank() == 6;
-}
+// rows_independent(J) (microplast/tensor/row_scaled_rank.hpp): the six rows of J = A C + B judged on
+// rows of one scale (measured when it replaced the test on J: every preset of the three shipped files
+// with each integrator, compare, and microplast-accuracy material-point --quick bit-identical).
 
 /// The global Newton's LU of J: regular is rows_independent(J); the solve uses every nonzero pivot of
 /// J's own LU (threshold 0), so that a stiff J judged regular is solved in full. Where J's own rank
