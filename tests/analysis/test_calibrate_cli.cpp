@@ -139,13 +139,13 @@ TEST(CalibrateCli, FabricRosesAreDrawnAsPolarOutlinesWithoutSteps) {
 
 // Names a user gives are printed as they are in the figures of microplast-calibrate (session 31's
 // audit: gnuplot's enhanced text turned "shear_peak" into "shear" with a subscript "p"). Expected,
-// exactly: gnuplot_literal puts a backslash before each of \ ^ _ @ & ~ { } and leaves every other
+// exactly: gnuplot_literal (support/plot.hpp since session 32) puts a backslash before each of \ ^ _ @ & ~ { } and leaves every other
 // character; `fabric`'s title of each rose is "N(alpha): " and the snapshot's file name in that form
 // (the only title or legend of this program built from a user's name: the pipeline's titles are its
 // own text, "run <k>" for the runs).
 TEST(CalibrateCli, FabricTitlesPrintTheSnapshotFileNamesLiterally) {
-  EXPECT_EQ(microplast::analysis::gnuplot_literal("shear_peak"), "shear\\_peak");
-  EXPECT_EQ(microplast::analysis::gnuplot_literal("a\\b^c_d@e&f~g{h}i j.k'l"), "a\\\\b\\^c\\_d\\@e\\&f\\~g\\{h\\}i j.k'l");
+  EXPECT_EQ(microplast::gnuplot_literal("shear_peak"), "shear\\_peak");
+  EXPECT_EQ(microplast::gnuplot_literal("a\\b^c_d@e&f~g{h}i j.k'l"), "a\\\\b\\^c\\_d\\@e\\&f\\~g\\{h\\}i j.k'l");
   const fs::path dir = scratch("titles");
   const fs::path in = campaign(dir), out = dir / "fab";
   const fs::path peak = dir / "shear_peak_{p}^2@x&y~z.contacts.csv", start = dir / "iso_start.contacts.csv";

@@ -628,6 +628,19 @@ TEST(DemScenario, PeakForceChainIsDrawnInTheBoxOfThePeakSnapshot) {
   // (until session 31 "constant_p" printed as "constant" with a subscript p)
   const std::string fig3 = slurp(dir / "pk_shear.fig3.gp");
   EXPECT_NE(fig3.find("Biaxial shearing (constant\\_p), paper Fig. 3"), std::string::npos) << fig3.substr(0, 400);
+  // the isotropic holds' force chains (stage names iso_<p>kPa) print the stage name as it is: the
+  // title is "iso\_<p>kPa end: sigma\_1 ..." minus the escape on sigma_1, whose subscript is meant
+  // (until session 32 "iso_5kPa" printed "iso" with a subscript 5)
+  int iso_pictures = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string f = e.path().filename().string();
+    if (f.rfind("pk_iso_", 0) != 0 || f.find("_end.forcechain.gp") == std::string::npos) continue;
+    ++iso_pictures;
+    const std::string stage = f.substr(3, f.size() - 3 - std::string("_end.forcechain.gp").size());
+    const std::string title = "'" + std::string("iso\\_") + stage.substr(4) + " end: sigma_1 = ";
+    EXPECT_NE(slurp(e.path()).find(title), std::string::npos) << f << ": no " << title;
+  }
+  EXPECT_GE(iso_pictures, 1);
   fs::remove_all(dir);
 }
 

@@ -103,7 +103,7 @@ void write_force_chain_csv(const fs::path& base, const Simulation& sim, const st
 bool render_force_chain(const fs::path& base, const Box& b) {
   const fs::path csv = with_suffix(base, ".forcechain.csv");
   if (!fs::exists(csv)) return false;
-  std::string title = base.filename().string();
+  std::string title = gnuplot_literal(base.filename().string());  // (a CSV without '# title:')
   try {
     const CsvTable t = CsvTable::read(csv);
     if (t.comments().count("title")) title = t.comments().at("title");

@@ -905,7 +905,9 @@ void Runner::write_snapshot(const std::string& label) {
   if (sc_.figures) {
     std::ostringstream t;
     t.precision(4);
-    t << g.name << " " << label << ": sigma_1 = " << sim_.sigma_yy() / 1e3 << " kPa, sigma_3 = " << sim_.sigma_xx() / 1e3
+    // (the stage name and the label printed as they are: "iso_5kPa end" lost its "_5" to a subscript
+    // until session 32; sigma_1 / sigma_3 are subscripts on purpose)
+    t << gnuplot_literal(g.name) << " " << gnuplot_literal(label) << ": sigma_1 = " << sim_.sigma_yy() / 1e3 << " kPa, sigma_3 = " << sim_.sigma_xx() / 1e3
       << " kPa, e = " << sim_.void_ratio();
     write_force_chain_csv(base, sim_, t.str());
     // pictures for the states of the paper's Fig. 5 (the peak one is drawn at the end of the stage)
@@ -1472,10 +1474,8 @@ void Runner::write_figures() const {
     const fs::path csv = path("_" + sc_.stages[k].name + ".fig3.csv");
     t.write(csv);
     Figure f;
-    // (the control's '_' escaped: gnuplot's enhanced text made "constant_p" a subscript p)
-    std::string control;
-    for (const char c : sc_.stages[k].control) control += c == '_' ? std::string("\\_") : std::string(1, c);
-    f.title = "Biaxial shearing (" + control + "), paper Fig. 3";
+    // (the control printed as it is: gnuplot's enhanced text made "constant_p" a subscript p)
+    f.title = "Biaxial shearing (" + gnuplot_literal(sc_.stages[k].control) + "), paper Fig. 3";
     f.rows = 2;
     f.height_px = 900;
     auto& a = f.panels.emplace_back();

@@ -51,4 +51,21 @@ bool gnuplot_available();
 bool render_png(const Figure& figure, const std::filesystem::path& png,
                 std::string* message = nullptr);
 
+/// `text` (a file name, a stage name, a label a user gave) as it must be written into a title or
+/// legend of render_png, whose terminal is 'enhanced' and whose strings are single-quoted: every
+/// markup character of gnuplot's enhanced text (^ _ @ & ~ { } and the escape \ itself) gets a
+/// backslash, so that it prints literally ("shear_peak" printed "shear" with a subscript "p" before
+/// session 32, an item of session 31's audit). For names only: the project's own labels use the
+/// markup on purpose (N_s, p_x, sigma_1). (calibration/analysis until session 32; here so that the
+/// DEM's figures use it too.)
+inline std::string gnuplot_literal(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (char c : text) {
+    if (c == '\\' || c == '^' || c == '_' || c == '@' || c == '&' || c == '~' || c == '{' || c == '}') out += '\\';
+    out += c;
+  }
+  return out;
+}
+
 }  // namespace microplast
