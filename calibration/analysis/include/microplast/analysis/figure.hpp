@@ -25,6 +25,7 @@ inline microplast::PlotSeries S(std::filesystem::path data, std::string x, std::
   return s;
 }
 
-/// (gnuplot_literal: microplast/support/plot.hpp; found here by the enclosing namespace)
+// (gnuplot_literal, for names in titles: microplast/support/plot.hpp, found here through the
+// enclosing namespace microplast)
 
 }  // namespace microplast::analysis

@@ -43,8 +43,9 @@ struct MaterialSpec {
 /// Largest initial mean stress p0 [Pa] of a file (reference_state.p0, initial_state.p0) and of
 /// microplast-point's --p0 and compare's DEM median: 10 GPa, beyond any soil. The one bound of p0,
 /// the p0 row of models::reference_state_specs() (material/core; calibration/analysis's reader and
-/// docs/calibration_schema.md follow that table). Not the driver's limit: its rank tests are scale-free (a path at 1e8 times
-/// the stresses gives the same ratios to 1e-14, test DriverScaleInvariance.*), and modified Cam-clay
+/// docs/calibration_schema.md follow that table). Not the driver's limit: its rank tests are
+/// scale-free (a path at 1e8 times the stresses gives the same ratios to 1e-14, test
+/// DriverScaleInvariance.*), and modified Cam-clay
 /// (mcc_example.json) completes drained_triaxial and constant_p up to p0 = 1e100 Pa (not 1e150).
 /// The models' own: with calibration/data/default_calibration.json the microstructural model's
 /// integration fails (inadmissible_state) on the isotropic preset from p0 = 1e11 Pa (at p ~ 2.5e11 Pa;
