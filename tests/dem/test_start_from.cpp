@@ -5,6 +5,8 @@
 //    scenario A (prep 20 kPa, hold 30 kPa, hold 60 kPa; other name) wrote inside the 30 kPa hold ends
 //    byte-identical to B run from the gas: same time series (every row, including the shared stages)
 //    and the same final packing. Exact equality (0 tolerance): the state is copied, not re-created.
+//  - Its log line: "started from <file> (another scenario's checkpoint) at step <A's step>, stage 2/3
+//    'h1' (time-series stage 1)", exactly.
 //  - It can fail: a scenario C whose 30 kPa hold is at 35 kPa (a stage up to the checkpoint's differs)
 //    is refused with an InputError naming --start-from, and B from a checkpoint of other numerics
 //    (dt_factor) too.
@@ -77,9 +79,20 @@ TEST(DemStartFrom, OtherScenarioCheckpointInASharedStageGivesTheFromScratchRunEx
   Runner a(parse_scenario(scenario("a", 30e3, 60e3, da), "a.json"));
   EXPECT_FALSE(a.run(false, stop));
   ASSERT_TRUE(fs::exists(da / "a.checkpoint"));
-  // B again, from A's checkpoint, in its own directory
+  // B again, from A's checkpoint, in its own directory; its log line names the checkpoint, its step
+  // and the stage both as the progress line counts it (2/3) and as the time series does (1), with
+  // the stage's name (session 31's wording; until then "stage 2" alone, read against the CSV's 1)
+  const std::int64_t at_step = a.simulation().steps_done();
   Runner b2(parse_scenario(scenario("b", 30e3, 45e3, dc), "b.json"));
-  ASSERT_TRUE(b2.run(false, 0, da / "a.checkpoint"));
+  testing::internal::CaptureStderr();
+  const bool b2_done = b2.run(false, 0, da / "a.checkpoint");
+  const std::string log = testing::internal::GetCapturedStderr();
+  ASSERT_TRUE(b2_done) << log;
+  EXPECT_NE(log.find("microplast-dem: started from " + (da / "a.checkpoint").string() +
+                     " (another scenario's checkpoint) at step " + std::to_string(at_step) +
+                     ", stage 2/3 'h1' (time-series stage 1)\n"),
+            std::string::npos)
+      << log;
   EXPECT_EQ(b2.simulation().steps_done(), b.simulation().steps_done());
   EXPECT_EQ(slurp(db / "b.timeseries.csv"), slurp(dc / "b.timeseries.csv"));
   EXPECT_EQ(slurp(db / "b.final_packing.txt"), slurp(dc / "b.final_packing.txt"));
