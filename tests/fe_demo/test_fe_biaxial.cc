@@ -439,7 +439,7 @@ TEST(FeBiaxialDebug, RecordedUmatCallsReplayExactlyAndTheTangentCheckTellsConsis
 // microplast-fe-umat-replay's command line (session 31, 02d5faf: through command_line_exit_code, as
 // the project's other programs). Expected: an unknown option, a value that does not convert and a
 // missing required --calls each exit 2 (the project's input-error code; CLI11's own codes were
-// 109 / 105 / 106) with CLI11's message naming the option; --help exits 0 and prints the usage.
+// 109 / 104 / 106, measured) with CLI11's message naming the option; --help exits 0 and prints the usage.
 TEST(FeBiaxialDebug, ReplayCommandLineErrorsExitTwoNamingTheOptionAndHelpExitsZero) {
   const std::string replay = quote(FE_REPLAY_PROGRAM);
   const struct { std::string arguments, named; } cases[] = {
