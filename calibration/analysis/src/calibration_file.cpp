@@ -5,12 +5,11 @@
 #include <ctime>
 #include <fstream>
 #include <limits>
-#include <numbers>
 #include <regex>
 #include <set>
 #include <sstream>
 
-#include "microplast/flow/stress_dilatancy.hpp"
+#include "microplast/flow/critical_state_warning.hpp"
 #include "microplast/models/tables.hpp"
 #include "microplast/support/json_keys.hpp"
 #include "microplast/support/atomic_file.hpp"
@@ -346,18 +345,11 @@ std::string utc_now() {
   return buf;
 }
 
-// a warning, not an error (the docs state no bound): with the stress_dilatancy flow rule a critical
-// state exists only for phi_cs < asin(1/3) = 19.47 deg (docs/models/stress_dilatancy.md)
+// (the text: flow::critical_state_warning, shared with microplast-point)
 std::string critical_state_warning(const Calibration& c, const std::string& file) {
-  const double phi_limit = flow::StressDilatancy::critical_state_phi_cs_limit() * 180.0 / std::numbers::pi;
   const auto it = c.microstructural.find("phi_cs_deg");
-  const double phi = it != c.microstructural.end() ? it->second.value : 0.0;
-  if (c.micro_flow_rule != "stress_dilatancy" || !(phi >= phi_limit)) return "";
-  const int digits = format_g(phi) == format_g(phi_limit) ? 17 : 6;  // both printed apart
-  return file + ": field 'microstructural.phi_cs_deg': value " + format_g(phi, digits) + " deg is not below " +
-         format_g(phi_limit, digits) +
-         " deg, the largest phi_cs for which the stress_dilatancy flow rule has a critical state "
-         "(docs/models/stress_dilatancy.md, 'Where dilatancy vanishes'): sheared, the model contracts without end";
+  if (c.micro_flow_rule != "stress_dilatancy" || it == c.microstructural.end()) return "";
+  return flow::critical_state_warning(file, "microstructural.phi_cs_deg", it->second.value);
 }
 
 }  // namespace microplast::analysis

@@ -13,12 +13,11 @@
 #include <algorithm>
 #include <iostream>
 #include <map>
-#include <numbers>
 #include <optional>
 #include <sstream>
 
 #include <microplast/driver/point_driver.hpp>
-#include <microplast/flow/stress_dilatancy.hpp>
+#include <microplast/flow/critical_state_warning.hpp>
 #include <microplast/io/parameter_file.hpp>
 #include <microplast/models/tables.hpp>
 #include <microplast/support/csv.hpp>
@@ -134,31 +133,21 @@ struct Material {
   DriverOptions options;
 };
 
-/// The largest phi_cs [deg] for which the stress_dilatancy flow rule has a critical state
-/// (flow::StressDilatancy::critical_state_phi_cs_limit, 19.4712 deg).
-double critical_state_phi_cs_limit_deg() {
-  return flow::StressDilatancy::critical_state_phi_cs_limit() * 180.0 / std::numbers::pi;
-}
-
 /// A warning (not an error: the docs state no bound) for a microstructural model with the
-/// stress_dilatancy flow rule whose phi_cs is at or above that limit: sheared, it contracts without
-/// end, and a constant-p path stops ("global Newton did not converge").
+/// stress_dilatancy flow rule whose phi_cs is at or above the critical-state limit: sheared, it
+/// contracts without end, and a constant-p path stops ("global Newton did not converge"). The text:
+/// flow::critical_state_warning, shared with microplast-calibrate.
 void warn_phi_cs_without_critical_state(const io::MaterialSpec& spec) {
   if (spec.model != "microstructural" || !spec.parameters.count("phi_cs_deg")) return;
   double flow_rule = 1.0;  // the table's default: stress_dilatancy
   for (const models::ParameterSpec& s : models::parameter_specs("microstructural"))
     if (s.info.name == "flow_rule") flow_rule = s.default_value;
   if (spec.parameters.count("flow_rule")) flow_rule = spec.parameters.at("flow_rule");
-  const double phi = spec.parameters.at("phi_cs_deg"), limit = critical_state_phi_cs_limit_deg();
-  if (flow_rule != io::option_code("flow_rule", "stress_dilatancy", spec.file, "flow_rule") || phi < limit) return;
+  if (flow_rule != io::option_code("flow_rule", "stress_dilatancy", spec.file, "flow_rule")) return;
   const std::string field = std::string(spec.kind == io::FileKind::calibration ? "microstructural" : "parameters") +
                             ".phi_cs_deg";
-  std::fprintf(stderr,
-               "warning: %s: field '%s': value %s deg is not below %s deg, the largest phi_cs for which the "
-               "stress_dilatancy flow rule has a critical state (docs/models/stress_dilatancy.md, 'Where dilatancy "
-               "vanishes'): sheared, the model contracts without end\n",
-               spec.file.c_str(), field.c_str(), format_g(phi, format_g(phi) == format_g(limit) ? 17 : 6).c_str(),
-               format_g(limit, format_g(phi) == format_g(limit) ? 17 : 6).c_str());
+  const std::string w = flow::critical_state_warning(spec.file, field, spec.parameters.at("phi_cs_deg"));
+  if (!w.empty()) std::fprintf(stderr, "warning: %s\n", w.c_str());
 }
 
 Material load(const Common& c, const std::string& model_override = {}) {

@@ -2,7 +2,6 @@
 // docs/parameter_files.md).
 #include "microplast/io/parameter_file.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -192,7 +191,7 @@ double read_initial_mean_stress(const json& object, const std::string& file, con
   if (!s) throw std::logic_error("models::reference_state_specs() has no row p0");
   const std::string field = where + ".p0";
   const double v = read_value(object.at("p0"), file, field, s->info.unit);
-  if (!(v >= s->info.lower && v <= std::min(s->info.upper, max_initial_mean_stress)))
+  if (!(v >= s->info.lower && v <= s->info.upper))  // (the upper bound: max_initial_mean_stress)
     throw InputError(file, field,
                      "value " + format_number(v) + " outside the allowed range " + initial_mean_stress_range() +
                          " (" + std::string(s->info.description) + ")");
