@@ -468,3 +468,60 @@ TEST(DriverCli, AFilesP0AboveTheBoundOfP0ExitsTwoNamingTheFileTheFieldAndTheRang
   EXPECT_EQ(run("preset drained_triaxial -n 10 -f " + at_bound + " --out " + temp_file("bound.csv") + " --no-png --quiet", &log), 0)
       << log;
 }
+
+// p0 at or below the model's floor of p (p_min = 1 Pa in default_calibration.json, both sections)
+// is refused before anything is written, naming where p0 came from: --p0, the file's own p0, or
+// compare's DEM median. Until then such a start ran and stopped at increment 1 with exit 1
+// ("global Newton did not converge in 30 iterations after 12 bisections" at p0 = 0.01 and 0.1 Pa on
+// every preset of the three shipped files; at p0 = 1 Pa most presets). Expected: exit 2 and
+//   "command line: field '--p0': value 1 at or below the floor of p of model 'microstructural',
+//    p_min = 1 Pa", the same for modified_cam_clay at --p0 0.5, the file's reference_state.p0 = 1,
+//   and the DEM stage's median p = 0.5 (field "p (the stage's median)"), no CSV written;
+// and from 3 p_min on every preset of the three files completes with the implicit integrator
+// (measured at p0 = 3 Pa; 1.01 and 1.5 Pa stop on the undrained and cyclic paths, whose p falls
+// towards the floor): here constant_p at p0 = 3 Pa exits 0 with its 301 rows.
+TEST(DriverCli, AP0AtOrBelowTheModelsFloorOfPExitsTwoNamingWhereItCameFrom) {
+  const std::string calib = src + "/calibration/data/default_calibration.json";
+  const std::string out = temp_file("floor.csv");
+  std::string log;
+  EXPECT_EQ(run("preset constant_p -f " + calib + " --p0 1 --out " + out + " --no-png --quiet", &log), 2) << log;
+  EXPECT_NE(log.find("command line: field '--p0': value 1 at or below the floor of p of model 'microstructural', "
+                     "p_min = 1 Pa (microstructural.p_min of " + calib + "); allowed range (1, 1e+10] Pa"),
+            std::string::npos)
+      << log;
+  EXPECT_EQ(run("preset constant_p -f " + calib + " -m modified_cam_clay --p0 0.5 --out " + out + " --no-png --quiet", &log),
+            2)
+      << log;
+  EXPECT_NE(log.find("field '--p0': value 0.5 at or below the floor of p of model 'modified_cam_clay', p_min = 1 Pa"),
+            std::string::npos)
+      << log;
+  EXPECT_FALSE(std::filesystem::exists(out));
+
+  // the file's own p0 at the floor
+  std::ifstream in(calib);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string j = text.str();
+  const std::size_t at = j.find("\"value\"", j.find("\"p0\"", j.find("\"reference_state\"")));
+  ASSERT_NE(at, std::string::npos);
+  j.replace(at, j.find_first_of(",}", at) - at, "\"value\": 1.0");
+  const std::string at_floor = temp_file("p0_at_floor.json");
+  std::ofstream(at_floor) << j;
+  EXPECT_EQ(run("preset constant_p -f " + at_floor + " --out " + out + " --no-png --quiet", &log), 2) << log;
+  EXPECT_NE(log.find(at_floor + ": field 'reference_state.p0': value 1 at or below the floor of p"), std::string::npos)
+      << log;
+  EXPECT_FALSE(std::filesystem::exists(out));
+
+  // compare's p0 from the DEM stage's median p
+  const std::string dem = temp_file("dem_low_p.csv");
+  std::ofstream(dem) << "eps_1,eps_v,stress_ratio,p\n0,0,1,0.5\n0.01,0,1.5,0.5\n0.02,0,1.6,0.5\n";
+  const std::string dir = temp_file("cmp_floor");
+  EXPECT_EQ(run("compare -f " + calib + " --dem " + dem + " -n 10 --no-png -d " + dir, &log), 2) << log;
+  EXPECT_NE(log.find(dem + ": field 'p (the stage's median)': value 0.5 at or below the floor of p"), std::string::npos)
+      << log;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/compare_dem_input.csv"));
+
+  const std::string above = temp_file("above.csv");
+  EXPECT_EQ(run("preset constant_p -f " + calib + " --p0 3 --out " + above + " --no-png --quiet", &log), 0) << log;
+  EXPECT_EQ(microplast::CsvTable::read(above).n_rows(), 301u);
+}

@@ -128,3 +128,72 @@ TEST(ReferenceState, BothReadersAcceptAndRejectExactlyTheBoundsOfTheOneTable) {
   }
   EXPECT_EQ(checked, 20);  // p0, e0, N0, ocr: 4 bound probes + own (p0's upper bound 1e10 since session 32)
 }
+
+// A start at or below a model's floor of p (its p_min) cannot be integrated: before this check
+// every preset of the three shipped files stopped at increment 1 ("global Newton did not converge"
+// or "max_iterations after 12 bisections") at p0 = 0.01, 0.1 and, for most presets, 1 Pa = p_min.
+// Expected (exact decisions): paper_calibration.json (p_min = 1 Pa in both model sections) with
+//   p0 = p_min                        -> rejected by both readers, naming reference_state.p0,
+//   p0 = 0.5 p_min                    -> rejected,
+//   p0 = the next double above p_min  -> accepted by both,
+//   microstructural.p_min left out    -> the table's default is the floor: p0 = default rejected
+//                                        (modified_cam_clay.p_min set to half of it: accepted there),
+//   modified_cam_clay.p_min = 100 Pa, p0 = 50 Pa -> material/io rejects it for modified_cam_clay,
+//                                        accepts it for microstructural; the analysis reader, which
+//                                        validates the file for both models, rejects it.
+TEST(ReferenceState, BothReadersRefuseAP0AtTheFloorOfPAndTakeOneJustAboveIt) {
+  const json base = paper_calibration();
+  const double p_min = base["microstructural"]["p_min"]["value"].get<double>();
+  ASSERT_EQ(p_min, 1.0);
+  ASSERT_EQ(base["modified_cam_clay"]["p_min"]["value"].get<double>(), 1.0);
+  auto with_p0 = [&](json j, double p0) {
+    j["reference_state"]["p0"] = {{"value", p0}, {"unit", "Pa"}};
+    return j;
+  };
+  auto io_rejects_as = [](const json& j, const char* model) -> std::optional<std::string> {
+    try {
+      (void)io::parse_material(j.dump(), "case.json", model);
+      return std::nullopt;
+    } catch (const InputError& e) {
+      return e.field();
+    }
+  };
+  struct Case {
+    json file;
+    bool io_micro, io_mcc, analysis;  // accepted?
+    std::string what;
+  };
+  json no_pmin = base;
+  no_pmin["microstructural"].erase("p_min");
+  double table_default = NAN;
+  for (const models::ParameterSpec& s : models::parameter_specs("microstructural"))
+    if (s.info.name == "p_min") table_default = s.default_value;
+  ASSERT_TRUE(std::isfinite(table_default));
+  no_pmin["modified_cam_clay"]["p_min"] = {{"value", 0.5 * table_default}, {"unit", "Pa"}};  // below p0 there
+  json mcc_floor = base;
+  mcc_floor["modified_cam_clay"]["p_min"] = {{"value", 100.0}, {"unit", "Pa"}};
+  const std::vector<Case> cases = {
+      {with_p0(base, p_min), false, false, false, "p0 = p_min"},
+      {with_p0(base, 0.5 * p_min), false, false, false, "p0 = 0.5 p_min"},
+      {with_p0(base, std::nextafter(p_min, INFINITY)), true, true, true, "p0 just above p_min"},
+      {with_p0(no_pmin, table_default), false, true, false, "p0 = the table's default p_min, p_min left out"},
+      {with_p0(mcc_floor, 50.0), true, false, false, "p0 = 50 Pa below modified_cam_clay.p_min = 100 Pa"}};
+  for (const Case& c : cases) {
+    const auto micro = io_rejects_as(c.file, "microstructural"), mcc = io_rejects_as(c.file, "modified_cam_clay");
+    EXPECT_EQ(!micro.has_value(), c.io_micro) << "material/io, microstructural, " << c.what;
+    EXPECT_EQ(!mcc.has_value(), c.io_mcc) << "material/io, modified_cam_clay, " << c.what;
+    if (micro) {
+      EXPECT_EQ(*micro, "reference_state.p0") << c.what;
+    }
+    if (mcc) {
+      EXPECT_EQ(*mcc, "reference_state.p0") << c.what;
+    }
+#ifdef MICROPLAST_TEST_ANALYSIS_READER
+    const auto an = analysis_rejects(c.file);
+    EXPECT_EQ(!an.has_value(), c.analysis) << "calibration/analysis, " << c.what;
+    if (an) {
+      EXPECT_EQ(*an, "reference_state.p0") << c.what;
+    }
+#endif
+  }
+}

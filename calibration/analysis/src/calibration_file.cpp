@@ -213,6 +213,28 @@ void check_fits(const json& fits, const std::string& file, bool required) {
       if (r2 > 1.0 + 1e-12) throw InputError(file, "fits." + it.key() + ".r2", "must be <= 1");
     }
 }
+// reference_state.p0 above each model section's floor of p, p_min (the material table's default when
+// the file leaves it out): the start of either model cannot lie at or below it, and material/io's
+// reader refuses the same file (io::require_initial_mean_stress_above_floor; test
+// ReferenceState.BothReadersRefuseAP0AtTheFloorOfPAndTakeOneJustAboveIt).
+void check_p0_above_the_floors_of_p(const Calibration& c, const std::string& file) {
+  const double p0 = c.reference_state.at("p0").value;
+  const std::pair<const char*, const std::map<std::string, Parameter>*> sections[] = {
+      {"microstructural", &c.microstructural}, {"modified_cam_clay", &c.modified_cam_clay}};
+  for (const auto& [model, params] : sections) {
+    double floor = std::numeric_limits<double>::quiet_NaN();
+    for (const models::ParameterSpec& s : models::parameter_specs(model))
+      if (s.info.name == "p_min") floor = s.default_value;
+    const bool given = params->count("p_min") != 0;
+    if (given) floor = params->at("p_min").value;
+    if (!(p0 > floor))
+      throw InputError(file, "reference_state.p0",
+                       "value " + format_exact(p0) + " at or below the floor of p of model '" + model +
+                           "', p_min = " + format_exact(floor) + " Pa (" + model + ".p_min" +
+                           (given ? "" : ", the default") + "); allowed range (" + format_exact(floor) + ", " +
+                           format_exact(models::max_reference_mean_stress) + "] Pa");
+  }
+}
 }  // namespace
 
 const std::vector<ParameterSpec>& microstructural_specs() {
@@ -308,6 +330,7 @@ Calibration calibration_from_json(const json& j, const std::string& file) {
   if (!(c.modified_cam_clay["kappa"].value < c.modified_cam_clay["lambda"].value))
     throw InputError(file, "modified_cam_clay.kappa", "must be below lambda (" +
                                                           format_exact(c.modified_cam_clay["lambda"].value) + ")");
+  check_p0_above_the_floors_of_p(c, file);
   if (j.contains("fits")) {
     check_fits(j["fits"], file, p.source == "dem");
     c.fits = j["fits"];

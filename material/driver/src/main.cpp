@@ -60,7 +60,7 @@ void add_common(CLI::App* app, Common& c, bool with_out = true, bool with_model 
                   "(default 0: off; docs/models/integrators.md, 'Step error control')");
   app->add_option("--max-iterations", c.max_iterations, "local Newton iterations, [1, 1000] (default 50)");
   app->add_option("--p0", c.p0, "initial isotropic mean stress, " + io::initial_mean_stress_range() +
-                                    " (overrides the file's p0; the same range)");
+                                    " and above the model's p_min (overrides the file's p0; the same range)");
   app->add_option("--ocr", c.ocr, "initial overconsolidation ratio p_x/p, [1, 1e6] (overrides the file)");
   app->add_option("--e0", c.e0, "initial void ratio, (0, 10] (overrides the file)");
   if (with_out)
@@ -150,12 +150,18 @@ void warn_phi_cs_without_critical_state(const io::MaterialSpec& spec) {
   if (!w.empty()) std::fprintf(stderr, "warning: %s\n", w.c_str());
 }
 
-Material load(const Common& c, const std::string& model_override = {}) {
+/// Where an overriding p0 came from, for the message when it is at or below the model's floor.
+struct P0Source {
+  std::string source = "command line", field = "--p0";
+};
+
+Material load(const Common& c, const std::string& model_override = {}, const P0Source& p0_source = {}) {
   check_overrides(c);
   Material m;
   m.spec = io::load_material(c.parameters, model_override.empty() ? c.model : model_override);
   warn_phi_cs_without_critical_state(m.spec);
   if (c.p0) {
+    io::require_initial_mean_stress_above_floor(m.spec, *c.p0, p0_source.source, p0_source.field);
     m.spec.initial_mean_stress = *c.p0;
     m.spec.initial.stress << -*c.p0, -*c.p0, -*c.p0, 0, 0, 0;
   }
@@ -388,8 +394,9 @@ int main(int argc, char** argv) {
       std::vector<Material> materials;
       for (const std::string& name : cmp_models) {
         Common c = cmp_c;
-        if (!c.p0) c.p0 = dem_p0;
-        materials.push_back(load(c, name));
+        const bool from_dem = !c.p0;
+        if (from_dem) c.p0 = dem_p0;
+        materials.push_back(from_dem ? load(c, name, {dem_file, "p (the stage's median)"}) : load(c, name));
       }
       std::printf("DEM: %zu rows, p0 = median p = %.6g Pa, eps_1 range %.4g\n", dem.n_rows(), dem_p0, eps_max);
       fs::create_directories(out_dir);

@@ -282,6 +282,25 @@ void check_model_name(const std::string& model, const std::string& file, const s
 
 std::string initial_mean_stress_range() { return "(0, " + format_exact(max_initial_mean_stress) + "] Pa"; }
 
+double mean_stress_floor(const MaterialSpec& spec) {
+  const models::ParameterSpec* s = find_spec(models::parameter_specs(spec.model), "p_min");
+  if (!s) return 0.0;  // a model without a floor (linear_elastic)
+  const auto it = spec.parameters.find("p_min");
+  return it != spec.parameters.end() ? it->second : s->default_value;
+}
+
+void require_initial_mean_stress_above_floor(const MaterialSpec& spec, double p0, const std::string& source,
+                                             const std::string& field) {
+  const double floor = mean_stress_floor(spec);
+  if (p0 > floor) return;
+  const std::string section = spec.section.empty() ? std::string("parameters") : spec.section;
+  throw InputError(source, field,
+                   "value " + format_number(p0) + " at or below the floor of p of model '" + spec.model +
+                       "', p_min = " + format_number(floor) + " Pa (" + section + ".p_min of " + spec.file +
+                       (spec.parameters.count("p_min") ? "" : ", the default") + "); allowed range (" +
+                       format_number(floor) + ", " + format_exact(max_initial_mean_stress) + "] Pa");
+}
+
 const std::vector<std::string>& known_models() {
   static const std::vector<std::string> names = {"microstructural", "modified_cam_clay",
                                                  "original_cam_clay", "linear_elastic"};
@@ -353,6 +372,7 @@ MaterialSpec parse_material(const std::string& json_text, const std::string& fil
     spec.model = model_arg.empty() ? "microstructural" : std::string(model_arg);
     check_model_name(spec.model, file, "(model requested)");
     const std::string section = section_for(spec.model, root);
+    spec.section = section;
     if (!root.contains(section))
       throw InputError(file, section,
                        "missing: the calibration file has no section for model '" + spec.model + "'");
@@ -375,6 +395,7 @@ MaterialSpec parse_material(const std::string& json_text, const std::string& fil
                        "the file defines '" + spec.model + "' but '" + std::string(model_arg) +
                            "' was requested");
     if (!root.contains("parameters")) throw InputError(file, "parameters", "missing");
+    spec.section = "parameters";
     spec.parameters = read_parameter_section(root.at("parameters"), spec.model, file, "parameters");
     if (root.contains("initial_state"))
       read_initial_state(root.at("initial_state"), file, "initial_state", false, spec);
@@ -382,6 +403,9 @@ MaterialSpec parse_material(const std::string& json_text, const std::string& fil
   }
   // The whole set, with the model's own cross-checks (e.g. kappa < lambda).
   (void)build_model(spec);
+  if (std::isfinite(spec.initial_mean_stress))  // the file's own p0 above the model's floor of p
+    require_initial_mean_stress_above_floor(spec, spec.initial_mean_stress, file,
+                                            (calibration ? "reference_state" : "initial_state") + std::string(".p0"));
   return spec;
 }
 

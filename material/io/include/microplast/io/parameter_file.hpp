@@ -36,6 +36,7 @@ struct MaterialSpec {
   double initial_mean_stress = std::numeric_limits<double>::quiet_NaN();
   IntegrationOptions integration; ///< model files may set these ("integration" section)
   std::string file;               ///< file name as given (for messages and provenance)
+  std::string section;            ///< the file's section of the parameters ("microstructural", "parameters", ...)
   FileKind kind = FileKind::model_file;
   std::string source;             ///< provenance.source ("paper", "dem", "hand") or ""
 };
@@ -55,6 +56,18 @@ struct MaterialSpec {
 inline constexpr double max_initial_mean_stress = models::max_reference_mean_stress;
 /// "(0, 1e+10] Pa": the allowed range of p0 as the messages print it.
 std::string initial_mean_stress_range();
+
+/// The model's floor of the mean stress, its parameter p_min [Pa] (the table's default when the
+/// file gives none), or 0 for a model without one (linear_elastic). Below it the model reads p as
+/// p_min; the UMAT refuses a STRESS with p <= p_min (docs/umat.md).
+double mean_stress_floor(const MaterialSpec& spec);
+
+/// Throws InputError(source, field, ...) unless p0 > mean_stress_floor(spec): a start at or below
+/// the floor cannot be integrated (below it every preset of the three shipped files stopped at
+/// increment 1 with "global Newton did not converge" or "max_iterations"). Called by
+/// parse_material for the file's own p0 and by microplast-point for --p0 and a DEM median.
+void require_initial_mean_stress_above_floor(const MaterialSpec& spec, double p0, const std::string& source,
+                                             const std::string& field);
 
 /// Model names make_model() accepts.
 const std::vector<std::string>& known_models();
