@@ -12,6 +12,8 @@ add_library(microplast_accuracy_reference STATIC
 target_include_directories(microplast_accuracy_reference PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include
   ${PROJECT_SOURCE_DIR}/material/include)
+# format.hpp alone of material/support (header-only: the messages' numbers), no link dependency
+target_include_directories(microplast_accuracy_reference PRIVATE ${PROJECT_SOURCE_DIR}/material/support/include)
 target_link_libraries(microplast_accuracy_reference PUBLIC Eigen3::Eigen GSL::gsl)
 microplast_set_warnings(microplast_accuracy_reference)
 

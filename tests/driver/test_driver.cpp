@@ -561,3 +561,46 @@ TEST(DriverPaths, DependentConstraintsAreRefusedAndIndependentOnesSolvedAtEveryS
     EXPECT_NEAR(r.table.at(last, "eps_2"), -nu * eps, 1e-9 * nu * eps) << "E = " << E;
   }
 }
+
+// Low mean stress: the critical state does not depend on p. Sheared at constant p to eps_1 = 15 %
+// (300 increments, implicit), a path ends on the critical state, whose stress ratio is fixed by the
+// flow rule (microstructural: phi_cs; modified Cam-clay: M) whatever p0 is, even where the elastic
+// range K/p is 3e5 times that at p_ref (the paper calibration's K_ref at p = 3 Pa, its p_min 1 Pa).
+// Expected: the final sigma_1/sigma_3 of p0 = 3, 10, 100, 1e3, 5e4 and 1e6 Pa equal to 1e-7
+// relative for the paper calibration and modified Cam-clay (mcc_example.json's numbers, e0 0.788 at
+// every p0); measured 3e-11 and 1.5e-9 (the default DEM calibration: 1.4e-9). At p0 = 3 Pa the
+// path is 1 Pa above 2 p_min: below 2–3 p_min the undrained and cyclic presets reach the floor
+// (docs/driver.md). And the premise: the ratio has left 1 (paper 1.664, Cam-clay 5.383).
+TEST(DriverLowMeanStress, ConstantPShearEndsAtTheSameCriticalStateRatioFromThreePaToOneMPa) {
+  const accuracy::PaperModel pm = accuracy::paper_model("microstructural");
+  ParameterSet mcc = {{"lambda", 0.077}, {"kappa", 0.0066}, {"M", 1.2}, {"nu", 0.3},
+                      {"e_N", 1.19597},  {"p_min", 1.0},    {"invariants", 1}};
+  const auto cam_clay = make_model("modified_cam_clay", mcc);
+  struct Case {
+    const Model* model;
+    InitialConditions base;
+    double premise;
+    const char* name;
+  };
+  InitialConditions mcc_ic;
+  mcc_ic.void_ratio = 0.788;
+  const Case cases[] = {{pm.model.get(), pm.spec.initial, 1.6, "microstructural (paper calibration)"},
+                        {cam_clay.get(), mcc_ic, 5.0, "modified_cam_clay"}};
+  for (const Case& c : cases) {
+    double first = NAN, worst = 0;
+    for (double p0 : {3.0, 10.0, 100.0, 1e3, 5e4, 1e6}) {
+      InitialConditions ic = c.base;
+      ic.stress << -p0, -p0, -p0, 0, 0, 0;
+      PresetOptions o;
+      o.p0 = p0;
+      const RunResult r = run_or_fail(*c.model, ic, make_preset("constant_p", o));
+      ASSERT_TRUE(r.completed) << c.name << ", p0 = " << p0 << ": " << r.message;
+      const double ratio = r.table.at(r.table.n_rows() - 1, "stress_ratio");
+      if (std::isnan(first)) first = ratio;
+      worst = std::max(worst, std::abs(ratio / first - 1));
+      EXPECT_GT(ratio, c.premise) << c.name << ", p0 = " << p0;
+    }
+    EXPECT_LE(worst, 1e-7) << c.name;
+    std::printf("%s: final sigma_1/sigma_3 %.12g, largest relative difference over p0 %.3g\n", c.name, first, worst);
+  }
+}

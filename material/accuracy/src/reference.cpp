@@ -1,5 +1,6 @@
 #include "microplast/accuracy/reference.hpp"
 
+#include "microplast/support/format.hpp"
 #include "microplast/tensor/row_scaled_rank.hpp"
 
 #include <gsl/gsl_errno.h>
@@ -277,10 +278,10 @@ ReferenceSolution solve_with(const RateModel& rates, const LoadPath& path, const
           }
         }
         sol.message = std::string(stepper_name(stepper)) +
-                      (st != GSL_SUCCESS ? std::string(": GSL integration failed at t = ") + std::to_string(t) + " (" +
+                      (st != GSL_SUCCESS ? std::string(": GSL integration failed at t = ") + format_g(t) + " (" +
                                                std::string(gsl_strerror(st)) + ")"
                                          : std::string(": step budget ") + std::to_string(max_steps) +
-                                               " exhausted at t = " + std::to_string(t)) +
+                                               " exhausted at t = " + format_g(t)) +
                       (sol.ended_at_limit_point ? " (limit point: the plastic modulus a.D.m - a_h.h_p vanishes)" : "");
         return sol;
       }

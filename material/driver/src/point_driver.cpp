@@ -323,7 +323,7 @@ RunResult run_path(const Model& model, const InitialConditions& initial, const P
       // the prefix of a stop message: where on the path the sub-increment ending at fraction f lies
       auto location = [&](double f) {
         return "step " + std::to_string(k + 1) + ", increment " + std::to_string(inc) +
-               " (t = " + std::to_string(t0 + f * step.duration) + "): ";
+               " (t = " + format_g(t0 + f * step.duration) + "): ";  // (std::to_string printed 1.7e-6 as 0.000002)
       };
       while (f_done < f_end - 1e-15) {
         const double f = std::min(f_done + h, f_end);
