@@ -568,9 +568,9 @@ TEST(DriverPaths, DependentConstraintsAreRefusedAndIndependentOnesSolvedAtEveryS
 // range K/p is 3e5 times that at p_ref (the paper calibration's K_ref at p = 3 Pa, its p_min 1 Pa).
 // Expected: the final sigma_1/sigma_3 of p0 = 3, 10, 100, 1e3, 5e4 and 1e6 Pa equal to 1e-7
 // relative for the paper calibration and modified Cam-clay (mcc_example.json's numbers, e0 0.788 at
-// every p0); measured 3e-11 and 1.5e-9 (the default DEM calibration: 1.4e-9). At p0 = 3 Pa the
-// path is 1 Pa above 2 p_min: below 2–3 p_min the undrained and cyclic presets reach the floor
-// (docs/driver.md). And the premise: the ratio has left 1 (paper 1.664, Cam-clay 5.383).
+// every p0); measured 3e-11 and 1.5e-9 (the default DEM calibration: 1.4e-9). p0 = 3 Pa = 3 p_min:
+// below 2-3 p_min some presets stop where their p reaches the floor (cyclic on every shipped file;
+// docs/driver.md). And the premise: the ratio has left 1 (paper 1.664, Cam-clay 5.383).
 TEST(DriverLowMeanStress, ConstantPShearEndsAtTheSameCriticalStateRatioFromThreePaToOneMPa) {
   const accuracy::PaperModel pm = accuracy::paper_model("microstructural");
   ParameterSet mcc = {{"lambda", 0.077}, {"kappa", 0.0066}, {"M", 1.2}, {"nu", 0.3},

@@ -478,8 +478,8 @@ TEST(DriverCli, AFilesP0AboveTheBoundOfP0ExitsTwoNamingTheFileTheFieldAndTheRang
 //    p_min = 1 Pa", the same for modified_cam_clay at --p0 0.5, the file's reference_state.p0 = 1,
 //   and the DEM stage's median p = 0.5 (field "p (the stage's median)"), no CSV written;
 // and from 3 p_min on every preset of the three files completes with the implicit integrator
-// (measured at p0 = 3 Pa; 1.01 and 1.5 Pa stop on the undrained and cyclic paths, whose p falls
-// towards the floor): here constant_p at p0 = 3 Pa exits 0 with its 301 rows.
+// (measured at p0 = 3 Pa; at 1.01 Pa 2-5 of the six presets per file stop, at 1.5 Pa 1-3, cyclic on
+// every file: its p falls towards the floor): here constant_p at p0 = 3 Pa exits 0 with its 301 rows.
 TEST(DriverCli, AP0AtOrBelowTheModelsFloorOfPExitsTwoNamingWhereItCameFrom) {
   const std::string calib = src + "/calibration/data/default_calibration.json";
   const std::string out = temp_file("floor.csv");
