@@ -195,3 +195,14 @@ TEST(ParameterFiles, ValuesJustOutsideTheirRangeArePrintedAsGivenNotAsTheBound) 
   expect_input_error(with(R"(, "integration": {"yield_tolerance": 0.0100000001})"), "integration.yield_tolerance",
                      "value 0.0100000001 outside the allowed range (0, 0.01] 1");
 }
+
+// A calibration file may give original Cam-clay its own section (parse_material reads
+// "original_cam_clay" when the file has it, else "modified_cam_clay"). The model's cross-check
+// (kappa < lambda) names the section the numbers came from. Expected: kappa 0.2 > lambda 0.1 in an
+// original_cam_clay section -> InputError on field "original_cam_clay" (until session 33 build_model
+// named "modified_cam_clay", a section this file does not have).
+TEST(ParameterFiles, ModelCrossCheckNamesTheCalibrationSectionTheParametersCameFrom) {
+  const std::string text = R"({"schema": "microplast.calibration",
+    "original_cam_clay": {"lambda": 0.1, "kappa": 0.2, "M": 1.0, "nu": 0.3, "e_N": 1.2, "invariants": "3d"}})";
+  expect_input_error(text, "original_cam_clay", "kappa", "original_cam_clay");
+}

@@ -418,8 +418,11 @@ MaterialSpec load_material(const std::filesystem::path& file, std::string_view m
 }
 
 std::unique_ptr<Model> build_model(const MaterialSpec& spec) {
+  // the section the parameters were read from (a calibration file's original_cam_clay section, when it
+  // has one, was named modified_cam_clay here before session 33); a spec built by hand: from the model
   const std::string section =
-      spec.kind == FileKind::calibration ? std::string(spec.model == "microstructural"
+      !spec.section.empty() ? spec.section
+      : spec.kind == FileKind::calibration ? std::string(spec.model == "microstructural"
                                                            ? "microstructural"
                                                            : spec.model == "linear_elastic"
                                                                  ? "linear_elastic"
