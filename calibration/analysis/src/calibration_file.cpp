@@ -222,11 +222,8 @@ void check_p0_above_the_floors_of_p(const Calibration& c, const std::string& fil
   const std::pair<const char*, const std::map<std::string, Parameter>*> sections[] = {
       {"microstructural", &c.microstructural}, {"modified_cam_clay", &c.modified_cam_clay}};
   for (const auto& [model, params] : sections) {
-    double floor = std::numeric_limits<double>::quiet_NaN();
-    for (const models::ParameterSpec& s : models::parameter_specs(model))
-      if (s.info.name == "p_min") floor = s.default_value;
     const bool given = params->count("p_min") != 0;
-    if (given) floor = params->at("p_min").value;
+    const double floor = models::mean_stress_floor(model, given ? std::optional(params->at("p_min").value) : std::nullopt);
     if (!(p0 > floor))
       throw InputError(file, "reference_state.p0",
                        "value " + format_exact(p0) + " at or below the floor of p of model '" + model +

@@ -145,6 +145,12 @@ std::span<const VariableInfo> state_infos(std::string_view model_name) {
   throw std::invalid_argument("unknown model '" + std::string(model_name) + "'");
 }
 
+double mean_stress_floor(std::string_view model_name, std::optional<double> given_p_min) {
+  for (const ParameterSpec& s : parameter_specs(model_name))
+    if (s.info.name == "p_min") return given_p_min ? *given_p_min : s.default_value;
+  return 0.0;  // no floor (linear_elastic)
+}
+
 std::string format_bounds(const ParameterSpec& s) {
   auto num = [](double v) {
     if (std::isinf(v)) return std::string(v > 0 ? "inf" : "-inf");

@@ -283,10 +283,8 @@ void check_model_name(const std::string& model, const std::string& file, const s
 std::string initial_mean_stress_range() { return "(0, " + format_exact(max_initial_mean_stress) + "] Pa"; }
 
 double mean_stress_floor(const MaterialSpec& spec) {
-  const models::ParameterSpec* s = find_spec(models::parameter_specs(spec.model), "p_min");
-  if (!s) return 0.0;  // a model without a floor (linear_elastic)
   const auto it = spec.parameters.find("p_min");
-  return it != spec.parameters.end() ? it->second : s->default_value;
+  return models::mean_stress_floor(spec.model, it != spec.parameters.end() ? std::optional(it->second) : std::nullopt);
 }
 
 void require_initial_mean_stress_above_floor(const MaterialSpec& spec, double p0, const std::string& source,

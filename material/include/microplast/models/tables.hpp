@@ -3,6 +3,7 @@
 // parameter names, units, bounds and defaults (validation in make_model),
 // the STATEV layout, the CSV column names and the docs tables
 // (tests/material/test_tables.cpp checks docs/models/*.md against them).
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -35,6 +36,11 @@ std::span<const ParameterSpec> reference_state_specs();
 inline constexpr double max_reference_mean_stress = 1e10;
 std::span<const VariableInfo> parameter_infos(std::string_view model_name);
 std::span<const VariableInfo> state_infos(std::string_view model_name);
+
+/// The model's floor of the mean stress [Pa]: its p_min as a file gives it, else the table's
+/// default; 0 for a model without a p_min row (linear_elastic). A start must lie above it: the one
+/// rule of material/io's reader (and so microplast-point) and calibration/analysis's reader.
+double mean_stress_floor(std::string_view model_name, std::optional<double> given_p_min);
 
 /// "(0, 10]", "[0, 0.5)", "(0, inf)" for a parameter row.
 std::string format_bounds(const ParameterSpec& spec);
