@@ -27,12 +27,16 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <filesystem>
+#include <fstream>
 #include <cmath>
 #include <numbers>
 #include <random>
 #include <string>
+#include <unistd.h>
 #include <vector>
 
+#include "microplast/analysis/contacts.hpp"
 #include "microplast/analysis/fabric.hpp"
 #include "microplast/analysis/mobilized.hpp"
 #include "microplast/analysis/synthetic.hpp"
@@ -202,6 +206,29 @@ TEST(Pairs, DuplicatePairIsAnInputErrorNamingTheFile) {
   } catch (const microplast::InputError& e) {
     EXPECT_EQ(e.file(), "a.contacts.csv");
   }
+}
+
+// A contact angle outside [0, 180) is an input error naming the file, the column, the row and the
+// value as read: -1e-07, not std::to_string's "-0.000000" (until session 34), which looked in range.
+TEST(ContactSnapshotReader, AnAngleJustBelowZeroIsRefusedWithItsValueAsRead) {
+  const std::filesystem::path f =
+      std::filesystem::temp_directory_path() / ("mp_alpha_" + std::to_string(::getpid()) + ".contacts.csv");
+  {
+    std::ofstream o(f);
+    o << "# n_particles: 3\n"
+      << "id_i,id_j,alpha_deg,branch_length,f_n,f_t,sliding\n"
+      << "0,1,30,0.007,1.5,0.1,0\n"
+      << "1,2,-1e-07,0.007,1.5,0.1,0\n";
+  }
+  try {
+    (void)read_contact_snapshot(f);
+    FAIL() << "an angle of -1e-07 deg was accepted";
+  } catch (const microplast::InputError& e) {
+    EXPECT_EQ(e.file(), f.string());
+    EXPECT_EQ(e.field(), "alpha_deg");
+    EXPECT_NE(std::string(e.what()).find("row 2: -1e-07 is outside [0, 180)"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(f);
 }
 
 TEST(StressRatio, TangentPlaneMaximumIsTheMobilizedFriction) {

@@ -280,8 +280,13 @@ TEST(ManifestNumbers, EveryNumberIsRangeCheckedNamingFieldAndRange) {
     std::string range;
   };
   const std::vector<Case> cases = {
-      {"/p_ref", "p_ref", -5e4, "outside the allowed range (0, 1e+09]"},
-      {"/p_ref", "p_ref", "50e3", "must be a number in (0, 1e+09]"},
+      {"/p_ref", "p_ref", -5e4, "outside the allowed range (1, 1e+09]"},
+      {"/p_ref", "p_ref", "50e3", "must be a number in (1, 1e+09]"},
+      // at the written floor of p (p_min = 1 Pa): until session 34 every fit ran and the run failed at the
+      // check before writing, naming reference_state.p0 of a file the user never wrote
+      {"/p_ref", "p_ref", 1.0, "outside the allowed range (1, 1e+09] (p_ref is the written reference_state.p0, which "
+                               "must lie above the written floor of p, p_min = 1 Pa)"},
+      {"/p_ref", "p_ref", 0.5, "outside the allowed range (1, 1e+09]"},
       {"/iso_p_min", "iso_p_min", -1, "outside the allowed range [0, 1e+09]"},
       {"/ncl_p_min", "ncl_p_min", 2e9, "outside the allowed range [0, 1e+09]"},
       {"/eq7_x_max", "eq7_x_max", 0, "outside the allowed range (0, 1e+06]"},
@@ -306,6 +311,16 @@ TEST(ManifestNumbers, EveryNumberIsRangeCheckedNamingFieldAndRange) {
     EXPECT_TRUE(contains(f.what, c.range)) << f.what;
     EXPECT_FALSE(fs::exists(dir / "out")) << c.pointer;
   }
+  // just above the floor the whole run succeeds and writes p_ref as the start (the range ends where
+  // the calibration file's reader starts refusing, not before)
+  {
+    json m = good;
+    m["p_ref"] = 1.5;
+    write_json(m, mf);
+    const PipelineResult r = run(mf, dir / "out_just_above");
+    EXPECT_EQ(r.calibration.reference_state.at("p0").value, 1.5);
+    EXPECT_TRUE(fs::exists(dir / "out_just_above" / "calibration.json"));
+  }
   // the program: exit 2 and the message (before: exit 1, "fit_line: all x are equal")
   json m = good;
   m["p_ref"] = -5e4;
@@ -318,7 +333,8 @@ TEST(ManifestNumbers, EveryNumberIsRangeCheckedNamingFieldAndRange) {
   std::ifstream in(dir / "err.txt");
   std::stringstream err;
   err << in.rdbuf();
-  EXPECT_EQ(err.str(), "input error: " + mf.string() + ": field 'p_ref': value -50000 outside the allowed range (0, 1e+09]\n");
+  EXPECT_EQ(err.str(), "input error: " + mf.string() + ": field 'p_ref': value -50000 outside the allowed range (1, 1e+09] (p_ref is the "
+                       "written reference_state.p0, which must lie above the written floor of p, p_min = 1 Pa)\n");
   EXPECT_FALSE(fs::exists(dir / "out"));
   fs::remove_all(dir);
 }

@@ -5,6 +5,7 @@
 
 #include "microplast/support/csv.hpp"
 #include "microplast/support/error.hpp"
+#include "microplast/support/format.hpp"
 
 namespace microplast::analysis {
 
@@ -85,8 +86,8 @@ ContactSnapshot read_contact_snapshot(const std::filesystem::path& path) {
     c.id_j = static_cast<std::int64_t>(id_j);
     c.alpha_deg = row[idx[2]];
     if (!(c.alpha_deg >= 0.0 && c.alpha_deg < 180.0))
-      throw InputError(file, "alpha_deg", where(r) + ": " + std::to_string(c.alpha_deg) +
-                                              " is outside [0, 180)");
+      throw InputError(file, "alpha_deg", where(r) + ": " + format_exact(c.alpha_deg) +
+                                              " is outside [0, 180)");  // %f printed -1e-07 as -0.000000
     c.branch_length = row[idx[3]];
     if (!(c.branch_length > 0) || !std::isfinite(c.branch_length))
       throw InputError(file, "branch_length", where(r) + ": must be > 0");

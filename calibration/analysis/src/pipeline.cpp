@@ -86,17 +86,25 @@ std::string range_text(double lo, double hi, bool lo_open) {
 // A number of the manifest (or of one of its entries): finite and in [lo, hi] ((lo, hi] when lo_open),
 // else an InputError naming the manifest, the field and the range (since session 26; p_ref -5e4 ended
 // in "fit_line: all x are equal").
+// `why`, when not empty, follows the range in the message.
 double checked_number(const json& v, const std::string& file, const std::string& field, double lo, double hi,
-                      bool lo_open) {
-  if (!v.is_number()) throw InputError(file, field, "must be a number in " + range_text(lo, hi, lo_open));
+                      bool lo_open, std::string_view why = {}) {
+  const std::string tail = why.empty() ? std::string() : " (" + std::string(why) + ")";
+  if (!v.is_number()) throw InputError(file, field, "must be a number in " + range_text(lo, hi, lo_open) + tail);
   const double x = v.get<double>();
   if (!std::isfinite(x) || x < lo || x > hi || (lo_open && x <= lo))
-    throw InputError(file, field, "value " + format_g(x) + " outside the allowed range " + range_text(lo, hi, lo_open));
+    throw InputError(file, field,
+                     "value " + format_g(x) + " outside the allowed range " + range_text(lo, hi, lo_open) + tail);
   return x;
 }
 
 // The allowed ranges of the manifest's numbers (docs/calibration.md, "What is checked").
 constexpr double kMaxPressure = 1e9;      // Pa: p_ref, iso_p_min, ncl_p_min, p_starts, eq7_adopted_starts
+// Pa: the floor of p, p_min, that both written model sections carry. p_ref is written as
+// reference_state.p0, which the calibration file's reader refuses at or below it
+// (check_p0_above_the_floors_of_p), so p_ref's range starts there: until session 34 a manifest
+// p_ref in (0, 1] ran every fit and failed only at the check before writing.
+constexpr double kWrittenMeanStressFloor = 1.0;
 constexpr double kMaxEq7X = 1e6;          // eq7_x_max, (p_x - p)/p
 constexpr double kMaxQOverP = 2.0;        // eq8_early_q_over_p: plane_2d q/p = 2 sin(phi) <= 2
 constexpr double kMaxStiffness = 1e15;    // N/m: k_n, k_t
@@ -109,12 +117,16 @@ struct ManifestNumber {
   std::string_view key;
   double lo, hi;
   bool lo_open;
+  std::string_view why = {};  // the reason for a range that is not evident, for the message
 };
 constexpr ManifestNumber kManifestNumbers[] = {
-    {"p_ref", 0, kMaxPressure, true},          {"ncl_p_min", 0, kMaxPressure, false},
+    {"p_ref", kWrittenMeanStressFloor, kMaxPressure, true,
+     "p_ref is the written reference_state.p0, which must lie above the written floor of p, p_min = 1 Pa"},
+    {"ncl_p_min", 0, kMaxPressure, false},
     {"iso_p_min", 0, kMaxPressure, false},     {"eq7_x_max", 0, kMaxEq7X, true},
     {"eq8_early_q_over_p", 0, kMaxQOverP, true}, {"k_n", 0, kMaxStiffness, true},
     {"k_t", 0, kMaxStiffness, true},           {"network_boundary_layer", 0, kMaxBoundaryLayer, false}};
+static_assert(kWrittenMeanStressFloor == 1.0, "the p_ref reason of kManifestNumbers says p_min = 1 Pa");
 const ManifestNumber& manifest_number(std::string_view key) {
   for (const auto& n : kManifestNumbers)
     if (n.key == key) return n;
@@ -134,7 +146,7 @@ struct Manifest {
     const std::string key(k);
     if (!j.contains(key)) return def;
     const ManifestNumber& r = manifest_number(k);
-    return checked_number(j[key], file.string(), key, r.lo, r.hi, r.lo_open);
+    return checked_number(j[key], file.string(), key, r.lo, r.hi, r.lo_open, r.why);
   }
   // A file the manifest names (relative to its folder), which must be readable: an InputError
   // naming the manifest and the entry otherwise (before session 26 the reader said "field '(file)'").
@@ -274,7 +286,7 @@ CsvTable running_mean_table(const Manifest& m, const json& entry, const std::str
   const CsvTable t = select_stages(m.file.string(), entry, field, CsvTable::read(p), p);
   CsvTable f(t.columns());
   for (const auto& [k, v] : t.comments()) f.set_comment(k, v);
-  f.set_comment("running_mean", "sigma_1, sigma_3, p, q, stress_ratio: running mean over +-" + std::to_string(hw) +
+  f.set_comment("running_mean", "sigma_1, sigma_3, p, q, stress_ratio: running mean over +-" + format_exact(hw) +
                                     " of eps_1 (microplast-calibrate)");
   for (std::size_t r = 0; r < t.n_rows(); ++r) f.add_row(t.row(r));
   if (f.n_rows() == 0) return f;
@@ -1150,7 +1162,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
       nu_measured = true;
       el["nu_ci95"] = {lo, hi};
     } else {
-      res.warnings.push_back("nu from the contact network is " + std::to_string(mean) + ", outside [0, 0.5): nu = 0.2 assumed");
+      res.warnings.push_back("nu from the contact network is " + format_g(mean) + ", outside [0, 0.5): nu = 0.2 assumed");
     }
   } else {
     res.warnings.push_back("no contact snapshot with a particle file: G not measured, nu = 0.2 assumed");
@@ -1435,9 +1447,9 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   if (nu_measured) ms["nu"].ci95 = std::array<double, 2>{std::max(0.0, fits["elasticity"]["nu_ci95"][0].get<double>()),
                                                         std::min(0.4999, fits["elasticity"]["nu_ci95"][1].get<double>())};
   ms["phi_cs_deg"] = param(phi_cs, "deg", phi_src);
-  ms["p_min"] = param(1.0, "Pa", "numerical floor");
+  ms["p_min"] = param(kWrittenMeanStressFloor, "Pa", "numerical floor");
   auto& mc = c.modified_cam_clay;
-  mc["lambda"] = param(ncl.lambda, "1", "NCL slope, loading branch p >= " + std::to_string(ncl_p_min) + " Pa");
+  mc["lambda"] = param(ncl.lambda, "1", "NCL slope, loading branch p >= " + format_exact(ncl_p_min) + " Pa");
   mc["lambda"].ci95 = std::array<double, 2>{-ncl.line.ci_high(1), -ncl.line.ci_low(1)};
   mc["lambda"].r2 = ncl.line.r2;
   const Parameter lambda_ncl = mc["lambda"];
@@ -1447,7 +1459,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   if (M_half > 0) mc["M"].ci95 = std::array<double, 2>{std::max(1e-9, M - M_half), M + M_half};
   mc["nu"] = param(nu, "1", ms["nu"].source);
   mc["e_N"] = param(ncl.e_N, "1", "NCL at p = 1 kPa");
-  mc["p_min"] = param(1.0, "Pa", "numerical floor");
+  mc["p_min"] = param(kWrittenMeanStressFloor, "Pa", "numerical floor");
   const Parameter e_N_ncl = mc["e_N"];
   auto shear_lambda = [&](Calibration& cc) {
     const double kap = cc.modified_cam_clay["kappa"].value, lam = kap + lk_shear;
