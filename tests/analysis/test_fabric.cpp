@@ -27,14 +27,15 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <cmath>
 #include <numbers>
 #include <random>
 #include <string>
-#include <unistd.h>
 #include <vector>
+
+#include <unistd.h>
 
 #include "microplast/analysis/contacts.hpp"
 #include "microplast/analysis/fabric.hpp"
