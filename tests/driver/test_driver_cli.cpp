@@ -148,6 +148,15 @@ TEST(DriverCli, PresetOptionsOutOfRangeExitTwoNamingTheOptionAndItsRange) {
       {"preset cyclic --cycles 0", "field '--cycles': allowed range [1, 1000]"},
       {"preset drained_triaxial --eps-max 0", "field '--eps-max': allowed range [-1, 1] without 0"},
       {"preset isotropic --p-max -1e5", "field '--p-max': allowed range (0, inf) Pa"},
+      // isotropic loads from p0 (mcc_example.json: 200 kPa) to --p-max and unloads to --p-end
+      {"preset isotropic --p-max 2e5",
+       "field '--p-max': the isotropic preset loads from p0 = 200000 Pa to --p-max: allowed range (p0, inf) Pa, got 200000"},
+      {"preset isotropic --p0 2e6",
+       "field '--p-max': the isotropic preset loads from p0 = 2e+06 Pa to --p-max: allowed range (p0, inf) Pa, got "
+       "1e+06 (the default)"},
+      {"preset isotropic --p-max 4e5 --p-end 5e5",
+       "field '--p-end': the isotropic preset unloads from --p-max = 400000 Pa to --p-end: allowed range (0, --p-max] "
+       "Pa, or 0 for p0, got 500000"},
       {"preset cyclic --amplitude 0.8", "field '--amplitude': allowed range (0, 0.5]"},
       {"preset drained_triaxial --max-iterations 5000", "field '--max-iterations': allowed range [1, 1000]"},
       {"preset drained_triaxial --step-error-tolerance 2", "field '--step-error-tolerance': allowed range (0, 1]"},

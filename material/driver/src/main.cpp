@@ -360,6 +360,17 @@ int main(int argc, char** argv) {
       require_option(std::isfinite(po.amplitude) && po.amplitude > 0 && po.amplitude <= 0.5, "--amplitude",
                      "allowed range (0, 0.5]");
       require_option(po.cycles >= 1 && po.cycles <= 1000, "--cycles", "allowed range [1, 1000]");
+      if (preset == "isotropic") {
+        // The preset loads from p0 to --p-max and unloads to --p-end. Until session 34 a --p-max at or
+        // below p0 (the default 1 MPa with --p0 2e6, say) ran a silent unloading and reloading instead.
+        require_option(po.p_max > po.p0, "--p-max",
+                       "the isotropic preset loads from p0 = " + format_exact(po.p0) +
+                           " Pa to --p-max: allowed range (p0, inf) Pa, got " + format_exact(po.p_max) +
+                           (pre->count("--p-max") ? "" : " (the default)"));
+        require_option(po.p_end <= po.p_max, "--p-end",
+                       "the isotropic preset unloads from --p-max = " + format_exact(po.p_max) +
+                           " Pa to --p-end: allowed range (0, --p-max] Pa, or 0 for p0, got " + format_exact(po.p_end));
+      }
       Path path;
       try {
         path = make_preset(preset, po);
