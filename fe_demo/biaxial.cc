@@ -77,6 +77,7 @@
 #include <memory>
 #include <sstream>
 #include <regex>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -84,6 +85,7 @@
 #include "microplast/support/atomic_file.hpp"
 #include "microplast/support/csv.hpp"
 #include "microplast/support/error.hpp"
+#include "microplast/support/format.hpp"
 #include "microplast/support/plot.hpp"
 
 #ifndef MICROPLAST_FE_DEFAULT_UMAT
@@ -109,6 +111,13 @@ namespace microplast::fe
   struct Parameters
   {
     std::string file;
+    // "Section/Entry" of every --set override: a message about such an entry names the command
+    // line, where the value came from, not the .prm file (until session 34 it named the file).
+    std::set<std::string> set_on_command_line;
+    std::string source_of(const std::string &entry) const
+    {
+      return set_on_command_line.count(entry) ? std::string("command line") : file;
+    }
     // Scene
     std::string scene, path, output_directory;
     // Geometry
@@ -412,7 +421,7 @@ namespace microplast::fe
             index = 0;
           }
         if (colon == std::string::npos || index < 1)
-          throw InputError(file, "Material/State variable names",
+          throw InputError(source_of("Material/State variable names"), "Material/State variable names",
                            "entry '" + item + "' is not name:index with a 1-based index");
         state_names[Utilities::trim(item.substr(0, colon))] = index - 1;
       }
@@ -430,13 +439,13 @@ namespace microplast::fe
     // Checks the patterns cannot express. Each names its entry.
     auto require = [this](bool ok, const std::string &entry, const std::string &what) {
       if (!ok)
-        throw InputError(file, entry, what);
+        throw InputError(source_of(entry), entry, what);
     };
     require(width > 0, "Geometry/Width", "must be > 0 m");
     require(height > 0, "Geometry/Height", "must be > 0 m");
     require(initial_pressure > 0, "Loading/Initial pressure", "must be > 0 Pa (granular soil has no tensile strength)");
     require(confining_pressure >= initial_pressure, "Loading/Confining pressure",
-            "must be >= Loading/Initial pressure (" + std::to_string(initial_pressure) + " Pa)");
+            "must be >= Loading/Initial pressure (" + format_exact(initial_pressure) + " Pa)");
     require(axial_strain > 0, "Loading/Axial strain", "must be in (0, 0.5]");
     require(first_shear_increment < axial_strain || first_shear_increment <= axial_strain / shear_steps,
             "Loading/First shear increment", "must be smaller than Loading/Axial strain");
@@ -500,16 +509,16 @@ namespace microplast::fe
   class UmatLibrary
   {
   public:
-    UmatLibrary(const std::string &path, const std::string &prm_file)
+    UmatLibrary(const std::string &path, const std::string &source)
     {
       handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
       if (handle == nullptr)
-        throw InputError(prm_file, "Material/UMAT library", std::string("cannot be loaded: ") + dlerror());
+        throw InputError(source, "Material/UMAT library", std::string("cannot be loaded: ") + dlerror());
       umat = reinterpret_cast<UmatFunction>(dlsym(handle, "umat_"));
       // Optional: the project's library explains a PNEWDT < 1 through this.
       last_error = reinterpret_cast<int (*)(char *, int)>(dlsym(handle, "microplast_umat_last_error"));
       if (umat == nullptr)
-        throw InputError(prm_file, "Material/UMAT library", path + " does not export the symbol umat_");
+        throw InputError(source, "Material/UMAT library", path + " does not export the symbol umat_");
     }
     ~UmatLibrary()
     {
@@ -694,7 +703,7 @@ namespace microplast::fe
     : par(par_)
     , comm(MPI_COMM_WORLD)
     , pcout(std::cout, Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
-    , library(par.umat_library, par.file)
+    , library(par.umat_library, par.source_of("Material/UMAT library"))
     , card(make_material_card(par, library))
     , triangulation(comm, Triangulation<dim>::none,
                     parallel::distributed::Triangulation<dim>::no_automatic_repartitioning)
@@ -720,7 +729,7 @@ namespace microplast::fe
     if (const auto status = card.state_index.find("umat_status"); status != card.state_index.end())
       umat_status_index = status->second;
     if (par.refinement_indicator == "plastic strain" && card.state_index.count("eps_q_p") == 0)
-      throw InputError(par.file, "Refinement/Indicator",
+      throw InputError(par.source_of("Refinement/Indicator"), "Refinement/Indicator",
                        "'plastic strain' needs a state variable named eps_q_p (Material/State variable names)");
     for (const char *c : {"stage", "newton_iterations", "step_cuts", "n_dofs"})
       columns.push_back(c);
@@ -1367,7 +1376,7 @@ namespace microplast::fe
           {
             out.pnewdt            = a.pnewdt;
             out.step_size_request = a.step_size_requests_only;
-            out.reason = "UMAT returned PNEWDT = " + std::to_string(a.pnewdt) +
+            out.reason = "UMAT returned PNEWDT = " + format_g(a.pnewdt) +
                          (a.pnewdt_where.empty() ? std::string() : " (" + a.pnewdt_where + ")");
             return out;
           }
@@ -2606,7 +2615,7 @@ namespace microplast::fe
     if (!par.properties.empty())
       {
         if (par.step_error_tolerance > 0)
-          throw InputError(par.file, "Material/Step error tolerance",
+          throw InputError(par.source_of("Material/Step error tolerance"), "Material/Step error tolerance",
                            "is set with explicit Material/Properties: append it to the Properties as their "
                            "PROPS(P+7) instead (or leave Properties empty)");
         card.props         = par.properties;
@@ -2621,7 +2630,7 @@ namespace microplast::fe
         for (const auto &[name, index] : par.state_names)
           {
             if (index >= int(card.initial_state.size()))
-              throw InputError(par.file, "Material/State variable names",
+              throw InputError(par.source_of("Material/State variable names"), "Material/State variable names",
                                name + ":" + std::to_string(index + 1) + " exceeds Material/State variables = " +
                                  std::to_string(card.initial_state.size()));
             card.state_index[name] = index;
@@ -2637,14 +2646,14 @@ namespace microplast::fe
     const auto nstatv_of       = reinterpret_cast<NstatvOf>(lib.symbol("microplast_umat_nstatv"));
     const auto statev_name     = reinterpret_cast<StatevName>(lib.symbol("microplast_umat_statev_name"));
     if (props_from_file == nullptr || nstatv_of == nullptr)
-      throw InputError(par.file, "Material/Properties",
+      throw InputError(par.source_of("Material/Properties"), "Material/Properties",
                        "is empty and the UMAT library has no microplast_umat_props_from_file / "
                        "microplast_umat_nstatv helper: give PROPS and State variables explicitly");
     // The model name first: an unknown one would otherwise surface as an error of the
     // calibration file, which is not where the mistake is.
     const int nstatv = nstatv_of(par.model.c_str());
     if (nstatv < 0)
-      throw InputError(par.file, "Material/Model",
+      throw InputError(par.source_of("Material/Model"), "Material/Model",
                        "'" + par.model + "' is not a model of " + par.umat_library +
                          " (microstructural, modified_cam_clay, original_cam_clay, linear_elastic, or the "
                          "aliases of docs/umat.md)");
@@ -2663,22 +2672,22 @@ namespace microplast::fe
         fs::exists(fs::path(par.file).parent_path() / calibration))
       calibration = (fs::path(par.file).parent_path() / calibration).string();
     if (!fs::exists(calibration))
-      throw InputError(par.file, "Material/Calibration file", "'" + calibration + "' does not exist");
+      throw InputError(par.source_of("Material/Calibration file"), "Material/Calibration file", "'" + calibration + "' does not exist");
     std::vector<double> props(512);
     int nprops = 0;
     char message[1024] = {0};
     if (props_from_file(calibration.c_str(), par.model.c_str(), props.data(), int(props.size()), &nprops, message,
                         int(sizeof message)) != 0)
-      throw InputError(par.file, "Material/Calibration file", calibration + ": " + message);
+      throw InputError(par.source_of("Material/Calibration file"), "Material/Calibration file", calibration + ": " + message);
     props.resize(nprops);
     if (par.ocr_at_p0 > 0)
       {
         // umat.h: PROPS(P+5) of P+6 is the initial overconsolidation ratio p_x/p.
         if (nprops < 6)
-          throw InputError(par.file, "Material/Overconsolidation ratio at p0",
+          throw InputError(par.source_of("Material/Overconsolidation ratio at p0"), "Material/Overconsolidation ratio at p0",
                            "the library's PROPS have no overconsolidation entry");
         if (par.ocr_at_p0 < 1)
-          throw InputError(par.file, "Material/Overconsolidation ratio at p0", "must be >= 1 (or 0: file's value)");
+          throw InputError(par.source_of("Material/Overconsolidation ratio at p0"), "Material/Overconsolidation ratio at p0", "must be >= 1 (or 0: file's value)");
         props[nprops - 2] = par.ocr_at_p0 * par.confining_pressure / par.initial_pressure;
       }
     // The optional seventh entry after the standard P + 6 (umat.h): the UMAT's step error control,
@@ -2686,9 +2695,9 @@ namespace microplast::fe
     if (par.step_error_tolerance > 0)
       {
         if (nprops < 6 || props[nprops - 6] != 0.0)
-          throw InputError(par.file, "Material/Step error tolerance",
+          throw InputError(par.source_of("Material/Step error tolerance"), "Material/Step error tolerance",
                            "applies to the implicit integrator only, and " + calibration +
-                             " selects integrator " + (nprops < 6 ? std::string("?") : std::to_string(props[nprops - 6])) +
+                             " selects integrator " + (nprops < 6 ? std::string("?") : format_exact(props[nprops - 6])) +
                              " (PROPS(P+1)): set its integration.integrator to implicit, or leave this 0");
         props.push_back(par.step_error_tolerance);
       }
@@ -3261,6 +3270,7 @@ namespace
           throw InputError(file, entry_named_in(what), what);
         }
     }
+    std::set<std::string> set_on_command_line;
     for (const std::string &o : overrides)
       {
         const auto eq = o.find('='), slash = o.rfind('/', eq);
@@ -3281,9 +3291,11 @@ namespace
           }
         for (std::size_t k = 0; k < Utilities::split_string_list(section, '/').size(); ++k)
           prm.leave_subsection();
+        set_on_command_line.insert(section + "/" + entry);
       }
     Parameters par;
     par.file = file;
+    par.set_on_command_line = set_on_command_line;
     par.parse(prm);
     BiaxialTest test(par);
     test.run();

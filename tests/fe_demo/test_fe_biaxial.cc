@@ -615,6 +615,44 @@ TEST(FeBiaxialParameters, MalformedFileIsRejectedWithTheEntryNamed) {
   expect_rejected("subsection Material\n  set Step error tolerance = 2\nend\n", "Step error tolerance");
 }
 
+// A value given with --set is reported as the command line's, one from the .prm file as the file's:
+// the same entry, the same check, two sources. Until session 34 both named the .prm file (the
+// model name, the calibration file, the UMAT library and every parse() check); deal.II's own
+// pattern errors already named the command line.
+TEST(FeBiaxialParameters, AValueGivenWithSetIsReportedAsTheCommandLinesNotTheFiles) {
+  const std::string prm = std::string(FE_SOURCE_DIR) + "/fe_demo/parameters.prm";
+  struct Case {
+    std::string set, in_file_message;
+  };
+  const std::vector<Case> cases = {
+      {"Material/Model=cam_clay", "field 'Material/Model': 'cam_clay' is not a model of"},
+      {"Material/UMAT library=/nonexistent/libnone.so", "field 'Material/UMAT library': cannot be loaded"},
+      {"Material/Calibration file=/nonexistent/calibration.json",
+       "field 'Material/Calibration file': '/nonexistent/calibration.json' does not exist"},
+      {"Loading/Confining pressure=1000", "field 'Loading/Confining pressure': must be >= Loading/Initial pressure (5000 Pa)"}};
+  for (const auto& c : cases) {
+    const auto r = run_fe(work / "set_source", {c.set});
+    EXPECT_EQ(r.exit_code, 2) << c.set << "\n" << r.output;
+    EXPECT_NE(r.output.find("error: command line: " + c.in_file_message), std::string::npos) << c.set << "\n" << r.output;
+    // the same value written into a copy of the file: the file is named
+    const fs::path copy = work / "set_source.prm";
+    {
+      std::ifstream in(prm);
+      std::stringstream text;
+      text << in.rdbuf();
+      const std::string section = c.set.substr(0, c.set.find('/')),
+                        entry = c.set.substr(c.set.find('/') + 1, c.set.find('=') - c.set.find('/') - 1),
+                        value = c.set.substr(c.set.find('=') + 1);
+      std::ofstream(copy) << text.str() << "\nsubsection " << section << "\n  set " << entry << " = " << value << "\nend\n";
+    }
+    const auto f = run_command(quote(FE_PROGRAM) + " " + quote(copy.string()) + " --set " +
+                               quote("Scene/Output directory=" + (work / "set_source").string()));
+    EXPECT_EQ(f.exit_code, 2) << c.set << "\n" << f.output;
+    EXPECT_NE(f.output.find("error: " + copy.string() + ": " + c.in_file_message), std::string::npos)
+        << c.set << "\n" << f.output;
+  }
+}
+
 // The element test of the issue: one element through the project's UMAT
 // against microplast-point (which integrates the model directly, without the
 // UMAT adapter) on the same constant-p and constant-sigma_3 paths from p0,
