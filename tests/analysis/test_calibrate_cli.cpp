@@ -187,6 +187,32 @@ TEST(CalibrateCli, PairsOfOneStateTwiceAreRefusedNamingBothFilesAndLeaveNothing)
   fs::remove_all(dir);
 }
 
+// A snapshot with fewer contacts than the fit of N(alpha) takes (10) is an input error naming the
+// file: exit 2, no output folder, with the snapshot that has enough contacts listed first (until
+// session 34: "error: fit_fabric: need at least 10 contacts, got 0", exit 1, and the folder made).
+TEST(CalibrateCli, FabricOfASnapshotWithTooFewContactsExitsTwoNamingTheFileAndLeavesNothing) {
+  const fs::path dir = scratch("few");
+  const fs::path in = campaign(dir);
+  const std::string good = (in / "shear_p100_0.contacts.csv").string();
+  for (int n : {0, 9}) {
+    const fs::path few = dir / ("few_" + std::to_string(n) + ".contacts.csv");
+    {
+      std::ofstream o(few);
+      o << "# n_particles: 20\nid_i,id_j,alpha_deg,branch_length,f_n,f_t,sliding\n";
+      for (int k = 0; k < n; ++k) o << k << "," << k + 1 << "," << 10 * k << ",0.007,1.5,0.1,0\n";
+    }
+    const fs::path out = dir / ("out_" + std::to_string(n));
+    std::string log;
+    EXPECT_EQ(calibrate("fabric '" + good + "' '" + few.string() + "' --out '" + out.string() + "'", dir, &log), 2) << log;
+    EXPECT_NE(log.find(few.string() + ": field '(contacts)': has " + std::to_string(n) +
+                       " contacts; the fits of N(alpha) need at least 10"),
+              std::string::npos)
+        << log;
+    EXPECT_FALSE(fs::exists(out)) << n;
+  }
+  fs::remove_all(dir);
+}
+
 TEST(CalibrateCli, ValidateWarnsWhenPhiCsAllowsNoCriticalState) {
   const fs::path dir = scratch("phi");
   nlohmann::json j;

@@ -339,6 +339,33 @@ TEST(ManifestNumbers, EveryNumberIsRangeCheckedNamingFieldAndRange) {
   fs::remove_all(dir);
 }
 
+// A shear run's snapshot with fewer contacts than the fabric fits take (10) is an input error naming
+// the snapshot's file and '(contacts)', before any fit and with no OUT (until session 34 the run ended
+// in "fit_fabric: need at least 10 contacts, got 0", exit 1, naming no file).
+TEST(ManifestSnapshots, ASnapshotWithTooFewContactsIsRefusedNamingItsFile) {
+  const fs::path dir = campaign("few");
+  const fs::path mf = dir / "in" / "manifest.json";
+  json m = read_json(mf);
+  const fs::path few = dir / "in" / "few.contacts.csv";
+  {
+    // the header of a sheared snapshot of the campaign, and no contact rows
+    const fs::path src = dir / "in" / m["shear"][0]["snapshots"][2].get<std::string>();
+    std::ifstream in(src);
+    std::ofstream o(few);
+    for (std::string line; std::getline(in, line) && line.rfind("id_i", 0) != 0;) o << line << "\n";
+    o << "id_i,id_j,alpha_deg,branch_length,f_n,f_t,sliding\n";
+  }
+  m["shear"][0]["snapshots"][2] = "few.contacts.csv";
+  write_json(m, mf);
+  const Failure f = run_failing(mf, dir / "out");
+  ASSERT_TRUE(f.failed) << "a snapshot without contacts was accepted";
+  EXPECT_EQ(f.file, few.string());
+  EXPECT_EQ(f.field, "(contacts)");
+  EXPECT_TRUE(contains(f.what, "has 0 contacts; the fits of N(alpha) need at least 10")) << f.what;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  fs::remove_all(dir);
+}
+
 // D4, D5: a missing file names its manifest entry; a failed run leaves OUT as it was; a successful
 // run replaces every output of an earlier one and keeps the other files.
 TEST(ManifestFiles, MissingSnapshotNamesItsEntryAndAFailedRunLeavesOutAsItWas) {

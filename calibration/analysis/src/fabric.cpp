@@ -76,7 +76,9 @@ FourierFabric fit_fabric_angles(const std::vector<double>& alpha_deg) {
   FourierFabric f;
   const std::size_t n = alpha_deg.size();
   f.contacts = n;
-  if (n < 10) throw std::invalid_argument("fit_fabric: need at least 10 contacts, got " + std::to_string(n));
+  if (n < kMinFabricContacts)
+    throw std::invalid_argument("fit_fabric: need at least " + std::to_string(kMinFabricContacts) + " contacts, got " +
+                                std::to_string(n));
   double C = 0, S = 0;
   for (double a : alpha_deg) {
     C += std::cos(2 * a * kDeg);
@@ -140,6 +142,13 @@ FourierFabric fit_fabric_angles(const std::vector<double>& alpha_deg) {
   f.ls_r2 = r.r2;
   f.fourier_chi2_dof = r.chi2_dof;
   return f;
+}
+
+void require_fabric_contacts(const ContactSnapshot& s) {
+  if (s.contacts.size() < kMinFabricContacts)
+    throw InputError(s.source.empty() ? "(snapshot)" : s.source, "(contacts)",
+                     "has " + std::to_string(s.contacts.size()) + " contacts; the fits of N(alpha) need at least " +
+                         std::to_string(kMinFabricContacts));
 }
 
 FourierFabric fit_fabric(const std::vector<Contact>& contacts) {

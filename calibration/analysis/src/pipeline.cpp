@@ -880,6 +880,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
       const std::string fi = field + ".snapshots[" + std::to_string(i) + "]";
       if (!sn.is_string()) throw InputError(mf, fi, "must be a file name");
       snaps.push_back(read_contact_snapshot(m.input(sn.get<std::string>(), fi)));
+      require_fabric_contacts(snaps.back());
       if (snaps.size() == 1) net_start_files.push_back({m.dir / sn.get<std::string>(), sn.get<std::string>()});
       data_files.push_back(sn.get<std::string>());
     }

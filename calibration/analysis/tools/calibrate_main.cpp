@@ -164,11 +164,17 @@ int main(int argc, char** argv) {
         std::cout << "copied to " << copy_to << "\n";
       }
     } else if (*fab) {
+      // every snapshot read and checked before the output folder is made (a bad one leaves nothing)
+      std::vector<ContactSnapshot> snapshots;
+      for (const auto& file : fab_files) {
+        snapshots.push_back(read_contact_snapshot(file));
+        require_fabric_contacts(snapshots.back());
+      }
       fs::create_directories(fab_out);
       CsvTable summary({"index", "contacts", "Z", "N0", "a", "a_se", "alpha0_deg", "alpha0_se_deg", "ls_a", "ls_a_ci95",
                         "ls_alpha0_deg", "circle_chi2_dof", "fourier_chi2_dof", "sigma_1", "sigma_3"});
       for (std::size_t i = 0; i < fab_files.size(); ++i) {
-        const ContactSnapshot s = read_contact_snapshot(fab_files[i]);
+        const ContactSnapshot& s = snapshots[i];
         const FourierFabric f = fit_fabric(s.contacts);
         // the rose as the closed outline of the pipeline's fig06 (rose_table, fabric.hpp: polar mode
         // has no 'steps', which gnuplot refused until session 31), the fits at the outline's angles

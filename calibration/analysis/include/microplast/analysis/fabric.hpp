@@ -64,6 +64,14 @@ struct FourierFabric {
   double evaluate(double alpha_deg) const;
 };
 
+/// The fewest contacts the Fourier fit of N(alpha) takes (fit_fabric throws std::invalid_argument below).
+inline constexpr std::size_t kMinFabricContacts = 10;
+
+/// An InputError naming the snapshot's file, field '(contacts)', when it has fewer contacts than
+/// the fits of N(alpha) take (kMinFabricContacts); for a snapshot read from a file, before any fit
+/// (until session 34 such a file ended in "fit_fabric: need at least 10 contacts, got 0", exit 1).
+void require_fabric_contacts(const ContactSnapshot& s);
+
 /// Fabric-tensor and least-squares estimates of one contact set.
 FourierFabric fit_fabric(const std::vector<Contact>& contacts);
 FourierFabric fit_fabric_angles(const std::vector<double>& alpha_deg);
