@@ -235,6 +235,29 @@ TEST(DriverPresets, EveryPresetRunsOnTheMicrostructuralModel) {
   }
 }
 
+// The isotropic preset loads from p0 to p_max and unloads to p_end: p_max <= p0 or p_end > p_max is
+// refused by make_preset itself (std::invalid_argument with the three numbers), not only by the
+// command line; the bounds themselves are taken (p_end = p_max: an unloading of zero length).
+TEST(DriverPresets, IsotropicPresetRefusesAPMaxAtOrBelowP0AndAPEndAbovePMax) {
+  PresetOptions o;
+  o.p0 = 50e3;
+  for (const auto& [p_max, p_end] : {std::pair{50e3, 0.0}, std::pair{40e3, 0.0}, std::pair{200e3, 300e3}}) {
+    o.p_max = p_max;
+    o.p_end = p_end;
+    try {
+      (void)make_preset("isotropic", o);
+      ADD_FAILURE() << "p_max " << p_max << ", p_end " << p_end << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("needs p0 < p_max and p_end <= p_max, got p0 = 50000"), std::string::npos)
+          << e.what();
+    }
+  }
+  o.p_max = 200e3;
+  o.p_end = 200e3;
+  const Path path = make_preset("isotropic", o);
+  ASSERT_EQ(path.steps.size(), 2u);
+}
+
 TEST(DriverPaths, MalformedPathFilesAreRejectedNamingTheField) {
   auto expect_error = [](const std::string& text, const std::string& field) {
     try {

@@ -8,6 +8,7 @@
 
 #include <microplast/driver/point_driver.hpp>
 #include <microplast/support/error.hpp>
+#include <microplast/support/format.hpp>
 #include <microplast/support/json_keys.hpp>
 
 namespace microplast::driver {
@@ -252,6 +253,11 @@ Path make_preset(const std::string& name, const PresetOptions& o) {
   if (name == "isotropic") {
     path.geometry = Geometry::triaxial;
     const double p_end = o.p_end > 0 ? o.p_end : o.p0;
+    // loading from p0 to p_max, then unloading to p_end (microplast-point checks the same with the
+    // options' names; until session 34 a p_max at or below p0 gave an unloading and reloading)
+    if (!(o.p_max > o.p0) || !(p_end <= o.p_max))
+      throw std::invalid_argument("isotropic preset: needs p0 < p_max and p_end <= p_max, got p0 = " + format_exact(o.p0) +
+                                  ", p_max = " + format_exact(o.p_max) + ", p_end = " + format_exact(p_end) + " Pa");
     for (double target : {o.p_max, p_end}) {
       Step s;
       s.increments = o.increments;
