@@ -80,6 +80,18 @@ Failure run_failing(const fs::path& manifest, const fs::path& out) {
   return f;
 }
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+// A run that must be refused: an InputError of `file` and `field` whose message contains `part`, and
+// OUT not created; the error in *got (when given) for the caller's further checks of its text.
+void expect_refused(const fs::path& mf, const fs::path& out, const std::string& file, const std::string& field,
+                    const std::string& part, const std::string& if_accepted, Failure* got = nullptr) {
+  const Failure f = run_failing(mf, out);
+  if (got) *got = f;
+  ASSERT_TRUE(f.failed) << if_accepted;
+  EXPECT_EQ(f.file, file);
+  EXPECT_EQ(f.field, field) << f.what;
+  EXPECT_TRUE(contains(f.what, part)) << f.what;
+  EXPECT_FALSE(fs::exists(out));
+}
 // No staging folder is left: ".calibrate-partial-*" / ".calibrate-previous-*" inside `out` (since
 // the second session-26 change) or ".<out>.calibrate-partial-*" beside it (the first).
 bool no_staging_left(const fs::path& out) {
@@ -258,14 +270,11 @@ TEST(ManifestSnapshots, FirstSnapshotOfAShearRunMustBeHydrostatic) {
   for (std::size_t i = n; i-- > 0;) rev.push_back(snaps[i]);
   m["shear"][1]["snapshots"] = rev;
   write_json(m, mf);
-  const Failure f = run_failing(mf, dir / "out");
-  ASSERT_TRUE(f.failed) << "a reversed snapshot list was accepted";
-  EXPECT_EQ(f.file, mf.string());
-  EXPECT_EQ(f.field, "shear[1].snapshots[0]");
-  EXPECT_TRUE(contains(f.what, "is not a hydrostatic state")) << f.what;
+  Failure f;
+  expect_refused(mf, dir / "out", mf.string(), "shear[1].snapshots[0]", "is not a hydrostatic state",
+                 "a reversed snapshot list was accepted", &f);
   EXPECT_TRUE(contains(f.what, "snapshots[" + std::to_string(n - 1) + "] ('" + snaps[0].get<std::string>() + "') is hydrostatic"))
       << f.what;
-  EXPECT_FALSE(fs::exists(dir / "out"));
   fs::remove_all(dir);
 }
 
@@ -304,12 +313,8 @@ TEST(ManifestNumbers, EveryNumberIsRangeCheckedNamingFieldAndRange) {
     json m = good;
     m[json::json_pointer(c.pointer)] = c.value;
     write_json(m, mf);
-    const Failure f = run_failing(mf, dir / "out");
-    ASSERT_TRUE(f.failed) << c.pointer << " = " << c.value.dump() << " was accepted";
-    EXPECT_EQ(f.file, mf.string()) << c.pointer;
-    EXPECT_EQ(f.field, c.field) << f.what;
-    EXPECT_TRUE(contains(f.what, c.range)) << f.what;
-    EXPECT_FALSE(fs::exists(dir / "out")) << c.pointer;
+    SCOPED_TRACE(c.pointer);
+    expect_refused(mf, dir / "out", mf.string(), c.field, c.range, c.pointer + " = " + c.value.dump() + " was accepted");
   }
   // just above the floor the whole run succeeds and writes p_ref as the start (the range ends where
   // the calibration file's reader starts refusing, not before)
@@ -357,12 +362,8 @@ TEST(ManifestSnapshots, ASnapshotWithTooFewContactsIsRefusedNamingItsFile) {
   }
   m["shear"][0]["snapshots"][2] = "few.contacts.csv";
   write_json(m, mf);
-  const Failure f = run_failing(mf, dir / "out");
-  ASSERT_TRUE(f.failed) << "a snapshot without contacts was accepted";
-  EXPECT_EQ(f.file, few.string());
-  EXPECT_EQ(f.field, "(contacts)");
-  EXPECT_TRUE(contains(f.what, "has 0 contacts; the fits of N(alpha) need at least 10")) << f.what;
-  EXPECT_FALSE(fs::exists(dir / "out"));
+  expect_refused(mf, dir / "out", few.string(), "(contacts)", "has 0 contacts; the fits of N(alpha) need at least 10",
+                 "a snapshot without contacts was accepted");
   fs::remove_all(dir);
 }
 
