@@ -32,7 +32,10 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <microplast/accuracy/paper_models.hpp>
 #include <microplast/driver/point_driver.hpp>
@@ -256,6 +259,53 @@ TEST(DriverPresets, IsotropicPresetRefusesAPMaxAtOrBelowP0AndAPEndAbovePMax) {
   o.p_end = 200e3;
   const Path path = make_preset("isotropic", o);
   ASSERT_EQ(path.steps.size(), 2u);
+}
+
+// preset_reads is make_preset's list of the options each preset reads, written down once (the
+// command line refuses the others). Expected: changing one option changes the path of exactly the
+// presets preset_reads names for it (paths compared field by field, exactly), every preset reads
+// increments, and an unknown preset or field is std::invalid_argument.
+TEST(DriverPresets, EachPresetReadsExactlyTheOptionsItsTableNames) {
+  auto same = [](const Path& a, const Path& b) {
+    if (a.geometry != b.geometry || a.steps.size() != b.steps.size()) return false;
+    for (std::size_t k = 0; k < a.steps.size(); ++k) {
+      const Step &s = a.steps[k], &t = b.steps[k];
+      if (s.duration != t.duration || s.increments != t.increments || s.constraints.size() != t.constraints.size())
+        return false;
+      for (std::size_t j = 0; j < s.constraints.size(); ++j) {
+        const Constraint &c = s.constraints[j], &d = t.constraints[j];
+        if (c.stress != d.stress || c.coefficients != d.coefficients || c.mode != d.mode || c.value != d.value ||
+            c.label != d.label)
+          return false;
+      }
+    }
+    return true;
+  };
+  PresetOptions base;
+  base.p0 = 50e3;
+  using Change = std::function<void(PresetOptions&)>;
+  const std::vector<std::pair<std::string, Change>> changes = {
+      {"eps_max", [](PresetOptions& o) { o.eps_max = 0.1; }},
+      {"increments", [](PresetOptions& o) { o.increments = 200; }},
+      {"p_max", [](PresetOptions& o) { o.p_max = 2e6; }},
+      {"p_end", [](PresetOptions& o) { o.p_end = 3e5; }},
+      {"amplitude", [](PresetOptions& o) { o.amplitude = 0.02; }},
+      {"cycles", [](PresetOptions& o) { o.cycles = 2; }},
+      {"cyclic_geometry", [](PresetOptions& o) { o.cyclic_geometry = Geometry::triaxial; }}};
+  for (const auto& [field, change] : changes) {
+    PresetOptions changed = base;
+    change(changed);
+    std::vector<std::string> changed_presets;
+    for (const std::string& name : preset_names()) {
+      const bool differs = !same(make_preset(name, base), make_preset(name, changed));
+      EXPECT_EQ(differs, preset_reads(name, field)) << name << ", " << field;
+      if (differs) changed_presets.push_back(name);
+    }
+    EXPECT_EQ(presets_reading(field), changed_presets) << field;
+  }
+  EXPECT_EQ(presets_reading("increments"), preset_names());
+  EXPECT_THROW((void)preset_reads("triaxial", "eps_max"), std::invalid_argument);
+  EXPECT_THROW((void)preset_reads("cyclic", "p0"), std::invalid_argument);
 }
 
 TEST(DriverPaths, MalformedPathFilesAreRejectedNamingTheField) {

@@ -171,6 +171,43 @@ TEST(DriverCli, PresetOptionsOutOfRangeExitTwoNamingTheOptionAndItsRange) {
   }
 }
 
+// A preset option that the chosen preset does not read is refused before anything is read or run
+// (exit 2, "command line", the option, the presets it applies to, no output); until session 35
+// `preset constant_p --p-max 2e6` ran the constant-p path and exited 0. The same options are taken by
+// the presets that read them (exit 0).
+TEST(DriverCli, APresetOptionThePresetDoesNotReadExitsTwoNamingThePresetsItAppliesTo) {
+  const std::string file = src + "/material/data/mcc_example.json";
+  const std::vector<std::pair<std::string, std::string>> refused = {
+      {"preset constant_p --p-max 2e6",
+       "field '--p-max': the constant_p preset does not read it (it would be ignored); it applies to the isotropic "
+       "preset"},
+      {"preset drained_triaxial --p-end 1e5", "field '--p-end': the drained_triaxial preset does not read it"},
+      {"preset isotropic --eps-max 0.05",
+       "field '--eps-max': the isotropic preset does not read it (it would be ignored); it applies to the "
+       "constant_p, constant_sigma3, drained_triaxial, undrained_triaxial presets"},
+      {"preset cyclic --eps-max 0.05", "field '--eps-max': the cyclic preset does not read it"},
+      {"preset undrained_triaxial --amplitude 0.02", "field '--amplitude': the undrained_triaxial preset does not read it"},
+      {"preset constant_sigma3 --cycles 2", "field '--cycles': the constant_sigma3 preset does not read it"},
+      {"preset constant_p --triaxial",
+       "field '--triaxial': the constant_p preset does not read it (it would be ignored); it applies to the cyclic "
+       "preset"}};
+  for (const auto& [args, message] : refused) {
+    const std::string out = temp_file("ignored.csv");
+    std::string log;
+    EXPECT_EQ(run(args + " --parameters " + file + " --out " + out + " --no-png --quiet", &log), 2) << args << ": " << log;
+    EXPECT_NE(log.find("command line: " + message), std::string::npos) << args << ": " << log;
+    EXPECT_FALSE(std::filesystem::exists(out)) << args;
+  }
+  for (const std::string args : {"preset isotropic --p-max 4e5 --p-end 3e5 -n 20",
+                                 "preset cyclic --amplitude 0.002 --cycles 1 --triaxial -n 20",
+                                 "preset undrained_triaxial --eps-max 0.01 -n 20"}) {
+    const std::string out = temp_file("read.csv");
+    std::string log;
+    EXPECT_EQ(run(args + " --parameters " + file + " --out " + out + " --no-png --quiet", &log), 0) << args << ": " << log;
+    EXPECT_TRUE(std::filesystem::exists(out)) << args;
+  }
+}
+
 TEST(DriverCli, CompareWithSyntheticDemReportsZeroRmsForTheModelThatMadeIt) {
   const std::string dir = temp_file("compare");
   const std::string calib = src + "/material/data/paper_calibration.json";

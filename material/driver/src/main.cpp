@@ -15,6 +15,9 @@
 #include <map>
 #include <optional>
 #include <sstream>
+#include <string_view>
+#include <utility>
+#include <vector>
 
 #include <microplast/driver/point_driver.hpp>
 #include <microplast/flow/critical_state_warning.hpp>
@@ -196,6 +199,35 @@ Material load(const Common& c, const std::string& model_override = {}, const P0S
   return m;
 }
 
+/// The preset options and the PresetOptions field each sets (--increments: every preset reads it).
+constexpr std::pair<const char*, std::string_view> kPresetOptionFields[] = {
+    {"--eps-max", "eps_max"}, {"--p-max", "p_max"},   {"--p-end", "p_end"},
+    {"--amplitude", "amplitude"}, {"--cycles", "cycles"}, {"--triaxial", "cyclic_geometry"}};
+
+std::string join_names(const std::vector<std::string>& names, const char* separator) {
+  std::string out;
+  for (const std::string& n : names) out += (out.empty() ? "" : separator) + n;
+  return out;
+}
+
+/// "isotropic: " for --p-max's help.
+std::string read_by(std::string_view field) { return join_names(presets_reading(field), ", ") + ": "; }
+
+/// A preset option given for a preset that does not read it is refused (exit 2): make_preset would
+/// ignore it. Until session 35 `preset constant_p --p-max 2e6` ran the constant-p path, exited 0 and
+/// said nothing. An unknown preset name is left to make_preset's message.
+void refuse_options_the_preset_ignores(const CLI::App& preset_command, const std::string& preset) {
+  const auto& names = preset_names();
+  if (std::find(names.begin(), names.end(), preset) == names.end()) return;
+  for (const auto& [option, field] : kPresetOptionFields)
+    if (preset_command.count(option) > 0 && !preset_reads(preset, field)) {
+      const std::vector<std::string> readers = presets_reading(field);
+      throw InputError("command line", option,
+                       "the " + preset + " preset does not read it (it would be ignored); it applies to the " +
+                           join_names(readers, ", ") + (readers.size() == 1 ? " preset" : " presets"));
+    }
+}
+
 /// gnuplot's enhanced text reads '_' as a subscript: spaces in titles.
 std::string plot_text(std::string s) {
   std::replace(s.begin(), s.end(), '_', ' ');
@@ -293,13 +325,16 @@ int main(int argc, char** argv) {
                   "undrained_triaxial | cyclic")
       ->required();
   add_common(pre, pre_c);
-  pre->add_option("--eps-max", po.eps_max, "axial strain at the end of shearing")->capture_default_str();
+  // each help text starts with the presets that read the option (driver::presets_reading)
+  pre->add_option("--eps-max", po.eps_max, read_by("eps_max") + "axial strain at the end of shearing")
+      ->capture_default_str();
   pre->add_option("--increments,-n", po.increments, "increments per stage")->capture_default_str();
-  pre->add_option("--p-max", po.p_max, "isotropic: loading target [Pa]")->capture_default_str();
-  pre->add_option("--p-end", po.p_end, "isotropic: unloading target [Pa] (default p0)");
-  pre->add_option("--amplitude", po.amplitude, "cyclic: axial strain amplitude")->capture_default_str();
-  pre->add_option("--cycles", po.cycles, "cyclic: number of cycles")->capture_default_str();
-  pre->add_flag("--triaxial", triaxial_cycles, "cyclic: triaxial (sigma_2 = sigma_3) instead of plane strain");
+  pre->add_option("--p-max", po.p_max, read_by("p_max") + "loading target [Pa]")->capture_default_str();
+  pre->add_option("--p-end", po.p_end, read_by("p_end") + "unloading target [Pa] (default p0)");
+  pre->add_option("--amplitude", po.amplitude, read_by("amplitude") + "axial strain amplitude")->capture_default_str();
+  pre->add_option("--cycles", po.cycles, read_by("cycles") + "number of cycles")->capture_default_str();
+  pre->add_flag("--triaxial", triaxial_cycles,
+                read_by("cyclic_geometry") + "triaxial (sigma_2 = sigma_3) instead of plane strain");
 
   // compare
   Common cmp_c;
@@ -347,6 +382,7 @@ int main(int argc, char** argv) {
       return write_run(r, m, run_c, path.name);
     }
     if (pre->parsed()) {
+      refuse_options_the_preset_ignores(*pre, preset);
       Material m = load(pre_c);
       po.p0 = m.spec.initial_mean_stress;
       po.cyclic_geometry = triaxial_cycles ? Geometry::triaxial : Geometry::biaxial;

@@ -1,4 +1,5 @@
 // Path files (JSON, docs/driver.md) and the preset paths.
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -243,6 +244,49 @@ const std::vector<std::string>& preset_names() {
                                                  "constant_sigma3",    "drained_triaxial",
                                                  "undrained_triaxial", "cyclic"};
   return names;
+}
+
+namespace {
+/// The PresetOptions fields each preset reads (besides p0, which every preset reads): make_preset
+/// below, written down once. Test DriverPresets.EachPresetReadsExactlyTheOptionsItsTableNames changes
+/// each field in turn and checks that the path changes exactly for the presets listed here.
+struct PresetField {
+  std::string_view field;
+  std::vector<std::string_view> presets;
+};
+const std::vector<PresetField>& preset_fields() {
+  static const std::vector<PresetField> table = {
+      {"eps_max", {"constant_p", "constant_sigma3", "drained_triaxial", "undrained_triaxial"}},
+      {"increments",
+       {"isotropic", "constant_p", "constant_sigma3", "drained_triaxial", "undrained_triaxial", "cyclic"}},
+      {"p_max", {"isotropic"}},
+      {"p_end", {"isotropic"}},
+      {"amplitude", {"cyclic"}},
+      {"cycles", {"cyclic"}},
+      {"cyclic_geometry", {"cyclic"}}};
+  return table;
+}
+const PresetField& preset_field(std::string_view field) {
+  for (const PresetField& f : preset_fields())
+    if (f.field == field) return f;
+  throw std::invalid_argument("no preset option '" + std::string(field) + "'");
+}
+}  // namespace
+
+bool preset_reads(const std::string& name, std::string_view field) {
+  const auto& names = preset_names();
+  if (std::find(names.begin(), names.end(), name) == names.end())
+    throw std::invalid_argument("unknown preset '" + name + "'");
+  const auto& presets = preset_field(field).presets;
+  return std::find(presets.begin(), presets.end(), name) != presets.end();
+}
+
+std::vector<std::string> presets_reading(std::string_view field) {
+  const auto& presets = preset_field(field).presets;
+  std::vector<std::string> out;
+  for (const std::string& n : preset_names())
+    if (std::find(presets.begin(), presets.end(), n) != presets.end()) out.push_back(n);
+  return out;
 }
 
 Path make_preset(const std::string& name, const PresetOptions& o) {

@@ -22,6 +22,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <microplast/model.hpp>
@@ -79,6 +80,14 @@ struct PresetOptions {
 };
 Path make_preset(const std::string& name, const PresetOptions& options);
 const std::vector<std::string>& preset_names();
+/// Whether preset `name` reads the PresetOptions field `field` ("eps_max", "increments", "p_max",
+/// "p_end", "amplitude", "cycles", "cyclic_geometry"): make_preset ignores the others, so a host that
+/// lets a user set them can refuse the ones a preset would ignore (microplast-point does). p0 is not
+/// in this list: it is the start of every path (the file's or the host's initial stress).
+/// std::invalid_argument for an unknown preset or field.
+bool preset_reads(const std::string& name, std::string_view field);
+/// The presets that read `field`, in preset_names() order.
+std::vector<std::string> presets_reading(std::string_view field);
 
 struct PointState {
   Vector6 stress = Vector6::Zero();  ///< tension positive, Mandel
