@@ -436,30 +436,45 @@ namespace microplast::fe
     debug_attempts  = prm.get_integer("Attempts");
     prm.leave_subsection();
 
-    // Checks the patterns cannot express. Each names its entry.
-    auto require = [this](bool ok, const std::string &entry, const std::string &what) {
-      if (!ok)
-        throw InputError(source_of(entry), entry, what);
+    // Checks the patterns cannot express. Each names its entry, and where its value came from; a
+    // check that compares two entries also says so of the other one when --set gave it (until
+    // session 35 only the checked entry's source was named, so a confining pressure from the file
+    // was reported against an initial pressure the file did not hold).
+    auto require = [this](bool ok, const std::string &entry, const std::string &what,
+                          std::initializer_list<const char *> other_entries = {}) {
+      if (ok)
+        return;
+      std::string also;
+      int n_also = 0;
+      for (const char *other : other_entries)
+        if (set_on_command_line.count(other))
+          also += std::string(n_also++ == 0 ? "; " : " and ") + other;
+      if (n_also > 0)
+        also += std::string(n_also == 1 ? " was" : " were") + " set on the command line";
+      throw InputError(source_of(entry), entry, what + also);
     };
     require(width > 0, "Geometry/Width", "must be > 0 m");
     require(height > 0, "Geometry/Height", "must be > 0 m");
     require(initial_pressure > 0, "Loading/Initial pressure", "must be > 0 Pa (granular soil has no tensile strength)");
     require(confining_pressure >= initial_pressure, "Loading/Confining pressure",
-            "must be >= Loading/Initial pressure (" + format_exact(initial_pressure) + " Pa)");
+            "must be >= Loading/Initial pressure (" + format_exact(initial_pressure) + " Pa)",
+            {"Loading/Initial pressure"});
     require(axial_strain > 0, "Loading/Axial strain", "must be in (0, 0.5]");
     require(first_shear_increment < axial_strain || first_shear_increment <= axial_strain / shear_steps,
-            "Loading/First shear increment", "must be smaller than Loading/Axial strain");
+            "Loading/First shear increment", "must be smaller than Loading/Axial strain",
+            {"Loading/Axial strain", "Loading/Shear steps"});
     require(residual_tolerance > 0 && residual_tolerance < 1e-2, "Newton/Residual tolerance", "must be in (0, 1e-2)");
     require(linear_tolerance > 0 && linear_tolerance < 1e-2, "Newton/Linear tolerance", "must be in (0, 1e-2)");
     require(perturbation_step > 0 && perturbation_step <= 1e-4, "Newton/Perturbation step", "must be in (0, 1e-4]");
-    require(refine_fraction > 0 || refinement_cycles == 0, "Refinement/Fraction", "must be > 0 when Refinement/Cycles > 0");
+    require(refine_fraction > 0 || refinement_cycles == 0, "Refinement/Fraction", "must be > 0 when Refinement/Cycles > 0",
+            {"Refinement/Cycles"});
     require(imperfection_size > 0 || imperfection_amplitude == 0, "Geometry/Imperfection size",
-            "must be > 0 when there is an imperfection");
+            "must be > 0 when there is an imperfection", {"Geometry/Imperfection amplitude"});
     require(!umat_library.empty(), "Material/UMAT library",
             "is empty: no default library was built with this program; give the path of a shared "
             "library exporting umat_");
     require(n_state_variables >= initial_state.size(), "Material/Initial state",
-            "has more values than Material/State variables");
+            "has more values than Material/State variables", {"Material/State variables"});
     if (scene == "element")
       cells_x = cells_y = 1;
   }

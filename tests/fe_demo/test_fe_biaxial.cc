@@ -653,6 +653,51 @@ TEST(FeBiaxialParameters, AValueGivenWithSetIsReportedAsTheCommandLinesNotTheFil
   }
 }
 
+// A check that compares two entries names the checked entry's source and says which of the other
+// entries --set gave. Expected: an initial pressure of 1e5 Pa set on the command line against the
+// file's confining pressure (50 kPa) names the .prm file, the confining pressure and "Loading/Initial
+// pressure was set on the command line"; the same two values both in the file say nothing of the
+// command line; a first shear increment from the file against an axial strain and shear steps from
+// the command line names both of them.
+TEST(FeBiaxialParameters, ACheckOfTwoEntriesSaysWhichOfThemTheCommandLineGave) {
+  const std::string prm = std::string(FE_SOURCE_DIR) + "/fe_demo/parameters.prm";
+  const auto r = run_fe(work / "two_entries", {"Loading/Initial pressure=1e5"});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("error: " + prm + ": field 'Loading/Confining pressure': must be >= Loading/Initial pressure "
+                          "(100000 Pa); Loading/Initial pressure was set on the command line\n"),
+            std::string::npos)
+      << r.output;
+  const auto both = run_fe(work / "two_entries", {"Loading/Initial pressure=1e5", "Loading/Confining pressure=2e4"});
+  EXPECT_EQ(both.exit_code, 2) << both.output;
+  EXPECT_NE(both.output.find("error: command line: field 'Loading/Confining pressure': must be >= Loading/Initial "
+                             "pressure (100000 Pa); Loading/Initial pressure was set on the command line\n"),
+            std::string::npos)
+      << both.output;
+  // the file holds First shear increment = 5e-4: an axial strain of 4e-4 in 2 steps is below it
+  const auto shear = run_fe(work / "two_entries", {"Loading/Axial strain=4e-4", "Loading/Shear steps=2"});
+  EXPECT_EQ(shear.exit_code, 2) << shear.output;
+  EXPECT_NE(shear.output.find("error: " + prm + ": field 'Loading/First shear increment': must be smaller than "
+                              "Loading/Axial strain; Loading/Axial strain and Loading/Shear steps were set on the "
+                              "command line\n"),
+            std::string::npos)
+      << shear.output;
+  // both values in a copy of the file: no command line in the message
+  const fs::path copy = work / "two_entries.prm";
+  {
+    std::ifstream in(prm);
+    std::stringstream text;
+    text << in.rdbuf();
+    std::ofstream(copy) << text.str() << "\nsubsection Loading\n  set Initial pressure = 1e5\nend\n";
+  }
+  const auto f = run_command(quote(FE_PROGRAM) + " " + quote(copy.string()) + " --set " +
+                             quote("Scene/Output directory=" + (work / "two_entries").string()));
+  EXPECT_EQ(f.exit_code, 2) << f.output;
+  EXPECT_NE(f.output.find("error: " + copy.string() + ": field 'Loading/Confining pressure': must be >= "
+                          "Loading/Initial pressure (100000 Pa)\n"),
+            std::string::npos)
+      << f.output;
+}
+
 // The element test of the issue: one element through the project's UMAT
 // against microplast-point (which integrates the model directly, without the
 // UMAT adapter) on the same constant-p and constant-sigma_3 paths from p0,
