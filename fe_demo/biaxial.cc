@@ -2682,8 +2682,11 @@ namespace microplast::fe
       }
     // A relative path that does not exist from the working directory is
     // taken relative to the parameter file (so fe_demo/shear_band.prm can
-    // name its material file beside it).
-    if (!fs::exists(calibration) && fs::path(calibration).is_relative() &&
+    // name its material file beside it) when the file gave it; one given
+    // with --set is the command line's, relative to the working directory
+    // only (until session 35 it too was tried beside the .prm file).
+    const bool calibration_from_file = !par.set_on_command_line.count("Material/Calibration file");
+    if (calibration_from_file && !fs::exists(calibration) && fs::path(calibration).is_relative() &&
         fs::exists(fs::path(par.file).parent_path() / calibration))
       calibration = (fs::path(par.file).parent_path() / calibration).string();
     if (!fs::exists(calibration))

@@ -698,6 +698,46 @@ TEST(FeBiaxialParameters, ACheckOfTwoEntriesSaysWhichOfThemTheCommandLineGave) {
       << f.output;
 }
 
+// A relative Material/Calibration file written in a .prm file is looked for beside that file when it
+// is not found from the working directory (fe_demo/shear_band.prm names mcc_overconsolidated.json so);
+// one given with --set is the command line's and is looked for from the working directory only.
+// Expected: the same name runs (exit 0) from a copy of parameters.prm that holds it beside the json,
+// and is refused (exit 2, "command line", "does not exist") when --set gives it, although the file
+// lies beside the default parameters.prm (until session 35 that --set ran on it).
+TEST(FeBiaxialParameters, ARelativeCalibrationFileIsLookedForBesideThePrmFileOnlyWhenTheFileGaveIt) {
+  const std::vector<std::string> element = {"Scene/Scene=element", "Material/Model=modified_cam_clay",
+                                            "Loading/Isotropic steps=2", "Loading/Shear steps=4",
+                                            "Loading/Axial strain=0.002"};
+  std::vector<std::string> sets = element;
+  sets.push_back("Material/Calibration file=mcc_overconsolidated.json");  // beside fe_demo/parameters.prm
+  const auto r = run_fe(work / "relative_set", sets);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("error: command line: field 'Material/Calibration file': 'mcc_overconsolidated.json' does "
+                          "not exist"),
+            std::string::npos)
+      << r.output;
+  // the same name written in a .prm file beside the json: found there
+  const fs::path folder = work / "relative_file";
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  fs::copy_file(fs::path(FE_SOURCE_DIR) / "fe_demo/mcc_overconsolidated.json", folder / "mcc_overconsolidated.json");
+  {
+    std::ifstream in(std::string(FE_SOURCE_DIR) + "/fe_demo/parameters.prm");
+    std::stringstream text;
+    text << in.rdbuf();
+    std::ofstream(folder / "parameters.prm")
+        << text.str() << "\nsubsection Material\n  set Calibration file = mcc_overconsolidated.json\nend\n";
+  }
+  std::string cmd = quote(FE_PROGRAM) + " " + quote((folder / "parameters.prm").string());
+  std::vector<std::string> all = {"Scene/Output directory=" + (folder / "out").string(), "Output/PNG=false",
+                                  "Output/VTU every=0"};
+  all.insert(all.end(), element.begin(), element.end());
+  for (const auto& s : all) cmd += " --set " + quote(s);
+  const auto f = run_command(cmd);
+  EXPECT_EQ(f.exit_code, 0) << f.output;
+  EXPECT_NE(f.output.find("mcc_overconsolidated.json"), std::string::npos) << f.output;
+}
+
 // The element test of the issue: one element through the project's UMAT
 // against microplast-point (which integrates the model directly, without the
 // UMAT adapter) on the same constant-p and constant-sigma_3 paths from p0,
