@@ -141,6 +141,17 @@ TEST(DriverCli, IntegratorIsTheFilesUnlessTheCommandLineNamesOne) {
   EXPECT_NE(log.find("-m"), std::string::npos) << log;
 }
 
+namespace {
+// `args` on `file` is refused before anything runs: exit 2, "command line: " + message, no CSV.
+void expect_refused_on_the_command_line(const std::string& args, const std::string& file, const std::string& message) {
+  const std::string out = temp_file("refused.csv");
+  std::string log;
+  EXPECT_EQ(run(args + " --parameters " + file + " --out " + out + " --no-png --quiet", &log), 2) << args << ": " << log;
+  EXPECT_NE(log.find("command line: " + message), std::string::npos) << args << ": " << log;
+  EXPECT_FALSE(std::filesystem::exists(out)) << args;
+}
+}  // namespace
+
 TEST(DriverCli, PresetOptionsOutOfRangeExitTwoNamingTheOptionAndItsRange) {
   // Each is refused before anything runs (exit 2, "command line", the option, the range).
   const std::string file = src + "/material/data/mcc_example.json";
@@ -162,13 +173,7 @@ TEST(DriverCli, PresetOptionsOutOfRangeExitTwoNamingTheOptionAndItsRange) {
       {"preset drained_triaxial --step-error-tolerance 2", "field '--step-error-tolerance': allowed range (0, 1]"},
       {"preset drained_triaxial --integrator explicit --step-error-tolerance 1e-3",
        "field '--step-error-tolerance': applies to --integrator implicit only"}};
-  for (const auto& [args, message] : cases) {
-    const std::string out = temp_file("range.csv");
-    std::string log;
-    EXPECT_EQ(run(args + " --parameters " + file + " --out " + out + " --no-png --quiet", &log), 2) << args << ": " << log;
-    EXPECT_NE(log.find("command line: " + message), std::string::npos) << args << ": " << log;
-    EXPECT_FALSE(std::filesystem::exists(out)) << args;
-  }
+  for (const auto& [args, message] : cases) expect_refused_on_the_command_line(args, file, message);
 }
 
 // A preset option that the chosen preset does not read is refused before anything is read or run
@@ -191,13 +196,7 @@ TEST(DriverCli, APresetOptionThePresetDoesNotReadExitsTwoNamingThePresetsItAppli
       {"preset constant_p --triaxial",
        "field '--triaxial': the constant_p preset does not read it (it would be ignored); it applies to the cyclic "
        "preset"}};
-  for (const auto& [args, message] : refused) {
-    const std::string out = temp_file("ignored.csv");
-    std::string log;
-    EXPECT_EQ(run(args + " --parameters " + file + " --out " + out + " --no-png --quiet", &log), 2) << args << ": " << log;
-    EXPECT_NE(log.find("command line: " + message), std::string::npos) << args << ": " << log;
-    EXPECT_FALSE(std::filesystem::exists(out)) << args;
-  }
+  for (const auto& [args, message] : refused) expect_refused_on_the_command_line(args, file, message);
   for (const std::string args : {"preset isotropic --p-max 4e5 --p-end 3e5 -n 20",
                                  "preset cyclic --amplitude 0.002 --cycles 1 --triaxial -n 20",
                                  "preset undrained_triaxial --eps-max 0.01 -n 20"}) {
