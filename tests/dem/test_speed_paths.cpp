@@ -1133,9 +1133,17 @@ TEST(DemSpeedPaths, TwoRangeResultsDoNotDependOnTheBorder) {
       moved.step(steps - 2 * (steps / 3), true);
       EXPECT_EQ(state_differences(ref, moved), 0u);
     }
+  // outside [0.1, 0.9]: refused, the range and the value as given (std::to_string printed 0.050000)
   Simulation s;
-  EXPECT_THROW(s.set_two_range_fraction(0.05), std::invalid_argument);
-  EXPECT_THROW(s.set_two_range_fraction(0.95), std::invalid_argument);
+  for (const auto& [f, got] : {std::pair{0.05, "got 0.05"}, std::pair{0.95, "got 0.95"}, std::pair{0.0999, "got 0.0999"}}) {
+    try {
+      s.set_two_range_fraction(f);
+      ADD_FAILURE() << f << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string("fraction must lie in [0.1, 0.9], ") + got), std::string::npos)
+          << e.what();
+    }
+  }
 }
 
 // A checkpoint of a 2-thread two-range run (walls, implicit dashpots, frequent rebuilds)

@@ -18,6 +18,7 @@
 #include <utility>
 
 #include "microplast/support/error.hpp"
+#include "microplast/support/format.hpp"
 
 #if defined(__linux__)
 #include <pthread.h>
@@ -1195,9 +1196,9 @@ std::pair<std::size_t, std::size_t> Simulation::two_range_drop_rows() const {
 void Simulation::set_two_range_fraction(double f) {
   require_settled("set_two_range_fraction");
   if (!(f >= kTwoRangeMinFraction && f <= 1.0 - kTwoRangeMinFraction))
-    throw std::invalid_argument("Simulation::set_two_range_fraction: fraction must lie in " +
-                                std::to_string(kTwoRangeMinFraction) + " .. " + std::to_string(1.0 - kTwoRangeMinFraction) +
-                                ", got " + std::to_string(f));
+    throw std::invalid_argument("Simulation::set_two_range_fraction: fraction must lie in [" +
+                                format_exact(kTwoRangeMinFraction) + ", " + format_exact(1.0 - kTwoRangeMinFraction) +
+                                "], got " + format_exact(f));
   two_frac_set_ = f;
   two_frac_ = f;
   if (two_range_ && !row_.empty()) fill_two_range();
