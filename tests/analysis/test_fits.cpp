@@ -187,6 +187,59 @@ TEST(Laws, IsotropicCyclesGiveNclElasticityAndConsistentHardening) {
   std::filesystem::remove_all(dir);
 }
 
+// An unloading that the output resolves in fewer than 4 rows (a 1500-disk isotropic preset: the servo
+// undershoots to 0.87 of the target within one row interval, then recovers) is measured between its two
+// rest states, the hold end it leaves and the last row of its own stage; one with enough rows is walked
+// as before. Expected, on a staged series whose rest rows follow eps_v = c + ln(p)/A and
+// e = e0 - kappa ln p exactly and whose transient rows do not: two branches; the short one from its hold
+// ends (2 points), K_2d = sqrt(p_max p_min) A and kappa_e = kappa to 1e-12 relative; the long one walked
+// (4 rows), its K_2d that of the same law to 1e-12 (its rows lie on it). Before session 35 the short
+// branch was left out.
+TEST(Laws, AnUnloadingTooShortToWalkIsMeasuredBetweenItsHoldEnds) {
+  const double A = 2.0e4, kappa = 1.0e-4, c = 0.003, e0 = 0.23;
+  Series s;
+  s.file = "synthetic";
+  auto row = [&](double stage, double p, bool at_rest, double eps_off = 0.0) {
+    const double ev = c + std::log(p / 1e5) / A + (at_rest ? 0.0 : eps_off);
+    s.t.push_back(double(s.t.size()));
+    s.p.push_back(p);
+    s.sigma_1.push_back(p);
+    s.sigma_3.push_back(p);
+    s.q.push_back(0.0);
+    s.eps_1.push_back(ev / 2);
+    s.eps_3.push_back(ev / 2);
+    s.eps_v.push_back(ev);
+    s.eps_v_e.push_back(ev);
+    s.e.push_back(e0 - kappa * std::log(p / 1e5) + (at_rest ? 0.0 : 3e-5));
+    s.Z.push_back(2.8);
+    s.stage.push_back(stage);
+  };
+  // hold at 100 kPa; unloading to 50 kPa in 5 rows whose walk stops after 2 (57, 43.6, then 54.5 > 1.05 x 43.6)
+  for (double p : {95e3, 100e3, 100e3}) row(0, p, true);
+  for (double p : {57e3, 43.6e3, 54.5e3, 52.7e3}) row(1, p, false, 2e-5);
+  row(1, 50e3, true);
+  for (double p : {80e3, 100e3, 150e3, 200e3}) row(2, p, true);
+  // a hold end at 200 kPa and an unloading walked over 4 rows (140, 84, 75 kPa, then 95 > 1.05 x 75), all on the law
+  for (double p : {140e3, 84e3, 75e3, 95e3, 110e3, 101e3}) row(3, p, true);
+  row(4, 150e3, true);
+  const auto br = unload_branches(s);
+  ASSERT_EQ(br.size(), 2u);
+  EXPECT_TRUE(br[0].from_hold_ends);
+  EXPECT_EQ(br[0].points, 2u);
+  EXPECT_EQ(br[0].begin, 2u);
+  EXPECT_EQ(br[0].end, 7u);
+  EXPECT_DOUBLE_EQ(br[0].p_max, 100e3);
+  EXPECT_DOUBLE_EQ(br[0].p_min, 50e3);
+  EXPECT_NEAR(br[0].K_2d / (std::sqrt(100e3 * 50e3) * A), 1.0, 1e-12);
+  EXPECT_NEAR(br[0].kappa_e / kappa, 1.0, 1e-12);
+  EXPECT_TRUE(br[0].tangent_p.empty());
+  EXPECT_FALSE(br[1].from_hold_ends);
+  EXPECT_EQ(br[1].points, 4u);
+  EXPECT_DOUBLE_EQ(br[1].p_max, 200e3);
+  EXPECT_DOUBLE_EQ(br[1].p_min, 75e3);
+  EXPECT_NEAR(br[1].K_2d / (std::sqrt(200e3 * 75e3) * A), 1.0, 1e-12);
+}
+
 namespace {
 // The hold-end states of isotropic runs from 50, 100 and 200 kPa (one run each,
 // holds at 50 ... 1000 kPa at or above the start), each hold ending at `end_ratio`

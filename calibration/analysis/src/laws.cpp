@@ -310,6 +310,31 @@ std::vector<UnloadBranch> unload_branches(const Series& s, double min_drop) {
         if (s.p[j] < s.p[jmin]) jmin = j;
       }
       j = jmin;
+      // too few rows to walk: the two rest states, the hold end and the last row of the next stage
+      std::size_t stage_last = i + 1;
+      if (staged)
+        while (stage_last + 1 < n && s.stage[stage_last + 1] == s.stage[i + 1]) ++stage_last;
+      if (!(s.p[j] <= s.p[i] * (1 - min_drop) && j - i >= 3) && staged && s.p[stage_last] <= s.p[i] * (1 - min_drop) &&
+          s.p[stage_last] > 0) {
+        UnloadBranch b;
+        b.begin = i;
+        b.end = stage_last;
+        b.p_max = s.p[i];
+        b.p_min = s.p[stage_last];
+        b.p_mean = std::sqrt(b.p_max * b.p_min);
+        const double dlnp = std::log(b.p_min / b.p_max);
+        const double slope = (s.eps_v_e[stage_last] - s.eps_v_e[i]) / dlnp;
+        b.K_2d = slope > 0 ? b.p_mean / slope : 0.0;
+        b.kappa_e = -(s.e[stage_last] - s.e[i]) / dlnp;
+        b.N_max = s.Z[i];
+        b.eps_v_max = s.eps_v_e[i];
+        b.e_max = s.e[i];
+        b.points = 2;
+        b.from_hold_ends = true;
+        out.push_back(b);
+        i = stage_last;
+        continue;
+      }
       if (s.p[j] <= s.p[i] * (1 - min_drop) && j - i >= 3) {
         UnloadBranch b;
         b.begin = i;
@@ -337,6 +362,7 @@ std::vector<UnloadBranch> unload_branches(const Series& s, double min_drop) {
         b.N_max = s.Z[i];
         b.eps_v_max = s.eps_v_e[i];
         b.e_max = s.e[i];
+        b.points = j - i + 1;
         out.push_back(b);
       }
       i = j;

@@ -729,12 +729,19 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   FitResult Klaw;
   bool have_K = false;
   {
-    CsvTable t({"p_max", "p_min", "p_mean", "K_2d", "kappa_e", "N_max", "eps_v_max"});
+    // points: the rows each branch's fits used; 2 = measured between its hold ends (UnloadBranch::from_hold_ends)
+    CsvTable t({"p_max", "p_min", "p_mean", "K_2d", "kappa_e", "N_max", "eps_v_max", "points"});
+    std::size_t from_hold_ends = 0;
     for (const auto& b : branches) {
-      t.add_row({b.p_max, b.p_min, b.p_mean, b.K_2d, b.kappa_e, b.N_max, b.eps_v_max});
+      t.add_row({b.p_max, b.p_min, b.p_mean, b.K_2d, b.kappa_e, b.N_max, b.eps_v_max, double(b.points)});
       kappa_mcc += b.kappa_e / branches.size();
+      from_hold_ends += b.from_hold_ends ? 1 : 0;
     }
     if (!branches.empty()) write(t, "unload_branches.csv");
+    if (from_hold_ends > 0)
+      res.warnings.push_back(std::to_string(from_hold_ends) + " of " + std::to_string(branches.size()) +
+                             " unloading branches measured between their hold ends (the unloading took fewer than 4 "
+                             "output rows): secant moduli, no tangents");
   }
   if (branches.size() >= 3) {
     std::vector<double> pm, K;  // one modulus per unloading branch, at its geometric-mean p

@@ -131,6 +131,13 @@ struct UnloadBranch {
   double kappa_e = 0;     ///< -de/d ln p (Cam-clay kappa)
   double N_max = 0, eps_v_max = 0, e_max = 0;
   std::vector<double> tangent_p, tangent_K;  ///< dp/d eps_v by central differences inside the branch
+  /// Rows the branch's fits used: begin..end (>= 4), or 2 for a branch measured between its hold ends
+  /// (from_hold_ends).
+  std::size_t points = 0;
+  /// The unloading took too few output rows to be walked (fewer than 3 after the hold end, e.g. 1500 disks,
+  /// whose stages are shorter): K_2d and kappa_e are the log-secants between the hold end it leaves and the
+  /// last row of its own stage (both at rest under the servo), no tangents.
+  bool from_hold_ends = false;
 };
 /// Unloading branches. A branch begins at the last row of a stage (with no
 /// `stage` column: any row) whose next row has a lower p: the hold end the
@@ -138,7 +145,10 @@ struct UnloadBranch {
 /// is the running maximum but not where the unloading starts). It runs while
 /// p stays within 5 % of its running minimum and below the start, and ends at
 /// that minimum, where the reload begins; kept if p dropped by at least
-/// `min_drop` (relative) over at least 3 rows.
+/// `min_drop` (relative) over at least 3 rows. With a `stage` column, an unloading whose walk has fewer
+/// rows is measured between its two rest states instead, the hold end and the last row of the unloading's
+/// stage, if p dropped by `min_drop` between them (UnloadBranch::from_hold_ends; since session 35: before,
+/// such a branch was left out, and a 1500-disk isotropic preset gave none of its three).
 std::vector<UnloadBranch> unload_branches(const Series& s, double min_drop = 0.2);
 
 struct Elasticity {
