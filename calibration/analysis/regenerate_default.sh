@@ -111,6 +111,14 @@ def header(f, key):
             return l.split(":", 1)[1].strip()
     return None
 
+def warn_without_provenance(d, series):
+    """a warning for a run folder that says nothing of the code that made it: neither a commit.txt (the
+    archived sets' record) nor a '# program:' comment in its series (microplast-dem writes its version,
+    commit included, there; until session 35 every fresh run was warned about)"""
+    if not os.path.exists(f"{d}/commit.txt") and header(series, "program") is None:
+        print(f"warning: {d} has no commit.txt and its {os.path.basename(series)} no '# program:' comment (provenance)",
+              file=sys.stderr)
+
 def seed(series):
     """the specimen seed of a DEM run: its time series' '# seed:' comment (microplast-dem writes it)"""
     s = header(series, "seed")
@@ -132,8 +140,7 @@ m = {"source": "dem", "disks": disks, "p_ref": 50e3, "iso_p_min": 5e3, "ncl_p_mi
 # further isotropic runs (other seeds): eq. (7) only
 for d in extra:
     ts = f"{d}/isotropic.timeseries.csv"
-    if os.path.exists(f"{d}/commit.txt") is False:
-        print(f"warning: {d} has no commit.txt (provenance)", file=sys.stderr)
+    warn_without_provenance(d, ts)
     m["isotropic"].append({"series": rel(ts), "seed": seed(ts), "stages": [s for s in stages(ts) if s != "prep"],
                            "reduce": "stage_end", "p_starts": m["isotropic"][0]["p_starts"]})
 ps = []
@@ -178,8 +185,7 @@ for d in extra_shear:
     e = shear_entry(d, kp)
     if e is None:
         raise SystemExit(f"--extra-shear {d}: no shear_p{kp}_shear_start.contacts.csv or no sheared snapshots there")
-    if os.path.exists(f"{d}/commit.txt") is False:
-        print(f"warning: {d} has no commit.txt (provenance)", file=sys.stderr)
+    warn_without_provenance(d, tss[0])
     e["pooled"] = True
     m["shear"].append(e)
     pooled.append((d, kp, e["seed"]))

@@ -6,7 +6,7 @@
 #   -> calibration/analysis/regenerate_default.sh --disks N --dem-dir <dem-dir>
 #      --extra-isotropic <the isotropic runs of seeds 2..K> --extra-shear <their shear runs>
 #
-#   calibration/analysis/regenerate_from_scratch.sh [--build DIR] [--disks N] [--seeds K] [--dem-dir DIR] [--jobs J] [--dry-run]
+#   calibration/analysis/regenerate_from_scratch.sh [--build DIR] [--disks N] [--seeds K] [--dem-dir DIR] [--jobs J] [--dry-run] [--work DIR]
 #
 # --disks N     specimen size (default 5651, the paper's)
 # --seeds K     specimen seeds 1..K (default 5: the embedded default pools seeds 1-5, session 16;
@@ -15,7 +15,10 @@
 #               are overwritten, which is what "from scratch" means; pass a scratch folder with
 #               --dry-run to compare instead)
 # --jobs J      DEM runs at a time (default 2, one per core)
-# --dry-run     fit into a temporary folder, do not install the calibration
+# --dry-run     fit into a temporary folder (or --work DIR), do not install the calibration
+# --work DIR    regenerate_default.sh's folder for the manifest and the fit: DIR/inputs/manifest.json,
+#               DIR/out/calibration.json and DIR/out/fits/ (default: a temporary folder); with --dry-run
+#               this is how a user keeps a calibration of their own DEM runs
 # Runs are resumable: an interrupted run restarts from its checkpoint (--resume).
 # Each run is the preset of the committed data sets behind the default (1 thread), so at 5651 disks
 # and 5 seeds the runs equal them, and the fit equals the installed default to 1e-11 except the
@@ -30,6 +33,7 @@ seeds=5
 dem_dir="$root/calibration/data/dem"
 jobs=2
 dry=()
+work=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) build=$(cd "$2" && pwd); shift 2 ;;
@@ -38,7 +42,8 @@ while [ $# -gt 0 ]; do
     --dem-dir) mkdir -p "$2"; dem_dir=$(cd "$2" && pwd); shift 2 ;;
     --jobs) jobs="$2"; shift 2 ;;
     --dry-run) dry=(--dry-run); shift ;;
-    *) echo "unknown option $1 (options: --build DIR --disks N --seeds K --dem-dir DIR --jobs J --dry-run)" >&2; exit 2 ;;
+    --work) mkdir -p "$2"; work=(--work "$(cd "$2" && pwd)"); shift 2 ;;
+    *) echo "unknown option $1 (options: --build DIR --disks N --seeds K --dem-dir DIR --jobs J --dry-run --work DIR)" >&2; exit 2 ;;
   esac
 done
 [[ "$seeds" =~ ^[0-9]+$ ]] && [ "$seeds" -ge 1 ] && [ "$seeds" -le 100 ] || { echo "--seeds $seeds: an integer in [1, 100]" >&2; exit 2; }
@@ -70,5 +75,5 @@ while [ "$running" -gt 0 ]; do
 done
 t1=$(date +%s)
 echo "DEM runs done in $((t1 - t0)) s wall"
-"$root/calibration/analysis/regenerate_default.sh" --build "$build" --disks "$disks" --dem-dir "$dem_dir" "${extra[@]}" "${dry[@]}"
+"$root/calibration/analysis/regenerate_default.sh" --build "$build" --disks "$disks" --dem-dir "$dem_dir" "${extra[@]}" "${dry[@]}" "${work[@]}"
 echo "regenerate_from_scratch: DEM $((t1 - t0)) s, calibration $(( $(date +%s) - t1 )) s, total $(( $(date +%s) - t0 )) s"
