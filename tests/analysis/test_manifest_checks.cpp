@@ -344,6 +344,40 @@ TEST(ManifestNumbers, EveryNumberIsRangeCheckedNamingFieldAndRange) {
   fs::remove_all(dir);
 }
 
+// A DEM campaign of specimens smaller than 5651 disks whose hardening is fitted from the contraction in
+// shear is warned about (docs/dem.md's RVE study: that contraction is not converged below 5651 disks).
+// Expected: the warning with "1500-disk" for source "dem" and disks 1500; none for disks 5651, none for the
+// synthetic campaign's own source at 1500; every fitted number the same in the three runs (a warning only).
+TEST(ManifestWarnings, HardeningFromShearOfSpecimensBelow5651DisksIsWarnedAbout) {
+  const fs::path dir = campaign("small_specimens");
+  const fs::path mf = dir / "in" / "manifest.json";
+  const json good = read_json(mf);
+  auto run_with = [&](const std::string& source, long long disks, const std::string& tag) {
+    json m = good;
+    m["source"] = source;
+    m["disks"] = disks;
+    m["hardening_source"] = "shear";  // the DEM default (the synthetic campaign's manifest asks for "isotropic")
+    write_json(m, mf);
+    return run(mf, dir / ("out_" + tag));
+  };
+  auto warned = [](const PipelineResult& r) {
+    for (const auto& w : r.warnings)
+      if (contains(w, "hardening from the contraction in shear of")) return w;
+    return std::string();
+  };
+  const PipelineResult small = run_with("dem", 1500, "small"), paper = run_with("dem", 5651, "paper"),
+                       synthetic = run_with("synthetic", 1500, "synthetic");
+  ASSERT_EQ(small.calibration.fits["hardening"]["adopted"], "shear");
+  EXPECT_TRUE(contains(warned(small), "of 1500-disk specimens: docs/dem.md's RVE study finds that contraction not "
+                                      "converged below 5651 disks"))
+      << warned(small);
+  EXPECT_EQ(warned(paper), "");
+  EXPECT_EQ(warned(synthetic), "");
+  EXPECT_EQ(small.calibration.fits["hardening_shear"]["h_N"], paper.calibration.fits["hardening_shear"]["h_N"]);
+  EXPECT_EQ(small.calibration.fits["hardening_shear"]["h_N"], synthetic.calibration.fits["hardening_shear"]["h_N"]);
+  fs::remove_all(dir);
+}
+
 // A shear run's snapshot with fewer contacts than the fabric fits take (10) is an input error naming
 // the snapshot's file and '(contacts)', before any fit and with no OUT (until session 34 the run ended
 // in "fit_fabric: need at least 10 contacts, got 0", exit 1, naming no file).
