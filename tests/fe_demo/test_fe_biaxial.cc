@@ -106,6 +106,17 @@ Run run_command(const std::string& command) {
   return r;
 }
 
+// A copy of fe_demo/parameters.prm at `copy` with one more "Section/Entry=value" set at its end (a later
+// `set` of an entry overrides the earlier one): a value that comes from the file, not from --set.
+void write_prm_copy_with(const fs::path& copy, const std::string& setting) {
+  std::ifstream in(std::string(FE_SOURCE_DIR) + "/fe_demo/parameters.prm");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::size_t slash = setting.find('/'), eq = setting.find('=');
+  std::ofstream(copy) << text.str() << "\nsubsection " << setting.substr(0, slash) << "\n  set "
+                      << setting.substr(slash + 1, eq - slash - 1) << " = " << setting.substr(eq + 1) << "\nend\n";
+}
+
 // Runs the demo with the default parameter file and --set overrides (fresh: in an empty
 // output directory; prefix: e.g. "timeout 120 ").
 Run run_fe(const fs::path& out, const std::vector<std::string>& sets, int ranks = 1, bool fresh = true,
@@ -636,15 +647,7 @@ TEST(FeBiaxialParameters, AValueGivenWithSetIsReportedAsTheCommandLinesNotTheFil
     EXPECT_NE(r.output.find("error: command line: " + c.in_file_message), std::string::npos) << c.set << "\n" << r.output;
     // the same value written into a copy of the file: the file is named
     const fs::path copy = work / "set_source.prm";
-    {
-      std::ifstream in(prm);
-      std::stringstream text;
-      text << in.rdbuf();
-      const std::string section = c.set.substr(0, c.set.find('/')),
-                        entry = c.set.substr(c.set.find('/') + 1, c.set.find('=') - c.set.find('/') - 1),
-                        value = c.set.substr(c.set.find('=') + 1);
-      std::ofstream(copy) << text.str() << "\nsubsection " << section << "\n  set " << entry << " = " << value << "\nend\n";
-    }
+    write_prm_copy_with(copy, c.set);
     const auto f = run_command(quote(FE_PROGRAM) + " " + quote(copy.string()) + " --set " +
                                quote("Scene/Output directory=" + (work / "set_source").string()));
     EXPECT_EQ(f.exit_code, 2) << c.set << "\n" << f.output;
@@ -683,12 +686,7 @@ TEST(FeBiaxialParameters, ACheckOfTwoEntriesSaysWhichOfThemTheCommandLineGave) {
       << shear.output;
   // both values in a copy of the file: no command line in the message
   const fs::path copy = work / "two_entries.prm";
-  {
-    std::ifstream in(prm);
-    std::stringstream text;
-    text << in.rdbuf();
-    std::ofstream(copy) << text.str() << "\nsubsection Loading\n  set Initial pressure = 1e5\nend\n";
-  }
+  write_prm_copy_with(copy, "Loading/Initial pressure=1e5");
   const auto f = run_command(quote(FE_PROGRAM) + " " + quote(copy.string()) + " --set " +
                              quote("Scene/Output directory=" + (work / "two_entries").string()));
   EXPECT_EQ(f.exit_code, 2) << f.output;
@@ -721,13 +719,7 @@ TEST(FeBiaxialParameters, ARelativeCalibrationFileIsLookedForBesideThePrmFileOnl
   fs::remove_all(folder);
   fs::create_directories(folder);
   fs::copy_file(fs::path(FE_SOURCE_DIR) / "fe_demo/mcc_overconsolidated.json", folder / "mcc_overconsolidated.json");
-  {
-    std::ifstream in(std::string(FE_SOURCE_DIR) + "/fe_demo/parameters.prm");
-    std::stringstream text;
-    text << in.rdbuf();
-    std::ofstream(folder / "parameters.prm")
-        << text.str() << "\nsubsection Material\n  set Calibration file = mcc_overconsolidated.json\nend\n";
-  }
+  write_prm_copy_with(folder / "parameters.prm", "Material/Calibration file=mcc_overconsolidated.json");
   std::string cmd = quote(FE_PROGRAM) + " " + quote((folder / "parameters.prm").string());
   std::vector<std::string> all = {"Scene/Output directory=" + (folder / "out").string(), "Output/PNG=false",
                                   "Output/VTU every=0"};

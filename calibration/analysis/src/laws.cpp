@@ -314,21 +314,26 @@ std::vector<UnloadBranch> unload_branches(const Series& s, double min_drop) {
       std::size_t stage_last = i + 1;
       if (staged)
         while (stage_last + 1 < n && s.stage[stage_last + 1] == s.stage[i + 1]) ++stage_last;
-      if (!(s.p[j] <= s.p[i] * (1 - min_drop) && j - i >= 3) && staged && s.p[stage_last] <= s.p[i] * (1 - min_drop) &&
-          s.p[stage_last] > 0) {
+      // what both kinds of branch record of their ends
+      auto branch = [&](std::size_t end) {
         UnloadBranch b;
         b.begin = i;
-        b.end = stage_last;
+        b.end = end;
         b.p_max = s.p[i];
-        b.p_min = s.p[stage_last];
+        b.p_min = s.p[end];
         b.p_mean = std::sqrt(b.p_max * b.p_min);
+        b.N_max = s.Z[i];
+        b.eps_v_max = s.eps_v_e[i];
+        b.e_max = s.e[i];
+        return b;
+      };
+      if (!(s.p[j] <= s.p[i] * (1 - min_drop) && j - i >= 3) && staged && s.p[stage_last] <= s.p[i] * (1 - min_drop) &&
+          s.p[stage_last] > 0) {
+        UnloadBranch b = branch(stage_last);
         const double dlnp = std::log(b.p_min / b.p_max);
         const double slope = (s.eps_v_e[stage_last] - s.eps_v_e[i]) / dlnp;
         b.K_2d = slope > 0 ? b.p_mean / slope : 0.0;
         b.kappa_e = -(s.e[stage_last] - s.e[i]) / dlnp;
-        b.N_max = s.Z[i];
-        b.eps_v_max = s.eps_v_e[i];
-        b.e_max = s.e[i];
         b.points = 2;
         b.from_hold_ends = true;
         out.push_back(b);
@@ -336,11 +341,7 @@ std::vector<UnloadBranch> unload_branches(const Series& s, double min_drop) {
         continue;
       }
       if (s.p[j] <= s.p[i] * (1 - min_drop) && j - i >= 3) {
-        UnloadBranch b;
-        b.begin = i;
-        b.end = j;
-        b.p_max = s.p[i];
-        b.p_min = s.p[j];
+        UnloadBranch b = branch(j);
         std::vector<double> ev, p, lnp, e;
         for (std::size_t k = i; k <= j; ++k) {
           ev.push_back(s.eps_v_e[k]);
@@ -351,7 +352,6 @@ std::vector<UnloadBranch> unload_branches(const Series& s, double min_drop) {
         // K_2d = dp/d eps_v = p / (d eps_v / d ln p): the slope of eps_v against
         // ln p over the branch, at the branch's geometric-mean p (exact for K ~ p)
         const double slope = fit_line(lnp, ev).value[1];
-        b.p_mean = std::sqrt(s.p[i] * s.p[j]);
         b.K_2d = slope > 0 ? b.p_mean / slope : 0.0;
         for (std::size_t q = 1; q + 1 < p.size(); ++q)
           if (ev[q + 1] != ev[q - 1]) {
@@ -359,9 +359,6 @@ std::vector<UnloadBranch> unload_branches(const Series& s, double min_drop) {
             b.tangent_K.push_back((p[q + 1] - p[q - 1]) / (ev[q + 1] - ev[q - 1]));
           }
         b.kappa_e = -fit_line(lnp, e).value[1];
-        b.N_max = s.Z[i];
-        b.eps_v_max = s.eps_v_e[i];
-        b.e_max = s.e[i];
         b.points = j - i + 1;
         out.push_back(b);
       }

@@ -247,7 +247,7 @@ const std::vector<std::string>& preset_names() {
 }
 
 namespace {
-/// The PresetOptions fields each preset reads (besides p0, which every preset reads): make_preset
+/// The PresetOptions fields each preset reads (p0, the start of every path, is not listed): make_preset
 /// below, written down once. Test DriverPresets.EachPresetReadsExactlyTheOptionsItsTableNames changes
 /// each field in turn and checks that the path changes exactly for the presets listed here.
 struct PresetField {
