@@ -34,3 +34,14 @@ if(TARGET microplast_analysis)
   target_link_libraries(test_reference_state PRIVATE microplast_analysis)
   target_compile_definitions(test_reference_state PRIVATE MICROPLAST_TEST_ANALYSIS_READER=1)
 endif()
+# The model sections of a calibration file and the same two readers (session 36): the bounds of each
+# model's table, and every calibration file the repository ships read the same by both.
+microplast_add_gtest(test_calibration_readers
+  SOURCES test_calibration_readers.cpp
+  LIBS microplast_io microplast_material microplast_support nlohmann_json::nlohmann_json
+  LABELS driver)
+target_compile_definitions(test_calibration_readers PRIVATE MICROPLAST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../..")
+if(TARGET microplast_analysis)
+  target_link_libraries(test_calibration_readers PRIVATE microplast_analysis)
+  target_compile_definitions(test_calibration_readers PRIVATE MICROPLAST_TEST_ANALYSIS_READER=1)
+endif()

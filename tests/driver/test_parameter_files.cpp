@@ -90,9 +90,10 @@ TEST(ParameterFiles, MalformedAndOutOfRangeFilesNameTheField) {
     "kappa": "small", "M": 1.0, "nu": 0.3, "e_N": 1.2}})", "parameters.kappa", "number");
   expect_input_error(R"({"model": "modified_cam_clay", "parameters": {"lambda": 0.1, "kappa": 0.02,
     "nu": 0.3, "e_N": 1.2}})", "parameters.M", "missing");
-  // The model's own cross-check (kappa < lambda) is reported with the file.
+  // The model's own cross-check (kappa < lambda) is reported with the file and the field (session 36:
+  // the section alone before).
   expect_input_error(R"({"model": "modified_cam_clay", "parameters": {"lambda": 0.1, "kappa": 0.2,
-    "M": 1.0, "nu": 0.3, "e_N": 1.2}})", "parameters", "kappa");
+    "M": 1.0, "nu": 0.3, "e_N": 1.2}})", "parameters.kappa", "kappa");
   // Initial state.
   expect_input_error(std::string(mcc_ok).insert(std::string(mcc_ok).size() - 1,
                                                 R"(, "initial_state": {"p0": 1e5, "ocr": 0.5})"),
@@ -199,10 +200,10 @@ TEST(ParameterFiles, ValuesJustOutsideTheirRangeArePrintedAsGivenNotAsTheBound) 
 // A calibration file may give original Cam-clay its own section (parse_material reads
 // "original_cam_clay" when the file has it, else "modified_cam_clay"). The model's cross-check
 // (kappa < lambda) names the section the numbers came from. Expected: kappa 0.2 > lambda 0.1 in an
-// original_cam_clay section -> InputError on field "original_cam_clay" (until session 33 build_model
-// named "modified_cam_clay", a section this file does not have).
+// original_cam_clay section -> InputError on field "original_cam_clay.kappa" (until session 33 build_model
+// named "modified_cam_clay", a section this file does not have; until session 36 the section alone).
 TEST(ParameterFiles, ModelCrossCheckNamesTheCalibrationSectionTheParametersCameFrom) {
   const std::string text = R"({"schema": "microplast.calibration",
     "original_cam_clay": {"lambda": 0.1, "kappa": 0.2, "M": 1.0, "nu": 0.3, "e_N": 1.2, "invariants": "3d"}})";
-  expect_input_error(text, "original_cam_clay", "kappa", "original_cam_clay");
+  expect_input_error(text, "original_cam_clay.kappa", "kappa", "original_cam_clay");
 }

@@ -74,7 +74,7 @@ ParameterSet validate(std::string_view model, const ParameterSet& given) {
     if (!known) {
       std::string list;
       for (const auto& s : specs) list += (list.empty() ? "" : ", ") + std::string(s.info.name);
-      throw std::invalid_argument("model '" + std::string(model) + "': unknown parameter '" + name +
+      throw ParameterError(name, "model '" + std::string(model) + "': unknown parameter '" + name +
                                   "' (parameters: " + list + ")");
     }
   }
@@ -85,14 +85,14 @@ ParameterSet validate(std::string_view model, const ParameterSet& given) {
     double v;
     if (it == given.end()) {
       if (std::isnan(s.default_value))
-        throw std::invalid_argument("model '" + std::string(model) + "': missing parameter '" + name + "' in " +
+        throw ParameterError(name, "model '" + std::string(model) + "': missing parameter '" + name + "' in " +
                                     models::format_bounds(s) + " " + std::string(s.info.unit));
       v = s.default_value;
     } else {
       v = it->second;
     }
     if (!(v >= s.info.lower && v <= s.info.upper) || (s.integer && v != std::round(v)))
-      throw std::invalid_argument("model '" + std::string(model) + "': parameter '" + name + "' = " +
+      throw ParameterError(name, "model '" + std::string(model) + "': parameter '" + name + "' = " +
                                   message_number(v) + " outside its range " + models::format_bounds(s) +
                                   (s.integer ? " (an integer code)" : "") + " " + std::string(s.info.unit));
     out[name] = v;
@@ -175,7 +175,7 @@ struct CamClayLaw {
         kappa(P.at("kappa")),
         e_N(P.at("e_N")) {
     if (!(kappa < lambda))
-      throw std::invalid_argument("parameter 'kappa' = " + message_number(kappa) +
+      throw ParameterError("kappa", "parameter 'kappa' = " + message_number(kappa) +
                                   " must be smaller than 'lambda' = " + message_number(lambda));
   }
 

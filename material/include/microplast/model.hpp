@@ -16,8 +16,10 @@
 #include <map>
 #include <memory>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 
 namespace microplast {
 
@@ -142,11 +144,26 @@ class Model {
   virtual Matrix6 elastic_tangent(const Vector6& stress, const StateVector& state) const = 0;
 };
 
+/// A parameter set make_model refuses because of one named parameter: unknown,
+/// missing, outside its table's bounds, or failing a check between parameters
+/// (modified Cam-clay's kappa < lambda names kappa). A reader of a file turns
+/// parameter() into the field it names (material/io: "<section>.<parameter>").
+class ParameterError : public std::invalid_argument {
+ public:
+  ParameterError(std::string parameter, const std::string& what)
+      : std::invalid_argument(what), parameter_(std::move(parameter)) {}
+  const std::string& parameter() const noexcept { return parameter_; }
+
+ private:
+  std::string parameter_;
+};
+
 /// Builds a model by name ("microstructural", "modified_cam_clay",
 /// "original_cam_clay", "linear_elastic") from a parameter set. Missing
 /// parameters take the table's documented default where it has one; a value
-/// outside its bounds throws std::invalid_argument whose message names the
-/// parameter and the allowed range.
+/// outside its bounds throws ParameterError (a std::invalid_argument) whose
+/// message names the parameter and the allowed range; an unknown model name
+/// throws std::invalid_argument.
 std::unique_ptr<Model> make_model(std::string_view model_name, const ParameterSet& parameters);
 
 }  // namespace microplast

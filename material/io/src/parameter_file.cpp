@@ -415,19 +415,24 @@ MaterialSpec load_material(const std::filesystem::path& file, std::string_view m
   return parse_material(text.str(), file.string(), model);
 }
 
+namespace {
+/// The file's section of a spec's parameters, for messages: the one it was read from, or for a spec
+/// built by hand the one a file of its kind would hold them in (a calibration file's original_cam_clay
+/// section, when it has one, was named modified_cam_clay here before session 33).
+std::string section_of(const MaterialSpec& spec) {
+  if (!spec.section.empty()) return spec.section;
+  if (spec.kind == FileKind::model_file) return "parameters";
+  if (spec.model == "microstructural" || spec.model == "linear_elastic") return spec.model;
+  return "modified_cam_clay";
+}
+}  // namespace
+
 std::unique_ptr<Model> build_model(const MaterialSpec& spec) {
-  // the section the parameters were read from (a calibration file's original_cam_clay section, when it
-  // has one, was named modified_cam_clay here before session 33); a spec built by hand: from the model
-  const std::string section =
-      !spec.section.empty() ? spec.section
-      : spec.kind == FileKind::calibration ? std::string(spec.model == "microstructural"
-                                                           ? "microstructural"
-                                                           : spec.model == "linear_elastic"
-                                                                 ? "linear_elastic"
-                                                                 : "modified_cam_clay")
-                                         : std::string("parameters");
+  const std::string section = section_of(spec);
   try {
     return microplast::make_model(spec.model, spec.parameters);
+  } catch (const ParameterError& e) {  // one parameter named (a bound, or kappa < lambda): its field
+    throw InputError(spec.file, section + "." + e.parameter(), e.what());
   } catch (const std::invalid_argument& e) {
     throw InputError(spec.file, section, e.what());
   }
