@@ -1400,14 +1400,17 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   fits["hardening"]["adopted"] = h_from_shear ? "shear" : "isotropic";
   // docs/dem.md's RVE study: the contraction at the start of constant-p shearing, which h_N and the Cam-clay
   // lambda are fitted from, is not converged below the paper's specimen (since session 35 a DEM campaign of
-  // smaller specimens says so; the 1500 x 3 campaign of the README gave h_N 0.49, lambda 0.031).
+  // smaller specimens says so; the 1500 x 3 campaign of the README gave h_N 0.49, lambda 0.031). Session 36 traced
+  // it to the interior's void ratio at the start of shearing, not the wall layer (docs/dem_studies/contraction_s36/).
   constexpr long long kContractionConvergedDisks = 5651;
   const long long campaign_disks = m.j.value("disks", 0LL);
   if (h_from_shear && m.str("source", "dem") == "dem" && campaign_disks > 0 && campaign_disks < kContractionConvergedDisks)
     res.warnings.push_back("hardening from the contraction in shear of " + std::to_string(campaign_disks) +
                            "-disk specimens: docs/dem.md's RVE study finds that contraction not converged below 5651 "
                            "disks (0.41-0.71 % at 1500, 0.16 % at 5651), so h_N comes out low and the Cam-clay lambda "
-                           "high (1500 disks x 3 seeds: h_N 0.49, lambda 0.031; 5651 x 5: 2.34, 0.0067)");
+                           "high (1500 disks x 3 seeds: h_N 0.49, lambda 0.031; 5651 x 5: 2.34, 0.0067): the presets "
+                           "prepare smaller specimens looser inside, and the contraction follows that density (docs/dem.md, "
+                           "'Why 1500 disks contract more')");
 
   // ---- the calibration file ---------------------------------------------------------
   Calibration c;
