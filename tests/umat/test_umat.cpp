@@ -627,8 +627,9 @@ TEST(UmatFailure, ConfigurationErrorsAreReportedWithPnewdtBelowOne) {
       {"alias followed by letters", [](Call& c) { c.cmname = "MCCX"; }, "CMNAME"},
       {"NSTATV too small", [](Call& c) { c.statev.resize(2); }, "NSTATV"},
       {"NPROPS wrong", [](Call& c) { c.props.resize(5); }, "NPROPS"},
-      {"lambda out of range", [](Call& c) { c.props[0] = 2.0; }, "lambda"},
-      {"kappa above lambda", [](Call& c) { c.props[1] = 0.5; }, "kappa"},
+      // a parameter the model refuses is named with its PROPS index (session 36; the name alone before)
+      {"lambda out of range", [](Call& c) { c.props[0] = 2.0; }, "PROPS(1) (lambda): "},
+      {"kappa above lambda", [](Call& c) { c.props[1] = 0.5; }, "PROPS(2) (kappa): "},
       {"integrator code", [](Call& c) { c.props[7] = 7.0; }, "integrator"},
       // the PROPS tail (session 25): not finite, or a max_iterations that is not a whole number
       // below 1e6, is an error (it used to take the default silently); <= 0 still takes it

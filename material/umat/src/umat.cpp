@@ -239,6 +239,14 @@ void build_entry(CacheEntry& e) {
   }
   try {
     e.instance = make_model(model_names[e.model], parameters);
+  } catch (const ParameterError& ex) {  // one parameter named (its bounds, or kappa < lambda): its PROPS index
+    std::string where;
+    for (int i = 0; i < p; ++i)
+      if (table[std::size_t(i)].name == ex.parameter())
+        where = "PROPS(" + std::to_string(i + 1) + ") (" + ex.parameter() + "): ";
+    e.error = std::string("PROPS do not define a valid '") + std::string(model_names[e.model]) + "': " + where +
+              ex.what() + layout_note();
+    return;
   } catch (const std::exception& ex) {
     e.error = std::string("PROPS do not define a valid '") + std::string(model_names[e.model]) +
               "': " + ex.what() + layout_note();
