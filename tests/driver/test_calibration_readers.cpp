@@ -42,12 +42,15 @@
 #include <microplast/io/parameter_file.hpp>
 #include <microplast/models/tables.hpp>
 #include <microplast/support/error.hpp>
-#ifdef MICROPLAST_TEST_ANALYSIS_READER
-#include <microplast/analysis/calibration_file.hpp>
-#endif
+
+#include "calibration_readers_support.hpp"
 
 using namespace microplast;
 using nlohmann::json;
+using test::io_rejects;
+#ifdef MICROPLAST_TEST_ANALYSIS_READER
+using test::analysis_rejects;
+#endif
 namespace fs = std::filesystem;
 
 namespace {
@@ -58,27 +61,6 @@ json read_json(const fs::path& file) {
   std::ifstream in(file);
   return json::parse(in);
 }
-
-/// The field of the InputError material/io throws for model `model`, or nullopt if it accepted the file.
-std::optional<std::string> io_rejects(const json& j, const std::string& model) {
-  try {
-    (void)io::parse_material(j.dump(), "case.json", model);
-    return std::nullopt;
-  } catch (const InputError& e) {
-    return e.field();
-  }
-}
-
-#ifdef MICROPLAST_TEST_ANALYSIS_READER
-std::optional<std::string> analysis_rejects(const json& j) {
-  try {
-    (void)analysis::calibration_from_json(j, "case.json");
-    return std::nullopt;
-  } catch (const InputError& e) {
-    return e.field();
-  }
-}
-#endif
 
 /// "<section>.<row>" or a part of it ("<section>.<row>.value").
 bool names_the_row(const std::string& field, const std::string& section, const std::string& row) {

@@ -30,12 +30,15 @@
 #include <microplast/io/parameter_file.hpp>
 #include <microplast/models/tables.hpp>
 #include <microplast/support/error.hpp>
-#ifdef MICROPLAST_TEST_ANALYSIS_READER
-#include <microplast/analysis/calibration_file.hpp>
-#endif
+
+#include "calibration_readers_support.hpp"
 
 using namespace microplast;
 using nlohmann::json;
+using test::io_rejects;
+#ifdef MICROPLAST_TEST_ANALYSIS_READER
+using test::analysis_rejects;
+#endif
 
 namespace {
 
@@ -43,27 +46,6 @@ json paper_calibration() {
   std::ifstream in(std::string(MICROPLAST_SOURCE_DIR) + "/material/data/paper_calibration.json");
   return json::parse(in);
 }
-
-/// The field named by the reader's InputError, or nullopt if it accepted the file.
-std::optional<std::string> io_rejects(const json& j) {
-  try {
-    (void)io::parse_material(j.dump(), "case.json", "microstructural");
-    return std::nullopt;
-  } catch (const InputError& e) {
-    return e.field();
-  }
-}
-
-#ifdef MICROPLAST_TEST_ANALYSIS_READER
-std::optional<std::string> analysis_rejects(const json& j) {
-  try {
-    (void)analysis::calibration_from_json(j, "case.json");
-    return std::nullopt;
-  } catch (const InputError& e) {
-    return e.field();
-  }
-}
-#endif
 
 /// "reference_state.<row>" or a part of it ("reference_state.<row>.value").
 bool names_the_row(const std::string& field, const std::string& row) {
@@ -150,14 +132,6 @@ TEST(ReferenceState, BothReadersRefuseAP0AtTheFloorOfPAndTakeOneJustAboveIt) {
     j["reference_state"]["p0"] = {{"value", p0}, {"unit", "Pa"}};
     return j;
   };
-  auto io_rejects_as = [](const json& j, const char* model) -> std::optional<std::string> {
-    try {
-      (void)io::parse_material(j.dump(), "case.json", model);
-      return std::nullopt;
-    } catch (const InputError& e) {
-      return e.field();
-    }
-  };
   struct Case {
     json file;
     bool io_micro, io_mcc, analysis;  // accepted?
@@ -179,7 +153,7 @@ TEST(ReferenceState, BothReadersRefuseAP0AtTheFloorOfPAndTakeOneJustAboveIt) {
       {with_p0(no_pmin, table_default), false, true, false, "p0 = the table's default p_min, p_min left out"},
       {with_p0(mcc_floor, 50.0), true, false, false, "p0 = 50 Pa below modified_cam_clay.p_min = 100 Pa"}};
   for (const Case& c : cases) {
-    const auto micro = io_rejects_as(c.file, "microstructural"), mcc = io_rejects_as(c.file, "modified_cam_clay");
+    const auto micro = io_rejects(c.file, "microstructural"), mcc = io_rejects(c.file, "modified_cam_clay");
     EXPECT_EQ(!micro.has_value(), c.io_micro) << "material/io, microstructural, " << c.what;
     EXPECT_EQ(!mcc.has_value(), c.io_mcc) << "material/io, modified_cam_clay, " << c.what;
     if (micro) {
