@@ -45,11 +45,11 @@ using nlohmann::json;
 
 namespace {
 
-fs::path campaign(const std::string& tag) {
+fs::path campaign(const std::string& tag, const SyntheticCampaign& spec = {}) {
   const fs::path dir = fs::temp_directory_path() / ("mp_mcheck_" + tag + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir / "in");
-  write_synthetic_campaign(SyntheticCampaign{}, dir / "in", 2);
+  write_synthetic_campaign(spec, dir / "in", 2);
   return dir;
 }
 json read_json(const fs::path& f) {
@@ -381,6 +381,35 @@ TEST(ManifestWarnings, HardeningFromShearOfSpecimensBelow5651DisksIsWarnedAbout)
 // A shear run's snapshot with fewer contacts than the fabric fits take (10) is an input error naming
 // the snapshot's file and '(contacts)', before any fit and with no OUT (until session 34 the run ended
 // in "fit_fabric: need at least 10 contacts, got 0", exit 1, naming no file).
+// An eq. (7) exponent outside the model's range of n, (0, 1], is refused where it is fitted, naming the manifest's
+// isotropic runs, what the fit read and what to do, and nothing is written (session 36: a single 1500-disk
+// specimen gave n = 2.29, refused until then only by the check of the finished file, as microstructural.n.value
+// of "<out>/calibration.json (before writing)"). Expected: a synthetic campaign made with n7 = 1.5 (the eq. (7)
+// fit's interval contains n7, test_pipeline.cpp) -> InputError(manifest, "isotropic", "... gives n = 1.5...
+// outside the model's range (0, 1] of n ...pool more isotropic runs..."); n7 = 0.95, inside -> a calibration
+// with n within 0.01 of 0.95.
+TEST(ManifestNumbers, AnEq7ExponentOutsideTheModelsRangeIsRefusedNamingTheIsotropicRuns) {
+  SyntheticCampaign steep;
+  steep.n7 = 1.5;
+  const fs::path dir = campaign("eq7_steep", steep);
+  const fs::path mf = dir / "in" / "manifest.json";
+  const Failure f = run_failing(mf, dir / "out");
+  ASSERT_TRUE(f.failed) << "n7 = 1.5 was accepted";
+  EXPECT_EQ(f.file, mf.string());
+  EXPECT_EQ(f.field, "isotropic");
+  EXPECT_TRUE(contains(f.what, "the eq. (7) fit of these isotropic runs gives n = 1.5")) << f.what;
+  EXPECT_TRUE(contains(f.what, "outside the model's range (0, 1] of n")) << f.what;
+  EXPECT_TRUE(contains(f.what, "pool more isotropic runs")) << f.what;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  fs::remove_all(dir);
+  SyntheticCampaign inside;
+  inside.n7 = 0.95;
+  const fs::path dir1 = campaign("eq7_inside", inside);
+  const PipelineResult r = run(dir1 / "in" / "manifest.json", dir1 / "out");
+  EXPECT_NEAR(r.calibration.microstructural.at("n").value, 0.95, 0.01);
+  fs::remove_all(dir1);
+}
+
 TEST(ManifestSnapshots, ASnapshotWithTooFewContactsIsRefusedNamingItsFile) {
   const fs::path dir = campaign("few");
   const fs::path mf = dir / "in" / "manifest.json";
