@@ -378,9 +378,6 @@ TEST(ManifestWarnings, HardeningFromShearOfSpecimensBelow5651DisksIsWarnedAbout)
   fs::remove_all(dir);
 }
 
-// A shear run's snapshot with fewer contacts than the fabric fits take (10) is an input error naming
-// the snapshot's file and '(contacts)', before any fit and with no OUT (until session 34 the run ended
-// in "fit_fabric: need at least 10 contacts, got 0", exit 1, naming no file).
 // An eq. (7) exponent outside the model's range of n, (0, 1], is refused where it is fitted, naming the manifest's
 // isotropic runs, what the fit read and what to do, and nothing is written (session 36: a single 1500-disk
 // specimen gave n = 2.29, refused until then only by the check of the finished file, as microstructural.n.value
@@ -410,6 +407,9 @@ TEST(ManifestNumbers, AnEq7ExponentOutsideTheModelsRangeIsRefusedNamingTheIsotro
   fs::remove_all(dir1);
 }
 
+// A shear run's snapshot with fewer contacts than the fabric fits take (10) is an input error naming
+// the snapshot's file and '(contacts)', before any fit and with no OUT (until session 34 the run ended
+// in "fit_fabric: need at least 10 contacts, got 0", exit 1, naming no file).
 TEST(ManifestSnapshots, ASnapshotWithTooFewContactsIsRefusedNamingItsFile) {
   const fs::path dir = campaign("few");
   const fs::path mf = dir / "in" / "manifest.json";
