@@ -20,10 +20,6 @@ namespace microplast::analysis {
 
 using nlohmann::json;
 
-namespace {
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-
 std::string range_text(const ParameterSpec& s) {
   auto num = [](double v) {
     if (std::isinf(v)) return std::string(v > 0 ? "inf" : "-inf");
@@ -34,6 +30,17 @@ std::string range_text(const ParameterSpec& s) {
   };
   return (s.low_open ? "(" : "[") + num(s.low) + ", " + num(s.high) + (s.high_open ? ")" : "]");
 }
+
+bool in_range(const ParameterSpec& s, double v) {
+  if (!std::isfinite(v)) return false;
+  if (s.low_open ? !(v > s.low) : !(v >= s.low)) return false;
+  if (s.high_open ? !(v < s.high) : !(v <= s.high)) return false;
+  return true;
+}
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
 
 /// The numeric rows of a material model's parameter table, bounds as written
 /// (open bounds are stored there as the nearest double inside).
@@ -53,13 +60,6 @@ std::vector<ParameterSpec> from_material_table(std::span<const models::Parameter
     out.push_back(std::move(s));
   }
   return out;
-}
-
-bool in_range(const ParameterSpec& s, double v) {
-  if (!std::isfinite(v)) return false;
-  if (s.low_open ? !(v > s.low) : !(v >= s.low)) return false;
-  if (s.high_open ? !(v < s.high) : !(v <= s.high)) return false;
-  return true;
 }
 
 const json& member(const json& j, const std::string& key, const std::string& path, const std::string& file) {

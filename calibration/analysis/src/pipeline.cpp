@@ -585,22 +585,17 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   // The model's n is bounded (its table: (0, 1]); one small specimen's eq. (7) can fall outside (session 36: a
   // 1500-disk seed gave n = 2.29). Said here with what the fit read, and before any file is written; until session
   // 36 only the check of the finished file refused it, naming microstructural.n.value of the output file.
-  for (const ParameterSpec& row : microstructural_specs()) {
-    if (row.name != "n") continue;
-    const double n7 = e7.pooled["n"];
-    const bool inside = std::isfinite(n7) && (row.low_open ? n7 > row.low : n7 >= row.low) &&
-                        (row.high_open ? n7 < row.high : n7 <= row.high);
-    if (inside) break;
+  const auto& micro_rows = microstructural_specs();
+  const auto n_row = std::find_if(micro_rows.begin(), micro_rows.end(), [](const ParameterSpec& r) { return r.name == "n"; });
+  if (n_row != micro_rows.end() && !in_range(*n_row, e7.pooled["n"])) {
     std::string starts;
     for (double p_start : adopted_starts) starts += (starts.empty() ? "" : ", ") + format_exact(p_start / 1e3);
     throw InputError(mf, "isotropic",
-                       "the eq. (7) fit of these isotropic runs gives n = " + format_exact(n7) + " (" +
-                           std::to_string(win.size()) + " points in the common window of the starts " + starts +
-                           " kPa, from " + std::to_string(iso_runs.size()) + " isotropic run(s)), outside the model's range " +
-                           (row.low_open ? "(" : "[") + format_exact(row.low) + ", " + format_exact(row.high) +
-                           (row.high_open ? ")" : "]") + " of n: one small specimen's eq. (7) scatters (docs/dem.md, RVE " +
-                           "study); pool more isotropic runs (more \"isotropic\" entries, regenerate_default.sh " +
-                           "--extra-isotropic)");
+                     "the eq. (7) fit of these isotropic runs gives n = " + format_exact(e7.pooled["n"]) + " (" +
+                         std::to_string(win.size()) + " points in the common window of the starts " + starts +
+                         " kPa, from " + std::to_string(iso_runs.size()) + " isotropic run(s)), outside the model's range " +
+                         range_text(*n_row) + " of n: one small specimen's eq. (7) scatters (docs/dem.md, RVE study); " +
+                         "pool more isotropic runs (more \"isotropic\" entries, regenerate_default.sh --extra-isotropic)");
   }
   // The same common window from every start (per-start values in the window).
   const Eq7Fit e7_win_all = fit_eq7(eq7_window(eq7pts, eq7_common_x_max(eq7pts)), {0.3, 0.6, 1.0}, 4);

@@ -62,6 +62,10 @@ struct ParameterSpec {
   std::string meaning;
   bool optional = false;
 };
+/// Whether v is finite and inside the row's bounds (open or closed as the row says).
+bool in_range(const ParameterSpec& s, double v);
+/// The row's bounds as the messages print them, e.g. "(0, 1]".
+std::string range_text(const ParameterSpec& s);
 /// The numeric rows of models::parameter_specs("microstructural") (the option
 /// codes invariants and flow_rule are the file's strings, checked apart).
 const std::vector<ParameterSpec>& microstructural_specs();
