@@ -3,7 +3,9 @@
 //  - Bad fields: InputError naming the file and the field (and the range); stages[i].min_steps
 //    above max_steps names both values; a walls packing run periodic is checked for overlaps
 //    across the cell's edges (the packing file and line named, no output directory).
-//  - Too large dt: refused with both numbers (dt and the limit) in the message.
+//  - Too large dt: refused with both numbers (dt and the limit) in the message. A shear stage that
+//    would need more than 2^40 steps (too slow a rate or too small a time step) is refused naming
+//    the field and the smallest value allowed (the threshold a / (2^40 rate dt) to 1e-5).
 //  - The demo preset's preparation and holds in a periodic cell (200 disks) end by their
 //    equilibrium criteria and the cell's mean velocity stays below 1e-9 m/s.
 //  - The peak force chain is drawn in the peak snapshot's box; shear_p5 has one 5 kPa hold and
@@ -165,6 +167,82 @@ TEST(DemScenario, TooLargeTimeStepIsRefusedWithBothNumbers) {
   j["numerics"]["dt"] = 1e-5;
   Runner r2(parse_scenario(j, "dt2.json"));
   EXPECT_THROW(r2.run(false), InputError);
+}
+
+TEST(DemScenario, AShearStageThatWouldNeedMoreThan2To40StepsIsRefusedNamingTheFieldAndTheSmallestValue) {
+  // A shear stage ends at its axial strain a, after a / (rate dt) steps. Expected: more than
+  // kMaxStageSteps = 2^40 (the ceiling of stages[i].max_steps) is an InputError before anything is
+  // run (no output directory), naming
+  //  - stages[1].strain_rate when the stage's own rate is too small at the default time step, with
+  //    "strain_rate >= a / (2^40 dt)" (relative 1e-5: the message's 6 digits); 0.99 of that value
+  //    is refused, 1.01 of it runs (stopped after its first row);
+  //  - numerics.dt_factor when only the time step is too small (dt_factor 1e-300, session 36's
+  //    fuzz ran that for ever with "ETA 1e291 s"), with "dt_factor >= a / (2^40 rate dt_c)";
+  //  - stages[1].inertial_number for I = 1e-300 at constant sigma_3 taken from the state, where
+  //    the rate is known only when the stage begins (after the preparation ran).
+  const double a = 0.01, cap = std::ldexp(1.0, 40);
+  auto scenario = [&](const fs::path& out) {
+    json j = small_scenario(50, out);
+    j["stages"].push_back({{"type", "shear"}, {"name", "shear"}, {"p", 20e3}, {"axial_strain", a}});
+    return j;
+  };
+  auto allowed_value = [](const std::string& msg, const std::string& what) {
+    const auto at = msg.find("allowed: " + what + " >= ");
+    EXPECT_NE(at, std::string::npos) << msg;
+    return at == std::string::npos ? 0.0 : std::stod(msg.substr(at + what.size() + 13));
+  };
+  const fs::path root = tmpdir("endless");
+  // the time step of this specimen, from a run that passes the check (stopped after one row)
+  json j = scenario(root / "ok");
+  Runner ok(parse_scenario(j, "ok.json"));
+  EXPECT_FALSE(ok.run(false, 1));
+  const double dt = ok.simulation().dt(), d = ok.simulation().mean_diameter();
+  const double rate_min = a / (cap * dt);
+  for (const double f : {0.99, 1.01}) {
+    j = scenario(root / ("rate" + std::to_string(f)));
+    j["stages"][1]["strain_rate"] = f * rate_min;
+    Runner r(parse_scenario(j, "rate.json"));
+    if (f > 1) {
+      EXPECT_FALSE(r.run(false, 1)) << "a stage of " << a / (f * rate_min * dt) << " steps was refused";
+      continue;
+    }
+    try {
+      r.run(false, 1);
+      ADD_FAILURE() << "a shear stage of " << a / (f * rate_min * dt) << " steps was accepted";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), "rate.json");
+      EXPECT_EQ(e.field(), "stages[1].strain_rate") << e.what();
+      EXPECT_NEAR(allowed_value(e.what(), "strain_rate"), rate_min, 1e-5 * rate_min) << e.what();
+      EXPECT_FALSE(fs::exists(root / "rate0.990000")) << "a refused scenario wrote its output directory";
+    }
+  }
+  // only the time step too small: dt_factor named, with the factor that reaches 2^40 steps
+  j = scenario(root / "dt");
+  j["numerics"]["dt_factor"] = 1e-300;
+  Runner rdt(parse_scenario(j, "dt.json"));
+  try {
+    rdt.run(false, 1);
+    ADD_FAILURE() << "dt_factor 1e-300 was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "numerics.dt_factor") << e.what();
+    // the stage's rate from I = 1e-3 (the default) at p = 20 kPa: I / (d sqrt(rho / p)); dt_c = dt / 0.1
+    const double rate = 1e-3 / (d * std::sqrt(2700.0 / 20e3));
+    const double factor_min = a / (cap * rate * (dt / 0.1));
+    EXPECT_NEAR(allowed_value(e.what(), "dt_factor"), factor_min, 1e-5 * factor_min) << e.what();
+    EXPECT_FALSE(fs::exists(root / "dt"));
+  }
+  // constant sigma_3 from the state: refused when the stage begins, naming its inertial number
+  j = scenario(root / "s3");
+  j["stages"][1] = {{"type", "shear"}, {"name", "shear"}, {"control", "constant_sigma3"}, {"axial_strain", a},
+                    {"inertial_number", 1e-300}};
+  Runner rs3(parse_scenario(j, "s3.json"));
+  try {
+    rs3.run(false);
+    ADD_FAILURE() << "inertial_number 1e-300 was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "stages[1].inertial_number") << e.what();
+    EXPECT_NE(std::string(e.what()).find("allowed: inertial_number >= "), std::string::npos) << e.what();
+  }
 }
 
 TEST(DemScenario, LoveWeberStressEqualsWallStressInEquilibrium) {

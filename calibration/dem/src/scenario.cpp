@@ -230,11 +230,11 @@ Scenario parse_scenario(const json& j, const std::string& file) {
     g.max_wall_speed = r.num(st, w, "max_wall_speed", 0.0, 0, 100);
     g.stress_tolerance = r.num(st, w, "stress_tolerance", 0.01, 0, 1, true);
     g.unbalanced_tolerance = r.num(st, w, "unbalanced_tolerance", 5e-3, 0, 1, true);
-    g.max_steps = r.integer(st, w, "max_steps", 4000000, 1, std::int64_t{1} << 40);
+    g.max_steps = r.integer(st, w, "max_steps", 4000000, 1, kMaxStageSteps);
     // a hold ends at max_steps whatever min_steps says: a given min_steps above max_steps is an
     // error, the default 2000 is capped at a smaller max_steps (the stage ran to max_steps with
     // either, so no run changes)
-    g.min_steps = r.integer(st, w, "min_steps", std::min<std::int64_t>(2000, g.max_steps), 0, std::int64_t{1} << 40);
+    g.min_steps = r.integer(st, w, "min_steps", std::min<std::int64_t>(2000, g.max_steps), 0, kMaxStageSteps);
     if (g.min_steps > g.max_steps)
       throw InputError(file, w + ".min_steps",
                        "value " + std::to_string(g.min_steps) + " exceeds " + w + ".max_steps = " +
@@ -522,6 +522,14 @@ void Runner::setup_specimen() {
   elgp_.clear();
 }
 
+namespace {
+// a shear stage's axial strain rate: its strain_rate, else from its inertial number
+// I = rate d sqrt(rho / p) at the mean stress p_ref (floored at 1 Pa)
+double shear_strain_rate(const StageSpec& g, double p_ref, double mean_diameter, double density) {
+  return g.strain_rate > 0 ? g.strain_rate : g.inertial_number / (mean_diameter * std::sqrt(density / std::max(p_ref, 1.0)));
+}
+}  // namespace
+
 void Runner::begin_stage() {
   const StageSpec& g = sc_.stages[static_cast<std::size_t>(st_.stage)];
   if (g.friction_angle_deg) sim_.set_friction(std::tan(*g.friction_angle_deg * std::numbers::pi / 180.0));
@@ -550,8 +558,9 @@ void Runner::begin_stage() {
   if (g.type == "shear") {
     const double p_ref = g.control == "constant_p" ? g.p : (g.sigma_3 > 0 ? g.sigma_3 : sim_.sigma_xx());
     st_.sigma3_target = g.control == "constant_sigma3" ? (g.sigma_3 > 0 ? g.sigma_3 : sim_.sigma_xx()) : 0.0;
-    st_.strain_rate = g.strain_rate > 0 ? g.strain_rate
-                                        : g.inertial_number / (sim_.mean_diameter() * std::sqrt(sc_.material.density / std::max(p_ref, 1.0)));
+    st_.strain_rate = shear_strain_rate(g, p_ref, sim_.mean_diameter(), sc_.material.density);
+    // (run() checked the stages whose mean stress the file gives; this one may take sigma_3 from the state)
+    check_shear_stage_length(static_cast<std::size_t>(st_.stage), st_.strain_rate, p_ref);
     if (g.snapshot_start) write_snapshot("start");
     // the disks start with the affine velocity field of the stage's strain rates (constant p:
     // isochoric, see control_step), so the platens do not hit a specimen at rest; with a start
@@ -566,6 +575,47 @@ void Runner::begin_stage() {
               << " steps), start ramp " << format_g(sc_.shear_start_ramp * t_c / dt_) << " steps\n";
   }
   st_.stage_started = 1;
+}
+
+void Runner::check_shear_stage_length(std::size_t k, double strain_rate, double p_ref) const {
+  const StageSpec& g = sc_.stages[k];
+  const double cap = static_cast<double>(kMaxStageSteps);
+  const double steps = g.axial_strain / (strain_rate * dt_);
+  if (steps <= cap) return;
+  double r_min = 1e300;
+  for (const auto& q : sim_.particles()) r_min = std::min(r_min, q.r);
+  const double dtc = critical_time_step(sc_.material, r_min);
+  const std::string w = "stages[" + std::to_string(k) + "]";
+  std::ostringstream msg;
+  msg << "shear stage '" << g.name << "' would need " << format_g(steps) << " steps to reach its axial_strain "
+      << format_g(g.axial_strain) << " at the strain rate " << format_g(strain_rate) << " 1/s";
+  if (!(g.strain_rate > 0))
+    msg << " (inertial_number " << format_g(g.inertial_number) << " at " << (g.control == "constant_p" ? "p" : "sigma_3") << " = " << format_g(std::max(p_ref, 1.0))
+        << " Pa, mean diameter " << format_g(sim_.mean_diameter()) << " m)";
+  msg << " and the time step " << format_g(dt_) << " s (" << format_g(dt_ / dtc) << " dt_c): more than 2^40 = "
+      << format_g(cap) << " steps, the most any stage may take; allowed: ";
+  std::string field;
+  if (g.axial_strain / (strain_rate * 0.1 * dtc) > cap) {
+    // too slow even at the default time step: the rate is what makes the stage endless
+    const double rate_min = g.axial_strain / (cap * dt_);
+    if (g.strain_rate > 0) {
+      field = w + ".strain_rate";
+      msg << "strain_rate >= " << format_g(rate_min) << " 1/s at this time step";
+    } else {
+      field = w + ".inertial_number";
+      msg << "inertial_number >= "
+          << format_g(rate_min * sim_.mean_diameter() * std::sqrt(sc_.material.density / std::max(p_ref, 1.0)))
+          << " at this time step";
+    }
+  } else {
+    const double dt_min = g.axial_strain / (cap * strain_rate);
+    field = sc_.dt > 0 ? "numerics.dt" : "numerics.dt_factor";
+    if (sc_.dt > 0)
+      msg << "dt >= " << format_g(dt_min) << " s at this strain rate";
+    else
+      msg << "dt_factor >= " << format_g(dt_min / dtc) << " at this strain rate (the default is 0.1)";
+  }
+  throw InputError(sc_.file, field, msg.str());
 }
 
 double Runner::crossing_time() const {
@@ -1373,6 +1423,16 @@ bool Runner::run(bool resume, std::int64_t stop_after_steps, const fs::path& sta
               << "' (time-series stage " << k << ")\n";
   } else {
     setup_specimen();
+  }
+  // a shear stage still to run whose strain rate is known from the file (its strain_rate, or its
+  // inertial number at its p or sigma_3) is checked for its length here, before anything is run;
+  // one that takes sigma_3 from the state is checked when it begins
+  for (std::size_t k = static_cast<std::size_t>(std::max<std::int32_t>(st_.stage, 0)); k < sc_.stages.size(); ++k) {
+    const StageSpec& g = sc_.stages[k];
+    if (g.type != "shear" || (static_cast<std::int32_t>(k) == st_.stage && st_.stage_started)) continue;
+    const double p_ref = g.control == "constant_p" ? g.p : g.sigma_3;
+    if (!(g.strain_rate > 0) && !(p_ref > 0)) continue;
+    check_shear_stage_length(k, shear_strain_rate(g, p_ref, sim_.mean_diameter(), sc_.material.density), p_ref);
   }
   // (after the specimen: a bad packing, generation or time step writes nothing)
   try {

@@ -20,6 +20,10 @@ namespace microplast::dem {
 /// generate_specimen checks too) and specimen.seed, shared by the scenario file and the
 /// command-line overrides --n-particles and --seed (apps/main.cpp).
 inline constexpr std::int64_t kMaxSeed = std::int64_t{1} << 62;
+/// The most steps any stage may take: the ceiling of stages[i].max_steps and min_steps, and the
+/// length a shear stage (which ends at its axial strain, not at a step count) may need at its
+/// strain rate and time step; a longer one is refused before anything is run.
+inline constexpr std::int64_t kMaxStageSteps = std::int64_t{1} << 40;
 
 struct StageSpec {
   std::string type = "isotropic";   ///< "isotropic" | "shear"
@@ -131,6 +135,12 @@ class Runner {
   // InputError naming output.directory (or --output) and the path, before anything is run
   void check_output_directory() const;
   void begin_stage();
+  // a shear stage that would need more than kMaxStageSteps steps at `strain_rate` (from p_ref,
+  // the stage's mean stress for its inertial number) and the run's time step: InputError naming
+  // the field that makes it so (the stage's inertial_number / strain_rate if it needs too many
+  // steps at the default time step 0.1 dt_c, else numerics.dt_factor / dt) and the smallest value
+  // allowed
+  void check_shear_stage_length(std::size_t k, double strain_rate, double p_ref) const;
   bool advance_stage();  // one control interval; returns true when the stage is done
   void record_row();
   void write_timeseries() const;
