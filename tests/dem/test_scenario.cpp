@@ -136,6 +136,15 @@ TEST(DemScenario, BadFieldsAreRejectedWithFileAndField) {
     j["name"] = bad;
     expect_input_error(j, "name");
   }
+  // the description is free text, but text: a number, null or an array is refused naming it
+  for (const json& bad : {json(5), json(nullptr), json::array(), json(true)}) {
+    j = good;
+    j["description"] = bad;
+    expect_input_error(j, "description");
+  }
+  j = good;
+  j["description"] = "any text";
+  EXPECT_NO_THROW(parse_scenario(j, "good.json"));
   // the message carries the allowed range
   j = good;
   j["specimen"]["generation_solid_fraction"] = 0.9;

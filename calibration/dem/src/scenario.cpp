@@ -122,6 +122,8 @@ Scenario parse_scenario(const json& j, const std::string& file) {
   s.file = file;
   r.check_keys(j, "", {"name", "specimen", "material", "numerics", "output", "stages", "description"});
   s.name = r.str(j, "", "name", "dem");
+  // free text, not used by the run, but a string (until session 37 any JSON value passed)
+  r.str(j, "", "description", "");
   if (!is_plain_name(s.name))
     throw InputError(file, "name", "must be a non-empty file-name stem of letters, digits and . _ + - (got '" + s.name + "')");
   const json empty = json::object();
