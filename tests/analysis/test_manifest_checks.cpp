@@ -21,6 +21,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -405,6 +406,71 @@ TEST(ManifestNumbers, AnEq7ExponentOutsideTheModelsRangeIsRefusedNamingTheIsotro
   const PipelineResult r = run(dir1 / "in" / "manifest.json", dir1 / "out");
   EXPECT_NEAR(r.calibration.microstructural.at("n").value, 0.95, 0.01);
   fs::remove_all(dir1);
+}
+
+// h_N from the isotropic loading branch (hardening_source "isotropic", or no shear run gave one) outside the
+// model's range (0, inf) is refused where it is fitted (since session 37: the _dense presets at 500 disks gave
+// h_N = -3.1e4, refused until then only by the check of the finished file, as microstructural.h_N.value of
+// "<out>/calibration.json (before writing)"). A synthetic campaign whose loading branch is stiffer than its
+// unloading (lambda 0.0015 < kappa 0.002: eps_v^p = (lambda - kappa) ln(p/p0) / (1 + e) falls while N grows,
+// so the slope of ln N against eps_v^p is negative whatever the noise) gives such an h_N. Expected:
+// (The synthetic manifest says hardening_source "isotropic"; the shear cases set "shear", the default.)
+//  - shear runs without volume change (shear_contraction 0): InputError(manifest, "cycles", "... gives h_N = -...
+//    outside the model's range (0, inf) of h_N, and none of the 3 shear runs gave a hardening ... no contracting
+//    branch ..."), no OUT;
+//  - the same loading branch with contracting shear runs and hardening_source "isotropic": refused, saying so;
+//  - with contracting shear runs and the default hardening_source: h_N from shear, > 0, written; the isotropic
+//    branch's h_N is not written as variants/hardening_isotropic.json, and a warning says so (until session 37 that
+//    variant's check failed the whole run).
+TEST(ManifestNumbers, AHardeningOutsideTheModelsRangeIsRefusedNamingTheCyclesRunAndWhyShearGaveNone) {
+  SyntheticCampaign stiff_loading;
+  stiff_loading.lambda = 0.0015;
+  stiff_loading.kappa = 0.002;
+  SyntheticCampaign no_contraction = stiff_loading;
+  no_contraction.shear_contraction = 0;
+  {
+    const fs::path dir = campaign("hN_flat", no_contraction);
+    const fs::path mf = dir / "in" / "manifest.json";
+    json m = read_json(mf);
+    m["hardening_source"] = "shear";
+    write_json(m, mf);
+    Failure f;
+    expect_refused(mf, dir / "out", mf.string(), "cycles", "the hardening fit of the isotropic loading branch of ",
+                   "h_N < 0 with shear runs that do not contract was accepted", &f);
+    EXPECT_TRUE(contains(f.what, " gives h_N = -")) << f.what;
+    EXPECT_TRUE(contains(f.what, "outside the model's range (0, inf) of h_N")) << f.what;
+    EXPECT_TRUE(contains(f.what, "none of the 3 shear runs gave a hardening to use instead")) << f.what;
+    EXPECT_TRUE(contains(f.what, "no contracting branch at the start of shearing")) << f.what;
+    fs::remove_all(dir);
+  }
+  {
+    const fs::path dir = campaign("hN_iso", stiff_loading);
+    const fs::path mf = dir / "in" / "manifest.json";
+    ASSERT_EQ(read_json(mf)["hardening_source"], "isotropic");
+    Failure f;
+    expect_refused(mf, dir / "out", mf.string(), "cycles", "outside the model's range (0, inf) of h_N",
+                   "h_N < 0 from hardening_source isotropic was accepted", &f);
+    EXPECT_TRUE(contains(f.what, "(hardening_source \"isotropic\")")) << f.what;
+    fs::remove_all(dir);
+  }
+  {
+    const fs::path dir = campaign("hN_shear", stiff_loading);
+    const fs::path mf = dir / "in" / "manifest.json";
+    json m = read_json(mf);
+    m["hardening_source"] = "shear";
+    write_json(m, mf);
+    const PipelineResult r = run(mf, dir / "out");
+    EXPECT_GT(r.calibration.microstructural.at("h_N").value, 0.0);
+    // the isotropic branch's h_N is not written as a variant, and that is said
+    EXPECT_TRUE(fs::exists(dir / "out" / "calibration.json"));
+    EXPECT_FALSE(fs::exists(dir / "out" / "variants" / "hardening_isotropic.json"));
+    EXPECT_EQ(std::count_if(r.warnings.begin(), r.warnings.end(), [](const std::string& w) {
+                return contains(w, "the isotropic loading branch gives h_N = -") &&
+                       contains(w, "variants/hardening_isotropic.json") && contains(w, "is not written");
+              }),
+              1);
+    fs::remove_all(dir);
+  }
 }
 
 // A shear run's snapshot with fewer contacts than the fabric fits take (10) is an input error naming

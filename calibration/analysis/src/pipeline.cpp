@@ -586,7 +586,10 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   // 1500-disk seed gave n = 2.29). Said here with what the fit read, and before any file is written; until session
   // 36 only the check of the finished file refused it, naming microstructural.n.value of the output file.
   const auto& micro_rows = microstructural_specs();
-  const auto n_row = std::find_if(micro_rows.begin(), micro_rows.end(), [](const ParameterSpec& r) { return r.name == "n"; });
+  const auto micro_row = [&](std::string_view name) {
+    return std::find_if(micro_rows.begin(), micro_rows.end(), [&](const ParameterSpec& r) { return r.name == name; });
+  };
+  const auto n_row = micro_row("n");
   if (n_row != micro_rows.end() && !in_range(*n_row, e7.pooled["n"])) {
     std::string starts;
     for (double p_start : adopted_starts) starts += (starts.empty() ? "" : ", ") + format_exact(p_start / 1e3);
@@ -1367,6 +1370,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   // (default) or "isotropic".
   const double beta_iso = iso_law["beta"];
   std::vector<double> hs, hs_mcc;
+  std::vector<std::string> shear_hardening_failures;  // why a run gave no hardening (for the refusal below)
   {
     CsvTable t({"run", "eps_1", "eps_v_p", "ln_px_over_p_eq10", "ln_pc_over_p_mcc"});
     json runs = json::array();
@@ -1385,6 +1389,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
                         {"mcc_lambda_minus_kappa", lk}});
       } catch (const InputError& e) {
         res.warnings.push_back(std::string("shear hardening: ") + e.what());
+        shear_hardening_failures.push_back(e.what());
       }
     }
     write(t, "hardening_shear.csv");
@@ -1413,6 +1418,45 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   const bool h_from_shear = h_src == "shear" && h_shear > 0 && lk_shear > 0;
   if (h_src == "shear" && !h_from_shear) res.warnings.push_back("hardening from shear not available: isotropic branch used");
   fits["hardening"]["adopted"] = h_from_shear ? "shear" : "isotropic";
+  // h_N from the isotropic loading branch must lie in the model's range (0, inf). A specimen that compresses
+  // elastically and dilates from the start of shearing has no volumetric hardening to calibrate: the _dense presets'
+  // frictionless preparation at 500 disks gave h_N = -3.1e4 (session 37), until then refused only by the check of
+  // the finished file, as microstructural.h_N.value of 'OUT/calibration.json (before writing)'. Said here with what
+  // the fit read, before any file is written.
+  // With the hardening from shear, the isotropic branch's h_N goes to variants/hardening_isotropic.json alone: one
+  // outside that range is said and the variant not written (until session 37 it failed the whole run at the
+  // variant's check, after calibration.json was staged).
+  const auto h_row = micro_row("h_N");
+  const bool h_iso_in_range = h_row == micro_rows.end() || in_range(*h_row, hard.value[1]);
+  if (h_from_shear && !h_iso_in_range)
+    res.warnings.push_back("the isotropic loading branch gives h_N = " + format_exact(hard.value[1]) + ", outside the model's range " +
+                           range_text(*h_row) + ": variants/hardening_isotropic.json (the hardening of both models from "
+                           "the isotropic branch) is not written");
+  if (!h_from_shear) {
+    if (!h_iso_in_range) {
+      const auto [lo, hi] = std::minmax_element(hx.begin(), hx.end());
+      std::string why_not_shear;
+      if (h_src == "isotropic")
+        why_not_shear = " (hardening_source \"isotropic\")";
+      else if (hs.empty())
+        why_not_shear = ", and none of the " + std::to_string(shear_series.size()) +
+                        " shear runs gave a hardening to use instead (" +
+                        (shear_hardening_failures.empty() ? std::string("no shear run") : shear_hardening_failures.front()) +
+                        (shear_hardening_failures.size() > 1 ? "; and " + std::to_string(shear_hardening_failures.size() - 1) + " more" : "") + ")";
+      else
+        why_not_shear = ", and the shear runs' contraction gave none to use instead (h_N " + format_exact(h_shear) +
+                        ", Cam-clay lambda - kappa " + format_exact(lk_shear) + ": both must be > 0)";
+      throw InputError(mf, m.j.contains("cycles") ? "cycles" : "isotropic",
+                       "the hardening fit of the isotropic loading branch of " + cyc->file + " gives h_N = " +
+                           format_exact(hard.value[1]) + " (slope of ln N against eps_v^p over " + std::to_string(hx.size()) +
+                           " points, eps_v^p from " + format_g(hx.empty() ? 0.0 : *lo) + " to " +
+                           format_g(hx.empty() ? 0.0 : *hi) + "), outside the model's range " + range_text(*h_row) +
+                           " of h_N" + why_not_shear +
+                           ": a specimen that compresses elastically and does not contract in shear has no volumetric "
+                           "hardening to calibrate (the frictionless preparation of the _dense presets, docs/dem.md "
+                           "'Preparation: which preparation reproduces Fig. 2 and Fig. 3')");
+    }
+  }
   // docs/dem.md's RVE study: the contraction at the start of constant-p shearing, which h_N and the Cam-clay
   // lambda are fitted from, is not converged below the paper's specimen (since session 35 a DEM campaign of
   // smaller specimens says so; the 1500 x 3 campaign of the README gave h_N 0.49, lambda 0.031). Session 36 traced
@@ -1526,7 +1570,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     fs::create_directories(work / "variants");
     Calibration v = c;
     std::string name;
-    if (h_from_shear) {
+    if (h_from_shear && h_iso_in_range) {
       v.microstructural["h_N"] = param_fit(hard, 1, "1", "slope of ln N against eps_v^p on the isotropic loading branch");
       v.modified_cam_clay["lambda"] = lambda_ncl;
       v.modified_cam_clay["e_N"] = e_N_ncl;

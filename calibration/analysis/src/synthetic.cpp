@@ -154,7 +154,7 @@ void write_synthetic_campaign(const SyntheticCampaign& c, const std::filesystem:
     std::vector<double> eps1(n + 1), eps3(n + 1);
     for (int k = 0; k <= n; ++k) {
       const double x = 0.15 * std::pow(static_cast<double>(k) / n, 2.0);  // finer at the start
-      const double ev = 0.004 * x / 0.15 * 4 * (1 - x / 0.06);  // contraction, then dilation
+      const double ev = c.shear_contraction * x / 0.15 * 4 * (1 - x / 0.06);  // contraction, then dilation
       const double qp = qp_of(x);
       const double s1 = p * (1 + qp / 2), s3 = p * (1 - qp / 2);
       eps1[k] = x;

@@ -34,6 +34,9 @@ struct SyntheticCampaign {
   double b_bin = 0.432;
   std::vector<double> shear_p = {25e3, 50e3, 100e3};
   double qp_peak = 0.75, qp_cs = 0.6, G = 3e7;
+  /// eps_v = shear_contraction (eps_1 / 0.15) 4 (1 - eps_1 / 0.06): contraction to 0.4 x shear_contraction at
+  /// eps_1 = 3 %, then dilation; 0: no volume change (no contracting branch to fit the hardening from)
+  double shear_contraction = 0.004;
   double delta_alpha_slope_deg = 2.0;  ///< Delta alpha = c tau/sigma_N of steady contacts
   double f_at = 0.15;
 };
