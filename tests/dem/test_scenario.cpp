@@ -254,6 +254,29 @@ TEST(DemScenario, AShearStageThatWouldNeedMoreThan2To40StepsIsRefusedNamingTheFi
   }
 }
 
+TEST(DemScenario, AStageStressBelowAStiffnessNumberOf100IsWarnedAboutWithTheOverlapItGives) {
+  // Expected: k_n / p < 100 (Table 1's k_n = 9e9 N/m: p > 9e7 Pa) is a warning naming the stage's field, the
+  // stiffness number and the overlap 1.3 p / k_n in % of the diameter; the run goes on. p = 1e8 Pa: k_n / p =
+  // 90, overlap 1.3 x 1e8 / 9e9 = 1.4 % (2 digits); p = 8.9e7 Pa is 101.1: no warning.
+  for (const double p : {1e8, 8.9e7}) {
+    json j = small_scenario(50, tmpdir("stiffness") / "out");
+    j["stages"][0]["p"] = p;
+    Runner r(parse_scenario(j, "soft.json"));
+    testing::internal::CaptureStderr();
+    const bool finished = r.run(false, 1);
+    const std::string err = testing::internal::GetCapturedStderr();
+    EXPECT_FALSE(finished);  // stopped after its first row, not refused
+    const bool warned = err.find("warning: soft.json: stages[0].p = ") != std::string::npos;
+    if (p > 9e7) {
+      EXPECT_TRUE(warned) << err;
+      EXPECT_NE(err.find("stiffness number k_n / p = 90 "), std::string::npos) << err;
+      EXPECT_NE(err.find("overlap by about 1.4 % of their diameter"), std::string::npos) << err;
+    } else {
+      EXPECT_FALSE(warned) << err;
+    }
+  }
+}
+
 TEST(DemScenario, LoveWeberStressEqualsWallStressInEquilibrium) {
   const fs::path out = tmpdir("lw");
   Runner r(parse_scenario(small_scenario(150, out), "lw.json"));

@@ -1410,6 +1410,25 @@ bool Runner::run(bool resume, std::int64_t stop_after_steps, const fs::path& sta
         break;
       }
   }
+  // Table 1's linear contact stands for stiff grains: the contacts overlap by about 1.3 p / k_n of the contact's
+  // diameter (r_i + r_j): the 5651-disk isotropic run of calibration/data/dem/isotropic_5651_s6 gives 1.34, 1.30,
+  // 1.28, 1.24 at 5, 50, 200, 1000 kPa (mean over 7785-8462 contacts; docs/dem.md). A stage whose stress makes
+  // the stiffness number k_n / p smaller than 100 (overlaps above ~1 %) is said, not refused (soft contacts can
+  // be studied on purpose).
+  for (std::size_t k = 0; k < sc_.stages.size(); ++k) {
+    const StageSpec& g = sc_.stages[k];
+    const bool sigma3 = g.type == "shear" && g.control == "constant_sigma3";
+    const double stress = sigma3 ? g.sigma_3 : g.p;
+    constexpr double kMinStiffnessNumber = 100, kOverlapPerStress = 1.3;
+    if (stress > 0 && sc_.material.contact.k_n / stress < kMinStiffnessNumber)
+      std::cerr << "microplast-dem: warning: " << sc_.file << ": stages[" << k << "]." << (sigma3 ? "sigma_3" : "p") << " = "
+                << format_g(stress) << " Pa gives the stiffness number k_n / " << (sigma3 ? "sigma_3" : "p") << " = "
+                << format_g(sc_.material.contact.k_n / stress) << " (material.k_n = " << format_g(sc_.material.contact.k_n)
+                << " N/m), below " << format_g(kMinStiffnessNumber) << ": the contacts will overlap by about "
+                << format_g(100 * kOverlapPerStress * stress / sc_.material.contact.k_n, 2)
+                << " % of their diameter (1.3 " << (sigma3 ? "sigma_3" : "p")
+                << " / k_n), where the linear contact of stiff grains no longer holds\n";
+  }
   // The log lines (resumed / started from, a shear stage's rate and crossing time, stopped) are
   // printed whatever output.progress says; --no-progress turns off the progress line alone.
   if (resume && load_checkpoint({})) {
