@@ -473,6 +473,48 @@ TEST(ManifestNumbers, AHardeningOutsideTheModelsRangeIsRefusedNamingTheCyclesRun
   }
 }
 
+// Every other fitted parameter outside its model's range is refused before anything is written, naming the manifest
+// entry whose runs it comes from, the fit and the range (since session 37; until then the check of the finished file
+// alone, as 'microstructural.<name>.value' of "<out>/calibration.json (before writing)"). Expected, on synthetic
+// campaigns made with the value outside the range:
+//  - isotropic law exponent beta = 2.5 (the model's (0, 2]): InputError(manifest, "cycles", "the fitted
+//    microstructural.beta = <2.5 to 0.01> ... is outside the model's range (0, 2] of beta"), no OUT (measured
+//    2.4999998: the synthetic law has noise 2e-4 on N alone);
+//  - eq. (8) b_bin = 0.02 instead of 0.432 (a contact fabric that shear hardly turns: kappa = a / b about 20 times
+//    the default campaign's 0.8-1, above the model's (0, 10]; measured 21.2 with the total normalisation):
+//    InputError(manifest, "shear", "the fitted microstructural.kappa = <above 10>"), no OUT.
+TEST(ManifestNumbers, AFittedParameterOutsideItsModelsRangeIsRefusedNamingTheRunsItComesFrom) {
+  // the number the refusal gives after "the fitted <section>.<name> = "
+  const auto fitted_value = [](const std::string& what, const std::string& key) {
+    const auto at = what.find("the fitted " + key + " = ");
+    return at == std::string::npos ? std::nan("") : std::stod(what.substr(at + key.size() + 14));
+  };
+  {
+    SyntheticCampaign steep;
+    steep.beta = 2.5;
+    const fs::path dir = campaign("beta_steep", steep);
+    const fs::path mf = dir / "in" / "manifest.json";
+    Failure f;
+    expect_refused(mf, dir / "out", mf.string(), "cycles", "the fitted microstructural.beta = ",
+                   "beta = 2.5 was accepted", &f);
+    EXPECT_NEAR(fitted_value(f.what, "microstructural.beta"), 2.5, 0.01) << f.what;
+    EXPECT_TRUE(contains(f.what, "(isotropic law exponent) is outside the model's range (0, 2] of beta")) << f.what;
+    fs::remove_all(dir);
+  }
+  {
+    SyntheticCampaign weak_anisotropy;
+    weak_anisotropy.b_bin = 0.02;
+    const fs::path dir = campaign("kappa_big", weak_anisotropy);
+    const fs::path mf = dir / "in" / "manifest.json";
+    Failure f;
+    expect_refused(mf, dir / "out", mf.string(), "shear", "the fitted microstructural.kappa = ",
+                   "kappa above 10 was accepted", &f);
+    EXPECT_GT(fitted_value(f.what, "microstructural.kappa"), 10.0) << f.what;
+    EXPECT_TRUE(contains(f.what, "is outside the model's range (0, 10] of kappa")) << f.what;
+    fs::remove_all(dir);
+  }
+}
+
 // A shear run's snapshot with fewer contacts than the fabric fits take (10) is an input error naming
 // the snapshot's file and '(contacts)', before any fit and with no OUT (until session 34 the run ended
 // in "fit_fabric: need at least 10 contacts, got 0", exit 1, naming no file).

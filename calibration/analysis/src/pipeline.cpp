@@ -1564,6 +1564,40 @@ PipelineResult run_calibration(const PipelineOptions& o) {
       throw InputError(file, e.field(), std::string(e.what()).substr(prefix.size()));
     }
   };
+  // Every fitted parameter inside its model's range, else a refusal naming the manifest entry whose runs it is
+  // fitted from, the fit (the parameter's own source text) and the range, before any file is written. The eq. (7)
+  // n and the isotropic h_N are refused earlier with what their fits read; the check of the finished file
+  // (save_calibration) stays the last guard, naming OUT/calibration.json (until session 37 the only one for the
+  // others).
+  {
+    const std::string cycles_field = m.j.contains("cycles") ? "cycles" : "isotropic";
+    const auto manifest_field_of = [&](const std::string& section, const std::string& name) -> std::string {
+      if (section == "microstructural") {
+        if (name == "n") return "isotropic";
+        if (name == "kappa" || name == "nu" || name == "phi_cs_deg") return "shear";
+        if (name == "h_N") return h_from_shear ? "shear" : cycles_field;
+        if (name == "N_ref" || name == "beta" || name == "K_ref" || name == "m_K") return cycles_field;
+      } else {
+        if (name == "M" || name == "nu") return "shear";
+        if (name == "lambda" || name == "e_N") return h_from_shear ? "shear" : cycles_field;
+        if (name == "kappa") return cycles_field;
+      }
+      return "";  // not fitted from runs (p_ref, p_min, options): the finished file's check names it
+    };
+    for (const auto& [section, params, specs] :
+         {std::tuple<std::string, const std::map<std::string, Parameter>&, const std::vector<ParameterSpec>&>{
+              "microstructural", c.microstructural, microstructural_specs()},
+          {"modified_cam_clay", c.modified_cam_clay, cam_clay_specs()}})
+      for (const auto& spec : specs) {
+        const auto it = params.find(spec.name);
+        const std::string field = manifest_field_of(section, spec.name);
+        if (it == params.end() || field.empty() || in_range(spec, it->second.value)) continue;
+        throw InputError(mf, field,
+                         "the fitted " + section + "." + spec.name + " = " + format_exact(it->second.value) + " (" +
+                             it->second.source + ") is outside the model's range " + range_text(spec) + " of " +
+                             spec.name + " (" + spec.meaning + "): these runs do not calibrate it; nothing is written");
+      }
+  }
   save(c, "calibration.json");
   {
     // The other source of the hardening of both models, for the comparison with the DEM.
