@@ -1432,30 +1432,31 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     res.warnings.push_back("the isotropic loading branch gives h_N = " + format_exact(hard.value[1]) + ", outside the model's range " +
                            range_text(*h_row) + ": variants/hardening_isotropic.json (the hardening of both models from "
                            "the isotropic branch) is not written");
-  if (!h_from_shear) {
-    if (!h_iso_in_range) {
-      const auto [lo, hi] = std::minmax_element(hx.begin(), hx.end());
-      std::string why_not_shear;
-      if (h_src == "isotropic")
-        why_not_shear = " (hardening_source \"isotropic\")";
-      else if (hs.empty())
-        why_not_shear = ", and none of the " + std::to_string(shear_series.size()) +
-                        " shear runs gave a hardening to use instead (" +
-                        (shear_hardening_failures.empty() ? std::string("no shear run") : shear_hardening_failures.front()) +
-                        (shear_hardening_failures.size() > 1 ? "; and " + std::to_string(shear_hardening_failures.size() - 1) + " more" : "") + ")";
-      else
-        why_not_shear = ", and the shear runs' contraction gave none to use instead (h_N " + format_exact(h_shear) +
-                        ", Cam-clay lambda - kappa " + format_exact(lk_shear) + ": both must be > 0)";
-      throw InputError(mf, m.j.contains("cycles") ? "cycles" : "isotropic",
-                       "the hardening fit of the isotropic loading branch of " + cyc->file + " gives h_N = " +
-                           format_exact(hard.value[1]) + " (slope of ln N against eps_v^p over " + std::to_string(hx.size()) +
-                           " points, eps_v^p from " + format_g(hx.empty() ? 0.0 : *lo) + " to " +
-                           format_g(hx.empty() ? 0.0 : *hi) + "), outside the model's range " + range_text(*h_row) +
-                           " of h_N" + why_not_shear +
-                           ": a specimen that compresses elastically and does not contract in shear has no volumetric "
-                           "hardening to calibrate (the frictionless preparation of the _dense presets, docs/dem.md "
-                           "'Preparation: which preparation reproduces Fig. 2 and Fig. 3')");
-    }
+  if (!h_from_shear && !h_iso_in_range) {
+    const auto [lo, hi] = std::minmax_element(hx.begin(), hx.end());
+    std::string why_not_shear;
+    if (h_src == "isotropic")
+      why_not_shear = " (hardening_source \"isotropic\")";
+    else if (hs.empty())
+      why_not_shear = ", and none of the " + std::to_string(shear_series.size()) +
+                      " shear runs gave a hardening to use instead (" +
+                      (shear_hardening_failures.empty() ? std::string("no shear run") : shear_hardening_failures.front()) +
+                      (shear_hardening_failures.size() > 1
+                           ? "; and " + std::to_string(shear_hardening_failures.size() - 1) + " more"
+                           : "") +
+                      ")";
+    else
+      why_not_shear = ", and the shear runs' contraction gave none to use instead (h_N " + format_exact(h_shear) +
+                      ", Cam-clay lambda - kappa " + format_exact(lk_shear) + ": both must be > 0)";
+    throw InputError(mf, m.j.contains("cycles") ? "cycles" : "isotropic",
+                     "the hardening fit of the isotropic loading branch of " + cyc->file + " gives h_N = " +
+                         format_exact(hard.value[1]) + " (slope of ln N against eps_v^p over " + std::to_string(hx.size()) +
+                         " points, eps_v^p from " + format_g(hx.empty() ? 0.0 : *lo) + " to " +
+                         format_g(hx.empty() ? 0.0 : *hi) + "), outside the model's range " + range_text(*h_row) +
+                         " of h_N" + why_not_shear +
+                         ": a specimen that compresses elastically and does not contract in shear has no volumetric "
+                         "hardening to calibrate (the frictionless preparation of the _dense presets, docs/dem.md "
+                         "'Preparation: which preparation reproduces Fig. 2 and Fig. 3')");
   }
   // docs/dem.md's RVE study: the contraction at the start of constant-p shearing, which h_N and the Cam-clay
   // lambda are fitted from, is not converged below the paper's specimen (since session 35 a DEM campaign of

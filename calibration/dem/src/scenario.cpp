@@ -592,8 +592,8 @@ void Runner::check_shear_stage_length(std::size_t k, double strain_rate, double 
   msg << "shear stage '" << g.name << "' would need " << format_g(steps) << " steps to reach its axial_strain "
       << format_g(g.axial_strain) << " at the strain rate " << format_g(strain_rate) << " 1/s";
   if (!(g.strain_rate > 0))
-    msg << " (inertial_number " << format_g(g.inertial_number) << " at " << (g.control == "constant_p" ? "p" : "sigma_3") << " = " << format_g(std::max(p_ref, 1.0))
-        << " Pa, mean diameter " << format_g(sim_.mean_diameter()) << " m)";
+    msg << " (inertial_number " << format_g(g.inertial_number) << " at " << (g.control == "constant_p" ? "p" : "sigma_3")
+        << " = " << format_g(std::max(p_ref, 1.0)) << " Pa, mean diameter " << format_g(sim_.mean_diameter()) << " m)";
   msg << " and the time step " << format_g(dt_) << " s (" << format_g(dt_ / dtc) << " dt_c): more than 2^40 = "
       << format_g(cap) << " steps, the most any stage may take; allowed: ";
   std::string field;
