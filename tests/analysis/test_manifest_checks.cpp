@@ -379,6 +379,51 @@ TEST(ManifestWarnings, HardeningFromShearOfSpecimensBelow5651DisksIsWarnedAbout)
   fs::remove_all(dir);
 }
 
+// kappa and n of a DEM campaign below docs/dem.md's RVE for them (the mean of three 1500-disk seeds, or one 5651-disk
+// specimen) are warned about whatever the hardening's source (since session 37). The specimens are the isotropic
+// runs' distinct seeds (the manifest entries' "seed"), else the runs. Expected, on the synthetic campaign (5
+// isotropic runs, hardening from the isotropic branch) with its manifest's source and disks set:
+//   dem, 500 disks, no seeds (5 runs)            -> warned, "from 5 isotropic specimen(s) of 500-disk specimens"
+//   dem, 1500 disks, every run seed 1            -> warned, "from 1 isotropic specimen(s) of 1500-disk specimens"
+//   dem, 1500 disks, seeds 1, 2, 3, 1, 2         -> not warned
+//   dem, 5651 disks, every run seed 1            -> not warned
+//   synthetic, 500 disks                         -> not warned
+// and the same kappa in all five (a warning, nothing else changes).
+TEST(ManifestWarnings, KappaAndNFromCampaignsBelowTheirRveAreWarnedAbout) {
+  const fs::path dir = campaign("fabric_rve");
+  const fs::path mf = dir / "in" / "manifest.json";
+  const json good = read_json(mf);
+  ASSERT_EQ(good["isotropic"].size(), 5u);
+  auto run_with = [&](const std::string& source, long long disks, const std::vector<long long>& seeds, const std::string& tag) {
+    json m = good;
+    m["source"] = source;
+    m["disks"] = disks;
+    for (std::size_t k = 0; k < seeds.size(); ++k) m["isotropic"][k]["seed"] = seeds[k];
+    write_json(m, mf);
+    return run(mf, dir / ("out_" + tag));
+  };
+  auto warned = [](const PipelineResult& r) {
+    for (const auto& w : r.warnings)
+      if (contains(w, "kappa and n from ")) return w;
+    return std::string();
+  };
+  const PipelineResult r500 = run_with("dem", 500, {}, "500"), r1500_one = run_with("dem", 1500, {1, 1, 1, 1, 1}, "1500a"),
+                       r1500_three = run_with("dem", 1500, {1, 2, 3, 1, 2}, "1500b"),
+                       r5651 = run_with("dem", 5651, {1, 1, 1, 1, 1}, "5651"), synthetic = run_with("synthetic", 500, {}, "syn");
+  EXPECT_TRUE(contains(warned(r500), "kappa and n from 5 isotropic specimen(s) of 500-disk specimens: docs/dem.md's RVE "
+                                     "study finds them converged in the mean of three 1500-disk seeds or from one "
+                                     "5651-disk specimen"))
+      << warned(r500);
+  EXPECT_TRUE(contains(warned(r1500_one), "kappa and n from 1 isotropic specimen(s) of 1500-disk specimens"))
+      << warned(r1500_one);
+  EXPECT_EQ(warned(r1500_three), "");
+  EXPECT_EQ(warned(r5651), "");
+  EXPECT_EQ(warned(synthetic), "");
+  for (const PipelineResult* r : {&r1500_one, &r1500_three, &r5651, &synthetic})
+    EXPECT_EQ(r->calibration.microstructural.at("kappa").value, r500.calibration.microstructural.at("kappa").value);
+  fs::remove_all(dir);
+}
+
 // An eq. (7) exponent outside the model's range of n, (0, 1], is refused where it is fitted, naming the manifest's
 // isotropic runs, what the fit read and what to do, and nothing is written (session 36: a single 1500-disk
 // specimen gave n = 2.29, refused until then only by the check of the finished file, as microstructural.n.value

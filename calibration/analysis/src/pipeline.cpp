@@ -1471,6 +1471,23 @@ PipelineResult run_calibration(const PipelineOptions& o) {
                            "high (1500 disks x 3 seeds: h_N 0.49, lambda 0.031; 5651 x 5: 2.34, 0.0067): the presets "
                            "prepare smaller specimens looser inside, and the contraction follows that density (docs/dem.md, "
                            "'Why 1500 disks contract more')");
+  // The same study for kappa and n (eqs. 7, 8): converged in the mean of three 1500-disk seeds or from one 5651-disk
+  // specimen; one smaller specimen scatters (500 disks: kappa 0.35-1.09, n 0.35-0.91 over three seeds). Said for a
+  // DEM campaign below that, whatever the hardening's source (until session 37 nothing warned a 500-disk campaign
+  // whose hardening came from the isotropic branch).
+  // (specimens: the isotropic runs' distinct seeds when every run records one, else the runs)
+  constexpr long long kFabricConvergedDisks = 1500, kFabricConvergedSeeds = 3;
+  std::set<long long> iso_specimens;
+  for (const auto& sd : iso_seeds) iso_specimens.insert(sd.get<long long>());
+  const long long iso_specimen_count =
+      seeds_known ? static_cast<long long>(iso_specimens.size()) : static_cast<long long>(iso_runs.size());
+  if (m.str("source", "dem") == "dem" && campaign_disks > 0 && campaign_disks < kContractionConvergedDisks &&
+      (campaign_disks < kFabricConvergedDisks || iso_specimen_count < kFabricConvergedSeeds))
+    res.warnings.push_back("kappa and n from " + std::to_string(iso_specimen_count) + " isotropic specimen(s) of " +
+                           std::to_string(campaign_disks) + "-disk specimens: docs/dem.md's RVE study finds them converged "
+                           "in the mean of three 1500-disk seeds or from one 5651-disk specimen (one specimen of 500 "
+                           "disks: kappa 0.35-1.09, n 0.35-0.91; of 1500: 0.43-0.85, 0.52-0.67): pool more isotropic "
+                           "runs of at least 1500 disks (regenerate_default.sh --extra-isotropic) or use 5651 disks");
 
   // ---- the calibration file ---------------------------------------------------------
   Calibration c;
