@@ -465,8 +465,8 @@ TEST(ManifestNumbers, AnEq7ExponentOutsideTheModelsRangeIsRefusedNamingTheIsotro
 //    branch ..."), no OUT;
 //  - the same loading branch with contracting shear runs and hardening_source "isotropic": refused, saying so;
 //  - with contracting shear runs and the default hardening_source: h_N from shear, > 0, written; the isotropic
-//    branch's h_N is not written as variants/hardening_isotropic.json, and a warning says so (until session 37 that
-//    variant's check failed the whole run).
+//    branch's h_N is not written as variants/hardening_isotropic.json (nor any other variant), and a warning says
+//    so (until session 37 that variant's check failed the whole run).
 TEST(ManifestNumbers, AHardeningOutsideTheModelsRangeIsRefusedNamingTheCyclesRunAndWhyShearGaveNone) {
   SyntheticCampaign stiff_loading;
   stiff_loading.lambda = 0.0015;
@@ -509,9 +509,12 @@ TEST(ManifestNumbers, AHardeningOutsideTheModelsRangeIsRefusedNamingTheCyclesRun
     // the isotropic branch's h_N is not written as a variant, and that is said
     EXPECT_TRUE(fs::exists(dir / "out" / "calibration.json"));
     EXPECT_FALSE(fs::exists(dir / "out" / "variants" / "hardening_isotropic.json"));
+    // (nor the shear variant in its place: it would repeat calibration.json)
+    EXPECT_FALSE(fs::exists(dir / "out" / "variants" / "hardening_shear.json"));
     EXPECT_EQ(std::count_if(r.warnings.begin(), r.warnings.end(), [](const std::string& w) {
-                return contains(w, "the isotropic loading branch gives h_N = -") &&
-                       contains(w, "variants/hardening_isotropic.json") && contains(w, "is not written");
+                return contains(w, "variants/hardening_isotropic.json (the hardening of both models from the isotropic "
+                                   "branch) is not written: the fitted microstructural.h_N = -") &&
+                       contains(w, "is outside the model's range (0, inf) of h_N");
               }),
               1);
     fs::remove_all(dir);

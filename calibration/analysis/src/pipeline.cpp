@@ -11,6 +11,7 @@
 #include <limits>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -1423,15 +1424,10 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   // frictionless preparation at 500 disks gave h_N = -3.1e4 (session 37), until then refused only by the check of
   // the finished file, as microstructural.h_N.value of 'OUT/calibration.json (before writing)'. Said here with what
   // the fit read, before any file is written.
-  // With the hardening from shear, the isotropic branch's h_N goes to variants/hardening_isotropic.json alone: one
-  // outside that range is said and the variant not written (until session 37 it failed the whole run at the
-  // variant's check, after calibration.json was staged).
+  // (With the hardening from shear, the isotropic branch's h_N goes to variants/hardening_isotropic.json alone,
+  // checked with the variant below.)
   const auto h_row = micro_row("h_N");
   const bool h_iso_in_range = h_row == micro_rows.end() || in_range(*h_row, hard.value[1]);
-  if (h_from_shear && !h_iso_in_range)
-    res.warnings.push_back("the isotropic loading branch gives h_N = " + format_exact(hard.value[1]) + ", outside the model's range " +
-                           range_text(*h_row) + ": variants/hardening_isotropic.json (the hardening of both models from "
-                           "the isotropic branch) is not written");
   if (!h_from_shear && !h_iso_in_range) {
     const auto [lo, hi] = std::minmax_element(hx.begin(), hx.end());
     std::string why_not_shear;
@@ -1569,7 +1565,69 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   };
   if (h_from_shear) shear_lambda(c);
   c.fits = fits;
+  // The other source of the hardening of both models, for the comparison with the DEM.
+  Calibration v = c;
+  std::string variant;
+  if (h_from_shear) {
+    v.microstructural["h_N"] = param_fit(hard, 1, "1", "slope of ln N against eps_v^p on the isotropic loading branch");
+    v.modified_cam_clay["lambda"] = lambda_ncl;
+    v.modified_cam_clay["e_N"] = e_N_ncl;
+    v.provenance.notes += " VARIANT: hardening of both models from the isotropic branch.";
+    variant = "hardening_isotropic.json";
+  } else if (h_shear > 0 && lk_shear > 0) {
+    v.microstructural["h_N"] = param(h_shear, "1", "from the contraction in shear (fits.hardening_shear)");
+    shear_lambda(v);
+    v.provenance.notes += " VARIANT: hardening of both models from the contraction in shear.";
+    variant = "hardening_shear.json";
+  }
+  // Every fitted parameter inside its model's range, before any file is written: in calibration.json, else a
+  // refusal naming the manifest entry whose runs it is fitted from, the fit (the parameter's own source text) and
+  // the range; in the variant, else the variant is not written and a warning says why (until session 37 either
+  // failed the whole run at the check of the finished file, naming OUT/calibration.json or the variant). The
+  // eq. (7) n and the isotropic h_N are refused earlier with what their fits read; the check of the finished
+  // file (save_calibration) stays the last guard.
+  struct OutsideRange {
+    std::string field, text;  // manifest field (of calibration.json's parameter), what is outside and why
+  };
+  const auto first_outside_range = [&](const Calibration& cc, bool hardening_from_shear) -> std::optional<OutsideRange> {
+    const std::string cycles_field = m.j.contains("cycles") ? "cycles" : "isotropic";
+    const auto manifest_field_of = [&](const std::string& section, const std::string& name) -> std::string {
+      if (section == "microstructural") {
+        if (name == "n") return "isotropic";
+        if (name == "kappa" || name == "nu" || name == "phi_cs_deg") return "shear";
+        if (name == "h_N") return hardening_from_shear ? "shear" : cycles_field;
+        if (name == "N_ref" || name == "beta" || name == "K_ref" || name == "m_K") return cycles_field;
+      } else {
+        if (name == "M" || name == "nu") return "shear";
+        if (name == "lambda" || name == "e_N") return hardening_from_shear ? "shear" : cycles_field;
+        if (name == "kappa") return cycles_field;
+      }
+      return "";  // not fitted from runs (p_ref, p_min, options): the finished file's check names it
+    };
+    for (const auto& [section, params, specs] :
+         {std::tuple<std::string, const std::map<std::string, Parameter>&, const std::vector<ParameterSpec>&>{
+              "microstructural", cc.microstructural, microstructural_specs()},
+          {"modified_cam_clay", cc.modified_cam_clay, cam_clay_specs()}})
+      for (const auto& spec : specs) {
+        const auto it = params.find(spec.name);
+        const std::string field = manifest_field_of(section, spec.name);
+        if (it == params.end() || field.empty() || in_range(spec, it->second.value)) continue;
+        return OutsideRange{field, "the fitted " + section + "." + spec.name + " = " + format_exact(it->second.value) +
+                                       " (" + it->second.source + ") is outside the model's range " + range_text(spec) +
+                                       " of " + spec.name + " (" + spec.meaning + ")"};
+      }
+    return std::nullopt;
+  };
+  if (const auto bad = first_outside_range(c, h_from_shear))
+    throw InputError(mf, bad->field, bad->text + ": these runs do not calibrate it; nothing is written");
+  if (!variant.empty())
+    if (const auto bad = first_outside_range(v, !h_from_shear)) {
+      res.warnings.push_back("variants/" + variant + " (the hardening of both models from the " +
+                             (h_from_shear ? "isotropic branch" : "contraction in shear") + ") is not written: " + bad->text);
+      variant.clear();
+    }
   if (!res.warnings.empty()) c.fits["warnings"] = res.warnings;
+  v.fits = c.fits;
   // (a refusal of save_calibration names OUT/calibration.json, not the staging folder)
   const auto save = [&](const Calibration& cc, const fs::path& rel) {
     try {
@@ -1582,62 +1640,11 @@ PipelineResult run_calibration(const PipelineOptions& o) {
       throw InputError(file, e.field(), std::string(e.what()).substr(prefix.size()));
     }
   };
-  // Every fitted parameter inside its model's range, else a refusal naming the manifest entry whose runs it is
-  // fitted from, the fit (the parameter's own source text) and the range, before any file is written. The eq. (7)
-  // n and the isotropic h_N are refused earlier with what their fits read; the check of the finished file
-  // (save_calibration) stays the last guard, naming OUT/calibration.json (until session 37 the only one for the
-  // others).
-  {
-    const std::string cycles_field = m.j.contains("cycles") ? "cycles" : "isotropic";
-    const auto manifest_field_of = [&](const std::string& section, const std::string& name) -> std::string {
-      if (section == "microstructural") {
-        if (name == "n") return "isotropic";
-        if (name == "kappa" || name == "nu" || name == "phi_cs_deg") return "shear";
-        if (name == "h_N") return h_from_shear ? "shear" : cycles_field;
-        if (name == "N_ref" || name == "beta" || name == "K_ref" || name == "m_K") return cycles_field;
-      } else {
-        if (name == "M" || name == "nu") return "shear";
-        if (name == "lambda" || name == "e_N") return h_from_shear ? "shear" : cycles_field;
-        if (name == "kappa") return cycles_field;
-      }
-      return "";  // not fitted from runs (p_ref, p_min, options): the finished file's check names it
-    };
-    for (const auto& [section, params, specs] :
-         {std::tuple<std::string, const std::map<std::string, Parameter>&, const std::vector<ParameterSpec>&>{
-              "microstructural", c.microstructural, microstructural_specs()},
-          {"modified_cam_clay", c.modified_cam_clay, cam_clay_specs()}})
-      for (const auto& spec : specs) {
-        const auto it = params.find(spec.name);
-        const std::string field = manifest_field_of(section, spec.name);
-        if (it == params.end() || field.empty() || in_range(spec, it->second.value)) continue;
-        throw InputError(mf, field,
-                         "the fitted " + section + "." + spec.name + " = " + format_exact(it->second.value) + " (" +
-                             it->second.source + ") is outside the model's range " + range_text(spec) + " of " +
-                             spec.name + " (" + spec.meaning + "): these runs do not calibrate it; nothing is written");
-      }
-  }
   save(c, "calibration.json");
-  {
-    // The other source of the hardening of both models, for the comparison with the DEM.
-    fs::create_directories(work / "variants");
-    Calibration v = c;
-    std::string name;
-    if (h_from_shear && h_iso_in_range) {
-      v.microstructural["h_N"] = param_fit(hard, 1, "1", "slope of ln N against eps_v^p on the isotropic loading branch");
-      v.modified_cam_clay["lambda"] = lambda_ncl;
-      v.modified_cam_clay["e_N"] = e_N_ncl;
-      v.provenance.notes += " VARIANT: hardening of both models from the isotropic branch.";
-      name = "hardening_isotropic.json";
-    } else if (h_shear > 0 && lk_shear > 0) {
-      v.microstructural["h_N"] = param(h_shear, "1", "from the contraction in shear (fits.hardening_shear)");
-      shear_lambda(v);
-      v.provenance.notes += " VARIANT: hardening of both models from the contraction in shear.";
-      name = "hardening_shear.json";
-    }
-    if (!name.empty()) {
-      save(v, fs::path("variants") / name);
-      res.written.push_back("variants/" + name);
-    }
+  fs::create_directories(work / "variants");
+  if (!variant.empty()) {
+    save(v, fs::path("variants") / variant);
+    res.written.push_back("variants/" + variant);
   }
   {
     // One-page comparison with the paper (docs/paper_comparison.md is this file).
