@@ -16,6 +16,10 @@
 //    earlier run's outputs (no stale fit CSV, variant, figure), other files in OUT are kept;
 //  - provenance.data_files are the names the manifest gives (no "" for a manifest in the working
 //    folder).
+// Later sessions add (each test says what it checks and fails on the code before it): the eq. (7)
+// exponent, the isotropic h_N and every other fitted parameter outside its model's table refused where
+// they are fitted, naming the manifest entry (sessions 36, 37); the variant checked the same way and
+// skipped with a warning (37); the small-specimen warnings for the hardening (35) and for kappa and n (37).
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>

@@ -6,6 +6,7 @@
 //  - Too large dt: refused with both numbers (dt and the limit) in the message. A shear stage that
 //    would need more than 2^40 steps (too slow a rate or too small a time step) is refused naming
 //    the field and the smallest value allowed (the threshold a / (2^40 rate dt) to 1e-5).
+//  - A stage stress with k_n / p < 100 is warned about with the overlap it gives (1.3 p / k_n); the run goes on.
 //  - The demo preset's preparation and holds in a periodic cell (200 disks) end by their
 //    equilibrium criteria and the cell's mean velocity stays below 1e-9 m/s.
 //  - The peak force chain is drawn in the peak snapshot's box; shear_p5 has one 5 kPa hold and
