@@ -6,7 +6,7 @@
 //  - Too large dt: refused with both numbers (dt and the limit) in the message. A shear stage that
 //    would need more than 2^40 steps (too slow a rate or too small a time step) is refused naming
 //    the field and the smallest value allowed (the threshold a / (2^40 rate dt) to 1e-5).
-//  - A stage stress with k_n / p < 100 is warned about with the overlap it gives (1.3 p / k_n); the run goes on.
+//  - A stage stress with k_n / p < 100 is warned about with the overlap it gives ((1.0-1.3) p / k_n); the run goes on.
 //  - The demo preset's preparation and holds in a periodic cell (200 disks) end by their
 //    equilibrium criteria and the cell's mean velocity stays below 1e-9 m/s.
 //  - The peak force chain is drawn in the peak snapshot's box; shear_p5 has one 5 kPa hold and
@@ -258,7 +258,8 @@ TEST(DemScenario, AShearStageThatWouldNeedMoreThan2To40StepsIsRefusedNamingTheFi
 TEST(DemScenario, AStageStressBelowAStiffnessNumberOf100IsWarnedAboutWithTheOverlapItGives) {
   // Expected: k_n / p < 100 (Table 1's k_n = 9e9 N/m: p > 9e7 Pa) is a warning naming the stage's field, the
   // stiffness number and the overlap 1.3 p / k_n in % of the diameter; the run goes on. p = 1e8 Pa: k_n / p =
-  // 90, overlap 1.3 x 1e8 / 9e9 = 1.4 % (2 digits); p = 8.9e7 Pa is 101.1: no warning.
+  // 90, overlap (1.0-1.3) x 1e8 / 9e9 = 1.1-1.4 % (2 digits; the coefficient measured from 90 MPa down to
+  // 5 kPa, docs/dem.md "Overlaps"); p = 8.9e7 Pa is 101.1: no warning.
   for (const double p : {1e8, 8.9e7}) {
     json j = small_scenario(50, tmpdir("stiffness") / "out");
     j["stages"][0]["p"] = p;
@@ -271,7 +272,7 @@ TEST(DemScenario, AStageStressBelowAStiffnessNumberOf100IsWarnedAboutWithTheOver
     if (p > 9e7) {
       EXPECT_TRUE(warned) << err;
       EXPECT_NE(err.find("stiffness number k_n / p = 90 "), std::string::npos) << err;
-      EXPECT_NE(err.find("overlap by about 1.4 % of their diameter"), std::string::npos) << err;
+      EXPECT_NE(err.find("overlap by about 1.1-1.4 % of their diameter ((1.0-1.3) p / k_n)"), std::string::npos) << err;
     } else {
       EXPECT_FALSE(warned) << err;
     }

@@ -1419,14 +1419,16 @@ bool Runner::run(bool resume, std::int64_t stop_after_steps, const fs::path& sta
     const StageSpec& g = sc_.stages[k];
     const bool sigma3 = g.type == "shear" && g.control == "constant_sigma3";
     const double stress = sigma3 ? g.sigma_3 : g.p;
-    constexpr double kMinStiffnessNumber = 100, kOverlapPerStress = 1.3;
+    // (the coefficient falls to 0.97 at k_n / p = 100: 300 disks held at 1-90 MPa, docs/dem.md "Overlaps")
+    constexpr double kMinStiffnessNumber = 100, kOverlapPerStress = 1.3, kOverlapPerStressHigh = 1.0;
     if (stress > 0 && sc_.material.contact.k_n / stress < kMinStiffnessNumber)
       std::cerr << "microplast-dem: warning: " << sc_.file << ": stages[" << k << "]." << (sigma3 ? "sigma_3" : "p") << " = "
                 << format_g(stress) << " Pa gives the stiffness number k_n / " << (sigma3 ? "sigma_3" : "p") << " = "
                 << format_g(sc_.material.contact.k_n / stress) << " (material.k_n = " << format_g(sc_.material.contact.k_n)
                 << " N/m), below " << format_g(kMinStiffnessNumber) << ": the contacts will overlap by about "
+                << format_g(100 * kOverlapPerStressHigh * stress / sc_.material.contact.k_n, 2) << "-"
                 << format_g(100 * kOverlapPerStress * stress / sc_.material.contact.k_n, 2)
-                << " % of their diameter (1.3 " << (sigma3 ? "sigma_3" : "p")
+                << " % of their diameter ((1.0-1.3) " << (sigma3 ? "sigma_3" : "p")
                 << " / k_n), where the linear contact of stiff grains no longer holds\n";
   }
   // The log lines (resumed / started from, a shear stage's rate and crossing time, stopped) are
