@@ -85,6 +85,20 @@ Failure run_failing(const fs::path& manifest, const fs::path& out) {
   return f;
 }
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+// The first of r's warnings that contains `part` ("" if none).
+std::string warning_containing(const PipelineResult& r, const std::string& part) {
+  for (const auto& w : r.warnings)
+    if (contains(w, part)) return w;
+  return {};
+}
+// `manifest` with the campaign's manifest `good` changed by `edit` written to it, run into `out`.
+template <class Edit>
+PipelineResult run_edited(const json& good, Edit edit, const fs::path& manifest, const fs::path& out) {
+  json m = good;
+  edit(m);
+  write_json(m, manifest);
+  return run(manifest, out);
+}
 // A run that must be refused: an InputError of `file` and `field` whose message contains `part`, and
 // OUT not created; the error in *got (when given) for the caller's further checks of its text.
 void expect_refused(const fs::path& mf, const fs::path& out, const std::string& file, const std::string& field,
@@ -358,18 +372,16 @@ TEST(ManifestWarnings, HardeningFromShearOfSpecimensBelow5651DisksIsWarnedAbout)
   const fs::path mf = dir / "in" / "manifest.json";
   const json good = read_json(mf);
   auto run_with = [&](const std::string& source, long long disks, const std::string& tag) {
-    json m = good;
-    m["source"] = source;
-    m["disks"] = disks;
-    m["hardening_source"] = "shear";  // the DEM default (the synthetic campaign's manifest asks for "isotropic")
-    write_json(m, mf);
-    return run(mf, dir / ("out_" + tag));
+    return run_edited(
+        good,
+        [&](json& m) {
+          m["source"] = source;
+          m["disks"] = disks;
+          m["hardening_source"] = "shear";  // the DEM default (the synthetic campaign's manifest asks for "isotropic")
+        },
+        mf, dir / ("out_" + tag));
   };
-  auto warned = [](const PipelineResult& r) {
-    for (const auto& w : r.warnings)
-      if (contains(w, "hardening from the contraction in shear of")) return w;
-    return std::string();
-  };
+  auto warned = [](const PipelineResult& r) { return warning_containing(r, "hardening from the contraction in shear of"); };
   const PipelineResult small = run_with("dem", 1500, "small"), paper = run_with("dem", 5651, "paper"),
                        synthetic = run_with("synthetic", 1500, "synthetic");
   ASSERT_EQ(small.calibration.fits["hardening"]["adopted"], "shear");
@@ -399,18 +411,16 @@ TEST(ManifestWarnings, KappaAndNFromCampaignsBelowTheirRveAreWarnedAbout) {
   const json good = read_json(mf);
   ASSERT_EQ(good["isotropic"].size(), 5u);
   auto run_with = [&](const std::string& source, long long disks, const std::vector<long long>& seeds, const std::string& tag) {
-    json m = good;
-    m["source"] = source;
-    m["disks"] = disks;
-    for (std::size_t k = 0; k < seeds.size(); ++k) m["isotropic"][k]["seed"] = seeds[k];
-    write_json(m, mf);
-    return run(mf, dir / ("out_" + tag));
+    return run_edited(
+        good,
+        [&](json& m) {
+          m["source"] = source;
+          m["disks"] = disks;
+          for (std::size_t k = 0; k < seeds.size(); ++k) m["isotropic"][k]["seed"] = seeds[k];
+        },
+        mf, dir / ("out_" + tag));
   };
-  auto warned = [](const PipelineResult& r) {
-    for (const auto& w : r.warnings)
-      if (contains(w, "kappa and n from ")) return w;
-    return std::string();
-  };
+  auto warned = [](const PipelineResult& r) { return warning_containing(r, "kappa and n from "); };
   const PipelineResult r500 = run_with("dem", 500, {}, "500"), r1500_one = run_with("dem", 1500, {1, 1, 1, 1, 1}, "1500a"),
                        r1500_three = run_with("dem", 1500, {1, 2, 3, 1, 2}, "1500b"),
                        r5651 = run_with("dem", 5651, {1, 1, 1, 1, 1}, "5651"), synthetic = run_with("synthetic", 500, {}, "syn");

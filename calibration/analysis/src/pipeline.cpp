@@ -481,6 +481,18 @@ class Staging {
   std::vector<fs::path> created_;
   bool committed_ = false;
 };
+
+// The row of a model's parameter table (microstructural_specs(), cam_clay_specs()) named `name` when `value` is
+// outside its range, else nullptr (also when the table has no such row); and how the refusals of a fitted value
+// say so. Three checks use them: eq. (7)'s n and the isotropic h_N where they are fitted, and every fitted
+// parameter before anything is written.
+const ParameterSpec* row_outside_range(const std::vector<ParameterSpec>& rows, std::string_view name, double value) {
+  const auto it = std::find_if(rows.begin(), rows.end(), [&](const ParameterSpec& r) { return r.name == name; });
+  return it != rows.end() && !in_range(*it, value) ? &*it : nullptr;
+}
+std::string outside_range_phrase(const ParameterSpec& row) {
+  return "outside the model's range " + range_text(row) + " of " + row.name;
+}
 }  // namespace
 
 PipelineResult run_calibration(const PipelineOptions& o) {
@@ -586,19 +598,14 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   // The model's n is bounded (its table: (0, 1]); one small specimen's eq. (7) can fall outside (session 36: a
   // 1500-disk seed gave n = 2.29). Said here with what the fit read, and before any file is written; until session
   // 36 only the check of the finished file refused it, naming microstructural.n.value of the output file.
-  const auto& micro_rows = microstructural_specs();
-  const auto micro_row = [&](std::string_view name) {
-    return std::find_if(micro_rows.begin(), micro_rows.end(), [&](const ParameterSpec& r) { return r.name == name; });
-  };
-  const auto n_row = micro_row("n");
-  if (n_row != micro_rows.end() && !in_range(*n_row, e7.pooled["n"])) {
+  if (const ParameterSpec* n_row = row_outside_range(microstructural_specs(), "n", e7.pooled["n"])) {
     std::string starts;
     for (double p_start : adopted_starts) starts += (starts.empty() ? "" : ", ") + format_exact(p_start / 1e3);
     throw InputError(mf, "isotropic",
                      "the eq. (7) fit of these isotropic runs gives n = " + format_exact(e7.pooled["n"]) + " (" +
                          std::to_string(win.size()) + " points in the common window of the starts " + starts +
-                         " kPa, from " + std::to_string(iso_runs.size()) + " isotropic run(s)), outside the model's range " +
-                         range_text(*n_row) + " of n: one small specimen's eq. (7) scatters (docs/dem.md, RVE study); " +
+                         " kPa, from " + std::to_string(iso_runs.size()) + " isotropic run(s)), " +
+                         outside_range_phrase(*n_row) + ": one small specimen's eq. (7) scatters (docs/dem.md, RVE study); " +
                          "pool more isotropic runs (more \"isotropic\" entries, regenerate_default.sh --extra-isotropic)");
   }
   // The same common window from every start (per-start values in the window).
@@ -1426,9 +1433,8 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   // the fit read, before any file is written.
   // (With the hardening from shear, the isotropic branch's h_N goes to variants/hardening_isotropic.json alone,
   // checked with the variant below.)
-  const auto h_row = micro_row("h_N");
-  const bool h_iso_in_range = h_row == micro_rows.end() || in_range(*h_row, hard.value[1]);
-  if (!h_from_shear && !h_iso_in_range) {
+  const ParameterSpec* h_row = h_from_shear ? nullptr : row_outside_range(microstructural_specs(), "h_N", hard.value[1]);
+  if (h_row) {
     const auto [lo, hi] = std::minmax_element(hx.begin(), hx.end());
     std::string why_not_shear;
     if (h_src == "isotropic")
@@ -1448,10 +1454,9 @@ PipelineResult run_calibration(const PipelineOptions& o) {
                      "the hardening fit of the isotropic loading branch of " + cyc->file + " gives h_N = " +
                          format_exact(hard.value[1]) + " (slope of ln N against eps_v^p over " + std::to_string(hx.size()) +
                          " points, eps_v^p from " + format_g(hx.empty() ? 0.0 : *lo) + " to " +
-                         format_g(hx.empty() ? 0.0 : *hi) + "), outside the model's range " + range_text(*h_row) +
-                         " of h_N" + why_not_shear +
+                         format_g(hx.empty() ? 0.0 : *hi) + "), " + outside_range_phrase(*h_row) + why_not_shear +
                          ": a specimen that compresses elastically and does not contract in shear has no volumetric "
-                         "hardening to calibrate (the frictionless preparation of the _dense presets, docs/dem.md "
+                         "hardening to calibrate (as the frictionless preparation of the _dense presets gives, docs/dem.md "
                          "'Preparation: which preparation reproduces Fig. 2 and Fig. 3')");
   }
   // docs/dem.md's RVE study: the contraction at the start of constant-p shearing, which h_N and the Cam-clay
@@ -1613,8 +1618,8 @@ PipelineResult run_calibration(const PipelineOptions& o) {
         const std::string field = manifest_field_of(section, spec.name);
         if (it == params.end() || field.empty() || in_range(spec, it->second.value)) continue;
         return OutsideRange{field, "the fitted " + section + "." + spec.name + " = " + format_exact(it->second.value) +
-                                       " (" + it->second.source + ") is outside the model's range " + range_text(spec) +
-                                       " of " + spec.name + " (" + spec.meaning + ")"};
+                                       " (" + it->second.source + ") is " + outside_range_phrase(spec) + " (" +
+                                       spec.meaning + ")"};
       }
     return std::nullopt;
   };
