@@ -525,6 +525,12 @@ void Runner::setup_specimen() {
 }
 
 namespace {
+// the stress a stage's control holds as the file gives it: a constant-sigma3 shear stage's sigma_3 (0: taken from
+// the state when the stage begins), else its p; and that field's name
+bool holds_sigma3(const StageSpec& g) { return g.type == "shear" && g.control == "constant_sigma3"; }
+double given_stage_stress(const StageSpec& g) { return holds_sigma3(g) ? g.sigma_3 : g.p; }
+const char* stage_stress_field(const StageSpec& g) { return holds_sigma3(g) ? "sigma_3" : "p"; }
+
 // a shear stage's axial strain rate: its strain_rate, else from its inertial number
 // I = rate d sqrt(rho / p) at the mean stress p_ref (floored at 1 Pa)
 double shear_strain_rate(const StageSpec& g, double p_ref, double mean_diameter, double density) {
@@ -558,8 +564,8 @@ void Runner::begin_stage() {
   // a stage that starts without a contact network (Z < 1) compacts a gas: wall-speed caps apply
   st_.compaction = 2.0 * static_cast<double>(sim_.measures().contacts) / static_cast<double>(sim_.size()) < 1.0 ? 0 : 2;
   if (g.type == "shear") {
-    const double p_ref = g.control == "constant_p" ? g.p : (g.sigma_3 > 0 ? g.sigma_3 : sim_.sigma_xx());
-    st_.sigma3_target = g.control == "constant_sigma3" ? (g.sigma_3 > 0 ? g.sigma_3 : sim_.sigma_xx()) : 0.0;
+    const double p_ref = given_stage_stress(g) > 0 ? given_stage_stress(g) : sim_.sigma_xx();
+    st_.sigma3_target = holds_sigma3(g) ? p_ref : 0.0;
     st_.strain_rate = shear_strain_rate(g, p_ref, sim_.mean_diameter(), sc_.material.density);
     // (run() checked the stages whose mean stress the file gives; this one may take sigma_3 from the state)
     check_shear_stage_length(static_cast<std::size_t>(st_.stage), st_.strain_rate, p_ref);
@@ -592,7 +598,7 @@ void Runner::check_shear_stage_length(std::size_t k, double strain_rate, double 
   msg << "shear stage '" << g.name << "' would need " << format_g(steps) << " steps to reach its axial_strain "
       << format_g(g.axial_strain) << " at the strain rate " << format_g(strain_rate) << " 1/s";
   if (!(g.strain_rate > 0))
-    msg << " (inertial_number " << format_g(g.inertial_number) << " at " << (g.control == "constant_p" ? "p" : "sigma_3")
+    msg << " (inertial_number " << format_g(g.inertial_number) << " at " << stage_stress_field(g)
         << " = " << format_g(std::max(p_ref, 1.0)) << " Pa, mean diameter " << format_g(sim_.mean_diameter()) << " m)";
   msg << " and the time step " << format_g(dt_) << " s (" << format_g(dt_ / dtc) << " dt_c): more than 2^40 = "
       << format_g(cap) << " steps, the most any stage may take; allowed: ";
@@ -1417,18 +1423,18 @@ bool Runner::run(bool resume, std::int64_t stop_after_steps, const fs::path& sta
   // be studied on purpose).
   for (std::size_t k = 0; k < sc_.stages.size(); ++k) {
     const StageSpec& g = sc_.stages[k];
-    const bool sigma3 = g.type == "shear" && g.control == "constant_sigma3";
-    const double stress = sigma3 ? g.sigma_3 : g.p;
+    const double stress = given_stage_stress(g);
+    const char* field = stage_stress_field(g);
     // (the coefficient falls to 0.97 at k_n / p = 100: 300 disks held at 1-90 MPa, docs/dem.md "Overlaps")
     constexpr double kMinStiffnessNumber = 100, kOverlapPerStress = 1.3, kOverlapPerStressHigh = 1.0;
     if (stress > 0 && sc_.material.contact.k_n / stress < kMinStiffnessNumber)
-      std::cerr << "microplast-dem: warning: " << sc_.file << ": stages[" << k << "]." << (sigma3 ? "sigma_3" : "p") << " = "
-                << format_g(stress) << " Pa gives the stiffness number k_n / " << (sigma3 ? "sigma_3" : "p") << " = "
+      std::cerr << "microplast-dem: warning: " << sc_.file << ": stages[" << k << "]." << field << " = "
+                << format_g(stress) << " Pa gives the stiffness number k_n / " << field << " = "
                 << format_g(sc_.material.contact.k_n / stress) << " (material.k_n = " << format_g(sc_.material.contact.k_n)
                 << " N/m), below " << format_g(kMinStiffnessNumber) << ": the contacts will overlap by about "
                 << format_g(100 * kOverlapPerStressHigh * stress / sc_.material.contact.k_n, 2) << "-"
                 << format_g(100 * kOverlapPerStress * stress / sc_.material.contact.k_n, 2)
-                << " % of their diameter ((1.0-1.3) " << (sigma3 ? "sigma_3" : "p")
+                << " % of their diameter ((1.0-1.3) " << field
                 << " / k_n), where the linear contact of stiff grains no longer holds\n";
   }
   // The log lines (resumed / started from, a shear stage's rate and crossing time, stopped) are
@@ -1453,7 +1459,7 @@ bool Runner::run(bool resume, std::int64_t stop_after_steps, const fs::path& sta
   for (std::size_t k = static_cast<std::size_t>(std::max<std::int32_t>(st_.stage, 0)); k < sc_.stages.size(); ++k) {
     const StageSpec& g = sc_.stages[k];
     if (g.type != "shear" || (static_cast<std::int32_t>(k) == st_.stage && st_.stage_started)) continue;
-    const double p_ref = g.control == "constant_p" ? g.p : g.sigma_3;
+    const double p_ref = given_stage_stress(g);
     if (!(g.strain_rate > 0) && !(p_ref > 0)) continue;
     check_shear_stage_length(k, shear_strain_rate(g, p_ref, sim_.mean_diameter(), sc_.material.density), p_ref);
   }
