@@ -19,7 +19,8 @@
 // Later sessions add (each test says what it checks and fails on the code before it): the eq. (7)
 // exponent, the isotropic h_N and every other fitted parameter outside its model's table refused where
 // they are fitted, naming the manifest entry (sessions 36, 37); the variant checked the same way and
-// skipped with a warning (37); the small-specimen warnings for the hardening (35) and for kappa and n (37).
+// skipped with a warning (37); the small-specimen warnings for the hardening (35) and for kappa and n (37);
+// values that leave a fit without data and the text members refused naming the manifest's field (38).
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -30,6 +31,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <numbers>
 #include <sstream>
@@ -533,6 +535,73 @@ TEST(ManifestNumbers, AHardeningOutsideTheModelsRangeIsRefusedNamingTheCyclesRun
               1);
     fs::remove_all(dir);
   }
+}
+
+// Manifest values that leave a fit without data are refused naming the manifest's field (since session 38;
+// found by mutating every member of the synthetic campaign's manifest: each ended in a generic fit error, exit 1,
+// naming neither file nor field). Expected, each an InputError of the manifest, no OUT:
+//   shear[0].series = the isotropic cycles series   -> field "shear[0].series", "does not shear: its peak q/p is 0"
+//                                                      (was "fit_line: all x are equal")
+//   eq7_x_max = 1e-300 (the starts' own 5 points)   -> field "eq7_x_max", "holds 5 points, not more than the 7
+//                                                      parameters" (was "fit_curve: 5 points cannot fit 7 parameters")
+//   iso_p_min = 1e9 Pa (above every run's p)        -> field "iso_p_min", "give 0 eq. (7) loading points"
+//                                                      (was "fit_eq7: need at least 4 points, got 0")
+// and the untouched manifest still calibrates (the checks refuse nothing the campaign needs).
+TEST(ManifestNumbers, ValuesThatLeaveAFitWithoutDataAreRefusedNamingTheFieldNotAGenericFitError) {
+  const fs::path dir = campaign("fit_without_data");
+  const fs::path mf = dir / "in" / "manifest.json";
+  const json good = read_json(mf);
+  const auto refused = [&](const std::function<void(json&)>& edit, const std::string& field, const std::string& part) {
+    json m = good;
+    edit(m);
+    write_json(m, mf);
+    expect_refused(mf, dir / "out", mf.string(), field, part, "accepted: " + field);
+  };
+  refused([](json& m) { m["shear"][0]["series"] = m["cycles"]; }, "shear[0].series",
+          "iso_cycles.csv does not shear: its peak q/p is 0 (sigma_1/sigma_3 1), below 0.1");
+  refused([](json& m) { m["eq7_x_max"] = 1e-300; }, "eq7_x_max",
+          "of the adopted starts holds 5 points, not more than the 7 parameters of the eq. (7) fit");
+  refused([](json& m) { m["iso_p_min"] = 1e9; }, "iso_p_min",
+          "the isotropic runs give 0 eq. (7) loading points beyond their starting p");
+  write_json(good, mf);
+  EXPECT_NO_THROW((void)run(mf, dir / "out"));
+  fs::remove_all(dir);
+}
+
+// The manifest's text members (since session 38): `source` one of provenance.source's values (before, "abc"
+// was refused only at the check of the finished file, as provenance.source of OUT/calibration.json), scenario,
+// notes, description, comment strings, regenerate_args an array of strings (before, any JSON passed). Expected:
+// each refused naming the manifest and the member; "hand" and string text accepted.
+TEST(ManifestFiles, TextMembersAreStringsAndTheSourceIsAProvenanceSource) {
+  const fs::path dir = campaign("text_members");
+  const fs::path mf = dir / "in" / "manifest.json";
+  const json good = read_json(mf);
+  const auto with = [&](const std::string& key, const json& value) {
+    json m = good;
+    m[key] = value;
+    write_json(m, mf);
+  };
+  with("source", "abc");
+  expect_refused(mf, dir / "out", mf.string(), "source",
+                 "is \"abc\"; allowed: dem, paper, hand, synthetic, external (it becomes provenance.source)", "source abc");
+  with("source", 5);
+  expect_refused(mf, dir / "out", mf.string(), "source", "allowed: dem, paper", "source 5");
+  for (const char* k : {"scenario", "notes", "description", "comment"}) {
+    with(k, 3);
+    expect_refused(mf, dir / "out", mf.string(), k, "must be a string (free text)", std::string(k) + " 3");
+  }
+  for (const json& bad : {json("--disks 500"), json::array({"--disks", 500})}) {
+    with("regenerate_args", bad);
+    expect_refused(mf, dir / "out", mf.string(), "regenerate_args", "must be an array of strings", bad.dump());
+  }
+  json m = good;
+  m["source"] = "hand";
+  m["description"] = "a campaign";
+  m["regenerate_args"] = json::array({"--disks", "500"});
+  write_json(m, mf);
+  const PipelineResult r = run(mf, dir / "out");
+  EXPECT_EQ(r.calibration.provenance.source, "hand");
+  fs::remove_all(dir);
 }
 
 // Every other fitted parameter outside its model's range is refused before anything is written, naming the manifest

@@ -1,5 +1,6 @@
 #include "microplast/analysis/calibration_file.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <ctime>
@@ -29,6 +30,16 @@ std::string range_text(const ParameterSpec& s) {
     return o.str();
   };
   return (s.low_open ? "(" : "[") + num(s.low) + ", " + num(s.high) + (s.high_open ? ")" : "]");
+}
+
+const std::vector<std::string>& provenance_sources() {
+  static const std::vector<std::string> sources = {"dem", "paper", "hand", "synthetic", "external"};
+  return sources;
+}
+std::string provenance_sources_text() {
+  std::string t;
+  for (const auto& s : provenance_sources()) t += (t.empty() ? "" : ", ") + s;
+  return t;
 }
 
 bool in_range(const ParameterSpec& s, double v) {
@@ -286,9 +297,9 @@ Calibration calibration_from_json(const json& j, const std::string& file) {
   const json& pv = member(j, "provenance", "", file);
   auto& p = c.provenance;
   p.source = get_string(pv, "source", "provenance", file);
-  static const std::set<std::string> sources = {"dem", "paper", "hand", "synthetic", "external"};
-  if (!sources.count(p.source))
-    throw InputError(file, "provenance.source", "is '" + p.source + "'; allowed: dem, paper, hand, synthetic, external");
+  const auto& sources = provenance_sources();
+  if (std::find(sources.begin(), sources.end(), p.source) == sources.end())
+    throw InputError(file, "provenance.source", "is '" + p.source + "'; allowed: " + provenance_sources_text());
   p.software_version = get_string(pv, "software_version", "provenance", file);
   p.date = get_string(pv, "date", "provenance", file);
   static const std::regex iso(R"(\d{4}-\d{2}-\d{2}T\d{2}:\d{2}:\d{2}(\.\d+)?Z)");

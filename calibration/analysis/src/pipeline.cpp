@@ -347,6 +347,23 @@ void check_manifest_inputs(const Manifest& m) {
       const long long v = m.j[k].get<long long>();
       if (v < lo || v > hi) throw InputError(mf, k, "value " + std::to_string(v) + " outside the allowed range " + r);
     }
+  // Text members (session 38: a number, null or an array was taken, and a `source` outside provenance.source's
+  // values was refused only at the check of the finished file, as provenance.source of OUT/calibration.json).
+  if (m.j.contains("source")) {
+    const auto& sources = provenance_sources();
+    if (!m.j["source"].is_string() ||
+        std::find(sources.begin(), sources.end(), m.j["source"].get<std::string>()) == sources.end())
+      throw InputError(mf, "source", "is " + m.j["source"].dump() + "; allowed: " + provenance_sources_text() +
+                                         " (it becomes provenance.source)");
+  }
+  for (const char* k : {"scenario", "notes", "description", "comment"})
+    if (m.j.contains(k) && !m.j[k].is_string()) throw InputError(mf, k, "must be a string (free text)");
+  if (m.j.contains("regenerate_args")) {
+    const json& a = m.j["regenerate_args"];
+    if (!a.is_array() || !std::all_of(a.begin(), a.end(), [](const json& v) { return v.is_string(); }))
+      throw InputError(mf, "regenerate_args",
+                       "must be an array of strings (regenerate_default.sh's options, recorded and not read)");
+  }
   auto series = [&](const json& e, const std::string& field) {
     const std::string name = manifest_entry_series(e, mf, field);
     (void)m.input(name, e.is_object() ? field + ".series" : field);
@@ -568,6 +585,19 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     iso_runs.push_back(std::move(s));
   }
   log(o.verbose, "eq. (7): " + std::to_string(eq7pts.size()) + " points from " + std::to_string(iso_runs.size()) + " isotropic runs");
+  // (fit_eq7 needs 4 points: an iso_p_min or p_starts at or above the runs' loading ended in "fit_eq7: need at
+  // least 4 points, got 0", exit 1, until session 38)
+  if (eq7pts.size() < 4) {
+    double p_top = 0;
+    for (const auto& s : iso_runs) p_top = std::max(p_top, *std::max_element(s.p.begin(), s.p.end()));
+    bool all_given = true;
+    for (const auto& e : m.j["isotropic"]) all_given = all_given && e.contains("p_starts");
+    throw InputError(mf, all_given || !m.j.contains("iso_p_min") ? "isotropic" : "iso_p_min",
+                     "the isotropic runs give " + std::to_string(eq7pts.size()) +
+                         " eq. (7) loading points beyond their starting p (the runs reach p = " + format_g(p_top) +
+                         " Pa at most; a run without p_starts starts at max(its first p, iso_p_min = " +
+                         format_g(iso_p_min) + " Pa)): the fit needs at least 4; give starts below the runs' last p");
+  }
   // Two fits of eq. (7). (i) Every start over its whole range (the previous
   // default, kept for comparison): ΔN_p/N is not a function of x alone when N(p)
   // is not a pure power law, and even for a power law the fitted n depends on
@@ -594,6 +624,19 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   if (!(x_win > 0)) throw InputError(mf, "eq7_x_max", "the common window of the adopted starts is empty: give eq7_x_max in " +
                                                           range_text(manifest_number("eq7_x_max").lo, manifest_number("eq7_x_max").hi, true));
   const std::vector<Eq7Point> win = eq7_window(sel, x_win);
+  {
+    // the pooled fit has a, n and one N_start per start: it needs more points than that (an eq7_x_max of 1e-300
+    // kept the starts' own points alone and ended in "fit_curve: 5 points cannot fit 7 parameters", exit 1,
+    // until session 38)
+    std::set<int> groups;
+    for (const auto& p : win) groups.insert(p.group);
+    if (win.size() <= 2 + groups.size())
+      throw InputError(mf, m.j.contains("eq7_x_max") ? "eq7_x_max" : "eq7_adopted_starts",
+                       "the window x = (p_x - p)/p <= " + format_g(x_win) + " of the adopted starts holds " +
+                           std::to_string(win.size()) + " points, not more than the " +
+                           std::to_string(2 + groups.size()) + " parameters of the eq. (7) fit (a, n and one N_start per " +
+                           "start); the common window of these starts is x <= " + format_g(eq7_common_x_max(sel)));
+  }
   const Eq7Fit e7 = fit_eq7(win, {0.3, 0.6, 1.0}, 4);
   // The model's n is bounded (its table: (0, 1]); one small specimen's eq. (7) can fall outside (session 36: a
   // 1500-disk seed gave n = 2.29). Said here with what the fit read, and before any file is written; until session
@@ -894,6 +937,17 @@ PipelineResult run_calibration(const PipelineOptions& o) {
     shear_seeds.push_back(seed);
     shear_pooled.push_back(pooled);
     ShearSummary sum = summarize_shear(s);
+    // A shear run shears: an isotropic series given as one (session 38) ended in "fit_line: all x are equal"
+    // (exit 1) where its eps_1 - eps_3 never changed, or, from the DEM's isotropic run, in a Cam-clay lambda of
+    // 7.7e28 refused as outside its range. Peak q/p below 0.1 (sigma_1/sigma_3 < 1.1): no peak, critical state
+    // or fabric change to fit.
+    constexpr double kMinShearPeakQOverP = 0.1;
+    if (!(sum.q_over_p_peak >= kMinShearPeakQOverP))
+      throw InputError(mf, field + ".series",
+                       s.file + " does not shear: its peak q/p is " + format_g(sum.q_over_p_peak) + " (sigma_1/sigma_3 " +
+                           format_g(sum.R_peak) + "), below " + format_g(kMinShearPeakQOverP) +
+                           ": an isotropic series, or the wrong stages (for a microplast-dem shear run, \"stages\": "
+                           "[\"shear\"])");
     write(running_mean_table(m, e, field, 0.0025), "dem_shear_" + std::to_string(k) + "_running_mean.timeseries.csv");
     summaries.push_back(sum);
     const double G = initial_shear_modulus(s);

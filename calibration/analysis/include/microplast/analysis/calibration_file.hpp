@@ -66,6 +66,11 @@ struct ParameterSpec {
 bool in_range(const ParameterSpec& s, double v);
 /// The row's bounds as the messages print them, e.g. "(0, 1]".
 std::string range_text(const ParameterSpec& s);
+/// The allowed values of provenance.source (dem, paper, hand, synthetic, external); the manifest's
+/// `source` is one of them (it becomes provenance.source).
+const std::vector<std::string>& provenance_sources();
+/// provenance_sources() as the messages list them: "dem, paper, hand, synthetic, external".
+std::string provenance_sources_text();
 /// The numeric rows of models::parameter_specs("microstructural") (the option
 /// codes invariants and flow_rule are the file's strings, checked apart).
 const std::vector<ParameterSpec>& microstructural_specs();
