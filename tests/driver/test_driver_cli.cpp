@@ -570,3 +570,36 @@ TEST(DriverCli, AP0AtOrBelowTheModelsFloorOfPExitsTwoNamingWhereItCameFrom) {
   EXPECT_EQ(run("preset constant_p -f " + calib + " --p0 3 --out " + above + " --no-png --quiet", &log), 0) << log;
   EXPECT_EQ(microplast::CsvTable::read(above).n_rows(), 301u);
 }
+
+// Session 38 (a fuzz of the path file: every member set to numbers, strings, null, arrays, objects): a path
+// file whose step cannot be run, or whose free text is not text, exits 2 naming the file and the field and
+// writes no CSV. Before, a step controlling eps_1 twice exited 1 with "step 2: the six constraints are not
+// independent ..." (no file, no field) and "name": 3 exited 1 with nlohmann's "type must be string, but is
+// number". Expected: field 'steps[1].impose' and 'name', exit 2, no output; the same file with eps_2 in place
+// of the second eps_1 and a string name runs (exit 0, 1 + 10 + 10 rows).
+TEST(DriverCli, APathFileStepThatCannotBeRunAndANonStringNameExitTwoNamingTheField) {
+  const auto path_text = [](const std::string& name, const std::string& second) {
+    return R"({"name": )" + name + R"(, "steps": [
+      {"increments": 10, "impose": {"sigma_1": 100e3, "sigma_2": 100e3, "sigma_3": 100e3}},
+      {"increments": 10, "impose": [{"quantity": "eps_1", "change": 0.001}, {"quantity": ")" + second +
+           R"(", "hold": true}, {"combination": {"sigma_1": 0.5, "sigma_3": 0.5}, "hold": true}]}]})";
+  };
+  const std::string params = src + "/material/data/mcc_example.json";
+  struct Case {
+    std::string name, second, field;
+  };
+  for (const Case& c : {Case{"\"dependent\"", "eps_1", "field 'steps[1].impose': the six constraints are not independent"},
+                        Case{"3", "eps_2", "field 'name': must be a string (free text)"}}) {
+    const std::string path = temp_file("path.json"), out = temp_file("refused.csv");
+    std::ofstream(path) << path_text(c.name, c.second);
+    std::string log;
+    EXPECT_EQ(run("run -p " + path + " -f " + params + " --quiet --no-png -o " + out, &log), 2) << log;
+    EXPECT_NE(log.find("error: " + path + ": " + c.field), std::string::npos) << log;
+    EXPECT_FALSE(std::filesystem::exists(out));
+  }
+  const std::string path = temp_file("good.json"), out = temp_file("good.csv");
+  std::ofstream(path) << path_text("\"good\"", "eps_2");
+  std::string log;
+  ASSERT_EQ(run("run -p " + path + " -f " + params + " --quiet --no-png -o " + out, &log), 0) << log;
+  EXPECT_EQ(microplast::CsvTable::read(out).n_rows(), 21u);
+}

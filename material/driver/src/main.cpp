@@ -378,7 +378,18 @@ int main(int argc, char** argv) {
       Material m = load(run_c);
       const Path path = load_path(path_file);
       m.options.progress = progress_printer(run_c.quiet, path.name);
-      const RunResult r = run_path(*m.model, m.spec.initial, path, m.options);
+      const RunResult r = [&] {
+        try {
+          return run_path(*m.model, m.spec.initial, path, m.options);
+        } catch (const PathStepError& e) {
+          // a step of the file that cannot be run (its constraints not independent): the file's field
+          // (until session 38: "step 2: ...", exit 1)
+          const std::string what = e.what();
+          const auto colon = what.find(": ");
+          throw InputError(path_file, "steps[" + std::to_string(e.step) + "].impose",
+                           colon == std::string::npos ? what : what.substr(colon + 2));
+        }
+      }();
       return write_run(r, m, run_c, path.name);
     }
     if (pre->parsed()) {

@@ -136,6 +136,9 @@ Path parse_path(const std::string& text, const std::string& file) {
   if (!root.is_object()) throw InputError(file, "(top level)", "must be an object");
   Path path;
   reject_unknown_keys(root, {"name", "geometry", "steps", "description", "comment"}, file, "");
+  // (free text; until session 38 a number here ended in nlohmann's "type must be string", exit 1)
+  for (const char* k : {"name", "description", "comment"})
+    if (root.contains(k) && !root.at(k).is_string()) throw InputError(file, k, "must be a string (free text)");
   path.name = root.value("name", std::string("path"));
   if (root.contains("geometry")) {
     const std::string g = root.at("geometry").is_string() ? root.at("geometry").get<std::string>() : "";

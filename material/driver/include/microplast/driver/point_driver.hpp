@@ -21,6 +21,7 @@
 #include <array>
 #include <filesystem>
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -177,6 +178,16 @@ struct RunResult {
   int step_error_retries = 0;
   PointState final_state;
   RunStatistics statistics;
+};
+
+/// A step of a path that cannot be run as given (not six constraints, increments < 1, duration <= 0, or
+/// constraints that are not independent with the model's elastic stiffness at the step's start): thrown by
+/// run_path before the step's first increment; `step` is the 0-based index into Path::steps, so that a
+/// reader of a path file can name its `steps[step]` (session 38: the CLI's `run` said "step 2: ..." with
+/// exit 1, naming neither the file nor the field).
+struct PathStepError : std::invalid_argument {
+  std::size_t step;
+  PathStepError(std::size_t k, const std::string& what) : std::invalid_argument(what), step(k) {}
 };
 
 /// Runs `path` on `model` starting from `initial` (state built from it by
