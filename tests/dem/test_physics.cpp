@@ -348,6 +348,39 @@ TEST(DemPacking, ADiskMoreThanHalfItsRadiusThroughAWallIsRefusedBetweenWallsNami
   std::filesystem::remove_all(dir);
 }
 
+TEST(DemPacking, BoxAndBoundaryHeadersHoldExactlyTheirValues) {
+  // Since session 38 (a fuzz of the packing file's lines): a '# box' whose area is not a finite number (the
+  // walls 1e300 m apart: accepted, the run blew up at its first time-series row with e = inf), a fifth number on
+  // the box line (dropped) and a second word on the boundary line ('walls periodic' read as walls) are refused
+  // naming the header's line. Text after the numbers (the bench packing's "(xlo xhi ylo yhi, m)") and a
+  // parenthesized comment after the boundary word still read.
+  const auto dir = test::fresh_tmpdir("DemPacking", "headers");
+  const std::string disks = "0.5 0.5 0.0025\n0.4 0.4 0.0025\n";
+  const auto refused = [&](const std::string& name, const std::string& header, const std::string& field,
+                           const std::string& part) {
+    const auto f = dir / name;
+    std::ofstream(f) << header << disks;
+    try {
+      read_packing(f);
+      ADD_FAILURE() << "accepted: " << header;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), f.string());
+      EXPECT_EQ(e.field(), field);
+      EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+    }
+  };
+  refused("huge.txt", "# box 0 1e300 0 1e300\n", "box (line 1)", "the box's area (xhi - xlo)(yhi - ylo) is not a finite number");
+  refused("fifth.txt", "# box 0 1 0 1 7\n", "box (line 1)", "a value after yhi ('7'); a box line holds exactly four numbers");
+  refused("two_words.txt", "# box 0 1 0 1\n# boundary walls periodic\n", "boundary (line 2)",
+          "expected 'walls' or 'periodic', got 'walls periodic'");
+  const auto ok = dir / "ok.txt";
+  std::ofstream(ok) << "# box = 0 1 0 1  (xlo xhi ylo yhi, m)\n# boundary periodic (as LAMMPS wrote it)\n" << disks;
+  const Packing p = read_packing(ok);
+  EXPECT_EQ(p.box.xhi, 1.0);
+  EXPECT_EQ(p.boundary, Boundary::periodic);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(DemPacking, GenerationErrorsNameTheGivenFileAndTheScenarioField) {
   // Expected: generate_specimen's InputErrors carry the file it is given (the scenario file) and
   // the scenario's field names (before: file "specimen", fields "n_particles", "solid_fraction").

@@ -142,14 +142,28 @@ Packing read_packing(const std::filesystem::path& path, const PackingRun& run) {
         for (auto& c : rest) if (c == '=' || c == ',') c = ' ';
         std::istringstream rs(rest);
         Box b;
+        const std::string field = "box (line " + std::to_string(lineno) + ")";
         if (!(rs >> b.xlo >> b.xhi >> b.ylo >> b.yhi) || !(b.xhi > b.xlo) || !(b.yhi > b.ylo))
-          throw InputError(path.string(), "box (line " + std::to_string(lineno) + ")",
-                           "expected '# box xlo xhi ylo yhi' with xhi > xlo, yhi > ylo");
+          throw InputError(path.string(), field, "expected '# box xlo xhi ylo yhi' with xhi > xlo, yhi > ylo");
+        // (since session 38) a box whose area is not a finite number: a run between such walls blew up at its
+        // first time-series row (e = inf); a fifth number: dropped before, as a disk line's fourth value was
+        // until session 26 (text after the numbers, the bench packing's "(xlo xhi ylo yhi, m)", is a comment)
+        if (!std::isfinite((b.xhi - b.xlo) * (b.yhi - b.ylo)))
+          throw InputError(path.string(), field,
+                           "the box's area (xhi - xlo)(yhi - ylo) is not a finite number (m^2): '" + rest + "'");
+        double extra = 0;
+        if (rs >> extra)
+          throw InputError(path.string(), field,
+                           "a value after yhi ('" + format_g(extra) + "'); a box line holds exactly four numbers");
         p.box = b;
         p.has_box = true;
       } else if (key == "boundary" || key == "boundary:") {
-        std::string v;
+        std::string v, more;
         hs >> v;
+        // one word (since session 38: "# boundary walls periodic" read as walls); a comment in parentheses may follow
+        if (hs >> more && more.front() != '(')
+          throw InputError(path.string(), "boundary (line " + std::to_string(lineno) + ")",
+                           "expected 'walls' or 'periodic', got '" + v + " " + more + "'");
         if (v == "walls") p.boundary = Boundary::walls;
         else if (v == "periodic") p.boundary = Boundary::periodic;
         else throw InputError(path.string(), "boundary (line " + std::to_string(lineno) + ")",
