@@ -213,6 +213,38 @@ TEST(CalibrateCli, FabricOfASnapshotWithTooFewContactsExitsTwoNamingTheFileAndLe
   fs::remove_all(dir);
 }
 
+// The header numbers of every snapshot that `fabric` reads are checked before the output folder is made (since
+// session 38, a fuzz of a snapshot's lines: '# sigma_1: nan' in the second snapshot was refused at its summary
+// row, after the first snapshot's rose had been written into OUT; '# n_particles: 1e300' passed the integer test
+// and ended in "refusing to write .../fabric_summary.csv: column 'Z' row 0 is not finite", exit 1). Expected: exit
+// 2 naming the file and the field, no OUT, for both; the good snapshot alone writes fabric_summary.csv.
+TEST(CalibrateCli, FabricChecksEverySnapshotsHeaderNumbersBeforeWritingAnything) {
+  const fs::path dir = scratch("headers");
+  const fs::path in = campaign(dir);
+  const std::string good = (in / "shear_p100_0.contacts.csv").string();
+  struct Case {
+    std::string header, field, part;
+  };
+  for (const Case& c : {Case{"# n_particles: 20\n# sigma_1: nan\n", "sigma_1", "'nan' is not a finite number"},
+                        Case{"# n_particles: 1e300\n", "n_particles", "must be a positive integer, at most 1e9 (got 1e+300)"}}) {
+    const fs::path bad = dir / ("bad_" + c.field + ".contacts.csv");
+    {
+      std::ofstream o(bad);
+      o << c.header << "id_i,id_j,alpha_deg,branch_length,f_n,f_t,sliding\n";
+      for (int k = 0; k < 12; ++k) o << k << "," << k + 1 << "," << 10 * k << ",0.007,1.5,0.1,0\n";
+    }
+    const fs::path out = dir / ("out_" + c.field);
+    std::string log;
+    EXPECT_EQ(calibrate("fabric '" + good + "' '" + bad.string() + "' --out '" + out.string() + "'", dir, &log), 2) << log;
+    EXPECT_NE(log.find(bad.string() + ": field '" + c.field + "': " + c.part), std::string::npos) << log;
+    EXPECT_FALSE(fs::exists(out)) << c.field;
+  }
+  std::string log;
+  ASSERT_EQ(calibrate("fabric '" + good + "' --out '" + (dir / "ok").string() + "'", dir, &log), 0) << log;
+  EXPECT_TRUE(fs::exists(dir / "ok" / "fabric_summary.csv"));
+  fs::remove_all(dir);
+}
+
 TEST(CalibrateCli, ValidateWarnsWhenPhiCsAllowsNoCriticalState) {
   const fs::path dir = scratch("phi");
   nlohmann::json j;

@@ -169,6 +169,12 @@ int main(int argc, char** argv) {
       for (const auto& file : fab_files) {
         snapshots.push_back(read_contact_snapshot(file));
         require_fabric_contacts(snapshots.back());
+        // the header numbers the summary reads (until session 38 read at its row, after the roses of the
+        // snapshots before were written: a '# sigma_1: nan' left them in OUT)
+        const ContactSnapshot& s = snapshots.back();
+        if (s.meta.count("n_particles")) (void)s.coordination();
+        (void)s.number_or("sigma_1", 0);
+        (void)s.number_or("sigma_3", 0);
       }
       fs::create_directories(fab_out);
       CsvTable summary({"index", "contacts", "Z", "N0", "a", "a_se", "alpha0_deg", "alpha0_se_deg", "ls_a", "ls_a_ci95",
