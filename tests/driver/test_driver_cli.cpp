@@ -15,6 +15,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -602,4 +603,67 @@ TEST(DriverCli, APathFileStepThatCannotBeRunAndANonStringNameExitTwoNamingTheFie
   std::string log;
   ASSERT_EQ(run("run -p " + path + " -f " + params + " --quiet --no-png -o " + out, &log), 0) << log;
   EXPECT_EQ(microplast::CsvTable::read(out).n_rows(), 21u);
+}
+
+// Session 38 (a fuzz of the DEM time series `compare` reads): a value of the compared stage that is not finite,
+// an axial strain rising by more than 1 (the range of --eps-max) or a |sigma_1/sigma_3| above 1e6 exits 2
+// naming the DEM file, the column and the row, and writes nothing. Before, nan / inf in eps_1, eps_v or
+// stress_ratio ran the models and was refused only by the writer of compare_dem_input.csv or compare_rms.csv
+// (exit 1; a nan p passed the median), and eps_1 = 1e300 ran the models to it (exit 1 at their first increment).
+// Expected, on the constant-p preset's own CSV (the stage compared is the whole file): the five edits refused
+// as stated, the unedited file compared (exit 0).
+TEST(DriverCli, CompareRefusesADemValueThatIsNotFiniteOrOutOfRangeNamingColumnAndRow) {
+  const std::string calib = src + "/material/data/paper_calibration.json";
+  const std::string dem = temp_file("dem.csv");
+  std::string log;
+  ASSERT_EQ(run("preset constant_p --parameters " + calib + " --model modified_cam_clay --eps-max 0.02 -n 20 --no-png --out " +
+                    dem,
+                &log),
+            0)
+      << log;
+  const auto table = microplast::CsvTable::read(dem);
+  const auto cell = [](double v) {
+    if (std::isnan(v)) return std::string("nan");
+    if (std::isinf(v)) return std::string(v > 0 ? "inf" : "-inf");
+    std::ostringstream s;
+    s.precision(17);
+    s << v;
+    return s.str();
+  };
+  struct Case {
+    std::string column;
+    double value;
+    std::string part;
+  };
+  for (const Case& c : {Case{"eps_1", std::nan(""), "field 'eps_1': row 11 of the stage compared: nan is not a finite number"},
+                        Case{"eps_v", INFINITY, "field 'eps_v': row 11 of the stage compared: inf is not a finite number"},
+                        Case{"p", std::nan(""), "field 'p': row 11 of the stage compared: nan is not a finite number"},
+                        Case{"eps_1", 1e300, "field 'eps_1': rises by 1e+300 over the stage compared: allowed at most 1"},
+                        Case{"stress_ratio", 1e300, "field 'stress_ratio': row 11 of the stage compared: 1e+300, beyond"}}) {
+    microplast::CsvTable edited(table.columns());
+    for (std::size_t i = 0; i < table.n_rows(); ++i) {
+      std::vector<double> row = table.row(i);
+      if (i == 10) row[table.column_index(c.column)] = c.value;
+      edited.add_row(row);
+    }
+    const std::string bad = temp_file("bad.csv");
+    {
+      // (the CSV writer refuses non-finite values: written by hand)
+      std::ofstream o(bad);
+      const auto cols = edited.columns();
+      for (std::size_t k = 0; k < cols.size(); ++k) o << (k ? "," : "") << cols[k];
+      o << "\n";
+      for (std::size_t i = 0; i < edited.n_rows(); ++i) {
+        const auto row = edited.row(i);
+        for (std::size_t k = 0; k < row.size(); ++k) o << (k ? "," : "") << cell(row[k]);
+        o << "\n";
+      }
+    }
+    const std::string out = temp_file("out_" + c.column);
+    EXPECT_EQ(run("compare --parameters " + calib + " --dem " + bad + " -n 20 --no-png -q -d " + out, &log), 2) << log;
+    EXPECT_NE(log.find("error: " + bad + ": " + c.part), std::string::npos) << log;
+    EXPECT_FALSE(std::filesystem::exists(out)) << c.column;
+  }
+  const std::string out = temp_file("out_ok");
+  EXPECT_EQ(run("compare --parameters " + calib + " --dem " + dem + " -n 20 --no-png -q -d " + out, &log), 0) << log;
 }

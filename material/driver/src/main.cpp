@@ -438,10 +438,35 @@ int main(int argc, char** argv) {
         if (!dem.has_column(col))
           throw InputError(dem_file, col, "missing column (docs/csv_schema.md core columns)");
       if (dem.n_rows() < 2) throw InputError(dem_file, "(rows)", "needs at least two rows");
+      // every value the comparison reads finite (since session 38: a nan or inf in eps_1, eps_v or
+      // stress_ratio ran the models and was refused only when compare_dem_input.csv or compare_rms.csv was
+      // written, exit 1; a nan p passed the median)
+      for (const char* col : {"eps_1", "eps_v", "stress_ratio", "p"}) {
+        const auto v = dem.column(col);
+        for (std::size_t i = 0; i < v.size(); ++i)
+          if (!std::isfinite(v[i]))
+            throw InputError(dem_file, col, "row " + std::to_string(i + 1) + " of the stage compared: " +
+                                                format_exact(v[i]) + " is not a finite number");
+      }
       const auto e1 = dem.column("eps_1"), ev = dem.column("eps_v"), sr = dem.column("stress_ratio");
       double eps_max = 0;
       for (double x : e1) eps_max = std::max(eps_max, x - e1.front());
       if (!(eps_max > 0)) throw InputError(dem_file, "eps_1", "does not increase: not a shearing test");
+      // the models follow the stage's axial strain: the range of --eps-max (a DEM eps_1 of 1e300 ran the
+      // models to it and stopped them at their first increment, exit 1, until session 38)
+      if (eps_max > 1)
+        throw InputError(dem_file, "eps_1", "rises by " + format_exact(eps_max) +
+                                                " over the stage compared: allowed at most 1 (the range of --eps-max)");
+      // (a sigma_1/sigma_3 of 1e300 overflowed the RMS, refused when compare_rms.csv was written)
+      constexpr double kMaxStressRatio = 1e6;
+      for (std::size_t i = 0; i < sr.size(); ++i)
+        if (std::fabs(sr[i]) > kMaxStressRatio)
+          throw InputError(dem_file, "stress_ratio", "row " + std::to_string(i + 1) + " of the stage compared: " +
+                                                         format_exact(sr[i]) + ", beyond the allowed |sigma_1/sigma_3| <= 1e6");
+      for (std::size_t i = 0; i < ev.size(); ++i)
+        if (std::fabs(ev[i] - ev.front()) > 1)
+          throw InputError(dem_file, "eps_v", "row " + std::to_string(i + 1) + " of the stage compared: changes by " +
+                                                  format_exact(ev[i] - ev.front()) + ", beyond a volumetric strain of 1");
       // p0 of the constant-p path: the median of the stage's p (robust to the
       // wall-servo transient of the first DEM rows).
       std::vector<double> dem_p = dem.column("p");
