@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <numbers>
 #include <string>
 
@@ -126,4 +127,35 @@ TEST(LammpsImport, MalformedHeaderIntegerIsAnInputErrorNamingTheItem) {
     }
   }
   std::remove(local.c_str());
+}
+
+TEST(LammpsImport, DisksWhoseAreaIsNotBelowTheBoxesAreRefusedNamingTheRadiusColumn) {
+  // Since session 38 (a fuzz of the two dumps' numbers): the disks' area must be finite and below the box's, so
+  // that the snapshot's void ratio e = (box - disks)/disks is a positive number. A radius of 1e300 gave e = nan,
+  // refused only when the snapshot was written (exit 1); a diameter column read as the radius (here every
+  // radius 0.25 in the unit box: 7 pi 0.0625 = 1.37 > 1) wrote e = -0.27. Expected: both an InputError of the
+  // particle dump naming the radius column; the unchanged dump imports with e = (1 - 7 pi 0.05^2)/(7 pi 0.05^2)
+  // to 1e-12.
+  const std::string dir = MICROPLAST_ANALYSIS_TEST_DATA;
+  std::ifstream in(dir + "/small.atoms.dump");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string atoms = ::testing::TempDir() + "/lammps_radius_" + std::to_string(::getpid()) + ".atoms.dump";
+  for (const char* radius : {"1e300", "0.25"}) {
+    std::string t = text;
+    for (std::size_t at = t.find(" 0.05\n"); at != std::string::npos; at = t.find(" 0.05\n", at + 1))
+      t.replace(at, 6, std::string(" ") + radius + "\n");
+    std::ofstream(atoms) << t;
+    try {
+      import_lammps(dir + "/small.local.dump", atoms, LammpsImportOptions{});
+      ADD_FAILURE() << "accepted radius " << radius;
+    } catch (const microplast::InputError& e) {
+      EXPECT_EQ(e.file(), atoms);
+      EXPECT_EQ(e.field(), "radius");
+      EXPECT_NE(std::string(e.what()).find("is not below the box's 1 m^2"), std::string::npos) << e.what();
+    }
+  }
+  std::remove(atoms.c_str());
+  const LammpsImport ok = import_lammps(dir + "/small.local.dump", dir + "/small.atoms.dump", LammpsImportOptions{});
+  const double solid = 7 * std::numbers::pi * 0.05 * 0.05;
+  EXPECT_NEAR(std::stod(ok.contacts.meta.at("e")), (1 - solid) / solid, 1e-12);
 }

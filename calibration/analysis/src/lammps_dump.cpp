@@ -9,6 +9,7 @@
 #include <unordered_map>
 
 #include "microplast/support/error.hpp"
+#include "microplast/support/format.hpp"
 
 namespace microplast::analysis {
 
@@ -150,6 +151,13 @@ LammpsImport import_lammps(const std::filesystem::path& local_dump,
     out.particles.push_back(p);
   }
   const double Lx = pf->box[0][1] - pf->box[0][0], Ly = pf->box[1][1] - pf->box[1][0];
+  // (since session 38) the disks' area finite and below the box's, so that the snapshot's e = (box - disks)/disks
+  // is a positive number: a radius of 1e300 gave e = nan, refused only when the snapshot was written (exit 1),
+  // and a diameter column read as the radius gives 4 x the area (e < 0, written)
+  if (!std::isfinite(solid) || !(solid < Lx * Ly))
+    throw InputError(pfile, o.radius,
+                     "the disks' area " + format_g(solid) + " m^2 is not below the box's " + format_g(Lx * Ly) +
+                         " m^2 (the void ratio (box - disks)/disks must be > 0): is the column a diameter?");
   const std::string flags = pf->box_flags.empty() ? lf->box_flags : pf->box_flags;
   const bool px = flags.rfind("pp", 0) == 0;
   const bool py = flags.size() >= 5 && flags.substr(3, 2) == "pp";
