@@ -37,8 +37,8 @@ double ContactSnapshot::number_or(const std::string& key, double fallback) const
 }
 
 std::size_t ContactSnapshot::n_particles() const {
-  // (at most 1e9, the manifest's bound of disks: until session 38 '# n_particles: 1e300' passed and the
-  // coordination number 2 N_c / N_p came out 0, then a not-finite column refused at writing)
+  // (at most 1e9, the manifest's bound of disks: until session 38 '# n_particles: 1e300' passed, its conversion
+  // to an integer is undefined, and `fabric` ended in a not-finite Z refused when its summary was written)
   constexpr double kMaxParticles = 1e9;
   const double n = number("n_particles");
   if (!(n >= 1) || !is_integer(n) || n > kMaxParticles)
