@@ -178,6 +178,7 @@ namespace microplast::fe
       app.add_option("--plastic-statev", plastic_names, "STATEV names whose change marks a plastic call");
       try
         {
+          microplast::refuse_empty_arguments<CLI::ValidationError>(argc, argv);
           app.parse(argc, argv);
         }
       catch (const CLI::ParseError &e)

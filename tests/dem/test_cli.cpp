@@ -160,6 +160,30 @@ TEST(DemCli, CommandLineSpecimenOptionsHaveTheScenarioFieldsRangesAndWriteNothin
   std::filesystem::remove_all(dir);
 }
 
+TEST(DemCli, AnEmptyArgumentIsRefusedNamingTheOptionAndWritesNothing) {
+  // Since session 38 (a fuzz of the command lines): CLI11 takes an empty value ("--seed ''", or "--seed "$SEED""
+  // in a script where SEED is unset) as the option's default without a word: the run went on with the preset's
+  // seed, one thread, the scenario's boundary. Expected for microplast-dem (--seed, --threads, --boundary) and
+  // microplast-dem-bench (--threads): exit 2, "<option>: an empty value; give a value or leave the option out",
+  // no output directory; a positional empty argument is named by its position.
+  const std::filesystem::path dir = test_dir();
+  const std::string out = (dir / "out").string();
+  for (const std::string option : {"--seed", "--threads", "--boundary"}) {
+    const Outcome r = run(dem_exe, "--preset demo --output " + out + " --no-progress " + option + " ''", dir);
+    EXPECT_EQ(r.code, 2) << option << ": " << r.err;
+    EXPECT_NE(r.err.find(option + ": an empty value; give a value or leave the option out"), std::string::npos)
+        << option << ": " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out)) << option;
+  }
+  const Outcome b = run(bench_exe, data + "/packing_500_50kPa.txt 2 --warmup 1 --threads ''", dir);
+  EXPECT_EQ(b.code, 2) << b.err;
+  EXPECT_NE(b.err.find("--threads: an empty value"), std::string::npos) << b.err;
+  const Outcome p = run(bench_exe, "'' 2", dir);
+  EXPECT_EQ(p.code, 2) << p.err;
+  EXPECT_NE(p.err.find("argument 1: an empty value"), std::string::npos) << p.err;
+  std::filesystem::remove_all(dir);
+}
+
 TEST(DemCli, ResumeRefusesACheckpointOfAnotherMaterialAndATruncatedOneNamingTheFile) {
   // A 50-disk run stopped after 200 steps leaves <output>/<name>.checkpoint. Expected, each with
   // exit 2 and the checkpoint's path in the message: --resume after material.density was edited

@@ -336,6 +336,14 @@ TEST(DriverCli, CommandLineParseErrorsExitTwoWithTheMessageOfCli11) {
   EXPECT_EQ(run("preset drained_triaxial -n abc -f " + src + "/material/data/mcc_example.json --no-png", &log), 2) << log;
   EXPECT_NE(log.find("abc"), std::string::npos) << log;
   EXPECT_EQ(run("preset drained_triaxial --no-such-option -f " + src + "/material/data/mcc_example.json", &log), 2) << log;
+  // an empty value is refused, not taken as the default (since session 38: "-n ''" ran 300 increments)
+  EXPECT_EQ(run("preset drained_triaxial -n '' -f " + src + "/material/data/mcc_example.json --no-png -o " +
+                    temp_file("empty.csv"),
+                &log),
+            2)
+      << log;
+  EXPECT_NE(log.find("-n: an empty value; give a value or leave the option out"), std::string::npos) << log;
+  EXPECT_FALSE(std::filesystem::exists(temp_file("empty.csv")));
   EXPECT_EQ(run("", &log), 2) << log;  // a subcommand is required
   EXPECT_EQ(run("--help", &log), 0) << log;
   EXPECT_EQ(run("compare --help", &log), 0) << log;

@@ -99,6 +99,7 @@ int main(int argc, char** argv) {
   // every command-line error exits 2, the project's input-error code, with CLI11's message
   // (--help: 0; until session 31 CLI11's own codes, e.g. 105 for a missing file)
   try {
+    refuse_empty_arguments<CLI::ValidationError>(argc, argv);
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return command_line_exit_code(app, e);

@@ -214,6 +214,7 @@ int main(int argc, char** argv) {
     // check refuses) exits with 2, the input-error code, and CLI11's message (until session 31 with
     // CLI11's own codes 105-109 and 104 for a value that is not a number); --help exits 0
     try {
+      refuse_empty_arguments<CLI::ValidationError>(argc, argv);
       app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
       return command_line_exit_code(app, e);

@@ -982,6 +982,7 @@ int main(int argc, char** argv) {
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   fade_cmp->add_option("--name", fade_cmp_name, "file stem of the chart (default fade_cost_builds)");
   try {
+    refuse_empty_arguments<CLI::ValidationError>(argc, argv);
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return command_line_exit_code(app, e);
