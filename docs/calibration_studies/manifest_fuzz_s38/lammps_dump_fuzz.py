@@ -7,6 +7,8 @@ Prints DEFECT for an exit other than 0 or 2, a refusal naming no field or writin
 ACCEPTED for exit 0; last line: the exit codes counted.
 """
 import subprocess, os, re, shutil, glob, sys
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', '..', 'scripts'))
+from fuzz_common import NON_FINITE, leaves, run  # noqa: E402
 C = sys.argv[1] + '/calibration/analysis/microplast-calibrate'
 root = sys.argv[2]
 W = sys.argv[3] if len(sys.argv) > 3 else '/tmp/lammps_dump_fuzz'; shutil.rmtree(W, ignore_errors=True); os.makedirs(W)
@@ -14,15 +16,11 @@ L = open(root + '/tests/analysis/data/small.local.dump').read().splitlines()
 A = open(root + '/tests/analysis/data/small.atoms.dump').read().splitlines()
 vals = ['nan', 'inf', '-1', '0', '1e300', 'abc', '', '2.5', '1e9', '-1e300']
 st = {}
-def run(name, l, a):
+def try_case(name, l, a):
     lf, af = W + '/l.dump', W + '/a.dump'
     open(lf, 'w').write('\n'.join(l) + '\n'); open(af, 'w').write('\n'.join(a) + '\n')
     for f in glob.glob(W + '/o.*'): os.remove(f)
-    try:
-        r = subprocess.run([C, 'import-lammps', '--local', lf, '--particles', af, '--out', W + '/o'], capture_output=True, text=True, timeout=60)
-        rc, err = r.returncode, (r.stdout + r.stderr).strip()
-    except subprocess.TimeoutExpired:
-        rc, err = 'timeout', ''
+    rc, err = run([C, 'import-lammps', '--local', lf, '--particles', af, '--out', W + '/o'], timeout=60)
     st[rc] = st.get(rc, 0) + 1
     outs = glob.glob(W + '/o.*')
     bad = None
@@ -31,7 +29,7 @@ def run(name, l, a):
     elif rc == 2 and outs: bad = 'refusal wrote ' + ' '.join(outs)
     elif rc == 0:
         for g in outs:
-            if re.search(r'(^|[,\s:\[])-?(nan|inf)([,\s\]]|$)', open(g).read(), re.I | re.M): bad = 'NaN/inf in ' + g
+            if NON_FINITE.search(open(g).read()): bad = 'NaN/inf in ' + g
     if bad or rc == 0: print(('DEFECT ' if bad else 'ACCEPTED ') + f'{name} rc {rc} {bad or ""} | {err.splitlines()[-1][:200] if err else ""}')
 for fname, lines in (('local', L), ('atoms', A)):
     for i, line in enumerate(lines):
@@ -41,5 +39,5 @@ for fname, lines in (('local', L), ('atoms', A)):
             for v in vals:
                 nt = list(toks); nt[t] = v
                 m = list(lines); m[i] = ' '.join(nt)
-                run(f'{fname} line {i+1} tok {t+1} = {v!r}', m if fname == 'local' else L, A if fname == 'local' else m)
+                try_case(f'{fname} line {i+1} tok {t+1} = {v!r}', m if fname == 'local' else L, A if fname == 'local' else m)
 print(st)

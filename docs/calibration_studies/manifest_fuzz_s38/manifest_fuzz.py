@@ -9,6 +9,8 @@ Prints a DEFECT line for an exit other than 0 or 2, a refusal whose message name
 left OUT, and an accepted run that wrote NaN / inf or a null parameter; ACCEPTED lines list what passed.
 """
 import json, subprocess, os, copy, shutil, re, sys, glob
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', '..', 'scripts'))
+from fuzz_common import NON_FINITE, demo_base, leaves, run, set_path  # noqa: E402
 build = sys.argv[1]
 work = sys.argv[2] if len(sys.argv) > 2 else '/tmp/manifest_fuzz'
 C = os.path.join(build, 'calibration/analysis/microplast-calibrate')
@@ -19,12 +21,6 @@ src = json.load(open(base_dir + '/manifest.json'))
 W = os.path.join(work, 'mf'); shutil.rmtree(W, ignore_errors=True); os.makedirs(W)
 for f in os.listdir(base_dir):
     if f != 'manifest.json': os.symlink(os.path.join(base_dir, f), os.path.join(W, f))
-def leaves(o, p=()):
-    if isinstance(o, dict):
-        for k, v in o.items(): yield from leaves(v, p + (k,))
-    elif isinstance(o, list):
-        for i, v in enumerate(o): yield from leaves(v, p + (i,))
-    else: yield p
 targets = [p for p in leaves(src) if p[0] != 'truth']
 # containers too, and optional keys
 targets += [('isotropic',), ('shear',), ('cycles',), ('shear', 0), ('isotropic', 0), ('shear', 0, 'snapshots')]
@@ -34,32 +30,14 @@ opt = ['eq7_adopted_starts', 'eq7_x_max', 'eq8_normalisation', 'eq8_early_q_over
        ('shear', 0, 'stages'), ('shear', 0, 'seed'), ('shear', 0, 'reduce')]
 targets += [o if isinstance(o, tuple) else (o,) for o in opt]
 vals = [-1, 0, 1e300, 1e-300, -1e-300, "abc", None, True, [], {}, 2.5, 1e9, "DELETE", 0.5, "all", ["abc"], [0], [-1], [1e300], "iso_cycles.csv", "stage_end"]
-def setp(o, p, v):
-    for k in p[:-1]:
-        if isinstance(o, list) and isinstance(k, int) and k >= len(o): return False
-        if isinstance(o, dict) and k not in o: o[k] = {}
-        o = o[k]
-    if not isinstance(o, (dict, list)): return False
-    if v == "DELETE":
-        if isinstance(o, dict) and p[-1] in o: del o[p[-1]]
-        elif isinstance(o, list) and p[-1] < len(o): del o[p[-1]]
-        else: return False
-    else:
-        if isinstance(o, list) and p[-1] >= len(o): return False
-        o[p[-1]] = v
-    return True
 n = 0; stats = {}
 for p in targets:
     for v in vals:
         m = copy.deepcopy(src)
-        if not setp(m, p, v): continue
+        if not set_path(m, p, v): continue
         mf = W + '/manifest.json'; json.dump(m, open(mf, 'w'))
         out = W + '/out'; shutil.rmtree(out, ignore_errors=True)
-        try:
-            r = subprocess.run([C, 'run', '--manifest', mf, '--out', out, '--no-figures', '--quiet'], capture_output=True, text=True, timeout=60)
-            rc, err = r.returncode, (r.stdout + r.stderr).strip()
-        except subprocess.TimeoutExpired:
-            rc, err = 'timeout', ''
+        rc, err = run([C, 'run', '--manifest', mf, '--out', out, '--no-figures', '--quiet'], timeout=60)
         n += 1
         name = '.'.join(map(str, p)) + ' = ' + json.dumps(v)
         bad = None
@@ -67,7 +45,7 @@ for p in targets:
             for f in glob.glob(out + '/**/*', recursive=True):
                 if os.path.isfile(f):
                     t = open(f, errors='replace').read()
-                    if re.search(r'(^|[,\s:\[])-?(nan|inf)([,\s\]]|$)', t, re.I | re.M): bad = 'NaN/inf in ' + f; break
+                    if NON_FINITE.search(t): bad = 'NaN/inf in ' + f; break
             cal = json.load(open(out + '/calibration.json'))
             for sec in ('microstructural', 'modified_cam_clay', 'reference_state'):
                 for k, e in cal[sec].items():

@@ -7,19 +7,16 @@ Prints DEFECT for an exit other than 0 or 2, a refusal naming no field or leavin
 accepted run's output; ACCEPTED for exit 0; last line: the exit codes counted.
 """
 import subprocess, os, re, shutil, glob, sys, json
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', '..', 'scripts'))
+from fuzz_common import NON_FINITE, demo_base, leaves, run, set_path  # noqa: E402
 build = sys.argv[1]
 work = sys.argv[2] if len(sys.argv) > 2 else '/tmp/snapshot_fuzz'
 C = os.path.join(build, 'calibration/analysis/microplast-calibrate')
 D = os.path.join(build, 'calibration/dem/microplast-dem')
 os.makedirs(work, exist_ok=True)
-demo = json.loads(subprocess.run([D, '--print-preset', 'demo'], capture_output=True, text=True, check=True).stdout)
-demo['stages'] = demo['stages'][:2]; demo['specimen']['n_particles'] = 60
-demo['output']['directory'] = os.path.join(work, 'base')
-json.dump(demo, open(os.path.join(work, 'base.json'), 'w'))
-subprocess.run([D, '--scenario', os.path.join(work, 'base.json'), '--no-vtu', '--no-figures', '--no-progress'],
-               check=True, capture_output=True)
+demo, base_dir = demo_base(D, work)
 W = os.path.join(work, 'cf'); shutil.rmtree(W, ignore_errors=True); os.makedirs(W)
-base = open(os.path.join(work, 'base', 'demo_iso_5kPa_end.contacts.csv')).read().splitlines()
+base = open(os.path.join(base_dir, 'demo_iso_5kPa_end.contacts.csv')).read().splitlines()
 hdr_idx = next(i for i, l in enumerate(base) if l.startswith('id_i'))
 row = hdr_idx + 1
 cols = base[hdr_idx].split(',')
@@ -50,11 +47,7 @@ for name, mod in cases:
     elif mod == 'bigid': c = lines[row].split(','); c[1] = '100000'; lines[row] = ','.join(c)
     f = W + '/s.contacts.csv'; open(f, 'w').write('\n'.join(lines) + '\n')
     out = W + '/out'; shutil.rmtree(out, ignore_errors=True)
-    try:
-        r = subprocess.run([C, 'fabric', f, '--out', out], capture_output=True, text=True, timeout=60)
-        rc, err = r.returncode, (r.stdout + r.stderr).strip()
-    except subprocess.TimeoutExpired:
-        rc, err = 'timeout', ''
+    rc, err = run([C, 'fabric', f, '--out', out], timeout=60)
     st[rc] = st.get(rc, 0) + 1
     bad = None
     if rc not in (0, 2): bad = f'rc {rc}'
@@ -62,7 +55,7 @@ for name, mod in cases:
     elif rc == 2 and os.path.exists(out) and os.listdir(out): bad = 'refusal wrote into OUT'
     elif rc == 0:
         for g in glob.glob(out + '/**/*', recursive=True):
-            if os.path.isfile(g) and re.search(r'(^|[,\s:\[])-?(nan|inf)([,\s\]]|$)', open(g, errors='replace').read(), re.I | re.M): bad = 'NaN/inf in ' + g; break
+            if os.path.isfile(g) and NON_FINITE.search(open(g, errors='replace').read()): bad = 'NaN/inf in ' + g; break
     if bad or rc == 0:
         print(('DEFECT ' if bad else 'ACCEPTED ') + f'{name} rc {rc} {bad or ""} | {err.splitlines()[-1][:200] if err else ""}')
 print(st)

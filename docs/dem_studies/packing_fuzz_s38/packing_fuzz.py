@@ -8,16 +8,13 @@ and last message; DEFECT for an exit other than 0, 1, 2, a refusal that wrote it
 field, or NaN / inf in a written CSV; last line: the exit codes counted.
 """
 import json, subprocess, os, re, shutil, glob, sys
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', '..', 'scripts'))
+from fuzz_common import NON_FINITE, demo_base, leaves, run, set_path  # noqa: E402
 D = os.path.join(sys.argv[1], 'calibration/dem/microplast-dem')
 work = sys.argv[2] if len(sys.argv) > 2 else '/tmp/packing_fuzz'
 W = os.path.join(work, 'pk'); shutil.rmtree(W, ignore_errors=True); os.makedirs(W)
-demo = json.loads(subprocess.run([D, '--print-preset', 'demo'], capture_output=True, text=True, check=True).stdout)
-demo['stages'] = demo['stages'][:2]; demo['specimen']['n_particles'] = 60
-demo['output']['directory'] = os.path.join(work, 'base')
-json.dump(demo, open(os.path.join(work, 'base.json'), 'w'))
-subprocess.run([D, '--scenario', os.path.join(work, 'base.json'), '--no-vtu', '--no-figures', '--no-progress'],
-               check=True, capture_output=True)
-base = open(os.path.join(work, 'base', 'demo.final_packing.txt')).read().splitlines()
+demo, base_dir = demo_base(D, work)
+base = open(os.path.join(base_dir, 'demo.final_packing.txt')).read().splitlines()
 sc = demo
 sc['stages'] = [sc['stages'][1]]; sc['stages'][0]['max_steps'] = 20000; sc['stages'][0]['min_steps'] = 2000
 sc['stages'][0]['output_interval'] = 1000
@@ -50,11 +47,7 @@ for what, v, mod in cases:
     s = json.loads(json.dumps(sc)); s['specimen']['packing'] = pf; s['output']['directory'] = W + '/out'
     shutil.rmtree(W + '/out', ignore_errors=True)
     sf = W + '/s.json'; json.dump(s, open(sf, 'w'))
-    try:
-        r = subprocess.run([D, '--scenario', sf, '--no-vtu', '--no-figures', '--no-progress'], capture_output=True, text=True, timeout=60)
-        rc, err = r.returncode, (r.stdout + r.stderr).strip()
-    except subprocess.TimeoutExpired:
-        rc, err = 'timeout', ''
+    rc, err = run([D, '--scenario', sf, '--no-vtu', '--no-figures', '--no-progress'], timeout=60)
     st[rc] = st.get(rc, 0) + 1
     bad = None
     if rc not in (0, 1, 2): bad = f'rc {rc}'
@@ -62,7 +55,7 @@ for what, v, mod in cases:
     elif rc == 2 and "field '" not in err: bad = 'refusal names no field'
     elif rc == 0:
         for f in glob.glob(W + '/out/*.csv'):
-            if re.search(r'(^|,)-?(nan|inf)(,|$)', open(f).read(), re.I | re.M): bad = 'NaN/inf in ' + f
+            if NON_FINITE.search(open(f).read()): bad = 'NaN/inf in ' + f
     last = err.splitlines()[-1][:220] if err else ''
     print(('DEFECT ' if bad else '') + f'{what} [{v}] rc {rc} {bad or ""} | {last}')
 print(st)

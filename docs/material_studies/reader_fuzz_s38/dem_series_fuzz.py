@@ -7,6 +7,8 @@ Prints each case with its exit; DEFECT for an exit other than 0, 1, 2, a refusal
 into OUT, NaN / inf in an accepted run's files; last line: the exit codes counted.
 """
 import subprocess, os, re, shutil, glob, sys
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', '..', 'scripts'))
+from fuzz_common import NON_FINITE, demo_base, leaves, run, set_path  # noqa: E402
 root = os.path.dirname(os.path.abspath(__file__)) + '/../../..'
 B = os.path.join(sys.argv[1], 'material/driver/microplast-point')
 F = os.path.join(root, 'calibration/data/default_calibration.json')
@@ -22,14 +24,10 @@ shear_rows = [i for i in range(hi + 1, len(lines)) if lines[i].split(',')[stage_
 targets = ['eps_1', 'eps_v', 'stress_ratio', 'p', 'stage']
 vals = ['nan', 'inf', '-inf', '1e300', '-1e300', '-1', '0', 'abc', '', '1e-300']
 st = {}
-def run(name, L):
+def try_case(name, L):
     f = W + '/dem.csv'; open(f, 'w').write('\n'.join(L) + '\n')
     out = W + '/out'; shutil.rmtree(out, ignore_errors=True)
-    try:
-        r = subprocess.run([B, 'compare', '--dem', f, '-f', F, '-n', '40', '-d', out, '--no-png', '-q'], capture_output=True, text=True, timeout=120)
-        rc, err = r.returncode, (r.stdout + r.stderr).strip()
-    except subprocess.TimeoutExpired:
-        rc, err = 'timeout', ''
+    rc, err = run([B, 'compare', '--dem', f, '-f', F, '-n', '40', '-d', out, '--no-png', '-q'], timeout=120)
     st[rc] = st.get(rc, 0) + 1
     bad = None
     if rc not in (0, 1, 2): bad = f'rc {rc}'
@@ -37,7 +35,7 @@ def run(name, L):
     elif rc == 2 and os.path.exists(out) and os.listdir(out): bad = 'refusal wrote into OUT'
     elif rc == 0:
         for g in glob.glob(out + '/**/*', recursive=True):
-            if os.path.isfile(g) and re.search(r'(^|[,\s:\[])-?(nan|inf)([,\s\]]|$)', open(g, errors='replace').read(), re.I | re.M): bad = 'NaN/inf in ' + g; break
+            if os.path.isfile(g) and NON_FINITE.search(open(g, errors='replace').read()): bad = 'NaN/inf in ' + g; break
     print(('DEFECT ' if bad else '') + f'{name} rc {rc} {bad or ""} | {err.splitlines()[-1][:200] if err else ""}')
 for c in targets:
     ci = cols.index(c)
@@ -45,8 +43,8 @@ for c in targets:
         ri = {'first': shear_rows[0], 'middle': shear_rows[len(shear_rows) // 2], 'last': shear_rows[-1]}[which]
         for v in vals:
             L = list(lines); cells = L[ri].split(','); cells[ci] = v; L[ri] = ','.join(cells)
-            run(f'{c}[{which}]={v}', L)
-run('one shear row', lines[:shear_rows[0] + 1])
-run('no rows', lines[:hi + 1])
-run('missing eps_v column', [','.join(x for k, x in enumerate(l.split(',')) if k != cols.index('eps_v')) if not l.startswith('#') else l for l in lines])
+            try_case(f'{c}[{which}]={v}', L)
+try_case('one shear row', lines[:shear_rows[0] + 1])
+try_case('no rows', lines[:hi + 1])
+try_case('missing eps_v column', [','.join(x for k, x in enumerate(l.split(',')) if k != cols.index('eps_v')) if not l.startswith('#') else l for l in lines])
 print(st)

@@ -7,6 +7,8 @@ Prints DEFECT for an exit other than 0, 1, 2, NaN / inf in a CSV, or a refusal (
 names no field; STOPPED for exit 1 (a path the model cannot follow); last line: the exit codes counted.
 """
 import json, subprocess, os, copy, re, sys
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', '..', 'scripts'))
+from fuzz_common import NON_FINITE, demo_base, leaves, run, set_path  # noqa: E402
 root = os.path.dirname(os.path.abspath(__file__)) + '/../../..'
 B = os.path.join(sys.argv[1], 'material/driver/microplast-point')
 F = os.path.join(root, 'calibration/data/default_calibration.json')
@@ -15,49 +17,26 @@ src = {"name": "constant p shearing after isotropic loading", "geometry": "biaxi
        "steps": [{"increments": 20, "impose": {"sigma_1": 100e3, "sigma_2": 100e3, "sigma_3": 100e3}},
                  {"duration": 2, "increments": 30, "impose": [{"quantity": "eps_1", "change": 0.01},
                    {"quantity": "eps_2", "hold": True}, {"combination": {"sigma_1": 0.5, "sigma_3": 0.5}, "hold": True}]}]}
-def leaves(o, p=()):
-    if isinstance(o, dict):
-        for k, v in o.items(): yield from leaves(v, p + (k,))
-    elif isinstance(o, list):
-        for i, v in enumerate(o): yield from leaves(v, p + (i,))
-    else: yield p
 targets = list(leaves(src)) + [('steps',), ('steps', 0), ('steps', 1, 'impose'), ('steps', 0, 'impose'), ('steps', 1, 'impose', 2, 'combination'),
                                ('steps', 0, 'duration'), ('steps', 1, 'impose', 0, 'target'), ('extra',)]
 vals = [-1, 0, 1e300, 1e-300, -1e-300, "abc", None, True, [], {}, 2.5, 1e9, "DELETE", 0.5, "hold", {"target": 1}, {"change": 1e300},
         {"hold": False}, 1e12, -1e9, 1e7, "sigma_1", "eps_1", {"sigma_1": 1}, [{"quantity": "eps_1"}]]
-def setp(o, p, v):
-    for k in p[:-1]:
-        if isinstance(o, dict) and k not in o: o[k] = {}
-        o = o[k]
-    if not isinstance(o, (dict, list)): return False
-    if v == "DELETE":
-        if isinstance(o, dict) and p[-1] in o: del o[p[-1]]
-        elif isinstance(o, list) and p[-1] < len(o): del o[p[-1]]
-        else: return False
-    else:
-        if isinstance(o, list) and p[-1] >= len(o): return False
-        o[p[-1]] = v
-    return True
 st = {}
 for p in targets:
     for v in vals:
         j = copy.deepcopy(src)
-        if not setp(j, p, v): continue
+        if not set_path(j, p, v): continue
         pf = W + '/path.json'; json.dump(j, open(pf, 'w'))
         for model in ('microstructural', 'modified_cam_clay'):
             out = W + '/o.csv'
             if os.path.exists(out): os.remove(out)
-            try:
-                r = subprocess.run([B, 'run', '-p', pf, '-f', F, '-m', model, '--no-png', '-q', '-o', out], capture_output=True, text=True, timeout=60)
-                rc, err = r.returncode, (r.stdout + r.stderr).strip()
-            except subprocess.TimeoutExpired:
-                rc, err = 'timeout', ''
+            rc, err = run([B, 'run', '-p', pf, '-f', F, '-m', model, '--no-png', '-q', '-o', out], timeout=60)
             st[rc] = st.get(rc, 0) + 1
             name = '.'.join(map(str, p)) + ' = ' + json.dumps(v) + ' ' + model
             t = open(out).read() if os.path.exists(out) else ''
             bad = None
             if rc not in (0, 1, 2): bad = f'rc {rc}'
-            elif re.search(r'(^|,)-?(nan|inf)(,|$)', t, re.I | re.M): bad = 'NaN/inf in CSV'
+            elif NON_FINITE.search(t): bad = 'NaN/inf in CSV'
             elif rc == 2 and (t or "field '" not in err): bad = 'refusal left a CSV or names no field'
             if bad: print('DEFECT', name, '|', bad, '|', err[-250:])
             elif rc == 1: print('STOPPED', name, '|', err.splitlines()[-1][:200] if err else '')

@@ -12,6 +12,8 @@ is set in turn to each value of VALUES (a value's ci95 is dropped with it) or le
      ("stopped early") are printed.
 """
 import copy, json, os, subprocess, sys
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', '..', 'scripts'))
+from fuzz_common import NON_FINITE, leaves, run  # noqa: E402
 
 build = sys.argv[1]
 work = sys.argv[2] if len(sys.argv) > 2 else '/tmp/reader_fuzz'
@@ -24,15 +26,6 @@ VALUES = [-1, 0, 1e300, 1e-300, -1e-300, "abc", None, True, [], 2.5, 1e9, "DELET
           0.49, 0.5001, "1", {"value": 1}, {"value": "abc"}, {"value": 2.5, "unit": "kPa"}, {"value": 2.5, "unit": "m"}]
 
 
-def leaves(o, p=()):
-    if isinstance(o, dict):
-        for k, v in o.items():
-            yield from leaves(v, p + (k,))
-    elif isinstance(o, list):
-        for i, v in enumerate(o):
-            yield from leaves(v, p + (i,))
-    else:
-        yield p
 
 
 targets = [p for p in leaves(src)
@@ -54,12 +47,6 @@ def mutated(p, v):
     return j
 
 
-def run(cmd):
-    try:
-        r = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
-        return r.returncode, (r.stdout + r.stderr).strip()
-    except subprocess.TimeoutExpired:
-        return 'timeout', ''
 
 
 files = disagree = 0
