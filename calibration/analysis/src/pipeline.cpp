@@ -1519,7 +1519,8 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   // it to the interior's void ratio at the start of shearing, not the wall layer (docs/dem_studies/contraction_s36/).
   constexpr long long kContractionConvergedDisks = 5651;
   const long long campaign_disks = m.j.value("disks", 0LL);
-  if (h_from_shear && m.str("source", "dem") == "dem" && campaign_disks > 0 && campaign_disks < kContractionConvergedDisks)
+  const std::string campaign_source = m.str("source", "dem");  // provenance.source
+  if (h_from_shear && campaign_source == "dem" && campaign_disks > 0 && campaign_disks < kContractionConvergedDisks)
     res.warnings.push_back("hardening from the contraction in shear of " + std::to_string(campaign_disks) +
                            "-disk specimens: docs/dem.md's RVE study finds that contraction not converged below 5651 "
                            "disks (0.41-0.71 % at 1500, 0.16 % at 5651), so h_N comes out low and the Cam-clay lambda "
@@ -1536,7 +1537,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   for (const auto& sd : iso_seeds) iso_specimens.insert(sd.get<long long>());
   const long long iso_specimen_count =
       seeds_known ? static_cast<long long>(iso_specimens.size()) : static_cast<long long>(iso_runs.size());
-  if (m.str("source", "dem") == "dem" && campaign_disks > 0 && campaign_disks < kContractionConvergedDisks &&
+  if (campaign_source == "dem" && campaign_disks > 0 && campaign_disks < kContractionConvergedDisks &&
       (campaign_disks < kFabricConvergedDisks || iso_specimen_count < kFabricConvergedSeeds))
     res.warnings.push_back("kappa and n from " + std::to_string(iso_specimen_count) + " isotropic specimen(s) of " +
                            std::to_string(campaign_disks) + "-disk specimens: docs/dem.md's RVE study finds them converged "
@@ -1547,7 +1548,7 @@ PipelineResult run_calibration(const PipelineOptions& o) {
   // ---- the calibration file ---------------------------------------------------------
   Calibration c;
   auto& pv = c.provenance;
-  pv.source = m.str("source", "dem");
+  pv.source = campaign_source;
   pv.scenario = m.str("scenario", "");
   pv.seed = m.j.value("seed", 0LL);
   pv.disks = m.j.value("disks", 0LL);

@@ -385,10 +385,7 @@ int main(int argc, char** argv) {
         } catch (const PathStepError& e) {
           // a step of the file that cannot be run (its constraints not independent): the file's field
           // (until session 38: "step 2: ...", exit 1)
-          const std::string what = e.what();
-          const auto colon = what.find(": ");
-          throw InputError(path_file, "steps[" + std::to_string(e.step) + "].impose",
-                           colon == std::string::npos ? what : what.substr(colon + 2));
+          throw InputError(path_file, "steps[" + std::to_string(e.step) + "].impose", e.reason);
         }
       }();
       return write_run(r, m, run_c, path.name);

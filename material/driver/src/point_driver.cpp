@@ -287,8 +287,7 @@ RunResult run_path(const Model& model, const InitialConditions& initial, const P
   for (std::size_t k = 0; k < path.steps.size(); ++k) {
     const Step& step = path.steps[k];
     if (step.constraints.size() != 6 || step.increments < 1 || !(step.duration > 0))
-      throw PathStepError(k, "step " + std::to_string(k + 1) +
-                                  ": needs six constraints, increments >= 1, duration > 0");
+      throw PathStepError(k, "needs six constraints, increments >= 1, duration > 0");
     StepSystem sys;
     for (int i = 0; i < 6; ++i) {
       const Constraint& con = step.constraints[std::size_t(i)];
@@ -306,9 +305,8 @@ RunResult run_path(const Model& model, const InitialConditions& initial, const P
     }
     // judged with the elastic stiffness, on rows of one scale (rows_independent)
     if (!rows_independent(sys.A * model.elastic_tangent(s.stress, s.state) + sys.B))
-      throw PathStepError(k, "step " + std::to_string(k + 1) +
-                                  ": the six constraints are not independent (each strain or "
-                                  "stress component must be controlled exactly once)");
+      throw PathStepError(k, "the six constraints are not independent (each strain or stress component must be "
+                             "controlled exactly once)");
     previous = sys;
     const double t0 = s.time;
     for (int inc = 1; inc <= step.increments; ++inc) {

@@ -187,7 +187,9 @@ struct RunResult {
 /// exit 1, naming neither the file nor the field).
 struct PathStepError : std::invalid_argument {
   std::size_t step;
-  PathStepError(std::size_t k, const std::string& what) : std::invalid_argument(what), step(k) {}
+  std::string reason;  ///< what is wrong, without the "step N: " of what()
+  PathStepError(std::size_t k, const std::string& why)
+      : std::invalid_argument("step " + std::to_string(k + 1) + ": " + why), step(k), reason(why) {}
 };
 
 /// Runs `path` on `model` starting from `initial` (state built from it by
