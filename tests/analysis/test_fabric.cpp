@@ -232,6 +232,30 @@ TEST(ContactSnapshotReader, AnAngleJustBelowZeroIsRefusedWithItsValueAsRead) {
   std::filesystem::remove(f);
 }
 
+// Since session 39: a pair listed twice in a snapshot file (here rows 1 and 3, the second with the ids swapped) is
+// an input error naming the file, the id columns and both rows; before, `fabric` counted it twice in N(alpha) and
+// Z and only `pairs` refused it, naming no row. Expected: exactly "row 3: the pair {1, 0} is already the contact of
+// row 1"; the same file without row 3 reads its 2 contacts.
+TEST(ContactSnapshotReader, APairListedTwiceIsRefusedNamingBothRows) {
+  const std::filesystem::path f =
+      std::filesystem::temp_directory_path() / ("mp_pair_" + std::to_string(::getpid()) + ".contacts.csv");
+  const std::string head = "# n_particles: 3\nid_i,id_j,alpha_deg,branch_length,f_n,f_t,sliding\n"
+                           "0,1,30,0.007,1.5,0.1,0\n1,2,60,0.007,1.5,0.1,0\n";
+  std::ofstream(f) << head << "1,0,30,0.007,1.5,0.1,0\n";
+  try {
+    (void)read_contact_snapshot(f);
+    ADD_FAILURE() << "a pair listed twice was accepted";
+  } catch (const microplast::InputError& e) {
+    EXPECT_EQ(e.file(), f.string());
+    EXPECT_EQ(e.field(), "id_i,id_j");
+    EXPECT_NE(std::string(e.what()).find("row 3: the pair {1, 0} is already the contact of row 1"), std::string::npos)
+        << e.what();
+  }
+  std::ofstream(f) << head;
+  EXPECT_EQ(read_contact_snapshot(f).contacts.size(), 2u);
+  std::filesystem::remove(f);
+}
+
 TEST(StressRatio, TangentPlaneMaximumIsTheMobilizedFriction) {
   const double s1 = 110e3, s3 = 50e3;
   const double phi = mobilized_friction_deg(s1, s3);

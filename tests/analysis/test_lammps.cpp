@@ -159,3 +159,65 @@ TEST(LammpsImport, DisksWhoseAreaIsNotBelowTheBoxesAreRefusedNamingTheRadiusColu
   const double solid = 7 * std::numbers::pi * 0.05 * 0.05;
   EXPECT_NEAR(std::stod(ok.contacts.meta.at("e")), (1 - solid) / solid, 1e-12);
 }
+
+TEST(LammpsImport, APairTheLocalDumpListsTwiceIsRefusedNamingBothEntries) {
+  // Since session 39: the local dump's frame with a fifth entry "2 1 100 10 0", the first entry's pair {1, 2} with
+  // the ids swapped. Two disks touch at one point; the pair counted twice in N(alpha), Z and the contact stress.
+  // Expected: an InputError of the local dump naming the two id columns and exactly "entries 1 and 5 both hold the
+  // pair {1, 2}" (the dump's ids, before id_offset).
+  const std::string dir = MICROPLAST_ANALYSIS_TEST_DATA;
+  std::ifstream in(dir + "/small.local.dump");
+  std::string t((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string four = "ENTRIES\n4\n", last = "6 7 -48.9615242270663 -35.1961524227066 0";
+  ASSERT_NE(t.find(four), std::string::npos);
+  ASSERT_NE(t.find(last), std::string::npos);
+  t.replace(t.find(four), four.size(), "ENTRIES\n5\n");
+  t.replace(t.find(last), last.size(), last + "\n2 1 100 10 0");
+  const std::string local = ::testing::TempDir() + "/lammps_pair_" + std::to_string(::getpid()) + ".local.dump";
+  std::ofstream(local) << t;
+  try {
+    import_lammps(local, dir + "/small.atoms.dump", LammpsImportOptions{});
+    ADD_FAILURE() << "a pair listed twice was imported";
+  } catch (const microplast::InputError& e) {
+    EXPECT_EQ(e.file(), local);
+    EXPECT_EQ(e.field(), "c_cp[1],c_cp[2]");
+    EXPECT_NE(std::string(e.what()).find("entries 1 and 5 both hold the pair {1, 2}"), std::string::npos) << e.what();
+  }
+  std::remove(local.c_str());
+}
+
+TEST(LammpsImport, AnIdThatIsNotAnIntegerIsRefusedNamingItsColumnAndEntry) {
+  // Since session 39 (the dump fuzz): ids were rounded with llround, so the local dump's id 2.5 in its frame's
+  // first entry became 3 without a word, and llround of 1e300 is not defined. Expected: an InputError naming the
+  // dump, the id column and exactly "entry 1: the id 2.5 is not an integer below 2^53" (the local dump's second
+  // id) or "entry 3: the id 1e+300 ..." (the particle dump's third atom).
+  const std::string dir = MICROPLAST_ANALYSIS_TEST_DATA;
+  const auto text = [](const std::string& f) {
+    std::ifstream in(f);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  const auto replaced = [](std::string t, const std::string& from, const std::string& to) {
+    const auto at = t.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return at == std::string::npos ? t : t.replace(at, from.size(), to);
+  };
+  const std::string tmp = ::testing::TempDir() + "/lammps_id_" + std::to_string(::getpid());
+  const std::string local = tmp + ".local.dump", atoms = tmp + ".atoms.dump";
+  std::ofstream(local) << replaced(text(dir + "/small.local.dump"), "1 2 -100", "1 2.5 -100");
+  std::ofstream(atoms) << replaced(text(dir + "/small.atoms.dump"), "\n3 1 0.5 0.59", "\n1e300 1 0.5 0.59");
+  const struct { std::string local, atoms, file, field, message; } cases[] = {
+      {local, dir + "/small.atoms.dump", local, "c_cp[2]", "entry 1: the id 2.5 is not an integer below 2^53"},
+      {dir + "/small.local.dump", atoms, atoms, "id", "entry 3: the id 1e+300 is not an integer below 2^53"}};
+  for (const auto& c : cases) {
+    try {
+      import_lammps(c.local, c.atoms, LammpsImportOptions{});
+      ADD_FAILURE() << "accepted: " << c.message;
+    } catch (const microplast::InputError& e) {
+      EXPECT_EQ(e.file(), c.file);
+      EXPECT_EQ(e.field(), c.field);
+      EXPECT_NE(std::string(e.what()).find(c.message), std::string::npos) << e.what();
+    }
+  }
+  std::remove(local.c_str());
+  std::remove(atoms.c_str());
+}

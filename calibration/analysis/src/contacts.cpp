@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <unordered_map>
 
 #include "microplast/support/csv.hpp"
 #include "microplast/support/error.hpp"
@@ -49,6 +50,16 @@ std::size_t ContactSnapshot::n_particles() const {
 
 double ContactSnapshot::coordination() const {
   return 2.0 * static_cast<double>(contacts.size()) / static_cast<double>(n_particles());
+}
+
+std::optional<std::pair<std::size_t, std::size_t>> repeated_contact_pair(const std::vector<Contact>& contacts) {
+  std::unordered_map<ContactPair, std::size_t, ContactPairHash> first;
+  first.reserve(contacts.size());
+  for (std::size_t k = 0; k < contacts.size(); ++k) {
+    const auto [it, fresh] = first.emplace(pair_of(contacts[k]), k);
+    if (!fresh) return std::pair{it->second, k};
+  }
+  return std::nullopt;
 }
 
 double direction_deg(double angle_deg) {
@@ -103,6 +114,15 @@ ContactSnapshot read_contact_snapshot(const std::filesystem::path& path) {
     if (sl != 0.0 && sl != 1.0) throw InputError(file, "sliding", where(r) + ": must be 0 or 1");
     c.sliding = sl == 1.0;
     s.contacts.push_back(c);
+  }
+  // (since session 39) each pair once: a pair listed twice was counted twice by `fabric` (N(alpha), Z) and
+  // refused only by `pairs`, naming no row
+  if (const auto rep = repeated_contact_pair(s.contacts)) {
+    const Contact& c = s.contacts[rep->second];
+    throw InputError(file, "id_i,id_j",
+                     where(rep->second) + ": the pair {" + std::to_string(c.id_i) + ", " + std::to_string(c.id_j) +
+                         "} is already the contact of " + where(rep->first) +
+                         " (two disks touch at one point: each pair is listed once)");
   }
   return s;
 }

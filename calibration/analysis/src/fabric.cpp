@@ -13,17 +13,6 @@ namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
 // Mean of cos 2(alpha - alpha0) over a 10-degree bin relative to its centre value.
 const double kBinSmoothing = std::sin(kRoseBinDeg * kDeg) / (kRoseBinDeg * kDeg);
-
-struct PairKey {
-  std::int64_t lo, hi;
-  bool operator==(const PairKey&) const = default;
-};
-struct PairHash {
-  std::size_t operator()(const PairKey& k) const {
-    return std::hash<std::int64_t>()(k.lo * 1000003 + k.hi);
-  }
-};
-PairKey key_of(const Contact& c) { return {std::min(c.id_i, c.id_j), std::max(c.id_i, c.id_j)}; }
 }  // namespace
 
 // Rose outline (fabric.hpp): each 10-degree bin as an arc from its lower to its upper edge
@@ -159,18 +148,20 @@ FourierFabric fit_fabric(const std::vector<Contact>& contacts) {
 }
 
 PairChange classify_contacts(const ContactSnapshot& a, const ContactSnapshot& b) {
-  std::unordered_map<PairKey, const Contact*, PairHash> in_a, in_b;
+  // (snapshots read from files hold each pair once, read_contact_snapshot; these checks are for snapshots built in
+  // memory)
+  std::unordered_map<ContactPair, const Contact*, ContactPairHash> in_a, in_b;
   for (const auto& c : a.contacts)
-    if (!in_a.emplace(key_of(c), &c).second)
+    if (!in_a.emplace(pair_of(c), &c).second)
       throw InputError(a.source.empty() ? "(state A)" : a.source, "id_i,id_j",
                        "pair {" + std::to_string(c.id_i) + ", " + std::to_string(c.id_j) + "} appears twice");
   for (const auto& c : b.contacts)
-    if (!in_b.emplace(key_of(c), &c).second)
+    if (!in_b.emplace(pair_of(c), &c).second)
       throw InputError(b.source.empty() ? "(state B)" : b.source, "id_i,id_j",
                        "pair {" + std::to_string(c.id_i) + ", " + std::to_string(c.id_j) + "} appears twice");
   PairChange out;
   for (const auto& c : a.contacts) {
-    auto it = in_b.find(key_of(c));
+    auto it = in_b.find(pair_of(c));
     if (it == in_b.end()) {
       out.disappearing.push_back(&c);
       out.disappearing_alpha.push_back(c.alpha_deg);
@@ -181,7 +172,7 @@ PairChange classify_contacts(const ContactSnapshot& a, const ContactSnapshot& b)
     }
   }
   for (const auto& c : b.contacts)
-    if (!in_a.count(key_of(c))) {
+    if (!in_a.count(pair_of(c))) {
       out.appearing.push_back(&c);
       out.appearing_alpha.push_back(c.alpha_deg);
     }

@@ -13,6 +13,20 @@
 
 namespace microplast::analysis {
 
+namespace {
+// An atom id as the dump holds it, minus id_offset. (since session 39) It must be an integer below 2^53 (every
+// such double is one exactly): ids were rounded with llround, so an id 2.5 became 3 without a word (and, as the
+// pair {1, 3} the dump already had, counted twice), and llround of 1e300 is not defined.
+std::int64_t dump_id(double v, std::int64_t id_offset, const std::string& file, const std::string& column,
+                     std::size_t entry) {
+  constexpr double kMaxId = 9007199254740992.0;  // 2^53
+  if (!(std::floor(v) == v && std::abs(v) < kMaxId))
+    throw InputError(file, column,
+                     "entry " + std::to_string(entry) + ": the id " + format_g(v) + " is not an integer below 2^53");
+  return static_cast<std::int64_t>(v) - id_offset;
+}
+}  // namespace
+
 std::size_t DumpFrame::column(const std::string& name_or_index, const std::string& file) const {
   for (std::size_t i = 0; i < columns.size(); ++i)
     if (columns[i] == name_or_index) return i;
@@ -134,9 +148,10 @@ LammpsImport import_lammps(const std::filesystem::path& local_dump,
                     cy = pf->column(o.y, pfile), cr = pf->column(o.radius, pfile);
   std::unordered_map<long long, std::size_t> index;
   double solid = 0;
-  for (const auto& row : pf->rows) {
+  for (std::size_t r = 0; r < pf->rows.size(); ++r) {
+    const auto& row = pf->rows[r];
     Particle p;
-    p.id = static_cast<std::int64_t>(std::llround(row[cid])) - o.id_offset;
+    p.id = dump_id(row[cid], o.id_offset, pfile, o.id, r + 1);
     if (p.id < 0) throw InputError(pfile, o.id, "id below id_offset " + std::to_string(o.id_offset));
     p.x = row[cx];
     p.y = row[cy];
@@ -164,15 +179,16 @@ LammpsImport import_lammps(const std::filesystem::path& local_dump,
 
   const std::size_t c1 = lf->column(o.id1, lfile), c2 = lf->column(o.id2, lfile),
                     cfx = lf->column(o.fx, lfile), cfy = lf->column(o.fy, lfile);
-  struct Raw { std::int64_t i, j; Eigen::Vector2d d, f; };
+  struct Raw { std::int64_t i, j; Eigen::Vector2d d, f; std::size_t entry; };
   std::vector<Raw> raw;
   raw.reserve(lf->rows.size());
   long positive = 0, negative = 0;
   for (std::size_t r = 0; r < lf->rows.size(); ++r) {
     const auto& row = lf->rows[r];
     Raw c;
-    c.i = static_cast<std::int64_t>(std::llround(row[c1])) - o.id_offset;
-    c.j = static_cast<std::int64_t>(std::llround(row[c2])) - o.id_offset;
+    c.entry = r + 1;
+    c.i = dump_id(row[c1], o.id_offset, lfile, o.id1, r + 1);
+    c.j = dump_id(row[c2], o.id_offset, lfile, o.id2, r + 1);
     auto ii = index.find(c.i), jj = index.find(c.j);
     if (ii == index.end() || jj == index.end())
       throw InputError(lfile, ii == index.end() ? o.id1 : o.id2,
@@ -219,6 +235,16 @@ LammpsImport import_lammps(const std::filesystem::path& local_dump,
     k.f_t = f.dot(t);
     sigma += f * d.transpose();  // Love-Weber, compression positive (force on j, branch i->j)
     out.contacts.contacts.push_back(k);
+  }
+  // (since session 39) each pair once, as read_contact_snapshot requires of the file this becomes: a pair the
+  // local dump lists twice counted twice in N(alpha), Z and the contact stress
+  if (const auto rep = repeated_contact_pair(out.contacts.contacts)) {
+    const Raw& a = raw[rep->first];
+    throw InputError(lfile, o.id1 + "," + o.id2,
+                     "entries " + std::to_string(a.entry) + " and " + std::to_string(raw[rep->second].entry) +
+                         " both hold the pair {" + std::to_string(a.i + o.id_offset) + ", " +
+                         std::to_string(a.j + o.id_offset) +
+                         "} (two disks touch at one point: the local dump must list each pair once)");
   }
   const double area = Lx * Ly;
   if (!(area > 0)) throw InputError(pfile, "BOX BOUNDS", "box area must be > 0");

@@ -4,7 +4,8 @@
 
 usage: lammps_dump_fuzz.py BUILD_DIR SOURCE_DIR   (~8 s, 910 runs)
 Prints DEFECT for an exit other than 0 or 2, a refusal naming no field or writing a file, NaN / inf written;
-ACCEPTED for exit 0; last line: the exit codes counted.
+ACCEPTED for exit 0; last line: the exit codes counted ({2: 547, 0: 363} in session 38; {2: 556, 0: 354} since
+session 39, whose importer refuses an id that is not an integer: the 9 runs that wrote an id 2.5).
 """
 import subprocess, os, re, shutil, glob, sys
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', '..', 'scripts'))

@@ -4,7 +4,8 @@
 
 usage: snapshot_fuzz.py BUILD_DIR [WORK_DIR]   (~30 s; the snapshot: the `demo` preset's 5 kPa hold at 60 disks)
 Prints DEFECT for an exit other than 0 or 2, a refusal naming no field or leaving files in OUT, NaN / inf in an
-accepted run's output; ACCEPTED for exit 0; last line: the exit codes counted.
+accepted run's output; ACCEPTED for exit 0; last line: the exit codes counted ({2: 87, 0: 98} in session 38;
+{2: 88, 0: 97} since session 39, whose reader refuses the repeated row, 'dup row').
 """
 import subprocess, os, re, shutil, glob, sys, json
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', '..', 'scripts'))

@@ -9,10 +9,14 @@
 // (`# key: value`): step, t, stage, sigma_1, sigma_3 (Pa, compression
 // positive), sigma_1_contact, sigma_3_contact, sigma_xy_contact, eps_1, eps_3,
 // e, n_particles, boundary, box, seed.
+#include <algorithm>
 #include <cstdint>
+#include <functional>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace microplast::analysis {
@@ -25,6 +29,21 @@ struct Contact {
   double f_t = 0;                   ///< tangential force on j along (-sin a, cos a) (N/m)
   bool sliding = false;             ///< at the Coulomb limit
 };
+
+/// The unordered pair {id_i, id_j} of a contact, the key under which two snapshots' contacts are matched.
+struct ContactPair {
+  std::int64_t lo = 0, hi = 0;
+  bool operator==(const ContactPair&) const = default;
+};
+struct ContactPairHash {
+  std::size_t operator()(const ContactPair& k) const { return std::hash<std::int64_t>()(k.lo * 1000003 + k.hi); }
+};
+inline ContactPair pair_of(const Contact& c) { return {std::min(c.id_i, c.id_j), std::max(c.id_i, c.id_j)}; }
+
+/// The first contact whose pair an earlier contact already has, as the indices (earlier, repeat) into
+/// `contacts`, or nullopt. Two disks touch at one point, so a pair listed twice is an error of the input: it
+/// would count twice in N(alpha), Z and the contact stress.
+std::optional<std::pair<std::size_t, std::size_t>> repeated_contact_pair(const std::vector<Contact>& contacts);
 
 struct ContactSnapshot {
   std::string source;               ///< file it was read from ("" if built in memory)
@@ -42,8 +61,9 @@ struct ContactSnapshot {
 };
 
 /// Reads `<name>.contacts.csv`; validates the columns, alpha in [0,180),
-/// f_n >= 0, ids >= 0 and distinct, sliding in {0,1}; throws InputError naming
-/// the file, row and column otherwise.
+/// f_n >= 0, ids >= 0 and distinct, each pair once, sliding in {0,1}; throws
+/// InputError naming the file, row(s) and column otherwise. (Ids are not held
+/// below n_particles: an imported packing's ids need not run from 0.)
 ContactSnapshot read_contact_snapshot(const std::filesystem::path& path);
 /// Writes the binding format atomically.
 void write_contact_snapshot(const ContactSnapshot& snapshot, const std::filesystem::path& path);
