@@ -68,6 +68,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstddef>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -2789,6 +2790,66 @@ namespace microplast::fe
       return args[++i];
     }
 
+    // The chart subcommands write into a staging folder inside DIR (made exclusively by mkdtemp) and move its
+    // files into DIR only when every one is written, so that a refusal (the second --fe file missing, a --run
+    // without a column) leaves DIR as it was and a DIR this run made is removed again. (until session 39 the
+    // first curves' CSVs were in DIR before the next input was read, and `--out FILE` ended in a filesystem
+    // error, exit 1) The figure's kept gnuplot script names its data relative to its own folder (plot.cpp), so
+    // it draws in DIR as it did in the staging folder.
+    class StagedFolder
+    {
+    public:
+      StagedFolder(const fs::path &out, const std::string &option)
+        : out_(out)
+      {
+        if (fs::exists(out) && !fs::is_directory(out))
+          throw InputError("command line", option, "'" + out.string() + "' exists and is not a folder");
+        for (fs::path p = fs::absolute(out).lexically_normal(); !p.empty() && !fs::exists(p); p = p.parent_path())
+          {
+            made_ = p; // the outermost folder this run makes
+            if (p == p.parent_path())
+              break;
+          }
+        fs::create_directories(out);
+        std::string t = (out / ".chart-partial-XXXXXX").string();
+        if (!::mkdtemp(t.data()))
+          throw std::runtime_error("cannot make a staging folder in " + out.string());
+        stage_ = t;
+      }
+      StagedFolder(const StagedFolder &) = delete;
+      StagedFolder &operator=(const StagedFolder &) = delete;
+      ~StagedFolder()
+      {
+        std::error_code ec;
+        fs::remove_all(stage_, ec);
+        if (!committed_ && !made_.empty())
+          fs::remove_all(made_, ec);
+      }
+      const fs::path &path() const { return stage_; }
+      void commit()
+      {
+        for (const auto &e : fs::directory_iterator(stage_))
+          fs::rename(e.path(), out_ / e.path().filename());
+        committed_ = true;
+      }
+
+    private:
+      fs::path out_, stage_, made_;
+      bool committed_ = false;
+    };
+
+    // A number option's value, read whole. (until session 39 deal.II's Utilities::string_to_double, whose
+    // exception main() reported with exit 1 and a multi-line text that named no option: `--p ''`, `--p 5e`)
+    double number_value(const std::vector<std::string> &args, std::size_t &i)
+    {
+      const std::string option = args[i], value = option_value(args, i);
+      char *end = nullptr;
+      const double x = std::strtod(value.c_str(), &end);
+      if (value.empty() || end != value.c_str() + value.size() || !std::isfinite(x))
+        throw InputError("command line", option, "'" + value + "' is not a finite number");
+      return x;
+    }
+
     std::pair<std::string, fs::path> labelled_path(const std::string &option,
                                                    const std::string &value,
                                                    const std::string &example)
@@ -2828,16 +2889,16 @@ namespace microplast::fe
         else if (args[i] == "--dem-manifest")
           dem_manifest = option_value(args, i);
         else if (args[i] == "--p")
-          p_target = Utilities::string_to_double(option_value(args, i));
+          p_target = number_value(args, i);
         else if (args[i] == "--dem-window")
           {
-            window = Utilities::string_to_double(option_value(args, i));
+            window = number_value(args, i);
             if (!(window >= 0 && window < 0.2))
               throw InputError("command line", "--dem-window", "must be in [0, 0.2) (eps_1)");
           }
         else if (args[i] == "--ratio-max")
           {
-            ratio_max = Utilities::string_to_double(option_value(args, i));
+            ratio_max = number_value(args, i);
             if (!(ratio_max > 1 && ratio_max <= 100))
               throw InputError("command line", "--ratio-max", "must be in (1, 100] (top of the stress-ratio axis)");
           }
@@ -2851,7 +2912,8 @@ namespace microplast::fe
       }
     if (!(p_target > 0))
       throw InputError("command line", "--p", "must be > 0 Pa");
-    fs::create_directories(out);
+    StagedFolder staged(out, "--out");
+    const fs::path &stage = staged.path();
     struct Curve
     {
       std::string label;
@@ -2866,7 +2928,7 @@ namespace microplast::fe
       const double e1 = t.at(first, "eps_1"), ev = t.at(first, "eps_v");
       for (std::size_t i = first; i < t.n_rows(); ++i)
         c.add_row({t.at(i, "eps_1") - e1, t.at(i, "stress_ratio"), t.at(i, "eps_v") - ev});
-      const fs::path path = out / ("chart_" + file_label(label) + ".csv");
+      const fs::path path = stage / ("chart_" + file_label(label) + ".csv");
       c.write(path);
       curves.push_back({label, path, false});
       std::cout << "  curve '" << label << "': " << source << " (" << c.n_rows() << " points)\n";
@@ -2969,7 +3031,7 @@ namespace microplast::fe
       if (label.empty())
         label = "DEM " + f.parent_path().filename().string();
       std::replace(label.begin(), label.end(), '_', ' '); // (gnuplot would subscript)
-      const fs::path path = out / ("chart_" + file_label(label) + ".csv");
+      const fs::path path = stage / ("chart_" + file_label(label) + ".csv");
       c.write(path);
       curves.push_back({label, path, true});
       ++dem_curves;
@@ -3070,7 +3132,9 @@ namespace microplast::fe
                             "lw 2 lc rgb '" + colour + "'"});
       }
     std::string message;
-    if (!render_png(fig, out / "chart.png", &message))
+    const bool drawn = render_png(fig, stage / "chart.png", &message);
+    staged.commit();
+    if (!drawn)
       std::cerr << "warning: chart.png not drawn: " << message << "\n";
     else
       std::cout << "wrote " << (out / "chart.png").string() << "\n";
@@ -3097,9 +3161,9 @@ namespace microplast::fe
           out = option_value(args, i);
         else if (args[i] == "--steps")
           {
-            const int n = Utilities::string_to_int(option_value(args, i));
-            if (n < 1 || n > 20)
-              throw InputError("command line", "--steps", "must be in [1, 20]");
+            const double n = number_value(args, i);
+            if (!(n >= 1 && n <= 20 && n == std::floor(n)))
+              throw InputError("command line", "--steps", "must be an integer in [1, 20]");
             n_steps = unsigned(n);
           }
         else if (args[i] == "--run")
@@ -3109,7 +3173,8 @@ namespace microplast::fe
       }
     if (runs.empty())
       throw InputError("command line", "--run", "no run given");
-    fs::create_directories(out);
+    StagedFolder staged(out, "--out");
+    const fs::path &stage = staged.path();
     Figure fig;
     fig.rows = 1;
     fig.cols = int(runs.size());
@@ -3158,7 +3223,7 @@ namespace microplast::fe
                                prev > 0 ? t.at(i, "residual") / (prev * prev) : 0.0});
               }
           }
-        const fs::path csv = out / ("newton_" + file_label(label) + ".csv");
+        const fs::path csv = stage / ("newton_" + file_label(label) + ".csv");
         c.write(csv);
         auto &panel = fig.panels[r];
         panel.title = label;
@@ -3177,9 +3242,11 @@ namespace microplast::fe
         std::cout << "  " << label << ": " << chosen.size() << " increments of " << candidates.size()
                   << " with >= 3 iterations (" << file.string() << ")\n";
       }
-    rates.write(out / "newton_rates.csv");
+    rates.write(stage / "newton_rates.csv");
     std::string message;
-    if (!render_png(fig, out / "newton.png", &message))
+    const bool drawn = render_png(fig, stage / "newton.png", &message);
+    staged.commit();
+    if (!drawn)
       std::cerr << "warning: newton.png not drawn: " << message << "\n";
     else
       std::cout << "wrote " << (out / "newton.png").string() << "\n";
@@ -3238,6 +3305,16 @@ namespace
     using namespace microplast;
     using namespace microplast::fe;
     std::string file = std::string(MICROPLAST_FE_SOURCE_DIR) + "/parameters.prm";
+    // An empty argument is refused naming the option before it (as the CLI11 programs do, support/error.hpp):
+    // an empty parameter file gave "error: : field '(file)': does not exist", `chart --out ''` a filesystem
+    // error with exit 1.
+    struct EmptyArgument : InputError
+    {
+      EmptyArgument(const std::string &option, const std::string &what)
+        : InputError("command line", option, what)
+      {}
+    };
+    refuse_empty_arguments<EmptyArgument>(argc, argv);
     if (argc > 1 && std::string(argv[1]) == "chart")
       return run_chart(std::vector<std::string>(argv + 2, argv + argc));
     if (argc > 1 && std::string(argv[1]) == "newton-chart")
@@ -3247,8 +3324,12 @@ namespace
     for (int i = 1; i < argc; ++i)
       {
         const std::string a = argv[i];
-        if (a == "--set" && i + 1 < argc)
-          overrides.push_back(argv[++i]);
+        if (a == "--set")
+          {
+            if (i + 1 >= argc) // (was "unknown option")
+              throw InputError("command line", a, "needs a value: --set 'Section/Entry=value'");
+            overrides.push_back(argv[++i]);
+          }
         else if (a == "--print-parameters")
           print = true;
         else if (a == "--help" || a == "-h")

@@ -1035,6 +1035,16 @@ TEST(FeBiaxialChart, DemSeriesIsCutToShearingAndRunningMeanRemovesNoise) {
   }
 }
 
+// A DEM time series of one shearing stage at mean stress p: 401 rows, eps_1 to 4 %, sigma_1/sigma_3 = 2 exactly.
+void write_ratio_two_series(const fs::path &file, double p) {
+  CsvTable t({"t", "eps_1", "eps_3", "eps_v", "sigma_1", "sigma_3", "p", "q", "stress_ratio", "stage"});
+  for (int i = 0; i <= 400; ++i) {
+    const double s3 = p / 1.5, s1 = 2 * s3;  // ratio 2, no noise
+    t.add_row({double(i), 1e-4 * i, -1e-4 * i, 0, s1, s3, 0.5 * (s1 + s3), s1 - s3, s1 / s3, 1});
+  }
+  t.write(file);
+}
+
 // --dem LABEL=file (what ./run.sh passes: the calibration's own shearing run)
 // draws that file under that label, with the same running mean as the
 // directory scan; a named file that is not a shearing test at --p is an input
@@ -1044,16 +1054,8 @@ TEST(FeBiaxialChart, NamedDemSeriesIsDrawnUnderItsLabelAndOneAtAnotherPIsRefused
   const fs::path dir = work / "chart_named";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  auto write_series = [&](const fs::path &file, double p) {
-    CsvTable t({"t", "eps_1", "eps_3", "eps_v", "sigma_1", "sigma_3", "p", "q", "stress_ratio", "stage"});
-    for (int i = 0; i <= 400; ++i) {
-      const double s3 = p / 1.5, s1 = 2 * s3;  // ratio 2, no noise
-      t.add_row({double(i), 1e-4 * i, -1e-4 * i, 0, s1, s3, 0.5 * (s1 + s3), s1 - s3, s1 / s3, 1});
-    }
-    t.write(file);
-  };
-  write_series(dir / "at50.timeseries.csv", 50e3);
-  write_series(dir / "at100.timeseries.csv", 100e3);
+  write_ratio_two_series(dir / "at50.timeseries.csv", 50e3);
+  write_ratio_two_series(dir / "at100.timeseries.csv", 100e3);
   const std::string chart = quote(FE_PROGRAM) + " chart --p 50e3 --dem-window 0.01 --out ";
   const auto ok = run_command(chart + quote((dir / "out").string()) + " --dem " +
                               quote("DEM own run=" + (dir / "at50.timeseries.csv").string()));
@@ -1082,16 +1084,8 @@ TEST(FeBiaxialChart, ManifestShearRunsAtThePAreDrawnAndAMissingOneIsRefusedNamin
   fs::remove_all(dir);
   fs::create_directories(dir / "runs" / "shear_p50_x");
   fs::create_directories(dir / "runs" / "shear_p100_x");
-  auto write_series = [&](const fs::path &file, double p) {
-    CsvTable t({"t", "eps_1", "eps_3", "eps_v", "sigma_1", "sigma_3", "p", "q", "stress_ratio", "stage"});
-    for (int i = 0; i <= 400; ++i) {
-      const double s3 = p / 1.5, s1 = 2 * s3;
-      t.add_row({double(i), 1e-4 * i, -1e-4 * i, 0, s1, s3, 0.5 * (s1 + s3), s1 - s3, s1 / s3, 1});
-    }
-    t.write(file);
-  };
-  write_series(dir / "runs" / "shear_p50_x" / "shear_p50.timeseries.csv", 50e3);
-  write_series(dir / "runs" / "shear_p100_x" / "shear_p100.timeseries.csv", 100e3);
+  write_ratio_two_series(dir / "runs" / "shear_p50_x" / "shear_p50.timeseries.csv", 50e3);
+  write_ratio_two_series(dir / "runs" / "shear_p100_x" / "shear_p100.timeseries.csv", 100e3);
   auto write_manifest = [&](const fs::path &file, const std::vector<std::string> &series) {
     std::ofstream out(file);
     out << "{\"source\": \"dem\", \"shear\": [";
@@ -1180,6 +1174,62 @@ std::pair<double, double> cuts_and_largest_difference(const CsvTable& implicit, 
   }
   return {cuts, worst};
 }
+// Since session 39: the chart subcommands write into a staging folder and move the files into --out only when
+// all are written, and their command line is checked as the CLI11 programs' is. Expected: a chart whose named DEM
+// series is drawable but whose --fe file is missing exits 2 naming that file and leaves an existing --out holding
+// exactly what it held (before: the DEM curve's CSV was written there first), and a --out it would have made is
+// not made; the same chart without the bad --fe writes its CSV and no staging folder is left; each command-line
+// error exits 2 with exactly its message.
+TEST(FeBiaxialChart, ARefusedInputLeavesOutAsItWasAndEachCommandLineErrorNamesItsOption) {
+  const fs::path dir = work / "chart_refused", out = dir / "out";
+  fs::remove_all(dir);
+  fs::create_directories(out);
+  std::ofstream(out / "keep.txt") << "kept\n";
+  write_ratio_two_series(dir / "at50.timeseries.csv", 50e3);
+  const std::string program = quote(FE_PROGRAM);
+  const std::string dem = " --dem " + quote("DEM own=" + (dir / "at50.timeseries.csv").string());
+  const std::string missing = (dir / "missing.csv").string();
+  const auto listing = [](const fs::path &d) {
+    std::vector<std::string> names;
+    for (const auto &e : fs::directory_iterator(d)) names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+  };
+  const auto refused = run_command(program + " chart --p 50e3 --out " + quote(out.string()) + dem + " --fe " +
+                                   quote("FE=" + missing));
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_NE(refused.output.find(missing + ": field '(file)': cannot open for reading"), std::string::npos)
+      << refused.output;
+  EXPECT_EQ(listing(out), std::vector<std::string>{"keep.txt"});
+  const auto unmade = run_command(program + " chart --p 50e3 --out " + quote((dir / "new" / "deeper").string()) +
+                                  dem + " --fe " + quote("FE=" + missing));
+  EXPECT_EQ(unmade.exit_code, 2) << unmade.output;
+  EXPECT_FALSE(fs::exists(dir / "new")) << unmade.output;
+  const auto ok = run_command(program + " chart --p 50e3 --out " + quote(out.string()) + dem);
+  ASSERT_EQ(ok.exit_code, 0) << ok.output;
+  const auto after = listing(out);
+  EXPECT_TRUE(std::find(after.begin(), after.end(), "chart_DEM_own.csv") != after.end()) << ok.output;
+  for (const auto &name : after) EXPECT_EQ(name.find(".chart-partial"), std::string::npos) << name;
+  EXPECT_EQ(CsvTable::read(out / "chart_DEM_own.csv").at(100, "stress_ratio"), 2.0);
+
+  const struct { std::string arguments, message; } cases[] = {
+      {" chart --out " + quote(out.string()) + dem + " --p ''",
+       "command line: field '--p': an empty value; give a value or leave the option out"},
+      {" chart --out " + quote(out.string()) + dem + " --p 5e", "command line: field '--p': '5e' is not a finite number"},
+      {" chart --out " + quote((out / "keep.txt").string()) + dem,
+       "command line: field '--out': '" + (out / "keep.txt").string() + "' exists and is not a folder"},
+      {" newton-chart --out " + quote(out.string()) + " --run a=b.csv --steps 2.5",
+       "command line: field '--steps': must be an integer in [1, 20]"},
+      {" --set", "command line: field '--set': needs a value: --set 'Section/Entry=value'"},
+      {" ''", "command line: field 'argument 1': an empty value; give a value or leave the option out"},
+  };
+  for (const auto &c : cases) {
+    const auto r = run_command(program + c.arguments);
+    EXPECT_EQ(r.exit_code, 2) << c.arguments << "\n" << r.output;
+    EXPECT_NE(r.output.find("error: " + c.message + "\n"), std::string::npos) << c.arguments << "\n" << r.output;
+  }
+}
+
 }  // namespace
 
 TEST(FeBiaxialMeshedTip, ExplicitSubsteppingPassesTheFirstShearIncrementsAndFollowsImplicit) {
