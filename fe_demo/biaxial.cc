@@ -340,6 +340,30 @@ namespace microplast::fe
 
   namespace
   {
+  // The "Additional information" of a deal.II exception, on one line.
+    std::string short_message(const std::exception &e)
+    {
+      std::string w = e.what();
+      const auto a = w.find("Additional information:");
+      if (a != std::string::npos)
+        w = w.substr(a + 23);
+      const auto st = w.find("Stacktrace:");
+      if (st != std::string::npos)
+        w = w.substr(0, st);
+      std::string out;
+      for (const char c : w)
+        if (c == '\n' || c == '\t' || c == ' ')
+          {
+            if (!out.empty() && out.back() != ' ')
+              out += ' ';
+          }
+        else if (c != '-' || !out.empty())
+          out += c;
+      while (!out.empty() && (out.back() == ' ' || out.back() == '-'))
+        out.pop_back();
+      return out;
+    }
+
     std::vector<double> parse_doubles(const std::string &s)
     {
       std::vector<double> out;
@@ -609,8 +633,11 @@ namespace microplast::fe
       bool step_size_requests_only = true;
     };
     AssemblyResult assemble(const double time, const double dtime, const int kinc);
-    void           solve_linear(TrilinosWrappers::MPI::Vector &x, const TrilinosWrappers::MPI::Vector &b,
+    /// "" or why the linear solve failed (on any rank): the caller cuts the increment
+    std::string    solve_linear(TrilinosWrappers::MPI::Vector &x, const TrilinosWrappers::MPI::Vector &b,
                                 bool factorize);
+    void           solve_linear_system(TrilinosWrappers::MPI::Vector &x, const TrilinosWrappers::MPI::Vector &b,
+                                       bool factorize);
     struct IncrementResult
     {
       bool         converged = false;
@@ -1218,10 +1245,35 @@ namespace microplast::fe
   // distributed), or GMRES with algebraic multigrid for large meshes. The
   // factorization is kept for the second right-hand side of the bordered
   // system.
-  void BiaxialTest::solve_linear(TrilinosWrappers::MPI::Vector &x, const TrilinosWrappers::MPI::Vector &b,
-                                 const bool factorize)
+  //
+  // A failed solve (a singular tangent: KLU's factorization refuses it; GMRES
+  // that does not reach its tolerance) is a failed Newton iteration, and the
+  // increment is cut as for a UMAT's PNEWDT < 1. Until session 39 the deal.II
+  // exception ended the run with exit 1 and a stack trace (found with
+  // Geometry/Width = 1e9 on the one-element scene: a 2e9:1 element).
+  std::string BiaxialTest::solve_linear(TrilinosWrappers::MPI::Vector &x, const TrilinosWrappers::MPI::Vector &b,
+                                        const bool factorize)
   {
     const auto start = std::chrono::steady_clock::now();
+    std::string failure;
+    try
+      {
+        solve_linear_system(x, b, factorize);
+      }
+    catch (const std::exception &e)
+      {
+        failure = short_message(e);
+        direct_solver.reset(); // (a factorization that failed is not reused for the second right-hand side)
+      }
+    solver_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (Utilities::MPI::max(failure.empty() ? 0 : 1, comm) > 0 && failure.empty())
+      failure = "the linear solve failed on another rank";
+    return failure;
+  }
+
+  void BiaxialTest::solve_linear_system(TrilinosWrappers::MPI::Vector &x, const TrilinosWrappers::MPI::Vector &b,
+                                        const bool factorize)
+  {
     if (par.linear_solver == "direct" || par.linear_solver == "mumps")
       {
         if (factorize || !direct_solver)
@@ -1253,7 +1305,6 @@ namespace microplast::fe
         x = 0;
         gmres.solve(tangent_matrix, x, b, amg);
       }
-    solver_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
 
   // @sect3{One increment: Newton with a bordered system for constant p}
@@ -1419,11 +1470,18 @@ namespace microplast::fe
         r_accepted       = r;
         u_accepted       = solution;
         lateral_accepted = lateral_traction;
-        solve_linear(du, residual, true);
+        std::string solve_failure = solve_linear(du, residual, true);
         const double lateral_traction_before_update = lateral_traction;
+        if (bordered && solve_failure.empty())
+          solve_failure = solve_linear(du2, lateral_load, false);
+        if (!solve_failure.empty())
+          {
+            out.pnewdt = 0.5;
+            out.reason = "linear solver failed (" + solve_failure + ")";
+            return out;
+          }
         if (bordered)
           {
-            solve_linear(du2, lateral_load, false);
             const double g_du1 = top_force_gradient * du, g_du2 = top_force_gradient * du2;
             const double ds = (c - g_du1 / par.width) / (g_du2 / par.width - 1.0);
             du.add(ds, du2);
@@ -3260,30 +3318,6 @@ namespace microplast::fe
 //   microplast-fe-biaxial --print-parameters
 namespace
 {
-  // The "Additional information" of a deal.II exception, on one line.
-  std::string short_message(const std::exception &e)
-  {
-    std::string w = e.what();
-    const auto a = w.find("Additional information:");
-    if (a != std::string::npos)
-      w = w.substr(a + 23);
-    const auto st = w.find("Stacktrace:");
-    if (st != std::string::npos)
-      w = w.substr(0, st);
-    std::string out;
-    for (const char c : w)
-      if (c == '\n' || c == '\t' || c == ' ')
-        {
-          if (!out.empty() && out.back() != ' ')
-            out += ' ';
-        }
-      else if (c != '-' || !out.empty())
-        out += c;
-    while (!out.empty() && (out.back() == ' ' || out.back() == '-'))
-      out.pop_back();
-    return out;
-  }
-
   // deal.II writes "... the entry named <Width> ..." or "... entry <Width> ...".
   std::string entry_named_in(const std::string &message)
   {

@@ -325,6 +325,44 @@ TEST(FeBiaxialStepControl, ACutBelowTheMinimumIncrementStopsTheRunNamingTheEntry
   fs::remove_all(dir);
 }
 
+// Since session 39: a linear solve that fails (here every tangent is zero: the elastic UMAT with E = 0, which
+// KLU's factorization refuses as numerically singular, Amesos error -22) is a failed Newton iteration that cuts
+// the increment, as a UMAT's PNEWDT < 1 does; the run gives up after Loading/Maximum step cuts (10) naming the
+// cause and exits 1. Before, the deal.II exception ended the run at the first solve with a stack trace (found by
+// docs/fe_studies/prm_fuzz_s39/prm_fuzz.py: Geometry/Width = 1e9 on the one-element scene). Expected: exit 1,
+// exactly 10 "abandoned: linear solver failed" increments, then "step 1: giving up after 10 cuts (linear solver
+// failed (An error with error number -22", no stack trace; the same on two ranks (no rank left waiting).
+TEST(FeBiaxialNewton, ASingularTangentIsAFailedIterationThatCutsTheIncrementNotACrash) {
+  auto settings = elastic("element", "constant sigma3", 1e-2);
+  for (auto& s : settings)
+    if (s.rfind("Material/Properties=", 0) == 0) s = "Material/Properties=0, 0.25, 0";
+  const fs::path dir = work / ("singular_" + std::to_string(getpid()));
+  const auto count = [](const std::string& text, const std::string& what) {
+    std::size_t n = 0;
+    for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+    return n;
+  };
+  const std::string gave_up =
+      "step 1: giving up after 10 cuts (linear solver failed (An error with error number -22";
+  const auto serial = run_fe(dir / "serial", settings);
+  EXPECT_EQ(serial.exit_code, 1) << serial.output;
+  EXPECT_EQ(count(serial.output, "abandoned: linear solver failed (An error with error number -22"), 10u)
+      << serial.output;
+  EXPECT_NE(serial.output.find(gave_up), std::string::npos) << serial.output;
+  EXPECT_EQ(serial.output.find("Stacktrace"), std::string::npos) << serial.output;
+  if (!std::string(FE_MPIEXEC).empty()) {
+    auto meshed = settings;
+    for (auto& s : meshed)
+      if (s == "Scene/Scene=element") s = "Scene/Scene=specimen";
+    meshed.push_back("Refinement/Cycles=0");
+    const auto two = run_fe(dir / "two", meshed, 2, true, "timeout 120 ");
+    EXPECT_EQ(two.exit_code, 1) << two.output;  // (mpirun passes on the ranks' exit code; 124: timeout)
+    EXPECT_NE(two.output.find(gave_up), std::string::npos) << two.output;
+    EXPECT_EQ(two.output.find("Stacktrace"), std::string::npos) << two.output;
+  }
+  fs::remove_all(dir);
+}
+
 std::vector<std::string> j2(const std::string& path, unsigned steps, unsigned cycles) {
   return {"Material/UMAT library=" + std::string(FE_ELASTIC_UMAT),
           "Material/Model=J2",
