@@ -621,6 +621,7 @@ namespace microplast::fe
     void make_grid();
     void setup_system();
     void initialize_history(bool all_cells);
+    void check_umat_accepts_initial_state() const;
     struct AssemblyResult
     {
       double pnewdt = 1e30, top_force = 0;
@@ -995,6 +996,46 @@ namespace microplast::fe
               h->trial_statev = h->statev;
             }
         }
+  }
+
+  // @sect3{The UMAT at the initial state}
+  //
+  // A UMAT that asks PNEWDT < 1 for a zero strain increment at the initial
+  // stress and STATEV refuses the material's configuration, which no cut of
+  // the increment can mend: it is an input error before the run (exit 2) with
+  // the UMAT's own message, and nothing is written. Until session 39 the run
+  // cut its first increment Loading/Maximum step cuts times and stopped with
+  // exit 1 (found by docs/fe_studies/prm_fuzz_s39: a one-number
+  // Material/Properties, an initial OCR above the UMAT's bound, an initial
+  // pressure below the model's p_min). Every rank makes the same call at the
+  // same (homogeneous) state, so every rank refuses.
+  void BiaxialTest::check_umat_accepts_initial_state() const
+  {
+    std::array<double, 4> stress = {-par.initial_pressure, -par.initial_pressure, -par.initial_pressure, 0};
+    const std::array<double, 4> strain{}, dstran{};
+    std::vector<double> statev = card.initial_state;
+    statev.resize(std::max<std::size_t>(statev.size(), 1)); // (a pointer to read even when NSTATV = 0)
+    double ddsdde[16] = {}, sse = 0, spd = 0, scd = 0, rpl = 0, ddsddt[4] = {}, drplde[4] = {}, drpldt = 0;
+    const double temp = 0, dtemp = 0, predef = 0, dpred = 0, time_array[2] = {0, 0}, dtime = 1;
+    const double identity[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, coords[3] = {0, 0, 0}, celent = par.width;
+    const int ndi = 3, nshr = 1, ntens = 4, nstatv = static_cast<int>(card.initial_state.size()),
+              nprops = static_cast<int>(card.props.size()), noel = 1, npt = 1, layer = 1, kspt = 1, kstep = 1;
+    int kinc = 1;
+    double pnewdt = 1e30;
+    library.umat(stress.data(), statev.data(), ddsdde, &sse, &spd, &scd, &rpl, ddsddt, drplde, &drpldt,
+                 strain.data(), dstran.data(), time_array, &dtime,
+                 &temp, &dtemp, &predef, &dpred, card.name.c_str(), &ndi, &nshr, &ntens, &nstatv,
+                 card.props.data(), &nprops, coords, identity, &pnewdt, &celent, identity, identity, &noel, &npt,
+                 &layer, &kspt, &kstep, &kinc, card.name.size());
+    if (pnewdt < 1)
+      {
+        const std::string why = library.last_error_message();
+        throw InputError(par.file, "Material",
+                         "the UMAT (PROPS from " + card.source +
+                           ") refuses the initial state (a zero strain increment at Loading/Initial pressure = " +
+                           format_g(par.initial_pressure) + " Pa with the initial STATEV returned PNEWDT = " +
+                           format_g(pnewdt) + ")" + (why.empty() ? std::string() : ": " + why));
+      }
   }
 
   // @sect3{Assembly: one UMAT call per quadrature point}
@@ -2468,6 +2509,7 @@ namespace microplast::fe
           << ", " << ranks << " rank(s)\n"
           << "  UMAT " << par.umat_library << ", CMNAME " << card.name << ", " << card.props.size()
           << " PROPS (" << card.source << "), NSTATV " << card.initial_state.size() << "\n";
+    check_umat_accepts_initial_state();
     make_grid();
     remove_stale_vtu();
     curve_template = curve;

@@ -664,6 +664,32 @@ TEST(FeBiaxialParameters, MalformedFileIsRejectedWithTheEntryNamed) {
   expect_rejected("subsection Material\n  set Step error tolerance = 2\nend\n", "Step error tolerance");
 }
 
+// Since session 39: a UMAT that refuses the initial state (PNEWDT < 1 for a zero strain increment at the initial
+// stress and STATEV) is an input error before the run: no cut can mend it. Before, the run cut its first increment
+// 10 times and stopped with exit 1 (docs/fe_studies/prm_fuzz_s39). Expected, with the project's UMAT on the
+// one-element scene: exit 2, "field 'Material': the UMAT (PROPS from <source>) refuses the initial state" and the
+// UMAT's own message (a one-number Material/Properties: "NPROPS = 1 for model 'microstructural'"; an OCR of 1e9:
+// "PROPS(19) (initial_ocr) must be"), the output folder not made, no increment tried.
+TEST(FeBiaxialParameters, AUmatThatRefusesTheInitialStateIsAnInputErrorBeforeTheRun) {
+  if (std::string(FE_PROJECT_UMAT).empty()) GTEST_SKIP() << "microplast_umat is not part of this build";
+  const fs::path dir = work / ("initial_state_" + std::to_string(getpid()));
+  const struct { std::string setting, source, umat_message; } cases[] = {
+      {"Material/Properties=-1", "parameter file", "NPROPS = 1 for model 'microstructural'"},
+      {"Material/Overconsolidation ratio at p0=1e9", "", "PROPS(19) (initial_ocr) must be"}};
+  for (const auto& c : cases) {
+    const auto r = run_fe(dir / "out", {"Scene/Scene=element", c.setting});
+    EXPECT_EQ(r.exit_code, 2) << c.setting << "\n" << r.output;
+    EXPECT_NE(r.output.find("field 'Material': the UMAT (PROPS from " + c.source), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(") refuses the initial state (a zero strain increment at Loading/Initial pressure = "),
+              std::string::npos)
+        << r.output;
+    EXPECT_NE(r.output.find(c.umat_message), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("abandoned"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "out")) << c.setting;
+  }
+  fs::remove_all(dir);
+}
+
 // A value given with --set is reported as the command line's, one from the .prm file as the file's:
 // the same entry, the same check, two sources. Until session 34 both named the .prm file (the
 // model name, the calibration file, the UMAT library and every parse() check); deal.II's own

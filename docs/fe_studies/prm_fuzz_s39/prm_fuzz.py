@@ -8,7 +8,8 @@ Prints DEFECT for an exit other than 0, 1, 2, a timeout (60 s), NaN / inf in a w
 that names neither the entry nor a field, or wrote a CSV; STOPPED for exit 1 (the run did not complete: its last
 line); last line: the exit codes counted. Session 39, after 394afa2 + the linear-solver change: 53 entries x 13
 values, {2: 564, 0: 103, 1: 22} in 9 min 45 s, no DEFECT (before the linear-solver change, Geometry/Width = 1e9
-ended in a deal.II stack trace, exit 1; the fuzz's first version wrote into the folder it was started from).
+ended in a deal.II stack trace, exit 1; the fuzz's first version wrote into the folder it was started from); with
+the UMAT's initial-state check, {2: 576, 0: 103, 1: 10}, no DEFECT (docs/fe_demo.md).
 """
 import glob, os, re, shutil, subprocess, sys
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', '..', 'scripts'))
