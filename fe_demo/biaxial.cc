@@ -68,7 +68,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstddef>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -88,6 +87,7 @@
 #include "microplast/support/error.hpp"
 #include "microplast/support/format.hpp"
 #include "microplast/support/plot.hpp"
+#include "microplast/support/staging.hpp"
 
 #ifndef MICROPLAST_FE_DEFAULT_UMAT
 #define MICROPLAST_FE_DEFAULT_UMAT ""
@@ -2890,53 +2890,18 @@ namespace microplast::fe
       return args[++i];
     }
 
-    // The chart subcommands write into a staging folder inside DIR (made exclusively by mkdtemp) and move its
-    // files into DIR only when every one is written, so that a refusal (the second --fe file missing, a --run
-    // without a column) leaves DIR as it was and a DIR this run made is removed again. (until session 39 the
-    // first curves' CSVs were in DIR before the next input was read, and `--out FILE` ended in a filesystem
-    // error, exit 1) The figure's kept gnuplot script names its data relative to its own folder (plot.cpp), so
-    // it draws in DIR as it did in the staging folder.
-    class StagedFolder
+    // The chart subcommands write into a staging folder inside DIR (support/staging.hpp, as
+    // `microplast-calibrate run`) and move its files into DIR only when every one is written, so that a
+    // refusal (the second --fe file missing, a --run without a column) leaves DIR as it was and a DIR this run
+    // made is removed again. (until session 39 the first curves' CSVs were in DIR before the next input was
+    // read, and `--out FILE` ended in a filesystem error, exit 1) The figure's kept gnuplot script names its
+    // data relative to its own folder (plot.cpp), so it draws in DIR as it did in the staging folder.
+    const fs::path &chart_folder(const fs::path &out)
     {
-    public:
-      StagedFolder(const fs::path &out, const std::string &option)
-        : out_(out)
-      {
-        if (fs::exists(out) && !fs::is_directory(out))
-          throw InputError("command line", option, "'" + out.string() + "' exists and is not a folder");
-        for (fs::path p = fs::absolute(out).lexically_normal(); !p.empty() && !fs::exists(p); p = p.parent_path())
-          {
-            made_ = p; // the outermost folder this run makes
-            if (p == p.parent_path())
-              break;
-          }
-        fs::create_directories(out);
-        std::string t = (out / ".chart-partial-XXXXXX").string();
-        if (!::mkdtemp(t.data()))
-          throw std::runtime_error("cannot make a staging folder in " + out.string());
-        stage_ = t;
-      }
-      StagedFolder(const StagedFolder &) = delete;
-      StagedFolder &operator=(const StagedFolder &) = delete;
-      ~StagedFolder()
-      {
-        std::error_code ec;
-        fs::remove_all(stage_, ec);
-        if (!committed_ && !made_.empty())
-          fs::remove_all(made_, ec);
-      }
-      const fs::path &path() const { return stage_; }
-      void commit()
-      {
-        for (const auto &e : fs::directory_iterator(stage_))
-          fs::rename(e.path(), out_ / e.path().filename());
-        committed_ = true;
-      }
-
-    private:
-      fs::path out_, stage_, made_;
-      bool committed_ = false;
-    };
+      if (fs::exists(out) && !fs::is_directory(out))
+        throw InputError("command line", "--out", "'" + out.string() + "' exists and is not a folder");
+      return out;
+    }
 
     // A number option's value, read whole. (until session 39 deal.II's Utilities::string_to_double, whose
     // exception main() reported with exit 1 and a multi-line text that named no option: `--p ''`, `--p 5e`)
@@ -3012,8 +2977,8 @@ namespace microplast::fe
       }
     if (!(p_target > 0))
       throw InputError("command line", "--p", "must be > 0 Pa");
-    StagedFolder staged(out, "--out");
-    const fs::path &stage = staged.path();
+    StagingFolder staged(chart_folder(out), ".chart-partial-");
+    const fs::path &stage = staged.dir();
     struct Curve
     {
       std::string label;
@@ -3273,8 +3238,8 @@ namespace microplast::fe
       }
     if (runs.empty())
       throw InputError("command line", "--run", "no run given");
-    StagedFolder staged(out, "--out");
-    const fs::path &stage = staged.path();
+    StagingFolder staged(chart_folder(out), ".chart-partial-");
+    const fs::path &stage = staged.dir();
     Figure fig;
     fig.rows = 1;
     fig.cols = int(runs.size());

@@ -13,6 +13,7 @@ add_library(microplast_support STATIC
   src/atomic_file.cpp
   src/csv.cpp
   src/plot.cpp
+  src/staging.cpp
   ${MICROPLAST_VERSION_SOURCE})
 add_dependencies(microplast_support microplast_version)
 add_library(microplast::support ALIAS microplast_support)

@@ -209,11 +209,15 @@ TEST(Pairs, DuplicatePairIsAnInputErrorNamingTheFile) {
   }
 }
 
+// A snapshot file of this process in the temporary folder: mp_<tag>_<pid>.contacts.csv.
+std::filesystem::path temporary_snapshot_path(const std::string& tag) {
+  return std::filesystem::temp_directory_path() / ("mp_" + tag + "_" + std::to_string(::getpid()) + ".contacts.csv");
+}
+
 // A contact angle outside [0, 180) is an input error naming the file, the column, the row and the
 // value as read: -1e-07, not std::to_string's "-0.000000" (until session 34), which looked in range.
 TEST(ContactSnapshotReader, AnAngleJustBelowZeroIsRefusedWithItsValueAsRead) {
-  const std::filesystem::path f =
-      std::filesystem::temp_directory_path() / ("mp_alpha_" + std::to_string(::getpid()) + ".contacts.csv");
+  const std::filesystem::path f = temporary_snapshot_path("alpha");
   {
     std::ofstream o(f);
     o << "# n_particles: 3\n"
@@ -237,8 +241,7 @@ TEST(ContactSnapshotReader, AnAngleJustBelowZeroIsRefusedWithItsValueAsRead) {
 // Z and only `pairs` refused it, naming no row. Expected: exactly "row 3: the pair {1, 0} is already the contact of
 // row 1"; the same file without row 3 reads its 2 contacts.
 TEST(ContactSnapshotReader, APairListedTwiceIsRefusedNamingBothRows) {
-  const std::filesystem::path f =
-      std::filesystem::temp_directory_path() / ("mp_pair_" + std::to_string(::getpid()) + ".contacts.csv");
+  const std::filesystem::path f = temporary_snapshot_path("pair");
   const std::string head = "# n_particles: 3\nid_i,id_j,alpha_deg,branch_length,f_n,f_t,sliding\n"
                            "0,1,30,0.007,1.5,0.1,0\n1,2,60,0.007,1.5,0.1,0\n";
   std::ofstream(f) << head << "1,0,30,0.007,1.5,0.1,0\n";

@@ -150,15 +150,16 @@ FourierFabric fit_fabric(const std::vector<Contact>& contacts) {
 PairChange classify_contacts(const ContactSnapshot& a, const ContactSnapshot& b) {
   // (snapshots read from files hold each pair once, read_contact_snapshot; these checks are for snapshots built in
   // memory)
-  std::unordered_map<ContactPair, const Contact*, ContactPairHash> in_a, in_b;
-  for (const auto& c : a.contacts)
-    if (!in_a.emplace(pair_of(c), &c).second)
-      throw InputError(a.source.empty() ? "(state A)" : a.source, "id_i,id_j",
-                       "pair {" + std::to_string(c.id_i) + ", " + std::to_string(c.id_j) + "} appears twice");
-  for (const auto& c : b.contacts)
-    if (!in_b.emplace(pair_of(c), &c).second)
-      throw InputError(b.source.empty() ? "(state B)" : b.source, "id_i,id_j",
-                       "pair {" + std::to_string(c.id_i) + ", " + std::to_string(c.id_j) + "} appears twice");
+  using PairIndex = std::unordered_map<ContactPair, const Contact*, ContactPairHash>;
+  const auto index = [](const ContactSnapshot& s, const char* unnamed) {
+    PairIndex in;
+    for (const auto& c : s.contacts)
+      if (!in.emplace(pair_of(c), &c).second)
+        throw InputError(s.source.empty() ? unnamed : s.source, "id_i,id_j",
+                         "pair {" + std::to_string(c.id_i) + ", " + std::to_string(c.id_j) + "} appears twice");
+    return in;
+  };
+  const PairIndex in_a = index(a, "(state A)"), in_b = index(b, "(state B)");
   PairChange out;
   for (const auto& c : a.contacts) {
     auto it = in_b.find(pair_of(c));

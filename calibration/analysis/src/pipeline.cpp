@@ -28,6 +28,7 @@
 #include "microplast/support/json_keys.hpp"
 #include "microplast/support/csv.hpp"
 #include "microplast/support/error.hpp"
+#include "microplast/support/staging.hpp"
 #include "microplast/support/format.hpp"
 #include "microplast/support/manifest_entry.hpp"
 #include "microplast/analysis/figure.hpp"
@@ -408,67 +409,32 @@ void check_manifest_inputs(const Manifest& m) {
 // Other files in OUT are not touched.
 class Staging {
  public:
-  explicit Staging(const fs::path& out) {
-    fs::path o = fs::absolute(out).lexically_normal();
-    if (o.filename().empty()) o = o.parent_path();
-    out_ = o;
-    std::error_code ec;
-    if (fs::exists(out_, ec) && !fs::is_directory(out_, ec))
-      throw InputError("command line", "--out", "'" + out.string() + "' exists and is not a directory");
-    // OUT and the ancestors this run creates, removed again if it fails (innermost first)
-    for (fs::path a = out_; !a.empty() && !fs::exists(a, ec); a = a.parent_path()) {
-      created_.push_back(a);
-      if (a == a.parent_path()) break;
-    }
-    fs::create_directories(out_);
-    // The staging folder lies inside OUT (through a symlinked OUT too), so that every move of
-    // commit() is a rename within one file system; made exclusively (mkdtemp), so that a folder
-    // a killed run left behind is never taken for this run's.
-    dir_ = unique_dir(".calibrate-partial-");
-  }
-  Staging(const Staging&) = delete;
-  Staging& operator=(const Staging&) = delete;
-  ~Staging() {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-    if (!committed_)
-      for (const auto& a : created_) fs::remove(a, ec);  // (only if empty; innermost first)
-  }
-  const fs::path& dir() const { return dir_; }
-  const fs::path& out() const { return out_; }
+  explicit Staging(const fs::path& out) : folder_(checked(out), ".calibrate-partial-") {}
+  const fs::path& dir() const { return folder_.dir(); }
+  const fs::path& out() const { return folder_.out(); }
   // Moves the outputs of an earlier run (owned(): calibration.json, paper_comparison.md,
-  // fits/*.csv, variants/*.json, figures/*.png|gp) aside, then this run's in; if any move
-  // fails, this run's files are taken out again and the earlier ones put back, so OUT is as it
-  // was (and the error is rethrown). The earlier outputs are deleted only after every move.
+  // fits/*.csv, variants/*.json, figures/*.png|gp) aside, then this run's in (StagingFolder::commit);
+  // if any move fails, this run's files are taken out again and the earlier ones put back, so OUT is
+  // as it was (and the error is rethrown). The earlier outputs are deleted only after every move.
   void commit() {
-    const fs::path previous = unique_dir(".calibrate-previous-");
-    std::vector<fs::path> aside, moved;  // relative paths
+    const fs::path& out_ = folder_.out();
+    const fs::path previous = folder_.unique_dir(".calibrate-previous-");
+    std::vector<fs::path> aside;  // relative paths
     try {
       for (const fs::path& rel : owned(out_)) {
         fs::create_directories((previous / rel).parent_path());
         fs::rename(out_ / rel, previous / rel);
         aside.push_back(rel);
       }
-      std::vector<fs::path> files;
-      for (const auto& e : fs::recursive_directory_iterator(dir_)) {
-        const fs::path rel = fs::relative(e.path(), dir_);
-        if (e.is_directory()) fs::create_directories(out_ / rel);
-        else files.push_back(rel);
-      }
-      for (const auto& rel : files) {
-        fs::rename(dir_ / rel, out_ / rel);
-        moved.push_back(rel);
-      }
+      folder_.commit();
     } catch (...) {
       std::error_code ec;
-      for (const auto& rel : moved) fs::rename(out_ / rel, dir_ / rel, ec);
       for (const auto& rel : aside) fs::rename(previous / rel, out_ / rel, ec);
       fs::remove_all(previous, ec);
       throw;
     }
     std::error_code ec;
     fs::remove_all(previous, ec);
-    committed_ = true;
   }
   // The files a run owns in `root` (relative paths): calibration.json, paper_comparison.md,
   // fits/*.csv, variants/*.json, figures/*.png, figures/*.gp.
@@ -488,15 +454,13 @@ class Staging {
   }
 
  private:
-  fs::path unique_dir(const std::string& prefix) const {
-    std::string t = (out_ / (prefix + "XXXXXX")).string();
-    if (!::mkdtemp(t.data()))
-      throw std::runtime_error("cannot create a staging folder in '" + out_.string() + "': " + std::strerror(errno));
-    return t;
+  static const fs::path& checked(const fs::path& out) {
+    std::error_code ec;
+    if (fs::exists(out, ec) && !fs::is_directory(out, ec))
+      throw InputError("command line", "--out", "'" + out.string() + "' exists and is not a directory");
+    return out;
   }
-  fs::path out_, dir_;
-  std::vector<fs::path> created_;
-  bool committed_ = false;
+  StagingFolder folder_;
 };
 
 // The row of a model's parameter table (microstructural_specs(), cam_clay_specs()) named `name` when `value` is
