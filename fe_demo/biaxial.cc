@@ -696,6 +696,10 @@ namespace microplast::fe
     std::vector<std::pair<types::global_dof_index, double>> owned_y_dofs; // (dof, y of its support point)
     std::unique_ptr<TrilinosWrappers::SolverDirect> direct_solver;
     std::unique_ptr<SolverControl>                  direct_control;
+    // A member, not a function-local static: a static ML preconditioner outlived MPI_Finalize,
+    // and its destructor's MPI_Comm_free aborted every gmres-amg run at exit, exit code 1 after
+    // a complete run (until session 40; no test ran that solver).
+    std::unique_ptr<TrilinosWrappers::PreconditionAMG> amg_preconditioner;
 
     // The load state: stage, pseudo-time, the top traction (stage 1), the
     // lateral traction (compression positive), previous increments for the
@@ -973,6 +977,7 @@ namespace microplast::fe
     lateral_load.compress(VectorOperation::add);
     top_load.compress(VectorOperation::add);
     direct_solver.reset();
+    amg_preconditioner.reset();
   }
 
   void BiaxialTest::initialize_history(const bool all_cells)
@@ -1301,10 +1306,19 @@ namespace microplast::fe
       {
         solve_linear_system(x, b, factorize);
       }
+    catch (const SolverControl::NoConvergence &e)
+      {
+        // (deal.II's text for this is a paragraph of advice; the log wants the numbers)
+        failure = "GMRES did not reach its tolerance: residual " + format_g(e.last_residual) + " after " +
+                  std::to_string(e.last_step) + " iteration(s)";
+        amg_preconditioner.reset();
+      }
     catch (const std::exception &e)
       {
         failure = short_message(e);
-        direct_solver.reset(); // (a factorization that failed is not reused for the second right-hand side)
+        // (a factorization or preconditioner that failed is not reused for the second right-hand side)
+        direct_solver.reset();
+        amg_preconditioner.reset();
       }
     solver_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (Utilities::MPI::max(failure.empty() ? 0 : 1, comm) > 0 && failure.empty())
@@ -1329,22 +1343,22 @@ namespace microplast::fe
       }
     else
       {
-        static TrilinosWrappers::PreconditionAMG amg;
-        if (factorize)
+        if (factorize || !amg_preconditioner)
           {
+            amg_preconditioner = std::make_unique<TrilinosWrappers::PreconditionAMG>();
             TrilinosWrappers::PreconditionAMG::AdditionalData data;
             std::vector<std::vector<bool>> modes;
             DoFTools::extract_constant_modes(dof_handler, ComponentMask(), modes);
             data.constant_modes = modes;
             data.elliptic       = true;
             data.higher_order_elements = par.degree > 1;
-            amg.initialize(tangent_matrix, data);
+            amg_preconditioner->initialize(tangent_matrix, data);
           }
         SolverControl control(5000, std::max(1e-300, par.linear_tolerance * b.l2_norm()));
         SolverGMRES<TrilinosWrappers::MPI::Vector> gmres(
           control, SolverGMRES<TrilinosWrappers::MPI::Vector>::AdditionalData(200));
         x = 0;
-        gmres.solve(tangent_matrix, x, b, amg);
+        gmres.solve(tangent_matrix, x, b, *amg_preconditioner);
       }
   }
 

@@ -363,6 +363,48 @@ TEST(FeBiaxialNewton, ASingularTangentIsAFailedIterationThatCutsTheIncrementNotA
   fs::remove_all(dir);
 }
 
+// Newton/Linear solver = gmres-amg, the choice for large meshes, on the elastic 3 x 4 specimen:
+// the analytic homogeneous answer to 1e-9 (linear tolerance 1e-12, as the Newton one) with exit 0,
+// on 1 and on 2 ranks; and with E = 0 (a zero tangent) each of the 10 attempts of the first
+// increment abandoned with GMRES's residual and iteration count on one line, exit 1. Until session
+// 40 the ML preconditioner was a function-local static destroyed after MPI_Finalize: every
+// gmres-amg run, complete or not, ended in an MPI abort ("MPI_Comm_free() ... after MPI_FINALIZE")
+// with exit 1, and a failed solve logged deal.II's paragraph of advice.
+TEST(FeBiaxialNewton, GmresAmgGivesTheAnalyticAnswerAndExitsCleanlyAndAZeroTangentCutsTheIncrement) {
+  auto settings = elastic("specimen", "constant p", 1e-3);
+  settings.push_back("Newton/Linear solver=gmres-amg");
+  settings.push_back("Newton/Linear tolerance=1e-12");
+  const fs::path dir = work / ("gmres_" + std::to_string(getpid()));
+  const auto serial = run_fe(dir / "serial", settings);
+  ASSERT_EQ(serial.exit_code, 0) << serial.output;
+  EXPECT_EQ(serial.output.find("MPI_FINALIZE"), std::string::npos) << serial.output;
+  expect_elastic_answer(CsvTable::read(dir / "serial/curve.csv"), true);
+  if (!std::string(FE_MPIEXEC).empty()) {
+    const auto two = run_fe(dir / "two", settings, 2, true, "timeout 120 ");
+    ASSERT_EQ(two.exit_code, 0) << two.output;
+    EXPECT_EQ(two.output.find("MPI_FINALIZE"), std::string::npos) << two.output;
+    expect_elastic_answer(CsvTable::read(dir / "two/curve.csv"), true);
+  }
+  for (auto& s : settings)
+    if (s.rfind("Material/Properties=", 0) == 0) s = "Material/Properties=0, 0.25, 0";
+  const auto zero = run_fe(dir / "zero", settings);
+  EXPECT_EQ(zero.exit_code, 1) << zero.output;
+  std::size_t abandoned = 0;
+  const std::string what = "abandoned: linear solver failed (GMRES did not reach its tolerance: residual ";
+  for (auto at = zero.output.find(what); at != std::string::npos; at = zero.output.find(what, at + 1)) {
+    const auto end = zero.output.find('\n', at);
+    EXPECT_NE(zero.output.substr(at, end - at).find(" iteration(s)); retrying"), std::string::npos)
+        << zero.output.substr(at, end - at);
+    ++abandoned;
+  }
+  EXPECT_EQ(abandoned, 10u) << zero.output;
+  EXPECT_NE(zero.output.find("step 1: giving up after 10 cuts (linear solver failed (GMRES"), std::string::npos)
+      << zero.output;
+  EXPECT_EQ(zero.output.find("Stacktrace"), std::string::npos) << zero.output;
+  EXPECT_EQ(zero.output.find("MPI_FINALIZE"), std::string::npos) << zero.output;
+  fs::remove_all(dir);
+}
+
 std::vector<std::string> j2(const std::string& path, unsigned steps, unsigned cycles) {
   return {"Material/UMAT library=" + std::string(FE_ELASTIC_UMAT),
           "Material/Model=J2",
