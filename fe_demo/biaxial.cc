@@ -500,6 +500,23 @@ namespace microplast::fe
             "library exporting umat_");
     require(n_state_variables >= initial_state.size(), "Material/Initial state",
             "has more values than Material/State variables", {"Material/State variables"});
+    // Where the outputs go, checked before the run rather than at its end: until session 40 an
+    // output directory that was a file (or under one) let the whole run go and then ended with the
+    // library's "filesystem error: cannot create directories", exit 1, nothing written; an empty one
+    // wrote into the working directory; a call log with an absolute path or '..' was written outside
+    // the output directory its documentation names.
+    const std::string output_problem = output_folder_problem(output_directory);
+    require(output_problem.empty(), "Scene/Output directory", output_problem);
+    if (!debug_call_log.empty())
+      {
+        const fs::path log(debug_call_log);
+        const bool inside = log.is_relative() && log.has_filename() && log.filename() != "." &&
+                            std::none_of(log.begin(), log.end(), [](const fs::path &c) { return c == ".."; });
+        require(inside, "Debug/UMAT call log",
+                "'" + debug_call_log + "' must be a file name inside Scene/Output directory (relative, no '..')");
+        const std::string log_problem = output_folder_problem(fs::path(output_directory) / log.parent_path());
+        require(log_problem.empty(), "Debug/UMAT call log", log_problem);
+      }
     if (scene == "element")
       cells_x = cells_y = 1;
   }

@@ -732,6 +732,61 @@ TEST(FeBiaxialParameters, AUmatThatRefusesTheInitialStateIsAnInputErrorBeforeThe
   fs::remove_all(dir);
 }
 
+// Since session 40: where the outputs go is checked before the run. Expected: exit 2, the field and the reason
+// named exactly, no increment run, nothing written (the file in the way unchanged, no call log outside the output
+// directory). Before, an output directory that was a file (or under one) ran the whole load path and then ended
+// with "filesystem error: cannot create directories", exit 1, no CSV; an empty one wrote into the working
+// directory; an absolute or '..' call log was written outside the output directory. The same check from the .prm
+// file names the file.
+TEST(FeBiaxialParameters, AnOutputDirectoryOrCallLogThatCannotHoldTheOutputsIsRefusedBeforeTheRun) {
+  const fs::path dir = work / ("output_dir_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "out");
+  const fs::path file = dir / "a_file";
+  std::ofstream(file) << "keep\n";
+  std::ofstream(dir / "out" / "log_parent") << "keep\n";
+  const fs::path outside = dir / "outside.csv";
+  const std::string cmd_field = "error: command line: field '";
+  const struct { std::string setting, message; } cases[] = {
+      {"Scene/Output directory=" + file.string(),
+       "Scene/Output directory': '" + file.string() + "' cannot be made a directory: it is an existing file"},
+      {"Scene/Output directory=" + (file / "sub").string(),
+       "Scene/Output directory': '" + (file / "sub").string() + "' cannot be made a directory: '" + file.string() +
+           "' is an existing file"},
+      {"Scene/Output directory=",
+       "Scene/Output directory': must be a directory path, not empty ('.' for the working directory)"},
+      {"Debug/UMAT call log=" + outside.string(),
+       "Debug/UMAT call log': '" + outside.string() +
+           "' must be a file name inside Scene/Output directory (relative, no '..')"},
+      {"Debug/UMAT call log=../outside.csv",
+       "Debug/UMAT call log': '../outside.csv' must be a file name inside Scene/Output directory (relative, no '..')"},
+      {"Debug/UMAT call log=log_parent/calls.csv",
+       "Debug/UMAT call log': '" + (dir / "out" / "log_parent").string() +
+           "' cannot be made a directory: it is an existing file"}};
+  for (const auto& c : cases) {
+    const auto r = run_fe(dir / "out", {"Scene/Scene=element", c.setting}, 1, false);
+    EXPECT_EQ(r.exit_code, 2) << c.setting << "\n" << r.output;
+    EXPECT_NE(r.output.find(cmd_field + c.message + "\n"), std::string::npos) << c.setting << "\n" << r.output;
+    EXPECT_EQ(r.output.find("step 1"), std::string::npos) << c.setting << "\n" << r.output;
+  }
+  EXPECT_EQ(microplast_test::read_text(file), "keep\n");
+  EXPECT_EQ(microplast_test::read_text(dir / "out" / "log_parent"), "keep\n");
+  EXPECT_FALSE(fs::exists(outside));
+  std::size_t in_out = 0;
+  for (const auto& e : fs::directory_iterator(dir / "out")) in_out += e.path().filename() == "log_parent" ? 0 : 1;
+  EXPECT_EQ(in_out, 0u) << "the refused runs wrote into " << (dir / "out");
+  // from the .prm file: the file is named
+  const fs::path prm = dir / "in_the_way.prm";
+  write_prm_copy_with(prm, "Scene/Output directory=" + file.string());
+  const auto r = run_command(quote(FE_PROGRAM) + " " + quote(prm.string()));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("error: " + prm.string() + ": field 'Scene/Output directory': '" + file.string() +
+                          "' cannot be made a directory: it is an existing file"),
+            std::string::npos)
+      << r.output;
+  fs::remove_all(dir);
+}
+
 // A value given with --set is reported as the command line's, one from the .prm file as the file's:
 // the same entry, the same check, two sources. Until session 34 both named the .prm file (the
 // model name, the calibration file, the UMAT library and every parse() check); deal.II's own

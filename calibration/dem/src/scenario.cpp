@@ -1384,22 +1384,10 @@ void Runner::progress(bool force) {
 
 void Runner::check_output_directory() const {
   const std::string file = sc_.output_directory_file.empty() ? sc_.file : sc_.output_directory_file;
-  if (sc_.output_directory.empty())
-    throw InputError(file, sc_.output_directory_field, "must be a directory path, not empty");
   // the directory, or its nearest existing parent, must be a directory (until session 31 a file
   // there gave the library's "filesystem error: cannot create directories", exit 1)
-  std::error_code ec;
-  for (fs::path q = sc_.output_directory; !q.empty(); q = q.parent_path()) {
-    if (fs::exists(q, ec)) {
-      if (!fs::is_directory(q, ec))
-        throw InputError(file, sc_.output_directory_field,
-                         "'" + sc_.output_directory + "' cannot be made a directory: " +
-                             (q == fs::path(sc_.output_directory) ? std::string("it is") : "'" + q.string() + "' is") +
-                             " an existing file");
-      break;
-    }
-    if (q == q.parent_path()) break;
-  }
+  const std::string problem = output_folder_problem(sc_.output_directory);
+  if (!problem.empty()) throw InputError(file, sc_.output_directory_field, problem);
 }
 
 bool Runner::run(bool resume, std::int64_t stop_after_steps, const fs::path& start_from) {

@@ -8,6 +8,29 @@
 
 namespace microplast {
 
+std::string output_folder_problem(const std::filesystem::path& dir) {
+  namespace fs = std::filesystem;
+  if (dir.empty()) return "must be a directory path, not empty ('.' for the working directory)";
+  std::error_code ec;
+  for (fs::path q = dir; !q.empty(); q = q.parent_path()) {
+    if (fs::exists(q, ec)) {
+      if (!fs::is_directory(q, ec)) {
+        // (appended piece by piece: g++ 12's -Wrestrict misreads "'" + std::string here)
+        std::string why = "'";
+        why.append(dir.string()).append("' cannot be made a directory: ");
+        if (q == dir)
+          why.append("it is");
+        else
+          why.append("'").append(q.string()).append("' is");
+        return why.append(" an existing file");
+      }
+      break;
+    }
+    if (q == q.parent_path()) break;
+  }
+  return "";
+}
+
 void write_file_atomically(const std::filesystem::path& path,
                            const std::function<void(std::ostream&)>& write, bool binary) {
   namespace fs = std::filesystem;

@@ -19,4 +19,9 @@ void write_file_atomically(const std::filesystem::path& path,
 /// Convenience: writes `content` atomically.
 void write_text_atomically(const std::filesystem::path& path, const std::string& content);
 
+/// Why `dir` cannot be (or be made) the directory a program writes its outputs into, or "" if it can: it is
+/// empty, or it or its nearest existing ancestor is a file ("cannot be made a directory: 'a' is an existing
+/// file"). Nothing is made; callers put it in an InputError naming their own field.
+std::string output_folder_problem(const std::filesystem::path& dir);
+
 }  // namespace microplast
