@@ -514,7 +514,7 @@ namespace microplast::fe
                             std::none_of(log.begin(), log.end(), [](const fs::path &c) { return c == ".."; });
         require(inside, "Debug/UMAT call log",
                 "'" + debug_call_log + "' must be a file name inside Scene/Output directory (relative, no '..')");
-        const std::string log_problem = output_folder_problem(fs::path(output_directory) / log.parent_path());
+        const std::string log_problem = output_folder_problem((fs::path(output_directory) / log.parent_path()).string());
         require(log_problem.empty(), "Debug/UMAT call log", log_problem);
       }
     if (scene == "element")
@@ -2929,8 +2929,10 @@ namespace microplast::fe
     // data relative to its own folder (plot.cpp), so it draws in DIR as it did in the staging folder.
     const fs::path &chart_folder(const fs::path &out)
     {
-      if (fs::exists(out) && !fs::is_directory(out))
-        throw InputError("command line", "--out", "'" + out.string() + "' exists and is not a folder");
+      // (a file in the way, or above the folder: until session 40 only the first was refused)
+      const std::string problem = output_folder_problem(out.string());
+      if (!problem.empty())
+        throw InputError("command line", "--out", problem);
       return out;
     }
 

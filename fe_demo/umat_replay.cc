@@ -41,6 +41,7 @@
 #include <vector>
 
 #include "microplast/support/csv.hpp"
+#include "microplast/support/atomic_file.hpp"
 #include "microplast/support/error.hpp"
 
 namespace microplast::fe
@@ -171,7 +172,8 @@ namespace microplast::fe
       app.add_option("--attempt", attempt, "replay only this increment attempt (column attempt)");
       app.add_option("--iteration", iteration, "replay only this Newton iteration (column iteration)");
       app.add_option("--fd", fd_step, "central-difference step in DSTRAN for the tangent check (0: off)");
-      app.add_option("--out", out, "CSV with one row per replayed call (--active-set: per iteration)");
+      app.add_option("--out", out, "CSV with one row per replayed call (--active-set: per iteration)")
+          ->check(microplast::output_file_problem);
       bool active_set = false;
       std::string plastic_names = "eps_v_p,eps_q_p";
       app.add_flag("--active-set", active_set, "count elastic/plastic points and flips per Newton iteration");

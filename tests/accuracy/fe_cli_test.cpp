@@ -185,6 +185,28 @@ TEST(AccuracyFeCli, CommandLineParseErrorsExitTwoNamingTheOptionAndHelpExitsZero
   EXPECT_EQ(exit_code(std::system((exe + " --help > /dev/null 2>&1").c_str())), 0);
 }
 
+// Since session 40: `--out` and `probe --csv` are checked by CLI11 (microplast::output_folder_problem /
+// output_file_problem) before any run: a file in the way exits 2 with "--out: <reason>" and stays as it was.
+// Before, the study ran and its first write ended with "filesystem error: cannot create directories", exit 1.
+TEST(AccuracyFeCli, AnOutputPathThatCannotBeWrittenExitsTwoNamingTheOption) {
+  const TempDir tmp("in_the_way");
+  const std::string file = (tmp.path / "a_file").string(), folder = (tmp.path / "folder").string();
+  fs::create_directories(folder);
+  std::ofstream(file) << "keep\n";
+  const struct { std::string args, message; } cases[] = {
+      {"--out '" + file + "/sub' fe --program /bin/false",
+       "--out: '" + file + "/sub' cannot be made a directory: '" + file + "' is an existing file"},
+      {"--out '" + folder + "' probe --csv '" + folder + "'", "--csv: '" + folder + "' names a directory, not a file"}};
+  for (const auto& c : cases) {
+    const fs::path log = tmp.path / "log.txt";
+    EXPECT_EQ(exit_code(std::system((exe + " " + c.args + " > '" + log.string() + "' 2>&1").c_str())), 2) << c.args;
+    const std::string text = read(log);
+    EXPECT_NE(text.find(c.message + "\n"), std::string::npos) << c.args << "\n" << text;
+  }
+  EXPECT_EQ(read(file), "keep\n");
+  EXPECT_TRUE(fs::is_empty(folder));
+}
+
 TEST(AccuracyFeCli, ErrorFromTheStartOfShearingRemovesAnIsotropicStageOffset) {
   const TempDir tmp("shear_start");
   const fs::path out = tmp.path / "out";

@@ -101,6 +101,42 @@ TEST(CalibrateCli, CommandLineParseErrorsExitTwoWithTheMessageOfCli11) {
   fs::remove_all(dir);
 }
 
+// Since session 40: every output path of every subcommand is checked by CLI11 before any work
+// (microplast::output_folder_problem / output_file_problem), exit 2 with "<option>: <reason>". Before, a
+// file in the way of `fabric`, `pairs`, `synthetic`, `figures` or `run` (below the folder) ended with
+// "filesystem error: cannot create directories", exit 1, `validate --copy-to DIR` with "cannot rename".
+// Expected for each: exit 2, the message exactly, the file in the way unchanged, nothing made beside it.
+TEST(CalibrateCli, AnOutputPathThatCannotBeWrittenExitsTwoNamingTheOptionBeforeAnyWork) {
+  const fs::path dir = scratch("in_the_way");
+  const std::string file = (dir / "a_file").string(), sub = file + "/sub", folder = (dir / "folder").string();
+  fs::create_directories(folder);
+  std::ofstream(file) << "keep\n";
+  const std::string q = "'";
+  const std::string under = "' cannot be made a directory: '" + file + "' is an existing file";
+  const struct { std::string args, message; } cases[] = {
+      {"run --manifest " + q + file + q + " --out " + q + sub + q, "--out: '" + sub + under},
+      {"figures --fits " + q + folder + q + " --out " + q + file + q,
+       "--out: '" + file + "' cannot be made a directory: it is an existing file"},
+      {"validate " + q + file + q + " --copy-to " + q + folder + q, "--copy-to: '" + folder + "' names a directory, not a file"},
+      {"validate " + q + file + q + " --copy-to " + q + sub + "/c.json" + q, "--copy-to: '" + sub + "/c.json': '" + sub + under},
+      {"fabric " + q + file + q + " --out " + q + sub + q, "--out: '" + sub + under},
+      {"pairs " + q + file + q + " " + q + file + q + " --out " + q + sub + q, "--out: '" + sub + under},
+      {"import-lammps --local " + q + file + q + " --particles " + q + file + q + " --out " + q + sub + "/x" + q,
+       "--out: '" + sub + "/x.contacts.csv': '" + sub + under},
+      {"synthetic --out " + q + sub + q, "--out: '" + sub + under}};
+  for (const auto& c : cases) {
+    std::string log;
+    EXPECT_EQ(calibrate(c.args, dir, &log), 2) << c.args << "\n" << log;
+    EXPECT_NE(log.find(c.message + "\n"), std::string::npos) << c.args << "\n" << log;
+  }
+  EXPECT_EQ(read_text(file), "keep\n");
+  EXPECT_TRUE(fs::is_empty(folder));
+  std::size_t entries = 0;
+  for (const auto& e : fs::directory_iterator(dir)) entries += e.path().filename() == "log.txt" ? 0 : 1;
+  EXPECT_EQ(entries, 2u) << "written beside the file and the folder in " << dir;
+  fs::remove_all(dir);
+}
+
 TEST(CalibrateCli, FabricRosesAreDrawnAsPolarOutlinesWithoutSteps) {
   const fs::path dir = scratch("fabric");
   const fs::path in = campaign(dir), out = dir / "fab";

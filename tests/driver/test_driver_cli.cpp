@@ -412,6 +412,41 @@ TEST(DriverCli, OutMakesMissingFoldersWritesAtomicallyAndARefusedRunMakesNone) {
   EXPECT_FALSE(std::filesystem::exists(refused));
 }
 
+// Since session 40: an output path that cannot be written is refused on the command line before the run,
+// exit 2, CLI11's "<option>: <reason>" (microplast::output_file_problem / output_folder_problem). Before, `-o`
+// under a file ran the path and ended with "filesystem error: cannot create directories" and a `-o` naming a
+// directory with "cannot rename", both exit 1 after the run. Expected for each: exit 2, the message exactly,
+// the file in the way unchanged, nothing written beside it.
+TEST(DriverCli, AnOutputPathThatCannotBeWrittenExitsTwoNamingTheOptionBeforeTheRun) {
+  const std::string root = temp_file("in_the_way");
+  std::filesystem::create_directories(root + "/folder");
+  const std::string file = root + "/a_file";
+  std::ofstream(file) << "keep\n";
+  const std::string model = " --quiet --parameters " + src + "/material/data/mcc_example.json";
+  const struct { std::string args, message; } cases[] = {
+      {"preset drained_triaxial -n 10" + model + " -o " + file + "/x.csv",
+       "--out: '" + file + "/x.csv': '" + file + "' cannot be made a directory: it is an existing file"},
+      {"preset drained_triaxial -n 10" + model + " -o " + root + "/folder",
+       "--out: '" + root + "/folder' names a directory, not a file"},
+      {"preset drained_triaxial -n 10" + model + " -o " + root + "/new/",
+       "--out: '" + root + "/new/' names a directory, not a file"},
+      {"compare --dem " + file + model + " --out-dir " + file,
+       "--out-dir: '" + file + "' cannot be made a directory: it is an existing file"}};
+  for (const auto& c : cases) {
+    std::string log;
+    EXPECT_EQ(run(c.args, &log), 2) << c.args << "\n" << log;
+    EXPECT_NE(log.find(c.message + "\n"), std::string::npos) << c.args << "\n" << log;
+  }
+  std::ifstream in(file);
+  std::stringstream kept;
+  kept << in.rdbuf();
+  EXPECT_EQ(kept.str(), "keep\n");
+  std::size_t entries = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(root)) ++entries;
+  EXPECT_EQ(entries, 2u) << "written beside the file and the folder in " << root;
+  EXPECT_TRUE(std::filesystem::is_empty(root + "/folder"));
+}
+
 // Session 31 (user audit, item 9): a microstructural model with the stress_dilatancy flow rule and
 // phi_cs not below asin(1/3) = 19.4712 deg has no critical state (docs/models/stress_dilatancy.md,
 // "Where dilatancy vanishes"): the driver warns at load time naming the file, the field and both

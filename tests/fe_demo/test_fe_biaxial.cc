@@ -537,6 +537,9 @@ TEST(FeBiaxialDebug, ReplayCommandLineErrorsExitTwoNamingTheOptionAndHelpExitsZe
       {" --calls x.csv --no-such-option 1", "--no-such-option"},
       {" --calls x.csv --fd ten", "--fd"},
       {" --fd 1e-8", "--calls"},
+      // (since session 40: an --out that names a directory, checked before any call is replayed)
+      {" --calls x.csv --out " + quote(fs::temp_directory_path().string()),
+       "--out: '" + fs::temp_directory_path().string() + "' names a directory, not a file"},
   };
   for (const auto& c : cases) {
     const auto r = run_command(replay + c.arguments);
@@ -1378,7 +1381,11 @@ TEST(FeBiaxialChart, ARefusedInputLeavesOutAsItWasAndEachCommandLineErrorNamesIt
        "command line: field '--p': an empty value; give a value or leave the option out"},
       {" chart --out " + quote(out.string()) + dem + " --p 5e", "command line: field '--p': '5e' is not a finite number"},
       {" chart --out " + quote((out / "keep.txt").string()) + dem,
-       "command line: field '--out': '" + (out / "keep.txt").string() + "' exists and is not a folder"},
+       "command line: field '--out': '" + (out / "keep.txt").string() +
+           "' cannot be made a directory: it is an existing file"},
+      {" newton-chart --out " + quote((out / "keep.txt" / "sub").string()) + " --run a=b.csv",
+       "command line: field '--out': '" + (out / "keep.txt" / "sub").string() + "' cannot be made a directory: '" +
+           (out / "keep.txt").string() + "' is an existing file"},
       {" newton-chart --out " + quote(out.string()) + " --run a=b.csv --steps 2.5",
        "command line: field '--steps': must be an integer in [1, 20]"},
       {" --set", "command line: field '--set': needs a value: --set 'Section/Entry=value'"},

@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
   bool no_figures = false, quiet = false;
   double pair_p = 50e3;
   run->add_option("--manifest", manifest, "manifest.json of the DEM runs")->required()->check(CLI::ExistingFile);
-  run->add_option("--out", out, "output folder")->required();
+  run->add_option("--out", out, "output folder")->required()->check(microplast::output_folder_problem);
   run->add_option("--pair-p", pair_p, "p (Pa) of the shear run used for Figs. 6-9")->check(CLI::PositiveNumber);
   run->add_flag("--no-figures", no_figures, "write CSV only");
   run->add_flag("--quiet", quiet, "no progress messages");
@@ -53,31 +53,34 @@ int main(int argc, char** argv) {
   auto* figs = app.add_subcommand("figures", "redraw every figure from a fits folder");
   std::string fits_dir, fig_out;
   figs->add_option("--fits", fits_dir, "folder with the figure CSVs")->required()->check(CLI::ExistingDirectory);
-  figs->add_option("--out", fig_out, "folder for the PNGs")->required();
+  figs->add_option("--out", fig_out, "folder for the PNGs")->required()->check(microplast::output_folder_problem);
 
   auto* val = app.add_subcommand("validate", "validate a calibration file");
   std::string vfile, copy_to;
   val->add_option("file", vfile, "calibration JSON")->required();
-  val->add_option("--copy-to", copy_to, "write the validated file here (atomically)");
+  val->add_option("--copy-to", copy_to, "write the validated file here (atomically)")
+      ->check(microplast::output_file_problem);
 
   auto* fab = app.add_subcommand("fabric", "N(alpha) and its fits for contact snapshots");
   std::vector<std::string> fab_files;
   std::string fab_out;
   fab->add_option("snapshots", fab_files, "<name>.contacts.csv files")->required()->check(CLI::ExistingFile);
-  fab->add_option("--out", fab_out, "output folder")->required();
+  fab->add_option("--out", fab_out, "output folder")->required()->check(microplast::output_folder_problem);
 
   auto* pairs = app.add_subcommand("pairs", "steady / appearing / disappearing contacts between two states");
   std::string pa, pb, pairs_out;
   pairs->add_option("a", pa, "earlier snapshot")->required()->check(CLI::ExistingFile);
   pairs->add_option("b", pb, "later snapshot")->required()->check(CLI::ExistingFile);
-  pairs->add_option("--out", pairs_out, "output folder")->required();
+  pairs->add_option("--out", pairs_out, "output folder")->required()->check(microplast::output_folder_problem);
 
   auto* imp = app.add_subcommand("import-lammps", "LAMMPS/LIGGGHTS dump local + particle dump -> project snapshot");
   std::string local, particles, imp_out;
   LammpsImportOptions io;
   imp->add_option("--local", local, "pair dump (dump local)")->required()->check(CLI::ExistingFile);
   imp->add_option("--particles", particles, "particle dump (dump custom id x y radius ...)")->required()->check(CLI::ExistingFile);
-  imp->add_option("--out", imp_out, "output name: writes NAME.contacts.csv and NAME.particles.csv")->required();
+  imp->add_option("--out", imp_out, "output name: writes NAME.contacts.csv and NAME.particles.csv")
+      ->required()
+      ->check([](const std::string& name) { return microplast::output_file_problem(name + ".contacts.csv"); });
   imp->add_option("--id1", io.id1, "local-dump column of the first particle id (name or 1-based index)")->capture_default_str();
   imp->add_option("--id2", io.id2, "column of the second id")->capture_default_str();
   imp->add_option("--fx", io.fx, "column of the pair force x component")->capture_default_str();
@@ -91,7 +94,7 @@ int main(int argc, char** argv) {
   std::string syn_out;
   unsigned long long seed = 1;
   SyntheticCampaign spec;
-  syn->add_option("--out", syn_out, "output folder")->required();
+  syn->add_option("--out", syn_out, "output folder")->required()->check(microplast::output_folder_problem);
   syn->add_option("--seed", seed, "random seed")->capture_default_str();
   // at least 100: the campaign draws distinct contact pairs among the particles (synthetic.cpp)
   syn->add_option("--disks", spec.n_particles, "number of particles")->capture_default_str()->check(CLI::Range(100, 2000000));

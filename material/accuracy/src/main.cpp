@@ -28,6 +28,7 @@
 #include "microplast/accuracy/paper_models.hpp"
 #include "microplast/accuracy/rate_model.hpp"
 #include "microplast/model.hpp"
+#include "microplast/support/atomic_file.hpp"
 #include "microplast/support/error.hpp"
 #include "microplast/support/plot.hpp"
 
@@ -893,7 +894,7 @@ int main(int argc, char** argv) {
   CLI::App app{"microplast-accuracy: work-precision diagrams, iso-error and failure maps (issue 7)"};
   std::string out = "docs/accuracy";
   bool quick = false;
-  app.add_option("--out", out, "output folder for CSV + PNG");
+  app.add_option("--out", out, "output folder for CSV + PNG")->check(microplast::output_folder_problem);
   app.add_flag("--quick", quick, "small grids and few step sizes (tests, run.sh)");
   app.require_subcommand(1);
   app.fallthrough();
@@ -921,7 +922,8 @@ int main(int argc, char** argv) {
   probe->add_option("--integrator", probe_integrator, "0 implicit, 1 explicit substepping, 2 forward Euler");
   probe->add_option("--stol", probe_stol, "STOL of the explicit integrator");
   probe->add_option("--steps", probe_steps, "load steps per segment");
-  probe->add_option("--csv", probe_csv, "record of the run against the reference");
+  probe->add_option("--csv", probe_csv, "record of the run against the reference")
+      ->check(microplast::output_file_problem);
   int probe_flow = -1;
   probe->add_option("--flow-rule", probe_flow, "microstructural flow rule: 0 associated, 1 stress-dilatancy (default: the file's)");
   auto* replot = app.add_subcommand("replot", "redraw the PNG of work-precision CSVs (wp_<model>_<path>[tag].csv) and FE charts (fe_<scene>_steps.csv)");

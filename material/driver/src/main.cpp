@@ -23,6 +23,7 @@
 #include <microplast/flow/critical_state_warning.hpp>
 #include <microplast/io/parameter_file.hpp>
 #include <microplast/models/tables.hpp>
+#include <microplast/support/atomic_file.hpp>
 #include <microplast/support/csv.hpp>
 #include <microplast/support/error.hpp>
 #include <microplast/support/format.hpp>
@@ -67,7 +68,9 @@ void add_common(CLI::App* app, Common& c, bool with_out = true, bool with_model 
   app->add_option("--ocr", c.ocr, "initial overconsolidation ratio p_x/p, [1, 1e6] (overrides the file)");
   app->add_option("--e0", c.e0, "initial void ratio, (0, 10] (overrides the file)");
   if (with_out)
-    app->add_option("--out,-o", c.out, "CSV output (the PNG goes beside it)")->capture_default_str();
+    app->add_option("--out,-o", c.out, "CSV output (the PNG goes beside it)")
+        ->capture_default_str()
+        ->check(microplast::output_file_problem);
   app->add_flag("--no-png", c.no_png, "do not draw the PNG");
   app->add_flag("--quiet,-q", c.quiet, "no progress output");
 }
@@ -348,7 +351,9 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   cmp->add_option("--dem-stage", dem_stage,
                   "stage of the DEM time series to compare (name or index; default: 'shear' or the last)");
-  cmp->add_option("--out-dir,-d", out_dir, "output folder")->capture_default_str();
+  cmp->add_option("--out-dir,-d", out_dir, "output folder")
+      ->capture_default_str()
+      ->check(microplast::output_folder_problem);
   cmp->add_option("--increments,-n", cmp_increments, "increments of the model runs")->capture_default_str();
   // space- or comma-separated (the help shows the default with commas)
   cmp->add_option("--models", cmp_models, "models to compare")->delimiter(',')->capture_default_str();

@@ -8,8 +8,9 @@
 
 namespace microplast {
 
-std::string output_folder_problem(const std::filesystem::path& dir) {
+std::string output_folder_problem(const std::string& dir_name) {
   namespace fs = std::filesystem;
+  const fs::path dir(dir_name);
   if (dir.empty()) return "must be a directory path, not empty ('.' for the working directory)";
   std::error_code ec;
   for (fs::path q = dir; !q.empty(); q = q.parent_path()) {
@@ -29,6 +30,22 @@ std::string output_folder_problem(const std::filesystem::path& dir) {
     if (q == q.parent_path()) break;
   }
   return "";
+}
+
+std::string output_file_problem(const std::string& file_name) {
+  namespace fs = std::filesystem;
+  const fs::path file(file_name);
+  if (file.empty()) return "must be a file path, not empty";
+  const fs::path name = file.filename();
+  std::error_code ec;
+  if (name.empty() || name == "." || name == ".." || fs::is_directory(file, ec)) {
+    std::string why = "'";
+    return why.append(file.string()).append("' names a directory, not a file");
+  }
+  const std::string folder = file.has_parent_path() ? output_folder_problem(file.parent_path().string()) : "";
+  if (folder.empty()) return folder;
+  std::string why = "'";
+  return why.append(file.string()).append("': ").append(folder);
 }
 
 void write_file_atomically(const std::filesystem::path& path,

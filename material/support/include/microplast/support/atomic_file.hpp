@@ -21,7 +21,13 @@ void write_text_atomically(const std::filesystem::path& path, const std::string&
 
 /// Why `dir` cannot be (or be made) the directory a program writes its outputs into, or "" if it can: it is
 /// empty, or it or its nearest existing ancestor is a file ("cannot be made a directory: 'a' is an existing
-/// file"). Nothing is made; callers put it in an InputError naming their own field.
-std::string output_folder_problem(const std::filesystem::path& dir);
+/// file"). Nothing is made; callers put it in an InputError naming their own field, or in a CLI11 option:
+/// `->check(microplast::output_folder_problem)` (a ValidationError, "--out: <reason>", exit 2).
+std::string output_folder_problem(const std::string& dir);
+
+/// The same for an output file: it is empty, names no file ("'out/' names a directory, not a file"), is an
+/// existing directory, or its folder cannot be made ("'a/x.csv': 'a' cannot be made a directory: it is an
+/// existing file"). A file of that name is not a problem (it is replaced).
+std::string output_file_problem(const std::string& file);
 
 }  // namespace microplast
