@@ -82,6 +82,7 @@
 #include <vector>
 
 #include "calibration_manifest.hpp"
+#include "umat_call.hpp"
 #include "microplast/support/atomic_file.hpp"
 #include "microplast/support/csv.hpp"
 #include "microplast/support/error.hpp"
@@ -523,21 +524,9 @@ namespace microplast::fe
 
   // @sect3{The Abaqus UMAT as an outside code sees it}
   //
-  // The signature is Abaqus/Standard's, called from C: every argument by
-  // pointer, and the hidden length of CMNAME last (size_t, as gfortran >= 8
-  // passes it; an `int` callee reads the same low bytes on x86-64).
-  using UmatFunction = void (*)(double *stress, double *statev, double *ddsdde, double *sse,
-                                double *spd, double *scd, double *rpl, double *ddsddt,
-                                double *drplde, double *drpldt, const double *stran,
-                                const double *dstran, const double *time, const double *dtime,
-                                const double *temp, const double *dtemp, const double *predef,
-                                const double *dpred, const char *cmname, const int *ndi,
-                                const int *nshr, const int *ntens, const int *nstatv,
-                                const double *props, const int *nprops, const double *coords,
-                                const double *drot, double *pnewdt, const double *celent,
-                                const double *dfgrd0, const double *dfgrd1, const int *noel,
-                                const int *npt, const int *layer, const int *kspt,
-                                const int *kstep, int *kinc, std::size_t cmname_length);
+  // The signature is Abaqus/Standard's, called from C (umat_call.hpp: UmatFunction, and
+  // call_plane_strain(), the one place where the plane-strain embedding NDI 3, NSHR 1,
+  // NTENS 4 is written).
 
   // What Abaqus would read from the *USER MATERIAL and *DEPVAR cards: the
   // name, PROPS, NSTATV and the initial STATEV (Abaqus: SDVINI), plus the
@@ -555,6 +544,17 @@ namespace microplast::fe
     int                           step_error_entry = -1;
     std::vector<double>           props_held;
     bool step_error_control() const { return step_error_entry >= 0 && props[step_error_entry] > 0; }
+    // A call of this material: CMNAME, PROPS, NSTATV filled in, the rest the defaults of PlaneStrainUmatCall.
+    PlaneStrainUmatCall call() const
+    {
+      PlaneStrainUmatCall c;
+      c.props         = props.data();
+      c.nprops        = static_cast<int>(props.size());
+      c.nstatv        = static_cast<int>(initial_state.size());
+      c.cmname        = name.c_str();
+      c.cmname_length = name.size();
+      return c;
+    }
     void set_step_error_entry(int index)
     {
       step_error_entry               = index;
@@ -1037,18 +1037,15 @@ namespace microplast::fe
     const std::array<double, 4> strain{}, dstran{};
     std::vector<double> statev = card.initial_state;
     statev.resize(std::max<std::size_t>(statev.size(), 1)); // (a pointer to read even when NSTATV = 0)
-    double ddsdde[16] = {}, sse = 0, spd = 0, scd = 0, rpl = 0, ddsddt[4] = {}, drplde[4] = {}, drpldt = 0;
-    const double temp = 0, dtemp = 0, predef = 0, dpred = 0, time_array[2] = {0, 0}, dtime = 1;
-    const double identity[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, coords[3] = {0, 0, 0}, celent = par.width;
-    const int ndi = 3, nshr = 1, ntens = 4, nstatv = static_cast<int>(card.initial_state.size()),
-              nprops = static_cast<int>(card.props.size()), noel = 1, npt = 1, layer = 1, kspt = 1, kstep = 1;
-    int kinc = 1;
-    double pnewdt = 1e30;
-    library.umat(stress.data(), statev.data(), ddsdde, &sse, &spd, &scd, &rpl, ddsddt, drplde, &drpldt,
-                 strain.data(), dstran.data(), time_array, &dtime,
-                 &temp, &dtemp, &predef, &dpred, card.name.c_str(), &ndi, &nshr, &ntens, &nstatv,
-                 card.props.data(), &nprops, coords, identity, &pnewdt, &celent, identity, identity, &noel, &npt,
-                 &layer, &kspt, &kstep, &kinc, card.name.size());
+    double ddsdde[16] = {};
+    PlaneStrainUmatCall call = card.call();
+    call.stress = stress.data();
+    call.statev = statev.data();
+    call.ddsdde = ddsdde;
+    call.stran  = strain.data();
+    call.dstran = dstran.data();
+    call.celent = par.width;
+    const double pnewdt = call_plane_strain(library.umat, call);
     if (pnewdt < 1)
       {
         const std::string why = library.last_error_message();
@@ -1085,16 +1082,15 @@ namespace microplast::fe
     std::vector<SymmetricTensor<2, dim>> strains(n_q);
     const FEValuesExtractors::Vector displacement(0);
 
-    const int ndi = 3, nshr = 1, ntens = 4, nstatv = static_cast<int>(card.initial_state.size()),
-              nprops = static_cast<int>(card.props.size()), layer = 1, kspt = 1,
-              kstep = static_cast<int>(stage);
-    const double time_array[2] = {t - dtime, t - dtime};
-    const double identity[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    PlaneStrainUmatCall call = card.call();
+    call.kstep   = static_cast<int>(stage);
+    call.t_start = t - dtime;
+    call.dtime   = dtime;
+    call.kinc    = kinc;
     // (Loading/First shear increment with the step error control: that increment's calls get the
     // control's entry as 0, the rest of the load path the card's PROPS)
-    const double *call_props = step_error_held ? card.props_held.data() : card.props.data();
-    double sse = 0, spd = 0, scd = 0, rpl = 0, ddsddt[4] = {}, drplde[4] = {}, drpldt = 0;
-    const double temp = 0, dtemp = 0, predef = 0, dpred = 0;
+    if (step_error_held)
+      call.props = card.props_held.data();
     double ddsdde[16];
     static const unsigned int in_plane[3] = {0, 1, 3};
     double top_force = 0;
@@ -1106,8 +1102,9 @@ namespace microplast::fe
           cell->get_dof_indices(dofs);
           fe_values[displacement].get_function_symmetric_gradients(solution, strains);
           const auto points = history.get_data(cell);
-          const double celent = cell->diameter() / std::sqrt(2.0);
+          call.celent = cell->diameter() / std::sqrt(2.0);
           const int noel = static_cast<int>(cell->global_active_cell_index()) + 1;
+          call.noel   = noel;
           cell_matrix = 0;
           cell_rhs    = 0;
           for (unsigned int q = 0; q < n_q; ++q)
@@ -1123,10 +1120,11 @@ namespace microplast::fe
               h.trial_statev = h.statev;
               std::fill(std::begin(ddsdde), std::end(ddsdde), 0.0);
               const Point<dim> x = fe_values.quadrature_point(q);
-              const double coords[3] = {x[0], x[1], 0};
-              double pnewdt = 1e30;
+              call.coords[0] = x[0];
+              call.coords[1] = x[1];
               const int npt = static_cast<int>(q) + 1;
-              int kinc_arg = kinc;
+              call.npt = npt;
+              call.stran = h.strain.data();
               for (const double d : dstran)
                 result.max_dstran = std::max(result.max_dstran, std::abs(d));
               std::vector<double> debug_row;
@@ -1139,11 +1137,11 @@ namespace microplast::fe
                   debug_row.insert(debug_row.end(), std::begin(dstran), std::end(dstran));
                   debug_row.insert(debug_row.end(), h.statev.begin(), h.statev.end());
                 }
-              library.umat(h.trial_stress.data(), h.trial_statev.data(), ddsdde, &sse, &spd, &scd, &rpl,
-                           ddsddt, drplde, &drpldt, h.strain.data(), dstran, time_array, &dtime, &temp,
-                           &dtemp, &predef, &dpred, card.name.c_str(), &ndi, &nshr, &ntens, &nstatv,
-                           call_props, &nprops, coords, identity, &pnewdt, &celent, identity,
-                           identity, &noel, &npt, &layer, &kspt, &kstep, &kinc_arg, card.name.size());
+              call.stress = h.trial_stress.data();
+              call.statev = h.trial_statev.data();
+              call.ddsdde = ddsdde;
+              call.dstran = dstran;
+              const double pnewdt = call_plane_strain(library.umat, call);
               if (debug_recording)
                 {
                   debug_row.insert(debug_row.end(), h.trial_stress.begin(), h.trial_stress.end());
@@ -1195,12 +1193,13 @@ namespace microplast::fe
                       dstran_p[in_plane[j]] += par.perturbation_step;
                       std::array<double, 4> stress_p = h.stress;
                       std::vector<double> statev_p = h.statev;
-                      double pnewdt_p = 1e30, sse_p = 0, spd_p = 0, scd_p = 0, ddsdde_p[16];
-                      library.umat(stress_p.data(), statev_p.data(), ddsdde_p, &sse_p, &spd_p, &scd_p, &rpl,
-                                   ddsddt, drplde, &drpldt, h.strain.data(), dstran_p, time_array, &dtime, &temp,
-                                   &dtemp, &predef, &dpred, card.name.c_str(), &ndi, &nshr, &ntens, &nstatv,
-                                   call_props, &nprops, coords, identity, &pnewdt_p, &celent, identity,
-                                   identity, &noel, &npt, &layer, &kspt, &kstep, &kinc_arg, card.name.size());
+                      double ddsdde_p[16];
+                      PlaneStrainUmatCall perturbed = call;
+                      perturbed.stress = stress_p.data();
+                      perturbed.statev = statev_p.data();
+                      perturbed.ddsdde = ddsdde_p;
+                      perturbed.dstran = dstran_p;
+                      const double pnewdt_p = call_plane_strain(library.umat, perturbed);
                       fd_ok = pnewdt_p >= 1;
                       for (unsigned int i = 0; i < 3; ++i)
                         fd[3 * i + j] = (stress_p[in_plane[i]] - h.trial_stress[in_plane[i]]) / par.perturbation_step;

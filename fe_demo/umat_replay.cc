@@ -40,6 +40,8 @@
 #include <string>
 #include <vector>
 
+#include "umat_call.hpp"
+
 #include "microplast/support/csv.hpp"
 #include "microplast/support/atomic_file.hpp"
 #include "microplast/support/error.hpp"
@@ -48,13 +50,6 @@ namespace microplast::fe
 {
   namespace
   {
-    using UmatFunction = void (*)(double *, double *, double *, double *, double *, double *, double *, double *,
-                                  double *, double *, const double *, const double *, const double *,
-                                  const double *, const double *, const double *, const double *, const double *,
-                                  const char *, const int *, const int *, const int *, const int *,
-                                  const double *, const int *, const double *, const double *, double *,
-                                  const double *, const double *, const double *, const int *, const int *,
-                                  const int *, const int *, const int *, int *, std::size_t);
 
     struct Library
     {
@@ -98,17 +93,25 @@ namespace microplast::fe
       Outcome o;
       o.stress = c.stress;
       o.statev = c.statev;
-      double sse = 0, spd = 0, scd = 0, rpl = 0, ddsddt[4] = {}, drplde[4] = {}, drpldt = 0;
-      const double temp = 0, dtemp = 0, predef = 0, dpred = 0, celent = 0.1;
-      const double time[2] = {c.t - c.dtime, c.t - c.dtime};
-      const double identity[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, coords[3] = {0, 0, 0};
-      const int ndi = 3, nshr = 1, ntens = 4, nstatv = int(o.statev.size()), nprops = int(props.size()), layer = 1,
-                kspt = 1, kstep = 2;
-      int kinc = c.kinc;
-      lib.umat(o.stress.data(), o.statev.data(), o.ddsdde.data(), &sse, &spd, &scd, &rpl, ddsddt, drplde, &drpldt,
-               c.stran.data(), dstran.data(), time, &c.dtime, &temp, &dtemp, &predef, &dpred, cmname.c_str(), &ndi,
-               &nshr, &ntens, &nstatv, props.data(), &nprops, coords, identity, &o.pnewdt, &celent, identity,
-               identity, &c.noel, &c.npt, &layer, &kspt, &kstep, &kinc, cmname.size());
+      PlaneStrainUmatCall call;
+      call.stress        = o.stress.data();
+      call.statev        = o.statev.data();
+      call.ddsdde        = o.ddsdde.data();
+      call.stran         = c.stran.data();
+      call.dstran        = dstran.data();
+      call.t_start       = c.t - c.dtime;
+      call.dtime         = c.dtime;
+      call.props         = props.data();
+      call.nprops        = int(props.size());
+      call.nstatv        = int(o.statev.size());
+      call.cmname        = cmname.c_str();
+      call.cmname_length = cmname.size();
+      call.celent        = 0.1;
+      call.noel          = c.noel;
+      call.npt           = c.npt;
+      call.kstep         = 2;
+      call.kinc          = c.kinc;
+      o.pnewdt           = call_plane_strain(lib.umat, call);
       return o;
     }
 
