@@ -259,6 +259,45 @@ TEST(ContactSnapshotReader, APairListedTwiceIsRefusedNamingBothRows) {
   std::filesystem::remove(f);
 }
 
+// Since session 40: a particle id must be an integer a double holds exactly, [0, 2^53), in a contact snapshot and in
+// a particles file. Before, any integral double passed and was converted to int64_t: 1e300 and 1e19 (undefined
+// behaviour) became some particle's id and `fabric` counted the contact. Expected: the file, the column and
+// "row 2: must be an integer in [0, 2^53)" for 1e300 and for 2^53 = 9007199254740992; 2^53 - 1 is read exactly.
+TEST(ContactSnapshotReader, AnIdBeyondTheIntegersADoubleHoldsIsRefusedNamingItsRow) {
+  const std::filesystem::path f = temporary_snapshot_path("big_id");
+  const std::string head = "# n_particles: 3\nid_i,id_j,alpha_deg,branch_length,f_n,f_t,sliding\n0,1,30,0.007,1.5,0.1,0\n";
+  const struct { std::string row, field; } refused[] = {{"1e300,2,60,0.007,1.5,0.1,0\n", "id_i"},
+                                                        {"1,9007199254740992,60,0.007,1.5,0.1,0\n", "id_j"}};
+  for (const auto& c : refused) {
+    std::ofstream(f) << head << c.row;
+    try {
+      (void)read_contact_snapshot(f);
+      ADD_FAILURE() << "accepted: " << c.row;
+    } catch (const microplast::InputError& e) {
+      EXPECT_EQ(e.file(), f.string());
+      EXPECT_EQ(e.field(), c.field);
+      EXPECT_NE(std::string(e.what()).find("row 2: must be an integer in [0, 2^53)"), std::string::npos) << e.what();
+    }
+  }
+  std::ofstream(f) << head << "9007199254740991,2,60,0.007,1.5,0.1,0\n";
+  const auto s = read_contact_snapshot(f);
+  ASSERT_EQ(s.contacts.size(), 2u);
+  EXPECT_EQ(s.contacts[1].id_i, std::int64_t{9007199254740991});
+  std::filesystem::remove(f);
+  const std::filesystem::path p = std::filesystem::temp_directory_path() /
+                                  ("mp_big_id_" + std::to_string(::getpid()) + ".particles.csv");
+  std::ofstream(p) << "id,x,y,r\n0,0,0,0.0025\n1e19,0.01,0,0.0025\n";
+  try {
+    (void)read_particles(p);
+    ADD_FAILURE() << "a particle id of 1e19 was accepted";
+  } catch (const microplast::InputError& e) {
+    EXPECT_EQ(e.file(), p.string());
+    EXPECT_EQ(e.field(), "id");
+    EXPECT_NE(std::string(e.what()).find("row 2: must be an integer in [0, 2^53)"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(p);
+}
+
 TEST(StressRatio, TangentPlaneMaximumIsTheMobilizedFriction) {
   const double s1 = 110e3, s3 = 50e3;
   const double phi = mobilized_friction_deg(s1, s3);

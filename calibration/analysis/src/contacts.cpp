@@ -7,6 +7,7 @@
 #include "microplast/support/csv.hpp"
 #include "microplast/support/error.hpp"
 #include "microplast/support/format.hpp"
+#include "microplast/support/numbers.hpp"
 
 namespace microplast::analysis {
 
@@ -17,7 +18,9 @@ const std::vector<std::string> kParticleColumns = {"id", "x", "y", "r", "vx", "v
 
 std::string where(std::size_t row) { return "row " + std::to_string(row + 1); }
 
-bool is_integer(double v) { return std::isfinite(v) && std::floor(v) == v; }
+// An id: an integer in [0, 2^53) (since session 40; until then any integral double passed, and an id of 1e300
+// was converted to int64_t, which is undefined, and read as a contact of some particle)
+bool is_id(double v) { return is_whole_number(v, 0, kExactIntegerLimit - 1); }
 }  // namespace
 
 double ContactSnapshot::number(const std::string& key) const {
@@ -42,7 +45,7 @@ std::size_t ContactSnapshot::n_particles() const {
   // to an integer is undefined, and `fabric` ended in a not-finite Z refused when its summary was written)
   constexpr double kMaxParticles = 1e9;
   const double n = number("n_particles");
-  if (!(n >= 1) || !is_integer(n) || n > kMaxParticles)
+  if (!is_whole_number(n, 1, kMaxParticles))
     throw InputError(source.empty() ? "(snapshot)" : source, "n_particles",
                      "must be a positive integer, at most 1e9 (got " + format_g(n) + ")");
   return static_cast<std::size_t>(n);
@@ -93,8 +96,8 @@ ContactSnapshot read_contact_snapshot(const std::filesystem::path& path) {
     const auto& row = t.row(r);
     Contact c;
     const double id_i = row[idx[0]], id_j = row[idx[1]];
-    if (!is_integer(id_i) || id_i < 0) throw InputError(file, "id_i", where(r) + ": must be an integer >= 0");
-    if (!is_integer(id_j) || id_j < 0) throw InputError(file, "id_j", where(r) + ": must be an integer >= 0");
+    if (!is_id(id_i)) throw InputError(file, "id_i", where(r) + ": must be an integer in [0, 2^53)");
+    if (!is_id(id_j)) throw InputError(file, "id_j", where(r) + ": must be an integer in [0, 2^53)");
     if (id_i == id_j) throw InputError(file, "id_j", where(r) + ": a particle cannot touch itself");
     c.id_i = static_cast<std::int64_t>(id_i);
     c.id_j = static_cast<std::int64_t>(id_j);
@@ -147,7 +150,7 @@ std::vector<Particle> read_particles(const std::filesystem::path& path) {
   for (std::size_t r = 0; r < t.n_rows(); ++r) {
     Particle p;
     const double id = t.at(r, "id");
-    if (!is_integer(id) || id < 0) throw InputError(file, "id", where(r) + ": must be an integer >= 0");
+    if (!is_id(id)) throw InputError(file, "id", where(r) + ": must be an integer in [0, 2^53)");
     p.id = static_cast<std::int64_t>(id);
     p.x = t.at(r, "x");
     p.y = t.at(r, "y");

@@ -10,6 +10,7 @@
 
 #include "microplast/support/error.hpp"
 #include "microplast/support/format.hpp"
+#include "microplast/support/numbers.hpp"
 
 namespace microplast::analysis {
 
@@ -19,8 +20,7 @@ namespace {
 // pair {1, 3} the dump already had, counted twice), and llround of 1e300 is not defined.
 std::int64_t dump_id(double v, std::int64_t id_offset, const std::string& file, const std::string& column,
                      std::size_t entry) {
-  constexpr double kMaxId = 9007199254740992.0;  // 2^53
-  if (!(std::floor(v) == v && std::abs(v) < kMaxId))
+  if (!is_whole_number(v, -(kExactIntegerLimit - 1), kExactIntegerLimit - 1))
     throw InputError(file, column,
                      "entry " + std::to_string(entry) + ": the id " + format_g(v) + " is not an integer below 2^53");
   return static_cast<std::int64_t>(v) - id_offset;
