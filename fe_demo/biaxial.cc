@@ -237,7 +237,8 @@ namespace microplast::fe
                       "direct: Trilinos Amesos KLU (non-symmetric, exact; gathers the matrix on one rank); "
                       "mumps: Trilinos Amesos MUMPS (non-symmetric, exact, distributed over the ranks); "
                       "gmres-amg: GMRES with ML algebraic multigrid (large meshes)");
-    prm.declare_entry("Linear tolerance", "1e-12", Patterns::Double(0), "relative tolerance of GMRES");
+    prm.declare_entry("Linear tolerance", "1e-12", Patterns::Double(0),
+                      "gmres-amg: GMRES stops when the true residual |b - K x| <= this * |b|");
     prm.declare_entry("Tangent", "umat", Patterns::Selection("umat|perturbation|automatic"),
                       "umat: the DDSDDE the UMAT returns; perturbation: the host differentiates the UMAT's "
                       "stress update itself, one extra call per in-plane strain component (forward "
@@ -1370,9 +1371,15 @@ namespace microplast::fe
             data.higher_order_elements = par.degree > 1;
             amg_preconditioner->initialize(tangent_matrix, data);
           }
+        // Preconditioned from the right, so that GMRES measures the true residual |b - K x|, the
+        // quantity Linear tolerance bounds. deal.II's default, from the left, measures |P^-1 (b - K x)|,
+        // which with AMG is in displacement units (~ residual / stiffness) while the bound is in force
+        // units; until session 41 that stopped far too early on meshes where ML builds several levels
+        // (the 12 610-dof shear band: 3 Newton iterations per elastic step against KLU's 2, the peak
+        // 1e-11 off KLU's; now equal to 15 digits).
         SolverControl control(5000, std::max(1e-300, par.linear_tolerance * b.l2_norm()));
         SolverGMRES<TrilinosWrappers::MPI::Vector> gmres(
-          control, SolverGMRES<TrilinosWrappers::MPI::Vector>::AdditionalData(200));
+          control, SolverGMRES<TrilinosWrappers::MPI::Vector>::AdditionalData(200, /*right_preconditioning=*/true));
         x = 0;
         gmres.solve(tangent_matrix, x, b, *amg_preconditioner);
       }

@@ -71,6 +71,7 @@
 #include <unistd.h>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <utility>
 #include <fstream>
 #include <sstream>
@@ -120,13 +121,13 @@ void write_prm_copy_with(const fs::path& copy, const std::string& setting) {
 // Runs the demo with the default parameter file and --set overrides (fresh: in an empty
 // output directory; prefix: e.g. "timeout 120 ").
 Run run_fe(const fs::path& out, const std::vector<std::string>& sets, int ranks = 1, bool fresh = true,
-           const std::string& prefix = "") {
+           const std::string& prefix = "", const std::string& prm = "fe_demo/parameters.prm") {
   if (fresh) fs::remove_all(out);
   std::string cmd = prefix;
   if (ranks > 1)
     cmd = std::string("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ") + prefix + FE_MPIEXEC +
           " --oversubscribe --mca mpi_yield_when_idle 1 -np " + std::to_string(ranks) + " ";
-  cmd += quote(FE_PROGRAM) + " " + quote(std::string(FE_SOURCE_DIR) + "/fe_demo/parameters.prm");
+  cmd += quote(FE_PROGRAM) + " " + quote(std::string(FE_SOURCE_DIR) + "/" + prm);
   std::vector<std::string> all = {"Scene/Output directory=" + out.string(), "Output/PNG=false",
                                   "Output/VTU every=0", "Newton/Residual tolerance=1e-12"};
   all.insert(all.end(), sets.begin(), sets.end());
@@ -403,6 +404,45 @@ TEST(FeBiaxialNewton, GmresAmgGivesTheAnalyticAnswerAndExitsCleanlyAndAZeroTange
   EXPECT_EQ(zero.output.find("Stacktrace"), std::string::npos) << zero.output;
   EXPECT_EQ(zero.output.find("MPI_FINALIZE"), std::string::npos) << zero.output;
   fs::remove_all(dir);
+}
+
+// GMRES is preconditioned from the right, so that `Newton/Linear tolerance` bounds what its
+// documentation names, the true residual |b - K x| <= tol |b|. Until session 41 deal.II's default,
+// left preconditioning, stopped on the preconditioned residual |P^-1 (b - K x)| (displacement units,
+// ~|b| / stiffness) against that force-unit bound, a far looser solve: on the shear-band specimen's
+// 12 610 dofs the elastic steps took 3 Newton iterations against KLU's 2, and the peak differed from
+// KLU's by 1e-11 (with right preconditioning: equal to 15 digits).
+// Expected: the shear-band specimen on 16 x 24 Q2 cells (3234 dofs: ML builds more than one level,
+// so the preconditioner is not the exact inverse), 20 constant-p shear steps to eps_1 = 0.3 %: the
+// gmres-amg run takes KLU's Newton iteration count at every step (the old code took 3 at 3 of
+// them), and its curve agrees with KLU's to 1e-9 (stresses relative to p0, strains relative to the
+// 0.3 %).
+TEST(FeBiaxialNewton, GmresAmgMeetsItsToleranceOnTheTrueResidualAndTakesTheDirectSolversNewtonPath) {
+  const std::vector<std::string> band = {"Geometry/Cells in x=16", "Geometry/Cells in y=24", "Refinement/Cycles=0",
+                                         "Loading/Shear steps=20", "Loading/Axial strain=0.003"};
+  std::map<std::string, CsvTable> timing, curve;
+  for (const std::string solver : {"direct", "gmres-amg"}) {
+    auto sets = band;
+    sets.push_back("Newton/Linear solver=" + solver);
+    const fs::path dir = work / ("true_residual_" + solver);
+    const auto r = run_fe(dir, sets, 1, true, "", "fe_demo/shear_band.prm");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    timing.emplace(solver, CsvTable::read(dir / "timing.csv"));
+    curve.emplace(solver, CsvTable::read(dir / "curve.csv"));
+  }
+  const auto &kt = timing.at("direct"), &gt = timing.at("gmres-amg");
+  ASSERT_EQ(kt.n_rows(), 21u);  // the isotropic step and the 20 shear steps
+  ASSERT_EQ(gt.n_rows(), kt.n_rows());
+  for (std::size_t i = 0; i < kt.n_rows(); ++i)
+    EXPECT_EQ(gt.at(i, "newton_iterations"), kt.at(i, "newton_iterations")) << "step " << kt.at(i, "step");
+  const auto &kc = curve.at("direct"), &gc = curve.at("gmres-amg");
+  ASSERT_EQ(gc.n_rows(), kc.n_rows());
+  for (std::size_t i = 0; i < kc.n_rows(); ++i) {
+    for (const char* column : {"sigma_1", "sigma_3", "p", "q"})
+      EXPECT_NEAR(gc.at(i, column), kc.at(i, column), 1e-9 * p0) << column << ", row " << i;
+    for (const char* column : {"eps_1", "eps_3", "eps_v"})
+      EXPECT_NEAR(gc.at(i, column), kc.at(i, column), 1e-9 * 0.003) << column << ", row " << i;
+  }
 }
 
 std::vector<std::string> j2(const std::string& path, unsigned steps, unsigned cycles) {
