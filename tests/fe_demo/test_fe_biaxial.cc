@@ -418,8 +418,12 @@ TEST(FeBiaxialNewton, GmresAmgGivesTheAnalyticAnswerAndExitsCleanlyAndAZeroTange
 // them), and its curve agrees with KLU's to 1e-9 (stresses relative to p0, strains relative to the
 // 0.3 %).
 TEST(FeBiaxialNewton, GmresAmgMeetsItsToleranceOnTheTrueResidualAndTakesTheDirectSolversNewtonPath) {
-  const std::vector<std::string> band = {"Geometry/Cells in x=16", "Geometry/Cells in y=24", "Refinement/Cycles=0",
-                                         "Loading/Shear steps=20", "Loading/Axial strain=0.003"};
+  // (the scene's own Newton tolerance, 1e-10, not run_fe's 1e-12: 100 times the linear solve's 1e-12, so that an
+  // exact count does not hang on a residual at the edge of the tolerance; the old code still took 3 iterations at
+  // 3 of the 20 steps with it)
+  const std::vector<std::string> band = {"Geometry/Cells in x=16",  "Geometry/Cells in y=24",
+                                         "Refinement/Cycles=0",     "Loading/Shear steps=20",
+                                         "Loading/Axial strain=0.003", "Newton/Residual tolerance=1e-10"};
   std::map<std::string, CsvTable> timing, curve;
   for (const std::string solver : {"direct", "gmres-amg"}) {
     auto sets = band;
