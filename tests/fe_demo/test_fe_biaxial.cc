@@ -412,8 +412,9 @@ TEST(FeBiaxialNewton, GmresAmgGivesTheAnalyticAnswerAndExitsCleanlyAndAZeroTange
 // ~|b| / stiffness) against that force-unit bound, a far looser solve: on the shear-band specimen's
 // 12 610 dofs the elastic steps took 3 Newton iterations against KLU's 2, and the peak differed from
 // KLU's by 1e-11 (with right preconditioning: equal to 15 digits).
-// Expected: the shear-band specimen on 16 x 24 Q2 cells (3234 dofs: ML builds more than one level,
-// so the preconditioner is not the exact inverse), 20 constant-p shear steps to eps_1 = 0.3 %: the
+// Expected: the shear-band specimen on 16 x 24 Q2 cells (3234 dofs: large enough that the old solve
+// left KLU's path; on the J2 fixture's 4 x 6 cells it did not, the AMG being as good as an exact
+// inverse there), 20 constant-p shear steps to eps_1 = 0.3 %: the
 // gmres-amg run takes KLU's Newton iteration count at every step (the old code took 3 at 3 of
 // them), and its curve agrees with KLU's to 1e-9 (stresses relative to p0, strains relative to the
 // 0.3 %).
