@@ -1374,9 +1374,9 @@ namespace microplast::fe
         // Preconditioned from the right, so that GMRES measures the true residual |b - K x|, the
         // quantity Linear tolerance bounds. deal.II's default, from the left, measures |P^-1 (b - K x)|,
         // which with AMG is in displacement units (~ residual / stiffness) while the bound is in force
-        // units; until session 41 that stopped far too early on meshes where ML builds several levels
-        // (the 12 610-dof shear band: 3 Newton iterations per elastic step against KLU's 2, the peak
-        // 1e-11 off KLU's; now equal to 15 digits).
+        // units; until session 41 that stopped far too early wherever the AMG is not as good as an exact
+        // inverse (the 12 610-dof shear band: 3 Newton iterations per elastic step against KLU's 2, the
+        // peak 4e-11 off KLU's; now equal to 15 digits; on 4 x 6 cells the old solve was exact enough).
         SolverControl control(5000, std::max(1e-300, par.linear_tolerance * b.l2_norm()));
         SolverGMRES<TrilinosWrappers::MPI::Vector> gmres(
           control, SolverGMRES<TrilinosWrappers::MPI::Vector>::AdditionalData(200, /*right_preconditioning=*/true));
